@@ -1,0 +1,73 @@
+-- key=value arguments of a script, checked against what the script declares:
+--   local a = shell.args{
+--     p   = {0.05, "pressure after activation"},
+--     out = {"",   "CSV file for the time series"},
+--   }
+-- Types follow the defaults (number, integer, string, boolean). Unknown keys,
+-- malformed values, NaN and infinities are refused with a one-line error;
+-- `--help` lists the parameters and exits.
+local function fail(msg)
+  error({ message = msg, usage = true }, 0)
+end
+
+local function convert(key, default, text)
+  local ty = math.type(default) or type(default)
+  if ty == "integer" then
+    local v = tonumber(text)
+    if not v or math.type(v) ~= "integer" and v ~= math.floor(v) then
+      fail(("argument %s=%s: an integer is expected"):format(key, text))
+    end
+    return math.tointeger(v)
+  elseif ty == "float" then
+    local v = tonumber(text)
+    if not v then fail(("argument %s=%s: a number is expected"):format(key, text)) end
+    if v ~= v or v == math.huge or v == -math.huge then
+      fail(("argument %s=%s: a finite number is expected"):format(key, text))
+    end
+    return v + 0.0
+  elseif ty == "boolean" then
+    if text == "true" or text == "1" or text == "yes" then return true end
+    if text == "false" or text == "0" or text == "no" then return false end
+    fail(("argument %s=%s: true or false is expected"):format(key, text))
+  end
+  return text
+end
+
+local function usage(spec, script)
+  local keys = {}
+  for k in pairs(spec) do keys[#keys + 1] = k end
+  table.sort(keys)
+  local lines = { ("usage: activeshell %s [key=value ...]"):format(script or "SCRIPT") }
+  for _, k in ipairs(keys) do
+    local d = spec[k]
+    lines[#lines + 1] = ("  %-10s %-12s %s"):format(k, tostring(d[1]), d[2] or "")
+  end
+  return table.concat(lines, "\n")
+end
+
+-- parse(spec [, list]) : list defaults to the script's arguments (arg[1..]).
+return function(spec, list)
+  list = list or arg or {}
+  local out = {}
+  for k, d in pairs(spec) do
+    if type(d) ~= "table" then fail(("args: parameter %s needs {default, help}"):format(k)) end
+    out[k] = d[1]
+  end
+  for i = 1, #list do
+    local item = list[i]
+    if item == "--help" or item == "-h" then
+      print(usage(spec, arg and arg[0]))
+      os.exit(0)
+    end
+    local k, v = item:match("^([%a_][%w_]*)=(.*)$")
+    if not k then fail(("argument '%s': expected key=value"):format(item)) end
+    if spec[k] == nil then
+      local keys = {}
+      for name in pairs(spec) do keys[#keys + 1] = name end
+      table.sort(keys)
+      fail(("unknown argument '%s' (known: %s)"):format(k, table.concat(keys, ", ")))
+    end
+    out[k] = convert(k, spec[k][1], v)
+  end
+  return out
+end

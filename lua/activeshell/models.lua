@@ -1,0 +1,109 @@
+-- Activation rules: springs change K when a per-spring quantity (curvature by
+-- default) crosses a threshold. The core detects crossings in C; the rule
+-- decides in Lua, once per step, for the batch of springs that crossed.
+local M = {}
+
+local function num(o, k, default)
+  local v = o[k]
+  if v == nil then v = default end
+  if type(v) ~= "number" or v ~= v or v == math.huge or v == -math.huge then
+    error(("rule: %s must be a finite number (got %s)"):format(k, tostring(v)), 3)
+  end
+  return v
+end
+
+-- A two-state rule:
+--   below    K given to a spring whose quantity is below the threshold
+--   above    K given above it (nil: unchanged; "rest": back to K0)
+--   reversible  false: a spring switched below stays switched (model 1)
+--   band     optional hysteresis half-width: switch below at chi_c - band,
+--            back above at chi_c + band (a remedy for chattering)
+function M.threshold(o)
+  o = o or {}
+  local chi_c = num(o, "chi_c", 0.05)
+  local below = num(o, "below", 0.05)
+  if below < 0 then error("rule: below must be >= 0", 2) end
+  local above = o.above
+  if above ~= nil and above ~= "rest" then
+    above = num(o, "above")
+    if above < 0 then error("rule: above must be >= 0", 2) end
+  end
+  local reversible = o.reversible ~= false
+  local band = num(o, "band", 0)
+  local quantity = o.quantity or "curvature"
+  local rule = { name = o.name or "threshold", chi_c = chi_c, switches = 0 }
+
+  function rule.install(self, s)
+    local K, K0 = s.K, s.K0
+    local excited = {}
+    local function apply(sh, ids, dirs)
+      for i = 1, #ids do
+        local id, d = ids[i], dirs[i]
+        if d < 0 then
+          if not excited[id] then
+            excited[id] = true
+            K[id] = below
+            self.switches = self.switches + 1
+          end
+        elseif reversible and excited[id] ~= false then
+          if above == "rest" or above == nil then
+            if excited[id] then K[id] = K0[id]; self.switches = self.switches + 1 end
+          else
+            K[id] = above
+            self.switches = self.switches + 1
+          end
+          excited[id] = false
+        end
+      end
+    end
+    if band > 0 then
+      -- two watches: down-crossings of chi_c - band, up-crossings of chi_c + band
+      self.ids = {
+        s:watch { quantity = quantity, threshold = chi_c - band, name = self.name .. ":down",
+          fn = function(sh, ids, dirs)
+            local d_ids, d_dirs = {}, {}
+            for i = 1, #ids do if dirs[i] < 0 then d_ids[#d_ids + 1] = ids[i]; d_dirs[#d_dirs + 1] = -1 end end
+            apply(sh, d_ids, d_dirs)
+          end },
+        s:watch { quantity = quantity, threshold = chi_c + band, name = self.name .. ":up",
+          fn = function(sh, ids, dirs)
+            local u_ids, u_dirs = {}, {}
+            for i = 1, #ids do if dirs[i] > 0 then u_ids[#u_ids + 1] = ids[i]; u_dirs[#u_dirs + 1] = 1 end end
+            apply(sh, u_ids, u_dirs)
+          end },
+      }
+    else
+      self.ids = { s:watch { quantity = quantity, threshold = chi_c, name = self.name, fn = apply } }
+    end
+    return self.ids[1]
+  end
+  return rule
+end
+
+-- Model 1: K -> K_low below chi_c, irreversibly.
+function M.model1(o)
+  o = o or {}
+  return M.threshold { name = "model1", chi_c = o.chi_c or 0.05, below = o.K_low or 0.05,
+    reversible = false }
+end
+
+-- Model 2: K -> K_low below chi_c, back to K_eq above.
+function M.model2(o)
+  o = o or {}
+  return M.threshold { name = "model2", chi_c = o.chi_c or 0.05, below = o.K_low or 0.05,
+    above = "rest", reversible = true, band = o.band }
+end
+
+-- Model 3: K -> K_low below chi_c, K -> K_high above.
+function M.model3(o)
+  o = o or {}
+  return M.threshold { name = "model3", chi_c = o.chi_c or 0.05, below = o.K_low or 0.2,
+    above = o.K_high or 5, reversible = true, band = o.band }
+end
+
+-- A rule that does nothing (the benchmark's baseline).
+function M.none()
+  return { name = "none", switches = 0, install = function() end }
+end
+
+return M

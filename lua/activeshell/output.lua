@@ -1,0 +1,80 @@
+-- Outputs: CSV time series (written to a temporary name, renamed when
+-- closed, so a file is never half-written) and the one-line result.
+local O = {}
+
+local function check_writable(path)
+  local f, err = io.open(path .. ".tmp", "w")
+  if not f then error({ message = ("cannot write output '%s': %s"):format(path, err), usage = true }, 0) end
+  return f
+end
+
+-- O.csv(path, columns) -> recorder with :row(values), :flush(), :close().
+-- columns: list of {name, unit}; the header names each with its unit.
+function O.csv(path, columns)
+  local f = check_writable(path)
+  local names = {}
+  for i, c in ipairs(columns) do names[i] = c[1] end
+  local head = {}
+  for i, c in ipairs(columns) do head[i] = c[2] and c[2] ~= "" and (c[1] .. " [" .. c[2] .. "]") or c[1] end
+  f:write(table.concat(head, ","), "\n")
+  local rec = { path = path, rows = 0 }
+  local fmt = {}
+  for i = 1, #columns do fmt[i] = "%.10g" end
+  local line_fmt = table.concat(fmt, ",") .. "\n"
+  function rec.row(self, v)
+    local vals = {}
+    for i, n in ipairs(names) do vals[i] = v[n] end
+    f:write(line_fmt:format(table.unpack(vals)))
+    self.rows = self.rows + 1
+    if self.rows % 1000 == 0 then f:flush() end
+  end
+  function rec.close(self)
+    if not f then return end
+    f:close()
+    f = nil
+    local ok, err = os.rename(path .. ".tmp", path)
+    if not ok then error(("cannot rename output to '%s': %s"):format(path, err), 0) end
+  end
+  return setmetatable(rec, { __close = function(self) self:close() end, __gc = function(self) self:close() end })
+end
+
+-- The time series of the paper's runs: t, p, A, V, D/2R, f_lat, f_long.
+O.series_columns = {
+  { "t", "time" }, { "p", "pressure" }, { "A", "area" }, { "V", "volume" }, { "AR", "D/2R" },
+  { "f_lat", "" }, { "f_long", "" }, { "asym", "ring radius spread" },
+}
+
+-- Records s:observe() into a CSV at every `period` of time.
+function O.record(s, path, period)
+  local rec = O.csv(path, O.series_columns)
+  rec:row(s:observe())
+  rec.id = s:on("after_step", function(sh) rec:row(sh:observe()) end, { period = period or 0.1, name = "csv" })
+  return rec
+end
+
+local function g(v)
+  if math.type(v) == "integer" then return tostring(v) end
+  if type(v) == "number" then return ("%.6g"):format(v) end
+  return tostring(v)
+end
+
+-- The result line: `result status=.. model=.. p=.. dt=.. t=.. steps=.. wall_s=..
+-- A=.. AR=.. f_lat=.. f_long=..` followed by extra fields.
+function O.result(fields)
+  local order = { "status", "model", "p", "dt", "t", "steps", "wall_s", "A", "AR", "f_lat", "f_long" }
+  local parts, seen = { "result" }, {}
+  for _, k in ipairs(order) do
+    if fields[k] ~= nil then parts[#parts + 1] = k .. "=" .. g(fields[k]) end
+    seen[k] = true
+  end
+  local extra = {}
+  for k in pairs(fields) do if not seen[k] then extra[#extra + 1] = k end end
+  table.sort(extra)
+  for _, k in ipairs(extra) do parts[#parts + 1] = k .. "=" .. g(fields[k]) end
+  local line = table.concat(parts, " ")
+  print(line)
+  io.stdout:flush()
+  return line
+end
+
+return O

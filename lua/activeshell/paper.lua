@@ -1,0 +1,70 @@
+-- The paper's protocol: the network is swollen at p0 = 0.1 from its ground
+-- state for t = 0..t_on (500), then at t_on the rule is switched on and the
+-- pressure stepped to p; the run goes on to the absorbing steady state.
+local output = require "activeshell.output"
+local P = {}
+
+-- Standard arguments of the bundled model scripts.
+P.arg_spec = {
+  p = { 0.05, "pressure after activation" },
+  dt = { 1e-3, "time step" },
+  tmax = { 5000.0, "time limit (the run stops earlier at the steady state)" },
+  out = { "", "CSV file for the time series (t, p, A, V, AR, f_lat, f_long, asym)" },
+  every = { 0.5, "CSV sampling period (time units)" },
+  p0 = { 0.1, "preparation pressure" },
+  t_on = { 500.0, "time at which the rule and the pressure step are switched on" },
+  chi_c = { 0.05, "critical curvature" },
+  vtol = { 1e-6, "steady state: largest vertex speed below this" },
+  settle = { 5.0, "steady state: no spring switched for this long" },
+  integrator = { "exp", "exp (paper), verlet, euler, gjf, rk4" },
+}
+
+-- Prepares the swollen state: ground state, pressure p0, run to t_on.
+function P.prepare(o)
+  local s = require("activeshell.core").globe { dt = o.dt, integrator = o.integrator }
+  s.pressure = o.p0 or 0.1
+  s:run { tmax = o.t_on or 500, steady = false }
+  return s
+end
+
+function P.check(a)
+  local function bad(msg) error({ message = msg, usage = true }, 0) end
+  if not (a.dt > 0) then bad(("dt must be > 0 (got %g)"):format(a.dt)) end
+  if not (a.tmax > 0) then bad(("tmax must be > 0 (got %g)"):format(a.tmax)) end
+  if not (a.every > 0) then bad(("every must be > 0 (got %g)"):format(a.every)) end
+  if not (a.vtol > 0) then bad(("vtol must be > 0 (got %g)"):format(a.vtol)) end
+  if a.p < 0 then bad(("p must be >= 0 (got %g)"):format(a.p)) end
+end
+
+-- Runs one model end to end and prints the result line. `rule` is a rule
+-- object (activeshell.models); returns the shell and the result fields.
+function P.run(name, rule, a)
+  P.check(a)
+  local wall0 = os.clock()
+  local rec -- opened before the long run, so an unwritable path fails first
+  if a.out ~= "" then rec = output.csv(a.out, output.series_columns) end
+  local s = P.prepare(a)
+  local steps0 = s.steps
+  s.pressure = a.p
+  rule:install(s)
+  if rec then
+    rec:row(s:observe())
+    s:on("after_step", function(sh) rec:row(sh:observe()) end, { period = a.every, name = "csv" })
+  end
+  local reason, st = s:run { tmax = a.tmax, steady = true, vtol = a.vtol, settle = a.settle }
+  if rec then rec:row(s:observe()); rec:close() end
+  local o = s:observe()
+  local fields = {
+    status = reason, model = name, p = a.p, dt = a.dt, t = s.t, steps = s.steps,
+    wall_s = os.clock() - wall0, A = o.A, AR = o.AR, f_lat = o.f_lat, f_long = o.f_long,
+    asym = o.asym, V = o.V, integrator = s.integrator, force_evals = s.force_evals,
+  }
+  output.result(fields)
+  if reason == "diverged" then
+    io.stderr:write("activeshell: ", st.message or "diverged", "\n")
+    os.exit(1)
+  end
+  return s, fields
+end
+
+return P

@@ -1,0 +1,75 @@
+-- Pressure protocols. Each returns an object with :install(s) that registers
+-- a before_force hook; `every` (steps) sets the cadence at which a
+-- continuous protocol is evaluated (default: every step).
+local P = {}
+
+local function check_num(v, what)
+  if type(v) ~= "number" or v ~= v or v == math.huge or v == -math.huge then
+    error(("protocol: %s must be a finite number (got %s)"):format(what, tostring(v)), 3)
+  end
+  return v
+end
+
+local function hook(name, fn, trigger)
+  return {
+    name = name,
+    install = function(self, s)
+      local t = trigger or {}
+      t.name = name
+      self.id = s:on("before_force", fn, t)
+      return self.id
+    end,
+  }
+end
+
+-- p constant from now on.
+function P.constant(p)
+  check_num(p, "p")
+  return hook("constant", function(s) s.pressure = p end, { at = -math.huge })
+end
+
+-- p0 before t, p1 from t on.
+function P.step(t, p1)
+  check_num(t, "t"); check_num(p1, "p1")
+  return hook("step", function(s) s.pressure = p1 end, { at = t })
+end
+
+-- linear from p0 at t0 to p1 at t1, constant outside.
+function P.ramp(o)
+  local t0, t1, p0, p1 = check_num(o.t0, "t0"), check_num(o.t1, "t1"), check_num(o.p0, "p0"), check_num(o.p1, "p1")
+  if t1 <= t0 then error("protocol.ramp: t1 must be after t0", 2) end
+  return hook("ramp", function(s)
+    local u = (s.t - t0) / (t1 - t0)
+    u = u < 0 and 0 or (u > 1 and 1 or u)
+    s.pressure = p0 + u * (p1 - p0)
+  end, { every = o.every or 1 })
+end
+
+-- piecewise linear through {{t, p}, ...} (sorted by t), constant outside.
+function P.table(points, o)
+  if type(points) ~= "table" or #points < 1 then error("protocol.table: a list of {t, p} is required", 2) end
+  for i, q in ipairs(points) do
+    check_num(q[1], "t"); check_num(q[2], "p")
+    if i > 1 and q[1] <= points[i - 1][1] then error("protocol.table: times must increase", 2) end
+  end
+  local j = 1
+  return hook("table", function(s)
+    local t = s.t
+    while j < #points and points[j + 1][1] <= t do j = j + 1 end
+    local a, b = points[j], points[j + 1]
+    if t <= points[1][1] or not b then s.pressure = (t <= points[1][1]) and points[1][2] or a[2]; return end
+    s.pressure = a[2] + (t - a[1]) / (b[1] - a[1]) * (b[2] - a[2])
+  end, { every = (o and o.every) or 1 })
+end
+
+-- any function of the state: p = fn(s), e.g. feedback from the volume.
+function P.fn(fn, o)
+  if type(fn) ~= "function" then error("protocol.fn: a function is required", 2) end
+  return hook("function", function(s)
+    local p = fn(s)
+    if type(p) ~= "number" or p ~= p then error("pressure protocol returned " .. tostring(p), 0) end
+    s.pressure = p
+  end, { every = (o and o.every) or 1, needs = o and o.needs })
+end
+
+return P

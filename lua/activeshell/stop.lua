@@ -1,0 +1,23 @@
+-- Stopping criteria besides the core's steady state and time limit: each
+-- installs an after_step hook that returns true to stop the run (the run's
+-- reason is then "stopped").
+local S = {}
+
+-- stop when pred(s) is true, checked every `every` steps (default 100).
+function S.when(pred, every)
+  if type(pred) ~= "function" then error("stop.when: a function is required", 2) end
+  return {
+    install = function(self, s)
+      self.id = s:on("after_step", function(sh) return pred(sh) and true or false end,
+        { every = every or 100, name = "stop" })
+      return self.id
+    end,
+  }
+end
+
+-- stop when the area leaves [lo, hi].
+function S.area_outside(lo, hi, every)
+  return S.when(function(s) local A = s:area(); return A < lo or A > hi end, every)
+end
+
+return S

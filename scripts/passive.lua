@@ -1,0 +1,25 @@
+-- The passive shell: ground state swollen at pressure p to its steady state
+-- (the paper's preparation, Figure S3). usage: activeshell scripts/passive.lua p=0.1
+local shell = require "activeshell"
+local a = shell.args {
+  p = { 0.1, "pressure" }, dt = { 1e-3, "time step" }, tmax = { 2000.0, "time limit" },
+  out = { "", "CSV time series" }, every = { 0.5, "CSV sampling period" },
+  vtol = { 1e-6, "steady state: largest vertex speed below this" },
+  integrator = { "exp", "exp (paper), verlet, euler, gjf, rk4" },
+}
+shell.paper.check { dt = a.dt, tmax = a.tmax, every = a.every, vtol = a.vtol, p = a.p }
+local rec = a.out ~= "" and shell.output.csv(a.out, shell.output.series_columns) or nil
+local wall0 = os.clock()
+local s = shell.globe { dt = a.dt, integrator = a.integrator }
+s.pressure = a.p
+if rec then
+  rec:row(s:observe())
+  s:on("after_step", function(sh) rec:row(sh:observe()) end, { period = a.every, name = "csv" })
+end
+local reason, st = s:run { tmax = a.tmax, steady = true, vtol = a.vtol }
+if rec then rec:close() end
+local o = s:observe()
+shell.output.result { status = reason, model = "passive", p = a.p, dt = a.dt, t = s.t, steps = s.steps,
+  wall_s = os.clock() - wall0, A = o.A, AR = o.AR, f_lat = o.f_lat, f_long = o.f_long, V = o.V,
+  asym = o.asym, force_evals = s.force_evals }
+if reason == "diverged" then io.stderr:write("activeshell: ", st.message, "\n"); os.exit(1) end

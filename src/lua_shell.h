@@ -1,0 +1,23 @@
+/* Entry points of the Lua binding, for the program (main.c, repl.c). */
+#ifndef AS_LUA_SHELL_H
+#define AS_LUA_SHELL_H
+
+#include <lua.h>
+#include <signal.h>
+
+/* Opens the module "activeshell.core". */
+int luaopen_activeshell_core(lua_State *L);
+
+/* 1 while a shell is running inside s:run or s:step. */
+extern volatile sig_atomic_t as_lua_in_run;
+
+/* The REPL (repl.c): reads, evaluates and prints until end of input. */
+int as_repl(lua_State *L);
+
+/* Shared by main.c and repl.c: message handler adding a traceback, and
+ * the SIGINT/SIGTERM set-up that stops runs at a step boundary. */
+int as_msghandler(lua_State *L);
+void as_install_signals(lua_State *L);
+extern volatile sig_atomic_t as_last_signal;
+
+#endif

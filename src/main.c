@@ -1,0 +1,220 @@
+/* The activeshell program: runs a Lua script with key=value arguments, a
+ * chunk given with -e, or the interactive REPL with -i. */
+#include "activeshell.h"
+#include "internal.h"
+#include "lua_shell.h"
+
+#include <lauxlib.h>
+#include <lualib.h>
+#include <limits.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#ifndef AS_DATADIR
+#define AS_DATADIR "/usr/local/share/activeshell"
+#endif
+
+static lua_State *globalL;
+volatile sig_atomic_t as_last_signal = 0;
+
+static void lstop(lua_State *L, lua_Debug *ar)
+{
+    (void)ar;
+    lua_sethook(L, NULL, 0, 0);
+    luaL_error(L, "interrupted!");
+}
+
+/* Stops a run at the next step boundary; Lua code outside a run (or a
+ * runaway callback) is stopped by a hook at its next instruction. */
+static void on_signal(int sig)
+{
+    as_last_signal = sig;
+    as_interrupted = 1;
+    if (globalL) lua_sethook(globalL, lstop, LUA_MASKCALL | LUA_MASKRET | LUA_MASKCOUNT, 1);
+}
+
+void as_install_signals(lua_State *L)
+{
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    globalL = L;
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+}
+
+int as_msghandler(lua_State *L)
+{
+    const char *msg = lua_tostring(L, 1);
+    if (!msg) {
+        if (luaL_callmeta(L, 1, "__tostring") && lua_type(L, -1) == LUA_TSTRING) return 1;
+        if (lua_istable(L, 1)) { /* {message=..., usage=true}: no traceback */
+            lua_getfield(L, 1, "message");
+            if (lua_isstring(L, -1)) return 1;
+        }
+        msg = lua_pushfstring(L, "(error object is a %s value)", luaL_typename(L, 1));
+    }
+    luaL_traceback(L, L, msg, 1);
+    return 1;
+}
+
+static void usage(FILE *f)
+{
+    fprintf(f,
+            "usage: activeshell [options] [FILE.lua [key=value ...]]\n"
+            "  FILE.lua key=value  run a script; arguments reach it as `arg` and through\n"
+            "                      shell.args{...}; `FILE.lua --help` lists its parameters\n"
+            "  -e CODE             run a chunk of Lua (before FILE, if both)\n"
+            "  -i                  interactive REPL (after FILE and -e, if given)\n"
+            "  -q, --quiet         no progress output\n"
+            "  -v, --verbose       more output\n"
+            "  --help, --version\n"
+            "exit status: 0 success, 1 error (script, argument or run), 2 usage,\n"
+            "             130 interrupted (SIGINT), 143 terminated (SIGTERM)\n");
+}
+
+/* package.path: the lua/ folder beside the program (a build tree), then
+ * the installed share folder. */
+static void set_paths(lua_State *L, const char *argv0)
+{
+    char exe[PATH_MAX], buf[3 * PATH_MAX + 256];
+    ssize_t n = readlink("/proc/self/exe", exe, sizeof exe - 1);
+    if (n <= 0) {
+        snprintf(exe, sizeof exe, "%s", argv0);
+        n = (ssize_t)strlen(exe);
+    }
+    exe[n] = 0;
+    char *slash = strrchr(exe, '/');
+    if (slash) *slash = 0;
+    else snprintf(exe, sizeof exe, ".");
+    lua_getglobal(L, "package");
+    lua_getfield(L, -1, "path");
+    snprintf(buf, sizeof buf, "%s/lua/?.lua;%s/lua/?/init.lua;%s/../share/activeshell/lua/?.lua;%s/../share/activeshell/lua/?/init.lua;%s/lua/?.lua;%s/lua/?/init.lua;%s",
+             exe, exe, exe, exe, AS_DATADIR, AS_DATADIR, lua_tostring(L, -1));
+    lua_pop(L, 1);
+    lua_pushstring(L, buf);
+    lua_setfield(L, -2, "path");
+    lua_getfield(L, -1, "preload");
+    lua_pushcfunction(L, luaopen_activeshell_core);
+    lua_setfield(L, -2, "activeshell.core");
+    lua_pop(L, 2);
+}
+
+/* Runs the function on the stack with nargs arguments; prints the error as
+ * "activeshell: message" and returns 1 on failure. */
+static int docall(lua_State *L, int nargs)
+{
+    int base = lua_gettop(L) - nargs;
+    lua_pushcfunction(L, as_msghandler);
+    lua_insert(L, base);
+    int rc = lua_pcall(L, nargs, 0, base);
+    lua_remove(L, base);
+    if (rc != LUA_OK) {
+        fprintf(stderr, "activeshell: %s\n", lua_tostring(L, -1));
+        lua_pop(L, 1);
+        return 1;
+    }
+    return 0;
+}
+
+static int exit_code(int failed)
+{
+    if (as_last_signal == SIGINT) return 130;
+    if (as_last_signal == SIGTERM) return 143;
+    return failed ? 1 : 0;
+}
+
+int main(int argc, char **argv)
+{
+    const char *code = NULL, *file = NULL;
+    int interactive = 0, verbosity = 1, first_arg = argc;
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
+            usage(stdout);
+            return 0;
+        } else if (!strcmp(a, "--version")) {
+            printf("activeshell %s (%s)\n", AS_VERSION, LUA_RELEASE);
+            return 0;
+        } else if (!strcmp(a, "-e")) {
+            if (++i >= argc) {
+                fprintf(stderr, "activeshell: -e needs an argument\n");
+                return 2;
+            }
+            code = argv[i];
+        } else if (!strcmp(a, "-i")) interactive = 1;
+        else if (!strcmp(a, "-q") || !strcmp(a, "--quiet")) verbosity = 0;
+        else if (!strcmp(a, "-v") || !strcmp(a, "--verbose")) verbosity = 2;
+        else if (a[0] == '-' && a[1]) {
+            fprintf(stderr, "activeshell: unknown option '%s' (see --help)\n", a);
+            return 2;
+        } else {
+            file = a;
+            first_arg = i;
+            break;
+        }
+    }
+    if (!code && !file && !interactive) {
+        if (isatty(0)) interactive = 1;
+        else file = "-";
+    }
+
+    lua_State *L = luaL_newstate();
+    if (!L) {
+        fprintf(stderr, "activeshell: cannot create Lua state (out of memory)\n");
+        return 1;
+    }
+    luaL_openlibs(L);
+    set_paths(L, argv[0]);
+    lua_pushinteger(L, verbosity);
+    lua_setglobal(L, "ACTIVESHELL_VERBOSITY");
+    /* arg[0] = script, arg[1..] = its arguments, as lua.c does */
+    lua_createtable(L, argc, 1);
+    for (int i = first_arg; i < argc; i++) {
+        lua_pushstring(L, argv[i]);
+        lua_rawseti(L, -2, i - first_arg);
+    }
+    lua_setglobal(L, "arg");
+    as_install_signals(L);
+
+    int failed = 0;
+    /* preload the library so that -e and the REPL see `shell` */
+    lua_getglobal(L, "require");
+    lua_pushstring(L, "activeshell");
+    lua_pushcfunction(L, as_msghandler);
+    lua_insert(L, -3);
+    if (lua_pcall(L, 1, 1, -3) != LUA_OK) {
+        fprintf(stderr, "activeshell: cannot load the Lua library: %s\n", lua_tostring(L, -1));
+        lua_close(L);
+        return 1;
+    }
+    lua_setglobal(L, "shell");
+    lua_pop(L, 1);
+
+    if (code) {
+        if (luaL_loadbuffer(L, code, strlen(code), "=(command line)") != LUA_OK) {
+            fprintf(stderr, "activeshell: %s\n", lua_tostring(L, -1));
+            failed = 1;
+        } else failed = docall(L, 0);
+    }
+    if (!failed && file) {
+        int st = luaL_loadfile(L, strcmp(file, "-") ? file : NULL);
+        if (st != LUA_OK) {
+            const char *m = lua_tostring(L, -1);
+            fprintf(stderr, "activeshell: %s\n", st == LUA_ERRFILE ? m + 0 : m);
+            failed = 1;
+        } else {
+            int n = 0;
+            for (int i = first_arg + 1; i < argc; i++, n++) lua_pushstring(L, argv[i]);
+            failed = docall(L, n);
+        }
+    }
+    if (!failed && interactive) failed = as_repl(L);
+    int rc = exit_code(failed);
+    lua_close(L);
+    return rc;
+}

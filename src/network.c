@@ -1,0 +1,322 @@
+/* The globe network: vertices on latitude rings and meridians, springs along
+ * both, quadrilateral and polar-triangle faces, and the closed loops along
+ * which spring curvature is measured. */
+#include "activeshell.h"
+#include "internal.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+as_globe_def as_default_globe(void)
+{
+    as_globe_def d = {9.0, 15, 28};
+    return d;
+}
+
+as_steady_def as_default_steady(void)
+{
+    as_steady_def d = {1e-6, 5.0, 100};
+    return d;
+}
+
+/* Vertex id of ring j (0 = next to the south pole), meridian k (mod nphi). */
+static int vid(const as_shell *s, int j, int k)
+{
+    int nphi = s->globe.nphi;
+    return 1 + j * nphi + ((k % nphi) + nphi) % nphi;
+}
+
+static int lat_spring(const as_shell *s, int j, int k)
+{
+    return j * s->globe.nphi + ((k % s->globe.nphi) + s->globe.nphi) % s->globe.nphi;
+}
+
+static int long_spring(const as_shell *s, int k, int i)
+{
+    return s->nrings * s->globe.nphi + k * s->globe.ntheta + i;
+}
+
+static int validate(const as_globe_def *d, char *err, size_t errlen)
+{
+    if (!(d->R > 0) || !isfinite(d->R)) {
+        snprintf(err, errlen, "globe: R must be a positive finite number (got %g)", d->R);
+        return AS_EINVAL;
+    }
+    if (d->ntheta < 3 || d->ntheta > 2000) {
+        snprintf(err, errlen, "globe: ntheta must be between 3 and 2000 (got %d)", d->ntheta);
+        return AS_EINVAL;
+    }
+    if (d->nphi < 4 || d->nphi > 4000 || d->nphi % 2) {
+        snprintf(err, errlen, "globe: nphi must be even and between 4 and 4000 (got %d)", d->nphi);
+        return AS_EINVAL;
+    }
+    return AS_OK;
+}
+
+static void *xcalloc(size_t n, size_t size, int *fail)
+{
+    void *p = calloc(n ? n : 1, size);
+    if (!p) *fail = 1;
+    return p;
+}
+
+/* Orient a polar triangle so that its area vector points away from the
+ * centre of the globe. */
+static void orient_outward(const double *x, int *t)
+{
+    const double *a = x + 3 * t[0], *b = x + 3 * t[1], *c = x + 3 * t[2];
+    double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+    double w[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+    double n[3] = {u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0]};
+    double cx = a[0] + b[0] + c[0], cy = a[1] + b[1] + c[1], cz = a[2] + b[2] + c[2];
+    if (n[0] * cx + n[1] * cy + n[2] * cz < 0) {
+        int tmp = t[1];
+        t[1] = t[2];
+        t[2] = tmp;
+    }
+}
+
+int as_globe(as_shell **out, const as_globe_def *def, char *err, size_t errlen)
+{
+    as_globe_def d = def ? *def : as_default_globe();
+    int rc = validate(&d, err, errlen);
+    *out = NULL;
+    if (rc) return rc;
+
+    as_shell *s = calloc(1, sizeof *s);
+    if (!s) {
+        snprintf(err, errlen, "globe: out of memory");
+        return AS_ENOMEM;
+    }
+    int nphi = d.nphi, nth = d.ntheta, nr = nth - 1;
+    s->globe = d;
+    s->nrings = nr;
+    s->nv = nr * nphi + 2;
+    s->ns = nr * nphi + nphi * nth;
+    s->nquad = (nr - 1) * nphi;
+    s->ntri = 2 * nphi;
+    s->nloops = nr + nphi / 2;
+    s->south = 0;
+    s->north = s->nv - 1;
+    s->dyn = (as_dynamics){1.0, 6.0, 1e-3, AS_INT_EXP, 0};
+    s->steady = as_default_steady();
+    s->div_vertex = -1;
+
+    int fail = 0;
+    size_t nv3 = 3 * (size_t)s->nv, ns = (size_t)s->ns;
+    s->x = xcalloc(nv3, sizeof(double), &fail);
+    s->v = xcalloc(nv3, sizeof(double), &fail);
+    s->f = xcalloc(nv3, sizeof(double), &fail);
+    s->x0 = xcalloc(nv3, sizeof(double), &fail);
+    s->scratch = xcalloc(12 * nv3, sizeof(double), &fail);
+    s->sa = xcalloc(ns, sizeof(int), &fail);
+    s->sb = xcalloc(ns, sizeof(int), &fail);
+    s->kind = xcalloc(ns, 1, &fail);
+    s->circle = xcalloc(ns, sizeof(int), &fail);
+    s->index = xcalloc(ns, sizeof(int), &fail);
+    s->K = xcalloc(ns, sizeof(double), &fail);
+    s->K0 = xcalloc(ns, sizeof(double), &fail);
+    s->l0 = xcalloc(ns, sizeof(double), &fail);
+    for (int q = 0; q < AS_Q_COUNT; q++) s->q[q] = xcalloc(ns, sizeof(double), &fail);
+    s->quad = xcalloc(4 * (size_t)s->nquad, sizeof(int), &fail);
+    s->tri = xcalloc(3 * (size_t)s->ntri, sizeof(int), &fail);
+    s->loop_off = xcalloc((size_t)s->nloops + 1, sizeof(int), &fail);
+    s->loop_v = xcalloc(ns, sizeof(int), &fail);
+    s->loop_s = xcalloc(ns, sizeof(int), &fail);
+    s->crossbuf = xcalloc(ns, sizeof(as_crossing), &fail);
+    if (fail) {
+        as_free(s);
+        snprintf(err, errlen, "globe: out of memory for %d vertices", nr * nphi + 2);
+        return AS_ENOMEM;
+    }
+
+    /* Vertices: theta measured from the south pole, as the paper labels. */
+    double *x = s->x;
+    x[3 * s->south + 2] = -d.R;
+    x[3 * s->north + 2] = d.R;
+    for (int j = 0; j < nr; j++) {
+        double th = M_PI * (j + 1) / nth;
+        for (int k = 0; k < nphi; k++) {
+            double ph = 2 * M_PI * k / nphi;
+            double *p = x + 3 * vid(s, j, k);
+            p[0] = d.R * sin(th) * cos(ph);
+            p[1] = d.R * sin(th) * sin(ph);
+            p[2] = -d.R * cos(th);
+        }
+    }
+    memcpy(s->x0, s->x, nv3 * sizeof(double));
+
+    /* Latitudinal springs, ring by ring from the south pole. */
+    for (int j = 0; j < nr; j++)
+        for (int k = 0; k < nphi; k++) {
+            int i = lat_spring(s, j, k);
+            s->sa[i] = vid(s, j, k);
+            s->sb[i] = vid(s, j, k + 1);
+            s->kind[i] = AS_LAT;
+            s->circle[i] = j;
+            s->index[i] = k;
+        }
+    /* Longitudinal springs, meridian by meridian from the south pole. */
+    for (int k = 0; k < nphi; k++)
+        for (int i = 0; i < nth; i++) {
+            int sp = long_spring(s, k, i);
+            s->sa[sp] = i == 0 ? s->south : vid(s, i - 1, k);
+            s->sb[sp] = i == nr ? s->north : vid(s, i, k);
+            s->kind[sp] = AS_LONG;
+            s->circle[sp] = k;
+            s->index[sp] = i;
+        }
+    for (int i = 0; i < s->ns; i++) {
+        const double *a = x + 3 * s->sa[i], *b = x + 3 * s->sb[i];
+        s->l0[i] = sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
+                        (a[2] - b[2]) * (a[2] - b[2]));
+        s->K[i] = s->K0[i] = 1.0;
+    }
+
+    /* Quadrilaterals: phi direction then north, counter-clockwise seen from
+     * outside, so (b - a) x (d - a) points outward. */
+    for (int j = 0; j + 1 < nr; j++)
+        for (int k = 0; k < nphi; k++) {
+            int *q = s->quad + 4 * ((size_t)j * nphi + k);
+            q[0] = vid(s, j, k);
+            q[1] = vid(s, j, k + 1);
+            q[2] = vid(s, j + 1, k + 1);
+            q[3] = vid(s, j + 1, k);
+        }
+    for (int k = 0; k < nphi; k++) {
+        int *t = s->tri + 3 * k;
+        t[0] = s->south, t[1] = vid(s, 0, k), t[2] = vid(s, 0, k + 1);
+        orient_outward(x, t);
+        t = s->tri + 3 * (nphi + k);
+        t[0] = s->north, t[1] = vid(s, nr - 1, k), t[2] = vid(s, nr - 1, k + 1);
+        orient_outward(x, t);
+    }
+
+    /* Curvature loops: each latitude ring, then the great circles made of
+     * meridian k (south to north) and meridian k + nphi/2 (north to south). */
+    int n = 0, L = 0;
+    for (int j = 0; j < nr; j++) {
+        s->loop_off[L++] = n;
+        for (int k = 0; k < nphi; k++, n++) {
+            s->loop_v[n] = vid(s, j, k);
+            s->loop_s[n] = lat_spring(s, j, k);
+        }
+    }
+    for (int k = 0; k < nphi / 2; k++) {
+        int k2 = k + nphi / 2;
+        s->loop_off[L++] = n;
+        for (int i = 0; i < nth; i++, n++) {
+            int sp = long_spring(s, k, i);
+            s->loop_v[n] = s->sa[sp];
+            s->loop_s[n] = sp;
+        }
+        for (int i = nth - 1; i >= 0; i--, n++) {
+            int sp = long_spring(s, k2, i);
+            s->loop_v[n] = s->sb[sp];
+            s->loop_s[n] = sp;
+        }
+    }
+    s->loop_off[L] = n;
+    s->runaway_length = 1e6 * d.R;
+    s->geom_version = 1;
+    *out = s;
+    return AS_OK;
+}
+
+static void free_hooks(as_shell *s)
+{
+    for (int i = 0; i < s->nhooks; i++) {
+        as_trigger_free(s->hooks[i].trigger);
+        if (s->hooks[i].free_ud) s->hooks[i].free_ud(s->hooks[i].ud);
+    }
+    for (int i = 0; i < s->nwatches; i++) {
+        as_trigger_free(s->watches[i].trigger);
+        free(s->watches[i].side);
+        if (s->watches[i].free_ud) s->watches[i].free_ud(s->watches[i].ud);
+    }
+    free(s->hooks);
+    free(s->watches);
+    s->hooks = NULL;
+    s->watches = NULL;
+    s->nhooks = s->nwatches = s->cap_hooks = s->cap_watches = 0;
+}
+
+void as_free(as_shell *s)
+{
+    if (!s) return;
+    free_hooks(s);
+    free(s->x), free(s->v), free(s->f), free(s->x0), free(s->scratch);
+    free(s->sa), free(s->sb), free(s->kind), free(s->circle), free(s->index);
+    free(s->K), free(s->K0), free(s->l0);
+    for (int q = 0; q < AS_Q_COUNT; q++) free(s->q[q]);
+    free(s->quad), free(s->tri), free(s->loop_off), free(s->loop_v), free(s->loop_s);
+    free(s->crossbuf);
+    free(s);
+}
+
+as_shell *as_clone(const as_shell *src)
+{
+    as_shell *s;
+    char err[64];
+    if (as_globe(&s, &src->globe, err, sizeof err)) return NULL;
+    size_t nv3 = 3 * (size_t)s->nv, ns = (size_t)s->ns;
+    memcpy(s->x, src->x, nv3 * sizeof(double));
+    memcpy(s->v, src->v, nv3 * sizeof(double));
+    memcpy(s->K, src->K, ns * sizeof(double));
+    memcpy(s->K0, src->K0, ns * sizeof(double));
+    memcpy(s->l0, src->l0, ns * sizeof(double));
+    s->dyn = src->dyn;
+    s->steady = src->steady;
+    s->t = src->t;
+    s->step = src->step;
+    s->pressure = src->pressure;
+    s->last_switch_t = src->last_switch_t;
+    s->runaway_length = src->runaway_length;
+    as_touch_positions(s);
+    return s;
+}
+
+int as_set_K(as_shell *s, int i, double K)
+{
+    if (i < 0 || i >= s->ns) {
+        snprintf(s->err, sizeof s->err, "spring %d out of range 1..%d", i + 1, s->ns);
+        return AS_EINVAL;
+    }
+    if (!(K >= 0) || !isfinite(K)) {
+        snprintf(s->err, sizeof s->err, "spring constant must be finite and >= 0 (got %g)", K);
+        return AS_EINVAL;
+    }
+    if (s->K[i] != K) {
+        s->K[i] = K;
+        s->k_version++;
+        s->last_switch_t = s->t;
+        s->switches++;
+    }
+    return AS_OK;
+}
+
+int as_set_l0(as_shell *s, int i, double l0)
+{
+    if (i < 0 || i >= s->ns) {
+        snprintf(s->err, sizeof s->err, "spring %d out of range 1..%d", i + 1, s->ns);
+        return AS_EINVAL;
+    }
+    if (!(l0 > 0) || !isfinite(l0)) {
+        snprintf(s->err, sizeof s->err, "rest length must be finite and > 0 (got %g)", l0);
+        return AS_EINVAL;
+    }
+    if (s->l0[i] != l0) {
+        s->l0[i] = l0;
+        s->k_version++;
+        s->last_switch_t = s->t;
+        s->switches++;
+    }
+    return AS_OK;
+}
+
+void as_touch_positions(as_shell *s)
+{
+    s->geom_version++;
+}

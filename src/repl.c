@@ -1,0 +1,128 @@
+/* The interactive REPL, after lua.c: a line is first tried as
+ * `return <line>` so that expressions echo their values; an incomplete
+ * chunk asks for a continuation line; errors return to the prompt; Ctrl-C
+ * stops a run at a step boundary, or clears the line at the prompt. */
+#include "activeshell.h"
+#include "internal.h"
+#include "lua_shell.h"
+
+#include <editline/readline.h>
+#include <lauxlib.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define EOFMARK "<eof>"
+
+static int incomplete(lua_State *L, int status)
+{
+    if (status == LUA_ERRSYNTAX) {
+        size_t lmsg;
+        const char *msg = lua_tolstring(L, -1, &lmsg);
+        if (lmsg >= sizeof EOFMARK - 1 && !strcmp(msg + lmsg - (sizeof EOFMARK - 1), EOFMARK)) {
+            lua_pop(L, 1);
+            return 1;
+        }
+    }
+    return 0;
+}
+
+/* Reads one line; returns NULL at end of input. A Ctrl-C at the prompt
+ * gives back an empty line. */
+static char *read_line(const char *prompt, int *eof)
+{
+    as_interrupted = 0;
+    as_last_signal = 0;
+    char *line = readline(prompt);
+    *eof = 0;
+    if (!line) {
+        if (as_last_signal == SIGINT) {
+            as_last_signal = 0;
+            fputc('\n', stdout);
+            return strdup("");
+        }
+        *eof = 1;
+    }
+    return line;
+}
+
+/* Compiles buf, first as an expression to echo, then as statements. */
+static int load_chunk(lua_State *L, const char *buf)
+{
+    const char *ret = lua_pushfstring(L, "return %s;", buf);
+    int status = luaL_loadbuffer(L, ret, strlen(ret), "=stdin");
+    lua_remove(L, -2);
+    if (status == LUA_OK) return status;
+    lua_pop(L, 1);
+    return luaL_loadbuffer(L, buf, strlen(buf), "=stdin");
+}
+
+static void print_results(lua_State *L, int base)
+{
+    int n = lua_gettop(L) - base;
+    if (n <= 0) return;
+    lua_getglobal(L, "print");
+    lua_insert(L, base + 1);
+    if (lua_pcall(L, n, 0, 0) != LUA_OK) {
+        fprintf(stderr, "error printing results: %s\n", lua_tostring(L, -1));
+        lua_pop(L, 1);
+    }
+}
+
+int as_repl(lua_State *L)
+{
+    printf("activeshell %s (%s). `s = shell.globe{}` builds a shell; Ctrl-D quits.\n", AS_VERSION, LUA_RELEASE);
+    read_history(NULL);
+    for (;;) {
+        int eof;
+        char *line = read_line("> ", &eof);
+        if (eof) break;
+        if (!*line) {
+            free(line);
+            continue;
+        }
+        char *chunk = strdup(line);
+        int status = load_chunk(L, chunk);
+        while (incomplete(L, status)) {
+            char *more = read_line(">> ", &eof);
+            if (eof || !more || !*more) { /* Ctrl-C or Ctrl-D abandons the chunk */
+                free(more);
+                status = -1;
+                break;
+            }
+            size_t n = strlen(chunk) + strlen(more) + 2;
+            char *joined = malloc(n);
+            snprintf(joined, n, "%s\n%s", chunk, more);
+            free(chunk);
+            free(more);
+            chunk = joined;
+            status = load_chunk(L, chunk);
+        }
+        if (*chunk) add_history(chunk);
+        free(line);
+        free(chunk);
+        if (status == -1) continue;
+        if (status != LUA_OK) {
+            fprintf(stderr, "%s\n", lua_tostring(L, -1));
+            lua_pop(L, 1);
+            continue;
+        }
+        int base = lua_gettop(L) - 1;
+        lua_pushcfunction(L, as_msghandler);
+        lua_insert(L, base + 1);
+        as_interrupted = 0;
+        as_last_signal = 0;
+        status = lua_pcall(L, 0, LUA_MULTRET, base + 1);
+        lua_remove(L, base + 1);
+        lua_sethook(L, NULL, 0, 0);
+        if (status != LUA_OK) {
+            fprintf(stderr, "%s\n", lua_tostring(L, -1));
+            lua_pop(L, 1);
+        } else print_results(L, base);
+        lua_settop(L, base);
+    }
+    fputc('\n', stdout);
+    write_history(NULL);
+    as_last_signal = 0;
+    return 0;
+}

@@ -1,0 +1,24 @@
+#!/bin/sh
+# Runs every test program; each prints TAP ("ok N - ..." / "not ok N - ...").
+# Ends with one line "N passed, N failed"; exits non-zero on any failure.
+cd "$(dirname "$0")/.." || exit 1
+pass=0; fail=0; log=$(mktemp)
+run() {
+    name=$1; shift
+    printf '# %s\n' "$name"
+    "$@" >"$log" 2>&1
+    rc=$?
+    grep -E '^(not )?ok ' "$log" | grep '^not ok' | sed 's/^/  /'
+    p=$(grep -c '^ok ' "$log"); f=$(grep -c '^not ok ' "$log")
+    if [ "$rc" -ne 0 ] && [ "$f" -eq 0 ]; then
+        echo "  not ok - $name exited with status $rc"; tail -5 "$log" | sed 's/^/    /'; f=1
+    fi
+    printf '  %s: %d passed, %d failed\n' "$name" "$p" "$f"
+    pass=$((pass + p)); fail=$((fail + f))
+}
+run "core (C)" ./build/test_core
+for t in tests/test_*.lua; do run "$t" ./activeshell "$t"; done
+for t in tests/test_*.sh; do run "$t" sh "$t"; done
+rm -f "$log"
+echo "$pass passed, $fail failed"
+[ "$fail" -eq 0 ]

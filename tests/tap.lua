@@ -1,0 +1,26 @@
+-- A tiny TAP helper for the Lua tests: ok(cond, name), raises(fn, pattern, name).
+local T = { n = 0, failed = 0 }
+function T.ok(cond, name)
+  T.n = T.n + 1
+  if not cond then T.failed = T.failed + 1 end
+  print(("%s %d - %s"):format(cond and "ok" or "not ok", T.n, name))
+  return cond
+end
+-- fn must raise an error whose message matches pattern (plain find)
+function T.raises(fn, pattern, name)
+  local ok, err = pcall(fn)
+  local msg = type(err) == "table" and err.message or tostring(err)
+  local good = not ok and msg:find(pattern, 1, true) ~= nil
+  if not good then print("#   got: " .. (ok and "no error" or msg)) end
+  return T.ok(good, name)
+end
+function T.near(a, b, tol, name)
+  local good = math.abs(a - b) <= tol
+  if not good then print(("#   got %.10g, want %.10g +- %g"):format(a, b, tol)) end
+  return T.ok(good, name)
+end
+function T.done()
+  print("1.." .. T.n)
+  if T.failed > 0 then os.exit(1) end
+end
+return T

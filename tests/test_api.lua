@@ -1,0 +1,160 @@
+-- The Lua API: construction, views, hooks and triggers, watches, protocols,
+-- stop criteria, stats, and bad arguments to every public function.
+package.path = "tests/?.lua;" .. package.path
+local T = require "tap"
+local shell = require "activeshell"
+
+local s = shell.globe {}
+T.ok(s.nv == 394 and s.ns == 812 and s.ntri == 1512 and s.nquad == 364 and s.npolar == 56, "globe counts")
+T.near(s:area(), 1008, 0.5, "ground area 1008")
+T.ok(#s.K == 812 and #s.x == 394, "views have lengths")
+local n = 0
+for i, k in ipairs(s.K) do n = n + k end
+T.ok(n == 812, "ipairs over the K view")
+T.ok(s.kind[1] == "lat" and s.kind[393] == "long", "spring kinds")
+T.ok(s.circle[393] == 1 and s.index[393] == 1 and s.a[393] == s.south, "longitudinal labels from the south pole")
+T.ok(s.K[813] == nil, "reading past the end gives nil")
+T.raises(function() s.K[813] = 1 end, "out of range", "writing past the end is an error")
+T.raises(function() s.K[1] = -1 end, ">= 0", "negative K refused")
+T.raises(function() s.K[1] = 0 / 0 end, "finite", "NaN K refused")
+T.raises(function() s.kind[1] = "lat" end, "read-only", "read-only view")
+T.raises(function() s.K.x = 1 end, "integer", "non-integer index")
+s.K[5] = 0.5
+T.ok(s.K[5] == 0.5 and s:fraction("lat") == 1 / 392, "write K; excited fraction")
+s:reset_K()
+T.ok(s:fraction("lat") == 0, "reset_K")
+local x, y, z = s:position(s.north)
+T.ok(z == 9 and s.x[s.north][3] == 9, "north pole position")
+T.near(s.curvature[393], 1 / 9, 1e-12, "ground curvature of a great circle is 1/R")
+
+-- bad arguments name the problem
+T.raises(function() shell.globe { nphi = 27 } end, "nphi", "odd nphi")
+T.raises(function() shell.globe { nphi = 2 } end, "nphi", "tiny nphi")
+T.raises(function() shell.globe { ntheta = 2 } end, "ntheta", "ntheta < 3")
+T.raises(function() shell.globe { ntheta = 1.5 } end, "integers", "fractional ntheta")
+T.raises(function() shell.globe { R = -1 } end, "R must be", "negative R")
+T.raises(function() shell.globe { R = 0 / 0 } end, "R must be", "NaN R")
+T.raises(function() shell.globe { dt = 0 } end, "dt must be", "zero dt")
+T.raises(function() shell.globe { dt = -1e-3 } end, "dt must be", "negative dt")
+T.raises(function() shell.globe { bogus = 1 } end, "unknown option 'bogus'", "unknown option")
+T.raises(function() shell.globe { integrator = "leapfrog" } end, "unknown integrator", "unknown integrator")
+T.raises(function() shell.globe { R = "big" } end, "number expected", "wrong type")
+T.raises(function() s.dt = 0 end, "dt must be", "s.dt = 0")
+T.raises(function() s.pressure = "high" end, "number", "s.pressure = string")
+T.raises(function() s.pressure = 1 / 0 end, "finite", "s.pressure = inf")
+T.raises(function() s.colour = 1 end, "no writable field", "unknown field")
+T.raises(function() s:step(-1) end, "step count", "negative step count")
+T.raises(function() s:step("x") end, "number expected", "step with a string")
+T.raises(function() s:run() end, "table expected", "run without options")
+T.raises(function() s:run { steady = false } end, "no stop criterion", "run with no stop")
+T.raises(function() s:run { tmax = 1, bogus = 2 } end, "unknown option", "run with unknown option")
+T.raises(function() s:run { tmax = 1, vtol = -1 } end, "vtol", "negative vtol")
+T.raises(function() s:on("sometime", function() end) end, "invalid option 'sometime'", "unknown hook point")
+T.raises(function() s:on("after_step", 42) end, "function expected", "non-function callback")
+T.raises(function() s:on("after_step", function() end, { every = 0 }) end, "positive integer", "every = 0")
+T.raises(function() s:on("after_step", function() end, { period = -1 }) end, "period", "negative period")
+T.raises(function() s:on("after_step", function() end, { when = 3 }) end, "'when' must be a function", "non-function predicate")
+T.raises(function() s:watch { threshold = 0.1 } end, "fn must be a function", "watch without fn")
+T.raises(function() s:watch { fn = print } end, "threshold is required", "watch without threshold")
+T.raises(function() s:watch { fn = print, threshold = 0.1, quantity = "colour" } end, "unknown quantity", "watch of an unknown quantity")
+T.raises(function() s:remove(9999) end, "no hook", "remove an unknown id")
+T.raises(function() s:spectrum("diagonal") end, "invalid option", "spectrum kind")
+T.raises(function() s:spectrum("long", 99) end, "must be in", "spectrum meridian out of range")
+T.raises(function() s:fraction() end, "string expected", "fraction without kind")
+T.raises(function() s:position(0) end, "out of range", "position out of range")
+T.raises(function() shell.protocol.step("soon", 0.1) end, "finite number", "protocol with a string time")
+T.raises(function() shell.protocol.ramp { t0 = 1, t1 = 0, p0 = 0, p1 = 1 } end, "t1 must be after t0", "backwards ramp")
+T.raises(function() shell.models.model3 { K_low = -1 } end, "below must be >= 0", "negative K in a rule")
+T.raises(function() shell.models.model1 { chi_c = 0 / 0 } end, "chi_c", "NaN chi_c")
+T.raises(function() shell.args({ p = { 0.1, "" } }, { "p=abc" }) end, "a number is expected", "args: bad number")
+T.raises(function() shell.args({ p = { 0.1, "" } }, { "p=nan" }) end, "a number is expected", "args: NaN")
+T.raises(function() shell.args({ p = { 0.1, "" } }, { "p=1e999" }) end, "finite", "args: infinite")
+T.raises(function() shell.args({ p = { 0.1, "" } }, { "q=1" }) end, "unknown argument 'q'", "args: unknown key")
+T.raises(function() shell.args({ n = { 3, "" } }, { "n=2.5" }) end, "integer", "args: integer expected")
+T.raises(function() shell.args({ p = { 0.1, "" } }, { "p" }) end, "key=value", "args: not key=value")
+T.raises(function() shell.args({ v = { true, "" } }, { "v=maybe" }) end, "true or false", "args: boolean")
+local a = shell.args({ p = { 0.1, "" }, n = { 3, "" }, out = { "", "" }, v = { false, "" } }, { "p=0.25", "n=7", "out=x.csv", "v=true" })
+T.ok(a.p == 0.25 and a.n == 7 and math.type(a.n) == "integer" and a.out == "x.csv" and a.v == true, "args parse")
+
+-- hooks, triggers and stats
+local g = shell.globe { dt = 1e-2 }
+g.pressure = 0.1
+local calls, at_t, pred = 0, nil, 0
+g:on("after_step", function() calls = calls + 1 end, { every = 10, name = "ten" })
+g:on("after_step", function(sh) at_t = sh.t end, { at = 0.5 })
+g:on("after_step", function() pred = pred + 1 end, { when = function(sh) return sh.steps % 7 == 0 end })
+g:on("after_step", function() end, { any = { { every = 2 }, { every = 3 } }, name = "any" })
+local r, st = g:run { tmax = 1, steady = false }
+T.ok(r == "tmax" and st.steps == 100, "run to tmax")
+T.ok(calls == 10, "every = 10 over 100 steps: 10 calls")
+T.near(at_t, 0.5, 1e-9, "at = 0.5 fires at t = 0.5")
+T.ok(pred == 14, "predicate trigger (steps divisible by 7): 14 calls")
+local stats = g:stats()
+local byname = {}
+for _, c in ipairs(stats.callbacks) do byname[c.name] = c end
+T.ok(byname.ten.calls == 10 and byname.any.calls == 67, "stats count calls (any{every 2, every 3} = 67)")
+T.ok(stats.force_evals == 100, "stats count force evaluations")
+
+-- a stop hook and the reason reported
+local h = shell.globe { dt = 1e-2 }
+h.pressure = 0.1
+shell.stop.when(function(sh) return sh:area() > 1500 end, 10):install(h)
+r = h:run { tmax = 100 }
+T.ok(r == "stopped" and h:area() > 1500 and h.t < 100, "stop.when stops the run")
+
+-- an error in a callback stops at a step boundary, the state stays valid
+local e = shell.globe { dt = 1e-2 }
+e.pressure = 0.1
+e:on("after_step", function(sh) if sh.steps == 50 then error("boom") end end, { name = "bomb" })
+local okrun, msg = pcall(e.run, e, { tmax = 10 })
+T.ok(not okrun and msg:find("boom", 1, true) and msg:find("bomb", 1, true) and msg:find("test_api.lua", 1, true),
+  "callback error names the callback, file and line")
+T.ok(msg:find("traceback", 1, true) ~= nil, "callback error carries a traceback")
+T.ok(e.steps == 50 and e:area() > 1008, "state valid after a callback error")
+r = e:run { tmax = 1 }
+T.ok(r == "tmax" or r == nil, "the shell can run again")
+
+-- watches: the batch of crossings, initial report
+local w = shell.globe { dt = 1e-2 }
+local first, later = 0, 0
+w:watch { threshold = 0.15, fn = function(sh, ids, dirs, initial)
+  if initial then first = #ids else later = later + #ids end
+end }
+w.pressure = 0.1
+w:run { tmax = 20, steady = false }
+T.ok(first == 812 and later > 0, "watch reports all springs first, then crossings")
+
+-- protocols
+local q = shell.globe { dt = 1e-2 }
+shell.protocol.ramp { t0 = 0, t1 = 1, p0 = 0, p1 = 0.2 }:install(q)
+q:run { tmax = 0.5, steady = false }
+T.near(q.pressure, 0.1, 0.003, "ramp halfway")
+q:run { tmax = 2, steady = false }
+T.near(q.pressure, 0.2, 1e-12, "ramp end")
+local q2 = shell.globe { dt = 1e-2 }
+shell.protocol.table({ { 0, 0.1 }, { 1, 0.3 }, { 2, 0.3 } }):install(q2)
+q2:run { tmax = 1.5, steady = false }
+T.near(q2.pressure, 0.3, 1e-12, "table protocol")
+local q3 = shell.globe { dt = 1e-2 }
+shell.protocol.step(0.2, 0.07):install(q3)
+q3:run { tmax = 0.1, steady = false }
+local before = q3.pressure
+q3:run { tmax = 0.3, steady = false }
+T.ok(before == 0 and q3.pressure == 0.07, "step protocol")
+local q4 = shell.globe { dt = 1e-2 }
+shell.protocol.fn(function(sh) return 100 / sh:volume() end, { every = 5 }):install(q4)
+q4:run { tmax = 0.2, steady = false }
+T.ok(q4.pressure > 0 and q4.pressure < 0.04, "pressure as a function of the volume")
+
+-- clone is independent
+local c = q4:clone()
+c:step(10)
+T.ok(c.steps == q4.steps + 10, "clone steps independently")
+T.ok(tostring(s):find("394 vertices", 1, true) ~= nil, "tostring")
+
+-- instruction budget per callback
+local b = shell.globe { dt = 1e-2 }
+b:set_budget(10000)
+b:on("after_step", function() while true do end end)
+T.raises(function() b:run { tmax = 1 } end, "instruction budget", "runaway callback stopped by the budget")
+T.done()

@@ -1,0 +1,60 @@
+#!/bin/sh
+# The program from the command line: bundled scripts and their result
+# lines (the paper's acceptance numbers), and bad input.
+n=0; AS=./activeshell; tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+ok() { n=$((n + 1)); if [ "$1" = 0 ]; then echo "ok $n - $2"; else echo "not ok $n - $2"; fi; }
+# --- acceptance: the paper's numbers (dt = 1e-2 keeps CI fast; see README for dt = 1e-3)
+r=$($AS scripts/passive.lua p=0.1 dt=1e-2 | grep '^result')
+echo "# $r"
+echo "$r" | awk '{for(i=2;i<=NF;i++){split($i,a,"=");v[a[1]]=a[2]}} END{exit !(v["status"]=="steady" && v["A"]>3941 && v["A"]<3945 && v["AR"]<1)}'
+ok $? "passive p=0.1: steady, A = 3943, oblate"
+
+r=$($AS scripts/model1.lua p=0.05 dt=1e-2 out=$tmp/m1.csv | grep '^result')
+echo "# $r"
+echo "$r" | awk '{for(i=2;i<=NF;i++){split($i,a,"=");v[a[1]]=a[2]}} END{exit !(v["status"]=="steady" && v["AR"]>1.55 && v["AR"]<1.75 && v["f_long"]>0.84 && v["f_long"]<0.9 && v["f_lat"]==0)}'
+ok $? "model 1 p=0.05: prolate, D/2R about 1.65, f_long about 0.87, f_lat = 0"
+echo "$r" | grep -Eq '^result status=[a-z]+ model=model1 p=[0-9.e-]+ dt=[0-9.e-]+ t=[0-9.e+-]+ steps=[0-9]+ wall_s=[0-9.e-]+ A=[0-9.e+-]+ AR=[0-9.e+-]+ f_lat=[0-9.e-]+ f_long=[0-9.e-]+'
+ok $? "result line has the documented fields in order"
+head -1 $tmp/m1.csv | grep -q '^t \[time\],p \[pressure\],A \[area\],V \[volume\],AR \[D/2R\],f_lat,f_long'
+ok $? "CSV header names t, p, A, V, D/2R, f_lat, f_long with units"
+rows=$(wc -l < $tmp/m1.csv)
+[ "$rows" -gt 100 ] && [ ! -e $tmp/m1.csv.tmp ]
+ok $? "CSV written ($rows lines) and renamed from its temporary name"
+
+r=$($AS scripts/model1.lua p=0.09 dt=1e-2 | grep '^result')
+echo "# $r"
+echo "$r" | awk '{for(i=2;i<=NF;i++){split($i,a,"=");v[a[1]]=a[2]}} END{exit !(v["status"]=="steady" && v["A"]>20000 && v["AR"]<1 && v["f_lat"]>0.65 && v["f_long"]==1)}'
+ok $? "model 1 p=0.09: oblate, area an order of magnitude up, f_lat > 0.65, f_long = 1"
+
+# --- bad input: one clear line on stderr, non-zero exit
+bad() { # name, expected pattern, command...
+    name=$1; pat=$2; shift 2
+    "$@" >$tmp/out 2>$tmp/err; rc=$?
+    first=$(head -1 $tmp/err)
+    if [ $rc -ne 0 ] && [ $rc -lt 128 ] && echo "$first" | grep -q -- "$pat"; then ok 0 "$name: $first"
+    else ok 1 "$name (rc=$rc): $first"; fi
+}
+printf 'local x = = 1\n' > $tmp/syntax.lua
+bad "syntax error" "syntax.lua:1:" $AS $tmp/syntax.lua
+cat > $tmp/cb.lua <<'LUA'
+local s = shell.globe { dt = 1e-2 }
+s:on("after_step", function(sh) local t = nil; return t.x end, { every = 5, name = "broken" })
+s:run { tmax = 1 }
+LUA
+bad "error inside a callback" "cb.lua:2:.*attempt to index" $AS $tmp/cb.lua
+bad "wrong argument type" "p=abc: a number is expected" $AS scripts/model1.lua p=abc
+bad "dt <= 0" "dt must be > 0" $AS scripts/model1.lua dt=0
+bad "negative dt" "dt must be > 0" $AS scripts/model1.lua dt=-1e-3
+bad "unknown argument" "unknown argument 'pressure'" $AS scripts/model1.lua pressure=0.1
+bad "not key=value" "expected key=value" $AS scripts/model1.lua 0.05
+bad "n_phi odd" "nphi must be even" $AS -e 'shell.globe{nphi=27}'
+bad "missing script" "cannot open.*nosuch.lua" $AS nosuch.lua
+bad "unknown option" "unknown option '--frobnicate'" $AS --frobnicate
+bad "unwritable output, before the run" "cannot write output" $AS scripts/model1.lua out=/nonexistent/dir/x.csv
+bad "runtime error in -e" "command line" $AS -e 'error("deliberate")'
+# the run fails before any time is spent: output check is the first thing
+$AS scripts/model1.lua --help | grep -q "chi_c"
+ok $? "script --help lists its parameters"
+$AS --version | grep -q "activeshell 0"
+ok $? "--version"
+echo "1..$n"

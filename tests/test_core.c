@@ -1,0 +1,339 @@
+/* Unit tests of the C core: topology, geometry, forces, curvature,
+ * triggers, watches, divergence. Prints TAP. */
+#include "activeshell.h"
+#include "internal.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+static int ntests, nfail;
+
+static void ok(int cond, const char *fmt, ...)
+    __attribute__((format(printf, 2, 3)));
+#include <stdarg.h>
+static void ok(int cond, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    printf("%s %d - ", cond ? "ok" : "not ok", ++ntests);
+    vprintf(fmt, ap);
+    printf("\n");
+    va_end(ap);
+    if (!cond) nfail++;
+}
+
+static as_shell *globe(int ntheta, int nphi)
+{
+    as_globe_def d = as_default_globe();
+    d.ntheta = ntheta;
+    d.nphi = nphi;
+    as_shell *s;
+    char err[256];
+    if (as_globe(&s, &d, err, sizeof err)) {
+        fprintf(stderr, "%s\n", err);
+        exit(1);
+    }
+    return s;
+}
+
+static double urand(unsigned *state)
+{
+    *state = *state * 1103515245u + 12345u;
+    return ((*state >> 8) & 0xffff) / 65536.0 - 0.5;
+}
+
+static void perturb(as_shell *s, double amp, unsigned seed)
+{
+    for (int i = 0; i < 3 * s->nv; i++) s->x[i] += amp * urand(&seed);
+    as_touch_positions(s);
+}
+
+static void test_topology(void)
+{
+    as_shell *s = globe(15, 28);
+    int nlat = 0, nlong = 0;
+    for (int i = 0; i < s->ns; i++) {
+        if (s->kind[i] == AS_LAT) nlat++;
+        else nlong++;
+    }
+    ok(s->nv == 394 && s->ns == 812, "394 vertices, 812 springs (got %d, %d)", s->nv, s->ns);
+    ok(nlat == 392 && nlong == 420, "392 latitudinal, 420 longitudinal (got %d, %d)", nlat, nlong);
+    ok(s->nquad == 364 && s->ntri == 56 && 4 * s->nquad + s->ntri == 1512,
+       "364 quadrilaterals, 56 polar triangles, 1512 triangles");
+    /* triangles meeting at each vertex: 28 at a pole, 6 next to it, 8 else */
+    int *cnt = calloc(s->nv, sizeof *cnt);
+    for (int t = 0; t < s->ntri; t++)
+        for (int k = 0; k < 3; k++) cnt[s->tri[3 * t + k]]++;
+    for (int q = 0; q < s->nquad; q++)
+        for (int k = 0; k < 4; k++) cnt[s->quad[4 * q + k]] += 2;
+    int good = cnt[s->south] == 28 && cnt[s->north] == 28;
+    for (int v = 1; v < s->nv - 1; v++) {
+        int ring = (v - 1) / 28;
+        good &= cnt[v] == ((ring == 0 || ring == 13) ? 6 : 8);
+    }
+    ok(good, "triangles per vertex: 28 at the poles, 6 next to them, 8 elsewhere");
+    free(cnt);
+    /* every spring is in exactly one curvature loop */
+    int *seen = calloc(s->ns, sizeof *seen);
+    for (int j = 0; j < s->loop_off[s->nloops]; j++) seen[s->loop_s[j]]++;
+    good = s->nloops == 28;
+    for (int i = 0; i < s->ns; i++) good &= seen[i] == 1;
+    ok(good, "14 rings + 14 great circles cover each spring once");
+    ok(s->loop_off[15] - s->loop_off[14] == 30, "a great circle has 30 springs");
+    free(seen);
+    /* labels: longitudinal index 0 touches the south pole */
+    int sp = s->nrings * 28 + 5 * 15;
+    ok(s->sa[sp] == s->south && s->index[sp] == 0 && s->circle[sp] == 5, "longitudinal labels start at the south pole");
+    as_free(s);
+}
+
+static void test_geometry(void)
+{
+    as_shell *s = globe(15, 28);
+    double A = as_area(s), V = as_volume(s), Vs = 4.0 / 3 * M_PI * 729;
+    ok(fabs(A - 1008) < 0.5, "ground-state area %.3f (paper: 1008)", A);
+    ok(V > 0.97 * Vs && V < Vs, "ground-state volume %.1f, 97-100%% of the sphere's %.1f", V, Vs);
+    ok(fabs(as_pole_distance(s) - 18) < 1e-12, "pole distance 2R");
+    /* curvature of a regular polygon inscribed in a circle of radius r is 1/r */
+    const double *chi = as_quantity(s, AS_Q_CURVATURE);
+    double worst = 0;
+    for (int i = 0; i < s->ns; i++) {
+        double r = s->kind[i] == AS_LONG ? 9 : 9 * sin(M_PI * (s->circle[i] + 1) / 15);
+        worst = fmax(worst, fabs(chi[i] * r - 1));
+    }
+    ok(worst < 1e-12, "ground-state curvature is 1/radius of the circle (worst rel. error %.2g)", worst);
+    s->dyn.exact_angle = 1;
+    s->k_version++;
+    chi = as_quantity(s, AS_Q_CURVATURE);
+    /* exact angle: theta = 2 pi / N, l = 2 r sin(pi / N) */
+    double c = chi[s->nrings * 28] * 9, want = (2 * M_PI / 30) / (2 * sin(M_PI / 30));
+    ok(fabs(c - want) < 1e-12, "exact-angle curvature of a great circle (%.12f vs %.12f)", c, want);
+    as_free(s);
+}
+
+/* Spring forces are minus the gradient of E = sum K (L - l0)^4 / 4. */
+static void test_spring_forces(void)
+{
+    as_shell *s = globe(15, 28);
+    for (int i = 0; i < 3 * s->nv; i++) s->x[i] *= 1.3;
+    perturb(s, 0.5, 7);
+    for (int i = 0; i < s->ns; i++) s->K[i] = 0.5 + (i % 7) * 0.2;
+    double *f = calloc(3 * s->nv, sizeof *f);
+    as_spring_forces(s, s->x, f);
+    double worst = 0, scale = 0, h = 1e-6;
+    for (int i = 0; i < 3 * s->nv; i += 7) {
+        double x0 = s->x[i];
+        s->x[i] = x0 + h;
+        double Ep = as_spring_energy(s, s->x);
+        s->x[i] = x0 - h;
+        double Em = as_spring_energy(s, s->x);
+        s->x[i] = x0;
+        double fd = -(Ep - Em) / (2 * h);
+        worst = fmax(worst, fabs(fd - f[i]));
+        scale = fmax(scale, fabs(f[i]));
+    }
+    ok(worst < 1e-6 * scale, "spring forces match finite differences of the energy (%.2g of %.2g)", worst, scale);
+    free(f);
+    as_free(s);
+}
+
+static void cross_half(const double *a, const double *b, const double *c, double *n)
+{
+    double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, w[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+    n[0] = 0.5 * (u[1] * w[2] - u[2] * w[1]);
+    n[1] = 0.5 * (u[2] * w[0] - u[0] * w[2]);
+    n[2] = 0.5 * (u[0] * w[1] - u[1] * w[0]);
+}
+
+/* Pressure force at a vertex, built by hand from the paper's definition:
+ * the vertex of ring j, meridian k sits in four quadrilaterals; in each it
+ * belongs to two virtual triangles (itself, a neighbour, the centre). */
+static void test_pressure_forces(void)
+{
+    as_shell *s = globe(15, 28);
+    for (int i = 0; i < 3 * s->nv; i++) s->x[i] *= 1.5;
+    perturb(s, 0.8, 11);
+    double p = 0.37;
+    double *f = calloc(3 * s->nv, sizeof *f);
+    as_pressure_forces(s, s->x, p, f);
+#define V(j, k) (1 + (j) * 28 + (((k) % 28) + 28) % 28)
+    int j = 6, k = 3, v = V(j, k);
+    double sum[3] = {0, 0, 0};
+    /* quads with corners (jj, kk) (jj, kk+1) (jj+1, kk+1) (jj+1, kk), counter-clockwise outside */
+    for (int dj = -1; dj <= 0; dj++)
+        for (int dk = -1; dk <= 0; dk++) {
+            int q[4] = {V(j + dj, k + dk), V(j + dj, k + dk + 1), V(j + dj + 1, k + dk + 1), V(j + dj + 1, k + dk)};
+            double c[3] = {0, 0, 0};
+            for (int e = 0; e < 4; e++)
+                for (int d = 0; d < 3; d++) c[d] += 0.25 * s->x[3 * q[e] + d];
+            for (int e = 0; e < 4; e++) {
+                int a = q[e], b = q[(e + 1) % 4];
+                if (a != v && b != v) continue;
+                double n[3];
+                cross_half(s->x + 3 * a, s->x + 3 * b, c, n);
+                for (int d = 0; d < 3; d++) sum[d] += p * n[d];
+            }
+        }
+    double err = 0;
+    for (int d = 0; d < 3; d++) err = fmax(err, fabs(sum[d] - f[3 * v + d]));
+    ok(err < 1e-12, "pressure force at a regular vertex: sum of its 8 virtual triangles (err %.2g)", err);
+    /* the south pole: 28 polar triangles, oriented outward (force points down) */
+    double ps[3] = {0, 0, 0};
+    for (int kk = 0; kk < 28; kk++) {
+        double n[3];
+        cross_half(s->x + 3 * s->south, s->x + 3 * V(0, kk + 1), s->x + 3 * V(0, kk), n);
+        for (int d = 0; d < 3; d++) ps[d] += p * n[d];
+    }
+    err = 0;
+    for (int d = 0; d < 3; d++) err = fmax(err, fabs(ps[d] - f[3 * s->south + d]));
+    ok(err < 1e-12 && f[3 * s->south + 2] < 0, "pressure force at the south pole: 28 outward triangles (err %.2g)", err);
+    /* area vectors of a closed surface sum to zero */
+    as_shell *g = globe(15, 28);
+    double *fg = calloc(3 * g->nv, sizeof *fg);
+    double tot[3] = {0, 0, 0};
+    for (int t = 0; t < g->ntri; t++) {
+        double n[3];
+        cross_half(g->x + 3 * g->tri[3 * t], g->x + 3 * g->tri[3 * t + 1], g->x + 3 * g->tri[3 * t + 2], n);
+        for (int d = 0; d < 3; d++) tot[d] += n[d];
+    }
+    (void)fg;
+    ok(fabs(tot[0]) + fabs(tot[1]) < 1e-10, "polar triangle area vectors balance in x, y");
+    free(fg);
+    as_free(g);
+#undef V
+    free(f);
+    as_free(s);
+}
+
+static int count_calls(as_shell *s, void *ud)
+{
+    (*(int *)ud)++;
+    return AS_HOOK_CONTINUE;
+}
+
+static void test_triggers(void)
+{
+    as_shell *s = globe(15, 28);
+    s->pressure = 0.1;
+    int every = 0, period = 0, at = 0, both = 0, never = 0;
+    as_trigger *t = as_trigger_new(AS_TRIG_EVERY);
+    t->n = 10;
+    as_add_hook(s, AS_HOOK_AFTER_STEP, t, count_calls, &every, NULL, 0, "every");
+    t = as_trigger_new(AS_TRIG_PERIOD);
+    t->period = 0.25;
+    as_add_hook(s, AS_HOOK_AFTER_STEP, t, count_calls, &period, NULL, 0, "period");
+    t = as_trigger_new(AS_TRIG_AT);
+    t->t0 = 0.5;
+    as_add_hook(s, AS_HOOK_AFTER_STEP, t, count_calls, &at, NULL, 0, "at");
+    as_trigger *a = as_trigger_new(AS_TRIG_EVERY), *b = as_trigger_new(AS_TRIG_AFTER);
+    a->n = 100;
+    b->t0 = 0.5;
+    t = as_trigger_new(AS_TRIG_AND);
+    t->a = a, t->b = b;
+    as_add_hook(s, AS_HOOK_AFTER_STEP, t, count_calls, &both, NULL, 0, "and");
+    t = as_trigger_new(AS_TRIG_NOT);
+    t->a = as_trigger_new(AS_TRIG_ALWAYS);
+    as_add_hook(s, AS_HOOK_BEFORE_FORCE, t, count_calls, &never, NULL, 0, "not");
+    as_run_def d = {1.0, 0, 0};
+    as_run_stats st;
+    as_run(s, &d, &st);
+    ok(st.reason == AS_STOP_TMAX && st.steps == 1000, "run to tmax=1 takes 1000 steps (got %ld)", st.steps);
+    ok(every == 100, "every 10 steps: 100 calls (got %d)", every);
+    ok(period == 4 || period == 5, "every 0.25 time units: 4-5 calls (got %d)", period);
+    ok(at == 1, "at t=0.5: once (got %d)", at);
+    ok(both == 6, "every 100 steps from t=0.5 on (steps 500..1000): 6 calls (got %d)", both);
+    ok(never == 0, "not(always) never fires");
+    as_free(s);
+}
+
+typedef struct {
+    int calls, initial_n, crossings;
+} watch_log;
+
+static int log_watch(as_shell *s, const as_crossing *c, int n, int initial, void *ud)
+{
+    watch_log *w = ud;
+    w->calls++;
+    if (initial) w->initial_n = n;
+    else w->crossings += n;
+    return AS_HOOK_CONTINUE;
+}
+
+static void test_watch(void)
+{
+    as_shell *s = globe(15, 28);
+    watch_log lg = {0};
+    /* ground-state latitudinal curvature ranges from 1/9 up; threshold 0.15
+     * puts the rings near the equator below it */
+    as_add_watch(s, AS_Q_CURVATURE, 0.15, 1, NULL, log_watch, &lg, NULL, "test");
+    s->pressure = 0.1; /* swelling lowers every curvature */
+    as_run_def d = {20, 0, 0};
+    as_run(s, &d, NULL);
+    ok(lg.initial_n == 812, "initial check reports every spring (%d)", lg.initial_n);
+    ok(lg.crossings > 0 && lg.calls >= 2, "swelling makes springs cross (%d crossings in %d calls)", lg.crossings, lg.calls);
+    as_free(s);
+}
+
+static void test_passive_steady(void)
+{
+    as_shell *s = globe(15, 28);
+    s->pressure = 0.1;
+    s->dyn.dt = 1e-2;
+    as_run_def d = {2000, 0, 1};
+    as_run_stats st;
+    as_run(s, &d, &st);
+    double A = as_area(s), AR = as_aspect(s);
+    ok(st.reason == AS_STOP_STEADY, "passive p=0.1 reaches the steady state (t=%.1f)", s->t);
+    ok(fabs(A - 3943) / 3943 < 5e-4, "steady area %.2f (paper: 3943)", A);
+    ok(AR < 1, "oblate: D/2R = %.4f < 1 (paper Figure S3)", AR);
+    const double *chi = as_quantity(s, AS_Q_CURVATURE);
+    const double *lon = chi + 392; /* meridian 0, south to north */
+    int poles_min = 1;
+    for (int i = 1; i < 14; i++) poles_min &= lon[0] < lon[i] && lon[14] < lon[i];
+    ok(poles_min, "longitudinal spectrum: minima at the poles");
+    ok(lon[7] < lon[6] && lon[7] < lon[8], "longitudinal spectrum: local minimum at the equator");
+    double lat[14];
+    for (int j = 0; j < 14; j++) lat[j] = chi[j * 28];
+    int par = 1;
+    for (int j = 0; j < 6; j++) par &= lat[j] > lat[j + 1] && lat[13 - j] > lat[12 - j];
+    ok(par && lat[6] > 0.05 && lat[6] < 0.06, "latitudinal spectrum parabolic, minimum %.4f just above chi_c", lat[6]);
+    /* north-south and rotational symmetry are kept */
+    ok(as_asymmetry(s) < 1e-10, "axisymmetric to round-off (%.2g)", as_asymmetry(s));
+    as_free(s);
+}
+
+static void test_divergence(void)
+{
+    as_shell *s = globe(15, 28);
+    s->pressure = 0.1;
+    s->dyn.dt = 0.5;
+    as_run_def d = {1e4, 0, 0};
+    as_run_stats st;
+    int rc = as_run(s, &d, &st);
+    ok(rc == AS_EDIVERGED && st.reason == AS_STOP_DIVERGED, "dt=0.5 diverges and is reported (%s)", s->err);
+    ok(strstr(s->err, "dt") != NULL, "the message suggests a time step");
+    as_free(s);
+    char err[256];
+    as_globe_def g = as_default_globe();
+    g.nphi = 27;
+    ok(as_globe(&s, &g, err, sizeof err) == AS_EINVAL && strstr(err, "nphi"), "odd nphi refused: %s", err);
+    g.nphi = 28;
+    g.ntheta = 2;
+    ok(as_globe(&s, &g, err, sizeof err) == AS_EINVAL && strstr(err, "ntheta"), "ntheta=2 refused: %s", err);
+}
+
+int main(void)
+{
+    test_topology();
+    test_geometry();
+    test_spring_forces();
+    test_pressure_forces();
+    test_triggers();
+    test_watch();
+    test_passive_steady();
+    test_divergence();
+    printf("1..%d\n", ntests);
+    return nfail ? 1 : 0;
+}
