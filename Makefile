@@ -1,6 +1,7 @@
 # activeshell: plain Makefile. `make` builds ./activeshell; `make test` runs
 # the test suite; `make run` runs model 1 at a default pressure.
 CC      ?= cc
+BUILD   := build
 PKGS    := lua5.4 libedit
 WARN    := -Wall -Wextra -Wshadow -Wno-unused-parameter -Wstrict-prototypes
 OPT     ?= -O2 -march=x86-64-v2
@@ -8,9 +9,11 @@ CFLAGS  ?= $(OPT) -g
 ALL_CFLAGS = -std=c11 -D_GNU_SOURCE $(WARN) -Iinclude $(CFLAGS) $(shell pkg-config --cflags $(PKGS) 2>/dev/null)
 LIBS    = $(shell pkg-config --libs $(PKGS) 2>/dev/null) -lm
 
-CORE_SRC := src/network.c src/forces.c src/curvature.c src/observables.c src/integrators.c src/run.c
-APP_SRC  := src/lua_shell.c src/repl.c src/main.c
-BUILD    := build
+# The core library is every src/*.c but the program's own files (the Lua
+# binding lua_*.c, the REPL and main), so a new concern is a new file.
+APP_SRC  := $(wildcard src/lua_*.c) src/repl.c src/main.c
+CORE_SRC := $(filter-out $(APP_SRC),$(wildcard src/*.c))
+C_TESTS  := $(patsubst tests/%.c,$(BUILD)/%,$(wildcard tests/test_*.c))
 CORE_OBJ := $(CORE_SRC:src/%.c=$(BUILD)/%.o)
 APP_OBJ  := $(APP_SRC:src/%.c=$(BUILD)/%.o)
 
@@ -34,13 +37,13 @@ $(BUILD)/libactiveshell.a: $(CORE_OBJ)
 activeshell: $(APP_OBJ) $(BUILD)/libactiveshell.a
 	$(CC) $(ALL_CFLAGS) -o $@ $(APP_OBJ) $(BUILD)/libactiveshell.a $(LIBS)
 
-$(BUILD)/test_core: tests/test_core.c $(BUILD)/libactiveshell.a
+$(BUILD)/test_%: tests/test_%.c $(BUILD)/libactiveshell.a
 	$(CC) $(ALL_CFLAGS) -Isrc -o $@ $< $(BUILD)/libactiveshell.a -lm
 
 run: all
 	./activeshell scripts/model1.lua p=0.05
 
-test: all $(BUILD)/test_core
+test: all $(C_TESTS)
 	@./tests/run.sh
 
 clean:

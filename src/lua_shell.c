@@ -832,16 +832,9 @@ static int l_stats(lua_State *L)
 
 static int l_clone(lua_State *L)
 {
-    lshell *src = check_shell(L, 1);
-    lshell *ls = lua_newuserdatauv(L, sizeof *ls, 1);
-    memset(ls, 0, sizeof *ls);
-    ls->err_ref = LUA_NOREF;
-    ls->s = as_clone(src->s);
-    if (!ls->s) return luaL_error(L, "clone: out of memory");
-    luaL_setmetatable(L, SHELL_MT);
-    lua_newtable(L);
-    lua_setiuservalue(L, -2, 1);
-    return 1;
+    as_shell *c = as_clone(check_shell(L, 1)->s);
+    if (!c) return luaL_error(L, "clone: out of memory");
+    return as_lua_push_shell(L, c);
 }
 
 /* s:position(i) -> x, y, z */
@@ -969,6 +962,32 @@ static int l_set_interrupt(lua_State *L)
     return 0;
 }
 
+/* Pushes the methods table of shells; returns its stack index. */
+static int methods_index(lua_State *L)
+{
+    luaL_getmetatable(L, SHELL_MT);
+    lua_getfield(L, -1, "methods");
+    lua_remove(L, -2);
+    return lua_gettop(L);
+}
+
+as_shell *as_lua_check_shell(lua_State *L, int i)
+{
+    return check_shell(L, i)->s;
+}
+
+int as_lua_push_shell(lua_State *L, as_shell *s)
+{
+    lshell *ls = lua_newuserdatauv(L, sizeof *ls, 1);
+    memset(ls, 0, sizeof *ls);
+    ls->err_ref = LUA_NOREF;
+    ls->s = s;
+    luaL_setmetatable(L, SHELL_MT);
+    lua_newtable(L);
+    lua_setiuservalue(L, -2, 1);
+    return 1;
+}
+
 static const luaL_Reg module_fns[] = {{"globe", l_globe}, {"interrupt", l_set_interrupt}, {NULL, NULL}};
 
 int luaopen_activeshell_core(lua_State *L)
@@ -1000,6 +1019,9 @@ int luaopen_activeshell_core(lua_State *L)
     lua_pop(L, 1);
 
     luaL_newlib(L, module_fns);
+    int mod = lua_gettop(L);
+    as_lua_register_extras(L, mod, methods_index(L));
+    lua_pop(L, 1); /* methods */
     lua_pushstring(L, AS_VERSION);
     lua_setfield(L, -2, "version");
     luaL_getmetatable(L, SHELL_MT);

@@ -11,6 +11,17 @@ int luaopen_activeshell_core(lua_State *L);
 /* 1 while a shell is running inside s:run or s:step. */
 extern volatile sig_atomic_t as_lua_in_run;
 
+/* For the binding's other files (lua_*.c): the shell at stack index i
+ * (raises a Lua error if it is not one), and a new shell userdata that
+ * takes ownership of s. */
+struct as_shell;
+struct as_shell *as_lua_check_shell(lua_State *L, int i);
+int as_lua_push_shell(lua_State *L, struct as_shell *s);
+
+/* Registers the functions of the binding's other files: module table at
+ * index mod, shell methods table at index methods (lua_extras.c). */
+void as_lua_register_extras(lua_State *L, int mod, int methods);
+
 /* The REPL (repl.c): reads, evaluates and prints until end of input. */
 int as_repl(lua_State *L);
 

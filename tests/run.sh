@@ -16,7 +16,7 @@ run() {
     printf '  %s: %d passed, %d failed\n' "$name" "$p" "$f"
     pass=$((pass + p)); fail=$((fail + f))
 }
-run "core (C)" ./build/test_core
+for t in build/test_*; do [ -x "$t" ] && run "$t (C)" "$t"; done
 for t in tests/test_*.lua; do run "$t" ./activeshell "$t"; done
 for t in tests/test_*.sh; do run "$t" sh "$t"; done
 rm -f "$log"

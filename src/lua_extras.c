@@ -1,0 +1,9 @@
+/* Registration of the binding's other files. Each concern of the binding
+ * (checkpoints, VTK output, numerics, ...) lives in its own lua_*.c with a
+ * register function called from here. */
+#include "lua_shell.h"
+
+void as_lua_register_extras(lua_State *L, int mod, int methods)
+{
+    (void)L, (void)mod, (void)methods;
+}
