@@ -47,6 +47,8 @@ enum as_integrator {
     AS_INT_EULER,   /* semi-implicit (symplectic) Euler */
     AS_INT_GJF,     /* Gronbech-Jensen & Farago (2013), zero temperature */
     AS_INT_RK4,     /* classic fourth-order Runge-Kutta */
+    AS_INT_BS32,    /* adaptive Bogacki-Shampine 3(2), dense output (adaptive.c) */
+    AS_INT_DOPRI5,  /* adaptive Dormand-Prince 5(4), dense output (adaptive.c) */
     AS_INT_COUNT
 };
 
@@ -227,6 +229,8 @@ struct as_shell {
     unsigned long q_version[AS_Q_COUNT];
     int q_valid[AS_Q_COUNT];
     double *scratch;      /* integrator workspace */
+    double *work;         /* grid workspace of the fast kernels */
+    int pole_sign[2];     /* orientation of the south, north polar triangles */
 
     /* steady-state bookkeeping */
     double last_switch_t; /* time of the last K change by a watch */
@@ -258,8 +262,8 @@ void as_touch_positions(as_shell *s); /* call after writing s->x directly */
 
 /* Forces: spring forces plus the paper's pressure forces into s->f. */
 void as_forces(as_shell *s);
-void as_spring_forces(const as_shell *s, const double *x, double *f);
-void as_pressure_forces(const as_shell *s, const double *x, double p, double *f);
+void as_spring_forces(as_shell *s, const double *x, double *f);
+void as_pressure_forces(as_shell *s, const double *x, double p, double *f);
 double as_spring_energy(const as_shell *s, const double *x);
 
 /* Geometry and observables (at the current positions). */
@@ -278,7 +282,11 @@ double as_max_force(const as_shell *s);
 
 /* Per-spring quantity, recomputed only if positions or K changed. */
 const double *as_quantity(as_shell *s, int quantity);
-void as_curvature(const as_shell *s, const double *x, int exact, double *chi);
+void as_curvature(as_shell *s, const double *x, int exact, double *chi);
+/* Spring id of (kind, circle, index) as labelled in the paper (0-based):
+ * lat: ring from the south pole, position along it; long: meridian,
+ * position from the south pole. -1 if out of range. */
+int as_spring_id(const as_shell *s, int kind, int circle, int index);
 
 /* Integration. as_step makes one step; as_run steps until a stop. */
 int as_set_integrator(as_shell *s, int integrator);
@@ -306,5 +314,177 @@ double as_stable_dt(as_shell *s);
 const char *as_stop_name(int reason);
 const char *as_quantity_name(int q);
 int as_quantity_from_name(const char *name);
+
+/* VTK output (vtk.c) */
+/* Written directly (no library); ParaView opens both formats. Each file
+ * goes to PATH.tmp first and is renamed onto PATH, so a reader never sees
+ * a partial file.
+ * Snapshot as XML PolyData (ASCII): points = vertices with point data
+ * "velocity"; cells = the springs as lines, then the quadrilaterals and the
+ * polar triangles as polygons. Cell data K, curvature, strain (Float64) and
+ * kind (0 lat, 1 long), excited (K != K0) (Int32); a face carries the mean
+ * K, curvature and strain of its edges, kind -1 and the number of its
+ * excited edges. Field data: TimeValue (t), pressure, step.
+ * AS_OK, or AS_EIO / AS_ENOMEM / AS_EINVAL with s->err set. */
+int as_write_vtp(as_shell *s, const char *path);
+/* ParaView series (.pvd): n data sets, files[i] at time times[i] (file
+ * names as written: relative ones are read relative to the .pvd). */
+int as_write_pvd(const char *path, int n, const double *times, const char *const *files, char *err,
+                 size_t errlen);
+
+/* Checkpoints (checkpoint.c) */
+/* A binary file with the whole state: globe, dynamics, steady-state
+ * definition, x, v, K, K0, l0, t, step, pressure, last_switch_t, switches,
+ * force_evals, the force cache, and the state of every threshold watch (by
+ * watch order), plus an opaque blob `extra` for the caller (the Lua side
+ * keeps rule state there). Hooks and watch functions are code and are not
+ * stored: after a load, re-create the same watches in the same order and
+ * call as_restore_watches (the Lua binding does so at the first run). The
+ * file carries a magic, a format version and an FNV-1a 64 checksum; it is
+ * written to PATH.tmp, flushed and renamed onto PATH. A non-finite state
+ * is not saved (AS_EINVAL), so a diverged run never replaces a good file.
+ * Errors: AS_EIO (open, write, rename), AS_EINVAL (not a checkpoint,
+ * truncated, corrupted, other version, bad values), AS_ENOMEM; the message
+ * goes to err. */
+#define AS_CHECKPOINT_VERSION 1
+int as_save(const as_shell *s, const char *path, const void *extra, size_t extra_len, char *err,
+            size_t errlen);
+/* *out: a new shell; *extra (malloc'ed, free it; NULL when empty) and
+ * *extra_len: the blob. extra and extra_len may be NULL to ignore it. */
+int as_load(as_shell **out, const char *path, void **extra, size_t *extra_len, char *err, size_t errlen);
+/* The same in memory: as_save_mem gives a malloc'ed *buf of *len bytes. */
+int as_save_mem(const as_shell *s, const void *extra, size_t extra_len, void **buf, size_t *len, char *err,
+                size_t errlen);
+int as_load_mem(as_shell **out, const void *buf, size_t len, void **extra, size_t *extra_len, char *err,
+                size_t errlen);
+/* Watch states read by as_load wait with the shell until this call, which
+ * applies them to the watches installed by then and drops them. Returns
+ * the number restored (0: none waiting), or -1 with err set when the
+ * installed watches differ from the saved ones (count, quantity,
+ * threshold, trigger shape); they then start afresh. */
+int as_restore_watches(as_shell *s, char *err, size_t errlen);
+int as_pending_watches(const as_shell *s); /* watch states waiting, 0 if none */
+uint64_t as_checksum(const void *data, size_t len); /* FNV-1a 64, as in the file */
+
+/* Numerics (fire.c, adaptive.c) */
+/* Order of accuracy of a method (exp 2, verlet 2, euler 1, gjf 2, rk4 4,
+ * bs32 3, dopri5 5; 0 if unknown) and whether it chooses its own steps. */
+int as_integrator_order(int integrator);
+int as_integrator_adaptive(int integrator);
+
+/* A system m x'' = -zeta x' + F(x) of n coordinates outside any shell,
+ * stepped by the same integrators (tests, small models). The caller owns
+ * the arrays. f holds F(x) while f_valid is set; the steppers keep the pair
+ * true and count every call of force in force_evals. With AS_INT_EXP, v is
+ * the half-step velocity v(t - h/2), as in the paper's scheme. */
+typedef void (*as_force_fn)(void *ud, const double *x, double *f);
+typedef struct as_ode {
+    int n;
+    double m, zeta, t;
+    double *x, *v, *f;  /* n each */
+    int f_valid;
+    as_force_fn force;
+    void *ud;
+    double *work;       /* AS_ODE_WORK(n) doubles of workspace */
+    long force_evals;
+} as_ode;
+#define AS_ODE_WORK(n) (6 * (size_t)(n))
+/* One step of h with a fixed-step method: AS_OK, AS_EINVAL (adaptive or
+ * unknown method), AS_EDIVERGED (non-finite state). */
+int as_ode_step(as_ode *o, int integrator, double h);
+/* The shell seen as such a system: its x, v and force cache (evaluated
+ * now if stale), workspace s->scratch. After stepping through the view,
+ * as_shell_ode_sync records that the positions moved, keeps F cached when
+ * o->f_valid, and sets s->t = o->t. */
+as_ode as_shell_ode(as_shell *s);
+void as_shell_ode_sync(as_shell *s, const as_ode *o);
+
+/* An embedded Runge-Kutta pair (AS_INT_BS32, AS_INT_DOPRI5) with error
+ * control and dense output, for n coordinates. A step is accepted when the
+ * RMS over x and v of err_i / (atol + rtol max(|y0_i|, |y1_i|)) is <= 1;
+ * the next step follows Hairer's DOPRI5 control (safety 0.9, ratio in
+ * [0.2, 10], no growth right after a rejection) without memory of earlier
+ * steps, so that a run continued from a checkpoint is the same run. */
+typedef struct as_adapt as_adapt;
+as_adapt *as_adapt_new(int integrator, int n); /* NULL: bad method or no memory */
+void as_adapt_free(as_adapt *a);
+void as_adapt_set(as_adapt *a, double rtol, double atol, double hmax);
+/* One accepted step from o->t, of at most tmax - o->t (landing on tmax
+ * exactly); *h is the step to try first and is set to the next one.
+ * AS_OK, or AS_EDIVERGED when the step size underflows or the state is
+ * non-finite. Afterwards o->f holds F at the new state (first same as last). */
+int as_adapt_step(as_adapt *a, as_ode *o, double *h, double tmax);
+/* Positions and velocities at time t inside the last accepted step, from
+ * its dense output (order 4 for dopri5, 3 for bs32); x or v may be NULL. */
+void as_adapt_dense(const as_adapt *a, double t, double *x, double *v);
+typedef struct as_adapt_stats {
+    long accepted, rejected;
+    double t0, h;       /* the last accepted step: [t0, t0 + h] */
+} as_adapt_stats;
+as_adapt_stats as_adapt_get_stats(const as_adapt *a);
+
+/* Numerics settings of a shell: the adaptive methods' tolerances, event
+ * location and chattering detection. They live with the shell in an
+ * after_step hook named "numerics", installed on first use (an adaptive
+ * step or as_set_numerics) and freed with the shell; as_clone and
+ * checkpoints do not carry them (a loaded or cloned shell has defaults). */
+typedef struct as_numerics_def {
+    double rtol, atol;  /* adaptive error tolerances (default 1e-6, 1e-9) */
+    double hmax;        /* largest adaptive step (default inf) */
+    int locate;         /* fixed-step methods: locate switches by bisection of
+                           the step (default 0); the adaptive methods always
+                           locate on their dense output */
+    double event_tol;   /* a switch is applied at most this long after its
+                           crossing (default 1e-6 time units) */
+    int samples;        /* adaptive: points per step where the dense output
+                           is checked for crossings, so that one reversing
+                           inside a step is seen (default 4) */
+    double chatter_dt;  /* a spring that switches again within this time is
+                           chattering (default 1) */
+} as_numerics_def;
+as_numerics_def as_default_numerics(void);
+/* AS_OK, AS_EINVAL (a bad value; message in s->err) or AS_ENOMEM. */
+int as_set_numerics(as_shell *s, const as_numerics_def *d);
+as_numerics_def as_get_numerics(as_shell *s); /* defaults when never set */
+
+typedef struct as_numerics_stats {
+    long accepted, rejected; /* adaptive steps */
+    long events;             /* crossings located inside a step */
+    long locate_evals;       /* force evaluations spent locating them */
+    long switches;           /* K changes seen, all springs */
+    long chattering;         /* springs that switched again within chatter_dt */
+    double chatter_t;        /* time when the first one did (NAN: none) */
+} as_numerics_stats;
+as_numerics_stats as_get_numerics_stats(as_shell *s); /* zeros when never set */
+/* Per spring: K changes seen since the numerics were installed, and in
+ * *fast (if not NULL) how many of them came within chatter_dt of the
+ * spring's previous one. NULL when the numerics are not installed. */
+const long *as_switch_counts(as_shell *s, const long **fast);
+
+/* The run loop's step (run.c). A fixed-step method makes as_step; with
+ * locate set and watches without trigger, a step in which a watched
+ * quantity changes side is cut by bisection so that it ends within
+ * event_tol after the earliest crossing. An adaptive method makes one
+ * accepted step, not past tmax, ends it just after the earliest crossing
+ * found on its dense output, and keeps its step size in s->dyn.dt. The
+ * watches then see the crossing at that time and switch there. */
+int as_advance(as_shell *s, double tmax);
+/* One step of length h of the fixed-step method (event location shortens
+ * steps); as_step is as_step_dt(s, s->dyn.dt) for these. */
+int as_step_dt(as_shell *s, double h);
+/* AS_OK, or AS_EDIVERGED with s->err set when x or v is non-finite or
+ * runaway (beyond s->runaway_length). */
+int as_check_state(as_shell *s);
+
+/* FIRE 2.0 (Bitzek et al. 2006; Guenole et al. 2020) with LAMMPS's
+ * defaults: semi-implicit Euler, dtmax = 10 dt, dtmin = 0.02 dt, delay 20
+ * steps, dt growth 1.1, shrink 0.5, alpha0 0.25, alpha shrink 0.99, half
+ * step back on P <= 0, no vertex moving more than 0.1 per step; dt starts
+ * at s->dyn.dt. Relaxes s at fixed K and pressure until the largest vertex
+ * force is below ftol; leaves v = 0 and t unchanged. st->reason is
+ * AS_STOP_STEADY (converged), AS_STOP_STEPS (max_iter reached),
+ * AS_STOP_INTERRUPTED or AS_STOP_DIVERGED; st->steps counts iterations.
+ * Returns AS_OK, AS_EINVAL (bad ftol or max_iter) or AS_EDIVERGED. */
+int as_fire(as_shell *s, double ftol, long max_iter, as_run_stats *st);
 
 #endif

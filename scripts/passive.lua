@@ -9,7 +9,7 @@ local a = shell.args {
 }
 shell.paper.check { dt = a.dt, tmax = a.tmax, every = a.every, vtol = a.vtol, p = a.p }
 local rec = a.out ~= "" and shell.output.csv(a.out, shell.output.series_columns) or nil
-local wall0 = os.clock()
+local wall0 = shell.now()
 local s = shell.globe { dt = a.dt, integrator = a.integrator }
 s.pressure = a.p
 if rec then
@@ -20,6 +20,6 @@ local reason, st = s:run { tmax = a.tmax, steady = true, vtol = a.vtol }
 if rec then rec:close() end
 local o = s:observe()
 shell.output.result { status = reason, model = "passive", p = a.p, dt = a.dt, t = s.t, steps = s.steps,
-  wall_s = os.clock() - wall0, A = o.A, AR = o.AR, f_lat = o.f_lat, f_long = o.f_long, V = o.V,
+  wall_s = shell.now() - wall0, A = o.A, AR = o.AR, f_lat = o.f_lat, f_long = o.f_long, V = o.V,
   asym = o.asym, force_evals = s.force_evals }
 if reason == "diverged" then io.stderr:write("activeshell: ", st.message, "\n"); os.exit(1) end

@@ -7,44 +7,109 @@
 #include "internal.h"
 
 #include <math.h>
+#include <stddef.h>
 #include <string.h>
 
-static inline double tangent(const double *x, int a, int b, double *t)
-{
-    double dx = x[3 * b] - x[3 * a], dy = x[3 * b + 1] - x[3 * a + 1], dz = x[3 * b + 2] - x[3 * a + 2];
-    double L = sqrt(dx * dx + dy * dy + dz * dz);
-    t[0] = dx / L, t[1] = dy / L, t[2] = dz / L;
-    return L;
-}
+#define R restrict
+/* the loops below touch distinct rows; tell the vectoriser so */
+#define EACH_K _Pragma("GCC ivdep") for
 
-static inline double turn(const double *t0, const double *t1, int exact)
+/* Fast curvature on the grid layout. Along a ring, theta at vertex k is
+ * the turn between the tangents of springs k-1 and k. Along a great circle
+ * the turn at an inner vertex is the same whichever way the circle is run,
+ * so every meridian is treated alike, south to north; at a pole the circle
+ * turns from meridian k + nphi/2 (arriving) to meridian k (leaving), which
+ * is |u_k + u_{k+nphi/2}| for the south-to-north tangents u. */
+/* Turn angles th[k] between tangents a[k] and b[k]: the paper's
+ * sqrt(2 (1 - cos)) = |b - a|, or the exact angle. */
+static void turns(int n, int exact, const double *R ax, const double *R ay, const double *R az,
+                  const double *R bx, const double *R by, const double *R bz, double sb, double *R th)
 {
     if (exact) {
-        double c = t0[0] * t1[0] + t0[1] * t1[1] + t0[2] * t1[2];
-        return acos(c > 1 ? 1 : c < -1 ? -1 : c);
+        for (int k = 0; k < n; k++) {
+            double c = sb * (ax[k] * bx[k] + ay[k] * by[k] + az[k] * bz[k]);
+            th[k] = acos(c > 1 ? 1 : c < -1 ? -1 : c);
+        }
+        return;
     }
-    double d0 = t1[0] - t0[0], d1 = t1[1] - t0[1], d2 = t1[2] - t0[2];
-    return sqrt(d0 * d0 + d1 * d1 + d2 * d2);
+    EACH_K (int k = 0; k < n; k++) {
+        double dx = sb * bx[k] - ax[k], dy = sb * by[k] - ay[k], dz = sb * bz[k] - az[k];
+        th[k] = sqrt(dx * dx + dy * dy + dz * dz);
+    }
 }
 
-void as_curvature(const as_shell *s, const double *x, int exact, double *chi)
+/* Unit tangents and lengths of the segments a[k] -> b[k]. */
+static void tangents(int n, const double *R ax, const double *R ay, const double *R az, const double *R bx,
+                     const double *R by, const double *R bz, double *R tx, double *R ty, double *R tz, double *R tl)
 {
-    for (int L = 0; L < s->nloops; L++) {
-        const int *v = s->loop_v + s->loop_off[L], *sp = s->loop_s + s->loop_off[L];
-        int n = s->loop_off[L + 1] - s->loop_off[L];
-        double tp[3], tc[3], tn[3];
-        tangent(x, v[n - 1], v[0], tp);
-        double lc = tangent(x, v[0], v[1 % n], tc);
-        double th_in = turn(tp, tc, exact);
-        for (int j = 0; j < n; j++) {
-            int j1 = (j + 1) % n, j2 = (j + 2) % n;
-            double ln = tangent(x, v[j1], v[j2], tn);
-            double th_out = turn(tc, tn, exact);
-            chi[sp[j]] = (th_in + th_out) / (2 * lc);
-            th_in = th_out;
-            lc = ln;
-            tc[0] = tn[0], tc[1] = tn[1], tc[2] = tn[2];
+    EACH_K (int k = 0; k < n; k++) {
+        double dx = bx[k] - ax[k], dy = by[k] - ay[k], dz = bz[k] - az[k];
+        double L = sqrt(dx * dx + dy * dy + dz * dz), inv = 1 / L;
+        tl[k] = L, tx[k] = dx * inv, ty[k] = dy * inv, tz[k] = dz * inv;
+    }
+}
+
+static void fill(int n, double v, double *R out)
+{
+    for (int k = 0; k < n; k++) out[k] = v;
+}
+
+void as_curvature(as_shell *s, const double *x, int exact, double *chi)
+{
+    as_grid g;
+    as_grid_map(s, &g);
+    as_grid_pack(s, &g, x);
+    int nr = g.nr, nphi = g.nphi, W = g.W, nth = s->globe.ntheta, h = nphi / 2;
+    /* rings: tangent of spring k joins vertex k to k+1 (ghost column) */
+    double *tx = g.tmp[0], *ty = tx + W, *tz = ty + W, *tl = g.tmp[1], *th = tl + W;
+    for (int j = 0; j < nr; j++) {
+        const double *X = g.X + (size_t)j * W, *Y = g.Y + (size_t)j * W, *Z = g.Z + (size_t)j * W;
+        tangents(nphi, X, Y, Z, X + 1, Y + 1, Z + 1, tx + 1, ty + 1, tz + 1, tl);
+        tx[0] = tx[nphi], ty[0] = ty[nphi], tz[0] = tz[nphi]; /* spring -1 is spring nphi-1 */
+        /* th[k]: turn at vertex k, between springs k-1 and k */
+        turns(nphi + 1, exact, tx, ty, tz, tx + 1, ty + 1, tz + 1, 1, th);
+        th[nphi] = th[0];
+        double *R c = chi + (size_t)j * nphi;
+        const double *R tlr = tl, *R thr = th;
+        EACH_K (int k = 0; k < nphi; k++) c[k] = (thr[k] + thr[k + 1]) / (2 * tlr[k]);
+    }
+    /* meridians, south to north: layer i joins ring i-1 (or the south pole)
+     * to ring i (or the north pole) */
+    double *px = g.tmp[2], *py = px + W, *pz = py + W;
+    for (int i = 0; i < nth; i++) {
+        const double *ax, *ay, *az, *bx, *by, *bz;
+        if (i == 0 || i == nr) {
+            const double *P = x + 3 * (i == 0 ? s->south : s->north);
+            fill(nphi, P[0], px), fill(nphi, P[1], py), fill(nphi, P[2], pz);
         }
+        if (i == 0) ax = px, ay = py, az = pz;
+        else ax = g.X + (size_t)(i - 1) * W, ay = g.Y + (size_t)(i - 1) * W, az = g.Z + (size_t)(i - 1) * W;
+        if (i == nr) bx = px, by = py, bz = pz;
+        else bx = g.X + (size_t)i * W, by = g.Y + (size_t)i * W, bz = g.Z + (size_t)i * W;
+        size_t o = (size_t)i * nphi;
+        tangents(nphi, ax, ay, az, bx, by, bz, g.ux + o, g.uy + o, g.uz + o, g.uL + o);
+    }
+    /* turn at the pole of great circle k: from -u[k+h] to u[k] (south),
+     * from u[k] to -u[k+h] (north), i.e. |u[k] + u[k+h]| both ways */
+    double *lo = g.tmp[3], *hi = g.tmp[4], *pole_s = g.tmp[5], *pole_n = g.tmp[6];
+    for (int half = 0; half < 2; half++) {
+        int k0 = half ? h : 0, o0 = half ? 0 : h;
+        const double *ux = g.ux, *uy = g.uy, *uz = g.uz;
+        turns(h, exact, ux + o0, uy + o0, uz + o0, ux + k0, uy + k0, uz + k0, -1, pole_s + k0);
+        size_t t = (size_t)(nth - 1) * nphi;
+        turns(h, exact, ux + t + o0, uy + t + o0, uz + t + o0, ux + t + k0, uy + t + k0, uz + t + k0, -1, pole_n + k0);
+    }
+    size_t nlat = (size_t)nr * nphi;
+    for (int i = 0; i < nth; i++) {
+        size_t o = (size_t)i * nphi;
+        const double *below = i == 0 ? pole_s : lo;
+        if (i == nth - 1) hi = pole_n;
+        else turns(nphi, exact, g.ux + o, g.uy + o, g.uz + o, g.ux + o + nphi, g.uy + o + nphi, g.uz + o + nphi, 1, hi);
+        const double *R b = below, *R a = hi, *R L = g.uL + o;
+        double *R c = chi + nlat + o;
+        EACH_K (int k = 0; k < nphi; k++) c[k] = (b[k] + a[k]) / (2 * L[k]);
+        double *tmp = lo; /* this layer's upper turns are the next one's lower */
+        lo = hi, hi = tmp;
     }
 }
 

@@ -1,89 +1,219 @@
-/* Forces: cubic springs and the paper's hydrostatic forces, plus the
- * surface area and enclosed volume of the same triangulation. */
+/* Fast forces: cubic springs and the paper's hydrostatic forces on the
+ * grid layout (grid.c), every loop at unit stride over a ring. They compute
+ * what reference.c states plainly, in another order of summation. */
 #include "activeshell.h"
 #include "internal.h"
 
 #include <math.h>
 #include <string.h>
 
-/* F = -K (|d| - l0)^3 d/|d| on the first end, the opposite on the second. */
-void as_spring_forces(const as_shell *s, const double *x, double *f)
+#define R restrict
+/* the loops below touch distinct rows; tell the vectoriser so */
+#define EACH_K _Pragma("GCC ivdep") for
+
+/* One force evaluation: the grid, and the poles kept apart. */
+typedef struct pass {
+    as_grid g;
+    double ps[3], pn[3]; /* pole positions */
+    double fs[3], fn[3]; /* pole forces */
+} pass;
+
+static void begin(as_shell *s, pass *P, const double *x)
 {
-    const int *sa = s->sa, *sb = s->sb;
-    const double *K = s->K, *l0 = s->l0;
-    for (int i = 0; i < s->ns; i++) {
-        const double *a = x + 3 * sa[i], *b = x + 3 * sb[i];
-        double dx = a[0] - b[0], dy = a[1] - b[1], dz = a[2] - b[2];
-        double L = sqrt(dx * dx + dy * dy + dz * dz);
-        double e = L - l0[i];
-        double c = -K[i] * e * e * e / L;
-        double *fa = f + 3 * sa[i], *fb = f + 3 * sb[i];
-        fa[0] += c * dx, fa[1] += c * dy, fa[2] += c * dz;
-        fb[0] -= c * dx, fb[1] -= c * dy, fb[2] -= c * dz;
+    as_grid_map(s, &P->g);
+    as_grid_pack(s, &P->g, x);
+    memcpy(P->ps, x + 3 * s->south, sizeof P->ps);
+    memcpy(P->pn, x + 3 * s->north, sizeof P->pn);
+    memset(P->fs, 0, sizeof P->fs);
+    memset(P->fn, 0, sizeof P->fn);
+    memset(P->g.FX, 0, 3 * (size_t)P->g.nr * P->g.W * sizeof(double));
+}
+
+/* Spring force on the first end, for d = second - first: K (L - l0)^3 / L. */
+static inline double spring_coef(double dx, double dy, double dz, double K, double l0)
+{
+    double L = sqrt(dx * dx + dy * dy + dz * dz), e = L - l0;
+    return K * e * e * e / L;
+}
+
+/* Latitudinal springs of ring j: (j,k) -> (j,k+1). */
+static void lat_springs(const as_shell *s, pass *P, int j)
+{
+    const as_grid *g = &P->g;
+    int nphi = g->nphi;
+    size_t o = (size_t)j * g->W;
+    const double *R X = g->X + o, *R Y = g->Y + o, *R Z = g->Z + o;
+    double *R FX = g->FX + o, *R FY = g->FY + o, *R FZ = g->FZ + o;
+    const double *R K = s->K + (size_t)j * nphi, *R l0 = s->l0 + (size_t)j * nphi;
+    double *R sx = g->tmp[0], *R sy = g->tmp[1], *R sz = g->tmp[2];
+    EACH_K (int k = 0; k < nphi; k++) {
+        double dx = X[k + 1] - X[k], dy = Y[k + 1] - Y[k], dz = Z[k + 1] - Z[k];
+        double c = spring_coef(dx, dy, dz, K[k], l0[k]);
+        sx[k] = c * dx, sy[k] = c * dy, sz[k] = c * dz;
+    }
+    /* vertex k is the first end of spring k and the second of spring k-1 */
+    FX[0] += sx[0] - sx[nphi - 1], FY[0] += sy[0] - sy[nphi - 1], FZ[0] += sz[0] - sz[nphi - 1];
+    EACH_K (int k = 1; k < nphi; k++) {
+        FX[k] += sx[k] - sx[k - 1];
+        FY[k] += sy[k] - sy[k - 1];
+        FZ[k] += sz[k] - sz[k - 1];
     }
 }
 
-double as_spring_energy(const as_shell *s, const double *x)
+/* Springs between a pole and its ring. The force on the pole is
+ * c (ring - pole) whichever end the pole is, and the ring gets minus it. */
+static void polar_springs(const as_shell *s, pass *P, int row, const double *pole, double *fpole, size_t sbase)
 {
-    double E = 0;
-    for (int i = 0; i < s->ns; i++) {
-        const double *a = x + 3 * s->sa[i], *b = x + 3 * s->sb[i];
-        double dx = a[0] - b[0], dy = a[1] - b[1], dz = a[2] - b[2];
-        double e = sqrt(dx * dx + dy * dy + dz * dz) - s->l0[i];
-        E += 0.25 * s->K[i] * e * e * e * e;
+    const as_grid *g = &P->g;
+    int nphi = g->nphi;
+    size_t o = (size_t)row * g->W;
+    const double *R X = g->X + o, *R Y = g->Y + o, *R Z = g->Z + o;
+    double *R FX = g->FX + o, *R FY = g->FY + o, *R FZ = g->FZ + o;
+    const double *R K = s->K + sbase, *R l0 = s->l0 + sbase;
+    double px = pole[0], py = pole[1], pz = pole[2], ax = 0, ay = 0, az = 0;
+    EACH_K (int k = 0; k < nphi; k++) {
+        double dx = X[k] - px, dy = Y[k] - py, dz = Z[k] - pz; /* pole -> ring */
+        double c = spring_coef(dx, dy, dz, K[k], l0[k]);
+        double fx = c * dx, fy = c * dy, fz = c * dz; /* on the pole, towards the ring */
+        FX[k] -= fx, FY[k] -= fy, FZ[k] -= fz;
+        ax += fx, ay += fy, az += fz;
     }
-    return E;
+    fpole[0] += ax, fpole[1] += ay, fpole[2] += az;
 }
 
-/* Area vector 0.5 (b - a) x (c - a). */
-static inline void area_vec(const double *a, const double *b, const double *c, double *n)
+/* Longitudinal springs between rings i-1 and i. */
+static void long_springs(const as_shell *s, pass *P, int i, size_t sbase)
 {
-    double u0 = b[0] - a[0], u1 = b[1] - a[1], u2 = b[2] - a[2];
-    double w0 = c[0] - a[0], w1 = c[1] - a[1], w2 = c[2] - a[2];
-    n[0] = 0.5 * (u1 * w2 - u2 * w1);
-    n[1] = 0.5 * (u2 * w0 - u0 * w2);
-    n[2] = 0.5 * (u0 * w1 - u1 * w0);
-}
-
-static inline void add3(double *f, double p, const double *n)
-{
-    f[0] += p * n[0], f[1] += p * n[1], f[2] += p * n[2];
-}
-
-static inline void quad_centre(const double *x, const int *q, double *c)
-{
-    for (int k = 0; k < 3; k++)
-        c[k] = 0.25 * (x[3 * q[0] + k] + x[3 * q[1] + k] + x[3 * q[2] + k] + x[3 * q[3] + k]);
-}
-
-/* Vertex l receives p times the full area vector of every triangle that
- * meets at it (paper eq. 1); a virtual triangle (two quad vertices and the
- * quad's centre) gives its area vector to its two real vertices. */
-void as_pressure_forces(const as_shell *s, const double *x, double p, double *f)
-{
-    if (p == 0) return;
-    double n[3], c[3];
-    for (int t = 0; t < s->ntri; t++) {
-        const int *v = s->tri + 3 * t;
-        area_vec(x + 3 * v[0], x + 3 * v[1], x + 3 * v[2], n);
-        add3(f + 3 * v[0], p, n), add3(f + 3 * v[1], p, n), add3(f + 3 * v[2], p, n);
-    }
-    for (int qi = 0; qi < s->nquad; qi++) {
-        const int *q = s->quad + 4 * qi;
-        quad_centre(x, q, c);
-        for (int e = 0; e < 4; e++) {
-            int a = q[e], b = q[(e + 1) & 3];
-            area_vec(x + 3 * a, x + 3 * b, c, n);
-            add3(f + 3 * a, p, n), add3(f + 3 * b, p, n);
-        }
+    const as_grid *g = &P->g;
+    size_t o0 = (size_t)(i - 1) * g->W, o1 = (size_t)i * g->W;
+    const double *R X0 = g->X + o0, *R Y0 = g->Y + o0, *R Z0 = g->Z + o0;
+    const double *R X1 = g->X + o1, *R Y1 = g->Y + o1, *R Z1 = g->Z + o1;
+    double *R FX0 = g->FX + o0, *R FY0 = g->FY + o0, *R FZ0 = g->FZ + o0;
+    double *R FX1 = g->FX + o1, *R FY1 = g->FY + o1, *R FZ1 = g->FZ + o1;
+    const double *R K = s->K + sbase, *R l0 = s->l0 + sbase;
+    EACH_K (int k = 0; k < g->nphi; k++) {
+        double dx = X1[k] - X0[k], dy = Y1[k] - Y0[k], dz = Z1[k] - Z0[k];
+        double c = spring_coef(dx, dy, dz, K[k], l0[k]);
+        FX0[k] += c * dx, FY0[k] += c * dy, FZ0[k] += c * dz;
+        FX1[k] -= c * dx, FY1[k] -= c * dy, FZ1[k] -= c * dz;
     }
 }
 
+static void springs(const as_shell *s, pass *P)
+{
+    int nr = P->g.nr, nphi = P->g.nphi;
+    size_t nlat = (size_t)nr * nphi;
+    for (int j = 0; j < nr; j++) lat_springs(s, P, j);
+    polar_springs(s, P, 0, P->ps, P->fs, nlat);
+    for (int i = 1; i < nr; i++) long_springs(s, P, i, nlat + (size_t)i * nphi);
+    polar_springs(s, P, nr - 1, P->pn, P->fn, nlat + (size_t)nr * nphi);
+}
+
+/* Quadrilaterals between rings j and j+1. With m the centre and primes
+ * measured from it, the virtual triangle (a, b, m) has area vector
+ * (b - a) x (m - a) / 2 = a' x b' / 2, and goes to a and b. */
+static void quads(pass *P, int j, double hp)
+{
+    const as_grid *g = &P->g;
+    int nphi = g->nphi;
+    size_t o0 = (size_t)j * g->W, o1 = (size_t)(j + 1) * g->W;
+    const double *R X0 = g->X + o0, *R Y0 = g->Y + o0, *R Z0 = g->Z + o0;
+    const double *R X1 = g->X + o1, *R Y1 = g->Y + o1, *R Z1 = g->Z + o1;
+    double *R FX0 = g->FX + o0, *R FY0 = g->FY + o0, *R FZ0 = g->FZ + o0;
+    double *R FX1 = g->FX + o1, *R FY1 = g->FY + o1, *R FZ1 = g->FZ + o1;
+    double *R bx = g->tmp[0], *R by = g->tmp[1], *R bz = g->tmp[2];
+    double *R cx = g->tmp[3], *R cy = g->tmp[4], *R cz = g->tmp[5];
+    EACH_K (int k = 0; k < nphi; k++) {
+        /* a = (j,k), b = (j,k+1), c = (j+1,k+1), d = (j+1,k) */
+        double mx = 0.25 * (X0[k] + X0[k + 1] + X1[k + 1] + X1[k]);
+        double my = 0.25 * (Y0[k] + Y0[k + 1] + Y1[k + 1] + Y1[k]);
+        double mz = 0.25 * (Z0[k] + Z0[k + 1] + Z1[k + 1] + Z1[k]);
+        double ax = X0[k] - mx, ay = Y0[k] - my, az = Z0[k] - mz;
+        double Bx = X0[k + 1] - mx, By = Y0[k + 1] - my, Bz = Z0[k + 1] - mz;
+        double Cx = X1[k + 1] - mx, Cy = Y1[k + 1] - my, Cz = Z1[k + 1] - mz;
+        double dx = X1[k] - mx, dy = Y1[k] - my, dz = Z1[k] - mz;
+        double abx = ay * Bz - az * By, aby = az * Bx - ax * Bz, abz = ax * By - ay * Bx;
+        double bcx = By * Cz - Bz * Cy, bcy = Bz * Cx - Bx * Cz, bcz = Bx * Cy - By * Cx;
+        double cdx = Cy * dz - Cz * dy, cdy = Cz * dx - Cx * dz, cdz = Cx * dy - Cy * dx;
+        double dax = dy * az - dz * ay, day = dz * ax - dx * az, daz = dx * ay - dy * ax;
+        FX0[k] += hp * (abx + dax), FY0[k] += hp * (aby + day), FZ0[k] += hp * (abz + daz);
+        FX1[k] += hp * (cdx + dax), FY1[k] += hp * (cdy + day), FZ1[k] += hp * (cdz + daz);
+        bx[k] = hp * (abx + bcx), by[k] = hp * (aby + bcy), bz[k] = hp * (abz + bcz);
+        cx[k] = hp * (bcx + cdx), cy[k] = hp * (bcy + cdy), cz[k] = hp * (bcz + cdz);
+    }
+    /* b and c of quad k are the vertices k+1 */
+    FX0[0] += bx[nphi - 1], FY0[0] += by[nphi - 1], FZ0[0] += bz[nphi - 1];
+    FX1[0] += cx[nphi - 1], FY1[0] += cy[nphi - 1], FZ1[0] += cz[nphi - 1];
+    EACH_K (int k = 1; k < nphi; k++) {
+        FX0[k] += bx[k - 1], FY0[k] += by[k - 1], FZ0[k] += bz[k - 1];
+        FX1[k] += cx[k - 1], FY1[k] += cy[k - 1], FZ1[k] += cz[k - 1];
+    }
+}
+
+/* Polar triangles (pole, (row,k), (row,k+1)), oriented by sign; the full
+ * area vector goes to all three vertices. */
+static void polar_tris(pass *P, int row, const double *pole, double *fpole, double hp)
+{
+    const as_grid *g = &P->g;
+    int nphi = g->nphi;
+    size_t o = (size_t)row * g->W;
+    const double *R X = g->X + o, *R Y = g->Y + o, *R Z = g->Z + o;
+    double *R FX = g->FX + o, *R FY = g->FY + o, *R FZ = g->FZ + o;
+    double *R nx = g->tmp[0], *R ny = g->tmp[1], *R nz = g->tmp[2];
+    double px = pole[0], py = pole[1], pz = pole[2], sx = 0, sy = 0, sz = 0;
+    EACH_K (int k = 0; k < nphi; k++) {
+        double ax = X[k] - px, ay = Y[k] - py, az = Z[k] - pz;
+        double bx = X[k + 1] - px, by = Y[k + 1] - py, bz = Z[k + 1] - pz;
+        double cx = hp * (ay * bz - az * by), cy = hp * (az * bx - ax * bz), cz = hp * (ax * by - ay * bx);
+        nx[k] = cx, ny[k] = cy, nz[k] = cz;
+        FX[k] += cx, FY[k] += cy, FZ[k] += cz;
+        sx += cx, sy += cy, sz += cz;
+    }
+    FX[0] += nx[nphi - 1], FY[0] += ny[nphi - 1], FZ[0] += nz[nphi - 1];
+    EACH_K (int k = 1; k < nphi; k++) FX[k] += nx[k - 1], FY[k] += ny[k - 1], FZ[k] += nz[k - 1];
+    fpole[0] += sx, fpole[1] += sy, fpole[2] += sz;
+}
+
+static void pressure(const as_shell *s, pass *P, double p)
+{
+    double hp = 0.5 * p;
+    for (int j = 0; j + 1 < P->g.nr; j++) quads(P, j, hp);
+    polar_tris(P, 0, P->ps, P->fs, hp * s->pole_sign[0]);
+    polar_tris(P, P->g.nr - 1, P->pn, P->fn, hp * s->pole_sign[1]);
+}
+
+/* Adds the grid's forces to f. */
+static void finish(as_shell *s, pass *P, double *f)
+{
+    double *tmp = s->scratch + 30 * (size_t)s->nv; /* clear of the integrators' use */
+    as_grid_unpack_forces(s, &P->g, P->fs, P->fn, tmp);
+    for (int i = 0, n = 3 * s->nv; i < n; i++) f[i] += tmp[i];
+}
+
+void as_spring_forces(as_shell *s, const double *x, double *f)
+{
+    pass P;
+    begin(s, &P, x);
+    springs(s, &P);
+    finish(s, &P, f);
+}
+
+void as_pressure_forces(as_shell *s, const double *x, double p, double *f)
+{
+    pass P;
+    begin(s, &P, x);
+    pressure(s, &P, p);
+    finish(s, &P, f);
+}
+
+/* Total force, written (not added) into f. */
 void as_eval_forces(as_shell *s, const double *x, double *f)
 {
-    memset(f, 0, 3 * (size_t)s->nv * sizeof(double));
-    as_spring_forces(s, x, f);
-    as_pressure_forces(s, x, s->pressure, f);
+    pass P;
+    begin(s, &P, x);
+    springs(s, &P);
+    if (s->pressure != 0) pressure(s, &P, s->pressure);
+    as_grid_unpack_forces(s, &P.g, P.fs, P.fn, f);
     s->force_evals++;
 }
 
@@ -97,44 +227,4 @@ void as_forces(as_shell *s)
     s->f_geom = s->geom_version;
     s->f_kver = s->k_version;
     s->f_p = s->pressure;
-}
-
-/* Sum of |a| and of a . r_a / 3 over all 1512 triangles: area and volume. */
-static void area_volume(const as_shell *s, double *A, double *V)
-{
-    const double *x = s->x;
-    double n[3], c[3], area = 0, vol = 0;
-    for (int t = 0; t < s->ntri; t++) {
-        const int *v = s->tri + 3 * t;
-        const double *a = x + 3 * v[0];
-        area_vec(a, x + 3 * v[1], x + 3 * v[2], n);
-        area += sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-        vol += (n[0] * a[0] + n[1] * a[1] + n[2] * a[2]) / 3;
-    }
-    for (int qi = 0; qi < s->nquad; qi++) {
-        const int *q = s->quad + 4 * qi;
-        quad_centre(x, q, c);
-        for (int e = 0; e < 4; e++) {
-            const double *a = x + 3 * q[e];
-            area_vec(a, x + 3 * q[(e + 1) & 3], c, n);
-            area += sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-            vol += (n[0] * a[0] + n[1] * a[1] + n[2] * a[2]) / 3;
-        }
-    }
-    *A = area;
-    *V = vol;
-}
-
-double as_area(const as_shell *s)
-{
-    double A, V;
-    area_volume(s, &A, &V);
-    return A;
-}
-
-double as_volume(const as_shell *s)
-{
-    double A, V;
-    area_volume(s, &A, &V);
-    return V;
 }

@@ -1,6 +1,7 @@
-/* Fixed-step integrators of m dv/dt = -zeta v + F(r). Each advances s->x
- * and s->v by one step of s->dyn.dt. For AS_INT_EXP (the paper's scheme)
- * s->v holds the half-step velocity v(n - 1/2), as in the supplement. */
+/* Fixed-step integrators of m dv/dt = -zeta v + F(r), written once for a
+ * generic system (as_ode) and applied to the shell through a view of its
+ * state and force cache. For AS_INT_EXP (the paper's scheme) v holds the
+ * half-step velocity v(n - 1/2), as in the supplement. */
 #include "activeshell.h"
 #include "internal.h"
 
@@ -8,7 +9,8 @@
 #include <stdio.h>
 #include <string.h>
 
-static const char *names[AS_INT_COUNT] = {"exp", "verlet", "euler", "gjf", "rk4"};
+static const char *names[AS_INT_COUNT] = {"exp", "verlet", "euler", "gjf", "rk4", "bs32", "dopri5"};
+static const int orders[AS_INT_COUNT] = {2, 2, 1, 2, 4, 3, 5};
 
 const char *as_integrator_name(int i)
 {
@@ -22,6 +24,16 @@ int as_integrator_from_name(const char *name)
     return -1;
 }
 
+int as_integrator_order(int i)
+{
+    return i >= 0 && i < AS_INT_COUNT ? orders[i] : 0;
+}
+
+int as_integrator_adaptive(int i)
+{
+    return i == AS_INT_BS32 || i == AS_INT_DOPRI5;
+}
+
 int as_set_integrator(as_shell *s, int i)
 {
     if (i < 0 || i >= AS_INT_COUNT) {
@@ -32,134 +44,229 @@ int as_set_integrator(as_shell *s, int i)
     return AS_OK;
 }
 
-/* Paper, supplement eq. 5 and 6. */
-static void step_exp(as_shell *s)
+/* ---- the steppers, on a generic system ---- */
+
+static void eval(as_ode *o, const double *x, double *f)
 {
-    const double dt = s->dyn.dt, m = s->dyn.m;
-    const double e1 = exp(-s->dyn.zeta * dt), e2 = exp(-0.5 * s->dyn.zeta * dt) * dt / m;
-    as_forces(s);
-    double *x = s->x, *v = s->v;
-    const double *f = s->f;
-    for (int i = 0, n = 3 * s->nv; i < n; i++) {
-        v[i] = v[i] * e1 + e2 * f[i];
-        x[i] += dt * v[i];
-    }
+    o->force(o->ud, x, f);
+    o->force_evals++;
 }
 
-/* Semi-implicit Euler: v += dt (F - zeta v)/m; x += dt v. */
-static void step_euler(as_shell *s)
+/* F at the current positions, from the cache when it is valid. */
+static const double *force_now(as_ode *o)
 {
-    const double dt = s->dyn.dt, m = s->dyn.m, z = s->dyn.zeta;
-    as_forces(s);
-    double *x = s->x, *v = s->v;
-    const double *f = s->f;
-    for (int i = 0, n = 3 * s->nv; i < n; i++) {
-        v[i] += dt * (f[i] - z * v[i]) / m;
-        x[i] += dt * v[i];
+    if (!o->f_valid) {
+        eval(o, o->x, o->f);
+        o->f_valid = 1;
     }
+    return o->f;
+}
+
+/* Paper, supplement eq. 5 and 6, for a step h after steps of hv (the step
+ * that v's half-step refers to). For h != hv (a step cut short by event
+ * location) the same scheme is taken in its kick-drift-kick form: v is
+ * first brought to the full step with F(r_n), then the step of h ends with
+ * the full-step velocity v(t + h) (as_advance turns it back into a
+ * half-step one with the force that holds after the switch). */
+static void step_exp(as_ode *o, double h, double hv)
+{
+    const double m = o->m, z = o->zeta;
+    const double *f = force_now(o);
+    double *x = o->x, *v = o->v;
+    int n = o->n;
+    if (h == hv) {
+        const double e1 = exp(-z * h), e2 = exp(-0.5 * z * h) * h / m;
+        for (int i = 0; i < n; i++) {
+            v[i] = v[i] * e1 + e2 * f[i];
+            x[i] += h * v[i];
+        }
+        o->f_valid = 0;
+        return;
+    }
+    const double ea = exp(-0.5 * z * hv), eh = exp(-0.5 * z * h);
+    for (int i = 0; i < n; i++) {
+        double vfull = ea * v[i] + 0.5 * hv * f[i] / m;
+        v[i] = eh * (vfull + 0.5 * h * f[i] / m);
+        x[i] += h * v[i];
+    }
+    eval(o, x, o->f);
+    o->f_valid = 1;
+    for (int i = 0; i < n; i++) v[i] = eh * v[i] + 0.5 * h * o->f[i] / m;
+}
+
+/* Semi-implicit Euler: v += h (F - zeta v)/m; x += h v. */
+static void step_euler(as_ode *o, double h)
+{
+    const double m = o->m, z = o->zeta;
+    const double *f = force_now(o);
+    double *x = o->x, *v = o->v;
+    for (int i = 0; i < o->n; i++) {
+        v[i] += h * (f[i] - z * v[i]) / m;
+        x[i] += h * v[i];
+    }
+    o->f_valid = 0;
 }
 
 /* Velocity Verlet with friction treated by the trapezoidal rule in the
- * velocity update (explicit in positions). */
-static void step_verlet(as_shell *s)
+ * velocity update (explicit in positions). F at the new positions stays
+ * cached for the next step: one force evaluation per step. */
+static void step_verlet(as_ode *o, double h)
 {
-    const double dt = s->dyn.dt, m = s->dyn.m, z = s->dyn.zeta;
-    as_forces(s);
-    double *x = s->x, *v = s->v, *f = s->f;
-    int n = 3 * s->nv;
+    const double m = o->m, z = o->zeta;
+    const double *f = force_now(o);
+    double *x = o->x, *v = o->v;
+    int n = o->n;
     for (int i = 0; i < n; i++) {
         double a = (f[i] - z * v[i]) / m;
-        v[i] += 0.5 * dt * a;
-        x[i] += dt * v[i];
+        v[i] += 0.5 * h * a;
+        x[i] += h * v[i];
     }
-    s->geom_version++;
-    as_forces(s);
-    const double c = 1.0 / (1.0 + 0.5 * dt * z / m);
-    for (int i = 0; i < n; i++) v[i] = (v[i] + 0.5 * dt * f[i] / m) * c;
+    eval(o, x, o->f);
+    const double c = 1.0 / (1.0 + 0.5 * h * z / m);
+    for (int i = 0; i < n; i++) v[i] = (v[i] + 0.5 * h * o->f[i] / m) * c;
 }
 
-/* Gronbech-Jensen & Farago (Mol. Phys. 111, 983, 2013), no noise. */
-static void step_gjf(as_shell *s)
+/* Gronbech-Jensen & Farago (Mol. Phys. 111, 983, 2013), no noise; one
+ * force evaluation per step as for Verlet. */
+static void step_gjf(as_ode *o, double h)
 {
-    const double dt = s->dyn.dt, m = s->dyn.m, z = s->dyn.zeta;
-    const double b = 1.0 / (1.0 + z * dt / (2 * m)), a = (1.0 - z * dt / (2 * m)) * b;
-    as_forces(s);
-    double *x = s->x, *v = s->v, *f = s->f, *fo = s->scratch;
-    int n = 3 * s->nv;
+    const double m = o->m, z = o->zeta;
+    const double b = 1.0 / (1.0 + z * h / (2 * m)), a = (1.0 - z * h / (2 * m)) * b;
+    const double *f = force_now(o);
+    double *x = o->x, *v = o->v, *fo = o->work;
+    int n = o->n;
     for (int i = 0; i < n; i++) {
         fo[i] = f[i];
-        x[i] += b * dt * v[i] + b * dt * dt / (2 * m) * f[i];
+        x[i] += b * h * v[i] + b * h * h / (2 * m) * f[i];
     }
-    s->geom_version++;
-    as_forces(s);
-    for (int i = 0; i < n; i++) v[i] = a * v[i] + dt / (2 * m) * (a * fo[i] + f[i]);
+    eval(o, x, o->f);
+    for (int i = 0; i < n; i++) v[i] = a * v[i] + h / (2 * m) * (a * fo[i] + o->f[i]);
 }
 
-/* Classic RK4 on (x, v); four force evaluations per step. */
-static void step_rk4(as_shell *s)
+/* Classic RK4 on (x, v); four force evaluations per step (the first from
+ * the cache when it is valid). */
+static void step_rk4(as_ode *o, double h)
 {
-    const double dt = s->dyn.dt, m = s->dyn.m, z = s->dyn.zeta;
-    int n = 3 * s->nv;
-    double *x = s->x, *v = s->v;
-    double *xs = s->scratch, *kx = xs + n, *kv = kx + n, *ax = kv + n, *av = ax + n, *ft = av + n;
+    const double m = o->m, z = o->zeta;
+    int n = o->n;
+    double *x = o->x, *v = o->v;
+    double *xs = o->work, *kx = xs + n, *kv = kx + n, *ax = kv + n, *av = ax + n, *ft = av + n;
     static const double c[4] = {0, 0.5, 0.5, 1}, w[4] = {1.0 / 6, 1.0 / 3, 1.0 / 3, 1.0 / 6};
     memset(ax, 0, 2 * (size_t)n * sizeof(double));
     for (int st = 0; st < 4; st++) {
-        const double *px = x, *pv = v;
+        const double *pv = v, *fs;
         if (st) {
             for (int i = 0; i < n; i++) {
-                xs[i] = x[i] + c[st] * dt * kx[i];
-                kx[i] = v[i] + c[st] * dt * kv[i]; /* velocity at the stage */
+                xs[i] = x[i] + c[st] * h * kx[i];
+                kx[i] = v[i] + c[st] * h * kv[i]; /* velocity at the stage */
             }
-            px = xs;
             pv = kx;
+            eval(o, xs, ft);
+            fs = ft;
+        } else {
+            fs = force_now(o);
         }
-        as_eval_forces(s, px, ft);
         for (int i = 0; i < n; i++) {
             double vel = pv[i];
-            kv[i] = (ft[i] - z * vel) / m;
+            kv[i] = (fs[i] - z * vel) / m;
             kx[i] = vel;
             ax[i] += w[st] * kx[i];
             av[i] += w[st] * kv[i];
         }
     }
     for (int i = 0; i < n; i++) {
-        x[i] += dt * ax[i];
-        v[i] += dt * av[i];
+        x[i] += h * ax[i];
+        v[i] += h * av[i];
+    }
+    o->f_valid = 0;
+}
+
+static void fixed_step(as_ode *o, int integrator, double h, double hv)
+{
+    switch (integrator) {
+    case AS_INT_EXP: step_exp(o, h, hv); break;
+    case AS_INT_VERLET: step_verlet(o, h); break;
+    case AS_INT_EULER: step_euler(o, h); break;
+    case AS_INT_GJF: step_gjf(o, h); break;
+    case AS_INT_RK4: step_rk4(o, h); break;
     }
 }
 
-static void (*const steppers[AS_INT_COUNT])(as_shell *) = {step_exp, step_verlet, step_euler,
-                                                            step_gjf, step_rk4};
-
-/* One step, then a finiteness check on the new state. */
-int as_step(as_shell *s)
+int as_ode_step(as_ode *o, int integrator, double h)
 {
-    s->in_step = 1;
-    steppers[s->dyn.integrator](s);
+    if (integrator < 0 || integrator >= AS_INT_COUNT || as_integrator_adaptive(integrator)) return AS_EINVAL;
+    fixed_step(o, integrator, h, h);
+    o->t += h;
+    double sum = 0;
+    for (int i = 0; i < o->n; i++) sum += o->x[i] * o->x[i] + o->v[i] * o->v[i];
+    return isfinite(sum) ? AS_OK : AS_EDIVERGED;
+}
+
+/* ---- the shell as a system ---- */
+
+static void shell_force(void *ud, const double *x, double *f)
+{
+    as_eval_forces(ud, x, f);
+}
+
+as_ode as_shell_ode(as_shell *s)
+{
+    as_forces(s);
+    as_ode o = {3 * s->nv, s->dyn.m, s->dyn.zeta, s->t, s->x, s->v, s->f, 1, shell_force, s, s->scratch, 0};
+    return o;
+}
+
+void as_shell_ode_sync(as_shell *s, const as_ode *o)
+{
     s->geom_version++;
-    s->t += s->dyn.dt;
-    s->step++;
-    s->in_step = 0;
+    s->f_valid = o->f_valid;
+    s->f_geom = s->geom_version;
+    s->f_kver = s->k_version;
+    s->f_p = s->pressure;
+    s->t = o->t;
+}
+
+int as_check_state(as_shell *s)
+{
     double sum = 0;
     const double *x = s->x, *v = s->v;
     for (int i = 0, n = 3 * s->nv; i < n; i++) sum += x[i] * x[i] + v[i] * v[i];
-    if (!isfinite(sum) || sum > s->runaway_length * s->runaway_length * s->nv) {
-        s->div_vertex = -1;
-        for (int i = 0; i < s->nv && s->div_vertex < 0; i++)
-            for (int k = 0; k < 3; k++)
-                if (!isfinite(x[3 * i + k]) || !isfinite(v[3 * i + k]) ||
-                    fabs(x[3 * i + k]) > s->runaway_length) {
-                    s->div_vertex = i;
-                    break;
-                }
-        int n = snprintf(s->err, sizeof s->err,
-                         "diverged at t=%.6g (step %ld) near vertex %d: non-finite or runaway state with dt=%g",
-                         s->t, s->step, s->div_vertex + 1, s->dyn.dt);
-        if (isfinite(s->dt_hint) && n > 0 && (size_t)n < sizeof s->err)
-            snprintf(s->err + n, sizeof s->err - n, "; try dt below %.3g (linear estimate from the stiffest spring)",
-                     s->dt_hint);
-        return AS_EDIVERGED;
+    if (isfinite(sum) && sum <= s->runaway_length * s->runaway_length * s->nv) return AS_OK;
+    s->div_vertex = -1;
+    for (int i = 0; i < s->nv && s->div_vertex < 0; i++)
+        for (int k = 0; k < 3; k++)
+            if (!isfinite(x[3 * i + k]) || !isfinite(v[3 * i + k]) || fabs(x[3 * i + k]) > s->runaway_length) {
+                s->div_vertex = i;
+                break;
+            }
+    int n = snprintf(s->err, sizeof s->err,
+                     "diverged at t=%.6g (step %ld) near vertex %d: non-finite or runaway state with dt=%g", s->t,
+                     s->step, s->div_vertex + 1, s->dyn.dt);
+    if (isfinite(s->dt_hint) && n > 0 && (size_t)n < sizeof s->err)
+        snprintf(s->err + n, sizeof s->err - n, "; try dt below %.3g (linear estimate from the stiffest spring)",
+                 s->dt_hint);
+    return AS_EDIVERGED;
+}
+
+int as_step_dt(as_shell *s, double h)
+{
+    if (as_integrator_adaptive(s->dyn.integrator)) {
+        snprintf(s->err, sizeof s->err, "as_step_dt: %s chooses its own steps", names[s->dyn.integrator]);
+        return AS_EINVAL;
     }
-    return AS_OK;
+    s->in_step = 1;
+    as_ode o = as_shell_ode(s);
+    fixed_step(&o, s->dyn.integrator, h, s->dyn.dt);
+    o.t += h;
+    as_shell_ode_sync(s, &o);
+    s->step++;
+    s->in_step = 0;
+    return as_check_state(s);
+}
+
+/* One step of the selected method, then a finiteness check. */
+int as_step(as_shell *s)
+{
+    if (as_integrator_adaptive(s->dyn.integrator)) return as_advance(s, INFINITY);
+    return as_step_dt(s, s->dyn.dt);
 }

@@ -14,4 +14,24 @@ void as_eval_forces(as_shell *s, const double *x, double *f);
 
 double as_now(void); /* monotonic wall clock, seconds */
 
+/* The grid layout of the fast kernels (grid.c). Rows are rings (0 next to
+ * the south pole), W = nphi + 1 columns with a ghost column. */
+typedef struct as_grid {
+    int nr, nphi, W;
+    double *X, *Y, *Z;      /* positions, nr rows of W */
+    double *FX, *FY, *FZ;   /* forces, nr rows of W */
+    double *ux, *uy, *uz, *uL; /* longitudinal unit tangents and lengths, ntheta layers of nphi */
+    double *tmp[8];         /* per-row temporaries of 3 W */
+} as_grid;
+size_t as_grid_doubles(int nrings, int nphi, int ntheta);
+void as_grid_map(as_shell *s, as_grid *g);
+void as_grid_pack(const as_shell *s, const as_grid *g, const double *x);
+void as_grid_unpack_forces(const as_shell *s, const as_grid *g, const double *fs, const double *fn, double *f);
+
+/* Straightforward scalar versions (reference.c): the physics stated
+ * plainly, the fast kernels' test oracle and the benchmark's baseline. */
+void as_spring_forces_ref(const as_shell *s, const double *x, double *f);
+void as_pressure_forces_ref(const as_shell *s, const double *x, double p, double *f);
+void as_curvature_ref(const as_shell *s, const double *x, int exact, double *chi);
+
 #endif

@@ -13,6 +13,7 @@
 
 #define SHELL_MT "activeshell.shell"
 #define VIEW_MT "activeshell.view"
+#define STATS_MT "activeshell.runstats"
 
 /* The userdata of a shell. L and self are set while a run is in progress so
  * that hooks can call back into the running thread with the shell. */
@@ -221,51 +222,64 @@ static as_trigger *combine(as_trigger *acc, as_trigger *t, int kind)
     return c;
 }
 
-static as_trigger *parse_trigger(lua_State *L, lshell *ls, int t);
+/* Two passes: a dry one (dry = 1) raises any error before anything is
+ * allocated, so that a bad trigger table leaks nothing; the second builds. */
+static as_trigger *parse_pass(lua_State *L, lshell *ls, int t, int dry);
 
 /* Parses a list of trigger tables at stack index t and combines them. */
-static as_trigger *parse_list(lua_State *L, lshell *ls, int t, int kind)
+static as_trigger *parse_list(lua_State *L, lshell *ls, int t, int kind, int dry)
 {
     as_trigger *acc = NULL;
     luaL_checktype(L, t, LUA_TTABLE);
     for (lua_Integer i = 1, n = luaL_len(L, t); i <= n; i++) {
         lua_geti(L, t, i);
-        as_trigger *x = parse_trigger(L, ls, lua_gettop(L));
+        as_trigger *x = parse_pass(L, ls, lua_gettop(L), dry);
         lua_pop(L, 1);
-        acc = combine(acc, x, kind);
+        if (!dry) acc = combine(acc, x, kind);
     }
+    if (dry) return NULL;
     return acc ? acc : as_trigger_new(kind == AS_TRIG_AND ? AS_TRIG_ALWAYS : AS_TRIG_NOT);
 }
 
-static as_trigger *parse_trigger(lua_State *L, lshell *ls, int t)
+static as_trigger *parse_pass(lua_State *L, lshell *ls, int t, int dry)
 {
     as_trigger *acc = NULL, *x;
     if (lua_type(L, t) != LUA_TTABLE) luaL_error(L, "trigger must be a table (got %s)", luaL_typename(L, t));
     double v;
     if (!isnan(v = opt_field_num(L, t, "every", NAN))) {
-        if (v < 1 || v != floor(v)) luaL_error(L, "trigger 'every' must be a positive integer (got %f)", v);
-        x = as_trigger_new(AS_TRIG_EVERY);
-        x->n = (long)v;
-        x->phase = (long)opt_field_num(L, t, "phase", 0);
-        acc = combine(acc, x, AS_TRIG_AND);
+        /* bounded: a double beyond the range of long does not convert */
+        if (v < 1 || v != floor(v) || v > 0x1p62) luaL_error(L, "trigger 'every' must be a positive integer (got %f)", v);
+        double phase = opt_field_num(L, t, "phase", 0);
+        if (phase != floor(phase) || fabs(phase) > 0x1p62) luaL_error(L, "trigger 'phase' must be an integer (got %f)", phase);
+        if (!dry) {
+            x = as_trigger_new(AS_TRIG_EVERY);
+            x->n = (long)v;
+            x->phase = (long)phase;
+            acc = combine(acc, x, AS_TRIG_AND);
+        }
     }
     if (!isnan(v = opt_field_num(L, t, "period", NAN))) {
-        x = as_trigger_new(AS_TRIG_PERIOD);
-        x->period = check_positive(L, v, "trigger 'period'");
-        x->t0 = opt_field_num(L, t, "t0", ls->s->t);
-        acc = combine(acc, x, AS_TRIG_AND);
+        double period = check_positive(L, v, "trigger 'period'"), t0 = opt_field_num(L, t, "t0", ls->s->t);
+        if (!dry) {
+            x = as_trigger_new(AS_TRIG_PERIOD);
+            x->period = period;
+            x->t0 = t0;
+            acc = combine(acc, x, AS_TRIG_AND);
+        }
     }
     static const char *const times[] = {"at", "after", "before"};
     static const int kinds[] = {AS_TRIG_AT, AS_TRIG_AFTER, AS_TRIG_BEFORE};
     for (int i = 0; i < 3; i++) {
         v = opt_field_num(L, t, times[i], NAN);
-        if (isnan(v)) continue;
+        if (isnan(v) || dry) continue;
         x = as_trigger_new(kinds[i]);
         x->t0 = v;
         acc = combine(acc, x, AS_TRIG_AND);
     }
     if (lua_getfield(L, t, "when") != LUA_TNIL) {
         if (!lua_isfunction(L, -1)) luaL_error(L, "trigger 'when' must be a function (got %s)", luaL_typename(L, -1));
+    }
+    if (!dry && !lua_isnil(L, -1)) {
         x = as_trigger_new(AS_TRIG_PREDICATE);
         x->pred = pred_tramp;
         x->pred_ud = new_callback(L, ls, lua_gettop(L), "trigger predicate");
@@ -276,17 +290,23 @@ static as_trigger *parse_trigger(lua_State *L, lshell *ls, int t)
     static const int lk[] = {AS_TRIG_AND, AS_TRIG_OR, AS_TRIG_OR};
     for (int i = 0; i < 3; i++) {
         if (lua_getfield(L, t, lists[i]) != LUA_TNIL) {
-            x = parse_list(L, ls, lua_gettop(L), lk[i]);
-            if (i == 2) {
+            x = parse_list(L, ls, lua_gettop(L), lk[i], dry);
+            if (i == 2 && !dry) {
                 as_trigger *n = as_trigger_new(AS_TRIG_NOT);
                 n->a = x;
                 x = n;
             }
-            acc = combine(acc, x, AS_TRIG_AND);
+            if (!dry) acc = combine(acc, x, AS_TRIG_AND);
         }
         lua_pop(L, 1);
     }
     return acc;
+}
+
+static as_trigger *parse_trigger(lua_State *L, lshell *ls, int t)
+{
+    parse_pass(L, ls, t, 1);
+    return parse_pass(L, ls, t, 0);
 }
 
 /* Predicate callbacks inside a trigger hold registry refs; free them. */
@@ -563,7 +583,7 @@ static int l_spectrum(lua_State *L)
     if (kind == AS_LONG) {
         lua_createtable(L, nth, 0);
         for (int i = 0; i < nth; i++) {
-            lua_pushnumber(L, chi[s->nrings * nphi + (at - 1) * nth + i]);
+            lua_pushnumber(L, chi[as_spring_id(s, AS_LONG, (int)at - 1, i)]);
             lua_rawseti(L, -2, i + 1);
         }
     } else {
@@ -603,7 +623,14 @@ static int do_run(lua_State *L, lshell *ls, const as_run_def *def)
         return luaL_error(L, "%s", ls->s->err);
     }
     lua_pushstring(L, as_stop_name(st.reason));
-    lua_createtable(L, 0, 6);
+    lua_createtable(L, 0, 9);
+    luaL_setmetatable(L, STATS_MT);
+    lua_pushnumber(L, ls->s->t);
+    lua_setfield(L, -2, "t");
+    lua_pushnumber(L, as_area(ls->s));
+    lua_setfield(L, -2, "A");
+    lua_pushnumber(L, as_aspect(ls->s));
+    lua_setfield(L, -2, "AR");
     lua_pushinteger(L, st.steps);
     lua_setfield(L, -2, "steps");
     lua_pushinteger(L, st.force_evals);
@@ -988,10 +1015,36 @@ int as_lua_push_shell(lua_State *L, as_shell *s)
     return 1;
 }
 
-static const luaL_Reg module_fns[] = {{"globe", l_globe}, {"interrupt", l_set_interrupt}, {NULL, NULL}};
+/* shell.now() : monotonic wall clock in seconds */
+static int l_now(lua_State *L)
+{
+    lua_pushnumber(L, as_now());
+    return 1;
+}
+
+static const luaL_Reg module_fns[] = {{"globe", l_globe}, {"interrupt", l_set_interrupt}, {"now", l_now}, {NULL, NULL}};
+
+/* A run's statistics print as where the shell stands (REPL echo). */
+static int l_stats_tostring(lua_State *L)
+{
+    luaL_checktype(L, 1, LUA_TTABLE);
+    lua_getfield(L, 1, "t");
+    lua_getfield(L, 1, "steps");
+    lua_getfield(L, 1, "A");
+    lua_getfield(L, 1, "AR");
+    lua_getfield(L, 1, "wall_s");
+    lua_pushfstring(L, "t=%f after %d steps, A=%f, D/2R=%f (%f s)", lua_tonumber(L, -5),
+                    (int)lua_tointeger(L, -4), lua_tonumber(L, -3), lua_tonumber(L, -2), lua_tonumber(L, -1));
+    return 1;
+}
 
 int luaopen_activeshell_core(lua_State *L)
 {
+    luaL_newmetatable(L, STATS_MT);
+    lua_pushcfunction(L, l_stats_tostring);
+    lua_setfield(L, -2, "__tostring");
+    lua_pop(L, 1);
+
     luaL_newmetatable(L, SHELL_MT);
     lua_pushcfunction(L, l_index);
     lua_setfield(L, -2, "__index");

@@ -88,6 +88,8 @@ static void set_paths(lua_State *L, const char *argv0)
         n = (ssize_t)strlen(exe);
     }
     exe[n] = 0;
+    lua_pushstring(L, exe); /* sweeps start their workers with this program */
+    lua_setglobal(L, "ACTIVESHELL_PROGRAM");
     char *slash = strrchr(exe, '/');
     if (slash) *slash = 0;
     else snprintf(exe, sizeof exe, ".");

@@ -33,9 +33,23 @@ static int lat_spring(const as_shell *s, int j, int k)
     return j * s->globe.nphi + ((k % s->globe.nphi) + s->globe.nphi) % s->globe.nphi;
 }
 
+/* Longitudinal springs are numbered layer by layer (position i from the
+ * south pole, then meridian k), so that a layer is contiguous for the fast
+ * kernels. */
 static int long_spring(const as_shell *s, int k, int i)
 {
-    return s->nrings * s->globe.nphi + k * s->globe.ntheta + i;
+    return s->nrings * s->globe.nphi + i * s->globe.nphi + k;
+}
+
+int as_spring_id(const as_shell *s, int kind, int circle, int index)
+{
+    if (kind == AS_LAT) {
+        if (circle < 0 || circle >= s->nrings || index < 0 || index >= s->globe.nphi) return -1;
+        return lat_spring(s, circle, index);
+    }
+    if (kind != AS_LONG || circle < 0 || circle >= s->globe.nphi || index < 0 || index >= s->globe.ntheta)
+        return -1;
+    return long_spring(s, circle, index);
 }
 
 static int validate(const as_globe_def *d, char *err, size_t errlen)
@@ -111,6 +125,7 @@ int as_globe(as_shell **out, const as_globe_def *def, char *err, size_t errlen)
     s->f = xcalloc(nv3, sizeof(double), &fail);
     s->x0 = xcalloc(nv3, sizeof(double), &fail);
     s->scratch = xcalloc(12 * nv3, sizeof(double), &fail);
+    s->work = xcalloc(as_grid_doubles(nr, nphi, nth), sizeof(double), &fail);
     s->sa = xcalloc(ns, sizeof(int), &fail);
     s->sb = xcalloc(ns, sizeof(int), &fail);
     s->kind = xcalloc(ns, 1, &fail);
@@ -158,7 +173,7 @@ int as_globe(as_shell **out, const as_globe_def *def, char *err, size_t errlen)
             s->circle[i] = j;
             s->index[i] = k;
         }
-    /* Longitudinal springs, meridian by meridian from the south pole. */
+    /* Longitudinal springs along each meridian from the south pole. */
     for (int k = 0; k < nphi; k++)
         for (int i = 0; i < nth; i++) {
             int sp = long_spring(s, k, i);
@@ -193,6 +208,9 @@ int as_globe(as_shell **out, const as_globe_def *def, char *err, size_t errlen)
         t[0] = s->north, t[1] = vid(s, nr - 1, k), t[2] = vid(s, nr - 1, k + 1);
         orient_outward(x, t);
     }
+    /* +1 where (pole, ring k, ring k+1) is outward, -1 where it was swapped */
+    s->pole_sign[0] = s->tri[1] == vid(s, 0, 0) ? 1 : -1;
+    s->pole_sign[1] = s->tri[3 * nphi + 1] == vid(s, nr - 1, 0) ? 1 : -1;
 
     /* Curvature loops: each latitude ring, then the great circles made of
      * meridian k (south to north) and meridian k + nphi/2 (north to south). */
@@ -247,7 +265,7 @@ void as_free(as_shell *s)
 {
     if (!s) return;
     free_hooks(s);
-    free(s->x), free(s->v), free(s->f), free(s->x0), free(s->scratch);
+    free(s->x), free(s->v), free(s->f), free(s->x0), free(s->scratch), free(s->work);
     free(s->sa), free(s->sb), free(s->kind), free(s->circle), free(s->index);
     free(s->K), free(s->K0), free(s->l0);
     for (int q = 0; q < AS_Q_COUNT; q++) free(s->q[q]);

@@ -7,6 +7,8 @@
 #include "lua_shell.h"
 
 #include <editline/readline.h>
+#include <errno.h>
+#include <sys/select.h>
 #include <lauxlib.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -27,23 +29,51 @@ static int incomplete(lua_State *L, int status)
     return 0;
 }
 
-/* Reads one line; returns NULL at end of input. A Ctrl-C at the prompt
- * gives back an empty line. */
-static char *read_line(const char *prompt, int *eof)
+/* Reads one line with libedit's callback interface, so that a Ctrl-C at
+ * the prompt (select() interrupted by the signal) drops the line typed so
+ * far and gives back an empty one. Returns NULL at end of input. */
+static char *got_line;
+static int line_ready;
+
+static void on_line(char *line)
 {
-    as_interrupted = 0;
-    as_last_signal = 0;
-    char *line = readline(prompt);
+    got_line = line;
+    line_ready = 1;
+    rl_callback_handler_remove();
+}
+
+static char *read_line(lua_State *L, const char *prompt, int *eof)
+{
     *eof = 0;
-    if (!line) {
-        if (as_last_signal == SIGINT) {
-            as_last_signal = 0;
-            fputc('\n', stdout);
-            return strdup("");
+    line_ready = 0;
+    got_line = NULL;
+    rl_callback_handler_install(prompt, on_line);
+    while (!line_ready) {
+        fd_set fds;
+        FD_ZERO(&fds);
+        FD_SET(0, &fds);
+        int r = select(1, &fds, NULL, NULL, NULL);
+        if (r < 0 && errno == EINTR) {
+            if (as_last_signal == SIGINT) {
+                as_last_signal = 0;
+                as_interrupted = 0;
+                lua_sethook(L, NULL, 0, 0); /* armed by the signal; nothing to stop */
+                rl_callback_handler_remove();
+                fputs("^C\n", stdout);
+                fflush(stdout);
+                return strdup("");
+            }
+            continue;
         }
-        *eof = 1;
+        if (r < 0) break;
+        rl_callback_read_char();
     }
-    return line;
+    if (!line_ready || !got_line) {
+        if (!line_ready) rl_callback_handler_remove();
+        *eof = 1;
+        return NULL;
+    }
+    return got_line;
 }
 
 /* Compiles buf, first as an expression to echo, then as statements. */
@@ -75,7 +105,7 @@ int as_repl(lua_State *L)
     read_history(NULL);
     for (;;) {
         int eof;
-        char *line = read_line("> ", &eof);
+        char *line = read_line(L, "> ", &eof);
         if (eof) break;
         if (!*line) {
             free(line);
@@ -84,8 +114,8 @@ int as_repl(lua_State *L)
         char *chunk = strdup(line);
         int status = load_chunk(L, chunk);
         while (incomplete(L, status)) {
-            char *more = read_line(">> ", &eof);
-            if (eof || !more || !*more) { /* Ctrl-C or Ctrl-D abandons the chunk */
+            char *more = read_line(L, ">> ", &eof);
+            if (eof || !more) { /* Ctrl-D abandons the chunk */
                 free(more);
                 status = -1;
                 break;

@@ -275,8 +275,7 @@ int as_run(as_shell *s, const as_run_def *def, as_run_stats *st)
     double wall0 = as_now(), t_start = s->t;
     long steps0 = s->step, fe0 = s->force_evals;
     int reason = AS_STOP_NONE, check = s->steady.check_every > 0 ? s->steady.check_every : 1;
-    s->err[0] = 0;
-    as_interrupted = 0;
+    s->err[0] = 0; /* as_interrupted is left alone: a signal before the run stops it too */
     s->dt_hint = as_stable_dt(s);
     for (int i = 0; i < s->nhooks; i++) as_trigger_reset(s->hooks[i].trigger, s->t);
     /* a watch registered since the last step sees the state before the
@@ -299,7 +298,8 @@ int as_run(as_shell *s, const as_run_def *def, as_run_stats *st)
         if ((reason = run_hooks(s, AS_HOOK_BEFORE_FORCE))) break;
         /* keep a stability estimate from a finite state for the message */
         if ((s->step - steps0) % 256 == 0) s->dt_hint = as_stable_dt(s);
-        if (as_step(s)) {
+        /* as_step, or an adaptive step / one cut at a located switch (adaptive.c) */
+        if (as_advance(s, def->tmax)) {
             reason = AS_STOP_DIVERGED;
             break;
         }

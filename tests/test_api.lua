@@ -157,4 +157,28 @@ local b = shell.globe { dt = 1e-2 }
 b:set_budget(10000)
 b:on("after_step", function() while true do end end)
 T.raises(function() b:run { tmax = 1 } end, "instruction budget", "runaway callback stopped by the budget")
+
+-- every method, called on something that is not a shell, raises an error
+-- naming the problem instead of crashing
+local names = {}
+for name in pairs(shell.methods) do names[#names + 1] = name end
+table.sort(names)
+local all_refused = true
+for _, name in ipairs(names) do
+  for _, bad in ipairs { 42, "shell", {}, false } do
+    local okcall, err = pcall(shell.methods[name], bad)
+    if okcall or type(err) ~= "string" then all_refused = false; print("#   " .. name .. " accepted " .. tostring(bad)) end
+  end
+end
+T.ok(all_refused and #names > 20, ("all %d methods refuse a non-shell self"):format(#names))
+-- and every method with a shell but garbage arguments either works or raises (no crash)
+local g2 = shell.globe { dt = 1e-2 }
+for _, name in ipairs(names) do
+  -- (not the ones that write files: their bad paths are tested where they live)
+  if name ~= "run" and name ~= "step" and not name:find("save") and not name:find("write")
+    and not name:find("snapshot") and not name:find("plot") then
+    for _, bad in ipairs { -1, 1e300, 0 / 0, "x", {}, print } do pcall(shell.methods[name], g2, bad, bad) end
+  end
+end
+T.ok(g2:area() > 0, "garbage arguments to every method leave the shell usable")
 T.done()

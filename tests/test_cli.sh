@@ -26,6 +26,14 @@ echo "# $r"
 echo "$r" | awk '{for(i=2;i<=NF;i++){split($i,a,"=");v[a[1]]=a[2]}} END{exit !(v["status"]=="steady" && v["A"]>20000 && v["AR"]<1 && v["f_lat"]>0.65 && v["f_long"]==1)}'
 ok $? "model 1 p=0.09: oblate, area an order of magnitude up, f_lat > 0.65, f_long = 1"
 
+# the steady criterion converges: the default vtol and a 1000x tighter one
+# give A and D/2R equal to 4 significant digits (the issue's bar)
+r1=$($AS scripts/passive.lua p=0.1 dt=1e-2 | grep '^result')
+r2=$($AS scripts/passive.lua p=0.1 dt=1e-2 vtol=1e-9 | grep '^result')
+printf '%s\n%s\n' "$r1" "$r2" | awk '{for(i=2;i<=NF;i++){split($i,a,"=");v[NR,a[1]]=a[2]}}
+  END{dA=(v[1,"A"]-v[2,"A"])/v[2,"A"]; dR=(v[1,"AR"]-v[2,"AR"])/v[2,"AR"]; if(dA<0)dA=-dA; if(dR<0)dR=-dR; exit !(dA<1e-4 && dR<1e-4)}'
+ok $? "steady A, D/2R at vtol=1e-6 equal those at vtol=1e-9 to 4 digits"
+
 # --- bad input: one clear line on stderr, non-zero exit
 bad() { # name, expected pattern, command...
     name=$1; pat=$2; shift 2
@@ -57,4 +65,17 @@ $AS scripts/model1.lua --help | grep -q "chi_c"
 ok $? "script --help lists its parameters"
 $AS --version | grep -q "activeshell 0"
 ok $? "--version"
+
+# --- signals: stop at a step boundary, flush, print the result line, exit 130/143
+sig_test() { # signal, expected exit status
+    $AS scripts/model1.lua p=0.05 dt=1e-3 out=$tmp/sig.csv > $tmp/sig.out 2>&1 &
+    pid=$!; sleep 1; kill -$1 $pid; wait $pid; rc=$?
+    grep -q '^result status=interrupted ' $tmp/sig.out && [ $rc = $2 ] && [ -s $tmp/sig.csv ] && [ ! -e $tmp/sig.csv.tmp ]
+}
+sig_test INT 130; ok $? "SIGINT: status=interrupted, exit 130, CSV closed"
+sig_test TERM 143; ok $? "SIGTERM: status=interrupted, exit 143, CSV closed"
+# divergence: a clear message with a hint, status=diverged, non-zero exit
+$AS scripts/passive.lua p=0.1 dt=0.3 > $tmp/div.out 2> $tmp/div.err; rc=$?
+grep -q '^result status=diverged' $tmp/div.out && grep -q 'diverged at t=.*try dt below' $tmp/div.err && [ $rc = 1 ]
+ok $? "divergence reported with the time, the vertex and a stable dt hint: $(head -1 $tmp/div.err)"
 echo "1..$n"

@@ -84,7 +84,7 @@ static void test_topology(void)
     ok(s->loop_off[15] - s->loop_off[14] == 30, "a great circle has 30 springs");
     free(seen);
     /* labels: longitudinal index 0 touches the south pole */
-    int sp = s->nrings * 28 + 5 * 15;
+    int sp = as_spring_id(s, AS_LONG, 5, 0);
     ok(s->sa[sp] == s->south && s->index[sp] == 0 && s->circle[sp] == 5, "longitudinal labels start at the south pole");
     as_free(s);
 }
@@ -289,7 +289,8 @@ static void test_passive_steady(void)
     ok(fabs(A - 3943) / 3943 < 5e-4, "steady area %.2f (paper: 3943)", A);
     ok(AR < 1, "oblate: D/2R = %.4f < 1 (paper Figure S3)", AR);
     const double *chi = as_quantity(s, AS_Q_CURVATURE);
-    const double *lon = chi + 392; /* meridian 0, south to north */
+    double lon[15]; /* meridian 0, south to north */
+    for (int i = 0; i < 15; i++) lon[i] = chi[as_spring_id(s, AS_LONG, 0, i)];
     int poles_min = 1;
     for (int i = 1; i < 14; i++) poles_min &= lon[0] < lon[i] && lon[14] < lon[i];
     ok(poles_min, "longitudinal spectrum: minima at the poles");
@@ -324,8 +325,47 @@ static void test_divergence(void)
     ok(as_globe(&s, &g, err, sizeof err) == AS_EINVAL && strstr(err, "ntheta"), "ntheta=2 refused: %s", err);
 }
 
+
+/* The fast grid kernels agree with the plain reference loops. */
+static void test_fast_vs_reference(void)
+{
+    int shapes[][2] = {{15, 28}, {3, 4}, {8, 10}, {60, 112}};
+    for (int c = 0; c < 4; c++) {
+        as_shell *s = globe(shapes[c][0], shapes[c][1]);
+        for (int i = 0; i < 3 * s->nv; i++) s->x[i] *= 1.7;
+        perturb(s, 0.6, 3 + c);
+        for (int i = 0; i < s->ns; i++) s->K[i] = 0.3 + (i % 5) * 0.4;
+        int n = 3 * s->nv;
+        double *f1 = calloc(n, sizeof *f1), *f2 = calloc(n, sizeof *f2);
+        double *c1 = calloc(s->ns, sizeof *c1), *c2 = calloc(s->ns, sizeof *c2);
+        as_spring_forces(s, s->x, f1);
+        as_pressure_forces(s, s->x, 0.23, f1);
+        as_spring_forces_ref(s, s->x, f2);
+        as_pressure_forces_ref(s, s->x, 0.23, f2);
+        double err = 0, scale = 0;
+        for (int i = 0; i < n; i++) err = fmax(err, fabs(f1[i] - f2[i])), scale = fmax(scale, fabs(f2[i]));
+        ok(err <= 1e-12 * scale, "%dx%d: fast forces = reference (%.2g of %.2g)", shapes[c][0], shapes[c][1], err, scale);
+        s->pressure = 0.23;
+        as_eval_forces(s, s->x, f1);
+        err = 0;
+        for (int i = 0; i < n; i++) err = fmax(err, fabs(f1[i] - f2[i]));
+        ok(err <= 1e-12 * scale, "%dx%d: total force = reference", shapes[c][0], shapes[c][1]);
+        for (int exact = 0; exact < 2; exact++) {
+            as_curvature(s, s->x, exact, c1);
+            as_curvature_ref(s, s->x, exact, c2);
+            err = 0, scale = 0;
+            for (int i = 0; i < s->ns; i++) err = fmax(err, fabs(c1[i] - c2[i])), scale = fmax(scale, fabs(c2[i]));
+            ok(err <= 1e-12 * scale, "%dx%d: fast curvature = reference (%s angle, %.2g)", shapes[c][0], shapes[c][1],
+               exact ? "exact" : "paper's", err);
+        }
+        free(f1), free(f2), free(c1), free(c2);
+        as_free(s);
+    }
+}
+
 int main(void)
 {
+    test_fast_vs_reference();
     test_topology();
     test_geometry();
     test_spring_forces();

@@ -13,11 +13,11 @@ end
 local function convert(key, default, text)
   local ty = math.type(default) or type(default)
   if ty == "integer" then
+    -- math.tointeger is nil for fractions and for values beyond 64 bits
     local v = tonumber(text)
-    if not v or math.type(v) ~= "integer" and v ~= math.floor(v) then
-      fail(("argument %s=%s: an integer is expected"):format(key, text))
-    end
-    return math.tointeger(v)
+    v = v and math.tointeger(v)
+    if not v then fail(("argument %s=%s: an integer is expected"):format(key, text)) end
+    return v
   elseif ty == "float" then
     local v = tonumber(text)
     if not v then fail(("argument %s=%s: a number is expected"):format(key, text)) end

@@ -7,6 +7,8 @@ local shell = {
   version = core.version,
   globe = core.globe,
   interrupt = core.interrupt,
+  load = core.load, -- shell.load(path) -> shell, extra (a checkpoint; s:save writes one)
+  now = core.now, -- monotonic wall clock (s)
   methods = core.methods, -- add methods here to extend every shell
 }
 
@@ -16,6 +18,14 @@ shell.stop = require "activeshell.stop"
 shell.models = require "activeshell.models"
 shell.output = require "activeshell.output"
 shell.paper = require "activeshell.paper"
+shell.checkpoint = require "activeshell.checkpoint"
+shell.sweep = require "activeshell.sweep"
+shell.vtk = require "activeshell.vtk"
+shell.progress = require "activeshell.progress"
+shell.isatty = core.isatty -- shell.isatty(fd): is fd a terminal?
+shell.plot = require "activeshell.plot" -- gnuplot pictures: s:snapshot(path), s:plot{...}
+shell.plot.install(core.methods)
+shell.bisect = require "activeshell.bisect" -- locating discontinuities (critical pressures)
 
 -- s:fractions() -> f_lat, f_long
 function core.methods.fractions(s)

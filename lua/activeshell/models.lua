@@ -36,6 +36,7 @@ function M.threshold(o)
   function rule.install(self, s)
     local K, K0 = s.K, s.K0
     local excited = {}
+    self.excited = excited -- the rule's memory, for state() / restore()
     local function apply(sh, ids, dirs)
       for i = 1, #ids do
         local id, d = ids[i], dirs[i]
@@ -76,6 +77,32 @@ function M.threshold(o)
       self.ids = { s:watch { quantity = quantity, threshold = chi_c, name = self.name, fn = apply } }
     end
     return self.ids[1]
+  end
+  -- Checkpoints: state() is the rule's memory (springs switched below, on;
+  -- switched back, off; the switch count); restore(t) puts it back into
+  -- the rule installed on a loaded shell.
+  function rule.state(self)
+    local on, off = {}, {}
+    for id, e in pairs(self.excited or {}) do
+      if e then on[#on + 1] = id else off[#off + 1] = id end
+    end
+    table.sort(on); table.sort(off)
+    return { switches = self.switches, on = on, off = off }
+  end
+  function rule.restore(self, t)
+    local ex = self.excited
+    if not ex then error("rule:restore: install the rule on the shell first", 2) end
+    if type(t) ~= "table" or math.type(t.switches) ~= "integer" or type(t.on) ~= "table" or type(t.off) ~= "table" then
+      error("rule:restore: not a saved rule state", 2)
+    end
+    for id in pairs(ex) do ex[id] = nil end
+    for _, list in ipairs { t.on, t.off } do
+      for _, id in ipairs(list) do
+        if math.type(id) ~= "integer" then error("rule:restore: spring ids must be integers", 2) end
+        ex[id] = list == t.on
+      end
+    end
+    self.switches = t.switches
   end
   return rule
 end

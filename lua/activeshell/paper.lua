@@ -2,6 +2,7 @@
 -- state for t = 0..t_on (500), then at t_on the rule is switched on and the
 -- pressure stepped to p; the run goes on to the absorbing steady state.
 local output = require "activeshell.output"
+local progress = require "activeshell.progress"
 local P = {}
 
 -- Standard arguments of the bundled model scripts.
@@ -23,8 +24,8 @@ P.arg_spec = {
 function P.prepare(o)
   local s = require("activeshell.core").globe { dt = o.dt, integrator = o.integrator }
   s.pressure = o.p0 or 0.1
-  s:run { tmax = o.t_on or 500, steady = false }
-  return s
+  local reason, st = s:run { tmax = o.t_on or 500, steady = false }
+  return s, reason, st
 end
 
 function P.check(a)
@@ -37,26 +38,31 @@ function P.check(a)
 end
 
 -- Runs one model end to end and prints the result line. `rule` is a rule
--- object (activeshell.models); returns the shell and the result fields.
-function P.run(name, rule, a)
+-- object (activeshell.models: anything with :install(s)); `setup(s)`, if
+-- given, runs after the rule is installed (protocols, extra hooks). Returns
+-- the shell and the result fields.
+function P.run(name, rule, a, setup)
   P.check(a)
-  local wall0 = os.clock()
+  local wall0 = require("activeshell.core").now()
   local rec -- opened before the long run, so an unwritable path fails first
   if a.out ~= "" then rec = output.csv(a.out, output.series_columns) end
-  local s = P.prepare(a)
-  local steps0 = s.steps
-  s.pressure = a.p
-  rule:install(s)
-  if rec then
-    rec:row(s:observe())
-    s:on("after_step", function(sh) rec:row(sh:observe()) end, { period = a.every, name = "csv" })
+  local s, reason, st = P.prepare(a)
+  if reason == "tmax" then -- prepared: switch the rule on, step the pressure
+    s.pressure = a.p
+    rule:install(s)
+    if setup then setup(s) end
+    if rec then
+      rec:row(s:observe())
+      s:on("after_step", function(sh) rec:row(sh:observe()) end, { period = a.every, name = "csv" })
+    end
+    local bar <close> = progress.install(s, { tmax = a.tmax })
+    reason, st = s:run { tmax = a.tmax, steady = true, vtol = a.vtol, settle = a.settle }
   end
-  local reason, st = s:run { tmax = a.tmax, steady = true, vtol = a.vtol, settle = a.settle }
   if rec then rec:row(s:observe()); rec:close() end
   local o = s:observe()
   local fields = {
     status = reason, model = name, p = a.p, dt = a.dt, t = s.t, steps = s.steps,
-    wall_s = os.clock() - wall0, A = o.A, AR = o.AR, f_lat = o.f_lat, f_long = o.f_long,
+    wall_s = require("activeshell.core").now() - wall0, A = o.A, AR = o.AR, f_lat = o.f_lat, f_long = o.f_long,
     asym = o.asym, V = o.V, integrator = s.integrator, force_evals = s.force_evals,
   }
   output.result(fields)

@@ -1,0 +1,95 @@
+/* The cost of one step, fast kernels against the straightforward scalar
+ * ones (reference.c), side by side in one process, for three network
+ * sizes. Reports microseconds per step, achieved GFLOP/s against a counted
+ * flop budget, cost per vertex, and the peak memory. */
+#include "activeshell.h"
+#include "internal.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/resource.h>
+
+/* Flops per step, counting a sqrt or a division as one: a spring 22 (d,
+ * |d|, (L - l0)^3 K / L, two scatters), a quadrilateral 100 (centre, four
+ * area vectors, six scatters), a polar triangle 30, a coordinate 4 in the
+ * integrator; curvature 23 per spring (tangent, turn, chi). */
+static double flops_step(const as_shell *s) { return 22.0 * s->ns + 100.0 * s->nquad + 30.0 * s->ntri + 12.0 * s->nv; }
+static double flops_curv(const as_shell *s) { return 23.0 * s->ns; }
+
+typedef void (*kernel)(as_shell *);
+
+static void fast_step(as_shell *s) { as_step(s); }
+static void fast_curv(as_shell *s) { as_step(s); as_curvature(s, s->x, 0, s->q[0]); }
+
+/* The paper's scheme with the plain scalar kernels. */
+static void ref_step(as_shell *s)
+{
+    const double dt = s->dyn.dt, e1 = exp(-s->dyn.zeta * dt), e2 = exp(-0.5 * s->dyn.zeta * dt) * dt;
+    memset(s->f, 0, 3 * (size_t)s->nv * sizeof(double));
+    as_spring_forces_ref(s, s->x, s->f);
+    as_pressure_forces_ref(s, s->x, s->pressure, s->f);
+    for (int i = 0; i < 3 * s->nv; i++) {
+        s->v[i] = s->v[i] * e1 + e2 * s->f[i];
+        s->x[i] += dt * s->v[i];
+    }
+}
+static void ref_curv(as_shell *s) { ref_step(s); as_curvature_ref(s, s->x, 0, s->q[0]); }
+
+/* Best of five timings of n calls, in microseconds per call. */
+static double time_us(as_shell *s, kernel k, int n)
+{
+    double best = INFINITY;
+    for (int rep = 0; rep < 5; rep++) {
+        double t0 = as_now();
+        for (int i = 0; i < n; i++) k(s);
+        best = fmin(best, (as_now() - t0) / n * 1e6);
+    }
+    return best;
+}
+
+static as_shell *prepared(int ntheta, int nphi)
+{
+    as_globe_def d = as_default_globe();
+    d.ntheta = ntheta, d.nphi = nphi;
+    as_shell *s;
+    char err[256];
+    if (as_globe(&s, &d, err, sizeof err)) {
+        fprintf(stderr, "%s\n", err);
+        exit(1);
+    }
+    /* a swollen, moving state: the kernels do the same work at any state */
+    s->pressure = 0.1;
+    s->dyn.dt = 1e-3;
+    as_run_def r = {5.0, 0, 0};
+    as_run(s, &r, NULL);
+    return s;
+}
+
+int main(int argc, char **argv)
+{
+    int sizes[][2] = {{15, 28}, {60, 112}, {150, 280}};
+    int nsizes = argc > 1 && !strcmp(argv[1], "--quick") ? 1 : 3;
+    printf("# one step of the paper's scheme (forces + integration), and with curvature (an active model)\n");
+    printf("%-9s %7s | %9s %9s %6s | %9s %9s %6s | %8s %8s\n", "network", "verts", "step us", "scalar", "ratio",
+           "+curv us", "scalar", "ratio", "GFLOP/s", "ns/vert");
+    double base_per_vertex = 0;
+    for (int c = 0; c < nsizes; c++) {
+        as_shell *s = prepared(sizes[c][0], sizes[c][1]);
+        int n = (int)fmax(20, 2e6 / s->nv / 10);
+        double a = time_us(s, fast_step, n), b = time_us(s, ref_step, n);
+        double ac = time_us(s, fast_curv, n), bc = time_us(s, ref_curv, n);
+        double gf = (flops_step(s) + flops_curv(s)) / (ac * 1e3);
+        double per_vertex = ac * 1e3 / s->nv;
+        if (c == 0) base_per_vertex = per_vertex;
+        printf("%3dx%-5d %7d | %9.2f %9.2f %6.2f | %9.2f %9.2f %6.2f | %8.2f %8.2f (x%.2f)\n", sizes[c][0], sizes[c][1],
+               s->nv, a, b, b / a, ac, bc, bc / ac, gf, per_vertex, per_vertex / base_per_vertex);
+        as_free(s);
+    }
+    struct rusage ru;
+    getrusage(RUSAGE_SELF, &ru);
+    printf("# flop budget per step: 22/spring + 100/quad + 30/polar triangle + 4/coordinate; curvature 23/spring\n");
+    printf("# peak memory (max RSS) of this benchmark: %.1f MiB\n", ru.ru_maxrss / 1024.0);
+    return 0;
+}

@@ -1,0 +1,25 @@
+-- Delayed activation: a spring softens only after its curvature has stayed
+-- below chi_c for a time tau (a slow chemical signal); crossing back above
+-- cancels the pending switch. The watch reports crossings; a periodic hook
+-- switches the springs whose delay has run out.
+--   activeshell examples/delayed.lua p=0.06 tau=5
+local shell = require "activeshell"
+local spec = shell.paper.arg_spec
+spec.tau = { 5.0, "time a spring must stay below chi_c before it softens" }
+spec.K_low = { 0.05, "spring constant of a softened spring" }
+local a = shell.args(spec)
+
+local rule = { switches = 0 }
+function rule.install(self, s)
+  local below_since = {} -- spring id -> time it went below chi_c
+  s:watch { threshold = a.chi_c, name = "curvature", fn = function(sh, ids, dirs)
+    for i = 1, #ids do below_since[ids[i]] = dirs[i] < 0 and sh.t or nil end
+  end }
+  s:on("after_step", function(sh)
+    local K = sh.K
+    for id, t0 in pairs(below_since) do
+      if sh.t - t0 >= a.tau then K[id] = a.K_low; below_since[id] = nil; self.switches = self.switches + 1 end
+    end
+  end, { period = 0.05, name = "delay" })
+end
+shell.paper.run("delayed", rule, a)

@@ -1,0 +1,141 @@
+-- Locating discontinuities of a steady state in a parameter (the critical
+-- pressures of the paper). A transition is bracketed, then the bracket is
+-- narrowed: each round evaluates `per_round` interior points (in parallel,
+-- one per core) and keeps the sub-interval across which the observables
+-- jump the most, until the bracket is narrower than `tol` (1e-5 by default).
+--
+--   local bisect = require "activeshell.bisect"
+--   local eval = bisect.sweep_eval { script = "scripts/model1.lua", args = { dt = 1e-2 } }
+--   local r = bisect.locate { eval = eval, lo = 0.06, hi = 0.07 }
+--   print(r.lo, r.hi, r.jump, r.key)
+--
+-- An evaluation returns one row per point: a table of observables (the
+-- fields of a result line: A, AR, f_lat, f_long, ...). The jump between two
+-- rows is the largest change over `keys`: |ln(A2/A1)| for areas and volumes,
+-- the absolute difference for the others (aspect ratio, fractions).
+local B = {}
+
+B.default_keys = { "A", "AR", "f_lat", "f_long" }
+local LOG_KEYS = { A = true, V = true }
+
+local function fail(msg) error("bisect: " .. msg, 0) end
+
+-- B.distance(r1, r2 [, keys]) -> d, key: the jump between two rows.
+function B.distance(r1, r2, keys)
+  local d, which = 0, nil
+  for _, k in ipairs(keys or B.default_keys) do
+    local a, b = r1[k], r2[k]
+    if type(a) == "number" and type(b) == "number" then
+      local x
+      if LOG_KEYS[k] and a > 0 and b > 0 then x = math.abs(math.log(b / a)) else x = math.abs(b - a) end
+      if x > d or not which then d, which = x, k end
+    end
+  end
+  return d, which
+end
+
+-- B.jumps(rows [, o]) -> list of brackets {lo=, hi=, rlo=, rhi=, d=, key=}
+-- between consecutive rows (sorted by o.param, "p" by default) whose jump is
+-- at least o.min (default 0), largest first. Seeds for B.locate.
+function B.jumps(rows, o)
+  o = o or {}
+  local param, keys = o.param or "p", o.keys or B.default_keys
+  local sorted = {}
+  for i, r in ipairs(rows) do sorted[i] = r end
+  table.sort(sorted, function(a, b) return a[param] < b[param] end)
+  local out = {}
+  for i = 1, #sorted - 1 do
+    local a, b = sorted[i], sorted[i + 1]
+    local d, key = B.distance(a, b, keys)
+    if d >= (o.min or 0) then
+      out[#out + 1] = { lo = a[param], hi = b[param], rlo = a, rhi = b, d = d, key = key }
+    end
+  end
+  table.sort(out, function(x, y) return x.d > y.d end)
+  return out
+end
+
+-- B.locate{eval=, lo=, hi=, tol=1e-5, per_round=2, keys=, rlo=, rhi=, log=}
+-- eval(list of parameter values) -> list of rows (same order). rlo and rhi
+-- are the rows at lo and hi when already known. Returns
+--   { lo=, hi=, p_c=, width=, below=row, above=row, jump=, key=, jump0=,
+--     discontinuous=, rounds=, evals=, history={{lo=, hi=, points=, rows=}} }
+-- `discontinuous` is true when the jump across the final bracket is still at
+-- least half the jump across the initial one (a steep but continuous change
+-- shrinks with the bracket).
+function B.locate(o)
+  if type(o) ~= "table" or type(o.eval) ~= "function" then fail("eval (a function) is required") end
+  local lo, hi = o.lo, o.hi
+  if type(lo) ~= "number" or type(hi) ~= "number" or not (lo < hi) then fail("need numbers lo < hi") end
+  local tol, n = o.tol or 1e-5, o.per_round or 2
+  if not (tol > 0) then fail("tol must be > 0") end
+  if math.type(n) ~= "integer" or n < 1 then fail("per_round must be a positive integer") end
+  local keys, log = o.keys or B.default_keys, o.log or function() end
+  local evals = 0
+  local rlo, rhi = o.rlo, o.rhi
+  if not rlo or not rhi then
+    local need = {}
+    if not rlo then need[#need + 1] = lo end
+    if not rhi then need[#need + 1] = hi end
+    local rows = o.eval(need)
+    evals = evals + #need
+    if not rlo then rlo = rows[1]; rhi = rhi or rows[2] else rhi = rows[1] end
+  end
+  local jump0 = B.distance(rlo, rhi, keys)
+  local history, rounds = {}, 0
+  log(("bracket [%.7f, %.7f] jump %.4g"):format(lo, hi, jump0))
+  while hi - lo > tol do
+    local ps = {}
+    for k = 1, n do ps[k] = lo + (hi - lo) * k / (n + 1) end
+    local rows = o.eval(ps)
+    evals = evals + n
+    rounds = rounds + 1
+    local seqp, seqr = { lo }, { rlo }
+    for k = 1, n do
+      if type(rows[k]) ~= "table" then fail(("eval returned no row for %g"):format(ps[k])) end
+      seqp[k + 1], seqr[k + 1] = ps[k], rows[k]
+    end
+    seqp[n + 2], seqr[n + 2] = hi, rhi
+    local best, bi = -1, 1
+    for k = 1, n + 1 do
+      local d = B.distance(seqr[k], seqr[k + 1], keys)
+      if d > best then best, bi = d, k end
+    end
+    history[rounds] = { lo = lo, hi = hi, points = ps, rows = rows }
+    lo, hi, rlo, rhi = seqp[bi], seqp[bi + 1], seqr[bi], seqr[bi + 1]
+    log(("round %d: [%.7f, %.7f] jump %.4g"):format(rounds, lo, hi, best))
+  end
+  local jump, key = B.distance(rlo, rhi, keys)
+  return {
+    lo = lo, hi = hi, p_c = 0.5 * (lo + hi), width = hi - lo, below = rlo, above = rhi,
+    jump = jump, key = key, jump0 = jump0, discontinuous = jump >= 0.5 * jump0,
+    rounds = rounds, evals = evals, history = history, tol = tol,
+  }
+end
+
+-- B.sweep_eval{script=, args=, workers=, param="p", dir=} -> eval function
+-- that runs the script once per point on worker processes
+-- (activeshell.sweep) and returns the rows parsed from its result lines.
+function B.sweep_eval(o)
+  local sweep = require "activeshell.sweep"
+  local param = o.param or "p"
+  return function(ps)
+    local points = {}
+    for i, p in ipairs(ps) do points[i] = { [param] = p } end
+    local rows = sweep.run { script = o.script, args = o.args, points = points, workers = o.workers,
+      dir = o.dir, program = o.program }
+    for i, r in ipairs(rows) do
+      if r.status == "missing" then fail(("no result for %s=%.10g"):format(param, ps[i])) end
+      r[param] = ps[i]
+    end
+    return rows
+  end
+end
+
+-- B.format(r) -> one line: "p_c in [lo, hi] (width w; jump d in key)".
+function B.format(r)
+  return ("p_c in [%.7f, %.7f] (width %.2g; jump %.3g in %s%s)"):format(r.lo, r.hi, r.width, r.jump,
+    tostring(r.key), r.discontinuous and "" or "; NOT discontinuous")
+end
+
+return B

@@ -1,0 +1,185 @@
+-- Checkpoints of a whole run: the shell's own state (the C side: positions,
+-- velocities, springs, time, step, pressure, watch states) and the state of
+-- the Lua objects that drive it (rules, or any object with :state() and
+-- :restore(t)), kept in the file's extra data.
+--
+--   checkpoint.save(s, path, {rule, protocol})
+--   local s = checkpoint.load(path, {rule, protocol}) -- installs, restores
+--   checkpoint.every(s, 1000, path, {rule, protocol}) -- every 1000 steps
+--
+-- Objects are given as a list (installed again in that order, which keeps
+-- the order of their watches and hooks) or as a table keyed by name (sorted
+-- names). Pressure protocols keep no state of their own: their hooks fire
+-- by time or step, and both come back with the shell. The extra data is
+-- binary (string.pack) and is decoded, never run as code.
+local core = require "activeshell.core"
+local C = {}
+
+local MAGIC = "ASLUA1\n"
+local MAX_DEPTH = 64
+
+local function fail(msg)
+  error("checkpoint: " .. msg, 0)
+end
+
+-- Total order on keys, so that equal states encode to equal bytes.
+local function key_order(a, b)
+  local ta, tb = type(a), type(b)
+  if ta ~= tb then return ta < tb end
+  if ta == "boolean" then return (not a) and b end
+  return a < b
+end
+
+local function encode(v, out, depth, where, open)
+  local ty = math.type(v) or type(v)
+  if ty == "integer" then
+    out[#out + 1] = "i" .. string.pack("<i8", v)
+  elseif ty == "float" then
+    out[#out + 1] = "d" .. string.pack("<d", v)
+  elseif ty == "string" then
+    out[#out + 1] = "s" .. string.pack("<s4", v)
+  elseif ty == "boolean" then
+    out[#out + 1] = v and "T" or "F"
+  elseif ty == "table" then
+    if open[v] then fail(where .. " contains itself") end
+    if depth >= MAX_DEPTH then fail(where .. " is nested deeper than " .. MAX_DEPTH) end
+    open[v] = true
+    local keys = {}
+    for k in pairs(v) do
+      local kt = type(k)
+      if kt ~= "string" and kt ~= "number" and kt ~= "boolean" then
+        fail(("%s has a key of type %s"):format(where, kt))
+      end
+      keys[#keys + 1] = k
+    end
+    table.sort(keys, key_order)
+    out[#out + 1] = "t" .. string.pack("<I4", #keys)
+    for _, k in ipairs(keys) do
+      encode(k, out, depth + 1, where, open)
+      encode(v[k], out, depth + 1, where .. "." .. tostring(k), open)
+    end
+    open[v] = nil
+  else
+    fail(("cannot save %s, a %s"):format(where, ty))
+  end
+end
+
+-- C.encode(v) -> string: booleans, numbers (exactly), strings and tables
+-- of them.
+function C.encode(v)
+  local out = { MAGIC }
+  encode(v, out, 0, "state", {})
+  return table.concat(out)
+end
+
+local function decode(s, pos, depth)
+  local tag = s:sub(pos, pos)
+  pos = pos + 1
+  if tag == "i" then return string.unpack("<i8", s, pos) end
+  if tag == "d" then return string.unpack("<d", s, pos) end
+  if tag == "s" then return string.unpack("<s4", s, pos) end
+  if tag == "T" then return true, pos end
+  if tag == "F" then return false, pos end
+  if tag ~= "t" then fail(("malformed state data (tag %q at byte %d)"):format(tag, pos - 1)) end
+  if depth >= MAX_DEPTH then fail("malformed state data (nested too deep)") end
+  local n
+  n, pos = string.unpack("<I4", s, pos)
+  if n > (#s - pos + 1) // 2 then fail("malformed state data (table size)") end
+  local t = {}
+  for _ = 1, n do
+    local k, v
+    k, pos = decode(s, pos, depth + 1)
+    if type(k) == "table" or k ~= k then fail("malformed state data (key)") end
+    v, pos = decode(s, pos, depth + 1)
+    t[k] = v
+  end
+  return t, pos
+end
+
+-- C.decode(string) -> v, the inverse of C.encode; malformed data is an
+-- error "checkpoint: malformed state data (...)".
+function C.decode(s)
+  if type(s) ~= "string" or s:sub(1, #MAGIC) ~= MAGIC then fail("no state data (not written by checkpoint.save)") end
+  local ok, v, pos = pcall(decode, s, #MAGIC + 1, 0)
+  if not ok then
+    local msg = tostring(v)
+    if not msg:find("^checkpoint: ") then msg = "checkpoint: malformed state data (" .. msg .. ")" end
+    error(msg, 0)
+  end
+  if pos ~= #s + 1 then fail("malformed state data (trailing bytes)") end
+  return v
+end
+
+-- Keys of the objects table: list order, else sorted.
+local function keys_of(objects, fname)
+  if objects == nil then return {} end
+  if type(objects) ~= "table" then error(("%s: objects must be a table (got %s)"):format(fname, type(objects)), 3) end
+  local keys = {}
+  for k in pairs(objects) do keys[#keys + 1] = k end
+  table.sort(keys, key_order)
+  for _, k in ipairs(keys) do
+    if type(objects[k]) ~= "table" then
+      error(("%s: object %s is a %s, not an object"):format(fname, tostring(k), type(objects[k])), 3)
+    end
+  end
+  return keys
+end
+
+-- checkpoint.save(s, path [, objects]): the shell and each object's
+-- :state() in one file (written to path.tmp and renamed).
+function C.save(s, path, objects)
+  local states = {}
+  for _, k in ipairs(keys_of(objects, "checkpoint.save")) do
+    local o = objects[k]
+    if type(o.state) == "function" then states[k] = o:state() end
+  end
+  s:save(path, C.encode { version = 1, objects = states })
+end
+
+-- checkpoint.load(path [, objects]) -> s, states. Each object given is
+-- installed on the new shell (o:install(s), in list order) and then given
+-- its saved state (o:restore(t)); the objects must then hold every watch
+-- the saved shell had, or the load fails. states[key] is what each object
+-- saved. Without objects, install the rules yourself before the first run.
+function C.load(path, objects)
+  local keys = keys_of(objects, "checkpoint.load")
+  local s, extra = core.load(path)
+  local states = {}
+  if extra ~= "" then
+    local data = C.decode(extra)
+    states = type(data) == "table" and type(data.objects) == "table" and data.objects
+      or fail("malformed state data (no objects)")
+  end
+  for _, k in ipairs(keys) do
+    local o = objects[k]
+    if type(o.install) == "function" then o:install(s) end
+    if type(o.restore) == "function" then
+      if states[k] == nil then
+        error(("checkpoint.load: '%s' holds no state for object %s"):format(path, tostring(k)), 2)
+      end
+      o:restore(states[k])
+    end
+  end
+  -- the watches of the objects take their saved states now, so that a save
+  -- before the first step (checkpoint.every) writes them whole
+  if objects ~= nil then
+    local n, msg = s:restore_watches()
+    if not n then error(("checkpoint.load: '%s': %s"):format(path, msg), 2) end
+  end
+  return s, states
+end
+
+-- checkpoint.every(s, n, path [, objects]) -> hook id: saves now (so an
+-- unwritable path fails before the run) and after every step whose number
+-- is a multiple of n. Each save replaces the last one whole.
+function C.every(s, n, path, objects)
+  if math.type(n) ~= "integer" or n < 1 then
+    error(("checkpoint.every: n must be a positive integer number of steps (got %s)"):format(tostring(n)), 2)
+  end
+  if type(path) ~= "string" or path == "" then error("checkpoint.every: a file name is required", 2) end
+  keys_of(objects, "checkpoint.every")
+  C.save(s, path, objects)
+  return s:on("after_step", function(sh) C.save(sh, path, objects) end, { every = n, name = "checkpoint" })
+end
+
+return C

@@ -1,0 +1,547 @@
+-- Pictures with gnuplot: shapes of the shell as 3D wireframes (springs
+-- coloured by state) and plots of recorded series. Each figure is written as
+-- PNG (pngcairo) and, on request, SVG with the same drawing commands.
+--
+--   s:snapshot("shape.png")                 -- the shell now (also .svg)
+--   s:snapshot("shape.png", { svg = true, title = "p = 0.05", marks = true })
+--   local rec = shell.plot.recorder(s, { period = 1 })   -- in-memory series
+--   s:run { ... }
+--   s:plot { y = { "A" }, out = "area.png" }  -- the last recorder of s
+--   shell.plot.series { csv = "run.csv", x = "t", y = { "A", "AR" }, out = "run.png" }
+--
+-- A shape is drawn from a frame: positions and the state of every spring
+-- (resting K = K0, softened K < K0, stiffened K > K0), taken with
+-- plot.capture(s); frames can be written to and read from text files, so a
+-- worker process records a movie and another process draws it. The
+-- projection is orthographic, seen from elevation `elev` and azimuth `az`
+-- (degrees); springs behind the shell are drawn lighter.
+local P = {}
+
+P.gnuplot = os.getenv("GNUPLOT") or "gnuplot"
+P.font = "Sans,12"
+P.colors = { rest = "#3a3a3a", soft = "#d62728", stiff = "#1f5fbf", virtual = "#2ca02c", mark = "#e08000" }
+P.labels = { rest = "resting (K = K_{eq})", soft = "softened (K < K_{eq})", stiff = "stiffened (K > K_{eq})" }
+
+local function fail(msg) error("plot: " .. msg, 0) end
+
+-- Is gnuplot installed?
+function P.available()
+  local h = io.popen(P.gnuplot .. " --version 2>/dev/null")
+  local v = h and h:read("a") or ""
+  if h then h:close() end
+  return v:match("gnuplot") ~= nil
+end
+
+-- A string for gnuplot, double-quoted.
+function P.quote(s)
+  local q = tostring(s):gsub('\\', '\\\\'):gsub('"', '\\"'):gsub('\n', '\\n')
+  return '"' .. q .. '"'
+end
+
+local function tmpname(suffix)
+  local n = os.tmpname()
+  os.remove(n)
+  return n .. (suffix or "")
+end
+
+-- P.run(script): runs a gnuplot script; errors with gnuplot's message.
+function P.run(script)
+  local path = tmpname(".gp")
+  local f = assert(io.open(path, "w"))
+  f:write(script)
+  f:close()
+  local log = path .. ".log"
+  local ok = os.execute(("%s %s > %s 2>&1"):format(P.gnuplot, path, log))
+  local lf = io.open(log)
+  local msg = lf and lf:read("a") or ""
+  if lf then lf:close() end
+  os.remove(log)
+  if not ok then
+    fail(("gnuplot failed on %s: %s"):format(path, msg:sub(1, 2000)))
+  end
+  os.remove(path)
+  return msg
+end
+
+local function terminal(kind, w, h)
+  if kind == "svg" then
+    return ("set terminal svg size %d,%d dynamic enhanced font %s background rgb 'white'"):format(w, h, P.quote(P.font))
+  end
+  return ("set terminal pngcairo size %d,%d enhanced font %s background rgb 'white'"):format(w, h, P.quote(P.font))
+end
+
+-- P.figure(out, body, o): draws `body` (gnuplot commands without terminal or
+-- output) into out (a .png path, or a base name without extension) as PNG,
+-- and as SVG too when o.svg is true. o.size = {w, h} in pixels.
+-- Returns the list of files written.
+function P.figure(out, body, o)
+  o = o or {}
+  local base = out:gsub("%.png$", ""):gsub("%.svg$", "")
+  local w, h = (o.size or {})[1] or 900, (o.size or {})[2] or 600
+  local kinds = {}
+  if out:match("%.svg$") then kinds = { "svg" } else kinds = { "png" } end
+  if o.svg and kinds[1] == "png" then kinds[2] = "svg" end
+  local parts, files = {}, {}
+  for _, k in ipairs(kinds) do
+    local file = base .. "." .. k
+    files[#files + 1] = file
+    parts[#parts + 1] = terminal(k, w, h)
+    parts[#parts + 1] = "set output " .. P.quote(file)
+    parts[#parts + 1] = body
+    parts[#parts + 1] = "unset multiplot\nset output\nreset"
+  end
+  P.run(table.concat(parts, "\n") .. "\n")
+  return files
+end
+
+-- ---- frames: the state of a shell for drawing ----
+
+local topo_cache = {}
+
+-- P.topology(s) -> {nv, ns, nphi, nrings, south, north, a, b, kind}
+-- (1-based vertex ids), cached per network size.
+function P.topology(s)
+  local key = ("%d:%d:%d"):format(s.nv, s.ns, s.nphi)
+  if topo_cache[key] then return topo_cache[key] end
+  local t = { nv = s.nv, ns = s.ns, nphi = s.nphi, ntheta = s.ntheta, nrings = s.nrings,
+    south = s.south, north = s.north, a = {}, b = {}, kind = {} }
+  local A, Bv, Kd = s.a, s.b, s.kind
+  for i = 1, s.ns do t.a[i], t.b[i], t.kind[i] = A[i], Bv[i], Kd[i] end
+  topo_cache[key] = t
+  return t
+end
+
+-- Topology of the default-shaped globe with ntheta, nphi (for frames read
+-- back from files).
+function P.topology_of(ntheta, nphi)
+  local core = require "activeshell.core"
+  return P.topology(core.globe { ntheta = ntheta, nphi = nphi })
+end
+
+-- P.capture(s [, extra]) -> frame {t, p, A, AR, x = flat positions,
+-- st = string, one character per spring: '0' rest, '-' softened, '+'
+-- stiffened; topo}. Fields of `extra` are copied into the frame.
+function P.capture(s, extra)
+  local x, X = {}, s.x
+  for i = 1, s.nv do
+    local v = X[i]
+    x[3 * i - 2], x[3 * i - 1], x[3 * i] = v[1], v[2], v[3]
+  end
+  local st, K, K0 = {}, s.K, s.K0
+  for i = 1, s.ns do
+    local k, k0 = K[i], K0[i]
+    st[i] = k < k0 and "-" or k > k0 and "+" or "0"
+  end
+  local fr = { t = s.t, p = s.pressure, A = s:area(), AR = s:aspect(), x = x, st = table.concat(st),
+    topo = P.topology(s) }
+  for k, v in pairs(extra or {}) do fr[k] = v end
+  return fr
+end
+
+-- Frames file: a header line "frames ntheta nphi", then per frame a line
+-- "frame t p A AR", a line of 3 nv positions and a line of spring states.
+function P.frame_writer(path, s)
+  local f = io.open(path .. ".tmp", "w")
+  if not f then fail("cannot write " .. path) end
+  f:write(("frames %d %d\n"):format(s.ntheta, s.nphi))
+  local w = { path = path, n = 0 }
+  function w.add(self, fr)
+    f:write(("frame %.10g %.10g %.10g %.10g\n"):format(fr.t, fr.p, fr.A, fr.AR))
+    local xs = {}
+    for i = 1, #fr.x do xs[i] = ("%.6g"):format(fr.x[i]) end
+    f:write(table.concat(xs, " "), "\n", fr.st, "\n")
+    self.n = self.n + 1
+  end
+  function w.close(self)
+    if not f then return end
+    f:close()
+    f = nil
+    assert(os.rename(path .. ".tmp", path))
+  end
+  return w
+end
+
+-- P.read_frames(path) -> list of frames
+function P.read_frames(path)
+  local f = io.open(path)
+  if not f then fail("cannot read frames " .. path) end
+  local head = f:read("l") or ""
+  local nt, np = head:match("^frames (%d+) (%d+)")
+  if not nt then f:close(); fail(path .. " is not a frames file") end
+  local topo = P.topology_of(tonumber(nt), tonumber(np))
+  local out = {}
+  while true do
+    local l = f:read("l")
+    if not l then break end
+    local t, p, A, AR = l:match("^frame (%S+) (%S+) (%S+) (%S+)")
+    if not t then break end
+    local xs, x = f:read("l"), {}
+    for v in xs:gmatch("%S+") do x[#x + 1] = tonumber(v) end
+    local st = f:read("l")
+    out[#out + 1] = { t = tonumber(t), p = tonumber(p), A = tonumber(A), AR = tonumber(AR), x = x, st = st, topo = topo }
+  end
+  f:close()
+  return out
+end
+
+-- P.recorder_frames(s, path, period) -> writer; records a frame every
+-- `period` of time (and now) into a frames file; close it after the run.
+function P.record_frames(s, path, period)
+  local w = P.frame_writer(path, s)
+  w:add(P.capture(s))
+  w.id = s:on("after_step", function(sh) w:add(P.capture(sh)) end, { period = period, name = "frames" })
+  return w
+end
+
+-- ---- wireframe drawing ----
+
+local function camera(o)
+  local e, a = math.rad(o.elev or 12), math.rad(o.az or 8)
+  local c = { math.cos(e) * math.cos(a), math.cos(e) * math.sin(a), math.sin(e) } -- towards the viewer
+  local u = { -math.sin(a), math.cos(a), 0 }                                     -- screen right
+  local v = { -math.sin(e) * math.cos(a), -math.sin(e) * math.sin(a), math.cos(e) } -- screen up
+  return c, u, v
+end
+
+local function mix(hex, f)
+  -- blend a colour with white (f = 0: colour, 1: white)
+  local r, g, b = tonumber(hex:sub(2, 3), 16), tonumber(hex:sub(4, 5), 16), tonumber(hex:sub(6, 7), 16)
+  local function m(c) return math.floor(c + (255 - c) * f + 0.5) end
+  return ("#%02x%02x%02x"):format(m(r), m(g), m(b))
+end
+
+-- Quadrilaterals of the globe (from the latitudinal springs: ring j,
+-- position k and ring j+1, position k), as vertex ids.
+local function quads(topo)
+  local q, nphi = {}, topo.nphi
+  for j = 0, topo.nrings - 2 do
+    for k = 1, nphi do
+      local s1, s2 = j * nphi + k, (j + 1) * nphi + k
+      q[#q + 1] = { topo.a[s1], topo.b[s1], topo.b[s2], topo.a[s2] }
+    end
+  end
+  return q
+end
+
+-- P.wire(frame, datafile, o) -> gnuplot commands drawing the frame as one
+-- 2D panel (the data go to datafile). Options: elev, az, title, key (true),
+-- triangulation (virtual triangles of the pressure forces, Figure S1),
+-- marks (pole distance D and equatorial diameter 2R, Figure S3), label
+-- (text under the shape; default t, p, A, D/2R), back (draw hidden springs,
+-- default true).
+function P.wire(fr, datafile, o)
+  o = o or {}
+  local topo, x = fr.topo, fr.x
+  local c, u, v = camera(o)
+  local n = topo.nv
+  local cx, cy, cz = 0, 0, 0
+  for i = 1, n do cx, cy, cz = cx + x[3 * i - 2], cy + x[3 * i - 1], cz + x[3 * i] end
+  cx, cy, cz = cx / n, cy / n, cz / n
+  local function proj(i)
+    local px, py, pz = x[3 * i - 2] - cx, x[3 * i - 1] - cy, x[3 * i] - cz
+    return px * u[1] + py * u[2] + pz * u[3], px * v[1] + py * v[2] + pz * v[3], px * c[1] + py * c[2] + pz * c[3]
+  end
+  local P2 = {}
+  local umin, umax, vmin, vmax = math.huge, -math.huge, math.huge, -math.huge
+  for i = 1, n do
+    local a, b, d = proj(i)
+    P2[i] = { a, b, d }
+    umin, umax = math.min(umin, a), math.max(umax, a)
+    vmin, vmax = math.min(vmin, b), math.max(vmax, b)
+  end
+  local classes = { "rest", "soft", "stiff" }
+  local code = { ["0"] = "rest", ["-"] = "soft", ["+"] = "stiff" }
+  local blocks = {} -- name -> list of lines
+  local order = {}
+  local function add(name, i, j)
+    local bl = blocks[name]
+    if not bl then bl = {}; blocks[name] = bl; order[#order + 1] = name end
+    bl[#bl + 1] = ("%.5g %.5g\n%.5g %.5g\n"):format(P2[i][1], P2[i][2], P2[j][1], P2[j][2])
+  end
+  local back = o.back ~= false
+  for s = 1, topo.ns do
+    local a, b = topo.a[s], topo.b[s]
+    local depth = P2[a][3] + P2[b][3]
+    local cl = code[fr.st:sub(s, s)] or "rest"
+    if depth >= 0 then add("front_" .. cl, a, b) elseif back then add("back_" .. cl, a, b) end
+  end
+  if o.triangulation then
+    for _, q in ipairs(quads(topo)) do
+      local mu, mv, md = 0, 0, 0
+      for k = 1, 4 do mu, mv, md = mu + P2[q[k]][1], mv + P2[q[k]][2], md + P2[q[k]][3] end
+      mu, mv, md = mu / 4, mv / 4, md / 4
+      local name = md >= 0 and "front_virtual" or (back and "back_virtual")
+      if name then
+        for k = 1, 4 do
+          local bl = blocks[name]
+          if not bl then bl = {}; blocks[name] = bl; order[#order + 1] = name end
+          bl[#bl + 1] = ("%.5g %.5g\n%.5g %.5g\n"):format(mu, mv, P2[q[k]][1], P2[q[k]][2])
+        end
+      end
+    end
+  end
+  local cmds = {}
+  local marks = {}
+  if o.marks then
+    -- D: pole to pole; 2R: across the ring nearest the equator, through the
+    -- pair of opposite vertices most nearly in the picture plane
+    local sp, np_ = topo.south, topo.north
+    marks[#marks + 1] = { P2[sp][1], P2[sp][2], P2[np_][1], P2[np_][2], "D" }
+    local nphi, j = topo.nphi, topo.nrings // 2 -- ring index (0-based) nearest the equator
+    local best, bi
+    for k = 1, nphi // 2 do
+      local i1, i2 = 2 + j * nphi + (k - 1), 2 + j * nphi + (k - 1 + nphi // 2)
+      local d = math.abs(P2[i1][3]) + math.abs(P2[i2][3])
+      if not best or d < best then best, bi = d, { i1, i2 } end
+    end
+    local i1, i2 = bi[1], bi[2]
+    marks[#marks + 1] = { P2[i1][1], P2[i1][2], P2[i2][1], P2[i2][2], "2R" }
+  end
+  -- write the data: one index block per class
+  local f = assert(io.open(datafile, "w"))
+  local idx = {}
+  local draw = {}
+  local function emit(name)
+    if not blocks[name] then return end
+    f:write(table.concat(blocks[name], "\n"), "\n\n")
+    idx[name] = #draw
+    draw[#draw + 1] = name
+  end
+  for _, cl in ipairs({ "virtual", "rest", "soft", "stiff" }) do emit("back_" .. cl) end
+  for _, cl in ipairs({ "virtual", "rest", "soft", "stiff" }) do emit("front_" .. cl) end
+  f:close()
+  local padu, padv = 0.06 * (umax - umin) + 0.5, 0.06 * (vmax - vmin) + 0.5
+  cmds[#cmds + 1] = "unset border; unset xtics; unset ytics; unset x2tics; unset y2tics; unset grid"
+  cmds[#cmds + 1] = "unset label; unset arrow; unset object"
+  cmds[#cmds + 1] = "set size ratio -1"
+  cmds[#cmds + 1] = ("set xrange [%.5g:%.5g]; set yrange [%.5g:%.5g]"):format(umin - padu, umax + padu,
+    vmin - padv - (o.key ~= false and 0.12 * (vmax - vmin) or 0), vmax + padv)
+  cmds[#cmds + 1] = "set title " .. P.quote(o.title or "")
+  if o.key ~= false then
+    cmds[#cmds + 1] = "set key bottom center horizontal samplen 1.5 spacing 1 font " .. P.quote(P.font:gsub(",%d+$", ",10"))
+  else
+    cmds[#cmds + 1] = "unset key"
+  end
+  local label = o.label
+  if label == nil then
+    label = ("t = %.6g,  p = %.6g\nA = %.5g,  D/2R = %.4g"):format(fr.t, fr.p, fr.A, fr.AR)
+  end
+  if label and label ~= "" then
+    cmds[#cmds + 1] = ("set label 1 %s at graph 0.02, graph 0.98 left front font %s"):format(P.quote(label),
+      P.quote(P.font:gsub(",%d+$", ",10")))
+  end
+  for i, m in ipairs(marks) do
+    cmds[#cmds + 1] = ("set arrow %d from %.5g,%.5g to %.5g,%.5g heads size screen 0.012,20 lw 2.5 lc rgb '%s' front"):format(
+      i, m[1], m[2], m[3], m[4], P.colors.mark)
+    local mx, my = 0.3 * m[1] + 0.7 * m[3], 0.3 * m[2] + 0.7 * m[4]
+    cmds[#cmds + 1] = ("set label %d %s at %.5g,%.5g offset 0.8,0.8 front textcolor rgb '%s' font %s"):format(
+      10 + i, P.quote(m[5]), mx, my, P.colors.mark, P.quote(P.font:gsub(",%d+$", ",14")))
+  end
+  local clauses = {}
+  local seen = {}
+  for k, name in ipairs(draw) do
+    local side, cl = name:match("^(%a+)_(%a+)$")
+    local col = P.colors[cl]
+    local lw = cl == "virtual" and 0.6 or (cl == "rest" and 1.2 or 1.8)
+    if side == "back" then col = mix(col, 0.72); lw = lw * 0.7 end
+    local title = "notitle"
+    if side == "front" and not seen[cl] then
+      seen[cl] = true
+      title = "title " .. P.quote(cl == "virtual" and "virtual triangulation" or P.labels[cl])
+    end
+    local dt = cl == "virtual" and " dt 3" or ""
+    clauses[#clauses + 1] = ("%s index %d with lines lw %.2f lc rgb '%s'%s %s"):format(
+      k == 1 and P.quote(datafile) or "''", k - 1, lw, col, dt, title)
+  end
+  if #clauses == 0 then clauses[1] = "NaN notitle" end
+  cmds[#cmds + 1] = "plot " .. table.concat(clauses, ", \\\n  ")
+  return table.concat(cmds, "\n")
+end
+
+-- P.shape(frame_or_shell, out, o): one wireframe picture (PNG; SVG too
+-- with o.svg). o.size = {w, h}; other options as P.wire. Returns files.
+function P.shape(fr, out, o)
+  o = o or {}
+  if type(fr) == "userdata" then fr = P.capture(fr) end
+  local data = tmpname(".dat")
+  local body = P.wire(fr, data, o)
+  local files = P.figure(out, body, { svg = o.svg, size = o.size or { 700, 760 } })
+  if o.keep_data then os.rename(data, o.keep_data) else os.remove(data) end
+  return files
+end
+
+-- s:snapshot(path [, o]) : the shell now, as P.shape.
+function P.snapshot(s, path, o)
+  return P.shape(P.capture(s), path, o)
+end
+
+-- P.movie(frames, dir, o) -> {frames = n, gif = path|nil, mp4 = path|nil,
+-- message = text}: draws every frame as dir/frame_NNNN.png in one gnuplot
+-- process; joins them into dir.mp4 with ffmpeg when it is installed, and
+-- (o.gif ~= false) into an animated GIF with gnuplot's gif terminal.
+function P.movie(frames, dir, o)
+  o = o or {}
+  os.execute("mkdir -p " .. ("%q"):format(dir))
+  os.execute(("rm -f %q/frame_*.png"):format(dir))
+  local w, h = (o.size or {})[1] or 640, (o.size or {})[2] or 700
+  local parts = { terminal("png", w, h) }
+  local gif = {}
+  local datas = {}
+  -- fixed picture range for the whole movie, so the size change is visible
+  for i, fr in ipairs(frames) do
+    local data = ("%s/.frame_%04d.dat"):format(dir, i)
+    datas[#datas + 1] = data
+    local oo = {}
+    for k, v in pairs(o) do oo[k] = v end
+    oo.title = o.title
+    local body = P.wire(fr, data, oo)
+    parts[#parts + 1] = ("set output %s\n%s\nset output"):format(P.quote(("%s/frame_%04d.png"):format(dir, i)), body)
+    gif[#gif + 1] = body
+  end
+  P.run(table.concat(parts, "\n") .. "\n")
+  local res = { frames = #frames, dir = dir }
+  if o.gif ~= false then
+    local delay = o.delay or 8
+    local gpath = dir .. ".gif"
+    local g = { ("set terminal gif animate delay %d loop 0 optimize size %d,%d enhanced font %s"):format(delay,
+      math.floor(w * 0.75), math.floor(h * 0.75), P.quote(P.font:gsub(",%d+$", ",10"))),
+      "set output " .. P.quote(gpath) }
+    for _, b in ipairs(gif) do g[#g + 1] = b end
+    g[#g + 1] = "set output"
+    P.run(table.concat(g, "\n") .. "\n")
+    res.gif = gpath
+  end
+  for _, d in ipairs(datas) do os.remove(d) end
+  local has_ffmpeg = os.execute("command -v ffmpeg >/dev/null 2>&1")
+  if has_ffmpeg then
+    local mp4 = dir .. ".mp4"
+    local ok = os.execute(("ffmpeg -loglevel error -y -framerate %d -i %q/frame_%%04d.png -pix_fmt yuv420p -vf 'scale=trunc(iw/2)*2:trunc(ih/2)*2' %q"):format(
+      o.fps or 12, dir, mp4))
+    if ok then res.mp4 = mp4 end
+    res.message = ok and ("movie: " .. mp4) or "movie: ffmpeg failed; frames kept in " .. dir
+  else
+    res.message = ("movie: ffmpeg is not installed, MP4 skipped (%d frames in %s/%s)"):format(#frames, dir,
+      res.gif and (", animated GIF " .. res.gif) or "")
+  end
+  return res
+end
+
+-- ---- series ----
+
+-- P.recorder(s [, o]) -> series {columns = {t = {...}, A = {...}, ...}, n}
+-- recording s:observe() every o.period (default 1) of time; s:plot uses the
+-- last recorder of s. recorder:stop() removes the hook.
+local last_recorder = setmetatable({}, { __mode = "k" })
+function P.recorder(s, o)
+  o = o or {}
+  local rec = { columns = {}, n = 0, names = {} }
+  local function add(sh)
+    local obs = sh:observe()
+    if rec.n == 0 then
+      for k, v in pairs(obs) do if type(v) == "number" then rec.columns[k] = {}; rec.names[#rec.names + 1] = k end end
+      table.sort(rec.names)
+    end
+    rec.n = rec.n + 1
+    for k, col in pairs(rec.columns) do col[rec.n] = obs[k] end
+  end
+  add(s)
+  rec.id = s:on("after_step", function(sh) add(sh) end, { period = o.period or 1, name = "plot.recorder" })
+  function rec.stop(self)
+    if self.id then s:remove(self.id); self.id = nil end
+  end
+  last_recorder[s] = rec
+  return rec
+end
+
+-- Reads a CSV (header names, units in [brackets] dropped) into columns.
+function P.read_csv(path)
+  local f = io.open(path)
+  if not f then fail("cannot read " .. path) end
+  local head = f:read("l") or ""
+  local names = {}
+  for name in (head .. ","):gmatch("([^,]*),") do names[#names + 1] = (name:gsub("%s*%[.*%]%s*$", "")) end
+  local cols, n = {}, 0
+  for _, nm in ipairs(names) do cols[nm] = {} end
+  for line in f:lines() do
+    n = n + 1
+    local i = 0
+    for cell in (line .. ","):gmatch("([^,]*),") do
+      i = i + 1
+      if names[i] then cols[names[i]][n] = tonumber(cell) or cell end
+    end
+  end
+  f:close()
+  return { columns = cols, n = n, names = names }
+end
+
+-- P.write_csv(path, columns, names): columns[name][i]; the file is written
+-- to path.tmp and renamed.
+function P.write_csv(path, cols, names)
+  local f = assert(io.open(path .. ".tmp", "w"))
+  f:write(table.concat(names, ","), "\n")
+  local n = 0
+  for _, nm in ipairs(names) do n = math.max(n, #(cols[nm] or {})) end
+  for i = 1, n do
+    local row = {}
+    for j, nm in ipairs(names) do
+      local v = (cols[nm] or {})[i]
+      row[j] = v == nil and "" or type(v) == "number" and ("%.10g"):format(v) or tostring(v)
+    end
+    f:write(table.concat(row, ","), "\n")
+  end
+  f:close()
+  assert(os.rename(path .. ".tmp", path))
+end
+
+local AXIS = { t = "time t", A = "area A", AR = "aspect ratio D/2R", V = "volume V", f_lat = "f_{ex} (latitudinal)",
+  f_long = "f_{ex} (longitudinal)", asym = "ring radius spread", p = "pressure p", D = "pole distance D",
+  R_eq = "equatorial radius R", vmax = "largest vertex speed", KE = "kinetic energy" }
+
+-- P.series{data = series | csv = path, x = "t", y = {names} | name, out =,
+-- title =, xlabel =, ylabel =, logy =, svg =, size =, with = "lines"}:
+-- one panel, one curve per y column. Returns the files written.
+function P.series(o)
+  local data = o.data or (o.csv and P.read_csv(o.csv)) or fail("series: give data= or csv=")
+  local xname = o.x or "t"
+  local ys = type(o.y) == "table" and o.y or { o.y or "A" }
+  local cols = data.columns or fail("series: data has no columns")
+  if not cols[xname] then fail("series: no column " .. xname) end
+  local names = { xname }
+  for _, y in ipairs(ys) do
+    if not cols[y] then fail("series: no column " .. y) end
+    names[#names + 1] = y
+  end
+  local dat = tmpname(".csv")
+  P.write_csv(dat, cols, names)
+  local cmds = { "set datafile separator ','", "set key top left", "set grid",
+    "set xlabel " .. P.quote(o.xlabel or AXIS[xname] or xname),
+    "set ylabel " .. P.quote(o.ylabel or (#ys == 1 and (AXIS[ys[1]] or ys[1]) or "")),
+    "set title " .. P.quote(o.title or "") }
+  if o.logy then cmds[#cmds + 1] = "set logscale y" end
+  local clauses = {}
+  for i, y in ipairs(ys) do
+    clauses[i] = ("%s using 1:%d with %s lw 2 title %s"):format(i == 1 and P.quote(dat) or "''", i + 1,
+      o.with or "lines", P.quote(AXIS[y] or y))
+  end
+  cmds[#cmds + 1] = "plot " .. table.concat(clauses, ", ")
+  local files = P.figure(o.out or "series.png", table.concat(cmds, "\n"), { svg = o.svg, size = o.size })
+  os.remove(dat)
+  return files
+end
+
+-- s:plot{...}: P.series of o.data, o.csv, or the last recorder of s.
+function P.plot_method(s, o)
+  o = o or {}
+  if not o.data and not o.csv then
+    o.data = last_recorder[s] or fail("s:plot: no series (give data= or csv=, or start shell.plot.recorder(s))")
+  end
+  return P.series(o)
+end
+
+-- Adds s:snapshot and s:plot to every shell.
+function P.install(methods)
+  methods.snapshot = P.snapshot
+  methods.plot = P.plot_method
+end
+
+return P

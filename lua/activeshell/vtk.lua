@@ -1,0 +1,59 @@
+-- VTK output for ParaView. s:write_vtk(path) (C: src/vtk.c, written
+-- directly, no library) writes one snapshot as XML PolyData; vtk.series
+-- writes a numbered series of them and the .pvd file that lists them.
+local core = require "activeshell.core"
+
+local V = {}
+
+-- vtk.write_pvd(path, {{t=, file=}, ...}): ParaView series file; file names
+-- are read relative to the .pvd.
+V.write_pvd = core.write_pvd
+
+local function usage(msg) error({ message = msg, usage = true }, 0) end
+
+-- vtk.series(s, prefix [, period]) -> series
+-- Writes prefix_0000.vtp now, then one snapshot every `period` time units
+-- (default 1; or a trigger table as for s:on, e.g. {every = 1000}) from an
+-- after_step hook, and rewrites prefix.pvd (atomically) at each snapshot,
+-- so that the series is always valid, even while the run goes on.
+-- The series has fields pvd, files, times, id and methods
+-- :write() (a snapshot now) and :close() (removes the hook).
+function V.series(s, prefix, period)
+  if type(prefix) ~= "string" or prefix == "" then usage("vtk.series: prefix must be a non-empty string") end
+  local dir, base = prefix:match("^(.*/)([^/]*)$")
+  if not dir then dir, base = "", prefix end
+  if base == "" then usage(("vtk.series: prefix '%s' names a folder, not a file prefix"):format(prefix)) end
+  local trig
+  if period == nil or type(period) == "number" then
+    period = period or 1
+    if not (period > 0 and period < math.huge) then usage("vtk.series: period must be a positive number") end
+    -- the first hook snapshot one period after the one written now
+    trig = { period = period, t0 = s.t + period }
+  elseif type(period) == "table" then
+    trig = {}
+    for k, v in pairs(period) do trig[k] = v end
+  else
+    usage("vtk.series: period must be a number or a trigger table")
+  end
+  trig.name = trig.name or "vtk"
+
+  local ser = { prefix = prefix, pvd = prefix .. ".pvd", files = {}, times = {}, entries = {} }
+  function ser.write(self, sh)
+    sh = sh or s
+    local name = ("%s_%04d.vtp"):format(base, #self.entries)
+    sh:write_vtk(dir .. name)
+    self.entries[#self.entries + 1] = { t = sh.t, file = name }
+    self.files[#self.files + 1] = dir .. name
+    self.times[#self.times + 1] = sh.t
+    core.write_pvd(self.pvd, self.entries)
+  end
+  function ser.close(self)
+    if self.id then s:remove(self.id) end
+    self.id = nil
+  end
+  ser:write(s)
+  ser.id = s:on("after_step", function(sh) ser:write(sh) end, trig)
+  return setmetatable(ser, { __close = function(self) self:close() end })
+end
+
+return V

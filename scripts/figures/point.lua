@@ -1,0 +1,111 @@
+-- One run of the paper's protocol from the prepared state: at t_on the rule
+-- of the model is switched on and the pressure stepped from p0 to p; the
+-- run goes on to the absorbing steady state (the same criterion as
+-- scripts/model*.lua). Prints a result line; optionally writes the time
+-- series, movie frames and the final spectra and shape.
+-- usage: activeshell scripts/figures/point.lua model=model1 p=0.05 dt=1e-2 state=FILE
+local shell = require "activeshell"
+local here = arg[0]:match("^(.*/)") or "./"
+local L = dofile(here .. "lib.lua")
+local spec = shell.paper.arg_spec
+local a = shell.args {
+  model = { "model1", "model1, model2, model3 or passive" },
+  p = { 0.05, "pressure after activation" },
+  dt = { spec.dt[1], "time step" },
+  state = { "", "prepared state at p0 (scripts/figures/prepare.lua); empty: prepare here" },
+  angle = { "exact", "turn angle in the curvature: exact (acos) or chord (sqrt(2(1-cos)))" },
+  tmax = { spec.tmax[1], spec.tmax[2] },
+  vtol = { spec.vtol[1], spec.vtol[2] },
+  settle = { spec.settle[1], spec.settle[2] },
+  chi_c = { spec.chi_c[1], spec.chi_c[2] },
+  p0 = { spec.p0[1], spec.p0[2] },
+  t_on = { spec.t_on[1], spec.t_on[2] },
+  integrator = { spec.integrator[1], spec.integrator[2] },
+  series = { "", "CSV time series (t, p, A, V, AR, f_lat, f_long, asym)" },
+  every = { 0.5, "time series sampling period" },
+  frames = { "", "frames file for a movie" },
+  frame_every = { 5.0, "movie frame period" },
+  final = { "", "prefix of the final spectra (PREFIX.spec.csv) and shape (PREFIX.frame)" },
+}
+if a.angle ~= "exact" and a.angle ~= "chord" then
+  error({ message = "angle must be exact or chord", usage = true }, 0)
+end
+local now = shell.now or os.clock
+local wall0 = now()
+local s
+if a.state ~= "" then
+  s = L.load_state(a.state, a.dt)
+else
+  s = shell.paper.prepare { dt = a.dt, p0 = a.p0, t_on = a.t_on, integrator = a.integrator }
+end
+s.integrator = a.integrator
+s.exact_angle = a.angle == "exact"
+local t_on, steps0 = s.t, s.steps
+s.pressure = a.p
+local rule = L.rule(a.model, a)
+rule:install(s)
+
+-- deviation from axial symmetry, watched through the whole run
+local asym_max, asym_t = s:asymmetry(), s.t
+s:on("after_step", function(sh)
+  local d = sh:asymmetry()
+  if d > asym_max then asym_max, asym_t = d, sh.t end
+end, { period = 1.0, name = "asymmetry" })
+
+local rec, frames
+if a.series ~= "" then
+  rec = shell.output.csv(a.series, shell.output.series_columns)
+  rec:row(s:observe())
+  s:on("after_step", function(sh) rec:row(sh:observe()) end, { period = a.every, name = "csv" })
+end
+if a.frames ~= "" then frames = shell.plot.record_frames(s, a.frames, a.frame_every) end
+
+local reason, st = s:run { tmax = a.tmax, steady = true, vtol = a.vtol, settle = a.settle }
+if rec then rec:row(s:observe()); rec:close() end
+if frames then frames:add(shell.plot.capture(s)); frames:close() end
+local d = s:asymmetry()
+if d > asym_max then asym_max, asym_t = d, s.t end
+
+if a.final ~= "" then
+  local long, lat = s:spectrum("long", 1), s:spectrum("lat", 1)
+  local K = s.K
+  local cols = { i = {}, chi_long = {}, K_long = {}, chi_lat = {}, K_lat = {} }
+  -- K of the springs the spectra show: meridian 1 from the south pole, and
+  -- the first spring of each ring (the spring ids follow s.kind/circle/index)
+  local kind, circle, index = s.kind, s.circle, s.index
+  local klong, klat = {}, {}
+  for i = 1, s.ns do
+    if kind[i] == "long" and circle[i] == 1 then klong[index[i]] = K[i] end
+    if kind[i] == "lat" and index[i] == 1 then klat[circle[i]] = K[i] end
+  end
+  for i = 1, #long do
+    cols.i[i], cols.chi_long[i], cols.K_long[i] = i, long[i], klong[i]
+    cols.chi_lat[i], cols.K_lat[i] = lat[i], klat[i]
+  end
+  shell.plot.write_csv(a.final .. ".spec.csv", cols, { "i", "chi_long", "K_long", "chi_lat", "K_lat" })
+  local w = shell.plot.frame_writer(a.final .. ".frame", s)
+  w:add(shell.plot.capture(s))
+  w:close()
+end
+
+local o = s:observe()
+-- springs softened (K < K0) of each kind: in model 3 every spring is
+-- excited (softened or stiffened), so these are its discrete state
+local nsoft, nstiff, nkind = { lat = 0, long = 0 }, 0, { lat = 0, long = 0 }
+local K, K0, kinds = s.K, s.K0, s.kind
+for i = 1, s.ns do
+  local k = kinds[i]
+  nkind[k] = nkind[k] + 1
+  if K[i] < K0[i] then nsoft[k] = nsoft[k] + 1 elseif K[i] > K0[i] then nstiff = nstiff + 1 end
+end
+shell.output.result {
+  status = reason, model = a.model, p = a.p, dt = a.dt, t = s.t, steps = s.steps - steps0,
+  wall_s = now() - wall0, A = o.A, AR = o.AR, f_lat = o.f_lat, f_long = o.f_long, asym = o.asym,
+  asym_max = asym_max, asym_t = asym_t, V = o.V, D = o.D, R_eq = o.R_eq, angle = a.angle,
+  t_steady = s.t - t_on, switches = rule.switches, n_stiff = nstiff,
+  soft_lat = nsoft.lat / nkind.lat, soft_long = nsoft.long / nkind.long,
+}
+if reason == "diverged" then
+  io.stderr:write("activeshell: ", st.message or "diverged", "\n")
+  os.exit(1)
+end

@@ -1,0 +1,52 @@
+-- Command-line sweeps: runs SCRIPT over a range or list of values of one or
+-- more parameters on all cores, writing one CSV row per point.
+--   activeshell scripts/sweep.lua script=scripts/model1.lua p=0.05:0.09:0.01 dt=1e-2 out=sweep.csv
+-- A value a:b:h is a range, a,b,c a list; anything else is passed through.
+-- emit=parallel prints the job list (for GNU parallel / --sshloginfile);
+-- emit=slurm writes DIR/jobs.txt for examples/slurm_sweep.sbatch; merge=DIR
+-- collects the results of such a job list.
+local shell = require "activeshell"
+local sweep = shell.sweep
+local opts = { workers = nil, out = "sweep.csv", emit = "", dir = "sweep", merge = "" }
+local grid, fixed, script = {}, {}, nil
+local function fail(msg) error({ message = msg, usage = true }, 0) end
+for _, a in ipairs(arg) do
+  local k, v = a:match("^([%a_][%w_]*)=(.*)$")
+  if not k then fail(("argument '%s': expected key=value"):format(a)) end
+  if k == "script" then script = v
+  elseif k == "workers" then opts.workers = math.tointeger(tonumber(v)) or fail("workers must be an integer")
+  elseif opts[k] ~= nil then opts[k] = v
+  else
+    local a1, b1, h1 = v:match("^([^:]+):([^:]+):([^:]+)$")
+    if a1 and tonumber(a1) and tonumber(b1) and tonumber(h1) then
+      grid[k] = sweep.range(tonumber(a1), tonumber(b1), tonumber(h1))
+    elseif v:find(",") then
+      grid[k] = {}
+      for item in v:gmatch("[^,]+") do grid[k][#grid[k] + 1] = tonumber(item) or item end
+    else
+      fixed[k] = tonumber(v) or v
+    end
+  end
+end
+if not script then fail("sweep: script=FILE.lua is required") end
+if next(grid) == nil then grid = { _ = { 1 } } end
+local o = { script = script, args = fixed, grid = grid, workers = opts.workers, dir = opts.dir }
+if grid._ then o.grid = nil; o.points = { {} } end
+if opts.merge ~= "" then
+  o.dir = opts.merge
+  local rows = sweep.merge(o)
+  sweep.write_csv(opts.out, rows)
+  print(("merged %d points into %s"):format(#rows, opts.out))
+elseif opts.emit == "parallel" then
+  for _, l in ipairs(sweep.jobs(o)) do print(l) end
+elseif opts.emit == "slurm" then
+  sweep.write_jobs(o, opts.dir .. "/jobs.txt")
+  print(("wrote %s/jobs.txt: submit with sbatch --array=1-%d examples/slurm_sweep.sbatch %s"):format(opts.dir, #sweep.jobs(o), opts.dir))
+elseif opts.emit ~= "" then
+  fail("emit must be parallel or slurm")
+else
+  o.dir = nil
+  local rows, secs = sweep.run(o)
+  sweep.write_csv(opts.out, rows)
+  print(("sweep: %d points in %d s on %s workers -> %s"):format(#rows, secs, tostring(o.workers or "all"), opts.out))
+end

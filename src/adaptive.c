@@ -1,0 +1,539 @@
+/* Adaptive embedded Runge-Kutta pairs with dense output (Bogacki-Shampine
+ * 3(2), Dormand-Prince 5(4)), event location for the threshold watches, and
+ * the per-shell numerics settings and switch counters that serve them.
+ *
+ * Switching is a discontinuity of the force: a step that straddles a
+ * crossing integrates the wrong force over part of the step and fixes the
+ * switching time to the step grid. Here the step is cut at the earliest
+ * crossing instead (on the dense output, or by bisection of a fixed step),
+ * the watches switch there, and integration restarts from that time. */
+#include "activeshell.h"
+#include "internal.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* ---- the pairs ---- */
+
+#define MAXS 7
+
+typedef struct tableau {
+    int stages;
+    int q;              /* order of the lower solution: the step control exponent is 1/(q+1) */
+    double c[MAXS];
+    double a[MAXS][MAXS];
+    double e[MAXS];     /* b - b_hat: the error estimate is h sum e_i k_i */
+} tableau;
+
+/* Both are first-same-as-last: the last stage is the new solution, so its
+ * derivative starts the next step. */
+static const tableau BS32 = {
+    4, 2,
+    {0, 0.5, 0.75, 1},
+    {{0}, {0.5}, {0, 0.75}, {2.0 / 9, 1.0 / 3, 4.0 / 9}},
+    {-5.0 / 72, 1.0 / 12, 1.0 / 9, -1.0 / 8},
+};
+
+static const tableau DOPRI5 = {
+    7, 4,
+    {0, 0.2, 0.3, 0.8, 8.0 / 9, 1, 1},
+    {{0},
+     {0.2},
+     {3.0 / 40, 9.0 / 40},
+     {44.0 / 45, -56.0 / 15, 32.0 / 9},
+     {19372.0 / 6561, -25360.0 / 2187, 64448.0 / 6561, -212.0 / 729},
+     {9017.0 / 3168, -355.0 / 33, 46732.0 / 5247, 49.0 / 176, -5103.0 / 18656},
+     {35.0 / 384, 0, 500.0 / 1113, 125.0 / 192, -2187.0 / 6784, 11.0 / 84}},
+    {71.0 / 57600, 0, -71.0 / 16695, 71.0 / 1920, -17253.0 / 339200, 22.0 / 525, -1.0 / 40},
+};
+
+/* Hairer's continuous extension of DOPRI5 (contd5), order 4. */
+static const double DENSE5[MAXS] = {-12715105075.0 / 11282082432.0, 0, 87487479700.0 / 32700410799.0,
+                                    -10690763975.0 / 1880347072.0,  701980252875.0 / 199316789632.0,
+                                    -1453857185.0 / 822651844.0,    69997945.0 / 29380423.0};
+
+struct as_adapt {
+    int method, n;
+    const tableau *tb;
+    double rtol, atol, hmax;
+    as_adapt_stats st;
+    double *x0, *v0, *x1, *v1, *f1; /* the last step's ends; F at its end */
+    double *kx[MAXS], *kv[MAXS];    /* stage derivatives: velocities, accelerations */
+    double *mem;
+};
+
+as_adapt *as_adapt_new(int integrator, int n)
+{
+    if (!as_integrator_adaptive(integrator) || n <= 0) return NULL;
+    as_adapt *a = calloc(1, sizeof *a);
+    if (!a) return NULL;
+    a->method = integrator;
+    a->n = n;
+    a->tb = integrator == AS_INT_DOPRI5 ? &DOPRI5 : &BS32;
+    a->rtol = 1e-6, a->atol = 1e-9, a->hmax = INFINITY;
+    int s = a->tb->stages;
+    a->mem = malloc((5 + 2 * (size_t)s) * n * sizeof(double));
+    if (!a->mem) {
+        free(a);
+        return NULL;
+    }
+    double *p = a->mem;
+    a->x0 = p, p += n;
+    a->v0 = p, p += n;
+    a->x1 = p, p += n;
+    a->v1 = p, p += n;
+    a->f1 = p, p += n;
+    for (int i = 0; i < s; i++) {
+        a->kx[i] = p, p += n;
+        a->kv[i] = p, p += n;
+    }
+    return a;
+}
+
+void as_adapt_free(as_adapt *a)
+{
+    if (!a) return;
+    free(a->mem);
+    free(a);
+}
+
+void as_adapt_set(as_adapt *a, double rtol, double atol, double hmax)
+{
+    a->rtol = rtol, a->atol = atol, a->hmax = hmax;
+}
+
+as_adapt_stats as_adapt_get_stats(const as_adapt *a)
+{
+    return a->st;
+}
+
+static void ode_eval(as_ode *o, const double *x, double *f)
+{
+    o->force(o->ud, x, f);
+    o->force_evals++;
+}
+
+/* Stages 2..s of a step h from (x0, v0); the last one is left in x1, v1
+ * with its force in f1. Returns the scaled RMS error. */
+static double attempt(as_adapt *a, as_ode *o, double h)
+{
+    const tableau *tb = a->tb;
+    const int n = a->n, S = tb->stages;
+    const double m = o->m, z = o->zeta;
+    for (int i = 1; i < S; i++) {
+        const double *ai = tb->a[i];
+        for (int j = 0; j < n; j++) {
+            double dx = 0, dv = 0;
+            for (int l = 0; l < i; l++) dx += ai[l] * a->kx[l][j], dv += ai[l] * a->kv[l][j];
+            a->x1[j] = a->x0[j] + h * dx;
+            a->v1[j] = a->v0[j] + h * dv;
+        }
+        double *f = i == S - 1 ? a->f1 : a->kv[i];
+        ode_eval(o, a->x1, f);
+        for (int j = 0; j < n; j++) {
+            a->kx[i][j] = a->v1[j];
+            a->kv[i][j] = (f[j] - z * a->v1[j]) / m;
+        }
+    }
+    double sum = 0;
+    for (int j = 0; j < n; j++) {
+        double ex = 0, ev = 0;
+        for (int l = 0; l < S; l++) ex += tb->e[l] * a->kx[l][j], ev += tb->e[l] * a->kv[l][j];
+        double sx = a->atol + a->rtol * fmax(fabs(a->x0[j]), fabs(a->x1[j]));
+        double sv = a->atol + a->rtol * fmax(fabs(a->v0[j]), fabs(a->v1[j]));
+        ex *= h / sx, ev *= h / sv;
+        sum += ex * ex + ev * ev;
+    }
+    return sqrt(sum / (2.0 * n));
+}
+
+int as_adapt_step(as_adapt *a, as_ode *o, double *hp, double tmax)
+{
+    const int n = a->n;
+    const double m = o->m, z = o->zeta, expo = 1.0 / (a->tb->q + 1);
+    if (!o->f_valid) {
+        ode_eval(o, o->x, o->f);
+        o->f_valid = 1;
+    }
+    memcpy(a->x0, o->x, n * sizeof(double));
+    memcpy(a->v0, o->v, n * sizeof(double));
+    for (int j = 0; j < n; j++) {
+        a->kx[0][j] = a->v0[j];
+        a->kv[0][j] = (o->f[j] - z * a->v0[j]) / m;
+    }
+    double h = fmin(*hp, a->hmax);
+    int rejected = 0;
+    for (;;) {
+        if (!(h > 0) || h < 1e-14 * fmax(1.0, fabs(o->t))) return AS_EDIVERGED;
+        int last = o->t + h >= tmax - 1e-12 * fmax(1.0, fabs(tmax));
+        double hs = last ? tmax - o->t : h;
+        if (!(hs > 0)) return AS_EINVAL;
+        double err = attempt(a, o, hs);
+        if (err <= 1) {
+            double fac = err > 0 ? 0.9 * pow(err, -expo) : 10;
+            fac = fmin(10, fmax(0.2, fac));
+            if (rejected) fac = fmin(fac, 1);
+            /* a step cut short at tmax says little about the next one */
+            *hp = fmin(a->hmax, last ? fmax(h, hs * fac) : hs * fac);
+            memcpy(o->x, a->x1, n * sizeof(double));
+            memcpy(o->v, a->v1, n * sizeof(double));
+            memcpy(o->f, a->f1, n * sizeof(double));
+            o->f_valid = 1;
+            a->st.t0 = o->t;
+            a->st.h = hs;
+            a->st.accepted++;
+            o->t = last ? tmax : o->t + hs;
+            return AS_OK;
+        }
+        a->st.rejected++;
+        rejected = 1;
+        /* NaN (a state blown up by a too long step) shrinks as hard as allowed */
+        h = hs * (err > 1 ? fmax(0.2, 0.9 * pow(err, -expo)) : 0.2);
+    }
+}
+
+void as_adapt_dense(const as_adapt *a, double t, double *x, double *v)
+{
+    const int n = a->n;
+    const double h = a->st.h, th = h > 0 ? (t - a->st.t0) / h : 1, th1 = 1 - th;
+    if (a->method == AS_INT_DOPRI5) {
+        /* y0 + th (dy + th1 (r3 + th (r4 + th1 r5))) per component */
+        for (int pass = 0; pass < 2; pass++) {
+            double *out = pass ? v : x;
+            if (!out) continue;
+            const double *y0 = pass ? a->v0 : a->x0, *y1 = pass ? a->v1 : a->x1;
+            double *const *k = pass ? a->kv : a->kx;
+            for (int j = 0; j < n; j++) {
+                double dy = y1[j] - y0[j], r3 = h * k[0][j] - dy, r4 = dy - h * k[6][j] - r3, r5 = 0;
+                for (int l = 0; l < 7; l++) r5 += DENSE5[l] * k[l][j];
+                out[j] = y0[j] + th * (dy + th1 * (r3 + th * (r4 + th1 * h * r5)));
+            }
+        }
+        return;
+    }
+    /* bs32: cubic Hermite through both ends and their derivatives */
+    const double h00 = (1 + 2 * th) * th1 * th1, h10 = th * th1 * th1, h01 = th * th * (3 - 2 * th),
+                 h11 = -th * th * th1;
+    const int S = a->tb->stages;
+    for (int j = 0; j < n; j++) {
+        if (x) x[j] = h00 * a->x0[j] + h * h10 * a->kx[0][j] + h01 * a->x1[j] + h * h11 * a->kx[S - 1][j];
+        if (v) v[j] = h00 * a->v0[j] + h * h10 * a->kv[0][j] + h01 * a->v1[j] + h * h11 * a->kv[S - 1][j];
+    }
+}
+
+/* ---- per-shell numerics: settings, workspace, switch counters ---- */
+
+typedef struct numerics {
+    as_numerics_def def;
+    as_numerics_stats st;
+    as_adapt *adapt;      /* for the selected adaptive method, made on first use */
+    int exp_full;         /* exp: v is v(t), not v(t - dt/2), after a cut step */
+    double rest;          /* what is left of a fixed step cut at a crossing */
+    double *xs, *vs, *fs; /* a saved state (3 nv each) */
+    double *Kprev, *last_t;
+    long *count, *fast;
+    unsigned long kver;
+    double *mem;
+} numerics;
+
+as_numerics_def as_default_numerics(void)
+{
+    as_numerics_def d = {1e-6, 1e-9, INFINITY, 0, 1e-6, 4, 1.0};
+    return d;
+}
+
+/* After every step: which springs changed K since the last look, and
+ * whether any did so again within chatter_dt of its previous switch. */
+static int observe(as_shell *s, void *ud)
+{
+    numerics *nm = ud;
+    if (s->k_version == nm->kver) return AS_HOOK_CONTINUE;
+    nm->kver = s->k_version;
+    for (int i = 0; i < s->ns; i++) {
+        if (s->K[i] == nm->Kprev[i]) continue;
+        nm->Kprev[i] = s->K[i];
+        nm->count[i]++;
+        nm->st.switches++;
+        if (s->t - nm->last_t[i] < nm->def.chatter_dt && nm->fast[i]++ == 0) {
+            if (nm->st.chattering++ == 0) nm->st.chatter_t = s->t;
+        }
+        nm->last_t[i] = s->t;
+    }
+    return AS_HOOK_CONTINUE;
+}
+
+static void numerics_free(void *ud)
+{
+    numerics *nm = ud;
+    if (!nm) return;
+    as_adapt_free(nm->adapt);
+    free(nm->mem);
+    free(nm->count);
+    free(nm->fast);
+    free(nm);
+}
+
+static numerics *find(const as_shell *s)
+{
+    for (int i = 0; i < s->nhooks; i++)
+        if (s->hooks[i].fn == observe) return s->hooks[i].ud;
+    return NULL;
+}
+
+static numerics *install(as_shell *s)
+{
+    numerics *nm = find(s);
+    if (nm) return nm;
+    size_t n = 3 * (size_t)s->nv, ns = (size_t)s->ns;
+    nm = calloc(1, sizeof *nm);
+    if (nm) {
+        nm->mem = malloc((3 * n + 2 * ns) * sizeof(double));
+        nm->count = calloc(ns, sizeof(long));
+        nm->fast = calloc(ns, sizeof(long));
+    }
+    if (!nm || !nm->mem || !nm->count || !nm->fast) {
+        numerics_free(nm);
+        snprintf(s->err, sizeof s->err, "out of memory for the numerics");
+        return NULL;
+    }
+    nm->def = as_default_numerics();
+    nm->st.chatter_t = NAN;
+    nm->xs = nm->mem, nm->vs = nm->xs + n, nm->fs = nm->vs + n;
+    nm->Kprev = nm->fs + n, nm->last_t = nm->Kprev + ns;
+    memcpy(nm->Kprev, s->K, ns * sizeof(double));
+    for (size_t i = 0; i < ns; i++) nm->last_t[i] = -INFINITY;
+    nm->kver = s->k_version;
+    if (as_add_hook(s, AS_HOOK_AFTER_STEP, NULL, observe, nm, numerics_free, 0, "numerics") < 0) {
+        numerics_free(nm);
+        return NULL;
+    }
+    return nm;
+}
+
+int as_set_numerics(as_shell *s, const as_numerics_def *d)
+{
+    const char *bad = !(d->rtol >= 0) || !isfinite(d->rtol)          ? "rtol must be finite and >= 0"
+                      : !(d->atol >= 0) || !isfinite(d->atol)        ? "atol must be finite and >= 0"
+                      : !(d->rtol > 0 || d->atol > 0)                ? "rtol and atol cannot both be 0"
+                      : !(d->hmax > 0)                               ? "hmax must be > 0"
+                      : !(d->event_tol > 0) || !isfinite(d->event_tol) ? "event_tol must be finite and > 0"
+                      : d->samples < 1 || d->samples > 1000          ? "samples must be in 1..1000"
+                      : !(d->chatter_dt >= 0) || !isfinite(d->chatter_dt) ? "chatter_dt must be finite and >= 0"
+                                                                     : NULL;
+    if (bad) {
+        snprintf(s->err, sizeof s->err, "numerics: %s", bad);
+        return AS_EINVAL;
+    }
+    numerics *nm = install(s);
+    if (!nm) return AS_ENOMEM;
+    nm->def = *d;
+    if (nm->adapt) as_adapt_set(nm->adapt, d->rtol, d->atol, d->hmax);
+    return AS_OK;
+}
+
+as_numerics_def as_get_numerics(as_shell *s)
+{
+    numerics *nm = find(s);
+    return nm ? nm->def : as_default_numerics();
+}
+
+as_numerics_stats as_get_numerics_stats(as_shell *s)
+{
+    numerics *nm = find(s);
+    as_numerics_stats z = {0, 0, 0, 0, 0, 0, NAN};
+    if (!nm) return z;
+    if (nm->adapt) {
+        as_adapt_stats a = as_adapt_get_stats(nm->adapt);
+        nm->st.accepted = a.accepted, nm->st.rejected = a.rejected;
+    }
+    return nm->st;
+}
+
+const long *as_switch_counts(as_shell *s, const long **fast)
+{
+    numerics *nm = find(s);
+    if (fast) *fast = nm ? nm->fast : NULL;
+    return nm ? nm->count : NULL;
+}
+
+/* ---- event location ---- */
+
+static int located(const as_watch *w)
+{
+    return w->primed && !w->trigger;
+}
+
+static int any_located(const as_shell *s)
+{
+    for (int i = 0; i < s->nwatches; i++)
+        if (located(&s->watches[i])) return 1;
+    return 0;
+}
+
+/* 1 if some spring of a located watch is on the other side of its
+ * threshold than the watch last saw it, at the current positions. */
+static int crossed(as_shell *s)
+{
+    for (int i = 0; i < s->nwatches; i++) {
+        const as_watch *w = &s->watches[i];
+        if (!located(w)) continue;
+        const double *q = as_quantity(s, w->quantity);
+        for (int k = 0; k < s->ns; k++)
+            if ((q[k] < w->threshold ? -1 : 1) != w->side[k]) return 1;
+    }
+    return 0;
+}
+
+static void save_state(as_shell *s, numerics *nm)
+{
+    size_t n = 3 * (size_t)s->nv * sizeof(double);
+    as_forces(s);
+    memcpy(nm->xs, s->x, n);
+    memcpy(nm->vs, s->v, n);
+    memcpy(nm->fs, s->f, n);
+}
+
+/* Back to the saved state, its forces cached again. */
+static void restore_state(as_shell *s, numerics *nm, double t, long step)
+{
+    size_t n = 3 * (size_t)s->nv * sizeof(double);
+    memcpy(s->x, nm->xs, n);
+    memcpy(s->v, nm->vs, n);
+    memcpy(s->f, nm->fs, n);
+    as_ode o = {0};
+    o.f_valid = 1;
+    o.t = t;
+    as_shell_ode_sync(s, &o);
+    s->step = step;
+}
+
+/* After a switch located with exp: v(t) back to the half-step velocity
+ * with the force that holds now, after the switch (the kick-drift-kick
+ * form of the paper's scheme, exact at the switching time). */
+static void exp_resync(as_shell *s, numerics *nm)
+{
+    nm->exp_full = 0;
+    if (s->dyn.integrator != AS_INT_EXP) return;
+    as_forces(s);
+    const double dt = s->dyn.dt, m = s->dyn.m, e = exp(0.5 * s->dyn.zeta * dt);
+    for (int i = 0, n = 3 * s->nv; i < n; i++) s->v[i] = e * (s->v[i] - 0.5 * dt * s->f[i] / m);
+}
+
+/* A fixed step of h; if a watched quantity changed side in it, the step is
+ * cut by bisection of its length to end within event_tol after the
+ * earliest crossing, and the rest of it is taken as the next step, so that
+ * the time grid stays that of dt. Sees only crossings still standing at
+ * the end of the step. */
+static int bisect_step(as_shell *s, numerics *nm, double h)
+{
+    const double t0 = s->t, tol = nm->def.event_tol;
+    const long step0 = s->step;
+    save_state(s, nm);
+    int rc = as_step_dt(s, h);
+    double cut = h;
+    if (!rc && crossed(s)) {
+        long fe0 = s->force_evals;
+        double lo = 0, hi = h;
+        while (hi - lo > tol && !rc) {
+            double mid = 0.5 * (lo + hi);
+            restore_state(s, nm, t0, step0);
+            if (!(rc = as_step_dt(s, mid))) {
+                if (crossed(s)) hi = mid;
+                else lo = mid;
+            }
+        }
+        if (!rc && hi != h) {
+            restore_state(s, nm, t0, step0);
+            rc = as_step_dt(s, hi);
+        }
+        cut = hi;
+        nm->st.events++;
+        nm->st.locate_evals += s->force_evals - fe0;
+    }
+    nm->rest = h - cut;
+    nm->exp_full = s->dyn.integrator == AS_INT_EXP && cut != s->dyn.dt; /* the step ended with v(t) */
+    return rc;
+}
+
+static int adaptive_step(as_shell *s, numerics *nm, double tmax)
+{
+    int method = s->dyn.integrator;
+    if (!nm->adapt || nm->adapt->method != method) {
+        as_adapt_free(nm->adapt);
+        if (!(nm->adapt = as_adapt_new(method, 3 * s->nv))) {
+            snprintf(s->err, sizeof s->err, "out of memory for %s", as_integrator_name(method));
+            return AS_ENOMEM;
+        }
+        as_adapt_set(nm->adapt, nm->def.rtol, nm->def.atol, nm->def.hmax);
+    }
+    s->in_step = 1;
+    as_ode o = as_shell_ode(s);
+    double h = s->dyn.dt;
+    int rc = as_adapt_step(nm->adapt, &o, &h, tmax);
+    s->in_step = 0;
+    if (rc) {
+        snprintf(s->err, sizeof s->err, "%s: step size underflow at t=%.6g (h=%.3g): the state diverges",
+                 as_integrator_name(method), s->t, h);
+        return AS_EDIVERGED;
+    }
+    s->dyn.dt = h;
+    as_shell_ode_sync(s, &o);
+    s->step++;
+    return as_check_state(s);
+}
+
+/* After an adaptive step: scans its dense output at `samples` points for a
+ * side change (so that a crossing that reverses inside the step is seen if
+ * it spans a sample), then bisects the first bracket to event_tol and
+ * moves the state there. */
+static int locate_dense(as_shell *s, numerics *nm)
+{
+    const as_adapt_stats a = as_adapt_get_stats(nm->adapt);
+    const int S = nm->def.samples;
+    const double tol = nm->def.event_tol;
+    double lo = 0, hi = -1;
+    save_state(s, nm); /* the step's end, forces cached */
+    for (int j = 1; j < S && hi < 0; j++) {
+        as_adapt_dense(nm->adapt, a.t0 + a.h * j / S, s->x, NULL);
+        as_touch_positions(s);
+        if (crossed(s)) hi = (double)j / S;
+        else lo = (double)j / S;
+    }
+    if (hi < 0) {
+        if (S > 1) restore_state(s, nm, s->t, s->step);
+        if (!crossed(s)) return AS_OK;
+        hi = 1;
+    }
+    while ((hi - lo) * a.h > tol) {
+        double mid = 0.5 * (lo + hi);
+        as_adapt_dense(nm->adapt, a.t0 + a.h * mid, s->x, NULL);
+        as_touch_positions(s);
+        if (crossed(s)) hi = mid;
+        else lo = mid;
+    }
+    if (hi == 1) {
+        restore_state(s, nm, s->t, s->step);
+    } else {
+        as_adapt_dense(nm->adapt, a.t0 + a.h * hi, s->x, s->v);
+        as_touch_positions(s);
+        s->t = a.t0 + a.h * hi;
+    }
+    nm->st.events++;
+    return AS_OK;
+}
+
+int as_advance(as_shell *s, double tmax)
+{
+    numerics *nm = find(s);
+    if (nm && nm->exp_full) exp_resync(s, nm);
+    if (!as_integrator_adaptive(s->dyn.integrator)) {
+        if (!nm || !nm->def.locate || !any_located(s)) return as_step_dt(s, s->dyn.dt);
+        return bisect_step(s, nm, nm->rest > 0 ? nm->rest : s->dyn.dt);
+    }
+    if (!nm && !(nm = install(s))) return AS_ENOMEM;
+    int rc = adaptive_step(s, nm, tmax);
+    if (rc || !any_located(s)) return rc;
+    return locate_dense(s, nm);
+}

@@ -1,0 +1,768 @@
+/* Checkpoints: the whole state of a shell in one binary file, so that a run
+ * stopped at a step boundary goes on bit for bit after a load.
+ *
+ * Layout, every number little-endian whatever the host:
+ *   header (32 bytes): magic "ASHELLCK", u32 format version, u32 header
+ *     size (32), u64 payload length, u64 FNV-1a 64 of the payload
+ *   payload, in this order:
+ *     globe: f64 R, i32 ntheta, i32 nphi; i32 nv, i32 ns (cross-checked)
+ *     dynamics: f64 m, zeta, dt; i32 integrator, exact_angle
+ *     steady: f64 vtol, settle; i32 check_every
+ *     f64 t; i64 step; f64 pressure, last_switch_t; i64 switches,
+ *     force_evals; f64 runaway_length
+ *     f64 x[3 nv], v[3 nv], K[ns], K0[ns], l0[ns]
+ *     u8 forces cached; if 1, f64 f[3 nv] (so the next step evaluates
+ *     forces exactly as the uninterrupted run would, force_evals included)
+ *     u32 watches; each: i32 quantity, f64 threshold, u8 initial, u8
+ *     primed, u8 name length, name, trigger tree, i8 side[ns]
+ *     u64 extra length, extra bytes (the caller's blob)
+ *   a trigger tree: u8 kind (255: none); i64 n, phase; f64 t0, period,
+ *     next; u8 fired; then the trees a and b.
+ *
+ * The topology is not stored: as_globe rebuilds it from the globe def.
+ * Reading checks everything that could index memory or divide by zero
+ * before use, and allocates only what the file's own size accounts for. */
+#include "activeshell.h"
+#include "internal.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#define MAGIC "ASHELLCK"
+#define HEADER 32
+#define NO_TRIGGER 255
+#define MAX_DEPTH 64 /* trigger trees deeper than this are refused */
+
+static int fail(char *err, size_t errlen, int code, const char *fmt, ...)
+    __attribute__((format(printf, 4, 5)));
+static int fail(char *err, size_t errlen, int code, const char *fmt, ...)
+{
+    if (err && errlen) {
+        va_list ap;
+        va_start(ap, fmt);
+        vsnprintf(err, errlen, fmt, ap);
+        va_end(ap);
+    }
+    return code;
+}
+
+uint64_t as_checksum(const void *data, size_t len)
+{
+    const unsigned char *p = data;
+    uint64_t h = 0xcbf29ce484222325ULL;
+    for (size_t i = 0; i < len; i++) {
+        h ^= p[i];
+        h *= 0x100000001b3ULL;
+    }
+    return h;
+}
+
+/* ---- writing ---- */
+
+typedef struct wbuf {
+    unsigned char *p;
+    size_t n, cap;
+    int nomem;
+} wbuf;
+
+static void put(wbuf *b, const void *src, size_t len)
+{
+    if (b->nomem) return;
+    if (len > b->cap - b->n) {
+        size_t cap = b->cap ? b->cap : 4096;
+        while (len > cap - b->n) {
+            if (cap > SIZE_MAX / 2) {
+                b->nomem = 1;
+                return;
+            }
+            cap *= 2;
+        }
+        unsigned char *p = realloc(b->p, cap);
+        if (!p) {
+            b->nomem = 1;
+            return;
+        }
+        b->p = p;
+        b->cap = cap;
+    }
+    memcpy(b->p + b->n, src, len);
+    b->n += len;
+}
+
+static void put_u64(wbuf *b, uint64_t v)
+{
+    unsigned char c[8];
+    for (int i = 0; i < 8; i++) c[i] = (unsigned char)(v >> (8 * i));
+    put(b, c, 8);
+}
+
+static void put_u32(wbuf *b, uint32_t v)
+{
+    unsigned char c[4];
+    for (int i = 0; i < 4; i++) c[i] = (unsigned char)(v >> (8 * i));
+    put(b, c, 4);
+}
+
+static void put_u8(wbuf *b, unsigned v)
+{
+    unsigned char c = (unsigned char)v;
+    put(b, &c, 1);
+}
+
+static void put_i32(wbuf *b, int v) { put_u32(b, (uint32_t)v); }
+static void put_i64(wbuf *b, long v) { put_u64(b, (uint64_t)(int64_t)v); }
+
+static void put_f64(wbuf *b, double v)
+{
+    uint64_t u;
+    memcpy(&u, &v, 8);
+    put_u64(b, u);
+}
+
+static void put_f64s(wbuf *b, const double *v, size_t n)
+{
+    for (size_t i = 0; i < n; i++) put_f64(b, v[i]);
+}
+
+static int put_trigger(wbuf *b, const as_trigger *t, int depth)
+{
+    if (!t) {
+        put_u8(b, NO_TRIGGER);
+        return 0;
+    }
+    if (depth >= MAX_DEPTH) return -1;
+    put_u8(b, (unsigned)t->kind);
+    put_i64(b, t->n);
+    put_i64(b, t->phase);
+    put_f64(b, t->t0);
+    put_f64(b, t->period);
+    put_f64(b, t->next);
+    put_u8(b, t->fired != 0);
+    if (put_trigger(b, t->a, depth + 1) || put_trigger(b, t->b, depth + 1)) return -1;
+    return 0;
+}
+
+static int finite_all(const double *v, size_t n, size_t *where)
+{
+    for (size_t i = 0; i < n; i++)
+        if (!isfinite(v[i])) {
+            *where = i;
+            return 0;
+        }
+    return 1;
+}
+
+static int forces_cached(const as_shell *s)
+{
+    return s->f_valid && s->f_geom == s->geom_version && s->f_kver == s->k_version &&
+           s->f_p == s->pressure;
+}
+
+/* Watch states read from a file, kept with the shell until the caller has
+ * re-created the watches (as_restore_watches). */
+typedef struct saved_watch {
+    int quantity, initial, primed;
+    double threshold;
+    char name[48];
+    as_trigger *trigger;
+    signed char *side;
+} saved_watch;
+
+typedef struct stash {
+    int n;
+    saved_watch *w;
+} stash;
+
+static void stash_free(void *ud)
+{
+    stash *st = ud;
+    if (!st) return;
+    for (int i = 0; i < st->n; i++) {
+        as_trigger_free(st->w[i].trigger);
+        free(st->w[i].side);
+    }
+    free(st->w);
+    free(st);
+}
+
+/* The stash rides on the shell as a hook that never fires, so that it is
+ * freed with the shell and needs no field of its own; it is recognised by
+ * its function. */
+static int stash_hook(as_shell *s, void *ud)
+{
+    (void)s, (void)ud;
+    return AS_HOOK_CONTINUE;
+}
+
+static stash *find_stash(const as_shell *s, int *index)
+{
+    for (int i = 0; i < s->nhooks; i++)
+        if (s->hooks[i].fn == stash_hook) {
+            if (index) *index = i;
+            return s->hooks[i].ud;
+        }
+    return NULL;
+}
+
+/* A watch's parameters and flags; its trigger and sides follow. */
+static void put_watch(wbuf *b, int quantity, double threshold, int initial, int primed, const char *name)
+{
+    size_t len = strnlen(name, 47);
+    put_i32(b, quantity);
+    put_f64(b, threshold);
+    put_u8(b, initial != 0);
+    put_u8(b, primed != 0);
+    put_u8(b, (unsigned)len);
+    put(b, name, len);
+}
+
+int as_save_mem(const as_shell *s, const void *extra, size_t extra_len, void **out, size_t *out_len,
+                char *err, size_t errlen)
+{
+    *out = NULL;
+    *out_len = 0;
+    size_t nv3 = 3 * (size_t)s->nv, ns = (size_t)s->ns, at;
+    if (s->in_step) return fail(err, errlen, AS_EINVAL, "checkpoint: cannot save during a step");
+    if (extra_len && !extra) return fail(err, errlen, AS_EINVAL, "checkpoint: extra data is NULL");
+    /* a diverged state must never replace the last good checkpoint */
+    if (!finite_all(s->x, nv3, &at) || !finite_all(s->v, nv3, &at))
+        return fail(err, errlen, AS_EINVAL,
+                    "checkpoint: the state is not finite (vertex %zu at t=%g); not saved", at / 3 + 1, s->t);
+    wbuf b = {0};
+    unsigned char hdr[HEADER] = {0};
+    put(&b, hdr, HEADER); /* filled in at the end */
+    put_f64(&b, s->globe.R);
+    put_i32(&b, s->globe.ntheta);
+    put_i32(&b, s->globe.nphi);
+    put_i32(&b, s->nv);
+    put_i32(&b, s->ns);
+    put_f64(&b, s->dyn.m);
+    put_f64(&b, s->dyn.zeta);
+    put_f64(&b, s->dyn.dt);
+    put_i32(&b, s->dyn.integrator);
+    put_i32(&b, s->dyn.exact_angle);
+    put_f64(&b, s->steady.vtol);
+    put_f64(&b, s->steady.settle);
+    put_i32(&b, s->steady.check_every);
+    put_f64(&b, s->t);
+    put_i64(&b, s->step);
+    put_f64(&b, s->pressure);
+    put_f64(&b, s->last_switch_t);
+    put_i64(&b, s->switches);
+    put_i64(&b, s->force_evals);
+    put_f64(&b, s->runaway_length);
+    put_f64s(&b, s->x, nv3);
+    put_f64s(&b, s->v, nv3);
+    put_f64s(&b, s->K, ns);
+    put_f64s(&b, s->K0, ns);
+    put_f64s(&b, s->l0, ns);
+    int cached = forces_cached(s) && finite_all(s->f, nv3, &at);
+    put_u8(&b, (unsigned)cached);
+    if (cached) put_f64s(&b, s->f, nv3);
+    /* Watch states read from a file and not applied yet are still the
+     * truth while no installed watch has run (a load, then a save before
+     * the first step): they are written instead. */
+    const stash *st = find_stash(s, NULL);
+    for (int i = 0; st && i < s->nwatches; i++)
+        if (s->watches[i].primed) st = NULL;
+    int nw = st ? st->n : s->nwatches;
+    put_u32(&b, (uint32_t)nw);
+    for (int i = 0; i < nw; i++) {
+        const as_trigger *trig;
+        const char *name;
+        if (st) {
+            const saved_watch *w = &st->w[i];
+            put_watch(&b, w->quantity, w->threshold, w->initial, w->primed, w->name);
+            trig = w->trigger, name = w->name;
+        } else {
+            const as_watch *w = &s->watches[i];
+            put_watch(&b, w->quantity, w->threshold, w->initial, w->primed, w->name);
+            trig = w->trigger, name = w->name;
+        }
+        if (put_trigger(&b, trig, 0)) {
+            free(b.p);
+            return fail(err, errlen, AS_EINVAL, "checkpoint: trigger of watch '%s' nested deeper than %d", name,
+                        MAX_DEPTH);
+        }
+        put(&b, st ? st->w[i].side : s->watches[i].side, ns);
+    }
+    put_u64(&b, (uint64_t)extra_len);
+    if (extra_len) put(&b, extra, extra_len);
+    if (b.nomem) {
+        free(b.p);
+        return fail(err, errlen, AS_ENOMEM, "checkpoint: out of memory");
+    }
+    wbuf h = {.p = b.p, .n = 0, .cap = HEADER};
+    put(&h, MAGIC, 8);
+    put_u32(&h, AS_CHECKPOINT_VERSION);
+    put_u32(&h, HEADER);
+    put_u64(&h, (uint64_t)(b.n - HEADER));
+    put_u64(&h, as_checksum(b.p + HEADER, b.n - HEADER));
+    *out = b.p;
+    *out_len = b.n;
+    return AS_OK;
+}
+
+int as_save(const as_shell *s, const char *path, const void *extra, size_t extra_len, char *err,
+            size_t errlen)
+{
+    void *buf;
+    size_t len;
+    int rc = as_save_mem(s, extra, extra_len, &buf, &len, err, errlen);
+    if (rc) return rc;
+    size_t pl = strlen(path);
+    char *tmp = malloc(pl + 5);
+    if (!tmp) {
+        free(buf);
+        return fail(err, errlen, AS_ENOMEM, "checkpoint: out of memory");
+    }
+    memcpy(tmp, path, pl);
+    memcpy(tmp + pl, ".tmp", 5);
+    /* temporary name, flushed to disk, then renamed: a reader or a crash
+     * sees the old checkpoint or the new one, never half of one */
+    FILE *f = fopen(tmp, "wb");
+    if (!f) {
+        rc = fail(err, errlen, AS_EIO, "checkpoint: cannot write '%s': %s", tmp, strerror(errno));
+        goto out;
+    }
+    int bad = fwrite(buf, 1, len, f) != len;
+    bad |= fflush(f) != 0;
+    bad |= fsync(fileno(f)) != 0 && errno != EINVAL; /* EINVAL: not syncable (a pipe) */
+    int e = errno;
+    bad |= fclose(f) != 0;
+    if (bad) {
+        rc = fail(err, errlen, AS_EIO, "checkpoint: cannot write '%s': %s", tmp, strerror(e ? e : errno));
+        remove(tmp);
+        goto out;
+    }
+    if (rename(tmp, path)) {
+        rc = fail(err, errlen, AS_EIO, "checkpoint: cannot rename '%s' to '%s': %s", tmp, path, strerror(errno));
+        remove(tmp);
+    }
+out:
+    free(tmp);
+    free(buf);
+    return rc;
+}
+
+/* ---- reading ---- */
+
+typedef struct rbuf {
+    const unsigned char *p;
+    size_t n, off;
+    int short_read;
+} rbuf;
+
+static const unsigned char *take(rbuf *r, size_t len)
+{
+    if (r->short_read || len > r->n - r->off) {
+        r->short_read = 1;
+        return NULL;
+    }
+    const unsigned char *p = r->p + r->off;
+    r->off += len;
+    return p;
+}
+
+static uint64_t get_u64(rbuf *r)
+{
+    const unsigned char *c = take(r, 8);
+    uint64_t v = 0;
+    if (c)
+        for (int i = 0; i < 8; i++) v |= (uint64_t)c[i] << (8 * i);
+    return v;
+}
+
+static uint32_t get_u32(rbuf *r)
+{
+    const unsigned char *c = take(r, 4);
+    uint32_t v = 0;
+    if (c)
+        for (int i = 0; i < 4; i++) v |= (uint32_t)c[i] << (8 * i);
+    return v;
+}
+
+static unsigned get_u8(rbuf *r)
+{
+    const unsigned char *c = take(r, 1);
+    return c ? *c : 0;
+}
+
+static int get_i32(rbuf *r) { return (int)(int32_t)get_u32(r); }
+static long get_i64(rbuf *r) { return (long)(int64_t)get_u64(r); }
+
+static double get_f64(rbuf *r)
+{
+    uint64_t u = get_u64(r);
+    double v;
+    memcpy(&v, &u, 8);
+    return v;
+}
+
+static void get_f64s(rbuf *r, double *v, size_t n)
+{
+    for (size_t i = 0; i < n; i++) v[i] = get_f64(r);
+}
+
+static const char *get_trigger(rbuf *r, as_trigger **out, int depth)
+{
+    *out = NULL;
+    unsigned kind = get_u8(r);
+    if (r->short_read) return "trigger";
+    if (kind == NO_TRIGGER) return NULL;
+    if (kind > AS_TRIG_NOT) return "trigger kind";
+    if (depth >= MAX_DEPTH) return "trigger nesting";
+    as_trigger *t = as_trigger_new((int)kind);
+    if (!t) return "out of memory";
+    *out = t;
+    t->n = get_i64(r);
+    t->phase = get_i64(r);
+    t->t0 = get_f64(r);
+    t->period = get_f64(r);
+    t->next = get_f64(r);
+    t->fired = (int)get_u8(r);
+    if (r->short_read) return "trigger";
+    if (t->fired > 1) return "trigger state";
+    if (kind == AS_TRIG_EVERY && t->n < 1) return "trigger 'every'";
+    if (kind == AS_TRIG_PERIOD && !(t->period > 0 && isfinite(t->period))) return "trigger period";
+    if (isnan(t->t0) || isnan(t->next)) return "trigger time";
+    const char *e = get_trigger(r, &t->a, depth + 1);
+    if (!e) e = get_trigger(r, &t->b, depth + 1);
+    if (e) return e;
+    /* the loop dereferences the operands of compound triggers */
+    int need_a = kind == AS_TRIG_AND || kind == AS_TRIG_OR || kind == AS_TRIG_NOT;
+    int need_b = kind == AS_TRIG_AND || kind == AS_TRIG_OR;
+    if ((need_a && !t->a) || (need_b && !t->b) || (!need_a && t->a) || (!need_b && t->b))
+        return "trigger operands";
+    return NULL;
+}
+
+#define BAD(what)                                                                                            \
+    do {                                                                                                     \
+        rc = fail(err, errlen, AS_EINVAL, "checkpoint: malformed data (%s)%s", what,                          \
+                  r.short_read ? ": the payload ends early" : "");                                           \
+        goto out;                                                                                            \
+    } while (0)
+
+static int all_ok(const double *v, size_t n, double lo, int open)
+{
+    for (size_t i = 0; i < n; i++)
+        if (!isfinite(v[i]) || v[i] < lo || (open && v[i] == lo)) return 0;
+    return 1;
+}
+
+/* Checks a header of which `got` bytes are present, for a file of
+ * file_len bytes; on success gives the payload length and checksum. */
+static int check_header(const unsigned char *p, size_t got, uint64_t file_len, uint64_t *plen, uint64_t *sum,
+                        char *err, size_t errlen)
+{
+    size_t m = got < 8 ? got : 8;
+    if (got == 0 || memcmp(p, MAGIC, m))
+        return fail(err, errlen, AS_EINVAL, "checkpoint: not an activeshell checkpoint (%s)",
+                    got ? "bad magic" : "empty file");
+    if (got < HEADER)
+        return fail(err, errlen, AS_EINVAL, "checkpoint: truncated (%llu bytes, the header alone has %d)",
+                    (unsigned long long)file_len, HEADER);
+    rbuf h = {p, HEADER, 8, 0};
+    uint32_t version = get_u32(&h), hsize = get_u32(&h);
+    *plen = get_u64(&h);
+    *sum = get_u64(&h);
+    if (version != AS_CHECKPOINT_VERSION)
+        return fail(err, errlen, AS_EINVAL,
+                    "checkpoint: format version %u is not supported (this build reads version %d)", version,
+                    AS_CHECKPOINT_VERSION);
+    if (hsize != HEADER)
+        return fail(err, errlen, AS_EINVAL, "checkpoint: corrupted header (header size %u)", hsize);
+    if (*plen > file_len - HEADER)
+        return fail(err, errlen, AS_EINVAL, "checkpoint: truncated (%llu of %llu payload bytes present)",
+                    (unsigned long long)(file_len - HEADER), (unsigned long long)*plen);
+    if (*plen < file_len - HEADER)
+        return fail(err, errlen, AS_EINVAL, "checkpoint: corrupted (%llu bytes after the payload)",
+                    (unsigned long long)(file_len - HEADER - *plen));
+    return AS_OK;
+}
+
+int as_load_mem(as_shell **out, const void *data, size_t len, void **extra, size_t *extra_len, char *err,
+                size_t errlen)
+{
+    const unsigned char *p = data;
+    uint64_t plen, sum;
+    *out = NULL;
+    if (extra) *extra = NULL;
+    if (extra_len) *extra_len = 0;
+    int hrc = check_header(p, len < HEADER ? len : HEADER, len, &plen, &sum, err, errlen);
+    if (hrc) return hrc;
+    if (as_checksum(p + HEADER, (size_t)plen) != sum)
+        return fail(err, errlen, AS_EINVAL, "checkpoint: checksum mismatch (the file is corrupted)");
+
+    rbuf r = {p + HEADER, (size_t)plen, 0, 0};
+    int rc = AS_OK;
+    as_shell *s = NULL;
+    stash *st = NULL;
+    as_globe_def g;
+    g.R = get_f64(&r);
+    g.ntheta = get_i32(&r);
+    g.nphi = get_i32(&r);
+    int nv = get_i32(&r), ns = get_i32(&r);
+    if (r.short_read) BAD("globe");
+    /* sizes first, against what the payload holds, so that as_globe never
+     * allocates more than the file accounts for */
+    if (g.ntheta < 3 || g.ntheta > 2000 || g.nphi < 4 || g.nphi > 4000 || g.nphi % 2) BAD("globe size");
+    long long nr = g.ntheta - 1, enr = nr * g.nphi + 2, ens = nr * g.nphi + (long long)g.nphi * g.ntheta;
+    if (nv != enr || ns != ens) BAD("vertex or spring count");
+    if ((unsigned long long)(6 * enr + 3 * ens) * 8 > r.n - r.off) BAD("arrays: the payload is too short");
+    char gerr[256];
+    if (as_globe(&s, &g, gerr, sizeof gerr)) {
+        rc = fail(err, errlen, AS_EINVAL, "checkpoint: bad globe (%s)", gerr);
+        goto out;
+    }
+    as_dynamics *d = &s->dyn;
+    d->m = get_f64(&r);
+    d->zeta = get_f64(&r);
+    d->dt = get_f64(&r);
+    d->integrator = get_i32(&r);
+    d->exact_angle = get_i32(&r);
+    if (r.short_read || !(d->m > 0) || !isfinite(d->m) || !(d->dt > 0) || !isfinite(d->dt) ||
+        !(d->zeta >= 0) || !isfinite(d->zeta) || d->integrator < 0 || d->integrator >= AS_INT_COUNT ||
+        (d->exact_angle != 0 && d->exact_angle != 1))
+        BAD("dynamics");
+    s->steady.vtol = get_f64(&r);
+    s->steady.settle = get_f64(&r);
+    s->steady.check_every = get_i32(&r);
+    if (r.short_read || !(s->steady.vtol > 0) || !isfinite(s->steady.vtol) || !(s->steady.settle >= 0) ||
+        !isfinite(s->steady.settle) || s->steady.check_every < 1)
+        BAD("steady state");
+    s->t = get_f64(&r);
+    s->step = get_i64(&r);
+    s->pressure = get_f64(&r);
+    s->last_switch_t = get_f64(&r);
+    s->switches = get_i64(&r);
+    s->force_evals = get_i64(&r);
+    s->runaway_length = get_f64(&r);
+    if (r.short_read || !isfinite(s->t) || s->step < 0 || !isfinite(s->pressure) || isnan(s->last_switch_t) ||
+        s->switches < 0 || s->force_evals < 0 || !(s->runaway_length >= 0))
+        BAD("time, step or pressure");
+    size_t nv3 = 3 * (size_t)nv, nsz = (size_t)ns;
+    get_f64s(&r, s->x, nv3);
+    get_f64s(&r, s->v, nv3);
+    get_f64s(&r, s->K, nsz);
+    get_f64s(&r, s->K0, nsz);
+    get_f64s(&r, s->l0, nsz);
+    if (r.short_read) BAD("arrays");
+    if (!all_ok(s->x, nv3, -INFINITY, 0) || !all_ok(s->v, nv3, -INFINITY, 0)) BAD("positions or velocities");
+    if (!all_ok(s->K, nsz, 0, 0) || !all_ok(s->K0, nsz, 0, 0) || !all_ok(s->l0, nsz, 0, 1))
+        BAD("spring constants or rest lengths");
+    unsigned cached = get_u8(&r);
+    if (cached > 1) BAD("force cache flag");
+    if (cached) {
+        get_f64s(&r, s->f, nv3);
+        if (r.short_read || !all_ok(s->f, nv3, -INFINITY, 0)) BAD("forces");
+    }
+    /* new state: the cached quantities are stale */
+    as_touch_positions(s);
+    s->k_version++;
+    if (cached) {
+        s->f_valid = 1;
+        s->f_geom = s->geom_version;
+        s->f_kver = s->k_version;
+        s->f_p = s->pressure;
+    }
+
+    uint32_t nw = get_u32(&r);
+    if (r.short_read) BAD("watch count");
+    /* each watch holds at least its side array and 16 bytes more */
+    if (nw > (r.n - r.off) / (nsz + 16)) BAD("watch count");
+    if (nw) {
+        st = calloc(1, sizeof *st);
+        if (st) st->w = calloc(nw, sizeof *st->w);
+        if (!st || !st->w) {
+            rc = fail(err, errlen, AS_ENOMEM, "checkpoint: out of memory");
+            goto out;
+        }
+    }
+    for (uint32_t i = 0; i < nw; i++) {
+        saved_watch *w = &st->w[st->n++];
+        w->quantity = get_i32(&r);
+        w->threshold = get_f64(&r);
+        w->initial = (int)get_u8(&r);
+        w->primed = (int)get_u8(&r);
+        unsigned nl = get_u8(&r);
+        if (r.short_read || w->quantity < 0 || w->quantity >= AS_Q_COUNT || !isfinite(w->threshold) ||
+            w->initial > 1 || w->primed > 1 || nl >= sizeof w->name)
+            BAD("watch");
+        const unsigned char *name = take(&r, nl);
+        if (!name || memchr(name, 0, nl)) BAD("watch name");
+        memcpy(w->name, name, nl);
+        w->name[nl] = 0;
+        const char *e = get_trigger(&r, &w->trigger, 0);
+        if (e) {
+            if (!strcmp(e, "out of memory")) {
+                rc = fail(err, errlen, AS_ENOMEM, "checkpoint: out of memory");
+                goto out;
+            }
+            BAD(e);
+        }
+        const unsigned char *side = take(&r, nsz);
+        if (!side) BAD("watch sides");
+        w->side = malloc(nsz);
+        if (!w->side) {
+            rc = fail(err, errlen, AS_ENOMEM, "checkpoint: out of memory");
+            goto out;
+        }
+        memcpy(w->side, side, nsz);
+        for (size_t k = 0; k < nsz; k++)
+            if (w->side[k] < -1 || w->side[k] > 1) BAD("watch sides");
+    }
+    uint64_t xl = get_u64(&r);
+    if (r.short_read || xl != r.n - r.off) BAD("extra data length");
+    if (st) {
+        /* never fires: NOT(ALWAYS) */
+        as_trigger *never = as_trigger_new(AS_TRIG_NOT);
+        if (never) never->a = as_trigger_new(AS_TRIG_ALWAYS);
+        if (!never || !never->a ||
+            as_add_hook(s, AS_HOOK_AFTER_STEP, never, stash_hook, st, stash_free, 0, "checkpoint:watches") < 0) {
+            as_trigger_free(never);
+            rc = fail(err, errlen, AS_ENOMEM, "checkpoint: out of memory");
+            goto out;
+        }
+        st = NULL; /* owned by the shell now */
+    }
+    if (extra && xl) {
+        *extra = malloc((size_t)xl);
+        if (!*extra) {
+            rc = fail(err, errlen, AS_ENOMEM, "checkpoint: out of memory for %llu bytes of extra data",
+                      (unsigned long long)xl);
+            goto out;
+        }
+        memcpy(*extra, r.p + r.off, (size_t)xl);
+        if (extra_len) *extra_len = (size_t)xl;
+    }
+    *out = s;
+    return AS_OK;
+out:
+    stash_free(st);
+    as_free(s);
+    return rc;
+}
+
+/* A message of the in-memory reader without its "checkpoint: " prefix. */
+static const char *tail(const char *e)
+{
+    return strncmp(e, "checkpoint: ", 12) ? e : e + 12;
+}
+
+int as_load(as_shell **out, const char *path, void **extra, size_t *extra_len, char *err, size_t errlen)
+{
+    *out = NULL;
+    if (extra) *extra = NULL;
+    if (extra_len) *extra_len = 0;
+    FILE *f = fopen(path, "rb");
+    if (!f) return fail(err, errlen, AS_EIO, "checkpoint '%s': cannot open: %s", path, strerror(errno));
+    struct stat sb;
+    if (fstat(fileno(f), &sb) || !S_ISREG(sb.st_mode)) {
+        fclose(f);
+        return fail(err, errlen, AS_EIO, "checkpoint '%s': not a regular file", path);
+    }
+    /* the header first: a large file that is not a checkpoint is refused
+     * before anything is allocated for it */
+    unsigned char hdr[HEADER];
+    size_t got = fread(hdr, 1, HEADER, f);
+    uint64_t plen, sum;
+    char e[256];
+    int rc = check_header(hdr, got, (uint64_t)sb.st_size, &plen, &sum, e, sizeof e);
+    if (rc) {
+        fclose(f);
+        return fail(err, errlen, rc, "checkpoint '%s': %s", path, tail(e));
+    }
+    size_t len = (size_t)sb.st_size;
+    unsigned char *buf = malloc(len);
+    if (!buf) {
+        fclose(f);
+        return fail(err, errlen, AS_ENOMEM, "checkpoint '%s': out of memory for %zu bytes", path, len);
+    }
+    memcpy(buf, hdr, HEADER);
+    got = fread(buf + HEADER, 1, len - HEADER, f);
+    int rerr = ferror(f);
+    fclose(f);
+    if (rerr) {
+        free(buf);
+        return fail(err, errlen, AS_EIO, "checkpoint '%s': read error", path);
+    }
+    /* a file that shrank since fstat reads as truncated */
+    rc = as_load_mem(out, buf, HEADER + got, extra, extra_len, e, sizeof e);
+    free(buf);
+    if (rc) return fail(err, errlen, rc, "checkpoint '%s': %s", path, tail(e));
+    return AS_OK;
+}
+
+/* ---- watch states ---- */
+
+int as_pending_watches(const as_shell *s)
+{
+    stash *st = find_stash(s, NULL);
+    return st ? st->n : 0;
+}
+
+/* Same shape and parameters; the state (t0, next, fired) may differ. */
+static int same_trigger(const as_trigger *a, const as_trigger *b)
+{
+    if (!a || !b) return a == b;
+    if (a->kind != b->kind) return 0;
+    if (a->kind == AS_TRIG_EVERY && (a->n != b->n || a->phase != b->phase)) return 0;
+    if (a->kind == AS_TRIG_PERIOD && a->period != b->period) return 0;
+    if ((a->kind == AS_TRIG_AT || a->kind == AS_TRIG_AFTER || a->kind == AS_TRIG_BEFORE) && a->t0 != b->t0)
+        return 0;
+    return same_trigger(a->a, b->a) && same_trigger(a->b, b->b);
+}
+
+/* A PERIOD trigger's t0 defaults to the time it was made, so the saved one
+ * is put back with its phase. */
+static void copy_trigger_state(as_trigger *to, const as_trigger *from)
+{
+    if (!to || !from) return;
+    to->t0 = from->t0;
+    to->next = from->next;
+    to->fired = from->fired;
+    copy_trigger_state(to->a, from->a);
+    copy_trigger_state(to->b, from->b);
+}
+
+int as_restore_watches(as_shell *s, char *err, size_t errlen)
+{
+    int at;
+    stash *st = find_stash(s, &at);
+    if (!st) return 0;
+    int n = st->n, rc = n;
+    if (s->nwatches != n) {
+        rc = -1;
+        fail(err, errlen, AS_EINVAL,
+             "checkpoint: %d watch%s saved but %d installed; re-install the same rules in the same order",
+             n, n == 1 ? "" : "es", s->nwatches);
+    }
+    for (int i = 0; rc >= 0 && i < n; i++) {
+        const saved_watch *sw = &st->w[i];
+        const as_watch *w = &s->watches[i];
+        if (w->quantity != sw->quantity || w->threshold != sw->threshold || !same_trigger(w->trigger, sw->trigger)) {
+            rc = -1;
+            fail(err, errlen, AS_EINVAL,
+                 "checkpoint: watch %d ('%s') differs from the saved one ('%s': %s, threshold %g)", i + 1,
+                 w->name, sw->name, as_quantity_name(sw->quantity), sw->threshold);
+        }
+    }
+    for (int i = 0; rc >= 0 && i < n; i++) {
+        const saved_watch *sw = &st->w[i];
+        as_watch *w = &s->watches[i];
+        w->primed = sw->primed;
+        memcpy(w->side, sw->side, (size_t)s->ns);
+        copy_trigger_state(w->trigger, sw->trigger);
+    }
+    /* applied or refused, the stash has served */
+    as_remove(s, s->hooks[at].id);
+    return rc;
+}

@@ -1,0 +1,68 @@
+/* The grid layout used by the fast kernels. The globe's ring vertices form
+ * an nrings x nphi grid; the kernels copy positions into structure-of-
+ * arrays rows with one ghost column (column nphi repeats column 0), so that
+ * every loop over a ring runs at unit stride and vectorises. The poles are
+ * kept apart. Forces come back through the same layout. */
+#include "activeshell.h"
+#include "internal.h"
+
+#include <string.h>
+
+size_t as_grid_doubles(int nrings, int nphi, int ntheta)
+{
+    size_t W = (size_t)nphi + 1, cells = (size_t)nrings * W;
+    /* X Y Z, FX FY FZ, long tangents u (3) and lengths per layer,
+     * per-ring temporaries (8 rows of W) */
+    return 6 * cells + 4 * (size_t)ntheta * nphi + 8 * 3 * W + 64;
+}
+
+void as_grid_map(as_shell *s, as_grid *g)
+{
+    int nr = s->nrings, nphi = s->globe.nphi;
+    size_t W = (size_t)nphi + 1, cells = (size_t)nr * W;
+    double *w = s->work;
+    g->nr = nr;
+    g->nphi = nphi;
+    g->W = (int)W;
+    g->X = w, g->Y = w + cells, g->Z = w + 2 * cells;
+    g->FX = w + 3 * cells, g->FY = w + 4 * cells, g->FZ = w + 5 * cells;
+    w += 6 * cells;
+    size_t lay = (size_t)s->globe.ntheta * nphi;
+    g->ux = w, g->uy = w + lay, g->uz = w + 2 * lay, g->uL = w + 3 * lay;
+    w += 4 * lay;
+    for (int i = 0; i < 8; i++) g->tmp[i] = w + i * 3 * W;
+}
+
+/* Positions x (AoS) into the grid rows, with the ghost column. */
+void as_grid_pack(const as_shell *s, const as_grid *g, const double *x)
+{
+    int nphi = g->nphi, W = g->W;
+    for (int j = 0; j < g->nr; j++) {
+        const double *src = x + 3 * (1 + (size_t)j * nphi);
+        double *X = g->X + (size_t)j * W, *Y = g->Y + (size_t)j * W, *Z = g->Z + (size_t)j * W;
+        for (int k = 0; k < nphi; k++) {
+            X[k] = src[3 * k];
+            Y[k] = src[3 * k + 1];
+            Z[k] = src[3 * k + 2];
+        }
+        X[nphi] = X[0], Y[nphi] = Y[0], Z[nphi] = Z[0];
+    }
+    (void)s;
+}
+
+/* Grid forces (rows, ghost column unused) plus the pole forces into f. */
+void as_grid_unpack_forces(const as_shell *s, const as_grid *g, const double *fs, const double *fn, double *f)
+{
+    int nphi = g->nphi, W = g->W;
+    for (int j = 0; j < g->nr; j++) {
+        double *dst = f + 3 * (1 + (size_t)j * nphi);
+        const double *FX = g->FX + (size_t)j * W, *FY = g->FY + (size_t)j * W, *FZ = g->FZ + (size_t)j * W;
+        for (int k = 0; k < nphi; k++) {
+            dst[3 * k] = FX[k];
+            dst[3 * k + 1] = FY[k];
+            dst[3 * k + 2] = FZ[k];
+        }
+    }
+    memcpy(f + 3 * s->south, fs, 3 * sizeof(double));
+    memcpy(f + 3 * s->north, fn, 3 * sizeof(double));
+}

@@ -1,0 +1,237 @@
+/* Lua binding of the numerics (adaptive.c, fire.c):
+ *   s.integrator = "dopri5" | "bs32"   (lua_shell.c; names from the core)
+ *   s.rtol, s.atol                      adaptive tolerances, read and write
+ *   s:numerics{rtol=, atol=, hmax=, locate=, event_tol=, samples=, chatter_dt=}
+ *                                       sets any of them; s:numerics() -> the
+ *                                       settings and counters in one table
+ *   s:relax{ftol=1e-6, max_iter=1e6} -> reason, {steps, force_evals, wall_s, fmax}
+ *   s:chatter() -> {{spring=, switches=, fast=}, ...} for the springs that
+ *                  switched again within chatter_dt
+ *   s:switch_counts() -> per-spring K changes (nil until the numerics exist)
+ *   core.integrators -> {{name=, order=, adaptive=}, ...} */
+#include "activeshell.h"
+#include "lua_shell.h"
+
+#include <lauxlib.h>
+#include <math.h>
+#include <string.h>
+
+#define SHELL_MT "activeshell.shell"
+
+static double field_num(lua_State *L, int t, const char *k, double def)
+{
+    double v = def;
+    if (lua_getfield(L, t, k) != LUA_TNIL) {
+        int ok;
+        v = lua_tonumberx(L, -1, &ok);
+        if (!ok) luaL_error(L, "bad field '%s' (number expected, got %s)", k, luaL_typename(L, -1));
+    }
+    lua_pop(L, 1);
+    return v;
+}
+
+static void check_fields(lua_State *L, int t, const char *const *known, const char *fname)
+{
+    lua_pushnil(L);
+    while (lua_next(L, t)) {
+        lua_pop(L, 1);
+        const char *k = lua_type(L, -1) == LUA_TSTRING ? lua_tostring(L, -1) : NULL;
+        int ok = 0;
+        for (int i = 0; k && known[i]; i++) ok |= !strcmp(k, known[i]);
+        if (!ok) luaL_error(L, "%s: unknown option '%s'", fname, k ? k : luaL_typename(L, -1));
+    }
+}
+
+static void push_numerics(lua_State *L, as_shell *s)
+{
+    as_numerics_def d = as_get_numerics(s);
+    as_numerics_stats st = as_get_numerics_stats(s);
+    lua_createtable(L, 0, 14);
+    const struct { const char *k; double v; } nums[] = {
+        {"rtol", d.rtol}, {"atol", d.atol}, {"hmax", d.hmax}, {"event_tol", d.event_tol},
+        {"chatter_dt", d.chatter_dt}, {"chatter_t", st.chatter_t}};
+    for (size_t i = 0; i < sizeof nums / sizeof *nums; i++) {
+        lua_pushnumber(L, nums[i].v);
+        lua_setfield(L, -2, nums[i].k);
+    }
+    const struct { const char *k; long v; } ints[] = {
+        {"samples", d.samples}, {"accepted", st.accepted}, {"rejected", st.rejected}, {"events", st.events},
+        {"locate_evals", st.locate_evals}, {"switches", st.switches}, {"chattering", st.chattering}};
+    for (size_t i = 0; i < sizeof ints / sizeof *ints; i++) {
+        lua_pushinteger(L, ints[i].v);
+        lua_setfield(L, -2, ints[i].k);
+    }
+    lua_pushboolean(L, d.locate);
+    lua_setfield(L, -2, "locate");
+}
+
+/* s:numerics{...} sets; s:numerics() reads. */
+static int l_numerics(lua_State *L)
+{
+    as_shell *s = as_lua_check_shell(L, 1);
+    if (!lua_isnoneornil(L, 2)) {
+        luaL_checktype(L, 2, LUA_TTABLE);
+        static const char *const known[] = {"rtol", "atol", "hmax", "locate", "event_tol", "samples", "chatter_dt", NULL};
+        check_fields(L, 2, known, "numerics");
+        if (s->in_step) return luaL_error(L, "numerics: cannot change them during a step");
+        as_numerics_def d = as_get_numerics(s);
+        d.rtol = field_num(L, 2, "rtol", d.rtol);
+        d.atol = field_num(L, 2, "atol", d.atol);
+        d.hmax = field_num(L, 2, "hmax", d.hmax);
+        d.event_tol = field_num(L, 2, "event_tol", d.event_tol);
+        d.chatter_dt = field_num(L, 2, "chatter_dt", d.chatter_dt);
+        double sm = field_num(L, 2, "samples", d.samples);
+        if (sm != floor(sm) || sm < 1 || sm > 1000) return luaL_error(L, "numerics: samples must be an integer in 1..1000");
+        d.samples = (int)sm;
+        if (lua_getfield(L, 2, "locate") != LUA_TNIL) {
+            if (!lua_isboolean(L, -1)) return luaL_error(L, "numerics: locate must be a boolean");
+            d.locate = lua_toboolean(L, -1);
+        }
+        lua_pop(L, 1);
+        if (as_set_numerics(s, &d)) return luaL_error(L, "%s", s->err);
+    }
+    push_numerics(L, s);
+    return 1;
+}
+
+/* s:relax{ftol=, max_iter=} -> reason, stats */
+static int l_relax(lua_State *L)
+{
+    as_shell *s = as_lua_check_shell(L, 1);
+    double ftol = 1e-6, it = 1e6;
+    if (!lua_isnoneornil(L, 2)) {
+        luaL_checktype(L, 2, LUA_TTABLE);
+        static const char *const known[] = {"ftol", "max_iter", NULL};
+        check_fields(L, 2, known, "relax");
+        ftol = field_num(L, 2, "ftol", ftol);
+        it = field_num(L, 2, "max_iter", it);
+    }
+    if (!(ftol > 0) || !isfinite(ftol)) return luaL_error(L, "relax: ftol must be a positive finite number");
+    if (!(it >= 1) || it != floor(it) || it > 1e15) return luaL_error(L, "relax: max_iter must be a positive integer");
+    if (s->in_step) return luaL_error(L, "relax: the shell is running");
+    as_run_stats st;
+    as_fire(s, ftol, (long)it, &st);
+    lua_pushstring(L, as_stop_name(st.reason));
+    lua_createtable(L, 0, 6);
+    lua_pushinteger(L, st.steps);
+    lua_setfield(L, -2, "steps");
+    lua_pushinteger(L, st.force_evals);
+    lua_setfield(L, -2, "force_evals");
+    lua_pushnumber(L, st.wall_s);
+    lua_setfield(L, -2, "wall_s");
+    lua_pushnumber(L, as_max_force(s));
+    lua_setfield(L, -2, "fmax");
+    lua_pushstring(L, as_stop_name(st.reason));
+    lua_setfield(L, -2, "reason");
+    if (st.reason == AS_STOP_DIVERGED) {
+        lua_pushstring(L, s->err);
+        lua_setfield(L, -2, "message");
+    }
+    return 2;
+}
+
+static int l_chatter(lua_State *L)
+{
+    as_shell *s = as_lua_check_shell(L, 1);
+    const long *fast, *count = as_switch_counts(s, &fast);
+    lua_newtable(L);
+    for (int i = 0, n = 0; count && i < s->ns; i++) {
+        if (!fast[i]) continue;
+        lua_createtable(L, 0, 3);
+        lua_pushinteger(L, i + 1);
+        lua_setfield(L, -2, "spring");
+        lua_pushinteger(L, count[i]);
+        lua_setfield(L, -2, "switches");
+        lua_pushinteger(L, fast[i]);
+        lua_setfield(L, -2, "fast");
+        lua_rawseti(L, -2, ++n);
+    }
+    return 1;
+}
+
+static int l_switch_counts(lua_State *L)
+{
+    as_shell *s = as_lua_check_shell(L, 1);
+    const long *count = as_switch_counts(s, NULL);
+    if (!count) {
+        lua_pushnil(L);
+        return 1;
+    }
+    lua_createtable(L, s->ns, 0);
+    for (int i = 0; i < s->ns; i++) {
+        lua_pushinteger(L, count[i]);
+        lua_rawseti(L, -2, i + 1);
+    }
+    return 1;
+}
+
+/* s.rtol / s.atol on top of the shell's own __index and __newindex (the
+ * originals are the upvalues). */
+static int is_tol(const char *k)
+{
+    return k && (!strcmp(k, "rtol") || !strcmp(k, "atol"));
+}
+
+static int l_index(lua_State *L)
+{
+    const char *k = lua_type(L, 2) == LUA_TSTRING ? lua_tostring(L, 2) : NULL;
+    if (is_tol(k)) {
+        as_numerics_def d = as_get_numerics(as_lua_check_shell(L, 1));
+        lua_pushnumber(L, k[0] == 'r' ? d.rtol : d.atol);
+        return 1;
+    }
+    lua_pushvalue(L, lua_upvalueindex(1));
+    lua_insert(L, 1);
+    lua_call(L, lua_gettop(L) - 1, 1);
+    return 1;
+}
+
+static int l_newindex(lua_State *L)
+{
+    const char *k = lua_type(L, 2) == LUA_TSTRING ? lua_tostring(L, 2) : NULL;
+    if (is_tol(k)) {
+        as_shell *s = as_lua_check_shell(L, 1);
+        if (s->in_step) return luaL_error(L, "cannot change '%s' during a step", k);
+        as_numerics_def d = as_get_numerics(s);
+        *(k[0] == 'r' ? &d.rtol : &d.atol) = luaL_checknumber(L, 3);
+        if (as_set_numerics(s, &d)) return luaL_error(L, "%s", s->err);
+        return 0;
+    }
+    lua_pushvalue(L, lua_upvalueindex(1));
+    lua_insert(L, 1);
+    lua_call(L, lua_gettop(L) - 1, 0);
+    return 0;
+}
+
+static void wrap_meta(lua_State *L, const char *event, lua_CFunction fn)
+{
+    luaL_getmetatable(L, SHELL_MT);
+    lua_getfield(L, -1, event);
+    lua_pushcclosure(L, fn, 1);
+    lua_setfield(L, -2, event);
+    lua_pop(L, 1);
+}
+
+void as_lua_register_numerics(lua_State *L, int mod, int methods)
+{
+    static const luaL_Reg fns[] = {{"numerics", l_numerics}, {"relax", l_relax}, {"chatter", l_chatter},
+                                   {"switch_counts", l_switch_counts}, {NULL, NULL}};
+    for (const luaL_Reg *r = fns; r->name; r++) {
+        lua_pushcfunction(L, r->func);
+        lua_setfield(L, methods, r->name);
+    }
+    wrap_meta(L, "__index", l_index);
+    wrap_meta(L, "__newindex", l_newindex);
+    lua_createtable(L, AS_INT_COUNT, 0);
+    for (int i = 0; i < AS_INT_COUNT; i++) {
+        lua_createtable(L, 0, 3);
+        lua_pushstring(L, as_integrator_name(i));
+        lua_setfield(L, -2, "name");
+        lua_pushinteger(L, as_integrator_order(i));
+        lua_setfield(L, -2, "order");
+        lua_pushboolean(L, as_integrator_adaptive(i));
+        lua_setfield(L, -2, "adaptive");
+        lua_rawseti(L, -2, i + 1);
+    }
+    lua_setfield(L, mod, "integrators");
+}

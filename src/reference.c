@@ -1,0 +1,164 @@
+/* Straightforward scalar forces: one loop over springs, one over faces,
+ * scattering into the vertices. They define the physics plainly; the fast
+ * kernels in forces.c must agree with them (tests/test_core.c), and the
+ * benchmark runs them side by side as the baseline. */
+#include "activeshell.h"
+#include "internal.h"
+
+#include <math.h>
+#include <string.h>
+
+/* F = -K (|d| - l0)^3 d/|d| on the first end, the opposite on the second. */
+void as_spring_forces_ref(const as_shell *s, const double *x, double *f)
+{
+    const int *sa = s->sa, *sb = s->sb;
+    const double *K = s->K, *l0 = s->l0;
+    for (int i = 0; i < s->ns; i++) {
+        const double *a = x + 3 * sa[i], *b = x + 3 * sb[i];
+        double dx = a[0] - b[0], dy = a[1] - b[1], dz = a[2] - b[2];
+        double L = sqrt(dx * dx + dy * dy + dz * dz);
+        double e = L - l0[i];
+        double c = -K[i] * e * e * e / L;
+        double *fa = f + 3 * sa[i], *fb = f + 3 * sb[i];
+        fa[0] += c * dx, fa[1] += c * dy, fa[2] += c * dz;
+        fb[0] -= c * dx, fb[1] -= c * dy, fb[2] -= c * dz;
+    }
+}
+
+double as_spring_energy(const as_shell *s, const double *x)
+{
+    double E = 0;
+    for (int i = 0; i < s->ns; i++) {
+        const double *a = x + 3 * s->sa[i], *b = x + 3 * s->sb[i];
+        double dx = a[0] - b[0], dy = a[1] - b[1], dz = a[2] - b[2];
+        double e = sqrt(dx * dx + dy * dy + dz * dz) - s->l0[i];
+        E += 0.25 * s->K[i] * e * e * e * e;
+    }
+    return E;
+}
+
+/* Area vector 0.5 (b - a) x (c - a). */
+static inline void area_vec(const double *a, const double *b, const double *c, double *n)
+{
+    double u0 = b[0] - a[0], u1 = b[1] - a[1], u2 = b[2] - a[2];
+    double w0 = c[0] - a[0], w1 = c[1] - a[1], w2 = c[2] - a[2];
+    n[0] = 0.5 * (u1 * w2 - u2 * w1);
+    n[1] = 0.5 * (u2 * w0 - u0 * w2);
+    n[2] = 0.5 * (u0 * w1 - u1 * w0);
+}
+
+static inline void add3(double *f, double p, const double *n)
+{
+    f[0] += p * n[0], f[1] += p * n[1], f[2] += p * n[2];
+}
+
+static inline void quad_centre(const double *x, const int *q, double *c)
+{
+    for (int k = 0; k < 3; k++)
+        c[k] = 0.25 * (x[3 * q[0] + k] + x[3 * q[1] + k] + x[3 * q[2] + k] + x[3 * q[3] + k]);
+}
+
+/* Vertex l receives p times the full area vector of every triangle that
+ * meets at it (paper eq. 1); a virtual triangle (two quad vertices and the
+ * quad's centre) gives its area vector to its two real vertices. */
+void as_pressure_forces_ref(const as_shell *s, const double *x, double p, double *f)
+{
+    if (p == 0) return;
+    double n[3], c[3];
+    for (int t = 0; t < s->ntri; t++) {
+        const int *v = s->tri + 3 * t;
+        area_vec(x + 3 * v[0], x + 3 * v[1], x + 3 * v[2], n);
+        add3(f + 3 * v[0], p, n), add3(f + 3 * v[1], p, n), add3(f + 3 * v[2], p, n);
+    }
+    for (int qi = 0; qi < s->nquad; qi++) {
+        const int *q = s->quad + 4 * qi;
+        quad_centre(x, q, c);
+        for (int e = 0; e < 4; e++) {
+            int a = q[e], b = q[(e + 1) & 3];
+            area_vec(x + 3 * a, x + 3 * b, c, n);
+            add3(f + 3 * a, p, n), add3(f + 3 * b, p, n);
+        }
+    }
+}
+
+
+/* Sum of |a| and of a . r_a / 3 over all 1512 triangles: area and volume. */
+static void area_volume(const as_shell *s, double *A, double *V)
+{
+    const double *x = s->x;
+    double n[3], c[3], area = 0, vol = 0;
+    for (int t = 0; t < s->ntri; t++) {
+        const int *v = s->tri + 3 * t;
+        const double *a = x + 3 * v[0];
+        area_vec(a, x + 3 * v[1], x + 3 * v[2], n);
+        area += sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+        vol += (n[0] * a[0] + n[1] * a[1] + n[2] * a[2]) / 3;
+    }
+    for (int qi = 0; qi < s->nquad; qi++) {
+        const int *q = s->quad + 4 * qi;
+        quad_centre(x, q, c);
+        for (int e = 0; e < 4; e++) {
+            const double *a = x + 3 * q[e];
+            area_vec(a, x + 3 * q[(e + 1) & 3], c, n);
+            area += sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+            vol += (n[0] * a[0] + n[1] * a[1] + n[2] * a[2]) / 3;
+        }
+    }
+    *A = area;
+    *V = vol;
+}
+
+double as_area(const as_shell *s)
+{
+    double A, V;
+    area_volume(s, &A, &V);
+    return A;
+}
+
+double as_volume(const as_shell *s)
+{
+    double A, V;
+    area_volume(s, &A, &V);
+    return V;
+}
+
+/* Curvature along each closed loop, one vertex after the other. */
+static inline double tangent(const double *x, int a, int b, double *t)
+{
+    double dx = x[3 * b] - x[3 * a], dy = x[3 * b + 1] - x[3 * a + 1], dz = x[3 * b + 2] - x[3 * a + 2];
+    double L = sqrt(dx * dx + dy * dy + dz * dz);
+    t[0] = dx / L, t[1] = dy / L, t[2] = dz / L;
+    return L;
+}
+
+static inline double turn(const double *t0, const double *t1, int exact)
+{
+    if (exact) {
+        double c = t0[0] * t1[0] + t0[1] * t1[1] + t0[2] * t1[2];
+        return acos(c > 1 ? 1 : c < -1 ? -1 : c);
+    }
+    double d0 = t1[0] - t0[0], d1 = t1[1] - t0[1], d2 = t1[2] - t0[2];
+    return sqrt(d0 * d0 + d1 * d1 + d2 * d2);
+}
+
+void as_curvature_ref(const as_shell *s, const double *x, int exact, double *chi)
+{
+    for (int L = 0; L < s->nloops; L++) {
+        const int *v = s->loop_v + s->loop_off[L], *sp = s->loop_s + s->loop_off[L];
+        int n = s->loop_off[L + 1] - s->loop_off[L];
+        double tp[3], tc[3], tn[3];
+        tangent(x, v[n - 1], v[0], tp);
+        double lc = tangent(x, v[0], v[1 % n], tc);
+        double th_in = turn(tp, tc, exact);
+        for (int j = 0; j < n; j++) {
+            int j1 = (j + 1) % n, j2 = (j + 2) % n;
+            double ln = tangent(x, v[j1], v[j2], tn);
+            double th_out = turn(tc, tn, exact);
+            chi[sp[j]] = (th_in + th_out) / (2 * lc);
+            th_in = th_out;
+            lc = ln;
+            tc[0] = tn[0], tc[1] = tn[1], tc[2] = tn[2];
+        }
+    }
+}
+

@@ -1,0 +1,72 @@
+/* Writes valid checkpoints into a folder (the first argument), as the
+ * starting corpus of fuzz_checkpoint: small globes with and without forces
+ * cached, watches of each trigger kind, waiting watch states, extra data. */
+#include "activeshell.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+static int nop(as_shell *s, const as_crossing *c, int n, int initial, void *ud)
+{
+    (void)s, (void)c, (void)n, (void)initial, (void)ud;
+    return AS_HOOK_CONTINUE;
+}
+
+static int write_seed(const char *dir, int k, const as_shell *s, const char *extra)
+{
+    char path[4096], err[256];
+    snprintf(path, sizeof path, "%s/seed-%d.ckpt", dir, k);
+    if (as_save(s, path, extra, extra ? strlen(extra) : 0, err, sizeof err)) {
+        fprintf(stderr, "seeds: %s\n", err);
+        return 1;
+    }
+    return 0;
+}
+
+int main(int argc, char **argv)
+{
+    if (argc != 2) {
+        fprintf(stderr, "usage: seeds DIR\n");
+        return 2;
+    }
+    as_globe_def d = as_default_globe();
+    d.ntheta = 3;
+    d.nphi = 4;
+    as_shell *s;
+    char err[256];
+    int bad = 0;
+    if (as_globe(&s, &d, err, sizeof err)) return 1;
+    bad |= write_seed(argv[1], 0, s, NULL);
+    s->pressure = 0.05;
+    as_trigger *every = as_trigger_new(AS_TRIG_EVERY), *period = as_trigger_new(AS_TRIG_PERIOD);
+    every->n = 2;
+    period->period = 0.1;
+    as_trigger *both = as_trigger_new(AS_TRIG_OR), *not = as_trigger_new(AS_TRIG_NOT);
+    both->a = as_trigger_new(AS_TRIG_AT);
+    both->a->t0 = 0.5;
+    both->b = not;
+    not->a = as_trigger_new(AS_TRIG_BEFORE);
+    not->a->t0 = 0.2;
+    as_add_watch(s, AS_Q_CURVATURE, 0.1, 1, NULL, nop, NULL, NULL, "chi");
+    as_add_watch(s, AS_Q_STRAIN, 0.01, 0, every, nop, NULL, NULL, "strain");
+    as_add_watch(s, AS_Q_LENGTH, 7.0, 1, period, nop, NULL, NULL, "length");
+    as_add_watch(s, AS_Q_TENSION, 1e-3, 1, both, nop, NULL, NULL, "tension");
+    as_run_def r = {INFINITY, 20, 0};
+    as_run(s, &r, NULL);
+    bad |= write_seed(argv[1], 1, s, "extra\001data");
+    as_forces(s); /* forces cached */
+    bad |= write_seed(argv[1], 2, s, NULL);
+    /* a loaded shell whose watch states still wait */
+    char path[4096];
+    snprintf(path, sizeof path, "%s/seed-1.ckpt", argv[1]);
+    as_shell *t;
+    if (as_load(&t, path, NULL, NULL, err, sizeof err) == AS_OK) {
+        t->dyn.integrator = AS_INT_COUNT - 1;
+        bad |= write_seed(argv[1], 3, t, "x");
+        as_free(t);
+    }
+    as_free(s);
+    return bad;
+}

@@ -1,0 +1,27 @@
+#!/bin/sh
+# `make check-sanitize`: the C tests, the Lua tests (the API test among
+# them) and a short model-1 run, built with AddressSanitizer and UndefinedBehavior-
+# Sanitizer (build-san/, ./activeshell-san). A report of either aborts its
+# program, LeakSanitizer fails it at exit; one failure fails the check.
+cd "$(dirname "$0")/.." || exit 1
+ASAN_OPTIONS=detect_leaks=1:detect_stack_use_after_return=1:strict_string_checks=1:check_initialization_order=1
+UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+export ASAN_OPTIONS UBSAN_OPTIONS
+pass=0; fail=0; log=$(mktemp); tmp=$(mktemp -d)
+trap 'rm -rf "$log" "$tmp"' EXIT
+check() {
+    name=$1; shift
+    "$@" >"$log" 2>&1
+    rc=$?
+    if [ "$rc" -ne 0 ] || grep -q '^not ok' "$log" || grep -Eq 'Sanitizer|runtime error' "$log"; then
+        echo "not ok - $name (exit $rc)"; grep -E '^not ok|ERROR|runtime error|SUMMARY' "$log" | head -20
+        tail -5 "$log"; fail=$((fail + 1))
+    else
+        echo "ok - $name"; pass=$((pass + 1))
+    fi
+}
+for t in build-san/test_*; do [ -x "$t" ] && check "$t" "$t"; done
+for t in tests/test_*.lua; do check "$t" ./activeshell-san "$t"; done
+check "model 1, short run" ./activeshell-san scripts/model1.lua p=0.05 dt=1e-2 t_on=2 tmax=4 out="$tmp/m1.csv"
+echo "sanitize: $pass passed, $fail failed"
+[ "$fail" -eq 0 ]

@@ -1,0 +1,532 @@
+/* Checkpoints (checkpoint.c): a run continued from a checkpoint is bitwise
+ * the uninterrupted run, for every integrator and with watches of every
+ * trigger kind; every field round-trips; a flipped byte anywhere, every
+ * truncation, another version, bad values behind a valid checksum, missing
+ * and unwritable files are each refused with a message. Prints TAP. */
+#include "activeshell.h"
+
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+static int ntests, nfail;
+
+static void ok(int cond, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+static void ok(int cond, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    printf("%s %d - ", cond ? "ok" : "not ok", ++ntests);
+    vprintf(fmt, ap);
+    printf("\n");
+    va_end(ap);
+    if (!cond) nfail++;
+}
+
+static as_shell *globe(int ntheta, int nphi)
+{
+    as_globe_def d = as_default_globe();
+    d.ntheta = ntheta;
+    d.nphi = nphi;
+    as_shell *s;
+    char err[256];
+    if (as_globe(&s, &d, err, sizeof err)) {
+        fprintf(stderr, "%s\n", err);
+        exit(1);
+    }
+    return s;
+}
+
+/* FNV-1a 64 written out again, so the test checks the documented format
+ * and not only that the library agrees with itself. */
+static uint64_t fnv(const unsigned char *p, size_t n)
+{
+    uint64_t h = 14695981039346656037ULL;
+    while (n--) h = (h ^ *p++) * 1099511628211ULL;
+    return h;
+}
+
+static void put_le(unsigned char *p, uint64_t v, int n)
+{
+    for (int i = 0; i < n; i++) p[i] = (unsigned char)(v >> (8 * i));
+}
+
+static void fix_checksum(unsigned char *buf, size_t len)
+{
+    put_le(buf + 24, fnv(buf + 32, len - 32), 8);
+}
+
+/* ---- watches used by the continuation test ---- */
+
+/* Model 1 in C: a spring whose curvature falls below the threshold
+ * softens to 0.05, irreversibly. Its memory is K itself. */
+static int model1(as_shell *s, const as_crossing *c, int n, int initial, void *ud)
+{
+    long *reports = ud;
+    *reports += n + (initial ? 1000000 : 0);
+    for (int i = 0; i < n; i++)
+        if (c[i].dir < 0 && s->K[c[i].spring] == s->K0[c[i].spring]) as_set_K(s, c[i].spring, 0.05);
+    return AS_HOOK_CONTINUE;
+}
+
+/* Counts reports only: shows whether sides and trigger state came back. */
+static int counter(as_shell *s, const as_crossing *c, int n, int initial, void *ud)
+{
+    (void)s, (void)c;
+    long *reports = ud;
+    *reports += n + (initial ? 1000000 : 0);
+    return AS_HOOK_CONTINUE;
+}
+
+typedef struct rules {
+    long reports[3];
+} rules;
+
+/* Thresholds fixed once (prepare), so that springs cross them during the
+ * continued stretch of the test. */
+static double thr_chi, thr_strain, thr_len;
+
+static void install(as_shell *s, rules *r)
+{
+    memset(r, 0, sizeof *r);
+    as_add_watch(s, AS_Q_CURVATURE, thr_chi, 1, NULL, model1, &r->reports[0], NULL, "model1");
+    as_trigger *every = as_trigger_new(AS_TRIG_EVERY);
+    every->n = 3;
+    every->phase = 1;
+    as_add_watch(s, AS_Q_STRAIN, thr_strain, 1, every, counter, &r->reports[1], NULL, "strain/3");
+    as_trigger *period = as_trigger_new(AS_TRIG_PERIOD);
+    period->period = 0.07;
+    period->t0 = s->t;
+    as_add_watch(s, AS_Q_LENGTH, thr_len, 0, period, counter, &r->reports[2], NULL, "length/period");
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+static double median(as_shell *s, int q)
+{
+    double *v = malloc((size_t)s->ns * sizeof *v);
+    memcpy(v, as_quantity(s, q), (size_t)s->ns * sizeof *v);
+    qsort(v, (size_t)s->ns, sizeof *v, cmp_double);
+    double m = v[s->ns / 2];
+    free(v);
+    return m;
+}
+
+static int same_doubles(const double *a, const double *b, size_t n)
+{
+    return memcmp(a, b, n * sizeof *a) == 0;
+}
+
+static int same_state(const as_shell *a, const as_shell *b)
+{
+    size_t nv3 = 3 * (size_t)a->nv, ns = (size_t)a->ns;
+    return a->nv == b->nv && same_doubles(a->x, b->x, nv3) && same_doubles(a->v, b->v, nv3) &&
+           same_doubles(a->K, b->K, ns) && same_doubles(a->K0, b->K0, ns) && same_doubles(a->l0, b->l0, ns) &&
+           !memcmp(&a->t, &b->t, sizeof a->t) && a->step == b->step && a->pressure == b->pressure &&
+           !memcmp(&a->last_switch_t, &b->last_switch_t, sizeof(double)) && a->switches == b->switches &&
+           a->force_evals == b->force_evals;
+}
+
+static as_shell *prepared;
+
+static void prepare(void)
+{
+    prepared = globe(15, 28);
+    prepared->dyn.dt = 1e-2;
+    prepared->pressure = 0.1;
+    as_run_def d = {INFINITY, 300, 0};
+    as_run(prepared, &d, NULL);
+}
+
+/* Thresholds: medians of a passive run with this integrator at the middle
+ * of the continued stretch, so that springs cross them there. */
+static void set_thresholds(int integrator)
+{
+    as_shell *dry = as_clone(prepared);
+    as_set_integrator(dry, integrator);
+    as_run_def mid = {INFINITY, 195, 0};
+    as_run(dry, &mid, NULL);
+    thr_chi = median(dry, AS_Q_CURVATURE);
+    thr_strain = median(dry, AS_Q_STRAIN);
+    thr_len = median(dry, AS_Q_LENGTH);
+    as_free(dry);
+}
+
+/* N steps, save, M more; against: load, re-install, restore, M steps. */
+static void test_continuation(int integrator)
+{
+    const char *name = as_integrator_name(integrator);
+    char path[] = "/tmp/as_ckpt_cont.XXXXXX", err[256];
+    int fd = mkstemp(path);
+    close(fd);
+    as_shell *a = as_clone(prepared);
+    as_set_integrator(a, integrator);
+    set_thresholds(integrator);
+    rules ra, rb;
+    install(a, &ra);
+    as_run_def n = {INFINITY, 120, 0}, m = {INFINITY, 150, 0};
+    as_run(a, &n, NULL);
+    long sw0 = a->switches, rep0[3];
+    memcpy(rep0, ra.reports, sizeof rep0);
+    int rc = as_save(a, path, "rules", 5, err, sizeof err);
+    ok(rc == AS_OK, "%s: save (%s)", name, rc ? err : "ok");
+    as_run(a, &m, NULL);
+
+    as_shell *b;
+    void *extra;
+    size_t xl;
+    rc = as_load(&b, path, &extra, &xl, err, sizeof err);
+    ok(rc == AS_OK && xl == 5 && !memcmp(extra, "rules", 5), "%s: load with its extra data (%s)", name,
+       rc ? err : "ok");
+    if (rc) return;
+    free(extra);
+    ok(as_pending_watches(b) == 3, "%s: three watch states wait for their watches", name);
+    install(b, &rb);
+    int nr = as_restore_watches(b, err, sizeof err);
+    ok(nr == 3 && as_pending_watches(b) == 0 && b->nhooks == 0, "%s: restored %d watches, none waiting", name,
+       nr);
+    as_run(b, &m, NULL);
+    ok(same_state(a, b), "%s: continued run is bitwise the uninterrupted one (x, v, K, t, step, force_evals)",
+       name);
+    int same_reports = 1;
+    for (int k = 0; k < 3; k++) same_reports &= rb.reports[k] == ra.reports[k] - rep0[k];
+    ok(same_reports, "%s: each watch reports the same crossings after the load (%ld %ld %ld vs %ld %ld %ld)",
+       name, rb.reports[0], rb.reports[1], rb.reports[2], ra.reports[0] - rep0[0], ra.reports[1] - rep0[1],
+       ra.reports[2] - rep0[2]);
+    ok(a->switches > sw0 && ra.reports[0] > rep0[0] && ra.reports[1] > rep0[1] && ra.reports[2] > rep0[2],
+       "%s: the continued stretch is not idle (%ld switches; every watch fired)", name, a->switches - sw0);
+    as_free(a);
+    as_free(b);
+    remove(path);
+}
+
+/* Without restoring, a re-installed watch reports everything again: the
+ * watch state in the file is what makes the difference. */
+static void test_unrestored_differs(void)
+{
+    set_thresholds(AS_INT_EXP);
+    as_shell *a = as_clone(prepared), *b;
+    rules ra, rb;
+    install(a, &ra);
+    as_run_def n = {INFINITY, 50, 0}, m = {INFINITY, 20, 0};
+    as_run(a, &n, NULL);
+    void *buf;
+    size_t len;
+    char err[256];
+    as_save_mem(a, NULL, 0, &buf, &len, err, sizeof err);
+    long r0 = ra.reports[1];
+    as_run(a, &m, NULL);
+    as_load_mem(&b, buf, len, NULL, NULL, err, sizeof err);
+    free(buf);
+    install(b, &rb);
+    as_run(b, &m, NULL);
+    ok(rb.reports[1] != ra.reports[1] - r0, "control: without as_restore_watches the strain watch reports anew");
+    as_free(a);
+    as_free(b);
+}
+
+/* Load, re-install, save before any step: the same bytes, the waiting
+ * watch states included (checkpoint.every saves at once after a load). */
+static void test_resave(void)
+{
+    as_shell *a = as_clone(prepared), *b;
+    rules r;
+    install(a, &r);
+    as_run_def n = {INFINITY, 40, 0};
+    as_run(a, &n, NULL);
+    void *b1, *b2;
+    size_t l1, l2;
+    char err[256];
+    as_save_mem(a, "x", 1, &b1, &l1, err, sizeof err);
+    as_load_mem(&b, b1, l1, NULL, NULL, err, sizeof err);
+    int rc = as_save_mem(b, "x", 1, &b2, &l2, err, sizeof err);
+    ok(rc == AS_OK && l1 == l2 && !memcmp(b1, b2, l1), "load then save: the same bytes");
+    free(b2);
+    install(b, &r);
+    rc = as_save_mem(b, "x", 1, &b2, &l2, err, sizeof err);
+    ok(rc == AS_OK && l1 == l2 && !memcmp(b1, b2, l1), "load, re-install, save: the same bytes (states still waiting)");
+    free(b2);
+    as_free(b);
+    free(b1);
+    as_free(a);
+}
+
+static void test_fields(void)
+{
+    as_shell *s = globe(5, 6), *t;
+    s->dyn = (as_dynamics){1.5, 4.25, 3e-3, AS_INT_GJF, 1};
+    s->steady = (as_steady_def){2e-7, 3.5, 17};
+    s->t = 12.375;
+    s->step = 123456789012L;
+    s->pressure = -0.0625;
+    s->last_switch_t = 11.5;
+    s->switches = 42;
+    s->force_evals = 77;
+    s->runaway_length = 1234.5;
+    for (int i = 0; i < 3 * s->nv; i++) s->x[i] += 1e-3 * sin(i), s->v[i] = cos(3.0 * i);
+    for (int i = 0; i < s->ns; i++) s->K[i] = 0.5 + i, s->K0[i] = 2.0 / (i + 1), s->l0[i] *= 1.01;
+    as_touch_positions(s);
+    as_forces(s);
+    long fe = s->force_evals;
+    const unsigned char blob[] = {0, 1, 2, 0, 255, 'x'};
+    void *buf, *extra;
+    size_t len, xl;
+    char err[256];
+    int rc = as_save_mem(s, blob, sizeof blob, &buf, &len, err, sizeof err);
+    ok(rc == AS_OK && !memcmp(buf, "ASHELLCK", 8), "save to memory, magic first");
+    const unsigned char *b = buf;
+    uint64_t plen = 0, sum = 0;
+    for (int i = 7; i >= 0; i--) plen = plen << 8 | b[16 + i], sum = sum << 8 | b[24 + i];
+    ok(b[8] == AS_CHECKPOINT_VERSION && b[12] == 32 && plen == len - 32 && sum == fnv(b + 32, len - 32),
+       "header: version, size, payload length, FNV-1a 64 of the payload");
+    rc = as_load_mem(&t, buf, len, &extra, &xl, err, sizeof err);
+    ok(rc == AS_OK, "load from memory (%s)", rc ? err : "ok");
+    if (rc) return;
+    ok(t->globe.R == s->globe.R && t->globe.ntheta == 5 && t->globe.nphi == 6 && t->nv == s->nv,
+       "globe round trip");
+    ok(!memcmp(&t->dyn, &s->dyn, sizeof s->dyn) && !memcmp(&t->steady, &s->steady, sizeof s->steady),
+       "dynamics and steady-state definition round trip");
+    ok(same_state(s, t) && t->runaway_length == s->runaway_length, "state round trip, bit for bit");
+    ok(same_doubles(t->x0, s->x0, 3 * (size_t)s->nv), "ground state rebuilt identically");
+    ok(xl == sizeof blob && !memcmp(extra, blob, xl), "binary extra data round trip");
+    as_forces(t);
+    ok(t->force_evals == fe && same_doubles(t->f, s->f, 3 * (size_t)s->nv),
+       "force cache comes back: no extra force evaluation");
+    ok(as_pending_watches(t) == 0 && t->nhooks == 0 && t->nwatches == 0, "no watches saved, none waiting");
+    free(extra);
+    as_free(t);
+    rc = as_load_mem(&t, buf, len, NULL, NULL, err, sizeof err);
+    ok(rc == AS_OK, "extra data may be ignored");
+    as_free(t);
+    free(buf);
+    rc = as_save_mem(s, NULL, 0, &buf, &len, err, sizeof err);
+    rc |= as_load_mem(&t, buf, len, &extra, &xl, err, sizeof err);
+    ok(rc == AS_OK && extra == NULL && xl == 0, "no extra data: NULL, 0");
+    as_free(t);
+    free(buf);
+    s->x[7] = NAN;
+    rc = as_save_mem(s, NULL, 0, &buf, &len, err, sizeof err);
+    ok(rc == AS_EINVAL && strstr(err, "not finite") && strstr(err, "vertex 3"),
+       "a non-finite state is not saved (%s)", err);
+    as_free(s);
+}
+
+/* A small checkpoint with a watch, for the exhaustive corruption tests. */
+static unsigned char *small_checkpoint(size_t *len)
+{
+    set_thresholds(AS_INT_EXP);
+    as_shell *s = globe(3, 4);
+    rules r;
+    s->pressure = 0.1;
+    install(s, &r);
+    as_run_def d = {INFINITY, 5, 0};
+    as_run(s, &d, NULL);
+    void *buf;
+    char err[256];
+    if (as_save_mem(s, "abc", 3, &buf, len, err, sizeof err)) {
+        fprintf(stderr, "%s\n", err);
+        exit(1);
+    }
+    as_free(s);
+    return buf;
+}
+
+static void test_corruption(void)
+{
+    size_t len;
+    unsigned char *good = small_checkpoint(&len), *b = malloc(len);
+    char err[256];
+    as_shell *s;
+    int refused = 0, msgs = 0, checksum = 0;
+    for (size_t i = 0; i < len; i++)
+        for (int bit = 0; bit < 8; bit += 3) {
+            memcpy(b, good, len);
+            b[i] ^= (unsigned char)(1 << bit);
+            err[0] = 0;
+            if (as_load_mem(&s, b, len, NULL, NULL, err, sizeof err) != AS_OK) refused++;
+            else as_free(s);
+            msgs += strncmp(err, "checkpoint: ", 12) == 0;
+            checksum += i >= 32 && strstr(err, "checksum mismatch") != NULL;
+        }
+    ok(refused == 3 * (int)len && msgs == refused, "every flipped bit (%d tries over %zu bytes) is refused with a message",
+       3 * (int)len, len);
+    ok(checksum == 3 * (int)(len - 32), "a flipped payload bit is a checksum mismatch");
+    memcpy(b, good, len);
+    b[0] = 'X';
+    ok(as_load_mem(&s, b, len, NULL, NULL, err, sizeof err) && strstr(err, "not an activeshell checkpoint"),
+       "wrong magic: %s", err);
+    memcpy(b, good, len);
+    put_le(b + 8, 2, 4);
+    ok(as_load_mem(&s, b, len, NULL, NULL, err, sizeof err) && strstr(err, "version 2 is not supported"),
+       "wrong version: %s", err);
+
+    int trunc = 0;
+    for (size_t n = 0; n < len; n++) {
+        err[0] = 0;
+        if (as_load_mem(&s, good, n, NULL, NULL, err, sizeof err) != AS_OK)
+            trunc += n == 0 ? strstr(err, "empty file") != NULL : strstr(err, "truncated") != NULL;
+        else as_free(s);
+    }
+    ok(trunc == (int)len, "every truncation (0..%zu bytes) is refused as truncated (empty: as empty)", len - 1);
+
+    /* bad values behind a valid checksum: offsets of the payload layout */
+    struct {
+        size_t off;
+        uint64_t v;
+        int n;
+        const char *want;
+    } bad[] = {
+        {32 + 8, 1, 4, "globe size"},      /* ntheta */
+        {32 + 12, 5, 4, "globe size"},     /* odd nphi */
+        {32 + 16, 11, 4, "vertex or spring count"},
+        {32 + 48, 99, 4, "dynamics"},      /* integrator */
+        {32 + 40, 0, 8, "dynamics"},       /* dt = 0 */
+        {32 + 72, 0, 4, "steady state"},   /* check_every */
+        {32 + 84, (uint64_t)-5, 8, "time, step or pressure"}, /* step */
+        {32 + 132, 0x7ff8000000000000ULL, 8, "positions or velocities"}, /* x[0] = NaN */
+    };
+    for (size_t k = 0; k < sizeof bad / sizeof bad[0]; k++) {
+        memcpy(b, good, len);
+        put_le(b + bad[k].off, bad[k].v, bad[k].n);
+        fix_checksum(b, len);
+        err[0] = 0;
+        int rc = as_load_mem(&s, b, len, NULL, NULL, err, sizeof err);
+        ok(rc == AS_EINVAL && strstr(err, bad[k].want), "valid checksum, bad %s refused: %s", bad[k].want, err);
+        if (!rc) as_free(s);
+    }
+    /* the last watch's side array ends 11 bytes before the end (u64 extra
+     * length + "abc"); the extra length itself */
+    memcpy(b, good, len);
+    b[len - 12] = 7;
+    fix_checksum(b, len);
+    ok(as_load_mem(&s, b, len, NULL, NULL, err, sizeof err) && strstr(err, "watch sides"), "bad side: %s", err);
+    memcpy(b, good, len);
+    put_le(b + len - 11, 4, 8);
+    fix_checksum(b, len);
+    ok(as_load_mem(&s, b, len, NULL, NULL, err, sizeof err) && strstr(err, "extra data length"),
+       "bad extra length: %s", err);
+    /* trailing bytes and a header that promises more than there is */
+    unsigned char *longer = malloc(len + 4);
+    memcpy(longer, good, len);
+    memset(longer + len, 0, 4);
+    ok(as_load_mem(&s, longer, len + 4, NULL, NULL, err, sizeof err) && strstr(err, "after the payload"),
+       "trailing bytes: %s", err);
+    free(longer);
+    memcpy(b, good, len);
+    put_le(b + 16, (uint64_t)1 << 62, 8);
+    ok(as_load_mem(&s, b, len, NULL, NULL, err, sizeof err) && strstr(err, "truncated"),
+       "a huge payload length is truncation, not an allocation: %s", err);
+    free(b);
+    free(good);
+}
+
+static void test_files(void)
+{
+    char dir[] = "/tmp/as_ckpt_dir.XXXXXX", path[512], tmp[600], err[256];
+    if (!mkdtemp(dir)) return;
+    snprintf(path, sizeof path, "%s/c.ckpt", dir);
+    snprintf(tmp, sizeof tmp, "%s.tmp", path);
+    as_shell *s = globe(4, 6), *t;
+    int rc = as_save(s, path, NULL, 0, err, sizeof err);
+    struct stat sb;
+    ok(rc == AS_OK && stat(tmp, &sb) != 0, "save leaves no temporary file");
+    s->x[0] = INFINITY;
+    rc = as_save(s, path, NULL, 0, err, sizeof err);
+    ok(rc == AS_EINVAL && as_load(&t, path, NULL, NULL, err, sizeof err) == AS_OK,
+       "a diverged state leaves the previous checkpoint intact");
+    as_free(t);
+    s->x[0] = 0;
+
+    size_t len;
+    unsigned char *good = small_checkpoint(&len);
+    FILE *f = fopen(path, "wb");
+    fwrite(good, 1, len / 2, f);
+    fclose(f);
+    rc = as_load(&t, path, NULL, NULL, err, sizeof err);
+    ok(rc == AS_EINVAL && strstr(err, "truncated") && strstr(err, path), "truncated file: %s", err);
+    f = fopen(path, "wb");
+    fwrite(good, 1, 20, f);
+    fclose(f);
+    rc = as_load(&t, path, NULL, NULL, err, sizeof err);
+    ok(rc == AS_EINVAL && strstr(err, "truncated"), "file shorter than a header: %s", err);
+    f = fopen(path, "wb");
+    good[len - 1] ^= 1;
+    fwrite(good, 1, len, f);
+    fclose(f);
+    rc = as_load(&t, path, NULL, NULL, err, sizeof err);
+    ok(rc == AS_EINVAL && strstr(err, "checksum"), "corrupted file: %s", err);
+    f = fopen(path, "wb");
+    fputs("-- a Lua script, not a checkpoint\n", f);
+    fclose(f);
+    rc = as_load(&t, path, NULL, NULL, err, sizeof err);
+    ok(rc == AS_EINVAL && strstr(err, "not an activeshell checkpoint"), "some other file: %s", err);
+    f = fopen(path, "wb");
+    fclose(f);
+    rc = as_load(&t, path, NULL, NULL, err, sizeof err);
+    ok(rc == AS_EINVAL && strstr(err, "empty"), "empty file: %s", err);
+    remove(path);
+    rc = as_load(&t, path, NULL, NULL, err, sizeof err);
+    ok(rc == AS_EIO && strstr(err, "cannot open"), "missing file: %s", err);
+    rc = as_load(&t, dir, NULL, NULL, err, sizeof err);
+    ok(rc == AS_EIO && strstr(err, "not a regular file"), "a directory: %s", err);
+    snprintf(path, sizeof path, "%s/no/such/dir/c.ckpt", dir);
+    rc = as_save(s, path, NULL, 0, err, sizeof err);
+    ok(rc == AS_EIO && strstr(err, "cannot write"), "unwritable path: %s", err);
+    free(good);
+    as_free(s);
+    rmdir(dir);
+}
+
+static void test_restore_mismatch(void)
+{
+    size_t len;
+    unsigned char *buf = small_checkpoint(&len);
+    char err[256];
+    as_shell *s;
+    as_load_mem(&s, buf, len, NULL, NULL, err, sizeof err);
+    long reports = 0;
+    as_add_watch(s, AS_Q_CURVATURE, 0.07, 1, NULL, counter, &reports, NULL, "other");
+    int rc = as_restore_watches(s, err, sizeof err);
+    ok(rc == -1 && strstr(err, "3 watches saved but 1 installed") && as_pending_watches(s) == 0,
+       "other rules: not restored, said why (%s)", err);
+    ok(as_restore_watches(s, err, sizeof err) == 0, "nothing waits after a refusal");
+    as_free(s);
+    as_load_mem(&s, buf, len, NULL, NULL, err, sizeof err);
+    rules r;
+    install(s, &r);
+    s->watches[1].threshold = 0.31;
+    rc = as_restore_watches(s, err, sizeof err);
+    ok(rc == -1 && strstr(err, "watch 2"), "a different threshold is named: %s", err);
+    as_free(s);
+    as_load_mem(&s, buf, len, NULL, NULL, err, sizeof err);
+    install(s, &r);
+    s->watches[1].trigger->n = 4;
+    ok(as_restore_watches(s, err, sizeof err) == -1, "a different trigger is refused: %s", err);
+    as_free(s);
+    as_load_mem(&s, buf, len, NULL, NULL, err, sizeof err);
+    as_free(s); /* freed while states still wait: no leak (sanitizers) */
+    free(buf);
+}
+
+int main(void)
+{
+    prepare();
+    for (int i = 0; i < AS_INT_COUNT; i++) test_continuation(i);
+    test_unrestored_differs();
+    test_resave();
+    test_fields();
+    test_corruption();
+    test_files();
+    test_restore_mismatch();
+    as_free(prepared);
+    printf("1..%d\n", ntests);
+    return nfail ? 1 : 0;
+}

@@ -1,0 +1,179 @@
+-- Checkpoints from Lua: a model-1 run continued from a checkpoint is bitwise
+-- the uninterrupted run (s:save / shell.load, and the checkpoint module with
+-- rule state, pressure protocols and checkpoint.every inside one run), and
+-- bad files and bad arguments give clear errors.
+package.path = "tests/?.lua;" .. package.path
+local T = require "tap"
+local shell = require "activeshell"
+local checkpoint = shell.checkpoint
+
+local dir = os.tmpname()
+os.remove(dir)
+local path = dir .. ".ckpt"
+
+-- Positions, velocities, K, time, step, pressure, all in exact hex floats.
+local function state_hash(s)
+  local parts = {}
+  local x, v, K = s.x, s.v, s.K
+  for i = 1, s.nv do
+    local p, q = x[i], v[i]
+    parts[#parts + 1] = ("%a %a %a %a %a %a"):format(p[1], p[2], p[3], q[1], q[2], q[3])
+  end
+  for i = 1, s.ns do parts[#parts + 1] = ("%a"):format(K[i]) end
+  parts[#parts + 1] = ("%a %d %a %a %d"):format(s.t, s.steps, s.pressure, s.last_switch, s.force_evals)
+  return table.concat(parts, "\n")
+end
+
+local function read(p)
+  local f = assert(io.open(p, "rb"))
+  local d = f:read("a")
+  f:close()
+  return d
+end
+
+local function write(p, d)
+  local f = assert(io.open(p, "wb"))
+  f:write(d)
+  f:close()
+end
+
+-- the swollen start, quickly: dt = 1e-2, 300 steps at p = 0.1
+local prepared = shell.globe { dt = 1e-2 }
+prepared.pressure = 0.1
+prepared:step(300)
+
+-- model 1's threshold: the median curvature of a passive run in the middle
+-- of the stretches continued below, so that springs do cross it there
+-- (and the median strain for a watch that counts crossings)
+local function median(view)
+  local c = {}
+  for i, v in ipairs(view) do c[i] = v end
+  table.sort(c)
+  return c[#c // 2]
+end
+local CHI, STRAIN
+do
+  local dry = prepared:clone()
+  dry:step(225)
+  CHI, STRAIN = median(dry.curvature), median(dry.strain)
+end
+local function counter(s, box)
+  s:watch { quantity = "strain", threshold = STRAIN, name = "count", fn = function(_, ids) box.n = box.n + #ids end }
+end
+
+-- 1. s:save / shell.load: N steps, save, M steps; against N, save, load in
+-- a fresh shell, re-install the rule, M steps.
+do
+  local N, M = 150, 150
+  local a = prepared:clone()
+  local r1, c1 = shell.models.model1 { chi_c = CHI }, { n = 0 }
+  r1:install(a)
+  counter(a, c1)
+  a:step(N)
+  a:save(path, "extra\0bytes")
+  local sw, n1 = r1.switches, c1.n
+  a:step(M)
+  T.ok(r1.switches > sw, ("model 1 switches springs after the checkpoint (%d more)"):format(r1.switches - sw))
+  local b, extra = shell.load(path)
+  T.ok(extra == "extra\0bytes", "shell.load gives back the extra string")
+  T.ok(b.steps == 300 + N and b.dt == 1e-2 and b.pressure == 0.1, "step, dt and pressure come back")
+  local r2, c2 = shell.models.model1 { chi_c = CHI }, { n = 0 }
+  r2:install(b)
+  counter(b, c2)
+  b:step(M)
+  T.ok(state_hash(a) == state_hash(b), "N + M steps are bitwise N steps, save, load, re-install, M steps")
+  T.ok(c2.n == c1.n - n1 and c2.n > 0, ("a re-installed watch reports the same crossings (%d, %d)"):format(c2.n, c1.n - n1))
+  T.ok(b:restore_watches() == 0, "watch states were applied at the first step")
+  local names = {}
+  for _, c in ipairs(b:stats().callbacks) do names[#names + 1] = c.name end
+  T.ok(table.concat(names, ",") == "model1,count", "only the two watches remain: " .. table.concat(names, ","))
+end
+
+-- 2. One uninterrupted run with a rule, two pressure protocols (an `at`
+-- step before the checkpoint, a piecewise-linear table across it) and
+-- checkpoint.every; against loading its last checkpoint and going on.
+local function objects()
+  return {
+    shell.models.model1 { chi_c = CHI },
+    shell.protocol.step(3.5, 0.11), -- fired before the checkpoint; fires again on load
+    shell.protocol.table { { 3.0, 0.1 }, { 5.0, 0.08 }, { 6.0, 0.12 } },
+  }
+end
+do
+  local a = prepared:clone()
+  local objs = objects()
+  for _, o in ipairs(objs) do o:install(a) end
+  checkpoint.every(a, 100, path, objs)
+  a:run { max_steps = 295, steady = false } -- steps 300 .. 595, saved at 400 and 500
+  local b = checkpoint.load(path, objects())
+  T.ok(b.steps == 500, "the last checkpoint is at step 500 (got " .. b.steps .. ")")
+  local objs2 = objects()
+  b = checkpoint.load(path, objs2)
+  objs2[1].excited_at_load = objs2[1].switches
+  checkpoint.every(b, 100, path .. "2", objs2)
+  T.ok(read(path .. "2") == read(path), "load, then checkpoint.every saves the very same file")
+  os.remove(path .. "2")
+  T.raises(function() checkpoint.load(path, { shell.models.model1 { chi_c = 0.2 } }) end,
+    "differs from the saved one", "checkpoint.load with another rule fails")
+  b:run { max_steps = 95, steady = false }
+  T.ok(b.steps == a.steps and b.t == a.t, "continued to the same step and time")
+  T.ok(state_hash(a) == state_hash(b), "one run of 295 steps is bitwise its checkpoint at 200 plus 95 steps")
+  T.ok(objs2[1].switches == objs[1].switches and objs[1].switches > 0,
+    ("rule state comes back: switch count %d"):format(objs[1].switches))
+  T.ok(objs2[1].switches > objs2[1].excited_at_load, "the rule switched springs after the load")
+  T.ok(checkpoint.encode(objs2[1]:state()) == checkpoint.encode(objs[1]:state()), "the rule's memory is the same")
+  -- the protocol set the pressure before the last step, at t - dt
+  T.ok(math.abs(b.pressure - (0.08 + (b.t - b.dt - 5) * 0.04)) < 1e-12, "the table protocol goes on from the restored time")
+end
+
+-- 3. another rule after the load: it starts afresh (no error), and
+-- s:restore_watches() says why the saved states do not apply
+do
+  local b = shell.load(path)
+  shell.models.model1 { chi_c = 0.2 }:install(b)
+  local n, msg = b:restore_watches()
+  T.ok(n == nil and msg:find("differs from the saved one", 1, true), "other rule: not restored: " .. tostring(msg))
+  local ok = pcall(b.step, b, 2)
+  T.ok(ok, "a loaded shell runs with another rule")
+end
+
+-- 4. bad files and bad arguments
+local good = read(path)
+T.raises(function() shell.load(dir .. "/none.ckpt") end, "cannot open", "missing file")
+write(path, good:sub(1, #good // 2))
+T.raises(function() shell.load(path) end, "truncated", "truncated file")
+local mid = #good // 2
+write(path, good:sub(1, mid - 1) .. string.char((good:byte(mid) + 1) % 256) .. good:sub(mid + 1))
+T.raises(function() shell.load(path) end, "checksum mismatch", "corrupted byte")
+write(path, good:sub(1, 8) .. "\2\0\0\0" .. good:sub(13))
+T.raises(function() shell.load(path) end, "version 2 is not supported", "other format version")
+write(path, "return 1\n")
+T.raises(function() shell.load(path) end, "not an activeshell checkpoint", "a script is not a checkpoint")
+T.raises(function() shell.load() end, "string expected", "load without a path")
+T.raises(function() prepared:save(path, {}) end, "string expected", "extra must be a string")
+T.raises(function() prepared:save(dir .. "/no/dir/c.ckpt") end, "cannot write", "unwritable path")
+T.raises(function() checkpoint.save(prepared, path, { { state = function() return { f = print } end } }) end,
+  "cannot save state.objects.1.f, a function", "object state with a function")
+T.raises(function() checkpoint.every(prepared, 0, path) end, "positive integer", "checkpoint.every n = 0")
+T.raises(function() checkpoint.every(prepared, 10, dir .. "/no/dir/c.ckpt") end, "cannot write",
+  "checkpoint.every: unwritable path fails at once")
+prepared:save(path)
+T.raises(function() checkpoint.load(path, objects()) end, "holds no state for object 1",
+  "a plain checkpoint has no rule state")
+prepared:save(path, "not from the module")
+T.raises(function() checkpoint.load(path) end, "not written by checkpoint.save", "foreign extra data")
+T.raises(function() checkpoint.decode(checkpoint.encode { 1, 2, 3 }:sub(1, -3)) end, "malformed state data",
+  "truncated state data")
+T.raises(function() local t = {}; t.t = t; checkpoint.encode(t) end, "contains itself", "a cycle")
+
+-- 5. the state encoding is exact
+local v = { 0.1, -0.0, 1 / 3, math.maxinteger, math.mininteger, "a\0b", true, false, { x = { y = 2.5e-300 } },
+  [1.5] = "float key", [true] = 1 }
+local w = checkpoint.decode(checkpoint.encode(v))
+local same = true
+for i = 1, 5 do same = same and math.type(w[i]) == math.type(v[i]) and ("%a"):format(w[i]) == ("%a"):format(v[i]) end
+T.ok(same and w[6] == "a\0b" and w[7] == true and w[8] == false and w[9].x.y == 2.5e-300 and w[1.5] == "float key"
+  and w[true] == 1, "state encoding round trip, bit for bit")
+
+os.remove(path)
+T.done()

@@ -1,0 +1,43 @@
+#!/bin/sh
+# Every example model runs (short, dt = 1e-2) and gives a sane result line;
+# the sweep gives the same rows on 1 and 2 workers, and its job list and
+# merge step work as GNU parallel and a SLURM array would use them.
+n=0; AS=./activeshell; tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+ok() { n=$((n + 1)); if [ "$1" = 0 ]; then echo "ok $n - $2"; else echo "not ok $n - $2"; fi; }
+val() { echo "$1" | tr ' ' '\n' | sed -n "s/^$2=//p"; }
+run_example() { # name, condition on AR (awk), extra args
+    r=$($AS examples/$1.lua p=0.06 dt=1e-2 tmax=800 $3 | grep '^result')
+    echo "# $r"
+    ar=$(val "$r" AR); st=$(val "$r" status)
+    [ -n "$ar" ] && echo "$st $ar" | awk '{exit !(($1=="steady"||$1=="tmax") && ('"$2"'))}'
+}
+run_example hysteresis '$2 > 1'; ok $? "hysteresis band: prolate at p=0.06"
+run_example delayed '$2 > 1'; ok $? "delayed activation: prolate at p=0.06"
+run_example ramp '$2 > 0'; ok $? "pressure ramp runs"
+run_example osmotic '$2 > 1'; ok $? "volume feedback: prolate at p=0.06"
+# delay makes fewer springs switch than the sharp model 1 rule
+d=$($AS examples/delayed.lua p=0.06 dt=1e-2 tmax=800 tau=20 | grep '^result')
+m=$($AS scripts/model1.lua p=0.06 dt=1e-2 tmax=800 | grep '^result')
+[ "$(echo "$(val "$d" f_long) < $(val "$m" f_long)" | bc)" = 1 ]; ok $? "a delay of 20 excites fewer springs than model 1 ($(val "$d" f_long) < $(val "$m" f_long))"
+
+# sweeps: identical results on 1 and 2 workers
+for w in 1 2; do
+    $AS scripts/sweep.lua script=scripts/passive.lua p=0.08,0.12 dt=1e-2 workers=$w out=$tmp/w$w.csv >/dev/null
+done
+cut -d, -f1-13 $tmp/w1.csv > $tmp/a; cut -d, -f1-13 $tmp/w2.csv > $tmp/b
+[ -s $tmp/a ] && cmp -s $tmp/a $tmp/b; ok $? "sweep rows identical on 1 and 2 workers"
+[ "$(wc -l < $tmp/w1.csv)" = 3 ]; ok $? "one CSV row per point"
+# the job list, run as GNU parallel would, then merged
+$AS scripts/sweep.lua script=scripts/passive.lua p=0.08,0.12 dt=1e-2 emit=parallel dir=$tmp/jobs > $tmp/jobs.txt
+mkdir -p $tmp/jobs
+if command -v parallel >/dev/null; then parallel -j 2 < $tmp/jobs.txt; else sh $tmp/jobs.txt; fi
+$AS scripts/sweep.lua script=scripts/passive.lua p=0.08,0.12 dt=1e-2 merge=$tmp/jobs out=$tmp/merged.csv >/dev/null
+cut -d, -f1-13 $tmp/merged.csv > $tmp/c
+cmp -s $tmp/a $tmp/c; ok $? "job list + merge gives the same rows"
+# the SLURM script's body with the task id set by hand
+$AS scripts/sweep.lua script=scripts/passive.lua p=0.08,0.12 dt=1e-2 emit=slurm dir=$tmp/slurm >/dev/null
+SLURM_ARRAY_TASK_ID=1 bash examples/slurm_sweep.sbatch $tmp/slurm && SLURM_ARRAY_TASK_ID=2 bash examples/slurm_sweep.sbatch $tmp/slurm
+$AS scripts/sweep.lua script=scripts/passive.lua p=0.08,0.12 dt=1e-2 merge=$tmp/slurm out=$tmp/slurm.csv >/dev/null
+cut -d, -f1-13 $tmp/slurm.csv > $tmp/d
+cmp -s $tmp/a $tmp/d; ok $? "SLURM array tasks + merge give the same rows"
+echo "1..$n"
