@@ -21,7 +21,9 @@ static double flops_curv(const as_shell *s) { return 23.0 * s->ns; }
 typedef void (*kernel)(as_shell *);
 
 static void fast_step(as_shell *s) { as_step(s); }
-static void fast_curv(as_shell *s) { as_step(s); as_curvature(s, s->x, 0, s->q[0]); }
+/* an active step as the run loop makes it: the step, then the curvature a
+ * watch reads, computed together with the next step's forces */
+static void fast_curv(as_shell *s) { as_step(s); as_quantity(s, AS_Q_CURVATURE); }
 
 /* The paper's scheme with the plain scalar kernels. */
 static void ref_step(as_shell *s)

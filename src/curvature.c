@@ -59,18 +59,32 @@ void as_curvature(as_shell *s, const double *x, int exact, double *chi)
     as_grid g;
     as_grid_map(s, &g);
     as_grid_pack(s, &g, x);
+    as_grid_curvature(s, &g, x, exact, chi);
+}
+
+void as_grid_curvature(as_shell *s, as_grid *gp, const double *x, int exact, double *chi)
+{
+    as_grid g = *gp;
     int nr = g.nr, nphi = g.nphi, W = g.W, nth = s->globe.ntheta, h = nphi / 2;
-    /* rings: tangent of spring k joins vertex k to k+1 (ghost column) */
-    double *tx = g.tmp[0], *ty = tx + W, *tz = ty + W, *tl = g.tmp[1], *th = tl + W;
+    /* rings: the tangent of spring k joins vertex k to k+1 (ghost column);
+     * it is stored at column k of rx..rL, with column W-1 = nphi holding
+     * spring nphi-1 again so that spring k-1 of k = 0 is at hand */
+    double *tx = g.tmp[0], *ty = tx + W, *tz = ty + W, *th = g.tmp[1];
     for (int j = 0; j < nr; j++) {
-        const double *X = g.X + (size_t)j * W, *Y = g.Y + (size_t)j * W, *Z = g.Z + (size_t)j * W;
-        tangents(nphi, X, Y, Z, X + 1, Y + 1, Z + 1, tx + 1, ty + 1, tz + 1, tl);
-        tx[0] = tx[nphi], ty[0] = ty[nphi], tz[0] = tz[nphi]; /* spring -1 is spring nphi-1 */
+        size_t o = (size_t)j * W;
+        const double *X = g.X + o, *Y = g.Y + o, *Z = g.Z + o;
+        double *rx = g.rx + o, *ry = g.ry + o, *rz = g.rz + o, *rL = g.rL + o;
+        tangents(nphi, X, Y, Z, X + 1, Y + 1, Z + 1, rx, ry, rz, rL);
+        /* tx[k] = tangent of spring k - 1 */
+        tx[0] = rx[nphi - 1], ty[0] = ry[nphi - 1], tz[0] = rz[nphi - 1];
+        memcpy(tx + 1, rx, nphi * sizeof(double));
+        memcpy(ty + 1, ry, nphi * sizeof(double));
+        memcpy(tz + 1, rz, nphi * sizeof(double));
         /* th[k]: turn at vertex k, between springs k-1 and k */
-        turns(nphi + 1, exact, tx, ty, tz, tx + 1, ty + 1, tz + 1, 1, th);
+        turns(nphi, exact, tx, ty, tz, rx, ry, rz, 1, th);
         th[nphi] = th[0];
         double *R c = chi + (size_t)j * nphi;
-        const double *R tlr = tl, *R thr = th;
+        const double *R tlr = rL, *R thr = th;
         EACH_K (int k = 0; k < nphi; k++) c[k] = (thr[k] + thr[k + 1]) / (2 * tlr[k]);
     }
     /* meridians, south to north: layer i joins ring i-1 (or the south pole)
@@ -134,7 +148,10 @@ const double *as_quantity(as_shell *s, int q)
     double *out = s->q[q];
     switch (q) {
     case AS_Q_CURVATURE:
-        as_curvature(s, s->x, s->dyn.exact_angle, out);
+        /* the next step's forces are at these positions: compute both in
+         * one pass (RK4 evaluates its own stages) */
+        if (s->dyn.integrator != AS_INT_RK4 && !s->in_step) as_forces_and_curvature(s, out);
+        else as_curvature(s, s->x, s->dyn.exact_angle, out);
         break;
     case AS_Q_LENGTH:
         spring_lengths(s, out);

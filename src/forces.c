@@ -109,6 +109,59 @@ static void springs(const as_shell *s, pass *P)
     polar_springs(s, P, nr - 1, P->pn, P->fn, nlat + (size_t)nr * nphi);
 }
 
+/* Spring forces from the unit tangents and lengths that the curvature pass
+ * left in the grid: on the first end K (L - l0)^3 t, no square root. */
+static void springs_from_tangents(const as_shell *s, pass *P)
+{
+    const as_grid *g = &P->g;
+    int nr = g->nr, nphi = g->nphi, W = g->W;
+    double *R sx = g->tmp[0], *R sy = g->tmp[1], *R sz = g->tmp[2];
+    for (int j = 0; j < nr; j++) {
+        size_t o = (size_t)j * W;
+        const double *R tx = g->rx + o, *R ty = g->ry + o, *R tz = g->rz + o, *R L = g->rL + o;
+        const double *R K = s->K + (size_t)j * nphi, *R l0 = s->l0 + (size_t)j * nphi;
+        double *R FX = g->FX + o, *R FY = g->FY + o, *R FZ = g->FZ + o;
+        EACH_K (int k = 0; k < nphi; k++) {
+            double e = L[k] - l0[k], c = K[k] * e * e * e;
+            sx[k] = c * tx[k], sy[k] = c * ty[k], sz[k] = c * tz[k];
+        }
+        FX[0] += sx[0] - sx[nphi - 1], FY[0] += sy[0] - sy[nphi - 1], FZ[0] += sz[0] - sz[nphi - 1];
+        EACH_K (int k = 1; k < nphi; k++) {
+            FX[k] += sx[k] - sx[k - 1];
+            FY[k] += sy[k] - sy[k - 1];
+            FZ[k] += sz[k] - sz[k - 1];
+        }
+    }
+    size_t nlat = (size_t)nr * nphi;
+    for (int i = 0; i < s->globe.ntheta; i++) {
+        size_t o = (size_t)i * nphi;
+        const double *R ux = g->ux + o, *R uy = g->uy + o, *R uz = g->uz + o, *R L = g->uL + o;
+        const double *R K = s->K + nlat + o, *R l0 = s->l0 + nlat + o;
+        EACH_K (int k = 0; k < nphi; k++) {
+            double e = L[k] - l0[k], c = K[k] * e * e * e;
+            sx[k] = c * ux[k], sy[k] = c * uy[k], sz[k] = c * uz[k]; /* on the lower end */
+        }
+        if (i > 0) { /* lower end: ring i-1 */
+            size_t r = (size_t)(i - 1) * W;
+            double *R FX = g->FX + r, *R FY = g->FY + r, *R FZ = g->FZ + r;
+            EACH_K (int k = 0; k < nphi; k++) FX[k] += sx[k], FY[k] += sy[k], FZ[k] += sz[k];
+        } else {
+            double ax = 0, ay = 0, az = 0;
+            for (int k = 0; k < nphi; k++) ax += sx[k], ay += sy[k], az += sz[k];
+            P->fs[0] += ax, P->fs[1] += ay, P->fs[2] += az;
+        }
+        if (i < nr) { /* upper end: ring i */
+            size_t r = (size_t)i * W;
+            double *R FX = g->FX + r, *R FY = g->FY + r, *R FZ = g->FZ + r;
+            EACH_K (int k = 0; k < nphi; k++) FX[k] -= sx[k], FY[k] -= sy[k], FZ[k] -= sz[k];
+        } else {
+            double ax = 0, ay = 0, az = 0;
+            for (int k = 0; k < nphi; k++) ax += sx[k], ay += sy[k], az += sz[k];
+            P->fn[0] -= ax, P->fn[1] -= ay, P->fn[2] -= az;
+        }
+    }
+}
+
 /* Quadrilaterals between rings j and j+1. With m the centre and primes
  * measured from it, the virtual triangle (a, b, m) has area vector
  * (b - a) x (m - a) / 2 = a' x b' / 2, and goes to a and b. */
@@ -215,6 +268,21 @@ void as_eval_forces(as_shell *s, const double *x, double *f)
     if (s->pressure != 0) pressure(s, &P, s->pressure);
     as_grid_unpack_forces(s, &P.g, P.fs, P.fn, f);
     s->force_evals++;
+}
+
+void as_forces_and_curvature(as_shell *s, double *chi)
+{
+    pass P;
+    begin(s, &P, s->x);
+    as_grid_curvature(s, &P.g, s->x, s->dyn.exact_angle, chi);
+    springs_from_tangents(s, &P);
+    if (s->pressure != 0) pressure(s, &P, s->pressure);
+    as_grid_unpack_forces(s, &P.g, P.fs, P.fn, s->f);
+    s->force_evals++;
+    s->f_valid = 1;
+    s->f_geom = s->geom_version;
+    s->f_kver = s->k_version;
+    s->f_p = s->pressure;
 }
 
 void as_forces(as_shell *s)

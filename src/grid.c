@@ -11,9 +11,9 @@
 size_t as_grid_doubles(int nrings, int nphi, int ntheta)
 {
     size_t W = (size_t)nphi + 1, cells = (size_t)nrings * W;
-    /* X Y Z, FX FY FZ, long tangents u (3) and lengths per layer,
-     * per-ring temporaries (8 rows of W) */
-    return 6 * cells + 4 * (size_t)ntheta * nphi + 8 * 3 * W + 64;
+    /* X Y Z, FX FY FZ, ring tangents and lengths (4), long tangents and
+     * lengths per layer (4), per-ring temporaries (8 rows of 3 W) */
+    return 10 * cells + 4 * (size_t)ntheta * nphi + 8 * 3 * W + 64;
 }
 
 void as_grid_map(as_shell *s, as_grid *g)
@@ -26,7 +26,8 @@ void as_grid_map(as_shell *s, as_grid *g)
     g->W = (int)W;
     g->X = w, g->Y = w + cells, g->Z = w + 2 * cells;
     g->FX = w + 3 * cells, g->FY = w + 4 * cells, g->FZ = w + 5 * cells;
-    w += 6 * cells;
+    g->rx = w + 6 * cells, g->ry = w + 7 * cells, g->rz = w + 8 * cells, g->rL = w + 9 * cells;
+    w += 10 * cells;
     size_t lay = (size_t)s->globe.ntheta * nphi;
     g->ux = w, g->uy = w + lay, g->uz = w + 2 * lay, g->uL = w + 3 * lay;
     w += 4 * lay;

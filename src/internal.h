@@ -20,12 +20,19 @@ typedef struct as_grid {
     int nr, nphi, W;
     double *X, *Y, *Z;      /* positions, nr rows of W */
     double *FX, *FY, *FZ;   /* forces, nr rows of W */
+    double *rx, *ry, *rz, *rL; /* ring unit tangents and lengths, spring k of row j at j W + k */
     double *ux, *uy, *uz, *uL; /* longitudinal unit tangents and lengths, ntheta layers of nphi */
     double *tmp[8];         /* per-row temporaries of 3 W */
 } as_grid;
 size_t as_grid_doubles(int nrings, int nphi, int ntheta);
 void as_grid_map(as_shell *s, as_grid *g);
 void as_grid_pack(const as_shell *s, const as_grid *g, const double *x);
+/* Curvature of the packed grid into chi (curvature.c); keeps the unit
+ * tangents and lengths of every spring in the grid for the force pass. */
+void as_grid_curvature(as_shell *s, as_grid *g, const double *x, int exact, double *chi);
+/* Forces and curvature at s->x in one pass (forces.c): s->f is left valid
+ * for the next step, which evaluates forces at the same positions. */
+void as_forces_and_curvature(as_shell *s, double *chi);
 void as_grid_unpack_forces(const as_shell *s, const as_grid *g, const double *fs, const double *fn, double *f);
 
 /* Straightforward scalar versions (reference.c): the physics stated

@@ -8,7 +8,9 @@
 
 #include <lauxlib.h>
 #include <lua.h>
+#include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 
 /* s:save(path [, extra]) */
 static int l_save(lua_State *L)
@@ -52,6 +54,21 @@ static int l_restore_watches(lua_State *L)
     return 1;
 }
 
+/* An argument error raised by the wrapped function names it '?' (it was
+ * called from C) and counts self; say it as the direct call would have. */
+static int reraise(lua_State *L)
+{
+    const char *m = lua_tostring(L, -1);
+    int k, at;
+    lua_Debug ar;
+    if (lua_type(L, -1) == LUA_TSTRING && sscanf(m, "bad argument #%d to '?' %n", &k, &at) == 1 && at > 0 &&
+        lua_getstack(L, 0, &ar) && lua_getinfo(L, "n", &ar) && ar.name) {
+        if (ar.namewhat && !strcmp(ar.namewhat, "method")) k--;
+        lua_pushfstring(L, "bad argument #%d to '%s' %s", k, ar.name, m + at);
+    }
+    return lua_error(L);
+}
+
 /* Wraps s:run and s:step: waiting watch states are applied first. */
 static int l_restoring(lua_State *L)
 {
@@ -63,7 +80,7 @@ static int l_restoring(lua_State *L)
     int n = lua_gettop(L);
     lua_pushvalue(L, lua_upvalueindex(1));
     lua_insert(L, 1);
-    lua_call(L, n, LUA_MULTRET);
+    if (lua_pcall(L, n, LUA_MULTRET, 0) != LUA_OK) return reraise(L);
     return lua_gettop(L);
 }
 

@@ -358,6 +358,17 @@ static void test_fast_vs_reference(void)
             ok(err <= 1e-12 * scale, "%dx%d: fast curvature = reference (%s angle, %.2g)", shapes[c][0], shapes[c][1],
                exact ? "exact" : "paper's", err);
         }
+        /* the fused pass (forces and curvature together) */
+        as_touch_positions(s);
+        as_forces_and_curvature(s, c1);
+        as_curvature_ref(s, s->x, 0, c2);
+        double ef = 0, ec = 0, sc = 0;
+        for (int i = 0; i < n; i++) ef = fmax(ef, fabs(s->f[i] - f2[i]));
+        for (int i = 0; i < s->ns; i++) ec = fmax(ec, fabs(c1[i] - c2[i])), sc = fmax(sc, fabs(c2[i]));
+        /* K e^3 t rounds differently from K e^3 d / L; on the tiny, strongly
+         * perturbed shapes the spring terms are far larger than their sum */
+        ok(ef <= 1e-10 * scale && ec <= 1e-12 * sc && s->f_valid, "%dx%d: fused forces + curvature = reference (%.2g, %.2g)",
+           shapes[c][0], shapes[c][1], ef / scale, ec / sc);
         free(f1), free(f2), free(c1), free(c2);
         as_free(s);
     }

@@ -4,6 +4,7 @@
 # merge step work as GNU parallel and a SLURM array would use them.
 n=0; AS=./activeshell; tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 ok() { n=$((n + 1)); if [ "$1" = 0 ]; then echo "ok $n - $2"; else echo "not ok $n - $2"; fi; }
+nowall() { rev "$1" | cut -d, -f2- | rev; } # wall_s is the last column (sorted)
 val() { echo "$1" | tr ' ' '\n' | sed -n "s/^$2=//p"; }
 run_example() { # name, condition on AR (awk), extra args
     r=$($AS examples/$1.lua p=0.06 dt=1e-2 tmax=800 $3 | grep '^result')
@@ -24,7 +25,7 @@ m=$($AS scripts/model1.lua p=0.06 dt=1e-2 tmax=800 | grep '^result')
 for w in 1 2; do
     $AS scripts/sweep.lua script=scripts/passive.lua p=0.08,0.12 dt=1e-2 workers=$w out=$tmp/w$w.csv >/dev/null
 done
-cut -d, -f1-13 $tmp/w1.csv > $tmp/a; cut -d, -f1-13 $tmp/w2.csv > $tmp/b
+nowall $tmp/w1.csv > $tmp/a; nowall $tmp/w2.csv > $tmp/b
 [ -s $tmp/a ] && cmp -s $tmp/a $tmp/b; ok $? "sweep rows identical on 1 and 2 workers"
 [ "$(wc -l < $tmp/w1.csv)" = 3 ]; ok $? "one CSV row per point"
 # the job list, run as GNU parallel would, then merged
@@ -32,12 +33,17 @@ $AS scripts/sweep.lua script=scripts/passive.lua p=0.08,0.12 dt=1e-2 emit=parall
 mkdir -p $tmp/jobs
 if command -v parallel >/dev/null; then parallel -j 2 < $tmp/jobs.txt; else sh $tmp/jobs.txt; fi
 $AS scripts/sweep.lua script=scripts/passive.lua p=0.08,0.12 dt=1e-2 merge=$tmp/jobs out=$tmp/merged.csv >/dev/null
-cut -d, -f1-13 $tmp/merged.csv > $tmp/c
+nowall $tmp/merged.csv > $tmp/c
 cmp -s $tmp/a $tmp/c; ok $? "job list + merge gives the same rows"
 # the SLURM script's body with the task id set by hand
 $AS scripts/sweep.lua script=scripts/passive.lua p=0.08,0.12 dt=1e-2 emit=slurm dir=$tmp/slurm >/dev/null
 SLURM_ARRAY_TASK_ID=1 bash examples/slurm_sweep.sbatch $tmp/slurm && SLURM_ARRAY_TASK_ID=2 bash examples/slurm_sweep.sbatch $tmp/slurm
 $AS scripts/sweep.lua script=scripts/passive.lua p=0.08,0.12 dt=1e-2 merge=$tmp/slurm out=$tmp/slurm.csv >/dev/null
-cut -d, -f1-13 $tmp/slurm.csv > $tmp/d
+nowall $tmp/slurm.csv > $tmp/d
 cmp -s $tmp/a $tmp/d; ok $? "SLURM array tasks + merge give the same rows"
+# a shared prepared state: made by the first point, loaded by the others, same rows
+$AS scripts/sweep.lua script=scripts/model1.lua p=0.05,0.06 dt=1e-2 tmax=700 workers=2 out=$tmp/np.csv >/dev/null
+$AS scripts/sweep.lua script=scripts/model1.lua p=0.05,0.06 dt=1e-2 tmax=700 workers=2 prep=$tmp/prep.ckpt out=$tmp/wp.csv >/dev/null
+nowall $tmp/np.csv > $tmp/e; nowall $tmp/wp.csv > $tmp/f
+[ -s $tmp/prep.ckpt ] && cmp -s $tmp/e $tmp/f; ok $? "sweep with prep=: the prepared state is saved once and gives the same rows"
 echo "1..$n"

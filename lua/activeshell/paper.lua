@@ -18,13 +18,32 @@ P.arg_spec = {
   vtol = { 1e-6, "steady state: largest vertex speed below this" },
   settle = { 5.0, "steady state: no spring switched for this long" },
   integrator = { "exp", "exp (paper), verlet, euler, gjf, rk4" },
+  prep = { "", "file caching the prepared state: computed once, then loaded" },
 }
 
--- Prepares the swollen state: ground state, pressure p0, run to t_on.
+-- Prepares the swollen state: ground state, pressure p0, run to t_on. With
+-- o.prep a file name, the state is computed once, saved there, and loaded
+-- by every later run that asks for the same preparation (a sweep's points).
 function P.prepare(o)
-  local s = require("activeshell.core").globe { dt = o.dt, integrator = o.integrator }
-  s.pressure = o.p0 or 0.1
-  local reason, st = s:run { tmax = o.t_on or 500, steady = false }
+  local core = require "activeshell.core"
+  local p0, t_on = o.p0 or 0.1, o.t_on or 500
+  local recipe = ("prepared dt=%.12g p0=%.12g t_on=%.12g integrator=%s"):format(o.dt, p0, t_on, o.integrator or "exp")
+  local cache = o.prep and o.prep ~= "" and o.prep or nil
+  if cache then
+    local f = io.open(cache, "rb")
+    if f then
+      f:close()
+      local s, extra = core.load(cache)
+      if extra ~= recipe then
+        error({ message = ("prep=%s holds another preparation (%s), not %s"):format(cache, extra, recipe), usage = true }, 0)
+      end
+      return s, "tmax", { steps = 0, loaded = true }
+    end
+  end
+  local s = core.globe { dt = o.dt, integrator = o.integrator }
+  s.pressure = p0
+  local reason, st = s:run { tmax = t_on, steady = false }
+  if cache and reason == "tmax" then s:save(cache, recipe) end
   return s, reason, st
 end
 

@@ -148,7 +148,17 @@ function S.run(o)
   oo.dir = dir
   S.write_jobs(oo, jobs_path)
   local t0 = os.time()
-  local ok = os.execute(("xargs -P %d -d '\\n' -I CMD sh -c CMD < %s"):format(workers, quote(jobs_path)))
+  -- a shared prepared state (prep=FILE) not made yet: the first point makes
+  -- it alone, the others then load it
+  local prep = o.args and o.args.prep
+  local jobs_from = jobs_path
+  if prep and prep ~= "" and not io.open(prep) then
+    local first = io.open(jobs_path):read("l")
+    os.execute(first)
+    jobs_from = dir .. "/rest.txt"
+    os.execute(("tail -n +2 %s > %s"):format(quote(jobs_path), quote(jobs_from)))
+  end
+  local ok = os.execute(("xargs -P %d -d '\\n' -I CMD sh -c CMD < %s"):format(workers, quote(jobs_from)))
   local rows = S.merge(oo)
   if not o.dir then os.execute("rm -rf " .. quote(dir)) end
   if not ok and not o.allow_failures then

@@ -26,6 +26,9 @@ local a = shell.args {
   frames = { "", "frames file for a movie" },
   frame_every = { 5.0, "movie frame period" },
   final = { "", "prefix of the final spectra (PREFIX.spec.csv) and shape (PREFIX.frame)" },
+  window = { 50.0, "chattering: stop when the window means of A and D/2R stay put (0: never)" },
+  wtol = { 1e-7, "chattering: relative change of the window means accepted as stationary" },
+  rule_every = { 1, "check the rule every N steps (1: every step, as the paper)" },
 }
 if a.angle ~= "exact" and a.angle ~= "chord" then
   error({ message = "angle must be exact or chord", usage = true }, 0)
@@ -43,7 +46,34 @@ s.exact_angle = a.angle == "exact"
 local t_on, steps0 = s.t, s.steps
 s.pressure = a.p
 local rule = L.rule(a.model, a)
-rule:install(s)
+if a.rule_every > 1 then
+  -- an experiment on rule timing: the rule's watch checks every N steps
+  local watch = shell.methods.watch
+  shell.methods.watch = function(sh, o) o.every = a.rule_every; return watch(sh, o) end
+  rule:install(s)
+  shell.methods.watch = watch
+else
+  rule:install(s)
+end
+
+-- A reversible rule can chatter: a spring whose curvature sits at chi_c
+-- switches back and forth every few steps while the shape no longer
+-- changes (a sliding mode), so the absorbing-state criterion (no switch
+-- for `settle`) is never met. The run is then stopped as "stationary" when
+-- the means of A and D/2R over two successive windows agree to wtol while
+-- springs are still switching; the switching rate is reported.
+local chatter = 0
+if a.window > 0 then
+  local sumA, sumR, nwin, prevA, prevR, sw0, t0w = 0, 0, 0, nil, nil, rule.switches, s.t
+  s:on("after_step", function(sh)
+    sumA, sumR, nwin = sumA + sh:area(), sumR + sh:aspect(), nwin + 1
+    if sh.t - t0w < a.window - 1e-9 then return end
+    local mA, mR, sw = sumA / nwin, sumR / nwin, rule.switches - sw0
+    local stop = prevA and sw > 0 and math.abs(mA - prevA) <= a.wtol * mA and math.abs(mR - prevR) <= a.wtol * mR
+    prevA, prevR, sumA, sumR, nwin, sw0, t0w = mA, mR, 0, 0, 0, rule.switches, sh.t
+    if stop then chatter = sw / a.window; return true end
+  end, { period = a.window / 50, name = "stationary" })
+end
 
 -- deviation from axial symmetry, watched through the whole run
 local asym_max, asym_t = s:asymmetry(), s.t
@@ -61,6 +91,7 @@ end
 if a.frames ~= "" then frames = shell.plot.record_frames(s, a.frames, a.frame_every) end
 
 local reason, st = s:run { tmax = a.tmax, steady = true, vtol = a.vtol, settle = a.settle }
+if reason == "stopped" and chatter > 0 then reason = "stationary" end
 if rec then rec:row(s:observe()); rec:close() end
 if frames then frames:add(shell.plot.capture(s)); frames:close() end
 local d = s:asymmetry()
@@ -102,7 +133,8 @@ shell.output.result {
   status = reason, model = a.model, p = a.p, dt = a.dt, t = s.t, steps = s.steps - steps0,
   wall_s = now() - wall0, A = o.A, AR = o.AR, f_lat = o.f_lat, f_long = o.f_long, asym = o.asym,
   asym_max = asym_max, asym_t = asym_t, V = o.V, D = o.D, R_eq = o.R_eq, angle = a.angle,
-  t_steady = s.t - t_on, switches = rule.switches, n_stiff = nstiff,
+  t_steady = s.t - t_on, switches = rule.switches, n_stiff = nstiff, chatter = chatter,
+  rule_every = a.rule_every > 1 and a.rule_every or nil,
   soft_lat = nsoft.lat / nkind.lat, soft_long = nsoft.long / nkind.long,
 }
 if reason == "diverged" then

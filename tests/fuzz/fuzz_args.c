@@ -85,6 +85,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         abort();
     }
     lua_pop(L, 1);
-    lua_gc(L, LUA_GCSTEP, 0);
+    static unsigned runs;
+    if (++runs % 256 == 0) lua_gc(L, LUA_GCCOLLECT, 0); /* keeps the state small */
     return 0;
 }
