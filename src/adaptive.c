@@ -376,14 +376,18 @@ static int any_located(const as_shell *s)
  * threshold than the watch last saw it, at the current positions. */
 static int crossed(as_shell *s)
 {
-    for (int i = 0; i < s->nwatches; i++) {
+    int found = 0, was = s->in_step;
+    /* in a step, as_quantity computes curvature alone, not fused with the
+     * forces at these trial positions */
+    s->in_step = 1;
+    for (int i = 0; i < s->nwatches && !found; i++) {
         const as_watch *w = &s->watches[i];
         if (!located(w)) continue;
         const double *q = as_quantity(s, w->quantity);
-        for (int k = 0; k < s->ns; k++)
-            if ((q[k] < w->threshold ? -1 : 1) != w->side[k]) return 1;
+        for (int k = 0; k < s->ns && !found; k++) found = (q[k] < w->threshold ? -1 : 1) != w->side[k];
     }
-    return 0;
+    s->in_step = was;
+    return found;
 }
 
 static void save_state(as_shell *s, numerics *nm)

@@ -264,20 +264,24 @@ static int run_watches(as_shell *s)
     return AS_STOP_NONE;
 }
 
-static int is_steady(as_shell *s, double t_start)
+/* Steady: slow everywhere and no spring switched for `settle` time. The
+ * state alone decides, so a run continued from a checkpoint stops where
+ * the uninterrupted run would. */
+static int is_steady(as_shell *s)
 {
-    double since = s->t - (s->last_switch_t > t_start ? s->last_switch_t : t_start);
+    double since = s->t - s->last_switch_t;
     return since >= s->steady.settle - 1e-9 && as_max_speed(s) < s->steady.vtol;
 }
 
 int as_run(as_shell *s, const as_run_def *def, as_run_stats *st)
 {
-    double wall0 = as_now(), t_start = s->t;
+    double wall0 = as_now();
     long steps0 = s->step, fe0 = s->force_evals;
     int reason = AS_STOP_NONE, check = s->steady.check_every > 0 ? s->steady.check_every : 1;
     s->err[0] = 0; /* as_interrupted is left alone: a signal before the run stops it too */
     s->dt_hint = as_stable_dt(s);
-    for (int i = 0; i < s->nhooks; i++) as_trigger_reset(s->hooks[i].trigger, s->t);
+    /* triggers keep their state across runs: `at` fires once ever, and a
+     * period continues where it was (a resumed run writes no extra row) */
     /* a watch registered since the last step sees the state before the
      * first step, so a rule switched on at t acts at t */
     for (int i = 0; i < s->nwatches && !reason; i++)
@@ -305,7 +309,7 @@ int as_run(as_shell *s, const as_run_def *def, as_run_stats *st)
         }
         if (s->nwatches && (reason = run_watches(s))) break;
         if ((reason = run_hooks(s, AS_HOOK_AFTER_STEP))) break;
-        if (def->steady && (s->step - steps0) % check == 0 && is_steady(s, t_start))
+        if (def->steady && (s->step - steps0) % check == 0 && is_steady(s))
             reason = AS_STOP_STEADY;
     }
     if (st) {

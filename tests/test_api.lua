@@ -95,6 +95,17 @@ for _, c in ipairs(stats.callbacks) do byname[c.name] = c end
 T.ok(byname.ten.calls == 10 and byname.any.calls == 67, "stats count calls (any{every 2, every 3} = 67)")
 T.ok(stats.force_evals == 100, "stats count force evaluations")
 
+-- triggers keep their state across runs: `at` fires once ever, a period
+-- goes on where it was
+local once, rows = 0, 0
+local g3 = shell.globe { dt = 1e-2 }
+g3:on("after_step", function() once = once + 1 end, { at = 0.5 })
+g3:on("after_step", function() rows = rows + 1 end, { period = 0.25 })
+g3:run { tmax = 1, steady = false }
+g3:run { tmax = 2, steady = false }
+T.ok(once == 1, "an `at` trigger fires once over two runs")
+T.ok(rows == 9, ("a period of 0.25 over t = 0..2 in two runs fires 9 times, t = 0 (first step) to 2 (got %d)"):format(rows))
+
 -- a stop hook and the reason reported
 local h = shell.globe { dt = 1e-2 }
 h.pressure = 0.1

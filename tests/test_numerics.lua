@@ -1,0 +1,110 @@
+-- The numerics from Lua: adaptive integrators with s.rtol / s.atol,
+-- s:numerics{...}, event location, s:relax (FIRE), switch counting and
+-- chattering, and bad arguments.
+package.path = "tests/?.lua;" .. package.path
+local T = require "tap"
+local shell = require "activeshell"
+local core = require "activeshell.core"
+
+-- the list of methods
+local names = {}
+for _, m in ipairs(core.integrators) do names[m.name] = m end
+T.ok(names.exp.order == 2 and names.rk4.order == 4 and names.euler.order == 1 and not names.gjf.adaptive,
+  "core.integrators lists the fixed-step methods with their orders")
+T.ok(names.dopri5.adaptive and names.dopri5.order == 5 and names.bs32.adaptive and names.bs32.order == 3,
+  "and the adaptive pairs")
+
+-- tolerances as properties
+local s = shell.globe { dt = 1e-2, integrator = "dopri5" }
+T.ok(s.integrator == "dopri5" and s.rtol == 1e-6 and s.atol == 1e-9, "dopri5 with the default tolerances")
+s.rtol = 1e-8
+s.atol = 1e-10
+T.ok(s.rtol == 1e-8 and s.atol == 1e-10 and s:numerics().rtol == 1e-8, "s.rtol, s.atol set and read back")
+T.ok(s:area() > 0 and s.nv == 394, "the shell's own fields still answer")
+T.raises(function() s.rtol = -1 end, "rtol must be", "negative rtol refused")
+T.raises(function() s.atol = "x" end, "number expected", "non-numeric atol refused")
+T.raises(function() s.bogus = 1 end, "no writable field 'bogus'", "other unknown fields still refused")
+
+-- an adaptive run lands on tmax and reports its steps
+s.pressure = 0.1
+local r, st = s:run { tmax = 50, steady = false }
+local n = s:numerics()
+T.ok(r == "tmax" and s.t == 50, ("dopri5 run ends on tmax exactly (t = %.17g)"):format(s.t))
+T.ok(n.accepted == st.steps and st.force_evals <= 6 * (n.accepted + n.rejected) + 1,
+  ("%d accepted, %d rejected steps, %d force evaluations (FSAL: 6 per step)"):format(n.accepted, n.rejected,
+    st.force_evals))
+T.ok(s.dt > 1e-2, ("the step grew to %.3g and is kept in s.dt"):format(s.dt))
+
+-- bs32 against dopri5 on the same swelling
+local b = shell.globe { dt = 1e-2, integrator = "bs32" }
+b.rtol, b.atol = 1e-8, 1e-10
+b.pressure = 0.1
+b:run { tmax = 50, steady = false }
+T.near(b:area(), s:area(), 1e-4 * s:area(), ("bs32 and dopri5 agree on the area at t=50 (%.6f, %.6f)"):format(b:area(), s:area()))
+
+-- s:numerics{...}
+local q = shell.globe {}
+local set = q:numerics { locate = true, event_tol = 1e-7, samples = 6, chatter_dt = 0.5, hmax = 0.3 }
+T.ok(set.locate and set.event_tol == 1e-7 and set.samples == 6 and set.chatter_dt == 0.5 and set.hmax == 0.3,
+  "numerics{} sets and returns the settings")
+T.ok(set.accepted == 0 and set.events == 0 and set.switches == 0, "and counters")
+T.raises(function() q:numerics { samples = 0 } end, "samples", "samples = 0 refused")
+T.raises(function() q:numerics { samples = 2.5 } end, "samples", "fractional samples refused")
+T.raises(function() q:numerics { event_tol = 0 } end, "event_tol", "event_tol = 0 refused")
+T.raises(function() q:numerics { locate = 1 } end, "boolean", "locate must be a boolean")
+T.raises(function() q:numerics { bogus = 1 } end, "unknown option 'bogus'", "unknown numerics option")
+T.ok(q:switch_counts() and #q:switch_counts() == q.ns, "switch counts per spring once the numerics exist")
+T.ok(shell.globe {}:switch_counts() == nil, "none on a shell that never asked")
+
+-- model 1 with located switches: the switching happens inside steps
+local m = shell.globe { dt = 1e-2 }
+m.pressure = 0.1
+m:run { tmax = 100, steady = false }
+m.pressure = 0.05
+m:numerics { locate = true }
+local rule = shell.models.model1 {}
+rule:install(m)
+m:run { tmax = 130 - 0.005, steady = false }
+local mn = m:numerics()
+T.ok(mn.events > 0 and mn.locate_evals > 0 and rule.switches > 0,
+  ("model 1: %d switches, %d crossings located inside steps (%d force evaluations for it)"):format(rule.switches,
+    mn.events, mn.locate_evals))
+T.near(m.t, 130, 1e-6, "the cut steps keep the time grid of dt")
+
+-- FIRE
+local f = shell.globe { dt = 1e-2 }
+f.pressure = 0.1
+local reason, fs = f:relax { ftol = 1e-6 }
+T.ok(reason == "steady" and fs.fmax < 1e-6 and fs.force_evals < 1000,
+  ("relax: |F|max %.2g after %d iterations, %d force evaluations"):format(fs.fmax, fs.steps, fs.force_evals))
+T.near(f:area(), 3942.834, 0.01, ("relax: the p0 = 0.1 steady area (%.4f)"):format(f:area()))
+T.ok(f:max_speed() == 0 and f.t == 0, "relax leaves the shell at rest, t unchanged")
+local g = shell.globe {}
+g.pressure = 0.1
+reason, fs = g:relax { ftol = 1e-12, max_iter = 5 }
+T.ok(reason == "steps" and fs.steps == 5, "relax stops at max_iter")
+T.raises(function() f:relax { ftol = 0 } end, "ftol", "relax: ftol = 0 refused")
+T.raises(function() f:relax { max_iter = 0.5 } end, "max_iter", "relax: fractional max_iter refused")
+T.raises(function() f:relax { tol = 1 } end, "unknown option 'tol'", "relax: unknown option")
+
+-- chattering: model 3 at p = 0.2 flips springs back and forth in its
+-- transient; a hysteresis band removes it
+local function model3(band)
+  local c = shell.globe { dt = 1e-2, integrator = "dopri5" }
+  c.pressure = 0.1
+  c:relax { ftol = 1e-8 }
+  c:numerics { chatter_dt = 1 }
+  c.pressure = 0.2
+  shell.models.model3 { band = band }:install(c)
+  c:run { duration = 30, steady = false }
+  return c
+end
+local c0, c1 = model3(nil), model3(0.002)
+local ch = c0:chatter()
+T.ok(#ch > 0 and c0:numerics().chattering == #ch and ch[1].fast > 0 and ch[1].switches > ch[1].fast,
+  ("model 3: %d springs switched again within 1 time unit (spring %d: %d switches)"):format(#ch,
+    ch[1] and ch[1].spring or 0, ch[1] and ch[1].switches or 0))
+T.ok(#c1:chatter() == 0 and c1:numerics().switches > 0,
+  ("with a hysteresis band of 0.002: %d switches, none chattering"):format(c1:numerics().switches))
+
+T.done()
