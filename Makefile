@@ -57,6 +57,13 @@ bench: all $(BUILD)/bench_step
 	./activeshell bench/lua_overhead.lua
 	./bench/sweep_speedup.sh
 
+# Charts of the numerics (scripts/chart_*.lua; chart_lib.lua is their
+# helper): PNG, SVG and CSV in figures/numerics/. Minutes, not a test.
+CHARTS := $(filter-out scripts/chart_lib.lua,$(wildcard scripts/chart_*.lua))
+.PHONY: chart
+chart: all
+	@for c in $(CHARTS); do echo "./activeshell $$c"; ./activeshell $$c || exit 1; done
+
 clean:
 	rm -rf $(BUILD) activeshell
 

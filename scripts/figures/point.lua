@@ -27,7 +27,7 @@ local a = shell.args {
   frame_every = { 5.0, "movie frame period" },
   final = { "", "prefix of the final spectra (PREFIX.spec.csv) and shape (PREFIX.frame)" },
   window = { 50.0, "chattering: stop when the window means of A and D/2R stay put (0: never)" },
-  wtol = { 1e-7, "chattering: relative change of the window means accepted as stationary" },
+  wtol = { 1e-4, "chattering: relative change of the window means accepted as stationary" },
   rule_every = { 1, "check the rule every N steps (1: every step, as the paper)" },
 }
 if a.angle ~= "exact" and a.angle ~= "chord" then
@@ -56,22 +56,40 @@ else
   rule:install(s)
 end
 
--- A reversible rule can chatter: a spring whose curvature sits at chi_c
--- switches back and forth every few steps while the shape no longer
--- changes (a sliding mode), so the absorbing-state criterion (no switch
--- for `settle`) is never met. The run is then stopped as "stationary" when
--- the means of A and D/2R over two successive windows agree to wtol while
--- springs are still switching; the switching rate is reported.
-local chatter = 0
+-- A reversible rule can chatter: springs whose curvature sits at chi_c
+-- switch back and forth every few steps while the shape no longer changes
+-- (a sliding mode), so the absorbing-state criterion (no switch for
+-- `settle`) is never met. Such a run is stopped as "stationary" when the
+-- means of A and D/2R over three successive windows agree to wtol (relative)
+-- while springs are still switching; the switching rate (switches per
+-- time unit) and the spread of A and D/2R in the last window are reported.
+local chatter, osc_A, osc_AR = 0, 0, 0
 if a.window > 0 then
-  local sumA, sumR, nwin, prevA, prevR, sw0, t0w = 0, 0, 0, nil, nil, rule.switches, s.t
+  local sumA, sumR, nwin, sw0, t0w = 0, 0, 0, rule.switches, s.t
+  local lo_A, hi_A, lo_R, hi_R = math.huge, -math.huge, math.huge, -math.huge
+  local means = {}
   s:on("after_step", function(sh)
-    sumA, sumR, nwin = sumA + sh:area(), sumR + sh:aspect(), nwin + 1
+    local A, R = sh:area(), sh:aspect()
+    sumA, sumR, nwin = sumA + A, sumR + R, nwin + 1
+    lo_A, hi_A, lo_R, hi_R = math.min(lo_A, A), math.max(hi_A, A), math.min(lo_R, R), math.max(hi_R, R)
     if sh.t - t0w < a.window - 1e-9 then return end
-    local mA, mR, sw = sumA / nwin, sumR / nwin, rule.switches - sw0
-    local stop = prevA and sw > 0 and math.abs(mA - prevA) <= a.wtol * mA and math.abs(mR - prevR) <= a.wtol * mR
-    prevA, prevR, sumA, sumR, nwin, sw0, t0w = mA, mR, 0, 0, 0, rule.switches, sh.t
-    if stop then chatter = sw / a.window; return true end
+    local sw = rule.switches - sw0
+    means[#means + 1] = { sumA / nwin, sumR / nwin }
+    local stop = sw > 0 and #means >= 3
+    if stop then
+      for k = #means - 2, #means - 1 do
+        for m = 1, 2 do
+          local x, y = means[k][m], means[#means][m]
+          if math.abs(x - y) > a.wtol * math.abs(y) then stop = false end
+        end
+      end
+    end
+    if stop then
+      chatter, osc_A, osc_AR = sw / a.window, (hi_A - lo_A) / means[#means][1], hi_R - lo_R
+    end
+    sumA, sumR, nwin, sw0, t0w = 0, 0, 0, rule.switches, sh.t
+    lo_A, hi_A, lo_R, hi_R = math.huge, -math.huge, math.huge, -math.huge
+    return stop
   end, { period = a.window / 50, name = "stationary" })
 end
 
@@ -134,6 +152,7 @@ shell.output.result {
   wall_s = now() - wall0, A = o.A, AR = o.AR, f_lat = o.f_lat, f_long = o.f_long, asym = o.asym,
   asym_max = asym_max, asym_t = asym_t, V = o.V, D = o.D, R_eq = o.R_eq, angle = a.angle,
   t_steady = s.t - t_on, switches = rule.switches, n_stiff = nstiff, chatter = chatter,
+  osc_A = osc_A, osc_AR = osc_AR,
   rule_every = a.rule_every > 1 and a.rule_every or nil,
   soft_lat = nsoft.lat / nkind.lat, soft_long = nsoft.long / nkind.long,
 }

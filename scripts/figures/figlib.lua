@@ -1,0 +1,227 @@
+-- Figure builders of the paper's figure types (gnuplot, through
+-- activeshell.plot): time series of A and D/2R, steady state against
+-- pressure with the transitions marked and shapes below, fractions of
+-- excited springs, curvature spectra. Each writes PNG and SVG and the CSV
+-- of what it draws. Loaded with dofile by the figure scripts.
+local shell = require "activeshell"
+local plot = shell.plot
+local F = {}
+
+local q = plot.quote
+F.units = {
+  t = "time t (simulation units)",
+  A = "area A (simulation units)",
+  AR = "aspect ratio D/2R",
+  p = "pressure p (simulation units)",
+  chi = "curvature {/Symbol c}_i (1/length, simulation units)",
+  f = "fraction of excited springs f_{ex}",
+}
+F.colors = { "#000000", "#d62728", "#1f5fbf", "#2ca02c", "#9467bd", "#8c564b" }
+F.green = "#2ca02c"
+
+local function fmtp(p) return (("%.6f"):format(p):gsub("0+$", ""):gsub("%.$", "")) end
+F.fmtp = fmtp
+
+local function write_file(path, text)
+  local f = assert(io.open(path .. ".tmp", "w"))
+  f:write(text)
+  f:close()
+  assert(os.rename(path .. ".tmp", path))
+end
+
+-- Joins CSV time series of several runs into one CSV (columns
+-- <label>_t, <label>_A, <label>_AR, ...) written next to the figure.
+local function join_series(out_csv, runs, keys)
+  local cols, names = {}, {}
+  for _, r in ipairs(runs) do
+    local d = plot.read_csv(r.csv)
+    for _, k in ipairs(keys) do
+      local name = r.tag .. "_" .. k
+      cols[name] = d.columns[k]
+      names[#names + 1] = name
+    end
+  end
+  plot.write_csv(out_csv, cols, names)
+  return names
+end
+
+-- F.timeseries{out=, title=, runs = {{csv=, label=, tag=}}, t_on=500,
+-- layout = "side" | "stacked"}: (a) A(t) and (b) D/2R(t), one curve per run.
+function F.timeseries(o)
+  local keys = { "t", "A", "AR", "f_lat", "f_long", "asym" }
+  local csv = o.out .. ".csv"
+  join_series(csv, o.runs, keys)
+  local nk = #keys
+  local cmds = { "set datafile separator ','", "set grid", "set key top right",
+    ("set multiplot layout 1,2 title %s"):format(q(o.title or "")) }
+  local function panel(letter, col, ylabel, logy)
+    cmds[#cmds + 1] = ("set title %s"):format(q("(" .. letter .. ")"))
+    cmds[#cmds + 1] = "set xlabel " .. q(F.units.t)
+    cmds[#cmds + 1] = "set ylabel " .. q(ylabel)
+    cmds[#cmds + 1] = logy and "set logscale y" or "unset logscale y"
+    if o.t_on then cmds[#cmds + 1] = ("set arrow 1 from %g, graph 0 to %g, graph 1 nohead dt 2 lc rgb '#888888'"):format(o.t_on, o.t_on) end
+    local cl = {}
+    for i, r in ipairs(o.runs) do
+      cl[i] = ("%s using %d:%d every ::1 with lines lw 2 lc rgb '%s' title %s"):format(i == 1 and q(csv) or "''",
+        (i - 1) * nk + 1, (i - 1) * nk + col, r.color or F.colors[i], q(r.label))
+    end
+    cmds[#cmds + 1] = "plot " .. table.concat(cl, ", ")
+  end
+  panel("a", 2, F.units.A, o.logy)
+  panel("b", 3, F.units.AR, false)
+  cmds[#cmds + 1] = "unset multiplot"
+  return plot.figure(o.out .. ".png", table.concat(cmds, "\n"), { svg = true, size = o.size or { 1300, 520 } })
+end
+
+-- F.timeseries3{out=, title=, runs={{csv=, label=, tag=}}}: one panel per
+-- run with A (left axis) and D/2R (right axis) against time (Figure 9).
+function F.timeseries3(o)
+  local keys = { "t", "A", "AR", "f_lat", "f_long", "asym" }
+  local csv = o.out .. ".csv"
+  join_series(csv, o.runs, keys)
+  local nk = #keys
+  local n = #o.runs
+  local cmds = { "set datafile separator ','", "set grid",
+    ("set multiplot layout 1,%d title %s"):format(n, q(o.title or "")),
+    "set ytics nomirror", "set y2tics", "set key top right" }
+  for i, r in ipairs(o.runs) do
+    cmds[#cmds + 1] = ("set title %s"):format(q(("(%s) %s"):format(string.char(96 + i), r.label)))
+    cmds[#cmds + 1] = "set xlabel " .. q(F.units.t)
+    cmds[#cmds + 1] = "set ylabel " .. q(F.units.A)
+    cmds[#cmds + 1] = "set y2label " .. q(F.units.AR) .. " textcolor rgb '#d62728'"
+    cmds[#cmds + 1] = ("plot %s using %d:%d every ::1 axes x1y1 with lines lw 2 lc rgb '#000000' title 'A', '' using %d:%d every ::1 axes x1y2 with lines lw 2 lc rgb '#d62728' title 'D/2R'"):format(
+      q(csv), (i - 1) * nk + 1, (i - 1) * nk + 2, (i - 1) * nk + 1, (i - 1) * nk + 3)
+  end
+  cmds[#cmds + 1] = "unset multiplot"
+  return plot.figure(o.out .. ".png", table.concat(cmds, "\n"), { svg = true, size = o.size or { 1500, 500 } })
+end
+
+-- F.sweep{out=, title=, rows=, pcs = {{p=, label=}}, inset = {lo, hi},
+-- shapes = {{frame=, title=}}}: steady A (black dots, left axis) and
+-- D/2R (red squares, right axis) against p; green dashed lines at the
+-- transitions; optional inset over [lo, hi]; shapes drawn below.
+function F.sweep(o)
+  local csv = o.out .. ".csv"
+  local rows = {}
+  for i, r in ipairs(o.rows) do rows[i] = r end
+  table.sort(rows, function(x, y) return x.p < y.p end)
+  shell.sweep.write_csv(csv, rows, { "p", "A", "AR", "f_lat", "f_long", "soft_lat", "soft_long", "asym", "asym_max",
+    "status", "t_steady", "dt", "angle", "chatter" })
+  local cmds = { "set datafile separator ','" }
+  local nshape = o.shapes and #o.shapes or 0
+  local top = nshape > 0 and 0.58 or 1.0
+  cmds[#cmds + 1] = ("set multiplot title %s"):format(q(o.title or ""))
+  local function main_plot(xr, small)
+    cmds[#cmds + 1] = "set grid"
+    cmds[#cmds + 1] = "set ytics nomirror; set y2tics; set xtics nomirror"
+    if xr then cmds[#cmds + 1] = ("set xrange [%g:%g]"):format(xr[1], xr[2]) else cmds[#cmds + 1] = "set autoscale x" end
+    if small then
+      cmds[#cmds + 1] = "unset xlabel; unset ylabel; unset y2label; unset key; unset title"
+    else
+      cmds[#cmds + 1] = "set xlabel " .. q(F.units.p)
+      cmds[#cmds + 1] = "set ylabel " .. q(F.units.A)
+      cmds[#cmds + 1] = "set y2label " .. q(F.units.AR) .. " textcolor rgb '#d62728'"
+      cmds[#cmds + 1] = "set key " .. (o.key or "top left") .. " box opaque"
+      cmds[#cmds + 1] = "unset title"
+    end
+    cmds[#cmds + 1] = "unset arrow"
+    for i, pc in ipairs(o.pcs or {}) do
+      if not xr or (pc.p >= xr[1] and pc.p <= xr[2]) then
+        cmds[#cmds + 1] = ("set arrow %d from %.8g, graph 0 to %.8g, graph 1 nohead dt 2 lw 2 lc rgb '%s' back"):format(
+          i, pc.p, pc.p, F.green)
+      end
+    end
+    local filter = xr and ("($1>=%g && $1<=%g ? $%%d : NaN)"):format(xr[1], xr[2]) or "$%d"
+    local c2, c3 = filter:format(2), filter:format(3)
+    local pcl = ""
+    if not small and o.pcs and #o.pcs > 0 then
+      local labels = {}
+      for _, pc in ipairs(o.pcs) do labels[#labels + 1] = pc.label end
+      pcl = (", NaN with lines dt 2 lw 2 lc rgb '%s' title %s"):format(F.green, q(table.concat(labels, ", ")))
+    end
+    cmds[#cmds + 1] = ("plot %s using 1:(%s) axes x1y1 with points pt 7 ps %s lc rgb '#000000' title 'A', '' using 1:(%s) axes x1y2 with points pt 5 ps %s lc rgb '#d62728' title 'D/2R'%s"):format(
+      q(csv), c2, small and "0.8" or "1.2", c3, small and "0.8" or "1.1", pcl)
+  end
+  cmds[#cmds + 1] = ("set origin 0,%g; set size 1,%g"):format(1 - top, top)
+  cmds[#cmds + 1] = "set lmargin 12; set rmargin 12"
+  main_plot(o.xrange, false)
+  if o.inset then
+    cmds[#cmds + 1] = ("set origin %g,%g; set size %g,%g"):format(o.inset_at and o.inset_at[1] or 0.38,
+      (1 - top) + top * (o.inset_at and o.inset_at[2] or 0.35), 0.36, top * 0.45)
+    cmds[#cmds + 1] = "set lmargin 8; set rmargin 8"
+    cmds[#cmds + 1] = "set object 1 rectangle from graph 0,0 to graph 1,1 behind fc rgb 'white' fs solid 1.0 border lc rgb '#888888'"
+    main_plot(o.inset, true)
+    cmds[#cmds + 1] = "unset object 1"
+  end
+  cmds[#cmds + 1] = "unset lmargin; unset rmargin; unset y2tics; unset y2label; set ytics mirror"
+  local datas = {}
+  for i, sh in ipairs(o.shapes or {}) do
+    local data = ("%s.shape%d.dat"):format(o.out, i)
+    datas[#datas + 1] = data
+    cmds[#cmds + 1] = ("set origin %g,0; set size %g,%g"):format((i - 1) / nshape, 1 / nshape, 1 - top - 0.01)
+    cmds[#cmds + 1] = plot.wire(sh.frame, data, { title = sh.title, key = i == 1, label = sh.label })
+  end
+  cmds[#cmds + 1] = "unset multiplot"
+  local files = plot.figure(o.out .. ".png", table.concat(cmds, "\n"), { svg = true,
+    size = o.size or { 1100, nshape > 0 and 1050 or 620 } })
+  for _, d in ipairs(datas) do os.remove(d) end
+  return files
+end
+
+-- F.fractions{out=, title=, rows=, pcs=}: f_lat and f_long against p.
+function F.fractions(o)
+  local csv = o.out .. ".csv"
+  local rows = {}
+  for i, r in ipairs(o.rows) do rows[i] = r end
+  table.sort(rows, function(x, y) return x.p < y.p end)
+  shell.sweep.write_csv(csv, rows, { "p", "f_lat", "f_long", "A", "AR", "dt", "angle" })
+  local cmds = { "set datafile separator ','", "set grid", "set key center right box opaque",
+    "set xlabel " .. q(F.units.p), "set ylabel " .. q(F.units.f), "set yrange [-0.05:1.1]",
+    "set title " .. q(o.title or "") }
+  for i, pc in ipairs(o.pcs or {}) do
+    cmds[#cmds + 1] = ("set arrow %d from %.8g, graph 0 to %.8g, graph 1 nohead dt 2 lw 2 lc rgb '%s'"):format(i, pc.p, pc.p, F.green)
+  end
+  cmds[#cmds + 1] = ("plot %s using 1:3 with linespoints pt 7 lw 1.5 lc rgb '#000000' title 'longitudinal', '' using 1:2 with linespoints pt 5 lw 1.5 lc rgb '#d62728' title 'latitudinal'"):format(q(csv))
+  return plot.figure(o.out .. ".png", table.concat(cmds, "\n"), { svg = true, size = o.size or { 900, 600 } })
+end
+
+-- F.spectra{out=, title=, runs = {{spec=prefix, label=}}, order = {"long",
+-- "lat"}, chi_c = 0.05}: curvature of the springs of one meridian (15, south
+-- to north pole) and of one spring per ring (14), with chi_c.
+function F.spectra(o)
+  local csv = o.out .. ".csv"
+  local cols, names = {}, {}
+  for _, r in ipairs(o.runs) do
+    local d = plot.read_csv(r.spec .. ".spec.csv")
+    for _, k in ipairs({ "i", "chi_long", "K_long", "chi_lat", "K_lat" }) do
+      local name = r.tag .. "_" .. k
+      cols[name], names[#names + 1] = d.columns[k], name
+    end
+  end
+  plot.write_csv(csv, cols, names)
+  local order = o.order or { "long", "lat" }
+  local cmds = { "set datafile separator ','", "set grid", "set key top center box opaque",
+    ("set multiplot layout 1,2 title %s"):format(q(o.title or "")) }
+  local what = { long = "longitudinal springs along one meridian (south to north pole)",
+    lat = "latitudinal springs, one per ring (south to north)" }
+  for pi, kind in ipairs(order) do
+    cmds[#cmds + 1] = ("set title %s"):format(q(("(%s) %s"):format(string.char(96 + pi), what[kind])))
+    cmds[#cmds + 1] = "set xlabel 'spring index i'"
+    cmds[#cmds + 1] = "set ylabel " .. q(F.units.chi)
+    cmds[#cmds + 1] = ("set xrange [0.5:%d.5]; set xtics 1"):format(kind == "long" and 15 or 14)
+    local cl = {}
+    local col = kind == "long" and 2 or 4
+    for i, r in ipairs(o.runs) do
+      cl[i] = ("%s using %d:%d with linespoints pt %d ps 1.2 lw 2 lc rgb '%s' title %s"):format(i == 1 and q(csv) or "''",
+        (i - 1) * 5 + 1, (i - 1) * 5 + col, i == 1 and 7 or 5, r.color or F.colors[i], q(r.label))
+    end
+    cl[#cl + 1] = ("%g with lines dt 2 lw 2 lc rgb '%s' title %s"):format(o.chi_c or 0.05, F.green,
+      q(("{/Symbol c}_c = %g"):format(o.chi_c or 0.05)))
+    cmds[#cmds + 1] = "plot " .. table.concat(cl, ", ")
+  end
+  cmds[#cmds + 1] = "unset multiplot"
+  return plot.figure(o.out .. ".png", table.concat(cmds, "\n"), { svg = true, size = o.size or { 1300, 540 } })
+end
+
+F.write_file = write_file
+return F
