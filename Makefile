@@ -40,7 +40,7 @@ $(BUILD)/libactiveshell.a: $(CORE_OBJ)
 activeshell: $(APP_OBJ) $(BUILD)/libactiveshell.a
 	$(CC) $(ALL_CFLAGS) -o $@ $(APP_OBJ) $(BUILD)/libactiveshell.a $(LIBS)
 
-$(BUILD)/test_%: tests/test_%.c $(BUILD)/libactiveshell.a
+$(BUILD)/test_%: tests/test_%.c tests/tap.h $(BUILD)/libactiveshell.a
 	$(CC) $(ALL_CFLAGS) -Isrc -o $@ $< $(BUILD)/libactiveshell.a -lm
 
 run: all

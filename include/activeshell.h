@@ -470,18 +470,31 @@ const long *as_switch_counts(as_shell *s, const long **fast);
  * watches then see the crossing at that time and switch there. */
 int as_advance(as_shell *s, double tmax);
 /* One step of length h of the fixed-step method (event location shortens
- * steps); as_step is as_step_dt(s, s->dyn.dt) for these. */
+ * steps); as_step is as_step_dt(s, s->dyn.dt) for these. With exp and
+ * h != dt the step ends with v(t + h), marked as such (below). */
 int as_step_dt(as_shell *s, double h);
 /* AS_OK, or AS_EDIVERGED with s->err set when x or v is non-finite or
  * runaway (beyond s->runaway_length). */
 int as_check_state(as_shell *s);
+/* Declares that s->v holds the full-step velocity v(t), e.g. a shell at
+ * rest after a relaxation, before a pressure step or a switch made between
+ * runs. The paper's scheme, which keeps v(t - dt/2), then converts it with
+ * the force of its next step, so that a jump of the force at t costs no
+ * first-order error (otherwise the step after a jump integrates the new
+ * force over half a step too much). No effect on the other methods.
+ * AS_OK or AS_ENOMEM. as_fire calls it when the method is exp. */
+int as_mark_velocity_full(as_shell *s);
+/* The conversion itself, made at the start of every step (and a no-op
+ * unless v was marked): v(t) to exp's v(t - dt/2) with the current force. */
+void as_sync_velocity(as_shell *s);
 
 /* FIRE 2.0 (Bitzek et al. 2006; Guenole et al. 2020) with LAMMPS's
  * defaults: semi-implicit Euler, dtmax = 10 dt, dtmin = 0.02 dt, delay 20
  * steps, dt growth 1.1, shrink 0.5, alpha0 0.25, alpha shrink 0.99, half
  * step back on P <= 0, no vertex moving more than 0.1 per step; dt starts
  * at s->dyn.dt. Relaxes s at fixed K and pressure until the largest vertex
- * force is below ftol; leaves v = 0 and t unchanged. st->reason is
+ * force is below ftol; leaves v = 0 (a full-step velocity, see
+ * as_mark_velocity_full) and t unchanged. st->reason is
  * AS_STOP_STEADY (converged), AS_STOP_STEPS (max_iter reached),
  * AS_STOP_INTERRUPTED or AS_STOP_DIVERGED; st->steps counts iterations.
  * Returns AS_OK, AS_EINVAL (bad ftol or max_iter) or AS_EDIVERGED. */

@@ -58,14 +58,19 @@ local function stable(eq, xeq, method, dt)
   return dev < 1e-3
 end
 
--- Largest stable dt: bracket by doubling or halving from a guess, then
--- bisect on a log scale. Returns nil if even guess/64 is unstable.
+-- Largest stable dt up to DT_MAX: bracket by doubling or halving from a
+-- guess, then bisect on a log scale. nil if even guess/64 is unstable.
+-- (exp's damping factor e^{-zeta dt} keeps soft states "stable" at any dt,
+-- while the motion itself freezes: hence the cap.)
+local DT_MAX = 1.0
 local function largest(eq, xeq, method, guess)
   local lo, hi
+  guess = math.min(guess, DT_MAX)
   if stable(eq, xeq, method, guess) then
     lo = guess
-    while lo < 64 * guess and stable(eq, xeq, method, 2 * lo) do lo = 2 * lo end
-    hi = 2 * lo
+    while lo < DT_MAX and stable(eq, xeq, method, math.min(2 * lo, DT_MAX)) do lo = math.min(2 * lo, DT_MAX) end
+    if lo >= DT_MAX then return DT_MAX end
+    hi = math.min(2 * lo, DT_MAX)
   else
     hi = guess
     while hi > guess / 64 and not stable(eq, xeq, method, hi / 2) do hi = hi / 2 end
@@ -103,7 +108,7 @@ L.csv(a.out .. "/stability.csv", cols, rows)
 
 local blocks, body = {}, {
   "set multiplot layout 1,2 title 'Largest stable dt against pressure (bisection; " .. a.steps
-    .. " steps from the relaxed state nudged by 1e-6)'",
+    .. " steps from the relaxed state nudged by 1e-6; searched up to dt = 1)'",
   "set logscale y", "set grid", "set key top right font ',9'", "set xlabel 'pressure p'",
   "set ylabel 'largest stable dt'", "set format y '%g'",
 }
@@ -116,7 +121,9 @@ for _, k in ipairs(STIFF) do
     end
     local name = ("%s_K%d"):format(m, k)
     blocks[#blocks + 1] = L.block(name, b)
-    plots[#plots + 1] = ("$%s using 1:2 with linespoints lc rgb '%s' pt 7 title '%s'"):format(name, L.colors[m], m)
+    -- verlet and gjf coincide within 1 %: verlet drawn wide and dashed under gjf
+    local style = m == "verlet" and "lw 4 dt 2 pt 6 ps 1.5" or "lw 1 pt 7"
+    plots[#plots + 1] = ("$%s using 1:2 with linespoints lc rgb '%s' %s title '%s'"):format(name, L.colors[m], style, m)
   end
   local b = {}
   for _, r in ipairs(rows) do if r.K == k then b[#b + 1] = { r.p, r.predicted } end end

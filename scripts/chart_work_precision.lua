@@ -2,10 +2,12 @@
 -- protocol: the ground state swollen at p0 = 0.1 until t_on = 500, then the
 -- rule and the pressure step, on to the steady state (vtol 1e-6, settle 5).
 -- Each point is one run at one dt (fixed-step methods, with and without
--- located switches) or one tolerance (adaptive, rtol; atol = rtol / 1000).
+-- located switches; exp also with its velocity at t_on marked as the
+-- full-step one, see as_mark_velocity_full) or one tolerance (adaptive,
+-- rtol; atol = rtol / 1000).
 -- Switches are located to 1e-8 in time (where located). Errors against a
 -- dopri5 run at rtol 1e-11 with switches located to 1e-10:
---   transient  largest relative error of A(t) at t_on + 1, 2, 5, ..., 400
+--   transient  largest relative error of A(t) at t_on + 0.96, 1.92, ..., 400
 --   steady A, steady D/2R  relative error of the values at the steady stop,
 --              against the reference's steady state relaxed by FIRE (so the
 --              stop criterion's own error is part of what a user sees)
@@ -23,7 +25,8 @@ local a = shell.args {
 }
 
 local P0, T_ON, P, TMAX = 0.1, 500.0, 0.05, 5000.0
-local SAMPLES = { 1, 2, 5, 10, 20, 50, 100, 200, 400 }
+-- sample times after t_on: multiples of 0.32, so on the grid of every dt
+local SAMPLES = { 0.96, 1.92, 4.8, 9.92, 20.16, 49.92, 99.84, 200, 400 }
 local FIXED = { "exp", "verlet", "euler", "gjf", "rk4" }
 local ADAPTIVE = { "bs32", "dopri5" }
 local DTS = a.quick and { 0.04, 0.01 } or { 0.16, 0.08, 0.04, 0.02, 0.01, 0.005, 0.0025 }
@@ -33,7 +36,7 @@ local PAPER_DT = 1e-3 -- the paper's choice, run with exp only
 -- One run of the protocol. h: dt, or rtol for an adaptive method.
 local EVENT_TOL = 1e-8 -- below the default 1e-6, so that it does not floor the errors shown
 
-local function case(method, h, locate, event_tol)
+local function case(method, h, locate, event_tol, mark)
   local adaptive = method == "bs32" or method == "dopri5"
   local s = core.globe { dt = adaptive and 1e-2 or h, integrator = method }
   if adaptive then s.rtol, s.atol = h, h * 1e-3 end
@@ -45,6 +48,7 @@ local function case(method, h, locate, event_tol)
   local r = to(T_ON)
   s.pressure = P
   s:numerics { locate = locate, event_tol = event_tol or EVENT_TOL }
+  if mark then s:mark_velocity_full() end -- at rest at t_on: v is v(t)
   shell.models.model1 {}:install(s)
   local A = {}
   for i, dt in ipairs(SAMPLES) do
@@ -69,14 +73,14 @@ ref.s:relax { ftol = 1e-10, max_iter = 1e6 }
 local refA, refAR = ref.s:area(), ref.s:aspect()
 
 local rows = {}
-local function add(method, h, locate, r)
+local function add(method, h, locate, r, mark)
   local err = 0
   for i, A in ipairs(r.A) do err = math.max(err, math.abs(A - ref.A[i]) / ref.A[i]) end
   local kdiff = 0
   for i = 1, r.s.ns do kdiff = kdiff + (r.s.K[i] ~= refK[i] and 1 or 0) end
   local ok = r.status == "steady"
   rows[#rows + 1] = {
-    method = method, locate = locate and 1 or 0, dt = (method == "bs32" or method == "dopri5") and "" or h,
+    method = method, locate = locate and 1 or 0, mark = mark and 1 or 0, dt = (method == "bs32" or method == "dopri5") and "" or h,
     rtol = (method == "bs32" or method == "dopri5") and h or "", status = r.status, cpu_s = r.cpu,
     force_evals = r.evals, steps = r.steps, events = r.events, t_steady = r.t_steady,
     err_transient = ok and err or "", steady_A = r.steady_A, err_steady_A = ok and math.abs(r.steady_A - refA) / refA or "",
@@ -84,7 +88,7 @@ local function add(method, h, locate, r)
     k_diff = ok and kdiff or "",
   }
   io.stderr:write(("%-7s %-8g %s %-8s cpu %6.2fs  transient %.2e  steady A %.2e  D/2R %.2e  (%d springs differ)\n"):format(
-    method, h, locate and "located" or "       ", r.status, r.cpu, ok and err or 0 / 0,
+    method, h, (locate and "located" or "       ") .. (mark and "+mark" or "     "), r.status, r.cpu, ok and err or 0 / 0,
     ok and rows[#rows].err_steady_A or 0 / 0, ok and rows[#rows].err_steady_AR or 0 / 0, kdiff))
 end
 
@@ -95,15 +99,20 @@ for _, m in ipairs(FIXED) do
       for _, loc in ipairs { false, true } do add(m, dt, loc, case(m, dt, loc)) end
     end
   end
+  -- exp with the jump at t_on taken as such (see as_mark_velocity_full)
+  if m == "exp" then
+    for _, dt in ipairs(DTS) do add(m, dt, true, case(m, dt, true, nil, true), true) end
+  end
 end
 if not a.quick then
   for _, loc in ipairs { false, true } do add("exp", PAPER_DT, loc, case("exp", PAPER_DT, loc)) end
+  add("exp", PAPER_DT, true, case("exp", PAPER_DT, true, nil, true), true)
 end
 for _, m in ipairs(ADAPTIVE) do
   for _, tol in ipairs(RTOLS) do add(m, tol, true, case(m, tol, true)) end
 end
 
-local cols = { "method", "locate", "dt", "rtol", "status", "cpu_s", "force_evals", "steps", "events", "t_steady",
+local cols = { "method", "locate", "mark", "dt", "rtol", "status", "cpu_s", "force_evals", "steps", "events", "t_steady",
   "err_transient", "steady_A", "err_steady_A", "steady_AR", "err_steady_AR", "k_diff" }
 L.csv(a.out .. "/work_precision.csv", cols, rows)
 
@@ -111,9 +120,10 @@ L.csv(a.out .. "/work_precision.csv", cols, rows)
 local series = {}
 local order = {}
 for _, r in ipairs(rows) do
-  local key = r.method .. (r.locate == 1 and (r.dt ~= "" and "_loc" or "") or "")
+  local key = r.method .. (r.locate == 1 and (r.dt ~= "" and "_loc" or "") or "") .. (r.mark == 1 and "_mark" or "")
   if not series[key] then
-    series[key] = { method = r.method, located = r.locate == 1 and r.dt ~= "", adaptive = r.dt == "", rows = {} }
+    series[key] = { method = r.method, located = r.locate == 1 and r.dt ~= "", adaptive = r.dt == "",
+      marked = r.mark == 1, rows = {} }
     order[#order + 1] = key
   end
   if r.status == "steady" then table.insert(series[key].rows, r) end
@@ -121,9 +131,10 @@ end
 
 local function label(sr)
   if sr.adaptive then return sr.method .. " (rtol)" end
-  return sr.method .. (sr.located and " + located switches" or "")
+  return sr.method .. (sr.located and " + located switches" or "") .. (sr.marked and " + v(t_{on}) marked full" or "")
 end
 
+local FLOOR = 1e-9 -- errors below this are the reference's and the event tolerance's
 local blocks, wp, ed = {}, {}, {}
 local fits = {}
 for _, key in ipairs(order) do
@@ -134,15 +145,18 @@ for _, key in ipairs(order) do
   end
   table.sort(b, function(x, y) return x[5] > y[5] end)
   blocks[#blocks + 1] = L.block(key, b)
-  local style = ("lc rgb '%s' dt %d pt %d"):format(L.colors[sr.method], sr.located and 1 or (sr.adaptive and 1 or 2),
-    sr.adaptive and 9 or (sr.located and 7 or 6))
+  local style = ("lc rgb '%s' dt %d pt %d lw %d"):format(L.colors[sr.method], sr.located and 1 or (sr.adaptive and 1 or 2),
+    sr.adaptive and 9 or (sr.marked and 5 or (sr.located and 7 or 6)), sr.marked and 2 or 1)
   for panel = 1, 3 do
     wp[panel] = wp[panel] or {}
     table.insert(wp[panel], ("$%s using 1:%d with linespoints %s title '%s'"):format(key, panel + 1, style, label(sr)))
   end
-  -- fitted order on the three smallest dt (or tolerances)
+  -- fitted order on the three finest dt (or tolerances) whose error is
+  -- above the reference's floor
   local xs, ys = {}, {}
-  for i = math.max(1, #b - 2), #b do xs[#xs + 1], ys[#ys + 1] = b[i][5], b[i][2] end
+  for i = #b, 1, -1 do
+    if #xs < 3 and b[i][2] > FLOOR then table.insert(xs, 1, b[i][5]); table.insert(ys, 1, b[i][2]) end
+  end
   local p = L.slope(xs, ys)
   fits[key] = p
   local panel = sr.adaptive and 2 or 1
@@ -153,19 +167,20 @@ end
 
 local wp_body = {
   "set multiplot layout 1,3 title 'Model 1 at p = 0.05 (swollen at p0 = 0.1 to t = 500): error against CPU time'",
-  "set logscale xy", "set format y '10^{%L}'", "set grid", "set key bottom left font ',8'",
+  "set logscale xy", "set format y '10^{%L}'", "set grid", "set key font ',8'",
   "set xlabel 'CPU seconds (whole protocol)'", "set yrange [1e-11:1e-2]",
 }
-local titles = { "transient: max rel. error of A(t), t_{on}+1 .. t_{on}+400",
+local titles = { "transient: max rel. error of A(t), t_{on}+0.96 .. t_{on}+400",
   "steady A (stop at vtol 1e-6), rel. error", "steady D/2R (stop at vtol 1e-6), rel. error" }
 for panel = 1, 3 do
+  -- the legend goes where the steady panel leaves room
   wp_body[#wp_body + 1] = ("%sset title \"%s\"\nset ylabel 'relative error'\nplot %s"):format(
-    panel > 1 and "unset key\n" or "", titles[panel], table.concat(wp[panel], ", \\\n  "))
+    panel == 2 and "set key top right\n" or "unset key\n", titles[panel], table.concat(wp[panel], ", \\\n  "))
 end
 L.gnuplot(a.out .. "/work_precision", blocks, table.concat(wp_body, "\n"), { 1800, 650 })
 
 local ed_body = {
-  "set multiplot layout 1,2 title 'Model 1 at p = 0.05: transient error of A(t) (slopes fitted on the three finest points)'",
+  "set multiplot layout 1,2 title 'Model 1 at p = 0.05: transient error of A(t) (slopes fitted on the three finest points above 1e-9)'",
   "set logscale xy", "set format y '10^{%L}'", "set format x '10^{%L}'", "set grid", "set key bottom right font ',8'",
   "set ylabel 'relative error'", "set yrange [1e-11:1e-2]",
   "set title 'fixed-step methods'\nset xlabel 'dt'\nplot " .. table.concat(ed[1], ", \\\n  "),

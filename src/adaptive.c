@@ -229,7 +229,7 @@ typedef struct numerics {
     as_numerics_def def;
     as_numerics_stats st;
     as_adapt *adapt;      /* for the selected adaptive method, made on first use */
-    int exp_full;         /* exp: v is v(t), not v(t - dt/2), after a cut step */
+    int exp_full;         /* v is v(t), not exp's v(t - dt/2) (a cut step, a mark) */
     double rest;          /* what is left of a fixed step cut at a crossing */
     double *xs, *vs, *fs; /* a saved state (3 nv each) */
     double *Kprev, *last_t;
@@ -256,8 +256,9 @@ static int observe(as_shell *s, void *ud)
         nm->Kprev[i] = s->K[i];
         nm->count[i]++;
         nm->st.switches++;
-        if (s->t - nm->last_t[i] < nm->def.chatter_dt && nm->fast[i]++ == 0) {
-            if (nm->st.chattering++ == 0) nm->st.chatter_t = s->t;
+        if (s->t - nm->last_t[i] < nm->def.chatter_dt && ++nm->fast[i] == 1) { /* a new chattering spring */
+            nm->st.chattering++;
+            if (nm->st.chattering == 1) nm->st.chatter_t = s->t;
         }
         nm->last_t[i] = s->t;
     }
@@ -329,6 +330,7 @@ int as_set_numerics(as_shell *s, const as_numerics_def *d)
     numerics *nm = install(s);
     if (!nm) return AS_ENOMEM;
     nm->def = *d;
+    if (!d->locate) nm->rest = 0;
     if (nm->adapt) as_adapt_set(nm->adapt, d->rtol, d->atol, d->hmax);
     return AS_OK;
 }
@@ -411,13 +413,16 @@ static void restore_state(as_shell *s, numerics *nm, double t, long step)
     o.t = t;
     as_shell_ode_sync(s, &o);
     s->step = step;
+    nm->exp_full = 0; /* saved after as_sync_velocity */
 }
 
-/* After a switch located with exp: v(t) back to the half-step velocity
- * with the force that holds now, after the switch (the kick-drift-kick
- * form of the paper's scheme, exact at the switching time). */
-static void exp_resync(as_shell *s, numerics *nm)
+/* A velocity marked as v(t) goes back to the paper's half-step one, with
+ * the force that holds now (after a switch made at t: the kick-drift-kick
+ * form of the scheme, exact at the switching time). */
+void as_sync_velocity(as_shell *s)
 {
+    numerics *nm = find(s);
+    if (!nm || !nm->exp_full) return;
     nm->exp_full = 0;
     if (s->dyn.integrator != AS_INT_EXP) return;
     as_forces(s);
@@ -434,6 +439,7 @@ static int bisect_step(as_shell *s, numerics *nm, double h)
 {
     const double t0 = s->t, tol = nm->def.event_tol;
     const long step0 = s->step;
+    as_sync_velocity(s);
     save_state(s, nm);
     int rc = as_step_dt(s, h);
     double cut = h;
@@ -457,7 +463,6 @@ static int bisect_step(as_shell *s, numerics *nm, double h)
         nm->st.locate_evals += s->force_evals - fe0;
     }
     nm->rest = h - cut;
-    nm->exp_full = s->dyn.integrator == AS_INT_EXP && cut != s->dyn.dt; /* the step ended with v(t) */
     return rc;
 }
 
@@ -528,10 +533,18 @@ static int locate_dense(as_shell *s, numerics *nm)
     return AS_OK;
 }
 
+int as_mark_velocity_full(as_shell *s)
+{
+    numerics *nm = install(s);
+    if (!nm) return AS_ENOMEM;
+    nm->exp_full = 1;
+    return AS_OK;
+}
+
 int as_advance(as_shell *s, double tmax)
 {
     numerics *nm = find(s);
-    if (nm && nm->exp_full) exp_resync(s, nm);
+    as_sync_velocity(s);
     if (!as_integrator_adaptive(s->dyn.integrator)) {
         if (!nm || !nm->def.locate || !any_located(s)) return as_step_dt(s, s->dyn.dt);
         return bisect_step(s, nm, nm->rest > 0 ? nm->rest : s->dyn.dt);

@@ -50,8 +50,7 @@ int as_fire(as_shell *s, double ftol, long max_iter, as_run_stats *st)
     double *x = s->x, *v = s->v, dt = dt0, alpha = ALPHA0;
     long it = 0, last_negative = 0;
     int reason = AS_STOP_STEPS, v_reset = 1;
-    s->err[0] = 0;
-    as_interrupted = 0;
+    s->err[0] = 0; /* as_interrupted is left alone, as in as_run */
     memset(v, 0, n * sizeof(double));
     as_forces(s);
     double fnow = fmax_vertex(s);
@@ -111,6 +110,8 @@ int as_fire(as_shell *s, double ftol, long max_iter, as_run_stats *st)
     }
     memset(v, 0, n * sizeof(double));
     if (reason != AS_STOP_DIVERGED && as_check_state(s)) reason = AS_STOP_DIVERGED;
+    /* at rest, v(t) = 0: for the paper's scheme, also the next step's start */
+    if (reason != AS_STOP_DIVERGED && s->dyn.integrator == AS_INT_EXP) as_mark_velocity_full(s);
     if (st) {
         st->reason = reason;
         st->steps = it;

@@ -254,6 +254,7 @@ int as_step_dt(as_shell *s, double h)
         snprintf(s->err, sizeof s->err, "as_step_dt: %s chooses its own steps", names[s->dyn.integrator]);
         return AS_EINVAL;
     }
+    as_sync_velocity(s);
     s->in_step = 1;
     as_ode o = as_shell_ode(s);
     fixed_step(&o, s->dyn.integrator, h, s->dyn.dt);
@@ -261,6 +262,8 @@ int as_step_dt(as_shell *s, double h)
     as_shell_ode_sync(s, &o);
     s->step++;
     s->in_step = 0;
+    /* a step of another length leaves exp with the full-step velocity */
+    if (s->dyn.integrator == AS_INT_EXP && h != s->dyn.dt && as_mark_velocity_full(s)) return AS_ENOMEM;
     return as_check_state(s);
 }
 

@@ -8,6 +8,8 @@
  *   s:chatter() -> {{spring=, switches=, fast=}, ...} for the springs that
  *                  switched again within chatter_dt
  *   s:switch_counts() -> per-spring K changes (nil until the numerics exist)
+ *   s:mark_velocity_full()  s.v is v(t) (at rest, before a jump): see
+ *                           as_mark_velocity_full
  *   core.integrators -> {{name=, order=, adaptive=}, ...} */
 #include "activeshell.h"
 #include "lua_shell.h"
@@ -17,30 +19,6 @@
 #include <string.h>
 
 #define SHELL_MT "activeshell.shell"
-
-static double field_num(lua_State *L, int t, const char *k, double def)
-{
-    double v = def;
-    if (lua_getfield(L, t, k) != LUA_TNIL) {
-        int ok;
-        v = lua_tonumberx(L, -1, &ok);
-        if (!ok) luaL_error(L, "bad field '%s' (number expected, got %s)", k, luaL_typename(L, -1));
-    }
-    lua_pop(L, 1);
-    return v;
-}
-
-static void check_fields(lua_State *L, int t, const char *const *known, const char *fname)
-{
-    lua_pushnil(L);
-    while (lua_next(L, t)) {
-        lua_pop(L, 1);
-        const char *k = lua_type(L, -1) == LUA_TSTRING ? lua_tostring(L, -1) : NULL;
-        int ok = 0;
-        for (int i = 0; k && known[i]; i++) ok |= !strcmp(k, known[i]);
-        if (!ok) luaL_error(L, "%s: unknown option '%s'", fname, k ? k : luaL_typename(L, -1));
-    }
-}
 
 static void push_numerics(lua_State *L, as_shell *s)
 {
@@ -71,17 +49,19 @@ static int l_numerics(lua_State *L)
     as_shell *s = as_lua_check_shell(L, 1);
     if (!lua_isnoneornil(L, 2)) {
         luaL_checktype(L, 2, LUA_TTABLE);
-        static const char *const known[] = {"rtol", "atol", "hmax", "locate", "event_tol", "samples", "chatter_dt", NULL};
-        check_fields(L, 2, known, "numerics");
+        static const char *const known[] = {"rtol",      "atol",    "hmax",       "locate",
+                                            "event_tol", "samples", "chatter_dt", NULL};
+        as_lua_check_options(L, 2, known, "numerics");
         if (s->in_step) return luaL_error(L, "numerics: cannot change them during a step");
         as_numerics_def d = as_get_numerics(s);
-        d.rtol = field_num(L, 2, "rtol", d.rtol);
-        d.atol = field_num(L, 2, "atol", d.atol);
-        d.hmax = field_num(L, 2, "hmax", d.hmax);
-        d.event_tol = field_num(L, 2, "event_tol", d.event_tol);
-        d.chatter_dt = field_num(L, 2, "chatter_dt", d.chatter_dt);
-        double sm = field_num(L, 2, "samples", d.samples);
-        if (sm != floor(sm) || sm < 1 || sm > 1000) return luaL_error(L, "numerics: samples must be an integer in 1..1000");
+        d.rtol = as_lua_opt_number(L, 2, "rtol", d.rtol);
+        d.atol = as_lua_opt_number(L, 2, "atol", d.atol);
+        d.hmax = as_lua_opt_number(L, 2, "hmax", d.hmax);
+        d.event_tol = as_lua_opt_number(L, 2, "event_tol", d.event_tol);
+        d.chatter_dt = as_lua_opt_number(L, 2, "chatter_dt", d.chatter_dt);
+        double sm = as_lua_opt_number(L, 2, "samples", d.samples);
+        if (sm != floor(sm) || sm < 1 || sm > 1000)
+            return luaL_error(L, "numerics: samples must be an integer in 1..1000");
         d.samples = (int)sm;
         if (lua_getfield(L, 2, "locate") != LUA_TNIL) {
             if (!lua_isboolean(L, -1)) return luaL_error(L, "numerics: locate must be a boolean");
@@ -102,9 +82,9 @@ static int l_relax(lua_State *L)
     if (!lua_isnoneornil(L, 2)) {
         luaL_checktype(L, 2, LUA_TTABLE);
         static const char *const known[] = {"ftol", "max_iter", NULL};
-        check_fields(L, 2, known, "relax");
-        ftol = field_num(L, 2, "ftol", ftol);
-        it = field_num(L, 2, "max_iter", it);
+        as_lua_check_options(L, 2, known, "relax");
+        ftol = as_lua_opt_number(L, 2, "ftol", ftol);
+        it = as_lua_opt_number(L, 2, "max_iter", it);
     }
     if (!(ftol > 0) || !isfinite(ftol)) return luaL_error(L, "relax: ftol must be a positive finite number");
     if (!(it >= 1) || it != floor(it) || it > 1e15) return luaL_error(L, "relax: max_iter must be a positive integer");
@@ -147,6 +127,14 @@ static int l_chatter(lua_State *L)
         lua_rawseti(L, -2, ++n);
     }
     return 1;
+}
+
+/* s:mark_velocity_full(): s.v is v(t), not the paper's v(t - dt/2) */
+static int l_mark_velocity_full(lua_State *L)
+{
+    as_shell *s = as_lua_check_shell(L, 1);
+    if (as_mark_velocity_full(s)) return luaL_error(L, "%s", s->err);
+    return 0;
 }
 
 static int l_switch_counts(lua_State *L)
@@ -215,7 +203,8 @@ static void wrap_meta(lua_State *L, const char *event, lua_CFunction fn)
 void as_lua_register_numerics(lua_State *L, int mod, int methods)
 {
     static const luaL_Reg fns[] = {{"numerics", l_numerics}, {"relax", l_relax}, {"chatter", l_chatter},
-                                   {"switch_counts", l_switch_counts}, {NULL, NULL}};
+                                   {"switch_counts", l_switch_counts}, {"mark_velocity_full", l_mark_velocity_full},
+                                   {NULL, NULL}};
     for (const luaL_Reg *r = fns; r->name; r++) {
         lua_pushcfunction(L, r->func);
         lua_setfield(L, methods, r->name);

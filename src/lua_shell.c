@@ -161,7 +161,7 @@ static int watch_tramp(as_shell *s, const as_crossing *c, int n, int initial, vo
 
 /* ---- argument helpers ---- */
 
-static double opt_field_num(lua_State *L, int t, const char *k, double def)
+double as_lua_opt_number(lua_State *L, int t, const char *k, double def)
 {
     int ty = lua_getfield(L, t, k);
     double v = def;
@@ -186,7 +186,7 @@ static int opt_field_bool(lua_State *L, int t, const char *k, int def)
     return v;
 }
 
-static void check_known_fields(lua_State *L, int t, const char *const *known, const char *fname)
+void as_lua_check_options(lua_State *L, int t, const char *const *known, const char *fname)
 {
     lua_pushnil(L);
     while (lua_next(L, t)) {
@@ -246,10 +246,10 @@ static as_trigger *parse_pass(lua_State *L, lshell *ls, int t, int dry)
     as_trigger *acc = NULL, *x;
     if (lua_type(L, t) != LUA_TTABLE) luaL_error(L, "trigger must be a table (got %s)", luaL_typename(L, t));
     double v;
-    if (!isnan(v = opt_field_num(L, t, "every", NAN))) {
+    if (!isnan(v = as_lua_opt_number(L, t, "every", NAN))) {
         /* bounded: a double beyond the range of long does not convert */
         if (v < 1 || v != floor(v) || v > 0x1p62) luaL_error(L, "trigger 'every' must be a positive integer (got %f)", v);
-        double phase = opt_field_num(L, t, "phase", 0);
+        double phase = as_lua_opt_number(L, t, "phase", 0);
         if (phase != floor(phase) || fabs(phase) > 0x1p62) luaL_error(L, "trigger 'phase' must be an integer (got %f)", phase);
         if (!dry) {
             x = as_trigger_new(AS_TRIG_EVERY);
@@ -258,8 +258,8 @@ static as_trigger *parse_pass(lua_State *L, lshell *ls, int t, int dry)
             acc = combine(acc, x, AS_TRIG_AND);
         }
     }
-    if (!isnan(v = opt_field_num(L, t, "period", NAN))) {
-        double period = check_positive(L, v, "trigger 'period'"), t0 = opt_field_num(L, t, "t0", ls->s->t);
+    if (!isnan(v = as_lua_opt_number(L, t, "period", NAN))) {
+        double period = check_positive(L, v, "trigger 'period'"), t0 = as_lua_opt_number(L, t, "t0", ls->s->t);
         if (!dry) {
             x = as_trigger_new(AS_TRIG_PERIOD);
             x->period = period;
@@ -270,7 +270,7 @@ static as_trigger *parse_pass(lua_State *L, lshell *ls, int t, int dry)
     static const char *const times[] = {"at", "after", "before"};
     static const int kinds[] = {AS_TRIG_AT, AS_TRIG_AFTER, AS_TRIG_BEFORE};
     for (int i = 0; i < 3; i++) {
-        v = opt_field_num(L, t, times[i], NAN);
+        v = as_lua_opt_number(L, t, times[i], NAN);
         if (isnan(v) || dry) continue;
         x = as_trigger_new(kinds[i]);
         x->t0 = v;
@@ -329,9 +329,9 @@ static int l_globe(lua_State *L)
     static const char *const known[] = {"R", "ntheta", "nphi", "dt", "zeta", "m", "integrator", NULL};
     if (!lua_isnoneornil(L, 1)) {
         luaL_checktype(L, 1, LUA_TTABLE);
-        check_known_fields(L, 1, known, "globe");
-        d.R = opt_field_num(L, 1, "R", d.R);
-        double nt = opt_field_num(L, 1, "ntheta", d.ntheta), np = opt_field_num(L, 1, "nphi", d.nphi);
+        as_lua_check_options(L, 1, known, "globe");
+        d.R = as_lua_opt_number(L, 1, "R", d.R);
+        double nt = as_lua_opt_number(L, 1, "ntheta", d.ntheta), np = as_lua_opt_number(L, 1, "nphi", d.nphi);
         if (nt != floor(nt) || np != floor(np) || !isfinite(nt) || !isfinite(np))
             return luaL_error(L, "globe: ntheta and nphi must be integers");
         if (nt < 3 || nt > 2000) return luaL_error(L, "globe: ntheta must be between 3 and 2000 (got %f)", nt);
@@ -350,9 +350,9 @@ static int l_globe(lua_State *L)
     lua_setiuservalue(L, -2, 1);
     if (!lua_isnoneornil(L, 1)) {
         as_dynamics *dy = &ls->s->dyn;
-        dy->dt = check_positive(L, opt_field_num(L, 1, "dt", dy->dt), "dt");
-        dy->m = check_positive(L, opt_field_num(L, 1, "m", dy->m), "m");
-        dy->zeta = opt_field_num(L, 1, "zeta", dy->zeta);
+        dy->dt = check_positive(L, as_lua_opt_number(L, 1, "dt", dy->dt), "dt");
+        dy->m = check_positive(L, as_lua_opt_number(L, 1, "m", dy->m), "m");
+        dy->zeta = as_lua_opt_number(L, 1, "zeta", dy->zeta);
         if (!(dy->zeta >= 0) || !isfinite(dy->zeta)) return luaL_error(L, "zeta must be finite and >= 0");
         if (lua_getfield(L, 1, "integrator") != LUA_TNIL) {
             int i = as_integrator_from_name(luaL_checkstring(L, -1));
@@ -666,22 +666,22 @@ static int l_run(lua_State *L)
     as_shell *s = ls->s;
     static const char *const known[] = {"tmax", "steady", "max_steps", "vtol", "settle", "check_every", "duration", NULL};
     luaL_checktype(L, 2, LUA_TTABLE);
-    check_known_fields(L, 2, known, "run");
+    as_lua_check_options(L, 2, known, "run");
     as_run_def d;
-    d.tmax = opt_field_num(L, 2, "tmax", INFINITY);
-    double dur = opt_field_num(L, 2, "duration", NAN);
+    d.tmax = as_lua_opt_number(L, 2, "tmax", INFINITY);
+    double dur = as_lua_opt_number(L, 2, "duration", NAN);
     if (!isnan(dur)) {
         if (!(dur >= 0) || !isfinite(dur)) return luaL_error(L, "run: duration must be finite and >= 0");
         d.tmax = fmin(d.tmax, s->t + dur);
     }
     if (isnan(d.tmax)) return luaL_error(L, "run: tmax must be a number, not NaN");
-    double ms = opt_field_num(L, 2, "max_steps", 0);
+    double ms = as_lua_opt_number(L, 2, "max_steps", 0);
     if (ms < 0 || ms != floor(ms)) return luaL_error(L, "run: max_steps must be a non-negative integer");
     d.max_steps = (long)ms;
     d.steady = opt_field_bool(L, 2, "steady", 1);
-    double vtol = opt_field_num(L, 2, "vtol", s->steady.vtol);
-    double settle = opt_field_num(L, 2, "settle", s->steady.settle);
-    double ce = opt_field_num(L, 2, "check_every", s->steady.check_every);
+    double vtol = as_lua_opt_number(L, 2, "vtol", s->steady.vtol);
+    double settle = as_lua_opt_number(L, 2, "settle", s->steady.settle);
+    double ce = as_lua_opt_number(L, 2, "check_every", s->steady.check_every);
     check_positive(L, vtol, "run: vtol");
     if (!(settle >= 0) || !isfinite(settle)) return luaL_error(L, "run: settle must be finite and >= 0");
     if (ce < 1 || ce != floor(ce)) return luaL_error(L, "run: check_every must be a positive integer");
@@ -735,7 +735,7 @@ static int l_on(lua_State *L)
         luaL_checktype(L, 4, LUA_TTABLE);
         static const char *const known[] = {"every", "phase", "period", "t0", "at", "after", "before",
                                             "when", "all", "any", "never", "name", "needs", NULL};
-        check_known_fields(L, 4, known, "on");
+        as_lua_check_options(L, 4, known, "on");
         needs = needs_flags(L, 4);
         if (lua_getfield(L, 4, "name") != LUA_TNIL) name = luaL_checkstring(L, -1);
         lua_pop(L, 1);
@@ -761,7 +761,7 @@ static int l_watch(lua_State *L)
     lshell *ls = check_shell(L, 1);
     luaL_checktype(L, 2, LUA_TTABLE);
     static const char *const known[] = {"quantity", "threshold", "fn", "initial", "every", "period", "name", NULL};
-    check_known_fields(L, 2, known, "watch");
+    as_lua_check_options(L, 2, known, "watch");
     int q = AS_Q_CURVATURE;
     if (lua_getfield(L, 2, "quantity") != LUA_TNIL) {
         q = as_quantity_from_name(luaL_checkstring(L, -1));
@@ -770,7 +770,7 @@ static int l_watch(lua_State *L)
     lua_pop(L, 1);
     if (lua_getfield(L, 2, "threshold") == LUA_TNIL) return luaL_error(L, "watch: threshold is required");
     lua_pop(L, 1);
-    double thr = opt_field_num(L, 2, "threshold", 0);
+    double thr = as_lua_opt_number(L, 2, "threshold", 0);
     if (!isfinite(thr)) return luaL_error(L, "watch: threshold must be finite");
     if (lua_getfield(L, 2, "fn") != LUA_TFUNCTION)
         return luaL_error(L, "watch: fn must be a function (got %s)", luaL_typename(L, -1));
@@ -951,7 +951,7 @@ static int l_newindex(lua_State *L)
     if (ls->s->in_step) return luaL_error(L, "cannot change '%s' during a step", k);
     if (!strcmp(k, "integrator")) {
         int i = as_integrator_from_name(luaL_checkstring(L, 3));
-        if (i < 0) return luaL_error(L, "unknown integrator '%s' (exp, verlet, euler, gjf, rk4)", lua_tostring(L, 3));
+        if (i < 0) return luaL_error(L, "unknown integrator '%s' (exp, verlet, euler, gjf, rk4, bs32, dopri5)", lua_tostring(L, 3));
         as_set_integrator(s, i);
         return 0;
     }

@@ -18,6 +18,12 @@ struct as_shell;
 struct as_shell *as_lua_check_shell(lua_State *L, int i);
 int as_lua_push_shell(lua_State *L, struct as_shell *s);
 
+/* Option tables: the number at field k of the table at index t (def when
+ * absent; an error naming the field when not a number), and a check that
+ * every key of the table is one of `known` (NULL-terminated). */
+double as_lua_opt_number(lua_State *L, int t, const char *k, double def);
+void as_lua_check_options(lua_State *L, int t, const char *const *known, const char *fname);
+
 /* Registers the functions of the binding's other files: module table at
  * index mod, shell methods table at index methods (lua_extras.c). */
 void as_lua_register_extras(lua_State *L, int mod, int methods);

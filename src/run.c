@@ -3,6 +3,7 @@
 #include "activeshell.h"
 #include "internal.h"
 
+#include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -48,10 +49,14 @@ void as_trigger_reset(as_trigger *t, double t_now)
     as_trigger_reset(t->b, t_now);
 }
 
-/* Time comparisons allow for rounding in t accumulated over many steps. */
+/* Time comparisons: t is a sum of steps and carries their rounding, at
+ * most half an ulp of t per step (5e-9 after 500,000 steps of 1e-3), so a
+ * time counts as reached within that bound (never more than half a step). */
 static int reached(const as_shell *s, double t0)
 {
-    return s->t >= t0 - 1e-9 * s->dyn.dt;
+    double drift = (double)s->step * DBL_EPSILON * fabs(t0);
+    double tol = fmin(0.5 * s->dyn.dt, fmax(1e-9 * s->dyn.dt, drift));
+    return s->t >= t0 - tol;
 }
 
 int as_trigger_fires(as_shell *s, as_trigger *t)

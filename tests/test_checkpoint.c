@@ -4,6 +4,7 @@
  * truncation, another version, bad values behind a valid checksum, missing
  * and unwritable files are each refused with a message. Prints TAP. */
 #include "activeshell.h"
+#include "tap.h"
 
 #include <math.h>
 #include <stdarg.h>
@@ -13,33 +14,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-static int ntests, nfail;
-
-static void ok(int cond, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
-static void ok(int cond, const char *fmt, ...)
-{
-    va_list ap;
-    va_start(ap, fmt);
-    printf("%s %d - ", cond ? "ok" : "not ok", ++ntests);
-    vprintf(fmt, ap);
-    printf("\n");
-    va_end(ap);
-    if (!cond) nfail++;
-}
-
-static as_shell *globe(int ntheta, int nphi)
-{
-    as_globe_def d = as_default_globe();
-    d.ntheta = ntheta;
-    d.nphi = nphi;
-    as_shell *s;
-    char err[256];
-    if (as_globe(&s, &d, err, sizeof err)) {
-        fprintf(stderr, "%s\n", err);
-        exit(1);
-    }
-    return s;
-}
+static as_shell *globe(int ntheta, int nphi) { return test_globe(ntheta, nphi); }
 
 /* FNV-1a 64 written out again, so the test checks the documented format
  * and not only that the library agrees with itself. */
@@ -527,6 +502,5 @@ int main(void)
     test_files();
     test_restore_mismatch();
     as_free(prepared);
-    printf("1..%d\n", ntests);
-    return nfail ? 1 : 0;
+    return tap_done();
 }

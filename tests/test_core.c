@@ -2,41 +2,14 @@
  * triggers, watches, divergence. Prints TAP. */
 #include "activeshell.h"
 #include "internal.h"
+#include "tap.h"
 
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
-static int ntests, nfail;
-
-static void ok(int cond, const char *fmt, ...)
-    __attribute__((format(printf, 2, 3)));
-#include <stdarg.h>
-static void ok(int cond, const char *fmt, ...)
-{
-    va_list ap;
-    va_start(ap, fmt);
-    printf("%s %d - ", cond ? "ok" : "not ok", ++ntests);
-    vprintf(fmt, ap);
-    printf("\n");
-    va_end(ap);
-    if (!cond) nfail++;
-}
-
-static as_shell *globe(int ntheta, int nphi)
-{
-    as_globe_def d = as_default_globe();
-    d.ntheta = ntheta;
-    d.nphi = nphi;
-    as_shell *s;
-    char err[256];
-    if (as_globe(&s, &d, err, sizeof err)) {
-        fprintf(stderr, "%s\n", err);
-        exit(1);
-    }
-    return s;
-}
+static as_shell *globe(int ntheta, int nphi) { return test_globe(ntheta, nphi); }
 
 static double urand(unsigned *state)
 {
@@ -385,6 +358,5 @@ int main(void)
     test_watch();
     test_passive_steady();
     test_divergence();
-    printf("1..%d\n", ntests);
-    return nfail ? 1 : 0;
+    return tap_done();
 }

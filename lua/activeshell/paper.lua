@@ -17,7 +17,7 @@ P.arg_spec = {
   chi_c = { 0.05, "critical curvature" },
   vtol = { 1e-6, "steady state: largest vertex speed below this" },
   settle = { 5.0, "steady state: no spring switched for this long" },
-  integrator = { "exp", "exp (paper), verlet, euler, gjf, rk4" },
+  integrator = { "exp", "exp (paper), verlet, euler, gjf, rk4, bs32, dopri5" },
   prep = { "", "file caching the prepared state: computed once, then loaded" },
 }
 

@@ -225,30 +225,47 @@ end
 
 -- P.wire(frame, datafile, o) -> gnuplot commands drawing the frame as one
 -- 2D panel (the data go to datafile). Options: elev, az, title, key (true),
+-- range ({umin, umax, vmin, vmax} in picture coordinates; default: fit),
 -- triangulation (virtual triangles of the pressure forces, Figure S1),
 -- marks (pole distance D and equatorial diameter 2R, Figure S3), label
 -- (text under the shape; default t, p, A, D/2R), back (draw hidden springs,
 -- default true).
-function P.wire(fr, datafile, o)
-  o = o or {}
+local function project(fr, o)
   local topo, x = fr.topo, fr.x
   local c, u, v = camera(o)
   local n = topo.nv
   local cx, cy, cz = 0, 0, 0
   for i = 1, n do cx, cy, cz = cx + x[3 * i - 2], cy + x[3 * i - 1], cz + x[3 * i] end
   cx, cy, cz = cx / n, cy / n, cz / n
-  local function proj(i)
-    local px, py, pz = x[3 * i - 2] - cx, x[3 * i - 1] - cy, x[3 * i] - cz
-    return px * u[1] + py * u[2] + pz * u[3], px * v[1] + py * v[2] + pz * v[3], px * c[1] + py * c[2] + pz * c[3]
-  end
   local P2 = {}
   local umin, umax, vmin, vmax = math.huge, -math.huge, math.huge, -math.huge
   for i = 1, n do
-    local a, b, d = proj(i)
+    local px, py, pz = x[3 * i - 2] - cx, x[3 * i - 1] - cy, x[3 * i] - cz
+    local a, b, d = px * u[1] + py * u[2] + pz * u[3], px * v[1] + py * v[2] + pz * v[3], px * c[1] + py * c[2] + pz * c[3]
     P2[i] = { a, b, d }
     umin, umax = math.min(umin, a), math.max(umax, a)
     vmin, vmax = math.min(vmin, b), math.max(vmax, b)
   end
+  return P2, { umin, umax, vmin, vmax }
+end
+
+-- P.bounds(frames, o) -> {umin, umax, vmin, vmax}: the picture range that
+-- holds every frame (a movie drawn at one scale).
+function P.bounds(frames, o)
+  local b = { math.huge, -math.huge, math.huge, -math.huge }
+  for _, fr in ipairs(frames) do
+    local _, r = project(fr, o or {})
+    b = { math.min(b[1], r[1]), math.max(b[2], r[2]), math.min(b[3], r[3]), math.max(b[4], r[4]) }
+  end
+  return b
+end
+
+function P.wire(fr, datafile, o)
+  o = o or {}
+  local topo = fr.topo
+  local P2, bb = project(fr, o)
+  if o.range then bb = o.range end
+  local umin, umax, vmin, vmax = bb[1], bb[2], bb[3], bb[4]
   local classes = { "rest", "soft", "stiff" }
   local code = { ["0"] = "rest", ["-"] = "soft", ["+"] = "stiff" }
   local blocks = {} -- name -> list of lines
@@ -311,20 +328,23 @@ function P.wire(fr, datafile, o)
   for _, cl in ipairs({ "virtual", "rest", "soft", "stiff" }) do emit("front_" .. cl) end
   f:close()
   local padu, padv = 0.06 * (umax - umin) + 0.5, 0.06 * (vmax - vmin) + 0.5
+  -- a panel of a multiplot must not inherit the settings of the others
+  cmds[#cmds + 1] = "set datafile separator whitespace; unset logscale; unset xlabel; unset ylabel; unset y2label"
   cmds[#cmds + 1] = "unset border; unset xtics; unset ytics; unset x2tics; unset y2tics; unset grid"
-  cmds[#cmds + 1] = "unset label; unset arrow; unset object"
+  cmds[#cmds + 1] = "unset label; unset arrow; unset object; unset format"
   cmds[#cmds + 1] = "set size ratio -1"
+  local label = o.label
+  if label == nil then
+    label = ("t = %.6g,  p = %.6g\nA = %.5g,  D/2R = %.4g"):format(fr.t, fr.p, fr.A, fr.AR)
+  end
+  local head = (label and label ~= "") and 0.14 * (vmax - vmin) or 0
   cmds[#cmds + 1] = ("set xrange [%.5g:%.5g]; set yrange [%.5g:%.5g]"):format(umin - padu, umax + padu,
-    vmin - padv - (o.key ~= false and 0.12 * (vmax - vmin) or 0), vmax + padv)
+    vmin - padv - (o.key ~= false and 0.12 * (vmax - vmin) or 0), vmax + padv + head)
   cmds[#cmds + 1] = "set title " .. P.quote(o.title or "")
   if o.key ~= false then
     cmds[#cmds + 1] = "set key bottom center horizontal samplen 1.5 spacing 1 font " .. P.quote(P.font:gsub(",%d+$", ",10"))
   else
     cmds[#cmds + 1] = "unset key"
-  end
-  local label = o.label
-  if label == nil then
-    label = ("t = %.6g,  p = %.6g\nA = %.5g,  D/2R = %.4g"):format(fr.t, fr.p, fr.A, fr.AR)
   end
   if label and label ~= "" then
     cmds[#cmds + 1] = ("set label 1 %s at graph 0.02, graph 0.98 left front font %s"):format(P.quote(label),
@@ -387,13 +407,16 @@ function P.movie(frames, dir, o)
   local parts = { terminal("png", w, h) }
   local gif = {}
   local datas = {}
-  -- fixed picture range for the whole movie, so the size change is visible
+  -- with o.fixed_range one picture range for the whole movie, so the
+  -- change of size is seen
+  local range = o.fixed_range and P.bounds(frames, o) or nil
   for i, fr in ipairs(frames) do
     local data = ("%s/.frame_%04d.dat"):format(dir, i)
     datas[#datas + 1] = data
     local oo = {}
     for k, v in pairs(o) do oo[k] = v end
     oo.title = o.title
+    oo.range = range
     local body = P.wire(fr, data, oo)
     parts[#parts + 1] = ("set output %s\n%s\nset output"):format(P.quote(("%s/frame_%04d.png"):format(dir, i)), body)
     gif[#gif + 1] = body

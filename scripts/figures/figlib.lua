@@ -62,7 +62,7 @@ function F.timeseries(o)
     if o.t_on then cmds[#cmds + 1] = ("set arrow 1 from %g, graph 0 to %g, graph 1 nohead dt 2 lc rgb '#888888'"):format(o.t_on, o.t_on) end
     local cl = {}
     for i, r in ipairs(o.runs) do
-      cl[i] = ("%s using %d:%d every ::1 with lines lw 2 lc rgb '%s' title %s"):format(i == 1 and q(csv) or "''",
+      cl[i] = ("%s using %d:%d with lines lw 2 lc rgb '%s' title %s"):format(i == 1 and q(csv) or "''",
         (i - 1) * nk + 1, (i - 1) * nk + col, r.color or F.colors[i], q(r.label))
     end
     cmds[#cmds + 1] = "plot " .. table.concat(cl, ", ")
@@ -89,7 +89,7 @@ function F.timeseries3(o)
     cmds[#cmds + 1] = "set xlabel " .. q(F.units.t)
     cmds[#cmds + 1] = "set ylabel " .. q(F.units.A)
     cmds[#cmds + 1] = "set y2label " .. q(F.units.AR) .. " textcolor rgb '#d62728'"
-    cmds[#cmds + 1] = ("plot %s using %d:%d every ::1 axes x1y1 with lines lw 2 lc rgb '#000000' title 'A', '' using %d:%d every ::1 axes x1y2 with lines lw 2 lc rgb '#d62728' title 'D/2R'"):format(
+    cmds[#cmds + 1] = ("plot %s using %d:%d axes x1y1 with lines lw 2 lc rgb '#000000' title 'A', '' using %d:%d axes x1y2 with lines lw 2 lc rgb '#d62728' title 'D/2R'"):format(
       q(csv), (i - 1) * nk + 1, (i - 1) * nk + 2, (i - 1) * nk + 1, (i - 1) * nk + 3)
   end
   cmds[#cmds + 1] = "unset multiplot"
@@ -114,6 +114,7 @@ function F.sweep(o)
   local function main_plot(xr, small)
     cmds[#cmds + 1] = "set grid"
     cmds[#cmds + 1] = "set ytics nomirror; set y2tics; set xtics nomirror"
+    cmds[#cmds + 1] = o.logA and "set logscale y" or "unset logscale y"
     if xr then cmds[#cmds + 1] = ("set xrange [%g:%g]"):format(xr[1], xr[2]) else cmds[#cmds + 1] = "set autoscale x" end
     if small then
       cmds[#cmds + 1] = "unset xlabel; unset ylabel; unset y2label; unset key; unset title"
@@ -121,7 +122,7 @@ function F.sweep(o)
       cmds[#cmds + 1] = "set xlabel " .. q(F.units.p)
       cmds[#cmds + 1] = "set ylabel " .. q(F.units.A)
       cmds[#cmds + 1] = "set y2label " .. q(F.units.AR) .. " textcolor rgb '#d62728'"
-      cmds[#cmds + 1] = "set key " .. (o.key or "top left") .. " box opaque"
+      cmds[#cmds + 1] = "set key " .. (o.key or "outside top center horizontal") .. " box opaque"
       cmds[#cmds + 1] = "unset title"
     end
     cmds[#cmds + 1] = "unset arrow"
@@ -142,7 +143,7 @@ function F.sweep(o)
     cmds[#cmds + 1] = ("plot %s using 1:(%s) axes x1y1 with points pt 7 ps %s lc rgb '#000000' title 'A', '' using 1:(%s) axes x1y2 with points pt 5 ps %s lc rgb '#d62728' title 'D/2R'%s"):format(
       q(csv), c2, small and "0.8" or "1.2", c3, small and "0.8" or "1.1", pcl)
   end
-  cmds[#cmds + 1] = ("set origin 0,%g; set size 1,%g"):format(1 - top, top)
+  cmds[#cmds + 1] = ("set origin 0,%g; set size 1,%g"):format(1 - top, top - 0.04)
   cmds[#cmds + 1] = "set lmargin 12; set rmargin 12"
   main_plot(o.xrange, false)
   if o.inset then

@@ -31,112 +31,169 @@ function L.rule(model, a)
 end
 
 -- ---- the prepared state ----
--- A checkpoint (s:save / shell.load) when the build has them, else a text
--- file with every number printed exactly (%.17g).
-function L.save_state(s, path)
-  if s.save then
-    s:save(path)
-    return
-  end
-  local f = assert(io.open(path .. ".tmp", "w"))
-  f:write(("activeshell-state %d %d %.17g %.17g %.17g %d\n"):format(s.nv, s.ns, s.t, s.pressure, s.dt, s.steps))
-  local X, V, K = s.x, s.v, s.K
-  for i = 1, s.nv do
-    local x, v = X[i], V[i]
-    f:write(("%.17g %.17g %.17g %.17g %.17g %.17g\n"):format(x[1], x[2], x[3], v[1], v[2], v[3]))
-  end
-  for i = 1, s.ns do f:write(("%.17g\n"):format(K[i])) end
-  f:close()
-  assert(os.rename(path .. ".tmp", path))
+-- The paper's preparation (ground state at p0 for t = 0..t_on) is computed
+-- once per time step and kept as a checkpoint (shell.paper.prepare with
+-- prep=FILE: the file carries its recipe, so a state of another dt, p0 or
+-- integrator is refused); every run that starts from it loads it.
+function L.state_path(dt, integrator)
+  return ("%s/state_p0.1_dt%g%s.ckpt"):format(L.work, dt, integrator and integrator ~= "exp" and "_" .. integrator or "")
 end
 
-function L.load_state(path, dt)
-  local f = assert(io.open(path, "rb"))
-  local head = f:read(17) or ""
-  f:close()
-  local s
-  if head:match("^activeshell%-state") then
-    f = assert(io.open(path))
-    local nv, ns, t, p, sdt = f:read("l"):match("^activeshell%-state (%d+) (%d+) (%S+) (%S+) (%S+)")
-    s = shell.globe { dt = tonumber(sdt) }
-    assert(tonumber(nv) == s.nv and tonumber(ns) == s.ns, "state file of another network")
-    for i = 1, s.nv do
-      local v = {}
-      for w in f:read("l"):gmatch("%S+") do v[#v + 1] = tonumber(w) end
-      s.x[i] = { v[1], v[2], v[3] }
-      s.v[i] = { v[4], v[5], v[6] }
+function L.load_state(path, dt, o)
+  o = o or {}
+  return shell.paper.prepare { dt = dt, p0 = o.p0 or 0.1, t_on = o.t_on or 500, integrator = o.integrator or "exp",
+    prep = path }
+end
+
+-- Prepares (once) the swollen state at p0 = 0.1 for each dt, in parallel
+-- worker processes; returns the paths.
+function L.prepare_all(dts, integrator)
+  L.mkdir(L.work)
+  local cmds, paths = {}, {}
+  for i, dt in ipairs(dts) do
+    paths[i] = L.state_path(dt, integrator)
+    if not L.exists(paths[i]) then
+      cmds[#cmds + 1] = ("%q -q %q dt=%.17g integrator=%s out=%q > %q 2>&1 &"):format(L.program, L.dir .. "prepare.lua",
+        dt, integrator or "exp", paths[i], paths[i] .. ".log")
     end
-    for i = 1, s.ns do s.K[i] = tonumber(f:read("l")) end
-    f:close()
-    s.t, s.pressure = tonumber(t), tonumber(p)
-  else
-    s = shell.load(path)
   end
-  if dt and math.abs(s.dt - dt) > 1e-15 * dt then
-    error(("state %s was prepared with dt=%g, not %g"):format(path, s.dt, dt), 0)
+  if #cmds > 0 then os.execute("( " .. table.concat(cmds, " ") .. " wait )") end
+  for i, path in ipairs(paths) do
+    if not L.exists(path) then
+      local f = io.open(path .. ".log")
+      error("preparing the state at dt=" .. dts[i] .. " failed: " .. (f and f:read("a") or ""), 0)
+    end
   end
-  return s
+  return paths
 end
 
-function L.state_path(dt)
-  return ("%s/state_p0.1_dt%g.%s"):format(L.work, dt, shell.load and "ckpt" or "state")
-end
-
--- Prepares (once) the swollen state at p0 = 0.1 for dt: runs
--- prepare.lua in a worker process unless the file exists.
-function L.prepared(dt, force)
-  local path = L.state_path(dt)
-  if force or not L.exists(path) then
-    L.mkdir(L.work)
-    local cmd = ("%q -q %q dt=%.17g out=%q"):format(L.program, L.dir .. "prepare.lua", dt, path)
-    local h = io.popen(cmd)
-    local out = h:read("a")
-    h:close()
-    local r = shell.sweep.parse_result(out:match("(result [^\n]*)"))
-    if not r or not L.exists(path) then error("preparing the state at dt=" .. dt .. " failed:\n" .. out, 0) end
-    L.prep_info = L.prep_info or {}
-    L.prep_info[dt] = r
-  end
-  return path
+function L.prepared(dt, integrator)
+  return L.prepare_all({ dt }, integrator)[1]
 end
 
 -- ---- parallel runs of point.lua ----
 
-L.workers = tonumber(os.getenv("FIGURES_WORKERS") or "") or nil
-L.cpu = 0 -- summed wall time of all runs (CPU seconds used)
-L.runs = {} -- every row, for the asymmetry report
+-- Workers run a private copy of the program (L.work/bin/activeshell, with
+-- lua/ linked beside it), so that a rebuild of ./activeshell during a long
+-- `make figures` does not break the runs.
+function L.freeze_program()
+  local h = io.popen(("cd %q && pwd"):format(L.root))
+  local root = h:read("l")
+  h:close()
+  local bin = L.work .. "/bin"
+  L.mkdir(bin)
+  local prog = bin .. "/activeshell"
+  local ok = os.execute(("cp %q %q.tmp && mv -f %q.tmp %q && ln -sfn %q %q"):format(L.program, prog, prog, prog,
+    root .. "/lua", bin .. "/lua"))
+  if not ok then error("cannot copy the program to " .. prog, 0) end
+  L.program = prog
+  return prog
+end
 
--- L.points(common_args, list of per-point args) -> rows (point.lua result
--- lines), in order, run on all cores.
-function L.points(args, points)
-  local rows = shell.sweep.run { script = L.dir .. "point.lua", args = args, points = points, workers = L.workers,
-    program = L.program }
-  for i, r in ipairs(rows) do
-    if r.status == "missing" or r.status == nil then
-      error(("run failed: %s"):format(shell.sweep.jobs { script = L.dir .. "point.lua", args = args,
-        points = { points[i] } }[1]), 0)
+L.workers = tonumber(os.getenv("FIGURES_WORKERS") or "") or nil
+L.memo = {}   -- key -> row, every run of this process
+L.runs = {}   -- every row, in order (the asymmetry report reads them)
+L.cpu = 0     -- summed wall time of the runs (CPU seconds used)
+
+local OUTPUT_ARGS = { final = true, series = true, frames = true, every = true, frame_every = true }
+
+local function fmtval(v)
+  if math.type(v) == "float" then return ("%.17g"):format(v) end
+  return tostring(v)
+end
+
+-- The key of a run: its arguments (outputs aside, the state file by its dt).
+function L.key(args)
+  local keys = {}
+  for k in pairs(args) do
+    if not OUTPUT_ARGS[k] and k ~= "state" and k ~= "model" and k ~= "angle" and k ~= "dt" and k ~= "p" then
+      keys[#keys + 1] = k
     end
-    L.cpu = L.cpu + (tonumber(r.wall_s) or 0)
-    L.runs[#L.runs + 1] = r
+  end
+  table.sort(keys)
+  local parts = { args.model, args.angle or "exact", "dt" .. fmtval(args.dt), "p" .. fmtval(args.p) }
+  for _, k in ipairs(keys) do parts[#parts + 1] = k .. fmtval(args[k]) end
+  if args.series then parts[#parts + 1] = "series" end
+  if args.frames then parts[#parts + 1] = "frames" end
+  return (table.concat(parts, "_"):gsub("[^%w%._%-+]", "-"))
+end
+
+-- L.run(list of argument tables) -> rows (result lines of point.lua), in
+-- order; runs not done before (in this process or, with L.resume, in
+-- L.work/runs) run in parallel on all cores. row.final is the prefix of
+-- the run's spectra and shape files.
+function L.run(list)
+  L.mkdir(L.work .. "/runs")
+  local rows, todo = {}, {}
+  for i, args in ipairs(list) do
+    args.state = args.state or L.prepared(args.dt, args.integrator)
+    args.angle = args.angle or "exact"
+    local key = L.key(args)
+    args.final = args.final or (L.work .. "/runs/" .. key)
+    local row = L.memo[key]
+    if not row and L.resume then
+      local f = io.open(L.work .. "/runs/" .. key .. ".row")
+      if f then
+        row = shell.sweep.parse_result(f:read("l"))
+        f:close()
+      end
+    end
+    if row then rows[i] = row else todo[#todo + 1] = i end
+    list[i].key = key
+  end
+  if #todo > 0 then
+    local points = {}
+    for j, i in ipairs(todo) do
+      local pt = {}
+      for k, v in pairs(list[i]) do if k ~= "key" then pt[k] = v end end
+      points[j] = pt
+    end
+    local got = shell.sweep.run { script = L.dir .. "point.lua", points = points, workers = L.workers,
+      program = L.program, allow_failures = true }
+    for j, i in ipairs(todo) do
+      local r = got[j]
+      if not r or r.status == "missing" or r.status == "diverged" then
+        error(("run failed: %s"):format(shell.sweep.jobs { script = L.dir .. "point.lua", points = { points[j] } }[1]), 0)
+      end
+      L.cpu = L.cpu + (tonumber(r.wall_s) or 0)
+      local f = io.open(L.work .. "/runs/" .. list[i].key .. ".row", "w")
+      if f then
+        local parts = { "result" }
+        local ks = {}
+        for k in pairs(r) do ks[#ks + 1] = k end
+        table.sort(ks)
+        for _, k in ipairs(ks) do parts[#parts + 1] = k .. "=" .. fmtval(r[k]) end
+        f:write(table.concat(parts, " "), "\n")
+        f:close()
+      end
+      rows[i] = r
+      L.runs[#L.runs + 1] = r
+    end
+  end
+  for i, r in ipairs(rows) do
+    r.final, r.key = list[i].final, list[i].key
+    r.series, r.frames = list[i].series, list[i].frames
+    L.memo[list[i].key] = r
+    for k, v in pairs(list[i]) do if r[k] == nil and not OUTPUT_ARGS[k] then r[k] = v end end
   end
   return rows
 end
 
--- Common arguments of a model at a time step (the prepared state included).
-function L.args(model, dt, angle, extra)
-  local a = { model = model, dt = dt, state = L.prepared(dt), angle = angle or "exact" }
-  for k, v in pairs(extra or {}) do a[k] = v end
-  return a
+-- Steady states of one model at the pressures ps (extra: more arguments).
+function L.steady(model, dt, ps, angle, extra)
+  local list = {}
+  for i, p in ipairs(ps) do
+    local a = { model = model, dt = dt, p = p, angle = angle or "exact" }
+    for k, v in pairs(extra or {}) do a[k] = v end
+    list[i] = a
+  end
+  return L.run(list)
 end
 
--- An evaluation function for activeshell.bisect: steady states at a list of
--- pressures.
+-- An evaluation function for activeshell.bisect.
 function L.evaluator(model, dt, angle, extra)
-  local args = L.args(model, dt, angle, extra)
   return function(ps)
-    local pts = {}
-    for i, p in ipairs(ps) do pts[i] = { p = p } end
-    local rows = L.points(args, pts)
+    local rows = L.steady(model, dt, ps, angle, extra)
     for i, r in ipairs(rows) do r.p = ps[i] end
     return rows
   end

@@ -12,7 +12,7 @@ local a = shell.args {
   model = { "model1", "model1, model2, model3 or passive" },
   p = { 0.05, "pressure after activation" },
   dt = { spec.dt[1], "time step" },
-  state = { "", "prepared state at p0 (scripts/figures/prepare.lua); empty: prepare here" },
+  state = { "", "prepared state at p0 (a checkpoint: computed and saved there if missing); empty: prepare here" },
   angle = { "exact", "turn angle in the curvature: exact (acos) or chord (sqrt(2(1-cos)))" },
   tmax = { spec.tmax[1], spec.tmax[2] },
   vtol = { spec.vtol[1], spec.vtol[2] },
@@ -29,21 +29,29 @@ local a = shell.args {
   window = { 50.0, "chattering: stop when the window means of A and D/2R stay put (0: never)" },
   wtol = { 1e-4, "chattering: relative change of the window means accepted as stationary" },
   rule_every = { 1, "check the rule every N steps (1: every step, as the paper)" },
+  perturb = { 0.0, "random displacement (length units) of every vertex at t_on: tests axial symmetry" },
+  seed = { 1, "seed of the perturbation" },
 }
 if a.angle ~= "exact" and a.angle ~= "chord" then
   error({ message = "angle must be exact or chord", usage = true }, 0)
 end
 local now = shell.now or os.clock
 local wall0 = now()
-local s
-if a.state ~= "" then
-  s = L.load_state(a.state, a.dt)
-else
-  s = shell.paper.prepare { dt = a.dt, p0 = a.p0, t_on = a.t_on, integrator = a.integrator }
-end
+local s = shell.paper.prepare { dt = a.dt, p0 = a.p0, t_on = a.t_on, integrator = a.integrator,
+  prep = a.state ~= "" and a.state or nil }
 s.integrator = a.integrator
 s.exact_angle = a.angle == "exact"
 local t_on, steps0 = s.t, s.steps
+if a.perturb > 0 then
+  math.randomseed(a.seed)
+  local X = s.x
+  for i = 1, s.nv do
+    local x = X[i]
+    X[i] = { x[1] + a.perturb * (2 * math.random() - 1), x[2] + a.perturb * (2 * math.random() - 1),
+      x[3] + a.perturb * (2 * math.random() - 1) }
+  end
+end
+local asym_0 = s:asymmetry()
 s.pressure = a.p
 local rule = L.rule(a.model, a)
 if a.rule_every > 1 then
@@ -63,7 +71,7 @@ end
 -- means of A and D/2R over three successive windows agree to wtol (relative)
 -- while springs are still switching; the switching rate (switches per
 -- time unit) and the spread of A and D/2R in the last window are reported.
-local chatter, osc_A, osc_AR = 0, 0, 0
+local chatter, osc_A, osc_AR, mean_A, mean_AR = 0, 0, 0, nil, nil
 if a.window > 0 then
   local sumA, sumR, nwin, sw0, t0w = 0, 0, 0, rule.switches, s.t
   local lo_A, hi_A, lo_R, hi_R = math.huge, -math.huge, math.huge, -math.huge
@@ -86,6 +94,7 @@ if a.window > 0 then
     end
     if stop then
       chatter, osc_A, osc_AR = sw / a.window, (hi_A - lo_A) / means[#means][1], hi_R - lo_R
+      mean_A, mean_AR = means[#means][1], means[#means][2]
     end
     sumA, sumR, nwin, sw0, t0w = 0, 0, 0, rule.switches, sh.t
     lo_A, hi_A, lo_R, hi_R = math.huge, -math.huge, math.huge, -math.huge
@@ -137,7 +146,49 @@ if a.final ~= "" then
   w:close()
 end
 
+-- the smallest latitudinal curvature of the final state under both
+-- definitions of the turn angle (what decides when the equatorial rings
+-- soften in models 1 and 2)
+local function lat_min(sh)
+  local m, C, kinds = math.huge, sh.curvature, sh.kind
+  for i = 1, sh.ns do if kinds[i] == "lat" and C[i] < m then m = C[i] end end
+  return m
+end
+-- where the shape is least axisymmetric: the ring (1 = next to the south
+-- pole) with the largest relative spread of distances from the pole axis
+local function worst_ring(sh)
+  local X, nphi = sh.x, sh.nphi
+  local ps, pn = X[sh.south], X[sh.north]
+  local u = { pn[1] - ps[1], pn[2] - ps[2], pn[3] - ps[3] }
+  local uu = u[1] ^ 2 + u[2] ^ 2 + u[3] ^ 2
+  local best, bj = -1, 0
+  for j = 1, sh.nrings do
+    local lo, hi, sum = math.huge, 0, 0
+    for k = 1, nphi do
+      local x = X[1 + (j - 1) * nphi + k]
+      local w = { x[1] - ps[1], x[2] - ps[2], x[3] - ps[3] }
+      local c1, c2, c3 = u[2] * w[3] - u[3] * w[2], u[3] * w[1] - u[1] * w[3], u[1] * w[2] - u[2] * w[1]
+      local r = math.sqrt((c1 * c1 + c2 * c2 + c3 * c3) / uu)
+      lo, hi, sum = math.min(lo, r), math.max(hi, r), sum + r
+    end
+    local d = (hi - lo) / (sum / nphi)
+    if d > best then best, bj = d, j end
+  end
+  return bj
+end
+local asym_ring = worst_ring(s)
+
+local exact0 = s.exact_angle
+s.exact_angle = true
+local chi_lat_min_exact = lat_min(s)
+s.exact_angle = false
+local chi_lat_min_chord = lat_min(s)
+s.exact_angle = exact0
+
 local o = s:observe()
+-- a stationary (chattering) run reports the means over its last window
+local A_last, AR_last = o.A, o.AR
+if reason == "stationary" then o.A, o.AR = mean_A, mean_AR end
 -- springs softened (K < K0) of each kind: in model 3 every spring is
 -- excited (softened or stiffened), so these are its discrete state
 local nsoft, nstiff, nkind = { lat = 0, long = 0 }, 0, { lat = 0, long = 0 }
@@ -152,7 +203,9 @@ shell.output.result {
   wall_s = now() - wall0, A = o.A, AR = o.AR, f_lat = o.f_lat, f_long = o.f_long, asym = o.asym,
   asym_max = asym_max, asym_t = asym_t, V = o.V, D = o.D, R_eq = o.R_eq, angle = a.angle,
   t_steady = s.t - t_on, switches = rule.switches, n_stiff = nstiff, chatter = chatter,
-  osc_A = osc_A, osc_AR = osc_AR,
+  osc_A = osc_A, osc_AR = osc_AR, A_last = A_last, AR_last = AR_last,
+  chi_lat_min_exact = chi_lat_min_exact, chi_lat_min_chord = chi_lat_min_chord, asym_0 = asym_0, asym_ring = asym_ring,
+  perturb = a.perturb > 0 and a.perturb or nil,
   rule_every = a.rule_every > 1 and a.rule_every or nil,
   soft_lat = nsoft.lat / nkind.lat, soft_long = nsoft.long / nkind.long,
 }

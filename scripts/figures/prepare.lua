@@ -2,16 +2,14 @@
 -- 0..t_on) and saves it, so that every run of the figures starts from it.
 -- usage: activeshell scripts/figures/prepare.lua dt=1e-3 out=state.ckpt
 local shell = require "activeshell"
-local here = arg[0]:match("^(.*/)") or "./"
-local L = dofile(here .. "lib.lua")
 local a = shell.args {
   dt = { 1e-2, "time step" }, out = { "state.ckpt", "file for the prepared state" },
   p0 = { 0.1, "preparation pressure" }, t_on = { 500.0, "preparation time" },
   integrator = { "exp", "integrator" },
 }
 local wall0 = shell.now and shell.now() or os.clock()
-local s = shell.paper.prepare { dt = a.dt, p0 = a.p0, t_on = a.t_on, integrator = a.integrator }
-L.save_state(s, a.out)
+os.remove(a.out)
+local s = shell.paper.prepare { dt = a.dt, p0 = a.p0, t_on = a.t_on, integrator = a.integrator, prep = a.out }
 local o = s:observe()
 shell.output.result { status = "prepared", model = "passive", p = a.p0, dt = a.dt, t = s.t, steps = s.steps,
   wall_s = (shell.now and shell.now() or os.clock()) - wall0, A = o.A, AR = o.AR, f_lat = o.f_lat,
