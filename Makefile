@@ -64,6 +64,16 @@ CHARTS := $(filter-out scripts/chart_lib.lua,$(wildcard scripts/chart_*.lua))
 chart: all
 	@for c in $(CHARTS); do echo "./activeshell $$c"; ./activeshell $$c || exit 1; done
 
+# The reproduction of the paper (scripts/figures/): every figure, movie,
+# critical pressure and the claims table into figures/ (README.md), about
+# 15 minutes on 2 cores; it also writes tests/reference/figures.csv, which
+# figures-quick (about a minute, at dt = 1e-2) checks.
+.PHONY: figures figures-quick
+figures: all
+	@t0=$$(date +%s); ./activeshell -q scripts/figures/all.lua && echo "make figures: $$(( $$(date +%s) - t0 )) s"
+figures-quick: all
+	./activeshell -q scripts/figures/quick.lua
+
 clean:
 	rm -rf $(BUILD) activeshell
 

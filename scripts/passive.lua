@@ -21,5 +21,5 @@ if rec then rec:close() end
 local o = s:observe()
 shell.output.result { status = reason, model = "passive", p = a.p, dt = a.dt, t = s.t, steps = s.steps,
   wall_s = shell.now() - wall0, A = o.A, AR = o.AR, f_lat = o.f_lat, f_long = o.f_long, V = o.V,
-  asym = o.asym, force_evals = s.force_evals }
+  asym = o.asym, force_evals = s.force_evals, hash = s:hash() }
 if reason == "diverged" then io.stderr:write("activeshell: ", st.message, "\n"); os.exit(1) end

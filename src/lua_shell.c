@@ -882,6 +882,20 @@ static int l_reset_K(lua_State *L)
     return 0;
 }
 
+/* s:hash() -> hex string: FNV-1a over the bytes of positions, velocities,
+ * K and t, for determinism checks (same script, same bits). */
+static int l_hash(lua_State *L)
+{
+    as_shell *s = check_shell(L, 1)->s;
+    size_t n3 = 3 * (size_t)s->nv * sizeof(double);
+    uint64_t h[4] = {as_checksum(s->x, n3), as_checksum(s->v, n3), as_checksum(s->K, (size_t)s->ns * sizeof(double)),
+                     as_checksum(&s->t, sizeof s->t)};
+    char out[17];
+    snprintf(out, sizeof out, "%016llx", (unsigned long long)as_checksum(h, sizeof h));
+    lua_pushstring(L, out);
+    return 1;
+}
+
 static int l_set_budget(lua_State *L)
 {
     lshell *ls = check_shell(L, 1);
@@ -898,7 +912,7 @@ static const luaL_Reg methods[] = {
     {"spring_energy", l_energy}, {"fraction", l_fraction}, {"spectrum", l_spectrum}, {"step", l_step},
     {"run", l_run}, {"on", l_on}, {"watch", l_watch}, {"remove", l_remove}, {"stats", l_stats},
     {"clone", l_clone}, {"position", l_position}, {"reset_K", l_reset_K},
-    {"set_budget", l_set_budget}, {NULL, NULL}};
+    {"set_budget", l_set_budget}, {"hash", l_hash}, {NULL, NULL}};
 
 /* Scalar properties readable (and some writable) as s.name. */
 static int l_index(lua_State *L)

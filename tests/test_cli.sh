@@ -34,6 +34,12 @@ printf '%s\n%s\n' "$r1" "$r2" | awk '{for(i=2;i<=NF;i++){split($i,a,"=");v[NR,a[
   END{dA=(v[1,"A"]-v[2,"A"])/v[2,"A"]; dR=(v[1,"AR"]-v[2,"AR"])/v[2,"AR"]; if(dA<0)dA=-dA; if(dR<0)dR=-dR; exit !(dA<1e-4 && dR<1e-4)}'
 ok $? "steady A, D/2R at vtol=1e-6 equal those at vtol=1e-9 to 4 digits"
 
+# determinism: the same script and arguments give the same bits (hash of the
+# final positions, velocities, K and t), here through a reversible rule
+h1=$($AS scripts/model3.lua p=0.2 dt=1e-2 tmax=560 | tr ' ' '\n' | sed -n 's/^hash=//p')
+h2=$($AS scripts/model3.lua p=0.2 dt=1e-2 tmax=560 | tr ' ' '\n' | sed -n 's/^hash=//p')
+[ -n "$h1" ] && [ "$h1" = "$h2" ]; ok $? "two runs give the same final-state hash ($h1)"
+
 # --- bad input: one clear line on stderr, non-zero exit
 bad() { # name, expected pattern, command...
     name=$1; pat=$2; shift 2

@@ -60,9 +60,11 @@ end
 -- are the rows at lo and hi when already known. Returns
 --   { lo=, hi=, p_c=, width=, below=row, above=row, jump=, key=, jump0=,
 --     discontinuous=, rounds=, evals=, history={{lo=, hi=, points=, rows=}} }
--- `discontinuous` is true when the jump across the final bracket is still at
--- least half the jump across the initial one (a steep but continuous change
--- shrinks with the bracket).
+-- `discontinuous` is true when the jump across the final bracket, relative
+-- to the jump across the initial one, is larger than the square root of the
+-- ratio of their widths: a smooth change shrinks in proportion to the
+-- bracket (ratio ~ w/w0), a discontinuity does not (ratio ~ 1); a bracket
+-- that held several steps keeps the largest of them.
 function B.locate(o)
   if type(o) ~= "table" or type(o.eval) ~= "function" then fail("eval (a function) is required") end
   local lo, hi = o.lo, o.hi
@@ -81,7 +83,7 @@ function B.locate(o)
     evals = evals + #need
     if not rlo then rlo = rows[1]; rhi = rhi or rows[2] else rhi = rows[1] end
   end
-  local jump0 = B.distance(rlo, rhi, keys)
+  local jump0, width0 = B.distance(rlo, rhi, keys), hi - lo
   local history, rounds = {}, 0
   log(("bracket [%.7f, %.7f] jump %.4g"):format(lo, hi, jump0))
   while hi - lo > tol do
@@ -108,7 +110,8 @@ function B.locate(o)
   local jump, key = B.distance(rlo, rhi, keys)
   return {
     lo = lo, hi = hi, p_c = 0.5 * (lo + hi), width = hi - lo, below = rlo, above = rhi,
-    jump = jump, key = key, jump0 = jump0, discontinuous = jump >= 0.5 * jump0,
+    jump = jump, key = key, jump0 = jump0, width0 = width0,
+    discontinuous = jump0 > 0 and jump / jump0 > math.sqrt((hi - lo) / width0),
     rounds = rounds, evals = evals, history = history, tol = tol,
   }
 end

@@ -82,7 +82,7 @@ function P.run(name, rule, a, setup)
   local fields = {
     status = reason, model = name, p = a.p, dt = a.dt, t = s.t, steps = s.steps,
     wall_s = require("activeshell.core").now() - wall0, A = o.A, AR = o.AR, f_lat = o.f_lat, f_long = o.f_long,
-    asym = o.asym, V = o.V, integrator = s.integrator, force_evals = s.force_evals,
+    asym = o.asym, V = o.V, integrator = s.integrator, force_evals = s.force_evals, hash = s:hash(),
   }
   output.result(fields)
   if reason == "diverged" then

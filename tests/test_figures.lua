@@ -1,0 +1,77 @@
+-- The helpers of the paper's reproduction: activeshell.bisect on known
+-- functions, activeshell.plot (shape pictures, frames, series) with gnuplot.
+-- The reproduction itself is checked by `make figures-quick`.
+package.path = "tests/?.lua;" .. package.path
+local T = require "tap"
+local shell = require "activeshell"
+local B, plot = shell.bisect, shell.plot
+
+-- a step at 0.3217 on a slope: located to 1e-5 with two points per round
+local calls = 0
+local function eval(ps)
+  local rows = {}
+  for i, p in ipairs(ps) do
+    calls = calls + 1
+    rows[i] = { A = 100 + 10 * p + (p > 0.3217 and 50 or 0), AR = 1 + 0.1 * p }
+  end
+  return rows
+end
+local r = B.locate { eval = eval, lo = 0.2, hi = 0.5 }
+T.ok(r.lo <= 0.3217 and r.hi >= 0.3217 and r.width <= 1e-5, "bisect brackets the step to 1e-5")
+T.ok(r.discontinuous and r.key == "A", "the step is a discontinuity in A")
+T.ok(r.rounds == math.ceil(math.log(0.3 / 1e-5, 3)), ("bisect: %d rounds of 2 points (3x narrower each)"):format(r.rounds))
+T.ok(calls == 2 + 2 * r.rounds, "endpoints plus two points per round")
+local smooth = B.locate { eval = function(ps)
+  local rows = {}
+  for i, p in ipairs(ps) do rows[i] = { A = math.exp(20 * p) } end
+  return rows
+end, lo = 0, hi = 0.1, tol = 1e-5 }
+T.ok(not smooth.discontinuous, "a steep smooth change is not a discontinuity")
+local three = B.locate { eval = eval, lo = 0.2, hi = 0.5, per_round = 3, tol = 1e-4 }
+T.ok(three.lo <= 0.3217 and three.hi >= 0.3217 and three.width <= 1e-4, "three points per round")
+local js = B.jumps({ { p = 0.1, A = 1 }, { p = 0.2, A = 1.1 }, { p = 0.3, A = 5 }, { p = 0.4, A = 5.2 } }, { keys = { "A" } })
+T.ok(js[1].lo == 0.2 and js[1].hi == 0.3, "jumps: the largest step of a scan first")
+T.raises(function() B.locate { eval = eval, lo = 0.5, hi = 0.2 } end, "lo < hi", "bisect refuses lo >= hi")
+
+-- pictures
+local tmp = io.popen("mktemp -d"):read("l")
+if plot.available() then
+  local s = shell.globe { dt = 1e-2 }
+  s.pressure = 0.1
+  local rec = plot.recorder(s, { period = 1 })
+  s:run { tmax = 20, steady = false }
+  local files = s:snapshot(tmp .. "/shape.png", { svg = true, marks = true })
+  local f = io.open(tmp .. "/shape.png", "rb")
+  local head = f and f:read(8)
+  if f then f:close() end
+  T.ok(head == "\137PNG\r\n\26\n" and #files == 2, "s:snapshot writes a PNG and an SVG")
+  T.ok(rec.n >= 20 and #rec.columns.A == rec.n, "plot.recorder keeps the series")
+  local pf = s:plot { y = { "A" }, out = tmp .. "/area.png" }
+  T.ok(io.open(pf[1]) ~= nil, "s:plot draws the last recorder")
+  local w = plot.frame_writer(tmp .. "/m.frames", s)
+  w:add(plot.capture(s))
+  s.K[5] = 0.05
+  w:add(plot.capture(s))
+  w:close()
+  local frs = plot.read_frames(tmp .. "/m.frames")
+  T.ok(#frs == 2 and frs[2].st:sub(5, 5) == "-" and frs[1].st:sub(5, 5) == "0", "frames keep positions and spring states")
+  T.ok(math.abs(frs[1].x[3] - s.x[1][3]) < 1e-4 * math.abs(s.x[1][3]), "frames keep positions")
+  local m = plot.movie(frs, tmp .. "/movie", { fixed_range = true })
+  T.ok(m.frames == 2 and io.open(tmp .. "/movie/frame_0002.png") ~= nil, "plot.movie draws the frames")
+  T.ok(m.message:find("ffmpeg") ~= nil, "plot.movie says what it did about ffmpeg")
+else
+  T.ok(true, "# skip: gnuplot is not installed")
+end
+os.execute("rm -rf " .. tmp)
+
+-- the regression check of the reproduction (make figures-quick), when a
+-- full make figures has left its reference values
+if io.open("tests/reference/figures.csv") then
+  local prog = ACTIVESHELL_PROGRAM or "./activeshell"
+  local h = io.popen(("%q -q scripts/figures/quick.lua 2>&1"):format(prog))
+  local out = h:read("a")
+  local ok = h:close()
+  if not ok then print("# " .. out:gsub("\n", "\n# ")) end
+  T.ok(ok, "make figures-quick: " .. (out:match("figures%-quick: ([^\n]*)") or "no summary"))
+end
+T.done()
