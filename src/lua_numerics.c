@@ -91,22 +91,9 @@ static int l_relax(lua_State *L)
     if (s->in_step) return luaL_error(L, "relax: the shell is running");
     as_run_stats st;
     as_fire(s, ftol, (long)it, &st);
-    lua_pushstring(L, as_stop_name(st.reason));
-    lua_createtable(L, 0, 6);
-    lua_pushinteger(L, st.steps);
-    lua_setfield(L, -2, "steps");
-    lua_pushinteger(L, st.force_evals);
-    lua_setfield(L, -2, "force_evals");
-    lua_pushnumber(L, st.wall_s);
-    lua_setfield(L, -2, "wall_s");
+    as_lua_push_run_result(L, s, &st);
     lua_pushnumber(L, as_max_force(s));
     lua_setfield(L, -2, "fmax");
-    lua_pushstring(L, as_stop_name(st.reason));
-    lua_setfield(L, -2, "reason");
-    if (st.reason == AS_STOP_DIVERGED) {
-        lua_pushstring(L, s->err);
-        lua_setfield(L, -2, "message");
-    }
     return 2;
 }
 

@@ -622,25 +622,28 @@ static int do_run(lua_State *L, lshell *ls, const as_run_def *def)
         }
         return luaL_error(L, "%s", ls->s->err);
     }
-    lua_pushstring(L, as_stop_name(st.reason));
+    return as_lua_push_run_result(L, ls->s, &st);
+}
+
+int as_lua_push_run_result(lua_State *L, as_shell *s, const as_run_stats *st)
+{
+    lua_pushstring(L, as_stop_name(st->reason));
     lua_createtable(L, 0, 9);
     luaL_setmetatable(L, STATS_MT);
-    lua_pushnumber(L, ls->s->t);
-    lua_setfield(L, -2, "t");
-    lua_pushnumber(L, as_area(ls->s));
-    lua_setfield(L, -2, "A");
-    lua_pushnumber(L, as_aspect(ls->s));
-    lua_setfield(L, -2, "AR");
-    lua_pushinteger(L, st.steps);
+    const struct { const char *k; double v; } nums[] = {
+        {"t", s->t}, {"A", as_area(s)}, {"AR", as_aspect(s)}, {"wall_s", st->wall_s}};
+    for (size_t i = 0; i < sizeof nums / sizeof *nums; i++) {
+        lua_pushnumber(L, nums[i].v);
+        lua_setfield(L, -2, nums[i].k);
+    }
+    lua_pushinteger(L, st->steps);
     lua_setfield(L, -2, "steps");
-    lua_pushinteger(L, st.force_evals);
+    lua_pushinteger(L, st->force_evals);
     lua_setfield(L, -2, "force_evals");
-    lua_pushnumber(L, st.wall_s);
-    lua_setfield(L, -2, "wall_s");
-    lua_pushstring(L, as_stop_name(st.reason));
+    lua_pushstring(L, as_stop_name(st->reason));
     lua_setfield(L, -2, "reason");
-    if (st.reason == AS_STOP_DIVERGED) {
-        lua_pushstring(L, ls->s->err);
+    if (st->reason == AS_STOP_DIVERGED) {
+        lua_pushstring(L, s->err);
         lua_setfield(L, -2, "message");
     }
     return 2;
@@ -1054,35 +1057,21 @@ static int l_stats_tostring(lua_State *L)
 
 int luaopen_activeshell_core(lua_State *L)
 {
+    static const luaL_Reg stats_meta[] = {{"__tostring", l_stats_tostring}, {NULL, NULL}};
+    static const luaL_Reg shell_meta[] = {{"__index", l_index}, {"__newindex", l_newindex}, {"__gc", l_gc},
+                                          {"__close", l_gc}, {"__tostring", l_tostring}, {NULL, NULL}};
+    static const luaL_Reg view_meta[] = {{"__index", l_view_index}, {"__newindex", l_view_newindex},
+                                         {"__len", l_view_len}, {"__tostring", l_view_tostring}, {NULL, NULL}};
     luaL_newmetatable(L, STATS_MT);
-    lua_pushcfunction(L, l_stats_tostring);
-    lua_setfield(L, -2, "__tostring");
+    luaL_setfuncs(L, stats_meta, 0);
     lua_pop(L, 1);
-
     luaL_newmetatable(L, SHELL_MT);
-    lua_pushcfunction(L, l_index);
-    lua_setfield(L, -2, "__index");
-    lua_pushcfunction(L, l_newindex);
-    lua_setfield(L, -2, "__newindex");
-    lua_pushcfunction(L, l_gc);
-    lua_setfield(L, -2, "__gc");
-    lua_pushcfunction(L, l_gc);
-    lua_setfield(L, -2, "__close");
-    lua_pushcfunction(L, l_tostring);
-    lua_setfield(L, -2, "__tostring");
+    luaL_setfuncs(L, shell_meta, 0);
     luaL_newlib(L, methods);
     lua_setfield(L, -2, "methods");
     lua_pop(L, 1);
-
     luaL_newmetatable(L, VIEW_MT);
-    lua_pushcfunction(L, l_view_index);
-    lua_setfield(L, -2, "__index");
-    lua_pushcfunction(L, l_view_newindex);
-    lua_setfield(L, -2, "__newindex");
-    lua_pushcfunction(L, l_view_len);
-    lua_setfield(L, -2, "__len");
-    lua_pushcfunction(L, l_view_tostring);
-    lua_setfield(L, -2, "__tostring");
+    luaL_setfuncs(L, view_meta, 0);
     lua_pop(L, 1);
 
     luaL_newlib(L, module_fns);

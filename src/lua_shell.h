@@ -24,6 +24,11 @@ int as_lua_push_shell(lua_State *L, struct as_shell *s);
 double as_lua_opt_number(lua_State *L, int t, const char *k, double def);
 void as_lua_check_options(lua_State *L, int t, const char *const *known, const char *fname);
 
+/* Pushes what a run returns to Lua: the reason and a stats table (steps,
+ * force_evals, wall_s, t, A, AR, reason, message); returns 2. */
+struct as_run_stats;
+int as_lua_push_run_result(lua_State *L, struct as_shell *s, const struct as_run_stats *st);
+
 /* Registers the functions of the binding's other files: module table at
  * index mod, shell methods table at index methods (lua_extras.c). */
 void as_lua_register_extras(lua_State *L, int mod, int methods);

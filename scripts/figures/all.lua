@@ -166,73 +166,80 @@ end
 local function kept(r) return r and not r.failed end
 
 stage("critical pressures", function()
+  local function opts(model, extra) return { tol = a.tol, keys = cfg.keys[model], extra = extra } end
+  -- 1. dt = 1e-2: every seed of every model bisected, all in lockstep
+  local tasks, owners = {}, {}
   for _, model in ipairs(MODELS) do
-    local o = { tol = a.tol, keys = cfg.keys[model] }
-    local seeds = C.seeds(sweep_rows(model, 1e-2), { keys = o.keys, min = cfg.min_jump[model] })
-    local list = {}
-    for _, seed in ipairs(seeds) do
+    R.pc[model] = {}
+    for _, seed in ipairs(C.seeds(sweep_rows(model, 1e-2), { keys = cfg.keys[model], min = cfg.min_jump[model] })) do
       L.log(("%s: transition between p = %g and %g (jump %.3g in %s)"):format(model, seed.lo, seed.hi, seed.d, seed.key))
-      local tr = { by_dt = {}, chord = {}, variants = {}, first_dt = 1e-2 }
-      tr.by_dt[1e-2] = C.locate(model, "exact", 1e-2, seed, o)
-      if tr.by_dt[1e-2].discontinuous then
-        list[#list + 1] = tr
-      else
-        L.log("  a steep but continuous change, not a discontinuity: dropped")
+      tasks[#tasks + 1] = function() return C.locate(model, "exact", 1e-2, seed, opts(model)) end
+      owners[#owners + 1] = model
+    end
+  end
+  for i, r in ipairs(L.batch(tasks)) do
+    if r.discontinuous then
+      table.insert(R.pc[owners[i]], { by_dt = { [1e-2] = r }, chord = {}, first_dt = 1e-2 })
+    else
+      L.log(("  %s near p = %.5f: a steep but continuous change, not a discontinuity (dropped)"):format(owners[i], r.p_c))
+    end
+  end
+  for _, model in ipairs(MODELS) do
+    table.sort(R.pc[model], function(x, y) return x.by_dt[1e-2].p_c < y.by_dt[1e-2].p_c end)
+    C.assign(R.pc[model], cfg.paper_pc[model])
+  end
+  -- 2. followed to dt = 1e-3; the chord angle at dt = 1e-2; model 1's
+  -- variants (steady-state criterion, rule timing, integrator, time limit)
+  local tr1
+  for _, t in ipairs(R.pc.model1) do if t.label == "p_c" then tr1 = t end end
+  local variants = {
+    { name = "strict steady state (vtol = 1e-8, settle = 50)", extra = { vtol = 1e-8, settle = 50.0 } },
+    { name = "rule checked every 10 steps", extra = { rule_every = 10 } },
+    { name = "velocity Verlet integrator", extra = { integrator = "verlet" } },
+    { name = "run to t = 3500 (no steady-state stop)", extra = { tmax = 3500.0, vtol = 1e-300 } },
+  }
+  tasks = {}
+  local put = {}
+  for _, model in ipairs(MODELS) do
+    for _, tr in ipairs(R.pc[model]) do
+      tasks[#tasks + 1] = function() return C.follow(tr.by_dt[1e-2], model, "exact", 1e-3, opts(model)) end
+      put[#put + 1] = function(r) tr.by_dt[1e-3] = r end
+      if tr.label ~= "extra" then
+        tasks[#tasks + 1] = function() return C.follow(tr.by_dt[1e-2], model, "chord", 1e-2, opts(model)) end
+        put[#put + 1] = function(r) tr.chord[1e-2] = r end
       end
     end
-    C.assign(list, cfg.paper_pc[model])
-    -- dt = 1e-3: every transition; dt = 1e-4: see a.dt4
-    for _, tr in ipairs(list) do
-      tr.by_dt[1e-3] = C.follow(tr.by_dt[1e-2], model, "exact", 1e-3, o)
-    end
-    R.pc[model] = list
   end
-  -- dt = 1e-4, in one parallel batch per round: follow where asked
+  if tr1 then
+    for _, v in ipairs(variants) do
+      tasks[#tasks + 1] = function() return C.follow(tr1.by_dt[1e-2], "model1", "exact", 1e-2, opts("model1", v.extra)) end
+      put[#put + 1] = function(r) v.result = r; R.variants[#R.variants + 1] = v end
+    end
+  end
+  for i, r in ipairs(L.batch(tasks)) do put[i](r) end
+  -- 3. dt = 1e-4 where asked (a.dt4); the chord angle at dt = 1e-3
+  tasks, put = {}, {}
   for _, model in ipairs(MODELS) do
     for _, tr in ipairs(R.pc[model]) do
       local r2, r3 = tr.by_dt[1e-2], tr.by_dt[1e-3]
       local converged = kept(r3) and math.abs(r3.p_c - r2.p_c) <= a.tol
       tr.converged_1e3 = converged
-      local want = a.dt4 == "all" and tr.label ~= "extra" or
-        (a.dt4 == "auto" and tr.label ~= "extra" and (model == "model1" or not converged))
-      if want and kept(r3) then
-        tr.by_dt[1e-4] = C.follow(r3, model, "exact", 1e-4, o)
+      local want = tr.label ~= "extra" and kept(r3) and
+        (a.dt4 == "all" or (a.dt4 == "auto" and (model == "model1" or not converged)))
+      if want then
+        tasks[#tasks + 1] = function() return C.follow(r3, model, "exact", 1e-4, opts(model)) end
+        put[#put + 1] = function(r) tr.by_dt[1e-4] = r end
       else
-        tr.by_dt[1e-4] = { skipped = true, how = converged and "not run: converged at dt = 1e-2 and 1e-3" or
+        tr.by_dt[1e-4] = { skipped = true, how = (converged and tr.label ~= "extra") and "not run: converged at dt = 1e-2 and 1e-3" or
           (a.dt4 == "none" and "not run (dt4=none)" or "not run") }
       end
-    end
-  end
-  -- the turn angle as a chord, sqrt(2(1 - cos theta)): dt = 1e-2 and 1e-3
-  for _, model in ipairs(MODELS) do
-    local o = { tol = a.tol, keys = cfg.keys[model] }
-    for _, tr in ipairs(R.pc[model]) do
-      if tr.label ~= "extra" then
-        tr.chord[1e-2] = C.follow(tr.by_dt[1e-2], model, "chord", 1e-2, o)
-        if model ~= "model3" and kept(tr.chord[1e-2]) then
-          tr.chord[1e-3] = C.follow(tr.chord[1e-2], model, "chord", 1e-3, o)
-        end
+      if model ~= "model3" and kept(tr.chord[1e-2]) then
+        tasks[#tasks + 1] = function() return C.follow(tr.chord[1e-2], model, "chord", 1e-3, opts(model)) end
+        put[#put + 1] = function(r) tr.chord[1e-3] = r end
       end
     end
   end
-  -- model 1: does the steady-state criterion, the rule's timing or the
-  -- integrator move p_c? (dt = 1e-2)
-  local tr
-  for _, t in ipairs(R.pc.model1) do if t.label == "p_c" then tr = t end end
-  if tr then
-    local o = { tol = a.tol, keys = cfg.keys.model1 }
-    local variants = {
-      { name = "strict steady state (vtol = 1e-8, settle = 50)", extra = { vtol = 1e-8, settle = 50.0 } },
-      { name = "rule checked every 10 steps", extra = { rule_every = 10 } },
-      { name = "velocity Verlet integrator", extra = { integrator = "verlet" } },
-      { name = "time limit 3000 instead of the steady state", extra = { tmax = 3500.0, vtol = 1e-300 } },
-    }
-    for _, v in ipairs(variants) do
-      o.extra = v.extra
-      v.result = C.follow(tr.by_dt[1e-2], "model1", "exact", 1e-2, o)
-      R.variants[#R.variants + 1] = v
-    end
-  end
+  for i, r in ipairs(L.batch(tasks)) do put[i](r) end
 end)
 
 -- --------------------------------------------- runs with time series
@@ -287,6 +294,12 @@ stage("time series and movie frames", function()
       list[i].frames = ("%s/series/%s.frames"):format(L.work, sr.name)
       list[i].frame_every = math.max(0.5, math.floor(dur / 100 + 0.5))
     end
+  end
+  -- in the same batch: the steady states the figures show beside the series
+  local nser = #list
+  for _, p in ipairs { P.m2_lo, P.m2_hi } do list[#list + 1] = { model = "model2", dt = cfg.fig_dt.model2, p = p } end
+  for _, p in ipairs { P.m3_1lo, P.m3_1hi, 0.13, 0.14, P.m3_2lo, P.m3_2hi, P.m3_3lo, P.m3_3hi } do
+    list[#list + 1] = { model = "model3", dt = cfg.fig_dt.model3, p = p }
   end
   local rows = L.run(list)
   for i, sr in ipairs(SERIES) do

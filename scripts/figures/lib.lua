@@ -122,7 +122,7 @@ end
 -- order; runs not done before (in this process or, with L.resume, in
 -- L.work/runs) run in parallel on all cores. row.final is the prefix of
 -- the run's spectra and shape files.
-function L.run(list)
+local function run_now(list)
   L.mkdir(L.work .. "/runs")
   local rows, todo = {}, {}
   for i, args in ipairs(list) do
@@ -140,6 +140,20 @@ function L.run(list)
     end
     if row then rows[i] = row else todo[#todo + 1] = i end
     list[i].key = key
+  end
+  -- the same run asked twice is run once; the longest (smallest dt) first
+  local dups
+  do
+    local seen, uniq, dup = {}, {}, {}
+    for _, i in ipairs(todo) do
+      local k = list[i].key
+      if seen[k] then dup[#dup + 1] = { i, seen[k] } else seen[k] = i; uniq[#uniq + 1] = i end
+    end
+    table.sort(uniq, function(x, y)
+      if list[x].dt ~= list[y].dt then return list[x].dt < list[y].dt end
+      return x < y
+    end)
+    todo, dups = uniq, dup
   end
   if #todo > 0 then
     local points = {}
@@ -170,6 +184,7 @@ function L.run(list)
       L.runs[#L.runs + 1] = r
     end
   end
+  for _, d in ipairs(dups) do rows[d[1]] = rows[d[2]] end
   for i, r in ipairs(rows) do
     r.final, r.key = list[i].final, list[i].key
     r.series, r.frames = list[i].series, list[i].frames
@@ -177,6 +192,52 @@ function L.run(list)
     for k, v in pairs(list[i]) do if r[k] == nil and not OUTPUT_ARGS[k] then r[k] = v end end
   end
   return rows
+end
+
+-- L.run inside L.batch hands its runs to the batch instead (see below).
+local batch_cos = setmetatable({}, { __mode = "k" })
+function L.run(list)
+  local co = coroutine.running()
+  if co and batch_cos[co] then return coroutine.yield(list) end
+  return run_now(list)
+end
+
+-- L.batch(fns) -> results: runs the functions (bisections, follows, ...)
+-- in lockstep as coroutines; the runs each asks for at one step are run
+-- together in one parallel batch, so that independent searches share the
+-- cores.
+function L.batch(fns)
+  local cos, results, reqs = {}, {}, {}
+  local function step(i, ...)
+    local ok, v = coroutine.resume(cos[i], ...)
+    if not ok then error(v, 0) end
+    if coroutine.status(cos[i]) == "dead" then results[i], reqs[i] = v, nil else reqs[i] = v end
+  end
+  for i, fn in ipairs(fns) do
+    cos[i] = coroutine.create(fn)
+    batch_cos[cos[i]] = true
+  end
+  for i = 1, #cos do step(i) end
+  while next(reqs) do
+    local all, owner = {}, {}
+    for i = 1, #cos do
+      if reqs[i] then for _, a in ipairs(reqs[i]) do all[#all + 1] = a; owner[#owner + 1] = i end end
+    end
+    local rows = run_now(all)
+    local per = {}
+    for j, r in ipairs(rows) do
+      local i = owner[j]
+      per[i] = per[i] or {}
+      per[i][#per[i] + 1] = r
+    end
+    for i = 1, #cos do
+      if reqs[i] then
+        reqs[i] = nil
+        step(i, per[i] or {})
+      end
+    end
+  end
+  return results
 end
 
 -- Steady states of one model at the pressures ps (extra: more arguments).
