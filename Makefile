@@ -20,7 +20,7 @@ C_TESTS  := $(patsubst tests/%.c,$(BUILD)/%,$(wildcard tests/test_*.c))
 CORE_OBJ := $(CORE_SRC:src/%.c=$(BUILD)/%.o)
 APP_OBJ  := $(APP_SRC:src/%.c=$(BUILD)/%.o)
 
-.PHONY: all deps run test clean bench
+.PHONY: all deps run test clean bench answer
 all: deps activeshell
 
 # System packages: installed with apt-get when missing and we are root,
@@ -73,6 +73,11 @@ figures: all
 	@t0=$$(date +%s); ./activeshell -q scripts/figures/all.lua && echo "make figures: $$(( $$(date +%s) - t0 )) s"
 figures-quick: all
 	./activeshell -q scripts/figures/quick.lua
+
+# Time to an answer (issue 6): whole curves and located transitions.
+answer: all
+	./activeshell scripts/time_to_answer.lua model=model1 p_lo=0.05 p_hi=0.09 step=0.001 exact_angle=true
+	./activeshell scripts/time_to_answer.lua model=model3 p_lo=0.02 p_hi=0.4 step=0.01 exact_angle=true
 
 clean:
 	rm -rf $(BUILD) activeshell

@@ -19,6 +19,7 @@ P.arg_spec = {
   settle = { 5.0, "steady state: no spring switched for this long" },
   integrator = { "exp", "exp (paper), verlet, euler, gjf, rk4, bs32, dopri5" },
   prep = { "", "file caching the prepared state: computed once, then loaded" },
+  exact_angle = { false, "curvature from the exact turning angle instead of sqrt(2(1 - cos))" },
 }
 
 -- Prepares the swollen state: ground state, pressure p0, run to t_on. With
@@ -68,6 +69,7 @@ function P.run(name, rule, a, setup)
   local s, reason, st = P.prepare(a)
   if reason == "tmax" then -- prepared: switch the rule on, step the pressure
     s.pressure = a.p
+    s.exact_angle = a.exact_angle or false
     rule:install(s)
     if setup then setup(s) end
     if rec then
@@ -83,6 +85,7 @@ function P.run(name, rule, a, setup)
     status = reason, model = name, p = a.p, dt = a.dt, t = s.t, steps = s.steps,
     wall_s = require("activeshell.core").now() - wall0, A = o.A, AR = o.AR, f_lat = o.f_lat, f_long = o.f_long,
     asym = o.asym, V = o.V, integrator = s.integrator, force_evals = s.force_evals, hash = s:hash(),
+    angle = s.exact_angle and "exact" or "paper",
   }
   output.result(fields)
   if reason == "diverged" then

@@ -397,8 +397,9 @@ end
 
 -- P.movie(frames, dir, o) -> {frames = n, gif = path|nil, mp4 = path|nil,
 -- message = text}: draws every frame as dir/frame_NNNN.png in one gnuplot
--- process; joins them into dir.mp4 with ffmpeg when it is installed, and
--- (o.gif ~= false) into an animated GIF with gnuplot's gif terminal.
+-- process; joins them into OUT.mp4 with ffmpeg when it is installed, and
+-- (o.gif ~= false) into an animated OUT.gif with gnuplot's gif terminal;
+-- OUT is o.out, by default dir. o.fixed_range: one scale for all frames.
 function P.movie(frames, dir, o)
   o = o or {}
   os.execute("mkdir -p " .. ("%q"):format(dir))
@@ -425,7 +426,7 @@ function P.movie(frames, dir, o)
   local res = { frames = #frames, dir = dir }
   if o.gif ~= false then
     local delay = o.delay or 8
-    local gpath = dir .. ".gif"
+    local gpath = (o.out or dir) .. ".gif"
     local g = { ("set terminal gif animate delay %d loop 0 optimize size %d,%d enhanced font %s"):format(delay,
       math.floor(w * 0.75), math.floor(h * 0.75), P.quote(P.font:gsub(",%d+$", ",10"))),
       "set output " .. P.quote(gpath) }
@@ -437,7 +438,7 @@ function P.movie(frames, dir, o)
   for _, d in ipairs(datas) do os.remove(d) end
   local has_ffmpeg = os.execute("command -v ffmpeg >/dev/null 2>&1")
   if has_ffmpeg then
-    local mp4 = dir .. ".mp4"
+    local mp4 = (o.out or dir) .. ".mp4"
     local ok = os.execute(("ffmpeg -loglevel error -y -framerate %d -i %q/frame_%%04d.png -pix_fmt yuv420p -vf 'scale=trunc(iw/2)*2:trunc(ih/2)*2' %q"):format(
       o.fps or 12, dir, mp4))
     if ok then res.mp4 = mp4 end

@@ -7,6 +7,7 @@
 --     script = "scripts/model1.lua", args = { dt = 1e-2 },
 --     grid = { p = shell.sweep.range(0.05, 0.09, 0.01) },   -- or points = {{p=..}, ...}
 --     workers = 2, out = "sweep.csv",
+--     shared_file = nil,  -- a file the first point writes and the others read
 --   }
 --
 -- Each row is the point's parameters plus the fields of its result line.
@@ -148,9 +149,10 @@ function S.run(o)
   oo.dir = dir
   S.write_jobs(oo, jobs_path)
   local t0 = os.time()
-  -- a shared prepared state (prep=FILE) not made yet: the first point makes
-  -- it alone, the others then load it
-  local prep = o.args and o.args.prep
+  -- a file the points share (a prepared state: o.shared_file, or the model
+  -- scripts' prep=FILE) not made yet: the first point makes it alone, the
+  -- others then load it
+  local prep = o.shared_file or (o.args and o.args.prep)
   local jobs_from = jobs_path
   if prep and prep ~= "" and not io.open(prep) then
     local first = io.open(jobs_path):read("l")

@@ -13,7 +13,7 @@ local C = dofile(here .. "critical.lua")(L)
 local plot, B = shell.plot, shell.bisect
 
 local a = shell.args {
-  dt4 = { "auto", "dt = 1e-4: auto (model 1, and transitions not converged from 1e-2 to 1e-3), all, none" },
+  dt4 = { "all", "dt = 1e-4 for the paper's transitions: all, auto (model 1 and those not converged from 1e-2 to 1e-3), none" },
   movies = { true, "draw the movies M1-M7" },
   resume = { false, "reuse runs kept in build/figures/runs (development; make figures starts afresh)" },
   reference = { true, "write tests/reference/figures.csv (the values make figures-quick checks)" },
@@ -231,7 +231,7 @@ stage("critical pressures", function()
         put[#put + 1] = function(r) tr.by_dt[1e-4] = r end
       else
         tr.by_dt[1e-4] = { skipped = true, how = (converged and tr.label ~= "extra") and "not run: converged at dt = 1e-2 and 1e-3" or
-          (a.dt4 == "none" and "not run (dt4=none)" or "not run") }
+          (a.dt4 == "none" and "not run (dt4=none)" or tr.label == "extra" and "not run (not one of the paper's transitions)" or "not run") }
       end
       if model ~= "model3" and kept(tr.chord[1e-2]) then
         tasks[#tasks + 1] = function() return C.follow(tr.chord[1e-2], model, "chord", 1e-3, opts(model)) end
@@ -317,7 +317,8 @@ local function pcs_of(model, dt, with_extra)
   for _, tr in ipairs(R.pc[model] or {}) do
     local r = tr.by_dt[dt]
     if kept(r) and (with_extra or tr.label ~= "extra") then
-      out[#out + 1] = { p = r.p_c, label = ("%s = %s"):format(tr.label == "extra" and "jump" or tr.label, F.fmtp(r.p_c)) }
+      local name = tr.label == "extra" and "jump" or tr.label:gsub("^p_c(%d)$", "p_{c%1}"):gsub("^p_c$", "p_c")
+      out[#out + 1] = { p = r.p_c, label = ("%s = %s"):format(name, F.fmtp(r.p_c)), short = name }
     end
   end
   return out
@@ -330,7 +331,7 @@ stage("model 1 (Fig. 3-7)", function()
   fig("fig3_model1_time", "Figure 3: model 1, (a) area and (b) aspect ratio against time for p = 0.05 (black) and 0.09 (red); rule on and pressure stepped at t = 500.",
     F.timeseries { out = OUT .. "fig3_model1_time", title = ("Figure 3: model 1 (dt = %g)"):format(dt), t_on = 500,
       runs = { { csv = S["m1_p0.05"].csv, label = "p = 0.05", tag = "p0.05" }, { csv = S["m1_p0.09"].csv, label = "p = 0.09", tag = "p0.09" } } })
-  local pcs = pcs_of("model1", dt)
+  local pcs = pcs_of("model1", dt, true)
   fig("fig4_model1_sweep", ("Figure 4: model 1, steady area (black) and D/2R (red) against p; transition (green) located by bisection at dt = %g; shapes at p = %s and %s (%s)."):format(
       dt, F.fmtp(P.m1_lo), F.fmtp(P.m1_hi), P.m1_why),
     F.sweep { out = OUT .. "fig4_model1_sweep", title = ("Figure 4: model 1, steady state against pressure (dt = %g)"):format(dt),
@@ -360,7 +361,7 @@ stage("model 2 (Fig. S4-S6)", function()
       runs = { { csv = S["m2_p0.05"].csv, label = "p = 0.05", tag = "p0.05" }, { csv = S["m2_p0.09"].csv, label = "p = 0.09", tag = "p0.09" } } })
   local ends = L.steady("model2", dt, { P.m2_lo, P.m2_hi })
   R.m2_pair_rows = ends
-  local pcs = pcs_of("model2", dt)
+  local pcs = pcs_of("model2", dt, true)
   fig("figS5_model2_sweep", ("Figure S5: model 2, steady area and D/2R against p, transition marked; shapes at p = %s and %s (%s)."):format(
       F.fmtp(P.m2_lo), F.fmtp(P.m2_hi), P.m2_why),
     F.sweep { out = OUT .. "figS5_model2_sweep", title = ("Figure S5: model 2, steady state against pressure (dt = %g)"):format(dt),
@@ -378,7 +379,7 @@ stage("model 3 (Fig. 8, 9, S7-S10)", function()
   local pcs = pcs_of("model3", dt, true)
   fig("fig8_model3_sweep", ("Figure 8: model 3 (K< = 0.2, K> = 5), steady area and D/2R against p (dt = %g) with the transitions located by bisection (green), inset 0.1 <= p <= 0.2; shapes at p = 0.02, 0.2, 0.4. Runs that never reach an absorbing state (chattering springs) are shown at their stationary window means."):format(dt),
     F.sweep { out = OUT .. "fig8_model3_sweep", title = ("Figure 8: model 3, steady state against pressure (dt = %g)"):format(dt),
-      rows = sweep_rows("model3", dt), pcs = pcs, inset = { 0.1, 0.2 }, inset_at = { 0.13, 0.42 }, logA = true,
+      rows = sweep_rows("model3", dt), pcs = pcs, inset = { 0.1, 0.2 }, inset_at = { 0.14, 0.47 }, inset_size = { 0.34, 0.38 }, logA = true,
       shapes = { { frame = frame_of(S["m3_p0.02"].row), title = "p = 0.02" }, { frame = frame_of(S["m3_p0.2"].row), title = "p = 0.2" },
         { frame = frame_of(S["m3_p0.4"].row), title = "p = 0.4" } } })
   fig("fig9_model3_time", "Figure 9: model 3, area (black, left axis) and D/2R (red, right axis) against time for p = 0.02, 0.2 and 0.4.",
@@ -461,12 +462,17 @@ stage("movies M1-M7", function()
     M1 = "model 1, p = 0.09", M2 = "model 1, p = 0.05", M3 = "model 1, just below p_c", M4 = "model 1, just above p_c",
     M5 = "model 3, p = 0.02", M6 = "model 3, p = 0.2", M7 = "model 3, p = 0.4" }
   L.mkdir(OUT .. "movies")
+  L.mkdir(L.work .. "/movies")
+  os.execute(("rm -rf %q"):format(OUT .. "movies/M1")) -- frames of older runs
+  for k = 2, 7 do os.execute(("rm -rf %q"):format(OUT .. "movies/M" .. k)) end
   for _, sr in ipairs(SERIES) do
     if sr.movie then
       if a.movies then
         local frames = plot.read_frames(sr.frames)
-        local res = plot.movie(frames, OUT .. "movies/" .. sr.movie, { title = ("%s: %s (p = %s)"):format(sr.movie, captions[sr.movie],
-          F.fmtp(sr.p)), fixed_range = true })
+        -- frames under build/figures/movies (regenerated, not kept), the
+        -- joined movie in figures/movies
+        local res = plot.movie(frames, L.work .. "/movies/" .. sr.movie, { out = OUT .. "movies/" .. sr.movie,
+          title = ("%s: %s (p = %s)"):format(sr.movie, captions[sr.movie], F.fmtp(sr.p)), fixed_range = true })
         L.log("  " .. res.message)
         R.movies[#R.movies + 1] = { name = sr.movie, caption = captions[sr.movie], p = sr.p, res = res }
       else

@@ -114,7 +114,7 @@ function F.sweep(o)
   local function main_plot(xr, small)
     cmds[#cmds + 1] = "set grid"
     cmds[#cmds + 1] = "set ytics nomirror; set y2tics; set xtics nomirror"
-    cmds[#cmds + 1] = o.logA and "set logscale y" or "unset logscale y"
+    cmds[#cmds + 1] = (o.logA and not small) and "set logscale y" or "unset logscale y"
     if xr then cmds[#cmds + 1] = ("set xrange [%g:%g]"):format(xr[1], xr[2]) else cmds[#cmds + 1] = "set autoscale x" end
     if small then
       cmds[#cmds + 1] = "unset xlabel; unset ylabel; unset y2label; unset key; unset title"
@@ -122,23 +122,25 @@ function F.sweep(o)
       cmds[#cmds + 1] = "set xlabel " .. q(F.units.p)
       cmds[#cmds + 1] = "set ylabel " .. q(F.units.A)
       cmds[#cmds + 1] = "set y2label " .. q(F.units.AR) .. " textcolor rgb '#d62728'"
-      cmds[#cmds + 1] = "set key " .. (o.key or "outside top center horizontal") .. " box opaque"
+      cmds[#cmds + 1] = "set key " .. (o.key or "outside top center horizontal maxrows 1") .. " box opaque"
       cmds[#cmds + 1] = "unset title"
     end
-    cmds[#cmds + 1] = "unset arrow"
+    cmds[#cmds + 1] = "unset arrow; unset label"
     for i, pc in ipairs(o.pcs or {}) do
       if not xr or (pc.p >= xr[1] and pc.p <= xr[2]) then
         cmds[#cmds + 1] = ("set arrow %d from %.8g, graph 0 to %.8g, graph 1 nohead dt 2 lw 2 lc rgb '%s' back"):format(
           i, pc.p, pc.p, F.green)
+        if not small then
+          cmds[#cmds + 1] = ("set label %d %s at %.8g, graph %.2f left offset 0.4,0 front textcolor rgb '%s' font %s"):format(
+            i, q(pc.short or pc.label), pc.p, i % 2 == 1 and 0.04 or 0.10, F.green, q(plot.font:gsub(",%d+$", ",10")))
+        end
       end
     end
     local filter = xr and ("($1>=%g && $1<=%g ? $%%d : NaN)"):format(xr[1], xr[2]) or "$%d"
     local c2, c3 = filter:format(2), filter:format(3)
     local pcl = ""
     if not small and o.pcs and #o.pcs > 0 then
-      local labels = {}
-      for _, pc in ipairs(o.pcs) do labels[#labels + 1] = pc.label end
-      pcl = (", NaN with lines dt 2 lw 2 lc rgb '%s' title %s"):format(F.green, q(table.concat(labels, ", ")))
+      pcl = (", NaN with lines dt 2 lw 2 lc rgb '%s' title 'transitions (bisection)'"):format(F.green)
     end
     cmds[#cmds + 1] = ("plot %s using 1:(%s) axes x1y1 with points pt 7 ps %s lc rgb '#000000' title 'A', '' using 1:(%s) axes x1y2 with points pt 5 ps %s lc rgb '#d62728' title 'D/2R'%s"):format(
       q(csv), c2, small and "0.8" or "1.2", c3, small and "0.8" or "1.1", pcl)
@@ -148,7 +150,8 @@ function F.sweep(o)
   main_plot(o.xrange, false)
   if o.inset then
     cmds[#cmds + 1] = ("set origin %g,%g; set size %g,%g"):format(o.inset_at and o.inset_at[1] or 0.38,
-      (1 - top) + top * (o.inset_at and o.inset_at[2] or 0.35), 0.36, top * 0.45)
+      (1 - top) + top * (o.inset_at and o.inset_at[2] or 0.35), o.inset_size and o.inset_size[1] or 0.36,
+      top * (o.inset_size and o.inset_size[2] or 0.45))
     cmds[#cmds + 1] = "set lmargin 8; set rmargin 8"
     cmds[#cmds + 1] = "set object 1 rectangle from graph 0,0 to graph 1,1 behind fc rgb 'white' fs solid 1.0 border lc rgb '#888888'"
     main_plot(o.inset, true)

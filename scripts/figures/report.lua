@@ -389,9 +389,17 @@ return function(R, o)
     w(("just above chi_c, and p_c is where it reaches chi_c. At p = %s (just below p_c, dt = 1e-2) it is %.6f with the exact angle"):format(
       fmtp(r.lo), r.below.chi_lat_min_exact or 0))
     w(("but %.6f with the chord: with the chord those rings would already be softened, which lowers p_c."):format(r.below.chi_lat_min_chord or 0))
-    w("Because p_c is a property of the steady state, it does not depend on the time step (the dt = 1e-2 bracket is confirmed at")
-    w("1e-3 and 1e-4), nor on the steady-state criterion, the rule being checked only every 10 steps, or the integrator")
-    w("(table above): none of these can explain a shift, the curvature definition does.")
+    local hows = {}
+    for _, dt in ipairs { 1e-3, 1e-4 } do
+      local x = tr1.by_dt[dt]
+      hows[#hows + 1] = ("at dt = %g: %s"):format(dt, kept(x) and (x.how .. " (" .. bracket(x) .. ")") or (x and x.how or "not run"))
+    end
+    local vs = {}
+    for _, v in ipairs(R.variants) do vs[#vs + 1] = ("%s: %s"):format(v.name, v.result.how or "?") end
+    w("Because p_c is a property of the steady state, it should not depend on how the state is reached. Measured: the dt = 1e-2")
+    w(("bracket %s; %s. A shift of the size we see (%.5f, chord, against the paper's 0.0653-0.0654) cannot come from dt, rule timing,"):format(
+      table.concat(hows, "; "), table.concat(vs, "; "), c.p_c))
+    w("the steady-state criterion or the integrator; the curvature definition moves it there.")
     w()
   end
   do
@@ -413,38 +421,52 @@ return function(R, o)
     end
   end
   do
-    local broken = {}
-    for _, r in ipairs(R.asym_rows or {}) do if r.asym > 1e-3 then broken[#broken + 1] = r end end
     local maxu = 0
     for _, r in ipairs(R.asym_rows or {}) do if r.perturbed == 0 then maxu = math.max(maxu, r.asym_max or r.asym) end end
-    w(("**Axial symmetry.** Every run reports the deviation from axial symmetry (largest relative spread of the ring radii about"))
-    w(("the pole axis; `asym` at the end, `asym_max` over the run). Started from the symmetric prepared state no run departs from"))
-    w(("symmetry beyond round-off (largest over all unperturbed sweeps: %.1e). With a random perturbation of 1e-4 (length units)"):format(maxu))
-    w("at t = 500 (perturbed sweeps at dt = 1e-2):")
-    if #broken == 0 then
-      w("no steady state is left asymmetric: the perturbation decays everywhere.")
-    else
-      local by = {}
-      for _, r in ipairs(broken) do
-        by[r.model] = by[r.model] or { lo = r.p, hi = r.p, n = 0, max = 0, ring = r.asym_ring }
-        local b = by[r.model]
-        b.lo, b.hi, b.n = math.min(b.lo, r.p), math.max(b.hi, r.p), b.n + 1
-        if r.asym > b.max then b.max, b.ring = r.asym, r.asym_ring end
-      end
-      for _, m in ipairs { "model1", "model2", "model3" } do
-        local b = by[m]
-        if b then
-          w(("%s loses axial symmetry at %d pressures between p = %s and %s (largest spread %.3g, on ring %d of 14, next to a pole);"):format(
-            m, b.n, fmtp(b.lo), fmtp(b.hi), b.max, b.ring))
-        else
-          w(("%s stays axisymmetric (the perturbation decays);"):format(m))
+    w("**Axial symmetry.** Every run reports the deviation from axial symmetry (largest relative spread of the ring radii about")
+    w("the pole axis; `asym` at the end, `asym_max` over the run, `asym_ring` the ring where it is largest, 1 and 14 being next")
+    w("to the poles). Started from the symmetric prepared state no run departs from symmetry beyond round-off (largest over")
+    w(("all unperturbed sweeps: %.1e). With a random displacement of every vertex by up to 1e-4 (length units) at t = 500"):format(maxu))
+    w("(perturbed sweeps at dt = 1e-2, `asymmetry.csv`):")
+    w()
+    local function where(ring)
+      if ring == 1 or ring == 14 then return "the ring next to a pole" end
+      if ring == 7 or ring == 8 then return "an equatorial ring" end
+      return "ring " .. tostring(ring)
+    end
+    for _, m in ipairs { "model1", "model2", "model3" } do
+      local broken, changed = {}, {}
+      for _, r in ipairs(R.asym_rows or {}) do
+        if r.model == m and r.perturbed == 1 then
+          local sym = at(m, 1e-2, r.p) or (m == "model3" and nil)
+          if r.asym > 1e-3 then broken[#broken + 1] = r end
+          if sym and math.abs(r.A / sym.A - 1) > 0.01 then changed[#changed + 1] = ("p = %s: A %.0f instead of %.0f, D/2R %.3f instead of %.3f (%s)"):format(
+            fmtp(r.p), r.A, sym.A, r.AR, sym.AR, r.status) end
         end
       end
-      w("the symmetry is broken at the poles, where the fans of 28 longitudinal springs that chatter in the symmetric run settle")
-      w("into a static pattern of softened and stiffened springs (see `asymmetry.png`, `asymmetry_shape.png`). This is the loss of")
-      w("cylindrical symmetry in model 3 that the published version of the paper reports; the symmetric values in the table above")
-      w("are those of the arXiv version's runs.")
+      if #broken == 0 then
+        w(("- %s: the perturbation decays at every pressure; the steady states stay axisymmetric."):format(m))
+      else
+        local lo, hi, worst = math.huge, -math.huge, broken[1]
+        for _, r in ipairs(broken) do
+          lo, hi = math.min(lo, r.p), math.max(hi, r.p)
+          if r.asym > worst.asym then worst = r end
+        end
+        local ps = {}
+        for _, r in ipairs(broken) do ps[#ps + 1] = fmtp(r.p) end
+        w(("- %s: axial symmetry is lost at %d of the pressures (p = %s); largest spread %.3g at p = %s, on %s."):format(m, #broken,
+          table.concat(ps, ", "), worst.asym, fmtp(worst.p), where(worst.asym_ring)))
+      end
+      if #changed > 0 then
+        w(("  The perturbation changes the steady state itself at %d pressure%s: %s."):format(#changed, #changed == 1 and "" or "s",
+          table.concat(changed, "; ")))
+      end
     end
+    w()
+    w("So the symmetric results (those the paper's figures show) are not all stable: the reversible rules (models 2 and 3)")
+    w("have asymmetric states, reached from an asymmetric start (presumably because the springs of a ring then switch one at a time instead of")
+    w("all together). The published version of the paper reports that model 3 can lose cylindrical symmetry; here this is")
+    w("measured, not assumed: see `asymmetry.png` and, for the most asymmetric model 3 state, `asymmetry_shape.png`.")
     w()
   end
   if r05 then
@@ -472,7 +494,7 @@ return function(R, o)
     local links = {}
     if res.mp4 then links[#links + 1] = ("[MP4](movies/%s.mp4)"):format(m.name) end
     if res.gif then links[#links + 1] = ("[GIF](movies/%s.gif)"):format(m.name) end
-    if res.frames then links[#links + 1] = ("%d frames in `movies/%s/`"):format(res.frames, m.name) end
+    if res.frames then links[#links + 1] = ("%d frames (PNG) in `build/figures/movies/%s/`"):format(res.frames, m.name) end
     w(("- **%s** (%s, p = %s): %s. %s"):format(m.name, m.caption, fmtp(m.p), table.concat(links, ", "), res.message or ""))
   end
   w()
