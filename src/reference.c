@@ -133,9 +133,9 @@ static inline double tangent(const double *x, int a, int b, double *t)
 
 static inline double turn(const double *t0, const double *t1, int exact)
 {
-    if (exact) {
-        double c = t0[0] * t1[0] + t0[1] * t1[1] + t0[2] * t1[2];
-        return acos(c > 1 ? 1 : c < -1 ? -1 : c);
+    if (exact) { /* atan2(|t0 x t1|, t0 . t1): accurate at every angle */
+        double cx = t0[1] * t1[2] - t0[2] * t1[1], cy = t0[2] * t1[0] - t0[0] * t1[2], cz = t0[0] * t1[1] - t0[1] * t1[0];
+        return atan2(sqrt(cx * cx + cy * cy + cz * cz), t0[0] * t1[0] + t0[1] * t1[1] + t0[2] * t1[2]);
     }
     double d0 = t1[0] - t0[0], d1 = t1[1] - t0[1], d2 = t1[2] - t0[2];
     return sqrt(d0 * d0 + d1 * d1 + d2 * d2);
