@@ -16,6 +16,7 @@
 #include <stdint.h>
 
 #define AS_VERSION "0.1.0"
+#define AS_MAX_VERTICES 2000000 /* largest network as_globe builds */
 
 enum as_status {
     AS_OK = 0,

@@ -18,6 +18,33 @@
 #endif
 
 static lua_State *globalL;
+
+/* The Lua state's allocator counts its bytes, so that --max-memory can cap
+ * what a script may allocate (an allocation past the cap fails, and Lua
+ * raises "not enough memory" where it happened). */
+static size_t lua_bytes, lua_byte_cap;
+
+static void *counting_alloc(void *ud, void *ptr, size_t osize, size_t nsize)
+{
+    (void)ud;
+    size_t old = ptr ? osize : 0;
+    if (nsize == 0) {
+        free(ptr);
+        lua_bytes -= old;
+        return NULL;
+    }
+    if (lua_byte_cap && nsize > old && lua_bytes + (nsize - old) > lua_byte_cap) return NULL;
+    void *p = realloc(ptr, nsize);
+    if (p) lua_bytes = lua_bytes - old + nsize;
+    return p;
+}
+
+static int l_memory(lua_State *L)
+{
+    lua_pushinteger(L, (lua_Integer)lua_bytes);
+    lua_pushinteger(L, (lua_Integer)lua_byte_cap);
+    return 2;
+}
 volatile sig_atomic_t as_last_signal = 0;
 
 static void lstop(lua_State *L, lua_Debug *ar)
@@ -70,6 +97,7 @@ static void usage(FILE *f)
             "                      shell.args{...}; `FILE.lua --help` lists its parameters\n"
             "  -e CODE             run a chunk of Lua (before FILE, if both)\n"
             "  -i                  interactive REPL (after FILE and -e, if given)\n"
+            "  -m, --max-memory MB cap the memory of the Lua state (scripts, callbacks)\n"
             "  -q, --quiet         no progress output\n"
             "  -v, --verbose       more output\n"
             "  --help, --version\n"
@@ -115,6 +143,12 @@ static int docall(lua_State *L, int nargs)
     lua_insert(L, base);
     int rc = lua_pcall(L, nargs, 0, base);
     lua_remove(L, base);
+    if (rc == LUA_ERRMEM && lua_byte_cap) {
+        fprintf(stderr, "activeshell: the Lua state reached its memory cap of %.0f MB (--max-memory)\n",
+                lua_byte_cap / 1048576.0);
+        lua_pop(L, 1);
+        return 1;
+    }
     if (rc != LUA_OK) {
         fprintf(stderr, "activeshell: %s\n", lua_tostring(L, -1));
         lua_pop(L, 1);
@@ -148,6 +182,14 @@ int main(int argc, char **argv)
                 return 2;
             }
             code = argv[i];
+        } else if (!strcmp(a, "-m") || !strcmp(a, "--max-memory")) {
+            char *end = NULL;
+            double mb = i + 1 < argc ? strtod(argv[++i], &end) : -1;
+            if (!end || *end || !(mb > 0) || mb > 1e7) {
+                fprintf(stderr, "activeshell: %s needs a size in MB greater than 0\n", a);
+                return 2;
+            }
+            lua_byte_cap = (size_t)(mb * 1048576.0);
         } else if (!strcmp(a, "-i")) interactive = 1;
         else if (!strcmp(a, "-q") || !strcmp(a, "--quiet")) verbosity = 0;
         else if (!strcmp(a, "-v") || !strcmp(a, "--verbose")) verbosity = 2;
@@ -165,12 +207,14 @@ int main(int argc, char **argv)
         else file = "-";
     }
 
-    lua_State *L = luaL_newstate();
+    lua_State *L = lua_newstate(counting_alloc, NULL);
     if (!L) {
         fprintf(stderr, "activeshell: cannot create Lua state (out of memory)\n");
         return 1;
     }
     luaL_openlibs(L);
+    lua_pushcfunction(L, l_memory); /* ACTIVESHELL_MEMORY() -> bytes in use, cap (0: none) */
+    lua_setglobal(L, "ACTIVESHELL_MEMORY");
     set_paths(L, argv[0]);
     lua_pushinteger(L, verbosity);
     lua_setglobal(L, "ACTIVESHELL_VERBOSITY");

@@ -66,6 +66,12 @@ static int validate(const as_globe_def *d, char *err, size_t errlen)
         snprintf(err, errlen, "globe: nphi must be even and between 4 and 4000 (got %d)", d->nphi);
         return AS_EINVAL;
     }
+    /* about 2 KiB of state and workspace per vertex: refuse what cannot be meant */
+    if ((long)(d->ntheta - 1) * d->nphi > AS_MAX_VERTICES) {
+        snprintf(err, errlen, "globe: %d x %d is %ld vertices, more than the limit of %d", d->ntheta, d->nphi,
+                 (long)(d->ntheta - 1) * d->nphi + 2, AS_MAX_VERTICES);
+        return AS_EINVAL;
+    }
     return AS_OK;
 }
 

@@ -79,6 +79,13 @@ sig_test() { # signal, expected exit status
     grep -q '^result status=interrupted ' $tmp/sig.out && [ $rc = $2 ] && [ -s $tmp/sig.csv ] && [ ! -e $tmp/sig.csv.tmp ]
 }
 sig_test INT 130; ok $? "SIGINT: status=interrupted, exit 130, CSV closed"
+# a requested checkpoint is written where the signal stopped the run, and continues it
+# (model 3 at p = 0.02 chatters for ever, so the signal finds the active phase)
+$AS scripts/model3.lua p=0.02 dt=1e-2 tmax=1e6 checkpoint=$tmp/sig.ckpt > $tmp/sig.out 2>&1 &
+pid=$!; sleep 2; kill -INT $pid; wait $pid
+t_stop=$(tr ' ' '\n' < $tmp/sig.out | sed -n 's/^t=//p')
+t_ckpt=$($AS -e 'local r = shell.models.model3{} local s = shell.checkpoint.load("'$tmp/sig.ckpt'", {r}) print(("%g"):format(s.t)) s:step(10)')
+[ -n "$t_stop" ] && [ "$(printf '%g' "$t_stop")" = "$t_ckpt" ]; ok $? "SIGINT with checkpoint=: the state at t=$t_stop is saved and loads (t=$t_ckpt)"
 sig_test TERM 143; ok $? "SIGTERM: status=interrupted, exit 143, CSV closed"
 # divergence: a clear message with a hint, status=diverged, non-zero exit
 $AS scripts/passive.lua p=0.1 dt=0.3 > $tmp/div.out 2> $tmp/div.err; rc=$?

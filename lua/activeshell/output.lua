@@ -3,6 +3,11 @@
 local O = {}
 
 local function check_writable(path)
+  local d = io.open(path .. "/.") -- opens only when path is a directory
+  if d then
+    d:close()
+    error({ message = ("cannot write output '%s': it is a directory"):format(path), usage = true }, 0)
+  end
   local f, err = io.open(path .. ".tmp", "w")
   if not f then error({ message = ("cannot write output '%s': %s"):format(path, err), usage = true }, 0) end
   return f

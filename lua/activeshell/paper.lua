@@ -20,6 +20,8 @@ P.arg_spec = {
   integrator = { "exp", "exp (paper), verlet, euler, gjf, rk4, bs32, dopri5" },
   prep = { "", "file caching the prepared state: computed once, then loaded" },
   exact_angle = { false, "curvature from the exact turning angle instead of sqrt(2(1 - cos))" },
+  checkpoint = { "", "file for the run's state (with the rule's): saved when the run stops, also on a signal" },
+  checkpoint_every = { 0, "with checkpoint=: also save every this many steps (0: only at the end)" },
 }
 
 -- Prepares the swollen state: ground state, pressure p0, run to t_on. With
@@ -76,8 +78,17 @@ function P.run(name, rule, a, setup)
       rec:row(s:observe())
       s:on("after_step", function(sh) rec:row(sh:observe()) end, { period = a.every, name = "csv" })
     end
+    local ckpt = require "activeshell.checkpoint"
+    if a.checkpoint ~= "" then
+      if a.checkpoint_every < 0 then error({ message = "checkpoint_every must be >= 0", usage = true }, 0) end
+      if a.checkpoint_every > 0 then ckpt.every(s, a.checkpoint_every, a.checkpoint, { rule })
+      else ckpt.save(s, a.checkpoint, { rule }) end -- an unwritable path fails now
+    end
     local bar <close> = progress.install(s, { tmax = a.tmax })
     reason, st = s:run { tmax = a.tmax, steady = true, vtol = a.vtol, settle = a.settle }
+    -- the state where the run stopped (steady, tmax, or a signal): it can be
+    -- continued with shell.checkpoint.load(path, {rule})
+    if a.checkpoint ~= "" and reason ~= "diverged" then ckpt.save(s, a.checkpoint, { rule }) end
   end
   if rec then rec:row(s:observe()); rec:close() end
   local o = s:observe()

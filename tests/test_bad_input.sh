@@ -1,0 +1,96 @@
+#!/bin/sh
+# Bad input, tried and listed: every case must fail with a clear first line
+# on stderr that names the problem, a non-zero exit below 128 (no crash),
+# and leave no half-written output behind.
+n=0; AS=./activeshell; tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+ok() { n=$((n + 1)); if [ "$1" = 0 ]; then echo "ok $n - $2"; else echo "not ok $n - $2"; fi; }
+printf 'local x = = 1\n' > $tmp/syntax.lua
+printf 'for i = 1, 3 do\n' > $tmp/eof.lua
+printf 'error("deliberate failure")\n' > $tmp/runtime.lua
+printf 'this is not a checkpoint' > $tmp/garbage.ckpt
+mkdir $tmp/adir
+$AS -e 's = shell.globe{dt=1e-2} s:save(arg and "'$tmp'/good.ckpt" or "")' 2>/dev/null
+head -c 2000 $tmp/good.ckpt > $tmp/truncated.ckpt 2>/dev/null
+cp $tmp/good.ckpt $tmp/flipped.ckpt 2>/dev/null && printf '\377' | dd of=$tmp/flipped.ckpt bs=1 seek=200 conv=notrunc 2>/dev/null
+cb() { # a script whose callback of the given kind fails
+    cat > $tmp/cb_$1.lua <<LUA
+local s = shell.globe { dt = 1e-2 }
+s.pressure = 0.1
+$2
+s:run { tmax = 2 }
+LUA
+    echo $tmp/cb_$1.lua
+}
+# expected pattern in the first stderr line | command
+while IFS='|' read -r pat cmd; do
+    [ -z "$pat" ] && continue
+    case "$pat" in \#*) continue ;; esac
+    eval "$AS $cmd" > $tmp/out 2> $tmp/err; rc=$?
+    first=$(head -1 $tmp/err)
+    if [ $rc -ne 0 ] && [ $rc -lt 128 ] && echo "$first" | grep -q -- "$pat"; then ok 0 "$cmd -> $first"
+    else ok 1 "$cmd (rc=$rc) -> $first"; fi
+done <<EOF_CASES
+# scripts
+syntax.lua:1:|$tmp/syntax.lua
+eof.lua:.*expected|$tmp/eof.lua
+deliberate failure|$tmp/runtime.lua
+cannot open.*nosuch.lua|nosuch.lua
+cannot read|$tmp/adir
+# callbacks of every kind
+after_step callback 'boom'.*cb_after|$(cb after 's:on("after_step", function() error("x") end, { name = "boom" })')
+before_force callback 'boom'.*cb_before|$(cb before 's:on("before_force", function() error("x") end, { name = "boom" })')
+watch 'rule'.*cb_watch|$(cb watch 's:watch { threshold = 0.2, fn = function() error("x") end }')
+trigger predicate.*cb_pred|$(cb pred 's:on("after_step", function() end, { when = function() error("x") end })')
+protocol returned nil|$(cb proto 'shell.protocol.fn(function() return nil end):install(s)')
+cb_stop.*x|$(cb stop 'shell.stop.when(function() error("x") end, 1):install(s)')
+instruction budget|$(cb budget 's:set_budget(1000) s:on("after_step", function() while true do end end)')
+# key=value arguments of the bundled scripts
+p=abc: a number is expected|scripts/model1.lua p=abc
+p must be >= 0|scripts/model1.lua p=-0.1
+dt must be > 0|scripts/model1.lua dt=0
+dt must be > 0|scripts/model1.lua dt=-1e-3
+finite number|scripts/model1.lua dt=1e999
+a number is expected|scripts/model1.lua dt=nan
+tmax must be > 0|scripts/model1.lua tmax=0
+every must be > 0|scripts/model1.lua every=0
+vtol must be > 0|scripts/model1.lua vtol=-1
+unknown integrator 'leapfrog'|scripts/model1.lua integrator=leapfrog dt=1e-2 t_on=1
+true or false|scripts/model1.lua exact_angle=maybe
+unknown argument 'pressure'|scripts/model1.lua pressure=0.1
+expected key=value|scripts/model1.lua 0.05
+a number is expected|scripts/model3.lua band=wide
+a number is expected|scripts/passive.lua p=high
+cannot write output|scripts/model1.lua out=/nonexistent/dir/x.csv
+cannot write output|scripts/model1.lua out=$tmp/adir
+# public functions with wrong types and ranges
+nphi must be even|-e 'shell.globe{nphi=27}'
+nphi must be even|-e 'shell.globe{nphi=2}'
+ntheta must be between 3|-e 'shell.globe{ntheta=2}'
+R must be a positive|-e 'shell.globe{R=0/0}'
+dt must be a positive|-e 'shell.globe{dt=0}'
+number expected|-e 'shell.globe{R="big"}'
+more than the limit|-e 'shell.globe{ntheta=2000, nphi=4000}'
+K\[1\]: spring constant must be finite and >= 0|-e 's = shell.globe{} s.K[1] = -1'
+out of range|-e 's = shell.globe{} s.K[9999] = 1'
+read-only|-e 's = shell.globe{} s.kind[1] = "lat"'
+no writable field|-e 's = shell.globe{} s.temperature = 300'
+pressure must be finite|-e 's = shell.globe{} s.pressure = 1/0'
+invalid option 'soon'|-e 's = shell.globe{} s:on("soon", print)'
+positive integer|-e 's = shell.globe{} s:on("after_step", print, {every = -3})'
+unknown quantity|-e 's = shell.globe{} s:watch{threshold=1, fn=print, quantity="colour"}'
+no stop criterion|-e 's = shell.globe{} s:run{steady=false}'
+# checkpoints
+load:|-e 'shell.load("$tmp/garbage.ckpt")'
+load:|-e 'shell.load("$tmp/truncated.ckpt")'
+load:|-e 'shell.load("$tmp/flipped.ckpt")'
+load:|-e 'shell.load("$tmp/none.ckpt")'
+load:|scripts/model1.lua dt=1e-2 prep=$tmp/garbage.ckpt
+# the program's own options
+-e needs an argument|-e
+unknown option '--frobnicate'|--frobnicate
+needs a size in MB|--max-memory lots -e 'print(1)'
+memory cap of 20 MB|--max-memory 20 -e 'local t = {} for i = 1, 1e8 do t[i] = i end'
+EOF_CASES
+[ $n -ge 40 ]; ok $? "at least 40 bad inputs tried ($n)"
+ls $tmp/adir | grep -q . ; [ $? -ne 0 ]; ok $? "no output left behind in a refused output directory"
+echo "1..$n"
