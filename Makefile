@@ -55,6 +55,7 @@ $(BUILD)/bench_step: bench/bench_step.c $(BUILD)/libactiveshell.a
 bench: all $(BUILD)/bench_step
 	./$(BUILD)/bench_step
 	./activeshell bench/lua_overhead.lua
+	./activeshell bench/fire_ratio.lua
 	./bench/sweep_speedup.sh
 
 # Charts of the numerics (scripts/chart_*.lua; chart_lib.lua is their

@@ -40,6 +40,15 @@ h1=$($AS scripts/model3.lua p=0.2 dt=1e-2 tmax=560 | tr ' ' '\n' | sed -n 's/^ha
 h2=$($AS scripts/model3.lua p=0.2 dt=1e-2 tmax=560 | tr ' ' '\n' | sed -n 's/^hash=//p')
 [ -n "$h1" ] && [ "$h1" = "$h2" ]; ok $? "two runs give the same final-state hash ($h1)"
 
+# --verbose reports the preparation and the callbacks; s:show() draws the shell
+$AS -v scripts/model1.lua p=0.05 dt=1e-2 tmax=520 2> $tmp/verbose.err >/dev/null
+grep -q '^prepared: t=500' $tmp/verbose.err && grep -q '^callback model1 .*watch' $tmp/verbose.err
+ok $? "-v reports the prepared state and the callbacks' calls and time"
+$AS -q scripts/model1.lua p=0.05 dt=1e-2 tmax=520 2> $tmp/quiet.err >/dev/null
+[ ! -s $tmp/quiet.err ]; ok $? "-q prints nothing on stderr"
+env -u DISPLAY $AS -e 's = shell.globe{} s:show("'$tmp'/show.png")' | grep -q "shape: $tmp/show.png" && [ -s $tmp/show.png ]
+ok $? "s:show() draws the shell and says where"
+
 # --- bad input: one clear line on stderr, non-zero exit
 bad() { # name, expected pattern, command...
     name=$1; pat=$2; shift 2

@@ -43,4 +43,17 @@ function core.methods.observe(s)
   }
 end
 
+-- s:show([path]) draws the shell (s:snapshot, a PNG) and opens it in the
+-- desktop's viewer when there is a display; it always prints the path, so
+-- that a REPL session over ssh can fetch it.
+function core.methods.show(s, path)
+  path = path or ((os.getenv("TMPDIR") or "/tmp") .. "/activeshell-shape.png")
+  s:snapshot(path)
+  if os.getenv("DISPLAY") and os.execute("command -v xdg-open >/dev/null 2>&1") then
+    os.execute("xdg-open '" .. path:gsub("'", "'\\''") .. "' >/dev/null 2>&1 &")
+  end
+  print("shape: " .. path)
+  return path
+end
+
 return shell

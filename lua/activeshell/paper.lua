@@ -69,6 +69,11 @@ function P.run(name, rule, a, setup)
   local rec -- opened before the long run, so an unwritable path fails first
   if a.out ~= "" then rec = output.csv(a.out, output.series_columns) end
   local s, reason, st = P.prepare(a)
+  local verbose = (ACTIVESHELL_VERBOSITY or 1) >= 2
+  if verbose then
+    io.stderr:write(("prepared: t=%g A=%.6g D/2R=%.6g max speed %.2g (%s)\n"):format(s.t, s:area(), s:aspect(),
+      s:max_speed(), st.loaded and "loaded from " .. a.prep or reason))
+  end
   if reason == "tmax" then -- prepared: switch the rule on, step the pressure
     s.pressure = a.p
     s.exact_angle = a.exact_angle or false
@@ -98,6 +103,12 @@ function P.run(name, rule, a, setup)
     asym = o.asym, V = o.V, integrator = s.integrator, force_evals = s.force_evals, hash = s:hash(),
     angle = s.exact_angle and "exact" or "paper",
   }
+  if verbose then
+    for _, c in ipairs(s:stats().callbacks) do
+      io.stderr:write(("callback %-14s %-12s %8d calls %9.4f s%s\n"):format(c.name, c.type, c.calls, c.seconds,
+        c.crossings and (" %d crossings"):format(c.crossings) or ""))
+    end
+  end
   output.result(fields)
   if reason == "diverged" then
     io.stderr:write("activeshell: ", st.message or "diverged", "\n")
