@@ -228,18 +228,24 @@ void as_shell_ode_sync(as_shell *s, const as_ode *o)
 
 int as_check_state(as_shell *s)
 {
-    double sum = 0;
+    /* eight partial sums: one long chain of dependent additions would cost
+     * more than the rest of the step */
+    double acc[8] = {0, 0, 0, 0, 0, 0, 0, 0};
     const double *x = s->x, *v = s->v;
-    for (int i = 0, n = 3 * s->nv; i < n; i++) sum += x[i] * x[i] + v[i] * v[i];
+    int n = 3 * s->nv, i = 0;
+    for (; i + 8 <= n; i += 8)
+        for (int k = 0; k < 8; k++) acc[k] += x[i + k] * x[i + k] + v[i + k] * v[i + k];
+    for (; i < n; i++) acc[0] += x[i] * x[i] + v[i] * v[i];
+    double sum = ((acc[0] + acc[1]) + (acc[2] + acc[3])) + ((acc[4] + acc[5]) + (acc[6] + acc[7]));
     if (isfinite(sum) && sum <= s->runaway_length * s->runaway_length * s->nv) return AS_OK;
     s->div_vertex = -1;
-    for (int i = 0; i < s->nv && s->div_vertex < 0; i++)
+    for (int vi = 0; vi < s->nv && s->div_vertex < 0; vi++)
         for (int k = 0; k < 3; k++)
-            if (!isfinite(x[3 * i + k]) || !isfinite(v[3 * i + k]) || fabs(x[3 * i + k]) > s->runaway_length) {
-                s->div_vertex = i;
+            if (!isfinite(x[3 * vi + k]) || !isfinite(v[3 * vi + k]) || fabs(x[3 * vi + k]) > s->runaway_length) {
+                s->div_vertex = vi;
                 break;
             }
-    int n = snprintf(s->err, sizeof s->err,
+    n = snprintf(s->err, sizeof s->err,
                      "diverged at t=%.6g (step %ld) near vertex %d: non-finite or runaway state with dt=%g", s->t,
                      s->step, s->div_vertex + 1, s->dyn.dt);
     if (isfinite(s->dt_hint) && n > 0 && (size_t)n < sizeof s->err)

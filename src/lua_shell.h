@@ -41,5 +41,7 @@ int as_repl(lua_State *L);
 int as_msghandler(lua_State *L);
 void as_install_signals(lua_State *L);
 extern volatile sig_atomic_t as_last_signal;
+extern volatile sig_atomic_t as_repl_active; /* 1 while the REPL runs */
+void as_signals_reset(void);                  /* the REPL, at each prompt */
 
 #endif

@@ -54,13 +54,29 @@ static void lstop(lua_State *L, lua_Debug *ar)
     luaL_error(L, "interrupted!");
 }
 
-/* Stops a run at the next step boundary; Lua code outside a run (or a
- * runaway callback) is stopped by a hook at its next instruction. */
+/* The first signal sets a flag: a run stops at the next step boundary, and
+ * a run started later returns at once, so a batch script still reports
+ * its result. Lua code is stopped by a hook at its next instruction only
+ * when that is what the user means: at the REPL outside a run (a runaway
+ * loop), or at a second signal (a runaway callback, a script that ignores
+ * the first). */
+volatile sig_atomic_t as_repl_active = 0;
+static volatile sig_atomic_t signals_seen = 0;
+
 static void on_signal(int sig)
 {
     as_last_signal = sig;
     as_interrupted = 1;
-    if (globalL) lua_sethook(globalL, lstop, LUA_MASKCALL | LUA_MASKRET | LUA_MASKCOUNT, 1);
+    signals_seen++;
+    int hook = (as_repl_active && !as_lua_in_run) || signals_seen > 1;
+    if (globalL && hook) lua_sethook(globalL, lstop, LUA_MASKCALL | LUA_MASKRET | LUA_MASKCOUNT, 1);
+}
+
+void as_signals_reset(void)
+{
+    signals_seen = 0;
+    as_last_signal = 0;
+    as_interrupted = 0;
 }
 
 void as_install_signals(lua_State *L)

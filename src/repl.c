@@ -55,8 +55,7 @@ static char *read_line(lua_State *L, const char *prompt, int *eof)
         int r = select(1, &fds, NULL, NULL, NULL);
         if (r < 0 && errno == EINTR) {
             if (as_last_signal == SIGINT) {
-                as_last_signal = 0;
-                as_interrupted = 0;
+                as_signals_reset();
                 lua_sethook(L, NULL, 0, 0); /* armed by the signal; nothing to stop */
                 rl_callback_handler_remove();
                 fputs("^C\n", stdout);
@@ -101,6 +100,7 @@ static void print_results(lua_State *L, int base)
 
 int as_repl(lua_State *L)
 {
+    as_repl_active = 1;
     printf("activeshell %s (%s). `s = shell.globe{}` builds a shell; Ctrl-D quits.\n", AS_VERSION, LUA_RELEASE);
     read_history(NULL);
     for (;;) {
@@ -140,8 +140,7 @@ int as_repl(lua_State *L)
         int base = lua_gettop(L) - 1;
         lua_pushcfunction(L, as_msghandler);
         lua_insert(L, base + 1);
-        as_interrupted = 0;
-        as_last_signal = 0;
+        as_signals_reset();
         status = lua_pcall(L, 0, LUA_MULTRET, base + 1);
         lua_remove(L, base + 1);
         lua_sethook(L, NULL, 0, 0);
@@ -153,6 +152,7 @@ int as_repl(lua_State *L)
     }
     fputc('\n', stdout);
     write_history(NULL);
-    as_last_signal = 0;
+    as_signals_reset();
+    as_repl_active = 0;
     return 0;
 }

@@ -96,6 +96,11 @@ t_stop=$(tr ' ' '\n' < $tmp/sig.out | sed -n 's/^t=//p')
 t_ckpt=$($AS -e 'local r = shell.models.model3{} local s = shell.checkpoint.load("'$tmp/sig.ckpt'", {r}) print(("%g"):format(s.t)) s:step(10)')
 [ -n "$t_stop" ] && [ "$(printf '%g' "$t_stop")" = "$t_ckpt" ]; ok $? "SIGINT with checkpoint=: the state at t=$t_stop is saved and loads (t=$t_ckpt)"
 sig_test TERM 143; ok $? "SIGTERM: status=interrupted, exit 143, CSV closed"
+# a script stuck in Lua code: the first signal only asks, the second stops it
+printf 'while true do end\n' > $tmp/spin.lua
+$AS $tmp/spin.lua 2> $tmp/spin.err & pid=$!
+sleep 0.5; kill -INT $pid; sleep 0.3; kill -INT $pid; wait $pid; rc=$?
+[ $rc = 130 ] && grep -q "interrupted" $tmp/spin.err; ok $? "a runaway script stops at the second SIGINT, exit 130"
 # divergence: a clear message with a hint, status=diverged, non-zero exit
 $AS scripts/passive.lua p=0.1 dt=0.3 > $tmp/div.out 2> $tmp/div.err; rc=$?
 grep -q '^result status=diverged' $tmp/div.out && grep -q 'diverged at t=.*try dt below' $tmp/div.err && [ $rc = 1 ]
