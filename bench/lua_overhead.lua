@@ -32,9 +32,11 @@ end
 print(("model 1, p=0.05, dt=%g: Lua rule %.3f s, no-op rule %.3f s, ratio %.3f; time inside the Lua rule %.4f s (%.2f%% of the run), %s at t=%.1f, AR=%.3f")
   :format(a.dt, w_rule / 2, w_noop / 2, w_rule / w_noop, lua_share, 100 * lua_share / (w_rule / 2), reason, s_rule.t, s_rule:aspect()))
 
+-- ten empty callbacks, so that their cost stands out of the machine's noise
+local NHOOKS = 10
 local function steps_with(hook)
   local s = prep:clone()
-  if hook then s:on("after_step", function() end, { name = "empty" }) end
+  if hook then for _ = 1, NHOOKS do s:on("after_step", function() end, { name = "empty" }) end end
   local t0 = shell.now()
   s:step(a.steps)
   return shell.now() - t0
@@ -44,5 +46,5 @@ for _ = 1, 3 do
   best_plain = math.min(best_plain, steps_with(false))
   best_hook = math.min(best_hook, steps_with(true))
 end
-print(("empty after_step callback: %.3f us per call (%d steps: %.3f s without, %.3f s with)")
-  :format((best_hook - best_plain) / a.steps * 1e6, a.steps, best_plain, best_hook))
+print(("empty after_step callback: %.3f us per call (%d steps: %.3f s without, %.3f s with %d empty callbacks)")
+  :format((best_hook - best_plain) / (a.steps * NHOOKS) * 1e6, a.steps, best_plain, best_hook, NHOOKS))
