@@ -19,6 +19,21 @@ function T.near(a, b, tol, name)
   if not good then print(("#   got %.10g, want %.10g +- %g"):format(a, b, tol)) end
   return T.ok(good, name)
 end
+-- a fresh temporary directory, and the contents of a file (nil if missing)
+function T.tmpdir()
+  local p = io.popen("mktemp -d")
+  local dir = p and p:read("l")
+  if p then p:close() end
+  assert(dir and dir ~= "", "mktemp -d failed")
+  return dir
+end
+function T.read(path)
+  local f = io.open(path, "rb")
+  if not f then return nil end
+  local s = f:read("a")
+  f:close()
+  return s
+end
 function T.done()
   print("1.." .. T.n)
   if T.failed > 0 then os.exit(1) end

@@ -34,7 +34,7 @@ T.ok(js[1].lo == 0.2 and js[1].hi == 0.3, "jumps: the largest step of a scan fir
 T.raises(function() B.locate { eval = eval, lo = 0.5, hi = 0.2 } end, "lo < hi", "bisect refuses lo >= hi")
 
 -- pictures
-local tmp = io.popen("mktemp -d"):read("l")
+local tmp = T.tmpdir()
 if plot.available() then
   local s = shell.globe { dt = 1e-2 }
   s.pressure = 0.1

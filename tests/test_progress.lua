@@ -6,15 +6,8 @@ local T = require "tap"
 local shell = require "activeshell"
 local progress = shell.progress
 
-local tmp = io.popen("mktemp -d"):read("l")
-assert(tmp and tmp ~= "", "mktemp -d failed")
-local function read(path)
-  local f = io.open(path, "rb")
-  if not f then return nil end
-  local s = f:read("a")
-  f:close()
-  return s
-end
+local tmp = T.tmpdir()
+local read = T.read
 local function hooks(s)
   local n = 0
   for _, c in ipairs(s:stats().callbacks) do if c.name == "progress" then n = n + 1 end end

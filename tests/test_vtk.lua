@@ -6,16 +6,8 @@ package.path = "tests/?.lua;" .. package.path
 local T = require "tap"
 local shell = require "activeshell"
 
-local tmp = io.popen("mktemp -d"):read("l")
-assert(tmp and tmp ~= "", "mktemp -d failed")
-
-local function read(path)
-  local f = io.open(path, "rb")
-  if not f then return nil end
-  local s = f:read("a")
-  f:close()
-  return s
-end
+local tmp = T.tmpdir()
+local read = T.read
 local function exists(path) return read(path) ~= nil end
 local function q(s) return "'" .. s:gsub("'", "'\\''") .. "'" end
 
