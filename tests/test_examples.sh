@@ -46,4 +46,8 @@ $AS scripts/sweep.lua script=scripts/model1.lua p=0.05,0.06 dt=1e-2 tmax=700 wor
 $AS scripts/sweep.lua script=scripts/model1.lua p=0.05,0.06 dt=1e-2 tmax=700 workers=2 prep=$tmp/prep.ckpt out=$tmp/wp.csv >/dev/null
 nowall $tmp/np.csv > $tmp/e; nowall $tmp/wp.csv > $tmp/f
 [ -s $tmp/prep.ckpt ] && cmp -s $tmp/e $tmp/f; ok $? "sweep with prep=: the prepared state is saved once and gives the same rows"
+# the model written out in the README runs as shown
+awk '/^```lua$/{on=1; next} /^```$/{on=0} on' README.md > $tmp/readme_model.lua
+r=$($AS $tmp/readme_model.lua p=0.05 dt=1e-2 tmax=700 | grep '^result')
+echo "$r" | grep -q 'model=north'; ok $? "the README's model runs: $(echo "$r" | cut -d' ' -f2-4,9-12)"
 echo "1..$n"
