@@ -20,6 +20,7 @@ P.arg_spec = {
   integrator = { "exp", "exp (paper), verlet, euler, gjf, rk4, bs32, dopri5" },
   prep = { "", "file caching the prepared state: computed once, then loaded" },
   exact_angle = { false, "curvature from the exact turning angle instead of sqrt(2(1 - cos))" },
+  locate = { false, "locate each spring switch inside its step (event location) instead of at step ends" },
   checkpoint = { "", "file for the run's state (with the rule's): saved when the run stops, also on a signal" },
   checkpoint_every = { 0, "with checkpoint=: also save every this many steps (0: only at the end)" },
 }
@@ -77,6 +78,7 @@ function P.run(name, rule, a, setup)
   if reason == "tmax" then -- prepared: switch the rule on, step the pressure
     s.pressure = a.p
     s.exact_angle = a.exact_angle or false
+    if a.locate then s:numerics { locate = true } end
     rule:install(s)
     if setup then setup(s) end
     if rec then
