@@ -11,18 +11,7 @@ end
 
 -- rows: list of tables; cols: column names in order
 function L.csv(path, cols, rows)
-  local f = assert(io.open(path, "w"))
-  f:write(table.concat(cols, ","), "\n")
-  for _, r in ipairs(rows) do
-    local out = {}
-    for i, c in ipairs(cols) do
-      local v = r[c]
-      if type(v) == "number" then v = (math.type(v) == "integer") and tostring(v) or ("%.10g"):format(v) end
-      out[i] = v == nil and "" or tostring(v)
-    end
-    f:write(table.concat(out, ","), "\n")
-  end
-  f:close()
+  require("activeshell.output").write_rows(path, rows, cols)
 end
 
 -- slope of log y against log x over the pairs with both positive and finite

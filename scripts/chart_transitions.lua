@@ -26,15 +26,12 @@ L.mkdir(a.out)
 local rows = {}
 local t0 = shell.now()
 if a.replot then
-  local f = assert(io.open(a.out .. "/transitions_dt.csv"))
-  local head = {}
-  for name in f:read("l"):gmatch("[^,]+") do head[#head + 1] = name end
-  for line in f:lines() do
-    local r, i = {}, 0
-    for v in line:gmatch("[^,]+") do i = i + 1; r[head[i]] = tonumber(v) or v end
-    rows[#rows + 1] = r
+  local csv = shell.plot.read_csv(a.out .. "/transitions_dt.csv")
+  for i = 1, csv.n do
+    local r = {}
+    for _, name in ipairs(csv.names) do r[name] = csv.columns[name][i] end
+    rows[i] = r
   end
-  f:close()
   DTS = {}
   for _, r in ipairs(rows) do if r.model == MODELS[1].name and r.locate == 0 then DTS[#DTS + 1] = r.dt end end
 end

@@ -43,6 +43,35 @@ function O.csv(path, columns)
   return setmetatable(rec, { __close = function(self) self:close() end, __gc = function(self) self:close() end })
 end
 
+-- O.write_rows(path, rows [, columns]): a CSV of tables, one row each, in
+-- the given column order (default: every key, sorted); numbers as %.10g,
+-- integers whole; written to path.tmp and renamed.
+function O.write_rows(path, rows, columns)
+  if not columns then
+    local seen = {}
+    columns = {}
+    for _, r in ipairs(rows) do
+      for k in pairs(r) do if not seen[k] then seen[k] = true; columns[#columns + 1] = k end end
+    end
+    table.sort(columns)
+  end
+  local f, err = io.open(path .. ".tmp", "w")
+  if not f then error({ message = ("cannot write '%s': %s"):format(path, err), usage = true }, 0) end
+  f:write(table.concat(columns, ","), "\n")
+  for _, r in ipairs(rows) do
+    local vals = {}
+    for i, c in ipairs(columns) do
+      local v = r[c]
+      if math.type(v) == "integer" then vals[i] = tostring(v)
+      elseif type(v) == "number" then vals[i] = ("%.10g"):format(v)
+      else vals[i] = v == nil and "" or tostring(v) end
+    end
+    f:write(table.concat(vals, ","), "\n")
+  end
+  f:close()
+  assert(os.rename(path .. ".tmp", path))
+end
+
 -- The time series of the paper's runs: t, p, A, V, D/2R, f_lat, f_long.
 O.series_columns = {
   { "t", "time" }, { "p", "pressure" }, { "A", "area" }, { "V", "volume" }, { "AR", "D/2R" },

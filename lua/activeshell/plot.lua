@@ -501,20 +501,15 @@ end
 -- P.write_csv(path, columns, names): columns[name][i]; the file is written
 -- to path.tmp and renamed.
 function P.write_csv(path, cols, names)
-  local f = assert(io.open(path .. ".tmp", "w"))
-  f:write(table.concat(names, ","), "\n")
   local n = 0
   for _, nm in ipairs(names) do n = math.max(n, #(cols[nm] or {})) end
+  local rows = {}
   for i = 1, n do
     local row = {}
-    for j, nm in ipairs(names) do
-      local v = (cols[nm] or {})[i]
-      row[j] = v == nil and "" or type(v) == "number" and ("%.10g"):format(v) or tostring(v)
-    end
-    f:write(table.concat(row, ","), "\n")
+    for _, nm in ipairs(names) do row[nm] = (cols[nm] or {})[i] end
+    rows[i] = row
   end
-  f:close()
-  assert(os.rename(path .. ".tmp", path))
+  require("activeshell.output").write_rows(path, rows, names)
 end
 
 local AXIS = { t = "time t", A = "area A", AR = "aspect ratio D/2R", V = "volume V", f_lat = "f_{ex} (latitudinal)",

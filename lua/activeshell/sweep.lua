@@ -172,28 +172,6 @@ function S.run(o)
 end
 
 -- CSV of rows: given columns, or the union of keys (sorted).
-function S.write_csv(path, rows, columns)
-  if not columns then
-    local seen = {}
-    columns = {}
-    for _, r in ipairs(rows) do
-      for k in pairs(r) do if not seen[k] then seen[k] = true; columns[#columns + 1] = k end end
-    end
-    table.sort(columns)
-  end
-  local f = io.open(path .. ".tmp", "w")
-  if not f then fail("cannot write " .. path) end
-  f:write(table.concat(columns, ","), "\n")
-  for _, r in ipairs(rows) do
-    local vals = {}
-    for i, c in ipairs(columns) do
-      local v = r[c]
-      vals[i] = v == nil and "" or (type(v) == "number" and ("%.10g"):format(v) or tostring(v))
-    end
-    f:write(table.concat(vals, ","), "\n")
-  end
-  f:close()
-  assert(os.rename(path .. ".tmp", path))
-end
+S.write_csv = require("activeshell.output").write_rows
 
 return S
