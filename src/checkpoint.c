@@ -158,11 +158,6 @@ static int finite_all(const double *v, size_t n, size_t *where)
     return 1;
 }
 
-static int forces_cached(const as_shell *s)
-{
-    return s->f_valid && s->f_geom == s->geom_version && s->f_kver == s->k_version &&
-           s->f_p == s->pressure;
-}
 
 /* Watch states read from a file, kept with the shell until the caller has
  * re-created the watches (as_restore_watches). */
@@ -262,7 +257,7 @@ int as_save_mem(const as_shell *s, const void *extra, size_t extra_len, void **o
     put_f64s(&b, s->K, ns);
     put_f64s(&b, s->K0, ns);
     put_f64s(&b, s->l0, ns);
-    int cached = forces_cached(s) && finite_all(s->f, nv3, &at);
+    int cached = as_forces_current(s) && finite_all(s->f, nv3, &at);
     put_u8(&b, (unsigned)cached);
     if (cached) put_f64s(&b, s->f, nv3);
     /* Watch states read from a file and not applied yet are still the

@@ -169,9 +169,8 @@ const double *as_quantity(as_shell *s, int q)
     case AS_Q_CURVATURE:
         /* the next step's forces are at these positions: compute both in
          * one pass (RK4 evaluates its own stages) */
-        int forces_due = !(s->f_valid && s->f_geom == s->geom_version && s->f_kver == s->k_version &&
-                           s->f_p == s->pressure);
-        if (forces_due && s->dyn.integrator != AS_INT_RK4 && !s->in_step) as_forces_and_curvature(s, out);
+        if (!as_forces_current(s) && s->dyn.integrator != AS_INT_RK4 && !s->in_step)
+            as_forces_and_curvature(s, out);
         else as_curvature(s, s->x, s->dyn.exact_angle, out);
         break;
     case AS_Q_LENGTH:

@@ -279,20 +279,12 @@ void as_forces_and_curvature(as_shell *s, double *chi)
     if (s->pressure != 0) pressure(s, &P, s->pressure);
     as_grid_unpack_forces(s, &P.g, P.fs, P.fn, s->f);
     s->force_evals++;
-    s->f_valid = 1;
-    s->f_geom = s->geom_version;
-    s->f_kver = s->k_version;
-    s->f_p = s->pressure;
+    as_forces_stamp(s);
 }
 
 void as_forces(as_shell *s)
 {
-    if (s->f_valid && s->f_geom == s->geom_version && s->f_kver == s->k_version &&
-        s->f_p == s->pressure)
-        return;
+    if (as_forces_current(s)) return;
     as_eval_forces(s, s->x, s->f);
-    s->f_valid = 1;
-    s->f_geom = s->geom_version;
-    s->f_kver = s->k_version;
-    s->f_p = s->pressure;
+    as_forces_stamp(s);
 }

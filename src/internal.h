@@ -14,6 +14,20 @@ void as_eval_forces(as_shell *s, const double *x, double *f);
 
 double as_now(void); /* monotonic wall clock, seconds */
 
+/* s->f holds F(s->x) for the current positions, spring constants and
+ * pressure; as_forces_stamp records that it now does. */
+static inline int as_forces_current(const as_shell *s)
+{
+    return s->f_valid && s->f_geom == s->geom_version && s->f_kver == s->k_version && s->f_p == s->pressure;
+}
+static inline void as_forces_stamp(as_shell *s)
+{
+    s->f_valid = 1;
+    s->f_geom = s->geom_version;
+    s->f_kver = s->k_version;
+    s->f_p = s->pressure;
+}
+
 /* The grid layout of the fast kernels (grid.c). Rows are rings (0 next to
  * the south pole), W = nphi + 1 columns with a ghost column. */
 typedef struct as_grid {
