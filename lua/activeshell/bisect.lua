@@ -116,9 +116,11 @@ function B.locate(o)
   }
 end
 
--- B.sweep_eval{script=, args=, workers=, param="p", dir=} -> eval function
--- that runs the script once per point on worker processes
+-- B.sweep_eval{script=, args=, workers=, param="p", dir=, shared_file=} ->
+-- eval function that runs the script once per point on worker processes
 -- (activeshell.sweep) and returns the rows parsed from its result lines.
+-- shared_file: a file the first point writes and the others read (see
+-- activeshell.sweep; args.prep is one already).
 function B.sweep_eval(o)
   local sweep = require "activeshell.sweep"
   local param = o.param or "p"
@@ -126,7 +128,7 @@ function B.sweep_eval(o)
     local points = {}
     for i, p in ipairs(ps) do points[i] = { [param] = p } end
     local rows = sweep.run { script = o.script, args = o.args, points = points, workers = o.workers,
-      dir = o.dir, program = o.program }
+      dir = o.dir, program = o.program, shared_file = o.shared_file }
     for i, r in ipairs(rows) do
       if r.status == "missing" then fail(("no result for %s=%.10g"):format(param, ps[i])) end
       r[param] = ps[i]

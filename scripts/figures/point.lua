@@ -21,6 +21,7 @@ local a = shell.args {
   p0 = { spec.p0[1], spec.p0[2] },
   t_on = { spec.t_on[1], spec.t_on[2] },
   integrator = { spec.integrator[1], spec.integrator[2] },
+  locate = { spec.locate[1], spec.locate[2] },
   series = { "", "CSV time series (t, p, A, V, AR, f_lat, f_long, asym)" },
   every = { 0.5, "time series sampling period" },
   frames = { "", "frames file for a movie" },
@@ -41,6 +42,7 @@ local s = shell.paper.prepare { dt = a.dt, p0 = a.p0, t_on = a.t_on, integrator 
   prep = a.state ~= "" and a.state or nil }
 s.integrator = a.integrator
 s.exact_angle = a.angle == "exact"
+if a.locate then s:numerics { locate = true } end
 local t_on, steps0 = s.t, s.steps
 if a.perturb > 0 then
   math.randomseed(a.seed)
@@ -207,6 +209,7 @@ shell.output.result {
   chi_lat_min_exact = chi_lat_min_exact, chi_lat_min_chord = chi_lat_min_chord, asym_0 = asym_0, asym_ring = asym_ring,
   perturb = a.perturb > 0 and a.perturb or nil,
   rule_every = a.rule_every > 1 and a.rule_every or nil,
+  locate = a.locate and 1 or nil,
   soft_lat = nsoft.lat / nkind.lat, soft_long = nsoft.long / nkind.long,
 }
 if reason == "diverged" then
