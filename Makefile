@@ -3,13 +3,15 @@
 CC      ?= cc
 BUILD   := build
 PKGS    := lua5.4 libedit
-WARN    := -Wall -Wextra -Wshadow -Wno-unused-parameter -Wstrict-prototypes
+# Threads for large networks (s.threads); `make OPENMP=` builds without.
+OPENMP  ?= -fopenmp
+WARN    := -Wall -Wextra -Wshadow -Wno-unused-parameter -Wstrict-prototypes $(if $(OPENMP),,-Wno-unknown-pragmas)
 # AVX-512 or AVX2/FMA where the processor has them (the fast kernels vectorise over
 # rings); IEEE semantics are kept: no -ffast-math, only errno is not set.
 MARCH   ?= $(shell ./tools/march.sh)
 OPT     ?= -O3 $(MARCH) -fno-math-errno
 CFLAGS  ?= $(OPT) -g
-ALL_CFLAGS = -std=c11 -D_GNU_SOURCE $(WARN) -Iinclude $(CFLAGS) $(shell pkg-config --cflags $(PKGS) 2>/dev/null)
+ALL_CFLAGS = -std=c11 -D_GNU_SOURCE $(WARN) -Iinclude $(CFLAGS) $(OPENMP) $(shell pkg-config --cflags $(PKGS) 2>/dev/null)
 LIBS    = $(shell pkg-config --libs $(PKGS) 2>/dev/null) -lm
 
 # The core library is every src/*.c but the program's own files (the Lua
@@ -107,7 +109,7 @@ install: all
 	cp -R scripts/. $(DESTDIR)$(ASDATADIR)/scripts/
 	if [ -d examples ]; then cp -R examples/. $(DESTDIR)$(ASDATADIR)/examples/; fi
 	sed -e 's|@PREFIX@|$(PREFIX)|' -e 's|@LIBDIR@|$(LIBDIR)|' -e 's|@INCLUDEDIR@|$(INCLUDEDIR)|' \
-	    -e 's|@VERSION@|$(AS_VER)|' tools/activeshell.pc.in > $(DESTDIR)$(LIBDIR)/pkgconfig/activeshell.pc
+	    -e 's|@VERSION@|$(AS_VER)|' -e 's|@OPENMP@|$(OPENMP)|' tools/activeshell.pc.in > $(DESTDIR)$(LIBDIR)/pkgconfig/activeshell.pc
 
 # Removes what install wrote; shared folders (bin, lib, ...) are left.
 uninstall:

@@ -89,6 +89,40 @@ int main(int argc, char **argv)
                s->nv, a, b, b / a, ac, bc, bc / ac, gf, per_vertex, per_vertex / base_per_vertex);
         as_free(s);
     }
+    /* Threads (OpenMP): the active step on 1 and more threads, from the
+     * same state, side by side; the states must stay bitwise equal. */
+    int procs = as_max_threads();
+    if (procs < 2) {
+        printf("# threads: %s\n", procs ? "one processor only, not measured" : "this build has no OpenMP");
+    } else {
+        printf("# the active step on threads (s.threads), best of 5; speed-up against 1 thread, same run\n");
+        printf("%-9s %7s | %9s", "network", "verts", "1 thr us");
+        for (int t = 2; t <= procs && t <= 4; t++) printf(" %6d thr %7s", t, "speedup");
+        printf(" | bitwise\n");
+        for (int c = 0; c < nsizes; c++) {
+            as_shell *s = prepared(sizes[c][0], sizes[c][1]);
+            int n = (int)fmax(20, 2e6 / s->nv / 10);
+            as_shell *t1 = as_clone(s);
+            double one = time_us(t1, fast_curv, n);
+            printf("%3dx%-5d %7d | %9.2f", sizes[c][0], sizes[c][1], s->nv, one);
+            int equal = 1;
+            for (int t = 2; t <= procs && t <= 4; t++) {
+                as_shell *tt = as_clone(s);
+                as_shell *ref = as_clone(s);
+                if (!tt || !ref || as_set_threads(tt, t)) {
+                    fprintf(stderr, "threads: %s\n", tt ? tt->err : "out of memory");
+                    exit(1);
+                }
+                double us = time_us(tt, fast_curv, n);
+                for (int i = 0; i < 5 * n; i++) fast_curv(ref);
+                equal = equal && !memcmp(tt->x, ref->x, 3 * (size_t)s->nv * sizeof(double));
+                printf(" %6.2f us %7.2f", us, one / us);
+                as_free(tt), as_free(ref);
+            }
+            printf(" | %s\n", equal ? "yes" : "NO");
+            as_free(t1), as_free(s);
+        }
+    }
     struct rusage ru;
     getrusage(RUSAGE_SELF, &ru);
     printf("# flop budget per step: 22/spring + 100/quad + 30/polar triangle + 4/coordinate; curvature 23/spring\n");

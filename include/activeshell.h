@@ -231,6 +231,8 @@ struct as_shell {
     int q_valid[AS_Q_COUNT];
     double *scratch;      /* integrator workspace */
     double *work;         /* grid workspace of the fast kernels */
+    int threads;          /* OpenMP threads of the force and curvature passes (1: serial) */
+    double *par_work;     /* buffers of the threaded passes (as_set_threads) */
     int pole_sign[2];     /* orientation of the south, north polar triangles */
 
     /* steady-state bookkeeping */
@@ -260,6 +262,14 @@ as_shell *as_clone(const as_shell *s); /* state and topology; no hooks */
 int as_set_K(as_shell *s, int spring, double K);
 int as_set_l0(as_shell *s, int spring, double l0);
 void as_touch_positions(as_shell *s); /* call after writing s->x directly */
+
+/* Threads of the force and curvature passes (OpenMP; 1, the default, is
+ * the serial code). Results are bitwise the same for any number. It pays
+ * on large networks only (above about 10,000 vertices); returns -1 with
+ * s->err set if n is out of range or the build has no OpenMP. */
+int as_set_threads(as_shell *s, int n);
+int as_max_threads(void); /* 0 without OpenMP, else the processors OpenMP sees */
+#define AS_MAX_THREADS 256
 
 /* Forces: spring forces plus the paper's pressure forces into s->f. */
 void as_forces(as_shell *s);
@@ -388,6 +398,7 @@ typedef struct as_ode {
     void *ud;
     double *work;       /* AS_ODE_WORK(n) doubles of workspace */
     long force_evals;
+    const as_shell *shell; /* set by as_shell_ode: the paper's step runs on its threads */
 } as_ode;
 #define AS_ODE_WORK(n) (6 * (size_t)(n))
 /* One step of h with a fixed-step method: AS_OK, AS_EINVAL (adaptive or

@@ -9,6 +9,9 @@
 #include <math.h>
 #include <stddef.h>
 #include <string.h>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 #define R restrict
 /* the loops below touch distinct rows; tell the vectoriser so */
@@ -73,77 +76,144 @@ static void fill(int n, double v, double *R out)
     for (int k = 0; k < n; k++) out[k] = v;
 }
 
+/* Ring j: unit tangents and lengths of its springs into the grid, and the
+ * curvature of its springs into chi. The tangent of spring k joins vertex
+ * k to k+1 (ghost column); it is stored at column k of rx..rL. Uses
+ * g->tmp[0] and g->tmp[1]. */
+static void ring_curvature(const as_grid *g, int j, int exact, double *chi)
+{
+    int nphi = g->nphi, W = g->W;
+    double *tx = g->tmp[0], *ty = tx + W, *tz = ty + W, *th = g->tmp[1];
+    size_t o = (size_t)j * W;
+    const double *X = g->X + o, *Y = g->Y + o, *Z = g->Z + o;
+    double *rx = g->rx + o, *ry = g->ry + o, *rz = g->rz + o, *rL = g->rL + o;
+    tangents(nphi, X, Y, Z, X + 1, Y + 1, Z + 1, rx, ry, rz, rL);
+    /* tx[k] = tangent of spring k - 1 */
+    tx[0] = rx[nphi - 1], ty[0] = ry[nphi - 1], tz[0] = rz[nphi - 1];
+    memcpy(tx + 1, rx, nphi * sizeof(double));
+    memcpy(ty + 1, ry, nphi * sizeof(double));
+    memcpy(tz + 1, rz, nphi * sizeof(double));
+    /* th[k]: turn at vertex k, between springs k-1 and k */
+    turns(nphi, exact, tx, ty, tz, rx, ry, rz, 1, th);
+    th[nphi] = th[0];
+    double *R c = chi + (size_t)j * nphi;
+    const double *R tlr = rL, *R thr = th;
+    EACH_K (int k = 0; k < nphi; k++) c[k] = (thr[k] + thr[k + 1]) / (2 * tlr[k]);
+}
+
+/* Meridian layer i (south to north) joins ring i-1, or the south pole, to
+ * ring i, or the north pole: its unit tangents and lengths into the grid.
+ * Uses g->tmp[2]. */
+static void layer_tangents(const as_shell *s, const as_grid *g, const double *x, int i)
+{
+    int nr = g->nr, nphi = g->nphi, W = g->W;
+    double *px = g->tmp[2], *py = px + W, *pz = py + W;
+    const double *ax, *ay, *az, *bx, *by, *bz;
+    if (i == 0 || i == nr) {
+        const double *P = x + 3 * (i == 0 ? s->south : s->north);
+        fill(nphi, P[0], px), fill(nphi, P[1], py), fill(nphi, P[2], pz);
+    }
+    if (i == 0) ax = px, ay = py, az = pz;
+    else ax = g->X + (size_t)(i - 1) * W, ay = g->Y + (size_t)(i - 1) * W, az = g->Z + (size_t)(i - 1) * W;
+    if (i == nr) bx = px, by = py, bz = pz;
+    else bx = g->X + (size_t)i * W, by = g->Y + (size_t)i * W, bz = g->Z + (size_t)i * W;
+    size_t o = (size_t)i * nphi;
+    tangents(nphi, ax, ay, az, bx, by, bz, g->ux + o, g->uy + o, g->uz + o, g->uL + o);
+}
+
+/* Turn at the pole of great circle k: from -u[k+h] to u[k] (south), from
+ * u[k] to -u[k+h] (north), i.e. |u[k] + u[k+h]| both ways. */
+static void pole_turns(const as_shell *s, const as_grid *g, int exact, double *pole_s, double *pole_n)
+{
+    int nphi = g->nphi, h = nphi / 2;
+    const double *ux = g->ux, *uy = g->uy, *uz = g->uz;
+    size_t t = (size_t)(s->globe.ntheta - 1) * nphi;
+    for (int half = 0; half < 2; half++) {
+        int k0 = half ? h : 0, o0 = half ? 0 : h;
+        turns(h, exact, ux + o0, uy + o0, uz + o0, ux + k0, uy + k0, uz + k0, -1, pole_s + k0);
+        turns(h, exact, ux + t + o0, uy + t + o0, uz + t + o0, ux + t + k0, uy + t + k0, uz + t + k0, -1, pole_n + k0);
+    }
+}
+
+/* Turn at the vertices of ring i, between meridian layers i and i+1. */
+static void ring_turns(const as_grid *g, int i, int exact, double *th)
+{
+    size_t o = (size_t)i * g->nphi, n = g->nphi;
+    turns(g->nphi, exact, g->ux + o, g->uy + o, g->uz + o, g->ux + o + n, g->uy + o + n, g->uz + o + n, 1, th);
+}
+
+/* Curvature of the springs of layer i from the turns at both ends. */
+static void layer_curvature(const as_shell *s, const as_grid *g, int i, const double *R below,
+                            const double *R above, double *chi)
+{
+    int nphi = g->nphi;
+    size_t o = (size_t)i * nphi;
+    const double *R L = g->uL + o;
+    double *R c = chi + (size_t)g->nr * nphi + o;
+    EACH_K (int k = 0; k < nphi; k++) c[k] = (below[k] + above[k]) / (2 * L[k]);
+    (void)s;
+}
+
+/* Curvature of the springs of block [r0, r1) of rings (forces.c): its
+ * rings, and the meridian layers r0..r1-1 (with layer nr, ending at the
+ * north pole, in the last block). The rings' positions must be in the grid,
+ * and those of the next block's first ring. The barrier waits for the
+ * neighbouring blocks' tangents; outside a parallel region it does nothing.
+ * Every value is computed alike in any block, so chi is bitwise the same
+ * for any number of threads. */
+void as_grid_curvature_rows(as_shell *s, const as_grid *g, const double *x, int exact, double *chi, int r0, int r1)
+{
+    int nr = g->nr, nth = s->globe.ntheta, l1 = r1 == nr ? nth : r1;
+    if (r0 < r1) {
+        for (int j = r0; j < r1; j++) ring_curvature(g, j, exact, chi);
+        for (int i = r0; i < l1; i++) layer_tangents(s, g, x, i);
+    }
+#pragma omp barrier
+    if (r0 >= r1) return;
+    double *buf[2] = {g->tmp[3], g->tmp[4]}, *pole_s = g->tmp[5], *pole_n = g->tmp[6];
+    if (r0 == 0 || l1 == nth) pole_turns(s, g, exact, pole_s, pole_n);
+    int w = 0;
+    const double *below = pole_s;
+    if (r0 > 0) {
+        ring_turns(g, r0 - 1, exact, buf[w]);
+        below = buf[w], w ^= 1;
+    }
+    for (int i = r0; i < l1; i++) {
+        const double *above = pole_n;
+        if (i < nth - 1) {
+            ring_turns(g, i, exact, buf[w]);
+            above = buf[w], w ^= 1; /* this layer's upper turns are the next one's lower */
+        }
+        layer_curvature(s, g, i, below, above, chi);
+        below = above;
+    }
+}
+
+void as_grid_curvature(as_shell *s, as_grid *g, const double *x, int exact, double *chi)
+{
+    as_grid_curvature_rows(s, g, x, exact, chi, 0, g->nr);
+}
+
 void as_curvature(as_shell *s, const double *x, int exact, double *chi)
 {
     as_grid g;
     as_grid_map(s, &g);
-    as_grid_pack(s, &g, x);
-    as_grid_curvature(s, &g, x, exact, chi);
-}
-
-void as_grid_curvature(as_shell *s, as_grid *gp, const double *x, int exact, double *chi)
-{
-    as_grid g = *gp;
-    int nr = g.nr, nphi = g.nphi, W = g.W, nth = s->globe.ntheta, h = nphi / 2;
-    /* rings: the tangent of spring k joins vertex k to k+1 (ghost column);
-     * it is stored at column k of rx..rL, with column W-1 = nphi holding
-     * spring nphi-1 again so that spring k-1 of k = 0 is at hand */
-    double *tx = g.tmp[0], *ty = tx + W, *tz = ty + W, *th = g.tmp[1];
-    for (int j = 0; j < nr; j++) {
-        size_t o = (size_t)j * W;
-        const double *X = g.X + o, *Y = g.Y + o, *Z = g.Z + o;
-        double *rx = g.rx + o, *ry = g.ry + o, *rz = g.rz + o, *rL = g.rL + o;
-        tangents(nphi, X, Y, Z, X + 1, Y + 1, Z + 1, rx, ry, rz, rL);
-        /* tx[k] = tangent of spring k - 1 */
-        tx[0] = rx[nphi - 1], ty[0] = ry[nphi - 1], tz[0] = rz[nphi - 1];
-        memcpy(tx + 1, rx, nphi * sizeof(double));
-        memcpy(ty + 1, ry, nphi * sizeof(double));
-        memcpy(tz + 1, rz, nphi * sizeof(double));
-        /* th[k]: turn at vertex k, between springs k-1 and k */
-        turns(nphi, exact, tx, ty, tz, rx, ry, rz, 1, th);
-        th[nphi] = th[0];
-        double *R c = chi + (size_t)j * nphi;
-        const double *R tlr = rL, *R thr = th;
-        EACH_K (int k = 0; k < nphi; k++) c[k] = (thr[k] + thr[k + 1]) / (2 * tlr[k]);
+    if (s->threads <= 1) {
+        as_grid_pack(s, &g, x);
+        as_grid_curvature(s, &g, x, exact, chi);
+        return;
     }
-    /* meridians, south to north: layer i joins ring i-1 (or the south pole)
-     * to ring i (or the north pole) */
-    double *px = g.tmp[2], *py = px + W, *pz = py + W;
-    for (int i = 0; i < nth; i++) {
-        const double *ax, *ay, *az, *bx, *by, *bz;
-        if (i == 0 || i == nr) {
-            const double *P = x + 3 * (i == 0 ? s->south : s->north);
-            fill(nphi, P[0], px), fill(nphi, P[1], py), fill(nphi, P[2], pz);
-        }
-        if (i == 0) ax = px, ay = py, az = pz;
-        else ax = g.X + (size_t)(i - 1) * W, ay = g.Y + (size_t)(i - 1) * W, az = g.Z + (size_t)(i - 1) * W;
-        if (i == nr) bx = px, by = py, bz = pz;
-        else bx = g.X + (size_t)i * W, by = g.Y + (size_t)i * W, bz = g.Z + (size_t)i * W;
-        size_t o = (size_t)i * nphi;
-        tangents(nphi, ax, ay, az, bx, by, bz, g.ux + o, g.uy + o, g.uz + o, g.uL + o);
+#ifdef _OPENMP
+#pragma omp parallel num_threads(s->threads)
+    {
+        int r0, r1;
+        as_thread_block(g.nr, omp_get_thread_num(), omp_get_num_threads(), &r0, &r1);
+        as_grid t = as_thread_grid(s, &g, omp_get_thread_num());
+        for (int j = r0; j < r1; j++) as_grid_pack_row(&t, x, j);
+#pragma omp barrier
+        as_grid_curvature_rows(s, &t, x, exact, chi, r0, r1);
     }
-    /* turn at the pole of great circle k: from -u[k+h] to u[k] (south),
-     * from u[k] to -u[k+h] (north), i.e. |u[k] + u[k+h]| both ways */
-    double *lo = g.tmp[3], *hi = g.tmp[4], *pole_s = g.tmp[5], *pole_n = g.tmp[6];
-    for (int half = 0; half < 2; half++) {
-        int k0 = half ? h : 0, o0 = half ? 0 : h;
-        const double *ux = g.ux, *uy = g.uy, *uz = g.uz;
-        turns(h, exact, ux + o0, uy + o0, uz + o0, ux + k0, uy + k0, uz + k0, -1, pole_s + k0);
-        size_t t = (size_t)(nth - 1) * nphi;
-        turns(h, exact, ux + t + o0, uy + t + o0, uz + t + o0, ux + t + k0, uy + t + k0, uz + t + k0, -1, pole_n + k0);
-    }
-    size_t nlat = (size_t)nr * nphi;
-    for (int i = 0; i < nth; i++) {
-        size_t o = (size_t)i * nphi;
-        const double *below = i == 0 ? pole_s : lo;
-        if (i == nth - 1) hi = pole_n;
-        else turns(nphi, exact, g.ux + o, g.uy + o, g.uz + o, g.ux + o + nphi, g.uy + o + nphi, g.uz + o + nphi, 1, hi);
-        const double *R b = below, *R a = hi, *R L = g.uL + o;
-        double *R c = chi + nlat + o;
-        EACH_K (int k = 0; k < nphi; k++) c[k] = (b[k] + a[k]) / (2 * L[k]);
-        double *tmp = lo; /* this layer's upper turns are the next one's lower */
-        lo = hi, hi = tmp;
-    }
+#endif
 }
 
 static void spring_lengths(const as_shell *s, double *len)

@@ -1,11 +1,22 @@
 /* Fast forces: cubic springs and the paper's hydrostatic forces on the
  * grid layout (grid.c), every loop at unit stride over a ring. They compute
- * what reference.c states plainly, in another order of summation. */
+ * what reference.c states plainly, in another order of summation.
+ *
+ * A pass works on a block of rings [r0, r1): all of them when serial, one
+ * block per thread with s->threads > 1. A block adds terms to its own rings
+ * only; a meridian layer or quadrilateral row on the block's edge is
+ * computed by both blocks it touches (the same operations, so the same
+ * bits), each keeping its own half and sending the other to a dummy row.
+ * Every ring then receives its terms in the same order whatever the
+ * blocks, so the forces are bitwise the same for any number of threads. */
 #include "activeshell.h"
 #include "internal.h"
 
 #include <math.h>
 #include <string.h>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 #define R restrict
 /* the loops below touch distinct rows; tell the vectoriser so */
@@ -21,12 +32,34 @@ typedef struct pass {
 static void begin(as_shell *s, pass *P, const double *x)
 {
     as_grid_map(s, &P->g);
-    as_grid_pack(s, &P->g, x);
     memcpy(P->ps, x + 3 * s->south, sizeof P->ps);
     memcpy(P->pn, x + 3 * s->north, sizeof P->pn);
     memset(P->fs, 0, sizeof P->fs);
     memset(P->fn, 0, sizeof P->fn);
-    memset(P->g.FX, 0, 3 * (size_t)P->g.nr * P->g.W * sizeof(double));
+}
+
+/* Positions of rings [r0, r1) into the grid; their forces zeroed. */
+static void pack_rows(pass *P, const double *x, int r0, int r1)
+{
+    const as_grid *g = &P->g;
+    for (int j = r0; j < r1; j++) {
+        as_grid_pack_row(g, x, j);
+        size_t o = (size_t)j * g->W, W = g->W;
+        memset(g->FX + o, 0, W * sizeof(double));
+        memset(g->FY + o, 0, W * sizeof(double));
+        memset(g->FZ + o, 0, W * sizeof(double));
+    }
+}
+
+/* Force rows of ring r, or the dummy row (g->tmp[7]) if r is not in the block. */
+static void force_rows(const as_grid *g, int r, int r0, int r1, double **FX, double **FY, double **FZ)
+{
+    if (r >= r0 && r < r1) {
+        size_t o = (size_t)r * g->W;
+        *FX = g->FX + o, *FY = g->FY + o, *FZ = g->FZ + o;
+    } else {
+        *FX = g->tmp[7], *FY = g->tmp[7] + g->W, *FZ = g->tmp[7] + 2 * g->W;
+    }
 }
 
 /* Spring force on the first end, for d = second - first: K (L - l0)^3 / L. */
@@ -81,118 +114,153 @@ static void polar_springs(const as_shell *s, pass *P, int row, const double *pol
     fpole[0] += ax, fpole[1] += ay, fpole[2] += az;
 }
 
-/* Longitudinal springs between rings i-1 and i. */
-static void long_springs(const as_shell *s, pass *P, int i, size_t sbase)
+/* Longitudinal springs between rings i-1 and i (the halves in block [r0, r1)). */
+static void long_springs(const as_shell *s, pass *P, int i, size_t sbase, int r0, int r1)
 {
     const as_grid *g = &P->g;
     size_t o0 = (size_t)(i - 1) * g->W, o1 = (size_t)i * g->W;
     const double *R X0 = g->X + o0, *R Y0 = g->Y + o0, *R Z0 = g->Z + o0;
     const double *R X1 = g->X + o1, *R Y1 = g->Y + o1, *R Z1 = g->Z + o1;
-    double *R FX0 = g->FX + o0, *R FY0 = g->FY + o0, *R FZ0 = g->FZ + o0;
-    double *R FX1 = g->FX + o1, *R FY1 = g->FY + o1, *R FZ1 = g->FZ + o1;
+    double *FX0, *FY0, *FZ0, *FX1, *FY1, *FZ1;
+    force_rows(g, i - 1, r0, r1, &FX0, &FY0, &FZ0);
+    force_rows(g, i, r0, r1, &FX1, &FY1, &FZ1);
     const double *R K = s->K + sbase, *R l0 = s->l0 + sbase;
+    double *R fx0 = FX0, *R fy0 = FY0, *R fz0 = FZ0, *R fx1 = FX1, *R fy1 = FY1, *R fz1 = FZ1;
     EACH_K (int k = 0; k < g->nphi; k++) {
         double dx = X1[k] - X0[k], dy = Y1[k] - Y0[k], dz = Z1[k] - Z0[k];
         double c = spring_coef(dx, dy, dz, K[k], l0[k]);
-        FX0[k] += c * dx, FY0[k] += c * dy, FZ0[k] += c * dz;
-        FX1[k] -= c * dx, FY1[k] -= c * dy, FZ1[k] -= c * dz;
+        fx0[k] += c * dx, fy0[k] += c * dy, fz0[k] += c * dz;
+        fx1[k] -= c * dx, fy1[k] -= c * dy, fz1[k] -= c * dz;
     }
 }
 
-static void springs(const as_shell *s, pass *P)
+/* The springs of block [r0, r1): its rings, then the meridian layers
+ * r0..r1 that touch it, south to north (layer 0 and layer nr end at a pole). */
+static void springs(const as_shell *s, pass *P, int r0, int r1)
 {
     int nr = P->g.nr, nphi = P->g.nphi;
     size_t nlat = (size_t)nr * nphi;
-    for (int j = 0; j < nr; j++) lat_springs(s, P, j);
-    polar_springs(s, P, 0, P->ps, P->fs, nlat);
-    for (int i = 1; i < nr; i++) long_springs(s, P, i, nlat + (size_t)i * nphi);
-    polar_springs(s, P, nr - 1, P->pn, P->fn, nlat + (size_t)nr * nphi);
+    for (int j = r0; j < r1; j++) lat_springs(s, P, j);
+    for (int i = r0; i <= r1 && r0 < r1; i++) {
+        if (i == 0) polar_springs(s, P, 0, P->ps, P->fs, nlat);
+        else if (i == nr) polar_springs(s, P, nr - 1, P->pn, P->fn, nlat + (size_t)nr * nphi);
+        else long_springs(s, P, i, nlat + (size_t)i * nphi, r0, r1);
+    }
 }
 
 /* Spring forces from the unit tangents and lengths that the curvature pass
  * left in the grid: on the first end K (L - l0)^3 t, no square root. */
-static void springs_from_tangents(const as_shell *s, pass *P)
+static void lat_from_tangents(const as_shell *s, pass *P, int j)
+{
+    const as_grid *g = &P->g;
+    int nphi = g->nphi;
+    size_t o = (size_t)j * g->W;
+    double *R sx = g->tmp[0], *R sy = g->tmp[1], *R sz = g->tmp[2];
+    const double *R tx = g->rx + o, *R ty = g->ry + o, *R tz = g->rz + o, *R L = g->rL + o;
+    const double *R K = s->K + (size_t)j * nphi, *R l0 = s->l0 + (size_t)j * nphi;
+    double *R FX = g->FX + o, *R FY = g->FY + o, *R FZ = g->FZ + o;
+    EACH_K (int k = 0; k < nphi; k++) {
+        double e = L[k] - l0[k], c = K[k] * e * e * e;
+        sx[k] = c * tx[k], sy[k] = c * ty[k], sz[k] = c * tz[k];
+    }
+    FX[0] += sx[0] - sx[nphi - 1], FY[0] += sy[0] - sy[nphi - 1], FZ[0] += sz[0] - sz[nphi - 1];
+    EACH_K (int k = 1; k < nphi; k++) {
+        FX[k] += sx[k] - sx[k - 1];
+        FY[k] += sy[k] - sy[k - 1];
+        FZ[k] += sz[k] - sz[k - 1];
+    }
+}
+
+/* Force of the springs of meridian layer i on their lower ends. */
+static void layer_from_tangents(const as_shell *s, const as_grid *g, int i, double *R sx, double *R sy, double *R sz)
+{
+    int nphi = g->nphi;
+    size_t o = (size_t)i * nphi, nlat = (size_t)g->nr * nphi;
+    const double *R ux = g->ux + o, *R uy = g->uy + o, *R uz = g->uz + o, *R L = g->uL + o;
+    const double *R K = s->K + nlat + o, *R l0 = s->l0 + nlat + o;
+    EACH_K (int k = 0; k < nphi; k++) {
+        double e = L[k] - l0[k], c = K[k] * e * e * e;
+        sx[k] = c * ux[k], sy[k] = c * uy[k], sz[k] = c * uz[k];
+    }
+}
+
+/* The springs of block [r0, r1), as springs() orders them; a layer's force
+ * goes to its lower end (a ring or the south pole) and, negated, to its
+ * upper end (a ring or the north pole). */
+static void springs_from_tangents(const as_shell *s, pass *P, int r0, int r1)
 {
     const as_grid *g = &P->g;
     int nr = g->nr, nphi = g->nphi, W = g->W;
     double *R sx = g->tmp[0], *R sy = g->tmp[1], *R sz = g->tmp[2];
-    for (int j = 0; j < nr; j++) {
-        size_t o = (size_t)j * W;
-        const double *R tx = g->rx + o, *R ty = g->ry + o, *R tz = g->rz + o, *R L = g->rL + o;
-        const double *R K = s->K + (size_t)j * nphi, *R l0 = s->l0 + (size_t)j * nphi;
-        double *R FX = g->FX + o, *R FY = g->FY + o, *R FZ = g->FZ + o;
-        EACH_K (int k = 0; k < nphi; k++) {
-            double e = L[k] - l0[k], c = K[k] * e * e * e;
-            sx[k] = c * tx[k], sy[k] = c * ty[k], sz[k] = c * tz[k];
-        }
-        FX[0] += sx[0] - sx[nphi - 1], FY[0] += sy[0] - sy[nphi - 1], FZ[0] += sz[0] - sz[nphi - 1];
-        EACH_K (int k = 1; k < nphi; k++) {
-            FX[k] += sx[k] - sx[k - 1];
-            FY[k] += sy[k] - sy[k - 1];
-            FZ[k] += sz[k] - sz[k - 1];
-        }
-    }
-    size_t nlat = (size_t)nr * nphi;
-    for (int i = 0; i < s->globe.ntheta; i++) {
-        size_t o = (size_t)i * nphi;
-        const double *R ux = g->ux + o, *R uy = g->uy + o, *R uz = g->uz + o, *R L = g->uL + o;
-        const double *R K = s->K + nlat + o, *R l0 = s->l0 + nlat + o;
-        EACH_K (int k = 0; k < nphi; k++) {
-            double e = L[k] - l0[k], c = K[k] * e * e * e;
-            sx[k] = c * ux[k], sy[k] = c * uy[k], sz[k] = c * uz[k]; /* on the lower end */
-        }
-        if (i > 0) { /* lower end: ring i-1 */
-            size_t r = (size_t)(i - 1) * W;
-            double *R FX = g->FX + r, *R FY = g->FY + r, *R FZ = g->FZ + r;
-            EACH_K (int k = 0; k < nphi; k++) FX[k] += sx[k], FY[k] += sy[k], FZ[k] += sz[k];
-        } else {
+    for (int j = r0; j < r1; j++) lat_from_tangents(s, P, j);
+    for (int i = r0; i <= r1 && r0 < r1; i++) {
+        layer_from_tangents(s, g, i, sx, sy, sz);
+        if (i == 0) {
             double ax = 0, ay = 0, az = 0;
             for (int k = 0; k < nphi; k++) ax += sx[k], ay += sy[k], az += sz[k];
             P->fs[0] += ax, P->fs[1] += ay, P->fs[2] += az;
-        }
-        if (i < nr) { /* upper end: ring i */
-            size_t r = (size_t)i * W;
+        } else if (i - 1 >= r0) {
+            size_t r = (size_t)(i - 1) * W;
             double *R FX = g->FX + r, *R FY = g->FY + r, *R FZ = g->FZ + r;
-            EACH_K (int k = 0; k < nphi; k++) FX[k] -= sx[k], FY[k] -= sy[k], FZ[k] -= sz[k];
-        } else {
+            EACH_K (int k = 0; k < nphi; k++) FX[k] += sx[k], FY[k] += sy[k], FZ[k] += sz[k];
+        }
+        if (i == nr) {
             double ax = 0, ay = 0, az = 0;
             for (int k = 0; k < nphi; k++) ax += sx[k], ay += sy[k], az += sz[k];
             P->fn[0] -= ax, P->fn[1] -= ay, P->fn[2] -= az;
+        } else if (i < r1) {
+            size_t r = (size_t)i * W;
+            double *R FX = g->FX + r, *R FY = g->FY + r, *R FZ = g->FZ + r;
+            EACH_K (int k = 0; k < nphi; k++) FX[k] -= sx[k], FY[k] -= sy[k], FZ[k] -= sz[k];
         }
     }
 }
 
 /* Quadrilaterals between rings j and j+1. With m the centre and primes
  * measured from it, the virtual triangle (a, b, m) has area vector
- * (b - a) x (m - a) / 2 = a' x b' / 2, and goes to a and b. */
-static void quads(pass *P, int j, double hp)
+ * (b - a) x (m - a) / 2 = a' x b' / 2, and goes to a and b. quad_k gives
+ * quad k's shares: o[0..2] to a = (j,k), o[3..5] to d = (j+1,k), o[6..8]
+ * to b = (j,k+1), o[9..11] to c = (j+1,k+1). */
+static inline void quad_k(const double *R X0, const double *R Y0, const double *R Z0, const double *R X1,
+                          const double *R Y1, const double *R Z1, int k, double hp, double o[12])
+{
+    double mx = 0.25 * (X0[k] + X0[k + 1] + X1[k + 1] + X1[k]);
+    double my = 0.25 * (Y0[k] + Y0[k + 1] + Y1[k + 1] + Y1[k]);
+    double mz = 0.25 * (Z0[k] + Z0[k + 1] + Z1[k + 1] + Z1[k]);
+    double ax = X0[k] - mx, ay = Y0[k] - my, az = Z0[k] - mz;
+    double Bx = X0[k + 1] - mx, By = Y0[k + 1] - my, Bz = Z0[k + 1] - mz;
+    double Cx = X1[k + 1] - mx, Cy = Y1[k + 1] - my, Cz = Z1[k + 1] - mz;
+    double dx = X1[k] - mx, dy = Y1[k] - my, dz = Z1[k] - mz;
+    double abx = ay * Bz - az * By, aby = az * Bx - ax * Bz, abz = ax * By - ay * Bx;
+    double bcx = By * Cz - Bz * Cy, bcy = Bz * Cx - Bx * Cz, bcz = Bx * Cy - By * Cx;
+    double cdx = Cy * dz - Cz * dy, cdy = Cz * dx - Cx * dz, cdz = Cx * dy - Cy * dx;
+    double dax = dy * az - dz * ay, day = dz * ax - dx * az, daz = dx * ay - dy * ax;
+    o[0] = hp * (abx + dax), o[1] = hp * (aby + day), o[2] = hp * (abz + daz);
+    o[3] = hp * (cdx + dax), o[4] = hp * (cdy + day), o[5] = hp * (cdz + daz);
+    o[6] = hp * (abx + bcx), o[7] = hp * (aby + bcy), o[8] = hp * (abz + bcz);
+    o[9] = hp * (bcx + cdx), o[10] = hp * (bcy + cdy), o[11] = hp * (bcz + cdz);
+}
+
+static void quads(pass *P, int j, double hp, int r0, int r1)
 {
     const as_grid *g = &P->g;
     int nphi = g->nphi;
     size_t o0 = (size_t)j * g->W, o1 = (size_t)(j + 1) * g->W;
     const double *R X0 = g->X + o0, *R Y0 = g->Y + o0, *R Z0 = g->Z + o0;
     const double *R X1 = g->X + o1, *R Y1 = g->Y + o1, *R Z1 = g->Z + o1;
-    double *R FX0 = g->FX + o0, *R FY0 = g->FY + o0, *R FZ0 = g->FZ + o0;
-    double *R FX1 = g->FX + o1, *R FY1 = g->FY + o1, *R FZ1 = g->FZ + o1;
+    double *fx0, *fy0, *fz0, *fx1, *fy1, *fz1;
+    force_rows(g, j, r0, r1, &fx0, &fy0, &fz0);
+    force_rows(g, j + 1, r0, r1, &fx1, &fy1, &fz1);
+    double *R FX0 = fx0, *R FY0 = fy0, *R FZ0 = fz0, *R FX1 = fx1, *R FY1 = fy1, *R FZ1 = fz1;
     double *R bx = g->tmp[0], *R by = g->tmp[1], *R bz = g->tmp[2];
     double *R cx = g->tmp[3], *R cy = g->tmp[4], *R cz = g->tmp[5];
     EACH_K (int k = 0; k < nphi; k++) {
-        /* a = (j,k), b = (j,k+1), c = (j+1,k+1), d = (j+1,k) */
-        double mx = 0.25 * (X0[k] + X0[k + 1] + X1[k + 1] + X1[k]);
-        double my = 0.25 * (Y0[k] + Y0[k + 1] + Y1[k + 1] + Y1[k]);
-        double mz = 0.25 * (Z0[k] + Z0[k + 1] + Z1[k + 1] + Z1[k]);
-        double ax = X0[k] - mx, ay = Y0[k] - my, az = Z0[k] - mz;
-        double Bx = X0[k + 1] - mx, By = Y0[k + 1] - my, Bz = Z0[k + 1] - mz;
-        double Cx = X1[k + 1] - mx, Cy = Y1[k + 1] - my, Cz = Z1[k + 1] - mz;
-        double dx = X1[k] - mx, dy = Y1[k] - my, dz = Z1[k] - mz;
-        double abx = ay * Bz - az * By, aby = az * Bx - ax * Bz, abz = ax * By - ay * Bx;
-        double bcx = By * Cz - Bz * Cy, bcy = Bz * Cx - Bx * Cz, bcz = Bx * Cy - By * Cx;
-        double cdx = Cy * dz - Cz * dy, cdy = Cz * dx - Cx * dz, cdz = Cx * dy - Cy * dx;
-        double dax = dy * az - dz * ay, day = dz * ax - dx * az, daz = dx * ay - dy * ax;
-        FX0[k] += hp * (abx + dax), FY0[k] += hp * (aby + day), FZ0[k] += hp * (abz + daz);
-        FX1[k] += hp * (cdx + dax), FY1[k] += hp * (cdy + day), FZ1[k] += hp * (cdz + daz);
-        bx[k] = hp * (abx + bcx), by[k] = hp * (aby + bcy), bz[k] = hp * (abz + bcz);
-        cx[k] = hp * (bcx + cdx), cy[k] = hp * (bcy + cdy), cz[k] = hp * (bcz + cdz);
+        double o[12];
+        quad_k(X0, Y0, Z0, X1, Y1, Z1, k, hp, o);
+        FX0[k] += o[0], FY0[k] += o[1], FZ0[k] += o[2];
+        FX1[k] += o[3], FY1[k] += o[4], FZ1[k] += o[5];
+        bx[k] = o[6], by[k] = o[7], bz[k] = o[8];
+        cx[k] = o[9], cy[k] = o[10], cz[k] = o[11];
     }
     /* b and c of quad k are the vertices k+1 */
     FX0[0] += bx[nphi - 1], FY0[0] += by[nphi - 1], FZ0[0] += bz[nphi - 1];
@@ -227,12 +295,16 @@ static void polar_tris(pass *P, int row, const double *pole, double *fpole, doub
     fpole[0] += sx, fpole[1] += sy, fpole[2] += sz;
 }
 
-static void pressure(const as_shell *s, pass *P, double p)
+/* Pressure on block [r0, r1): the quadrilateral rows that touch it, then
+ * the polar triangles if it holds a polar ring. */
+static void pressure(const as_shell *s, pass *P, double p, int r0, int r1)
 {
+    int nr = P->g.nr;
     double hp = 0.5 * p;
-    for (int j = 0; j + 1 < P->g.nr; j++) quads(P, j, hp);
-    polar_tris(P, 0, P->ps, P->fs, hp * s->pole_sign[0]);
-    polar_tris(P, P->g.nr - 1, P->pn, P->fn, hp * s->pole_sign[1]);
+    if (r0 >= r1) return;
+    for (int j = r0 > 0 ? r0 - 1 : 0; j < r1 && j + 1 < nr; j++) quads(P, j, hp, r0, r1);
+    if (r0 == 0) polar_tris(P, 0, P->ps, P->fs, hp * s->pole_sign[0]);
+    if (r1 == nr) polar_tris(P, nr - 1, P->pn, P->fn, hp * s->pole_sign[1]);
 }
 
 /* Adds the grid's forces to f. */
@@ -247,7 +319,8 @@ void as_spring_forces(as_shell *s, const double *x, double *f)
 {
     pass P;
     begin(s, &P, x);
-    springs(s, &P);
+    pack_rows(&P, x, 0, P.g.nr);
+    springs(s, &P, 0, P.g.nr);
     finish(s, &P, f);
 }
 
@@ -255,29 +328,65 @@ void as_pressure_forces(as_shell *s, const double *x, double p, double *f)
 {
     pass P;
     begin(s, &P, x);
-    pressure(s, &P, p);
+    pack_rows(&P, x, 0, P.g.nr);
+    pressure(s, &P, p, 0, P.g.nr);
     finish(s, &P, f);
+}
+
+/* One pass over block [r0, r1): forces at x into f, after the curvature
+ * into chi when chi is given (the fused pass of an active step). The
+ * barriers wait for the neighbouring blocks' rings (positions, then
+ * meridian tangents); outside a parallel region they do nothing. */
+static void pass_rows(as_shell *s, pass *P, const double *x, double *f, double *chi, int r0, int r1)
+{
+    pack_rows(P, x, r0, r1);
+#pragma omp barrier
+    if (chi) {
+        as_grid_curvature_rows(s, &P->g, x, s->dyn.exact_angle, chi, r0, r1);
+        springs_from_tangents(s, P, r0, r1);
+    } else {
+        springs(s, P, r0, r1);
+    }
+    if (s->pressure != 0) pressure(s, P, s->pressure, r0, r1);
+    for (int j = r0; j < r1; j++) as_grid_unpack_row(&P->g, j, f);
+}
+
+static void full_pass(as_shell *s, const double *x, double *f, double *chi)
+{
+    pass P;
+    begin(s, &P, x);
+    int nr = P.g.nr;
+    if (s->threads <= 1) {
+        pass_rows(s, &P, x, f, chi, 0, nr);
+    } else {
+#ifdef _OPENMP
+#pragma omp parallel num_threads(s->threads)
+        {
+            int r0, r1;
+            as_thread_block(nr, omp_get_thread_num(), omp_get_num_threads(), &r0, &r1);
+            pass T = P;
+            T.g = as_thread_grid(s, &P.g, omp_get_thread_num());
+            pass_rows(s, &T, x, f, chi, r0, r1);
+            /* the poles' forces come from the blocks of the polar rings */
+            if (r0 < r1 && r0 == 0) memcpy(P.fs, T.fs, sizeof P.fs);
+            if (r0 < r1 && r1 == nr) memcpy(P.fn, T.fn, sizeof P.fn);
+        }
+#endif
+    }
+    memcpy(f + 3 * s->south, P.fs, 3 * sizeof(double));
+    memcpy(f + 3 * s->north, P.fn, 3 * sizeof(double));
 }
 
 /* Total force, written (not added) into f. */
 void as_eval_forces(as_shell *s, const double *x, double *f)
 {
-    pass P;
-    begin(s, &P, x);
-    springs(s, &P);
-    if (s->pressure != 0) pressure(s, &P, s->pressure);
-    as_grid_unpack_forces(s, &P.g, P.fs, P.fn, f);
+    full_pass(s, x, f, NULL);
     s->force_evals++;
 }
 
 void as_forces_and_curvature(as_shell *s, double *chi)
 {
-    pass P;
-    begin(s, &P, s->x);
-    as_grid_curvature(s, &P.g, s->x, s->dyn.exact_angle, chi);
-    springs_from_tangents(s, &P);
-    if (s->pressure != 0) pressure(s, &P, s->pressure);
-    as_grid_unpack_forces(s, &P.g, P.fs, P.fn, s->f);
+    full_pass(s, s->x, s->f, chi);
     s->force_evals++;
     as_forces_stamp(s);
 }

@@ -6,6 +6,9 @@
 #include "internal.h"
 
 #include <math.h>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 #include <stdio.h>
 #include <string.h>
 
@@ -62,6 +65,25 @@ static const double *force_now(as_ode *o)
     return o->f;
 }
 
+/* The coordinates [i0, i1) this thread updates: those of the vertices of
+ * its block of rings (the block whose forces it computed, so they stay in
+ * its cache), all of them outside a parallel region. */
+static void thread_range(const as_shell *s, int n, int *i0, int *i1)
+{
+    *i0 = 0, *i1 = n;
+#ifdef _OPENMP
+    int nt = omp_get_num_threads();
+    if (nt > 1 && s) {
+        int r0, r1, nr = s->nrings, nphi = s->globe.nphi;
+        as_thread_block(nr, omp_get_thread_num(), nt, &r0, &r1);
+        *i0 = r0 == 0 ? 0 : 3 * (1 + r0 * nphi);
+        *i1 = r1 == nr ? n : 3 * (1 + r1 * nphi);
+    }
+#else
+    (void)s;
+#endif
+}
+
 /* Paper, supplement eq. 5 and 6, for a step h after steps of hv (the step
  * that v's half-step refers to). For h != hv (a step cut short by event
  * location) the same scheme is taken in its kick-drift-kick form: v is
@@ -76,9 +98,15 @@ static void step_exp(as_ode *o, double h, double hv)
     int n = o->n;
     if (h == hv) {
         const double e1 = exp(-z * h), e2 = exp(-0.5 * z * h) * h / m;
-        for (int i = 0; i < n; i++) {
-            v[i] = v[i] * e1 + e2 * f[i];
-            x[i] += h * v[i];
+        int threads = o->shell ? o->shell->threads : 1;
+#pragma omp parallel num_threads(threads) if (threads > 1)
+        {
+            int i0, i1;
+            thread_range(o->shell, n, &i0, &i1);
+            for (int i = i0; i < i1; i++) {
+                v[i] = v[i] * e1 + e2 * f[i];
+                x[i] += h * v[i];
+            }
         }
         o->f_valid = 0;
         return;
@@ -212,7 +240,7 @@ static void shell_force(void *ud, const double *x, double *f)
 as_ode as_shell_ode(as_shell *s)
 {
     as_forces(s);
-    as_ode o = {3 * s->nv, s->dyn.m, s->dyn.zeta, s->t, s->x, s->v, s->f, 1, shell_force, s, s->scratch, 0};
+    as_ode o = {3 * s->nv, s->dyn.m, s->dyn.zeta, s->t, s->x, s->v, s->f, 1, shell_force, s, s->scratch, 0, s};
     return o;
 }
 
@@ -226,17 +254,35 @@ void as_shell_ode_sync(as_shell *s, const as_ode *o)
     s->t = o->t;
 }
 
+/* Sum of x^2 + v^2 over [i0, i1), in eight partial sums: one long chain of
+ * dependent additions would cost more than the rest of the step. */
+static double state_norm(const double *x, const double *v, int i0, int i1)
+{
+    double acc[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+    int i = i0;
+    for (; i + 8 <= i1; i += 8)
+        for (int k = 0; k < 8; k++) acc[k] += x[i + k] * x[i + k] + v[i + k] * v[i + k];
+    for (; i < i1; i++) acc[0] += x[i] * x[i] + v[i] * v[i];
+    return ((acc[0] + acc[1]) + (acc[2] + acc[3])) + ((acc[4] + acc[5]) + (acc[6] + acc[7]));
+}
+
 int as_check_state(as_shell *s)
 {
-    /* eight partial sums: one long chain of dependent additions would cost
-     * more than the rest of the step */
-    double acc[8] = {0, 0, 0, 0, 0, 0, 0, 0};
     const double *x = s->x, *v = s->v;
-    int n = 3 * s->nv, i = 0;
-    for (; i + 8 <= n; i += 8)
-        for (int k = 0; k < 8; k++) acc[k] += x[i + k] * x[i + k] + v[i + k] * v[i + k];
-    for (; i < n; i++) acc[0] += x[i] * x[i] + v[i] * v[i];
-    double sum = ((acc[0] + acc[1]) + (acc[2] + acc[3])) + ((acc[4] + acc[5]) + (acc[6] + acc[7]));
+    int n = 3 * s->nv;
+    double sum = 0;
+    if (s->threads <= 1) {
+        sum = state_norm(x, v, 0, n);
+    } else {
+        /* each thread reads its own block (the state stays in its cache);
+         * the sum only decides divergence, the state is not touched */
+#pragma omp parallel num_threads(s->threads) reduction(+ : sum)
+        {
+            int i0, i1;
+            thread_range(s, n, &i0, &i1);
+            sum += state_norm(x, v, i0, i1);
+        }
+    }
     if (isfinite(sum) && sum <= s->runaway_length * s->runaway_length * s->nv) return AS_OK;
     s->div_vertex = -1;
     for (int vi = 0; vi < s->nv && s->div_vertex < 0; vi++)

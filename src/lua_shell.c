@@ -323,10 +323,20 @@ static void free_trigger_callbacks(as_trigger *t)
 
 /* ---- the shell object ---- */
 
+/* s.threads = n (the value at index idx): a whole number 1..AS_MAX_THREADS. */
+static void set_threads(lua_State *L, as_shell *s, int idx)
+{
+    int ok;
+    lua_Integer n = lua_tointegerx(L, idx, &ok);
+    if (!ok) luaL_error(L, "threads must be a whole number (got %s)", luaL_typename(L, idx));
+    if (n < 1 || n > AS_MAX_THREADS) luaL_error(L, "threads must be 1..%d (got %d)", AS_MAX_THREADS, (int)n);
+    if (as_set_threads(s, (int)n)) luaL_error(L, "%s", s->err);
+}
+
 static int l_globe(lua_State *L)
 {
     as_globe_def d = as_default_globe();
-    static const char *const known[] = {"R", "ntheta", "nphi", "dt", "zeta", "m", "integrator", NULL};
+    static const char *const known[] = {"R", "ntheta", "nphi", "dt", "zeta", "m", "integrator", "threads", NULL};
     if (!lua_isnoneornil(L, 1)) {
         luaL_checktype(L, 1, LUA_TTABLE);
         as_lua_check_options(L, 1, known, "globe");
@@ -359,6 +369,8 @@ static int l_globe(lua_State *L)
             if (i < 0) return luaL_error(L, "globe: unknown integrator '%s'", lua_tostring(L, -1));
             dy->integrator = i;
         }
+        lua_pop(L, 1);
+        if (lua_getfield(L, 1, "threads") != LUA_TNIL) set_threads(L, ls->s, -1);
         lua_pop(L, 1);
     }
     return 1;
@@ -936,6 +948,7 @@ static int l_index(lua_State *L)
     else if (!strcmp(k, "steps")) lua_pushinteger(L, s->step);
     else if (!strcmp(k, "integrator")) lua_pushstring(L, as_integrator_name(s->dyn.integrator));
     else if (!strcmp(k, "exact_angle")) lua_pushboolean(L, s->dyn.exact_angle);
+    else if (!strcmp(k, "threads")) lua_pushinteger(L, s->threads);
     else if (!strcmp(k, "nv")) lua_pushinteger(L, s->nv);
     else if (!strcmp(k, "ns")) lua_pushinteger(L, s->ns);
     else if (!strcmp(k, "nrings")) lua_pushinteger(L, s->nrings);
@@ -970,6 +983,10 @@ static int l_newindex(lua_State *L)
         int i = as_integrator_from_name(luaL_checkstring(L, 3));
         if (i < 0) return luaL_error(L, "unknown integrator '%s' (exp, verlet, euler, gjf, rk4, bs32, dopri5)", lua_tostring(L, 3));
         as_set_integrator(s, i);
+        return 0;
+    }
+    if (!strcmp(k, "threads")) {
+        set_threads(L, s, 3);
         return 0;
     }
     if (!strcmp(k, "exact_angle")) {
@@ -1039,7 +1056,14 @@ static int l_now(lua_State *L)
     return 1;
 }
 
-static const luaL_Reg module_fns[] = {{"globe", l_globe}, {"interrupt", l_set_interrupt}, {"now", l_now}, {NULL, NULL}};
+/* core.max_threads() -> the processors OpenMP sees; 0 in a build without it */
+static int l_max_threads(lua_State *L)
+{
+    lua_pushinteger(L, as_max_threads());
+    return 1;
+}
+
+static const luaL_Reg module_fns[] = {{"globe", l_globe}, {"max_threads", l_max_threads}, {"interrupt", l_set_interrupt}, {"now", l_now}, {NULL, NULL}};
 
 /* A run's statistics print as where the shell stands (REPL echo). */
 static int l_stats_tostring(lua_State *L)

@@ -123,6 +123,7 @@ int as_globe(as_shell **out, const as_globe_def *def, char *err, size_t errlen)
     s->dyn = (as_dynamics){1.0, 6.0, 1e-3, AS_INT_EXP, 0};
     s->steady = as_default_steady();
     s->div_vertex = -1;
+    s->threads = 1;
 
     int fail = 0;
     size_t nv3 = 3 * (size_t)s->nv, ns = (size_t)s->ns;
@@ -271,7 +272,7 @@ void as_free(as_shell *s)
 {
     if (!s) return;
     free_hooks(s);
-    free(s->x), free(s->v), free(s->f), free(s->x0), free(s->scratch), free(s->work);
+    free(s->x), free(s->v), free(s->f), free(s->x0), free(s->scratch), free(s->work), free(s->par_work);
     free(s->sa), free(s->sb), free(s->kind), free(s->circle), free(s->index);
     free(s->K), free(s->K0), free(s->l0);
     for (int q = 0; q < AS_Q_COUNT; q++) free(s->q[q]);
@@ -298,6 +299,10 @@ as_shell *as_clone(const as_shell *src)
     s->pressure = src->pressure;
     s->last_switch_t = src->last_switch_t;
     s->runaway_length = src->runaway_length;
+    if (src->threads > 1 && as_set_threads(s, src->threads)) {
+        as_free(s);
+        return NULL;
+    }
     as_touch_positions(s);
     return s;
 }

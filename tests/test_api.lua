@@ -192,4 +192,27 @@ for _, name in ipairs(names) do
   end
 end
 T.ok(g2:area() > 0, "garbage arguments to every method leave the shell usable")
+
+-- threads (OpenMP): refused when out of range; where the build has them,
+-- the same bits as the serial run
+local gt = shell.globe { dt = 1e-2 }
+T.ok(gt.threads == 1, "one thread by default")
+T.raises(function() gt.threads = 0 end, "threads must be 1", "0 threads refused")
+T.raises(function() gt.threads = 1.5 end, "whole number", "fractional threads refused")
+T.raises(function() gt.threads = "two" end, "whole number", "threads must be a number")
+T.raises(function() shell.globe { threads = -1 } end, "threads must be 1", "globe{threads=-1} refused")
+local procs = require("activeshell.core").max_threads()
+if procs == 0 then
+  T.raises(function() gt.threads = 2 end, "no OpenMP", "a build without OpenMP refuses 2 threads")
+else
+  local function steps(threads)
+    local x = shell.globe { ntheta = 31, nphi = 56, dt = 1e-2, threads = threads }
+    x.pressure = 0.1
+    for _ = 1, 30 do x:step(); local _ = x.curvature[1] end
+    return x:hash(), x.threads
+  end
+  local h1, t1 = steps(1)
+  local h2, t2 = steps(2)
+  T.ok(t1 == 1 and t2 == 2 and h1 == h2, ("2 threads end on the serial run's bits (%s, %s)"):format(h1, h2))
+end
 T.done()

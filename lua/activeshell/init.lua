@@ -9,6 +9,7 @@ local shell = {
   interrupt = core.interrupt,
   load = core.load, -- shell.load(path) -> shell, extra (a checkpoint; s:save writes one)
   now = core.now, -- monotonic wall clock (s)
+  max_threads = core.max_threads, -- processors OpenMP sees (0: a build without OpenMP); see s.threads
   methods = core.methods, -- add methods here to extend every shell
 }
 

@@ -1,0 +1,64 @@
+/* Threads for large networks: the force and curvature passes split the
+ * rings into one block per OpenMP thread (forces.c says how the blocks
+ * meet so that the results are bitwise those of one thread). Here: the
+ * setting, and each thread's row temporaries. Without OpenMP the build is
+ * serial and only 1 thread is accepted. */
+#include "activeshell.h"
+#include "internal.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+int as_max_threads(void)
+{
+#ifdef _OPENMP
+    return omp_get_num_procs();
+#else
+    return 0;
+#endif
+}
+
+size_t as_thread_doubles(const as_shell *s, int threads)
+{
+    return (size_t)threads * 8 * 3 * ((size_t)s->globe.nphi + 1) + 64;
+}
+
+int as_set_threads(as_shell *s, int n)
+{
+    if (n < 1 || n > AS_MAX_THREADS) {
+        snprintf(s->err, sizeof s->err, "threads must be 1..%d, got %d", AS_MAX_THREADS, n);
+        return -1;
+    }
+#ifndef _OPENMP
+    if (n > 1) {
+        snprintf(s->err, sizeof s->err, "threads: this build has no OpenMP (make OPENMP=-fopenmp)");
+        return -1;
+    }
+#endif
+    if (n > 1 && n != s->threads) {
+        double *w = calloc(as_thread_doubles(s, n), sizeof(double));
+        if (!w) {
+            snprintf(s->err, sizeof s->err, "threads: out of memory for %d threads", n);
+            return -1;
+        }
+        free(s->par_work);
+        s->par_work = w;
+    } else if (n == 1) {
+        free(s->par_work);
+        s->par_work = NULL;
+    }
+    s->threads = n;
+    return 0;
+}
+
+as_grid as_thread_grid(const as_shell *s, const as_grid *g, int thread)
+{
+    as_grid t = *g;
+    size_t W = (size_t)g->W;
+    double *base = s->par_work + (size_t)thread * 8 * 3 * W;
+    for (int i = 0; i < 8; i++) t.tmp[i] = base + i * 3 * W;
+    return t;
+}

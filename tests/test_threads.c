@@ -1,0 +1,110 @@
+/* The threaded force and curvature passes (threads.c) against the serial
+ * ones: the same bits for any number of threads, on several network
+ * shapes, with and without pressure, for the paper's and the exact angle,
+ * and over whole steps of every integrator. Prints TAP. */
+#include "activeshell.h"
+#include "internal.h"
+#include "tap.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+static double urand(unsigned *state)
+{
+    *state = *state * 1103515245u + 12345u;
+    return ((*state >> 8) & 0xffff) / 65536.0 - 0.5;
+}
+
+/* a swollen, perturbed shape with mixed spring constants, as in a model run */
+static as_shell *scene(int ntheta, int nphi, int threads)
+{
+    as_shell *s = test_globe(ntheta, nphi);
+    unsigned seed = 7;
+    for (int i = 0; i < 3 * s->nv; i++) s->x[i] = 1.4 * s->x[i] + 0.3 * urand(&seed);
+    for (int i = 0; i < s->ns; i++) s->K[i] = i % 7 == 0 ? 5.0 : i % 3 == 0 ? 0.2 : 1.0;
+    s->k_version++;
+    as_touch_positions(s);
+    if (as_set_threads(s, threads)) {
+        fprintf(stderr, "%s\n", s->err);
+        exit(1);
+    }
+    return s;
+}
+
+static int same(const double *a, const double *b, int n) { return memcmp(a, b, n * sizeof *a) == 0; }
+
+static void test_passes(int ntheta, int nphi, int threads)
+{
+    for (int press = 0; press < 2; press++) {
+        as_shell *a = scene(ntheta, nphi, 1), *b = scene(ntheta, nphi, threads);
+        a->pressure = b->pressure = press ? 0.13 : 0;
+        int n = 3 * a->nv;
+        double *fa = calloc(n, sizeof *fa), *fb = calloc(n, sizeof *fb);
+        as_eval_forces(a, a->x, fa);
+        as_eval_forces(b, b->x, fb);
+        ok(same(fa, fb, n), "%dx%d, %d threads, p=%g: forces bitwise the serial ones", ntheta, nphi, threads,
+           a->pressure);
+        for (int exact = 0; exact < 2; exact++) {
+            double *ca = calloc(a->ns, sizeof *ca), *cb = calloc(a->ns, sizeof *cb);
+            a->dyn.exact_angle = b->dyn.exact_angle = exact;
+            as_touch_positions(a), as_touch_positions(b);
+            as_forces_and_curvature(a, ca);
+            as_forces_and_curvature(b, cb);
+            ok(same(ca, cb, a->ns) && same(a->f, b->f, n), "%dx%d, %d threads, p=%g, %s angle: fused pass bitwise",
+               ntheta, nphi, threads, a->pressure, exact ? "exact" : "paper's");
+            as_curvature(a, a->x, exact, ca);
+            as_curvature(b, b->x, exact, cb);
+            ok(same(ca, cb, a->ns), "%dx%d, %d threads: curvature alone bitwise (%s angle)", ntheta, nphi, threads,
+               exact ? "exact" : "paper's");
+            free(ca), free(cb);
+        }
+        free(fa), free(fb);
+        as_free(a), as_free(b);
+    }
+}
+
+/* whole steps with the curvature read every step (an active model) */
+static void test_steps(int integrator)
+{
+    as_shell *a = scene(31, 56, 1), *b = scene(31, 56, 2);
+    for (as_shell **p = (as_shell *[]){a, b, NULL}; *p; p++) {
+        as_set_integrator(*p, integrator);
+        (*p)->dyn.dt = 1e-3;
+        (*p)->pressure = 0.05;
+    }
+    for (int k = 0; k < 20; k++) {
+        as_step(a), as_step(b);
+        as_quantity(a, AS_Q_CURVATURE), as_quantity(b, AS_Q_CURVATURE);
+    }
+    ok(same(a->x, b->x, 3 * a->nv) && same(a->v, b->v, 3 * a->nv) && a->force_evals == b->force_evals,
+       "%s: 20 steps on 2 threads end bitwise where the serial ones do", as_integrator_name(integrator));
+    as_shell *c = as_clone(b);
+    ok(c && c->threads == 2, "a clone keeps its threads");
+    as_free(a), as_free(b), as_free(c);
+}
+
+static void test_errors(void)
+{
+    as_shell *s = test_globe(15, 28);
+    ok(as_set_threads(s, 0) == -1 && strstr(s->err, "threads must be"), "0 threads refused: %s", s->err);
+    ok(as_set_threads(s, AS_MAX_THREADS + 1) == -1, "more than AS_MAX_THREADS refused");
+    ok(as_set_threads(s, 1) == 0 && s->threads == 1 && !s->par_work, "back to 1 thread frees the buffers");
+    as_free(s);
+}
+
+int main(void)
+{
+    test_errors();
+    if (as_max_threads() == 0) {
+        as_shell *s = test_globe(15, 28);
+        ok(as_set_threads(s, 2) == -1 && strstr(s->err, "OpenMP"), "a build without OpenMP refuses 2 threads: %s",
+           s->err);
+        as_free(s);
+        return tap_done();
+    }
+    int shapes[][2] = {{15, 28}, {3, 4}, {4, 6}, {8, 10}, {60, 112}};
+    for (int c = 0; c < 5; c++)
+        for (int t = 2; t <= 3; t++) test_passes(shapes[c][0], shapes[c][1], t);
+    for (int i = 0; i < AS_INT_COUNT; i++) test_steps(i);
+    return tap_done();
+}
