@@ -9,6 +9,8 @@
 -- its runs stop at t = 3000 at the latest (a run just above p_c3 with
 -- located switches can lose axial symmetry and relax for thousands of
 -- time units).
+-- Runs that end without a steady (or stationary) state are left out of
+-- the bisection (bisect.settled) and counted in the `unsettled` column.
 -- usage: activeshell scripts/chart_transitions.lua [quick=true] [models=model3] [replot=true]
 local shell = require "activeshell"
 local bisect = require "activeshell.bisect"
@@ -85,7 +87,7 @@ else
           local r = bisect.locate { eval = eval_for(tr, dt, locate, prep), lo = tr.lo, hi = tr.hi, tol = a.tol }
           rows[#rows + 1] = { model = tr.model, transition = tr.name, dt = dt, locate = locate and 1 or 0, lo = r.lo,
             hi = r.hi, p_c = r.p_c, discontinuous = r.discontinuous and 1 or 0, paper_lo = tr.paper[1],
-            paper_hi = tr.paper[2], runs = r.evals }
+            paper_hi = tr.paper[2], runs = r.evals, unsettled = #r.unsettled }
           print(("%s %s dt=%g %s: %s%s"):format(tr.model, tr.name, dt,
             locate and "located switches" or "switches at step ends", bisect.format(r),
             r.discontinuous and "" or " (no jump left: not a discontinuity in this bracket)"))
@@ -103,7 +105,7 @@ else
     return x.locate < y.locate
   end)
   L.csv(csv_path, { "model", "transition", "dt", "locate", "lo", "hi", "p_c", "discontinuous", "paper_lo", "paper_hi",
-    "runs" }, rows)
+    "runs", "unsettled" }, rows)
 end
 
 -- one panel per transition, its p_c on its own scale (spanning the data

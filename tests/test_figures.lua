@@ -32,6 +32,27 @@ T.ok(three.lo <= 0.3217 and three.hi >= 0.3217 and three.width <= 1e-4, "three p
 local js = B.jumps({ { p = 0.1, A = 1 }, { p = 0.2, A = 1.1 }, { p = 0.3, A = 5 }, { p = 0.4, A = 5.2 } }, { keys = { "A" } })
 T.ok(js[1].lo == 0.2 and js[1].hi == 0.3, "jumps: the largest step of a scan first")
 T.raises(function() B.locate { eval = eval, lo = 0.5, hi = 0.2 } end, "lo < hi", "bisect refuses lo >= hi")
+-- a run that never settled (status tmax) has its observables wherever it
+-- stopped: a point at 0.5 that looks like the low branch must not pull the
+-- bracket away from the real step at 0.3217
+local function eval_tmax(ps)
+  local rows = {}
+  for i, p in ipairs(ps) do
+    local stuck = math.abs(p - 0.5) < 1e-12
+    rows[i] = { status = stuck and "tmax" or "steady", A = stuck and 50 or 100 + 10 * p + (p > 0.3217 and 50 or 0) }
+  end
+  return rows
+end
+local u = B.locate { eval = eval_tmax, lo = 0.1, hi = 0.7, keys = { "A" } }
+T.ok(u.lo <= 0.3217 and u.hi >= 0.3217 and #u.unsettled == 1 and math.abs(u.unsettled[1] - 0.5) < 1e-12 and not u.stuck,
+  ("an unsettled run is skipped, the step is still found (%s)"):format(B.format(u)))
+local all_stuck = B.locate { eval = function(ps)
+  local rows = {}
+  for i in ipairs(ps) do rows[i] = { status = "tmax", A = 1 } end
+  return rows
+end, lo = 0, hi = 1, rlo = { A = 1 }, rhi = { A = 2 } }
+T.ok(all_stuck.stuck and all_stuck.width == 1 and B.format(all_stuck):find("no run of a round settled"),
+  "a round with no settled run stops the search and says so")
 
 -- pictures
 local tmp = T.tmpdir()

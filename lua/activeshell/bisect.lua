@@ -55,11 +55,23 @@ function B.jumps(rows, o)
   return out
 end
 
--- B.locate{eval=, lo=, hi=, tol=1e-5, per_round=2, keys=, rlo=, rhi=, log=}
+-- A row whose run ended without a steady (or stationary) state, at its time
+-- limit or diverged, says nothing about where the steady state jumps: its
+-- observables are wherever the run stopped. Such rows are left out.
+function B.settled(row)
+  local st = row.status
+  return st == nil or st == "steady" or st == "stationary"
+end
+
+-- B.locate{eval=, lo=, hi=, tol=1e-5, per_round=2, keys=, rlo=, rhi=, log=, settled=B.settled}
 -- eval(list of parameter values) -> list of rows (same order). rlo and rhi
--- are the rows at lo and hi when already known. Returns
+-- are the rows at lo and hi when already known. Interior rows for which
+-- settled(row) is false are skipped (listed in `unsettled`); when a whole
+-- round is unsettled the bracket cannot narrow and the search stops there
+-- (`stuck` = true, width > tol). Returns
 --   { lo=, hi=, p_c=, width=, below=row, above=row, jump=, key=, jump0=,
---     discontinuous=, rounds=, evals=, history={{lo=, hi=, points=, rows=}} }
+--     discontinuous=, rounds=, evals=, unsettled={p, ...}, stuck=,
+--     history={{lo=, hi=, points=, rows=}} }
 -- `discontinuous` is true when the jump across the final bracket, relative
 -- to the jump across the initial one, is larger than the square root of the
 -- ratio of their widths: a smooth change shrinks in proportion to the
@@ -73,7 +85,8 @@ function B.locate(o)
   if not (tol > 0) then fail("tol must be > 0") end
   if math.type(n) ~= "integer" or n < 1 then fail("per_round must be a positive integer") end
   local keys, log = o.keys or B.default_keys, o.log or function() end
-  local evals = 0
+  local settled = o.settled or B.settled
+  local evals, unsettled, stuck = 0, {}, false
   local rlo, rhi = o.rlo, o.rhi
   if not rlo or not rhi then
     local need = {}
@@ -95,15 +108,25 @@ function B.locate(o)
     local seqp, seqr = { lo }, { rlo }
     for k = 1, n do
       if type(rows[k]) ~= "table" then fail(("eval returned no row for %g"):format(ps[k])) end
-      seqp[k + 1], seqr[k + 1] = ps[k], rows[k]
+      if settled(rows[k]) then
+        seqp[#seqp + 1], seqr[#seqr + 1] = ps[k], rows[k]
+      else
+        unsettled[#unsettled + 1] = ps[k]
+        log(("p = %.7f did not settle (%s): skipped"):format(ps[k], tostring(rows[k].status)))
+      end
     end
-    seqp[n + 2], seqr[n + 2] = hi, rhi
+    history[rounds] = { lo = lo, hi = hi, points = ps, rows = rows }
+    if #seqp == 1 then
+      stuck = true
+      log("no point of this round settled: the bracket stays")
+      break
+    end
+    seqp[#seqp + 1], seqr[#seqr + 1] = hi, rhi
     local best, bi = -1, 1
-    for k = 1, n + 1 do
+    for k = 1, #seqp - 1 do
       local d = B.distance(seqr[k], seqr[k + 1], keys)
       if d > best then best, bi = d, k end
     end
-    history[rounds] = { lo = lo, hi = hi, points = ps, rows = rows }
     lo, hi, rlo, rhi = seqp[bi], seqp[bi + 1], seqr[bi], seqr[bi + 1]
     log(("round %d: [%.7f, %.7f] jump %.4g"):format(rounds, lo, hi, best))
   end
@@ -112,7 +135,7 @@ function B.locate(o)
     lo = lo, hi = hi, p_c = 0.5 * (lo + hi), width = hi - lo, below = rlo, above = rhi,
     jump = jump, key = key, jump0 = jump0, width0 = width0,
     discontinuous = jump0 > 0 and jump / jump0 > math.sqrt((hi - lo) / width0),
-    rounds = rounds, evals = evals, history = history, tol = tol,
+    rounds = rounds, evals = evals, history = history, tol = tol, unsettled = unsettled, stuck = stuck,
   }
 end
 
@@ -139,8 +162,11 @@ end
 
 -- B.format(r) -> one line: "p_c in [lo, hi] (width w; jump d in key)".
 function B.format(r)
-  return ("p_c in [%.7f, %.7f] (width %.2g; jump %.3g in %s%s)"):format(r.lo, r.hi, r.width, r.jump,
-    tostring(r.key), r.discontinuous and "" or "; NOT discontinuous")
+  local extra = ""
+  if r.unsettled and #r.unsettled > 0 then extra = ("; %d unsettled run(s) skipped"):format(#r.unsettled) end
+  if r.stuck then extra = extra .. "; stopped: no run of a round settled" end
+  return ("p_c in [%.7f, %.7f] (width %.2g; jump %.3g in %s%s%s)"):format(r.lo, r.hi, r.width, r.jump,
+    tostring(r.key), r.discontinuous and "" or "; NOT discontinuous", extra)
 end
 
 return B
