@@ -72,15 +72,17 @@ end
 -- `settle`) is never met. Such a run is stopped as "stationary" when the
 -- means of A and D/2R over three successive windows agree to wtol (relative)
 -- while springs are still switching; the switching rate (switches per
--- time unit) and the spread of A and D/2R in the last window are reported.
-local chatter, osc_A, osc_AR, mean_A, mean_AR = 0, 0, 0, nil, nil
+-- time unit) and the spread of A and D/2R in the last window are reported,
+-- and A, D/2R and the excited fractions are the last window's means.
+local chatter, osc_A, osc_AR, mean_A, mean_AR, mean_fl, mean_fo = 0, 0, 0, nil, nil, nil, nil
 if a.window > 0 then
-  local sumA, sumR, nwin, sw0, t0w = 0, 0, 0, rule.switches, s.t
+  local sumA, sumR, sumL, sumO, nwin, sw0, t0w = 0, 0, 0, 0, 0, rule.switches, s.t
   local lo_A, hi_A, lo_R, hi_R = math.huge, -math.huge, math.huge, -math.huge
   local means = {}
   s:on("after_step", function(sh)
     local A, R = sh:area(), sh:aspect()
-    sumA, sumR, nwin = sumA + A, sumR + R, nwin + 1
+    local fl, fo = sh:fractions()
+    sumA, sumR, sumL, sumO, nwin = sumA + A, sumR + R, sumL + fl, sumO + fo, nwin + 1
     lo_A, hi_A, lo_R, hi_R = math.min(lo_A, A), math.max(hi_A, A), math.min(lo_R, R), math.max(hi_R, R)
     if sh.t - t0w < a.window - 1e-9 then return end
     local sw = rule.switches - sw0
@@ -96,9 +98,9 @@ if a.window > 0 then
     end
     if stop then
       chatter, osc_A, osc_AR = sw / a.window, (hi_A - lo_A) / means[#means][1], hi_R - lo_R
-      mean_A, mean_AR = means[#means][1], means[#means][2]
+      mean_A, mean_AR, mean_fl, mean_fo = means[#means][1], means[#means][2], sumL / nwin, sumO / nwin
     end
-    sumA, sumR, nwin, sw0, t0w = 0, 0, 0, rule.switches, sh.t
+    sumA, sumR, sumL, sumO, nwin, sw0, t0w = 0, 0, 0, 0, 0, rule.switches, sh.t
     lo_A, hi_A, lo_R, hi_R = math.huge, -math.huge, math.huge, -math.huge
     return stop
   end, { period = a.window / 50, name = "stationary" })
@@ -188,9 +190,10 @@ local chi_lat_min_chord = lat_min(s)
 s.exact_angle = exact0
 
 local o = s:observe()
--- a stationary (chattering) run reports the means over its last window
+-- a stationary (chattering) run reports the means over its last window:
+-- the springs at chi_c flicker, so the values at the stop are one draw
 local A_last, AR_last = o.A, o.AR
-if reason == "stationary" then o.A, o.AR = mean_A, mean_AR end
+if reason == "stationary" then o.A, o.AR, o.f_lat, o.f_long = mean_A, mean_AR, mean_fl, mean_fo end
 -- springs softened (K < K0) of each kind: in model 3 every spring is
 -- excited (softened or stiffened), so these are its discrete state
 local nsoft, nstiff, nkind = { lat = 0, long = 0 }, 0, { lat = 0, long = 0 }
