@@ -84,6 +84,16 @@ static void thread_range(const as_shell *s, int n, int *i0, int *i1)
 #endif
 }
 
+/* The paper's update of coordinates [i0, i1): the half-step kick, then the drift. */
+static void exp_update(double *restrict x, double *restrict v, const double *restrict f, int i0, int i1, double e1,
+                       double e2, double h)
+{
+    for (int i = i0; i < i1; i++) {
+        v[i] = v[i] * e1 + e2 * f[i];
+        x[i] += h * v[i];
+    }
+}
+
 /* Paper, supplement eq. 5 and 6, for a step h after steps of hv (the step
  * that v's half-step refers to). For h != hv (a step cut short by event
  * location) the same scheme is taken in its kick-drift-kick form: v is
@@ -99,13 +109,14 @@ static void step_exp(as_ode *o, double h, double hv)
     if (h == hv) {
         const double e1 = exp(-z * h), e2 = exp(-0.5 * z * h) * h / m;
         int threads = o->shell ? o->shell->threads : 1;
-#pragma omp parallel num_threads(threads) if (threads > 1)
-        {
-            int i0, i1;
-            thread_range(o->shell, n, &i0, &i1);
-            for (int i = i0; i < i1; i++) {
-                v[i] = v[i] * e1 + e2 * f[i];
-                x[i] += h * v[i];
+        if (threads <= 1) {
+            exp_update(x, v, f, 0, n, e1, e2, h);
+        } else {
+#pragma omp parallel num_threads(threads)
+            {
+                int i0, i1;
+                thread_range(o->shell, n, &i0, &i1);
+                exp_update(x, v, f, i0, i1, e1, e2, h);
             }
         }
         o->f_valid = 0;
