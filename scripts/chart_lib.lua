@@ -14,6 +14,22 @@ function L.csv(path, cols, rows)
   require("activeshell.output").write_rows(path, rows, cols)
 end
 
+-- rows of a CSV written by L.csv, as tables keyed by column name; nil if
+-- there is no such file (the charts' replot= and partial reruns)
+function L.read_rows(path)
+  local f = io.open(path)
+  if not f then return nil end
+  f:close()
+  local csv = require("activeshell.plot").read_csv(path)
+  local rows = {}
+  for i = 1, csv.n do
+    local r = {}
+    for _, name in ipairs(csv.names) do r[name] = csv.columns[name][i] end
+    rows[i] = r
+  end
+  return rows
+end
+
 -- slope of log y against log x over the pairs with both positive and finite
 function L.slope(xs, ys)
   local n, mx, my = 0, 0, 0

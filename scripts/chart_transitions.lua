@@ -54,18 +54,11 @@ L.mkdir(a.out)
 -- run now otherwise (rows without a transition column are their model's p_c)
 local rows = {}
 local t0 = shell.now()
-local f = io.open(csv_path)
-if f then
-  f:close()
-  local csv = shell.plot.read_csv(csv_path)
-  for i = 1, csv.n do
-    local r = {}
-    for _, name in ipairs(csv.names) do r[name] = csv.columns[name][i] end
-    r.transition = r.transition or "p_c"
-    if a.replot or not run[r.model] then rows[#rows + 1] = r end
-  end
-elseif a.replot then
-  fail("replot: no " .. csv_path)
+local old = L.read_rows(csv_path)
+if not old and a.replot then fail("replot: no " .. csv_path) end
+for _, r in ipairs(old or {}) do
+  r.transition = r.transition or "p_c"
+  if a.replot or not run[r.model] then rows[#rows + 1] = r end
 end
 if a.replot then
   local seen = {}

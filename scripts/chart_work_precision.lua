@@ -115,18 +115,11 @@ if a.replot then run = {} end
 -- rows of an earlier run: all of them to replot, those of the scenes not
 -- run now otherwise (a CSV from before the scene column is model 1's)
 local rows = {}
-local f = io.open(csv_path)
-if f then
-  f:close()
-  local csv = shell.plot.read_csv(csv_path)
-  for i = 1, csv.n do
-    local r = {}
-    for _, name in ipairs(csv.names) do r[name] = csv.columns[name][i] end
-    if r.scene == nil then r.scene, r.p = "model1", 0.05 end
-    if not run[r.scene] and BY_NAME[r.scene] then rows[#rows + 1] = r end
-  end
-elseif a.replot then
-  fail("replot: no " .. csv_path)
+local old = L.read_rows(csv_path)
+if not old and a.replot then fail("replot: no " .. csv_path) end
+for _, r in ipairs(old or {}) do
+  if r.scene == nil then r.scene, r.p = "model1", 0.05 end
+  if not run[r.scene] and BY_NAME[r.scene] then rows[#rows + 1] = r end
 end
 
 local nruns = 0
@@ -276,7 +269,7 @@ for _, sc in ipairs(present) do
     end
     local p = #xs == 3 and L.slope(xs, ys) or nil
     fits[key] = p
-    fits_line[#fits_line + 1] = (" %s:%s %.2f"):format(sc.name, key, p or 0 / 0)
+    fits_line[#fits_line + 1] = (" %s:%s %s"):format(sc.name, key, p and ("%.2f"):format(p) or "?")
     -- a series without a single steady run has nothing to draw (gnuplot
     -- refuses an empty data block); the panels list its runs
     if #b > 0 then
