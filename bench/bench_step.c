@@ -103,6 +103,10 @@ int main(int argc, char **argv)
             as_shell *s = prepared(sizes[c][0], sizes[c][1]);
             int n = (int)fmax(20, 2e6 / s->nv / 10);
             as_shell *t1 = as_clone(s);
+            if (!t1) {
+                fprintf(stderr, "threads: out of memory\n");
+                exit(1);
+            }
             double one = time_us(t1, fast_curv, n);
             printf("%3dx%-5d %7d | %9.2f", sizes[c][0], sizes[c][1], s->nv, one);
             int equal = 1;

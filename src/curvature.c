@@ -189,9 +189,13 @@ void as_grid_curvature_rows(as_shell *s, const as_grid *g, const double *x, int 
     }
 }
 
-void as_grid_curvature(as_shell *s, as_grid *g, const double *x, int exact, double *chi)
+/* Curvature at x of block [r0, r1): its rings packed into the grid, then
+ * as_grid_curvature_rows once the neighbouring block has packed its own. */
+static void curvature_block(as_shell *s, const as_grid *g, const double *x, int exact, double *chi, int r0, int r1)
 {
-    as_grid_curvature_rows(s, g, x, exact, chi, 0, g->nr);
+    for (int j = r0; j < r1; j++) as_grid_pack_row(g, x, j);
+#pragma omp barrier
+    as_grid_curvature_rows(s, g, x, exact, chi, r0, r1);
 }
 
 void as_curvature(as_shell *s, const double *x, int exact, double *chi)
@@ -199,8 +203,7 @@ void as_curvature(as_shell *s, const double *x, int exact, double *chi)
     as_grid g;
     as_grid_map(s, &g);
     if (s->threads <= 1) {
-        as_grid_pack(s, &g, x);
-        as_grid_curvature(s, &g, x, exact, chi);
+        curvature_block(s, &g, x, exact, chi, 0, g.nr);
         return;
     }
 #ifdef _OPENMP
@@ -209,9 +212,7 @@ void as_curvature(as_shell *s, const double *x, int exact, double *chi)
         int r0, r1;
         as_thread_block(g.nr, omp_get_thread_num(), omp_get_num_threads(), &r0, &r1);
         as_grid t = as_thread_grid(s, &g, omp_get_thread_num());
-        for (int j = r0; j < r1; j++) as_grid_pack_row(&t, x, j);
-#pragma omp barrier
-        as_grid_curvature_rows(s, &t, x, exact, chi, r0, r1);
+        curvature_block(s, &t, x, exact, chi, r0, r1);
     }
 #endif
 }

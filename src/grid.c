@@ -48,12 +48,6 @@ void as_grid_pack_row(const as_grid *g, const double *x, int j)
     X[nphi] = X[0], Y[nphi] = Y[0], Z[nphi] = Z[0];
 }
 
-void as_grid_pack(const as_shell *s, const as_grid *g, const double *x)
-{
-    for (int j = 0; j < g->nr; j++) as_grid_pack_row(g, x, j);
-    (void)s;
-}
-
 /* Grid forces of ring j (ghost column unused) into f. */
 void as_grid_unpack_row(const as_grid *g, int j, double *f)
 {

@@ -40,12 +40,8 @@ typedef struct as_grid {
 } as_grid;
 size_t as_grid_doubles(int nrings, int nphi, int ntheta);
 void as_grid_map(as_shell *s, as_grid *g);
-void as_grid_pack(const as_shell *s, const as_grid *g, const double *x);
 void as_grid_pack_row(const as_grid *g, const double *x, int j);
 void as_grid_unpack_row(const as_grid *g, int j, double *f);
-/* Curvature of the packed grid into chi (curvature.c); keeps the unit
- * tangents and lengths of every spring in the grid for the force pass. */
-void as_grid_curvature(as_shell *s, as_grid *g, const double *x, int exact, double *chi);
 /* Forces and curvature at s->x in one pass (forces.c): s->f is left valid
  * for the next step, which evaluates forces at the same positions. */
 void as_forces_and_curvature(as_shell *s, double *chi);
@@ -58,10 +54,11 @@ static inline void as_thread_block(int nr, int t, int nt, int *r0, int *r1)
     *r0 = (int)((long)nr * t / nt);
     *r1 = (int)((long)nr * (t + 1) / nt);
 }
-size_t as_thread_doubles(const as_shell *s, int threads);
 as_grid as_thread_grid(const as_shell *s, const as_grid *g, int thread);
 /* Curvature of the springs of rings [r0, r1) and of their meridian layers
- * (curvature.c); the fused pass calls it inside its parallel region. */
+ * (curvature.c), from the packed grid; keeps the unit tangents and lengths
+ * of those springs in the grid for the fused force pass, which calls it
+ * inside its parallel region. */
 void as_grid_curvature_rows(as_shell *s, const as_grid *g, const double *x, int exact, double *chi, int r0, int r1);
 
 /* Straightforward scalar versions (reference.c): the physics stated

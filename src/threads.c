@@ -21,7 +21,7 @@ int as_max_threads(void)
 #endif
 }
 
-size_t as_thread_doubles(const as_shell *s, int threads)
+static size_t thread_doubles(const as_shell *s, int threads)
 {
     return (size_t)threads * 8 * 3 * ((size_t)s->globe.nphi + 1) + 64;
 }
@@ -39,7 +39,7 @@ int as_set_threads(as_shell *s, int n)
     }
 #endif
     if (n > 1 && n != s->threads) {
-        double *w = calloc(as_thread_doubles(s, n), sizeof(double));
+        double *w = calloc(thread_doubles(s, n), sizeof(double));
         if (!w) {
             snprintf(s->err, sizeof s->err, "threads: out of memory for %d threads", n);
             return -1;
