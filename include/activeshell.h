@@ -86,7 +86,10 @@ typedef struct as_dynamics {
     double zeta;  /* friction coefficient (default 6) */
     double dt;    /* time step (default 1e-3) */
     int integrator;
-    int exact_angle; /* 1: theta = acos(t_a . t_b); 0 (paper): sqrt(2(1-cos)) */
+    int exact_angle; /* 1 (default, the paper's equation): the exact turn angle, 2 asin(c/2);
+                        0: the chord c = sqrt(2(1 - cos theta)) it approximates */
+    int fix_drift;   /* 1: remove the mean force each evaluation (momentum-free shell; not the
+                        paper's dynamics, whose pressure forces have a net part: as_net_force) */
 } as_dynamics;
 
 /* Steady state: the paper's absorbing state. The run is steady when the
@@ -285,6 +288,17 @@ double as_equatorial_radius(const as_shell *s);
 double as_aspect(const as_shell *s); /* D / (2 R_eq) */
 double as_excited_fraction(const as_shell *s, int kind);
 double as_max_speed(const as_shell *s);
+/* Velocity of the centre of mass (equal masses: the mean velocity). */
+void as_com_velocity(const as_shell *s, double vc[3]);
+/* Largest vertex speed relative to the shell's rigid motion (the centre of
+ * mass's velocity and, where the shape defines one, a rigid rotation):
+ * what the steady-state test judges, so a shell that drifts under the net
+ * force of the paper's pressure rule still reaches its absorbing state. */
+double as_shape_speed(const as_shell *s);
+/* Net force sum_i F_i at the current state (forces evaluated if stale):
+ * p times the sum of the polar triangles' area vectors with the paper's
+ * rule, nonzero on a north-south asymmetric shape. */
+void as_net_force(as_shell *s, double fnet[3]);
 double as_kinetic_energy(const as_shell *s);
 /* Largest relative spread (max - min) / mean of the ring radii, over rings:
  * 0 for an axisymmetric shape. */
@@ -357,7 +371,7 @@ int as_write_pvd(const char *path, int n, const double *times, const char *const
  * Errors: AS_EIO (open, write, rename), AS_EINVAL (not a checkpoint,
  * truncated, corrupted, other version, bad values), AS_ENOMEM; the message
  * goes to err. */
-#define AS_CHECKPOINT_VERSION 1
+#define AS_CHECKPOINT_VERSION 2 /* 2: fix_drift; version 1 files still load */
 int as_save(const as_shell *s, const char *path, const void *extra, size_t extra_len, char *err,
             size_t errlen);
 /* *out: a new shell; *extra (malloc'ed, free it; NULL when empty) and

@@ -38,7 +38,7 @@ local function eval_for(tr, dt, locate, prep)
     return bisect.sweep_eval { script = point, args = { model = "model3", dt = dt, angle = "exact", locate = locate,
       tmax = 3000, state = prep }, shared_file = prep }
   end
-  return bisect.sweep_eval { script = here .. "/" .. tr.model .. ".lua", args = { dt = dt, exact_angle = true,
+  return bisect.sweep_eval { script = here .. "/" .. tr.model .. ".lua", args = { dt = dt, angle = "exact",
     locate = locate, tmax = 20000, prep = prep } }
 end
 local run = {}

@@ -14,7 +14,7 @@ local a = shell.args {
   min_jump = { 0.05, "smallest jump between neighbouring points that counts as a transition (|ln A ratio| or |dAR|, |df|)" },
   workers = { 0, "worker processes (0: all cores)" },
   out = { "", "CSV of the curve" },
-  exact_angle = { false, "curvature from the exact turning angle" },
+  angle = { "exact", "turn angle in the curvature: exact (the paper's equation) or chord" },
 }
 local function fail(msg) error({ message = msg, usage = true }, 0) end
 if not a.model:match("^model[123]$") then fail("model must be model1, model2 or model3") end
@@ -27,7 +27,7 @@ local script = here .. "figures/point.lua"
 local dir = os.tmpname() .. ".d"
 os.execute("mkdir -p " .. dir)
 local args = { model = a.model, dt = a.dt, integrator = a.integrator, state = dir .. "/prep.ckpt", tmax = 20000,
-  angle = a.exact_angle and "exact" or "chord" }
+  angle = a.angle }
 local workers = a.workers > 0 and a.workers or nil
 
 local t0 = shell.now()
@@ -57,4 +57,4 @@ end
 os.execute("rm -rf " .. dir)
 local total = shell.now() - t0
 print(("time to answer: %s, dt=%g, %s, %s angle: curve of %d points in %.1f s, %d transitions located to %g (%d steep stretches ruled out), %.1f s in all")
-  :format(a.model, a.dt, a.integrator, a.exact_angle and "exact" or "paper's", #rows, t_curve, #found, a.tol, smooth, total))
+  :format(a.model, a.dt, a.integrator, a.angle, #rows, t_curve, #found, a.tol, smooth, total))

@@ -6,7 +6,8 @@
  *     size (32), u64 payload length, u64 FNV-1a 64 of the payload
  *   payload, in this order:
  *     globe: f64 R, i32 ntheta, i32 nphi; i32 nv, i32 ns (cross-checked)
- *     dynamics: f64 m, zeta, dt; i32 integrator, exact_angle
+ *     dynamics: f64 m, zeta, dt; i32 integrator, exact_angle; i32 fix_drift
+ *       (version 2 on; version 1 files, without it, load with fix_drift 0)
  *     steady: f64 vtol, settle; i32 check_every
  *     f64 t; i64 step; f64 pressure, last_switch_t; i64 switches,
  *     force_evals; f64 runaway_length
@@ -242,6 +243,7 @@ int as_save_mem(const as_shell *s, const void *extra, size_t extra_len, void **o
     put_f64(&b, s->dyn.dt);
     put_i32(&b, s->dyn.integrator);
     put_i32(&b, s->dyn.exact_angle);
+    put_i32(&b, s->dyn.fix_drift);
     put_f64(&b, s->steady.vtol);
     put_f64(&b, s->steady.settle);
     put_i32(&b, s->steady.check_every);
@@ -454,7 +456,7 @@ static int all_ok(const double *v, size_t n, double lo, int open)
 
 /* Checks a header of which `got` bytes are present, for a file of
  * file_len bytes; on success gives the payload length and checksum. */
-static int check_header(const unsigned char *p, size_t got, uint64_t file_len, uint64_t *plen, uint64_t *sum,
+static int check_header(const unsigned char *p, size_t got, uint64_t file_len, uint32_t *pversion, uint64_t *plen, uint64_t *sum,
                         char *err, size_t errlen)
 {
     size_t m = got < 8 ? got : 8;
@@ -466,9 +468,10 @@ static int check_header(const unsigned char *p, size_t got, uint64_t file_len, u
                     (unsigned long long)file_len, HEADER);
     rbuf h = {p, HEADER, 8, 0};
     uint32_t version = get_u32(&h), hsize = get_u32(&h);
+    if (pversion) *pversion = version;
     *plen = get_u64(&h);
     *sum = get_u64(&h);
-    if (version != AS_CHECKPOINT_VERSION)
+    if (version < 1 || version > AS_CHECKPOINT_VERSION)
         return fail(err, errlen, AS_EINVAL,
                     "checkpoint: format version %u is not supported (this build reads version %d)", version,
                     AS_CHECKPOINT_VERSION);
@@ -488,10 +491,11 @@ int as_load_mem(as_shell **out, const void *data, size_t len, void **extra, size
 {
     const unsigned char *p = data;
     uint64_t plen, sum;
+    uint32_t version = 0;
     *out = NULL;
     if (extra) *extra = NULL;
     if (extra_len) *extra_len = 0;
-    int hrc = check_header(p, len < HEADER ? len : HEADER, len, &plen, &sum, err, errlen);
+    int hrc = check_header(p, len < HEADER ? len : HEADER, len, &version, &plen, &sum, err, errlen);
     if (hrc) return hrc;
     if (as_checksum(p + HEADER, (size_t)plen) != sum)
         return fail(err, errlen, AS_EINVAL, "checkpoint: checksum mismatch (the file is corrupted)");
@@ -523,9 +527,10 @@ int as_load_mem(as_shell **out, const void *data, size_t len, void **extra, size
     d->dt = get_f64(&r);
     d->integrator = get_i32(&r);
     d->exact_angle = get_i32(&r);
+    d->fix_drift = version >= 2 ? get_i32(&r) : 0;
     if (r.short_read || !(d->m > 0) || !isfinite(d->m) || !(d->dt > 0) || !isfinite(d->dt) ||
         !(d->zeta >= 0) || !isfinite(d->zeta) || d->integrator < 0 || d->integrator >= AS_INT_COUNT ||
-        (d->exact_angle != 0 && d->exact_angle != 1))
+        (d->exact_angle != 0 && d->exact_angle != 1) || (d->fix_drift != 0 && d->fix_drift != 1))
         BAD("dynamics");
     s->steady.vtol = get_f64(&r);
     s->steady.settle = get_f64(&r);
@@ -670,7 +675,7 @@ int as_load(as_shell **out, const char *path, void **extra, size_t *extra_len, c
     size_t got = fread(hdr, 1, HEADER, f);
     uint64_t plen, sum;
     char e[256];
-    int rc = check_header(hdr, got, (uint64_t)sb.st_size, &plen, &sum, e, sizeof e);
+    int rc = check_header(hdr, got, (uint64_t)sb.st_size, NULL, &plen, &sum, e, sizeof e);
     if (rc) {
         fclose(f);
         return fail(err, errlen, rc, "checkpoint '%s': %s", path, tail(e));

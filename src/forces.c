@@ -351,6 +351,19 @@ static void pass_rows(as_shell *s, pass *P, const double *x, double *f, double *
     for (int j = r0; j < r1; j++) as_grid_unpack_row(&P->g, j, f);
 }
 
+/* fix_drift: subtracts the mean force, so the centre of mass feels none
+ * (an option: the paper's pressure rule has a net force on asymmetric
+ * shapes, and its dynamics keeps it). */
+static void remove_mean(double *f, int nv)
+{
+    double m[3] = {0, 0, 0};
+    for (int i = 0; i < nv; i++)
+        for (int c = 0; c < 3; c++) m[c] += f[3 * i + c];
+    for (int c = 0; c < 3; c++) m[c] /= nv;
+    for (int i = 0; i < nv; i++)
+        for (int c = 0; c < 3; c++) f[3 * i + c] -= m[c];
+}
+
 static void full_pass(as_shell *s, const double *x, double *f, double *chi)
 {
     pass P;
@@ -375,6 +388,7 @@ static void full_pass(as_shell *s, const double *x, double *f, double *chi)
     }
     memcpy(f + 3 * s->south, P.fs, 3 * sizeof(double));
     memcpy(f + 3 * s->north, P.fn, 3 * sizeof(double));
+    if (s->dyn.fix_drift) remove_mean(f, s->nv);
 }
 
 /* Total force, written (not added) into f. */

@@ -333,10 +333,20 @@ static void set_threads(lua_State *L, as_shell *s, int idx)
     if (as_set_threads(s, (int)n)) luaL_error(L, "%s", s->err);
 }
 
+/* The turn angle of the curvature by name: "exact" (the paper's equation,
+ * the default) or "chord" (sqrt(2(1 - cos)), the approximation it cites). */
+static int check_angle(lua_State *L, int idx)
+{
+    const char *a = lua_tostring(L, idx);
+    if (lua_type(L, idx) == LUA_TSTRING && !strcmp(a, "exact")) return 1;
+    if (lua_type(L, idx) == LUA_TSTRING && !strcmp(a, "chord")) return 0;
+    return luaL_error(L, "angle must be \"exact\" or \"chord\" (got %s)", a ? a : luaL_typename(L, idx));
+}
+
 static int l_globe(lua_State *L)
 {
     as_globe_def d = as_default_globe();
-    static const char *const known[] = {"R", "ntheta", "nphi", "dt", "zeta", "m", "integrator", "threads", NULL};
+    static const char *const known[] = {"R", "ntheta", "nphi", "dt", "zeta", "m", "integrator", "threads", "angle", "fix_drift", NULL};
     if (!lua_isnoneornil(L, 1)) {
         luaL_checktype(L, 1, LUA_TTABLE);
         as_lua_check_options(L, 1, known, "globe");
@@ -371,6 +381,13 @@ static int l_globe(lua_State *L)
         }
         lua_pop(L, 1);
         if (lua_getfield(L, 1, "threads") != LUA_TNIL) set_threads(L, ls->s, -1);
+        lua_pop(L, 1);
+        if (lua_getfield(L, 1, "angle") != LUA_TNIL) dy->exact_angle = check_angle(L, -1);
+        lua_pop(L, 1);
+        if (lua_getfield(L, 1, "fix_drift") != LUA_TNIL) {
+            luaL_argexpected(L, lua_isboolean(L, -1), 1, "boolean fix_drift");
+            dy->fix_drift = lua_toboolean(L, -1);
+        }
         lua_pop(L, 1);
     }
     return 1;
@@ -557,6 +574,27 @@ static int l_aspect(lua_State *L) { lua_pushnumber(L, as_aspect(check_shell(L, 1
 static int l_pole_distance(lua_State *L) { lua_pushnumber(L, as_pole_distance(check_shell(L, 1)->s)); return 1; }
 static int l_req(lua_State *L) { lua_pushnumber(L, as_equatorial_radius(check_shell(L, 1)->s)); return 1; }
 static int l_max_speed(lua_State *L) { lua_pushnumber(L, as_max_speed(check_shell(L, 1)->s)); return 1; }
+static int l_shape_speed(lua_State *L) { lua_pushnumber(L, as_shape_speed(check_shell(L, 1)->s)); return 1; }
+/* s:drift() -> speed, vx, vy, vz of the centre of mass */
+static int l_drift(lua_State *L)
+{
+    double v[3];
+    as_com_velocity(check_shell(L, 1)->s, v);
+    lua_pushnumber(L, sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]));
+    for (int c = 0; c < 3; c++) lua_pushnumber(L, v[c]);
+    return 4;
+}
+/* s:net_force() -> |F|, Fx, Fy, Fz: the sum of all vertex forces */
+static int l_net_force(lua_State *L)
+{
+    lshell *ls = check_shell(L, 1);
+    if (ls->s->in_step) return luaL_error(L, "net_force: not available during a step");
+    double f[3];
+    as_net_force(ls->s, f);
+    lua_pushnumber(L, sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]));
+    for (int c = 0; c < 3; c++) lua_pushnumber(L, f[c]);
+    return 4;
+}
 static int l_max_force(lua_State *L) { lua_pushnumber(L, as_max_force(check_shell(L, 1)->s)); return 1; }
 static int l_ke(lua_State *L) { lua_pushnumber(L, as_kinetic_energy(check_shell(L, 1)->s)); return 1; }
 static int l_asym(lua_State *L) { lua_pushnumber(L, as_asymmetry(check_shell(L, 1)->s)); return 1; }
@@ -923,6 +961,7 @@ static int l_set_budget(lua_State *L)
 static const luaL_Reg methods[] = {
     {"area", l_area}, {"volume", l_volume}, {"aspect", l_aspect}, {"pole_distance", l_pole_distance},
     {"equatorial_radius", l_req}, {"max_speed", l_max_speed}, {"max_force", l_max_force},
+    {"shape_speed", l_shape_speed}, {"drift", l_drift}, {"net_force", l_net_force},
     {"kinetic_energy", l_ke}, {"asymmetry", l_asym}, {"stable_dt", l_stable_dt},
     {"spring_energy", l_energy}, {"fraction", l_fraction}, {"spectrum", l_spectrum}, {"step", l_step},
     {"run", l_run}, {"on", l_on}, {"watch", l_watch}, {"remove", l_remove}, {"stats", l_stats},
@@ -947,6 +986,8 @@ static int l_index(lua_State *L)
     else if (!strcmp(k, "m")) lua_pushnumber(L, s->dyn.m);
     else if (!strcmp(k, "steps")) lua_pushinteger(L, s->step);
     else if (!strcmp(k, "integrator")) lua_pushstring(L, as_integrator_name(s->dyn.integrator));
+    else if (!strcmp(k, "fix_drift")) lua_pushboolean(L, s->dyn.fix_drift);
+    else if (!strcmp(k, "angle")) lua_pushstring(L, s->dyn.exact_angle ? "exact" : "chord");
     else if (!strcmp(k, "exact_angle")) lua_pushboolean(L, s->dyn.exact_angle);
     else if (!strcmp(k, "threads")) lua_pushinteger(L, s->threads);
     else if (!strcmp(k, "nv")) lua_pushinteger(L, s->nv);
@@ -989,9 +1030,15 @@ static int l_newindex(lua_State *L)
         set_threads(L, s, 3);
         return 0;
     }
-    if (!strcmp(k, "exact_angle")) {
+    if (!strcmp(k, "fix_drift")) {
         luaL_checktype(L, 3, LUA_TBOOLEAN);
-        s->dyn.exact_angle = lua_toboolean(L, 3);
+        s->dyn.fix_drift = lua_toboolean(L, 3);
+        s->f_valid = 0; /* the cached forces were made under the other setting */
+        return 0;
+    }
+    if (!strcmp(k, "exact_angle") || !strcmp(k, "angle")) { /* exact_angle: the boolean alias */
+        int exact = k[0] == 'a' ? check_angle(L, 3) : (luaL_checktype(L, 3, LUA_TBOOLEAN), lua_toboolean(L, 3));
+        s->dyn.exact_angle = exact;
         s->k_version++; /* invalidates cached curvature */
         return 0;
     }

@@ -84,6 +84,73 @@ double as_max_speed(const as_shell *s)
     return sqrt(m);
 }
 
+void as_com_velocity(const as_shell *s, double vc[3])
+{
+    double m[3] = {0, 0, 0};
+    for (int i = 0; i < s->nv; i++)
+        for (int c = 0; c < 3; c++) m[c] += s->v[3 * i + c];
+    for (int c = 0; c < 3; c++) vc[c] = m[c] / s->nv;
+}
+
+/* Solves the symmetric 3x3 system I w = L by Cramer's rule; 0 if I is
+ * too close to singular for a rotation to be defined (a collapsed shape). */
+static int solve3(const double I[3][3], const double L[3], double w[3])
+{
+    double det = I[0][0] * (I[1][1] * I[2][2] - I[1][2] * I[2][1]) - I[0][1] * (I[1][0] * I[2][2] - I[1][2] * I[2][0]) +
+                 I[0][2] * (I[1][0] * I[2][1] - I[1][1] * I[2][0]);
+    double tr = I[0][0] + I[1][1] + I[2][2];
+    if (!(fabs(det) > 1e-12 * tr * tr * tr)) return 0;
+    for (int c = 0; c < 3; c++) {
+        double M[3][3];
+        for (int r = 0; r < 3; r++)
+            for (int k = 0; k < 3; k++) M[r][k] = k == c ? L[r] : I[r][k];
+        w[c] = (M[0][0] * (M[1][1] * M[2][2] - M[1][2] * M[2][1]) - M[0][1] * (M[1][0] * M[2][2] - M[1][2] * M[2][0]) +
+                M[0][2] * (M[1][0] * M[2][1] - M[1][1] * M[2][0])) / det;
+    }
+    return 1;
+}
+
+double as_shape_speed(const as_shell *s)
+{
+    int n = s->nv;
+    double vc[3], xc[3] = {0, 0, 0};
+    as_com_velocity(s, vc);
+    for (int i = 0; i < n; i++)
+        for (int c = 0; c < 3; c++) xc[c] += s->x[3 * i + c] / n;
+    /* rigid rotation about the centre: I w = L (angular momentum) */
+    double I[3][3] = {{0}}, L[3] = {0, 0, 0}, w[3] = {0, 0, 0};
+    for (int i = 0; i < n; i++) {
+        double r[3], u[3];
+        for (int c = 0; c < 3; c++) r[c] = s->x[3 * i + c] - xc[c], u[c] = s->v[3 * i + c] - vc[c];
+        double rr = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
+        L[0] += r[1] * u[2] - r[2] * u[1];
+        L[1] += r[2] * u[0] - r[0] * u[2];
+        L[2] += r[0] * u[1] - r[1] * u[0];
+        for (int a = 0; a < 3; a++)
+            for (int b = 0; b < 3; b++) I[a][b] += (a == b ? rr : 0) - r[a] * r[b];
+    }
+    if (!solve3(I, L, w)) w[0] = w[1] = w[2] = 0;
+    double m = 0;
+    for (int i = 0; i < n; i++) {
+        double r[3], u[3];
+        for (int c = 0; c < 3; c++) r[c] = s->x[3 * i + c] - xc[c];
+        u[0] = s->v[3 * i] - vc[0] - (w[1] * r[2] - w[2] * r[1]);
+        u[1] = s->v[3 * i + 1] - vc[1] - (w[2] * r[0] - w[0] * r[2]);
+        u[2] = s->v[3 * i + 2] - vc[2] - (w[0] * r[1] - w[1] * r[0]);
+        double q = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
+        m = q > m ? q : m;
+    }
+    return sqrt(m);
+}
+
+void as_net_force(as_shell *s, double fnet[3])
+{
+    as_forces(s);
+    fnet[0] = fnet[1] = fnet[2] = 0;
+    for (int i = 0; i < s->nv; i++)
+        for (int c = 0; c < 3; c++) fnet[c] += s->f[3 * i + c];
+}
+
 double as_kinetic_energy(const as_shell *s)
 {
     double e = 0;

@@ -269,13 +269,15 @@ static int run_watches(as_shell *s)
     return AS_STOP_NONE;
 }
 
-/* Steady: slow everywhere and no spring switched for `settle` time. The
- * state alone decides, so a run continued from a checkpoint stops where
- * the uninterrupted run would. */
+/* Steady: the shape is still (every speed relative to the shell's rigid
+ * motion below vtol: the paper's pressure rule has a net force on an
+ * asymmetric shape, under which a finished shape drifts at constant speed)
+ * and no spring switched for `settle` time. The state alone decides, so a
+ * run continued from a checkpoint stops where the uninterrupted run would. */
 static int is_steady(as_shell *s)
 {
     double since = s->t - s->last_switch_t;
-    return since >= s->steady.settle - 1e-9 && as_max_speed(s) < s->steady.vtol;
+    return since >= s->steady.settle - 1e-9 && as_shape_speed(s) < s->steady.vtol;
 }
 
 int as_run(as_shell *s, const as_run_def *def, as_run_stats *st)
@@ -314,7 +316,9 @@ int as_run(as_shell *s, const as_run_def *def, as_run_stats *st)
         }
         if (s->nwatches && (reason = run_watches(s))) break;
         if ((reason = run_hooks(s, AS_HOOK_AFTER_STEP))) break;
-        if (def->steady && (s->step - steps0) % check == 0 && is_steady(s))
+        /* on the absolute step grid, so a run continued from a checkpoint at
+         * any step checks on the same steps as the run that never stopped */
+        if (def->steady && s->step % check == 0 && is_steady(s))
             reason = AS_STOP_STEADY;
     }
     if (st) {

@@ -25,7 +25,15 @@ s:reset_K()
 T.ok(s:fraction("lat") == 0, "reset_K")
 local x, y, z = s:position(s.north)
 T.ok(z == 9 and s.x[s.north][3] == 9, "north pole position")
-T.near(s.curvature[393], 1 / 9, 1e-12, "ground curvature of a great circle is 1/R")
+T.ok(s.angle == "exact" and s.exact_angle == true, "the exact turn angle is the default")
+T.near(s.curvature[393], (2 * math.pi / 30) / (2 * 9 * math.sin(math.pi / 30)), 1e-12,
+  "ground curvature of a great circle, exact angle: theta / l")
+s.angle = "chord"
+T.ok(s.angle == "chord" and s.exact_angle == false, "angle = \"chord\" (exact_angle false)")
+T.near(s.curvature[393], 1 / 9, 1e-12, "ground curvature of a great circle with the chord is 1/R")
+T.raises(function() s.angle = "acos" end, 'angle must be "exact" or "chord"', "unknown angle name")
+T.ok(shell.globe { angle = "chord" }.angle == "chord", "globe{angle=} sets it")
+s.exact_angle = true
 
 -- bad arguments name the problem
 T.raises(function() shell.globe { nphi = 27 } end, "nphi", "odd nphi")

@@ -339,8 +339,8 @@ static void test_corruption(void)
     ok(as_load_mem(&s, b, len, NULL, NULL, err, sizeof err) && strstr(err, "not an activeshell checkpoint"),
        "wrong magic: %s", err);
     memcpy(b, good, len);
-    put_le(b + 8, 2, 4);
-    ok(as_load_mem(&s, b, len, NULL, NULL, err, sizeof err) && strstr(err, "version 2 is not supported"),
+    put_le(b + 8, 3, 4);
+    ok(as_load_mem(&s, b, len, NULL, NULL, err, sizeof err) && strstr(err, "version 3 is not supported"),
        "wrong version: %s", err);
 
     int trunc = 0;
@@ -364,9 +364,10 @@ static void test_corruption(void)
         {32 + 16, 11, 4, "vertex or spring count"},
         {32 + 48, 99, 4, "dynamics"},      /* integrator */
         {32 + 40, 0, 8, "dynamics"},       /* dt = 0 */
-        {32 + 72, 0, 4, "steady state"},   /* check_every */
-        {32 + 84, (uint64_t)-5, 8, "time, step or pressure"}, /* step */
-        {32 + 132, 0x7ff8000000000000ULL, 8, "positions or velocities"}, /* x[0] = NaN */
+        {32 + 56, 2, 4, "dynamics"},       /* fix_drift neither 0 nor 1 */
+        {32 + 76, 0, 4, "steady state"},   /* check_every */
+        {32 + 88, (uint64_t)-5, 8, "time, step or pressure"}, /* step */
+        {32 + 136, 0x7ff8000000000000ULL, 8, "positions or velocities"}, /* x[0] = NaN */
     };
     for (size_t k = 0; k < sizeof bad / sizeof bad[0]; k++) {
         memcpy(b, good, len);

@@ -69,7 +69,11 @@ static void test_geometry(void)
     ok(fabs(A - 1008) < 0.5, "ground-state area %.3f (paper: 1008)", A);
     ok(V > 0.97 * Vs && V < Vs, "ground-state volume %.1f, 97-100%% of the sphere's %.1f", V, Vs);
     ok(fabs(as_pole_distance(s) - 18) < 1e-12, "pole distance 2R");
-    /* curvature of a regular polygon inscribed in a circle of radius r is 1/r */
+    ok(s->dyn.exact_angle == 1, "the exact turn angle is the default (the paper's equation)");
+    /* with the chord, the curvature of a regular polygon inscribed in a
+     * circle of radius r is 1/r */
+    s->dyn.exact_angle = 0;
+    s->k_version++;
     const double *chi = as_quantity(s, AS_Q_CURVATURE);
     double worst = 0;
     for (int i = 0; i < s->ns; i++) {
@@ -334,7 +338,7 @@ static void test_fast_vs_reference(void)
         /* the fused pass (forces and curvature together) */
         as_touch_positions(s);
         as_forces_and_curvature(s, c1);
-        as_curvature_ref(s, s->x, 0, c2);
+        as_curvature_ref(s, s->x, s->dyn.exact_angle, c2);
         double ef = 0, ec = 0, sc = 0;
         for (int i = 0; i < n; i++) ef = fmax(ef, fabs(s->f[i] - f2[i]));
         for (int i = 0; i < s->ns; i++) ec = fmax(ec, fabs(c1[i] - c2[i])), sc = fmax(sc, fabs(c2[i]));

@@ -40,7 +40,7 @@ function core.methods.observe(s)
     t = s.t, p = s.pressure, A = s:area(), V = s:volume(), AR = s:aspect(),
     D = s:pole_distance(), R_eq = s:equatorial_radius(),
     f_lat = f_lat, f_long = f_long, asym = s:asymmetry(),
-    vmax = s:max_speed(), KE = s:kinetic_energy(),
+    vmax = s:max_speed(), KE = s:kinetic_energy(), drift = (s:drift()),
   }
 end
 

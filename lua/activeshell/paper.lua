@@ -19,7 +19,9 @@ P.arg_spec = {
   settle = { 5.0, "steady state: no spring switched for this long" },
   integrator = { "exp", "exp (paper), verlet, euler, gjf, rk4, bs32, dopri5" },
   prep = { "", "file caching the prepared state: computed once, then loaded" },
-  exact_angle = { false, "curvature from the exact turning angle instead of sqrt(2(1 - cos))" },
+  angle = { "exact", "turn angle in the curvature: exact (the paper's equation) or chord (sqrt(2(1 - cos)))" },
+  exact_angle = { "", "alias of angle: true is angle=exact, false angle=chord" },
+  fix_drift = { false, "remove the mean force each step (a momentum-free shell; not the paper's dynamics)" },
   locate = { false, "locate each spring switch inside its step (event location) instead of at step ends" },
   checkpoint = { "", "file for the run's state (with the rule's): saved when the run stops, also on a signal" },
   checkpoint_every = { 0, "with checkpoint=: also save every this many steps (0: only at the end)" },
@@ -53,6 +55,11 @@ end
 
 function P.check(a)
   local function bad(msg) error({ message = msg, usage = true }, 0) end
+  local ea = a.exact_angle or ""
+  if ea == "true" or ea == "1" or ea == "yes" then a.angle = "exact"
+  elseif ea == "false" or ea == "0" or ea == "no" then a.angle = "chord"
+  elseif ea ~= "" then bad(("argument exact_angle=%s: true or false is expected"):format(ea)) end
+  if a.angle ~= nil and a.angle ~= "exact" and a.angle ~= "chord" then bad(("argument angle=%s: exact or chord is expected"):format(a.angle)) end
   if not (a.dt > 0) then bad(("dt must be > 0 (got %g)"):format(a.dt)) end
   if not (a.tmax > 0) then bad(("tmax must be > 0 (got %g)"):format(a.tmax)) end
   if not (a.every > 0) then bad(("every must be > 0 (got %g)"):format(a.every)) end
@@ -77,7 +84,8 @@ function P.run(name, rule, a, setup)
   end
   if reason == "tmax" then -- prepared: switch the rule on, step the pressure
     s.pressure = a.p
-    s.exact_angle = a.exact_angle or false
+    s.angle = a.angle
+    s.fix_drift = a.fix_drift
     if a.locate then s:numerics { locate = true } end
     rule:install(s)
     if setup then setup(s) end
@@ -99,11 +107,13 @@ function P.run(name, rule, a, setup)
   end
   if rec then rec:row(s:observe()); rec:close() end
   local o = s:observe()
+  local force_evals = s.force_evals -- before net_force, which may evaluate the forces
+  local F_net = reason ~= "diverged" and s:net_force() or 0 / 0
   local fields = {
     status = reason, model = name, p = a.p, dt = a.dt, t = s.t, steps = s.steps,
     wall_s = require("activeshell.core").now() - wall0, A = o.A, AR = o.AR, f_lat = o.f_lat, f_long = o.f_long,
-    asym = o.asym, V = o.V, integrator = s.integrator, force_evals = s.force_evals, hash = s:hash(),
-    angle = s.exact_angle and "exact" or "paper",
+    asym = o.asym, V = o.V, integrator = s.integrator, force_evals = force_evals, hash = s:hash(),
+    angle = s.angle, drift = o.drift, F_net = F_net,
   }
   if verbose then
     for _, c in ipairs(s:stats().callbacks) do

@@ -1,0 +1,21 @@
+-- Model 1's rule in the northern hemisphere only: springs there soften when
+-- their curvature drops below chi_c. The shape is north-south asymmetric,
+-- so the paper's pressure forces have a net part and the finished shell
+-- drifts at constant speed; the steady state is judged on the shape.
+-- usage: activeshell examples/north.lua p=0.05 [fix_drift=true]
+local shell = require "activeshell"
+local a = shell.args(shell.paper.arg_spec)
+
+local rule = {}
+function rule.install(self, s)
+  local K, ring, kind, index = s.K, s.circle, s.kind, s.index
+  s:watch { threshold = a.chi_c, name = "north", fn = function(sh, ids, dirs)
+    for i = 1, #ids do -- the springs that crossed this step
+      local id = ids[i]
+      local north = kind[id] == "long" and index[id] > 8 or kind[id] == "lat" and ring[id] > 7
+      if dirs[i] < 0 and north then K[id] = 0.05 end
+    end
+  end }
+end
+
+shell.paper.run("north", rule, a)
