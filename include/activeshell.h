@@ -24,7 +24,8 @@ enum as_status {
     AS_ENOMEM,    /* allocation failed */
     AS_EDIVERGED, /* non-finite or runaway state */
     AS_ECALLBACK, /* a hook reported an error (message in err) */
-    AS_EIO        /* file could not be read or written */
+    AS_EIO,       /* file could not be read or written */
+    AS_EBUSY      /* the shell is running: a callback called as_run on it */
 };
 
 /* Why a run stopped (as_run). */
@@ -125,6 +126,7 @@ struct as_trigger {
     int fired;          /* AT state */
     int (*pred)(as_shell *, void *ud); /* PREDICATE: 1 fire, 0 not, -1 error */
     void *pred_ud;
+    void (*pred_free)(void *ud);        /* frees pred_ud with the trigger (or NULL) */
     as_trigger *a, *b;  /* AND, OR (a, b), NOT (a); owned by this trigger */
 };
 as_trigger *as_trigger_new(int kind);
@@ -141,19 +143,6 @@ enum as_needs {
 
 typedef int (*as_hook_fn)(as_shell *, void *ud);
 
-typedef struct as_hook {
-    int id;
-    int point;
-    as_trigger *trigger; /* owned; NULL = every step */
-    as_hook_fn fn;
-    void *ud;
-    void (*free_ud)(void *ud);
-    int needs;
-    long calls;
-    double seconds;      /* wall time spent inside fn */
-    char name[48];
-} as_hook;
-
 /* A crossing reported by a threshold watch: spring id and the side it is on
  * now (+1 above the threshold, -1 below). */
 typedef struct as_crossing {
@@ -162,25 +151,41 @@ typedef struct as_crossing {
 } as_crossing;
 
 /* Threshold watch: the core checks one per-spring quantity against a
- * threshold on every step (or every `every` steps) and hands the batch of
- * springs that changed side to fn. With `initial` set, the first check
+ * threshold on every step (or when its trigger fires) and hands the batch
+ * of springs that changed side to fn. With `initial` set, the first check
  * reports every spring on its current side. */
 typedef int (*as_watch_fn)(as_shell *, const as_crossing *c, int n, int initial, void *ud);
-typedef struct as_watch {
-    int id;
+
+/* Hooks and watches are one record in one registry (callbacks.c), in the
+ * order they were added. Ids are unique for the life of the shell and
+ * never reused, so a stale id never names another callback. A callback
+ * removed while a pass runs (from a callback or a trigger) is marked dead,
+ * skipped, and freed when the outermost pass ends; one added during a
+ * pass first runs in the next one. */
+enum as_callback_type { AS_CB_BEFORE_FORCE = AS_HOOK_BEFORE_FORCE, AS_CB_AFTER_STEP = AS_HOOK_AFTER_STEP, AS_CB_WATCH };
+typedef struct as_callback {
+    long long id;
+    int type;            /* enum as_callback_type */
+    int dead;            /* removed during a pass; freed at its end */
+    as_trigger *trigger; /* owned; NULL = every step */
+    void *ud;
+    void (*free_ud)(void *ud);
+    long calls;
+    double seconds;      /* wall time spent inside the function */
+    char name[48];
+    /* hooks */
+    as_hook_fn hook_fn;
+    int needs;
+    /* watches */
+    as_watch_fn watch_fn;
     int quantity;
     double threshold;
     int initial;         /* report every spring at the first check */
     int primed;          /* first check done */
     signed char *side;   /* per spring: +1 above, -1 below */
-    as_trigger *trigger; /* owned; NULL = every step */
-    as_watch_fn fn;
-    void *ud;
-    void (*free_ud)(void *ud);
-    long calls, crossings;
-    double seconds;
-    char name[48];
-} as_watch;
+    long crossings;
+} as_callback;
+typedef as_callback as_watch; /* a callback of type AS_CB_WATCH */
 
 /* Statistics of one as_run call. */
 typedef struct as_run_stats {
@@ -242,12 +247,22 @@ struct as_shell {
     double last_switch_t; /* time of the last K change by a watch */
     long switches;        /* K changes made through as_set_K during runs */
 
-    /* run loop */
-    as_hook *hooks;
-    int nhooks, cap_hooks, next_id;
-    as_watch *watches;
-    int nwatches, cap_watches;
+    /* run loop: the callback registry (callbacks.c) */
+    as_callback *cb;
+    int ncb, cap_cb;
+    int cb_depth;         /* passes in progress (callbacks may nest them) */
+    int cb_dead;          /* callbacks marked dead, freed when cb_depth is 0 */
+    long long next_id;
+    int running;          /* 1 inside as_run: re-entrant runs are refused */
     as_crossing *crossbuf;
+    /* state of the numerics (adaptive.c) and a loaded checkpoint's watch
+     * states waiting for their watches (checkpoint.c): owned, freed with
+     * the shell through their own functions, never seen as callbacks */
+    void *numerics;
+    void (*numerics_free)(void *);
+    int (*numerics_after_step)(as_shell *, void *);
+    void *stash;
+    void (*stash_free)(void *);
     double runaway_length; /* a spring longer than this is a runaway (0: off) */
     volatile int interrupt; /* set from a signal handler to stop at a step */
     int in_step;            /* 1 while a step is in progress */
@@ -325,12 +340,22 @@ typedef struct as_run_def {
 } as_run_def;
 int as_run(as_shell *s, const as_run_def *def, as_run_stats *st);
 
-/* Hooks and watches. Returns an id > 0, or -1 with s->err set. */
-int as_add_hook(as_shell *s, int point, as_trigger *trig, as_hook_fn fn, void *ud,
-                void (*free_ud)(void *), int needs, const char *name);
-int as_add_watch(as_shell *s, int quantity, double threshold, int initial, as_trigger *trig,
-                 as_watch_fn fn, void *ud, void (*free_ud)(void *), const char *name);
-int as_remove(as_shell *s, int id); /* a hook or watch; AS_OK or AS_EINVAL */
+/* Hooks and watches. Returns an id > 0, or -1 with s->err set; on failure
+ * the trigger and ud are not taken (the caller frees them). */
+long long as_add_hook(as_shell *s, int point, as_trigger *trig, as_hook_fn fn, void *ud,
+                      void (*free_ud)(void *), int needs, const char *name);
+long long as_add_watch(as_shell *s, int quantity, double threshold, int initial, as_trigger *trig,
+                       as_watch_fn fn, void *ud, void (*free_ud)(void *), const char *name);
+int as_remove(as_shell *s, long long id); /* a hook or watch; AS_OK or AS_EINVAL */
+/* The live callbacks in order: as_callback_count, then as_callback_at(s, i)
+ * for i below it; the k-th live watch (0-based) or NULL. */
+int as_callback_count(const as_shell *s);
+as_callback *as_callback_at(const as_shell *s, int i); /* like strchr: const in, writable out */
+as_watch *as_watch_at(const as_shell *s, int k);
+int as_watch_count(const as_shell *s);
+/* Depth of a trigger tree; deeper than AS_TRIGGER_MAX_DEPTH is refused. */
+int as_trigger_depth(const as_trigger *t);
+#define AS_TRIGGER_MAX_DEPTH 64
 int as_trigger_fires(as_shell *s, as_trigger *t); /* 1, 0, or -1 (error) */
 
 /* Stable time step estimate from the stiffest spring (linearised). */

@@ -10,6 +10,7 @@
 #include "activeshell.h"
 #include "internal.h"
 
+#include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -278,9 +279,7 @@ static void numerics_free(void *ud)
 
 static numerics *find(const as_shell *s)
 {
-    for (int i = 0; i < s->nhooks; i++)
-        if (s->hooks[i].fn == observe) return s->hooks[i].ud;
-    return NULL;
+    return s->numerics;
 }
 
 static numerics *install(as_shell *s)
@@ -306,10 +305,10 @@ static numerics *install(as_shell *s)
     memcpy(nm->Kprev, s->K, ns * sizeof(double));
     for (size_t i = 0; i < ns; i++) nm->last_t[i] = -INFINITY;
     nm->kver = s->k_version;
-    if (as_add_hook(s, AS_HOOK_AFTER_STEP, NULL, observe, nm, numerics_free, 0, "numerics") < 0) {
-        numerics_free(nm);
-        return NULL;
-    }
+    /* a field of the shell, not a hook: no script can see or remove it */
+    s->numerics = nm;
+    s->numerics_free = numerics_free;
+    s->numerics_after_step = observe;
     return nm;
 }
 
@@ -319,7 +318,7 @@ int as_set_numerics(as_shell *s, const as_numerics_def *d)
                       : !(d->atol >= 0) || !isfinite(d->atol)        ? "atol must be finite and >= 0"
                       : !(d->rtol > 0 || d->atol > 0)                ? "rtol and atol cannot both be 0"
                       : !(d->hmax > 0)                               ? "hmax must be > 0"
-                      : !(d->event_tol > 0) || !isfinite(d->event_tol) ? "event_tol must be finite and > 0"
+                      : !(d->event_tol >= DBL_MIN) || !isfinite(d->event_tol) ? "event_tol must be finite and > 0 (not denormal)"
                       : d->samples < 1 || d->samples > 1000          ? "samples must be in 1..1000"
                       : !(d->chatter_dt >= 0) || !isfinite(d->chatter_dt) ? "chatter_dt must be finite and >= 0"
                                                                      : NULL;
@@ -369,8 +368,8 @@ static int located(const as_watch *w)
 
 static int any_located(const as_shell *s)
 {
-    for (int i = 0; i < s->nwatches; i++)
-        if (located(&s->watches[i])) return 1;
+    for (int i = 0; i < s->ncb; i++)
+        if (s->cb[i].type == AS_CB_WATCH && !s->cb[i].dead && located(&s->cb[i])) return 1;
     return 0;
 }
 
@@ -382,9 +381,9 @@ static int crossed(as_shell *s)
     /* in a step, as_quantity computes curvature alone, not fused with the
      * forces at these trial positions */
     s->in_step = 1;
-    for (int i = 0; i < s->nwatches && !found; i++) {
-        const as_watch *w = &s->watches[i];
-        if (!located(w)) continue;
+    for (int i = 0; i < s->ncb && !found; i++) {
+        const as_watch *w = &s->cb[i];
+        if (w->type != AS_CB_WATCH || w->dead || !located(w)) continue;
         const double *q = as_quantity(s, w->quantity);
         for (int k = 0; k < s->ns && !found; k++) found = (q[k] < w->threshold ? -1 : 1) != w->side[k];
     }
@@ -448,6 +447,7 @@ static int bisect_step(as_shell *s, numerics *nm, double h)
         double lo = 0, hi = h;
         while (hi - lo > tol && !rc) {
             double mid = 0.5 * (lo + hi);
+            if (mid <= lo || mid >= hi) break; /* no double between: as close as the arithmetic gets */
             restore_state(s, nm, t0, step0);
             if (!(rc = as_step_dt(s, mid))) {
                 if (crossed(s)) hi = mid;
@@ -517,6 +517,7 @@ static int locate_dense(as_shell *s, numerics *nm)
     }
     while ((hi - lo) * a.h > tol) {
         double mid = 0.5 * (lo + hi);
+        if (mid <= lo || mid >= hi) break; /* no double between: as close as the arithmetic gets */
         as_adapt_dense(nm->adapt, a.t0 + a.h * mid, s->x, NULL);
         as_touch_positions(s);
         if (crossed(s)) hi = mid;

@@ -187,23 +187,10 @@ static void stash_free(void *ud)
     free(st);
 }
 
-/* The stash rides on the shell as a hook that never fires, so that it is
- * freed with the shell and needs no field of its own; it is recognised by
- * its function. */
-static int stash_hook(as_shell *s, void *ud)
+/* The stash is a field of the shell (s->stash), freed with it. */
+static stash *find_stash(const as_shell *s)
 {
-    (void)s, (void)ud;
-    return AS_HOOK_CONTINUE;
-}
-
-static stash *find_stash(const as_shell *s, int *index)
-{
-    for (int i = 0; i < s->nhooks; i++)
-        if (s->hooks[i].fn == stash_hook) {
-            if (index) *index = i;
-            return s->hooks[i].ud;
-        }
-    return NULL;
+    return s->stash;
 }
 
 /* A watch's parameters and flags; its trigger and sides follow. */
@@ -265,10 +252,11 @@ int as_save_mem(const as_shell *s, const void *extra, size_t extra_len, void **o
     /* Watch states read from a file and not applied yet are still the
      * truth while no installed watch has run (a load, then a save before
      * the first step): they are written instead. */
-    const stash *st = find_stash(s, NULL);
-    for (int i = 0; st && i < s->nwatches; i++)
-        if (s->watches[i].primed) st = NULL;
-    int nw = st ? st->n : s->nwatches;
+    const stash *st = find_stash(s);
+    int nw = as_watch_count(s);
+    for (int i = 0; st && i < nw; i++)
+        if (as_watch_at(s, i)->primed) st = NULL;
+    if (st) nw = st->n;
     put_u32(&b, (uint32_t)nw);
     for (int i = 0; i < nw; i++) {
         const as_trigger *trig;
@@ -278,7 +266,7 @@ int as_save_mem(const as_shell *s, const void *extra, size_t extra_len, void **o
             put_watch(&b, w->quantity, w->threshold, w->initial, w->primed, w->name);
             trig = w->trigger, name = w->name;
         } else {
-            const as_watch *w = &s->watches[i];
+            const as_watch *w = as_watch_at(s, i);
             put_watch(&b, w->quantity, w->threshold, w->initial, w->primed, w->name);
             trig = w->trigger, name = w->name;
         }
@@ -287,7 +275,7 @@ int as_save_mem(const as_shell *s, const void *extra, size_t extra_len, void **o
             return fail(err, errlen, AS_EINVAL, "checkpoint: trigger of watch '%s' nested deeper than %d", name,
                         MAX_DEPTH);
         }
-        put(&b, st ? st->w[i].side : s->watches[i].side, ns);
+        put(&b, st ? st->w[i].side : as_watch_at(s, i)->side, ns);
     }
     put_u64(&b, (uint64_t)extra_len);
     if (extra_len) put(&b, extra, extra_len);
@@ -622,15 +610,8 @@ int as_load_mem(as_shell **out, const void *data, size_t len, void **extra, size
     uint64_t xl = get_u64(&r);
     if (r.short_read || xl != r.n - r.off) BAD("extra data length");
     if (st) {
-        /* never fires: NOT(ALWAYS) */
-        as_trigger *never = as_trigger_new(AS_TRIG_NOT);
-        if (never) never->a = as_trigger_new(AS_TRIG_ALWAYS);
-        if (!never || !never->a ||
-            as_add_hook(s, AS_HOOK_AFTER_STEP, never, stash_hook, st, stash_free, 0, "checkpoint:watches") < 0) {
-            as_trigger_free(never);
-            rc = fail(err, errlen, AS_ENOMEM, "checkpoint: out of memory");
-            goto out;
-        }
+        s->stash = st;
+        s->stash_free = stash_free;
         st = NULL; /* owned by the shell now */
     }
     if (extra && xl) {
@@ -705,7 +686,7 @@ int as_load(as_shell **out, const char *path, void **extra, size_t *extra_len, c
 
 int as_pending_watches(const as_shell *s)
 {
-    stash *st = find_stash(s, NULL);
+    stash *st = find_stash(s);
     return st ? st->n : 0;
 }
 
@@ -735,19 +716,18 @@ static void copy_trigger_state(as_trigger *to, const as_trigger *from)
 
 int as_restore_watches(as_shell *s, char *err, size_t errlen)
 {
-    int at;
-    stash *st = find_stash(s, &at);
+    stash *st = find_stash(s);
     if (!st) return 0;
-    int n = st->n, rc = n;
-    if (s->nwatches != n) {
+    int n = st->n, rc = n, nw = as_watch_count(s);
+    if (nw != n) {
         rc = -1;
         fail(err, errlen, AS_EINVAL,
              "checkpoint: %d watch%s saved but %d installed; re-install the same rules in the same order",
-             n, n == 1 ? "" : "es", s->nwatches);
+             n, n == 1 ? "" : "es", nw);
     }
     for (int i = 0; rc >= 0 && i < n; i++) {
         const saved_watch *sw = &st->w[i];
-        const as_watch *w = &s->watches[i];
+        const as_watch *w = as_watch_at(s, i);
         if (w->quantity != sw->quantity || w->threshold != sw->threshold || !same_trigger(w->trigger, sw->trigger)) {
             rc = -1;
             fail(err, errlen, AS_EINVAL,
@@ -757,12 +737,14 @@ int as_restore_watches(as_shell *s, char *err, size_t errlen)
     }
     for (int i = 0; rc >= 0 && i < n; i++) {
         const saved_watch *sw = &st->w[i];
-        as_watch *w = &s->watches[i];
+        as_watch *w = as_watch_at(s, i);
         w->primed = sw->primed;
         memcpy(w->side, sw->side, (size_t)s->ns);
         copy_trigger_state(w->trigger, sw->trigger);
     }
     /* applied or refused, the stash has served */
-    as_remove(s, s->hooks[at].id);
+    stash_free(st);
+    s->stash = NULL;
+    s->stash_free = NULL;
     return rc;
 }

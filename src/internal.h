@@ -14,6 +14,14 @@ void as_eval_forces(as_shell *s, const double *x, double *f);
 
 double as_now(void); /* monotonic wall clock, seconds */
 
+/* Has t reached t0, within the rounding that a sum of steps carries? */
+int as_time_reached(const as_shell *s, double t0);
+/* A pass over the callbacks (callbacks.c): removals inside it are deferred
+ * to the end of the outermost one. as_callbacks_free frees them all. */
+void as_callbacks_begin(as_shell *s);
+void as_callbacks_end(as_shell *s);
+void as_callbacks_free(as_shell *s);
+
 /* s->f holds F(s->x) for the current positions, spring constants and
  * pressure; as_forces_stamp records that it now does. */
 static inline int as_forces_current(const as_shell *s)

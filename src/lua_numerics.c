@@ -88,7 +88,7 @@ static int l_relax(lua_State *L)
     }
     if (!(ftol > 0) || !isfinite(ftol)) return luaL_error(L, "relax: ftol must be a positive finite number");
     if (!(it >= 1) || it != floor(it) || it > 1e15) return luaL_error(L, "relax: max_iter must be a positive integer");
-    if (s->in_step) return luaL_error(L, "relax: the shell is running");
+    if (s->in_step || s->running) return luaL_error(L, "relax: shell is running (a callback cannot relax its own shell)");
     as_run_stats st;
     as_fire(s, ftol, (long)it, &st);
     as_lua_push_run_result(L, s, &st);

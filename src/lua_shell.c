@@ -7,6 +7,7 @@
 
 #include <lauxlib.h>
 #include <lua.h>
+#include <float.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -22,6 +23,7 @@ typedef struct lshell {
     lua_State *L;    /* thread running s:run, NULL when idle */
     int self;        /* stack index of the shell userdata in L */
     int running;
+    int doomed;      /* closed or collected while running: freed when the run returns */
     int err_ref;     /* message of the callback that failed */
     long budget;     /* instruction budget per callback (0: none) */
 } lshell;
@@ -77,9 +79,13 @@ static int traceback(lua_State *L)
     return 1;
 }
 
+/* Once the budget is spent the hook fires on every instruction, so a
+ * pcall inside the callback cannot swallow it: each instruction after the
+ * pcall raises again, until the error leaves the callback. */
 static void budget_hook(lua_State *L, lua_Debug *ar)
 {
     (void)ar;
+    lua_sethook(L, budget_hook, LUA_MASKCOUNT, 1);
     luaL_error(L, "instruction budget of this callback exceeded");
 }
 
@@ -199,11 +205,19 @@ void as_lua_check_options(lua_State *L, int t, const char *const *known, const c
     }
 }
 
+/* Positive, finite and normal (a denormal step or mass is no number a
+ * step can use: t + dt == t, or F / m overflows). */
 static double check_positive(lua_State *L, double v, const char *what)
 {
-    if (!(v > 0) || !isfinite(v)) luaL_error(L, "%s must be a positive finite number (got %f)", what, v);
+    if (!(v >= DBL_MIN) || !isfinite(v)) {
+        char got[32];
+        snprintf(got, sizeof got, "%g", v); /* lua_pushfstring has no %g */
+        luaL_error(L, "%s must be a positive finite number (got %s)", what, got);
+    }
     return v;
 }
+
+#define AS_TRIGGER_MAX_NESTING 16 /* levels of all/any/never tables, and tables in one list */
 
 /* ---- triggers from Lua tables: {every=N, phase=, period=, t0=, at=,
  * after=, before=, when=function, all={...}, any={...}, never={...}} ---- */
@@ -224,16 +238,18 @@ static as_trigger *combine(as_trigger *acc, as_trigger *t, int kind)
 
 /* Two passes: a dry one (dry = 1) raises any error before anything is
  * allocated, so that a bad trigger table leaks nothing; the second builds. */
-static as_trigger *parse_pass(lua_State *L, lshell *ls, int t, int dry);
+static as_trigger *parse_pass(lua_State *L, lshell *ls, int t, int dry, int depth);
 
 /* Parses a list of trigger tables at stack index t and combines them. */
-static as_trigger *parse_list(lua_State *L, lshell *ls, int t, int kind, int dry)
+static as_trigger *parse_list(lua_State *L, lshell *ls, int t, int kind, int dry, int depth)
 {
     as_trigger *acc = NULL;
     luaL_checktype(L, t, LUA_TTABLE);
-    for (lua_Integer i = 1, n = luaL_len(L, t); i <= n; i++) {
+    lua_Integer n = luaL_len(L, t);
+    if (n > AS_TRIGGER_MAX_NESTING) luaL_error(L, "a trigger list holds at most %d tables (got %d)", AS_TRIGGER_MAX_NESTING, (int)(n > 1000000 ? 1000000 : n));
+    for (lua_Integer i = 1; i <= n; i++) {
         lua_geti(L, t, i);
-        as_trigger *x = parse_pass(L, ls, lua_gettop(L), dry);
+        as_trigger *x = parse_pass(L, ls, lua_gettop(L), dry, depth + 1);
         lua_pop(L, 1);
         if (!dry) acc = combine(acc, x, kind);
     }
@@ -241,15 +257,33 @@ static as_trigger *parse_list(lua_State *L, lshell *ls, int t, int kind, int dry
     return acc ? acc : as_trigger_new(kind == AS_TRIG_AND ? AS_TRIG_ALWAYS : AS_TRIG_NOT);
 }
 
-static as_trigger *parse_pass(lua_State *L, lshell *ls, int t, int dry)
+/* A trigger's number field: 1 with *v set when present (NaN and the
+ * infinities are refused: they would mean "always" or "never"), 0 when
+ * absent. */
+static int trigger_number(lua_State *L, int t, const char *k, double *v)
+{
+    int present = lua_getfield(L, t, k) != LUA_TNIL;
+    lua_pop(L, 1);
+    if (!present) return 0;
+    *v = as_lua_opt_number(L, t, k, 0);
+    if (!isfinite(*v)) luaL_error(L, "trigger '%s' must be a finite number (got %f)", k, *v);
+    return 1;
+}
+
+
+static as_trigger *parse_pass(lua_State *L, lshell *ls, int t, int dry, int depth)
 {
     as_trigger *acc = NULL, *x;
     if (lua_type(L, t) != LUA_TTABLE) luaL_error(L, "trigger must be a table (got %s)", luaL_typename(L, t));
+    if (depth > AS_TRIGGER_MAX_NESTING)
+        luaL_error(L, "trigger tables nested deeper than %d (or a table that contains itself)", AS_TRIGGER_MAX_NESTING);
+    luaL_checkstack(L, 8, "trigger");
     double v;
-    if (!isnan(v = as_lua_opt_number(L, t, "every", NAN))) {
+    if (trigger_number(L, t, "every", &v)) {
         /* bounded: a double beyond the range of long does not convert */
         if (v < 1 || v != floor(v) || v > 0x1p62) luaL_error(L, "trigger 'every' must be a positive integer (got %f)", v);
-        double phase = as_lua_opt_number(L, t, "phase", 0);
+        double phase = 0;
+        trigger_number(L, t, "phase", &phase);
         if (phase != floor(phase) || fabs(phase) > 0x1p62) luaL_error(L, "trigger 'phase' must be an integer (got %f)", phase);
         if (!dry) {
             x = as_trigger_new(AS_TRIG_EVERY);
@@ -258,8 +292,9 @@ static as_trigger *parse_pass(lua_State *L, lshell *ls, int t, int dry)
             acc = combine(acc, x, AS_TRIG_AND);
         }
     }
-    if (!isnan(v = as_lua_opt_number(L, t, "period", NAN))) {
-        double period = check_positive(L, v, "trigger 'period'"), t0 = as_lua_opt_number(L, t, "t0", ls->s->t);
+    if (trigger_number(L, t, "period", &v)) {
+        double period = check_positive(L, v, "trigger 'period'"), t0 = ls->s->t;
+        trigger_number(L, t, "t0", &t0);
         if (!dry) {
             x = as_trigger_new(AS_TRIG_PERIOD);
             x->period = period;
@@ -270,8 +305,7 @@ static as_trigger *parse_pass(lua_State *L, lshell *ls, int t, int dry)
     static const char *const times[] = {"at", "after", "before"};
     static const int kinds[] = {AS_TRIG_AT, AS_TRIG_AFTER, AS_TRIG_BEFORE};
     for (int i = 0; i < 3; i++) {
-        v = as_lua_opt_number(L, t, times[i], NAN);
-        if (isnan(v) || dry) continue;
+        if (!trigger_number(L, t, times[i], &v) || dry) continue;
         x = as_trigger_new(kinds[i]);
         x->t0 = v;
         acc = combine(acc, x, AS_TRIG_AND);
@@ -283,6 +317,7 @@ static as_trigger *parse_pass(lua_State *L, lshell *ls, int t, int dry)
         x = as_trigger_new(AS_TRIG_PREDICATE);
         x->pred = pred_tramp;
         x->pred_ud = new_callback(L, ls, lua_gettop(L), "trigger predicate");
+        x->pred_free = free_callback;
         acc = combine(acc, x, AS_TRIG_AND);
     }
     lua_pop(L, 1);
@@ -290,7 +325,7 @@ static as_trigger *parse_pass(lua_State *L, lshell *ls, int t, int dry)
     static const int lk[] = {AS_TRIG_AND, AS_TRIG_OR, AS_TRIG_OR};
     for (int i = 0; i < 3; i++) {
         if (lua_getfield(L, t, lists[i]) != LUA_TNIL) {
-            x = parse_list(L, ls, lua_gettop(L), lk[i], dry);
+            x = parse_list(L, ls, lua_gettop(L), lk[i], dry, depth);
             if (i == 2 && !dry) {
                 as_trigger *n = as_trigger_new(AS_TRIG_NOT);
                 n->a = x;
@@ -305,20 +340,8 @@ static as_trigger *parse_pass(lua_State *L, lshell *ls, int t, int dry)
 
 static as_trigger *parse_trigger(lua_State *L, lshell *ls, int t)
 {
-    parse_pass(L, ls, t, 1);
-    return parse_pass(L, ls, t, 0);
-}
-
-/* Predicate callbacks inside a trigger hold registry refs; free them. */
-static void free_trigger_callbacks(as_trigger *t)
-{
-    if (!t) return;
-    if (t->kind == AS_TRIG_PREDICATE) {
-        free_callback(t->pred_ud);
-        t->pred_ud = NULL;
-    }
-    free_trigger_callbacks(t->a);
-    free_trigger_callbacks(t->b);
+    parse_pass(L, ls, t, 1, 0);
+    return parse_pass(L, ls, t, 0, 0);
 }
 
 /* ---- the shell object ---- */
@@ -396,9 +419,11 @@ static int l_globe(lua_State *L)
 static int l_gc(lua_State *L)
 {
     lshell *ls = luaL_checkudata(L, 1, SHELL_MT);
+    if (ls->running) { /* a callback closed its own shell: free it once the run is out */
+        ls->doomed = 1;
+        return 0;
+    }
     if (ls->s) {
-        for (int i = 0; i < ls->s->nhooks; i++) free_trigger_callbacks(ls->s->hooks[i].trigger);
-        for (int i = 0; i < ls->s->nwatches; i++) free_trigger_callbacks(ls->s->watches[i].trigger);
         as_free(ls->s);
         ls->s = NULL;
     }
@@ -442,12 +467,14 @@ static lview *check_view(lua_State *L, int i)
     return w;
 }
 
-static int view_index_arg(lua_State *L, lview *w)
+/* The index as an exact integer; anything outside 1..n (2^32 + 1
+ * included: no narrowing before the range check) comes back as 0. */
+static int view_index_arg(lua_State *L, lview *w, int n)
 {
     int ok;
     lua_Integer i = lua_tointegerx(L, 2, &ok);
     if (!ok) luaL_error(L, "%s index must be an integer (got %s)", view_names[w->field], luaL_typename(L, 2));
-    return (int)i;
+    return i >= 1 && i <= n ? (int)i : 0;
 }
 
 static void push_vec3(lua_State *L, const double *p)
@@ -463,8 +490,8 @@ static int l_view_index(lua_State *L)
 {
     lview *w = check_view(L, 1);
     as_shell *s = w->ls->s;
-    int i = view_index_arg(L, w), n = view_len(w);
-    if (i < 1 || i > n) {
+    int n = view_len(w), i = view_index_arg(L, w, n);
+    if (i == 0) {
         lua_pushnil(L); /* ipairs stops here; out-of-range reads are nil */
         return 1;
     }
@@ -505,8 +532,8 @@ static int l_view_newindex(lua_State *L)
 {
     lview *w = check_view(L, 1);
     as_shell *s = w->ls->s;
-    int i = view_index_arg(L, w), n = view_len(w);
-    if (i < 1 || i > n) return luaL_error(L, "%s index %d out of range 1..%d", view_names[w->field], i, n);
+    int n = view_len(w), i = view_index_arg(L, w, n);
+    if (i == 0) return luaL_error(L, "%s index %s out of range 1..%d", view_names[w->field], luaL_tolstring(L, 2, NULL), n);
     i--;
     switch (w->field) {
     case V_K:
@@ -650,7 +677,7 @@ static int l_spectrum(lua_State *L)
  * a stats table, or raises the error of a failing callback. */
 static int do_run(lua_State *L, lshell *ls, const as_run_def *def)
 {
-    if (ls->running) return luaL_error(L, "shell is already running (a callback cannot run its own shell)");
+    if (ls->running) return luaL_error(L, "shell is running (a callback cannot step, run or relax its own shell)");
     as_run_stats st;
     ls->L = L;
     ls->self = 1;
@@ -663,6 +690,12 @@ static int do_run(lua_State *L, lshell *ls, const as_run_def *def)
     if (st.reason == AS_STOP_INTERRUPTED) lua_sethook(L, NULL, 0, 0);
     ls->running = 0;
     ls->L = NULL;
+    if (ls->doomed) { /* closed by a callback: the run is over, free it now */
+        as_free(ls->s);
+        ls->s = NULL;
+        ls->doomed = 0;
+        if (st.reason != AS_STOP_ERROR) return luaL_error(L, "the shell was closed by a callback during the run");
+    }
     if (st.reason == AS_STOP_ERROR) {
         if (ls->err_ref != LUA_NOREF) {
             lua_rawgeti(L, LUA_REGISTRYINDEX, ls->err_ref);
@@ -729,7 +762,7 @@ static int l_run(lua_State *L)
     }
     if (isnan(d.tmax)) return luaL_error(L, "run: tmax must be a number, not NaN");
     double ms = as_lua_opt_number(L, 2, "max_steps", 0);
-    if (ms < 0 || ms != floor(ms)) return luaL_error(L, "run: max_steps must be a non-negative integer");
+    if (!(ms >= 0) || ms != floor(ms) || ms > 0x1p62) return luaL_error(L, "run: max_steps must be an integer in 0..2^62");
     d.max_steps = (long)ms;
     d.steady = opt_field_bool(L, 2, "steady", 1);
     double vtol = as_lua_opt_number(L, 2, "vtol", s->steady.vtol);
@@ -737,7 +770,7 @@ static int l_run(lua_State *L)
     double ce = as_lua_opt_number(L, 2, "check_every", s->steady.check_every);
     check_positive(L, vtol, "run: vtol");
     if (!(settle >= 0) || !isfinite(settle)) return luaL_error(L, "run: settle must be finite and >= 0");
-    if (ce < 1 || ce != floor(ce)) return luaL_error(L, "run: check_every must be a positive integer");
+    if (!(ce >= 1 && ce <= 1e9) || ce != floor(ce)) return luaL_error(L, "run: check_every must be an integer in 1..10^9");
     if (d.tmax == INFINITY && !d.steady && d.max_steps == 0)
         return luaL_error(L, "run: no stop criterion (give tmax, duration, max_steps or steady=true)");
     as_steady_def saved = s->steady;
@@ -797,9 +830,8 @@ static int l_on(lua_State *L)
     char what[48];
     snprintf(what, sizeof what, "%s callback '%s'", point ? "after_step" : "before_force", name);
     lcallback *cb = new_callback(L, ls, 3, what);
-    int id = as_add_hook(ls->s, point, trig, hook_tramp, cb, free_callback, needs, name);
+    long long id = as_add_hook(ls->s, point, trig, hook_tramp, cb, free_callback, needs, name);
     if (id < 0) {
-        free_trigger_callbacks(trig);
         as_trigger_free(trig);
         free_callback(cb);
         return luaL_error(L, "%s", ls->s->err);
@@ -839,7 +871,7 @@ static int l_watch(lua_State *L)
     char what[48];
     snprintf(what, sizeof what, "watch '%s'", name);
     lcallback *cb = new_callback(L, ls, lua_gettop(L), what);
-    int id = as_add_watch(ls->s, q, thr, initial, trig, watch_tramp, cb, free_callback, name);
+    long long id = as_add_watch(ls->s, q, thr, initial, trig, watch_tramp, cb, free_callback, name);
     if (id < 0) {
         as_trigger_free(trig);
         free_callback(cb);
@@ -849,16 +881,15 @@ static int l_watch(lua_State *L)
     return 1;
 }
 
+/* s:remove(id): ids are exact integers; one never issued, already removed
+ * or aliased (id + 2^32) names no callback and is refused. */
 static int l_remove(lua_State *L)
 {
     lshell *ls = check_shell(L, 1);
-    int id = (int)luaL_checkinteger(L, 2);
-    as_shell *s = ls->s;
-    for (int i = 0; i < s->nhooks; i++)
-        if (s->hooks[i].id == id) free_trigger_callbacks(s->hooks[i].trigger);
-    for (int i = 0; i < s->nwatches; i++)
-        if (s->watches[i].id == id) free_trigger_callbacks(s->watches[i].trigger);
-    if (as_remove(s, id)) return luaL_argerror(L, 2, s->err);
+    int exact;
+    lua_Integer id = lua_tointegerx(L, 2, &exact);
+    if (!exact) return luaL_argerror(L, 2, "callback id must be an integer");
+    if (as_remove(ls->s, (long long)id)) return luaL_argerror(L, 2, ls->s->err);
     return 0;
 }
 
@@ -890,22 +921,19 @@ static int l_stats(lua_State *L)
     lua_setfield(L, -2, "steps");
     lua_pushinteger(L, s->switches);
     lua_setfield(L, -2, "switches");
-    lua_createtable(L, s->nhooks + s->nwatches, 0);
-    int n = 0;
-    for (int i = 0; i < s->nhooks; i++) {
-        as_hook *h = &s->hooks[i];
-        push_stat(L, h->name, h->point ? "after_step" : "before_force", h->calls, h->seconds, -1);
-        lua_pushinteger(L, h->id);
-        lua_setfield(L, -2, "id");
-        lua_rawseti(L, -2, ++n);
-    }
-    for (int i = 0; i < s->nwatches; i++) {
-        as_watch *w = &s->watches[i];
-        push_stat(L, w->name, "watch", w->calls, w->seconds, w->crossings);
-        lua_pushinteger(L, w->id);
-        lua_setfield(L, -2, "id");
-        lua_rawseti(L, -2, ++n);
-    }
+    int n = as_callback_count(s);
+    lua_createtable(L, n, 0);
+    /* hooks first, then watches, each in the order they were added */
+    for (int pass = 0, k = 0; pass < 2; pass++)
+        for (int i = 0; i < n; i++) {
+            const as_callback *c = as_callback_at(s, i);
+            if ((c->type == AS_CB_WATCH) != pass) continue;
+            static const char *const types[] = {"before_force", "after_step", "watch"};
+            push_stat(L, c->name, types[c->type], c->calls, c->seconds, pass ? c->crossings : -1);
+            lua_pushinteger(L, c->id);
+            lua_setfield(L, -2, "id");
+            lua_rawseti(L, -2, ++k);
+        }
     lua_setfield(L, -2, "callbacks");
     return 1;
 }

@@ -250,28 +250,12 @@ int as_globe(as_shell **out, const as_globe_def *def, char *err, size_t errlen)
     return AS_OK;
 }
 
-static void free_hooks(as_shell *s)
-{
-    for (int i = 0; i < s->nhooks; i++) {
-        as_trigger_free(s->hooks[i].trigger);
-        if (s->hooks[i].free_ud) s->hooks[i].free_ud(s->hooks[i].ud);
-    }
-    for (int i = 0; i < s->nwatches; i++) {
-        as_trigger_free(s->watches[i].trigger);
-        free(s->watches[i].side);
-        if (s->watches[i].free_ud) s->watches[i].free_ud(s->watches[i].ud);
-    }
-    free(s->hooks);
-    free(s->watches);
-    s->hooks = NULL;
-    s->watches = NULL;
-    s->nhooks = s->nwatches = s->cap_hooks = s->cap_watches = 0;
-}
-
 void as_free(as_shell *s)
 {
     if (!s) return;
-    free_hooks(s);
+    as_callbacks_free(s);
+    if (s->numerics_free) s->numerics_free(s->numerics);
+    if (s->stash_free) s->stash_free(s->stash);
     free(s->x), free(s->v), free(s->f), free(s->x0), free(s->scratch), free(s->work), free(s->par_work);
     free(s->sa), free(s->sb), free(s->kind), free(s->circle), free(s->index);
     free(s->K), free(s->K0), free(s->l0);

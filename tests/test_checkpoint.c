@@ -166,7 +166,7 @@ static void test_continuation(int integrator)
     ok(as_pending_watches(b) == 3, "%s: three watch states wait for their watches", name);
     install(b, &rb);
     int nr = as_restore_watches(b, err, sizeof err);
-    ok(nr == 3 && as_pending_watches(b) == 0 && b->nhooks == 0, "%s: restored %d watches, none waiting", name,
+    ok(nr == 3 && as_pending_watches(b) == 0 && b->stash == NULL, "%s: restored %d watches, none waiting", name,
        nr);
     as_run(b, &m, NULL);
     ok(same_state(a, b), "%s: continued run is bitwise the uninterrupted one (x, v, K, t, step, force_evals)",
@@ -275,7 +275,7 @@ static void test_fields(void)
     as_forces(t);
     ok(t->force_evals == fe && same_doubles(t->f, s->f, 3 * (size_t)s->nv),
        "force cache comes back: no extra force evaluation");
-    ok(as_pending_watches(t) == 0 && t->nhooks == 0 && t->nwatches == 0, "no watches saved, none waiting");
+    ok(as_pending_watches(t) == 0 && t->stash == NULL && as_watch_count(t) == 0, "no watches saved, none waiting");
     free(extra);
     as_free(t);
     rc = as_load_mem(&t, buf, len, NULL, NULL, err, sizeof err);
@@ -478,13 +478,13 @@ static void test_restore_mismatch(void)
     as_load_mem(&s, buf, len, NULL, NULL, err, sizeof err);
     rules r;
     install(s, &r);
-    s->watches[1].threshold = 0.31;
+    as_watch_at(s, 1)->threshold = 0.31;
     rc = as_restore_watches(s, err, sizeof err);
     ok(rc == -1 && strstr(err, "watch 2"), "a different threshold is named: %s", err);
     as_free(s);
     as_load_mem(&s, buf, len, NULL, NULL, err, sizeof err);
     install(s, &r);
-    s->watches[1].trigger->n = 4;
+    as_watch_at(s, 1)->trigger->n = 4;
     ok(as_restore_watches(s, err, sizeof err) == -1, "a different trigger is refused: %s", err);
     as_free(s);
     as_load_mem(&s, buf, len, NULL, NULL, err, sizeof err);

@@ -1,0 +1,160 @@
+/* The callback registry: hooks and watches in one array, in the order they
+ * were added, with one add and one remove.
+ *
+ * Callbacks may add and remove callbacks (their own included) while a
+ * pass over them runs, and passes may nest (a callback may step a clone).
+ * So nothing is freed or moved while any pass runs: a removal marks the
+ * record dead, passes skip dead records, and the outermost pass frees
+ * them when it ends. A record added during a pass is appended and first
+ * runs in the next pass, since a pass walks the count it started with.
+ * Ids are a 64-bit counter that never repeats. */
+#include "activeshell.h"
+#include "internal.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+static as_callback *append(as_shell *s, int type, as_trigger *trig, void *ud, void (*free_ud)(void *),
+                           const char *name, const char *fallback)
+{
+    if (as_trigger_depth(trig) > AS_TRIGGER_MAX_DEPTH) {
+        snprintf(s->err, sizeof s->err, "trigger nested deeper than %d", AS_TRIGGER_MAX_DEPTH);
+        return NULL;
+    }
+    if (s->ncb == s->cap_cb) {
+        int cap = s->cap_cb ? 2 * s->cap_cb : 8;
+        as_callback *c = realloc(s->cb, (size_t)cap * sizeof *c);
+        if (!c) {
+            snprintf(s->err, sizeof s->err, "out of memory adding a callback");
+            return NULL;
+        }
+        s->cb = c;
+        s->cap_cb = cap;
+    }
+    as_callback *c = &s->cb[s->ncb++];
+    memset(c, 0, sizeof *c);
+    c->id = ++s->next_id;
+    c->type = type;
+    c->trigger = trig;
+    c->ud = ud;
+    c->free_ud = free_ud;
+    snprintf(c->name, sizeof c->name, "%s", name ? name : fallback);
+    return c;
+}
+
+long long as_add_hook(as_shell *s, int point, as_trigger *trig, as_hook_fn fn, void *ud,
+                      void (*free_ud)(void *), int needs, const char *name)
+{
+    if (point < 0 || point >= AS_HOOK_COUNT || !fn) {
+        snprintf(s->err, sizeof s->err, "bad hook point %d", point);
+        return -1;
+    }
+    as_callback *c = append(s, point, trig, ud, free_ud, name, "hook");
+    if (!c) return -1;
+    c->hook_fn = fn;
+    c->needs = needs;
+    return c->id;
+}
+
+long long as_add_watch(as_shell *s, int quantity, double threshold, int initial, as_trigger *trig,
+                       as_watch_fn fn, void *ud, void (*free_ud)(void *), const char *name)
+{
+    if (quantity < 0 || quantity >= AS_Q_COUNT || !fn || !isfinite(threshold)) {
+        snprintf(s->err, sizeof s->err, "bad watch (quantity %d, threshold %g)", quantity, threshold);
+        return -1;
+    }
+    signed char *side = calloc((size_t)s->ns, 1);
+    if (!side) {
+        snprintf(s->err, sizeof s->err, "out of memory adding a watch");
+        return -1;
+    }
+    as_callback *c = append(s, AS_CB_WATCH, trig, ud, free_ud, name, "watch");
+    if (!c) {
+        free(side);
+        return -1;
+    }
+    c->watch_fn = fn;
+    c->quantity = quantity;
+    c->threshold = threshold;
+    c->initial = initial;
+    c->side = side;
+    return c->id;
+}
+
+static void release(as_callback *c)
+{
+    as_trigger_free(c->trigger);
+    free(c->side);
+    if (c->free_ud) c->free_ud(c->ud);
+}
+
+/* Frees the dead records and closes the gaps (no pass is running). */
+static void collect(as_shell *s)
+{
+    int k = 0;
+    for (int i = 0; i < s->ncb; i++) {
+        if (s->cb[i].dead) release(&s->cb[i]);
+        else s->cb[k++] = s->cb[i];
+    }
+    s->ncb = k;
+    s->cb_dead = 0;
+}
+
+int as_remove(as_shell *s, long long id)
+{
+    for (int i = 0; i < s->ncb; i++)
+        if (s->cb[i].id == id && !s->cb[i].dead) {
+            s->cb[i].dead = 1;
+            s->cb_dead++;
+            if (s->cb_depth == 0) collect(s);
+            return AS_OK;
+        }
+    snprintf(s->err, sizeof s->err, "no hook or watch with id %lld", id);
+    return AS_EINVAL;
+}
+
+void as_callbacks_begin(as_shell *s)
+{
+    s->cb_depth++;
+}
+
+void as_callbacks_end(as_shell *s)
+{
+    if (--s->cb_depth == 0 && s->cb_dead) collect(s);
+}
+
+void as_callbacks_free(as_shell *s)
+{
+    for (int i = 0; i < s->ncb; i++) release(&s->cb[i]);
+    free(s->cb);
+    s->cb = NULL;
+    s->ncb = s->cap_cb = s->cb_dead = 0;
+}
+
+int as_callback_count(const as_shell *s)
+{
+    return s->ncb - s->cb_dead;
+}
+
+as_callback *as_callback_at(const as_shell *s, int i)
+{
+    for (int k = 0; k < s->ncb; k++)
+        if (!s->cb[k].dead && i-- == 0) return &s->cb[k];
+    return NULL;
+}
+
+int as_watch_count(const as_shell *s)
+{
+    int n = 0;
+    for (int k = 0; k < s->ncb; k++) n += !s->cb[k].dead && s->cb[k].type == AS_CB_WATCH;
+    return n;
+}
+
+as_watch *as_watch_at(const as_shell *s, int i)
+{
+    for (int k = 0; k < s->ncb; k++)
+        if (!s->cb[k].dead && s->cb[k].type == AS_CB_WATCH && i-- == 0) return &s->cb[k];
+    return NULL;
+}

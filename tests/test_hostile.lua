@@ -1,0 +1,185 @@
+-- Hostile scripts (issue 12, classes 1 and 2): callbacks that change the
+-- run while it runs, ids and indices at the edges of the integers, and
+-- numbers that would mean "always", "never" or "forever". Every case must
+-- end in a defined result or one clear error, never a crash or a hang;
+-- tests/sanitize.sh runs this file under ASan/UBSan too.
+local T = dofile("tests/tap.lua")
+local shell = require "activeshell"
+
+local function small() -- a small network: fast, the same code paths
+  return shell.globe { ntheta = 6, nphi = 8, dt = 1e-2 }
+end
+
+-- 1. removal during a pass is deferred and never skips the next callback
+for _, point in ipairs { "before_force", "after_step" } do
+  local s = small()
+  local calls = { a = 0, b = 0, c = 0 }
+  local ida
+  ida = s:on(point, function(sh) calls.a = calls.a + 1; sh:remove(ida) end, { name = "a" })
+  s:on(point, function() calls.b = calls.b + 1 end, { name = "b" })
+  s:step(3)
+  T.ok(calls.a == 1 and calls.b == 3, point .. ": a hook removing itself runs once and the next hook every step")
+  local idc
+  s:on(point, function(sh) if idc then sh:remove(idc); idc = nil end end)
+  idc = s:on(point, function() calls.c = calls.c + 1 end)
+  s:step(2)
+  T.ok(calls.c == 0, point .. ": a hook removed by an earlier one in the same pass does not run after its removal")
+end
+
+do -- a watch removing itself and another watch, from its function
+  local s = small()
+  local n1, n2, id1, id2 = 0, 0
+  id1 = s:watch { threshold = 0.2, fn = function(sh) n1 = n1 + 1; sh:remove(id1); sh:remove(id2) end }
+  id2 = s:watch { threshold = 0.2, fn = function() n2 = n2 + 1 end }
+  s:step(2)
+  T.ok(n1 == 1 and n2 == 0 and #s:stats().callbacks == 0, "a watch removing itself and the next watch: both gone, nothing runs twice")
+end
+
+do -- removal from a trigger's `when` (also inside all = {...})
+  local s = small()
+  local fired, id = 0
+  id = s:on("after_step", function() fired = fired + 1 end,
+    { all = { { when = function(sh) sh:remove(id); return true end } } })
+  local after = 0
+  s:on("after_step", function() after = after + 1 end)
+  s:step(3)
+  T.ok(fired == 0 and after == 3, "a hook removed by its own trigger (inside all={}) does not run; the next one does")
+  local wid
+  wid = s:watch { threshold = 0.2, fn = function() end, every = 1 }
+  s:remove(wid)
+  T.raises(function() s:remove(wid) end, "no hook or watch with id", "removing twice is refused")
+end
+
+-- 2. ids: stale, aliased, not integers
+do
+  local s = small()
+  local id = s:on("after_step", function() end)
+  T.raises(function() s:remove(id + 2 ^ 32) end, "no hook or watch", "an aliased id (id + 2^32) is refused")
+  T.raises(function() s:remove(id + (1 << 32)) end, "no hook or watch", "an aliased integer id is refused")
+  T.raises(function() s:remove(1.5) end, "integer", "a fractional id is refused")
+  T.raises(function() s:remove(0 / 0) end, "integer", "a NaN id is refused")
+  s:remove(id)
+  local id2 = s:on("after_step", function() end)
+  T.ok(id2 ~= id, "ids are never reused")
+  T.raises(function() s:remove(id) end, "no hook or watch", "a stale id is refused")
+end
+
+-- 3. re-entrant calls from a callback
+do
+  local s = small()
+  local errs = {}
+  for _, name in ipairs { "step", "run", "relax" } do
+    local ok, err = pcall(function()
+      s:on("after_step", function(sh)
+        if name == "step" then sh:step(1)
+        elseif name == "run" then sh:run { tmax = 1 }
+        else sh:relax {} end
+      end, { name = "reenter_" .. name })
+      s:step(1)
+    end)
+    errs[name] = not ok and tostring(err):find("shell is running", 1, true)
+    for _, c in ipairs(s:stats().callbacks) do s:remove(c.id) end
+  end
+  T.ok(errs.step and errs.run and errs.relax, "s:step, s:run, s:relax from a callback: 'shell is running'")
+  local clone_hash, save_ok, added = nil, false, 0
+  local dir = T.tmpdir()
+  s:on("after_step", function(sh)
+    if not clone_hash then
+      local c = sh:clone()
+      clone_hash = c:hash() == sh:hash()
+      sh:save(dir .. "/inside.ckpt")
+      save_ok = true
+      sh:on("after_step", function() added = added + 1 end)
+    end
+  end)
+  s:step(3)
+  T.ok(clone_hash and save_ok, "s:clone and s:save from a callback: the state at that step boundary")
+  T.ok(added == 2, "a hook added from a callback first runs in the next pass (" .. added .. " of 2)")
+  local l = shell.load(dir .. "/inside.ckpt")
+  T.ok(l.steps == s.steps - 2, "the checkpoint saved inside the callback holds that step")
+  os.execute("rm -rf '" .. dir .. "'")
+end
+
+-- 4. a callback that closes its own shell
+do
+  local s = small()
+  s:on("after_step", function(sh) local y <close> = sh end)
+  local ok, err = pcall(s.step, s, 5)
+  T.ok(not ok and tostring(err):find("closed by a callback", 1, true), "a callback closing its shell ends the run with an error")
+  T.raises(function() s:area() end, "freed", "the closed shell is refused afterwards, not used")
+  local s2 = small()
+  local gc = getmetatable(s2).__gc
+  if gc then
+    s2:on("after_step", function(sh) gc(sh) end)
+    ok = pcall(s2.step, s2, 2)
+    T.ok(not ok, "a callback calling __gc on its shell: an error, no crash")
+  else
+    T.ok(true, "__gc is not reachable from a script")
+  end
+end
+
+-- 5. trigger tables: self-containing, too deep, too long, non-finite numbers
+do
+  local s = small()
+  local f = function() end
+  local t = {}
+  t.all = { t }
+  T.raises(function() s:on("after_step", f, t) end, "nested deeper", "a trigger table containing itself is refused")
+  local deep = { every = 1 }
+  for _ = 1, 40 do deep = { any = { deep } } end
+  T.raises(function() s:on("after_step", f, deep) end, "nested deeper", "a trigger nested 40 deep is refused")
+  local long = {}
+  for i = 1, 1000 do long[i] = { every = 1 } end
+  T.raises(function() s:on("after_step", f, { all = long }) end, "at most", "a trigger list of 1000 tables is refused")
+  for _, field in ipairs { "every", "at", "period", "t0", "after", "before", "phase" } do
+    for _, v in ipairs { 0 / 0, math.huge, -math.huge } do
+      local trig = { [field] = v }
+      if field == "t0" then trig.period = 1 end
+      if field == "phase" then trig.every = 2 end
+      local ok, err = pcall(s.on, s, "after_step", f, trig)
+      T.ok(not ok and tostring(err):find(field, 1, true), ("trigger %s = %s is refused, naming the field"):format(field, v))
+    end
+  end
+  T.ok(#s:stats().callbacks == 0, "refused triggers leave nothing installed")
+end
+
+-- 6. indices at the edges of the integers
+do
+  local s = small()
+  local K1 = s.K[1]
+  T.raises(function() s.K[2 ^ 32 + 1] = 0.5 end, "out of range", "s.K[2^32 + 1] = v is refused (no aliasing to K[1])")
+  T.raises(function() s.K[(1 << 32) + 1] = 0.5 end, "out of range", "an integer index 2^32 + 1 is refused")
+  T.ok(s.K[1] == K1, "K[1] is untouched")
+  T.ok(s.K[2 ^ 32 + 1] == nil and s.x[(1 << 33) + 1] == nil and s.K[math.mininteger] == nil,
+    "reads beyond the range are nil, whatever their size")
+  T.raises(function() s.K[0] = 1 end, "out of range", "index 0 is refused")
+  T.raises(function() s:run { max_steps = 1e300 } end, "max_steps", "max_steps = 1e300 is refused")
+  T.raises(function() s:run { tmax = 1, check_every = 2 ^ 40 } end, "check_every", "check_every = 2^40 is refused")
+end
+
+-- 7. steps that cannot advance time, and tolerances below the arithmetic
+do
+  local s = small()
+  T.raises(function() s.dt = 1e-320 end, "dt must be", "a denormal dt is refused")
+  s.t = 1e300
+  T.raises(function() s:step(1) end, "cannot advance t", "t + dt == t is refused before the first step")
+  s.t = 0
+  T.raises(function() s:numerics { event_tol = 1e-320 } end, "event_tol", "a denormal event_tol is refused")
+  local m = shell.globe { dt = 1e-2 }
+  m.pressure = 0.1
+  m:numerics { locate = true, event_tol = 1e-300 }
+  m:watch { threshold = 0.1, fn = function(sh, ids) for i = 1, #ids do sh.K[ids[i]] = 0.5 end end }
+  local r = m:run { duration = 1, steady = false }
+  T.ok(r == "tmax", "located switches with event_tol = 1e-300 finish (bisection stops at the arithmetic's resolution)")
+end
+
+-- 8. a budget that pcall cannot swallow
+do
+  local s = small()
+  s:set_budget(10000)
+  s:on("after_step", function() while true do pcall(function() while true do end end) end end)
+  local ok, err = pcall(s.step, s, 1)
+  T.ok(not ok and tostring(err):find("budget", 1, true), "an instruction budget is not swallowed by pcall in the callback")
+end
+
+T.done()
