@@ -11,8 +11,11 @@ WARN    := -Wall -Wextra -Wshadow -Wno-unused-parameter -Wstrict-prototypes $(if
 MARCH   ?= $(shell ./tools/march.sh)
 OPT     ?= -O3 $(MARCH) -fno-math-errno
 CFLAGS  ?= $(OPT) -g
-ALL_CFLAGS = -std=c11 -D_GNU_SOURCE $(WARN) -Iinclude $(CFLAGS) $(OPENMP) $(shell pkg-config --cflags $(PKGS) 2>/dev/null)
-LIBS    = $(shell pkg-config --libs $(PKGS) 2>/dev/null) -lm
+# pkg-config runs once (:=), and again in the recipes' sub-makes after deps
+PKG_CFLAGS := $(shell pkg-config --cflags $(PKGS) 2>/dev/null)
+PKG_LIBS   := $(shell pkg-config --libs $(PKGS) 2>/dev/null)
+ALL_CFLAGS = -std=c11 -D_GNU_SOURCE $(WARN) -Iinclude $(CFLAGS) $(OPENMP) $(PKG_CFLAGS)
+LIBS    = $(PKG_LIBS) -lm
 
 # The core library is every src/*.c but the program's own files (the Lua
 # binding lua_*.c, the REPL and main), so a new concern is a new file.
@@ -22,7 +25,7 @@ C_TESTS  := $(patsubst tests/%.c,$(BUILD)/%,$(wildcard tests/test_*.c))
 CORE_OBJ := $(CORE_SRC:src/%.c=$(BUILD)/%.o)
 APP_OBJ  := $(APP_SRC:src/%.c=$(BUILD)/%.o)
 
-.PHONY: all deps run test clean bench answer
+.PHONY: all deps run test check clean bench answer
 all: deps activeshell
 
 # System packages: installed with apt-get when missing and we are root,
@@ -31,8 +34,10 @@ DEB_PKGS := liblua5.4-dev libedit-dev pkg-config gnuplot-nox tmux parallel bc
 deps:
 	@./tools/deps.sh $(DEB_PKGS)
 
-$(BUILD)/%.o: src/%.c include/activeshell.h src/internal.h | $(BUILD)
-	$(CC) $(ALL_CFLAGS) -c $< -o $@
+# header dependencies are generated (-MMD -MP), never listed by hand
+$(BUILD)/%.o: src/%.c | $(BUILD)
+	$(CC) $(ALL_CFLAGS) -MMD -MP -c $< -o $@
+-include $(wildcard $(BUILD)/*.d)
 $(BUILD):
 	mkdir -p $(BUILD)
 
@@ -42,14 +47,19 @@ $(BUILD)/libactiveshell.a: $(CORE_OBJ)
 activeshell: $(APP_OBJ) $(BUILD)/libactiveshell.a
 	$(CC) $(ALL_CFLAGS) -o $@ $(APP_OBJ) $(BUILD)/libactiveshell.a $(LIBS)
 
-$(BUILD)/test_%: tests/test_%.c tests/tap.h $(BUILD)/libactiveshell.a
-	$(CC) $(ALL_CFLAGS) -Isrc -o $@ $< $(BUILD)/libactiveshell.a -lm
+$(BUILD)/test_%: tests/test_%.c $(BUILD)/libactiveshell.a
+	$(CC) $(ALL_CFLAGS) -Isrc -MMD -MP -o $@ $< $(BUILD)/libactiveshell.a -lm
 
 run: all
 	./activeshell scripts/model1.lua p=0.05
 
 test: all $(C_TESTS)
 	@./tests/run.sh
+
+# The fast tier: unit tests of the core (C) and of the binding (Lua API,
+# hostile callbacks, checkpoints, continuation), seconds rather than minutes.
+check: all $(C_TESTS)
+	@./tests/run.sh --fast
 
 # Benchmarks: ratios measured side by side in one process (never a timed test).
 $(BUILD)/bench_step: bench/bench_step.c $(BUILD)/libactiveshell.a
@@ -103,7 +113,7 @@ install: all
 	    $(DESTDIR)$(ASDATADIR)/examples
 	install -m 755 activeshell $(DESTDIR)$(BINDIR)/activeshell
 	install -m 644 $(BUILD)/libactiveshell.a $(DESTDIR)$(LIBDIR)/libactiveshell.a
-	install -m 644 include/activeshell.h $(DESTDIR)$(INCLUDEDIR)/activeshell.h
+	install -m 644 include/activeshell.h include/activeshell_ode.h $(DESTDIR)$(INCLUDEDIR)/
 	install -m 644 man/activeshell.1 $(DESTDIR)$(MAN1DIR)/activeshell.1
 	install -m 644 lua/activeshell/*.lua $(DESTDIR)$(ASDATADIR)/lua/activeshell/
 	cp -R scripts/. $(DESTDIR)$(ASDATADIR)/scripts/
@@ -114,7 +124,7 @@ install: all
 # Removes what install wrote; shared folders (bin, lib, ...) are left.
 uninstall:
 	rm -f $(DESTDIR)$(BINDIR)/activeshell $(DESTDIR)$(LIBDIR)/libactiveshell.a \
-	    $(DESTDIR)$(INCLUDEDIR)/activeshell.h $(DESTDIR)$(MAN1DIR)/activeshell.1 \
+	    $(DESTDIR)$(INCLUDEDIR)/activeshell.h $(DESTDIR)$(INCLUDEDIR)/activeshell_ode.h $(DESTDIR)$(MAN1DIR)/activeshell.1 \
 	    $(DESTDIR)$(LIBDIR)/pkgconfig/activeshell.pc
 	rm -rf $(DESTDIR)$(ASDATADIR)
 

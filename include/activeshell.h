@@ -15,6 +15,11 @@
 #include <stddef.h>
 #include <stdint.h>
 
+/* Handles: the structs are the core's own (src/internal.h). */
+typedef struct as_shell as_shell;
+typedef struct as_callback as_callback; /* a hook or watch record */
+typedef struct as_callback as_watch;
+
 #define AS_VERSION "0.1.0"
 #define AS_MAX_VERTICES 2000000 /* largest network as_globe builds */
 
@@ -116,7 +121,6 @@ enum as_trigger_kind {
     AS_TRIG_OR,
     AS_TRIG_NOT
 };
-typedef struct as_shell as_shell;
 typedef struct as_trigger as_trigger;
 struct as_trigger {
     int kind;
@@ -156,37 +160,6 @@ typedef struct as_crossing {
  * reports every spring on its current side. */
 typedef int (*as_watch_fn)(as_shell *, const as_crossing *c, int n, int initial, void *ud);
 
-/* Hooks and watches are one record in one registry (callbacks.c), in the
- * order they were added. Ids are unique for the life of the shell and
- * never reused, so a stale id never names another callback. A callback
- * removed while a pass runs (from a callback or a trigger) is marked dead,
- * skipped, and freed when the outermost pass ends; one added during a
- * pass first runs in the next one. */
-enum as_callback_type { AS_CB_BEFORE_FORCE = AS_HOOK_BEFORE_FORCE, AS_CB_AFTER_STEP = AS_HOOK_AFTER_STEP, AS_CB_WATCH };
-typedef struct as_callback {
-    long long id;
-    int type;            /* enum as_callback_type */
-    int dead;            /* removed during a pass; freed at its end */
-    as_trigger *trigger; /* owned; NULL = every step */
-    void *ud;
-    void (*free_ud)(void *ud);
-    long calls;
-    double seconds;      /* wall time spent inside the function */
-    char name[48];
-    /* hooks */
-    as_hook_fn hook_fn;
-    int needs;
-    /* watches */
-    as_watch_fn watch_fn;
-    int quantity;
-    double threshold;
-    int initial;         /* report every spring at the first check */
-    int primed;          /* first check done */
-    signed char *side;   /* per spring: +1 above, -1 below */
-    long crossings;
-} as_callback;
-typedef as_callback as_watch; /* a callback of type AS_CB_WATCH */
-
 /* Statistics of one as_run call. */
 typedef struct as_run_stats {
     int reason;            /* enum as_stop */
@@ -195,81 +168,32 @@ typedef struct as_run_stats {
     double wall_s;
 } as_run_stats;
 
-struct as_shell {
-    as_globe_def globe;
-    as_dynamics dyn;
-    as_steady_def steady;
+/* Accessors: the shell is opaque. Arrays are the core's own (0-based,
+ * 3 per vertex for x and v), valid until the next change of the shell;
+ * write through the setters, which keep the caches valid. */
+int as_vertex_count(const as_shell *s);
+int as_spring_count(const as_shell *s);
+double as_time(const as_shell *s);
+long as_step_count(const as_shell *s);
+double as_get_pressure(const as_shell *s);
+void as_set_pressure(as_shell *s, double p);
+const double *as_positions(const as_shell *s);
+const double *as_velocities(const as_shell *s);
+const double *as_spring_constants(const as_shell *s);
+const double *as_rest_lengths(const as_shell *s);
+void as_spring_ends(const as_shell *s, int spring, int *a, int *b);
+as_dynamics as_get_dynamics(const as_shell *s);
+int as_set_dynamics(as_shell *s, const as_dynamics *d); /* AS_OK or AS_EINVAL (message in as_error) */
+int as_set_vertex(as_shell *s, int vertex, const double x[3], const double v[3]); /* either may be NULL */
+const char *as_error(const as_shell *s); /* the last error's message */
+long long as_force_evals(const as_shell *s);
 
-    /* topology (fixed after as_globe) */
-    int nv, ns;           /* vertices, springs */
-    int nrings;           /* latitude rings = ntheta - 1 */
-    int south, north;     /* pole vertex ids */
-    int *sa, *sb;         /* spring ends */
-    unsigned char *kind;  /* AS_LAT / AS_LONG */
-    int *circle;          /* lat: ring 0..nrings-1 from the south pole;
-                             long: meridian 0..nphi-1 */
-    int *index;           /* lat: position 0..nphi-1 along the ring;
-                             long: 0..ntheta-1 from the south pole */
-    int nquad, ntri;      /* quadrilaterals, polar triangles */
-    int *quad;            /* 4 per quad, counter-clockwise seen from outside */
-    int *tri;             /* 3 per polar triangle, same orientation */
-    int nloops;           /* curvature loops: rings, then great circles */
-    int *loop_off;        /* nloops + 1 offsets into loop_v / loop_s */
-    int *loop_v;          /* vertex sequence of each closed loop */
-    int *loop_s;          /* loop_s[j] joins loop_v[j] and loop_v[j+1] */
-
-    /* state */
-    double *x, *v, *f;    /* 3 per vertex: position, velocity, force */
-    double *x0;           /* ground-state positions */
-    double *K, *K0, *l0;  /* spring constant, resting K, rest length */
-    double t;
-    long step;
-    double pressure;
-    long force_evals;
-    unsigned long geom_version; /* bumped whenever x changes */
-    unsigned long k_version;    /* bumped whenever K or l0 changes */
-    /* s->f holds F(x) for this (geometry, K, pressure), if f_valid */
-    unsigned long f_geom, f_kver;
-    double f_p;
-    int f_valid;
-
-    /* lazily computed per-spring quantities, valid at geom_version / K */
-    double *q[AS_Q_COUNT];
-    unsigned long q_version[AS_Q_COUNT];
-    int q_valid[AS_Q_COUNT];
-    double *scratch;      /* integrator workspace */
-    double *work;         /* grid workspace of the fast kernels */
-    int threads;          /* OpenMP threads of the force and curvature passes (1: serial) */
-    double *par_work;     /* buffers of the threaded passes (as_set_threads) */
-    int pole_sign[2];     /* orientation of the south, north polar triangles */
-
-    /* steady-state bookkeeping */
-    double last_switch_t; /* time of the last K change by a watch */
-    long switches;        /* K changes made through as_set_K during runs */
-
-    /* run loop: the callback registry (callbacks.c) */
-    as_callback *cb;
-    int ncb, cap_cb;
-    int cb_depth;         /* passes in progress (callbacks may nest them) */
-    int cb_dead;          /* callbacks marked dead, freed when cb_depth is 0 */
-    long long next_id;
-    int running;          /* 1 inside as_run: re-entrant runs are refused */
-    as_crossing *crossbuf;
-    /* state of the numerics (adaptive.c) and a loaded checkpoint's watch
-     * states waiting for their watches (checkpoint.c): owned, freed with
-     * the shell through their own functions, never seen as callbacks */
-    void *numerics;
-    void (*numerics_free)(void *);
-    int (*numerics_after_step)(as_shell *, void *);
-    void *stash;
-    void (*stash_free)(void *);
-    double runaway_length; /* a spring longer than this is a runaway (0: off) */
-    volatile int interrupt; /* set from a signal handler to stop at a step */
-    int in_step;            /* 1 while a step is in progress */
-    int div_vertex;         /* where divergence was detected (-1 none) */
-    double dt_hint;         /* stable dt estimate at the start of the run */
-    char err[256];
-};
+/* A signal handler's way to stop every run at its next step boundary
+ * (async-signal-safe); as_interrupt(0) clears it. */
+void as_interrupt(int on);
+int as_interrupt_pending(void);
+/* Monotonic wall clock in seconds. */
+double as_now(void);
 
 /* Lifecycle. */
 int as_globe(as_shell **out, const as_globe_def *def, char *err, size_t errlen);
@@ -422,58 +346,6 @@ uint64_t as_checksum(const void *data, size_t len); /* FNV-1a 64, as in the file
 int as_integrator_order(int integrator);
 int as_integrator_adaptive(int integrator);
 
-/* A system m x'' = -zeta x' + F(x) of n coordinates outside any shell,
- * stepped by the same integrators (tests, small models). The caller owns
- * the arrays. f holds F(x) while f_valid is set; the steppers keep the pair
- * true and count every call of force in force_evals. With AS_INT_EXP, v is
- * the half-step velocity v(t - h/2), as in the paper's scheme. */
-typedef void (*as_force_fn)(void *ud, const double *x, double *f);
-typedef struct as_ode {
-    int n;
-    double m, zeta, t;
-    double *x, *v, *f;  /* n each */
-    int f_valid;
-    as_force_fn force;
-    void *ud;
-    double *work;       /* AS_ODE_WORK(n) doubles of workspace */
-    long force_evals;
-    const as_shell *shell; /* set by as_shell_ode: the paper's step runs on its threads */
-} as_ode;
-#define AS_ODE_WORK(n) (6 * (size_t)(n))
-/* One step of h with a fixed-step method: AS_OK, AS_EINVAL (adaptive or
- * unknown method), AS_EDIVERGED (non-finite state). */
-int as_ode_step(as_ode *o, int integrator, double h);
-/* The shell seen as such a system: its x, v and force cache (evaluated
- * now if stale), workspace s->scratch. After stepping through the view,
- * as_shell_ode_sync records that the positions moved, keeps F cached when
- * o->f_valid, and sets s->t = o->t. */
-as_ode as_shell_ode(as_shell *s);
-void as_shell_ode_sync(as_shell *s, const as_ode *o);
-
-/* An embedded Runge-Kutta pair (AS_INT_BS32, AS_INT_DOPRI5) with error
- * control and dense output, for n coordinates. A step is accepted when the
- * RMS over x and v of err_i / (atol + rtol max(|y0_i|, |y1_i|)) is <= 1;
- * the next step follows Hairer's DOPRI5 control (safety 0.9, ratio in
- * [0.2, 10], no growth right after a rejection) without memory of earlier
- * steps, so that a run continued from a checkpoint is the same run. */
-typedef struct as_adapt as_adapt;
-as_adapt *as_adapt_new(int integrator, int n); /* NULL: bad method or no memory */
-void as_adapt_free(as_adapt *a);
-void as_adapt_set(as_adapt *a, double rtol, double atol, double hmax);
-/* One accepted step from o->t, of at most tmax - o->t (landing on tmax
- * exactly); *h is the step to try first and is set to the next one.
- * AS_OK, or AS_EDIVERGED when the step size underflows or the state is
- * non-finite. Afterwards o->f holds F at the new state (first same as last). */
-int as_adapt_step(as_adapt *a, as_ode *o, double *h, double tmax);
-/* Positions and velocities at time t inside the last accepted step, from
- * its dense output (order 4 for dopri5, 3 for bs32); x or v may be NULL. */
-void as_adapt_dense(const as_adapt *a, double t, double *x, double *v);
-typedef struct as_adapt_stats {
-    long accepted, rejected;
-    double t0, h;       /* the last accepted step: [t0, t0 + h] */
-} as_adapt_stats;
-as_adapt_stats as_adapt_get_stats(const as_adapt *a);
-
 /* Numerics settings of a shell: the adaptive methods' tolerances, event
  * location and chattering detection. They live with the shell in an
  * after_step hook named "numerics", installed on first use (an adaptive
@@ -512,21 +384,6 @@ as_numerics_stats as_get_numerics_stats(as_shell *s); /* zeros when never set */
  * spring's previous one. NULL when the numerics are not installed. */
 const long *as_switch_counts(as_shell *s, const long **fast);
 
-/* The run loop's step (run.c). A fixed-step method makes as_step; with
- * locate set and watches without trigger, a step in which a watched
- * quantity changes side is cut by bisection so that it ends within
- * event_tol after the earliest crossing. An adaptive method makes one
- * accepted step, not past tmax, ends it just after the earliest crossing
- * found on its dense output, and keeps its step size in s->dyn.dt. The
- * watches then see the crossing at that time and switch there. */
-int as_advance(as_shell *s, double tmax);
-/* One step of length h of the fixed-step method (event location shortens
- * steps); as_step is as_step_dt(s, s->dyn.dt) for these. With exp and
- * h != dt the step ends with v(t + h), marked as such (below). */
-int as_step_dt(as_shell *s, double h);
-/* AS_OK, or AS_EDIVERGED with s->err set when x or v is non-finite or
- * runaway (beyond s->runaway_length). */
-int as_check_state(as_shell *s);
 /* Declares that s->v holds the full-step velocity v(t), e.g. a shell at
  * rest after a relaxation, before a pressure step or a switch made between
  * runs. The paper's scheme, which keeps v(t - dt/2), then converts it with
@@ -535,10 +392,6 @@ int as_check_state(as_shell *s);
  * force over half a step too much). No effect on the other methods.
  * AS_OK or AS_ENOMEM. as_fire calls it when the method is exp. */
 int as_mark_velocity_full(as_shell *s);
-/* The conversion itself, made at the start of every step (and a no-op
- * unless v was marked): v(t) to exp's v(t - dt/2) with the current force. */
-void as_sync_velocity(as_shell *s);
-
 /* FIRE 2.0 (Bitzek et al. 2006; Guenole et al. 2020) with LAMMPS's
  * defaults: semi-implicit Euler, dtmax = 10 dt, dtmin = 0.02 dt, delay 20
  * steps, dt growth 1.1, shrink 0.5, alpha0 0.25, alpha shrink 0.99, half

@@ -65,23 +65,27 @@ static const double *force_now(as_ode *o)
     return o->f;
 }
 
-/* The coordinates [i0, i1) this thread updates: those of the vertices of
- * its block of rings (the block whose forces it computed, so they stay in
- * its cache), all of them outside a parallel region. */
-static void thread_range(const as_shell *s, int n, int *i0, int *i1)
+/* The coordinates [i0, i1) this thread updates: the system's partition
+ * (for a shell, the vertices of the thread's block of rings, whose forces
+ * it computed, so they stay in its cache), all of them outside a parallel
+ * region or without a partition. */
+static void thread_range(const as_ode *o, int *i0, int *i1)
 {
-    *i0 = 0, *i1 = n;
+    *i0 = 0, *i1 = o->n;
 #ifdef _OPENMP
     int nt = omp_get_num_threads();
-    if (nt > 1 && s) {
-        int r0, r1, nr = s->nrings, nphi = s->globe.nphi;
-        as_thread_block(nr, omp_get_thread_num(), nt, &r0, &r1);
-        *i0 = r0 == 0 ? 0 : 3 * (1 + r0 * nphi);
-        *i1 = r1 == nr ? n : 3 * (1 + r1 * nphi);
-    }
-#else
-    (void)s;
+    if (nt > 1 && o->partition) o->partition(o->ud, omp_get_thread_num(), nt, o->n, i0, i1);
 #endif
+}
+
+/* A shell's partition: coordinates of the vertices of ring block t of nt. */
+static void shell_partition(void *ud, int t, int nt, int n, int *i0, int *i1)
+{
+    const as_shell *s = ud;
+    int r0, r1, nr = s->nrings, nphi = s->globe.nphi;
+    as_thread_block(nr, t, nt, &r0, &r1);
+    *i0 = r0 == 0 ? 0 : 3 * (1 + r0 * nphi);
+    *i1 = r1 == nr ? n : 3 * (1 + r1 * nphi);
 }
 
 /* The paper's update of coordinates [i0, i1): the half-step kick, then the drift. */
@@ -108,14 +112,14 @@ static void step_exp(as_ode *o, double h, double hv)
     int n = o->n;
     if (h == hv) {
         const double e1 = exp(-z * h), e2 = exp(-0.5 * z * h) * h / m;
-        int threads = o->shell ? o->shell->threads : 1;
+        int threads = o->threads;
         if (threads <= 1) {
             exp_update(x, v, f, 0, n, e1, e2, h);
         } else {
 #pragma omp parallel num_threads(threads)
             {
                 int i0, i1;
-                thread_range(o->shell, n, &i0, &i1);
+                thread_range(o, &i0, &i1);
                 exp_update(x, v, f, i0, i1, e1, e2, h);
             }
         }
@@ -251,7 +255,8 @@ static void shell_force(void *ud, const double *x, double *f)
 as_ode as_shell_ode(as_shell *s)
 {
     as_forces(s);
-    as_ode o = {3 * s->nv, s->dyn.m, s->dyn.zeta, s->t, s->x, s->v, s->f, 1, shell_force, s, s->scratch, 0, s};
+    as_ode o = {3 * s->nv, s->dyn.m, s->dyn.zeta, s->t, s->x, s->v, s->f, 1, shell_force, s, s->scratch, 0,
+                s->threads, shell_partition};
     return o;
 }
 
@@ -289,8 +294,10 @@ int as_check_state(as_shell *s)
          * the sum only decides divergence, the state is not touched */
 #pragma omp parallel num_threads(s->threads) reduction(+ : sum)
         {
-            int i0, i1;
-            thread_range(s, n, &i0, &i1);
+            int i0 = 0, i1 = n;
+#ifdef _OPENMP
+            shell_partition(s, omp_get_thread_num(), omp_get_num_threads(), n, &i0, &i1);
+#endif
             sum += state_norm(x, v, i0, i1);
         }
     }

@@ -1,9 +1,143 @@
-/* Declarations shared by the core's source files; not part of the API. */
+/* The core's own structs and the declarations its source files share
+ * (and the Lua binding, which wraps them); not part of the API: programs
+ * see include/activeshell.h only. */
 #ifndef AS_INTERNAL_H
 #define AS_INTERNAL_H
 
 #include "activeshell.h"
+#include "activeshell_ode.h"
 #include <signal.h>
+
+/* Hooks and watches are one record in one registry (callbacks.c), in the
+ * order they were added. Ids are unique for the life of the shell and
+ * never reused, so a stale id never names another callback. A callback
+ * removed while a pass runs (from a callback or a trigger) is marked dead,
+ * skipped, and freed when the outermost pass ends; one added during a
+ * pass first runs in the next one. */
+enum as_callback_type { AS_CB_BEFORE_FORCE = AS_HOOK_BEFORE_FORCE, AS_CB_AFTER_STEP = AS_HOOK_AFTER_STEP, AS_CB_WATCH };
+struct as_callback {
+    long long id;
+    int type;            /* enum as_callback_type */
+    int dead;            /* removed during a pass; freed at its end */
+    as_trigger *trigger; /* owned; NULL = every step */
+    void *ud;
+    void (*free_ud)(void *ud);
+    long calls;
+    double seconds;      /* wall time spent inside the function */
+    char name[48];
+    /* hooks */
+    as_hook_fn hook_fn;
+    int needs;
+    /* watches */
+    as_watch_fn watch_fn;
+    int quantity;
+    double threshold;
+    int initial;         /* report every spring at the first check */
+    int primed;          /* first check done */
+    signed char *side;   /* per spring: +1 above, -1 below */
+    long crossings;
+};
+
+struct as_shell {
+    as_globe_def globe;
+    as_dynamics dyn;
+    as_steady_def steady;
+
+    /* topology (fixed after as_globe) */
+    int nv, ns;           /* vertices, springs */
+    int nrings;           /* latitude rings = ntheta - 1 */
+    int south, north;     /* pole vertex ids */
+    int *sa, *sb;         /* spring ends */
+    unsigned char *kind;  /* AS_LAT / AS_LONG */
+    int *circle;          /* lat: ring 0..nrings-1 from the south pole;
+                             long: meridian 0..nphi-1 */
+    int *index;           /* lat: position 0..nphi-1 along the ring;
+                             long: 0..ntheta-1 from the south pole */
+    int nquad, ntri;      /* quadrilaterals, polar triangles */
+    int *quad;            /* 4 per quad, counter-clockwise seen from outside */
+    int *tri;             /* 3 per polar triangle, same orientation */
+    int nloops;           /* curvature loops: rings, then great circles */
+    int *loop_off;        /* nloops + 1 offsets into loop_v / loop_s */
+    int *loop_v;          /* vertex sequence of each closed loop */
+    int *loop_s;          /* loop_s[j] joins loop_v[j] and loop_v[j+1] */
+
+    /* state */
+    double *x, *v, *f;    /* 3 per vertex: position, velocity, force */
+    double *K, *K0, *l0;  /* spring constant, resting K, rest length */
+    double t;
+    long step;
+    double pressure;
+    long force_evals;
+    unsigned long geom_version; /* bumped whenever x changes */
+    unsigned long k_version;    /* bumped whenever K or l0 changes */
+    /* s->f holds F(x) for this (geometry, K, pressure), if f_valid */
+    unsigned long f_geom, f_kver;
+    double f_p;
+    int f_valid;
+
+    /* lazily computed per-spring quantities, valid at geom_version / K */
+    double *q[AS_Q_COUNT];
+    unsigned long q_version[AS_Q_COUNT];
+    int q_valid[AS_Q_COUNT];
+    double *scratch;      /* integrator workspace */
+    double *work;         /* grid workspace of the fast kernels */
+    int threads;          /* OpenMP threads of the force and curvature passes (1: serial) */
+    double *par_work;     /* buffers of the threaded passes (as_set_threads) */
+    int pole_sign[2];     /* orientation of the south, north polar triangles */
+
+    /* steady-state bookkeeping */
+    double last_switch_t; /* time of the last K change by a watch */
+    long switches;        /* K changes made through as_set_K during runs */
+
+    /* run loop: the callback registry (callbacks.c) */
+    as_callback *cb;
+    int ncb, cap_cb;
+    int cb_depth;         /* passes in progress (callbacks may nest them) */
+    int cb_dead;          /* callbacks marked dead, freed when cb_depth is 0 */
+    long long next_id;
+    int running;          /* 1 inside as_run: re-entrant runs are refused */
+    as_crossing *crossbuf;
+    /* state of the numerics (adaptive.c) and a loaded checkpoint's watch
+     * states waiting for their watches (checkpoint.c): owned, freed with
+     * the shell through their own functions, never seen as callbacks */
+    void *numerics;
+    void (*numerics_free)(void *);
+    int (*numerics_after_step)(as_shell *, void *);
+    void *stash;
+    void (*stash_free)(void *);
+    double runaway_length; /* a spring longer than this is a runaway (0: off) */
+    int in_step;            /* 1 while a step is in progress */
+    int div_vertex;         /* where divergence was detected (-1 none) */
+    double dt_hint;         /* stable dt estimate at the start of the run */
+    char err[256];
+};
+
+/* The shell seen as a generic system (integrators.c): its x, v and force
+ * cache (evaluated now if stale), workspace s->scratch. After stepping
+ * through the view, as_shell_ode_sync records that the positions moved,
+ * keeps F cached when o->f_valid, and sets s->t = o->t. */
+as_ode as_shell_ode(as_shell *s);
+void as_shell_ode_sync(as_shell *s, const as_ode *o);
+
+/* The run loop's step (run.c). A fixed-step method makes as_step; with
+ * locate set and watches without trigger, a step in which a watched
+ * quantity changes side is cut by bisection so that it ends within
+ * event_tol after the earliest crossing. An adaptive method makes one
+ * accepted step, not past tmax, ends it just after the earliest crossing
+ * found on its dense output, and keeps its step size in s->dyn.dt. The
+ * watches then see the crossing at that time and switch there. */
+int as_advance(as_shell *s, double tmax);
+/* One step of length h of the fixed-step method (event location shortens
+ * steps); as_step is as_step_dt(s, s->dyn.dt) for these. With exp and
+ * h != dt the step ends with v(t + h), marked as such (below). */
+int as_step_dt(as_shell *s, double h);
+/* AS_OK, or AS_EDIVERGED with s->err set when x or v is non-finite or
+ * runaway (beyond s->runaway_length). */
+int as_check_state(as_shell *s);
+/* The conversion itself, made at the start of every step (and a no-op
+ * unless v was marked): v(t) to exp's v(t - dt/2) with the current force. */
+void as_sync_velocity(as_shell *s);
+
 
 /* Set by a signal handler; the run loop stops at the next step boundary. */
 extern volatile sig_atomic_t as_interrupted;
@@ -12,7 +146,6 @@ extern volatile sig_atomic_t as_interrupted;
  * evaluation. */
 void as_eval_forces(as_shell *s, const double *x, double *f);
 
-double as_now(void); /* monotonic wall clock, seconds */
 
 /* Has t reached t0, within the rounding that a sum of steps carries? */
 int as_time_reached(const as_shell *s, double t0);

@@ -4,6 +4,7 @@
  * same rules in the same order); with other rules they start afresh, as a
  * new rule does. s:restore_watches() does it explicitly and says why not. */
 #include "activeshell.h"
+#include "internal.h"
 #include "lua_shell.h"
 
 #include <lauxlib.h>

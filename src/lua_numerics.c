@@ -12,6 +12,7 @@
  *                           as_mark_velocity_full
  *   core.integrators -> {{name=, order=, adaptive=}, ...} */
 #include "activeshell.h"
+#include "internal.h"
 #include "lua_shell.h"
 
 #include <lauxlib.h>

@@ -4,6 +4,7 @@
  *   core.write_pvd(path, {{t=, file=}, ...})  ParaView series file
  *   core.isatty(fd) -> boolean           is fd (0, 1, 2) a terminal? */
 #include "activeshell.h"
+#include "internal.h"
 #include "lua_shell.h"
 
 #include <lauxlib.h>

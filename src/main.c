@@ -1,7 +1,6 @@
 /* The activeshell program: runs a Lua script with key=value arguments, a
  * chunk given with -e, or the interactive REPL with -i. */
 #include "activeshell.h"
-#include "internal.h"
 #include "lua_shell.h"
 
 #include <lauxlib.h>
@@ -66,7 +65,7 @@ static volatile sig_atomic_t signals_seen = 0;
 static void on_signal(int sig)
 {
     as_last_signal = sig;
-    as_interrupted = 1;
+    as_interrupt(1);
     signals_seen++;
     int hook = (as_repl_active && !as_lua_in_run) || signals_seen > 1;
     if (globalL && hook) lua_sethook(globalL, lstop, LUA_MASKCALL | LUA_MASKRET | LUA_MASKCOUNT, 1);
@@ -76,7 +75,7 @@ void as_signals_reset(void)
 {
     signals_seen = 0;
     as_last_signal = 0;
-    as_interrupted = 0;
+    as_interrupt(0);
 }
 
 void as_install_signals(lua_State *L)

@@ -130,7 +130,6 @@ int as_globe(as_shell **out, const as_globe_def *def, char *err, size_t errlen)
     s->x = xcalloc(nv3, sizeof(double), &fail);
     s->v = xcalloc(nv3, sizeof(double), &fail);
     s->f = xcalloc(nv3, sizeof(double), &fail);
-    s->x0 = xcalloc(nv3, sizeof(double), &fail);
     s->scratch = xcalloc(12 * nv3, sizeof(double), &fail);
     s->work = xcalloc(as_grid_doubles(nr, nphi, nth), sizeof(double), &fail);
     s->sa = xcalloc(ns, sizeof(int), &fail);
@@ -168,7 +167,6 @@ int as_globe(as_shell **out, const as_globe_def *def, char *err, size_t errlen)
             p[2] = -d.R * cos(th);
         }
     }
-    memcpy(s->x0, s->x, nv3 * sizeof(double));
 
     /* Latitudinal springs, ring by ring from the south pole. */
     for (int j = 0; j < nr; j++)
@@ -256,7 +254,7 @@ void as_free(as_shell *s)
     as_callbacks_free(s);
     if (s->numerics_free) s->numerics_free(s->numerics);
     if (s->stash_free) s->stash_free(s->stash);
-    free(s->x), free(s->v), free(s->f), free(s->x0), free(s->scratch), free(s->work), free(s->par_work);
+    free(s->x), free(s->v), free(s->f), free(s->scratch), free(s->work), free(s->par_work);
     free(s->sa), free(s->sb), free(s->kind), free(s->circle), free(s->index);
     free(s->K), free(s->K0), free(s->l0);
     for (int q = 0; q < AS_Q_COUNT; q++) free(s->q[q]);

@@ -3,7 +3,6 @@
  * chunk asks for a continuation line; errors return to the prompt; Ctrl-C
  * stops a run at a step boundary, or clears the line at the prompt. */
 #include "activeshell.h"
-#include "internal.h"
 #include "lua_shell.h"
 
 #include <editline/readline.h>

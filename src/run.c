@@ -10,7 +10,7 @@
 #include <string.h>
 #include <time.h>
 
-volatile sig_atomic_t as_interrupted = 0;
+
 
 double as_now(void)
 {

@@ -4,6 +4,7 @@
  * (ParaView reloading a series while the run goes on) never sees half a
  * file. */
 #include "activeshell.h"
+#include "internal.h"
 
 #include <errno.h>
 #include <math.h>

@@ -16,9 +16,15 @@ run() {
     printf '  %s: %d passed, %d failed\n' "$name" "$p" "$f"
     pass=$((pass + p)); fail=$((fail + f))
 }
-for t in build/test_*; do [ -x "$t" ] && run "$t (C)" "$t"; done
-for t in tests/test_*.lua; do run "$t" ./activeshell "$t"; done
-for t in tests/test_*.sh; do run "$t" sh "$t"; done
+# --fast (make check): the unit tests only; the integration runs are the rest
+FAST="tests/test_api.lua tests/test_hostile.lua tests/test_checkpoint.lua tests/test_continuation.lua"
+for t in build/test_*; do case $t in *.d) continue ;; esac; [ -x "$t" ] && run "$t (C)" "$t"; done
+if [ "$1" = --fast ]; then
+    for t in $FAST; do run "$t" ./activeshell "$t"; done
+else
+    for t in tests/test_*.lua; do run "$t" ./activeshell "$t"; done
+    for t in tests/test_*.sh; do run "$t" sh "$t"; done
+fi
 rm -f "$log"
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]

@@ -4,6 +4,7 @@
  * truncation, another version, bad values behind a valid checksum, missing
  * and unwritable files are each refused with a message. Prints TAP. */
 #include "activeshell.h"
+#include "internal.h"
 #include "tap.h"
 
 #include <math.h>
@@ -237,7 +238,7 @@ static void test_resave(void)
 static void test_fields(void)
 {
     as_shell *s = globe(5, 6), *t;
-    s->dyn = (as_dynamics){1.5, 4.25, 3e-3, AS_INT_GJF, 1};
+    s->dyn = (as_dynamics){1.5, 4.25, 3e-3, AS_INT_GJF, 1, 1}; /* fix_drift too */
     s->steady = (as_steady_def){2e-7, 3.5, 17};
     s->t = 12.375;
     s->step = 123456789012L;
@@ -270,7 +271,9 @@ static void test_fields(void)
     ok(!memcmp(&t->dyn, &s->dyn, sizeof s->dyn) && !memcmp(&t->steady, &s->steady, sizeof s->steady),
        "dynamics and steady-state definition round trip");
     ok(same_state(s, t) && t->runaway_length == s->runaway_length, "state round trip, bit for bit");
-    ok(same_doubles(t->x0, s->x0, 3 * (size_t)s->nv), "ground state rebuilt identically");
+    ok(!memcmp(t->sa, s->sa, s->ns * sizeof *s->sa) && !memcmp(t->sb, s->sb, s->ns * sizeof *s->sb) &&
+           !memcmp(t->quad, s->quad, 4 * s->nquad * sizeof *s->quad),
+       "topology rebuilt identically");
     ok(xl == sizeof blob && !memcmp(extra, blob, xl), "binary extra data round trip");
     as_forces(t);
     ok(t->force_evals == fe && same_doubles(t->f, s->f, 3 * (size_t)s->nv),

@@ -61,7 +61,9 @@ int main(void)
     as_shell *s;
     as_globe_def d = as_default_globe();
     if (as_globe(&s, &d, err, sizeof err) != AS_OK) return 1;
-    printf("%d %d %.1f\n", s->nv, s->ns, as_area(s));
+    as_set_pressure(s, 0.1);
+    if (as_step(s) != AS_OK || as_step_count(s) != 1) return 2;
+    printf("%d %d %.1f\n", as_vertex_count(s), as_spring_count(s), as_area(s));
     int rc = as_write_vtp(s, "c.vtp");
     as_free(s);
     return rc;
@@ -74,6 +76,9 @@ C
     [ -s "$tmp/cc.log" ] && sed 's/^/#   /' "$tmp/cc.log"
     out=$(cd "$tmp" && ./prog)
     ok "$(echo "$out" | grep -Eq '^394 812 100[0-9]\.[0-9]$' && [ -s "$tmp/c.vtp" ]; echo $?)" "it runs (nv ns A, and writes a .vtp): $out"
+    printf '#include <activeshell.h>\nint f(as_shell *s) { return s->nv; }\n' > "$tmp/peek.c"
+    ! (cd "$tmp" && ${CC:-cc} -std=c11 -c peek.c $flags) >/dev/null 2>&1
+    ok $? "the shell is opaque: a program cannot read its fields"
 else
     skip "pkg-config" "no pkg-config"; skip "C program" "no pkg-config"; skip "it runs" "no pkg-config"
 fi

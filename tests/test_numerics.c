@@ -51,7 +51,7 @@ static double osc_error(int integrator, int N, int naive)
 {
     const double T = 10, h = T / N;
     double x, v, f, w[AS_ODE_WORK(1)], xe, ve;
-    as_ode o = {1, 1.0, OSC_Z, 0, &x, &v, &f, 0, osc_force, NULL, w, 0};
+    as_ode o = {1, 1.0, OSC_Z, 0, &x, &v, &f, 0, osc_force, NULL, w, 0, 1, NULL};
     osc_exact(0, &x, &v);
     if (integrator == AS_INT_EXP && !naive) osc_exact(-h / 2, &xe, &v);
     for (int i = 0; i < N; i++) as_ode_step(&o, integrator, h);
@@ -229,7 +229,7 @@ static void test_adaptive_oscillator(void)
         const double tols[3] = {1e-5, 1e-7, 1e-9}, bound = m == AS_INT_DOPRI5 ? 10 : 50;
         for (int k = 0; k < 3; k++) {
             double x, v, f, xe, ve;
-            as_ode o = {1, 1.0, OSC_Z, 0, &x, &v, &f, 0, osc_force, NULL, NULL, 0};
+            as_ode o = {1, 1.0, OSC_Z, 0, &x, &v, &f, 0, osc_force, NULL, NULL, 0, 1, NULL};
             osc_exact(0, &x, &v);
             as_adapt *a = as_adapt_new(m, 1);
             as_adapt_set(a, tols[k], tols[k], INFINITY);

@@ -6,6 +6,7 @@
  *   - an accepted one saves back to exactly the same bytes;
  *   - a loaded shell runs two steps and frees cleanly. */
 #include "activeshell.h"
+#include "internal.h"
 
 #include <math.h>
 #include <stdint.h>

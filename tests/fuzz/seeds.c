@@ -2,6 +2,7 @@
  * starting corpus of fuzz_checkpoint: small globes with and without forces
  * cached, watches of each trigger kind, waiting watch states, extra data. */
 #include "activeshell.h"
+#include "internal.h"
 
 #include <math.h>
 #include <stdio.h>

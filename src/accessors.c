@@ -1,0 +1,81 @@
+/* The public accessors of the opaque shell: reads of its state and the
+ * setters that keep its caches valid (a write of x bumps the geometry
+ * version, of K the spring version, so no stale force or curvature is
+ * ever reused). */
+#include "activeshell.h"
+#include "internal.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+volatile sig_atomic_t as_interrupted = 0;
+
+void as_interrupt(int on)
+{
+    as_interrupted = on != 0;
+}
+
+int as_interrupt_pending(void)
+{
+    return as_interrupted;
+}
+
+int as_vertex_count(const as_shell *s) { return s->nv; }
+int as_spring_count(const as_shell *s) { return s->ns; }
+double as_time(const as_shell *s) { return s->t; }
+long as_step_count(const as_shell *s) { return s->step; }
+double as_get_pressure(const as_shell *s) { return s->pressure; }
+void as_set_pressure(as_shell *s, double p) { s->pressure = p; }
+const double *as_positions(const as_shell *s) { return s->x; }
+const double *as_velocities(const as_shell *s) { return s->v; }
+const double *as_spring_constants(const as_shell *s) { return s->K; }
+const double *as_rest_lengths(const as_shell *s) { return s->l0; }
+const char *as_error(const as_shell *s) { return s->err; }
+long long as_force_evals(const as_shell *s) { return s->force_evals; }
+as_dynamics as_get_dynamics(const as_shell *s) { return s->dyn; }
+
+void as_spring_ends(const as_shell *s, int spring, int *a, int *b)
+{
+    int ok = spring >= 0 && spring < s->ns;
+    if (a) *a = ok ? s->sa[spring] : -1;
+    if (b) *b = ok ? s->sb[spring] : -1;
+}
+
+int as_set_dynamics(as_shell *s, const as_dynamics *d)
+{
+    const char *bad = !(d->m > 0) || !isfinite(d->m)           ? "m must be finite and > 0"
+                      : !(d->zeta >= 0) || !isfinite(d->zeta)  ? "zeta must be finite and >= 0"
+                      : !(d->dt > 0) || !isfinite(d->dt)       ? "dt must be finite and > 0"
+                      : d->integrator < 0 || d->integrator >= AS_INT_COUNT ? "unknown integrator"
+                      : (d->exact_angle != 0 && d->exact_angle != 1) ? "exact_angle must be 0 or 1"
+                      : (d->fix_drift != 0 && d->fix_drift != 1)     ? "fix_drift must be 0 or 1"
+                                                                     : NULL;
+    if (bad) {
+        snprintf(s->err, sizeof s->err, "dynamics: %s", bad);
+        return AS_EINVAL;
+    }
+    if (d->exact_angle != s->dyn.exact_angle) s->k_version++; /* cached curvature is stale */
+    if (d->fix_drift != s->dyn.fix_drift || d->m != s->dyn.m) s->f_valid = 0; /* cached forces too */
+    s->dyn = *d;
+    return AS_OK;
+}
+
+int as_set_vertex(as_shell *s, int i, const double x[3], const double v[3])
+{
+    if (i < 0 || i >= s->nv) {
+        snprintf(s->err, sizeof s->err, "vertex %d out of range 0..%d", i, s->nv - 1);
+        return AS_EINVAL;
+    }
+    for (int k = 0; k < 3; k++)
+        if ((x && !isfinite(x[k])) || (v && !isfinite(v[k]))) {
+            snprintf(s->err, sizeof s->err, "vertex %d: position and velocity must be finite", i);
+            return AS_EINVAL;
+        }
+    if (x) {
+        memcpy(s->x + 3 * i, x, 3 * sizeof(double));
+        as_touch_positions(s);
+    }
+    if (v) memcpy(s->v + 3 * i, v, 3 * sizeof(double));
+    return AS_OK;
+}
