@@ -1,8 +1,9 @@
 /* Checkpoints in Lua: s:save(path [, extra]) and shell.load(path) -> shell,
  * extra. The watch states of a loaded shell are applied at its first
- * s:run or s:step, to the watches the script has re-installed by then (the
- * same rules in the same order); with other rules they start afresh, as a
- * new rule does. s:restore_watches() does it explicitly and says why not. */
+ * s:run or s:step (lua_shell.c's do_run), to the watches the script has
+ * re-installed by then (the same rules in the same order); with other
+ * rules they start afresh, as a new rule does. s:restore_watches() does it
+ * explicitly and says why not. */
 #include "activeshell.h"
 #include "internal.h"
 #include "lua_shell.h"
@@ -55,47 +56,6 @@ static int l_restore_watches(lua_State *L)
     return 1;
 }
 
-/* An argument error raised by the wrapped function names it '?' (it was
- * called from C) and counts self; say it as the direct call would have. */
-static int reraise(lua_State *L)
-{
-    const char *m = lua_tostring(L, -1);
-    int k, at;
-    lua_Debug ar;
-    if (lua_type(L, -1) == LUA_TSTRING && sscanf(m, "bad argument #%d to '?' %n", &k, &at) == 1 && at > 0 &&
-        lua_getstack(L, 0, &ar) && lua_getinfo(L, "n", &ar) && ar.name) {
-        if (ar.namewhat && !strcmp(ar.namewhat, "method")) k--;
-        lua_pushfstring(L, "bad argument #%d to '%s' %s", k, ar.name, m + at);
-    }
-    return lua_error(L);
-}
-
-/* Wraps s:run and s:step: waiting watch states are applied first. */
-static int l_restoring(lua_State *L)
-{
-    as_shell *s = as_lua_check_shell(L, 1);
-    if (as_pending_watches(s)) {
-        char err[8];
-        as_restore_watches(s, err, sizeof err); /* other rules: they start afresh */
-    }
-    int n = lua_gettop(L);
-    lua_pushvalue(L, lua_upvalueindex(1));
-    lua_insert(L, 1);
-    if (lua_pcall(L, n, LUA_MULTRET, 0) != LUA_OK) return reraise(L);
-    return lua_gettop(L);
-}
-
-static void wrap(lua_State *L, int methods, const char *name)
-{
-    lua_getfield(L, methods, name);
-    if (lua_isnil(L, -1)) {
-        lua_pop(L, 1);
-        return;
-    }
-    lua_pushcclosure(L, l_restoring, 1);
-    lua_setfield(L, methods, name);
-}
-
 void as_lua_register_checkpoint(lua_State *L, int mod, int methods)
 {
     lua_pushcfunction(L, l_save);
@@ -104,6 +64,4 @@ void as_lua_register_checkpoint(lua_State *L, int mod, int methods)
     lua_setfield(L, methods, "restore_watches");
     lua_pushcfunction(L, l_load);
     lua_setfield(L, mod, "load");
-    wrap(L, methods, "run");
-    wrap(L, methods, "step");
 }

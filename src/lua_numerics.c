@@ -141,52 +141,29 @@ static int l_switch_counts(lua_State *L)
     return 1;
 }
 
-/* s.rtol / s.atol on top of the shell's own __index and __newindex (the
- * originals are the upvalues). */
-static int is_tol(const char *k)
+/* s.rtol and s.atol: properties (lua_props.c's registry). */
+static int get_tol(lua_State *L, int rel)
 {
-    return k && (!strcmp(k, "rtol") || !strcmp(k, "atol"));
-}
-
-static int l_index(lua_State *L)
-{
-    const char *k = lua_type(L, 2) == LUA_TSTRING ? lua_tostring(L, 2) : NULL;
-    if (is_tol(k)) {
-        as_numerics_def d = as_get_numerics(as_lua_check_shell(L, 1));
-        lua_pushnumber(L, k[0] == 'r' ? d.rtol : d.atol);
-        return 1;
-    }
-    lua_pushvalue(L, lua_upvalueindex(1));
-    lua_insert(L, 1);
-    lua_call(L, lua_gettop(L) - 1, 1);
+    as_numerics_def d = as_get_numerics(as_lua_check_shell(L, 1));
+    lua_pushnumber(L, rel ? d.rtol : d.atol);
     return 1;
 }
+static int get_rtol(lua_State *L) { return get_tol(L, 1); }
+static int get_atol(lua_State *L) { return get_tol(L, 0); }
 
-static int l_newindex(lua_State *L)
+static int set_tol(lua_State *L, int rel)
 {
-    const char *k = lua_type(L, 2) == LUA_TSTRING ? lua_tostring(L, 2) : NULL;
-    if (is_tol(k)) {
-        as_shell *s = as_lua_check_shell(L, 1);
-        if (s->in_step) return luaL_error(L, "cannot change '%s' during a step", k);
-        as_numerics_def d = as_get_numerics(s);
-        *(k[0] == 'r' ? &d.rtol : &d.atol) = luaL_checknumber(L, 3);
-        if (as_set_numerics(s, &d)) return luaL_error(L, "%s", s->err);
-        return 0;
-    }
-    lua_pushvalue(L, lua_upvalueindex(1));
-    lua_insert(L, 1);
-    lua_call(L, lua_gettop(L) - 1, 0);
+    as_shell *s = as_lua_check_shell(L, 1);
+    as_numerics_def d = as_get_numerics(s);
+    int ok;
+    double v = lua_tonumberx(L, 3, &ok);
+    if (!ok) return as_lua_field_error(L, "%s must be a number (got %s)", rel ? "rtol" : "atol", luaL_typename(L, 3));
+    *(rel ? &d.rtol : &d.atol) = v;
+    if (as_set_numerics(s, &d)) return as_lua_field_error(L, "%s", s->err);
     return 0;
 }
-
-static void wrap_meta(lua_State *L, const char *event, lua_CFunction fn)
-{
-    luaL_getmetatable(L, SHELL_MT);
-    lua_getfield(L, -1, event);
-    lua_pushcclosure(L, fn, 1);
-    lua_setfield(L, -2, event);
-    lua_pop(L, 1);
-}
+static int set_rtol(lua_State *L) { return set_tol(L, 1); }
+static int set_atol(lua_State *L) { return set_tol(L, 0); }
 
 void as_lua_register_numerics(lua_State *L, int mod, int methods)
 {
@@ -197,8 +174,8 @@ void as_lua_register_numerics(lua_State *L, int mod, int methods)
         lua_pushcfunction(L, r->func);
         lua_setfield(L, methods, r->name);
     }
-    wrap_meta(L, "__index", l_index);
-    wrap_meta(L, "__newindex", l_newindex);
+    static const as_lua_prop props[] = {{"rtol", get_rtol, set_rtol}, {"atol", get_atol, set_atol}, {NULL, NULL, NULL}};
+    as_lua_add_props(L, props);
     lua_createtable(L, AS_INT_COUNT, 0);
     for (int i = 0; i < AS_INT_COUNT; i++) {
         lua_createtable(L, 0, 3);

@@ -10,6 +10,7 @@
 #include <float.h>
 #include <math.h>
 #include <stdlib.h>
+#include <stdarg.h>
 #include <string.h>
 
 #define SHELL_MT "activeshell.shell"
@@ -347,23 +348,13 @@ static as_trigger *parse_trigger(lua_State *L, lshell *ls, int t)
 /* ---- the shell object ---- */
 
 /* s.threads = n (the value at index idx): a whole number 1..AS_MAX_THREADS. */
-static void set_threads(lua_State *L, as_shell *s, int idx)
+void as_lua_set_threads(lua_State *L, as_shell *s, int idx)
 {
     int ok;
     lua_Integer n = lua_tointegerx(L, idx, &ok);
     if (!ok) luaL_error(L, "threads must be a whole number (got %s)", luaL_typename(L, idx));
     if (n < 1 || n > AS_MAX_THREADS) luaL_error(L, "threads must be 1..%d (got %d)", AS_MAX_THREADS, (int)n);
     if (as_set_threads(s, (int)n)) luaL_error(L, "%s", s->err);
-}
-
-/* The turn angle of the curvature by name: "exact" (the paper's equation,
- * the default) or "chord" (sqrt(2(1 - cos)), the approximation it cites). */
-static int check_angle(lua_State *L, int idx)
-{
-    const char *a = lua_tostring(L, idx);
-    if (lua_type(L, idx) == LUA_TSTRING && !strcmp(a, "exact")) return 1;
-    if (lua_type(L, idx) == LUA_TSTRING && !strcmp(a, "chord")) return 0;
-    return luaL_error(L, "angle must be \"exact\" or \"chord\" (got %s)", a ? a : luaL_typename(L, idx));
 }
 
 static int l_globe(lua_State *L)
@@ -403,9 +394,9 @@ static int l_globe(lua_State *L)
             dy->integrator = i;
         }
         lua_pop(L, 1);
-        if (lua_getfield(L, 1, "threads") != LUA_TNIL) set_threads(L, ls->s, -1);
+        if (lua_getfield(L, 1, "threads") != LUA_TNIL) as_lua_set_threads(L, ls->s, -1);
         lua_pop(L, 1);
-        if (lua_getfield(L, 1, "angle") != LUA_TNIL) dy->exact_angle = check_angle(L, -1);
+        if (lua_getfield(L, 1, "angle") != LUA_TNIL) dy->exact_angle = as_lua_check_angle(L, -1);
         lua_pop(L, 1);
         if (lua_getfield(L, 1, "fix_drift") != LUA_TNIL) {
             luaL_argexpected(L, lua_isboolean(L, -1), 1, "boolean fix_drift");
@@ -678,6 +669,10 @@ static int l_spectrum(lua_State *L)
 static int do_run(lua_State *L, lshell *ls, const as_run_def *def)
 {
     if (ls->running) return luaL_error(L, "shell is running (a callback cannot step, run or relax its own shell)");
+    if (as_pending_watches(ls->s)) { /* a loaded checkpoint's watch states */
+        char err[8];
+        as_restore_watches(ls->s, err, sizeof err); /* other rules: they start afresh */
+    }
     as_run_stats st;
     ls->L = L;
     ls->self = 1;
@@ -996,100 +991,77 @@ static const luaL_Reg methods[] = {
     {"clone", l_clone}, {"position", l_position}, {"reset_K", l_reset_K},
     {"set_budget", l_set_budget}, {"hash", l_hash}, {NULL, NULL}};
 
-/* Scalar properties readable (and some writable) as s.name. */
+/* s.name: a property's getter, a view, or a method (then the methods the
+ * Lua side added), each found by one table lookup in the upvalues: 1 the
+ * getters (a C function, or a view's number), 2 the methods. */
 static int l_index(lua_State *L)
 {
     lshell *ls = check_shell(L, 1);
-    as_shell *s = ls->s;
-    const char *k = luaL_checkstring(L, 2);
-    for (int f = 0; f < V_COUNT; f++)
-        if (!strcmp(k, view_names[f])) {
-            push_view(L, ls, f);
-            return 1;
-        }
-    if (!strcmp(k, "t")) lua_pushnumber(L, s->t);
-    else if (!strcmp(k, "pressure")) lua_pushnumber(L, s->pressure);
-    else if (!strcmp(k, "dt")) lua_pushnumber(L, s->dyn.dt);
-    else if (!strcmp(k, "zeta")) lua_pushnumber(L, s->dyn.zeta);
-    else if (!strcmp(k, "m")) lua_pushnumber(L, s->dyn.m);
-    else if (!strcmp(k, "steps")) lua_pushinteger(L, s->step);
-    else if (!strcmp(k, "integrator")) lua_pushstring(L, as_integrator_name(s->dyn.integrator));
-    else if (!strcmp(k, "fix_drift")) lua_pushboolean(L, s->dyn.fix_drift);
-    else if (!strcmp(k, "angle")) lua_pushstring(L, s->dyn.exact_angle ? "exact" : "chord");
-    else if (!strcmp(k, "exact_angle")) lua_pushboolean(L, s->dyn.exact_angle);
-    else if (!strcmp(k, "threads")) lua_pushinteger(L, s->threads);
-    else if (!strcmp(k, "nv")) lua_pushinteger(L, s->nv);
-    else if (!strcmp(k, "ns")) lua_pushinteger(L, s->ns);
-    else if (!strcmp(k, "nrings")) lua_pushinteger(L, s->nrings);
-    else if (!strcmp(k, "nphi")) lua_pushinteger(L, s->globe.nphi);
-    else if (!strcmp(k, "ntheta")) lua_pushinteger(L, s->globe.ntheta);
-    else if (!strcmp(k, "R")) lua_pushnumber(L, s->globe.R);
-    else if (!strcmp(k, "nquad")) lua_pushinteger(L, s->nquad);
-    else if (!strcmp(k, "ntri")) lua_pushinteger(L, 4 * s->nquad + s->ntri);
-    else if (!strcmp(k, "npolar")) lua_pushinteger(L, s->ntri);
-    else if (!strcmp(k, "force_evals")) lua_pushinteger(L, s->force_evals);
-    else if (!strcmp(k, "vtol")) lua_pushnumber(L, s->steady.vtol);
-    else if (!strcmp(k, "settle")) lua_pushnumber(L, s->steady.settle);
-    else if (!strcmp(k, "last_switch")) lua_pushnumber(L, s->last_switch_t);
-    else if (!strcmp(k, "south")) lua_pushinteger(L, s->south + 1);
-    else if (!strcmp(k, "north")) lua_pushinteger(L, s->north + 1);
-    else {
-        /* methods, then Lua-side extensions stored in the metatable */
-        luaL_getmetatable(L, SHELL_MT);
-        lua_getfield(L, -1, "methods");
-        lua_getfield(L, -1, k);
+    lua_settop(L, 2);
+    lua_pushvalue(L, 2);
+    int ty = lua_rawget(L, lua_upvalueindex(1));
+    if (ty == LUA_TFUNCTION) {
+        lua_CFunction get = lua_tocfunction(L, -1);
+        lua_pop(L, 1);
+        return get(L); /* called directly: its errors point at the script's line */
     }
+    if (ty == LUA_TNUMBER) {
+        int f = (int)lua_tointeger(L, -1);
+        lua_pop(L, 1);
+        push_view(L, ls, f);
+        return 1;
+    }
+    lua_pop(L, 1);
+    lua_rawget(L, lua_upvalueindex(2));
     return 1;
 }
 
+/* An error about a field write, located at the script's line (level 1:
+ * the Lua code whose assignment called __newindex). */
+int as_lua_field_error(lua_State *L, const char *fmt, ...)
+{
+    va_list ap;
+    luaL_where(L, 1);
+    va_start(ap, fmt);
+    lua_pushvfstring(L, fmt, ap);
+    va_end(ap);
+    lua_concat(L, 2);
+    return lua_error(L);
+}
+
+/* s.name = v: the property's setter (upvalue 1: the setters). */
 static int l_newindex(lua_State *L)
 {
     lshell *ls = check_shell(L, 1);
-    as_shell *s = ls->s;
-    const char *k = luaL_checkstring(L, 2);
-    if (ls->s->in_step) return luaL_error(L, "cannot change '%s' during a step", k);
-    if (!strcmp(k, "integrator")) {
-        int i = as_integrator_from_name(luaL_checkstring(L, 3));
-        if (i < 0) return luaL_error(L, "unknown integrator '%s' (exp, verlet, euler, gjf, rk4, bs32, dopri5)", lua_tostring(L, 3));
-        as_set_integrator(s, i);
-        return 0;
+    const char *k = lua_tostring(L, 2);
+    if (lua_type(L, 2) != LUA_TSTRING) return as_lua_field_error(L, "shell fields are named by strings");
+    lua_pushvalue(L, 2);
+    if (lua_rawget(L, lua_upvalueindex(1)) != LUA_TFUNCTION) {
+        lua_pushvalue(L, 2);
+        int readable = lua_rawget(L, lua_upvalueindex(2)) != LUA_TNIL;
+        return as_lua_field_error(L, "shell has no writable field '%s'%s", k, readable ? " (it is read-only)" : "");
     }
-    if (!strcmp(k, "threads")) {
-        set_threads(L, s, 3);
-        return 0;
+    lua_CFunction set = lua_tocfunction(L, -1);
+    lua_settop(L, 3);
+    if (ls->s->in_step) return as_lua_field_error(L, "cannot change '%s' during a step", k);
+    return set(L);
+}
+
+/* Adds property rows to the getters and setters tables of the metatable. */
+void as_lua_add_props(lua_State *L, const as_lua_prop *p)
+{
+    luaL_getmetatable(L, SHELL_MT);
+    lua_getfield(L, -1, "get");
+    lua_getfield(L, -2, "set");
+    for (; p->name; p++) {
+        lua_pushcfunction(L, p->get);
+        lua_setfield(L, -3, p->name);
+        if (p->set) {
+            lua_pushcfunction(L, p->set);
+            lua_setfield(L, -2, p->name);
+        }
     }
-    if (!strcmp(k, "fix_drift")) {
-        luaL_checktype(L, 3, LUA_TBOOLEAN);
-        s->dyn.fix_drift = lua_toboolean(L, 3);
-        s->f_valid = 0; /* the cached forces were made under the other setting */
-        return 0;
-    }
-    if (!strcmp(k, "exact_angle") || !strcmp(k, "angle")) { /* exact_angle: the boolean alias */
-        int exact = k[0] == 'a' ? check_angle(L, 3) : (luaL_checktype(L, 3, LUA_TBOOLEAN), lua_toboolean(L, 3));
-        s->dyn.exact_angle = exact;
-        s->k_version++; /* invalidates cached curvature */
-        return 0;
-    }
-    int ok;
-    double v = lua_tonumberx(L, 3, &ok);
-    int known = !strcmp(k, "pressure") || !strcmp(k, "dt") || !strcmp(k, "zeta") || !strcmp(k, "m") ||
-                !strcmp(k, "t") || !strcmp(k, "vtol") || !strcmp(k, "settle");
-    if (!known) return luaL_error(L, "shell has no writable field '%s'", k);
-    if (!ok) return luaL_error(L, "%s must be a number (got %s)", k, luaL_typename(L, 3));
-    if (!isfinite(v)) return luaL_error(L, "%s must be finite (got %f)", k, v);
-    if (!strcmp(k, "pressure")) s->pressure = v;
-    else if (!strcmp(k, "dt")) s->dyn.dt = check_positive(L, v, "dt");
-    else if (!strcmp(k, "m")) s->dyn.m = check_positive(L, v, "m");
-    else if (!strcmp(k, "zeta")) {
-        if (v < 0) return luaL_error(L, "zeta must be >= 0 (got %f)", v);
-        s->dyn.zeta = v;
-    } else if (!strcmp(k, "t")) s->t = v;
-    else if (!strcmp(k, "vtol")) s->steady.vtol = check_positive(L, v, "vtol");
-    else if (!strcmp(k, "settle")) {
-        if (v < 0) return luaL_error(L, "settle must be >= 0 (got %f)", v);
-        s->steady.settle = v;
-    }
-    return 0;
+    lua_pop(L, 3);
 }
 
 static int l_set_interrupt(lua_State *L)
@@ -1154,34 +1126,44 @@ static int l_stats_tostring(lua_State *L)
     return 1;
 }
 
-int luaopen_activeshell_core(lua_State *L)
+/* Creates the metatables of shells, views and run statistics, and the
+ * module's own functions into the table at index mod; the shell's
+ * methods table is left on the stack for the other files to fill. The
+ * shell's __index and __newindex look up their tables in upvalues. */
+int as_lua_register_shell(lua_State *L, int mod)
 {
     static const luaL_Reg stats_meta[] = {{"__tostring", l_stats_tostring}, {NULL, NULL}};
-    static const luaL_Reg shell_meta[] = {{"__index", l_index}, {"__newindex", l_newindex}, {"__gc", l_gc},
-                                          {"__close", l_gc}, {"__tostring", l_tostring}, {NULL, NULL}};
+    static const luaL_Reg shell_meta[] = {{"__gc", l_gc}, {"__close", l_gc}, {"__tostring", l_tostring}, {NULL, NULL}};
     static const luaL_Reg view_meta[] = {{"__index", l_view_index}, {"__newindex", l_view_newindex},
                                          {"__len", l_view_len}, {"__tostring", l_view_tostring}, {NULL, NULL}};
     luaL_newmetatable(L, STATS_MT);
     luaL_setfuncs(L, stats_meta, 0);
     lua_pop(L, 1);
-    luaL_newmetatable(L, SHELL_MT);
-    luaL_setfuncs(L, shell_meta, 0);
-    luaL_newlib(L, methods);
-    lua_setfield(L, -2, "methods");
-    lua_pop(L, 1);
     luaL_newmetatable(L, VIEW_MT);
     luaL_setfuncs(L, view_meta, 0);
     lua_pop(L, 1);
-
-    luaL_newlib(L, module_fns);
-    int mod = lua_gettop(L);
-    as_lua_register_extras(L, mod, methods_index(L));
-    lua_pop(L, 1); /* methods */
-    lua_pushstring(L, AS_VERSION);
-    lua_setfield(L, -2, "version");
-    luaL_getmetatable(L, SHELL_MT);
-    lua_getfield(L, -1, "methods");
-    lua_setfield(L, -3, "methods"); /* Lua side adds methods here */
-    lua_pop(L, 1);
-    return 1;
+    luaL_newmetatable(L, SHELL_MT);
+    int mt = lua_gettop(L);
+    luaL_setfuncs(L, shell_meta, 0);
+    lua_newtable(L); /* getters: views by number, properties by function */
+    for (int f = 0; f < V_COUNT; f++) {
+        lua_pushinteger(L, f);
+        lua_setfield(L, -2, view_names[f]);
+    }
+    lua_pushvalue(L, -1);
+    lua_setfield(L, mt, "get");
+    luaL_newlib(L, methods);
+    lua_pushvalue(L, -1);
+    lua_setfield(L, mt, "methods");
+    lua_pushcclosure(L, l_index, 2);
+    lua_setfield(L, mt, "__index");
+    lua_newtable(L); /* setters */
+    lua_pushvalue(L, -1);
+    lua_setfield(L, mt, "set");
+    lua_getfield(L, mt, "get");
+    lua_pushcclosure(L, l_newindex, 2);
+    lua_setfield(L, mt, "__newindex");
+    lua_pop(L, 1); /* the metatable */
+    luaL_setfuncs(L, module_fns, 0);
+    return methods_index(L);
 }

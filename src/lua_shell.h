@@ -29,9 +29,23 @@ void as_lua_check_options(lua_State *L, int t, const char *const *known, const c
 struct as_run_stats;
 int as_lua_push_run_result(lua_State *L, struct as_shell *s, const struct as_run_stats *st);
 
-/* Registers the functions of the binding's other files: module table at
- * index mod, shell methods table at index methods (lua_extras.c). */
-void as_lua_register_extras(lua_State *L, int mod, int methods);
+/* lua_shell.c: the shell's metatables and the module's functions into
+ * the table at index mod; pushes the methods table and returns its index. */
+int as_lua_register_shell(lua_State *L, int mod);
+
+/* Properties (lua_props.c and others): s.name read by get(L) with the
+ * shell at 1, written by set(L) with the shell at 1, key 2, value 3
+ * (NULL: read-only). Both are called directly from __index/__newindex. */
+typedef struct as_lua_prop {
+    const char *name;
+    lua_CFunction get, set;
+} as_lua_prop;
+void as_lua_add_props(lua_State *L, const as_lua_prop *props);
+/* Raises an error about a field write, located at the script's line. */
+int as_lua_field_error(lua_State *L, const char *fmt, ...);
+/* Shared value checks: a turn angle name (1 exact, 0 chord); threads. */
+int as_lua_check_angle(lua_State *L, int idx);
+void as_lua_set_threads(lua_State *L, struct as_shell *s, int idx);
 
 /* The REPL (repl.c): reads, evaluates and prints until end of input. */
 int as_repl(lua_State *L);

@@ -223,4 +223,15 @@ else
   local h2, t2 = steps(2)
   T.ok(t1 == 1 and t2 == 2 and h1 == h2, ("2 threads end on the serial run's bits (%s, %s)"):format(h1, h2))
 end
+-- field writes: errors name the script's file and line; read-only is said
+do
+  local sh = shell.globe { ntheta = 4, nphi = 6 }
+  local ok, err = pcall(function() sh.presure = 1 end)
+  T.ok(not ok and err:find("test_api.lua:%d+: shell has no writable field 'presure'"), "a misspelt field names file:line: " .. tostring(err))
+  ok, err = pcall(function() sh.nv = 5 end)
+  T.ok(not ok and err:find("read%-only") and err:find("test_api.lua:%d+:"), "a read-only field says so: " .. tostring(err))
+  ok, err = pcall(function() sh.dt = "x" end)
+  T.ok(not ok and err:find("test_api.lua:%d+: dt must be a number"), "a bad value names file:line")
+  T.ok(sh.nv == 20 and sh.K ~= nil and sh.area ~= nil and sh.nosuch == nil, "properties, views, methods, then nil")
+end
 T.done()

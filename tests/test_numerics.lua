@@ -22,7 +22,7 @@ s.atol = 1e-10
 T.ok(s.rtol == 1e-8 and s.atol == 1e-10 and s:numerics().rtol == 1e-8, "s.rtol, s.atol set and read back")
 T.ok(s:area() > 0 and s.nv == 394, "the shell's own fields still answer")
 T.raises(function() s.rtol = -1 end, "rtol must be", "negative rtol refused")
-T.raises(function() s.atol = "x" end, "number expected", "non-numeric atol refused")
+T.raises(function() s.atol = "x" end, "atol must be a number", "non-numeric atol refused")
 T.raises(function() s.bogus = 1 end, "no writable field 'bogus'", "other unknown fields still refused")
 
 -- an adaptive run lands on tmax and reports its steps
