@@ -230,7 +230,6 @@ typedef struct numerics {
     as_numerics_def def;
     as_numerics_stats st;
     as_adapt *adapt;      /* for the selected adaptive method, made on first use */
-    int exp_full;         /* v is v(t), not exp's v(t - dt/2) (a cut step, a mark) */
     double rest;          /* what is left of a fixed step cut at a crossing */
     double *xs, *vs, *fs; /* a saved state (3 nv each) */
     double *Kprev, *last_t;
@@ -412,21 +411,7 @@ static void restore_state(as_shell *s, numerics *nm, double t, long step)
     o.t = t;
     as_shell_ode_sync(s, &o);
     s->step = step;
-    nm->exp_full = 0; /* saved after as_sync_velocity */
-}
-
-/* A velocity marked as v(t) goes back to the paper's half-step one, with
- * the force that holds now (after a switch made at t: the kick-drift-kick
- * form of the scheme, exact at the switching time). */
-void as_sync_velocity(as_shell *s)
-{
-    numerics *nm = find(s);
-    if (!nm || !nm->exp_full) return;
-    nm->exp_full = 0;
-    if (s->dyn.integrator != AS_INT_EXP) return;
-    as_forces(s);
-    const double dt = s->dyn.dt, m = s->dyn.m, e = exp(0.5 * s->dyn.zeta * dt);
-    for (int i = 0, n = 3 * s->nv; i < n; i++) s->v[i] = e * (s->v[i] - 0.5 * dt * s->f[i] / m);
+    s->v_full = 0; /* saved after as_sync_velocity */
 }
 
 /* A fixed step of h; if a watched quantity changed side in it, the step is
@@ -534,14 +519,6 @@ static int locate_dense(as_shell *s, numerics *nm)
     return AS_OK;
 }
 
-int as_mark_velocity_full(as_shell *s)
-{
-    numerics *nm = install(s);
-    if (!nm) return AS_ENOMEM;
-    nm->exp_full = 1;
-    return AS_OK;
-}
-
 int as_advance(as_shell *s, double tmax)
 {
     numerics *nm = find(s);
@@ -554,4 +531,11 @@ int as_advance(as_shell *s, double tmax)
     int rc = adaptive_step(s, nm, tmax);
     if (rc || !any_located(s)) return rc;
     return locate_dense(s, nm);
+}
+
+/* One step of the selected method, then a finiteness check. */
+int as_step(as_shell *s)
+{
+    if (as_integrator_adaptive(s->dyn.integrator)) return as_advance(s, INFINITY);
+    return as_step_dt(s, s->dyn.dt);
 }

@@ -318,6 +318,25 @@ int as_check_state(as_shell *s)
     return AS_EDIVERGED;
 }
 
+/* A velocity marked as v(t) goes back to the paper's half-step one, with
+ * the force that holds now (after a switch made at t: the kick-drift-kick
+ * form of the scheme, exact at the switching time). */
+void as_sync_velocity(as_shell *s)
+{
+    if (!s->v_full) return;
+    s->v_full = 0;
+    if (s->dyn.integrator != AS_INT_EXP) return;
+    as_forces(s);
+    const double dt = s->dyn.dt, m = s->dyn.m, e = exp(0.5 * s->dyn.zeta * dt);
+    for (int i = 0, n = 3 * s->nv; i < n; i++) s->v[i] = e * (s->v[i] - 0.5 * dt * s->f[i] / m);
+}
+
+int as_mark_velocity_full(as_shell *s)
+{
+    s->v_full = 1;
+    return AS_OK;
+}
+
 int as_step_dt(as_shell *s, double h)
 {
     if (as_integrator_adaptive(s->dyn.integrator)) {
@@ -333,13 +352,7 @@ int as_step_dt(as_shell *s, double h)
     s->step++;
     s->in_step = 0;
     /* a step of another length leaves exp with the full-step velocity */
-    if (s->dyn.integrator == AS_INT_EXP && h != s->dyn.dt && as_mark_velocity_full(s)) return AS_ENOMEM;
+    if (s->dyn.integrator == AS_INT_EXP && h != s->dyn.dt) as_mark_velocity_full(s);
     return as_check_state(s);
 }
 
-/* One step of the selected method, then a finiteness check. */
-int as_step(as_shell *s)
-{
-    if (as_integrator_adaptive(s->dyn.integrator)) return as_advance(s, INFINITY);
-    return as_step_dt(s, s->dyn.dt);
-}

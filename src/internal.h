@@ -85,6 +85,8 @@ struct as_shell {
     double *par_work;     /* buffers of the threaded passes (as_set_threads) */
     int pole_sign[2];     /* orientation of the south, north polar triangles */
 
+    int v_full;           /* v holds v(t), not exp's v(t - dt/2): a cut step, a mark */
+
     /* steady-state bookkeeping */
     double last_switch_t; /* time of the last K change by a watch */
     long switches;        /* K changes made through as_set_K during runs */

@@ -47,16 +47,6 @@ static int boolean_arg(lua_State *L, const char *k)
     return lua_toboolean(L, 3);
 }
 
-/* The turn angle by name: "exact" (the paper's equation, the default) or
- * "chord" (sqrt(2(1 - cos)), the approximation it cites). */
-int as_lua_check_angle(lua_State *L, int idx)
-{
-    const char *a = lua_tostring(L, idx);
-    if (lua_type(L, idx) == LUA_TSTRING && !strcmp(a, "exact")) return 1;
-    if (lua_type(L, idx) == LUA_TSTRING && !strcmp(a, "chord")) return 0;
-    return luaL_error(L, "angle must be \"exact\" or \"chord\" (got %s)", a ? a : luaL_typename(L, idx));
-}
-
 static int get_t(lua_State *L) { lua_pushnumber(L, S(L)->t); return 1; }
 static int get_pressure(lua_State *L) { lua_pushnumber(L, S(L)->pressure); return 1; }
 static int get_dt(lua_State *L) { lua_pushnumber(L, S(L)->dyn.dt); return 1; }

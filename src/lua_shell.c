@@ -357,6 +357,16 @@ void as_lua_set_threads(lua_State *L, as_shell *s, int idx)
     if (as_set_threads(s, (int)n)) luaL_error(L, "%s", s->err);
 }
 
+/* The turn angle by name: "exact" (the paper's equation, the default) or
+ * "chord" (sqrt(2(1 - cos)), the approximation it cites). */
+int as_lua_check_angle(lua_State *L, int idx)
+{
+    const char *a = lua_tostring(L, idx);
+    if (lua_type(L, idx) == LUA_TSTRING && !strcmp(a, "exact")) return 1;
+    if (lua_type(L, idx) == LUA_TSTRING && !strcmp(a, "chord")) return 0;
+    return luaL_error(L, "angle must be \"exact\" or \"chord\" (got %s)", a ? a : luaL_typename(L, idx));
+}
+
 static int l_globe(lua_State *L)
 {
     as_globe_def d = as_default_globe();

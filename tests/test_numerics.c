@@ -164,7 +164,7 @@ static void test_jump(void)
        e[1][3], h[3], p[0], e[0][3]);
     as_shell *f = swelling();
     as_fire(f, 1e-6, 100000, NULL);
-    ok(as_get_numerics_stats(f).switches == 0 && f->numerics != NULL && as_callback_count(f) == 0, "fire under exp marks v(t) = 0 for the next step");
+    ok(as_get_numerics_stats(f).switches == 0 && f->v_full == 1 && as_callback_count(f) == 0, "fire under exp marks v(t) = 0 for the next step");
     as_free(f);
     as_free(ref);
     as_free(rest);

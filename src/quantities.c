@@ -1,0 +1,68 @@
+/* Per-spring quantities (curvature, length, strain, tension), computed on
+ * demand and cached until positions, K or l0 change. This file sits above
+ * the kernels: it decides whether the curvature comes alone (curvature.c)
+ * or fused with the next step's forces (forces.c). */
+#include "activeshell.h"
+#include "internal.h"
+
+#include <math.h>
+#include <string.h>
+
+static void spring_lengths(const as_shell *s, double *len)
+{
+    const double *x = s->x;
+    for (int i = 0; i < s->ns; i++) {
+        const double *a = x + 3 * s->sa[i], *b = x + 3 * s->sb[i];
+        double dx = a[0] - b[0], dy = a[1] - b[1], dz = a[2] - b[2];
+        len[i] = sqrt(dx * dx + dy * dy + dz * dz);
+    }
+}
+
+/* Per-spring quantities are cached until positions (or K, l0) change, so
+ * that a rule, a protocol and an output reading the same step share one
+ * computation. */
+const double *as_quantity(as_shell *s, int q)
+{
+    unsigned long ver = s->geom_version * 1000003ul + s->k_version;
+    if (q < 0 || q >= AS_Q_COUNT) return NULL;
+    if (s->q_valid[q] && s->q_version[q] == ver) return s->q[q];
+    double *out = s->q[q];
+    switch (q) {
+    case AS_Q_CURVATURE:
+        /* the next step's forces are at these positions: compute both in
+         * one pass (RK4 evaluates its own stages) */
+        if (!as_forces_current(s) && s->dyn.integrator != AS_INT_RK4 && !s->in_step)
+            as_forces_and_curvature(s, out);
+        else as_curvature(s, s->x, s->dyn.exact_angle, out);
+        break;
+    case AS_Q_LENGTH:
+        spring_lengths(s, out);
+        break;
+    case AS_Q_STRAIN:
+    case AS_Q_TENSION: {
+        const double *len = as_quantity(s, AS_Q_LENGTH);
+        for (int i = 0; i < s->ns; i++) {
+            double e = len[i] - s->l0[i];
+            out[i] = q == AS_Q_STRAIN ? e / s->l0[i] : s->K[i] * e * e * e;
+        }
+        break;
+    }
+    }
+    s->q_valid[q] = 1;
+    s->q_version[q] = ver;
+    return out;
+}
+
+static const char *qnames[AS_Q_COUNT] = {"curvature", "length", "strain", "tension"};
+
+const char *as_quantity_name(int q)
+{
+    return q >= 0 && q < AS_Q_COUNT ? qnames[q] : "?";
+}
+
+int as_quantity_from_name(const char *name)
+{
+    for (int q = 0; q < AS_Q_COUNT; q++)
+        if (!strcmp(name, qnames[q])) return q;
+    return -1;
+}
