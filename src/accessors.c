@@ -6,6 +6,7 @@
 #include "internal.h"
 
 #include <math.h>
+#include <time.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -19,6 +20,14 @@ void as_interrupt(int on)
 int as_interrupt_pending(void)
 {
     return as_interrupted;
+}
+
+/* Monotonic, so timings never jump with the wall clock. */
+double as_now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ts.tv_sec + 1e-9 * ts.tv_nsec;
 }
 
 int as_vertex_count(const as_shell *s) { return s->nv; }

@@ -156,6 +156,9 @@ int as_time_reached(const as_shell *s, double t0);
 void as_callbacks_begin(as_shell *s);
 void as_callbacks_end(as_shell *s);
 void as_callbacks_free(as_shell *s);
+/* The network's arrays and the shell itself (network.c), without what the
+ * run layer attached (callbacks, numerics, stash): as_free does both. */
+void as_network_free(as_shell *s);
 
 /* s->f holds F(s->x) for the current positions, spring constants and
  * pressure; as_forces_stamp records that it now does. */

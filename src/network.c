@@ -148,7 +148,7 @@ int as_globe(as_shell **out, const as_globe_def *def, char *err, size_t errlen)
     s->loop_s = xcalloc(ns, sizeof(int), &fail);
     s->crossbuf = xcalloc(ns, sizeof(as_crossing), &fail);
     if (fail) {
-        as_free(s);
+        as_network_free(s);
         snprintf(err, errlen, "globe: out of memory for %d vertices", nr * nphi + 2);
         return AS_ENOMEM;
     }
@@ -248,12 +248,11 @@ int as_globe(as_shell **out, const as_globe_def *def, char *err, size_t errlen)
     return AS_OK;
 }
 
-void as_free(as_shell *s)
+/* The network's own memory; as_free (lifecycle.c) frees what the layers
+ * above attached first. */
+void as_network_free(as_shell *s)
 {
     if (!s) return;
-    as_callbacks_free(s);
-    if (s->numerics_free) s->numerics_free(s->numerics);
-    if (s->stash_free) s->stash_free(s->stash);
     free(s->x), free(s->v), free(s->f), free(s->scratch), free(s->work), free(s->par_work);
     free(s->sa), free(s->sb), free(s->kind), free(s->circle), free(s->index);
     free(s->K), free(s->K0), free(s->l0);
@@ -282,7 +281,7 @@ as_shell *as_clone(const as_shell *src)
     s->last_switch_t = src->last_switch_t;
     s->runaway_length = src->runaway_length;
     if (src->threads > 1 && as_set_threads(s, src->threads)) {
-        as_free(s);
+        as_network_free(s);
         return NULL;
     }
     as_touch_positions(s);

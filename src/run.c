@@ -12,12 +12,6 @@
 
 
 
-double as_now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
 
 static void compute_needs(as_shell *s, int needs)
 {
