@@ -40,7 +40,7 @@ enum as_stop {
     AS_STOP_TMAX,        /* time limit */
     AS_STOP_STEPS,       /* step budget of as_run exhausted */
     AS_STOP_USER,        /* a hook asked to stop */
-    AS_STOP_INTERRUPTED, /* as_shell.interrupt was set (SIGINT) */
+    AS_STOP_INTERRUPTED, /* as_interrupt(1) was called (SIGINT, SIGTERM) */
     AS_STOP_DIVERGED,    /* non-finite or runaway state */
     AS_STOP_ERROR        /* a hook failed */
 };
@@ -141,7 +141,6 @@ void as_trigger_reset(as_trigger *t, double t_now);
 /* Flags: what a hook reads, so the loop computes it first on firing steps. */
 enum as_needs {
     AS_NEED_CURVATURE = 1,
-    AS_NEED_GEOMETRY = 2, /* area, volume, aspect ratio */
     AS_NEED_FORCES = 4
 };
 

@@ -121,7 +121,7 @@ struct as_shell {
 as_ode as_shell_ode(as_shell *s);
 void as_shell_ode_sync(as_shell *s, const as_ode *o);
 
-/* The run loop's step (run.c). A fixed-step method makes as_step; with
+/* The run loop's step (adaptive.c). A fixed-step method makes as_step; with
  * locate set and watches without trigger, a step in which a watched
  * quantity changes side is cut by bisection so that it ends within
  * event_tol after the earliest crossing. An adaptive method makes one

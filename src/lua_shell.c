@@ -802,7 +802,7 @@ static int needs_flags(lua_State *L, int t)
             lua_geti(L, -1, i);
             const char *k = luaL_checkstring(L, -1);
             if (!strcmp(k, "curvature")) flags |= AS_NEED_CURVATURE;
-            else if (!strcmp(k, "geometry")) flags |= AS_NEED_GEOMETRY;
+            else if (!strcmp(k, "geometry")) flags |= 0; /* accepted: observables are computed when read */
             else if (!strcmp(k, "forces")) flags |= AS_NEED_FORCES;
             else luaL_error(L, "unknown need '%s' (curvature, geometry or forces)", k);
             lua_pop(L, 1);

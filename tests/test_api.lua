@@ -130,8 +130,9 @@ T.ok(not okrun and msg:find("boom", 1, true) and msg:find("bomb", 1, true) and m
   "callback error names the callback, file and line")
 T.ok(msg:find("traceback", 1, true) ~= nil, "callback error carries a traceback")
 T.ok(e.steps == 50 and e:area() > 1008, "state valid after a callback error")
-r = e:run { tmax = 1 }
-T.ok(r == "tmax" or r == nil, "the shell can run again")
+local t_before = e.t
+r = e:run { tmax = e.t + 1, steady = false }
+T.ok(r == "tmax" and math.abs(e.t - (t_before + 1)) < 1e-9, "the shell runs again after a callback error")
 
 -- watches: the batch of crossings, initial report
 local w = shell.globe { dt = 1e-2 }
@@ -199,7 +200,10 @@ for _, name in ipairs(names) do
     for _, bad in ipairs { -1, 1e300, 0 / 0, "x", {}, print } do pcall(shell.methods[name], g2, bad, bad) end
   end
 end
-T.ok(g2:area() > 0, "garbage arguments to every method leave the shell usable")
+g2.pressure = 0.1
+local A0 = g2:area()
+local rg = g2:run { duration = 1, steady = false }
+T.ok(rg == "tmax" and g2:area() > A0 and g2:area() < 2 * A0, "garbage arguments to every method leave the shell usable (it still swells)")
 
 -- threads (OpenMP): refused when out of range; where the build has them,
 -- the same bits as the serial run

@@ -166,17 +166,30 @@ static void test_pressure_forces(void)
     err = 0;
     for (int d = 0; d < 3; d++) err = fmax(err, fabs(ps[d] - f[3 * s->south + d]));
     ok(err < 1e-12 && f[3 * s->south + 2] < 0, "pressure force at the south pole: 28 outward triangles (err %.2g)", err);
-    /* area vectors of a closed surface sum to zero */
+    /* the net force of the paper's rule: p times the sum of the polar
+     * triangles' area vectors (the real triangles weigh 3, the virtual 2),
+     * zero on a north-south symmetric shape, not on an asymmetric one */
     as_shell *g = globe(15, 28);
-    double *fg = calloc(3 * g->nv, sizeof *fg);
-    double tot[3] = {0, 0, 0};
+    for (int i = 0; i < g->nv; i++)
+        if (g->x[3 * i + 2] > 0) g->x[3 * i] *= 1.2, g->x[3 * i + 1] *= 1.2; /* widen the north */
+    as_touch_positions(g);
+    double *fg = calloc(3 * g->nv, sizeof *fg), tot[3] = {0, 0, 0}, fnet[3] = {0, 0, 0};
+    as_pressure_forces(g, g->x, p, fg);
+    for (int i = 0; i < g->nv; i++)
+        for (int d = 0; d < 3; d++) fnet[d] += fg[3 * i + d];
     for (int t = 0; t < g->ntri; t++) {
         double n[3];
         cross_half(g->x + 3 * g->tri[3 * t], g->x + 3 * g->tri[3 * t + 1], g->x + 3 * g->tri[3 * t + 2], n);
-        for (int d = 0; d < 3; d++) tot[d] += n[d];
+        for (int d = 0; d < 3; d++) tot[d] += p * n[d];
     }
-    (void)fg;
-    ok(fabs(tot[0]) + fabs(tot[1]) < 1e-10, "polar triangle area vectors balance in x, y");
+    err = 0;
+    for (int d = 0; d < 3; d++) err = fmax(err, fabs(fnet[d] - tot[d]));
+    ok(err < 1e-9 && fabs(fnet[2]) > 1e-3, "net pressure force = p x sum of polar area vectors on an asymmetric shape (%.3g, err %.2g)",
+       fnet[2], err);
+    double fn2[3];
+    g->pressure = p;
+    as_net_force(g, fn2);
+    ok(fabs(fn2[2] - fnet[2]) < 1e-9 * (1 + fabs(fnet[2])), "as_net_force reports it (springs add none: %.3g)", fn2[2]);
     free(fg);
     as_free(g);
 #undef V

@@ -14,7 +14,7 @@ run_example() { # name, condition on AR (awk), extra args
 }
 run_example hysteresis '$2 > 1'; ok $? "hysteresis band: prolate at p=0.06"
 run_example delayed '$2 > 1'; ok $? "delayed activation: prolate at p=0.06"
-run_example ramp '$2 > 0'; ok $? "pressure ramp runs"
+run_example ramp '$2 < 1'; ok $? "pressure ramp from p0 = 0.1 down to 0.06 stays oblate (hysteresis: the step to 0.06 is prolate)"
 run_example osmotic '$2 > 1'; ok $? "volume feedback: prolate at p=0.06"
 # delay makes fewer springs switch than the sharp model 1 rule
 d=$($AS examples/delayed.lua p=0.06 dt=1e-2 tmax=800 tau=20 | grep '^result')
