@@ -98,33 +98,11 @@ static void orient_outward(const double *x, int *t)
     }
 }
 
-int as_globe(as_shell **out, const as_globe_def *def, char *err, size_t errlen)
+/* The arrays of a shell of s->nv vertices and s->ns springs; 0 or 1 on
+ * any failed allocation. */
+static int allocate(as_shell *s)
 {
-    as_globe_def d = def ? *def : as_default_globe();
-    int rc = validate(&d, err, errlen);
-    *out = NULL;
-    if (rc) return rc;
-
-    as_shell *s = calloc(1, sizeof *s);
-    if (!s) {
-        snprintf(err, errlen, "globe: out of memory");
-        return AS_ENOMEM;
-    }
-    int nphi = d.nphi, nth = d.ntheta, nr = nth - 1;
-    s->globe = d;
-    s->nrings = nr;
-    s->nv = nr * nphi + 2;
-    s->ns = nr * nphi + nphi * nth;
-    s->nquad = (nr - 1) * nphi;
-    s->ntri = 2 * nphi;
-    s->nloops = nr + nphi / 2;
-    s->south = 0;
-    s->north = s->nv - 1;
-    s->dyn = (as_dynamics){1.0, 6.0, 1e-3, AS_INT_EXP, 1, 0}; /* the exact turn angle: the paper's equation */
-    s->steady = as_default_steady();
-    s->div_vertex = -1;
-    s->threads = 1;
-
+    int nphi = s->globe.nphi, nth = s->globe.ntheta, nr = s->nrings;
     int fail = 0;
     size_t nv3 = 3 * (size_t)s->nv, ns = (size_t)s->ns;
     s->x = xcalloc(nv3, sizeof(double), &fail);
@@ -147,27 +125,38 @@ int as_globe(as_shell **out, const as_globe_def *def, char *err, size_t errlen)
     s->loop_v = xcalloc(ns, sizeof(int), &fail);
     s->loop_s = xcalloc(ns, sizeof(int), &fail);
     s->crossbuf = xcalloc(ns, sizeof(as_crossing), &fail);
-    if (fail) {
-        as_network_free(s);
-        snprintf(err, errlen, "globe: out of memory for %d vertices", nr * nphi + 2);
-        return AS_ENOMEM;
-    }
+    return fail;
 
-    /* Vertices: theta measured from the south pole, as the paper labels. */
+}
+
+/* Vertices of the ground-state sphere: theta measured from the south
+ * pole, as the paper labels. */
+static void place_vertices(as_shell *s)
+{
+    const double R = s->globe.R;
+    int nphi = s->globe.nphi, nth = s->globe.ntheta, nr = s->nrings;
     double *x = s->x;
-    x[3 * s->south + 2] = -d.R;
-    x[3 * s->north + 2] = d.R;
+    x[3 * s->south + 2] = -R;
+    x[3 * s->north + 2] = R;
     for (int j = 0; j < nr; j++) {
         double th = M_PI * (j + 1) / nth;
         for (int k = 0; k < nphi; k++) {
             double ph = 2 * M_PI * k / nphi;
             double *p = x + 3 * vid(s, j, k);
-            p[0] = d.R * sin(th) * cos(ph);
-            p[1] = d.R * sin(th) * sin(ph);
-            p[2] = -d.R * cos(th);
+            p[0] = R * sin(th) * cos(ph);
+            p[1] = R * sin(th) * sin(ph);
+            p[2] = -R * cos(th);
         }
     }
 
+}
+
+/* Springs, labelled as in the paper's Figure 2; rest lengths are the
+ * ground state's, K = K0 = 1. */
+static void build_springs(as_shell *s)
+{
+    int nphi = s->globe.nphi, nth = s->globe.ntheta, nr = s->nrings;
+    const double *x = s->x;
     /* Latitudinal springs, ring by ring from the south pole. */
     for (int j = 0; j < nr; j++)
         for (int k = 0; k < nphi; k++) {
@@ -195,6 +184,13 @@ int as_globe(as_shell **out, const as_globe_def *def, char *err, size_t errlen)
         s->K[i] = s->K0[i] = 1.0;
     }
 
+}
+
+/* Quadrilaterals and polar triangles, all oriented outward. */
+static void build_faces(as_shell *s)
+{
+    int nphi = s->globe.nphi, nr = s->nrings;
+    const double *x = s->x;
     /* Quadrilaterals: phi direction then north, counter-clockwise seen from
      * outside, so (b - a) x (d - a) points outward. */
     for (int j = 0; j + 1 < nr; j++)
@@ -217,6 +213,11 @@ int as_globe(as_shell **out, const as_globe_def *def, char *err, size_t errlen)
     s->pole_sign[0] = s->tri[1] == vid(s, 0, 0) ? 1 : -1;
     s->pole_sign[1] = s->tri[3 * nphi + 1] == vid(s, nr - 1, 0) ? 1 : -1;
 
+}
+
+static void build_loops(as_shell *s)
+{
+    int nphi = s->globe.nphi, nth = s->globe.ntheta, nr = s->nrings;
     /* Curvature loops: each latitude ring, then the great circles made of
      * meridian k (south to north) and meridian k + nphi/2 (north to south). */
     int n = 0, L = 0;
@@ -242,6 +243,43 @@ int as_globe(as_shell **out, const as_globe_def *def, char *err, size_t errlen)
         }
     }
     s->loop_off[L] = n;
+}
+
+int as_globe(as_shell **out, const as_globe_def *def, char *err, size_t errlen)
+{
+    as_globe_def d = def ? *def : as_default_globe();
+    int rc = validate(&d, err, errlen);
+    *out = NULL;
+    if (rc) return rc;
+
+    as_shell *s = calloc(1, sizeof *s);
+    if (!s) {
+        snprintf(err, errlen, "globe: out of memory");
+        return AS_ENOMEM;
+    }
+    int nphi = d.nphi, nth = d.ntheta, nr = nth - 1;
+    s->globe = d;
+    s->nrings = nr;
+    s->nv = nr * nphi + 2;
+    s->ns = nr * nphi + nphi * nth;
+    s->nquad = (nr - 1) * nphi;
+    s->ntri = 2 * nphi;
+    s->nloops = nr + nphi / 2;
+    s->south = 0;
+    s->north = s->nv - 1;
+    s->dyn = (as_dynamics){1.0, 6.0, 1e-3, AS_INT_EXP, 1, 0}; /* the exact turn angle: the paper's equation */
+    s->steady = as_default_steady();
+    s->div_vertex = -1;
+    s->threads = 1;
+    if (allocate(s)) {
+        as_network_free(s);
+        snprintf(err, errlen, "globe: out of memory for %d vertices", nr * nphi + 2);
+        return AS_ENOMEM;
+    }
+    place_vertices(s);
+    build_springs(s);
+    build_faces(s);
+    build_loops(s);
     s->runaway_length = 1e6 * d.R;
     s->geom_version = 1;
     *out = s;
