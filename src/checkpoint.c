@@ -474,6 +474,118 @@ static int check_header(const unsigned char *p, size_t got, uint64_t file_len, u
     return AS_OK;
 }
 
+/* The parts of as_load_mem. Each reads on from r into s and returns NULL,
+ * OOM, or the name of what is malformed. */
+#define OOM "\001out of memory"
+
+/* Dynamics, steady-state definition, time, step and pressure. */
+static const char *read_scalars(rbuf *rp, as_shell *s, uint32_t version)
+{
+    as_dynamics *d = &s->dyn;
+    d->m = get_f64(rp);
+    d->zeta = get_f64(rp);
+    d->dt = get_f64(rp);
+    d->integrator = get_i32(rp);
+    d->exact_angle = get_i32(rp);
+    d->fix_drift = version >= 2 ? get_i32(rp) : 0;
+    if (rp->short_read || !(d->m > 0) || !isfinite(d->m) || !(d->dt > 0) || !isfinite(d->dt) ||
+        !(d->zeta >= 0) || !isfinite(d->zeta) || d->integrator < 0 || d->integrator >= AS_INT_COUNT ||
+        (d->exact_angle != 0 && d->exact_angle != 1) || (d->fix_drift != 0 && d->fix_drift != 1))
+        return "dynamics";
+    s->steady.vtol = get_f64(rp);
+    s->steady.settle = get_f64(rp);
+    s->steady.check_every = get_i32(rp);
+    if (rp->short_read || !(s->steady.vtol > 0) || !isfinite(s->steady.vtol) || !(s->steady.settle >= 0) ||
+        !isfinite(s->steady.settle) || s->steady.check_every < 1)
+        return "steady state";
+    s->t = get_f64(rp);
+    s->step = get_i64(rp);
+    s->pressure = get_f64(rp);
+    s->last_switch_t = get_f64(rp);
+    s->switches = get_i64(rp);
+    s->force_evals = get_i64(rp);
+    s->runaway_length = get_f64(rp);
+    if (rp->short_read || !isfinite(s->t) || s->step < 0 || !isfinite(s->pressure) || isnan(s->last_switch_t) ||
+        s->switches < 0 || s->force_evals < 0 || !(s->runaway_length >= 0))
+        return "time, step or pressure";
+    return NULL;
+}
+
+/* Positions, velocities, springs and the force cache. */
+static const char *read_arrays(rbuf *rp, as_shell *s)
+{
+    int nv = s->nv, ns = s->ns;
+    size_t nv3 = 3 * (size_t)nv, nsz = (size_t)ns;
+    get_f64s(rp, s->x, nv3);
+    get_f64s(rp, s->v, nv3);
+    get_f64s(rp, s->K, nsz);
+    get_f64s(rp, s->K0, nsz);
+    get_f64s(rp, s->l0, nsz);
+    if (rp->short_read) return "arrays";
+    if (!all_ok(s->x, nv3, -INFINITY, 0) || !all_ok(s->v, nv3, -INFINITY, 0)) return "positions or velocities";
+    if (!all_ok(s->K, nsz, 0, 0) || !all_ok(s->K0, nsz, 0, 0) || !all_ok(s->l0, nsz, 0, 1))
+        return "spring constants or rest lengths";
+    unsigned cached = get_u8(rp);
+    if (cached > 1) return "force cache flag";
+    if (cached) {
+        get_f64s(rp, s->f, nv3);
+        if (rp->short_read || !all_ok(s->f, nv3, -INFINITY, 0)) return "forces";
+    }
+    /* new state: the cached quantities are stale */
+    as_touch_positions(s);
+    s->k_version++;
+    if (cached) as_forces_stamp(s);
+
+    return NULL;
+}
+
+/* The watch states, into *stp (NULL when there are none). */
+static const char *read_watches(rbuf *rp, size_t nsz, stash **stp)
+{
+    stash *st = NULL;
+    uint32_t nw = get_u32(rp);
+    if (rp->short_read) return "watch count";
+    /* each watch holds at least its side array and 16 bytes more */
+    if (nw > (rp->n - rp->off) / (nsz + 16)) return "watch count";
+    if (nw) {
+        st = *stp = calloc(1, sizeof *st);
+        if (st) st->w = calloc(nw, sizeof *st->w);
+        if (!st || !st->w) return OOM;
+    }
+    for (uint32_t i = 0; i < nw; i++) {
+        saved_watch *w = &st->w[st->n++];
+        w->quantity = get_i32(rp);
+        w->threshold = get_f64(rp);
+        w->initial = (int)get_u8(rp);
+        w->primed = (int)get_u8(rp);
+        unsigned nl = get_u8(rp);
+        if (rp->short_read || w->quantity < 0 || w->quantity >= AS_Q_COUNT || !isfinite(w->threshold) ||
+            w->initial > 1 || w->primed > 1 || nl >= sizeof w->name)
+            return "watch";
+        const unsigned char *name = take(rp, nl);
+        if (!name || memchr(name, 0, nl)) return "watch name";
+        memcpy(w->name, name, nl);
+        w->name[nl] = 0;
+        const char *e = get_trigger(rp, &w->trigger, 0);
+        if (e) {
+            if (!strcmp(e, "out of memory")) {
+                return OOM;
+            }
+            return e;
+        }
+        const unsigned char *side = take(rp, nsz);
+        if (!side) return "watch sides";
+        w->side = malloc(nsz);
+        if (!w->side) {
+            return OOM;
+        }
+        memcpy(w->side, side, nsz);
+        for (size_t k = 0; k < nsz; k++)
+            if (w->side[k] < -1 || w->side[k] > 1) return "watch sides";
+    }
+    return NULL;
+}
+
 int as_load_mem(as_shell **out, const void *data, size_t len, void **extra, size_t *extra_len, char *err,
                 size_t errlen)
 {
@@ -509,104 +621,14 @@ int as_load_mem(as_shell **out, const void *data, size_t len, void **extra, size
         rc = fail(err, errlen, AS_EINVAL, "checkpoint: bad globe (%s)", gerr);
         goto out;
     }
-    as_dynamics *d = &s->dyn;
-    d->m = get_f64(&r);
-    d->zeta = get_f64(&r);
-    d->dt = get_f64(&r);
-    d->integrator = get_i32(&r);
-    d->exact_angle = get_i32(&r);
-    d->fix_drift = version >= 2 ? get_i32(&r) : 0;
-    if (r.short_read || !(d->m > 0) || !isfinite(d->m) || !(d->dt > 0) || !isfinite(d->dt) ||
-        !(d->zeta >= 0) || !isfinite(d->zeta) || d->integrator < 0 || d->integrator >= AS_INT_COUNT ||
-        (d->exact_angle != 0 && d->exact_angle != 1) || (d->fix_drift != 0 && d->fix_drift != 1))
-        BAD("dynamics");
-    s->steady.vtol = get_f64(&r);
-    s->steady.settle = get_f64(&r);
-    s->steady.check_every = get_i32(&r);
-    if (r.short_read || !(s->steady.vtol > 0) || !isfinite(s->steady.vtol) || !(s->steady.settle >= 0) ||
-        !isfinite(s->steady.settle) || s->steady.check_every < 1)
-        BAD("steady state");
-    s->t = get_f64(&r);
-    s->step = get_i64(&r);
-    s->pressure = get_f64(&r);
-    s->last_switch_t = get_f64(&r);
-    s->switches = get_i64(&r);
-    s->force_evals = get_i64(&r);
-    s->runaway_length = get_f64(&r);
-    if (r.short_read || !isfinite(s->t) || s->step < 0 || !isfinite(s->pressure) || isnan(s->last_switch_t) ||
-        s->switches < 0 || s->force_evals < 0 || !(s->runaway_length >= 0))
-        BAD("time, step or pressure");
-    size_t nv3 = 3 * (size_t)nv, nsz = (size_t)ns;
-    get_f64s(&r, s->x, nv3);
-    get_f64s(&r, s->v, nv3);
-    get_f64s(&r, s->K, nsz);
-    get_f64s(&r, s->K0, nsz);
-    get_f64s(&r, s->l0, nsz);
-    if (r.short_read) BAD("arrays");
-    if (!all_ok(s->x, nv3, -INFINITY, 0) || !all_ok(s->v, nv3, -INFINITY, 0)) BAD("positions or velocities");
-    if (!all_ok(s->K, nsz, 0, 0) || !all_ok(s->K0, nsz, 0, 0) || !all_ok(s->l0, nsz, 0, 1))
-        BAD("spring constants or rest lengths");
-    unsigned cached = get_u8(&r);
-    if (cached > 1) BAD("force cache flag");
-    if (cached) {
-        get_f64s(&r, s->f, nv3);
-        if (r.short_read || !all_ok(s->f, nv3, -INFINITY, 0)) BAD("forces");
+    const char *e = read_scalars(&r, s, version);
+    if (!e) e = read_arrays(&r, s);
+    if (!e) e = read_watches(&r, (size_t)ns, &st);
+    if (e && e[0] == OOM[0]) {
+        rc = fail(err, errlen, AS_ENOMEM, "checkpoint: out of memory");
+        goto out;
     }
-    /* new state: the cached quantities are stale */
-    as_touch_positions(s);
-    s->k_version++;
-    if (cached) {
-        s->f_valid = 1;
-        s->f_geom = s->geom_version;
-        s->f_kver = s->k_version;
-        s->f_p = s->pressure;
-    }
-
-    uint32_t nw = get_u32(&r);
-    if (r.short_read) BAD("watch count");
-    /* each watch holds at least its side array and 16 bytes more */
-    if (nw > (r.n - r.off) / (nsz + 16)) BAD("watch count");
-    if (nw) {
-        st = calloc(1, sizeof *st);
-        if (st) st->w = calloc(nw, sizeof *st->w);
-        if (!st || !st->w) {
-            rc = fail(err, errlen, AS_ENOMEM, "checkpoint: out of memory");
-            goto out;
-        }
-    }
-    for (uint32_t i = 0; i < nw; i++) {
-        saved_watch *w = &st->w[st->n++];
-        w->quantity = get_i32(&r);
-        w->threshold = get_f64(&r);
-        w->initial = (int)get_u8(&r);
-        w->primed = (int)get_u8(&r);
-        unsigned nl = get_u8(&r);
-        if (r.short_read || w->quantity < 0 || w->quantity >= AS_Q_COUNT || !isfinite(w->threshold) ||
-            w->initial > 1 || w->primed > 1 || nl >= sizeof w->name)
-            BAD("watch");
-        const unsigned char *name = take(&r, nl);
-        if (!name || memchr(name, 0, nl)) BAD("watch name");
-        memcpy(w->name, name, nl);
-        w->name[nl] = 0;
-        const char *e = get_trigger(&r, &w->trigger, 0);
-        if (e) {
-            if (!strcmp(e, "out of memory")) {
-                rc = fail(err, errlen, AS_ENOMEM, "checkpoint: out of memory");
-                goto out;
-            }
-            BAD(e);
-        }
-        const unsigned char *side = take(&r, nsz);
-        if (!side) BAD("watch sides");
-        w->side = malloc(nsz);
-        if (!w->side) {
-            rc = fail(err, errlen, AS_ENOMEM, "checkpoint: out of memory");
-            goto out;
-        }
-        memcpy(w->side, side, nsz);
-        for (size_t k = 0; k < nsz; k++)
-            if (w->side[k] < -1 || w->side[k] > 1) BAD("watch sides");
-    }
+    if (e) BAD(e);
     uint64_t xl = get_u64(&r);
     if (r.short_read || xl != r.n - r.off) BAD("extra data length");
     if (st) {

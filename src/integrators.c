@@ -263,10 +263,8 @@ as_ode as_shell_ode(as_shell *s)
 void as_shell_ode_sync(as_shell *s, const as_ode *o)
 {
     s->geom_version++;
-    s->f_valid = o->f_valid;
-    s->f_geom = s->geom_version;
-    s->f_kver = s->k_version;
-    s->f_p = s->pressure;
+    if (o->f_valid) as_forces_stamp(s);
+    else s->f_valid = 0;
     s->t = o->t;
 }
 
