@@ -27,7 +27,7 @@ all: deps activeshell
 
 # System packages: installed with apt-get when missing and we are root,
 # otherwise named exactly.
-DEB_PKGS := liblua5.4-dev libedit-dev pkg-config gnuplot-nox tmux parallel bc
+DEB_PKGS := liblua5.4-dev libedit-dev pkg-config gnuplot-nox tmux parallel bc python3-numpy
 deps:
 	@./tools/deps.sh $(DEB_PKGS)
 

@@ -344,18 +344,31 @@ int as_quantity_from_name(const char *name);
 /* Written directly (no library); ParaView opens both formats. Each file
  * goes to PATH.tmp first and is renamed onto PATH, so a reader never sees
  * a partial file.
- * Snapshot as XML PolyData (ASCII): points = vertices with point data
- * "velocity"; cells = the springs as lines, then the quadrilaterals and the
- * polar triangles as polygons. Cell data K, curvature, strain (Float64) and
- * kind (0 lat, 1 long), excited (K != K0) (Int32); a face carries the mean
- * K, curvature and strain of its edges, kind -1 and the number of its
- * excited edges. Field data: TimeValue (t), pressure, step.
+ * A snapshot as XML PolyData in two files, both with the vertices as
+ * points and field data TimeValue (t), pressure, step: springs_path holds
+ * point data "velocity" and the springs as line cells with cell data K, K0,
+ * curvature, strain, tension (Float64), kind (0 lat, 1 long) and state
+ * (1 excited: K != K0) (Int32); faces_path holds the quadrilaterals, then
+ * the polar triangles, as polygons with cell data area, K_mean (mean K of
+ * the edge springs) (Float64) and excited_edges (Int32). Either path may be
+ * NULL (not written). ascii: 0 binary (appended raw blocks, UInt64
+ * headers), 1 ASCII. as_write_vtp(s, path) is the springs file, binary.
  * AS_OK, or AS_EIO / AS_ENOMEM / AS_EINVAL with s->err set. */
+int as_write_vtk(as_shell *s, const char *springs_path, const char *faces_path, int ascii);
 int as_write_vtp(as_shell *s, const char *path);
 /* ParaView series (.pvd): n data sets, files[i] at time times[i] (file
  * names as written: relative ones are read relative to the .pvd). */
 int as_write_pvd(const char *path, int n, const double *times, const char *const *files, char *err,
                  size_t errlen);
+/* The same with parts[i], the block of each data set (NULL: all 0). */
+int as_write_pvd_parts(const char *path, int n, const double *times, const char *const *files, const int *parts,
+                       char *err, size_t errlen);
+/* The state as NPZ (export.c), numpy's np.load format: x, v (nv x 3
+ * float64), springs (ns x 2 int32, 0-based vertex ids), K, K0, l0 (ns
+ * float64), kind (ns int32: 0 lat, 1 long), t, pressure (float64
+ * scalars), step (int64 scalar). Written to PATH.tmp and renamed.
+ * AS_OK, or AS_EIO / AS_ENOMEM / AS_EINVAL with s->err set. */
+int as_export_npz(as_shell *s, const char *path);
 
 /* Checkpoints (checkpoint.c) */
 /* A binary file with the whole state: globe, dynamics, steady-state

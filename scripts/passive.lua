@@ -5,7 +5,7 @@ local a = shell.args {
   p = { 0.1, "pressure" }, dt = { 1e-3, "time step" }, tmax = { 2000.0, "time limit" },
   out = { "", "CSV time series" }, every = { 0.5, "CSV sampling period" },
   vtol = { 1e-6, "steady state: largest vertex speed below this" },
-  integrator = { "exp", "exp (paper), verlet, euler, gjf, rk4, bs32, dopri5" },
+  integrator = { "exp", "exp (paper), verlet, euler, gjf, rk4, bs32, dopri5", choices = shell.paper.integrators },
 }
 shell.paper.check { dt = a.dt, tmax = a.tmax, every = a.every, vtol = a.vtol, p = a.p }
 local rec = a.out ~= "" and shell.output.csv(a.out, shell.output.series_columns) or nil

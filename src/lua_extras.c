@@ -6,6 +6,8 @@
 void as_lua_register_vtk(lua_State *L, int mod, int methods); /* lua_vtk.c */
 void as_lua_register_checkpoint(lua_State *L, int mod, int methods); /* lua_checkpoint.c */
 void as_lua_register_numerics(lua_State *L, int mod, int methods); /* lua_numerics.c */
+void as_lua_register_where(lua_State *L, int mod, int methods); /* lua_where.c */
+void as_lua_register_export(lua_State *L, int mod, int methods); /* lua_export.c */
 
 void as_lua_register_extras(lua_State *L, int mod, int methods)
 {
@@ -13,4 +15,6 @@ void as_lua_register_extras(lua_State *L, int mod, int methods)
     as_lua_register_vtk(L, mod, methods);
     as_lua_register_checkpoint(L, mod, methods);
     as_lua_register_numerics(L, mod, methods);
+    as_lua_register_export(L, mod, methods);
+    as_lua_register_where(L, mod, methods); /* last: wraps __newindex outermost */
 }

@@ -33,8 +33,11 @@ int as_lua_push_run_result(lua_State *L, struct as_shell *s, const struct as_run
  * index mod, shell methods table at index methods (lua_extras.c). */
 void as_lua_register_extras(lua_State *L, int mod, int methods);
 
-/* The REPL (repl.c): reads, evaluates and prints until end of input. */
+/* The REPL (repl.c): reads, evaluates and prints until end of input
+ * (returns 1 when SIGTERM ended it); as_repl_complete pushes the list of
+ * completions of a text, as Tab offers them. */
 int as_repl(lua_State *L);
+int as_repl_complete(lua_State *L, const char *text);
 
 /* Shared by main.c and repl.c: message handler adding a traceback, and
  * the SIGINT/SIGTERM set-up that stops runs at a step boundary. */

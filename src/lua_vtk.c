@@ -1,7 +1,10 @@
 /* Lua binding of the VTK output (vtk.c), plus the two small system calls
  * the progress line needs (lua/activeshell/progress.lua):
- *   s:write_vtk(path)                    snapshot as .vtp
- *   core.write_pvd(path, {{t=, file=}, ...})  ParaView series file
+ *   s:write_vtk(path [, {faces=, format=}]) -> springs file, faces file
+ *       a snapshot: the springs in path, the faces in faces= (default
+ *       path with .vtp replaced by _faces.vtp; false: none); format
+ *       "binary" (default, appended raw) or "ascii"
+ *   core.write_pvd(path, {{t=, file= [, part=]}, ...})  ParaView series file
  *   core.isatty(fd) -> boolean           is fd (0, 1, 2) a terminal? */
 #include "activeshell.h"
 #include "lua_shell.h"
@@ -10,12 +13,46 @@
 #include <stdlib.h>
 #include <unistd.h>
 
+#include <errno.h>
+#include <string.h>
+#include <sys/stat.h>
+
 static int l_write_vtk(lua_State *L)
 {
     as_shell *s = as_lua_check_shell(L, 1);
     const char *path = luaL_checkstring(L, 2);
-    if (as_write_vtp(s, path) != AS_OK) return luaL_error(L, "write_vtk: %s", s->err);
-    return 0;
+    int ascii = 0;
+    const char *faces = NULL;
+    int want_faces = 1;
+    if (!lua_isnoneornil(L, 3)) {
+        static const char *const known[] = {"faces", "format", NULL};
+        luaL_checktype(L, 3, LUA_TTABLE);
+        as_lua_check_options(L, 3, known, "write_vtk");
+        lua_getfield(L, 3, "format");
+        if (!lua_isnil(L, -1)) {
+            const char *fmt = lua_tostring(L, -1);
+            if (lua_type(L, -1) != LUA_TSTRING || (strcmp(fmt, "binary") && strcmp(fmt, "ascii")))
+                return luaL_error(L, "write_vtk: format must be \"binary\" or \"ascii\"");
+            ascii = fmt[0] == 'a';
+        }
+        lua_getfield(L, 3, "faces");
+        if (lua_type(L, -1) == LUA_TBOOLEAN) want_faces = lua_toboolean(L, -1);
+        else if (lua_type(L, -1) == LUA_TSTRING) faces = lua_tostring(L, -1);
+        else if (!lua_isnil(L, -1)) return luaL_error(L, "write_vtk: faces must be a file name or a boolean");
+        lua_pop(L, 2);
+    }
+    if (want_faces && !faces) { /* run_0003.vtp -> run_0003_faces.vtp */
+        size_t n = strlen(path);
+        if (n > 4 && !strcmp(path + n - 4, ".vtp")) n -= 4;
+        faces = lua_pushfstring(L, "%s_faces.vtp", lua_pushlstring(L, path, n));
+    }
+    if (!want_faces) faces = NULL;
+    if (faces && !strcmp(faces, path)) return luaL_error(L, "write_vtk: the faces file is the springs file '%s'", path);
+    if (as_write_vtk(s, path, faces, ascii) != AS_OK) return luaL_error(L, "write_vtk: %s", s->err);
+    lua_pushstring(L, path);
+    if (faces) lua_pushstring(L, faces);
+    else lua_pushnil(L);
+    return 2;
 }
 
 static int l_write_pvd(lua_State *L)
@@ -27,6 +64,7 @@ static int l_write_pvd(lua_State *L)
     /* userdata, so that a Lua error below frees them */
     double *times = lua_newuserdatauv(L, (size_t)(n ? n : 1) * sizeof *times, 0);
     const char **files = lua_newuserdatauv(L, (size_t)(n ? n : 1) * sizeof *files, 0);
+    int *parts = lua_newuserdatauv(L, (size_t)(n ? n : 1) * sizeof *parts, 0);
     for (lua_Integer i = 1; i <= n; i++) {
         lua_geti(L, 2, i);
         if (!lua_istable(L, -1)) return luaL_error(L, "write_pvd: entry %d is not a table {t=, file=}", (int)i);
@@ -39,10 +77,39 @@ static int l_write_pvd(lua_State *L)
         if (lua_type(L, -1) != LUA_TSTRING) return luaL_error(L, "write_pvd: entry %d: file must be a string", (int)i);
         files[i - 1] = lua_tostring(L, -1);
         /* the string stays referenced by the entry table, which the list holds */
+        lua_pop(L, 1);
+        lua_getfield(L, -1, "part");
+        lua_Integer part = lua_isnil(L, -1) ? 0 : lua_tointegerx(L, -1, &ok);
+        if (!lua_isnil(L, -1) && (!ok || part < 0 || part > 1000))
+            return luaL_error(L, "write_pvd: entry %d: part must be an integer 0..1000", (int)i);
+        parts[i - 1] = (int)part;
         lua_pop(L, 2);
     }
     char err[256];
-    if (as_write_pvd(path, (int)n, times, files, err, sizeof err) != AS_OK) return luaL_error(L, "%s", err);
+    if (as_write_pvd_parts(path, (int)n, times, files, parts, err, sizeof err) != AS_OK) return luaL_error(L, "%s", err);
+    return 0;
+}
+
+/* core.mkdir(path): creates the folder and its parents (as mkdir -p);
+ * no shell is involved, so any name is safe. */
+static int l_mkdir(lua_State *L)
+{
+    size_t n;
+    const char *path = luaL_checklstring(L, 1, &n);
+    if (!n || strlen(path) != n) return luaL_error(L, "mkdir: bad folder name");
+    char *buf = lua_newuserdatauv(L, n + 1, 0);
+    memcpy(buf, path, n + 1);
+    for (size_t i = 1; i <= n; i++) {
+        if (buf[i] != '/' && buf[i] != 0) continue;
+        char c = buf[i];
+        buf[i] = 0;
+        struct stat st;
+        if (mkdir(buf, 0777) != 0 && errno != EEXIST)
+            return luaL_error(L, "cannot create folder '%s': %s", buf, strerror(errno));
+        if (stat(buf, &st) != 0 || !S_ISDIR(st.st_mode))
+            return luaL_error(L, "cannot create folder '%s': %s", buf, "not a folder");
+        buf[i] = c;
+    }
     return 0;
 }
 
@@ -60,6 +127,8 @@ void as_lua_register_vtk(lua_State *L, int mod, int methods)
     lua_setfield(L, methods, "write_vtk");
     lua_pushcfunction(L, l_write_pvd);
     lua_setfield(L, mod, "write_pvd");
+    lua_pushcfunction(L, l_mkdir);
+    lua_setfield(L, mod, "mkdir");
     lua_pushcfunction(L, l_isatty);
     lua_setfield(L, mod, "isatty");
 }

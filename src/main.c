@@ -6,6 +6,7 @@
 
 #include <lauxlib.h>
 #include <lualib.h>
+#include <getopt.h>
 #include <limits.h>
 #include <signal.h>
 #include <stdio.h>
@@ -45,6 +46,12 @@ static int l_memory(lua_State *L)
     lua_pushinteger(L, (lua_Integer)lua_byte_cap);
     return 2;
 }
+/* ACTIVESHELL_COMPLETE(text) -> the REPL's completions of text (a list) */
+static int l_complete(lua_State *L)
+{
+    return as_repl_complete(L, luaL_checkstring(L, 1));
+}
+
 volatile sig_atomic_t as_last_signal = 0;
 
 static void lstop(lua_State *L, lua_Debug *ar)
@@ -93,6 +100,9 @@ void as_install_signals(lua_State *L)
 int as_msghandler(lua_State *L)
 {
     const char *msg = lua_tostring(L, 1);
+    /* an error from a callback carries its own traceback already (the
+     * binding's protected call): one is enough */
+    if (msg && strstr(msg, "\nstack traceback:")) return 1;
     if (!msg) {
         if (luaL_callmeta(L, 1, "__tostring") && lua_type(L, -1) == LUA_TSTRING) return 1;
         if (lua_istable(L, 1)) { /* {message=..., usage=true}: no traceback */
@@ -108,17 +118,37 @@ int as_msghandler(lua_State *L)
 static void usage(FILE *f)
 {
     fprintf(f,
-            "usage: activeshell [options] [FILE.lua [key=value ...]]\n"
-            "  FILE.lua key=value  run a script; arguments reach it as `arg` and through\n"
-            "                      shell.args{...}; `FILE.lua --help` lists its parameters\n"
-            "  -e CODE             run a chunk of Lua (before FILE, if both)\n"
-            "  -i                  interactive REPL (after FILE and -e, if given)\n"
-            "  -m, --max-memory MB cap the memory of the Lua state (scripts, callbacks)\n"
-            "  -q, --quiet         no progress output\n"
-            "  -v, --verbose       more output\n"
-            "  --help, --version\n"
+            "usage: activeshell [options] [--] [FILE.lua [key=value ...]]\n"
+            "  FILE.lua key=value     run a script (- reads it from stdin); arguments reach it\n"
+            "                         as `arg` and through shell.args{...}; each key once;\n"
+            "                         `FILE.lua --help` lists its parameters\n"
+            "  -e, --execute CODE     run a chunk of Lua (before FILE, if both)\n"
+            "  -i, --interactive      the REPL (after FILE and -e, if given)\n"
+            "  -m, --max-memory MB    cap the memory of the Lua state (scripts, callbacks)\n"
+            "  -q, --quiet            no progress output\n"
+            "  -v, --verbose          more output\n"
+            "  -h, --help             this help\n"
+            "      --version          the version\n"
+            "  --                     ends the options (a script named like an option)\n"
             "exit status: 0 success, 1 error (script, argument or run), 2 usage,\n"
             "             130 interrupted (SIGINT), 143 terminated (SIGTERM)\n");
+}
+
+/* A key given twice among the script's key=value arguments is a usage
+ * error (the last one winning silently hides a typo). Returns 0 or 2. */
+static int check_repeated_keys(int argc, char **argv, int first)
+{
+    for (int i = first; i < argc; i++) {
+        const char *eq = strchr(argv[i], '=');
+        if (!eq || eq == argv[i]) continue;
+        size_t n = (size_t)(eq - argv[i]);
+        for (int j = first; j < i; j++)
+            if (!strncmp(argv[j], argv[i], n + 1)) {
+                fprintf(stderr, "activeshell: argument '%.*s' given twice (%s, then %s)\n", (int)n, argv[i], argv[j], argv[i]);
+                return 2;
+            }
+    }
+    return 0;
 }
 
 /* package.path: the lua/ folder beside the program (a build tree), then
@@ -184,39 +214,52 @@ int main(int argc, char **argv)
 {
     const char *code = NULL, *file = NULL;
     int interactive = 0, verbosity = 1, first_arg = argc;
-    for (int i = 1; i < argc; i++) {
-        const char *a = argv[i];
-        if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
-            usage(stdout);
-            return 0;
-        } else if (!strcmp(a, "--version")) {
-            printf("activeshell %s (%s)\n", AS_VERSION, LUA_RELEASE);
-            return 0;
-        } else if (!strcmp(a, "-e")) {
-            if (++i >= argc) {
-                fprintf(stderr, "activeshell: -e needs an argument\n");
-                return 2;
-            }
-            code = argv[i];
-        } else if (!strcmp(a, "-m") || !strcmp(a, "--max-memory")) {
+    enum { OPT_VERSION = 256 };
+    static const struct option longopts[] = {
+        {"execute", required_argument, NULL, 'e'}, {"interactive", no_argument, NULL, 'i'},
+        {"max-memory", required_argument, NULL, 'm'}, {"quiet", no_argument, NULL, 'q'},
+        {"verbose", no_argument, NULL, 'v'}, {"help", no_argument, NULL, 'h'},
+        {"version", no_argument, NULL, OPT_VERSION}, {NULL, 0, NULL, 0}};
+    opterr = 0; /* our own messages, one line each */
+    int c;
+    /* "+": options end at the script's name; its own arguments (even
+     * --help) are the script's */
+    while ((c = getopt_long(argc, argv, "+e:im:qvh", longopts, NULL)) != -1) {
+        switch (c) {
+        case 'h': usage(stdout); return 0;
+        case OPT_VERSION: printf("activeshell %s (%s)\n", AS_VERSION, LUA_RELEASE); return 0;
+        case 'e': code = optarg; break;
+        case 'i': interactive = 1; break;
+        case 'q': verbosity = 0; break;
+        case 'v': verbosity = 2; break;
+        case 'm': {
             char *end = NULL;
-            double mb = i + 1 < argc ? strtod(argv[++i], &end) : -1;
-            if (!end || *end || !(mb > 0) || mb > 1e7) {
-                fprintf(stderr, "activeshell: %s needs a size in MB greater than 0\n", a);
+            double mb = strtod(optarg, &end);
+            if (end == optarg || *end || !(mb > 0) || mb > 1e7) {
+                fprintf(stderr, "activeshell: --max-memory needs a size in MB greater than 0 (got '%s')\n", optarg);
                 return 2;
             }
             lua_byte_cap = (size_t)(mb * 1048576.0);
-        } else if (!strcmp(a, "-i")) interactive = 1;
-        else if (!strcmp(a, "-q") || !strcmp(a, "--quiet")) verbosity = 0;
-        else if (!strcmp(a, "-v") || !strcmp(a, "--verbose")) verbosity = 2;
-        else if (a[0] == '-' && a[1]) {
-            fprintf(stderr, "activeshell: unknown option '%s' (see --help)\n", a);
-            return 2;
-        } else {
-            file = a;
-            first_arg = i;
             break;
         }
+        case ':':
+        case '?':
+        default: {
+            const char *bad = argv[optind - 1];
+            int needs = optopt && strchr("em", optopt);
+            if (c == '?' && optopt && !needs)
+                fprintf(stderr, "activeshell: unknown option '-%c' (see --help)\n", optopt);
+            else if (needs || (bad && !strncmp(bad, "--", 2) && optopt))
+                fprintf(stderr, "activeshell: option '%s' needs an argument\n", bad ? bad : "?");
+            else fprintf(stderr, "activeshell: unknown option '%s' (see --help)\n", bad ? bad : "?");
+            return 2;
+        }
+        }
+    }
+    if (optind < argc) {
+        file = argv[optind];
+        first_arg = optind;
+        if (check_repeated_keys(argc, argv, first_arg + 1)) return 2;
     }
     if (!code && !file && !interactive) {
         if (isatty(0)) interactive = 1;
@@ -231,6 +274,8 @@ int main(int argc, char **argv)
     luaL_openlibs(L);
     lua_pushcfunction(L, l_memory); /* ACTIVESHELL_MEMORY() -> bytes in use, cap (0: none) */
     lua_setglobal(L, "ACTIVESHELL_MEMORY");
+    lua_pushcfunction(L, l_complete);
+    lua_setglobal(L, "ACTIVESHELL_COMPLETE");
     set_paths(L, argv[0]);
     lua_pushinteger(L, verbosity);
     lua_setglobal(L, "ACTIVESHELL_VERBOSITY");

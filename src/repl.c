@@ -1,7 +1,11 @@
 /* The interactive REPL, after lua.c: a line is first tried as
- * `return <line>` so that expressions echo their values; an incomplete
- * chunk asks for a continuation line; errors return to the prompt; Ctrl-C
- * stops a run at a step boundary, or clears the line at the prompt. */
+ * `return <line>` so that expressions echo their values (tables as a flat,
+ * shallow listing); an incomplete chunk asks for a continuation line;
+ * errors return to the prompt; Ctrl-C stops a run at a step boundary, or
+ * drops the pending input at the prompt; SIGTERM at the prompt ends the
+ * program (143). Tab completes Lua names. On a terminal, lines are read
+ * with libedit and kept in ~/.activeshell_history ($ACTIVESHELL_HISTORY);
+ * from a pipe or a file, lines are read plainly until end of input. */
 #include "activeshell.h"
 #include "internal.h"
 #include "lua_shell.h"
@@ -13,6 +17,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #define EOFMARK "<eof>"
 
@@ -29,9 +34,23 @@ static int incomplete(lua_State *L, int status)
     return 0;
 }
 
-/* Reads one line with libedit's callback interface, so that a Ctrl-C at
- * the prompt (select() interrupted by the signal) drops the line typed so
- * far and gives back an empty one. Returns NULL at end of input. */
+enum { LINE_OK, LINE_EOF, LINE_INTERRUPTED, LINE_TERMINATED };
+
+static int tty_in;   /* stdin is a terminal: libedit; else plain reads */
+static lua_State *complete_L;
+
+/* A signal that arrived while waiting for input: SIGINT drops the input,
+ * SIGTERM ends the REPL. */
+static int signal_status(lua_State *L)
+{
+    int sig = as_last_signal;
+    as_signals_reset();
+    lua_sethook(L, NULL, 0, 0); /* armed by the signal; nothing to stop */
+    return sig == SIGTERM ? LINE_TERMINATED : LINE_INTERRUPTED;
+}
+
+/* libedit's callback interface, so that a signal during select() is seen
+ * here at once. */
 static char *got_line;
 static int line_ready;
 
@@ -42,9 +61,8 @@ static void on_line(char *line)
     rl_callback_handler_remove();
 }
 
-static char *read_line(lua_State *L, const char *prompt, int *eof)
+static int read_tty(lua_State *L, const char *prompt, char **out)
 {
-    *eof = 0;
     line_ready = 0;
     got_line = NULL;
     rl_callback_handler_install(prompt, on_line);
@@ -54,25 +72,56 @@ static char *read_line(lua_State *L, const char *prompt, int *eof)
         FD_SET(0, &fds);
         int r = select(1, &fds, NULL, NULL, NULL);
         if (r < 0 && errno == EINTR) {
-            if (as_last_signal == SIGINT) {
-                as_signals_reset();
-                lua_sethook(L, NULL, 0, 0); /* armed by the signal; nothing to stop */
-                rl_callback_handler_remove();
-                fputs("^C\n", stdout);
-                fflush(stdout);
-                return strdup("");
-            }
-            continue;
+            if (!as_last_signal) continue;
+            int st = signal_status(L);
+            rl_callback_handler_remove();
+            fputs(st == LINE_INTERRUPTED ? "^C\n" : "\n", stdout);
+            fflush(stdout);
+            return st;
         }
         if (r < 0) break;
         rl_callback_read_char();
     }
     if (!line_ready || !got_line) {
         if (!line_ready) rl_callback_handler_remove();
-        *eof = 1;
-        return NULL;
+        return LINE_EOF;
     }
-    return got_line;
+    *out = got_line;
+    return LINE_OK;
+}
+
+/* A pipe or a file: one line with getline (no prompt, no editing). */
+static int read_plain(lua_State *L, char **out)
+{
+    char *buf = NULL;
+    size_t cap = 0;
+    for (;;) {
+        errno = 0;
+        ssize_t n = getline(&buf, &cap, stdin);
+        if (n >= 0) {
+            if (n > 0 && buf[n - 1] == '\n') buf[n - 1] = 0;
+            *out = buf;
+            return LINE_OK;
+        }
+        if (errno == EINTR && as_last_signal) {
+            clearerr(stdin);
+            free(buf);
+            return signal_status(L);
+        }
+        if (errno == EINTR) {
+            clearerr(stdin);
+            continue;
+        }
+        free(buf);
+        return LINE_EOF;
+    }
+}
+
+static int read_line(lua_State *L, const char *prompt, char **out)
+{
+    *out = NULL;
+    if (as_last_signal) return signal_status(L); /* came during the last chunk's output */
+    return tty_in ? read_tty(L, prompt, out) : read_plain(L, out);
 }
 
 /* Compiles buf, first as an expression to echo, then as statements. */
@@ -86,10 +135,156 @@ static int load_chunk(lua_State *L, const char *buf)
     return luaL_loadbuffer(L, buf, strlen(buf), "=stdin");
 }
 
+/* ---- echo of results: a table as its keys and values, one level deep */
+
+static int is_name(const char *s)
+{
+    if (!s || !(*s == '_' || (*s >= 'a' && *s <= 'z') || (*s >= 'A' && *s <= 'Z'))) return 0;
+    for (s++; *s; s++)
+        if (!(*s == '_' || (*s >= 'a' && *s <= 'z') || (*s >= 'A' && *s <= 'Z') || (*s >= '0' && *s <= '9'))) return 0;
+    return 1;
+}
+
+/* Pushes a short rendering of the value at idx: strings quoted, a nested
+ * table as {...} with its size. */
+static void push_brief(lua_State *L, int idx)
+{
+    idx = lua_absindex(L, idx);
+    if (lua_type(L, idx) == LUA_TSTRING) {
+        lua_getglobal(L, "string");
+        lua_getfield(L, -1, "format");
+        lua_remove(L, -2);
+        lua_pushstring(L, "%q");
+        lua_pushvalue(L, idx);
+        if (lua_pcall(L, 2, 1, 0) != LUA_OK) {
+            lua_pop(L, 1);
+            lua_pushvalue(L, idx);
+        }
+    } else if (lua_type(L, idx) == LUA_TTABLE && !luaL_getmetafield(L, idx, "__tostring")) {
+        lua_Integer n = 0;
+        lua_pushnil(L);
+        while (lua_next(L, idx)) n++, lua_pop(L, 1);
+        lua_pushfstring(L, "{...%d}", (int)n);
+    } else {
+        if (lua_type(L, idx) == LUA_TTABLE) lua_pop(L, 1); /* the __tostring found */
+        luaL_tolstring(L, idx, NULL);
+    }
+}
+
+static int key_order(const void *a, const void *b)
+{
+    return strcmp(*(const char *const *)a, *(const char *const *)b);
+}
+
+#define TABLE_SHOWN 60 /* entries listed; the rest are counted */
+
+/* Pushes the listing of the table at idx: the array part in order, then
+ * the other keys sorted; on one line when it fits in 80 columns, else one
+ * entry a line. Runs under lua_pcall (table_listing). */
+static int l_table_listing(lua_State *L)
+{
+    luaL_checktype(L, 1, LUA_TTABLE);
+    lua_Integer n = (lua_Integer)lua_rawlen(L, 1);
+    luaL_Buffer parts;
+    int count = 0, more = 0;
+    lua_newtable(L); /* 2: entries (strings) */
+    for (lua_Integer i = 1; i <= n; i++) {
+        if (count >= TABLE_SHOWN) {
+            more++;
+            continue;
+        }
+        lua_rawgeti(L, 1, i);
+        push_brief(L, -1);
+        lua_rawseti(L, 2, ++count);
+        lua_pop(L, 1);
+    }
+    /* the other keys: rendered, sorted, each with its "key = value" */
+    int nk = 0;
+    lua_newtable(L); /* 3: rendered key -> "key = value" */
+    lua_newtable(L); /* 4: rendered keys, in order found */
+    lua_pushnil(L);
+    while (lua_next(L, 1)) {
+        int array_key = lua_isinteger(L, -2) && lua_tointeger(L, -2) >= 1 && lua_tointeger(L, -2) <= n;
+        if (!array_key) {
+            if (lua_type(L, -2) == LUA_TSTRING && is_name(lua_tostring(L, -2))) lua_pushvalue(L, -2);
+            else {
+                push_brief(L, -2);
+                lua_pushfstring(L, "[%s]", lua_tostring(L, -1));
+                lua_remove(L, -2);
+            }
+            push_brief(L, -2);
+            lua_pushfstring(L, "%s = %s", lua_tostring(L, -2), lua_tostring(L, -1));
+            lua_remove(L, -2);             /* key, "key = value" */
+            lua_pushvalue(L, -2);
+            lua_rawseti(L, 4, ++nk);
+            lua_rawset(L, 3);
+        }
+        lua_pop(L, 1);
+    }
+    const char **keys = lua_newuserdatauv(L, sizeof *keys * (size_t)(nk ? nk : 1), 0);
+    for (int i = 0; i < nk; i++) {
+        lua_rawgeti(L, 4, i + 1);
+        keys[i] = lua_tostring(L, -1); /* kept alive by table 4 */
+        lua_pop(L, 1);
+    }
+    qsort(keys, (size_t)nk, sizeof *keys, key_order);
+    for (int i = 0; i < nk; i++) {
+        if (count >= TABLE_SHOWN) {
+            more++;
+            continue;
+        }
+        lua_getfield(L, 3, keys[i]);
+        lua_rawseti(L, 2, ++count);
+    }
+    size_t width = 2;
+    for (int i = 1; i <= count; i++) {
+        lua_rawgeti(L, 2, i);
+        width += lua_rawlen(L, -1) + 2;
+        lua_pop(L, 1);
+    }
+    int one_line = width <= 80 && !more;
+    luaL_buffinit(L, &parts);
+    luaL_addstring(&parts, "{");
+    size_t col = 1; /* entries fill lines of up to 78 columns */
+    for (int i = 1; i <= count; i++) {
+        lua_rawgeti(L, 2, i);
+        size_t len = lua_rawlen(L, -1);
+        if (!one_line && (i == 1 || col + len + 2 > 78)) {
+            luaL_addstring(&parts, "\n  ");
+            col = 2;
+        } else if (i > 1) {
+            luaL_addstring(&parts, " ");
+            col++;
+        }
+        luaL_addvalue(&parts);
+        col += len;
+        if (i < count || more) luaL_addstring(&parts, ","), col++;
+    }
+    if (more) {
+        lua_pushfstring(L, "\n  ... (%d more)", more);
+        luaL_addvalue(&parts);
+    }
+    if (!one_line && count) luaL_addstring(&parts, "\n");
+    luaL_addstring(&parts, "}");
+    luaL_pushresult(&parts);
+    return 1;
+}
+
 static void print_results(lua_State *L, int base)
 {
     int n = lua_gettop(L) - base;
     if (n <= 0) return;
+    /* tables without __tostring become their listing */
+    for (int i = base + 1; i <= base + n; i++) {
+        if (lua_type(L, i) != LUA_TTABLE || luaL_getmetafield(L, i, "__tostring") != LUA_TNIL) {
+            if (lua_type(L, i) == LUA_TTABLE) lua_pop(L, 1);
+            continue;
+        }
+        lua_pushcfunction(L, l_table_listing);
+        lua_pushvalue(L, i);
+        if (lua_pcall(L, 1, 1, 0) == LUA_OK) lua_replace(L, i);
+        else lua_pop(L, 1); /* left to print as it is */
+    }
     lua_getglobal(L, "print");
     lua_insert(L, base + 1);
     if (lua_pcall(L, n, 0, 0) != LUA_OK) {
@@ -98,39 +293,249 @@ static void print_results(lua_State *L, int base)
     }
 }
 
+/* ---- completion of Lua names */
+
+static const char *const keywords[] = {"and", "break", "do", "else", "elseif", "end", "false", "for", "function",
+                                       "goto", "if", "in", "local", "nil", "not", "or", "repeat", "return", "then",
+                                       "true", "until", "while", NULL};
+
+/* Fields of a shell that its __index computes (no table lists them):
+ * probed one by one, so that a name the binding no longer has drops out. */
+static const char *const shell_fields[] = {
+    "t", "pressure", "dt", "zeta", "m", "steps", "integrator", "fix_drift", "angle", "exact_angle", "threads", "nv",
+    "ns", "nrings", "nphi", "ntheta", "R", "nquad", "ntri", "npolar", "force_evals", "vtol", "settle", "last_switch",
+    "south", "north", "rtol", "atol", "K", "l0", "K0", "curvature", "length", "strain", "tension", "kind", "circle",
+    "index", "a", "b", "x", "v", "force", NULL};
+
+static char **cands;
+static int ncands, capcands, cand_next;
+
+static void add_cand(const char *prefix, const char *name, int is_function)
+{
+    if (ncands == capcands) {
+        int c = capcands ? 2 * capcands : 64;
+        char **more = realloc(cands, sizeof *cands * (size_t)c);
+        if (!more) return;
+        cands = more, capcands = c;
+    }
+    size_t n = strlen(prefix) + strlen(name) + 2;
+    char *s = malloc(n);
+    if (!s) return;
+    snprintf(s, n, "%s%s%s", prefix, name, is_function ? "(" : "");
+    for (int i = 0; i < ncands; i++)
+        if (!strcmp(cands[i], s)) { /* a method found twice (table and metatable) */
+            free(s);
+            return;
+        }
+    cands[ncands++] = s;
+}
+
+/* Adds the string keys of the table at idx that start with `start`. */
+static void add_keys(lua_State *L, int idx, const char *prefix, const char *start, int functions_only)
+{
+    idx = lua_absindex(L, idx);
+    size_t ns = strlen(start);
+    lua_pushnil(L);
+    while (lua_next(L, idx)) {
+        if (lua_type(L, -2) == LUA_TSTRING) {
+            const char *k = lua_tostring(L, -2);
+            int fn = lua_type(L, -1) == LUA_TFUNCTION;
+            if (is_name(k) && !strncmp(k, start, ns) && (fn || !functions_only)) add_cand(prefix, k, fn);
+        }
+        lua_pop(L, 1);
+    }
+}
+
+static int l_index_safe(lua_State *L)
+{
+    lua_gettable(L, 1);
+    return 1;
+}
+
+/* The candidates for the value at idx, reached by `prefix` ("s:", "shell."). */
+static void add_members(lua_State *L, int idx, const char *prefix, const char *start, int functions_only)
+{
+    idx = lua_absindex(L, idx);
+    if (lua_type(L, idx) == LUA_TTABLE) add_keys(L, idx, prefix, start, functions_only);
+    if (!lua_getmetatable(L, idx)) return;
+    int mt = lua_gettop(L);
+    if (lua_getfield(L, mt, "__index") == LUA_TTABLE) add_keys(L, -1, prefix, start, functions_only);
+    lua_pop(L, 1);
+    if (lua_getfield(L, mt, "methods") == LUA_TTABLE) add_keys(L, -1, prefix, start, functions_only);
+    lua_pop(L, 1);
+    if (lua_type(L, idx) == LUA_TUSERDATA && !functions_only) {
+        size_t ns = strlen(start);
+        for (const char *const *f = shell_fields; *f; f++) {
+            if (strncmp(*f, start, ns)) continue;
+            lua_pushcfunction(L, l_index_safe);
+            lua_pushvalue(L, idx);
+            lua_pushstring(L, *f);
+            if (lua_pcall(L, 2, 1, 0) == LUA_OK && !lua_isnil(L, -1) && lua_type(L, -1) != LUA_TFUNCTION)
+                add_cand(prefix, *f, 0);
+            lua_pop(L, 1);
+        }
+    }
+    lua_pop(L, 1);
+}
+
+/* Collects the completions of text: "na" (globals, keywords), "a.b.na"
+ * (fields), "a.b:na" (methods). Names are looked up, never evaluated:
+ * no code of the line runs. */
+static void collect(lua_State *L, const char *text)
+{
+    for (int i = 0; i < ncands; i++) free(cands[i]);
+    ncands = 0;
+    const char *sep = strrchr(text, '.'), *colon = strrchr(text, ':');
+    if (colon && (!sep || colon > sep)) sep = colon;
+    int top = lua_gettop(L);
+    if (!sep) {
+        lua_pushglobaltable(L);
+        add_members(L, -1, "", text, 0);
+        size_t n = strlen(text);
+        for (const char *const *k = keywords; *k; k++)
+            if (n && !strncmp(*k, text, n)) add_cand("", *k, 0);
+        lua_settop(L, top);
+        return;
+    }
+    /* walk the path before the separator, name by name */
+    lua_pushglobaltable(L);
+    const char *p = text;
+    while (p < sep) {
+        const char *q = p;
+        while (q < sep && *q != '.' && *q != ':') q++;
+        if (q == p || q - p > 200) break;
+        char name[256];
+        memcpy(name, p, (size_t)(q - p));
+        name[q - p] = 0;
+        if (!is_name(name) || (lua_type(L, -1) != LUA_TTABLE && lua_type(L, -1) != LUA_TUSERDATA)) {
+            lua_settop(L, top);
+            return;
+        }
+        lua_pushcfunction(L, l_index_safe);
+        lua_insert(L, -2);
+        lua_pushstring(L, name);
+        if (lua_pcall(L, 2, 1, 0) != LUA_OK) {
+            lua_settop(L, top);
+            return;
+        }
+        p = q < sep ? q + 1 : q;
+    }
+    char prefix[512];
+    size_t np = (size_t)(sep - text) + 1;
+    if (np >= sizeof prefix) {
+        lua_settop(L, top);
+        return;
+    }
+    memcpy(prefix, text, np);
+    prefix[np] = 0;
+    add_members(L, -1, prefix, sep + 1, *sep == ':');
+    lua_settop(L, top);
+}
+
+static char *generator(const char *text, int state)
+{
+    if (!state) {
+        collect(complete_L, text);
+        cand_next = 0;
+    }
+    return cand_next < ncands ? strdup(cands[cand_next++]) : NULL;
+}
+
+static char **complete(const char *text, int start, int end)
+{
+    (void)start, (void)end;
+    rl_attempted_completion_over = 1; /* Lua names only, never file names */
+    rl_completion_append_character = '\0';
+    return rl_completion_matches(text, generator);
+}
+
+/* For the tests: shell.core's completion without a terminal. */
+int as_repl_complete(lua_State *L, const char *text)
+{
+    collect(L, text);
+    lua_createtable(L, ncands, 0);
+    for (int i = 0; i < ncands; i++) {
+        lua_pushstring(L, cands[i]);
+        lua_rawseti(L, -2, i + 1);
+    }
+    return 1;
+}
+
+/* ---- history */
+
+static char *history_path(void)
+{
+    const char *env = getenv("ACTIVESHELL_HISTORY");
+    if (env) return *env ? strdup(env) : NULL; /* empty: no history file */
+    const char *home = getenv("HOME");
+    if (!home || !*home) return NULL;
+    size_t n = strlen(home) + sizeof "/.activeshell_history";
+    char *p = malloc(n);
+    if (p) snprintf(p, n, "%s/.activeshell_history", home);
+    return p;
+}
+
 int as_repl(lua_State *L)
 {
     as_repl_active = 1;
-    printf("activeshell %s (%s). `s = shell.globe{}` builds a shell; Ctrl-D quits.\n", AS_VERSION, LUA_RELEASE);
-    read_history(NULL);
+    tty_in = isatty(0);
+    complete_L = L;
+    char *hist = NULL;
+    if (tty_in) {
+        printf("activeshell %s (%s). `s = shell.globe{}` builds a shell; Tab completes; Ctrl-D quits.\n", AS_VERSION,
+               LUA_RELEASE);
+        rl_readline_name = "activeshell";
+        rl_catch_signals = 0; /* ours: libedit's would pass SIGTERM on to the whole process group */
+        rl_attempted_completion_function = complete;
+        rl_basic_word_break_characters = " \t\n\"\\'`@$><=;|&{(,+-*/%^~#[]}";
+        rl_completer_word_break_characters = (char *)rl_basic_word_break_characters;
+        hist = history_path();
+        using_history();
+        stifle_history(1000);
+        if (hist) read_history(hist);
+    }
+    int terminated = 0;
     for (;;) {
-        int eof;
-        char *line = read_line(L, "> ", &eof);
-        if (eof) break;
+        char *line;
+        int st = read_line(L, "> ", &line);
+        if (st == LINE_EOF) break;
+        if (st == LINE_TERMINATED) {
+            terminated = 1;
+            break;
+        }
+        if (st == LINE_INTERRUPTED) continue;
         if (!*line) {
             free(line);
             continue;
         }
-        char *chunk = strdup(line);
+        char *chunk = line;
         int status = load_chunk(L, chunk);
         while (incomplete(L, status)) {
-            char *more = read_line(L, ">> ", &eof);
-            if (eof || !more) { /* Ctrl-D abandons the chunk */
-                free(more);
+            char *more;
+            st = read_line(L, ">> ", &more);
+            if (st != LINE_OK) { /* Ctrl-D or Ctrl-C abandons the whole chunk */
                 status = -1;
                 break;
             }
             size_t n = strlen(chunk) + strlen(more) + 2;
             char *joined = malloc(n);
+            if (!joined) {
+                free(more);
+                status = -1;
+                break;
+            }
             snprintf(joined, n, "%s\n%s", chunk, more);
             free(chunk);
             free(more);
             chunk = joined;
             status = load_chunk(L, chunk);
         }
-        if (*chunk) add_history(chunk);
-        free(line);
+        if (tty_in && *chunk && status != -1) add_history(chunk);
         free(chunk);
+        if (st == LINE_TERMINATED) {
+            terminated = 1;
+            break;
+        }
         if (status == -1) continue;
         if (status != LUA_OK) {
             fprintf(stderr, "%s\n", lua_tostring(L, -1));
@@ -149,10 +554,26 @@ int as_repl(lua_State *L)
             lua_pop(L, 1);
         } else print_results(L, base);
         lua_settop(L, base);
+        fflush(stdout);
+        if (as_last_signal == SIGTERM) { /* came at the end of a chunk: ends the session */
+            terminated = 1;
+            break;
+        }
+        as_signals_reset();
     }
-    fputc('\n', stdout);
-    write_history(NULL);
-    as_signals_reset();
+    if (tty_in) {
+        if (!terminated) fputc('\n', stdout);
+        if (hist) write_history(hist);
+        free(hist);
+    }
+    for (int i = 0; i < ncands; i++) free(cands[i]);
+    free(cands);
+    cands = NULL, ncands = capcands = 0;
     as_repl_active = 0;
+    if (terminated) {
+        as_last_signal = SIGTERM; /* main's exit status: 143 */
+        return 1;
+    }
+    as_signals_reset();
     return 0;
 }

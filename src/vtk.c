@@ -1,6 +1,7 @@
 /* VTK output for ParaView, written directly (no library): a snapshot as
- * XML PolyData (.vtp, ASCII) and a series file (.pvd) listing snapshots
- * with their times. Both are written to PATH.tmp and renamed, so a reader
+ * XML PolyData (.vtp; binary appended raw blocks, or ASCII), the springs
+ * in one file and the faces in another, and a series file (.pvd) listing
+ * snapshots with their times. Both are written to PATH.tmp and renamed, so a reader
  * (ParaView reloading a series while the run goes on) never sees half a
  * file. */
 #include "activeshell.h"
@@ -8,6 +9,7 @@
 #include <errno.h>
 #include <math.h>
 #include <stdarg.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -31,7 +33,7 @@ static FILE *open_tmp(const char *path, char **tmp, char *err, size_t errlen)
         return NULL;
     }
     snprintf(*tmp, n, "%s.tmp", path);
-    FILE *f = fopen(*tmp, "w");
+    FILE *f = fopen(*tmp, "wb");
     if (!f) {
         set_err(err, errlen, "cannot write '%s': %s", *tmp, strerror(errno));
         free(*tmp);
@@ -105,180 +107,263 @@ static int edge_spring(const adjacency *a, int u, int w)
     return -1;
 }
 
-/* Per-cell values: springs first (lines), then quads, then triangles
- * (polys), as VTK orders the cells of a PolyData piece. A face carries the
- * mean of its edges' K, curvature and strain, kind -1 and, as "excited",
- * the number of its excited edges. */
-typedef struct cells {
-    int n;
-    double *K, *chi, *strain;
-    int *kind, *excited;
-} cells;
+/* ---- one XML PolyData file: arrays either inline as ASCII or appended
+ * raw (each block a UInt64 byte count, then the little-endian values) */
 
-static int face_values(const as_shell *s, const adjacency *a, const int *face, int nvert, const double *chi,
-                       const double *strain, cells *c, int cell)
+typedef enum { T_F64, T_I32 } vtype;
+
+typedef struct varray {
+    const char *name;
+    vtype type;
+    int ncomp;
+    size_t n; /* values (tuples x components) */
+    const void *data;
+} varray;
+
+typedef struct vwriter {
+    FILE *f;
+    int ascii;
+    uint64_t offset; /* of the next appended block */
+    varray queue[32]; /* appended blocks, in the order declared */
+    int nqueue, overflow;
+} vwriter;
+
+static void array_xml(vwriter *w, const char *name, vtype type, int ncomp, const void *data, size_t n)
 {
-    double k = 0, x = 0, e = 0;
-    int n = 0, ex = 0;
-    for (int j = 0; j < nvert; j++) {
-        int sp = edge_spring(a, face[j], face[(j + 1) % nvert]);
-        if (sp < 0) continue; /* not a spring edge: leave it out of the mean */
-        k += s->K[sp], x += chi[sp], e += strain[sp], n++;
-        ex += s->K[sp] != s->K0[sp];
+    FILE *f = w->f;
+    const char *tn = type == T_F64 ? "Float64" : "Int32";
+    fprintf(f, "        <DataArray type=\"%s\" Name=\"%s\" NumberOfComponents=\"%d\" format=\"%s\"", tn, name, ncomp,
+            w->ascii ? "ascii" : "appended");
+    if (!w->ascii) {
+        if (w->nqueue == (int)(sizeof w->queue / sizeof w->queue[0])) {
+            w->overflow = 1;
+            return;
+        }
+        fprintf(f, " offset=\"%llu\"/>\n", (unsigned long long)w->offset);
+        w->queue[w->nqueue++] = (varray){name, type, ncomp, n, data};
+        w->offset += 8 + n * (type == T_F64 ? 8 : 4);
+        return;
     }
-    c->K[cell] = n ? k / n : 0;
-    c->chi[cell] = n ? x / n : 0;
-    c->strain[cell] = n ? e / n : 0;
-    c->kind[cell] = -1;
-    c->excited[cell] = ex;
-    return n;
+    fputs(">\n", f);
+    size_t per = ncomp == 1 ? (type == T_F64 ? 8 : 16) : (size_t)ncomp;
+    for (size_t i = 0; i < n; i++) {
+        fputs(i % per ? " " : "          ", f);
+        if (type == T_F64) fprintf(f, "%.10g", ((const double *)data)[i]);
+        else fprintf(f, "%d", ((const int *)data)[i]);
+        if (i % per == per - 1 || i + 1 == n) fputc('\n', f);
+    }
+    fputs("        </DataArray>\n", f);
 }
 
-static void cells_free(cells *c)
+static void appended_blocks(vwriter *w)
 {
-    free(c->K);
-    free(c->chi);
-    free(c->strain);
-    free(c->kind);
-    free(c->excited);
+    if (w->ascii) return;
+    fputs("  <AppendedData encoding=\"raw\">\n   _", w->f);
+    for (int i = 0; i < w->nqueue; i++) {
+        const varray *a = &w->queue[i];
+        uint64_t bytes = a->n * (a->type == T_F64 ? 8 : 4);
+        fwrite(&bytes, sizeof bytes, 1, w->f); /* little-endian machines only (checked) */
+        if (a->n) fwrite(a->data, a->type == T_F64 ? 8 : 4, a->n, w->f);
+    }
+    fputs("\n  </AppendedData>\n", w->f);
 }
 
-static int cells_build(as_shell *s, cells *c)
+static void file_head(vwriter *w, const as_shell *s)
 {
-    c->n = s->ns + s->nquad + s->ntri;
-    size_t n = (size_t)c->n;
-    c->K = malloc(n * sizeof *c->K);
-    c->chi = malloc(n * sizeof *c->chi);
-    c->strain = malloc(n * sizeof *c->strain);
-    c->kind = malloc(n * sizeof *c->kind);
-    c->excited = malloc(n * sizeof *c->excited);
-    adjacency a = {0};
-    if (!c->K || !c->chi || !c->strain || !c->kind || !c->excited || adjacency_build(s, &a)) {
-        adjacency_free(&a);
-        return AS_ENOMEM;
+    fprintf(w->f, "<?xml version=\"1.0\"?>\n"
+                  "<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n"
+                  "  <PolyData>\n"
+                  "    <FieldData>\n");
+    /* TimeValue is the name ParaView reads as the dataset's time; field
+     * data stays ASCII (three numbers) */
+    fprintf(w->f, "      <DataArray type=\"Float64\" Name=\"TimeValue\" NumberOfTuples=\"1\" format=\"ascii\">%.17g</DataArray>\n", s->t);
+    fprintf(w->f, "      <DataArray type=\"Float64\" Name=\"pressure\" NumberOfTuples=\"1\" format=\"ascii\">%.17g</DataArray>\n", s->pressure);
+    fprintf(w->f, "      <DataArray type=\"Int64\" Name=\"step\" NumberOfTuples=\"1\" format=\"ascii\">%ld</DataArray>\n", s->step);
+    fputs("    </FieldData>\n", w->f);
+}
+
+static void file_tail(vwriter *w)
+{
+    fputs("    </Piece>\n  </PolyData>\n", w->f);
+    appended_blocks(w);
+    fputs("</VTKFile>\n", w->f);
+}
+
+static void points_block(vwriter *w, const as_shell *s)
+{
+    fputs("      <PointData Vectors=\"velocity\">\n", w->f);
+    array_xml(w, "velocity", T_F64, 3, s->v, 3 * (size_t)s->nv);
+    fputs("      </PointData>\n", w->f);
+}
+
+static void points_coords(vwriter *w, const as_shell *s)
+{
+    fputs("      <Points>\n", w->f);
+    array_xml(w, "Points", T_F64, 3, s->x, 3 * (size_t)s->nv);
+    fputs("      </Points>\n", w->f);
+}
+
+static int little_endian(void)
+{
+    const uint16_t one = 1;
+    return *(const unsigned char *)&one == 1;
+}
+
+/* The springs: 394 points, 812 line cells with their own arrays. */
+static int write_springs(as_shell *s, const char *path, int ascii)
+{
+    size_t ns = (size_t)s->ns;
+    int *ends = malloc(2 * ns * sizeof *ends), *offs = malloc(ns * sizeof *offs);
+    int *kind = malloc(ns * sizeof *kind), *state = malloc(ns * sizeof *state);
+    int rc = AS_ENOMEM;
+    char *tmp = NULL;
+    FILE *f = NULL;
+    if (!ends || !offs || !kind || !state) {
+        set_err(s->err, sizeof s->err, "write_vtk: out of memory");
+        goto done;
+    }
+    for (size_t i = 0; i < ns; i++) {
+        ends[2 * i] = s->sa[i], ends[2 * i + 1] = s->sb[i];
+        offs[i] = 2 * (int)(i + 1);
+        kind[i] = s->kind[i];
+        state[i] = s->K[i] != s->K0[i];
     }
     const double *chi = as_quantity(s, AS_Q_CURVATURE);
     const double *strain = as_quantity(s, AS_Q_STRAIN);
-    for (int i = 0; i < s->ns; i++) {
-        c->K[i] = s->K[i];
-        c->chi[i] = chi[i];
-        c->strain[i] = strain[i];
-        c->kind[i] = s->kind[i];
-        c->excited[i] = s->K[i] != s->K0[i];
+    const double *tension = as_quantity(s, AS_Q_TENSION);
+    f = open_tmp(path, &tmp, s->err, sizeof s->err);
+    if (!f) {
+        rc = AS_EIO;
+        goto done;
     }
-    int cell = s->ns;
-    for (int q = 0; q < s->nquad; q++) face_values(s, &a, s->quad + 4 * q, 4, chi, strain, c, cell++);
-    for (int t = 0; t < s->ntri; t++) face_values(s, &a, s->tri + 3 * t, 3, chi, strain, c, cell++);
+    vwriter w = {.f = f, .ascii = ascii};
+    file_head(&w, s);
+    fprintf(f, "    <Piece NumberOfPoints=\"%d\" NumberOfVerts=\"0\" NumberOfLines=\"%d\" NumberOfStrips=\"0\" NumberOfPolys=\"0\">\n",
+            s->nv, s->ns);
+    points_block(&w, s);
+    fputs("      <CellData Scalars=\"K\">\n", f);
+    array_xml(&w, "K", T_F64, 1, s->K, ns);
+    array_xml(&w, "K0", T_F64, 1, s->K0, ns);
+    array_xml(&w, "curvature", T_F64, 1, chi, ns);
+    array_xml(&w, "strain", T_F64, 1, strain, ns);
+    array_xml(&w, "tension", T_F64, 1, tension, ns);
+    array_xml(&w, "kind", T_I32, 1, kind, ns);
+    array_xml(&w, "state", T_I32, 1, state, ns);
+    fputs("      </CellData>\n", f);
+    points_coords(&w, s);
+    fputs("      <Lines>\n", f);
+    array_xml(&w, "connectivity", T_I32, 1, ends, 2 * ns);
+    array_xml(&w, "offsets", T_I32, 1, offs, ns);
+    fputs("      </Lines>\n", f);
+    file_tail(&w);
+    rc = close_rename(f, tmp, path, s->err, sizeof s->err);
+    tmp = NULL;
+done:
+    free(tmp);
+    free(ends), free(offs), free(kind), free(state);
+    return rc;
+}
+
+/* Area of the polygon v[0..n-1] (half the norm of the sum of the cross
+ * products about its first vertex). */
+static double face_area(const double *x, const int *v, int n)
+{
+    double a[3] = {0, 0, 0};
+    const double *p0 = x + 3 * v[0];
+    for (int k = 1; k + 1 < n; k++) {
+        const double *p1 = x + 3 * v[k], *p2 = x + 3 * v[k + 1];
+        double u[3] = {p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]};
+        double w[3] = {p2[0] - p0[0], p2[1] - p0[1], p2[2] - p0[2]};
+        a[0] += u[1] * w[2] - u[2] * w[1];
+        a[1] += u[2] * w[0] - u[0] * w[2];
+        a[2] += u[0] * w[1] - u[1] * w[0];
+    }
+    return 0.5 * sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+}
+
+/* The faces: the same points (no point data: the velocity is in the
+ * springs file), 364 quads then 56 triangles, with face arrays only:
+ * area, K_mean (mean K of the edge springs), excited_edges. */
+static int write_faces(as_shell *s, const char *path, int ascii)
+{
+    int nf = s->nquad + s->ntri;
+    size_t nconn = 4 * (size_t)s->nquad + 3 * (size_t)s->ntri;
+    int *conn = malloc(nconn * sizeof *conn), *offs = malloc((size_t)nf * sizeof *offs);
+    int *excited = malloc((size_t)nf * sizeof *excited);
+    double *area = malloc((size_t)nf * sizeof *area), *kmean = malloc((size_t)nf * sizeof *kmean);
+    adjacency a = {0};
+    int rc = AS_ENOMEM;
+    char *tmp = NULL;
+    if (!conn || !offs || !excited || !area || !kmean || adjacency_build(s, &a)) {
+        set_err(s->err, sizeof s->err, "write_vtk: out of memory");
+        goto done;
+    }
+    size_t c = 0;
+    for (int i = 0; i < nf; i++) {
+        int n = i < s->nquad ? 4 : 3;
+        const int *v = i < s->nquad ? s->quad + 4 * i : s->tri + 3 * (i - s->nquad);
+        double k = 0;
+        int ne = 0, ex = 0;
+        for (int j = 0; j < n; j++) {
+            conn[c++] = v[j];
+            int sp = edge_spring(&a, v[j], v[(j + 1) % n]);
+            if (sp < 0) continue; /* not a spring edge: left out of the mean */
+            k += s->K[sp], ne++;
+            ex += s->K[sp] != s->K0[sp];
+        }
+        offs[i] = (int)c;
+        area[i] = face_area(s->x, v, n);
+        kmean[i] = ne ? k / ne : 0;
+        excited[i] = ex;
+    }
+    FILE *f = open_tmp(path, &tmp, s->err, sizeof s->err);
+    if (!f) {
+        rc = AS_EIO;
+        goto done;
+    }
+    vwriter w = {.f = f, .ascii = ascii};
+    file_head(&w, s);
+    fprintf(f, "    <Piece NumberOfPoints=\"%d\" NumberOfVerts=\"0\" NumberOfLines=\"0\" NumberOfStrips=\"0\" NumberOfPolys=\"%d\">\n",
+            s->nv, nf);
+    fputs("      <CellData Scalars=\"K_mean\">\n", f);
+    array_xml(&w, "area", T_F64, 1, area, (size_t)nf);
+    array_xml(&w, "K_mean", T_F64, 1, kmean, (size_t)nf);
+    array_xml(&w, "excited_edges", T_I32, 1, excited, (size_t)nf);
+    fputs("      </CellData>\n", f);
+    points_coords(&w, s);
+    fputs("      <Polys>\n", f);
+    array_xml(&w, "connectivity", T_I32, 1, conn, nconn);
+    array_xml(&w, "offsets", T_I32, 1, offs, (size_t)nf);
+    fputs("      </Polys>\n", f);
+    file_tail(&w);
+    rc = close_rename(f, tmp, path, s->err, sizeof s->err);
+    tmp = NULL;
+done:
+    free(tmp);
     adjacency_free(&a);
+    free(conn), free(offs), free(excited), free(area), free(kmean);
+    return rc;
+}
+
+int as_write_vtk(as_shell *s, const char *springs_path, const char *faces_path, int ascii)
+{
+    if (!s) return AS_EINVAL;
+    if ((!springs_path || !*springs_path) && (!faces_path || !*faces_path)) {
+        set_err(s->err, sizeof s->err, "write_vtk: empty path");
+        return AS_EINVAL;
+    }
+    if (!ascii && !little_endian()) ascii = 1; /* raw blocks are written as the machine holds them */
+    if (springs_path && *springs_path) {
+        int rc = write_springs(s, springs_path, ascii);
+        if (rc) return rc;
+    }
+    if (faces_path && *faces_path) return write_faces(s, faces_path, ascii);
     return AS_OK;
-}
-
-static void array_f64(FILE *f, const char *name, int ncomp, const double *v, size_t n)
-{
-    fprintf(f, "        <DataArray type=\"Float64\" Name=\"%s\" NumberOfComponents=\"%d\" format=\"ascii\">\n", name, ncomp);
-    /* one vector, or eight scalars, a line */
-    size_t per = ncomp == 1 ? 8 : (size_t)ncomp;
-    for (size_t i = 0; i < n; i++) {
-        fprintf(f, "%s%.10g%s", i % per ? " " : "          ", v[i], i % per == per - 1 || i + 1 == n ? "\n" : "");
-    }
-    fputs("        </DataArray>\n", f);
-}
-
-static void array_i32(FILE *f, const char *name, const int *v, size_t n)
-{
-    fprintf(f, "        <DataArray type=\"Int32\" Name=\"%s\" format=\"ascii\">\n", name);
-    for (size_t i = 0; i < n; i++) fprintf(f, "%s%d%s", i % 16 ? " " : "         ", v[i], i % 16 == 15 || i + 1 == n ? "\n" : "");
-    fputs("        </DataArray>\n", f);
-}
-
-/* connectivity and offsets of n cells of `per` points each */
-static void cell_block(FILE *f, const int *conn, int n, int per, int offset0)
-{
-    fputs("        <DataArray type=\"Int32\" Name=\"connectivity\" format=\"ascii\">\n", f);
-    for (int i = 0; i < n; i++) {
-        fputs("         ", f);
-        for (int k = 0; k < per; k++) fprintf(f, " %d", conn[per * i + k]);
-        fputc('\n', f);
-    }
-    fputs("        </DataArray>\n", f);
-    fputs("        <DataArray type=\"Int32\" Name=\"offsets\" format=\"ascii\">\n", f);
-    for (int i = 0; i < n; i++) fprintf(f, "%s%d%s", i % 16 ? " " : "         ", offset0 + per * (i + 1), i % 16 == 15 || i + 1 == n ? "\n" : "");
-    fputs("        </DataArray>\n", f);
 }
 
 int as_write_vtp(as_shell *s, const char *path)
 {
-    if (!s || !path || !*path) {
-        if (s) set_err(s->err, sizeof s->err, "write_vtp: empty path");
-        return AS_EINVAL;
-    }
-    cells c = {0};
-    if (cells_build(s, &c)) {
-        cells_free(&c);
-        set_err(s->err, sizeof s->err, "write_vtp: out of memory");
-        return AS_ENOMEM;
-    }
-    char *tmp;
-    FILE *f = open_tmp(path, &tmp, s->err, sizeof s->err);
-    if (!f) {
-        cells_free(&c);
-        return AS_EIO;
-    }
-    fputs("<?xml version=\"1.0\"?>\n"
-          "<VTKFile type=\"PolyData\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
-          "  <PolyData>\n"
-          "    <FieldData>\n",
-          f);
-    /* TimeValue is the name ParaView reads as the dataset's time */
-    fprintf(f, "      <DataArray type=\"Float64\" Name=\"TimeValue\" NumberOfTuples=\"1\" format=\"ascii\">%.17g</DataArray>\n", s->t);
-    fprintf(f, "      <DataArray type=\"Float64\" Name=\"pressure\" NumberOfTuples=\"1\" format=\"ascii\">%.17g</DataArray>\n", s->pressure);
-    fprintf(f, "      <DataArray type=\"Int64\" Name=\"step\" NumberOfTuples=\"1\" format=\"ascii\">%ld</DataArray>\n", s->step);
-    fputs("    </FieldData>\n", f);
-    fprintf(f, "    <Piece NumberOfPoints=\"%d\" NumberOfVerts=\"0\" NumberOfLines=\"%d\" NumberOfStrips=\"0\" NumberOfPolys=\"%d\">\n",
-            s->nv, s->ns, s->nquad + s->ntri);
-    fputs("      <PointData Vectors=\"velocity\">\n", f);
-    array_f64(f, "velocity", 3, s->v, 3 * (size_t)s->nv);
-    fputs("      </PointData>\n      <CellData Scalars=\"K\">\n", f);
-    array_f64(f, "K", 1, c.K, (size_t)c.n);
-    array_f64(f, "curvature", 1, c.chi, (size_t)c.n);
-    array_f64(f, "strain", 1, c.strain, (size_t)c.n);
-    array_i32(f, "kind", c.kind, (size_t)c.n);
-    array_i32(f, "excited", c.excited, (size_t)c.n);
-    fputs("      </CellData>\n      <Points>\n", f);
-    array_f64(f, "Points", 3, s->x, 3 * (size_t)s->nv);
-    fputs("      </Points>\n      <Lines>\n", f);
-    /* springs: ends interleaved as the connectivity of two-point lines */
-    int *ends = malloc(2 * (size_t)s->ns * sizeof *ends);
-    if (!ends) {
-        fclose(f);
-        remove(tmp);
-        free(tmp);
-        cells_free(&c);
-        set_err(s->err, sizeof s->err, "write_vtp: out of memory");
-        return AS_ENOMEM;
-    }
-    for (int i = 0; i < s->ns; i++) ends[2 * i] = s->sa[i], ends[2 * i + 1] = s->sb[i];
-    cell_block(f, ends, s->ns, 2, 0);
-    free(ends);
-    fputs("      </Lines>\n      <Polys>\n", f);
-    /* quads then triangles: one connectivity array, offsets running on */
-    fputs("        <DataArray type=\"Int32\" Name=\"connectivity\" format=\"ascii\">\n", f);
-    for (int q = 0; q < s->nquad; q++) {
-        const int *v = s->quad + 4 * q;
-        fprintf(f, "          %d %d %d %d\n", v[0], v[1], v[2], v[3]);
-    }
-    for (int t = 0; t < s->ntri; t++) {
-        const int *v = s->tri + 3 * t;
-        fprintf(f, "          %d %d %d\n", v[0], v[1], v[2]);
-    }
-    fputs("        </DataArray>\n        <DataArray type=\"Int32\" Name=\"offsets\" format=\"ascii\">\n", f);
-    for (int i = 0, off = 0; i < s->nquad + s->ntri; i++) {
-        off += i < s->nquad ? 4 : 3;
-        fprintf(f, "%s%d%s", i % 16 ? " " : "         ", off, i % 16 == 15 || i + 1 == s->nquad + s->ntri ? "\n" : "");
-    }
-    fputs("        </DataArray>\n      </Polys>\n    </Piece>\n  </PolyData>\n</VTKFile>\n", f);
-    cells_free(&c);
-    return close_rename(f, tmp, path, s->err, sizeof s->err);
+    return as_write_vtk(s, path, NULL, 0);
 }
 
 /* A file name as an XML attribute value. */
@@ -296,7 +381,8 @@ static void put_attr(FILE *f, const char *v)
     }
 }
 
-int as_write_pvd(const char *path, int n, const double *times, const char *const *files, char *err, size_t errlen)
+int as_write_pvd_parts(const char *path, int n, const double *times, const char *const *files, const int *parts,
+                       char *err, size_t errlen)
 {
     if (!path || !*path || n < 0 || (n > 0 && (!times || !files))) {
         set_err(err, errlen, "write_pvd: bad arguments");
@@ -320,10 +406,15 @@ int as_write_pvd(const char *path, int n, const double *times, const char *const
           "  <Collection>\n",
           f);
     for (int i = 0; i < n; i++) {
-        fprintf(f, "    <DataSet timestep=\"%.17g\" group=\"\" part=\"0\" file=\"", times[i]);
+        fprintf(f, "    <DataSet timestep=\"%.17g\" group=\"\" part=\"%d\" file=\"", times[i], parts ? parts[i] : 0);
         put_attr(f, files[i]);
         fputs("\"/>\n", f);
     }
     fputs("  </Collection>\n</VTKFile>\n", f);
     return close_rename(f, tmp, path, err, errlen);
+}
+
+int as_write_pvd(const char *path, int n, const double *times, const char *const *files, char *err, size_t errlen)
+{
+    return as_write_pvd_parts(path, n, times, files, NULL, err, errlen);
 }

@@ -195,7 +195,7 @@ local g2 = shell.globe { dt = 1e-2 }
 for _, name in ipairs(names) do
   -- (not the ones that write files: their bad paths are tested where they live)
   if name ~= "run" and name ~= "step" and not name:find("save") and not name:find("write")
-    and not name:find("snapshot") and not name:find("plot") and name ~= "show" then
+    and not name:find("snapshot") and not name:find("plot") and name ~= "show" and name ~= "export" then
     for _, bad in ipairs { -1, 1e300, 0 / 0, "x", {}, print } do pcall(shell.methods[name], g2, bad, bad) end
   end
 end

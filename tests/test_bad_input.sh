@@ -54,7 +54,7 @@ a number is expected|scripts/model1.lua dt=nan
 tmax must be > 0|scripts/model1.lua tmax=0
 every must be > 0|scripts/model1.lua every=0
 vtol must be > 0|scripts/model1.lua vtol=-1
-unknown integrator 'leapfrog'|scripts/model1.lua integrator=leapfrog dt=1e-2 t_on=1
+integrator=leapfrog: one of exp, verlet|scripts/model1.lua integrator=leapfrog dt=1e-2 t_on=1
 true or false|scripts/model1.lua exact_angle=maybe
 unknown argument 'pressure'|scripts/model1.lua pressure=0.1
 expected key=value|scripts/model1.lua 0.05
@@ -86,7 +86,7 @@ load:|-e 'shell.load("$tmp/flipped.ckpt")'
 load:|-e 'shell.load("$tmp/none.ckpt")'
 load:|scripts/model1.lua dt=1e-2 prep=$tmp/garbage.ckpt
 # the program's own options
--e needs an argument|-e
+option '-e' needs an argument|-e
 unknown option '--frobnicate'|--frobnicate
 needs a size in MB|--max-memory lots -e 'print(1)'
 memory cap of 20 MB|--max-memory 20 -e 'local t = {} for i = 1, 1e8 do t[i] = i end'

@@ -15,11 +15,27 @@ echo "$r" | awk '{for(i=2;i<=NF;i++){split($i,a,"=");v[a[1]]=a[2]}} END{exit !(v
 ok $? "model 1 p=0.05: prolate, D/2R about 1.65, f_long about 0.87, f_lat = 0"
 echo "$r" | grep -Eq '^result status=[a-z]+ model=model1 p=[0-9.e-]+ dt=[0-9.e-]+ t=[0-9.e+-]+ steps=[0-9]+ wall_s=[0-9.e-]+ A=[0-9.e+-]+ AR=[0-9.e+-]+ f_lat=[0-9.e-]+ f_long=[0-9.e-]+'
 ok $? "result line has the documented fields in order"
-head -1 $tmp/m1.csv | grep -q '^t \[time\],p \[pressure\],A \[area\],V \[volume\],AR \[D/2R\],f_lat,f_long'
-ok $? "CSV header names t, p, A, V, D/2R, f_lat, f_long with units"
+head -1 $tmp/m1.csv | grep -q '^# simulation units: .*; t: time \[time\]; p: pressure \[force/length^2\]; A: area.*\[length^2\]'
+ok $? "CSV: one leading # line with the units and meanings"
+sed -n 2p $tmp/m1.csv | grep -qx 't,p,A,V,AR,f_lat,f_long,asym'
+ok $? "CSV header: plain names t,p,A,V,AR,f_lat,f_long,asym"
 rows=$(wc -l < $tmp/m1.csv)
-[ "$rows" -gt 100 ] && [ ! -e $tmp/m1.csv.tmp ]
+[ "$rows" -gt 100 ] && [ ! -e $tmp/m1.csv.tmp ] && [ "$(grep -c '^#' $tmp/m1.csv)" = 1 ]
 ok $? "CSV written ($rows lines) and renamed from its temporary name"
+[ "$(tail -1 $tmp/m1.csv)" != "$(tail -2 $tmp/m1.csv | head -1)" ] && [ "$(sort $tmp/m1.csv | uniq -d | wc -l)" = 0 ]
+ok $? "CSV: no repeated row (the last two differ)"
+awk -F, 'NR > 2 && $1 < 500 { n++ } END { exit n != 0 }' $tmp/m1.csv
+ok $? "CSV without record_prep starts at t_on"
+$AS scripts/model1.lua p=0.05 dt=1e-2 tmax=510 every=1 record_prep=true out=$tmp/prep.csv > /dev/null
+awk -F, 'NR > 2 { if ($1 < 500) { pre++; if ($2 != 0.1) bad++ } else post++ } END { exit !(pre >= 500 && post >= 10 && !bad) }' $tmp/prep.csv
+ok $? "record_prep=true records the preparation (t < 500 at p0 = 0.1) and the run"
+PY=""; for p in /usr/bin/python3 python3; do "$p" -c 'import pandas' 2>/dev/null && { PY=$p; break; }; done
+if [ -n "$PY" ]; then
+    "$PY" -c 'import sys, pandas as pd; df = pd.read_csv(sys.argv[1], comment="#"); assert len(df) > 100 and df.t.iloc[0] == 500 and df.A.iloc[-1] > 1000; assert (df.iloc[-1] != df.iloc[-2]).any()' $tmp/m1.csv
+    ok $? "pandas.read_csv(comment='#') gives df.t, df.A; the last two rows differ"
+else
+    n=$((n + 1)); echo "ok $n - pandas reads the CSV # SKIP python3-pandas not installed"
+fi
 
 r=$($AS scripts/model1.lua p=0.09 dt=1e-2 | grep '^result')
 echo "# $r"
@@ -75,6 +91,48 @@ bad "missing script" "cannot open.*nosuch.lua" $AS nosuch.lua
 bad "unknown option" "unknown option '--frobnicate'" $AS --frobnicate
 bad "unwritable output, before the run" "cannot write output" $AS scripts/model1.lua out=/nonexistent/dir/x.csv
 bad "runtime error in -e" "command line" $AS -e 'error("deliberate")'
+bad "unknown integrator: one line with the accepted values" "integrator=foo: one of exp, verlet, euler, gjf, rk4, bs32, dopri5 is expected" $AS scripts/model1.lua integrator=foo
+[ "$(wc -l < $tmp/err)" = 1 ]; ok $? "unknown integrator: exactly one line on stderr"
+bad "bad angle name" "angle=right: one of exact, chord is expected" $AS scripts/model1.lua angle=right
+bad "passive: unknown integrator" "integrator=rk5: one of exp, " $AS scripts/passive.lua integrator=rk5
+printf 's = shell.globe{}\ns.presure = 0.1\n' > $tmp/field.lua
+bad "a field write names file:line" "field.lua:2: shell has no writable field 'presure'" $AS $tmp/field.lua
+printf 's = shell.globe{}\ns.dt = -1\n' > $tmp/field2.lua
+bad "a bad field value names file:line" "field2.lua:2: dt must be" $AS $tmp/field2.lua
+$AS $tmp/cb.lua 2> $tmp/err
+[ "$(grep -c 'stack traceback:' $tmp/err)" = 1 ]; ok $? "a callback error prints one traceback"
+# options: getopt_long, grouped short options, --opt=value, --
+$AS --max-memory=200 -e 'local used, cap = ACTIVESHELL_MEMORY() assert(cap == 200 * 1048576) print("cap ok")' | grep -qx "cap ok"
+ok $? "--max-memory=200 sets a 200 MB cap"
+$AS -m 50 -e 'local _, cap = ACTIVESHELL_MEMORY() assert(cap == 50 * 1048576)' && $AS --max-memory 50 -e 'assert(select(2, ACTIVESHELL_MEMORY()) == 50 * 1048576)'
+ok $? "-m 50 and --max-memory 50"
+$AS -qe 'print(ACTIVESHELL_VERBOSITY)' | grep -qx 0
+ok $? "-qe CODE: quiet and a chunk, grouped"
+printf 'print("args:", ...)\n' > $tmp/-dash.lua
+$AS -- $tmp/-dash.lua x=1 --help | grep -qx "args:	x=1	--help"
+ok $? "-- ends the options; the script's own arguments pass through"
+$AS scripts/model1.lua p=0.05 dt=1e-2 p=0.06 >/dev/null 2>$tmp/err; rc=$?
+[ $rc = 2 ] && grep -qx "activeshell: argument 'p' given twice (p=0.05, then p=0.06)" $tmp/err
+ok $? "a repeated key is a usage error, exit 2, naming the key (rc=$rc): $(head -1 $tmp/err)"
+$AS -e 'shell.args({p = {1, ""}}, {"p=1", "p=2"})' 2>&1 | grep -q "argument 'p' given twice"
+ok $? "shell.args refuses a repeated key too"
+bad "--max-memory without a value" "option '--max-memory' needs an argument" $AS --max-memory
+bad "--max-memory=abc" "max-memory needs a size in MB" $AS --max-memory=abc -e 'print(1)'
+bad "unknown short option" "unknown option '-x'" $AS -x
+$AS --help > $tmp/help
+awk '/^ +(-|FILE)/ { n++; if (substr($0, 25, 1) != " " || substr($0, 26, 1) == " ") bad++ } END { exit !(n >= 9 && !bad) }' $tmp/help
+ok $? "--help: the descriptions start in one column"
+$AS scripts/model1.lua --help > $tmp/shelp
+awk 'NR > 1 { if (substr($0, 20, 1) != " " || substr($0, 21, 1) == " " || substr($0, 33, 1) != " " || substr($0, 34, 1) == " ") bad++ } END { exit !(NR > 10 && !bad) }' $tmp/shelp
+ok $? "script --help: the defaults start in one column (checkpoint_every fits)"
+# the man page lists every option of --help, and the network's area
+missing=""
+for o in $(grep -oE -- '--[a-z-]+' $tmp/help | sort -u); do
+    grep -q -- "$(echo "$o" | sed 's/-/\\\\-/g')" man/activeshell.1 || missing="$missing $o"
+done
+[ -z "$missing" ] && grep -q '1008.05' man/activeshell.1; ok $? "the man page lists every long option of --help (missing:${missing:- none}) and the area 1008.05"
+a=$($AS -e 'print(("%.2f"):format(shell.globe{}:area()))')
+[ "$a" = 1008.05 ]; ok $? "the ground-state network's area is the man page's 1008.05 (got $a)"
 # the run fails before any time is spent: output check is the first thing
 $AS scripts/model1.lua --help | grep -q "chi_c"
 ok $? "script --help lists its parameters"

@@ -67,15 +67,20 @@ int main(void)
     return rc;
 }
 C
-    flags=$(PKG_CONFIG_PATH=$P/lib/pkgconfig pkg-config --cflags --libs activeshell)
-    ok $? "pkg-config finds activeshell: $flags"
+    # a static library: its OpenMP runtime and -lm come with --static (Libs.private)
+    flags=$(PKG_CONFIG_PATH=$P/lib/pkgconfig pkg-config --static --cflags --libs activeshell)
+    ok $? "pkg-config --static finds activeshell: $flags"
+    plain=$(PKG_CONFIG_PATH=$P/lib/pkgconfig pkg-config --libs activeshell)
+    priv=$(sed -n 's/^Libs.private: *//p' "$P/lib/pkgconfig/activeshell.pc")
+    case "$plain" in *openmp*) false ;; *) echo "$priv" | grep -q -- '-lm' ;; esac
+    ok $? "-fopenmp and -lm in Libs.private, not in Libs ($plain | $priv)"
     (cd "$tmp" && ${CC:-cc} -std=c11 -o prog prog.c $flags) >"$tmp/cc.log" 2>&1
     ok $? "a C program compiles and links against the installed core"
     [ -s "$tmp/cc.log" ] && sed 's/^/#   /' "$tmp/cc.log"
     out=$(cd "$tmp" && ./prog)
     ok "$(echo "$out" | grep -Eq '^394 812 100[0-9]\.[0-9]$' && [ -s "$tmp/c.vtp" ]; echo $?)" "it runs (nv ns A, and writes a .vtp): $out"
 else
-    skip "pkg-config" "no pkg-config"; skip "C program" "no pkg-config"; skip "it runs" "no pkg-config"
+    skip "pkg-config" "no pkg-config"; skip "Libs.private" "no pkg-config"; skip "C program" "no pkg-config"; skip "it runs" "no pkg-config"
 fi
 
 make -s uninstall PREFIX="$P" >"$tmp/log" 2>&1

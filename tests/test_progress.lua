@@ -31,11 +31,11 @@ local updates = select(2, text:gsub("\r", "\r"))
 T.ok(updates == 10, ("one update every 10 steps over 100 steps (got %d)"):format(updates))
 T.ok(not text:find("\n", 1, true), "no newline: the line is rewritten in place")
 local last = text:match("\r([^\r]*)$")
-T.ok(last:match("^t=1/1  %d+ steps/s  A=[%d.]+  D/2R=[%d.]+  left 0s *$") ~= nil, "last update: " .. last)
+T.ok(last:match("^t=1/1  %d+ steps/s  A=[%d.]+  D/2R=[%d.]+  0s to tmax *$") ~= nil, "last update: " .. last)
 T.ok(last:find(("A=%.5g"):format(s:area()), 1, true) ~= nil and last:find(("D/2R=%.4f"):format(s:aspect()), 1, true) ~= nil,
   "A and D/2R are the shell's")
 local mid = text:match("\r(t=0%.5/1[^\r]*)")
-T.ok(mid ~= nil and mid:match("left %d+s") ~= nil, "halfway: a time left is estimated")
+T.ok(mid ~= nil and mid:match("  %d+s to tmax") ~= nil, "halfway: the time left to tmax is estimated and labelled")
 p:done()
 out:flush()
 text = read(tmp .. "/line")
@@ -55,7 +55,23 @@ out:close()
 text = read(tmp .. "/narrow")
 local longest = 0
 for seg in text:gmatch("[^\r]+") do longest = math.max(longest, #seg) end
-T.ok(not text:find("left", 1, true) and text:find("t=1.2", 1, true) and longest <= 29, "no tmax: no estimate; width 30 kept")
+T.ok(not text:find("to tmax", 1, true) and text:find("t=1.2", 1, true) and longest <= 29, "no tmax: no estimate; width 30 kept")
+
+-- label and the time to the steady state: the largest speed decays
+out = assert(io.open(tmp .. "/steady", "w+b"))
+local r = shell.globe { dt = 1e-2 }
+r.pressure = 0.1
+r:step(50)
+p = progress.install(r, { force = true, stream = out, every = 20, tmax = 1e4, vtol = 1e-6, label = "preparing" })
+r:run { tmax = 1e4, steady = true, max_steps = 3000 }
+p:done()
+out:close()
+text = read(tmp .. "/steady")
+T.ok(text:find("\rpreparing  t=", 1, true) ~= nil, "label shown first")
+local est = {}
+for e in text:gmatch("steady in ~(%w+)") do est[#est + 1] = e end
+T.ok(#est > 10 and text:find("%d+m?%d*s to tmax") ~= nil, ("a time to the steady state (%d estimates, last %s) beside the time to tmax"):format(#est, est[#est] or "none"))
+T.raises(function() progress.install(s, { vtol = 0 }) end, "vtol must be a number > 0", "vtol = 0")
 
 -- wall-clock interval: interval = 0 updates at each check
 out = assert(io.open(tmp .. "/interval", "w+b"))
@@ -105,11 +121,39 @@ if os.execute("command -v script >/dev/null 2>&1") then
   os.execute(cmd:format("./activeshell -q " .. script, tmp))
   tty = read(tmp .. "/tty") or ""
   T.ok(tty:find("active=false", 1, true) and not tty:find("steps/s", 1, true), "-q on a terminal: no line")
+  -- a plain s:run or s:step, without progress.install, shows the line too
+  f = assert(io.open(tmp .. "/plain.lua", "w"))
+  f:write("local s = shell.globe { dt = 1e-2 } s.pressure = 0.05 s:run { tmax = 40, steady = false } s:step(2000)\n")
+  f:close()
+  local fast = "ACTIVESHELL_PROGRESS_INTERVAL=0 " -- an update at each check: runs shorter than 0.5 s show it
+  os.execute(fast .. cmd:format("./activeshell " .. tmp .. "/plain.lua", tmp))
+  tty = read(tmp .. "/tty") or ""
+  T.ok(tty:find("\rt=[%d.]+/40  %d+ steps/s") and tty:find("to tmax", 1, true) and tty:find("\rt=4[%d.]+  %d+ steps/s"),
+    "a plain s:run and s:step show the line on a terminal")
+  -- the paper's preparation shows it, labelled
+  os.execute(fast .. cmd:format("./activeshell scripts/model1.lua p=0.05 dt=1e-2 tmax=520", tmp))
+  tty = read(tmp .. "/tty") or ""
+  T.ok(tty:find("\rpreparing  t=[%d.]+/500") ~= nil and tty:find("\rt=5[%d.]+/520") ~= nil,
+    "model1: the preparation and the run show the line")
 else
-  for _, name in ipairs { "on a terminal: the line is shown", "-q on a terminal: no line" } do
+  for _, name in ipairs { "on a terminal: the line is shown", "-q on a terminal: no line",
+    "a plain s:run and s:step show the line on a terminal", "model1: the preparation and the run show the line" } do
     T.n = T.n + 1
     print(("ok %d - %s # SKIP no script(1)"):format(T.n, name))
   end
+end
+
+-- the wrapped s:run and s:step (as on a terminal) keep their results and errors
+do
+  local w = shell.globe { dt = 1e-2 }
+  local before = { pcall(function() w:run(5) end) }
+  local before_step = { pcall(function() w:step(1.5) end) }
+  progress.wrap(shell.methods)
+  local after = { pcall(function() w:run(5) end) }
+  local after_step = { pcall(function() w:step(1.5) end) }
+  T.ok(before[2] == after[2] and before_step[2] == after_step[2], "wrapped: the same error messages: " .. tostring(after[2]))
+  local reason, st = w:run { duration = 0.05, steady = false }
+  T.ok(reason == "tmax" and st.steps == 5 and hooks(w) == 0, "wrapped: s:run returns its reason and stats; no hook left")
 end
 
 os.execute("rm -rf '" .. tmp .. "'")

@@ -2,17 +2,40 @@
 # The REPL in a real pseudo-terminal (tmux): echo of expressions,
 # multi-line input, errors return to the prompt, Ctrl-C stops a run at a
 # step boundary with the state intact, Ctrl-C clears the line at the
-# prompt and stops a runaway loop, Ctrl-D quits.
+# prompt and stops a runaway loop, Ctrl-C at >> drops the whole chunk, Tab
+# completes Lua names, tables print as listings, the history goes to its
+# own file under a temporary HOME (never the user's), SIGTERM at the prompt
+# exits 143, Ctrl-D quits; and the REPL with a pipe or /dev/null as input
+# runs its lines and exits at end of input.
 n=0
 ok() { n=$((n + 1)); if [ "$1" = 0 ]; then echo "ok $n - $2"; else echo "not ok $n - $2"; fi; }
-if ! command -v tmux >/dev/null; then echo "1..0 # SKIP tmux not installed"; exit 0; fi
 [ -x ./activeshell ] || { echo "not ok 1 - ./activeshell is not built"; exit 1; }
+# a temporary HOME: no test writes the user's history
+home=$(mktemp -d /tmp/as-home.XXXXXX)
+export HOME="$home"
+unset ACTIVESHELL_HISTORY
+
+# --- standard input not a terminal: lines run, end of input ends it
+r=$(printf 'x = 6 * 7\nx\nfor i = 1, 2 do\nprint("l" .. i)\nend\n' | timeout 10 ./activeshell -i 2>&1); rc=$?
+[ $rc = 0 ] && [ "$(printf '%s\n' "$r" | tr '\n' ' ')" = "42 l1 l2 " ]; ok $? "piped input: the lines run, echo, and the REPL exits 0 at end of input (rc=$rc)"
+timeout 10 ./activeshell -i < /dev/null > /dev/null 2>&1; rc=$?
+[ $rc = 0 ]; ok $? "stdin /dev/null: exits at once (rc=$rc; 124 is a hang)"
+start=$(date +%s)
+sleep 5 | ./activeshell -i > /dev/null 2>&1 & pid=$!
+sleep 1
+cpu=$(ps -o time= -p $pid | tr -d ' :'); kill -TERM $pid; wait $pid; rc=$?
+[ "$cpu" -eq 0 ] 2>/dev/null && [ $rc = 143 ]; ok $? "waiting on a pipe takes no CPU (ps time $cpu) and SIGTERM exits 143 (rc=$rc)"
+printf 'error("deliberate")\nprint("after")\n' | ./activeshell -i > $home/o 2> $home/e
+grep -q deliberate $home/e && grep -qx after $home/o && [ ! -e $home/.activeshell_history ]
+ok $? "piped input: an error returns to the loop; no history written"
+
+if ! command -v tmux >/dev/null; then echo "# SKIP tmux not installed: the terminal cases"; echo "1..$n"; rm -rf "$home"; exit 0; fi
 sock=$(mktemp -u /tmp/as-repl.XXXXXX)
 T="tmux -S $sock"
 exec 2>/dev/null # tmux chatter; the TAP lines say what failed
 out=$(mktemp)
-trap '$T kill-server 2>/dev/null; rm -f "$out" "$out.done"' EXIT
-$T new-session -d -x 160 -y 60 "./activeshell -i; echo EXITED > $out.done; sleep 2"
+trap '$T kill-server 2>/dev/null; rm -f "$out" "$out.done" "$out.rc"; rm -rf "$home"' EXIT
+$T new-session -d -x 160 -y 60 "HOME=$home ./activeshell -i; echo EXITED > $out.done; sleep 2"
 type_line() { $T send-keys -l "$1"; $T send-keys Enter; sleep 0.3; }
 screen() { $T capture-pane -p -S -200 > "$out"; }
 wait_for() { # pattern, seconds
@@ -46,7 +69,35 @@ $T send-keys C-c
 wait_for "interrupted!" 5; ok $? "Ctrl-C stops a runaway Lua loop"
 type_line 'print("still" .. "alive")'
 wait_for "^stillalive" 3; ok $? "the REPL survives"
+type_line 'for i = 1, 2 do'
+type_line '  print("dropped" .. "chunk")'
+$T send-keys C-c; sleep 0.3
+type_line 'print("fresh" .. "chunk")'
+wait_for "^freshchunk" 3 && ! grep -q "^droppedchunk" "$out"; ok $? "Ctrl-C at >> drops the whole pending chunk"
+$T send-keys -l 'print(s:ar'; $T send-keys Tab; sleep 0.3; $T send-keys -l '))'; $T send-keys Enter; sleep 0.3
+wait_for "print(s:area())" 3 && grep -A1 "print(s:area())" "$out" | grep -q "^[0-9][0-9.]*$"; ok $? "Tab completes s:ar to s:area("
+$T send-keys -l 'print(shell.prog'; $T send-keys Tab; sleep 0.3; $T send-keys -l '.ins'; $T send-keys Tab; sleep 0.3
+$T send-keys -l ' == nil)'; $T send-keys Enter; sleep 0.3
+wait_for "print(shell.progress.install( == nil)" 3; ok $? "Tab completes module fields: shell.prog -> shell.progress, .ins -> .install("
+$T send-keys -l 'print(s.press'; $T send-keys Tab; sleep 0.3; $T send-keys -l ')'; $T send-keys Enter; sleep 0.3
+wait_for "print(s.pressure)" 3; ok $? "Tab completes a shell's fields: s.press -> s.pressure"
+type_line 's:observe()'
+wait_for "A = [0-9.]*, AR = " 3 && ! grep -q "table: 0x" "$out"; ok $? "a table prints its keys and values"
 $T send-keys C-d
 i=0; while [ ! -s "$out.done" ] && [ $i -lt 30 ]; do sleep 0.1; i=$((i + 1)); done
 [ -s "$out.done" ]; ok $? "Ctrl-D quits"
+# (libedit's file encodes spaces as \040)
+grep -q 'ctrl-c' "$home/.activeshell_history" && grep -q "s:observe()" "$home/.activeshell_history"
+ok $? "history written to \$HOME/.activeshell_history"
+# ACTIVESHELL_HISTORY names another file; SIGTERM at the prompt ends with 143
+$T new-session -d -s two -x 160 -y 20 "ACTIVESHELL_HISTORY=$home/other.hist HOME=$home ./activeshell -i; echo \$? > $out.rc; sleep 2"
+i=0; while [ $i -lt 50 ]; do $T capture-pane -t two -p > "$out"; grep -q "Ctrl-D quits" "$out" && break; sleep 0.1; i=$((i + 1)); done
+$T send-keys -t two -l 'print("into" .. "other")'; $T send-keys -t two Enter; sleep 0.3
+pid=$($T list-panes -t two -F '#{pane_pid}')
+child=$(pgrep -P "$pid" activeshell | head -1)
+kill -TERM "$child"
+i=0; while [ ! -s "$out.rc" ] && [ $i -lt 50 ]; do sleep 0.1; i=$((i + 1)); done
+[ "$(cat "$out.rc" 2>/dev/null)" = 143 ]; ok $? "SIGTERM at the prompt: exit 143 (got $(cat "$out.rc" 2>/dev/null))"
+$T has-session -t two 2>/dev/null; ok $? "SIGTERM reached the REPL only, not its process group (the pane's shell lives on)"
+grep -q 'into' "$home/other.hist" && ! grep -q 'into' "$home/.activeshell_history"; ok $? "ACTIVESHELL_HISTORY overrides the history file"
 echo "1..$n"

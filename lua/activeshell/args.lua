@@ -3,14 +3,22 @@
 --     p   = {0.05, "pressure after activation"},
 --     out = {"",   "CSV file for the time series"},
 --   }
--- Types follow the defaults (number, integer, string, boolean). Unknown keys,
--- malformed values, NaN and infinities are refused with a one-line error;
--- `--help` lists the parameters and exits.
+-- Types follow the defaults (number, integer, string, boolean). A
+-- `choices = {...}` field lists the accepted values of a string. Unknown
+-- keys, a key given twice, malformed values, values outside the choices,
+-- NaN and infinities are refused with a one-line error; `--help` lists the
+-- parameters and exits.
 local function fail(msg)
   error({ message = msg, usage = true }, 0)
 end
 
-local function convert(key, default, text)
+local function convert(key, default, text, choices)
+  if choices then
+    for _, c in ipairs(choices) do if text == tostring(c) then return text end end
+    local list = {}
+    for i, c in ipairs(choices) do list[i] = tostring(c) end
+    fail(("argument %s=%s: one of %s is expected"):format(key, text, table.concat(list, ", ")))
+  end
   local ty = math.type(default) or type(default)
   if ty == "integer" then
     -- math.tointeger is nil for fractions and for values beyond 64 bits
@@ -37,10 +45,19 @@ local function usage(spec, script)
   local keys = {}
   for k in pairs(spec) do keys[#keys + 1] = k end
   table.sort(keys)
-  local lines = { ("usage: activeshell %s [key=value ...]"):format(script or "SCRIPT") }
+  local lines = { ("usage: activeshell %s [key=value ...]"):format(script or "SCRIPT"),
+    "  key               default      meaning" }
+  local wk, wd = 16, 12 -- columns as wide as the widest key and default
+  for _, k in ipairs(keys) do
+    local d = tostring(spec[k][1])
+    wk, wd = math.max(wk, #k), math.max(wd, d == "" and 2 or #d)
+  end
+  local fmt = "  %-" .. wk .. "s  %-" .. wd .. "s %s"
+  lines[2] = fmt:format("key", "default", "meaning")
   for _, k in ipairs(keys) do
     local d = spec[k]
-    lines[#lines + 1] = ("  %-10s %-12s %s"):format(k, tostring(d[1]), d[2] or "")
+    local def = tostring(d[1])
+    lines[#lines + 1] = fmt:format(k, def == "" and '""' or def, d[2] or "")
   end
   return table.concat(lines, "\n")
 end
@@ -53,6 +70,7 @@ return function(spec, list)
     if type(d) ~= "table" then fail(("args: parameter %s needs {default, help}"):format(k)) end
     out[k] = d[1]
   end
+  local given = {}
   for i = 1, #list do
     local item = list[i]
     if item == "--help" or item == "-h" then
@@ -67,7 +85,9 @@ return function(spec, list)
       table.sort(keys)
       fail(("unknown argument '%s' (known: %s)"):format(k, table.concat(keys, ", ")))
     end
-    out[k] = convert(k, spec[k][1], v)
+    if given[k] then fail(("argument '%s' given twice (%s, then %s)"):format(k, given[k], item)) end
+    given[k] = item
+    out[k] = convert(k, spec[k][1], v, spec[k].choices)
   end
   return out
 end

@@ -14,25 +14,40 @@ local function check_writable(path)
 end
 
 -- O.csv(path, columns) -> recorder with :row(values), :flush(), :close().
--- columns: list of {name, unit}; the header names each with its unit.
-function O.csv(path, columns)
+-- columns: list of {name, meaning [, unit]}. The file starts with one
+-- comment line "# name: meaning [unit]; ..." (opts.note first; for
+-- O.series_columns O.units_note), then a header of the plain
+-- names, so that pandas.read_csv(path, comment="#") gives df.t, df.A.
+-- A row equal to the one before is not written again (a run's final row
+-- that the sampling hook already wrote).
+function O.csv(path, columns, opts)
   local f = check_writable(path)
-  local names = {}
-  for i, c in ipairs(columns) do names[i] = c[1] end
-  local head = {}
-  for i, c in ipairs(columns) do head[i] = c[2] and c[2] ~= "" and (c[1] .. " [" .. c[2] .. "]") or c[1] end
-  f:write(table.concat(head, ","), "\n")
+  local names, doc = {}, {}
+  local note = opts and opts.note or (columns == O.series_columns and O.units_note)
+  if note then doc[1] = note end
+  for i, c in ipairs(columns) do
+    names[i] = c[1]
+    local d = c[2] and c[2] ~= "" and (c[1] .. ": " .. c[2]) or c[1]
+    doc[#doc + 1] = c[3] and (d .. " [" .. c[3] .. "]") or d
+  end
+  f:write("# ", table.concat(doc, "; "), "\n")
+  f:write(table.concat(names, ","), "\n")
   local rec = { path = path, rows = 0 }
   local fmt = {}
   for i = 1, #columns do fmt[i] = "%.10g" end
   local line_fmt = table.concat(fmt, ",") .. "\n"
+  local last
   function rec.row(self, v)
     local vals = {}
     for i, n in ipairs(names) do vals[i] = v[n] end
-    f:write(line_fmt:format(table.unpack(vals)))
+    local line = line_fmt:format(table.unpack(vals))
+    if line == last then return end
+    last = line
+    f:write(line)
     self.rows = self.rows + 1
     if self.rows % 1000 == 0 then f:flush() end
   end
+  function rec.flush() if f then f:flush() end end
   function rec.close(self)
     if not f then return end
     f:close()
@@ -72,10 +87,16 @@ function O.write_rows(path, rows, columns)
   assert(os.rename(path .. ".tmp", path))
 end
 
--- The time series of the paper's runs: t, p, A, V, D/2R, f_lat, f_long.
+-- The time series of the paper's runs: {name, meaning, unit}, in the
+-- simulation's units (O.units_note), written as the CSV's comment line.
+O.units_note = "simulation units: vertex mass m = 1, spring constant K = 1, ground-state radius R = 9 (length), "
+  .. "damping time m/zeta = 1/6 (time)"
 O.series_columns = {
-  { "t", "time" }, { "p", "pressure" }, { "A", "area" }, { "V", "volume" }, { "AR", "D/2R" },
-  { "f_lat", "" }, { "f_long", "" }, { "asym", "ring radius spread" },
+  { "t", "time", "time" }, { "p", "pressure", "force/length^2" }, { "A", "area of the network", "length^2" },
+  { "V", "enclosed volume", "length^3" }, { "AR", "aspect ratio D/2R, pole distance over equatorial diameter", "1" },
+  { "f_lat", "excited fraction of the latitudinal springs", "1" },
+  { "f_long", "excited fraction of the longitudinal springs", "1" },
+  { "asym", "largest relative spread of a ring's radii, (max - min)/mean", "1" },
 }
 
 -- Records s:observe() into a CSV at every `period` of time.

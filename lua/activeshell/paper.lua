@@ -4,6 +4,9 @@
 local output = require "activeshell.output"
 local progress = require "activeshell.progress"
 local P = {}
+local integrators = {}
+for i, m in ipairs(require("activeshell.core").integrators) do integrators[i] = m.name end
+P.integrators = integrators -- the accepted values of integrator=
 
 -- Standard arguments of the bundled model scripts.
 P.arg_spec = {
@@ -12,14 +15,16 @@ P.arg_spec = {
   tmax = { 5000.0, "time limit (the run stops earlier at the steady state)" },
   out = { "", "CSV file for the time series (t, p, A, V, AR, f_lat, f_long, asym)" },
   every = { 0.5, "CSV sampling period (time units)" },
+  record_prep = { false, "with out=: also record the preparation (t = 0..t_on; not when prep= loads it)" },
   p0 = { 0.1, "preparation pressure" },
   t_on = { 500.0, "time at which the rule and the pressure step are switched on" },
   chi_c = { 0.05, "critical curvature" },
   vtol = { 1e-6, "steady state: largest vertex speed below this" },
   settle = { 5.0, "steady state: no spring switched for this long" },
-  integrator = { "exp", "exp (paper), verlet, euler, gjf, rk4, bs32, dopri5" },
+  integrator = { "exp", "exp (paper), verlet, euler, gjf, rk4, bs32, dopri5", choices = integrators },
   prep = { "", "file caching the prepared state: computed once, then loaded" },
-  angle = { "exact", "turn angle in the curvature: exact (the paper's equation) or chord (sqrt(2(1 - cos)))" },
+  angle = { "exact", "turn angle in the curvature: exact (the paper's equation) or chord (sqrt(2(1 - cos)))",
+    choices = { "exact", "chord" } },
   exact_angle = { "", "alias of angle: true is angle=exact, false angle=chord" },
   fix_drift = { false, "remove the mean force each step (a momentum-free shell; not the paper's dynamics)" },
   locate = { false, "locate each spring switch inside its step (event location) instead of at step ends" },
@@ -30,6 +35,8 @@ P.arg_spec = {
 -- Prepares the swollen state: ground state, pressure p0, run to t_on. With
 -- o.prep a file name, the state is computed once, saved there, and loaded
 -- by every later run that asks for the same preparation (a sweep's points).
+-- With o.rec (a CSV recorder) and o.record_prep, the preparation is
+-- recorded too, every o.every time units.
 function P.prepare(o)
   local core = require "activeshell.core"
   local p0, t_on = o.p0 or 0.1, o.t_on or 500
@@ -48,7 +55,17 @@ function P.prepare(o)
   end
   local s = core.globe { dt = o.dt, integrator = o.integrator }
   s.pressure = p0
-  local reason, st = s:run { tmax = t_on, steady = false }
+  local rec_id
+  if o.rec and o.record_prep then
+    o.rec:row(s:observe())
+    rec_id = s:on("after_step", function(sh) o.rec:row(sh:observe()) end, { period = o.every or 0.5, name = "csv" })
+  end
+  local reason, st
+  do
+    local bar <close> = progress.install(s, { tmax = t_on, label = "preparing" })
+    reason, st = s:run { tmax = t_on, steady = false }
+  end
+  if rec_id then s:remove(rec_id) end
   if cache and reason == "tmax" then s:save(cache, recipe) end
   return s, reason, st
 end
@@ -59,7 +76,14 @@ function P.check(a)
   if ea == "true" or ea == "1" or ea == "yes" then a.angle = "exact"
   elseif ea == "false" or ea == "0" or ea == "no" then a.angle = "chord"
   elseif ea ~= "" then bad(("argument exact_angle=%s: true or false is expected"):format(ea)) end
-  if a.angle ~= nil and a.angle ~= "exact" and a.angle ~= "chord" then bad(("argument angle=%s: exact or chord is expected"):format(a.angle)) end
+  if a.angle ~= nil and a.angle ~= "exact" and a.angle ~= "chord" then bad(("argument angle=%s: one of exact, chord is expected"):format(a.angle)) end
+  if a.integrator ~= nil then
+    local known = false
+    for _, m in ipairs(integrators) do known = known or m == a.integrator end
+    if not known then
+      bad(("argument integrator=%s: one of %s is expected"):format(a.integrator, table.concat(integrators, ", ")))
+    end
+  end
   if not (a.dt > 0) then bad(("dt must be > 0 (got %g)"):format(a.dt)) end
   if not (a.tmax > 0) then bad(("tmax must be > 0 (got %g)"):format(a.tmax)) end
   if not (a.every > 0) then bad(("every must be > 0 (got %g)"):format(a.every)) end
@@ -76,7 +100,9 @@ function P.run(name, rule, a, setup)
   local wall0 = require("activeshell.core").now()
   local rec -- opened before the long run, so an unwritable path fails first
   if a.out ~= "" then rec = output.csv(a.out, output.series_columns) end
+  a.rec = rec
   local s, reason, st = P.prepare(a)
+  a.rec = nil
   local verbose = (ACTIVESHELL_VERBOSITY or 1) >= 2
   if verbose then
     io.stderr:write(("prepared: t=%g A=%.6g D/2R=%.6g max speed %.2g (%s)\n"):format(s.t, s:area(), s:aspect(),
@@ -99,7 +125,7 @@ function P.run(name, rule, a, setup)
       if a.checkpoint_every > 0 then ckpt.every(s, a.checkpoint_every, a.checkpoint, { rule })
       else ckpt.save(s, a.checkpoint, { rule }) end -- an unwritable path fails now
     end
-    local bar <close> = progress.install(s, { tmax = a.tmax })
+    local bar <close> = progress.install(s, { tmax = a.tmax, vtol = a.vtol })
     reason, st = s:run { tmax = a.tmax, steady = true, vtol = a.vtol, settle = a.settle }
     -- the state where the run stopped (steady, tmax, or a signal): it can be
     -- continued with shell.checkpoint.load(path, {rule})

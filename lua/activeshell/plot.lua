@@ -477,11 +477,13 @@ function P.recorder(s, o)
   return rec
 end
 
--- Reads a CSV (header names, units in [brackets] dropped) into columns.
+-- Reads a CSV (leading "#" comment lines skipped; header names, units in
+-- [brackets] dropped) into columns.
 function P.read_csv(path)
   local f = io.open(path)
   if not f then fail("cannot read " .. path) end
   local head = f:read("l") or ""
+  while head:sub(1, 1) == "#" do head = f:read("l") or "" end
   local names = {}
   for name in (head .. ","):gmatch("([^,]*),") do names[#names + 1] = (name:gsub("%s*%[.*%]%s*$", "")) end
   local cols, n = {}, 0

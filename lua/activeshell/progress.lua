@@ -1,8 +1,10 @@
 -- Progress line for long runs: one line on stderr, rewritten in place with
 -- a carriage return, showing the time reached, steps per second, the area
--- A, the aspect ratio D/2R and (given tmax) the estimated time left. It is
--- shown only when stderr is a terminal (so logs and pipes stay clean) and
--- never when ACTIVESHELL_VERBOSITY is 0 (-q).
+-- A, the aspect ratio D/2R and (given tmax) the wall time left, labelled
+-- "to tmax"; given vtol, also the wall time until the largest vertex speed
+-- reaches vtol at its recent exponential rate of decay ("steady in"). It
+-- is shown only when stderr is a terminal (so logs and pipes stay clean)
+-- and never when ACTIVESHELL_VERBOSITY is 0 (-q).
 local core = require "activeshell.core"
 
 local P = {}
@@ -18,11 +20,16 @@ function P.duration(sec)
   return ("%dh%02dm"):format(sec // 3600, sec % 3600 // 60)
 end
 
-local known = { tmax = true, interval = true, every = true, check = true, stream = true, force = true, width = true }
+-- shells that show a line now (so that a run shows one line, not two)
+local attached = setmetatable({}, { __mode = "k" })
+
+local known = { tmax = true, interval = true, every = true, check = true, stream = true, force = true, width = true,
+  label = true, vtol = true }
 
 -- progress.install(s, opts) -> progress
--- opts: tmax (for the time left), interval (wall seconds between updates,
--- default 0.5; checked every `check` steps, default 25), every (update every
+-- opts: tmax (for the time left), vtol (for the time to the steady
+-- state), label (a word shown first, e.g. "preparing"), interval (wall seconds between updates,
+-- default $ACTIVESHELL_PROGRESS_INTERVAL or 0.5; checked every `check` steps, default 25), every (update every
 -- N steps instead), stream (default io.stderr), force (show even when
 -- stderr is not a terminal), width (columns, default $COLUMNS or 80).
 -- progress:update() redraws now; progress:done() clears the line and
@@ -34,9 +41,11 @@ function P.install(s, opts)
   for k in pairs(opts) do
     if not known[k] then usage(("progress.install: unknown option '%s'"):format(tostring(k))) end
   end
-  local tmax = opts.tmax
+  local tmax, vtol, label = opts.tmax, opts.vtol, opts.label
   if tmax ~= nil and type(tmax) ~= "number" then usage("progress.install: tmax must be a number") end
-  local interval = opts.interval or 0.5
+  if vtol ~= nil and (type(vtol) ~= "number" or not (vtol > 0)) then usage("progress.install: vtol must be a number > 0") end
+  if label ~= nil and type(label) ~= "string" then usage("progress.install: label must be a string") end
+  local interval = opts.interval or tonumber(os.getenv("ACTIVESHELL_PROGRESS_INTERVAL") or "") or 0.5
   if type(interval) ~= "number" or not (interval >= 0) then usage("progress.install: interval must be a number >= 0") end
   for _, k in ipairs { "every", "check" } do
     local v = opts[k]
@@ -52,13 +61,30 @@ function P.install(s, opts)
   local verbosity = rawget(_G, "ACTIVESHELL_VERBOSITY")
   if verbosity == 0 or not (opts.force or core.isatty(2)) then return setmetatable(p, mt) end
 
+  attached[s] = (attached[s] or 0) + 1
   local stream = opts.stream or io.stderr
   local width = opts.width or tonumber(os.getenv("COLUMNS") or "") or 80
   local clock = core.now
   local w0, t0 = clock(), s.t
   local last_w, last_step, shown = w0, s.steps, 0
   local rate = 0
+  local speed_t, speed_log -- the last sample of log(max speed), for its decay rate
   p.active = true
+
+  -- wall seconds until the largest speed decays to vtol at its rate since
+  -- the last update; nil while it does not decay
+  local function to_steady(sh, wall_per_t)
+    if not vtol then return nil end
+    local v = sh:max_speed()
+    if not (v > 0) then return nil end
+    local lv, est = math.log(v), nil
+    if speed_t and sh.t > speed_t then
+      local k = (speed_log - lv) / (sh.t - speed_t) -- decay rate per unit time
+      if k > 0 then est = math.max(lv - math.log(vtol), 0) / k * wall_per_t end
+    end
+    speed_t, speed_log = sh.t, lv
+    return est
+  end
 
   function p.update(self, sh)
     sh = sh or s
@@ -66,14 +92,17 @@ function P.install(s, opts)
     if now > last_w then rate = (sh.steps - last_step) / (now - last_w) end
     last_w, last_step = now, sh.steps
     local parts = {}
-    parts[1] = tmax and tmax < math.huge and ("t=%.4g/%.4g"):format(sh.t, tmax) or ("t=%.4g"):format(sh.t)
+    if label then parts[1] = label end
+    parts[#parts + 1] = tmax and tmax < math.huge and ("t=%.4g/%.4g"):format(sh.t, tmax) or ("t=%.4g"):format(sh.t)
     parts[#parts + 1] = ("%.0f steps/s"):format(rate)
     parts[#parts + 1] = ("A=%.5g"):format(sh:area())
     parts[#parts + 1] = ("D/2R=%.4f"):format(sh:aspect())
+    local done_t = sh.t - t0
+    local wall_per_t = done_t > 0 and (now - w0) / done_t or math.huge
+    local steady = to_steady(sh, wall_per_t)
+    if steady then parts[#parts + 1] = "steady in ~" .. P.duration(steady) end
     if tmax and tmax < math.huge then
-      local done_t = sh.t - t0
-      local left = done_t > 0 and (tmax - sh.t) * (now - w0) / done_t or math.huge
-      parts[#parts + 1] = "left " .. P.duration(math.max(left, 0))
+      parts[#parts + 1] = P.duration(math.max((tmax - sh.t) * wall_per_t, 0)) .. " to tmax"
     end
     local line = table.concat(parts, "  ")
     -- a wrapped line could not be rewritten with \r
@@ -84,7 +113,10 @@ function P.install(s, opts)
   end
 
   function p.done(self)
-    if self.id then s:remove(self.id) end
+    if self.id then
+      s:remove(self.id)
+      attached[s] = (attached[s] or 1) > 1 and attached[s] - 1 or nil
+    end
     self.id = nil
     if shown > 0 then
       stream:write("\r", (" "):rep(shown), "\r")
@@ -108,5 +140,58 @@ function P.install(s, opts)
   p.id = s:on("after_step", hook, { every = opts.every or opts.check or 25, name = "progress" })
   return setmetatable(p, mt)
 end
+
+-- Every s:run and s:step shows the line on a terminal (scripts, the REPL),
+-- unless the shell shows one already (shell.paper.run's, a script's own):
+-- the methods are wrapped here, once, when the library is loaded with
+-- stderr a terminal (elsewhere they are left as they are).
+local function auto(s, o)
+  if attached[s] or rawget(_G, "ACTIVESHELL_VERBOSITY") == 0 or not core.isatty(2) then return nil end
+  local tmax, vtol, steady = nil, s.vtol, true
+  if type(o) == "table" then
+    local t, d = rawget(o, "tmax"), rawget(o, "duration")
+    if type(t) == "number" then tmax = t
+    elseif type(d) == "number" then tmax = s.t + d end
+    if tmax and not (tmax > s.t and tmax < math.huge) then tmax = nil end
+    steady = rawget(o, "steady") ~= false
+    if type(rawget(o, "vtol")) == "number" then vtol = rawget(o, "vtol") end
+  end
+  if not steady or not (vtol > 0) then vtol = nil end
+  return P.install(s, { tmax = tmax, vtol = vtol })
+end
+
+-- an error of the wrapped method, numbered as the method's own: it was
+-- called as a function (self is argument #1), not as a method
+local function rethrow(name, ok, ...)
+  if ok then return ... end
+  local e = ...
+  if type(e) == "string" then
+    local n, rest = e:match("^bad argument #(%d+) to '[^']*'(.*)$")
+    if n then
+      n = tonumber(n)
+      error(n > 1 and ("bad argument #%d to '%s'%s"):format(n - 1, name, rest)
+        or ("calling '%s' on bad self%s"):format(name, rest), 0)
+    end
+  end
+  error(e, 0)
+end
+
+local wrapped = setmetatable({}, { __mode = "k" })
+function P.wrap(methods)
+  if wrapped[methods] then return end
+  wrapped[methods] = true
+  local run, step = methods.run, methods.step
+  methods.run = function(s, ...)
+    local ok, bar = pcall(auto, s, ...)
+    local _ <close> = ok and bar or nil
+    return rethrow("run", pcall(run, s, ...))
+  end
+  methods.step = function(s, ...)
+    local ok, bar = pcall(auto, s, { steady = false })
+    local _ <close> = ok and bar or nil
+    return rethrow("step", pcall(step, s, ...))
+  end
+end
+if core.isatty(2) and rawget(_G, "ACTIVESHELL_VERBOSITY") ~= 0 then P.wrap(core.methods) end
 
 return P

@@ -1,6 +1,8 @@
--- VTK output for ParaView. s:write_vtk(path) (C: src/vtk.c, written
--- directly, no library) writes one snapshot as XML PolyData; vtk.series
--- writes a numbered series of them and the .pvd file that lists them.
+-- VTK output for ParaView. s:write_vtk(path [, {faces=, format=}]) (C:
+-- src/vtk.c, written directly, no library) writes one snapshot as XML
+-- PolyData: the springs (line cells) in path, the faces (polygons) in
+-- path_faces.vtp; vtk.series writes a numbered series of them and the .pvd
+-- file that lists them (springs as part 0, faces as part 1).
 local core = require "activeshell.core"
 
 local V = {}
@@ -11,14 +13,19 @@ V.write_pvd = core.write_pvd
 
 local function usage(msg) error({ message = msg, usage = true }, 0) end
 
--- vtk.series(s, prefix [, period]) -> series
--- Writes prefix_0000.vtp now, then one snapshot every `period` time units
--- (default 1; or a trigger table as for s:on, e.g. {every = 1000}) from an
--- after_step hook, and rewrites prefix.pvd (atomically) at each snapshot,
--- so that the series is always valid, even while the run goes on.
--- The series has fields pvd, files, times, id and methods
--- :write() (a snapshot now) and :close() (removes the hook).
-function V.series(s, prefix, period)
+-- vtk.series(s, prefix [, period [, opts]]) -> series
+-- Writes prefix_0000.vtp (springs) and prefix_0000_faces.vtp now, then one
+-- snapshot every `period` time units (default 1; or a trigger table as for
+-- s:on, e.g. {every = 1000}) from an after_step hook, and rewrites
+-- prefix.pvd (to a temporary name, then renamed) at each snapshot, so that
+-- the series is valid at every moment, even while the run goes on. The
+-- folder of prefix is created when missing. opts: format = "binary"
+-- (default: appended raw, about half the bytes of ASCII) or "ascii";
+-- faces = false (springs only).
+-- The series has fields pvd, files (the springs files), faces (the faces
+-- files), times, id and methods :write() (a snapshot now) and :close()
+-- (removes the hook).
+function V.series(s, prefix, period, opts)
   if type(prefix) ~= "string" or prefix == "" then usage("vtk.series: prefix must be a non-empty string") end
   local dir, base = prefix:match("^(.*/)([^/]*)$")
   if not dir then dir, base = "", prefix end
@@ -36,13 +43,27 @@ function V.series(s, prefix, period)
     usage("vtk.series: period must be a number or a trigger table")
   end
   trig.name = trig.name or "vtk"
+  opts = opts or {}
+  if type(opts) ~= "table" then usage("vtk.series: options must be a table") end
+  for k in pairs(opts) do
+    if k ~= "format" and k ~= "faces" then usage(("vtk.series: unknown option '%s'"):format(tostring(k))) end
+  end
+  local format = opts.format or "binary"
+  if format ~= "binary" and format ~= "ascii" then usage("vtk.series: format must be \"binary\" or \"ascii\"") end
+  local with_faces = opts.faces ~= false
+  if dir ~= "" then core.mkdir(dir) end
 
-  local ser = { prefix = prefix, pvd = prefix .. ".pvd", files = {}, times = {}, entries = {} }
+  local ser = { prefix = prefix, pvd = prefix .. ".pvd", files = {}, faces = {}, times = {}, entries = {} }
   function ser.write(self, sh)
     sh = sh or s
-    local name = ("%s_%04d.vtp"):format(base, #self.entries)
-    sh:write_vtk(dir .. name)
-    self.entries[#self.entries + 1] = { t = sh.t, file = name }
+    local k = #self.times
+    local name, fname = ("%s_%04d.vtp"):format(base, k), ("%s_%04d_faces.vtp"):format(base, k)
+    sh:write_vtk(dir .. name, { format = format, faces = with_faces and dir .. fname })
+    self.entries[#self.entries + 1] = { t = sh.t, file = name, part = 0 }
+    if with_faces then
+      self.entries[#self.entries + 1] = { t = sh.t, file = fname, part = 1 }
+      self.faces[#self.faces + 1] = dir .. fname
+    end
     self.files[#self.files + 1] = dir .. name
     self.times[#self.times + 1] = sh.t
     core.write_pvd(self.pvd, self.entries)
