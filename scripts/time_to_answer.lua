@@ -6,15 +6,15 @@
 local shell = require "activeshell"
 local bisect = require "activeshell.bisect"
 local a = shell.args {
-  model = { "model1", "model1, model2 or model3" },
+  model = { "model1", "model1, model2 or model3", choices = { "model1", "model2", "model3" } },
   p_lo = { 0.05, "lowest pressure of the curve" }, p_hi = { 0.09, "highest pressure" },
   step = { 0.001, "pressure step of the curve" },
-  dt = { 1e-2, "time step" }, integrator = { "exp", "integrator" },
+  dt = { 1e-2, "time step" }, integrator = { "exp", "integrator", choices = shell.paper.integrators },
   tol = { 1e-5, "width of the final bracket of each transition" },
   min_jump = { 0.05, "smallest jump between neighbouring points that counts as a transition (|ln A ratio| or |dAR|, |df|)" },
   workers = { 0, "worker processes (0: all cores)" },
   out = { "", "CSV of the curve" },
-  angle = { "exact", "turn angle in the curvature: exact (the paper's equation) or chord" },
+  angle = { "exact", "turn angle in the curvature: exact (the paper's equation) or chord", choices = { "exact", "chord" } },
 }
 local function fail(msg) error({ message = msg, usage = true }, 0) end
 if not a.model:match("^model[123]$") then fail("model must be model1, model2 or model3") end

@@ -94,6 +94,12 @@ bad "runtime error in -e" "command line" $AS -e 'error("deliberate")'
 bad "unknown integrator: one line with the accepted values" "integrator=foo: one of exp, verlet, euler, gjf, rk4, bs32, dopri5 is expected" $AS scripts/model1.lua integrator=foo
 [ "$(wc -l < $tmp/err)" = 1 ]; ok $? "unknown integrator: exactly one line on stderr"
 bad "bad angle name" "angle=right: one of exact, chord is expected" $AS scripts/model1.lua angle=right
+for c in "scripts/time_to_answer.lua model=model4" "scripts/time_to_answer.lua angle=round" \
+         "scripts/time_to_answer.lua integrator=x" "scripts/model2.lua integrator=x" "scripts/model3.lua angle=x"; do
+    $AS $c >/dev/null 2>$tmp/err; rc=$?
+    [ $rc = 1 ] && [ "$(wc -l < $tmp/err)" = 1 ] && grep -q ": one of .* is expected$" $tmp/err
+    ok $? "$c: one line with the accepted values: $(head -1 $tmp/err)"
+done
 bad "passive: unknown integrator" "integrator=rk5: one of exp, " $AS scripts/passive.lua integrator=rk5
 printf 's = shell.globe{}\ns.presure = 0.1\n' > $tmp/field.lua
 bad "a field write names file:line" "field.lua:2: shell has no writable field 'presure'" $AS $tmp/field.lua

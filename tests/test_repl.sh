@@ -29,6 +29,18 @@ printf 'error("deliberate")\nprint("after")\n' | ./activeshell -i > $home/o 2> $
 grep -q deliberate $home/e && grep -qx after $home/o && [ ! -e $home/.activeshell_history ]
 ok $? "piped input: an error returns to the loop; no history written"
 
+r=$(printf 's = shell.globe{}\ns:observe()\n{1, "two", {3}, k = true}\n' | ./activeshell -i 2>&1)
+echo "$r" | grep -q "A = 1008.05" && echo "$r" | grep -qx '{1, "two", {...1}, k = true}' && ! echo "$r" | grep -q "table: 0x"
+ok $? "tables print their keys and values, flat and shallow"
+r=$(./activeshell -e 's = shell.globe{}
+local function has(list, x) for _, v in ipairs(list) do if v == x then return true end end return false end
+local c = ACTIVESHELL_COMPLETE
+local methods = c("s:")
+local only_calls = true
+for _, m in ipairs(methods) do only_calls = only_calls and m:match("^s:[%w_]+%($") ~= nil end
+print(c("s:ar")[1], #c("s:ar"), c("shell.prog")[1], has(c("s.press"), "s.pressure"), has(c("s."), "s.K"),
+  has(c("wh"), "while"), has(c("shell.vtk.se"), "shell.vtk.series("), only_calls and #methods > 30, #c("nosuch.x"))')
+[ "$r" = "s:area(	1	shell.progress	true	true	true	true	true	0" ]; ok $? "completions: s:ar -> s:area(, module fields, shell fields, keywords, methods only after ':' ($r)"
 if ! command -v tmux >/dev/null; then echo "# SKIP tmux not installed: the terminal cases"; echo "1..$n"; rm -rf "$home"; exit 0; fi
 sock=$(mktemp -u /tmp/as-repl.XXXXXX)
 T="tmux -S $sock"
@@ -54,6 +66,7 @@ type_line 'error("deliberate")'
 wait_for "deliberate" 3; ok $? "an error is reported"
 type_line 's:run{tmax = 1e9, steady = false}'
 sleep 1.5
+screen; grep -q "t=[0-9.e+]*/1e+09  [0-9]* steps/s  A=" "$out"; ok $? "a long s:run shows the progress line"
 $T send-keys C-c
 wait_for "interrupted[[:space:]]*t=.*after" 5; ok $? "Ctrl-C stops a run at a step boundary and says where it stands"
 type_line 'print("t>0:", s.t > 0, "area:", s:area() > 1008)'
