@@ -189,7 +189,10 @@ static int docall(lua_State *L, int nargs)
     lua_insert(L, base);
     int rc = lua_pcall(L, nargs, 0, base);
     lua_remove(L, base);
-    if (rc == LUA_ERRMEM && lua_byte_cap) {
+    /* a memory error rethrown by Lua code (the progress wrapper of s:run
+     * on a terminal) arrives as a plain error with the same message */
+    const char *m = rc != LUA_OK ? lua_tostring(L, -1) : NULL;
+    if (lua_byte_cap && (rc == LUA_ERRMEM || (m && !strncmp(m, "not enough memory", 17)))) {
         fprintf(stderr, "activeshell: the Lua state reached its memory cap of %.0f MB (--max-memory)\n",
                 lua_byte_cap / 1048576.0);
         lua_pop(L, 1);
