@@ -19,7 +19,7 @@ LIBS    = $(PKG_LIBS) -lm
 
 # The core library is every src/*.c but the program's own files (the Lua
 # binding lua_*.c, the REPL and main), so a new concern is a new file.
-APP_SRC  := $(wildcard src/lua_*.c) src/repl.c src/main.c
+APP_SRC  := $(wildcard src/lua_*.c) src/repl.c src/main.c src/signals.c
 CORE_SRC := $(filter-out $(APP_SRC),$(wildcard src/*.c))
 C_TESTS  := $(patsubst tests/%.c,$(BUILD)/%,$(wildcard tests/test_*.c))
 CORE_OBJ := $(CORE_SRC:src/%.c=$(BUILD)/%.o)
@@ -30,7 +30,7 @@ all: deps activeshell
 
 # System packages: installed with apt-get when missing and we are root,
 # otherwise named exactly.
-DEB_PKGS := liblua5.4-dev libedit-dev pkg-config gnuplot-nox tmux parallel bc
+DEB_PKGS := liblua5.4-dev libedit-dev pkg-config gnuplot-nox tmux parallel bc python3-numpy
 deps:
 	@./tools/deps.sh $(DEB_PKGS)
 

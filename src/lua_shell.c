@@ -674,6 +674,53 @@ static int l_spectrum(lua_State *L)
     return 1;
 }
 
+#define RUN_OBSERVER "activeshell.run_observer"
+
+/* core.on_run(fn): fn(s, tmax, vtol) is called before every s:run and
+ * s:step (tmax nil when none, vtol nil when the run does not stop at the
+ * steady state) and may return an object whose :close() is called when
+ * the run ends, however it ends (the progress line uses this). nil clears. */
+static int l_on_run(lua_State *L)
+{
+    if (!lua_isnil(L, 1)) luaL_checktype(L, 1, LUA_TFUNCTION);
+    lua_settop(L, 1);
+    lua_setfield(L, LUA_REGISTRYINDEX, RUN_OBSERVER);
+    return 0;
+}
+
+/* Starts the observer of a run; returns the registry ref of what it gave
+ * (LUA_NOREF: nothing). Its errors are its own business: ignored. */
+static int observe_run(lua_State *L, const as_run_def *def, const as_shell *s)
+{
+    if (lua_getfield(L, LUA_REGISTRYINDEX, RUN_OBSERVER) != LUA_TFUNCTION) {
+        lua_pop(L, 1);
+        return LUA_NOREF;
+    }
+    lua_pushvalue(L, 1);
+    if (isfinite(def->tmax)) lua_pushnumber(L, def->tmax);
+    else lua_pushnil(L);
+    if (def->steady) lua_pushnumber(L, s->steady.vtol);
+    else lua_pushnil(L);
+    if (lua_pcall(L, 3, 1, 0) != LUA_OK || lua_isnil(L, -1)) {
+        lua_pop(L, 1);
+        return LUA_NOREF;
+    }
+    return luaL_ref(L, LUA_REGISTRYINDEX);
+}
+
+static void end_observer(lua_State *L, int ref)
+{
+    if (ref == LUA_NOREF) return;
+    lua_rawgeti(L, LUA_REGISTRYINDEX, ref);
+    luaL_unref(L, LUA_REGISTRYINDEX, ref);
+    if (lua_getfield(L, -1, "close") == LUA_TFUNCTION) {
+        lua_insert(L, -2);
+        if (lua_pcall(L, 1, 0, 0) != LUA_OK) lua_pop(L, 1);
+    } else {
+        lua_pop(L, 2);
+    }
+}
+
 /* Runs as_run with the Lua thread set up for callbacks; returns reason and
  * a stats table, or raises the error of a failing callback. */
 static int do_run(lua_State *L, lshell *ls, const as_run_def *def)
@@ -683,6 +730,7 @@ static int do_run(lua_State *L, lshell *ls, const as_run_def *def)
         char err[8];
         as_restore_watches(ls->s, err, sizeof err); /* other rules: they start afresh */
     }
+    int observer = observe_run(L, def, ls->s);
     as_run_stats st;
     ls->L = L;
     ls->self = 1;
@@ -690,6 +738,7 @@ static int do_run(lua_State *L, lshell *ls, const as_run_def *def)
     as_lua_in_run = 1;
     as_run(ls->s, def, &st);
     as_lua_in_run = 0;
+    end_observer(L, observer);
     /* a signal that stopped the loop also armed a hook to stop Lua code;
      * the run has stopped cleanly, so the script may go on to report it */
     if (st.reason == AS_STOP_INTERRUPTED) lua_sethook(L, NULL, 0, 0);
@@ -1120,7 +1169,7 @@ static int l_max_threads(lua_State *L)
     return 1;
 }
 
-static const luaL_Reg module_fns[] = {{"globe", l_globe}, {"max_threads", l_max_threads}, {"interrupt", l_set_interrupt}, {"now", l_now}, {NULL, NULL}};
+static const luaL_Reg module_fns[] = {{"globe", l_globe}, {"max_threads", l_max_threads}, {"interrupt", l_set_interrupt}, {"now", l_now}, {"on_run", l_on_run}, {NULL, NULL}};
 
 /* A run's statistics print as where the shell stands (REPL echo). */
 static int l_stats_tostring(lua_State *L)

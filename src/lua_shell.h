@@ -47,15 +47,4 @@ int as_lua_field_error(lua_State *L, const char *fmt, ...);
 int as_lua_check_angle(lua_State *L, int idx);
 void as_lua_set_threads(lua_State *L, struct as_shell *s, int idx);
 
-/* The REPL (repl.c): reads, evaluates and prints until end of input. */
-int as_repl(lua_State *L);
-
-/* Shared by main.c and repl.c: message handler adding a traceback, and
- * the SIGINT/SIGTERM set-up that stops runs at a step boundary. */
-int as_msghandler(lua_State *L);
-void as_install_signals(lua_State *L);
-extern volatile sig_atomic_t as_last_signal;
-extern volatile sig_atomic_t as_repl_active; /* 1 while the REPL runs */
-void as_signals_reset(void);                  /* the REPL, at each prompt */
-
 #endif

@@ -69,8 +69,13 @@ int main(void)
     return rc;
 }
 C
-    flags=$(PKG_CONFIG_PATH=$P/lib/pkgconfig pkg-config --cflags --libs activeshell)
-    ok $? "pkg-config finds activeshell: $flags"
+    # a static library: its OpenMP runtime and -lm come with --static (Libs.private)
+    flags=$(PKG_CONFIG_PATH=$P/lib/pkgconfig pkg-config --static --cflags --libs activeshell)
+    ok $? "pkg-config --static finds activeshell: $flags"
+    plain=$(PKG_CONFIG_PATH=$P/lib/pkgconfig pkg-config --libs activeshell)
+    priv=$(sed -n 's/^Libs.private: *//p' "$P/lib/pkgconfig/activeshell.pc")
+    case "$plain" in *openmp*) false ;; *) echo "$priv" | grep -q -- '-lm' ;; esac
+    ok $? "-fopenmp and -lm in Libs.private, not in Libs ($plain | $priv)"
     (cd "$tmp" && ${CC:-cc} -std=c11 -o prog prog.c $flags) >"$tmp/cc.log" 2>&1
     ok $? "a C program compiles and links against the installed core"
     [ -s "$tmp/cc.log" ] && sed 's/^/#   /' "$tmp/cc.log"
@@ -80,7 +85,7 @@ C
     ! (cd "$tmp" && ${CC:-cc} -std=c11 -c peek.c $flags) >/dev/null 2>&1
     ok $? "the shell is opaque: a program cannot read its fields"
 else
-    skip "pkg-config" "no pkg-config"; skip "C program" "no pkg-config"; skip "it runs" "no pkg-config"
+    skip "pkg-config" "no pkg-config"; skip "Libs.private" "no pkg-config"; skip "C program" "no pkg-config"; skip "it runs" "no pkg-config"
 fi
 
 make -s uninstall PREFIX="$P" >"$tmp/log" 2>&1

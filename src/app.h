@@ -1,0 +1,23 @@
+/* The program's own parts (main.c, repl.c, signals.c): they reach the
+ * core only through include/activeshell.h and Lua through lua_shell.h. */
+#ifndef AS_APP_H
+#define AS_APP_H
+
+#include <lua.h>
+#include <signal.h>
+
+/* The REPL (repl.c): reads, evaluates and prints until end of input
+ * (returns 1 when SIGTERM ended it); as_repl_complete pushes the list of
+ * completions of a text, as Tab offers them. */
+int as_repl(lua_State *L);
+int as_repl_complete(lua_State *L, const char *text);
+
+/* signals.c, shared by main.c and repl.c: message handler adding a traceback, and
+ * the SIGINT/SIGTERM set-up that stops runs at a step boundary. */
+int as_msghandler(lua_State *L);
+void as_install_signals(lua_State *L);
+extern volatile sig_atomic_t as_last_signal;
+extern volatile sig_atomic_t as_repl_active; /* 1 while the REPL runs */
+void as_signals_reset(void);                  /* the REPL, at each prompt */
+
+#endif
