@@ -191,6 +191,11 @@ long long as_force_evals(const as_shell *s);
  * (async-signal-safe); as_interrupt(0) clears it. */
 void as_interrupt(int on);
 int as_interrupt_pending(void);
+/* The memory of all shells' arrays, in bytes, and a cap on it (0: none):
+ * as_globe and as_clone refuse a shell that would go over it (AS_ENOMEM,
+ * message naming the cap). The program's --max-memory sets it. */
+size_t as_memory_in_use(void);
+void as_set_memory_cap(size_t bytes);
 /* Monotonic wall clock in seconds. */
 double as_now(void);
 

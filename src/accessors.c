@@ -30,6 +30,14 @@ double as_now(void)
     return ts.tv_sec + 1e-9 * ts.tv_nsec;
 }
 
+static size_t memory_in_use, memory_cap;
+
+size_t as_memory_in_use(void) { return memory_in_use; }
+void as_set_memory_cap(size_t bytes) { memory_cap = bytes; }
+size_t as_memory_cap(void) { return memory_cap; }
+void as_memory_account(long long delta) { memory_in_use = (size_t)((long long)memory_in_use + delta); }
+int as_memory_over_cap(size_t more) { return memory_cap && memory_in_use + more > memory_cap; }
+
 int as_vertex_count(const as_shell *s) { return s->nv; }
 int as_spring_count(const as_shell *s) { return s->ns; }
 double as_time(const as_shell *s) { return s->t; }

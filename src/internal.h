@@ -85,6 +85,7 @@ struct as_shell {
     double *par_work;     /* buffers of the threaded passes (as_set_threads) */
     int pole_sign[2];     /* orientation of the south, north polar triangles */
 
+    size_t bytes;         /* its arrays' size, counted in as_memory_in_use */
     int v_full;           /* v holds v(t), not exp's v(t - dt/2): a cut step, a mark */
 
     /* steady-state bookkeeping */
@@ -159,6 +160,11 @@ void as_callbacks_free(as_shell *s);
 /* The network's arrays and the shell itself (network.c), without what the
  * run layer attached (callbacks, numerics, stash): as_free does both. */
 void as_network_free(as_shell *s);
+/* The shells' memory (accessors.c): add or remove bytes; would `more`
+ * bytes go over the cap? */
+void as_memory_account(long long delta);
+int as_memory_over_cap(size_t more);
+size_t as_memory_cap(void);
 
 /* s->f holds F(s->x) for the current positions, spring constants and
  * pressure; as_forces_stamp records that it now does. */

@@ -34,7 +34,12 @@ static int l_load(lua_State *L)
     void *extra;
     size_t xl;
     char err[512];
-    if (as_load(&s, path, &extra, &xl, err, sizeof err)) return luaL_error(L, "load: %s", err);
+    int rc = as_load(&s, path, &extra, &xl, err, sizeof err);
+    if (rc == AS_ENOMEM) { /* discarded shells may hold the memory: collect them, then try again */
+        lua_gc(L, LUA_GCCOLLECT);
+        rc = as_load(&s, path, &extra, &xl, err, sizeof err);
+    }
+    if (rc) return luaL_error(L, "load: %s", err);
     as_lua_push_shell(L, s);
     lua_pushlstring(L, extra ? extra : "", xl);
     free(extra);

@@ -388,7 +388,13 @@ static int l_globe(lua_State *L)
     memset(ls, 0, sizeof *ls);
     ls->err_ref = LUA_NOREF;
     char err[256];
-    if (as_globe(&ls->s, &d, err, sizeof err)) return luaL_error(L, "%s", err);
+    int grc = as_globe(&ls->s, &d, err, sizeof err);
+    if (grc == AS_ENOMEM) { /* discarded shells may hold the memory: collect them, then try again */
+        lua_gc(L, LUA_GCCOLLECT);
+        grc = as_globe(&ls->s, &d, err, sizeof err);
+    }
+    if (grc) return luaL_error(L, "%s", err);
+    as_lua_memory_pressure(L, ls->s);
     luaL_setmetatable(L, SHELL_MT);
     lua_newtable(L); /* cache of views */
     lua_setiuservalue(L, -2, 1);
@@ -994,8 +1000,12 @@ static int l_stats(lua_State *L)
 
 static int l_clone(lua_State *L)
 {
-    as_shell *c = as_clone(check_shell(L, 1)->s);
-    if (!c) return luaL_error(L, "clone: out of memory");
+    as_shell *src = check_shell(L, 1)->s, *c = as_clone(src);
+    if (!c) { /* discarded shells may hold the memory: collect them, then try again */
+        lua_gc(L, LUA_GCCOLLECT);
+        c = as_clone(src);
+    }
+    if (!c) return luaL_error(L, "clone: out of memory%s", as_memory_cap() ? " (over the shells' memory cap)" : "");
     return as_lua_push_shell(L, c);
 }
 
@@ -1143,6 +1153,14 @@ as_shell *as_lua_check_shell(lua_State *L, int i)
     return check_shell(L, i)->s;
 }
 
+/* A shell's arrays live outside Lua's heap, where its collector cannot see
+ * them: a step of collection in proportion to their size keeps discarded
+ * clones from piling up between collections. */
+void as_lua_memory_pressure(lua_State *L, const as_shell *s)
+{
+    lua_gc(L, LUA_GCSTEP, (int)(s->bytes / 1024 > 1 << 20 ? 1 << 20 : s->bytes / 1024));
+}
+
 int as_lua_push_shell(lua_State *L, as_shell *s)
 {
     lshell *ls = lua_newuserdatauv(L, sizeof *ls, 1);
@@ -1152,6 +1170,7 @@ int as_lua_push_shell(lua_State *L, as_shell *s)
     luaL_setmetatable(L, SHELL_MT);
     lua_newtable(L);
     lua_setiuservalue(L, -2, 1);
+    as_lua_memory_pressure(L, s);
     return 1;
 }
 

@@ -17,6 +17,7 @@ extern volatile sig_atomic_t as_lua_in_run;
 struct as_shell;
 struct as_shell *as_lua_check_shell(lua_State *L, int i);
 int as_lua_push_shell(lua_State *L, struct as_shell *s);
+void as_lua_memory_pressure(lua_State *L, const struct as_shell *s);
 
 /* Option tables: the number at field k of the table at index t (def when
  * absent; an error naming the field when not a number), and a check that

@@ -8,6 +8,7 @@
 #include <lualib.h>
 #include <getopt.h>
 #include <limits.h>
+#include <math.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -23,6 +24,7 @@
  * what a script may allocate (an allocation past the cap fails, and Lua
  * raises "not enough memory" where it happened). */
 static size_t lua_bytes, lua_byte_cap;
+static const char *cap_text; /* --max-memory as given, for messages */
 
 static void *counting_alloc(void *ud, void *ptr, size_t osize, size_t nsize)
 {
@@ -33,7 +35,8 @@ static void *counting_alloc(void *ud, void *ptr, size_t osize, size_t nsize)
         lua_bytes -= old;
         return NULL;
     }
-    if (lua_byte_cap && nsize > old && lua_bytes + (nsize - old) > lua_byte_cap) return NULL;
+    /* the cap counts the shells' C memory too (as_memory_in_use) */
+    if (lua_byte_cap && nsize > old && lua_bytes + as_memory_in_use() + (nsize - old) > lua_byte_cap) return NULL;
     void *p = realloc(ptr, nsize);
     if (p) lua_bytes = lua_bytes - old + nsize;
     return p;
@@ -41,7 +44,7 @@ static void *counting_alloc(void *ud, void *ptr, size_t osize, size_t nsize)
 
 static int l_memory(lua_State *L)
 {
-    lua_pushinteger(L, (lua_Integer)lua_bytes);
+    lua_pushinteger(L, (lua_Integer)(lua_bytes + as_memory_in_use())); /* the shells count too */
     lua_pushinteger(L, (lua_Integer)lua_byte_cap);
     return 2;
 }
@@ -129,8 +132,8 @@ static int docall(lua_State *L, int nargs)
      * on a terminal) arrives as a plain error with the same message */
     const char *m = rc != LUA_OK ? lua_tostring(L, -1) : NULL;
     if (lua_byte_cap && (rc == LUA_ERRMEM || (m && !strncmp(m, "not enough memory", 17)))) {
-        fprintf(stderr, "activeshell: the Lua state reached its memory cap of %.0f MB (--max-memory)\n",
-                lua_byte_cap / 1048576.0);
+        fprintf(stderr, "activeshell: the memory cap of %s MB (--max-memory: the Lua state and the shells) is reached\n",
+                cap_text);
         lua_pop(L, 1);
         return 1;
     }
@@ -147,6 +150,35 @@ static int exit_code(int failed)
     if (as_last_signal == SIGINT) return 130;
     if (as_last_signal == SIGTERM) return 143;
     return failed ? 1 : 0;
+}
+
+/* The Lua state's set-up, protected (a memory error here is reported, not
+ * a panic): libraries, the program's globals and arg. */
+static struct {
+    char **argv;
+    int argc, first_arg, verbosity;
+} start;
+
+static int setup(lua_State *L)
+{
+    char **argv = start.argv;
+    int argc = start.argc, first_arg = start.first_arg, verbosity = start.verbosity;
+    luaL_openlibs(L);
+    lua_pushcfunction(L, l_memory); /* ACTIVESHELL_MEMORY() -> bytes in use, cap (0: none) */
+    lua_setglobal(L, "ACTIVESHELL_MEMORY");
+    lua_pushcfunction(L, l_complete);
+    lua_setglobal(L, "ACTIVESHELL_COMPLETE");
+    set_paths(L, argv[0]);
+    lua_pushinteger(L, verbosity);
+    lua_setglobal(L, "ACTIVESHELL_VERBOSITY");
+    /* arg[0] = script, arg[1..] = its arguments, as lua.c does */
+    lua_createtable(L, argc, 1);
+    for (int i = first_arg; i < argc; i++) {
+        lua_pushstring(L, argv[i]);
+        lua_rawseti(L, -2, i - first_arg);
+    }
+    lua_setglobal(L, "arg");
+    return 0;
 }
 
 int main(int argc, char **argv)
@@ -178,7 +210,8 @@ int main(int argc, char **argv)
                 fprintf(stderr, "activeshell: --max-memory needs a size in MB greater than 0 (got '%s')\n", optarg);
                 return 2;
             }
-            lua_byte_cap = (size_t)(mb * 1048576.0);
+            lua_byte_cap = (size_t)ceil(mb * 1048576.0); /* never 0, which would mean no cap */
+            cap_text = optarg;
             break;
         }
         case ':':
@@ -207,24 +240,20 @@ int main(int argc, char **argv)
 
     lua_State *L = lua_newstate(counting_alloc, NULL);
     if (!L) {
-        fprintf(stderr, "activeshell: cannot create Lua state (out of memory)\n");
+        if (cap_text) fprintf(stderr, "activeshell: --max-memory %s MB is too small to start\n", cap_text);
+        else fprintf(stderr, "activeshell: cannot create Lua state (out of memory)\n");
         return 1;
     }
-    luaL_openlibs(L);
-    lua_pushcfunction(L, l_memory); /* ACTIVESHELL_MEMORY() -> bytes in use, cap (0: none) */
-    lua_setglobal(L, "ACTIVESHELL_MEMORY");
-    lua_pushcfunction(L, l_complete);
-    lua_setglobal(L, "ACTIVESHELL_COMPLETE");
-    set_paths(L, argv[0]);
-    lua_pushinteger(L, verbosity);
-    lua_setglobal(L, "ACTIVESHELL_VERBOSITY");
-    /* arg[0] = script, arg[1..] = its arguments, as lua.c does */
-    lua_createtable(L, argc, 1);
-    for (int i = first_arg; i < argc; i++) {
-        lua_pushstring(L, argv[i]);
-        lua_rawseti(L, -2, i - first_arg);
+    as_set_memory_cap(lua_byte_cap);
+    start.argv = argv, start.argc = argc, start.first_arg = first_arg, start.verbosity = verbosity;
+    lua_pushcfunction(L, setup);
+    if (lua_pcall(L, 0, 0, 0) != LUA_OK) { /* a cap too small to start, or no memory at all */
+        if (cap_text)
+            fprintf(stderr, "activeshell: --max-memory %s MB is too small to start (%s)\n", cap_text, lua_tostring(L, -1));
+        else fprintf(stderr, "activeshell: cannot start: %s\n", lua_tostring(L, -1));
+        lua_close(L);
+        return 1;
     }
-    lua_setglobal(L, "arg");
     as_install_signals(L);
 
     int failed = 0;
@@ -255,6 +284,11 @@ int main(int argc, char **argv)
             failed = 1;
         } else {
             int n = 0;
+            if (!lua_checkstack(L, argc - first_arg + 8)) { /* any number of arguments, or one clear line */
+                fprintf(stderr, "activeshell: too many script arguments (%d)\n", argc - first_arg - 1);
+                lua_close(L);
+                return 2;
+            }
             for (int i = first_arg + 1; i < argc; i++, n++) lua_pushstring(L, argv[i]);
             failed = docall(L, n);
         }

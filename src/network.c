@@ -75,10 +75,15 @@ static int validate(const as_globe_def *d, char *err, size_t errlen)
     return AS_OK;
 }
 
+/* Every array of a shell is counted (s->bytes, as_memory_in_use), so that
+ * a memory cap (as_set_memory_cap, --max-memory) sees the shells too. */
+static size_t counted;
+
 static void *xcalloc(size_t n, size_t size, int *fail)
 {
     void *p = calloc(n ? n : 1, size);
     if (!p) *fail = 1;
+    else counted += (n ? n : 1) * size;
     return p;
 }
 
@@ -102,6 +107,7 @@ static void orient_outward(const double *x, int *t)
  * any failed allocation. */
 static int allocate(as_shell *s)
 {
+    counted = 0;
     int nphi = s->globe.nphi, nth = s->globe.ntheta, nr = s->nrings;
     int fail = 0;
     size_t nv3 = 3 * (size_t)s->nv, ns = (size_t)s->ns;
@@ -125,8 +131,9 @@ static int allocate(as_shell *s)
     s->loop_v = xcalloc(ns, sizeof(int), &fail);
     s->loop_s = xcalloc(ns, sizeof(int), &fail);
     s->crossbuf = xcalloc(ns, sizeof(as_crossing), &fail);
+    s->bytes = counted;
+    as_memory_account((long long)counted);
     return fail;
-
 }
 
 /* Vertices of the ground-state sphere: theta measured from the south
@@ -276,6 +283,13 @@ int as_globe(as_shell **out, const as_globe_def *def, char *err, size_t errlen)
         snprintf(err, errlen, "globe: out of memory for %d vertices", nr * nphi + 2);
         return AS_ENOMEM;
     }
+    if (as_memory_over_cap(0)) { /* counted with its arrays: over the cap, it is given back */
+        size_t b = s->bytes;
+        as_network_free(s);
+        snprintf(err, errlen, "globe: the memory cap of %.1f MB is reached (this network takes %.2f MB)",
+                 as_memory_cap() / 1048576.0, b / 1048576.0);
+        return AS_ENOMEM;
+    }
     place_vertices(s);
     build_springs(s);
     build_faces(s);
@@ -291,6 +305,7 @@ int as_globe(as_shell **out, const as_globe_def *def, char *err, size_t errlen)
 void as_network_free(as_shell *s)
 {
     if (!s) return;
+    as_memory_account(-(long long)s->bytes);
     free(s->x), free(s->v), free(s->f), free(s->scratch), free(s->work), free(s->par_work);
     free(s->sa), free(s->sb), free(s->kind), free(s->circle), free(s->index);
     free(s->K), free(s->K0), free(s->l0);

@@ -1,0 +1,26 @@
+#!/bin/sh
+# Limits (issue 12, class 2): --max-memory counts the shells' own C memory,
+# a cap too small to start says so naming the cap, discarded clones are
+# collected without collectgarbage(), and any number of script arguments
+# works.
+n=0; AS=./activeshell; tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+ok() { n=$((n + 1)); if [ "$1" = 0 ]; then echo "ok $n - $2"; else echo "not ok $n - $2"; fi; }
+for cap in 1e-9 0.0001 0.01; do
+    $AS --max-memory=$cap -e 'print(1)' >"$tmp/out" 2>"$tmp/err"; rc=$?
+    [ $rc -ne 0 ] && [ "$(wc -l <"$tmp/err")" -eq 1 ] && grep -q -- "--max-memory $cap MB is too small to start" "$tmp/err"
+    ok $? "--max-memory=$cap: one line naming the cap, exit $rc: $(cat "$tmp/err")"
+done
+# 0.3 MB holds the Lua state but not a 394-vertex shell (about 0.27 MB of arrays)
+$AS --max-memory=0.3 -e 's = shell.globe{}' 2>"$tmp/err"; rc=$?
+[ $rc -ne 0 ] && grep -q "memory cap of 0.3 MB" "$tmp/err"
+ok $? "a shell's arrays count against the cap: $(head -1 "$tmp/err")"
+out=$($AS -e 'local a = ACTIVESHELL_MEMORY(); local s = shell.globe{}; print(ACTIVESHELL_MEMORY() - a)')
+[ "$out" -gt 250000 ]; ok $? "ACTIVESHELL_MEMORY counts a new shell's arrays ($out bytes)"
+$AS --max-memory=5 -e 'local s = shell.globe{}; for i = 1, 500 do local c = s:clone(); c:step(1) end; print("done")' >"$tmp/out" 2>"$tmp/err"
+[ "$(cat "$tmp/out")" = done ]; ok $? "500 discarded clones under a 5 MB cap: collected without collectgarbage() $(cat "$tmp/err")"
+printf 'print(select("#", ...), #arg)\n' > "$tmp/args.lua"
+for count in 20 85 300 5000; do
+    out=$($AS "$tmp/args.lua" $(seq 1 $count) 2>&1)
+    [ "$out" = "$count	$count" ]; ok $? "$count script arguments reach the script ($out)"
+done
+echo "1..$n"
