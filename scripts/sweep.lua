@@ -46,6 +46,7 @@ elseif opts.emit ~= "" then
   fail("emit must be parallel or slurm")
 else
   o.dir = nil
+  o.out = opts.out -- checked before the first point; on a signal the rows that finished are kept there
   local rows, secs = sweep.run(o)
   sweep.write_csv(opts.out, rows)
   print(("sweep: %d points in %d s on %s workers -> %s"):format(#rows, secs, tostring(o.workers or "all"), opts.out))

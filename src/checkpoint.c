@@ -27,6 +27,7 @@
 #include "internal.h"
 
 #include <errno.h>
+#include <fcntl.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -306,13 +307,59 @@ int as_save_mem(const as_shell *s, const void *extra, size_t extra_len, void **o
     return AS_OK;
 }
 
+/* Writes all of buf to f and closes it; 0, or the errno of the first
+ * failure (a full disk shows at fwrite, fflush, fsync or fclose). */
+static int write_all(FILE *f, const void *buf, size_t len, int sync)
+{
+    int e = 0;
+    if (fwrite(buf, 1, len, f) != len) e = errno ? errno : EIO;
+    if (!e && fflush(f) != 0) e = errno;
+    if (!e && sync && fsync(fileno(f)) != 0 && errno != EINVAL) e = errno; /* EINVAL: not syncable */
+    if (fclose(f) != 0 && !e) e = errno;
+    return e;
+}
+
+/* The folder of path, synced so that the rename itself is on disk. */
+static void sync_folder(const char *path)
+{
+    const char *slash = strrchr(path, '/');
+    char dir[4096];
+    if (!slash) snprintf(dir, sizeof dir, ".");
+    else if (slash == path) snprintf(dir, sizeof dir, "/");
+    else if ((size_t)(slash - path) < sizeof dir) snprintf(dir, sizeof dir, "%.*s", (int)(slash - path), path);
+    else return;
+    int fd = open(dir, O_RDONLY | O_CLOEXEC);
+    if (fd >= 0) {
+        fsync(fd);
+        close(fd);
+    }
+}
+
 int as_save(const as_shell *s, const char *path, const void *extra, size_t extra_len, char *err,
             size_t errlen)
 {
+    /* a name that is not a regular file is never replaced: a character
+     * device (/dev/null) is written through, anything else refused before
+     * it is opened (a FIFO would block) */
+    struct stat st;
+    int direct = 0;
+    if (stat(path, &st) == 0 && !S_ISREG(st.st_mode)) {
+        if (!S_ISCHR(st.st_mode))
+            return fail(err, errlen, AS_EIO, "checkpoint: cannot write '%s': not a regular file (%s)", path,
+                        S_ISDIR(st.st_mode) ? "a directory" : S_ISFIFO(st.st_mode) ? "a FIFO" : "a special file");
+        direct = 1;
+    }
     void *buf;
     size_t len;
     int rc = as_save_mem(s, extra, extra_len, &buf, &len, err, errlen);
     if (rc) return rc;
+    if (direct) {
+        FILE *f = fopen(path, "wb");
+        int e = f ? write_all(f, buf, len, 0) : errno;
+        free(buf);
+        if (e) return fail(err, errlen, AS_EIO, "checkpoint: cannot write '%s': %s", path, strerror(e));
+        return AS_OK;
+    }
     size_t pl = strlen(path);
     char *tmp = malloc(pl + 5);
     if (!tmp) {
@@ -323,25 +370,32 @@ int as_save(const as_shell *s, const char *path, const void *extra, size_t extra
     memcpy(tmp + pl, ".tmp", 5);
     /* temporary name, flushed to disk, then renamed: a reader or a crash
      * sees the old checkpoint or the new one, never half of one */
-    FILE *f = fopen(tmp, "wb");
-    if (!f) {
-        rc = fail(err, errlen, AS_EIO, "checkpoint: cannot write '%s': %s", tmp, strerror(errno));
+    if (lstat(tmp, &st) == 0 && !S_ISREG(st.st_mode)) {
+        rc = fail(err, errlen, AS_EIO, "checkpoint: cannot write '%s': '%s' is in the way (not a regular file)", path,
+                  tmp);
         goto out;
     }
-    int bad = fwrite(buf, 1, len, f) != len;
-    bad |= fflush(f) != 0;
-    bad |= fsync(fileno(f)) != 0 && errno != EINVAL; /* EINVAL: not syncable (a pipe) */
-    int e = errno;
-    bad |= fclose(f) != 0;
-    if (bad) {
-        rc = fail(err, errlen, AS_EIO, "checkpoint: cannot write '%s': %s", tmp, strerror(e ? e : errno));
+    int fd = open(tmp, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC | O_NOFOLLOW, 0666);
+    FILE *f = fd >= 0 ? fdopen(fd, "wb") : NULL;
+    if (!f) {
+        int e = errno;
+        if (fd >= 0) close(fd);
+        rc = fail(err, errlen, AS_EIO, "checkpoint: cannot write '%s': %s", path, strerror(e));
+        if (fd >= 0) remove(tmp);
+        goto out;
+    }
+    int e = write_all(f, buf, len, 1);
+    if (e) {
+        rc = fail(err, errlen, AS_EIO, "checkpoint: cannot write '%s': %s", path, strerror(e));
         remove(tmp);
         goto out;
     }
     if (rename(tmp, path)) {
         rc = fail(err, errlen, AS_EIO, "checkpoint: cannot rename '%s' to '%s': %s", tmp, path, strerror(errno));
         remove(tmp);
+        goto out;
     }
+    sync_folder(path);
 out:
     free(tmp);
     free(buf);

@@ -13,7 +13,39 @@
 -- by time or step, and both come back with the shell. The extra data is
 -- binary (string.pack) and is decoded, never run as code.
 local core = require "activeshell.core"
+local util = require "activeshell.util"
 local C = {}
+
+-- C.load_file(path) -> shell, extra: shell.load, with a FIFO, a socket or a
+-- device refused before the open (opening a FIFO would block).
+function C.load_file(path)
+  if type(path) == "string" then
+    util.check_path(path, "load")
+    local k = util.kind(path)
+    if k ~= nil and k ~= "file" and k ~= "directory" then
+      util.error(("load: checkpoint '%s': not a regular file (%s)"):format(path,
+        ({ fifo = "a FIFO", char = "a character device", block = "a block device", socket = "a socket" })[k]
+          or "a special file"), { path = path })
+    end
+  end
+  return core.load(path)
+end
+
+-- s:save(path [, extra]) with a name checked first: a NUL byte would cut
+-- the name in C (the C side refuses names that are not regular files).
+local c_save = core.methods.save
+function C.save_file(s, path, extra)
+  if type(path) ~= "string" and type(path) ~= "number" then
+    error(("bad argument #1 to 'save' (string expected, got %s)"):format(type(path) == "nil" and "no value"
+      or type(path)), 2)
+  end
+  if extra ~= nil and type(extra) ~= "string" and type(extra) ~= "number" then
+    error(("bad argument #2 to 'save' (string expected, got %s)"):format(type(extra)), 2)
+  end
+  util.check_path(tostring(path), "save")
+  return c_save(s, path, extra)
+end
+if c_save and c_save ~= C.save_file then core.methods.save = C.save_file end
 
 local MAGIC = "ASLUA1\n"
 local MAX_DEPTH = 64
@@ -143,7 +175,7 @@ end
 -- saved. Without objects, install the rules yourself before the first run.
 function C.load(path, objects)
   local keys = keys_of(objects, "checkpoint.load")
-  local s, extra = core.load(path)
+  local s, extra = C.load_file(path)
   local states = {}
   if extra ~= "" then
     local data = C.decode(extra)
@@ -169,9 +201,10 @@ function C.load(path, objects)
   return s, states
 end
 
--- checkpoint.every(s, n, path [, objects]) -> hook id: saves now (so an
--- unwritable path fails before the run) and after every step whose number
--- is a multiple of n. Each save replaces the last one whole.
+-- checkpoint.every(s, n, path [, objects]) -> hook id, handle: saves now
+-- (so an unwritable path fails before the run) and after every step whose
+-- number is a multiple of n. Each save replaces the last one whole.
+-- handle:remove() stops the saves.
 function C.every(s, n, path, objects)
   if math.type(n) ~= "integer" or n < 1 then
     error(("checkpoint.every: n must be a positive integer number of steps (got %s)"):format(tostring(n)), 2)
@@ -179,7 +212,12 @@ function C.every(s, n, path, objects)
   if type(path) ~= "string" or path == "" then error("checkpoint.every: a file name is required", 2) end
   keys_of(objects, "checkpoint.every")
   C.save(s, path, objects)
-  return s:on("after_step", function(sh) C.save(sh, path, objects) end, { every = n, name = "checkpoint" })
+  local id = s:on("after_step", function(sh) C.save(sh, path, objects) end, { every = n, name = "checkpoint" })
+  local handle = { id = id }
+  function handle.remove(self)
+    if self.id then s:remove(self.id); self.id = nil end
+  end
+  return id, handle
 end
 
 return C

@@ -7,7 +7,7 @@ local shell = {
   version = core.version,
   globe = core.globe,
   interrupt = core.interrupt,
-  load = core.load, -- shell.load(path) -> shell, extra (a checkpoint; s:save writes one)
+  load = core.load, -- shell.load(path) -> shell, extra (a checkpoint; s:save writes one); see below
   now = core.now, -- monotonic wall clock (s)
   max_threads = core.max_threads, -- processors OpenMP sees (0: a build without OpenMP); see s.threads
   methods = core.methods, -- add methods here to extend every shell
@@ -20,6 +20,9 @@ shell.models = require "activeshell.models"
 shell.output = require "activeshell.output"
 shell.paper = require "activeshell.paper"
 shell.checkpoint = require "activeshell.checkpoint"
+shell.load = shell.checkpoint.load_file -- a FIFO is refused before it is opened
+shell.util = require "activeshell.util"
+shell.error = shell.util.error -- shell.error(msg [, {usage=true}]): the library's error object
 shell.sweep = require "activeshell.sweep"
 shell.vtk = require "activeshell.vtk"
 shell.progress = require "activeshell.progress"
@@ -51,7 +54,7 @@ function core.methods.show(s, path)
   path = path or ((os.getenv("TMPDIR") or "/tmp") .. "/activeshell-shape.png")
   s:snapshot(path)
   if os.getenv("DISPLAY") and os.execute("command -v xdg-open >/dev/null 2>&1") then
-    os.execute("xdg-open '" .. path:gsub("'", "'\\''") .. "' >/dev/null 2>&1 &")
+    os.execute("xdg-open " .. shell.util.quote(path) .. " >/dev/null 2>&1 &")
   end
   print("shape: " .. path)
   return path

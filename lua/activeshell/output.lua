@@ -1,22 +1,14 @@
--- Outputs: CSV time series (written to a temporary name, renamed when
--- closed, so a file is never half-written) and the one-line result.
+-- Outputs: CSV time series (written through util.open: a temporary name,
+-- every write checked, renamed only by an explicit close, so a file is
+-- never half-written) and the one-line result.
 local O = {}
 
-local function check_writable(path)
-  local d = io.open(path .. "/.") -- opens only when path is a directory
-  if d then
-    d:close()
-    error({ message = ("cannot write output '%s': it is a directory"):format(path), usage = true }, 0)
-  end
-  local f, err = io.open(path .. ".tmp", "w")
-  if not f then error({ message = ("cannot write output '%s': %s"):format(path, err), usage = true }, 0) end
-  return f
-end
+local util = require "activeshell.util"
 
 -- O.csv(path, columns) -> recorder with :row(values), :flush(), :close().
 -- columns: list of {name, unit}; the header names each with its unit.
 function O.csv(path, columns)
-  local f = check_writable(path)
+  local f = util.open(path, { what = "output" })
   local names = {}
   for i, c in ipairs(columns) do names[i] = c[1] end
   local head = {}
@@ -27,6 +19,7 @@ function O.csv(path, columns)
   for i = 1, #columns do fmt[i] = "%.10g" end
   local line_fmt = table.concat(fmt, ",") .. "\n"
   function rec.row(self, v)
+    if not f then util.error(("output '%s': a row after the file was closed"):format(path), { path = path }) end
     local vals = {}
     for i, n in ipairs(names) do vals[i] = v[n] end
     f:write(line_fmt:format(table.unpack(vals)))
@@ -35,12 +28,17 @@ function O.csv(path, columns)
   end
   function rec.close(self)
     if not f then return end
-    f:close()
+    local w = f
     f = nil
-    local ok, err = os.rename(path .. ".tmp", path)
-    if not ok then error(("cannot rename output to '%s': %s"):format(path, err), 0) end
+    w:close()
   end
-  return setmetatable(rec, { __close = function(self) self:close() end, __gc = function(self) self:close() end })
+  -- abandoned (an error, a second signal, the end of the program): the
+  -- temporary file goes, the final name is never touched
+  function rec.abort(self)
+    if f then f:abort(); f = nil end
+  end
+  return setmetatable(rec, { __close = function(self, err) if err ~= nil then self:abort() else self:close() end end,
+    __gc = function(self) self:abort() end })
 end
 
 -- O.write_rows(path, rows [, columns]): a CSV of tables, one row each, in
@@ -55,8 +53,7 @@ function O.write_rows(path, rows, columns)
     end
     table.sort(columns)
   end
-  local f, err = io.open(path .. ".tmp", "w")
-  if not f then error({ message = ("cannot write '%s': %s"):format(path, err), usage = true }, 0) end
+  local f = util.open(path)
   f:write(table.concat(columns, ","), "\n")
   for _, r in ipairs(rows) do
     local vals = {}
@@ -69,7 +66,6 @@ function O.write_rows(path, rows, columns)
     f:write(table.concat(vals, ","), "\n")
   end
   f:close()
-  assert(os.rename(path .. ".tmp", path))
 end
 
 -- The time series of the paper's runs: t, p, A, V, D/2R, f_lat, f_long.
@@ -79,33 +75,26 @@ O.series_columns = {
 }
 
 -- Records s:observe() into a CSV at every `period` of time.
+-- Returns the recorder: rec:close() removes the hook and publishes the
+-- file; rec:remove() is the same (every installer's handle has it).
 function O.record(s, path, period)
   local rec = O.csv(path, O.series_columns)
   rec:row(s:observe())
   rec.id = s:on("after_step", function(sh) rec:row(sh:observe()) end, { period = period or 0.1, name = "csv" })
+  local close_file, abort_file = rec.close, rec.abort
+  local function unhook(self)
+    if self.id then pcall(s.remove, s, self.id); self.id = nil end
+  end
+  function rec.close(self) unhook(self); close_file(self) end
+  function rec.abort(self) unhook(self); abort_file(self) end
+  rec.remove = rec.close
   return rec
 end
 
-local function g(v)
-  if math.type(v) == "integer" then return tostring(v) end
-  if type(v) == "number" then return ("%.6g"):format(v) end
-  return tostring(v)
-end
-
 -- The result line: `result status=.. model=.. p=.. dt=.. t=.. steps=.. wall_s=..
--- A=.. AR=.. f_lat=.. f_long=..` followed by extra fields.
+-- A=.. AR=.. f_lat=.. f_long=..` followed by extra fields (util.result_line).
 function O.result(fields)
-  local order = { "status", "model", "p", "dt", "t", "steps", "wall_s", "A", "AR", "f_lat", "f_long" }
-  local parts, seen = { "result" }, {}
-  for _, k in ipairs(order) do
-    if fields[k] ~= nil then parts[#parts + 1] = k .. "=" .. g(fields[k]) end
-    seen[k] = true
-  end
-  local extra = {}
-  for k in pairs(fields) do if not seen[k] then extra[#extra + 1] = k end end
-  table.sort(extra)
-  for _, k in ipairs(extra) do parts[#parts + 1] = k .. "=" .. g(fields[k]) end
-  local line = table.concat(parts, " ")
+  local line = util.result_line(fields)
   print(line)
   io.stdout:flush()
   return line

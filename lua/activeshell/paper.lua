@@ -3,6 +3,7 @@
 -- pressure stepped to p; the run goes on to the absorbing steady state.
 local output = require "activeshell.output"
 local progress = require "activeshell.progress"
+local util = require "activeshell.util"
 local P = {}
 
 -- Standard arguments of the bundled model scripts.
@@ -27,6 +28,28 @@ P.arg_spec = {
   checkpoint_every = { 0, "with checkpoint=: also save every this many steps (0: only at the end)" },
 }
 
+-- P.spec([extra]) -> a copy of P.arg_spec with the entries of extra added
+-- (or replaced); the standard spec itself is never changed.
+function P.spec(extra)
+  local spec = {}
+  for k, v in pairs(P.arg_spec) do spec[k] = { v[1], v[2] } end
+  for k, v in pairs(extra or {}) do spec[k] = v end
+  return spec
+end
+
+-- P.args([extra [, list]]) -> the parsed arguments of a model script: the
+-- standard ones and extra's ({default, help} each), from list (default:
+-- the script's arguments).
+function P.args(extra, list)
+  return require("activeshell.args")(P.spec(extra), list)
+end
+
+-- The verbosity: a field of the arguments (a.verbosity), else the
+-- program's -q/-v (the global ACTIVESHELL_VERBOSITY main sets), else 1.
+function P.verbosity(a)
+  return (a and a.verbosity) or rawget(_G, "ACTIVESHELL_VERBOSITY") or 1
+end
+
 -- Prepares the swollen state: ground state, pressure p0, run to t_on. With
 -- o.prep a file name, the state is computed once, saved there, and loaded
 -- by every later run that asks for the same preparation (a sweep's points).
@@ -35,18 +58,31 @@ function P.prepare(o)
   local p0, t_on = o.p0 or 0.1, o.t_on or 500
   local recipe = ("prepared dt=%.12g p0=%.12g t_on=%.12g integrator=%s"):format(o.dt, p0, t_on, o.integrator or "exp")
   local cache = o.prep and o.prep ~= "" and o.prep or nil
+  local gdef = { dt = o.dt, integrator = o.integrator, ntheta = o.ntheta, nphi = o.nphi }
   if cache then
-    local f = io.open(cache, "rb")
-    if f then
-      f:close()
-      local s, extra = core.load(cache)
+    util.check_path(cache, "prep=")
+    local kind = util.kind(cache)
+    if kind == "file" then
+      local s, extra = require("activeshell.checkpoint").load_file(cache)
       if extra ~= recipe then
-        error({ message = ("prep=%s holds another preparation (%s), not %s"):format(cache, extra, recipe), usage = true }, 0)
+        util.usage(("prep=%s holds another preparation (%s), not %s"):format(cache, extra, recipe), { path = cache })
+      end
+      -- the recipe names the numbers of the run; the network is that of the
+      -- shell the preparation would build
+      local ref = core.globe(gdef)
+      for _, k in ipairs { "ntheta", "nphi", "nv", "ns", "R" } do
+        if s[k] ~= ref[k] then
+          util.usage(("prep=%s holds a state of another network (%s=%s, not %s)"):format(cache, k, tostring(s[k]),
+            tostring(ref[k])), { path = cache })
+        end
       end
       return s, "tmax", { steps = 0, loaded = true }
+    elseif kind ~= nil then
+      util.check_input(cache, "prep=") -- a folder, a FIFO, a device: refused, never opened
     end
+    util.check_output(cache, "prep=") -- before the preparation, not after it
   end
-  local s = core.globe { dt = o.dt, integrator = o.integrator }
+  local s = core.globe(gdef)
   s.pressure = p0
   local reason, st = s:run { tmax = t_on, steady = false }
   if cache and reason == "tmax" then s:save(cache, recipe) end
@@ -54,7 +90,7 @@ function P.prepare(o)
 end
 
 function P.check(a)
-  local function bad(msg) error({ message = msg, usage = true }, 0) end
+  local bad = util.usage
   local ea = a.exact_angle or ""
   if ea == "true" or ea == "1" or ea == "yes" then a.angle = "exact"
   elseif ea == "false" or ea == "0" or ea == "no" then a.angle = "chord"
@@ -74,10 +110,15 @@ end
 function P.run(name, rule, a, setup)
   P.check(a)
   local wall0 = require("activeshell.core").now()
+  -- every output is checked before any work: two names for one file, a
+  -- missing or read-only folder, a FIFO or a folder where a file should be
+  util.distinct { { "out=", a.out }, { "checkpoint=", a.checkpoint }, { "prep=", a.prep } }
+  if (a.checkpoint_every or 0) < 0 then util.usage("checkpoint_every must be >= 0") end
+  if a.checkpoint ~= "" then util.check_output(a.checkpoint, "checkpoint=") end
   local rec -- opened before the long run, so an unwritable path fails first
   if a.out ~= "" then rec = output.csv(a.out, output.series_columns) end
   local s, reason, st = P.prepare(a)
-  local verbose = (ACTIVESHELL_VERBOSITY or 1) >= 2
+  local verbose = P.verbosity(a) >= 2
   if verbose then
     io.stderr:write(("prepared: t=%g A=%.6g D/2R=%.6g max speed %.2g (%s)\n"):format(s.t, s:area(), s:aspect(),
       s:max_speed(), st.loaded and "loaded from " .. a.prep or reason))
@@ -89,18 +130,25 @@ function P.run(name, rule, a, setup)
     if a.locate then s:numerics { locate = true } end
     rule:install(s)
     if setup then setup(s) end
+    local failed -- a failed write stops the run; it is reported after it, in one line
     if rec then
       rec:row(s:observe())
-      s:on("after_step", function(sh) rec:row(sh:observe()) end, { period = a.every, name = "csv" })
+      s:on("after_step", function(sh)
+        local ok, err = pcall(rec.row, rec, sh:observe())
+        if not ok then failed = err; return true end
+      end, { period = a.every, name = "csv" })
     end
     local ckpt = require "activeshell.checkpoint"
     if a.checkpoint ~= "" then
-      if a.checkpoint_every < 0 then error({ message = "checkpoint_every must be >= 0", usage = true }, 0) end
       if a.checkpoint_every > 0 then ckpt.every(s, a.checkpoint_every, a.checkpoint, { rule })
       else ckpt.save(s, a.checkpoint, { rule }) end -- an unwritable path fails now
     end
     local bar <close> = progress.install(s, { tmax = a.tmax })
     reason, st = s:run { tmax = a.tmax, steady = true, vtol = a.vtol, settle = a.settle }
+    if failed then
+      rec:abort()
+      error(failed, 0)
+    end
     -- the state where the run stopped (steady, tmax, or a signal): it can be
     -- continued with shell.checkpoint.load(path, {rule})
     if a.checkpoint ~= "" and reason ~= "diverged" then ckpt.save(s, a.checkpoint, { rule }) end
@@ -122,10 +170,7 @@ function P.run(name, rule, a, setup)
     end
   end
   output.result(fields)
-  if reason == "diverged" then
-    io.stderr:write("activeshell: ", st.message or "diverged", "\n")
-    os.exit(1)
-  end
+  if reason == "diverged" then util.error(st.message or "diverged") end -- after the result line
   return s, fields
 end
 

@@ -15,6 +15,7 @@
 -- worker process records a movie and another process draws it. The
 -- projection is orthographic, seen from elevation `elev` and azimuth `az`
 -- (degrees); springs behind the shell are drawn lighter.
+local util = require "activeshell.util"
 local P = {}
 
 P.gnuplot = os.getenv("GNUPLOT") or "gnuplot"
@@ -26,7 +27,7 @@ local function fail(msg) error("plot: " .. msg, 0) end
 
 -- Is gnuplot installed?
 function P.available()
-  local h = io.popen(P.gnuplot .. " --version 2>/dev/null")
+  local h = io.popen(util.quote(P.gnuplot) .. " --version 2>/dev/null")
   local v = h and h:read("a") or ""
   if h then h:close() end
   return v:match("gnuplot") ~= nil
@@ -45,13 +46,12 @@ local function tmpname(suffix)
 end
 
 -- P.run(script): runs a gnuplot script; errors with gnuplot's message.
+-- Every name reaches the shell through util.quote.
 function P.run(script)
   local path = tmpname(".gp")
-  local f = assert(io.open(path, "w"))
-  f:write(script)
-  f:close()
+  util.write_file(path, script, { temp = true })
   local log = path .. ".log"
-  local ok = os.execute(("%s %s > %s 2>&1"):format(P.gnuplot, path, log))
+  local ok = os.execute(("%s %s > %s 2>&1"):format(util.quote(P.gnuplot), util.quote(path), util.quote(log)))
   local lf = io.open(log)
   local msg = lf and lf:read("a") or ""
   if lf then lf:close() end
@@ -81,17 +81,61 @@ function P.figure(out, body, o)
   local kinds = {}
   if out:match("%.svg$") then kinds = { "svg" } else kinds = { "png" } end
   if o.svg and kinds[1] == "png" then kinds[2] = "svg" end
-  local parts, files = {}, {}
+  local parts, files, pending = {}, {}, {}
   for _, k in ipairs(kinds) do
     local file = base .. "." .. k
     files[#files + 1] = file
+    pending[#pending + 1] = P.output(file)
     parts[#parts + 1] = terminal(k, w, h)
-    parts[#parts + 1] = "set output " .. P.quote(file)
+    parts[#parts + 1] = "set output " .. P.quote(pending[#pending].name)
     parts[#parts + 1] = body
     parts[#parts + 1] = "unset multiplot\nset output\nreset"
   end
-  P.run(table.concat(parts, "\n") .. "\n")
+  local ok, err = pcall(P.run, table.concat(parts, "\n") .. "\n")
+  for _, o in ipairs(pending) do
+    if ok then o:publish() else o:abort() end
+  end
+  if not ok then error(err, 0) end
   return files
+end
+
+-- The end of a complete picture: a PNG's IEND chunk, an SVG's closing tag,
+-- a GIF's trailer (a full disk leaves a picture cut short).
+local function complete(path, data)
+  if #data == 0 then return false end
+  if path:match("%.png$") then return data:sub(-12):find("IEND", 1, true) ~= nil end
+  if path:match("%.svg$") then return data:sub(-64):find("</svg>", 1, true) ~= nil end
+  if path:match("%.gif$") then return data:sub(-1) == ";" end
+  return true
+end
+
+-- P.output(path) -> {name = what gnuplot should write, publish(), abort()}:
+-- a picture goes to path.tmp and is renamed onto path only when gnuplot
+-- succeeded and the file is complete; a character device (/dev/null) is
+-- written through; a folder, FIFO or missing folder is refused first.
+function P.output(path)
+  local kind = util.check_output(path, "picture")
+  local o = { path = path, name = kind == "char" and path or path .. ".tmp" }
+  function o.abort(self)
+    if self.name ~= self.path then os.remove(self.name) end
+  end
+  function o.publish(self)
+    if self.name == self.path then return end
+    local f = io.open(self.name, "rb")
+    local data = f and f:read("a") or ""
+    if f then f:close() end
+    if not complete(self.path, data) then
+      self:abort()
+      util.error(("plot: cannot write '%s': gnuplot left it incomplete (%d bytes; is the disk full?)"):format(
+        self.path, #data), { path = self.path })
+    end
+    local ok, err = os.rename(self.name, self.path)
+    if not ok then
+      self:abort()
+      util.error(("plot: cannot rename onto '%s': %s"):format(self.path, err), { path = self.path })
+    end
+  end
+  return o
 end
 
 -- ---- frames: the state of a shell for drawing ----
@@ -141,8 +185,7 @@ end
 -- Frames file: a header line "frames ntheta nphi", then per frame a line
 -- "frame t p A AR", a line of 3 nv positions and a line of spring states.
 function P.frame_writer(path, s)
-  local f = io.open(path .. ".tmp", "w")
-  if not f then fail("cannot write " .. path) end
+  local f = util.open(path, { what = "frames" })
   f:write(("frames %d %d\n"):format(s.ntheta, s.nphi))
   local w = { path = path, n = 0 }
   function w.add(self, fr)
@@ -154,15 +197,19 @@ function P.frame_writer(path, s)
   end
   function w.close(self)
     if not f then return end
-    f:close()
+    local ff = f
     f = nil
-    assert(os.rename(path .. ".tmp", path))
+    ff:close()
   end
-  return w
+  function w.abort(self)
+    if f then f:abort(); f = nil end
+  end
+  return setmetatable(w, { __gc = function(self) self:abort() end })
 end
 
 -- P.read_frames(path) -> list of frames
 function P.read_frames(path)
+  util.check_input(path, "frames") -- a FIFO is refused, never opened
   local f = io.open(path)
   if not f then fail("cannot read frames " .. path) end
   local head = f:read("l") or ""
@@ -184,12 +231,20 @@ function P.read_frames(path)
   return out
 end
 
--- P.recorder_frames(s, path, period) -> writer; records a frame every
--- `period` of time (and now) into a frames file; close it after the run.
+-- P.record_frames(s, path, period) -> writer; records a frame every
+-- `period` of time (and now) into a frames file; w:close() (or w:remove())
+-- after the run removes the hook and publishes the file.
 function P.record_frames(s, path, period)
   local w = P.frame_writer(path, s)
   w:add(P.capture(s))
   w.id = s:on("after_step", function(sh) w:add(P.capture(sh)) end, { period = period, name = "frames" })
+  local close_file, abort_file = w.close, w.abort
+  local function unhook(self)
+    if self.id then pcall(s.remove, s, self.id); self.id = nil end
+  end
+  function w.close(self) unhook(self); close_file(self) end
+  function w.abort(self) unhook(self); abort_file(self) end
+  w.remove = w.close
   return w
 end
 
@@ -315,7 +370,7 @@ function P.wire(fr, datafile, o)
     marks[#marks + 1] = { P2[i1][1], P2[i1][2], P2[i2][1], P2[i2][2], "2R" }
   end
   -- write the data: one index block per class
-  local f = assert(io.open(datafile, "w"))
+  local f = util.open(datafile, { temp = true })
   local idx = {}
   local draw = {}
   local function emit(name)
@@ -402,8 +457,10 @@ end
 -- OUT is o.out, by default dir. o.fixed_range: one scale for all frames.
 function P.movie(frames, dir, o)
   o = o or {}
-  os.execute("mkdir -p " .. ("%q"):format(dir))
-  os.execute(("rm -f %q/frame_*.png"):format(dir))
+  util.mkdir_p(dir)
+  for i = 1, math.huge do -- the frames of an older movie (numbered from 1)
+    if not os.remove(("%s/frame_%04d.png"):format(dir, i)) then break end
+  end
   local w, h = (o.size or {})[1] or 640, (o.size or {})[2] or 700
   local parts = { terminal("png", w, h) }
   local gif = {}
@@ -427,20 +484,23 @@ function P.movie(frames, dir, o)
   if o.gif ~= false then
     local delay = o.delay or 8
     local gpath = (o.out or dir) .. ".gif"
+    local gout = P.output(gpath)
     local g = { ("set terminal gif animate delay %d loop 0 optimize size %d,%d enhanced font %s"):format(delay,
       math.floor(w * 0.75), math.floor(h * 0.75), P.quote(P.font:gsub(",%d+$", ",10"))),
-      "set output " .. P.quote(gpath) }
+      "set output " .. P.quote(gout.name) }
     for _, b in ipairs(gif) do g[#g + 1] = b end
     g[#g + 1] = "set output"
-    P.run(table.concat(g, "\n") .. "\n")
+    local ok, err = pcall(P.run, table.concat(g, "\n") .. "\n")
+    if not ok then gout:abort(); error(err, 0) end
+    gout:publish()
     res.gif = gpath
   end
   for _, d in ipairs(datas) do os.remove(d) end
   local has_ffmpeg = os.execute("command -v ffmpeg >/dev/null 2>&1")
   if has_ffmpeg then
     local mp4 = (o.out or dir) .. ".mp4"
-    local ok = os.execute(("ffmpeg -loglevel error -y -framerate %d -i %q/frame_%%04d.png -pix_fmt yuv420p -vf 'scale=trunc(iw/2)*2:trunc(ih/2)*2' %q"):format(
-      o.fps or 12, dir, mp4))
+    local ok = os.execute(("ffmpeg -loglevel error -y -framerate %d -i %s -pix_fmt yuv420p -vf 'scale=trunc(iw/2)*2:trunc(ih/2)*2' %s"):format(
+      math.tointeger(o.fps or 12) or 12, util.quote(dir .. "/frame_%04d.png"), util.quote(mp4)))
     if ok then res.mp4 = mp4 end
     res.message = ok and ("movie: " .. mp4) or "movie: ffmpeg failed; frames kept in " .. dir
   else
@@ -473,12 +533,14 @@ function P.recorder(s, o)
   function rec.stop(self)
     if self.id then s:remove(self.id); self.id = nil end
   end
+  rec.remove = rec.stop -- the handle every installer returns
   last_recorder[s] = rec
   return rec
 end
 
 -- Reads a CSV (header names, units in [brackets] dropped) into columns.
 function P.read_csv(path)
+  util.check_input(path, "csv") -- a FIFO is refused, never opened
   local f = io.open(path)
   if not f then fail("cannot read " .. path) end
   local head = f:read("l") or ""

@@ -11,9 +11,10 @@
 --   }
 --
 -- Each row is the point's parameters plus the fields of its result line.
+local util = require "activeshell.util"
 local S = {}
 
-local function fail(msg) error({ message = "sweep: " .. msg, usage = true }, 0) end
+local function fail(msg) util.usage("sweep: " .. msg) end
 
 -- Numbers from a to b step h, inclusive (rounded to avoid drift).
 function S.range(a, b, h)
@@ -46,10 +47,12 @@ function S.expand(grid)
   return points
 end
 
+-- One word of a job line: quoted by util.quote; a newline would split the
+-- line of the job list (one command per line), so it is refused.
 local function quote(s)
   s = tostring(s)
-  if s:match("^[%w%._/=:+-]+$") then return s end
-  return "'" .. s:gsub("'", "'\\''") .. "'"
+  if s:find("[\n\r]") then fail(("a value cannot contain a line break (%q)"):format(s)) end
+  return util.quote(s)
 end
 
 local function fmtval(v)
@@ -57,18 +60,16 @@ local function fmtval(v)
   return tostring(v)
 end
 
--- The program running this script (so workers use the same build).
+-- The program the workers run: o.program, else S.program, else the one
+-- running this script (ACTIVESHELL_PROGRAM, set by main), so workers use
+-- the same build.
+S.program = nil
 local function program()
-  return ACTIVESHELL_PROGRAM or "activeshell"
+  return S.program or rawget(_G, "ACTIVESHELL_PROGRAM") or "activeshell"
 end
 
 -- Parses "result k=v k=v ..." into a table (numbers converted).
-function S.parse_result(line)
-  if not line or not line:match("^result ") then return nil end
-  local r = {}
-  for k, v in line:gmatch("(%S+)=(%S+)") do r[k] = tonumber(v) or v end
-  return r
-end
+S.parse_result = util.parse_result
 
 local function command(o, i, point)
   local parts = { quote(o.program or program()), "-q", quote(o.script) }
@@ -104,10 +105,9 @@ end
 
 -- Writes the job list to a file (one command per line) and the directory.
 function S.write_jobs(o, path)
-  os.execute("mkdir -p " .. quote(o.dir or "sweep"))
-  local f = assert(io.open(path, "w"))
-  for _, l in ipairs(S.jobs(o)) do f:write(l, "\n") end
-  f:close()
+  local lines = S.jobs(o)
+  util.mkdir_p(o.dir or "sweep")
+  util.write_file(path, table.concat(lines, "\n") .. "\n")
 end
 
 -- Collects the result lines of a job list's points into rows (in order).
@@ -136,36 +136,100 @@ local function nproc()
   return n or 1
 end
 
+-- Runs the job list at jobs_path on `workers` processes (xargs -P) in a
+-- session of their own, so that only the driver sends them a signal:
+-- SIGINT or SIGTERM to the driver is passed on (as SIGTERM) and the
+-- workers stop at their next step boundary, writing their result lines.
+-- Returns "done" or "interrupted" and the status of xargs.
+local POOL = 'echo $$; exec xargs -P "$1" -d "\\n" -I CMD sh -c "CMD; echo done" < "$2"'
+local function pool(workers, jobs_path)
+  if util.interrupted() then return "interrupted" end
+  -- fd 3, a copy of the pipe, is held by every worker: the end of input
+  -- means that each of them has exited, its result written
+  local h = io.popen(("exec 3>&1; exec setsid sh -c %s sh %d %s"):format(util.quote(POOL), workers,
+    util.quote(jobs_path)))
+  if not h then util.error("sweep: cannot start the workers") end
+  local pgid
+  local stopped = false
+  local function stop(sig)
+    if stopped or not pgid then return end
+    stopped = true
+    os.execute(("kill -s %s -- -%d 2>/dev/null"):format(sig, pgid))
+    -- workers that do not stop within about a second are killed
+    os.execute(("(for i in 1 2 3 4 5 6 7 8 9 10 11 12 13 14 15; do sleep 0.1; kill -s 0 -- -%d 2>/dev/null || exit 0;"
+      .. " done; kill -s KILL -- -%d) >/dev/null 2>&1 </dev/null 3>&- &"):format(pgid, pgid))
+  end
+  local ok, err = pcall(function()
+    while not pgid do
+      local first, _, code = h:read("l")
+      if first then pgid = tonumber(first) elseif code ~= 4 then return end
+    end
+    if util.interrupted() then stop("TERM") end
+    while true do
+      local line, _, code = h:read("l")
+      if line == nil and code ~= 4 then break end -- the end: every worker has exited
+      if code == 4 or util.interrupted() then stop("TERM") end -- 4: EINTR, a signal came
+    end
+  end)
+  if not ok then -- a second signal (or an error) inside the driver: no worker is left behind
+    if pgid then os.execute(("kill -s KILL -- -%d 2>/dev/null"):format(pgid)) end
+    h:close()
+    error(err, 0)
+  end
+  local _, _, code = h:close()
+  return (stopped or util.interrupted()) and "interrupted" or "done", code
+end
+
 -- Runs every point on `workers` processes (default: all cores) with
--- xargs -P, then merges. Returns the rows in point order.
+-- xargs -P, then merges. Returns the rows in point order. Every output is
+-- checked before the first point (o.out, a shared file); a signal stops
+-- the workers, keeps the rows that finished (written to o.out) and raises
+-- "sweep: interrupted" (the program then exits 130 or 143), with the rows
+-- in the error's field `rows`.
 function S.run(o)
   local points = points_of(o)
   local workers = o.workers or nproc()
   if math.type(workers) ~= "integer" or workers < 1 then fail("workers must be a positive integer") end
+  local prep = o.shared_file or (o.args and o.args.prep)
+  if prep == "" then prep = nil end
+  util.distinct { { "out=", o.out }, { "the shared file", prep } }
+  if o.out then util.check_output(o.out, "out=") end
+  local prep_kind = prep and util.kind(prep)
+  if prep and prep_kind ~= nil then util.check_input(prep, "the shared file")
+  elseif prep then util.check_output(prep, "the shared file") end
+  for i, p in ipairs(points) do command(o, i, p) end -- refuses what a job line cannot carry
   local dir = o.dir or os.tmpname() .. ".d"
   local jobs_path = dir .. "/jobs.txt"
   local oo = {}
   for k, v in pairs(o) do oo[k] = v end
-  oo.dir = dir
+  oo.dir, oo.out = dir, nil
   S.write_jobs(oo, jobs_path)
   local t0 = os.time()
   -- a file the points share (a prepared state: o.shared_file, or the model
   -- scripts' prep=FILE) not made yet: the first point makes it alone, the
   -- others then load it
-  local prep = o.shared_file or (o.args and o.args.prep)
   local jobs_from = jobs_path
-  if prep and prep ~= "" and not io.open(prep) then
-    local first = io.open(jobs_path):read("l")
-    os.execute(first)
+  local how, code = "done", 0
+  if prep and prep_kind == nil then
+    local lines = S.jobs(oo)
+    util.write_file(dir .. "/first.txt", lines[1] .. "\n", { sync = false })
+    util.write_file(dir .. "/rest.txt", table.concat(lines, "\n", 2) .. (#lines > 1 and "\n" or ""), { sync = false })
+    how = pool(1, dir .. "/first.txt")
     jobs_from = dir .. "/rest.txt"
-    os.execute(("tail -n +2 %s > %s"):format(quote(jobs_path), quote(jobs_from)))
   end
-  local ok = os.execute(("xargs -P %d -d '\\n' -I CMD sh -c CMD < %s"):format(workers, quote(jobs_from)))
+  if how == "done" and #points > (jobs_from == jobs_path and 0 or 1) then how, code = pool(workers, jobs_from) end
   local rows = S.merge(oo)
-  if not o.dir then os.execute("rm -rf " .. quote(dir)) end
-  if not ok and not o.allow_failures then
+  if o.out then S.write_csv(o.out, rows, o.columns) end
+  if not o.dir then os.execute("rm -rf -- " .. util.quote(dir)) end
+  if how == "interrupted" then
+    local n = 0
+    for _, r in ipairs(rows) do if r.status ~= "missing" and r.status ~= "interrupted" then n = n + 1 end end
+    util.error(("sweep: interrupted: %d of %d points finished%s"):format(n, #rows,
+      o.out and (", rows kept in " .. o.out) or ""), { rows = rows, interrupted = true })
+  end
+  if code ~= 0 and not o.allow_failures then
     for i, r in ipairs(rows) do
-      if r.status == "missing" then fail(("point %d did not produce a result line"):format(i)) end
+      if r.status == "missing" then util.error(("sweep: point %d did not produce a result line"):format(i)) end
     end
   end
   return rows, os.time() - t0

@@ -1,0 +1,374 @@
+-- Helpers every part of the Lua library shares, so that each promise is
+-- kept in one place: the error object, POSIX shell quoting, path checks,
+-- mkdir -p, the atomic writer and the result line.
+--
+--   local util = require "activeshell.util"
+--   local w <close> = util.open("run.csv")  -- writes run.csv.tmp
+--   w:write("t,A\n")                           -- raises on a failed write
+--   w:close()                                  -- flush, sync, rename
+--
+-- A writer is published (renamed onto its name) only by an explicit,
+-- successful :close() (or leaving a <close> scope without an error); a
+-- finaliser (__gc, __close on an error, the end of the program) removes the
+-- temporary file instead.
+local U = {}
+
+-- ---- the error object ----
+
+-- Errors of the library are tables {message=, usage=, path=, reason=}
+-- printed through __tostring (one line, no traceback). usage = true marks
+-- a mistake in the arguments (the program's exit status 2 where main
+-- honours `exit`); others are failures of the run or the system (1).
+U.Error = {}
+U.Error.__index = U.Error
+U.Error.__tostring = function(e) return e.message end
+
+function U.is_error(e) return getmetatable(e) == U.Error end
+
+-- U.error(message [, fields]) raises an error object; fields (usage, path,
+-- reason, ...) are copied into it.
+function U.error(msg, fields)
+  local e = { message = msg, exit = 1 }
+  for k, v in pairs(fields or {}) do e[k] = v end
+  if e.usage then e.exit = 2 end
+  error(setmetatable(e, U.Error), 0)
+end
+
+-- U.usage(message): an error in the script's arguments or options.
+function U.usage(msg, fields)
+  local f = { usage = true }
+  for k, v in pairs(fields or {}) do f[k] = v end
+  U.error(msg, f)
+end
+
+-- ---- shell quoting ----
+
+-- U.quote(s) -> s as one POSIX shell word: single quotes, a ' inside as
+-- '\''. Nothing inside single quotes is expanded ($, `, \, globbing); a NUL
+-- byte cannot be passed to a program at all and is refused.
+function U.quote(s)
+  s = tostring(s)
+  if s:find("\0", 1, true) then U.usage(("a NUL byte cannot be passed to a program (in %q)"):format(s)) end
+  if s ~= "" and s:match("^[%w%._/=:+,@%%-]+$") and s:sub(1, 1) ~= "-" then return s end
+  return "'" .. s:gsub("'", "'\\''") .. "'"
+end
+
+-- U.command{argv...} -> a command line with every word quoted.
+function U.command(argv)
+  local parts = {}
+  for i, a in ipairs(argv) do parts[i] = U.quote(a) end
+  return table.concat(parts, " ")
+end
+
+-- ---- paths ----
+
+-- U.check_path(path, what) -> path: a non-empty string without a NUL
+-- byte (the C library would silently cut the name there).
+function U.check_path(path, what)
+  what = what or "path"
+  if type(path) ~= "string" or path == "" then
+    U.usage(("%s: a file name is required (got %s)"):format(what, path == "" and "an empty string" or type(path)))
+  end
+  if path:find("\0", 1, true) then
+    U.usage(("%s '%s': a file name cannot contain a NUL byte"):format(what, (path:gsub("%z", "\\0"))))
+  end
+  return path
+end
+
+-- U.kind(path) -> "file", "directory", "fifo", "char" (a character device
+-- such as /dev/null), "block", "socket", "other", or nil when nothing is
+-- there. Asked of test(1), so that nothing is opened: opening a FIFO would
+-- block.
+-- One sh asks test(1) about one or two names; the exit status holds the
+-- kind of each (8 * first + second).
+local KIND_SCRIPT = 'k() { if [ -d "$1" ]; then return 1; elif [ -f "$1" ]; then return 2; elif [ -p "$1" ]; then return 3;'
+  .. ' elif [ -c "$1" ]; then return 4; elif [ -b "$1" ]; then return 5; elif [ -S "$1" ]; then return 6;'
+  .. ' elif [ -e "$1" ]; then return 7; else return 0; fi; }; k "$1"; a=$?; b=0;'
+  .. ' if [ $# -gt 1 ]; then k "$2"; b=$?; fi; exit $((a * 8 + b + 100))'
+local KINDS = { [0] = false, "directory", "file", "fifo", "char", "block", "socket", "other" }
+
+-- U.kinds(a [, b]) -> the kinds of a and b (see U.kind), in one process.
+function U.kinds(a, b)
+  U.check_path(a)
+  local cmd = "sh -c " .. U.quote(KIND_SCRIPT) .. " sh " .. U.quote(a)
+  if b then U.check_path(b); cmd = cmd .. " " .. U.quote(b) end
+  local _, how, code = os.execute(cmd)
+  if how ~= "exit" or not (code >= 100 and code < 164) then
+    U.error(("cannot examine '%s' (sh: %s %s)"):format(a, tostring(how), tostring(code)))
+  end
+  code = code - 100
+  return KINDS[code // 8] or nil, KINDS[code % 8] or nil
+end
+
+function U.kind(path) return (U.kinds(path)) end
+
+function U.exists(path) return U.kind(path) ~= nil end
+function U.is_file(path) return U.kind(path) == "file" end
+function U.is_dir(path) return U.kind(path) == "directory" end
+
+local KIND_WORDS = { fifo = "a FIFO", char = "a character device", block = "a block device", socket = "a socket",
+  other = "not a regular file", directory = "a directory" }
+
+-- U.dirname(path) -> the folder holding path ("." for a bare name).
+function U.dirname(path)
+  local d = path:match("^(.*)/[^/]*$")
+  if d == nil then return "." end
+  if d == "" then return "/" end
+  return d
+end
+
+-- The system's reason from a message of io.open ("name: reason").
+local function reason_of(msg, name)
+  msg = tostring(msg)
+  if name and msg:sub(1, #name + 2) == name .. ": " then return msg:sub(#name + 3) end
+  return msg
+end
+
+-- U.mkdir_p(dir): dir and its parents (mkdir -p, through the quoting
+-- helper); an error names the folder and mkdir's reason.
+function U.mkdir_p(dir)
+  U.check_path(dir, "mkdir")
+  if U.kind(dir) == "directory" then return dir end
+  local h = io.popen("mkdir -p -- " .. U.quote(dir) .. " 2>&1")
+  local msg = h and h:read("a") or ""
+  local ok = h and h:close()
+  if not ok or U.kind(dir) ~= "directory" then
+    msg = msg:gsub("^mkdir: ", ""):gsub("\n+$", "")
+    U.error(("cannot make folder '%s': %s"):format(dir, msg ~= "" and msg or "mkdir failed"), { path = dir })
+  end
+  return dir
+end
+
+-- U.check_input(path, what) -> path: an existing regular file that can be
+-- read; refused before it is opened when it is a FIFO, a device or a
+-- folder (a FIFO would block the open).
+function U.check_input(path, what)
+  what = what or "input"
+  U.check_path(path, what)
+  local k = U.kind(path)
+  if k == nil then U.error(("%s '%s': cannot open: No such file or directory"):format(what, path), { path = path }) end
+  if k ~= "file" then
+    U.error(("%s '%s': not a regular file (%s)"):format(what, path, KIND_WORDS[k]), { path = path })
+  end
+  return path
+end
+
+-- U.check_output(path, what) -> kind of what is there now: refuses, before
+-- any work, a name the atomic writer could not publish (a folder, a FIFO,
+-- a socket, a block device; a missing or unwritable folder, found by
+-- creating and removing the temporary file).
+function U.check_output(path, what)
+  what = what or "output"
+  U.check_path(path, what)
+  local k, tk = U.kinds(path, path .. ".tmp")
+  if k == "char" then
+    local f, err = io.open(path, "ab")
+    if not f then U.error(("cannot write %s '%s': %s"):format(what, path, reason_of(err, path)), { path = path }) end
+    f:close()
+    return k
+  end
+  if k ~= nil and k ~= "file" then
+    U.error(("cannot write %s '%s': it is %s"):format(what, path, KIND_WORDS[k]), { path = path, usage = true })
+  end
+  local tmp = path .. ".tmp"
+  if tk ~= nil and tk ~= "file" then
+    U.error(("cannot write %s '%s': '%s' is in the way (%s)"):format(what, path, tmp, KIND_WORDS[tk]), { path = path })
+  end
+  local existed = tk == "file"
+  local f, err = io.open(tmp, "ab")
+  if not f then U.error(("cannot write %s '%s': %s"):format(what, path, reason_of(err, tmp)), { path = path }) end
+  f:close()
+  if not existed then os.remove(tmp) end
+  return k
+end
+
+-- A path as the system sees it, for comparing names: "./a//b/" -> "a/b".
+local function normal(path)
+  local abs = path:sub(1, 1) == "/"
+  local parts = {}
+  for seg in path:gmatch("[^/]+") do
+    if seg == ".." and #parts > 0 and parts[#parts] ~= ".." then parts[#parts] = nil
+    elseif seg ~= "." then parts[#parts + 1] = seg end
+  end
+  return (abs and "/" or "") .. table.concat(parts, "/")
+end
+
+-- U.distinct{{what, path}, ...}: refuses the same file named for two
+-- outputs (or an output and an input); empty names are skipped.
+function U.distinct(list)
+  local seen = {}
+  for _, e in ipairs(list) do
+    local what, path = e[1], e[2]
+    if path and path ~= "" then
+      U.check_path(path, what)
+      local n = normal(path)
+      if seen[n] then U.usage(("%s and %s name the same file '%s'"):format(seen[n], what, path), { path = path }) end
+      seen[n] = what
+    end
+  end
+end
+
+-- ---- the atomic writer ----
+
+local Writer = {}
+Writer.__index = Writer
+
+local function writer_fail(w, what, err)
+  local reason = reason_of(err, w.name)
+  w:abort()
+  U.error(("cannot %s %s '%s': %s"):format(what, w.what, w.path, reason), { path = w.path, reason = reason })
+end
+
+-- w:write(...) -> w; any failure removes the temporary file and raises.
+function Writer:write(...)
+  if not self.f then U.error(("cannot write %s '%s': the file is closed"):format(self.what, self.path), { path = self.path }) end
+  local ok, err = self.f:write(...)
+  if not ok then writer_fail(self, "write", err) end
+  return self
+end
+
+function Writer:flush()
+  if not self.f then return self end
+  local ok, err = self.f:flush()
+  if not ok then writer_fail(self, "write", err) end
+  return self
+end
+
+-- w:close() -> path: flush, close, sync, then rename onto the final name.
+-- Closing twice is a no-op; a failure leaves the final name untouched.
+function Writer:close()
+  if self.done then return self.path end
+  local f = self.f
+  if not f then U.error(("cannot close '%s': it was abandoned"):format(self.path), { path = self.path }) end
+  local ok, err = f:flush()
+  local cok, cerr = f:close()
+  self.f = nil
+  if not ok or not cok then writer_fail(self, "write", err or cerr) end
+  if not self.direct then
+    if self.sync then
+      local _, how, code = os.execute("sync -- " .. U.quote(self.name) .. " 2>/dev/null")
+      if how ~= "exit" or code ~= 0 then writer_fail(self, "sync", "sync failed") end
+    end
+    local rok, rerr = os.rename(self.name, self.path)
+    if not rok then writer_fail(self, "rename the temporary file onto", reason_of(rerr, self.name)) end
+  end
+  self.done = true
+  return self.path
+end
+
+-- w:abort(): the temporary file is removed, the final name never touched.
+function Writer:abort()
+  if self.done then return end
+  self.done = true
+  if self.f then pcall(self.f.close, self.f) end
+  self.f = nil
+  if not self.direct then os.remove(self.name) end
+end
+
+Writer.__gc = function(w) w:abort() end
+Writer.__close = function(w, err)
+  if err ~= nil then w:abort() else w:close() end
+end
+
+-- U.open(path [, o]) -> writer for path (o.sync = false: no fsync; o.temp:
+-- a scratch file the library names itself, neither examined nor synced).
+-- An existing character device (/dev/null) is written through; a folder,
+-- FIFO, socket or block device is refused.
+function U.open(path, o)
+  o = o or {}
+  U.check_path(path, o.what or "output")
+  local k, tk
+  if not o.temp then k, tk = U.kinds(path, path .. ".tmp") end
+  if k ~= nil and k ~= "file" and k ~= "char" then
+    U.error(("cannot write %s '%s': it is %s"):format(o.what or "output", path, KIND_WORDS[k]),
+      { path = path, usage = true })
+  end
+  local w = { what = o.what or "output", path = path, direct = k == "char", sync = o.sync ~= false and not o.temp }
+  w.name = w.direct and path or path .. ".tmp"
+  if not w.direct then
+    if tk ~= nil and tk ~= "file" then
+      U.error(("cannot write %s '%s': '%s' is in the way (%s)"):format(w.what, path, w.name, KIND_WORDS[tk]),
+        { path = path })
+    end
+  end
+  local f, err = io.open(w.name, w.direct and "ab" or "wb")
+  if not f then U.error(("cannot write %s '%s': %s"):format(w.what, path, reason_of(err, w.name)), { path = path }) end
+  w.f = f
+  return setmetatable(w, Writer)
+end
+
+-- U.write_file(path, text [, o]): the whole file at once, atomically.
+function U.write_file(path, text, o)
+  local w = U.open(path, o)
+  w:write(text)
+  return w:close()
+end
+
+-- U.read_file(path [, what]) -> contents of a regular file (refused before
+-- opening when it is a FIFO or a device).
+function U.read_file(path, what)
+  U.check_input(path, what)
+  local f, err = io.open(path, "rb")
+  if not f then U.error(("cannot read %s '%s': %s"):format(what or "input", path, reason_of(err, path))) end
+  local s, rerr = f:read("a")
+  f:close()
+  if not s then U.error(("cannot read %s '%s': %s"):format(what or "input", path, tostring(rerr))) end
+  return s
+end
+
+-- ---- the result line ----
+
+local function g(v)
+  if math.type(v) == "integer" then return tostring(v) end
+  if type(v) == "number" then return ("%.6g"):format(v) end
+  return tostring(v)
+end
+
+U.result_order = { "status", "model", "p", "dt", "t", "steps", "wall_s", "A", "AR", "f_lat", "f_long" }
+
+-- U.result_line(fields [, o]) -> "result k=v ...": the fields of
+-- U.result_order first, the others sorted; numbers as %.6g (o.format: a
+-- function of a value, e.g. full precision for files read back).
+function U.result_line(fields, o)
+  o = o or {}
+  local fmt = o.format or g
+  local order = o.order or U.result_order
+  local parts, seen = { "result" }, {}
+  for _, k in ipairs(order) do
+    if fields[k] ~= nil then parts[#parts + 1] = k .. "=" .. fmt(fields[k]) end
+    seen[k] = true
+  end
+  local extra = {}
+  for k in pairs(fields) do if not seen[k] then extra[#extra + 1] = k end end
+  table.sort(extra, function(a, b) return tostring(a) < tostring(b) end)
+  for _, k in ipairs(extra) do parts[#parts + 1] = k .. "=" .. fmt(fields[k]) end
+  return table.concat(parts, " ")
+end
+
+-- U.full(v): a value written so that it reads back exactly.
+function U.full(v)
+  if math.type(v) == "float" then return ("%.17g"):format(v) end
+  return tostring(v)
+end
+
+-- U.parse_result(line) -> table of the fields of "result k=v ..."
+-- (numbers converted), or nil when the line is not a result line.
+function U.parse_result(line)
+  if type(line) ~= "string" or not line:match("^result ") then return nil end
+  local r = {}
+  for k, v in line:gmatch("(%S+)=(%S+)") do r[k] = tonumber(v) or v end
+  return r
+end
+
+-- ---- signals ----
+
+-- U.interrupted() -> true once the program has received SIGINT or SIGTERM
+-- (a run started then returns at once: a tiny shell is asked).
+local probe
+function U.interrupted()
+  local core = require "activeshell.core"
+  probe = probe or core.globe { ntheta = 3, nphi = 4 }
+  return (probe:run { max_steps = 1, steady = false }) == "interrupted"
+end
+
+return U

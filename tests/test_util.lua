@@ -1,0 +1,166 @@
+-- activeshell.util and the promises built on it: shell quoting (no string
+-- reaches a shell), the atomic writer (nothing lost, nothing replaced),
+-- path checks, result lines, the error object, installers' handles.
+package.path = "tests/?.lua;" .. package.path
+local T = require "tap"
+local shell = require "activeshell"
+local util = require "activeshell.util"
+local q = util.quote
+local tmp = T.tmpdir()
+
+-- ---- quoting: every hostile string reaches the program as itself ----
+local hostile = { "$(touch PWNED)", "`touch PWNED`", "a'b", "'; touch PWNED; '", "\\", "$HOME", "*", "-n", "",
+  "a b\tc", "\n$(touch PWNED)\n", "'$(touch PWNED)'", "\"$(touch PWNED)\"", "x;touch PWNED", "|touch PWNED",
+  "&& touch PWNED", "$((1+1))", "!!", "~", "{a,b}", "'\\''" }
+local same = 0
+for _, s in ipairs(hostile) do
+  local h = io.popen("cd " .. q(tmp) .. " && printf %s " .. q(s))
+  local got = h:read("a")
+  h:close()
+  if got == s then same = same + 1 else print("#   quoted " .. ("%q"):format(s) .. " came back as " .. ("%q"):format(got)) end
+end
+T.ok(same == #hostile, ("util.quote: %d of %d hostile strings reach printf unchanged"):format(same, #hostile))
+T.ok(T.read(tmp .. "/PWNED") == nil, "util.quote: no string ran a command")
+T.raises(function() q("a\0b") end, "NUL", "util.quote refuses a NUL byte")
+T.ok(util.command { "printf", "%s|", "a b", "$(x)" } == "printf '%s|' 'a b' '$(x)'", "util.command quotes each word")
+
+-- ---- path checks ----
+os.execute("mkfifo " .. q(tmp .. "/fifo"))
+local f = io.open(tmp .. "/file", "w"); f:write("x"); f:close()
+T.ok(util.kind(tmp .. "/file") == "file" and util.kind(tmp) == "directory" and util.kind(tmp .. "/fifo") == "fifo"
+  and util.kind("/dev/null") == "char" and util.kind(tmp .. "/none") == nil, "util.kind: file, folder, FIFO, device, missing")
+T.ok(util.is_file(tmp .. "/file") and util.is_dir(tmp) and util.exists(tmp .. "/fifo") and not util.exists(tmp .. "/none"),
+  "util.is_file, is_dir, exists")
+T.raises(function() util.check_path("a\0b") end, "NUL byte", "a path with a NUL byte is refused")
+T.raises(function() util.check_path("") end, "file name is required", "an empty path is refused")
+T.raises(function() util.check_output(tmp .. "/no/such/x.csv", "out=") end, "No such file or directory",
+  "an output in a missing folder is refused, with the system's reason")
+T.raises(function() util.check_output(tmp, "out=") end, "it is a directory", "an output that is a folder is refused")
+T.raises(function() util.check_output(tmp .. "/fifo", "out=") end, "a FIFO", "an output that is a FIFO is refused")
+T.raises(function() util.check_input(tmp .. "/fifo", "prep=") end, "not a regular file (a FIFO)",
+  "an input that is a FIFO is refused before it is opened")
+T.ok(util.check_output("/dev/null") == "char", "a character device is an output written through")
+local conflicts = { { "a.csv", "./a.csv" }, { "d/a", "d//a" }, { "d/a", "d/./a" }, { "d/e/../a", "d/a" }, { "/x/y", "/x//y/" } }
+local refused = 0
+for _, c in ipairs(conflicts) do
+  if not pcall(util.distinct, { { "out=", c[1] }, { "checkpoint=", c[2] } }) then refused = refused + 1 end
+end
+T.ok(refused == #conflicts, ("util.distinct: %d of %d spellings of one file refused"):format(refused, #conflicts))
+T.ok(pcall(util.distinct, { { "out=", "a.csv" }, { "checkpoint=", "b.ckpt" }, { "prep=", "" } }), "distinct names pass")
+
+-- mkdir -p through the quoting helper: hostile names are made literally
+local dir = tmp .. "/$(touch PWNED)/`touch PWNED`/it's"
+util.mkdir_p(dir)
+T.ok(util.is_dir(dir) and T.read(tmp .. "/PWNED") == nil, "util.mkdir_p makes a hostile name literally, runs nothing")
+T.raises(function() util.mkdir_p(tmp .. "/file/sub") end, "cannot make folder", "mkdir_p under a file: an error")
+
+-- ---- the atomic writer ----
+local target = tmp .. "/out.csv"
+local w = util.open(target)
+w:write("a,b\n", "1,2\n")
+T.ok(T.read(target) == nil and T.read(target .. ".tmp") ~= nil, "a writer writes the .tmp beside the target")
+w:close()
+T.ok(T.read(target) == "a,b\n1,2\n" and T.read(target .. ".tmp") == nil, "an explicit close publishes it")
+-- every way of abandoning a writer keeps the old file whole
+local ways = {
+  abort = function() local x = util.open(target); x:write("partial"); x:abort() end,
+  gc = function() do local x = util.open(target); x:write("partial") end; collectgarbage(); collectgarbage() end,
+  close_on_error = function()
+    pcall(function() local x <close> = util.open(target); x:write("partial"); error("boom") end)
+  end,
+  error_in_write = function() pcall(function() local x = util.open(target); x:write({}) end); collectgarbage() end,
+}
+local kept = 0
+for name, fn in pairs(ways) do
+  fn()
+  if T.read(target) == "a,b\n1,2\n" and T.read(target .. ".tmp") == nil then kept = kept + 1
+  else print("#   " .. name .. " left " .. tostring(T.read(target))) end
+end
+T.ok(kept == 4, ("abort, __gc, __close on an error, a failed write: %d of 4 keep the old file, no .tmp"):format(kept))
+do
+  local x <close> = util.open(target)
+  x:write("new\n")
+end
+T.ok(T.read(target) == "new\n", "leaving a <close> scope without an error publishes")
+-- a full device: the error names the path and the system's reason; the
+-- device stays a device
+local ok, err = pcall(function() local x = util.open("/dev/full"); x:write(("x"):rep(100000)); x:close() end)
+T.ok(not ok and tostring(err):find("'/dev/full'", 1, true) and tostring(err):find("No space left on device", 1, true),
+  "a write to /dev/full fails naming the path and the reason: " .. tostring(err))
+T.ok(util.kind("/dev/full") == "char", "/dev/full is still a character device")
+T.ok(pcall(util.write_file, "/dev/null", "discarded") and util.kind("/dev/null") == "char", "/dev/null is written through")
+T.raises(function() util.open(tmp .. "/fifo") end, "a FIFO", "a FIFO target is refused, not opened")
+T.ok(util.kind(tmp .. "/fifo") == "fifo", "the FIFO is left as it was")
+T.raises(function() util.open(tmp) end, "a directory", "a folder target is refused")
+os.execute("mkfifo " .. q(tmp .. "/blocked.csv.tmp"))
+T.raises(function() util.open(tmp .. "/blocked.csv") end, "in the way", "a FIFO where the .tmp goes is refused")
+T.ok(getmetatable(err) == util.Error and tostring(err) == err.message, "failures are error objects with __tostring")
+T.ok(util.read_file(target) == "new\n", "util.read_file")
+T.raises(function() util.read_file(tmp .. "/fifo") end, "a FIFO", "util.read_file refuses a FIFO")
+
+-- ---- error objects ----
+local _, ue = pcall(util.usage, "bad argument x")
+T.ok(util.is_error(ue) and ue.usage and ue.exit == 2 and tostring(ue) == "bad argument x", "usage errors: exit 2")
+local _, re = pcall(util.error, "the run failed", { path = "p" })
+T.ok(util.is_error(re) and not re.usage and re.exit == 1 and re.path == "p", "other errors: exit 1, fields kept")
+
+-- ---- result lines: encode and parse are inverse ----
+local fields = { status = "steady", model = "m", p = 0.05, steps = 1200, hash = "abc123", zeta = 1.5, A = 3943.25 }
+local line = util.result_line(fields, { format = util.full })
+local back = util.parse_result(line)
+local same_fields = true
+for k, v in pairs(fields) do same_fields = same_fields and back[k] == v end
+T.ok(line:match("^result status=steady model=m p=") and same_fields, "result_line then parse_result gives the fields back")
+T.ok(util.parse_result("not a result") == nil and shell.sweep.parse_result == util.parse_result,
+  "parse_result: nil for other lines; sweep uses the one parser")
+T.ok(util.result_line { p = 0.1234567891, steps = 7 } == "result p=0.123457 steps=7", "result_line: %.6g, integers whole")
+
+-- ---- installers return handles that remove themselves ----
+local s = shell.globe { dt = 1e-2 }
+s.pressure = 0.1
+local rec = shell.output.record(s, tmp .. "/rec.csv", 0.1)
+s:run { tmax = 0.5, steady = false }
+rec:close()
+local ok2, e2 = pcall(s.run, s, { tmax = 1, steady = false })
+T.ok(ok2, "output.record: after :close() the next run works (the hook went with it): " .. tostring(e2))
+T.ok(#s:stats().callbacks == 0, "output.record: :close() removed its hook")
+local rec2 = shell.output.record(s, tmp .. "/rec2.csv", 0.1)
+rec2:remove()
+T.ok(#s:stats().callbacks == 0 and T.read(tmp .. "/rec2.csv") ~= nil, "output.record: :remove() removes and publishes")
+local fw = shell.plot.record_frames(s, tmp .. "/f.frames", 0.5)
+s:run { tmax = 2, steady = false }
+fw:close()
+T.ok(#s:stats().callbacks == 0 and pcall(s.run, s, { tmax = 2.5, steady = false }), "plot.record_frames: :close() removes its hook")
+local pr = shell.plot.recorder(s, { period = 1 })
+pr:remove()
+T.ok(#s:stats().callbacks == 0, "plot.recorder: :remove()")
+local id, h = shell.checkpoint.every(s, 10, tmp .. "/c.ckpt")
+T.ok(math.type(id) == "integer" and #s:stats().callbacks == 1, "checkpoint.every still returns the hook id")
+h:remove()
+T.ok(#s:stats().callbacks == 0, "checkpoint.every: its handle's :remove()")
+
+-- ---- paper.args copies the standard spec ----
+local before = {}
+for k in pairs(shell.paper.arg_spec) do before[#before + 1] = k end
+local a = shell.paper.args({ ramp_time = { 200.0, "ramp" } }, { "p=0.07", "ramp_time=50" })
+local after = 0
+for _ in pairs(shell.paper.arg_spec) do after = after + 1 end
+T.ok(a.p == 0.07 and a.ramp_time == 50 and a.dt == 1e-3, "paper.args(extra, list) parses the standard and extra arguments")
+T.ok(after == #before and shell.paper.arg_spec.ramp_time == nil, "paper.args leaves shell.paper.arg_spec unchanged")
+local sp = shell.paper.spec { x = { 1, "x" } }
+sp.p[1] = 99
+T.ok(shell.paper.arg_spec.p[1] == 0.05, "paper.spec: a deep copy")
+T.ok(shell.paper.verbosity { verbosity = 0 } == 0 and shell.paper.verbosity {} == (rawget(_G, "ACTIVESHELL_VERBOSITY") or 1),
+  "verbosity: a field, the program's setting as fallback")
+
+-- ---- checkpoints: NUL names, FIFOs ----
+T.raises(function() s:save(tmp .. "/x\0y") end, "NUL byte", "s:save refuses a NUL byte in the name")
+T.ok(T.read(tmp .. "/x") == nil, "... and writes nothing under the cut name")
+T.raises(function() shell.load(tmp .. "/fifo") end, "not a regular file (a FIFO)", "shell.load refuses a FIFO before opening")
+T.raises(function() shell.checkpoint.load(tmp .. "/fifo") end, "a FIFO", "checkpoint.load refuses a FIFO")
+T.raises(function() s:save(tmp .. "/fifo") end, "a FIFO", "s:save refuses a FIFO target")
+T.ok(util.kind(tmp .. "/fifo") == "fifo", "the FIFO is still a FIFO")
+T.raises(function() s:save() end, "string expected", "s:save without a name: the usual argument error")
+
+os.execute("rm -rf " .. q(tmp))
+T.done()
