@@ -2,12 +2,11 @@
 -- least-squares slope, and gnuplot drawing each chart as PNG and SVG.
 -- Loaded with dofile by the scripts; `make chart` does not run it.
 local L = {}
+local util = require "activeshell.util"
 
 L.dir = "figures/numerics"
 
-function L.mkdir(d)
-  os.execute(("mkdir -p '%s'"):format(d))
-end
+L.mkdir = util.mkdir_p
 
 -- rows: list of tables; cols: column names in order
 function L.csv(path, cols, rows)
@@ -17,9 +16,7 @@ end
 -- rows of a CSV written by L.csv, as tables keyed by column name; nil if
 -- there is no such file (the charts' replot= and partial reruns)
 function L.read_rows(path)
-  local f = io.open(path)
-  if not f then return nil end
-  f:close()
+  if not util.is_file(path) then return nil end
   local csv = require("activeshell.plot").read_csv(path)
   local rows = {}
   for i = 1, csv.n do
@@ -73,16 +70,17 @@ end
 function L.gnuplot(base, blocks, body, size)
   size = size or { 1400, 500 }
   local gp = base .. ".gp"
-  local f = assert(io.open(gp, "w"))
+  local gq = require("activeshell.plot").quote
+  local f = util.open(gp)
   f:write(table.concat(blocks, "\n"), "\n")
   for _, term in ipairs {
-    ("set terminal pngcairo size %d,%d font 'sans,10'\nset output '%s.png'"):format(size[1], size[2], base),
-    ("set terminal svg size %d,%d font 'sans,10'\nset output '%s.svg'"):format(size[1], size[2], base),
+    ("set terminal pngcairo size %d,%d font 'sans,10'\nset output %s"):format(size[1], size[2], gq(base .. ".png")),
+    ("set terminal svg size %d,%d font 'sans,10'\nset output %s"):format(size[1], size[2], gq(base .. ".svg")),
   } do
     f:write(term, "\n", body, "\nunset multiplot\nset output\n")
   end
   f:close()
-  local ok = os.execute(("gnuplot '%s'"):format(gp))
+  local ok = os.execute("gnuplot " .. util.quote(gp))
   if ok then os.remove(gp) end
   return ok
 end

@@ -33,9 +33,10 @@ function P.available()
   return v:match("gnuplot") ~= nil
 end
 
--- A string for gnuplot, double-quoted.
+-- A string for gnuplot, double-quoted. A backquote would run a command
+-- (gnuplot substitutes `...` in double-quoted strings): it goes as \140.
 function P.quote(s)
-  local q = tostring(s):gsub('\\', '\\\\'):gsub('"', '\\"'):gsub('\n', '\\n')
+  local q = tostring(s):gsub('\\', '\\\\'):gsub('"', '\\"'):gsub('\n', '\\n'):gsub('`', '\\140')
   return '"' .. q .. '"'
 end
 

@@ -202,7 +202,8 @@ function U.distinct(list)
     if path and path ~= "" then
       U.check_path(path, what)
       local n = normal(path)
-      if seen[n] then U.usage(("%s and %s name the same file '%s'"):format(seen[n], what, path), { path = path }) end
+      -- a character device (/dev/null) may take any number of outputs
+      if seen[n] and U.kind(path) ~= "char" then U.usage(("%s and %s name the same file '%s'"):format(seen[n], what, path), { path = path }) end
       seen[n] = what
     end
   end

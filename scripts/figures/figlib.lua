@@ -22,12 +22,7 @@ F.green = "#2ca02c"
 local function fmtp(p) return (("%.6f"):format(p):gsub("0+$", ""):gsub("%.$", "")) end
 F.fmtp = fmtp
 
-local function write_file(path, text)
-  local f = assert(io.open(path .. ".tmp", "w"))
-  f:write(text)
-  f:close()
-  assert(os.rename(path .. ".tmp", path))
-end
+local write_file = require("activeshell.util").write_file
 
 -- Joins CSV time series of several runs into one CSV (columns
 -- <label>_t, <label>_A, <label>_AR, ...) written next to the figure.

@@ -3,6 +3,7 @@
 -- starts from it), the rules of models 1-3, parallel runs of point.lua.
 -- Loaded with dofile (it is not a module of the library).
 local shell = require "activeshell"
+local util = require "activeshell.util"
 local L = {}
 
 L.root = ((arg and arg[0] or ""):match("^(.-)scripts/figures/[^/]*$")) or "./"
@@ -12,13 +13,8 @@ L.out = os.getenv("FIGURES_OUT") or (L.root .. "figures")
 L.work = os.getenv("FIGURES_WORK") or (L.root .. "build/figures")
 L.program = ACTIVESHELL_PROGRAM or "activeshell"
 
-function L.mkdir(d) os.execute(("mkdir -p %q"):format(d)) end
-
-function L.exists(path)
-  local f = io.open(path)
-  if f then f:close() end
-  return f ~= nil
-end
+L.mkdir = util.mkdir_p
+L.exists = util.exists
 
 -- Rules of the paper (paper's values; chi_c from the arguments).
 function L.rule(model, a)
@@ -53,8 +49,8 @@ function L.prepare_all(dts, integrator)
   for i, dt in ipairs(dts) do
     paths[i] = L.state_path(dt, integrator)
     if not L.exists(paths[i]) then
-      cmds[#cmds + 1] = ("%q -q %q dt=%.17g integrator=%s out=%q > %q 2>&1 &"):format(L.program, L.dir .. "prepare.lua",
-        dt, integrator or "exp", paths[i], paths[i] .. ".log")
+      cmds[#cmds + 1] = ("%s > %s 2>&1 &"):format(util.command { L.program, "-q", L.dir .. "prepare.lua",
+        "dt=" .. util.full(dt), "integrator=" .. (integrator or "exp"), "out=" .. paths[i] }, util.quote(paths[i] .. ".log"))
     end
   end
   if #cmds > 0 then os.execute("( " .. table.concat(cmds, " ") .. " wait )") end
@@ -77,14 +73,14 @@ end
 -- lua/ linked beside it), so that a rebuild of ./activeshell during a long
 -- `make figures` does not break the runs.
 function L.freeze_program()
-  local h = io.popen(("cd %q && pwd"):format(L.root))
+  local h = io.popen("cd " .. util.quote(L.root) .. " && pwd")
   local root = h:read("l")
   h:close()
   local bin = L.work .. "/bin"
   L.mkdir(bin)
   local prog = bin .. "/activeshell"
-  local ok = os.execute(("cp %q %q.tmp && mv -f %q.tmp %q && ln -sfn %q %q"):format(L.program, prog, prog, prog,
-    root .. "/lua", bin .. "/lua"))
+  local ok = os.execute(("cp %s %s && mv -f %s %s && ln -sfn %s %s"):format(util.quote(L.program),
+    util.quote(prog .. ".tmp"), util.quote(prog .. ".tmp"), util.quote(prog), util.quote(root .. "/lua"), util.quote(bin .. "/lua")))
   if not ok then error("cannot copy the program to " .. prog, 0) end
   L.program = prog
   return prog
@@ -97,10 +93,7 @@ L.cpu = 0     -- summed wall time of the runs (CPU seconds used)
 
 local OUTPUT_ARGS = { final = true, series = true, frames = true, every = true, frame_every = true }
 
-local function fmtval(v)
-  if math.type(v) == "float" then return ("%.17g"):format(v) end
-  return tostring(v)
-end
+local fmtval = util.full
 
 -- The key of a run: its arguments (outputs aside, the state file by its dt).
 function L.key(args)
@@ -172,12 +165,7 @@ local function run_now(list)
       L.cpu = L.cpu + (tonumber(r.wall_s) or 0)
       local f = io.open(L.work .. "/runs/" .. list[i].key .. ".row", "w")
       if f then
-        local parts = { "result" }
-        local ks = {}
-        for k in pairs(r) do ks[#ks + 1] = k end
-        table.sort(ks)
-        for _, k in ipairs(ks) do parts[#parts + 1] = k .. "=" .. fmtval(r[k]) end
-        f:write(table.concat(parts, " "), "\n")
+        f:write(util.result_line(r, { order = {}, format = fmtval }), "\n")
         f:close()
       end
       rows[i] = r

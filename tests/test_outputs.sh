@@ -1,0 +1,172 @@
+#!/bin/sh
+# Outputs and the shell (issue 12, classes 3, 4's sweep driver and 6): a
+# failed write ends the run with one line naming the path and the reason,
+# never leaving a partial file under the final name; a device or FIFO is
+# never replaced; conflicts and bad folders are refused before any work; a
+# FIFO is never opened for reading; no path or value reaches a shell
+# unquoted; a signal to the sweep driver stops its workers and keeps the
+# rows that finished. AS=./activeshell-san runs it under the sanitizers.
+n=0; AS=${AS:-./activeshell}; tmp=$(mktemp -d); mounts=""
+cleanup() { for m in $mounts; do umount "$m" 2>/dev/null; done; rm -rf "$tmp"; }
+trap cleanup EXIT
+ok() { n=$((n + 1)); if [ "$1" = 0 ]; then echo "ok $n - $2"; else echo "not ok $n - $2"; fi; }
+now() { date +%s%N; }
+# fails PATTERN CMD...: exit status 1 or 2 (not a crash, not a timeout), the
+# first line of stderr matches PATTERN, and no result line was printed
+fails() {
+    pat=$1; shift
+    timeout 60 "$@" > $tmp/out 2> $tmp/err; rc=$?
+    first=$(head -1 $tmp/err)
+    [ $rc -ne 0 ] && [ $rc -lt 124 ] && echo "$first" | grep -q -- "$pat" && ! grep -q '^result' $tmp/out
+    r=$?
+    [ $r -ne 0 ] && echo "#   rc=$rc: $first"
+    return $r
+}
+mkfifo $tmp/fifo
+M1="scripts/model1.lua p=0.05 dt=1e-2"
+
+# ---- targets that are not regular files: written through or refused, never replaced
+fails "cannot write output '/dev/full': No space left on device" $AS $M1 tmax=600 out=/dev/full
+ok $? "out=/dev/full: one line with the path and the reason"
+fails "checkpoint: cannot write '/dev/full': No space left on device" $AS -e 'shell.globe{}:save("/dev/full")'
+ok $? "s:save('/dev/full'): the reason, not a replaced device"
+[ -c /dev/full ] && [ -c /dev/null ]; ok $? "/dev/full and /dev/null are still character devices"
+$AS $M1 tmax=600 out=/dev/null checkpoint=/dev/null > $tmp/out 2>&1 && grep -q '^result status=tmax' $tmp/out && [ -c /dev/null ]
+ok $? "out=/dev/null checkpoint=/dev/null: written through"
+for arg in out checkpoint prep; do
+    fails "a FIFO" $AS $M1 tmax=600 $arg=$tmp/fifo
+    ok $? "$arg=FIFO refused before the work, never opened"
+done
+fails "a character device" $AS $M1 tmax=600 prep=/dev/full
+ok $? "prep=/dev/full: not a regular file"
+fails "not a regular file (a FIFO)" timeout 10 $AS -e "shell.load('$tmp/fifo')"
+ok $? "shell.load(FIFO) refused without blocking"
+fails "a FIFO" timeout 10 $AS -e "shell.checkpoint.load('$tmp/fifo')"
+ok $? "checkpoint.load(FIFO) refused without blocking"
+fails "a FIFO" timeout 10 $AS -e "shell.globe{}:save('$tmp/fifo')"
+ok $? "s:save(FIFO) refused without blocking"
+[ -p $tmp/fifo ]; ok $? "the FIFO is still a FIFO"
+
+# ---- conflicts, refused before any work
+echo old > $tmp/x
+for pair in "out=$tmp/x checkpoint=$tmp/x" "out=$tmp/x prep=$tmp/./x" "checkpoint=$tmp/x prep=$tmp//x"; do
+    fails "name the same file" $AS $M1 $pair
+    ok $? "$pair: refused"
+done
+[ "$(cat $tmp/x)" = old ]; ok $? "the file named twice is untouched"
+fails "NUL byte" $AS -e 'shell.output.csv("'$tmp'/n\0ul.csv", shell.output.series_columns)'
+ok $? "an output name with a NUL byte is refused"
+fails "NUL byte" $AS -e 'shell.globe{}:save("'$tmp'/n\0ul.ckpt")'
+ok $? "a checkpoint name with a NUL byte is refused"
+[ ! -e $tmp/n ]; ok $? "nothing written under the name cut at the NUL"
+# a prepared state of another network, with the right recipe
+$AS -e 'shell.globe{dt=1e-2, ntheta=8, nphi=8}:save("'$tmp'/other.ckpt", "prepared dt=0.01 p0=0.1 t_on=500 integrator=exp")'
+fails "another network" $AS $M1 prep=$tmp/other.ckpt
+ok $? "prep= made for another network is refused"
+
+# ---- missing and read-only folders: refused before the work (which takes
+# seconds at dt=1e-3; the refusal is immediate)
+ro=$tmp/ro; mkdir $ro
+if [ "$(id -u)" = 0 ] && mount -t tmpfs -o size=64k,ro none $ro 2>/dev/null; then mounts="$mounts $ro"; else chmod 555 $ro; fi
+for d in $tmp/missing $ro; do
+    for arg in out checkpoint prep; do
+        t0=$(now)
+        fails "cannot write" $AS scripts/model1.lua p=0.05 dt=1e-3 $arg=$d/f
+        r=$?; ms=$(( ($(now) - t0) / 1000000 ))
+        [ $r = 0 ] && [ $ms -lt 3000 ]; ok $? "$arg= in $(basename $d) folder: refused in $ms ms, before the preparation"
+    done
+    t0=$(now)
+    fails "cannot write" $AS scripts/sweep.lua script=scripts/model1.lua p=0.05,0.06 dt=1e-3 out=$d/s.csv
+    r=$?; ms=$(( ($(now) - t0) / 1000000 ))
+    [ $r = 0 ] && [ $ms -lt 3000 ]; ok $? "sweep out= in $(basename $d) folder: refused in $ms ms, before the first point"
+done
+
+# ---- a full disk: the run fails naming the path and the reason; the old
+# file is kept whole, no .tmp is left
+if [ "$(id -u)" = 0 ] && mkdir $tmp/full && mount -t tmpfs -o size=64k none $tmp/full 2>/dev/null; then
+    mounts="$mounts $tmp/full"
+    echo old > $tmp/full/x.csv; echo old > $tmp/full/c.ckpt; echo old > $tmp/full/s.csv
+    cat /dev/zero > $tmp/full/filler 2>/dev/null
+    fails "cannot write output '$tmp/full/x.csv': No space left on device" $AS $M1 tmax=600 out=$tmp/full/x.csv
+    ok $? "out= on a full disk: one line, the path and the reason"
+    fails "cannot write '$tmp/full/c.ckpt': No space left on device" $AS $M1 tmax=600 checkpoint=$tmp/full/c.ckpt
+    ok $? "checkpoint= on a full disk: the path and the reason"
+    fails "No space left on device" $AS scripts/sweep.lua script=scripts/passive.lua p=0.1 dt=1e-2 out=$tmp/full/s.csv
+    ok $? "sweep out= on a full disk: the path and the reason"
+    if command -v gnuplot >/dev/null 2>&1; then
+        fails "full/a.png" $AS -e "shell.globe{}:snapshot('$tmp/full/a.png')"
+        ok $? "a picture on a full disk: an error naming it"
+        [ ! -e $tmp/full/a.png ] && [ ! -e $tmp/full/a.png.tmp ]; ok $? "no partial picture"
+    fi
+    [ "$(cat $tmp/full/x.csv)$(cat $tmp/full/c.ckpt)$(cat $tmp/full/s.csv)" = oldoldold ]
+    ok $? "the old CSV, checkpoint and sweep rows are whole"
+    [ -z "$(ls $tmp/full | grep '\.tmp$')" ]; ok $? "no .tmp left on the full disk"
+fi
+
+# ---- no string reaches a shell: a folder named with $(...), backticks and '
+H="$tmp/\$(touch PWNED)\`touch PWNED\`'q"
+mkdir -p "$H"; cp scripts/passive.lua "$H/passive.lua"
+cat > $tmp/inject.lua <<'LUA'
+local H = arg[1]
+local util = shell.util
+util.mkdir_p(H .. "/sub/$(touch PWNED)")
+local s = shell.globe { dt = 1e-2 }
+s.pressure = 0.1
+local rec = shell.plot.recorder(s, { period = 1 })
+s:run { tmax = 3, steady = false }
+if shell.plot.available() then
+  s:snapshot(H .. "/shape.png")
+  s:plot { y = "A", out = H .. "/area.png" }
+  local frames = { shell.plot.capture(s), shell.plot.capture(s) }
+  shell.plot.movie(frames, H .. "/movie", { gif = true })
+end
+os.remove(H .. "/shape.png") -- show draws it again and prints the path
+s:show(H .. "/shape.png")
+local rows = shell.sweep.run { script = H .. "/passive.lua", args = { dt = 1e-2, tmax = 5 }, points = { { p = 0.1 },
+  { p = "$(touch PWNED)" }, { p = "`touch PWNED`" }, { p = "';touch PWNED;'" } }, dir = H .. "/sweep",
+  out = H .. "/sweep.csv", workers = 2, allow_failures = true }
+print("rows", #rows, rows[1].status)
+local L = dofile(arg[2] .. "/scripts/chart_lib.lua")
+L.mkdir(H .. "/chart/$(touch PWNED)")
+L.gnuplot(H .. "/chart/c", { "$d << EOD\n1 2\n2 3\nEOD" }, "plot $d with lines", { 300, 200 })
+local F = dofile(arg[2] .. "/scripts/figures/lib.lua")
+F.mkdir(H .. "/fig/$(touch PWNED)")
+LUA
+(cd $tmp && DISPLAY= $OLDPWD/$AS -q $tmp/inject.lua "$H" "$OLDPWD" > $tmp/inj.out 2> $tmp/inj.err)
+rc=$?
+[ $rc = 0 ] && grep -q "^rows	4	tmax" $tmp/inj.out && [ -d "$H/sub/\$(touch PWNED)" ] && [ -d "$H/chart/\$(touch PWNED)" ] \
+    && [ -d "$H/fig/\$(touch PWNED)" ]
+ok $? "plots, movie, show, sweep and mkdir work in a folder named with \$(...), backticks and ' (rc=$rc)"
+[ -z "$(find $tmp -name PWNED)" ] && [ ! -e PWNED ]; ok $? "no command in a path or value ran (no PWNED)"
+if command -v gnuplot >/dev/null 2>&1; then
+    [ -s "$H/shape.png" ] && [ -s "$H/area.png" ] && [ -s "$H/movie/frame_0002.png" ] && [ -s "$H/chart/c.png" ]
+    ok $? "the pictures are there"
+fi
+
+# ---- signals to the sweep driver: passed to the workers, the finished rows
+# kept, exit 130 (SIGINT) or 143 (SIGTERM), within about a second
+cat > $tmp/drv.lua <<'LUA'
+local dir = arg[1]
+shell.sweep.run { script = "scripts/passive.lua", args = { p = 0.08 }, grid = { dt = { 1e-2, 1e-4, 2e-4 } },
+  workers = 2, dir = dir, out = dir .. ".csv" }
+LUA
+for sig in INT TERM; do
+    d=$tmp/sw$sig
+    $AS $tmp/drv.lua $d > $tmp/drv.out 2> $tmp/drv.err &
+    pid=$!
+    i=0; while [ $i -lt 600 ] && ! grep -q '^result' $d/point_0001.txt 2>/dev/null; do sleep 0.1; i=$((i + 1)); done
+    sleep 0.3
+    t0=$(now); kill -$sig $pid
+    w=0; while kill -0 $pid 2>/dev/null && [ $w -lt 100 ]; do sleep 0.05; w=$((w + 1)); done
+    ms=$(( ($(now) - t0) / 1000000 ))
+    kill -KILL $pid 2>/dev/null; wait $pid; rc=$?
+    want=130; [ $sig = TERM ] && want=143
+    [ $rc = $want ] && [ $ms -lt 2500 ]; ok $? "SIG$sig to the sweep driver: exit $rc in $ms ms"
+    grep -q "interrupted: 1 of 3 points finished" $tmp/drv.err; ok $? "SIG$sig: one line says what finished: $(head -1 $tmp/drv.err)"
+    # a stopped point says interrupted (or missing, when stopped before its script started)
+    [ "$(grep -c ',steady,' $d.csv)" = 1 ] && [ "$(wc -l < $d.csv)" = 4 ] && [ "$(grep -Ec ',(interrupted|missing),' $d.csv)" = 2 ]
+    ok $? "SIG$sig: the finished row is kept, the stopped points say so"
+    sleep 0.2
+    [ -z "$(ps -eo args | grep -F "$d" | grep -v grep)" ]; ok $? "SIG$sig: no worker left running"
+done
+echo "1..$n"
