@@ -186,7 +186,7 @@ local all_refused = true
 for _, name in ipairs(names) do
   for _, bad in ipairs { 42, "shell", {}, false } do
     local okcall, err = pcall(shell.methods[name], bad)
-    if okcall or type(err) ~= "string" then all_refused = false; print("#   " .. name .. " accepted " .. tostring(bad)) end
+    if okcall or (type(err) ~= "string" and not shell.util.is_error(err)) then all_refused = false; print("#   " .. name .. " accepted " .. tostring(bad)) end
   end
 end
 T.ok(all_refused and #names > 20, ("all %d methods refuse a non-shell self"):format(#names))

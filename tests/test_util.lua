@@ -139,6 +139,25 @@ T.ok(math.type(id) == "integer" and #s:stats().callbacks == 1, "checkpoint.every
 h:remove()
 T.ok(#s:stats().callbacks == 0, "checkpoint.every: its handle's :remove()")
 
+local removed = 0
+local objs = { shell.protocol.step(1, 0.2), shell.protocol.ramp { t0 = 0, t1 = 1, p0 = 0, p1 = 1 },
+  shell.protocol.table { { 0, 0.1 }, { 1, 0.2 } }, shell.protocol.fn(function() return 0.1 end),
+  shell.protocol.constant(0.1), shell.stop.when(function() return false end), shell.models.model1(),
+  shell.models.model3 { band = 0.01 } }
+for _, o in ipairs(objs) do
+  o:install(s)
+  local had = #s:stats().callbacks
+  o:remove()
+  if had > 0 and #s:stats().callbacks == 0 then removed = removed + 1 end
+end
+T.ok(removed == #objs, ("protocols, stop criteria, rules: %d of %d objects :remove() what they installed"):format(removed, #objs))
+T.ok(pcall(s.run, s, { tmax = s.t + 0.5, steady = false }), "the shell runs after the removals")
+
+-- ---- error objects carry the caller's position, as error(msg, 2) did ----
+local _, pe = pcall(function() shell.protocol.step("soon", 0.1) end)
+T.ok(util.is_error(pe) and pe.usage and tostring(pe):find("test_util.lua:%d+: protocol: t must be a finite number"),
+  "a usage error names the script's line: " .. tostring(pe))
+
 -- ---- paper.args copies the standard spec ----
 local before = {}
 for k in pairs(shell.paper.arg_spec) do before[#before + 1] = k end

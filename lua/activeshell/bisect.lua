@@ -18,7 +18,7 @@ local B = {}
 B.default_keys = { "A", "AR", "f_lat", "f_long" }
 local LOG_KEYS = { A = true, V = true }
 
-local function fail(msg) error("bisect: " .. msg, 0) end
+local function fail(msg) require("activeshell.util").error("bisect: " .. msg) end
 
 -- B.distance(r1, r2 [, keys]) -> d, key: the jump between two rows.
 function B.distance(r1, r2, keys)

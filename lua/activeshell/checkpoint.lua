@@ -51,7 +51,7 @@ local MAGIC = "ASLUA1\n"
 local MAX_DEPTH = 64
 
 local function fail(msg)
-  error("checkpoint: " .. msg, 0)
+  util.error("checkpoint: " .. msg)
 end
 
 -- Total order on keys, so that equal states encode to equal bytes.
@@ -136,7 +136,7 @@ function C.decode(s)
   if not ok then
     local msg = tostring(v)
     if not msg:find("^checkpoint: ") then msg = "checkpoint: malformed state data (" .. msg .. ")" end
-    error(msg, 0)
+    util.error(msg)
   end
   if pos ~= #s + 1 then fail("malformed state data (trailing bytes)") end
   return v
@@ -145,13 +145,13 @@ end
 -- Keys of the objects table: list order, else sorted.
 local function keys_of(objects, fname)
   if objects == nil then return {} end
-  if type(objects) ~= "table" then error(("%s: objects must be a table (got %s)"):format(fname, type(objects)), 3) end
+  if type(objects) ~= "table" then util.usage(("%s: objects must be a table (got %s)"):format(fname, type(objects)), { level = 3 }) end
   local keys = {}
   for k in pairs(objects) do keys[#keys + 1] = k end
   table.sort(keys, key_order)
   for _, k in ipairs(keys) do
     if type(objects[k]) ~= "table" then
-      error(("%s: object %s is a %s, not an object"):format(fname, tostring(k), type(objects[k])), 3)
+      util.usage(("%s: object %s is a %s, not an object"):format(fname, tostring(k), type(objects[k])), { level = 3 })
     end
   end
   return keys
@@ -187,7 +187,7 @@ function C.load(path, objects)
     if type(o.install) == "function" then o:install(s) end
     if type(o.restore) == "function" then
       if states[k] == nil then
-        error(("checkpoint.load: '%s' holds no state for object %s"):format(path, tostring(k)), 2)
+        util.error(("checkpoint.load: '%s' holds no state for object %s"):format(path, tostring(k)), { level = 2 })
       end
       o:restore(states[k])
     end
@@ -196,7 +196,7 @@ function C.load(path, objects)
   -- before the first step (checkpoint.every) writes them whole
   if objects ~= nil then
     local n, msg = s:restore_watches()
-    if not n then error(("checkpoint.load: '%s': %s"):format(path, msg), 2) end
+    if not n then util.error(("checkpoint.load: '%s': %s"):format(path, msg), { level = 2 }) end
   end
   return s, states
 end
@@ -207,9 +207,9 @@ end
 -- handle:remove() stops the saves.
 function C.every(s, n, path, objects)
   if math.type(n) ~= "integer" or n < 1 then
-    error(("checkpoint.every: n must be a positive integer number of steps (got %s)"):format(tostring(n)), 2)
+    util.usage(("checkpoint.every: n must be a positive integer number of steps (got %s)"):format(tostring(n)), { level = 2 })
   end
-  if type(path) ~= "string" or path == "" then error("checkpoint.every: a file name is required", 2) end
+  if type(path) ~= "string" or path == "" then util.usage("checkpoint.every: a file name is required", { level = 2 }) end
   keys_of(objects, "checkpoint.every")
   C.save(s, path, objects)
   local id = s:on("after_step", function(sh) C.save(sh, path, objects) end, { every = n, name = "checkpoint" })

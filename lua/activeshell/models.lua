@@ -1,13 +1,14 @@
 -- Activation rules: springs change K when a per-spring quantity (curvature by
 -- default) crosses a threshold. The core detects crossings in C; the rule
 -- decides in Lua, once per step, for the batch of springs that crossed.
+local util = require "activeshell.util"
 local M = {}
 
 local function num(o, k, default)
   local v = o[k]
   if v == nil then v = default end
   if type(v) ~= "number" or v ~= v or v == math.huge or v == -math.huge then
-    error(("rule: %s must be a finite number (got %s)"):format(k, tostring(v)), 3)
+    util.usage(("rule: %s must be a finite number (got %s)"):format(k, tostring(v)), { level = 3 })
   end
   return v
 end
@@ -22,11 +23,11 @@ function M.threshold(o)
   o = o or {}
   local chi_c = num(o, "chi_c", 0.05)
   local below = num(o, "below", 0.05)
-  if below < 0 then error("rule: below must be >= 0", 2) end
+  if below < 0 then util.usage("rule: below must be >= 0", { level = 2 }) end
   local above = o.above
   if above ~= nil and above ~= "rest" then
     above = num(o, "above")
-    if above < 0 then error("rule: above must be >= 0", 2) end
+    if above < 0 then util.usage("rule: above must be >= 0", { level = 2 }) end
   end
   local reversible = o.reversible ~= false
   local band = num(o, "band", 0)
@@ -76,7 +77,13 @@ function M.threshold(o)
     else
       self.ids = { s:watch { quantity = quantity, threshold = chi_c, name = self.name, fn = apply } }
     end
+    self.shell = s
     return self.ids[1]
+  end
+  -- rule:remove(): takes the rule's watches off the shell it was installed on
+  function rule.remove(self)
+    if self.shell then for _, id in ipairs(self.ids or {}) do self.shell:remove(id) end end
+    self.ids, self.shell = nil, nil
   end
   -- Checkpoints: state() is the rule's memory (springs switched below, on;
   -- switched back, off; the switch count); restore(t) puts it back into
@@ -91,14 +98,14 @@ function M.threshold(o)
   end
   function rule.restore(self, t)
     local ex = self.excited
-    if not ex then error("rule:restore: install the rule on the shell first", 2) end
+    if not ex then util.usage("rule:restore: install the rule on the shell first", { level = 2 }) end
     if type(t) ~= "table" or math.type(t.switches) ~= "integer" or type(t.on) ~= "table" or type(t.off) ~= "table" then
-      error("rule:restore: not a saved rule state", 2)
+      util.usage("rule:restore: not a saved rule state", { level = 2 })
     end
     for id in pairs(ex) do ex[id] = nil end
     for _, list in ipairs { t.on, t.off } do
       for _, id in ipairs(list) do
-        if math.type(id) ~= "integer" then error("rule:restore: spring ids must be integers", 2) end
+        if math.type(id) ~= "integer" then util.usage("rule:restore: spring ids must be integers", { level = 2 }) end
         ex[id] = list == t.on
       end
     end

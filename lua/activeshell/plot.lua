@@ -23,7 +23,7 @@ P.font = "Sans,12"
 P.colors = { rest = "#3a3a3a", soft = "#d62728", stiff = "#1f5fbf", virtual = "#2ca02c", mark = "#e08000" }
 P.labels = { rest = "resting (K = K_{eq})", soft = "softened (K < K_{eq})", stiff = "stiffened (K > K_{eq})" }
 
-local function fail(msg) error("plot: " .. msg, 0) end
+local function fail(msg) util.error("plot: " .. msg) end
 
 -- Is gnuplot installed?
 function P.available()

@@ -1,15 +1,18 @@
 -- Pressure protocols. Each returns an object with :install(s) that registers
 -- a before_force hook; `every` (steps) sets the cadence at which a
 -- continuous protocol is evaluated (default: every step).
+local util = require "activeshell.util"
 local P = {}
 
 local function check_num(v, what)
   if type(v) ~= "number" or v ~= v or v == math.huge or v == -math.huge then
-    error(("protocol: %s must be a finite number (got %s)"):format(what, tostring(v)), 3)
+    util.usage(("protocol: %s must be a finite number (got %s)"):format(what, tostring(v)), { level = 3 })
   end
   return v
 end
 
+-- The object's :install(s) returns the hook id; :remove() takes the hook
+-- off the shell it was last installed on.
 local function hook(name, fn, trigger)
   return {
     name = name,
@@ -17,7 +20,12 @@ local function hook(name, fn, trigger)
       local t = trigger or {}
       t.name = name
       self.id = s:on("before_force", fn, t)
+      self.shell = s
       return self.id
+    end,
+    remove = function(self)
+      if self.id and self.shell then self.shell:remove(self.id) end
+      self.id, self.shell = nil, nil
     end,
   }
 end
@@ -37,7 +45,7 @@ end
 -- linear from p0 at t0 to p1 at t1, constant outside.
 function P.ramp(o)
   local t0, t1, p0, p1 = check_num(o.t0, "t0"), check_num(o.t1, "t1"), check_num(o.p0, "p0"), check_num(o.p1, "p1")
-  if t1 <= t0 then error("protocol.ramp: t1 must be after t0", 2) end
+  if t1 <= t0 then util.usage("protocol.ramp: t1 must be after t0", { level = 2 }) end
   return hook("ramp", function(s)
     local u = (s.t - t0) / (t1 - t0)
     u = u < 0 and 0 or (u > 1 and 1 or u)
@@ -47,10 +55,10 @@ end
 
 -- piecewise linear through {{t, p}, ...} (sorted by t), constant outside.
 function P.table(points, o)
-  if type(points) ~= "table" or #points < 1 then error("protocol.table: a list of {t, p} is required", 2) end
+  if type(points) ~= "table" or #points < 1 then util.usage("protocol.table: a list of {t, p} is required", { level = 2 }) end
   for i, q in ipairs(points) do
     check_num(q[1], "t"); check_num(q[2], "p")
-    if i > 1 and q[1] <= points[i - 1][1] then error("protocol.table: times must increase", 2) end
+    if i > 1 and q[1] <= points[i - 1][1] then util.usage("protocol.table: times must increase", { level = 2 }) end
   end
   local j = 1
   return hook("table", function(s)
@@ -64,10 +72,10 @@ end
 
 -- any function of the state: p = fn(s), e.g. feedback from the volume.
 function P.fn(fn, o)
-  if type(fn) ~= "function" then error("protocol.fn: a function is required", 2) end
+  if type(fn) ~= "function" then util.usage("protocol.fn: a function is required", { level = 2 }) end
   return hook("function", function(s)
     local p = fn(s)
-    if type(p) ~= "number" or p ~= p then error("pressure protocol returned " .. tostring(p), 0) end
+    if type(p) ~= "number" or p ~= p then util.error("pressure protocol returned " .. tostring(p)) end
     s.pressure = p
   end, { every = (o and o.every) or 1, needs = o and o.needs })
 end

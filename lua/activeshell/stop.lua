@@ -1,16 +1,22 @@
 -- Stopping criteria besides the core's steady state and time limit: each
 -- installs an after_step hook that returns true to stop the run (the run's
 -- reason is then "stopped").
+local util = require "activeshell.util"
 local S = {}
 
 -- stop when pred(s) is true, checked every `every` steps (default 100).
 function S.when(pred, every)
-  if type(pred) ~= "function" then error("stop.when: a function is required", 2) end
+  if type(pred) ~= "function" then util.usage("stop.when: a function is required", { level = 2 }) end
   return {
     install = function(self, s)
       self.id = s:on("after_step", function(sh) return pred(sh) and true or false end,
         { every = every or 100, name = "stop" })
+      self.shell = s
       return self.id
+    end,
+    remove = function(self) -- takes the hook off the shell it was installed on
+      if self.id and self.shell then self.shell:remove(self.id) end
+      self.id, self.shell = nil, nil
     end,
   }
 end

@@ -27,9 +27,17 @@ function U.is_error(e) return getmetatable(e) == U.Error end
 
 -- U.error(message [, fields]) raises an error object; fields (usage, path,
 -- reason, ...) are copied into it.
+-- fields.level, as error()'s level, prefixes the position of that caller.
 function U.error(msg, fields)
+  fields = fields or {}
+  if fields.level then
+    local up = 1 -- level 1 is the function that called U.error (or U.usage)
+    if debug.getinfo(2, "f").func == U.usage then up = 2 end
+    local info = debug.getinfo(fields.level + up, "Sl")
+    if info and info.currentline and info.currentline > 0 then msg = info.short_src .. ":" .. info.currentline .. ": " .. msg end
+  end
   local e = { message = msg, exit = 1 }
-  for k, v in pairs(fields or {}) do e[k] = v end
+  for k, v in pairs(fields) do if k ~= "level" then e[k] = v end end
   if e.usage then e.exit = 2 end
   error(setmetatable(e, U.Error), 0)
 end
