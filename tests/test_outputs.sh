@@ -26,9 +26,9 @@ mkfifo $tmp/fifo
 M1="scripts/model1.lua p=0.05 dt=1e-2"
 
 # ---- targets that are not regular files: written through or refused, never replaced
-fails "cannot write output '/dev/full': No space left on device" $AS $M1 tmax=600 out=/dev/full
+fails "cannot write output '/dev/full': No space left on device" $AS $M1 tmax=600 out=/dev/full && [ $(wc -l < $tmp/err) = 1 ]
 ok $? "out=/dev/full: one line with the path and the reason"
-fails "checkpoint: cannot write '/dev/full': No space left on device" $AS -e 'shell.globe{}:save("/dev/full")'
+fails "checkpoint: cannot write '/dev/full': No space left on device" $AS -e 'shell.globe{}:save("/dev/full")' && [ $(wc -l < $tmp/err) = 1 ]
 ok $? "s:save('/dev/full'): the reason, not a replaced device"
 [ -c /dev/full ] && [ -c /dev/null ]; ok $? "/dev/full and /dev/null are still character devices"
 $AS $M1 tmax=600 out=/dev/null checkpoint=/dev/null > $tmp/out 2>&1 && grep -q '^result status=tmax' $tmp/out && [ -c /dev/null ]
@@ -46,6 +46,30 @@ ok $? "checkpoint.load(FIFO) refused without blocking"
 fails "a FIFO" timeout 10 $AS -e "shell.globe{}:save('$tmp/fifo')"
 ok $? "s:save(FIFO) refused without blocking"
 [ -p $tmp/fifo ]; ok $? "the FIFO is still a FIFO"
+
+# ---- only an explicit close publishes: an error, the end of the program,
+# os.exit and a second signal leave neither the file nor its .tmp
+C="local w = shell.output.csv('$tmp/fin.csv', shell.output.series_columns) w:row(shell.globe{}:observe())"
+$AS -e "$C error('boom')" 2>/dev/null
+[ ! -e $tmp/fin.csv ] && [ ! -e $tmp/fin.csv.tmp ]; ok $? "an error before the close: no CSV, no .tmp"
+$AS -e "$C" 2>/dev/null
+[ ! -e $tmp/fin.csv ] && [ ! -e $tmp/fin.csv.tmp ]; ok $? "the end of the program (lua_close) without a close: no CSV, no .tmp"
+$AS -e "$C os.exit(0, true)" 2>/dev/null
+[ ! -e $tmp/fin.csv ] && [ ! -e $tmp/fin.csv.tmp ]; ok $? "os.exit(0, true) without a close: no CSV, no .tmp"
+$AS -e "$C local x <close> = w error('boom')" 2>/dev/null
+[ ! -e $tmp/fin.csv ] && [ ! -e $tmp/fin.csv.tmp ]; ok $? "__close on an error: no CSV, no .tmp"
+# two signals: the first stops the run, the second stops the script in a loop
+cat > $tmp/sig2.lua <<LUA
+local rec = shell.output.csv('$tmp/sig.csv', shell.output.series_columns)
+local s = shell.globe { dt = 1e-2 }
+s.pressure = 0.1
+io.stdout:write("go\n"); io.stdout:flush()
+while true do rec:row(s:observe()) end
+LUA
+$AS $tmp/sig2.lua > $tmp/sig.out 2>/dev/null & pid=$!
+i=0; while [ $i -lt 100 ] && ! grep -q go $tmp/sig.out 2>/dev/null; do sleep 0.05; i=$((i + 1)); done
+kill -INT $pid; sleep 0.2; kill -INT $pid; wait $pid; rc=$?
+[ $rc = 130 ] && [ ! -e $tmp/sig.csv ] && [ ! -e $tmp/sig.csv.tmp ]; ok $? "a second SIGINT in the middle of the rows: exit $rc, no CSV, no .tmp"
 
 # ---- conflicts, refused before any work
 echo old > $tmp/x
@@ -87,9 +111,9 @@ if [ "$(id -u)" = 0 ] && mkdir $tmp/full && mount -t tmpfs -o size=64k none $tmp
     mounts="$mounts $tmp/full"
     echo old > $tmp/full/x.csv; echo old > $tmp/full/c.ckpt; echo old > $tmp/full/s.csv
     cat /dev/zero > $tmp/full/filler 2>/dev/null
-    fails "cannot write output '$tmp/full/x.csv': No space left on device" $AS $M1 tmax=600 out=$tmp/full/x.csv
+    fails "cannot write output '$tmp/full/x.csv': No space left on device" $AS $M1 tmax=600 out=$tmp/full/x.csv && [ $(wc -l < $tmp/err) = 1 ]
     ok $? "out= on a full disk: one line, the path and the reason"
-    fails "cannot write '$tmp/full/c.ckpt': No space left on device" $AS $M1 tmax=600 checkpoint=$tmp/full/c.ckpt
+    fails "cannot write '$tmp/full/c.ckpt': No space left on device" $AS $M1 tmax=600 checkpoint=$tmp/full/c.ckpt && [ $(wc -l < $tmp/err) = 1 ]
     ok $? "checkpoint= on a full disk: the path and the reason"
     fails "No space left on device" $AS scripts/sweep.lua script=scripts/passive.lua p=0.1 dt=1e-2 out=$tmp/full/s.csv
     ok $? "sweep out= on a full disk: the path and the reason"
@@ -101,6 +125,18 @@ if [ "$(id -u)" = 0 ] && mkdir $tmp/full && mount -t tmpfs -o size=64k none $tmp
     [ "$(cat $tmp/full/x.csv)$(cat $tmp/full/c.ckpt)$(cat $tmp/full/s.csv)" = oldoldold ]
     ok $? "the old CSV, checkpoint and sweep rows are whole"
     [ -z "$(ls $tmp/full | grep '\.tmp$')" ]; ok $? "no .tmp left on the full disk"
+fi
+
+# a disk with room for one checkpoint: the first save fits, the next (its
+# .tmp beside the old one) does not; the run stops there, in one line, and
+# the last whole checkpoint stays loadable
+if [ "$(id -u)" = 0 ] && mkdir $tmp/small && mount -t tmpfs -o size=64k none $tmp/small 2>/dev/null; then
+    mounts="$mounts $tmp/small"
+    fails "cannot write '$tmp/small/c.ckpt': No space left on device" $AS $M1 tmax=600 checkpoint=$tmp/small/c.ckpt checkpoint_every=500
+    ok $? "checkpoint_every= on a disk that fills: the run stops with one line naming the path"
+    [ $(wc -l < $tmp/err) = 1 ]; ok $? "... one line only, no traceback"
+    $AS -e "local s = shell.load('$tmp/small/c.ckpt') assert(s.steps > 0)" && [ ! -e $tmp/small/c.ckpt.tmp ]
+    ok $? "the last checkpoint is whole and loads, no .tmp left"
 fi
 
 # ---- no string reaches a shell: a folder named with $(...), backticks and '

@@ -43,7 +43,10 @@ function C.save_file(s, path, extra)
     error(("bad argument #2 to 'save' (string expected, got %s)"):format(type(extra)), 2)
   end
   util.check_path(tostring(path), "save")
-  return c_save(s, path, extra)
+  -- the C side's message is one line: raised as an error object, it
+  -- prints without a traceback
+  local ok, err = pcall(c_save, s, path, extra)
+  if not ok then util.error(tostring(err), { path = tostring(path) }) end
 end
 if c_save and c_save ~= C.save_file then core.methods.save = C.save_file end
 

@@ -140,13 +140,18 @@ function P.run(name, rule, a, setup)
     end
     local ckpt = require "activeshell.checkpoint"
     if a.checkpoint ~= "" then
-      if a.checkpoint_every > 0 then ckpt.every(s, a.checkpoint_every, a.checkpoint, { rule })
-      else ckpt.save(s, a.checkpoint, { rule }) end -- an unwritable path fails now
+      ckpt.save(s, a.checkpoint, { rule }) -- an unwritable path fails now
+      if a.checkpoint_every > 0 then -- as checkpoint.every; a failed save stops the run, reported after it
+        s:on("after_step", function(sh)
+          local ok, err = pcall(ckpt.save, sh, a.checkpoint, { rule })
+          if not ok then failed = err; return true end
+        end, { every = a.checkpoint_every, name = "checkpoint" })
+      end
     end
     local bar <close> = progress.install(s, { tmax = a.tmax })
     reason, st = s:run { tmax = a.tmax, steady = true, vtol = a.vtol, settle = a.settle }
     if failed then
-      rec:abort()
+      if rec then rec:abort() end
       error(failed, 0)
     end
     -- the state where the run stopped (steady, tmax, or a signal): it can be
