@@ -30,6 +30,8 @@ fails "cannot write output '/dev/full': No space left on device" $AS $M1 tmax=60
 ok $? "out=/dev/full: one line with the path and the reason"
 fails "checkpoint: cannot write '/dev/full': No space left on device" $AS -e 'shell.globe{}:save("/dev/full")' && [ $(wc -l < $tmp/err) = 1 ]
 ok $? "s:save('/dev/full'): the reason, not a replaced device"
+fails "cannot write the result line to standard output: No space left on device" sh -c "$AS scripts/passive.lua p=0.1 dt=1e-2 > /dev/full"
+ok $? "standard output on /dev/full: the result line's loss is an error, not exit 0"
 [ -c /dev/full ] && [ -c /dev/null ]; ok $? "/dev/full and /dev/null are still character devices"
 $AS $M1 tmax=600 out=/dev/null checkpoint=/dev/null > $tmp/out 2>&1 && grep -q '^result status=tmax' $tmp/out && [ -c /dev/null ]
 ok $? "out=/dev/null checkpoint=/dev/null: written through"

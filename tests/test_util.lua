@@ -115,6 +115,14 @@ T.ok(util.parse_result("not a result") == nil and shell.sweep.parse_result == ut
   "parse_result: nil for other lines; sweep uses the one parser")
 T.ok(util.result_line { p = 0.1234567891, steps = 7 } == "result p=0.123457 steps=7", "result_line: %.6g, integers whole")
 
+-- a point file cut mid-line (a worker stopped by a full disk) is not a row
+util.mkdir_p(tmp .. "/sw")
+util.write_file(tmp .. "/sw/point_0001.txt", "result status=steady A=3943.25 AR=0.92\n")
+util.write_file(tmp .. "/sw/point_0002.txt", "result status=steady A=39")
+local mrows = shell.sweep.merge { script = "x.lua", points = { { p = 1 }, { p = 2 } }, dir = tmp .. "/sw" }
+T.ok(mrows[1].A == 3943.25 and mrows[2].status == "missing" and mrows[2].A == nil,
+  "sweep.merge: a whole result line is a row, a cut one is missing")
+
 -- ---- installers return handles that remove themselves ----
 local s = shell.globe { dt = 1e-2 }
 s.pressure = 0.1

@@ -95,8 +95,9 @@ end
 -- A=.. AR=.. f_lat=.. f_long=..` followed by extra fields (util.result_line).
 function O.result(fields)
   local line = util.result_line(fields)
-  print(line)
-  io.stdout:flush()
+  local ok, err = io.stdout:write(line, "\n")
+  if ok then ok, err = io.stdout:flush() end
+  if not ok then util.error("cannot write the result line to standard output: " .. tostring(err)) end
   return line
 end
 

@@ -118,7 +118,9 @@ function S.merge(o)
     local f = io.open(("%s/point_%04d.txt"):format(o.dir or "sweep", i))
     local row
     if f then
-      for line in f:lines() do row = S.parse_result(line) or row end
+      -- only whole lines count: a worker stopped mid-write (a full disk)
+      -- leaves a cut line, whose last number would be wrong
+      for line in (f:read("a") or ""):gmatch("([^\n]*)\n") do row = S.parse_result(line) or row end
       f:close()
     end
     row = row or { status = "missing" }
