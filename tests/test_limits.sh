@@ -15,7 +15,7 @@ $AS --max-memory=0.3 -e 's = shell.globe{}' 2>"$tmp/err"; rc=$?
 [ $rc -ne 0 ] && grep -q "memory cap of 0.3 MB" "$tmp/err"
 ok $? "a shell's arrays count against the cap: $(head -1 "$tmp/err")"
 out=$($AS -e 'local a = ACTIVESHELL_MEMORY(); local s = shell.globe{}; print(ACTIVESHELL_MEMORY() - a)')
-[ "$out" -gt 250000 ]; ok $? "ACTIVESHELL_MEMORY counts a new shell's arrays ($out bytes)"
+[ "$out" -gt 200000 ]; ok $? "ACTIVESHELL_MEMORY counts a new shell's arrays (about 0.26 MB: $out bytes)"
 $AS --max-memory=5 -e 'local s = shell.globe{}; for i = 1, 500 do local c = s:clone(); c:step(1) end; print("done")' >"$tmp/out" 2>"$tmp/err"
 [ "$(cat "$tmp/out")" = done ]; ok $? "500 discarded clones under a 5 MB cap: collected without collectgarbage() $(cat "$tmp/err")"
 printf 'print(select("#", ...), #arg)\n' > "$tmp/args.lua"

@@ -13,13 +13,48 @@
 -- by time or step, and both come back with the shell. The extra data is
 -- binary (string.pack) and is decoded, never run as code.
 local core = require "activeshell.core"
+local util = require "activeshell.util"
 local C = {}
+
+-- C.load_file(path) -> shell, extra: shell.load, with a FIFO, a socket or a
+-- device refused before the open (opening a FIFO would block).
+function C.load_file(path)
+  if type(path) == "string" then
+    util.check_path(path, "load")
+    local k = util.kind(path)
+    if k ~= nil and k ~= "file" and k ~= "directory" then
+      util.error(("load: checkpoint '%s': not a regular file (%s)"):format(path,
+        ({ fifo = "a FIFO", char = "a character device", block = "a block device", socket = "a socket" })[k]
+          or "a special file"), { path = path })
+    end
+  end
+  return core.load(path)
+end
+
+-- s:save(path [, extra]) with a name checked first: a NUL byte would cut
+-- the name in C (the C side refuses names that are not regular files).
+local c_save = core.methods.save
+function C.save_file(s, path, extra)
+  if type(path) ~= "string" and type(path) ~= "number" then
+    error(("bad argument #1 to 'save' (string expected, got %s)"):format(type(path) == "nil" and "no value"
+      or type(path)), 2)
+  end
+  if extra ~= nil and type(extra) ~= "string" and type(extra) ~= "number" then
+    error(("bad argument #2 to 'save' (string expected, got %s)"):format(type(extra)), 2)
+  end
+  util.check_path(tostring(path), "save")
+  -- the C side's message is one line: raised as an error object, it
+  -- prints without a traceback
+  local ok, err = pcall(c_save, s, path, extra)
+  if not ok then util.error(tostring(err), { path = tostring(path) }) end
+end
+if c_save and c_save ~= C.save_file then core.methods.save = C.save_file end
 
 local MAGIC = "ASLUA1\n"
 local MAX_DEPTH = 64
 
 local function fail(msg)
-  error("checkpoint: " .. msg, 0)
+  util.error("checkpoint: " .. msg)
 end
 
 -- Total order on keys, so that equal states encode to equal bytes.
@@ -104,7 +139,7 @@ function C.decode(s)
   if not ok then
     local msg = tostring(v)
     if not msg:find("^checkpoint: ") then msg = "checkpoint: malformed state data (" .. msg .. ")" end
-    error(msg, 0)
+    util.error(msg)
   end
   if pos ~= #s + 1 then fail("malformed state data (trailing bytes)") end
   return v
@@ -113,13 +148,13 @@ end
 -- Keys of the objects table: list order, else sorted.
 local function keys_of(objects, fname)
   if objects == nil then return {} end
-  if type(objects) ~= "table" then error(("%s: objects must be a table (got %s)"):format(fname, type(objects)), 3) end
+  if type(objects) ~= "table" then util.usage(("%s: objects must be a table (got %s)"):format(fname, type(objects)), { level = 3 }) end
   local keys = {}
   for k in pairs(objects) do keys[#keys + 1] = k end
   table.sort(keys, key_order)
   for _, k in ipairs(keys) do
     if type(objects[k]) ~= "table" then
-      error(("%s: object %s is a %s, not an object"):format(fname, tostring(k), type(objects[k])), 3)
+      util.usage(("%s: object %s is a %s, not an object"):format(fname, tostring(k), type(objects[k])), { level = 3 })
     end
   end
   return keys
@@ -143,7 +178,7 @@ end
 -- saved. Without objects, install the rules yourself before the first run.
 function C.load(path, objects)
   local keys = keys_of(objects, "checkpoint.load")
-  local s, extra = core.load(path)
+  local s, extra = C.load_file(path)
   local states = {}
   if extra ~= "" then
     local data = C.decode(extra)
@@ -155,7 +190,7 @@ function C.load(path, objects)
     if type(o.install) == "function" then o:install(s) end
     if type(o.restore) == "function" then
       if states[k] == nil then
-        error(("checkpoint.load: '%s' holds no state for object %s"):format(path, tostring(k)), 2)
+        util.error(("checkpoint.load: '%s' holds no state for object %s"):format(path, tostring(k)), { level = 2 })
       end
       o:restore(states[k])
     end
@@ -164,22 +199,28 @@ function C.load(path, objects)
   -- before the first step (checkpoint.every) writes them whole
   if objects ~= nil then
     local n, msg = s:restore_watches()
-    if not n then error(("checkpoint.load: '%s': %s"):format(path, msg), 2) end
+    if not n then util.error(("checkpoint.load: '%s': %s"):format(path, msg), { level = 2 }) end
   end
   return s, states
 end
 
--- checkpoint.every(s, n, path [, objects]) -> hook id: saves now (so an
--- unwritable path fails before the run) and after every step whose number
--- is a multiple of n. Each save replaces the last one whole.
+-- checkpoint.every(s, n, path [, objects]) -> hook id, handle: saves now
+-- (so an unwritable path fails before the run) and after every step whose
+-- number is a multiple of n. Each save replaces the last one whole.
+-- handle:remove() stops the saves.
 function C.every(s, n, path, objects)
   if math.type(n) ~= "integer" or n < 1 then
-    error(("checkpoint.every: n must be a positive integer number of steps (got %s)"):format(tostring(n)), 2)
+    util.usage(("checkpoint.every: n must be a positive integer number of steps (got %s)"):format(tostring(n)), { level = 2 })
   end
-  if type(path) ~= "string" or path == "" then error("checkpoint.every: a file name is required", 2) end
+  if type(path) ~= "string" or path == "" then util.usage("checkpoint.every: a file name is required", { level = 2 }) end
   keys_of(objects, "checkpoint.every")
   C.save(s, path, objects)
-  return s:on("after_step", function(sh) C.save(sh, path, objects) end, { every = n, name = "checkpoint" })
+  local id = s:on("after_step", function(sh) C.save(sh, path, objects) end, { every = n, name = "checkpoint" })
+  local handle = { id = id }
+  function handle.remove(self)
+    if self.id then s:remove(self.id); self.id = nil end
+  end
+  return id, handle
 end
 
 return C
