@@ -52,8 +52,8 @@ test: all $(C_TESTS)
 	@./tests/run.sh
 
 # Benchmarks: ratios measured side by side in one process (never a timed test).
-$(BUILD)/bench_step: bench/bench_step.c $(BUILD)/libactiveshell.a
-	$(CC) $(ALL_CFLAGS) -Isrc -o $@ $< $(BUILD)/libactiveshell.a -lm
+$(BUILD)/bench_step: bench/bench_step.c bench/floor.c bench/floor.h $(BUILD)/libactiveshell.a
+	$(CC) $(ALL_CFLAGS) -Isrc -o $@ bench/bench_step.c bench/floor.c $(BUILD)/libactiveshell.a -lm
 bench: all $(BUILD)/bench_step
 	./$(BUILD)/bench_step
 	./activeshell bench/lua_overhead.lua

@@ -4,6 +4,7 @@
  * flop budget, cost per vertex, and the peak memory. */
 #include "activeshell.h"
 #include "internal.h"
+#include "floor.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -17,6 +18,35 @@
  * integrator; curvature 23 per spring (tangent, turn, chi). */
 static double flops_step(const as_shell *s) { return 22.0 * s->ns + 100.0 * s->nquad + 30.0 * s->ntri + 12.0 * s->nv; }
 static double flops_curv(const as_shell *s) { return 23.0 * s->ns; }
+
+/* Square roots and divisions per step, as the kernels are written
+ * (forces.c, curvature.c): a passive step one of each per spring
+ * (|d| and K (L - l0)^3 / L); an active step's fused pass per spring a
+ * tangent (sqrt, 1/L), a turn (the chord's sqrt; the exact angle's asin
+ * adds a division and, where a row has a turn above 60 degrees, a sqrt)
+ * and chi (a division). */
+static void divsqrt(const as_shell *s, int active, double *nsqrt, double *ndiv)
+{
+    double ns = s->ns;
+    *nsqrt = ns, *ndiv = ns;
+    if (active) *nsqrt = 2 * ns + (s->dyn.exact_angle ? ns : 0), *ndiv = 2 * ns + (s->dyn.exact_angle ? ns : 0);
+}
+
+/* The floor of one step in microseconds: its divisions and square roots
+ * at the measured throughput plus its other flops at FMA peak, or its
+ * compulsory bytes (x, v, K, l0 read, x, v and an active step's chi
+ * written) at the bandwidth measured at this size, whichever binds. */
+static double floor_us(const as_shell *s, const as_floor_rates *m, double bw, int active, const char **binds)
+{
+    double nsq, ndv;
+    divsqrt(s, active, &nsq, &ndv);
+    double flops = flops_step(s) + (active ? flops_curv(s) : 0) - nsq - ndv;
+    double compute = (nsq / m->gsqrt + ndv / m->gdiv + flops / m->gflops) * 1e-3;
+    double bytes = 8.0 * (12.0 * s->nv + 2.0 * s->ns + (active ? s->ns : 0));
+    double mem = bytes / bw * 1e6;
+    *binds = compute >= mem ? "divs" : "bytes";
+    return fmax(compute, mem);
+}
 
 typedef void (*kernel)(as_shell *);
 
@@ -87,6 +117,23 @@ int main(int argc, char **argv)
         if (c == 0) base_per_vertex = per_vertex;
         printf("%3dx%-5d %7d | %9.2f %9.2f %6.2f | %9.2f %9.2f %6.2f | %8.2f %8.2f (x%.2f)\n", sizes[c][0], sizes[c][1],
                s->nv, a, b, b / a, ac, bc, bc / ac, gf, per_vertex, per_vertex / base_per_vertex);
+        as_free(s);
+    }
+    /* The floor: this machine's rates, measured here, side by side. */
+    as_floor_rates m = as_floor_measure();
+    printf("# the floor: FMA peak %.1f GFLOP/s, sqrt %.2f G/s, div %.2f G/s (%d-wide vectors, measured now)\n",
+           m.gflops, m.gsqrt, m.gdiv, m.width);
+    printf("%-9s %7s | %9s | %9s %9s %6s %5s | %9s %9s %6s %5s\n", "network", "verts", "GB/s", "step us", "floor",
+           "ratio", "binds", "active us", "floor", "ratio", "binds");
+    for (int c = 0; c < nsizes; c++) {
+        as_shell *s = prepared(sizes[c][0], sizes[c][1]);
+        int n = (int)fmax(20, 2e6 / s->nv / 10);
+        double bytes, sec = as_floor_stream_seconds(s->nv, s->ns, &bytes), bw = bytes / sec;
+        double a = time_us(s, fast_step, n), ac = time_us(s, fast_curv, n);
+        const char *b1, *b2;
+        double f1 = floor_us(s, &m, bw, 0, &b1), f2 = floor_us(s, &m, bw, 1, &b2);
+        printf("%3dx%-5d %7d | %9.1f | %9.2f %9.2f %6.2f %5s | %9.2f %9.2f %6.2f %5s\n", sizes[c][0], sizes[c][1],
+               s->nv, bw / 1e9, a, f1, a / f1, b1, ac, f2, ac / f2, b2);
         as_free(s);
     }
     /* Threads (OpenMP): the active step on 1 and more threads, from the

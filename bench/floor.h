@@ -1,0 +1,17 @@
+/* The machine's measured rates (floor.c) for the floor of a step. */
+#ifndef AS_BENCH_FLOOR_H
+#define AS_BENCH_FLOOR_H
+
+typedef struct as_floor_rates {
+    int width;           /* doubles per vector at the level measured: 8, 4 or 2 */
+    double gflops;       /* FMA peak, GFLOP/s (an FMA is 2 flops) */
+    double gsqrt, gdiv;  /* square roots, divisions per ns (G/s), throughput */
+    double sink;
+} as_floor_rates;
+
+as_floor_rates as_floor_measure(void);
+/* Best time of one sweep of the compulsory traffic of a network of nv
+ * vertices and ns springs (bytes into *bytes), seconds. */
+double as_floor_stream_seconds(int nv, int ns, double *bytes);
+
+#endif
