@@ -230,6 +230,16 @@ static int run_hooks(as_shell *s, int point)
     return AS_STOP_NONE;
 }
 
+/* Whether any spring is on another side of the threshold than last time:
+ * a branch-free pass that vectorises, so the batch is built only on the
+ * rare steps with a crossing. */
+static int any_side_changed(const double *restrict q, const signed char *restrict side, double thr, int n)
+{
+    int any = 0;
+    for (int k = 0; k < n; k++) any |= (q[k] < thr ? -1 : 1) != side[k];
+    return any;
+}
+
 /* Compares each watched quantity with its threshold and hands the batch of
  * springs that changed side to the watch's function. */
 static int run_watches(as_shell *s)
@@ -241,6 +251,7 @@ static int run_watches(as_shell *s)
         if (!f && w->primed) continue;
         const double *q = as_quantity(s, w->quantity);
         int n = 0, initial = !w->primed;
+        if (!initial && !any_side_changed(q, w->side, w->threshold, s->ns)) continue;
         for (int k = 0; k < s->ns; k++) {
             signed char side = q[k] < w->threshold ? -1 : 1;
             if (side != w->side[k] || (initial && w->initial)) {
