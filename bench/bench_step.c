@@ -22,14 +22,14 @@ static double flops_curv(const as_shell *s) { return 23.0 * s->ns; }
 /* Square roots and divisions per step, as the kernels are written
  * (forces.c, curvature.c): a passive step one of each per spring
  * (|d| and K (L - l0)^3 / L); an active step's fused pass per spring a
- * tangent (sqrt, 1/L), a turn (the chord's sqrt; the exact angle's asin
- * adds a division and, where a row has a turn above 60 degrees, a sqrt)
- * and chi (a division). */
+ * tangent (sqrt, 1/L, reused for the force and chi) and a turn (the
+ * chord's sqrt; the exact angle's asin adds a division, and a sqrt only
+ * in a row with a turn above 60 degrees, none on these shapes). */
 static void divsqrt(const as_shell *s, int active, double *nsqrt, double *ndiv)
 {
     double ns = s->ns;
     *nsqrt = ns, *ndiv = ns;
-    if (active) *nsqrt = 2 * ns + (s->dyn.exact_angle ? ns : 0), *ndiv = 2 * ns + (s->dyn.exact_angle ? ns : 0);
+    if (active) *nsqrt = 2 * ns, *ndiv = ns + (s->dyn.exact_angle ? ns : 0);
 }
 
 /* The floor of one step in microseconds: its divisions and square roots

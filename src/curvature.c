@@ -42,6 +42,20 @@ static inline double asin_unit(double x)
     return big ? M_PI_2 - 2 * a : a;
 }
 
+/* asin_unit for 0 <= x <= 1/2, where it needs no square root. */
+static inline double asin_small(double x)
+{
+    static const double p0 = 1.66666666666666657415e-01, p1 = -3.25565818622400915405e-01,
+                        p2 = 2.01212532134862925881e-01, p3 = -4.00555345006794114027e-02,
+                        p4 = 7.91534994289814532176e-04, p5 = 3.47933107596021167570e-05,
+                        q1 = -2.40339491173441421878e+00, q2 = 2.02094576023350569471e+00,
+                        q3 = -6.88283971605453293030e-01, q4 = 7.70381505559019352791e-02;
+    double z = x * x;
+    double r = z * (p0 + z * (p1 + z * (p2 + z * (p3 + z * (p4 + z * p5))))) /
+               (1 + z * (q1 + z * (q2 + z * (q3 + z * q4))));
+    return x + x * r;
+}
+
 /* Turn angles th[k] between unit tangents a[k] and b[k] (b negated when
  * sb = -1). The chord c = |b - a| = sqrt(2 (1 - cos theta)) is the paper's
  * formula; the exact angle is 2 asin(c / 2), which unlike acos(a . b)
@@ -53,21 +67,30 @@ static void turns(int n, int exact, const double *R ax, const double *R ay, cons
         double dx = sb * bx[k] - ax[k], dy = sb * by[k] - ay[k], dz = sb * bz[k] - az[k];
         th[k] = sqrt(dx * dx + dy * dy + dz * dz);
     }
-    if (exact)
+    if (!exact) return;
+    /* the reduction's square root only where a row turns by more than 60
+     * degrees (never on a smooth shell): the same value either way */
+    int big = 0;
+    for (int k = 0; k < n; k++) big |= th[k] > 1;
+    if (big)
         EACH_K (int k = 0; k < n; k++) {
             double h = 0.5 * th[k];
             th[k] = 2 * asin_unit(h < 1 ? h : 1);
         }
+    else
+        EACH_K (int k = 0; k < n; k++) th[k] = 2 * asin_small(0.5 * th[k]);
 }
 
-/* Unit tangents and lengths of the segments a[k] -> b[k]. */
+/* Unit tangents, lengths and 1/lengths of the segments a[k] -> b[k]: one
+ * square root and one division per spring, reused by the force and chi. */
 static void tangents(int n, const double *R ax, const double *R ay, const double *R az, const double *R bx,
-                     const double *R by, const double *R bz, double *R tx, double *R ty, double *R tz, double *R tl)
+                     const double *R by, const double *R bz, double *R tx, double *R ty, double *R tz, double *R tl,
+                     double *R ti)
 {
     EACH_K (int k = 0; k < n; k++) {
         double dx = bx[k] - ax[k], dy = by[k] - ay[k], dz = bz[k] - az[k];
         double L = sqrt(dx * dx + dy * dy + dz * dz), inv = 1 / L;
-        tl[k] = L, tx[k] = dx * inv, ty[k] = dy * inv, tz[k] = dz * inv;
+        tl[k] = L, ti[k] = inv, tx[k] = dx * inv, ty[k] = dy * inv, tz[k] = dz * inv;
     }
 }
 
@@ -86,8 +109,8 @@ static void ring_curvature(const as_grid *g, int j, int exact, double *chi)
     double *tx = g->tmp[0], *ty = tx + W, *tz = ty + W, *th = g->tmp[1];
     size_t o = (size_t)j * W;
     const double *X = g->X + o, *Y = g->Y + o, *Z = g->Z + o;
-    double *rx = g->rx + o, *ry = g->ry + o, *rz = g->rz + o, *rL = g->rL + o;
-    tangents(nphi, X, Y, Z, X + 1, Y + 1, Z + 1, rx, ry, rz, rL);
+    double *rx = g->rx + o, *ry = g->ry + o, *rz = g->rz + o, *rL = g->rL + o, *rI = g->rI + o;
+    tangents(nphi, X, Y, Z, X + 1, Y + 1, Z + 1, rx, ry, rz, rL, rI);
     /* tx[k] = tangent of spring k - 1 */
     tx[0] = rx[nphi - 1], ty[0] = ry[nphi - 1], tz[0] = rz[nphi - 1];
     memcpy(tx + 1, rx, nphi * sizeof(double));
@@ -97,8 +120,8 @@ static void ring_curvature(const as_grid *g, int j, int exact, double *chi)
     turns(nphi, exact, tx, ty, tz, rx, ry, rz, 1, th);
     th[nphi] = th[0];
     double *R c = chi + (size_t)j * nphi;
-    const double *R tlr = rL, *R thr = th;
-    EACH_K (int k = 0; k < nphi; k++) c[k] = (thr[k] + thr[k + 1]) / (2 * tlr[k]);
+    const double *R tir = rI, *R thr = th;
+    EACH_K (int k = 0; k < nphi; k++) c[k] = (thr[k] + thr[k + 1]) * (0.5 * tir[k]);
 }
 
 /* Meridian layer i (south to north) joins ring i-1, or the south pole, to
@@ -118,7 +141,7 @@ static void layer_tangents(const as_shell *s, const as_grid *g, const double *x,
     if (i == nr) bx = px, by = py, bz = pz;
     else bx = g->X + (size_t)i * W, by = g->Y + (size_t)i * W, bz = g->Z + (size_t)i * W;
     size_t o = (size_t)i * nphi;
-    tangents(nphi, ax, ay, az, bx, by, bz, g->ux + o, g->uy + o, g->uz + o, g->uL + o);
+    tangents(nphi, ax, ay, az, bx, by, bz, g->ux + o, g->uy + o, g->uz + o, g->uL + o, g->uI + o);
 }
 
 /* Turn at the pole of great circle k: from -u[k+h] to u[k] (south), from
@@ -148,9 +171,9 @@ static void layer_curvature(const as_shell *s, const as_grid *g, int i, const do
 {
     int nphi = g->nphi;
     size_t o = (size_t)i * nphi;
-    const double *R L = g->uL + o;
+    const double *R I = g->uI + o;
     double *R c = chi + (size_t)g->nr * nphi + o;
-    EACH_K (int k = 0; k < nphi; k++) c[k] = (below[k] + above[k]) / (2 * L[k]);
+    EACH_K (int k = 0; k < nphi; k++) c[k] = (below[k] + above[k]) * (0.5 * I[k]);
     (void)s;
 }
 

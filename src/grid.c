@@ -11,9 +11,10 @@
 size_t as_grid_doubles(int nrings, int nphi, int ntheta)
 {
     size_t W = (size_t)nphi + 1, cells = (size_t)nrings * W;
-    /* X Y Z, FX FY FZ, ring tangents and lengths (4), long tangents and
-     * lengths per layer (4), per-ring temporaries (8 rows of 3 W) */
-    return 10 * cells + 4 * (size_t)ntheta * nphi + 8 * 3 * W + 64;
+    /* X Y Z, FX FY FZ, ring tangents, lengths and 1/lengths (5), long
+     * tangents, lengths and 1/lengths per layer (5), per-ring temporaries
+     * (8 rows of 3 W) */
+    return 11 * cells + 5 * (size_t)ntheta * nphi + 8 * 3 * W + 64;
 }
 
 void as_grid_map(as_shell *s, as_grid *g)
@@ -27,10 +28,11 @@ void as_grid_map(as_shell *s, as_grid *g)
     g->X = w, g->Y = w + cells, g->Z = w + 2 * cells;
     g->FX = w + 3 * cells, g->FY = w + 4 * cells, g->FZ = w + 5 * cells;
     g->rx = w + 6 * cells, g->ry = w + 7 * cells, g->rz = w + 8 * cells, g->rL = w + 9 * cells;
-    w += 10 * cells;
+    g->rI = w + 10 * cells;
+    w += 11 * cells;
     size_t lay = (size_t)s->globe.ntheta * nphi;
-    g->ux = w, g->uy = w + lay, g->uz = w + 2 * lay, g->uL = w + 3 * lay;
-    w += 4 * lay;
+    g->ux = w, g->uy = w + lay, g->uz = w + 2 * lay, g->uL = w + 3 * lay, g->uI = w + 4 * lay;
+    w += 5 * lay;
     for (int i = 0; i < 8; i++) g->tmp[i] = w + i * 3 * W;
 }
 

@@ -36,6 +36,7 @@ typedef struct as_grid {
     double *FX, *FY, *FZ;   /* forces, nr rows of W */
     double *rx, *ry, *rz, *rL; /* ring unit tangents and lengths, spring k of row j at j W + k */
     double *ux, *uy, *uz, *uL; /* longitudinal unit tangents and lengths, ntheta layers of nphi */
+    double *rI, *uI;        /* 1 / length of those springs, for chi without a division */
     double *tmp[8];         /* per-row temporaries of 3 W */
 } as_grid;
 size_t as_grid_doubles(int nrings, int nphi, int ntheta);
