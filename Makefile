@@ -6,9 +6,11 @@ PKGS    := lua5.4 libedit
 # Threads for large networks (s.threads); `make OPENMP=` builds without.
 OPENMP  ?= -fopenmp
 WARN    := -Wall -Wextra -Wshadow -Wno-unused-parameter -Wstrict-prototypes $(if $(OPENMP),,-Wno-unknown-pragmas)
-# AVX-512 or AVX2/FMA where the processor has them (the fast kernels vectorise over
-# rings); IEEE semantics are kept: no -ffast-math, only errno is not set.
-MARCH   ?= $(shell ./tools/march.sh)
+# One portable build: baseline x86-64, with the force and curvature kernels
+# also built for AVX2/FMA and AVX-512 and chosen at run time (src/kernels.c;
+# AS_KERNELS=avx512|avx2|baseline forces one). IEEE semantics are kept: no
+# -ffast-math, only errno is not set. MARCH=-march=native tunes the rest too.
+MARCH   ?=
 OPT     ?= -O3 $(MARCH) -fno-math-errno
 CFLAGS  ?= $(OPT) -g
 ALL_CFLAGS = -std=c11 -D_GNU_SOURCE $(WARN) -Iinclude $(CFLAGS) $(OPENMP) $(shell pkg-config --cflags $(PKGS) 2>/dev/null)
@@ -20,6 +22,16 @@ APP_SRC  := $(wildcard src/lua_*.c) src/repl.c src/main.c
 CORE_SRC := $(filter-out $(APP_SRC),$(wildcard src/*.c))
 C_TESTS  := $(patsubst tests/%.c,$(BUILD)/%,$(wildcard tests/test_*.c))
 CORE_OBJ := $(CORE_SRC:src/%.c=$(BUILD)/%.o)
+# the kernel levels (x86-64 only): forces.c and curvature.c once more per level
+KERNEL_SRC := src/forces.c src/curvature.c
+ifneq ($(findstring x86_64,$(shell $(CC) -dumpmachine)),)
+ALL_CFLAGS += -DAS_DISPATCH
+CORE_OBJ += $(KERNEL_SRC:src/%.c=$(BUILD)/%-v3.o) $(KERNEL_SRC:src/%.c=$(BUILD)/%-v4.o)
+endif
+$(BUILD)/%-v3.o: src/%.c include/activeshell.h src/internal.h | $(BUILD)
+	$(CC) $(ALL_CFLAGS) -march=x86-64-v3 -DAS_LEVEL=3 -c $< -o $@
+$(BUILD)/%-v4.o: src/%.c include/activeshell.h src/internal.h | $(BUILD)
+	$(CC) $(ALL_CFLAGS) -march=x86-64-v4 -DAS_LEVEL=4 -c $< -o $@
 APP_OBJ  := $(APP_SRC:src/%.c=$(BUILD)/%.o)
 
 .PHONY: all deps run test clean bench answer

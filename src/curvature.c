@@ -184,7 +184,8 @@ static void layer_curvature(const as_shell *s, const as_grid *g, int i, const do
  * neighbouring blocks' tangents; outside a parallel region it does nothing.
  * Every value is computed alike in any block, so chi is bitwise the same
  * for any number of threads. */
-void as_grid_curvature_rows(as_shell *s, const as_grid *g, const double *x, int exact, double *chi, int r0, int r1)
+void AS_K(as_grid_curvature_rows)(as_shell *s, const as_grid *g, const double *x, int exact, double *chi, int r0,
+                                  int r1)
 {
     int nr = g->nr, nth = s->globe.ntheta, l1 = r1 == nr ? nth : r1;
     if (r0 < r1) {
@@ -213,16 +214,20 @@ void as_grid_curvature_rows(as_shell *s, const as_grid *g, const double *x, int 
 }
 
 /* Curvature at x of block [r0, r1): its rings packed into the grid, then
- * as_grid_curvature_rows once the neighbouring block has packed its own. */
-static void curvature_block(as_shell *s, const as_grid *g, const double *x, int exact, double *chi, int r0, int r1)
+ * as_grid_curvature_rows once the neighbouring block has packed its own.
+ * Built once per kernel level. */
+void AS_K(as_curvature_block)(as_shell *s, const as_grid *g, const double *x, int exact, double *chi, int r0, int r1)
 {
     for (int j = r0; j < r1; j++) as_grid_pack_row(g, x, j);
 #pragma omp barrier
-    as_grid_curvature_rows(s, g, x, exact, chi, r0, r1);
+    AS_K(as_grid_curvature_rows)(s, g, x, exact, chi, r0, r1);
 }
 
+/* The rest is built once (level 1) and calls the chosen level's kernels. */
+#if AS_LEVEL == 1
 void as_curvature(as_shell *s, const double *x, int exact, double *chi)
 {
+    as_curv_fn curvature_block = as_kernels()->curv;
     as_grid g;
     as_grid_map(s, &g);
     if (s->threads <= 1) {
@@ -298,3 +303,4 @@ int as_quantity_from_name(const char *name)
         if (!strcmp(name, qnames[q])) return q;
     return -1;
 }
+#endif

@@ -23,20 +23,14 @@
 #define EACH_K _Pragma("GCC ivdep") for
 
 /* One force evaluation: the grid, and the poles kept apart. */
-typedef struct pass {
+typedef struct as_pass {
     as_grid g;
     double ps[3], pn[3]; /* pole positions */
     double fs[3], fn[3]; /* pole forces */
+    double p;            /* pressure */
+    int parts;           /* PARTS_* */
 } pass;
-
-static void begin(as_shell *s, pass *P, const double *x)
-{
-    as_grid_map(s, &P->g);
-    memcpy(P->ps, x + 3 * s->south, sizeof P->ps);
-    memcpy(P->pn, x + 3 * s->north, sizeof P->pn);
-    memset(P->fs, 0, sizeof P->fs);
-    memset(P->fn, 0, sizeof P->fn);
-}
+enum { PARTS_SPRINGS = 1, PARTS_PRESSURE = 2 };
 
 /* Positions of rings [r0, r1) into the grid; their forces zeroed. */
 static void pack_rows(pass *P, const double *x, int r0, int r1)
@@ -307,48 +301,55 @@ static void pressure(const as_shell *s, pass *P, double p, int r0, int r1)
     if (r1 == nr) polar_tris(P, nr - 1, P->pn, P->fn, hp * s->pole_sign[1]);
 }
 
-/* Adds the grid's forces to f. */
-static void finish(as_shell *s, pass *P, double *f)
-{
-    double *tmp = s->scratch + 30 * (size_t)s->nv; /* clear of the integrators' use */
-    as_grid_unpack_forces(s, &P->g, P->fs, P->fn, tmp);
-    for (int i = 0, n = 3 * s->nv; i < n; i++) f[i] += tmp[i];
-}
-
-void as_spring_forces(as_shell *s, const double *x, double *f)
-{
-    pass P;
-    begin(s, &P, x);
-    pack_rows(&P, x, 0, P.g.nr);
-    springs(s, &P, 0, P.g.nr);
-    finish(s, &P, f);
-}
-
-void as_pressure_forces(as_shell *s, const double *x, double p, double *f)
-{
-    pass P;
-    begin(s, &P, x);
-    pack_rows(&P, x, 0, P.g.nr);
-    pressure(s, &P, p, 0, P.g.nr);
-    finish(s, &P, f);
-}
-
-/* One pass over block [r0, r1): forces at x into f, after the curvature
- * into chi when chi is given (the fused pass of an active step). The
- * barriers wait for the neighbouring blocks' rings (positions, then
- * meridian tangents); outside a parallel region they do nothing. */
-static void pass_rows(as_shell *s, pass *P, const double *x, double *f, double *chi, int r0, int r1)
+/* One pass over block [r0, r1): the forces of P->parts at x into the
+ * rings' rows of f, after the curvature into chi when chi is given (the
+ * fused pass of an active step). The barriers wait for the neighbouring
+ * blocks' rings (positions, then meridian tangents); outside a parallel
+ * region they do nothing. Built once per kernel level. */
+void AS_K(as_grid_pass)(as_shell *s, pass *P, const double *x, double *f, double *chi, int r0, int r1)
 {
     pack_rows(P, x, r0, r1);
 #pragma omp barrier
     if (chi) {
-        as_grid_curvature_rows(s, &P->g, x, s->dyn.exact_angle, chi, r0, r1);
+        AS_K(as_grid_curvature_rows)(s, &P->g, x, s->dyn.exact_angle, chi, r0, r1);
         springs_from_tangents(s, P, r0, r1);
-    } else {
+    } else if (P->parts & PARTS_SPRINGS) {
         springs(s, P, r0, r1);
     }
-    if (s->pressure != 0) pressure(s, P, s->pressure, r0, r1);
+    if ((P->parts & PARTS_PRESSURE) && P->p != 0) pressure(s, P, P->p, r0, r1);
     for (int j = r0; j < r1; j++) as_grid_unpack_row(&P->g, j, f);
+}
+
+/* The rest is built once (level 1) and calls the chosen level's pass. */
+#if AS_LEVEL == 1
+static void begin(as_shell *s, pass *P, const double *x, int parts, double p)
+{
+    as_grid_map(s, &P->g);
+    memcpy(P->ps, x + 3 * s->south, sizeof P->ps);
+    memcpy(P->pn, x + 3 * s->north, sizeof P->pn);
+    memset(P->fs, 0, sizeof P->fs);
+    memset(P->fn, 0, sizeof P->fn);
+    P->parts = parts;
+    P->p = p;
+}
+
+/* Adds the forces of `parts` at x (pressure p) to f. */
+static void add_parts(as_shell *s, const double *x, double p, int parts, double *f)
+{
+    double *tmp = s->scratch + 30 * (size_t)s->nv; /* clear of the integrators' use */
+    pass P;
+    begin(s, &P, x, parts, p);
+    as_kernels()->pass(s, &P, x, tmp, NULL, 0, P.g.nr);
+    memcpy(tmp + 3 * s->south, P.fs, 3 * sizeof(double));
+    memcpy(tmp + 3 * s->north, P.fn, 3 * sizeof(double));
+    for (int i = 0, n = 3 * s->nv; i < n; i++) f[i] += tmp[i];
+}
+
+void as_spring_forces(as_shell *s, const double *x, double *f) { add_parts(s, x, 0, PARTS_SPRINGS, f); }
+
+void as_pressure_forces(as_shell *s, const double *x, double p, double *f)
+{
+    add_parts(s, x, p, PARTS_PRESSURE, f);
 }
 
 /* fix_drift: subtracts the mean force, so the centre of mass feels none
@@ -367,7 +368,8 @@ static void remove_mean(double *f, int nv)
 static void full_pass(as_shell *s, const double *x, double *f, double *chi)
 {
     pass P;
-    begin(s, &P, x);
+    as_pass_fn pass_rows = as_kernels()->pass;
+    begin(s, &P, x, PARTS_SPRINGS | PARTS_PRESSURE, s->pressure);
     int nr = P.g.nr;
     if (s->threads <= 1) {
         pass_rows(s, &P, x, f, chi, 0, nr);
@@ -411,3 +413,4 @@ void as_forces(as_shell *s)
     as_eval_forces(s, s->x, s->f);
     as_forces_stamp(s);
 }
+#endif

@@ -36,33 +36,6 @@ void as_grid_map(as_shell *s, as_grid *g)
     for (int i = 0; i < 8; i++) g->tmp[i] = w + i * 3 * W;
 }
 
-/* Positions x (AoS) of ring j into its grid row, with the ghost column. */
-void as_grid_pack_row(const as_grid *g, const double *x, int j)
-{
-    int nphi = g->nphi, W = g->W;
-    const double *src = x + 3 * (1 + (size_t)j * nphi);
-    double *X = g->X + (size_t)j * W, *Y = g->Y + (size_t)j * W, *Z = g->Z + (size_t)j * W;
-    for (int k = 0; k < nphi; k++) {
-        X[k] = src[3 * k];
-        Y[k] = src[3 * k + 1];
-        Z[k] = src[3 * k + 2];
-    }
-    X[nphi] = X[0], Y[nphi] = Y[0], Z[nphi] = Z[0];
-}
-
-/* Grid forces of ring j (ghost column unused) into f. */
-void as_grid_unpack_row(const as_grid *g, int j, double *f)
-{
-    int nphi = g->nphi, W = g->W;
-    double *dst = f + 3 * (1 + (size_t)j * nphi);
-    const double *FX = g->FX + (size_t)j * W, *FY = g->FY + (size_t)j * W, *FZ = g->FZ + (size_t)j * W;
-    for (int k = 0; k < nphi; k++) {
-        dst[3 * k] = FX[k];
-        dst[3 * k + 1] = FY[k];
-        dst[3 * k + 2] = FZ[k];
-    }
-}
-
 /* Grid forces plus the pole forces into f. */
 void as_grid_unpack_forces(const as_shell *s, const as_grid *g, const double *fs, const double *fn, double *f)
 {

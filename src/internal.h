@@ -41,8 +41,61 @@ typedef struct as_grid {
 } as_grid;
 size_t as_grid_doubles(int nrings, int nphi, int ntheta);
 void as_grid_map(as_shell *s, as_grid *g);
-void as_grid_pack_row(const as_grid *g, const double *x, int j);
-void as_grid_unpack_row(const as_grid *g, int j, double *f);
+/* Positions x (AoS) of ring j into its grid row, with the ghost column;
+ * inline, so that each kernel level (below) has its own copy. */
+static inline void as_grid_pack_row(const as_grid *g, const double *x, int j)
+{
+    int nphi = g->nphi, W = g->W;
+    const double *src = x + 3 * (1 + (size_t)j * nphi);
+    double *X = g->X + (size_t)j * W, *Y = g->Y + (size_t)j * W, *Z = g->Z + (size_t)j * W;
+    for (int k = 0; k < nphi; k++) {
+        X[k] = src[3 * k];
+        Y[k] = src[3 * k + 1];
+        Z[k] = src[3 * k + 2];
+    }
+    X[nphi] = X[0], Y[nphi] = Y[0], Z[nphi] = Z[0];
+}
+/* Grid forces of ring j (ghost column unused) into f. */
+static inline void as_grid_unpack_row(const as_grid *g, int j, double *f)
+{
+    int nphi = g->nphi, W = g->W;
+    double *dst = f + 3 * (1 + (size_t)j * nphi);
+    const double *FX = g->FX + (size_t)j * W, *FY = g->FY + (size_t)j * W, *FZ = g->FZ + (size_t)j * W;
+    for (int k = 0; k < nphi; k++) {
+        dst[3 * k] = FX[k];
+        dst[3 * k + 1] = FY[k];
+        dst[3 * k + 2] = FZ[k];
+    }
+}
+
+/* Kernel levels (kernels.c): with AS_DISPATCH the kernels of forces.c and
+ * curvature.c are built three times, for baseline x86-64 (level 1),
+ * x86-64-v3 (AVX2/FMA) and x86-64-v4 (AVX-512), each copy named with
+ * AS_K(name) = name_v1, _v3, _v4; one is chosen at run time. The other
+ * code of those files is built once, in level 1. Without AS_DISPATCH
+ * there is one level, built for whatever -march says. */
+#ifndef AS_LEVEL
+#define AS_LEVEL 1
+#endif
+#define AS_K(n) AS_K_(n, AS_LEVEL)
+#define AS_K_(n, l) AS_K__(n, l)
+#define AS_K__(n, l) n##_v##l
+struct as_pass;
+typedef void (*as_pass_fn)(as_shell *s, struct as_pass *P, const double *x, double *f, double *chi, int r0, int r1);
+typedef void (*as_curv_fn)(as_shell *s, const as_grid *g, const double *x, int exact, double *chi, int r0, int r1);
+typedef struct as_kernel_level {
+    const char *name; /* "avx512", "avx2", "baseline" */
+    as_pass_fn pass;  /* forces.c: one pass over a block of rings */
+    as_curv_fn curv;  /* curvature.c: curvature alone of a block */
+} as_kernel_level;
+/* The level in use: AS_KERNELS from the environment if set, else the
+ * widest this processor runs. as_kernels_check fails with a message for a
+ * bad or unsupported AS_KERNELS (as_globe calls it). */
+const as_kernel_level *as_kernels(void);
+int as_kernels_check(char *err, size_t errlen);
+/* Forces one level by name (tests, benchmarks); -1 if unknown or not
+ * supported by this processor or build. */
+int as_kernels_force(const char *name);
 /* Forces and curvature at s->x in one pass (forces.c): s->f is left valid
  * for the next step, which evaluates forces at the same positions. */
 void as_forces_and_curvature(as_shell *s, double *chi);
@@ -60,7 +113,8 @@ as_grid as_thread_grid(const as_shell *s, const as_grid *g, int thread);
  * (curvature.c), from the packed grid; keeps the unit tangents and lengths
  * of those springs in the grid for the fused force pass, which calls it
  * inside its parallel region. */
-void as_grid_curvature_rows(as_shell *s, const as_grid *g, const double *x, int exact, double *chi, int r0, int r1);
+void AS_K(as_grid_curvature_rows)(as_shell *s, const as_grid *g, const double *x, int exact, double *chi, int r0,
+                                  int r1);
 
 /* Straightforward scalar versions (reference.c): the physics stated
  * plainly, the fast kernels' test oracle and the benchmark's baseline. */

@@ -102,6 +102,7 @@ int as_globe(as_shell **out, const as_globe_def *def, char *err, size_t errlen)
 {
     as_globe_def d = def ? *def : as_default_globe();
     int rc = validate(&d, err, errlen);
+    if (!rc && as_kernels_check(err, errlen)) rc = AS_EINVAL; /* a bad AS_KERNELS */
     *out = NULL;
     if (rc) return rc;
 

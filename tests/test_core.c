@@ -184,6 +184,60 @@ static void test_pressure_forces(void)
     as_free(s);
 }
 
+/* The kernel levels (kernels.c) give the same bits: every pass and 30
+ * active steps at each level the processor runs, against baseline. */
+static const char *levels[] = {"avx512", "avx2", "baseline"};
+
+static void level_run(const char *level, int ntheta, int nphi, double *out)
+{
+    as_shell *s = globe(ntheta, nphi);
+    for (int i = 0; i < 3 * s->nv; i++) s->x[i] *= 1.3;
+    perturb(s, 0.4, 5);
+    for (int i = 0; i < s->ns; i++) s->K[i] = i % 5 == 0 ? 3.0 : 1.0;
+    s->k_version++;
+    s->pressure = 0.17;
+    as_kernels_force(level);
+    int n = 3 * s->nv, m = s->ns;
+    memset(out, 0, (5 * (size_t)n + 3 * m) * sizeof *out);
+    as_spring_forces(s, s->x, out);
+    as_pressure_forces(s, s->x, 0.23, out + n);
+    as_eval_forces(s, s->x, out + 2 * n);
+    as_curvature(s, s->x, 0, out + 3 * n);
+    as_touch_positions(s);
+    s->dyn.exact_angle = 1;
+    as_forces_and_curvature(s, out + 3 * n + m);
+    for (int k = 0; k < 30; k++) as_step(s), as_quantity(s, AS_Q_CURVATURE);
+    memcpy(out + 3 * n + 2 * m, s->q[AS_Q_CURVATURE], m * sizeof *out);
+    memcpy(out + 3 * n + 3 * m, s->x, n * sizeof *out);
+    memcpy(out + 4 * n + 3 * m, s->v, n * sizeof *out);
+    as_free(s);
+}
+
+static void test_levels(void)
+{
+    int shapes[][2] = {{15, 28}, {3, 4}, {8, 10}, {9, 22}, {60, 112}};
+    for (int c = 0; c < 5; c++) {
+        as_shell *g = globe(shapes[c][0], shapes[c][1]);
+        size_t len = 5 * 3 * (size_t)g->nv + 3 * (size_t)g->ns;
+        as_free(g);
+        double *base = calloc(len, sizeof *base), *got = calloc(len, sizeof *got);
+        level_run("baseline", shapes[c][0], shapes[c][1], base);
+        for (int l = 0; l < 2; l++) {
+            if (as_kernels_force(levels[l])) {
+                ok(1, "%dx%d: %s kernels: not run by this processor (skipped)", shapes[c][0], shapes[c][1], levels[l]);
+                continue;
+            }
+            level_run(levels[l], shapes[c][0], shapes[c][1], got);
+            ok(!memcmp(base, got, len * sizeof *got),
+               "%dx%d: %s kernels bitwise the baseline ones (forces, curvature, 30 active steps)", shapes[c][0],
+               shapes[c][1], levels[l]);
+        }
+        free(base), free(got);
+    }
+    ok(as_kernels_force("baseline") == 0 && !strcmp(as_kernels()->name, "baseline"), "baseline kernels can be forced");
+    ok(as_kernels_force("sse9") == -1, "an unknown kernel level is refused");
+}
+
 static int count_calls(as_shell *s, void *ud)
 {
     (*(int *)ud)++;
@@ -353,7 +407,15 @@ static void test_fast_vs_reference(void)
 
 int main(void)
 {
-    test_fast_vs_reference();
+    /* the reference checks at every kernel level, the widest last (in use after) */
+    for (int l = 2; l >= 0; l--)
+        if (!as_kernels_force(levels[l])) {
+            printf("# kernels: %s\n", levels[l]);
+            test_fast_vs_reference();
+        }
+    test_levels();
+    for (int l = 0; l < 3; l++)
+        if (!as_kernels_force(levels[l])) break;
     test_topology();
     test_geometry();
     test_spring_forces();
