@@ -72,6 +72,15 @@ bench: all $(BUILD)/bench_step
 	./activeshell bench/fire_ratio.lua
 	./bench/sweep_speedup.sh
 
+# The peer side by side (not part of make test): LAMMPS from Debian, found
+# or installed, against activeshell on the same swollen network (bench/bench_peer.c).
+$(BUILD)/bench_peer: bench/bench_peer.c $(BUILD)/libactiveshell.a
+	$(CC) $(ALL_CFLAGS) -Isrc -o $@ $< $(BUILD)/libactiveshell.a -lm
+.PHONY: bench-peer
+bench-peer: all $(BUILD)/bench_peer
+	@command -v lmp >/dev/null || ./tools/deps.sh lammps
+	./$(BUILD)/bench_peer
+
 # Charts of the numerics (scripts/chart_*.lua; chart_lib.lua is their
 # helper): PNG, SVG and CSV in figures/numerics/. Minutes, not a test.
 CHARTS := $(filter-out scripts/chart_lib.lua,$(wildcard scripts/chart_*.lua))

@@ -136,6 +136,37 @@ int main(int argc, char **argv)
                s->nv, bw / 1e9, a, f1, a / f1, b1, ac, f2, ac / f2, b2);
         as_free(s);
     }
+    /* Kernel levels (kernels.c) side by side: the active step at each
+     * level this processor runs, from the same state; the states must
+     * stay bitwise equal. The widest is left in use. */
+    static const char *lv[] = {"baseline", "avx2", "avx512"};
+    printf("# the active step at each kernel level (AS_KERNELS), best of 5, same run; bitwise: states equal\n");
+    printf("%-9s %7s |", "network", "verts");
+    for (int l = 0; l < 3; l++) printf(" %9s", lv[l]);
+    printf(" | %s\n", "bitwise");
+    for (int c = 0; c < nsizes; c++) {
+        as_shell *s = prepared(sizes[c][0], sizes[c][1]);
+        int n = (int)fmax(20, 2e6 / s->nv / 10);
+        as_shell *ref = NULL;
+        int equal = 1;
+        printf("%3dx%-5d %7d |", sizes[c][0], sizes[c][1], s->nv);
+        for (int l = 0; l < 3; l++) {
+            if (as_kernels_force(lv[l])) {
+                printf(" %9s", "-");
+                continue;
+            }
+            as_shell *t = as_clone(s);
+            if (!t) exit(1);
+            printf(" %9.2f", time_us(t, fast_curv, n));
+            if (!ref) ref = t;
+            else {
+                equal = equal && !memcmp(t->x, ref->x, 3 * (size_t)s->nv * sizeof(double));
+                as_free(t);
+            }
+        }
+        printf(" | %s\n", equal ? "yes" : "NO");
+        as_free(ref), as_free(s);
+    }
     /* Threads (OpenMP): the active step on 1 and more threads, from the
      * same state, side by side; the states must stay bitwise equal. */
     int procs = as_max_threads();
