@@ -158,8 +158,8 @@ int main(int argc, char **argv)
            "# (LAMMPS's own loop time); agreement: 1000 steps of activeshell gjf against fix langevin T=0 gjf vfull\n"
            "# kernels: %s\n",
            as_kernels()->name);
-    printf("%-9s %7s %6s | %12s %12s %7s | %9s\n", "network", "verts", "steps", "activeshell", "LAMMPS", "ratio",
-           "gjf |dx|");
+    printf("%-9s %7s %6s | %12s %12s %7s | %9s %9s\n", "network", "verts", "steps", "activeshell", "LAMMPS", "ratio",
+           "gjf |dx|", "moved");
     int bad = 0;
     for (int c = 0; c < nsizes; c++) {
         as_shell *s = swollen(sizes[c][0], sizes[c][1]);
@@ -187,12 +187,13 @@ int main(int argc, char **argv)
         as_run(t, &r, NULL);
         write_input(s, in, "data.lmp", 1, check);
         run_lammps(lmp, dir, s->nv, check, xl);
-        for (int i = 0; i < 3 * s->nv; i++) dx = fmax(dx, fabs(t->x[i] - xl[i]));
+        double moved = 0; /* how far the check run went, to judge dx against */
+        for (int i = 0; i < 3 * s->nv; i++) dx = fmax(dx, fabs(t->x[i] - xl[i])), moved = fmax(moved, fabs(t->x[i] - s->x[i]));
         as_free(t);
         int agree = dx < 1e-9;
         bad |= !agree;
-        printf("%3dx%-5d %7d %6ld | %9.2f us %9.2f us %6.2fx | %9.2g %s\n", sizes[c][0], sizes[c][1], s->nv, steps, a,
-               l, l / a, dx, agree ? "agree" : "DIFFER");
+        printf("%3dx%-5d %7d %6ld | %9.2f us %9.2f us %6.2fx | %9.2g %9.2g %s\n", sizes[c][0], sizes[c][1], s->nv,
+               steps, a, l, l / a, dx, moved, agree ? "agree" : "DIFFER");
         free(xl);
         as_free(s);
     }

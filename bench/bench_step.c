@@ -119,22 +119,31 @@ int main(int argc, char **argv)
                s->nv, a, b, b / a, ac, bc, bc / ac, gf, per_vertex, per_vertex / base_per_vertex);
         as_free(s);
     }
-    /* The floor: this machine's rates, measured here, side by side. */
-    as_floor_rates m = as_floor_measure();
-    printf("# the floor: FMA peak %.1f GFLOP/s, sqrt %.2f G/s, div %.2f G/s (%d-wide vectors, measured now)\n",
+    /* The floor: this machine's rates, measured here, beside each size's
+     * timings; the floors use the best rates seen in the whole run. */
+    as_floor_rates m = {0};
+    double a[3], ac[3], bw[3];
+    as_shell *sh[3];
+    for (int c = 0; c < nsizes; c++) {
+        as_floor_measure(&m);
+        as_shell *s = sh[c] = prepared(sizes[c][0], sizes[c][1]);
+        int n = (int)fmax(20, 2e6 / s->nv / 10);
+        double bytes, sec = as_floor_stream_seconds(s->nv, s->ns, &bytes);
+        bw[c] = bytes / sec;
+        a[c] = time_us(s, fast_step, n), ac[c] = time_us(s, fast_curv, n);
+        as_floor_measure(&m);
+    }
+    printf("# the floor: FMA peak %.1f GFLOP/s, sqrt %.2f G/s, div %.2f G/s (%d-wide; best seen in this run),\n"
+           "# bandwidth of the compulsory traffic measured at each size\n",
            m.gflops, m.gsqrt, m.gdiv, m.width);
     printf("%-9s %7s | %9s | %9s %9s %6s %5s | %9s %9s %6s %5s\n", "network", "verts", "GB/s", "step us", "floor",
            "ratio", "binds", "active us", "floor", "ratio", "binds");
     for (int c = 0; c < nsizes; c++) {
-        as_shell *s = prepared(sizes[c][0], sizes[c][1]);
-        int n = (int)fmax(20, 2e6 / s->nv / 10);
-        double bytes, sec = as_floor_stream_seconds(s->nv, s->ns, &bytes), bw = bytes / sec;
-        double a = time_us(s, fast_step, n), ac = time_us(s, fast_curv, n);
         const char *b1, *b2;
-        double f1 = floor_us(s, &m, bw, 0, &b1), f2 = floor_us(s, &m, bw, 1, &b2);
+        double f1 = floor_us(sh[c], &m, bw[c], 0, &b1), f2 = floor_us(sh[c], &m, bw[c], 1, &b2);
         printf("%3dx%-5d %7d | %9.1f | %9.2f %9.2f %6.2f %5s | %9.2f %9.2f %6.2f %5s\n", sizes[c][0], sizes[c][1],
-               s->nv, bw / 1e9, a, f1, a / f1, b1, ac, f2, ac / f2, b2);
-        as_free(s);
+               sh[c]->nv, bw[c] / 1e9, a[c], f1, a[c] / f1, b1, ac[c], f2, ac[c] / f2, b2);
+        as_free(sh[c]);
     }
     /* Kernel levels (kernels.c) side by side: the active step at each
      * level this processor runs, from the same state; the states must

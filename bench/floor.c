@@ -13,11 +13,11 @@
 
 #define R restrict
 
-/* Best of five of a timed function, seconds. */
+/* Best of nine of a timed function, seconds. */
 static double best(double (*fn)(long, double *), long n, double *sink)
 {
     double b = INFINITY;
-    for (int r = 0; r < 5; r++) {
+    for (int r = 0; r < 9; r++) {
         double t0 = as_now();
         *sink += fn(n, sink);
         b = fmin(b, as_now() - t0);
@@ -110,23 +110,22 @@ static double div128(long n, double *s)
     DIVSQRT(__m128d, _mm_set1_pd, _mm_add_pd, _mm_div_pd(one, x[i]), red2)
 }
 
-as_floor_rates as_floor_measure(void)
+/* Peak rates are maxima: each call measures again and keeps the best
+ * seen, so that a moment of load on a shared machine does not lower them. */
+void as_floor_measure(as_floor_rates *r)
 {
-    as_floor_rates r;
     double sink = 0;
-    long n = 2000000;
+    long n = 1000000, m = 100000;
     __builtin_cpu_init();
     int w = __builtin_cpu_supports("avx512f") ? 8 : __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") ? 4 : 2;
     double (*fm)(long, double *) = w == 8 ? fma512 : w == 4 ? fma256 : fma128;
     double (*sq)(long, double *) = w == 8 ? sqrt512 : w == 4 ? sqrt256 : sqrt128;
     double (*dv)(long, double *) = w == 8 ? div512 : w == 4 ? div256 : div128;
-    r.width = w;
-    r.gflops = 16.0 * w * 2 * n / best(fm, n, &sink) / 1e9;
-    long m = 200000;
-    r.gsqrt = 8.0 * w * m / best(sq, m, &sink) / 1e9;
-    r.gdiv = 8.0 * w * m / best(dv, m, &sink) / 1e9;
-    r.sink = sink;
-    return r;
+    r->width = w;
+    r->gflops = fmax(r->gflops, 16.0 * w * 2 * n / best(fm, n, &sink) / 1e9);
+    r->gsqrt = fmax(r->gsqrt, 8.0 * w * m / best(sq, m, &sink) / 1e9);
+    r->gdiv = fmax(r->gdiv, 8.0 * w * m / best(dv, m, &sink) / 1e9);
+    r->sink += sink;
 }
 
 /* The step's compulsory traffic as one sweep: read x, v (3 nv each) and
@@ -156,7 +155,7 @@ double as_floor_stream_seconds(int nv, int ns, double *bytes)
     /* repeat until at least ~20 ms per timing */
     long reps = (long)fmax(1, 4e6 / (double)(n3 + ns));
     double b = INFINITY, sink = 0;
-    for (int r = 0; r < 5; r++) {
+    for (int r = 0; r < 9; r++) {
         double t0 = as_now();
         for (long k = 0; k < reps; k++) sink += sweep(x, v, K, l0, n3, ns);
         b = fmin(b, (as_now() - t0) / reps);

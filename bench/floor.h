@@ -9,7 +9,8 @@ typedef struct as_floor_rates {
     double sink;
 } as_floor_rates;
 
-as_floor_rates as_floor_measure(void);
+/* Measures the rates again, keeping in *r the best seen (start from {0}). */
+void as_floor_measure(as_floor_rates *r);
 /* Best time of one sweep of the compulsory traffic of a network of nv
  * vertices and ns springs (bytes into *bytes), seconds. */
 double as_floor_stream_seconds(int nv, int ns, double *bytes);
