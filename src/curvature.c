@@ -63,15 +63,16 @@ static inline double asin_small(double x)
 static void turns(int n, int exact, const double *R ax, const double *R ay, const double *R az,
                   const double *R bx, const double *R by, const double *R bz, double sb, double *R th)
 {
+    int big = 0; /* a turn above 60 degrees in this row (chord above 1) */
     EACH_K (int k = 0; k < n; k++) {
         double dx = sb * bx[k] - ax[k], dy = sb * by[k] - ay[k], dz = sb * bz[k] - az[k];
-        th[k] = sqrt(dx * dx + dy * dy + dz * dz);
+        double c = sqrt(dx * dx + dy * dy + dz * dz);
+        th[k] = c;
+        big |= c > 1;
     }
     if (!exact) return;
-    /* the reduction's square root only where a row turns by more than 60
-     * degrees (never on a smooth shell): the same value either way */
-    int big = 0;
-    for (int k = 0; k < n; k++) big |= th[k] > 1;
+    /* the reduction's square root only where the row needs it (never on a
+     * smooth shell): the same value either way */
     if (big)
         EACH_K (int k = 0; k < n; k++) {
             double h = 0.5 * th[k];

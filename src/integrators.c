@@ -85,7 +85,7 @@ static void thread_range(const as_shell *s, int n, int *i0, int *i1)
 }
 
 /* The paper's update of coordinates [i0, i1): the half-step kick, then the drift. */
-static void exp_update(double *restrict x, double *restrict v, const double *restrict f, int i0, int i1, double e1,
+AS_CLONES static void exp_update(double *restrict x, double *restrict v, const double *restrict f, int i0, int i1, double e1,
                        double e2, double h)
 {
     for (int i = i0; i < i1; i++) {
@@ -267,7 +267,7 @@ void as_shell_ode_sync(as_shell *s, const as_ode *o)
 
 /* Sum of x^2 + v^2 over [i0, i1), in eight partial sums: one long chain of
  * dependent additions would cost more than the rest of the step. */
-static double state_norm(const double *x, const double *v, int i0, int i1)
+AS_CLONES static double state_norm(const double *x, const double *v, int i0, int i1)
 {
     double acc[8] = {0, 0, 0, 0, 0, 0, 0, 0};
     int i = i0;

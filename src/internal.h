@@ -80,6 +80,13 @@ static inline void as_grid_unpack_row(const as_grid *g, int j, double *f)
 #define AS_K(n) AS_K_(n, AS_LEVEL)
 #define AS_K_(n, l) AS_K__(n, l)
 #define AS_K__(n, l) n##_v##l
+/* The integrators' loops are cloned per level by the compiler (selected by
+ * cpuid alone, not AS_KERNELS): bitwise the same at every level, as above. */
+#if defined(AS_DISPATCH) && defined(__GNUC__) && !defined(__clang__)
+#define AS_CLONES __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
+#else
+#define AS_CLONES
+#endif
 struct as_pass;
 typedef void (*as_pass_fn)(as_shell *s, struct as_pass *P, const double *x, double *f, double *chi, int r0, int r1);
 typedef void (*as_curv_fn)(as_shell *s, const as_grid *g, const double *x, int exact, double *chi, int r0, int r1);
