@@ -1,13 +1,14 @@
 /* The peer side by side (issue 16 item 6; `make bench-peer`, not a test):
  * activeshell against LAMMPS (Debian's `lammps`, serial) on the same
- * network, swollen at p = 0.1 so the springs are stretched, then run
- * without pressure (LAMMPS has none) with the GJF integrator on both
- * sides: activeshell's gjf, and LAMMPS's exact cubic spring (bond_style
- * class2 with K2 = K3 = 0, K4 = K/4: F = -K (r - l0)^3), fix nve and fix
- * langevin at T = 0 with gjf vfull and damp = m / zeta. The two are run
- * alternately; each reports its best time per step, and the final
- * positions must agree.
- * usage: bench_peer [--quick] [LMP]   (LMP: the LAMMPS binary, default lmp) */
+ * network, swollen at p = 0.1 so the springs are stretched, kicked a little
+ * (a fixed pseudo-random displacement), then run from rest without
+ * pressure (LAMMPS has none). LAMMPS gets the exact cubic spring
+ * (bond_style class2 with K2 = K3 = 0, K4 = K/4: F = -K (r - l0)^3). Time
+ * per step: activeshell's verlet against fix nve + fix viscous, run
+ * alternately, best of 3 each. Agreement: activeshell's gjf against fix
+ * langevin at T = 0 with gjf vfull and damp = m / zeta, 1000 steps.
+ * usage: bench_peer [--quick] [LMP]   (LMP: the LAMMPS binary, default lmp;
+ * BENCH_PEER_KEEP=1 keeps the LAMMPS files) */
 #include "activeshell.h"
 #include "internal.h"
 
@@ -30,6 +31,16 @@ static as_shell *swollen(int ntheta, int nphi)
     s->dyn.dt = 1e-3;
     as_run_def r = {5.0, 0, 0};
     as_run(s, &r, NULL);
+    /* a fine network swells little in t = 5: a fixed pseudo-random kick of
+     * a tenth of the mean rest length stretches every size, so that the
+     * trajectories' check has motion to compare */
+    double l0 = 0;
+    for (int i = 0; i < s->ns; i++) l0 += s->l0[i] / s->ns;
+    unsigned seed = 12345;
+    for (int i = 0; i < 3 * s->nv; i++) {
+        seed = seed * 1103515245u + 12345u;
+        s->x[i] += 0.1 * l0 * (((seed >> 8) & 0xffff) / 65536.0 - 0.5);
+    }
     /* from rest, without pressure, with GJF: what LAMMPS can run */
     s->pressure = 0;
     memset(s->v, 0, 3 * (size_t)s->nv * sizeof(double));
