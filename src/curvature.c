@@ -103,22 +103,19 @@ static void fill(int n, double v, double *R out)
 /* Ring j: unit tangents and lengths of its springs into the grid, and the
  * curvature of its springs into chi. The tangent of spring k joins vertex
  * k to k+1 (ghost column); it is stored at column k of rx..rL. Uses
- * g->tmp[0] and g->tmp[1]. */
+ * g->tmp[1]. */
 static void ring_curvature(const as_grid *g, int j, int exact, double *chi)
 {
     int nphi = g->nphi, W = g->W;
-    double *tx = g->tmp[0], *ty = tx + W, *tz = ty + W, *th = g->tmp[1];
+    double *th = g->tmp[1];
     size_t o = (size_t)j * W;
     const double *X = g->X + o, *Y = g->Y + o, *Z = g->Z + o;
     double *rx = g->rx + o, *ry = g->ry + o, *rz = g->rz + o, *rL = g->rL + o, *rI = g->rI + o;
     tangents(nphi, X, Y, Z, X + 1, Y + 1, Z + 1, rx, ry, rz, rL, rI);
-    /* tx[k] = tangent of spring k - 1 */
-    tx[0] = rx[nphi - 1], ty[0] = ry[nphi - 1], tz[0] = rz[nphi - 1];
-    memcpy(tx + 1, rx, nphi * sizeof(double));
-    memcpy(ty + 1, ry, nphi * sizeof(double));
-    memcpy(tz + 1, rz, nphi * sizeof(double));
-    /* th[k]: turn at vertex k, between springs k-1 and k */
-    turns(nphi, exact, tx, ty, tz, rx, ry, rz, 1, th);
+    /* th[k]: turn at vertex k, between springs k-1 and k (spring -1 is
+     * spring nphi-1), read in place */
+    turns(nphi - 1, exact, rx, ry, rz, rx + 1, ry + 1, rz + 1, 1, th + 1);
+    turns(1, exact, rx + nphi - 1, ry + nphi - 1, rz + nphi - 1, rx, ry, rz, 1, th);
     th[nphi] = th[0];
     double *R c = chi + (size_t)j * nphi;
     const double *R tir = rI, *R thr = th;

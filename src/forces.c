@@ -36,12 +36,13 @@ enum { PARTS_SPRINGS = 1, PARTS_PRESSURE = 2 };
 static void pack_rows(pass *P, const double *x, int r0, int r1)
 {
     const as_grid *g = &P->g;
-    for (int j = r0; j < r1; j++) {
-        as_grid_pack_row(g, x, j);
-        size_t o = (size_t)j * g->W, W = g->W;
-        memset(g->FX + o, 0, W * sizeof(double));
-        memset(g->FY + o, 0, W * sizeof(double));
-        memset(g->FZ + o, 0, W * sizeof(double));
+    /* the whole block's force rows are contiguous: one clear each */
+    size_t o = (size_t)r0 * g->W, n = (size_t)(r1 - r0) * g->W;
+    for (int j = r0; j < r1; j++) as_grid_pack_row(g, x, j);
+    if (r1 > r0) {
+        memset(g->FX + o, 0, n * sizeof(double));
+        memset(g->FY + o, 0, n * sizeof(double));
+        memset(g->FZ + o, 0, n * sizeof(double));
     }
 }
 
