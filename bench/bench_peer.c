@@ -4,8 +4,8 @@
  * (a fixed pseudo-random displacement), then run from rest without
  * pressure (LAMMPS has none). LAMMPS gets the exact cubic spring
  * (bond_style class2 with K2 = K3 = 0, K4 = K/4: F = -K (r - l0)^3). Time
- * per step: activeshell's verlet against fix nve + fix viscous, run
- * alternately, best of 3 each. Agreement: activeshell's gjf against fix
+ * per step: activeshell's exp (the paper's scheme, the default) and verlet
+ * against fix nve + fix viscous, run alternately, best of 3 each. Agreement: activeshell's gjf against fix
  * langevin at T = 0 with gjf vfull and damp = m / zeta, 1000 steps.
  * usage: bench_peer [--quick] [LMP]   (LMP: the LAMMPS binary, default lmp;
  * BENCH_PEER_KEEP=1 keeps the LAMMPS files) */
@@ -165,12 +165,13 @@ int main(int argc, char **argv)
     setenv("OMPI_ALLOW_RUN_AS_ROOT", "1", 1);
     setenv("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1", 1);
     printf("# activeshell against LAMMPS (bond_style class2, K4 = K/4), p = 0, from a swollen state at rest;\n"
-           "# time per step: activeshell verlet against fix nve + fix viscous, alternately, best of 3 each\n"
+           "# us per step: activeshell exp (the paper's scheme, default) and verlet against fix nve + fix viscous,\n"
+           "# alternately, best of 3 each\n"
            "# (LAMMPS's own loop time); agreement: 1000 steps of activeshell gjf against fix langevin T=0 gjf vfull\n"
            "# kernels: %s\n",
            as_kernels()->name);
-    printf("%-9s %7s %6s | %12s %12s %7s | %9s %9s\n", "network", "verts", "steps", "activeshell", "LAMMPS", "ratio",
-           "gjf |dx|", "moved");
+    printf("%-9s %7s %6s | %9s %9s %9s | %7s %7s | %9s %9s\n", "network", "verts", "steps", "exp", "verlet", "LAMMPS",
+           "/exp", "/verlet", "gjf |dx|", "moved");
     int bad = 0;
     for (int c = 0; c < nsizes; c++) {
         as_shell *s = swollen(sizes[c][0], sizes[c][1]);
@@ -179,15 +180,19 @@ int main(int argc, char **argv)
         snprintf(data, sizeof data, "%s/data.lmp", dir);
         snprintf(in, sizeof in, "%s/in.lmp", dir);
         write_data(s, data);
-        double *xl = malloc(3 * (size_t)s->nv * sizeof *xl), a = INFINITY, l = INFINITY, dx = 0;
+        double *xl = malloc(3 * (size_t)s->nv * sizeof *xl), a = INFINITY, av = INFINITY, l = INFINITY, dx = 0;
         for (int rep = 0; rep < 3; rep++) {
-            as_shell *t = as_clone(s);
-            as_set_integrator(t, AS_INT_VERLET);
-            as_run_def r = {INFINITY, steps, 0};
-            as_run_stats st;
-            as_run(t, &r, &st);
-            a = fmin(a, st.wall_s / steps * 1e6);
-            as_free(t);
+            for (int k = 0; k < 2; k++) { /* the paper's scheme (the default), and verlet */
+                as_shell *t = as_clone(s);
+                as_set_integrator(t, k ? AS_INT_VERLET : AS_INT_EXP);
+                as_run_def r = {INFINITY, steps, 0};
+                as_run_stats st;
+                as_run(t, &r, &st);
+                double us = st.wall_s / steps * 1e6;
+                if (k) av = fmin(av, us);
+                else a = fmin(a, us);
+                as_free(t);
+            }
             write_input(s, in, "data.lmp", 0, steps);
             l = fmin(l, run_lammps(lmp, dir, s->nv, steps, NULL));
         }
@@ -203,8 +208,8 @@ int main(int argc, char **argv)
         as_free(t);
         int agree = dx < 1e-9;
         bad |= !agree;
-        printf("%3dx%-5d %7d %6ld | %9.2f us %9.2f us %6.2fx | %9.2g %9.2g %s\n", sizes[c][0], sizes[c][1], s->nv,
-               steps, a, l, l / a, dx, moved, agree ? "agree" : "DIFFER");
+        printf("%3dx%-5d %7d %6ld | %9.2f %9.2f %9.2f | %6.2fx %6.2fx | %9.2g %9.2g %s\n", sizes[c][0], sizes[c][1],
+               s->nv, steps, a, av, l, l / a, l / av, dx, moved, agree ? "agree" : "DIFFER");
         free(xl);
         as_free(s);
     }
