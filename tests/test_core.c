@@ -307,6 +307,88 @@ static void test_watch(void)
     as_free(s);
 }
 
+/* The watch's batches against a plain recount every step (the scan's
+ * pre-pass must miss no change anywhere in the springs): an after_step
+ * hook, which runs after the watches, recomputes each spring's side. */
+typedef struct recount {
+    signed char *side;
+    int step_n, mismatch, checked, total;
+} recount;
+
+static int count_batch(as_shell *s, const as_crossing *c, int n, int initial, void *ud)
+{
+    recount *r = ud;
+    if (!initial) r->step_n += n;
+    return AS_HOOK_CONTINUE;
+}
+
+static int recount_hook(as_shell *s, void *ud)
+{
+    recount *r = ud;
+    const double *q = as_quantity(s, AS_Q_CURVATURE);
+    int n = 0;
+    for (int k = 0; k < s->ns; k++) {
+        signed char side = q[k] < 0.15 ? -1 : 1;
+        n += side != r->side[k];
+        r->side[k] = side;
+    }
+    r->mismatch += n != r->step_n;
+    r->checked++;
+    r->total += n;
+    r->step_n = 0;
+    return AS_HOOK_CONTINUE;
+}
+
+static void test_watch_recount(void)
+{
+    as_shell *s = globe(15, 28);
+    recount r = {calloc(s->ns, 1), 0, 0, 0, 0};
+    const double *q = as_quantity(s, AS_Q_CURVATURE);
+    for (int k = 0; k < s->ns; k++) r.side[k] = q[k] < 0.15 ? -1 : 1;
+    as_add_watch(s, AS_Q_CURVATURE, 0.15, 0, NULL, count_batch, &r, NULL, "batch");
+    as_add_hook(s, AS_HOOK_AFTER_STEP, NULL, recount_hook, &r, NULL, AS_NEED_CURVATURE, "recount");
+    s->pressure = 0.1;
+    as_run_def d = {20, 0, 0};
+    as_run(s, &d, NULL);
+    ok(r.mismatch == 0 && r.total > 0 && r.checked > 1000,
+       "the watch's batches equal a plain recount on each of %d steps (%d crossings)", r.checked, r.total);
+    free(r.side);
+    as_free(s);
+}
+
+/* A single spring crossing anywhere, the vector tails included, is found. */
+typedef struct last_batch {
+    int n, spring, dir;
+} last_batch;
+
+static int keep_batch(as_shell *s, const as_crossing *c, int n, int initial, void *ud)
+{
+    last_batch *b = ud;
+    b->n = n, b->spring = n ? c[0].spring : -1, b->dir = n ? c[0].dir : 0;
+    return AS_HOOK_CONTINUE;
+}
+
+static void test_watch_single(void)
+{
+    as_shell *g = globe(15, 28);
+    int ns = g->ns, picks[] = {0, 1, 401, ns - 9, ns - 1}, good = 1;
+    as_free(g);
+    for (int i = 0; i < 5; i++) {
+        as_shell *s = globe(15, 28);
+        last_batch b = {0, -1, 0};
+        as_add_watch(s, AS_Q_STRAIN, 0.5, 0, NULL, keep_batch, &b, NULL, "one");
+        as_run_def one = {INFINITY, 1, 0};
+        as_run(s, &one, NULL);
+        int k = picks[i];
+        as_set_l0(s, k, 0.5 * s->l0[k]); /* strain 1 > 0.5: this spring alone crosses */
+        b.n = 0;
+        as_run(s, &one, NULL);
+        good &= b.n == 1 && b.spring == k && b.dir == 1;
+        as_free(s);
+    }
+    ok(good, "one spring crossing alone (springs 0, 1, 401, ns-9, ns-1) is reported alone");
+}
+
 static void test_passive_steady(void)
 {
     as_shell *s = globe(15, 28);
@@ -422,6 +504,8 @@ int main(void)
     test_pressure_forces();
     test_triggers();
     test_watch();
+    test_watch_recount();
+    test_watch_single();
     test_passive_steady();
     test_divergence();
     return tap_done();
