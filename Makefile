@@ -6,9 +6,11 @@ PKGS    := lua5.4 libedit
 # Threads for large networks (s.threads); `make OPENMP=` builds without.
 OPENMP  ?= -fopenmp
 WARN    := -Wall -Wextra -Wshadow -Wno-unused-parameter -Wstrict-prototypes $(if $(OPENMP),,-Wno-unknown-pragmas)
-# AVX-512 or AVX2/FMA where the processor has them (the fast kernels vectorise over
-# rings); IEEE semantics are kept: no -ffast-math, only errno is not set.
-MARCH   ?= $(shell ./tools/march.sh)
+# One portable build: baseline x86-64, with the force and curvature kernels
+# also built for AVX2/FMA and AVX-512 and chosen at run time (src/kernels.c;
+# AS_KERNELS=avx512|avx2|baseline forces one). IEEE semantics are kept: no
+# -ffast-math, only errno is not set. MARCH=-march=native tunes the rest too.
+MARCH   ?=
 OPT     ?= -O3 $(MARCH) -fno-math-errno
 CFLAGS  ?= $(OPT) -g
 # pkg-config runs once (:=), and again in the recipes' sub-makes after deps
@@ -23,6 +25,16 @@ APP_SRC  := $(wildcard src/lua_*.c) src/repl.c src/main.c src/signals.c
 CORE_SRC := $(filter-out $(APP_SRC),$(wildcard src/*.c))
 C_TESTS  := $(patsubst tests/%.c,$(BUILD)/%,$(wildcard tests/test_*.c))
 CORE_OBJ := $(CORE_SRC:src/%.c=$(BUILD)/%.o)
+# the kernel levels (x86-64 only): forces.c and curvature.c once more per level
+KERNEL_SRC := src/forces.c src/curvature.c
+ifneq ($(findstring x86_64,$(shell $(CC) -dumpmachine)),)
+ALL_CFLAGS += -DAS_DISPATCH
+CORE_OBJ += $(KERNEL_SRC:src/%.c=$(BUILD)/%-v3.o) $(KERNEL_SRC:src/%.c=$(BUILD)/%-v4.o)
+endif
+$(BUILD)/%-v3.o: src/%.c | $(BUILD)
+	$(CC) $(ALL_CFLAGS) -march=x86-64-v3 -DAS_LEVEL=3 -MMD -MP -c $< -o $@
+$(BUILD)/%-v4.o: src/%.c | $(BUILD)
+	$(CC) $(ALL_CFLAGS) -march=x86-64-v4 -DAS_LEVEL=4 -MMD -MP -c $< -o $@
 APP_OBJ  := $(APP_SRC:src/%.c=$(BUILD)/%.o)
 
 .PHONY: all deps run test check clean bench answer
@@ -62,13 +74,22 @@ check: all $(C_TESTS)
 	@./tests/run.sh --fast
 
 # Benchmarks: ratios measured side by side in one process (never a timed test).
-$(BUILD)/bench_step: bench/bench_step.c $(BUILD)/libactiveshell.a
-	$(CC) $(ALL_CFLAGS) -Isrc -o $@ $< $(BUILD)/libactiveshell.a -lm
+$(BUILD)/bench_step: bench/bench_step.c bench/floor.c bench/floor.h $(BUILD)/libactiveshell.a
+	$(CC) $(ALL_CFLAGS) -Isrc -o $@ bench/bench_step.c bench/floor.c $(BUILD)/libactiveshell.a -lm
 bench: all $(BUILD)/bench_step
 	./$(BUILD)/bench_step
 	./activeshell bench/lua_overhead.lua
 	./activeshell bench/fire_ratio.lua
 	./bench/sweep_speedup.sh
+
+# The peer side by side (not part of make test): LAMMPS from Debian, found
+# or installed, against activeshell on the same swollen network (bench/bench_peer.c).
+$(BUILD)/bench_peer: bench/bench_peer.c $(BUILD)/libactiveshell.a
+	$(CC) $(ALL_CFLAGS) -Isrc -o $@ $< $(BUILD)/libactiveshell.a -lm
+.PHONY: bench-peer
+bench-peer: all $(BUILD)/bench_peer
+	@command -v lmp >/dev/null || ./tools/deps.sh lammps
+	./$(BUILD)/bench_peer
 
 # Charts of the numerics (scripts/chart_*.lua; chart_lib.lua is their
 # helper): PNG, SVG and CSV in figures/numerics/. Minutes, not a test.

@@ -75,6 +75,15 @@ static int validate(const as_globe_def *d, char *err, size_t errlen)
     return AS_OK;
 }
 
+/* The memory of all shells and its cap (as_set_memory_cap). */
+static size_t memory_in_use, memory_cap;
+
+size_t as_memory_in_use(void) { return memory_in_use; }
+void as_set_memory_cap(size_t bytes) { memory_cap = bytes; }
+size_t as_memory_cap(void) { return memory_cap; }
+void as_memory_account(long long delta) { memory_in_use = (size_t)((long long)memory_in_use + delta); }
+int as_memory_over_cap(size_t more) { return memory_cap && memory_in_use + more > memory_cap; }
+
 /* Every array of a shell is counted (s->bytes, as_memory_in_use), so that
  * a memory cap (as_set_memory_cap, --max-memory) sees the shells too. */
 static size_t counted;
@@ -256,6 +265,7 @@ int as_globe(as_shell **out, const as_globe_def *def, char *err, size_t errlen)
 {
     as_globe_def d = def ? *def : as_default_globe();
     int rc = validate(&d, err, errlen);
+    if (!rc && as_kernels_check(err, errlen)) rc = AS_EINVAL; /* a bad AS_KERNELS */
     *out = NULL;
     if (rc) return rc;
 

@@ -197,6 +197,60 @@ static void test_pressure_forces(void)
     as_free(s);
 }
 
+/* The kernel levels (kernels.c) give the same bits: every pass and 30
+ * active steps at each level the processor runs, against baseline. */
+static const char *levels[] = {"avx512", "avx2", "baseline"};
+
+static void level_run(const char *level, int ntheta, int nphi, double *out)
+{
+    as_shell *s = globe(ntheta, nphi);
+    for (int i = 0; i < 3 * s->nv; i++) s->x[i] *= 1.3;
+    perturb(s, 0.4, 5);
+    for (int i = 0; i < s->ns; i++) s->K[i] = i % 5 == 0 ? 3.0 : 1.0;
+    s->k_version++;
+    s->pressure = 0.17;
+    as_kernels_force(level);
+    int n = 3 * s->nv, m = s->ns;
+    memset(out, 0, (5 * (size_t)n + 3 * m) * sizeof *out);
+    as_spring_forces(s, s->x, out);
+    as_pressure_forces(s, s->x, 0.23, out + n);
+    as_eval_forces(s, s->x, out + 2 * n);
+    as_curvature(s, s->x, 0, out + 3 * n);
+    as_touch_positions(s);
+    s->dyn.exact_angle = 1;
+    as_forces_and_curvature(s, out + 3 * n + m);
+    for (int k = 0; k < 30; k++) as_step(s), as_quantity(s, AS_Q_CURVATURE);
+    memcpy(out + 3 * n + 2 * m, s->q[AS_Q_CURVATURE], m * sizeof *out);
+    memcpy(out + 3 * n + 3 * m, s->x, n * sizeof *out);
+    memcpy(out + 4 * n + 3 * m, s->v, n * sizeof *out);
+    as_free(s);
+}
+
+static void test_levels(void)
+{
+    int shapes[][2] = {{15, 28}, {3, 4}, {8, 10}, {9, 22}, {60, 112}};
+    for (int c = 0; c < 5; c++) {
+        as_shell *g = globe(shapes[c][0], shapes[c][1]);
+        size_t len = 5 * 3 * (size_t)g->nv + 3 * (size_t)g->ns;
+        as_free(g);
+        double *base = calloc(len, sizeof *base), *got = calloc(len, sizeof *got);
+        level_run("baseline", shapes[c][0], shapes[c][1], base);
+        for (int l = 0; l < 2; l++) {
+            if (as_kernels_force(levels[l])) {
+                ok(1, "%dx%d: %s kernels: not run by this processor (skipped)", shapes[c][0], shapes[c][1], levels[l]);
+                continue;
+            }
+            level_run(levels[l], shapes[c][0], shapes[c][1], got);
+            ok(!memcmp(base, got, len * sizeof *got),
+               "%dx%d: %s kernels bitwise the baseline ones (forces, curvature, 30 active steps)", shapes[c][0],
+               shapes[c][1], levels[l]);
+        }
+        free(base), free(got);
+    }
+    ok(as_kernels_force("baseline") == 0 && !strcmp(as_kernels()->name, "baseline"), "baseline kernels can be forced");
+    ok(as_kernels_force("sse9") == -1, "an unknown kernel level is refused");
+}
+
 static int count_calls(as_shell *s, void *ud)
 {
     (*(int *)ud)++;
@@ -264,6 +318,88 @@ static void test_watch(void)
     ok(lg.initial_n == 812, "initial check reports every spring (%d)", lg.initial_n);
     ok(lg.crossings > 0 && lg.calls >= 2, "swelling makes springs cross (%d crossings in %d calls)", lg.crossings, lg.calls);
     as_free(s);
+}
+
+/* The watch's batches against a plain recount every step (the scan's
+ * pre-pass must miss no change anywhere in the springs): an after_step
+ * hook, which runs after the watches, recomputes each spring's side. */
+typedef struct recount {
+    signed char *side;
+    int step_n, mismatch, checked, total;
+} recount;
+
+static int count_batch(as_shell *s, const as_crossing *c, int n, int initial, void *ud)
+{
+    recount *r = ud;
+    if (!initial) r->step_n += n;
+    return AS_HOOK_CONTINUE;
+}
+
+static int recount_hook(as_shell *s, void *ud)
+{
+    recount *r = ud;
+    const double *q = as_quantity(s, AS_Q_CURVATURE);
+    int n = 0;
+    for (int k = 0; k < s->ns; k++) {
+        signed char side = q[k] < 0.15 ? -1 : 1;
+        n += side != r->side[k];
+        r->side[k] = side;
+    }
+    r->mismatch += n != r->step_n;
+    r->checked++;
+    r->total += n;
+    r->step_n = 0;
+    return AS_HOOK_CONTINUE;
+}
+
+static void test_watch_recount(void)
+{
+    as_shell *s = globe(15, 28);
+    recount r = {calloc(s->ns, 1), 0, 0, 0, 0};
+    const double *q = as_quantity(s, AS_Q_CURVATURE);
+    for (int k = 0; k < s->ns; k++) r.side[k] = q[k] < 0.15 ? -1 : 1;
+    as_add_watch(s, AS_Q_CURVATURE, 0.15, 0, NULL, count_batch, &r, NULL, "batch");
+    as_add_hook(s, AS_HOOK_AFTER_STEP, NULL, recount_hook, &r, NULL, AS_NEED_CURVATURE, "recount");
+    s->pressure = 0.1;
+    as_run_def d = {20, 0, 0};
+    as_run(s, &d, NULL);
+    ok(r.mismatch == 0 && r.total > 0 && r.checked > 1000,
+       "the watch's batches equal a plain recount on each of %d steps (%d crossings)", r.checked, r.total);
+    free(r.side);
+    as_free(s);
+}
+
+/* A single spring crossing anywhere, the vector tails included, is found. */
+typedef struct last_batch {
+    int n, spring, dir;
+} last_batch;
+
+static int keep_batch(as_shell *s, const as_crossing *c, int n, int initial, void *ud)
+{
+    last_batch *b = ud;
+    b->n = n, b->spring = n ? c[0].spring : -1, b->dir = n ? c[0].dir : 0;
+    return AS_HOOK_CONTINUE;
+}
+
+static void test_watch_single(void)
+{
+    as_shell *g = globe(15, 28);
+    int ns = g->ns, picks[] = {0, 1, 401, ns - 9, ns - 1}, good = 1;
+    as_free(g);
+    for (int i = 0; i < 5; i++) {
+        as_shell *s = globe(15, 28);
+        last_batch b = {0, -1, 0};
+        as_add_watch(s, AS_Q_STRAIN, 0.5, 0, NULL, keep_batch, &b, NULL, "one");
+        as_run_def one = {INFINITY, 1, 0};
+        as_run(s, &one, NULL);
+        int k = picks[i];
+        as_set_l0(s, k, 0.5 * s->l0[k]); /* strain 1 > 0.5: this spring alone crosses */
+        b.n = 0;
+        as_run(s, &one, NULL);
+        good &= b.n == 1 && b.spring == k && b.dir == 1;
+        as_free(s);
+    }
+    ok(good, "one spring crossing alone (springs 0, 1, 401, ns-9, ns-1) is reported alone");
 }
 
 static void test_passive_steady(void)
@@ -366,13 +502,23 @@ static void test_fast_vs_reference(void)
 
 int main(void)
 {
-    test_fast_vs_reference();
+    /* the reference checks at every kernel level, the widest last (in use after) */
+    for (int l = 2; l >= 0; l--)
+        if (!as_kernels_force(levels[l])) {
+            printf("# kernels: %s\n", levels[l]);
+            test_fast_vs_reference();
+        }
+    test_levels();
+    for (int l = 0; l < 3; l++)
+        if (!as_kernels_force(levels[l])) break;
     test_topology();
     test_geometry();
     test_spring_forces();
     test_pressure_forces();
     test_triggers();
     test_watch();
+    test_watch_recount();
+    test_watch_single();
     test_passive_steady();
     test_divergence();
     return tap_done();
