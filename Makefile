@@ -2,7 +2,9 @@
 # the test suite; `make run` runs model 1 at a default pressure.
 CC      ?= cc
 BUILD   := build
-PKGS    := lua5.4 libedit
+PKGS    := lua5.4 libedit lapack
+# LAPACK (stability spectra, src/stability.c): also linked into the C tests and fuzzers
+LAPACK_LIBS = $(shell pkg-config --libs lapack 2>/dev/null || echo -llapack)
 # Threads for large networks (s.threads); `make OPENMP=` builds without.
 OPENMP  ?= -fopenmp
 WARN    := -Wall -Wextra -Wshadow -Wno-unused-parameter -Wstrict-prototypes $(if $(OPENMP),,-Wno-unknown-pragmas)
@@ -27,12 +29,13 @@ all: deps activeshell
 
 # System packages: installed with apt-get when missing and we are root,
 # otherwise named exactly.
-DEB_PKGS := liblua5.4-dev libedit-dev pkg-config gnuplot-nox tmux parallel bc
+DEB_PKGS := liblua5.4-dev libedit-dev pkg-config gnuplot-nox tmux parallel bc liblapack-dev
 deps:
 	@./tools/deps.sh $(DEB_PKGS)
 
 $(BUILD)/%.o: src/%.c include/activeshell.h src/internal.h | $(BUILD)
 	$(CC) $(ALL_CFLAGS) -c $< -o $@
+$(BUILD)/stability.o $(BUILD)/lua_stability.o: include/as_stability.h
 $(BUILD):
 	mkdir -p $(BUILD)
 
@@ -43,7 +46,7 @@ activeshell: $(APP_OBJ) $(BUILD)/libactiveshell.a
 	$(CC) $(ALL_CFLAGS) -o $@ $(APP_OBJ) $(BUILD)/libactiveshell.a $(LIBS)
 
 $(BUILD)/test_%: tests/test_%.c tests/tap.h $(BUILD)/libactiveshell.a
-	$(CC) $(ALL_CFLAGS) -Isrc -o $@ $< $(BUILD)/libactiveshell.a -lm
+	$(CC) $(ALL_CFLAGS) -Isrc -o $@ $< $(BUILD)/libactiveshell.a $(LAPACK_LIBS) -lm
 
 run: all
 	./activeshell scripts/model1.lua p=0.05
@@ -143,12 +146,12 @@ build-fuzz/%: tests/fuzz/%.c $(CORE_SRC) include/activeshell.h src/internal.h
 	@./tools/deps.sh clang libclang-rt-14-dev
 	@mkdir -p build-fuzz
 	clang -std=c11 -D_GNU_SOURCE -Iinclude -Isrc $(MARCH) $(FUZZ_FLAGS) -o $@ $< $(CORE_SRC) \
-	    $(shell pkg-config --cflags --libs lua5.4) -lm
+	    $(shell pkg-config --cflags --libs lua5.4) $(LAPACK_LIBS) -lm
 # valid checkpoints to start from (explicit rule: a program of its own)
 build-fuzz/seeds: tests/fuzz/seeds.c $(CORE_SRC) include/activeshell.h src/internal.h
 	@./tools/deps.sh clang libclang-rt-14-dev
 	@mkdir -p build-fuzz
-	clang -std=c11 -D_GNU_SOURCE -Iinclude -Isrc $(MARCH) -g -O1 -o $@ $< $(CORE_SRC) -lm
+	clang -std=c11 -D_GNU_SOURCE -Iinclude -Isrc $(MARCH) -g -O1 -o $@ $< $(CORE_SRC) $(LAPACK_LIBS) -lm
 fuzz: build-fuzz/fuzz_checkpoint build-fuzz/fuzz_args build-fuzz/seeds
 	@mkdir -p build-fuzz/corpus-checkpoint build-fuzz/corpus-args
 	build-fuzz/seeds build-fuzz/corpus-checkpoint

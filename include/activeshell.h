@@ -352,6 +352,8 @@ int as_quantity_from_name(const char *name);
  * excited edges. Field data: TimeValue (t), pressure, step.
  * AS_OK, or AS_EIO / AS_ENOMEM / AS_EINVAL with s->err set. */
 int as_write_vtp(as_shell *s, const char *path);
+/* The same with nfields more point vectors (3 per vertex), e.g. a mode shape. */
+int as_write_vtp_fields(as_shell *s, const char *path, int nfields, const char *const *names, const double *const *data);
 /* ParaView series (.pvd): n data sets, files[i] at time times[i] (file
  * names as written: relative ones are read relative to the .pvd). */
 int as_write_pvd(const char *path, int n, const double *times, const char *const *files, char *err,

@@ -6,6 +6,7 @@
 void as_lua_register_vtk(lua_State *L, int mod, int methods); /* lua_vtk.c */
 void as_lua_register_checkpoint(lua_State *L, int mod, int methods); /* lua_checkpoint.c */
 void as_lua_register_numerics(lua_State *L, int mod, int methods); /* lua_numerics.c */
+void as_lua_register_stability(lua_State *L, int mod, int methods); /* lua_stability.c */
 
 void as_lua_register_extras(lua_State *L, int mod, int methods)
 {
@@ -13,4 +14,5 @@ void as_lua_register_extras(lua_State *L, int mod, int methods)
     as_lua_register_vtk(L, mod, methods);
     as_lua_register_checkpoint(L, mod, methods);
     as_lua_register_numerics(L, mod, methods);
+    as_lua_register_stability(L, mod, methods);
 }

@@ -1,20 +1,64 @@
 /* Lua binding of the VTK output (vtk.c), plus the two small system calls
  * the progress line needs (lua/activeshell/progress.lua):
- *   s:write_vtk(path)                    snapshot as .vtp
+ *   s:write_vtk(path [, {name = field}])  snapshot as .vtp; each field (a list of
+ *                                        {x, y, z} per vertex, e.g. s:stability().vector)
+ *                                        as point data
  *   core.write_pvd(path, {{t=, file=}, ...})  ParaView series file
  *   core.isatty(fd) -> boolean           is fd (0, 1, 2) a terminal? */
 #include "activeshell.h"
 #include "lua_shell.h"
 
+#include <ctype.h>
 #include <lauxlib.h>
+#include <math.h>
 #include <stdlib.h>
 #include <unistd.h>
+
+#define MAX_FIELDS 16
+
+/* Point-data field `name` at stack index i: nv vectors {x, y, z}. */
+static double *read_field(lua_State *L, as_shell *s, int i, const char *name)
+{
+    for (const char *c = name; *c; c++)
+        if (!(isalnum((unsigned char)*c) || *c == '_')) luaL_error(L, "write_vtk: field name '%s' must be letters, digits or _", name);
+    if (!lua_istable(L, i) || luaL_len(L, i) != s->nv)
+        return luaL_error(L, "write_vtk: field '%s' must be a list of %d vectors {x, y, z}", name, s->nv), NULL;
+    double *v = lua_newuserdatauv(L, 3 * (size_t)s->nv * sizeof *v, 0); /* freed by the GC */
+    for (int k = 0; k < s->nv; k++) {
+        lua_geti(L, i, k + 1);
+        for (int c = 0; c < 3; c++) {
+            int ok = lua_istable(L, -1) && lua_geti(L, -1, c + 1) != LUA_TNIL;
+            v[3 * k + c] = ok ? lua_tonumberx(L, -1, &ok) : 0;
+            if (!ok || !isfinite(v[3 * k + c])) luaL_error(L, "write_vtk: field '%s' vertex %d is not a finite {x, y, z}", name, k + 1);
+            lua_pop(L, 1);
+        }
+        lua_pop(L, 1);
+    }
+    lua_insert(L, 4); /* keep it below the iteration keys */
+    return v;
+}
 
 static int l_write_vtk(lua_State *L)
 {
     as_shell *s = as_lua_check_shell(L, 1);
     const char *path = luaL_checkstring(L, 2);
-    if (as_write_vtp(s, path) != AS_OK) return luaL_error(L, "write_vtk: %s", s->err);
+    const char *names[MAX_FIELDS];
+    const double *data[MAX_FIELDS];
+    int n = 0;
+    if (!lua_isnoneornil(L, 3)) {
+        luaL_checktype(L, 3, LUA_TTABLE);
+        lua_settop(L, 3);
+        lua_pushnil(L);
+        while (lua_next(L, 3)) {
+            if (lua_type(L, -2) != LUA_TSTRING) return luaL_error(L, "write_vtk: field names must be strings");
+            if (n == MAX_FIELDS) return luaL_error(L, "write_vtk: at most %d fields", MAX_FIELDS);
+            names[n] = lua_tostring(L, -2); /* held by the table */
+            data[n] = read_field(L, s, lua_gettop(L), names[n]);
+            n++;
+            lua_pop(L, 1);
+        }
+    }
+    if (as_write_vtp_fields(s, path, n, names, data) != AS_OK) return luaL_error(L, "write_vtk: %s", s->err);
     return 0;
 }
 

@@ -208,6 +208,11 @@ static void cell_block(FILE *f, const int *conn, int n, int per, int offset0)
 
 int as_write_vtp(as_shell *s, const char *path)
 {
+    return as_write_vtp_fields(s, path, 0, NULL, NULL);
+}
+
+int as_write_vtp_fields(as_shell *s, const char *path, int nfields, const char *const *names, const double *const *data)
+{
     if (!s || !path || !*path) {
         if (s) set_err(s->err, sizeof s->err, "write_vtp: empty path");
         return AS_EINVAL;
@@ -238,6 +243,7 @@ int as_write_vtp(as_shell *s, const char *path)
             s->nv, s->ns, s->nquad + s->ntri);
     fputs("      <PointData Vectors=\"velocity\">\n", f);
     array_f64(f, "velocity", 3, s->v, 3 * (size_t)s->nv);
+    for (int i = 0; i < nfields; i++) array_f64(f, names[i], 3, data[i], 3 * (size_t)s->nv);
     fputs("      </PointData>\n      <CellData Scalars=\"K\">\n", f);
     array_f64(f, "K", 1, c.K, (size_t)c.n);
     array_f64(f, "curvature", 1, c.chi, (size_t)c.n);

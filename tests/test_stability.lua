@@ -1,0 +1,71 @@
+-- s:stability{} and s:nudge from Lua: the passive state at p = 0.1 on the
+-- paper's network is stable with 6 rigid modes, a nudge along its least
+-- stable mode decays at the predicted rate, the mode writes to VTK, and bad
+-- arguments give one-line errors. (The block = full checks are in
+-- tests/test_stability.c, on small networks.)
+package.path = "tests/?.lua;" .. package.path
+local T = require "tap"
+local shell = require "activeshell"
+
+local s = shell.globe {}
+s.pressure = 0.1
+local reason = s:relax { ftol = 1e-10, max_iter = 1000000 }
+T.ok(reason == "steady", "passive p = 0.1 relaxed (" .. reason .. ")")
+local r = s:stability {}
+T.ok(r.method == "block", "auto takes the block path on the symmetric state")
+T.ok(r.max_rate < 0, ("passive p = 0.1 is stable: max_rate = %.6g (m = %d)"):format(r.max_rate, r.mode))
+T.ok(r.rigid == 6, ("6 rigid modes removed (%d, |lambda| <= %.2g)"):format(r.rigid, r.rigid_lambda))
+T.ok(#r.modes == s.nphi // 2 + 1, "modes: one rate per m = 0..nphi/2")
+local top = -math.huge
+for m = 1, #r.modes do top = math.max(top, r.modes[m]) end
+T.ok(top == r.max_rate and r.modes[r.mode + 1] == r.max_rate, "max_rate is the largest of modes, at modes[mode + 1]")
+T.ok(#r.rates == 3 * s.nv and r.rates[1].re >= r.rates[#r.rates].re, "rates: 3 nv of them, largest first")
+T.ok(#r.vector == s.nv and #r.vector[1] == 3, "vector: one {x, y, z} per vertex")
+T.ok(#r.marginal == 0, "no watches, no marginal springs")
+
+-- VTK point data
+local tmp = T.tmpdir()
+s:write_vtk(tmp .. "/mode.vtp", { mode = r.vector })
+local text = T.read(tmp .. "/mode.vtp") or ""
+T.ok(text:find('Name="mode" NumberOfComponents="3"', 1, true) ~= nil, "the vector writes to VTK as point data 'mode'")
+
+-- a nudge along the least stable mode decays at its rate
+local x0 = {}
+for i = 1, s.nv do x0[i] = s.x[i] end
+local w = r.vector
+local function amplitude(sh)
+  local a, ww = 0, 0
+  for i = 1, sh.nv do
+    local p = sh.x[i]
+    for c = 1, 3 do
+      a = a + (p[c] - x0[i][c]) * w[i][c]
+      ww = ww + w[i][c] * w[i][c]
+    end
+  end
+  return a / ww
+end
+T.ok(math.abs(r.max_rate_im) < 1e-9, ("the least stable mode is not oscillatory (Im s = %.1g)"):format(r.max_rate_im))
+s:nudge(w, 1e-3)
+s:run { tmax = s.t + 5, steady = false } -- the fast partner (rate -zeta - s) dies out
+local t1, a1 = s.t, amplitude(s)
+local span = math.log(10) / -r.max_rate -- a decade of decay
+s:run { tmax = t1 + span, steady = false }
+local a2 = amplitude(s)
+local measured = math.log(a2 / a1) / (s.t - t1)
+T.ok(a2 < a1 / 5 and math.abs(measured / r.max_rate - 1) < 0.1,
+  ("nudged along vector, it decays over a decade at %.5g (predicted %.5g)"):format(measured, r.max_rate))
+
+-- bad input
+local function err(f) local ok, e = pcall(f); return not ok and tostring(e) or "" end
+T.ok(err(function() s:stability { method = "lu" } end):find("method must be 'auto', 'full' or 'block'"), "unknown method")
+T.ok(err(function() s:stability { bogus = 1 } end):find("unknown option 'bogus'"), "unknown option")
+T.ok(err(function() s:stability { tol = "x" } end):find("'tol'"), "tol must be a number")
+T.ok(err(function() s:stability { vector = 1 } end):find("vector must be a boolean"), "vector must be a boolean")
+T.ok(err(function() s:nudge({ { 1, 2, 3 } }, 1) end):find("must hold " .. s.nv), "nudge: wrong length")
+T.ok(err(function() s:nudge(w, 0 / 0) end):find("finite"), "nudge: NaN amplitude")
+T.ok(err(function() s:write_vtk(tmp .. "/m.vtp", { mode = { 1 } }) end):find("list of " .. s.nv), "write_vtk: bad field")
+s:nudge({ table.unpack(w) }, 0) -- no-op, still fine
+local a = s:clone()
+a.x[5] = { a.x[5][1] + 1e-3, a.x[5][2], a.x[5][3] }
+T.ok(err(function() a:stability { method = "block" } end):find("C_nphi%-symmetric"), "block path refuses an asymmetric state")
+T.done()
