@@ -55,6 +55,38 @@ local measured = math.log(a2 / a1) / (s.t - t1)
 T.ok(a2 < a1 / 5 and math.abs(measured / r.max_rate - 1) < 0.1,
   ("nudged along vector, it decays over a decade at %.5g (predicted %.5g)"):format(measured, r.max_rate))
 
+-- an unstable state: latitudinal rest lengths 1.6 times the ground state's,
+-- p = 0.01 (the rings want to be longer than the meridians let them: they
+-- buckle in m = 6). Nudged along vector, it grows at max_rate over a decade.
+local u = shell.globe { dt = 1e-2 }
+for i = 1, u.ns do if u.kind[i] == "lat" then u.l0[i] = u.l0[i] * 1.6 end end
+u.pressure = 0.01
+u:relax { ftol = 1e-11, max_iter = 1000000 }
+local ru = u:stability {}
+T.ok(ru.max_rate > 0 and ru.mode == 6 and #ru.marginal == 0,
+  ("frustrated shell: unstable, max_rate = %.5g in m = %d"):format(ru.max_rate, ru.mode))
+for i = 1, u.nv do x0[i] = u.x[i] end
+w = ru.vector
+u:nudge(w, 1e-5)
+u:run { tmax = u.t + 20, steady = false }
+t1, a1 = u.t, amplitude(u)
+u:run { tmax = t1 + math.log(10) / ru.max_rate, steady = false }
+local a3 = amplitude(u)
+measured = math.log(a3 / a1) / (u.t - t1)
+T.ok(a3 > 9 * a1 and math.abs(measured / ru.max_rate - 1) < 0.1,
+  ("nudged along vector, it grows over a decade (%.3g to %.3g) at %.5g (predicted %.5g)"):format(a1, a3, measured, ru.max_rate))
+
+-- the paper's model 1 at p = 0.05 (dt = 1e-2: the same end state as 1e-3) is stable
+local m1 = {}
+for k, v in pairs(shell.paper.arg_spec) do m1[k] = v[1] end
+m1.p, m1.dt, m1.stability = 0.05, 1e-2, true
+local s1, f1 = shell.paper.run("model1", shell.models.model1 {}, m1)
+local r1 = s1:stability {}
+T.ok(f1.max_rate == r1.max_rate and f1.mode == r1.mode and f1.marginal == #r1.marginal,
+  "stability=true puts max_rate=, mode=, marginal= on the result line")
+T.ok(r1.max_rate < 0 and r1.rigid == 6, ("model 1 at p = 0.05 is stable: max_rate = %.5g (m = %d), %d rigid, %d marginal"):format(
+  r1.max_rate, r1.mode, r1.rigid, #r1.marginal))
+
 -- bad input
 local function err(f) local ok, e = pcall(f); return not ok and tostring(e) or "" end
 T.ok(err(function() s:stability { method = "lu" } end):find("method must be 'auto', 'full' or 'block'"), "unknown method")

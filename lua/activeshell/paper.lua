@@ -25,6 +25,7 @@ P.arg_spec = {
   locate = { false, "locate each spring switch inside its step (event location) instead of at step ends" },
   checkpoint = { "", "file for the run's state (with the rule's): saved when the run stops, also on a signal" },
   checkpoint_every = { 0, "with checkpoint=: also save every this many steps (0: only at the end)" },
+  stability = { false, "linear stability of the end state (K frozen): max_rate=, mode=, marginal= on the result line" },
 }
 
 -- Prepares the swollen state: ground state, pressure p0, run to t_on. With
@@ -121,12 +122,22 @@ function P.run(name, rule, a, setup)
         c.crossings and (" %d crossings"):format(c.crossings) or ""))
     end
   end
+  if a.stability and reason ~= "diverged" then P.add_stability(s, fields) end
   output.result(fields)
   if reason == "diverged" then
     io.stderr:write("activeshell: ", st.message or "diverged", "\n")
     os.exit(1)
   end
   return s, fields
+end
+
+-- The end state's spectrum (s:stability, the K pattern frozen) on the
+-- result line: the largest growth rate but the rigid modes, its azimuthal
+-- number and the springs within tolerance of a threshold.
+function P.add_stability(s, fields)
+  local r = s:stability { vector = false }
+  fields.max_rate, fields.mode, fields.marginal = r.max_rate, r.mode, #r.marginal
+  return r
 end
 
 return P
