@@ -36,6 +36,7 @@ deps:
 $(BUILD)/%.o: src/%.c include/activeshell.h src/internal.h | $(BUILD)
 	$(CC) $(ALL_CFLAGS) -c $< -o $@
 $(BUILD)/stability.o $(BUILD)/lua_stability.o: include/as_stability.h
+$(BUILD)/axial.o: include/as_axial.h
 $(BUILD):
 	mkdir -p $(BUILD)
 
@@ -57,8 +58,11 @@ test: all $(C_TESTS)
 # Benchmarks: ratios measured side by side in one process (never a timed test).
 $(BUILD)/bench_step: bench/bench_step.c $(BUILD)/libactiveshell.a
 	$(CC) $(ALL_CFLAGS) -Isrc -o $@ $< $(BUILD)/libactiveshell.a -lm
-bench: all $(BUILD)/bench_step
+$(BUILD)/bench_axial: bench/bench_axial.c $(BUILD)/libactiveshell.a
+	$(CC) $(ALL_CFLAGS) -Isrc -o $@ $< $(BUILD)/libactiveshell.a $(LAPACK_LIBS) -lm
+bench: all $(BUILD)/bench_step $(BUILD)/bench_axial
 	./$(BUILD)/bench_step
+	./$(BUILD)/bench_axial
 	./activeshell bench/lua_overhead.lua
 	./activeshell bench/fire_ratio.lua
 	./bench/sweep_speedup.sh

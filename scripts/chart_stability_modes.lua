@@ -83,7 +83,9 @@ end
 local blocks, body = {}, {
   "set multiplot layout 1,3 title 'Largest growth rate of each azimuthal mode m of the steady state (K frozen), " ..
     "against pressure; dashed: critical pressures; above 0: linearly unstable'",
-  "set xlabel 'p'", "set ylabel 'largest Re s of mode m'", "set grid", "set key outside right top",
+  "set xlabel 'p'", "set ylabel 'largest Re s of mode m (1/time)'", "set grid", "set key outside right top",
+  -- the stiff modes are overdamped, Re s -> -zeta / 2m = -3: the window is the part near 0
+  "set yrange [-0.3:0.03]",
   "set style line 1 lc rgb '#000000' lw 1",
 }
 local colors = { "#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b" }
@@ -100,10 +102,18 @@ for _, M in ipairs(MODELS) do
     local title = m < #colors and ("'m = %d'"):format(m) or (m == #colors and "'m >= " .. m .. "'" or "''")
     plots[#plots + 1] = ("$%s using 1:2 with linespoints %s title %s"):format(bn, style, title)
   end
+  local mb = {}
+  for _, r in ipairs(rows) do
+    if r.model == M.name and r.marginal > 0 then mb[#mb + 1] = { r.p, r.max_rate } end
+  end
+  if #mb > 0 then
+    blocks[#blocks + 1] = L.block(M.name .. "_marg", mb)
+    plots[#plots + 1] = ("$%s_marg using 1:2 with points pt 6 ps 1.5 lc rgb 'black' title 'marginal springs'"):format(M.name)
+  end
   local arrows = { "unset arrow" }
   for _, c in ipairs(crit[M.name] or {}) do
     arrows[#arrows + 1] = ("set arrow from %.10g, graph 0 to %.10g, graph 1 nohead dt 2 lc rgb 'black'"):format(c.p, c.p)
-    arrows[#arrows + 1] = ("set label '%s' at %.10g, graph 0.97 left offset 0.3,0 font ',8'"):format(c.name:gsub("_", "\\\\_"), c.p)
+    arrows[#arrows + 1] = ("set label '%s' at %.10g, graph 0.97 left offset 0.3,0 font ',8' noenhanced"):format(c.name, c.p)
   end
   body[#body + 1] = table.concat(arrows, "\n")
   body[#body + 1] = ("set title '%s'\nset xzeroaxis lt -1 lw 1.5\nplot %s\nunset label"):format(M.name,

@@ -2,8 +2,8 @@
  *   s:stability{method=, tol=, sym_tol=, vector=} -> table
  *       max_rate, max_rate_im, mode, modes (modes[m + 1] for m = 0..nphi/2),
  *       rigid, rigid_lambda, method, vector (nv {x, y, z}), marginal (spring
- *       ids), rates (every eigenvalue's larger rate: {re=, im=, m=, rigid=},
- *       largest real part first)
+ *       ids), rates (every eigenvalue lambda of J with its larger rate s:
+ *       {re=, im= (of s), lambda_re=, lambda_im=, m=, rigid=}, largest re first)
  *   s:nudge(field, amplitude)   x += amplitude * field (a list of {x, y, z}) */
 #include "activeshell.h"
 #include "as_stability.h"
@@ -92,9 +92,11 @@ static void push_result(lua_State *L, as_shell *s, const as_stability *r)
     lua_createtable(L, r->n, 0);
     for (int i = 0; i < r->n; i++) {
         int e = order[i];
-        lua_createtable(L, 0, 4);
+        lua_createtable(L, 0, 6);
         set_num(L, "re", r->rate_re[e]);
         set_num(L, "im", r->rate_im[e]);
+        set_num(L, "lambda_re", r->lam_re[e]);
+        set_num(L, "lambda_im", r->lam_im[e]);
         lua_pushinteger(L, r->m[e]);
         lua_setfield(L, -2, "m");
         lua_pushboolean(L, r->rigid_mode[e]);

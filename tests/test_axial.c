@@ -1,0 +1,77 @@
+/* The wedge kernel of the symmetric subspace (src/axial.c) against the
+ * whole network: forces on the wedge vertices, and a run of the wedge
+ * against a run of the network, on symmetric states. Prints TAP. */
+#include "activeshell.h"
+#include "as_axial.h"
+#include "as_stability.h"
+#include "internal.h"
+#include "tap.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+static as_shell *state(double p, int pattern, int fix_drift)
+{
+    as_shell *s = test_globe(15, 28);
+    s->pressure = p;
+    s->dyn.fix_drift = fix_drift;
+    for (int i = 0; i < s->ns && pattern; i++) {
+        int orbit = i / s->globe.nphi;
+        if (pattern == 1 && orbit % 3 == 1) s->K[i] = 0.05;
+        if (pattern == 2) s->K[i] = orbit % 2 ? 5 : 0.2;
+    }
+    s->k_version++;
+    as_run_stats st;
+    as_fire(s, 1e-8, 3000, &st); /* some way towards the steady state: forces not all small */
+    return s;
+}
+
+int main(void)
+{
+    struct { double p; int pattern, drift; const char *what; } cases[] = {
+        {0.1, 0, 0, "passive p = 0.1"}, {0.05, 1, 0, "softened rings p = 0.05"},
+        {0.08, 2, 1, "K = 5 / 0.2 by orbits p = 0.08, fix_drift"}, {0, 0, 0, "ground state, p = 0"}};
+    for (int c = 0; c < 4; c++) {
+        as_shell *s = state(cases[c].p, cases[c].pattern, cases[c].drift);
+        int ksym;
+        double asym = as_symmetry_error(s, &ksym);
+        as_axial *a = as_axial_new(s);
+        int nw = s->nrings + 2;
+        double *w = malloc(3 * nw * sizeof *w), *fw = malloc(3 * nw * sizeof *fw), *F = malloc(3 * s->nv * sizeof *F);
+        double *ff = malloc(3 * nw * sizeof *ff);
+        as_axial_pack(s, a, s->x, w);
+        as_axial_forces(s, a, w, fw);
+        as_eval_forces(s, s->x, F);
+        as_axial_pack(s, a, F, ff);
+        /* the net force is a difference of terms of the size of the tensions and p R^2 */
+        double err = 0, big = fabs(s->pressure) * s->globe.R * s->globe.R;
+        const double *ten = as_quantity(s, AS_Q_TENSION);
+        for (int i = 0; i < s->ns; i++) big = fmax(big, fabs(ten[i]));
+        for (int i = 0; i < 3 * nw; i++) err = fmax(err, fabs(fw[i] - ff[i]));
+        ok(ksym && asym < 1e-12 && err <= 1e-12 * fmax(big, 1e-300), "%s: wedge forces = network forces (%.1e, terms of %.2g; asymmetry %.0e)",
+           cases[c].what, err, big, asym);
+        /* the same run on the wedge and on the network */
+        as_sync_velocity(s); /* FIRE's full-step v to exp's half step, before the clone (which drops the mark) */
+        as_shell *b = as_clone(s);
+        b->dyn.fix_drift = s->dyn.fix_drift;
+        for (int i = 0; i < 500; i++) as_step(s);
+        int rc = as_axial_run(b, a, 500);
+        double dx = 0;
+        for (int i = 0; i < 3 * s->nv; i++) dx = fmax(dx, fabs(s->x[i] - b->x[i]));
+        printf("# network run: asymmetry %.1e after 500 steps\n", as_symmetry_error(s, NULL));
+        ok(rc == AS_OK && dx < 1e-10 * s->globe.R && b->step == s->step && fabs(b->t - s->t) < 1e-12,
+           "%s: 500 steps on the wedge = 500 on the network (largest difference %.1e)", cases[c].what, dx);
+        as_free(b);
+        free(w), free(fw), free(F), free(ff);
+        as_axial_free(a);
+        as_free(s);
+    }
+    as_shell *s = test_globe(15, 28);
+    as_axial *a = as_axial_new(s);
+    s->dyn.integrator = AS_INT_DOPRI5;
+    ok(as_axial_run(s, a, 1) == AS_EINVAL, "adaptive method refused: %s", s->err);
+    as_axial_free(a);
+    as_free(s);
+    return tap_done();
+}
