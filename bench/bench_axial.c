@@ -1,7 +1,7 @@
 /* The cost of a step on the symmetric subspace (src/axial.c: one meridian
  * and the poles) against a step of the whole network (as_step, the fast
  * kernels), side by side in one process on the paper's globe (15 x 28) at
- * p = 0.05, in alternating rounds; reports microseconds per step and their
+ * p = 0.05, in 21 alternating rounds; reports microseconds per step and their
  * ratio (best round of each), and the largest position difference after
  * the same number of steps. The wedge run includes its expansion into the
  * whole network at the end of each round. */
@@ -15,7 +15,7 @@
 
 int main(int argc, char **argv)
 {
-    long n = argc > 1 ? atol(argv[1]) : 20000;
+    long n = argc > 1 ? atol(argv[1]) : 5000;
     int ntheta = argc > 2 ? atoi(argv[2]) : 15, nphi = argc > 3 ? atoi(argv[3]) : 28;
     as_globe_def d = as_default_globe();
     d.ntheta = ntheta, d.nphi = nphi;
@@ -28,7 +28,7 @@ int main(int argc, char **argv)
     full->pressure = wedge->pressure = 0.05;
     as_axial *a = as_axial_new(wedge);
     double best_full = INFINITY, best_wedge = INFINITY;
-    for (int round = 0; round < 5; round++) {
+    for (int round = 0; round < 21; round++) {
         double t0 = as_now();
         for (long i = 0; i < n; i++) as_step(full);
         double t1 = as_now();
@@ -38,7 +38,7 @@ int main(int argc, char **argv)
     }
     double dx = 0;
     for (int i = 0; i < 3 * full->nv; i++) dx = fmax(dx, fabs(full->x[i] - wedge->x[i]));
-    printf("globe %d x %d (%d vertices), p = 0.05, %ld steps a round, best of 5: network %.3f us/step, "
+    printf("globe %d x %d (%d vertices), p = 0.05, %ld steps a round, best of 21: network %.3f us/step, "
            "wedge %.3f us/step, ratio %.1f; largest position difference after %ld steps %.1e\n",
            ntheta, nphi, full->nv, n, 1e6 * best_full, 1e6 * best_wedge, best_full / best_wedge, full->step, dx);
     as_axial_free(a);

@@ -48,7 +48,12 @@ typedef struct as_stability {
     int *marginal;     /* spring ids (0-based) near a watch's threshold */
 } as_stability;
 
-/* AS_OK; AS_EINVAL (block path on an asymmetric state, bad options; message
+/* Size limits: the full path's coordinates (two dense n^2 matrices: 576 MB
+ * at the limit), the block path's eigenvectors of all blocks, in bytes. */
+#define AS_STAB_MAX_FULL 6000
+#define AS_STAB_MAX_BLOCK_BYTES 5e8
+/* AS_OK; AS_EINVAL (block path on an asymmetric state, a network above the
+ * size limits, bad options; message
  * in s->err); AS_ENOMEM; AS_EDIVERGED (non-finite state or LAPACK failure).
  * On success *out owns its arrays: as_stability_free. */
 int as_stability_compute(as_shell *s, const as_stability_def *d, as_stability *out);

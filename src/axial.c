@@ -10,13 +10,16 @@
 #include <stdlib.h>
 #include <string.h>
 
+#define R restrict
+
 /* One element of each orbit (springs, polar triangles, quadrilaterals of
  * meridian 0): its vertices as (wedge vertex, meridian k). */
 typedef struct element {
     int kind;   /* 0 spring, 1 polar triangle, 2 quadrilateral */
     int id;     /* spring id (for K and l0) */
     int nv;
-    int w[4], k[4];
+    int w[4], k[4]; /* k is 0 or 1 for these representatives */
+    int slot[4];    /* k nw + w: its row in the rotated positions and shares */
 } element;
 
 struct as_axial {
@@ -25,6 +28,7 @@ struct as_axial {
     int nel;
     element *el;
     double *x, *v, *f, *work; /* the wedge's state, 3 nw each; work AS_ODE_WORK */
+    double *P, *F;          /* per evaluation: wedge positions on meridians 0 and 1, shares */
 };
 
 static void locate(const as_shell *s, int v, int *w, int *k)
@@ -37,7 +41,10 @@ static void add_element(const as_shell *s, as_axial *a, int kind, int id, const 
 {
     element *e = a->el + a->nel++;
     e->kind = kind, e->id = id, e->nv = nv;
-    for (int i = 0; i < nv; i++) locate(s, verts[i], &e->w[i], &e->k[i]);
+    for (int i = 0; i < nv; i++) {
+        locate(s, verts[i], &e->w[i], &e->k[i]);
+        e->slot[i] = e->k[i] * a->nw + e->w[i];
+    }
 }
 
 as_axial *as_axial_new(const as_shell *s)
@@ -52,7 +59,8 @@ as_axial *as_axial_new(const as_shell *s)
     a->x = calloc(n3, sizeof *a->x), a->v = calloc(n3, sizeof *a->v), a->f = calloc(n3, sizeof *a->f);
     a->work = calloc(AS_ODE_WORK(n3), sizeof *a->work);
     a->el = malloc((4 * (size_t)nr + 4) * sizeof *a->el);
-    if (!a->c || !a->s || !a->x || !a->v || !a->f || !a->work || !a->el) {
+    a->P = malloc(6 * (size_t)a->nw * sizeof *a->P), a->F = malloc(6 * (size_t)a->nw * sizeof *a->F);
+    if (!a->c || !a->s || !a->x || !a->v || !a->f || !a->work || !a->el || !a->P || !a->F) {
         as_axial_free(a);
         return NULL;
     }
@@ -74,7 +82,7 @@ as_axial *as_axial_new(const as_shell *s)
 void as_axial_free(as_axial *a)
 {
     if (!a) return;
-    free(a->c), free(a->s), free(a->x), free(a->v), free(a->f), free(a->work), free(a->el);
+    free(a->c), free(a->s), free(a->x), free(a->v), free(a->f), free(a->work), free(a->el), free(a->P), free(a->F);
     free(a);
 }
 
@@ -87,55 +95,77 @@ static inline void area_vec(const double *a, const double *b, const double *c, d
     n[2] = 0.5 * (u0 * w1 - u1 * w0);
 }
 
+/* F = -K (|d| - l0)^3 d/|d| on the first end, the opposite on the second. */
+static inline void spring(const as_shell *s, const element *e, const double *R P, double *R F)
+{
+    const double *a = P + 3 * e->slot[0], *b = P + 3 * e->slot[1];
+    double dx = a[0] - b[0], dy = a[1] - b[1], dz = a[2] - b[2];
+    double L = sqrt(dx * dx + dy * dy + dz * dz), x = L - s->l0[e->id];
+    double c = -s->K[e->id] * x * x * x / L;
+    double *fa = F + 3 * e->slot[0], *fb = F + 3 * e->slot[1];
+    fa[0] += c * dx, fa[1] += c * dy, fa[2] += c * dz;
+    fb[0] -= c * dx, fb[1] -= c * dy, fb[2] -= c * dz;
+}
+
+/* The full area vector to all three vertices. */
+static inline void polar_tri(const element *e, const double *R P, double p, double *R F)
+{
+    double n[3];
+    area_vec(P + 3 * e->slot[0], P + 3 * e->slot[1], P + 3 * e->slot[2], n);
+    for (int v = 0; v < 3; v++) {
+        double *fo = F + 3 * e->slot[v];
+        fo[0] += p * n[0], fo[1] += p * n[1], fo[2] += p * n[2];
+    }
+}
+
+/* Virtual triangles (edge, centre m) to the edge's two ends. */
+static inline void quad(const element *e, const double *R P, double p, double *R F)
+{
+    const double *q[4] = {P + 3 * e->slot[0], P + 3 * e->slot[1], P + 3 * e->slot[2], P + 3 * e->slot[3]};
+    double m[3], n[4][3];
+    for (int k = 0; k < 3; k++) m[k] = 0.25 * (q[0][k] + q[1][k] + q[2][k] + q[3][k]);
+    for (int v = 0; v < 4; v++) area_vec(q[v], q[(v + 1) & 3], m, n[v]);
+    for (int v = 0; v < 4; v++) { /* vertex v ends edges v and v - 1 */
+        const double *x = n[v], *y = n[(v + 3) & 3];
+        double *fo = F + 3 * e->slot[v];
+        fo[0] += p * (x[0] + y[0]), fo[1] += p * (x[1] + y[1]), fo[2] += p * (x[2] + y[2]);
+    }
+}
+
 /* By symmetry, the force on wedge vertex j is the sum, over the orbit
- * representatives, of what each gives its vertex (j, k), rotated back by
- * -k; a pole gets nphi times the axial part of its share. */
+ * representatives (on meridians 0 and 1), of what each gives its vertex
+ * (j, k), rotated back by -k; a pole gets nphi times the axial part of
+ * its share. */
 void as_axial_forces(const as_shell *s, const as_axial *a, const double *w, double *f)
 {
-    double p = s->pressure;
-    memset(f, 0, 3 * (size_t)a->nw * sizeof *f);
+    double p = s->pressure, c = a->c[1], sn = a->s[1];
+    int nw = a->nw, nr = a->nr;
+    double *R P = a->P, *R F = a->F;
+    memcpy(P, w, 3 * (size_t)nw * sizeof *P);
+    for (int j = 0; j < nw; j++) {
+        const double *q = w + 3 * j;
+        double *o = P + 3 * (nw + j);
+        o[0] = c * q[0] - sn * q[1], o[1] = sn * q[0] + c * q[1], o[2] = q[2];
+    }
+    memset(F, 0, 6 * (size_t)nw * sizeof *F);
     for (int i = 0; i < a->nel; i++) {
         const element *e = a->el + i;
-        double P[4][3], F[4][3] = {{0}};
-        if (e->kind && p == 0) continue;
-        for (int v = 0; v < e->nv; v++) {
-            const double *q = w + 3 * e->w[v];
-            double c = a->c[e->k[v]], sn = a->s[e->k[v]];
-            P[v][0] = c * q[0] - sn * q[1], P[v][1] = sn * q[0] + c * q[1], P[v][2] = q[2];
-        }
-        if (e->kind == 0) { /* F = -K (|d| - l0)^3 d/|d| on the first end */
-            double dx = P[0][0] - P[1][0], dy = P[0][1] - P[1][1], dz = P[0][2] - P[1][2];
-            double L = sqrt(dx * dx + dy * dy + dz * dz), x = L - s->l0[e->id];
-            double c = -s->K[e->id] * x * x * x / L;
-            F[0][0] = c * dx, F[0][1] = c * dy, F[0][2] = c * dz;
-            F[1][0] = -F[0][0], F[1][1] = -F[0][1], F[1][2] = -F[0][2];
-        } else if (e->kind == 1) { /* the full area vector to all three */
-            double n[3];
-            area_vec(P[0], P[1], P[2], n);
-            for (int v = 0; v < 3; v++) F[v][0] = p * n[0], F[v][1] = p * n[1], F[v][2] = p * n[2];
-        } else { /* virtual triangles (edge, centre) to the edge's ends */
-            double m[3], n[3];
-            for (int k = 0; k < 3; k++) m[k] = 0.25 * (P[0][k] + P[1][k] + P[2][k] + P[3][k]);
-            for (int v = 0; v < 4; v++) {
-                int b = (v + 1) & 3;
-                area_vec(P[v], P[b], m, n);
-                for (int k = 0; k < 3; k++) F[v][k] += p * n[k], F[b][k] += p * n[k];
-            }
-        }
-        for (int v = 0; v < e->nv; v++) {
-            double *fo = f + 3 * e->w[v], c = a->c[e->k[v]], sn = a->s[e->k[v]];
-            if (e->w[v] >= a->nr) {
-                fo[2] += a->nphi * F[v][2];
-                continue;
-            }
-            fo[0] += c * F[v][0] + sn * F[v][1], fo[1] += -sn * F[v][0] + c * F[v][1], fo[2] += F[v][2];
-        }
+        if (e->kind == 0) spring(s, e, P, F);
+        else if (p == 0) continue;
+        else if (e->kind == 1) polar_tri(e, P, p, F);
+        else quad(e, P, p, F);
     }
+    for (int j = 0; j < nr; j++) {
+        const double *f0 = F + 3 * j, *f1 = F + 3 * (nw + j);
+        double *o = f + 3 * j;
+        o[0] = f0[0] + c * f1[0] + sn * f1[1], o[1] = f0[1] - sn * f1[0] + c * f1[1], o[2] = f0[2] + f1[2];
+    }
+    for (int j = nr; j < nw; j++) f[3 * j] = f[3 * j + 1] = 0, f[3 * j + 2] = a->nphi * F[3 * j + 2];
     if (s->dyn.fix_drift) { /* the mean force of the whole network is axial */
-        double fz = f[3 * a->nr + 2] + f[3 * (a->nr + 1) + 2];
-        for (int j = 0; j < a->nr; j++) fz += a->nphi * f[3 * j + 2];
+        double fz = f[3 * nr + 2] + f[3 * (nr + 1) + 2];
+        for (int j = 0; j < nr; j++) fz += a->nphi * f[3 * j + 2];
         fz /= s->nv;
-        for (int i = 0; i < a->nw; i++) f[3 * i + 2] -= fz;
+        for (int i = 0; i < nw; i++) f[3 * i + 2] -= fz;
     }
 }
 

@@ -644,6 +644,19 @@ int as_stability_compute(as_shell *s, const as_stability_def *def, as_stability 
         return AS_EINVAL;
     }
     int n = 3 * s->nv;
+    /* dense matrices: the full path holds two of n^2, the block path every block's eigenvectors */
+    double nb = 3.0 * s->nrings + 2, block_bytes = (s->globe.nphi / 2 + 1.0) * nb * nb * 16;
+    if (method == AS_STAB_FULL && n > AS_STAB_MAX_FULL) {
+        snprintf(s->err, sizeof s->err,
+                 "stability: the full matrix of %d coordinates is too large (at most %d)%s", n, AS_STAB_MAX_FULL,
+                 sym ? "; use method='block'" : "");
+        return AS_EINVAL;
+    }
+    if (method == AS_STAB_BLOCK && block_bytes > AS_STAB_MAX_BLOCK_BYTES) {
+        snprintf(s->err, sizeof s->err, "stability: the blocks of a %d x %d globe are too large (%.0f MB, at most %.0f)",
+                 s->globe.ntheta, s->globe.nphi, block_bytes / 1e6, AS_STAB_MAX_BLOCK_BYTES / 1e6);
+        return AS_EINVAL;
+    }
     r->n = n;
     r->nm = s->globe.nphi / 2 + 1;
     r->lam_re = malloc((size_t)n * sizeof(double));

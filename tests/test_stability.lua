@@ -7,7 +7,7 @@ package.path = "tests/?.lua;" .. package.path
 local T = require "tap"
 local shell = require "activeshell"
 
-local s = shell.globe {}
+local s = shell.globe { dt = 1e-2 }
 s.pressure = 0.1
 local reason = s:relax { ftol = 1e-10, max_iter = 1000000 }
 T.ok(reason == "steady", "passive p = 0.1 relaxed (" .. reason .. ")")
@@ -55,14 +55,16 @@ local measured = math.log(a2 / a1) / (s.t - t1)
 T.ok(a2 < a1 / 5 and math.abs(measured / r.max_rate - 1) < 0.1,
   ("nudged along vector, it decays over a decade at %.5g (predicted %.5g)"):format(measured, r.max_rate))
 
--- an unstable state: latitudinal rest lengths 1.6 times the ground state's,
--- p = 0.01 (the rings want to be longer than the meridians let them: they
+-- an unstable state: latitudinal rest lengths 1.7 times the ground state's,
+-- p = 0.02 (the rings want to be longer than the meridians let them: they
 -- buckle in m = 6). Nudged along vector, it grows at max_rate over a decade.
-local u = shell.globe { dt = 1e-2 }
-for i = 1, u.ns do if u.kind[i] == "lat" then u.l0[i] = u.l0[i] * 1.6 end end
-u.pressure = 0.01
-u:relax { ftol = 1e-11, max_iter = 1000000 }
+local u = shell.globe {} -- FIRE from dt = 1e-3: it stays symmetric to 1e-14 (from 1e-2 the unstable modes grow to 1e-10)
+for i = 1, u.ns do if u.kind[i] == "lat" then u.l0[i] = u.l0[i] * 1.7 end end
+u.pressure = 0.02
+u:relax { ftol = 1e-10, max_iter = 100000 }
+u.dt = 1e-2
 local ru = u:stability {}
+T.ok(ru.method == "block", ("symmetric to %.1g: the block path"):format(u:asymmetry()))
 T.ok(ru.max_rate > 0 and ru.mode == 6 and #ru.marginal == 0,
   ("frustrated shell: unstable, max_rate = %.5g in m = %d"):format(ru.max_rate, ru.mode))
 for i = 1, u.nv do x0[i] = u.x[i] end
@@ -76,7 +78,13 @@ measured = math.log(a3 / a1) / (u.t - t1)
 T.ok(a3 > 9 * a1 and math.abs(measured / ru.max_rate - 1) < 0.1,
   ("nudged along vector, it grows over a decade (%.3g to %.3g) at %.5g (predicted %.5g)"):format(a1, a3, measured, ru.max_rate))
 
--- the paper's model 1 at p = 0.05 (dt = 1e-2: the same end state as 1e-3) is stable
+-- the paper's model 1 at p = 0.05 (dt = 1e-2: the same end state as 1e-3) is
+-- stable; 139,100 steps, left out under the sanitizers (make check-sanitize)
+if os.getenv("ASAN_OPTIONS") then
+  T.n = T.n + 2
+  print(("ok %d - model 1 at p = 0.05 # SKIP under the sanitizers"):format(T.n - 1))
+  print(("ok %d - stability=true on the result line # SKIP under the sanitizers"):format(T.n))
+else
 local m1 = {}
 for k, v in pairs(shell.paper.arg_spec) do m1[k] = v[1] end
 m1.p, m1.dt, m1.stability = 0.05, 1e-2, true
@@ -86,6 +94,7 @@ T.ok(f1.max_rate == r1.max_rate and f1.mode == r1.mode and f1.marginal == #r1.ma
   "stability=true puts max_rate=, mode=, marginal= on the result line")
 T.ok(r1.max_rate < 0 and r1.rigid == 6, ("model 1 at p = 0.05 is stable: max_rate = %.5g (m = %d), %d rigid, %d marginal"):format(
   r1.max_rate, r1.mode, r1.rigid, #r1.marginal))
+end
 
 -- bad input
 local function err(f) local ok, e = pcall(f); return not ok and tostring(e) or "" end
@@ -100,4 +109,7 @@ s:nudge({ table.unpack(w) }, 0) -- no-op, still fine
 local a = s:clone()
 a.x[5] = { a.x[5][1] + 1e-3, a.x[5][2], a.x[5][3] }
 T.ok(err(function() a:stability { method = "block" } end):find("C_nphi%-symmetric"), "block path refuses an asymmetric state")
+local big = shell.globe { ntheta = 40, nphi = 60 }
+big.x[5] = { big.x[5][1] + 1e-3, big.x[5][2], big.x[5][3] }
+T.ok(err(function() big:stability {} end):find("too large"), "a full matrix above the size limit is refused, not allocated")
 T.done()
