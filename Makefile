@@ -111,17 +111,19 @@ install: all
 	install -m 755 activeshell $(DESTDIR)$(BINDIR)/activeshell
 	install -m 644 $(BUILD)/libactiveshell.a $(DESTDIR)$(LIBDIR)/libactiveshell.a
 	install -m 644 include/activeshell.h $(DESTDIR)$(INCLUDEDIR)/activeshell.h
+	install -m 644 include/as_stability.h include/as_axial.h $(DESTDIR)$(INCLUDEDIR)/
 	install -m 644 man/activeshell.1 $(DESTDIR)$(MAN1DIR)/activeshell.1
 	install -m 644 lua/activeshell/*.lua $(DESTDIR)$(ASDATADIR)/lua/activeshell/
 	cp -R scripts/. $(DESTDIR)$(ASDATADIR)/scripts/
 	if [ -d examples ]; then cp -R examples/. $(DESTDIR)$(ASDATADIR)/examples/; fi
 	sed -e 's|@PREFIX@|$(PREFIX)|' -e 's|@LIBDIR@|$(LIBDIR)|' -e 's|@INCLUDEDIR@|$(INCLUDEDIR)|' \
-	    -e 's|@VERSION@|$(AS_VER)|' -e 's|@OPENMP@|$(OPENMP)|' tools/activeshell.pc.in > $(DESTDIR)$(LIBDIR)/pkgconfig/activeshell.pc
+	    -e 's|@VERSION@|$(AS_VER)|' -e 's|@OPENMP@|$(OPENMP)|' -e 's|@LAPACK@|$(LAPACK_LIBS)|' tools/activeshell.pc.in > $(DESTDIR)$(LIBDIR)/pkgconfig/activeshell.pc
 
 # Removes what install wrote; shared folders (bin, lib, ...) are left.
 uninstall:
 	rm -f $(DESTDIR)$(BINDIR)/activeshell $(DESTDIR)$(LIBDIR)/libactiveshell.a \
 	    $(DESTDIR)$(INCLUDEDIR)/activeshell.h $(DESTDIR)$(MAN1DIR)/activeshell.1 \
+	    $(DESTDIR)$(INCLUDEDIR)/as_stability.h $(DESTDIR)$(INCLUDEDIR)/as_axial.h \
 	    $(DESTDIR)$(LIBDIR)/pkgconfig/activeshell.pc
 	rm -rf $(DESTDIR)$(ASDATADIR)
 

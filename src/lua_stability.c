@@ -1,7 +1,7 @@
 /* Lua binding of the stability spectrum (stability.c):
  *   s:stability{method=, tol=, sym_tol=, vector=} -> table
  *       max_rate, max_rate_im, mode, modes (modes[m + 1] for m = 0..nphi/2),
- *       rigid, rigid_lambda, method, vector (nv {x, y, z}), marginal (spring
+ *       rigid, rigid_lambda, max_force (largest vertex force), method, vector (nv {x, y, z}), marginal (spring
  *       ids), rates (every eigenvalue lambda of J with its larger rate s:
  *       {re=, im= (of s), lambda_re=, lambda_im=, m=, rigid=}, largest re first)
  *   s:nudge(field, amplitude)   x += amplitude * field (a list of {x, y, z}) */
@@ -72,6 +72,7 @@ static void push_result(lua_State *L, as_shell *s, const as_stability *r)
     lua_pushinteger(L, r->rigid);
     lua_setfield(L, -2, "rigid");
     set_num(L, "rigid_lambda", r->rigid_lambda);
+    set_num(L, "max_force", as_max_force(s)); /* about 0 where the linearisation point is an equilibrium */
     lua_pushstring(L, r->method == AS_STAB_BLOCK ? "block" : "full");
     lua_setfield(L, -2, "method");
     if (r->vector) {

@@ -15,6 +15,7 @@ local r = s:stability {}
 T.ok(r.method == "block", "auto takes the block path on the symmetric state")
 T.ok(r.max_rate < 0, ("passive p = 0.1 is stable: max_rate = %.6g (m = %d)"):format(r.max_rate, r.mode))
 T.ok(r.rigid == 6, ("6 rigid modes removed (%d, |lambda| <= %.2g)"):format(r.rigid, r.rigid_lambda))
+T.ok(r.max_force < 1e-9, ("max_force: the state is an equilibrium (%.1e)"):format(r.max_force))
 T.ok(#r.modes == s.nphi // 2 + 1, "modes: one rate per m = 0..nphi/2")
 local top = -math.huge
 for m = 1, #r.modes do top = math.max(top, r.modes[m]) end
