@@ -6,6 +6,7 @@ local a = shell.args {
   out = { "", "CSV time series" }, every = { 0.5, "CSV sampling period" },
   vtol = { 1e-6, "steady state: largest vertex speed below this" },
   integrator = { "exp", "exp (paper), verlet, euler, gjf, rk4, bs32, dopri5" },
+  stability = { false, "linear stability of the end state: max_rate=, mode=, marginal= on the result line" },
 }
 shell.paper.check { dt = a.dt, tmax = a.tmax, every = a.every, vtol = a.vtol, p = a.p }
 local rec = a.out ~= "" and shell.output.csv(a.out, shell.output.series_columns) or nil
@@ -19,7 +20,9 @@ end
 local reason, st = s:run { tmax = a.tmax, steady = true, vtol = a.vtol }
 if rec then rec:close() end
 local o = s:observe()
-shell.output.result { status = reason, model = "passive", p = a.p, dt = a.dt, t = s.t, steps = s.steps,
+local fields = { status = reason, model = "passive", p = a.p, dt = a.dt, t = s.t, steps = s.steps,
   wall_s = shell.now() - wall0, A = o.A, AR = o.AR, f_lat = o.f_lat, f_long = o.f_long, V = o.V,
   asym = o.asym, force_evals = s.force_evals, hash = s:hash() }
+if a.stability and reason ~= "diverged" then shell.paper.add_stability(s, fields) end
+shell.output.result(fields)
 if reason == "diverged" then io.stderr:write("activeshell: ", st.message, "\n"); os.exit(1) end

@@ -97,6 +97,14 @@ T.ok(r1.max_rate < 0 and r1.rigid == 6, ("model 1 at p = 0.05 is stable: max_rat
   r1.max_rate, r1.mode, r1.rigid, #r1.marginal))
 end
 
+-- the passive script's result line with stability=true
+local pipe = io.popen("./activeshell scripts/passive.lua p=0.1 dt=0.01 stability=true 2>&1")
+local line = pipe:read("a"):gsub("%s+$", "")
+pipe:close()
+local mr = tonumber(line:match(" max_rate=(%S+)"))
+T.ok(mr and mr < 0 and line:find(" mode=1") and line:find(" marginal=0"),
+  "scripts/passive.lua stability=true: " .. (line:match("marginal=.*") or line))
+
 -- bad input
 local function err(f) local ok, e = pcall(f); return not ok and tostring(e) or "" end
 T.ok(err(function() s:stability { method = "lu" } end):find("method must be 'auto', 'full' or 'block'"), "unknown method")
