@@ -2,7 +2,9 @@
 # the test suite; `make run` runs model 1 at a default pressure.
 CC      ?= cc
 BUILD   := build
-PKGS    := lua5.4 libedit
+PKGS    := lua5.4 libedit lapack
+# LAPACK (stability spectra, src/stability.c): also linked into the C tests and fuzzers
+LAPACK_LIBS := $(shell pkg-config --libs lapack 2>/dev/null || echo -llapack)
 # Threads for large networks (s.threads); `make OPENMP=` builds without.
 OPENMP  ?= -fopenmp
 WARN    := -Wall -Wextra -Wshadow -Wno-unused-parameter -Wstrict-prototypes $(if $(OPENMP),,-Wno-unknown-pragmas)
@@ -42,7 +44,7 @@ all: deps activeshell
 
 # System packages: installed with apt-get when missing and we are root,
 # otherwise named exactly.
-DEB_PKGS := liblua5.4-dev libedit-dev pkg-config gnuplot-nox tmux parallel bc python3-numpy
+DEB_PKGS := liblua5.4-dev libedit-dev pkg-config gnuplot-nox tmux parallel bc python3-numpy liblapack-dev
 deps:
 	@./tools/deps.sh $(DEB_PKGS)
 
@@ -60,7 +62,7 @@ activeshell: $(APP_OBJ) $(BUILD)/libactiveshell.a
 	$(CC) $(ALL_CFLAGS) -o $@ $(APP_OBJ) $(BUILD)/libactiveshell.a $(LIBS)
 
 $(BUILD)/test_%: tests/test_%.c $(BUILD)/libactiveshell.a
-	$(CC) $(ALL_CFLAGS) -Isrc -MMD -MP -o $@ $< $(BUILD)/libactiveshell.a -lm
+	$(CC) $(ALL_CFLAGS) -Isrc -MMD -MP -o $@ $< $(BUILD)/libactiveshell.a $(LAPACK_LIBS) -lm
 
 run: all
 	./activeshell scripts/model1.lua p=0.05
@@ -76,8 +78,11 @@ check: all $(C_TESTS)
 # Benchmarks: ratios measured side by side in one process (never a timed test).
 $(BUILD)/bench_step: bench/bench_step.c bench/floor.c bench/floor.h $(BUILD)/libactiveshell.a
 	$(CC) $(ALL_CFLAGS) -Isrc -o $@ bench/bench_step.c bench/floor.c $(BUILD)/libactiveshell.a -lm
-bench: all $(BUILD)/bench_step
+$(BUILD)/bench_axial: bench/bench_axial.c $(BUILD)/libactiveshell.a
+	$(CC) $(ALL_CFLAGS) -Isrc -o $@ $< $(BUILD)/libactiveshell.a $(LAPACK_LIBS) -lm
+bench: all $(BUILD)/bench_step $(BUILD)/bench_axial
 	./$(BUILD)/bench_step
+	./$(BUILD)/bench_axial
 	./activeshell bench/lua_overhead.lua
 	./activeshell bench/fire_ratio.lua
 	./bench/sweep_speedup.sh
@@ -134,18 +139,19 @@ install: all
 	    $(DESTDIR)$(ASDATADIR)/examples
 	install -m 755 activeshell $(DESTDIR)$(BINDIR)/activeshell
 	install -m 644 $(BUILD)/libactiveshell.a $(DESTDIR)$(LIBDIR)/libactiveshell.a
-	install -m 644 include/activeshell.h include/activeshell_ode.h $(DESTDIR)$(INCLUDEDIR)/
+	install -m 644 include/activeshell.h include/activeshell_ode.h include/as_stability.h include/as_axial.h $(DESTDIR)$(INCLUDEDIR)/
 	install -m 644 man/activeshell.1 $(DESTDIR)$(MAN1DIR)/activeshell.1
 	install -m 644 lua/activeshell/*.lua $(DESTDIR)$(ASDATADIR)/lua/activeshell/
 	cp -R scripts/. $(DESTDIR)$(ASDATADIR)/scripts/
 	if [ -d examples ]; then cp -R examples/. $(DESTDIR)$(ASDATADIR)/examples/; fi
 	sed -e 's|@PREFIX@|$(PREFIX)|' -e 's|@LIBDIR@|$(LIBDIR)|' -e 's|@INCLUDEDIR@|$(INCLUDEDIR)|' \
-	    -e 's|@VERSION@|$(AS_VER)|' -e 's|@OPENMP@|$(OPENMP)|' tools/activeshell.pc.in > $(DESTDIR)$(LIBDIR)/pkgconfig/activeshell.pc
+	    -e 's|@VERSION@|$(AS_VER)|' -e 's|@OPENMP@|$(OPENMP)|' -e 's|@LAPACK@|$(LAPACK_LIBS)|' tools/activeshell.pc.in > $(DESTDIR)$(LIBDIR)/pkgconfig/activeshell.pc
 
 # Removes what install wrote; shared folders (bin, lib, ...) are left.
 uninstall:
 	rm -f $(DESTDIR)$(BINDIR)/activeshell $(DESTDIR)$(LIBDIR)/libactiveshell.a \
 	    $(DESTDIR)$(INCLUDEDIR)/activeshell.h $(DESTDIR)$(INCLUDEDIR)/activeshell_ode.h $(DESTDIR)$(MAN1DIR)/activeshell.1 \
+	    $(DESTDIR)$(INCLUDEDIR)/as_stability.h $(DESTDIR)$(INCLUDEDIR)/as_axial.h \
 	    $(DESTDIR)$(LIBDIR)/pkgconfig/activeshell.pc
 	rm -rf $(DESTDIR)$(ASDATADIR)
 
@@ -174,12 +180,12 @@ build-fuzz/%: tests/fuzz/%.c $(CORE_SRC) include/activeshell.h src/internal.h
 	@./tools/deps.sh clang libclang-rt-14-dev
 	@mkdir -p build-fuzz
 	clang -std=c11 -D_GNU_SOURCE -Iinclude -Isrc $(MARCH) $(FUZZ_FLAGS) -o $@ $< $(CORE_SRC) \
-	    $(shell pkg-config --cflags --libs lua5.4) -lm
+	    $(shell pkg-config --cflags --libs lua5.4) $(LAPACK_LIBS) -lm
 # valid checkpoints to start from (explicit rule: a program of its own)
 build-fuzz/seeds: tests/fuzz/seeds.c $(CORE_SRC) include/activeshell.h src/internal.h
 	@./tools/deps.sh clang libclang-rt-14-dev
 	@mkdir -p build-fuzz
-	clang -std=c11 -D_GNU_SOURCE -Iinclude -Isrc $(MARCH) -g -O1 -o $@ $< $(CORE_SRC) -lm
+	clang -std=c11 -D_GNU_SOURCE -Iinclude -Isrc $(MARCH) -g -O1 -o $@ $< $(CORE_SRC) $(LAPACK_LIBS) -lm
 fuzz: build-fuzz/fuzz_checkpoint build-fuzz/fuzz_args build-fuzz/seeds
 	@mkdir -p build-fuzz/corpus-checkpoint build-fuzz/corpus-args
 	build-fuzz/seeds build-fuzz/corpus-checkpoint

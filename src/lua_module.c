@@ -11,6 +11,7 @@ void as_lua_register_vtk(lua_State *L, int mod, int methods);        /* lua_vtk.
 void as_lua_register_checkpoint(lua_State *L, int mod, int methods); /* lua_checkpoint.c */
 void as_lua_register_numerics(lua_State *L, int mod, int methods);   /* lua_numerics.c */
 void as_lua_register_export(lua_State *L, int mod, int methods);     /* lua_export.c */
+void as_lua_register_stability(lua_State *L, int mod, int methods);  /* lua_stability.c */
 
 int luaopen_activeshell_core(lua_State *L)
 {
@@ -22,6 +23,7 @@ int luaopen_activeshell_core(lua_State *L)
     as_lua_register_checkpoint(L, mod, methods);
     as_lua_register_numerics(L, mod, methods);
     as_lua_register_export(L, mod, methods);
+    as_lua_register_stability(L, mod, methods);
     lua_setfield(L, mod, "methods"); /* the Lua side adds methods here */
     lua_pushstring(L, AS_VERSION);
     lua_setfield(L, mod, "version");

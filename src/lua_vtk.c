@@ -10,6 +10,8 @@
 #include "internal.h"
 #include "lua_shell.h"
 
+#include <ctype.h>
+#include <math.h>
 #include <lauxlib.h>
 #include <stdlib.h>
 #include <unistd.h>
@@ -18,6 +20,34 @@
 #include <string.h>
 #include <sys/stat.h>
 
+#define MAX_FIELDS 16
+
+/* Point-data field `name` at stack index i: nv vectors {x, y, z}, copied
+ * into a userdata left on the stack (freed by the collector). */
+static double *read_field(lua_State *L, as_shell *s, int i, const char *name)
+{
+    for (const char *c = name; *c; c++)
+        if (!(isalnum((unsigned char)*c) || *c == '_'))
+            luaL_error(L, "write_vtk: field name '%s' must be letters, digits or _", name);
+    if (!lua_istable(L, i) || luaL_len(L, i) != s->nv)
+        return luaL_error(L, "write_vtk: field '%s' must be a list of %d vectors {x, y, z}", name, s->nv), NULL;
+    double *v = lua_newuserdatauv(L, 3 * (size_t)s->nv * sizeof *v, 0);
+    for (int k = 0; k < s->nv; k++) {
+        lua_geti(L, i, k + 1);
+        for (int c = 0; c < 3; c++) {
+            int ok = lua_istable(L, -1) && lua_geti(L, -1, c + 1) != LUA_TNIL;
+            v[3 * k + c] = ok ? lua_tonumberx(L, -1, &ok) : 0;
+            if (!ok || !isfinite(v[3 * k + c]))
+                luaL_error(L, "write_vtk: field '%s' vertex %d is not a finite {x, y, z}", name, k + 1);
+            lua_pop(L, 1);
+        }
+        lua_pop(L, 1);
+    }
+    return v;
+}
+
+/* s:write_vtk(path [, {faces=, format=, NAME = field, ...}]): the keys
+ * faces and format are options; any other key names a point-data field. */
 static int l_write_vtk(lua_State *L)
 {
     as_shell *s = as_lua_check_shell(L, 1);
@@ -25,10 +55,25 @@ static int l_write_vtk(lua_State *L)
     int ascii = 0;
     const char *faces = NULL;
     int want_faces = 1;
+    const char *fnames[MAX_FIELDS];
+    const double *fdata[MAX_FIELDS];
+    int nf = 0;
     if (!lua_isnoneornil(L, 3)) {
-        static const char *const known[] = {"faces", "format", NULL};
         luaL_checktype(L, 3, LUA_TTABLE);
-        as_lua_check_options(L, 3, known, "write_vtk");
+        lua_settop(L, 3);
+        lua_pushnil(L);
+        while (lua_next(L, 3)) {
+            if (lua_type(L, -2) != LUA_TSTRING) return luaL_error(L, "write_vtk: option keys must be strings");
+            const char *k = lua_tostring(L, -2);
+            if (strcmp(k, "faces") && strcmp(k, "format")) {
+                if (nf == MAX_FIELDS) return luaL_error(L, "write_vtk: at most %d fields", MAX_FIELDS);
+                fnames[nf] = k; /* the key stays referenced by the table at 3 */
+                fdata[nf] = read_field(L, s, lua_gettop(L), k);
+                lua_insert(L, 4); /* the copy below the iteration's key and value */
+                nf++;
+            }
+            lua_pop(L, 1);
+        }
         lua_getfield(L, 3, "format");
         if (!lua_isnil(L, -1)) {
             const char *fmt = lua_tostring(L, -1);
@@ -49,7 +94,7 @@ static int l_write_vtk(lua_State *L)
     }
     if (!want_faces) faces = NULL;
     if (faces && !strcmp(faces, path)) return luaL_error(L, "write_vtk: the faces file is the springs file '%s'", path);
-    if (as_write_vtk(s, path, faces, ascii) != AS_OK) return luaL_error(L, "write_vtk: %s", s->err);
+    if (as_write_vtk_fields(s, path, faces, ascii, nf, fnames, fdata) != AS_OK) return luaL_error(L, "write_vtk: %s", s->err);
     lua_pushstring(L, path);
     if (faces) lua_pushstring(L, faces);
     else lua_pushnil(L);

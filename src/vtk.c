@@ -190,10 +190,19 @@ static void file_tail(vwriter *w)
     fputs("</VTKFile>\n", w->f);
 }
 
-static void points_block(vwriter *w, const as_shell *s)
+/* Extra point data of the springs file (as_write_vtp_fields): vectors per
+ * vertex, such as a stability mode. */
+typedef struct vfields {
+    int n;
+    const char *const *names;
+    const double *const *data;
+} vfields;
+
+static void points_block(vwriter *w, const as_shell *s, const vfields *fx)
 {
     fputs("      <PointData Vectors=\"velocity\">\n", w->f);
     array_xml(w, "velocity", T_F64, 3, s->v, 3 * (size_t)s->nv);
+    for (int k = 0; fx && k < fx->n; k++) array_xml(w, fx->names[k], T_F64, 3, fx->data[k], 3 * (size_t)s->nv);
     fputs("      </PointData>\n", w->f);
 }
 
@@ -211,7 +220,7 @@ static int little_endian(void)
 }
 
 /* The springs: 394 points, 812 line cells with their own arrays. */
-static int write_springs(as_shell *s, const char *path, int ascii)
+static int write_springs(as_shell *s, const char *path, int ascii, const vfields *fx)
 {
     size_t ns = (size_t)s->ns;
     int *ends = malloc(2 * ns * sizeof *ends), *offs = malloc(ns * sizeof *offs);
@@ -241,7 +250,7 @@ static int write_springs(as_shell *s, const char *path, int ascii)
     file_head(&w, s);
     fprintf(f, "    <Piece NumberOfPoints=\"%d\" NumberOfVerts=\"0\" NumberOfLines=\"%d\" NumberOfStrips=\"0\" NumberOfPolys=\"0\">\n",
             s->nv, s->ns);
-    points_block(&w, s);
+    points_block(&w, s, fx);
     fputs("      <CellData Scalars=\"K\">\n", f);
     array_xml(&w, "K", T_F64, 1, s->K, ns);
     array_xml(&w, "K0", T_F64, 1, s->K0, ns);
@@ -346,7 +355,7 @@ done:
     return rc;
 }
 
-int as_write_vtk(as_shell *s, const char *springs_path, const char *faces_path, int ascii)
+static int write_vtk(as_shell *s, const char *springs_path, const char *faces_path, int ascii, const vfields *fx)
 {
     if (!s) return AS_EINVAL;
     if ((!springs_path || !*springs_path) && (!faces_path || !*faces_path)) {
@@ -355,16 +364,33 @@ int as_write_vtk(as_shell *s, const char *springs_path, const char *faces_path, 
     }
     if (!ascii && !little_endian()) ascii = 1; /* raw blocks are written as the machine holds them */
     if (springs_path && *springs_path) {
-        int rc = write_springs(s, springs_path, ascii);
+        int rc = write_springs(s, springs_path, ascii, fx);
         if (rc) return rc;
     }
     if (faces_path && *faces_path) return write_faces(s, faces_path, ascii);
     return AS_OK;
 }
 
+int as_write_vtk(as_shell *s, const char *springs_path, const char *faces_path, int ascii)
+{
+    return write_vtk(s, springs_path, faces_path, ascii, NULL);
+}
+
+int as_write_vtk_fields(as_shell *s, const char *springs_path, const char *faces_path, int ascii, int nfields,
+                        const char *const *names, const double *const *data)
+{
+    vfields fx = {nfields, names, data};
+    return write_vtk(s, springs_path, faces_path, ascii, &fx);
+}
+
 int as_write_vtp(as_shell *s, const char *path)
 {
     return as_write_vtk(s, path, NULL, 0);
+}
+
+int as_write_vtp_fields(as_shell *s, const char *path, int nfields, const char *const *names, const double *const *data)
+{
+    return as_write_vtk_fields(s, path, NULL, 0, nfields, names, data);
 }
 
 /* A file name as an XML attribute value. */

@@ -1,0 +1,226 @@
+/* The C_nphi-symmetric subspace (include/as_axial.h): one meridian's
+ * vertices and the two poles are the state; a neighbour on meridian k is
+ * the wedge vertex rotated by k 2 pi / nphi. Forces come from one element
+ * of each orbit (springs, faces), evaluated as reference.c states them. */
+#include "as_axial.h"
+#include "internal.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define R restrict
+
+/* One element of each orbit (springs, polar triangles, quadrilaterals of
+ * meridian 0): its vertices as (wedge vertex, meridian k). */
+typedef struct element {
+    int kind;   /* 0 spring, 1 polar triangle, 2 quadrilateral */
+    int id;     /* spring id (for K and l0) */
+    int nv;
+    int w[4], k[4]; /* k is 0 or 1 for these representatives */
+    int slot[4];    /* k nw + w: its row in the rotated positions and shares */
+} element;
+
+struct as_axial {
+    int nr, nphi, nw;       /* rings, meridians, wedge vertices (nr + 2) */
+    double *c, *s;          /* cos, sin of k alpha */
+    int nel;
+    element *el;
+    double *x, *v, *f, *work; /* the wedge's state, 3 nw each; work AS_ODE_WORK */
+    double *P, *F;          /* per evaluation: wedge positions on meridians 0 and 1, shares */
+};
+
+static void locate(const as_shell *s, int v, int *w, int *k)
+{
+    if (v == s->south || v == s->north) *w = s->nrings + (v == s->north), *k = 0;
+    else *w = (v - 1) / s->globe.nphi, *k = (v - 1) % s->globe.nphi;
+}
+
+static void add_element(const as_shell *s, as_axial *a, int kind, int id, const int *verts, int nv)
+{
+    element *e = a->el + a->nel++;
+    e->kind = kind, e->id = id, e->nv = nv;
+    for (int i = 0; i < nv; i++) {
+        locate(s, verts[i], &e->w[i], &e->k[i]);
+        e->slot[i] = e->k[i] * a->nw + e->w[i];
+    }
+}
+
+as_axial *as_axial_new(const as_shell *s)
+{
+    as_axial *a = calloc(1, sizeof *a);
+    if (!a) return NULL;
+    int nphi = s->globe.nphi, nr = s->nrings;
+    a->nr = nr, a->nphi = nphi, a->nw = nr + 2;
+    size_t n3 = 3 * (size_t)a->nw;
+    a->c = malloc((size_t)nphi * sizeof *a->c);
+    a->s = malloc((size_t)nphi * sizeof *a->s);
+    a->x = calloc(n3, sizeof *a->x), a->v = calloc(n3, sizeof *a->v), a->f = calloc(n3, sizeof *a->f);
+    a->work = calloc(AS_ODE_WORK(n3), sizeof *a->work);
+    a->el = malloc((4 * (size_t)nr + 4) * sizeof *a->el);
+    a->P = malloc(6 * (size_t)a->nw * sizeof *a->P), a->F = malloc(6 * (size_t)a->nw * sizeof *a->F);
+    if (!a->c || !a->s || !a->x || !a->v || !a->f || !a->work || !a->el || !a->P || !a->F) {
+        as_axial_free(a);
+        return NULL;
+    }
+    for (int k = 0; k < nphi; k++) a->c[k] = cos(2 * M_PI * k / nphi), a->s[k] = sin(2 * M_PI * k / nphi);
+    for (int j = 0; j < nr; j++) { /* lat springs k = 0 */
+        int sp = as_spring_id(s, AS_LAT, j, 0), v[2] = {s->sa[sp], s->sb[sp]};
+        add_element(s, a, 0, sp, v, 2);
+    }
+    for (int i = 0; i <= nr; i++) { /* long springs of meridian 0 */
+        int sp = as_spring_id(s, AS_LONG, 0, i), v[2] = {s->sa[sp], s->sb[sp]};
+        add_element(s, a, 0, sp, v, 2);
+    }
+    add_element(s, a, 1, -1, s->tri, 3);
+    add_element(s, a, 1, -1, s->tri + 3 * nphi, 3);
+    for (int j = 0; j + 1 < nr; j++) add_element(s, a, 2, -1, s->quad + 4 * (size_t)j * nphi, 4);
+    return a;
+}
+
+void as_axial_free(as_axial *a)
+{
+    if (!a) return;
+    free(a->c), free(a->s), free(a->x), free(a->v), free(a->f), free(a->work), free(a->el), free(a->P), free(a->F);
+    free(a);
+}
+
+static inline void area_vec(const double *a, const double *b, const double *c, double *n)
+{
+    double u0 = b[0] - a[0], u1 = b[1] - a[1], u2 = b[2] - a[2];
+    double w0 = c[0] - a[0], w1 = c[1] - a[1], w2 = c[2] - a[2];
+    n[0] = 0.5 * (u1 * w2 - u2 * w1);
+    n[1] = 0.5 * (u2 * w0 - u0 * w2);
+    n[2] = 0.5 * (u0 * w1 - u1 * w0);
+}
+
+/* F = -K (|d| - l0)^3 d/|d| on the first end, the opposite on the second. */
+static inline void spring(const as_shell *s, const element *e, const double *R P, double *R F)
+{
+    const double *a = P + 3 * e->slot[0], *b = P + 3 * e->slot[1];
+    double dx = a[0] - b[0], dy = a[1] - b[1], dz = a[2] - b[2];
+    double L = sqrt(dx * dx + dy * dy + dz * dz), x = L - s->l0[e->id];
+    double c = -s->K[e->id] * x * x * x / L;
+    double *fa = F + 3 * e->slot[0], *fb = F + 3 * e->slot[1];
+    fa[0] += c * dx, fa[1] += c * dy, fa[2] += c * dz;
+    fb[0] -= c * dx, fb[1] -= c * dy, fb[2] -= c * dz;
+}
+
+/* The full area vector to all three vertices. */
+static inline void polar_tri(const element *e, const double *R P, double p, double *R F)
+{
+    double n[3];
+    area_vec(P + 3 * e->slot[0], P + 3 * e->slot[1], P + 3 * e->slot[2], n);
+    for (int v = 0; v < 3; v++) {
+        double *fo = F + 3 * e->slot[v];
+        fo[0] += p * n[0], fo[1] += p * n[1], fo[2] += p * n[2];
+    }
+}
+
+/* Virtual triangles (edge, centre m) to the edge's two ends. */
+static inline void quad(const element *e, const double *R P, double p, double *R F)
+{
+    const double *q[4] = {P + 3 * e->slot[0], P + 3 * e->slot[1], P + 3 * e->slot[2], P + 3 * e->slot[3]};
+    double m[3], n[4][3];
+    for (int k = 0; k < 3; k++) m[k] = 0.25 * (q[0][k] + q[1][k] + q[2][k] + q[3][k]);
+    for (int v = 0; v < 4; v++) area_vec(q[v], q[(v + 1) & 3], m, n[v]);
+    for (int v = 0; v < 4; v++) { /* vertex v ends edges v and v - 1 */
+        const double *x = n[v], *y = n[(v + 3) & 3];
+        double *fo = F + 3 * e->slot[v];
+        fo[0] += p * (x[0] + y[0]), fo[1] += p * (x[1] + y[1]), fo[2] += p * (x[2] + y[2]);
+    }
+}
+
+/* By symmetry, the force on wedge vertex j is the sum, over the orbit
+ * representatives (on meridians 0 and 1), of what each gives its vertex
+ * (j, k), rotated back by -k; a pole gets nphi times the axial part of
+ * its share. */
+void as_axial_forces(const as_shell *s, const as_axial *a, const double *w, double *f)
+{
+    double p = s->pressure, c = a->c[1], sn = a->s[1];
+    int nw = a->nw, nr = a->nr;
+    double *R P = a->P, *R F = a->F;
+    memcpy(P, w, 3 * (size_t)nw * sizeof *P);
+    for (int j = 0; j < nw; j++) {
+        const double *q = w + 3 * j;
+        double *o = P + 3 * (nw + j);
+        o[0] = c * q[0] - sn * q[1], o[1] = sn * q[0] + c * q[1], o[2] = q[2];
+    }
+    memset(F, 0, 6 * (size_t)nw * sizeof *F);
+    for (int i = 0; i < a->nel; i++) {
+        const element *e = a->el + i;
+        if (e->kind == 0) spring(s, e, P, F);
+        else if (p == 0) continue;
+        else if (e->kind == 1) polar_tri(e, P, p, F);
+        else quad(e, P, p, F);
+    }
+    for (int j = 0; j < nr; j++) {
+        const double *f0 = F + 3 * j, *f1 = F + 3 * (nw + j);
+        double *o = f + 3 * j;
+        o[0] = f0[0] + c * f1[0] + sn * f1[1], o[1] = f0[1] - sn * f1[0] + c * f1[1], o[2] = f0[2] + f1[2];
+    }
+    for (int j = nr; j < nw; j++) f[3 * j] = f[3 * j + 1] = 0, f[3 * j + 2] = a->nphi * F[3 * j + 2];
+    if (s->dyn.fix_drift) { /* the mean force of the whole network is axial */
+        double fz = f[3 * nr + 2] + f[3 * (nr + 1) + 2];
+        for (int j = 0; j < nr; j++) fz += a->nphi * f[3 * j + 2];
+        fz /= s->nv;
+        for (int i = 0; i < nw; i++) f[3 * i + 2] -= fz;
+    }
+}
+
+/* Position of vertex v from the wedge positions w. */
+static inline void pos(const as_shell *s, const as_axial *a, const double *w, int v, double *out)
+{
+    int j, k;
+    locate(s, v, &j, &k);
+    const double *p = w + 3 * j;
+    out[0] = a->c[k] * p[0] - a->s[k] * p[1];
+    out[1] = a->s[k] * p[0] + a->c[k] * p[1];
+    out[2] = p[2];
+}
+
+void as_axial_pack(const as_shell *s, const as_axial *a, const double *x, double *w)
+{
+    for (int j = 0; j < a->nr; j++) memcpy(w + 3 * j, x + 3 * (1 + j * a->nphi), 3 * sizeof *w);
+    memcpy(w + 3 * a->nr, x + 3 * s->south, 3 * sizeof *w);
+    memcpy(w + 3 * (a->nr + 1), x + 3 * s->north, 3 * sizeof *w);
+}
+
+void as_axial_expand(const as_shell *s, const as_axial *a, const double *w, double *x)
+{
+    for (int v = 0; v < s->nv; v++) pos(s, a, w, v, x + 3 * v);
+}
+
+typedef struct as_axial_ode_ud {
+    const as_shell *s;
+    const as_axial *a;
+} as_axial_ode_ud;
+
+static void wedge_force(void *ud, const double *x, double *f)
+{
+    const as_axial_ode_ud *u = ud;
+    as_axial_forces(u->s, u->a, x, f);
+}
+
+int as_axial_run(as_shell *s, as_axial *a, long nsteps)
+{
+    size_t n3 = 3 * (size_t)a->nw;
+    as_axial_ode_ud ud = {s, a};
+    as_sync_velocity(s); /* a full-step v (after a relaxation) to exp's half step, as as_step does */
+    as_axial_pack(s, a, s->x, a->x);
+    as_axial_pack(s, a, s->v, a->v);
+    as_ode o = {(int)n3, s->dyn.m, s->dyn.zeta, s->t, a->x, a->v, a->f, 0, wedge_force, &ud, a->work, 0, 1, NULL};
+    int rc = AS_OK;
+    for (long i = 0; i < nsteps && rc == AS_OK; i++) {
+        rc = as_ode_step(&o, s->dyn.integrator, s->dyn.dt);
+        s->step++;
+    }
+    as_axial_expand(s, a, a->x, s->x);
+    as_axial_expand(s, a, a->v, s->v);
+    s->t = o.t;
+    s->force_evals += o.force_evals;
+    as_touch_positions(s);
+    if (rc != AS_OK) snprintf(s->err, sizeof s->err, "axial: %s", rc == AS_EINVAL ? "needs a fixed-step method" : "diverged");
+    return rc;
+}
