@@ -337,7 +337,7 @@ static void begin(as_shell *s, pass *P, const double *x, int parts, double p)
 /* Adds the forces of `parts` at x (pressure p) to f. */
 static void add_parts(as_shell *s, const double *x, double p, int parts, double *f)
 {
-    double *tmp = s->scratch + 30 * (size_t)s->nv; /* clear of the integrators' use */
+    double *tmp = AS_SCRATCH_UNPACK(s); /* clear of the integrators' part */
     pass P;
     begin(s, &P, x, parts, p);
     as_kernels()->pass(s, &P, x, tmp, NULL, 0, P.g.nr);

@@ -255,7 +255,7 @@ static void shell_force(void *ud, const double *x, double *f)
 as_ode as_shell_ode(as_shell *s)
 {
     as_forces(s);
-    as_ode o = {3 * s->nv, s->dyn.m, s->dyn.zeta, s->t, s->x, s->v, s->f, 1, shell_force, s, s->scratch, 0,
+    as_ode o = {3 * s->nv, s->dyn.m, s->dyn.zeta, s->t, s->x, s->v, s->f, 1, shell_force, s, AS_SCRATCH_ODE(s), 0,
                 s->threads, shell_partition};
     return o;
 }

@@ -79,7 +79,7 @@ struct as_shell {
     double *q[AS_Q_COUNT];
     unsigned long q_version[AS_Q_COUNT];
     int q_valid[AS_Q_COUNT];
-    double *scratch;      /* integrator workspace */
+    double *scratch;      /* AS_SCRATCH_DOUBLES: the integrators', then the force pass's (below) */
     double *work;         /* grid workspace of the fast kernels */
     int threads;          /* OpenMP threads of the force and curvature passes (1: serial) */
     double *par_work;     /* buffers of the threaded passes (as_set_threads) */
@@ -114,6 +114,13 @@ struct as_shell {
     double dt_hint;         /* stable dt estimate at the start of the run */
     char err[256];
 };
+
+/* The scratch layout: the integrators' workspace of the shell's ODE view
+ * (AS_ODE_WORK(3 nv)), then the force pass's unpack buffer (3 nv), so
+ * that a force evaluation inside a step never overwrites a stage. */
+#define AS_SCRATCH_ODE(s) ((s)->scratch)
+#define AS_SCRATCH_UNPACK(s) ((s)->scratch + AS_ODE_WORK(3 * (size_t)(s)->nv))
+#define AS_SCRATCH_DOUBLES(nv) (AS_ODE_WORK(3 * (size_t)(nv)) + 3 * (size_t)(nv))
 
 /* The shell seen as a generic system (integrators.c): its x, v and force
  * cache (evaluated now if stale), workspace s->scratch. After stepping

@@ -123,7 +123,7 @@ static int allocate(as_shell *s)
     s->x = xcalloc(nv3, sizeof(double), &fail);
     s->v = xcalloc(nv3, sizeof(double), &fail);
     s->f = xcalloc(nv3, sizeof(double), &fail);
-    s->scratch = xcalloc(12 * nv3, sizeof(double), &fail);
+    s->scratch = xcalloc(AS_SCRATCH_DOUBLES(s->nv), sizeof(double), &fail);
     s->work = xcalloc(as_grid_doubles(nr, nphi, nth), sizeof(double), &fail);
     s->sa = xcalloc(ns, sizeof(int), &fail);
     s->sb = xcalloc(ns, sizeof(int), &fail);

@@ -1,9 +1,79 @@
-/* Shape observables: pole distance, equatorial radius, aspect ratio,
+/* Shape observables: area, volume, spring energy, pole distance, equatorial radius, aspect ratio,
  * excited fractions, speeds and departure from axial symmetry. */
 #include "activeshell.h"
 #include "internal.h"
 
 #include <math.h>
+
+/* ---- area, volume and the springs' energy ---- */
+
+double as_spring_energy(const as_shell *s, const double *x)
+{
+    double E = 0;
+    for (int i = 0; i < s->ns; i++) {
+        const double *a = x + 3 * s->sa[i], *b = x + 3 * s->sb[i];
+        double dx = a[0] - b[0], dy = a[1] - b[1], dz = a[2] - b[2];
+        double e = sqrt(dx * dx + dy * dy + dz * dz) - s->l0[i];
+        E += 0.25 * s->K[i] * e * e * e * e;
+    }
+    return E;
+}
+
+/* Area vector 0.5 (b - a) x (c - a). */
+static inline void area_vec(const double *a, const double *b, const double *c, double *n)
+{
+    double u0 = b[0] - a[0], u1 = b[1] - a[1], u2 = b[2] - a[2];
+    double w0 = c[0] - a[0], w1 = c[1] - a[1], w2 = c[2] - a[2];
+    n[0] = 0.5 * (u1 * w2 - u2 * w1);
+    n[1] = 0.5 * (u2 * w0 - u0 * w2);
+    n[2] = 0.5 * (u0 * w1 - u1 * w0);
+}
+
+static inline void quad_centre(const double *x, const int *q, double *c)
+{
+    for (int k = 0; k < 3; k++)
+        c[k] = 0.25 * (x[3 * q[0] + k] + x[3 * q[1] + k] + x[3 * q[2] + k] + x[3 * q[3] + k]);
+}
+
+/* Sum of |a| and of a . r_a / 3 over all 1512 triangles: area and volume. */
+static void area_volume(const as_shell *s, double *A, double *V)
+{
+    const double *x = s->x;
+    double n[3], c[3], area = 0, vol = 0;
+    for (int t = 0; t < s->ntri; t++) {
+        const int *v = s->tri + 3 * t;
+        const double *a = x + 3 * v[0];
+        area_vec(a, x + 3 * v[1], x + 3 * v[2], n);
+        area += sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+        vol += (n[0] * a[0] + n[1] * a[1] + n[2] * a[2]) / 3;
+    }
+    for (int qi = 0; qi < s->nquad; qi++) {
+        const int *q = s->quad + 4 * qi;
+        quad_centre(x, q, c);
+        for (int e = 0; e < 4; e++) {
+            const double *a = x + 3 * q[e];
+            area_vec(a, x + 3 * q[(e + 1) & 3], c, n);
+            area += sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+            vol += (n[0] * a[0] + n[1] * a[1] + n[2] * a[2]) / 3;
+        }
+    }
+    *A = area;
+    *V = vol;
+}
+
+double as_area(const as_shell *s)
+{
+    double A, V;
+    area_volume(s, &A, &V);
+    return A;
+}
+
+double as_volume(const as_shell *s)
+{
+    double A, V;
+    area_volume(s, &A, &V);
+    return V;
+}
 
 double as_pole_distance(const as_shell *s)
 {

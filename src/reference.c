@@ -25,18 +25,6 @@ void as_spring_forces_ref(const as_shell *s, const double *x, double *f)
     }
 }
 
-double as_spring_energy(const as_shell *s, const double *x)
-{
-    double E = 0;
-    for (int i = 0; i < s->ns; i++) {
-        const double *a = x + 3 * s->sa[i], *b = x + 3 * s->sb[i];
-        double dx = a[0] - b[0], dy = a[1] - b[1], dz = a[2] - b[2];
-        double e = sqrt(dx * dx + dy * dy + dz * dz) - s->l0[i];
-        E += 0.25 * s->K[i] * e * e * e * e;
-    }
-    return E;
-}
-
 /* Area vector 0.5 (b - a) x (c - a). */
 static inline void area_vec(const double *a, const double *b, const double *c, double *n)
 {
@@ -81,46 +69,6 @@ void as_pressure_forces_ref(const as_shell *s, const double *x, double p, double
     }
 }
 
-
-/* Sum of |a| and of a . r_a / 3 over all 1512 triangles: area and volume. */
-static void area_volume(const as_shell *s, double *A, double *V)
-{
-    const double *x = s->x;
-    double n[3], c[3], area = 0, vol = 0;
-    for (int t = 0; t < s->ntri; t++) {
-        const int *v = s->tri + 3 * t;
-        const double *a = x + 3 * v[0];
-        area_vec(a, x + 3 * v[1], x + 3 * v[2], n);
-        area += sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-        vol += (n[0] * a[0] + n[1] * a[1] + n[2] * a[2]) / 3;
-    }
-    for (int qi = 0; qi < s->nquad; qi++) {
-        const int *q = s->quad + 4 * qi;
-        quad_centre(x, q, c);
-        for (int e = 0; e < 4; e++) {
-            const double *a = x + 3 * q[e];
-            area_vec(a, x + 3 * q[(e + 1) & 3], c, n);
-            area += sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-            vol += (n[0] * a[0] + n[1] * a[1] + n[2] * a[2]) / 3;
-        }
-    }
-    *A = area;
-    *V = vol;
-}
-
-double as_area(const as_shell *s)
-{
-    double A, V;
-    area_volume(s, &A, &V);
-    return A;
-}
-
-double as_volume(const as_shell *s)
-{
-    double A, V;
-    area_volume(s, &A, &V);
-    return V;
-}
 
 /* Curvature along each closed loop, one vertex after the other. */
 static inline double tangent(const double *x, int a, int b, double *t)
