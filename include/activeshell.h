@@ -90,7 +90,9 @@ typedef struct as_dynamics {
                         0: the chord c = sqrt(2(1 - cos theta)) it approximates */
     int fix_drift;   /* 1: remove the mean force each evaluation (momentum-free shell; not the
                         paper's dynamics, whose pressure forces have a net part: as_net_force) */
+    int pole;        /* turn of the meridians through a pole (pole.c): AS_POLE_CIRCLE (default) */
 } as_dynamics;
+enum as_pole_def { AS_POLE_CIRCLE = 0, AS_POLE_RING = 1 };
 
 /* Steady state: the paper's absorbing state. The run is steady when the
  * largest vertex speed stayed below vtol and no spring switched for
@@ -312,6 +314,11 @@ void as_curvature(as_shell *s, const double *x, int exact, double *chi);
  * lat: ring from the south pole, position along it; long: meridian,
  * position from the south pole. -1 if out of range. */
 int as_spring_id(const as_shell *s, int kind, int circle, int index);
+/* AS_POLE_RING: the 2 nphi polar springs' curvature rewritten as the turn at
+ * their ring vertex over their length (an experiment; pole.c). */
+void as_pole_curvature(const as_shell *s, const double *x, int exact, double *chi);
+int as_pole_from_name(const char *name); /* "circle", "ring"; -1 if unknown */
+const char *as_pole_name(int pole);
 
 /* Integration. as_step makes one step; as_run steps until a stop. */
 int as_set_integrator(as_shell *s, int integrator);

@@ -243,6 +243,7 @@ const double *as_quantity(as_shell *s, int q)
         if (!as_forces_current(s) && s->dyn.integrator != AS_INT_RK4 && !s->in_step)
             as_forces_and_curvature(s, out);
         else as_curvature(s, s->x, s->dyn.exact_angle, out);
+        as_pole_curvature(s, s->x, s->dyn.exact_angle, out);
         break;
     case AS_Q_LENGTH:
         spring_lengths(s, out);

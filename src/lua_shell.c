@@ -989,6 +989,7 @@ static int l_index(lua_State *L)
     else if (!strcmp(k, "fix_drift")) lua_pushboolean(L, s->dyn.fix_drift);
     else if (!strcmp(k, "angle")) lua_pushstring(L, s->dyn.exact_angle ? "exact" : "chord");
     else if (!strcmp(k, "exact_angle")) lua_pushboolean(L, s->dyn.exact_angle);
+    else if (!strcmp(k, "pole")) lua_pushstring(L, as_pole_name(s->dyn.pole));
     else if (!strcmp(k, "threads")) lua_pushinteger(L, s->threads);
     else if (!strcmp(k, "nv")) lua_pushinteger(L, s->nv);
     else if (!strcmp(k, "ns")) lua_pushinteger(L, s->ns);
@@ -1039,6 +1040,13 @@ static int l_newindex(lua_State *L)
     if (!strcmp(k, "exact_angle") || !strcmp(k, "angle")) { /* exact_angle: the boolean alias */
         int exact = k[0] == 'a' ? check_angle(L, 3) : (luaL_checktype(L, 3, LUA_TBOOLEAN), lua_toboolean(L, 3));
         s->dyn.exact_angle = exact;
+        s->k_version++; /* invalidates cached curvature */
+        return 0;
+    }
+    if (!strcmp(k, "pole")) { /* pole.c: how the meridians turn through a pole */
+        int pole = lua_type(L, 3) == LUA_TSTRING ? as_pole_from_name(lua_tostring(L, 3)) : -1;
+        if (pole < 0) return luaL_error(L, "pole must be \"circle\" or \"ring\" (got %s)", luaL_tolstring(L, 3, NULL));
+        s->dyn.pole = pole;
         s->k_version++; /* invalidates cached curvature */
         return 0;
     }

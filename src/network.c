@@ -120,7 +120,7 @@ int as_globe(as_shell **out, const as_globe_def *def, char *err, size_t errlen)
     s->nloops = nr + nphi / 2;
     s->south = 0;
     s->north = s->nv - 1;
-    s->dyn = (as_dynamics){1.0, 6.0, 1e-3, AS_INT_EXP, 1, 0}; /* the exact turn angle: the paper's equation */
+    s->dyn = (as_dynamics){1.0, 6.0, 1e-3, AS_INT_EXP, 1, 0, AS_POLE_CIRCLE}; /* the exact turn angle: the paper's equation */
     s->steady = as_default_steady();
     s->div_vertex = -1;
     s->threads = 1;

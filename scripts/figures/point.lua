@@ -32,6 +32,8 @@ local a = shell.args {
   rule_every = { 1, "check the rule every N steps (1: every step, as the paper)" },
   perturb = { 0.0, "random displacement (length units) of every vertex at t_on: tests axial symmetry" },
   seed = { 1, "seed of the perturbation" },
+  pole = { "circle", "turn of the meridians through a pole: circle (default) or ring (docs/pole.md)" },
+  count = { false, "count switches per spring (polar longitudinal springs apart; sw_* result fields)" },
 }
 if a.angle ~= "exact" and a.angle ~= "chord" then
   error({ message = "angle must be exact or chord", usage = true }, 0)
@@ -42,6 +44,7 @@ local s = shell.paper.prepare { dt = a.dt, p0 = a.p0, t_on = a.t_on, integrator 
   prep = a.state ~= "" and a.state or nil }
 s.integrator = a.integrator
 s.exact_angle = a.angle == "exact"
+if a.pole ~= "circle" then s.pole = a.pole end
 if a.locate then s:numerics { locate = true } end
 local t_on, steps0 = s.t, s.steps
 if a.perturb > 0 then
@@ -104,6 +107,28 @@ if a.window > 0 then
     lo_A, hi_A, lo_R, hi_R = math.huge, -math.huge, math.huge, -math.huge
     return stop
   end, { period = a.window / 50, name = "stationary" })
+end
+
+-- Switches per spring (a.count): every crossing of chi_c switches a spring
+-- of model 3, so a second watch counts them, in buckets of window/10 so that
+-- the last window's counts are known at the stop. Polar: the 2 nphi
+-- longitudinal springs at a pole, whose curvature depends on s.pole.
+local counts
+if a.count then
+  local nb, bw = 11, (a.window > 0 and a.window or 50) / 10
+  counts = { total = {}, bucket = {}, b = {}, bw = bw, nb = nb }
+  for k = 0, nb - 1 do counts.bucket[k], counts.b[k] = {}, -1 end
+  s:watch { quantity = "curvature", threshold = a.chi_c, name = "count", fn = function(sh, ids)
+    local b = math.floor((sh.t - t_on) / bw)
+    local slot = b % nb
+    if counts.b[slot] ~= b then counts.bucket[slot], counts.b[slot] = {}, b end
+    local bk = counts.bucket[slot]
+    for i = 1, #ids do
+      local id = ids[i]
+      counts.total[id] = (counts.total[id] or 0) + 1
+      bk[id] = (bk[id] or 0) + 1
+    end
+  end }
 end
 
 -- deviation from axial symmetry, watched through the whole run
@@ -189,6 +214,31 @@ s.exact_angle = false
 local chi_lat_min_chord = lat_min(s)
 s.exact_angle = exact0
 
+local swf = {}
+if counts then
+  local kinds, index, nth = s.kind, s.index, s.ntheta
+  local function polar(id) return kinds[id] == "long" and (index[id] == 1 or index[id] == nth) end
+  local bend = math.floor((s.t - t_on) / counts.bw)
+  local win = {}
+  for k = 0, counts.nb - 1 do
+    local b = counts.b[k]
+    if b > bend - 10 and b <= bend then for id, n in pairs(counts.bucket[k]) do win[id] = (win[id] or 0) + n end end
+  end
+  local f = { sw_polar = 0, sw_other = 0, sw_win_polar = 0, sw_win_other = 0, sw_springs_polar = 0, sw_springs_other = 0,
+    sw_win_springs_polar = 0, sw_win_springs_other = 0, sw_max = 0 }
+  for id, n in pairs(counts.total) do
+    local w = polar(id) and "polar" or "other"
+    f["sw_" .. w], f["sw_springs_" .. w] = f["sw_" .. w] + n, f["sw_springs_" .. w] + 1
+  end
+  for id, n in pairs(win) do
+    local w = polar(id) and "polar" or "other"
+    f["sw_win_" .. w], f["sw_win_springs_" .. w] = f["sw_win_" .. w] + n, f["sw_win_springs_" .. w] + 1
+    f.sw_max = math.max(f.sw_max, n)
+  end
+  f.sw_window = 10 * counts.bw
+  swf = f
+end
+
 local o = s:observe()
 -- a stationary (chattering) run reports the means over its last window:
 -- the springs at chi_c flicker, so the values at the stop are one draw
@@ -214,6 +264,11 @@ shell.output.result {
   rule_every = a.rule_every > 1 and a.rule_every or nil,
   locate = a.locate and 1 or nil,
   soft_lat = nsoft.lat / nkind.lat, soft_long = nsoft.long / nkind.long,
+  pole = a.pole ~= "circle" and a.pole or nil,
+  sw_polar = swf.sw_polar, sw_other = swf.sw_other, sw_springs_polar = swf.sw_springs_polar,
+  sw_springs_other = swf.sw_springs_other, sw_win_polar = swf.sw_win_polar, sw_win_other = swf.sw_win_other,
+  sw_win_springs_polar = swf.sw_win_springs_polar, sw_win_springs_other = swf.sw_win_springs_other,
+  sw_max = swf.sw_max, sw_window = swf.sw_window,
 }
 if reason == "diverged" then
   io.stderr:write("activeshell: ", st.message or "diverged", "\n")
