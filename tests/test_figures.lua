@@ -80,10 +80,42 @@ if plot.available() then
   local m = plot.movie(frs, tmp .. "/movie", { fixed_range = true })
   T.ok(m.frames == 2 and io.open(tmp .. "/movie/frame_0002.png") ~= nil, "plot.movie draws the frames")
   T.ok(m.message:find("ffmpeg") ~= nil, "plot.movie says what it did about ffmpeg")
+  -- the movies keep their colours (scripts/figures/figlib.lua F.movie): a
+  -- first frame of resting springs only, then softened and stiffened ones
+  local G = dofile("scripts/figures/gif.lua")
+  local F = dofile("scripts/figures/figlib.lua")
+  local f0 = plot.capture(s)
+  f0.st = ("0"):rep(#f0.st)
+  local f1 = plot.capture(s)
+  f1.st = ("-+0"):rep(#f1.st // 3 + 1):sub(1, #f1.st)
+  local f2 = plot.capture(s)
+  f2.st = ("+-"):rep(#f2.st // 2 + 1):sub(1, #f2.st)
+  local mv = F.movie({ f0, f1, f2 }, tmp .. "/cmovie", { out = tmp .. "/cmovie", fixed_range = true, size = { 320, 350 } })
+  local frs3 = G.read(mv.gif, { only = 2 })
+  T.ok(frs3 and #frs3 == 3, "F.movie: an animated GIF of 3 frames")
+  T.ok(frs3 and G.coloured(frs3[2]) > 50, ("F.movie: the second frame has coloured pixels (%d)"):format(frs3 and G.coloured(frs3[2]) or -1))
 else
   T.ok(true, "# skip: gnuplot is not installed")
 end
 os.execute("rm -rf " .. tmp)
+
+-- the committed movies of make figures are in colour: a middle frame of
+-- each has softened or stiffened (red, blue) pixels
+do
+  local G = dofile("scripts/figures/gif.lua")
+  for k = 1, 7 do
+    local path = ("figures/movies/M%d.gif"):format(k)
+    local all, err = G.read(path, { only = 0 })
+    if not all then
+      T.ok(false, ("%s: %s"):format(path, err))
+    else
+      local mid = #all // 2 + 1
+      local frs = G.read(path, { only = mid })
+      local n = G.coloured(frs[mid])
+      T.ok(n > 0, ("%s: %d frames, middle frame %d has %d coloured pixels"):format(path, #all, mid, n))
+    end
+  end
+end
 
 -- the regression check of the reproduction (make figures-quick), when a
 -- full make figures has left its reference values

@@ -40,7 +40,9 @@ local OUT = L.out .. "/"
 
 -- ---------------------------------------------------------------- config
 local cfg = {
-  fig_dt = { model1 = 1e-2, model2 = 1e-2, model3 = 1e-3 },
+  -- the figures at the paper's dt = 1e-3 (its Methods); sweeps at 1e-2 too,
+  -- where the transitions are first bracketed
+  fig_dt = { model1 = 1e-3, model2 = 1e-3, model3 = 1e-3 },
   dts = { 1e-2, 1e-3, 1e-4 },
   grid = {
     model1 = shell.sweep.range(0.05, 0.09, 0.0025),
@@ -71,7 +73,7 @@ if a.small then
   cfg.grid.model1 = shell.sweep.range(0.05, 0.09, 0.01)
   cfg.grid.model2 = shell.sweep.range(0.05, 0.09, 0.01)
   cfg.grid.model3 = { 0.02, 0.06, 0.09, 0.1, 0.11, 0.13, 0.14, 0.17, 0.18, 0.2, 0.3, 0.33, 0.34, 0.4 }
-  cfg.fig_dt.model3 = 1e-2
+  cfg.fig_dt = { model1 = 1e-2, model2 = 1e-2, model3 = 1e-2 }
   a.dt4 = "none"
 end
 local MODELS = { "model1", "model2", "model3" }
@@ -148,14 +150,42 @@ stage("steady-state sweeps", function()
   -- figure sweeps at each model's figure dt; model 3 also scanned at 1e-2;
   -- perturbed companions (perturb = 1e-4 at t_on) at 1e-2 for the symmetry test
   for _, m in ipairs(MODELS) do add(m, cfg.fig_dt[m], cfg.grid[m]) end
-  add("model3", 1e-2, cfg.grid.model3)
+  for _, m in ipairs(MODELS) do if cfg.fig_dt[m] ~= 1e-2 then add(m, 1e-2, cfg.grid[m]) end end
+  -- model 3 with the other definition of the turn through the pole (docs/pole.md)
+  add("model3", 1e-2, cfg.grid.model3, { pole = "ring" })
   for _, m in ipairs(MODELS) do add(m, 1e-2, cfg.grid[m], { perturb = 1e-4 }) end
   local rows = L.run(list)
   for i, t in ipairs(list) do
-    local key = t.model .. (t.perturb and "_perturbed" or "") .. "@" .. t.dt
+    local key = t.model .. (t.perturb and "_perturbed" or "") .. (t.pole and "_" .. t.pole or "") .. "@" .. t.dt
     R.sweeps[key] = R.sweeps[key] or {}
     table.insert(R.sweeps[key], rows[i])
   end
+end)
+
+-- ------------------------------------------------ model 3 chattering
+-- Switches counted per spring (point.lua count=true) at pressures where
+-- model 3 never reached an absorbing state, under both definitions of the
+-- turn through a pole (docs/pole.md); at most to t = 1500 (1000 after t_on).
+stage("model 3 chattering (switches per spring, pole definitions)", function()
+  local dt = cfg.fig_dt.model3
+  local ps = {}
+  for _, r in ipairs(R.sweeps["model3@" .. dt] or {}) do if r.status ~= "steady" then ps[#ps + 1] = r.p end end
+  table.sort(ps)
+  -- at most 6 of them, spread over the range (each run is up to 1e6 steps)
+  if #ps > 6 then
+    local sel = {}
+    for k = 0, 5 do sel[#sel + 1] = ps[1 + math.floor(k * (#ps - 1) / 5 + 0.5)] end
+    ps = sel
+  end
+  local list = {}
+  for _, pole in ipairs { "circle", "ring" } do
+    for _, p in ipairs(ps) do
+      list[#list + 1] = { model = "model3", dt = dt, p = p, count = true, tmax = 1500.0, pole = pole ~= "circle" and pole or nil }
+    end
+  end
+  local rows = L.run(list)
+  R.chatter = { circle = {}, ring = {}, dt = dt, tmax = 1500 }
+  for i, t in ipairs(list) do table.insert(R.chatter[t.pole or "circle"], rows[i]) end
 end)
 
 local function sweep_rows(model, dt, perturbed)
@@ -177,8 +207,16 @@ stage("critical pressures", function()
       owners[#owners + 1] = model
     end
   end
+  R.pc_ring = {}
+  for _, seed in ipairs(C.seeds(R.sweeps["model3_ring@0.01"], { keys = cfg.keys.model3, min = cfg.min_jump.model3 })) do
+    L.log(("model3, pole=ring: transition between p = %g and %g (jump %.3g in %s)"):format(seed.lo, seed.hi, seed.d, seed.key))
+    tasks[#tasks + 1] = function() return C.locate("model3", "exact", 1e-2, seed, opts("model3", { pole = "ring" })) end
+    owners[#owners + 1] = "ring"
+  end
   for i, r in ipairs(L.batch(tasks)) do
-    if r.discontinuous then
+    if owners[i] == "ring" then
+      if r.discontinuous then R.pc_ring[#R.pc_ring + 1] = r end
+    elseif r.discontinuous then
       table.insert(R.pc[owners[i]], { by_dt = { [1e-2] = r }, chord = {}, first_dt = 1e-2 })
     else
       L.log(("  %s near p = %.5f: a steep but continuous change, not a discontinuity (dropped)"):format(owners[i], r.p_c))
@@ -377,9 +415,10 @@ stage("model 3 (Fig. 8, 9, S7-S10)", function()
   local S = R.series
   local dt = cfg.fig_dt.model3
   local pcs = pcs_of("model3", dt, true)
-  fig("fig8_model3_sweep", ("Figure 8: model 3 (K< = 0.2, K> = 5), steady area and D/2R against p (dt = %g) with the transitions located by bisection (green), inset 0.1 <= p <= 0.2; shapes at p = 0.02, 0.2, 0.4. Runs that never reach an absorbing state (chattering springs) are shown at their stationary window means."):format(dt),
+  fig("fig8_model3_sweep", ("Figure 8: model 3 (K< = 0.2, K> = 5), steady area and D/2R against p (dt = %g) with the transitions located by bisection (green), inset 0.1 <= p <= 0.2 (above the data, so that it hides none); shapes at p = 0.02, 0.2, 0.4. Runs that never reach an absorbing state (chattering springs) are shown at their stationary window means."):format(dt),
     F.sweep { out = OUT .. "fig8_model3_sweep", title = ("Figure 8: model 3, steady state against pressure (dt = %g)"):format(dt),
-      rows = sweep_rows("model3", dt), pcs = pcs, inset = { 0.1, 0.2 }, inset_at = { 0.14, 0.47 }, inset_size = { 0.34, 0.38 }, logA = true,
+      rows = sweep_rows("model3", dt), pcs = pcs, inset = { 0.1, 0.2 }, inset_at = { 0.30, 0.47 }, inset_size = { 0.42, 0.36 }, logA = true,
+      yrange = { 1000, 2e6 }, y2range = { 0.88, 1.9 }, inset_xtics = 0.05,
       shapes = { { frame = frame_of(S["m3_p0.02"].row), title = "p = 0.02" }, { frame = frame_of(S["m3_p0.2"].row), title = "p = 0.2" },
         { frame = frame_of(S["m3_p0.4"].row), title = "p = 0.4" } } })
   fig("fig9_model3_time", "Figure 9: model 3, area (black, left axis) and D/2R (red, right axis) against time for p = 0.02, 0.2 and 0.4.",
@@ -458,9 +497,14 @@ end)
 
 -- -------------------------------------------------------------- movies
 stage("movies M1-M7", function()
+  -- the pressure once, in the caption; the frames say t, A, D/2R
   local captions = {
-    M1 = "model 1, p = 0.09", M2 = "model 1, p = 0.05", M3 = "model 1, just below p_c", M4 = "model 1, just above p_c",
-    M5 = "model 3, p = 0.02", M6 = "model 3, p = 0.2", M7 = "model 3, p = 0.4" }
+    M1 = "model 1, p = %s", M2 = "model 1, p = %s", M3 = "model 1, just below p_c (p = %s)", M4 = "model 1, just above p_c (p = %s)",
+    M5 = "model 3, p = %s", M6 = "model 3, p = %s", M7 = "model 3, p = %s" }
+  local function label(fr, i)
+    local head = i == 1 and ("t = %.6g: activation (rule on, p stepped)"):format(fr.t) or ("t = %.6g"):format(fr.t)
+    return ("%s\nA = %.5g,  D/2R = %.4g"):format(head, fr.A, fr.AR)
+  end
   L.mkdir(OUT .. "movies")
   L.mkdir(L.work .. "/movies")
   os.execute(("rm -rf %q"):format(OUT .. "movies/M1")) -- frames of older runs
@@ -468,15 +512,21 @@ stage("movies M1-M7", function()
   for _, sr in ipairs(SERIES) do
     if sr.movie then
       if a.movies then
-        local frames = plot.read_frames(sr.frames)
+        local all = plot.read_frames(sr.frames)
+        -- at most about 60 frames (the GIFs are committed): every k-th, and the last
+        local frames, k = {}, math.max(1, math.ceil(#all / 60))
+        for i = 1, #all, k do frames[#frames + 1] = all[i] end
+        if frames[#frames] ~= all[#all] then frames[#frames + 1] = all[#all] end
         -- frames under build/figures/movies (regenerated, not kept), the
         -- joined movie in figures/movies
-        local res = plot.movie(frames, L.work .. "/movies/" .. sr.movie, { out = OUT .. "movies/" .. sr.movie,
-          title = ("%s: %s (p = %s)"):format(sr.movie, captions[sr.movie], F.fmtp(sr.p)), fixed_range = true })
+        local cap = captions[sr.movie]:format(F.fmtp(sr.p))
+        local res = F.movie(frames, L.work .. "/movies/" .. sr.movie, { out = OUT .. "movies/" .. sr.movie,
+          title = ("%s: %s"):format(sr.movie, cap), fixed_range = true, label = label })
+        res.first_t = frames[1].t
         L.log("  " .. res.message)
-        R.movies[#R.movies + 1] = { name = sr.movie, caption = captions[sr.movie], p = sr.p, res = res }
+        R.movies[#R.movies + 1] = { name = sr.movie, caption = cap, p = sr.p, res = res }
       else
-        R.movies[#R.movies + 1] = { name = sr.movie, caption = captions[sr.movie], p = sr.p, res = { message = "skipped (movies=false)" } }
+        R.movies[#R.movies + 1] = { name = sr.movie, caption = captions[sr.movie]:format(F.fmtp(sr.p)), p = sr.p, res = { message = "skipped (movies=false)" } }
       end
     end
   end

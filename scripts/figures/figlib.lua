@@ -19,6 +19,21 @@ F.units = {
 F.colors = { "#000000", "#d62728", "#1f5fbf", "#2ca02c", "#9467bd", "#8c564b" }
 F.green = "#2ca02c"
 
+-- A tick step of about n intervals over [lo, hi]: 1, 2 or 5 times a power of ten.
+local function tick_step(lo, hi, n)
+  local raw = (hi - lo) / (n or 5)
+  local e = 10 ^ math.floor(math.log(raw, 10))
+  for _, m in ipairs { 1, 2, 5, 10 } do if m * e >= raw then return m * e end end
+  return 10 * e
+end
+F.tick_step = tick_step
+-- A range holding every value with a margin (the curves never touch the axes).
+local function padded(lo, hi, f)
+  local d = hi - lo
+  if d <= 0 then d = math.abs(hi) * 0.1 + 1e-12 end
+  return lo - (f or 0.06) * d, hi + (f or 0.06) * d
+end
+
 local function fmtp(p) return (("%.6f"):format(p):gsub("0+$", ""):gsub("%.$", "")) end
 F.fmtp = fmtp
 
@@ -52,7 +67,8 @@ function F.timeseries(o)
   local csv = o.out .. ".csv"
   join_series(csv, o.runs, keys)
   local nk = #keys
-  local cmds = { "set datafile separator ','", "set grid", "set key top right",
+  -- the key under each panel, never over a curve
+  local cmds = { "set datafile separator ','", "set grid", "set key below horizontal height 1",
     ("set multiplot layout 1,2 title %s"):format(q(o.title or "")) }
   local function panel(letter, col, ylabel, logy)
     cmds[#cmds + 1] = ("set title %s"):format(q("(" .. letter .. ")"))
@@ -83,8 +99,24 @@ function F.timeseries3(o)
   local n = #o.runs
   local cmds = { "set datafile separator ','", "set grid",
     ("set multiplot layout 1,%d title %s"):format(n, q(o.title or "")),
-    "set ytics nomirror", "set y2tics", "set key top right" }
+    "set ytics nomirror", "set y2tics", "set key below horizontal height 1" }
   for i, r in ipairs(o.runs) do
+    -- ranges from the data with margins (a dip at the start stays inside),
+    -- x ticks about 5 apart so their labels never run together
+    local d = plot.read_csv(r.csv).columns
+    local function span(col)
+      local lo, hi = math.huge, -math.huge
+      for _, v in ipairs(col) do
+        v = tonumber(v)
+        if v then lo, hi = math.min(lo, v), math.max(hi, v) end
+      end
+      return lo, hi
+    end
+    local t0, t1 = span(d.t)
+    local a0, a1 = padded(span(d.A))
+    local r0, r1 = padded(span(d.AR))
+    cmds[#cmds + 1] = ("set xrange [%.10g:%.10g]; set xtics %.10g"):format(t0, t1, tick_step(t0, t1, 4))
+    cmds[#cmds + 1] = ("set yrange [%.10g:%.10g]; set y2range [%.10g:%.10g]"):format(a0, a1, r0, r1)
     cmds[#cmds + 1] = ("set title %s"):format(q(("(%s) %s"):format(string.char(96 + i), r.label)))
     cmds[#cmds + 1] = "set xlabel " .. q(F.units.t)
     cmds[#cmds + 1] = "set ylabel " .. q(F.units.A)
@@ -116,6 +148,10 @@ function F.sweep(o)
     cmds[#cmds + 1] = "set ytics nomirror; set y2tics; set xtics nomirror"
     cmds[#cmds + 1] = (o.logA and not small) and "set logscale y" or "unset logscale y"
     if xr then cmds[#cmds + 1] = ("set xrange [%g:%g]"):format(xr[1], xr[2]) else cmds[#cmds + 1] = "set autoscale x" end
+    -- o.yrange, o.y2range: room above the data of the main plot for the inset
+    if not small and o.yrange then cmds[#cmds + 1] = ("set yrange [%g:%g]"):format(o.yrange[1], o.yrange[2]) else cmds[#cmds + 1] = "set autoscale y" end
+    if not small and o.y2range then cmds[#cmds + 1] = ("set y2range [%g:%g]"):format(o.y2range[1], o.y2range[2]) else cmds[#cmds + 1] = "set autoscale y2" end
+    cmds[#cmds + 1] = (small and o.inset_xtics) and ("set xtics %g"):format(o.inset_xtics) or "set xtics autofreq"
     if small then
       cmds[#cmds + 1] = "unset xlabel; unset ylabel; unset y2label; unset key; unset title"
     else
@@ -179,14 +215,31 @@ function F.fractions(o)
   for i, r in ipairs(o.rows) do rows[i] = r end
   table.sort(rows, function(x, y) return x.p < y.p end)
   shell.sweep.write_csv(csv, rows, { "p", "f_lat", "f_long", "A", "AR", "dt", "angle" })
-  local cmds = { "set datafile separator ','", "set grid", "set key center right box opaque",
+  -- the lines join neighbouring pressures only where no transition lies
+  -- between them (a blank line breaks a gnuplot line)
+  local dat = os.tmpname()
+  local f = assert(io.open(dat, "w"))
+  for i, r in ipairs(rows) do
+    if i > 1 then
+      for _, pc in ipairs(o.pcs or {}) do
+        if rows[i - 1].p < pc.p and pc.p < r.p then f:write("\n"); break end
+      end
+    end
+    f:write(("%.10g %.10g %.10g\n"):format(r.p, r.f_lat, r.f_long))
+  end
+  f:close()
+  local cmds = { "set grid", "set key below horizontal height 1",
     "set xlabel " .. q(F.units.p), "set ylabel " .. q(F.units.f), "set yrange [-0.05:1.1]",
     "set title " .. q(o.title or "") }
   for i, pc in ipairs(o.pcs or {}) do
     cmds[#cmds + 1] = ("set arrow %d from %.8g, graph 0 to %.8g, graph 1 nohead dt 2 lw 2 lc rgb '%s'"):format(i, pc.p, pc.p, F.green)
+    cmds[#cmds + 1] = ("set label %d %s at %.8g, graph 0.5 left offset 0.4,0 textcolor rgb '%s'"):format(i, q(pc.short or pc.label), pc.p, F.green)
   end
-  cmds[#cmds + 1] = ("plot %s using 1:3 with linespoints pt 7 lw 1.5 lc rgb '#000000' title 'longitudinal', '' using 1:2 with linespoints pt 5 lw 1.5 lc rgb '#d62728' title 'latitudinal'"):format(q(csv))
-  return plot.figure(o.out .. ".png", table.concat(cmds, "\n"), { svg = true, size = o.size or { 900, 600 } })
+  local pcl = (o.pcs and #o.pcs > 0) and (", NaN with lines dt 2 lw 2 lc rgb '%s' title 'transitions (bisection)'"):format(F.green) or ""
+  cmds[#cmds + 1] = ("plot %s using 1:3 with linespoints pt 7 lw 1.5 lc rgb '#000000' title 'longitudinal', '' using 1:2 with linespoints pt 5 lw 1.5 lc rgb '#d62728' title 'latitudinal'%s"):format(q(dat), pcl)
+  local files = plot.figure(o.out .. ".png", table.concat(cmds, "\n"), { svg = true, size = o.size or { 900, 600 } })
+  os.remove(dat)
+  return files
 end
 
 -- F.spectra{out=, title=, runs = {{spec=prefix, label=}}, order = {"long",
@@ -204,7 +257,7 @@ function F.spectra(o)
   end
   plot.write_csv(csv, cols, names)
   local order = o.order or { "long", "lat" }
-  local cmds = { "set datafile separator ','", "set grid", "set key top center box opaque",
+  local cmds = { "set datafile separator ','", "set grid", "set key below horizontal height 1",
     ("set multiplot layout 1,2 title %s"):format(q(o.title or "")) }
   local what = { long = "longitudinal springs along one meridian (south to north pole)",
     lat = "latitudinal springs, one per ring (south to north)" }
@@ -213,8 +266,17 @@ function F.spectra(o)
     cmds[#cmds + 1] = "set xlabel 'spring index i'"
     cmds[#cmds + 1] = "set ylabel " .. q(F.units.chi)
     cmds[#cmds + 1] = ("set xrange [0.5:%d.5]; set xtics 1"):format(kind == "long" and 15 or 14)
-    local cl = {}
     local col = kind == "long" and 2 or 4
+    -- the range holds chi_c with a margin, so its line is never on the axis
+    local lo, hi = o.chi_c or 0.05, o.chi_c or 0.05
+    for _, r in ipairs(o.runs) do
+      for _, v in ipairs(cols[r.tag .. "_chi_" .. kind]) do
+        v = tonumber(v)
+        if v then lo, hi = math.min(lo, v), math.max(hi, v) end
+      end
+    end
+    cmds[#cmds + 1] = ("set yrange [%.10g:%.10g]"):format(padded(lo, hi, 0.08))
+    local cl = {}
     for i, r in ipairs(o.runs) do
       cl[i] = ("%s using %d:%d with linespoints pt %d ps 1.2 lw 2 lc rgb '%s' title %s"):format(i == 1 and q(csv) or "''",
         (i - 1) * 5 + 1, (i - 1) * 5 + col, i == 1 and 7 or 5, r.color or F.colors[i], q(r.label))
@@ -225,6 +287,76 @@ function F.spectra(o)
   end
   cmds[#cmds + 1] = "unset multiplot"
   return plot.figure(o.out .. ".png", table.concat(cmds, "\n"), { svg = true, size = o.size or { 1300, 540 } })
+end
+
+-- F.movie(frames, dir, o): plot.movie's PNG frames, and the animated GIF
+-- drawn here so that it keeps its colours: gnuplot's gif terminal takes the
+-- palette of the first frame (the activation, every spring resting, grey),
+-- so later red and blue springs fell back to greys. The first frame here
+-- allocates every spring colour (1-pixel marks in a corner), and every frame
+-- has the full legend. o.label(fr, i) gives the text under each frame.
+-- PNG frames in dir (and an MP4 where ffmpeg is installed), as plot.movie.
+local function mixw(hex, f)
+  local r, g, b = tonumber(hex:sub(2, 3), 16), tonumber(hex:sub(4, 5), 16), tonumber(hex:sub(6, 7), 16)
+  local function m(c) return math.floor(c + (255 - c) * f + 0.5) end
+  return ("#%02x%02x%02x"):format(m(r), m(g), m(b))
+end
+function F.movie(frames, dir, o)
+  os.execute(("mkdir -p %q && rm -f %q/frame_*.png"):format(dir, dir))
+  local w, h = (o.size or {})[1] or 640, (o.size or {})[2] or 700
+  local range = o.fixed_range and plot.bounds(frames, o) or nil
+  local gpath = (o.out or dir) .. ".gif"
+  local png = { ("set terminal pngcairo size %d,%d enhanced font %s background rgb 'white'"):format(w, h, q(plot.font)) }
+  local g = { ("set terminal gif animate delay %d loop 0 optimize size %d,%d enhanced font %s"):format(o.delay or 8,
+    math.floor(w * 0.75), math.floor(h * 0.75), q(plot.font:gsub(",%d+$", ",10"))), "set output " .. q(gpath) }
+  local datas = {}
+  local classes = { "rest", "soft", "stiff" }
+  local code = { rest = "0", soft = "-", stiff = "+" }
+  for i, fr in ipairs(frames) do
+    local data = ("%s/.frame_%04d.dat"):format(dir, i)
+    datas[#datas + 1] = data
+    local oo = {}
+    for k, v in pairs(o) do oo[k] = v end
+    oo.range = range
+    if type(o.label) == "function" then oo.label = o.label(fr, i) end
+    local body = plot.wire(fr, data, oo)
+    -- the legend lists every state, present in this frame or not
+    local extra = {}
+    for _, cl in ipairs(classes) do
+      if not fr.st:find(code[cl], 1, true) then
+        extra[#extra + 1] = ("NaN with lines lw 1.8 lc rgb '%s' title %s"):format(plot.colors[cl], q(plot.labels[cl]))
+      end
+    end
+    if #extra > 0 then body = body .. ", " .. table.concat(extra, ", ") end
+    png[#png + 1] = ("set output %s\n%s\nset output"):format(q(("%s/frame_%04d.png"):format(dir, i)), body)
+    if i == 1 then
+      local marks = {}
+      for k, cl in ipairs(classes) do
+        for j, c in ipairs { plot.colors[cl], mixw(plot.colors[cl], 0.72) } do
+          local x0 = 0.001 * (2 * k + j)
+          marks[#marks + 1] = ("set object %d rectangle from screen %g,0 to screen %g,0.002 fc rgb '%s' fs solid noborder front"):format(
+            90 + 2 * k + j, x0, x0 + 0.001, c)
+        end
+      end
+      -- after the panel's own "unset object", before its plot command
+      local at = body:find("\nplot ", 1, true)
+      body = body:sub(1, at) .. table.concat(marks, "\n") .. body:sub(at)
+    end
+    g[#g + 1] = body
+  end
+  g[#g + 1] = "set output"
+  plot.run(table.concat(png, "\n") .. "\n")
+  plot.run(table.concat(g, "\n") .. "\n")
+  for _, d in ipairs(datas) do os.remove(d) end
+  local res = { frames = #frames, dir = dir, gif = gpath }
+  if os.execute("command -v ffmpeg >/dev/null 2>&1") then
+    local mp4 = (o.out or dir) .. ".mp4"
+    if os.execute(("ffmpeg -loglevel error -y -framerate %d -i %q/frame_%%04d.png -pix_fmt yuv420p -vf 'scale=trunc(iw/2)*2:trunc(ih/2)*2' %q"):format(
+      o.fps or 12, dir, mp4)) then res.mp4 = mp4 end
+  end
+  res.message = ("%d frames (PNG) in %s, animated GIF %s%s"):format(#frames, dir, gpath,
+    res.mp4 and (", MP4 " .. res.mp4) or " (no MP4: ffmpeg is not installed or failed)")
+  return res
 end
 
 F.write_file = write_file

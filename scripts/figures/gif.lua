@@ -75,7 +75,9 @@ end
 
 -- frames: { w, h, left, top, pal (index -> {r, g, b}), px (1-based list of
 -- indices, row by row), transparent (index or nil) }
-function G.read(path)
+-- o.only = k: decode the pixels of frame k only (the others have px = nil).
+function G.read(path, o)
+  o = o or {}
   local f = io.open(path, "rb")
   if not f then return nil, "cannot open " .. path end
   local s = f:read("a")
@@ -106,8 +108,11 @@ function G.read(path)
       local data
       data, pos = subblocks(s, pos + 1)
       if not data then return nil, "truncated image data" end
-      local px, err = lzw(data, min_size, w * h)
-      if not px then return nil, err end
+      local px, err
+      if not o.only or o.only == #frames + 1 then
+        px, err = lzw(data, min_size, w * h)
+        if not px then return nil, err end
+      end
       frames[#frames + 1] = { w = w, h = h, left = left, top = top, pal = pal, px = px, transparent = transparent,
         screen = { W, H } }
       transparent = nil
@@ -123,7 +128,7 @@ end
 function G.coloured(fr, tol)
   tol = tol or 40
   local n = 0
-  for _, i in ipairs(fr.px) do
+  for _, i in ipairs(fr.px or {}) do
     if i ~= fr.transparent then
       local c = fr.pal[i]
       if c and math.max(c[1], c[2], c[3]) - math.min(c[1], c[2], c[3]) > tol then n = n + 1 end

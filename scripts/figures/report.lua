@@ -32,212 +32,12 @@ return function(R, o)
   end
 
   -- ------------------------------------------------------------ claims
-  local claims = {}
-  local function claim(t) claims[#claims + 1] = t end
-  local A0 = R.p0.A
-
-  claim { claim = "Area of the network in its ground state", paper = "1008", ours = g(R.ground.A, "%.2f"), dt = "-",
-    criterion = "sum of the 1512 triangle areas (virtual triangulation)",
-    verdict = math.abs(R.ground.A - 1008) < 0.5 and "agrees" or "differs" }
-  claim { claim = "Area at p0 = 0.1 (passive steady state)", paper = "3943",
-    ours = ("%.2f (dt=1e-2), %.2f (dt=1e-3)"):format(R.prep[1e-2].A, R.prep[1e-3].A), dt = "1e-2, 1e-3",
-    criterion = ("t = 500 at p0 (largest vertex speed %.1e)"):format(R.p0.vmax),
-    verdict = math.abs(R.prep[1e-2].A - 3943) < 0.5 and "agrees" or "differs" }
-  claim { claim = "Shape at p0 = 0.1: oblate spheroid", paper = "oblate (D/2R < 1)", ours = ("D/2R = %.4f"):format(R.p0.AR),
-    dt = "1e-2", criterion = "D pole distance, 2R mean diameter of the two rings nearest the equator",
-    verdict = R.p0.AR < 1 and "agrees" or "differs" }
-  claim { claim = "chi_c = 0.05 lies slightly below the lowest latitudinal curvature at p0", paper = "lowest lat. curvature slightly above 0.05",
-    ours = ("lowest lat. curvature %.5f (chord angle: %.5f)"):format(R.p0.lat_min, R.p0.lat_min_chord), dt = "1e-2",
-    criterion = "spectrum of Fig. 2b", verdict = (R.p0.lat_min > 0.05 and R.p0.lat_min < 0.06) and "agrees" or "differs" }
-  do
-    local l = R.p0.long
-    local ok = l[1] < l[2] and l[15] < l[14] and l[8] < l[7] and l[8] < l[9]
-    claim { claim = "Longitudinal spectrum at p0: minima at the poles, local minimum at the equator, north-south symmetric",
-      paper = "two polar minima, equatorial local minimum", ours = ("chi_1 = %.4f, chi_8 = %.4f, chi_15 = %.4f, max %.4f"):format(
-        l[1], l[8], l[15], math.max(table.unpack(l))), dt = "1e-2", criterion = "Fig. 2a", verdict = ok and "agrees" or "differs" }
-  end
-  -- model 1
-  local m1dt = cfg.fig_dt.model1
-  local r05, r09 = at("model1", m1dt, 0.05), at("model1", m1dt, 0.09)
-  if r05 then
-    claim { claim = "Model 1, p = 0.05: D/2R saturates at about 1.65 (prolate)", paper = "about 1.65", ours = g(r05.AR, "%.4f"),
-      dt = g(m1dt), criterion = "steady state: speed < 1e-6 and no switch for 5 time units",
-      verdict = math.abs(r05.AR / 1.65 - 1) < 0.02 and "agrees (within 2%)" or "differs" }
-    claim { claim = "Model 1, p = 0.05: only a minor increase of the area", paper = "minor increase", ours = ("A = %.1f (%.2f x A(p0))"):format(r05.A, r05.A / A0),
-      dt = g(m1dt), criterion = "steady state", verdict = r05.A / A0 < 2 and "agrees" or "differs" }
-  end
-  if r09 then
-    claim { claim = "Model 1, p = 0.09: area nearly an order of magnitude above the initial one", paper = "~10 x A(p0)",
-      ours = ("A = %.0f (%.1f x A(p0))"):format(r09.A, r09.A / A0), dt = g(m1dt), criterion = "steady state",
-      verdict = (r09.A / A0 > 5 and r09.A / A0 < 20) and "agrees" or "differs" }
-    local c = series("m1_p0.09")
-    local maxAR = c and math.max(table.unpack(c.AR)) or 0
-    claim { claim = "Model 1, p = 0.09: D/2R first rises (transient prolate), then ends below 1", paper = "rise, drop, final < 1",
-      ours = ("max D/2R %.3f, final %.4f"):format(maxAR, r09.AR), dt = g(m1dt), criterion = "time series (Fig. 3b)",
-      verdict = (maxAR > R.p0.AR + 0.05 and r09.AR < 1) and "agrees" or "differs" }
-  end
-  local tr1 = main("model1", "p_c")
-  if tr1 and kept(tr1.by_dt[m1dt]) then
-    local b, ab = tr1.by_dt[m1dt].below, tr1.by_dt[m1dt].above
-    claim { claim = "Model 1 across p_c: f_long from about 0.87 to 1", paper = "0.87 -> 1",
-      ours = ("%.4f -> %.4f"):format(b.f_long, ab.f_long), dt = g(m1dt), criterion = "bracket ends of the bisection",
-      verdict = (math.abs(b.f_long - 0.87) < 0.01 and ab.f_long == 1) and "agrees" or "differs" }
-    claim { claim = "Model 1 across p_c: no latitudinal spring excited below, more than 65% above", paper = "0 -> > 0.65",
-      ours = ("%.4f -> %.4f"):format(b.f_lat, ab.f_lat), dt = g(m1dt), criterion = "bracket ends of the bisection",
-      verdict = (b.f_lat == 0 and ab.f_lat > 0.65) and "agrees" or "differs" }
-    claim { claim = "Model 1 across p_c: prolate ellipsoid below, swollen oblate spheroid above", paper = "D/2R > 1 -> < 1, area jumps",
-      ours = ("D/2R %.3f -> %.3f, A %.0f -> %.0f"):format(b.AR, ab.AR, b.A, ab.A), dt = g(m1dt), criterion = "bracket ends",
-      verdict = (b.AR > 1 and ab.AR < 1 and ab.A > 2 * b.A) and "agrees" or "differs" }
-  end
-  do
-    local mono, lastA, lastAR = true, nil, nil
-    local pc = tr1 and kept(tr1.by_dt[m1dt]) and tr1.by_dt[m1dt].p_c or 0.065
-    local rows = rows_of("model1", m1dt)
-    table.sort(rows, function(x, y) return x.p < y.p end)
-    for _, r in ipairs(rows) do
-      if r.p < pc then
-        if lastA and (r.A < lastA or r.f_long < lastAR) then mono = false end
-        lastA, lastAR = r.A, r.f_long
-      end
-    end
-    claim { claim = "Model 1 below p_c: area and excited longitudinal fraction grow with p, f_lat = 0", paper = "increasing",
-      ours = mono and "non-decreasing over the sweep" or "not monotonic", dt = g(m1dt), criterion = "sweep 0.05-0.09 by 0.0025",
-      verdict = mono and "agrees" or "differs" }
-  end
-  -- model 2
-  local m2dt = cfg.fig_dt.model2
-  local q05 = at("model2", m2dt, 0.05)
-  if q05 and r05 then
-    claim { claim = "Model 2 vs model 1 at p = 0.05: lower area and aspect ratio (slight differences)", paper = "lower A and D/2R, slightly",
-      ours = ("A %.0f vs %.0f, D/2R %.3f vs %.3f"):format(q05.A, r05.A, q05.AR, r05.AR), dt = g(m2dt), criterion = "steady state",
-      verdict = (q05.A < r05.A and q05.AR < r05.AR) and ((r05.AR - q05.AR) / r05.AR < 0.1 and "agrees" or
-        "agrees in direction; the difference is not slight") or "differs" }
-  end
-  local tr2 = main("model2", "p_c")
-  if tr1 and tr2 and kept(tr1.by_dt[m1dt]) and kept(tr2.by_dt[m2dt]) then
-    local a1, a2 = tr1.by_dt[m1dt], tr2.by_dt[m2dt]
-    claim { claim = "Model 2 transition at slightly higher pressure than model 1", paper = "p_c(2) > p_c(1)",
-      ours = ("%.5f vs %.5f"):format(a2.p_c, a1.p_c), dt = g(m2dt), criterion = "bisection to 1e-5",
-      verdict = a2.p_c > a1.p_c and "agrees" or "differs" }
-    local dl1, dl2 = a1.above.f_long - a1.below.f_long, a2.above.f_long - a2.below.f_long
-    local dt1, dt2 = a1.above.f_lat - a1.below.f_lat, a2.above.f_lat - a2.below.f_lat
-    claim { claim = "Model 2: relaxation leaves the jump of f_lat unchanged and enlarges the jump of f_long", paper = "same jump in f_lat, larger in f_long",
-      ours = ("jump of f_lat %.3f (model 1 %.3f), of f_long %.3f (model 1 %.3f)"):format(dt2, dt1, dl2, dl1), dt = g(m2dt),
-      criterion = "bracket ends", verdict = (math.abs(dt2 - dt1) < 1e-9 and dl2 > dl1) and "agrees" or "differs" }
-    local lower = true
-    for _, r in ipairs(rows_of("model2", m2dt)) do
-      local s1 = at("model1", m1dt, r.p)
-      if s1 and r.p < a1.p_c and r.AR >= s1.AR then lower = false end
-    end
-    claim { claim = "Model 2: prolate ellipsoids below p_c less elongated than in model 1", paper = "lower D/2R",
-      ours = lower and "lower at every pressure of the sweep below p_c(1)" or "not everywhere lower", dt = g(m2dt),
-      criterion = "sweeps", verdict = lower and "agrees" or "differs" }
-  end
-  -- model 3
-  local m3dt = cfg.fig_dt.model3
-  local s02, s20, s40 = at("model3", m3dt, 0.02), at("model3", m3dt, 0.2), at("model3", m3dt, 0.4)
-  if s02 then
-    claim { claim = "Model 3, p = 0.02: the area drops to about half of its initial value", paper = "~0.5 x A(p0)",
-      ours = ("A = %.0f (%.2f x A(p0))"):format(s02.A, s02.A / A0), dt = g(m3dt), criterion = s02.status,
-      verdict = math.abs(s02.A / A0 - 0.5) <= 0.1 and "agrees roughly" or "differs" }
-    local c = series("m3_p0.02")
-    local maxAR = c and math.max(table.unpack(c.AR)) or 0
-    claim { claim = "Model 3, p = 0.02: transient rise of D/2R, then an oblate spheroid", paper = "transient increase, final D/2R < 1",
-      ours = ("max D/2R %.3f, final %.4f"):format(maxAR, s02.AR), dt = g(m3dt), criterion = "time series (Fig. 9a)",
-      verdict = (maxAR > R.p0.AR and s02.AR < 1) and "agrees" or "differs" }
-  end
-  do
-    local low_ok, n = true, 0
-    for _, r in ipairs(rows_of("model3", m3dt)) do
-      if r.p < 0.05 then n = n + 1; if r.AR >= 1 then low_ok = false end end
-    end
-    claim { claim = "Model 3 below p = 0.05: shrunken oblate spheroids", paper = "D/2R < 1", ours = low_ok and ("D/2R < 1 at all %d pressures"):format(n) or "D/2R >= 1 somewhere",
-      dt = g(m3dt), criterion = "sweep", verdict = low_ok and "agrees" or "differs" }
-  end
-  local p13, p14 = R.m3_pairs and R.m3_pairs.S8 and R.m3_pairs.S8[1], R.m3_pairs and R.m3_pairs.S8 and R.m3_pairs.S8[2]
-  if p13 and p14 then
-    claim { claim = "Model 3: D/2R drops slightly from p = 0.13 to 0.14", paper = "slight decrease", ours = ("%.4f -> %.4f"):format(p13.AR, p14.AR),
-      dt = g(m3dt), criterion = "steady state", verdict = (p14.AR < p13.AR and p13.AR - p14.AR < 0.1) and "agrees" or "differs" }
-  end
-  for _, lab in ipairs { "p_c1", "p_c2" } do
-    local tr = main("model3", lab)
-    if tr and kept(tr.by_dt[m3dt]) then
-      local r = tr.by_dt[m3dt]
-      claim { claim = ("Model 3 at %s: area and D/2R jump up (larger, more elongated ellipsoid)"):format(lab), paper = "A and D/2R increase",
-        ours = ("A %.0f -> %.0f, D/2R %.3f -> %.3f"):format(r.below.A, r.above.A, r.below.AR, r.above.AR), dt = g(m3dt), criterion = "bracket ends",
-        verdict = (r.above.A > r.below.A and r.above.AR > r.below.AR) and "agrees" or "differs" }
-    end
-  end
-  do
-    local tr = main("model3", "p_c3")
-    if tr and kept(tr.by_dt[m3dt]) then
-      local r = tr.by_dt[m3dt]
-      claim { claim = "Model 3 at p_c3: area up by nearly an order of magnitude, D/2R drops below 1", paper = "~10 x, D/2R < 1",
-        ours = ("A x %.1f, D/2R %.3f -> %.3f, soft lat. fraction %.3f -> %.3f"):format(r.above.A / r.below.A, r.below.AR, r.above.AR,
-          r.below.soft_lat, r.above.soft_lat), dt = g(m3dt), criterion = "bracket ends",
-        verdict = (r.above.A / r.below.A > 4 and r.above.AR < 1) and "agrees" or "differs" }
-    end
-  end
-  if s20 then
-    local c = series("m3_p0.2")
-    local ours, ok = "no series", false
-    if c then
-      local A0s, Amin, tAmin = c.A[1], math.huge, 0
-      for i, A in ipairs(c.A) do if A < Amin then Amin, tAmin = A, c.t[i] end end
-      -- D/2R: first local maximum, then the next local minimum
-      local i1 = 2
-      while i1 < #c.AR and not (c.AR[i1] >= c.AR[i1 - 1] and c.AR[i1] > c.AR[i1 + 1]) do i1 = i1 + 1 end
-      local i2 = i1 + 1
-      while i2 < #c.AR and not (c.AR[i2] <= c.AR[i2 - 1] and c.AR[i2] < c.AR[i2 + 1]) do i2 = i2 + 1 end
-      local dip_first = c.AR[2] < c.AR[1]
-      ours = ("A falls from %.0f to %.0f (%.1f%%) by t = %.1f, then rises to %.0f; D/2R %s from %.3f (first max %.3f at t = %.1f, min %.3f at t = %.1f) to %.3f"):format(
-        A0s, Amin, 100 * (Amin / A0s - 1), tAmin, s20.A, dip_first and "dips first" or "rises first", c.AR[1], c.AR[i1], c.t[i1],
-        c.AR[i2] or 0, c.t[i2] or 0, s20.AR)
-      ok = Amin >= A0s * (1 - 1e-3) and dip_first and s20.AR > 1
-    end
-    claim { claim = "Model 3, p = 0.2: area grows monotonically; D/2R dips first, then rises to a prolate shape", paper = "monotonic A; dip then rise",
-      ours = ours, dt = g(m3dt), criterion = "time series (Fig. 9b)", verdict = ok and "agrees" or "differs" }
-  end
-  if s40 then
-    local c = series("m3_p0.4")
-    local maxAR = c and math.max(table.unpack(c.AR)) or 0
-    claim { claim = "Model 3, p = 0.4: D/2R rises, drops sharply and saturates below 1", paper = "rise, drop, final < 1",
-      ours = ("max D/2R %.3f, final %.4f"):format(maxAR, s40.AR), dt = g(m3dt), criterion = "time series (Fig. 9c)",
-      verdict = (maxAR > 1 and s40.AR < 1) and "agrees" or "differs" }
-  end
-  do -- absorbing state
-    local stat, pmax = 0, nil
-    for _, r in ipairs(rows_of("model3", m3dt)) do
-      if r.status ~= "steady" then stat = stat + 1; pmax = math.max(pmax or 0, r.p) end
-    end
-    local n12 = 0
-    for _, m in ipairs { "model1", "model2" } do for _, r in ipairs(rows_of(m, cfg.fig_dt[m])) do if r.status ~= "steady" then n12 = n12 + 1 end end end
-    claim { claim = "An absorbing steady state (no further change of shape or excitation) is always reached", paper = "always",
-      ours = ("models 1, 2: %s; model 3: %d of %d pressures never settle (springs chatter at chi_c)%s"):format(
-        n12 == 0 and "always" or (n12 .. " runs did not"), stat, #rows_of("model3", m3dt), pmax and (", all at p <= " .. fmtp(pmax)) or ""),
-      dt = g(m3dt), criterion = "no switch for 5 time units; else stationary window means (3 x 50 time units, 1e-4)",
-      verdict = (stat == 0 and n12 == 0) and "agrees" or "differs (model 3 at low p)" }
-  end
-  -- critical pressures
-  for _, model in ipairs { "model1", "model2", "model3" } do
-    for _, tr in ipairs(R.pc[model] or {}) do
-      if tr.paper then
-        local parts, inside = {}, true
-        for _, dt in ipairs(cfg.dts) do
-          local r = tr.by_dt[dt]
-          if kept(r) then
-            parts[#parts + 1] = ("[%.6f, %.6f] (dt=%g)"):format(r.lo, r.hi, dt)
-            if not (r.lo >= tr.paper.lo - 1e-12 and r.hi <= tr.paper.hi + 1e-12) then inside = false end
-          end
-        end
-        claim { claim = ("%s: %s"):format((model:gsub("model", "Model ")), tr.label), paper = ("%g < %s < %g"):format(tr.paper.lo, tr.label, tr.paper.hi),
-          ours = table.concat(parts, "; "), dt = "1e-2, 1e-3, 1e-4", criterion = "bisection to 1e-5 in p (jump of A, D/2R, fractions); turn angle exact (acos)",
-          verdict = inside and "agrees" or "differs" }
-      end
-    end
-  end
-  local nagree, ndiff = 0, 0
-  for _, c in ipairs(claims) do if c.verdict:match("^agrees") then nagree = nagree + 1 else ndiff = ndiff + 1 end end
+  local tr1, tr2 = main("model1", "p_c"), main("model2", "p_c")
+  local r05 = at("model1", cfg.fig_dt.model1, 0.05)
+  local claims = dofile(L.dir .. "claims.lua")(R, { at = at, rows_of = rows_of, main = main, kept = kept,
+    series = function(name) return (series(name)) end, g = g, fmtp = fmtp })
+  local count = { agrees = 0, partly = 0, differs = 0 }
+  for _, c in ipairs(claims) do count[c.verdict] = count[c.verdict] + 1 end
 
   -- ----------------------------------------------------------- CSVs
   shell.sweep.write_csv(OUT .. "claims.csv", claims, { "claim", "paper", "ours", "dt", "criterion", "verdict" })
@@ -316,22 +116,30 @@ return function(R, o)
   w("`make figures` (`scripts/figures/all.lua`); every number is measured by that run. `make figures-quick` reruns a subset")
   w("at dt = 1e-2 and checks it against `tests/reference/figures.csv`, which this run wrote.")
   w()
-  w(("This run: %.0f s wall on %s cores (%.0f s of simulation on the workers), %s."):format(o.total, ncpu, L.cpu, os.date("!%Y-%m-%d %H:%M UTC")))
+  w(("This run: %.0f s wall on %s cores (%.0f s of simulation on the workers), %s%s."):format(o.total, ncpu, L.cpu,
+    os.date("!%Y-%m-%d %H:%M UTC"), R.args.resume and "; with resume=true, so runs already in build/figures/runs (made by the same program and scripts) were reused, not rerun" or ""))
   w()
   w("Conventions: simulation units of the paper (R = 9, m = 1, zeta = 6, K_eq = 1); the paper's protocol (prepare at p0 = 0.1")
   w("for t = 0..500, then switch the rule on and step the pressure to p at t = 500); steady state = largest vertex speed")
   w("below 1e-6 and no spring switched for 5 time units. The curvature is chi_i = (theta_i + theta_{i+1}) / (2 l_i) with")
   w("**theta the exact angle between neighbouring tangents** (acos), which reproduces the paper's critical pressures; the")
-  w("chord sqrt(2(1 - cos theta)) (the library's default, also written in the paper) is reported beside it.")
-  w(("Figures use dt = %g (models 1, 2) and dt = %g (model 3)."):format(cfg.fig_dt.model1, cfg.fig_dt.model3))
+  w("chord sqrt(2(1 - cos theta)) (the source formula the paper writes before \"~ theta\"; `angle=chord`) is reported beside it.")
+  w(("Figures are drawn at dt = %g (models 1, 2) and %g (model 3); the paper's stated time step is 1e-3 (\"unless otherwise"):format(cfg.fig_dt.model1, cfg.fig_dt.model3))
+  w("specified, the Molecular Dynamics (MD) time step is Delta t = 10^-3\"); the transitions are first bracketed at dt = 1e-2.")
   w()
-  w(("## The paper's claims beside ours (%d agree, %d differ)"):format(nagree, ndiff))
+  w(("## The paper's claims beside ours (%d claims: %d agree, %d partly, %d differ)"):format(#claims, count.agrees, count.partly, count.differs))
+  w()
+  w("Each verdict is decided by the criterion printed beside it, a test in `scripts/figures/claims.lua` on the values of this")
+  w("run: \"agrees\" when it holds, \"partly\" when only its weaker form (also printed) holds, else \"differs\". The Paper column")
+  w("quotes the paper's visible text (not its commented-out LaTeX). Choices that are ours: the pressures of the sweeps, the")
+  w("dt = 1e-2 and 1e-4 runs beside the paper's 1e-3, and, where the paper's figure pressures do not straddle our transition,")
+  w("the pressures of the figures (the captions say which).")
   w()
   w("| Claim | Paper | Ours | dt | Criterion | Verdict |")
   w("|---|---|---|---|---|---|")
   for _, c in ipairs(claims) do
     w(("| %s | %s | %s | %s | %s | %s |"):format(esc(c.claim), esc(c.paper), esc(c.ours), esc(c.dt), esc(c.criterion),
-      c.verdict:match("^agrees") and esc(c.verdict) or ("**" .. esc(c.verdict) .. "**")))
+      c.verdict == "agrees" and c.verdict or ("**" .. c.verdict .. "**")))
   end
   w()
   w("## Critical pressures")
@@ -412,12 +220,68 @@ return function(R, o)
       w(("**Model 3 has no absorbing state at low pressure.** At %d of the swept pressures (p = %s to %s, dt = %g) springs"):format(
         #stat, fmtp(stat[1].p), fmtp(stat[#stat].p), cfg.fig_dt.model3))
       w("whose curvature sits at chi_c switch between K< and K> every few steps (up to " .. g(cmax, "%.0f") .. " switches per time unit) while")
-      w("the shape stays put: a sliding mode of the instantaneous two-state rule. The paper reports an absorbing state in every")
-      w("run. Such runs are stopped when the means of A and D/2R over three successive windows of 50 time units agree to 1e-4")
+      w("the shape stays put: a sliding mode of the instantaneous two-state rule. **The state is absorbing in shape, not in spring")
+      w("state.** The paper reports an absorbing state in every run (\"no further changes of shape and no further excitations of")
+      w("springs\"). Such runs are stopped when the means of A and D/2R over three successive windows of 50 time units agree to 1e-4")
       w("and are reported at those means (status `stationary`, with the switching rate `chatter` and the spread `osc_A`,")
-      w("`osc_AR` in the result line). Their values depend slightly on dt (the chattering amplitude scales with it), which is")
-      w("why model 3 is drawn at dt = 1e-3; the paper says it used 1e-4 for model 3.")
+      w("`osc_AR` in the result line). Their values depend slightly on dt (the chattering amplitude scales with it).")
       w()
+      local C = R.chatter
+      if C and #C.circle > 0 then
+        local function row(r)
+          local tot = (r.sw_win_polar or 0) + (r.sw_win_other or 0)
+          return ("%s | %s | %d | %d of 56 | %d of 756 | %s | %.0f | %.4f"):format(r.status, g(r.t - 500, "%.0f"), tot,
+            r.sw_win_springs_polar or 0, r.sw_win_springs_other or 0, tot > 0 and ("%.1f%%"):format(100 * (r.sw_win_polar or 0) / tot) or "-",
+            r.A, r.AR)
+        end
+        local polar_only, n = 0, 0
+        for _, r in ipairs(C.circle) do
+          n = n + 1
+          if (r.sw_win_other or 0) == 0 and (r.sw_win_polar or 0) > 0 then polar_only = polar_only + 1 end
+        end
+        local ring_steady = 0
+        for _, r in ipairs(C.ring) do if r.status == "steady" then ring_steady = ring_steady + 1 end end
+        w(("**Where the chattering is.** Switches counted per spring (`point.lua count=true`) over the last %g time units of each"):format(
+          C.circle[1].sw_window or 50))
+        w(("run, at the %d pressures above (dt = %g, at most to t = %d). With the default turn through the pole (`s.pole = \"circle\"`),"):format(
+          n, C.dt, C.tmax))
+        w(("the switching of the last window is confined to the 56 polar longitudinal springs at %d of %d pressures. Their"):format(polar_only, n))
+        w("curvature depends on how the meridian turns through the pole, which the paper does not define (`docs/pole.md`). With")
+        w(("`s.pole = \"ring\"` (the turn at the ring end only, chi = theta_ring / l) %d of the %d runs reach an absorbing state:"):format(ring_steady, #C.ring))
+        w()
+        w("| p | pole | status | t - t_on | switches, last window | polar springs switching | other springs switching | polar share | A | D/2R |")
+        w("|---|---|---|---|---|---|---|---|---|---|")
+        for i, r in ipairs(C.circle) do
+          w(("| %s | circle | %s |"):format(fmtp(r.p), row(r)))
+          local q = C.ring[i]
+          if q then w(("| %s | ring | %s |"):format(fmtp(q.p), row(q))) end
+        end
+        w()
+      end
+      if R.pc_ring then
+        local parts = {}
+        for _, r in ipairs(R.pc_ring) do parts[#parts + 1] = ("%.6f < p < %.6f (A %.0f -> %.0f)"):format(r.lo, r.hi, r.below.A, r.above.A) end
+        local ours = {}
+        for _, tr in ipairs(R.pc.model3 or {}) do
+          local r = tr.by_dt[1e-2]
+          if kept(r) then ours[#ours + 1] = ("%s %.6f-%.6f"):format(tr.label == "extra" and "jump" or tr.label, r.lo, r.hi) end
+        end
+        w("Critical pressures of model 3 with `s.pole = \"ring\"` (dt = 1e-2, located as above from a sweep on the same grid): " ..
+          (#parts > 0 and table.concat(parts, "; ") or "none found") .. ". With the default (dt = 1e-2): " .. table.concat(ours, "; ") .. ".")
+        local inside = {}
+        for _, tr in ipairs(R.pc.model3 or {}) do
+          if tr.paper then
+            local hit = false
+            for _, r in ipairs(R.pc_ring) do if r.lo >= tr.paper.lo - 1e-12 and r.hi <= tr.paper.hi + 1e-12 then hit = true end end
+            inside[#inside + 1] = ("%s %s"):format(tr.label, hit and "yes" or "no")
+          end
+        end
+        w("A ring bracket inside the paper's: " .. table.concat(inside, ", ") .. ". So the pole definition changes both the chattering and")
+        w("the critical pressures. A run marked `tmax` above with no switch in its last window was still changing shape slowly at")
+        w("t = 1500, the limit of these runs. The default is kept: the paper's loops are closed great circles, and with them its")
+        w("three critical pressures come out inside its brackets.")
+        w()
+      end
     end
   end
   do
@@ -465,9 +329,33 @@ return function(R, o)
     w()
     w("So the symmetric results (those the paper's figures show) are not all stable: the reversible rules (models 2 and 3)")
     w("have asymmetric states, reached from an asymmetric start (presumably because the springs of a ring then switch one at a time instead of")
-    w("all together). The published version of the paper reports that model 3 can lose cylindrical symmetry; here this is")
-    w("measured, not assumed: see `asymmetry.png` and, for the most asymmetric model 3 state, `asymmetry_shape.png`.")
+    w("all together). The paper does not discuss axial symmetry; see `asymmetry.png` and, for the most asymmetric model 3 state,")
+    w("`asymmetry_shape.png`.")
     w()
+  end
+  do -- discontinuities the paper does not report
+    local items = {}
+    for _, model in ipairs { "model1", "model2", "model3" } do
+      for _, tr in ipairs(R.pc[model] or {}) do
+        local r = tr.by_dt[cfg.fig_dt[model]]
+        if tr.label == "extra" and kept(r) then
+          items[#items + 1] = ("%s at %.6f < p < %.6f (dt = %g): A %.0f -> %.0f (%+.1f%%), D/2R %.4f -> %.4f, f_lat %.3f -> %.3f, softened long. %.3f -> %.3f"):format(
+            model, r.lo, r.hi, cfg.fig_dt[model], r.below.A, r.above.A, 100 * (r.above.A / r.below.A - 1), r.below.AR, r.above.AR,
+            r.below.f_lat, r.above.f_lat, r.below.soft_long or 0, r.above.soft_long or 0)
+        end
+      end
+    end
+    if #items > 0 then
+      w("**Discontinuities the paper does not report.** The bisection finds every jump between neighbouring sweep pressures")
+      w("(larger than 0.08 in ln A, D/2R or a fraction), not only the paper's:")
+      w()
+      for _, t in ipairs(items) do w("- " .. t) end
+      w()
+      w("In models 1 and 2 a second group of latitudinal springs (the next ring pair) softens above p_c: a small step where the")
+      w("paper shows one transition. In model 3 a step of the area appears below p_c1, where the paper says the area and D/2R")
+      w("\"increase continuously\"; unlike the paper's transitions it moves with dt (see the critical pressures above).")
+      w()
+    end
   end
   if r05 then
     w(("**D/2R at p = 0.05 (model 1)**: we find %.4f where the paper says \"about 1.65\". D is the pole distance and 2R the mean"):format(r05.AR))
@@ -482,12 +370,19 @@ return function(R, o)
     local csv = L.exists(OUT .. f.name .. ".csv") and (" ([CSV](" .. f.name .. ".csv))") or ""
     w(("### %s"):format(f.name))
     w()
-    w(f.caption .. csv .. " SVG: [" .. f.name .. ".svg](" .. f.name .. ".svg)")
+    w(f.caption .. csv)
     w()
     w(("![%s](%s)"):format(f.name, png))
     w()
   end
+  w("Not drawn: Figure S2, the paper's schematic of the angles between the tangents of neighbouring springs; it shows a")
+  w("definition, not a result (the definition is the one written under Conventions above and in `docs/pole.md` for the poles).")
+  w()
   w("## Movies")
+  w()
+  w("Springs coloured by state (red softened, blue stiffened, grey resting, every state in the legend of every frame); the")
+  w("first frame is the activation at t = 500 (rule on, pressure stepped), the last the final state. `tests/test_figures.lua`")
+  w("decodes a middle frame of each GIF and checks that it has coloured pixels.")
   w()
   for _, m in ipairs(R.movies) do
     local res = m.res or {}
@@ -495,7 +390,11 @@ return function(R, o)
     if res.mp4 then links[#links + 1] = ("[MP4](movies/%s.mp4)"):format(m.name) end
     if res.gif then links[#links + 1] = ("[GIF](movies/%s.gif)"):format(m.name) end
     if res.frames then links[#links + 1] = ("%d frames (PNG) in `build/figures/movies/%s/`"):format(res.frames, m.name) end
-    w(("- **%s** (%s, p = %s): %s. %s"):format(m.name, m.caption, fmtp(m.p), table.concat(links, ", "), res.message or ""))
+    w(("### %s: %s"):format(m.name, m.caption))
+    w()
+    w(("%s; %s."):format(table.concat(links, ", "), res.mp4 and "MP4 made with ffmpeg" or "no MP4 (ffmpeg is not installed)"))
+    w()
+    if res.gif then w(("![%s](movies/%s.gif)"):format(m.name, m.name)) w() end
   end
   w()
   w("## Time of each part of this run")
