@@ -7,7 +7,8 @@
  *   payload, in this order:
  *     globe: f64 R, i32 ntheta, i32 nphi; i32 nv, i32 ns (cross-checked)
  *     dynamics: f64 m, zeta, dt; i32 integrator, exact_angle; i32 fix_drift
- *       (version 2 on; version 1 files, without it, load with fix_drift 0)
+ *       (version 2 on; version 1 files, without it, load with fix_drift 0);
+ *       i32 pole (version 3 on; older files load with the default, circle)
  *     steady: f64 vtol, settle; i32 check_every
  *     f64 t; i64 step; f64 pressure, last_switch_t; i64 switches,
  *     force_evals; f64 runaway_length
@@ -232,6 +233,7 @@ int as_save_mem(const as_shell *s, const void *extra, size_t extra_len, void **o
     put_i32(&b, s->dyn.integrator);
     put_i32(&b, s->dyn.exact_angle);
     put_i32(&b, s->dyn.fix_drift);
+    put_i32(&b, s->dyn.pole);
     put_f64(&b, s->steady.vtol);
     put_f64(&b, s->steady.settle);
     put_i32(&b, s->steady.check_every);
@@ -542,9 +544,10 @@ static const char *read_scalars(rbuf *rp, as_shell *s, uint32_t version)
     d->integrator = get_i32(rp);
     d->exact_angle = get_i32(rp);
     d->fix_drift = version >= 2 ? get_i32(rp) : 0;
+    d->pole = version >= 3 ? get_i32(rp) : AS_POLE_CIRCLE;
     if (rp->short_read || !(d->m > 0) || !isfinite(d->m) || !(d->dt > 0) || !isfinite(d->dt) ||
         !(d->zeta >= 0) || !isfinite(d->zeta) || d->integrator < 0 || d->integrator >= AS_INT_COUNT ||
-        (d->exact_angle != 0 && d->exact_angle != 1) || (d->fix_drift != 0 && d->fix_drift != 1))
+        (d->exact_angle != 0 && d->exact_angle != 1) || (d->fix_drift != 0 && d->fix_drift != 1) || (d->pole != AS_POLE_CIRCLE && d->pole != AS_POLE_RING))
         return "dynamics";
     s->steady.vtol = get_f64(rp);
     s->steady.settle = get_f64(rp);

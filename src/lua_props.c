@@ -122,6 +122,18 @@ static int set_exact_angle(lua_State *L) /* the boolean alias of angle */
     return 0;
 }
 
+static int get_pole(lua_State *L) { lua_pushstring(L, as_pole_name(S(L)->dyn.pole)); return 1; }
+
+static int set_pole(lua_State *L) /* pole.c: how the meridians turn through a pole */
+{
+    as_shell *s = S(L);
+    int pole = lua_type(L, 3) == LUA_TSTRING ? as_pole_from_name(lua_tostring(L, 3)) : -1;
+    if (pole < 0) as_lua_field_error(L, "pole must be \"circle\" or \"ring\" (got %s)", luaL_tolstring(L, 3, NULL));
+    s->dyn.pole = pole;
+    s->k_version++; /* invalidates cached curvature */
+    return 0;
+}
+
 static const as_lua_prop props[] = {
     {"t", get_t, set_t},
     {"pressure", get_pressure, set_pressure},
@@ -133,6 +145,7 @@ static const as_lua_prop props[] = {
     {"fix_drift", get_fix_drift, set_fix_drift},
     {"angle", get_angle, set_angle},
     {"exact_angle", get_exact_angle, set_exact_angle},
+    {"pole", get_pole, set_pole},
     {"threads", get_threads, set_threads},
     {"nv", get_nv, NULL},
     {"ns", get_ns, NULL},

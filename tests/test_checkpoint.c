@@ -238,7 +238,7 @@ static void test_resave(void)
 static void test_fields(void)
 {
     as_shell *s = globe(5, 6), *t;
-    s->dyn = (as_dynamics){1.5, 4.25, 3e-3, AS_INT_GJF, 1, 1}; /* fix_drift too */
+    s->dyn = (as_dynamics){1.5, 4.25, 3e-3, AS_INT_GJF, 1, 1, AS_POLE_RING}; /* fix_drift and pole too */
     s->steady = (as_steady_def){2e-7, 3.5, 17};
     s->t = 12.375;
     s->step = 123456789012L;
@@ -342,8 +342,8 @@ static void test_corruption(void)
     ok(as_load_mem(&s, b, len, NULL, NULL, err, sizeof err) && strstr(err, "not an activeshell checkpoint"),
        "wrong magic: %s", err);
     memcpy(b, good, len);
-    put_le(b + 8, 3, 4);
-    ok(as_load_mem(&s, b, len, NULL, NULL, err, sizeof err) && strstr(err, "version 3 is not supported"),
+    put_le(b + 8, 4, 4);
+    ok(as_load_mem(&s, b, len, NULL, NULL, err, sizeof err) && strstr(err, "version 4 is not supported"),
        "wrong version: %s", err);
 
     int trunc = 0;
@@ -368,9 +368,10 @@ static void test_corruption(void)
         {32 + 48, 99, 4, "dynamics"},      /* integrator */
         {32 + 40, 0, 8, "dynamics"},       /* dt = 0 */
         {32 + 56, 2, 4, "dynamics"},       /* fix_drift neither 0 nor 1 */
-        {32 + 76, 0, 4, "steady state"},   /* check_every */
-        {32 + 88, (uint64_t)-5, 8, "time, step or pressure"}, /* step */
-        {32 + 136, 0x7ff8000000000000ULL, 8, "positions or velocities"}, /* x[0] = NaN */
+        {32 + 60, 7, 4, "dynamics"},       /* no such pole definition */
+        {32 + 80, 0, 4, "steady state"},   /* check_every */
+        {32 + 92, (uint64_t)-5, 8, "time, step or pressure"}, /* step */
+        {32 + 140, 0x7ff8000000000000ULL, 8, "positions or velocities"}, /* x[0] = NaN */
     };
     for (size_t k = 0; k < sizeof bad / sizeof bad[0]; k++) {
         memcpy(b, good, len);
