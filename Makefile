@@ -3,13 +3,13 @@
 CC      ?= cc
 BUILD   := build
 PKGS    := lua5.4 libedit lapack
-# LAPACK (stability spectra, src/stability.c): also linked into the C tests and fuzzers
+# LAPACK (stability spectra, src/run/stability.c): also linked into the C tests and fuzzers
 LAPACK_LIBS := $(shell pkg-config --libs lapack 2>/dev/null || echo -llapack)
 # Threads for large networks (s.threads); `make OPENMP=` builds without.
 OPENMP  ?= -fopenmp
 WARN    := -Wall -Wextra -Wshadow -Wno-unused-parameter -Wstrict-prototypes $(if $(OPENMP),,-Wno-unknown-pragmas)
 # One portable build: baseline x86-64, with the force and curvature kernels
-# also built for AVX2/FMA and AVX-512 and chosen at run time (src/kernels.c;
+# also built for AVX2/FMA and AVX-512 and chosen at run time (src/core/kernels.c;
 # AS_KERNELS=avx512|avx2|baseline forces one). IEEE semantics are kept: no
 # -ffast-math, only errno is not set. MARCH=-march=native tunes the rest too.
 MARCH   ?=
@@ -23,21 +23,31 @@ LIBS    = $(PKG_LIBS) -lm
 
 # The core library is every src/*.c but the program's own files (the Lua
 # binding lua_*.c, the REPL and main), so a new concern is a new file.
-APP_SRC  := $(wildcard src/lua_*.c) src/repl.c src/main.c src/signals.c
-CORE_SRC := $(filter-out $(APP_SRC),$(wildcard src/*.c))
+# The source tree is in layers, each using only those before it:
+# core (the network, forces, curvature, observables), numerics (the
+# integrators), run (callbacks, the run loop), io (checkpoints, VTK, NPZ);
+# the library is those four. lua (the binding) and app (the program) make
+# ./activeshell. A new concern is a new file in its layer.
+LAYERS   := core numerics run io
+CORE_SRC := $(foreach d,$(LAYERS),$(wildcard src/$(d)/*.c))
+APP_SRC  := $(wildcard src/lua/*.c) $(wildcard src/app/*.c)
+vpath %.c $(addprefix src/,$(LAYERS)) src/lua src/app
+# private headers: the core's structs (src/core/internal.h), the binding's
+# entry points (src/lua/lua_shell.h), the program's (src/app/app.h)
+PRIV_INC := -Isrc/core -Isrc/lua -Isrc/app
 C_TESTS  := $(patsubst tests/%.c,$(BUILD)/%,$(wildcard tests/test_*.c))
-CORE_OBJ := $(CORE_SRC:src/%.c=$(BUILD)/%.o)
+CORE_OBJ := $(patsubst %.c,$(BUILD)/%.o,$(notdir $(CORE_SRC)))
 # the kernel levels (x86-64 only): forces.c and curvature.c once more per level
-KERNEL_SRC := src/forces.c src/curvature.c
+KERNEL_SRC := forces.c curvature.c
 ifneq ($(findstring x86_64,$(shell $(CC) -dumpmachine)),)
 ALL_CFLAGS += -DAS_DISPATCH
-CORE_OBJ += $(KERNEL_SRC:src/%.c=$(BUILD)/%-v3.o) $(KERNEL_SRC:src/%.c=$(BUILD)/%-v4.o)
+CORE_OBJ += $(KERNEL_SRC:%.c=$(BUILD)/%-v3.o) $(KERNEL_SRC:%.c=$(BUILD)/%-v4.o)
 endif
-$(BUILD)/%-v3.o: src/%.c | $(BUILD)
-	$(CC) $(ALL_CFLAGS) -march=x86-64-v3 -DAS_LEVEL=3 -MMD -MP -c $< -o $@
-$(BUILD)/%-v4.o: src/%.c | $(BUILD)
-	$(CC) $(ALL_CFLAGS) -march=x86-64-v4 -DAS_LEVEL=4 -MMD -MP -c $< -o $@
-APP_OBJ  := $(APP_SRC:src/%.c=$(BUILD)/%.o)
+$(BUILD)/%-v3.o: %.c | $(BUILD)
+	$(CC) $(ALL_CFLAGS) $(PRIV_INC) -march=x86-64-v3 -DAS_LEVEL=3 -MMD -MP -c $< -o $@
+$(BUILD)/%-v4.o: %.c | $(BUILD)
+	$(CC) $(ALL_CFLAGS) $(PRIV_INC) -march=x86-64-v4 -DAS_LEVEL=4 -MMD -MP -c $< -o $@
+APP_OBJ  := $(patsubst %.c,$(BUILD)/%.o,$(notdir $(APP_SRC)))
 
 .PHONY: all deps run test check clean bench answer
 all: deps activeshell
@@ -49,8 +59,10 @@ deps:
 	@./tools/deps.sh $(DEB_PKGS)
 
 # header dependencies are generated (-MMD -MP), never listed by hand
-$(BUILD)/%.o: src/%.c | $(BUILD)
-	$(CC) $(ALL_CFLAGS) -MMD -MP -c $< -o $@
+$(BUILD)/%.o: %.c | $(BUILD)
+	$(CC) $(ALL_CFLAGS) $(PRIV_INC) -MMD -MP -c $< -o $@
+# the program sees the core through its public header only
+$(patsubst %.c,$(BUILD)/%.o,$(notdir $(wildcard src/app/*.c))): PRIV_INC := -Isrc/lua -Isrc/app
 -include $(wildcard $(BUILD)/*.d)
 $(BUILD):
 	mkdir -p $(BUILD)
@@ -62,7 +74,7 @@ activeshell: $(APP_OBJ) $(BUILD)/libactiveshell.a
 	$(CC) $(ALL_CFLAGS) -o $@ $(APP_OBJ) $(BUILD)/libactiveshell.a $(LIBS)
 
 $(BUILD)/test_%: tests/test_%.c $(BUILD)/libactiveshell.a
-	$(CC) $(ALL_CFLAGS) -Isrc -MMD -MP -o $@ $< $(BUILD)/libactiveshell.a $(LAPACK_LIBS) -lm
+	$(CC) $(ALL_CFLAGS) $(PRIV_INC) -MMD -MP -o $@ $< $(BUILD)/libactiveshell.a $(LAPACK_LIBS) -lm
 
 run: all
 	./activeshell scripts/model1.lua p=0.05
@@ -77,9 +89,9 @@ check: all $(C_TESTS)
 
 # Benchmarks: ratios measured side by side in one process (never a timed test).
 $(BUILD)/bench_step: bench/bench_step.c bench/floor.c bench/floor.h $(BUILD)/libactiveshell.a
-	$(CC) $(ALL_CFLAGS) -Isrc -o $@ bench/bench_step.c bench/floor.c $(BUILD)/libactiveshell.a -lm
+	$(CC) $(ALL_CFLAGS) $(PRIV_INC) -o $@ bench/bench_step.c bench/floor.c $(BUILD)/libactiveshell.a -lm
 $(BUILD)/bench_axial: bench/bench_axial.c $(BUILD)/libactiveshell.a
-	$(CC) $(ALL_CFLAGS) -Isrc -o $@ $< $(BUILD)/libactiveshell.a $(LAPACK_LIBS) -lm
+	$(CC) $(ALL_CFLAGS) $(PRIV_INC) -o $@ $< $(BUILD)/libactiveshell.a $(LAPACK_LIBS) -lm
 bench: all $(BUILD)/bench_step $(BUILD)/bench_axial
 	./$(BUILD)/bench_step
 	./$(BUILD)/bench_axial
@@ -90,7 +102,7 @@ bench: all $(BUILD)/bench_step $(BUILD)/bench_axial
 # The peer side by side (not part of make test): LAMMPS from Debian, found
 # or installed, against activeshell on the same swollen network (bench/bench_peer.c).
 $(BUILD)/bench_peer: bench/bench_peer.c $(BUILD)/libactiveshell.a
-	$(CC) $(ALL_CFLAGS) -Isrc -o $@ $< $(BUILD)/libactiveshell.a -lm
+	$(CC) $(ALL_CFLAGS) $(PRIV_INC) -o $@ $< $(BUILD)/libactiveshell.a -lm
 .PHONY: bench-peer
 bench-peer: all $(BUILD)/bench_peer
 	@command -v lmp >/dev/null || ./tools/deps.sh lammps
@@ -176,16 +188,16 @@ check-valgrind: deps
 	@$(MAKE) --no-print-directory BUILD=build-vg MARCH="$$(./tools/march.sh | sed s/v4/v3/)" activeshell-vg
 	valgrind -q --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite,indirect,possible \
 	    ./activeshell-vg tests/valgrind_run.lua
-build-fuzz/%: tests/fuzz/%.c $(CORE_SRC) include/activeshell.h src/internal.h
+build-fuzz/%: tests/fuzz/%.c $(CORE_SRC) include/activeshell.h src/core/internal.h
 	@./tools/deps.sh clang libclang-rt-14-dev
 	@mkdir -p build-fuzz
-	clang -std=c11 -D_GNU_SOURCE -Iinclude -Isrc $(MARCH) $(FUZZ_FLAGS) -o $@ $< $(CORE_SRC) \
+	clang -std=c11 -D_GNU_SOURCE -Iinclude $(PRIV_INC) $(MARCH) $(FUZZ_FLAGS) -o $@ $< $(CORE_SRC) \
 	    $(shell pkg-config --cflags --libs lua5.4) $(LAPACK_LIBS) -lm
 # valid checkpoints to start from (explicit rule: a program of its own)
-build-fuzz/seeds: tests/fuzz/seeds.c $(CORE_SRC) include/activeshell.h src/internal.h
+build-fuzz/seeds: tests/fuzz/seeds.c $(CORE_SRC) include/activeshell.h src/core/internal.h
 	@./tools/deps.sh clang libclang-rt-14-dev
 	@mkdir -p build-fuzz
-	clang -std=c11 -D_GNU_SOURCE -Iinclude -Isrc $(MARCH) -g -O1 -o $@ $< $(CORE_SRC) $(LAPACK_LIBS) -lm
+	clang -std=c11 -D_GNU_SOURCE -Iinclude $(PRIV_INC) $(MARCH) -g -O1 -o $@ $< $(CORE_SRC) $(LAPACK_LIBS) -lm
 fuzz: build-fuzz/fuzz_checkpoint build-fuzz/fuzz_args build-fuzz/seeds
 	@mkdir -p build-fuzz/corpus-checkpoint build-fuzz/corpus-args
 	build-fuzz/seeds build-fuzz/corpus-checkpoint

@@ -1,4 +1,4 @@
-/* The cost of a step on the symmetric subspace (src/axial.c: one meridian
+/* The cost of a step on the symmetric subspace (src/numerics/axial.c: one meridian
  * and the poles) against a step of the whole network (as_step, the fast
  * kernels), side by side in one process on the paper's globe (15 x 28) at
  * p = 0.05, in 21 alternating rounds; reports microseconds per step and their

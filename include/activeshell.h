@@ -15,7 +15,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
-/* Handles: the structs are the core's own (src/internal.h). */
+/* Handles: the structs are the core's own (src/core/internal.h). */
 typedef struct as_shell as_shell;
 typedef struct as_callback as_callback; /* a hook or watch record */
 typedef struct as_callback as_watch;

@@ -1,4 +1,4 @@
-/* The wedge kernel of the symmetric subspace (src/axial.c) against the
+/* The wedge kernel of the symmetric subspace (src/numerics/axial.c) against the
  * whole network: forces on the wedge vertices, and a run of the wedge
  * against a run of the network, on symmetric states. Prints TAP. */
 #include "activeshell.h"

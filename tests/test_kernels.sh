@@ -1,5 +1,5 @@
 #!/bin/sh
-# The kernel levels of the one portable build (src/kernels.c) from the
+# The kernel levels of the one portable build (src/core/kernels.c) from the
 # command line: AS_KERNELS forces one, each gives the same final state as
 # the others, and a bad value is refused with a message naming it.
 n=0; AS=./activeshell

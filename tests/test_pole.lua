@@ -1,4 +1,4 @@
--- s.pole (src/pole.c): how the meridians turn through a pole. "circle" (the
+-- s.pole (src/core/pole.c): how the meridians turn through a pole. "circle" (the
 -- default) is the main kernel's great circle; "ring" rewrites the 56 polar
 -- longitudinal springs as theta_ring / l. Checked against a scalar
 -- computation here from the positions.

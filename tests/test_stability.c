@@ -1,4 +1,4 @@
-/* Stability spectra (src/stability.c): the analytic Jacobian against finite
+/* Stability spectra (src/run/stability.c): the analytic Jacobian against finite
  * differences of the force routine, and the block spectrum against the
  * full matrix on three symmetric states. Small globes, so LAPACK's full
  * path takes a fraction of a second. Prints TAP. */

@@ -1,5 +1,5 @@
 -- VTK output for ParaView. s:write_vtk(path [, {faces=, format=}]) (C:
--- src/vtk.c, written directly, no library) writes one snapshot as XML
+-- src/io/vtk.c, written directly, no library) writes one snapshot as XML
 -- PolyData: the springs (line cells) in path, the faces (polygons) in
 -- path_faces.vtp; vtk.series writes a numbered series of them and the .pvd
 -- file that lists them (springs as part 0, faces as part 1).
