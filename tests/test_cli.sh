@@ -97,7 +97,7 @@ bad "bad angle name" "angle=right: one of exact, chord is expected" $AS scripts/
 for c in "scripts/time_to_answer.lua model=model4" "scripts/time_to_answer.lua angle=round" \
          "scripts/time_to_answer.lua integrator=x" "scripts/model2.lua integrator=x" "scripts/model3.lua angle=x"; do
     $AS $c >/dev/null 2>$tmp/err; rc=$?
-    [ $rc = 1 ] && [ "$(wc -l < $tmp/err)" = 1 ] && grep -q ": one of .* is expected$" $tmp/err
+    [ $rc = 2 ] && [ "$(wc -l < $tmp/err)" = 1 ] && grep -q ": one of .* is expected$" $tmp/err
     ok $? "$c: one line with the accepted values: $(head -1 $tmp/err)"
 done
 bad "passive: unknown integrator" "integrator=rk5: one of exp, " $AS scripts/passive.lua integrator=rk5

@@ -63,7 +63,7 @@ static void usage(FILE *f)
             "                         `FILE.lua --help` lists its parameters\n"
             "  -e, --execute CODE     run a chunk of Lua (before FILE, if both)\n"
             "  -i, --interactive      the REPL (after FILE and -e, if given)\n"
-            "  -m, --max-memory MB    cap the memory of the Lua state (scripts, callbacks)\n"
+            "  -m, --max-memory MB    cap the memory of the Lua state and the shells' arrays\n"
             "  -q, --quiet            no progress output\n"
             "  -v, --verbose          more output\n"
             "  -h, --help             this help\n"
@@ -140,7 +140,7 @@ static int docall(lua_State *L, int nargs)
     if (rc != LUA_OK) {
         fprintf(stderr, "activeshell: %s\n", lua_tostring(L, -1));
         lua_pop(L, 1);
-        return 1;
+        return as_error_status > 0 ? as_error_status : 1;
     }
     return 0;
 }
@@ -149,7 +149,7 @@ static int exit_code(int failed)
 {
     if (as_last_signal == SIGINT) return 130;
     if (as_last_signal == SIGTERM) return 143;
-    return failed ? 1 : 0;
+    return failed; /* 0, 1, or the status an error object asks for (2: usage) */
 }
 
 /* The Lua state's set-up, protected (a memory error here is reported, not

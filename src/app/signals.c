@@ -55,15 +55,24 @@ void as_install_signals(lua_State *L)
     sigaction(SIGTERM, &sa, NULL);
 }
 
+volatile int as_error_status = 0;
+
 int as_msghandler(lua_State *L)
 {
+    as_error_status = 1;
     const char *msg = lua_tostring(L, 1);
     /* an error from a callback carries its own traceback already (the
      * binding's protected call): one is enough */
     if (msg && strstr(msg, "\nstack traceback:")) return 1;
     if (!msg) {
         if (luaL_callmeta(L, 1, "__tostring") && lua_type(L, -1) == LUA_TSTRING) return 1;
-        if (lua_istable(L, 1)) { /* {message=..., usage=true}: no traceback */
+        if (lua_istable(L, 1)) { /* {message=..., exit=2 | usage=true}: no traceback, its exit status */
+            int isnum;
+            lua_getfield(L, 1, "exit");
+            lua_Integer code = lua_tointegerx(L, -1, &isnum);
+            lua_getfield(L, 1, "usage");
+            as_error_status = isnum && code > 0 && code < 126 ? (int)code : lua_toboolean(L, -1) ? 2 : 1;
+            lua_pop(L, 2);
             lua_getfield(L, 1, "message");
             if (lua_isstring(L, -1)) return 1;
         }
