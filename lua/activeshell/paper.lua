@@ -150,6 +150,14 @@ function P.run(name, rule, a, setup)
     io.stderr:write(("prepared: t=%g A=%.6g D/2R=%.6g max speed %.2g (%s)\n"):format(s.t, s:area(), s:aspect(),
       s:max_speed(), st.loaded and "loaded from " .. a.prep or reason))
   end
+  if reason == "interrupted" and a.checkpoint ~= "" then
+    -- a signal during the preparation: the requested checkpoint still
+    -- holds where the run stopped (the preparation's state, no rule yet;
+    -- shell.load reads it)
+    require("activeshell.checkpoint").save(s, a.checkpoint, {})
+    io.stderr:write(("activeshell: interrupted during the preparation at t=%g; %s holds that state (no rule)\n"):format(
+      s.t, a.checkpoint))
+  end
   if reason == "tmax" then -- prepared: switch the rule on, step the pressure
     s.pressure = a.p
     s.angle = a.angle
