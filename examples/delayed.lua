@@ -4,10 +4,10 @@
 -- switches the springs whose delay has run out.
 --   activeshell examples/delayed.lua p=0.06 tau=5
 local shell = require "activeshell"
-local spec = shell.paper.arg_spec
-spec.tau = { 5.0, "time a spring must stay below chi_c before it softens" }
-spec.K_low = { 0.05, "spring constant of a softened spring" }
-local a = shell.args(spec)
+local a = shell.paper.args {
+  tau = { 5.0, "time a spring must stay below chi_c before it softens" },
+  K_low = { 0.05, "spring constant of a softened spring" },
+}
 
 local rule = { switches = 0 }
 function rule.install(self, s)

@@ -3,11 +3,11 @@
 -- Two threshold watches, one per edge of the band; decisions stay in Lua.
 --   activeshell examples/hysteresis.lua p=0.06 chi_lo=0.048 chi_hi=0.052
 local shell = require "activeshell"
-local spec = shell.paper.arg_spec
-spec.chi_lo = { 0.048, "soften below this curvature" }
-spec.chi_hi = { 0.052, "recover above this curvature" }
-spec.K_low = { 0.05, "spring constant of a softened spring" }
-local a = shell.args(spec)
+local a = shell.paper.args {
+  chi_lo = { 0.048, "soften below this curvature" },
+  chi_hi = { 0.052, "recover above this curvature" },
+  K_low = { 0.05, "spring constant of a softened spring" },
+}
 
 local rule = { switches = 0 }
 function rule.install(self, s)

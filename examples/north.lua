@@ -4,7 +4,7 @@
 -- drifts at constant speed; the steady state is judged on the shape.
 -- usage: activeshell examples/north.lua p=0.05 [fix_drift=true]
 local shell = require "activeshell"
-local a = shell.args(shell.paper.arg_spec)
+local a = shell.paper.args()
 
 local rule = {}
 function rule.install(self, s)

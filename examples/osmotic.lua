@@ -4,7 +4,7 @@
 -- limits the runaway of model 1.
 --   activeshell examples/osmotic.lua p=0.09
 local shell = require "activeshell"
-local a = shell.args(shell.paper.arg_spec)
+local a = shell.paper.args()
 shell.paper.run("osmotic", shell.models.model1 { chi_c = a.chi_c }, a, function(s)
   local nRT = a.p * s:volume() -- p V stays constant
   shell.protocol.fn(function(sh) return nRT / sh:volume() end, { every = 10 }):install(s)

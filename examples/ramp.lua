@@ -2,9 +2,9 @@
 -- switched on and the pressure goes linearly from p0 to p over ramp_time.
 --   activeshell examples/ramp.lua p=0.06 ramp_time=200
 local shell = require "activeshell"
-local spec = shell.paper.arg_spec
-spec.ramp_time = { 200.0, "duration of the ramp from p0 to p" }
-local a = shell.args(spec)
+local a = shell.paper.args {
+  ramp_time = { 200.0, "duration of the ramp from p0 to p" },
+}
 shell.paper.run("ramp", shell.models.model1 { chi_c = a.chi_c }, a, function(s)
   s.pressure = a.p0 -- the ramp starts where the preparation ended
   shell.protocol.ramp { t0 = s.t, t1 = s.t + a.ramp_time, p0 = a.p0, p1 = a.p, every = 10 }:install(s)

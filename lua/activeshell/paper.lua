@@ -38,7 +38,11 @@ P.arg_spec = {
 -- (or replaced); the standard spec itself is never changed.
 function P.spec(extra)
   local spec = {}
-  for k, v in pairs(P.arg_spec) do spec[k] = { v[1], v[2] } end
+  for k, v in pairs(P.arg_spec) do -- each entry copied whole (default, help, choices)
+    local e = {}
+    for f, x in pairs(v) do e[f] = x end
+    spec[k] = e
+  end
   for k, v in pairs(extra or {}) do spec[k] = v end
   return spec
 end
