@@ -181,16 +181,23 @@ static int setup(lua_State *L)
     return 0;
 }
 
-int main(int argc, char **argv)
+/* What the command line asks for. */
+typedef struct options {
+    const char *code, *file;
+    int interactive, verbosity, first_arg;
+} options;
+
+/* Parses the options (getopt_long) into *o: -1 to go on, else the exit
+ * status (0 after --help or --version, 2 for a usage error). */
+static int parse_options(int argc, char **argv, options *o)
 {
-    const char *code = NULL, *file = NULL;
-    int interactive = 0, verbosity = 1, first_arg = argc;
     enum { OPT_VERSION = 256 };
     static const struct option longopts[] = {
         {"execute", required_argument, NULL, 'e'}, {"interactive", no_argument, NULL, 'i'},
         {"max-memory", required_argument, NULL, 'm'}, {"quiet", no_argument, NULL, 'q'},
         {"verbose", no_argument, NULL, 'v'}, {"help", no_argument, NULL, 'h'},
         {"version", no_argument, NULL, OPT_VERSION}, {NULL, 0, NULL, 0}};
+    *o = (options){NULL, NULL, 0, 1, argc};
     opterr = 0; /* our own messages, one line each */
     int c;
     /* "+": options end at the script's name; its own arguments (even
@@ -199,10 +206,10 @@ int main(int argc, char **argv)
         switch (c) {
         case 'h': usage(stdout); return 0;
         case OPT_VERSION: printf("activeshell %s (%s)\n", AS_VERSION, LUA_RELEASE); return 0;
-        case 'e': code = optarg; break;
-        case 'i': interactive = 1; break;
-        case 'q': verbosity = 0; break;
-        case 'v': verbosity = 2; break;
+        case 'e': o->code = optarg; break;
+        case 'i': o->interactive = 1; break;
+        case 'q': o->verbosity = 0; break;
+        case 'v': o->verbosity = 2; break;
         case 'm': {
             char *end = NULL;
             double mb = strtod(optarg, &end);
@@ -214,8 +221,6 @@ int main(int argc, char **argv)
             cap_text = optarg;
             break;
         }
-        case ':':
-        case '?':
         default: {
             const char *bad = argv[optind - 1];
             int needs = optopt && strchr("em", optopt);
@@ -229,34 +234,38 @@ int main(int argc, char **argv)
         }
     }
     if (optind < argc) {
-        file = argv[optind];
-        first_arg = optind;
-        if (check_repeated_keys(argc, argv, first_arg + 1)) return 2;
+        o->file = argv[optind];
+        o->first_arg = optind;
+        if (check_repeated_keys(argc, argv, o->first_arg + 1)) return 2;
     }
-    if (!code && !file && !interactive) {
-        if (isatty(0)) interactive = 1;
-        else file = "-";
+    if (!o->code && !o->file && !o->interactive) {
+        if (isatty(0)) o->interactive = 1;
+        else o->file = "-";
     }
+    return -1;
+}
 
+/* A new Lua state with the program's globals and the library loaded, or
+ * NULL after one line on stderr. */
+static lua_State *new_state(char **argv, int argc, const options *o)
+{
     lua_State *L = lua_newstate(counting_alloc, NULL);
     if (!L) {
         if (cap_text) fprintf(stderr, "activeshell: --max-memory %s MB is too small to start\n", cap_text);
         else fprintf(stderr, "activeshell: cannot create Lua state (out of memory)\n");
-        return 1;
+        return NULL;
     }
     as_set_memory_cap(lua_byte_cap);
-    start.argv = argv, start.argc = argc, start.first_arg = first_arg, start.verbosity = verbosity;
+    start.argv = argv, start.argc = argc, start.first_arg = o->first_arg, start.verbosity = o->verbosity;
     lua_pushcfunction(L, setup);
     if (lua_pcall(L, 0, 0, 0) != LUA_OK) { /* a cap too small to start, or no memory at all */
         if (cap_text)
             fprintf(stderr, "activeshell: --max-memory %s MB is too small to start (%s)\n", cap_text, lua_tostring(L, -1));
         else fprintf(stderr, "activeshell: cannot start: %s\n", lua_tostring(L, -1));
         lua_close(L);
-        return 1;
+        return NULL;
     }
     as_install_signals(L);
-
-    int failed = 0;
     /* preload the library so that -e and the REPL see `shell` */
     lua_getglobal(L, "require");
     lua_pushstring(L, "activeshell");
@@ -265,36 +274,47 @@ int main(int argc, char **argv)
     if (lua_pcall(L, 1, 1, -3) != LUA_OK) {
         fprintf(stderr, "activeshell: cannot load the Lua library: %s\n", lua_tostring(L, -1));
         lua_close(L);
-        return 1;
+        return NULL;
     }
     lua_setglobal(L, "shell");
     lua_pop(L, 1);
+    return L;
+}
 
-    if (code) {
-        if (luaL_loadbuffer(L, code, strlen(code), "=(command line)") != LUA_OK) {
+/* Runs the script file with its arguments: 0, or the failure's status. */
+static int run_file(lua_State *L, const char *file, char **argv, int argc, int first_arg)
+{
+    int st = luaL_loadfile(L, strcmp(file, "-") ? file : NULL);
+    if (st != LUA_OK) {
+        fprintf(stderr, "activeshell: %s\n", lua_tostring(L, -1));
+        return 1;
+    }
+    if (!lua_checkstack(L, argc - first_arg + 8)) { /* any number of arguments, or one clear line */
+        fprintf(stderr, "activeshell: too many script arguments (%d)\n", argc - first_arg - 1);
+        return 2;
+    }
+    int n = 0;
+    for (int i = first_arg + 1; i < argc; i++, n++) lua_pushstring(L, argv[i]);
+    return docall(L, n);
+}
+
+int main(int argc, char **argv)
+{
+    options o;
+    int rc = parse_options(argc, argv, &o);
+    if (rc >= 0) return rc;
+    lua_State *L = new_state(argv, argc, &o);
+    if (!L) return 1;
+    int failed = 0;
+    if (o.code) {
+        if (luaL_loadbuffer(L, o.code, strlen(o.code), "=(command line)") != LUA_OK) {
             fprintf(stderr, "activeshell: %s\n", lua_tostring(L, -1));
             failed = 1;
         } else failed = docall(L, 0);
     }
-    if (!failed && file) {
-        int st = luaL_loadfile(L, strcmp(file, "-") ? file : NULL);
-        if (st != LUA_OK) {
-            const char *m = lua_tostring(L, -1);
-            fprintf(stderr, "activeshell: %s\n", st == LUA_ERRFILE ? m + 0 : m);
-            failed = 1;
-        } else {
-            int n = 0;
-            if (!lua_checkstack(L, argc - first_arg + 8)) { /* any number of arguments, or one clear line */
-                fprintf(stderr, "activeshell: too many script arguments (%d)\n", argc - first_arg - 1);
-                lua_close(L);
-                return 2;
-            }
-            for (int i = first_arg + 1; i < argc; i++, n++) lua_pushstring(L, argv[i]);
-            failed = docall(L, n);
-        }
-    }
-    if (!failed && interactive) failed = as_repl(L);
-    int rc = exit_code(failed);
+    if (!failed && o.file) failed = run_file(L, o.file, argv, argc, o.first_arg);
+    if (!failed && o.interactive) failed = as_repl(L);
+    rc = exit_code(failed);
     lua_close(L);
     return rc;
 }
