@@ -115,6 +115,17 @@ struct as_shell {
     char err[256];
 };
 
+/* Area vector 0.5 (b - a) x (c - a) of a triangle: the pressure rule,
+ * the area and volume, and the wedge kernel share it. */
+static inline void as_area_vec(const double *a, const double *b, const double *c, double *n)
+{
+    double u0 = b[0] - a[0], u1 = b[1] - a[1], u2 = b[2] - a[2];
+    double w0 = c[0] - a[0], w1 = c[1] - a[1], w2 = c[2] - a[2];
+    n[0] = 0.5 * (u1 * w2 - u2 * w1);
+    n[1] = 0.5 * (u2 * w0 - u0 * w2);
+    n[2] = 0.5 * (u0 * w1 - u1 * w0);
+}
+
 /* The scratch layout: the integrators' workspace of the shell's ODE view
  * (AS_ODE_WORK(3 nv)), then the force pass's unpack buffer (3 nv), so
  * that a force evaluation inside a step never overwrites a stage. */

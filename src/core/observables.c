@@ -19,15 +19,6 @@ double as_spring_energy(const as_shell *s, const double *x)
     return E;
 }
 
-/* Area vector 0.5 (b - a) x (c - a). */
-static inline void area_vec(const double *a, const double *b, const double *c, double *n)
-{
-    double u0 = b[0] - a[0], u1 = b[1] - a[1], u2 = b[2] - a[2];
-    double w0 = c[0] - a[0], w1 = c[1] - a[1], w2 = c[2] - a[2];
-    n[0] = 0.5 * (u1 * w2 - u2 * w1);
-    n[1] = 0.5 * (u2 * w0 - u0 * w2);
-    n[2] = 0.5 * (u0 * w1 - u1 * w0);
-}
 
 static inline void quad_centre(const double *x, const int *q, double *c)
 {
@@ -43,7 +34,7 @@ static void area_volume(const as_shell *s, double *A, double *V)
     for (int t = 0; t < s->ntri; t++) {
         const int *v = s->tri + 3 * t;
         const double *a = x + 3 * v[0];
-        area_vec(a, x + 3 * v[1], x + 3 * v[2], n);
+        as_area_vec(a, x + 3 * v[1], x + 3 * v[2], n);
         area += sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
         vol += (n[0] * a[0] + n[1] * a[1] + n[2] * a[2]) / 3;
     }
@@ -52,7 +43,7 @@ static void area_volume(const as_shell *s, double *A, double *V)
         quad_centre(x, q, c);
         for (int e = 0; e < 4; e++) {
             const double *a = x + 3 * q[e];
-            area_vec(a, x + 3 * q[(e + 1) & 3], c, n);
+            as_area_vec(a, x + 3 * q[(e + 1) & 3], c, n);
             area += sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
             vol += (n[0] * a[0] + n[1] * a[1] + n[2] * a[2]) / 3;
         }

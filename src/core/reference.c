@@ -25,15 +25,6 @@ void as_spring_forces_ref(const as_shell *s, const double *x, double *f)
     }
 }
 
-/* Area vector 0.5 (b - a) x (c - a). */
-static inline void area_vec(const double *a, const double *b, const double *c, double *n)
-{
-    double u0 = b[0] - a[0], u1 = b[1] - a[1], u2 = b[2] - a[2];
-    double w0 = c[0] - a[0], w1 = c[1] - a[1], w2 = c[2] - a[2];
-    n[0] = 0.5 * (u1 * w2 - u2 * w1);
-    n[1] = 0.5 * (u2 * w0 - u0 * w2);
-    n[2] = 0.5 * (u0 * w1 - u1 * w0);
-}
 
 static inline void add3(double *f, double p, const double *n)
 {
@@ -55,7 +46,7 @@ void as_pressure_forces_ref(const as_shell *s, const double *x, double p, double
     double n[3], c[3];
     for (int t = 0; t < s->ntri; t++) {
         const int *v = s->tri + 3 * t;
-        area_vec(x + 3 * v[0], x + 3 * v[1], x + 3 * v[2], n);
+        as_area_vec(x + 3 * v[0], x + 3 * v[1], x + 3 * v[2], n);
         add3(f + 3 * v[0], p, n), add3(f + 3 * v[1], p, n), add3(f + 3 * v[2], p, n);
     }
     for (int qi = 0; qi < s->nquad; qi++) {
@@ -63,7 +54,7 @@ void as_pressure_forces_ref(const as_shell *s, const double *x, double p, double
         quad_centre(x, q, c);
         for (int e = 0; e < 4; e++) {
             int a = q[e], b = q[(e + 1) & 3];
-            area_vec(x + 3 * a, x + 3 * b, c, n);
+            as_area_vec(x + 3 * a, x + 3 * b, c, n);
             add3(f + 3 * a, p, n), add3(f + 3 * b, p, n);
         }
     }

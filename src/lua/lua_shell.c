@@ -867,6 +867,19 @@ static int needs_flags(lua_State *L, int t)
     return flags;
 }
 
+/* The id of a hook or watch just added; if the core refused it, its
+ * trigger and callback are freed and the error raised. */
+static int push_added(lua_State *L, lshell *ls, long long id, as_trigger *trig, lcallback *cb)
+{
+    if (id < 0) {
+        as_trigger_free(trig);
+        free_callback(cb);
+        return luaL_error(L, "%s", ls->s->err);
+    }
+    lua_pushinteger(L, id);
+    return 1;
+}
+
 /* s:on(point, fn [, trigger]) -> id. The trigger table may also carry
  * name= and needs={...}. */
 static int l_on(lua_State *L)
@@ -890,14 +903,7 @@ static int l_on(lua_State *L)
     char what[48];
     snprintf(what, sizeof what, "%s callback '%s'", point ? "after_step" : "before_force", name);
     lcallback *cb = new_callback(L, ls, 3, what);
-    long long id = as_add_hook(ls->s, point, trig, hook_tramp, cb, free_callback, needs, name);
-    if (id < 0) {
-        as_trigger_free(trig);
-        free_callback(cb);
-        return luaL_error(L, "%s", ls->s->err);
-    }
-    lua_pushinteger(L, id);
-    return 1;
+    return push_added(L, ls, as_add_hook(ls->s, point, trig, hook_tramp, cb, free_callback, needs, name), trig, cb);
 }
 
 /* s:watch{quantity="curvature", threshold=, fn=, initial=true, every=, name=} -> id */
@@ -931,14 +937,7 @@ static int l_watch(lua_State *L)
     char what[48];
     snprintf(what, sizeof what, "watch '%s'", name);
     lcallback *cb = new_callback(L, ls, lua_gettop(L), what);
-    long long id = as_add_watch(ls->s, q, thr, initial, trig, watch_tramp, cb, free_callback, name);
-    if (id < 0) {
-        as_trigger_free(trig);
-        free_callback(cb);
-        return luaL_error(L, "%s", ls->s->err);
-    }
-    lua_pushinteger(L, id);
-    return 1;
+    return push_added(L, ls, as_add_watch(ls->s, q, thr, initial, trig, watch_tramp, cb, free_callback, name), trig, cb);
 }
 
 /* s:remove(id): ids are exact integers; one never issued, already removed

@@ -86,14 +86,6 @@ void as_axial_free(as_axial *a)
     free(a);
 }
 
-static inline void area_vec(const double *a, const double *b, const double *c, double *n)
-{
-    double u0 = b[0] - a[0], u1 = b[1] - a[1], u2 = b[2] - a[2];
-    double w0 = c[0] - a[0], w1 = c[1] - a[1], w2 = c[2] - a[2];
-    n[0] = 0.5 * (u1 * w2 - u2 * w1);
-    n[1] = 0.5 * (u2 * w0 - u0 * w2);
-    n[2] = 0.5 * (u0 * w1 - u1 * w0);
-}
 
 /* F = -K (|d| - l0)^3 d/|d| on the first end, the opposite on the second. */
 static inline void spring(const as_shell *s, const element *e, const double *R P, double *R F)
@@ -111,7 +103,7 @@ static inline void spring(const as_shell *s, const element *e, const double *R P
 static inline void polar_tri(const element *e, const double *R P, double p, double *R F)
 {
     double n[3];
-    area_vec(P + 3 * e->slot[0], P + 3 * e->slot[1], P + 3 * e->slot[2], n);
+    as_area_vec(P + 3 * e->slot[0], P + 3 * e->slot[1], P + 3 * e->slot[2], n);
     for (int v = 0; v < 3; v++) {
         double *fo = F + 3 * e->slot[v];
         fo[0] += p * n[0], fo[1] += p * n[1], fo[2] += p * n[2];
@@ -124,7 +116,7 @@ static inline void quad(const element *e, const double *R P, double p, double *R
     const double *q[4] = {P + 3 * e->slot[0], P + 3 * e->slot[1], P + 3 * e->slot[2], P + 3 * e->slot[3]};
     double m[3], n[4][3];
     for (int k = 0; k < 3; k++) m[k] = 0.25 * (q[0][k] + q[1][k] + q[2][k] + q[3][k]);
-    for (int v = 0; v < 4; v++) area_vec(q[v], q[(v + 1) & 3], m, n[v]);
+    for (int v = 0; v < 4; v++) as_area_vec(q[v], q[(v + 1) & 3], m, n[v]);
     for (int v = 0; v < 4; v++) { /* vertex v ends edges v and v - 1 */
         const double *x = n[v], *y = n[(v + 3) & 3];
         double *fo = F + 3 * e->slot[v];
