@@ -69,7 +69,7 @@ if a.replot then
   table.sort(DTS, function(x, y) return x > y end)
 else
   local tmp = os.tmpname() .. ".d"
-  os.execute("mkdir -p " .. tmp)
+  os.execute("mkdir -p " .. require("activeshell.util").quote(tmp))
   for _, tr in ipairs(TRANSITIONS) do
     if run[tr.model] then
       for _, dt in ipairs(DTS) do

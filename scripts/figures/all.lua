@@ -6,6 +6,7 @@
 -- state at p0 = 0.1 saved once per time step.
 --   activeshell scripts/figures/all.lua [dt4=auto|all|none] [movies=true] [resume=false]
 local shell = require "activeshell"
+local Q = require("activeshell.util").quote -- POSIX single quotes: no path reaches a shell unquoted
 local here = arg[0]:match("^(.*/)") or "./"
 local L = dofile(here .. "lib.lua")
 local F = dofile(here .. "figlib.lua")
@@ -32,7 +33,7 @@ local function stage(name, fn)
 end
 
 if not plot.available() then error("make figures needs gnuplot (Debian: gnuplot-nox; make deps installs it)", 0) end
-if not a.resume then os.execute(("rm -rf %q"):format(L.work)) end
+if not a.resume then os.execute("rm -rf " .. Q(L.work)) end
 L.mkdir(L.work)
 L.mkdir(L.out)
 L.freeze_program()
@@ -507,8 +508,8 @@ stage("movies M1-M7", function()
   end
   L.mkdir(OUT .. "movies")
   L.mkdir(L.work .. "/movies")
-  os.execute(("rm -rf %q"):format(OUT .. "movies/M1")) -- frames of older runs
-  for k = 2, 7 do os.execute(("rm -rf %q"):format(OUT .. "movies/M" .. k)) end
+  os.execute("rm -rf " .. Q(OUT .. "movies/M1")) -- frames of older runs
+  for k = 2, 7 do os.execute("rm -rf " .. Q(OUT .. "movies/M" .. k)) end
   for _, sr in ipairs(SERIES) do
     if sr.movie then
       if a.movies then

@@ -4,6 +4,7 @@
 -- excited springs, curvature spectra. Each writes PNG and SVG and the CSV
 -- of what it draws. Loaded with dofile by the figure scripts.
 local shell = require "activeshell"
+local Q = require("activeshell.util").quote -- POSIX single quotes: no path reaches a shell unquoted
 local plot = shell.plot
 local F = {}
 
@@ -297,7 +298,7 @@ local function mixw(hex, f)
   return ("#%02x%02x%02x"):format(m(r), m(g), m(b))
 end
 function F.movie(frames, dir, o)
-  os.execute(("mkdir -p %q && rm -f %q/frame_*.png"):format(dir, dir))
+  os.execute(("mkdir -p %s && rm -f %s/frame_*.png"):format(Q(dir), Q(dir)))
   local w, h = (o.size or {})[1] or 640, (o.size or {})[2] or 700
   local range = o.fixed_range and plot.bounds(frames, o) or nil
   local gpath = (o.out or dir) .. ".gif"
@@ -346,8 +347,8 @@ function F.movie(frames, dir, o)
   local res = { frames = #frames, dir = dir, gif = gpath }
   if os.execute("command -v ffmpeg >/dev/null 2>&1") then
     local mp4 = (o.out or dir) .. ".mp4"
-    if os.execute(("ffmpeg -loglevel error -y -framerate %d -i %q/frame_%%04d.png -pix_fmt yuv420p -vf 'scale=trunc(iw/2)*2:trunc(ih/2)*2' %q"):format(
-      o.fps or 12, dir, mp4)) then res.mp4 = mp4 end
+    if os.execute(("ffmpeg -loglevel error -y -framerate %d -i %s -pix_fmt yuv420p -vf 'scale=trunc(iw/2)*2:trunc(ih/2)*2' %s"):format(
+      o.fps or 12, Q(dir .. "/frame_%04d.png"), Q(mp4))) then res.mp4 = mp4 end
   end
   res.message = ("%d frames (PNG) in %s, animated GIF %s%s"):format(#frames, dir, gpath,
     res.mp4 and (", MP4 " .. res.mp4) or " (no MP4: ffmpeg is not installed or failed)")

@@ -6,6 +6,7 @@
 -- on the two sides of the jump. Exit status 1 on any mismatch.
 --   activeshell scripts/figures/quick.lua [ref=tests/reference/figures.csv]
 local shell = require "activeshell"
+local Q = require("activeshell.util").quote -- POSIX single quotes: no path reaches a shell unquoted
 local here = arg[0]:match("^(.*/)") or "./"
 local L = dofile(here .. "lib.lua")
 local C = dofile(here .. "critical.lua")(L)
@@ -16,7 +17,7 @@ local a = shell.args {
 }
 local T0 = shell.now()
 L.work = os.getenv("FIGURES_WORK") or (L.root .. "build/figures-quick")
-os.execute(("rm -rf %q"):format(L.work))
+os.execute("rm -rf " .. Q(L.work))
 L.mkdir(L.work)
 L.freeze_program()
 

@@ -722,6 +722,11 @@ int as_load(as_shell **out, const char *path, void **extra, size_t *extra_len, c
     *out = NULL;
     if (extra) *extra = NULL;
     if (extra_len) *extra_len = 0;
+    /* what the path is, before the open: opening a FIFO for reading blocks */
+    struct stat pre;
+    if (stat(path, &pre) == 0 && !S_ISREG(pre.st_mode))
+        return fail(err, errlen, AS_EIO, "checkpoint '%s': not a regular file (%s)", path,
+                    S_ISDIR(pre.st_mode) ? "a directory" : S_ISFIFO(pre.st_mode) ? "a FIFO" : "a special file");
     FILE *f = fopen(path, "rb");
     if (!f) return fail(err, errlen, AS_EIO, "checkpoint '%s': cannot open: %s", path, strerror(errno));
     struct stat sb;

@@ -14,6 +14,8 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
+#include <sys/stat.h>
 
 static void set_err(char *err, size_t errlen, const char *fmt, ...)
 {
@@ -25,8 +27,23 @@ static void set_err(char *err, size_t errlen, const char *fmt, ...)
 }
 
 /* Opens PATH.tmp for writing; *tmp receives the malloc'ed name. */
+/* A target that exists and is not a regular file is never replaced: a
+ * character device (/dev/null, /dev/full) is written through (*tmp stays
+ * NULL), anything else (a folder, a FIFO, a socket) refused. */
 static FILE *open_tmp(const char *path, char **tmp, char *err, size_t errlen)
 {
+    struct stat st;
+    *tmp = NULL;
+    if (stat(path, &st) == 0 && !S_ISREG(st.st_mode)) {
+        if (!S_ISCHR(st.st_mode)) {
+            set_err(err, errlen, "cannot write '%s': not a regular file (%s)", path,
+                    S_ISDIR(st.st_mode) ? "a directory" : S_ISFIFO(st.st_mode) ? "a FIFO" : "a special file");
+            return NULL;
+        }
+        FILE *f = fopen(path, "wb");
+        if (!f) set_err(err, errlen, "cannot write '%s': %s", path, strerror(errno));
+        return f;
+    }
     size_t n = strlen(path) + 5;
     *tmp = malloc(n);
     if (!*tmp) {
@@ -45,16 +62,30 @@ static FILE *open_tmp(const char *path, char **tmp, char *err, size_t errlen)
 
 /* Closes f and renames the temporary file onto path; on any write error
  * the temporary file is removed and path is left as it was. */
-static int close_rename(FILE *f, char *tmp, const char *path, char *err, size_t errlen)
+/* A temporary file closed and checked, waiting for its rename (a
+ * snapshot's two files are published together, or neither is). */
+typedef struct pending {
+    char *tmp;
+    const char *path;
+} pending;
+
+static int close_rename(FILE *f, char *tmp, const char *path, char *err, size_t errlen, pending *defer)
 {
-    int bad = ferror(f);
-    int e = errno;
+    /* every failure shows: a full disk at fflush, fsync or fclose */
+    int bad = ferror(f) || fflush(f) != 0;
+    int e = errno ? errno : EIO;
+    if (!bad && tmp && fsync(fileno(f)) != 0 && errno != EINVAL) bad = 1, e = errno;
     if (fclose(f) != 0 && !bad) bad = 1, e = errno;
     if (bad) {
-        set_err(err, errlen, "cannot write '%s': %s", tmp, strerror(e));
-        remove(tmp);
+        set_err(err, errlen, "cannot write '%s': %s", tmp ? tmp : path, strerror(e));
+        if (tmp) remove(tmp);
         free(tmp);
         return AS_EIO;
+    }
+    if (!tmp) return AS_OK; /* a device, written through */
+    if (defer) {
+        defer->tmp = tmp, defer->path = path;
+        return AS_OK;
     }
     if (rename(tmp, path) != 0) {
         set_err(err, errlen, "cannot rename '%s' to '%s': %s", tmp, path, strerror(errno));
@@ -220,7 +251,7 @@ static int little_endian(void)
 }
 
 /* The springs: 394 points, 812 line cells with their own arrays. */
-static int write_springs(as_shell *s, const char *path, int ascii, const vfields *fx)
+static int write_springs(as_shell *s, const char *path, int ascii, const vfields *fx, pending *defer)
 {
     size_t ns = (size_t)s->ns;
     int *ends = malloc(2 * ns * sizeof *ends), *offs = malloc(ns * sizeof *offs);
@@ -266,7 +297,7 @@ static int write_springs(as_shell *s, const char *path, int ascii, const vfields
     array_xml(&w, "offsets", T_I32, 1, offs, ns);
     fputs("      </Lines>\n", f);
     file_tail(&w);
-    rc = close_rename(f, tmp, path, s->err, sizeof s->err);
+    rc = close_rename(f, tmp, path, s->err, sizeof s->err, defer);
     tmp = NULL;
 done:
     free(tmp);
@@ -294,7 +325,7 @@ static double face_area(const double *x, const int *v, int n)
 /* The faces: the same points (no point data: the velocity is in the
  * springs file), 364 quads then 56 triangles, with face arrays only:
  * area, K_mean (mean K of the edge springs), excited_edges. */
-static int write_faces(as_shell *s, const char *path, int ascii)
+static int write_faces(as_shell *s, const char *path, int ascii, pending *defer)
 {
     int nf = s->nquad + s->ntri;
     size_t nconn = 4 * (size_t)s->nquad + 3 * (size_t)s->ntri;
@@ -346,7 +377,7 @@ static int write_faces(as_shell *s, const char *path, int ascii)
     array_xml(&w, "offsets", T_I32, 1, offs, (size_t)nf);
     fputs("      </Polys>\n", f);
     file_tail(&w);
-    rc = close_rename(f, tmp, path, s->err, sizeof s->err);
+    rc = close_rename(f, tmp, path, s->err, sizeof s->err, defer);
     tmp = NULL;
 done:
     free(tmp);
@@ -358,17 +389,25 @@ done:
 static int write_vtk(as_shell *s, const char *springs_path, const char *faces_path, int ascii, const vfields *fx)
 {
     if (!s) return AS_EINVAL;
-    if ((!springs_path || !*springs_path) && (!faces_path || !*faces_path)) {
+    int springs = springs_path && *springs_path, faces = faces_path && *faces_path;
+    if (!springs && !faces) {
         set_err(s->err, sizeof s->err, "write_vtk: empty path");
         return AS_EINVAL;
     }
     if (!ascii && !little_endian()) ascii = 1; /* raw blocks are written as the machine holds them */
-    if (springs_path && *springs_path) {
-        int rc = write_springs(s, springs_path, ascii, fx);
-        if (rc) return rc;
+    pending p[2] = {{NULL, NULL}, {NULL, NULL}};
+    int rc = springs ? write_springs(s, springs_path, ascii, fx, &p[0]) : AS_OK;
+    if (!rc && faces) rc = write_faces(s, faces_path, ascii, &p[1]);
+    for (int k = 0; k < 2; k++) { /* both written: publish both; else neither */
+        if (!p[k].tmp) continue;
+        if (!rc && rename(p[k].tmp, p[k].path) != 0) {
+            set_err(s->err, sizeof s->err, "cannot rename '%s' to '%s': %s", p[k].tmp, p[k].path, strerror(errno));
+            rc = AS_EIO;
+        }
+        if (rc) remove(p[k].tmp);
+        free(p[k].tmp);
     }
-    if (faces_path && *faces_path) return write_faces(s, faces_path, ascii);
-    return AS_OK;
+    return rc;
 }
 
 int as_write_vtk(as_shell *s, const char *springs_path, const char *faces_path, int ascii)
@@ -438,7 +477,7 @@ int as_write_pvd_parts(const char *path, int n, const double *times, const char 
         fputs("\"/>\n", f);
     }
     fputs("  </Collection>\n</VTKFile>\n", f);
-    return close_rename(f, tmp, path, err, errlen);
+    return close_rename(f, tmp, path, err, errlen, NULL);
 }
 
 int as_write_pvd(const char *path, int n, const double *times, const char *const *files, char *err, size_t errlen)

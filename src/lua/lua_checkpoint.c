@@ -22,7 +22,7 @@ static int l_save(lua_State *L)
     size_t xl = 0;
     const char *extra = luaL_optlstring(L, 3, NULL, &xl);
     char err[512];
-    if (as_save(s, path, extra, xl, err, sizeof err)) return luaL_error(L, "save: %s", err);
+    if (as_save(s, path, extra, xl, err, sizeof err)) return as_lua_io_error(L, "save: %s", err);
     return 0;
 }
 
@@ -39,7 +39,7 @@ static int l_load(lua_State *L)
         lua_gc(L, LUA_GCCOLLECT);
         rc = as_load(&s, path, &extra, &xl, err, sizeof err);
     }
-    if (rc) return luaL_error(L, "load: %s", err);
+    if (rc) return as_lua_io_error(L, "load: %s", err);
     as_lua_push_shell(L, s);
     lua_pushlstring(L, extra ? extra : "", xl);
     free(extra);

@@ -1084,6 +1084,35 @@ static int l_index(lua_State *L)
     return 1;
 }
 
+static int io_error_tostring(lua_State *L)
+{
+    lua_getfield(L, 1, "message");
+    return 1;
+}
+
+/* An output or input that failed (a full disk, a FIFO): an error object
+ * {message=, exit=1} with __tostring, located at the script's line, so
+ * the program prints it as one line with no traceback. */
+int as_lua_io_error(lua_State *L, const char *fmt, ...)
+{
+    va_list ap;
+    lua_createtable(L, 0, 2);
+    luaL_where(L, 1);
+    va_start(ap, fmt);
+    lua_pushvfstring(L, fmt, ap);
+    va_end(ap);
+    lua_concat(L, 2);
+    lua_setfield(L, -2, "message");
+    lua_pushinteger(L, 1);
+    lua_setfield(L, -2, "exit");
+    if (luaL_newmetatable(L, "activeshell.io_error")) {
+        lua_pushcfunction(L, io_error_tostring);
+        lua_setfield(L, -2, "__tostring");
+    }
+    lua_setmetatable(L, -2);
+    return lua_error(L);
+}
+
 /* An error about a field write, located at the script's line (level 1:
  * the Lua code whose assignment called __newindex). */
 int as_lua_field_error(lua_State *L, const char *fmt, ...)

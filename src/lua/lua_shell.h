@@ -42,6 +42,8 @@ typedef struct as_lua_prop {
     lua_CFunction get, set;
 } as_lua_prop;
 void as_lua_add_props(lua_State *L, const as_lua_prop *props);
+/* Raises an output's or input's failure as an error object (one line). */
+int as_lua_io_error(lua_State *L, const char *fmt, ...);
 /* Raises an error about a field write, located at the script's line. */
 int as_lua_field_error(lua_State *L, const char *fmt, ...);
 /* Shared value checks: a turn angle name (1 exact, 0 chord); threads. */

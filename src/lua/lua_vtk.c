@@ -94,7 +94,7 @@ static int l_write_vtk(lua_State *L)
     }
     if (!want_faces) faces = NULL;
     if (faces && !strcmp(faces, path)) return luaL_error(L, "write_vtk: the faces file is the springs file '%s'", path);
-    if (as_write_vtk_fields(s, path, faces, ascii, nf, fnames, fdata) != AS_OK) return luaL_error(L, "write_vtk: %s", s->err);
+    if (as_write_vtk_fields(s, path, faces, ascii, nf, fnames, fdata) != AS_OK) return as_lua_io_error(L, "write_vtk: %s", s->err);
     lua_pushstring(L, path);
     if (faces) lua_pushstring(L, faces);
     else lua_pushnil(L);
@@ -132,7 +132,7 @@ static int l_write_pvd(lua_State *L)
         lua_pop(L, 2);
     }
     char err[256];
-    if (as_write_pvd_parts(path, (int)n, times, files, parts, err, sizeof err) != AS_OK) return luaL_error(L, "%s", err);
+    if (as_write_pvd_parts(path, (int)n, times, files, parts, err, sizeof err) != AS_OK) return as_lua_io_error(L, "%s", err);
     return 0;
 }
 
