@@ -316,13 +316,11 @@ function P.bounds(frames, o)
   return b
 end
 
-function P.wire(fr, datafile, o)
-  o = o or {}
+-- The segments of the frame's springs (and, with o.triangulation, of the
+-- virtual triangulation), by side and class: name -> lines, and the names
+-- in the order first met.
+local function wire_blocks(fr, P2, o)
   local topo = fr.topo
-  local P2, bb = project(fr, o)
-  if o.range then bb = o.range end
-  local umin, umax, vmin, vmax = bb[1], bb[2], bb[3], bb[4]
-  local classes = { "rest", "soft", "stiff" }
   local code = { ["0"] = "rest", ["-"] = "soft", ["+"] = "stiff" }
   local blocks = {} -- name -> list of lines
   local order = {}
@@ -353,36 +351,53 @@ function P.wire(fr, datafile, o)
       end
     end
   end
-  local cmds = {}
+  return blocks, order
+end
+
+-- The D and 2R arrows: pole to pole, and across the ring nearest the
+-- equator, through the pair of opposite vertices most nearly in the
+-- picture plane.
+local function wire_marks(topo, P2)
   local marks = {}
-  if o.marks then
-    -- D: pole to pole; 2R: across the ring nearest the equator, through the
-    -- pair of opposite vertices most nearly in the picture plane
-    local sp, np_ = topo.south, topo.north
-    marks[#marks + 1] = { P2[sp][1], P2[sp][2], P2[np_][1], P2[np_][2], "D" }
-    local nphi, j = topo.nphi, topo.nrings // 2 -- ring index (0-based) nearest the equator
-    local best, bi
-    for k = 1, nphi // 2 do
-      local i1, i2 = 2 + j * nphi + (k - 1), 2 + j * nphi + (k - 1 + nphi // 2)
-      local d = math.abs(P2[i1][3]) + math.abs(P2[i2][3])
-      if not best or d < best then best, bi = d, { i1, i2 } end
-    end
-    local i1, i2 = bi[1], bi[2]
-    marks[#marks + 1] = { P2[i1][1], P2[i1][2], P2[i2][1], P2[i2][2], "2R" }
+  local sp, np_ = topo.south, topo.north
+  marks[#marks + 1] = { P2[sp][1], P2[sp][2], P2[np_][1], P2[np_][2], "D" }
+  local nphi, j = topo.nphi, topo.nrings // 2 -- ring index (0-based) nearest the equator
+  local best, bi
+  for k = 1, nphi // 2 do
+    local i1, i2 = 2 + j * nphi + (k - 1), 2 + j * nphi + (k - 1 + nphi // 2)
+    local d = math.abs(P2[i1][3]) + math.abs(P2[i2][3])
+    if not best or d < best then best, bi = d, { i1, i2 } end
   end
-  -- write the data: one index block per class
+  local i1, i2 = bi[1], bi[2]
+  marks[#marks + 1] = { P2[i1][1], P2[i1][2], P2[i2][1], P2[i2][2], "2R" }
+  return marks
+end
+
+-- The data file: one index block per class, back to front; returns the
+-- names in the order written.
+local function write_blocks(datafile, blocks)
   local f = util.open(datafile, { temp = true })
-  local idx = {}
   local draw = {}
   local function emit(name)
     if not blocks[name] then return end
     f:write(table.concat(blocks[name], "\n"), "\n\n")
-    idx[name] = #draw
     draw[#draw + 1] = name
   end
   for _, cl in ipairs({ "virtual", "rest", "soft", "stiff" }) do emit("back_" .. cl) end
   for _, cl in ipairs({ "virtual", "rest", "soft", "stiff" }) do emit("front_" .. cl) end
   f:close()
+  return draw
+end
+
+function P.wire(fr, datafile, o)
+  o = o or {}
+  local P2, bb = project(fr, o)
+  if o.range then bb = o.range end
+  local umin, umax, vmin, vmax = bb[1], bb[2], bb[3], bb[4]
+  local blocks = wire_blocks(fr, P2, o)
+  local marks = o.marks and wire_marks(fr.topo, P2) or {}
+  local draw = write_blocks(datafile, blocks)
+  local cmds = {}
   local padu, padv = 0.06 * (umax - umin) + 0.5, 0.06 * (vmax - vmin) + 0.5
   -- a panel of a multiplot must not inherit the settings of the others
   cmds[#cmds + 1] = "set datafile separator whitespace; unset logscale; unset xlabel; unset ylabel; unset y2label"
