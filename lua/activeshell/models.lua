@@ -19,6 +19,39 @@ end
 --   reversible  false: a spring switched below stays switched (model 1)
 --   band     optional hysteresis half-width: switch below at chi_c - band,
 --            back above at chi_c + band (a remedy for chattering)
+-- A batch of crossings through a threshold rule: a spring going below
+-- softens to k.below (once); with k.reversible, one going above returns
+-- to K0 (k.above "rest" or nil) or to k.above.
+local function switch_batch(rule, K, K0, excited, k, ids, dirs)
+  for i = 1, #ids do
+    local id, d = ids[i], dirs[i]
+    if d < 0 then
+      if not excited[id] then
+        excited[id] = true
+        K[id] = k.below
+        rule.switches = rule.switches + 1
+      end
+    elseif k.reversible and excited[id] ~= false then
+      if k.above == "rest" or k.above == nil then
+        if excited[id] then K[id] = K0[id]; rule.switches = rule.switches + 1 end
+      else
+        K[id] = k.above
+        rule.switches = rule.switches + 1
+      end
+      excited[id] = false
+    end
+  end
+end
+
+-- A watch function passing on only the crossings in direction dir.
+local function one_way(apply, dir)
+  return function(sh, ids, dirs)
+    local o_ids, o_dirs = {}, {}
+    for i = 1, #ids do if dirs[i] == dir then o_ids[#o_ids + 1] = ids[i]; o_dirs[#o_dirs + 1] = dir end end
+    apply(sh, o_ids, o_dirs)
+  end
+end
+
 function M.threshold(o)
   o = o or {}
   local chi_c = num(o, "chi_c", 0.05)
@@ -33,46 +66,18 @@ function M.threshold(o)
   local band = num(o, "band", 0)
   local quantity = o.quantity or "curvature"
   local rule = { name = o.name or "threshold", chi_c = chi_c, switches = 0 }
+  local rule_k = { below = below, above = above, reversible = reversible }
 
   function rule.install(self, s)
     local K, K0 = s.K, s.K0
     local excited = {}
     self.excited = excited -- the rule's memory, for state() / restore()
-    local function apply(sh, ids, dirs)
-      for i = 1, #ids do
-        local id, d = ids[i], dirs[i]
-        if d < 0 then
-          if not excited[id] then
-            excited[id] = true
-            K[id] = below
-            self.switches = self.switches + 1
-          end
-        elseif reversible and excited[id] ~= false then
-          if above == "rest" or above == nil then
-            if excited[id] then K[id] = K0[id]; self.switches = self.switches + 1 end
-          else
-            K[id] = above
-            self.switches = self.switches + 1
-          end
-          excited[id] = false
-        end
-      end
-    end
+    local function apply(sh, ids, dirs) switch_batch(self, K, K0, excited, rule_k, ids, dirs) end
     if band > 0 then
       -- two watches: down-crossings of chi_c - band, up-crossings of chi_c + band
       self.ids = {
-        s:watch { quantity = quantity, threshold = chi_c - band, name = self.name .. ":down",
-          fn = function(sh, ids, dirs)
-            local d_ids, d_dirs = {}, {}
-            for i = 1, #ids do if dirs[i] < 0 then d_ids[#d_ids + 1] = ids[i]; d_dirs[#d_dirs + 1] = -1 end end
-            apply(sh, d_ids, d_dirs)
-          end },
-        s:watch { quantity = quantity, threshold = chi_c + band, name = self.name .. ":up",
-          fn = function(sh, ids, dirs)
-            local u_ids, u_dirs = {}, {}
-            for i = 1, #ids do if dirs[i] > 0 then u_ids[#u_ids + 1] = ids[i]; u_dirs[#u_dirs + 1] = 1 end end
-            apply(sh, u_ids, u_dirs)
-          end },
+        s:watch { quantity = quantity, threshold = chi_c - band, name = self.name .. ":down", fn = one_way(apply, -1) },
+        s:watch { quantity = quantity, threshold = chi_c + band, name = self.name .. ":up", fn = one_way(apply, 1) },
       }
     else
       self.ids = { s:watch { quantity = quantity, threshold = chi_c, name = self.name, fn = apply } }
