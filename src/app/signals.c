@@ -55,30 +55,9 @@ void as_install_signals(lua_State *L)
     sigaction(SIGTERM, &sa, NULL);
 }
 
-volatile int as_error_status = 0;
-
+/* The one message handler is the binding's (lua_shell.c). */
 int as_msghandler(lua_State *L)
 {
-    as_error_status = 1;
-    const char *msg = lua_tostring(L, 1);
-    /* an error from a callback carries its own traceback already (the
-     * binding's protected call): one is enough */
-    if (msg && strstr(msg, "\nstack traceback:")) return 1;
-    if (!msg) {
-        if (luaL_callmeta(L, 1, "__tostring") && lua_type(L, -1) == LUA_TSTRING) return 1;
-        if (lua_istable(L, 1)) { /* {message=..., exit=2 | usage=true}: no traceback, its exit status */
-            int isnum;
-            lua_getfield(L, 1, "exit");
-            lua_Integer code = lua_tointegerx(L, -1, &isnum);
-            lua_getfield(L, 1, "usage");
-            as_error_status = isnum && code > 0 && code < 126 ? (int)code : lua_toboolean(L, -1) ? 2 : 1;
-            lua_pop(L, 2);
-            lua_getfield(L, 1, "message");
-            if (lua_isstring(L, -1)) return 1;
-        }
-        msg = lua_pushfstring(L, "(error object is a %s value)", luaL_typename(L, 1));
-    }
-    luaL_traceback(L, L, msg, 1);
-    return 1;
+    return as_lua_msghandler(L);
 }
 

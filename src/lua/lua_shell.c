@@ -69,9 +69,26 @@ static lcallback *new_callback(lua_State *L, lshell *ls, int fn_index, const cha
     return cb;
 }
 
-static int traceback(lua_State *L)
+volatile int as_lua_error_status = 0;
+
+int as_lua_msghandler(lua_State *L)
 {
+    as_lua_error_status = 1;
+    if (lua_istable(L, 1)) { /* {message=..., exit=2 | usage=true}: no traceback, its exit status */
+        int isnum;
+        lua_getfield(L, 1, "exit");
+        lua_Integer code = lua_tointegerx(L, -1, &isnum);
+        lua_getfield(L, 1, "usage");
+        as_lua_error_status = isnum && code > 0 && code < 126 ? (int)code : lua_toboolean(L, -1) ? 2 : 1;
+        lua_pop(L, 2);
+        lua_getfield(L, 1, "message");
+        if (lua_isstring(L, -1)) return 1;
+        lua_pop(L, 1);
+    }
     const char *msg = lua_tostring(L, 1);
+    /* an error from a callback carries its own traceback already (the
+     * protected call of the callback): one is enough */
+    if (msg && strstr(msg, "\nstack traceback:")) return 1;
     if (!msg) {
         if (luaL_callmeta(L, 1, "__tostring") && lua_type(L, -1) == LUA_TSTRING) return 1;
         msg = lua_pushfstring(L, "(error object is a %s value)", luaL_typename(L, 1));
@@ -97,7 +114,7 @@ static int protected_call(lshell *ls, lcallback *cb, int nargs, int nres)
 {
     lua_State *L = ls->L;
     int base = lua_gettop(L) - nargs;
-    lua_pushcfunction(L, traceback);
+    lua_pushcfunction(L, as_lua_msghandler);
     lua_insert(L, base);
     if (ls->budget > 0) lua_sethook(L, budget_hook, LUA_MASKCOUNT, (int)ls->budget);
     int rc = lua_pcall(L, nargs, nres, base);

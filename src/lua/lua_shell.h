@@ -42,6 +42,12 @@ typedef struct as_lua_prop {
     lua_CFunction get, set;
 } as_lua_prop;
 void as_lua_add_props(lua_State *L, const as_lua_prop *props);
+/* The one message handler (callbacks, the program, the REPL): an error
+ * object's message without a traceback, else the message with one (not
+ * a second one); as_lua_error_status is the exit status it asks for (an
+ * object's `exit`, 2 for `usage`, else 1). */
+int as_lua_msghandler(lua_State *L);
+extern volatile int as_lua_error_status;
 /* Raises an output's or input's failure as an error object (one line). */
 int as_lua_io_error(lua_State *L, const char *fmt, ...);
 /* Raises an error about a field write, located at the script's line. */
