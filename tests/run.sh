@@ -2,19 +2,20 @@
 # Runs every test program; each prints TAP ("ok N - ..." / "not ok N - ...").
 # Ends with one line "N passed, N failed"; exits non-zero on any failure.
 cd "$(dirname "$0")/.." || exit 1
-pass=0; fail=0; log=$(mktemp)
+pass=0; fail=0; skip=0; log=$(mktemp)
 run() {
     name=$1; shift
     printf '# %s\n' "$name"
     "$@" >"$log" 2>&1
     rc=$?
     grep -E '^(not )?ok ' "$log" | grep '^not ok' | sed 's/^/  /'
-    p=$(grep -c '^ok ' "$log"); f=$(grep -c '^not ok ' "$log")
+    # a skipped test (ok N ... # SKIP reason) is counted apart, not as passed
+    k=$(grep '^ok ' "$log" | grep -ci '# skip'); p=$(( $(grep -c '^ok ' "$log") - k )); f=$(grep -c '^not ok ' "$log")
     if [ "$rc" -ne 0 ] && [ "$f" -eq 0 ]; then
         echo "  not ok - $name exited with status $rc"; tail -5 "$log" | sed 's/^/    /'; f=1
     fi
-    printf '  %s: %d passed, %d failed\n' "$name" "$p" "$f"
-    pass=$((pass + p)); fail=$((fail + f))
+    printf '  %s: %d passed, %d failed%s\n' "$name" "$p" "$f" "$([ "$k" -gt 0 ] && echo ", $k skipped")"
+    pass=$((pass + p)); fail=$((fail + f)); skip=$((skip + k))
 }
 # --fast (make check): the unit tests only; the integration runs are the rest
 FAST="tests/test_api.lua tests/test_hostile.lua tests/test_checkpoint.lua tests/test_continuation.lua"
@@ -26,5 +27,5 @@ else
     for t in tests/test_*.sh; do run "$t" sh "$t"; done
 fi
 rm -f "$log"
-echo "$pass passed, $fail failed"
+echo "$pass passed, $fail failed, $skip skipped"
 [ "$fail" -eq 0 ]

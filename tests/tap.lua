@@ -14,6 +14,12 @@ function T.raises(fn, pattern, name)
   if not good then print("#   got: " .. (ok and "no error" or msg)) end
   return T.ok(good, name)
 end
+-- a test that cannot run here: TAP's "ok N # SKIP reason", counted as
+-- skipped (tests/run.sh), never as passed
+function T.skip(name, reason)
+  T.n = T.n + 1
+  print(("ok %d - %s # SKIP %s"):format(T.n, name, reason))
+end
 function T.near(a, b, tol, name)
   local good = math.abs(a - b) <= tol
   if not good then print(("#   got %.10g, want %.10g +- %g"):format(a, b, tol)) end

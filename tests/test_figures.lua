@@ -95,7 +95,7 @@ if plot.available() then
   T.ok(frs3 and #frs3 == 3, "F.movie: an animated GIF of 3 frames")
   T.ok(frs3 and G.coloured(frs3[2]) > 50, ("F.movie: the second frame has coloured pixels (%d)"):format(frs3 and G.coloured(frs3[2]) or -1))
 else
-  T.ok(true, "# skip: gnuplot is not installed")
+  T.skip("F.movie draws colour", "gnuplot is not installed")
 end
 os.execute("rm -rf " .. tmp)
 
