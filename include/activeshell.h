@@ -2,8 +2,11 @@
  * activeshell: a simulator of active elastic shells (Maji, Dasbiswas, Rabin,
  * "Shape Transitions in Network Model of Active Elastic Shells").
  *
- * Public C API. The core never prints and never longjmps: functions return
- * AS_OK or an error code and leave a message in as_shell.err. Units are the
+ * Public C API. The core never prints and never longjmps. One convention:
+ * a function that acts returns enum as_status (AS_OK, or an error code
+ * with the message in as_error(s)); one that creates returns the object or
+ * NULL; one that finds returns an id, index or count, -1 for none or an
+ * error (ids of callbacks are > 0). Units are the
  * paper's simulation units (length: the globe radius R = 9 is 9 units; time:
  * m = 1, zeta = 6; pressure: force per area).
  *
@@ -213,8 +216,8 @@ void as_touch_positions(as_shell *s); /* call after writing s->x directly */
 
 /* Threads of the force and curvature passes (OpenMP; 1, the default, is
  * the serial code). Results are bitwise the same for any number. It pays
- * on large networks only (above about 10,000 vertices); returns -1 with
- * s->err set if n is out of range or the build has no OpenMP. */
+ * on large networks only (above about 10,000 vertices); AS_EINVAL if n
+ * is out of range or the build has no OpenMP, AS_ENOMEM (as_error). */
 int as_set_threads(as_shell *s, int n);
 int as_max_threads(void); /* 0 without OpenMP, else the processors OpenMP sees */
 #define AS_MAX_THREADS 256

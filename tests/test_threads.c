@@ -86,8 +86,8 @@ static void test_steps(int integrator)
 static void test_errors(void)
 {
     as_shell *s = test_globe(15, 28);
-    ok(as_set_threads(s, 0) == -1 && strstr(s->err, "threads must be"), "0 threads refused: %s", s->err);
-    ok(as_set_threads(s, AS_MAX_THREADS + 1) == -1, "more than AS_MAX_THREADS refused");
+    ok(as_set_threads(s, 0) == AS_EINVAL && strstr(s->err, "threads must be"), "0 threads refused: %s", s->err);
+    ok(as_set_threads(s, AS_MAX_THREADS + 1) == AS_EINVAL, "more than AS_MAX_THREADS refused");
     ok(as_set_threads(s, 1) == 0 && s->threads == 1 && !s->par_work, "back to 1 thread frees the buffers");
     as_free(s);
 }
@@ -97,7 +97,7 @@ int main(void)
     test_errors();
     if (as_max_threads() == 0) {
         as_shell *s = test_globe(15, 28);
-        ok(as_set_threads(s, 2) == -1 && strstr(s->err, "OpenMP"), "a build without OpenMP refuses 2 threads: %s",
+        ok(as_set_threads(s, 2) == AS_EINVAL && strstr(s->err, "OpenMP"), "a build without OpenMP refuses 2 threads: %s",
            s->err);
         as_free(s);
         return tap_done();

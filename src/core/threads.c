@@ -30,19 +30,19 @@ int as_set_threads(as_shell *s, int n)
 {
     if (n < 1 || n > AS_MAX_THREADS) {
         snprintf(s->err, sizeof s->err, "threads must be 1..%d, got %d", AS_MAX_THREADS, n);
-        return -1;
+        return AS_EINVAL;
     }
 #ifndef _OPENMP
     if (n > 1) {
         snprintf(s->err, sizeof s->err, "threads: this build has no OpenMP (make OPENMP=-fopenmp)");
-        return -1;
+        return AS_EINVAL;
     }
 #endif
     if (n > 1 && n != s->threads) {
         double *w = calloc(thread_doubles(s, n), sizeof(double));
         if (!w) {
             snprintf(s->err, sizeof s->err, "threads: out of memory for %d threads", n);
-            return -1;
+            return AS_ENOMEM;
         }
         free(s->par_work);
         s->par_work = w;
