@@ -21,6 +21,12 @@ timeout 10 $AS -e 'require("activeshell.core").load("'"$tmp/fifo"'")' 2>"$tmp/er
 ok $? "core.load of a FIFO: refused before the open (no blocking)"
 timeout 10 $AS -e 'require("activeshell.core").load("'"$tmp"'")' 2>"$tmp/err"; rc=$?
 [ $rc -ne 0 ] && grep -q "a directory" "$tmp/err"; ok $? "core.load of a folder: refused"
+$AS -e 's = shell.globe{} s:export("/dev/full")' 2>"$tmp/err"; rc=$?
+[ $rc -ne 0 ] && [ -c /dev/full ] && grep -q "/dev/full': No space left" "$tmp/err"
+ok $? "export to /dev/full: one line, the device stays a device"
+timeout 10 $AS -e 's = shell.globe{} s:export("'"$tmp/fifo"'")' 2>"$tmp/err"; rc=$?
+[ $rc -ne 0 ] && [ $rc -ne 124 ] && grep -q "a FIFO" "$tmp/err" && [ -p "$tmp/fifo" ]
+ok $? "export to a FIFO: refused at once, the FIFO untouched"
 mkdir "$tmp/full"
 if [ "$(id -u)" = 0 ] && mount -t tmpfs -o size=64k none "$tmp/full" 2>/dev/null; then
     mnt=1

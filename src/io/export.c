@@ -11,6 +11,8 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
+#include <sys/stat.h>
 
 #define MAX_MEMBERS 16
 
@@ -154,8 +156,20 @@ int as_export_npz(as_shell *s, const char *path)
     }
     for (int i = 0; i < s->ns; i++) ends[2 * i] = s->sa[i], ends[2 * i + 1] = s->sb[i], kind[i] = s->kind[i];
     snprintf(tmp, n, "%s.tmp", path);
+    /* a target that is not a regular file is never replaced: a character
+     * device is written through, anything else refused */
+    struct stat st;
+    int direct = 0;
+    if (stat(path, &st) == 0 && !S_ISREG(st.st_mode)) {
+        if (!S_ISCHR(st.st_mode)) {
+            free(ends), free(kind), free(tmp);
+            return fail(s, AS_EIO, "export: cannot write '%s': not a regular file (%s)", path,
+                        S_ISDIR(st.st_mode) ? "a directory" : S_ISFIFO(st.st_mode) ? "a FIFO" : "a special file");
+        }
+        direct = 1;
+    }
     npz z = {0};
-    z.f = fopen(tmp, "wb");
+    z.f = fopen(direct ? path : tmp, "wb");
     if (!z.f) {
         int e = errno;
         free(ends), free(kind), free(tmp);
@@ -177,11 +191,16 @@ int as_export_npz(as_shell *s, const char *path)
     int e = errno;
     if (fflush(z.f) != 0) z.bad = 1, e = errno;
     if (ferror(z.f)) z.bad = 1;
+    if (!z.bad && !direct && fsync(fileno(z.f)) != 0 && errno != EINVAL) z.bad = 1, e = errno;
     if (fclose(z.f) != 0 && !z.bad) z.bad = 1, e = errno;
     if (z.bad) {
-        remove(tmp);
+        if (!direct) remove(tmp);
         free(tmp);
         return fail(s, AS_EIO, "export: cannot write '%s': %s", path, strerror(e ? e : EIO));
+    }
+    if (direct) {
+        free(tmp);
+        return AS_OK;
     }
     if (rename(tmp, path) != 0) {
         e = errno;
