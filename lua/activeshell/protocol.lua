@@ -17,7 +17,8 @@ local function hook(name, fn, trigger)
   return {
     name = name,
     install = function(self, s)
-      local t = trigger or {}
+      -- a trigger may depend on the shell it goes on (a time of its own)
+      local t = type(trigger) == "function" and trigger(s) or trigger or {}
       t.name = name
       self.id = s:on("before_force", fn, t)
       self.shell = s
@@ -33,7 +34,8 @@ end
 -- p constant from now on.
 function P.constant(p)
   check_num(p, "p")
-  return hook("constant", function(s) s.pressure = p end, { at = -1e300 }) -- once, at the first step whatever t
+  -- once, at the first step after it is installed
+  return hook("constant", function(s) s.pressure = p end, function(s) return { at = s.t } end)
 end
 
 -- p0 before t, p1 from t on.

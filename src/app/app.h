@@ -15,8 +15,6 @@ int as_repl_complete(lua_State *L, const char *text);
 /* signals.c, shared by main.c and repl.c: message handler adding a traceback, and
  * the SIGINT/SIGTERM set-up that stops runs at a step boundary. */
 int as_msghandler(lua_State *L);
-/* The exit status the last error asks for: as_lua_error_status. */
-#define as_error_status as_lua_error_status
 void as_install_signals(lua_State *L);
 extern volatile sig_atomic_t as_last_signal;
 extern volatile sig_atomic_t as_repl_active; /* 1 while the REPL runs */

@@ -140,7 +140,7 @@ static int docall(lua_State *L, int nargs)
     if (rc != LUA_OK) {
         fprintf(stderr, "activeshell: %s\n", lua_tostring(L, -1));
         lua_pop(L, 1);
-        return as_error_status > 0 ? as_error_status : 1;
+        return as_lua_error_status > 0 ? as_lua_error_status : 1;
     }
     return 0;
 }
@@ -153,16 +153,18 @@ static int exit_code(int failed)
 }
 
 /* The Lua state's set-up, protected (a memory error here is reported, not
- * a panic): libraries, the program's globals and arg. */
-static struct {
+ * a panic): libraries, the program's globals and arg. Its argument is
+ * the setup_args below, as a light userdata. */
+typedef struct setup_args {
     char **argv;
     int argc, first_arg, verbosity;
-} start;
+} setup_args;
 
 static int setup(lua_State *L)
 {
-    char **argv = start.argv;
-    int argc = start.argc, first_arg = start.first_arg, verbosity = start.verbosity;
+    const setup_args *sa = lua_touserdata(L, 1);
+    char **argv = sa->argv;
+    int argc = sa->argc, first_arg = sa->first_arg, verbosity = sa->verbosity;
     luaL_openlibs(L);
     lua_pushcfunction(L, l_memory); /* ACTIVESHELL_MEMORY() -> bytes in use, cap (0: none) */
     lua_setglobal(L, "ACTIVESHELL_MEMORY");
@@ -256,9 +258,10 @@ static lua_State *new_state(char **argv, int argc, const options *o)
         return NULL;
     }
     as_set_memory_cap(lua_byte_cap);
-    start.argv = argv, start.argc = argc, start.first_arg = o->first_arg, start.verbosity = o->verbosity;
+    setup_args sa = {argv, argc, o->first_arg, o->verbosity};
     lua_pushcfunction(L, setup);
-    if (lua_pcall(L, 0, 0, 0) != LUA_OK) { /* a cap too small to start, or no memory at all */
+    lua_pushlightuserdata(L, &sa);
+    if (lua_pcall(L, 1, 0, 0) != LUA_OK) { /* a cap too small to start, or no memory at all */
         if (cap_text)
             fprintf(stderr, "activeshell: --max-memory %s MB is too small to start (%s)\n", cap_text, lua_tostring(L, -1));
         else fprintf(stderr, "activeshell: cannot start: %s\n", lua_tostring(L, -1));

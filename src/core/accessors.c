@@ -59,12 +59,13 @@ int as_set_dynamics(as_shell *s, const as_dynamics *d)
                       : d->integrator < 0 || d->integrator >= AS_INT_COUNT ? "unknown integrator"
                       : (d->exact_angle != 0 && d->exact_angle != 1) ? "exact_angle must be 0 or 1"
                       : (d->fix_drift != 0 && d->fix_drift != 1)     ? "fix_drift must be 0 or 1"
+                      : (d->pole != AS_POLE_CIRCLE && d->pole != AS_POLE_RING) ? "pole must be AS_POLE_CIRCLE or AS_POLE_RING"
                                                                      : NULL;
     if (bad) {
         snprintf(s->err, sizeof s->err, "dynamics: %s", bad);
         return AS_EINVAL;
     }
-    if (d->exact_angle != s->dyn.exact_angle) s->k_version++; /* cached curvature is stale */
+    if (d->exact_angle != s->dyn.exact_angle || d->pole != s->dyn.pole) s->k_version++; /* cached curvature is stale */
     if (d->fix_drift != s->dyn.fix_drift || d->m != s->dyn.m) s->f_valid = 0; /* cached forces too */
     s->dyn = *d;
     return AS_OK;

@@ -84,18 +84,20 @@ size_t as_memory_cap(void) { return memory_cap; }
 void as_memory_account(long long delta) { memory_in_use = (size_t)((long long)memory_in_use + delta); }
 int as_memory_over_cap(size_t more) { return memory_cap && memory_in_use + more > memory_cap; }
 
-/* Every array of a shell is counted (s->bytes, as_memory_in_use), so that
- * a memory cap (as_set_memory_cap, --max-memory) sees the shells too. */
-static size_t counted;
+/* Allocations of one shell: whether any failed, and the bytes taken, so
+ * that a memory cap (as_set_memory_cap, --max-memory) sees the shells too. */
+typedef struct alloc {
+    int fail;
+    size_t bytes;
+} alloc;
 
-static void *xcalloc(size_t n, size_t size, int *fail)
+static void *xcalloc(size_t n, size_t size, alloc *a)
 {
     void *p = calloc(n ? n : 1, size);
-    if (!p) *fail = 1;
-    else counted += (n ? n : 1) * size;
+    if (!p) a->fail = 1;
+    else a->bytes += (n ? n : 1) * size;
     return p;
 }
-
 /* Orient a polar triangle so that its area vector points away from the
  * centre of the globe. */
 static void orient_outward(const double *x, int *t)
@@ -116,33 +118,32 @@ static void orient_outward(const double *x, int *t)
  * any failed allocation. */
 static int allocate(as_shell *s)
 {
-    counted = 0;
     int nphi = s->globe.nphi, nth = s->globe.ntheta, nr = s->nrings;
-    int fail = 0;
+    alloc a = {0, 0};
     size_t nv3 = 3 * (size_t)s->nv, ns = (size_t)s->ns;
-    s->x = xcalloc(nv3, sizeof(double), &fail);
-    s->v = xcalloc(nv3, sizeof(double), &fail);
-    s->f = xcalloc(nv3, sizeof(double), &fail);
-    s->scratch = xcalloc(AS_SCRATCH_DOUBLES(s->nv), sizeof(double), &fail);
-    s->work = xcalloc(as_grid_doubles(nr, nphi, nth), sizeof(double), &fail);
-    s->sa = xcalloc(ns, sizeof(int), &fail);
-    s->sb = xcalloc(ns, sizeof(int), &fail);
-    s->kind = xcalloc(ns, 1, &fail);
-    s->circle = xcalloc(ns, sizeof(int), &fail);
-    s->index = xcalloc(ns, sizeof(int), &fail);
-    s->K = xcalloc(ns, sizeof(double), &fail);
-    s->K0 = xcalloc(ns, sizeof(double), &fail);
-    s->l0 = xcalloc(ns, sizeof(double), &fail);
-    for (int q = 0; q < AS_Q_COUNT; q++) s->q[q] = xcalloc(ns, sizeof(double), &fail);
-    s->quad = xcalloc(4 * (size_t)s->nquad, sizeof(int), &fail);
-    s->tri = xcalloc(3 * (size_t)s->ntri, sizeof(int), &fail);
-    s->loop_off = xcalloc((size_t)s->nloops + 1, sizeof(int), &fail);
-    s->loop_v = xcalloc(ns, sizeof(int), &fail);
-    s->loop_s = xcalloc(ns, sizeof(int), &fail);
-    s->crossbuf = xcalloc(ns, sizeof(as_crossing), &fail);
-    s->bytes = counted;
-    as_memory_account((long long)counted);
-    return fail;
+    s->x = xcalloc(nv3, sizeof(double), &a);
+    s->v = xcalloc(nv3, sizeof(double), &a);
+    s->f = xcalloc(nv3, sizeof(double), &a);
+    s->scratch = xcalloc(AS_SCRATCH_DOUBLES(s->nv), sizeof(double), &a);
+    s->work = xcalloc(as_grid_doubles(nr, nphi, nth), sizeof(double), &a);
+    s->sa = xcalloc(ns, sizeof(int), &a);
+    s->sb = xcalloc(ns, sizeof(int), &a);
+    s->kind = xcalloc(ns, 1, &a);
+    s->circle = xcalloc(ns, sizeof(int), &a);
+    s->index = xcalloc(ns, sizeof(int), &a);
+    s->K = xcalloc(ns, sizeof(double), &a);
+    s->K0 = xcalloc(ns, sizeof(double), &a);
+    s->l0 = xcalloc(ns, sizeof(double), &a);
+    for (int q = 0; q < AS_Q_COUNT; q++) s->q[q] = xcalloc(ns, sizeof(double), &a);
+    s->quad = xcalloc(4 * (size_t)s->nquad, sizeof(int), &a);
+    s->tri = xcalloc(3 * (size_t)s->ntri, sizeof(int), &a);
+    s->loop_off = xcalloc((size_t)s->nloops + 1, sizeof(int), &a);
+    s->loop_v = xcalloc(ns, sizeof(int), &a);
+    s->loop_s = xcalloc(ns, sizeof(int), &a);
+    s->crossbuf = xcalloc(ns, sizeof(as_crossing), &a);
+    s->bytes = a.bytes;
+    as_memory_account((long long)a.bytes);
+    return a.fail;
 }
 
 /* Vertices of the ground-state sphere: theta measured from the south

@@ -119,20 +119,25 @@ static int is_steady(as_shell *s)
     return since >= s->steady.settle - 1e-9 && as_shape_speed(s) < s->steady.vtol;
 }
 
+/* A run refused before its first step: no step taken, reason error. */
+static int refuse(as_run_stats *st, int code)
+{
+    if (st) memset(st, 0, sizeof *st), st->reason = AS_STOP_ERROR;
+    return code;
+}
+
 int as_run(as_shell *s, const as_run_def *def, as_run_stats *st)
 {
     if (s->running) {
         snprintf(s->err, sizeof s->err, "shell is running (a callback cannot step or run its own shell)");
-        if (st) memset(st, 0, sizeof *st), st->reason = AS_STOP_ERROR;
-        return AS_EBUSY;
+        return refuse(st, AS_EBUSY);
     }
     /* a step that cannot move t (t + dt == t, or a denormal dt) would loop
      * forever: refused before the first step */
     if (!(s->dyn.dt >= DBL_MIN) || !(s->t + s->dyn.dt > s->t)) {
         snprintf(s->err, sizeof s->err, "dt = %g cannot advance t = %.17g (t + dt == t, or dt denormal)", s->dyn.dt,
                  s->t);
-        if (st) memset(st, 0, sizeof *st), st->reason = AS_STOP_ERROR;
-        return AS_EINVAL;
+        return refuse(st, AS_EINVAL);
     }
     s->running = 1;
     double wall0 = as_now();
