@@ -101,13 +101,6 @@ static int unprimed_watch(const as_shell *s)
     return 0;
 }
 
-static int has_watch(const as_shell *s)
-{
-    for (int i = 0; i < s->ncb; i++)
-        if (s->cb[i].type == AS_CB_WATCH && !s->cb[i].dead) return 1;
-    return 0;
-}
-
 /* Steady: the shape is still (every speed relative to the shell's rigid
  * motion below vtol: the paper's pressure rule has a net force on an
  * asymmetric shape, under which a finished shape drifts at constant speed)
@@ -179,7 +172,7 @@ int as_run(as_shell *s, const as_run_def *def, as_run_stats *st)
             reason = AS_STOP_ERROR;
             break;
         }
-        if (has_watch(s) && (reason = run_watches(s))) break;
+        if ((reason = run_watches(s))) break;
         if (s->numerics_after_step) s->numerics_after_step(s, s->numerics);
         if ((reason = run_hooks(s, AS_HOOK_AFTER_STEP))) break;
         /* on the absolute step grid, so a run continued from a checkpoint at
