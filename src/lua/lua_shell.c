@@ -1101,6 +1101,16 @@ static int l_index(lua_State *L)
     return 1;
 }
 
+/* The message, after the position of the script's line that called the
+ * running C function (level 1: a method's caller, or the assignment that
+ * called __newindex). */
+static void push_located(lua_State *L, const char *fmt, va_list ap)
+{
+    luaL_where(L, 1);
+    lua_pushvfstring(L, fmt, ap);
+    lua_concat(L, 2);
+}
+
 static int io_error_tostring(lua_State *L)
 {
     lua_getfield(L, 1, "message");
@@ -1114,11 +1124,9 @@ int as_lua_io_error(lua_State *L, const char *fmt, ...)
 {
     va_list ap;
     lua_createtable(L, 0, 2);
-    luaL_where(L, 1);
     va_start(ap, fmt);
-    lua_pushvfstring(L, fmt, ap);
+    push_located(L, fmt, ap);
     va_end(ap);
-    lua_concat(L, 2);
     lua_setfield(L, -2, "message");
     lua_pushinteger(L, 1);
     lua_setfield(L, -2, "exit");
@@ -1135,11 +1143,9 @@ int as_lua_io_error(lua_State *L, const char *fmt, ...)
 int as_lua_field_error(lua_State *L, const char *fmt, ...)
 {
     va_list ap;
-    luaL_where(L, 1);
     va_start(ap, fmt);
-    lua_pushvfstring(L, fmt, ap);
+    push_located(L, fmt, ap);
     va_end(ap);
-    lua_concat(L, 2);
     return lua_error(L);
 }
 
