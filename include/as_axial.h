@@ -1,16 +1,37 @@
 /*
- * The C_nphi-symmetric subspace of the globe (axial.c): a state invariant
- * under rotation by 2 pi / nphi about z is one meridian's nrings vertices
- * and the two poles (on the axis). The wedge holds them in that order,
- * 3 (nrings + 2) doubles. A first piece of the symmetric fast path of
- * issue 17: the wedge kernel, its expansion and a stepping loop; the run
- * loop's hooks, watches and steady test are not wired to it yet.
+ * The C_nphi-symmetric subspace of the globe: a state invariant under
+ * rotation by 2 pi / nphi about z is one meridian's nrings vertices and
+ * the two poles (on the axis), the wedge, 3 (nrings + 2) doubles in that
+ * order.
+ *
+ * The symmetric path (symmetry.c): with as_set_symmetry(s, AS_SYM_AXIAL)
+ * as_step and as_run step the wedge alone, at about 1/nphi of the
+ * network's cost. Everything else (as_positions, observables, outputs,
+ * checkpoints, callbacks) still sees every vertex: the network is
+ * expanded from the wedge before any callback runs and when a step or
+ * run ends. Threshold watches see whole orbits of springs (a ring's
+ * springs, or the same spring of every meridian) change side together,
+ * in one batch. Fixed-step methods only; event location is refused. A
+ * state off the subspace by more than 1e-9 R (positions, and velocities
+ * in R per time unit), or with K or l0 differing along an orbit, is
+ * refused with the vertex or spring named; within it, it is projected
+ * onto the subspace.
  */
 #ifndef AS_AXIAL_H
 #define AS_AXIAL_H
 
 #include "activeshell.h"
 
+enum as_symmetry { AS_SYM_NONE = 0, AS_SYM_AXIAL = 1 };
+/* AS_OK; AS_EINVAL (the state is not symmetric, or an adaptive method; the
+ * reason in as_error) or AS_ENOMEM. AS_SYM_NONE expands the state into
+ * the whole network, which then steps as usual. */
+int as_set_symmetry(as_shell *s, int symmetry);
+int as_get_symmetry(const as_shell *s);
+const char *as_symmetry_name(int symmetry);       /* "none", "axial" */
+int as_symmetry_from_name(const char *name);      /* -1 if unknown */
+
+/* The wedge kernel itself (tests, benchmarks). */
 typedef struct as_axial as_axial;
 /* Incidence of the wedge's vertices in s's network; NULL when out of memory. */
 as_axial *as_axial_new(const as_shell *s);

@@ -31,6 +31,8 @@ P.arg_spec = {
   locate = { false, "locate each spring switch inside its step (event location) instead of at step ends" },
   checkpoint = { "", "file for the run's state (with the rule's): saved when the run stops, also on a signal" },
   checkpoint_every = { 0, "with checkpoint=: also save every this many steps (0: only at the end)" },
+  symmetry = { "none", "axial: step one meridian and the poles (C_nphi-symmetric states, about 1/nphi of the cost); none: the whole network",
+    choices = { "none", "axial" } },
   stability = { false, "linear stability of the end state (K frozen): max_rate=, mode=, marginal= on the result line" },
 }
 
@@ -69,8 +71,14 @@ function P.prepare(o)
   local core = require "activeshell.core"
   local p0, t_on = o.p0 or 0.1, o.t_on or 500
   local recipe = ("prepared dt=%.12g p0=%.12g t_on=%.12g integrator=%s"):format(o.dt, p0, t_on, o.integrator or "exp")
+  -- the symmetric path's preparation agrees with the network's to rounding, not bitwise
+  if o.symmetry == "axial" then recipe = recipe .. " symmetry=axial" end
   local cache = o.prep and o.prep ~= "" and o.prep or nil
   local gdef = { dt = o.dt, integrator = o.integrator, ntheta = o.ntheta, nphi = o.nphi }
+  local function symmetric(s) -- a loaded preparation is the network's state: the wedge is taken from it
+    if o.symmetry and o.symmetry ~= "none" then s.symmetry = o.symmetry end
+    return s
+  end
   if cache then
     util.check_path(cache, "prep=")
     local kind = util.kind(cache)
@@ -88,13 +96,13 @@ function P.prepare(o)
             tostring(ref[k])), { path = cache })
         end
       end
-      return s, "tmax", { steps = 0, loaded = true }
+      return symmetric(s), "tmax", { steps = 0, loaded = true }
     elseif kind ~= nil then
       util.check_input(cache, "prep=") -- a folder, a FIFO, a device: refused, never opened
     end
     util.check_output(cache, "prep=") -- before the preparation, not after it
   end
-  local s = core.globe(gdef)
+  local s = symmetric(core.globe(gdef))
   s.pressure = p0
   local rec_id
   if o.rec and o.record_prep then
@@ -130,6 +138,9 @@ function P.check(a)
   if not (a.every > 0) then bad(("every must be > 0 (got %g)"):format(a.every)) end
   if not (a.vtol > 0) then bad(("vtol must be > 0 (got %g)"):format(a.vtol)) end
   if a.p < 0 then bad(("p must be >= 0 (got %g)"):format(a.p)) end
+  if a.symmetry ~= nil and a.symmetry ~= "none" and a.symmetry ~= "axial" then
+    bad(("argument symmetry=%s: one of none, axial is expected"):format(a.symmetry))
+  end
 end
 
 -- Runs one model end to end and prints the result line. `rule` is a rule
@@ -205,7 +216,7 @@ function P.run(name, rule, a, setup)
     status = reason, model = name, p = a.p, dt = a.dt, t = s.t, steps = s.steps,
     wall_s = require("activeshell.core").now() - wall0, A = o.A, AR = o.AR, f_lat = o.f_lat, f_long = o.f_long,
     asym = o.asym, V = o.V, integrator = s.integrator, force_evals = force_evals, hash = s:hash(),
-    angle = s.angle, drift = o.drift, F_net = F_net,
+    angle = s.angle, drift = o.drift, F_net = F_net, symmetry = s.symmetry,
   }
   if verbose then
     for _, c in ipairs(s:stats().callbacks) do

@@ -112,6 +112,9 @@ struct as_shell {
     int in_step;            /* 1 while a step is in progress */
     int div_vertex;         /* where divergence was detected (-1 none) */
     double dt_hint;         /* stable dt estimate at the start of the run */
+    /* the symmetric path (symmetry.c): AS_SYM_AXIAL steps the wedge, owned */
+    int symmetry;
+    struct as_axial *axial;
     char err[256];
 };
 
@@ -159,6 +162,22 @@ int as_check_state(as_shell *s);
  * unless v was marked): v(t) to exp's v(t - dt/2) with the current force. */
 void as_sync_velocity(as_shell *s);
 
+
+/* The symmetric path's steps (symmetry.c), for the run loop: one step of
+ * the wedge (as_step_dt's contract; s->x and s->v then lag behind it),
+ * the expansion that brings them up to date (a no-op when they are), a
+ * per-spring quantity by orbit (orbit o is springs o nphi .. o nphi +
+ * nphi - 1; NULL with s->err set if the state left the subspace), the
+ * steady test's speed, and the count of orbits. */
+int as_sym_step(as_shell *s);
+void as_sym_sync(as_shell *s);
+const double *as_sym_quantity(as_shell *s, int quantity);
+double as_sym_shape_speed(as_shell *s);
+int as_sym_orbits(const as_shell *s);
+void as_sym_free(as_shell *s);
+/* The wedge's per-orbit quantity and shape speed (axial_quantities.c). */
+const double *as_axial_quantity(const as_shell *s, struct as_axial *a, int quantity);
+double as_axial_shape_speed(const as_shell *s, const struct as_axial *a);
 
 /* Set by a signal handler; the run loop stops at the next step boundary. */
 extern volatile sig_atomic_t as_interrupted;

@@ -6,6 +6,7 @@
  * already refused writes during a step. Other files register their own
  * rows (lua_numerics.c: rtol, atol). */
 #include "activeshell.h"
+#include "as_axial.h"
 #include "internal.h"
 #include "lua_shell.h"
 
@@ -109,16 +110,18 @@ static int set_fix_drift(lua_State *L)
 static int set_angle(lua_State *L)
 {
     as_shell *s = S(L);
-    s->dyn.exact_angle = as_lua_check_angle(L, 3);
-    s->k_version++; /* invalidates cached curvature */
+    int exact = as_lua_check_angle(L, 3);
+    if (exact != s->dyn.exact_angle) s->k_version++; /* invalidates cached curvature */
+    s->dyn.exact_angle = exact;
     return 0;
 }
 
 static int set_exact_angle(lua_State *L) /* the boolean alias of angle */
 {
     as_shell *s = S(L);
-    s->dyn.exact_angle = boolean_arg(L, "exact_angle");
-    s->k_version++;
+    int exact = boolean_arg(L, "exact_angle");
+    if (exact != s->dyn.exact_angle) s->k_version++;
+    s->dyn.exact_angle = exact;
     return 0;
 }
 
@@ -129,8 +132,20 @@ static int set_pole(lua_State *L) /* pole.c: how the meridians turn through a po
     as_shell *s = S(L);
     int pole = lua_type(L, 3) == LUA_TSTRING ? as_pole_from_name(lua_tostring(L, 3)) : -1;
     if (pole < 0) as_lua_field_error(L, "pole must be \"circle\" or \"ring\" (got %s)", luaL_tolstring(L, 3, NULL));
+    if (pole != s->dyn.pole) s->k_version++; /* invalidates cached curvature */
     s->dyn.pole = pole;
-    s->k_version++; /* invalidates cached curvature */
+    return 0;
+}
+
+static int get_symmetry(lua_State *L) { lua_pushstring(L, as_symmetry_name(as_get_symmetry(S(L)))); return 1; }
+
+/* symmetry.c: "axial" steps one meridian and the poles, "none" the network */
+static int set_symmetry(lua_State *L)
+{
+    as_shell *s = S(L);
+    int sym = lua_type(L, 3) == LUA_TSTRING ? as_symmetry_from_name(lua_tostring(L, 3)) : -1;
+    if (sym < 0) as_lua_field_error(L, "symmetry must be \"none\" or \"axial\" (got %s)", luaL_tolstring(L, 3, NULL));
+    if (as_set_symmetry(s, sym)) as_lua_field_error(L, "%s", as_error(s));
     return 0;
 }
 
@@ -146,6 +161,7 @@ static const as_lua_prop props[] = {
     {"angle", get_angle, set_angle},
     {"exact_angle", get_exact_angle, set_exact_angle},
     {"pole", get_pole, set_pole},
+    {"symmetry", get_symmetry, set_symmetry},
     {"threads", get_threads, set_threads},
     {"nv", get_nv, NULL},
     {"ns", get_ns, NULL},

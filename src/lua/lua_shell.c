@@ -2,6 +2,7 @@
  * the C API into the module "activeshell.core", Lua callbacks into C hooks
  * and C error codes into Lua errors. Indices are 1-based here. */
 #include "activeshell.h"
+#include "as_axial.h"
 #include "internal.h"
 #include "lua_shell.h"
 
@@ -387,7 +388,7 @@ int as_lua_check_angle(lua_State *L, int idx)
 static int l_globe(lua_State *L)
 {
     as_globe_def d = as_default_globe();
-    static const char *const known[] = {"R", "ntheta", "nphi", "dt", "zeta", "m", "integrator", "threads", "angle", "fix_drift", NULL};
+    static const char *const known[] = {"R", "ntheta", "nphi", "dt", "zeta", "m", "integrator", "threads", "angle", "fix_drift", "symmetry", NULL};
     if (!lua_isnoneornil(L, 1)) {
         luaL_checktype(L, 1, LUA_TTABLE);
         as_lua_check_options(L, 1, known, "globe");
@@ -434,6 +435,12 @@ static int l_globe(lua_State *L)
         if (lua_getfield(L, 1, "fix_drift") != LUA_TNIL) {
             luaL_argexpected(L, lua_isboolean(L, -1), 1, "boolean fix_drift");
             dy->fix_drift = lua_toboolean(L, -1);
+        }
+        lua_pop(L, 1);
+        if (lua_getfield(L, 1, "symmetry") != LUA_TNIL) { /* after the integrator, which it checks */
+            int sym = lua_type(L, -1) == LUA_TSTRING ? as_symmetry_from_name(lua_tostring(L, -1)) : -1;
+            if (sym < 0) return luaL_error(L, "globe: symmetry must be \"none\" or \"axial\" (got %s)", luaL_tolstring(L, -1, NULL));
+            if (as_set_symmetry(ls->s, sym)) return luaL_error(L, "globe: %s", as_error(ls->s));
         }
         lua_pop(L, 1);
     }
@@ -1022,6 +1029,12 @@ static int l_clone(lua_State *L)
         c = as_clone(src);
     }
     if (!c) return luaL_error(L, "clone: out of memory%s", as_memory_cap() ? " (over the shells' memory cap)" : "");
+    if (as_set_symmetry(c, as_get_symmetry(src))) { /* the state is the source's: only memory can fail */
+        char msg[256];
+        snprintf(msg, sizeof msg, "%s", as_error(c));
+        as_free(c);
+        return luaL_error(L, "clone: %s", msg);
+    }
     return as_lua_push_shell(L, c);
 }
 

@@ -536,6 +536,11 @@ int as_advance(as_shell *s, double tmax)
 /* One step of the selected method, then a finiteness check. */
 int as_step(as_shell *s)
 {
+    if (s->symmetry) { /* the wedge's step, then the network expanded (symmetry.c) */
+        int rc = as_sym_step(s);
+        as_sym_sync(s);
+        return rc;
+    }
     if (as_integrator_adaptive(s->dyn.integrator)) return as_advance(s, INFINITY);
     return as_step_dt(s, s->dyn.dt);
 }

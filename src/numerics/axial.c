@@ -3,6 +3,7 @@
  * the wedge vertex rotated by k 2 pi / nphi. Forces come from one element
  * of each orbit (springs, faces), evaluated as reference.c states them. */
 #include "as_axial.h"
+#include "axial_internal.h"
 #include "internal.h"
 
 #include <math.h>
@@ -12,39 +13,29 @@
 
 #define R restrict
 
-/* One element of each orbit (springs, polar triangles, quadrilaterals of
- * meridian 0): its vertices as (wedge vertex, meridian k). */
-typedef struct element {
-    int kind;   /* 0 spring, 1 polar triangle, 2 quadrilateral */
-    int id;     /* spring id (for K and l0) */
-    int nv;
-    int w[4], k[4]; /* k is 0 or 1 for these representatives */
-    int slot[4];    /* k nw + w: its row in the rotated positions and shares */
-} element;
-
-struct as_axial {
-    int nr, nphi, nw;       /* rings, meridians, wedge vertices (nr + 2) */
-    double *c, *s;          /* cos, sin of k alpha */
-    int nel;
-    element *el;
-    double *x, *v, *f, *work; /* the wedge's state, 3 nw each; work AS_ODE_WORK */
-    double *P, *F;          /* per evaluation: wedge positions on meridians 0 and 1, shares */
-};
-
-static void locate(const as_shell *s, int v, int *w, int *k)
-{
-    if (v == s->south || v == s->north) *w = s->nrings + (v == s->north), *k = 0;
-    else *w = (v - 1) / s->globe.nphi, *k = (v - 1) % s->globe.nphi;
-}
 
 static void add_element(const as_shell *s, as_axial *a, int kind, int id, const int *verts, int nv)
 {
     element *e = a->el + a->nel++;
     e->kind = kind, e->id = id, e->nv = nv;
     for (int i = 0; i < nv; i++) {
-        locate(s, verts[i], &e->w[i], &e->k[i]);
+        as_axial_locate(s, verts[i], &e->w[i], &e->k[i]);
         e->slot[i] = e->k[i] * a->nw + e->w[i];
     }
+}
+
+/* Orbits of springs under the rotation are runs of nphi ids: ring by ring,
+ * layer by layer (network.c numbers them so). */
+static int orbits_are_runs(const as_shell *s)
+{
+    int nphi = s->globe.nphi;
+    if (s->ns % nphi) return 0;
+    for (int i = 0; i < s->ns; i++) {
+        int r = i - i % nphi;
+        if (s->kind[i] != s->kind[r] || (s->kind[i] == AS_LAT ? s->circle[i] != s->circle[r] : s->index[i] != s->index[r]))
+            return 0;
+    }
+    return 1;
 }
 
 as_axial *as_axial_new(const as_shell *s)
@@ -76,6 +67,17 @@ as_axial *as_axial_new(const as_shell *s)
     add_element(s, a, 1, -1, s->tri, 3);
     add_element(s, a, 1, -1, s->tri + 3 * nphi, 3);
     for (int j = 0; j + 1 < nr; j++) add_element(s, a, 2, -1, s->quad + 4 * (size_t)j * nphi, 4);
+    if (!orbits_are_runs(s)) { /* the quantities and watches rely on it (axial_quantities.c) */
+        as_axial_free(a);
+        return NULL;
+    }
+    a->norb = s->ns / nphi;
+    a->circle = malloc(7 * ((size_t)nr + 4) * sizeof *a->circle);
+    for (int q = 0; q < AS_Q_COUNT; q++)
+        if (!(a->q[q] = malloc((size_t)a->norb * sizeof *a->q[q])) || !a->circle) {
+            as_axial_free(a);
+            return NULL;
+        }
     return a;
 }
 
@@ -83,6 +85,8 @@ void as_axial_free(as_axial *a)
 {
     if (!a) return;
     free(a->c), free(a->s), free(a->x), free(a->v), free(a->f), free(a->work), free(a->el), free(a->P), free(a->F);
+    for (int q = 0; q < AS_Q_COUNT; q++) free(a->q[q]);
+    free(a->circle);
     free(a);
 }
 
@@ -161,17 +165,6 @@ void as_axial_forces(const as_shell *s, const as_axial *a, const double *w, doub
     }
 }
 
-/* Position of vertex v from the wedge positions w. */
-static inline void pos(const as_shell *s, const as_axial *a, const double *w, int v, double *out)
-{
-    int j, k;
-    locate(s, v, &j, &k);
-    const double *p = w + 3 * j;
-    out[0] = a->c[k] * p[0] - a->s[k] * p[1];
-    out[1] = a->s[k] * p[0] + a->c[k] * p[1];
-    out[2] = p[2];
-}
-
 void as_axial_pack(const as_shell *s, const as_axial *a, const double *x, double *w)
 {
     for (int j = 0; j < a->nr; j++) memcpy(w + 3 * j, x + 3 * (1 + j * a->nphi), 3 * sizeof *w);
@@ -181,9 +174,18 @@ void as_axial_pack(const as_shell *s, const as_axial *a, const double *x, double
 
 void as_axial_expand(const as_shell *s, const as_axial *a, const double *w, double *x)
 {
-    for (int v = 0; v < s->nv; v++) pos(s, a, w, v, x + 3 * v);
+    for (int j = 0; j < a->nr; j++) {
+        const double *p = w + 3 * j;
+        double *o = x + 3 * (1 + (size_t)j * a->nphi);
+        for (int k = 0; k < a->nphi; k++, o += 3) {
+            o[0] = a->c[k] * p[0] - a->s[k] * p[1];
+            o[1] = a->s[k] * p[0] + a->c[k] * p[1];
+            o[2] = p[2];
+        }
+    }
+    for (int i = 0; i < 2; i++) /* the poles, as as_axial_pos puts them (k = 0) */
+        as_axial_pos(a, w, a->nr + i, 0, x + 3 * (i ? s->north : s->south));
 }
-
 typedef struct as_axial_ode_ud {
     const as_shell *s;
     const as_axial *a;

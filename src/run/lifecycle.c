@@ -11,5 +11,6 @@ void as_free(as_shell *s)
     as_callbacks_free(s);
     if (s->numerics_free) s->numerics_free(s->numerics);
     if (s->stash_free) s->stash_free(s->stash);
+    as_sym_free(s);
     as_network_free(s);
 }

@@ -1,6 +1,7 @@
 /* The run loop: hooks, threshold watches, stop criteria. The loop knows
  * callbacks only as C function pointers (callbacks.c); it never sees Lua. */
 #include "activeshell.h"
+#include "as_axial.h"
 #include "internal.h"
 
 #include <float.h>
@@ -12,6 +13,13 @@
 
 
 
+
+/* Does a trigger read the state (a predicate is a function of the shell)?
+ * On the symmetric path the network is expanded before it decides. */
+static int reads_state(const as_trigger *t)
+{
+    return t && (t->kind == AS_TRIG_PREDICATE || reads_state(t->a) || reads_state(t->b));
+}
 
 static void compute_needs(as_shell *s, int needs)
 {
@@ -29,9 +37,11 @@ static int run_hooks(as_shell *s, int point)
     as_callbacks_begin(s);
     for (int i = 0; i < n && !reason; i++) {
         if (s->cb[i].dead || s->cb[i].type != point) continue;
+        if (reads_state(s->cb[i].trigger)) as_sym_sync(s);
         int f = as_trigger_fires(s, s->cb[i].trigger);
         if (f < 0) reason = AS_STOP_ERROR;
         if (f <= 0 || s->cb[i].dead) continue; /* its own trigger may have removed it */
+        as_sym_sync(s); /* the symmetric path: every vertex up to date for the hook */
         compute_needs(s, s->cb[i].needs);
         double t0 = as_now();
         int r = s->cb[i].hook_fn(s, s->cb[i].ud);
@@ -46,40 +56,55 @@ static int run_hooks(as_shell *s, int point)
 
 /* Whether any spring is on another side of the threshold than last time:
  * a branch-free pass that vectorises, so the batch is built only on the
- * rare steps with a crossing. */
-static int any_side_changed(const double *restrict q, const signed char *restrict side, double thr, int n)
+ * rare steps with a crossing. On the symmetric path q has one value per
+ * orbit of g springs, whose first one stands for all. */
+static inline int any_side_changed(const double *restrict q, const signed char *restrict side, double thr, int n,
+                                   int g)
 {
     int any = 0;
-    for (int k = 0; k < n; k++) any |= (q[k] < thr ? -1 : 1) != side[k];
+    for (int k = 0; k < n; k++) any |= (q[k] < thr ? -1 : 1) != side[k * g];
     return any;
 }
 
 /* Compares each watched quantity with its threshold and hands the batch of
- * springs that changed side to the watch's function. */
+ * springs that changed side to the watch's function. On the symmetric
+ * path the quantity is the wedge's, by orbit: an orbit's springs cross
+ * together and come in one batch. */
 static int run_watches(as_shell *s)
 {
     int n = s->ncb, reason = AS_STOP_NONE;
     as_callbacks_begin(s);
     for (int i = 0; i < n && !reason; i++) {
         if (s->cb[i].dead || s->cb[i].type != AS_CB_WATCH) continue;
+        if (reads_state(s->cb[i].trigger)) as_sym_sync(s);
         int f = as_trigger_fires(s, s->cb[i].trigger);
         if (f < 0) reason = AS_STOP_ERROR;
         if (f < 0 || s->cb[i].dead || (!f && s->cb[i].primed)) continue;
         as_watch *w = &s->cb[i];
-        const double *q = as_quantity(s, w->quantity);
+        int g = s->symmetry ? s->globe.nphi : 1, norb = s->ns / g;
+        const double *q = s->symmetry ? as_sym_quantity(s, w->quantity) : as_quantity(s, w->quantity);
+        if (!q) {
+            reason = AS_STOP_ERROR;
+            break;
+        }
         int nc = 0, initial = !w->primed;
-        if (!initial && !any_side_changed(q, w->side, w->threshold, s->ns)) continue;
-        for (int k = 0; k < s->ns; k++) {
-            signed char side = q[k] < w->threshold ? -1 : 1;
-            if (side != w->side[k] || (initial && w->initial)) {
-                s->crossbuf[nc].spring = k;
-                s->crossbuf[nc].dir = side;
-                nc++;
+        if (!initial && !(g == 1 ? any_side_changed(q, w->side, w->threshold, norb, 1)
+                                 : any_side_changed(q, w->side, w->threshold, norb, g)))
+            continue;
+        for (int o = 0; o < norb; o++) {
+            signed char side = q[o] < w->threshold ? -1 : 1;
+            for (int k = o * g; k < (o + 1) * g; k++) {
+                if (side != w->side[k] || (initial && w->initial)) {
+                    s->crossbuf[nc].spring = k;
+                    s->crossbuf[nc].dir = side;
+                    nc++;
+                }
+                w->side[k] = side;
             }
-            w->side[k] = side;
         }
         w->primed = 1;
         if (nc == 0) continue;
+        as_sym_sync(s);
         double t0 = as_now();
         int r = w->watch_fn(s, s->crossbuf, nc, initial, w->ud);
         w = &s->cb[i];
@@ -109,7 +134,8 @@ static int unprimed_watch(const as_shell *s)
 static int is_steady(as_shell *s)
 {
     double since = s->t - s->last_switch_t;
-    return since >= s->steady.settle - 1e-9 && as_shape_speed(s) < s->steady.vtol;
+    return since >= s->steady.settle - 1e-9 &&
+           (s->symmetry ? as_sym_shape_speed(s) : as_shape_speed(s)) < s->steady.vtol;
 }
 
 /* A run refused before its first step: no step taken, reason error. */
@@ -130,6 +156,11 @@ int as_run(as_shell *s, const as_run_def *def, as_run_stats *st)
     if (!(s->dyn.dt >= DBL_MIN) || !(s->t + s->dyn.dt > s->t)) {
         snprintf(s->err, sizeof s->err, "dt = %g cannot advance t = %.17g (t + dt == t, or dt denormal)", s->dyn.dt,
                  s->t);
+        return refuse(st, AS_EINVAL);
+    }
+    if (s->symmetry && as_get_numerics(s).locate) {
+        snprintf(s->err, sizeof s->err,
+                 "symmetry='axial' does not locate switches inside a step (locate=true); set s.symmetry='none'");
         return refuse(st, AS_EINVAL);
     }
     s->running = 1;
@@ -158,12 +189,13 @@ int as_run(as_shell *s, const as_run_def *def, as_run_stats *st)
         }
         if ((reason = run_hooks(s, AS_HOOK_BEFORE_FORCE))) break;
         /* keep a stability estimate from a finite state for the message */
-        if ((s->step - steps0) % 256 == 0) s->dt_hint = as_stable_dt(s);
+        if (!s->symmetry && (s->step - steps0) % 256 == 0) s->dt_hint = as_stable_dt(s);
         /* as_step, or an adaptive step / one cut at a located switch (adaptive.c) */
         double t_before = s->t;
         long step_before = s->step;
-        if (as_advance(s, def->tmax)) {
-            reason = AS_STOP_DIVERGED;
+        int rc = s->symmetry ? as_sym_step(s) : as_advance(s, def->tmax);
+        if (rc) { /* the symmetric path refuses a state that left the subspace */
+            reason = rc == AS_EINVAL ? AS_STOP_ERROR : AS_STOP_DIVERGED;
             break;
         }
         if (s->step != step_before && !(s->t > t_before)) { /* t reached the end of its resolution */
@@ -180,6 +212,7 @@ int as_run(as_shell *s, const as_run_def *def, as_run_stats *st)
         if (def->steady && s->step % check == 0 && is_steady(s))
             reason = AS_STOP_STEADY;
     }
+    as_sym_sync(s); /* the symmetric path: the network up to date when the run ends */
     if (st) {
         st->reason = reason;
         st->steps = s->step - steps0;

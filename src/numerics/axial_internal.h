@@ -1,0 +1,61 @@
+/* The wedge's private layout (axial.c, axial_quantities.c, symmetry.c):
+ * the orbit representatives and the wedge's own state. */
+#ifndef AS_AXIAL_INTERNAL_H
+#define AS_AXIAL_INTERNAL_H
+
+#include "activeshell.h"
+#include "activeshell_ode.h"
+#include "internal.h"
+
+/* One element of each orbit (springs, polar triangles, quadrilaterals of
+ * meridian 0): its vertices as (wedge vertex, meridian k). */
+typedef struct element {
+    int kind;   /* 0 spring, 1 polar triangle, 2 quadrilateral */
+    int id;     /* spring id (for K and l0) */
+    int nv;
+    int w[4], k[4]; /* k is 0 or 1 for these representatives */
+    int slot[4];    /* k nw + w: its row in the rotated positions and shares */
+} element;
+
+struct as_axial {
+    int nr, nphi, nw;       /* rings, meridians, wedge vertices (nr + 2) */
+    double *c, *s;          /* cos, sin of k alpha */
+    int nel;
+    element *el;
+    double *x, *v, *f, *work; /* the wedge's state, 3 nw each; work AS_ODE_WORK */
+    double *P, *F;          /* per evaluation: wedge positions on meridians 0 and 1, shares */
+    /* the shell's symmetric mode (symmetry.c) */
+    as_ode o;               /* the wedge as a system: o.f is kept between steps */
+    int ahead;              /* the wedge is newer than the shell's x and v */
+    unsigned long geom;     /* the shell's geom_version after the last expansion */
+    unsigned long kver;     /* K pattern and pressure that o.f was computed with */
+    unsigned long kver_checked; /* K pattern last found symmetric by orbits */
+    double p;
+    unsigned long wver;     /* bumped at every wedge step: the quantities' cache */
+    int norb;               /* orbits of springs: runs of nphi ids (as_axial_new checks) */
+    double *q[AS_Q_COUNT];  /* per orbit: a quantity on the wedge */
+    double *circle;         /* the great circle's vertices, tangents, lengths: 7 (nr + 4) */
+    unsigned long q_ver[AS_Q_COUNT];
+};
+
+
+/* Vertex v of the network as (wedge vertex w, meridian k): rings are
+ * 0 .. nr - 1, then the south and the north pole (k = 0). */
+static inline void as_axial_locate(const as_shell *s, int v, int *w, int *k)
+{
+    if (v == s->south || v == s->north) *w = s->nrings + (v == s->north), *k = 0;
+    else *w = (v - 1) / s->globe.nphi, *k = (v - 1) % s->globe.nphi;
+}
+
+/* The position of (wedge vertex j, meridian k) from wedge positions w. */
+static inline void as_axial_pos(const struct as_axial *a, const double *w, int j, int k, double *out)
+{
+    k = ((k % a->nphi) + a->nphi) % a->nphi;
+    const double *p = w + 3 * j;
+    if (j >= a->nr) k = 0; /* a pole */
+    out[0] = a->c[k] * p[0] - a->s[k] * p[1];
+    out[1] = a->s[k] * p[0] + a->c[k] * p[1];
+    out[2] = p[2];
+}
+
+#endif

@@ -1,0 +1,205 @@
+/* The symmetric path (s.symmetry = "axial", issue 17): a C_nphi-symmetric
+ * shell is stepped as one meridian and the two poles, the wedge of
+ * axial.c. While a run steps, the wedge is the state of record; the
+ * shell's x and v are expanded from it whenever anything else may read
+ * them (before every callback, at the end of a step or run), and packed
+ * back before the next step, where a change that left the symmetric
+ * subspace (a callback's, or one made between runs) is refused. */
+#include "as_axial.h"
+#include "axial_internal.h"
+#include "internal.h"
+
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <string.h>
+
+/* A state within this of the subspace (times R for positions, R per unit
+ * time for velocities) is projected onto it; farther away it is refused. */
+#define SYM_TOL 1e-9
+
+static const char *names[] = {"none", "axial"};
+
+const char *as_symmetry_name(int sym) { return sym == AS_SYM_AXIAL ? names[1] : names[0]; }
+
+int as_symmetry_from_name(const char *name)
+{
+    for (int i = 0; i < 2; i++)
+        if (!strcmp(name, names[i])) return i;
+    return -1;
+}
+
+int as_get_symmetry(const as_shell *s) { return s->symmetry; }
+
+static int fail(as_shell *s, int code, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(s->err, sizeof s->err, fmt, ap);
+    va_end(ap);
+    return code;
+}
+
+/* Largest departure of array y (positions or velocities) from the
+ * rotations of its meridian 0, and of the poles from the axis; *at is
+ * the vertex where it is largest (or the first non-finite one). */
+static double departure(const as_shell *s, const as_axial *a, const double *y, int *at)
+{
+    double worst2 = 0;
+    *at = -1;
+    for (int j = 0; j < a->nr; j++) {
+        const double *p0 = y + 3 * (1 + (size_t)j * a->nphi), *p = p0;
+        for (int k = 0; k < a->nphi; k++, p += 3) {
+            double d0 = p[0] - (a->c[k] * p0[0] - a->s[k] * p0[1]);
+            double d1 = p[1] - (a->s[k] * p0[0] + a->c[k] * p0[1]), d2 = p[2] - p0[2];
+            double d = d0 * d0 + d1 * d1 + d2 * d2;
+            if (!(d <= worst2)) worst2 = d, *at = (int)(p - y) / 3;
+        }
+    }
+    for (int i = 0; i < 2; i++) {
+        const double *p = y + 3 * (i ? s->north : s->south);
+        double d = p[0] * p[0] + p[1] * p[1] + 0 * p[2]; /* 0 p[2]: a non-finite height shows too */
+        if (!(d <= worst2)) worst2 = d, *at = i ? s->north : s->south;
+    }
+    return sqrt(worst2);
+}
+
+/* Is the shell in the subspace the wedge can step? AS_OK, or AS_EINVAL
+ * with the reason; `how` says what put it there. */
+static int check_subspace(as_shell *s, as_axial *a, const char *how)
+{
+    int nphi = a->nphi, at;
+    if (as_integrator_adaptive(s->dyn.integrator))
+        return fail(s, AS_EINVAL, "symmetry='axial' steps with a fixed-step method; %s chooses its own steps",
+                    as_integrator_name(s->dyn.integrator));
+    for (int r = 0; r < s->ns && s->k_version != a->kver_checked; r += nphi) /* orbits are runs of nphi */
+        for (int i = r; i < r + nphi; i++)
+            if (s->K[i] != s->K[r] || fabs(s->l0[i] - s->l0[r]) > 1e-12 * s->l0[r])
+                return fail(s, AS_EINVAL,
+                            "symmetry='axial': spring %d has another %s than spring %d of its orbit (%s); "
+                            "set s.symmetry='none' to break the symmetry",
+                            i + 1, s->K[i] != s->K[r] ? "K" : "l0", r + 1, how);
+    a->kver_checked = s->k_version;
+    double R = s->globe.R, dx = s->geom_version == a->geom ? 0 : departure(s, a, s->x, &at);
+    if (!(dx <= SYM_TOL * R))
+        return fail(s, AS_EINVAL,
+                    "symmetry='axial': vertex %d is %.3g off the C_%d-symmetric positions (%s; tolerance %g R); "
+                    "set s.symmetry='none' to break the symmetry",
+                    at + 1, dx, nphi, how, SYM_TOL);
+    double dv = departure(s, a, s->v, &at);
+    if (!(dv <= SYM_TOL * R))
+        return fail(s, AS_EINVAL,
+                    "symmetry='axial': vertex %d's velocity is %.3g off the C_%d-symmetric field (%s; tolerance %g R); "
+                    "set s.symmetry='none' to break the symmetry",
+                    at + 1, dv, nphi, how, SYM_TOL);
+    return AS_OK;
+}
+
+int as_set_symmetry(as_shell *s, int sym)
+{
+    if (sym != AS_SYM_NONE && sym != AS_SYM_AXIAL) return fail(s, AS_EINVAL, "symmetry must be 'none' or 'axial'");
+    if (sym == s->symmetry) return AS_OK;
+    if (sym == AS_SYM_NONE) {
+        as_sym_sync(s);
+        as_axial_free(s->axial);
+        s->axial = NULL;
+        s->symmetry = AS_SYM_NONE;
+        return AS_OK;
+    }
+    as_axial *a = as_axial_new(s);
+    if (!a) return fail(s, AS_ENOMEM, "symmetry='axial': out of memory");
+    a->geom = a->kver_checked = (unsigned long)-1; /* nothing checked yet */
+    int rc = check_subspace(s, a, "the current state");
+    if (rc) {
+        as_axial_free(a);
+        return rc;
+    }
+    s->axial = a;
+    s->symmetry = AS_SYM_AXIAL;
+    return AS_OK;
+}
+
+void as_sym_free(as_shell *s)
+{
+    as_axial_free(s->axial);
+    s->axial = NULL;
+}
+
+/* The shell's state into the wedge, before a step: checked, then meridian
+ * 0 and the poles taken (exactly the wedge if nothing moved them). */
+static int pack(as_shell *s, as_axial *a)
+{
+    as_sync_velocity(s); /* a full-step v (after a relaxation or a cut) to exp's half step, as as_step does */
+    int rc = check_subspace(s, a, s->running ? "changed by a callback or a rule" : "changed since the last step");
+    if (rc) return rc;
+    as_axial_pack(s, a, s->x, a->x);
+    as_axial_pack(s, a, s->v, a->v);
+    if (s->geom_version != a->geom) a->o.f_valid = 0; /* moved: the cached wedge force is stale */
+    a->ahead = 1;
+    return AS_OK;
+}
+
+void as_sym_sync(as_shell *s)
+{
+    as_axial *a = s->axial;
+    if (!a || !a->ahead) return;
+    as_axial_expand(s, a, a->x, s->x);
+    as_axial_expand(s, a, a->v, s->v);
+    as_touch_positions(s);
+    a->geom = s->geom_version;
+    a->ahead = 0;
+}
+
+static void wedge_force(void *ud, const double *x, double *f)
+{
+    as_shell *s = ud;
+    as_axial_forces(s, s->axial, x, f);
+}
+
+/* as_check_state's test on the wedge (each ring vertex counting nphi
+ * times); on failure the shell gets the network's message, which names
+ * the vertex. */
+static int check_wedge(as_shell *s, const as_axial *a)
+{
+    double sum = 0;
+    for (int j = 0; j < a->nw; j++) {
+        double q = 0;
+        for (int c = 0; c < 3; c++) q += a->x[3 * j + c] * a->x[3 * j + c] + a->v[3 * j + c] * a->v[3 * j + c];
+        sum += (j < a->nr ? a->nphi : 1) * q;
+    }
+    if (isfinite(sum) && sum <= s->runaway_length * s->runaway_length * s->nv) return AS_OK;
+    as_sym_sync(s);
+    return as_check_state(s);
+}
+
+int as_sym_step(as_shell *s)
+{
+    as_axial *a = s->axial;
+    int rc;
+    if (!a->ahead && (rc = pack(s, a))) return rc;
+    if (s->k_version != a->kver || s->pressure != a->p) a->o.f_valid = 0;
+    a->kver = s->k_version, a->p = s->pressure;
+    as_ode *o = &a->o;
+    long fe = o->force_evals;
+    *o = (as_ode){3 * a->nw, s->dyn.m, s->dyn.zeta, s->t, a->x, a->v, a->f, o->f_valid, wedge_force, s, a->work, fe, 1, NULL};
+    rc = as_ode_step(o, s->dyn.integrator, s->dyn.dt);
+    s->t = o->t;
+    s->step++;
+    s->force_evals += o->force_evals - fe;
+    a->wver++;
+    return rc == AS_OK ? check_wedge(s, a) : (as_sym_sync(s), as_check_state(s));
+}
+
+const double *as_sym_quantity(as_shell *s, int quantity)
+{
+    as_axial *a = s->axial;
+    if (!a->ahead && pack(s, a)) return NULL;
+    return as_axial_quantity(s, a, quantity);
+}
+
+double as_sym_shape_speed(as_shell *s)
+{
+    return s->axial->ahead ? as_axial_shape_speed(s, s->axial) : as_shape_speed(s);
+}
+
+int as_sym_orbits(const as_shell *s) { return s->axial ? s->axial->norb : 0; }
