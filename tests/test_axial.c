@@ -27,6 +27,43 @@ static as_shell *state(double p, int pattern, int fix_drift)
     return s;
 }
 
+/* The wedge's per-orbit quantities (axial_quantities.c) and the steady
+ * test's speed equal the network's on a symmetric moving state, for both
+ * turn angles and both pole definitions. */
+static void wedge_quantities(as_shell *s, const char *what)
+{
+    ok(as_set_symmetry(s, AS_SYM_AXIAL) == AS_OK, "%s: the state is on the symmetric subspace (%s)", what, s->err);
+    int nphi = s->globe.nphi;
+    for (int variant = 0; variant < 4; variant++) {
+        s->dyn.exact_angle = variant & 1, s->dyn.pole = variant & 2 ? AS_POLE_RING : AS_POLE_CIRCLE;
+        s->k_version++;
+        for (int q = 0; q < AS_Q_COUNT; q++) {
+            const double *net = as_quantity(s, q), *orb = as_sym_quantity(s, q);
+            double err = 0, big = 0;
+            for (int i = 0; i < s->ns; i++) {
+                err = fmax(err, fabs(net[i] - orb[i / nphi]));
+                big = fmax(big, fabs(net[i]));
+            }
+            ok(orb && err <= 1e-11 * big, "%s: wedge %s = network's (%s angle, pole %s): %.1e of %.2g", what,
+               as_quantity_name(q), variant & 1 ? "exact" : "chord", as_pole_name(s->dyn.pole), err, big);
+        }
+    }
+    s->dyn.exact_angle = 1, s->dyn.pole = AS_POLE_CIRCLE;
+    s->k_version++;
+    /* to the network's own departure from symmetry in v (the wedge takes meridian 0's) */
+    double dv = 0, alpha = 2 * M_PI / nphi;
+    for (int j = 0; j < s->nrings; j++)
+        for (int k = 0; k < nphi; k++) {
+            const double *v0 = s->v + 3 * (1 + j * nphi), *v = v0 + 3 * k;
+            double c = cos(k * alpha), sn = sin(k * alpha);
+            dv = fmax(dv, hypot(hypot(v[0] - (c * v0[0] - sn * v0[1]), v[1] - (sn * v0[0] + c * v0[1])), v[2] - v0[2]));
+        }
+    double vn = as_shape_speed(s), vw = as_sym_shape_speed(s), vmax = as_max_speed(s);
+    ok(fabs(vn - vw) <= 1e-12 * vmax + 4 * dv, "%s: wedge shape speed = network's (%.10g, %.10g; largest speed %.2g, v off symmetry by %.1e)",
+       what, vw, vn, vmax, dv);
+    as_set_symmetry(s, AS_SYM_NONE);
+}
+
 int main(void)
 {
     struct { double p; int pattern, drift; const char *what; } cases[] = {
@@ -60,6 +97,7 @@ int main(void)
         double dx = 0;
         for (int i = 0; i < 3 * s->nv; i++) dx = fmax(dx, fabs(s->x[i] - b->x[i]));
         printf("# network run: asymmetry %.1e after 500 steps\n", as_symmetry_error(s, NULL));
+        wedge_quantities(s, cases[c].what);
         ok(rc == AS_OK && dx < 1e-10 * s->globe.R && b->step == s->step && fabs(b->t - s->t) < 1e-12,
            "%s: 500 steps on the wedge = 500 on the network (largest difference %.1e)", cases[c].what, dx);
         as_free(b);

@@ -56,6 +56,9 @@ every must be > 0|scripts/model1.lua every=0
 vtol must be > 0|scripts/model1.lua vtol=-1
 integrator=leapfrog: one of exp, verlet|scripts/model1.lua integrator=leapfrog dt=1e-2 t_on=1
 true or false|scripts/model1.lua exact_angle=maybe
+symmetry=foo: one of none, axial|scripts/model1.lua symmetry=foo
+integrator=dopri5 chooses its own steps|scripts/model1.lua symmetry=axial integrator=dopri5
+does not locate switches inside a step|scripts/model1.lua symmetry=axial locate=true
 unknown argument 'pressure'|scripts/model1.lua pressure=0.1
 expected key=value|scripts/model1.lua 0.05
 a number is expected|scripts/model3.lua band=wide
@@ -64,6 +67,9 @@ cannot write output|scripts/model1.lua out=/nonexistent/dir/x.csv
 cannot write output|scripts/model1.lua out=$tmp/adir
 # public functions with wrong types and ranges
 nphi must be even|-e 'shell.globe{nphi=27}'
+symmetry must be "none" or "axial"|-e 'shell.globe{symmetry="radial"}'
+steps with a fixed-step method|-e 'shell.globe{integrator="dopri5", symmetry="axial"}'
+vertex 5 is 0.1 off the C_28-symmetric|-e 's = shell.globe{} local x = s.x[5] s.x[5] = {x[1] + 0.1, x[2], x[3]} s.symmetry = "axial"'
 nphi must be even|-e 'shell.globe{nphi=2}'
 ntheta must be between 3|-e 'shell.globe{ntheta=2}'
 R must be a positive|-e 'shell.globe{R=0/0}'

@@ -4,6 +4,7 @@
  * truncation, another version, bad values behind a valid checksum, missing
  * and unwritable files are each refused with a message. Prints TAP. */
 #include "activeshell.h"
+#include "as_axial.h"
 #include "internal.h"
 #include "tap.h"
 
@@ -284,6 +285,23 @@ static void test_fields(void)
     rc = as_load_mem(&t, buf, len, NULL, NULL, err, sizeof err);
     ok(rc == AS_OK, "extra data may be ignored");
     as_free(t);
+    /* a version-3 file (no symmetry field, 4 bytes after the pole) still loads */
+    unsigned char *v3 = malloc(len);
+    memcpy(v3, buf, 32 + 64);
+    memcpy(v3 + 32 + 64, b + 32 + 68, len - 32 - 68);
+    put_le(v3 + 8, 3, 4);
+    put_le(v3 + 16, len - 4 - 32, 8);
+    fix_checksum(v3, len - 4);
+    rc = as_load_mem(&t, v3, len - 4, NULL, NULL, err, sizeof err);
+    ok(rc == AS_OK && same_state(s, t) && as_get_symmetry(t) == AS_SYM_NONE, "a version-3 file loads, symmetry none (%s)",
+       rc ? err : "ok");
+    if (!rc) as_free(t);
+    free(v3);
+    /* a file claiming the symmetric path for a state that is not symmetric */
+    memcpy((unsigned char *)buf + 32 + 64, "\1\0\0\0", 4);
+    fix_checksum(buf, len);
+    rc = as_load_mem(&t, buf, len, NULL, NULL, err, sizeof err);
+    ok(rc == AS_EINVAL && strstr(err, "checkpoint: symmetry='axial'"), "a non-symmetric state saved as axial is refused: %s", err);
     free(buf);
     rc = as_save_mem(s, NULL, 0, &buf, &len, err, sizeof err);
     rc |= as_load_mem(&t, buf, len, &extra, &xl, err, sizeof err);
@@ -342,8 +360,8 @@ static void test_corruption(void)
     ok(as_load_mem(&s, b, len, NULL, NULL, err, sizeof err) && strstr(err, "not an activeshell checkpoint"),
        "wrong magic: %s", err);
     memcpy(b, good, len);
-    put_le(b + 8, 4, 4);
-    ok(as_load_mem(&s, b, len, NULL, NULL, err, sizeof err) && strstr(err, "version 4 is not supported"),
+    put_le(b + 8, AS_CHECKPOINT_VERSION + 1, 4);
+    ok(as_load_mem(&s, b, len, NULL, NULL, err, sizeof err) && strstr(err, "version 5 is not supported"),
        "wrong version: %s", err);
 
     int trunc = 0;
@@ -369,9 +387,10 @@ static void test_corruption(void)
         {32 + 40, 0, 8, "dynamics"},       /* dt = 0 */
         {32 + 56, 2, 4, "dynamics"},       /* fix_drift neither 0 nor 1 */
         {32 + 60, 7, 4, "dynamics"},       /* no such pole definition */
-        {32 + 80, 0, 4, "steady state"},   /* check_every */
-        {32 + 92, (uint64_t)-5, 8, "time, step or pressure"}, /* step */
-        {32 + 140, 0x7ff8000000000000ULL, 8, "positions or velocities"}, /* x[0] = NaN */
+        {32 + 64, 5, 4, "symmetry"},       /* no such symmetry */
+        {32 + 84, 0, 4, "steady state"},   /* check_every */
+        {32 + 96, (uint64_t)-5, 8, "time, step or pressure"}, /* step */
+        {32 + 144, 0x7ff8000000000000ULL, 8, "positions or velocities"}, /* x[0] = NaN */
     };
     for (size_t k = 0; k < sizeof bad / sizeof bad[0]; k++) {
         memcpy(b, good, len);

@@ -141,6 +141,12 @@ function P.check(a)
   if a.symmetry ~= nil and a.symmetry ~= "none" and a.symmetry ~= "axial" then
     bad(("argument symmetry=%s: one of none, axial is expected"):format(a.symmetry))
   end
+  if a.symmetry == "axial" then -- the wedge steps with a fixed-step method, at step ends (src/numerics/symmetry.c)
+    if a.integrator == "bs32" or a.integrator == "dopri5" then
+      bad(("symmetry=axial steps with a fixed-step method; integrator=%s chooses its own steps"):format(a.integrator))
+    end
+    if a.locate then bad("symmetry=axial does not locate switches inside a step; leave locate=false") end
+  end
 end
 
 -- Runs one model end to end and prints the result line. `rule` is a rule

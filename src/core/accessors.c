@@ -60,6 +60,8 @@ int as_set_dynamics(as_shell *s, const as_dynamics *d)
                       : (d->exact_angle != 0 && d->exact_angle != 1) ? "exact_angle must be 0 or 1"
                       : (d->fix_drift != 0 && d->fix_drift != 1)     ? "fix_drift must be 0 or 1"
                       : (d->pole != AS_POLE_CIRCLE && d->pole != AS_POLE_RING) ? "pole must be AS_POLE_CIRCLE or AS_POLE_RING"
+                      /* the adaptive methods (bs32, dopri5) cannot step the wedge (symmetry.c) */
+                      : s->symmetry && d->integrator >= AS_INT_BS32 ? "symmetry='axial' steps with a fixed-step method"
                                                                      : NULL;
     if (bad) {
         snprintf(s->err, sizeof s->err, "dynamics: %s", bad);

@@ -8,7 +8,8 @@
  *     globe: f64 R, i32 ntheta, i32 nphi; i32 nv, i32 ns (cross-checked)
  *     dynamics: f64 m, zeta, dt; i32 integrator, exact_angle; i32 fix_drift
  *       (version 2 on; version 1 files, without it, load with fix_drift 0);
- *       i32 pole (version 3 on; older files load with the default, circle)
+ *       i32 pole (version 3 on; older files load with the default, circle);
+ *       i32 symmetry (version 4 on; older files load as none)
  *     steady: f64 vtol, settle; i32 check_every
  *     f64 t; i64 step; f64 pressure, last_switch_t; i64 switches,
  *     force_evals; f64 runaway_length
@@ -25,6 +26,7 @@
  * Reading checks everything that could index memory or divide by zero
  * before use, and allocates only what the file's own size accounts for. */
 #include "activeshell.h"
+#include "as_axial.h"
 #include "internal.h"
 
 #include <errno.h>
@@ -234,6 +236,7 @@ int as_save_mem(const as_shell *s, const void *extra, size_t extra_len, void **o
     put_i32(&b, s->dyn.exact_angle);
     put_i32(&b, s->dyn.fix_drift);
     put_i32(&b, s->dyn.pole);
+    put_i32(&b, s->symmetry);
     put_f64(&b, s->steady.vtol);
     put_f64(&b, s->steady.settle);
     put_i32(&b, s->steady.check_every);
@@ -535,7 +538,7 @@ static int check_header(const unsigned char *p, size_t got, uint64_t file_len, u
 #define OOM "\001out of memory"
 
 /* Dynamics, steady-state definition, time, step and pressure. */
-static const char *read_scalars(rbuf *rp, as_shell *s, uint32_t version)
+static const char *read_scalars(rbuf *rp, as_shell *s, uint32_t version, int *symmetry)
 {
     as_dynamics *d = &s->dyn;
     d->m = get_f64(rp);
@@ -545,6 +548,8 @@ static const char *read_scalars(rbuf *rp, as_shell *s, uint32_t version)
     d->exact_angle = get_i32(rp);
     d->fix_drift = version >= 2 ? get_i32(rp) : 0;
     d->pole = version >= 3 ? get_i32(rp) : AS_POLE_CIRCLE;
+    *symmetry = version >= 4 ? get_i32(rp) : AS_SYM_NONE;
+    if (*symmetry != AS_SYM_NONE && *symmetry != AS_SYM_AXIAL) return "symmetry";
     if (rp->short_read || !(d->m > 0) || !isfinite(d->m) || !(d->dt > 0) || !isfinite(d->dt) ||
         !(d->zeta >= 0) || !isfinite(d->zeta) || d->integrator < 0 || d->integrator >= AS_INT_COUNT ||
         (d->exact_angle != 0 && d->exact_angle != 1) || (d->fix_drift != 0 && d->fix_drift != 1) || (d->pole != AS_POLE_CIRCLE && d->pole != AS_POLE_RING))
@@ -678,8 +683,13 @@ int as_load_mem(as_shell **out, const void *data, size_t len, void **extra, size
         rc = fail(err, errlen, AS_EINVAL, "checkpoint: bad globe (%s)", gerr);
         goto out;
     }
-    const char *e = read_scalars(&r, s, version);
+    int symmetry;
+    const char *e = read_scalars(&r, s, version, &symmetry);
     if (!e) e = read_arrays(&r, s);
+    if (!e && symmetry && as_set_symmetry(s, symmetry)) { /* the state must be in the subspace it claims */
+        rc = fail(err, errlen, AS_EINVAL, "checkpoint: %s", as_error(s));
+        goto out;
+    }
     if (!e) e = read_watches(&r, (size_t)ns, &st);
     if (e && e[0] == OOM[0]) {
         rc = fail(err, errlen, AS_ENOMEM, "checkpoint: out of memory");

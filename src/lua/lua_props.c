@@ -89,7 +89,7 @@ static int set_integrator(lua_State *L)
     if (lua_type(L, 3) != LUA_TSTRING || i < 0)
         as_lua_field_error(L, "unknown integrator '%s' (exp, verlet, euler, gjf, rk4, bs32, dopri5)",
                            luaL_tolstring(L, 3, NULL));
-    as_set_integrator(S(L), i);
+    if (as_set_integrator(S(L), i)) as_lua_field_error(L, "%s", as_error(S(L)));
     return 0;
 }
 

@@ -27,6 +27,7 @@ struct as_axial {
     /* the shell's symmetric mode (symmetry.c) */
     as_ode o;               /* the wedge as a system: o.f is kept between steps */
     int ahead;              /* the wedge is newer than the shell's x and v */
+    int synced_running;     /* the last expansion was for callbacks inside a run */
     unsigned long geom;     /* the shell's geom_version after the last expansion */
     unsigned long kver;     /* K pattern and pressure that o.f was computed with */
     unsigned long kver_checked; /* K pattern last found symmetric by orbits */

@@ -43,6 +43,11 @@ int as_set_integrator(as_shell *s, int i)
         snprintf(s->err, sizeof s->err, "unknown integrator %d", i);
         return AS_EINVAL;
     }
+    if (s->symmetry && as_integrator_adaptive(i)) { /* the wedge steps with a fixed-step method (symmetry.c) */
+        snprintf(s->err, sizeof s->err, "symmetry='axial' steps with a fixed-step method; set s.symmetry='none' before choosing %s",
+                 as_integrator_name(i));
+        return AS_EINVAL;
+    }
     s->dyn.integrator = i;
     return AS_OK;
 }

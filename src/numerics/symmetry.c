@@ -130,7 +130,7 @@ void as_sym_free(as_shell *s)
 static int pack(as_shell *s, as_axial *a)
 {
     as_sync_velocity(s); /* a full-step v (after a relaxation or a cut) to exp's half step, as as_step does */
-    int rc = check_subspace(s, a, s->running ? "changed by a callback or a rule" : "changed since the last step");
+    int rc = check_subspace(s, a, a->synced_running ? "changed by a callback or a rule" : "changed since the last step");
     if (rc) return rc;
     as_axial_pack(s, a, s->x, a->x);
     as_axial_pack(s, a, s->v, a->v);
@@ -147,6 +147,7 @@ void as_sym_sync(as_shell *s)
     as_axial_expand(s, a, a->v, s->v);
     as_touch_positions(s);
     a->geom = s->geom_version;
+    a->synced_running = s->running; /* handed to callbacks, or the run is over */
     a->ahead = 0;
 }
 

@@ -212,7 +212,6 @@ int as_run(as_shell *s, const as_run_def *def, as_run_stats *st)
         if (def->steady && s->step % check == 0 && is_steady(s))
             reason = AS_STOP_STEADY;
     }
-    as_sym_sync(s); /* the symmetric path: the network up to date when the run ends */
     if (st) {
         st->reason = reason;
         st->steps = s->step - steps0;
@@ -220,6 +219,7 @@ int as_run(as_shell *s, const as_run_def *def, as_run_stats *st)
         st->wall_s = as_now() - wall0;
     }
     s->running = 0;
+    as_sym_sync(s); /* the symmetric path: the network up to date when the run ends */
     return reason == AS_STOP_DIVERGED ? AS_EDIVERGED : reason == AS_STOP_ERROR ? AS_ECALLBACK : AS_OK;
 }
 
