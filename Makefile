@@ -95,6 +95,7 @@ $(BUILD)/bench_axial: bench/bench_axial.c $(BUILD)/libactiveshell.a
 bench: all $(BUILD)/bench_step $(BUILD)/bench_axial
 	./$(BUILD)/bench_step
 	./$(BUILD)/bench_axial
+	./activeshell bench/symmetric_path.lua
 	./activeshell bench/lua_overhead.lua
 	./activeshell bench/fire_ratio.lua
 	./bench/sweep_speedup.sh

@@ -72,7 +72,17 @@ as_axial *as_axial_new(const as_shell *s)
         return NULL;
     }
     a->norb = s->ns / nphi;
-    a->circle = malloc(7 * ((size_t)nr + 4) * sizeof *a->circle);
+    a->circle = malloc(8 * ((size_t)nr + 4) * sizeof *a->circle);
+    a->orb_end = malloc(4 * (size_t)a->norb * sizeof *a->orb_end);
+    if (!a->orb_end) {
+        as_axial_free(a);
+        return NULL;
+    }
+    for (int o = 0; o < a->norb; o++) {
+        int *e = a->orb_end + 4 * o;
+        as_axial_locate(s, s->sa[o * nphi], &e[0], &e[1]);
+        as_axial_locate(s, s->sb[o * nphi], &e[2], &e[3]);
+    }
     for (int q = 0; q < AS_Q_COUNT; q++)
         if (!(a->q[q] = malloc((size_t)a->norb * sizeof *a->q[q])) || !a->circle) {
             as_axial_free(a);
@@ -86,7 +96,7 @@ void as_axial_free(as_axial *a)
     if (!a) return;
     free(a->c), free(a->s), free(a->x), free(a->v), free(a->f), free(a->work), free(a->el), free(a->P), free(a->F);
     for (int q = 0; q < AS_Q_COUNT; q++) free(a->q[q]);
-    free(a->circle);
+    free(a->circle), free(a->orb_end);
     free(a);
 }
 

@@ -34,8 +34,9 @@ struct as_axial {
     double p;
     unsigned long wver;     /* bumped at every wedge step: the quantities' cache */
     int norb;               /* orbits of springs: runs of nphi ids (as_axial_new checks) */
+    int *orb_end;           /* per orbit, its first spring's ends: wedge vertex, meridian; twice */
     double *q[AS_Q_COUNT];  /* per orbit: a quantity on the wedge */
-    double *circle;         /* the great circle's vertices, tangents, lengths: 7 (nr + 4) */
+    double *circle;         /* the great circle's vertices, tangents, lengths, turns: 8 (nr + 4) */
     unsigned long q_ver[AS_Q_COUNT];
 };
 
@@ -51,7 +52,8 @@ static inline void as_axial_locate(const as_shell *s, int v, int *w, int *k)
 /* The position of (wedge vertex j, meridian k) from wedge positions w. */
 static inline void as_axial_pos(const struct as_axial *a, const double *w, int j, int k, double *out)
 {
-    k = ((k % a->nphi) + a->nphi) % a->nphi;
+    if (k < 0) k += a->nphi; /* k is within one turn of 0 .. nphi - 1 */
+    else if (k >= a->nphi) k -= a->nphi;
     const double *p = w + 3 * j;
     if (j >= a->nr) k = 0; /* a pole */
     out[0] = a->c[k] * p[0] - a->s[k] * p[1];

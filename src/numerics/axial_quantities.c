@@ -27,16 +27,9 @@ static double turn(const double *t0, const double *t1, int exact)
     return 2 * asin(h < 1 ? h : 1);
 }
 
-/* The wedge vertex and meridian of spring sp's ends. */
-static void ends(const as_shell *s, int sp, int *ja, int *ka, int *jb, int *kb)
-{
-    as_axial_locate(s, s->sa[sp], ja, ka);
-    as_axial_locate(s, s->sb[sp], jb, kb);
-}
-
 /* Curvature of every orbit: a ring's springs turn by the same angle at
  * both ends; a meridian's springs lie on the great circle of meridians 0
- * and nphi/2, whose tangents are computed once. */
+ * and nphi/2, whose tangents and turns are computed once. */
 static void curvature(const as_shell *s, as_axial *a, const double *w, double *q)
 {
     int nr = a->nr, nphi = a->nphi, h = nphi / 2, exact = s->dyn.exact_angle, n = nr + 4;
@@ -44,41 +37,40 @@ static void curvature(const as_shell *s, as_axial *a, const double *w, double *q
      * meridian 0, N, with (0, h) before and (nr - 1, h) after) and its
      * tangents: tan[m] is the tangent of spring m - 1 of the circle */
     double (*seq)[3] = (double (*)[3])a->circle, (*tan)[3] = (double (*)[3])(a->circle + 3 * n), *Lm = a->circle + 6 * n;
+    double *th = a->circle + 7 * n; /* th[m]: the turn from tan[m] to tan[m + 1], shared by two springs */
     as_axial_pos(a, w, 0, h, seq[0]);
     as_axial_pos(a, w, nr, 0, seq[1]);
     for (int r = 0; r < nr; r++) as_axial_pos(a, w, r, 0, seq[r + 2]);
     as_axial_pos(a, w, nr + 1, 0, seq[nr + 2]);
     as_axial_pos(a, w, nr - 1, h, seq[nr + 3]);
     for (int m = 0; m + 1 < n; m++) Lm[m] = tangent(seq[m], seq[m + 1], tan[m]);
+    for (int m = 0; m + 2 < n; m++) th[m] = turn(tan[m], tan[m + 1], exact);
+    double side = 2 * sin(M_PI / nphi); /* a ring's side over its radius */
     for (int o = 0; o < a->norb; o++) {
-        int sp = o * nphi, ja, ka, jb, kb;
+        int sp = o * nphi;
+        const int *e = a->orb_end + 4 * o; /* ja, ka, jb, kb */
         if (s->kind[sp] == AS_LONG) {
             int i = s->index[sp]; /* t_i is tan[i + 1] */
             double L = Lm[i + 1];
-            if (s->dyn.pole == AS_POLE_RING && (i == 0 || i == nr))
-                q[o] = turn(tan[i == 0 ? 1 : nr], tan[i == 0 ? 2 : nr + 1], exact) / L;
-            else q[o] = (turn(tan[i], tan[i + 1], exact) + turn(tan[i + 1], tan[i + 2], exact)) * (0.5 / L);
+            if (s->dyn.pole == AS_POLE_RING && (i == 0 || i == nr)) q[o] = th[i == 0 ? 1 : nr] / L;
+            else q[o] = (th[i] + th[i + 1]) * (0.5 / L);
             continue;
         }
-        ends(s, sp, &ja, &ka, &jb, &kb);
-        /* a ring is a regular polygon: the turns at both ends are one turn */
-        int k0 = (kb - ka + nphi) % nphi == 1 ? ka : kb; /* the spring runs from k0 to k0 + 1 */
-        double p[3][3], t[2][3];
-        for (int d = 0; d < 3; d++) as_axial_pos(a, w, ja, k0 - 1 + d, p[d]);
-        tangent(p[0], p[1], t[0]);
-        double L = tangent(p[1], p[2], t[1]);
-        q[o] = turn(t[0], t[1], exact) / L;
+        /* a ring is a regular polygon of radius r: its side is 2 r sin(alpha/2)
+         * and its tangents turn by alpha at every vertex (chord 2 sin(alpha/2)) */
+        const double *pj = w + 3 * e[0];
+        double L = side * sqrt(pj[0] * pj[0] + pj[1] * pj[1]);
+        q[o] = (exact ? 2 * M_PI / nphi : side) / L;
     }
 }
 
-static void lengths(const as_shell *s, const as_axial *a, const double *w, double *q)
+static void lengths(const as_axial *a, const double *w, double *q)
 {
     for (int o = 0; o < a->norb; o++) {
-        int ja, ka, jb, kb;
+        const int *e = a->orb_end + 4 * o;
         double pa[3], pb[3], t[3];
-        ends(s, o * a->nphi, &ja, &ka, &jb, &kb);
-        as_axial_pos(a, w, ja, ka, pa);
-        as_axial_pos(a, w, jb, kb, pb);
+        as_axial_pos(a, w, e[0], e[1], pa);
+        as_axial_pos(a, w, e[2], e[3], pb);
         q[o] = tangent(pa, pb, t);
     }
 }
@@ -90,7 +82,7 @@ const double *as_axial_quantity(const as_shell *s, as_axial *a, int quantity)
     double *q = a->q[quantity];
     if (a->q_ver[quantity] == ver + 1) return q; /* + 1: 0 is never a valid stamp */
     if (quantity == AS_Q_CURVATURE) curvature(s, a, a->x, q);
-    else if (quantity == AS_Q_LENGTH) lengths(s, a, a->x, q);
+    else if (quantity == AS_Q_LENGTH) lengths(a, a->x, q);
     else {
         const double *len = as_axial_quantity(s, a, AS_Q_LENGTH);
         for (int o = 0; o < a->norb; o++) {
