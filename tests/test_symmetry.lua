@@ -131,6 +131,24 @@ do
   T.ok(c.symmetry == "axial" and c:hash() == s1:hash(), "a clone keeps the symmetric path and the state")
 end
 
+-- callbacks expand and re-pack the wedge exactly: a run with them is bitwise the run without
+do
+  local function run(hooks)
+    local s = globe { symmetry = "axial" }
+    s.pressure = 0.1
+    shell.models.model1():install(s)
+    if hooks then
+      s:on("after_step", function(sh) return sh:area() < 0 end, { every = 3 })
+      s:on("before_force", function(sh) return sh.x[5][1] ~= sh.x[5][1] end)
+    end
+    s:run { tmax = 20, steady = false }
+    return s
+  end
+  local a, b = run(false), run(true)
+  T.ok(a:hash() == b:hash() and a.force_evals == b.force_evals,
+    "hooks reading the state every step leave the run bitwise the same, force evaluations included")
+end
+
 -- 4. Leaving the subspace: refused with the culprit named, nothing corrupted
 local function broken(what, fn, pattern)
   local s = globe { symmetry = "axial" }
