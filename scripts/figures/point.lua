@@ -3,8 +3,12 @@
 -- run goes on to the absorbing steady state (the same criterion as
 -- scripts/model*.lua). Prints a result line; optionally writes the time
 -- series, movie frames and the final spectra and shape.
+-- With symmetry=axial the run (after the preparation, which is the
+-- network's) steps one meridian and the poles (s.symmetry = "axial"); the
+-- result line says symmetry= and cpu_s= (os.clock around the run alone).
 -- usage: activeshell scripts/figures/point.lua model=model1 p=0.05 dt=1e-2 state=FILE
 local shell = require "activeshell"
+local util = require "activeshell.util"
 local here = arg[0]:match("^(.*/)") or "./"
 local L = dofile(here .. "lib.lua")
 local spec = shell.paper.arg_spec
@@ -34,9 +38,14 @@ local a = shell.args {
   seed = { 1, "seed of the perturbation" },
   pole = { "circle", "turn of the meridians through a pole: circle (default) or ring (docs/pole.md)" },
   count = { false, "count switches per spring (polar longitudinal springs apart; sw_* result fields)" },
+  symmetry = { "none", "none: step the whole network; axial: one meridian and the poles (the run after t_on)",
+    choices = { "none", "axial" } },
 }
 if a.angle ~= "exact" and a.angle ~= "chord" then
   error({ message = "angle must be exact or chord", usage = true }, 0)
+end
+if a.symmetry == "axial" and (a.perturb > 0 or a.locate) then
+  error({ message = "symmetry=axial runs a symmetric state with fixed steps: not with perturb= or locate=true", usage = true }, 0)
 end
 local now = shell.now or os.clock
 local wall0 = now()
@@ -47,6 +56,9 @@ s.exact_angle = a.angle == "exact"
 if a.pole ~= "circle" then s.pole = a.pole end
 if a.locate then s:numerics { locate = true } end
 local t_on, steps0 = s.t, s.steps
+-- the preparation is the network's (one checkpoint for both paths): the
+-- wedge is taken from it here
+if a.symmetry ~= "none" then s.symmetry = a.symmetry end
 if a.perturb > 0 then
   math.randomseed(a.seed)
   local X = s.x
@@ -146,7 +158,9 @@ if a.series ~= "" then
 end
 if a.frames ~= "" then frames = shell.plot.record_frames(s, a.frames, a.frame_every) end
 
+local cpu0 = os.clock()
 local reason, st = s:run { tmax = a.tmax, steady = true, vtol = a.vtol, settle = a.settle }
+local cpu_s = os.clock() - cpu0
 if reason == "stopped" and chatter > 0 then reason = "stationary" end
 if rec then rec:row(s:observe()); rec:close() end
 if frames then frames:add(shell.plot.capture(s)); frames:close() end
@@ -268,7 +282,8 @@ shell.output.result {
   sw_polar = swf.sw_polar, sw_other = swf.sw_other, sw_springs_polar = swf.sw_springs_polar,
   sw_springs_other = swf.sw_springs_other, sw_win_polar = swf.sw_win_polar, sw_win_other = swf.sw_win_other,
   sw_win_springs_polar = swf.sw_win_springs_polar, sw_win_springs_other = swf.sw_win_springs_other,
-  sw_max = swf.sw_max, sw_window = swf.sw_window,
+  sw_max = swf.sw_max, sw_window = swf.sw_window, symmetry = s.symmetry, cpu_s = cpu_s,
+  A_full = util.full(o.A), AR_full = util.full(o.AR), -- every digit, for comparisons (A, AR: 6 digits)
 }
 if reason == "diverged" then
   io.stderr:write("activeshell: ", st.message or "diverged", "\n")
