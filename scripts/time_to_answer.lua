@@ -1,8 +1,14 @@
 -- Time to an answer: a model's whole steady-state curve against pressure,
 -- then every discontinuity located to `tol` by bisection, on all cores, with
 -- the prepared p0 = 0.1 state computed once and loaded by every point.
+-- With symmetry=axial (the default) every run after the preparation steps
+-- one meridian and the poles; then the end states at both ends of each
+-- located bracket are run again and their linear stability taken in the
+-- whole network (s.symmetry = "none", s:stability{}: every azimuthal
+-- mode), and each of the paper's brackets (figures/critical_pressures.csv)
+-- is checked to hold a located transition.
 --   activeshell scripts/time_to_answer.lua model=model1 p_lo=0.05 p_hi=0.09 step=0.001
---   activeshell scripts/time_to_answer.lua model=model3 p_lo=0.02 p_hi=0.4 step=0.01
+--   activeshell scripts/time_to_answer.lua model=model3 p_lo=0.02 p_hi=0.4 step=0.01 symmetry=none
 local shell = require "activeshell"
 local bisect = require "activeshell.bisect"
 local a = shell.args {
@@ -15,6 +21,9 @@ local a = shell.args {
   workers = { 0, "worker processes (0: all cores)" },
   out = { "", "CSV of the curve" },
   angle = { "exact", "turn angle in the curvature: exact (the paper's equation) or chord", choices = { "exact", "chord" } },
+  symmetry = { "axial", "axial: the runs step one meridian and the poles; none: the whole network",
+    choices = { "none", "axial" } },
+  stability = { true, "check the stability of the end states at each bracket's ends in the whole network" },
 }
 local function fail(msg) error({ message = msg, usage = true }, 0) end
 if not a.model:match("^model[123]$") then fail("model must be model1, model2 or model3") end
@@ -27,7 +36,7 @@ local script = here .. "figures/point.lua"
 local dir = os.tmpname() .. ".d"
 os.execute("mkdir -p " .. dir)
 local args = { model = a.model, dt = a.dt, integrator = a.integrator, state = dir .. "/prep.ckpt", tmax = 20000,
-  angle = a.angle }
+  angle = a.angle, symmetry = a.symmetry }
 local workers = a.workers > 0 and a.workers or nil
 
 local t0 = shell.now()
@@ -54,7 +63,54 @@ for _, b in ipairs(brackets) do
     print(("%s: steep but continuous near p = %.5f (no jump left at width %.1g)"):format(a.model, r.p_c, r.width))
   end
 end
+
+-- the two end states of every bracket, run again on the same path, their
+-- spectra taken in the whole network; criterion: stable if max_rate < 0
+-- (the largest growth rate but the 6 rigid modes, the K pattern frozen)
+local t_stab0, unstable = shell.now(), 0
+if a.stability and #found > 0 then
+  local sargs = { stability = true }
+  for k, v in pairs(args) do sargs[k] = v end
+  local ps = {}
+  for _, r in ipairs(found) do ps[#ps + 1] = r.lo; ps[#ps + 1] = r.hi end
+  local srows = bisect.sweep_eval { script = script, args = sargs, workers = workers } (ps)
+  for i, r in ipairs(found) do
+    for j, side in ipairs { "lo", "hi" } do
+      local row = srows[2 * i - 2 + j]
+      local stable = type(row.max_rate) == "number" and row.max_rate < 0
+      if not stable then unstable = unstable + 1 end
+      print(("%s transition %d, end state at %s = %.7f (%s; A %.6g): max_rate=%.6g mode=%s marginal=%s (%s path, %s rigid): %s")
+        :format(a.model, i, side, row.p, tostring(row.status), row.A or 0 / 0, row.max_rate or 0 / 0, tostring(row.mode),
+          tostring(row.marginal), tostring(row.stab_method), tostring(row.rigid), stable and "stable" or "NOT stable"))
+    end
+  end
+end
+local t_stab = shell.now() - t_stab0
+
+-- the paper's brackets: each must hold one located transition (its
+-- bracket inside paper_lo .. paper_hi, of width <= tol)
+local missed, npaper = 0, 0
+local csv = here .. "../figures/critical_pressures.csv"
+local ok, tab = pcall(shell.plot.read_csv, csv)
+if ok then
+  local c, seen = tab.columns, {}
+  for i = 1, tab.n do
+    local name = c.transition[i]
+    if c.model[i] == a.model and c.angle[i] == a.angle and type(c.paper_lo[i]) == "number" and not seen[name] then
+      seen[name], npaper = true, npaper + 1
+      local plo, phi, hit = c.paper_lo[i], c.paper_hi[i], nil
+      for _, r in ipairs(found) do if r.lo >= plo and r.hi <= phi and r.width <= a.tol then hit = r end end
+      if not hit then missed = missed + 1 end
+      print(("%s %s: paper's bracket [%g, %g]: %s"):format(a.model, name, plo, phi,
+        hit and ("located in [%.7f, %.7f], inside"):format(hit.lo, hit.hi) or "NO located transition inside"))
+    end
+  end
+else
+  print("paper's brackets not checked: " .. tostring(tab))
+end
 os.execute("rm -rf " .. dir)
 local total = shell.now() - t0
-print(("time to answer: %s, dt=%g, %s, %s angle: curve of %d points in %.1f s, %d transitions located to %g (%d steep stretches ruled out), %.1f s in all")
-  :format(a.model, a.dt, a.integrator, a.angle, #rows, t_curve, #found, a.tol, smooth, total))
+print(("time to answer: %s, dt=%g, %s, %s angle, symmetry=%s: curve of %d points in %.1f s, %d transitions located to %g (%d steep stretches ruled out), "
+  .. "%d of %d paper brackets hit, stability of %d end states in %.1f s (%d not stable), %.1f s in all")
+  :format(a.model, a.dt, a.integrator, a.angle, a.symmetry, #rows, t_curve, #found, a.tol, smooth, npaper - missed, npaper,
+    a.stability and 2 * #found or 0, t_stab, unstable, total))

@@ -38,6 +38,7 @@ local a = shell.args {
   seed = { 1, "seed of the perturbation" },
   pole = { "circle", "turn of the meridians through a pole: circle (default) or ring (docs/pole.md)" },
   count = { false, "count switches per spring (polar longitudinal springs apart; sw_* result fields)" },
+  stability = { false, "the end state's spectrum in the whole network (s.symmetry = 'none', K frozen): max_rate=, mode=, marginal=" },
   symmetry = { "none", "none: step the whole network; axial: one meridian and the poles (the run after t_on)",
     choices = { "none", "axial" } },
 }
@@ -161,6 +162,7 @@ if a.frames ~= "" then frames = shell.plot.record_frames(s, a.frames, a.frame_ev
 local cpu0 = os.clock()
 local reason, st = s:run { tmax = a.tmax, steady = true, vtol = a.vtol, settle = a.settle }
 local cpu_s = os.clock() - cpu0
+local run_symmetry = s.symmetry -- the path the run took (the stability check below expands it)
 if reason == "stopped" and chatter > 0 then reason = "stationary" end
 if rec then rec:row(s:observe()); rec:close() end
 if frames then frames:add(shell.plot.capture(s)); frames:close() end
@@ -267,6 +269,14 @@ for i = 1, s.ns do
   nkind[k] = nkind[k] + 1
   if K[i] < K0[i] then nsoft[k] = nsoft[k] + 1 elseif K[i] > K0[i] then nstiff = nstiff + 1 end
 end
+-- the end state's linear stability in the whole network (every azimuthal
+-- mode, not only the symmetric subspace's m = 0), the K pattern frozen
+local stab = {}
+if a.stability and reason ~= "diverged" then
+  s.symmetry = "none"
+  local r = s:stability { vector = false }
+  stab = { max_rate = r.max_rate, mode = r.mode, marginal = #r.marginal, stab_method = r.method, rigid = r.rigid }
+end
 shell.output.result {
   status = reason, model = a.model, p = a.p, dt = a.dt, t = s.t, steps = s.steps - steps0,
   wall_s = now() - wall0, A = o.A, AR = o.AR, f_lat = o.f_lat, f_long = o.f_long, asym = o.asym,
@@ -282,7 +292,8 @@ shell.output.result {
   sw_polar = swf.sw_polar, sw_other = swf.sw_other, sw_springs_polar = swf.sw_springs_polar,
   sw_springs_other = swf.sw_springs_other, sw_win_polar = swf.sw_win_polar, sw_win_other = swf.sw_win_other,
   sw_win_springs_polar = swf.sw_win_springs_polar, sw_win_springs_other = swf.sw_win_springs_other,
-  sw_max = swf.sw_max, sw_window = swf.sw_window, symmetry = s.symmetry, cpu_s = cpu_s,
+  sw_max = swf.sw_max, sw_window = swf.sw_window, symmetry = run_symmetry, cpu_s = cpu_s,
+  max_rate = stab.max_rate, mode = stab.mode, marginal = stab.marginal, stab_method = stab.stab_method, rigid = stab.rigid,
   A_full = util.full(o.A), AR_full = util.full(o.AR), -- every digit, for comparisons (A, AR: 6 digits)
 }
 if reason == "diverged" then
