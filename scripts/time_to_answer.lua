@@ -24,6 +24,7 @@ local a = shell.args {
   symmetry = { "axial", "axial: the runs step one meridian and the poles; none: the whole network",
     choices = { "none", "axial" } },
   stability = { true, "check the stability of the end states at each bracket's ends in the whole network" },
+  together = { true, "bisect every bracket at once (one sweep per round for all of them); false: one after another" },
 }
 local function fail(msg) error({ message = msg, usage = true }, 0) end
 if not a.model:match("^model[123]$") then fail("model must be model1, model2 or model3") end
@@ -50,9 +51,42 @@ local eval = bisect.sweep_eval { script = script, args = args, workers = workers
 -- a steep but smooth stretch of the curve also shows as a large step
 -- between neighbours; the bisection tells them apart (the jump does not
 -- shrink with the bracket at a discontinuity)
+local function locate(b, ev) return bisect.locate { eval = ev, lo = b.lo, hi = b.hi, rlo = b.rlo, rhi = b.rhi, tol = a.tol } end
+-- together: each bracket's bisection is a coroutine whose eval yields the
+-- points it needs; every round, the points of all of them go to the
+-- workers in one sweep (a round waits for its slowest run once, not once
+-- per bracket). The points and results are those of one after another.
+local function locate_all()
+  local cos, out, want = {}, {}, {}
+  local function step(i, v)
+    local ok, r = coroutine.resume(cos[i], v)
+    if not ok then error(r, 0) end
+    if coroutine.status(cos[i]) == "dead" then out[i] = r else want[i] = r end
+  end
+  for i, b in ipairs(brackets) do
+    cos[i] = coroutine.create(function() return locate(b, coroutine.yield) end)
+    step(i)
+  end
+  while next(want) do
+    local ps, owner, idx = {}, {}, {}
+    for i in pairs(want) do idx[#idx + 1] = i end
+    table.sort(idx)
+    for _, i in ipairs(idx) do for _, p in ipairs(want[i]) do ps[#ps + 1], owner[#ps + 1] = p, i end end
+    local rows_of, got = {}, eval(ps)
+    for k, r in ipairs(got) do
+      local i = owner[k]
+      rows_of[i] = rows_of[i] or {}
+      rows_of[i][#rows_of[i] + 1] = r
+    end
+    want = {}
+    for _, i in ipairs(idx) do step(i, rows_of[i]) end
+  end
+  return out
+end
+local located = {}
+if a.together then located = locate_all() else for i, b in ipairs(brackets) do located[i] = locate(b, eval) end end
 local found, smooth = {}, 0
-for _, b in ipairs(brackets) do
-  local r = bisect.locate { eval = eval, lo = b.lo, hi = b.hi, rlo = b.rlo, rhi = b.rhi, tol = a.tol }
+for _, r in ipairs(located) do
   if r.discontinuous then
     found[#found + 1] = r
     print(("%s transition %d: %s; A %.6g -> %.6g, D/2R %.4g -> %.4g, f_lat %.3g -> %.3g, f_long %.3g -> %.3g (%d runs)")
@@ -111,6 +145,7 @@ end
 os.execute("rm -rf " .. dir)
 local total = shell.now() - t0
 print(("time to answer: %s, dt=%g, %s, %s angle, symmetry=%s: curve of %d points in %.1f s, %d transitions located to %g (%d steep stretches ruled out), "
-  .. "%d of %d paper brackets hit, stability of %d end states in %.1f s (%d not stable), %.1f s in all")
-  :format(a.model, a.dt, a.integrator, a.angle, a.symmetry, #rows, t_curve, #found, a.tol, smooth, npaper - missed, npaper,
+  .. "brackets bisected %s, %d of %d paper brackets hit, stability of %d end states in %.1f s (%d not stable), %.1f s in all")
+  :format(a.model, a.dt, a.integrator, a.angle, a.symmetry, #rows, t_curve, #found, a.tol, smooth,
+    a.together and "together" or "one after another", npaper - missed, npaper,
     a.stability and 2 * #found or 0, t_stab, unstable, total))
