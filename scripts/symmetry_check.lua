@@ -5,8 +5,9 @@
 -- (symmetry=none) and on the wedge (symmetry=axial), from one prepared state.
 -- Prints A and D/2R of both, their relative differences, a verdict per row,
 -- the steps and the per-step CPU-time ratio; then the per-step ratio of a
--- plain active step (model 1's rule watching, no hooks) at the paper's size,
--- both shells stepped alternately in this process.
+-- batches of a watch on both paths, and the per-step ratio of a plain
+-- active and passive step (no hooks) at the paper's size, both shells
+-- stepped alternately in this process.
 --   activeshell scripts/symmetry_check.lua            (12 pressures, a few minutes)
 --   activeshell scripts/symmetry_check.lua quick=true (one pressure per model)
 -- Exits 1 if a row fails its criterion.
@@ -71,6 +72,30 @@ for i = 1, #rows, 2 do
   end
 end
 print(("%d of %d rows agree"):format(#rows // 2 - bad, #rows // 2))
+
+-- watches by orbit: model 1 and model 3 (chattering) at p = 0.05 from the
+-- prepared state for 1000 time units, with a second watch at chi_c
+-- counting its batches on each path; a batch of whole orbits has every
+-- spring of each orbit it names (orbits are runs of nphi spring ids)
+for _, model in ipairs { "model1", "model3" } do
+  local line = {}
+  for _, sym in ipairs { "none", "axial" } do
+    local s = shell.load(state)
+    if sym == "axial" then s.symmetry = "axial" end
+    s.pressure = 0.05
+    shell.models[model] {}:install(s)
+    local calls, total, whole, nphi = 0, 0, 0, s.nphi
+    s:watch { quantity = "curvature", threshold = 0.05, fn = function(_, ids)
+      local orb, ok = {}, true
+      for _, id in ipairs(ids) do orb[(id - 1) // nphi] = (orb[(id - 1) // nphi] or 0) + 1 end
+      for _, n in pairs(orb) do ok = ok and n == nphi end
+      calls, total, whole = calls + 1, total + #ids, whole + (ok and 1 or 0)
+    end }
+    s:run { tmax = s.t + 1000, steady = true }
+    line[#line + 1] = ("%s %d batches of %d crossings, %d of whole orbits"):format(sym, calls, total, whole)
+  end
+  print(("watch batches (%s, p = 0.05, a watch at chi_c): %s"):format(model, table.concat(line, "; ")))
+end
 
 -- a plain step at the paper's size, the network and its symmetric clone
 -- stepped in turn in this process: active (model 1's rule watching the
