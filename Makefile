@@ -128,6 +128,7 @@ figures-quick: all
 # Time to an answer (issue 6): whole curves and located transitions.
 answer: all
 	./activeshell scripts/time_to_answer.lua model=model1 p_lo=0.05 p_hi=0.09 step=0.001 symmetry=axial
+	./activeshell scripts/time_to_answer.lua model=model2 p_lo=0.05 p_hi=0.09 step=0.001 symmetry=axial
 	./activeshell scripts/time_to_answer.lua model=model3 p_lo=0.02 p_hi=0.4 step=0.01 symmetry=axial
 
 clean:
