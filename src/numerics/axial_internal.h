@@ -32,6 +32,7 @@ struct as_axial {
     unsigned long kver;     /* K pattern and pressure that o.f was computed with */
     unsigned long kver_checked; /* K pattern last found symmetric by orbits */
     double p;
+    int fix_drift;          /* ... and fix_drift */
     unsigned long wver;     /* bumped at every wedge step: the quantities' cache */
     int norb;               /* orbits of springs: runs of nphi ids (as_axial_new checks) */
     int *orb_end;           /* per orbit, its first spring's ends: wedge vertex, meridian; twice */

@@ -135,6 +135,10 @@ static int pack(as_shell *s, as_axial *a)
     as_axial_pack(s, a, s->x, a->x);
     as_axial_pack(s, a, s->v, a->v);
     if (s->geom_version != a->geom) a->o.f_valid = 0; /* moved: the cached wedge force is stale */
+    /* the per-orbit quantities were cached for the wedge of the last step;
+     * a change made since (a callback scaling the shell, or one between
+     * runs) would otherwise be read back as the old lengths */
+    a->wver++;
     a->ahead = 1;
     return AS_OK;
 }
@@ -178,8 +182,11 @@ int as_sym_step(as_shell *s)
     as_axial *a = s->axial;
     int rc;
     if (!a->ahead && (rc = pack(s, a))) return rc;
-    if (s->k_version != a->kver || s->pressure != a->p) a->o.f_valid = 0;
-    a->kver = s->k_version, a->p = s->pressure;
+    /* o.f, kept between steps (verlet, gjf), was made under these: K, l0,
+     * the pressure and fix_drift (which the network's set_fix_drift marks
+     * by s->f_valid, a flag the wedge's own o.f does not see) */
+    if (s->k_version != a->kver || s->pressure != a->p || s->dyn.fix_drift != a->fix_drift) a->o.f_valid = 0;
+    a->kver = s->k_version, a->p = s->pressure, a->fix_drift = s->dyn.fix_drift;
     as_ode *o = &a->o;
     long fe = o->force_evals;
     *o = (as_ode){3 * a->nw, s->dyn.m, s->dyn.zeta, s->t, a->x, a->v, a->f, o->f_valid, wedge_force, s, a->work, fe, 1, NULL};
