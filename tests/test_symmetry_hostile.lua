@@ -218,4 +218,24 @@ do
   os.execute("rm -rf '" .. dir .. "'")
 end
 
+-- 9. Event location switched on during a run: as_run refuses it before the
+-- first step, but a callback could turn the symmetric path on, or locate
+-- on, mid-run, and the wedge then stepped over the switches silently.
+do
+  local s = globe(); s.pressure = 0.1
+  s:numerics { locate = true }
+  s:on("after_step", function(sh) sh.symmetry = "axial" end, { at = 0.5 })
+  local ok, err = pcall(s.run, s, { tmax = 1, steady = false })
+  T.ok(not ok and tostring(err):find("does not locate switches", 1, true) and s.t < 0.52,
+    "a callback switching to axial with locate=true stops the run at the next step: " .. tostring(err))
+  s.symmetry = "none"
+  T.ok(s:run { tmax = 1, steady = false } == "tmax", "and s.symmetry = 'none' goes on locating")
+  local a = globe { symmetry = "axial" }; a.pressure = 0.1
+  a:on("after_step", function(sh) sh:numerics { locate = true } end, { at = 0.5 })
+  ok, err = pcall(a.run, a, { tmax = 1, steady = false })
+  T.ok(not ok and tostring(err):find("does not locate switches", 1, true) and a.t < 0.52,
+    "a callback asking for locate=true on the axial path stops the run too: " .. tostring(err))
+  T.raises(function() a:step(1) end, "does not locate switches", "and s:step refuses it as well")
+end
+
 T.done()
