@@ -238,4 +238,34 @@ do
   T.raises(function() a:step(1) end, "does not locate switches", "and s:step refuses it as well")
 end
 
+-- 10. A hook that only reads must not move the steady stop. The steady
+-- test took the wedge's speed, or the network's (rounded otherwise) once a
+-- hook had expanded the wedge; with vtol one ulp either side of the speed
+-- at a step, the run with a no-op hook stopped a step apart.
+do
+  local dir = T.tmpdir()
+  local s = globe { symmetry = "axial" }; s.pressure = 0.1
+  s:run { tmax = 50, steady = false }
+  s:save(dir .. "/s.ckpt")
+  local differ, tried = {}, 0
+  for N = 40, 60, 2 do
+    local r = shell.load(dir .. "/s.ckpt"); r:run { max_steps = N, steady = false }
+    local speed = r:shape_speed()
+    for _, k in ipairs { -1, 1 } do
+      local steps = {}
+      for _, hook in ipairs { false, true } do
+        local c = shell.load(dir .. "/s.ckpt")
+        if hook then c:on("after_step", function() end) end
+        c:run { tmax = 1e4, steady = true, vtol = speed * (1 + k * 2 ^ -52), settle = 0, check_every = 1 }
+        steps[hook] = c.steps
+      end
+      tried = tried + 1
+      if steps[false] ~= steps[true] then differ[#differ + 1] = ("%d/%d"):format(steps[false], steps[true]) end
+    end
+  end
+  T.ok(#differ == 0, ("a no-op after_step hook stops the steady run at the same step (%d of %d differ: %s)"):format(
+    #differ, tried, table.concat(differ, " ")))
+  os.execute("rm -rf '" .. dir .. "'")
+end
+
 T.done()

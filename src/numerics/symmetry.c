@@ -211,9 +211,16 @@ const double *as_sym_quantity(as_shell *s, int quantity)
     return as_axial_quantity(s, a, quantity);
 }
 
+/* The steady test's speed, always from the wedge: after a callback has
+ * expanded it, the network's as_shape_speed rounds differently, and a hook
+ * that only reads the state moved the step where the run stopped. A state
+ * a callback took off the subspace falls back to the network's speed (the
+ * next step refuses it). */
 double as_sym_shape_speed(as_shell *s)
 {
-    return s->axial->ahead ? as_axial_shape_speed(s, s->axial) : as_shape_speed(s);
+    as_axial *a = s->axial;
+    if (!a->ahead && pack(s, a)) return as_shape_speed(s);
+    return as_axial_shape_speed(s, a);
 }
 
 int as_sym_orbits(const as_shell *s) { return s->axial ? s->axial->norb : 0; }
