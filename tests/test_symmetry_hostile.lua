@@ -268,4 +268,51 @@ do
   os.execute("rm -rf '" .. dir .. "'")
 end
 
+-- 11. verlet and gjf keep the force of a step's end for the next step. On
+-- the wedge it was kept in the wedge only: a run continued from a
+-- checkpoint (which holds the network's forces when they are current)
+-- evaluated once more than the run that never stopped, and a hook reading
+-- s.force paid a whole-network evaluation the network path never pays.
+for _, m in ipairs { "verlet", "gjf", "exp" } do
+  local dir = T.tmpdir()
+  local s = globe { symmetry = "axial", integrator = m }; s.pressure = 0.1
+  s:run { tmax = 1, steady = false }
+  s:save(dir .. "/a.ckpt")
+  s:on("after_step", function(sh) sh:save(dir .. "/b.ckpt") end, { at = 1.5 })
+  s:run { tmax = 2, steady = false }
+  local l = shell.load(dir .. "/a.ckpt"); l:run { tmax = 2, steady = false }
+  local c = shell.load(dir .. "/b.ckpt"); c:run { tmax = 2, steady = false }
+  T.ok(l:hash() == s:hash() and c:hash() == s:hash() and l.force_evals == s.force_evals and
+    c.force_evals == s.force_evals,
+    ("%s: continued from a checkpoint saved between runs or by a hook: bitwise, force evaluations included (%d, %d, %d)"):format(
+      m, s.force_evals, l.force_evals, c.force_evals))
+  local r = globe { symmetry = "axial", integrator = m }; r.pressure = 0.1
+  local h = globe { symmetry = "axial", integrator = m }; h.pressure = 0.1
+  local sum = 0
+  h:on("after_step", function(sh) local f = sh.force[3]; sum = sum + f[3] end)
+  r:run { tmax = 1, steady = false }; h:run { tmax = 1, steady = false }
+  -- (exp evaluates at the start of a step: a read before it costs the
+  -- network's evaluation on this path, so only the state is compared)
+  T.ok(h:hash() == r:hash() and (m == "exp" or h.force_evals == r.force_evals),
+    ("%s: a hook reading s.force every step: bitwise the run without it%s (%d, %d)"):format(
+      m, m == "exp" and "" or ", force evaluations included", r.force_evals, h.force_evals))
+  os.execute("rm -rf '" .. dir .. "'")
+end
+
+-- the kept force is the network's only while it is the state's: a pressure
+-- changed between runs, and a watch's callback reading s.force before the
+-- first step, must see (and the step use) the new pressure's force
+for _, m in ipairs { "verlet", "gjf" } do
+  local f, a, ff, fa = both({ integrator = m }, function(s)
+    s:run { tmax = 1, steady = false }
+    s.pressure = 0.3
+    local seen
+    s:watch { threshold = 0, fn = function(sh) seen = sh.force[3][3] end }
+    s:run { tmax = 1.5, steady = false }
+    return seen
+  end)
+  T.ok(reldiff(ff, fa) < 1e-9 and reldiff(f:area(), a:area()) < 1e-12,
+    ("%s, pressure changed between runs: the watch reads the new force (%.10g, %.10g) and the run agrees"):format(m, ff, fa))
+end
+
 T.done()

@@ -125,6 +125,17 @@ void as_sym_free(as_shell *s)
     s->axial = NULL;
 }
 
+/* o.f, kept between steps (verlet, gjf), was made for these (and for the
+ * positions, which pack compares): K and l0, the pressure and fix_drift
+ * (which the network's setter marks by s->f_valid, a flag the wedge's own
+ * o.f does not see). Checked whenever the wedge is packed, so that
+ * as_sym_sync never hands the network a force of another state. */
+static void forces_follow(as_shell *s, as_axial *a)
+{
+    if (s->k_version != a->kver || s->pressure != a->p || s->dyn.fix_drift != a->fix_drift) a->o.f_valid = 0;
+    a->kver = s->k_version, a->p = s->pressure, a->fix_drift = s->dyn.fix_drift;
+}
+
 /* The shell's state into the wedge, before a step: checked, then meridian
  * 0 and the poles taken (exactly the wedge if nothing moved them). */
 static int pack(as_shell *s, as_axial *a)
@@ -141,6 +152,7 @@ static int pack(as_shell *s, as_axial *a)
     as_axial_pack(s, a, s->x, a->x);
     as_axial_pack(s, a, s->v, a->v);
     if (s->geom_version != a->geom) a->o.f_valid = 0; /* moved: the cached wedge force is stale */
+    forces_follow(s, a);
     /* the per-orbit quantities were cached for the wedge of the last step;
      * a change made since (a callback scaling the shell, or one between
      * runs) would otherwise be read back as the old lengths */
@@ -156,9 +168,32 @@ void as_sym_sync(as_shell *s)
     as_axial_expand(s, a, a->x, s->x);
     as_axial_expand(s, a, a->v, s->v);
     as_touch_positions(s);
+    /* a force the wedge keeps for its next step (verlet, gjf) is the
+     * network's too: readers need no evaluation, a checkpoint stores it,
+     * and a loaded shell's first step takes it back (take_forces) */
+    if (a->o.f_valid) {
+        as_axial_expand(s, a, a->f, s->f);
+        as_forces_stamp(s);
+    }
     a->geom = s->geom_version;
     a->synced_running = s->running; /* handed to callbacks, or the run is over */
     a->ahead = 0;
+}
+
+/* A method that keeps the force of a step's end for the next step
+ * (verlet, gjf) takes the network's current force when the wedge has none
+ * (a shell loaded from a checkpoint, cloned, or just switched to axial), as
+ * the run that never stopped kept it: bitwise the same step and no extra
+ * evaluation. Only a force that is exactly the expansion of its meridian
+ * (the one as_sym_sync wrote) is taken, so a network evaluation, which
+ * rounds otherwise, never replaces the wedge's. The other methods evaluate
+ * at the start of their step anyway. */
+static void take_forces(as_shell *s, as_axial *a)
+{
+    int at, m = s->dyn.integrator;
+    if ((m != AS_INT_VERLET && m != AS_INT_GJF) || !as_forces_current(s) || departure(s, a, s->f, &at) != 0) return;
+    as_axial_pack(s, a, s->f, a->f);
+    a->o.f_valid = 1;
 }
 
 static void wedge_force(void *ud, const double *x, double *f)
@@ -188,11 +223,8 @@ int as_sym_step(as_shell *s)
     as_axial *a = s->axial;
     int rc;
     if (!a->ahead && (rc = pack(s, a))) return rc;
-    /* o.f, kept between steps (verlet, gjf), was made under these: K, l0,
-     * the pressure and fix_drift (which the network's set_fix_drift marks
-     * by s->f_valid, a flag the wedge's own o.f does not see) */
-    if (s->k_version != a->kver || s->pressure != a->p || s->dyn.fix_drift != a->fix_drift) a->o.f_valid = 0;
-    a->kver = s->k_version, a->p = s->pressure, a->fix_drift = s->dyn.fix_drift;
+    forces_follow(s, a); /* (nothing changes while the wedge is ahead: callbacks run after as_sym_sync) */
+    if (!a->o.f_valid) take_forces(s, a);
     as_ode *o = &a->o;
     long fe = o->force_evals;
     *o = (as_ode){3 * a->nw, s->dyn.m, s->dyn.zeta, s->t, a->x, a->v, a->f, o->f_valid, wedge_force, s, a->work, fe, 1, NULL};
