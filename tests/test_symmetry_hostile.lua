@@ -315,4 +315,41 @@ for _, m in ipairs { "verlet", "gjf" } do
     ("%s, pressure changed between runs: the watch reads the new force (%.10g, %.10g) and the run agrees"):format(m, ff, fa))
 end
 
+-- 12. Known open, outside the symmetric path's files: each probe passes
+-- once fixed, and until then is reported as skipped with where it lies.
+local function probe(name, good, where)
+  if good then T.ok(true, name) else T.skip(name, "open: " .. where) end
+end
+do
+  local dir = T.tmpdir()
+  -- a callback moving one vertex: the run is refused and the shell stays
+  -- "axial" off the subspace; s:save then writes a file no load accepts
+  local s = globe { symmetry = "axial" }; s.pressure = 0.1
+  s:on("after_step", function(sh) local x = sh.x[9]; sh.x[9] = { x[1], x[2] + 1e-4, x[3] } end, { at = 0.5 })
+  pcall(s.run, s, { tmax = 1, steady = false })
+  s:save(dir .. "/off.ckpt")
+  probe("a shell refused off the subspace saves a checkpoint that loads", (pcall(shell.load, dir .. "/off.ckpt")),
+    "src/io/checkpoint.c as_save_mem writes s->symmetry for a state off the subspace; the load then refuses it")
+  probe("and clones", (pcall(s.clone, s)), "src/lua/lua_shell.c l_clone: as_set_symmetry refuses the source's state")
+  -- divergence by velocities below the runaway length in every coordinate
+  local d = globe { symmetry = "axial", integrator = "verlet", dt = 5 }; d.pressure = 1e3
+  local _, st = d:run { tmax = 1e4, steady = false }
+  local msg = st and st.message or ""
+  probe("a divergence names a vertex of the network", not msg:find("near vertex 0:", 1, true),
+    "src/numerics/integrators.c as_check_state: no coordinate over runaway_length leaves div_vertex -1 (" .. msg .. ")")
+  -- s:mark_velocity_full() (s:relax ends with it) is lost by clones and checkpoints, on both paths
+  local v = globe { symmetry = "axial" }; v.pressure = 0.1
+  v:run { tmax = 1, steady = false }
+  v:mark_velocity_full()
+  local c = v:clone()
+  v:save(dir .. "/vf.ckpt")
+  local l = shell.load(dir .. "/vf.ckpt")
+  v:run { tmax = 2, steady = false }; c:run { tmax = 2, steady = false }; l:run { tmax = 2, steady = false }
+  probe("a clone after mark_velocity_full runs on bitwise", c:hash() == v:hash(),
+    "src/core/network.c as_clone does not copy v_full")
+  probe("a checkpoint after mark_velocity_full continues bitwise", l:hash() == v:hash(),
+    "src/io/checkpoint.c stores no v_full")
+  os.execute("rm -rf '" .. dir .. "'")
+end
+
 T.done()
