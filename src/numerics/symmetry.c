@@ -140,12 +140,6 @@ static void forces_follow(as_shell *s, as_axial *a)
  * 0 and the poles taken (exactly the wedge if nothing moved them). */
 static int pack(as_shell *s, as_axial *a)
 {
-    /* as_run refuses locate=true before the first step, but a callback may
-     * switch the path on, or locate on, during the run: the wedge would
-     * then step over the switches it was asked to locate */
-    if (as_get_numerics(s).locate)
-        return fail(s, AS_EINVAL,
-                    "symmetry='axial' does not locate switches inside a step (locate=true); set s.symmetry='none'");
     as_sync_velocity(s); /* a full-step v (after a relaxation or a cut) to exp's half step, as as_step does */
     int rc = check_subspace(s, a, a->synced_running ? "changed by a callback or a rule" : "changed since the last step");
     if (rc) return rc;

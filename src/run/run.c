@@ -138,6 +138,16 @@ static int is_steady(as_shell *s)
            (s->symmetry ? as_sym_shape_speed(s) : as_shape_speed(s)) < s->steady.vtol;
 }
 
+/* The symmetric path with event location asked for: refused (the wedge
+ * has no located steps), the reason in s->err. */
+static int locate_on_wedge(as_shell *s)
+{
+    if (!s->symmetry || !as_get_numerics(s).locate) return 0;
+    snprintf(s->err, sizeof s->err,
+             "symmetry='axial' does not locate switches inside a step (locate=true); set s.symmetry='none'");
+    return 1;
+}
+
 /* A run refused before its first step: no step taken, reason error. */
 static int refuse(as_run_stats *st, int code)
 {
@@ -158,11 +168,7 @@ int as_run(as_shell *s, const as_run_def *def, as_run_stats *st)
                  s->t);
         return refuse(st, AS_EINVAL);
     }
-    if (s->symmetry && as_get_numerics(s).locate) {
-        snprintf(s->err, sizeof s->err,
-                 "symmetry='axial' does not locate switches inside a step (locate=true); set s.symmetry='none'");
-        return refuse(st, AS_EINVAL);
-    }
+    if (locate_on_wedge(s)) return refuse(st, AS_EINVAL);
     s->running = 1;
     double wall0 = as_now();
     long steps0 = s->step, fe0 = s->force_evals;
@@ -193,7 +199,9 @@ int as_run(as_shell *s, const as_run_def *def, as_run_stats *st)
         /* as_step, or an adaptive step / one cut at a located switch (adaptive.c) */
         double t_before = s->t;
         long step_before = s->step;
-        int rc = s->symmetry ? as_sym_step(s) : as_advance(s, def->tmax);
+        /* a callback may have switched the symmetric path, or locate, on
+         * since the run began: the wedge would step over the switches */
+        int rc = locate_on_wedge(s) ? AS_EINVAL : s->symmetry ? as_sym_step(s) : as_advance(s, def->tmax);
         if (rc) { /* the symmetric path refuses a state that left the subspace */
             reason = rc == AS_EINVAL ? AS_STOP_ERROR : AS_STOP_DIVERGED;
             break;
