@@ -245,7 +245,10 @@ const double *as_sym_quantity(as_shell *s, int quantity)
 double as_sym_shape_speed(as_shell *s)
 {
     as_axial *a = s->axial;
-    if (!a->ahead && pack(s, a)) return as_shape_speed(s);
+    if (!a->ahead && pack(s, a)) {
+        s->err[0] = 0; /* the refusal is the next step's to report; a steady stop is no error */
+        return as_shape_speed(s);
+    }
     return as_axial_shape_speed(s, a);
 }
 
