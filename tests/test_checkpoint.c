@@ -285,14 +285,14 @@ static void test_fields(void)
     rc = as_load_mem(&t, buf, len, NULL, NULL, err, sizeof err);
     ok(rc == AS_OK, "extra data may be ignored");
     as_free(t);
-    /* a version-3 file (no symmetry field, 4 bytes after the pole) still loads */
+    /* a version-3 file (no symmetry and v_full fields, 8 bytes after the pole) still loads */
     unsigned char *v3 = malloc(len);
     memcpy(v3, buf, 32 + 64);
-    memcpy(v3 + 32 + 64, b + 32 + 68, len - 32 - 68);
+    memcpy(v3 + 32 + 64, b + 32 + 72, len - 32 - 72);
     put_le(v3 + 8, 3, 4);
-    put_le(v3 + 16, len - 4 - 32, 8);
-    fix_checksum(v3, len - 4);
-    rc = as_load_mem(&t, v3, len - 4, NULL, NULL, err, sizeof err);
+    put_le(v3 + 16, len - 8 - 32, 8);
+    fix_checksum(v3, len - 8);
+    rc = as_load_mem(&t, v3, len - 8, NULL, NULL, err, sizeof err);
     ok(rc == AS_OK && same_state(s, t) && as_get_symmetry(t) == AS_SYM_NONE, "a version-3 file loads, symmetry none (%s)",
        rc ? err : "ok");
     if (!rc) as_free(t);
@@ -388,9 +388,10 @@ static void test_corruption(void)
         {32 + 56, 2, 4, "dynamics"},       /* fix_drift neither 0 nor 1 */
         {32 + 60, 7, 4, "dynamics"},       /* no such pole definition */
         {32 + 64, 5, 4, "symmetry"},       /* no such symmetry */
-        {32 + 84, 0, 4, "steady state"},   /* check_every */
-        {32 + 96, (uint64_t)-5, 8, "time, step or pressure"}, /* step */
-        {32 + 144, 0x7ff8000000000000ULL, 8, "positions or velocities"}, /* x[0] = NaN */
+        {32 + 68, 2, 4, "v_full"},         /* neither 0 nor 1 */
+        {32 + 88, 0, 4, "steady state"},   /* check_every */
+        {32 + 100, (uint64_t)-5, 8, "time, step or pressure"}, /* step */
+        {32 + 148, 0x7ff8000000000000ULL, 8, "positions or velocities"}, /* x[0] = NaN */
     };
     for (size_t k = 0; k < sizeof bad / sizeof bad[0]; k++) {
         memcpy(b, good, len);

@@ -139,7 +139,7 @@ static void test_jump(void)
 {
     const double T = 2;
     as_shell *rest = swelling();
-    as_fire(rest, 1e-9, 100000, NULL); /* its clones carry no numerics: nothing marked */
+    as_fire(rest, 1e-9, 100000, NULL); /* marks v(t); each clone below chooses (clones keep the mark) */
     as_shell *ref = as_clone(rest);
     ref->pressure = 0.05;
     run_fixed(ref, AS_INT_RK4, 1e-3, T);
@@ -149,7 +149,7 @@ static void test_jump(void)
             h[j] = 0.04 / (1 << j);
             as_shell *s = as_clone(rest);
             s->dyn.integrator = AS_INT_EXP;
-            if (mark) as_mark_velocity_full(s);
+            s->v_full = mark; /* without: v(t) taken for exp's half-step velocity */
             s->pressure = 0.05;
             s->dyn.dt = h[j];
             as_run_def run = {T - 0.5 * h[j], 0, 0};

@@ -315,10 +315,10 @@ for _, m in ipairs { "verlet", "gjf" } do
     ("%s, pressure changed between runs: the watch reads the new force (%.10g, %.10g) and the run agrees"):format(m, ff, fa))
 end
 
--- 12. Known open, outside the symmetric path's files: each probe passes
--- once fixed, and until then is reported as skipped with where it lies.
+-- 12. Found open by the first adversarial pass, outside the symmetric path's
+-- files, and fixed there (`where` says what was wrong)
 local function probe(name, good, where)
-  if good then T.ok(true, name) else T.skip(name, "open: " .. where) end
+  T.ok(good, name .. (good and "" or " (" .. where .. ")"))
 end
 do
   local dir = T.tmpdir()

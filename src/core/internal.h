@@ -174,6 +174,9 @@ void as_sym_sync(as_shell *s);
 const double *as_sym_quantity(as_shell *s, int quantity);
 double as_sym_shape_speed(as_shell *s);
 int as_sym_orbits(const as_shell *s);
+/* Is s on the symmetric path with its state still in the subspace (what a
+ * checkpoint records; a state a callback took off it is saved as none)? */
+int as_sym_holds(const as_shell *s);
 void as_sym_free(as_shell *s);
 /* The wedge's per-orbit quantity and shape speed (axial_quantities.c). */
 const double *as_axial_quantity(const as_shell *s, struct as_axial *a, int quantity);

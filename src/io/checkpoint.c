@@ -9,7 +9,9 @@
  *     dynamics: f64 m, zeta, dt; i32 integrator, exact_angle; i32 fix_drift
  *       (version 2 on; version 1 files, without it, load with fix_drift 0);
  *       i32 pole (version 3 on; older files load with the default, circle);
- *       i32 symmetry (version 4 on; older files load as none)
+ *       i32 symmetry, i32 v_full (version 4 on; older files load as none, and
+ *       with v the scheme's own velocity; an axial shell whose state a
+ *       callback took off the subspace is saved as none, so it loads)
  *     steady: f64 vtol, settle; i32 check_every
  *     f64 t; i64 step; f64 pressure, last_switch_t; i64 switches,
  *     force_evals; f64 runaway_length
@@ -236,7 +238,8 @@ int as_save_mem(const as_shell *s, const void *extra, size_t extra_len, void **o
     put_i32(&b, s->dyn.exact_angle);
     put_i32(&b, s->dyn.fix_drift);
     put_i32(&b, s->dyn.pole);
-    put_i32(&b, s->symmetry);
+    put_i32(&b, s->symmetry && as_sym_holds(s) ? s->symmetry : AS_SYM_NONE); /* a state off the subspace loads as none */
+    put_i32(&b, s->v_full);
     put_f64(&b, s->steady.vtol);
     put_f64(&b, s->steady.settle);
     put_i32(&b, s->steady.check_every);
@@ -550,6 +553,8 @@ static const char *read_scalars(rbuf *rp, as_shell *s, uint32_t version, int *sy
     d->pole = version >= 3 ? get_i32(rp) : AS_POLE_CIRCLE;
     *symmetry = version >= 4 ? get_i32(rp) : AS_SYM_NONE;
     if (*symmetry != AS_SYM_NONE && *symmetry != AS_SYM_AXIAL) return "symmetry";
+    s->v_full = version >= 4 ? get_i32(rp) : 0;
+    if (s->v_full != 0 && s->v_full != 1) return "velocity kind (v_full)";
     if (rp->short_read || !(d->m > 0) || !isfinite(d->m) || !(d->dt > 0) || !isfinite(d->dt) ||
         !(d->zeta >= 0) || !isfinite(d->zeta) || d->integrator < 0 || d->integrator >= AS_INT_COUNT ||
         (d->exact_angle != 0 && d->exact_angle != 1) || (d->fix_drift != 0 && d->fix_drift != 1) || (d->pole != AS_POLE_CIRCLE && d->pole != AS_POLE_RING))

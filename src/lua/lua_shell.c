@@ -1029,7 +1029,9 @@ static int l_clone(lua_State *L)
         c = as_clone(src);
     }
     if (!c) return luaL_error(L, "clone: out of memory%s", as_memory_cap() ? " (over the shells' memory cap)" : "");
-    if (as_set_symmetry(c, as_get_symmetry(src))) { /* the state is the source's: only memory can fail */
+    /* a state a callback took off the subspace is cloned as it is, on the
+     * whole network (as a checkpoint saves it) */
+    if (as_sym_holds(src) && as_set_symmetry(c, AS_SYM_AXIAL)) { /* out of memory */
         char msg[256];
         snprintf(msg, sizeof msg, "%s", as_error(c));
         as_free(c);

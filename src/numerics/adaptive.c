@@ -537,6 +537,12 @@ int as_advance(as_shell *s, double tmax)
 int as_step(as_shell *s)
 {
     if (s->symmetry) { /* the wedge's step, then the network expanded (symmetry.c) */
+        numerics *nm = find(s);
+        if (nm && nm->def.locate) {
+            snprintf(s->err, sizeof s->err,
+                     "symmetry='axial' does not locate switches inside a step (locate=true); set s.symmetry='none'");
+            return AS_EINVAL;
+        }
         int rc = as_sym_step(s);
         as_sym_sync(s);
         return rc;

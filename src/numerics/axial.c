@@ -218,7 +218,7 @@ int as_axial_run(as_shell *s, as_axial *a, long nsteps)
     int rc = AS_OK;
     for (long i = 0; i < nsteps && rc == AS_OK; i++) {
         rc = as_ode_step(&o, s->dyn.integrator, s->dyn.dt);
-        s->step++;
+        s->step += rc != AS_EINVAL; /* a refused method took no step */
     }
     as_axial_expand(s, a, a->x, s->x);
     as_axial_expand(s, a, a->v, s->v);

@@ -305,13 +305,22 @@ int as_check_state(as_shell *s)
         }
     }
     if (isfinite(sum) && sum <= s->runaway_length * s->runaway_length * s->nv) return AS_OK;
+    /* the vertex to name: the first non-finite one, else the first of those
+     * that add most to the sum (a runaway velocity counts as much as a
+     * position; "first of" to rounding, so that a symmetric shell names the
+     * same vertex on either path) */
+    double worst = 0;
     s->div_vertex = -1;
-    for (int vi = 0; vi < s->nv && s->div_vertex < 0; vi++)
-        for (int k = 0; k < 3; k++)
-            if (!isfinite(x[3 * vi + k]) || !isfinite(v[3 * vi + k]) || fabs(x[3 * vi + k]) > s->runaway_length) {
+    for (int pass = 0; pass < 2 && s->div_vertex < 0; pass++)
+        for (int vi = 0; vi < s->nv; vi++) {
+            double q = 0;
+            for (int k = 0; k < 3; k++) q += x[3 * vi + k] * x[3 * vi + k] + v[3 * vi + k] * v[3 * vi + k];
+            if (!isfinite(q) || (pass == 1 && q >= (1 - 1e-9) * worst)) {
                 s->div_vertex = vi;
                 break;
             }
+            worst = q > worst ? q : worst;
+        }
     n = snprintf(s->err, sizeof s->err,
                      "diverged at t=%.6g (step %ld) near vertex %d: non-finite or runaway state with dt=%g", s->t,
                      s->step, s->div_vertex + 1, s->dyn.dt);

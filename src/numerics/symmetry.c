@@ -64,6 +64,25 @@ static double departure(const as_shell *s, const as_axial *a, const double *y, i
     return sqrt(worst2);
 }
 
+/* The first spring whose K or l0 differs from its orbit's first (orbits
+ * are runs of nphi ids), or -1. */
+static int orbit_mismatch(const as_shell *s, int nphi)
+{
+    for (int r = 0; r < s->ns; r += nphi)
+        for (int i = r; i < r + nphi; i++)
+            if (s->K[i] != s->K[r] || fabs(s->l0[i] - s->l0[r]) > 1e-12 * s->l0[r]) return i;
+    return -1;
+}
+
+int as_sym_holds(const as_shell *s)
+{
+    const as_axial *a = s->axial;
+    int at;
+    if (!a) return 0;
+    double R = s->globe.R, dx = departure(s, a, s->x, &at), dv = departure(s, a, s->v, &at);
+    return orbit_mismatch(s, a->nphi) < 0 && dx <= SYM_TOL * R && dv <= SYM_TOL * R;
+}
+
 /* Is the shell in the subspace the wedge can step? AS_OK, or AS_EINVAL
  * with the reason; `how` says what put it there. */
 static int check_subspace(as_shell *s, as_axial *a, const char *how)
@@ -72,13 +91,14 @@ static int check_subspace(as_shell *s, as_axial *a, const char *how)
     if (as_integrator_adaptive(s->dyn.integrator))
         return fail(s, AS_EINVAL, "symmetry='axial' steps with a fixed-step method; %s chooses its own steps",
                     as_integrator_name(s->dyn.integrator));
-    for (int r = 0; r < s->ns && s->k_version != a->kver_checked; r += nphi) /* orbits are runs of nphi */
-        for (int i = r; i < r + nphi; i++)
-            if (s->K[i] != s->K[r] || fabs(s->l0[i] - s->l0[r]) > 1e-12 * s->l0[r])
-                return fail(s, AS_EINVAL,
-                            "symmetry='axial': spring %d has another %s than spring %d of its orbit (%s); "
-                            "set s.symmetry='none' to break the symmetry",
-                            i + 1, s->K[i] != s->K[r] ? "K" : "l0", r + 1, how);
+    int i = s->k_version == a->kver_checked ? -1 : orbit_mismatch(s, nphi);
+    if (i >= 0) {
+        int r = i - i % nphi;
+        return fail(s, AS_EINVAL,
+                    "symmetry='axial': spring %d has another %s than spring %d of its orbit (%s); "
+                    "set s.symmetry='none' to break the symmetry",
+                    i + 1, s->K[i] != s->K[r] ? "K" : "l0", r + 1, how);
+    }
     a->kver_checked = s->k_version;
     double R = s->globe.R, dx = s->geom_version == a->geom ? 0 : departure(s, a, s->x, &at);
     if (!(dx <= SYM_TOL * R))
