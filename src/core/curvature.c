@@ -57,22 +57,40 @@ static inline double asin_small(double x)
     return x + x * r;
 }
 
+/* Chord of the turn between unit tangents a[k] and b[k] (b negated when
+ * sb = -1). */
+static inline double chord(const double *R ax, const double *R ay, const double *R az, const double *R bx,
+                           const double *R by, const double *R bz, double sb, int k)
+{
+    double dx = sb * bx[k] - ax[k], dy = sb * by[k] - ay[k], dz = sb * bz[k] - az[k];
+    return sqrt(dx * dx + dy * dy + dz * dz);
+}
+
 /* Turn angles th[k] between unit tangents a[k] and b[k] (b negated when
  * sb = -1). The chord c = |b - a| = sqrt(2 (1 - cos theta)) is the paper's
  * formula; the exact angle is 2 asin(c / 2), which unlike acos(a . b)
- * keeps full precision for the small angles of a smooth shell. */
+ * keeps full precision for the small angles of a smooth shell. Where
+ * inner[k] is 0 (a ghost column's turn) the value is computed but not
+ * looked at. */
 static void turns(int n, int exact, const double *R ax, const double *R ay, const double *R az,
-                  const double *R bx, const double *R by, const double *R bz, double sb, double *R th)
+                  const double *R bx, const double *R by, const double *R bz, double sb, const double *R inner,
+                  double *R th)
 {
-    int big = 0; /* a turn above 60 degrees in this row (chord above 1) */
-    EACH_K (int k = 0; k < n; k++) {
-        double dx = sb * bx[k] - ax[k], dy = sb * by[k] - ay[k], dz = sb * bz[k] - az[k];
-        double c = sqrt(dx * dx + dy * dy + dz * dz);
-        th[k] = c;
-        big |= c > 1;
-    }
+    int big = 0; /* a turn above 60 degrees (chord above 1) */
+    if (inner)
+        EACH_K (int k = 0; k < n; k++) {
+            double c = chord(ax, ay, az, bx, by, bz, sb, k);
+            th[k] = c;
+            big |= c * inner[k] > 1;
+        }
+    else
+        EACH_K (int k = 0; k < n; k++) {
+            double c = chord(ax, ay, az, bx, by, bz, sb, k);
+            th[k] = c;
+            big |= c > 1;
+        }
     if (!exact) return;
-    /* the reduction's square root only where the row needs it (never on a
+    /* the reduction's square root only where it is needed (never on a
      * smooth shell): the same value either way */
     if (big)
         EACH_K (int k = 0; k < n; k++) {
@@ -96,84 +114,77 @@ static void tangents(int n, const double *R ax, const double *R ay, const double
     }
 }
 
-static void fill(int n, double v, double *R out)
+/* chi of n springs from the turns at both ends and 1 / length. */
+static void chi_row(int n, const double *R below, const double *R above, const double *R inv, double *R chi)
 {
-    for (int k = 0; k < n; k++) out[k] = v;
+    EACH_K (int k = 0; k < n; k++) chi[k] = (below[k] + above[k]) * (0.5 * inv[k]);
 }
 
-/* Ring j: unit tangents and lengths of its springs into the grid, and the
- * curvature of its springs into chi. The tangent of spring k joins vertex
- * k to k+1 (ghost column); it is stored at column k of rx..rL. Uses
- * g->tmp[1]. */
-static void ring_curvature(const as_grid *g, int j, int exact, double *chi)
+/* Rings [c0, c1) (a chunk): unit tangents and lengths of their springs
+ * into the grid, and the curvature of those springs into chi. The turn at
+ * column c is between springs c-1 and c, so the springs of vertex k
+ * (column k+1) turn at columns k+1 and k+2. */
+static void ring_curvature(const as_grid *g, int c0, int c1, int exact, double *chi)
 {
-    int nphi = g->nphi, W = g->W;
-    double *th = g->tmp[1];
-    size_t o = (size_t)j * W;
+    int nphi = g->nphi, W = g->W, n = (c1 - c0) * W;
+    size_t o = (size_t)c0 * W;
     const double *X = g->X + o, *Y = g->Y + o, *Z = g->Z + o;
-    double *rx = g->rx + o, *ry = g->ry + o, *rz = g->rz + o, *rL = g->rL + o, *rI = g->rI + o;
-    tangents(nphi, X, Y, Z, X + 1, Y + 1, Z + 1, rx, ry, rz, rL, rI);
-    /* th[k]: turn at vertex k, between springs k-1 and k (spring -1 is
-     * spring nphi-1), read in place */
-    turns(nphi - 1, exact, rx, ry, rz, rx + 1, ry + 1, rz + 1, 1, th + 1);
-    turns(1, exact, rx + nphi - 1, ry + nphi - 1, rz + nphi - 1, rx, ry, rz, 1, th);
-    th[nphi] = th[0];
-    double *R c = chi + (size_t)j * nphi;
-    const double *R tir = rI, *R thr = th;
-    EACH_K (int k = 0; k < nphi; k++) c[k] = (thr[k] + thr[k + 1]) * (0.5 * tir[k]);
+    double *rx = g->rx + o, *ry = g->ry + o, *rz = g->rz + o;
+    tangents(n, X, Y, Z, X + 1, Y + 1, Z + 1, rx, ry, rz, g->rL + o, g->rI + o);
+    /* from column 1: column 0 of the chunk's first row would read the row
+     * below, which may be another block's */
+    turns(n - 1, exact, rx, ry, rz, rx + 1, ry + 1, rz + 1, 1, g->inner + 1, g->th + 1);
+    for (int j = c0; j < c1; j++) {
+        const double *th = g->th + (size_t)(j - c0) * W;
+        chi_row(nphi, th + 1, th + 2, g->rI + (size_t)j * W + 1, chi + (size_t)j * nphi);
+    }
 }
 
-/* Meridian layer i (south to north) joins ring i-1, or the south pole, to
- * ring i, or the north pole: its unit tangents and lengths into the grid.
- * Uses g->tmp[2]. */
-static void layer_tangents(const as_shell *s, const as_grid *g, const double *x, int i)
+/* Polar layer i (0 or nr): its tangents, from a row of copies of the
+ * pole's position (g->row[0..2]). */
+static void polar_tangents(const as_shell *s, const as_grid *g, const double *x, int i)
 {
-    int nr = g->nr, nphi = g->nphi, W = g->W;
-    double *px = g->tmp[2], *py = px + W, *pz = py + W;
-    const double *ax, *ay, *az, *bx, *by, *bz;
-    if (i == 0 || i == nr) {
-        const double *P = x + 3 * (i == 0 ? s->south : s->north);
-        fill(nphi, P[0], px), fill(nphi, P[1], py), fill(nphi, P[2], pz);
+    int W = g->W;
+    const double *P = x + 3 * (i == 0 ? s->south : s->north);
+    double *px = g->row[0], *py = g->row[1], *pz = g->row[2];
+    for (int k = 0; k < W; k++) px[k] = P[0], py[k] = P[1], pz[k] = P[2];
+    size_t r = i == 0 ? 0 : (size_t)(i - 1) * W, o = (size_t)i * W;
+    const double *X = g->X + r, *Y = g->Y + r, *Z = g->Z + r;
+    if (i == 0) tangents(W, px, py, pz, X, Y, Z, g->ux, g->uy, g->uz, g->uL, g->uI);
+    else tangents(W, X, Y, Z, px, py, pz, g->ux + o, g->uy + o, g->uz + o, g->uL + o, g->uI + o);
+}
+
+/* Meridian layers [a, b] (layer i joins ring i-1, or the south pole, to
+ * ring i, or the north pole): their unit tangents and lengths into the
+ * grid, the inner layers in one loop. */
+static void layer_tangents(const as_shell *s, const as_grid *g, const double *x, int a, int b)
+{
+    int nr = g->nr, W = g->W;
+    if (a > b) return;
+    if (a == 0) polar_tangents(s, g, x, 0);
+    int i0 = a > 1 ? a : 1, i1 = b < nr - 1 ? b : nr - 1;
+    if (i1 >= i0) {
+        size_t lo = (size_t)(i0 - 1) * W, o = (size_t)i0 * W;
+        tangents((i1 - i0 + 1) * W, g->X + lo, g->Y + lo, g->Z + lo, g->X + o, g->Y + o, g->Z + o, g->ux + o,
+                 g->uy + o, g->uz + o, g->uL + o, g->uI + o);
     }
-    if (i == 0) ax = px, ay = py, az = pz;
-    else ax = g->X + (size_t)(i - 1) * W, ay = g->Y + (size_t)(i - 1) * W, az = g->Z + (size_t)(i - 1) * W;
-    if (i == nr) bx = px, by = py, bz = pz;
-    else bx = g->X + (size_t)i * W, by = g->Y + (size_t)i * W, bz = g->Z + (size_t)i * W;
-    size_t o = (size_t)i * nphi;
-    tangents(nphi, ax, ay, az, bx, by, bz, g->ux + o, g->uy + o, g->uz + o, g->uL + o, g->uI + o);
+    if (b == nr) polar_tangents(s, g, x, nr);
 }
 
 /* Turn at the pole of great circle k: from -u[k+h] to u[k] (south), from
  * u[k] to -u[k+h] (north), i.e. |u[k] + u[k+h]| both ways. */
-static void pole_turns(const as_shell *s, const as_grid *g, int exact, double *pole_s, double *pole_n)
+static void pole_turns(const as_grid *g, int exact, double *pole_s, double *pole_n)
 {
     int nphi = g->nphi, h = nphi / 2;
-    const double *ux = g->ux, *uy = g->uy, *uz = g->uz;
-    size_t t = (size_t)(s->globe.ntheta - 1) * nphi;
     for (int half = 0; half < 2; half++) {
         int k0 = half ? h : 0, o0 = half ? 0 : h;
-        turns(h, exact, ux + o0, uy + o0, uz + o0, ux + k0, uy + k0, uz + k0, -1, pole_s + k0);
-        turns(h, exact, ux + t + o0, uy + t + o0, uz + t + o0, ux + t + k0, uy + t + k0, uz + t + k0, -1, pole_n + k0);
+        for (int pole = 0; pole < 2; pole++) {
+            size_t t = pole ? (size_t)g->nr * g->W + 1 : 1; /* layer 0 or nr, column of vertex 0 */
+            const double *ux = g->ux + t, *uy = g->uy + t, *uz = g->uz + t;
+            turns(h, exact, ux + o0, uy + o0, uz + o0, ux + k0, uy + k0, uz + k0, -1, NULL,
+                  (pole ? pole_n : pole_s) + k0);
+        }
     }
-}
-
-/* Turn at the vertices of ring i, between meridian layers i and i+1. */
-static void ring_turns(const as_grid *g, int i, int exact, double *th)
-{
-    size_t o = (size_t)i * g->nphi, n = g->nphi;
-    turns(g->nphi, exact, g->ux + o, g->uy + o, g->uz + o, g->ux + o + n, g->uy + o + n, g->uz + o + n, 1, th);
-}
-
-/* Curvature of the springs of layer i from the turns at both ends. */
-static void layer_curvature(const as_shell *s, const as_grid *g, int i, const double *R below,
-                            const double *R above, double *chi)
-{
-    int nphi = g->nphi;
-    size_t o = (size_t)i * nphi;
-    const double *R I = g->uI + o;
-    double *R c = chi + (size_t)g->nr * nphi + o;
-    EACH_K (int k = 0; k < nphi; k++) c[k] = (below[k] + above[k]) * (0.5 * I[k]);
-    (void)s;
 }
 
 /* Curvature of the springs of block [r0, r1) of rings (forces.c): its
@@ -182,33 +193,36 @@ static void layer_curvature(const as_shell *s, const as_grid *g, int i, const do
  * and those of the next block's first ring. The barrier waits for the
  * neighbouring blocks' tangents; outside a parallel region it does nothing.
  * Every value is computed alike in any block, so chi is bitwise the same
- * for any number of threads. */
+ * for any number of threads. The meridian turns at the rings come chunk by
+ * chunk: row 0 of g->mt is the ring below the chunk's first layer, carried
+ * from the chunk before. */
 void AS_K(as_grid_curvature_rows)(as_shell *s, const as_grid *g, const double *x, int exact, double *chi, int r0,
                                   int r1)
 {
-    int nr = g->nr, nth = s->globe.ntheta, l1 = r1 == nr ? nth : r1;
+    int nr = g->nr, nphi = g->nphi, W = g->W, l1 = r1 == nr ? nr + 1 : r1;
+    size_t nlat = (size_t)nr * nphi;
     if (r0 < r1) {
-        for (int j = r0; j < r1; j++) ring_curvature(g, j, exact, chi);
-        for (int i = r0; i < l1; i++) layer_tangents(s, g, x, i);
+        for (int c0 = r0; c0 < r1; c0 += g->ch) ring_curvature(g, c0, c0 + g->ch < r1 ? c0 + g->ch : r1, exact, chi);
+        layer_tangents(s, g, x, r0, l1 - 1);
     }
 #pragma omp barrier
     if (r0 >= r1) return;
-    double *buf[2] = {g->tmp[3], g->tmp[4]}, *pole_s = g->tmp[5], *pole_n = g->tmp[6];
-    if (r0 == 0 || l1 == nth) pole_turns(s, g, exact, pole_s, pole_n);
-    int w = 0;
-    const double *below = pole_s;
-    if (r0 > 0) {
-        ring_turns(g, r0 - 1, exact, buf[w]);
-        below = buf[w], w ^= 1;
-    }
-    for (int i = r0; i < l1; i++) {
-        const double *above = pole_n;
-        if (i < nth - 1) {
-            ring_turns(g, i, exact, buf[w]);
-            above = buf[w], w ^= 1; /* this layer's upper turns are the next one's lower */
+    if (r0 == 0 || r1 == nr) pole_turns(g, exact, g->pole_s, g->pole_n);
+    for (int a = r0; a < l1; a += g->ch) {
+        int b = a + g->ch < l1 ? a + g->ch : l1; /* layers [a, b) */
+        /* turns at rings [a-1, b) within [0, nr): between layers i and i+1 */
+        int i0 = a == r0 ? (a > 0 ? a - 1 : 0) : a, i1 = b < nr ? b : nr;
+        if (i1 > i0) {
+            size_t o = (size_t)i0 * W;
+            turns((i1 - i0) * W, exact, g->ux + o, g->uy + o, g->uz + o, g->ux + o + W, g->uy + o + W, g->uz + o + W,
+                  1, NULL, g->mt + (size_t)(i0 - (a - 1)) * W);
         }
-        layer_curvature(s, g, i, below, above, chi);
-        below = above;
+        for (int i = a; i < b; i++) {
+            const double *below = i == 0 ? g->pole_s : g->mt + (size_t)(i - a) * W + 1;
+            const double *above = i == nr ? g->pole_n : g->mt + (size_t)(i - a + 1) * W + 1;
+            chi_row(nphi, below, above, g->uI + (size_t)i * W + 1, chi + nlat + (size_t)i * nphi);
+        }
+        memcpy(g->mt, g->mt + (size_t)(b - a) * W, W * sizeof(double));
     }
 }
 

@@ -32,28 +32,14 @@ typedef struct as_pass {
 } pass;
 enum { PARTS_SPRINGS = 1, PARTS_PRESSURE = 2 };
 
-/* Positions of rings [r0, r1) into the grid; their forces zeroed. */
-static void pack_rows(pass *P, const double *x, int r0, int r1)
-{
-    const as_grid *g = &P->g;
-    /* the whole block's force rows are contiguous: one clear each */
-    size_t o = (size_t)r0 * g->W, n = (size_t)(r1 - r0) * g->W;
-    for (int j = r0; j < r1; j++) as_grid_pack_row(g, x, j);
-    if (r1 > r0) {
-        memset(g->FX + o, 0, n * sizeof(double));
-        memset(g->FY + o, 0, n * sizeof(double));
-        memset(g->FZ + o, 0, n * sizeof(double));
-    }
-}
-
-/* Force rows of ring r, or the dummy row (g->tmp[7]) if r is not in the block. */
+/* Force rows of ring r, or the dummy rows if r is not in the block. */
 static void force_rows(const as_grid *g, int r, int r0, int r1, double **FX, double **FY, double **FZ)
 {
     if (r >= r0 && r < r1) {
         size_t o = (size_t)r * g->W;
         *FX = g->FX + o, *FY = g->FY + o, *FZ = g->FZ + o;
     } else {
-        *FX = g->tmp[7], *FY = g->tmp[7] + g->W, *FZ = g->tmp[7] + 2 * g->W;
+        *FX = g->row[6], *FY = g->row[7], *FZ = g->row[8];
     }
 }
 
@@ -64,153 +50,124 @@ static inline double spring_coef(double dx, double dy, double dz, double K, doub
     return K * e * e * e / L;
 }
 
-/* Latitudinal springs of ring j: (j,k) -> (j,k+1). */
-static void lat_springs(const as_shell *s, pass *P, int j)
+/* Forces on the first ends a of the springs a[k] -> b[k]. */
+static void spring_vectors(int n, const double *R ax, const double *R ay, const double *R az, const double *R bx,
+                           const double *R by, const double *R bz, const double *R K, const double *R l0,
+                           double *R sx, double *R sy, double *R sz)
 {
-    const as_grid *g = &P->g;
-    int nphi = g->nphi;
-    size_t o = (size_t)j * g->W;
-    const double *R X = g->X + o, *R Y = g->Y + o, *R Z = g->Z + o;
-    double *R FX = g->FX + o, *R FY = g->FY + o, *R FZ = g->FZ + o;
-    const double *R K = s->K + (size_t)j * nphi, *R l0 = s->l0 + (size_t)j * nphi;
-    double *R sx = g->tmp[0], *R sy = g->tmp[1], *R sz = g->tmp[2];
-    EACH_K (int k = 0; k < nphi; k++) {
-        double dx = X[k + 1] - X[k], dy = Y[k + 1] - Y[k], dz = Z[k + 1] - Z[k];
+    EACH_K (int k = 0; k < n; k++) {
+        double dx = bx[k] - ax[k], dy = by[k] - ay[k], dz = bz[k] - az[k];
         double c = spring_coef(dx, dy, dz, K[k], l0[k]);
         sx[k] = c * dx, sy[k] = c * dy, sz[k] = c * dz;
     }
-    /* vertex k is the first end of spring k and the second of spring k-1 */
-    FX[0] += sx[0] - sx[nphi - 1], FY[0] += sy[0] - sy[nphi - 1], FZ[0] += sz[0] - sz[nphi - 1];
-    EACH_K (int k = 1; k < nphi; k++) {
-        FX[k] += sx[k] - sx[k - 1];
-        FY[k] += sy[k] - sy[k - 1];
-        FZ[k] += sz[k] - sz[k - 1];
-    }
 }
 
-/* Springs between a pole and its ring. The force on the pole is
- * c (ring - pole) whichever end the pole is, and the ring gets minus it. */
-static void polar_springs(const as_shell *s, pass *P, int row, const double *pole, double *fpole, size_t sbase)
+/* The same from the unit tangents and lengths that the curvature pass left
+ * in the grid: K (L - l0)^3 t, no square root. */
+static void tangent_vectors(int n, const double *R tx, const double *R ty, const double *R tz, const double *R L,
+                            const double *R K, const double *R l0, double *R sx, double *R sy, double *R sz)
 {
-    const as_grid *g = &P->g;
-    int nphi = g->nphi;
-    size_t o = (size_t)row * g->W;
-    const double *R X = g->X + o, *R Y = g->Y + o, *R Z = g->Z + o;
-    double *R FX = g->FX + o, *R FY = g->FY + o, *R FZ = g->FZ + o;
-    const double *R K = s->K + sbase, *R l0 = s->l0 + sbase;
-    double px = pole[0], py = pole[1], pz = pole[2], ax = 0, ay = 0, az = 0;
-    EACH_K (int k = 0; k < nphi; k++) {
-        double dx = X[k] - px, dy = Y[k] - py, dz = Z[k] - pz; /* pole -> ring */
-        double c = spring_coef(dx, dy, dz, K[k], l0[k]);
-        double fx = c * dx, fy = c * dy, fz = c * dz; /* on the pole, towards the ring */
-        FX[k] -= fx, FY[k] -= fy, FZ[k] -= fz;
-        ax += fx, ay += fy, az += fz;
-    }
-    fpole[0] += ax, fpole[1] += ay, fpole[2] += az;
-}
-
-/* Longitudinal springs between rings i-1 and i (the halves in block [r0, r1)). */
-static void long_springs(const as_shell *s, pass *P, int i, size_t sbase, int r0, int r1)
-{
-    const as_grid *g = &P->g;
-    size_t o0 = (size_t)(i - 1) * g->W, o1 = (size_t)i * g->W;
-    const double *R X0 = g->X + o0, *R Y0 = g->Y + o0, *R Z0 = g->Z + o0;
-    const double *R X1 = g->X + o1, *R Y1 = g->Y + o1, *R Z1 = g->Z + o1;
-    double *FX0, *FY0, *FZ0, *FX1, *FY1, *FZ1;
-    force_rows(g, i - 1, r0, r1, &FX0, &FY0, &FZ0);
-    force_rows(g, i, r0, r1, &FX1, &FY1, &FZ1);
-    const double *R K = s->K + sbase, *R l0 = s->l0 + sbase;
-    double *R fx0 = FX0, *R fy0 = FY0, *R fz0 = FZ0, *R fx1 = FX1, *R fy1 = FY1, *R fz1 = FZ1;
-    EACH_K (int k = 0; k < g->nphi; k++) {
-        double dx = X1[k] - X0[k], dy = Y1[k] - Y0[k], dz = Z1[k] - Z0[k];
-        double c = spring_coef(dx, dy, dz, K[k], l0[k]);
-        fx0[k] += c * dx, fy0[k] += c * dy, fz0[k] += c * dz;
-        fx1[k] -= c * dx, fy1[k] -= c * dy, fz1[k] -= c * dz;
-    }
-}
-
-/* The springs of block [r0, r1): its rings, then the meridian layers
- * r0..r1 that touch it, south to north (layer 0 and layer nr end at a pole). */
-static void springs(const as_shell *s, pass *P, int r0, int r1)
-{
-    int nr = P->g.nr, nphi = P->g.nphi;
-    size_t nlat = (size_t)nr * nphi;
-    for (int j = r0; j < r1; j++) lat_springs(s, P, j);
-    for (int i = r0; i <= r1 && r0 < r1; i++) {
-        if (i == 0) polar_springs(s, P, 0, P->ps, P->fs, nlat);
-        else if (i == nr) polar_springs(s, P, nr - 1, P->pn, P->fn, nlat + (size_t)nr * nphi);
-        else long_springs(s, P, i, nlat + (size_t)i * nphi, r0, r1);
-    }
-}
-
-/* Spring forces from the unit tangents and lengths that the curvature pass
- * left in the grid: on the first end K (L - l0)^3 t, no square root. */
-static void lat_from_tangents(const as_shell *s, pass *P, int j)
-{
-    const as_grid *g = &P->g;
-    int nphi = g->nphi;
-    size_t o = (size_t)j * g->W;
-    double *R sx = g->tmp[0], *R sy = g->tmp[1], *R sz = g->tmp[2];
-    const double *R tx = g->rx + o, *R ty = g->ry + o, *R tz = g->rz + o, *R L = g->rL + o;
-    const double *R K = s->K + (size_t)j * nphi, *R l0 = s->l0 + (size_t)j * nphi;
-    double *R FX = g->FX + o, *R FY = g->FY + o, *R FZ = g->FZ + o;
-    EACH_K (int k = 0; k < nphi; k++) {
+    EACH_K (int k = 0; k < n; k++) {
         double e = L[k] - l0[k], c = K[k] * e * e * e;
         sx[k] = c * tx[k], sy[k] = c * ty[k], sz[k] = c * tz[k];
     }
-    FX[0] += sx[0] - sx[nphi - 1], FY[0] += sy[0] - sy[nphi - 1], FZ[0] += sz[0] - sz[nphi - 1];
-    EACH_K (int k = 1; k < nphi; k++) {
-        FX[k] += sx[k] - sx[k - 1];
-        FY[k] += sy[k] - sy[k - 1];
-        FZ[k] += sz[k] - sz[k - 1];
-    }
 }
 
-/* Force of the springs of meridian layer i on their lower ends. */
-static void layer_from_tangents(const as_shell *s, const as_grid *g, int i, double *R sx, double *R sy, double *R sz)
+/* A row of W copies of a pole's position (g->row[0..2]). */
+static const double *const *pole_row(const as_grid *g, const double *pole)
 {
-    int nphi = g->nphi;
-    size_t o = (size_t)i * nphi, nlat = (size_t)g->nr * nphi;
-    const double *R ux = g->ux + o, *R uy = g->uy + o, *R uz = g->uz + o, *R L = g->uL + o;
-    const double *R K = s->K + nlat + o, *R l0 = s->l0 + nlat + o;
-    EACH_K (int k = 0; k < nphi; k++) {
-        double e = L[k] - l0[k], c = K[k] * e * e * e;
-        sx[k] = c * ux[k], sy[k] = c * uy[k], sz[k] = c * uz[k];
-    }
+    for (int c = 0; c < 3; c++)
+        for (int k = 0; k < g->W; k++) g->row[c][k] = pole[c];
+    return (const double *const *)g->row;
 }
 
-/* The springs of block [r0, r1), as springs() orders them; a layer's force
- * goes to its lower end (a ring or the south pole) and, negated, to its
- * upper end (a ring or the north pole). */
-static void springs_from_tangents(const as_shell *s, pass *P, int r0, int r1)
+/* Layers [a, b] into the chunk's layer rows from row m: the force of each
+ * spring on its lower end (a ring or the south pole). */
+static void layers(const pass *P, int fused, int a, int b, int m)
 {
     const as_grid *g = &P->g;
-    int nr = g->nr, nphi = g->nphi, W = g->W;
-    double *R sx = g->tmp[0], *R sy = g->tmp[1], *R sz = g->tmp[2];
-    for (int j = r0; j < r1; j++) lat_from_tangents(s, P, j);
-    for (int i = r0; i <= r1 && r0 < r1; i++) {
-        layer_from_tangents(s, g, i, sx, sy, sz);
-        if (i == 0) {
-            double ax = 0, ay = 0, az = 0;
-            for (int k = 0; k < nphi; k++) ax += sx[k], ay += sy[k], az += sz[k];
-            P->fs[0] += ax, P->fs[1] += ay, P->fs[2] += az;
-        } else if (i - 1 >= r0) {
-            size_t r = (size_t)(i - 1) * W;
-            double *R FX = g->FX + r, *R FY = g->FY + r, *R FZ = g->FZ + r;
-            EACH_K (int k = 0; k < nphi; k++) FX[k] += sx[k], FY[k] += sy[k], FZ[k] += sz[k];
-        }
-        if (i == nr) {
-            double ax = 0, ay = 0, az = 0;
-            for (int k = 0; k < nphi; k++) ax += sx[k], ay += sy[k], az += sz[k];
-            P->fn[0] -= ax, P->fn[1] -= ay, P->fn[2] -= az;
-        } else if (i < r1) {
-            size_t r = (size_t)i * W;
-            double *R FX = g->FX + r, *R FY = g->FY + r, *R FZ = g->FZ + r;
-            EACH_K (int k = 0; k < nphi; k++) FX[k] -= sx[k], FY[k] -= sy[k], FZ[k] -= sz[k];
-        }
+    int W = g->W, nr = g->nr;
+    if (a > b) return;
+    size_t o = (size_t)a * W, d = (size_t)m * W;
+    double *lx = g->lx + d, *ly = g->ly + d, *lz = g->lz + d;
+    if (fused) {
+        tangent_vectors((b - a + 1) * W, g->ux + o, g->uy + o, g->uz + o, g->uL + o, g->uK + o, g->ul0 + o, lx, ly, lz);
+        return;
+    }
+    if (a == 0) {
+        const double *const *p = pole_row(g, P->ps);
+        spring_vectors(W, p[0], p[1], p[2], g->X, g->Y, g->Z, g->uK, g->ul0, lx, ly, lz);
+        a++, o += W, lx += W, ly += W, lz += W;
+    }
+    int i1 = b < nr - 1 ? b : nr - 1; /* the inner layers, ring to ring */
+    if (i1 >= a) {
+        size_t lo = o - W, n = (size_t)(i1 - a + 1) * W;
+        spring_vectors((int)n, g->X + lo, g->Y + lo, g->Z + lo, g->X + o, g->Y + o, g->Z + o, g->uK + o, g->ul0 + o,
+                       lx, ly, lz);
+        o += n, lx += n, ly += n, lz += n;
+    }
+    if (b == nr) {
+        const double *const *p = pole_row(g, P->pn);
+        size_t lo = o - W;
+        spring_vectors(W, g->X + lo, g->Y + lo, g->Z + lo, p[0], p[1], p[2], g->uK + o, g->ul0 + o, lx, ly, lz);
     }
 }
 
+/* Sum over the real columns of layer row m, times sign, in column order. */
+static void pole_sum(const as_grid *g, int m, double sign, double out[3])
+{
+    const double *x = g->lx + (size_t)m * g->W, *y = g->ly + (size_t)m * g->W, *z = g->lz + (size_t)m * g->W;
+    double ax = 0, ay = 0, az = 0;
+    for (int k = 1; k <= g->nphi; k++) ax += sign * x[k], ay += sign * y[k], az += sign * z[k];
+    out[0] = ax, out[1] = ay, out[2] = az;
+}
+
+/* The springs of block [r0, r1), chunk by chunk: the chunk's ring springs
+ * and the layers that touch it, then each vertex's force in one loop, in
+ * this order: its ring springs (vertex k is the first end of spring k and
+ * the second of spring k-1), its lower layer (it is that spring's upper
+ * end), its upper layer. A chunk's last layer is the next one's first. */
+static void springs(const as_shell *s, pass *P, int r0, int r1, int fused)
+{
+    const as_grid *g = &P->g;
+    int W = g->W, nr = g->nr;
+    double pole[3];
+    (void)s;
+    for (int c0 = r0; c0 < r1; c0 += g->ch) {
+        int c1 = c0 + g->ch < r1 ? c0 + g->ch : r1, n = (c1 - c0) * W;
+        size_t o = (size_t)c0 * W;
+        if (c0 == r0) layers(P, fused, c0, c0, 0);
+        layers(P, fused, c0 + 1, c1, 1);
+        double *R sx = g->sx, *R sy = g->sy, *R sz = g->sz;
+        if (fused)
+            tangent_vectors(n, g->rx + o, g->ry + o, g->rz + o, g->rL + o, g->rK + o, g->rl0 + o, sx, sy, sz);
+        else
+            spring_vectors(n, g->X + o, g->Y + o, g->Z + o, g->X + o + 1, g->Y + o + 1, g->Z + o + 1, g->rK + o,
+                           g->rl0 + o, sx, sy, sz);
+        const double *R lx = g->lx, *R ly = g->ly, *R lz = g->lz;
+        double *R FX = g->FX + o, *R FY = g->FY + o, *R FZ = g->FZ + o;
+        EACH_K (int k = 0; k < n; k++) {
+            FX[k] = ((0.0 + (sx[k] - sx[k - 1])) - lx[k]) + lx[k + W];
+            FY[k] = ((0.0 + (sy[k] - sy[k - 1])) - ly[k]) + ly[k + W];
+            FZ[k] = ((0.0 + (sz[k] - sz[k - 1])) - lz[k]) + lz[k + W];
+        }
+        if (c0 == 0) {
+            pole_sum(g, 0, 1, pole);
+            for (int c = 0; c < 3; c++) P->fs[c] += pole[c];
+        }
+        if (c1 == nr) {
+            /* on the north pole, minus the force on the ring's end (summed
+             * as the scalar pass of each kind did) */
+            pole_sum(g, c1 - c0, fused ? 1 : -1, pole);
+            for (int c = 0; c < 3; c++)
+                if (fused) P->fn[c] -= pole[c];
+                else P->fn[c] += pole[c];
+        }
+        memcpy(g->lx, g->lx + n, W * sizeof(double));
+        memcpy(g->ly, g->ly + n, W * sizeof(double));
+        memcpy(g->lz, g->lz + n, W * sizeof(double));
+    }
+}
 /* Quadrilaterals between rings j and j+1. With m the centre and primes
  * measured from it, the virtual triangle (a, b, m) has area vector
  * (b - a) x (m - a) / 2 = a' x b' / 2, and goes to a and b. quad_k gives
@@ -239,7 +196,7 @@ static inline void quad_k(const double *R X0, const double *R Y0, const double *
 static void quads(pass *P, int j, double hp, int r0, int r1)
 {
     const as_grid *g = &P->g;
-    int nphi = g->nphi;
+    int W = g->W;
     size_t o0 = (size_t)j * g->W, o1 = (size_t)(j + 1) * g->W;
     const double *R X0 = g->X + o0, *R Y0 = g->Y + o0, *R Z0 = g->Z + o0;
     const double *R X1 = g->X + o1, *R Y1 = g->Y + o1, *R Z1 = g->Z + o1;
@@ -247,9 +204,9 @@ static void quads(pass *P, int j, double hp, int r0, int r1)
     force_rows(g, j, r0, r1, &fx0, &fy0, &fz0);
     force_rows(g, j + 1, r0, r1, &fx1, &fy1, &fz1);
     double *R FX0 = fx0, *R FY0 = fy0, *R FZ0 = fz0, *R FX1 = fx1, *R FY1 = fy1, *R FZ1 = fz1;
-    double *R bx = g->tmp[0], *R by = g->tmp[1], *R bz = g->tmp[2];
-    double *R cx = g->tmp[3], *R cy = g->tmp[4], *R cz = g->tmp[5];
-    EACH_K (int k = 0; k < nphi; k++) {
+    double *R bx = g->row[0], *R by = g->row[1], *R bz = g->row[2];
+    double *R cx = g->row[3], *R cy = g->row[4], *R cz = g->row[5];
+    EACH_K (int k = 0; k < W; k++) {
         double o[12];
         quad_k(X0, Y0, Z0, X1, Y1, Z1, k, hp, o);
         FX0[k] += o[0], FY0[k] += o[1], FZ0[k] += o[2];
@@ -258,9 +215,7 @@ static void quads(pass *P, int j, double hp, int r0, int r1)
         cx[k] = o[9], cy[k] = o[10], cz[k] = o[11];
     }
     /* b and c of quad k are the vertices k+1 */
-    FX0[0] += bx[nphi - 1], FY0[0] += by[nphi - 1], FZ0[0] += bz[nphi - 1];
-    FX1[0] += cx[nphi - 1], FY1[0] += cy[nphi - 1], FZ1[0] += cz[nphi - 1];
-    EACH_K (int k = 1; k < nphi; k++) {
+    EACH_K (int k = 0; k < W; k++) {
         FX0[k] += bx[k - 1], FY0[k] += by[k - 1], FZ0[k] += bz[k - 1];
         FX1[k] += cx[k - 1], FY1[k] += cy[k - 1], FZ1[k] += cz[k - 1];
     }
@@ -271,22 +226,22 @@ static void quads(pass *P, int j, double hp, int r0, int r1)
 static void polar_tris(pass *P, int row, const double *pole, double *fpole, double hp)
 {
     const as_grid *g = &P->g;
-    int nphi = g->nphi;
+    int W = g->W;
     size_t o = (size_t)row * g->W;
     const double *R X = g->X + o, *R Y = g->Y + o, *R Z = g->Z + o;
     double *R FX = g->FX + o, *R FY = g->FY + o, *R FZ = g->FZ + o;
-    double *R nx = g->tmp[0], *R ny = g->tmp[1], *R nz = g->tmp[2];
+    double *R nx = g->row[0], *R ny = g->row[1], *R nz = g->row[2];
     double px = pole[0], py = pole[1], pz = pole[2], sx = 0, sy = 0, sz = 0;
-    EACH_K (int k = 0; k < nphi; k++) {
+    EACH_K (int k = 0; k < W; k++) {
         double ax = X[k] - px, ay = Y[k] - py, az = Z[k] - pz;
         double bx = X[k + 1] - px, by = Y[k + 1] - py, bz = Z[k + 1] - pz;
         double cx = hp * (ay * bz - az * by), cy = hp * (az * bx - ax * bz), cz = hp * (ax * by - ay * bx);
         nx[k] = cx, ny[k] = cy, nz[k] = cz;
         FX[k] += cx, FY[k] += cy, FZ[k] += cz;
-        sx += cx, sy += cy, sz += cz;
     }
-    FX[0] += nx[nphi - 1], FY[0] += ny[nphi - 1], FZ[0] += nz[nphi - 1];
-    EACH_K (int k = 1; k < nphi; k++) FX[k] += nx[k - 1], FY[k] += ny[k - 1], FZ[k] += nz[k - 1];
+    EACH_K (int k = 0; k < W; k++) FX[k] += nx[k - 1], FY[k] += ny[k - 1], FZ[k] += nz[k - 1];
+    /* the real columns, in order */
+    for (int k = 1; k <= g->nphi; k++) sx += nx[k], sy += ny[k], sz += nz[k];
     fpole[0] += sx, fpole[1] += sy, fpole[2] += sz;
 }
 
@@ -309,16 +264,23 @@ static void pressure(const as_shell *s, pass *P, double p, int r0, int r1)
  * region they do nothing. Built once per kernel level. */
 void AS_K(as_grid_pass)(as_shell *s, pass *P, const double *x, double *f, double *chi, int r0, int r1)
 {
-    pack_rows(P, x, r0, r1);
+    const as_grid *g = &P->g;
+    for (int j = r0; j < r1; j++) as_grid_pack_row(g, x, j);
 #pragma omp barrier
     if (chi) {
-        AS_K(as_grid_curvature_rows)(s, &P->g, x, s->dyn.exact_angle, chi, r0, r1);
-        springs_from_tangents(s, P, r0, r1);
+        AS_K(as_grid_curvature_rows)(s, g, x, s->dyn.exact_angle, chi, r0, r1);
+        springs(s, P, r0, r1, 1);
     } else if (P->parts & PARTS_SPRINGS) {
-        springs(s, P, r0, r1);
+        springs(s, P, r0, r1, 0);
+    } else if (r1 > r0) {
+        /* the block's force rows are contiguous: one clear each */
+        size_t o = (size_t)r0 * g->W, n = (size_t)(r1 - r0) * g->W;
+        memset(g->FX + o, 0, n * sizeof(double));
+        memset(g->FY + o, 0, n * sizeof(double));
+        memset(g->FZ + o, 0, n * sizeof(double));
     }
     if ((P->parts & PARTS_PRESSURE) && P->p != 0) pressure(s, P, P->p, r0, r1);
-    for (int j = r0; j < r1; j++) as_grid_unpack_row(&P->g, j, f);
+    for (int j = r0; j < r1; j++) as_grid_unpack_row(g, j, f);
 }
 
 /* The rest is built once (level 1) and calls the chosen level's pass. */

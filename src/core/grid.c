@@ -1,45 +1,94 @@
-/* The grid layout used by the fast kernels. The globe's ring vertices form
- * an nrings x nphi grid; the kernels copy positions into structure-of-
- * arrays rows with one ghost column (column nphi repeats column 0), so that
- * every loop over a ring runs at unit stride and vectorises. The poles are
- * kept apart. Forces come back through the same layout. */
+/* The grid layout used by the fast kernels (internal.h says what each
+ * column holds). The globe's ring vertices form an nrings x nphi grid; the
+ * kernels copy positions into structure-of-arrays rows padded with ghost
+ * columns to a multiple of 8 doubles, so that each kernel is one loop
+ * over whole rows at unit stride, with no remainder. The poles are kept
+ * apart. K and l0 are kept in the same layout, copied when they change. */
 #include "activeshell.h"
 #include "internal.h"
 
-#include <string.h>
+#include <stdint.h>
+
+/* The temporaries of a thread cover this many doubles of rows at most, so
+ * that a chunk of rings stays in L1/L2 on large networks. */
+#define CHUNK_DOUBLES 2048
+/* slack on each side of every array */
+#define SLACK 8
+
+static int width(int nphi) { return (nphi + 3 + 7) / 8 * 8; }
+static int chunk_rows(int W) { return W < CHUNK_DOUBLES ? CHUNK_DOUBLES / W : 1; }
+static size_t slot(size_t rows, int W) { return rows * (size_t)W + 2 * SLACK; }
 
 size_t as_grid_doubles(int nrings, int nphi, int ntheta)
 {
-    size_t W = (size_t)nphi + 1, cells = (size_t)nrings * W;
-    /* X Y Z, FX FY FZ, ring tangents, lengths and 1/lengths (5), long
-     * tangents, lengths and 1/lengths per layer (5), per-ring temporaries
-     * (8 rows of 3 W) */
-    return 11 * cells + 5 * (size_t)ntheta * nphi + 8 * 3 * W + 64;
+    int W = width(nphi);
+    size_t rings = slot(nrings, W), layers = slot(ntheta, W);
+    /* X Y Z, FX FY FZ, ring tangents, lengths, 1/lengths, K, l0 (13); the
+     * same of the layers but forces (7); the inner mask; alignment; the
+     * serial temporaries */
+    return 13 * rings + 7 * layers + slot(chunk_rows(W), W) + 8 + as_grid_temp_doubles(nphi);
+}
+
+/* Consecutive arrays of n rows from *w. */
+static double *take(double **w, size_t rows, int W)
+{
+    double *p = *w + SLACK;
+    *w += slot(rows, W);
+    return p;
+}
+
+/* K and l0 into the padded layout: column c of a row holds spring
+ * (c - 1) mod nphi of that ring or layer. */
+static void copy_springs(const as_shell *s, const as_grid *g)
+{
+    int nr = g->nr, nphi = g->nphi, W = g->W;
+    size_t nlat = (size_t)nr * nphi;
+    for (int j = 0; j < nr; j++)
+        for (int c = 0; c < W; c++) {
+            size_t i = (size_t)j * nphi + (size_t)((c + nphi - 1) % nphi), o = (size_t)j * W + c;
+            g->rK[o] = s->K[i], g->rl0[o] = s->l0[i];
+        }
+    for (int j = 0; j <= nr; j++)
+        for (int c = 0; c < W; c++) {
+            size_t i = nlat + (size_t)j * nphi + (size_t)((c + nphi - 1) % nphi), o = (size_t)j * W + c;
+            g->uK[o] = s->K[i], g->ul0[o] = s->l0[i];
+        }
+    for (int j = 0; j < g->ch; j++)
+        for (int c = 0; c < W; c++) g->inner[(size_t)j * W + c] = c >= 1 && c <= W - 2;
 }
 
 void as_grid_map(as_shell *s, as_grid *g)
 {
-    int nr = s->nrings, nphi = s->globe.nphi;
-    size_t W = (size_t)nphi + 1, cells = (size_t)nr * W;
-    double *w = s->work;
-    g->nr = nr;
-    g->nphi = nphi;
-    g->W = (int)W;
-    g->X = w, g->Y = w + cells, g->Z = w + 2 * cells;
-    g->FX = w + 3 * cells, g->FY = w + 4 * cells, g->FZ = w + 5 * cells;
-    g->rx = w + 6 * cells, g->ry = w + 7 * cells, g->rz = w + 8 * cells, g->rL = w + 9 * cells;
-    g->rI = w + 10 * cells;
-    w += 11 * cells;
-    size_t lay = (size_t)s->globe.ntheta * nphi;
-    g->ux = w, g->uy = w + lay, g->uz = w + 2 * lay, g->uL = w + 3 * lay, g->uI = w + 4 * lay;
-    w += 5 * lay;
-    for (int i = 0; i < 8; i++) g->tmp[i] = w + i * 3 * W;
+    int nr = s->nrings, nphi = s->globe.nphi, W = width(nphi);
+    /* rows start on a 64-byte boundary */
+    double *w = (double *)(((uintptr_t)s->work + 63) & ~(uintptr_t)63);
+    g->nr = nr, g->nphi = nphi, g->W = W, g->ch = chunk_rows(W);
+    double **ring[] = {&g->X, &g->Y, &g->Z, &g->FX, &g->FY, &g->FZ, &g->rx, &g->ry, &g->rz, &g->rL, &g->rI, &g->rK, &g->rl0};
+    double **layer[] = {&g->ux, &g->uy, &g->uz, &g->uL, &g->uI, &g->uK, &g->ul0};
+    for (size_t i = 0; i < sizeof ring / sizeof *ring; i++) *ring[i] = take(&w, nr, W);
+    for (size_t i = 0; i < sizeof layer / sizeof *layer; i++) *layer[i] = take(&w, nr + 1, W);
+    g->inner = take(&w, g->ch, W);
+    as_grid_temps(g, NULL);
+    if (s->grid_kver != s->k_version + 1) {
+        copy_springs(s, g);
+        s->grid_kver = s->k_version + 1;
+    }
 }
 
-/* Grid forces plus the pole forces into f. */
-void as_grid_unpack_forces(const as_shell *s, const as_grid *g, const double *fs, const double *fn, double *f)
+size_t as_grid_temp_doubles(int nphi)
 {
-    for (int j = 0; j < g->nr; j++) as_grid_unpack_row(g, j, f);
-    memcpy(f + 3 * s->south, fs, 3 * sizeof(double));
-    memcpy(f + 3 * s->north, fn, 3 * sizeof(double));
+    int W = width(nphi), ch = chunk_rows(W);
+    return 4 * slot(ch, W) + 4 * slot(ch + 1, W) + 9 * slot(1, W) + 2 * slot(1, nphi) + 8;
+}
+
+/* Per-thread temporaries from base (64-byte aligned here); NULL: the
+ * serial ones, after the grid in s->work. */
+void as_grid_temps(as_grid *g, double *base)
+{
+    int W = g->W, ch = g->ch;
+    double *w = base ? (double *)(((uintptr_t)base + 63) & ~(uintptr_t)63) : g->inner - SLACK + slot(ch, W);
+    g->sx = take(&w, ch, W), g->sy = take(&w, ch, W), g->sz = take(&w, ch, W), g->th = take(&w, ch, W);
+    g->lx = take(&w, ch + 1, W), g->ly = take(&w, ch + 1, W), g->lz = take(&w, ch + 1, W), g->mt = take(&w, ch + 1, W);
+    for (int i = 0; i < 9; i++) g->row[i] = take(&w, 1, W);
+    g->pole_s = take(&w, 1, g->nphi), g->pole_n = take(&w, 1, g->nphi);
 }

@@ -113,6 +113,7 @@ struct as_shell {
     int div_vertex;         /* where divergence was detected (-1 none) */
     double dt_hint;         /* stable dt estimate at the start of the run */
     char err[256];
+    unsigned long grid_kver; /* k_version + 1 when s->work holds the padded K, l0 (grid.c); 0: never copied */
 };
 
 /* Area vector 0.5 (b - a) x (c - a) of a triangle: the pressure rule,
@@ -199,19 +200,39 @@ static inline void as_forces_stamp(as_shell *s)
 }
 
 /* The grid layout of the fast kernels (grid.c). Rows are rings (0 next to
- * the south pole), W = nphi + 1 columns with a ghost column. */
+ * the south pole) of W columns, W a multiple of 8 and at least nphi + 3:
+ * column c holds vertex (c - 1) mod nphi, so column 0 is a ghost of vertex
+ * nphi - 1 and the columns past nphi repeat vertices 0, 1, ... A kernel
+ * runs as one loop over whole rows, without remainders: the ghost columns
+ * compute copies (or, in the last column, a value across two rows) that
+ * are never used. Ring spring c joins columns c and c + 1 (columns 0 to
+ * nphi are real springs); meridian layer i, in row i of nr + 1, joins ring
+ * i - 1 (or the south pole) to ring i (or the north pole). Every array has
+ * 8 doubles of slack on each side, so a loop may read one step past a row. */
 typedef struct as_grid {
     int nr, nphi, W;
-    double *X, *Y, *Z;      /* positions, nr rows of W */
-    double *FX, *FY, *FZ;   /* forces, nr rows of W */
-    double *rx, *ry, *rz, *rL; /* ring unit tangents and lengths, spring k of row j at j W + k */
-    double *ux, *uy, *uz, *uL; /* longitudinal unit tangents and lengths, ntheta layers of nphi */
-    double *rI, *uI;        /* 1 / length of those springs, for chi without a division */
-    double *tmp[8];         /* per-row temporaries of 3 W */
+    int ch;                 /* rings per chunk of the per-thread temporaries */
+    double *X, *Y, *Z;      /* positions, nr rows */
+    double *FX, *FY, *FZ;   /* forces, nr rows */
+    double *rx, *ry, *rz, *rL, *rI; /* ring springs: unit tangents, lengths, 1 / lengths */
+    double *ux, *uy, *uz, *uL, *uI; /* meridian layers, nr + 1 rows: the same */
+    double *rK, *rl0, *uK, *ul0;    /* K and l0 of those springs (as_grid_map copies them) */
+    double *inner;          /* ch rows: 1 where a ring turn joins two real springs, else 0 */
+    /* per-thread temporaries (as_grid_temps) */
+    double *sx, *sy, *sz;   /* ch rows: ring spring forces on their first ends */
+    double *lx, *ly, *lz;   /* ch + 1 rows: layer spring forces on their lower ends */
+    double *th, *mt;        /* ch rows: ring turns; ch + 1 rows: meridian turns */
+    double *row[9];         /* one row each: pole positions or shares, shares, dummy force rows */
+    double *pole_s, *pole_n; /* turns at the poles, nphi each */
 } as_grid;
 size_t as_grid_doubles(int nrings, int nphi, int ntheta);
+/* The grid of s->work; the padded K and l0 are refreshed when k_version
+ * has changed since the last copy. */
 void as_grid_map(as_shell *s, as_grid *g);
-/* Positions x (AoS) of ring j into its grid row, with the ghost column;
+/* The per-thread temporaries: their size, and their place from base. */
+size_t as_grid_temp_doubles(int nphi);
+void as_grid_temps(as_grid *g, double *base);
+/* Positions x (AoS) of ring j into its grid row, with the ghost columns;
  * inline, so that each kernel level (below) has its own copy. */
 static inline void as_grid_pack_row(const as_grid *g, const double *x, int j)
 {
@@ -219,18 +240,19 @@ static inline void as_grid_pack_row(const as_grid *g, const double *x, int j)
     const double *src = x + 3 * (1 + (size_t)j * nphi);
     double *X = g->X + (size_t)j * W, *Y = g->Y + (size_t)j * W, *Z = g->Z + (size_t)j * W;
     for (int k = 0; k < nphi; k++) {
-        X[k] = src[3 * k];
-        Y[k] = src[3 * k + 1];
-        Z[k] = src[3 * k + 2];
+        X[k + 1] = src[3 * k];
+        Y[k + 1] = src[3 * k + 1];
+        Z[k + 1] = src[3 * k + 2];
     }
-    X[nphi] = X[0], Y[nphi] = Y[0], Z[nphi] = Z[0];
+    X[0] = X[nphi], Y[0] = Y[nphi], Z[0] = Z[nphi];
+    for (int c = nphi + 1; c < W; c++) X[c] = X[c - nphi], Y[c] = Y[c - nphi], Z[c] = Z[c - nphi];
 }
-/* Grid forces of ring j (ghost column unused) into f. */
+/* Grid forces of ring j (ghost columns unused) into f. */
 static inline void as_grid_unpack_row(const as_grid *g, int j, double *f)
 {
     int nphi = g->nphi, W = g->W;
     double *dst = f + 3 * (1 + (size_t)j * nphi);
-    const double *FX = g->FX + (size_t)j * W, *FY = g->FY + (size_t)j * W, *FZ = g->FZ + (size_t)j * W;
+    const double *FX = g->FX + (size_t)j * W + 1, *FY = g->FY + (size_t)j * W + 1, *FZ = g->FZ + (size_t)j * W + 1;
     for (int k = 0; k < nphi; k++) {
         dst[3 * k] = FX[k];
         dst[3 * k + 1] = FY[k];
@@ -276,10 +298,9 @@ int as_kernels_force(const char *name);
 /* Forces and curvature at s->x in one pass (forces.c): s->f is left valid
  * for the next step, which evaluates forces at the same positions. */
 void as_forces_and_curvature(as_shell *s, double *chi);
-void as_grid_unpack_forces(const as_shell *s, const as_grid *g, const double *fs, const double *fn, double *f);
 
 /* Threads (threads.c): ring t of nt blocks is [r0, r1); each thread has
- * its own row temporaries, in s->par_work. */
+ * its own temporaries (as_grid_temps), in s->par_work. */
 static inline void as_thread_block(int nr, int t, int nt, int *r0, int *r1)
 {
     *r0 = (int)((long)nr * t / nt);

@@ -1,7 +1,7 @@
 /* Threads for large networks: the force and curvature passes split the
  * rings into one block per OpenMP thread (forces.c says how the blocks
  * meet so that the results are bitwise those of one thread). Here: the
- * setting, and each thread's row temporaries. Without OpenMP the build is
+ * setting, and each thread's temporaries. Without OpenMP the build is
  * serial and only 1 thread is accepted. */
 #include "activeshell.h"
 #include "internal.h"
@@ -23,7 +23,7 @@ int as_max_threads(void)
 
 static size_t thread_doubles(const as_shell *s, int threads)
 {
-    return (size_t)threads * 8 * 3 * ((size_t)s->globe.nphi + 1) + 64;
+    return (size_t)threads * as_grid_temp_doubles(s->globe.nphi);
 }
 
 int as_set_threads(as_shell *s, int n)
@@ -57,8 +57,6 @@ int as_set_threads(as_shell *s, int n)
 as_grid as_thread_grid(const as_shell *s, const as_grid *g, int thread)
 {
     as_grid t = *g;
-    size_t W = (size_t)g->W;
-    double *base = s->par_work + (size_t)thread * 8 * 3 * W;
-    for (int i = 0; i < 8; i++) t.tmp[i] = base + i * 3 * W;
+    as_grid_temps(&t, s->par_work + (size_t)thread * as_grid_temp_doubles(s->globe.nphi));
     return t;
 }
