@@ -32,17 +32,6 @@ typedef struct as_pass {
 } pass;
 enum { PARTS_SPRINGS = 1, PARTS_PRESSURE = 2 };
 
-/* Force rows of ring r, or the dummy rows if r is not in the block. */
-static void force_rows(const as_grid *g, int r, int r0, int r1, double **FX, double **FY, double **FZ)
-{
-    if (r >= r0 && r < r1) {
-        size_t o = (size_t)r * g->W;
-        *FX = g->FX + o, *FY = g->FY + o, *FZ = g->FZ + o;
-    } else {
-        *FX = g->row[6], *FY = g->row[7], *FZ = g->row[8];
-    }
-}
-
 /* Spring force on the first end, for d = second - first: K (L - l0)^3 / L. */
 static inline double spring_coef(double dx, double dy, double dz, double K, double l0)
 {
@@ -122,52 +111,6 @@ static void pole_sum(const as_grid *g, int m, double sign, double out[3])
     out[0] = ax, out[1] = ay, out[2] = az;
 }
 
-/* The springs of block [r0, r1), chunk by chunk: the chunk's ring springs
- * and the layers that touch it, then each vertex's force in one loop, in
- * this order: its ring springs (vertex k is the first end of spring k and
- * the second of spring k-1), its lower layer (it is that spring's upper
- * end), its upper layer. A chunk's last layer is the next one's first. */
-static void springs(const as_shell *s, pass *P, int r0, int r1, int fused)
-{
-    const as_grid *g = &P->g;
-    int W = g->W, nr = g->nr;
-    double pole[3];
-    (void)s;
-    for (int c0 = r0; c0 < r1; c0 += g->ch) {
-        int c1 = c0 + g->ch < r1 ? c0 + g->ch : r1, n = (c1 - c0) * W;
-        size_t o = (size_t)c0 * W;
-        if (c0 == r0) layers(P, fused, c0, c0, 0);
-        layers(P, fused, c0 + 1, c1, 1);
-        double *R sx = g->sx, *R sy = g->sy, *R sz = g->sz;
-        if (fused)
-            tangent_vectors(n, g->rx + o, g->ry + o, g->rz + o, g->rL + o, g->rK + o, g->rl0 + o, sx, sy, sz);
-        else
-            spring_vectors(n, g->X + o, g->Y + o, g->Z + o, g->X + o + 1, g->Y + o + 1, g->Z + o + 1, g->rK + o,
-                           g->rl0 + o, sx, sy, sz);
-        const double *R lx = g->lx, *R ly = g->ly, *R lz = g->lz;
-        double *R FX = g->FX + o, *R FY = g->FY + o, *R FZ = g->FZ + o;
-        EACH_K (int k = 0; k < n; k++) {
-            FX[k] = ((0.0 + (sx[k] - sx[k - 1])) - lx[k]) + lx[k + W];
-            FY[k] = ((0.0 + (sy[k] - sy[k - 1])) - ly[k]) + ly[k + W];
-            FZ[k] = ((0.0 + (sz[k] - sz[k - 1])) - lz[k]) + lz[k + W];
-        }
-        if (c0 == 0) {
-            pole_sum(g, 0, 1, pole);
-            for (int c = 0; c < 3; c++) P->fs[c] += pole[c];
-        }
-        if (c1 == nr) {
-            /* on the north pole, minus the force on the ring's end (summed
-             * as the scalar pass of each kind did) */
-            pole_sum(g, c1 - c0, fused ? 1 : -1, pole);
-            for (int c = 0; c < 3; c++)
-                if (fused) P->fn[c] -= pole[c];
-                else P->fn[c] += pole[c];
-        }
-        memcpy(g->lx, g->lx + n, W * sizeof(double));
-        memcpy(g->ly, g->ly + n, W * sizeof(double));
-        memcpy(g->lz, g->lz + n, W * sizeof(double));
-    }
-}
 /* Quadrilaterals between rings j and j+1. With m the centre and primes
  * measured from it, the virtual triangle (a, b, m) has area vector
  * (b - a) x (m - a) / 2 = a' x b' / 2, and goes to a and b. quad_k gives
@@ -193,37 +136,132 @@ static inline void quad_k(const double *R X0, const double *R Y0, const double *
     o[9] = hp * (bcx + cdx), o[10] = hp * (bcy + cdy), o[11] = hp * (bcz + cdz);
 }
 
-static void quads(pass *P, int j, double hp, int r0, int r1)
+/* The shares of quadrilateral rows [j0, j0 + nq) in one loop: those of
+ * row j to ring j at a and b, those to ring j+1 at d and c, from index
+ * (j - j0) W on. */
+static void quad_shares(const as_grid *g, int j0, int nq, double hp, double *const a[3], double *const b[3],
+                        double *const c[3], double *const d[3])
 {
-    const as_grid *g = &P->g;
-    int W = g->W;
-    size_t o0 = (size_t)j * g->W, o1 = (size_t)(j + 1) * g->W;
+    size_t o0 = (size_t)j0 * g->W, o1 = o0 + g->W;
     const double *R X0 = g->X + o0, *R Y0 = g->Y + o0, *R Z0 = g->Z + o0;
     const double *R X1 = g->X + o1, *R Y1 = g->Y + o1, *R Z1 = g->Z + o1;
-    double *fx0, *fy0, *fz0, *fx1, *fy1, *fz1;
-    force_rows(g, j, r0, r1, &fx0, &fy0, &fz0);
-    force_rows(g, j + 1, r0, r1, &fx1, &fy1, &fz1);
-    double *R FX0 = fx0, *R FY0 = fy0, *R FZ0 = fz0, *R FX1 = fx1, *R FY1 = fy1, *R FZ1 = fz1;
-    double *R bx = g->row[0], *R by = g->row[1], *R bz = g->row[2];
-    double *R cx = g->row[3], *R cy = g->row[4], *R cz = g->row[5];
-    EACH_K (int k = 0; k < W; k++) {
+    double *R ax = a[0], *R ay = a[1], *R az = a[2], *R bx = b[0], *R by = b[1], *R bz = b[2];
+    double *R cx = c[0], *R cy = c[1], *R cz = c[2], *R dx = d[0], *R dy = d[1], *R dz = d[2];
+    EACH_K (int k = 0; k < nq * g->W; k++) {
         double o[12];
         quad_k(X0, Y0, Z0, X1, Y1, Z1, k, hp, o);
-        FX0[k] += o[0], FY0[k] += o[1], FZ0[k] += o[2];
-        FX1[k] += o[3], FY1[k] += o[4], FZ1[k] += o[5];
+        ax[k] = o[0], ay[k] = o[1], az[k] = o[2];
+        dx[k] = o[3], dy[k] = o[4], dz[k] = o[5];
         bx[k] = o[6], by[k] = o[7], bz[k] = o[8];
         cx[k] = o[9], cy[k] = o[10], cz[k] = o[11];
     }
-    /* b and c of quad k are the vertices k+1 */
-    EACH_K (int k = 0; k < W; k++) {
-        FX0[k] += bx[k - 1], FY0[k] += by[k - 1], FZ0[k] += bz[k - 1];
-        FX1[k] += cx[k - 1], FY1[k] += cy[k - 1], FZ1[k] += cz[k - 1];
+}
+
+/* Row m of three arrays. */
+static void rows_at(double *const v[3], size_t m, int W, double *out[3])
+{
+    for (int c = 0; c < 3; c++) out[c] = v[c] + m * W;
+}
+
+static void clear_rows(double *const v[3], size_t m, size_t n, int W)
+{
+    for (int c = 0; c < 3; c++) memset(v[c] + m * W, 0, n * W * sizeof(double));
+}
+
+/* Row m1 of three arrays copied to row 0: what a chunk hands the next. */
+static void carry_row(double *const v[3], size_t m1, int W)
+{
+    for (int c = 0; c < 3; c++) memcpy(v[c], v[c] + m1 * W, W * sizeof(double));
+}
+
+/* The quadrilateral shares of chunk [c0, c1) of block [r0, ...): a and b
+ * at local row j - c0 from row j, d and c at local row j + 1 - c0. Row 0
+ * of d and c comes from the row below the chunk: carried from the chunk
+ * before, computed at the block's first ring (its a and b belong to the
+ * block below), or zero below ring 0; above ring nr - 1, a and b are zero. */
+static void chunk_quads(const pass *P, int r0, int c0, int c1, double hp)
+{
+    const as_grid *g = &P->g;
+    int W = g->W, nr = g->nr, j1 = c1 < nr - 1 ? c1 : nr - 1;
+    double *d1[3], *c1r[3];
+    if (c0 == 0) {
+        clear_rows(g->qd, 0, 1, W), clear_rows(g->qc, 0, 1, W);
+    } else if (c0 == r0) {
+        double *const ua[3] = {g->row[3], g->row[4], g->row[5]}, *const ub[3] = {g->row[6], g->row[7], g->row[8]};
+        quad_shares(g, c0 - 1, 1, hp, ua, ub, g->qc, g->qd);
+    }
+    rows_at(g->qd, 1, W, d1), rows_at(g->qc, 1, W, c1r);
+    if (j1 > c0) quad_shares(g, c0, j1 - c0, hp, g->qa, g->qb, c1r, d1);
+    if (c1 == nr) clear_rows(g->qa, nr - 1 - c0, 1, W), clear_rows(g->qb, nr - 1 - c0, 1, W);
+}
+
+/* The ring and layer springs of chunk [c0, c1): sx on the first ends of
+ * ring springs, the layers c0..c1 on their lower ends in lx (layer c0
+ * carried from the chunk before, unless c0 is the block's first ring). */
+static void chunk_springs(pass *P, int fused, int r0, int c0, int c1)
+{
+    const as_grid *g = &P->g;
+    int W = g->W, nr = g->nr, n = (c1 - c0) * W;
+    size_t o = (size_t)c0 * W;
+    double pole[3];
+    if (c0 == r0) layers(P, fused, c0, c0, 0);
+    layers(P, fused, c0 + 1, c1, 1);
+    if (fused)
+        tangent_vectors(n, g->rx + o, g->ry + o, g->rz + o, g->rL + o, g->rK + o, g->rl0 + o, g->sx, g->sy, g->sz);
+    else
+        spring_vectors(n, g->X + o, g->Y + o, g->Z + o, g->X + o + 1, g->Y + o + 1, g->Z + o + 1, g->rK + o,
+                       g->rl0 + o, g->sx, g->sy, g->sz);
+    if (c0 == 0) {
+        pole_sum(g, 0, 1, pole);
+        for (int c = 0; c < 3; c++) P->fs[c] += pole[c];
+    }
+    if (c1 == nr) {
+        /* on the north pole, minus the force on the ring's end (summed
+         * as the scalar pass of each kind did) */
+        pole_sum(g, c1 - c0, fused ? 1 : -1, pole);
+        for (int c = 0; c < 3; c++)
+            if (fused) P->fn[c] -= pole[c];
+            else P->fn[c] += pole[c];
+    }
+}
+
+/* The springs' part of a vertex's force: its ring springs (vertex k is the
+ * first end of spring k and the second of spring k-1), its lower layer (it
+ * is that spring's upper end), its upper layer. */
+static inline double spring_sum(const double *R s, const double *R l, int k, int W)
+{
+    return ((0.0 + (s[k] - s[k - 1])) - l[k]) + l[k + W];
+}
+
+/* Each vertex's force in chunk [c0, c1) in one loop: the springs' part,
+ * then with pressure the shares of the quadrilateral below (d, then c of
+ * the quad before), then above (a, then b of the quad before), the order
+ * of the scalar pass. */
+static void combine(const as_grid *g, int c0, int c1, int pressure)
+{
+    int W = g->W, n = (c1 - c0) * W;
+    size_t o = (size_t)c0 * W;
+    const double *R sx = g->sx, *R sy = g->sy, *R sz = g->sz, *R lx = g->lx, *R ly = g->ly, *R lz = g->lz;
+    double *R FX = g->FX + o, *R FY = g->FY + o, *R FZ = g->FZ + o;
+    if (!pressure) {
+        EACH_K (int k = 0; k < n; k++) {
+            FX[k] = spring_sum(sx, lx, k, W), FY[k] = spring_sum(sy, ly, k, W), FZ[k] = spring_sum(sz, lz, k, W);
+        }
+        return;
+    }
+    const double *R ax = g->qa[0], *R ay = g->qa[1], *R az = g->qa[2], *R bx = g->qb[0], *R by = g->qb[1],
+                 *R bz = g->qb[2], *R cx = g->qc[0], *R cy = g->qc[1], *R cz = g->qc[2], *R dx = g->qd[0],
+                 *R dy = g->qd[1], *R dz = g->qd[2];
+    EACH_K (int k = 0; k < n; k++) {
+        FX[k] = (((spring_sum(sx, lx, k, W) + dx[k]) + cx[k - 1]) + ax[k]) + bx[k - 1];
+        FY[k] = (((spring_sum(sy, ly, k, W) + dy[k]) + cy[k - 1]) + ay[k]) + by[k - 1];
+        FZ[k] = (((spring_sum(sz, lz, k, W) + dz[k]) + cz[k - 1]) + az[k]) + bz[k - 1];
     }
 }
 
 /* Polar triangles (pole, (row,k), (row,k+1)), oriented by sign; the full
  * area vector goes to all three vertices. */
-static void polar_tris(pass *P, int row, const double *pole, double *fpole, double hp)
+static void polar_tris(const pass *P, int row, const double *pole, double *fpole, double hp)
 {
     const as_grid *g = &P->g;
     int W = g->W;
@@ -245,42 +283,42 @@ static void polar_tris(pass *P, int row, const double *pole, double *fpole, doub
     fpole[0] += sx, fpole[1] += sy, fpole[2] += sz;
 }
 
-/* Pressure on block [r0, r1): the quadrilateral rows that touch it, then
- * the polar triangles if it holds a polar ring. */
-static void pressure(const as_shell *s, pass *P, double p, int r0, int r1)
-{
-    int nr = P->g.nr;
-    double hp = 0.5 * p;
-    if (r0 >= r1) return;
-    for (int j = r0 > 0 ? r0 - 1 : 0; j < r1 && j + 1 < nr; j++) quads(P, j, hp, r0, r1);
-    if (r0 == 0) polar_tris(P, 0, P->ps, P->fs, hp * s->pole_sign[0]);
-    if (r1 == nr) polar_tris(P, nr - 1, P->pn, P->fn, hp * s->pole_sign[1]);
-}
-
 /* One pass over block [r0, r1): the forces of P->parts at x into the
  * rings' rows of f, after the curvature into chi when chi is given (the
  * fused pass of an active step). The barriers wait for the neighbouring
  * blocks' rings (positions, then meridian tangents); outside a parallel
- * region they do nothing. Built once per kernel level. */
+ * region they do nothing. Then chunk by chunk, so that a chunk's rows
+ * stay in cache: springs, quadrilaterals, each vertex's sum, the polar
+ * triangles, the forces out. Without springs their part is zero, which
+ * adds nothing to the bits: a sum that starts at +0 is never -0. Built
+ * once per kernel level. */
 void AS_K(as_grid_pass)(as_shell *s, pass *P, const double *x, double *f, double *chi, int r0, int r1)
 {
     const as_grid *g = &P->g;
+    int W = g->W, nr = g->nr, springs = chi || (P->parts & PARTS_SPRINGS);
+    int pressure = (P->parts & PARTS_PRESSURE) && P->p != 0;
+    double hp = 0.5 * P->p;
     for (int j = r0; j < r1; j++) as_grid_pack_row(g, x, j);
 #pragma omp barrier
-    if (chi) {
-        AS_K(as_grid_curvature_rows)(s, g, x, s->dyn.exact_angle, chi, r0, r1);
-        springs(s, P, r0, r1, 1);
-    } else if (P->parts & PARTS_SPRINGS) {
-        springs(s, P, r0, r1, 0);
-    } else if (r1 > r0) {
-        /* the block's force rows are contiguous: one clear each */
-        size_t o = (size_t)r0 * g->W, n = (size_t)(r1 - r0) * g->W;
-        memset(g->FX + o, 0, n * sizeof(double));
-        memset(g->FY + o, 0, n * sizeof(double));
-        memset(g->FZ + o, 0, n * sizeof(double));
+    if (chi) AS_K(as_grid_curvature_rows)(s, g, x, s->dyn.exact_angle, chi, r0, r1);
+    for (int c0 = r0; c0 < r1; c0 += g->ch) {
+        int c1 = c0 + g->ch < r1 ? c0 + g->ch : r1;
+        if (springs) {
+            chunk_springs(P, chi != NULL, r0, c0, c1);
+        } else {
+            double *const sv[3] = {g->sx, g->sy, g->sz}, *const lv[3] = {g->lx, g->ly, g->lz};
+            clear_rows(sv, 0, c1 - c0, W), clear_rows(lv, 0, c1 - c0 + 1, W);
+        }
+        if (pressure) chunk_quads(P, r0, c0, c1, hp);
+        combine(g, c0, c1, pressure);
+        if (pressure && c0 == 0) polar_tris(P, 0, P->ps, P->fs, hp * s->pole_sign[0]);
+        if (pressure && c1 == nr) polar_tris(P, nr - 1, P->pn, P->fn, hp * s->pole_sign[1]);
+        for (int j = c0; j < c1; j++) as_grid_unpack_row(g, j, f);
+        double *const lv[3] = {g->lx, g->ly, g->lz}, *const cv[3] = {g->qc[0], g->qc[1], g->qc[2]},
+                      *const dv[3] = {g->qd[0], g->qd[1], g->qd[2]};
+        carry_row(lv, c1 - c0, W);
+        if (pressure) carry_row(cv, c1 - c0, W), carry_row(dv, c1 - c0, W);
     }
-    if ((P->parts & PARTS_PRESSURE) && P->p != 0) pressure(s, P, P->p, r0, r1);
-    for (int j = r0; j < r1; j++) as_grid_unpack_row(g, j, f);
 }
 
 /* The rest is built once (level 1) and calls the chosen level's pass. */

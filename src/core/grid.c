@@ -78,7 +78,7 @@ void as_grid_map(as_shell *s, as_grid *g)
 size_t as_grid_temp_doubles(int nphi)
 {
     int W = width(nphi), ch = chunk_rows(W);
-    return 4 * slot(ch, W) + 4 * slot(ch + 1, W) + 9 * slot(1, W) + 2 * slot(1, nphi) + 8;
+    return 10 * slot(ch, W) + 10 * slot(ch + 1, W) + 9 * slot(1, W) + 2 * slot(1, nphi) + 8;
 }
 
 /* Per-thread temporaries from base (64-byte aligned here); NULL: the
@@ -89,6 +89,8 @@ void as_grid_temps(as_grid *g, double *base)
     double *w = base ? (double *)(((uintptr_t)base + 63) & ~(uintptr_t)63) : g->inner - SLACK + slot(ch, W);
     g->sx = take(&w, ch, W), g->sy = take(&w, ch, W), g->sz = take(&w, ch, W), g->th = take(&w, ch, W);
     g->lx = take(&w, ch + 1, W), g->ly = take(&w, ch + 1, W), g->lz = take(&w, ch + 1, W), g->mt = take(&w, ch + 1, W);
+    for (int c = 0; c < 3; c++) g->qa[c] = take(&w, ch, W), g->qb[c] = take(&w, ch, W);
+    for (int c = 0; c < 3; c++) g->qc[c] = take(&w, ch + 1, W), g->qd[c] = take(&w, ch + 1, W);
     for (int i = 0; i < 9; i++) g->row[i] = take(&w, 1, W);
     g->pole_s = take(&w, 1, g->nphi), g->pole_n = take(&w, 1, g->nphi);
 }

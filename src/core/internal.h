@@ -222,7 +222,9 @@ typedef struct as_grid {
     double *sx, *sy, *sz;   /* ch rows: ring spring forces on their first ends */
     double *lx, *ly, *lz;   /* ch + 1 rows: layer spring forces on their lower ends */
     double *th, *mt;        /* ch rows: ring turns; ch + 1 rows: meridian turns */
-    double *row[9];         /* one row each: pole positions or shares, shares, dummy force rows */
+    double *qa[3], *qb[3];  /* ch rows: quadrilateral shares from the quads above each ring */
+    double *qc[3], *qd[3];  /* ch + 1 rows: from the quads below */
+    double *row[9];         /* one row each: pole positions, polar triangles, shares thrown away */
     double *pole_s, *pole_n; /* turns at the poles, nphi each */
 } as_grid;
 size_t as_grid_doubles(int nrings, int nphi, int ntheta);
