@@ -233,30 +233,19 @@ static inline double spring_sum(const double *R s, const double *R l, int k, int
     return ((0.0 + (s[k] - s[k - 1])) - l[k]) + l[k + W];
 }
 
-/* Each vertex's force in chunk [c0, c1) in one loop: the springs' part,
- * then with pressure the shares of the quadrilateral below (d, then c of
- * the quad before), then above (a, then b of the quad before), the order
- * of the scalar pass. */
-static void combine(const as_grid *g, int c0, int c1, int pressure)
+/* One coordinate of each vertex's force in chunk [c0, c1): the springs'
+ * part, then with pressure (a non-NULL) the shares of the quadrilateral
+ * below (d, then c of the quad before), then above (a, then b of the quad
+ * before), the order of the scalar pass. One coordinate at a time keeps
+ * the loop's pointers in registers. */
+static void combine(int n, int W, const double *R s, const double *R l, const double *R a, const double *R b,
+                    const double *R c, const double *R d, double *R F)
 {
-    int W = g->W, n = (c1 - c0) * W;
-    size_t o = (size_t)c0 * W;
-    const double *R sx = g->sx, *R sy = g->sy, *R sz = g->sz, *R lx = g->lx, *R ly = g->ly, *R lz = g->lz;
-    double *R FX = g->FX + o, *R FY = g->FY + o, *R FZ = g->FZ + o;
-    if (!pressure) {
-        EACH_K (int k = 0; k < n; k++) {
-            FX[k] = spring_sum(sx, lx, k, W), FY[k] = spring_sum(sy, ly, k, W), FZ[k] = spring_sum(sz, lz, k, W);
-        }
+    if (!a) {
+        EACH_K (int k = 0; k < n; k++) F[k] = spring_sum(s, l, k, W);
         return;
     }
-    const double *R ax = g->qa[0], *R ay = g->qa[1], *R az = g->qa[2], *R bx = g->qb[0], *R by = g->qb[1],
-                 *R bz = g->qb[2], *R cx = g->qc[0], *R cy = g->qc[1], *R cz = g->qc[2], *R dx = g->qd[0],
-                 *R dy = g->qd[1], *R dz = g->qd[2];
-    EACH_K (int k = 0; k < n; k++) {
-        FX[k] = (((spring_sum(sx, lx, k, W) + dx[k]) + cx[k - 1]) + ax[k]) + bx[k - 1];
-        FY[k] = (((spring_sum(sy, ly, k, W) + dy[k]) + cy[k - 1]) + ay[k]) + by[k - 1];
-        FZ[k] = (((spring_sum(sz, lz, k, W) + dz[k]) + cz[k - 1]) + az[k]) + bz[k - 1];
-    }
+    EACH_K (int k = 0; k < n; k++) F[k] = (((spring_sum(s, l, k, W) + d[k]) + c[k - 1]) + a[k]) + b[k - 1];
 }
 
 /* Polar triangles (pole, (row,k), (row,k+1)), oriented by sign; the full
@@ -306,18 +295,21 @@ void AS_K(as_grid_pass)(as_shell *s, pass *P, const double *x, double *f, double
         if (springs) {
             chunk_springs(P, chi != NULL, r0, c0, c1);
         } else {
-            double *const sv[3] = {g->sx, g->sy, g->sz}, *const lv[3] = {g->lx, g->ly, g->lz};
-            clear_rows(sv, 0, c1 - c0, W), clear_rows(lv, 0, c1 - c0 + 1, W);
+            double *const zs[3] = {g->sx, g->sy, g->sz}, *const zl[3] = {g->lx, g->ly, g->lz};
+            clear_rows(zs, 0, c1 - c0, W), clear_rows(zl, 0, c1 - c0 + 1, W);
         }
         if (pressure) chunk_quads(P, r0, c0, c1, hp);
-        combine(g, c0, c1, pressure);
+        double *F[3] = {g->FX, g->FY, g->FZ};
+        const double *sv[3] = {g->sx, g->sy, g->sz}, *lv[3] = {g->lx, g->ly, g->lz};
+        for (int c = 0; c < 3; c++)
+            combine((c1 - c0) * W, W, sv[c], lv[c], pressure ? g->qa[c] : NULL, g->qb[c], g->qc[c], g->qd[c],
+                    F[c] + (size_t)c0 * W);
         if (pressure && c0 == 0) polar_tris(P, 0, P->ps, P->fs, hp * s->pole_sign[0]);
         if (pressure && c1 == nr) polar_tris(P, nr - 1, P->pn, P->fn, hp * s->pole_sign[1]);
         for (int j = c0; j < c1; j++) as_grid_unpack_row(g, j, f);
-        double *const lv[3] = {g->lx, g->ly, g->lz}, *const cv[3] = {g->qc[0], g->qc[1], g->qc[2]},
-                      *const dv[3] = {g->qd[0], g->qd[1], g->qd[2]};
-        carry_row(lv, c1 - c0, W);
-        if (pressure) carry_row(cv, c1 - c0, W), carry_row(dv, c1 - c0, W);
+        double *const cl[3] = {g->lx, g->ly, g->lz};
+        carry_row(cl, c1 - c0, W);
+        if (pressure) carry_row(g->qc, c1 - c0, W), carry_row(g->qd, c1 - c0, W);
     }
 }
 
