@@ -102,19 +102,21 @@ static as_shell *prepared(int ntheta, int nphi)
 int main(int argc, char **argv)
 {
     int sizes[][2] = {{15, 28}, {60, 112}, {150, 280}};
-    int nsizes = argc > 1 && !strcmp(argv[1], "--quick") ? 1 : 3;
+    /* --quick: the 394-vertex rows only; --large: the 41,722-vertex ones */
+    const char *opt = argc > 1 ? argv[1] : "";
+    int first = !strcmp(opt, "--large") ? 2 : 0, nsizes = !strcmp(opt, "--quick") ? 1 : 3;
     printf("# one step of the paper's scheme (forces + integration), and with curvature (an active model)\n");
     printf("%-9s %7s | %9s %9s %6s | %9s %9s %6s | %8s %8s\n", "network", "verts", "step us", "scalar", "ratio",
            "+curv us", "scalar", "ratio", "GFLOP/s", "ns/vert");
     double base_per_vertex = 0;
-    for (int c = 0; c < nsizes; c++) {
+    for (int c = first; c < nsizes; c++) {
         as_shell *s = prepared(sizes[c][0], sizes[c][1]);
         int n = (int)fmax(20, 2e6 / s->nv / 10);
         double a = time_us(s, fast_step, n), b = time_us(s, ref_step, n);
         double ac = time_us(s, fast_curv, n), bc = time_us(s, ref_curv, n);
         double gf = (flops_step(s) + flops_curv(s)) / (ac * 1e3);
         double per_vertex = ac * 1e3 / s->nv;
-        if (c == 0) base_per_vertex = per_vertex;
+        if (c == first) base_per_vertex = per_vertex;
         printf("%3dx%-5d %7d | %9.2f %9.2f %6.2f | %9.2f %9.2f %6.2f | %8.2f %8.2f (x%.2f)\n", sizes[c][0], sizes[c][1],
                s->nv, a, b, b / a, ac, bc, bc / ac, gf, per_vertex, per_vertex / base_per_vertex);
         as_free(s);
@@ -124,7 +126,7 @@ int main(int argc, char **argv)
     as_floor_rates m = {0};
     double a[3], ac[3], bw[3];
     as_shell *sh[3];
-    for (int c = 0; c < nsizes; c++) {
+    for (int c = first; c < nsizes; c++) {
         as_floor_measure(&m);
         as_shell *s = sh[c] = prepared(sizes[c][0], sizes[c][1]);
         int n = (int)fmax(20, 2e6 / s->nv / 10);
@@ -138,7 +140,7 @@ int main(int argc, char **argv)
            m.gflops, m.gsqrt, m.gdiv, m.width);
     printf("%-9s %7s | %9s | %9s %9s %6s %5s | %9s %9s %6s %5s\n", "network", "verts", "GB/s", "step us", "floor",
            "ratio", "binds", "active us", "floor", "ratio", "binds");
-    for (int c = 0; c < nsizes; c++) {
+    for (int c = first; c < nsizes; c++) {
         const char *b1, *b2;
         double f1 = floor_us(sh[c], &m, bw[c], 0, &b1), f2 = floor_us(sh[c], &m, bw[c], 1, &b2);
         printf("%3dx%-5d %7d | %9.1f | %9.2f %9.2f %6.2f %5s | %9.2f %9.2f %6.2f %5s\n", sizes[c][0], sizes[c][1],
@@ -153,7 +155,7 @@ int main(int argc, char **argv)
     printf("%-9s %7s |", "network", "verts");
     for (int l = 0; l < 3; l++) printf(" %9s", lv[l]);
     printf(" | %s\n", "bitwise");
-    for (int c = 0; c < nsizes; c++) {
+    for (int c = first; c < nsizes; c++) {
         as_shell *s = prepared(sizes[c][0], sizes[c][1]);
         int n = (int)fmax(20, 2e6 / s->nv / 10);
         as_shell *ref = NULL;
@@ -186,7 +188,7 @@ int main(int argc, char **argv)
         printf("%-9s %7s | %9s", "network", "verts", "1 thr us");
         for (int t = 2; t <= procs && t <= 4; t++) printf(" %6d thr %7s", t, "speedup");
         printf(" | bitwise\n");
-        for (int c = 0; c < nsizes; c++) {
+        for (int c = first; c < nsizes; c++) {
             as_shell *s = prepared(sizes[c][0], sizes[c][1]);
             int n = (int)fmax(20, 2e6 / s->nv / 10);
             as_shell *t1 = as_clone(s);

@@ -121,119 +121,126 @@ static void chi_row(int n, const double *R below, const double *R above, const d
 }
 
 /* Rings [c0, c1) (a chunk): unit tangents and lengths of their springs
- * into the grid, and the curvature of those springs into chi. The turn at
- * column c is between springs c-1 and c, so the springs of vertex k
- * (column k+1) turn at columns k+1 and k+2. */
+ * into the chunk's rows (g->rx...), and the curvature of those springs
+ * into chi. The turn at column c is between springs c-1 and c, so the
+ * springs of vertex k (column k+1) turn at columns k+1 and k+2. */
 static void ring_curvature(const as_grid *g, int c0, int c1, int exact, double *chi)
 {
     int nphi = g->nphi, W = g->W, n = (c1 - c0) * W;
     size_t o = (size_t)c0 * W;
     const double *X = g->X + o, *Y = g->Y + o, *Z = g->Z + o;
-    double *rx = g->rx + o, *ry = g->ry + o, *rz = g->rz + o;
-    tangents(n, X, Y, Z, X + 1, Y + 1, Z + 1, rx, ry, rz, g->rL + o, g->rI + o);
-    /* from column 1: column 0 of the chunk's first row would read the row
-     * below, which may be another block's */
-    turns(n - 1, exact, rx, ry, rz, rx + 1, ry + 1, rz + 1, 1, g->inner + 1, g->th + 1);
+    tangents(n, X, Y, Z, X + 1, Y + 1, Z + 1, g->rx, g->ry, g->rz, g->rL, g->rI);
+    /* from column 1: column 0 of the first row has no spring before it */
+    turns(n - 1, exact, g->rx, g->ry, g->rz, g->rx + 1, g->ry + 1, g->rz + 1, 1, g->inner + 1, g->th + 1);
     for (int j = c0; j < c1; j++) {
-        const double *th = g->th + (size_t)(j - c0) * W;
-        chi_row(nphi, th + 1, th + 2, g->rI + (size_t)j * W + 1, chi + (size_t)j * nphi);
+        size_t m = (size_t)(j - c0) * W;
+        chi_row(nphi, g->th + m + 1, g->th + m + 2, g->rI + m + 1, chi + (size_t)j * nphi);
     }
 }
 
-/* Polar layer i (0 or nr): its tangents, from a row of copies of the
- * pole's position (g->row[0..2]). */
-static void polar_tangents(const as_shell *s, const as_grid *g, const double *x, int i)
+/* Tangents of n rows of segments a -> b into the chunk's layer rows from
+ * row m. */
+static void layer_rows(const as_grid *g, int n, const double *const a[3], const double *const b[3], int m)
+{
+    size_t o = (size_t)m * g->W;
+    tangents(n * g->W, a[0], a[1], a[2], b[0], b[1], b[2], g->ux + o, g->uy + o, g->uz + o, g->uL + o, g->uI + o);
+}
+
+/* Polar layer i (0 or nr) of chunk c0, from a row of copies of the pole's
+ * position (g->row[0..2]). */
+static void polar_tangents(const as_shell *s, const as_grid *g, const double *x, int c0, int i)
 {
     int W = g->W;
     const double *P = x + 3 * (i == 0 ? s->south : s->north);
-    double *px = g->row[0], *py = g->row[1], *pz = g->row[2];
-    for (int k = 0; k < W; k++) px[k] = P[0], py[k] = P[1], pz[k] = P[2];
-    size_t r = i == 0 ? 0 : (size_t)(i - 1) * W, o = (size_t)i * W;
-    const double *X = g->X + r, *Y = g->Y + r, *Z = g->Z + r;
-    if (i == 0) tangents(W, px, py, pz, X, Y, Z, g->ux, g->uy, g->uz, g->uL, g->uI);
-    else tangents(W, X, Y, Z, px, py, pz, g->ux + o, g->uy + o, g->uz + o, g->uL + o, g->uI + o);
+    double *const *p = g->row;
+    for (int k = 0; k < W; k++) p[0][k] = P[0], p[1][k] = P[1], p[2][k] = P[2];
+    size_t r = i == 0 ? 0 : (size_t)(i - 1) * W;
+    const double *pole[3] = {p[0], p[1], p[2]}, *ring[3] = {g->X + r, g->Y + r, g->Z + r};
+    if (i == 0) layer_rows(g, 1, pole, ring, i - c0 + 1);
+    else layer_rows(g, 1, ring, pole, i - c0 + 1);
 }
 
-/* Meridian layers [a, b] (layer i joins ring i-1, or the south pole, to
- * ring i, or the north pole): their unit tangents and lengths into the
- * grid, the inner layers in one loop. */
-static void layer_tangents(const as_shell *s, const as_grid *g, const double *x, int a, int b)
+/* Meridian layers [a, b] of chunk c0 (layer i joins ring i-1, or the south
+ * pole, to ring i, or the north pole) into its layer rows: row m is layer
+ * c0 - 1 + m. The inner layers in one loop. */
+static void layer_tangents(const as_shell *s, const as_grid *g, const double *x, int c0, int a, int b)
 {
     int nr = g->nr, W = g->W;
-    if (a > b) return;
-    if (a == 0) polar_tangents(s, g, x, 0);
+    if (a == 0) polar_tangents(s, g, x, c0, 0);
     int i0 = a > 1 ? a : 1, i1 = b < nr - 1 ? b : nr - 1;
     if (i1 >= i0) {
         size_t lo = (size_t)(i0 - 1) * W, o = (size_t)i0 * W;
-        tangents((i1 - i0 + 1) * W, g->X + lo, g->Y + lo, g->Z + lo, g->X + o, g->Y + o, g->Z + o, g->ux + o,
-                 g->uy + o, g->uz + o, g->uL + o, g->uI + o);
+        const double *lower[3] = {g->X + lo, g->Y + lo, g->Z + lo}, *upper[3] = {g->X + o, g->Y + o, g->Z + o};
+        layer_rows(g, i1 - i0 + 1, lower, upper, i0 - c0 + 1);
     }
-    if (b == nr) polar_tangents(s, g, x, nr);
+    if (b == nr) polar_tangents(s, g, x, c0, nr);
 }
 
-/* Turn at the pole of great circle k: from -u[k+h] to u[k] (south), from
- * u[k] to -u[k+h] (north), i.e. |u[k] + u[k+h]| both ways. */
-static void pole_turns(const as_grid *g, int exact, double *pole_s, double *pole_n)
+/* Turn at the pole of great circle k, from the layer row m of that pole:
+ * from -u[k+h] to u[k] (south), from u[k] to -u[k+h] (north), i.e.
+ * |u[k] + u[k+h]| both ways. */
+static void pole_turns(const as_grid *g, int exact, int m, double *th)
 {
-    int nphi = g->nphi, h = nphi / 2;
+    int h = g->nphi / 2;
+    size_t t = (size_t)m * g->W + 1; /* the column of vertex 0 */
+    const double *ux = g->ux + t, *uy = g->uy + t, *uz = g->uz + t;
     for (int half = 0; half < 2; half++) {
         int k0 = half ? h : 0, o0 = half ? 0 : h;
-        for (int pole = 0; pole < 2; pole++) {
-            size_t t = pole ? (size_t)g->nr * g->W + 1 : 1; /* layer 0 or nr, column of vertex 0 */
-            const double *ux = g->ux + t, *uy = g->uy + t, *uz = g->uz + t;
-            turns(h, exact, ux + o0, uy + o0, uz + o0, ux + k0, uy + k0, uz + k0, -1, NULL,
-                  (pole ? pole_n : pole_s) + k0);
-        }
+        turns(h, exact, ux + o0, uy + o0, uz + o0, ux + k0, uy + k0, uz + k0, -1, NULL, th + k0);
     }
 }
 
-/* Curvature of the springs of block [r0, r1) of rings (forces.c): its
- * rings, and the meridian layers r0..r1-1 (with layer nr, ending at the
- * north pole, in the last block). The rings' positions must be in the grid,
- * and those of the next block's first ring. The barrier waits for the
- * neighbouring blocks' tangents; outside a parallel region it does nothing.
- * Every value is computed alike in any block, so chi is bitwise the same
- * for any number of threads. The meridian turns at the rings come chunk by
- * chunk: row 0 of g->mt is the ring below the chunk's first layer, carried
- * from the chunk before. */
-void AS_K(as_grid_curvature_rows)(as_shell *s, const as_grid *g, const double *x, int exact, double *chi, int r0,
-                                  int r1)
+/* Curvature of the springs of chunk [c0, c1) of block [r0, r1): its
+ * rings', and its meridian layers' (layers c0..c1-1, with layer nr in the
+ * last chunk). The rings' positions must be in the grid, with those of the
+ * rings just below and above the chunk. Every term is computed from the
+ * chunk's own rows (a block's first chunk computes the layer and turn
+ * below it again, as the block below does), so chi is bitwise the same for
+ * any blocks and threads. Leaves the tangents of the chunk's rings and of
+ * layers c0..c1 in its rows for the forces (forces.c). The layer rows
+ * c0 - 1 and c0 and the turn at ring c0 - 1 come from the chunk before,
+ * which is full (ch rings). */
+void AS_K(as_grid_curvature_chunk)(as_shell *s, const as_grid *g, const double *x, int exact, double *chi, int r0,
+                                   int c0, int c1)
 {
-    int nr = g->nr, nphi = g->nphi, W = g->W, l1 = r1 == nr ? nr + 1 : r1;
+    int nr = g->nr, nphi = g->nphi, W = g->W, ch = g->ch, l1 = c1 == nr ? nr + 1 : c1;
     size_t nlat = (size_t)nr * nphi;
-    if (r0 < r1) {
-        for (int c0 = r0; c0 < r1; c0 += g->ch) ring_curvature(g, c0, c0 + g->ch < r1 ? c0 + g->ch : r1, exact, chi);
-        layer_tangents(s, g, x, r0, l1 - 1);
+    ring_curvature(g, c0, c1, exact, chi);
+    int a = c0 == r0 ? (c0 > 0 ? c0 - 1 : 0) : c0 + 1; /* the first layer not carried */
+    int i0 = c0 == r0 ? (c0 > 0 ? c0 - 1 : 0) : c0;    /* the first ring turn not carried */
+    if (c0 > r0) {
+        double *u[] = {g->ux, g->uy, g->uz, g->uL, g->uI};
+        for (int c = 0; c < 5; c++) memcpy(u[c], u[c] + (size_t)ch * W, 2 * (size_t)W * sizeof(double));
+        memcpy(g->mt, g->mt + (size_t)ch * W, W * sizeof(double));
     }
-#pragma omp barrier
-    if (r0 >= r1) return;
-    if (r0 == 0 || r1 == nr) pole_turns(g, exact, g->pole_s, g->pole_n);
-    for (int a = r0; a < l1; a += g->ch) {
-        int b = a + g->ch < l1 ? a + g->ch : l1; /* layers [a, b) */
-        /* turns at rings [a-1, b) within [0, nr): between layers i and i+1 */
-        int i0 = a == r0 ? (a > 0 ? a - 1 : 0) : a, i1 = b < nr ? b : nr;
-        if (i1 > i0) {
-            size_t o = (size_t)i0 * W;
-            turns((i1 - i0) * W, exact, g->ux + o, g->uy + o, g->uz + o, g->ux + o + W, g->uy + o + W, g->uz + o + W,
-                  1, NULL, g->mt + (size_t)(i0 - (a - 1)) * W);
-        }
-        for (int i = a; i < b; i++) {
-            const double *below = i == 0 ? g->pole_s : g->mt + (size_t)(i - a) * W + 1;
-            const double *above = i == nr ? g->pole_n : g->mt + (size_t)(i - a + 1) * W + 1;
-            chi_row(nphi, below, above, g->uI + (size_t)i * W + 1, chi + nlat + (size_t)i * nphi);
-        }
-        memcpy(g->mt, g->mt + (size_t)(b - a) * W, W * sizeof(double));
+    layer_tangents(s, g, x, c0, a, c1);
+    /* turns at rings [i0, c1) between layers i and i+1, row m at ring c0 - 1 + m */
+    int i1 = c1 < nr ? c1 : nr;
+    if (i1 > i0) {
+        size_t o = (size_t)(i0 - c0 + 1) * W;
+        turns((i1 - i0) * W, exact, g->ux + o, g->uy + o, g->uz + o, g->ux + o + W, g->uy + o + W, g->uz + o + W, 1,
+              NULL, g->mt + (size_t)(i0 - c0 + 1) * W);
+    }
+    if (c0 == 0) pole_turns(g, exact, 1, g->pole_s);
+    if (c1 == nr) pole_turns(g, exact, nr - c0 + 1, g->pole_n);
+    for (int i = c0; i < l1; i++) {
+        size_t m = (size_t)(i - c0) * W;
+        const double *below = i == 0 ? g->pole_s : g->mt + m + 1;
+        const double *above = i == nr ? g->pole_n : g->mt + m + W + 1;
+        chi_row(nphi, below, above, g->uI + m + W + 1, chi + nlat + (size_t)i * nphi);
     }
 }
 
 /* Curvature at x of block [r0, r1): its rings packed into the grid, then
- * as_grid_curvature_rows once the neighbouring block has packed its own.
- * Built once per kernel level. */
+ * chunk by chunk once the neighbouring blocks have packed theirs (the
+ * barrier; outside a parallel region it does nothing). Built once per
+ * kernel level. */
 void AS_K(as_curvature_block)(as_shell *s, const as_grid *g, const double *x, int exact, double *chi, int r0, int r1)
 {
     for (int j = r0; j < r1; j++) as_grid_pack_row(g, x, j);
 #pragma omp barrier
-    AS_K(as_grid_curvature_rows)(s, g, x, exact, chi, r0, r1);
+    for (int c0 = r0; c0 < r1; c0 += g->ch)
+        AS_K(as_grid_curvature_chunk)(s, g, x, exact, chi, r0, c0, c0 + g->ch < r1 ? c0 + g->ch : r1);
 }
 
 /* The rest is built once (level 1) and calls the chosen level's kernels. */

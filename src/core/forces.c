@@ -70,17 +70,19 @@ static const double *const *pole_row(const as_grid *g, const double *pole)
     return (const double *const *)g->row;
 }
 
-/* Layers [a, b] into the chunk's layer rows from row m: the force of each
- * spring on its lower end (a ring or the south pole). */
-static void layers(const pass *P, int fused, int a, int b, int m)
+/* Layers [a, b] of chunk c0 into its layer force rows (row 0: layer c0):
+ * the force of each spring on its lower end (a ring or the south pole);
+ * fused, from the tangents that the curvature left in the chunk's rows. */
+static void layers(const pass *P, int fused, int c0, int a, int b)
 {
     const as_grid *g = &P->g;
     int W = g->W, nr = g->nr;
     if (a > b) return;
-    size_t o = (size_t)a * W, d = (size_t)m * W;
+    size_t o = (size_t)a * W, d = (size_t)(a - c0) * W;
     double *lx = g->lx + d, *ly = g->ly + d, *lz = g->lz + d;
     if (fused) {
-        tangent_vectors((b - a + 1) * W, g->ux + o, g->uy + o, g->uz + o, g->uL + o, g->uK + o, g->ul0 + o, lx, ly, lz);
+        size_t t = d + W; /* the curvature's row of layer a */
+        tangent_vectors((b - a + 1) * W, g->ux + t, g->uy + t, g->uz + t, g->uL + t, g->uK + o, g->ul0 + o, lx, ly, lz);
         return;
     }
     if (a == 0) {
@@ -204,10 +206,9 @@ static void chunk_springs(pass *P, int fused, int r0, int c0, int c1)
     int W = g->W, nr = g->nr, n = (c1 - c0) * W;
     size_t o = (size_t)c0 * W;
     double pole[3];
-    if (c0 == r0) layers(P, fused, c0, c0, 0);
-    layers(P, fused, c0 + 1, c1, 1);
+    layers(P, fused, c0, c0 == r0 ? c0 : c0 + 1, c1);
     if (fused)
-        tangent_vectors(n, g->rx + o, g->ry + o, g->rz + o, g->rL + o, g->rK + o, g->rl0 + o, g->sx, g->sy, g->sz);
+        tangent_vectors(n, g->rx, g->ry, g->rz, g->rL, g->rK + o, g->rl0 + o, g->sx, g->sy, g->sz);
     else
         spring_vectors(n, g->X + o, g->Y + o, g->Z + o, g->X + o + 1, g->Y + o + 1, g->Z + o + 1, g->rK + o,
                        g->rl0 + o, g->sx, g->sy, g->sz);
@@ -289,9 +290,9 @@ void AS_K(as_grid_pass)(as_shell *s, pass *P, const double *x, double *f, double
     double hp = 0.5 * P->p;
     for (int j = r0; j < r1; j++) as_grid_pack_row(g, x, j);
 #pragma omp barrier
-    if (chi) AS_K(as_grid_curvature_rows)(s, g, x, s->dyn.exact_angle, chi, r0, r1);
     for (int c0 = r0; c0 < r1; c0 += g->ch) {
         int c1 = c0 + g->ch < r1 ? c0 + g->ch : r1;
+        if (chi) AS_K(as_grid_curvature_chunk)(s, g, x, s->dyn.exact_angle, chi, r0, c0, c1);
         if (springs) {
             chunk_springs(P, chi != NULL, r0, c0, c1);
         } else {

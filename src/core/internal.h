@@ -206,22 +206,25 @@ static inline void as_forces_stamp(as_shell *s)
  * runs as one loop over whole rows, without remainders: the ghost columns
  * compute copies (or, in the last column, a value across two rows) that
  * are never used. Ring spring c joins columns c and c + 1 (columns 0 to
- * nphi are real springs); meridian layer i, in row i of nr + 1, joins ring
- * i - 1 (or the south pole) to ring i (or the north pole). Every array has
- * 8 doubles of slack on each side, so a loop may read one step past a row. */
+ * nphi are real springs); meridian layer i joins ring i - 1 (or the south
+ * pole) to ring i (or the north pole). The kernels work chunk by chunk,
+ * ch rings at a time, in per-thread rows that stay in cache. Every array
+ * has 8 doubles of slack on each side, so a loop may read one step past
+ * a row. */
 typedef struct as_grid {
     int nr, nphi, W;
-    int ch;                 /* rings per chunk of the per-thread temporaries */
+    int ch;                 /* rings per chunk */
     double *X, *Y, *Z;      /* positions, nr rows */
     double *FX, *FY, *FZ;   /* forces, nr rows */
-    double *rx, *ry, *rz, *rL, *rI; /* ring springs: unit tangents, lengths, 1 / lengths */
-    double *ux, *uy, *uz, *uL, *uI; /* meridian layers, nr + 1 rows: the same */
-    double *rK, *rl0, *uK, *ul0;    /* K and l0 of those springs (as_grid_map copies them) */
+    double *rK, *rl0;       /* K and l0 of the ring springs, nr rows (as_grid_map copies them) */
+    double *uK, *ul0;       /* of the layers, nr + 1 rows (row i: layer i) */
     double *inner;          /* ch rows: 1 where a ring turn joins two real springs, else 0 */
-    /* per-thread temporaries (as_grid_temps) */
+    /* per-thread rows of a chunk of rings c0..c1-1 (as_grid_temps) */
+    double *rx, *ry, *rz, *rL, *rI; /* ch rows: its ring springs' unit tangents, lengths, 1 / lengths */
+    double *ux, *uy, *uz, *uL, *uI; /* ch + 2 rows: the same of layers c0-1..c1 */
     double *sx, *sy, *sz;   /* ch rows: ring spring forces on their first ends */
-    double *lx, *ly, *lz;   /* ch + 1 rows: layer spring forces on their lower ends */
-    double *th, *mt;        /* ch rows: ring turns; ch + 1 rows: meridian turns */
+    double *lx, *ly, *lz;   /* ch + 1 rows: layers c0..c1's spring forces on their lower ends */
+    double *th, *mt;        /* ch rows: ring turns; ch + 1 rows: meridian turns at rings c0-1..c1-1 */
     double *qa[3], *qb[3];  /* ch rows: quadrilateral shares from the quads above each ring */
     double *qc[3], *qd[3];  /* ch + 1 rows: from the quads below */
     double *row[9];         /* one row each: pole positions, polar triangles, shares thrown away */
@@ -309,12 +312,12 @@ static inline void as_thread_block(int nr, int t, int nt, int *r0, int *r1)
     *r1 = (int)((long)nr * (t + 1) / nt);
 }
 as_grid as_thread_grid(const as_shell *s, const as_grid *g, int thread);
-/* Curvature of the springs of rings [r0, r1) and of their meridian layers
- * (curvature.c), from the packed grid; keeps the unit tangents and lengths
- * of those springs in the grid for the fused force pass, which calls it
- * inside its parallel region. */
-void AS_K(as_grid_curvature_rows)(as_shell *s, const as_grid *g, const double *x, int exact, double *chi, int r0,
-                                  int r1);
+/* Curvature of the springs of chunk [c0, c1) of block [r0, r1) and of its
+ * meridian layers (curvature.c), from the packed grid; keeps the unit
+ * tangents and lengths of those springs in the chunk's rows for the fused
+ * force pass, which calls it chunk by chunk. */
+void AS_K(as_grid_curvature_chunk)(as_shell *s, const as_grid *g, const double *x, int exact, double *chi, int r0,
+                                   int c0, int c1);
 
 /* Straightforward scalar versions (reference.c): the physics stated
  * plainly, the fast kernels' test oracle and the benchmark's baseline. */
