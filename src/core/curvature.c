@@ -101,16 +101,31 @@ static void turns(int n, int exact, const double *R ax, const double *R ay, cons
         EACH_K (int k = 0; k < n; k++) th[k] = 2 * asin_small(0.5 * th[k]);
 }
 
-/* Unit tangents, lengths and 1/lengths of the segments a[k] -> b[k]: one
- * square root and one division per spring, reused by the force and chi. */
-static void tangents(int n, const double *R ax, const double *R ay, const double *R az, const double *R bx,
-                     const double *R by, const double *R bz, double *R tx, double *R ty, double *R tz, double *R tl,
-                     double *R ti)
+/* Unit tangent, length and 1/length of segment k, a[k] -> b[k]: one square
+ * root and one division, reused by chi and the spring force. */
+static inline double tangent_k(const double *R ax, const double *R ay, const double *R az, const double *R bx,
+                               const double *R by, const double *R bz, double *R tx, double *R ty, double *R tz,
+                               double *R ti, int k)
 {
+    double dx = bx[k] - ax[k], dy = by[k] - ay[k], dz = bz[k] - az[k];
+    double L = sqrt(dx * dx + dy * dy + dz * dz), inv = 1 / L;
+    ti[k] = inv, tx[k] = dx * inv, ty[k] = dy * inv, tz[k] = dz * inv;
+    return L;
+}
+
+/* Unit tangents and 1/lengths of the segments a[k] -> b[k] and, when K is
+ * given (the fused pass), the spring forces on a, K (L - l0)^3 t, into s. */
+static void tangents(int n, const double *R ax, const double *R ay, const double *R az, const double *R bx,
+                     const double *R by, const double *R bz, double *R tx, double *R ty, double *R tz, double *R ti,
+                     const double *R K, const double *R l0, double *R sx, double *R sy, double *R sz)
+{
+    if (!K) {
+        EACH_K (int k = 0; k < n; k++) tangent_k(ax, ay, az, bx, by, bz, tx, ty, tz, ti, k);
+        return;
+    }
     EACH_K (int k = 0; k < n; k++) {
-        double dx = bx[k] - ax[k], dy = by[k] - ay[k], dz = bz[k] - az[k];
-        double L = sqrt(dx * dx + dy * dy + dz * dz), inv = 1 / L;
-        tl[k] = L, ti[k] = inv, tx[k] = dx * inv, ty[k] = dy * inv, tz[k] = dz * inv;
+        double e = tangent_k(ax, ay, az, bx, by, bz, tx, ty, tz, ti, k) - l0[k], c = K[k] * e * e * e;
+        sx[k] = c * tx[k], sy[k] = c * ty[k], sz[k] = c * tz[k];
     }
 }
 
@@ -120,16 +135,17 @@ static void chi_row(int n, const double *R below, const double *R above, const d
     EACH_K (int k = 0; k < n; k++) chi[k] = (below[k] + above[k]) * (0.5 * inv[k]);
 }
 
-/* Rings [c0, c1) (a chunk): unit tangents and lengths of their springs
- * into the chunk's rows (g->rx...), and the curvature of those springs
- * into chi. The turn at column c is between springs c-1 and c, so the
+/* Rings [c0, c1) (a chunk): unit tangents of their springs into the
+ * chunk's rows (g->rx...), with forces their spring forces (g->sx...), and
+ * the curvature of those springs into chi. The turn at column c is between springs c-1 and c, so the
  * springs of vertex k (column k+1) turn at columns k+1 and k+2. */
-static void ring_curvature(const as_grid *g, int c0, int c1, int exact, double *chi)
+static void ring_curvature(const as_grid *g, int c0, int c1, int exact, int forces, double *chi)
 {
     int nphi = g->nphi, W = g->W, n = (c1 - c0) * W;
     size_t o = (size_t)c0 * W;
     const double *X = g->X + o, *Y = g->Y + o, *Z = g->Z + o;
-    tangents(n, X, Y, Z, X + 1, Y + 1, Z + 1, g->rx, g->ry, g->rz, g->rL, g->rI);
+    tangents(n, X, Y, Z, X + 1, Y + 1, Z + 1, g->rx, g->ry, g->rz, g->rI, forces ? g->rK + o : NULL, g->rl0 + o,
+             g->sx, g->sy, g->sz);
     /* from column 1: column 0 of the first row has no spring before it */
     turns(n - 1, exact, g->rx, g->ry, g->rz, g->rx + 1, g->ry + 1, g->rz + 1, 1, g->inner + 1, g->th + 1);
     for (int j = c0; j < c1; j++) {
@@ -138,17 +154,20 @@ static void ring_curvature(const as_grid *g, int c0, int c1, int exact, double *
     }
 }
 
-/* Tangents of n rows of segments a -> b into the chunk's layer rows from
- * row m. */
-static void layer_rows(const as_grid *g, int n, const double *const a[3], const double *const b[3], int m)
+/* Tangents of n rows of segments a -> b, layers i.. of chunk c0, into
+ * its layer rows (row m: layer c0 - 1 + m), with forces their spring
+ * forces on the lower ends (g->lx..., the same rows). */
+static void layer_rows(const as_grid *g, int n, const double *const a[3], const double *const b[3], int c0, int i,
+                       int forces)
 {
-    size_t o = (size_t)m * g->W;
-    tangents(n * g->W, a[0], a[1], a[2], b[0], b[1], b[2], g->ux + o, g->uy + o, g->uz + o, g->uL + o, g->uI + o);
+    size_t o = (size_t)(i - c0 + 1) * g->W, k = (size_t)i * g->W;
+    tangents(n * g->W, a[0], a[1], a[2], b[0], b[1], b[2], g->ux + o, g->uy + o, g->uz + o, g->uI + o,
+             forces ? g->uK + k : NULL, g->ul0 + k, g->lx + o, g->ly + o, g->lz + o);
 }
 
 /* Polar layer i (0 or nr) of chunk c0, from a row of copies of the pole's
  * position (g->row[0..2]). */
-static void polar_tangents(const as_shell *s, const as_grid *g, const double *x, int c0, int i)
+static void polar_tangents(const as_shell *s, const as_grid *g, const double *x, int c0, int i, int forces)
 {
     int W = g->W;
     const double *P = x + 3 * (i == 0 ? s->south : s->north);
@@ -156,24 +175,24 @@ static void polar_tangents(const as_shell *s, const as_grid *g, const double *x,
     for (int k = 0; k < W; k++) p[0][k] = P[0], p[1][k] = P[1], p[2][k] = P[2];
     size_t r = i == 0 ? 0 : (size_t)(i - 1) * W;
     const double *pole[3] = {p[0], p[1], p[2]}, *ring[3] = {g->X + r, g->Y + r, g->Z + r};
-    if (i == 0) layer_rows(g, 1, pole, ring, i - c0 + 1);
-    else layer_rows(g, 1, ring, pole, i - c0 + 1);
+    if (i == 0) layer_rows(g, 1, pole, ring, c0, i, forces);
+    else layer_rows(g, 1, ring, pole, c0, i, forces);
 }
 
 /* Meridian layers [a, b] of chunk c0 (layer i joins ring i-1, or the south
  * pole, to ring i, or the north pole) into its layer rows: row m is layer
  * c0 - 1 + m. The inner layers in one loop. */
-static void layer_tangents(const as_shell *s, const as_grid *g, const double *x, int c0, int a, int b)
+static void layer_tangents(const as_shell *s, const as_grid *g, const double *x, int c0, int a, int b, int forces)
 {
     int nr = g->nr, W = g->W;
-    if (a == 0) polar_tangents(s, g, x, c0, 0);
+    if (a == 0) polar_tangents(s, g, x, c0, 0, forces);
     int i0 = a > 1 ? a : 1, i1 = b < nr - 1 ? b : nr - 1;
     if (i1 >= i0) {
         size_t lo = (size_t)(i0 - 1) * W, o = (size_t)i0 * W;
         const double *lower[3] = {g->X + lo, g->Y + lo, g->Z + lo}, *upper[3] = {g->X + o, g->Y + o, g->Z + o};
-        layer_rows(g, i1 - i0 + 1, lower, upper, i0 - c0 + 1);
+        layer_rows(g, i1 - i0 + 1, lower, upper, c0, i0, forces);
     }
-    if (b == nr) polar_tangents(s, g, x, c0, nr);
+    if (b == nr) polar_tangents(s, g, x, c0, nr, forces);
 }
 
 /* Turn at the pole of great circle k, from the layer row m of that pole:
@@ -199,21 +218,23 @@ static void pole_turns(const as_grid *g, int exact, int m, double *th)
  * any blocks and threads. Leaves the tangents of the chunk's rings and of
  * layers c0..c1 in its rows for the forces (forces.c). The layer rows
  * c0 - 1 and c0 and the turn at ring c0 - 1 come from the chunk before,
- * which is full (ch rings). */
-void AS_K(as_grid_curvature_chunk)(as_shell *s, const as_grid *g, const double *x, int exact, double *chi, int r0,
-                                   int c0, int c1)
+ * which is full (ch rings). With forces, the springs' forces on their
+ * first or lower ends go into the chunk's rows as well (g->sx, g->lx),
+ * from the same square root and division. */
+void AS_K(as_grid_curvature_chunk)(as_shell *s, const as_grid *g, const double *x, int exact, int forces,
+                                   double *chi, int r0, int c0, int c1)
 {
     int nr = g->nr, nphi = g->nphi, W = g->W, ch = g->ch, l1 = c1 == nr ? nr + 1 : c1;
     size_t nlat = (size_t)nr * nphi;
-    ring_curvature(g, c0, c1, exact, chi);
+    ring_curvature(g, c0, c1, exact, forces, chi);
     int a = c0 == r0 ? (c0 > 0 ? c0 - 1 : 0) : c0 + 1; /* the first layer not carried */
     int i0 = c0 == r0 ? (c0 > 0 ? c0 - 1 : 0) : c0;    /* the first ring turn not carried */
     if (c0 > r0) {
-        double *u[] = {g->ux, g->uy, g->uz, g->uL, g->uI};
-        for (int c = 0; c < 5; c++) memcpy(u[c], u[c] + (size_t)ch * W, 2 * (size_t)W * sizeof(double));
+        double *u[] = {g->ux, g->uy, g->uz, g->uI};
+        for (int c = 0; c < 4; c++) memcpy(u[c], u[c] + (size_t)ch * W, 2 * (size_t)W * sizeof(double));
         memcpy(g->mt, g->mt + (size_t)ch * W, W * sizeof(double));
     }
-    layer_tangents(s, g, x, c0, a, c1);
+    layer_tangents(s, g, x, c0, a, c1, forces);
     /* turns at rings [i0, c1) between layers i and i+1, row m at ring c0 - 1 + m */
     int i1 = c1 < nr ? c1 : nr;
     if (i1 > i0) {
@@ -240,7 +261,7 @@ void AS_K(as_curvature_block)(as_shell *s, const as_grid *g, const double *x, in
     for (int j = r0; j < r1; j++) as_grid_pack_row(g, x, j);
 #pragma omp barrier
     for (int c0 = r0; c0 < r1; c0 += g->ch)
-        AS_K(as_grid_curvature_chunk)(s, g, x, exact, chi, r0, c0, c0 + g->ch < r1 ? c0 + g->ch : r1);
+        AS_K(as_grid_curvature_chunk)(s, g, x, exact, 0, chi, r0, c0, c0 + g->ch < r1 ? c0 + g->ch : r1);
 }
 
 /* The rest is built once (level 1) and calls the chosen level's kernels. */

@@ -51,17 +51,6 @@ static void spring_vectors(int n, const double *R ax, const double *R ay, const 
     }
 }
 
-/* The same from the unit tangents and lengths that the curvature pass left
- * in the grid: K (L - l0)^3 t, no square root. */
-static void tangent_vectors(int n, const double *R tx, const double *R ty, const double *R tz, const double *R L,
-                            const double *R K, const double *R l0, double *R sx, double *R sy, double *R sz)
-{
-    EACH_K (int k = 0; k < n; k++) {
-        double e = L[k] - l0[k], c = K[k] * e * e * e;
-        sx[k] = c * tx[k], sy[k] = c * ty[k], sz[k] = c * tz[k];
-    }
-}
-
 /* A row of W copies of a pole's position (g->row[0..2]). */
 static const double *const *pole_row(const as_grid *g, const double *pole)
 {
@@ -70,21 +59,16 @@ static const double *const *pole_row(const as_grid *g, const double *pole)
     return (const double *const *)g->row;
 }
 
-/* Layers [a, b] of chunk c0 into its layer force rows (row 0: layer c0):
- * the force of each spring on its lower end (a ring or the south pole);
- * fused, from the tangents that the curvature left in the chunk's rows. */
-static void layers(const pass *P, int fused, int c0, int a, int b)
+/* Layers [a, b] of chunk c0 into its layer force rows (row m: layer
+ * c0 - 1 + m): the force of each spring on its lower end (a ring or the
+ * south pole). */
+static void layers(const pass *P, int c0, int a, int b)
 {
     const as_grid *g = &P->g;
     int W = g->W, nr = g->nr;
     if (a > b) return;
-    size_t o = (size_t)a * W, d = (size_t)(a - c0) * W;
+    size_t o = (size_t)a * W, d = (size_t)(a - c0 + 1) * W;
     double *lx = g->lx + d, *ly = g->ly + d, *lz = g->lz + d;
-    if (fused) {
-        size_t t = d + W; /* the curvature's row of layer a */
-        tangent_vectors((b - a + 1) * W, g->ux + t, g->uy + t, g->uz + t, g->uL + t, g->uK + o, g->ul0 + o, lx, ly, lz);
-        return;
-    }
     if (a == 0) {
         const double *const *p = pole_row(g, P->ps);
         spring_vectors(W, p[0], p[1], p[2], g->X, g->Y, g->Z, g->uK, g->ul0, lx, ly, lz);
@@ -199,27 +183,27 @@ static void chunk_quads(const pass *P, int r0, int c0, int c1, double hp)
 
 /* The ring and layer springs of chunk [c0, c1): sx on the first ends of
  * ring springs, the layers c0..c1 on their lower ends in lx (layer c0
- * carried from the chunk before, unless c0 is the block's first ring). */
+ * carried from the chunk before, unless c0 is the block's first ring);
+ * fused, the curvature has made them. Then the poles' shares. */
 static void chunk_springs(pass *P, int fused, int r0, int c0, int c1)
 {
     const as_grid *g = &P->g;
     int W = g->W, nr = g->nr, n = (c1 - c0) * W;
     size_t o = (size_t)c0 * W;
     double pole[3];
-    layers(P, fused, c0, c0 == r0 ? c0 : c0 + 1, c1);
-    if (fused)
-        tangent_vectors(n, g->rx, g->ry, g->rz, g->rL, g->rK + o, g->rl0 + o, g->sx, g->sy, g->sz);
-    else
+    if (!fused) {
+        layers(P, c0, c0 == r0 ? c0 : c0 + 1, c1);
         spring_vectors(n, g->X + o, g->Y + o, g->Z + o, g->X + o + 1, g->Y + o + 1, g->Z + o + 1, g->rK + o,
                        g->rl0 + o, g->sx, g->sy, g->sz);
+    }
     if (c0 == 0) {
-        pole_sum(g, 0, 1, pole);
+        pole_sum(g, 1, 1, pole);
         for (int c = 0; c < 3; c++) P->fs[c] += pole[c];
     }
     if (c1 == nr) {
         /* on the north pole, minus the force on the ring's end (summed
          * as the scalar pass of each kind did) */
-        pole_sum(g, c1 - c0, fused ? 1 : -1, pole);
+        pole_sum(g, c1 - c0 + 1, fused ? 1 : -1, pole);
         for (int c = 0; c < 3; c++)
             if (fused) P->fn[c] -= pole[c];
             else P->fn[c] += pole[c];
@@ -290,26 +274,22 @@ void AS_K(as_grid_pass)(as_shell *s, pass *P, const double *x, double *f, double
     double hp = 0.5 * P->p;
     for (int j = r0; j < r1; j++) as_grid_pack_row(g, x, j);
 #pragma omp barrier
+    /* ring j's lower layer is at row j - c0 + 1 of the layer rows */
+    double *const sv[3] = {g->sx, g->sy, g->sz}, *const lv[3] = {g->lx + W, g->ly + W, g->lz + W};
+    double *const F[3] = {g->FX, g->FY, g->FZ};
     for (int c0 = r0; c0 < r1; c0 += g->ch) {
         int c1 = c0 + g->ch < r1 ? c0 + g->ch : r1;
-        if (chi) AS_K(as_grid_curvature_chunk)(s, g, x, s->dyn.exact_angle, chi, r0, c0, c1);
-        if (springs) {
-            chunk_springs(P, chi != NULL, r0, c0, c1);
-        } else {
-            double *const zs[3] = {g->sx, g->sy, g->sz}, *const zl[3] = {g->lx, g->ly, g->lz};
-            clear_rows(zs, 0, c1 - c0, W), clear_rows(zl, 0, c1 - c0 + 1, W);
-        }
+        if (chi) AS_K(as_grid_curvature_chunk)(s, g, x, s->dyn.exact_angle, 1, chi, r0, c0, c1);
+        if (springs) chunk_springs(P, chi != NULL, r0, c0, c1);
+        else clear_rows(sv, 0, c1 - c0, W), clear_rows(lv, 0, c1 - c0 + 1, W);
         if (pressure) chunk_quads(P, r0, c0, c1, hp);
-        double *F[3] = {g->FX, g->FY, g->FZ};
-        const double *sv[3] = {g->sx, g->sy, g->sz}, *lv[3] = {g->lx, g->ly, g->lz};
         for (int c = 0; c < 3; c++)
             combine((c1 - c0) * W, W, sv[c], lv[c], pressure ? g->qa[c] : NULL, g->qb[c], g->qc[c], g->qd[c],
                     F[c] + (size_t)c0 * W);
         if (pressure && c0 == 0) polar_tris(P, 0, P->ps, P->fs, hp * s->pole_sign[0]);
         if (pressure && c1 == nr) polar_tris(P, nr - 1, P->pn, P->fn, hp * s->pole_sign[1]);
         for (int j = c0; j < c1; j++) as_grid_unpack_row(g, j, f);
-        double *const cl[3] = {g->lx, g->ly, g->lz};
-        carry_row(cl, c1 - c0, W);
+        carry_row(lv, c1 - c0, W);
         if (pressure) carry_row(g->qc, c1 - c0, W), carry_row(g->qd, c1 - c0, W);
     }
 }

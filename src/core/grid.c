@@ -77,7 +77,7 @@ void as_grid_map(as_shell *s, as_grid *g)
 size_t as_grid_temp_doubles(int nphi)
 {
     int W = width(nphi), ch = chunk_rows(W);
-    return 15 * slot(ch, W) + 10 * slot(ch + 1, W) + 5 * slot(ch + 2, W) + 9 * slot(1, W) + 2 * slot(1, nphi) + 8;
+    return 14 * slot(ch, W) + 7 * slot(ch + 1, W) + 7 * slot(ch + 2, W) + 9 * slot(1, W) + 2 * slot(1, nphi) + 8;
 }
 
 /* Per-thread temporaries from base (64-byte aligned here); NULL: the
@@ -86,10 +86,10 @@ void as_grid_temps(as_grid *g, double *base)
 {
     int W = g->W, ch = g->ch;
     double *w = base ? (double *)(((uintptr_t)base + 63) & ~(uintptr_t)63) : g->inner - SLACK + slot(ch, W);
-    double **r[] = {&g->rx, &g->ry, &g->rz, &g->rL, &g->rI}, **u[] = {&g->ux, &g->uy, &g->uz, &g->uL, &g->uI};
-    for (int c = 0; c < 5; c++) *r[c] = take(&w, ch, W), *u[c] = take(&w, ch + 2, W);
+    double **r[] = {&g->rx, &g->ry, &g->rz, &g->rI}, **u[] = {&g->ux, &g->uy, &g->uz, &g->uI};
+    for (int c = 0; c < 4; c++) *r[c] = take(&w, ch, W), *u[c] = take(&w, ch + 2, W);
     g->sx = take(&w, ch, W), g->sy = take(&w, ch, W), g->sz = take(&w, ch, W), g->th = take(&w, ch, W);
-    g->lx = take(&w, ch + 1, W), g->ly = take(&w, ch + 1, W), g->lz = take(&w, ch + 1, W), g->mt = take(&w, ch + 1, W);
+    g->lx = take(&w, ch + 2, W), g->ly = take(&w, ch + 2, W), g->lz = take(&w, ch + 2, W), g->mt = take(&w, ch + 1, W);
     for (int c = 0; c < 3; c++) g->qa[c] = take(&w, ch, W), g->qb[c] = take(&w, ch, W);
     for (int c = 0; c < 3; c++) g->qc[c] = take(&w, ch + 1, W), g->qd[c] = take(&w, ch + 1, W);
     for (int i = 0; i < 9; i++) g->row[i] = take(&w, 1, W);

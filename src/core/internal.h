@@ -220,10 +220,10 @@ typedef struct as_grid {
     double *uK, *ul0;       /* of the layers, nr + 1 rows (row i: layer i) */
     double *inner;          /* ch rows: 1 where a ring turn joins two real springs, else 0 */
     /* per-thread rows of a chunk of rings c0..c1-1 (as_grid_temps) */
-    double *rx, *ry, *rz, *rL, *rI; /* ch rows: its ring springs' unit tangents, lengths, 1 / lengths */
-    double *ux, *uy, *uz, *uL, *uI; /* ch + 2 rows: the same of layers c0-1..c1 */
+    double *rx, *ry, *rz, *rI; /* ch rows: its ring springs' unit tangents and 1 / lengths */
+    double *ux, *uy, *uz, *uI; /* ch + 2 rows: the same of layers c0-1..c1 */
     double *sx, *sy, *sz;   /* ch rows: ring spring forces on their first ends */
-    double *lx, *ly, *lz;   /* ch + 1 rows: layers c0..c1's spring forces on their lower ends */
+    double *lx, *ly, *lz;   /* ch + 2 rows: layers c0-1..c1's spring forces on their lower ends */
     double *th, *mt;        /* ch rows: ring turns; ch + 1 rows: meridian turns at rings c0-1..c1-1 */
     double *qa[3], *qb[3];  /* ch rows: quadrilateral shares from the quads above each ring */
     double *qc[3], *qd[3];  /* ch + 1 rows: from the quads below */
@@ -313,11 +313,11 @@ static inline void as_thread_block(int nr, int t, int nt, int *r0, int *r1)
 }
 as_grid as_thread_grid(const as_shell *s, const as_grid *g, int thread);
 /* Curvature of the springs of chunk [c0, c1) of block [r0, r1) and of its
- * meridian layers (curvature.c), from the packed grid; keeps the unit
- * tangents and lengths of those springs in the chunk's rows for the fused
- * force pass, which calls it chunk by chunk. */
-void AS_K(as_grid_curvature_chunk)(as_shell *s, const as_grid *g, const double *x, int exact, double *chi, int r0,
-                                   int c0, int c1);
+ * meridian layers (curvature.c), from the packed grid; with forces, also
+ * those springs' forces into the chunk's rows, for the fused force pass,
+ * which calls it chunk by chunk. */
+void AS_K(as_grid_curvature_chunk)(as_shell *s, const as_grid *g, const double *x, int exact, int forces,
+                                   double *chi, int r0, int c0, int c1);
 
 /* Straightforward scalar versions (reference.c): the physics stated
  * plainly, the fast kernels' test oracle and the benchmark's baseline. */
