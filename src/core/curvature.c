@@ -170,11 +170,9 @@ static void layer_rows(const as_grid *g, int n, const double *const a[3], const 
 static void polar_tangents(const as_shell *s, const as_grid *g, const double *x, int c0, int i, int forces)
 {
     int W = g->W;
-    const double *P = x + 3 * (i == 0 ? s->south : s->north);
-    double *const *p = g->row;
-    for (int k = 0; k < W; k++) p[0][k] = P[0], p[1][k] = P[1], p[2][k] = P[2];
+    const double *const *pole = as_grid_pole_row(g, x + 3 * (i == 0 ? s->south : s->north));
     size_t r = i == 0 ? 0 : (size_t)(i - 1) * W;
-    const double *pole[3] = {p[0], p[1], p[2]}, *ring[3] = {g->X + r, g->Y + r, g->Z + r};
+    const double *ring[3] = {g->X + r, g->Y + r, g->Z + r};
     if (i == 0) layer_rows(g, 1, pole, ring, c0, i, forces);
     else layer_rows(g, 1, ring, pole, c0, i, forces);
 }

@@ -1,14 +1,16 @@
 /* Fast forces: cubic springs and the paper's hydrostatic forces on the
- * grid layout (grid.c), every loop at unit stride over a ring. They compute
- * what reference.c states plainly, in another order of summation.
+ * grid layout (grid.c), each kernel one loop over whole padded rows. They
+ * compute what reference.c states plainly, in another order of summation.
  *
  * A pass works on a block of rings [r0, r1): all of them when serial, one
- * block per thread with s->threads > 1. A block adds terms to its own rings
- * only; a meridian layer or quadrilateral row on the block's edge is
+ * block per thread with s->threads > 1, and within it on chunks of g->ch
+ * rings whose per-thread rows stay in cache. A block adds terms to its own
+ * rings only; a meridian layer or quadrilateral row on the block's edge is
  * computed by both blocks it touches (the same operations, so the same
- * bits), each keeping its own half and sending the other to a dummy row.
- * Every ring then receives its terms in the same order whatever the
- * blocks, so the forces are bitwise the same for any number of threads. */
+ * bits), each keeping its own half and throwing the other away. Every
+ * vertex receives its terms in one fixed order (combine) whatever the
+ * blocks and chunks, so the forces are bitwise the same for any number of
+ * threads. */
 #include "activeshell.h"
 #include "internal.h"
 
@@ -51,14 +53,6 @@ static void spring_vectors(int n, const double *R ax, const double *R ay, const 
     }
 }
 
-/* A row of W copies of a pole's position (g->row[0..2]). */
-static const double *const *pole_row(const as_grid *g, const double *pole)
-{
-    for (int c = 0; c < 3; c++)
-        for (int k = 0; k < g->W; k++) g->row[c][k] = pole[c];
-    return (const double *const *)g->row;
-}
-
 /* Layers [a, b] of chunk c0 into its layer force rows (row m: layer
  * c0 - 1 + m): the force of each spring on its lower end (a ring or the
  * south pole). */
@@ -70,7 +64,7 @@ static void layers(const pass *P, int c0, int a, int b)
     size_t o = (size_t)a * W, d = (size_t)(a - c0 + 1) * W;
     double *lx = g->lx + d, *ly = g->ly + d, *lz = g->lz + d;
     if (a == 0) {
-        const double *const *p = pole_row(g, P->ps);
+        const double *const *p = as_grid_pole_row(g, P->ps);
         spring_vectors(W, p[0], p[1], p[2], g->X, g->Y, g->Z, g->uK, g->ul0, lx, ly, lz);
         a++, o += W, lx += W, ly += W, lz += W;
     }
@@ -82,7 +76,7 @@ static void layers(const pass *P, int c0, int a, int b)
         o += n, lx += n, ly += n, lz += n;
     }
     if (b == nr) {
-        const double *const *p = pole_row(g, P->pn);
+        const double *const *p = as_grid_pole_row(g, P->pn);
         size_t lo = o - W;
         spring_vectors(W, g->X + lo, g->Y + lo, g->Z + lo, p[0], p[1], p[2], g->uK + o, g->ul0 + o, lx, ly, lz);
     }
@@ -221,8 +215,9 @@ static inline double spring_sum(const double *R s, const double *R l, int k, int
 /* One coordinate of each vertex's force in chunk [c0, c1): the springs'
  * part, then with pressure (a non-NULL) the shares of the quadrilateral
  * below (d, then c of the quad before), then above (a, then b of the quad
- * before), the order of the scalar pass. One coordinate at a time keeps
- * the loop's pointers in registers. */
+ * before): the order in which the kernels have always added them, so the
+ * bits of every earlier result stay. One coordinate at a time keeps the
+ * loop's pointers in registers. */
 static void combine(int n, int W, const double *R s, const double *R l, const double *R a, const double *R b,
                     const double *R c, const double *R d, double *R F)
 {
@@ -258,14 +253,15 @@ static void polar_tris(const pass *P, int row, const double *pole, double *fpole
 }
 
 /* One pass over block [r0, r1): the forces of P->parts at x into the
- * rings' rows of f, after the curvature into chi when chi is given (the
- * fused pass of an active step). The barriers wait for the neighbouring
- * blocks' rings (positions, then meridian tangents); outside a parallel
- * region they do nothing. Then chunk by chunk, so that a chunk's rows
- * stay in cache: springs, quadrilaterals, each vertex's sum, the polar
+ * rings' rows of f, with the curvature into chi when chi is given (the
+ * fused pass of an active step). The barrier waits for the neighbouring
+ * blocks' rings to be packed; outside a parallel region it does nothing.
+ * Then chunk by chunk, so that a chunk's rows stay in cache: curvature
+ * and spring forces, quadrilaterals, each vertex's sum, the polar
  * triangles, the forces out. Without springs their part is zero, which
- * adds nothing to the bits: a sum that starts at +0 is never -0. Built
- * once per kernel level. */
+ * adds nothing to the bits: a sum that starts at +0 is never -0 (in
+ * round-to-nearest, x + y is -0 only if both are). Built once per kernel
+ * level. */
 void AS_K(as_grid_pass)(as_shell *s, pass *P, const double *x, double *f, double *chi, int r0, int r1)
 {
     const as_grid *g = &P->g;

@@ -252,6 +252,14 @@ static inline void as_grid_pack_row(const as_grid *g, const double *x, int j)
     X[0] = X[nphi], Y[0] = Y[nphi], Z[0] = Z[nphi];
     for (int c = nphi + 1; c < W; c++) X[c] = X[c - nphi], Y[c] = Y[c - nphi], Z[c] = Z[c - nphi];
 }
+/* A row of W copies of a pole's position, in g->row[0..2]: a polar layer
+ * as a row of segments. */
+static inline const double *const *as_grid_pole_row(const as_grid *g, const double *pole)
+{
+    for (int c = 0; c < 3; c++)
+        for (int k = 0; k < g->W; k++) g->row[c][k] = pole[c];
+    return (const double *const *)g->row;
+}
 /* Grid forces of ring j (ghost columns unused) into f. */
 static inline void as_grid_unpack_row(const as_grid *g, int j, double *f)
 {
