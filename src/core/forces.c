@@ -228,15 +228,16 @@ static void combine(int n, int W, const double *R s, const double *R l, const do
     EACH_K (int k = 0; k < n; k++) F[k] = (((spring_sum(s, l, k, W) + d[k]) + c[k - 1]) + a[k]) + b[k - 1];
 }
 
-/* Polar triangles (pole, (row,k), (row,k+1)), oriented by sign; the full
- * area vector goes to all three vertices. */
-static void polar_tris(const pass *P, int row, const double *pole, double *fpole, double hp)
+/* Polar triangles (pole, (row,k), (row,k+1)), oriented by sign, of ring
+ * row in force row m of its chunk; the full area vector goes to all three
+ * vertices. */
+static void polar_tris(const pass *P, int row, int m, const double *pole, double *fpole, double hp)
 {
     const as_grid *g = &P->g;
     int W = g->W;
-    size_t o = (size_t)row * g->W;
+    size_t o = (size_t)row * g->W, of = (size_t)m * g->W;
     const double *R X = g->X + o, *R Y = g->Y + o, *R Z = g->Z + o;
-    double *R FX = g->FX + o, *R FY = g->FY + o, *R FZ = g->FZ + o;
+    double *R FX = g->FX + of, *R FY = g->FY + of, *R FZ = g->FZ + of;
     double *R nx = g->row[0], *R ny = g->row[1], *R nz = g->row[2];
     double px = pole[0], py = pole[1], pz = pole[2], sx = 0, sy = 0, sz = 0;
     EACH_K (int k = 0; k < W; k++) {
@@ -280,11 +281,10 @@ void AS_K(as_grid_pass)(as_shell *s, pass *P, const double *x, double *f, double
         else clear_rows(sv, 0, c1 - c0, W), clear_rows(lv, 0, c1 - c0 + 1, W);
         if (pressure) chunk_quads(P, r0, c0, c1, hp);
         for (int c = 0; c < 3; c++)
-            combine((c1 - c0) * W, W, sv[c], lv[c], pressure ? g->qa[c] : NULL, g->qb[c], g->qc[c], g->qd[c],
-                    F[c] + (size_t)c0 * W);
-        if (pressure && c0 == 0) polar_tris(P, 0, P->ps, P->fs, hp * s->pole_sign[0]);
-        if (pressure && c1 == nr) polar_tris(P, nr - 1, P->pn, P->fn, hp * s->pole_sign[1]);
-        for (int j = c0; j < c1; j++) as_grid_unpack_row(g, j, f);
+            combine((c1 - c0) * W, W, sv[c], lv[c], pressure ? g->qa[c] : NULL, g->qb[c], g->qc[c], g->qd[c], F[c]);
+        if (pressure && c0 == 0) polar_tris(P, 0, 0, P->ps, P->fs, hp * s->pole_sign[0]);
+        if (pressure && c1 == nr) polar_tris(P, nr - 1, nr - 1 - c0, P->pn, P->fn, hp * s->pole_sign[1]);
+        for (int j = c0; j < c1; j++) as_grid_unpack_row(g, j, j - c0, f);
         carry_row(lv, c1 - c0, W);
         if (pressure) carry_row(g->qc, c1 - c0, W), carry_row(g->qd, c1 - c0, W);
     }

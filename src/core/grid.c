@@ -23,9 +23,9 @@ size_t as_grid_doubles(int nrings, int nphi, int ntheta)
 {
     int W = width(nphi);
     size_t rings = slot(nrings, W), layers = slot(ntheta, W);
-    /* X Y Z, FX FY FZ, K, l0 (8); K and l0 of the layers; the inner mask;
+    /* X Y Z, K, l0 (5); K and l0 of the layers; the inner mask;
      * alignment; the serial temporaries */
-    return 8 * rings + 2 * layers + slot(chunk_rows(W), W) + 8 + as_grid_temp_doubles(nphi);
+    return 5 * rings + 2 * layers + slot(chunk_rows(W), W) + 8 + as_grid_temp_doubles(nphi);
 }
 
 /* Consecutive arrays of n rows from *w. */
@@ -62,7 +62,7 @@ void as_grid_map(as_shell *s, as_grid *g)
     /* rows start on a 64-byte boundary */
     double *w = (double *)(((uintptr_t)s->work + 63) & ~(uintptr_t)63);
     g->nr = nr, g->nphi = nphi, g->W = W, g->ch = chunk_rows(W);
-    double **ring[] = {&g->X, &g->Y, &g->Z, &g->FX, &g->FY, &g->FZ, &g->rK, &g->rl0};
+    double **ring[] = {&g->X, &g->Y, &g->Z, &g->rK, &g->rl0};
     double **layer[] = {&g->uK, &g->ul0};
     for (size_t i = 0; i < sizeof ring / sizeof *ring; i++) *ring[i] = take(&w, nr, W);
     for (size_t i = 0; i < sizeof layer / sizeof *layer; i++) *layer[i] = take(&w, nr + 1, W);
@@ -77,7 +77,7 @@ void as_grid_map(as_shell *s, as_grid *g)
 size_t as_grid_temp_doubles(int nphi)
 {
     int W = width(nphi), ch = chunk_rows(W);
-    return 14 * slot(ch, W) + 7 * slot(ch + 1, W) + 7 * slot(ch + 2, W) + 9 * slot(1, W) + 2 * slot(1, nphi) + 8;
+    return 17 * slot(ch, W) + 7 * slot(ch + 1, W) + 7 * slot(ch + 2, W) + 9 * slot(1, W) + 2 * slot(1, nphi) + 8;
 }
 
 /* Per-thread temporaries from base (64-byte aligned here); NULL: the
@@ -88,6 +88,7 @@ void as_grid_temps(as_grid *g, double *base)
     double *w = base ? (double *)(((uintptr_t)base + 63) & ~(uintptr_t)63) : g->inner - SLACK + slot(ch, W);
     double **r[] = {&g->rx, &g->ry, &g->rz, &g->rI}, **u[] = {&g->ux, &g->uy, &g->uz, &g->uI};
     for (int c = 0; c < 4; c++) *r[c] = take(&w, ch, W), *u[c] = take(&w, ch + 2, W);
+    g->FX = take(&w, ch, W), g->FY = take(&w, ch, W), g->FZ = take(&w, ch, W);
     g->sx = take(&w, ch, W), g->sy = take(&w, ch, W), g->sz = take(&w, ch, W), g->th = take(&w, ch, W);
     g->lx = take(&w, ch + 2, W), g->ly = take(&w, ch + 2, W), g->lz = take(&w, ch + 2, W), g->mt = take(&w, ch + 1, W);
     for (int c = 0; c < 3; c++) g->qa[c] = take(&w, ch, W), g->qb[c] = take(&w, ch, W);

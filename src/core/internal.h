@@ -215,13 +215,13 @@ typedef struct as_grid {
     int nr, nphi, W;
     int ch;                 /* rings per chunk */
     double *X, *Y, *Z;      /* positions, nr rows */
-    double *FX, *FY, *FZ;   /* forces, nr rows */
     double *rK, *rl0;       /* K and l0 of the ring springs, nr rows (as_grid_map copies them) */
     double *uK, *ul0;       /* of the layers, nr + 1 rows (row i: layer i) */
     double *inner;          /* ch rows: 1 where a ring turn joins two real springs, else 0 */
     /* per-thread rows of a chunk of rings c0..c1-1 (as_grid_temps) */
     double *rx, *ry, *rz, *rI; /* ch rows: its ring springs' unit tangents and 1 / lengths */
     double *ux, *uy, *uz, *uI; /* ch + 2 rows: the same of layers c0-1..c1 */
+    double *FX, *FY, *FZ;   /* ch rows: the rings' forces */
     double *sx, *sy, *sz;   /* ch rows: ring spring forces on their first ends */
     double *lx, *ly, *lz;   /* ch + 2 rows: layers c0-1..c1's spring forces on their lower ends */
     double *th, *mt;        /* ch rows: ring turns; ch + 1 rows: meridian turns at rings c0-1..c1-1 */
@@ -260,12 +260,14 @@ static inline const double *const *as_grid_pole_row(const as_grid *g, const doub
         for (int k = 0; k < g->W; k++) g->row[c][k] = pole[c];
     return (const double *const *)g->row;
 }
-/* Grid forces of ring j (ghost columns unused) into f. */
-static inline void as_grid_unpack_row(const as_grid *g, int j, double *f)
+/* Forces of ring j, in row m of the chunk's force rows (ghost columns
+ * unused), into f. */
+static inline void as_grid_unpack_row(const as_grid *g, int j, int m, double *f)
 {
-    int nphi = g->nphi, W = g->W;
+    int nphi = g->nphi;
+    size_t o = (size_t)m * g->W + 1;
     double *dst = f + 3 * (1 + (size_t)j * nphi);
-    const double *FX = g->FX + (size_t)j * W + 1, *FY = g->FY + (size_t)j * W + 1, *FZ = g->FZ + (size_t)j * W + 1;
+    const double *FX = g->FX + o, *FY = g->FY + o, *FZ = g->FZ + o;
     for (int k = 0; k < nphi; k++) {
         dst[3 * k] = FX[k];
         dst[3 * k + 1] = FY[k];
