@@ -455,8 +455,9 @@ static void test_divergence(void)
 /* The fast grid kernels agree with the plain reference loops. */
 static void test_fast_vs_reference(void)
 {
-    int shapes[][2] = {{15, 28}, {3, 4}, {8, 10}, {60, 112}};
-    for (int c = 0; c < 4; c++) {
+    /* 60x112: several chunks of rings (grid.c); 5x2100: chunks of one ring */
+    int shapes[][2] = {{15, 28}, {3, 4}, {8, 10}, {60, 112}, {5, 2100}};
+    for (int c = 0; c < (int)(sizeof shapes / sizeof shapes[0]); c++) {
         as_shell *s = globe(shapes[c][0], shapes[c][1]);
         for (int i = 0; i < 3 * s->nv; i++) s->x[i] *= 1.7;
         perturb(s, 0.6, 3 + c);

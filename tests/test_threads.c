@@ -102,8 +102,9 @@ int main(void)
         as_free(s);
         return tap_done();
     }
-    int shapes[][2] = {{15, 28}, {3, 4}, {4, 6}, {8, 10}, {60, 112}};
-    for (int c = 0; c < 5; c++)
+    /* 60x112: blocks of several chunks of rings (grid.c); 5x2100: chunks of one ring */
+    int shapes[][2] = {{15, 28}, {3, 4}, {4, 6}, {8, 10}, {60, 112}, {5, 2100}};
+    for (int c = 0; c < (int)(sizeof shapes / sizeof shapes[0]); c++)
         for (int t = 2; t <= 3; t++) test_passes(shapes[c][0], shapes[c][1], t);
     for (int i = 0; i < AS_INT_COUNT; i++) test_steps(i);
     return tap_done();
