@@ -229,7 +229,8 @@ void AS_K(as_grid_curvature_chunk)(as_shell *s, const as_grid *g, const double *
     int i0 = c0 == r0 ? (c0 > 0 ? c0 - 1 : 0) : c0;    /* the first ring turn not carried */
     if (c0 > r0) {
         double *u[] = {g->ux, g->uy, g->uz, g->uI};
-        for (int c = 0; c < 4; c++) memcpy(u[c], u[c] + (size_t)ch * W, 2 * (size_t)W * sizeof(double));
+        /* rows ch, ch + 1 to 0, 1: they overlap when ch is 1 */
+        for (int c = 0; c < 4; c++) memmove(u[c], u[c] + (size_t)ch * W, 2 * (size_t)W * sizeof(double));
         memcpy(g->mt, g->mt + (size_t)ch * W, W * sizeof(double));
     }
     layer_tangents(s, g, x, c0, a, c1, forces);
