@@ -88,14 +88,43 @@ static void shell_partition(void *ud, int t, int nt, int n, int *i0, int *i1)
     *i1 = r1 == nr ? n : 3 * (1 + r1 * nphi);
 }
 
-/* The paper's update of coordinates [i0, i1): the half-step kick, then the drift. */
-AS_CLONES static void exp_update(double *restrict x, double *restrict v, const double *restrict f, int i0, int i1, double e1,
-                       double e2, double h)
+/* Adds x^2 + v^2 over [i0, i1) to eight partial sums, coordinate i0 + k
+ * to acc[k mod 8] (the last, partial eight to acc[0]): one long chain of
+ * dependent additions would cost more than the rest of the step. */
+static inline void norm_add(double acc[8], const double *x, const double *v, int i0, int i1)
 {
-    for (int i = i0; i < i1; i++) {
-        v[i] = v[i] * e1 + e2 * f[i];
-        x[i] += h * v[i];
+    int i = i0;
+    for (; i + 8 <= i1; i += 8)
+        for (int k = 0; k < 8; k++) acc[k] += x[i + k] * x[i + k] + v[i + k] * v[i + k];
+    for (; i < i1; i++) acc[0] += x[i] * x[i] + v[i] * v[i];
+}
+
+static inline double sum8(const double acc[8])
+{
+    return ((acc[0] + acc[1]) + (acc[2] + acc[3])) + ((acc[4] + acc[5]) + (acc[6] + acc[7]));
+}
+
+/* Coordinates updated before their squares are summed: a multiple of 8,
+ * so that the sum is state_norm's, and small enough to stay in L1. */
+#define TILE 512
+
+/* The paper's update of coordinates [i0, i1): the half-step kick, then the
+ * drift. Returns the new state's sum of x^2 + v^2 over them, the bits of
+ * state_norm's, summed tile by tile while the tile is in cache, so that
+ * the divergence check needs no second pass over x and v. */
+AS_CLONES static double exp_update(double *restrict x, double *restrict v, const double *restrict f, int i0, int i1,
+                                   double e1, double e2, double h)
+{
+    double acc[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+    for (int t = i0; t < i1; t += TILE) {
+        int t1 = i1 - t > TILE ? t + TILE : i1;
+        for (int i = t; i < t1; i++) {
+            v[i] = v[i] * e1 + e2 * f[i];
+            x[i] += h * v[i];
+        }
+        norm_add(acc, x, v, t, t1);
     }
+    return sum8(acc);
 }
 
 /* Paper, supplement eq. 5 and 6, for a step h after steps of hv (the step
@@ -103,8 +132,10 @@ AS_CLONES static void exp_update(double *restrict x, double *restrict v, const d
  * location) the same scheme is taken in its kick-drift-kick form: v is
  * first brought to the full step with F(r_n), then the step of h ends with
  * the full-step velocity v(t + h) (as_advance turns it back into a
- * half-step one with the force that holds after the switch). */
-static void step_exp(as_ode *o, double h, double hv)
+ * half-step one with the force that holds after the switch). Returns 1
+ * with the new state's sum of x^2 + v^2 in *norm when the update made it,
+ * else 0. */
+static int step_exp(as_ode *o, double h, double hv, double *norm)
 {
     const double m = o->m, z = o->zeta;
     const double *f = force_now(o);
@@ -113,18 +144,21 @@ static void step_exp(as_ode *o, double h, double hv)
     if (h == hv) {
         const double e1 = exp(-z * h), e2 = exp(-0.5 * z * h) * h / m;
         int threads = o->threads;
+        double sum = 0;
         if (threads <= 1) {
-            exp_update(x, v, f, 0, n, e1, e2, h);
+            sum = exp_update(x, v, f, 0, n, e1, e2, h);
         } else {
-#pragma omp parallel num_threads(threads)
+            /* as in as_check_state: the sum only decides divergence */
+#pragma omp parallel num_threads(threads) reduction(+ : sum)
             {
                 int i0, i1;
                 thread_range(o, &i0, &i1);
-                exp_update(x, v, f, i0, i1, e1, e2, h);
+                sum += exp_update(x, v, f, i0, i1, e1, e2, h);
             }
         }
         o->f_valid = 0;
-        return;
+        *norm = sum;
+        return 1;
     }
     const double ea = exp(-0.5 * z * hv), eh = exp(-0.5 * z * h);
     for (int i = 0; i < n; i++) {
@@ -135,6 +169,7 @@ static void step_exp(as_ode *o, double h, double hv)
     eval(o, x, o->f);
     o->f_valid = 1;
     for (int i = 0; i < n; i++) v[i] = eh * v[i] + 0.5 * h * o->f[i] / m;
+    return 0;
 }
 
 /* Semi-implicit Euler: v += h (F - zeta v)/m; x += h v. */
@@ -224,21 +259,25 @@ static void step_rk4(as_ode *o, double h)
     o->f_valid = 0;
 }
 
-static void fixed_step(as_ode *o, int integrator, double h, double hv)
+/* One step; 1 with the new state's sum of x^2 + v^2 in *norm if the
+ * method made it on the way (the paper's scheme), else 0. */
+static int fixed_step(as_ode *o, int integrator, double h, double hv, double *norm)
 {
     switch (integrator) {
-    case AS_INT_EXP: step_exp(o, h, hv); break;
+    case AS_INT_EXP: return step_exp(o, h, hv, norm);
     case AS_INT_VERLET: step_verlet(o, h); break;
     case AS_INT_EULER: step_euler(o, h); break;
     case AS_INT_GJF: step_gjf(o, h); break;
     case AS_INT_RK4: step_rk4(o, h); break;
     }
+    return 0;
 }
 
 int as_ode_step(as_ode *o, int integrator, double h)
 {
     if (integrator < 0 || integrator >= AS_INT_COUNT || as_integrator_adaptive(integrator)) return AS_EINVAL;
-    fixed_step(o, integrator, h, h);
+    double norm;
+    fixed_step(o, integrator, h, h, &norm);
     o->t += h;
     double sum = 0;
     for (int i = 0; i < o->n; i++) sum += o->x[i] * o->x[i] + o->v[i] * o->v[i];
@@ -268,16 +307,33 @@ void as_shell_ode_sync(as_shell *s, const as_ode *o)
     s->t = o->t;
 }
 
-/* Sum of x^2 + v^2 over [i0, i1), in eight partial sums: one long chain of
- * dependent additions would cost more than the rest of the step. */
+/* Sum of x^2 + v^2 over [i0, i1) (norm_add). */
 AS_CLONES static double state_norm(const double *x, const double *v, int i0, int i1)
 {
     double acc[8] = {0, 0, 0, 0, 0, 0, 0, 0};
-    int i = i0;
-    for (; i + 8 <= i1; i += 8)
-        for (int k = 0; k < 8; k++) acc[k] += x[i + k] * x[i + k] + v[i + k] * v[i + k];
-    for (; i < i1; i++) acc[0] += x[i] * x[i] + v[i] * v[i];
-    return ((acc[0] + acc[1]) + (acc[2] + acc[3])) + ((acc[4] + acc[5]) + (acc[6] + acc[7]));
+    norm_add(acc, x, v, i0, i1);
+    return sum8(acc);
+}
+
+/* The verdict on a state whose sum of x^2 + v^2 is sum (as_check_state). */
+static int check_sum(as_shell *s, double sum)
+{
+    const double *x = s->x, *v = s->v;
+    if (isfinite(sum) && sum <= s->runaway_length * s->runaway_length * s->nv) return AS_OK;
+    s->div_vertex = -1;
+    for (int vi = 0; vi < s->nv && s->div_vertex < 0; vi++)
+        for (int k = 0; k < 3; k++)
+            if (!isfinite(x[3 * vi + k]) || !isfinite(v[3 * vi + k]) || fabs(x[3 * vi + k]) > s->runaway_length) {
+                s->div_vertex = vi;
+                break;
+            }
+    int n = snprintf(s->err, sizeof s->err,
+                     "diverged at t=%.6g (step %ld) near vertex %d: non-finite or runaway state with dt=%g", s->t,
+                     s->step, s->div_vertex + 1, s->dyn.dt);
+    if (isfinite(s->dt_hint) && n > 0 && (size_t)n < sizeof s->err)
+        snprintf(s->err + n, sizeof s->err - n, "; try dt below %.3g (linear estimate from the stiffest spring)",
+                 s->dt_hint);
+    return AS_EDIVERGED;
 }
 
 int as_check_state(as_shell *s)
@@ -299,21 +355,7 @@ int as_check_state(as_shell *s)
             sum += state_norm(x, v, i0, i1);
         }
     }
-    if (isfinite(sum) && sum <= s->runaway_length * s->runaway_length * s->nv) return AS_OK;
-    s->div_vertex = -1;
-    for (int vi = 0; vi < s->nv && s->div_vertex < 0; vi++)
-        for (int k = 0; k < 3; k++)
-            if (!isfinite(x[3 * vi + k]) || !isfinite(v[3 * vi + k]) || fabs(x[3 * vi + k]) > s->runaway_length) {
-                s->div_vertex = vi;
-                break;
-            }
-    n = snprintf(s->err, sizeof s->err,
-                     "diverged at t=%.6g (step %ld) near vertex %d: non-finite or runaway state with dt=%g", s->t,
-                     s->step, s->div_vertex + 1, s->dyn.dt);
-    if (isfinite(s->dt_hint) && n > 0 && (size_t)n < sizeof s->err)
-        snprintf(s->err + n, sizeof s->err - n, "; try dt below %.3g (linear estimate from the stiffest spring)",
-                 s->dt_hint);
-    return AS_EDIVERGED;
+    return check_sum(s, sum);
 }
 
 /* A velocity marked as v(t) goes back to the paper's half-step one, with
@@ -344,13 +386,15 @@ int as_step_dt(as_shell *s, double h)
     as_sync_velocity(s);
     s->in_step = 1;
     as_ode o = as_shell_ode(s);
-    fixed_step(&o, s->dyn.integrator, h, s->dyn.dt);
+    double norm;
+    int summed = fixed_step(&o, s->dyn.integrator, h, s->dyn.dt, &norm);
     o.t += h;
     as_shell_ode_sync(s, &o);
     s->step++;
     s->in_step = 0;
     /* a step of another length leaves exp with the full-step velocity */
     if (s->dyn.integrator == AS_INT_EXP && h != s->dyn.dt) as_mark_velocity_full(s);
-    return as_check_state(s);
+    /* the update summed the new state already when it could */
+    return summed ? check_sum(s, norm) : as_check_state(s);
 }
 
