@@ -57,22 +57,40 @@ static inline double asin_small(double x)
     return x + x * r;
 }
 
+/* Chord of the turn between unit tangents a[k] and b[k] (b negated when
+ * sb = -1). */
+static inline double chord(const double *R ax, const double *R ay, const double *R az, const double *R bx,
+                           const double *R by, const double *R bz, double sb, int k)
+{
+    double dx = sb * bx[k] - ax[k], dy = sb * by[k] - ay[k], dz = sb * bz[k] - az[k];
+    return sqrt(dx * dx + dy * dy + dz * dz);
+}
+
 /* Turn angles th[k] between unit tangents a[k] and b[k] (b negated when
  * sb = -1). The chord c = |b - a| = sqrt(2 (1 - cos theta)) is the paper's
  * formula; the exact angle is 2 asin(c / 2), which unlike acos(a . b)
- * keeps full precision for the small angles of a smooth shell. */
+ * keeps full precision for the small angles of a smooth shell. Where
+ * inner[k] is 0 (a ghost column's turn) the value is computed but not
+ * looked at. */
 static void turns(int n, int exact, const double *R ax, const double *R ay, const double *R az,
-                  const double *R bx, const double *R by, const double *R bz, double sb, double *R th)
+                  const double *R bx, const double *R by, const double *R bz, double sb, const double *R inner,
+                  double *R th)
 {
-    int big = 0; /* a turn above 60 degrees in this row (chord above 1) */
-    EACH_K (int k = 0; k < n; k++) {
-        double dx = sb * bx[k] - ax[k], dy = sb * by[k] - ay[k], dz = sb * bz[k] - az[k];
-        double c = sqrt(dx * dx + dy * dy + dz * dz);
-        th[k] = c;
-        big |= c > 1;
-    }
+    int big = 0; /* a turn above 60 degrees (chord above 1) */
+    if (inner)
+        EACH_K (int k = 0; k < n; k++) {
+            double c = chord(ax, ay, az, bx, by, bz, sb, k);
+            th[k] = c;
+            big |= c * inner[k] > 1;
+        }
+    else
+        EACH_K (int k = 0; k < n; k++) {
+            double c = chord(ax, ay, az, bx, by, bz, sb, k);
+            th[k] = c;
+            big |= c > 1;
+        }
     if (!exact) return;
-    /* the reduction's square root only where the row needs it (never on a
+    /* the reduction's square root only where it is needed (never on a
      * smooth shell): the same value either way */
     if (big)
         EACH_K (int k = 0; k < n; k++) {
@@ -83,143 +101,166 @@ static void turns(int n, int exact, const double *R ax, const double *R ay, cons
         EACH_K (int k = 0; k < n; k++) th[k] = 2 * asin_small(0.5 * th[k]);
 }
 
-/* Unit tangents, lengths and 1/lengths of the segments a[k] -> b[k]: one
- * square root and one division per spring, reused by the force and chi. */
+/* Unit tangent, length and 1/length of segment k, a[k] -> b[k]: one square
+ * root and one division, reused by chi and the spring force. */
+static inline double tangent_k(const double *R ax, const double *R ay, const double *R az, const double *R bx,
+                               const double *R by, const double *R bz, double *R tx, double *R ty, double *R tz,
+                               double *R ti, int k)
+{
+    double dx = bx[k] - ax[k], dy = by[k] - ay[k], dz = bz[k] - az[k];
+    double L = sqrt(dx * dx + dy * dy + dz * dz), inv = 1 / L;
+    ti[k] = inv, tx[k] = dx * inv, ty[k] = dy * inv, tz[k] = dz * inv;
+    return L;
+}
+
+/* Unit tangents and 1/lengths of the segments a[k] -> b[k] and, when K is
+ * given (the fused pass), the spring forces on a, K (L - l0)^3 t, into s. */
 static void tangents(int n, const double *R ax, const double *R ay, const double *R az, const double *R bx,
-                     const double *R by, const double *R bz, double *R tx, double *R ty, double *R tz, double *R tl,
-                     double *R ti)
+                     const double *R by, const double *R bz, double *R tx, double *R ty, double *R tz, double *R ti,
+                     const double *R K, const double *R l0, double *R sx, double *R sy, double *R sz)
 {
+    if (!K) {
+        EACH_K (int k = 0; k < n; k++) tangent_k(ax, ay, az, bx, by, bz, tx, ty, tz, ti, k);
+        return;
+    }
     EACH_K (int k = 0; k < n; k++) {
-        double dx = bx[k] - ax[k], dy = by[k] - ay[k], dz = bz[k] - az[k];
-        double L = sqrt(dx * dx + dy * dy + dz * dz), inv = 1 / L;
-        tl[k] = L, ti[k] = inv, tx[k] = dx * inv, ty[k] = dy * inv, tz[k] = dz * inv;
+        double e = tangent_k(ax, ay, az, bx, by, bz, tx, ty, tz, ti, k) - l0[k], c = K[k] * e * e * e;
+        sx[k] = c * tx[k], sy[k] = c * ty[k], sz[k] = c * tz[k];
     }
 }
 
-static void fill(int n, double v, double *R out)
+/* chi of n springs from the turns at both ends and 1 / length. */
+static void chi_row(int n, const double *R below, const double *R above, const double *R inv, double *R chi)
 {
-    for (int k = 0; k < n; k++) out[k] = v;
+    EACH_K (int k = 0; k < n; k++) chi[k] = (below[k] + above[k]) * (0.5 * inv[k]);
 }
 
-/* Ring j: unit tangents and lengths of its springs into the grid, and the
- * curvature of its springs into chi. The tangent of spring k joins vertex
- * k to k+1 (ghost column); it is stored at column k of rx..rL. Uses
- * g->tmp[1]. */
-static void ring_curvature(const as_grid *g, int j, int exact, double *chi)
+/* Rings [c0, c1) (a chunk): unit tangents of their springs into the
+ * chunk's rows (g->rx...), with forces their spring forces (g->sx...), and
+ * the curvature of those springs into chi. The turn at column c is between springs c-1 and c, so the
+ * springs of vertex k (column k+1) turn at columns k+1 and k+2. */
+static void ring_curvature(const as_grid *g, int c0, int c1, int exact, int forces, double *chi)
 {
-    int nphi = g->nphi, W = g->W;
-    double *th = g->tmp[1];
-    size_t o = (size_t)j * W;
+    int nphi = g->nphi, W = g->W, n = (c1 - c0) * W;
+    size_t o = (size_t)c0 * W;
     const double *X = g->X + o, *Y = g->Y + o, *Z = g->Z + o;
-    double *rx = g->rx + o, *ry = g->ry + o, *rz = g->rz + o, *rL = g->rL + o, *rI = g->rI + o;
-    tangents(nphi, X, Y, Z, X + 1, Y + 1, Z + 1, rx, ry, rz, rL, rI);
-    /* th[k]: turn at vertex k, between springs k-1 and k (spring -1 is
-     * spring nphi-1), read in place */
-    turns(nphi - 1, exact, rx, ry, rz, rx + 1, ry + 1, rz + 1, 1, th + 1);
-    turns(1, exact, rx + nphi - 1, ry + nphi - 1, rz + nphi - 1, rx, ry, rz, 1, th);
-    th[nphi] = th[0];
-    double *R c = chi + (size_t)j * nphi;
-    const double *R tir = rI, *R thr = th;
-    EACH_K (int k = 0; k < nphi; k++) c[k] = (thr[k] + thr[k + 1]) * (0.5 * tir[k]);
-}
-
-/* Meridian layer i (south to north) joins ring i-1, or the south pole, to
- * ring i, or the north pole: its unit tangents and lengths into the grid.
- * Uses g->tmp[2]. */
-static void layer_tangents(const as_shell *s, const as_grid *g, const double *x, int i)
-{
-    int nr = g->nr, nphi = g->nphi, W = g->W;
-    double *px = g->tmp[2], *py = px + W, *pz = py + W;
-    const double *ax, *ay, *az, *bx, *by, *bz;
-    if (i == 0 || i == nr) {
-        const double *P = x + 3 * (i == 0 ? s->south : s->north);
-        fill(nphi, P[0], px), fill(nphi, P[1], py), fill(nphi, P[2], pz);
+    tangents(n, X, Y, Z, X + 1, Y + 1, Z + 1, g->rx, g->ry, g->rz, g->rI, forces ? g->rK + o : NULL, g->rl0 + o,
+             g->sx, g->sy, g->sz);
+    /* from column 1: column 0 of the first row has no spring before it */
+    turns(n - 1, exact, g->rx, g->ry, g->rz, g->rx + 1, g->ry + 1, g->rz + 1, 1, g->inner + 1, g->th + 1);
+    for (int j = c0; j < c1; j++) {
+        size_t m = (size_t)(j - c0) * W;
+        chi_row(nphi, g->th + m + 1, g->th + m + 2, g->rI + m + 1, chi + (size_t)j * nphi);
     }
-    if (i == 0) ax = px, ay = py, az = pz;
-    else ax = g->X + (size_t)(i - 1) * W, ay = g->Y + (size_t)(i - 1) * W, az = g->Z + (size_t)(i - 1) * W;
-    if (i == nr) bx = px, by = py, bz = pz;
-    else bx = g->X + (size_t)i * W, by = g->Y + (size_t)i * W, bz = g->Z + (size_t)i * W;
-    size_t o = (size_t)i * nphi;
-    tangents(nphi, ax, ay, az, bx, by, bz, g->ux + o, g->uy + o, g->uz + o, g->uL + o, g->uI + o);
 }
 
-/* Turn at the pole of great circle k: from -u[k+h] to u[k] (south), from
- * u[k] to -u[k+h] (north), i.e. |u[k] + u[k+h]| both ways. */
-static void pole_turns(const as_shell *s, const as_grid *g, int exact, double *pole_s, double *pole_n)
+/* Tangents of n rows of segments a -> b, layers i.. of chunk c0, into
+ * its layer rows (row m: layer c0 - 1 + m), with forces their spring
+ * forces on the lower ends (g->lx..., the same rows). */
+static void layer_rows(const as_grid *g, int n, const double *const a[3], const double *const b[3], int c0, int i,
+                       int forces)
 {
-    int nphi = g->nphi, h = nphi / 2;
-    const double *ux = g->ux, *uy = g->uy, *uz = g->uz;
-    size_t t = (size_t)(s->globe.ntheta - 1) * nphi;
+    size_t o = (size_t)(i - c0 + 1) * g->W, k = (size_t)i * g->W;
+    tangents(n * g->W, a[0], a[1], a[2], b[0], b[1], b[2], g->ux + o, g->uy + o, g->uz + o, g->uI + o,
+             forces ? g->uK + k : NULL, g->ul0 + k, g->lx + o, g->ly + o, g->lz + o);
+}
+
+/* Polar layer i (0 or nr) of chunk c0, from a row of copies of the pole's
+ * position (g->row[0..2]). */
+static void polar_tangents(const as_shell *s, const as_grid *g, const double *x, int c0, int i, int forces)
+{
+    int W = g->W;
+    const double *const *pole = as_grid_pole_row(g, x + 3 * (i == 0 ? s->south : s->north));
+    size_t r = i == 0 ? 0 : (size_t)(i - 1) * W;
+    const double *ring[3] = {g->X + r, g->Y + r, g->Z + r};
+    if (i == 0) layer_rows(g, 1, pole, ring, c0, i, forces);
+    else layer_rows(g, 1, ring, pole, c0, i, forces);
+}
+
+/* Meridian layers [a, b] of chunk c0 (layer i joins ring i-1, or the south
+ * pole, to ring i, or the north pole) into its layer rows: row m is layer
+ * c0 - 1 + m. The inner layers in one loop. */
+static void layer_tangents(const as_shell *s, const as_grid *g, const double *x, int c0, int a, int b, int forces)
+{
+    int nr = g->nr, W = g->W;
+    if (a == 0) polar_tangents(s, g, x, c0, 0, forces);
+    int i0 = a > 1 ? a : 1, i1 = b < nr - 1 ? b : nr - 1;
+    if (i1 >= i0) {
+        size_t lo = (size_t)(i0 - 1) * W, o = (size_t)i0 * W;
+        const double *lower[3] = {g->X + lo, g->Y + lo, g->Z + lo}, *upper[3] = {g->X + o, g->Y + o, g->Z + o};
+        layer_rows(g, i1 - i0 + 1, lower, upper, c0, i0, forces);
+    }
+    if (b == nr) polar_tangents(s, g, x, c0, nr, forces);
+}
+
+/* Turn at the pole of great circle k, from the layer row m of that pole:
+ * from -u[k+h] to u[k] (south), from u[k] to -u[k+h] (north), i.e.
+ * |u[k] + u[k+h]| both ways. */
+static void pole_turns(const as_grid *g, int exact, int m, double *th)
+{
+    int h = g->nphi / 2;
+    size_t t = (size_t)m * g->W + 1; /* the column of vertex 0 */
+    const double *ux = g->ux + t, *uy = g->uy + t, *uz = g->uz + t;
     for (int half = 0; half < 2; half++) {
         int k0 = half ? h : 0, o0 = half ? 0 : h;
-        turns(h, exact, ux + o0, uy + o0, uz + o0, ux + k0, uy + k0, uz + k0, -1, pole_s + k0);
-        turns(h, exact, ux + t + o0, uy + t + o0, uz + t + o0, ux + t + k0, uy + t + k0, uz + t + k0, -1, pole_n + k0);
+        turns(h, exact, ux + o0, uy + o0, uz + o0, ux + k0, uy + k0, uz + k0, -1, NULL, th + k0);
     }
 }
 
-/* Turn at the vertices of ring i, between meridian layers i and i+1. */
-static void ring_turns(const as_grid *g, int i, int exact, double *th)
+/* Curvature of the springs of chunk [c0, c1) of block [r0, r1): its
+ * rings', and its meridian layers' (layers c0..c1-1, with layer nr in the
+ * last chunk). The rings' positions must be in the grid, with those of the
+ * rings just below and above the chunk. Every term is computed from the
+ * chunk's own rows (a block's first chunk computes the layer and turn
+ * below it again, as the block below does), so chi is bitwise the same for
+ * any blocks and threads. Leaves the tangents of the chunk's rings and of
+ * layers c0..c1 in its rows for the forces (forces.c). The layer rows
+ * c0 - 1 and c0 and the turn at ring c0 - 1 come from the chunk before,
+ * which is full (ch rings). With forces, the springs' forces on their
+ * first or lower ends go into the chunk's rows as well (g->sx, g->lx),
+ * from the same square root and division. */
+void AS_K(as_grid_curvature_chunk)(as_shell *s, const as_grid *g, const double *x, int exact, int forces,
+                                   double *chi, int r0, int c0, int c1)
 {
-    size_t o = (size_t)i * g->nphi, n = g->nphi;
-    turns(g->nphi, exact, g->ux + o, g->uy + o, g->uz + o, g->ux + o + n, g->uy + o + n, g->uz + o + n, 1, th);
-}
-
-/* Curvature of the springs of layer i from the turns at both ends. */
-static void layer_curvature(const as_shell *s, const as_grid *g, int i, const double *R below,
-                            const double *R above, double *chi)
-{
-    int nphi = g->nphi;
-    size_t o = (size_t)i * nphi;
-    const double *R I = g->uI + o;
-    double *R c = chi + (size_t)g->nr * nphi + o;
-    EACH_K (int k = 0; k < nphi; k++) c[k] = (below[k] + above[k]) * (0.5 * I[k]);
-    (void)s;
-}
-
-/* Curvature of the springs of block [r0, r1) of rings (forces.c): its
- * rings, and the meridian layers r0..r1-1 (with layer nr, ending at the
- * north pole, in the last block). The rings' positions must be in the grid,
- * and those of the next block's first ring. The barrier waits for the
- * neighbouring blocks' tangents; outside a parallel region it does nothing.
- * Every value is computed alike in any block, so chi is bitwise the same
- * for any number of threads. */
-void AS_K(as_grid_curvature_rows)(as_shell *s, const as_grid *g, const double *x, int exact, double *chi, int r0,
-                                  int r1)
-{
-    int nr = g->nr, nth = s->globe.ntheta, l1 = r1 == nr ? nth : r1;
-    if (r0 < r1) {
-        for (int j = r0; j < r1; j++) ring_curvature(g, j, exact, chi);
-        for (int i = r0; i < l1; i++) layer_tangents(s, g, x, i);
+    int nr = g->nr, nphi = g->nphi, W = g->W, ch = g->ch, l1 = c1 == nr ? nr + 1 : c1;
+    size_t nlat = (size_t)nr * nphi;
+    ring_curvature(g, c0, c1, exact, forces, chi);
+    int a = c0 == r0 ? (c0 > 0 ? c0 - 1 : 0) : c0 + 1; /* the first layer not carried */
+    int i0 = c0 == r0 ? (c0 > 0 ? c0 - 1 : 0) : c0;    /* the first ring turn not carried */
+    if (c0 > r0) {
+        double *u[] = {g->ux, g->uy, g->uz, g->uI};
+        /* rows ch, ch + 1 to 0, 1: they overlap when ch is 1 */
+        for (int c = 0; c < 4; c++) memmove(u[c], u[c] + (size_t)ch * W, 2 * (size_t)W * sizeof(double));
+        memcpy(g->mt, g->mt + (size_t)ch * W, W * sizeof(double));
     }
-#pragma omp barrier
-    if (r0 >= r1) return;
-    double *buf[2] = {g->tmp[3], g->tmp[4]}, *pole_s = g->tmp[5], *pole_n = g->tmp[6];
-    if (r0 == 0 || l1 == nth) pole_turns(s, g, exact, pole_s, pole_n);
-    int w = 0;
-    const double *below = pole_s;
-    if (r0 > 0) {
-        ring_turns(g, r0 - 1, exact, buf[w]);
-        below = buf[w], w ^= 1;
+    layer_tangents(s, g, x, c0, a, c1, forces);
+    /* turns at rings [i0, c1) between layers i and i+1, row m at ring c0 - 1 + m */
+    int i1 = c1 < nr ? c1 : nr;
+    if (i1 > i0) {
+        size_t o = (size_t)(i0 - c0 + 1) * W;
+        turns((i1 - i0) * W, exact, g->ux + o, g->uy + o, g->uz + o, g->ux + o + W, g->uy + o + W, g->uz + o + W, 1,
+              NULL, g->mt + (size_t)(i0 - c0 + 1) * W);
     }
-    for (int i = r0; i < l1; i++) {
-        const double *above = pole_n;
-        if (i < nth - 1) {
-            ring_turns(g, i, exact, buf[w]);
-            above = buf[w], w ^= 1; /* this layer's upper turns are the next one's lower */
-        }
-        layer_curvature(s, g, i, below, above, chi);
-        below = above;
+    if (c0 == 0) pole_turns(g, exact, 1, g->pole_s);
+    if (c1 == nr) pole_turns(g, exact, nr - c0 + 1, g->pole_n);
+    for (int i = c0; i < l1; i++) {
+        size_t m = (size_t)(i - c0) * W;
+        const double *below = i == 0 ? g->pole_s : g->mt + m + 1;
+        const double *above = i == nr ? g->pole_n : g->mt + m + W + 1;
+        chi_row(nphi, below, above, g->uI + m + W + 1, chi + nlat + (size_t)i * nphi);
     }
 }
 
 /* Curvature at x of block [r0, r1): its rings packed into the grid, then
- * as_grid_curvature_rows once the neighbouring block has packed its own.
- * Built once per kernel level. */
+ * chunk by chunk once the neighbouring blocks have packed theirs (the
+ * barrier; outside a parallel region it does nothing). Built once per
+ * kernel level. */
 void AS_K(as_curvature_block)(as_shell *s, const as_grid *g, const double *x, int exact, double *chi, int r0, int r1)
 {
     for (int j = r0; j < r1; j++) as_grid_pack_row(g, x, j);
 #pragma omp barrier
-    AS_K(as_grid_curvature_rows)(s, g, x, exact, chi, r0, r1);
+    for (int c0 = r0; c0 < r1; c0 += g->ch)
+        AS_K(as_grid_curvature_chunk)(s, g, x, exact, 0, chi, r0, c0, c0 + g->ch < r1 ? c0 + g->ch : r1);
 }
 
 /* The rest is built once (level 1) and calls the chosen level's kernels. */

@@ -1,14 +1,16 @@
 /* Fast forces: cubic springs and the paper's hydrostatic forces on the
- * grid layout (grid.c), every loop at unit stride over a ring. They compute
- * what reference.c states plainly, in another order of summation.
+ * grid layout (grid.c), each kernel one loop over whole padded rows. They
+ * compute what reference.c states plainly, in another order of summation.
  *
  * A pass works on a block of rings [r0, r1): all of them when serial, one
- * block per thread with s->threads > 1. A block adds terms to its own rings
- * only; a meridian layer or quadrilateral row on the block's edge is
+ * block per thread with s->threads > 1, and within it on chunks of g->ch
+ * rings whose per-thread rows stay in cache. A block adds terms to its own
+ * rings only; a meridian layer or quadrilateral row on the block's edge is
  * computed by both blocks it touches (the same operations, so the same
- * bits), each keeping its own half and sending the other to a dummy row.
- * Every ring then receives its terms in the same order whatever the
- * blocks, so the forces are bitwise the same for any number of threads. */
+ * bits), each keeping its own half and throwing the other away. Every
+ * vertex receives its terms in one fixed order (combine) whatever the
+ * blocks and chunks, so the forces are bitwise the same for any number of
+ * threads. */
 #include "activeshell.h"
 #include "internal.h"
 
@@ -32,31 +34,6 @@ typedef struct as_pass {
 } pass;
 enum { PARTS_SPRINGS = 1, PARTS_PRESSURE = 2 };
 
-/* Positions of rings [r0, r1) into the grid; their forces zeroed. */
-static void pack_rows(pass *P, const double *x, int r0, int r1)
-{
-    const as_grid *g = &P->g;
-    /* the whole block's force rows are contiguous: one clear each */
-    size_t o = (size_t)r0 * g->W, n = (size_t)(r1 - r0) * g->W;
-    for (int j = r0; j < r1; j++) as_grid_pack_row(g, x, j);
-    if (r1 > r0) {
-        memset(g->FX + o, 0, n * sizeof(double));
-        memset(g->FY + o, 0, n * sizeof(double));
-        memset(g->FZ + o, 0, n * sizeof(double));
-    }
-}
-
-/* Force rows of ring r, or the dummy row (g->tmp[7]) if r is not in the block. */
-static void force_rows(const as_grid *g, int r, int r0, int r1, double **FX, double **FY, double **FZ)
-{
-    if (r >= r0 && r < r1) {
-        size_t o = (size_t)r * g->W;
-        *FX = g->FX + o, *FY = g->FY + o, *FZ = g->FZ + o;
-    } else {
-        *FX = g->tmp[7], *FY = g->tmp[7] + g->W, *FZ = g->tmp[7] + 2 * g->W;
-    }
-}
-
 /* Spring force on the first end, for d = second - first: K (L - l0)^3 / L. */
 static inline double spring_coef(double dx, double dy, double dz, double K, double l0)
 {
@@ -64,151 +41,54 @@ static inline double spring_coef(double dx, double dy, double dz, double K, doub
     return K * e * e * e / L;
 }
 
-/* Latitudinal springs of ring j: (j,k) -> (j,k+1). */
-static void lat_springs(const as_shell *s, pass *P, int j)
+/* Forces on the first ends a of the springs a[k] -> b[k]. */
+static void spring_vectors(int n, const double *R ax, const double *R ay, const double *R az, const double *R bx,
+                           const double *R by, const double *R bz, const double *R K, const double *R l0,
+                           double *R sx, double *R sy, double *R sz)
 {
-    const as_grid *g = &P->g;
-    int nphi = g->nphi;
-    size_t o = (size_t)j * g->W;
-    const double *R X = g->X + o, *R Y = g->Y + o, *R Z = g->Z + o;
-    double *R FX = g->FX + o, *R FY = g->FY + o, *R FZ = g->FZ + o;
-    const double *R K = s->K + (size_t)j * nphi, *R l0 = s->l0 + (size_t)j * nphi;
-    double *R sx = g->tmp[0], *R sy = g->tmp[1], *R sz = g->tmp[2];
-    EACH_K (int k = 0; k < nphi; k++) {
-        double dx = X[k + 1] - X[k], dy = Y[k + 1] - Y[k], dz = Z[k + 1] - Z[k];
+    EACH_K (int k = 0; k < n; k++) {
+        double dx = bx[k] - ax[k], dy = by[k] - ay[k], dz = bz[k] - az[k];
         double c = spring_coef(dx, dy, dz, K[k], l0[k]);
         sx[k] = c * dx, sy[k] = c * dy, sz[k] = c * dz;
     }
-    /* vertex k is the first end of spring k and the second of spring k-1 */
-    FX[0] += sx[0] - sx[nphi - 1], FY[0] += sy[0] - sy[nphi - 1], FZ[0] += sz[0] - sz[nphi - 1];
-    EACH_K (int k = 1; k < nphi; k++) {
-        FX[k] += sx[k] - sx[k - 1];
-        FY[k] += sy[k] - sy[k - 1];
-        FZ[k] += sz[k] - sz[k - 1];
-    }
 }
 
-/* Springs between a pole and its ring. The force on the pole is
- * c (ring - pole) whichever end the pole is, and the ring gets minus it. */
-static void polar_springs(const as_shell *s, pass *P, int row, const double *pole, double *fpole, size_t sbase)
+/* Layers [a, b] of chunk c0 into its layer force rows (row m: layer
+ * c0 - 1 + m): the force of each spring on its lower end (a ring or the
+ * south pole). */
+static void layers(const pass *P, int c0, int a, int b)
 {
     const as_grid *g = &P->g;
-    int nphi = g->nphi;
-    size_t o = (size_t)row * g->W;
-    const double *R X = g->X + o, *R Y = g->Y + o, *R Z = g->Z + o;
-    double *R FX = g->FX + o, *R FY = g->FY + o, *R FZ = g->FZ + o;
-    const double *R K = s->K + sbase, *R l0 = s->l0 + sbase;
-    double px = pole[0], py = pole[1], pz = pole[2], ax = 0, ay = 0, az = 0;
-    EACH_K (int k = 0; k < nphi; k++) {
-        double dx = X[k] - px, dy = Y[k] - py, dz = Z[k] - pz; /* pole -> ring */
-        double c = spring_coef(dx, dy, dz, K[k], l0[k]);
-        double fx = c * dx, fy = c * dy, fz = c * dz; /* on the pole, towards the ring */
-        FX[k] -= fx, FY[k] -= fy, FZ[k] -= fz;
-        ax += fx, ay += fy, az += fz;
+    int W = g->W, nr = g->nr;
+    if (a > b) return;
+    size_t o = (size_t)a * W, d = (size_t)(a - c0 + 1) * W;
+    double *lx = g->lx + d, *ly = g->ly + d, *lz = g->lz + d;
+    if (a == 0) {
+        const double *const *p = as_grid_pole_row(g, P->ps);
+        spring_vectors(W, p[0], p[1], p[2], g->X, g->Y, g->Z, g->uK, g->ul0, lx, ly, lz);
+        a++, o += W, lx += W, ly += W, lz += W;
     }
-    fpole[0] += ax, fpole[1] += ay, fpole[2] += az;
-}
-
-/* Longitudinal springs between rings i-1 and i (the halves in block [r0, r1)). */
-static void long_springs(const as_shell *s, pass *P, int i, size_t sbase, int r0, int r1)
-{
-    const as_grid *g = &P->g;
-    size_t o0 = (size_t)(i - 1) * g->W, o1 = (size_t)i * g->W;
-    const double *R X0 = g->X + o0, *R Y0 = g->Y + o0, *R Z0 = g->Z + o0;
-    const double *R X1 = g->X + o1, *R Y1 = g->Y + o1, *R Z1 = g->Z + o1;
-    double *FX0, *FY0, *FZ0, *FX1, *FY1, *FZ1;
-    force_rows(g, i - 1, r0, r1, &FX0, &FY0, &FZ0);
-    force_rows(g, i, r0, r1, &FX1, &FY1, &FZ1);
-    const double *R K = s->K + sbase, *R l0 = s->l0 + sbase;
-    double *R fx0 = FX0, *R fy0 = FY0, *R fz0 = FZ0, *R fx1 = FX1, *R fy1 = FY1, *R fz1 = FZ1;
-    EACH_K (int k = 0; k < g->nphi; k++) {
-        double dx = X1[k] - X0[k], dy = Y1[k] - Y0[k], dz = Z1[k] - Z0[k];
-        double c = spring_coef(dx, dy, dz, K[k], l0[k]);
-        fx0[k] += c * dx, fy0[k] += c * dy, fz0[k] += c * dz;
-        fx1[k] -= c * dx, fy1[k] -= c * dy, fz1[k] -= c * dz;
+    int i1 = b < nr - 1 ? b : nr - 1; /* the inner layers, ring to ring */
+    if (i1 >= a) {
+        size_t lo = o - W, n = (size_t)(i1 - a + 1) * W;
+        spring_vectors((int)n, g->X + lo, g->Y + lo, g->Z + lo, g->X + o, g->Y + o, g->Z + o, g->uK + o, g->ul0 + o,
+                       lx, ly, lz);
+        o += n, lx += n, ly += n, lz += n;
+    }
+    if (b == nr) {
+        const double *const *p = as_grid_pole_row(g, P->pn);
+        size_t lo = o - W;
+        spring_vectors(W, g->X + lo, g->Y + lo, g->Z + lo, p[0], p[1], p[2], g->uK + o, g->ul0 + o, lx, ly, lz);
     }
 }
 
-/* The springs of block [r0, r1): its rings, then the meridian layers
- * r0..r1 that touch it, south to north (layer 0 and layer nr end at a pole). */
-static void springs(const as_shell *s, pass *P, int r0, int r1)
+/* Sum over the real columns of layer row m, times sign, in column order. */
+static void pole_sum(const as_grid *g, int m, double sign, double out[3])
 {
-    int nr = P->g.nr, nphi = P->g.nphi;
-    size_t nlat = (size_t)nr * nphi;
-    for (int j = r0; j < r1; j++) lat_springs(s, P, j);
-    for (int i = r0; i <= r1 && r0 < r1; i++) {
-        if (i == 0) polar_springs(s, P, 0, P->ps, P->fs, nlat);
-        else if (i == nr) polar_springs(s, P, nr - 1, P->pn, P->fn, nlat + (size_t)nr * nphi);
-        else long_springs(s, P, i, nlat + (size_t)i * nphi, r0, r1);
-    }
-}
-
-/* Spring forces from the unit tangents and lengths that the curvature pass
- * left in the grid: on the first end K (L - l0)^3 t, no square root. */
-static void lat_from_tangents(const as_shell *s, pass *P, int j)
-{
-    const as_grid *g = &P->g;
-    int nphi = g->nphi;
-    size_t o = (size_t)j * g->W;
-    double *R sx = g->tmp[0], *R sy = g->tmp[1], *R sz = g->tmp[2];
-    const double *R tx = g->rx + o, *R ty = g->ry + o, *R tz = g->rz + o, *R L = g->rL + o;
-    const double *R K = s->K + (size_t)j * nphi, *R l0 = s->l0 + (size_t)j * nphi;
-    double *R FX = g->FX + o, *R FY = g->FY + o, *R FZ = g->FZ + o;
-    EACH_K (int k = 0; k < nphi; k++) {
-        double e = L[k] - l0[k], c = K[k] * e * e * e;
-        sx[k] = c * tx[k], sy[k] = c * ty[k], sz[k] = c * tz[k];
-    }
-    FX[0] += sx[0] - sx[nphi - 1], FY[0] += sy[0] - sy[nphi - 1], FZ[0] += sz[0] - sz[nphi - 1];
-    EACH_K (int k = 1; k < nphi; k++) {
-        FX[k] += sx[k] - sx[k - 1];
-        FY[k] += sy[k] - sy[k - 1];
-        FZ[k] += sz[k] - sz[k - 1];
-    }
-}
-
-/* Force of the springs of meridian layer i on their lower ends. */
-static void layer_from_tangents(const as_shell *s, const as_grid *g, int i, double *R sx, double *R sy, double *R sz)
-{
-    int nphi = g->nphi;
-    size_t o = (size_t)i * nphi, nlat = (size_t)g->nr * nphi;
-    const double *R ux = g->ux + o, *R uy = g->uy + o, *R uz = g->uz + o, *R L = g->uL + o;
-    const double *R K = s->K + nlat + o, *R l0 = s->l0 + nlat + o;
-    EACH_K (int k = 0; k < nphi; k++) {
-        double e = L[k] - l0[k], c = K[k] * e * e * e;
-        sx[k] = c * ux[k], sy[k] = c * uy[k], sz[k] = c * uz[k];
-    }
-}
-
-/* The springs of block [r0, r1), as springs() orders them; a layer's force
- * goes to its lower end (a ring or the south pole) and, negated, to its
- * upper end (a ring or the north pole). */
-static void springs_from_tangents(const as_shell *s, pass *P, int r0, int r1)
-{
-    const as_grid *g = &P->g;
-    int nr = g->nr, nphi = g->nphi, W = g->W;
-    double *R sx = g->tmp[0], *R sy = g->tmp[1], *R sz = g->tmp[2];
-    for (int j = r0; j < r1; j++) lat_from_tangents(s, P, j);
-    for (int i = r0; i <= r1 && r0 < r1; i++) {
-        layer_from_tangents(s, g, i, sx, sy, sz);
-        if (i == 0) {
-            double ax = 0, ay = 0, az = 0;
-            for (int k = 0; k < nphi; k++) ax += sx[k], ay += sy[k], az += sz[k];
-            P->fs[0] += ax, P->fs[1] += ay, P->fs[2] += az;
-        } else if (i - 1 >= r0) {
-            size_t r = (size_t)(i - 1) * W;
-            double *R FX = g->FX + r, *R FY = g->FY + r, *R FZ = g->FZ + r;
-            EACH_K (int k = 0; k < nphi; k++) FX[k] += sx[k], FY[k] += sy[k], FZ[k] += sz[k];
-        }
-        if (i == nr) {
-            double ax = 0, ay = 0, az = 0;
-            for (int k = 0; k < nphi; k++) ax += sx[k], ay += sy[k], az += sz[k];
-            P->fn[0] -= ax, P->fn[1] -= ay, P->fn[2] -= az;
-        } else if (i < r1) {
-            size_t r = (size_t)i * W;
-            double *R FX = g->FX + r, *R FY = g->FY + r, *R FZ = g->FZ + r;
-            EACH_K (int k = 0; k < nphi; k++) FX[k] -= sx[k], FY[k] -= sy[k], FZ[k] -= sz[k];
-        }
-    }
+    const double *x = g->lx + (size_t)m * g->W, *y = g->ly + (size_t)m * g->W, *z = g->lz + (size_t)m * g->W;
+    double ax = 0, ay = 0, az = 0;
+    for (int k = 1; k <= g->nphi; k++) ax += sign * x[k], ay += sign * y[k], az += sign * z[k];
+    out[0] = ax, out[1] = ay, out[2] = az;
 }
 
 /* Quadrilaterals between rings j and j+1. With m the centre and primes
@@ -236,89 +116,178 @@ static inline void quad_k(const double *R X0, const double *R Y0, const double *
     o[9] = hp * (bcx + cdx), o[10] = hp * (bcy + cdy), o[11] = hp * (bcz + cdz);
 }
 
-static void quads(pass *P, int j, double hp, int r0, int r1)
+/* The shares of quadrilateral rows [j0, j0 + nq) in one loop: those of
+ * row j to ring j at a and b, those to ring j+1 at d and c, from index
+ * (j - j0) W on. */
+static void quad_shares(const as_grid *g, int j0, int nq, double hp, double *const a[3], double *const b[3],
+                        double *const c[3], double *const d[3])
 {
-    const as_grid *g = &P->g;
-    int nphi = g->nphi;
-    size_t o0 = (size_t)j * g->W, o1 = (size_t)(j + 1) * g->W;
+    size_t o0 = (size_t)j0 * g->W, o1 = o0 + g->W;
     const double *R X0 = g->X + o0, *R Y0 = g->Y + o0, *R Z0 = g->Z + o0;
     const double *R X1 = g->X + o1, *R Y1 = g->Y + o1, *R Z1 = g->Z + o1;
-    double *fx0, *fy0, *fz0, *fx1, *fy1, *fz1;
-    force_rows(g, j, r0, r1, &fx0, &fy0, &fz0);
-    force_rows(g, j + 1, r0, r1, &fx1, &fy1, &fz1);
-    double *R FX0 = fx0, *R FY0 = fy0, *R FZ0 = fz0, *R FX1 = fx1, *R FY1 = fy1, *R FZ1 = fz1;
-    double *R bx = g->tmp[0], *R by = g->tmp[1], *R bz = g->tmp[2];
-    double *R cx = g->tmp[3], *R cy = g->tmp[4], *R cz = g->tmp[5];
-    EACH_K (int k = 0; k < nphi; k++) {
+    double *R ax = a[0], *R ay = a[1], *R az = a[2], *R bx = b[0], *R by = b[1], *R bz = b[2];
+    double *R cx = c[0], *R cy = c[1], *R cz = c[2], *R dx = d[0], *R dy = d[1], *R dz = d[2];
+    EACH_K (int k = 0; k < nq * g->W; k++) {
         double o[12];
         quad_k(X0, Y0, Z0, X1, Y1, Z1, k, hp, o);
-        FX0[k] += o[0], FY0[k] += o[1], FZ0[k] += o[2];
-        FX1[k] += o[3], FY1[k] += o[4], FZ1[k] += o[5];
+        ax[k] = o[0], ay[k] = o[1], az[k] = o[2];
+        dx[k] = o[3], dy[k] = o[4], dz[k] = o[5];
         bx[k] = o[6], by[k] = o[7], bz[k] = o[8];
         cx[k] = o[9], cy[k] = o[10], cz[k] = o[11];
     }
-    /* b and c of quad k are the vertices k+1 */
-    FX0[0] += bx[nphi - 1], FY0[0] += by[nphi - 1], FZ0[0] += bz[nphi - 1];
-    FX1[0] += cx[nphi - 1], FY1[0] += cy[nphi - 1], FZ1[0] += cz[nphi - 1];
-    EACH_K (int k = 1; k < nphi; k++) {
-        FX0[k] += bx[k - 1], FY0[k] += by[k - 1], FZ0[k] += bz[k - 1];
-        FX1[k] += cx[k - 1], FY1[k] += cy[k - 1], FZ1[k] += cz[k - 1];
+}
+
+/* Row m of three arrays. */
+static void rows_at(double *const v[3], size_t m, int W, double *out[3])
+{
+    for (int c = 0; c < 3; c++) out[c] = v[c] + m * W;
+}
+
+static void clear_rows(double *const v[3], size_t m, size_t n, int W)
+{
+    for (int c = 0; c < 3; c++) memset(v[c] + m * W, 0, n * W * sizeof(double));
+}
+
+/* Row m1 of three arrays copied to row 0: what a chunk hands the next. */
+static void carry_row(double *const v[3], size_t m1, int W)
+{
+    for (int c = 0; c < 3; c++) memcpy(v[c], v[c] + m1 * W, W * sizeof(double));
+}
+
+/* The quadrilateral shares of chunk [c0, c1) of block [r0, ...): a and b
+ * at local row j - c0 from row j, d and c at local row j + 1 - c0. Row 0
+ * of d and c comes from the row below the chunk: carried from the chunk
+ * before, computed at the block's first ring (its a and b belong to the
+ * block below), or zero below ring 0; above ring nr - 1, a and b are zero. */
+static void chunk_quads(const pass *P, int r0, int c0, int c1, double hp)
+{
+    const as_grid *g = &P->g;
+    int W = g->W, nr = g->nr, j1 = c1 < nr - 1 ? c1 : nr - 1;
+    double *d1[3], *c1r[3];
+    if (c0 == 0) {
+        clear_rows(g->qd, 0, 1, W), clear_rows(g->qc, 0, 1, W);
+    } else if (c0 == r0) {
+        double *const ua[3] = {g->row[3], g->row[4], g->row[5]}, *const ub[3] = {g->row[6], g->row[7], g->row[8]};
+        quad_shares(g, c0 - 1, 1, hp, ua, ub, g->qc, g->qd);
+    }
+    rows_at(g->qd, 1, W, d1), rows_at(g->qc, 1, W, c1r);
+    if (j1 > c0) quad_shares(g, c0, j1 - c0, hp, g->qa, g->qb, c1r, d1);
+    if (c1 == nr) clear_rows(g->qa, nr - 1 - c0, 1, W), clear_rows(g->qb, nr - 1 - c0, 1, W);
+}
+
+/* The ring and layer springs of chunk [c0, c1): sx on the first ends of
+ * ring springs, the layers c0..c1 on their lower ends in lx (layer c0
+ * carried from the chunk before, unless c0 is the block's first ring);
+ * fused, the curvature has made them. Then the poles' shares. */
+static void chunk_springs(pass *P, int fused, int r0, int c0, int c1)
+{
+    const as_grid *g = &P->g;
+    int W = g->W, nr = g->nr, n = (c1 - c0) * W;
+    size_t o = (size_t)c0 * W;
+    double pole[3];
+    if (!fused) {
+        layers(P, c0, c0 == r0 ? c0 : c0 + 1, c1);
+        spring_vectors(n, g->X + o, g->Y + o, g->Z + o, g->X + o + 1, g->Y + o + 1, g->Z + o + 1, g->rK + o,
+                       g->rl0 + o, g->sx, g->sy, g->sz);
+    }
+    if (c0 == 0) {
+        pole_sum(g, 1, 1, pole);
+        for (int c = 0; c < 3; c++) P->fs[c] += pole[c];
+    }
+    if (c1 == nr) {
+        /* on the north pole, minus the force on the ring's end (summed
+         * as the scalar pass of each kind did) */
+        pole_sum(g, c1 - c0 + 1, fused ? 1 : -1, pole);
+        for (int c = 0; c < 3; c++)
+            if (fused) P->fn[c] -= pole[c];
+            else P->fn[c] += pole[c];
     }
 }
 
-/* Polar triangles (pole, (row,k), (row,k+1)), oriented by sign; the full
- * area vector goes to all three vertices. */
-static void polar_tris(pass *P, int row, const double *pole, double *fpole, double hp)
+/* The springs' part of a vertex's force: its ring springs (vertex k is the
+ * first end of spring k and the second of spring k-1), its lower layer (it
+ * is that spring's upper end), its upper layer. */
+static inline double spring_sum(const double *R s, const double *R l, int k, int W)
+{
+    return ((0.0 + (s[k] - s[k - 1])) - l[k]) + l[k + W];
+}
+
+/* One coordinate of each vertex's force in chunk [c0, c1): the springs'
+ * part, then with pressure (a non-NULL) the shares of the quadrilateral
+ * below (d, then c of the quad before), then above (a, then b of the quad
+ * before): the order in which the kernels have always added them, so the
+ * bits of every earlier result stay. One coordinate at a time keeps the
+ * loop's pointers in registers. */
+static void combine(int n, int W, const double *R s, const double *R l, const double *R a, const double *R b,
+                    const double *R c, const double *R d, double *R F)
+{
+    if (!a) {
+        EACH_K (int k = 0; k < n; k++) F[k] = spring_sum(s, l, k, W);
+        return;
+    }
+    EACH_K (int k = 0; k < n; k++) F[k] = (((spring_sum(s, l, k, W) + d[k]) + c[k - 1]) + a[k]) + b[k - 1];
+}
+
+/* Polar triangles (pole, (row,k), (row,k+1)), oriented by sign, of ring
+ * row in force row m of its chunk; the full area vector goes to all three
+ * vertices. */
+static void polar_tris(const pass *P, int row, int m, const double *pole, double *fpole, double hp)
 {
     const as_grid *g = &P->g;
-    int nphi = g->nphi;
-    size_t o = (size_t)row * g->W;
+    int W = g->W;
+    size_t o = (size_t)row * g->W, of = (size_t)m * g->W;
     const double *R X = g->X + o, *R Y = g->Y + o, *R Z = g->Z + o;
-    double *R FX = g->FX + o, *R FY = g->FY + o, *R FZ = g->FZ + o;
-    double *R nx = g->tmp[0], *R ny = g->tmp[1], *R nz = g->tmp[2];
+    double *R FX = g->FX + of, *R FY = g->FY + of, *R FZ = g->FZ + of;
+    double *R nx = g->row[0], *R ny = g->row[1], *R nz = g->row[2];
     double px = pole[0], py = pole[1], pz = pole[2], sx = 0, sy = 0, sz = 0;
-    EACH_K (int k = 0; k < nphi; k++) {
+    EACH_K (int k = 0; k < W; k++) {
         double ax = X[k] - px, ay = Y[k] - py, az = Z[k] - pz;
         double bx = X[k + 1] - px, by = Y[k + 1] - py, bz = Z[k + 1] - pz;
         double cx = hp * (ay * bz - az * by), cy = hp * (az * bx - ax * bz), cz = hp * (ax * by - ay * bx);
         nx[k] = cx, ny[k] = cy, nz[k] = cz;
         FX[k] += cx, FY[k] += cy, FZ[k] += cz;
-        sx += cx, sy += cy, sz += cz;
     }
-    FX[0] += nx[nphi - 1], FY[0] += ny[nphi - 1], FZ[0] += nz[nphi - 1];
-    EACH_K (int k = 1; k < nphi; k++) FX[k] += nx[k - 1], FY[k] += ny[k - 1], FZ[k] += nz[k - 1];
+    EACH_K (int k = 0; k < W; k++) FX[k] += nx[k - 1], FY[k] += ny[k - 1], FZ[k] += nz[k - 1];
+    /* the real columns, in order */
+    for (int k = 1; k <= g->nphi; k++) sx += nx[k], sy += ny[k], sz += nz[k];
     fpole[0] += sx, fpole[1] += sy, fpole[2] += sz;
 }
 
-/* Pressure on block [r0, r1): the quadrilateral rows that touch it, then
- * the polar triangles if it holds a polar ring. */
-static void pressure(const as_shell *s, pass *P, double p, int r0, int r1)
-{
-    int nr = P->g.nr;
-    double hp = 0.5 * p;
-    if (r0 >= r1) return;
-    for (int j = r0 > 0 ? r0 - 1 : 0; j < r1 && j + 1 < nr; j++) quads(P, j, hp, r0, r1);
-    if (r0 == 0) polar_tris(P, 0, P->ps, P->fs, hp * s->pole_sign[0]);
-    if (r1 == nr) polar_tris(P, nr - 1, P->pn, P->fn, hp * s->pole_sign[1]);
-}
-
 /* One pass over block [r0, r1): the forces of P->parts at x into the
- * rings' rows of f, after the curvature into chi when chi is given (the
- * fused pass of an active step). The barriers wait for the neighbouring
- * blocks' rings (positions, then meridian tangents); outside a parallel
- * region they do nothing. Built once per kernel level. */
+ * rings' rows of f, with the curvature into chi when chi is given (the
+ * fused pass of an active step). The barrier waits for the neighbouring
+ * blocks' rings to be packed; outside a parallel region it does nothing.
+ * Then chunk by chunk, so that a chunk's rows stay in cache: curvature
+ * and spring forces, quadrilaterals, each vertex's sum, the polar
+ * triangles, the forces out. Without springs their part is zero, which
+ * adds nothing to the bits: a sum that starts at +0 is never -0 (in
+ * round-to-nearest, x + y is -0 only if both are). Built once per kernel
+ * level. */
 void AS_K(as_grid_pass)(as_shell *s, pass *P, const double *x, double *f, double *chi, int r0, int r1)
 {
-    pack_rows(P, x, r0, r1);
+    const as_grid *g = &P->g;
+    int W = g->W, nr = g->nr, springs = chi || (P->parts & PARTS_SPRINGS);
+    int pressure = (P->parts & PARTS_PRESSURE) && P->p != 0;
+    double hp = 0.5 * P->p;
+    for (int j = r0; j < r1; j++) as_grid_pack_row(g, x, j);
 #pragma omp barrier
-    if (chi) {
-        AS_K(as_grid_curvature_rows)(s, &P->g, x, s->dyn.exact_angle, chi, r0, r1);
-        springs_from_tangents(s, P, r0, r1);
-    } else if (P->parts & PARTS_SPRINGS) {
-        springs(s, P, r0, r1);
+    /* ring j's lower layer is at row j - c0 + 1 of the layer rows */
+    double *const sv[3] = {g->sx, g->sy, g->sz}, *const lv[3] = {g->lx + W, g->ly + W, g->lz + W};
+    double *const F[3] = {g->FX, g->FY, g->FZ};
+    for (int c0 = r0; c0 < r1; c0 += g->ch) {
+        int c1 = c0 + g->ch < r1 ? c0 + g->ch : r1;
+        if (chi) AS_K(as_grid_curvature_chunk)(s, g, x, s->dyn.exact_angle, 1, chi, r0, c0, c1);
+        if (springs) chunk_springs(P, chi != NULL, r0, c0, c1);
+        else clear_rows(sv, 0, c1 - c0, W), clear_rows(lv, 0, c1 - c0 + 1, W);
+        if (pressure) chunk_quads(P, r0, c0, c1, hp);
+        for (int c = 0; c < 3; c++)
+            combine((c1 - c0) * W, W, sv[c], lv[c], pressure ? g->qa[c] : NULL, g->qb[c], g->qc[c], g->qd[c], F[c]);
+        if (pressure && c0 == 0) polar_tris(P, 0, 0, P->ps, P->fs, hp * s->pole_sign[0]);
+        if (pressure && c1 == nr) polar_tris(P, nr - 1, nr - 1 - c0, P->pn, P->fn, hp * s->pole_sign[1]);
+        for (int j = c0; j < c1; j++) as_grid_unpack_row(g, j, j - c0, f);
+        carry_row(lv, c1 - c0, W);
+        if (pressure) carry_row(g->qc, c1 - c0, W), carry_row(g->qd, c1 - c0, W);
     }
-    if ((P->parts & PARTS_PRESSURE) && P->p != 0) pressure(s, P, P->p, r0, r1);
-    for (int j = r0; j < r1; j++) as_grid_unpack_row(&P->g, j, f);
 }
 
 /* The rest is built once (level 1) and calls the chosen level's pass. */

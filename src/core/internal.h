@@ -116,6 +116,7 @@ struct as_shell {
     int symmetry;
     struct as_axial *axial;
     char err[256];
+    unsigned long grid_kver; /* k_version + 1 when s->work holds the padded K, l0 (grid.c); 0: never copied */
 };
 
 /* Area vector 0.5 (b - a) x (c - a) of a triangle: the pressure rule,
@@ -221,19 +222,44 @@ static inline void as_forces_stamp(as_shell *s)
 }
 
 /* The grid layout of the fast kernels (grid.c). Rows are rings (0 next to
- * the south pole), W = nphi + 1 columns with a ghost column. */
+ * the south pole) of W columns, W a multiple of 8 and at least nphi + 3:
+ * column c holds vertex (c - 1) mod nphi, so column 0 is a ghost of vertex
+ * nphi - 1 and the columns past nphi repeat vertices 0, 1, ... A kernel
+ * runs as one loop over whole rows, without remainders: the ghost columns
+ * compute copies (or, in the last column, a value across two rows) that
+ * are never used. Ring spring c joins columns c and c + 1 (columns 0 to
+ * nphi are real springs); meridian layer i joins ring i - 1 (or the south
+ * pole) to ring i (or the north pole). The kernels work chunk by chunk,
+ * ch rings at a time, in per-thread rows that stay in cache. Every array
+ * has 8 doubles of slack on each side, so a loop may read one step past
+ * a row. */
 typedef struct as_grid {
     int nr, nphi, W;
-    double *X, *Y, *Z;      /* positions, nr rows of W */
-    double *FX, *FY, *FZ;   /* forces, nr rows of W */
-    double *rx, *ry, *rz, *rL; /* ring unit tangents and lengths, spring k of row j at j W + k */
-    double *ux, *uy, *uz, *uL; /* longitudinal unit tangents and lengths, ntheta layers of nphi */
-    double *rI, *uI;        /* 1 / length of those springs, for chi without a division */
-    double *tmp[8];         /* per-row temporaries of 3 W */
+    int ch;                 /* rings per chunk */
+    double *X, *Y, *Z;      /* positions, nr rows */
+    double *rK, *rl0;       /* K and l0 of the ring springs, nr rows (as_grid_map copies them) */
+    double *uK, *ul0;       /* of the layers, nr + 1 rows (row i: layer i) */
+    double *inner;          /* ch rows: 1 where a ring turn joins two real springs, else 0 */
+    /* per-thread rows of a chunk of rings c0..c1-1 (as_grid_temps) */
+    double *rx, *ry, *rz, *rI; /* ch rows: its ring springs' unit tangents and 1 / lengths */
+    double *ux, *uy, *uz, *uI; /* ch + 2 rows: the same of layers c0-1..c1 */
+    double *FX, *FY, *FZ;   /* ch rows: the rings' forces */
+    double *sx, *sy, *sz;   /* ch rows: ring spring forces on their first ends */
+    double *lx, *ly, *lz;   /* ch + 2 rows: layers c0-1..c1's spring forces on their lower ends */
+    double *th, *mt;        /* ch rows: ring turns; ch + 1 rows: meridian turns at rings c0-1..c1-1 */
+    double *qa[3], *qb[3];  /* ch rows: quadrilateral shares from the quads above each ring */
+    double *qc[3], *qd[3];  /* ch + 1 rows: from the quads below */
+    double *row[9];         /* one row each: pole positions, polar triangles, shares thrown away */
+    double *pole_s, *pole_n; /* turns at the poles, nphi each */
 } as_grid;
 size_t as_grid_doubles(int nrings, int nphi, int ntheta);
+/* The grid of s->work; the padded K and l0 are refreshed when k_version
+ * has changed since the last copy. */
 void as_grid_map(as_shell *s, as_grid *g);
-/* Positions x (AoS) of ring j into its grid row, with the ghost column;
+/* The per-thread temporaries: their size, and their place from base. */
+size_t as_grid_temp_doubles(int nphi);
+void as_grid_temps(as_grid *g, double *base);
+/* Positions x (AoS) of ring j into its grid row, with the ghost columns;
  * inline, so that each kernel level (below) has its own copy. */
 static inline void as_grid_pack_row(const as_grid *g, const double *x, int j)
 {
@@ -241,18 +267,29 @@ static inline void as_grid_pack_row(const as_grid *g, const double *x, int j)
     const double *src = x + 3 * (1 + (size_t)j * nphi);
     double *X = g->X + (size_t)j * W, *Y = g->Y + (size_t)j * W, *Z = g->Z + (size_t)j * W;
     for (int k = 0; k < nphi; k++) {
-        X[k] = src[3 * k];
-        Y[k] = src[3 * k + 1];
-        Z[k] = src[3 * k + 2];
+        X[k + 1] = src[3 * k];
+        Y[k + 1] = src[3 * k + 1];
+        Z[k + 1] = src[3 * k + 2];
     }
-    X[nphi] = X[0], Y[nphi] = Y[0], Z[nphi] = Z[0];
+    X[0] = X[nphi], Y[0] = Y[nphi], Z[0] = Z[nphi];
+    for (int c = nphi + 1; c < W; c++) X[c] = X[c - nphi], Y[c] = Y[c - nphi], Z[c] = Z[c - nphi];
 }
-/* Grid forces of ring j (ghost column unused) into f. */
-static inline void as_grid_unpack_row(const as_grid *g, int j, double *f)
+/* A row of W copies of a pole's position, in g->row[0..2]: a polar layer
+ * as a row of segments. */
+static inline const double *const *as_grid_pole_row(const as_grid *g, const double *pole)
 {
-    int nphi = g->nphi, W = g->W;
+    for (int c = 0; c < 3; c++)
+        for (int k = 0; k < g->W; k++) g->row[c][k] = pole[c];
+    return (const double *const *)g->row;
+}
+/* Forces of ring j, in row m of the chunk's force rows (ghost columns
+ * unused), into f. */
+static inline void as_grid_unpack_row(const as_grid *g, int j, int m, double *f)
+{
+    int nphi = g->nphi;
+    size_t o = (size_t)m * g->W + 1;
     double *dst = f + 3 * (1 + (size_t)j * nphi);
-    const double *FX = g->FX + (size_t)j * W, *FY = g->FY + (size_t)j * W, *FZ = g->FZ + (size_t)j * W;
+    const double *FX = g->FX + o, *FY = g->FY + o, *FZ = g->FZ + o;
     for (int k = 0; k < nphi; k++) {
         dst[3 * k] = FX[k];
         dst[3 * k + 1] = FY[k];
@@ -298,22 +335,21 @@ int as_kernels_force(const char *name);
 /* Forces and curvature at s->x in one pass (forces.c): s->f is left valid
  * for the next step, which evaluates forces at the same positions. */
 void as_forces_and_curvature(as_shell *s, double *chi);
-void as_grid_unpack_forces(const as_shell *s, const as_grid *g, const double *fs, const double *fn, double *f);
 
 /* Threads (threads.c): ring t of nt blocks is [r0, r1); each thread has
- * its own row temporaries, in s->par_work. */
+ * its own temporaries (as_grid_temps), in s->par_work. */
 static inline void as_thread_block(int nr, int t, int nt, int *r0, int *r1)
 {
     *r0 = (int)((long)nr * t / nt);
     *r1 = (int)((long)nr * (t + 1) / nt);
 }
 as_grid as_thread_grid(const as_shell *s, const as_grid *g, int thread);
-/* Curvature of the springs of rings [r0, r1) and of their meridian layers
- * (curvature.c), from the packed grid; keeps the unit tangents and lengths
- * of those springs in the grid for the fused force pass, which calls it
- * inside its parallel region. */
-void AS_K(as_grid_curvature_rows)(as_shell *s, const as_grid *g, const double *x, int exact, double *chi, int r0,
-                                  int r1);
+/* Curvature of the springs of chunk [c0, c1) of block [r0, r1) and of its
+ * meridian layers (curvature.c), from the packed grid; with forces, also
+ * those springs' forces into the chunk's rows, for the fused force pass,
+ * which calls it chunk by chunk. */
+void AS_K(as_grid_curvature_chunk)(as_shell *s, const as_grid *g, const double *x, int exact, int forces,
+                                   double *chi, int r0, int c0, int c1);
 
 /* Straightforward scalar versions (reference.c): the physics stated
  * plainly, the fast kernels' test oracle and the benchmark's baseline. */
