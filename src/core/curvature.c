@@ -24,39 +24,6 @@
  * so every meridian is treated alike, south to north; at a pole the circle
  * turns from meridian k + nphi/2 (arriving) to meridian k (leaving), which
  * is |u_k + u_{k+nphi/2}| for the south-to-north tangents u. */
-/* asin(x) for 0 <= x <= 1, branch-free so that it vectorises: the rational
- * approximation of fdlibm's e_asin.c (relative error ~1e-16), with the
- * reduction asin(x) = pi/2 - 2 asin(sqrt((1 - x)/2)) above 1/2. */
-static inline double asin_unit(double x)
-{
-    static const double p0 = 1.66666666666666657415e-01, p1 = -3.25565818622400915405e-01,
-                        p2 = 2.01212532134862925881e-01, p3 = -4.00555345006794114027e-02,
-                        p4 = 7.91534994289814532176e-04, p5 = 3.47933107596021167570e-05,
-                        q1 = -2.40339491173441421878e+00, q2 = 2.02094576023350569471e+00,
-                        q3 = -6.88283971605453293030e-01, q4 = 7.70381505559019352791e-02;
-    int big = x > 0.5;
-    double z = big ? 0.5 * (1 - x) : x * x;
-    double y = big ? sqrt(z) : x;
-    double r = z * (p0 + z * (p1 + z * (p2 + z * (p3 + z * (p4 + z * p5))))) /
-               (1 + z * (q1 + z * (q2 + z * (q3 + z * q4))));
-    double a = y + y * r;
-    return big ? M_PI_2 - 2 * a : a;
-}
-
-/* asin_unit for 0 <= x <= 1/2, where it needs no square root. */
-static inline double asin_small(double x)
-{
-    static const double p0 = 1.66666666666666657415e-01, p1 = -3.25565818622400915405e-01,
-                        p2 = 2.01212532134862925881e-01, p3 = -4.00555345006794114027e-02,
-                        p4 = 7.91534994289814532176e-04, p5 = 3.47933107596021167570e-05,
-                        q1 = -2.40339491173441421878e+00, q2 = 2.02094576023350569471e+00,
-                        q3 = -6.88283971605453293030e-01, q4 = 7.70381505559019352791e-02;
-    double z = x * x;
-    double r = z * (p0 + z * (p1 + z * (p2 + z * (p3 + z * (p4 + z * p5))))) /
-               (1 + z * (q1 + z * (q2 + z * (q3 + z * q4))));
-    return x + x * r;
-}
-
 /* Chord of the turn between unit tangents a[k] and b[k] (b negated when
  * sb = -1). */
 static inline double chord(const double *R ax, const double *R ay, const double *R az, const double *R bx,
@@ -95,10 +62,10 @@ static void turns(int n, int exact, const double *R ax, const double *R ay, cons
     if (big)
         EACH_K (int k = 0; k < n; k++) {
             double h = 0.5 * th[k];
-            th[k] = 2 * asin_unit(h < 1 ? h : 1);
+            th[k] = 2 * as_asin_unit(h < 1 ? h : 1);
         }
     else
-        EACH_K (int k = 0; k < n; k++) th[k] = 2 * asin_small(0.5 * th[k]);
+        EACH_K (int k = 0; k < n; k++) th[k] = 2 * as_asin_small(0.5 * th[k]);
 }
 
 /* Unit tangent, length and 1/length of segment k, a[k] -> b[k]: one square

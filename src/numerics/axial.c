@@ -13,6 +13,12 @@
 
 #define R restrict
 
+/* A chunk of the quadrilaterals by rows (quads, below). */
+#define QCH 16
+typedef struct qrow {
+    double x[QCH], y[QCH], z[QCH];
+} qrow;
+
 
 static void add_element(const as_shell *s, as_axial *a, int kind, int id, const int *verts, int nv)
 {
@@ -49,13 +55,15 @@ as_axial *as_axial_new(const as_shell *s)
     a->s = malloc((size_t)nphi * sizeof *a->s);
     a->x = calloc(n3, sizeof *a->x), a->v = calloc(n3, sizeof *a->v), a->f = calloc(n3, sizeof *a->f);
     a->work = calloc(AS_ODE_WORK(n3), sizeof *a->work);
-    a->el = malloc((4 * (size_t)nr + 4) * sizeof *a->el);
+    a->el = malloc((2 * (size_t)nr + 3) * sizeof *a->el);
     a->P = malloc(6 * (size_t)a->nw * sizeof *a->P), a->F = malloc(6 * (size_t)a->nw * sizeof *a->F);
-    if (!a->c || !a->s || !a->x || !a->v || !a->f || !a->work || !a->el || !a->P || !a->F) {
+    a->qrows = calloc(8, sizeof(qrow)); /* zero: the rows' unused lanes compute harmless values */
+    if (!a->c || !a->s || !a->x || !a->v || !a->f || !a->work || !a->el || !a->P || !a->F || !a->qrows) {
         as_axial_free(a);
         return NULL;
     }
     for (int k = 0; k < nphi; k++) a->c[k] = cos(2 * M_PI * k / nphi), a->s[k] = sin(2 * M_PI * k / nphi);
+    a->ring_side = 2 * sin(M_PI / nphi);
     for (int j = 0; j < nr; j++) { /* lat springs k = 0 */
         int sp = as_spring_id(s, AS_LAT, j, 0), v[2] = {s->sa[sp], s->sb[sp]};
         add_element(s, a, 0, sp, v, 2);
@@ -66,8 +74,17 @@ as_axial *as_axial_new(const as_shell *s)
     }
     add_element(s, a, 1, -1, s->tri, 3);
     add_element(s, a, 1, -1, s->tri + 3 * nphi, 3);
-    for (int j = 0; j + 1 < nr; j++) add_element(s, a, 2, -1, s->quad + 4 * (size_t)j * nphi, 4);
-    if (!orbits_are_runs(s)) { /* the quantities and watches rely on it (axial_quantities.c) */
+    /* the quadrilateral between rings j and j + 1 and meridians 0 and 1:
+     * corner v in slot qslot[v] + j of the rotated positions, for every j */
+    int regular = 1;
+    for (int j = 0; j + 1 < nr; j++)
+        for (int v = 0; v < 4; v++) {
+            int w, k;
+            as_axial_locate(s, s->quad[4 * (size_t)j * nphi + v], &w, &k);
+            if (j == 0) a->qslot[v] = k * a->nw + w;
+            regular &= k <= 1 && k * a->nw + w == a->qslot[v] + j;
+        }
+    if (!regular || !orbits_are_runs(s)) { /* the kernel, quantities and watches rely on both */
         as_axial_free(a);
         return NULL;
     }
@@ -95,6 +112,7 @@ void as_axial_free(as_axial *a)
 {
     if (!a) return;
     free(a->c), free(a->s), free(a->x), free(a->v), free(a->f), free(a->work), free(a->el), free(a->P), free(a->F);
+    free(a->qrows);
     for (int q = 0; q < AS_Q_COUNT; q++) free(a->q[q]);
     free(a->circle), free(a->orb_end);
     free(a);
@@ -124,17 +142,59 @@ static inline void polar_tri(const element *e, const double *R P, double p, doub
     }
 }
 
-/* Virtual triangles (edge, centre m) to the edge's two ends. */
-static inline void quad(const element *e, const double *R P, double p, double *R F)
+/* The quadrilaterals, QCH at a time: corner v of quadrilateral j is slot
+ * qslot[v] + j of the rotated positions (as_axial_new checks that every
+ * one is laid out alike). Gathered into fixed-size rows, so that the loop
+ * over the quadrilaterals vectorises; a row's unused tail stays zero. */
+
+/* as_area_vec(a, b, m), with a and b rows of corners, at lane j */
+#define AREA(n, a, b)                                                                                     \
+    double n##x, n##y, n##z;                                                                              \
+    {                                                                                                     \
+        double u0 = b->x[j] - a->x[j], u1 = b->y[j] - a->y[j], u2 = b->z[j] - a->z[j];                    \
+        double w0 = mx - a->x[j], w1 = my - a->y[j], w2 = mz - a->z[j];                                   \
+        n##x = 0.5 * (u1 * w2 - u2 * w1), n##y = 0.5 * (u2 * w0 - u0 * w2), n##z = 0.5 * (u0 * w1 - u1 * w0); \
+    }
+#define SHARE(o, e, d) o->x[j] = p * (e##x + d##x), o->y[j] = p * (e##y + d##y), o->z[j] = p * (e##z + d##z)
+
+/* Each corner's share: the area vectors of the two virtual triangles (edge,
+ * centre m) it ends, times p. */
+AS_CLONES static void quad_shares(double p, const qrow *R c0, const qrow *R c1, const qrow *R c2, const qrow *R c3,
+                                  qrow *R s0, qrow *R s1, qrow *R s2, qrow *R s3)
 {
-    const double *q[4] = {P + 3 * e->slot[0], P + 3 * e->slot[1], P + 3 * e->slot[2], P + 3 * e->slot[3]};
-    double m[3], n[4][3];
-    for (int k = 0; k < 3; k++) m[k] = 0.25 * (q[0][k] + q[1][k] + q[2][k] + q[3][k]);
-    for (int v = 0; v < 4; v++) as_area_vec(q[v], q[(v + 1) & 3], m, n[v]);
-    for (int v = 0; v < 4; v++) { /* vertex v ends edges v and v - 1 */
-        const double *x = n[v], *y = n[(v + 3) & 3];
-        double *fo = F + 3 * e->slot[v];
-        fo[0] += p * (x[0] + y[0]), fo[1] += p * (x[1] + y[1]), fo[2] += p * (x[2] + y[2]);
+    for (int j = 0; j < QCH; j++) {
+        double mx = 0.25 * (c0->x[j] + c1->x[j] + c2->x[j] + c3->x[j]);
+        double my = 0.25 * (c0->y[j] + c1->y[j] + c2->y[j] + c3->y[j]);
+        double mz = 0.25 * (c0->z[j] + c1->z[j] + c2->z[j] + c3->z[j]);
+        AREA(a, c0, c1)
+        AREA(b, c1, c2)
+        AREA(c, c2, c3)
+        AREA(d, c3, c0)
+        SHARE(s0, a, d); /* corner v ends edges v and v - 1 */
+        SHARE(s1, b, a);
+        SHARE(s2, c, b);
+        SHARE(s3, d, c);
+    }
+}
+#undef AREA
+#undef SHARE
+
+static void quads(const as_axial *a, const double *R P, double p, double *R F)
+{
+    qrow *R c = (qrow *)a->qrows, *R sh = c + 4; /* 4 corner rows, then 4 share rows */
+    for (int j0 = 0; j0 < a->nr - 1; j0 += QCH) {
+        int n = a->nr - 1 - j0 < QCH ? a->nr - 1 - j0 : QCH;
+        for (int v = 0; v < 4; v++)
+            for (int j = 0; j < n; j++) {
+                const double *q = P + 3 * (a->qslot[v] + j0 + j);
+                c[v].x[j] = q[0], c[v].y[j] = q[1], c[v].z[j] = q[2];
+            }
+        quad_shares(p, c, c + 1, c + 2, c + 3, sh, sh + 1, sh + 2, sh + 3);
+        for (int v = 0; v < 4; v++)
+            for (int j = 0; j < n; j++) {
+                double *o = F + 3 * (a->qslot[v] + j0 + j);
+                o[0] += sh[v].x[j], o[1] += sh[v].y[j], o[2] += sh[v].z[j];
+            }
     }
 }
 
@@ -157,10 +217,9 @@ void as_axial_forces(const as_shell *s, const as_axial *a, const double *w, doub
     for (int i = 0; i < a->nel; i++) {
         const element *e = a->el + i;
         if (e->kind == 0) spring(s, e, P, F);
-        else if (p == 0) continue;
-        else if (e->kind == 1) polar_tri(e, P, p, F);
-        else quad(e, P, p, F);
+        else if (p != 0) polar_tri(e, P, p, F);
     }
+    if (p != 0) quads(a, P, p, F);
     for (int j = 0; j < nr; j++) {
         const double *f0 = F + 3 * j, *f1 = F + 3 * (nw + j);
         double *o = f + 3 * j;

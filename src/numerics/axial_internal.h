@@ -10,7 +10,7 @@
 /* One element of each orbit (springs, polar triangles, quadrilaterals of
  * meridian 0): its vertices as (wedge vertex, meridian k). */
 typedef struct element {
-    int kind;   /* 0 spring, 1 polar triangle, 2 quadrilateral */
+    int kind;   /* 0 spring, 1 polar triangle (the quadrilaterals: axial.c, quads) */
     int id;     /* spring id (for K and l0) */
     int nv;
     int w[4], k[4]; /* k is 0 or 1 for these representatives */
@@ -24,6 +24,8 @@ struct as_axial {
     element *el;
     double *x, *v, *f, *work; /* the wedge's state, 3 nw each; work AS_ODE_WORK */
     double *P, *F;          /* per evaluation: wedge positions on meridians 0 and 1, shares */
+    int qslot[4];           /* the quadrilaterals' corners (axial.c, quads) */
+    double *qrows;          /* their corners and shares by rows of a chunk (axial.c) */
     /* the shell's symmetric mode (symmetry.c) */
     as_ode o;               /* the wedge as a system: o.f is kept between steps */
     int ahead;              /* the wedge is newer than the shell's x and v */
@@ -37,7 +39,8 @@ struct as_axial {
     int norb;               /* orbits of springs: runs of nphi ids (as_axial_new checks) */
     int *orb_end;           /* per orbit, its first spring's ends: wedge vertex, meridian; twice */
     double *q[AS_Q_COUNT];  /* per orbit: a quantity on the wedge */
-    double *circle;         /* the great circle's vertices, tangents, lengths, turns: 8 (nr + 4) */
+    double *circle;         /* the great circle's rows (axial_quantities.c): 8 (nr + 4) */
+    double ring_side;       /* a ring's side over its radius, 2 sin(pi / nphi) */
     unsigned long q_ver[AS_Q_COUNT];
 };
 

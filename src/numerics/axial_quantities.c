@@ -17,14 +17,28 @@ static double tangent(const double *a, const double *b, double *t)
     return L;
 }
 
-/* The turn from t0 to t1: the chord |t1 - t0|, or the exact angle 2 asin(c/2). */
-static double turn(const double *t0, const double *t1, int exact)
+#define R restrict
+
+/* The great circle's tangents (t = d / L, with L and 1 / L) and turns, by
+ * rows so that the loops vectorise: th[m] is the turn from tangent m to
+ * m + 1, shared by two springs. */
+AS_CLONES static void circle_turns(int n, int exact, const double *R sx, const double *R sy, const double *R sz,
+                                   double *R tx, double *R ty, double *R tz, double *R rI, double *R th)
 {
-    double d0 = t1[0] - t0[0], d1 = t1[1] - t0[1], d2 = t1[2] - t0[2];
-    double c = sqrt(d0 * d0 + d1 * d1 + d2 * d2);
-    if (!exact) return c;
-    double h = 0.5 * c;
-    return 2 * asin(h < 1 ? h : 1);
+    for (int m = 0; m + 1 < n; m++) {
+        double dx = sx[m + 1] - sx[m], dy = sy[m + 1] - sy[m], dz = sz[m + 1] - sz[m];
+        double r = 1 / sqrt(dx * dx + dy * dy + dz * dz);
+        tx[m] = dx * r, ty[m] = dy * r, tz[m] = dz * r, rI[m] = r;
+    }
+    for (int m = 0; m + 2 < n; m++) {
+        double dx = tx[m + 1] - tx[m], dy = ty[m + 1] - ty[m], dz = tz[m + 1] - tz[m];
+        th[m] = sqrt(dx * dx + dy * dy + dz * dz);
+    }
+    if (exact) /* 2 asin(c / 2), as the network's kernel */
+        for (int m = 0; m + 2 < n; m++) {
+            double h = 0.5 * th[m];
+            th[m] = 2 * as_asin_unit(h < 1 ? h : 1);
+        }
 }
 
 /* Curvature of every orbit: a ring's springs turn by the same angle at
@@ -33,34 +47,29 @@ static double turn(const double *t0, const double *t1, int exact)
 static void curvature(const as_shell *s, as_axial *a, const double *w, double *q)
 {
     int nr = a->nr, nphi = a->nphi, h = nphi / 2, exact = s->dyn.exact_angle, n = nr + 4;
-    /* the great circle's vertices seq[-1 .. nr + 2] (S, rings 0 .. nr - 1 on
-     * meridian 0, N, with (0, h) before and (nr - 1, h) after) and its
-     * tangents: tan[m] is the tangent of spring m - 1 of the circle */
-    double (*seq)[3] = (double (*)[3])a->circle, (*tan)[3] = (double (*)[3])(a->circle + 3 * n), *Lm = a->circle + 6 * n;
-    double *th = a->circle + 7 * n; /* th[m]: the turn from tan[m] to tan[m + 1], shared by two springs */
-    as_axial_pos(a, w, 0, h, seq[0]);
-    as_axial_pos(a, w, nr, 0, seq[1]);
-    for (int r = 0; r < nr; r++) as_axial_pos(a, w, r, 0, seq[r + 2]);
-    as_axial_pos(a, w, nr + 1, 0, seq[nr + 2]);
-    as_axial_pos(a, w, nr - 1, h, seq[nr + 3]);
-    for (int m = 0; m + 1 < n; m++) Lm[m] = tangent(seq[m], seq[m + 1], tan[m]);
-    for (int m = 0; m + 2 < n; m++) th[m] = turn(tan[m], tan[m + 1], exact);
-    double side = 2 * sin(M_PI / nphi); /* a ring's side over its radius */
+    /* the circle's vertices, by rows: S, rings 0 .. nr - 1 on meridian 0, N,
+     * with (0, h) before and (nr - 1, h) after; tangent m joins m and m + 1,
+     * so spring i of the circle (i = 0 from the south pole) is tangent i + 1 */
+    double *c = a->circle, *sx = c, *sy = c + n, *sz = c + 2 * n, *tx = c + 3 * n, *ty = c + 4 * n, *tz = c + 5 * n;
+    double *rI = c + 6 * n, *th = c + 7 * n;
+    double p[3];
+    for (int m = 0; m < n; m++) { /* ring m - 2 on meridian 0 (the poles are wedge rows nr, nr + 1) */
+        int j = m == 0 ? 0 : m == 1 ? nr : m == nr + 2 ? nr + 1 : m == nr + 3 ? nr - 1 : m - 2;
+        if (m == 0 || m == nr + 3) as_axial_pos(a, w, j, h, p);
+        else p[0] = w[3 * j], p[1] = w[3 * j + 1], p[2] = w[3 * j + 2];
+        sx[m] = p[0], sy[m] = p[1], sz[m] = p[2];
+    }
+    circle_turns(n, exact, sx, sy, sz, tx, ty, tz, rI, th);
+    /* a ring is a regular polygon of radius r: its side is 2 r sin(alpha/2)
+     * and its tangents turn by alpha at every vertex (chord 2 sin(alpha/2));
+     * ring j's curvature, in tx (free again) */
+    double ring_turn = exact ? 2 * M_PI / nphi : a->ring_side, side = a->ring_side;
+    for (int j = 0; j < nr; j++) tx[j] = ring_turn / (side * sqrt(w[3 * j] * w[3 * j] + w[3 * j + 1] * w[3 * j + 1]));
     for (int o = 0; o < a->norb; o++) {
-        int sp = o * nphi;
-        const int *e = a->orb_end + 4 * o; /* ja, ka, jb, kb */
-        if (s->kind[sp] == AS_LONG) {
-            int i = s->index[sp]; /* t_i is tan[i + 1] */
-            double L = Lm[i + 1];
-            if (s->dyn.pole == AS_POLE_RING && (i == 0 || i == nr)) q[o] = th[i == 0 ? 1 : nr] / L;
-            else q[o] = (th[i] + th[i + 1]) * (0.5 / L);
-            continue;
-        }
-        /* a ring is a regular polygon of radius r: its side is 2 r sin(alpha/2)
-         * and its tangents turn by alpha at every vertex (chord 2 sin(alpha/2)) */
-        const double *pj = w + 3 * e[0];
-        double L = side * sqrt(pj[0] * pj[0] + pj[1] * pj[1]);
-        q[o] = (exact ? 2 * M_PI / nphi : side) / L;
+        int sp = o * nphi, i = s->index[sp];
+        if (s->kind[sp] == AS_LAT) q[o] = tx[a->orb_end[4 * o]];
+        else if (s->dyn.pole == AS_POLE_RING && (i == 0 || i == nr)) q[o] = th[i == 0 ? 1 : nr] * rI[i + 1];
+        else q[o] = (th[i] + th[i + 1]) * (0.5 * rI[i + 1]);
     }
 }
 

@@ -147,7 +147,11 @@ static int step_exp(as_ode *o, double h, double hv, double *norm)
     double *x = o->x, *v = o->v;
     int n = o->n;
     if (h == hv) {
-        const double e1 = exp(-z * h), e2 = exp(-0.5 * z * h) * h / m;
+        /* the two factors change only with zeta, h and m: two exp() a step
+         * are a tenth of the symmetric path's step */
+        static _Thread_local double cz = NAN, ch, cm, c1, c2;
+        if (z != cz || h != ch || m != cm) cz = z, ch = h, cm = m, c1 = exp(-z * h), c2 = exp(-0.5 * z * h) * h / m;
+        const double e1 = c1, e2 = c2;
         int threads = o->threads;
         double sum = 0;
         if (threads <= 1) {
@@ -281,11 +285,10 @@ static int fixed_step(as_ode *o, int integrator, double h, double hv, double *no
 int as_ode_step(as_ode *o, int integrator, double h)
 {
     if (integrator < 0 || integrator >= AS_INT_COUNT || as_integrator_adaptive(integrator)) return AS_EINVAL;
-    double norm;
-    fixed_step(o, integrator, h, h, &norm);
-    o->t += h;
     double sum = 0;
-    for (int i = 0; i < o->n; i++) sum += o->x[i] * o->x[i] + o->v[i] * o->v[i];
+    if (!fixed_step(o, integrator, h, h, &sum)) /* exp's update sums x^2 + v^2 as it goes */
+        for (int i = 0; i < o->n; i++) sum += o->x[i] * o->x[i] + o->v[i] * o->v[i];
+    o->t += h;
     return isfinite(sum) ? AS_OK : AS_EDIVERGED;
 }
 

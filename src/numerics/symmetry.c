@@ -115,6 +115,12 @@ static int check_subspace(as_shell *s, as_axial *a, const char *how)
     return AS_OK;
 }
 
+static void wedge_force(void *ud, const double *x, double *f)
+{
+    as_shell *s = ud;
+    as_axial_forces(s, s->axial, x, f);
+}
+
 int as_set_symmetry(as_shell *s, int sym)
 {
     if (sym != AS_SYM_NONE && sym != AS_SYM_AXIAL) return fail(s, AS_EINVAL, "symmetry must be 'none' or 'axial'");
@@ -134,6 +140,7 @@ int as_set_symmetry(as_shell *s, int sym)
         as_axial_free(a);
         return rc;
     }
+    a->o = (as_ode){3 * a->nw, s->dyn.m, s->dyn.zeta, s->t, a->x, a->v, a->f, 0, wedge_force, s, a->work, 0, 1, NULL};
     s->axial = a;
     s->symmetry = AS_SYM_AXIAL;
     return AS_OK;
@@ -210,23 +217,16 @@ static void take_forces(as_shell *s, as_axial *a)
     a->o.f_valid = 1;
 }
 
-static void wedge_force(void *ud, const double *x, double *f)
-{
-    as_shell *s = ud;
-    as_axial_forces(s, s->axial, x, f);
-}
 
 /* as_check_state's test on the wedge (each ring vertex counting nphi
  * times); on failure the shell gets the network's message, which names
  * the vertex. */
 static int check_wedge(as_shell *s, const as_axial *a)
 {
-    double sum = 0;
-    for (int j = 0; j < a->nw; j++) {
-        double q = 0;
-        for (int c = 0; c < 3; c++) q += a->x[3 * j + c] * a->x[3 * j + c] + a->v[3 * j + c] * a->v[3 * j + c];
-        sum += (j < a->nr ? a->nphi : 1) * q;
-    }
+    double ring = 0, pole = 0; /* the rings' rows, then the poles' */
+    for (int i = 0; i < 3 * a->nr; i++) ring += a->x[i] * a->x[i] + a->v[i] * a->v[i];
+    for (int i = 3 * a->nr; i < 3 * a->nw; i++) pole += a->x[i] * a->x[i] + a->v[i] * a->v[i];
+    double sum = a->nphi * ring + pole;
     if (isfinite(sum) && sum <= s->runaway_length * s->runaway_length * s->nv) return AS_OK;
     as_sym_sync(s);
     return as_check_state(s);
@@ -239,9 +239,9 @@ int as_sym_step(as_shell *s)
     if (!a->ahead && (rc = pack(s, a))) return rc;
     forces_follow(s, a); /* (nothing changes while the wedge is ahead: callbacks run after as_sym_sync) */
     if (!a->o.f_valid) take_forces(s, a);
-    as_ode *o = &a->o;
+    as_ode *o = &a->o; /* the rest of the view is set once (as_set_symmetry) */
     long fe = o->force_evals;
-    *o = (as_ode){3 * a->nw, s->dyn.m, s->dyn.zeta, s->t, a->x, a->v, a->f, o->f_valid, wedge_force, s, a->work, fe, 1, NULL};
+    o->m = s->dyn.m, o->zeta = s->dyn.zeta, o->t = s->t;
     rc = as_ode_step(o, s->dyn.integrator, s->dyn.dt);
     s->t = o->t;
     s->step++;
