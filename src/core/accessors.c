@@ -7,6 +7,7 @@
 
 #include <math.h>
 #include <time.h>
+#include <stdarg.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -90,4 +91,13 @@ int as_set_vertex(as_shell *s, int i, const double x[3], const double v[3])
     }
     if (v) memcpy(s->v + 3 * i, v, 3 * sizeof(double));
     return AS_OK;
+}
+
+int as_fail(as_shell *s, int code, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(s->err, sizeof s->err, fmt, ap);
+    va_end(ap);
+    return code;
 }

@@ -184,6 +184,10 @@ void as_sym_free(as_shell *s);
 const double *as_axial_quantity(const as_shell *s, struct as_axial *a, int quantity);
 double as_axial_shape_speed(const as_shell *s, const struct as_axial *a);
 
+/* Formats the message into s->err and returns code (accessors.c): the
+ * one way a core function reports an error with a message. */
+int as_fail(as_shell *s, int code, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
+
 /* Set by a signal handler; the run loop stops at the next step boundary. */
 extern volatile sig_atomic_t as_interrupted;
 
@@ -354,38 +358,30 @@ void AS_K(as_grid_curvature_chunk)(as_shell *s, const as_grid *g, const double *
 
 /* The exact turn angle's arcsine (curvature.c's kernels, and the wedge's
  * curvature, axial_quantities.c, so that both paths round alike). */
-/* asin(x) for 0 <= x <= 1, branch-free so that it vectorises: the rational
- * approximation of fdlibm's e_asin.c (relative error ~1e-16), with the
+/* The rational part of fdlibm's e_asin.c: asin(x) = x + x R(x^2) for
+ * 0 <= x <= 1/2 (relative error ~1e-16). */
+static inline double as_asin_ratio(double z)
+{
+    static const double p0 = 1.66666666666666657415e-01, p1 = -3.25565818622400915405e-01,
+                        p2 = 2.01212532134862925881e-01, p3 = -4.00555345006794114027e-02,
+                        p4 = 7.91534994289814532176e-04, p5 = 3.47933107596021167570e-05,
+                        q1 = -2.40339491173441421878e+00, q2 = 2.02094576023350569471e+00,
+                        q3 = -6.88283971605453293030e-01, q4 = 7.70381505559019352791e-02;
+    return z * (p0 + z * (p1 + z * (p2 + z * (p3 + z * (p4 + z * p5))))) /
+           (1 + z * (q1 + z * (q2 + z * (q3 + z * q4))));
+}
+/* asin(x) for 0 <= x <= 1, branch-free so that it vectorises, with the
  * reduction asin(x) = pi/2 - 2 asin(sqrt((1 - x)/2)) above 1/2. */
 static inline double as_asin_unit(double x)
 {
-    static const double p0 = 1.66666666666666657415e-01, p1 = -3.25565818622400915405e-01,
-                        p2 = 2.01212532134862925881e-01, p3 = -4.00555345006794114027e-02,
-                        p4 = 7.91534994289814532176e-04, p5 = 3.47933107596021167570e-05,
-                        q1 = -2.40339491173441421878e+00, q2 = 2.02094576023350569471e+00,
-                        q3 = -6.88283971605453293030e-01, q4 = 7.70381505559019352791e-02;
     int big = x > 0.5;
     double z = big ? 0.5 * (1 - x) : x * x;
     double y = big ? sqrt(z) : x;
-    double r = z * (p0 + z * (p1 + z * (p2 + z * (p3 + z * (p4 + z * p5))))) /
-               (1 + z * (q1 + z * (q2 + z * (q3 + z * q4))));
-    double a = y + y * r;
+    double a = y + y * as_asin_ratio(z);
     return big ? M_PI_2 - 2 * a : a;
 }
-
 /* as_asin_unit for 0 <= x <= 1/2, where it needs no square root. */
-static inline double as_asin_small(double x)
-{
-    static const double p0 = 1.66666666666666657415e-01, p1 = -3.25565818622400915405e-01,
-                        p2 = 2.01212532134862925881e-01, p3 = -4.00555345006794114027e-02,
-                        p4 = 7.91534994289814532176e-04, p5 = 3.47933107596021167570e-05,
-                        q1 = -2.40339491173441421878e+00, q2 = 2.02094576023350569471e+00,
-                        q3 = -6.88283971605453293030e-01, q4 = 7.70381505559019352791e-02;
-    double z = x * x;
-    double r = z * (p0 + z * (p1 + z * (p2 + z * (p3 + z * (p4 + z * p5))))) /
-               (1 + z * (q1 + z * (q2 + z * (q3 + z * q4))));
-    return x + x * r;
-}
+static inline double as_asin_small(double x) { return x + x * as_asin_ratio(x * x); }
 
 /* Straightforward scalar versions (reference.c): the physics stated
  * plainly, the fast kernels' test oracle and the benchmark's baseline. */

@@ -129,22 +129,13 @@ static void finish(npz *z)
     put32(z, cd_size), put32(z, cd), put16(z, 0);
 }
 
-static int fail(as_shell *s, int code, const char *fmt, ...)
-{
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(s->err, sizeof s->err, fmt, ap);
-    va_end(ap);
-    return code;
-}
-
 int as_export_npz(as_shell *s, const char *path)
 {
     if (!s) return AS_EINVAL;
-    if (!path || !*path) return fail(s, AS_EINVAL, "export: empty path");
-    if (!little_endian()) return fail(s, AS_EINVAL, "export: a big-endian machine is not supported");
+    if (!path || !*path) return as_fail(s, AS_EINVAL, "export: empty path");
+    if (!little_endian()) return as_fail(s, AS_EINVAL, "export: a big-endian machine is not supported");
     /* a zip without zip64: every offset must fit 32 bits */
-    if ((double)s->nv * 48 + (double)s->ns * 40 > 3.5e9) return fail(s, AS_EINVAL, "export: network too large for NPZ");
+    if ((double)s->nv * 48 + (double)s->ns * 40 > 3.5e9) return as_fail(s, AS_EINVAL, "export: network too large for NPZ");
     if (!crc_table[1]) crc_init();
     int *ends = malloc(2 * (size_t)s->ns * sizeof *ends);
     int *kind = malloc((size_t)s->ns * sizeof *kind);
@@ -152,7 +143,7 @@ int as_export_npz(as_shell *s, const char *path)
     char *tmp = malloc(n);
     if (!ends || !kind || !tmp) {
         free(ends), free(kind), free(tmp);
-        return fail(s, AS_ENOMEM, "export: out of memory");
+        return as_fail(s, AS_ENOMEM, "export: out of memory");
     }
     for (int i = 0; i < s->ns; i++) ends[2 * i] = s->sa[i], ends[2 * i + 1] = s->sb[i], kind[i] = s->kind[i];
     snprintf(tmp, n, "%s.tmp", path);
@@ -163,7 +154,7 @@ int as_export_npz(as_shell *s, const char *path)
     if (stat(path, &st) == 0 && !S_ISREG(st.st_mode)) {
         if (!S_ISCHR(st.st_mode)) {
             free(ends), free(kind), free(tmp);
-            return fail(s, AS_EIO, "export: cannot write '%s': not a regular file (%s)", path,
+            return as_fail(s, AS_EIO, "export: cannot write '%s': not a regular file (%s)", path,
                         S_ISDIR(st.st_mode) ? "a directory" : S_ISFIFO(st.st_mode) ? "a FIFO" : "a special file");
         }
         direct = 1;
@@ -173,7 +164,7 @@ int as_export_npz(as_shell *s, const char *path)
     if (!z.f) {
         int e = errno;
         free(ends), free(kind), free(tmp);
-        return fail(s, AS_EIO, "export: cannot write '%s': %s", path, strerror(e));
+        return as_fail(s, AS_EIO, "export: cannot write '%s': %s", path, strerror(e));
     }
     int64_t step = s->step;
     add_array(&z, "x", "<f8", 8, s->x, s->nv, 3);
@@ -196,7 +187,7 @@ int as_export_npz(as_shell *s, const char *path)
     if (z.bad) {
         if (!direct) remove(tmp);
         free(tmp);
-        return fail(s, AS_EIO, "export: cannot write '%s': %s", path, strerror(e ? e : EIO));
+        return as_fail(s, AS_EIO, "export: cannot write '%s': %s", path, strerror(e ? e : EIO));
     }
     if (direct) {
         free(tmp);
@@ -206,7 +197,7 @@ int as_export_npz(as_shell *s, const char *path)
         e = errno;
         remove(tmp);
         free(tmp);
-        return fail(s, AS_EIO, "export: cannot rename '%s.tmp' to '%s': %s", path, path, strerror(e));
+        return as_fail(s, AS_EIO, "export: cannot rename '%s.tmp' to '%s': %s", path, path, strerror(e));
     }
     free(tmp);
     return AS_OK;

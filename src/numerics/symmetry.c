@@ -31,15 +31,6 @@ int as_symmetry_from_name(const char *name)
 
 int as_get_symmetry(const as_shell *s) { return s->symmetry; }
 
-static int fail(as_shell *s, int code, const char *fmt, ...)
-{
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(s->err, sizeof s->err, fmt, ap);
-    va_end(ap);
-    return code;
-}
-
 /* Largest departure of array y (positions or velocities) from the
  * rotations of its meridian 0, and of the poles from the axis; *at is
  * the vertex where it is largest (or the first non-finite one). */
@@ -89,12 +80,12 @@ static int check_subspace(as_shell *s, as_axial *a, const char *how)
 {
     int nphi = a->nphi, at;
     if (as_integrator_adaptive(s->dyn.integrator))
-        return fail(s, AS_EINVAL, "symmetry='axial' steps with a fixed-step method; %s chooses its own steps",
+        return as_fail(s, AS_EINVAL, "symmetry='axial' steps with a fixed-step method; %s chooses its own steps",
                     as_integrator_name(s->dyn.integrator));
     int i = s->k_version == a->kver_checked ? -1 : orbit_mismatch(s, nphi);
     if (i >= 0) {
         int r = i - i % nphi;
-        return fail(s, AS_EINVAL,
+        return as_fail(s, AS_EINVAL,
                     "symmetry='axial': spring %d has another %s than spring %d of its orbit (%s); "
                     "set s.symmetry='none' to break the symmetry",
                     i + 1, s->K[i] != s->K[r] ? "K" : "l0", r + 1, how);
@@ -102,13 +93,13 @@ static int check_subspace(as_shell *s, as_axial *a, const char *how)
     a->kver_checked = s->k_version;
     double R = s->globe.R, dx = s->geom_version == a->geom ? 0 : departure(s, a, s->x, &at);
     if (!(dx <= SYM_TOL * R))
-        return fail(s, AS_EINVAL,
+        return as_fail(s, AS_EINVAL,
                     "symmetry='axial': vertex %d is %.3g off the C_%d-symmetric positions (%s; tolerance %g R); "
                     "set s.symmetry='none' to break the symmetry",
                     at + 1, dx, nphi, how, SYM_TOL);
     double dv = departure(s, a, s->v, &at);
     if (!(dv <= SYM_TOL * R))
-        return fail(s, AS_EINVAL,
+        return as_fail(s, AS_EINVAL,
                     "symmetry='axial': vertex %d's velocity is %.3g off the C_%d-symmetric field (%s; tolerance %g R); "
                     "set s.symmetry='none' to break the symmetry",
                     at + 1, dv, nphi, how, SYM_TOL);
@@ -123,7 +114,7 @@ static void wedge_force(void *ud, const double *x, double *f)
 
 int as_set_symmetry(as_shell *s, int sym)
 {
-    if (sym != AS_SYM_NONE && sym != AS_SYM_AXIAL) return fail(s, AS_EINVAL, "symmetry must be 'none' or 'axial'");
+    if (sym != AS_SYM_NONE && sym != AS_SYM_AXIAL) return as_fail(s, AS_EINVAL, "symmetry must be 'none' or 'axial'");
     if (sym == s->symmetry) return AS_OK;
     if (sym == AS_SYM_NONE) {
         as_sym_sync(s);
@@ -133,7 +124,7 @@ int as_set_symmetry(as_shell *s, int sym)
         return AS_OK;
     }
     as_axial *a = as_axial_new(s);
-    if (!a) return fail(s, AS_ENOMEM, "symmetry='axial': out of memory");
+    if (!a) return as_fail(s, AS_ENOMEM, "symmetry='axial': out of memory");
     a->geom = a->kver_checked = (unsigned long)-1; /* nothing checked yet */
     int rc = check_subspace(s, a, "the current state");
     if (rc) {
