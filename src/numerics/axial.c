@@ -58,7 +58,8 @@ as_axial *as_axial_new(const as_shell *s)
     a->el = malloc((2 * (size_t)nr + 3) * sizeof *a->el);
     a->P = malloc(6 * (size_t)a->nw * sizeof *a->P), a->F = malloc(6 * (size_t)a->nw * sizeof *a->F);
     a->qrows = calloc(8, sizeof(qrow)); /* zero: the rows' unused lanes compute harmless values */
-    if (!a->c || !a->s || !a->x || !a->v || !a->f || !a->work || !a->el || !a->P || !a->F || !a->qrows) {
+    a->KL = malloc(4 * (size_t)nr * sizeof *a->KL), a->G = calloc(3 * (size_t)nr, sizeof *a->G);
+    if (!a->c || !a->s || !a->x || !a->v || !a->f || !a->work || !a->el || !a->P || !a->F || !a->qrows || !a->KL || !a->G) {
         as_axial_free(a);
         return NULL;
     }
@@ -112,7 +113,7 @@ void as_axial_free(as_axial *a)
 {
     if (!a) return;
     free(a->c), free(a->s), free(a->x), free(a->v), free(a->f), free(a->work), free(a->el), free(a->P), free(a->F);
-    free(a->qrows);
+    free(a->qrows), free(a->KL), free(a->G);
     for (int q = 0; q < AS_Q_COUNT; q++) free(a->q[q]);
     free(a->circle), free(a->orb_end);
     free(a);
@@ -129,6 +130,37 @@ static inline void spring(const as_shell *s, const element *e, const double *R P
     double *fa = F + 3 * e->slot[0], *fb = F + 3 * e->slot[1];
     fa[0] += c * dx, fa[1] += c * dy, fa[2] += c * dz;
     fb[0] -= c * dx, fb[1] -= c * dy, fb[2] -= c * dz;
+}
+
+/* The coefficient -K (L - l0)^3 / L of a spring of difference (dx, dy, dz). */
+static inline double coef(double dx, double dy, double dz, double K, double l0)
+{
+    double L = sqrt(dx * dx + dy * dy + dz * dz), e = L - l0;
+    return -K * e * e * e / L;
+}
+
+/* The ring springs, from (j, 0) to (j, 1), and meridian 0's springs between
+ * rings, by rings, so that their square roots and divisions vectorise:
+ * slot j of P is (j, 0), slot nw + j is (j, 1). A meridian spring's force
+ * on its lower end goes to G first, then each ring takes the one above
+ * minus the one below. K and l0 by rings: KL (4 rows, as_axial_forces). */
+AS_CLONES static void ring_springs(int nr, int nw, const double *R P, const double *R KL, double *R F, double *R G)
+{
+    const double *Klat = KL, *llat = KL + nr, *Klong = KL + 2 * nr, *llong = KL + 3 * nr;
+    for (int j = 0; j < nr; j++) {
+        const double *a = P + 3 * j, *b = P + 3 * (nw + j);
+        double dx = a[0] - b[0], dy = a[1] - b[1], dz = a[2] - b[2], c = coef(dx, dy, dz, Klat[j], llat[j]);
+        double *fa = F + 3 * j, *fb = F + 3 * (nw + j);
+        fa[0] += c * dx, fa[1] += c * dy, fa[2] += c * dz;
+        fb[0] -= c * dx, fb[1] -= c * dy, fb[2] -= c * dz;
+    }
+    for (int i = 1; i < nr; i++) { /* meridian spring i: rings i - 1 and i */
+        const double *a = P + 3 * (i - 1), *b = P + 3 * i;
+        double dx = a[0] - b[0], dy = a[1] - b[1], dz = a[2] - b[2], c = coef(dx, dy, dz, Klong[i], llong[i]);
+        G[3 * i] = c * dx, G[3 * i + 1] = c * dy, G[3 * i + 2] = c * dz;
+    }
+    for (int k = 0; k < 3 * (nr - 1); k++) F[k] += G[k + 3];
+    for (int k = 3; k < 3 * nr; k++) F[k] -= G[k];
 }
 
 /* The full area vector to all three vertices. */
@@ -214,10 +246,14 @@ void as_axial_forces(const as_shell *s, const as_axial *a, const double *w, doub
         o[0] = c * q[0] - sn * q[1], o[1] = sn * q[0] + c * q[1], o[2] = q[2];
     }
     memset(F, 0, 6 * (size_t)nw * sizeof *F);
-    for (int i = 0; i < a->nel; i++) {
+    double *R KL = a->KL; /* K and l0 by rings: the ring springs are elements 0 .. nr-1, meridian 0's next */
+    for (int j = 0; j < nr; j++) KL[j] = s->K[a->el[j].id], KL[nr + j] = s->l0[a->el[j].id];
+    for (int i = 0; i < nr; i++) KL[2 * nr + i] = s->K[a->el[nr + i].id], KL[3 * nr + i] = s->l0[a->el[nr + i].id];
+    ring_springs(nr, nw, P, KL, F, a->G);
+    for (int i = 0; i < a->nel; i++) { /* the polar springs and triangles */
         const element *e = a->el + i;
-        if (e->kind == 0) spring(s, e, P, F);
-        else if (p != 0) polar_tri(e, P, p, F);
+        if (e->kind == 0 && (i == nr || i == 2 * nr)) spring(s, e, P, F);
+        else if (e->kind == 1 && p != 0) polar_tri(e, P, p, F);
     }
     if (p != 0) quads(a, P, p, F);
     for (int j = 0; j < nr; j++) {

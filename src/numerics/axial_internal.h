@@ -26,6 +26,7 @@ struct as_axial {
     double *P, *F;          /* per evaluation: wedge positions on meridians 0 and 1, shares */
     int qslot[4];           /* the quadrilaterals' corners (axial.c, quads) */
     double *qrows;          /* their corners and shares by rows of a chunk (axial.c) */
+    double *KL, *G;         /* per evaluation: K and l0 of the springs by rings (4 nr), meridian springs' forces (3 nr) */
     /* the shell's symmetric mode (symmetry.c) */
     as_ode o;               /* the wedge as a system: o.f is kept between steps */
     int ahead;              /* the wedge is newer than the shell's x and v */
