@@ -214,10 +214,14 @@ static void take_forces(as_shell *s, as_axial *a)
  * the vertex. */
 static int check_wedge(as_shell *s, const as_axial *a)
 {
-    double ring = 0, pole = 0; /* the rings' rows, then the poles' */
-    for (int i = 0; i < 3 * a->nr; i++) ring += a->x[i] * a->x[i] + a->v[i] * a->v[i];
-    for (int i = 3 * a->nr; i < 3 * a->nw; i++) pole += a->x[i] * a->x[i] + a->v[i] * a->v[i];
-    double sum = a->nphi * ring + pole;
+    /* the rings' rows, then the poles'; in 4 partial sums (one chain of
+     * dependent additions costs more than the wedge's update; the sum only
+     * decides divergence) */
+    double acc[4] = {0, 0, 0, 0}, pole = 0;
+    int n = 3 * a->nr;
+    for (int i = 0; i < n; i++) acc[i & 3] += a->x[i] * a->x[i] + a->v[i] * a->v[i];
+    for (int i = n; i < 3 * a->nw; i++) pole += a->x[i] * a->x[i] + a->v[i] * a->v[i];
+    double sum = a->nphi * ((acc[0] + acc[1]) + (acc[2] + acc[3])) + pole;
     if (isfinite(sum) && sum <= s->runaway_length * s->runaway_length * s->nv) return AS_OK;
     as_sym_sync(s);
     return as_check_state(s);
