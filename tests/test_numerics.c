@@ -2,7 +2,8 @@
  * oscillator, network), bounded energy of the symplectic ones, tolerance
  * and dense output of the adaptive pairs, event location (a known crossing
  * time, simultaneous crossings, a crossing that reverses inside one step),
- * switch counting for chattering, and FIRE against damped dynamics.
+ * switch counting for chattering, FIRE against damped dynamics, and the
+ * paper's step made inside the force pass against the separate one.
  * Prints TAP; measured numbers go into the test names. */
 #include "activeshell.h"
 #include "internal.h"
@@ -563,6 +564,40 @@ static void test_fire(void)
     as_free(fr);
 }
 
+/* The paper's step made inside the force pass (a step whose forces are
+ * not known yet) against the same step after the forces were evaluated
+ * apart: the same bits, the same force evaluations, on shapes of one and
+ * of several chunks of rings, serial and on 2 threads; and the divergence
+ * check still sees a non-finite vertex, at its place. */
+static void test_exp_in_pass(void)
+{
+    int shapes[][2] = {{15, 28}, {3, 4}, {60, 112}, {5, 2100}};
+    for (int c = 0; c < 4; c++)
+        for (int threads = 1; threads <= 2; threads++) {
+            as_shell *a = test_globe(shapes[c][0], shapes[c][1]), *b = test_globe(shapes[c][0], shapes[c][1]);
+            int n = 3 * a->nv, same = 1, bad = shapes[c][0] * shapes[c][1] / 2;
+            a->pressure = b->pressure = 0.1;
+            if (threads > 1 && (as_set_threads(a, threads) || as_set_threads(b, threads))) {
+                ok(1, "exp in the pass, %dx%d: # SKIP no OpenMP", shapes[c][0], shapes[c][1]);
+                as_free(a), as_free(b);
+                continue;
+            }
+            for (int i = 0; i < 20 && same; i++) {
+                as_forces(b);
+                same = !as_step(a) && !as_step(b) && !memcmp(a->x, b->x, n * sizeof(double)) &&
+                       !memcmp(a->v, b->v, n * sizeof(double)) && a->t == b->t;
+            }
+            ok(same && a->force_evals == b->force_evals && !as_forces_current(a),
+               "exp in the pass, %dx%d on %d thread(s): the separate step's bits and force evaluations (%ld, %ld)",
+               shapes[c][0], shapes[c][1], threads, a->force_evals, b->force_evals);
+            a->v[3 * bad + 1] = NAN;
+            int rc = as_step(a);
+            ok(rc == AS_EDIVERGED && a->div_vertex == bad, "exp in the pass, %dx%d on %d thread(s): divergence at vertex %d seen (%d)",
+               shapes[c][0], shapes[c][1], threads, bad, a->div_vertex);
+            as_free(a), as_free(b);
+        }
+}
+
 int main(void)
 {
     test_order_oscillator();
@@ -576,5 +611,6 @@ int main(void)
     test_event_reversal();
     test_chatter();
     test_fire();
+    test_exp_in_pass();
     return tap_done();
 }

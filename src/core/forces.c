@@ -31,6 +31,8 @@ typedef struct as_pass {
     double fs[3], fn[3]; /* pole forces */
     double p;            /* pressure */
     int parts;           /* PARTS_* */
+    as_update_fn up;     /* set: the forces go to up as they are complete, not to f */
+    void *up_ud;
 } pass;
 enum { PARTS_SPRINGS = 1, PARTS_PRESSURE = 2 };
 
@@ -253,9 +255,26 @@ static void polar_tris(const pass *P, int row, int m, const double *pole, double
     fpole[0] += sx, fpole[1] += sy, fpole[2] += sz;
 }
 
+/* The forces of chunk [c0, c1)'s rings, from its force rows, into f; or
+ * with an update into g->fr, with a pole's in front or behind where the
+ * chunk completes it (the poles are the first and last vertices), handed
+ * to the update at once. */
+static void chunk_out(const pass *P, int c0, int c1, double *f)
+{
+    const as_grid *g = &P->g;
+    int nphi = g->nphi, a = 3 * (1 + c0 * nphi), b = 3 * (1 + c1 * nphi);
+    double *out = P->up ? g->fr + 3 : f + a;
+    for (int j = c0; j < c1; j++) as_grid_unpack_row(g, j - c0, out + (size_t)3 * (j - c0) * nphi);
+    if (!P->up) return;
+    if (c1 == g->nr) memcpy(out + (b - a), P->fn, sizeof P->fn), b += 3;
+    if (c0 == 0) memcpy(g->fr, P->fs, sizeof P->fs), out = g->fr, a = 0;
+    P->up(P->up_ud, out, a, b);
+}
+
 /* One pass over block [r0, r1): the forces of P->parts at x into the
- * rings' rows of f, with the curvature into chi when chi is given (the
- * fused pass of an active step). The barrier waits for the neighbouring
+ * rings' rows of f, or with P->up to it (a pole's once it is complete:
+ * after the first chunk, the last), with the curvature into chi when chi
+ * is given (the fused pass of an active step). The barrier waits for the neighbouring
  * blocks' rings to be packed; outside a parallel region it does nothing.
  * Then chunk by chunk, so that a chunk's rows stay in cache: curvature
  * and spring forces, quadrilaterals, each vertex's sum, the polar
@@ -284,7 +303,7 @@ void AS_K(as_grid_pass)(as_shell *s, pass *P, const double *x, double *f, double
             combine((c1 - c0) * W, W, sv[c], lv[c], pressure ? g->qa[c] : NULL, g->qb[c], g->qc[c], g->qd[c], F[c]);
         if (pressure && c0 == 0) polar_tris(P, 0, 0, P->ps, P->fs, hp * s->pole_sign[0]);
         if (pressure && c1 == nr) polar_tris(P, nr - 1, nr - 1 - c0, P->pn, P->fn, hp * s->pole_sign[1]);
-        for (int j = c0; j < c1; j++) as_grid_unpack_row(g, j, j - c0, f);
+        chunk_out(P, c0, c1, f);
         carry_row(lv, c1 - c0, W);
         if (pressure) carry_row(g->qc, c1 - c0, W), carry_row(g->qd, c1 - c0, W);
     }
@@ -294,6 +313,7 @@ void AS_K(as_grid_pass)(as_shell *s, pass *P, const double *x, double *f, double
 #if AS_LEVEL == 1
 static void begin(as_shell *s, pass *P, const double *x, int parts, double p)
 {
+    P->up = NULL;
     as_grid_map(s, &P->g);
     memcpy(P->ps, x + 3 * s->south, sizeof P->ps);
     memcpy(P->pn, x + 3 * s->north, sizeof P->pn);
@@ -335,11 +355,13 @@ static void remove_mean(double *f, int nv)
         for (int c = 0; c < 3; c++) f[3 * i + c] -= m[c];
 }
 
-static void full_pass(as_shell *s, const double *x, double *f, double *chi)
+/* The total force at x into f, or with up (f NULL) to it. */
+static void full_pass(as_shell *s, const double *x, double *f, double *chi, as_update_fn up, void *ud)
 {
     pass P;
     as_pass_fn pass_rows = as_kernels()->pass;
     begin(s, &P, x, PARTS_SPRINGS | PARTS_PRESSURE, s->pressure);
+    P.up = up, P.up_ud = ud;
     int nr = P.g.nr;
     if (s->threads <= 1) {
         pass_rows(s, &P, x, f, chi, 0, nr);
@@ -358,6 +380,7 @@ static void full_pass(as_shell *s, const double *x, double *f, double *chi)
         }
 #endif
     }
+    if (up) return;
     memcpy(f + 3 * s->south, P.fs, 3 * sizeof(double));
     memcpy(f + 3 * s->north, P.fn, 3 * sizeof(double));
     if (s->dyn.fix_drift) remove_mean(f, s->nv);
@@ -366,13 +389,21 @@ static void full_pass(as_shell *s, const double *x, double *f, double *chi)
 /* Total force, written (not added) into f. */
 void as_eval_forces(as_shell *s, const double *x, double *f)
 {
-    full_pass(s, x, f, NULL);
+    full_pass(s, x, f, NULL, NULL, NULL);
     s->force_evals++;
+}
+
+int as_forces_update(as_shell *s, as_update_fn up, void *ud)
+{
+    if (s->dyn.fix_drift) return 0;
+    full_pass(s, s->x, NULL, NULL, up, ud);
+    s->force_evals++;
+    return 1;
 }
 
 void as_forces_and_curvature(as_shell *s, double *chi)
 {
-    full_pass(s, s->x, s->f, chi);
+    full_pass(s, s->x, s->f, chi, NULL, NULL);
     s->force_evals++;
     as_forces_stamp(s);
 }

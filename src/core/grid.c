@@ -77,7 +77,8 @@ void as_grid_map(as_shell *s, as_grid *g)
 size_t as_grid_temp_doubles(int nphi)
 {
     int W = width(nphi), ch = chunk_rows(W);
-    return 17 * slot(ch, W) + 7 * slot(ch + 1, W) + 7 * slot(ch + 2, W) + 9 * slot(1, W) + 2 * slot(1, nphi) + 8;
+    return 17 * slot(ch, W) + 7 * slot(ch + 1, W) + 7 * slot(ch + 2, W) + 9 * slot(1, W) + slot(3 * (size_t)ch, W) +
+           2 * slot(1, nphi) + 8;
 }
 
 /* Per-thread temporaries from base (64-byte aligned here); NULL: the
@@ -94,5 +95,6 @@ void as_grid_temps(as_grid *g, double *base)
     for (int c = 0; c < 3; c++) g->qa[c] = take(&w, ch, W), g->qb[c] = take(&w, ch, W);
     for (int c = 0; c < 3; c++) g->qc[c] = take(&w, ch + 1, W), g->qd[c] = take(&w, ch + 1, W);
     for (int i = 0; i < 9; i++) g->row[i] = take(&w, 1, W);
+    g->fr = take(&w, 3 * (size_t)ch, W);
     g->pole_s = take(&w, 1, g->nphi), g->pole_n = take(&w, 1, g->nphi);
 }

@@ -255,6 +255,7 @@ typedef struct as_grid {
     double *qa[3], *qb[3];  /* ch rows: quadrilateral shares from the quads above each ring */
     double *qc[3], *qd[3];  /* ch + 1 rows: from the quads below */
     double *row[9];         /* one row each: pole positions, polar triangles, shares thrown away */
+    double *fr;             /* 3 ch rows: a chunk's forces, AoS, and a pole's, for an update (as_forces_update) */
     double *pole_s, *pole_n; /* turns at the poles, nphi each */
 } as_grid;
 size_t as_grid_doubles(int nrings, int nphi, int ntheta);
@@ -287,13 +288,12 @@ static inline const double *const *as_grid_pole_row(const as_grid *g, const doub
         for (int k = 0; k < g->W; k++) g->row[c][k] = pole[c];
     return (const double *const *)g->row;
 }
-/* Forces of ring j, in row m of the chunk's force rows (ghost columns
- * unused), into f. */
-static inline void as_grid_unpack_row(const as_grid *g, int j, int m, double *f)
+/* The forces of the ring in row m of the chunk's force rows (ghost
+ * columns unused), AoS into dst (3 nphi). */
+static inline void as_grid_unpack_row(const as_grid *g, int m, double *dst)
 {
     int nphi = g->nphi;
     size_t o = (size_t)m * g->W + 1;
-    double *dst = f + 3 * (1 + (size_t)j * nphi);
     const double *FX = g->FX + o, *FY = g->FY + o, *FZ = g->FZ + o;
     for (int k = 0; k < nphi; k++) {
         dst[3 * k] = FX[k];
@@ -340,6 +340,18 @@ int as_kernels_force(const char *name);
 /* Forces and curvature at s->x in one pass (forces.c): s->f is left valid
  * for the next step, which evaluates forces at the same positions. */
 void as_forces_and_curvature(as_shell *s, double *chi);
+/* A step's update made inside the force pass, while each ring's forces are
+ * in cache (as_forces_update): up(ud, f, a, b) gets the complete forces
+ * f[0 .. b - a) of coordinates [a, b) and may change those coordinates of
+ * s->x and s->v, which the pass does not read again. Each thread hands out
+ * its block's coordinates once, in increasing order, a chunk of rings at
+ * a time (with the south pole in front of the first, the north pole
+ * behind the last). */
+typedef void (*as_update_fn)(void *ud, const double *f, int a, int b);
+/* The forces at s->x handed to up; s->f is not written. Counts one force
+ * evaluation. Returns 0, having done nothing, where the forces cannot be
+ * handed out before all are known (fix_drift subtracts their mean). */
+int as_forces_update(as_shell *s, as_update_fn up, void *ud);
 
 /* Threads (threads.c): ring t of nt blocks is [r0, r1); each thread has
  * its own temporaries (as_grid_temps), in s->par_work. */

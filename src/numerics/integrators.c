@@ -93,15 +93,25 @@ static void shell_partition(void *ud, int t, int nt, int n, int *i0, int *i1)
     *i1 = r1 == nr ? n : 3 * (1 + r1 * nphi);
 }
 
-/* Adds x^2 + v^2 over [i0, i1) to eight partial sums, coordinate i0 + k
- * to acc[k mod 8] (the last, partial eight to acc[0]): one long chain of
- * dependent additions would cost more than the rest of the step. */
-static inline void norm_add(double acc[8], const double *x, const double *v, int i0, int i1)
+/* The sum of x^2 + v^2 over [i0, i1) is made in eight partial sums, as
+ * one long chain of dependent additions would cost more than the rest of
+ * the step: coordinate i0 + k goes to acc[k mod 8], those of the last,
+ * partial eight (from tail on) to acc[0]. */
+static inline int norm_tail(int i0, int i1) { return i0 + (i1 - i0) / 8 * 8; }
+
+/* Adds coordinates [a, b) of that sum to acc, in increasing order: the
+ * same bits whether [i0, i1) comes in one range or in consecutive ones. */
+static inline void norm_add(double acc[8], const double *x, const double *v, int i0, int tail, int a, int b)
 {
-    int i = i0;
-    for (; i + 8 <= i1; i += 8)
-        for (int k = 0; k < 8; k++) acc[k] += x[i + k] * x[i + k] + v[i + k] * v[i + k];
-    for (; i < i1; i++) acc[0] += x[i] * x[i] + v[i] * v[i];
+    double s[8]; /* in registers: acc might alias x or v */
+    memcpy(s, acc, sizeof s);
+    int i = a, e = b < tail ? b : tail;
+    for (; i < e && (i - i0) % 8; i++) s[(i - i0) % 8] += x[i] * x[i] + v[i] * v[i];
+    for (; i + 8 <= e; i += 8)
+        for (int k = 0; k < 8; k++) s[k] += x[i + k] * x[i + k] + v[i + k] * v[i + k];
+    for (; i < e; i++) s[(i - i0) % 8] += x[i] * x[i] + v[i] * v[i];
+    for (; i < b; i++) s[0] += x[i] * x[i] + v[i] * v[i];
+    memcpy(acc, s, sizeof s);
 }
 
 static inline double sum8(const double acc[8])
@@ -113,23 +123,39 @@ static inline double sum8(const double acc[8])
  * so that the sum is state_norm's, and small enough to stay in L1. */
 #define TILE 512
 
-/* The paper's update of coordinates [i0, i1): the half-step kick, then the
- * drift. Returns the new state's sum of x^2 + v^2 over them, the bits of
- * state_norm's, summed tile by tile while the tile is in cache, so that
- * the divergence check needs no second pass over x and v. */
-AS_CLONES static double exp_update(double *restrict x, double *restrict v, const double *restrict f, int i0, int i1,
-                                   double e1, double e2, double h)
+/* The paper's update of coordinates [a, b) with their forces f[0 .. b - a):
+ * the half-step kick, then the drift; the new state's x^2 + v^2 added to
+ * acc (the sum of [i0, i1), norm_add) while the coordinates are in cache,
+ * so that the divergence check needs no second pass over x and v. */
+AS_CLONES static void exp_range(double *restrict x, double *restrict v, const double *restrict f, int a, int b,
+                                double e1, double e2, double h, double acc[8], int i0, int tail)
 {
-    double acc[8] = {0, 0, 0, 0, 0, 0, 0, 0};
-    for (int t = i0; t < i1; t += TILE) {
-        int t1 = i1 - t > TILE ? t + TILE : i1;
+    for (int t = a; t < b; t += TILE) {
+        int t1 = b - t > TILE ? t + TILE : b;
         for (int i = t; i < t1; i++) {
-            v[i] = v[i] * e1 + e2 * f[i];
+            v[i] = v[i] * e1 + e2 * f[i - a];
             x[i] += h * v[i];
         }
-        norm_add(acc, x, v, t, t1);
+        norm_add(acc, x, v, i0, tail, t, t1);
     }
+}
+
+/* The paper's update of coordinates [i0, i1); returns the new state's sum
+ * of x^2 + v^2 over them, the bits of state_norm's. */
+static double exp_update(double *x, double *v, const double *f, int i0, int i1, double e1, double e2, double h)
+{
+    double acc[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+    exp_range(x, v, f + i0, i0, i1, e1, e2, h, acc, i0, norm_tail(i0, i1));
     return sum8(acc);
+}
+
+/* exp's two factors for (zeta, h, m); they change only with these, and
+ * two exp() a step are a tenth of the symmetric path's step. */
+static void exp_factors(double z, double h, double m, double *e1, double *e2)
+{
+    static _Thread_local double cz = NAN, ch, cm, c1, c2;
+    if (z != cz || h != ch || m != cm) cz = z, ch = h, cm = m, c1 = exp(-z * h), c2 = exp(-0.5 * z * h) * h / m;
+    *e1 = c1, *e2 = c2;
 }
 
 /* Paper, supplement eq. 5 and 6, for a step h after steps of hv (the step
@@ -147,11 +173,8 @@ static int step_exp(as_ode *o, double h, double hv, double *norm)
     double *x = o->x, *v = o->v;
     int n = o->n;
     if (h == hv) {
-        /* the two factors change only with zeta, h and m: two exp() a step
-         * are a tenth of the symmetric path's step */
-        static _Thread_local double cz = NAN, ch, cm, c1, c2;
-        if (z != cz || h != ch || m != cm) cz = z, ch = h, cm = m, c1 = exp(-z * h), c2 = exp(-0.5 * z * h) * h / m;
-        const double e1 = c1, e2 = c2;
+        double e1, e2;
+        exp_factors(z, h, m, &e1, &e2);
         int threads = o->threads;
         double sum = 0;
         if (threads <= 1) {
@@ -319,7 +342,7 @@ void as_shell_ode_sync(as_shell *s, const as_ode *o)
 AS_CLONES static double state_norm(const double *x, const double *v, int i0, int i1)
 {
     double acc[8] = {0, 0, 0, 0, 0, 0, 0, 0};
-    norm_add(acc, x, v, i0, i1);
+    norm_add(acc, x, v, i0, norm_tail(i0, i1), i0, i1);
     return sum8(acc);
 }
 
@@ -394,6 +417,55 @@ int as_mark_velocity_full(as_shell *s)
     return AS_OK;
 }
 
+/* The paper's step made by the force pass itself (as_forces_update), ring
+ * by ring while each ring's x, v and forces are in cache, so that they
+ * stream once a step: the same operations as step_exp's, so the same bits.
+ * Each thread's coordinates ([i0, i1): the partition of step_exp's update)
+ * sum their x^2 + v^2 in their own lanes. */
+typedef struct exp_lanes {
+    _Alignas(64) double acc[8];
+    int i0, tail, ready;
+} exp_lanes;
+typedef struct exp_pass {
+    as_shell *s;
+    double e1, e2, h;
+    exp_lanes *lanes; /* one per thread */
+} exp_pass;
+
+static void exp_in_pass(void *ud, const double *f, int a, int b)
+{
+    exp_pass *E = ud;
+    int t = 0, nt = 1, i0 = 0, i1 = 3 * E->s->nv;
+#ifdef _OPENMP
+    t = omp_get_thread_num(), nt = omp_get_num_threads();
+#endif
+    exp_lanes *L = &E->lanes[t];
+    if (!L->ready) {
+        if (nt > 1) shell_partition(E->s, t, nt, i1, &i0, &i1);
+        L->i0 = i0, L->tail = norm_tail(i0, i1), L->ready = 1;
+    }
+    exp_range(E->s->x, E->s->v, f, a, b, E->e1, E->e2, E->h, L->acc, L->i0, L->tail);
+}
+
+/* 1 with the step made and the new state's sum of x^2 + v^2 in *norm
+ * when the forces at the start of the step are not known yet (a step
+ * after a passive one), else 0. */
+static int step_exp_in_pass(as_shell *s, double h, double *norm)
+{
+    if (s->dyn.integrator != AS_INT_EXP || h != s->dyn.dt || as_forces_current(s)) return 0;
+    exp_lanes lanes[s->threads];
+    memset(lanes, 0, sizeof lanes);
+    exp_pass E = {s, 0, 0, h, lanes};
+    exp_factors(s->dyn.zeta, h, s->dyn.m, &E.e1, &E.e2);
+    if (!as_forces_update(s, exp_in_pass, &E)) return 0;
+    *norm = 0;
+    for (int t = 0; t < s->threads; t++) *norm += sum8(lanes[t].acc);
+    as_ode o = {0};
+    o.t = s->t + h;
+    as_shell_ode_sync(s, &o); /* moved, the forces not known at the new positions */
+    return 1;
+}
+
 int as_step_dt(as_shell *s, double h)
 {
     if (as_integrator_adaptive(s->dyn.integrator)) {
@@ -402,11 +474,14 @@ int as_step_dt(as_shell *s, double h)
     }
     as_sync_velocity(s);
     s->in_step = 1;
-    as_ode o = as_shell_ode(s);
     double norm;
-    int summed = fixed_step(&o, s->dyn.integrator, h, s->dyn.dt, &norm);
-    o.t += h;
-    as_shell_ode_sync(s, &o);
+    int summed = step_exp_in_pass(s, h, &norm);
+    if (!summed) {
+        as_ode o = as_shell_ode(s);
+        summed = fixed_step(&o, s->dyn.integrator, h, s->dyn.dt, &norm);
+        o.t += h;
+        as_shell_ode_sync(s, &o);
+    }
     s->step++;
     s->in_step = 0;
     /* a step of another length leaves exp with the full-step velocity */
