@@ -54,6 +54,9 @@ static void fast_step(as_shell *s) { as_step(s); }
 /* an active step as the run loop makes it: the step, then the curvature a
  * watch reads, computed together with the next step's forces */
 static void fast_curv(as_shell *s) { as_step(s); as_quantity(s, AS_Q_CURVATURE); }
+/* a passive step with its forces evaluated first: the paper's update is
+ * then its own sweep over x, v and f, not made inside the force pass */
+static void separate_step(as_shell *s) { as_forces(s); as_step(s); }
 
 /* The paper's scheme with the plain scalar kernels. */
 static void ref_step(as_shell *s)
@@ -146,6 +149,24 @@ int main(int argc, char **argv)
         printf("%3dx%-5d %7d | %9.1f | %9.2f %9.2f %6.2f %5s | %9.2f %9.2f %6.2f %5s\n", sizes[c][0], sizes[c][1],
                sh[c]->nv, bw[c] / 1e9, a[c], f1, a[c] / f1, b1, ac[c], f2, ac[c] / f2, b2);
         as_free(sh[c]);
+    }
+    /* The update inside the force pass (integrators.c, as_forces_update)
+     * against its own sweep, alternately, from the same state; the states
+     * must stay bitwise equal. */
+    printf("# a passive step: the update inside the force pass against its own sweep after the forces,\n"
+           "# alternately, best of 25; bitwise: states equal\n");
+    printf("%-9s %7s | %9s %9s %6s | %s\n", "network", "verts", "in pass", "separate", "ratio", "bitwise");
+    for (int c = first; c < nsizes; c++) {
+        as_shell *s = prepared(sizes[c][0], sizes[c][1]), *p = as_clone(s), *q = as_clone(s);
+        if (!p || !q) exit(1);
+        int n = (int)fmax(20, 2e6 / s->nv / 10);
+        double in = INFINITY, apart = INFINITY;
+        for (int rep = 0; rep < 5; rep++)
+            in = fmin(in, time_us(p, fast_step, n)), apart = fmin(apart, time_us(q, separate_step, n));
+        int equal = !memcmp(p->x, q->x, 3 * (size_t)s->nv * sizeof(double));
+        printf("%3dx%-5d %7d | %9.2f %9.2f %6.3f | %s\n", sizes[c][0], sizes[c][1], s->nv, in, apart, apart / in,
+               equal ? "yes" : "NO");
+        as_free(s), as_free(p), as_free(q);
     }
     /* Kernel levels (kernels.c) side by side: the active step at each
      * level this processor runs, from the same state; the states must
