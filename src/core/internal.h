@@ -340,8 +340,8 @@ int as_kernels_force(const char *name);
 /* Forces and curvature at s->x in one pass (forces.c): s->f is left valid
  * for the next step, which evaluates forces at the same positions. */
 void as_forces_and_curvature(as_shell *s, double *chi);
-/* A step's update made inside the force pass, while each ring's forces are
- * in cache (as_forces_update): up(ud, f, a, b) gets the complete forces
+/* A step's update made inside the force pass, while each chunk's forces
+ * are in cache (as_forces_update): up(ud, f, a, b) gets the complete forces
  * f[0 .. b - a) of coordinates [a, b) and may change those coordinates of
  * s->x and s->v, which the pass does not read again. Each thread hands out
  * its block's coordinates once, in increasing order, a chunk of rings at

@@ -417,11 +417,11 @@ int as_mark_velocity_full(as_shell *s)
     return AS_OK;
 }
 
-/* The paper's step made by the force pass itself (as_forces_update), ring
- * by ring while each ring's x, v and forces are in cache, so that they
- * stream once a step: the same operations as step_exp's, so the same bits.
- * Each thread's coordinates ([i0, i1): the partition of step_exp's update)
- * sum their x^2 + v^2 in their own lanes. */
+/* The paper's step made by the force pass itself (as_forces_update), a
+ * chunk of rings at a time while its forces are in cache, so that f is
+ * neither written out nor read back: the same operations as step_exp's,
+ * so the same bits. Each thread's coordinates ([i0, i1): the partition of
+ * step_exp's update) sum their x^2 + v^2 in their own lanes. */
 typedef struct exp_lanes {
     _Alignas(64) double acc[8];
     int i0, tail, ready;
