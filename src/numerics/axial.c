@@ -58,8 +58,9 @@ as_axial *as_axial_new(const as_shell *s)
     a->el = malloc((2 * (size_t)nr + 3) * sizeof *a->el);
     a->P = malloc(6 * (size_t)a->nw * sizeof *a->P), a->F = malloc(6 * (size_t)a->nw * sizeof *a->F);
     a->qrows = calloc(8, sizeof(qrow)); /* zero: the rows' unused lanes compute harmless values */
-    a->KL = malloc(4 * (size_t)nr * sizeof *a->KL), a->G = calloc(3 * (size_t)nr, sizeof *a->G);
-    if (!a->c || !a->s || !a->x || !a->v || !a->f || !a->work || !a->el || !a->P || !a->F || !a->qrows || !a->KL || !a->G) {
+    a->KL = malloc((4 * (size_t)nr + 2) * sizeof *a->KL), a->G = calloc(3 * ((size_t)nr + 1), sizeof *a->G);
+    a->rIlat = malloc((size_t)nr * sizeof *a->rIlat);
+    if (!a->c || !a->s || !a->x || !a->v || !a->f || !a->work || !a->el || !a->P || !a->F || !a->qrows || !a->KL || !a->G || !a->rIlat) {
         as_axial_free(a);
         return NULL;
     }
@@ -90,7 +91,7 @@ as_axial *as_axial_new(const as_shell *s)
         return NULL;
     }
     a->norb = s->ns / nphi;
-    a->circle = malloc(8 * ((size_t)nr + 4) * sizeof *a->circle);
+    a->circle = malloc(9 * ((size_t)nr + 4) * sizeof *a->circle);
     a->orb_end = malloc(4 * (size_t)a->norb * sizeof *a->orb_end);
     if (!a->orb_end) {
         as_axial_free(a);
@@ -113,54 +114,73 @@ void as_axial_free(as_axial *a)
 {
     if (!a) return;
     free(a->c), free(a->s), free(a->x), free(a->v), free(a->f), free(a->work), free(a->el), free(a->P), free(a->F);
-    free(a->qrows), free(a->KL), free(a->G);
+    free(a->qrows), free(a->KL), free(a->G), free(a->rIlat);
     for (int q = 0; q < AS_Q_COUNT; q++) free(a->q[q]);
     free(a->circle), free(a->orb_end);
     free(a);
 }
 
 
-/* F = -K (|d| - l0)^3 d/|d| on the first end, the opposite on the second. */
-static inline void spring(const as_shell *s, const element *e, const double *R P, double *R F)
+/* The great circle of meridians 0 and nphi/2 by rows (a->circle): its
+ * vertices seq[-1 .. nr + 2] (S, rings 0 .. nr - 1 on meridian 0, N, with
+ * (0, nphi/2) before and (nr - 1, nphi/2) after), then each tangent m
+ * from vertex m to m + 1: unit t, length L and 1 / L. Meridian 0's spring
+ * i (i = 0 from the south pole) is tangent i + 1. The forces and the
+ * curvature share it. */
+AS_CLONES static void circle_tangents(int n, const double *R sx, const double *R sy, const double *R sz, double *R tx,
+                                      double *R ty, double *R tz, double *R L, double *R rI)
 {
-    const double *a = P + 3 * e->slot[0], *b = P + 3 * e->slot[1];
-    double dx = a[0] - b[0], dy = a[1] - b[1], dz = a[2] - b[2];
-    double L = sqrt(dx * dx + dy * dy + dz * dz), x = L - s->l0[e->id];
-    double c = -s->K[e->id] * x * x * x / L;
-    double *fa = F + 3 * e->slot[0], *fb = F + 3 * e->slot[1];
-    fa[0] += c * dx, fa[1] += c * dy, fa[2] += c * dz;
-    fb[0] -= c * dx, fb[1] -= c * dy, fb[2] -= c * dz;
+    for (int m = 0; m + 1 < n; m++) {
+        double dx = sx[m + 1] - sx[m], dy = sy[m + 1] - sy[m], dz = sz[m + 1] - sz[m];
+        double len = sqrt(dx * dx + dy * dy + dz * dz), r = 1 / len;
+        tx[m] = dx * r, ty[m] = dy * r, tz[m] = dz * r, L[m] = len, rI[m] = r;
+    }
 }
 
-/* The coefficient -K (L - l0)^3 / L of a spring of difference (dx, dy, dz). */
-static inline double coef(double dx, double dy, double dz, double K, double l0)
+void as_axial_circle(const as_axial *a, const double *w)
 {
-    double L = sqrt(dx * dx + dy * dy + dz * dz), e = L - l0;
-    return -K * e * e * e / L;
+    int nr = a->nr, n = nr + 4;
+    double *c = a->circle, *sx = c, *sy = c + n, *sz = c + 2 * n, p[3];
+    for (int m = 0; m < n; m++) { /* ring m - 2 on meridian 0 (the poles are wedge rows nr, nr + 1) */
+        int j = m == 0 ? 0 : m == 1 ? nr : m == nr + 2 ? nr + 1 : m == nr + 3 ? nr - 1 : m - 2;
+        if (m == 0 || m == nr + 3) as_axial_pos(a, w, j, a->nphi / 2, p);
+        else p[0] = w[3 * j], p[1] = w[3 * j + 1], p[2] = w[3 * j + 2];
+        sx[m] = p[0], sy[m] = p[1], sz[m] = p[2];
+    }
+    circle_tangents(n, sx, sy, sz, AS_CIRCLE_TX(a), AS_CIRCLE_TY(a), AS_CIRCLE_TZ(a), AS_CIRCLE_L(a), AS_CIRCLE_RI(a));
 }
 
-/* The ring springs, from (j, 0) to (j, 1), and meridian 0's springs between
- * rings, by rings, so that their square roots and divisions vectorise:
- * slot j of P is (j, 0), slot nw + j is (j, 1). A meridian spring's force
- * on its lower end goes to G first, then each ring takes the one above
- * minus the one below. K and l0 by rings: KL (4 rows, as_axial_forces). */
-AS_CLONES static void ring_springs(int nr, int nw, const double *R P, const double *R KL, double *R F, double *R G)
+/* The ring springs, from (j, 0) to (j, 1) (slots j and nw + j of P), by
+ * rings so that their square roots and divisions vectorise; 1 / length
+ * kept in rIlat for the curvature. F = -K (L - l0)^3 d / L on the first
+ * end, the opposite on the second. */
+AS_CLONES static void lat_springs(int nr, int nw, const double *R P, const double *R K, const double *R l0,
+                                  double *R rIlat, double *R F)
 {
-    const double *Klat = KL, *llat = KL + nr, *Klong = KL + 2 * nr, *llong = KL + 3 * nr;
     for (int j = 0; j < nr; j++) {
         const double *a = P + 3 * j, *b = P + 3 * (nw + j);
-        double dx = a[0] - b[0], dy = a[1] - b[1], dz = a[2] - b[2], c = coef(dx, dy, dz, Klat[j], llat[j]);
+        double dx = a[0] - b[0], dy = a[1] - b[1], dz = a[2] - b[2];
+        double len = sqrt(dx * dx + dy * dy + dz * dz), r = 1 / len, e = len - l0[j], c = -K[j] * e * e * e * r;
         double *fa = F + 3 * j, *fb = F + 3 * (nw + j);
+        rIlat[j] = r;
         fa[0] += c * dx, fa[1] += c * dy, fa[2] += c * dz;
         fb[0] -= c * dx, fb[1] -= c * dy, fb[2] -= c * dz;
     }
-    for (int i = 1; i < nr; i++) { /* meridian spring i: rings i - 1 and i */
-        const double *a = P + 3 * (i - 1), *b = P + 3 * i;
-        double dx = a[0] - b[0], dy = a[1] - b[1], dz = a[2] - b[2], c = coef(dx, dy, dz, Klong[i], llong[i]);
-        G[3 * i] = c * dx, G[3 * i + 1] = c * dy, G[3 * i + 2] = c * dz;
+}
+
+/* Meridian 0's springs from the circle's tangents: spring i pulls its
+ * lower end by K (L - l0)^3 along t and its upper end back (G, nr + 1
+ * rows of 3). Ring j takes spring j + 1's pull and spring j's opposite;
+ * the poles take the polar springs'. */
+AS_CLONES static void long_springs(int nr, const double *R tx, const double *R ty, const double *R tz, const double *R L,
+                                   const double *R K, const double *R l0, double *R G, double *R F)
+{
+    for (int i = 0; i <= nr; i++) {
+        double e = L[i + 1] - l0[i], g = K[i] * e * e * e;
+        G[3 * i] = g * tx[i + 1], G[3 * i + 1] = g * ty[i + 1], G[3 * i + 2] = g * tz[i + 1];
     }
-    for (int k = 0; k < 3 * (nr - 1); k++) F[k] += G[k + 3];
-    for (int k = 3; k < 3 * nr; k++) F[k] -= G[k];
+    for (int k = 0; k < 3 * nr; k++) F[k] += G[k + 3] - G[k];
+    for (int c = 0; c < 3; c++) F[3 * nr + c] += G[c], F[3 * (nr + 1) + c] -= G[3 * nr + c];
 }
 
 /* The full area vector to all three vertices. */
@@ -246,15 +266,14 @@ void as_axial_forces(const as_shell *s, const as_axial *a, const double *w, doub
         o[0] = c * q[0] - sn * q[1], o[1] = sn * q[0] + c * q[1], o[2] = q[2];
     }
     memset(F, 0, 6 * (size_t)nw * sizeof *F);
-    double *R KL = a->KL; /* K and l0 by rings: the ring springs are elements 0 .. nr-1, meridian 0's next */
-    for (int j = 0; j < nr; j++) KL[j] = s->K[a->el[j].id], KL[nr + j] = s->l0[a->el[j].id];
-    for (int i = 0; i < nr; i++) KL[2 * nr + i] = s->K[a->el[nr + i].id], KL[3 * nr + i] = s->l0[a->el[nr + i].id];
-    ring_springs(nr, nw, P, KL, F, a->G);
-    for (int i = 0; i < a->nel; i++) { /* the polar springs and triangles */
-        const element *e = a->el + i;
-        if (e->kind == 0 && (i == nr || i == 2 * nr)) spring(s, e, P, F);
-        else if (e->kind == 1 && p != 0) polar_tri(e, P, p, F);
-    }
+    /* K and l0 by rows: the ring springs are elements 0 .. nr - 1, meridian 0's the next nr + 1 */
+    double *R Kr = a->KL, *R lr = Kr + nr, *R Km = lr + nr, *R lm = Km + nr + 1;
+    for (int j = 0; j < nr; j++) Kr[j] = s->K[a->el[j].id], lr[j] = s->l0[a->el[j].id];
+    for (int i = 0; i <= nr; i++) Km[i] = s->K[a->el[nr + i].id], lm[i] = s->l0[a->el[nr + i].id];
+    lat_springs(nr, nw, P, Kr, lr, a->rIlat, F);
+    as_axial_circle(a, w);
+    long_springs(nr, AS_CIRCLE_TX(a), AS_CIRCLE_TY(a), AS_CIRCLE_TZ(a), AS_CIRCLE_L(a), Km, lm, a->G, F);
+    for (int i = 2 * nr + 1; i < a->nel && p != 0; i++) polar_tri(a->el + i, P, p, F); /* after the springs */
     if (p != 0) quads(a, P, p, F);
     for (int j = 0; j < nr; j++) {
         const double *f0 = F + 3 * j, *f1 = F + 3 * (nw + j);

@@ -26,7 +26,7 @@ struct as_axial {
     double *P, *F;          /* per evaluation: wedge positions on meridians 0 and 1, shares */
     int qslot[4];           /* the quadrilaterals' corners (axial.c, quads) */
     double *qrows;          /* their corners and shares by rows of a chunk (axial.c) */
-    double *KL, *G;         /* per evaluation: K and l0 of the springs by rings (4 nr), meridian springs' forces (3 nr) */
+    double *KL, *G;         /* per evaluation: K and l0 by rows (4 nr + 2), meridian 0's pulls (3 (nr + 1)) */
     /* the shell's symmetric mode (symmetry.c) */
     as_ode o;               /* the wedge as a system: o.f is kept between steps */
     int ahead;              /* the wedge is newer than the shell's x and v */
@@ -40,7 +40,9 @@ struct as_axial {
     int norb;               /* orbits of springs: runs of nphi ids (as_axial_new checks) */
     int *orb_end;           /* per orbit, its first spring's ends: wedge vertex, meridian; twice */
     double *q[AS_Q_COUNT];  /* per orbit: a quantity on the wedge */
-    double *circle;         /* the great circle's rows (axial_quantities.c): 8 (nr + 4) */
+    double *circle;         /* the great circle's rows (as_axial_circle): 9 (nr + 4) */
+    double *rIlat;          /* 1 / length of each ring's springs (the forces leave it) */
+    int rows_ok;            /* circle and rIlat hold the wedge's x (symmetry.c keeps it) */
     double ring_side;       /* a ring's side over its radius, 2 sin(pi / nphi) */
     unsigned long q_ver[AS_Q_COUNT];
 };
@@ -53,6 +55,18 @@ static inline void as_axial_locate(const as_shell *s, int v, int *w, int *k)
     if (v == s->south || v == s->north) *w = s->nrings + (v == s->north), *k = 0;
     else *w = (v - 1) / s->globe.nphi, *k = (v - 1) % s->globe.nphi;
 }
+
+/* The great circle's rows for wedge positions w (axial.c), and where each
+ * lies in a->circle: vertices (3 rows), tangents, lengths, 1 / lengths,
+ * turns, each of nr + 4. */
+void as_axial_circle(const struct as_axial *a, const double *w);
+#define AS_CIRCLE_ROW(a, k) ((a)->circle + (size_t)(k) * ((a)->nr + 4))
+#define AS_CIRCLE_TX(a) AS_CIRCLE_ROW(a, 3)
+#define AS_CIRCLE_TY(a) AS_CIRCLE_ROW(a, 4)
+#define AS_CIRCLE_TZ(a) AS_CIRCLE_ROW(a, 5)
+#define AS_CIRCLE_L(a) AS_CIRCLE_ROW(a, 6)
+#define AS_CIRCLE_RI(a) AS_CIRCLE_ROW(a, 7)
+#define AS_CIRCLE_TH(a) AS_CIRCLE_ROW(a, 8)
 
 /* The position of (wedge vertex j, meridian k) from wedge positions w. */
 static inline void as_axial_pos(const struct as_axial *a, const double *w, int j, int k, double *out)

@@ -19,55 +19,54 @@ static double tangent(const double *a, const double *b, double *t)
 
 #define R restrict
 
-/* The great circle's tangents (t = d / L, with L and 1 / L) and turns, by
- * rows so that the loops vectorise: th[m] is the turn from tangent m to
- * m + 1, shared by two springs. */
-AS_CLONES static void circle_turns(int n, int exact, const double *R sx, const double *R sy, const double *R sz,
-                                   double *R tx, double *R ty, double *R tz, double *R rI, double *R th)
+/* The turns of the great circle: th[m] from tangent m to m + 1, shared by
+ * two springs; the chord |t1 - t0|, or the exact angle 2 asin(c / 2) as
+ * the network's kernel. */
+AS_CLONES static void circle_turns(int n, int exact, const double *R tx, const double *R ty, const double *R tz,
+                                   double *R th)
 {
-    for (int m = 0; m + 1 < n; m++) {
-        double dx = sx[m + 1] - sx[m], dy = sy[m + 1] - sy[m], dz = sz[m + 1] - sz[m];
-        double r = 1 / sqrt(dx * dx + dy * dy + dz * dz);
-        tx[m] = dx * r, ty[m] = dy * r, tz[m] = dz * r, rI[m] = r;
-    }
     for (int m = 0; m + 2 < n; m++) {
         double dx = tx[m + 1] - tx[m], dy = ty[m + 1] - ty[m], dz = tz[m + 1] - tz[m];
         th[m] = sqrt(dx * dx + dy * dy + dz * dz);
     }
-    if (exact) /* 2 asin(c / 2), as the network's kernel */
+    if (exact)
         for (int m = 0; m + 2 < n; m++) {
             double h = 0.5 * th[m];
             th[m] = 2 * as_asin_unit(h < 1 ? h : 1);
         }
 }
 
-/* Curvature of every orbit: a ring's springs turn by the same angle at
- * both ends; a meridian's springs lie on the great circle of meridians 0
- * and nphi/2, whose tangents and turns are computed once. */
+/* 1 / length of each ring's springs, from (j, 0) to (j, 1), as the force
+ * kernel computes it (axial.c, lat_springs). */
+static void ring_inverse_lengths(const as_axial *a, const double *w)
+{
+    double c = a->c[1], sn = a->s[1];
+    for (int j = 0; j < a->nr; j++) {
+        const double *p = w + 3 * j;
+        double dx = p[0] - (c * p[0] - sn * p[1]), dy = p[1] - (sn * p[0] + c * p[1]), dz = p[2] - p[2];
+        a->rIlat[j] = 1 / sqrt(dx * dx + dy * dy + dz * dz);
+    }
+}
+
+/* Curvature of every orbit: a ring is a regular polygon, whose tangents
+ * turn by alpha at every vertex (chord 2 sin(alpha/2)), at both ends of
+ * each of its springs; a meridian's springs lie on the great circle of
+ * meridians 0 and nphi/2. The circle's tangents and the rings' lengths
+ * are the force kernel's when it has just run at these positions
+ * (a->rows_ok), else computed here. */
 static void curvature(const as_shell *s, as_axial *a, const double *w, double *q)
 {
-    int nr = a->nr, nphi = a->nphi, h = nphi / 2, exact = s->dyn.exact_angle, n = nr + 4;
-    /* the circle's vertices, by rows: S, rings 0 .. nr - 1 on meridian 0, N,
-     * with (0, h) before and (nr - 1, h) after; tangent m joins m and m + 1,
-     * so spring i of the circle (i = 0 from the south pole) is tangent i + 1 */
-    double *c = a->circle, *sx = c, *sy = c + n, *sz = c + 2 * n, *tx = c + 3 * n, *ty = c + 4 * n, *tz = c + 5 * n;
-    double *rI = c + 6 * n, *th = c + 7 * n;
-    double p[3];
-    for (int m = 0; m < n; m++) { /* ring m - 2 on meridian 0 (the poles are wedge rows nr, nr + 1) */
-        int j = m == 0 ? 0 : m == 1 ? nr : m == nr + 2 ? nr + 1 : m == nr + 3 ? nr - 1 : m - 2;
-        if (m == 0 || m == nr + 3) as_axial_pos(a, w, j, h, p);
-        else p[0] = w[3 * j], p[1] = w[3 * j + 1], p[2] = w[3 * j + 2];
-        sx[m] = p[0], sy[m] = p[1], sz[m] = p[2];
+    int nr = a->nr, nphi = a->nphi, exact = s->dyn.exact_angle, n = nr + 4;
+    if (!a->rows_ok) {
+        as_axial_circle(a, w);
+        ring_inverse_lengths(a, w);
     }
-    circle_turns(n, exact, sx, sy, sz, tx, ty, tz, rI, th);
-    /* a ring is a regular polygon of radius r: its side is 2 r sin(alpha/2)
-     * and its tangents turn by alpha at every vertex (chord 2 sin(alpha/2));
-     * ring j's curvature, in tx (free again) */
-    double ring_turn = exact ? 2 * M_PI / nphi : a->ring_side, side = a->ring_side;
-    for (int j = 0; j < nr; j++) tx[j] = ring_turn / (side * sqrt(w[3 * j] * w[3 * j] + w[3 * j + 1] * w[3 * j + 1]));
+    double *rI = AS_CIRCLE_RI(a), *th = AS_CIRCLE_TH(a);
+    circle_turns(n, exact, AS_CIRCLE_TX(a), AS_CIRCLE_TY(a), AS_CIRCLE_TZ(a), th);
+    double ring_turn = exact ? 2 * M_PI / nphi : a->ring_side;
     for (int o = 0; o < a->norb; o++) {
         int sp = o * nphi, i = s->index[sp];
-        if (s->kind[sp] == AS_LAT) q[o] = tx[a->orb_end[4 * o]];
+        if (s->kind[sp] == AS_LAT) q[o] = ring_turn * a->rIlat[a->orb_end[4 * o]];
         else if (s->dyn.pole == AS_POLE_RING && (i == 0 || i == nr)) q[o] = th[i == 0 ? 1 : nr] * rI[i + 1];
         else q[o] = (th[i] + th[i + 1]) * (0.5 * rI[i + 1]);
     }

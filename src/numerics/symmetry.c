@@ -110,6 +110,7 @@ static void wedge_force(void *ud, const double *x, double *f)
 {
     as_shell *s = ud;
     as_axial_forces(s, s->axial, x, f);
+    s->axial->rows_ok = x == s->axial->x; /* its circle rows hold the wedge's x (an RK4 stage's are other) */
 }
 
 int as_set_symmetry(as_shell *s, int sym)
@@ -163,6 +164,7 @@ static int pack(as_shell *s, as_axial *a)
     if (rc) return rc;
     as_axial_pack(s, a, s->x, a->x);
     as_axial_pack(s, a, s->v, a->v);
+    a->rows_ok = 0;
     if (s->geom_version != a->geom) a->o.f_valid = 0; /* moved: the cached wedge force is stale */
     forces_follow(s, a);
     /* the per-orbit quantities were cached for the wedge of the last step;
@@ -238,6 +240,9 @@ int as_sym_step(as_shell *s)
     long fe = o->force_evals;
     o->m = s->dyn.m, o->zeta = s->dyn.zeta, o->t = s->t;
     rc = as_ode_step(o, s->dyn.integrator, s->dyn.dt);
+    /* the step moved x after its last force evaluation unless it kept that
+     * force (verlet and gjf end with one at the new x) */
+    a->rows_ok &= o->f_valid;
     s->t = o->t;
     s->step++;
     s->force_evals += o->force_evals - fe;
@@ -249,6 +254,15 @@ const double *as_sym_quantity(as_shell *s, int quantity)
 {
     as_axial *a = s->axial;
     if (!a->ahead && pack(s, a)) return NULL;
+    /* the next step's forces are at these positions: computed now, with
+     * the curvature from the same tangents and lengths (RK4 evaluates its
+     * own stages), as the network's fused pass does */
+    if (quantity == AS_Q_CURVATURE && !a->o.f_valid && s->dyn.integrator != AS_INT_RK4) {
+        forces_follow(s, a);
+        wedge_force(s, a->x, a->f);
+        a->o.f_valid = 1;
+        a->o.force_evals++, s->force_evals++;
+    }
     return as_axial_quantity(s, a, quantity);
 }
 
