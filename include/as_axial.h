@@ -39,7 +39,7 @@ void as_axial_free(as_axial *a);
 /* Forces on the wedge vertices at wedge positions w (springs, pressure,
  * fix_drift as in as_eval_forces); the state must be C_nphi symmetric
  * with K and l0 equal along every orbit (as_symmetry_error). */
-void as_axial_forces(const as_shell *s, const as_axial *a, const double *w, double *f);
+void as_axial_forces(const as_shell *s, as_axial *a, const double *w, double *f); /* a: its scratch rows */
 /* Wedge from a whole-network array (positions or velocities), and back. */
 void as_axial_pack(const as_shell *s, const as_axial *a, const double *x, double *w);
 void as_axial_expand(const as_shell *s, const as_axial *a, const double *w, double *x);

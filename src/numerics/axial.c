@@ -254,7 +254,7 @@ static void quads(const as_axial *a, const double *R P, double p, double *R F)
  * representatives (on meridians 0 and 1), of what each gives its vertex
  * (j, k), rotated back by -k; a pole gets nphi times the axial part of
  * its share. */
-void as_axial_forces(const as_shell *s, const as_axial *a, const double *w, double *f)
+void as_axial_forces(const as_shell *s, as_axial *a, const double *w, double *f)
 {
     double p = s->pressure, c = a->c[1], sn = a->s[1];
     int nw = a->nw, nr = a->nr;
@@ -266,10 +266,14 @@ void as_axial_forces(const as_shell *s, const as_axial *a, const double *w, doub
         o[0] = c * q[0] - sn * q[1], o[1] = sn * q[0] + c * q[1], o[2] = q[2];
     }
     memset(F, 0, 6 * (size_t)nw * sizeof *F);
-    /* K and l0 by rows: the ring springs are elements 0 .. nr - 1, meridian 0's the next nr + 1 */
+    /* K and l0 by rows, copied when they change: the ring springs are
+     * elements 0 .. nr - 1, meridian 0's the next nr + 1 */
     double *R Kr = a->KL, *R lr = Kr + nr, *R Km = lr + nr, *R lm = Km + nr + 1;
-    for (int j = 0; j < nr; j++) Kr[j] = s->K[a->el[j].id], lr[j] = s->l0[a->el[j].id];
-    for (int i = 0; i <= nr; i++) Km[i] = s->K[a->el[nr + i].id], lm[i] = s->l0[a->el[nr + i].id];
+    if (a->kl_ver != s->k_version + 1) {
+        for (int j = 0; j < nr; j++) Kr[j] = s->K[a->el[j].id], lr[j] = s->l0[a->el[j].id];
+        for (int i = 0; i <= nr; i++) Km[i] = s->K[a->el[nr + i].id], lm[i] = s->l0[a->el[nr + i].id];
+        a->kl_ver = s->k_version + 1; /* + 1: 0 is never a copy */
+    }
     lat_springs(nr, nw, P, Kr, lr, a->rIlat, F);
     as_axial_circle(a, w);
     long_springs(nr, AS_CIRCLE_TX(a), AS_CIRCLE_TY(a), AS_CIRCLE_TZ(a), AS_CIRCLE_L(a), Km, lm, a->G, F);
@@ -310,9 +314,10 @@ void as_axial_expand(const as_shell *s, const as_axial *a, const double *w, doub
     for (int i = 0; i < 2; i++) /* the poles, as as_axial_pos puts them (k = 0) */
         as_axial_pos(a, w, a->nr + i, 0, x + 3 * (i ? s->north : s->south));
 }
+
 typedef struct as_axial_ode_ud {
     const as_shell *s;
-    const as_axial *a;
+    as_axial *a;
 } as_axial_ode_ud;
 
 static void wedge_force(void *ud, const double *x, double *f)

@@ -26,7 +26,8 @@ struct as_axial {
     double *P, *F;          /* per evaluation: wedge positions on meridians 0 and 1, shares */
     int qslot[4];           /* the quadrilaterals' corners (axial.c, quads) */
     double *qrows;          /* their corners and shares by rows of a chunk (axial.c) */
-    double *KL, *G;         /* per evaluation: K and l0 by rows (4 nr + 2), meridian 0's pulls (3 (nr + 1)) */
+    double *KL, *G;         /* K and l0 by rows (4 nr + 2), per evaluation meridian 0's pulls (3 (nr + 1)) */
+    unsigned long kl_ver;   /* k_version + 1 when KL was copied */
     /* the shell's symmetric mode (symmetry.c) */
     as_ode o;               /* the wedge as a system: o.f is kept between steps */
     int ahead;              /* the wedge is newer than the shell's x and v */

@@ -219,11 +219,16 @@ static int check_wedge(as_shell *s, const as_axial *a)
     /* the rings' rows, then the poles'; in 4 partial sums (one chain of
      * dependent additions costs more than the wedge's update; the sum only
      * decides divergence) */
-    double acc[4] = {0, 0, 0, 0}, pole = 0;
-    int n = 3 * a->nr;
-    for (int i = 0; i < n; i++) acc[i & 3] += a->x[i] * a->x[i] + a->v[i] * a->v[i];
-    for (int i = n; i < 3 * a->nw; i++) pole += a->x[i] * a->x[i] + a->v[i] * a->v[i];
-    double sum = a->nphi * ((acc[0] + acc[1]) + (acc[2] + acc[3])) + pole;
+    const double *x = a->x, *v = a->v;
+    double s0 = 0, s1 = 0, s2 = 0, s3 = 0, pole = 0;
+    int n = 3 * a->nr, i = 0;
+    for (; i + 4 <= n; i += 4) {
+        s0 += x[i] * x[i] + v[i] * v[i], s1 += x[i + 1] * x[i + 1] + v[i + 1] * v[i + 1];
+        s2 += x[i + 2] * x[i + 2] + v[i + 2] * v[i + 2], s3 += x[i + 3] * x[i + 3] + v[i + 3] * v[i + 3];
+    }
+    for (; i < n; i++) s0 += x[i] * x[i] + v[i] * v[i];
+    for (i = n; i < 3 * a->nw; i++) pole += x[i] * x[i] + v[i] * v[i];
+    double sum = a->nphi * ((s0 + s1) + (s2 + s3)) + pole;
     if (isfinite(sum) && sum <= s->runaway_length * s->runaway_length * s->nv) return AS_OK;
     as_sym_sync(s);
     return as_check_state(s);
