@@ -141,12 +141,17 @@ void as_axial_circle(const as_axial *a, const double *w)
 {
     int nr = a->nr, n = nr + 4;
     double *c = a->circle, *sx = c, *sy = c + n, *sz = c + 2 * n, p[3];
-    for (int m = 0; m < n; m++) { /* ring m - 2 on meridian 0 (the poles are wedge rows nr, nr + 1) */
-        int j = m == 0 ? 0 : m == 1 ? nr : m == nr + 2 ? nr + 1 : m == nr + 3 ? nr - 1 : m - 2;
-        if (m == 0 || m == nr + 3) as_axial_pos(a, w, j, a->nphi / 2, p);
-        else p[0] = w[3 * j], p[1] = w[3 * j + 1], p[2] = w[3 * j + 2];
-        sx[m] = p[0], sy[m] = p[1], sz[m] = p[2];
+    /* S, rings 0 .. nr - 1, N are wedge rows nr, 0 .. nr - 1, nr + 1 */
+    for (int r = 0; r < nr; r++) sx[r + 2] = w[3 * r], sy[r + 2] = w[3 * r + 1], sz[r + 2] = w[3 * r + 2];
+    for (int e = 0; e < 2; e++) {
+        const double *q = w + 3 * (nr + e);
+        int m = e ? nr + 2 : 1;
+        sx[m] = q[0], sy[m] = q[1], sz[m] = q[2];
     }
+    as_axial_pos(a, w, 0, a->nphi / 2, p);
+    sx[0] = p[0], sy[0] = p[1], sz[0] = p[2];
+    as_axial_pos(a, w, nr - 1, a->nphi / 2, p);
+    sx[n - 1] = p[0], sy[n - 1] = p[1], sz[n - 1] = p[2];
     circle_tangents(n, sx, sy, sz, AS_CIRCLE_TX(a), AS_CIRCLE_TY(a), AS_CIRCLE_TZ(a), AS_CIRCLE_L(a), AS_CIRCLE_RI(a));
 }
 
