@@ -19,15 +19,12 @@ typedef struct qrow {
     double x[QCH], y[QCH], z[QCH];
 } qrow;
 
-
-static void add_element(const as_shell *s, as_axial *a, int kind, int id, const int *verts, int nv)
+/* Vertex v's slot in P and F: k nw + w, for meridians k = 0 and 1. */
+static int slot(const as_shell *s, const as_axial *a, int v)
 {
-    element *e = a->el + a->nel++;
-    e->kind = kind, e->id = id, e->nv = nv;
-    for (int i = 0; i < nv; i++) {
-        as_axial_locate(s, verts[i], &e->w[i], &e->k[i]);
-        e->slot[i] = e->k[i] * a->nw + e->w[i];
-    }
+    int w, k;
+    as_axial_locate(s, v, &w, &k);
+    return k * a->nw + w;
 }
 
 /* Orbits of springs under the rotation are runs of nphi ids: ring by ring,
@@ -55,36 +52,32 @@ as_axial *as_axial_new(const as_shell *s)
     a->s = malloc((size_t)nphi * sizeof *a->s);
     a->x = calloc(n3, sizeof *a->x), a->v = calloc(n3, sizeof *a->v), a->f = calloc(n3, sizeof *a->f);
     a->work = calloc(AS_ODE_WORK(n3), sizeof *a->work);
-    a->el = malloc((2 * (size_t)nr + 3) * sizeof *a->el);
+    a->lat_id = malloc((size_t)nr * sizeof *a->lat_id), a->long_id = malloc(((size_t)nr + 1) * sizeof *a->long_id);
     a->P = malloc(6 * (size_t)a->nw * sizeof *a->P), a->F = malloc(6 * (size_t)a->nw * sizeof *a->F);
     a->qrows = calloc(8, sizeof(qrow)); /* zero: the rows' unused lanes compute harmless values */
     a->KL = malloc((4 * (size_t)nr + 2) * sizeof *a->KL), a->G = calloc(3 * ((size_t)nr + 1), sizeof *a->G);
     a->rIlat = malloc((size_t)nr * sizeof *a->rIlat);
-    if (!a->c || !a->s || !a->x || !a->v || !a->f || !a->work || !a->el || !a->P || !a->F || !a->qrows || !a->KL || !a->G || !a->rIlat) {
+    if (!a->c || !a->s || !a->x || !a->v || !a->f || !a->work || !a->lat_id || !a->long_id || !a->P || !a->F || !a->qrows || !a->KL || !a->G || !a->rIlat) {
         as_axial_free(a);
         return NULL;
     }
     for (int k = 0; k < nphi; k++) a->c[k] = cos(2 * M_PI * k / nphi), a->s[k] = sin(2 * M_PI * k / nphi);
     a->ring_side = 2 * sin(M_PI / nphi);
-    for (int j = 0; j < nr; j++) { /* lat springs k = 0 */
-        int sp = as_spring_id(s, AS_LAT, j, 0), v[2] = {s->sa[sp], s->sb[sp]};
-        add_element(s, a, 0, sp, v, 2);
-    }
-    for (int i = 0; i <= nr; i++) { /* long springs of meridian 0 */
-        int sp = as_spring_id(s, AS_LONG, 0, i), v[2] = {s->sa[sp], s->sb[sp]};
-        add_element(s, a, 0, sp, v, 2);
-    }
-    add_element(s, a, 1, -1, s->tri, 3);
-    add_element(s, a, 1, -1, s->tri + 3 * nphi, 3);
+    for (int j = 0; j < nr; j++) a->lat_id[j] = as_spring_id(s, AS_LAT, j, 0);
+    for (int i = 0; i <= nr; i++) a->long_id[i] = as_spring_id(s, AS_LONG, 0, i);
+    int regular = 1; /* every representative on meridians 0 and 1, the quadrilaterals alike */
+    for (int t = 0; t < 2; t++) /* the south pole's triangles come first, then the north's */
+        for (int v = 0; v < 3; v++) {
+            a->tri[t][v] = slot(s, a, s->tri[3 * (size_t)t * nphi + v]);
+            regular &= a->tri[t][v] < 2 * a->nw;
+        }
     /* the quadrilateral between rings j and j + 1 and meridians 0 and 1:
      * corner v in slot qslot[v] + j of the rotated positions, for every j */
-    int regular = 1;
     for (int j = 0; j + 1 < nr; j++)
         for (int v = 0; v < 4; v++) {
-            int w, k;
-            as_axial_locate(s, s->quad[4 * (size_t)j * nphi + v], &w, &k);
-            if (j == 0) a->qslot[v] = k * a->nw + w;
-            regular &= k <= 1 && k * a->nw + w == a->qslot[v] + j;
+            int sl = slot(s, a, s->quad[4 * (size_t)j * nphi + v]);
+            if (j == 0) a->qslot[v] = sl;
+            regular &= sl < 2 * a->nw && sl == a->qslot[v] + j;
         }
     if (!regular || !orbits_are_runs(s)) { /* the kernel, quantities and watches rely on both */
         as_axial_free(a);
@@ -113,7 +106,8 @@ as_axial *as_axial_new(const as_shell *s)
 void as_axial_free(as_axial *a)
 {
     if (!a) return;
-    free(a->c), free(a->s), free(a->x), free(a->v), free(a->f), free(a->work), free(a->el), free(a->P), free(a->F);
+    free(a->c), free(a->s), free(a->x), free(a->v), free(a->f), free(a->work), free(a->lat_id), free(a->long_id);
+    free(a->P), free(a->F);
     free(a->qrows), free(a->KL), free(a->G), free(a->rIlat);
     for (int q = 0; q < AS_Q_COUNT; q++) free(a->q[q]);
     free(a->circle), free(a->orb_end);
@@ -189,12 +183,12 @@ AS_CLONES static void long_springs(int nr, const double *R tx, const double *R t
 }
 
 /* The full area vector to all three vertices. */
-static inline void polar_tri(const element *e, const double *R P, double p, double *R F)
+static inline void polar_tri(const int *slots, const double *R P, double p, double *R F)
 {
     double n[3];
-    as_area_vec(P + 3 * e->slot[0], P + 3 * e->slot[1], P + 3 * e->slot[2], n);
+    as_area_vec(P + 3 * slots[0], P + 3 * slots[1], P + 3 * slots[2], n);
     for (int v = 0; v < 3; v++) {
-        double *fo = F + 3 * e->slot[v];
+        double *fo = F + 3 * slots[v];
         fo[0] += p * n[0], fo[1] += p * n[1], fo[2] += p * n[2];
     }
 }
@@ -271,18 +265,17 @@ void as_axial_forces(const as_shell *s, as_axial *a, const double *w, double *f)
         o[0] = c * q[0] - sn * q[1], o[1] = sn * q[0] + c * q[1], o[2] = q[2];
     }
     memset(F, 0, 6 * (size_t)nw * sizeof *F);
-    /* K and l0 by rows, copied when they change: the ring springs are
-     * elements 0 .. nr - 1, meridian 0's the next nr + 1 */
+    /* K and l0 by rows, copied when they change */
     double *R Kr = a->KL, *R lr = Kr + nr, *R Km = lr + nr, *R lm = Km + nr + 1;
     if (a->kl_ver != s->k_version + 1) {
-        for (int j = 0; j < nr; j++) Kr[j] = s->K[a->el[j].id], lr[j] = s->l0[a->el[j].id];
-        for (int i = 0; i <= nr; i++) Km[i] = s->K[a->el[nr + i].id], lm[i] = s->l0[a->el[nr + i].id];
+        for (int j = 0; j < nr; j++) Kr[j] = s->K[a->lat_id[j]], lr[j] = s->l0[a->lat_id[j]];
+        for (int i = 0; i <= nr; i++) Km[i] = s->K[a->long_id[i]], lm[i] = s->l0[a->long_id[i]];
         a->kl_ver = s->k_version + 1; /* + 1: 0 is never a copy */
     }
     lat_springs(nr, nw, P, Kr, lr, a->rIlat, F);
     as_axial_circle(a, w);
     long_springs(nr, AS_CIRCLE_TX(a), AS_CIRCLE_TY(a), AS_CIRCLE_TZ(a), AS_CIRCLE_L(a), Km, lm, a->G, F);
-    for (int i = 2 * nr + 1; i < a->nel && p != 0; i++) polar_tri(a->el + i, P, p, F); /* after the springs */
+    for (int i = 0; i < 2 && p != 0; i++) polar_tri(a->tri[i], P, p, F); /* after the springs */
     if (p != 0) quads(a, P, p, F);
     for (int j = 0; j < nr; j++) {
         const double *f0 = F + 3 * j, *f1 = F + 3 * (nw + j);

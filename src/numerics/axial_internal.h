@@ -7,21 +7,14 @@
 #include "activeshell_ode.h"
 #include "internal.h"
 
-/* One element of each orbit (springs, polar triangles, quadrilaterals of
- * meridian 0): its vertices as (wedge vertex, meridian k). */
-typedef struct element {
-    int kind;   /* 0 spring, 1 polar triangle (the quadrilaterals: axial.c, quads) */
-    int id;     /* spring id (for K and l0) */
-    int nv;
-    int w[4], k[4]; /* k is 0 or 1 for these representatives */
-    int slot[4];    /* k nw + w: its row in the rotated positions and shares */
-} element;
-
 struct as_axial {
     int nr, nphi, nw;       /* rings, meridians, wedge vertices (nr + 2) */
     double *c, *s;          /* cos, sin of k alpha */
-    int nel;
-    element *el;
+    /* the orbit representatives: ring j's spring from (j, 0) to (j, 1),
+     * meridian 0's springs from the south pole, and the two polar
+     * triangles (their corners as slots k nw + w of P, below) */
+    int *lat_id, *long_id;
+    int tri[2][3];
     double *x, *v, *f, *work; /* the wedge's state, 3 nw each; work AS_ODE_WORK */
     double *P, *F;          /* per evaluation: wedge positions on meridians 0 and 1, shares */
     int qslot[4];           /* the quadrilaterals' corners (axial.c, quads) */
