@@ -184,6 +184,9 @@ void as_sym_free(as_shell *s);
 const double *as_axial_quantity(const as_shell *s, struct as_axial *a, int quantity);
 double as_axial_shape_speed(const as_shell *s, const struct as_axial *a);
 
+/* The largest Euclidean norm of n vectors of 3 (observables.c). */
+double as_max_norm3(const double *a, int n);
+
 /* Formats the message into s->err and returns code (accessors.c): the
  * one way a core function reports an error with a message. */
 int as_fail(as_shell *s, int code, const char *fmt, ...) __attribute__((format(printf, 3, 4)));

@@ -134,16 +134,18 @@ double as_excited_fraction(const as_shell *s, int kind)
     return n ? (double)ex / n : 0;
 }
 
-double as_max_speed(const as_shell *s)
+double as_max_norm3(const double *a, int n)
 {
     double m = 0;
-    for (int i = 0; i < s->nv; i++) {
-        const double *v = s->v + 3 * i;
-        double q = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
+    for (int i = 0; i < n; i++) {
+        const double *p = a + 3 * i;
+        double q = p[0] * p[0] + p[1] * p[1] + p[2] * p[2];
         m = q > m ? q : m;
     }
     return sqrt(m);
 }
+
+double as_max_speed(const as_shell *s) { return as_max_norm3(s->v, s->nv); }
 
 void as_com_velocity(const as_shell *s, double vc[3])
 {
@@ -222,13 +224,7 @@ double as_kinetic_energy(const as_shell *s)
 double as_max_force(const as_shell *s)
 {
     as_forces((as_shell *)s);
-    double m = 0;
-    for (int i = 0; i < s->nv; i++) {
-        const double *f = s->f + 3 * i;
-        double q = f[0] * f[0] + f[1] * f[1] + f[2] * f[2];
-        m = q > m ? q : m;
-    }
-    return sqrt(m);
+    return as_max_norm3(s->f, s->nv);
 }
 
 /* Linearised stability limit of the paper's scheme from the stiffest

@@ -27,16 +27,6 @@ static double dot(const double *a, const double *b, int n)
     return d;
 }
 
-static double fmax_vertex(const as_shell *s)
-{
-    double m = 0;
-    for (int i = 0; i < s->nv; i++) {
-        const double *f = s->f + 3 * i;
-        m = fmax(m, f[0] * f[0] + f[1] * f[1] + f[2] * f[2]);
-    }
-    return sqrt(m);
-}
-
 int as_fire(as_shell *s, double ftol, long max_iter, as_run_stats *st)
 {
     if (!(ftol > 0) || max_iter < 1) {
@@ -53,7 +43,7 @@ int as_fire(as_shell *s, double ftol, long max_iter, as_run_stats *st)
     s->err[0] = 0; /* as_interrupted is left alone, as in as_run */
     memset(v, 0, n * sizeof(double));
     as_forces(s);
-    double fnow = fmax_vertex(s);
+    double fnow = as_max_norm3(s->f, s->nv);
     if (fnow < ftol) reason = AS_STOP_STEADY;
     while (reason == AS_STOP_STEPS && it < max_iter) {
         if (as_interrupted) {
@@ -100,7 +90,7 @@ int as_fire(as_shell *s, double ftol, long max_iter, as_run_stats *st)
         v_reset = 0;
         as_touch_positions(s);
         as_forces(s);
-        fnow = fmax_vertex(s);
+        fnow = as_max_norm3(s->f, s->nv);
         if (!isfinite(fnow)) {
             reason = AS_STOP_DIVERGED;
             snprintf(s->err, sizeof s->err, "fire: non-finite forces after %ld iterations (dt=%g)", it, dt);

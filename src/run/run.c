@@ -14,11 +14,18 @@
 
 
 
-/* Does a trigger read the state (a predicate is a function of the shell)?
- * On the symmetric path the network is expanded before it decides. */
+/* Does a trigger read the state (a predicate is a function of the shell)? */
 static int reads_state(const as_trigger *t)
 {
     return t && (t->kind == AS_TRIG_PREDICATE || reads_state(t->a) || reads_state(t->b));
+}
+
+/* Whether callback i's trigger fires (1, 0, -1 error); on the symmetric
+ * path the network is expanded first if the trigger reads it. */
+static int callback_fires(as_shell *s, int i)
+{
+    if (s->symmetry && reads_state(s->cb[i].trigger)) as_sym_sync(s);
+    return as_trigger_fires(s, s->cb[i].trigger);
 }
 
 static void compute_needs(as_shell *s, int needs)
@@ -37,8 +44,7 @@ static int run_hooks(as_shell *s, int point)
     as_callbacks_begin(s);
     for (int i = 0; i < n && !reason; i++) {
         if (s->cb[i].dead || s->cb[i].type != point) continue;
-        if (reads_state(s->cb[i].trigger)) as_sym_sync(s);
-        int f = as_trigger_fires(s, s->cb[i].trigger);
+        int f = callback_fires(s, i);
         if (f < 0) reason = AS_STOP_ERROR;
         if (f <= 0 || s->cb[i].dead) continue; /* its own trigger may have removed it */
         as_sym_sync(s); /* the symmetric path: every vertex up to date for the hook */
@@ -76,8 +82,7 @@ static int run_watches(as_shell *s)
     as_callbacks_begin(s);
     for (int i = 0; i < n && !reason; i++) {
         if (s->cb[i].dead || s->cb[i].type != AS_CB_WATCH) continue;
-        if (reads_state(s->cb[i].trigger)) as_sym_sync(s);
-        int f = as_trigger_fires(s, s->cb[i].trigger);
+        int f = callback_fires(s, i);
         if (f < 0) reason = AS_STOP_ERROR;
         if (f < 0 || s->cb[i].dead || (!f && s->cb[i].primed)) continue;
         as_watch *w = &s->cb[i];
