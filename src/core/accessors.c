@@ -89,9 +89,14 @@ int as_set_vertex(as_shell *s, int i, const double x[3], const double v[3])
         memcpy(s->x + 3 * i, x, 3 * sizeof(double));
         as_touch_positions(s);
     }
-    if (v) memcpy(s->v + 3 * i, v, 3 * sizeof(double));
+    if (v) {
+        memcpy(s->v + 3 * i, v, 3 * sizeof(double));
+        as_touch_velocities(s);
+    }
     return AS_OK;
 }
+
+void as_touch_velocities(as_shell *s) { s->v_version++; }
 
 int as_fail(as_shell *s, int code, const char *fmt, ...)
 {

@@ -33,6 +33,13 @@ typedef struct as_pass {
     int parts;           /* PARTS_* */
     as_update_fn up;     /* set: the forces go to up as they are complete, not to f */
     void *up_ud;
+    /* set: the grid-resident step (resident.c): each chunk's update made
+     * on the rows, the new positions into Xo (the current set itself when
+     * serial, the other set with threads), x^2 + v^2 into acc's 8 lanes */
+    as_resident *res;
+    double *Xo[3];
+    double e1, e2, h;
+    double *acc;
 } pass;
 enum { PARTS_SPRINGS = 1, PARTS_PRESSURE = 2 };
 
@@ -255,6 +262,58 @@ static void polar_tris(const pass *P, int row, int m, const double *pole, double
     fpole[0] += sx, fpole[1] += sy, fpole[2] += sz;
 }
 
+/* A pole's step (its force complete), as step_exp's. */
+static void pole_update(const pass *P, double *x, double *v, const double *f, double *acc)
+{
+    for (int c = 0; c < 3; c++) {
+        v[c] = v[c] * P->e1 + P->e2 * f[c];
+        x[c] += P->h * v[c];
+        acc[0] += x[c] * x[c] + v[c] * v[c];
+    }
+}
+
+/* The resident step of chunk [c0, c1)'s rings from its force rows: the
+ * operations of step_exp's update, coordinate by coordinate, so the same
+ * bits; the new positions' ghost columns filled. Serially the positions
+ * are updated in place: the chunks after this one read rings c1 and up
+ * only (the layer and quadrilateral rows below are carried). With threads
+ * a neighbouring block reads the edge ring of this one, so the new
+ * positions go to the other set. No restrict on X and Xo: they may be one
+ * array (each element is read before it is written, in the same
+ * iteration). */
+static void chunk_resident(const pass *P, int c0, int c1)
+{
+    const as_grid *g = &P->g;
+    const as_resident *r = P->res;
+    int nphi = g->nphi, W = g->W;
+    const double e1 = P->e1, e2 = P->e2, h = P->h;
+    double a[8];
+    memcpy(a, P->acc, sizeof a);
+    const double *const Xi[3] = {g->X, g->Y, g->Z}, *const F[3] = {g->FX, g->FY, g->FZ};
+    for (int c = 0; c < 3; c++)
+        for (int j = c0; j < c1; j++) {
+            size_t o = (size_t)j * W;
+            const double *x = Xi[c] + o, *R fr = F[c] + (size_t)(j - c0) * W;
+            double *xo = P->Xo[c] + o, *R v = r->V[c] + o;
+            _Pragma("GCC ivdep") for (int k = 1; k <= nphi; k++)
+            {
+                double vk = v[k] * e1 + e2 * fr[k];
+                v[k] = vk;
+                xo[k] = x[k] + h * vk;
+            }
+            xo[0] = xo[nphi];
+            for (int k = nphi + 1; k < W; k++) xo[k] = xo[k - nphi];
+            /* the sum only decides divergence: eight lanes along the row */
+            int k = 1;
+            for (; k + 8 <= nphi + 1; k += 8)
+                for (int l = 0; l < 8; l++) a[l] += xo[k + l] * xo[k + l] + v[k + l] * v[k + l];
+            for (; k <= nphi; k++) a[0] += xo[k] * xo[k] + v[k] * v[k];
+        }
+    if (c0 == 0) pole_update(P, P->res->ps, P->res->vs, P->fs, a);
+    if (c1 == g->nr) pole_update(P, P->res->pn, P->res->vn, P->fn, a);
+    memcpy(P->acc, a, sizeof a);
+}
+
 /* The forces of chunk [c0, c1)'s rings, from its force rows, into f; or
  * with an update into g->fr, with a pole's in front or behind where the
  * chunk completes it (the poles are the first and last vertices), handed
@@ -263,6 +322,10 @@ static void chunk_out(const pass *P, int c0, int c1, double *f)
 {
     const as_grid *g = &P->g;
     int nphi = g->nphi, a = 3 * (1 + c0 * nphi), b = 3 * (1 + c1 * nphi);
+    if (P->res) {
+        chunk_resident(P, c0, c1);
+        return;
+    }
     double *out = P->up ? g->fr + 3 : f + a;
     for (int j = c0; j < c1; j++) as_grid_unpack_row(g, j - c0, out + (size_t)3 * (j - c0) * nphi);
     if (!P->up) return;
@@ -288,7 +351,8 @@ void AS_K(as_grid_pass)(as_shell *s, pass *P, const double *x, double *f, double
     int W = g->W, nr = g->nr, springs = chi || (P->parts & PARTS_SPRINGS);
     int pressure = (P->parts & PARTS_PRESSURE) && P->p != 0;
     double hp = 0.5 * P->p;
-    for (int j = r0; j < r1; j++) as_grid_pack_row(g, x, j);
+    if (x)
+        for (int j = r0; j < r1; j++) as_grid_pack_row(g, x, j);
 #pragma omp barrier
     /* ring j's lower layer is at row j - c0 + 1 of the layer rows */
     double *const sv[3] = {g->sx, g->sy, g->sz}, *const lv[3] = {g->lx + W, g->ly + W, g->lz + W};
@@ -314,6 +378,7 @@ void AS_K(as_grid_pass)(as_shell *s, pass *P, const double *x, double *f, double
 static void begin(as_shell *s, pass *P, const double *x, int parts, double p)
 {
     P->up = NULL;
+    P->res = NULL;
     as_grid_map(s, &P->g);
     memcpy(P->ps, x + 3 * s->south, sizeof P->ps);
     memcpy(P->pn, x + 3 * s->north, sizeof P->pn);
@@ -399,6 +464,35 @@ int as_forces_update(as_shell *s, as_update_fn up, void *ud)
     full_pass(s, s->x, NULL, NULL, up, ud);
     s->force_evals++;
     return 1;
+}
+
+void as_forces_resident(as_shell *s, as_resident *r, double e1, double e2, double h, double *acc)
+{
+    pass P;
+    as_pass_fn pass_rows = as_kernels()->pass;
+    begin(s, &P, s->x, PARTS_SPRINGS | PARTS_PRESSURE, s->pressure); /* (s->x's poles replaced) */
+    memcpy(P.ps, r->ps, sizeof P.ps), memcpy(P.pn, r->pn, sizeof P.pn);
+    int out = s->threads > 1 ? 1 - r->cur : r->cur;
+    P.g.X = r->X[r->cur][0], P.g.Y = r->X[r->cur][1], P.g.Z = r->X[r->cur][2];
+    for (int c = 0; c < 3; c++) P.Xo[c] = r->X[out][c];
+    P.res = r, P.e1 = e1, P.e2 = e2, P.h = h, P.acc = acc;
+    int nr = P.g.nr;
+    if (s->threads <= 1) {
+        pass_rows(s, &P, NULL, NULL, NULL, 0, nr);
+    } else {
+#ifdef _OPENMP
+#pragma omp parallel num_threads(s->threads)
+        {
+            int r0, r1, t = omp_get_thread_num();
+            as_thread_block(nr, t, omp_get_num_threads(), &r0, &r1);
+            pass T = P;
+            T.g = as_thread_grid(s, &P.g, t);
+            T.acc = acc + 8 * t;
+            pass_rows(s, &T, NULL, NULL, NULL, r0, r1);
+        }
+#endif
+    }
+    r->cur = out;
 }
 
 void as_forces_and_curvature(as_shell *s, double *chi)

@@ -118,6 +118,12 @@ struct as_shell {
     struct as_axial *axial;
     char err[256];
     unsigned long grid_kver; /* k_version + 1 when s->work holds the padded K, l0 (grid.c); 0: never copied */
+    /* the grid-resident state (resident.c): during a run, the paper's
+     * passive steps keep x and v in the grid layout, and s->x, s->v lag
+     * behind it until as_state_sync */
+    struct as_resident *res; /* owned; NULL until the first such step */
+    unsigned long v_version; /* bumped whenever v alone changes (as_touch_velocities) */
+    int res_allowed;         /* 1 while the run loop may step on the grid (as_run) */
 };
 
 /* Area vector 0.5 (b - a) x (c - a) of a triangle: the pressure rule,
@@ -183,6 +189,56 @@ void as_sym_free(as_shell *s);
 /* The wedge's per-orbit quantity and shape speed (axial_quantities.c). */
 const double *as_axial_quantity(const as_shell *s, struct as_axial *a, int quantity);
 double as_axial_shape_speed(const as_shell *s, const struct as_axial *a);
+
+/* The grid-resident state (resident.c). While a run steps with the
+ * paper's scheme and no force known at the step's start (a passive step:
+ * an active one has its forces from the watch's fused pass), x and v live
+ * in padded rows of the grid layout, the poles apart, and the step is made
+ * on them inside the force pass, with no pack and no unpack; s->x and s->v
+ * are then stale (res->ahead). as_state_sync brings them up to date (and
+ * the symmetric path's network, as_sym_sync): the run loop calls it before
+ * anything reads the state, and at the end of every run. The rows stay
+ * valid after a sync while nothing writes x or v (geom_version and
+ * v_version tell), so a hook that only reads costs one unpack. */
+typedef struct as_resident {
+    int nr, nphi, W;
+    int cur;                /* which of the two position sets is current */
+    int ahead;              /* s->x, s->v are stale: the rows are the state */
+    int valid;              /* the rows hold the state of (geom, vver) */
+    unsigned long geom, vver;
+    double *X[2][3];        /* positions, nr rows of W with ghost columns (as_grid's), two sets */
+    double *V[3];           /* velocities, the real columns used */
+    double ps[3], pn[3], vs[3], vn[3]; /* the poles */
+    double *mem;
+    size_t bytes;
+} as_resident;
+/* Brings s->x and s->v up to date (a no-op when they are), from the
+ * symmetric path's wedge and from the grid's rows (symmetry.c: the run
+ * loop's one sync); as_state_release also drops the rows, so that the
+ * next grid step packs them again. */
+void as_state_sync(as_shell *s);
+void as_state_release(as_shell *s);
+/* The grid's part alone (resident.c), for the core and the integrators:
+ * a flag test when s->x and s->v are current. */
+void as_resident_sync(as_shell *s);
+void as_resident_release(as_shell *s);
+/* Records that v alone changed (accessors.c; x: as_touch_positions). */
+void as_touch_velocities(as_shell *s);
+void as_resident_free(as_shell *s);
+/* Can step h be made on the grid now (in a run, exp, h = dt, no force
+ * known, no fix_drift, not the symmetric path)? as_resident_ready also
+ * has the rows allocated. */
+int as_resident_can_step(const as_shell *s, double h);
+int as_resident_ready(as_shell *s, double h);
+/* That step (exp's factors e1, e2): packs the rows if they are not valid,
+ * then one force pass that updates each chunk as its forces are complete.
+ * Returns the new state's sum of x^2 + v^2 (in another order than
+ * as_check_state's: it only decides divergence). */
+double as_resident_step(as_shell *s, double e1, double e2, double h);
+/* The pass itself (forces.c): forces at the current rows, each chunk's
+ * v = v e1 + e2 f, x += h v made on them; acc gets each thread's eight
+ * partial sums of x^2 + v^2 (8 per thread). */
+void as_forces_resident(as_shell *s, as_resident *r, double e1, double e2, double h, double *acc);
 
 /* The largest Euclidean norm of n vectors of 3 (observables.c). */
 double as_max_norm3(const double *a, int n);
@@ -325,6 +381,7 @@ static inline void as_grid_unpack_row(const as_grid *g, int m, double *dst)
 #define AS_CLONES
 #endif
 struct as_pass;
+/* x NULL: the positions are in the grid already (the resident state) */
 typedef void (*as_pass_fn)(as_shell *s, struct as_pass *P, const double *x, double *f, double *chi, int r0, int r1);
 typedef void (*as_curv_fn)(as_shell *s, const as_grid *g, const double *x, int exact, double *chi, int r0, int r1);
 typedef struct as_kernel_level {

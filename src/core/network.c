@@ -317,6 +317,7 @@ void as_network_free(as_shell *s)
 {
     if (!s) return;
     as_memory_account(-(long long)s->bytes);
+    as_resident_free(s);
     free(s->x), free(s->v), free(s->f), free(s->scratch), free(s->work), free(s->par_work);
     free(s->sa), free(s->sb), free(s->kind), free(s->circle), free(s->index);
     free(s->K), free(s->K0), free(s->l0);

@@ -25,6 +25,7 @@ const double *as_quantity(as_shell *s, int q)
 {
     unsigned long ver = s->geom_version * 1000003ul + s->k_version;
     if (q < 0 || q >= AS_Q_COUNT) return NULL;
+    as_resident_sync(s); /* the run loop syncs first; this is the net */
     if (s->q_valid[q] && s->q_version[q] == ver) return s->q[q];
     double *out = s->q[q];
     switch (q) {

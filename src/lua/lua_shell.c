@@ -583,8 +583,10 @@ static int l_view_newindex(lua_State *L)
     case V_VEL: {
         double p[3];
         read_vec3(L, 3, p);
+        as_resident_sync(s); /* a no-op: Lua runs between runs or in a synced callback */
         memcpy((w->field == V_POS ? s->x : s->v) + 3 * i, p, sizeof p);
         if (w->field == V_POS) as_touch_positions(s);
+        else as_touch_velocities(s);
         break;
     }
     default:

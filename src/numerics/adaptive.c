@@ -522,15 +522,26 @@ static int locate_dense(as_shell *s, numerics *nm)
 int as_advance(as_shell *s, double tmax)
 {
     numerics *nm = find(s);
-    as_sync_velocity(s);
-    if (!as_integrator_adaptive(s->dyn.integrator)) {
-        if (!nm || !nm->def.locate || !any_located(s)) return as_step_dt(s, s->dyn.dt);
-        return bisect_step(s, nm, nm->rest > 0 ? nm->rest : s->dyn.dt);
+    int fixed = !as_integrator_adaptive(s->dyn.integrator);
+    if (fixed && (!nm || !nm->def.locate || !any_located(s))) {
+        as_sync_velocity(s);
+        return as_step_dt(s, s->dyn.dt); /* in a run, possibly on the grid (resident.c) */
     }
-    if (!nm && !(nm = install(s))) return AS_ENOMEM;
-    int rc = adaptive_step(s, nm, tmax);
-    if (rc || !any_located(s)) return rc;
-    return locate_dense(s, nm);
+    /* located and adaptive steps read and restore s->x, s->v: never on the grid */
+    as_resident_release(s);
+    as_sync_velocity(s);
+    int allowed = s->res_allowed, rc;
+    s->res_allowed = 0;
+    if (fixed) {
+        rc = bisect_step(s, nm, nm->rest > 0 ? nm->rest : s->dyn.dt);
+    } else if (!nm && !(nm = install(s))) {
+        rc = AS_ENOMEM;
+    } else {
+        rc = adaptive_step(s, nm, tmax);
+        if (!rc && any_located(s)) rc = locate_dense(s, nm);
+    }
+    s->res_allowed = allowed;
+    return rc;
 }
 
 /* One step of the selected method, then a finiteness check. */

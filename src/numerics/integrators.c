@@ -404,6 +404,8 @@ int as_check_state(as_shell *s)
 void as_sync_velocity(as_shell *s)
 {
     if (!s->v_full) return;
+    as_resident_sync(s);
+    as_touch_velocities(s);
     s->v_full = 0;
     if (s->dyn.integrator != AS_INT_EXP) return;
     as_forces(s);
@@ -472,10 +474,26 @@ int as_step_dt(as_shell *s, double h)
         snprintf(s->err, sizeof s->err, "as_step_dt: %s chooses its own steps", names[s->dyn.integrator]);
         return AS_EINVAL;
     }
+    /* in a run, the paper's passive step on the grid-resident state
+     * (resident.c); any other step first brings s->x, s->v up to date */
+    int resident = as_resident_ready(s, h);
+    if (!resident) as_resident_release(s);
     as_sync_velocity(s);
     s->in_step = 1;
     double norm;
-    int summed = step_exp_in_pass(s, h, &norm);
+    int summed = 0;
+    if (resident) {
+        double e1, e2;
+        exp_factors(s->dyn.zeta, h, s->dyn.m, &e1, &e2);
+        norm = as_resident_step(s, e1, e2, h);
+        s->t += h;
+        s->step++;
+        s->in_step = 0;
+        if (isfinite(norm) && norm <= s->runaway_length * s->runaway_length * s->nv) return AS_OK;
+        as_resident_sync(s); /* the vertex to name is read from s->x, s->v */
+        return check_sum(s, norm);
+    }
+    summed = step_exp_in_pass(s, h, &norm);
     if (!summed) {
         as_ode o = as_shell_ode(s);
         summed = fixed_step(&o, s->dyn.integrator, h, s->dyn.dt, &norm);

@@ -194,6 +194,18 @@ void as_sym_sync(as_shell *s)
     a->ahead = 0;
 }
 
+void as_state_sync(as_shell *s)
+{
+    as_sym_sync(s);
+    as_resident_sync(s);
+}
+
+void as_state_release(as_shell *s)
+{
+    as_sym_sync(s);
+    as_resident_release(s);
+}
+
 /* A method that keeps the force of a step's end for the next step
  * (verlet, gjf) takes the network's current force when the wedge has none
  * (a shell loaded from a checkpoint, cloned, or just switched to axial), as

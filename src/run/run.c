@@ -24,7 +24,7 @@ static int reads_state(const as_trigger *t)
  * path the network is expanded first if the trigger reads it. */
 static int callback_fires(as_shell *s, int i)
 {
-    if (s->symmetry && reads_state(s->cb[i].trigger)) as_sym_sync(s);
+    if (reads_state(s->cb[i].trigger)) as_state_sync(s);
     return as_trigger_fires(s, s->cb[i].trigger);
 }
 
@@ -47,7 +47,7 @@ static int run_hooks(as_shell *s, int point)
         int f = callback_fires(s, i);
         if (f < 0) reason = AS_STOP_ERROR;
         if (f <= 0 || s->cb[i].dead) continue; /* its own trigger may have removed it */
-        as_sym_sync(s); /* the symmetric path: every vertex up to date for the hook */
+        as_state_sync(s); /* the symmetric path's network, the grid's x and v: up to date for the hook */
         compute_needs(s, s->cb[i].needs);
         double t0 = as_now();
         int r = s->cb[i].hook_fn(s, s->cb[i].ud);
@@ -87,6 +87,7 @@ static int run_watches(as_shell *s)
         if (f < 0 || s->cb[i].dead || (!f && s->cb[i].primed)) continue;
         as_watch *w = &s->cb[i];
         int g = s->symmetry ? s->globe.nphi : 1, norb = s->ns / g;
+        if (!s->symmetry) as_state_sync(s); /* the network's quantity reads s->x */
         const double *q = s->symmetry ? as_sym_quantity(s, w->quantity) : as_quantity(s, w->quantity);
         if (!q) {
             reason = AS_STOP_ERROR;
@@ -109,7 +110,7 @@ static int run_watches(as_shell *s)
         }
         w->primed = 1;
         if (nc == 0) continue;
-        as_sym_sync(s);
+        as_state_sync(s);
         double t0 = as_now();
         int r = w->watch_fn(s, s->crossbuf, nc, initial, w->ud);
         w = &s->cb[i];
@@ -139,8 +140,9 @@ static int unprimed_watch(const as_shell *s)
 static int is_steady(as_shell *s)
 {
     double since = s->t - s->last_switch_t;
-    return since >= s->steady.settle - 1e-9 &&
-           (s->symmetry ? as_sym_shape_speed(s) : as_shape_speed(s)) < s->steady.vtol;
+    if (since < s->steady.settle - 1e-9) return 0;
+    if (!s->symmetry) as_state_sync(s); /* the network's speed reads s->x, s->v */
+    return (s->symmetry ? as_sym_shape_speed(s) : as_shape_speed(s)) < s->steady.vtol;
 }
 
 /* The symmetric path with event location asked for: refused (the wedge
@@ -175,6 +177,8 @@ int as_run(as_shell *s, const as_run_def *def, as_run_stats *st)
     }
     if (locate_on_wedge(s)) return refuse(st, AS_EINVAL);
     s->running = 1;
+    as_state_release(s);  /* the grid's rows are packed again at the first step */
+    s->res_allowed = 1;   /* the paper's passive steps on the grid (resident.c) */
     double wall0 = as_now();
     long steps0 = s->step, fe0 = s->force_evals;
     int reason = AS_STOP_NONE, check = s->steady.check_every > 0 ? s->steady.check_every : 1;
@@ -200,7 +204,10 @@ int as_run(as_shell *s, const as_run_def *def, as_run_stats *st)
         }
         if ((reason = run_hooks(s, AS_HOOK_BEFORE_FORCE))) break;
         /* keep a stability estimate from a finite state for the message */
-        if (!s->symmetry && (s->step - steps0) % 256 == 0) s->dt_hint = as_stable_dt(s);
+        if (!s->symmetry && (s->step - steps0) % 256 == 0) {
+            as_state_sync(s);
+            s->dt_hint = as_stable_dt(s);
+        }
         /* as_step, or an adaptive step / one cut at a located switch (adaptive.c) */
         double t_before = s->t;
         long step_before = s->step;
@@ -232,7 +239,8 @@ int as_run(as_shell *s, const as_run_def *def, as_run_stats *st)
         st->wall_s = as_now() - wall0;
     }
     s->running = 0;
-    as_sym_sync(s); /* the symmetric path: the network up to date when the run ends */
+    s->res_allowed = 0;
+    as_state_release(s); /* the symmetric path's network, the grid's x and v: up to date when the run ends */
     return reason == AS_STOP_DIVERGED ? AS_EDIVERGED : reason == AS_STOP_ERROR ? AS_ECALLBACK : AS_OK;
 }
 

@@ -1,0 +1,136 @@
+/* The grid-resident state (internal.h): during a run, the paper's passive
+ * steps keep x and v in the grid layout's padded rows, so that the force
+ * pass reads the positions where the last step wrote them and neither
+ * packs nor unpacks. Here: the rows, packing them from s->x and s->v,
+ * the sync that brings those up to date, and the step. The arithmetic of
+ * the update is step_exp's (forces.c makes it, chunk by chunk), so the
+ * bits are those of the AoS step. */
+#include "activeshell.h"
+#include "internal.h"
+
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define SLACK 8
+
+void as_resident_free(as_shell *s)
+{
+    if (!s->res) return;
+    as_memory_account(-(long long)s->res->bytes);
+    free(s->res->mem);
+    free(s->res);
+    s->res = NULL;
+}
+
+/* The rows, allocated at the first grid step (NULL if out of memory:
+ * the step then falls back to the AoS one). */
+static as_resident *rows(as_shell *s)
+{
+    if (s->res) return s->res;
+    as_grid g;
+    as_grid_map(s, &g);
+    size_t slot = (size_t)g.nr * g.W + 2 * SLACK, n = 9 * slot + 8;
+    if (as_memory_over_cap(n * sizeof(double))) return NULL;
+    as_resident *r = calloc(1, sizeof *r);
+    double *mem = calloc(n, sizeof(double));
+    if (!r || !mem) {
+        free(r), free(mem);
+        return NULL;
+    }
+    r->nr = g.nr, r->nphi = g.nphi, r->W = g.W;
+    r->mem = mem, r->bytes = n * sizeof(double);
+    as_memory_account((long long)r->bytes);
+    double *w = (double *)(((uintptr_t)mem + 63) & ~(uintptr_t)63);
+    for (int b = 0; b < 2; b++)
+        for (int c = 0; c < 3; c++) r->X[b][c] = w + SLACK, w += slot;
+    for (int c = 0; c < 3; c++) r->V[c] = w + SLACK, w += slot;
+    s->res = r;
+    return r;
+}
+
+/* Column c of a row holds vertex (c - 1) mod nphi (internal.h). */
+static void pack_rows(const as_resident *r, const double *x, double *const dst[3])
+{
+    int nphi = r->nphi, W = r->W;
+    for (int j = 0; j < r->nr; j++) {
+        const double *src = x + 3 * (1 + (size_t)j * nphi);
+        for (int c = 0; c < 3; c++) {
+            double *d = dst[c] + (size_t)j * W;
+            for (int k = 0; k < nphi; k++) d[k + 1] = src[3 * k + c];
+            d[0] = d[nphi];
+            for (int k = nphi + 1; k < W; k++) d[k] = d[k - nphi];
+        }
+    }
+}
+
+static void unpack_rows(const as_resident *r, double *const src[3], double *x)
+{
+    int nphi = r->nphi, W = r->W;
+    for (int j = 0; j < r->nr; j++) {
+        double *d = x + 3 * (1 + (size_t)j * nphi);
+        const double *X = src[0] + (size_t)j * W + 1, *Y = src[1] + (size_t)j * W + 1, *Z = src[2] + (size_t)j * W + 1;
+        for (int k = 0; k < nphi; k++) d[3 * k] = X[k], d[3 * k + 1] = Y[k], d[3 * k + 2] = Z[k];
+    }
+}
+
+static void pack(as_shell *s, as_resident *r)
+{
+    pack_rows(r, s->x, r->X[r->cur]);
+    pack_rows(r, s->v, r->V);
+    memcpy(r->ps, s->x + 3 * s->south, sizeof r->ps), memcpy(r->pn, s->x + 3 * s->north, sizeof r->pn);
+    memcpy(r->vs, s->v + 3 * s->south, sizeof r->vs), memcpy(r->vn, s->v + 3 * s->north, sizeof r->vn);
+    r->valid = 1;
+    r->geom = s->geom_version, r->vver = s->v_version;
+}
+
+void as_resident_sync(as_shell *s)
+{
+    as_resident *r = s->res;
+    if (!r || !r->ahead) return;
+    unpack_rows(r, r->X[r->cur], s->x);
+    unpack_rows(r, r->V, s->v);
+    memcpy(s->x + 3 * s->south, r->ps, sizeof r->ps), memcpy(s->x + 3 * s->north, r->pn, sizeof r->pn);
+    memcpy(s->v + 3 * s->south, r->vs, sizeof r->vs), memcpy(s->v + 3 * s->north, r->vn, sizeof r->vn);
+    /* geom_version already names this state (the step bumped it) */
+    r->ahead = 0;
+}
+
+void as_resident_release(as_shell *s)
+{
+    as_resident_sync(s);
+    if (s->res) s->res->valid = 0;
+}
+
+int as_resident_can_step(const as_shell *s, double h)
+{
+    return s->res_allowed && !s->symmetry && s->dyn.integrator == AS_INT_EXP && h == s->dyn.dt && !s->v_full &&
+           !s->dyn.fix_drift && !as_forces_current(s);
+}
+
+double as_resident_step(as_shell *s, double e1, double e2, double h)
+{
+    as_resident *r = rows(s);
+    if (!r) return -1; /* never: as_step_dt checks first (as_resident_ready) */
+    if (!r->valid || r->geom != s->geom_version || r->vver != s->v_version) {
+        r->ahead = 0; /* (it never is with stale versions: writers sync first) */
+        pack(s, r);
+    }
+    int nt = s->threads > 1 ? s->threads : 1;
+    double acc[8 * nt];
+    memset(acc, 0, sizeof acc);
+    as_forces_resident(s, r, e1, e2, h, acc);
+    s->force_evals++;
+    double sum = 0;
+    for (int t = 0; t < nt; t++) {
+        const double *a = acc + 8 * t;
+        sum += ((a[0] + a[1]) + (a[2] + a[3])) + ((a[4] + a[5]) + (a[6] + a[7]));
+    }
+    s->geom_version++;
+    s->f_valid = 0;
+    r->geom = s->geom_version, r->vver = s->v_version;
+    r->ahead = 1;
+    return sum;
+}
+
+int as_resident_ready(as_shell *s, double h) { return as_resident_can_step(s, h) && rows(s) != NULL; }

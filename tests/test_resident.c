@@ -1,0 +1,257 @@
+/* The grid-resident state (src/core/resident.c): a run's passive steps of
+ * the paper's scheme, made on the grid's rows with no pack and no unpack,
+ * against the same steps made one by one through as_step (the AoS path,
+ * which never keeps the rows): bitwise the same positions, velocities,
+ * times and force counts on several network shapes, serial and on 2
+ * threads; hooks that read the state mid-run see the current one, hooks
+ * that write x, v or K are honoured, a switch of integrator mid-run, a
+ * step after a run, and divergence named at the same vertex. Prints TAP. */
+#include "activeshell.h"
+#include "internal.h"
+#include "tap.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+static double urand(unsigned *state)
+{
+    *state = *state * 1103515245u + 12345u;
+    return ((*state >> 8) & 0xffff) / 65536.0 - 0.5;
+}
+
+/* a swollen, perturbed, moving shape with mixed spring constants */
+static as_shell *scene(int ntheta, int nphi, int threads)
+{
+    as_shell *s = test_globe(ntheta, nphi);
+    unsigned seed = 11;
+    for (int i = 0; i < 3 * s->nv; i++) s->x[i] = 1.3 * s->x[i] + 0.05 * urand(&seed);
+    for (int i = 0; i < 3 * s->nv; i++) s->v[i] = 0.1 * urand(&seed);
+    for (int i = 0; i < s->ns; i++) s->K[i] = i % 7 == 0 ? 5.0 : i % 3 == 0 ? 0.2 : 1.0;
+    s->k_version++;
+    as_touch_positions(s);
+    s->pressure = 0.07;
+    s->dyn.dt = 1e-3;
+    if (as_set_threads(s, threads)) {
+        fprintf(stderr, "%s\n", s->err);
+        exit(1);
+    }
+    return s;
+}
+
+static int same_state(const as_shell *a, const as_shell *b)
+{
+    size_t n = 3 * (size_t)a->nv * sizeof(double);
+    return !memcmp(a->x, b->x, n) && !memcmp(a->v, b->v, n) && a->t == b->t && a->step == b->step &&
+           a->force_evals == b->force_evals;
+}
+
+static int run_steps(as_shell *s, long n)
+{
+    as_run_def d = {INFINITY, n, 0};
+    as_run_stats st;
+    return as_run(s, &d, &st);
+}
+
+/* one step at a time outside a run: the AoS path */
+static int aos_steps(as_shell *s, long n)
+{
+    for (long k = 0; k < n; k++) {
+        int rc = as_step(s);
+        if (rc) return rc;
+    }
+    return AS_OK;
+}
+
+static int resident_steps_made(const as_shell *s) { return s->res != NULL; }
+
+static void test_shapes(void)
+{
+    static const int shapes[][2] = {{15, 28}, {3, 4}, {60, 112}, {5, 2100}};
+    for (int i = 0; i < 4; i++)
+        for (int threads = 1; threads <= 2; threads++) {
+            int nt = shapes[i][0], np = shapes[i][1];
+            long n = nt * np > 5000 ? 40 : 200;
+            as_shell *a = scene(nt, np, 1), *b = scene(nt, np, threads);
+            aos_steps(a, n);
+            /* in three runs: each ends synced and the next packs again */
+            run_steps(b, n / 2), run_steps(b, n / 4), run_steps(b, n - n / 2 - n / 4);
+            ok(resident_steps_made(b) && same_state(a, b), "%dx%d, %d thread%s: %ld grid-resident steps bitwise the AoS ones",
+               nt, np, threads, threads > 1 ? "s" : "", n);
+            as_free(a), as_free(b);
+        }
+}
+
+/* ---- hooks ---- */
+
+typedef struct probe {
+    long every;
+    int n;
+    long step[64];
+    double sum[64]; /* a checksum of x and v as the hook saw them */
+} probe;
+
+static double state_sum(const as_shell *s)
+{
+    const double *x = as_positions(s), *v = as_velocities(s);
+    double a = 0;
+    for (int i = 0; i < 3 * s->nv; i++) a += (i + 1) * x[i] + (i + 7) * v[i];
+    return a;
+}
+
+static int reader(as_shell *s, void *ud)
+{
+    probe *p = ud;
+    if (p->n < 64) p->step[p->n] = as_step_count(s), p->sum[p->n++] = state_sum(s);
+    return AS_HOOK_CONTINUE;
+}
+
+static void test_reader(int threads)
+{
+    as_shell *a = scene(15, 28, 1), *b = scene(15, 28, threads), *c = scene(15, 28, threads);
+    probe p = {0};
+    as_trigger *t = as_trigger_new(AS_TRIG_EVERY);
+    t->n = 7, t->phase = 0;
+    as_add_hook(b, AS_HOOK_AFTER_STEP, t, reader, &p, NULL, 0, "reader");
+    run_steps(b, 100);
+    run_steps(c, 100);
+    int good = p.n == 14;
+    for (int k = 0, j = 0; k < 100 && good; k++) {
+        aos_steps(a, 1);
+        if (a->step % 7 == 0) good = p.step[j] == a->step && p.sum[j] == state_sum(a), j++;
+    }
+    ok(good, "%d thread%s: an after_step hook every 7 steps reads the current x and v (%d reads)", threads,
+       threads > 1 ? "s" : "", p.n);
+    ok(same_state(a, b) && same_state(b, c), "%d thread%s: the run with a reading hook ends bitwise where the run without does",
+       threads, threads > 1 ? "s" : "");
+    as_free(a), as_free(b), as_free(c);
+}
+
+/* what a writing hook does at step 13 (x, v, K), at step 20 (v alone),
+ * at 27 (x alone), at 33 (the integrator), at 40 (back to exp) */
+static void writes(as_shell *s)
+{
+    long k = as_step_count(s);
+    double x[3], v[3];
+    if (k == 13 || k == 27) {
+        memcpy(x, as_positions(s) + 3 * 5, sizeof x);
+        x[1] += 1e-3;
+        as_set_vertex(s, 5, x, k == 13 ? (double[3]){0.01, 0.02, -0.03} : NULL);
+        if (k == 13) as_set_K(s, 3, 2.5);
+    }
+    if (k == 20) {
+        memcpy(v, as_velocities(s) + 3 * 9, sizeof v);
+        v[2] -= 0.05;
+        as_set_vertex(s, 9, NULL, v);
+        memcpy(v, as_velocities(s) + 3 * s->north, sizeof v);
+        v[0] += 0.01;
+        as_set_vertex(s, s->north, NULL, v); /* a pole */
+    }
+    if (k == 33) as_set_integrator(s, AS_INT_VERLET);
+    if (k == 40) as_set_integrator(s, AS_INT_EXP);
+}
+
+static int writer(as_shell *s, void *ud)
+{
+    writes(s);
+    return AS_HOOK_CONTINUE;
+}
+
+static void test_writer(int threads)
+{
+    as_shell *a = scene(15, 28, 1), *b = scene(15, 28, threads), *c = scene(15, 28, threads);
+    as_add_hook(b, AS_HOOK_AFTER_STEP, NULL, writer, NULL, NULL, 0, "writer");
+    for (int k = 0; k < 60; k++) aos_steps(a, 1), writes(a);
+    run_steps(b, 60);
+    run_steps(c, 60);
+    ok(same_state(a, b), "%d thread%s: a hook writing x, v, K and the integrator mid-run is honoured, bitwise as between AoS steps",
+       threads, threads > 1 ? "s" : "");
+    ok(!same_state(b, c), "%d thread%s: (and the writes change the run)", threads, threads > 1 ? "s" : "");
+    as_free(a), as_free(b), as_free(c);
+}
+
+/* a before_force hook: it runs before the step, with the state the step
+ * will read */
+static int before(as_shell *s, void *ud)
+{
+    if (as_step_count(s) == 10) {
+        double v[3] = {0, 0, 0.2};
+        as_set_vertex(s, 30, NULL, v);
+    }
+    return AS_HOOK_CONTINUE;
+}
+
+static void test_before_force(void)
+{
+    as_shell *a = scene(15, 28, 1), *b = scene(15, 28, 1);
+    as_add_hook(b, AS_HOOK_BEFORE_FORCE, NULL, before, NULL, NULL, 0, "before");
+    for (int k = 0; k < 30; k++) before(a, NULL), aos_steps(a, 1);
+    run_steps(b, 30);
+    ok(same_state(a, b), "a before_force hook's write of v is what the next grid step reads");
+    as_free(a), as_free(b);
+}
+
+static void test_step_after_run(void)
+{
+    as_shell *a = scene(15, 28, 1), *b = scene(15, 28, 1);
+    aos_steps(a, 50);
+    run_steps(b, 45);
+    aos_steps(b, 5);
+    ok(same_state(a, b), "as_step after a run continues from the run's end, bitwise");
+    run_steps(a, 20), run_steps(b, 20);
+    ok(same_state(a, b), "and a run after as_step, bitwise");
+    as_free(a), as_free(b);
+}
+
+/* ---- divergence ---- */
+
+static int kick(as_shell *s, void *ud)
+{
+    int *vertex = ud;
+    if (as_step_count(s) == 12) {
+        double v[3] = {0, 1e200, 0};
+        as_set_vertex(s, *vertex, NULL, v);
+    }
+    return AS_HOOK_CONTINUE;
+}
+
+static int poison(as_shell *s, void *ud)
+{
+    int *vertex = ud;
+    if (as_step_count(s) == 12) {
+        s->x[3 * *vertex + 2] = NAN; /* what a hostile C caller could do */
+        as_touch_positions(s);
+    }
+    return AS_HOOK_CONTINUE;
+}
+
+static void test_divergence(int threads)
+{
+    int vertices[] = {17, 200, 0, 393};
+    for (int i = 0; i < 4; i++)
+        for (int nan = 0; nan < 2; nan++) {
+            int vx = vertices[i];
+            as_shell *a = scene(15, 28, 1), *b = scene(15, 28, threads);
+            as_hook_fn fn = nan ? poison : kick;
+            int rca = AS_OK;
+            a->dt_hint = as_stable_dt(a); /* what as_run keeps for the message */
+            for (int k = 0; k < 30 && !rca; k++) rca = aos_steps(a, 1), fn(a, &vx);
+            as_add_hook(b, AS_HOOK_AFTER_STEP, NULL, fn, &vx, NULL, 0, "kick");
+            int rcb = run_steps(b, 30);
+            ok(rca == AS_EDIVERGED && rcb == AS_EDIVERGED && a->div_vertex == b->div_vertex &&
+                   (nan || b->div_vertex == vx) && !strcmp(a->err, b->err) && same_state(a, b),
+               "%d thread%s: %s at vertex %d: diverged at step %ld, vertex %d named (AoS: %d), the same message", threads,
+               threads > 1 ? "s" : "", nan ? "a NaN position" : "a runaway velocity", vx, b->step, b->div_vertex,
+               a->div_vertex);
+            as_free(a), as_free(b);
+        }
+}
+
+int main(void)
+{
+    test_shapes();
+    for (int t = 1; t <= 2; t++) test_reader(t), test_writer(t), test_divergence(t);
+    test_before_force();
+    test_step_after_run();
+    return tap_done();
+}
