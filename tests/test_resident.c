@@ -82,6 +82,41 @@ static void test_shapes(void)
         }
 }
 
+/* a model-like rule: a watch on the curvature that switches K where it
+ * crosses, so that steps alternate between the kept forces (no switch)
+ * and a pass (after one) */
+static int rule(as_shell *s, const as_crossing *c, int n, int initial, void *ud)
+{
+    for (int i = 0; i < n; i++) as_set_K(s, c[i].spring, c[i].dir > 0 ? 2.0 : 0.5);
+    return AS_HOOK_CONTINUE;
+}
+
+static void test_active(void)
+{
+    static const int shapes[][2] = {{15, 28}, {3, 4}, {60, 112}, {5, 2100}};
+    for (int i = 0; i < 4; i++)
+        for (int threads = 1; threads <= 2; threads++) {
+            int nt = shapes[i][0], np = shapes[i][1];
+            long n = nt * np > 5000 ? 40 : 300;
+            as_shell *a = scene(nt, np, 1), *b = scene(nt, np, threads);
+            a->res_off = 1; /* the oracle: every step on s->x, s->v */
+            const double *chi = as_quantity(a, AS_Q_CURVATURE);
+            double sorted = 0; /* a threshold near the median curvature, so that springs cross */
+            for (int k = 0; k < a->ns; k++) sorted += chi[k] / a->ns;
+            for (as_shell **p = (as_shell *[]){a, b, NULL}; *p; p++)
+                as_add_watch(*p, AS_Q_CURVATURE, sorted, 0, NULL, rule, NULL, NULL, "rule");
+            run_steps(a, n / 2), run_steps(a, n - n / 2);
+            run_steps(b, n / 2), run_steps(b, n - n / 2);
+            int switched = 0;
+            for (int k = 0; k < a->ns; k++) switched += a->K[k] == 2.0 || a->K[k] == 0.5;
+            ok(resident_steps_made(b) && !resident_steps_made(a) && same_state(a, b) &&
+                   !memcmp(a->K, b->K, a->ns * sizeof(double)) && switched > 0,
+               "%dx%d, %d thread%s: %ld active steps (a watch switching K, %d springs switched) on the grid bitwise the AoS ones",
+               nt, np, threads, threads > 1 ? "s" : "", n, switched);
+            as_free(a), as_free(b);
+        }
+}
+
 /* ---- hooks ---- */
 
 typedef struct probe {
@@ -250,6 +285,7 @@ static void test_divergence(int threads)
 int main(void)
 {
     test_shapes();
+    test_active();
     for (int t = 1; t <= 2; t++) test_reader(t), test_writer(t), test_divergence(t);
     test_before_force();
     test_step_after_run();

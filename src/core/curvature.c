@@ -137,7 +137,8 @@ static void layer_rows(const as_grid *g, int n, const double *const a[3], const 
 static void polar_tangents(const as_shell *s, const as_grid *g, const double *x, int c0, int i, int forces)
 {
     int W = g->W;
-    const double *const *pole = as_grid_pole_row(g, x + 3 * (i == 0 ? s->south : s->north));
+    const double *p = x ? x + 3 * (i == 0 ? s->south : s->north) : g->px[i != 0];
+    const double *const *pole = as_grid_pole_row(g, p);
     size_t r = i == 0 ? 0 : (size_t)(i - 1) * W;
     const double *ring[3] = {g->X + r, g->Y + r, g->Z + r};
     if (i == 0) layer_rows(g, 1, pole, ring, c0, i, forces);

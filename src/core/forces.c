@@ -37,6 +37,7 @@ typedef struct as_pass {
      * on the rows, the new positions into Xo (the current set itself when
      * serial, the other set with threads), x^2 + v^2 into acc's 8 lanes */
     as_resident *res;
+    int store;           /* with res: the forces into res->F (the fused pass), no update */
     double *Xo[3];
     double e1, e2, h;
     double *acc;
@@ -322,6 +323,13 @@ static void chunk_out(const pass *P, int c0, int c1, double *f)
 {
     const as_grid *g = &P->g;
     int nphi = g->nphi, a = 3 * (1 + c0 * nphi), b = 3 * (1 + c1 * nphi);
+    if (P->res && P->store) {
+        size_t o = (size_t)c0 * g->W, n = (size_t)(c1 - c0) * g->W * sizeof(double);
+        memcpy(P->res->F[0] + o, g->FX, n), memcpy(P->res->F[1] + o, g->FY, n), memcpy(P->res->F[2] + o, g->FZ, n);
+        if (c0 == 0) memcpy(P->res->fs, P->fs, sizeof P->fs);
+        if (c1 == g->nr) memcpy(P->res->fn, P->fn, sizeof P->fn);
+        return;
+    }
     if (P->res) {
         chunk_resident(P, c0, c1);
         return;
@@ -380,6 +388,7 @@ static void begin(as_shell *s, pass *P, const double *x, int parts, double p)
     P->up = NULL;
     P->res = NULL;
     as_grid_map(s, &P->g);
+    P->g.px[0] = P->g.px[1] = NULL;
     memcpy(P->ps, x + 3 * s->south, sizeof P->ps);
     memcpy(P->pn, x + 3 * s->north, sizeof P->pn);
     memset(P->fs, 0, sizeof P->fs);
@@ -466,16 +475,48 @@ int as_forces_update(as_shell *s, as_update_fn up, void *ud)
     return 1;
 }
 
+/* A pass on the resident rows: the grid's positions are the current set. */
+static void begin_resident(as_shell *s, pass *P, as_resident *r)
+{
+    begin(s, P, s->x, PARTS_SPRINGS | PARTS_PRESSURE, s->pressure); /* (s->x's poles replaced) */
+    memcpy(P->ps, r->ps, sizeof P->ps), memcpy(P->pn, r->pn, sizeof P->pn);
+    P->g.X = r->X[r->cur][0], P->g.Y = r->X[r->cur][1], P->g.Z = r->X[r->cur][2];
+    P->g.px[0] = r->ps, P->g.px[1] = r->pn;
+    P->res = r;
+    P->store = 0;
+}
+
+void as_forces_curvature_resident(as_shell *s, as_resident *r, double *chi)
+{
+    pass P;
+    as_pass_fn pass_rows = as_kernels()->pass;
+    begin_resident(s, &P, r);
+    P.store = 1;
+    int nr = P.g.nr;
+    if (s->threads <= 1) {
+        pass_rows(s, &P, NULL, NULL, chi, 0, nr);
+    } else {
+#ifdef _OPENMP
+#pragma omp parallel num_threads(s->threads)
+        {
+            int r0, r1, t = omp_get_thread_num();
+            as_thread_block(nr, t, omp_get_num_threads(), &r0, &r1);
+            pass T = P;
+            T.g = as_thread_grid(s, &P.g, t);
+            pass_rows(s, &T, NULL, NULL, chi, r0, r1);
+        }
+#endif
+    }
+}
+
 void as_forces_resident(as_shell *s, as_resident *r, double e1, double e2, double h, double *acc)
 {
     pass P;
     as_pass_fn pass_rows = as_kernels()->pass;
-    begin(s, &P, s->x, PARTS_SPRINGS | PARTS_PRESSURE, s->pressure); /* (s->x's poles replaced) */
-    memcpy(P.ps, r->ps, sizeof P.ps), memcpy(P.pn, r->pn, sizeof P.pn);
+    begin_resident(s, &P, r);
     int out = s->threads > 1 ? 1 - r->cur : r->cur;
-    P.g.X = r->X[r->cur][0], P.g.Y = r->X[r->cur][1], P.g.Z = r->X[r->cur][2];
     for (int c = 0; c < 3; c++) P.Xo[c] = r->X[out][c];
-    P.res = r, P.e1 = e1, P.e2 = e2, P.h = h, P.acc = acc;
+    P.e1 = e1, P.e2 = e2, P.h = h, P.acc = acc;
     int nr = P.g.nr;
     if (s->threads <= 1) {
         pass_rows(s, &P, NULL, NULL, NULL, 0, nr);

@@ -124,6 +124,7 @@ struct as_shell {
     struct as_resident *res; /* owned; NULL until the first such step */
     unsigned long v_version; /* bumped whenever v alone changes (as_touch_velocities) */
     int res_allowed;         /* 1 while the run loop may step on the grid (as_run) */
+    int res_off;             /* tests: never step on the grid (the AoS path, as an oracle) */
 };
 
 /* Area vector 0.5 (b - a) x (c - a) of a triangle: the pressure rule,
@@ -209,6 +210,12 @@ typedef struct as_resident {
     double *X[2][3];        /* positions, nr rows of W with ghost columns (as_grid's), two sets */
     double *V[3];           /* velocities, the real columns used */
     double ps[3], pn[3], vs[3], vn[3]; /* the poles */
+    /* the forces of an active step's fused pass (as_quantity's curvature),
+     * kept for the next step's update, valid for (f_geom, f_kver, f_p) */
+    double *F[3], fs[3], fn[3];
+    int f_ok;
+    unsigned long f_geom, f_kver;
+    double f_p;
     double *mem;
     size_t bytes;
 } as_resident;
@@ -235,6 +242,12 @@ int as_resident_ready(as_shell *s, double h);
  * Returns the new state's sum of x^2 + v^2 (in another order than
  * as_check_state's: it only decides divergence). */
 double as_resident_step(as_shell *s, double e1, double e2, double h);
+/* The curvature into chi with the forces at the rows kept in r->F (the
+ * fused pass of an active step), when s->x is stale; 0 if it cannot be
+ * made there (then the caller syncs and takes the AoS pass). */
+int as_resident_curvature(as_shell *s, double *chi);
+/* The fused pass on the rows (forces.c): chi, and the forces into r->F. */
+void as_forces_curvature_resident(as_shell *s, as_resident *r, double *chi);
 /* The pass itself (forces.c): forces at the current rows, each chunk's
  * v = v e1 + e2 f, x += h v made on them; acc gets each thread's eight
  * partial sums of x^2 + v^2 (8 per thread). */
@@ -316,6 +329,7 @@ typedef struct as_grid {
     double *row[9];         /* one row each: pole positions, polar triangles, shares thrown away */
     double *fr;             /* 3 ch rows: a chunk's forces, AoS, and a pole's, for an update (as_forces_update) */
     double *pole_s, *pole_n; /* turns at the poles, nphi each */
+    const double *px[2];    /* the poles' positions when the pass has no x (the resident state) */
 } as_grid;
 size_t as_grid_doubles(int nrings, int nphi, int ntheta);
 /* The grid of s->work; the padded K and l0 are refreshed when k_version

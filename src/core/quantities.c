@@ -25,14 +25,19 @@ const double *as_quantity(as_shell *s, int q)
 {
     unsigned long ver = s->geom_version * 1000003ul + s->k_version;
     if (q < 0 || q >= AS_Q_COUNT) return NULL;
-    as_resident_sync(s); /* the run loop syncs first; this is the net */
     if (s->q_valid[q] && s->q_version[q] == ver) return s->q[q];
     double *out = s->q[q];
+    /* the next step's forces are at these positions: the curvature and
+     * they in one pass (RK4 evaluates its own stages), on the grid's rows
+     * while they hold the state (resident.c), else at s->x, brought up to
+     * date first */
+    int fused = q == AS_Q_CURVATURE && !as_forces_current(s) && s->dyn.integrator != AS_INT_RK4 && !s->in_step;
+    int on_rows = fused && as_resident_curvature(s, out);
+    if (!on_rows) as_resident_sync(s);
     switch (q) {
     case AS_Q_CURVATURE:
-        /* the next step's forces are at these positions: compute both in
-         * one pass (RK4 evaluates its own stages) */
-        if (!as_forces_current(s) && s->dyn.integrator != AS_INT_RK4 && !s->in_step)
+        if (on_rows) break;
+        if (fused)
             as_forces_and_curvature(s, out);
         else as_curvature(s, s->x, s->dyn.exact_angle, out);
         as_pole_curvature(s, s->x, s->dyn.exact_angle, out); /* pole.c: the turn through a pole, if not the default */

@@ -30,7 +30,7 @@ static as_resident *rows(as_shell *s)
     if (s->res) return s->res;
     as_grid g;
     as_grid_map(s, &g);
-    size_t slot = (size_t)g.nr * g.W + 2 * SLACK, n = 9 * slot + 8;
+    size_t slot = (size_t)g.nr * g.W + 2 * SLACK, n = 12 * slot + 8;
     if (as_memory_over_cap(n * sizeof(double))) return NULL;
     as_resident *r = calloc(1, sizeof *r);
     double *mem = calloc(n, sizeof(double));
@@ -45,6 +45,7 @@ static as_resident *rows(as_shell *s)
     for (int b = 0; b < 2; b++)
         for (int c = 0; c < 3; c++) r->X[b][c] = w + SLACK, w += slot;
     for (int c = 0; c < 3; c++) r->V[c] = w + SLACK, w += slot;
+    for (int c = 0; c < 3; c++) r->F[c] = w + SLACK, w += slot;
     s->res = r;
     return r;
 }
@@ -81,7 +82,20 @@ static void pack(as_shell *s, as_resident *r)
     memcpy(r->ps, s->x + 3 * s->south, sizeof r->ps), memcpy(r->pn, s->x + 3 * s->north, sizeof r->pn);
     memcpy(r->vs, s->v + 3 * s->south, sizeof r->vs), memcpy(r->vn, s->v + 3 * s->north, sizeof r->vn);
     r->valid = 1;
+    r->f_ok = 0;
     r->geom = s->geom_version, r->vver = s->v_version;
+}
+
+/* The rows hold the state that s->x, s->v name. */
+static int rows_current(const as_shell *s, const as_resident *r)
+{
+    return r->valid && r->geom == s->geom_version && r->vver == s->v_version;
+}
+
+/* r->F holds the forces at the rows for the current K and pressure. */
+static int forces_current(const as_shell *s, const as_resident *r)
+{
+    return r->f_ok && r->f_geom == s->geom_version && r->f_kver == s->k_version && r->f_p == s->pressure;
 }
 
 void as_resident_sync(as_shell *s)
@@ -92,6 +106,13 @@ void as_resident_sync(as_shell *s)
     unpack_rows(r, r->V, s->v);
     memcpy(s->x + 3 * s->south, r->ps, sizeof r->ps), memcpy(s->x + 3 * s->north, r->pn, sizeof r->pn);
     memcpy(s->v + 3 * s->south, r->vs, sizeof r->vs), memcpy(s->v + 3 * s->north, r->vn, sizeof r->vn);
+    /* the fused pass's forces, which the AoS path would have in s->f (a
+     * hook that needs them, or a checkpoint, then takes them) */
+    if (forces_current(s, r)) {
+        unpack_rows(r, r->F, s->f);
+        memcpy(s->f + 3 * s->south, r->fs, sizeof r->fs), memcpy(s->f + 3 * s->north, r->fn, sizeof r->fn);
+        as_forces_stamp(s);
+    }
     /* geom_version already names this state (the step bumped it) */
     r->ahead = 0;
 }
@@ -102,25 +123,75 @@ void as_resident_release(as_shell *s)
     if (s->res) s->res->valid = 0;
 }
 
+/* A force known at the step's start must be the rows' own (the fused
+ * pass's, synced into s->f or not): one the AoS path made, the grid does
+ * not have. */
 int as_resident_can_step(const as_shell *s, double h)
 {
-    return s->res_allowed && !s->symmetry && s->dyn.integrator == AS_INT_EXP && h == s->dyn.dt && !s->v_full &&
-           !s->dyn.fix_drift && !as_forces_current(s);
+    return s->res_allowed && !s->res_off && !s->symmetry && s->dyn.integrator == AS_INT_EXP && h == s->dyn.dt && !s->v_full &&
+           !s->dyn.fix_drift && (!as_forces_current(s) || (s->res && rows_current(s, s->res) && forces_current(s, s->res)));
+}
+
+/* The update with the kept forces (an active step): step_exp's operations
+ * on the rows, in place (no pass reads them meanwhile). */
+AS_CLONES static void sweep(as_resident *r, double e1, double e2, double h, double a[8])
+{
+    int nphi = r->nphi, W = r->W;
+    for (int c = 0; c < 3; c++)
+        for (int j = 0; j < r->nr; j++) {
+            size_t o = (size_t)j * W;
+            double *restrict x = r->X[r->cur][c] + o, *restrict v = r->V[c] + o;
+            const double *restrict f = r->F[c] + o;
+            for (int k = 1; k <= nphi; k++) {
+                double vk = v[k] * e1 + e2 * f[k];
+                v[k] = vk;
+                x[k] += h * vk;
+            }
+            x[0] = x[nphi];
+            for (int k = nphi + 1; k < W; k++) x[k] = x[k - nphi];
+            int k = 1;
+            for (; k + 8 <= nphi + 1; k += 8)
+                for (int l = 0; l < 8; l++) a[l] += x[k + l] * x[k + l] + v[k + l] * v[k + l];
+            for (; k <= nphi; k++) a[0] += x[k] * x[k] + v[k] * v[k];
+        }
+    double *px[2] = {r->ps, r->pn}, *pv[2] = {r->vs, r->vn}, *pf[2] = {r->fs, r->fn};
+    for (int p = 0; p < 2; p++)
+        for (int c = 0; c < 3; c++) {
+            pv[p][c] = pv[p][c] * e1 + e2 * pf[p][c];
+            px[p][c] += h * pv[p][c];
+            a[0] += px[p][c] * px[p][c] + pv[p][c] * pv[p][c];
+        }
+}
+
+int as_resident_curvature(as_shell *s, double *chi)
+{
+    as_resident *r = s->res;
+    if (!r || !r->ahead || s->dyn.pole != AS_POLE_CIRCLE || s->dyn.fix_drift || s->in_step) return 0;
+    as_forces_curvature_resident(s, r, chi);
+    s->force_evals++;
+    r->f_ok = 1;
+    r->f_geom = s->geom_version, r->f_kver = s->k_version, r->f_p = s->pressure;
+    return 1;
 }
 
 double as_resident_step(as_shell *s, double e1, double e2, double h)
 {
     as_resident *r = rows(s);
     if (!r) return -1; /* never: as_step_dt checks first (as_resident_ready) */
-    if (!r->valid || r->geom != s->geom_version || r->vver != s->v_version) {
+    if (!rows_current(s, r)) {
         r->ahead = 0; /* (it never is with stale versions: writers sync first) */
         pack(s, r);
     }
     int nt = s->threads > 1 ? s->threads : 1;
     double acc[8 * nt];
     memset(acc, 0, sizeof acc);
-    as_forces_resident(s, r, e1, e2, h, acc);
-    s->force_evals++;
+    if (forces_current(s, r)) {
+        sweep(r, e1, e2, h, acc);
+    } else {
+        as_forces_resident(s, r, e1, e2, h, acc);
+        s->force_evals++;
+    }
+    r->f_ok = 0;
     double sum = 0;
     for (int t = 0; t < nt; t++) {
         const double *a = acc + 8 * t;

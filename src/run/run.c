@@ -87,7 +87,6 @@ static int run_watches(as_shell *s)
         if (f < 0 || s->cb[i].dead || (!f && s->cb[i].primed)) continue;
         as_watch *w = &s->cb[i];
         int g = s->symmetry ? s->globe.nphi : 1, norb = s->ns / g;
-        if (!s->symmetry) as_state_sync(s); /* the network's quantity reads s->x */
         const double *q = s->symmetry ? as_sym_quantity(s, w->quantity) : as_quantity(s, w->quantity);
         if (!q) {
             reason = AS_STOP_ERROR;
