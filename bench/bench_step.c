@@ -72,6 +72,25 @@ static void ref_step(as_shell *s)
 }
 static void ref_curv(as_shell *s) { ref_step(s); as_curvature_ref(s, s->x, 0, s->q[0]); }
 
+/* n steps in one run (as_run): the paper's steps on the grid-resident
+ * state (resident.c), no pack and no unpack; active with a watch that
+ * reads the curvature every step (its function never called: the
+ * threshold is never crossed), as a model's rule does. */
+static int never(as_shell *s, const as_crossing *c, int n, int initial, void *ud) { return AS_HOOK_CONTINUE; }
+static double run_us(as_shell *s, int active, int n)
+{
+    long long id = active ? as_add_watch(s, AS_Q_CURVATURE, 1e300, 0, NULL, never, NULL, NULL, "bench") : 0;
+    double best = INFINITY;
+    for (int rep = 0; rep < 5; rep++) {
+        as_run_def r = {INFINITY, n, 0};
+        double t0 = as_now();
+        as_run(s, &r, NULL);
+        best = fmin(best, (as_now() - t0) / n * 1e6);
+    }
+    if (active) as_remove(s, id);
+    return best;
+}
+
 /* Best of five timings of n calls, in microseconds per call. */
 static double time_us(as_shell *s, kernel k, int n)
 {
@@ -167,6 +186,31 @@ int main(int argc, char **argv)
         printf("%3dx%-5d %7d | %9.2f %9.2f %6.3f | %s\n", sizes[c][0], sizes[c][1], s->nv, in, apart, apart / in,
                equal ? "yes" : "NO");
         as_free(s), as_free(p), as_free(q);
+    }
+    /* Steps in a run on the grid-resident state against the same run on
+     * the AoS path (s->res_off: pack and unpack every step, the update a
+     * sweep over s->x, s->v), alternately, from the same state. */
+    printf("# steps in one run (as_run): x and v kept in the grid layout against the AoS path (res_off),\n"
+           "# alternately, best of 25; active: a watch reads the curvature every step; bitwise: states equal\n");
+    printf("%-9s %7s | %9s %9s %6s | %9s %9s %6s | %s\n", "network", "verts", "grid us", "AoS us", "ratio",
+           "active", "AoS us", "ratio", "bitwise");
+    for (int c = first; c < nsizes; c++) {
+        as_shell *s = prepared(sizes[c][0], sizes[c][1]), *p = as_clone(s), *q = as_clone(s);
+        as_shell *pa = as_clone(s), *qa = as_clone(s);
+        if (!p || !q || !pa || !qa) exit(1);
+        q->res_off = qa->res_off = 1;
+        int n = (int)fmax(20, 2e6 / s->nv / 10);
+        double r = INFINITY, o = INFINITY, ra = INFINITY, oa = INFINITY;
+        for (int rep = 0; rep < 5; rep++) {
+            r = fmin(r, run_us(p, 0, n)), o = fmin(o, run_us(q, 0, n));
+            ra = fmin(ra, run_us(pa, 1, n)), oa = fmin(oa, run_us(qa, 1, n));
+        }
+        size_t nb = 3 * (size_t)s->nv * sizeof(double);
+        int equal = !memcmp(p->x, q->x, nb) && !memcmp(p->v, q->v, nb) && !memcmp(pa->x, qa->x, nb) &&
+                    !memcmp(pa->v, qa->v, nb);
+        printf("%3dx%-5d %7d | %9.2f %9.2f %6.3f | %9.2f %9.2f %6.3f | %s\n", sizes[c][0], sizes[c][1], s->nv, r, o,
+               o / r, ra, oa, oa / ra, equal ? "yes" : "NO");
+        as_free(s), as_free(p), as_free(q), as_free(pa), as_free(qa);
     }
     /* Kernel levels (kernels.c) side by side: the active step at each
      * level this processor runs, from the same state; the states must

@@ -119,6 +119,34 @@ static void test_active(void)
 
 /* ---- hooks ---- */
 
+static int force_reader(as_shell *s, void *ud)
+{
+    double *acc = ud;
+    const double *f = s->f; /* what a hook with needs = forces reads */
+    for (int i = 0; i < 3 * s->nv; i++) *acc += f[i] * (i % 5 + 1);
+    return AS_HOOK_CONTINUE;
+}
+
+/* the watch of test_active with a hook every 9 steps that needs the forces:
+ * the fused pass's forces handed to s->f at the sync, no evaluation more */
+static void test_active_hooked(int threads)
+{
+    as_shell *a = scene(15, 28, 1), *b = scene(15, 28, threads);
+    a->res_off = 1;
+    double sa = 0, sb = 0;
+    for (as_shell **p = (as_shell *[]){a, b, NULL}; *p; p++) {
+        as_add_watch(*p, AS_Q_CURVATURE, 0.05, 0, NULL, rule, NULL, NULL, "rule");
+        as_trigger *t = as_trigger_new(AS_TRIG_EVERY);
+        t->n = 9;
+        as_add_hook(*p, AS_HOOK_AFTER_STEP, t, force_reader, *p == a ? &sa : &sb, NULL, AS_NEED_FORCES, "forces");
+    }
+    run_steps(a, 300), run_steps(b, 300);
+    ok(resident_steps_made(b) && same_state(a, b) && sa == sb && !memcmp(a->K, b->K, a->ns * sizeof(double)),
+       "%d thread%s: active steps with a hook every 9 steps reading the forces: bitwise the AoS path, the same forces "
+       "seen and the same force count (%ld)", threads, threads > 1 ? "s" : "", b->force_evals);
+    as_free(a), as_free(b);
+}
+
 typedef struct probe {
     long every;
     int n;
@@ -286,7 +314,7 @@ int main(void)
 {
     test_shapes();
     test_active();
-    for (int t = 1; t <= 2; t++) test_reader(t), test_writer(t), test_divergence(t);
+    for (int t = 1; t <= 2; t++) test_reader(t), test_writer(t), test_divergence(t), test_active_hooked(t);
     test_before_force();
     test_step_after_run();
     return tap_done();

@@ -101,20 +101,22 @@ static int forces_current(const as_shell *s, const as_resident *r)
 void as_resident_sync(as_shell *s)
 {
     as_resident *r = s->res;
-    if (!r || !r->ahead) return;
-    unpack_rows(r, r->X[r->cur], s->x);
-    unpack_rows(r, r->V, s->v);
-    memcpy(s->x + 3 * s->south, r->ps, sizeof r->ps), memcpy(s->x + 3 * s->north, r->pn, sizeof r->pn);
-    memcpy(s->v + 3 * s->south, r->vs, sizeof r->vs), memcpy(s->v + 3 * s->north, r->vn, sizeof r->vn);
+    if (!r) return;
+    if (r->ahead) {
+        unpack_rows(r, r->X[r->cur], s->x);
+        unpack_rows(r, r->V, s->v);
+        memcpy(s->x + 3 * s->south, r->ps, sizeof r->ps), memcpy(s->x + 3 * s->north, r->pn, sizeof r->pn);
+        memcpy(s->v + 3 * s->south, r->vs, sizeof r->vs), memcpy(s->v + 3 * s->north, r->vn, sizeof r->vn);
+        /* geom_version already names this state (the step bumped it) */
+        r->ahead = 0;
+    }
     /* the fused pass's forces, which the AoS path would have in s->f (a
      * hook that needs them, or a checkpoint, then takes them) */
-    if (forces_current(s, r)) {
+    if (rows_current(s, r) && forces_current(s, r) && !as_forces_current(s)) {
         unpack_rows(r, r->F, s->f);
         memcpy(s->f + 3 * s->south, r->fs, sizeof r->fs), memcpy(s->f + 3 * s->north, r->fn, sizeof r->fn);
         as_forces_stamp(s);
     }
-    /* geom_version already names this state (the step bumped it) */
-    r->ahead = 0;
 }
 
 void as_resident_release(as_shell *s)
@@ -166,7 +168,10 @@ AS_CLONES static void sweep(as_resident *r, double e1, double e2, double h, doub
 int as_resident_curvature(as_shell *s, double *chi)
 {
     as_resident *r = s->res;
-    if (!r || !r->ahead || s->dyn.pole != AS_POLE_CIRCLE || s->dyn.fix_drift || s->in_step) return 0;
+    /* the rows hold the state (ahead of s->x, or synced and untouched since) */
+    if (!r || !rows_current(s, r) || !s->res_allowed || s->res_off || s->dyn.pole != AS_POLE_CIRCLE ||
+        s->dyn.fix_drift || s->in_step)
+        return 0;
     as_forces_curvature_resident(s, r, chi);
     s->force_evals++;
     r->f_ok = 1;
