@@ -127,6 +127,17 @@ static int force_reader(as_shell *s, void *ud)
     return AS_HOOK_CONTINUE;
 }
 
+/* dt changed by a hook (the step made ahead by the fused pass is then
+ * not taken: the update is a sweep with the new factors), pressure too
+ * (the forces are then evaluated again) */
+static int retime(as_shell *s, void *ud)
+{
+    as_dynamics d = as_get_dynamics(s);
+    if (as_step_count(s) == 150) d.dt = 2e-3, as_set_dynamics(s, &d);
+    if (as_step_count(s) == 200) as_set_pressure(s, 0.08);
+    return AS_HOOK_CONTINUE;
+}
+
 /* the watch of test_active with a hook every 9 steps that needs the forces:
  * the fused pass's forces handed to s->f at the sync, no evaluation more */
 static void test_active_hooked(int threads)
@@ -139,11 +150,12 @@ static void test_active_hooked(int threads)
         as_trigger *t = as_trigger_new(AS_TRIG_EVERY);
         t->n = 9;
         as_add_hook(*p, AS_HOOK_AFTER_STEP, t, force_reader, *p == a ? &sa : &sb, NULL, AS_NEED_FORCES, "forces");
+        as_add_hook(*p, AS_HOOK_AFTER_STEP, NULL, retime, NULL, NULL, 0, "retime");
     }
     run_steps(a, 300), run_steps(b, 300);
     ok(resident_steps_made(b) && same_state(a, b) && sa == sb && !memcmp(a->K, b->K, a->ns * sizeof(double)),
-       "%d thread%s: active steps with a hook every 9 steps reading the forces: bitwise the AoS path, the same forces "
-       "seen and the same force count (%ld)", threads, threads > 1 ? "s" : "", b->force_evals);
+       "%d thread%s: active steps with a hook every 9 steps reading the forces, dt and p changed mid-run: bitwise the "
+       "AoS path, the same forces seen and the same force count (%ld)", threads, threads > 1 ? "s" : "", b->force_evals);
     as_free(a), as_free(b);
 }
 

@@ -208,8 +208,15 @@ typedef struct as_resident {
     int valid;              /* the rows hold the state of (geom, vver) */
     unsigned long geom, vver;
     double *X[2][3];        /* positions, nr rows of W with ghost columns (as_grid's), two sets */
-    double *V[3];           /* velocities, the real columns used */
+    double *V[2][3];        /* velocities, the real columns used, two sets */
+    int vcur;
     double ps[3], pn[3], vs[3], vn[3]; /* the poles */
+    /* the next step made ahead by the fused pass, into the other sets
+     * (spec_*), taken if nothing changed before the step: factors e1, e2,
+     * h, its sum of x^2 + v^2, the poles' new state */
+    int spec_ok;
+    double spec_e1, spec_e2, spec_h, spec_sum;
+    double sps[3], spn[3], svs[3], svn[3];
     /* the forces of an active step's fused pass (as_quantity's curvature),
      * kept for the next step's update, valid for (f_geom, f_kver, f_p) */
     double *F[3], fs[3], fn[3];
@@ -246,8 +253,11 @@ double as_resident_step(as_shell *s, double e1, double e2, double h);
  * fused pass of an active step), when s->x is stale; 0 if it cannot be
  * made there (then the caller syncs and takes the AoS pass). */
 int as_resident_curvature(as_shell *s, double *chi);
-/* The fused pass on the rows (forces.c): chi, and the forces into r->F. */
-void as_forces_curvature_resident(as_shell *s, as_resident *r, double *chi);
+/* The fused pass on the rows (forces.c): chi, the forces into r->F, and
+ * with e1, e2, h the next step's update made ahead into the other sets
+ * (r->spec_*, the lanes' sums into acc, 8 per thread). */
+void as_forces_curvature_resident(as_shell *s, as_resident *r, double *chi, double e1, double e2, double h,
+                                  double *acc);
 /* The pass itself (forces.c): forces at the current rows, each chunk's
  * v = v e1 + e2 f, x += h v made on them; acc gets each thread's eight
  * partial sums of x^2 + v^2 (8 per thread). */

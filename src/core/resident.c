@@ -8,6 +8,7 @@
 #include "activeshell.h"
 #include "internal.h"
 
+#include <math.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
@@ -30,7 +31,7 @@ static as_resident *rows(as_shell *s)
     if (s->res) return s->res;
     as_grid g;
     as_grid_map(s, &g);
-    size_t slot = (size_t)g.nr * g.W + 2 * SLACK, n = 12 * slot + 8;
+    size_t slot = (size_t)g.nr * g.W + 2 * SLACK, n = 15 * slot + 8;
     if (as_memory_over_cap(n * sizeof(double))) return NULL;
     as_resident *r = calloc(1, sizeof *r);
     double *mem = calloc(n, sizeof(double));
@@ -44,7 +45,8 @@ static as_resident *rows(as_shell *s)
     double *w = (double *)(((uintptr_t)mem + 63) & ~(uintptr_t)63);
     for (int b = 0; b < 2; b++)
         for (int c = 0; c < 3; c++) r->X[b][c] = w + SLACK, w += slot;
-    for (int c = 0; c < 3; c++) r->V[c] = w + SLACK, w += slot;
+    for (int b = 0; b < 2; b++)
+        for (int c = 0; c < 3; c++) r->V[b][c] = w + SLACK, w += slot;
     for (int c = 0; c < 3; c++) r->F[c] = w + SLACK, w += slot;
     s->res = r;
     return r;
@@ -78,12 +80,23 @@ static void unpack_rows(const as_resident *r, double *const src[3], double *x)
 static void pack(as_shell *s, as_resident *r)
 {
     pack_rows(r, s->x, r->X[r->cur]);
-    pack_rows(r, s->v, r->V);
+    pack_rows(r, s->v, r->V[r->vcur]);
     memcpy(r->ps, s->x + 3 * s->south, sizeof r->ps), memcpy(r->pn, s->x + 3 * s->north, sizeof r->pn);
     memcpy(r->vs, s->v + 3 * s->south, sizeof r->vs), memcpy(r->vn, s->v + 3 * s->north, sizeof r->vn);
     r->valid = 1;
-    r->f_ok = 0;
+    r->f_ok = r->spec_ok = 0;
     r->geom = s->geom_version, r->vver = s->v_version;
+}
+
+/* The sum of nt threads' eight lanes. */
+static double lanes_sum(const double *acc, int nt)
+{
+    double sum = 0;
+    for (int t = 0; t < nt; t++) {
+        const double *a = acc + 8 * t;
+        sum += ((a[0] + a[1]) + (a[2] + a[3])) + ((a[4] + a[5]) + (a[6] + a[7]));
+    }
+    return sum;
 }
 
 /* The rows hold the state that s->x, s->v name. */
@@ -104,7 +117,7 @@ void as_resident_sync(as_shell *s)
     if (!r) return;
     if (r->ahead) {
         unpack_rows(r, r->X[r->cur], s->x);
-        unpack_rows(r, r->V, s->v);
+        unpack_rows(r, r->V[r->vcur], s->v);
         memcpy(s->x + 3 * s->south, r->ps, sizeof r->ps), memcpy(s->x + 3 * s->north, r->pn, sizeof r->pn);
         memcpy(s->v + 3 * s->south, r->vs, sizeof r->vs), memcpy(s->v + 3 * s->north, r->vn, sizeof r->vn);
         /* geom_version already names this state (the step bumped it) */
@@ -125,24 +138,23 @@ void as_resident_release(as_shell *s)
     if (s->res) s->res->valid = 0;
 }
 
-/* A force known at the step's start must be the rows' own (the fused
- * pass's, synced into s->f or not): one the AoS path made, the grid does
- * not have. */
 int as_resident_can_step(const as_shell *s, double h)
 {
-    return s->res_allowed && !s->res_off && !s->symmetry && s->dyn.integrator == AS_INT_EXP && h == s->dyn.dt && !s->v_full &&
-           !s->dyn.fix_drift && (!as_forces_current(s) || (s->res && rows_current(s, s->res) && forces_current(s, s->res)));
+    return s->res_allowed && !s->res_off && !s->symmetry && s->dyn.integrator == AS_INT_EXP && h == s->dyn.dt &&
+           !s->v_full && !s->dyn.fix_drift;
 }
 
 /* The update with the kept forces (an active step): step_exp's operations
  * on the rows, in place (no pass reads them meanwhile). */
-AS_CLONES static void sweep(as_resident *r, double e1, double e2, double h, double a[8])
+AS_CLONES static void sweep(as_resident *r, double e1, double e2, double h, double acc[8])
 {
     int nphi = r->nphi, W = r->W;
+    double a[8]; /* in registers */
+    memcpy(a, acc, sizeof a);
     for (int c = 0; c < 3; c++)
         for (int j = 0; j < r->nr; j++) {
             size_t o = (size_t)j * W;
-            double *restrict x = r->X[r->cur][c] + o, *restrict v = r->V[c] + o;
+            double *restrict x = r->X[r->cur][c] + o, *restrict v = r->V[r->vcur][c] + o;
             const double *restrict f = r->F[c] + o;
             for (int k = 1; k <= nphi; k++) {
                 double vk = v[k] * e1 + e2 * f[k];
@@ -163,6 +175,7 @@ AS_CLONES static void sweep(as_resident *r, double e1, double e2, double h, doub
             px[p][c] += h * pv[p][c];
             a[0] += px[p][c] * px[p][c] + pv[p][c] * pv[p][c];
         }
+    memcpy(acc, a, sizeof a);
 }
 
 int as_resident_curvature(as_shell *s, double *chi)
@@ -172,10 +185,20 @@ int as_resident_curvature(as_shell *s, double *chi)
     if (!r || !rows_current(s, r) || !s->res_allowed || s->res_off || s->dyn.pole != AS_POLE_CIRCLE ||
         s->dyn.fix_drift || s->in_step)
         return 0;
-    as_forces_curvature_resident(s, r, chi);
+    /* the next step made ahead with exp_factors' values for the current
+     * dynamics (the same expressions, so the same bits); taken by that
+     * step if nothing changed in between */
+    double z = s->dyn.zeta, h = s->dyn.dt, m = s->dyn.m;
+    double e1 = exp(-z * h), e2 = exp(-0.5 * z * h) * h / m;
+    int nt = s->threads > 1 ? s->threads : 1;
+    double acc[8 * nt];
+    memset(acc, 0, sizeof acc);
+    as_forces_curvature_resident(s, r, chi, e1, e2, h, acc);
     s->force_evals++;
     r->f_ok = 1;
     r->f_geom = s->geom_version, r->f_kver = s->k_version, r->f_p = s->pressure;
+    r->spec_ok = 1;
+    r->spec_e1 = e1, r->spec_e2 = e2, r->spec_h = h, r->spec_sum = lanes_sum(acc, nt);
     return 1;
 }
 
@@ -187,21 +210,35 @@ double as_resident_step(as_shell *s, double e1, double e2, double h)
         r->ahead = 0; /* (it never is with stale versions: writers sync first) */
         pack(s, r);
     }
+    /* a force known at the start of the step that the rows do not have
+     * (the AoS path's: the first step of a run after a watch's first look,
+     * or a hook's as_forces) is packed too, and the update is a sweep */
+    if (as_forces_current(s) && !forces_current(s, r)) {
+        pack_rows(r, s->f, r->F);
+        memcpy(r->fs, s->f + 3 * s->south, sizeof r->fs), memcpy(r->fn, s->f + 3 * s->north, sizeof r->fn);
+        r->f_ok = 1, r->spec_ok = 0;
+        r->f_geom = s->geom_version, r->f_kver = s->k_version, r->f_p = s->pressure;
+    }
     int nt = s->threads > 1 ? s->threads : 1;
     double acc[8 * nt];
     memset(acc, 0, sizeof acc);
-    if (forces_current(s, r)) {
-        sweep(r, e1, e2, h, acc);
+    double sum;
+    if (forces_current(s, r) && r->spec_ok && r->spec_e1 == e1 && r->spec_e2 == e2 && r->spec_h == h) {
+        /* made ahead by the fused pass: the other sets become the state */
+        r->cur = 1 - r->cur, r->vcur = 1 - r->vcur;
+        memcpy(r->ps, r->sps, sizeof r->ps), memcpy(r->pn, r->spn, sizeof r->pn);
+        memcpy(r->vs, r->svs, sizeof r->vs), memcpy(r->vn, r->svn, sizeof r->vn);
+        sum = r->spec_sum;
     } else {
-        as_forces_resident(s, r, e1, e2, h, acc);
-        s->force_evals++;
+        if (forces_current(s, r)) {
+            sweep(r, e1, e2, h, acc);
+        } else {
+            as_forces_resident(s, r, e1, e2, h, acc);
+            s->force_evals++;
+        }
+        sum = lanes_sum(acc, nt);
     }
-    r->f_ok = 0;
-    double sum = 0;
-    for (int t = 0; t < nt; t++) {
-        const double *a = acc + 8 * t;
-        sum += ((a[0] + a[1]) + (a[2] + a[3])) + ((a[4] + a[5]) + (a[6] + a[7]));
-    }
+    r->f_ok = r->spec_ok = 0;
     s->geom_version++;
     s->f_valid = 0;
     r->geom = s->geom_version, r->vver = s->v_version;
