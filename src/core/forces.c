@@ -37,10 +37,8 @@ typedef struct as_pass {
      * on the rows, the new positions into Xo (the current set itself when
      * serial, the other set with threads), x^2 + v^2 into acc's 8 lanes */
     as_resident *res;
-    int store;           /* with res: the forces into res->F (the fused pass) */
-    int update;          /* with res: the update made (into Xo, Vo and the pole outputs) */
-    double *Xo[3], *Vo[3];
-    double *pso, *pno, *vso, *vno;
+    int store;           /* with res: the forces into res->F (the fused pass), no update */
+    double *Xo[3];
     double e1, e2, h;
     double *acc;
 } pass;
@@ -266,13 +264,12 @@ static void polar_tris(const pass *P, int row, int m, const double *pole, double
 }
 
 /* A pole's step (its force complete), as step_exp's. */
-static void pole_update(const pass *P, const double *x, const double *v, double *xo, double *vo, const double *f,
-                        double *acc)
+static void pole_update(const pass *P, double *x, double *v, const double *f, double *acc)
 {
     for (int c = 0; c < 3; c++) {
-        double vc = v[c] * P->e1 + P->e2 * f[c], xc = x[c] + P->h * vc;
-        vo[c] = vc, xo[c] = xc;
-        acc[0] += xc * xc + vc * vc;
+        v[c] = v[c] * P->e1 + P->e2 * f[c];
+        x[c] += P->h * v[c];
+        acc[0] += x[c] * x[c] + v[c] * v[c];
     }
 }
 
@@ -294,28 +291,28 @@ static void chunk_resident(const pass *P, int c0, int c1)
     double a[8];
     memcpy(a, P->acc, sizeof a);
     const double *const Xi[3] = {g->X, g->Y, g->Z}, *const F[3] = {g->FX, g->FY, g->FZ};
-    for (int c = 0; c < 3; c++)
-        for (int j = c0; j < c1; j++) {
-            size_t o = (size_t)j * W;
-            const double *x = Xi[c] + o, *R fr = F[c] + (size_t)(j - c0) * W;
-            const double *v = r->V[r->vcur][c] + o;
-            double *xo = P->Xo[c] + o, *vo = P->Vo[c] + o;
-            _Pragma("GCC ivdep") for (int k = 1; k <= nphi; k++)
-            {
-                double vk = v[k] * e1 + e2 * fr[k];
-                vo[k] = vk;
-                xo[k] = x[k] + h * vk;
-            }
-            xo[0] = xo[nphi];
-            for (int k = nphi + 1; k < W; k++) xo[k] = xo[k - nphi];
-            /* the sum only decides divergence: eight lanes along the row */
-            int k = 1;
-            for (; k + 8 <= nphi + 1; k += 8)
-                for (int l = 0; l < 8; l++) a[l] += xo[k + l] * xo[k + l] + vo[k + l] * vo[k + l];
-            for (; k <= nphi; k++) a[0] += xo[k] * xo[k] + vo[k] * vo[k];
+    size_t o0 = (size_t)c0 * W, n = (size_t)(c1 - c0) * W;
+    for (int c = 0; c < 3; c++) {
+        /* the chunk's rows in one loop, ghost columns too (theirs are
+         * then replaced by copies of the real columns) */
+        const double *x = Xi[c] + o0, *R fr = F[c];
+        double *xo = P->Xo[c] + o0, *R vo = r->V[c] + o0;
+        _Pragma("GCC ivdep") for (size_t k = 0; k < n; k++)
+        {
+            double vk = vo[k] * e1 + e2 * fr[k];
+            vo[k] = vk;
+            xo[k] = x[k] + h * vk;
         }
-    if (c0 == 0) pole_update(P, r->ps, r->vs, P->pso, P->vso, P->fs, a);
-    if (c1 == g->nr) pole_update(P, r->pn, r->vn, P->pno, P->vno, P->fn, a);
+        for (int j = c0; j < c1; j++) {
+            double *xr = xo + (size_t)(j - c0) * W, *vr = vo + (size_t)(j - c0) * W;
+            xr[0] = xr[nphi], vr[0] = vr[nphi];
+            for (int k = nphi + 1; k < W; k++) xr[k] = xr[k - nphi], vr[k] = vr[k - nphi];
+        }
+        /* the sum only decides divergence: in lanes, the real columns weighted 1 */
+        as_resident_norm(xo, vo, r->mask + o0, n, a);
+    }
+    if (c0 == 0) pole_update(P, P->res->ps, P->res->vs, P->fs, a);
+    if (c1 == g->nr) pole_update(P, P->res->pn, P->res->vn, P->fn, a);
     memcpy(P->acc, a, sizeof a);
 }
 
@@ -327,13 +324,11 @@ static void chunk_out(const pass *P, int c0, int c1, double *f)
 {
     const as_grid *g = &P->g;
     int nphi = g->nphi, a = 3 * (1 + c0 * nphi), b = 3 * (1 + c1 * nphi);
-    if (P->res && P->store) {
-        size_t o = (size_t)c0 * g->W, n = (size_t)(c1 - c0) * g->W * sizeof(double);
-        memcpy(P->res->F[0] + o, g->FX, n), memcpy(P->res->F[1] + o, g->FY, n), memcpy(P->res->F[2] + o, g->FZ, n);
+    if (P->res && P->store) { /* (the rows' forces are in res->F already) */
         if (c0 == 0) memcpy(P->res->fs, P->fs, sizeof P->fs);
         if (c1 == g->nr) memcpy(P->res->fn, P->fn, sizeof P->fn);
     }
-    if (P->res && P->update) chunk_resident(P, c0, c1);
+    if (P->res && !P->store) chunk_resident(P, c0, c1);
     if (P->res) return;
     double *out = P->up ? g->fr + 3 : f + a;
     for (int j = c0; j < c1; j++) as_grid_unpack_row(g, j - c0, out + (size_t)3 * (j - c0) * nphi);
@@ -365,9 +360,15 @@ void AS_K(as_grid_pass)(as_shell *s, pass *P, const double *x, double *f, double
 #pragma omp barrier
     /* ring j's lower layer is at row j - c0 + 1 of the layer rows */
     double *const sv[3] = {g->sx, g->sy, g->sz}, *const lv[3] = {g->lx + W, g->ly + W, g->lz + W};
-    double *const F[3] = {g->FX, g->FY, g->FZ};
     for (int c0 = r0; c0 < r1; c0 += g->ch) {
         int c1 = c0 + g->ch < r1 ? c0 + g->ch : r1;
+        /* the fused pass on the resident rows writes the forces where they
+         * are kept (res->F), not into the chunk's rows */
+        if (P->res && P->store) {
+            size_t o = (size_t)c0 * W;
+            P->g.FX = P->res->F[0] + o, P->g.FY = P->res->F[1] + o, P->g.FZ = P->res->F[2] + o;
+        }
+        double *const F[3] = {g->FX, g->FY, g->FZ};
         if (chi) AS_K(as_grid_curvature_chunk)(s, g, x, s->dyn.exact_angle, 1, chi, r0, c0, c1);
         if (springs) chunk_springs(P, chi != NULL, r0, c0, c1);
         else clear_rows(sv, 0, c1 - c0, W), clear_rows(lv, 0, c1 - c0 + 1, W);
@@ -484,21 +485,15 @@ static void begin_resident(as_shell *s, pass *P, as_resident *r)
     P->g.X = r->X[r->cur][0], P->g.Y = r->X[r->cur][1], P->g.Z = r->X[r->cur][2];
     P->g.px[0] = r->ps, P->g.px[1] = r->pn;
     P->res = r;
-    P->store = 0, P->update = 0;
+    P->store = 0;
 }
 
-void as_forces_curvature_resident(as_shell *s, as_resident *r, double *chi, double e1, double e2, double h,
-                                  double *acc)
+void as_forces_curvature_resident(as_shell *s, as_resident *r, double *chi)
 {
     pass P;
     as_pass_fn pass_rows = as_kernels()->pass;
     begin_resident(s, &P, r);
-    P.store = 1, P.update = 1;
-    /* the update made ahead, into the other sets: the current ones stay
-     * the state until the step takes it */
-    for (int c = 0; c < 3; c++) P.Xo[c] = r->X[1 - r->cur][c], P.Vo[c] = r->V[1 - r->vcur][c];
-    P.pso = r->sps, P.pno = r->spn, P.vso = r->svs, P.vno = r->svn;
-    P.e1 = e1, P.e2 = e2, P.h = h, P.acc = acc;
+    P.store = 1;
     int nr = P.g.nr;
     if (s->threads <= 1) {
         pass_rows(s, &P, NULL, NULL, chi, 0, nr);
@@ -510,7 +505,6 @@ void as_forces_curvature_resident(as_shell *s, as_resident *r, double *chi, doub
             as_thread_block(nr, t, omp_get_num_threads(), &r0, &r1);
             pass T = P;
             T.g = as_thread_grid(s, &P.g, t);
-            T.acc = acc + 8 * t;
             pass_rows(s, &T, NULL, NULL, chi, r0, r1);
         }
 #endif
@@ -523,9 +517,7 @@ void as_forces_resident(as_shell *s, as_resident *r, double e1, double e2, doubl
     as_pass_fn pass_rows = as_kernels()->pass;
     begin_resident(s, &P, r);
     int out = s->threads > 1 ? 1 - r->cur : r->cur;
-    for (int c = 0; c < 3; c++) P.Xo[c] = r->X[out][c], P.Vo[c] = r->V[r->vcur][c]; /* v in place */
-    P.pso = r->ps, P.pno = r->pn, P.vso = r->vs, P.vno = r->vn;
-    P.update = 1;
+    for (int c = 0; c < 3; c++) P.Xo[c] = r->X[out][c];
     P.e1 = e1, P.e2 = e2, P.h = h, P.acc = acc;
     int nr = P.g.nr;
     if (s->threads <= 1) {

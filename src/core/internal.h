@@ -208,15 +208,9 @@ typedef struct as_resident {
     int valid;              /* the rows hold the state of (geom, vver) */
     unsigned long geom, vver;
     double *X[2][3];        /* positions, nr rows of W with ghost columns (as_grid's), two sets */
-    double *V[2][3];        /* velocities, the real columns used, two sets */
-    int vcur;
+    double *V[3];           /* velocities, with ghost columns */
+    double *mask;           /* nr rows: 1 in the real columns, 0 in the ghosts */
     double ps[3], pn[3], vs[3], vn[3]; /* the poles */
-    /* the next step made ahead by the fused pass, into the other sets
-     * (spec_*), taken if nothing changed before the step: factors e1, e2,
-     * h, its sum of x^2 + v^2, the poles' new state */
-    int spec_ok;
-    double spec_e1, spec_e2, spec_h, spec_sum;
-    double sps[3], spn[3], svs[3], svn[3];
     /* the forces of an active step's fused pass (as_quantity's curvature),
      * kept for the next step's update, valid for (f_geom, f_kver, f_p) */
     double *F[3], fs[3], fn[3];
@@ -226,6 +220,23 @@ typedef struct as_resident {
     double *mem;
     size_t bytes;
 } as_resident;
+/* The resident update's sum of x^2 + v^2 over n values of rows (n a
+ * multiple of 8), each weighted by the mask (0 in the ghost columns, which
+ * hold copies, so finite where the real ones are), in 16 lanes (two
+ * vectors, so that the additions overlap) folded into acc's 8. Inline, so
+ * that each kernel level has its own copy. */
+static inline void as_resident_norm(const double *restrict x, const double *restrict v, const double *restrict m,
+                                    size_t n, double acc[8])
+{
+    double a[16] = {0};
+    size_t k = 0;
+    for (; k + 16 <= n; k += 16)
+        for (int l = 0; l < 16; l++) a[l] += m[k + l] * (x[k + l] * x[k + l] + v[k + l] * v[k + l]);
+    for (; k < n; k += 8)
+        for (int l = 0; l < 8; l++) a[l] += m[k + l] * (x[k + l] * x[k + l] + v[k + l] * v[k + l]);
+    for (int l = 0; l < 8; l++) acc[l] += a[l] + a[l + 8];
+}
+
 /* Brings s->x and s->v up to date (a no-op when they are), from the
  * symmetric path's wedge and from the grid's rows (symmetry.c: the run
  * loop's one sync); as_state_release also drops the rows, so that the
@@ -253,11 +264,8 @@ double as_resident_step(as_shell *s, double e1, double e2, double h);
  * fused pass of an active step), when s->x is stale; 0 if it cannot be
  * made there (then the caller syncs and takes the AoS pass). */
 int as_resident_curvature(as_shell *s, double *chi);
-/* The fused pass on the rows (forces.c): chi, the forces into r->F, and
- * with e1, e2, h the next step's update made ahead into the other sets
- * (r->spec_*, the lanes' sums into acc, 8 per thread). */
-void as_forces_curvature_resident(as_shell *s, as_resident *r, double *chi, double e1, double e2, double h,
-                                  double *acc);
+/* The fused pass on the rows (forces.c): chi, and the forces into r->F. */
+void as_forces_curvature_resident(as_shell *s, as_resident *r, double *chi);
 /* The pass itself (forces.c): forces at the current rows, each chunk's
  * v = v e1 + e2 f, x += h v made on them; acc gets each thread's eight
  * partial sums of x^2 + v^2 (8 per thread). */

@@ -31,7 +31,7 @@ static as_resident *rows(as_shell *s)
     if (s->res) return s->res;
     as_grid g;
     as_grid_map(s, &g);
-    size_t slot = (size_t)g.nr * g.W + 2 * SLACK, n = 15 * slot + 8;
+    size_t slot = (size_t)g.nr * g.W + 2 * SLACK, n = 13 * slot + 8;
     if (as_memory_over_cap(n * sizeof(double))) return NULL;
     as_resident *r = calloc(1, sizeof *r);
     double *mem = calloc(n, sizeof(double));
@@ -45,9 +45,11 @@ static as_resident *rows(as_shell *s)
     double *w = (double *)(((uintptr_t)mem + 63) & ~(uintptr_t)63);
     for (int b = 0; b < 2; b++)
         for (int c = 0; c < 3; c++) r->X[b][c] = w + SLACK, w += slot;
-    for (int b = 0; b < 2; b++)
-        for (int c = 0; c < 3; c++) r->V[b][c] = w + SLACK, w += slot;
+    for (int c = 0; c < 3; c++) r->V[c] = w + SLACK, w += slot;
     for (int c = 0; c < 3; c++) r->F[c] = w + SLACK, w += slot;
+    r->mask = w + SLACK;
+    for (int j = 0; j < g.nr; j++)
+        for (int k = 0; k < g.W; k++) r->mask[(size_t)j * g.W + k] = k >= 1 && k <= g.nphi;
     s->res = r;
     return r;
 }
@@ -80,11 +82,11 @@ static void unpack_rows(const as_resident *r, double *const src[3], double *x)
 static void pack(as_shell *s, as_resident *r)
 {
     pack_rows(r, s->x, r->X[r->cur]);
-    pack_rows(r, s->v, r->V[r->vcur]);
+    pack_rows(r, s->v, r->V);
     memcpy(r->ps, s->x + 3 * s->south, sizeof r->ps), memcpy(r->pn, s->x + 3 * s->north, sizeof r->pn);
     memcpy(r->vs, s->v + 3 * s->south, sizeof r->vs), memcpy(r->vn, s->v + 3 * s->north, sizeof r->vn);
     r->valid = 1;
-    r->f_ok = r->spec_ok = 0;
+    r->f_ok = 0;
     r->geom = s->geom_version, r->vver = s->v_version;
 }
 
@@ -117,7 +119,7 @@ void as_resident_sync(as_shell *s)
     if (!r) return;
     if (r->ahead) {
         unpack_rows(r, r->X[r->cur], s->x);
-        unpack_rows(r, r->V[r->vcur], s->v);
+        unpack_rows(r, r->V, s->v);
         memcpy(s->x + 3 * s->south, r->ps, sizeof r->ps), memcpy(s->x + 3 * s->north, r->pn, sizeof r->pn);
         memcpy(s->v + 3 * s->south, r->vs, sizeof r->vs), memcpy(s->v + 3 * s->north, r->vn, sizeof r->vn);
         /* geom_version already names this state (the step bumped it) */
@@ -149,25 +151,26 @@ int as_resident_can_step(const as_shell *s, double h)
 AS_CLONES static void sweep(as_resident *r, double e1, double e2, double h, double acc[8])
 {
     int nphi = r->nphi, W = r->W;
+    size_t n = (size_t)r->nr * W;
     double a[8]; /* in registers */
     memcpy(a, acc, sizeof a);
-    for (int c = 0; c < 3; c++)
-        for (int j = 0; j < r->nr; j++) {
-            size_t o = (size_t)j * W;
-            double *restrict x = r->X[r->cur][c] + o, *restrict v = r->V[r->vcur][c] + o;
-            const double *restrict f = r->F[c] + o;
-            for (int k = 1; k <= nphi; k++) {
-                double vk = v[k] * e1 + e2 * f[k];
-                v[k] = vk;
-                x[k] += h * vk;
-            }
-            x[0] = x[nphi];
-            for (int k = nphi + 1; k < W; k++) x[k] = x[k - nphi];
-            int k = 1;
-            for (; k + 8 <= nphi + 1; k += 8)
-                for (int l = 0; l < 8; l++) a[l] += x[k + l] * x[k + l] + v[k + l] * v[k + l];
-            for (; k <= nphi; k++) a[0] += x[k] * x[k] + v[k] * v[k];
+    const double *restrict m = r->mask;
+    for (int c = 0; c < 3; c++) {
+        /* whole rows, ghost columns too, then theirs replaced by copies */
+        double *restrict x = r->X[r->cur][c], *restrict v = r->V[c];
+        const double *restrict f = r->F[c];
+        for (size_t k = 0; k < n; k++) {
+            double vk = v[k] * e1 + e2 * f[k];
+            v[k] = vk;
+            x[k] += h * vk;
         }
+        for (int j = 0; j < r->nr; j++) {
+            double *xr = x + (size_t)j * W, *vr = v + (size_t)j * W;
+            xr[0] = xr[nphi], vr[0] = vr[nphi];
+            for (int k = nphi + 1; k < W; k++) xr[k] = xr[k - nphi], vr[k] = vr[k - nphi];
+        }
+        as_resident_norm(x, v, m, n, a);
+    }
     double *px[2] = {r->ps, r->pn}, *pv[2] = {r->vs, r->vn}, *pf[2] = {r->fs, r->fn};
     for (int p = 0; p < 2; p++)
         for (int c = 0; c < 3; c++) {
@@ -185,20 +188,10 @@ int as_resident_curvature(as_shell *s, double *chi)
     if (!r || !rows_current(s, r) || !s->res_allowed || s->res_off || s->dyn.pole != AS_POLE_CIRCLE ||
         s->dyn.fix_drift || s->in_step)
         return 0;
-    /* the next step made ahead with exp_factors' values for the current
-     * dynamics (the same expressions, so the same bits); taken by that
-     * step if nothing changed in between */
-    double z = s->dyn.zeta, h = s->dyn.dt, m = s->dyn.m;
-    double e1 = exp(-z * h), e2 = exp(-0.5 * z * h) * h / m;
-    int nt = s->threads > 1 ? s->threads : 1;
-    double acc[8 * nt];
-    memset(acc, 0, sizeof acc);
-    as_forces_curvature_resident(s, r, chi, e1, e2, h, acc);
+    as_forces_curvature_resident(s, r, chi);
     s->force_evals++;
     r->f_ok = 1;
     r->f_geom = s->geom_version, r->f_kver = s->k_version, r->f_p = s->pressure;
-    r->spec_ok = 1;
-    r->spec_e1 = e1, r->spec_e2 = e2, r->spec_h = h, r->spec_sum = lanes_sum(acc, nt);
     return 1;
 }
 
@@ -216,29 +209,20 @@ double as_resident_step(as_shell *s, double e1, double e2, double h)
     if (as_forces_current(s) && !forces_current(s, r)) {
         pack_rows(r, s->f, r->F);
         memcpy(r->fs, s->f + 3 * s->south, sizeof r->fs), memcpy(r->fn, s->f + 3 * s->north, sizeof r->fn);
-        r->f_ok = 1, r->spec_ok = 0;
+        r->f_ok = 1;
         r->f_geom = s->geom_version, r->f_kver = s->k_version, r->f_p = s->pressure;
     }
     int nt = s->threads > 1 ? s->threads : 1;
     double acc[8 * nt];
     memset(acc, 0, sizeof acc);
-    double sum;
-    if (forces_current(s, r) && r->spec_ok && r->spec_e1 == e1 && r->spec_e2 == e2 && r->spec_h == h) {
-        /* made ahead by the fused pass: the other sets become the state */
-        r->cur = 1 - r->cur, r->vcur = 1 - r->vcur;
-        memcpy(r->ps, r->sps, sizeof r->ps), memcpy(r->pn, r->spn, sizeof r->pn);
-        memcpy(r->vs, r->svs, sizeof r->vs), memcpy(r->vn, r->svn, sizeof r->vn);
-        sum = r->spec_sum;
+    if (forces_current(s, r)) {
+        sweep(r, e1, e2, h, acc);
     } else {
-        if (forces_current(s, r)) {
-            sweep(r, e1, e2, h, acc);
-        } else {
-            as_forces_resident(s, r, e1, e2, h, acc);
-            s->force_evals++;
-        }
-        sum = lanes_sum(acc, nt);
+        as_forces_resident(s, r, e1, e2, h, acc);
+        s->force_evals++;
     }
-    r->f_ok = r->spec_ok = 0;
+    double sum = lanes_sum(acc, nt);
+    r->f_ok = 0;
     s->geom_version++;
     s->f_valid = 0;
     r->geom = s->geom_version, r->vver = s->v_version;
