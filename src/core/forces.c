@@ -288,8 +288,7 @@ static void chunk_resident(const pass *P, int c0, int c1)
     const as_resident *r = P->res;
     int nphi = g->nphi, W = g->W;
     const double e1 = P->e1, e2 = P->e2, h = P->h;
-    double a[8];
-    memcpy(a, P->acc, sizeof a);
+    double *a = P->acc;
     const double *const Xi[3] = {g->X, g->Y, g->Z}, *const F[3] = {g->FX, g->FY, g->FZ};
     size_t o0 = (size_t)c0 * W, n = (size_t)(c1 - c0) * W;
     for (int c = 0; c < 3; c++) {
@@ -313,7 +312,6 @@ static void chunk_resident(const pass *P, int c0, int c1)
     }
     if (c0 == 0) pole_update(P, P->res->ps, P->res->vs, P->fs, a);
     if (c1 == g->nr) pole_update(P, P->res->pn, P->res->vn, P->fn, a);
-    memcpy(P->acc, a, sizeof a);
 }
 
 /* The forces of chunk [c0, c1)'s rings, from its force rows, into f; or
@@ -530,7 +528,7 @@ void as_forces_resident(as_shell *s, as_resident *r, double e1, double e2, doubl
             as_thread_block(nr, t, omp_get_num_threads(), &r0, &r1);
             pass T = P;
             T.g = as_thread_grid(s, &P.g, t);
-            T.acc = acc + 8 * t;
+            T.acc = acc + 16 * t;
             pass_rows(s, &T, NULL, NULL, NULL, r0, r1);
         }
 #endif

@@ -192,11 +192,11 @@ const double *as_axial_quantity(const as_shell *s, struct as_axial *a, int quant
 double as_axial_shape_speed(const as_shell *s, const struct as_axial *a);
 
 /* The grid-resident state (resident.c). While a run steps with the
- * paper's scheme and no force known at the step's start (a passive step:
- * an active one has its forces from the watch's fused pass), x and v live
- * in padded rows of the grid layout, the poles apart, and the step is made
- * on them inside the force pass, with no pack and no unpack; s->x and s->v
- * are then stale (res->ahead). as_state_sync brings them up to date (and
+ * paper's scheme, x and v live in padded rows of the grid layout, the
+ * poles apart: a passive step is made on them inside the force pass, an
+ * active one is a sweep with the forces that the watch's fused pass (on
+ * the rows too) kept in F; no pack and no unpack. s->x and s->v are then
+ * stale (res->ahead). as_state_sync brings them up to date (and
  * the symmetric path's network, as_sym_sync): the run loop calls it before
  * anything reads the state, and at the end of every run. The rows stay
  * valid after a sync while nothing writes x or v (geom_version and
@@ -210,6 +210,7 @@ typedef struct as_resident {
     double *X[2][3];        /* positions, nr rows of W with ghost columns (as_grid's), two sets */
     double *V[3];           /* velocities, with ghost columns */
     double *mask;           /* nr rows: 1 in the real columns, 0 in the ghosts */
+    double *lanes;          /* 16 partial sums of x^2 + v^2 per thread (AS_MAX_THREADS) */
     double ps[3], pn[3], vs[3], vn[3]; /* the poles */
     /* the forces of an active step's fused pass (as_quantity's curvature),
      * kept for the next step's update, valid for (f_geom, f_kver, f_p) */
@@ -222,19 +223,18 @@ typedef struct as_resident {
 } as_resident;
 /* The resident update's sum of x^2 + v^2 over n values of rows (n a
  * multiple of 8), each weighted by the mask (0 in the ghost columns, which
- * hold copies, so finite where the real ones are), in 16 lanes (two
- * vectors, so that the additions overlap) folded into acc's 8. Inline, so
- * that each kernel level has its own copy. */
+ * hold copies, so finite where the real ones are), into 16 lanes a (two
+ * vectors, so that the additions overlap; in the rows' memory, not on the
+ * stack, whose over-aligned vector slots AddressSanitizer's fake stack
+ * does not honour). Inline, so that each kernel level has its own copy. */
 static inline void as_resident_norm(const double *restrict x, const double *restrict v, const double *restrict m,
-                                    size_t n, double acc[8])
+                                    size_t n, double *restrict a)
 {
-    double a[16] = {0};
     size_t k = 0;
     for (; k + 16 <= n; k += 16)
         for (int l = 0; l < 16; l++) a[l] += m[k + l] * (x[k + l] * x[k + l] + v[k + l] * v[k + l]);
     for (; k < n; k += 8)
         for (int l = 0; l < 8; l++) a[l] += m[k + l] * (x[k + l] * x[k + l] + v[k + l] * v[k + l]);
-    for (int l = 0; l < 8; l++) acc[l] += a[l] + a[l + 8];
 }
 
 /* Brings s->x and s->v up to date (a no-op when they are), from the
@@ -267,8 +267,8 @@ int as_resident_curvature(as_shell *s, double *chi);
 /* The fused pass on the rows (forces.c): chi, and the forces into r->F. */
 void as_forces_curvature_resident(as_shell *s, as_resident *r, double *chi);
 /* The pass itself (forces.c): forces at the current rows, each chunk's
- * v = v e1 + e2 f, x += h v made on them; acc gets each thread's eight
- * partial sums of x^2 + v^2 (8 per thread). */
+ * v = v e1 + e2 f, x += h v made on them; acc gets each thread's 16
+ * partial sums of x^2 + v^2 (as_resident_norm). */
 void as_forces_resident(as_shell *s, as_resident *r, double e1, double e2, double h, double *acc);
 
 /* The largest Euclidean norm of n vectors of 3 (observables.c). */

@@ -1,10 +1,11 @@
-/* The grid-resident state (internal.h): during a run, the paper's passive
- * steps keep x and v in the grid layout's padded rows, so that the force
- * pass reads the positions where the last step wrote them and neither
- * packs nor unpacks. Here: the rows, packing them from s->x and s->v,
- * the sync that brings those up to date, and the step. The arithmetic of
- * the update is step_exp's (forces.c makes it, chunk by chunk), so the
- * bits are those of the AoS step. */
+/* The grid-resident state (internal.h): during a run, the paper's steps
+ * keep x and v in the grid layout's padded rows, so that the force pass
+ * reads the positions where the last step wrote them and neither packs
+ * nor unpacks. Here: the rows, packing them from s->x and s->v, the sync
+ * that brings those up to date, the step (a pass that updates each chunk,
+ * forces.c, or a sweep with the forces the watch's fused pass kept) and
+ * that fused pass's entry. The arithmetic of the update is step_exp's, so
+ * the bits are those of the AoS step. */
 #include "activeshell.h"
 #include "internal.h"
 
@@ -31,7 +32,7 @@ static as_resident *rows(as_shell *s)
     if (s->res) return s->res;
     as_grid g;
     as_grid_map(s, &g);
-    size_t slot = (size_t)g.nr * g.W + 2 * SLACK, n = 13 * slot + 8;
+    size_t slot = (size_t)g.nr * g.W + 2 * SLACK, n = 13 * slot + 16 * AS_MAX_THREADS + 8;
     if (as_memory_over_cap(n * sizeof(double))) return NULL;
     as_resident *r = calloc(1, sizeof *r);
     double *mem = calloc(n, sizeof(double));
@@ -47,6 +48,7 @@ static as_resident *rows(as_shell *s)
         for (int c = 0; c < 3; c++) r->X[b][c] = w + SLACK, w += slot;
     for (int c = 0; c < 3; c++) r->V[c] = w + SLACK, w += slot;
     for (int c = 0; c < 3; c++) r->F[c] = w + SLACK, w += slot;
+    r->lanes = w, w += 16 * AS_MAX_THREADS;
     r->mask = w + SLACK;
     for (int j = 0; j < g.nr; j++)
         for (int k = 0; k < g.W; k++) r->mask[(size_t)j * g.W + k] = k >= 1 && k <= g.nphi;
@@ -90,14 +92,12 @@ static void pack(as_shell *s, as_resident *r)
     r->geom = s->geom_version, r->vver = s->v_version;
 }
 
-/* The sum of nt threads' eight lanes. */
+/* The sum of nt threads' 16 lanes. */
 static double lanes_sum(const double *acc, int nt)
 {
     double sum = 0;
-    for (int t = 0; t < nt; t++) {
-        const double *a = acc + 8 * t;
-        sum += ((a[0] + a[1]) + (a[2] + a[3])) + ((a[4] + a[5]) + (a[6] + a[7]));
-    }
+    for (int t = 0; t < nt; t++)
+        for (int l = 0; l < 16; l++) sum += acc[16 * t + l];
     return sum;
 }
 
@@ -148,12 +148,10 @@ int as_resident_can_step(const as_shell *s, double h)
 
 /* The update with the kept forces (an active step): step_exp's operations
  * on the rows, in place (no pass reads them meanwhile). */
-AS_CLONES static void sweep(as_resident *r, double e1, double e2, double h, double acc[8])
+AS_CLONES static void sweep(as_resident *r, double e1, double e2, double h, double *a)
 {
     int nphi = r->nphi, W = r->W;
     size_t n = (size_t)r->nr * W;
-    double a[8]; /* in registers */
-    memcpy(a, acc, sizeof a);
     const double *restrict m = r->mask;
     for (int c = 0; c < 3; c++) {
         /* whole rows, ghost columns too, then theirs replaced by copies */
@@ -178,7 +176,6 @@ AS_CLONES static void sweep(as_resident *r, double e1, double e2, double h, doub
             px[p][c] += h * pv[p][c];
             a[0] += px[p][c] * px[p][c] + pv[p][c] * pv[p][c];
         }
-    memcpy(acc, a, sizeof a);
 }
 
 int as_resident_curvature(as_shell *s, double *chi)
@@ -213,8 +210,8 @@ double as_resident_step(as_shell *s, double e1, double e2, double h)
         r->f_geom = s->geom_version, r->f_kver = s->k_version, r->f_p = s->pressure;
     }
     int nt = s->threads > 1 ? s->threads : 1;
-    double acc[8 * nt];
-    memset(acc, 0, sizeof acc);
+    double *acc = r->lanes;
+    memset(acc, 0, 16 * (size_t)nt * sizeof(double));
     if (forces_current(s, r)) {
         sweep(r, e1, e2, h, acc);
     } else {
