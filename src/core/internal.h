@@ -214,6 +214,7 @@ typedef struct as_resident {
      * kept for the next step's update, valid for (f_geom, f_kver, f_p) */
     double *F[3], fs[3], fn[3];
     int f_ok;
+    int f_handed;           /* copied to s->f (as_resident_sync): valid only while s->f is */
     unsigned long f_geom, f_kver;
     double f_p;
     double *mem;

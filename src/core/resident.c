@@ -92,10 +92,14 @@ static int rows_current(const as_shell *s, const as_resident *r)
     return r->valid && r->geom == s->geom_version && r->vver == s->v_version;
 }
 
-/* r->F holds the forces at the rows for the current K and pressure. */
+/* r->F holds the forces at the rows for the current K and pressure. Once
+ * handed to s->f, they are what s->f holds: a setter that drops s->f
+ * (fix_drift, m: s->f_valid = 0) drops them too, as the AoS path then
+ * evaluates the forces again (other bits than the fused pass's). */
 static int forces_current(const as_shell *s, const as_resident *r)
 {
-    return r->f_ok && r->f_geom == s->geom_version && r->f_kver == s->k_version && r->f_p == s->pressure;
+    return r->f_ok && r->f_geom == s->geom_version && r->f_kver == s->k_version && r->f_p == s->pressure &&
+           (!r->f_handed || as_forces_current(s));
 }
 
 void as_resident_sync(as_shell *s)
@@ -116,6 +120,7 @@ void as_resident_sync(as_shell *s)
         unpack_rows(r, r->F, s->f);
         memcpy(s->f + 3 * s->south, r->fs, sizeof r->fs), memcpy(s->f + 3 * s->north, r->fn, sizeof r->fn);
         as_forces_stamp(s);
+        r->f_handed = 1;
     }
 }
 
@@ -174,8 +179,11 @@ int as_resident_curvature(as_shell *s, double *chi)
         return 0;
     as_forces_curvature_resident(s, r, chi);
     s->force_evals++;
-    r->f_ok = 1;
+    r->f_ok = 1, r->f_handed = 0;
     r->f_geom = s->geom_version, r->f_kver = s->k_version, r->f_p = s->pressure;
+    /* s->x current (a hook's curvature): the forces go to s->f at once, as
+     * the AoS fused pass's would, so that reading them costs no pass */
+    if (!r->ahead) as_resident_sync(s);
     return 1;
 }
 

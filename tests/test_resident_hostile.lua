@@ -1,0 +1,150 @@
+-- The grid-resident state under hostile use (src/core/resident.c): during
+-- a run the paper's passive steps keep x and v in the grid's rows, and
+-- s.x, s.v are brought up to date before every callback. Whatever a
+-- callback reads or changes must give the bits, the step count and the
+-- force count of the AoS path. The oracles here need no switch: the same
+-- change made between runs (a run ends synced, and the next packs the
+-- rows again), or the same run without the callback.
+-- tests/test_resident.c compares with the AoS path itself (s->res_off).
+package.path = "tests/?.lua;" .. package.path
+local T = require "tap"
+local shell = require "activeshell"
+
+local function globe(o)
+  local d = { dt = 1e-2 }
+  for k, v in pairs(o or {}) do d[k] = v end
+  local s = shell.globe(d)
+  s.pressure = 0.1
+  return s
+end
+-- the paper's kind of rule: K switches where the curvature crosses
+local function active(s)
+  return s:watch { threshold = 0.11, fn = function(sh, ids, dirs)
+    for i = 1, #ids do sh.K[ids[i]] = dirs[i] > 0 and 0.3 or 1.0 end
+  end }
+end
+local function same(a, b) return a:hash() == b:hash() and a.steps == b.steps and a.force_evals == b.force_evals end
+local function show(a, b)
+  return ("%s/%s, steps %d/%d, force evaluations %d/%d"):format(a:hash(), b:hash(), a.steps, b.steps, a.force_evals,
+    b.force_evals)
+end
+
+-- 1. A hook that computes the curvature (needs={"curvature"}, or the view)
+-- and then reads the forces: on the AoS path the curvature's pass makes
+-- the forces too, and the next step takes them, so reading them costs no
+-- pass. On the rows those forces stayed in the rows, and every read cost
+-- one more evaluation (266 for 200 steps instead of 200). The oracle: the
+-- same reads between runs of 3 steps (a run starts with the rows dropped).
+for _, how in ipairs { "needs", "view" } do
+  for _, threads in ipairs { 1, 2 } do
+    local a, b = globe { threads = threads }, globe { threads = threads }
+    local fa, fb = 0, 0
+    local function read(sh)
+      local r = how == "view" and sh.curvature[5] or 0
+      return r + sh.force[3][1] + sh:net_force()
+    end
+    a:on("after_step", function(sh) fa = fa + read(sh) end,
+      { every = 3, needs = how == "needs" and { "curvature" } or nil })
+    a:step(201)
+    for _ = 1, 67 do
+      b:step(3)
+      if how == "needs" then local _ = b.curvature[1] end
+      fb = fb + read(b)
+    end
+    T.ok(same(a, b) and fa == fb, ("%d thread(s), curvature by %s then the forces, from a hook: the bits and force count of the reads between runs (%s)"):format(
+      threads, how, show(a, b)))
+  end
+end
+
+-- A hook whose s:step, s:run and s:relax are refused leaves the run as if
+-- it had not been there.
+do
+  local a, b = globe(), globe()
+  active(a); active(b)
+  local refused = 0
+  a:on("before_force", function(sh)
+    for _, f in ipairs { function() sh:step() end, function() sh:run { max_steps = 1 } end, function() sh:relax {} end } do
+      local ok, err = pcall(f)
+      if not ok and tostring(err):find("shell is running", 1, true) then refused = refused + 1 end
+    end
+  end, { every = 10 })
+  a:step(100)
+  b:step(100)
+  T.ok(refused == 30 and same(a, b), ("re-entry from a hook is refused (%d of 30) and the run goes on bitwise (%s)"):format(refused, show(a, b)))
+end
+
+-- 2. Every way a callback changes the run, made from a hook at steps 40,
+-- 41 and 77 (before_force or after_step, passive or active), against the
+-- same change made between runs at those steps. fix_drift was the
+-- break: the watch's forces, made on the rows without the drift removed,
+-- were handed to s->f and then, after the setter had dropped s->f, handed
+-- again at the next sync, so the next (AoS) step used forces with the
+-- drift in; and fix_drift set and unset in one call stepped with the
+-- rows' forces where the AoS path evaluates them again.
+local tmp = T.tmpdir()
+local writers = {
+  x = function(sh) local p = sh.x[20]; sh.x[20] = { p[1] * 1.001, p[2], p[3] } end,
+  v = function(sh) local p = sh.v[21]; sh.v[21] = { p[1] + 1e-3, p[2], p[3] } end,
+  v_same = function(sh) local p = sh.v[21]; sh.v[21] = { p[1], p[2], p[3] } end,
+  pole_x = function(sh) local p = sh.x[sh.north]; sh.x[sh.north] = { p[1], p[2], p[3] * 1.001 } end,
+  K = function(sh) sh.K[30] = sh.K[30] == 1 and 0.5 or 1 end,
+  l0 = function(sh) sh.l0[31] = sh.l0[31] * 1.001 end,
+  K0 = function(sh) sh.K0[32] = 0.9 end,
+  reset_K = function(sh) sh:reset_K() end,
+  pressure = function(sh) sh.pressure = sh.pressure + 1e-4 end,
+  dt = function(sh) sh.dt = sh.dt == 1e-2 and 0.9e-2 or 1e-2 end,
+  zeta = function(sh) sh.zeta = sh.zeta + 0.01 end,
+  m = function(sh) sh.m = sh.m * 1.01 end,
+  t = function(sh) sh.t = sh.t + 0.5 end,
+  verlet = function(sh) sh.integrator = sh.integrator == "exp" and "verlet" or "exp" end,
+  rk4 = function(sh) sh.integrator = sh.integrator == "exp" and "rk4" or "exp" end,
+  threads = function(sh) sh.threads = sh.threads == 1 and 2 or 1 end,
+  fix_drift = function(sh) sh.fix_drift = not sh.fix_drift end,
+  fix_drift_on_off = function(sh) sh.fix_drift = true; sh.fix_drift = false end,
+  fix_drift_on_read_off = function(sh) sh.fix_drift = true; local _ = sh.force[1][1]; sh.fix_drift = false end,
+  angle = function(sh) sh.angle = sh.angle == "exact" and "chord" or "exact" end,
+  pole = function(sh) sh.pole = sh.pole == "circle" and "ring" or "circle" end,
+  symmetry = function(sh) sh.symmetry = sh.symmetry == "none" and "axial" or "none" end,
+  mark_velocity_full = function(sh) sh:mark_velocity_full() end,
+  locate = function(sh) sh:numerics { locate = not sh:numerics().locate } end,
+  nudge = function(sh)
+    local d = {}
+    for i = 1, sh.nv do d[i] = { 0, 0, i % 3 == 0 and 1e-4 or 0 } end
+    sh:nudge(d, 1)
+  end,
+  read_all = function(sh)
+    local _ = sh.x[1][1] + sh.v[2][2] + sh.force[3][3] + sh.curvature[4] + sh.length[5] + sh.strain[6] +
+      sh.tension[7] + sh:area() + sh:volume() + sh:shape_speed() + sh:stable_dt() + sh:net_force()
+    sh:observe(); sh:hash(); sh:stats()
+  end,
+  clone_and_step = function(sh) local c = sh:clone(); c:step(3) end,
+  save = function(sh) sh:save(tmp .. "/w.ckpt") end,
+  export = function(sh) sh:export(tmp .. "/w.npz") end,
+  vtk = function(sh) sh:write_vtk(tmp .. "/w") end,
+}
+local names = {}
+for k in pairs(writers) do names[#names + 1] = k end
+table.sort(names)
+local at = { 40, 41, 77 }
+for _, wn in ipairs(names) do
+  for _, point in ipairs { "before_force", "after_step" } do
+    for _, act in ipairs { false, true } do
+      local a, b = globe(), globe()
+      if act then active(a); active(b) end
+      local hits = {}
+      for _, k in ipairs(at) do hits[k] = true end
+      a:on(point, function(sh) if hits[sh.steps] then writers[wn](sh) end end)
+      a:run { max_steps = 120, steady = false }
+      local prev = 0
+      for _, k in ipairs(at) do
+        b:run { max_steps = k - prev, steady = false }
+        writers[wn](b)
+        prev = k
+      end
+      b:run { max_steps = 120 - prev, steady = false }
+      T.ok(same(a, b), ("%s from a %s hook, %s: bitwise the change between runs (%s)"):format(wn, point,
+        act and "active" or "passive", show(a, b)))
+    end
+  end
+end
+T.done()
