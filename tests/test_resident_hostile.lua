@@ -147,4 +147,45 @@ for _, wn in ipairs(names) do
     end
   end
 end
+-- 3. A checkpoint saved from a hook (before_force or after_step, passive
+-- or active, 1 or 2 threads, at steps 1, 37 and 64), loaded and run on:
+-- bitwise the uninterrupted run, with its force count (the forces cached
+-- in the checkpoint are the rows', handed to s->f at the hook's sync).
+for _, point in ipairs { "before_force", "after_step" } do
+  for _, act in ipairs { false, true } do
+    for _, threads in ipairs { 1, 2 } do
+      for _, k in ipairs { 1, 37, 64 } do
+        local a = globe { threads = threads }
+        if act then active(a) end
+        local path = tmp .. "/mid.ckpt"
+        a:on(point, function(sh) if sh.steps == k then sh:save(path) end end)
+        a:run { max_steps = 150, steady = false }
+        local b = shell.load(path)
+        if act then active(b) end
+        b:run { max_steps = 150 - b.steps, steady = false }
+        T.ok(same(a, b), ("a checkpoint saved from a %s hook at step %d (%s, %d thread(s)), loaded and run on: the uninterrupted run (%s)"):format(
+          point, k, act and "active" or "passive", threads, show(a, b)))
+      end
+    end
+  end
+end
+
+-- 4. Tiny and odd shapes, on more threads than rings: the same bits as on
+-- 1 thread (s.threads promises that), active, with a hook writing v.
+for _, shape in ipairs { { 3, 4 }, { 3, 6 }, { 4, 4 }, { 5, 8 }, { 3, 40 }, { 40, 4 } } do
+  local function scene(threads)
+    local s = globe { ntheta = shape[1], nphi = shape[2], threads = threads }
+    active(s)
+    s:on("after_step", function(sh) local p = sh.v[1]; sh.v[1] = { p[1], p[2] + 1e-4, p[3] } end, { every = 13 })
+    s:run { max_steps = 150, steady = false }
+    return s
+  end
+  local one = scene(1)
+  for _, threads in ipairs { 2, 3, 4 } do
+    local s = scene(threads)
+    T.ok(same(one, s), ("%dx%d globe (%d rings) on %d threads: bitwise 1 thread (%s)"):format(shape[1], shape[2],
+      shape[1] - 1, threads, show(one, s)))
+  end
+end
+
 T.done()

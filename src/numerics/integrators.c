@@ -89,6 +89,10 @@ static void shell_partition(void *ud, int t, int nt, int n, int *i0, int *i1)
     const as_shell *s = ud;
     int r0, r1, nr = s->nrings, nphi = s->globe.nphi;
     as_thread_block(nr, t, nt, &r0, &r1);
+    if (r0 == r1) { /* more threads than rings: nothing, not a pole (the block that has ring 0 or nr - 1 has it) */
+        *i0 = *i1 = 0;
+        return;
+    }
     *i0 = r0 == 0 ? 0 : 3 * (1 + r0 * nphi);
     *i1 = r1 == nr ? n : 3 * (1 + r1 * nphi);
 }
