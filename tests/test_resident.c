@@ -310,6 +310,38 @@ static void test_divergence(int threads)
         }
 }
 
+/* The memory cap reached at the first grid step, where the rows are
+ * allocated: the run goes on on the AoS path, bitwise, with no rows; once
+ * the cap is lifted the next run has them, and freeing the shell gives
+ * their bytes back to the count. */
+static void test_memory_cap(void)
+{
+    for (int active = 0; active <= 1; active++) {
+        as_shell *a = scene(15, 28, 1);
+        size_t m0 = as_memory_in_use();
+        as_shell *b = scene(15, 28, 1);
+        a->res_off = 1;
+        if (active)
+            for (as_shell **p = (as_shell *[]){a, b, NULL}; *p; p++)
+                as_add_watch(*p, AS_Q_CURVATURE, 0.11, 0, NULL, rule, NULL, NULL, "rule");
+        size_t m1 = as_memory_in_use();
+        as_set_memory_cap(m1 + 64); /* the rows need tens of kB */
+        int rca = run_steps(a, 150), rcb = run_steps(b, 150);
+        int capped = !resident_steps_made(b) && as_memory_in_use() == m1 && same_state(a, b);
+        as_set_memory_cap(0);
+        rca |= run_steps(a, 150), rcb |= run_steps(b, 150);
+        int rows = resident_steps_made(b) && as_memory_in_use() > m1;
+        ok(!rca && !rcb && capped && rows && same_state(a, b),
+           "%s: the memory cap reached at the rows' allocation: 150 steps on the AoS path, then 150 with the rows once "
+           "lifted, bitwise the AoS run",
+           active ? "active" : "passive");
+        as_free(b);
+        ok(as_memory_in_use() == m0, "%s: freeing the shell gives the rows' bytes back (%zu, %zu before it)",
+           active ? "active" : "passive", as_memory_in_use(), m0);
+        as_free(a);
+    }
+}
+
 int main(void)
 {
     test_shapes();
@@ -317,5 +349,6 @@ int main(void)
     for (int t = 1; t <= 2; t++) test_reader(t), test_writer(t), test_divergence(t), test_active_hooked(t);
     test_before_force();
     test_step_after_run();
+    test_memory_cap();
     return tap_done();
 }
