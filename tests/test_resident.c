@@ -310,6 +310,57 @@ static void test_divergence(int threads)
         }
 }
 
+/* ---- callbacks other than hooks that write the state ---- */
+
+/* a predicate that writes v at steps divisible by 9 (a trigger is a
+ * function of the shell: the run loop syncs before it) and fires on even
+ * steps, and a watch that also moves a vertex and kicks another */
+static int pred_writer(as_shell *s, void *ud)
+{
+    if (s->step % 9 == 0) {
+        double v[3] = {s->v[15] + 1e-4, s->v[16], s->v[17]};
+        as_set_vertex(s, 5, NULL, v);
+    }
+    return s->step % 2 == 0;
+}
+static int noop(as_shell *s, void *ud) { return AS_HOOK_CONTINUE; }
+static int rule_writer(as_shell *s, const as_crossing *c, int n, int initial, void *ud)
+{
+    rule(s, c, n, initial, ud);
+    double x[3] = {s->x[27] * 1.0001, s->x[28], s->x[29]}, v[3] = {s->v[24] + 1e-3, s->v[25], s->v[26]};
+    as_set_vertex(s, 9, x, NULL);
+    as_set_vertex(s, 8, NULL, v);
+    return AS_HOOK_CONTINUE;
+}
+
+static void test_callback_writers(int threads)
+{
+    for (int kind = 0; kind < 3; kind++) {
+        as_shell *a = scene(15, 28, 1), *b = scene(15, 28, threads);
+        a->res_off = 1;
+        for (as_shell **p = (as_shell *[]){a, b, NULL}; *p; p++) {
+            as_trigger *tr = NULL;
+            if (kind == 0) { /* a predicate writing v, on a passive run */
+                tr = as_trigger_new(AS_TRIG_PREDICATE);
+                tr->pred = pred_writer;
+                as_add_hook(*p, AS_HOOK_BEFORE_FORCE, tr, noop, NULL, NULL, 0, "pred");
+            } else if (kind == 1) { /* a watch's function writing x and v */
+                as_add_watch(*p, AS_Q_CURVATURE, 0.11, 1, NULL, rule_writer, NULL, NULL, "rule");
+            } else { /* the same watch checked every 4 steps (passive steps between) */
+                tr = as_trigger_new(AS_TRIG_EVERY);
+                tr->n = 4;
+                as_add_watch(*p, AS_Q_CURVATURE, 0.11, 1, tr, rule_writer, NULL, NULL, "rule");
+            }
+        }
+        int rca = run_steps(a, 200), rcb = run_steps(b, 200);
+        static const char *what[] = {"a trigger predicate writing v", "a watch's function writing x and v",
+                                     "a watch every 4 steps writing x and v"};
+        ok(!rca && !rcb && resident_steps_made(b) && same_state(a, b) && !memcmp(a->K, b->K, a->ns * sizeof(double)),
+           "%d thread%s: %s, 200 steps: bitwise the AoS path", threads, threads > 1 ? "s" : "", what[kind]);
+        as_free(a), as_free(b);
+    }
+}
+
 /* The memory cap reached at the first grid step, where the rows are
  * allocated: the run goes on on the AoS path, bitwise, with no rows; once
  * the cap is lifted the next run has them, and freeing the shell gives
@@ -346,7 +397,7 @@ int main(void)
 {
     test_shapes();
     test_active();
-    for (int t = 1; t <= 2; t++) test_reader(t), test_writer(t), test_divergence(t), test_active_hooked(t);
+    for (int t = 1; t <= 2; t++) test_reader(t), test_writer(t), test_divergence(t), test_active_hooked(t), test_callback_writers(t);
     test_before_force();
     test_step_after_run();
     test_memory_cap();
