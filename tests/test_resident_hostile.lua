@@ -98,6 +98,10 @@ local writers = {
   t = function(sh) sh.t = sh.t + 0.5 end,
   verlet = function(sh) sh.integrator = sh.integrator == "exp" and "verlet" or "exp" end,
   rk4 = function(sh) sh.integrator = sh.integrator == "exp" and "rk4" or "exp" end,
+  euler = function(sh) sh.integrator = sh.integrator == "exp" and "euler" or "exp" end,
+  gjf = function(sh) sh.integrator = sh.integrator == "exp" and "gjf" or "exp" end,
+  dopri5 = function(sh) sh.integrator = sh.integrator == "exp" and "dopri5" or "exp" end,
+  bs32 = function(sh) sh.integrator = sh.integrator == "exp" and "bs32" or "exp" end,
   threads = function(sh) sh.threads = sh.threads == 1 and 2 or 1 end,
   fix_drift = function(sh) sh.fix_drift = not sh.fix_drift end,
   fix_drift_on_off = function(sh) sh.fix_drift = true; sh.fix_drift = false end,
@@ -116,7 +120,10 @@ local writers = {
     local _ = sh.x[1][1] + sh.v[2][2] + sh.force[3][3] + sh.curvature[4] + sh.length[5] + sh.strain[6] +
       sh.tension[7] + sh:area() + sh:volume() + sh:shape_speed() + sh:stable_dt() + sh:net_force()
     sh:observe(); sh:hash(); sh:stats()
+    local _ = sh:kinetic_energy() + sh:spring_energy() + sh:max_force() + sh:asymmetry() + sh:aspect()
+    sh:spectrum("long"); sh:fractions()
   end,
+  stability = function(sh) pcall(function() sh:stability {} end) end,
   clone_and_step = function(sh) local c = sh:clone(); c:step(3) end,
   save = function(sh) sh:save(tmp .. "/w.ckpt") end,
   export = function(sh) sh:export(tmp .. "/w.npz") end,
