@@ -195,4 +195,34 @@ for _, shape in ipairs { { 3, 4 }, { 3, 6 }, { 4, 4 }, { 5, 8 }, { 3, 40 }, { 40
   end
 end
 
+-- 5. A run stopped at step 33 (a hook returning true, a `when=` trigger's
+-- hook, shell.interrupt from a hook, an error in a hook), then resumed
+-- with that callback removed: bitwise the run never stopped.
+for _, how in ipairs { "stop", "when", "interrupt", "error" } do
+  for _, point in ipairs { "before_force", "after_step" } do
+    for _, act in ipairs { false, true } do
+      local a, b = globe(), globe()
+      if act then active(a); active(b) end
+      local id
+      if how == "when" then
+        id = a:on(point, function() return true end, { when = function(sh) return sh.steps == 33 end })
+      else
+        id = a:on(point, function(sh)
+          if sh.steps ~= 33 then return end
+          if how == "stop" then return true elseif how == "interrupt" then shell.interrupt(true) else error("boom") end
+        end)
+      end
+      local ok = pcall(function() return a:run { max_steps = 100, steady = false } end)
+      local k = a.steps
+      a:remove(id)
+      shell.interrupt(false)
+      a:run { max_steps = 100 - k, steady = false }
+      b:run { max_steps = 100, steady = false }
+      T.ok(ok == (how ~= "error") and k >= 33 and k <= 34 and same(a, b),
+        ("stopped by %s in a %s hook (%s) at step %d, resumed: the run never stopped (%s)"):format(how, point,
+          act and "active" or "passive", k, show(a, b)))
+    end
+  end
+end
+
 T.done()
