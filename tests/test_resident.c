@@ -361,6 +361,42 @@ static void test_callback_writers(int threads)
     }
 }
 
+/* The runaway bound (s->runaway_length) met to the last bit: the grid
+ * step sums x^2 + v^2 in the rows' order, the AoS step in its lanes, and
+ * the two differ in rounding. Bisected on the AoS path to the two
+ * neighbouring lengths where its verdict flips, the grid must give the
+ * same verdicts (on 2 threads, after one step, it said diverged where
+ * the AoS path went on). */
+static int diverges(double len, int off, int threads, int active, long steps)
+{
+    as_shell *s = scene(15, 28, threads);
+    s->res_off = off;
+    s->runaway_length = len;
+    if (active) as_add_watch(s, AS_Q_CURVATURE, 0.11, 0, NULL, rule, NULL, NULL, "rule");
+    int rc = run_steps(s, steps);
+    as_free(s);
+    return rc == AS_EDIVERGED;
+}
+
+static void test_runaway_bound(void)
+{
+    for (int threads = 1; threads <= 2; threads++)
+        for (int active = 0; active <= 1; active++)
+            for (long steps = 1; steps <= 3; steps += 2) {
+                double lo = 0, hi = 1e3; /* the AoS path: diverged at lo, not at hi */
+                while (nextafter(lo, hi) < hi) {
+                    double mid = 0.5 * (lo + hi);
+                    if (!(mid > lo && mid < hi)) mid = nextafter(lo, hi);
+                    if (diverges(mid, 1, threads, active, steps)) lo = mid;
+                    else hi = mid;
+                }
+                int good = diverges(lo, 1, threads, active, steps) && !diverges(hi, 1, threads, active, steps) &&
+                           diverges(lo, 0, threads, active, steps) && !diverges(hi, 0, threads, active, steps);
+                ok(good, "%d thread%s, %s, %ld step%s: the runaway bound between %.17g and the next double, the AoS verdicts",
+                   threads, threads > 1 ? "s" : "", active ? "active" : "passive", steps, steps > 1 ? "s" : "", lo);
+            }
+}
+
 /* The memory cap reached at the first grid step, where the rows are
  * allocated: the run goes on on the AoS path, bitwise, with no rows; once
  * the cap is lifted the next run has them, and freeing the shell gives
@@ -401,5 +437,6 @@ int main(void)
     test_before_force();
     test_step_after_run();
     test_memory_cap();
+    test_runaway_bound();
     return tap_done();
 }

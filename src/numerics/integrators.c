@@ -472,6 +472,20 @@ static int step_exp_in_pass(as_shell *s, double h, double *norm)
     return 1;
 }
 
+/* The sum step_exp_in_pass makes of the state it leaves: each thread's
+ * block in its lanes, the blocks in thread order. */
+static double exp_step_norm(as_shell *s)
+{
+    int n = 3 * s->nv;
+    double sum = 0;
+    for (int t = 0; t < s->threads; t++) {
+        int i0 = 0, i1 = n;
+        if (s->threads > 1) shell_partition(s, t, s->threads, n, &i0, &i1);
+        sum += state_norm(s->x, s->v, i0, i1);
+    }
+    return sum;
+}
+
 int as_step_dt(as_shell *s, double h)
 {
     if (as_integrator_adaptive(s->dyn.integrator)) {
@@ -493,9 +507,11 @@ int as_step_dt(as_shell *s, double h)
         s->t += h;
         s->step++;
         s->in_step = 0;
-        if (isfinite(norm) && norm <= s->runaway_length * s->runaway_length * s->nv) return AS_OK;
+        if (isfinite(norm) && norm <= (1 - 1e-9) * (s->runaway_length * s->runaway_length * s->nv)) return AS_OK;
+        /* near the runaway bound or past it, the verdict is the AoS step's:
+         * its sum, in its order (the rows' differs in rounding) */
         as_resident_sync(s); /* the vertex to name is read from s->x, s->v */
-        return check_sum(s, norm);
+        return check_sum(s, exp_step_norm(s));
     }
     summed = step_exp_in_pass(s, h, &norm);
     if (!summed) {
