@@ -225,4 +225,31 @@ for _, how in ipairs { "stop", "when", "interrupt", "error" } do
   end
 end
 
+-- 6. A real SIGINT during a grid-resident run (sent from a hook at step
+-- 50, through io.popen, which leaves the program's handler in place): the
+-- run stops at the next step boundary with the state up to date, a
+-- checkpoint saved then holds it, and both, run on, are the run never
+-- interrupted. (One signal per program: a second would stop Lua itself.)
+do
+  local a, b = globe(), globe()
+  active(a); active(b)
+  local id = a:on("after_step", function(sh)
+    if sh.steps == 50 then local p = io.popen("kill -INT $PPID"); p:close() end
+  end)
+  local r = a:run { max_steps = 200, steady = false }
+  local path = tmp .. "/sigint.ckpt"
+  a:save(path)
+  shell.interrupt(false)
+  a:remove(id)
+  local c = shell.load(path)
+  active(c)
+  local at, held = a.steps, c:hash() == a:hash()
+  a:run { max_steps = 200 - a.steps, steady = false }
+  c:run { max_steps = 200 - c.steps, steady = false }
+  b:run { max_steps = 200, steady = false }
+  T.ok(r == "interrupted" and at == 50 and held and same(a, b) and same(c, b),
+    ("SIGINT at step %d (%s): the checkpoint holds the state; run on, it and the shell are the run never interrupted (%s; %s)"):format(
+      at, r, show(a, b), show(c, b)))
+end
+
 T.done()
