@@ -226,30 +226,48 @@ for _, how in ipairs { "stop", "when", "interrupt", "error" } do
 end
 
 -- 6. A real SIGINT during a grid-resident run (sent from a hook at step
--- 50, through io.popen, which leaves the program's handler in place): the
--- run stops at the next step boundary with the state up to date, a
--- checkpoint saved then holds it, and both, run on, are the run never
--- interrupted. (One signal per program: a second would stop Lua itself.)
+-- 50 through io.popen, which leaves the program's handler in place), in
+-- a program of its own (it then exits 130): the run stops at the next
+-- step boundary with the state up to date, a checkpoint saved then holds
+-- it, and both, run on, are the run never interrupted.
 do
-  local a, b = globe(), globe()
-  active(a); active(b)
-  local id = a:on("after_step", function(sh)
-    if sh.steps == 50 then local p = io.popen("kill -INT $PPID"); p:close() end
-  end)
-  local r = a:run { max_steps = 200, steady = false }
-  local path = tmp .. "/sigint.ckpt"
-  a:save(path)
-  shell.interrupt(false)
-  a:remove(id)
-  local c = shell.load(path)
-  active(c)
-  local at, held = a.steps, c:hash() == a:hash()
-  a:run { max_steps = 200 - a.steps, steady = false }
-  c:run { max_steps = 200 - c.steps, steady = false }
-  b:run { max_steps = 200, steady = false }
-  T.ok(r == "interrupted" and at == 50 and held and same(a, b) and same(c, b),
-    ("SIGINT at step %d (%s): the checkpoint holds the state; run on, it and the shell are the run never interrupted (%s; %s)"):format(
-      at, r, show(a, b), show(c, b)))
+  local script = tmp .. "/sigint.lua"
+  local f = assert(io.open(script, "w"))
+  f:write([==[
+local shell = require "activeshell"
+local function globe() local s = shell.globe { dt = 1e-2 }; s.pressure = 0.1; return s end
+local function active(s)
+  return s:watch { threshold = 0.11, fn = function(sh, ids, dirs)
+    for i = 1, #ids do sh.K[ids[i]] = dirs[i] > 0 and 0.3 or 1.0 end
+  end }
+end
+local function same(a, b) return a:hash() == b:hash() and a.steps == b.steps and a.force_evals == b.force_evals end
+local a, b = globe(), globe()
+active(a); active(b)
+local id = a:on("after_step", function(sh)
+  if sh.steps == 50 then local p = io.popen("kill -INT $PPID"); p:close() end
+end)
+local r = a:run { max_steps = 200, steady = false }
+local path = arg[1]
+a:save(path)
+shell.interrupt(false)
+a:remove(id)
+local c = shell.load(path)
+active(c)
+local at, held = a.steps, c:hash() == a:hash()
+a:run { max_steps = 200 - a.steps, steady = false }
+c:run { max_steps = 200 - c.steps, steady = false }
+b:run { max_steps = 200, steady = false }
+print(r, at, held, same(a, b), same(c, b), a:hash(), b:hash(), c:hash())
+]==])
+  f:close()
+  local prog = ACTIVESHELL_PROGRAM or "./activeshell"
+  local p = io.popen(("'%s' '%s' '%s' 2>&1"):format(prog, script, tmp .. "/sigint.ckpt"))
+  local out = p:read("a")
+  local _, _, code = p:close()
+  T.ok(out:find("^interrupted\t50\ttrue\ttrue\ttrue\t") ~= nil and code == 130,
+    ("SIGINT at step 50: stopped there, the checkpoint holds the state; run on, it and the shell are the run never interrupted; exit %s (%s)"):format(
+      tostring(code), (out:gsub("\n", " "))))
 end
 
 T.done()
