@@ -170,8 +170,8 @@ int main(int argc, char **argv)
            "# (LAMMPS's own loop time); agreement: 1000 steps of activeshell gjf against fix langevin T=0 gjf vfull\n"
            "# kernels: %s\n",
            as_kernels()->name);
-    printf("%-9s %7s %6s | %9s %9s %9s | %7s %7s | %9s %9s\n", "network", "verts", "steps", "exp", "verlet", "LAMMPS",
-           "/exp", "/verlet", "gjf |dx|", "moved");
+    printf("%-9s %7s %6s | %9s %9s %9s | %7s %7s | %9s %9s %6s | %s\n", "network", "verts", "steps", "exp", "verlet",
+           "LAMMPS", "/exp", "/verlet", "gjf |dx|", "moved", "", ">=5x");
     int bad = 0;
     for (int c = 0; c < nsizes; c++) {
         as_shell *s = swollen(sizes[c][0], sizes[c][1]);
@@ -208,8 +208,10 @@ int main(int argc, char **argv)
         as_free(t);
         int agree = dx < 1e-9;
         bad |= !agree;
-        printf("%3dx%-5d %7d %6ld | %9.2f %9.2f %9.2f | %6.2fx %6.2fx | %9.2g %9.2g %s\n", sizes[c][0], sizes[c][1],
-               s->nv, steps, a, av, l, l / a, l / av, dx, moved, agree ? "agree" : "DIFFER");
+        /* issue 16's target: the paper's scheme at least 5x faster than LAMMPS at every size */
+        printf("%3dx%-5d %7d %6ld | %9.2f %9.2f %9.2f | %6.2fx %6.2fx | %9.2g %9.2g %s | %s\n", sizes[c][0], sizes[c][1],
+               s->nv, steps, a, av, l, l / a, l / av, dx, moved, agree ? "agree" : "DIFFER",
+               l / a >= 5 ? "met" : "not met");
         free(xl);
         as_free(s);
     }

@@ -146,7 +146,7 @@ int main(int argc, char **argv)
     /* The floor: this machine's rates, measured here, beside each size's
      * timings; the floors use the best rates seen in the whole run. */
     as_floor_rates m = {0};
-    double a[3], ac[3], bw[3];
+    double a[3], ac[3], bw[3], run_p[3], run_a[3];
     as_shell *sh[3];
     for (int c = first; c < nsizes; c++) {
         as_floor_measure(&m);
@@ -155,6 +155,11 @@ int main(int argc, char **argv)
         double bytes, sec = as_floor_stream_seconds(s->nv, s->ns, &bytes);
         bw[c] = bytes / sec;
         a[c] = time_us(s, fast_step, n), ac[c] = time_us(s, fast_curv, n);
+        /* the step a run makes (the grid-resident state), on clones: a run moves the state */
+        as_shell *p = as_clone(s), *q = as_clone(s);
+        if (!p || !q) exit(1);
+        run_p[c] = run_us(p, 0, n), run_a[c] = run_us(q, 1, n);
+        as_free(p), as_free(q);
         as_floor_measure(&m);
     }
     printf("# the floor: FMA peak %.1f GFLOP/s, sqrt %.2f G/s, div %.2f G/s (%d-wide; best seen in this run),\n"
@@ -167,6 +172,19 @@ int main(int argc, char **argv)
         double f1 = floor_us(sh[c], &m, bw[c], 0, &b1), f2 = floor_us(sh[c], &m, bw[c], 1, &b2);
         printf("%3dx%-5d %7d | %9.1f | %9.2f %9.2f %6.2f %5s | %9.2f %9.2f %6.2f %5s\n", sizes[c][0], sizes[c][1],
                sh[c]->nv, bw[c] / 1e9, a[c], f1, a[c] / f1, b1, ac[c], f2, ac[c] / f2, b2);
+    }
+    /* The same floors against the steps of a run, and issue 16's target
+     * (at most 1.5x the floor at 394 and 41,722 vertices), judged here. */
+    printf("# the steps of a run (as_run: x and v in the grid layout; active: a watch reads chi), same floors;\n"
+           "# target (issue 16): at most 1.5x the floor at 394 and 41,722 vertices\n");
+    printf("%-9s %7s | %9s %9s %6s | %9s %9s %6s | %s\n", "network", "verts", "run us", "floor", "ratio", "active us",
+           "floor", "ratio", "target");
+    for (int c = first; c < nsizes; c++) {
+        const char *b;
+        double f1 = floor_us(sh[c], &m, bw[c], 0, &b), f2 = floor_us(sh[c], &m, bw[c], 1, &b);
+        int judged = sh[c]->nv == 394 || sh[c]->nv == 41722, met = run_p[c] <= 1.5 * f1 && run_a[c] <= 1.5 * f2;
+        printf("%3dx%-5d %7d | %9.2f %9.2f %6.2f | %9.2f %9.2f %6.2f | %s\n", sizes[c][0], sizes[c][1], sh[c]->nv,
+               run_p[c], f1, run_p[c] / f1, run_a[c], f2, run_a[c] / f2, !judged ? "-" : met ? "met" : "not met");
         as_free(sh[c]);
     }
     /* The update inside the force pass (integrators.c, as_forces_update)
