@@ -485,9 +485,11 @@ static void test_fast_vs_reference(void)
             ok(err <= 1e-12 * scale, "%dx%d: fast curvature = reference (%s angle, %.2g)", shapes[c][0], shapes[c][1],
                exact ? "exact" : "paper's", err);
         }
-        /* the fused pass (forces and curvature together) */
+        /* the fused pass (forces and curvature together): the plain pass's
+         * forces to the bit, so a run that reads the curvature steps alike */
         as_touch_positions(s);
         as_forces_and_curvature(s, c1);
+        ok(!memcmp(s->f, f1, n * sizeof *f1), "%dx%d: fused pass's forces = plain pass's, bitwise", shapes[c][0], shapes[c][1]);
         as_curvature_ref(s, s->x, s->dyn.exact_angle, c2);
         double ef = 0, ec = 0, sc = 0;
         for (int i = 0; i < n; i++) ef = fmax(ef, fabs(s->f[i] - f2[i]));

@@ -270,4 +270,26 @@ print(r, at, held, same(a, b), same(c, b), a:hash(), b:hash(), c:hash())
       tostring(code), (out:gsub("\n", " "))))
 end
 
+-- A hook that only reads the curvature leaves the run's bits alone: the
+-- curvature's pass makes the forces the next step takes, and they are the
+-- plain pass's to the bit (forces.c). Before, they rounded differently
+-- (K e^3 (d / L) against K e^3 / L d) and such a run drifted from the run
+-- without the hook in the last bits. Passive and active, 1 and 2 threads,
+-- by needs and by the view.
+for _, act in ipairs { false, true } do
+  for _, how in ipairs { "needs", "view" } do
+    for _, threads in ipairs { 1, 2 } do
+      local a, b = globe { threads = threads }, globe { threads = threads }
+      if act then active(a); active(b) end
+      a:on("after_step", function(sh) if how == "view" then local _ = sh.curvature[7] end end,
+        { every = 2, needs = how == "needs" and { "curvature" } or nil })
+      a:step(300)
+      b:step(300)
+      T.ok(a:hash() == b:hash() and a.steps == b.steps,
+        ("%s, %d thread(s), a hook reading the curvature by %s: the bits of the run without it (%s)"):format(
+          act and "active" or "passive", threads, how, show(a, b)))
+    end
+  end
+end
+
 T.done()

@@ -44,22 +44,18 @@ typedef struct as_pass {
 } pass;
 enum { PARTS_SPRINGS = 1, PARTS_PRESSURE = 2 };
 
-/* Spring force on the first end, for d = second - first: K (L - l0)^3 / L. */
-static inline double spring_coef(double dx, double dy, double dz, double K, double l0)
-{
-    double L = sqrt(dx * dx + dy * dy + dz * dz), e = L - l0;
-    return K * e * e * e / L;
-}
-
-/* Forces on the first ends a of the springs a[k] -> b[k]. */
+/* Forces on the first ends a of the springs a[k] -> b[k]: K (L - l0)^3
+ * times the unit tangent d / L, in the operations of the fused pass's
+ * tangents (curvature.c), so that a force is the same bits whichever pass
+ * made it: a run that reads the curvature steps as one that does not. */
 static void spring_vectors(int n, const double *R ax, const double *R ay, const double *R az, const double *R bx,
                            const double *R by, const double *R bz, const double *R K, const double *R l0,
                            double *R sx, double *R sy, double *R sz)
 {
     EACH_K (int k = 0; k < n; k++) {
         double dx = bx[k] - ax[k], dy = by[k] - ay[k], dz = bz[k] - az[k];
-        double c = spring_coef(dx, dy, dz, K[k], l0[k]);
-        sx[k] = c * dx, sy[k] = c * dy, sz[k] = c * dz;
+        double L = sqrt(dx * dx + dy * dy + dz * dz), inv = 1 / L, e = L - l0[k], c = K[k] * e * e * e;
+        sx[k] = c * (dx * inv), sy[k] = c * (dy * inv), sz[k] = c * (dz * inv);
     }
 }
 
