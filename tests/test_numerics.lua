@@ -79,6 +79,23 @@ T.ok(reason == "steady" and fs.fmax < 1e-6 and fs.force_evals < 1000,
   ("relax: |F|max %.2g after %d iterations, %d force evaluations"):format(fs.fmax, fs.steps, fs.force_evals))
 T.near(f:area(), 3942.834, 0.01, ("relax: the p0 = 0.1 steady area (%.4f)"):format(f:area()))
 T.ok(f:max_speed() == 0 and f.t == 0, "relax leaves the shell at rest, t unchanged")
+-- FIRE's base step is dt, capped at the stability limit of the state it
+-- starts from: after an adaptive run dt is that method's last step (0.49
+-- after chart_work_precision's dopri5 reference, against a limit of 0.19),
+-- and FIRE diverged to A = inf. From the p = 0.1 state swollen to 0.12
+-- (a stable dt of 0.21) with dt set past the limit (0.5 and up diverged):
+for _, dt in ipairs { 0.5, 2, 50 } do
+  local b = shell.globe { dt = 1e-2 }
+  b.pressure = 0.1
+  b:relax { ftol = 1e-8 }
+  b.pressure = 0.12
+  local limit = b:stable_dt()
+  b.dt = dt
+  local rb, bs = b:relax { ftol = 1e-8 }
+  T.ok(rb == "steady" and math.abs(b:area() - 4323.5485) < 1e-3,
+    ("relax with dt = %g (past the stable %.3g): %s, A = %.10g after %d iterations"):format(dt, limit, rb, b:area(),
+      bs.steps))
+end
 local g = shell.globe {}
 g.pressure = 0.1
 reason, fs = g:relax { ftol = 1e-12, max_iter = 5 }

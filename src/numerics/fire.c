@@ -33,7 +33,10 @@ int as_fire(as_shell *s, double ftol, long max_iter, as_run_stats *st)
         snprintf(s->err, sizeof s->err, "fire: ftol must be > 0 and max_iter >= 1 (got %g, %ld)", ftol, max_iter);
         return AS_EINVAL;
     }
-    const double wall0 = as_now(), m = s->dyn.m, dt0 = s->dyn.dt;
+    /* the base step: the shell's dt, but not past the paper's scheme's
+     * stability limit; after an adaptive run dt is that method's last
+     * step, which can be far past it, and FIRE then diverged */
+    const double wall0 = as_now(), m = s->dyn.m, dt0 = fmin(s->dyn.dt, as_stable_dt(s));
     const double dtmax = TMAX * dt0, dtmin = TMIN * dt0;
     const long fe0 = s->force_evals;
     const int n = 3 * s->nv;
