@@ -383,6 +383,7 @@ static void begin(as_shell *s, pass *P, const double *x, int parts, double p)
 {
     P->up = NULL;
     P->res = NULL;
+    P->acc = NULL;
     as_grid_map(s, &P->g);
     P->g.px[0] = P->g.px[1] = NULL;
     memcpy(P->ps, x + 3 * s->south, sizeof P->ps);
@@ -425,31 +426,39 @@ static void remove_mean(double *f, int nv)
         for (int c = 0; c < 3; c++) f[3 * i + c] -= m[c];
 }
 
+/* P's pass over all rings: serially, or one block of rings per thread,
+ * each with its own temporaries and its 16 lanes of P->acc; the poles'
+ * forces come back from the blocks of the polar rings. */
+static void run_blocks(as_shell *s, pass *P, const double *x, double *f, double *chi)
+{
+    as_pass_fn pass_rows = as_kernels()->pass;
+    int nr = P->g.nr;
+    if (s->threads <= 1) {
+        pass_rows(s, P, x, f, chi, 0, nr);
+        return;
+    }
+#ifdef _OPENMP
+#pragma omp parallel num_threads(s->threads)
+    {
+        int r0, r1, t = omp_get_thread_num();
+        as_thread_block(nr, t, omp_get_num_threads(), &r0, &r1);
+        pass T = *P;
+        T.g = as_thread_grid(s, &P->g, t);
+        if (P->acc) T.acc = P->acc + 16 * t;
+        pass_rows(s, &T, x, f, chi, r0, r1);
+        if (r0 < r1 && r0 == 0) memcpy(P->fs, T.fs, sizeof P->fs);
+        if (r0 < r1 && r1 == nr) memcpy(P->fn, T.fn, sizeof P->fn);
+    }
+#endif
+}
+
 /* The total force at x into f, or with up (f NULL) to it. */
 static void full_pass(as_shell *s, const double *x, double *f, double *chi, as_update_fn up, void *ud)
 {
     pass P;
-    as_pass_fn pass_rows = as_kernels()->pass;
     begin(s, &P, x, PARTS_SPRINGS | PARTS_PRESSURE, s->pressure);
     P.up = up, P.up_ud = ud;
-    int nr = P.g.nr;
-    if (s->threads <= 1) {
-        pass_rows(s, &P, x, f, chi, 0, nr);
-    } else {
-#ifdef _OPENMP
-#pragma omp parallel num_threads(s->threads)
-        {
-            int r0, r1;
-            as_thread_block(nr, omp_get_thread_num(), omp_get_num_threads(), &r0, &r1);
-            pass T = P;
-            T.g = as_thread_grid(s, &P.g, omp_get_thread_num());
-            pass_rows(s, &T, x, f, chi, r0, r1);
-            /* the poles' forces come from the blocks of the polar rings */
-            if (r0 < r1 && r0 == 0) memcpy(P.fs, T.fs, sizeof P.fs);
-            if (r0 < r1 && r1 == nr) memcpy(P.fn, T.fn, sizeof P.fn);
-        }
-#endif
-    }
+    run_blocks(s, &P, x, f, chi);
     if (up) return;
     memcpy(f + 3 * s->south, P.fs, 3 * sizeof(double));
     memcpy(f + 3 * s->north, P.fn, 3 * sizeof(double));
@@ -485,50 +494,19 @@ static void begin_resident(as_shell *s, pass *P, as_resident *r)
 void as_forces_curvature_resident(as_shell *s, as_resident *r, double *chi)
 {
     pass P;
-    as_pass_fn pass_rows = as_kernels()->pass;
     begin_resident(s, &P, r);
     P.store = 1;
-    int nr = P.g.nr;
-    if (s->threads <= 1) {
-        pass_rows(s, &P, NULL, NULL, chi, 0, nr);
-    } else {
-#ifdef _OPENMP
-#pragma omp parallel num_threads(s->threads)
-        {
-            int r0, r1, t = omp_get_thread_num();
-            as_thread_block(nr, t, omp_get_num_threads(), &r0, &r1);
-            pass T = P;
-            T.g = as_thread_grid(s, &P.g, t);
-            pass_rows(s, &T, NULL, NULL, chi, r0, r1);
-        }
-#endif
-    }
+    run_blocks(s, &P, NULL, NULL, chi);
 }
 
 void as_forces_resident(as_shell *s, as_resident *r, double e1, double e2, double h, double *acc)
 {
     pass P;
-    as_pass_fn pass_rows = as_kernels()->pass;
     begin_resident(s, &P, r);
     int out = s->threads > 1 ? 1 - r->cur : r->cur;
     for (int c = 0; c < 3; c++) P.Xo[c] = r->X[out][c];
     P.e1 = e1, P.e2 = e2, P.h = h, P.acc = acc;
-    int nr = P.g.nr;
-    if (s->threads <= 1) {
-        pass_rows(s, &P, NULL, NULL, NULL, 0, nr);
-    } else {
-#ifdef _OPENMP
-#pragma omp parallel num_threads(s->threads)
-        {
-            int r0, r1, t = omp_get_thread_num();
-            as_thread_block(nr, t, omp_get_num_threads(), &r0, &r1);
-            pass T = P;
-            T.g = as_thread_grid(s, &P.g, t);
-            T.acc = acc + 16 * t;
-            pass_rows(s, &T, NULL, NULL, NULL, r0, r1);
-        }
-#endif
-    }
+    run_blocks(s, &P, NULL, NULL, NULL);
     r->cur = out;
 }
 
