@@ -35,7 +35,7 @@ typedef struct as_pass {
     void *up_ud;
     /* set: the grid-resident step (resident.c): each chunk's update made
      * on the rows, the new positions into Xo (the current set itself when
-     * serial, the other set with threads), x^2 + v^2 into acc's 8 lanes */
+     * serial, the other set with threads), x^2 + v^2 into acc's 16 lanes */
     as_resident *res;
     int store;           /* with res: the forces into res->F (the fused pass), no update */
     double *Xo[3];
