@@ -179,6 +179,9 @@ void as_sync_velocity(as_shell *s);
  * nphi - 1; NULL with s->err set if the state left the subspace), the
  * steady test's speed, and the count of orbits. */
 int as_sym_step(as_shell *s);
+/* The symmetric path with event location asked for (adaptive.c): 1,
+ * refused with the reason in s->err, as the wedge has no located steps. */
+int as_locate_on_wedge(as_shell *s);
 void as_sym_sync(as_shell *s);
 const double *as_sym_quantity(as_shell *s, int quantity);
 double as_sym_shape_speed(as_shell *s);

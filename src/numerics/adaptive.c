@@ -544,16 +544,20 @@ int as_advance(as_shell *s, double tmax)
     return rc;
 }
 
+int as_locate_on_wedge(as_shell *s)
+{
+    numerics *nm = find(s);
+    if (!s->symmetry || !nm || !nm->def.locate) return 0;
+    snprintf(s->err, sizeof s->err,
+             "symmetry='axial' does not locate switches inside a step (locate=true); set s.symmetry='none'");
+    return 1;
+}
+
 /* One step of the selected method, then a finiteness check. */
 int as_step(as_shell *s)
 {
     if (s->symmetry) { /* the wedge's step, then the network expanded (symmetry.c) */
-        numerics *nm = find(s);
-        if (nm && nm->def.locate) {
-            snprintf(s->err, sizeof s->err,
-                     "symmetry='axial' does not locate switches inside a step (locate=true); set s.symmetry='none'");
-            return AS_EINVAL;
-        }
+        if (as_locate_on_wedge(s)) return AS_EINVAL;
         int rc = as_sym_step(s);
         as_sym_sync(s);
         return rc;

@@ -20,8 +20,9 @@ static int reads_state(const as_trigger *t)
     return t && (t->kind == AS_TRIG_PREDICATE || reads_state(t->a) || reads_state(t->b));
 }
 
-/* Whether callback i's trigger fires (1, 0, -1 error); on the symmetric
- * path the network is expanded first if the trigger reads it. */
+/* Whether callback i's trigger fires (1, 0, -1 error); a trigger that
+ * reads the state gets it up to date first (the symmetric path's network,
+ * the grid's x and v: as_state_sync). */
 static int callback_fires(as_shell *s, int i)
 {
     if (reads_state(s->cb[i].trigger)) as_state_sync(s);
@@ -93,6 +94,7 @@ static int run_watches(as_shell *s)
             break;
         }
         int nc = 0, initial = !w->primed;
+        /* g spelled 1 in the network's call, so that its inlined scan vectorises */
         if (!initial && !(g == 1 ? any_side_changed(q, w->side, w->threshold, norb, 1)
                                  : any_side_changed(q, w->side, w->threshold, norb, g)))
             continue;
@@ -144,16 +146,6 @@ static int is_steady(as_shell *s)
     return (s->symmetry ? as_sym_shape_speed(s) : as_shape_speed(s)) < s->steady.vtol;
 }
 
-/* The symmetric path with event location asked for: refused (the wedge
- * has no located steps), the reason in s->err. */
-static int locate_on_wedge(as_shell *s)
-{
-    if (!s->symmetry || !as_get_numerics(s).locate) return 0;
-    snprintf(s->err, sizeof s->err,
-             "symmetry='axial' does not locate switches inside a step (locate=true); set s.symmetry='none'");
-    return 1;
-}
-
 /* A run refused before its first step: no step taken, reason error. */
 static int refuse(as_run_stats *st, int code)
 {
@@ -174,7 +166,7 @@ int as_run(as_shell *s, const as_run_def *def, as_run_stats *st)
                  s->t);
         return refuse(st, AS_EINVAL);
     }
-    if (locate_on_wedge(s)) return refuse(st, AS_EINVAL);
+    if (as_locate_on_wedge(s)) return refuse(st, AS_EINVAL);
     s->running = 1;
     as_state_release(s);  /* the grid's rows are packed again at the first step */
     s->res_allowed = 1;   /* the paper's passive steps on the grid (resident.c) */
@@ -212,7 +204,7 @@ int as_run(as_shell *s, const as_run_def *def, as_run_stats *st)
         long step_before = s->step;
         /* a callback may have switched the symmetric path, or locate, on
          * since the run began: the wedge would step over the switches */
-        int rc = locate_on_wedge(s) ? AS_EINVAL : s->symmetry ? as_sym_step(s) : as_advance(s, def->tmax);
+        int rc = as_locate_on_wedge(s) ? AS_EINVAL : s->symmetry ? as_sym_step(s) : as_advance(s, def->tmax);
         if (rc) { /* the symmetric path refuses a state that left the subspace */
             reason = rc == AS_EINVAL ? AS_STOP_ERROR : AS_STOP_DIVERGED;
             break;
