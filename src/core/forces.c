@@ -259,55 +259,24 @@ static void polar_tris(const pass *P, int row, int m, const double *pole, double
     fpole[0] += sx, fpole[1] += sy, fpole[2] += sz;
 }
 
-/* A pole's step (its force complete), as step_exp's. */
-static void pole_update(const pass *P, double *x, double *v, const double *f, double *acc)
-{
-    for (int c = 0; c < 3; c++) {
-        v[c] = v[c] * P->e1 + P->e2 * f[c];
-        x[c] += P->h * v[c];
-        acc[0] += x[c] * x[c] + v[c] * v[c];
-    }
-}
-
-/* The resident step of chunk [c0, c1)'s rings from its force rows: the
- * operations of step_exp's update, coordinate by coordinate, so the same
- * bits; the new positions' ghost columns filled. Serially the positions
- * are updated in place: the chunks after this one read rings c1 and up
- * only (the layer and quadrilateral rows below are carried). With threads
- * a neighbouring block reads the edge ring of this one, so the new
- * positions go to the other set. No restrict on X and Xo: they may be one
- * array (each element is read before it is written, in the same
- * iteration). */
+/* The resident step of chunk [c0, c1)'s rings from its force rows
+ * (as_resident_update: step_exp's operations, so the same bits), and of a
+ * pole whose force the chunk completes. Serially the positions are updated
+ * in place: the chunks after this one read rings c1 and up only (the
+ * layer and quadrilateral rows below are carried). With threads a
+ * neighbouring block reads the edge ring of this one, so the new
+ * positions go to the other set. */
 static void chunk_resident(const pass *P, int c0, int c1)
 {
     const as_grid *g = &P->g;
-    const as_resident *r = P->res;
-    int nphi = g->nphi, W = g->W;
-    const double e1 = P->e1, e2 = P->e2, h = P->h;
-    double *a = P->acc;
+    as_resident *r = P->res;
     const double *const Xi[3] = {g->X, g->Y, g->Z}, *const F[3] = {g->FX, g->FY, g->FZ};
-    size_t o0 = (size_t)c0 * W, n = (size_t)(c1 - c0) * W;
-    for (int c = 0; c < 3; c++) {
-        /* the chunk's rows in one loop, ghost columns too (theirs are
-         * then replaced by copies of the real columns) */
-        const double *x = Xi[c] + o0, *R fr = F[c];
-        double *xo = P->Xo[c] + o0, *R vo = r->V[c] + o0;
-        _Pragma("GCC ivdep") for (size_t k = 0; k < n; k++)
-        {
-            double vk = vo[k] * e1 + e2 * fr[k];
-            vo[k] = vk;
-            xo[k] = x[k] + h * vk;
-        }
-        for (int j = c0; j < c1; j++) {
-            double *xr = xo + (size_t)(j - c0) * W, *vr = vo + (size_t)(j - c0) * W;
-            xr[0] = xr[nphi], vr[0] = vr[nphi];
-            for (int k = nphi + 1; k < W; k++) xr[k] = xr[k - nphi], vr[k] = vr[k - nphi];
-        }
-        /* the sum only decides divergence: in lanes, the real columns weighted 1 */
-        as_resident_norm(xo, vo, r->mask + o0, n, a);
-    }
-    if (c0 == 0) pole_update(P, P->res->ps, P->res->vs, P->fs, a);
-    if (c1 == g->nr) pole_update(P, P->res->pn, P->res->vn, P->fn, a);
+    size_t o0 = (size_t)c0 * g->W;
+    for (int c = 0; c < 3; c++)
+        as_resident_update(Xi[c] + o0, P->Xo[c] + o0, r->V[c] + o0, F[c], r->mask + o0, c1 - c0, g->nphi, g->W, P->e1,
+                           P->e2, P->h, P->acc);
+    if (c0 == 0) as_resident_pole_update(r->ps, r->vs, P->fs, P->e1, P->e2, P->h, P->acc);
+    if (c1 == g->nr) as_resident_pole_update(r->pn, r->vn, P->fn, P->e1, P->e2, P->h, P->acc);
 }
 
 /* The forces of chunk [c0, c1)'s rings, from its force rows, into f; or

@@ -241,6 +241,42 @@ static inline void as_resident_norm(const double *restrict x, const double *rest
         for (int l = 0; l < 8; l++) a[l] += m[k + l] * (x[k + l] * x[k + l] + v[k + l] * v[k + l]);
 }
 
+/* The paper's update of nrows rows (W wide) from their forces f, as
+ * step_exp's: v = v e1 + e2 f, then xo = xi + h v; whole rows, the ghost
+ * columns too, theirs then replaced by copies of the real columns; the
+ * new state's x^2 + v^2 into a (as_resident_norm, mask 1 in the real
+ * columns). xo may be xi (in place: each element is read before it is
+ * written), so they are not restrict. The in-pass step (forces.c, chunk by
+ * chunk) and the sweep after a fused pass (resident.c) share it. */
+static inline void as_resident_update(const double *xi, double *xo, double *restrict v, const double *restrict f,
+                                      const double *restrict mask, int nrows, int nphi, int W, double e1, double e2,
+                                      double h, double *restrict a)
+{
+    size_t n = (size_t)nrows * W;
+    _Pragma("GCC ivdep") for (size_t k = 0; k < n; k++)
+    {
+        double vk = v[k] * e1 + e2 * f[k];
+        v[k] = vk;
+        xo[k] = xi[k] + h * vk;
+    }
+    for (int j = 0; j < nrows; j++) {
+        double *xr = xo + (size_t)j * W, *vr = v + (size_t)j * W;
+        xr[0] = xr[nphi], vr[0] = vr[nphi];
+        for (int k = nphi + 1; k < W; k++) xr[k] = xr[k - nphi], vr[k] = vr[k - nphi];
+    }
+    as_resident_norm(xo, v, mask, n, a);
+}
+/* A pole's update, as step_exp's, its x^2 + v^2 into lane 0 of a. */
+static inline void as_resident_pole_update(double *x, double *v, const double *f, double e1, double e2, double h,
+                                           double *a)
+{
+    for (int c = 0; c < 3; c++) {
+        v[c] = v[c] * e1 + e2 * f[c];
+        x[c] += h * v[c];
+        a[0] += x[c] * x[c] + v[c] * v[c];
+    }
+}
+
 /* Brings s->x and s->v up to date (a no-op when they are), from the
  * symmetric path's wedge and from the grid's rows (symmetry.c: the run
  * loop's one sync); as_state_release also drops the rows, so that the

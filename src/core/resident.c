@@ -155,32 +155,11 @@ int as_resident_can_step(const as_shell *s, double h)
  * on the rows, in place (no pass reads them meanwhile). */
 AS_CLONES static void sweep(as_resident *r, double e1, double e2, double h, double *a)
 {
-    int nphi = r->nphi, W = r->W;
-    size_t n = (size_t)r->nr * W;
-    const double *restrict m = r->mask;
-    for (int c = 0; c < 3; c++) {
-        /* whole rows, ghost columns too, then theirs replaced by copies */
-        double *restrict x = r->X[r->cur][c], *restrict v = r->V[c];
-        const double *restrict f = r->F[c];
-        for (size_t k = 0; k < n; k++) {
-            double vk = v[k] * e1 + e2 * f[k];
-            v[k] = vk;
-            x[k] += h * vk;
-        }
-        for (int j = 0; j < r->nr; j++) {
-            double *xr = x + (size_t)j * W, *vr = v + (size_t)j * W;
-            xr[0] = xr[nphi], vr[0] = vr[nphi];
-            for (int k = nphi + 1; k < W; k++) xr[k] = xr[k - nphi], vr[k] = vr[k - nphi];
-        }
-        as_resident_norm(x, v, m, n, a);
-    }
-    double *px[2] = {r->ps, r->pn}, *pv[2] = {r->vs, r->vn}, *pf[2] = {r->fs, r->fn};
-    for (int p = 0; p < 2; p++)
-        for (int c = 0; c < 3; c++) {
-            pv[p][c] = pv[p][c] * e1 + e2 * pf[p][c];
-            px[p][c] += h * pv[p][c];
-            a[0] += px[p][c] * px[p][c] + pv[p][c] * pv[p][c];
-        }
+    for (int c = 0; c < 3; c++)
+        as_resident_update(r->X[r->cur][c], r->X[r->cur][c], r->V[c], r->F[c], r->mask, r->nr, r->nphi, r->W, e1, e2,
+                           h, a);
+    as_resident_pole_update(r->ps, r->vs, r->fs, e1, e2, h, a);
+    as_resident_pole_update(r->pn, r->vn, r->fn, e1, e2, h, a);
 }
 
 int as_resident_curvature(as_shell *s, double *chi)
