@@ -396,13 +396,11 @@ void as_grid_map(as_shell *s, as_grid *g);
 /* The per-thread temporaries: their size, and their place from base. */
 size_t as_grid_temp_doubles(int nphi);
 void as_grid_temps(as_grid *g, double *base);
-/* Positions x (AoS) of ring j into its grid row, with the ghost columns;
- * inline, so that each kernel level (below) has its own copy. */
-static inline void as_grid_pack_row(const as_grid *g, const double *x, int j)
+/* One ring's nphi vertices (AoS, src) into rows X, Y, Z of W columns,
+ * with the ghost columns; inline, so that each kernel level (below) has
+ * its own copy. */
+static inline void as_pack_row(const double *src, int nphi, int W, double *X, double *Y, double *Z)
 {
-    int nphi = g->nphi, W = g->W;
-    const double *src = x + 3 * (1 + (size_t)j * nphi);
-    double *X = g->X + (size_t)j * W, *Y = g->Y + (size_t)j * W, *Z = g->Z + (size_t)j * W;
     for (int k = 0; k < nphi; k++) {
         X[k + 1] = src[3 * k];
         Y[k + 1] = src[3 * k + 1];
@@ -410,6 +408,21 @@ static inline void as_grid_pack_row(const as_grid *g, const double *x, int j)
     }
     X[0] = X[nphi], Y[0] = Y[nphi], Z[0] = Z[nphi];
     for (int c = nphi + 1; c < W; c++) X[c] = X[c - nphi], Y[c] = Y[c - nphi], Z[c] = Z[c - nphi];
+}
+/* The real columns of rows X, Y, Z (from column 1) back to nphi vertices, AoS. */
+static inline void as_unpack_row(const double *X, const double *Y, const double *Z, int nphi, double *dst)
+{
+    for (int k = 0; k < nphi; k++) {
+        dst[3 * k] = X[k];
+        dst[3 * k + 1] = Y[k];
+        dst[3 * k + 2] = Z[k];
+    }
+}
+/* Positions x (AoS) of ring j into its grid row. */
+static inline void as_grid_pack_row(const as_grid *g, const double *x, int j)
+{
+    size_t o = (size_t)j * g->W;
+    as_pack_row(x + 3 * (1 + (size_t)j * g->nphi), g->nphi, g->W, g->X + o, g->Y + o, g->Z + o);
 }
 /* A row of W copies of a pole's position, in g->row[0..2]: a polar layer
  * as a row of segments. */
@@ -423,14 +436,8 @@ static inline const double *const *as_grid_pole_row(const as_grid *g, const doub
  * columns unused), AoS into dst (3 nphi). */
 static inline void as_grid_unpack_row(const as_grid *g, int m, double *dst)
 {
-    int nphi = g->nphi;
     size_t o = (size_t)m * g->W + 1;
-    const double *FX = g->FX + o, *FY = g->FY + o, *FZ = g->FZ + o;
-    for (int k = 0; k < nphi; k++) {
-        dst[3 * k] = FX[k];
-        dst[3 * k + 1] = FY[k];
-        dst[3 * k + 2] = FZ[k];
-    }
+    as_unpack_row(g->FX + o, g->FY + o, g->FZ + o, g->nphi, dst);
 }
 
 /* Kernel levels (kernels.c): with AS_DISPATCH the kernels of forces.c and

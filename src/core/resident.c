@@ -59,25 +59,17 @@ static as_resident *rows(as_shell *s)
 /* Column c of a row holds vertex (c - 1) mod nphi (internal.h). */
 static void pack_rows(const as_resident *r, const double *x, double *const dst[3])
 {
-    int nphi = r->nphi, W = r->W;
     for (int j = 0; j < r->nr; j++) {
-        const double *src = x + 3 * (1 + (size_t)j * nphi);
-        for (int c = 0; c < 3; c++) {
-            double *d = dst[c] + (size_t)j * W;
-            for (int k = 0; k < nphi; k++) d[k + 1] = src[3 * k + c];
-            d[0] = d[nphi];
-            for (int k = nphi + 1; k < W; k++) d[k] = d[k - nphi];
-        }
+        size_t o = (size_t)j * r->W;
+        as_pack_row(x + 3 * (1 + (size_t)j * r->nphi), r->nphi, r->W, dst[0] + o, dst[1] + o, dst[2] + o);
     }
 }
 
 static void unpack_rows(const as_resident *r, double *const src[3], double *x)
 {
-    int nphi = r->nphi, W = r->W;
     for (int j = 0; j < r->nr; j++) {
-        double *d = x + 3 * (1 + (size_t)j * nphi);
-        const double *X = src[0] + (size_t)j * W + 1, *Y = src[1] + (size_t)j * W + 1, *Z = src[2] + (size_t)j * W + 1;
-        for (int k = 0; k < nphi; k++) d[3 * k] = X[k], d[3 * k + 1] = Y[k], d[3 * k + 2] = Z[k];
+        size_t o = (size_t)j * r->W + 1;
+        as_unpack_row(src[0] + o, src[1] + o, src[2] + o, r->nphi, x + 3 * (1 + (size_t)j * r->nphi));
     }
 }
 
