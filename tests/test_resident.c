@@ -392,7 +392,7 @@ static int diverges(double len, int off, int threads, int active, long steps)
 
 static void test_runaway_bound(void)
 {
-    for (int threads = 1; threads <= 2; threads++)
+    for (int threads = 1; threads <= 3; threads++)
         for (int active = 0; active <= 1; active++)
             for (long steps = 1; steps <= 3; steps += 2) {
                 double lo = 0, hi = 1e3; /* the AoS path: diverged at lo, not at hi */

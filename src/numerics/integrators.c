@@ -83,6 +83,26 @@ static void thread_range(const as_ode *o, int *i0, int *i1)
 #endif
 }
 
+static inline int thread_num(void)
+{
+#ifdef _OPENMP
+    return omp_get_thread_num();
+#else
+    return 0;
+#endif
+}
+
+/* The threads' partial sums of x^2 + v^2 in thread order, not an OpenMP
+ * reduction's unspecified order (from 3 threads on its rounding depends
+ * on which thread ends first): the divergence verdict at the runaway bound
+ * is then the same in every run, and the same as the in-pass step's. */
+static double thread_sum(const double *part, int n)
+{
+    double sum = 0;
+    for (int t = 0; t < n; t++) sum += part[t];
+    return sum;
+}
+
 /* A shell's partition: coordinates of the vertices of ring block t of nt. */
 static void shell_partition(void *ud, int t, int nt, int n, int *i0, int *i1)
 {
@@ -184,13 +204,15 @@ static int step_exp(as_ode *o, double h, double hv, double *norm)
         if (threads <= 1) {
             sum = exp_update(x, v, f, 0, n, e1, e2, h);
         } else {
-            /* as in as_check_state: the sum only decides divergence */
-#pragma omp parallel num_threads(threads) reduction(+ : sum)
+            double part[threads]; /* added in thread order (thread_sum) */
+            memset(part, 0, sizeof part);
+#pragma omp parallel num_threads(threads)
             {
                 int i0, i1;
                 thread_range(o, &i0, &i1);
-                sum += exp_update(x, v, f, i0, i1, e1, e2, h);
+                part[thread_num()] = exp_update(x, v, f, i0, i1, e1, e2, h);
             }
+            sum = thread_sum(part, threads);
         }
         o->f_valid = 0;
         *norm = sum;
@@ -388,16 +410,18 @@ int as_check_state(as_shell *s)
     if (s->threads <= 1) {
         sum = state_norm(x, v, 0, n);
     } else {
-        /* each thread reads its own block (the state stays in its cache);
-         * the sum only decides divergence, the state is not touched */
-#pragma omp parallel num_threads(s->threads) reduction(+ : sum)
+        /* each thread reads its own block (the state stays in its cache) */
+        double part[s->threads];
+        memset(part, 0, sizeof part);
+#pragma omp parallel num_threads(s->threads)
         {
             int i0 = 0, i1 = n;
 #ifdef _OPENMP
             shell_partition(s, omp_get_thread_num(), omp_get_num_threads(), n, &i0, &i1);
 #endif
-            sum += state_norm(x, v, i0, i1);
+            part[thread_num()] = state_norm(x, v, i0, i1);
         }
+        sum = thread_sum(part, s->threads);
     }
     return check_sum(s, sum);
 }
@@ -464,26 +488,13 @@ static int step_exp_in_pass(as_shell *s, double h, double *norm)
     exp_pass E = {s, 0, 0, h, lanes};
     exp_factors(s->dyn.zeta, h, s->dyn.m, &E.e1, &E.e2);
     if (!as_forces_update(s, exp_in_pass, &E)) return 0;
-    *norm = 0;
-    for (int t = 0; t < s->threads; t++) *norm += sum8(lanes[t].acc);
+    double part[s->threads];
+    for (int t = 0; t < s->threads; t++) part[t] = sum8(lanes[t].acc);
+    *norm = thread_sum(part, s->threads);
     as_ode o = {0};
     o.t = s->t + h;
     as_shell_ode_sync(s, &o); /* moved, the forces not known at the new positions */
     return 1;
-}
-
-/* The sum step_exp_in_pass makes of the state it leaves: each thread's
- * block in its lanes, the blocks in thread order. */
-static double exp_step_norm(as_shell *s)
-{
-    int n = 3 * s->nv;
-    double sum = 0;
-    for (int t = 0; t < s->threads; t++) {
-        int i0 = 0, i1 = n;
-        if (s->threads > 1) shell_partition(s, t, s->threads, n, &i0, &i1);
-        sum += state_norm(s->x, s->v, i0, i1);
-    }
-    return sum;
 }
 
 int as_step_dt(as_shell *s, double h)
@@ -509,9 +520,10 @@ int as_step_dt(as_shell *s, double h)
         s->in_step = 0;
         if (isfinite(norm) && norm <= (1 - 1e-9) * (s->runaway_length * s->runaway_length * s->nv)) return AS_OK;
         /* near the runaway bound or past it, the verdict is the AoS step's:
-         * its sum, in its order (the rows' differs in rounding) */
+         * its sum, in its order (the rows' differs in rounding), which is
+         * as_check_state's */
         as_resident_sync(s); /* the vertex to name is read from s->x, s->v */
-        return check_sum(s, exp_step_norm(s));
+        return as_check_state(s);
     }
     summed = step_exp_in_pass(s, h, &norm);
     if (!summed) {
