@@ -13,6 +13,7 @@
  * threads. */
 #include "activeshell.h"
 #include "internal.h"
+#include "simd.h"
 
 #include <math.h>
 #include <string.h>
@@ -97,56 +98,84 @@ static void pole_sum(const as_grid *g, int m, double sign, double out[3])
     out[0] = ax, out[1] = ay, out[2] = az;
 }
 
-/* Quadrilaterals between rings j and j+1. With m the centre and primes
- * measured from it, the virtual triangle (a, b, m) has area vector
- * (b - a) x (m - a) / 2 = a' x b' / 2, and goes to a and b. quad_k gives
- * quad k's shares: o[0..2] to a = (j,k), o[3..5] to d = (j+1,k), o[6..8]
- * to b = (j,k+1), o[9..11] to c = (j+1,k+1). */
-static inline void quad_k(const double *R X0, const double *R Y0, const double *R Z0, const double *R X1,
-                          const double *R Y1, const double *R Z1, int k, double hp, double o[12])
+/* Quadrilaterals between rings j and j+1, VW at a time. With m the
+ * centre and primes measured from it, the virtual triangle (a, b, m) has
+ * area vector (b - a) x (m - a) / 2 = a' x b' / 2, and goes to a and b.
+ * quad_v gives quads k.. their shares: A to a = (j,k), D to d = (j+1,k),
+ * B to b = (j,k+1), C to c = (j+1,k+1), from the columns k.. (x0 of ring
+ * j, x1 of ring j+1) and k+1.. (x0n, x1n). */
+AS_VINLINE void quad_v(const as_vd x0[3], const as_vd x0n[3], const as_vd x1[3], const as_vd x1n[3], double hp,
+                       as_vd A[3], as_vd B[3], as_vd C[3], as_vd D[3])
 {
-    double mx = 0.25 * (X0[k] + X0[k + 1] + X1[k + 1] + X1[k]);
-    double my = 0.25 * (Y0[k] + Y0[k + 1] + Y1[k + 1] + Y1[k]);
-    double mz = 0.25 * (Z0[k] + Z0[k + 1] + Z1[k + 1] + Z1[k]);
-    double ax = X0[k] - mx, ay = Y0[k] - my, az = Z0[k] - mz;
-    double Bx = X0[k + 1] - mx, By = Y0[k + 1] - my, Bz = Z0[k + 1] - mz;
-    double Cx = X1[k + 1] - mx, Cy = Y1[k + 1] - my, Cz = Z1[k + 1] - mz;
-    double dx = X1[k] - mx, dy = Y1[k] - my, dz = Z1[k] - mz;
-    double abx = ay * Bz - az * By, aby = az * Bx - ax * Bz, abz = ax * By - ay * Bx;
-    double bcx = By * Cz - Bz * Cy, bcy = Bz * Cx - Bx * Cz, bcz = Bx * Cy - By * Cx;
-    double cdx = Cy * dz - Cz * dy, cdy = Cz * dx - Cx * dz, cdz = Cx * dy - Cy * dx;
-    double dax = dy * az - dz * ay, day = dz * ax - dx * az, daz = dx * ay - dy * ax;
-    o[0] = hp * (abx + dax), o[1] = hp * (aby + day), o[2] = hp * (abz + daz);
-    o[3] = hp * (cdx + dax), o[4] = hp * (cdy + day), o[5] = hp * (cdz + daz);
-    o[6] = hp * (abx + bcx), o[7] = hp * (aby + bcy), o[8] = hp * (abz + bcz);
-    o[9] = hp * (bcx + cdx), o[10] = hp * (bcy + cdy), o[11] = hp * (bcz + cdz);
+    as_vd mx = 0.25 * (x0[0] + x0n[0] + x1n[0] + x1[0]);
+    as_vd my = 0.25 * (x0[1] + x0n[1] + x1n[1] + x1[1]);
+    as_vd mz = 0.25 * (x0[2] + x0n[2] + x1n[2] + x1[2]);
+    as_vd ax = x0[0] - mx, ay = x0[1] - my, az = x0[2] - mz;
+    as_vd Bx = x0n[0] - mx, By = x0n[1] - my, Bz = x0n[2] - mz;
+    as_vd Cx = x1n[0] - mx, Cy = x1n[1] - my, Cz = x1n[2] - mz;
+    as_vd dx = x1[0] - mx, dy = x1[1] - my, dz = x1[2] - mz;
+    as_vd abx = ay * Bz - az * By, aby = az * Bx - ax * Bz, abz = ax * By - ay * Bx;
+    as_vd bcx = By * Cz - Bz * Cy, bcy = Bz * Cx - Bx * Cz, bcz = Bx * Cy - By * Cx;
+    as_vd cdx = Cy * dz - Cz * dy, cdy = Cz * dx - Cx * dz, cdz = Cx * dy - Cy * dx;
+    as_vd dax = dy * az - dz * ay, day = dz * ax - dx * az, daz = dx * ay - dy * ax;
+    A[0] = hp * (abx + dax), A[1] = hp * (aby + day), A[2] = hp * (abz + daz);
+    D[0] = hp * (cdx + dax), D[1] = hp * (cdy + day), D[2] = hp * (cdz + daz);
+    B[0] = hp * (abx + bcx), B[1] = hp * (aby + bcy), B[2] = hp * (abz + bcz);
+    C[0] = hp * (bcx + cdx), C[1] = hp * (bcy + cdy), C[2] = hp * (bcz + cdz);
 }
 
-/* The shares of quadrilateral rows [j0, j0 + nq) in one loop: those of
- * row j to ring j at a and b, those to ring j+1 at d and c, from index
- * (j - j0) W on. */
-static void quad_shares(const as_grid *g, int j0, int nq, double hp, double *const a[3], double *const b[3],
-                        double *const c[3], double *const d[3])
+/* The springs' part of a vertex's force (vertex k is the first end of
+ * ring spring k and the second of spring k-1; it is its lower layer's
+ * upper end, and its upper layer's lower end), from s[k] and s[k-1]. */
+AS_VINLINE as_vd spring_part(as_vd sk, as_vd sk1, as_vd lk, as_vd lkW) { return ((0.0 + (sk - sk1)) - lk) + lkW; }
+
+/* One ring's row, VW columns at a time, with the neighbouring columns
+ * shuffled from registers (simd.h). With emit, its forces into F: the
+ * springs' part (s: its ring springs, l: its lower layer, l + W its
+ * upper), then with below the shares of the quadrilateral row below it
+ * (d, then c of the quad before), then with above those of the row
+ * above (a, then b of the quad before): the order in which the kernels
+ * have always added them, so the bits of every earlier result stay (a
+ * missing part is never added: a sum that starts at +0 is never -0, so
+ * adding +0 would change nothing). With above, the row above is computed
+ * here from X0 (this ring) and X1 (the next), and its d and c (c already
+ * moved to its vertex's column) replace the row below's in d[] and c[]
+ * for the next ring. The flags are constants at each call. Column 0 (a
+ * ghost) reads zeros for the column before it. */
+AS_VINLINE void ring_row(int W, double hp, int emit, int below, int above, const double *const X0[3],
+                         const double *const X1[3], const double *const s[3], const double *const l[3],
+                         double *const d[3], double *const c[3], double *const F[3])
 {
-    size_t o0 = (size_t)j0 * g->W, o1 = o0 + g->W;
-    const double *R X0 = g->X + o0, *R Y0 = g->Y + o0, *R Z0 = g->Z + o0;
-    const double *R X1 = g->X + o1, *R Y1 = g->Y + o1, *R Z1 = g->Z + o1;
-    double *R ax = a[0], *R ay = a[1], *R az = a[2], *R bx = b[0], *R by = b[1], *R bz = b[2];
-    double *R cx = c[0], *R cy = c[1], *R cz = c[2], *R dx = d[0], *R dy = d[1], *R dz = d[2];
-    EACH_K (int k = 0; k < nq * g->W; k++) {
-        double o[12];
-        quad_k(X0, Y0, Z0, X1, Y1, Z1, k, hp, o);
-        ax[k] = o[0], ay[k] = o[1], az[k] = o[2];
-        dx[k] = o[3], dy[k] = o[4], dz[k] = o[5];
-        bx[k] = o[6], by[k] = o[7], bz[k] = o[8];
-        cx[k] = o[9], cy[k] = o[10], cz[k] = o[11];
+    const as_vd z = {0};
+    as_vd x0[3], x1[3], sp[3] = {z, z, z}, bp[3] = {z, z, z}, cp[3] = {z, z, z};
+    if (above)
+        for (int i = 0; i < 3; i++) x0[i] = as_vload(X0[i]), x1[i] = as_vload(X1[i]);
+    for (int k = 0; k < W; k += AS_VW) {
+        as_vd A[3], B[3], C[3], D[3];
+        if (above) {
+            as_vd n0[3], n1[3], x0n[3], x1n[3];
+            for (int i = 0; i < 3; i++) {
+                n0[i] = as_vload(X0[i] + k + AS_VW), n1[i] = as_vload(X1[i] + k + AS_VW);
+                x0n[i] = as_vnext(x0[i], n0[i]), x1n[i] = as_vnext(x1[i], n1[i]);
+            }
+            quad_v(x0, x0n, x1, x1n, hp, A, B, C, D);
+            for (int i = 0; i < 3; i++) x0[i] = n0[i], x1[i] = n1[i];
+        }
+        for (int i = 0; i < 3; i++) {
+            if (emit) {
+                as_vd sk = as_vload(s[i] + k);
+                as_vd f = spring_part(sk, as_vprev(sp[i], sk), as_vload(l[i] + k), as_vload(l[i] + k + W));
+                sp[i] = sk;
+                if (below) f = (f + as_vload(d[i] + k)) + as_vload(c[i] + k);
+                if (above) f = (f + A[i]) + as_vprev(bp[i], B[i]);
+                as_vstore(F[i] + k, f);
+            }
+            if (above) {
+                as_vstore(d[i] + k, D[i]), as_vstore(c[i] + k, as_vprev(cp[i], C[i]));
+                bp[i] = B[i], cp[i] = C[i];
+            }
+        }
     }
-}
-
-/* Row m of three arrays. */
-static void rows_at(double *const v[3], size_t m, int W, double *out[3])
-{
-    for (int c = 0; c < 3; c++) out[c] = v[c] + m * W;
 }
 
 static void clear_rows(double *const v[3], size_t m, size_t n, int W)
@@ -160,25 +189,33 @@ static void carry_row(double *const v[3], size_t m1, int W)
     for (int c = 0; c < 3; c++) memcpy(v[c], v[c] + m1 * W, W * sizeof(double));
 }
 
-/* The quadrilateral shares of chunk [c0, c1) of block [r0, ...): a and b
- * at local row j - c0 from row j, d and c at local row j + 1 - c0. Row 0
- * of d and c comes from the row below the chunk: carried from the chunk
- * before, computed at the block's first ring (its a and b belong to the
- * block below), or zero below ring 0; above ring nr - 1, a and b are zero. */
-static void chunk_quads(const pass *P, int r0, int c0, int c1, double hp)
+/* The forces of chunk [c0, c1) of block [r0, ...) with pressure: ring by
+ * ring, its springs' part (s, l: the chunk's rows) and the shares of the
+ * quadrilaterals below and above it into F. The shares from the row
+ * below the chunk are in g->qd, g->qc: left by the chunk before, or
+ * computed here at the block's first ring (that row's other shares
+ * belong to the block below); ring 0 has none, ring nr - 1 none above. */
+static void chunk_pressure(const pass *P, int r0, int c0, int c1, double hp, double *const s[3], double *const l[3],
+                           double *const F[3])
 {
     const as_grid *g = &P->g;
-    int W = g->W, nr = g->nr, j1 = c1 < nr - 1 ? c1 : nr - 1;
-    double *d1[3], *c1r[3];
-    if (c0 == 0) {
-        clear_rows(g->qd, 0, 1, W), clear_rows(g->qc, 0, 1, W);
-    } else if (c0 == r0) {
-        double *const ua[3] = {g->row[3], g->row[4], g->row[5]}, *const ub[3] = {g->row[6], g->row[7], g->row[8]};
-        quad_shares(g, c0 - 1, 1, hp, ua, ub, g->qc, g->qd);
+    int W = g->W, nr = g->nr;
+    const double *X[3] = {g->X, g->Y, g->Z};
+    if (c0 > 0 && c0 == r0) {
+        size_t o = (size_t)(c0 - 1) * W;
+        const double *X0[3] = {X[0] + o, X[1] + o, X[2] + o}, *X1[3] = {X0[0] + W, X0[1] + W, X0[2] + W};
+        ring_row(W, hp, 0, 0, 1, X0, X1, NULL, NULL, g->qd, g->qc, NULL);
     }
-    rows_at(g->qd, 1, W, d1), rows_at(g->qc, 1, W, c1r);
-    if (j1 > c0) quad_shares(g, c0, j1 - c0, hp, g->qa, g->qb, c1r, d1);
-    if (c1 == nr) clear_rows(g->qa, nr - 1 - c0, 1, W), clear_rows(g->qb, nr - 1 - c0, 1, W);
+    for (int j = c0; j < c1; j++) {
+        size_t o = (size_t)j * W, m = (size_t)(j - c0) * W;
+        const double *X0[3] = {X[0] + o, X[1] + o, X[2] + o}, *X1[3] = {X0[0] + W, X0[1] + W, X0[2] + W};
+        const double *sj[3] = {s[0] + m, s[1] + m, s[2] + m}, *lj[3] = {l[0] + m, l[1] + m, l[2] + m};
+        double *Fj[3] = {F[0] + m, F[1] + m, F[2] + m};
+        if (j < nr - 1 && j > 0) ring_row(W, hp, 1, 1, 1, X0, X1, sj, lj, g->qd, g->qc, Fj);
+        else if (j < nr - 1) ring_row(W, hp, 1, 0, 1, X0, X1, sj, lj, g->qd, g->qc, Fj);
+        else if (j > 0) ring_row(W, hp, 1, 1, 0, X0, X1, sj, lj, g->qd, g->qc, Fj);
+        else ring_row(W, hp, 1, 0, 0, X0, X1, sj, lj, g->qd, g->qc, Fj);
+    }
 }
 
 /* The ring and layer springs of chunk [c0, c1): sx on the first ends of
@@ -210,28 +247,12 @@ static void chunk_springs(pass *P, int fused, int r0, int c0, int c1)
     }
 }
 
-/* The springs' part of a vertex's force: its ring springs (vertex k is the
- * first end of spring k and the second of spring k-1), its lower layer (it
- * is that spring's upper end), its upper layer. */
-static inline double spring_sum(const double *R s, const double *R l, int k, int W)
+/* One coordinate of each vertex's force in chunk [c0, c1) without
+ * pressure: the springs' part alone (ring_row's order). One coordinate at
+ * a time keeps the loop's pointers in registers. */
+static void combine(int n, int W, const double *R s, const double *R l, double *R F)
 {
-    return ((0.0 + (s[k] - s[k - 1])) - l[k]) + l[k + W];
-}
-
-/* One coordinate of each vertex's force in chunk [c0, c1): the springs'
- * part, then with pressure (a non-NULL) the shares of the quadrilateral
- * below (d, then c of the quad before), then above (a, then b of the quad
- * before): the order in which the kernels have always added them, so the
- * bits of every earlier result stay. One coordinate at a time keeps the
- * loop's pointers in registers. */
-static void combine(int n, int W, const double *R s, const double *R l, const double *R a, const double *R b,
-                    const double *R c, const double *R d, double *R F)
-{
-    if (!a) {
-        EACH_K (int k = 0; k < n; k++) F[k] = spring_sum(s, l, k, W);
-        return;
-    }
-    EACH_K (int k = 0; k < n; k++) F[k] = (((spring_sum(s, l, k, W) + d[k]) + c[k - 1]) + a[k]) + b[k - 1];
+    EACH_K (int k = 0; k < n; k++) F[k] = ((0.0 + (s[k] - s[k - 1])) - l[k]) + l[k + W];
 }
 
 /* Polar triangles (pole, (row,k), (row,k+1)), oriented by sign, of ring
@@ -335,14 +356,13 @@ void AS_K(as_grid_pass)(as_shell *s, pass *P, const double *x, double *f, double
         if (chi) AS_K(as_grid_curvature_chunk)(s, g, x, s->dyn.exact_angle, 1, chi, r0, c0, c1);
         if (springs) chunk_springs(P, chi != NULL, r0, c0, c1);
         else clear_rows(sv, 0, c1 - c0, W), clear_rows(lv, 0, c1 - c0 + 1, W);
-        if (pressure) chunk_quads(P, r0, c0, c1, hp);
-        for (int c = 0; c < 3; c++)
-            combine((c1 - c0) * W, W, sv[c], lv[c], pressure ? g->qa[c] : NULL, g->qb[c], g->qc[c], g->qd[c], F[c]);
+        if (pressure) chunk_pressure(P, r0, c0, c1, hp, sv, lv, F);
+        else
+            for (int c = 0; c < 3; c++) combine((c1 - c0) * W, W, sv[c], lv[c], F[c]);
         if (pressure && c0 == 0) polar_tris(P, 0, 0, P->ps, P->fs, hp * s->pole_sign[0]);
         if (pressure && c1 == nr) polar_tris(P, nr - 1, nr - 1 - c0, P->pn, P->fn, hp * s->pole_sign[1]);
         chunk_out(P, c0, c1, f);
         carry_row(lv, c1 - c0, W);
-        if (pressure) carry_row(g->qc, c1 - c0, W), carry_row(g->qd, c1 - c0, W);
     }
 }
 

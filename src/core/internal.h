@@ -8,6 +8,7 @@
 #include "activeshell_ode.h"
 #include <math.h>
 #include <signal.h>
+#include <string.h>
 
 /* Hooks and watches are one record in one registry (callbacks.c), in the
  * order they were added. Ids are unique for the life of the shell and
@@ -234,11 +235,23 @@ typedef struct as_resident {
 static inline void as_resident_norm(const double *restrict x, const double *restrict v, const double *restrict m,
                                     size_t n, double *restrict a)
 {
+    /* lanes 0-7 and 8-15 as two vectors of eight, whatever the level's
+     * width: the compiler's loop over a[] mixed widths and scalars */
+    typedef double v8 __attribute__((vector_size(8 * sizeof(double))));
+    v8 a0, a1, xk, vk, mk;
+    memcpy(&a0, a, sizeof a0), memcpy(&a1, a + 8, sizeof a1);
     size_t k = 0;
-    for (; k + 16 <= n; k += 16)
-        for (int l = 0; l < 16; l++) a[l] += m[k + l] * (x[k + l] * x[k + l] + v[k + l] * v[k + l]);
-    for (; k < n; k += 8)
-        for (int l = 0; l < 8; l++) a[l] += m[k + l] * (x[k + l] * x[k + l] + v[k + l] * v[k + l]);
+    for (; k + 16 <= n; k += 16) {
+        memcpy(&xk, x + k, sizeof xk), memcpy(&vk, v + k, sizeof vk), memcpy(&mk, m + k, sizeof mk);
+        a0 += mk * (xk * xk + vk * vk);
+        memcpy(&xk, x + k + 8, sizeof xk), memcpy(&vk, v + k + 8, sizeof vk), memcpy(&mk, m + k + 8, sizeof mk);
+        a1 += mk * (xk * xk + vk * vk);
+    }
+    if (k < n) {
+        memcpy(&xk, x + k, sizeof xk), memcpy(&vk, v + k, sizeof vk), memcpy(&mk, m + k, sizeof mk);
+        a0 += mk * (xk * xk + vk * vk);
+    }
+    memcpy(a, &a0, sizeof a0), memcpy(a + 8, &a1, sizeof a1);
 }
 
 /* The paper's update of nrows rows (W wide) from their forces f, as
@@ -382,8 +395,7 @@ typedef struct as_grid {
     double *sx, *sy, *sz;   /* ch rows: ring spring forces on their first ends */
     double *lx, *ly, *lz;   /* ch + 2 rows: layers c0-1..c1's spring forces on their lower ends */
     double *th, *mt;        /* ch rows: ring turns; ch + 1 rows: meridian turns at rings c0-1..c1-1 */
-    double *qa[3], *qb[3];  /* ch rows: quadrilateral shares from the quads above each ring */
-    double *qc[3], *qd[3];  /* ch + 1 rows: from the quads below */
+    double *qc[3], *qd[3];  /* one row: the shares c, d of the quadrilateral row below the ring (forces.c) */
     double *row[9];         /* one row each: pole positions, polar triangles, shares thrown away */
     double *fr;             /* 3 ch rows: a chunk's forces, AoS, and a pole's, for an update (as_forces_update) */
     double *pole_s, *pole_n; /* turns at the poles, nphi each */

@@ -1,0 +1,51 @@
+/* Vectors of the kernel level's native width (GCC vector extensions), for
+ * the kernels whose stencils read a neighbouring column: the neighbour's
+ * value comes from a shuffle of two aligned loads held in registers, not
+ * from an unaligned load that splits a cache line. Only IEEE +, -, * are
+ * applied to them, lane by lane, so every width gives the same bits
+ * (kernels.c). Included by the kernel sources only, once per level. */
+#ifndef AS_SIMD_H
+#define AS_SIMD_H
+
+#include <string.h>
+
+#ifndef AS_LEVEL
+#define AS_LEVEL 1
+#endif
+#if AS_LEVEL == 4
+#define AS_VW 8 /* zmm */
+#elif AS_LEVEL == 3
+#define AS_VW 4 /* ymm */
+#else
+#define AS_VW 2 /* xmm: SSE2, the x86-64 baseline */
+#endif
+
+typedef double as_vd __attribute__((vector_size(AS_VW * sizeof(double))));
+typedef long long as_vi __attribute__((vector_size(AS_VW * sizeof(double))));
+
+#if AS_VW == 8
+#define AS_PREV_MASK {7, 8, 9, 10, 11, 12, 13, 14}
+#define AS_NEXT_MASK {1, 2, 3, 4, 5, 6, 7, 8}
+#elif AS_VW == 4
+#define AS_PREV_MASK {3, 4, 5, 6}
+#define AS_NEXT_MASK {1, 2, 3, 4}
+#else
+#define AS_PREV_MASK {1, 2}
+#define AS_NEXT_MASK {1, 2}
+#endif
+
+#define AS_VINLINE static inline __attribute__((always_inline))
+
+AS_VINLINE as_vd as_vload(const double *p)
+{
+    as_vd v;
+    memcpy(&v, p, sizeof v);
+    return v;
+}
+AS_VINLINE void as_vstore(double *p, as_vd v) { memcpy(p, &v, sizeof v); }
+/* Columns k-1 .. k+VW-2 from the vectors of columns k-VW.. and k.. */
+AS_VINLINE as_vd as_vprev(as_vd before, as_vd here) { return __builtin_shuffle(before, here, (as_vi)AS_PREV_MASK); }
+/* Columns k+1 .. k+VW from the vectors of columns k.. and k+VW.. */
+AS_VINLINE as_vd as_vnext(as_vd here, as_vd after) { return __builtin_shuffle(here, after, (as_vi)AS_NEXT_MASK); }
+
+#endif
