@@ -147,19 +147,16 @@ AS_VINLINE void ring_row(int W, double hp, int emit, int below, int above, const
                          double *const d[3], double *const c[3], double *const F[3])
 {
     const as_vd z = {0};
-    as_vd x0[3], x1[3], sp[3] = {z, z, z}, bp[3] = {z, z, z}, cp[3] = {z, z, z};
-    if (above)
-        for (int i = 0; i < 3; i++) x0[i] = as_vload(X0[i]), x1[i] = as_vload(X1[i]);
+    as_vd sp[3] = {z, z, z}, bp[3] = {z, z, z}, cp[3] = {z, z, z};
     for (int k = 0; k < W; k += AS_VW) {
         as_vd A[3], B[3], C[3], D[3];
-        if (above) {
-            as_vd n0[3], n1[3], x0n[3], x1n[3];
+        if (above) { /* (the columns k.. loaded again, not kept: fewer registers held across the loop) */
+            as_vd x0[3], x1[3], x0n[3], x1n[3];
             for (int i = 0; i < 3; i++) {
-                n0[i] = as_vload(X0[i] + k + AS_VW), n1[i] = as_vload(X1[i] + k + AS_VW);
-                x0n[i] = as_vnext(x0[i], n0[i]), x1n[i] = as_vnext(x1[i], n1[i]);
+                x0[i] = as_vload(X0[i] + k), x1[i] = as_vload(X1[i] + k);
+                x0n[i] = as_vnext(x0[i], as_vload(X0[i] + k + AS_VW)), x1n[i] = as_vnext(x1[i], as_vload(X1[i] + k + AS_VW));
             }
             quad_v(x0, x0n, x1, x1n, hp, A, B, C, D);
-            for (int i = 0; i < 3; i++) x0[i] = n0[i], x1[i] = n1[i];
         }
         for (int i = 0; i < 3; i++) {
             if (emit) {

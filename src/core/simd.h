@@ -7,8 +7,6 @@
 #ifndef AS_SIMD_H
 #define AS_SIMD_H
 
-#include <string.h>
-
 #ifndef AS_LEVEL
 #define AS_LEVEL 1
 #endif
@@ -36,13 +34,11 @@ typedef long long as_vi __attribute__((vector_size(AS_VW * sizeof(double))));
 
 #define AS_VINLINE static inline __attribute__((always_inline))
 
-AS_VINLINE as_vd as_vload(const double *p)
-{
-    as_vd v;
-    memcpy(&v, p, sizeof v);
-    return v;
-}
-AS_VINLINE void as_vstore(double *p, as_vd v) { memcpy(p, &v, sizeof v); }
+/* Loads and stores at any 8-byte boundary, typed as doubles (so that the
+ * compiler knows they modify no pointer, as a memcpy might) */
+typedef double as_vdu __attribute__((vector_size(AS_VW * sizeof(double)), aligned(sizeof(double))));
+AS_VINLINE as_vd as_vload(const double *p) { return *(const as_vdu *)p; }
+AS_VINLINE void as_vstore(double *p, as_vd v) { *(as_vdu *)p = v; }
 /* Columns k-1 .. k+VW-2 from the vectors of columns k-VW.. and k.. */
 AS_VINLINE as_vd as_vprev(as_vd before, as_vd here) { return __builtin_shuffle(before, here, (as_vi)AS_PREV_MASK); }
 /* Columns k+1 .. k+VW from the vectors of columns k.. and k+VW.. */
