@@ -226,58 +226,42 @@ typedef struct as_resident {
     double *mem;
     size_t bytes;
 } as_resident;
-/* The resident update's sum of x^2 + v^2 over n values of rows (n a
- * multiple of 8), each weighted by the mask (0 in the ghost columns, which
- * hold copies, so finite where the real ones are), into 16 lanes a (two
- * vectors, so that the additions overlap; in the rows' memory, not on the
+/* The paper's update of nrows rows (W wide, a multiple of 8) from their
+ * forces f, as step_exp's: v = v e1 + e2 f, then xo = xi + h v; whole
+ * rows, the ghost columns too, theirs then replaced by copies of the real
+ * columns. In the same loop the new state's x^2 + v^2 of the real columns
+ * (mask 1; a ghost's term is +0 whatever it holds) into the 16 lanes of
+ * a by index, in order: the sum as_check_state makes (two vectors of
+ * eight, so that the additions overlap; a in the rows' memory, not on the
  * stack, whose over-aligned vector slots AddressSanitizer's fake stack
- * does not honour). Inline, so that each kernel level has its own copy. */
-static inline void as_resident_norm(const double *restrict x, const double *restrict v, const double *restrict m,
-                                    size_t n, double *restrict a)
-{
-    /* lanes 0-7 and 8-15 as two vectors of eight, whatever the level's
-     * width: the compiler's loop over a[] mixed widths and scalars */
-    typedef double v8 __attribute__((vector_size(8 * sizeof(double))));
-    v8 a0, a1, xk, vk, mk;
-    memcpy(&a0, a, sizeof a0), memcpy(&a1, a + 8, sizeof a1);
-    size_t k = 0;
-    for (; k + 16 <= n; k += 16) {
-        memcpy(&xk, x + k, sizeof xk), memcpy(&vk, v + k, sizeof vk), memcpy(&mk, m + k, sizeof mk);
-        a0 += mk * (xk * xk + vk * vk);
-        memcpy(&xk, x + k + 8, sizeof xk), memcpy(&vk, v + k + 8, sizeof vk), memcpy(&mk, m + k + 8, sizeof mk);
-        a1 += mk * (xk * xk + vk * vk);
-    }
-    if (k < n) {
-        memcpy(&xk, x + k, sizeof xk), memcpy(&vk, v + k, sizeof vk), memcpy(&mk, m + k, sizeof mk);
-        a0 += mk * (xk * xk + vk * vk);
-    }
-    memcpy(a, &a0, sizeof a0), memcpy(a + 8, &a1, sizeof a1);
-}
-
-/* The paper's update of nrows rows (W wide) from their forces f, as
- * step_exp's: v = v e1 + e2 f, then xo = xi + h v; whole rows, the ghost
- * columns too, theirs then replaced by copies of the real columns; the
- * new state's x^2 + v^2 into a (as_resident_norm, mask 1 in the real
- * columns). xo may be xi (in place: each element is read before it is
- * written), so they are not restrict. The in-pass step (forces.c, chunk by
- * chunk) and the sweep after a fused pass (resident.c) share it. */
-static inline void as_resident_update(const double *xi, double *xo, double *restrict v, const double *restrict f,
+ * does not honour). xo may be xi (in place: each element is read before
+ * it is written), so they are not restrict. The in-pass step (forces.c,
+ * chunk by chunk) and the sweep after a fused pass (resident.c) share it;
+ * inline, so that each kernel level has its own copy. */
+static inline __attribute__((always_inline)) void as_resident_update(const double *xi, double *xo, double *restrict v, const double *restrict f,
                                       const double *restrict mask, int nrows, int nphi, int W, double e1, double e2,
                                       double h, double *restrict a)
 {
+    typedef double v8 __attribute__((vector_size(8 * sizeof(double))));
+    typedef long long i8 __attribute__((vector_size(8 * sizeof(double))));
+    typedef double v8u __attribute__((vector_size(8 * sizeof(double)), aligned(sizeof(double))));
     size_t n = (size_t)nrows * W;
-    _Pragma("GCC ivdep") for (size_t k = 0; k < n; k++)
-    {
-        double vk = v[k] * e1 + e2 * f[k];
-        v[k] = vk;
-        xo[k] = xi[k] + h * vk;
+    v8 a0 = *(v8u *)a, a1 = *(v8u *)(a + 8);
+    for (size_t k = 0; k < n; k += 8) {
+        v8 vk = *(const v8u *)(v + k) * e1 + e2 * *(const v8u *)(f + k);
+        v8 xk = *(const v8u *)(xi + k) + h * vk;
+        *(v8u *)(v + k) = vk, *(v8u *)(xo + k) = xk;
+        /* the mask's 1 selects the term (1 y is y), its 0 gives +0 */
+        v8 y = (v8)((i8)(xk * xk + vk * vk) & (*(const v8u *)(mask + k) != 0));
+        if ((k >> 3) & 1) a1 += y;
+        else a0 += y;
     }
+    *(v8u *)a = a0, *(v8u *)(a + 8) = a1;
     for (int j = 0; j < nrows; j++) {
         double *xr = xo + (size_t)j * W, *vr = v + (size_t)j * W;
         xr[0] = xr[nphi], vr[0] = vr[nphi];
         for (int k = nphi + 1; k < W; k++) xr[k] = xr[k - nphi], vr[k] = vr[k - nphi];
     }
-    as_resident_norm(xo, v, mask, n, a);
 }
 /* A pole's update, as step_exp's, its x^2 + v^2 into lane 0 of a. */
 static inline void as_resident_pole_update(double *x, double *v, const double *f, double e1, double e2, double h,
