@@ -165,6 +165,12 @@ int main(int argc, char **argv)
     printf("# the floor: FMA peak %.1f GFLOP/s, sqrt %.2f G/s, div %.2f G/s (%d-wide; best seen in this run),\n"
            "# bandwidth of the compulsory traffic measured at each size\n",
            m.gflops, m.gsqrt, m.gdiv, m.width);
+    int pipes_apart = m.gmix > 1.5 * fmax(m.gadd, m.gmul); /* side by side they reach more than either alone */
+    printf("# without FMA (the kernels contract none, so that every level gives the same bits): adds alone\n"
+           "# %.1f G/s, multiplies alone %.1f G/s, both side by side %.1f G/s: %s\n",
+           m.gadd, m.gmul, m.gmix,
+           pipes_apart ? "separate pipes, so a kernel whose adds\n# outnumber its multiplies is bound by the add rate"
+                 : "shared pipes, so a kernel is bound by\n# its adds and multiplies together");
     printf("%-9s %7s | %9s | %9s %9s %6s %5s | %9s %9s %6s %5s\n", "network", "verts", "GB/s", "step us", "floor",
            "ratio", "binds", "active us", "floor", "ratio", "binds");
     for (int c = first; c < nsizes; c++) {

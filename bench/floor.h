@@ -6,6 +6,8 @@ typedef struct as_floor_rates {
     int width;           /* doubles per vector at the level measured: 8, 4 or 2 */
     double gflops;       /* FMA peak, GFLOP/s (an FMA is 2 flops) */
     double gsqrt, gdiv;  /* square roots, divisions per ns (G/s), throughput */
+    double gadd, gmul;   /* adds alone, multiplies alone, per ns (G/s), throughput */
+    double gmix;         /* adds and multiplies side by side, per ns (G/s) */
     double sink;
 } as_floor_rates;
 
