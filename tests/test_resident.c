@@ -322,6 +322,102 @@ static void test_divergence(int threads)
         }
 }
 
+/* A NaN or infinite velocity put at a ring's first or last real vertex
+ * (grid columns 1 and nphi, the ones the ghost columns copy), on rings
+ * 0, 7 and 13: its x^2 + v^2 reaches the grid step's sum only through
+ * that column (the neighbours' forces are read at the old positions), so
+ * a mask that dropped an edge column, or a ghost term that spoiled the
+ * sum, gives another verdict or step than the AoS path's. */
+typedef struct edge_kick {
+    int vertex;
+    double value;
+} edge_kick;
+
+static int edge(as_shell *s, void *ud)
+{
+    edge_kick *e = ud;
+    if (as_step_count(s) == 12) {
+        s->v[3 * e->vertex + 1] = e->value; /* a hostile C caller: as_set_vertex refuses non-finite values */
+        as_touch_velocities(s);
+    }
+    return AS_HOOK_CONTINUE;
+}
+
+static void test_divergence_edges(int threads)
+{
+    const double values[] = {NAN, INFINITY, -INFINITY};
+    int rings[] = {0, 7, 13}, good = 1, runs = 0;
+    for (int r = 0; r < 3; r++)
+        for (int first = 0; first < 2; first++)
+            for (int i = 0; i < 3; i++) {
+                edge_kick e = {1 + rings[r] * 28 + (first ? 0 : 27), values[i]};
+                as_shell *a = scene(15, 28, 1), *b = scene(15, 28, threads);
+                int rca = AS_OK;
+                a->dt_hint = as_stable_dt(a);
+                for (int k = 0; k < 30 && !rca; k++) rca = aos_steps(a, 1), edge(a, &e);
+                as_add_hook(b, AS_HOOK_AFTER_STEP, NULL, edge, &e, NULL, 0, "edge");
+                int rcb = run_steps(b, 30);
+                int same = rca == AS_EDIVERGED && rcb == AS_EDIVERGED && a->step == 13 && b->step == 13 &&
+                           b->div_vertex == e.vertex && a->div_vertex == b->div_vertex && !strcmp(a->err, b->err);
+                if (!same)
+                    fprintf(stderr, "# vertex %d, v = %g: AoS rc %d step %ld vertex %d, grid rc %d step %ld vertex %d\n",
+                            e.vertex, e.value, rca, a->step, a->div_vertex, rcb, b->step, b->div_vertex);
+                good &= same, runs++;
+                as_free(a), as_free(b);
+            }
+    ok(good, "%d thread%s: a NaN or infinite velocity at a ring's first or last vertex (%d runs): diverged at step 13, "
+       "that vertex named, as on the AoS path", threads, threads > 1 ? "s" : "", runs);
+}
+
+/* as_resident_update itself (internal.h), on rows whose ghost columns
+ * hold NaN, infinities and values whose square overflows, in x, v and f:
+ * the real columns' v and x are step_exp's bits, the ghosts become copies
+ * of the real columns, and the 16 lanes get exactly the real columns'
+ * x^2 + v^2 of the new state, by index, in order (a ghost's term +0 by
+ * the mask of bits: a product with the 0/1 mask would give NaN there). */
+static void test_update_ghosts(void)
+{
+    static const int shapes[][2] = {{4, 8}, {4, 16}, {6, 16}, {10, 16}, {28, 32}, {30, 40}, {62, 72}};
+    const double junk[] = {NAN, INFINITY, -INFINITY, 1e300, -NAN};
+    int good = 1;
+    for (int c = 0; c < 7; c++)
+        for (int inplace = 0; inplace < 2; inplace++) {
+            int nphi = shapes[c][0], W = shapes[c][1], nrows = 3;
+            size_t n = (size_t)nrows * W;
+            double *xi = calloc(n, sizeof *xi), *xo = calloc(n, sizeof *xo), *v = calloc(n, sizeof *v);
+            double *f = calloc(n, sizeof *f), *m = calloc(n, sizeof *m), *x0 = calloc(n, sizeof *x0),
+                   *v0 = calloc(n, sizeof *v0);
+            double a[16], want[16];
+            unsigned seed = 3 + c;
+            for (size_t k = 0; k < n; k++) {
+                int col = (int)(k % W), real = col >= 1 && col <= nphi;
+                m[k] = real;
+                xi[k] = real ? 10 * urand(&seed) : junk[k % 5];
+                v[k] = real ? urand(&seed) : junk[(k + 1) % 5];
+                f[k] = real ? 3 * urand(&seed) : junk[(k + 2) % 5];
+            }
+            for (int l = 0; l < 16; l++) a[l] = want[l] = 0.25 * l;
+            memcpy(x0, xi, n * sizeof *xi), memcpy(v0, v, n * sizeof *v);
+            const double e1 = 0.99, e2 = 1e-3, h = 1e-2;
+            double *out = inplace ? xi : xo;
+            as_resident_update(xi, out, v, f, m, nrows, nphi, W, e1, e2, h, a);
+            for (int j = 0; j < nrows; j++)
+                for (int col = 0; col < W; col++) {
+                    size_t k = (size_t)j * W + col;
+                    int src = col == 0 ? nphi : col <= nphi ? col : (col - 1) % nphi + 1;
+                    size_t s = (size_t)j * W + src;
+                    double vk = v0[s] * e1 + e2 * f[s], xk = x0[s] + h * vk;
+                    good &= !memcmp(&v[k], &vk, sizeof vk) && !memcmp(&out[k], &xk, sizeof xk);
+                    if (col >= 1 && col <= nphi) want[k % 16] += xk * xk + vk * vk;
+                }
+            good &= !memcmp(a, want, sizeof a);
+            free(xi), free(xo), free(v), free(f), free(m), free(x0), free(v0);
+        }
+    ok(good, "as_resident_update with NaN, infinities and overflowing values in the ghost columns of x, v and f: the "
+             "real columns' bits, the ghosts copies of them, the 16 lanes exactly the real columns' sums (7 widths, "
+             "in place and not)");
+}
+
 /* ---- callbacks other than hooks that write the state ---- */
 
 /* a predicate that writes v at steps divisible by 9 (a trigger is a
@@ -445,7 +541,9 @@ int main(void)
 {
     test_shapes();
     test_active();
+    test_update_ghosts();
     for (int t = 1; t <= 2; t++) test_reader(t), test_writer(t), test_divergence(t), test_active_hooked(t), test_callback_writers(t);
+    for (int t = 1; t <= 3; t++) test_divergence_edges(t);
     test_before_force();
     test_step_after_run();
     test_memory_cap();
