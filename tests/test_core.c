@@ -251,6 +251,42 @@ static void test_levels(void)
     ok(as_kernels_force("sse9") == -1, "an unknown kernel level is refused");
 }
 
+/* A force component that is zero is +0, never -0: ring 0 has no
+ * quadrilateral row below it and ring nr - 1 none above, and the pass
+ * skips those shares rather than adding +0, which is the same bits only
+ * because a vertex's sum starts at +0 (0.0 + ...) and so is never -0.
+ * Springs with K = 0 give spring terms of either sign of zero, a pressure
+ * of +-1e-323 on a shrunken shape shares of either sign of zero; every
+ * component of the total force must be +0, at every level, on 1 to 3
+ * threads (a sum started from a spring term or a share gives -0). */
+static void test_signed_zeros(void)
+{
+    int shapes[][2] = {{3, 4}, {15, 28}, {5, 2100}}, good = 1, tried = 0;
+    for (int l = 0; l < 3; l++) {
+        if (as_kernels_force(levels[l])) continue;
+        for (int c = 0; c < 3; c++)
+            for (int threads = 1; threads <= 3; threads++)
+                for (int sign = -1; sign <= 1; sign += 2) {
+                    as_shell *s = globe(shapes[c][0], shapes[c][1]);
+                    for (int i = 0; i < 3 * s->nv; i++) s->x[i] *= 1e-3;
+                    perturb(s, 1e-4, 9);
+                    for (int i = 0; i < s->ns; i++) s->K[i] = 0;
+                    s->k_version++;
+                    s->pressure = sign * 1e-323;
+                    if (as_set_threads(s, threads)) break;
+                    int n = 3 * s->nv;
+                    double *f = malloc(n * sizeof *f);
+                    as_eval_forces(s, s->x, f);
+                    for (int i = 0; i < n; i++) good &= f[i] == 0 && !signbit(f[i]);
+                    tried++;
+                    free(f);
+                    as_free(s);
+                }
+    }
+    ok(good && tried > 0, "K = 0, p = +-1e-323: every force component +0, never -0 (%d passes: levels, 1 to 3 threads)",
+       tried);
+}
+
 static int count_calls(as_shell *s, void *ud)
 {
     (*(int *)ud)++;
@@ -512,6 +548,7 @@ int main(void)
             test_fast_vs_reference();
         }
     test_levels();
+    test_signed_zeros();
     for (int l = 0; l < 3; l++)
         if (!as_kernels_force(levels[l])) break;
     test_topology();
