@@ -106,6 +106,17 @@ int main(void)
     int shapes[][2] = {{15, 28}, {3, 4}, {4, 6}, {8, 10}, {60, 112}, {5, 2100}};
     for (int c = 0; c < (int)(sizeof shapes / sizeof shapes[0]); c++)
         for (int t = 2; t <= 3; t++) test_passes(shapes[c][0], shapes[c][1], t);
+    /* the blocks' first rings (ring_row's shares-only row below) at each
+     * kernel level's vector width, not only the widest's: 8 threads on
+     * 3x4 leave 6 blocks empty, on 60x112 give blocks of one chunk and of
+     * two */
+    static const char *levels[] = {"baseline", "avx2", "avx512"};
+    int level_shapes[][3] = {{60, 112, 3}, {60, 112, 8}, {5, 2100, 3}, {3, 4, 8}, {8, 10, 5}};
+    for (int l = 0; l < 3; l++) {
+        if (as_kernels_force(levels[l])) continue;
+        printf("# kernels: %s\n", levels[l]);
+        for (int c = 0; c < 5; c++) test_passes(level_shapes[c][0], level_shapes[c][1], level_shapes[c][2]);
+    }
     for (int i = 0; i < AS_INT_COUNT; i++) test_steps(i);
     return tap_done();
 }
