@@ -21,6 +21,9 @@
 #include <omp.h>
 #endif
 
+/* ring_row reads one vector past a row: the arrays' slack must hold it */
+_Static_assert(AS_VW <= AS_GRID_SLACK, "a vector is wider than the grid's slack");
+
 #define R restrict
 /* the loops below touch distinct rows; tell the vectoriser so */
 #define EACH_K _Pragma("GCC ivdep") for

@@ -12,12 +12,10 @@
 /* The temporaries of a thread cover this many doubles of rows at most, so
  * that a chunk of rings stays in L1/L2 on large networks. */
 #define CHUNK_DOUBLES 2048
-/* slack on each side of every array */
-#define SLACK 8
 
 static int width(int nphi) { return (nphi + 3 + 7) / 8 * 8; }
 static int chunk_rows(int W) { return W < CHUNK_DOUBLES ? CHUNK_DOUBLES / W : 1; }
-static size_t slot(size_t rows, int W) { return rows * (size_t)W + 2 * SLACK; }
+static size_t slot(size_t rows, int W) { return rows * (size_t)W + 2 * AS_GRID_SLACK; }
 
 size_t as_grid_doubles(int nrings, int nphi, int ntheta)
 {
@@ -31,7 +29,7 @@ size_t as_grid_doubles(int nrings, int nphi, int ntheta)
 /* Consecutive arrays of n rows from *w. */
 static double *take(double **w, size_t rows, int W)
 {
-    double *p = *w + SLACK;
+    double *p = *w + AS_GRID_SLACK;
     *w += slot(rows, W);
     return p;
 }
@@ -86,7 +84,7 @@ size_t as_grid_temp_doubles(int nphi)
 void as_grid_temps(as_grid *g, double *base)
 {
     int W = g->W, ch = g->ch;
-    double *w = base ? (double *)(((uintptr_t)base + 63) & ~(uintptr_t)63) : g->inner - SLACK + slot(ch, W);
+    double *w = base ? (double *)(((uintptr_t)base + 63) & ~(uintptr_t)63) : g->inner - AS_GRID_SLACK + slot(ch, W);
     double **r[] = {&g->rx, &g->ry, &g->rz, &g->rI}, **u[] = {&g->ux, &g->uy, &g->uz, &g->uI};
     for (int c = 0; c < 4; c++) *r[c] = take(&w, ch, W), *u[c] = take(&w, ch + 2, W);
     g->FX = take(&w, ch, W), g->FY = take(&w, ch, W), g->FZ = take(&w, ch, W);

@@ -363,8 +363,10 @@ static inline void as_forces_stamp(as_shell *s)
  * nphi are real springs); meridian layer i joins ring i - 1 (or the south
  * pole) to ring i (or the north pole). The kernels work chunk by chunk,
  * ch rings at a time, in per-thread rows that stay in cache. Every array
- * has 8 doubles of slack on each side, so a loop may read one step past
- * a row. */
+ * has AS_GRID_SLACK doubles of slack on each side, so a loop may read a
+ * vector past its last row (ring_row reads the columns k + VW.., simd.h;
+ * forces.c checks that a vector fits). */
+#define AS_GRID_SLACK 8
 typedef struct as_grid {
     int nr, nphi, W;
     int ch;                 /* rings per chunk */

@@ -14,8 +14,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define SLACK 8
-
 void as_resident_free(as_shell *s)
 {
     if (!s->res) return;
@@ -32,7 +30,7 @@ static as_resident *rows(as_shell *s)
     if (s->res) return s->res;
     as_grid g;
     as_grid_map(s, &g);
-    size_t slot = (size_t)g.nr * g.W + 2 * SLACK, n = 13 * slot + 16 * AS_MAX_THREADS + 8;
+    size_t slot = (size_t)g.nr * g.W + 2 * AS_GRID_SLACK, n = 13 * slot + 16 * AS_MAX_THREADS + 8;
     if (as_memory_over_cap(n * sizeof(double))) return NULL;
     as_resident *r = calloc(1, sizeof *r);
     double *mem = calloc(n, sizeof(double));
@@ -45,11 +43,11 @@ static as_resident *rows(as_shell *s)
     as_memory_account((long long)r->bytes);
     double *w = (double *)(((uintptr_t)mem + 63) & ~(uintptr_t)63);
     for (int b = 0; b < 2; b++)
-        for (int c = 0; c < 3; c++) r->X[b][c] = w + SLACK, w += slot;
-    for (int c = 0; c < 3; c++) r->V[c] = w + SLACK, w += slot;
-    for (int c = 0; c < 3; c++) r->F[c] = w + SLACK, w += slot;
+        for (int c = 0; c < 3; c++) r->X[b][c] = w + AS_GRID_SLACK, w += slot;
+    for (int c = 0; c < 3; c++) r->V[c] = w + AS_GRID_SLACK, w += slot;
+    for (int c = 0; c < 3; c++) r->F[c] = w + AS_GRID_SLACK, w += slot;
     r->lanes = w, w += 16 * AS_MAX_THREADS;
-    r->mask = w + SLACK;
+    r->mask = w + AS_GRID_SLACK;
     for (int j = 0; j < g.nr; j++)
         for (int k = 0; k < g.W; k++) r->mask[(size_t)j * g.W + k] = k >= 1 && k <= g.nphi;
     s->res = r;
