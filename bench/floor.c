@@ -67,73 +67,11 @@ static double fma128(long n, double *sink)
     CHAINS(__m128d, _mm_set1_pd, muladd2, _mm_add_pd, red2)
 }
 
-/* The same chains of adds alone and of multiplies alone: the kernels
- * contract no FMA (so that every level gives the same bits): where adds
- * and multiplies issue to pipes of their own (MIXED says), a kernel whose
- * adds outnumber its multiplies is bound by the add rate. */
-__attribute__((target("avx512f"))) static inline __m512d add3(__m512d a, __m512d m, __m512d c)
-{
-    (void)m;
-    return _mm512_add_pd(a, c);
-}
-__attribute__((target("avx512f"))) static inline __m512d mul3(__m512d a, __m512d m, __m512d c)
-{
-    (void)c;
-    return _mm512_mul_pd(a, m);
-}
-__attribute__((target("avx512f"))) static double add512(long n, double *sink)
-{
-    (void)sink;
-    CHAINS(__m512d, _mm512_set1_pd, add3, _mm512_add_pd, red8)
-}
-__attribute__((target("avx512f"))) static double mul512(long n, double *sink)
-{
-    (void)sink;
-    CHAINS(__m512d, _mm512_set1_pd, mul3, _mm512_add_pd, red8)
-}
-__attribute__((target("avx2"))) static inline __m256d add3_256(__m256d a, __m256d m, __m256d c)
-{
-    (void)m;
-    return _mm256_add_pd(a, c);
-}
-__attribute__((target("avx2"))) static inline __m256d mul3_256(__m256d a, __m256d m, __m256d c)
-{
-    (void)c;
-    return _mm256_mul_pd(a, m);
-}
-__attribute__((target("avx2,fma"))) static double add256(long n, double *sink)
-{
-    (void)sink;
-    CHAINS(__m256d, _mm256_set1_pd, add3_256, _mm256_add_pd, red4)
-}
-__attribute__((target("avx2,fma"))) static double mul256(long n, double *sink)
-{
-    (void)sink;
-    CHAINS(__m256d, _mm256_set1_pd, mul3_256, _mm256_add_pd, red4)
-}
-static inline __m128d add3_128(__m128d a, __m128d m, __m128d c)
-{
-    (void)m;
-    return _mm_add_pd(a, c);
-}
-static inline __m128d mul3_128(__m128d a, __m128d m, __m128d c)
-{
-    (void)c;
-    return _mm_mul_pd(a, m);
-}
-static double add128(long n, double *sink)
-{
-    (void)sink;
-    CHAINS(__m128d, _mm_set1_pd, add3_128, _mm_add_pd, red2)
-}
-static double mul128(long n, double *sink)
-{
-    (void)sink;
-    CHAINS(__m128d, _mm_set1_pd, mul3_128, _mm_add_pd, red2)
-}
-
-/* Eight chains of adds beside eight of multiplies: whether the two issue
- * side by side. */
+/* The same chains of adds alone and of multiplies alone, and eight of
+ * each side by side (MIXED): the kernels contract no FMA (so that every
+ * level gives the same bits), and where adds and multiplies issue to
+ * pipes of their own, a kernel whose adds outnumber its multiplies is
+ * bound by the add rate. */
 #define MIXED(T, set1, mul, add, red)                                                                      \
     T a[16];                                                                                               \
     for (int i = 0; i < 16; i++) a[i] = set1(1.0 + i * 1e-3);                                              \
@@ -142,21 +80,16 @@ static double mul128(long n, double *sink)
         for (int i = 0; i < 8; i++) a[i] = add(a[i], c), a[i + 8] = mul(a[i + 8], m);                      \
     for (int i = 1; i < 16; i++) a[0] = add(a[0], a[i]);                                                   \
     return red(a[0]);
-__attribute__((target("avx512f"))) static double mix512(long n, double *sink)
-{
-    (void)sink;
-    MIXED(__m512d, _mm512_set1_pd, _mm512_mul_pd, _mm512_add_pd, red8)
-}
-__attribute__((target("avx2,fma"))) static double mix256(long n, double *sink)
-{
-    (void)sink;
-    MIXED(__m256d, _mm256_set1_pd, _mm256_mul_pd, _mm256_add_pd, red4)
-}
-static double mix128(long n, double *sink)
-{
-    (void)sink;
-    MIXED(__m128d, _mm_set1_pd, _mm_mul_pd, _mm_add_pd, red2)
-}
+/* add##W, mul##W, mix##W for one vector type (target: its attribute) */
+#define ADD_MUL(W, T, target, set1, addop, mulop, red)                                                     \
+    target static inline T add3_##W(T a, T m, T c) { return (void)m, addop(a, c); }                        \
+    target static inline T mul3_##W(T a, T m, T c) { return (void)c, mulop(a, m); }                        \
+    target static double add##W(long n, double *sink) { (void)sink; CHAINS(T, set1, add3_##W, addop, red) } \
+    target static double mul##W(long n, double *sink) { (void)sink; CHAINS(T, set1, mul3_##W, addop, red) } \
+    target static double mix##W(long n, double *sink) { (void)sink; MIXED(T, set1, mulop, addop, red) }
+ADD_MUL(512, __m512d, __attribute__((target("avx512f"))), _mm512_set1_pd, _mm512_add_pd, _mm512_mul_pd, red8)
+ADD_MUL(256, __m256d, __attribute__((target("avx2,fma"))), _mm256_set1_pd, _mm256_add_pd, _mm256_mul_pd, red4)
+ADD_MUL(128, __m128d, , _mm_set1_pd, _mm_add_pd, _mm_mul_pd, red2)
 
 /* Square roots or divisions with independent inputs: 8 registers of
  * inputs, each stepped by an add so nothing is loop-invariant. */
