@@ -190,13 +190,13 @@ check-valgrind: deps
 	@$(MAKE) --no-print-directory BUILD=build-vg MARCH="$$(./tools/march.sh | sed s/v4/v3/)" activeshell-vg
 	valgrind -q --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite,indirect,possible \
 	    ./activeshell-vg tests/valgrind_run.lua
-build-fuzz/%: tests/fuzz/%.c $(CORE_SRC) include/activeshell.h src/core/internal.h
+build-fuzz/%: tests/fuzz/%.c $(CORE_SRC) include/activeshell.h $(wildcard src/core/*.h)
 	@./tools/deps.sh clang libclang-rt-14-dev
 	@mkdir -p build-fuzz
 	clang -std=c11 -D_GNU_SOURCE -Iinclude $(PRIV_INC) $(MARCH) $(FUZZ_FLAGS) -o $@ $< $(CORE_SRC) \
 	    $(shell pkg-config --cflags --libs lua5.4) $(LAPACK_LIBS) -lm
 # valid checkpoints to start from (explicit rule: a program of its own)
-build-fuzz/seeds: tests/fuzz/seeds.c $(CORE_SRC) include/activeshell.h src/core/internal.h
+build-fuzz/seeds: tests/fuzz/seeds.c $(CORE_SRC) include/activeshell.h $(wildcard src/core/*.h)
 	@./tools/deps.sh clang libclang-rt-14-dev
 	@mkdir -p build-fuzz
 	clang -std=c11 -D_GNU_SOURCE -Iinclude $(PRIV_INC) $(MARCH) -g -O1 -o $@ $< $(CORE_SRC) $(LAPACK_LIBS) -lm

@@ -20,4 +20,16 @@ h=$(hash_of "")
 [ "$h" = "$h0" ]; ok $? "the default (widest) kernels: the same hash ($h)"
 out=$(AS_KERNELS=sse9 $AS scripts/model1.lua p=0.06 dt=1e-2 tmax=1 2>&1); rc=$?
 [ $rc -ne 0 ] && echo "$out" | grep -q "AS_KERNELS=sse9: unknown kernel level"; ok $? "AS_KERNELS=sse9 refused, nonzero exit: $(echo "$out" | head -1)"
+# the kernels at each level with clang too (make fuzz builds the core with
+# it; the vector shuffles are spelled differently there, src/core/simd.h)
+if command -v clang >/dev/null 2>&1; then
+    for l in 1 3 4; do
+        m=""; [ $l -gt 1 ] && m="-march=x86-64-v$l -DAS_DISPATCH"
+        err=$(clang -std=c11 -D_GNU_SOURCE -Iinclude -Isrc/core -fsyntax-only -Wno-unknown-pragmas $m -DAS_LEVEL=$l \
+            src/core/forces.c src/core/curvature.c 2>&1)
+        [ -z "$err" ]; ok $? "the level-$l kernels compile with clang${err:+: $(echo "$err" | head -1)}"
+    done
+else
+    n=$((n + 1)); echo "ok $n - the kernels with clang # SKIP clang is not installed"
+fi
 echo "1..$n"
