@@ -8,7 +8,6 @@
 #include "activeshell_ode.h"
 #include <math.h>
 #include <signal.h>
-#include <string.h>
 
 /* Hooks and watches are one record in one registry (callbacks.c), in the
  * order they were added. Ids are unique for the life of the shell and
@@ -305,7 +304,7 @@ int as_resident_curvature(as_shell *s, double *chi);
 void as_forces_curvature_resident(as_shell *s, as_resident *r, double *chi);
 /* The pass itself (forces.c): forces at the current rows, each chunk's
  * v = v e1 + e2 f, x += h v made on them; acc gets each thread's 16
- * partial sums of x^2 + v^2 (as_resident_norm). */
+ * partial sums of x^2 + v^2 (as_resident_update). */
 void as_forces_resident(as_shell *s, as_resident *r, double e1, double e2, double h, double *acc);
 
 /* The largest Euclidean norm of n vectors of 3 (observables.c). */
@@ -382,7 +381,7 @@ typedef struct as_grid {
     double *lx, *ly, *lz;   /* ch + 2 rows: layers c0-1..c1's spring forces on their lower ends */
     double *th, *mt;        /* ch rows: ring turns; ch + 1 rows: meridian turns at rings c0-1..c1-1 */
     double *qc[3], *qd[3];  /* one row: the shares c, d of the quadrilateral row below the ring (forces.c) */
-    double *row[9];         /* one row each: pole positions, polar triangles, shares thrown away */
+    double *row[3];         /* one row each: a pole's positions, or the polar triangles' area vectors */
     double *fr;             /* 3 ch rows: a chunk's forces, AoS, and a pole's, for an update (as_forces_update) */
     double *pole_s, *pole_n; /* turns at the poles, nphi each */
     const double *px[2];    /* the poles' positions when the pass has no x (the resident state) */
