@@ -8,7 +8,7 @@
  * rings only; a meridian layer or quadrilateral row on the block's edge is
  * computed by both blocks it touches (the same operations, so the same
  * bits), each keeping its own half and throwing the other away. Every
- * vertex receives its terms in one fixed order (combine) whatever the
+ * vertex receives its terms in one fixed order (ring_row) whatever the
  * blocks and chunks, so the forces are bitwise the same for any number of
  * threads. */
 #include "activeshell.h"
@@ -189,19 +189,19 @@ static void carry_row(double *const v[3], size_t m1, int W)
     for (int c = 0; c < 3; c++) memcpy(v[c], v[c] + m1 * W, W * sizeof(double));
 }
 
-/* The forces of chunk [c0, c1) of block [r0, ...) with pressure: ring by
- * ring, its springs' part (s, l: the chunk's rows) and the shares of the
- * quadrilaterals below and above it into F. The shares from the row
+/* The forces of chunk [c0, c1) of block [r0, ...), ring by ring: its
+ * springs' part (s, l: the chunk's rows), and with pressure the shares of
+ * the quadrilaterals below and above it, into F. The shares from the row
  * below the chunk are in g->qd, g->qc: left by the chunk before, or
  * computed here at the block's first ring (that row's other shares
  * belong to the block below); ring 0 has none, ring nr - 1 none above. */
-static void chunk_pressure(const pass *P, int r0, int c0, int c1, double hp, double *const s[3], double *const l[3],
-                           double *const F[3])
+static void chunk_forces(const pass *P, int r0, int c0, int c1, int pressure, double hp, double *const s[3],
+                         double *const l[3], double *const F[3])
 {
     const as_grid *g = &P->g;
     int W = g->W, nr = g->nr;
     const double *X[3] = {g->X, g->Y, g->Z};
-    if (c0 > 0 && c0 == r0) {
+    if (pressure && c0 > 0 && c0 == r0) {
         size_t o = (size_t)(c0 - 1) * W;
         const double *X0[3] = {X[0] + o, X[1] + o, X[2] + o}, *X1[3] = {X0[0] + W, X0[1] + W, X0[2] + W};
         ring_row(W, hp, 0, 0, 1, X0, X1, NULL, NULL, g->qd, g->qc, NULL);
@@ -211,7 +211,8 @@ static void chunk_pressure(const pass *P, int r0, int c0, int c1, double hp, dou
         const double *X0[3] = {X[0] + o, X[1] + o, X[2] + o}, *X1[3] = {X0[0] + W, X0[1] + W, X0[2] + W};
         const double *sj[3] = {s[0] + m, s[1] + m, s[2] + m}, *lj[3] = {l[0] + m, l[1] + m, l[2] + m};
         double *Fj[3] = {F[0] + m, F[1] + m, F[2] + m};
-        if (j < nr - 1 && j > 0) ring_row(W, hp, 1, 1, 1, X0, X1, sj, lj, g->qd, g->qc, Fj);
+        if (!pressure) ring_row(W, hp, 1, 0, 0, X0, X1, sj, lj, NULL, NULL, Fj);
+        else if (j < nr - 1 && j > 0) ring_row(W, hp, 1, 1, 1, X0, X1, sj, lj, g->qd, g->qc, Fj);
         else if (j < nr - 1) ring_row(W, hp, 1, 0, 1, X0, X1, sj, lj, g->qd, g->qc, Fj);
         else if (j > 0) ring_row(W, hp, 1, 1, 0, X0, X1, sj, lj, g->qd, g->qc, Fj);
         else ring_row(W, hp, 1, 0, 0, X0, X1, sj, lj, g->qd, g->qc, Fj);
@@ -245,14 +246,6 @@ static void chunk_springs(pass *P, int fused, int r0, int c0, int c1)
             if (fused) P->fn[c] -= pole[c];
             else P->fn[c] += pole[c];
     }
-}
-
-/* One coordinate of each vertex's force in chunk [c0, c1) without
- * pressure: the springs' part alone (ring_row's order). One coordinate at
- * a time keeps the loop's pointers in registers. */
-static void combine(int n, int W, const double *R s, const double *R l, double *R F)
-{
-    EACH_K (int k = 0; k < n; k++) F[k] = ((0.0 + (s[k] - s[k - 1])) - l[k]) + l[k + W];
 }
 
 /* Polar triangles (pole, (row,k), (row,k+1)), oriented by sign, of ring
@@ -356,9 +349,7 @@ void AS_K(as_grid_pass)(as_shell *s, pass *P, const double *x, double *f, double
         if (chi) AS_K(as_grid_curvature_chunk)(s, g, x, s->dyn.exact_angle, 1, chi, r0, c0, c1);
         if (springs) chunk_springs(P, chi != NULL, r0, c0, c1);
         else clear_rows(sv, 0, c1 - c0, W), clear_rows(lv, 0, c1 - c0 + 1, W);
-        if (pressure) chunk_pressure(P, r0, c0, c1, hp, sv, lv, F);
-        else
-            for (int c = 0; c < 3; c++) combine((c1 - c0) * W, W, sv[c], lv[c], F[c]);
+        chunk_forces(P, r0, c0, c1, pressure, hp, sv, lv, F);
         if (pressure && c0 == 0) polar_tris(P, 0, 0, P->ps, P->fs, hp * s->pole_sign[0]);
         if (pressure && c1 == nr) polar_tris(P, nr - 1, nr - 1 - c0, P->pn, P->fn, hp * s->pole_sign[1]);
         chunk_out(P, c0, c1, f);

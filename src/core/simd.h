@@ -1,7 +1,8 @@
 /* Vectors of the kernel level's native width (GCC vector extensions), for
  * the kernels whose stencils read a neighbouring column: the neighbour's
- * value comes from a shuffle of two aligned loads held in registers, not
- * from an unaligned load that splits a cache line. Only IEEE +, -, * are
+ * value comes from a shuffle of two vectors already in registers, so that
+ * a row's stencil is made in one loop, without rows stored only to be
+ * read back shifted (forces.c, ring_row). Only IEEE +, -, * are
  * applied to them, lane by lane, so every width gives the same bits
  * (kernels.c). Included by the kernel sources only, once per level. */
 #ifndef AS_SIMD_H
