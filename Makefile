@@ -38,7 +38,7 @@ PRIV_INC := -Isrc/core -Isrc/lua -Isrc/app
 C_TESTS  := $(patsubst tests/%.c,$(BUILD)/%,$(wildcard tests/test_*.c))
 CORE_OBJ := $(patsubst %.c,$(BUILD)/%.o,$(notdir $(CORE_SRC)))
 # the kernel levels (x86-64 only): forces.c and curvature.c once more per level
-KERNEL_SRC := forces.c curvature.c
+KERNEL_SRC := forces.c curvature.c sweep.c
 ifneq ($(findstring x86_64,$(shell $(CC) -dumpmachine)),)
 ALL_CFLAGS += -DAS_DISPATCH
 CORE_OBJ += $(KERNEL_SRC:%.c=$(BUILD)/%-v3.o) $(KERNEL_SRC:%.c=$(BUILD)/%-v4.o)

@@ -267,6 +267,39 @@ int main(int argc, char **argv)
         printf(" | %s\n", equal ? "yes" : "NO");
         as_free(ref), as_free(s);
     }
+    /* The steps of a run (the grid-resident state: the pass and the
+     * sweep, sweep.c) at each level, passive and active, from the same
+     * state; the states must stay bitwise equal. */
+    printf("# the steps of a run (as_run) at each kernel level, passive / active, best of 5; bitwise: states equal\n");
+    printf("%-9s %7s |", "network", "verts");
+    for (int l = 0; l < 3; l++) printf(" %17s", lv[l]);
+    printf(" | %s\n", "bitwise");
+    for (int c = first; c < nsizes; c++) {
+        as_shell *s = prepared(sizes[c][0], sizes[c][1]);
+        int n = (int)fmax(20, 2e6 / s->nv / 10);
+        as_shell *ref = NULL;
+        int equal = 1;
+        printf("%3dx%-5d %7d |", sizes[c][0], sizes[c][1], s->nv);
+        for (int l = 0; l < 3; l++) {
+            if (as_kernels_force(lv[l])) {
+                printf(" %17s", "-");
+                continue;
+            }
+            as_shell *t = as_clone(s);
+            if (!t) exit(1);
+            double pas = run_us(t, 0, n), act = run_us(t, 1, n);
+            as_state_sync(t);
+            printf(" %8.2f %8.2f", pas, act);
+            if (!ref) ref = t;
+            else {
+                equal = equal && !memcmp(t->x, ref->x, 3 * (size_t)s->nv * sizeof(double)) &&
+                        !memcmp(t->v, ref->v, 3 * (size_t)s->nv * sizeof(double));
+                as_free(t);
+            }
+        }
+        printf(" | %s\n", equal ? "yes" : "NO");
+        as_free(ref), as_free(s);
+    }
     /* Threads (OpenMP): the active step on 1 and more threads, from the
      * same state, side by side; the states must stay bitwise equal. */
     int procs = as_max_threads();

@@ -197,9 +197,18 @@ static void test_pressure_forces(void)
     as_free(s);
 }
 
-/* The kernel levels (kernels.c) give the same bits: every pass and 30
- * active steps at each level the processor runs, against baseline. */
+/* The kernel levels (kernels.c) give the same bits: every pass, 30
+ * active steps, and steps of runs on the grid's rows (resident.c: 20
+ * passive, the update inside the pass; then 20 active, a watch reading
+ * the curvature every step, the update a sweep after the fused pass,
+ * sweep.c) at each level the processor runs, against baseline. */
 static const char *levels[] = {"avx512", "avx2", "baseline"};
+
+static int never_fires(as_shell *s, const as_crossing *c, int n, int initial, void *ud)
+{
+    (void)s, (void)c, (void)n, (void)initial, (void)ud;
+    return AS_HOOK_CONTINUE;
+}
 
 static void level_run(const char *level, int ntheta, int nphi, double *out)
 {
@@ -221,7 +230,11 @@ static void level_run(const char *level, int ntheta, int nphi, double *out)
     as_forces_and_curvature(s, out + 3 * n + m);
     for (int k = 0; k < 30; k++) as_step(s), as_quantity(s, AS_Q_CURVATURE);
     memcpy(out + 3 * n + 2 * m, s->q[AS_Q_CURVATURE], m * sizeof *out);
-    memcpy(out + 3 * n + 3 * m, s->x, n * sizeof *out);
+    as_run_def passive = {INFINITY, 20, 0}, active = {INFINITY, 20, 0};
+    as_run(s, &passive, NULL);
+    as_add_watch(s, AS_Q_CURVATURE, 1e300, 0, NULL, never_fires, NULL, NULL, "levels");
+    as_run(s, &active, NULL);
+    memcpy(out + 3 * n + 3 * m, s->x, n * sizeof *out); /* (the run leaves them synced) */
     memcpy(out + 4 * n + 3 * m, s->v, n * sizeof *out);
     as_free(s);
 }
@@ -242,7 +255,8 @@ static void test_levels(void)
             }
             level_run(levels[l], shapes[c][0], shapes[c][1], got);
             ok(!memcmp(base, got, len * sizeof *got),
-               "%dx%d: %s kernels bitwise the baseline ones (forces, curvature, 30 active steps)", shapes[c][0],
+               "%dx%d: %s kernels bitwise the baseline ones (forces, curvature, 30 active steps, a run's 20 passive "
+               "and 20 active steps)", shapes[c][0],
                shapes[c][1], levels[l]);
         }
         free(base), free(got);

@@ -26,7 +26,7 @@ if command -v clang >/dev/null 2>&1; then
     for l in 1 3 4; do
         m=""; [ $l -gt 1 ] && m="-march=x86-64-v$l -DAS_DISPATCH"
         err=$(clang -std=c11 -D_GNU_SOURCE -Iinclude -Isrc/core -fsyntax-only -Wno-unknown-pragmas $m -DAS_LEVEL=$l \
-            src/core/forces.c src/core/curvature.c 2>&1)
+            src/core/forces.c src/core/curvature.c src/core/sweep.c 2>&1)
         [ -z "$err" ]; ok $? "the level-$l kernels compile with clang${err:+: $(echo "$err" | head -1)}"
     done
 else

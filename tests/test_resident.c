@@ -9,6 +9,7 @@
 #include "activeshell.h"
 #include "internal.h"
 #include "tap.h"
+#include "update.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -369,7 +370,7 @@ static void test_divergence_edges(int threads)
        "that vertex named, as on the AoS path", threads, threads > 1 ? "s" : "", runs);
 }
 
-/* as_resident_update itself (internal.h), on rows whose ghost columns
+/* as_resident_update itself (update.h, at the level this test is built for), on rows whose ghost columns
  * hold NaN, infinities and values whose square overflows, in x, v and f:
  * the real columns' v and x are step_exp's bits, the ghosts become copies
  * of the real columns, and the 16 lanes get exactly the real columns'

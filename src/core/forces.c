@@ -14,6 +14,7 @@
 #include "activeshell.h"
 #include "internal.h"
 #include "simd.h"
+#include "update.h"
 
 #include <math.h>
 #include <string.h>

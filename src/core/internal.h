@@ -225,54 +225,6 @@ typedef struct as_resident {
     double *mem;
     size_t bytes;
 } as_resident;
-/* The paper's update of nrows rows (W wide, a multiple of 8) from their
- * forces f, as step_exp's: v = v e1 + e2 f, then xo = xi + h v; whole
- * rows, the ghost columns too, theirs then replaced by copies of the real
- * columns. In the same loop the new state's x^2 + v^2 of the real columns
- * (mask 1; a ghost's term is +0 whatever it holds) into the 16 lanes of
- * a by index, in order: the sum as_check_state makes (two vectors of
- * eight, so that the additions overlap; a in the rows' memory, not on the
- * stack, whose over-aligned vector slots AddressSanitizer's fake stack
- * does not honour). xo may be xi (in place: each element is read before
- * it is written), so they are not restrict. The in-pass step (forces.c,
- * chunk by chunk) and the sweep after a fused pass (resident.c) share it;
- * inline, so that each kernel level has its own copy. */
-static inline __attribute__((always_inline)) void as_resident_update(const double *xi, double *xo, double *restrict v, const double *restrict f,
-                                      const double *restrict mask, int nrows, int nphi, int W, double e1, double e2,
-                                      double h, double *restrict a)
-{
-    typedef double v8 __attribute__((vector_size(8 * sizeof(double))));
-    typedef long long i8 __attribute__((vector_size(8 * sizeof(double))));
-    typedef double v8u __attribute__((vector_size(8 * sizeof(double)), aligned(sizeof(double))));
-    size_t n = (size_t)nrows * W;
-    v8 a0 = *(v8u *)a, a1 = *(v8u *)(a + 8);
-    for (size_t k = 0; k < n; k += 8) {
-        v8 vk = *(const v8u *)(v + k) * e1 + e2 * *(const v8u *)(f + k);
-        v8 xk = *(const v8u *)(xi + k) + h * vk;
-        *(v8u *)(v + k) = vk, *(v8u *)(xo + k) = xk;
-        /* the mask's 1 selects the term (1 y is y), its 0 gives +0 */
-        v8 y = (v8)((i8)(xk * xk + vk * vk) & (*(const v8u *)(mask + k) != 0));
-        if ((k >> 3) & 1) a1 += y;
-        else a0 += y;
-    }
-    *(v8u *)a = a0, *(v8u *)(a + 8) = a1;
-    for (int j = 0; j < nrows; j++) {
-        double *xr = xo + (size_t)j * W, *vr = v + (size_t)j * W;
-        xr[0] = xr[nphi], vr[0] = vr[nphi];
-        for (int k = nphi + 1; k < W; k++) xr[k] = xr[k - nphi], vr[k] = vr[k - nphi];
-    }
-}
-/* A pole's update, as step_exp's, its x^2 + v^2 into lane 0 of a. */
-static inline void as_resident_pole_update(double *x, double *v, const double *f, double e1, double e2, double h,
-                                           double *a)
-{
-    for (int c = 0; c < 3; c++) {
-        v[c] = v[c] * e1 + e2 * f[c];
-        x[c] += h * v[c];
-        a[0] += x[c] * x[c] + v[c] * v[c];
-    }
-}
-
 /* Brings s->x and s->v up to date (a no-op when they are), from the
  * symmetric path's wedge and from the grid's rows (symmetry.c: the run
  * loop's one sync); as_state_release also drops the rows, so that the
@@ -440,7 +392,8 @@ static inline void as_grid_unpack_row(const as_grid *g, int m, double *dst)
 /* Kernel levels (kernels.c): with AS_DISPATCH the kernels of forces.c and
  * curvature.c are built three times, for baseline x86-64 (level 1),
  * x86-64-v3 (AVX2/FMA) and x86-64-v4 (AVX-512), each copy named with
- * AS_K(name) = name_v1, _v3, _v4; one is chosen at run time. The other
+ * AS_K(name) = name_v1, _v3, _v4; one is chosen at run time (sweep.c
+ * too). The other
  * code of those files is built once, in level 1. Without AS_DISPATCH
  * there is one level, built for whatever -march says. */
 #ifndef AS_LEVEL
@@ -460,10 +413,13 @@ struct as_pass;
 /* x NULL: the positions are in the grid already (the resident state) */
 typedef void (*as_pass_fn)(as_shell *s, struct as_pass *P, const double *x, double *f, double *chi, int r0, int r1);
 typedef void (*as_curv_fn)(as_shell *s, const as_grid *g, const double *x, int exact, double *chi, int r0, int r1);
+struct as_resident;
+typedef void (*as_sweep_fn)(struct as_resident *r, double e1, double e2, double h, double *acc);
 typedef struct as_kernel_level {
-    const char *name; /* "avx512", "avx2", "baseline" */
-    as_pass_fn pass;  /* forces.c: one pass over a block of rings */
-    as_curv_fn curv;  /* curvature.c: curvature alone of a block */
+    const char *name;   /* "avx512", "avx2", "baseline" */
+    as_pass_fn pass;    /* forces.c: one pass over a block of rings */
+    as_curv_fn curv;    /* curvature.c: curvature alone of a block */
+    as_sweep_fn sweep;  /* sweep.c: the resident update with the kept forces, x^2 + v^2 into acc's 16 lanes */
 } as_kernel_level;
 /* The level in use: AS_KERNELS from the environment if set, else the
  * widest this processor runs. as_kernels_check fails with a message for a

@@ -18,20 +18,23 @@
 struct as_pass;
 void as_grid_pass_v1(as_shell *, struct as_pass *, const double *, double *, double *, int, int);
 void as_curvature_block_v1(as_shell *, const as_grid *, const double *, int, double *, int, int);
+void as_resident_sweep_v1(struct as_resident *, double, double, double, double *);
 #ifdef AS_DISPATCH
 void as_grid_pass_v3(as_shell *, struct as_pass *, const double *, double *, double *, int, int);
 void as_curvature_block_v3(as_shell *, const as_grid *, const double *, int, double *, int, int);
+void as_resident_sweep_v3(struct as_resident *, double, double, double, double *);
 void as_grid_pass_v4(as_shell *, struct as_pass *, const double *, double *, double *, int, int);
 void as_curvature_block_v4(as_shell *, const as_grid *, const double *, int, double *, int, int);
+void as_resident_sweep_v4(struct as_resident *, double, double, double, double *);
 #endif
 
 /* widest first */
 static const as_kernel_level levels[] = {
 #ifdef AS_DISPATCH
-    {"avx512", as_grid_pass_v4, as_curvature_block_v4},
-    {"avx2", as_grid_pass_v3, as_curvature_block_v3},
+    {"avx512", as_grid_pass_v4, as_curvature_block_v4, as_resident_sweep_v4},
+    {"avx2", as_grid_pass_v3, as_curvature_block_v3, as_resident_sweep_v3},
 #endif
-    {"baseline", as_grid_pass_v1, as_curvature_block_v1},
+    {"baseline", as_grid_pass_v1, as_curvature_block_v1, as_resident_sweep_v1},
 };
 #define NLEVELS ((int)(sizeof levels / sizeof levels[0]))
 

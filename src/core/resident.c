@@ -141,17 +141,6 @@ int as_resident_can_step(const as_shell *s, double h)
            !s->v_full && !s->dyn.fix_drift;
 }
 
-/* The update with the kept forces (an active step): step_exp's operations
- * on the rows, in place (no pass reads them meanwhile). */
-AS_CLONES static void sweep(as_resident *r, double e1, double e2, double h, double *a)
-{
-    for (int c = 0; c < 3; c++)
-        as_resident_update(r->X[r->cur][c], r->X[r->cur][c], r->V[c], r->F[c], r->mask, r->nr, r->nphi, r->W, e1, e2,
-                           h, a);
-    as_resident_pole_update(r->ps, r->vs, r->fs, e1, e2, h, a);
-    as_resident_pole_update(r->pn, r->vn, r->fn, e1, e2, h, a);
-}
-
 int as_resident_curvature(as_shell *s, double *chi)
 {
     as_resident *r = s->res;
@@ -190,7 +179,7 @@ double as_resident_step(as_shell *s, double e1, double e2, double h)
     double *acc = r->lanes;
     memset(acc, 0, 16 * (size_t)nt * sizeof(double));
     if (forces_current(s, r)) {
-        sweep(r, e1, e2, h, acc);
+        as_kernels()->sweep(r, e1, e2, h, acc);
     } else {
         as_forces_resident(s, r, e1, e2, h, acc);
         s->force_evals++;
