@@ -72,6 +72,12 @@ static inline int any_side_changed(const double *restrict q, const signed char *
     for (int k = 0; k < n; k++) any |= (q[k] < thr ? -1 : 1) != side[k * g];
     return any;
 }
+/* The network's scan (g = 1), cloned per level: built for baseline
+ * x86-64 alone it took 5% of an active run's step at 394 vertices. */
+AS_CLONES static int any_changed(const double *restrict q, const signed char *restrict side, double thr, int n)
+{
+    return any_side_changed(q, side, thr, n, 1);
+}
 
 /* Compares each watched quantity with its threshold and hands the batch of
  * springs that changed side to the watch's function. On the symmetric
@@ -94,8 +100,8 @@ static int run_watches(as_shell *s)
             break;
         }
         int nc = 0, initial = !w->primed;
-        /* g spelled 1 in the network's call, so that its inlined scan vectorises */
-        if (!initial && !(g == 1 ? any_side_changed(q, w->side, w->threshold, norb, 1)
+        /* g spelled 1 in the network's call, so that its scan vectorises */
+        if (!initial && !(g == 1 ? any_changed(q, w->side, w->threshold, norb)
                                  : any_side_changed(q, w->side, w->threshold, norb, g)))
             continue;
         for (int o = 0; o < norb; o++) {
