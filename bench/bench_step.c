@@ -121,6 +121,52 @@ static as_shell *prepared(int ntheta, int nphi)
     return s;
 }
 
+/* Kernel levels (kernels.c) side by side, from the same state: the
+ * active step at each level this processor runs (as_step with the
+ * curvature), or with runs the steps of a run (the grid-resident state:
+ * the pass and the sweep, sweep.c), passive and active. The states must
+ * stay bitwise equal. The widest is left in use. */
+static void level_table(int sizes[][2], int first, int nsizes, int runs)
+{
+    static const char *lv[] = {"baseline", "avx2", "avx512"};
+    int w = runs ? 17 : 9;
+    if (runs) printf("# the steps of a run (as_run) at each kernel level, passive / active, best of 5; bitwise: states equal\n");
+    else printf("# the active step at each kernel level (AS_KERNELS), best of 5, same run; bitwise: states equal\n");
+    printf("%-9s %7s |", "network", "verts");
+    for (int l = 0; l < 3; l++) printf(" %*s", w, lv[l]);
+    printf(" | %s\n", "bitwise");
+    for (int c = first; c < nsizes; c++) {
+        as_shell *s = prepared(sizes[c][0], sizes[c][1]);
+        int n = (int)fmax(20, 2e6 / s->nv / 10);
+        size_t bytes = 3 * (size_t)s->nv * sizeof(double);
+        as_shell *ref = NULL;
+        int equal = 1;
+        printf("%3dx%-5d %7d |", sizes[c][0], sizes[c][1], s->nv);
+        for (int l = 0; l < 3; l++) {
+            if (as_kernels_force(lv[l])) {
+                printf(" %*s", w, "-");
+                continue;
+            }
+            as_shell *t = as_clone(s);
+            if (!t) exit(1);
+            if (runs) {
+                double pas = run_us(t, 0, n), act = run_us(t, 1, n);
+                as_state_sync(t);
+                printf(" %8.2f %8.2f", pas, act);
+            } else {
+                printf(" %9.2f", time_us(t, fast_curv, n));
+            }
+            if (!ref) ref = t;
+            else {
+                equal = equal && !memcmp(t->x, ref->x, bytes) && !memcmp(t->v, ref->v, bytes);
+                as_free(t);
+            }
+        }
+        printf(" | %s\n", equal ? "yes" : "NO");
+        as_free(ref), as_free(s);
+    }
+}
+
 int main(int argc, char **argv)
 {
     int sizes[][2] = {{15, 28}, {60, 112}, {150, 280}};
@@ -236,70 +282,8 @@ int main(int argc, char **argv)
                o / r, ra, oa, oa / ra, equal ? "yes" : "NO");
         as_free(s), as_free(p), as_free(q), as_free(pa), as_free(qa);
     }
-    /* Kernel levels (kernels.c) side by side: the active step at each
-     * level this processor runs, from the same state; the states must
-     * stay bitwise equal. The widest is left in use. */
-    static const char *lv[] = {"baseline", "avx2", "avx512"};
-    printf("# the active step at each kernel level (AS_KERNELS), best of 5, same run; bitwise: states equal\n");
-    printf("%-9s %7s |", "network", "verts");
-    for (int l = 0; l < 3; l++) printf(" %9s", lv[l]);
-    printf(" | %s\n", "bitwise");
-    for (int c = first; c < nsizes; c++) {
-        as_shell *s = prepared(sizes[c][0], sizes[c][1]);
-        int n = (int)fmax(20, 2e6 / s->nv / 10);
-        as_shell *ref = NULL;
-        int equal = 1;
-        printf("%3dx%-5d %7d |", sizes[c][0], sizes[c][1], s->nv);
-        for (int l = 0; l < 3; l++) {
-            if (as_kernels_force(lv[l])) {
-                printf(" %9s", "-");
-                continue;
-            }
-            as_shell *t = as_clone(s);
-            if (!t) exit(1);
-            printf(" %9.2f", time_us(t, fast_curv, n));
-            if (!ref) ref = t;
-            else {
-                equal = equal && !memcmp(t->x, ref->x, 3 * (size_t)s->nv * sizeof(double));
-                as_free(t);
-            }
-        }
-        printf(" | %s\n", equal ? "yes" : "NO");
-        as_free(ref), as_free(s);
-    }
-    /* The steps of a run (the grid-resident state: the pass and the
-     * sweep, sweep.c) at each level, passive and active, from the same
-     * state; the states must stay bitwise equal. */
-    printf("# the steps of a run (as_run) at each kernel level, passive / active, best of 5; bitwise: states equal\n");
-    printf("%-9s %7s |", "network", "verts");
-    for (int l = 0; l < 3; l++) printf(" %17s", lv[l]);
-    printf(" | %s\n", "bitwise");
-    for (int c = first; c < nsizes; c++) {
-        as_shell *s = prepared(sizes[c][0], sizes[c][1]);
-        int n = (int)fmax(20, 2e6 / s->nv / 10);
-        as_shell *ref = NULL;
-        int equal = 1;
-        printf("%3dx%-5d %7d |", sizes[c][0], sizes[c][1], s->nv);
-        for (int l = 0; l < 3; l++) {
-            if (as_kernels_force(lv[l])) {
-                printf(" %17s", "-");
-                continue;
-            }
-            as_shell *t = as_clone(s);
-            if (!t) exit(1);
-            double pas = run_us(t, 0, n), act = run_us(t, 1, n);
-            as_state_sync(t);
-            printf(" %8.2f %8.2f", pas, act);
-            if (!ref) ref = t;
-            else {
-                equal = equal && !memcmp(t->x, ref->x, 3 * (size_t)s->nv * sizeof(double)) &&
-                        !memcmp(t->v, ref->v, 3 * (size_t)s->nv * sizeof(double));
-                as_free(t);
-            }
-        }
-        printf(" | %s\n", equal ? "yes" : "NO");
-        as_free(ref), as_free(s);
-    }
+    level_table(sizes, first, nsizes, 0);
+    level_table(sizes, first, nsizes, 1);
     /* Threads (OpenMP): the active step on 1 and more threads, from the
      * same state, side by side; the states must stay bitwise equal. */
     int procs = as_max_threads();
