@@ -4,8 +4,8 @@
  * after a fused pass (sweep.c) share it. Included by the kernel sources
  * only, so that each level has its own copy: a vector wider than the
  * level's registers is kept in memory by the compiler (measured: the
- * update in eight-wide vectors took some 17 instructions a double at
- * AVX2, a third of a run's step). */
+ * update in eight-wide vectors took 17 instructions a double at AVX2,
+ * 31-42% of a run's step's instructions). */
 #ifndef AS_UPDATE_H
 #define AS_UPDATE_H
 
