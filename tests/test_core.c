@@ -201,7 +201,9 @@ static void test_pressure_forces(void)
  * active steps, and steps of runs on the grid's rows (resident.c: 20
  * passive, the update inside the pass; then 20 active, a watch reading
  * the curvature every step, the update a sweep after the fused pass,
- * sweep.c) at each level the processor runs, against baseline. */
+ * sweep.c) at each level the processor runs, on 1 to 3 threads (with
+ * threads the update inside the pass writes into the other set of rows),
+ * against baseline on one thread. */
 static const char *levels[] = {"avx512", "avx2", "baseline"};
 
 static int never_fires(as_shell *s, const as_crossing *c, int n, int initial, void *ud)
@@ -210,9 +212,13 @@ static int never_fires(as_shell *s, const as_crossing *c, int n, int initial, vo
     return AS_HOOK_CONTINUE;
 }
 
-static void level_run(const char *level, int ntheta, int nphi, double *out)
+static void level_run(const char *level, int ntheta, int nphi, int threads, double *out)
 {
     as_shell *s = globe(ntheta, nphi);
+    if (as_set_threads(s, threads)) {
+        fprintf(stderr, "level_run: %s\n", s->err);
+        exit(1);
+    }
     for (int i = 0; i < 3 * s->nv; i++) s->x[i] *= 1.3;
     perturb(s, 0.4, 5);
     for (int i = 0; i < s->ns; i++) s->K[i] = i % 5 == 0 ? 3.0 : 1.0;
@@ -247,17 +253,20 @@ static void test_levels(void)
         size_t len = 5 * 3 * (size_t)g->nv + 3 * (size_t)g->ns;
         as_free(g);
         double *base = calloc(len, sizeof *base), *got = calloc(len, sizeof *got);
-        level_run("baseline", shapes[c][0], shapes[c][1], base);
-        for (int l = 0; l < 2; l++) {
+        level_run("baseline", shapes[c][0], shapes[c][1], 1, base);
+        int most = as_max_threads() > 1 ? 3 : 1;
+        for (int l = 0; l < 3; l++) {
             if (as_kernels_force(levels[l])) {
                 ok(1, "%dx%d: %s kernels: not run by this processor (skipped)", shapes[c][0], shapes[c][1], levels[l]);
                 continue;
             }
-            level_run(levels[l], shapes[c][0], shapes[c][1], got);
-            ok(!memcmp(base, got, len * sizeof *got),
-               "%dx%d: %s kernels bitwise the baseline ones (forces, curvature, 30 active steps, a run's 20 passive "
-               "and 20 active steps)", shapes[c][0],
-               shapes[c][1], levels[l]);
+            for (int t = l == 2 ? 2 : 1; t <= most; t++) {
+                level_run(levels[l], shapes[c][0], shapes[c][1], t, got);
+                ok(!memcmp(base, got, len * sizeof *got),
+                   "%dx%d: %s kernels on %d thread%s bitwise the baseline ones on one (forces, curvature, 30 active "
+                   "steps, a run's 20 passive and 20 active steps)",
+                   shapes[c][0], shapes[c][1], levels[l], t, t > 1 ? "s" : "");
+            }
         }
         free(base), free(got);
     }

@@ -9,6 +9,7 @@
 #include "activeshell.h"
 #include "internal.h"
 #include "tap.h"
+#include "update.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -369,6 +370,55 @@ static void test_divergence_edges(int threads)
        "that vertex named, as on the AoS path", threads, threads > 1 ? "s" : "", runs);
 }
 
+/* as_resident_update itself (update.h, built here at the baseline level), on rows whose ghost columns
+ * hold NaN, infinities and values whose square overflows, in x, v and f:
+ * the real columns' v and x are step_exp's bits, the ghosts become copies
+ * of the real columns, and the 16 lanes get exactly the real columns'
+ * x^2 + v^2 of the new state, by index, in order (a ghost's term +0 by
+ * the mask of bits: a product with the 0/1 mask would give NaN there). */
+static void test_update_direct(void)
+{
+    static const int shapes[][2] = {{4, 8}, {4, 16}, {6, 16}, {10, 16}, {28, 32}, {30, 40}, {62, 72}};
+    const double junk[] = {NAN, INFINITY, -INFINITY, 1e300, -NAN};
+    int good = 1;
+    for (int c = 0; c < 7; c++)
+        for (int inplace = 0; inplace < 2; inplace++) {
+            int nphi = shapes[c][0], W = shapes[c][1], nrows = 3;
+            size_t n = (size_t)nrows * W;
+            double *xi = calloc(n, sizeof *xi), *xo = calloc(n, sizeof *xo), *v = calloc(n, sizeof *v);
+            double *f = calloc(n, sizeof *f), *m = calloc(n, sizeof *m), *x0 = calloc(n, sizeof *x0),
+                   *v0 = calloc(n, sizeof *v0);
+            double a[16], want[16];
+            unsigned seed = 3 + c;
+            for (size_t k = 0; k < n; k++) {
+                int col = (int)(k % W), real = col >= 1 && col <= nphi;
+                m[k] = real;
+                xi[k] = real ? 10 * urand(&seed) : junk[k % 5];
+                v[k] = real ? urand(&seed) : junk[(k + 1) % 5];
+                f[k] = real ? 3 * urand(&seed) : junk[(k + 2) % 5];
+            }
+            for (int l = 0; l < 16; l++) a[l] = want[l] = 0.25 * l;
+            memcpy(x0, xi, n * sizeof *xi), memcpy(v0, v, n * sizeof *v);
+            const double e1 = 0.99, e2 = 1e-3, h = 1e-2;
+            double *out = inplace ? xi : xo;
+            as_resident_update(xi, out, v, f, m, nrows, nphi, W, e1, e2, h, a);
+            for (int j = 0; j < nrows; j++)
+                for (int col = 0; col < W; col++) {
+                    size_t k = (size_t)j * W + col;
+                    int src = col == 0 ? nphi : col <= nphi ? col : (col - 1) % nphi + 1;
+                    size_t s = (size_t)j * W + src;
+                    double vk = v0[s] * e1 + e2 * f[s], xk = x0[s] + h * vk;
+                    good &= !memcmp(&v[k], &vk, sizeof vk) && !memcmp(&out[k], &xk, sizeof xk);
+                    if (col >= 1 && col <= nphi) want[k % 16] += xk * xk + vk * vk;
+                }
+            good &= !memcmp(a, want, sizeof a);
+            free(xi), free(xo), free(v), free(f), free(m), free(x0), free(v0);
+        }
+    ok(good, "as_resident_update (baseline) with NaN, infinities and overflowing values in the ghost columns of x, v and f: the "
+             "real columns' bits, the ghosts copies of them, the 16 lanes exactly the real columns' sums (7 widths, "
+             "in place and not)");
+}
+
 /* The resident update (update.h) at every kernel level, through the
  * sweep (sweep.c, as_kernels()->sweep), on rows whose ghost columns hold
  * NaN, infinities and values whose square overflows, in x, v and f: the
@@ -386,6 +436,7 @@ static void test_update_ghosts(void)
                                     {28, 32, 15}, {30, 40, 3}, {62, 72, 1}, {3, 8, 1}};
     static const char *levels[] = {"baseline", "avx2", "avx512"};
     const double junk[] = {NAN, INFINITY, -INFINITY, 1e300, -NAN};
+    const char *in_use = as_kernels()->name; /* (AS_KERNELS's, kept for the tests after this one) */
     int good = 1, tried = 0;
     for (int l = 0; l < 3; l++) {
         if (as_kernels_force(levels[l])) continue;
@@ -445,7 +496,7 @@ static void test_update_ghosts(void)
             free(r.mask);
         }
     }
-    if (as_kernels_force(levels[2])) as_kernels_force(levels[1]); /* the widest again */
+    as_kernels_force(in_use);
     ok(good && tried >= 9, "the resident update at every level (%d sweeps) with NaN, infinities and overflowing "
                            "values in the ghost columns of x, v and f: the real columns' bits, the ghosts copies of "
                            "them, the 16 lanes exactly the real columns' sums, then the poles'",
@@ -575,6 +626,7 @@ int main(void)
 {
     test_shapes();
     test_active();
+    test_update_direct();
     test_update_ghosts();
     for (int t = 1; t <= 2; t++) test_reader(t), test_writer(t), test_divergence(t), test_active_hooked(t), test_callback_writers(t);
     for (int t = 1; t <= 3; t++) test_divergence_edges(t);
