@@ -91,6 +91,11 @@ static double run_us(as_shell *s, int active, int n)
     return best;
 }
 
+/* Steps of each timed run: at least 200, so that a run's first step (the
+ * rows packed, a watch's first look on the AoS path) and its end (the
+ * rows synced back) weigh little, as in a real run of many thousands. */
+static int run_steps(const as_shell *s) { return (int)fmax(200, 2e6 / s->nv / 10); }
+
 /* Best of five timings of n calls, in microseconds per call. */
 static double time_us(as_shell *s, kernel k, int n)
 {
@@ -150,7 +155,7 @@ static void level_table(int sizes[][2], int first, int nsizes, int runs)
             as_shell *t = as_clone(s);
             if (!t) exit(1);
             if (runs) {
-                double pas = run_us(t, 0, n), act = run_us(t, 1, n);
+                double pas = run_us(t, 0, run_steps(s)), act = run_us(t, 1, run_steps(s));
                 as_state_sync(t);
                 printf(" %8.2f %8.2f", pas, act);
             } else {
@@ -164,6 +169,42 @@ static void level_table(int sizes[][2], int first, int nsizes, int runs)
         }
         printf(" | %s\n", equal ? "yes" : "NO");
         as_free(ref), as_free(s);
+    }
+}
+
+/* The steps of a run on threads (the pass and, in an active step, the
+ * sweep, by blocks of rings), passive then active, from the same state,
+ * against one thread; the states must stay bitwise equal. */
+static void thread_run_table(int sizes[][2], int first, int nsizes, int procs)
+{
+    printf("# the steps of a run (as_run) on threads, passive / active, best of 5; speed-up against 1 thread\n");
+    printf("%-9s %7s | %17s", "network", "verts", "1 thr us");
+    for (int t = 2; t <= procs && t <= 4; t++) printf(" %10d thr us %15s", t, "speedup");
+    printf(" | bitwise\n");
+    for (int c = first; c < nsizes; c++) {
+        as_shell *s = prepared(sizes[c][0], sizes[c][1]);
+        int n = run_steps(s);
+        size_t bytes = 3 * (size_t)s->nv * sizeof(double);
+        as_shell *t1 = as_clone(s);
+        if (!t1) exit(1);
+        double p1 = run_us(t1, 0, n), a1 = run_us(t1, 1, n);
+        as_state_sync(t1);
+        printf("%3dx%-5d %7d | %8.2f %8.2f", sizes[c][0], sizes[c][1], s->nv, p1, a1);
+        int equal = 1;
+        for (int t = 2; t <= procs && t <= 4; t++) {
+            as_shell *tt = as_clone(s);
+            if (!tt || as_set_threads(tt, t)) {
+                fprintf(stderr, "threads: %s\n", tt ? tt->err : "out of memory");
+                exit(1);
+            }
+            double pt = run_us(tt, 0, n), at = run_us(tt, 1, n);
+            as_state_sync(tt);
+            equal = equal && !memcmp(tt->x, t1->x, bytes) && !memcmp(tt->v, t1->v, bytes);
+            printf(" %8.2f %8.2f %7.2f %7.2f", pt, at, p1 / pt, a1 / at);
+            as_free(tt);
+        }
+        printf(" | %s\n", equal ? "yes" : "NO");
+        as_free(t1), as_free(s);
     }
 }
 
@@ -204,7 +245,7 @@ int main(int argc, char **argv)
         /* the step a run makes (the grid-resident state), on clones: a run moves the state */
         as_shell *p = as_clone(s), *q = as_clone(s);
         if (!p || !q) exit(1);
-        run_p[c] = run_us(p, 0, n), run_a[c] = run_us(q, 1, n);
+        run_p[c] = run_us(p, 0, run_steps(s)), run_a[c] = run_us(q, 1, run_steps(s));
         as_free(p), as_free(q);
         as_floor_measure(&m);
     }
@@ -269,7 +310,7 @@ int main(int argc, char **argv)
         as_shell *pa = as_clone(s), *qa = as_clone(s);
         if (!p || !q || !pa || !qa) exit(1);
         q->res_off = qa->res_off = 1;
-        int n = (int)fmax(20, 2e6 / s->nv / 10);
+        int n = run_steps(s);
         double r = INFINITY, o = INFINITY, ra = INFINITY, oa = INFINITY;
         for (int rep = 0; rep < 5; rep++) {
             r = fmin(r, run_us(p, 0, n)), o = fmin(o, run_us(q, 0, n));
@@ -321,6 +362,7 @@ int main(int argc, char **argv)
             printf(" | %s\n", equal ? "yes" : "NO");
             as_free(t1), as_free(s);
         }
+        thread_run_table(sizes, first, nsizes, procs);
     }
     struct rusage ru;
     getrusage(RUSAGE_SELF, &ru);

@@ -472,7 +472,7 @@ static void test_update_ghosts(void)
             memcpy(vn, r.vn, sizeof vn);
             for (int k = 0; k < 16; k++) a[k] = want[k] = 0.25 * k;
             const double e1 = 0.99, e2 = 1e-3, h = 1e-2;
-            as_kernels()->sweep(&r, e1, e2, h, a);
+            as_kernels()->sweep(&r, 0, nrows, e1, e2, h, a);
             for (int d = 0; d < 3; d++)
                 for (int j = 0; j < nrows; j++)
                     for (int col = 0; col < W; col++) {

@@ -414,12 +414,13 @@ struct as_pass;
 typedef void (*as_pass_fn)(as_shell *s, struct as_pass *P, const double *x, double *f, double *chi, int r0, int r1);
 typedef void (*as_curv_fn)(as_shell *s, const as_grid *g, const double *x, int exact, double *chi, int r0, int r1);
 struct as_resident;
-typedef void (*as_sweep_fn)(struct as_resident *r, double e1, double e2, double h, double *acc);
+typedef void (*as_sweep_fn)(struct as_resident *r, int r0, int r1, double e1, double e2, double h, double *acc);
 typedef struct as_kernel_level {
     const char *name;   /* "avx512", "avx2", "baseline" */
     as_pass_fn pass;    /* forces.c: one pass over a block of rings */
     as_curv_fn curv;    /* curvature.c: curvature alone of a block */
-    as_sweep_fn sweep;  /* sweep.c: the resident update with the kept forces, x^2 + v^2 into acc's 16 lanes */
+    as_sweep_fn sweep;  /* sweep.c: the resident update of rings [r0, r1) with the kept forces, x^2 + v^2
+                         * into acc's 16 lanes */
 } as_kernel_level;
 /* The level in use: AS_KERNELS from the environment if set, else the
  * widest this processor runs. as_kernels_check fails with a message for a

@@ -18,14 +18,14 @@
 struct as_pass;
 void as_grid_pass_v1(as_shell *, struct as_pass *, const double *, double *, double *, int, int);
 void as_curvature_block_v1(as_shell *, const as_grid *, const double *, int, double *, int, int);
-void as_resident_sweep_v1(struct as_resident *, double, double, double, double *);
+void as_resident_sweep_v1(struct as_resident *, int, int, double, double, double, double *);
 #ifdef AS_DISPATCH
 void as_grid_pass_v3(as_shell *, struct as_pass *, const double *, double *, double *, int, int);
 void as_curvature_block_v3(as_shell *, const as_grid *, const double *, int, double *, int, int);
-void as_resident_sweep_v3(struct as_resident *, double, double, double, double *);
+void as_resident_sweep_v3(struct as_resident *, int, int, double, double, double, double *);
 void as_grid_pass_v4(as_shell *, struct as_pass *, const double *, double *, double *, int, int);
 void as_curvature_block_v4(as_shell *, const as_grid *, const double *, int, double *, int, int);
-void as_resident_sweep_v4(struct as_resident *, double, double, double, double *);
+void as_resident_sweep_v4(struct as_resident *, int, int, double, double, double, double *);
 #endif
 
 /* widest first */

@@ -13,6 +13,9 @@
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 void as_resident_free(as_shell *s)
 {
@@ -158,6 +161,30 @@ int as_resident_curvature(as_shell *s, double *chi)
     return 1;
 }
 
+/* The sweep with the kept forces: serially, or with threads by the force
+ * pass's blocks of rings (as_thread_block), each into its own 16 lanes,
+ * so that a thread updates the rows whose forces it made, still in its
+ * core's cache (one thread sweeping them all read the other's rows from
+ * its core: a run's active step at 41,722 vertices took longer on two
+ * threads than on one). The state's bits are each element's own, the
+ * same for any blocks; the lanes' sum is the threaded pass's. */
+static void sweep_rows(as_shell *s, as_resident *r, double e1, double e2, double h, double *acc)
+{
+    as_sweep_fn sweep = as_kernels()->sweep;
+    if (s->threads <= 1) {
+        sweep(r, 0, r->nr, e1, e2, h, acc);
+        return;
+    }
+#ifdef _OPENMP
+#pragma omp parallel num_threads(s->threads)
+    {
+        int r0, r1, t = omp_get_thread_num();
+        as_thread_block(r->nr, t, omp_get_num_threads(), &r0, &r1);
+        if (r0 < r1) sweep(r, r0, r1, e1, e2, h, acc + 16 * t);
+    }
+#endif
+}
+
 double as_resident_step(as_shell *s, double e1, double e2, double h)
 {
     as_resident *r = rows(s);
@@ -179,7 +206,7 @@ double as_resident_step(as_shell *s, double e1, double e2, double h)
     double *acc = r->lanes;
     memset(acc, 0, 16 * (size_t)nt * sizeof(double));
     if (forces_current(s, r)) {
-        as_kernels()->sweep(r, e1, e2, h, acc);
+        sweep_rows(s, r, e1, e2, h, acc);
     } else {
         as_forces_resident(s, r, e1, e2, h, acc);
         s->force_evals++;
