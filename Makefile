@@ -11,14 +11,16 @@ WARN    := -Wall -Wextra -Wshadow -Wno-unused-parameter -Wstrict-prototypes $(if
 # One portable build: baseline x86-64, with the force and curvature kernels
 # also built for AVX2/FMA and AVX-512 and chosen at run time (src/core/kernels.c;
 # AS_KERNELS=avx512|avx2|baseline forces one). IEEE semantics are kept: no
-# -ffast-math, only errno is not set. MARCH=-march=native tunes the rest too.
+# -ffast-math, only errno is not set, and no FMA contraction (-ffp-contract=off
+# below: GCC's -std=c11 implies it, clang's default contracts, and the levels'
+# bits would differ). MARCH=-march=native tunes the rest too.
 MARCH   ?=
 OPT     ?= -O3 $(MARCH) -fno-math-errno
 CFLAGS  ?= $(OPT) -g
 # pkg-config runs once (:=), and again in the recipes' sub-makes after deps
 PKG_CFLAGS := $(shell pkg-config --cflags $(PKGS) 2>/dev/null)
 PKG_LIBS   := $(shell pkg-config --libs $(PKGS) 2>/dev/null)
-ALL_CFLAGS = -std=c11 -D_GNU_SOURCE $(WARN) -Iinclude $(CFLAGS) $(OPENMP) $(PKG_CFLAGS)
+ALL_CFLAGS = -std=c11 -ffp-contract=off -D_GNU_SOURCE $(WARN) -Iinclude $(CFLAGS) $(OPENMP) $(PKG_CFLAGS)
 LIBS    = $(PKG_LIBS) -lm
 
 # The core library is every src/*.c but the program's own files (the Lua

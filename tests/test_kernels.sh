@@ -20,6 +20,26 @@ h=$(hash_of "")
 [ "$h" = "$h0" ]; ok $? "the default (widest) kernels: the same hash ($h)"
 out=$(AS_KERNELS=sse9 $AS scripts/model1.lua p=0.06 dt=1e-2 tmax=1 2>&1); rc=$?
 [ $rc -ne 0 ] && echo "$out" | grep -q "AS_KERNELS=sse9: unknown kernel level"; ok $? "AS_KERNELS=sse9 refused, nonzero exit: $(echo "$out" | head -1)"
+# no FMA anywhere in the program: a contracted a*b + c rounds once, so
+# the AVX2 and AVX-512 code would no longer give baseline's bits (clang
+# contracts by default; the Makefile says -ffp-contract=off)
+fma_count() { objdump -d "$@" 2>/dev/null | grep -c 'vfmadd\|vfmsub\|vfnmadd\|vfnmsub'; }
+if command -v objdump >/dev/null 2>&1; then
+    c=$(fma_count $AS)
+    [ "$c" = 0 ]; ok $? "no FMA instruction in $AS (found $c)"
+    if command -v clang >/dev/null 2>&1; then
+        t=$(mktemp -d)
+        objs="$t/forces-v3.o $t/curvature-v3.o $t/sweep-v3.o $t/forces-v4.o $t/curvature-v4.o $t/sweep-v4.o"
+        make -s CC=clang BUILD="$t" $objs >/dev/null 2>&1
+        c=$(fma_count $objs)
+        [ -f "$t/sweep-v4.o" ] && [ "$c" = 0 ]; ok $? "no FMA instruction in the AVX2 and AVX-512 kernels built by clang with the Makefile's flags (found $c)"
+        rm -rf "$t"
+    else
+        n=$((n + 1)); echo "ok $n - the kernels built by clang # SKIP clang is not installed"
+    fi
+else
+    n=$((n + 1)); echo "ok $n - no FMA in the program # SKIP objdump is not installed"
+fi
 # the kernels at each level with clang too (make fuzz builds the core with
 # it; the vector shuffles are spelled differently there, src/core/simd.h)
 if command -v clang >/dev/null 2>&1; then

@@ -3,8 +3,10 @@
  * baseline x86-64, and the widest the processor runs is chosen at the
  * first use, or the one AS_KERNELS names (avx512, avx2, baseline).
  *
- * The levels give the same bits: the build contracts no FMA (-std=c11
- * keeps -ffp-contract=off), the kernels use only +, -, *, / and sqrt,
+ * The levels give the same bits: the build contracts no FMA (the
+ * Makefile says -ffp-contract=off, which clang needs and GCC's -std=c11
+ * implies; tests/test_kernels.sh checks that the program has no FMA
+ * instruction), the kernels use only +, -, *, / and sqrt,
  * which IEEE rounds alike at any width, and no reduction is reordered by
  * the vectoriser (no -ffast-math). tests/test_core.c checks it. */
 #include "activeshell.h"
