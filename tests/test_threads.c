@@ -92,6 +92,55 @@ static void test_errors(void)
     as_free(s);
 }
 
+/* The watch's scan (as_sides_changed) on threads covers every spring
+ * once: on networks above its threshold for threads (32768 springs) and
+ * below, on 1 to 8 threads (more threads than rings leaves blocks
+ * empty), one spring's side flipped at a time, at every block's edges
+ * (both ends of its rings' rows and of its layers'), the north layer and
+ * random places, is seen; with none flipped nothing is; a NaN counts as
+ * the side at or above the threshold, as the serial scan's. */
+static void test_sides(void)
+{
+    int shapes[][2] = {{60, 280}, {5, 4000}, {120, 150}, {15, 28}}, good = 1, checks = 0;
+    for (int c = 0; c < 4; c++) {
+        as_shell *s = test_globe(shapes[c][0], shapes[c][1]);
+        int ns = s->ns, nr = s->nrings, nphi = s->globe.nphi;
+        double *q = malloc(ns * sizeof *q);
+        signed char *side = malloc(ns);
+        unsigned seed = 11 + c;
+        for (int k = 0; k < ns; k++) {
+            q[k] = k % 97 == 0 ? NAN : urand(&seed);
+            side[k] = q[k] < 0.1 ? -1 : 1;
+        }
+        for (int t = 1; t <= 8; t++) {
+            if (as_set_threads(s, t)) break;
+            good &= !as_sides_changed(s, q, side, 0.1), checks++;
+            int at[64], n = 0;
+            for (int b = 0; b < t && n < 56; b++) { /* each block's edges */
+                int r0, r1;
+                as_thread_block(nr, b, t, &r0, &r1);
+                if (r0 == r1) continue;
+                int l1 = r1 == nr ? nr + 1 : r1;
+                at[n++] = r0 * nphi, at[n++] = r1 * nphi - 1;
+                at[n++] = nr * nphi + r0 * nphi, at[n++] = nr * nphi + l1 * nphi - 1;
+            }
+            at[n++] = ns - 1, at[n++] = 0;
+            for (int r = 0; r < 6; r++) at[n++] = (int)((urand(&seed) + 0.5) * ns) % ns;
+            for (int i = 0; i < n; i++) {
+                side[at[i]] = (signed char)-side[at[i]];
+                good &= as_sides_changed(s, q, side, 0.1) == 1, checks++;
+                side[at[i]] = (signed char)-side[at[i]];
+            }
+        }
+        free(q), free(side);
+        as_free(s);
+    }
+    ok(good, "the watch's scan on 1 to 8 threads sees a single spring that changed side at every block's edges, the "
+             "north layer and random places, and none when none did (%d scans, 4 networks, above and below its "
+             "threshold for threads)",
+       checks);
+}
+
 int main(void)
 {
     test_errors();
@@ -118,5 +167,6 @@ int main(void)
         for (int c = 0; c < 5; c++) test_passes(level_shapes[c][0], level_shapes[c][1], level_shapes[c][2]);
     }
     for (int i = 0; i < AS_INT_COUNT; i++) test_steps(i);
+    test_sides();
     return tap_done();
 }

@@ -60,3 +60,42 @@ as_grid as_thread_grid(const as_shell *s, const as_grid *g, int thread)
     as_grid_temps(&t, s->par_work + (size_t)thread * as_grid_temp_doubles(s->globe.nphi));
     return t;
 }
+
+/* The watch's scan (run.c) of one side of thr per spring, from k = a to b. */
+AS_CLONES static int sides_scan(const double *restrict q, const signed char *restrict side, double thr, size_t a,
+                                size_t b)
+{
+    int any = 0;
+    for (size_t k = a; k < b; k++) any |= (q[k] < thr ? -1 : 1) != side[k];
+    return any;
+}
+
+/* With threads each thread scans the springs of its block of rings (the
+ * rings' rows of q and their layers', the north layer with the last
+ * block), which the threaded pass that made q left in its core's cache:
+ * one thread scanning them all read half of them from the other core.
+ * Below THREADED_SCAN springs one thread scans: a parallel region costs
+ * more than the scan saves (measured: a run's active step at 6610
+ * vertices, 19,600 springs, 42 us on 2 threads with the serial scan, 46
+ * with the threaded one; at 41,722 vertices, 123,000 springs, 261-267
+ * against 218-227). */
+#define THREADED_SCAN 32768
+int as_sides_changed(const as_shell *s, const double *q, const signed char *side, double thr)
+{
+    int nr = s->nrings, nphi = s->globe.nphi;
+    size_t nlat = (size_t)nr * nphi;
+    if (s->threads <= 1 || s->ns < THREADED_SCAN || (size_t)s->ns != nlat + (size_t)(nr + 1) * nphi)
+        return sides_scan(q, side, thr, 0, s->ns);
+    int any = 0;
+#ifdef _OPENMP
+#pragma omp parallel num_threads(s->threads) reduction(| : any)
+    {
+        int r0, r1;
+        as_thread_block(nr, omp_get_thread_num(), omp_get_num_threads(), &r0, &r1);
+        if (r0 < r1)
+            any |= sides_scan(q, side, thr, (size_t)r0 * nphi, (size_t)r1 * nphi) |
+                   sides_scan(q, side, thr, nlat + (size_t)r0 * nphi, nlat + (size_t)(r1 == nr ? nr + 1 : r1) * nphi);
+    }
+#endif
+    return any;
+}

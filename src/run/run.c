@@ -64,19 +64,15 @@ static int run_hooks(as_shell *s, int point)
 /* Whether any spring is on another side of the threshold than last time:
  * a branch-free pass that vectorises, so the batch is built only on the
  * rare steps with a crossing. On the symmetric path q has one value per
- * orbit of g springs, whose first one stands for all. */
+ * orbit of g springs, whose first one stands for all; the network's scan
+ * is the core's (as_sides_changed: cloned per level, on threads by
+ * blocks of rings). */
 static inline int any_side_changed(const double *restrict q, const signed char *restrict side, double thr, int n,
                                    int g)
 {
     int any = 0;
     for (int k = 0; k < n; k++) any |= (q[k] < thr ? -1 : 1) != side[k * g];
     return any;
-}
-/* The network's scan (g = 1), cloned per level: built for baseline
- * x86-64 alone it took 5% of an active run's step at 394 vertices. */
-AS_CLONES static int any_changed(const double *restrict q, const signed char *restrict side, double thr, int n)
-{
-    return any_side_changed(q, side, thr, n, 1);
 }
 
 /* Compares each watched quantity with its threshold and hands the batch of
@@ -101,7 +97,7 @@ static int run_watches(as_shell *s)
         }
         int nc = 0, initial = !w->primed;
         /* g spelled 1 in the network's call, so that its scan vectorises */
-        if (!initial && !(g == 1 ? any_changed(q, w->side, w->threshold, norb)
+        if (!initial && !(g == 1 ? as_sides_changed(s, q, w->side, w->threshold)
                                  : any_side_changed(q, w->side, w->threshold, norb, g)))
             continue;
         for (int o = 0; o < norb; o++) {
