@@ -345,6 +345,13 @@ void as_grid_map(as_shell *s, as_grid *g);
 /* The per-thread temporaries: their size, and their place from base. */
 size_t as_grid_temp_doubles(int nphi);
 void as_grid_temps(as_grid *g, double *base);
+/* A row's ghost columns from its real ones (1..nphi): column 0 is column
+ * nphi, columns nphi + 1.. are columns 1.., as the layout says. */
+static inline void as_fill_ghosts(double *row, int nphi, int W)
+{
+    row[0] = row[nphi];
+    for (int c = nphi + 1; c < W; c++) row[c] = row[c - nphi];
+}
 /* One ring's nphi vertices (AoS, src) into rows X, Y, Z of W columns,
  * with the ghost columns; inline, so that each kernel level (below) has
  * its own copy. */
@@ -355,8 +362,7 @@ static inline void as_pack_row(const double *src, int nphi, int W, double *X, do
         Y[k + 1] = src[3 * k + 1];
         Z[k + 1] = src[3 * k + 2];
     }
-    X[0] = X[nphi], Y[0] = Y[nphi], Z[0] = Z[nphi];
-    for (int c = nphi + 1; c < W; c++) X[c] = X[c - nphi], Y[c] = Y[c - nphi], Z[c] = Z[c - nphi];
+    as_fill_ghosts(X, nphi, W), as_fill_ghosts(Y, nphi, W), as_fill_ghosts(Z, nphi, W);
 }
 /* The real columns of rows X, Y, Z (from column 1) back to nphi vertices, AoS. */
 static inline void as_unpack_row(const double *X, const double *Y, const double *Z, int nphi, double *dst)

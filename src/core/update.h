@@ -9,6 +9,7 @@
 #ifndef AS_UPDATE_H
 #define AS_UPDATE_H
 
+#include "internal.h"
 #include "simd.h"
 
 /* The 16 lanes of a sum by index: lane l gets the terms of indices l,
@@ -47,9 +48,8 @@ AS_VINLINE void as_resident_update(const double *xi, double *xo, double *restric
         }
     for (int q = 0; q < AS_SUM_VECTORS; q++) as_vstore(a + q * AS_VW, acc[q]);
     for (int j = 0; j < nrows; j++) {
-        double *xr = xo + (size_t)j * W, *vr = v + (size_t)j * W;
-        xr[0] = xr[nphi], vr[0] = vr[nphi];
-        for (int k = nphi + 1; k < W; k++) xr[k] = xr[k - nphi], vr[k] = vr[k - nphi];
+        as_fill_ghosts(xo + (size_t)j * W, nphi, W);
+        as_fill_ghosts(v + (size_t)j * W, nphi, W);
     }
 }
 
