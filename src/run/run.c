@@ -96,7 +96,6 @@ static int run_watches(as_shell *s)
             break;
         }
         int nc = 0, initial = !w->primed;
-        /* g spelled 1 in the network's call, so that its scan vectorises */
         if (!initial && !(g == 1 ? as_sides_changed(s, q, w->side, w->threshold)
                                  : any_side_changed(q, w->side, w->threshold, norb, g)))
             continue;
