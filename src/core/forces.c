@@ -1,6 +1,7 @@
 /* Fast forces: cubic springs and the paper's hydrostatic forces on the
  * grid layout (grid.c), each kernel one loop over whole padded rows. They
- * compute what reference.c states plainly, in another order of summation.
+ * compute what reference.c states plainly, in another order of summation
+ * (and the quadrilaterals' shares by an identity, quad_v).
  *
  * A pass works on a block of rings [r0, r1): all of them when serial, one
  * block per thread with s->threads > 1, and within it on chunks of g->ch
@@ -102,30 +103,29 @@ static void pole_sum(const as_grid *g, int m, double sign, double out[3])
     out[0] = ax, out[1] = ay, out[2] = az;
 }
 
-/* Quadrilaterals between rings j and j+1, VW at a time. With m the
- * centre and primes measured from it, the virtual triangle (a, b, m) has
- * area vector (b - a) x (m - a) / 2 = a' x b' / 2, and goes to a and b.
- * quad_v gives quads k.. their shares: A to a = (j,k), D to d = (j+1,k),
- * B to b = (j,k+1), C to c = (j+1,k+1), from the columns k.. (x0 of ring
- * j, x1 of ring j+1) and k+1.. (x0n, x1n). */
+/* Quadrilaterals between rings j and j+1, VW at a time: quad_v gives
+ * quads k.. their shares, A to a = (j,k), D to d = (j+1,k), B to b =
+ * (j,k+1), C to c = (j+1,k+1), from the columns k.. (x0 of ring j, x1 of
+ * ring j+1) and k+1.. (x0n, x1n). With m the centre and primes measured
+ * from it, the virtual triangle (a, b, m) has area vector a' x b' / 2 and
+ * goes to a and b, so a's share is a' x b' + d' x a' = a' x (b - d) (times
+ * hp), one cross product with a diagonal. With p = c - a, q = d - b and
+ * w = (a - b) + (c - d), a' = w/4 - p/2, b' = -q/2 - w/4, c' = w/4 + p/2,
+ * d' = q/2 - w/4, and the four shares are N - U, N - V, N + U, N + V with
+ * N = (hp/2) p x q, U = (hp/4) w x q, V = (hp/4) w x p: the centre drops
+ * out, 60 operations a quad instead of 84 (docs/performance.md). */
 AS_VINLINE void quad_v(const as_vd x0[3], const as_vd x0n[3], const as_vd x1[3], const as_vd x1n[3], double hp,
                        as_vd A[3], as_vd B[3], as_vd C[3], as_vd D[3])
 {
-    as_vd mx = 0.25 * (x0[0] + x0n[0] + x1n[0] + x1[0]);
-    as_vd my = 0.25 * (x0[1] + x0n[1] + x1n[1] + x1[1]);
-    as_vd mz = 0.25 * (x0[2] + x0n[2] + x1n[2] + x1[2]);
-    as_vd ax = x0[0] - mx, ay = x0[1] - my, az = x0[2] - mz;
-    as_vd Bx = x0n[0] - mx, By = x0n[1] - my, Bz = x0n[2] - mz;
-    as_vd Cx = x1n[0] - mx, Cy = x1n[1] - my, Cz = x1n[2] - mz;
-    as_vd dx = x1[0] - mx, dy = x1[1] - my, dz = x1[2] - mz;
-    as_vd abx = ay * Bz - az * By, aby = az * Bx - ax * Bz, abz = ax * By - ay * Bx;
-    as_vd bcx = By * Cz - Bz * Cy, bcy = Bz * Cx - Bx * Cz, bcz = Bx * Cy - By * Cx;
-    as_vd cdx = Cy * dz - Cz * dy, cdy = Cz * dx - Cx * dz, cdz = Cx * dy - Cy * dx;
-    as_vd dax = dy * az - dz * ay, day = dz * ax - dx * az, daz = dx * ay - dy * ax;
-    A[0] = hp * (abx + dax), A[1] = hp * (aby + day), A[2] = hp * (abz + daz);
-    D[0] = hp * (cdx + dax), D[1] = hp * (cdy + day), D[2] = hp * (cdz + daz);
-    B[0] = hp * (abx + bcx), B[1] = hp * (aby + bcy), B[2] = hp * (abz + bcz);
-    C[0] = hp * (bcx + cdx), C[1] = hp * (bcy + cdy), C[2] = hp * (bcz + cdz);
+    as_vd p[3], q[3], ph[3], wq[3];
+    for (int i = 0; i < 3; i++) {
+        p[i] = x1n[i] - x0[i], q[i] = x1[i] - x0n[i];
+        ph[i] = (0.5 * hp) * p[i], wq[i] = (0.25 * hp) * ((x0[i] - x0n[i]) + (x1n[i] - x1[i]));
+    }
+    as_vd N[3] = {ph[1] * q[2] - ph[2] * q[1], ph[2] * q[0] - ph[0] * q[2], ph[0] * q[1] - ph[1] * q[0]};
+    as_vd U[3] = {wq[1] * q[2] - wq[2] * q[1], wq[2] * q[0] - wq[0] * q[2], wq[0] * q[1] - wq[1] * q[0]};
+    as_vd V[3] = {wq[1] * p[2] - wq[2] * p[1], wq[2] * p[0] - wq[0] * p[2], wq[0] * p[1] - wq[1] * p[0]};
+    for (int i = 0; i < 3; i++) A[i] = N[i] - U[i], B[i] = N[i] - V[i], C[i] = N[i] + U[i], D[i] = N[i] + V[i];
 }
 
 /* The springs' part of a vertex's force (vertex k is the first end of
@@ -136,22 +136,21 @@ AS_VINLINE as_vd spring_part(as_vd sk, as_vd sk1, as_vd lk, as_vd lkW) { return 
 /* One ring's row, VW columns at a time, with the neighbouring columns
  * shuffled from registers (simd.h). With emit, its forces into F: the
  * springs' part (s: its ring springs, l: its lower layer, l + W its
- * upper), then with below the shares of the quadrilateral row below it
- * (d, then c of the quad before), then with above those of the row
- * above (a, then b of the quad before): the order in which the kernels
- * have always added them, so the bits of every earlier result stay (a
- * missing part is never added: a sum that starts at +0 is never -0, so
- * adding +0 would change nothing). With above, the row above is computed
- * here from X0 (this ring) and X1 (the next), and its d and c (c already
- * moved to its vertex's column) replace the row below's in d[] and c[]
- * for the next ring. The flags are constants at each call. Column 0 (a
- * ghost) reads zeros for the column before it. */
+ * upper), plus with below the shares of the quadrilateral row below it
+ * (d[]: a vertex's d plus the c of the quad before), plus with above those
+ * of the row above (its a plus the b of the quad before), in one fixed
+ * order (a missing part is never added: a sum that starts at +0 is never
+ * -0, so adding +0 would change nothing). With above, the row above is
+ * computed here from X0 (this ring) and X1 (the next), and its d + c
+ * replaces the row below's in d[] for the next ring. The flags are
+ * constants at each call. Column 0 (a ghost) reads zeros for the column
+ * before it. */
 AS_VINLINE void ring_row(int W, double hp, int emit, int below, int above, const double *const X0[3],
                          const double *const X1[3], const double *const s[3], const double *const l[3],
-                         double *const d[3], double *const c[3], double *const F[3])
+                         double *const d[3], double *const F[3])
 {
     const as_vd z = {0};
-    as_vd sp[3] = {z, z, z}, bp[3] = {z, z, z}, cp[3] = {z, z, z};
+    as_vd sp[3] = {z, z, z}, bp[3] = {z, z, z}, cp[3] = {z, z, z}; /* the column before: s, b, c */
     for (int k = 0; k < W; k += AS_VW) {
         as_vd A[3], B[3], C[3], D[3];
         if (above) { /* (the columns k.. loaded again, not kept: fewer registers held across the loop) */
@@ -167,12 +166,12 @@ AS_VINLINE void ring_row(int W, double hp, int emit, int below, int above, const
                 as_vd sk = as_vload(s[i] + k);
                 as_vd f = spring_part(sk, as_vprev(sp[i], sk), as_vload(l[i] + k), as_vload(l[i] + k + W));
                 sp[i] = sk;
-                if (below) f = (f + as_vload(d[i] + k)) + as_vload(c[i] + k);
-                if (above) f = (f + A[i]) + as_vprev(bp[i], B[i]);
+                if (below) f = f + as_vload(d[i] + k);
+                if (above) f = f + (A[i] + as_vprev(bp[i], B[i]));
                 as_vstore(F[i] + k, f);
             }
             if (above) {
-                as_vstore(d[i] + k, D[i]), as_vstore(c[i] + k, as_vprev(cp[i], C[i]));
+                as_vstore(d[i] + k, D[i] + as_vprev(cp[i], C[i]));
                 bp[i] = B[i], cp[i] = C[i];
             }
         }
@@ -193,7 +192,7 @@ static void carry_row(double *const v[3], size_t m1, int W)
 /* The forces of chunk [c0, c1) of block [r0, ...), ring by ring: its
  * springs' part (s, l: the chunk's rows), and with pressure the shares of
  * the quadrilaterals below and above it, into F. The shares from the row
- * below the chunk are in g->qd, g->qc: left by the chunk before, or
+ * below the chunk are in g->qd: left by the chunk before, or
  * computed here at the block's first ring (that row's other shares
  * belong to the block below); ring 0 has none, ring nr - 1 none above. */
 static void chunk_forces(const pass *P, int r0, int c0, int c1, int pressure, double hp, double *const s[3],
@@ -205,18 +204,18 @@ static void chunk_forces(const pass *P, int r0, int c0, int c1, int pressure, do
     if (pressure && c0 > 0 && c0 == r0) {
         size_t o = (size_t)(c0 - 1) * W;
         const double *X0[3] = {X[0] + o, X[1] + o, X[2] + o}, *X1[3] = {X0[0] + W, X0[1] + W, X0[2] + W};
-        ring_row(W, hp, 0, 0, 1, X0, X1, NULL, NULL, g->qd, g->qc, NULL);
+        ring_row(W, hp, 0, 0, 1, X0, X1, NULL, NULL, g->qd, NULL);
     }
     for (int j = c0; j < c1; j++) {
         size_t o = (size_t)j * W, m = (size_t)(j - c0) * W;
         const double *X0[3] = {X[0] + o, X[1] + o, X[2] + o}, *X1[3] = {X0[0] + W, X0[1] + W, X0[2] + W};
         const double *sj[3] = {s[0] + m, s[1] + m, s[2] + m}, *lj[3] = {l[0] + m, l[1] + m, l[2] + m};
         double *Fj[3] = {F[0] + m, F[1] + m, F[2] + m};
-        if (!pressure) ring_row(W, hp, 1, 0, 0, X0, X1, sj, lj, NULL, NULL, Fj);
-        else if (j < nr - 1 && j > 0) ring_row(W, hp, 1, 1, 1, X0, X1, sj, lj, g->qd, g->qc, Fj);
-        else if (j < nr - 1) ring_row(W, hp, 1, 0, 1, X0, X1, sj, lj, g->qd, g->qc, Fj);
-        else if (j > 0) ring_row(W, hp, 1, 1, 0, X0, X1, sj, lj, g->qd, g->qc, Fj);
-        else ring_row(W, hp, 1, 0, 0, X0, X1, sj, lj, g->qd, g->qc, Fj);
+        if (!pressure) ring_row(W, hp, 1, 0, 0, X0, X1, sj, lj, NULL, Fj);
+        else if (j < nr - 1 && j > 0) ring_row(W, hp, 1, 1, 1, X0, X1, sj, lj, g->qd, Fj);
+        else if (j < nr - 1) ring_row(W, hp, 1, 0, 1, X0, X1, sj, lj, g->qd, Fj);
+        else if (j > 0) ring_row(W, hp, 1, 1, 0, X0, X1, sj, lj, g->qd, Fj);
+        else ring_row(W, hp, 1, 0, 0, X0, X1, sj, lj, g->qd, Fj);
     }
 }
 

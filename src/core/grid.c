@@ -75,7 +75,7 @@ void as_grid_map(as_shell *s, as_grid *g)
 size_t as_grid_temp_doubles(int nphi)
 {
     int W = width(nphi), ch = chunk_rows(W);
-    return 11 * slot(ch, W) + slot(ch + 1, W) + 7 * slot(ch + 2, W) + 9 * slot(1, W) + slot(3 * (size_t)ch, W) +
+    return 11 * slot(ch, W) + slot(ch + 1, W) + 7 * slot(ch + 2, W) + 6 * slot(1, W) + slot(3 * (size_t)ch, W) +
            2 * slot(1, nphi) + 8;
 }
 
@@ -90,7 +90,7 @@ void as_grid_temps(as_grid *g, double *base)
     g->FX = take(&w, ch, W), g->FY = take(&w, ch, W), g->FZ = take(&w, ch, W);
     g->sx = take(&w, ch, W), g->sy = take(&w, ch, W), g->sz = take(&w, ch, W), g->th = take(&w, ch, W);
     g->lx = take(&w, ch + 2, W), g->ly = take(&w, ch + 2, W), g->lz = take(&w, ch + 2, W), g->mt = take(&w, ch + 1, W);
-    for (int c = 0; c < 3; c++) g->qc[c] = take(&w, 1, W), g->qd[c] = take(&w, 1, W);
+    for (int c = 0; c < 3; c++) g->qd[c] = take(&w, 1, W);
     for (int i = 0; i < 3; i++) g->row[i] = take(&w, 1, W);
     g->fr = take(&w, 3 * (size_t)ch, W);
     g->pole_s = take(&w, 1, g->nphi), g->pole_n = take(&w, 1, g->nphi);

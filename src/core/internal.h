@@ -332,7 +332,7 @@ typedef struct as_grid {
     double *sx, *sy, *sz;   /* ch rows: ring spring forces on their first ends */
     double *lx, *ly, *lz;   /* ch + 2 rows: layers c0-1..c1's spring forces on their lower ends */
     double *th, *mt;        /* ch rows: ring turns; ch + 1 rows: meridian turns at rings c0-1..c1-1 */
-    double *qc[3], *qd[3];  /* one row: the shares c, d of the quadrilateral row below the ring (forces.c) */
+    double *qd[3];          /* one row: the shares d + c of the quadrilateral row below the ring (forces.c) */
     double *row[3];         /* one row each: a pole's positions, or the polar triangles' area vectors */
     double *fr;             /* 3 ch rows: a chunk's forces, AoS, and a pole's, for an update (as_forces_update) */
     double *pole_s, *pole_n; /* turns at the poles, nphi each */
