@@ -13,10 +13,11 @@
 #include <sys/resource.h>
 
 /* Flops per step, counting a sqrt or a division as one: a spring 22 (d,
- * |d|, (L - l0)^3 K / L, two scatters), a quadrilateral 100 (centre, four
- * area vectors, six scatters), a polar triangle 30, a coordinate 4 in the
+ * |d|, (L - l0)^3 K / L, two scatters), a quadrilateral 72 (its four
+ * shares by the diagonals, 60, and their 12 additions into the vertices'
+ * sums; forces.c quad_v), a polar triangle 30, a coordinate 4 in the
  * integrator; curvature 23 per spring (tangent, turn, chi). */
-static double flops_step(const as_shell *s) { return 22.0 * s->ns + 100.0 * s->nquad + 30.0 * s->ntri + 12.0 * s->nv; }
+static double flops_step(const as_shell *s) { return 22.0 * s->ns + 72.0 * s->nquad + 30.0 * s->ntri + 12.0 * s->nv; }
 static double flops_curv(const as_shell *s) { return 23.0 * s->ns; }
 
 /* Square roots and divisions per step, as the kernels are written
@@ -366,7 +367,7 @@ int main(int argc, char **argv)
     }
     struct rusage ru;
     getrusage(RUSAGE_SELF, &ru);
-    printf("# flop budget per step: 22/spring + 100/quad + 30/polar triangle + 4/coordinate; curvature 23/spring\n");
+    printf("# flop budget per step: 22/spring + 72/quad + 30/polar triangle + 4/coordinate; curvature 23/spring\n");
     printf("# peak memory (max RSS) of this benchmark: %.1f MiB\n", ru.ru_maxrss / 1024.0);
     return 0;
 }
