@@ -562,6 +562,135 @@ static void test_fast_vs_reference(void)
     }
 }
 
+/* The pressure forces on hostile geometries against the paper's rule
+ * evaluated in quad precision (reference.c's loops, in __float128):
+ * strongly non-planar quadrilaterals; collapsed ones (an edge's two
+ * corners coincident, all four corners of a quadrilateral, a whole ring at
+ * one point); coordinates of 1e150 and of 1e-150; a shell 1e8 from the
+ * origin. On 1 and 3 threads. The shares by the diagonals (forces.c,
+ * quad_v) are differences of neighbours, so they keep 1e-13 of the
+ * force's scale everywhere, also far from the origin, where a centre
+ * subtracted from the corners (reference.c, and the kernel before the
+ * diagonals) loses digits (1e-9 at 1e8): there the double reference is
+ * not compared. Every force finite, and the total force (springs too,
+ * but at 1e150, where the cubic springs overflow, and on the collapsed
+ * shape, where a spring of length 0 gives NaN) has no -0. */
+#ifdef __SIZEOF_FLOAT128__
+typedef __float128 exact;
+#else
+typedef long double exact;
+#endif
+static void exact_area(const double *a, const double *b, const exact *c, double p, exact *f0, exact *f1, exact *f2)
+{
+    exact u[3] = {(exact)b[0] - a[0], (exact)b[1] - a[1], (exact)b[2] - a[2]};
+    exact w[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+    exact n[3] = {(u[1] * w[2] - u[2] * w[1]) / 2, (u[2] * w[0] - u[0] * w[2]) / 2, (u[0] * w[1] - u[1] * w[0]) / 2};
+    for (int d = 0; d < 3; d++) {
+        f0[d] += p * n[d], f1[d] += p * n[d];
+        if (f2) f2[d] += p * n[d];
+    }
+}
+
+static void exact_pressure(const as_shell *s, const double *x, double p, double *out)
+{
+    exact *f = calloc(3 * (size_t)s->nv, sizeof *f);
+    for (int t = 0; t < s->ntri; t++) {
+        const int *v = s->tri + 3 * t;
+        exact c[3] = {x[3 * v[2]], x[3 * v[2] + 1], x[3 * v[2] + 2]};
+        exact_area(x + 3 * v[0], x + 3 * v[1], c, p, f + 3 * v[0], f + 3 * v[1], f + 3 * v[2]);
+    }
+    for (int qi = 0; qi < s->nquad; qi++) {
+        const int *q = s->quad + 4 * qi;
+        exact c[3];
+        for (int d = 0; d < 3; d++)
+            c[d] = ((exact)x[3 * q[0] + d] + x[3 * q[1] + d] + x[3 * q[2] + d] + x[3 * q[3] + d]) / 4;
+        for (int e = 0; e < 4; e++) {
+            int a = q[e], b = q[(e + 1) & 3];
+            exact_area(x + 3 * a, x + 3 * b, c, p, f + 3 * a, f + 3 * b, NULL);
+        }
+    }
+    for (int i = 0; i < 3 * s->nv; i++) out[i] = (double)f[i];
+    free(f);
+}
+
+enum { H_NONPLANAR, H_COLLAPSED, H_HUGE, H_TINY, H_FAR, H_KINDS };
+static const char *hostile_name[] = {"strongly non-planar", "collapsed quadrilaterals (coincident corners)",
+                                     "coordinates of 1e150", "coordinates of 1e-150", "1e8 from the origin"};
+
+static void hostile_shape(as_shell *s, int kind, unsigned seed)
+{
+    int nphi = s->globe.nphi, nr = s->nrings;
+    double *x = s->x;
+#define HV(j, k) (x + 3 * (1 + (j) * nphi + ((k) % nphi)))
+    for (int i = 0; i < 3 * s->nv; i++) {
+        double r = urand(&seed);
+        if (kind == H_NONPLANAR) x[i] += 2.0 * r;
+        else if (kind == H_COLLAPSED) x[i] += 0.3 * r;
+        else if (kind == H_HUGE) x[i] = (x[i] + 0.5 * r) * 1e150;
+        else if (kind == H_TINY) x[i] = (x[i] + 0.5 * r) * 1e-150;
+        else x[i] += 0.3 * r + (i % 3 == 0 ? 1e8 : i % 3 == 1 ? -3e7 : 2e8);
+    }
+    if (kind == H_COLLAPSED) {
+        for (int j = 0; j < nr; j += 2) /* edges: (j, k+1) onto (j, k) */
+            for (int k = 0; k < nphi; k += 3) memcpy(HV(j, k + 1), HV(j, k), 3 * sizeof *x);
+        for (int j = 1; j + 1 < nr; j += 3) /* whole quadrilaterals onto their corner a */
+            for (int k = 1; k < nphi; k += 4)
+                memcpy(HV(j, k + 1), HV(j, k), 3 * sizeof *x), memcpy(HV(j + 1, k), HV(j, k), 3 * sizeof *x),
+                    memcpy(HV(j + 1, k + 1), HV(j, k), 3 * sizeof *x);
+        for (int k = 1; k < nphi; k++) memcpy(HV(nr / 2, k), HV(nr / 2, 0), 3 * sizeof *x); /* a ring at a point */
+    }
+#undef HV
+    as_touch_positions(s);
+}
+
+static void test_pressure_hostile(void)
+{
+    /* 5x2100: chunks of one ring; 60x112: several chunks and blocks */
+    int shapes[][2] = {{3, 4}, {15, 28}, {5, 2100}, {60, 112}};
+    int most = as_max_threads() > 1 ? 3 : 1;
+    for (int kind = 0; kind < H_KINDS; kind++) {
+        double worst = 0, worst_ref = 0;
+        int good = 1, runs = 0;
+        for (int c = 0; c < 4; c++)
+            for (int threads = 1; threads <= most; threads += 2) {
+                as_shell *s = globe(shapes[c][0], shapes[c][1]);
+                if (as_set_threads(s, threads)) break;
+                hostile_shape(s, kind, 17 + 5 * c + kind);
+                int n = 3 * s->nv;
+                double p = 0.37, scale = 0, err = 0, eref = 0;
+                double *f = calloc(n, sizeof *f), *fr = calloc(n, sizeof *fr), *fx = malloc(n * sizeof *fx);
+                as_pressure_forces(s, s->x, p, f);
+                as_pressure_forces_ref(s, s->x, p, fr);
+                exact_pressure(s, s->x, p, fx);
+                for (int i = 0; i < n; i++) scale = fmax(scale, fabs(fx[i]));
+                for (int i = 0; i < n; i++) {
+                    err = fmax(err, fabs(f[i] - fx[i]) / scale), eref = fmax(eref, fabs(f[i] - fr[i]) / scale);
+                    good &= isfinite(f[i]);
+                }
+                good &= isfinite(scale) && scale > 0 && err <= 1e-13 && (kind == H_FAR || eref <= 1e-12);
+                worst = fmax(worst, err), worst_ref = fmax(worst_ref, kind == H_FAR ? 0 : eref);
+                if (kind != H_HUGE && kind != H_COLLAPSED) { /* (a spring of length 0 gives NaN) */
+                    s->pressure = p;
+                    as_eval_forces(s, s->x, f);
+                    for (int i = 0; i < n; i++) good &= isfinite(f[i]) && !(f[i] == 0 && signbit(f[i]));
+                }
+                runs++;
+                free(f), free(fr), free(fx);
+                as_free(s);
+            }
+#ifndef __SIZEOF_FLOAT128__
+        if (kind == H_FAR) {
+            ok(1, "pressure forces 1e8 from the origin # SKIP no __float128 here");
+            continue;
+        }
+#endif
+        char ref[64] = "";
+        if (kind != H_FAR) snprintf(ref, sizeof ref, ", of reference.c %.2g", worst_ref);
+        ok(good && runs > 0, "pressure forces, %s: within 1e-13 of the exact rule (worst %.2g of the scale)%s; finite (%d runs)",
+           hostile_name[kind], worst, ref, runs);
+    }
+}
+
 int main(void)
 {
     /* the reference checks at every kernel level, the widest last (in use after) */
@@ -569,6 +698,7 @@ int main(void)
         if (!as_kernels_force(levels[l])) {
             printf("# kernels: %s\n", levels[l]);
             test_fast_vs_reference();
+            test_pressure_hostile();
         }
     test_levels();
     test_signed_zeros();
