@@ -461,8 +461,9 @@ static inline void as_thread_block(int nr, int t, int nt, int *r0, int *r1)
 }
 as_grid as_thread_grid(const as_shell *s, const as_grid *g, int thread);
 /* Whether any spring's q is on another side of thr than side[] says
- * (-1 below, 1 at or above): the watch's scan of the network, on threads
- * by blocks of rings with s->threads > 1. */
+ * (-1 below, 1 at or above): the watch's scan of the network (run.c, and
+ * adaptive.c's search for a located switch), on threads by blocks of
+ * rings with s->threads > 1. */
 int as_sides_changed(const as_shell *s, const double *q, const signed char *side, double thr);
 /* Curvature of the springs of chunk [c0, c1) of block [r0, r1) and of its
  * meridian layers (curvature.c), from the packed grid; with forces, also

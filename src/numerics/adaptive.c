@@ -383,8 +383,7 @@ static int crossed(as_shell *s)
     for (int i = 0; i < s->ncb && !found; i++) {
         const as_watch *w = &s->cb[i];
         if (w->type != AS_CB_WATCH || w->dead || !located(w)) continue;
-        const double *q = as_quantity(s, w->quantity);
-        for (int k = 0; k < s->ns && !found; k++) found = (q[k] < w->threshold ? -1 : 1) != w->side[k];
+        found = as_sides_changed(s, as_quantity(s, w->quantity), w->side, w->threshold);
     }
     s->in_step = was;
     return found;
