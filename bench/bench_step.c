@@ -173,6 +173,18 @@ static void level_table(int sizes[][2], int first, int nsizes, int runs)
     }
 }
 
+/* A copy of s on t threads (the thread tables' subjects); exits with the
+ * reason if it cannot be made. */
+static as_shell *clone_on_threads(const as_shell *s, int t)
+{
+    as_shell *c = as_clone(s);
+    if (!c || as_set_threads(c, t)) {
+        fprintf(stderr, "threads: %s\n", c ? c->err : "out of memory");
+        exit(1);
+    }
+    return c;
+}
+
 /* The steps of a run on threads (the pass and, in an active step, the
  * sweep, by blocks of rings), passive then active, from the same state,
  * against one thread; the states must stay bitwise equal. */
@@ -193,11 +205,7 @@ static void thread_run_table(int sizes[][2], int first, int nsizes, int procs)
         printf("%3dx%-5d %7d | %8.2f %8.2f", sizes[c][0], sizes[c][1], s->nv, p1, a1);
         int equal = 1;
         for (int t = 2; t <= procs && t <= 4; t++) {
-            as_shell *tt = as_clone(s);
-            if (!tt || as_set_threads(tt, t)) {
-                fprintf(stderr, "threads: %s\n", tt ? tt->err : "out of memory");
-                exit(1);
-            }
+            as_shell *tt = clone_on_threads(s, t);
             double pt = run_us(tt, 0, n), at = run_us(tt, 1, n);
             as_state_sync(tt);
             equal = equal && !memcmp(tt->x, t1->x, bytes) && !memcmp(tt->v, t1->v, bytes);
@@ -348,12 +356,7 @@ int main(int argc, char **argv)
             printf("%3dx%-5d %7d | %9.2f", sizes[c][0], sizes[c][1], s->nv, one);
             int equal = 1;
             for (int t = 2; t <= procs && t <= 4; t++) {
-                as_shell *tt = as_clone(s);
-                as_shell *ref = as_clone(s);
-                if (!tt || !ref || as_set_threads(tt, t)) {
-                    fprintf(stderr, "threads: %s\n", tt ? tt->err : "out of memory");
-                    exit(1);
-                }
+                as_shell *tt = clone_on_threads(s, t), *ref = clone_on_threads(s, 1);
                 double us = time_us(tt, fast_curv, n);
                 for (int i = 0; i < 5 * n; i++) fast_curv(ref);
                 equal = equal && !memcmp(tt->x, ref->x, 3 * (size_t)s->nv * sizeof(double));
