@@ -1,7 +1,7 @@
 /* Fast forces: cubic springs and the paper's hydrostatic forces on the
  * grid layout (grid.c), each kernel one loop over whole padded rows. They
  * compute what reference.c states plainly, in another order of summation
- * (and the quadrilaterals' shares by an identity, quad_v).
+ * (and the quadrilaterals' shares by an identity, quad_v.h).
  *
  * A pass works on a block of rings [r0, r1): all of them when serial, one
  * block per thread with s->threads > 1, and within it on chunks of g->ch
@@ -14,6 +14,7 @@
  * threads. */
 #include "activeshell.h"
 #include "internal.h"
+#include "quad_v.h"
 #include "simd.h"
 #include "update.h"
 
@@ -101,31 +102,6 @@ static void pole_sum(const as_grid *g, int m, double sign, double out[3])
     double ax = 0, ay = 0, az = 0;
     for (int k = 1; k <= g->nphi; k++) ax += sign * x[k], ay += sign * y[k], az += sign * z[k];
     out[0] = ax, out[1] = ay, out[2] = az;
-}
-
-/* Quadrilaterals between rings j and j+1, VW at a time: quad_v gives
- * quads k.. their shares, A to a = (j,k), D to d = (j+1,k), B to b =
- * (j,k+1), C to c = (j+1,k+1), from the columns k.. (x0 of ring j, x1 of
- * ring j+1) and k+1.. (x0n, x1n). With m the centre and primes measured
- * from it, the virtual triangle (a, b, m) has area vector a' x b' / 2 and
- * goes to a and b, so a's share is a' x b' + d' x a' = a' x (b - d) (times
- * hp), one cross product with a diagonal. With p = c - a, q = d - b and
- * w = (a - b) + (c - d), a' = w/4 - p/2, b' = -q/2 - w/4, c' = w/4 + p/2,
- * d' = q/2 - w/4, and the four shares are N - U, N - V, N + U, N + V with
- * N = (hp/2) p x q, U = (hp/4) w x q, V = (hp/4) w x p: the centre drops
- * out, 60 operations a quad instead of 84 (docs/performance.md). */
-AS_VINLINE void quad_v(const as_vd x0[3], const as_vd x0n[3], const as_vd x1[3], const as_vd x1n[3], double hp,
-                       as_vd A[3], as_vd B[3], as_vd C[3], as_vd D[3])
-{
-    as_vd p[3], q[3], ph[3], wq[3];
-    for (int i = 0; i < 3; i++) {
-        p[i] = x1n[i] - x0[i], q[i] = x1[i] - x0n[i];
-        ph[i] = (0.5 * hp) * p[i], wq[i] = (0.25 * hp) * ((x0[i] - x0n[i]) + (x1n[i] - x1[i]));
-    }
-    as_vd N[3] = {ph[1] * q[2] - ph[2] * q[1], ph[2] * q[0] - ph[0] * q[2], ph[0] * q[1] - ph[1] * q[0]};
-    as_vd U[3] = {wq[1] * q[2] - wq[2] * q[1], wq[2] * q[0] - wq[0] * q[2], wq[0] * q[1] - wq[1] * q[0]};
-    as_vd V[3] = {wq[1] * p[2] - wq[2] * p[1], wq[2] * p[0] - wq[0] * p[2], wq[0] * p[1] - wq[1] * p[0]};
-    for (int i = 0; i < 3; i++) A[i] = N[i] - U[i], B[i] = N[i] - V[i], C[i] = N[i] + U[i], D[i] = N[i] + V[i];
 }
 
 /* The springs' part of a vertex's force (vertex k is the first end of
