@@ -25,15 +25,22 @@ static double tangent(const double *a, const double *b, double *t)
 AS_CLONES static void circle_turns(int n, int exact, const double *R tx, const double *R ty, const double *R tz,
                                    double *R th)
 {
+    int big = 0; /* a turn above 60 degrees (chord above 1) */
     for (int m = 0; m + 2 < n; m++) {
         double dx = tx[m + 1] - tx[m], dy = ty[m + 1] - ty[m], dz = tz[m + 1] - tz[m];
         th[m] = sqrt(dx * dx + dy * dy + dz * dz);
+        big |= th[m] > 1;
     }
-    if (exact)
+    if (!exact) return;
+    /* the reduction's square root only where it is needed (never on a
+     * smooth shell): the same value either way, as curvature.c */
+    if (big)
         for (int m = 0; m + 2 < n; m++) {
             double h = 0.5 * th[m];
             th[m] = 2 * as_asin_unit(h < 1 ? h : 1);
         }
+    else
+        for (int m = 0; m + 2 < n; m++) th[m] = 2 * as_asin_small(0.5 * th[m]);
 }
 
 /* 1 / length of each ring's springs, from (j, 0) to (j, 1), as the force
