@@ -13,11 +13,8 @@
 
 #define R restrict
 
-/* A chunk of the quadrilaterals by rows (quads, below). */
+/* The quadrilaterals are made QCH at a time (quads, below). */
 #define QCH 16
-typedef struct qrow {
-    double x[QCH], y[QCH], z[QCH];
-} qrow;
 
 /* Vertex v's slot in P and F: k nw + w, for meridians k = 0 and 1. */
 static int slot(const as_shell *s, const as_axial *a, int v)
@@ -53,8 +50,11 @@ as_axial *as_axial_new(const as_shell *s)
     a->x = calloc(n3, sizeof *a->x), a->v = calloc(n3, sizeof *a->v), a->f = calloc(n3, sizeof *a->f);
     a->work = calloc(AS_ODE_WORK(n3), sizeof *a->work);
     a->lat_id = malloc((size_t)nr * sizeof *a->lat_id), a->long_id = malloc(((size_t)nr + 1) * sizeof *a->long_id);
-    a->P = malloc(6 * (size_t)a->nw * sizeof *a->P), a->F = malloc(6 * (size_t)a->nw * sizeof *a->F);
-    a->qrows = calloc(8, sizeof(qrow)); /* zero: the rows' unused lanes compute harmless values */
+    /* rows of slots with room for a chunk of quadrilaterals read past the
+     * last slot (zero: the unused lanes compute harmless values) */
+    a->M = (2 * a->nw + QCH + 7) / 8 * 8;
+    a->P = calloc(3 * (size_t)a->M, sizeof *a->P), a->F = calloc(3 * (size_t)a->M, sizeof *a->F);
+    a->qrows = calloc(12 * QCH, sizeof *a->qrows);
     a->KL = malloc((4 * (size_t)nr + 2) * sizeof *a->KL), a->G = calloc(3 * ((size_t)nr + 1), sizeof *a->G);
     a->rIlat = malloc((size_t)nr * sizeof *a->rIlat);
     if (!a->c || !a->s || !a->x || !a->v || !a->f || !a->work || !a->lat_id || !a->long_id || !a->P || !a->F || !a->qrows || !a->KL || !a->G || !a->rIlat) {
@@ -149,102 +149,110 @@ void as_axial_circle(const as_axial *a, const double *w)
     circle_tangents(n, sx, sy, sz, AS_CIRCLE_TX(a), AS_CIRCLE_TY(a), AS_CIRCLE_TZ(a), AS_CIRCLE_L(a), AS_CIRCLE_RI(a));
 }
 
-/* The ring springs, from (j, 0) to (j, 1) (slots j and nw + j of P), by
- * rings so that their square roots and divisions vectorise; 1 / length
- * kept in rIlat for the curvature. F = -K (L - l0)^3 d / L on the first
- * end, the opposite on the second. */
-AS_CLONES static void lat_springs(int nr, int nw, const double *R P, const double *R K, const double *R l0,
-                                  double *R rIlat, double *R F)
+/* The ring springs, from (j, 0) to (j, 1) (slots j and nw + j of the
+ * rows P), by rings so that their square roots and divisions vectorise;
+ * 1 / length kept in rIlat for the curvature. F = -K (L - l0)^3 d / L on
+ * the first end, the opposite on the second. */
+AS_CLONES static void lat_springs(int nr, int nw, const double *R px, const double *R py, const double *R pz,
+                                  const double *R K, const double *R l0, double *R rIlat, double *R fx,
+                                  double *R fy, double *R fz)
 {
     for (int j = 0; j < nr; j++) {
-        const double *a = P + 3 * j, *b = P + 3 * (nw + j);
-        double dx = a[0] - b[0], dy = a[1] - b[1], dz = a[2] - b[2];
+        double dx = px[j] - px[nw + j], dy = py[j] - py[nw + j], dz = pz[j] - pz[nw + j];
         double len = sqrt(dx * dx + dy * dy + dz * dz), r = 1 / len, e = len - l0[j], c = -K[j] * e * e * e * r;
-        double *fa = F + 3 * j, *fb = F + 3 * (nw + j);
         rIlat[j] = r;
-        fa[0] += c * dx, fa[1] += c * dy, fa[2] += c * dz;
-        fb[0] -= c * dx, fb[1] -= c * dy, fb[2] -= c * dz;
+        fx[j] += c * dx, fy[j] += c * dy, fz[j] += c * dz;
+        fx[nw + j] -= c * dx, fy[nw + j] -= c * dy, fz[nw + j] -= c * dz;
     }
 }
 
 /* Meridian 0's springs from the circle's tangents: spring i pulls its
- * lower end by K (L - l0)^3 along t and its upper end back (G, nr + 1
- * rows of 3). Ring j takes spring j + 1's pull and spring j's opposite;
- * the poles take the polar springs'. */
+ * lower end by K (L - l0)^3 along t and its upper end back (G: rows of
+ * nr + 1). Ring j takes spring j + 1's pull and spring j's opposite; the
+ * poles (slots nr, nr + 1) take the polar springs'. */
 AS_CLONES static void long_springs(int nr, const double *R tx, const double *R ty, const double *R tz, const double *R L,
-                                   const double *R K, const double *R l0, double *R G, double *R F)
+                                   const double *R K, const double *R l0, double *R gx, double *R gy, double *R gz,
+                                   double *const F[3])
 {
     for (int i = 0; i <= nr; i++) {
         double e = L[i + 1] - l0[i], g = K[i] * e * e * e;
-        G[3 * i] = g * tx[i + 1], G[3 * i + 1] = g * ty[i + 1], G[3 * i + 2] = g * tz[i + 1];
+        gx[i] = g * tx[i + 1], gy[i] = g * ty[i + 1], gz[i] = g * tz[i + 1];
     }
-    for (int k = 0; k < 3 * nr; k++) F[k] += G[k + 3] - G[k];
-    for (int c = 0; c < 3; c++) F[3 * nr + c] += G[c], F[3 * (nr + 1) + c] -= G[3 * nr + c];
+    const double *G[3] = {gx, gy, gz};
+    for (int c = 0; c < 3; c++) {
+        double *R f = F[c];
+        const double *R g = G[c];
+        for (int j = 0; j < nr; j++) f[j] += g[j + 1] - g[j];
+        f[nr] += g[0], f[nr + 1] -= g[nr];
+    }
 }
 
-/* The full area vector to all three vertices. */
-static inline void polar_tri(const int *slots, const double *R P, double p, double *R F)
+/* The full area vector to all three vertices (slots of the rows P, F). */
+static inline void polar_tri(const int *slots, const double *const P[3], double p, double *const F[3])
 {
-    double n[3];
-    as_area_vec(P + 3 * slots[0], P + 3 * slots[1], P + 3 * slots[2], n);
-    for (int v = 0; v < 3; v++) {
-        double *fo = F + 3 * slots[v];
-        fo[0] += p * n[0], fo[1] += p * n[1], fo[2] += p * n[2];
-    }
+    double v[3][3], n[3];
+    for (int k = 0; k < 3; k++)
+        for (int c = 0; c < 3; c++) v[k][c] = P[c][slots[k]];
+    as_area_vec(v[0], v[1], v[2], n);
+    for (int k = 0; k < 3; k++)
+        for (int c = 0; c < 3; c++) F[c][slots[k]] += p * n[c];
 }
 
 /* The quadrilaterals, QCH at a time: corner v of quadrilateral j is slot
- * qslot[v] + j of the rotated positions (as_axial_new checks that every
- * one is laid out alike). Gathered into fixed-size rows, so that the loop
- * over the quadrilaterals vectorises; a row's unused tail stays zero. */
+ * qslot[v] + j (as_axial_new checks that every one is laid out alike), so
+ * a chunk's corners are QCH consecutive slots of the rows P, read in
+ * place; past the last quadrilateral they are harmless values that are
+ * never added. The shares go to rows (a->qrows), then to F corner by
+ * corner. */
 
-/* as_area_vec(a, b, m), with a and b rows of corners, at lane j */
+/* as_area_vec(a, b, m), with a and b corners, at lane j */
 #define AREA(n, a, b)                                                                                     \
     double n##x, n##y, n##z;                                                                              \
     {                                                                                                     \
-        double u0 = b->x[j] - a->x[j], u1 = b->y[j] - a->y[j], u2 = b->z[j] - a->z[j];                    \
-        double w0 = mx - a->x[j], w1 = my - a->y[j], w2 = mz - a->z[j];                                   \
+        double u0 = b##x[j] - a##x[j], u1 = b##y[j] - a##y[j], u2 = b##z[j] - a##z[j];                    \
+        double w0 = mx - a##x[j], w1 = my - a##y[j], w2 = mz - a##z[j];                                   \
         n##x = 0.5 * (u1 * w2 - u2 * w1), n##y = 0.5 * (u2 * w0 - u0 * w2), n##z = 0.5 * (u0 * w1 - u1 * w0); \
     }
-#define SHARE(o, e, d) o->x[j] = p * (e##x + d##x), o->y[j] = p * (e##y + d##y), o->z[j] = p * (e##z + d##z)
+#define SHARE(o, e, d) o[j] = p * (e##x + d##x), o[QCH + j] = p * (e##y + d##y), o[2 * QCH + j] = p * (e##z + d##z)
 
 /* Each corner's share: the area vectors of the two virtual triangles (edge,
- * centre m) it ends, times p. */
-AS_CLONES static void quad_shares(double p, const qrow *R c0, const qrow *R c1, const qrow *R c2, const qrow *R c3,
-                                  qrow *R s0, qrow *R s1, qrow *R s2, qrow *R s3)
+ * centre m) it ends, times p; corner v's x, y, z shares into rows 3v.. of
+ * sh. */
+AS_CLONES static void quad_shares(double p, const double *R px, const double *R py, const double *R pz, int s0, int s1,
+                                  int s2, int s3, double *R sh)
 {
+    const double *R ax = px + s0, *R ay = py + s0, *R az = pz + s0, *R bx = px + s1, *R by = py + s1, *R bz = pz + s1;
+    const double *R cx = px + s2, *R cy = py + s2, *R cz = pz + s2, *R dx = px + s3, *R dy = py + s3, *R dz = pz + s3;
+    double *R o0 = sh, *R o1 = sh + 3 * QCH, *R o2 = sh + 6 * QCH, *R o3 = sh + 9 * QCH;
     for (int j = 0; j < QCH; j++) {
-        double mx = 0.25 * (c0->x[j] + c1->x[j] + c2->x[j] + c3->x[j]);
-        double my = 0.25 * (c0->y[j] + c1->y[j] + c2->y[j] + c3->y[j]);
-        double mz = 0.25 * (c0->z[j] + c1->z[j] + c2->z[j] + c3->z[j]);
-        AREA(a, c0, c1)
-        AREA(b, c1, c2)
-        AREA(c, c2, c3)
-        AREA(d, c3, c0)
-        SHARE(s0, a, d); /* corner v ends edges v and v - 1 */
-        SHARE(s1, b, a);
-        SHARE(s2, c, b);
-        SHARE(s3, d, c);
+        double mx = 0.25 * (ax[j] + bx[j] + cx[j] + dx[j]);
+        double my = 0.25 * (ay[j] + by[j] + cy[j] + dy[j]);
+        double mz = 0.25 * (az[j] + bz[j] + cz[j] + dz[j]);
+        AREA(ea, a, b)
+        AREA(eb, b, c)
+        AREA(ec, c, d)
+        AREA(ed, d, a)
+        SHARE(o0, ea, ed); /* corner v ends edges v and v - 1 */
+        SHARE(o1, eb, ea);
+        SHARE(o2, ec, eb);
+        SHARE(o3, ed, ec);
     }
 }
 #undef AREA
 #undef SHARE
 
-static void quads(const as_axial *a, const double *R P, double p, double *R F)
+static void quads(const as_axial *a, const double *const P[3], double p, double *const F[3])
 {
-    qrow *R c = (qrow *)a->qrows, *R sh = c + 4; /* 4 corner rows, then 4 share rows */
+    double *R sh = a->qrows;
     for (int j0 = 0; j0 < a->nr - 1; j0 += QCH) {
         int n = a->nr - 1 - j0 < QCH ? a->nr - 1 - j0 : QCH;
+        const int *q = a->qslot;
+        quad_shares(p, P[0], P[1], P[2], q[0] + j0, q[1] + j0, q[2] + j0, q[3] + j0, sh);
         for (int v = 0; v < 4; v++)
-            for (int j = 0; j < n; j++) {
-                const double *q = P + 3 * (a->qslot[v] + j0 + j);
-                c[v].x[j] = q[0], c[v].y[j] = q[1], c[v].z[j] = q[2];
-            }
-        quad_shares(p, c, c + 1, c + 2, c + 3, sh, sh + 1, sh + 2, sh + 3);
-        for (int v = 0; v < 4; v++)
-            for (int j = 0; j < n; j++) {
-                double *o = F + 3 * (a->qslot[v] + j0 + j);
-                o[0] += sh[v].x[j], o[1] += sh[v].y[j], o[2] += sh[v].z[j];
+            for (int c = 0; c < 3; c++) {
+                double *R f = F[c] + q[v] + j0;
+                const double *R o = sh + (3 * v + c) * QCH;
+                for (int j = 0; j < n; j++) f[j] += o[j];
             }
     }
 }
@@ -256,15 +264,14 @@ static void quads(const as_axial *a, const double *R P, double p, double *R F)
 void as_axial_forces(const as_shell *s, as_axial *a, const double *w, double *f)
 {
     double p = s->pressure, c = a->c[1], sn = a->s[1];
-    int nw = a->nw, nr = a->nr;
-    double *R P = a->P, *R F = a->F;
-    memcpy(P, w, 3 * (size_t)nw * sizeof *P);
+    int nw = a->nw, nr = a->nr, M = a->M;
+    double *const P[3] = {a->P, a->P + M, a->P + 2 * M}, *const F[3] = {a->F, a->F + M, a->F + 2 * M};
     for (int j = 0; j < nw; j++) {
         const double *q = w + 3 * j;
-        double *o = P + 3 * (nw + j);
-        o[0] = c * q[0] - sn * q[1], o[1] = sn * q[0] + c * q[1], o[2] = q[2];
+        P[0][j] = q[0], P[1][j] = q[1], P[2][j] = q[2];
+        P[0][nw + j] = c * q[0] - sn * q[1], P[1][nw + j] = sn * q[0] + c * q[1], P[2][nw + j] = q[2];
     }
-    memset(F, 0, 6 * (size_t)nw * sizeof *F);
+    for (int k = 0; k < 3; k++) memset(F[k], 0, 2 * (size_t)nw * sizeof *F[k]);
     /* K and l0 by rows, copied when they change */
     double *R Kr = a->KL, *R lr = Kr + nr, *R Km = lr + nr, *R lm = Km + nr + 1;
     if (a->kl_ver != s->k_version + 1) {
@@ -272,17 +279,18 @@ void as_axial_forces(const as_shell *s, as_axial *a, const double *w, double *f)
         for (int i = 0; i <= nr; i++) Km[i] = s->K[a->long_id[i]], lm[i] = s->l0[a->long_id[i]];
         a->kl_ver = s->k_version + 1; /* + 1: 0 is never a copy */
     }
-    lat_springs(nr, nw, P, Kr, lr, a->rIlat, F);
+    lat_springs(nr, nw, P[0], P[1], P[2], Kr, lr, a->rIlat, F[0], F[1], F[2]);
     as_axial_circle(a, w);
-    long_springs(nr, AS_CIRCLE_TX(a), AS_CIRCLE_TY(a), AS_CIRCLE_TZ(a), AS_CIRCLE_L(a), Km, lm, a->G, F);
-    for (int i = 0; i < 2 && p != 0; i++) polar_tri(a->tri[i], P, p, F); /* after the springs */
-    if (p != 0) quads(a, P, p, F);
+    long_springs(nr, AS_CIRCLE_TX(a), AS_CIRCLE_TY(a), AS_CIRCLE_TZ(a), AS_CIRCLE_L(a), Km, lm, a->G, a->G + nr + 1,
+                 a->G + 2 * (nr + 1), F);
+    for (int i = 0; i < 2 && p != 0; i++) polar_tri(a->tri[i], (const double *const *)P, p, F); /* after the springs */
+    if (p != 0) quads(a, (const double *const *)P, p, F);
     for (int j = 0; j < nr; j++) {
-        const double *f0 = F + 3 * j, *f1 = F + 3 * (nw + j);
+        double f0x = F[0][j], f0y = F[1][j], f0z = F[2][j], f1x = F[0][nw + j], f1y = F[1][nw + j], f1z = F[2][nw + j];
         double *o = f + 3 * j;
-        o[0] = f0[0] + c * f1[0] + sn * f1[1], o[1] = f0[1] - sn * f1[0] + c * f1[1], o[2] = f0[2] + f1[2];
+        o[0] = f0x + c * f1x + sn * f1y, o[1] = f0y - sn * f1x + c * f1y, o[2] = f0z + f1z;
     }
-    for (int j = nr; j < nw; j++) f[3 * j] = f[3 * j + 1] = 0, f[3 * j + 2] = a->nphi * F[3 * j + 2];
+    for (int j = nr; j < nw; j++) f[3 * j] = f[3 * j + 1] = 0, f[3 * j + 2] = a->nphi * F[2][j];
     if (s->dyn.fix_drift) { /* the mean force of the whole network is axial */
         double fz = f[3 * nr + 2] + f[3 * (nr + 1) + 2];
         for (int j = 0; j < nr; j++) fz += a->nphi * f[3 * j + 2];

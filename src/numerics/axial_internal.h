@@ -16,10 +16,12 @@ struct as_axial {
     int *lat_id, *long_id;
     int tri[2][3];
     double *x, *v, *f, *work; /* the wedge's state, 3 nw each; work AS_ODE_WORK */
-    double *P, *F;          /* per evaluation: wedge positions on meridians 0 and 1, shares */
+    double *P, *F;          /* per evaluation: wedge positions on meridians 0 and 1, forces,
+                               by slots k nw + w, x y z rows of M each */
+    int M;
     int qslot[4];           /* the quadrilaterals' corners (axial.c, quads) */
-    double *qrows;          /* their corners and shares by rows of a chunk (axial.c) */
-    double *KL, *G;         /* K and l0 by rows (4 nr + 2), per evaluation meridian 0's pulls (3 (nr + 1)) */
+    double *qrows;          /* their shares by rows of a chunk (axial.c) */
+    double *KL, *G;         /* K and l0 by rows (4 nr + 2), per evaluation meridian 0's pulls (3 rows of nr + 1) */
     unsigned long kl_ver;   /* k_version + 1 when KL was copied */
     /* the shell's symmetric mode (symmetry.c) */
     as_ode o;               /* the wedge as a system: o.f is kept between steps */
