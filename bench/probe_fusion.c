@@ -9,6 +9,9 @@
  * overlapped them, fused would be near max(rows, tans), not their sum.
  *   gcc -O3 -march=x86-64-v4 -ffp-contract=off -fno-math-errno -Isrc/core \
  *       bench/probe_fusion.c -o /tmp/probe_fusion -lm && /tmp/probe_fusion 1
+ * With -DRSQRT the tangents take 1/L from vrsqrt14pd and two Newton steps
+ * instead of a square root and a division (add -ffp-contract=fast to
+ * contract them into FMA).
  */
 #define AS_LEVEL 4
 #include "quad_v.h"
@@ -38,7 +41,14 @@ AS_VINLINE void tan_v(const double *ax, const double *ay, const double *az, cons
     as_vd dx = as_vload(bx + o) - as_vload(ax + o), dy = as_vload(by + o) - as_vload(ay + o),
           dz = as_vload(bz + o) - as_vload(az + o);
     as_vd q = dx * dx + dy * dy + dz * dz;
+#ifdef RSQRT /* issue 16's item 2: the hardware's 14-bit 1/sqrt, two Newton steps */
+    as_vd y = (as_vd)_mm512_rsqrt14_pd((__m512d)q), hq = 0.5 * q;
+    y = y * (1.5 - hq * y * y);
+    y = y * (1.5 - hq * y * y);
+    as_vd inv = y, Lv = q * y;
+#else
     as_vd Lv = (as_vd)_mm512_sqrt_pd((__m512d)q), inv = 1.0 / Lv;
+#endif
     as_vd t0 = dx * inv, t1 = dy * inv, t2 = dz * inv;
     as_vstore(ti + o, inv);
     as_vstore(tx + o, t0);
