@@ -58,11 +58,12 @@ static void turns(int n, int exact, const double *R ax, const double *R ay, cons
         }
     if (!exact) return;
     /* the reduction's square root only where it is needed (never on a
-     * smooth shell): the same value either way */
+     * smooth shell): the same value either way, NaN for a NaN chord
+     * (coincident vertices) in both, as the reference's */
     if (big)
         EACH_K (int k = 0; k < n; k++) {
             double h = 0.5 * th[k];
-            th[k] = 2 * as_asin_unit(h < 1 ? h : 1);
+            th[k] = 2 * as_asin_unit(h > 1 ? 1 : h);
         }
     else
         EACH_K (int k = 0; k < n; k++) th[k] = 2 * as_asin_small(0.5 * th[k]);

@@ -28,7 +28,7 @@ static double turn(const double *t0, const double *t1, int exact)
     double c = sqrt(d0 * d0 + d1 * d1 + d2 * d2);
     if (!exact) return c;
     double h = 0.5 * c;
-    return 2 * asin(h < 1 ? h : 1);
+    return 2 * asin(h > 1 ? 1 : h); /* (a NaN chord stays NaN) */
 }
 
 /* the vertex of spring sp that is not v */

@@ -51,7 +51,8 @@ as_axial *as_axial_new(const as_shell *s)
     a->work = calloc(AS_ODE_WORK(n3), sizeof *a->work);
     a->lat_id = malloc((size_t)nr * sizeof *a->lat_id), a->long_id = malloc(((size_t)nr + 1) * sizeof *a->long_id);
     /* rows of slots with room for a chunk of quadrilaterals read past the
-     * last slot (zero: the unused lanes compute harmless values) */
+     * last slot: a chunk's unused lanes read other slots or the rows'
+     * zero tails, and are never added to F */
     a->M = (2 * a->nw + QCH + 7) / 8 * 8;
     a->P = calloc(3 * (size_t)a->M, sizeof *a->P), a->F = calloc(3 * (size_t)a->M, sizeof *a->F);
     a->qrows = calloc(12 * QCH, sizeof *a->qrows);
@@ -221,8 +222,9 @@ static inline void polar_tri(const int *slots, const double *const P[3], double 
 AS_CLONES static void quad_shares(double p, const double *R px, const double *R py, const double *R pz, int s0, int s1,
                                   int s2, int s3, double *R sh)
 {
-    const double *R ax = px + s0, *R ay = py + s0, *R az = pz + s0, *R bx = px + s1, *R by = py + s1, *R bz = pz + s1;
-    const double *R cx = px + s2, *R cy = py + s2, *R cz = pz + s2, *R dx = px + s3, *R dy = py + s3, *R dz = pz + s3;
+    /* (read only, and overlapping: not restrict) */
+    const double *ax = px + s0, *ay = py + s0, *az = pz + s0, *bx = px + s1, *by = py + s1, *bz = pz + s1;
+    const double *cx = px + s2, *cy = py + s2, *cz = pz + s2, *dx = px + s3, *dy = py + s3, *dz = pz + s3;
     double *R o0 = sh, *R o1 = sh + 3 * QCH, *R o2 = sh + 6 * QCH, *R o3 = sh + 9 * QCH;
     for (int j = 0; j < QCH; j++) {
         double mx = 0.25 * (ax[j] + bx[j] + cx[j] + dx[j]);

@@ -33,11 +33,12 @@ AS_CLONES static void circle_turns(int n, int exact, const double *R tx, const d
     }
     if (!exact) return;
     /* the reduction's square root only where it is needed (never on a
-     * smooth shell): the same value either way, as curvature.c */
+     * smooth shell): the same value either way, NaN for a NaN chord in
+     * both, as curvature.c */
     if (big)
         for (int m = 0; m + 2 < n; m++) {
             double h = 0.5 * th[m];
-            th[m] = 2 * as_asin_unit(h < 1 ? h : 1);
+            th[m] = 2 * as_asin_unit(h > 1 ? 1 : h);
         }
     else
         for (int m = 0; m + 2 < n; m++) th[m] = 2 * as_asin_small(0.5 * th[m]);
