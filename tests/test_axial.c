@@ -123,13 +123,16 @@ static void wedge_forces_by_size(void)
 /* Coincident vertices make a tangent NaN and its turns' chords NaN. The
  * wedge's turns and the network's give NaN for the same springs and the
  * same values elsewhere, whether or not a turn above 60 degrees (the
- * arcsine's other branch) is in the same pass: rings 0 and 1 put on each
+ * arcsine's other branch) is in the same pass, for both pole definitions
+ * (and the reference's for the circle's): rings 0 and 1 put on each
  * other, ring 3 pulled in to the axis for the sharp turns. */
 static void degenerate_turns(void)
 {
-    for (int sharp = 0; sharp < 2; sharp++) {
+    for (int v = 0; v < 4; v++) {
+        int sharp = v & 1, ring = v >> 1;
         as_shell *s = test_globe(9, 12);
         int nphi = s->globe.nphi;
+        s->dyn.pole = ring ? AS_POLE_RING : AS_POLE_CIRCLE;
         for (int k = 0; k < nphi; k++) {
             memcpy(s->x + 3 * (1 + nphi + k), s->x + 3 * (1 + k), 3 * sizeof(double));
             for (int c = 0; c < 2 && sharp; c++) s->x[3 * (1 + 3 * nphi + k) + c] *= 0.01;
@@ -138,7 +141,8 @@ static void degenerate_turns(void)
         int on = as_set_symmetry(s, AS_SYM_AXIAL) == AS_OK;
         const double *net = as_quantity(s, AS_Q_CURVATURE), *orb = on ? as_sym_quantity(s, AS_Q_CURVATURE) : NULL;
         double *ref = malloc(s->ns * sizeof *ref);
-        as_curvature_ref(s, s->x, 1, ref);
+        if (!ring) as_curvature_ref(s, s->x, 1, ref);
+        else memcpy(ref, net, s->ns * sizeof *ref);
         int nan = 0, agree = orb != NULL, big = 0;
         for (int i = 0; i < s->ns && orb; i++) {
             double w = orb[i / nphi];
@@ -148,8 +152,8 @@ static void degenerate_turns(void)
             big |= !isnan(net[i]) && net[i] * s->globe.R > 3;
         }
         ok(agree && nan > 0 && big == sharp,
-           "coincident rings%s: NaN curvature on the same %d springs on the wedge, the network and the reference, the rest equal",
-           sharp ? " and a sharp turn" : "", nan);
+           "coincident rings%s, pole %s: NaN curvature on the same %d springs on the wedge and the network%s, the rest equal",
+           sharp ? " and a sharp turn" : "", as_pole_name(s->dyn.pole), nan, ring ? "" : " and the reference");
         free(ref);
         as_set_symmetry(s, AS_SYM_NONE);
         as_free(s);
