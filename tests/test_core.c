@@ -664,11 +664,11 @@ static void test_pressure_hostile(void)
                 exact_pressure(s, s->x, p, fx);
                 for (int i = 0; i < n; i++) scale = fmax(scale, fabs(fx[i]));
                 for (int i = 0; i < n; i++) {
-                    err = fmax(err, fabs(f[i] - fx[i]) / scale), eref = fmax(eref, fabs(f[i] - fr[i]) / scale);
+                    err = fmax(err, fabs(f[i] - fx[i]) / scale), eref = fmax(eref, fabs(fr[i] - fx[i]) / scale);
                     good &= isfinite(f[i]);
                 }
-                good &= isfinite(scale) && scale > 0 && err <= 1e-13 && (kind == H_FAR || eref <= 1e-12);
-                worst = fmax(worst, err), worst_ref = fmax(worst_ref, kind == H_FAR ? 0 : eref);
+                good &= isfinite(scale) && scale > 0 && err <= 1e-13 && eref <= 1e-13;
+                worst = fmax(worst, err), worst_ref = fmax(worst_ref, eref);
                 if (kind != H_HUGE && kind != H_COLLAPSED) { /* (a spring of length 0 gives NaN) */
                     s->pressure = p;
                     as_eval_forces(s, s->x, f);
@@ -684,10 +684,9 @@ static void test_pressure_hostile(void)
             continue;
         }
 #endif
-        char ref[64] = "";
-        if (kind != H_FAR) snprintf(ref, sizeof ref, ", of reference.c %.2g", worst_ref);
-        ok(good && runs > 0, "pressure forces, %s: within 1e-13 of the exact rule (worst %.2g of the scale)%s; finite (%d runs)",
-           hostile_name[kind], worst, ref, runs);
+        ok(good && runs > 0,
+           "pressure forces, %s: fast and reference.c within 1e-13 of the exact rule (worst %.2g and %.2g of the scale); finite (%d runs)",
+           hostile_name[kind], worst, worst_ref, runs);
     }
 }
 

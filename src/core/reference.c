@@ -31,19 +31,16 @@ static inline void add3(double *f, double p, const double *n)
     f[0] += p * n[0], f[1] += p * n[1], f[2] += p * n[2];
 }
 
-static inline void quad_centre(const double *x, const int *q, double *c)
-{
-    for (int k = 0; k < 3; k++)
-        c[k] = 0.25 * (x[3 * q[0] + k] + x[3 * q[1] + k] + x[3 * q[2] + k] + x[3 * q[3] + k]);
-}
-
 /* Vertex l receives p times the full area vector of every triangle that
  * meets at it (paper eq. 1); a virtual triangle (two quad vertices and the
- * quad's centre) gives its area vector to its two real vertices. */
+ * quad's centre) gives its area vector to its two real vertices. A
+ * quadrilateral's corners and centre are measured from its first corner
+ * (area vectors do not change under a translation), so that no digits
+ * are lost far from the origin. */
 void as_pressure_forces_ref(const as_shell *s, const double *x, double p, double *f)
 {
     if (p == 0) return;
-    double n[3], c[3];
+    double n[3];
     for (int t = 0; t < s->ntri; t++) {
         const int *v = s->tri + 3 * t;
         as_area_vec(x + 3 * v[0], x + 3 * v[1], x + 3 * v[2], n);
@@ -51,11 +48,13 @@ void as_pressure_forces_ref(const as_shell *s, const double *x, double p, double
     }
     for (int qi = 0; qi < s->nquad; qi++) {
         const int *q = s->quad + 4 * qi;
-        quad_centre(x, q, c);
+        double d[4][3], c[3];
+        for (int v = 0; v < 4; v++)
+            for (int k = 0; k < 3; k++) d[v][k] = x[3 * q[v] + k] - x[3 * q[0] + k];
+        for (int k = 0; k < 3; k++) c[k] = 0.25 * (d[0][k] + d[1][k] + d[2][k] + d[3][k]);
         for (int e = 0; e < 4; e++) {
-            int a = q[e], b = q[(e + 1) & 3];
-            as_area_vec(x + 3 * a, x + 3 * b, c, n);
-            add3(f + 3 * a, p, n), add3(f + 3 * b, p, n);
+            as_area_vec(d[e], d[(e + 1) & 3], c, n);
+            add3(f + 3 * q[e], p, n), add3(f + 3 * q[(e + 1) & 3], p, n);
         }
     }
 }
