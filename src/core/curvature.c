@@ -56,17 +56,7 @@ static void turns(int n, int exact, const double *R ax, const double *R ay, cons
             th[k] = c;
             big |= c > 1;
         }
-    if (!exact) return;
-    /* the reduction's square root only where it is needed (never on a
-     * smooth shell): the same value either way, NaN for a NaN chord
-     * (coincident vertices) in both, as the reference's */
-    if (big)
-        EACH_K (int k = 0; k < n; k++) {
-            double h = 0.5 * th[k];
-            th[k] = 2 * as_asin_unit(h > 1 ? 1 : h);
-        }
-    else
-        EACH_K (int k = 0; k < n; k++) th[k] = 2 * as_asin_small(0.5 * th[k]);
+    if (exact) as_exact_turns(n, big, th);
 }
 
 /* Unit tangent, length and 1/length of segment k, a[k] -> b[k]: one square

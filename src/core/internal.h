@@ -498,6 +498,22 @@ static inline double as_asin_unit(double x)
 }
 /* as_asin_unit for 0 <= x <= 1/2, where it needs no square root. */
 static inline double as_asin_small(double x) { return x + x * as_asin_ratio(x * x); }
+/* The exact turn angles 2 asin(c / 2) of n chords c in th, in place, big
+ * if a chord is above 1 (a turn above 60 degrees): the reduction's square
+ * root only where it is needed (never on a smooth shell), the same value
+ * either way, and NaN for a NaN chord (coincident vertices) in both, as
+ * the reference's. The network's kernels (curvature.c) and the wedge's
+ * (axial_quantities.c) share it, so that both paths round alike. */
+static inline void as_exact_turns(int n, int big, double *restrict th)
+{
+    if (big)
+        for (int k = 0; k < n; k++) {
+            double h = 0.5 * th[k];
+            th[k] = 2 * as_asin_unit(h > 1 ? 1 : h);
+        }
+    else
+        for (int k = 0; k < n; k++) th[k] = 2 * as_asin_small(0.5 * th[k]);
+}
 
 /* Straightforward scalar versions (reference.c): the physics stated
  * plainly, the fast kernels' test oracle and the benchmark's baseline. */

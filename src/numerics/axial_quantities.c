@@ -31,17 +31,7 @@ AS_CLONES static void circle_turns(int n, int exact, const double *R tx, const d
         th[m] = sqrt(dx * dx + dy * dy + dz * dz);
         big |= th[m] > 1;
     }
-    if (!exact) return;
-    /* the reduction's square root only where it is needed (never on a
-     * smooth shell): the same value either way, NaN for a NaN chord in
-     * both, as curvature.c */
-    if (big)
-        for (int m = 0; m + 2 < n; m++) {
-            double h = 0.5 * th[m];
-            th[m] = 2 * as_asin_unit(h > 1 ? 1 : h);
-        }
-    else
-        for (int m = 0; m + 2 < n; m++) th[m] = 2 * as_asin_small(0.5 * th[m]);
+    if (exact) as_exact_turns(n - 2, big, th);
 }
 
 /* 1 / length of each ring's springs, from (j, 0) to (j, 1), as the force
