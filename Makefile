@@ -98,6 +98,7 @@ bench: all $(BUILD)/bench_step $(BUILD)/bench_axial
 	./$(BUILD)/bench_step
 	./$(BUILD)/bench_axial
 	./activeshell bench/symmetric_path.lua
+	./activeshell bench/watch_bound.lua
 	./activeshell bench/lua_overhead.lua
 	./activeshell bench/fire_ratio.lua
 	./bench/sweep_speedup.sh

@@ -76,11 +76,15 @@ static void ref_curv(as_shell *s) { ref_step(s); as_curvature_ref(s, s->x, 0, s-
 /* n steps in one run (as_run): the paper's steps on the grid-resident
  * state (resident.c), no pack and no unpack; active with a watch that
  * reads the curvature every step (its function never called: the
- * threshold is never crossed), as a model's rule does. */
+ * threshold is never crossed), as a model's rule does near its
+ * threshold. The watches' bound is off: with it, this watch would never
+ * compute the curvature (bench/watch_bound.lua measures what it saves). */
 static int never(as_shell *s, const as_crossing *c, int n, int initial, void *ud) { return AS_HOOK_CONTINUE; }
 static double run_us(as_shell *s, int active, int n)
 {
     long long id = active ? as_add_watch(s, AS_Q_CURVATURE, 1e300, 0, NULL, never, NULL, NULL, "bench") : 0;
+    int bound = as_watch_bound(s);
+    as_set_watch_bound(s, 0);
     double best = INFINITY;
     for (int rep = 0; rep < 5; rep++) {
         as_run_def r = {INFINITY, n, 0};
@@ -89,6 +93,7 @@ static double run_us(as_shell *s, int active, int n)
         best = fmin(best, (as_now() - t0) / n * 1e6);
     }
     if (active) as_remove(s, id);
+    as_set_watch_bound(s, bound);
     return best;
 }
 

@@ -597,6 +597,7 @@ static void test_runaway_bound(void)
 static void test_memory_cap(void)
 {
     for (int active = 0; active <= 1; active++) {
+        size_t m00 = as_memory_in_use();
         as_shell *a = scene(15, 28, 1);
         size_t m0 = as_memory_in_use();
         as_shell *b = scene(15, 28, 1);
@@ -615,10 +616,13 @@ static void test_memory_cap(void)
            "%s: the memory cap reached at the rows' allocation: 150 steps on the AoS path, then 150 with the rows once "
            "lifted, bitwise the AoS run",
            active ? "active" : "passive");
+        /* (a's watch has counted its bound since m0 was read: freed with a) */
         as_free(b);
-        ok(as_memory_in_use() == m0, "%s: freeing the shell gives the rows' bytes back (%zu, %zu before it)",
-           active ? "active" : "passive", as_memory_in_use(), m0);
+        size_t mb = as_memory_in_use();
         as_free(a);
+        ok(as_memory_in_use() == m00 && (active || mb == m0),
+           "%s: freeing the shells gives the rows' (and the watches' bounds') bytes back (%zu, %zu before them)",
+           active ? "active" : "passive", as_memory_in_use(), m00);
     }
 }
 

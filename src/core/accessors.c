@@ -106,3 +106,6 @@ int as_fail(as_shell *s, int code, const char *fmt, ...)
     va_end(ap);
     return code;
 }
+
+void as_set_watch_bound(as_shell *s, int on) { s->watch_bound = on != 0; }
+int as_watch_bound(const as_shell *s) { return s->watch_bound; }

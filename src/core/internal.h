@@ -8,6 +8,8 @@
 #include "activeshell_ode.h"
 #include <math.h>
 #include <signal.h>
+#include <stdint.h>
+#include <string.h>
 
 /* Hooks and watches are one record in one registry (callbacks.c), in the
  * order they were added. Ids are unique for the life of the shell and
@@ -15,6 +17,7 @@
  * removed while a pass runs (from a callback or a trigger) is marked dead,
  * skipped, and freed when the outermost pass ends; one added during a
  * pass first runs in the next one. */
+typedef struct as_crossing_bound as_crossing_bound;
 enum as_callback_type { AS_CB_BEFORE_FORCE = AS_HOOK_BEFORE_FORCE, AS_CB_AFTER_STEP = AS_HOOK_AFTER_STEP, AS_CB_WATCH };
 struct as_callback {
     long long id;
@@ -37,6 +40,9 @@ struct as_callback {
     int primed;          /* first check done */
     signed char *side;   /* per spring: +1 above, -1 below */
     long crossings;
+    long compared;       /* steps the quantity was compared with the threshold */
+    long skipped;        /* steps the bound proved that no spring could cross (watch_bound.c) */
+    as_crossing_bound *bound; /* NULL until the first comparison that can use one */
 };
 
 struct as_shell {
@@ -125,6 +131,7 @@ struct as_shell {
     unsigned long v_version; /* bumped whenever v alone changes (as_touch_velocities) */
     int res_allowed;         /* 1 while the run loop may step on the grid (as_run) */
     int res_off;             /* tests: never step on the grid (the AoS path, as an oracle) */
+    int watch_bound;         /* watches skip the steps their bound proves have no crossing (watch_bound.c) */
 };
 
 /* Area vector 0.5 (b - a) x (c - a) of a triangle: the pressure rule,
@@ -243,6 +250,34 @@ void as_resident_free(as_shell *s);
  * has the rows allocated. */
 int as_resident_can_step(const as_shell *s, double h);
 int as_resident_ready(as_shell *s, double h);
+/* The positions as the state holds them now: the rows while they are
+ * ahead of s->x (layout 1), else s->x (layout 0); for the watches' bound
+ * (watch_bound.c), which must not sync the state every step. The doubles
+ * a copy takes now; a copy (returns its layout); the largest squared
+ * distance of a vertex from a copy (+inf for a copy of the other layout,
+ * NaN where a position is not finite), and whether every one is at most
+ * lim2 (one vectorised pass; 0 for the other layout or a NaN); each
+ * spring's squared length, in spring order. */
+/* Non-negative doubles are ordered as their bits are, so that a max or a
+ * min of squares or distances is one of int64s, which vectorises (one of
+ * doubles does not: it must keep a NaN); the NaNs are found apart. */
+static inline int64_t as_bits_of(double d)
+{
+    int64_t b;
+    memcpy(&b, &d, sizeof b);
+    return b;
+}
+static inline double as_double_of(int64_t b)
+{
+    double d;
+    memcpy(&d, &b, sizeof d);
+    return d;
+}
+size_t as_positions_doubles(const as_shell *s);
+int as_positions_copy(const as_shell *s, double *dst);
+double as_positions_moved2(const as_shell *s, const double *ref, int layout);
+int as_positions_within(const as_shell *s, const double *ref, int layout, double lim2);
+void as_positions_spring_len2(const as_shell *s, double *len2);
 /* That step (exp's factors e1, e2): packs the rows if they are not valid,
  * then one force pass that updates each chunk as its forces are complete.
  * Returns the new state's sum of x^2 + v^2 (in another order than
@@ -465,6 +500,22 @@ as_grid as_thread_grid(const as_shell *s, const as_grid *g, int thread);
  * adaptive.c's search for a located switch), on threads by blocks of
  * rings with s->threads > 1. */
 int as_sides_changed(const as_shell *s, const double *q, const signed char *side, double thr);
+
+/* A watch's bound (watch_bound.c): whether this step can be proved to
+ * have no crossing from how far the vertices moved since the watch last
+ * compared (then it skips the comparison), and the bound made at a
+ * comparison (when s->watch_bound). The default of a new shell, from
+ * AS_WATCH_BOUND (network.c): 1 or 0, -1 with a message for a bad
+ * value. */
+int as_watch_bound_holds(as_shell *s, as_watch *w);
+void as_watch_bound_set(as_shell *s, as_watch *w, const double *q);
+void as_watch_bound_free(as_crossing_bound *b);
+/* Forgets the bound, for a writer of the watch's sides (a loaded checkpoint). */
+void as_watch_bound_drop(as_watch *w);
+/* How far every vertex may move before the watch compares again (0: it
+ * compares at the next step). */
+double as_watch_bound_radius(const as_watch *w);
+int as_watch_bound_default(char *err, size_t errlen);
 /* Curvature of the springs of chunk [c0, c1) of block [r0, r1) and of its
  * meridian layers (curvature.c), from the packed grid; with forces, also
  * those springs' forces into the chunk's rows, for the fused force pass,

@@ -262,11 +262,23 @@ static void build_loops(as_shell *s)
     s->loop_off[L] = n;
 }
 
+/* A new shell's s->watch_bound, from the environment (internal.h). */
+int as_watch_bound_default(char *err, size_t errlen)
+{
+    const char *e = getenv("AS_WATCH_BOUND");
+    if (!e || !*e || !strcmp(e, "on")) return 1;
+    if (!strcmp(e, "off")) return 0;
+    snprintf(err, errlen, "AS_WATCH_BOUND=%.40s: must be on or off", e);
+    return -1;
+}
+
 int as_globe(as_shell **out, const as_globe_def *def, char *err, size_t errlen)
 {
     as_globe_def d = def ? *def : as_default_globe();
     int rc = validate(&d, err, errlen);
     if (!rc && as_kernels_check(err, errlen)) rc = AS_EINVAL; /* a bad AS_KERNELS */
+    int bound = rc ? 0 : as_watch_bound_default(err, errlen);
+    if (bound < 0) rc = AS_EINVAL; /* a bad AS_WATCH_BOUND */
     *out = NULL;
     if (rc) return rc;
 
@@ -277,6 +289,7 @@ int as_globe(as_shell **out, const as_globe_def *def, char *err, size_t errlen)
     }
     int nphi = d.nphi, nth = d.ntheta, nr = nth - 1;
     s->globe = d;
+    s->watch_bound = bound;
     s->nrings = nr;
     s->nv = nr * nphi + 2;
     s->ns = nr * nphi + nphi * nth;
@@ -346,6 +359,7 @@ as_shell *as_clone(const as_shell *src)
     s->last_switch_t = src->last_switch_t;
     s->runaway_length = src->runaway_length;
     s->v_full = src->v_full; /* which velocity v holds (as_mark_velocity_full) */
+    s->watch_bound = src->watch_bound;
     if (src->threads > 1 && as_set_threads(s, src->threads)) {
         as_network_free(s);
         return NULL;

@@ -17,6 +17,8 @@
 #include <omp.h>
 #endif
 
+#define R restrict
+
 void as_resident_free(as_shell *s)
 {
     if (!s->res) return;
@@ -221,3 +223,126 @@ double as_resident_step(as_shell *s, double e1, double e2, double h)
 }
 
 int as_resident_ready(as_shell *s, double h) { return as_resident_can_step(s, h) && rows(s) != NULL; }
+
+/* ---- the positions where the state holds them (internal.h) ---- */
+
+static const as_resident *rows_ahead(const as_shell *s) { return s->res && s->res->ahead ? s->res : NULL; }
+
+size_t as_positions_doubles(const as_shell *s)
+{
+    const as_resident *r = rows_ahead(s);
+    return r ? 3 * (size_t)r->nr * r->W + 6 : 3 * (size_t)s->nv;
+}
+
+/* a copy of the rows is their three planes of nr W, then the poles */
+int as_positions_copy(const as_shell *s, double *dst)
+{
+    const as_resident *r = rows_ahead(s);
+    if (!r) {
+        memcpy(dst, s->x, 3 * (size_t)s->nv * sizeof *dst);
+        return 0;
+    }
+    size_t n = (size_t)r->nr * r->W;
+    for (int c = 0; c < 3; c++) memcpy(dst + c * n, r->X[r->cur][c], n * sizeof *dst);
+    memcpy(dst + 3 * n, r->ps, sizeof r->ps), memcpy(dst + 3 * n + 3, r->pn, sizeof r->pn);
+    return 1;
+}
+
+static inline double dist2(const double *a, const double *b)
+{
+    double dx = a[0] - b[0], dy = a[1] - b[1], dz = a[2] - b[2];
+    return dx * dx + dy * dy + dz * dz;
+}
+
+/* The largest (x - rx)^2 + (y - ry)^2 + (z - rz)^2 of n, NaN if one is. */
+AS_CLONES static double max_move2(const double *R x, const double *R y, const double *R z, const double *R rx,
+                                  const double *R ry, const double *R rz, size_t n)
+{
+    int64_t m = 0;
+    int nan = 0;
+    for (size_t i = 0; i < n; i++) {
+        double dx = x[i] - rx[i], dy = y[i] - ry[i], dz = z[i] - rz[i], d = dx * dx + dy * dy + dz * dz;
+        int64_t b = as_bits_of(d);
+        nan |= d != d;
+        m = b > m ? b : m;
+    }
+    return nan ? NAN : as_double_of(m);
+}
+
+static double max_keep_nan(double m, double d) { return d > m || d != d ? d : m; }
+
+double as_positions_moved2(const as_shell *s, const double *ref, int layout)
+{
+    const as_resident *r = rows_ahead(s);
+    if ((r != NULL) != (layout == 1)) return INFINITY;
+    double m = 0;
+    if (!r) {
+        for (int i = 0; i < s->nv; i++) m = max_keep_nan(m, dist2(s->x + 3 * i, ref + 3 * i));
+        return m;
+    }
+    size_t n = (size_t)r->nr * r->W;
+    double *const *X = r->X[r->cur];
+    /* the ghost columns too: whatever they hold, they can only make it larger */
+    m = max_move2(X[0], X[1], X[2], ref, ref + n, ref + 2 * n, n);
+    m = max_keep_nan(m, dist2(r->ps, ref + 3 * n));
+    return max_keep_nan(m, dist2(r->pn, ref + 3 * n + 3));
+}
+
+/* Whether every (x - rx)^2 + (y - ry)^2 + (z - rz)^2 of n is at most lim
+ * (not for a NaN): the per-step test, one vectorised pass. */
+AS_CLONES static int all_within(const double *R x, const double *R y, const double *R z, const double *R rx,
+                                const double *R ry, const double *R rz, size_t n, double lim)
+{
+    int out = 0;
+    for (size_t i = 0; i < n; i++) {
+        double dx = x[i] - rx[i], dy = y[i] - ry[i], dz = z[i] - rz[i];
+        out |= !(dx * dx + dy * dy + dz * dz <= lim);
+    }
+    return !out;
+}
+
+int as_positions_within(const as_shell *s, const double *ref, int layout, double lim2)
+{
+    const as_resident *r = rows_ahead(s);
+    if ((r != NULL) != (layout == 1)) return 0;
+    if (!r) {
+        for (int i = 0; i < s->nv; i++)
+            if (!(dist2(s->x + 3 * i, ref + 3 * i) <= lim2)) return 0;
+        return 1;
+    }
+    size_t n = (size_t)r->nr * r->W;
+    double *const *X = r->X[r->cur];
+    return all_within(X[0], X[1], X[2], ref, ref + n, ref + 2 * n, n, lim2) && dist2(r->ps, ref + 3 * n) <= lim2 &&
+           dist2(r->pn, ref + 3 * n + 3) <= lim2;
+}
+
+/* Every spring's squared length, in spring order: on the rows, ring j's
+ * spring k joins columns k + 1 and k + 2 (the last one back to column 1),
+ * and layer i's spring k ring i - 1 (or the south pole) and ring i (or
+ * the north pole) at column k + 1 (network.c numbers them so). */
+void as_positions_spring_len2(const as_shell *s, double *len2)
+{
+    const as_resident *r = rows_ahead(s);
+    if (!r) {
+        for (int i = 0; i < s->ns; i++) len2[i] = dist2(s->x + 3 * s->sa[i], s->x + 3 * s->sb[i]);
+        return;
+    }
+    double *const *X = r->X[r->cur];
+    int W = r->W, nphi = r->nphi, nr = r->nr;
+    for (int j = 0; j < nr; j++)
+        for (int k = 0; k < nphi; k++) {
+            size_t a = (size_t)j * W + k + 1, b = (size_t)j * W + (k + 1) % nphi + 1;
+            double p[3] = {X[0][a], X[1][a], X[2][a]}, q[3] = {X[0][b], X[1][b], X[2][b]};
+            len2[(size_t)j * nphi + k] = dist2(p, q);
+        }
+    for (int i = 0; i <= nr; i++)
+        for (int k = 0; k < nphi; k++) {
+            size_t a = (size_t)(i - 1) * W + k + 1, b = (size_t)i * W + k + 1;
+            double p[3], q[3];
+            for (int c = 0; c < 3; c++) {
+                p[c] = i == 0 ? r->ps[c] : X[c][a];
+                q[c] = i == nr ? r->pn[c] : X[c][b];
+            }
+            len2[(size_t)nr * nphi + (size_t)i * nphi + k] = dist2(p, q);
+        }
+}

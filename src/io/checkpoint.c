@@ -839,6 +839,7 @@ int as_restore_watches(as_shell *s, char *err, size_t errlen)
         as_watch *w = as_watch_at(s, i);
         w->primed = sw->primed;
         memcpy(w->side, sw->side, (size_t)s->ns);
+        as_watch_bound_drop(w); /* proved for the sides it saw, not these */
         copy_trigger_state(w->trigger, sw->trigger);
     }
     /* applied or refused, the stash has served */

@@ -107,6 +107,15 @@ static int set_fix_drift(lua_State *L)
     return 0;
 }
 
+/* s.watch_bound: the watches skip the steps their bound proves have no
+ * crossing (the same bits either way; watch_bound.c) */
+static int get_watch_bound(lua_State *L) { lua_pushboolean(L, as_watch_bound(S(L))); return 1; }
+static int set_watch_bound(lua_State *L)
+{
+    as_set_watch_bound(S(L), boolean_arg(L, "watch_bound"));
+    return 0;
+}
+
 static int set_angle(lua_State *L)
 {
     as_shell *s = S(L);
@@ -163,6 +172,7 @@ static const as_lua_prop props[] = {
     {"pole", get_pole, set_pole},
     {"symmetry", get_symmetry, set_symmetry},
     {"threads", get_threads, set_threads},
+    {"watch_bound", get_watch_bound, set_watch_bound},
     {"nv", get_nv, NULL},
     {"ns", get_ns, NULL},
     {"nrings", get_nrings, NULL},

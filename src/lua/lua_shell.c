@@ -1015,6 +1015,14 @@ static int l_stats(lua_State *L)
             if ((c->type == AS_CB_WATCH) != pass) continue;
             static const char *const types[] = {"before_force", "after_step", "watch"};
             push_stat(L, c->name, types[c->type], c->calls, c->seconds, pass ? c->crossings : -1);
+            if (pass) { /* a watch: steps compared, and steps its bound proved had no crossing */
+                lua_pushinteger(L, c->compared);
+                lua_setfield(L, -2, "compared");
+                lua_pushinteger(L, c->skipped);
+                lua_setfield(L, -2, "skipped");
+                lua_pushnumber(L, as_watch_bound_radius(c));
+                lua_setfield(L, -2, "bound");
+            }
             lua_pushinteger(L, c->id);
             lua_setfield(L, -2, "id");
             lua_rawseti(L, -2, ++k);

@@ -87,6 +87,7 @@ static void release(as_callback *c)
 {
     as_trigger_free(c->trigger);
     free(c->side);
+    as_watch_bound_free(c->bound);
     if (c->free_ud) c->free_ud(c->ud);
 }
 

@@ -89,6 +89,10 @@ static int run_watches(as_shell *s)
         if (f < 0) reason = AS_STOP_ERROR;
         if (f < 0 || s->cb[i].dead || (!f && s->cb[i].primed)) continue;
         as_watch *w = &s->cb[i];
+        if (w->primed && as_watch_bound_holds(s, w)) { /* no spring can have crossed: no curvature to compute */
+            w->skipped++;
+            continue;
+        }
         int g = s->symmetry ? s->globe.nphi : 1, norb = s->ns / g;
         const double *q = s->symmetry ? as_sym_quantity(s, w->quantity) : as_quantity(s, w->quantity);
         if (!q) {
@@ -96,9 +100,12 @@ static int run_watches(as_shell *s)
             break;
         }
         int nc = 0, initial = !w->primed;
+        w->compared++;
         if (!initial && !(g == 1 ? as_sides_changed(s, q, w->side, w->threshold)
-                                 : any_side_changed(q, w->side, w->threshold, norb, g)))
+                                 : any_side_changed(q, w->side, w->threshold, norb, g))) {
+            as_watch_bound_set(s, w, q);
             continue;
+        }
         for (int o = 0; o < norb; o++) {
             signed char side = q[o] < w->threshold ? -1 : 1;
             for (int k = o * g; k < (o + 1) * g; k++) {
@@ -111,6 +118,7 @@ static int run_watches(as_shell *s)
             }
         }
         w->primed = 1;
+        as_watch_bound_set(s, w, q); /* at the positions q was computed at, before fn can move them */
         if (nc == 0) continue;
         as_state_sync(s);
         double t0 = as_now();
