@@ -199,12 +199,15 @@ static void test_rows(void)
     double *lr2 = malloc(s->ns * sizeof *lr2), *la2 = malloc(s->ns * sizeof *la2);
     as_positions_spring_len2(s, lr2);
     size_t nr = as_positions_doubles(s);
-    double *cr = malloc(nr * sizeof *cr), *ca = malloc(3 * (size_t)s->nv * sizeof *ca);
+    double *cr = malloc(nr * sizeof *cr), *ca = malloc(nr * sizeof *ca); /* (the rows take the more) */
     int lr = as_positions_copy(s, cr);
     as_resident_sync(s);
+    int ls = as_positions_copy(s, ca); /* synced, untouched: the rows still hold the state */
+    as_touch_positions(s);             /* (the same positions, but the rows no longer name them) */
     as_positions_spring_len2(s, la2);
     int la = as_positions_copy(s, ca);
-    ok(lr == 1 && la == 0, "a copy of the rows while they are ahead, of s->x after a sync");
+    ok(lr == 1 && ls == 1 && la == 0,
+       "a copy of the rows while they hold the state (ahead, or synced and untouched), else of s->x");
     int differ = 0;
     for (int i = 0; i < s->ns; i++) differ += lr2[i] != la2[i] || !(lr2[i] > 0);
     ok(differ == 0, "every spring's length: the same bits on the rows and on s->x (%d differ)", differ);

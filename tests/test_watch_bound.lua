@@ -157,6 +157,12 @@ local hostile = {
       sh.l0[31] = sh.l0[31] * 1.0001
     end, { every = 90 })
   end },
+  { "a hook reading the positions at every step (the state synced each time)", function(s)
+    s:on("after_step", function(sh) local _ = sh.x[3][1] + sh:area() end)
+  end },
+  { "the ring pole's turn (its curvature is made on s->x, then the steps on the rows)", function(s)
+    s.pole = "ring"
+  end },
   { "a hook reading the curvature every 40 steps", function(s)
     s:on("after_step", function(sh) local _ = sh.curvature[1] end, { every = 40 })
   end },

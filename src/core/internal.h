@@ -250,8 +250,9 @@ void as_resident_free(as_shell *s);
  * has the rows allocated. */
 int as_resident_can_step(const as_shell *s, double h);
 int as_resident_ready(as_shell *s, double h);
-/* The positions as the state holds them now: the rows while they are
- * ahead of s->x (layout 1), else s->x (layout 0); for the watches' bound
+/* The positions as the state holds them now: the rows while they hold
+ * the state (ahead of s->x, or synced and untouched since: layout 1),
+ * else s->x (layout 0); for the watches' bound
  * (watch_bound.c), which must not sync the state every step. The doubles
  * a copy takes now; a copy (returns its layout); the largest squared
  * distance of a vertex from a copy (+inf for a copy of the other layout,

@@ -226,18 +226,35 @@ int as_resident_ready(as_shell *s, double h) { return as_resident_can_step(s, h)
 
 /* ---- the positions where the state holds them (internal.h) ---- */
 
-static const as_resident *rows_ahead(const as_shell *s) { return s->res && s->res->ahead ? s->res : NULL; }
+/* The rows while they hold the state (ahead of s->x, or synced and
+ * untouched since): the copy and the passes read them then, so that a
+ * bound made after a sync (a hook's, or a curvature made on s->x) holds
+ * on the rows of the next step. s->x holds the state when the rows are
+ * not ahead. */
+static const as_resident *rows_holding(const as_shell *s)
+{
+    return s->res && rows_current(s, s->res) ? s->res : NULL;
+}
+
+/* The rows if a copy of that layout can be compared now, else NULL; ok
+ * says whether it can be compared at all. */
+static const as_resident *rows_for(const as_shell *s, int layout, int *ok)
+{
+    const as_resident *r = rows_holding(s);
+    *ok = layout == 1 ? r != NULL : !(s->res && s->res->ahead);
+    return layout == 1 ? r : NULL;
+}
 
 size_t as_positions_doubles(const as_shell *s)
 {
-    const as_resident *r = rows_ahead(s);
+    const as_resident *r = rows_holding(s);
     return r ? 3 * (size_t)r->nr * r->W + 6 : 3 * (size_t)s->nv;
 }
 
 /* a copy of the rows is their three planes of nr W, then the poles */
 int as_positions_copy(const as_shell *s, double *dst)
 {
-    const as_resident *r = rows_ahead(s);
+    const as_resident *r = rows_holding(s);
     if (!r) {
         memcpy(dst, s->x, 3 * (size_t)s->nv * sizeof *dst);
         return 0;
@@ -273,8 +290,9 @@ static double max_keep_nan(double m, double d) { return d > m || d != d ? d : m;
 
 double as_positions_moved2(const as_shell *s, const double *ref, int layout)
 {
-    const as_resident *r = rows_ahead(s);
-    if ((r != NULL) != (layout == 1)) return INFINITY;
+    int ok;
+    const as_resident *r = rows_for(s, layout, &ok);
+    if (!ok) return INFINITY;
     double m = 0;
     if (!r) {
         for (int i = 0; i < s->nv; i++) m = max_keep_nan(m, dist2(s->x + 3 * i, ref + 3 * i));
@@ -303,8 +321,9 @@ AS_CLONES static int all_within(const double *R x, const double *R y, const doub
 
 int as_positions_within(const as_shell *s, const double *ref, int layout, double lim2)
 {
-    const as_resident *r = rows_ahead(s);
-    if ((r != NULL) != (layout == 1)) return 0;
+    int ok;
+    const as_resident *r = rows_for(s, layout, &ok);
+    if (!ok) return 0;
     if (!r) {
         for (int i = 0; i < s->nv; i++)
             if (!(dist2(s->x + 3 * i, ref + 3 * i) <= lim2)) return 0;
@@ -322,7 +341,7 @@ int as_positions_within(const as_shell *s, const double *ref, int layout, double
  * the north pole) at column k + 1 (network.c numbers them so). */
 void as_positions_spring_len2(const as_shell *s, double *len2)
 {
-    const as_resident *r = rows_ahead(s);
+    const as_resident *r = rows_holding(s);
     if (!r) {
         for (int i = 0; i < s->ns; i++) len2[i] = dist2(s->x + 3 * s->sa[i], s->x + 3 * s->sb[i]);
         return;
