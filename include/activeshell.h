@@ -226,9 +226,8 @@ int as_max_threads(void); /* 0 without OpenMP, else the processors OpenMP sees *
  * skips the steps on which it can prove, from how far the vertices moved
  * since it last compared, that no spring crossed, and the curvature is
  * then not computed. The results are bitwise those of comparing at every
- * step; only the work differs (and force_evals, by the one evaluation a
- * run's last comparison may make for a step never taken). The
- * environment's AS_WATCH_BOUND=on|off sets a new shell's default. */
+ * step, force_evals included; only the work differs. The environment's
+ * AS_WATCH_BOUND=on|off sets a new shell's default. */
 void as_set_watch_bound(as_shell *s, int on);
 int as_watch_bound(const as_shell *s);
 

@@ -188,6 +188,56 @@ static void test_claim(void)
        worst);
 }
 
+/* A ring turn of theta degrees at the end of lat spring 66 (a 10 x 20
+ * globe): its next vertex placed so. */
+static as_shell *sharp_turn(double theta)
+{
+    as_shell *s = test_globe(10, 20);
+    int i = 66, nb = 67; /* ring 3's springs 6 and 7: a -> b -> c */
+    double *a = s->x + 3 * s->sa[i], *b = s->x + 3 * s->sb[i], *c = s->x + 3 * s->sb[nb];
+    double u[3], n[3] = {0, 0, 1}, L = 0, un = 0, nn = 0;
+    for (int k = 0; k < 3; k++) u[k] = b[k] - a[k], L += u[k] * u[k];
+    L = sqrt(L);
+    for (int k = 0; k < 3; k++) u[k] /= L, un += u[k] * n[k];
+    for (int k = 0; k < 3; k++) n[k] -= un * u[k], nn += n[k] * n[k];
+    double th = theta * M_PI / 180;
+    for (int k = 0; k < 3; k++) c[k] = b[k] + L * (cos(th) * u[k] + sin(th) * n[k] / sqrt(nn));
+    as_touch_positions(s);
+    return s;
+}
+
+/* Turns near 180 degrees: there the exact angle's arcsine magnifies the
+ * chord's rounding without bound (the adversarial pass's finding: at
+ * 179.99999 degrees a push within the old bound flipped a side that had
+ * not truly crossed). The bound keeps every turn below 120 degrees, so a
+ * shape where some spring's two turns sum to more gets none; below that
+ * the claim holds as on smooth shapes. (Moving one ring vertex makes two
+ * more turns sharp: a 30 degree turn gives sums up to 97 degrees, a 40
+ * degree one 116, 100 degrees 224.) */
+static void test_sharp_turns(void)
+{
+    double thetas[] = {30, 100, 121, 150, 179.99999};
+    for (int t = 0; t < 5; t++)
+        for (int exact = 0; exact < 2; exact++) {
+            as_shell *s = sharp_turn(thetas[t]);
+            s->dyn.exact_angle = exact;
+            as_touch_positions(s);
+            const double *q = as_quantity(s, AS_Q_CURVATURE), *len = as_quantity(s, AS_Q_LENGTH);
+            double smax = 0, chi = q[66];
+            for (int i = 0; i < s->ns; i++) smax = fmax(smax, 2 * len[i] * q[i]);
+            int bad = 0, with = 0;
+            for (int sign = -1; sign <= 1; sign += 2) {
+                with += one_case(s, chi * (1 + sign * 1e-9), &bad) != 0;
+                with += one_case(s, chi * (1 + sign * 1e-3), &bad) != 0;
+            }
+            int sharp = smax >= 2 * M_PI / 3;
+            ok(bad == 0 && (sharp ? with == 0 : with == 4),
+               "a %g degree turn (%s angle; turns summing to %.1f degrees at most): %s, no crossing within it", thetas[t],
+               exact ? "exact" : "chord", smax * 180 / M_PI, sharp ? "no bound" : "a bound at four thresholds near it");
+            as_free(s);
+        }
+}
+
 /* The passes on the rows give what they give on s->x. */
 static void test_rows(void)
 {
@@ -311,6 +361,7 @@ static void test_refusals(void)
 int main(void)
 {
     test_claim();
+    test_sharp_turns();
     test_rows();
     test_refusals();
     return tap_done();

@@ -2,10 +2,10 @@
 -- steps on which it can prove, from how far the vertices moved, that no
 -- spring crossed. The promise is that a run is bitwise the one that
 -- compares at every step (s.watch_bound = false): the same hash, steps,
--- stop, switches and the watch's calls and crossings. force_evals may
--- only be smaller: a comparison's pass also makes the next step's forces,
--- which are lost when the run ends there or a callback then moves the
--- vertices; a skipped step makes none. Each case runs twins, with the bound and without, through
+-- stop, switches, force evaluations and the watch's calls and crossings.
+-- (A skipped comparison still makes the next step's forces where the
+-- comparison's pass would have, so that what a callback, a sync or a
+-- switch of path then takes is the same.) Each case runs twins, with the bound and without, through
 -- the same segments, and compares them; the hostile cases are callbacks
 -- that change what the bound assumed (positions, the angle, the pole,
 -- the bound itself) while it holds.
@@ -67,7 +67,7 @@ local function twins(build, make, segs, toggles)
   end
   local a, b = res[1], res[2]
   local dfe = b.fe - a.fe
-  local ok = a.key == b.key and dfe >= 0 and (toggles or b.skipped == 0)
+  local ok = a.key == b.key and dfe == 0 and (toggles or b.skipped == 0)
   return ok, ("%s | %s | force_evals %d/%d, skipped %d"):format(a.key, ok and "same" or b.key, a.fe, b.fe,
     a.skipped or 0), a.skipped or 0, a.compared or 0
 end
@@ -199,16 +199,30 @@ for _, h in ipairs(hostile) do
   T.ok(ok and (skipped > 0 or h[1]:find("diverges")), h[1] .. ": bitwise the run that compares every step, steps skipped (" .. desc .. ")")
 end
 
--- 4. The symmetric path does not use the bound (its curvature is the
--- wedge's); the network after it does.
-do
-  local ok, desc, skipped = twins(function()
-    local s = relaxed:clone()
-    s.symmetry = "axial"
-    s.pressure = 0.05
+-- 4. The symmetric path compares at every step (a bound on the wedge
+-- saved 1-6%, docs/numerics.md); the network's bound must leave a run
+-- that switches between the paths mid-run as it was: the forces the one
+-- path hands the other are the ones a comparison would have made.
+for _, c in ipairs {
+  { "from the relaxed state", function() local s = relaxed:clone(); s.symmetry = "axial"; s.pressure = 0.05; return s end,
+    { 3000, 1, 2000 }, true },
+  { "switched to the network and back mid-run", function()
+    local s = relaxed:clone(); s.symmetry = "axial"; s.pressure = 0.05
+    s:on("after_step", function(sh) sh.symmetry = sh.symmetry == "axial" and "none" or "axial" end, { every = 600 })
     return s
-  end, function(s) shell.models.model1():install(s) end, { 2000 })
-  T.ok(ok and skipped == 0, "the symmetric path: no step skipped, the same bits (" .. desc .. ")")
+  end, { 3000, 1, 2000 } },
+  { "on the network, switched to the wedge and back mid-run", function()
+    local s = relaxed:clone(); s.pressure = 0.05
+    s:on("after_step", function(sh) sh.symmetry = sh.symmetry == "axial" and "none" or "axial" end, { every = 700 })
+    return s
+  end, { 3000, 1, 2000 } },
+} do
+  for _, m in ipairs { "model1", "model3" } do
+    local ok, desc, skipped = twins(c[2], function(s) shell.models[m]():install(s) end, c[3])
+    local want = c[4] and skipped == 0 or (not c[4] and (skipped > 0 or m == "model3"))
+    T.ok(ok and want, ("the symmetric path, %s, %s: %s, the same bits (%s)"):format(c[1], m,
+      c[4] and "no step skipped" or "the network's steps skipped", desc))
+  end
 end
 
 -- 5. The count: every step after the first look is compared or skipped.

@@ -455,6 +455,14 @@ void as_forces_curvature_resident(as_shell *s, as_resident *r, double *chi)
     run_blocks(s, &P, NULL, NULL, chi);
 }
 
+void as_forces_store_resident(as_shell *s, as_resident *r)
+{
+    pass P;
+    begin_resident(s, &P, r);
+    P.store = 1;
+    run_blocks(s, &P, NULL, NULL, NULL);
+}
+
 void as_forces_resident(as_shell *s, as_resident *r, double e1, double e2, double h, double *acc)
 {
     pass P;

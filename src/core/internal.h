@@ -288,7 +288,12 @@ double as_resident_step(as_shell *s, double e1, double e2, double h);
  * fused pass of an active step), when s->x is stale; 0 if it cannot be
  * made there (then the caller syncs and takes the AoS pass). */
 int as_resident_curvature(as_shell *s, double *chi);
-/* The fused pass on the rows (forces.c): chi, and the forces into r->F. */
+/* The same pass's forces alone, kept as it keeps them (for a watch that
+ * skips its comparison, watch_bound.c): 0 if they cannot be made there. */
+int as_resident_forces(as_shell *s);
+/* The fused pass on the rows (forces.c): chi, and the forces into r->F;
+ * and its forces alone. */
+void as_forces_store_resident(as_shell *s, as_resident *r);
 void as_forces_curvature_resident(as_shell *s, as_resident *r, double *chi);
 /* The pass itself (forces.c): forces at the current rows, each chunk's
  * v = v e1 + e2 f, x += h v made on them; acc gets each thread's 16
@@ -509,6 +514,10 @@ int as_sides_changed(const as_shell *s, const double *q, const signed char *side
  * AS_WATCH_BOUND (network.c): 1 or 0, -1 with a message for a bad
  * value. */
 int as_watch_bound_holds(as_shell *s, as_watch *w);
+/* What as_quantity(s, AS_Q_CURVATURE) does but the curvature: the next
+ * step's forces made where its fused pass makes them (quantities.c), for a
+ * watch that skips its comparison. */
+void as_quantity_forces(as_shell *s);
 void as_watch_bound_set(as_shell *s, as_watch *w, const double *q);
 void as_watch_bound_free(as_crossing_bound *b);
 /* Forgets the bound, for a writer of the watch's sides (a loaded checkpoint). */

@@ -60,6 +60,21 @@ const double *as_quantity(as_shell *s, int q)
     return out;
 }
 
+/* What as_quantity(s, AS_Q_CURVATURE) does but the curvature: the next
+ * step's forces at these positions, made and kept where its fused pass
+ * makes and keeps them, and the same sync; so that a watch that skips its
+ * comparison (watch_bound.c) leaves the run as it would have been, forces
+ * that a callback, a sync or another path then takes included. */
+void as_quantity_forces(as_shell *s)
+{
+    unsigned long ver = s->geom_version * 1000003ul + s->k_version;
+    if (s->q_valid[AS_Q_CURVATURE] && s->q_version[AS_Q_CURVATURE] == ver) return;
+    int fused = !as_forces_current(s) && s->dyn.integrator != AS_INT_RK4 && !s->in_step;
+    if (fused && as_resident_forces(s)) return;
+    as_resident_sync(s);
+    if (fused) as_forces(s);
+}
+
 static const char *qnames[AS_Q_COUNT] = {"curvature", "length", "strain", "tension"};
 
 const char *as_quantity_name(int q)

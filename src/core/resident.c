@@ -146,19 +146,42 @@ int as_resident_can_step(const as_shell *s, double h)
            !s->v_full && !s->dyn.fix_drift;
 }
 
+/* The fused pass can be made on the rows: they hold the state (ahead of
+ * s->x, or synced and untouched since), in a run of the paper's scheme. */
+static int fused_on_rows(const as_shell *s, const as_resident *r)
+{
+    return r && rows_current(s, r) && s->res_allowed && !s->res_off && s->dyn.pole == AS_POLE_CIRCLE &&
+           !s->dyn.fix_drift && !s->in_step;
+}
+
 int as_resident_curvature(as_shell *s, double *chi)
 {
     as_resident *r = s->res;
-    /* the rows hold the state (ahead of s->x, or synced and untouched since) */
-    if (!r || !rows_current(s, r) || !s->res_allowed || s->res_off || s->dyn.pole != AS_POLE_CIRCLE ||
-        s->dyn.fix_drift || s->in_step)
-        return 0;
+    if (!fused_on_rows(s, r)) return 0;
+    /* forces the rows kept already (a watch's bound made them,
+     * as_resident_forces) come again with the curvature, the same bits:
+     * not counted twice */
+    int counted = forces_current(s, r);
     as_forces_curvature_resident(s, r, chi);
-    s->force_evals++;
+    if (!counted) s->force_evals++;
     r->f_ok = 1, r->f_handed = 0;
     r->f_geom = s->geom_version, r->f_kver = s->k_version, r->f_p = s->pressure;
     /* s->x current (a hook's curvature): the forces go to s->f at once, as
      * the AoS fused pass's would, so that reading them costs no pass */
+    if (!r->ahead) as_resident_sync(s);
+    return 1;
+}
+
+int as_resident_forces(as_shell *s)
+{
+    as_resident *r = s->res;
+    if (!fused_on_rows(s, r)) return 0;
+    if (!forces_current(s, r)) {
+        as_forces_store_resident(s, r);
+        s->force_evals++;
+        r->f_ok = 1, r->f_handed = 0;
+        r->f_geom = s->geom_version, r->f_kver = s->k_version, r->f_p = s->pressure;
+    }
     if (!r->ahead) as_resident_sync(s);
     return 1;
 }

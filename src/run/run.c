@@ -89,7 +89,11 @@ static int run_watches(as_shell *s)
         if (f < 0) reason = AS_STOP_ERROR;
         if (f < 0 || s->cb[i].dead || (!f && s->cb[i].primed)) continue;
         as_watch *w = &s->cb[i];
-        if (w->primed && as_watch_bound_holds(s, w)) { /* no spring can have crossed: no curvature to compute */
+        /* no spring can have crossed: no curvature to compute, only the
+         * next step's forces that its pass would have made, where it would
+         * have kept them (so the run is the one that compares, to the bit) */
+        if (w->primed && as_watch_bound_holds(s, w)) {
+            as_quantity_forces(s);
             w->skipped++;
             continue;
         }

@@ -18,9 +18,14 @@
  * a threshold c > 0 while 2 L |chi - c| > 4 alpha + 4 c delta, that is
  *     delta < L Lm |chi - c| / (4 pi / 3 + 2 c Lm).
  * (For c <= 0 nothing crosses at all, chi >= 0; the formula with c = 0
- * stands.) The bound is half the smallest of these over the springs,
- * each |chi - c| first reduced by a generous bound on chi's rounding
- * error, twice (at the comparison and at the step that would cross). */
+ * stands.) Each delta is also kept small enough that no turn can grow
+ * past 120 degrees (each of i's turns is at most 2 L chi, and grows by at
+ * most 2 alpha): near 180 degrees the exact angle's arcsine magnifies
+ * the chord's rounding without bound, and a spring with a turn that
+ * large gets no bound at all. The bound is half the smallest delta over
+ * the springs, each |chi - c| first reduced by a generous bound on chi's
+ * rounding error, twice (at the comparison and at the step that would
+ * cross). */
 #include "activeshell.h"
 #include "internal.h"
 
@@ -70,7 +75,8 @@ int as_watch_bound_holds(as_shell *s, as_watch *w)
 {
     as_crossing_bound *b = w->bound;
     if (!b || !(b->move2 > 0)) return 0;
-    if (!s->watch_bound || b->exact != s->dyn.exact_angle || b->pole != s->dyn.pole || s->symmetry) return b->move2 = 0, 0;
+    if (!s->watch_bound || b->exact != s->dyn.exact_angle || b->pole != s->dyn.pole || s->symmetry)
+        return b->move2 = 0, 0;
     int ok;
     if (b->checks++ == 0) { /* the first step after the copy: how far one step moves */
         double d2 = as_positions_moved2(s, b->ref, b->layout);
@@ -122,23 +128,29 @@ static int *neighbours(const as_shell *s, as_crossing_bound *b)
     return nb;
 }
 
-/* The bound at the current positions for the curvature q and threshold
- * c (the header's formula): 0 if there is none. */
-static double bound_delta(const as_shell *s, as_crossing_bound *b, const double *q, double c)
+/* The bound for the curvature q and threshold c of n springs of lengths
+ * len and neighbours nb (the header's formula): 0 if there is none. */
+static double bound_delta(const double *q, const double *len, const int *nb, int n, double c)
 {
-    double *len = b->len, cp = c > 0 ? c : 0, best = INFINITY;
-    as_positions_spring_len2(s, len);
-    for (int i = 0; i < s->ns; i++) len[i] = sqrt(len[i]);
+    double cp = c > 0 ? c : 0, best = INFINITY;
     int bad = 0;
-    for (int i = 0; i < s->ns; i++) {
-        double L = len[i], Lp = len[b->nb[2 * i]], Ln = len[b->nb[2 * i + 1]];
+    for (int i = 0; i < n; i++) {
+        double L = len[i], Lp = len[nb[2 * i]], Ln = len[nb[2 * i + 1]];
         double Lm = L < Lp ? L : Lp;
         Lm = Lm < Ln ? Lm : Ln;
         /* chi's rounding: a few ulps of the turns (absolute, about 1e-16)
-         * over L, and of chi itself; 2e-14 is generous */
+         * over L, and of chi itself; 2e-14 is generous while no turn is
+         * above 120 degrees, where the exact angle, 2 asin(chord / 2),
+         * magnifies the chord's ulps by at most 1 / cos(60 deg) = 2 (at a
+         * hairpin, near 180 degrees, without bound) */
         double m = fabs(q[i] - c), meff = m * (1 - 1e-12) - 2e-14 * (1 / Lm + fabs(c));
         double d = L * Lm * meff / (4 * M_PI / 3 + 2 * cp * Lm);
         d = d < 0.25 * Lm ? d : 0.25 * Lm;
+        /* so every turn stays below 120 degrees: each of i's two is at most
+         * their sum 2 L chi now, and grows by at most 2 alpha */
+        double turn_room = (2 * M_PI / 3) * (1 - 1e-12) - 2 * L * q[i];
+        double dt = turn_room * Lm * 3 / (4 * M_PI);
+        d = d < dt ? d : dt;
         bad |= !(d > 0); /* (a NaN too) */
         best = d < best ? d : best;
     }
@@ -172,14 +184,16 @@ void as_watch_bound_set(as_shell *s, as_watch *w, const double *q)
     }
     if (!b->nb && !(b->nb = neighbours(s, b))) return;
     if (!b->len && !(b->len = take(b, NULL, 0, (size_t)s->ns * sizeof *b->len))) return;
-    double d = bound_delta(s, b, q, w->threshold);
+    as_positions_spring_len2(s, b->len);
+    for (int i = 0; i < s->ns; i++) b->len[i] = sqrt(b->len[i]);
+    double d = bound_delta(q, b->len, b->nb, s->ns, w->threshold);
     if (!(d > 0)) return;
     b->per_margin = d / m;
-    size_t n = as_positions_doubles(s);
-    if (n > b->cap) {
-        double *p = take(b, b->ref, b->cap * sizeof *p, n * sizeof *p);
+    size_t np = as_positions_doubles(s);
+    if (np > b->cap) {
+        double *p = take(b, b->ref, b->cap * sizeof *p, np * sizeof *p);
         if (!p) return;
-        b->ref = p, b->cap = n;
+        b->ref = p, b->cap = np;
     }
     b->layout = as_positions_copy(s, b->ref);
     b->exact = s->dyn.exact_angle, b->pole = s->dyn.pole;
