@@ -238,6 +238,50 @@ static void test_sharp_turns(void)
         }
 }
 
+/* After a skipped comparison a read of the curvature makes it alone
+ * (as_curvature), where the run that compared would read the fused
+ * pass's: the two must have the same bits, at every kernel level, on one
+ * thread and two, from s->x and from the grid's rows. */
+static void test_curvature_alone(void)
+{
+    const char *levels[] = {"avx512", "avx2", "baseline"};
+    const char *in_use = as_kernels()->name;
+    for (int l = 0; l < 3; l++) {
+        if (as_kernels_force(levels[l])) continue;
+        for (int rough = 0; rough < 3; rough++)
+            for (int threads = 1; threads <= 2; threads++)
+                for (int exact = 0; exact < 2; exact++) {
+                    as_shell *s = shape(rough);
+                    if (threads > 1 && as_set_threads(s, threads)) break;
+                    s->dyn.exact_angle = exact;
+                    int ns = s->ns, aos = 0, on_rows = 0;
+                    double *alone = malloc(ns * sizeof *alone), *fused = malloc(ns * sizeof *fused);
+                    /* on s->x: the AoS fused pass */
+                    as_touch_positions(s);
+                    as_curvature(s, s->x, exact, alone);
+                    as_forces_and_curvature(s, fused);
+                    for (int i = 0; i < ns; i++) aos += !memcmp(alone + i, fused + i, sizeof *alone);
+                    /* on the rows: a resident step, the fused pass there, then alone at the same positions */
+                    s->res_allowed = 1;
+                    as_touch_positions(s);
+                    int ready = as_resident_ready(s, s->dyn.dt);
+                    if (ready) {
+                        as_resident_step(s, 0.99, 0.01, s->dyn.dt);
+                        ready = as_resident_curvature(s, fused);
+                        as_resident_sync(s);
+                        as_curvature(s, s->x, exact, alone);
+                        for (int i = 0; i < ns; i++) on_rows += !memcmp(alone + i, fused + i, sizeof *alone);
+                    }
+                    ok(aos == ns && ready && on_rows == ns,
+                       "%s, shape %d, %d thread%s, %s angle: the curvature alone = the fused pass's, bitwise (%d, on the rows %d, of %d)",
+                       levels[l], rough, threads, threads > 1 ? "s" : "", exact ? "exact" : "chord", aos, on_rows, ns);
+                    free(alone), free(fused);
+                    as_free(s);
+                }
+    }
+    as_kernels_force(in_use);
+}
+
 /* The passes on the rows give what they give on s->x. */
 static void test_rows(void)
 {
@@ -362,6 +406,7 @@ int main(void)
 {
     test_claim();
     test_sharp_turns();
+    test_curvature_alone();
     test_rows();
     test_refusals();
     return tap_done();

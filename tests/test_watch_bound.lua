@@ -56,7 +56,9 @@ local function twins(build, make, segs, toggles)
       r.fe = r.fe + (s.force_evals - fe0)
       r.out[#r.out + 1] = tostring(why) .. "/" .. s:hash() .. "/" .. s.steps
     end
-    for i, log in ipairs(logs or {}) do r.out[#r.out + 1] = "w" .. i .. "=" .. logsum(log) end
+    for i, log in ipairs(logs or {}) do
+      r.out[#r.out + 1] = "w" .. i .. "=" .. (type(log[1]) == "string" and table.concat(log, ",") or logsum(log))
+    end
     r.skipped, r.compared = 0, 0
     for i, w in ipairs(stats_of(s)) do
       r.out[#r.out + 1] = ("c%d=%d/%d"):format(i, w.calls, w.crossings)
@@ -163,8 +165,29 @@ local hostile = {
   { "the ring pole's turn (its curvature is made on s->x, then the steps on the rows)", function(s)
     s.pole = "ring"
   end },
-  { "a hook reading the curvature every 40 steps", function(s)
-    s:on("after_step", function(sh) local _ = sh.curvature[1] end, { every = 40 })
+  { "a hook reading the curvature every 40 steps (the values read compared too)", function(s)
+    local seen = {}
+    s:on("after_step", function(sh)
+      local c = sh.curvature
+      for i = 1, #c, 29 do seen[#seen + 1] = ("%a"):format(c[i]) end
+    end, { every = 40 })
+    return { seen }
+  end },
+  { "a hook raising the pressure, reading the curvature, and setting it back (the curvature's cache outlives it)",
+    function(s)
+      s:on("after_step", function(sh)
+        local p = sh.pressure
+        sh.pressure = p * 1.01
+        local _ = sh.curvature[5]
+        sh.pressure = p
+      end, { every = 3 })
+    end },
+  { "a hook switching fix_drift around a curvature read", function(s)
+    s:on("after_step", function(sh)
+      sh.fix_drift = true
+      local _ = sh.curvature[9]
+      sh.fix_drift = false
+    end, { every = 10 })
   end },
   { "a watch whose function moves the vertices of the springs it is given", function(s)
     s:watch { threshold = 0.045, initial = false, fn = function(sh, ids)
@@ -194,7 +217,7 @@ local hostile = {
 for _, h in ipairs(hostile) do
   local ok, desc, skipped = twins(from_relaxed, function(s)
     shell.models.model1():install(s)
-    h[2](s)
+    return h[2](s)
   end, { 1500, 1, 999 }, h[1]:find("bound itself") ~= nil)
   T.ok(ok and (skipped > 0 or h[1]:find("diverges")), h[1] .. ": bitwise the run that compares every step, steps skipped (" .. desc .. ")")
 end

@@ -86,6 +86,11 @@ struct as_shell {
     double *q[AS_Q_COUNT];
     unsigned long q_version[AS_Q_COUNT];
     int q_valid[AS_Q_COUNT];
+    /* the version + 1 at which a watch skipped the comparison that would
+     * have cached the curvature (as_quantity_forces): a read there then
+     * makes the curvature alone, as the cache would have given it, and no
+     * forces (0: none) */
+    unsigned long curv_owed;
     double *scratch;      /* AS_SCRATCH_DOUBLES: the integrators', then the force pass's (below) */
     double *work;         /* grid workspace of the fast kernels */
     int threads;          /* OpenMP threads of the force and curvature passes (1: serial) */

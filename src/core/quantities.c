@@ -31,7 +31,8 @@ const double *as_quantity(as_shell *s, int q)
      * they in one pass (RK4 evaluates its own stages), on the grid's rows
      * while they hold the state (resident.c), else at s->x, brought up to
      * date first */
-    int fused = q == AS_Q_CURVATURE && !as_forces_current(s) && s->dyn.integrator != AS_INT_RK4 && !s->in_step;
+    int fused = q == AS_Q_CURVATURE && !as_forces_current(s) && s->dyn.integrator != AS_INT_RK4 && !s->in_step &&
+                s->curv_owed != ver + 1;
     int on_rows = fused && as_resident_curvature(s, out);
     if (!on_rows) as_resident_sync(s);
     switch (q) {
@@ -64,11 +65,15 @@ const double *as_quantity(as_shell *s, int q)
  * step's forces at these positions, made and kept where its fused pass
  * makes and keeps them, and the same sync; so that a watch that skips its
  * comparison (watch_bound.c) leaves the run as it would have been, forces
- * that a callback, a sync or another path then takes included. */
+ * that a callback, a sync or another path then takes included. A read of
+ * the curvature at these positions then makes it alone (curv_owed), as
+ * the comparison's cache would have given it: no forces, even after a
+ * callback changed the pressure (which leaves the curvature's cache). */
 void as_quantity_forces(as_shell *s)
 {
     unsigned long ver = s->geom_version * 1000003ul + s->k_version;
     if (s->q_valid[AS_Q_CURVATURE] && s->q_version[AS_Q_CURVATURE] == ver) return;
+    s->curv_owed = ver + 1;
     int fused = !as_forces_current(s) && s->dyn.integrator != AS_INT_RK4 && !s->in_step;
     if (fused && as_resident_forces(s)) return;
     as_resident_sync(s);
