@@ -33,6 +33,11 @@
 #include <stdlib.h>
 #include <string.h>
 
+/* A bound costs about a step of the network to make (its lengths, the
+ * per-spring bound, the copy) and saves about half a step for each step
+ * it skips; one expected to skip fewer steps than this is not made. */
+#define MIN_SKIPS 8
+
 struct as_crossing_bound {
     double *ref;       /* the positions of the last comparison (as_positions_copy) */
     size_t cap;        /* doubles ref holds */
@@ -43,7 +48,7 @@ struct as_crossing_bound {
     double step2;      /* the squared move of one step, from the first check (< 0: not known) */
     double per_margin; /* the last bound over the smallest |chi - c| (an estimate for the next) */
     long lazy;         /* comparisons that made no bound because it would not have lasted a step */
-    int backoff;       /* bounds in a row that skipped fewer than 2 steps, up to 6 */
+    int backoff;       /* bounds in a row that skipped fewer than MIN_SKIPS steps, up to 6 */
     long wait;         /* comparisons to make before the next bound (2^backoff after such a one) */
     int *nb;           /* each spring's two neighbours along its loop */
     double *len;       /* each spring's length at the comparison */
@@ -88,8 +93,8 @@ int as_watch_bound_holds(as_shell *s, as_watch *w)
     if (ok) return 1;
     b->move2 = 0;
     /* a bound that skipped too little to pay for itself (a chattering
-     * model): wait longer before the next */
-    if (b->checks - 1 < 2) {
+     * model, a shape still moving fast): wait longer before the next */
+    if (b->checks - 1 < MIN_SKIPS) {
         if (b->backoff < 6) b->backoff++;
         b->wait = 1L << b->backoff;
     } else {
@@ -159,7 +164,7 @@ static double bound_delta(const double *q, const double *len, const int *nb, int
 
 /* After the watch compared quantity q at the current positions: the bound
  * for the next steps. Costs a pass over q; the lengths, the bound and the
- * copy only when the bound would outlast two steps, by the last one's
+ * copy only when the bound would outlast MIN_SKIPS steps, by the last one's
  * measure (every 16th time it is made anyway, so the measure stays
  * current), and not for 2, 4, .. 64 comparisons after bounds that did
  * not. */
@@ -180,7 +185,7 @@ void as_watch_bound_set(as_shell *s, as_watch *w, const double *q)
     if (!(m > 0)) return;
     if (b->per_margin > 0 && b->step2 >= 0) {
         double d = b->per_margin * m;
-        if (d * d < 4 * b->step2 && b->lazy++ % 16) return;
+        if (d * d < (double)MIN_SKIPS * MIN_SKIPS * b->step2 && b->lazy++ % 16) return;
     }
     if (!b->nb && !(b->nb = neighbours(s, b))) return;
     if (!b->len && !(b->len = take(b, NULL, 0, (size_t)s->ns * sizeof *b->len))) return;
