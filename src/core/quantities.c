@@ -18,21 +18,33 @@ static void spring_lengths(const as_shell *s, double *len)
     }
 }
 
+/* The version a cached quantity is valid for: positions, K and l0. */
+static unsigned long quantity_version(const as_shell *s) { return s->geom_version * 1000003ul + s->k_version; }
+
+static int cached(const as_shell *s, int q, unsigned long ver) { return s->q_valid[q] && s->q_version[q] == ver; }
+
+/* Whether the curvature's pass at these positions also makes the next
+ * step's forces (RK4 evaluates its own stages; a step's trial positions
+ * are not the next step's). as_quantity and as_quantity_forces share it,
+ * so that a skipped comparison makes the forces where a comparison would. */
+static int makes_forces(const as_shell *s)
+{
+    return !as_forces_current(s) && s->dyn.integrator != AS_INT_RK4 && !s->in_step;
+}
+
 /* Per-spring quantities are cached until positions (or K, l0) change, so
  * that a rule, a protocol and an output reading the same step share one
  * computation. */
 const double *as_quantity(as_shell *s, int q)
 {
-    unsigned long ver = s->geom_version * 1000003ul + s->k_version;
+    unsigned long ver = quantity_version(s);
     if (q < 0 || q >= AS_Q_COUNT) return NULL;
-    if (s->q_valid[q] && s->q_version[q] == ver) return s->q[q];
+    if (cached(s, q, ver)) return s->q[q];
     double *out = s->q[q];
     /* the next step's forces are at these positions: the curvature and
-     * they in one pass (RK4 evaluates its own stages), on the grid's rows
-     * while they hold the state (resident.c), else at s->x, brought up to
-     * date first */
-    int fused = q == AS_Q_CURVATURE && !as_forces_current(s) && s->dyn.integrator != AS_INT_RK4 && !s->in_step &&
-                s->curv_owed != ver + 1;
+     * they in one pass, on the grid's rows while they hold the state
+     * (resident.c), else at s->x, brought up to date first */
+    int fused = q == AS_Q_CURVATURE && makes_forces(s) && s->curv_owed != ver + 1;
     int on_rows = fused && as_resident_curvature(s, out);
     if (!on_rows) as_resident_sync(s);
     switch (q) {
@@ -71,10 +83,10 @@ const double *as_quantity(as_shell *s, int q)
  * callback changed the pressure (which leaves the curvature's cache). */
 void as_quantity_forces(as_shell *s)
 {
-    unsigned long ver = s->geom_version * 1000003ul + s->k_version;
-    if (s->q_valid[AS_Q_CURVATURE] && s->q_version[AS_Q_CURVATURE] == ver) return;
+    unsigned long ver = quantity_version(s);
+    if (cached(s, AS_Q_CURVATURE, ver)) return;
     s->curv_owed = ver + 1;
-    int fused = !as_forces_current(s) && s->dyn.integrator != AS_INT_RK4 && !s->in_step;
+    int fused = makes_forces(s);
     if (fused && as_resident_forces(s)) return;
     as_resident_sync(s);
     if (fused) as_forces(s);

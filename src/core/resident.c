@@ -146,6 +146,13 @@ int as_resident_can_step(const as_shell *s, double h)
            !s->v_full && !s->dyn.fix_drift;
 }
 
+/* r->F now holds the forces at the rows for this K and pressure. */
+static void keep_forces(const as_shell *s, as_resident *r)
+{
+    r->f_ok = 1, r->f_handed = 0;
+    r->f_geom = s->geom_version, r->f_kver = s->k_version, r->f_p = s->pressure;
+}
+
 /* The fused pass can be made on the rows: they hold the state (ahead of
  * s->x, or synced and untouched since), in a run of the paper's scheme. */
 static int fused_on_rows(const as_shell *s, const as_resident *r)
@@ -164,8 +171,7 @@ int as_resident_curvature(as_shell *s, double *chi)
     int counted = forces_current(s, r);
     as_forces_curvature_resident(s, r, chi);
     if (!counted) s->force_evals++;
-    r->f_ok = 1, r->f_handed = 0;
-    r->f_geom = s->geom_version, r->f_kver = s->k_version, r->f_p = s->pressure;
+    keep_forces(s, r);
     /* s->x current (a hook's curvature): the forces go to s->f at once, as
      * the AoS fused pass's would, so that reading them costs no pass */
     if (!r->ahead) as_resident_sync(s);
@@ -179,8 +185,7 @@ int as_resident_forces(as_shell *s)
     if (!forces_current(s, r)) {
         as_forces_store_resident(s, r);
         s->force_evals++;
-        r->f_ok = 1, r->f_handed = 0;
-        r->f_geom = s->geom_version, r->f_kver = s->k_version, r->f_p = s->pressure;
+        keep_forces(s, r);
     }
     if (!r->ahead) as_resident_sync(s);
     return 1;

@@ -1,9 +1,10 @@
 /* The steps on which a threshold watch of the curvature need not look:
  * where no spring can have crossed, proved from how far the vertices
- * moved since the watch last compared. The run then computes no curvature
- * (an active step's fused pass) and takes a passive step, whose forces
- * have the same bits (forces.c), so the run is bitwise the one that looks
- * at every step; only the work differs.
+ * moved since the watch last compared. The run then computes no curvature;
+ * the next step's forces are still made where the comparison's fused pass
+ * would have made them, with the same bits (as_quantity_forces), so the
+ * run is bitwise the one that looks at every step, force count included;
+ * only the work differs.
  *
  * The bound. Spring i's chi = (theta_a + theta_b) / (2 L) (curvature.c;
  * pole.c's ring turn, theta / L, is the same with theta_a = theta_b),
@@ -47,7 +48,7 @@ struct as_crossing_bound {
     long checks;       /* steps checked against this ref */
     double step2;      /* the squared move of one step, from the first check (< 0: not known) */
     double per_margin; /* the last bound over the smallest |chi - c| (an estimate for the next) */
-    long lazy;         /* comparisons that made no bound because it would not have lasted a step */
+    long lazy;         /* comparisons that made no bound because it would not have lasted MIN_SKIPS steps */
     int backoff;       /* bounds in a row that skipped fewer than MIN_SKIPS steps, up to 6 */
     long wait;         /* comparisons to make before the next bound (2^backoff after such a one) */
     int *nb;           /* each spring's two neighbours along its loop */
