@@ -47,13 +47,17 @@ instruction budget|$(cb budget 's:set_budget(1000) s:on("after_step", function()
 # key=value arguments of the bundled scripts
 p=abc: a number is expected|scripts/model1.lua p=abc
 p must be >= 0|scripts/model1.lua p=-0.1
-dt must be > 0|scripts/model1.lua dt=0
-dt must be > 0|scripts/model1.lua dt=-1e-3
+dt must be a positive finite number|scripts/model1.lua dt=0
+dt must be a positive finite number|scripts/model1.lua dt=-1e-3
 finite number|scripts/model1.lua dt=1e999
 a number is expected|scripts/model1.lua dt=nan
+dt must be a positive finite number (got 9.99989e-321)|scripts/model1.lua dt=1e-320
+dt must be a positive finite number (got 4.94066e-324)|scripts/model1.lua dt=5e-324
 tmax must be > 0|scripts/model1.lua tmax=0
-every must be > 0|scripts/model1.lua every=0
-vtol must be > 0|scripts/model1.lua vtol=-1
+every must be a positive finite number|scripts/model1.lua every=0
+every must be a positive finite number|scripts/model1.lua out=$tmp/e.csv every=1e-320
+vtol must be a positive finite number|scripts/model1.lua vtol=-1
+vtol must be a positive finite number|scripts/model1.lua vtol=1e-320
 integrator=leapfrog: one of exp, verlet|scripts/model1.lua integrator=leapfrog dt=1e-2 t_on=1
 true or false|scripts/model1.lua exact_angle=maybe
 symmetry=foo: one of none, axial|scripts/model1.lua symmetry=foo

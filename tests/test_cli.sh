@@ -82,8 +82,8 @@ s:run { tmax = 1 }
 LUA
 bad "error inside a callback" "cb.lua:2:.*attempt to index" $AS $tmp/cb.lua
 bad "wrong argument type" "p=abc: a number is expected" $AS scripts/model1.lua p=abc
-bad "dt <= 0" "dt must be > 0" $AS scripts/model1.lua dt=0
-bad "negative dt" "dt must be > 0" $AS scripts/model1.lua dt=-1e-3
+bad "dt <= 0" "dt must be a positive finite number" $AS scripts/model1.lua dt=0
+bad "negative dt" "dt must be a positive finite number" $AS scripts/model1.lua dt=-1e-3
 bad "unknown argument" "unknown argument 'pressure'" $AS scripts/model1.lua pressure=0.1
 bad "not key=value" "expected key=value" $AS scripts/model1.lua 0.05
 bad "n_phi odd" "nphi must be even" $AS -e 'shell.globe{nphi=27}'
@@ -120,6 +120,22 @@ ok $? "-- ends the options; the script's own arguments pass through"
 $AS scripts/model1.lua p=0.05 dt=1e-2 p=0.06 >/dev/null 2>$tmp/err; rc=$?
 [ $rc = 2 ] && grep -qx "activeshell: argument 'p' given twice (p=0.05, then p=0.06)" $tmp/err
 ok $? "a repeated key is a usage error, exit 2, naming the key (rc=$rc): $(head -1 $tmp/err)"
+# an error object of the library raised in a callback keeps its exit status
+# and its one line, with the callback named
+for kind in hook watch; do
+    case $kind in
+    hook) reg='s:on("after_step", function() util.usage("bad value x=3") end)' ;;
+    watch) reg='s:watch { threshold = -1, fn = function() util.usage("bad value x=3") end }' ;;
+    esac
+    printf 'local util = require "activeshell.util"\nlocal s = shell.globe{}\n%s\ns:step(2)\n' "$reg" > $tmp/cbusage.lua
+    $AS $tmp/cbusage.lua > $tmp/out 2> $tmp/err; rc=$?
+    [ $rc = 2 ] && [ "$(wc -l < $tmp/err)" = 1 ] && grep -q "in .*: bad value x=3$" $tmp/err
+    ok $? "util.usage in a $kind: exit 2, one line (rc=$rc): $(head -1 $tmp/err)"
+done
+printf 'local s = shell.globe{}\ns:on("after_step", function() s:save("/nonexistent/dir/c.ckpt") end)\ns:step(2)\n' > $tmp/cbsave.lua
+$AS $tmp/cbsave.lua > $tmp/out 2> $tmp/err; rc=$?
+[ $rc = 1 ] && [ "$(wc -l < $tmp/err)" = 1 ] && grep -q "in after_step callback 'hook': .*cannot write '/nonexistent/dir/c.ckpt'" $tmp/err
+ok $? "a failed save in a hook: exit 1, one line (rc=$rc): $(head -1 $tmp/err)"
 $AS -e 'shell.args({p = {1, ""}}, {"p=1", "p=2"})' 2>&1 | grep -q "argument 'p' given twice"
 ok $? "shell.args refuses a repeated key too"
 bad "--max-memory without a value" "option '--max-memory' needs an argument" $AS --max-memory

@@ -18,6 +18,23 @@ out=$($AS -e 'local a = ACTIVESHELL_MEMORY(); local s = shell.globe{}; print(ACT
 [ "$out" -gt 200000 ]; ok $? "ACTIVESHELL_MEMORY counts a new shell's arrays (about 0.26 MB: $out bytes)"
 $AS --max-memory=5 -e 'local s = shell.globe{}; for i = 1, 500 do local c = s:clone(); c:step(1) end; print("done")' >"$tmp/out" 2>"$tmp/err"
 [ "$(cat "$tmp/out")" = done ]; ok $? "500 discarded clones under a 5 MB cap: collected without collectgarbage() $(cat "$tmp/err")"
+# the cap reached inside a run (a watch's crossing tables): one line naming
+# the cap and the watch, and the shell still steps once memory is back
+cat > "$tmp/capwatch.lua" <<'LUA'
+local s = shell.globe { ntheta = 300, nphi = 600 }
+s:watch { threshold = 0.01, fn = function() end }
+if arg[1] == "top" then s:step(1) end
+local ok, err = pcall(s.step, s, 1)
+assert(not ok and tostring(err):find("in watch 'rule': not enough memory", 1, true), tostring(err))
+assert(pcall(s.step, s, 1) and s.steps >= 1, "the shell steps again")
+print("stepped")
+LUA
+$AS --max-memory=105 "$tmp/capwatch.lua" >"$tmp/out" 2>"$tmp/err"; rc=$?
+[ $rc -eq 0 ] && [ "$(cat "$tmp/out")" = stepped ]
+ok $? "the cap reached in a watch: an error naming the watch, and the shell steps again $(head -1 "$tmp/err")"
+$AS --max-memory=105 "$tmp/capwatch.lua" top >"$tmp/out" 2>"$tmp/err"; rc=$?
+[ $rc -eq 1 ] && [ "$(wc -l <"$tmp/err")" -eq 1 ] && grep -q "memory cap of 105 MB .* is reached: .*in watch 'rule': not enough memory" "$tmp/err"
+ok $? "... and uncaught, one line naming the cap and the watch, exit $rc: $(head -1 "$tmp/err")"
 printf 'print(select("#", ...), #arg)\n' > "$tmp/args.lua"
 for count in 20 85 300 5000; do
     out=$($AS "$tmp/args.lua" $(seq 1 $count) 2>&1)

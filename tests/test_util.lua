@@ -82,6 +82,31 @@ do
   x:write("new\n")
 end
 T.ok(T.read(target) == "new\n", "leaving a <close> scope without an error publishes")
+-- two writers of one path in one program would share the .tmp (one inode):
+-- the second is refused while the first is open, and allowed once it is not
+do
+  local target = tmp .. "/two.csv"
+  local a = util.open(target)
+  a:write("first\n")
+  T.raises(function() util.open(target) end, "another writer in this program has it open",
+    "a second writer of an open path is refused")
+  T.raises(function() shell.output.csv(target, { { "t", "1" } }) end, "another writer in this program has it open",
+    "... also through shell.output.csv")
+  a:close()
+  T.ok(T.read(target) == "first\n", "the first writer's file is published whole")
+  local b = util.open(target)
+  b:write("second\n")
+  b:close()
+  local c = util.open(target)
+  c:abort()
+  do local d = util.open(target) d:write("gone") end
+  collectgarbage()
+  collectgarbage()
+  local e = util.open(target)
+  e:write("third\n")
+  e:close()
+  T.ok(T.read(target) == "third\n", "closed, aborted and collected writers free the path for the next")
+end
 -- a full device: the error names the path and the system's reason; the
 -- device stays a device
 local ok, err = pcall(function() local x = util.open("/dev/full"); x:write(("x"):rep(100000)); x:close() end)

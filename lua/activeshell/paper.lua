@@ -133,10 +133,18 @@ function P.check(a)
       bad(("argument integrator=%s: one of %s is expected"):format(a.integrator, table.concat(integrators, ", ")))
     end
   end
-  if not (a.dt > 0) then bad(("dt must be > 0 (got %g)"):format(a.dt)) end
+  -- as the core checks them (a denormal step or tolerance is refused
+  -- there, after the preparation): a positive, finite, normal number
+  local function positive(k)
+    local v = a[k]
+    if not (v >= 2.2250738585072014e-308 and v < math.huge) then
+      bad(("%s must be a positive finite number (got %s)"):format(k, ("%g"):format(v)))
+    end
+  end
+  positive("dt")
   if not (a.tmax > 0) then bad(("tmax must be > 0 (got %g)"):format(a.tmax)) end
-  if not (a.every > 0) then bad(("every must be > 0 (got %g)"):format(a.every)) end
-  if not (a.vtol > 0) then bad(("vtol must be > 0 (got %g)"):format(a.vtol)) end
+  positive("every")
+  positive("vtol")
   if a.p < 0 then bad(("p must be >= 0 (got %g)"):format(a.p)) end
   if a.symmetry ~= nil and a.symmetry ~= "none" and a.symmetry ~= "axial" then
     bad(("argument symmetry=%s: one of none, axial is expected"):format(a.symmetry))

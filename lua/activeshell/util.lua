@@ -222,6 +222,14 @@ end
 local Writer = {}
 Writer.__index = Writer
 
+-- The temporary files of this program's open writers, by name: a second
+-- writer of one path would write into the first's file (one inode) and
+-- the first's close would publish both. Weak: an abandoned writer goes.
+local open_tmp = setmetatable({}, { __mode = "v" })
+local function forget(w)
+  if w.key and open_tmp[w.key] == w then open_tmp[w.key] = nil end
+end
+
 local function writer_fail(w, what, err)
   local reason = reason_of(err, w.name)
   w:abort()
@@ -262,6 +270,7 @@ function Writer:close()
     if not rok then writer_fail(self, "rename the temporary file onto", reason_of(rerr, self.name)) end
   end
   self.done = true
+  forget(self)
   return self.path
 end
 
@@ -269,6 +278,7 @@ end
 function Writer:abort()
   if self.done then return end
   self.done = true
+  forget(self)
   if self.f then pcall(self.f.close, self.f) end
   self.f = nil
   if not self.direct then os.remove(self.name) end
@@ -299,10 +309,17 @@ function U.open(path, o)
       U.error(("cannot write %s '%s': '%s' is in the way (%s)"):format(w.what, path, w.name, KIND_WORDS[tk]),
         { path = path })
     end
+    w.key = normal(w.name)
+    local other = open_tmp[w.key]
+    if other and not other.done then
+      U.error(("cannot write %s '%s': another writer in this program has it open (%s); close that one first")
+        :format(w.what, path, other.what), { path = path })
+    end
   end
   local f, err = io.open(w.name, w.direct and "ab" or "wb")
   if not f then U.error(("cannot write %s '%s': %s"):format(w.what, path, reason_of(err, w.name)), { path = path }) end
   w.f = f
+  if w.key then open_tmp[w.key] = w end
   return setmetatable(w, Writer)
 end
 

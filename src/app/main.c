@@ -131,9 +131,11 @@ static int docall(lua_State *L, int nargs)
     /* a memory error rethrown by Lua code (the progress wrapper of s:run
      * on a terminal) arrives as a plain error with the same message */
     const char *m = rc != LUA_OK ? lua_tostring(L, -1) : NULL;
-    if (lua_byte_cap && (rc == LUA_ERRMEM || (m && !strncmp(m, "not enough memory", 17)))) {
-        fprintf(stderr, "activeshell: the memory cap of %s MB (--max-memory: the Lua state and the shells) is reached\n",
-                cap_text);
+    if (lua_byte_cap && (rc == LUA_ERRMEM || (m && strstr(m, "not enough memory")))) {
+        /* where it was reached, when that is known (a callback's name) */
+        const char *at = m && strncmp(m, "not enough memory", 17) ? m : "";
+        fprintf(stderr, "activeshell: the memory cap of %s MB (--max-memory: the Lua state and the shells) is reached%s%.*s\n",
+                cap_text, *at ? ": " : "", (int)strcspn(at, "\n"), at);
         lua_pop(L, 1);
         return 1;
     }

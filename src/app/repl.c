@@ -359,9 +359,13 @@ static void add_members(lua_State *L, int idx, const char *prefix, const char *s
     if (lua_type(L, idx) == LUA_TTABLE) add_keys(L, idx, prefix, start, functions_only);
     if (!lua_getmetatable(L, idx)) return;
     int mt = lua_gettop(L);
-    if (lua_getfield(L, mt, "__index") == LUA_TTABLE) add_keys(L, -1, prefix, start, functions_only);
+    /* raw, as the interpreter reads a metatable: a metatable's own
+     * metatable runs no code here */
+    lua_pushliteral(L, "__index");
+    if (lua_rawget(L, mt) == LUA_TTABLE) add_keys(L, -1, prefix, start, functions_only);
     lua_pop(L, 1);
-    if (lua_getfield(L, mt, "methods") == LUA_TTABLE) add_keys(L, -1, prefix, start, functions_only);
+    lua_pushliteral(L, "methods");
+    if (lua_rawget(L, mt) == LUA_TTABLE) add_keys(L, -1, prefix, start, functions_only);
     lua_pop(L, 1);
     if (lua_type(L, idx) == LUA_TUSERDATA && !functions_only) {
         size_t ns = strlen(start);
@@ -380,8 +384,9 @@ static void add_members(lua_State *L, int idx, const char *prefix, const char *s
 
 /* Collects the completions of text: "na" (globals, keywords), "a.b.na"
  * (fields), "a.b:na" (methods). Names are looked up, never evaluated:
- * no code of the line runs. */
-static void collect(lua_State *L, const char *text)
+ * no code of the line runs (an __index on the path may; it is called
+ * protected, and so is the whole collection, in collect). */
+static void collect_names(lua_State *L, const char *text)
 {
     for (int i = 0; i < ncands; i++) free(cands[i]);
     ncands = 0;
@@ -430,6 +435,22 @@ static void collect(lua_State *L, const char *text)
     prefix[np] = 0;
     add_members(L, -1, prefix, sep + 1, *sep == ':');
     lua_settop(L, top);
+}
+
+static int collect_call(lua_State *L)
+{
+    collect_names(L, lua_touserdata(L, 1));
+    return 0;
+}
+
+/* The completions of text, or none if collecting them failed (a memory
+ * error, a metatable that raises): completion never ends the REPL. */
+static void collect(lua_State *L, const char *text)
+{
+    if (!lua_checkstack(L, 2)) return;
+    lua_pushcfunction(L, collect_call);
+    lua_pushlightuserdata(L, (void *)text);
+    if (lua_pcall(L, 1, 0, 0) != LUA_OK) lua_pop(L, 1);
 }
 
 static char *generator(const char *text, int state)

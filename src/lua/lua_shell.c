@@ -25,7 +25,8 @@ typedef struct lshell {
     lua_State *L;    /* thread running s:run, NULL when idle */
     int self;        /* stack index of the shell userdata in L */
     int running;
-    int doomed;      /* closed or collected while running: freed when the run returns */
+    int closed;      /* closed (<close>): no method takes it any more */
+    int doomed;      /* closed while C code may still hold its arrays: freed once none can */
     int err_ref;     /* message of the callback that failed */
     long budget;     /* instruction budget per callback (0: none) */
 } lshell;
@@ -40,11 +41,59 @@ typedef struct lcallback {
 
 volatile sig_atomic_t as_lua_in_run = 0;
 
+/* The registry's set of pcall and xpcall as the base library made them:
+ * the C functions that may be below a <close> that frees a shell. */
+static const char pcalls_key = 0;
+
 static lshell *check_shell(lua_State *L, int i)
 {
     lshell *ls = luaL_checkudata(L, i, SHELL_MT);
-    if (!ls->s) luaL_error(L, "shell has been freed");
+    if (!ls->s || ls->closed) luaL_error(L, "shell has been freed");
     return ls;
+}
+
+/* Whether a closed shell's arrays may be freed now: no C function of the
+ * binding may be below us holding them. Lua code runs inside methods
+ * (an option table's __index, a finalizer run by an allocation, a
+ * callback), and any of it may close the shell. So the arrays are freed
+ * at once only when the calling thread is the main one and nothing below
+ * the caller (from level `from`) is a C function but pcall or xpcall;
+ * otherwise when the run ends or the collector takes the shell, which it
+ * cannot while a C function has it on its stack. */
+static int free_is_safe(lua_State *L, int from)
+{
+    if (!lua_pushthread(L)) { /* a coroutine: its resumer may be a method */
+        lua_pop(L, 1);
+        return 0;
+    }
+    lua_pop(L, 1);
+    if (!lua_checkstack(L, 3)) return 0;
+    lua_Debug ar;
+    for (int level = from; lua_getstack(L, level, &ar); level++) {
+        if (!lua_getinfo(L, "Sf", &ar)) return 0; /* pushes the function */
+        int plain = *ar.what != 'C';
+        if (!plain && lua_rawgetp(L, LUA_REGISTRYINDEX, &pcalls_key) == LUA_TTABLE) {
+            lua_pushvalue(L, -2);
+            plain = lua_rawget(L, -2) != LUA_TNIL;
+            lua_pop(L, 1);
+        }
+        lua_settop(L, lua_gettop(L) - (*ar.what == 'C' ? 2 : 1));
+        if (!plain) return 0;
+    }
+    return 1;
+}
+
+/* Frees a closed shell's arrays when free_is_safe says so. */
+static void release_closed(lua_State *L, lshell *ls, int from)
+{
+    if (ls->running || !ls->s) return;
+    if (!free_is_safe(L, from)) {
+        ls->doomed = 1;
+        return;
+    }
+    as_free(ls->s);
+    ls->s = NULL;
+    ls->doomed = 0;
 }
 
 static void free_callback(void *ud)
@@ -108,79 +157,149 @@ static void budget_hook(lua_State *L, lua_Debug *ar)
     luaL_error(L, "instruction budget of this callback exceeded");
 }
 
-/* Calls the function on top of the stack with nargs arguments below it
- * through the one protected wrapper; on error keeps the message and
- * returns -1, else leaves nres results. */
-static int protected_call(lshell *ls, lcallback *cb, int nargs, int nres)
+/* What a trampoline hands its protected call: the callback, and for a
+ * watch the springs that crossed. */
+typedef struct tramp_args {
+    lcallback *cb;
+    const as_crossing *c;
+    int n, initial, watch;
+} tramp_args;
+
+/* Inside the protection (args: tramp_args, the shell): the callback's
+ * arguments are made here, so that a memory error in making them (the
+ * cap reached by a watch's tables) is caught like the callback's own. */
+static int tramp_call(lua_State *L)
+{
+    const tramp_args *a = lua_touserdata(L, 1);
+    lua_rawgeti(L, LUA_REGISTRYINDEX, a->cb->ref);
+    lua_pushvalue(L, 2);
+    if (a->watch) {
+        lua_createtable(L, a->n, 0);
+        lua_createtable(L, a->n, 0);
+        for (int i = 0; i < a->n; i++) {
+            lua_pushinteger(L, a->c[i].spring + 1);
+            lua_rawseti(L, -3, i + 1);
+            lua_pushinteger(L, a->c[i].dir);
+            lua_rawseti(L, -2, i + 1);
+        }
+        lua_pushboolean(L, a->initial);
+    }
+    lua_call(L, a->watch ? 4 : 1, 1);
+    return 1;
+}
+
+/* A callback's message handler: an error object ({message=, exit=},
+ * util.error's) is kept whole, so that the program still prints it as
+ * one line and exits with its status; anything else as the program's. */
+static int callback_msghandler(lua_State *L)
+{
+    if (lua_istable(L, 1)) {
+        lua_getfield(L, 1, "message");
+        int object = lua_type(L, -1) == LUA_TSTRING;
+        lua_pop(L, 1);
+        if (object) return 1;
+    }
+    return as_lua_msghandler(L);
+}
+
+/* Keeps a failed callback's error, "in <what>: <message>", in the
+ * registry for do_run to raise (protected: it allocates). An error object
+ * is copied with its fields and metatable, its message so prefixed. */
+static int keep_error(lua_State *L)
+{
+    lshell *ls = lua_touserdata(L, 2);
+    const lcallback *cb = lua_touserdata(L, 3);
+    if (lua_istable(L, 1)) {
+        lua_createtable(L, 0, 4);
+        lua_pushnil(L);
+        while (lua_next(L, 1)) {
+            lua_pushvalue(L, -2);
+            lua_insert(L, -2);
+            lua_rawset(L, 4);
+        }
+        lua_getfield(L, 1, "message");
+        lua_pushfstring(L, "in %s: %s", cb->what, lua_tostring(L, -1));
+        lua_setfield(L, 4, "message");
+        lua_pop(L, 1);
+        if (lua_getmetatable(L, 1)) lua_setmetatable(L, 4);
+    } else {
+        const char *m = lua_tostring(L, 1);
+        lua_pushfstring(L, "in %s: %s", cb->what, m ? m : "(error object)");
+    }
+    luaL_unref(L, LUA_REGISTRYINDEX, ls->err_ref);
+    ls->err_ref = luaL_ref(L, LUA_REGISTRYINDEX);
+    return 0;
+}
+
+/* Calls the callback through the one protected wrapper, with nothing
+ * allocated outside a protected call (the run loop is C: an error that
+ * escaped would leave it mid-step). On error keeps the message and
+ * returns -1; else leaves its one result on the stack. */
+static int protected_call(lshell *ls, tramp_args *a)
 {
     lua_State *L = ls->L;
-    int base = lua_gettop(L) - nargs;
-    lua_pushcfunction(L, as_lua_msghandler);
-    lua_insert(L, base);
-    if (ls->budget > 0) lua_sethook(L, budget_hook, LUA_MASKCOUNT, (int)ls->budget);
-    int rc = lua_pcall(L, nargs, nres, base);
-    if (ls->budget > 0) lua_sethook(L, NULL, 0, 0);
-    lua_remove(L, base);
-    if (rc != LUA_OK) {
-        const char *m = lua_tostring(L, -1);
-        lua_pushfstring(L, "in %s: %s", cb->what, m ? m : "(error object)");
-        luaL_unref(L, LUA_REGISTRYINDEX, ls->err_ref);
-        ls->err_ref = luaL_ref(L, LUA_REGISTRYINDEX);
-        lua_pop(L, 1);
-        snprintf(ls->s->err, sizeof ls->s->err, "error in %s", cb->what);
+    lcallback *cb = a->cb;
+    if (!lua_checkstack(L, 6)) {
+        snprintf(ls->s->err, sizeof ls->s->err, "error in %s: Lua stack overflow", cb->what);
         return -1;
     }
-    return 0;
+    int base = lua_gettop(L) + 1;
+    lua_pushcfunction(L, callback_msghandler);
+    lua_pushcfunction(L, tramp_call);
+    lua_pushlightuserdata(L, a);
+    lua_pushvalue(L, ls->self);
+    if (ls->budget > 0) lua_sethook(L, budget_hook, LUA_MASKCOUNT, (int)ls->budget);
+    int rc = lua_pcall(L, 2, 1, base);
+    if (ls->budget > 0) lua_sethook(L, NULL, 0, 0);
+    lua_remove(L, base);
+    if (rc == LUA_OK) return 0;
+    snprintf(ls->s->err, sizeof ls->s->err, "error in %s", cb->what);
+    lua_pushcfunction(L, keep_error);
+    lua_insert(L, -2);
+    lua_pushlightuserdata(L, ls);
+    lua_pushlightuserdata(L, cb);
+    if (lua_pcall(L, 3, 0, 0) != LUA_OK) { /* no memory even for the message */
+        lua_pop(L, 1);
+        luaL_unref(L, LUA_REGISTRYINDEX, ls->err_ref);
+        ls->err_ref = LUA_NOREF;
+        snprintf(ls->s->err, sizeof ls->s->err, "error in %s: %s", cb->what,
+                 rc == LUA_ERRMEM ? "not enough memory" : "(its message could not be kept: not enough memory)");
+    }
+    return -1;
 }
 
 /* Hook trampoline: fn(s) -> nil | true (stop) | false */
 static int hook_tramp(as_shell *s, void *ud)
 {
-    lcallback *cb = ud;
-    lshell *ls = cb->owner;
-    lua_State *L = ls->L;
-    lua_rawgeti(L, LUA_REGISTRYINDEX, cb->ref);
-    lua_pushvalue(L, ls->self);
-    if (protected_call(ls, cb, 1, 1)) return AS_HOOK_ERROR;
-    int stop = lua_toboolean(L, -1);
-    lua_pop(L, 1);
+    (void)s;
+    tramp_args a = {ud, NULL, 0, 0, 0};
+    lshell *ls = a.cb->owner;
+    if (protected_call(ls, &a)) return AS_HOOK_ERROR;
+    int stop = lua_toboolean(ls->L, -1);
+    lua_pop(ls->L, 1);
     return stop ? AS_HOOK_STOP : AS_HOOK_CONTINUE;
 }
 
 static int pred_tramp(as_shell *s, void *ud)
 {
-    lcallback *cb = ud;
-    lshell *ls = cb->owner;
-    lua_State *L = ls->L;
-    lua_rawgeti(L, LUA_REGISTRYINDEX, cb->ref);
-    lua_pushvalue(L, ls->self);
-    if (protected_call(ls, cb, 1, 1)) return -1;
-    int r = lua_toboolean(L, -1);
-    lua_pop(L, 1);
+    (void)s;
+    tramp_args a = {ud, NULL, 0, 0, 0};
+    lshell *ls = a.cb->owner;
+    if (protected_call(ls, &a)) return -1;
+    int r = lua_toboolean(ls->L, -1);
+    lua_pop(ls->L, 1);
     return r;
 }
 
 /* Watch trampoline: fn(s, ids, dirs, initial), ids 1-based, dirs +1 or -1. */
 static int watch_tramp(as_shell *s, const as_crossing *c, int n, int initial, void *ud)
 {
-    lcallback *cb = ud;
-    lshell *ls = cb->owner;
-    lua_State *L = ls->L;
-    if (!lua_checkstack(L, 8)) return AS_HOOK_ERROR;
-    lua_rawgeti(L, LUA_REGISTRYINDEX, cb->ref);
-    lua_pushvalue(L, ls->self);
-    lua_createtable(L, n, 0);
-    lua_createtable(L, n, 0);
-    for (int i = 0; i < n; i++) {
-        lua_pushinteger(L, c[i].spring + 1);
-        lua_rawseti(L, -3, i + 1);
-        lua_pushinteger(L, c[i].dir);
-        lua_rawseti(L, -2, i + 1);
-    }
-    lua_pushboolean(L, initial);
-    if (protected_call(ls, cb, 4, 1)) return AS_HOOK_ERROR;
-    int stop = lua_toboolean(L, -1);
-    lua_pop(L, 1);
+    (void)s;
+    tramp_args a = {ud, c, n, initial, 1};
+    lshell *ls = a.cb->owner;
+    if (protected_call(ls, &a)) return AS_HOOK_ERROR;
+    int stop = lua_toboolean(ls->L, -1);
+    lua_pop(ls->L, 1);
     return stop ? AS_HOOK_STOP : AS_HOOK_CONTINUE;
 }
 
@@ -357,10 +476,57 @@ static as_trigger *parse_pass(lua_State *L, lshell *ls, int t, int dry, int dept
     return acc;
 }
 
+/* Pushes a plain copy of the trigger table at t: its fields read once
+ * (an __index may answer differently each time, or raise), its lists
+ * copied in turn. Both passes then read the copy, which runs no Lua code,
+ * so what the dry pass accepted the second builds. */
+static void snapshot_trigger(lua_State *L, int t, int depth)
+{
+    static const char *const fields[] = {"every", "phase", "period", "t0", "at", "after", "before", "when"};
+    static const char *const lists[] = {"all", "any", "never"};
+    if (lua_type(L, t) != LUA_TTABLE) luaL_error(L, "trigger must be a table (got %s)", luaL_typename(L, t));
+    if (depth > AS_TRIGGER_MAX_NESTING)
+        luaL_error(L, "trigger tables nested deeper than %d (or a table that contains itself)", AS_TRIGGER_MAX_NESTING);
+    luaL_checkstack(L, 8, "trigger");
+    lua_createtable(L, 0, 4);
+    int c = lua_gettop(L);
+    for (size_t i = 0; i < sizeof fields / sizeof *fields; i++) {
+        lua_getfield(L, t, fields[i]);
+        lua_setfield(L, c, fields[i]);
+    }
+    for (size_t i = 0; i < sizeof lists / sizeof *lists; i++) {
+        if (lua_getfield(L, t, lists[i]) == LUA_TNIL) {
+            lua_pop(L, 1);
+            continue;
+        }
+        int l = lua_gettop(L);
+        if (!lua_istable(L, l))
+            luaL_error(L, "trigger '%s' must be a list of trigger tables (got %s)", lists[i], luaL_typename(L, l));
+        lua_Integer n = luaL_len(L, l);
+        if (n > AS_TRIGGER_MAX_NESTING || n < 0)
+            luaL_error(L, "a trigger list holds at most %d tables (got %d)", AS_TRIGGER_MAX_NESTING,
+                       (int)(n > 1000000 ? 1000000 : n));
+        lua_createtable(L, (int)n, 0);
+        for (lua_Integer k = 1; k <= n; k++) {
+            lua_geti(L, l, k);
+            snapshot_trigger(L, lua_gettop(L), depth + 1);
+            lua_rawseti(L, l + 1, k);
+            lua_pop(L, 1);
+        }
+        lua_setfield(L, c, lists[i]);
+        lua_pop(L, 1);
+    }
+}
+
+/* The trigger of the table at t (left off the stack as it was found). */
 static as_trigger *parse_trigger(lua_State *L, lshell *ls, int t)
 {
-    parse_pass(L, ls, t, 1, 0);
-    return parse_pass(L, ls, t, 0, 0);
+    snapshot_trigger(L, t, 0);
+    int c = lua_gettop(L);
+    parse_pass(L, ls, c, 1, 0);
+    as_trigger *trig = parse_pass(L, ls, c, 0, 0);
+    lua_remove(L, c);
+    return trig;
 }
 
 /* ---- the shell object ---- */
@@ -447,10 +613,23 @@ static int l_globe(lua_State *L)
     return 1;
 }
 
+/* <close>: the shell takes no more calls; its arrays go now or, while
+ * C code may still hold them, once it cannot (release_closed). */
+static int l_close(lua_State *L)
+{
+    lshell *ls = luaL_checkudata(L, 1, SHELL_MT);
+    ls->closed = 1;
+    if (ls->running) ls->doomed = 1; /* a callback closed its own shell: freed when the run is out */
+    else release_closed(L, ls, 1);
+    return 0;
+}
+
+/* The collector: nothing can hold the shell any more (a C function that
+ * held it would have kept it reachable). */
 static int l_gc(lua_State *L)
 {
     lshell *ls = luaL_checkudata(L, 1, SHELL_MT);
-    if (ls->running) { /* a callback closed its own shell: free it once the run is out */
+    if (ls->running) { /* cannot happen: a run holds its shell on the stack */
         ls->doomed = 1;
         return 0;
     }
@@ -494,7 +673,7 @@ static int view_len(const lview *w)
 static lview *check_view(lua_State *L, int i)
 {
     lview *w = luaL_checkudata(L, i, VIEW_MT);
-    if (!w->ls->s) luaL_error(L, "view of a freed shell");
+    if (!w->ls->s || w->ls->closed) luaL_error(L, "view of a freed shell");
     return w;
 }
 
@@ -763,6 +942,10 @@ static int do_run(lua_State *L, lshell *ls, const as_run_def *def)
         as_restore_watches(ls->s, err, sizeof err); /* other rules: they start afresh */
     }
     int observer = observe_run(L, def, ls->s);
+    if (ls->closed) { /* by the observer, or by Lua code run while the arguments were read */
+        end_observer(L, observer);
+        return luaL_error(L, "shell has been freed (closed before its run could start)");
+    }
     as_run_stats st;
     ls->L = L;
     ls->self = 1;
@@ -776,11 +959,12 @@ static int do_run(lua_State *L, lshell *ls, const as_run_def *def)
     if (st.reason == AS_STOP_INTERRUPTED) lua_sethook(L, NULL, 0, 0);
     ls->running = 0;
     ls->L = NULL;
-    if (ls->doomed) { /* closed by a callback: the run is over, free it now */
-        as_free(ls->s);
-        ls->s = NULL;
-        ls->doomed = 0;
+    if (ls->closed) { /* closed by a callback: the run is over, its arrays can go (level 1: our caller's) */
+        char msg[sizeof ls->s->err];
+        snprintf(msg, sizeof msg, "%s", st.reason == AS_STOP_ERROR ? ls->s->err : "");
+        release_closed(L, ls, 1);
         if (st.reason != AS_STOP_ERROR) return luaL_error(L, "the shell was closed by a callback during the run");
+        if (ls->err_ref == LUA_NOREF) return luaL_error(L, "%s", msg);
     }
     if (st.reason == AS_STOP_ERROR) {
         if (ls->err_ref != LUA_NOREF) {
@@ -922,8 +1106,8 @@ static int l_on(lua_State *L)
                                             "when", "all", "any", "never", "name", "needs", NULL};
         as_lua_check_options(L, 4, known, "on");
         needs = needs_flags(L, 4);
+        /* the name stays on the stack until it is copied: an __index may have made it */
         if (lua_getfield(L, 4, "name") != LUA_TNIL) name = luaL_checkstring(L, -1);
-        lua_pop(L, 1);
         trig = parse_trigger(L, ls, 4);
     }
     char what[48];
@@ -951,10 +1135,11 @@ static int l_watch(lua_State *L)
     if (!isfinite(thr)) return luaL_error(L, "watch: threshold must be finite");
     if (lua_getfield(L, 2, "fn") != LUA_TFUNCTION)
         return luaL_error(L, "watch: fn must be a function (got %s)", luaL_typename(L, -1));
+    int fn = lua_gettop(L);
     int initial = opt_field_bool(L, 2, "initial", 1);
     const char *name = "rule";
+    /* the name stays on the stack until it is copied: an __index may have made it */
     if (lua_getfield(L, 2, "name") != LUA_TNIL) name = luaL_checkstring(L, -1);
-    lua_pop(L, 1);
     as_trigger *trig = NULL;
     int has_every = lua_getfield(L, 2, "every") != LUA_TNIL;
     int has_period = lua_getfield(L, 2, "period") != LUA_TNIL;
@@ -962,7 +1147,7 @@ static int l_watch(lua_State *L)
     if (has_every || has_period) trig = parse_trigger(L, ls, 2);
     char what[48];
     snprintf(what, sizeof what, "watch '%s'", name);
-    lcallback *cb = new_callback(L, ls, lua_gettop(L), what);
+    lcallback *cb = new_callback(L, ls, fn, what);
     return push_added(L, ls, as_add_watch(ls->s, q, thr, initial, trig, watch_tramp, cb, free_callback, name), trig, cb);
 }
 
@@ -1112,13 +1297,15 @@ static int l_index(lua_State *L)
     int ty = lua_rawget(L, lua_upvalueindex(1));
     if (ty == LUA_TFUNCTION) {
         lua_CFunction get = lua_tocfunction(L, -1);
+        if (!get) return luaL_error(L, "shell field '%s': its getter is not a C function", lua_tostring(L, 2));
         lua_pop(L, 1);
         return get(L); /* called directly: its errors point at the script's line */
     }
     if (ty == LUA_TNUMBER) {
-        int f = (int)lua_tointeger(L, -1);
+        lua_Integer f = lua_tointeger(L, -1);
+        if (f < 0 || f >= V_COUNT) return luaL_error(L, "shell field '%s': no such view", lua_tostring(L, 2));
         lua_pop(L, 1);
-        push_view(L, ls, f);
+        push_view(L, ls, (int)f);
         return 1;
     }
     lua_pop(L, 1);
@@ -1187,6 +1374,7 @@ static int l_newindex(lua_State *L)
         return as_lua_field_error(L, "shell has no writable field '%s'%s", k, readable ? " (it is read-only)" : "");
     }
     lua_CFunction set = lua_tocfunction(L, -1);
+    if (!set) return as_lua_field_error(L, "shell field '%s': its setter is not a C function", k);
     lua_settop(L, 3);
     if (ls->s->in_step) return as_lua_field_error(L, "cannot change '%s' during a step", k);
     return set(L);
@@ -1287,7 +1475,7 @@ static int l_stats_tostring(lua_State *L)
 int as_lua_register_shell(lua_State *L, int mod)
 {
     static const luaL_Reg stats_meta[] = {{"__tostring", l_stats_tostring}, {NULL, NULL}};
-    static const luaL_Reg shell_meta[] = {{"__gc", l_gc}, {"__close", l_gc}, {"__tostring", l_tostring}, {NULL, NULL}};
+    static const luaL_Reg shell_meta[] = {{"__gc", l_gc}, {"__close", l_close}, {"__tostring", l_tostring}, {NULL, NULL}};
     static const luaL_Reg view_meta[] = {{"__index", l_view_index}, {"__newindex", l_view_newindex},
                                          {"__len", l_view_len}, {"__tostring", l_view_tostring}, {NULL, NULL}};
     luaL_newmetatable(L, STATS_MT);
@@ -1296,9 +1484,25 @@ int as_lua_register_shell(lua_State *L, int mod)
     luaL_newmetatable(L, VIEW_MT);
     luaL_setfuncs(L, view_meta, 0);
     lua_pop(L, 1);
+    lua_createtable(L, 0, 2); /* pcall and xpcall, for free_is_safe */
+    lua_rawgeti(L, LUA_REGISTRYINDEX, LUA_RIDX_GLOBALS);
+    for (int i = 0; i < 2; i++)
+        if (lua_getfield(L, -1, i ? "xpcall" : "pcall") == LUA_TFUNCTION && lua_iscfunction(L, -1)) {
+            lua_pushboolean(L, 1);
+            lua_rawset(L, -4);
+        } else {
+            lua_pop(L, 1);
+        }
+    lua_pop(L, 1);
+    lua_rawsetp(L, LUA_REGISTRYINDEX, &pcalls_key);
     luaL_newmetatable(L, SHELL_MT);
     int mt = lua_gettop(L);
     luaL_setfuncs(L, shell_meta, 0);
+    /* getmetatable(s) gives this name, not the table: a script cannot call
+     * __gc on a live shell or replace its getters (extend shells through
+     * shell.methods) */
+    lua_pushliteral(L, SHELL_MT);
+    lua_setfield(L, mt, "__metatable");
     lua_newtable(L); /* getters: views by number, properties by function */
     for (int f = 0; f < V_COUNT; f++) {
         lua_pushinteger(L, f);

@@ -67,7 +67,11 @@ static int l_write_vtk(lua_State *L)
             const char *k = lua_tostring(L, -2);
             if (strcmp(k, "faces") && strcmp(k, "format")) {
                 if (nf == MAX_FIELDS) return luaL_error(L, "write_vtk: at most %d fields", MAX_FIELDS);
-                fnames[nf] = k; /* the key stays referenced by the table at 3 */
+                /* the key kept on the stack: the field's reader may run Lua
+                 * code (__index, __len) that clears it from the table */
+                fnames[nf] = k;
+                lua_pushvalue(L, -2);
+                lua_insert(L, 4);
                 fdata[nf] = read_field(L, s, lua_gettop(L), k);
                 lua_insert(L, 4); /* the copy below the iteration's key and value */
                 nf++;
@@ -85,7 +89,7 @@ static int l_write_vtk(lua_State *L)
         if (lua_type(L, -1) == LUA_TBOOLEAN) want_faces = lua_toboolean(L, -1);
         else if (lua_type(L, -1) == LUA_TSTRING) faces = lua_tostring(L, -1);
         else if (!lua_isnil(L, -1)) return luaL_error(L, "write_vtk: faces must be a file name or a boolean");
-        lua_pop(L, 2);
+        /* format and faces stay on the stack: an __index may have made them */
     }
     if (want_faces && !faces) { /* run_0003.vtp -> run_0003_faces.vtp */
         size_t n = strlen(path);
@@ -111,6 +115,8 @@ static int l_write_pvd(lua_State *L)
     double *times = lua_newuserdatauv(L, (size_t)(n ? n : 1) * sizeof *times, 0);
     const char **files = lua_newuserdatauv(L, (size_t)(n ? n : 1) * sizeof *files, 0);
     int *parts = lua_newuserdatauv(L, (size_t)(n ? n : 1) * sizeof *parts, 0);
+    lua_createtable(L, (int)n, 0); /* the file names, kept: an __index may have made them */
+    int names = lua_gettop(L);
     for (lua_Integer i = 1; i <= n; i++) {
         lua_geti(L, 2, i);
         if (!lua_istable(L, -1)) return luaL_error(L, "write_pvd: entry %d is not a table {t=, file=}", (int)i);
@@ -122,8 +128,7 @@ static int l_write_pvd(lua_State *L)
         lua_getfield(L, -1, "file");
         if (lua_type(L, -1) != LUA_TSTRING) return luaL_error(L, "write_pvd: entry %d: file must be a string", (int)i);
         files[i - 1] = lua_tostring(L, -1);
-        /* the string stays referenced by the entry table, which the list holds */
-        lua_pop(L, 1);
+        lua_rawseti(L, names, i);
         lua_getfield(L, -1, "part");
         lua_Integer part = lua_isnil(L, -1) ? 0 : lua_tointegerx(L, -1, &ok);
         if (!lua_isnil(L, -1) && (!ok || part < 0 || part > 1000))
