@@ -107,6 +107,15 @@ do
   e:close()
   T.ok(T.read(target) == "third\n", "closed, aborted and collected writers free the path for the next")
 end
+-- a recorder's row names what is wrong with it
+do
+  local rec = shell.output.csv(tmp .. "/rows.csv", { { "t", "time" }, { "A", "area" } })
+  T.raises(function() rec:row { t = 1 } end, "column 'A' of row 1 must be a number (got nil)", "a row without a column names it")
+  T.raises(function() rec:row(5) end, "a row is a table of the columns (got number)", "a row that is not a table is named")
+  rec:row { t = 1, A = 2 }
+  rec:close()
+  T.ok((T.read(tmp .. "/rows.csv") or ""):find("\n1,2\n$"), "the good row is written")
+end
 -- a full device: the error names the path and the system's reason; the
 -- device stays a device
 local ok, err = pcall(function() local x = util.open("/dev/full"); x:write(("x"):rep(100000)); x:close() end)

@@ -31,8 +31,17 @@ function O.csv(path, columns, opts)
   local last
   function rec.row(self, v)
     if not f then util.error(("output '%s': a row after the file was closed"):format(path), { path = path }) end
+    if type(v) ~= "table" then
+      util.error(("output '%s': a row is a table of the columns (got %s)"):format(path, type(v)), { path = path })
+    end
     local vals = {}
-    for i, n in ipairs(names) do vals[i] = v[n] end
+    for i, n in ipairs(names) do
+      vals[i] = v[n]
+      if tonumber(vals[i]) == nil then
+        util.error(("output '%s': column '%s' of row %d must be a number (got %s)"):format(path, n, self.rows + 1,
+          type(vals[i])), { path = path })
+      end
+    end
     local line = line_fmt:format(table.unpack(vals))
     if line == last then return end
     last = line
