@@ -28,7 +28,14 @@ function C.load_file(path)
           or "a special file"), { path = path })
     end
   end
-  return core.load(path)
+  -- the core's message, without the position of this line (it is the
+  -- library's, not the script's): one line, as the refusals above
+  local ok, s, extra = pcall(core.load, path)
+  if not ok then
+    local msg = type(s) == "table" and s.message or tostring(s)
+    util.error((msg:gsub("^[^\n]-checkpoint%.lua:%d+: ", "")), { path = type(path) == "string" and path or nil })
+  end
+  return s, extra
 end
 
 -- s:save(path [, extra]) with a name checked first: a NUL byte would cut

@@ -85,7 +85,10 @@ function P.prepare(o)
     if kind == "file" then
       local s, extra = require("activeshell.checkpoint").load_file(cache)
       if extra ~= recipe then
-        util.usage(("prep=%s holds another preparation (%s), not %s"):format(cache, extra, recipe), { path = cache })
+        -- what the file holds, printable: a run's checkpoint holds its rules' state (binary), not a recipe
+        local held = extra:match("^[%w_=.,:+%- ]*$") and #extra <= 200 and extra ~= "" and extra
+          or ("%d bytes of a run's own state, not a preparation's recipe: a checkpoint= file?"):format(#extra)
+        util.usage(("prep=%s holds another preparation (%s), not %s"):format(cache, held, recipe), { path = cache })
       end
       -- the recipe names the numbers of the run; the network is that of the
       -- shell the preparation would build

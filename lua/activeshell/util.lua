@@ -85,27 +85,14 @@ end
 
 -- U.kind(path) -> "file", "directory", "fifo", "char" (a character device
 -- such as /dev/null), "block", "socket", "other", or nil when nothing is
--- there. Asked of test(1), so that nothing is opened: opening a FIFO would
--- block.
--- One sh asks test(1) about one or two names; the exit status holds the
--- kind of each (8 * first + second).
-local KIND_SCRIPT = 'k() { if [ -d "$1" ]; then return 1; elif [ -f "$1" ]; then return 2; elif [ -p "$1" ]; then return 3;'
-  .. ' elif [ -c "$1" ]; then return 4; elif [ -b "$1" ]; then return 5; elif [ -S "$1" ]; then return 6;'
-  .. ' elif [ -e "$1" ]; then return 7; else return 0; fi; }; k "$1"; a=$?; b=0;'
-  .. ' if [ $# -gt 1 ]; then k "$2"; b=$?; fi; exit $((a * 8 + b + 100))'
-local KINDS = { [0] = false, "directory", "file", "fifo", "char", "block", "socket", "other" }
-
--- U.kinds(a [, b]) -> the kinds of a and b (see U.kind), in one process.
+-- there. Asked of stat(2) (core.kinds), so that nothing is opened: opening
+-- a FIFO would block.
+-- U.kinds(a [, b]) -> the kinds of a and b (see U.kind).
 function U.kinds(a, b)
   U.check_path(a)
-  local cmd = "sh -c " .. U.quote(KIND_SCRIPT) .. " sh " .. U.quote(a)
-  if b then U.check_path(b); cmd = cmd .. " " .. U.quote(b) end
-  local _, how, code = os.execute(cmd)
-  if how ~= "exit" or not (code >= 100 and code < 164) then
-    U.error(("cannot examine '%s' (sh: %s %s)"):format(a, tostring(how), tostring(code)))
-  end
-  code = code - 100
-  return KINDS[code // 8] or nil, KINDS[code % 8] or nil
+  if b then U.check_path(b) end
+  local ka, kb = require("activeshell.core").kinds(a, b)
+  return ka or nil, kb or nil
 end
 
 function U.kind(path) return (U.kinds(path)) end
@@ -263,8 +250,8 @@ function Writer:close()
   if not ok or not cok then writer_fail(self, "write", err or cerr) end
   if not self.direct then
     if self.sync then
-      local _, how, code = os.execute("sync -- " .. U.quote(self.name) .. " 2>/dev/null")
-      if how ~= "exit" or code ~= 0 then writer_fail(self, "sync", "sync failed") end
+      local synced, why = require("activeshell.core").fsync(self.name)
+      if not synced then writer_fail(self, "sync", why) end
     end
     local rok, rerr = os.rename(self.name, self.path)
     if not rok then writer_fail(self, "rename the temporary file onto", reason_of(rerr, self.name)) end

@@ -33,6 +33,7 @@
 
 #include <errno.h>
 #include <fcntl.h>
+#include <float.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -441,6 +442,9 @@ static unsigned get_u8(rbuf *r)
     return c ? *c : 0;
 }
 
+/* the largest step, force or switch count a run can reach */
+#define COUNT_MAX (1L << 62)
+
 static int get_i32(rbuf *r) { return (int)(int32_t)get_u32(r); }
 static long get_i64(rbuf *r) { return (long)(int64_t)get_u64(r); }
 
@@ -476,9 +480,12 @@ static const char *get_trigger(rbuf *r, as_trigger **out, int depth)
     t->fired = (int)get_u8(r);
     if (r->short_read) return "trigger";
     if (t->fired > 1) return "trigger state";
-    if (kind == AS_TRIG_EVERY && t->n < 1) return "trigger 'every'";
-    if (kind == AS_TRIG_PERIOD && !(t->period > 0 && isfinite(t->period))) return "trigger period";
-    if (isnan(t->t0) || isnan(t->next)) return "trigger time";
+    /* as the Lua side accepts them (lua_shell.c parse_pass): finite times,
+     * counts and phases within 2^62; next may be -inf (not yet set) */
+    if (kind == AS_TRIG_EVERY && (t->n < 1 || t->n > COUNT_MAX)) return "trigger 'every'";
+    if (t->phase < -COUNT_MAX || t->phase > COUNT_MAX) return "trigger 'phase'";
+    if (kind == AS_TRIG_PERIOD && !(t->period >= DBL_MIN && isfinite(t->period))) return "trigger period";
+    if (!isfinite(t->t0) || isnan(t->next) || t->next == INFINITY) return "trigger time";
     const char *e = get_trigger(r, &t->a, depth + 1);
     if (!e) e = get_trigger(r, &t->b, depth + 1);
     if (e) return e;
@@ -555,7 +562,7 @@ static const char *read_scalars(rbuf *rp, as_shell *s, uint32_t version, int *sy
     if (*symmetry != AS_SYM_NONE && *symmetry != AS_SYM_AXIAL) return "symmetry";
     s->v_full = version >= 4 ? get_i32(rp) : 0;
     if (s->v_full != 0 && s->v_full != 1) return "velocity kind (v_full)";
-    if (rp->short_read || !(d->m > 0) || !isfinite(d->m) || !(d->dt > 0) || !isfinite(d->dt) ||
+    if (rp->short_read || !(d->m > 0) || !isfinite(d->m) || !(d->dt >= DBL_MIN) || !isfinite(d->dt) ||
         !(d->zeta >= 0) || !isfinite(d->zeta) || d->integrator < 0 || d->integrator >= AS_INT_COUNT ||
         (d->exact_angle != 0 && d->exact_angle != 1) || (d->fix_drift != 0 && d->fix_drift != 1) || (d->pole != AS_POLE_CIRCLE && d->pole != AS_POLE_RING))
         return "dynamics";
@@ -572,8 +579,11 @@ static const char *read_scalars(rbuf *rp, as_shell *s, uint32_t version, int *sy
     s->switches = get_i64(rp);
     s->force_evals = get_i64(rp);
     s->runaway_length = get_f64(rp);
-    if (rp->short_read || !isfinite(s->t) || s->step < 0 || !isfinite(s->pressure) || isnan(s->last_switch_t) ||
-        s->switches < 0 || s->force_evals < 0 || !(s->runaway_length >= 0))
+    /* the counters as a run can make them (max_steps is at most 2^62):
+     * one near 2^63 would overflow at the next step */
+    if (rp->short_read || !isfinite(s->t) || s->step < 0 || s->step > COUNT_MAX || !isfinite(s->pressure) ||
+        isnan(s->last_switch_t) || s->switches < 0 || s->switches > COUNT_MAX || s->force_evals < 0 ||
+        s->force_evals > COUNT_MAX || !(s->runaway_length >= 0))
         return "time, step or pressure";
     return NULL;
 }

@@ -141,45 +141,10 @@ static int l_write_pvd(lua_State *L)
     return 0;
 }
 
-/* core.mkdir(path): creates the folder and its parents (as mkdir -p);
- * no shell is involved, so any name is safe. */
-static int l_mkdir(lua_State *L)
-{
-    size_t n;
-    const char *path = luaL_checklstring(L, 1, &n);
-    if (!n || strlen(path) != n) return luaL_error(L, "mkdir: bad folder name");
-    char *buf = lua_newuserdatauv(L, n + 1, 0);
-    memcpy(buf, path, n + 1);
-    for (size_t i = 1; i <= n; i++) {
-        if (buf[i] != '/' && buf[i] != 0) continue;
-        char c = buf[i];
-        buf[i] = 0;
-        struct stat st;
-        if (mkdir(buf, 0777) != 0 && errno != EEXIST)
-            return luaL_error(L, "cannot create folder '%s': %s", buf, strerror(errno));
-        if (stat(buf, &st) != 0 || !S_ISDIR(st.st_mode))
-            return luaL_error(L, "cannot create folder '%s': %s", buf, "not a folder");
-        buf[i] = c;
-    }
-    return 0;
-}
-
-static int l_isatty(lua_State *L)
-{
-    lua_Integer fd = luaL_optinteger(L, 1, 2);
-    luaL_argcheck(L, fd >= 0 && fd <= 1024, 1, "file descriptor out of range");
-    lua_pushboolean(L, isatty((int)fd));
-    return 1;
-}
-
 void as_lua_register_vtk(lua_State *L, int mod, int methods)
 {
     lua_pushcfunction(L, l_write_vtk);
     lua_setfield(L, methods, "write_vtk");
     lua_pushcfunction(L, l_write_pvd);
     lua_setfield(L, mod, "write_pvd");
-    lua_pushcfunction(L, l_mkdir);
-    lua_setfield(L, mod, "mkdir");
-    lua_pushcfunction(L, l_isatty);
-    lua_setfield(L, mod, "isatty");
 }

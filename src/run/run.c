@@ -174,7 +174,7 @@ int as_run(as_shell *s, const as_run_def *def, as_run_stats *st)
     }
     /* a step that cannot move t (t + dt == t, or a denormal dt) would loop
      * forever: refused before the first step */
-    if (!(s->dyn.dt >= DBL_MIN) || !(s->t + s->dyn.dt > s->t)) {
+    if (!(s->dyn.dt >= DBL_MIN) || !(s->t + s->dyn.dt > s->t) || !isfinite(s->t + s->dyn.dt)) {
         snprintf(s->err, sizeof s->err, "dt = %g cannot advance t = %.17g (t + dt == t, or dt denormal)", s->dyn.dt,
                  s->t);
         return refuse(st, AS_EINVAL);
@@ -225,6 +225,11 @@ int as_run(as_shell *s, const as_run_def *def, as_run_stats *st)
         if (s->step != step_before && !(s->t > t_before)) { /* t reached the end of its resolution */
             snprintf(s->err, sizeof s->err, "time stopped advancing at t = %.17g (dt = %g is below its resolution)",
                      s->t, s->dyn.dt);
+            reason = AS_STOP_ERROR;
+            break;
+        }
+        if (!isfinite(s->t + s->dyn.dt)) { /* the next step would carry t past the largest double */
+            snprintf(s->err, sizeof s->err, "time cannot advance past t = %.17g (dt = %g)", s->t, s->dyn.dt);
             reason = AS_STOP_ERROR;
             break;
         }

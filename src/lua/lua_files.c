@@ -1,0 +1,120 @@
+/* The file system, for the Lua library (lua/activeshell/util.lua): what a
+ * name is, a file's data made durable, folders made. Asked of the system
+ * directly, never of a child process: system() ignores SIGINT while its
+ * child runs, so a Ctrl-C at that moment was lost (or killed the child
+ * and read as a failure). */
+#include "lua_shell.h"
+
+#include <errno.h>
+#include <fcntl.h>
+#include <lauxlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+/* A name without a NUL inside (the system would see a shorter one). */
+static const char *check_name(lua_State *L, int i, const char *what)
+{
+    size_t n;
+    const char *path = luaL_checklstring(L, i, &n);
+    if (!n || strlen(path) != n) luaL_error(L, "%s: bad name", what);
+    return path;
+}
+
+/* What stat(2) says the name is, following links as test(1) does:
+ * "directory", "file", "fifo", "char", "block", "socket", "other", or
+ * false when nothing (reachable) is there. Nothing is opened, so a FIFO
+ * never blocks. */
+static void push_kind(lua_State *L, const char *path)
+{
+    struct stat st;
+    if (stat(path, &st) != 0) {
+        lua_pushboolean(L, 0);
+        return;
+    }
+    const char *k = S_ISDIR(st.st_mode)    ? "directory"
+                    : S_ISREG(st.st_mode)  ? "file"
+                    : S_ISFIFO(st.st_mode) ? "fifo"
+                    : S_ISCHR(st.st_mode)  ? "char"
+                    : S_ISBLK(st.st_mode)  ? "block"
+                    : S_ISSOCK(st.st_mode) ? "socket"
+                                           : "other";
+    lua_pushstring(L, k);
+}
+
+/* core.kinds(a [, b]) -> the kinds of a and b */
+static int l_kinds(lua_State *L)
+{
+    int two = !lua_isnoneornil(L, 2);
+    const char *a = check_name(L, 1, "kinds"), *b = two ? check_name(L, 2, "kinds") : NULL;
+    push_kind(L, a);
+    if (two) push_kind(L, b);
+    return 1 + two;
+}
+
+/* core.fsync(path) -> true, or nil and the system's reason: the file's
+ * data on the disk (a regular file only: a device or FIFO is never
+ * opened here). */
+static int l_fsync(lua_State *L)
+{
+    const char *path = check_name(L, 1, "fsync");
+    struct stat st;
+    int found = stat(path, &st) == 0;
+    if (!found || !S_ISREG(st.st_mode)) {
+        lua_pushnil(L);
+        lua_pushstring(L, found ? "not a regular file" : strerror(errno));
+        return 2;
+    }
+    int fd = open(path, O_RDONLY | O_CLOEXEC);
+    int rc = fd < 0 ? -1 : fsync(fd);
+    int e = errno;
+    if (fd >= 0) close(fd);
+    if (rc != 0) {
+        lua_pushnil(L);
+        lua_pushstring(L, strerror(e));
+        return 2;
+    }
+    lua_pushboolean(L, 1);
+    return 1;
+}
+
+/* core.mkdir(path): creates the folder and its parents (as mkdir -p);
+ * no shell is involved, so any name is safe. */
+static int l_mkdir(lua_State *L)
+{
+    size_t n;
+    const char *path = luaL_checklstring(L, 1, &n);
+    if (!n || strlen(path) != n) return luaL_error(L, "mkdir: bad folder name");
+    char *buf = lua_newuserdatauv(L, n + 1, 0);
+    memcpy(buf, path, n + 1);
+    for (size_t i = 1; i <= n; i++) {
+        if (buf[i] != '/' && buf[i] != 0) continue;
+        char c = buf[i];
+        buf[i] = 0;
+        struct stat st;
+        if (mkdir(buf, 0777) != 0 && errno != EEXIST)
+            return luaL_error(L, "cannot create folder '%s': %s", buf, strerror(errno));
+        if (stat(buf, &st) != 0 || !S_ISDIR(st.st_mode))
+            return luaL_error(L, "cannot create folder '%s': %s", buf, "not a folder");
+        buf[i] = c;
+    }
+    return 0;
+}
+
+static int l_isatty(lua_State *L)
+{
+    lua_Integer fd = luaL_optinteger(L, 1, 2);
+    luaL_argcheck(L, fd >= 0 && fd <= 1024, 1, "file descriptor out of range");
+    lua_pushboolean(L, isatty((int)fd));
+    return 1;
+}
+
+void as_lua_register_files(lua_State *L, int mod)
+{
+    static const luaL_Reg fns[] = {
+        {"kinds", l_kinds}, {"fsync", l_fsync}, {"mkdir", l_mkdir}, {"isatty", l_isatty}, {NULL, NULL}};
+    for (const luaL_Reg *r = fns; r->name; r++) {
+        lua_pushcfunction(L, r->func);
+        lua_setfield(L, mod, r->name);
+    }
+}
