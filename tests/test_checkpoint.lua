@@ -177,4 +177,49 @@ T.ok(same and w[6] == "a\0b" and w[7] == true and w[8] == false and w[9].x.y == 
   and w[true] == 1, "state encoding round trip, bit for bit")
 
 os.remove(path)
+-- A valid file (its checksum made again) with a number no run can make:
+-- refused by the loader, never run (a step count near 2^63 overflowed at
+-- the next step; an infinite trigger time loaded and poisoned every later
+-- save)
+do
+  local s = shell.globe { ntheta = 4, nphi = 4, dt = 0.02 }
+  s.pressure = 0.1
+  s:watch { threshold = 0.2, quantity = "length", name = "w", period = 0.5, fn = function() end }
+  s:run { max_steps = 100, steady = false }
+  local file = os.tmpname()
+  s:save(file)
+  local f = io.open(file, "rb")
+  local B = f:read("a")
+  f:close()
+  local function fnv(x)
+    local h = -3750763034362895579
+    for k = 33, #x do h = (h ~ x:byte(k)) * 0x100000001b3 end
+    return h
+  end
+  local function put(x, off, fmt, v) local b = string.pack(fmt, v) return x:sub(1, off) .. b .. x:sub(off + #b + 1) end
+  local dt_at = B:find(string.pack("<ddd", 1, 6, 0.02), 1, true) + 15 -- 0-based offset of dt
+  local step_at = dt_at + 60
+  assert(string.unpack("<i8", B, step_at + 1) == 100, "the step count's place")
+  local period_at = B:find(string.pack("<d", 0.5), step_at, true) -- the trigger's period; t0 is just before it
+  local cases = {
+    { "step = 2^63 - 1", put(B, step_at, "<i8", math.maxinteger), "time, step or pressure" },
+    { "step = 2^62 + 1", put(B, step_at, "<i8", (1 << 62) + 1), "time, step or pressure" },
+    { "dt denormal", put(B, dt_at, "<d", 1e-320), "dynamics" },
+    { "a trigger's t0 = inf", put(B, period_at - 9, "<d", math.huge), "trigger time" },
+    { "a trigger's t0 = -inf", put(B, period_at - 9, "<d", -math.huge), "trigger time" },
+  }
+  for _, c in ipairs(cases) do
+    local D = c[2]:sub(1, 24) .. string.pack("<i8", fnv(c[2])) .. c[2]:sub(33)
+    local g = io.open(file, "wb")
+    g:write(D)
+    g:close()
+    T.raises(function() shell.load(file) end, "malformed data (" .. c[3] .. ")", "a checkpoint with " .. c[1] .. " is refused")
+  end
+  local g = io.open(file, "wb")
+  g:write(B:sub(1, 24) .. string.pack("<i8", fnv(B)) .. B:sub(33))
+  g:close()
+  T.ok(shell.load(file).steps == 100, "the same file, its checksum made the same way, loads")
+  os.remove(file)
+end
+
 T.done()
