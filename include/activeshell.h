@@ -362,7 +362,7 @@ int as_export_npz(as_shell *s, const char *path);
  * Errors: AS_EIO (open, write, rename), AS_EINVAL (not a checkpoint,
  * truncated, corrupted, other version, bad values), AS_ENOMEM; the message
  * goes to err. */
-#define AS_CHECKPOINT_VERSION 4 /* 2: fix_drift, 3: pole, 4: symmetry; older files still load */
+#define AS_CHECKPOINT_VERSION 5 /* 2: fix_drift, 3: pole, 4: symmetry, 5: step_rest; older files still load */
 int as_save(const as_shell *s, const char *path, const void *extra, size_t extra_len, char *err,
             size_t errlen);
 /* *out: a new shell; *extra (malloc'ed, free it; NULL when empty) and

@@ -285,14 +285,16 @@ static void test_fields(void)
     rc = as_load_mem(&t, buf, len, NULL, NULL, err, sizeof err);
     ok(rc == AS_OK, "extra data may be ignored");
     as_free(t);
-    /* a version-3 file (no symmetry and v_full fields, 8 bytes after the pole) still loads */
+    /* a version-3 file (no symmetry and v_full fields, 8 bytes after the
+     * pole, and no step_rest, 8 bytes after runaway_length) still loads */
     unsigned char *v3 = malloc(len);
     memcpy(v3, buf, 32 + 64);
-    memcpy(v3 + 32 + 64, b + 32 + 72, len - 32 - 72);
+    memcpy(v3 + 32 + 64, buf + 32 + 72, 148 - 72);
+    memcpy(v3 + 32 + 64 + 148 - 72, buf + 32 + 156, len - 32 - 156);
     put_le(v3 + 8, 3, 4);
-    put_le(v3 + 16, len - 8 - 32, 8);
-    fix_checksum(v3, len - 8);
-    rc = as_load_mem(&t, v3, len - 8, NULL, NULL, err, sizeof err);
+    put_le(v3 + 16, len - 16 - 32, 8);
+    fix_checksum(v3, len - 16);
+    rc = as_load_mem(&t, v3, len - 16, NULL, NULL, err, sizeof err);
     ok(rc == AS_OK && same_state(s, t) && as_get_symmetry(t) == AS_SYM_NONE, "a version-3 file loads, symmetry none (%s)",
        rc ? err : "ok");
     if (!rc) as_free(t);
@@ -361,8 +363,9 @@ static void test_corruption(void)
        "wrong magic: %s", err);
     memcpy(b, good, len);
     put_le(b + 8, AS_CHECKPOINT_VERSION + 1, 4);
-    ok(as_load_mem(&s, b, len, NULL, NULL, err, sizeof err) && strstr(err, "version 5 is not supported"),
-       "wrong version: %s", err);
+    char want_v[64];
+    snprintf(want_v, sizeof want_v, "version %d is not supported", AS_CHECKPOINT_VERSION + 1);
+    ok(as_load_mem(&s, b, len, NULL, NULL, err, sizeof err) && strstr(err, want_v), "wrong version: %s", err);
 
     int trunc = 0;
     for (size_t n = 0; n < len; n++) {
@@ -391,7 +394,9 @@ static void test_corruption(void)
         {32 + 68, 2, 4, "v_full"},         /* neither 0 nor 1 */
         {32 + 88, 0, 4, "steady state"},   /* check_every */
         {32 + 100, (uint64_t)-5, 8, "time, step or pressure"}, /* step */
-        {32 + 148, 0x7ff8000000000000ULL, 8, "positions or velocities"}, /* x[0] = NaN */
+        {32 + 148, 0x7ff8000000000000ULL, 8, "time, step or pressure"}, /* step_rest = NaN */
+        {32 + 148, 0xbff0000000000000ULL, 8, "time, step or pressure"}, /* step_rest = -1 */
+        {32 + 156, 0x7ff8000000000000ULL, 8, "positions or velocities"}, /* x[0] = NaN */
     };
     for (size_t k = 0; k < sizeof bad / sizeof bad[0]; k++) {
         memcpy(b, good, len);

@@ -132,6 +132,12 @@ for kind in hook watch; do
     [ $rc = 2 ] && [ "$(wc -l < $tmp/err)" = 1 ] && grep -q "in .*: bad value x=3$" $tmp/err
     ok $? "util.usage in a $kind: exit 2, one line (rc=$rc): $(head -1 $tmp/err)"
 done
+# print and io.write to a full disk: one line and a failure, not exit 0
+for code in 'print(1)' 'io.write(string.rep("x", 100000))'; do
+    $AS -e "$code" > /dev/full 2> $tmp/err; rc=$?
+    [ $rc = 1 ] && [ "$(wc -l < $tmp/err)" = 1 ] && grep -q "cannot write standard output" $tmp/err
+    ok $? "$code to /dev/full: exit $rc, $(head -1 $tmp/err)"
+done
 printf 'local s = shell.globe{}\ns:on("after_step", function() s:save("/nonexistent/dir/c.ckpt") end)\ns:step(2)\n' > $tmp/cbsave.lua
 $AS $tmp/cbsave.lua > $tmp/out 2> $tmp/err; rc=$?
 [ $rc = 1 ] && [ "$(wc -l < $tmp/err)" = 1 ] && grep -q "in after_step callback 'hook': .*cannot write '/nonexistent/dir/c.ckpt'" $tmp/err

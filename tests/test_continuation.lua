@@ -34,5 +34,33 @@ for _, integ in ipairs { "exp", "verlet", "euler", "gjf", "rk4", "bs32", "dopri5
     T.ok(rc == ra and c.steps == a.steps and c:hash() == a:hash(), ("%s: continued from step %d ends at step %d (%d), %s"):format(integ, b.steps, c.steps, a.steps, rc))
   end
 end
+-- With located switches (locate=true), a step cut at a crossing leaves
+-- its rest as the next step: a checkpoint right after such a cut holds it
+-- (format 5), so the continued run stays on the dt grid
+for _, integ in ipairs { "exp", "verlet", "rk4" } do
+  local base = shell.globe { dt = 0.01, integrator = integ }
+  base.pressure = 0.1
+  base:run { tmax = 500, steady = false }
+  base.pressure = 0.05
+  local run = { tmax = 520, steady = false }
+  local function fresh()
+    local s = base:clone()
+    s:numerics { locate = true }
+    return s
+  end
+  local a = fresh(); shell.models.model1 {}:install(a); a:run(run)
+  local b = fresh(); local rb = shell.models.model1 {}; rb:install(b)
+  local saved_t
+  b:on("after_step", function(sh)
+    local off = math.abs(sh.t / sh.dt - math.floor(sh.t / sh.dt + 0.5)) > 1e-6
+    if off and not saved_t then ckpt.save(sh, dir .. "/cut.ckpt", { rb }); saved_t = sh.t end
+  end)
+  b:run(run)
+  local c = saved_t and ckpt.load(dir .. "/cut.ckpt", { shell.models.model1 {} })
+  if c then c:numerics { locate = true }; c:run(run) end
+  T.ok(c and c.steps == a.steps and c.force_evals == a.force_evals and c:hash() == a:hash(),
+    ("%s, locate=true: saved right after a cut step (t=%s), continued to the same step, force count and hash"):format(
+      integ, tostring(saved_t)))
+end
 os.execute("rm -rf '" .. dir .. "'")
 T.done()

@@ -10,6 +10,7 @@
 #include <limits.h>
 #include <math.h>
 #include <signal.h>
+#include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -320,6 +321,13 @@ int main(int argc, char **argv)
     if (!failed && o.file) failed = run_file(L, o.file, argv, argc, o.first_arg);
     if (!failed && o.interactive) failed = as_repl(L);
     rc = exit_code(failed);
+    /* what print and io.write left in the buffer: a full disk or a closed
+     * pipe there is a lost output, said in one line, not an exit 0 */
+    int flushed = fflush(stdout) == 0, e = errno;
+    if ((!flushed || ferror(stdout)) && !rc) { /* (a failure already reported has its own line) */
+        fprintf(stderr, "activeshell: cannot write standard output: %s\n", flushed ? "a write failed" : strerror(e));
+        rc = 1;
+    }
     lua_close(L);
     return rc;
 }

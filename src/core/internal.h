@@ -121,6 +121,8 @@ struct as_shell {
     void *stash;
     void (*stash_free)(void *);
     double runaway_length; /* a spring longer than this is a runaway (0: off) */
+    double step_rest;      /* what is left of a fixed step cut at a located switch (adaptive.c): the next step's
+                            * length, kept in checkpoints so that a continued run stays on the dt grid */
     int in_step;            /* 1 while a step is in progress */
     int div_vertex;         /* where divergence was detected (-1 none) */
     double dt_hint;         /* stable dt estimate at the start of the run */

@@ -358,6 +358,7 @@ as_shell *as_clone(const as_shell *src)
     s->pressure = src->pressure;
     s->last_switch_t = src->last_switch_t;
     s->runaway_length = src->runaway_length;
+    s->step_rest = src->step_rest;
     s->v_full = src->v_full; /* which velocity v holds (as_mark_velocity_full) */
     s->watch_bound = src->watch_bound;
     if (src->threads > 1 && as_set_threads(s, src->threads)) {

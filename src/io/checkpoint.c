@@ -14,7 +14,9 @@
  *       callback took off the subspace is saved as none, so it loads)
  *     steady: f64 vtol, settle; i32 check_every
  *     f64 t; i64 step; f64 pressure, last_switch_t; i64 switches,
- *     force_evals; f64 runaway_length
+ *     force_evals; f64 runaway_length; f64 step_rest (version 5 on: the rest
+ *     of a step cut at a located switch, the next step's length; older
+ *     files load with 0, a step of dt)
  *     f64 x[3 nv], v[3 nv], K[ns], K0[ns], l0[ns]
  *     u8 forces cached; if 1, f64 f[3 nv] (so the next step evaluates
  *     forces exactly as the uninterrupted run would, force_evals included)
@@ -251,6 +253,7 @@ int as_save_mem(const as_shell *s, const void *extra, size_t extra_len, void **o
     put_i64(&b, s->switches);
     put_i64(&b, s->force_evals);
     put_f64(&b, s->runaway_length);
+    put_f64(&b, s->step_rest);
     put_f64s(&b, s->x, nv3);
     put_f64s(&b, s->v, nv3);
     put_f64s(&b, s->K, ns);
@@ -579,11 +582,12 @@ static const char *read_scalars(rbuf *rp, as_shell *s, uint32_t version, int *sy
     s->switches = get_i64(rp);
     s->force_evals = get_i64(rp);
     s->runaway_length = get_f64(rp);
+    s->step_rest = version >= 5 ? get_f64(rp) : 0;
     /* the counters as a run can make them (max_steps is at most 2^62):
      * one near 2^63 would overflow at the next step */
     if (rp->short_read || !isfinite(s->t) || s->step < 0 || s->step > COUNT_MAX || !isfinite(s->pressure) ||
         isnan(s->last_switch_t) || s->switches < 0 || s->switches > COUNT_MAX || s->force_evals < 0 ||
-        s->force_evals > COUNT_MAX || !(s->runaway_length >= 0))
+        s->force_evals > COUNT_MAX || !(s->runaway_length >= 0) || !(s->step_rest >= 0) || !isfinite(s->step_rest))
         return "time, step or pressure";
     return NULL;
 }

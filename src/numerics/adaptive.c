@@ -230,7 +230,6 @@ typedef struct numerics {
     as_numerics_def def;
     as_numerics_stats st;
     as_adapt *adapt;      /* for the selected adaptive method, made on first use */
-    double rest;          /* what is left of a fixed step cut at a crossing */
     double *xs, *vs, *fs; /* a saved state (3 nv each) */
     double *Kprev, *last_t;
     long *count, *fast;
@@ -328,7 +327,7 @@ int as_set_numerics(as_shell *s, const as_numerics_def *d)
     numerics *nm = install(s);
     if (!nm) return AS_ENOMEM;
     nm->def = *d;
-    if (!d->locate) nm->rest = 0;
+    if (!d->locate) s->step_rest = 0;
     if (nm->adapt) as_adapt_set(nm->adapt, d->rtol, d->atol, d->hmax);
     return AS_OK;
 }
@@ -446,7 +445,7 @@ static int bisect_step(as_shell *s, numerics *nm, double h)
         nm->st.events++;
         nm->st.locate_evals += s->force_evals - fe0;
     }
-    nm->rest = h - cut;
+    s->step_rest = h - cut;
     return rc;
 }
 
@@ -532,7 +531,7 @@ int as_advance(as_shell *s, double tmax)
     int allowed = s->res_allowed, rc;
     s->res_allowed = 0;
     if (fixed) {
-        rc = bisect_step(s, nm, nm->rest > 0 ? nm->rest : s->dyn.dt);
+        rc = bisect_step(s, nm, s->step_rest > 0 ? s->step_rest : s->dyn.dt);
     } else if (!nm && !(nm = install(s))) {
         rc = AS_ENOMEM;
     } else {
