@@ -62,5 +62,25 @@ for _, integ in ipairs { "exp", "verlet", "rk4" } do
     ("%s, locate=true: saved right after a cut step (t=%s), continued to the same step, force count and hash"):format(
       integ, tostring(saved_t)))
 end
+-- On the symmetric path the wedge keeps the force the watch's curvature
+-- pass made for the next step; a loaded shell takes it back from the file
+-- (exactly the expansion the sync wrote), so the continued run makes no
+-- force evaluation more
+for _, integ in ipairs { "exp", "euler", "verlet", "rk4" } do
+  local base = shell.globe { dt = 0.01, integrator = integ, symmetry = "axial" }
+  base.pressure = 0.1
+  base:run { tmax = 500, steady = false }
+  base.pressure = 0.05
+  local run = { tmax = 520, steady = false }
+  local a = base:clone(); shell.models.model1 {}:install(a); a:run(run)
+  local b = base:clone(); local rb = shell.models.model1 {}; rb:install(b)
+  b:run { tmax = 520, max_steps = 777, steady = false }
+  ckpt.save(b, dir .. "/axial.ckpt", { rb })
+  local c = ckpt.load(dir .. "/axial.ckpt", { shell.models.model1 {} })
+  c:run(run)
+  T.ok(c.symmetry == "axial" and c.steps == a.steps and c.force_evals == a.force_evals and c:hash() == a:hash(),
+    ("%s, symmetry=axial: continued from step %d to the same step, hash and force count (%d, %d)"):format(
+      integ, b.steps, c.force_evals, a.force_evals))
+end
 os.execute("rm -rf '" .. dir .. "'")
 T.done()

@@ -206,18 +206,19 @@ void as_state_release(as_shell *s)
     as_resident_release(s);
 }
 
-/* A method that keeps the force of a step's end for the next step
- * (verlet, gjf) takes the network's current force when the wedge has none
- * (a shell loaded from a checkpoint, cloned, or just switched to axial), as
- * the run that never stopped kept it: bitwise the same step and no extra
+/* The wedge takes the network's current force when it has none (a shell
+ * loaded from a checkpoint, cloned, or just switched to axial), as the run
+ * that never stopped kept it: verlet and gjf keep the force of a step's
+ * end, and with exp the watch's curvature pass made the next step's (as
+ * the network's fused pass does). Bitwise the same step and no extra
  * evaluation. Only a force that is exactly the expansion of its meridian
- * (the one as_sym_sync wrote) is taken, so a network evaluation, which
- * rounds otherwise, never replaces the wedge's. The other methods evaluate
- * at the start of their step anyway. */
+ * (the one as_sym_sync wrote, from a valid wedge force) is taken, so a
+ * network evaluation, which rounds otherwise, never replaces the wedge's;
+ * a method whose wedge force was not valid at the sync (rk4) finds none. */
 static void take_forces(as_shell *s, as_axial *a)
 {
-    int at, m = s->dyn.integrator;
-    if ((m != AS_INT_VERLET && m != AS_INT_GJF) || !as_forces_current(s) || departure(s, a, s->f, &at) != 0) return;
+    int at;
+    if (!as_forces_current(s) || departure(s, a, s->f, &at) != 0) return;
     as_axial_pack(s, a, s->f, a->f);
     a->o.f_valid = 1;
 }
@@ -249,10 +250,12 @@ static int check_wedge(as_shell *s, const as_axial *a)
 int as_sym_step(as_shell *s)
 {
     as_axial *a = s->axial;
-    int rc;
-    if (!a->ahead && (rc = pack(s, a))) return rc;
+    int rc, packed = !a->ahead;
+    if (packed && (rc = pack(s, a))) return rc;
     forces_follow(s, a); /* (nothing changes while the wedge is ahead: callbacks run after as_sym_sync) */
-    if (!a->o.f_valid) take_forces(s, a);
+    /* only from the network's state just packed: while the wedge is ahead,
+     * s->f is the force of an older state that s->x still holds */
+    if (packed && !a->o.f_valid) take_forces(s, a);
     as_ode *o = &a->o; /* the rest of the view is set once (as_set_symmetry) */
     long fe = o->force_evals;
     o->m = s->dyn.m, o->zeta = s->dyn.zeta, o->t = s->t;
@@ -270,12 +273,16 @@ int as_sym_step(as_shell *s)
 const double *as_sym_quantity(as_shell *s, int quantity)
 {
     as_axial *a = s->axial;
-    if (!a->ahead && pack(s, a)) return NULL;
+    int packed = !a->ahead;
+    if (packed && pack(s, a)) return NULL;
     /* the next step's forces are at these positions: computed now, with
      * the curvature from the same tangents and lengths (RK4 evaluates its
      * own stages), as the network's fused pass does */
     if (quantity == AS_Q_CURVATURE && !a->o.f_valid && s->dyn.integrator != AS_INT_RK4) {
         forces_follow(s, a);
+        if (packed) take_forces(s, a);
+    }
+    if (quantity == AS_Q_CURVATURE && !a->o.f_valid && s->dyn.integrator != AS_INT_RK4) {
         wedge_force(s, a->x, a->f);
         a->o.f_valid = 1;
         a->o.force_evals++, s->force_evals++;
