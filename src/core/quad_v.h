@@ -15,7 +15,7 @@
  * w = (a - b) + (c - d), a' = w/4 - p/2, b' = -q/2 - w/4, c' = w/4 + p/2,
  * d' = q/2 - w/4, and the four shares are N - U, N - V, N + U, N + V with
  * N = (hp/2) p x q, U = (hp/4) w x q, V = (hp/4) w x p: the centre drops
- * out, 60 operations a quad instead of 84 (docs/performance.md). */
+ * out, 60 operations a quad instead of 84 (docs/performance-history.md). */
 AS_VINLINE void quad_v(const as_vd x0[3], const as_vd x0n[3], const as_vd x1[3], const as_vd x1n[3], double hp,
                        as_vd A[3], as_vd B[3], as_vd C[3], as_vd D[3])
 {
