@@ -132,6 +132,13 @@ for kind in hook watch; do
     [ $rc = 2 ] && [ "$(wc -l < $tmp/err)" = 1 ] && grep -q "in .*: bad value x=3$" $tmp/err
     ok $? "util.usage in a $kind: exit 2, one line (rc=$rc): $(head -1 $tmp/err)"
 done
+# values the core refuses as denormal are the scripts' usage errors: exit 2,
+# one line, before the preparation
+for kv in dt=1e-320 dt=5e-324 vtol=1e-320 every=1e-320; do
+    $AS scripts/model1.lua $kv out=$tmp/den.csv > $tmp/out 2> $tmp/err; rc=$?
+    [ $rc = 2 ] && [ "$(wc -l < $tmp/err)" = 1 ] && grep -q "must be a positive finite number" $tmp/err
+    ok $? "$kv: exit 2, one line (rc=$rc): $(head -1 $tmp/err)"
+done
 # print and io.write to a full disk: one line and a failure, not exit 0
 for code in 'print(1)' 'io.write(string.rep("x", 100000))'; do
     $AS -e "$code" > /dev/full 2> $tmp/err; rc=$?
