@@ -14,19 +14,24 @@ for sig in INT TERM; do
     t=$($AS -e "print(shell.load('$ck').t)" 2>&1)
     awk -v t="$t" 'BEGIN { exit !(t ~ /^[0-9.e+-]+$/ && t + 0 >= 0 && t + 0 < 500) }'; ok $? "SIG$sig in the preparation: the checkpoint holds the state where it stopped (t=$t)"
 done
-# the first milliseconds: while the outputs are examined and opened (a
-# Ctrl-C there was lost when the library asked sh, whose system() ignores
-# SIGINT): the run is interrupted or killed by the signal, never finished
+# the first milliseconds of the program, while the outputs are examined
+# and opened (a Ctrl-C there was lost when the library asked sh, whose
+# system() ignores SIGINT while its child runs): the run is interrupted or
+# killed by the signal, never finished. A job started with & ignores
+# SIGINT, as a terminal's run does not: env gives it the default back, and
+# the delay counts from the program's exec (its /proc exe is the program).
+exe=$(readlink -f $AS)
 for sig in INT TERM; do
     want=130; [ $sig = TERM ] && want=143
     bad=0
-    for d in 0.002 0.005 0.008 0.011 0.014 0.017 0.020 0.025 0.030 0.040; do
+    for d in $(seq 0.002 0.002 0.060); do
         rm -f $tmp/e.csv $tmp/e.ckpt
-        # (a job started with & ignores SIGINT from its start: undone, as a terminal's run has it)
         env --default-signal=INT $AS scripts/model1.lua dt=0.01 tmax=3000 out=$tmp/e.csv checkpoint=$tmp/e.ckpt >$tmp/out 2>$tmp/err & pid=$!
+        i=0
+        while [ $i -lt 2000 ] && [ "$(readlink /proc/$pid/exe 2>/dev/null)" != "$exe" ]; do i=$((i + 1)); done
         sleep $d; kill -$sig $pid; wait $pid; rc=$?
         if [ $rc != $want ] || grep -q "cannot examine" $tmp/err; then bad=$((bad + 1)); echo "#   SIG$sig at ${d}s: exit $rc $(head -1 $tmp/err)"; fi
     done
-    [ $bad = 0 ]; ok $? "SIG$sig in the first 40 ms (10 times): exit $want each time, never finished or misread ($bad)"
+    [ $bad = 0 ]; ok $? "SIG$sig every 2 ms of the first 60 ms (30 runs): exit $want each time, never finished or misread ($bad)"
 done
 echo "1..$n"

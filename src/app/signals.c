@@ -12,11 +12,28 @@ static lua_State *globalL;
 
 volatile sig_atomic_t as_last_signal = 0;
 
+/* Raised by the hook: an error object ({message=}), so the program prints
+ * one line, not the traceback of wherever the Lua code was (a second
+ * signal while the outputs are closed); the exit status is the signal's. */
+static int interrupt_tostring(lua_State *L)
+{
+    lua_getfield(L, 1, "message");
+    return 1;
+}
+
 static void lstop(lua_State *L, lua_Debug *ar)
 {
     (void)ar;
     lua_sethook(L, NULL, 0, 0);
-    luaL_error(L, "interrupted!");
+    lua_createtable(L, 0, 1);
+    lua_pushliteral(L, "interrupted!");
+    lua_setfield(L, -2, "message");
+    if (luaL_newmetatable(L, "activeshell.interrupt")) { /* tostring(err) in a script's pcall */
+        lua_pushcfunction(L, interrupt_tostring);
+        lua_setfield(L, -2, "__tostring");
+    }
+    lua_setmetatable(L, -2);
+    lua_error(L);
 }
 
 /* The first signal sets a flag: a run stops at the next step boundary, and
