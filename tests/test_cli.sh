@@ -140,7 +140,7 @@ for kv in dt=1e-320 dt=5e-324 vtol=1e-320 every=1e-320; do
     ok $? "$kv: exit 2, one line (rc=$rc): $(head -1 $tmp/err)"
 done
 # print and io.write to a full disk: one line and a failure, not exit 0
-for code in 'print(1)' 'io.write(string.rep("x", 100000))'; do
+for code in 'print(1)' 'io.write(string.rep("x", 100000))' 'print(1) os.exit(0)' 'print(1) os.exit(true, true)'; do
     $AS -e "$code" > /dev/full 2> $tmp/err; rc=$?
     [ $rc = 1 ] && [ "$(wc -l < $tmp/err)" = 1 ] && grep -q "cannot write standard output" $tmp/err
     ok $? "$code to /dev/full: exit $rc, $(head -1 $tmp/err)"

@@ -103,9 +103,11 @@ end
 do
   local before = ACTIVESHELL_MEMORY()
   local s = small()
-  s:on("after_step", function(sh) close(sh) end)
-  local ok, err = pcall(s.step, s, 3)
-  T.ok(not ok and tostring(err):find("closed by a callback", 1, true), "a hook closing its shell ends the run")
+  local calls = 0
+  s:on("after_step", function(sh) calls = calls + 1 close(sh) end)
+  local ok, err = pcall(s.step, s, 50)
+  T.ok(not ok and tostring(err):find("closed by a callback", 1, true) and calls == 1,
+    "a hook closing its shell ends the run at that step (" .. calls .. " call)")
   T.ok(ACTIVESHELL_MEMORY() <= before + 4096, "... and its arrays are freed when the run returns")
 end
 

@@ -35,6 +35,10 @@ ok $? "the cap reached in a watch: an error naming the watch, and the shell step
 $AS --max-memory=105 "$tmp/capwatch.lua" top >"$tmp/out" 2>"$tmp/err"; rc=$?
 [ $rc -eq 1 ] && [ "$(wc -l <"$tmp/err")" -eq 1 ] && grep -q "memory cap of 105 MB .* is reached: .*in watch 'rule': not enough memory" "$tmp/err"
 ok $? "... and uncaught, one line naming the cap and the watch, exit $rc: $(head -1 "$tmp/err")"
+# a script's own error that mentions memory is not the cap
+$AS --max-memory=200 -e 'error("not enough memory, says the user")' >"$tmp/out" 2>"$tmp/err"; rc=$?
+[ $rc -eq 1 ] && grep -q "says the user" "$tmp/err" && ! grep -q "memory cap" "$tmp/err"
+ok $? "an error that only mentions memory is reported as itself: $(head -1 "$tmp/err")"
 printf 'print(select("#", ...), #arg)\n' > "$tmp/args.lua"
 for count in 20 85 300 5000; do
     out=$($AS "$tmp/args.lua" $(seq 1 $count) 2>&1)

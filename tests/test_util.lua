@@ -106,6 +106,24 @@ do
   e:write("third\n")
   e:close()
   T.ok(T.read(target) == "third\n", "closed, aborted and collected writers free the path for the next")
+  -- one file under two spellings: a linked folder, a relative name
+  os.execute("mkdir -p " .. q(tmp .. "/real") .. " && ln -sfn real " .. q(tmp .. "/link"))
+  local a2 = util.open(tmp .. "/real/same.csv")
+  T.raises(function() util.open(tmp .. "/link/same.csv") end, "another writer in this program has it open",
+    "the same file through a linked folder is refused")
+  T.raises(function() util.open(tmp .. "/real/../real/same.csv") end, "another writer in this program has it open",
+    "... and under another spelling")
+  a2:write("kept\n")
+  a2:close()
+  T.ok(T.read(tmp .. "/real/same.csv") == "kept\n", "the first writer's file is whole")
+  -- writers abandoned without a close never block the path
+  local blocked = 0
+  for i = 1, 200 do
+    local ok, x = pcall(util.open, tmp .. "/real/loop.csv")
+    if not ok then blocked = blocked + 1 else x:write(i, "\n") if i % 2 == 0 then x:close() end end
+  end
+  T.ok(blocked == 0 and T.read(tmp .. "/real/loop.csv") == "200\n",
+    ("abandoned writers (100 of 200) never block the next open (%d blocked)"):format(blocked))
 end
 -- a recorder's row names what is wrong with it
 do

@@ -209,12 +209,23 @@ end
 local Writer = {}
 Writer.__index = Writer
 
--- The temporary files of this program's open writers, by name: a second
--- writer of one path would write into the first's file (one inode) and
--- the first's close would publish both. Weak: an abandoned writer goes.
+-- The temporary files of this program's open writers, by the file they
+-- are (device and inode, whatever the spelling of the name): a second
+-- writer of one path would write into the first's file and the first's
+-- close would publish both. Weak: an abandoned writer goes with the
+-- collector (its finalizer removes its file).
 local open_tmp = setmetatable({}, { __mode = "v" })
 local function forget(w)
   if w.key and open_tmp[w.key] == w then open_tmp[w.key] = nil end
+end
+local function open_writer(name)
+  local id = require("activeshell.core").file_id(name)
+  if not id then return nil end
+  -- perhaps abandoned: let the collector finish it first (holding no
+  -- reference to it meanwhile)
+  if open_tmp[id] and not open_tmp[id].done then collectgarbage() end
+  local other = open_tmp[id]
+  return other and not other.done and other or nil
 end
 
 local function writer_fail(w, what, err)
@@ -296,9 +307,8 @@ function U.open(path, o)
       U.error(("cannot write %s '%s': '%s' is in the way (%s)"):format(w.what, path, w.name, KIND_WORDS[tk]),
         { path = path })
     end
-    w.key = normal(w.name)
-    local other = open_tmp[w.key]
-    if other and not other.done then
+    local other = open_writer(w.name)
+    if other then
       U.error(("cannot write %s '%s': another writer in this program has it open (%s); close that one first")
         :format(w.what, path, other.what), { path = path })
     end
@@ -306,7 +316,10 @@ function U.open(path, o)
   local f, err = io.open(w.name, w.direct and "ab" or "wb")
   if not f then U.error(("cannot write %s '%s': %s"):format(w.what, path, reason_of(err, w.name)), { path = path }) end
   w.f = f
-  if w.key then open_tmp[w.key] = w end
+  if not w.direct then
+    w.key = require("activeshell.core").file_id(w.name)
+    if w.key then open_tmp[w.key] = w end
+  end
   return setmetatable(w, Writer)
 end
 

@@ -120,6 +120,15 @@ static void set_paths(lua_State *L, const char *argv0)
     lua_pop(L, 2);
 }
 
+/* Lua's memory error, alone or as a callback's ("in watch 'x': not enough
+ * memory"): its first line is, or ends with, the message. */
+static int memory_message(const char *m)
+{
+    static const char tail[] = "not enough memory";
+    size_t n = strcspn(m, "\n"), t = sizeof tail - 1;
+    return n == t ? !strncmp(m, tail, t) : n > t + 1 && !strncmp(m + n - t - 2, ": ", 2) && !strncmp(m + n - t, tail, t);
+}
+
 /* Runs the function on the stack with nargs arguments; prints the error as
  * "activeshell: message" and returns 1 on failure. */
 static int docall(lua_State *L, int nargs)
@@ -132,7 +141,7 @@ static int docall(lua_State *L, int nargs)
     /* a memory error rethrown by Lua code (the progress wrapper of s:run
      * on a terminal) arrives as a plain error with the same message */
     const char *m = rc != LUA_OK ? lua_tostring(L, -1) : NULL;
-    if (lua_byte_cap && (rc == LUA_ERRMEM || (m && strstr(m, "not enough memory")))) {
+    if (lua_byte_cap && (rc == LUA_ERRMEM || (m && memory_message(m)))) {
         /* where it was reached, when that is known (a callback's name) */
         const char *at = m && strncmp(m, "not enough memory", 17) ? m : "";
         fprintf(stderr, "activeshell: the memory cap of %s MB (--max-memory: the Lua state and the shells) is reached%s%.*s\n",
@@ -304,8 +313,22 @@ static int run_file(lua_State *L, const char *file, char **argv, int argc, int f
     return docall(L, n);
 }
 
+/* The same check when a script leaves by os.exit, which never returns to
+ * main: its status becomes 1. */
+static volatile int stdout_checked = 0;
+static void check_stdout_at_exit(void)
+{
+    if (stdout_checked) return;
+    int flushed = fflush(stdout) == 0, e = errno;
+    if (!flushed || ferror(stdout)) {
+        fprintf(stderr, "activeshell: cannot write standard output: %s\n", flushed ? "a write failed" : strerror(e));
+        _exit(1);
+    }
+}
+
 int main(int argc, char **argv)
 {
+    atexit(check_stdout_at_exit);
     options o;
     int rc = parse_options(argc, argv, &o);
     if (rc >= 0) return rc;
@@ -328,6 +351,7 @@ int main(int argc, char **argv)
         fprintf(stderr, "activeshell: cannot write standard output: %s\n", flushed ? "a write failed" : strerror(e));
         rc = 1;
     }
+    stdout_checked = 1;
     lua_close(L);
     return rc;
 }

@@ -52,6 +52,21 @@ static int l_kinds(lua_State *L)
     return 1 + two;
 }
 
+/* core.file_id(path) -> "dev:inode" of what the name reaches (links
+ * followed), or nil: one file under any spelling (a relative or absolute
+ * name, a linked folder). */
+static int l_file_id(lua_State *L)
+{
+    const char *path = check_name(L, 1, "file_id");
+    struct stat st;
+    if (stat(path, &st) != 0) {
+        lua_pushnil(L);
+        return 1;
+    }
+    lua_pushfstring(L, "%d:%I", (int)st.st_dev, (lua_Integer)st.st_ino);
+    return 1;
+}
+
 /* core.fsync(path) -> true, or nil and the system's reason: the file's
  * data on the disk (a regular file only: a device or FIFO is never
  * opened here). */
@@ -112,7 +127,7 @@ static int l_isatty(lua_State *L)
 void as_lua_register_files(lua_State *L, int mod)
 {
     static const luaL_Reg fns[] = {
-        {"kinds", l_kinds}, {"fsync", l_fsync}, {"mkdir", l_mkdir}, {"isatty", l_isatty}, {NULL, NULL}};
+        {"kinds", l_kinds}, {"file_id", l_file_id}, {"fsync", l_fsync}, {"mkdir", l_mkdir}, {"isatty", l_isatty}, {NULL, NULL}};
     for (const luaL_Reg *r = fns; r->name; r++) {
         lua_pushcfunction(L, r->func);
         lua_setfield(L, mod, r->name);

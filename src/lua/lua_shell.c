@@ -217,8 +217,9 @@ static int keep_error(lua_State *L)
             lua_insert(L, -2);
             lua_rawset(L, 4);
         }
-        lua_getfield(L, 1, "message");
-        lua_pushfstring(L, "in %s: %s", cb->what, lua_tostring(L, -1));
+        lua_getfield(L, 1, "message"); /* read again: an __index may answer otherwise */
+        const char *m = lua_tostring(L, -1);
+        lua_pushfstring(L, "in %s: %s", cb->what, m ? m : "(error object)");
         lua_setfield(L, 4, "message");
         lua_pop(L, 1);
         if (lua_getmetatable(L, 1)) lua_setmetatable(L, 4);
@@ -268,13 +269,23 @@ static int protected_call(lshell *ls, tramp_args *a)
     return -1;
 }
 
+/* After a callback that closed its own shell: the run stops there (the
+ * shell takes no more calls), and do_run raises the error. */
+static int closed_by_callback(lshell *ls)
+{
+    if (!ls->closed) return 0;
+    lua_pop(ls->L, 1);
+    snprintf(ls->s->err, sizeof ls->s->err, "the shell was closed by a callback during the run");
+    return 1;
+}
+
 /* Hook trampoline: fn(s) -> nil | true (stop) | false */
 static int hook_tramp(as_shell *s, void *ud)
 {
     (void)s;
     tramp_args a = {ud, NULL, 0, 0, 0};
     lshell *ls = a.cb->owner;
-    if (protected_call(ls, &a)) return AS_HOOK_ERROR;
+    if (protected_call(ls, &a) || closed_by_callback(ls)) return AS_HOOK_ERROR;
     int stop = lua_toboolean(ls->L, -1);
     lua_pop(ls->L, 1);
     return stop ? AS_HOOK_STOP : AS_HOOK_CONTINUE;
@@ -285,7 +296,7 @@ static int pred_tramp(as_shell *s, void *ud)
     (void)s;
     tramp_args a = {ud, NULL, 0, 0, 0};
     lshell *ls = a.cb->owner;
-    if (protected_call(ls, &a)) return -1;
+    if (protected_call(ls, &a) || closed_by_callback(ls)) return -1;
     int r = lua_toboolean(ls->L, -1);
     lua_pop(ls->L, 1);
     return r;
@@ -297,7 +308,7 @@ static int watch_tramp(as_shell *s, const as_crossing *c, int n, int initial, vo
     (void)s;
     tramp_args a = {ud, c, n, initial, 1};
     lshell *ls = a.cb->owner;
-    if (protected_call(ls, &a)) return AS_HOOK_ERROR;
+    if (protected_call(ls, &a) || closed_by_callback(ls)) return AS_HOOK_ERROR;
     int stop = lua_toboolean(ls->L, -1);
     lua_pop(ls->L, 1);
     return stop ? AS_HOOK_STOP : AS_HOOK_CONTINUE;

@@ -174,9 +174,13 @@ int as_run(as_shell *s, const as_run_def *def, as_run_stats *st)
     }
     /* a step that cannot move t (t + dt == t, or a denormal dt) would loop
      * forever: refused before the first step */
-    if (!(s->dyn.dt >= DBL_MIN) || !(s->t + s->dyn.dt > s->t) || !isfinite(s->t + s->dyn.dt)) {
+    if (!(s->dyn.dt >= DBL_MIN) || !(s->t + s->dyn.dt > s->t)) {
         snprintf(s->err, sizeof s->err, "dt = %g cannot advance t = %.17g (t + dt == t, or dt denormal)", s->dyn.dt,
                  s->t);
+        return refuse(st, AS_EINVAL);
+    }
+    if (!isfinite(s->t + s->dyn.dt)) {
+        snprintf(s->err, sizeof s->err, "dt = %g would carry t = %.17g past the largest double", s->dyn.dt, s->t);
         return refuse(st, AS_EINVAL);
     }
     if (as_locate_on_wedge(s)) return refuse(st, AS_EINVAL);
