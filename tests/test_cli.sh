@@ -145,6 +145,13 @@ for code in 'print(1)' 'io.write(string.rep("x", 100000))' 'print(1) os.exit(0)'
     [ $rc = 1 ] && [ "$(wc -l < $tmp/err)" = 1 ] && grep -q "cannot write standard output" $tmp/err
     ok $? "$code to /dev/full: exit $rc, $(head -1 $tmp/err)"
 done
+# any table raised from a callback keeps its exit status, in one line
+for case in '4|{message=42, exit=4}' '3|{exit=3}' '1|{}' '1|{message={}}'; do
+    want=${case%%|*}; obj=${case#*|}
+    $AS -e "s = shell.globe{} s:on('after_step', function() error($obj) end) s:step(2)" > $tmp/out 2> $tmp/err; rc=$?
+    [ $rc = $want ] && [ "$(wc -l < $tmp/err)" = 1 ] && grep -q "in after_step callback 'hook': " $tmp/err
+    ok $? "error($obj) in a hook: exit $rc (want $want), one line: $(head -1 $tmp/err)"
+done
 printf 'local s = shell.globe{}\ns:on("after_step", function() s:save("/nonexistent/dir/c.ckpt") end)\ns:step(2)\n' > $tmp/cbsave.lua
 $AS $tmp/cbsave.lua > $tmp/out 2> $tmp/err; rc=$?
 [ $rc = 1 ] && [ "$(wc -l < $tmp/err)" = 1 ] && grep -q "in after_step callback 'hook': .*cannot write '/nonexistent/dir/c.ckpt'" $tmp/err

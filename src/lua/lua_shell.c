@@ -188,17 +188,13 @@ static int tramp_call(lua_State *L)
     return 1;
 }
 
-/* A callback's message handler: an error object ({message=, exit=},
- * util.error's) is kept whole, so that the program still prints it as
- * one line and exits with its status; anything else as the program's. */
+/* A callback's message handler: an error object (a table: {message=,
+ * exit=}, util.error's) is kept whole, so that the program still prints
+ * it as one line and exits with its status; anything else as the
+ * program's. */
 static int callback_msghandler(lua_State *L)
 {
-    if (lua_istable(L, 1)) {
-        lua_getfield(L, 1, "message");
-        int object = lua_type(L, -1) == LUA_TSTRING;
-        lua_pop(L, 1);
-        if (object) return 1;
-    }
+    if (lua_istable(L, 1)) return 1; /* its message made a string by keep_error */
     return as_lua_msghandler(L);
 }
 
