@@ -25,6 +25,7 @@ for t in tests/test_*.lua; do check "$t" ./activeshell-san "$t"; done
 # the hostile outputs, paths and signals of tests/test_outputs.sh (issue 12)
 check "outputs, quoting and sweep signals (hostile cases)" env AS=./activeshell-san sh tests/test_outputs.sh
 check "the C writers and reader (hostile targets)" env AS=./activeshell-san sh tests/test_outputs_core.sh
+check "triggers built at the memory cap (no leak)" ./activeshell-san -m 20 tests/cap_triggers.lua
 check "model 1, short run" ./activeshell-san scripts/model1.lua p=0.05 dt=1e-2 t_on=2 tmax=4 out="$tmp/m1.csv"
 echo "sanitize: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]

@@ -104,17 +104,37 @@ static void free_callback(void *ud)
     free(cb);
 }
 
+static int ref_value(lua_State *L)
+{
+    lua_pushinteger(L, luaL_ref(L, LUA_REGISTRYINDEX));
+    return 1;
+}
+
+/* The callback of the function at fn_index (absolute), or NULL when there
+ * is no memory for it. It never raises: the callers free what they built
+ * before (a trigger's nodes) and raise then, so a memory error leaks
+ * nothing. */
 static lcallback *new_callback(lua_State *L, lshell *ls, int fn_index, const char *what)
 {
     lcallback *cb = malloc(sizeof *cb);
-    if (!cb) luaL_error(L, "out of memory");
+    if (!cb || !lua_checkstack(L, 3)) {
+        free(cb);
+        return NULL;
+    }
     cb->owner = ls;
     lua_pushthread(L);
     lua_rawgeti(L, LUA_REGISTRYINDEX, LUA_RIDX_MAINTHREAD);
     cb->main = lua_tothread(L, -1);
     lua_pop(L, 2);
+    lua_pushcfunction(L, ref_value); /* luaL_ref may raise a memory error: protected */
     lua_pushvalue(L, fn_index);
-    cb->ref = luaL_ref(L, LUA_REGISTRYINDEX);
+    if (lua_pcall(L, 1, 1, 0) != LUA_OK) {
+        lua_pop(L, 1);
+        free(cb);
+        return NULL;
+    }
+    cb->ref = (int)lua_tointeger(L, -1);
+    lua_pop(L, 1);
     snprintf(cb->what, sizeof cb->what, "%s", what);
     return cb;
 }
@@ -367,13 +387,16 @@ static double check_positive(lua_State *L, double v, const char *what)
 /* ---- triggers from Lua tables: {every=N, phase=, period=, t0=, at=,
  * after=, before=, when=function, all={...}, any={...}, never={...}} ---- */
 
-static as_trigger *combine(as_trigger *acc, as_trigger *t, int kind)
+/* acc and t under a new node of kind; with no memory for it, both are
+ * freed and *oom set (the caller raises once all is freed). */
+static as_trigger *combine(as_trigger *acc, as_trigger *t, int kind, int *oom)
 {
     if (!acc) return t;
     as_trigger *c = as_trigger_new(kind);
     if (!c) {
         as_trigger_free(acc);
         as_trigger_free(t);
+        *oom = 1;
         return NULL;
     }
     c->a = acc;
@@ -381,12 +404,22 @@ static as_trigger *combine(as_trigger *acc, as_trigger *t, int kind)
     return c;
 }
 
-/* Two passes: a dry one (dry = 1) raises any error before anything is
- * allocated, so that a bad trigger table leaks nothing; the second builds. */
-static as_trigger *parse_pass(lua_State *L, lshell *ls, int t, int dry, int depth);
+/* Two passes over a plain copy of the table: a dry one (dry = 1) raises
+ * any error before anything is allocated, so that a bad trigger table
+ * leaks nothing; the second builds and raises nothing: a node or callback
+ * it has no memory for sets *oom, and parse_trigger frees the tree. */
+static as_trigger *parse_pass(lua_State *L, lshell *ls, int t, int dry, int depth, int *oom);
+
+/* A new node, or NULL and *oom set. */
+static as_trigger *new_node(int kind, int *oom)
+{
+    as_trigger *x = as_trigger_new(kind);
+    if (!x) *oom = 1;
+    return x;
+}
 
 /* Parses a list of trigger tables at stack index t and combines them. */
-static as_trigger *parse_list(lua_State *L, lshell *ls, int t, int kind, int dry, int depth)
+static as_trigger *parse_list(lua_State *L, lshell *ls, int t, int kind, int dry, int depth, int *oom)
 {
     as_trigger *acc = NULL;
     luaL_checktype(L, t, LUA_TTABLE);
@@ -394,12 +427,12 @@ static as_trigger *parse_list(lua_State *L, lshell *ls, int t, int kind, int dry
     if (n > AS_TRIGGER_MAX_NESTING) luaL_error(L, "a trigger list holds at most %d tables (got %d)", AS_TRIGGER_MAX_NESTING, (int)(n > 1000000 ? 1000000 : n));
     for (lua_Integer i = 1; i <= n; i++) {
         lua_geti(L, t, i);
-        as_trigger *x = parse_pass(L, ls, lua_gettop(L), dry, depth + 1);
+        as_trigger *x = parse_pass(L, ls, lua_gettop(L), dry, depth + 1, oom);
         lua_pop(L, 1);
-        if (!dry) acc = combine(acc, x, kind);
+        if (!dry) acc = combine(acc, x, kind, oom);
     }
     if (dry) return NULL;
-    return acc ? acc : as_trigger_new(kind == AS_TRIG_AND ? AS_TRIG_ALWAYS : AS_TRIG_NOT);
+    return acc ? acc : new_node(kind == AS_TRIG_AND ? AS_TRIG_ALWAYS : AS_TRIG_NOT, oom);
 }
 
 /* A trigger's number field: 1 with *v set when present (NaN and the
@@ -416,13 +449,17 @@ static int trigger_number(lua_State *L, int t, const char *k, double *v)
 }
 
 
-static as_trigger *parse_pass(lua_State *L, lshell *ls, int t, int dry, int depth)
+static as_trigger *parse_pass(lua_State *L, lshell *ls, int t, int dry, int depth, int *oom)
 {
     as_trigger *acc = NULL, *x;
     if (lua_type(L, t) != LUA_TTABLE) luaL_error(L, "trigger must be a table (got %s)", luaL_typename(L, t));
     if (depth > AS_TRIGGER_MAX_NESTING)
         luaL_error(L, "trigger tables nested deeper than %d (or a table that contains itself)", AS_TRIGGER_MAX_NESTING);
-    luaL_checkstack(L, 8, "trigger");
+    if (dry) luaL_checkstack(L, 8, "trigger");
+    else if (!lua_checkstack(L, 8)) { /* the collector may have shrunk the stack since the dry pass */
+        *oom = 1;
+        return NULL;
+    }
     double v;
     if (trigger_number(L, t, "every", &v)) {
         /* bounded: a double beyond the range of long does not convert */
@@ -430,53 +467,51 @@ static as_trigger *parse_pass(lua_State *L, lshell *ls, int t, int dry, int dept
         double phase = 0;
         trigger_number(L, t, "phase", &phase);
         if (phase != floor(phase) || fabs(phase) > 0x1p62) luaL_error(L, "trigger 'phase' must be an integer (got %f)", phase);
-        if (!dry) {
-            x = as_trigger_new(AS_TRIG_EVERY);
+        if (!dry && (x = new_node(AS_TRIG_EVERY, oom))) {
             x->n = (long)v;
             x->phase = (long)phase;
-            acc = combine(acc, x, AS_TRIG_AND);
+            acc = combine(acc, x, AS_TRIG_AND, oom);
         }
     }
     if (trigger_number(L, t, "period", &v)) {
         double period = check_positive(L, v, "trigger 'period'"), t0 = ls->s->t;
         trigger_number(L, t, "t0", &t0);
-        if (!dry) {
-            x = as_trigger_new(AS_TRIG_PERIOD);
+        if (!dry && (x = new_node(AS_TRIG_PERIOD, oom))) {
             x->period = period;
             x->t0 = t0;
-            acc = combine(acc, x, AS_TRIG_AND);
+            acc = combine(acc, x, AS_TRIG_AND, oom);
         }
     }
     static const char *const times[] = {"at", "after", "before"};
     static const int kinds[] = {AS_TRIG_AT, AS_TRIG_AFTER, AS_TRIG_BEFORE};
     for (int i = 0; i < 3; i++) {
-        if (!trigger_number(L, t, times[i], &v) || dry) continue;
-        x = as_trigger_new(kinds[i]);
+        if (!trigger_number(L, t, times[i], &v) || dry || !(x = new_node(kinds[i], oom))) continue;
         x->t0 = v;
-        acc = combine(acc, x, AS_TRIG_AND);
+        acc = combine(acc, x, AS_TRIG_AND, oom);
     }
     if (lua_getfield(L, t, "when") != LUA_TNIL) {
         if (!lua_isfunction(L, -1)) luaL_error(L, "trigger 'when' must be a function (got %s)", luaL_typename(L, -1));
     }
-    if (!dry && !lua_isnil(L, -1)) {
-        x = as_trigger_new(AS_TRIG_PREDICATE);
+    if (!dry && !lua_isnil(L, -1) && (x = new_node(AS_TRIG_PREDICATE, oom))) {
         x->pred = pred_tramp;
         x->pred_ud = new_callback(L, ls, lua_gettop(L), "trigger predicate");
         x->pred_free = free_callback;
-        acc = combine(acc, x, AS_TRIG_AND);
+        if (!x->pred_ud) *oom = 1; /* (the node is freed with the tree: free_callback takes NULL) */
+        acc = combine(acc, x, AS_TRIG_AND, oom);
     }
     lua_pop(L, 1);
     static const char *const lists[] = {"all", "any", "never"};
     static const int lk[] = {AS_TRIG_AND, AS_TRIG_OR, AS_TRIG_OR};
     for (int i = 0; i < 3; i++) {
         if (lua_getfield(L, t, lists[i]) != LUA_TNIL) {
-            x = parse_list(L, ls, lua_gettop(L), lk[i], dry, depth);
+            x = parse_list(L, ls, lua_gettop(L), lk[i], dry, depth, oom);
             if (i == 2 && !dry) {
-                as_trigger *n = as_trigger_new(AS_TRIG_NOT);
-                n->a = x;
+                as_trigger *n = new_node(AS_TRIG_NOT, oom);
+                if (n) n->a = x;
+                else as_trigger_free(x);
                 x = n;
             }
-            if (!dry) acc = combine(acc, x, AS_TRIG_AND);
+            if (!dry) acc = combine(acc, x, AS_TRIG_AND, oom);
         }
         lua_pop(L, 1);
     }
@@ -528,11 +563,23 @@ static void snapshot_trigger(lua_State *L, int t, int depth)
 /* The trigger of the table at t (left off the stack as it was found). */
 static as_trigger *parse_trigger(lua_State *L, lshell *ls, int t)
 {
+    static const char *const keys[] = {"every", "phase", "period", "t0", "at", "after", "before",
+                                       "when", "all", "any", "never"};
+    const int nk = (int)(sizeof keys / sizeof *keys);
     snapshot_trigger(L, t, 0);
     int c = lua_gettop(L);
-    parse_pass(L, ls, c, 1, 0);
-    as_trigger *trig = parse_pass(L, ls, c, 0, 0);
-    lua_remove(L, c);
+    /* the field names held on the stack: the build pass then looks them up
+     * without making a string (an allocation that could raise) */
+    luaL_checkstack(L, nk, "trigger");
+    for (int k = 0; k < nk; k++) lua_pushstring(L, keys[k]);
+    int oom = 0;
+    parse_pass(L, ls, c, 1, 0, &oom);
+    as_trigger *trig = parse_pass(L, ls, c, 0, 0, &oom);
+    lua_settop(L, c - 1);
+    if (oom) {
+        as_trigger_free(trig);
+        luaL_error(L, "not enough memory");
+    }
     return trig;
 }
 
@@ -1120,6 +1167,10 @@ static int l_on(lua_State *L)
     char what[48];
     snprintf(what, sizeof what, "%s callback '%s'", point ? "after_step" : "before_force", name);
     lcallback *cb = new_callback(L, ls, 3, what);
+    if (!cb) {
+        as_trigger_free(trig);
+        return luaL_error(L, "not enough memory");
+    }
     return push_added(L, ls, as_add_hook(ls->s, point, trig, hook_tramp, cb, free_callback, needs, name), trig, cb);
 }
 
@@ -1155,6 +1206,10 @@ static int l_watch(lua_State *L)
     char what[48];
     snprintf(what, sizeof what, "watch '%s'", name);
     lcallback *cb = new_callback(L, ls, fn, what);
+    if (!cb) {
+        as_trigger_free(trig);
+        return luaL_error(L, "not enough memory");
+    }
     return push_added(L, ls, as_add_watch(ls->s, q, thr, initial, trig, watch_tramp, cb, free_callback, name), trig, cb);
 }
 
