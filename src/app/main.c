@@ -313,17 +313,23 @@ static int run_file(lua_State *L, const char *file, char **argv, int argc, int f
     return docall(L, n);
 }
 
+/* What print and io.write left in standard output: 1, said in one line,
+ * if it was lost (a full disk, a closed pipe), where an exit 0 would say
+ * all went well. */
+static int stdout_lost(void)
+{
+    int flushed = fflush(stdout) == 0, e = errno;
+    if (flushed && !ferror(stdout)) return 0;
+    fprintf(stderr, "activeshell: cannot write standard output: %s\n", flushed ? "a write failed" : strerror(e));
+    return 1;
+}
+
 /* The same check when a script leaves by os.exit, which never returns to
  * main: its status becomes 1. */
 static volatile int stdout_checked = 0;
 static void check_stdout_at_exit(void)
 {
-    if (stdout_checked) return;
-    int flushed = fflush(stdout) == 0, e = errno;
-    if (!flushed || ferror(stdout)) {
-        fprintf(stderr, "activeshell: cannot write standard output: %s\n", flushed ? "a write failed" : strerror(e));
-        _exit(1);
-    }
+    if (!stdout_checked && stdout_lost()) _exit(1);
 }
 
 int main(int argc, char **argv)
@@ -344,13 +350,7 @@ int main(int argc, char **argv)
     if (!failed && o.file) failed = run_file(L, o.file, argv, argc, o.first_arg);
     if (!failed && o.interactive) failed = as_repl(L);
     rc = exit_code(failed);
-    /* what print and io.write left in the buffer: a full disk or a closed
-     * pipe there is a lost output, said in one line, not an exit 0 */
-    int flushed = fflush(stdout) == 0, e = errno;
-    if ((!flushed || ferror(stdout)) && !rc) { /* (a failure already reported has its own line) */
-        fprintf(stderr, "activeshell: cannot write standard output: %s\n", flushed ? "a write failed" : strerror(e));
-        rc = 1;
-    }
+    if (!rc && stdout_lost()) rc = 1; /* (a failure already reported has its own line) */
     stdout_checked = 1;
     lua_close(L);
     return rc;

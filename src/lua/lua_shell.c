@@ -25,8 +25,8 @@ typedef struct lshell {
     lua_State *L;    /* thread running s:run, NULL when idle */
     int self;        /* stack index of the shell userdata in L */
     int running;
-    int closed;      /* closed (<close>): no method takes it any more */
-    int doomed;      /* closed while C code may still hold its arrays: freed once none can */
+    int closed;      /* closed (<close>): no method takes it any more; its arrays (s) are
+                      * freed once no C code can hold them (release_closed) */
     int err_ref;     /* message of the callback that failed */
     long budget;     /* instruction budget per callback (0: none) */
 } lshell;
@@ -69,31 +69,27 @@ static int free_is_safe(lua_State *L, int from)
     lua_pop(L, 1);
     if (!lua_checkstack(L, 3)) return 0;
     lua_Debug ar;
+    int top = lua_gettop(L);
     for (int level = from; lua_getstack(L, level, &ar); level++) {
         if (!lua_getinfo(L, "Sf", &ar)) return 0; /* pushes the function */
         int plain = *ar.what != 'C';
         if (!plain && lua_rawgetp(L, LUA_REGISTRYINDEX, &pcalls_key) == LUA_TTABLE) {
             lua_pushvalue(L, -2);
             plain = lua_rawget(L, -2) != LUA_TNIL;
-            lua_pop(L, 1);
         }
-        lua_settop(L, lua_gettop(L) - (*ar.what == 'C' ? 2 : 1));
+        lua_settop(L, top);
         if (!plain) return 0;
     }
     return 1;
 }
 
-/* Frees a closed shell's arrays when free_is_safe says so. */
+/* Frees a closed shell's arrays unless a run or a C function below may
+ * still use them: then do_run, at the run's end, or the collector does. */
 static void release_closed(lua_State *L, lshell *ls, int from)
 {
-    if (ls->running || !ls->s) return;
-    if (!free_is_safe(L, from)) {
-        ls->doomed = 1;
-        return;
-    }
+    if (!ls->s || ls->running || !free_is_safe(L, from)) return;
     as_free(ls->s);
     ls->s = NULL;
-    ls->doomed = 0;
 }
 
 static void free_callback(void *ud)
@@ -387,6 +383,12 @@ static double check_positive(lua_State *L, double v, const char *what)
 /* ---- triggers from Lua tables: {every=N, phase=, period=, t0=, at=,
  * after=, before=, when=function, all={...}, any={...}, never={...}} ---- */
 
+/* A trigger's fields: its values, then its lists of trigger tables. */
+static const char *const trigger_values[] = {"every", "phase", "period", "t0", "at", "after", "before", "when"};
+static const char *const trigger_lists[] = {"all", "any", "never"};
+enum { N_TRIGGER_VALUES = sizeof trigger_values / sizeof *trigger_values,
+       N_TRIGGER_LISTS = sizeof trigger_lists / sizeof *trigger_lists };
+
 /* acc and t under a new node of kind; with no memory for it, both are
  * freed and *oom set (the caller raises once all is freed). */
 static as_trigger *combine(as_trigger *acc, as_trigger *t, int kind, int *oom)
@@ -404,11 +406,13 @@ static as_trigger *combine(as_trigger *acc, as_trigger *t, int kind, int *oom)
     return c;
 }
 
-/* Two passes over a plain copy of the table: a dry one (dry = 1) raises
- * any error before anything is allocated, so that a bad trigger table
- * leaks nothing; the second builds and raises nothing: a node or callback
- * it has no memory for sets *oom, and parse_trigger frees the tree. */
-static as_trigger *parse_pass(lua_State *L, lshell *ls, int t, int dry, int depth, int *oom);
+/* Two passes over snapshot_trigger's plain copy of the table, whose shape
+ * (tables, nesting, list lengths) it has checked: a dry one (dry = 1)
+ * raises any error in the values before anything is allocated, so that a
+ * bad trigger table leaks nothing; the second builds and raises nothing:
+ * a node or callback it has no memory for sets *oom, and parse_trigger
+ * frees the tree. */
+static as_trigger *parse_pass(lua_State *L, lshell *ls, int t, int dry, int *oom);
 
 /* A new node, or NULL and *oom set. */
 static as_trigger *new_node(int kind, int *oom)
@@ -419,15 +423,13 @@ static as_trigger *new_node(int kind, int *oom)
 }
 
 /* Parses a list of trigger tables at stack index t and combines them. */
-static as_trigger *parse_list(lua_State *L, lshell *ls, int t, int kind, int dry, int depth, int *oom)
+static as_trigger *parse_list(lua_State *L, lshell *ls, int t, int kind, int dry, int *oom)
 {
     as_trigger *acc = NULL;
-    luaL_checktype(L, t, LUA_TTABLE);
     lua_Integer n = luaL_len(L, t);
-    if (n > AS_TRIGGER_MAX_NESTING) luaL_error(L, "a trigger list holds at most %d tables (got %d)", AS_TRIGGER_MAX_NESTING, (int)(n > 1000000 ? 1000000 : n));
     for (lua_Integer i = 1; i <= n; i++) {
         lua_geti(L, t, i);
-        as_trigger *x = parse_pass(L, ls, lua_gettop(L), dry, depth + 1, oom);
+        as_trigger *x = parse_pass(L, ls, lua_gettop(L), dry, oom);
         lua_pop(L, 1);
         if (!dry) acc = combine(acc, x, kind, oom);
     }
@@ -449,12 +451,9 @@ static int trigger_number(lua_State *L, int t, const char *k, double *v)
 }
 
 
-static as_trigger *parse_pass(lua_State *L, lshell *ls, int t, int dry, int depth, int *oom)
+static as_trigger *parse_pass(lua_State *L, lshell *ls, int t, int dry, int *oom)
 {
     as_trigger *acc = NULL, *x;
-    if (lua_type(L, t) != LUA_TTABLE) luaL_error(L, "trigger must be a table (got %s)", luaL_typename(L, t));
-    if (depth > AS_TRIGGER_MAX_NESTING)
-        luaL_error(L, "trigger tables nested deeper than %d (or a table that contains itself)", AS_TRIGGER_MAX_NESTING);
     if (dry) luaL_checkstack(L, 8, "trigger");
     else if (!lua_checkstack(L, 8)) { /* the collector may have shrunk the stack since the dry pass */
         *oom = 1;
@@ -500,11 +499,10 @@ static as_trigger *parse_pass(lua_State *L, lshell *ls, int t, int dry, int dept
         acc = combine(acc, x, AS_TRIG_AND, oom);
     }
     lua_pop(L, 1);
-    static const char *const lists[] = {"all", "any", "never"};
-    static const int lk[] = {AS_TRIG_AND, AS_TRIG_OR, AS_TRIG_OR};
-    for (int i = 0; i < 3; i++) {
-        if (lua_getfield(L, t, lists[i]) != LUA_TNIL) {
-            x = parse_list(L, ls, lua_gettop(L), lk[i], dry, depth, oom);
+    static const int lk[N_TRIGGER_LISTS] = {AS_TRIG_AND, AS_TRIG_OR, AS_TRIG_OR}; /* all, any, never */
+    for (int i = 0; i < N_TRIGGER_LISTS; i++) {
+        if (lua_getfield(L, t, trigger_lists[i]) != LUA_TNIL) {
+            x = parse_list(L, ls, lua_gettop(L), lk[i], dry, oom);
             if (i == 2 && !dry) {
                 as_trigger *n = new_node(AS_TRIG_NOT, oom);
                 if (n) n->a = x;
@@ -524,26 +522,25 @@ static as_trigger *parse_pass(lua_State *L, lshell *ls, int t, int dry, int dept
  * so what the dry pass accepted the second builds. */
 static void snapshot_trigger(lua_State *L, int t, int depth)
 {
-    static const char *const fields[] = {"every", "phase", "period", "t0", "at", "after", "before", "when"};
-    static const char *const lists[] = {"all", "any", "never"};
     if (lua_type(L, t) != LUA_TTABLE) luaL_error(L, "trigger must be a table (got %s)", luaL_typename(L, t));
     if (depth > AS_TRIGGER_MAX_NESTING)
         luaL_error(L, "trigger tables nested deeper than %d (or a table that contains itself)", AS_TRIGGER_MAX_NESTING);
     luaL_checkstack(L, 8, "trigger");
     lua_createtable(L, 0, 4);
     int c = lua_gettop(L);
-    for (size_t i = 0; i < sizeof fields / sizeof *fields; i++) {
-        lua_getfield(L, t, fields[i]);
-        lua_setfield(L, c, fields[i]);
+    for (int i = 0; i < N_TRIGGER_VALUES; i++) {
+        lua_getfield(L, t, trigger_values[i]);
+        lua_setfield(L, c, trigger_values[i]);
     }
-    for (size_t i = 0; i < sizeof lists / sizeof *lists; i++) {
-        if (lua_getfield(L, t, lists[i]) == LUA_TNIL) {
+    for (int i = 0; i < N_TRIGGER_LISTS; i++) {
+        const char *list = trigger_lists[i];
+        if (lua_getfield(L, t, list) == LUA_TNIL) {
             lua_pop(L, 1);
             continue;
         }
         int l = lua_gettop(L);
         if (!lua_istable(L, l))
-            luaL_error(L, "trigger '%s' must be a list of trigger tables (got %s)", lists[i], luaL_typename(L, l));
+            luaL_error(L, "trigger '%s' must be a list of trigger tables (got %s)", list, luaL_typename(L, l));
         lua_Integer n = luaL_len(L, l);
         if (n > AS_TRIGGER_MAX_NESTING || n < 0)
             luaL_error(L, "a trigger list holds at most %d tables (got %d)", AS_TRIGGER_MAX_NESTING,
@@ -555,7 +552,7 @@ static void snapshot_trigger(lua_State *L, int t, int depth)
             lua_rawseti(L, l + 1, k);
             lua_pop(L, 1);
         }
-        lua_setfield(L, c, lists[i]);
+        lua_setfield(L, c, list);
         lua_pop(L, 1);
     }
 }
@@ -563,18 +560,16 @@ static void snapshot_trigger(lua_State *L, int t, int depth)
 /* The trigger of the table at t (left off the stack as it was found). */
 static as_trigger *parse_trigger(lua_State *L, lshell *ls, int t)
 {
-    static const char *const keys[] = {"every", "phase", "period", "t0", "at", "after", "before",
-                                       "when", "all", "any", "never"};
-    const int nk = (int)(sizeof keys / sizeof *keys);
     snapshot_trigger(L, t, 0);
     int c = lua_gettop(L);
     /* the field names held on the stack: the build pass then looks them up
      * without making a string (an allocation that could raise) */
-    luaL_checkstack(L, nk, "trigger");
-    for (int k = 0; k < nk; k++) lua_pushstring(L, keys[k]);
+    luaL_checkstack(L, N_TRIGGER_VALUES + N_TRIGGER_LISTS, "trigger");
+    for (int k = 0; k < N_TRIGGER_VALUES; k++) lua_pushstring(L, trigger_values[k]);
+    for (int k = 0; k < N_TRIGGER_LISTS; k++) lua_pushstring(L, trigger_lists[k]);
     int oom = 0;
-    parse_pass(L, ls, c, 1, 0, &oom);
-    as_trigger *trig = parse_pass(L, ls, c, 0, 0, &oom);
+    parse_pass(L, ls, c, 1, &oom);
+    as_trigger *trig = parse_pass(L, ls, c, 0, &oom);
     lua_settop(L, c - 1);
     if (oom) {
         as_trigger_free(trig);
@@ -673,8 +668,7 @@ static int l_close(lua_State *L)
 {
     lshell *ls = luaL_checkudata(L, 1, SHELL_MT);
     ls->closed = 1;
-    if (ls->running) ls->doomed = 1; /* a callback closed its own shell: freed when the run is out */
-    else release_closed(L, ls, 1);
+    release_closed(L, ls, 1);
     return 0;
 }
 
@@ -683,10 +677,7 @@ static int l_close(lua_State *L)
 static int l_gc(lua_State *L)
 {
     lshell *ls = luaL_checkudata(L, 1, SHELL_MT);
-    if (ls->running) { /* cannot happen: a run holds its shell on the stack */
-        ls->doomed = 1;
-        return 0;
-    }
+    if (ls->running) return 0; /* cannot happen: a run holds its shell on the stack */
     if (ls->s) {
         as_free(ls->s);
         ls->s = NULL;
