@@ -275,17 +275,18 @@ const double *as_sym_quantity(as_shell *s, int quantity)
     as_axial *a = s->axial;
     int packed = !a->ahead;
     if (packed && pack(s, a)) return NULL;
-    /* the next step's forces are at these positions: computed now, with
-     * the curvature from the same tangents and lengths (RK4 evaluates its
-     * own stages), as the network's fused pass does */
+    /* the next step's forces are at these positions: taken back from a
+     * state just packed, or computed now, with the curvature from the same
+     * tangents and lengths (RK4 evaluates its own stages), as the network's
+     * fused pass does */
     if (quantity == AS_Q_CURVATURE && !a->o.f_valid && s->dyn.integrator != AS_INT_RK4) {
         forces_follow(s, a);
         if (packed) take_forces(s, a);
-    }
-    if (quantity == AS_Q_CURVATURE && !a->o.f_valid && s->dyn.integrator != AS_INT_RK4) {
-        wedge_force(s, a->x, a->f);
-        a->o.f_valid = 1;
-        a->o.force_evals++, s->force_evals++;
+        if (!a->o.f_valid) {
+            wedge_force(s, a->x, a->f);
+            a->o.f_valid = 1;
+            a->o.force_evals++, s->force_evals++;
+        }
     }
     return as_axial_quantity(s, a, quantity);
 }
