@@ -205,4 +205,16 @@ sleep 0.5; kill -INT $pid; sleep 0.3; kill -INT $pid; wait $pid; rc=$?
 $AS scripts/passive.lua p=0.1 dt=0.3 > $tmp/div.out 2> $tmp/div.err; rc=$?
 grep -q '^result status=diverged' $tmp/div.out && grep -q 'diverged at t=.*try dt below' $tmp/div.err && [ $rc = 1 ]
 ok $? "divergence reported with the time, the vertex and a stable dt hint: $(head -1 $tmp/div.err)"
+# a library function called with a wrong argument from a script: one line
+# naming the script's line, the function and the argument; exit 2
+for call in 'shell.plot.shape(shell.globe{}, 42)|plot.shape: out must be a string (got number 42)' \
+    'shell.sweep.run{script = "x.lua", points = {7}}|sweep.run: point 1 must be a table (got number 7)' \
+    'shell.bisect.jumps({{p = 1}, {p = "x"}})|bisect.jumps: row 2'"'"'s p must be a finite number (got string "x")' \
+    'shell.models.model1(0.05)|models.model1: its options must be a table (got number 0.05)'; do
+    code=${call%%|*}; want=${call#*|}
+    printf 'local shell = require "activeshell"\n\n%s\n' "$code" > $tmp/wrong.lua
+    $AS $tmp/wrong.lua > $tmp/wrong.out 2>&1; rc=$?
+    [ $rc = 2 ] && [ "$(wc -l < $tmp/wrong.out)" = 1 ] && [ "$(cat $tmp/wrong.out)" = "activeshell: $tmp/wrong.lua:3: $want" ]
+    ok $? "a wrong argument from a script: one line, exit 2 (rc=$rc): $(head -1 $tmp/wrong.out)"
+done
 echo "1..$n"

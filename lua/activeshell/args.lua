@@ -8,9 +8,7 @@
 -- keys, a key given twice, malformed values, values outside the choices,
 -- NaN and infinities are refused with a one-line error; `--help` lists the
 -- parameters and exits.
-local function fail(msg)
-  error({ message = msg, usage = true }, 0)
-end
+local function fail(msg) require("activeshell.util").usage(msg) end
 
 local function convert(key, default, text, choices)
   if choices then
@@ -64,6 +62,9 @@ end
 
 -- parse(spec [, list]) : list defaults to the script's arguments (arg[1..]).
 return function(spec, list)
+  local util = require "activeshell.util"
+  util.check("args", "the parameters", spec, "table")
+  util.check("args", "the argument list", list, "list?")
   list = list or arg or {}
   local out = {}
   for k, d in pairs(spec) do
@@ -73,6 +74,7 @@ return function(spec, list)
   local given = {}
   for i = 1, #list do
     local item = list[i]
+    if type(item) ~= "string" then fail(("argument %d: a string key=value is expected (got %s)"):format(i, util.describe(item))) end
     if item == "--help" or item == "-h" then
       print(usage(spec, arg and arg[0]))
       os.exit(0)

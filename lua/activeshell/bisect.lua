@@ -18,10 +18,14 @@ local B = {}
 B.default_keys = { "A", "AR", "f_lat", "f_long" }
 local LOG_KEYS = { A = true, V = true }
 
-local function fail(msg) require("activeshell.util").error("bisect: " .. msg) end
+local util = require "activeshell.util"
+local function fail(msg) util.error("bisect: " .. msg) end
+local check, options = util.check, util.options
 
 -- B.distance(r1, r2 [, keys]) -> d, key: the jump between two rows.
 function B.distance(r1, r2, keys)
+  check("bisect.distance", "row 1", r1, "table"); check("bisect.distance", "row 2", r2, "table")
+  check("bisect.distance", "keys", keys, "list?")
   local d, which = 0, nil
   for _, k in ipairs(keys or B.default_keys) do
     local a, b = r1[k], r2[k]
@@ -38,10 +42,15 @@ end
 -- between consecutive rows (sorted by o.param, "p" by default) whose jump is
 -- at least o.min (default 0), largest first. Seeds for B.locate.
 function B.jumps(rows, o)
-  o = o or {}
+  check("bisect.jumps", "rows", rows, "list")
+  o = options("bisect.jumps", o, { param = "string", keys = "list", min = "number" })
   local param, keys = o.param or "p", o.keys or B.default_keys
   local sorted = {}
-  for i, r in ipairs(rows) do sorted[i] = r end
+  for i, r in ipairs(rows) do
+    check("bisect.jumps", ("row %d"):format(i), r, "table")
+    check("bisect.jumps", ("row %d's %s"):format(i, param), r[param], "finite")
+    sorted[i] = r
+  end
   table.sort(sorted, function(a, b) return a[param] < b[param] end)
   local out = {}
   for i = 1, #sorted - 1 do
@@ -59,6 +68,7 @@ end
 -- limit or diverged, says nothing about where the steady state jumps: its
 -- observables are wherever the run stopped. Such rows are left out.
 function B.settled(row)
+  check("bisect.settled", "row", row, "table")
   local st = row.status
   return st == nil or st == "steady" or st == "stationary"
 end
@@ -68,9 +78,10 @@ end
 -- are the rows at lo and hi when already known. Interior rows for which
 -- settled(row) is false are skipped (listed in `unsettled`); when a whole
 -- round is unsettled the bracket cannot narrow and the search stops there
--- (`stuck` = true, width > tol). Returns
+-- (`stuck` = true, width > tol); so it does when tol is below the spacing
+-- of doubles there (`precision` = true). Returns
 --   { lo=, hi=, p_c=, width=, below=row, above=row, jump=, key=, jump0=,
---     discontinuous=, rounds=, evals=, unsettled={p, ...}, stuck=,
+--     discontinuous=, rounds=, evals=, unsettled={p, ...}, stuck=, precision=,
 --     history={{lo=, hi=, points=, rows=}} }
 -- `discontinuous` is true when the jump across the final bracket, relative
 -- to the jump across the initial one, is larger than the square root of the
@@ -80,19 +91,26 @@ end
 function B.locate(o)
   if type(o) ~= "table" or type(o.eval) ~= "function" then fail("eval (a function) is required") end
   local lo, hi = o.lo, o.hi
-  if type(lo) ~= "number" or type(hi) ~= "number" or not (lo < hi) then fail("need numbers lo < hi") end
+  if type(lo) ~= "number" or type(hi) ~= "number" or not (lo < hi) or lo == -math.huge or hi == math.huge then
+    fail("need finite numbers lo < hi")
+  end
+  options("bisect.locate", o, { tol = "number", per_round = "integer", keys = "list", log = "function",
+    settled = "function", rlo = "table", rhi = "table" })
   local tol, n = o.tol or 1e-5, o.per_round or 2
   if not (tol > 0) then fail("tol must be > 0") end
   if math.type(n) ~= "integer" or n < 1 then fail("per_round must be a positive integer") end
   local keys, log = o.keys or B.default_keys, o.log or function() end
   local settled = o.settled or B.settled
-  local evals, unsettled, stuck = 0, {}, false
+  local evals, unsettled, stuck, precision = 0, {}, false, false
   local rlo, rhi = o.rlo, o.rhi
   if not rlo or not rhi then
     local need = {}
     if not rlo then need[#need + 1] = lo end
     if not rhi then need[#need + 1] = hi end
     local rows = o.eval(need)
+    if type(rows) ~= "table" or type(rows[1]) ~= "table" or (#need == 2 and type(rows[2]) ~= "table") then
+      fail("eval must return a list of rows (tables), one per point")
+    end
     evals = evals + #need
     if not rlo then rlo = rows[1]; rhi = rhi or rows[2] else rhi = rows[1] end
   end
@@ -102,7 +120,14 @@ function B.locate(o)
   while hi - lo > tol do
     local ps = {}
     for k = 1, n do ps[k] = lo + (hi - lo) * k / (n + 1) end
+    -- a tol below the doubles' spacing at lo: no point lies inside any more
+    if not (ps[1] > lo and ps[n] < hi and hi - lo < math.huge) then
+      precision = true
+      log("no double lies inside the bracket: it stays")
+      break
+    end
     local rows = o.eval(ps)
+    if type(rows) ~= "table" then fail("eval must return a list of rows (tables), one per point") end
     evals = evals + n
     rounds = rounds + 1
     local seqp, seqr = { lo }, { rlo }
@@ -136,6 +161,7 @@ function B.locate(o)
     jump = jump, key = key, jump0 = jump0, width0 = width0,
     discontinuous = jump0 > 0 and jump / jump0 > math.sqrt((hi - lo) / width0),
     rounds = rounds, evals = evals, history = history, tol = tol, unsettled = unsettled, stuck = stuck,
+    precision = precision,
   }
 end
 
@@ -145,6 +171,10 @@ end
 -- shared_file: a file the first point writes and the others read (see
 -- activeshell.sweep; args.prep is one already).
 function B.sweep_eval(o)
+  check("bisect.sweep_eval", "its options", o, "table")
+  check("bisect.sweep_eval", "script", o.script, "string")
+  options("bisect.sweep_eval", o, { param = "string", args = "table", workers = "count", dir = "string",
+    program = "string", shared_file = "string" })
   local sweep = require "activeshell.sweep"
   local param = o.param or "p"
   return function(ps)
@@ -162,9 +192,13 @@ end
 
 -- B.format(r) -> one line: "p_c in [lo, hi] (width w; jump d in key)".
 function B.format(r)
+  check("bisect.format", "the result (of bisect.locate)", r, "table")
+  check("bisect.format", "lo", r.lo, "number"); check("bisect.format", "hi", r.hi, "number")
+  check("bisect.format", "width", r.width, "number"); check("bisect.format", "jump", r.jump, "number")
   local extra = ""
   if r.unsettled and #r.unsettled > 0 then extra = ("; %d unsettled run(s) skipped"):format(#r.unsettled) end
   if r.stuck then extra = extra .. "; stopped: no run of a round settled" end
+  if r.precision then extra = extra .. "; stopped: no double lies inside the bracket" end
   return ("p_c in [%.7f, %.7f] (width %.2g; jump %.3g in %s%s%s)"):format(r.lo, r.hi, r.width, r.jump,
     tostring(r.key), r.discontinuous and "" or "; NOT discontinuous", extra)
 end

@@ -170,6 +170,7 @@ end
 -- checkpoint.save(s, path [, objects]): the shell and each object's
 -- :state() in one file (written to path.tmp and renamed).
 function C.save(s, path, objects)
+  util.check("checkpoint.save", "the shell", s, "shell")
   local states = {}
   for _, k in ipairs(keys_of(objects, "checkpoint.save")) do
     local o = objects[k]
@@ -216,6 +217,7 @@ end
 -- number is a multiple of n. Each save replaces the last one whole.
 -- handle:remove() stops the saves.
 function C.every(s, n, path, objects)
+  util.check("checkpoint.every", "the shell", s, "shell")
   if math.type(n) ~= "integer" or n < 1 then
     util.usage(("checkpoint.every: n must be a positive integer number of steps (got %s)"):format(tostring(n)), { level = 2 })
   end

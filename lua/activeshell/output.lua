@@ -13,9 +13,17 @@ local util = require "activeshell.util"
 -- A row equal to the one before is not written again (a run's final row
 -- that the sampling hook already wrote).
 function O.csv(path, columns, opts)
+  util.check("output.csv", "columns", columns, "list")
+  for i, c in ipairs(columns) do
+    util.check("output.csv", ("column %d"):format(i), c, "table")
+    util.check("output.csv", ("column %d's name"):format(i), c[1], "string")
+    util.check("output.csv", ("column %d's meaning"):format(i), c[2], "string?")
+    util.check("output.csv", ("column %d's unit"):format(i), c[3], "string?")
+  end
+  opts = util.options("output.csv", opts, { note = "string" })
   local f = util.open(path, { what = "output" })
   local names, doc = {}, {}
-  local note = opts and opts.note or (columns == O.series_columns and O.units_note)
+  local note = opts.note or (columns == O.series_columns and O.units_note)
   if note then doc[1] = note end
   for i, c in ipairs(columns) do
     names[i] = c[1]
@@ -69,6 +77,9 @@ end
 -- the given column order (default: every key, sorted); numbers as %.10g,
 -- integers whole; written to path.tmp and renamed.
 function O.write_rows(path, rows, columns)
+  util.check("output.write_rows", "rows", rows, "list")
+  for i, r in ipairs(rows) do util.check("output.write_rows", ("row %d"):format(i), r, "table") end
+  util.check("output.write_rows", "columns", columns, "list?")
   if not columns then
     local seen = {}
     columns = {}
@@ -108,6 +119,8 @@ O.series_columns = {
 -- Returns the recorder: rec:close() removes the hook and publishes the
 -- file; rec:remove() is the same (every installer's handle has it).
 function O.record(s, path, period)
+  util.check("output.record", "the shell", s, "shell")
+  util.check("output.record", "period", period, "positive?")
   local rec = O.csv(path, O.series_columns)
   rec:row(s:observe())
   rec.id = s:on("after_step", function(sh) rec:row(sh:observe()) end, { period = period or 0.1, name = "csv" })
@@ -124,6 +137,7 @@ end
 -- The result line: `result status=.. model=.. p=.. dt=.. t=.. steps=.. wall_s=..
 -- A=.. AR=.. f_lat=.. f_long=..` followed by extra fields (util.result_line).
 function O.result(fields)
+  util.check("output.result", "fields", fields, "table")
   local line = util.result_line(fields)
   local ok, err = io.stdout:write(line, "\n")
   if ok then ok, err = io.stdout:flush() end

@@ -39,6 +39,7 @@ P.arg_spec = {
 -- P.spec([extra]) -> a copy of P.arg_spec with the entries of extra added
 -- (or replaced); the standard spec itself is never changed.
 function P.spec(extra)
+  util.check("paper.spec", "the extra parameters", extra, "table?")
   local spec = {}
   for k, v in pairs(P.arg_spec) do -- each entry copied whole (default, help, choices)
     local e = {}
@@ -59,6 +60,7 @@ end
 -- The verbosity: a field of the arguments (a.verbosity), else the
 -- program's -q/-v (the global ACTIVESHELL_VERBOSITY main sets), else 1.
 function P.verbosity(a)
+  util.check("paper.verbosity", "the arguments", a, "table?")
   return (a and a.verbosity) or rawget(_G, "ACTIVESHELL_VERBOSITY") or 1
 end
 
@@ -68,6 +70,10 @@ end
 -- With o.rec (a CSV recorder) and o.record_prep, the preparation is
 -- recorded too, every o.every time units.
 function P.prepare(o)
+  util.check("paper.prepare", "its options", o, "table")
+  util.check("paper.prepare", "dt", o.dt, "positive")
+  util.options("paper.prepare", o, { p0 = "finite", t_on = "finite", integrator = "string", symmetry = "string",
+    prep = "string", ntheta = "integer", nphi = "integer", record_prep = "boolean", every = "positive" })
   local core = require "activeshell.core"
   local p0, t_on = o.p0 or 0.1, o.t_on or 500
   local recipe = ("prepared dt=%.12g p0=%.12g t_on=%.12g integrator=%s"):format(o.dt, p0, t_on, o.integrator or "exp")
@@ -75,6 +81,16 @@ function P.prepare(o)
   if o.symmetry == "axial" then recipe = recipe .. " symmetry=axial" end
   local cache = o.prep and o.prep ~= "" and o.prep or nil
   local gdef = { dt = o.dt, integrator = o.integrator, ntheta = o.ntheta, nphi = o.nphi }
+  -- the core's refusal of a bad network or integrator: one line, without
+  -- the position of the line here (the library's, not the script's)
+  local function globe()
+    local made, s = pcall(core.globe, gdef)
+    if not made then util.usage(util.where() .. "paper.prepare: " .. tostring(s):gsub("^[^\n]-paper%.lua:%d+: ", "")) end
+    return s
+  end
+  if o.symmetry ~= nil and o.symmetry ~= "none" and o.symmetry ~= "axial" then
+    util.usage(("%spaper.prepare: symmetry must be \"none\" or \"axial\" (got %s)"):format(util.where(), util.describe(o.symmetry)))
+  end
   local function symmetric(s) -- a loaded preparation is the network's state: the wedge is taken from it
     if o.symmetry and o.symmetry ~= "none" then s.symmetry = o.symmetry end
     return s
@@ -92,7 +108,7 @@ function P.prepare(o)
       end
       -- the recipe names the numbers of the run; the network is that of the
       -- shell the preparation would build
-      local ref = core.globe(gdef)
+      local ref = globe()
       for _, k in ipairs { "ntheta", "nphi", "nv", "ns", "R" } do
         if s[k] ~= ref[k] then
           util.usage(("prep=%s holds a state of another network (%s=%s, not %s)"):format(cache, k, tostring(s[k]),
@@ -105,7 +121,7 @@ function P.prepare(o)
     end
     util.check_output(cache, "prep=") -- before the preparation, not after it
   end
-  local s = symmetric(core.globe(gdef))
+  local s = symmetric(globe())
   s.pressure = p0
   local rec_id
   if o.rec and o.record_prep then
@@ -123,7 +139,21 @@ function P.prepare(o)
 end
 
 function P.check(a)
+  util.check("paper.check", "the arguments", a, "table")
   local bad = util.usage
+  -- a table made by hand takes the defaults of what it lacks; each
+  -- standard argument is of its default's type
+  for k, d in pairs(P.arg_spec) do
+    local v = a[k]
+    if v == nil then a[k] = d[1]
+    elseif type(v) ~= type(d[1]) then
+      bad(("%sargument %s: a %s is expected (got %s)"):format(util.where(), k, type(d[1]), util.describe(v)))
+    elseif v ~= v or ((v == math.huge or v == -math.huge) and k ~= "tmax") then
+      bad(("%sargument %s: a finite number is expected (got %s)"):format(util.where(), k, util.describe(v)))
+    end
+  end
+  if a.settle < 0 then bad(("settle must be >= 0 (got %g)"):format(a.settle)) end
+  if a.t_on < 0 then bad(("t_on must be >= 0 (got %g)"):format(a.t_on)) end
   local ea = a.exact_angle or ""
   if ea == "true" or ea == "1" or ea == "yes" then a.angle = "exact"
   elseif ea == "false" or ea == "0" or ea == "no" then a.angle = "chord"
@@ -165,6 +195,11 @@ end
 -- given, runs after the rule is installed (protocols, extra hooks). Returns
 -- the shell and the result fields.
 function P.run(name, rule, a, setup)
+  util.check("paper.run", "the model's name", name, "string")
+  util.check("paper.run", "the rule", rule, "table")
+  util.check("paper.run", "the rule's install", rule.install, "function")
+  util.check("paper.run", "the arguments (paper.args)", a, "table")
+  util.check("paper.run", "setup", setup, "function?")
   P.check(a)
   local wall0 = require("activeshell.core").now()
   -- every output is checked before any work: two names for one file, a
@@ -251,6 +286,8 @@ end
 -- result line: the largest growth rate but the rigid modes, its azimuthal
 -- number and the springs within tolerance of a threshold.
 function P.add_stability(s, fields)
+  util.check("paper.add_stability", "the shell", s, "shell")
+  util.check("paper.add_stability", "fields", fields, "table")
   local r = s:stability { vector = false }
   fields.max_rate, fields.mode, fields.marginal = r.max_rate, r.mode, #r.marginal
   return r

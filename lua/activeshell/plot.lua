@@ -24,6 +24,20 @@ P.colors = { rest = "#3a3a3a", soft = "#d62728", stiff = "#1f5fbf", virtual = "#
 P.labels = { rest = "resting (K = K_{eq})", soft = "softened (K < K_{eq})", stiff = "stiffened (K > K_{eq})" }
 
 local function fail(msg) util.error("plot: " .. msg) end
+local check, options = util.check, util.options
+
+-- The options of a wireframe panel (P.wire), and of the pictures made of
+-- them (P.shape, P.movie, P.bounds): name -> kind (util.check).
+P.wire_options = { elev = "finite", az = "finite", title = "string", key = "boolean", range = "list",
+  triangulation = "boolean", marks = "boolean", label = "string", back = "boolean" }
+local function picture_options(fname, o, extra)
+  o = options(fname, o, P.wire_options)
+  options(fname, o, extra)
+  if o.range then
+    for i = 1, 4 do check(fname, ("range[%d]"):format(i), o.range[i], "finite") end
+  end
+  return o
+end
 
 -- Is gnuplot installed?
 function P.available()
@@ -49,6 +63,7 @@ end
 -- P.run(script): runs a gnuplot script; errors with gnuplot's message.
 -- Every name reaches the shell through util.quote.
 function P.run(script)
+  check("plot.run", "the gnuplot script", script, "string")
   local path = tmpname(".gp")
   util.write_file(path, script, { temp = true })
   local log = path .. ".log"
@@ -58,7 +73,11 @@ function P.run(script)
   if lf then lf:close() end
   os.remove(log)
   if not ok then
-    fail(("gnuplot failed on %s: %s"):format(path, msg:sub(1, 2000)))
+    -- one line: gnuplot's own message repeats the script's line and marks
+    -- it with a caret; its last line says what is wrong and where
+    local last = ""
+    for line in msg:gmatch("[^\n]+") do if line:find("%S") then last = line end end
+    fail(("gnuplot failed (script kept in %s): %s"):format(path, last:gsub("^%s+", ""):sub(1, 500)))
   end
   os.remove(path)
   return msg
@@ -76,7 +95,9 @@ end
 -- and as SVG too when o.svg is true. o.size = {w, h} in pixels.
 -- Returns the list of files written.
 function P.figure(out, body, o)
-  o = o or {}
+  check("plot.figure", "out", out, "string")
+  check("plot.figure", "the gnuplot commands", body, "string")
+  o = options("plot.figure", o, { svg = "boolean", size = "size" })
   local base = out:gsub("%.png$", ""):gsub("%.svg$", "")
   local w, h = (o.size or {})[1] or 900, (o.size or {})[2] or 600
   local kinds = {}
@@ -146,6 +167,7 @@ local topo_cache = {}
 -- P.topology(s) -> {nv, ns, nphi, nrings, south, north, a, b, kind}
 -- (1-based vertex ids), cached per network size.
 function P.topology(s)
+  check("plot.topology", "the shell", s, "shell")
   local key = ("%d:%d:%d"):format(s.nv, s.ns, s.nphi)
   if topo_cache[key] then return topo_cache[key] end
   local t = { nv = s.nv, ns = s.ns, nphi = s.nphi, ntheta = s.ntheta, nrings = s.nrings,
@@ -159,6 +181,7 @@ end
 -- Topology of the default-shaped globe with ntheta, nphi (for frames read
 -- back from files).
 function P.topology_of(ntheta, nphi)
+  check("plot.topology_of", "ntheta", ntheta, "integer"); check("plot.topology_of", "nphi", nphi, "integer")
   local core = require "activeshell.core"
   return P.topology(core.globe { ntheta = ntheta, nphi = nphi })
 end
@@ -167,6 +190,8 @@ end
 -- st = string, one character per spring: '0' rest, '-' softened, '+'
 -- stiffened; topo}. Fields of `extra` are copied into the frame.
 function P.capture(s, extra)
+  check("plot.capture", "the shell", s, "shell")
+  check("plot.capture", "extra", extra, "table?")
   local x, X = {}, s.x
   for i = 1, s.nv do
     local v = X[i]
@@ -186,6 +211,7 @@ end
 -- Frames file: a header line "frames ntheta nphi", then per frame a line
 -- "frame t p A AR", a line of 3 nv positions and a line of spring states.
 function P.frame_writer(path, s)
+  check("plot.frame_writer", "the shell", s, "shell")
   local f = util.open(path, { what = "frames" })
   f:write(("frames %d %d\n"):format(s.ntheta, s.nphi))
   local w = { path = path, n = 0 }
@@ -214,19 +240,34 @@ function P.read_frames(path)
   local f = io.open(path)
   if not f then fail("cannot read frames " .. path) end
   local head = f:read("l") or ""
-  local nt, np = head:match("^frames (%d+) (%d+)")
-  if not nt then f:close(); fail(path .. " is not a frames file") end
-  local topo = P.topology_of(tonumber(nt), tonumber(np))
+  local nt, np = head:match("^frames (%d+) (%d+)$")
+  nt, np = math.tointeger(tonumber(nt)), math.tointeger(tonumber(np))
+  if not nt or not np then f:close(); fail(path .. " is not a frames file") end
+  local made, topo = pcall(P.topology_of, nt, np)
+  if not made then f:close(); fail(("frames '%s': no network of %d x %d: %s"):format(path, nt, np, tostring(topo))) end
   local out = {}
+  -- a file cut short or changed by hand: one line naming the frame
+  local function bad(why)
+    f:close()
+    util.error(("plot: frames '%s': frame %d %s"):format(path, #out + 1, why), { path = path })
+  end
   while true do
     local l = f:read("l")
     if not l then break end
-    local t, p, A, AR = l:match("^frame (%S+) (%S+) (%S+) (%S+)")
+    local t, p, A, AR = l:match("^frame (%S+) (%S+) (%S+) (%S+)$")
     if not t then break end
+    t, p, A, AR = tonumber(t), tonumber(p), tonumber(A), tonumber(AR)
+    if not (t and p and A and AR) then bad("has a header that is not four numbers") end
     local xs, x = f:read("l"), {}
-    for v in xs:gmatch("%S+") do x[#x + 1] = tonumber(v) end
+    if not xs then bad("is cut short") end
+    for v in xs:gmatch("%S+") do
+      x[#x + 1] = tonumber(v)
+      if not x[#x] then bad(("has a position that is not a number (%q)"):format(v:sub(1, 20))) end
+    end
+    if #x ~= 3 * topo.nv then bad(("has %d coordinates, not 3 x %d"):format(#x, topo.nv)) end
     local st = f:read("l")
-    out[#out + 1] = { t = tonumber(t), p = tonumber(p), A = tonumber(A), AR = tonumber(AR), x = x, st = st, topo = topo }
+    if not st or #st ~= topo.ns or st:find("[^0+-]") then bad(("has no line of %d spring states (0, - or +)"):format(topo.ns)) end
+    out[#out + 1] = { t = t, p = p, A = A, AR = AR, x = x, st = st, topo = topo }
   end
   f:close()
   return out
@@ -236,6 +277,8 @@ end
 -- `period` of time (and now) into a frames file; w:close() (or w:remove())
 -- after the run removes the hook and publishes the file.
 function P.record_frames(s, path, period)
+  check("plot.record_frames", "the shell", s, "shell")
+  check("plot.record_frames", "period", period, "positive?")
   local w = P.frame_writer(path, s)
   w:add(P.capture(s))
   w.id = s:on("after_step", function(sh) w:add(P.capture(sh)) end, { period = period, name = "frames" })
@@ -308,6 +351,9 @@ end
 -- P.bounds(frames, o) -> {umin, umax, vmin, vmax}: the picture range that
 -- holds every frame (a movie drawn at one scale).
 function P.bounds(frames, o)
+  check("plot.bounds", "frames", frames, "list")
+  for i, fr in ipairs(frames) do check("plot.bounds", ("frame %d"):format(i), fr, "frame") end
+  o = picture_options("plot.bounds", o, {})
   local b = { math.huge, -math.huge, math.huge, -math.huge }
   for _, fr in ipairs(frames) do
     local _, r = project(fr, o or {})
@@ -390,7 +436,9 @@ local function write_blocks(datafile, blocks)
 end
 
 function P.wire(fr, datafile, o)
-  o = o or {}
+  check("plot.wire", "the frame", fr, "frame")
+  check("plot.wire", "the data file", datafile, "string")
+  o = picture_options("plot.wire", o, {})
   local P2, bb = project(fr, o)
   if o.range then bb = o.range end
   local umin, umax, vmin, vmax = bb[1], bb[2], bb[3], bb[4]
@@ -452,8 +500,10 @@ end
 -- P.shape(frame_or_shell, out, o): one wireframe picture (PNG; SVG too
 -- with o.svg). o.size = {w, h}; other options as P.wire. Returns files.
 function P.shape(fr, out, o)
-  o = o or {}
-  if type(fr) == "userdata" then fr = P.capture(fr) end
+  if getmetatable(fr) == "activeshell.shell" then fr = P.capture(fr) end
+  check("plot.shape", "the frame", fr, "frame")
+  check("plot.shape", "out", out, "string")
+  o = picture_options("plot.shape", o, { svg = "boolean", size = "size", keep_data = "string" })
   local data = tmpname(".dat")
   local body = P.wire(fr, data, o)
   local files = P.figure(out, body, { svg = o.svg, size = o.size or { 700, 760 } })
@@ -463,6 +513,8 @@ end
 
 -- s:snapshot(path [, o]) : the shell now, as P.shape.
 function P.snapshot(s, path, o)
+  check("s:snapshot", "the shell", s, "shell")
+  check("s:snapshot", "path", path, "string")
   return P.shape(P.capture(s), path, o)
 end
 
@@ -472,7 +524,11 @@ end
 -- (o.gif ~= false) into an animated OUT.gif with gnuplot's gif terminal;
 -- OUT is o.out, by default dir. o.fixed_range: one scale for all frames.
 function P.movie(frames, dir, o)
-  o = o or {}
+  check("plot.movie", "frames", frames, "list")
+  for i, fr in ipairs(frames) do check("plot.movie", ("frame %d"):format(i), fr, "frame") end
+  check("plot.movie", "dir", dir, "string")
+  o = picture_options("plot.movie", o, { size = "size", fixed_range = "boolean", gif = "boolean", delay = "count",
+    out = "string", fps = "positive" })
   util.mkdir_p(dir)
   for i = 1, math.huge do -- the frames of an older movie (numbered from 1)
     if not os.remove(("%s/frame_%04d.png"):format(dir, i)) then break end
@@ -533,7 +589,8 @@ end
 -- last recorder of s. recorder:stop() removes the hook.
 local last_recorder = setmetatable({}, { __mode = "k" })
 function P.recorder(s, o)
-  o = o or {}
+  check("plot.recorder", "the shell", s, "shell")
+  o = options("plot.recorder", o, { period = "positive" })
   local rec = { columns = {}, n = 0, names = {} }
   local function add(sh)
     local obs = sh:observe()
@@ -581,6 +638,9 @@ end
 -- P.write_csv(path, columns, names): columns[name][i]; the file is written
 -- to path.tmp and renamed.
 function P.write_csv(path, cols, names)
+  check("plot.write_csv", "columns", cols, "table")
+  check("plot.write_csv", "names", names, "list")
+  for _, nm in ipairs(names) do check("plot.write_csv", ("column %s"):format(tostring(nm)), cols[nm], "list?") end
   local n = 0
   for _, nm in ipairs(names) do n = math.max(n, #(cols[nm] or {})) end
   local rows = {}
@@ -600,6 +660,14 @@ local AXIS = { t = "time t", A = "area A", AR = "aspect ratio D/2R", V = "volume
 -- title =, xlabel =, ylabel =, logy =, svg =, size =, with = "lines"}:
 -- one panel, one curve per y column. Returns the files written.
 function P.series(o)
+  check("plot.series", "its options", o, "table")
+  options("plot.series", o, { data = "table", csv = "string", x = "string", out = "string", title = "string",
+    xlabel = "string", ylabel = "string", logy = "boolean", svg = "boolean", size = "size", with = "string" })
+  if type(o.y) == "table" then
+    for i, y in ipairs(o.y) do check("plot.series", ("y[%d]"):format(i), y, "string") end
+  else
+    check("plot.series", "y", o.y, "string?")
+  end
   local data = o.data or (o.csv and P.read_csv(o.csv)) or fail("series: give data= or csv=")
   local xname = o.x or "t"
   local ys = type(o.y) == "table" and o.y or { o.y or "A" }
@@ -630,7 +698,8 @@ end
 
 -- s:plot{...}: P.series of o.data, o.csv, or the last recorder of s.
 function P.plot_method(s, o)
-  o = o or {}
+  check("s:plot", "the shell", s, "shell")
+  o = options("s:plot", o, {})
   if not o.data and not o.csv then
     o.data = last_recorder[s] or fail("s:plot: no series (give data= or csv=, or start shell.plot.recorder(s))")
   end
@@ -639,6 +708,7 @@ end
 
 -- Adds s:snapshot and s:plot to every shell.
 function P.install(methods)
+  check("plot.install", "methods", methods, "table")
   methods.snapshot = P.snapshot
   methods.plot = P.plot_method
 end

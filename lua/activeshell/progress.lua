@@ -9,10 +9,12 @@ local core = require "activeshell.core"
 
 local P = {}
 
-local function usage(msg) error({ message = msg, usage = true }, 0) end
+local util = require "activeshell.util"
+local function usage(msg) util.usage(util.where() .. msg) end
 
 -- "45s", "12m05s", "3h20m"
 function P.duration(sec)
+  util.check("progress.duration", "seconds", sec, "number")
   if sec ~= sec or sec == math.huge then return "?" end
   sec = math.floor(sec + 0.5)
   if sec < 60 then return ("%ds"):format(sec) end
@@ -36,6 +38,7 @@ local known = { tmax = true, interval = true, every = true, check = true, stream
 -- removes the hook (also on <close>). progress.active says whether a line
 -- is shown at all.
 function P.install(s, opts)
+  util.check("progress.install", "the shell", s, "shell")
   opts = opts or {}
   if type(opts) ~= "table" then usage("progress.install: options must be a table") end
   for k in pairs(opts) do
@@ -147,6 +150,8 @@ end
 -- returns when the run ends. Nothing is wrapped, so the methods' own
 -- errors and tracebacks are untouched.
 function P.auto(s, tmax, vtol)
+  util.check("progress.auto", "the shell", s, "shell")
+  util.check("progress.auto", "tmax", tmax, "number?"); util.check("progress.auto", "vtol", vtol, "number?")
   if attached[s] or rawget(_G, "ACTIVESHELL_VERBOSITY") == 0 or not core.isatty(2) then return nil end
   if tmax and not (tmax > s.t and tmax < math.huge) then tmax = nil end
   local bar = P.install(s, { tmax = tmax, vtol = vtol })

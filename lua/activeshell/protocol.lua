@@ -46,6 +46,8 @@ end
 
 -- linear from p0 at t0 to p1 at t1, constant outside.
 function P.ramp(o)
+  util.check("protocol.ramp", "its options", o, "table")
+  util.options("protocol.ramp", o, { every = "count" })
   local t0, t1, p0, p1 = check_num(o.t0, "t0"), check_num(o.t1, "t1"), check_num(o.p0, "p0"), check_num(o.p1, "p1")
   if t1 <= t0 then util.usage("protocol.ramp: t1 must be after t0", { level = 2 }) end
   return hook("ramp", function(s)
@@ -59,9 +61,11 @@ end
 function P.table(points, o)
   if type(points) ~= "table" or #points < 1 then util.usage("protocol.table: a list of {t, p} is required", { level = 2 }) end
   for i, q in ipairs(points) do
+    util.check("protocol.table", ("point %d"):format(i), q, "table")
     check_num(q[1], "t"); check_num(q[2], "p")
     if i > 1 and q[1] <= points[i - 1][1] then util.usage("protocol.table: times must increase", { level = 2 }) end
   end
+  o = util.options("protocol.table", o, { every = "count" })
   local j = 1
   return hook("table", function(s)
     local t = s.t
@@ -69,17 +73,18 @@ function P.table(points, o)
     local a, b = points[j], points[j + 1]
     if t <= points[1][1] or not b then s.pressure = (t <= points[1][1]) and points[1][2] or a[2]; return end
     s.pressure = a[2] + (t - a[1]) / (b[1] - a[1]) * (b[2] - a[2])
-  end, { every = (o and o.every) or 1 })
+  end, { every = o.every or 1 })
 end
 
 -- any function of the state: p = fn(s), e.g. feedback from the volume.
 function P.fn(fn, o)
   if type(fn) ~= "function" then util.usage("protocol.fn: a function is required", { level = 2 }) end
+  o = util.options("protocol.fn", o, { every = "count", needs = "list" })
   return hook("function", function(s)
     local p = fn(s)
     if type(p) ~= "number" or p ~= p then util.error("pressure protocol returned " .. tostring(p)) end
     s.pressure = p
-  end, { every = (o and o.every) or 1, needs = o and o.needs })
+  end, { every = o.every or 1, needs = o.needs })
 end
 
 return P

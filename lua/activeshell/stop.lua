@@ -23,6 +23,7 @@ end
 
 -- stop when the area leaves [lo, hi].
 function S.area_outside(lo, hi, every)
+  util.check("stop.area_outside", "lo", lo, "number"); util.check("stop.area_outside", "hi", hi, "number")
   return S.when(function(s) local A = s:area(); return A < lo or A > hi end, every)
 end
 

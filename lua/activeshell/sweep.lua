@@ -18,7 +18,9 @@ local function fail(msg) util.usage("sweep: " .. msg) end
 
 -- Numbers from a to b step h, inclusive (rounded to avoid drift).
 function S.range(a, b, h)
-  if not (h and h > 0) then fail("range step must be > 0") end
+  util.check("sweep.range", "the first value", a, "finite"); util.check("sweep.range", "the last value", b, "finite")
+  util.check("sweep.range", "the step", h, "positive")
+  if (b - a) / h > 1e7 then fail(("range %g to %g by %g is more than 10^7 points"):format(a, b, h)) end
   local out, n = {}, math.floor((b - a) / h + 1e-9)
   for i = 0, n do out[#out + 1] = tonumber(("%.12g"):format(a + i * h)) end
   return out
@@ -26,8 +28,12 @@ end
 
 -- All combinations of the grid's values, in a fixed order (keys sorted).
 function S.expand(grid)
+  util.check("sweep.expand", "the grid", grid, "table")
   local keys = {}
-  for k in pairs(grid) do keys[#keys + 1] = k end
+  for k in pairs(grid) do
+    if type(k) ~= "string" then fail(("grid: keys are parameter names (got %s)"):format(util.describe(k))) end
+    keys[#keys + 1] = k
+  end
   table.sort(keys)
   local points = { {} }
   for _, k in ipairs(keys) do
@@ -84,17 +90,21 @@ local function command(o, i, point)
   return table.concat(parts, " ")
 end
 
-local function points_of(o)
+local function points_of(o, fname)
+  util.check(fname, "its options", o, "table")
   if type(o.script) ~= "string" then fail("script is required") end
+  util.options(fname, o, { points = "list", grid = "table", args = "table", dir = "string", out = "string",
+    program = "string", per_run = "string", columns = "list", shared_file = "string", allow_failures = "boolean" })
   local points = o.points or (o.grid and S.expand(o.grid))
   if type(points) ~= "table" or #points == 0 then fail("give points = {...} or grid = {...}") end
+  for i, p in ipairs(points) do util.check(fname, ("point %d"):format(i), p, "table") end
   return points
 end
 
 -- The job list: one self-contained command per point, writing its result
 -- line into dir/point_NNNN.txt (for GNU parallel, SLURM arrays, ...).
 function S.jobs(o)
-  local points = points_of(o)
+  local points = points_of(o, "sweep.jobs")
   local dir = o.dir or "sweep"
   local lines = {}
   for i, p in ipairs(points) do
@@ -105,6 +115,7 @@ end
 
 -- Writes the job list to a file (one command per line) and the directory.
 function S.write_jobs(o, path)
+  points_of(o, "sweep.write_jobs")
   local lines = S.jobs(o)
   util.mkdir_p(o.dir or "sweep")
   util.write_file(path, table.concat(lines, "\n") .. "\n")
@@ -112,7 +123,7 @@ end
 
 -- Collects the result lines of a job list's points into rows (in order).
 function S.merge(o)
-  local points = points_of(o)
+  local points = points_of(o, "sweep.merge")
   local rows = {}
   for i, p in ipairs(points) do
     local f = io.open(("%s/point_%04d.txt"):format(o.dir or "sweep", i))
@@ -189,7 +200,7 @@ end
 -- "sweep: interrupted" (the program then exits 130 or 143), with the rows
 -- in the error's field `rows`.
 function S.run(o)
-  local points = points_of(o)
+  local points = points_of(o, "sweep.run")
   local workers = o.workers or nproc()
   if math.type(workers) ~= "integer" or workers < 1 then fail("workers must be a positive integer") end
   local prep = o.shared_file or (o.args and o.args.prep)

@@ -49,6 +49,91 @@ function U.usage(msg, fields)
   U.error(msg, f)
 end
 
+-- ---- arguments of the library's functions ----
+
+-- The folder of the library's own files: a frame there is the library's,
+-- not the script's.
+local LIB_SOURCE = "@" .. (debug.getinfo(1, "S").source:match("^@(.*/)[^/]*$") or "\0")
+
+-- U.where() -> "file:line: " of the innermost line of a script (the first
+-- Lua function on the stack that is not the library's), or "".
+function U.where()
+  for level = 2, 100 do
+    local info = debug.getinfo(level, "Sl")
+    if not info then break end
+    if info.what ~= "C" and info.currentline > 0 and info.source:sub(1, #LIB_SOURCE) ~= LIB_SOURCE then
+      return info.short_src .. ":" .. info.currentline .. ": "
+    end
+  end
+  return ""
+end
+
+local function is_shell(v) return getmetatable(v) == "activeshell.shell" end
+local function finite(v) return type(v) == "number" and v == v and v ~= math.huge and v ~= -math.huge end
+
+-- The kinds U.check knows: what a value of it is called, and its test.
+local KINDS = {
+  table = { "a table", function(v) return type(v) == "table" end },
+  list = { "a list (a table)", function(v) return type(v) == "table" end },
+  string = { "a string", function(v) return type(v) == "string" end },
+  number = { "a number", function(v) return type(v) == "number" end },
+  finite = { "a finite number", finite },
+  positive = { "a finite number > 0", function(v) return finite(v) and v > 0 end },
+  integer = { "an integer", function(v) return math.type(v) == "integer" end },
+  count = { "a positive integer", function(v) return math.type(v) == "integer" and v >= 1 end },
+  boolean = { "true or false", function(v) return type(v) == "boolean" end },
+  ["function"] = { "a function", function(v) return type(v) == "function" end },
+  shell = { "a shell", is_shell },
+  -- what plot.capture makes of a shell: positions, spring states, topology
+  frame = { "a frame (plot.capture(s) makes one)", function(v)
+    local topo = type(v) == "table" and v.topo
+    return type(topo) == "table" and math.type(topo.nv) == "integer" and math.type(topo.ns) == "integer"
+      and type(topo.a) == "table" and type(topo.b) == "table" and type(v.x) == "table" and #v.x >= 3 * topo.nv
+      and type(v.st) == "string" and #v.st >= topo.ns
+      and type(v.t) == "number" and type(v.p) == "number" and type(v.A) == "number" and type(v.AR) == "number"
+  end },
+  size = { "a pair {width, height} of positive integers", function(v)
+    return type(v) == "table" and math.type(v[1]) == "integer" and math.type(v[2]) == "integer" and v[1] > 0 and v[2] > 0
+  end },
+}
+
+-- What a wrong value was, for the message: its type, and a scalar's value.
+function U.describe(v)
+  if is_shell(v) then return "a shell" end
+  local t = type(v)
+  if t == "string" then
+    local q = ("%q"):format(#v > 40 and v:sub(1, 40) .. "..." or v):gsub("\\\n", "\\n")
+    return "string " .. q
+  end
+  if t == "number" or t == "boolean" then return t .. " " .. tostring(v) end
+  return t == "nil" and "nothing" or t
+end
+
+-- U.check(fname, what, value, kind) -> value: a usage error, positioned at
+-- the script's line, when value is not of kind (a key of KINDS; "kind?"
+-- also takes nil): "plot.shape: out must be a string (got number 42)".
+function U.check(fname, what, v, kind)
+  local optional = type(kind) == "string" and kind:sub(-1) == "?"
+  local k = KINDS[optional and kind:sub(1, -2) or kind]
+  if not k then U.usage(("%sutil.check: unknown kind %s"):format(U.where(), U.describe(kind))) end
+  if (v == nil and optional) or k[2](v) then return v end
+  U.usage(("%s%s: %s must be %s (got %s)"):format(U.where(), fname, what, k[1], U.describe(v)))
+end
+
+-- U.options(fname, o, spec) -> o (a new empty table for nil): o must be a
+-- table, and each field named in spec of its kind or nil (U.check).
+-- Fields that spec does not name are left alone.
+function U.options(fname, o, spec)
+  U.check("util.options", "spec", spec, "table")
+  if o == nil then return {} end
+  U.check(fname, "its options", o, "table")
+  for key, kind in pairs(spec) do
+    local v = o[key]
+    if v ~= nil then U.check(fname, "option " .. key, v, kind) end
+  end
+  return o
+end
+
 -- ---- shell quoting ----
 
 -- U.quote(s) -> s as one POSIX shell word: single quotes, a ' inside as
@@ -63,6 +148,7 @@ end
 
 -- U.command{argv...} -> a command line with every word quoted.
 function U.command(argv)
+  U.check("util.command", "argv", argv, "list")
   local parts = {}
   for i, a in ipairs(argv) do parts[i] = U.quote(a) end
   return table.concat(parts, " ")
@@ -106,6 +192,7 @@ local KIND_WORDS = { fifo = "a FIFO", char = "a character device", block = "a bl
 
 -- U.dirname(path) -> the folder holding path ("." for a bare name).
 function U.dirname(path)
+  U.check("util.dirname", "path", path, "string")
   local d = path:match("^(.*)/[^/]*$")
   if d == nil then return "." end
   if d == "" then return "/" end
@@ -191,8 +278,10 @@ end
 -- U.distinct{{what, path}, ...}: refuses the same file named for two
 -- outputs (or an output and an input); empty names are skipped.
 function U.distinct(list)
+  U.check("util.distinct", "its list", list, "list")
   local seen = {}
-  for _, e in ipairs(list) do
+  for i, e in ipairs(list) do
+    U.check("util.distinct", ("entry %d"):format(i), e, "table")
     local what, path = e[1], e[2]
     if path and path ~= "" then
       U.check_path(path, what)
@@ -292,7 +381,7 @@ end
 -- An existing character device (/dev/null) is written through; a folder,
 -- FIFO, socket or block device is refused.
 function U.open(path, o)
-  o = o or {}
+  o = U.options("util.open", o, { what = "string", sync = "boolean", temp = "boolean" })
   U.check_path(path, o.what or "output")
   local k, tk
   if not o.temp then k, tk = U.kinds(path, path .. ".tmp") end
@@ -325,6 +414,7 @@ end
 
 -- U.write_file(path, text [, o]): the whole file at once, atomically.
 function U.write_file(path, text, o)
+  if type(text) ~= "number" then U.check("util.write_file", "text", text, "string") end
   local w = U.open(path, o)
   w:write(text)
   return w:close()
@@ -356,8 +446,18 @@ U.result_order = { "status", "model", "p", "dt", "t", "steps", "wall_s", "A", "A
 -- U.result_order first, the others sorted; numbers as %.6g (o.format: a
 -- function of a value, e.g. full precision for files read back).
 function U.result_line(fields, o)
-  o = o or {}
-  local fmt = o.format or g
+  U.check("util.result_line", "fields", fields, "table")
+  o = U.options("util.result_line", o, { format = "function", order = "list" })
+  local fmt = g
+  if o.format then
+    fmt = function(v)
+      local text = o.format(v)
+      if type(text) ~= "string" and type(text) ~= "number" then
+        U.usage(("%sutil.result_line: format must return a string (got %s)"):format(U.where(), U.describe(text)))
+      end
+      return text
+    end
+  end
   local order = o.order or U.result_order
   local parts, seen = { "result" }, {}
   for _, k in ipairs(order) do

@@ -11,7 +11,8 @@ local V = {}
 -- are read relative to the .pvd.
 V.write_pvd = core.write_pvd
 
-local function usage(msg) error({ message = msg, usage = true }, 0) end
+local util = require "activeshell.util"
+local function usage(msg) util.usage(util.where() .. msg) end
 
 -- vtk.series(s, prefix [, period [, opts]]) -> series
 -- Writes prefix_0000.vtp (springs) and prefix_0000_faces.vtp now, then one
@@ -26,6 +27,7 @@ local function usage(msg) error({ message = msg, usage = true }, 0) end
 -- files), times, id and methods :write() (a snapshot now) and :close()
 -- (removes the hook).
 function V.series(s, prefix, period, opts)
+  util.check("vtk.series", "the shell", s, "shell")
   if type(prefix) ~= "string" or prefix == "" then usage("vtk.series: prefix must be a non-empty string") end
   local dir, base = prefix:match("^(.*/)([^/]*)$")
   if not dir then dir, base = "", prefix end

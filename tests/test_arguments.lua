@@ -1,0 +1,203 @@
+-- Every public function of the Lua library, called with arguments of the
+-- wrong type, and every option it reads given a wrong value: each refusal
+-- is the library's usage error (one line, exit status 2, positioned at the
+-- calling script's line), never an internal Lua error from inside the
+-- library (such as "plot.lua:170: attempt to index a number value").
+-- The functions are found by walking the modules, so a new one is tested
+-- without being named here.
+package.path = "tests/?.lua;" .. package.path
+local T = require "tap"
+local shell = require "activeshell"
+local util = shell.util
+
+local dir = T.tmpdir()
+
+-- A refusal is good when it is the library's usage error whose one line
+-- names this file's line, or a core function's own "bad argument" line.
+local function verdict(ok, e)
+  if ok then return "accepted" end
+  if util.is_error(e) then
+    local m = tostring(e)
+    if m:find("\n") then return "bad", "two lines: " .. m end
+    return "refused"
+  end
+  local m = tostring(e)
+  if type(e) == "string" and m:find("^[^\n]*bad argument #%d") and not m:find("activeshell/", 1, true) then
+    return "refused"
+  end
+  return "bad", m:gsub("\n.*", "")
+end
+
+-- ---- 1. wrong types, argument by argument ----
+local MODULES = { "args", "protocol", "stop", "models", "output", "paper", "checkpoint", "util", "sweep", "vtk",
+  "progress", "plot", "bisect" }
+-- util.error and util.usage raise by design; util.interrupted takes none
+local SKIP = { ["util.error"] = true, ["util.usage"] = true, ["util.interrupted"] = true }
+local WRONG = { 42, "x", {}, true, function() end, -1, 0 / 0, { {} }, { 1, 2, 3 }, { a = 1 } }
+local funcs = {}
+for _, mn in ipairs(MODULES) do
+  local m = shell[mn]
+  if type(m) == "function" then funcs[#funcs + 1] = { mn, m } else
+    for k, f in pairs(m) do if type(f) == "function" then funcs[#funcs + 1] = { mn .. "." .. k, f } end end
+  end
+end
+table.sort(funcs, function(a, b) return a[1] < b[1] end)
+T.ok(#funcs > 60, ("the library's public functions are found (%d)"):format(#funcs))
+
+local quiet = io.output()
+for _, nf in ipairs(funcs) do
+  local name, f = nf[1], nf[2]
+  if not SKIP[name] then
+    local bad, refused = nil, 0
+    for n = 1, 3 do
+      for _, v in ipairs(WRONG) do
+        local args = { n = n }
+        args[n] = v
+        -- output.result and util functions may print: a scratch stdout
+        io.output(dir .. "/stdout.txt")
+        local ok, e = pcall(f, table.unpack(args, 1, n))
+        io.output(quiet)
+        local how, why = verdict(ok, e)
+        if how == "refused" then refused = refused + 1 end
+        if how == "bad" and not bad then bad = ("argument %d = %s: %s"):format(n, util.describe(v), why) end
+      end
+    end
+    if bad then print("#   " .. bad) end
+    T.ok(not bad, ("%s: wrong arguments are refused in one line (%d refusals)"):format(name, refused))
+  end
+end
+
+-- ---- 2. options: a valid call, then each option it reads set wrong ----
+local s = shell.globe { ntheta = 5, nphi = 6 }
+local fr = shell.plot.capture(s)
+local rows = { { p = 1, A = 1, AR = 1 }, { p = 2, A = 2, AR = 1 } }
+local function eval(ps)
+  local r = {}
+  for i, p in ipairs(ps) do r[i] = { p = p, A = p < 0.5 and 1 or 2 } end
+  return r
+end
+local function file(name) return dir .. "/" .. name end
+local BASE = {
+  { "bisect.jumps", shell.bisect.jumps, function(o) return rows, o end },
+  { "bisect.locate", shell.bisect.locate, function(o)
+    o.eval = o.eval or eval; o.lo = o.lo or 0; o.hi = o.hi or 1; o.tol = o.tol or 0.3; return o end },
+  { "bisect.sweep_eval", shell.bisect.sweep_eval, function(o) o.script = o.script or "x.lua"; return o end },
+  { "output.csv", shell.output.csv, function(o) return file("o.csv"), { { "t", "time" } }, o end },
+  { "util.open", util.open, function(o) return file("f.txt"), o end },
+  { "util.result_line", util.result_line, function(o) return { a = 1 }, o end },
+  { "models.threshold", shell.models.threshold, function(o) return o end },
+  { "models.model1", shell.models.model1, function(o) return o end },
+  { "models.model2", shell.models.model2, function(o) return o end },
+  { "models.model3", shell.models.model3, function(o) return o end },
+  { "paper.prepare", shell.paper.prepare, function(o) o.dt = o.dt or 0.01; o.t_on = o.t_on or 0.05; return o end },
+  { "paper.run", shell.paper.run, function(o)
+    local a = shell.paper.args({}, {})
+    a.tmax, a.t_on, a.dt, a.ntheta, a.nphi = 0.05, 0.05, 0.01, 5, 6 -- a small network: a wrong tmax may run long
+    for k, v in pairs(o) do a[k] = v end
+    return "m", shell.models.model1(), a end },
+  { "plot.figure", shell.plot.figure, function(o) return file("fig.png"), "plot x", o end },
+  { "plot.shape", shell.plot.shape, function(o) return fr, file("shape.png"), o end },
+  { "plot.wire", shell.plot.wire, function(o) return fr, file("w.dat"), o end },
+  { "plot.bounds", shell.plot.bounds, function(o) return { fr }, o end },
+  { "plot.movie", shell.plot.movie, function(o) return { fr }, file("mv"), o end },
+  { "plot.recorder", shell.plot.recorder, function(o) return s, o end },
+  { "plot.series", shell.plot.series, function(o)
+    o.data = o.data or { columns = { t = { 1, 2 }, A = { 1, 2 } } }; o.out = o.out or file("ser.png"); return o end },
+  { "progress.install", shell.progress.install, function(o) return s, o end },
+  { "protocol.ramp", shell.protocol.ramp, function(o)
+    o.t0 = o.t0 or 0; o.t1 = o.t1 or 1; o.p0 = o.p0 or 0; o.p1 = o.p1 or 1; return o end },
+  { "protocol.table", shell.protocol.table, function(o) return { { 0, 1 } }, o end },
+  { "protocol.fn", shell.protocol.fn, function(o) return function() return 0 end, o end },
+  { "sweep.jobs", shell.sweep.jobs, function(o)
+    o.script = o.script or "x.lua"; if not o.grid then o.points = o.points or { { p = 1 } } end; return o end },
+  { "sweep.merge", shell.sweep.merge, function(o)
+    o.script = o.script or "x.lua"; o.dir = o.dir or file("sw")
+    if not o.grid then o.points = o.points or { { p = 1 } } end; return o end },
+  { "vtk.series", shell.vtk.series, function(o) return s, file("vt/x"), 1, o end },
+}
+-- the option names a function reads (o.NAME, opts.NAME, a.NAME in its source)
+local function option_names(f)
+  local info = debug.getinfo(f, "S")
+  local names, seen = {}, {}
+  local n = 0
+  for line in io.lines(info.source:sub(2)) do
+    n = n + 1
+    if n >= info.linedefined and n <= info.lastlinedefined then
+      for _, pat in ipairs { "%f[%w_]o%.([%a_][%w_]*)", "%f[%w_]opts%.([%a_][%w_]*)" } do
+        for k in line:gmatch(pat) do if not seen[k] then seen[k] = true; names[#names + 1] = k end end
+      end
+    end
+  end
+  return names
+end
+local WRONG_VALUES = { 42, "x", {}, true, function() end, -1, 0 / 0, math.huge, { {} }, { "a", 1 } }
+for _, b in ipairs(BASE) do
+  local name, f, make = b[1], b[2], b[3]
+  local names = option_names(f)
+  if name == "paper.run" then
+    names = {}
+    for k in pairs(shell.paper.arg_spec) do names[#names + 1] = k end
+    table.sort(names)
+  elseif name == "plot.bounds" or name == "plot.shape" or name == "plot.wire" or name == "plot.movie" then
+    for k in pairs(shell.plot.wire_options) do names[#names + 1] = k end
+    table.sort(names)
+  elseif name:find("^models%.") then
+    names = { "chi_c", "K_low", "K_high", "band", "below", "above", "quantity", "name", "reversible" }
+  end
+  io.output(dir .. "/stdout.txt")
+  local base_ok, base_err = pcall(function() return f(make({})) end)
+  io.output(quiet)
+  if not base_ok then print("#   " .. tostring(base_err)) end
+  T.ok(base_ok, ("%s: the valid call runs"):format(name))
+  local bad, refused = nil, 0
+  for _, k in ipairs(names) do
+    for _, v in ipairs(WRONG_VALUES) do
+      io.output(dir .. "/stdout.txt")
+      local ok, e = pcall(function() return f(make({ [k] = v })) end)
+      io.output(quiet)
+      local how, why = verdict(ok, e)
+      if how == "refused" then refused = refused + 1 end
+      if how == "bad" and not bad then bad = ("%s = %s: %s"):format(k, util.describe(v), why) end
+    end
+  end
+  if bad then print("#   " .. bad) end
+  T.ok(not bad and refused > 0, ("%s: %d options set wrong are refused in one line (%d refusals)"):format(name,
+    #names, refused))
+end
+
+-- ---- 3. the message: what, where, and the exit status ----
+local ok, e = pcall(shell.plot.shape, s, 42)
+T.ok(not ok and util.is_error(e) and e.usage and e.exit == 2, "a wrong argument is a usage error (exit status 2)")
+T.ok(tostring(e):find("^[^\n]*test_arguments%.lua:%d+: plot%.shape: out must be a string %(got number 42%)$") ~= nil,
+  "the message names the script's line, the function, the argument and what it got: " .. tostring(e))
+ok, e = pcall(shell.sweep.run, { script = "x.lua", points = { 7 } })
+T.ok(not ok and tostring(e):find("sweep.run: point 1 must be a table (got number 7)", 1, true) ~= nil,
+  "sweep.run names the bad point: " .. tostring(e))
+ok, e = pcall(shell.paper.run, "m", shell.models.model1(), { dt = "small" })
+T.ok(not ok and tostring(e):find("argument dt: a number is expected (got string \"small\")", 1, true) ~= nil,
+  "paper.run names a standard argument of the wrong type: " .. tostring(e))
+
+-- a frames file cut short or changed by hand: one line naming the frame
+local w = shell.plot.frame_writer(file("fr.txt"), s)
+w:add(fr); w:add(fr); w:close()
+local text = T.read(file("fr.txt"))
+local cuts = 0
+for _, cut in ipairs { #text - 1, #text - #fr.st - 2, math.floor(#text * 0.6), #text // 2 + 7 } do
+  util.write_file(file("cut.txt"), text:sub(1, cut))
+  local rok, re = pcall(shell.plot.read_frames, file("cut.txt"))
+  if rok or (util.is_error(re) and not tostring(re):find("\n")) then cuts = cuts + 1 end
+end
+T.ok(cuts == 4, "a frames file cut anywhere reads as fewer frames or is refused in one line")
+util.write_file(file("nan.txt"), (text:gsub("\n(%-?[%d.e+-]+) ", "\nabc ", 1)))
+local rok, re = pcall(shell.plot.read_frames, file("nan.txt"))
+T.ok(not rok and tostring(re):find("frame 1 has a position that is not a number", 1, true) ~= nil,
+  "a frames file with a position that is not a number: " .. tostring(re))
+
+-- bisect.locate at a tolerance below the doubles' spacing stops (it looped for ever)
+local r = shell.bisect.locate { eval = eval, lo = 0, hi = 1, tol = 1e-300 }
+T.ok(r.precision and r.width > 0 and r.lo < 0.5 and r.hi >= 0.5 and r.rounds < 200,
+  ("bisect.locate with tol = 1e-300 stops where no double lies inside (%d rounds, width %g)"):format(r.rounds, r.width))
+T.ok(shell.bisect.format(r):find("no double lies inside", 1, true) ~= nil, "and says so in its line")
+
+os.execute("rm -rf -- " .. util.quote(dir))
+os.exit(T.failed == 0 and 0 or 1)
