@@ -33,7 +33,12 @@ local MODULES = { "args", "protocol", "stop", "models", "output", "paper", "chec
   "progress", "plot", "bisect" }
 -- util.error and util.usage raise by design; util.interrupted takes none
 local SKIP = { ["util.error"] = true, ["util.usage"] = true, ["util.interrupted"] = true }
-local WRONG = { 42, "x", {}, true, function() end, -1, 0 / 0, { {} }, { 1, 2, 3 }, { a = 1 } }
+-- the string is a name in the scratch folder: a function that takes it
+-- as a file writes nothing where the test runs
+local X = dir .. "/x"
+local function listing() local p = io.popen("ls -A"); local l = p:read("a"); p:close(); return l end
+local before = listing()
+local WRONG = { 42, X, {}, true, function() end, -1, 0 / 0, { {} }, { 1, 2, 3 }, { a = 1 } }
 local funcs = {}
 for _, mn in ipairs(MODULES) do
   local m = shell[mn]
@@ -130,7 +135,7 @@ local function option_names(f)
   end
   return names
 end
-local WRONG_VALUES = { 42, "x", {}, true, function() end, -1, 0 / 0, math.huge, { {} }, { "a", 1 } }
+local WRONG_VALUES = { 42, X, {}, true, function() end, -1, 0 / 0, math.huge, { {} }, { "a", 1 } }
 for _, b in ipairs(BASE) do
   local name, f, make = b[1], b[2], b[3]
   local names = option_names(f)
@@ -199,5 +204,6 @@ T.ok(r.precision and r.width > 0 and r.lo < 0.5 and r.hi >= 0.5 and r.rounds < 2
   ("bisect.locate with tol = 1e-300 stops where no double lies inside (%d rounds, width %g)"):format(r.rounds, r.width))
 T.ok(shell.bisect.format(r):find("no double lies inside", 1, true) ~= nil, "and says so in its line")
 
+T.ok(listing() == before, "nothing was written in the folder the test runs in")
 os.execute("rm -rf -- " .. util.quote(dir))
 os.exit(T.failed == 0 and 0 or 1)
