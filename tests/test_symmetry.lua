@@ -149,6 +149,62 @@ do
     "hooks reading the state every step leave the run bitwise the same, force evaluations included")
 end
 
+-- A hook that only reads the forces or the curvature costs no force
+-- evaluation a step (the wedge makes them and keeps them for its next
+-- step; a network evaluation, which rounds otherwise, doubled exp's and
+-- euler's count), and leaves the run bitwise the same
+do
+  local reads = {
+    curvature = function(sh) return sh.curvature[7] end,
+    force = function(sh) return sh.force[7][1] end,
+    net_force = function(sh) return (sh:net_force()) end,
+    ["needs forces"] = { "forces" }, ["needs curvature"] = { "curvature" },
+  }
+  local names = {}
+  for k in pairs(reads) do names[#names + 1] = k end
+  table.sort(names)
+  for _, integrator in ipairs { "exp", "euler", "verlet", "gjf", "rk4" } do
+    for _, active in ipairs { false, true } do
+      local function run(read)
+        local s = globe { symmetry = "axial", integrator = integrator }
+        s.pressure = 0.1
+        s:run { tmax = 1, steady = false }
+        if active then shell.models.model1 { chi_c = 0.2 }:install(s) end
+        if type(read) == "function" then
+          s:on("after_step", function(sh) read(sh) end)
+        elseif read then
+          s:on("after_step", function() end, { needs = read })
+        end
+        local e0 = s.force_evals
+        s:run { tmax = 3, steady = false }
+        return s, s.force_evals - e0
+      end
+      local base, n0 = run(nil)
+      local worst = ""
+      for _, name in ipairs(names) do
+        local s, n = run(reads[name])
+        if s:hash() ~= base:hash() or n > n0 + 1 then worst = worst .. (" %s: %d evaluations, hash %s;"):format(name, n,
+          s:hash() == base:hash() and "same" or "differs") end
+      end
+      T.ok(worst == "", ("%s, %s: a hook reading the forces or the curvature, 5 ways: the same bits, %d evaluations (+1 for the last read at most)%s"):format(
+        integrator, active and "model 1" or "passive", n0, worst))
+    end
+  end
+  -- what a reader gets is the network's force, to rounding
+  local s = globe { symmetry = "axial" }
+  s.pressure = 0.1
+  s:run { tmax = 1.5, steady = false }
+  local n = globe()
+  n.pressure = 0.1
+  for i = 1, s.nv do n.x[i] = s.x[i] end
+  local worst, scale = 0, 0
+  for i = 1, s.nv do
+    local a, b = s.force[i], n.force[i]
+    for c = 1, 3 do worst, scale = math.max(worst, math.abs(a[c] - b[c])), math.max(scale, math.abs(b[c])) end
+  end
+  T.ok(worst <= 1e-12 * scale, ("the forces read on the symmetric path are the network's to %.2g of the largest"):format(worst / scale))
+end
+
 -- 4. Leaving the subspace: refused with the culprit named, nothing corrupted
 local function broken(what, fn, pattern)
   local s = globe { symmetry = "axial" }

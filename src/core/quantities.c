@@ -25,11 +25,13 @@ static int cached(const as_shell *s, int q, unsigned long ver) { return s->q_val
 
 /* Whether the curvature's pass at these positions also makes the next
  * step's forces (RK4 evaluates its own stages; a step's trial positions
- * are not the next step's). as_quantity and as_quantity_forces share it,
- * so that a skipped comparison makes the forces where a comparison would. */
+ * are not the next step's; on the symmetric path the wedge makes its own,
+ * which a network force never replaces, so the network's would be an
+ * evaluation more). as_quantity and as_quantity_forces share it, so that
+ * a skipped comparison makes the forces where a comparison would. */
 static int makes_forces(const as_shell *s)
 {
-    return !as_forces_current(s) && s->dyn.integrator != AS_INT_RK4 && !s->in_step;
+    return !as_forces_current(s) && s->dyn.integrator != AS_INT_RK4 && !s->in_step && !s->symmetry;
 }
 
 /* Per-spring quantities are cached until positions (or K, l0) change, so

@@ -766,7 +766,7 @@ static int l_view_index(lua_State *L)
     case V_SB: lua_pushinteger(L, s->sb[i] + 1); break;
     case V_POS: push_vec3(L, s->x + 3 * i); break;
     case V_VEL: push_vec3(L, s->v + 3 * i); break;
-    case V_FORCE: as_forces(s); push_vec3(L, s->f + 3 * i); break;
+    case V_FORCE: as_forces_for_reader(s); push_vec3(L, s->f + 3 * i); break;
     }
     return 1;
 }
@@ -874,6 +874,7 @@ static int l_net_force(lua_State *L)
     lshell *ls = check_shell(L, 1);
     if (ls->s->in_step) return luaL_error(L, "net_force: not available during a step");
     double f[3];
+    as_forces_for_reader(ls->s); /* on the symmetric path, the wedge's */
     as_net_force(ls->s, f);
     lua_pushnumber(L, sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]));
     for (int c = 0; c < 3; c++) lua_pushnumber(L, f[c]);

@@ -32,7 +32,7 @@ static int callback_fires(as_shell *s, int i)
 static void compute_needs(as_shell *s, int needs)
 {
     if (needs & AS_NEED_CURVATURE) as_quantity(s, AS_Q_CURVATURE);
-    if (needs & AS_NEED_FORCES) as_forces(s);
+    if (needs & AS_NEED_FORCES) as_forces_for_reader(s);
 }
 
 /* Runs the hooks of one point whose trigger fires. Returns AS_STOP_NONE,
