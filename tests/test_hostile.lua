@@ -131,6 +131,13 @@ do
   local long = {}
   for i = 1, 1000 do long[i] = { every = 1 } end
   T.raises(function() s:on("after_step", f, { all = long }) end, "at most", "a trigger list of 1000 tables is refused")
+  -- a list whose __len answers any integer: refused, naming the length it gave
+  for _, n in ipairs { math.mininteger, -1, 17, 1 << 40, math.maxinteger } do
+    local odd = setmetatable({}, { __len = function() return n end })
+    T.raises(function() s:on("after_step", f, { any = odd }) end, ("(got a length of %d)"):format(n),
+      ("a trigger list whose __len is %d is refused naming it"):format(n))
+  end
+  T.raises(function() s.threads = 1 << 40 end, "(got 1099511627776)", "threads = 2^40 is refused naming it (it said 0)")
   for _, field in ipairs { "every", "at", "period", "t0", "after", "before", "phase" } do
     for _, v in ipairs { 0 / 0, math.huge, -math.huge } do
       local trig = { [field] = v }

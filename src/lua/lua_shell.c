@@ -543,8 +543,7 @@ static void snapshot_trigger(lua_State *L, int t, int depth)
             luaL_error(L, "trigger '%s' must be a list of trigger tables (got %s)", list, luaL_typename(L, l));
         lua_Integer n = luaL_len(L, l);
         if (n > AS_TRIGGER_MAX_NESTING || n < 0)
-            luaL_error(L, "a trigger list holds at most %d tables (got %d)", AS_TRIGGER_MAX_NESTING,
-                       (int)(n > 1000000 ? 1000000 : n));
+            luaL_error(L, "a trigger list holds at most %d tables (got a length of %I)", AS_TRIGGER_MAX_NESTING, n);
         lua_createtable(L, (int)n, 0);
         for (lua_Integer k = 1; k <= n; k++) {
             lua_geti(L, l, k);
@@ -586,7 +585,7 @@ void as_lua_set_threads(lua_State *L, as_shell *s, int idx)
     int ok;
     lua_Integer n = lua_tointegerx(L, idx, &ok);
     if (!ok) luaL_error(L, "threads must be a whole number (got %s)", luaL_typename(L, idx));
-    if (n < 1 || n > AS_MAX_THREADS) luaL_error(L, "threads must be 1..%d (got %d)", AS_MAX_THREADS, (int)n);
+    if (n < 1 || n > AS_MAX_THREADS) luaL_error(L, "threads must be 1..%d (got %I)", AS_MAX_THREADS, n);
     if (as_set_threads(s, (int)n)) luaL_error(L, "%s", s->err);
 }
 
