@@ -207,4 +207,45 @@ for sig in INT TERM; do
     sleep 0.2
     [ -z "$(ps -eo args | grep -F "$d" | grep -v grep)" ]; ok $? "SIG$sig: no worker left running"
 done
+# --- two programs given one output: the second is refused while the
+# first writes (the .tmp's lock, src/io/tmplock.c); the first's file is
+# published whole, with nothing of the second in it
+d=$tmp/two; mkdir -p $d
+cat > $d/hold.lua <<'LUA'
+local shell = require "activeshell"
+local w = shell.util.open(arg[1])
+w:write("first program\n")
+shell.util.write_file(arg[1] .. ".ready", "")
+while not shell.util.exists(arg[2]) do os.execute("sleep 0.05") end
+w:write("first program, end\n")
+w:close()
+LUA
+hold() { $AS $d/hold.lua "$1" $d/go & pid=$!; i=0; while [ ! -e "$1.ready" ] && [ $i -lt 200 ]; do sleep 0.05; i=$((i + 1)); done; }
+hold $d/out.csv
+for call in 'shell.util.write_file("OUT", "second")' 'shell.globe{}:save("OUT")' 'shell.globe{}:write_vtk("OUT")' \
+    'shell.globe{}:export("OUT")' 'shell.output.csv("OUT", {{"t", "time"}})'; do
+    code=$(echo "$call" | sed "s|OUT|$d/out.csv|")
+    $AS -e "$code" > $d/b.out 2>&1; rc=$?
+    [ $rc = 1 ] && [ "$(wc -l < $d/b.out)" = 1 ] && grep -q "another program is writing it ('$d/out.csv.tmp' is locked)" $d/b.out
+    ok $? "while another program writes out.csv, $(echo "$call" | cut -d'(' -f1 | sed 's/shell\.//') is refused in one line: $(cat $d/b.out)"
+done
+$AS scripts/model1.lua p=0.05 dt=1e-2 out=$d/out.csv > $d/b.out 2>&1; rc=$?
+[ $rc = 1 ] && grep -q "another program is writing it" $d/b.out && ! grep -q '^result' $d/b.out
+ok $? "a model script given the same out= is refused before its preparation (rc=$rc)"
+touch $d/go; wait $pid
+[ "$(cat $d/out.csv)" = "$(printf 'first program\nfirst program, end')" ] && [ ! -e $d/out.csv.tmp ]
+ok $? "the first program's file is published whole, nothing of the others in it"
+rm -f $d/go $d/out.csv.ready
+if command -v gnuplot > /dev/null; then
+    hold $d/pic.png
+    $AS -e "shell.plot.figure('$d/pic.png', 'plot x')" > $d/b.out 2>&1; rc=$?
+    [ $rc = 1 ] && grep -q "plot: cannot write '$d/pic.png': another program is writing it" $d/b.out
+    ok $? "a picture another program writes is refused before gnuplot runs: $(cat $d/b.out)"
+    touch $d/go; wait $pid; rm -f $d/go
+else
+    n=$((n + 1)); echo "ok $n - a picture another program writes is refused # SKIP gnuplot is not installed"
+fi
+hold $d/k.csv; kill -9 $pid; wait $pid 2>/dev/null
+$AS -e "shell.util.write_file('$d/k.csv', 'after\n')" && [ "$(cat $d/k.csv)" = after ] && [ ! -e $d/k.csv.tmp ]
+ok $? "a writer killed with -9 holds nothing: the next program writes the output"
 echo "1..$n"

@@ -358,6 +358,7 @@ function Writer:close()
   end
   self.done = true
   forget(self)
+  if self.lock then self.lock:release() end -- after the rename: see U.open
   return self.path
 end
 
@@ -369,6 +370,7 @@ function Writer:abort()
   if self.f then pcall(self.f.close, self.f) end
   self.f = nil
   if not self.direct then os.remove(self.name) end
+  if self.lock then self.lock:release() end
 end
 
 Writer.__gc = function(w) w:abort() end
@@ -401,9 +403,23 @@ function U.open(path, o)
       U.error(("cannot write %s '%s': another writer in this program has it open (%s); close that one first")
         :format(w.what, path, other.what), { path = path })
     end
+    -- another program writing the same output holds the temporary file's
+    -- lock (src/io/tmplock.c) from before its truncation until after its
+    -- rename: writing into it too would publish a mix of both
+    if not o.temp then
+      local lock, why, busy = require("activeshell.core").lock(w.name)
+      if not lock then
+        U.error(busy and ("cannot write %s '%s': another program is writing it ('%s' is locked)"):format(w.what, path, w.name)
+          or ("cannot write %s '%s': %s"):format(w.what, path, why), { path = path })
+      end
+      w.lock = lock
+    end
   end
   local f, err = io.open(w.name, w.direct and "ab" or "wb")
-  if not f then U.error(("cannot write %s '%s': %s"):format(w.what, path, reason_of(err, w.name)), { path = path }) end
+  if not f then
+    if w.lock then os.remove(w.name); w.lock:release() end -- the lock made it
+    U.error(("cannot write %s '%s': %s"):format(w.what, path, reason_of(err, w.name)), { path = path })
+  end
   w.f = f
   if not w.direct then
     w.key = require("activeshell.core").file_id(w.name)

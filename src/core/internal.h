@@ -592,4 +592,11 @@ void as_spring_forces_ref(const as_shell *s, const double *x, double *f);
 void as_pressure_forces_ref(const as_shell *s, const double *x, double p, double *f);
 void as_curvature_ref(const as_shell *s, const double *x, int exact, double *chi);
 
+/* The lock of an output's temporary file (io/tmplock.c): a descriptor of
+ * tmp (created when missing) holding an exclusive flock(2), or -1 with
+ * errno (EWOULDBLOCK: another program is writing the same output). Taken
+ * before tmp is truncated, given back after its rename or removal. */
+int as_tmp_lock(const char *tmp);
+void as_tmp_unlock(int fd);
+
 #endif

@@ -366,6 +366,7 @@ int as_save(const as_shell *s, const char *path, const void *extra, size_t extra
         free(buf);
         return fail(err, errlen, AS_ENOMEM, "checkpoint: out of memory");
     }
+    int lock = -1; /* the temporary file's (tmplock.c), held until the rename */
     memcpy(tmp, path, pl);
     memcpy(tmp + pl, ".tmp", 5);
     /* temporary name, flushed to disk, then renamed: a reader or a crash
@@ -375,13 +376,21 @@ int as_save(const as_shell *s, const char *path, const void *extra, size_t extra
                   tmp);
         goto out;
     }
+    lock = as_tmp_lock(tmp);
+    if (lock < 0) {
+        rc = errno == EWOULDBLOCK
+                 ? fail(err, errlen, AS_EIO, "checkpoint: cannot write '%s': another program is writing it ('%s' is locked)",
+                        path, tmp)
+                 : fail(err, errlen, AS_EIO, "checkpoint: cannot write '%s': %s", path, strerror(errno));
+        goto out;
+    }
     int fd = open(tmp, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC | O_NOFOLLOW, 0666);
     FILE *f = fd >= 0 ? fdopen(fd, "wb") : NULL;
     if (!f) {
         int e = errno;
         if (fd >= 0) close(fd);
         rc = fail(err, errlen, AS_EIO, "checkpoint: cannot write '%s': %s", path, strerror(e));
-        if (fd >= 0) remove(tmp);
+        remove(tmp);
         goto out;
     }
     int e = write_all(f, buf, len, 1);
@@ -397,6 +406,7 @@ int as_save(const as_shell *s, const char *path, const void *extra, size_t extra
     }
     sync_folder(path);
 out:
+    as_tmp_unlock(lock);
     free(tmp);
     free(buf);
     return rc;

@@ -159,10 +159,22 @@ int as_export_npz(as_shell *s, const char *path)
         }
         direct = 1;
     }
+    /* the temporary file's lock (tmplock.c), held until the rename */
+    int lock = direct ? -1 : as_tmp_lock(tmp);
+    if (!direct && lock < 0) {
+        int e = errno;
+        free(ends), free(kind);
+        as_fail(s, AS_EIO, e == EWOULDBLOCK ? "export: cannot write '%s': another program is writing it ('%s' is locked)"
+                                            : "export: cannot write '%s': %s", path, e == EWOULDBLOCK ? tmp : strerror(e));
+        free(tmp);
+        return AS_EIO;
+    }
     npz z = {0};
     z.f = fopen(direct ? path : tmp, "wb");
     if (!z.f) {
         int e = errno;
+        if (!direct) remove(tmp); /* the lock made it */
+        as_tmp_unlock(lock);
         free(ends), free(kind), free(tmp);
         return as_fail(s, AS_EIO, "export: cannot write '%s': %s", path, strerror(e));
     }
@@ -186,6 +198,7 @@ int as_export_npz(as_shell *s, const char *path)
     if (fclose(z.f) != 0 && !z.bad) z.bad = 1, e = errno;
     if (z.bad) {
         if (!direct) remove(tmp);
+        as_tmp_unlock(lock);
         free(tmp);
         return as_fail(s, AS_EIO, "export: cannot write '%s': %s", path, strerror(e ? e : EIO));
     }
@@ -196,9 +209,11 @@ int as_export_npz(as_shell *s, const char *path)
     if (rename(tmp, path) != 0) {
         e = errno;
         remove(tmp);
+        as_tmp_unlock(lock);
         free(tmp);
         return as_fail(s, AS_EIO, "export: cannot rename '%s.tmp' to '%s': %s", path, path, strerror(e));
     }
+    as_tmp_unlock(lock);
     free(tmp);
     return AS_OK;
 }

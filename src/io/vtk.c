@@ -26,14 +26,16 @@ static void set_err(char *err, size_t errlen, const char *fmt, ...)
     va_end(ap);
 }
 
-/* Opens PATH.tmp for writing; *tmp receives the malloc'ed name. */
-/* A target that exists and is not a regular file is never replaced: a
+/* Opens PATH.tmp for writing; *tmp receives the malloc'ed name and *lock
+ * the temporary file's lock (tmplock.c), held until the rename.
+ * A target that exists and is not a regular file is never replaced: a
  * character device (/dev/null, /dev/full) is written through (*tmp stays
  * NULL), anything else (a folder, a FIFO, a socket) refused. */
-static FILE *open_tmp(const char *path, char **tmp, char *err, size_t errlen)
+static FILE *open_tmp(const char *path, char **tmp, int *lock, char *err, size_t errlen)
 {
     struct stat st;
     *tmp = NULL;
+    *lock = -1;
     if (stat(path, &st) == 0 && !S_ISREG(st.st_mode)) {
         if (!S_ISCHR(st.st_mode)) {
             set_err(err, errlen, "cannot write '%s': not a regular file (%s)", path,
@@ -51,9 +53,21 @@ static FILE *open_tmp(const char *path, char **tmp, char *err, size_t errlen)
         return NULL;
     }
     snprintf(*tmp, n, "%s.tmp", path);
+    *lock = as_tmp_lock(*tmp);
+    if (*lock < 0) {
+        if (errno == EWOULDBLOCK)
+            set_err(err, errlen, "cannot write '%s': another program is writing it ('%s' is locked)", path, *tmp);
+        else set_err(err, errlen, "cannot write '%s': %s", *tmp, strerror(errno));
+        free(*tmp);
+        *tmp = NULL;
+        return NULL;
+    }
     FILE *f = fopen(*tmp, "wb");
     if (!f) {
         set_err(err, errlen, "cannot write '%s': %s", *tmp, strerror(errno));
+        remove(*tmp); /* the lock made it */
+        as_tmp_unlock(*lock);
+        *lock = -1;
         free(*tmp);
         *tmp = NULL;
     }
@@ -67,9 +81,10 @@ static FILE *open_tmp(const char *path, char **tmp, char *err, size_t errlen)
 typedef struct pending {
     char *tmp;
     const char *path;
+    int lock;
 } pending;
 
-static int close_rename(FILE *f, char *tmp, const char *path, char *err, size_t errlen, pending *defer)
+static int close_rename(FILE *f, char *tmp, int lock, const char *path, char *err, size_t errlen, pending *defer)
 {
     /* every failure shows: a full disk at fflush, fsync or fclose */
     int bad = ferror(f) || fflush(f) != 0;
@@ -79,22 +94,24 @@ static int close_rename(FILE *f, char *tmp, const char *path, char *err, size_t 
     if (bad) {
         set_err(err, errlen, "cannot write '%s': %s", tmp ? tmp : path, strerror(e));
         if (tmp) remove(tmp);
+        as_tmp_unlock(lock);
         free(tmp);
         return AS_EIO;
     }
     if (!tmp) return AS_OK; /* a device, written through */
     if (defer) {
-        defer->tmp = tmp, defer->path = path;
+        defer->tmp = tmp, defer->path = path, defer->lock = lock;
         return AS_OK;
     }
+    int rc = AS_OK;
     if (rename(tmp, path) != 0) {
         set_err(err, errlen, "cannot rename '%s' to '%s': %s", tmp, path, strerror(errno));
         remove(tmp);
-        free(tmp);
-        return AS_EIO;
+        rc = AS_EIO;
     }
+    as_tmp_unlock(lock);
     free(tmp);
-    return AS_OK;
+    return rc;
 }
 
 /* Adjacency of the network (CSR), to find the spring on a face's edge. */
@@ -256,7 +273,7 @@ static int write_springs(as_shell *s, const char *path, int ascii, const vfields
     size_t ns = (size_t)s->ns;
     int *ends = malloc(2 * ns * sizeof *ends), *offs = malloc(ns * sizeof *offs);
     int *kind = malloc(ns * sizeof *kind), *state = malloc(ns * sizeof *state);
-    int rc = AS_ENOMEM;
+    int rc = AS_ENOMEM, lock = -1;
     char *tmp = NULL;
     FILE *f = NULL;
     if (!ends || !offs || !kind || !state) {
@@ -272,7 +289,7 @@ static int write_springs(as_shell *s, const char *path, int ascii, const vfields
     const double *chi = as_quantity(s, AS_Q_CURVATURE);
     const double *strain = as_quantity(s, AS_Q_STRAIN);
     const double *tension = as_quantity(s, AS_Q_TENSION);
-    f = open_tmp(path, &tmp, s->err, sizeof s->err);
+    f = open_tmp(path, &tmp, &lock, s->err, sizeof s->err);
     if (!f) {
         rc = AS_EIO;
         goto done;
@@ -297,7 +314,7 @@ static int write_springs(as_shell *s, const char *path, int ascii, const vfields
     array_xml(&w, "offsets", T_I32, 1, offs, ns);
     fputs("      </Lines>\n", f);
     file_tail(&w);
-    rc = close_rename(f, tmp, path, s->err, sizeof s->err, defer);
+    rc = close_rename(f, tmp, lock, path, s->err, sizeof s->err, defer);
     tmp = NULL;
 done:
     free(tmp);
@@ -357,7 +374,8 @@ static int write_faces(as_shell *s, const char *path, int ascii, pending *defer)
         kmean[i] = ne ? k / ne : 0;
         excited[i] = ex;
     }
-    FILE *f = open_tmp(path, &tmp, s->err, sizeof s->err);
+    int lock;
+    FILE *f = open_tmp(path, &tmp, &lock, s->err, sizeof s->err);
     if (!f) {
         rc = AS_EIO;
         goto done;
@@ -377,7 +395,7 @@ static int write_faces(as_shell *s, const char *path, int ascii, pending *defer)
     array_xml(&w, "offsets", T_I32, 1, offs, (size_t)nf);
     fputs("      </Polys>\n", f);
     file_tail(&w);
-    rc = close_rename(f, tmp, path, s->err, sizeof s->err, defer);
+    rc = close_rename(f, tmp, lock, path, s->err, sizeof s->err, defer);
     tmp = NULL;
 done:
     free(tmp);
@@ -395,7 +413,7 @@ static int write_vtk(as_shell *s, const char *springs_path, const char *faces_pa
         return AS_EINVAL;
     }
     if (!ascii && !little_endian()) ascii = 1; /* raw blocks are written as the machine holds them */
-    pending p[2] = {{NULL, NULL}, {NULL, NULL}};
+    pending p[2] = {{NULL, NULL, -1}, {NULL, NULL, -1}};
     int rc = springs ? write_springs(s, springs_path, ascii, fx, &p[0]) : AS_OK;
     if (!rc && faces) rc = write_faces(s, faces_path, ascii, &p[1]);
     for (int k = 0; k < 2; k++) { /* both written: publish both; else neither */
@@ -405,6 +423,7 @@ static int write_vtk(as_shell *s, const char *springs_path, const char *faces_pa
             rc = AS_EIO;
         }
         if (rc) remove(p[k].tmp);
+        as_tmp_unlock(p[k].lock);
         free(p[k].tmp);
     }
     return rc;
@@ -465,7 +484,8 @@ int as_write_pvd_parts(const char *path, int n, const double *times, const char 
         }
     }
     char *tmp;
-    FILE *f = open_tmp(path, &tmp, err, errlen);
+    int lock;
+    FILE *f = open_tmp(path, &tmp, &lock, err, errlen);
     if (!f) return AS_EIO;
     fputs("<?xml version=\"1.0\"?>\n"
           "<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
@@ -477,7 +497,7 @@ int as_write_pvd_parts(const char *path, int n, const double *times, const char 
         fputs("\"/>\n", f);
     }
     fputs("  </Collection>\n</VTKFile>\n", f);
-    return close_rename(f, tmp, path, err, errlen, NULL);
+    return close_rename(f, tmp, lock, path, err, errlen, NULL);
 }
 
 int as_write_pvd(const char *path, int n, const double *times, const char *const *files, char *err, size_t errlen)

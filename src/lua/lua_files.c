@@ -3,6 +3,8 @@
  * directly, never of a child process: system() ignores SIGINT while its
  * child runs, so a Ctrl-C at that moment was lost (or killed the child
  * and read as a failure). */
+#include "activeshell.h"
+#include "internal.h"
 #include "lua_shell.h"
 
 #include <errno.h>
@@ -124,12 +126,55 @@ static int l_isatty(lua_State *L)
     return 1;
 }
 
+/* core.lock(tmp) -> lock, or nil, reason, busy: the lock of an output's
+ * temporary file (io/tmplock.c), for the library's writers, so that two
+ * programs given one output never write into one file. busy is true when
+ * another program holds it. lock:release() gives it back (so do the
+ * collector and <close>). */
+#define LOCK_MT "activeshell.lock"
+
+static int l_lock(lua_State *L)
+{
+    const char *path = check_name(L, 1, "lock");
+    int *fd = lua_newuserdatauv(L, sizeof *fd, 0); /* made first: no descriptor is lost to a memory error */
+    *fd = -1;
+    luaL_setmetatable(L, LOCK_MT);
+    *fd = as_tmp_lock(path);
+    if (*fd >= 0) return 1;
+    int e = errno;
+    lua_pushnil(L);
+    lua_pushstring(L, e == EWOULDBLOCK ? "another program is writing it" : strerror(e));
+    lua_pushboolean(L, e == EWOULDBLOCK);
+    return 3;
+}
+
+static int l_lock_release(lua_State *L)
+{
+    int *fd = luaL_checkudata(L, 1, LOCK_MT);
+    as_tmp_unlock(*fd);
+    *fd = -1;
+    return 0;
+}
+
 void as_lua_register_files(lua_State *L, int mod)
 {
-    static const luaL_Reg fns[] = {
-        {"kinds", l_kinds}, {"file_id", l_file_id}, {"fsync", l_fsync}, {"mkdir", l_mkdir}, {"isatty", l_isatty}, {NULL, NULL}};
+    static const luaL_Reg fns[] = {{"kinds", l_kinds}, {"file_id", l_file_id}, {"fsync", l_fsync}, {"mkdir", l_mkdir},
+                                   {"isatty", l_isatty}, {"lock", l_lock}, {NULL, NULL}};
     for (const luaL_Reg *r = fns; r->name; r++) {
         lua_pushcfunction(L, r->func);
         lua_setfield(L, mod, r->name);
     }
+    if (luaL_newmetatable(L, LOCK_MT)) {
+        lua_pushcfunction(L, l_lock_release);
+        lua_setfield(L, -2, "__gc");
+        lua_pushcfunction(L, l_lock_release);
+        lua_setfield(L, -2, "__close");
+        lua_createtable(L, 0, 1);
+        lua_pushcfunction(L, l_lock_release);
+        lua_setfield(L, -2, "release");
+        lua_setfield(L, -2, "__index");
+        lua_pushliteral(L, "activeshell.lock");
+        lua_setfield(L, -2, "__metatable");
+    }
+    lua_pop(L, 1);
 }
