@@ -9,6 +9,9 @@ local a = shell.paper.args {
   K_low = { 0.05, "spring constant of a softened spring" },
 }
 
+if a.K_low < 0 then shell.util.usage(("K_low must be >= 0 (got %g)"):format(a.K_low)) end
+if a.tau < 0 then shell.util.usage(("tau must be >= 0 (got %g)"):format(a.tau)) end
+
 local rule = { switches = 0 }
 function rule.install(self, s)
   local below_since = {} -- spring id -> time it went below chi_c

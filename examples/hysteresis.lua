@@ -9,6 +9,9 @@ local a = shell.paper.args {
   K_low = { 0.05, "spring constant of a softened spring" },
 }
 
+if a.K_low < 0 then shell.util.usage(("K_low must be >= 0 (got %g)"):format(a.K_low)) end
+if not (a.chi_lo < a.chi_hi) then shell.util.usage(("chi_lo must be below chi_hi (got %g, %g)"):format(a.chi_lo, a.chi_hi)) end
+
 local rule = { switches = 0 }
 function rule.install(self, s)
   local K, K0 = s.K, s.K0

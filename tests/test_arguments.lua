@@ -12,8 +12,9 @@ local util = shell.util
 
 local dir = T.tmpdir()
 
--- A refusal is good when it is the library's usage error whose one line
--- names this file's line, or a core function's own "bad argument" line.
+-- A refusal is good when it is the library's error in one line, or a core
+-- function's own one-line error at the caller's line (never at a line of
+-- the library's files).
 local function verdict(ok, e)
   if ok then return "accepted" end
   if util.is_error(e) then
@@ -22,9 +23,7 @@ local function verdict(ok, e)
     return "refused"
   end
   local m = tostring(e)
-  if type(e) == "string" and m:find("^[^\n]*bad argument #%d") and not m:find("activeshell/", 1, true) then
-    return "refused"
-  end
+  if type(e) == "string" and not m:find("\n") and not m:find("activeshell/", 1, true) then return "refused" end
   return "bad", m:gsub("\n.*", "")
 end
 
@@ -203,6 +202,95 @@ local r = shell.bisect.locate { eval = eval, lo = 0, hi = 1, tol = 1e-300 }
 T.ok(r.precision and r.width > 0 and r.lo < 0.5 and r.hi >= 0.5 and r.rounds < 200,
   ("bisect.locate with tol = 1e-300 stops where no double lies inside (%d rounds, width %g)"):format(r.rounds, r.width))
 T.ok(shell.bisect.format(r):find("no double lies inside", 1, true) ~= nil, "and says so in its line")
+
+-- ---- 4. what an adversarial pass found beyond the sweeps above ----
+-- each must be refused in one line (the library's error or the core's)
+local precious = file("precious.csv")
+util.write_file(precious, "precious data\n")
+local nul = precious .. "\0.txt"
+local huge = math.maxinteger
+local found = {
+  { "vtk.write_pvd with a NUL in the name", function() shell.vtk.write_pvd(nul, {}) end },
+  { "vtk.write_pvd with a NUL in an entry's file", function() shell.vtk.write_pvd(file("p.pvd"), { { t = 0, file = "a\0b" } }) end },
+  { "vtk.write_pvd whose entries' __len is -5", function()
+    shell.vtk.write_pvd(file("p.pvd"), setmetatable({}, { __len = function() return -5 end })) end },
+  { "s:write_vtk with a NUL in the name", function() s:write_vtk(nul) end },
+  { "s:write_vtk with a NUL in the faces' name", function() s:write_vtk(file("w.vtp"), { faces = nul }) end },
+  { "s:export with a NUL in the name", function() s:export(nul) end },
+  { "s:save with a NUL in the name", function() s:save(nul) end },
+  { "shell.load with a NUL in the name", function() shell.load(nul) end },
+  { "vtk.series with a NUL in the prefix", function() shell.vtk.series(s, precious .. "\0", 1, { faces = false }) end },
+  { "plot.series whose style would run a command", function()
+    shell.plot.series { data = { columns = { t = { 1, 2 }, A = { 1, 4 } } }, y = "A", out = file("s.png"),
+      with = 'lines; system "touch ' .. file("PWNED") .. '"; #' } end },
+  { "a result line with a line break in a value", function() util.result_line { model = "m\nresult A=999" } end },
+  { "a result line with a space in a value", function() util.result_line { model = "m x" } end },
+  { "a result line with a key that is no word", function() util.result_line { [true] = 1 } end },
+  { "a result line whose format returns two words", function() util.result_line({ a = 1 }, { format = function() return "1 c=3" end }) end },
+  { "a CSV column name with a line break", function() shell.output.csv(file("c.csv"), { { "t\nA", "time" } }) end },
+  { "a CSV column name with a comma", function() shell.output.csv(file("c.csv"), { { "x,y", "both" } }) end },
+  { "a CSV column meaning with a line break", function() shell.output.csv(file("c.csv"), { { "t", "ti\nme" } }) end },
+  { "a rule installed on a number", function() shell.models.model1():install(42) end },
+  { "a protocol installed on a string", function() shell.protocol.constant(1):install("hello") end },
+  { "a stop installed on nothing", function() shell.stop.when(function() end):install() end },
+  { "a frame writer given a number", function() shell.plot.frame_writer(file("f.txt"), s):add(42) end },
+  { "a VTK series written from a number", function() shell.vtk.series(s, file("vs/x"), 1):write(42) end },
+  { "a progress line updated from a number", function() shell.progress.install(s, { force = true }):update(42) end },
+  { "a progress line on a stream that is a number", function() shell.progress.install(s, { stream = 42 }) end },
+  { "a progress line of width 'x'", function() shell.progress.install(s, { width = "x" }) end },
+  { "stop.when every 'x'", function() shell.stop.when(function() end, "x") end },
+  { "vtk.series with a trigger the core refuses", function() shell.vtk.series(s, file("vt/x"), { every = "x" }) end },
+  { "a rule of an unknown quantity", function() shell.models.threshold { quantity = "bogus" } end },
+  { "a rule with a negative band", function() shell.models.model2 { band = -1 } end },
+  { "protocol.fn needing something unknown", function() shell.protocol.fn(function() return 0 end, { needs = { "bogus" } }) end },
+  { "args choices that are a number", function() shell.args({ p = { 0.1, "x", choices = 5 } }, { "p=1" }) end },
+  { "args with a parameter named by a number", function() shell.args({ p = { 0.1, "x" }, [1] = { 2, "x" } }, { "p=1" }) end },
+  { "bisect.format with unsettled a number", function() shell.bisect.format { lo = 0, hi = 1, width = 1, jump = 0, unsettled = 5 } end },
+  { "bisect.locate with 2^63-1 points a round", function() shell.bisect.locate { eval = eval, lo = 0, hi = 1, per_round = huge } end },
+  { "bisect.locate with 10^9 points a round", function() shell.bisect.locate { eval = eval, lo = 0, hi = 1, per_round = 1000000000 } end },
+  { "sweep per_run with two formats", function() shell.sweep.jobs { script = "x.lua", points = { { p = 1 } }, per_run = "%d_%d.csv" } end },
+  { "sweep per_run with none", function() shell.sweep.jobs { script = "x.lua", points = { { p = 1 }, { p = 2 } }, per_run = "same.csv" } end },
+  { "a sweep point keyed by true", function() shell.sweep.jobs { script = "x.lua", points = { { [true] = 1 } } } end },
+  { "a sweep point keyed by a number", function() shell.sweep.jobs { script = "x.lua", points = { { p = 1, [2] = 3 } } } end },
+  { "checkpoint objects keyed by tables", function() shell.checkpoint.save(s, file("c.ckpt"), { [{}] = {}, [{}] = {} }) end },
+  { "checkpoint.every beyond 2^62 steps", function() shell.checkpoint.every(s, huge, file("e.ckpt")) end },
+  { "protocol.ramp every beyond 2^62", function() shell.protocol.ramp { t0 = 0, t1 = 1, p0 = 0, p1 = 1, every = huge } end },
+  { "output.record every denormal period", function() shell.output.record(s, file("r.csv"), 5e-324) end },
+  { "plot.recorder with a denormal period", function() shell.plot.recorder(s, { period = 5e-324 }) end },
+  { "vtk.series with a denormal period", function() shell.vtk.series(s, file("vd/x"), 5e-324) end },
+  { "a frame whose topology names no vertex", function()
+    shell.plot.shape({ t = 0, p = 0, A = 0, AR = 0, x = { 0, 0, 0 }, st = "0", topo = { nv = 1, ns = 1, a = {}, b = {} } }, file("f.png")) end },
+  { "a frame whose vertex count overflows", function()
+    local f2 = {}
+    for k, v in pairs(fr) do f2[k] = v end
+    f2.topo = setmetatable({ nv = (1 << 62) + 1 }, { __index = fr.topo })
+    shell.plot.shape(f2, file("f.png")) end },
+  { "a frame with a spring's vertex out of range", function()
+    local topo = {}
+    for k, v in pairs(fr.topo) do topo[k] = v end
+    topo.a = { table.unpack(fr.topo.a) }
+    topo.a[3] = fr.topo.nv + 5
+    local f2 = {}
+    for k, v in pairs(fr) do f2[k] = v end
+    f2.topo = topo
+    shell.plot.shape(f2, file("f.png")) end },
+}
+for _, c in ipairs(found) do
+  local ok, e = pcall(c[2])
+  local how, why = verdict(ok, e)
+  if how ~= "refused" then print("#   " .. tostring(why or "accepted")) end
+  T.ok(how == "refused", c[1] .. ": refused in one line" .. (how == "refused" and (": " .. tostring(e):gsub("^.-: ", "", 1)) or ""))
+end
+T.ok(T.read(precious) == "precious data\n" and T.read(file("PWNED")) == nil,
+  "no file named before a NUL was touched, and no command ran")
+-- protocol.table reads its points once: a __len that says more holds nothing the hook walks
+do
+  local pts = setmetatable({ { 0, 0.1 } }, { __len = function() return 10 end })
+  local g = shell.globe { ntheta = 5, nphi = 6 }
+  shell.protocol.table(pts):install(g)
+  local ok, e = pcall(g.run, g, { max_steps = 3, steady = false })
+  T.ok(ok and g.pressure == 0.1, "protocol.table with a lying __len runs on its copy: " .. tostring(e))
+end
 
 T.ok(listing() == before, "nothing was written in the folder the test runs in")
 os.execute("rm -rf -- " .. util.quote(dir))

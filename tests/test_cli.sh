@@ -217,4 +217,15 @@ for call in 'shell.plot.shape(shell.globe{}, 42)|plot.shape: out must be a strin
     [ $rc = 2 ] && [ "$(wc -l < $tmp/wrong.out)" = 1 ] && [ "$(cat $tmp/wrong.out)" = "activeshell: $tmp/wrong.lua:3: $want" ]
     ok $? "a wrong argument from a script: one line, exit 2 (rc=$rc): $(head -1 $tmp/wrong.out)"
 done
+# a sweep whose points all fail says so and exits 1 (every job's status
+# was echo's, so it exited 0 with rows of status=missing)
+printf 'error("boom")\n' > $tmp/fails.lua
+$AS scripts/sweep.lua script=$tmp/fails.lua p=1,2 out=$tmp/fails.csv > $tmp/sw.out 2>&1; rc=$?
+[ $rc = 1 ] && [ "$(tail -1 $tmp/sw.out)" = "activeshell: sweep: point 1 did not produce a result line" ] && [ "$(grep -c missing $tmp/fails.csv)" = 2 ]
+ok $? "a sweep of failing points exits 1 naming the first, its rows kept as missing (rc=$rc)"
+# a script named like an option is swept (the job line ends the options with --)
+mkdir -p $tmp/dash && printf 'print("result status=steady p=" .. arg[1]:sub(3))\n' > $tmp/dash/-x.lua
+(cd $tmp/dash && $OLDPWD/$AS $OLDPWD/scripts/sweep.lua script=-x.lua p=1,2 out=d.csv > /dev/null 2>&1); rc=$?
+[ $rc = 0 ] && [ "$(grep -c steady $tmp/dash/d.csv)" = 2 ]
+ok $? "a script named -x.lua is swept (rc=$rc)"
 echo "1..$n"

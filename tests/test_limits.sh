@@ -10,9 +10,10 @@ for cap in 1e-9 0.0001 0.01; do
     [ $rc -ne 0 ] && [ "$(wc -l <"$tmp/err")" -eq 1 ] && grep -q -- "--max-memory $cap MB is too small to start" "$tmp/err"
     ok $? "--max-memory=$cap: one line naming the cap, exit $rc: $(cat "$tmp/err")"
 done
-# 0.3 MB holds the Lua state but not a 394-vertex shell (about 0.27 MB of arrays)
-$AS --max-memory=0.3 -e 's = shell.globe{}' 2>"$tmp/err"; rc=$?
-[ $rc -ne 0 ] && grep -q "memory cap of 0.3 MB" "$tmp/err"
+# 0.4 MB holds the Lua state (about 0.29 MB with the library) but not a
+# 394-vertex shell as well (its arrays and workspace)
+$AS --max-memory=0.4 -e 's = shell.globe{}' 2>"$tmp/err"; rc=$?
+[ $rc -ne 0 ] && grep -q "memory cap of 0.4 MB" "$tmp/err"
 ok $? "a shell's arrays count against the cap: $(head -1 "$tmp/err")"
 out=$($AS -e 'local a = ACTIVESHELL_MEMORY(); local s = shell.globe{}; print(ACTIVESHELL_MEMORY() - a)')
 [ "$out" -gt 200000 ]; ok $? "ACTIVESHELL_MEMORY counts a new shell's arrays (about 0.26 MB: $out bytes)"

@@ -68,7 +68,17 @@ return function(spec, list)
   list = list or arg or {}
   local out = {}
   for k, d in pairs(spec) do
+    if type(k) ~= "string" or not k:match("^[%a_][%w_]*$") then
+      fail(("%sargs: a parameter's name must be a word (got %s)"):format(util.where(), util.describe(k)))
+    end
     if type(d) ~= "table" then fail(("args: parameter %s needs {default, help}"):format(k)) end
+    local ty = type(d[1])
+    if ty ~= "number" and ty ~= "string" and ty ~= "boolean" then
+      fail(("%sargs: parameter %s's default must be a number, a string or a boolean (got %s)"):format(util.where(), k,
+        util.describe(d[1])))
+    end
+    util.check("args", ("parameter %s's help"):format(k), d[2], "string?")
+    util.check("args", ("parameter %s's choices"):format(k), d.choices, "list?")
     out[k] = d[1]
   end
   local given = {}

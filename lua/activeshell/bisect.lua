@@ -29,7 +29,7 @@ function B.distance(r1, r2, keys)
   local d, which = 0, nil
   for _, k in ipairs(keys or B.default_keys) do
     local a, b = r1[k], r2[k]
-    if type(a) == "number" and type(b) == "number" then
+    if type(a) == "number" and type(b) == "number" and a == a and b == b then -- NaN says nothing of a jump
       local x
       if LOG_KEYS[k] and a > 0 and b > 0 then x = math.abs(math.log(b / a)) else x = math.abs(b - a) end
       if x > d or not which then d, which = x, k end
@@ -94,11 +94,11 @@ function B.locate(o)
   if type(lo) ~= "number" or type(hi) ~= "number" or not (lo < hi) or lo == -math.huge or hi == math.huge then
     fail("need finite numbers lo < hi")
   end
-  options("bisect.locate", o, { tol = "number", per_round = "integer", keys = "list", log = "function",
+  options("bisect.locate", o, { tol = "number", per_round = "count", keys = "list", log = "function",
     settled = "function", rlo = "table", rhi = "table" })
   local tol, n = o.tol or 1e-5, o.per_round or 2
   if not (tol > 0) then fail("tol must be > 0") end
-  if math.type(n) ~= "integer" or n < 1 then fail("per_round must be a positive integer") end
+  if math.type(n) ~= "integer" or n < 1 or n > 1024 then fail("per_round must be an integer 1..1024 (points a round)") end
   local keys, log = o.keys or B.default_keys, o.log or function() end
   local settled = o.settled or B.settled
   local evals, unsettled, stuck, precision = 0, {}, false, false
@@ -193,6 +193,7 @@ end
 -- B.format(r) -> one line: "p_c in [lo, hi] (width w; jump d in key)".
 function B.format(r)
   check("bisect.format", "the result (of bisect.locate)", r, "table")
+  check("bisect.format", "unsettled", r.unsettled, "list?")
   check("bisect.format", "lo", r.lo, "number"); check("bisect.format", "hi", r.hi, "number")
   check("bisect.format", "width", r.width, "number"); check("bisect.format", "jump", r.jump, "number")
   local extra = ""

@@ -157,7 +157,13 @@ local function keys_of(objects, fname)
   if objects == nil then return {} end
   if type(objects) ~= "table" then util.usage(("%s: objects must be a table (got %s)"):format(fname, type(objects)), { level = 3 }) end
   local keys = {}
-  for k in pairs(objects) do keys[#keys + 1] = k end
+  for k in pairs(objects) do
+    if type(k) ~= "string" and math.type(k) ~= "integer" then
+      util.usage(("%s%s: objects are keyed by names or list positions (got a key %s)"):format(util.where(), fname,
+        util.describe(k)))
+    end
+    keys[#keys + 1] = k
+  end
   table.sort(keys, key_order)
   for _, k in ipairs(keys) do
     if type(objects[k]) ~= "table" then
@@ -218,9 +224,7 @@ end
 -- handle:remove() stops the saves.
 function C.every(s, n, path, objects)
   util.check("checkpoint.every", "the shell", s, "shell")
-  if math.type(n) ~= "integer" or n < 1 then
-    util.usage(("checkpoint.every: n must be a positive integer number of steps (got %s)"):format(tostring(n)), { level = 2 })
-  end
+  util.check("checkpoint.every", "n (steps)", n, "count")
   if type(path) ~= "string" or path == "" then util.usage("checkpoint.every: a file name is required", { level = 2 }) end
   keys_of(objects, "checkpoint.every")
   C.save(s, path, objects)

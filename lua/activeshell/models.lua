@@ -65,10 +65,16 @@ function M.threshold(o)
   local reversible = o.reversible ~= false
   local band = num(o, "band", 0)
   local quantity = o.quantity or "curvature"
+  if quantity ~= "curvature" and quantity ~= "length" and quantity ~= "strain" and quantity ~= "tension" then
+    util.usage(("%srule: quantity must be curvature, length, strain or tension (got %s)"):format(util.where(),
+      util.describe(quantity)))
+  end
+  if band < 0 then util.usage(("%srule: band must be >= 0 (got %g)"):format(util.where(), band)) end
   local rule = { name = o.name or "threshold", chi_c = chi_c, switches = 0 }
   local rule_k = { below = below, above = above, reversible = reversible }
 
   function rule.install(self, s)
+    util.check("rule:install", "the shell", s, "shell")
     local K, K0 = s.K, s.K0
     local excited = {}
     self.excited = excited -- the rule's memory, for state() / restore()
@@ -103,14 +109,14 @@ function M.threshold(o)
   end
   function rule.restore(self, t)
     local ex = self.excited
-    if not ex then util.usage("rule:restore: install the rule on the shell first", { level = 2 }) end
+    if not ex then util.usage(util.where() .. "rule:restore: install the rule on the shell first") end
     if type(t) ~= "table" or math.type(t.switches) ~= "integer" or type(t.on) ~= "table" or type(t.off) ~= "table" then
-      util.usage("rule:restore: not a saved rule state", { level = 2 })
+      util.usage(util.where() .. "rule:restore: not a saved rule state")
     end
     for id in pairs(ex) do ex[id] = nil end
     for _, list in ipairs { t.on, t.off } do
       for _, id in ipairs(list) do
-        if math.type(id) ~= "integer" then util.usage("rule:restore: spring ids must be integers", { level = 2 }) end
+        if math.type(id) ~= "integer" then util.usage(util.where() .. "rule:restore: spring ids must be integers") end
         ex[id] = list == t.on
       end
     end

@@ -227,6 +227,7 @@ function P.frame_writer(path, s)
   f:write(("frames %d %d\n"):format(s.ntheta, s.nphi))
   local w = { path = path, n = 0 }
   function w.add(self, fr)
+    check("frames:add", "the frame", fr, "frame")
     f:write(("frame %.10g %.10g %.10g %.10g\n"):format(fr.t, fr.p, fr.A, fr.AR))
     local xs = {}
     for i = 1, #fr.x do xs[i] = ("%.6g"):format(fr.x[i]) end
@@ -536,6 +537,7 @@ end
 -- OUT is o.out, by default dir. o.fixed_range: one scale for all frames.
 function P.movie(frames, dir, o)
   check("plot.movie", "frames", frames, "list")
+  if #frames == 0 then util.usage(util.where() .. "plot.movie: no frames to draw") end
   for i, fr in ipairs(frames) do check("plot.movie", ("frame %d"):format(i), fr, "frame") end
   check("plot.movie", "dir", dir, "string")
   o = picture_options("plot.movie", o, { size = "size", fixed_range = "boolean", gif = "boolean", delay = "count",
@@ -674,6 +676,12 @@ function P.series(o)
   check("plot.series", "its options", o, "table")
   options("plot.series", o, { data = "table", csv = "string", x = "string", out = "string", title = "string",
     xlabel = "string", ylabel = "string", logy = "boolean", svg = "boolean", size = "size", with = "string" })
+  -- the style goes into gnuplot's command unquoted: words and numbers
+  -- only, so that it can never end the command (";") or call system()
+  if o.with ~= nil and not o.with:match("^%a[%w%s%.]*$") then
+    util.usage(("%splot.series: with must be a gnuplot style of words and numbers, such as \"linespoints\" (got %s)")
+      :format(util.where(), util.describe(o.with)))
+  end
   if type(o.y) == "table" then
     for i, y in ipairs(o.y) do check("plot.series", ("y[%d]"):format(i), y, "string") end
   else

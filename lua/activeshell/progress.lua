@@ -44,6 +44,12 @@ function P.install(s, opts)
   for k in pairs(opts) do
     if not known[k] then usage(("progress.install: unknown option '%s'"):format(tostring(k))) end
   end
+  util.options("progress.install", opts, { width = "count", force = "boolean" })
+  if opts.stream ~= nil and not (io.type(opts.stream) == "file" or (type(opts.stream) == "table"
+      and type(opts.stream.write) == "function" and type(opts.stream.flush) == "function")) then
+    usage(("progress.install: stream must be a file (or a table with write and flush; got %s)"):format(
+      util.describe(opts.stream)))
+  end
   local tmax, vtol, label = opts.tmax, opts.vtol, opts.label
   if tmax ~= nil and type(tmax) ~= "number" then usage("progress.install: tmax must be a number") end
   if vtol ~= nil and (type(vtol) ~= "number" or not (vtol > 0)) then usage("progress.install: vtol must be a number > 0") end
@@ -91,6 +97,7 @@ function P.install(s, opts)
 
   function p.update(self, sh)
     sh = sh or s
+    util.check("progress:update", "the shell", sh, "shell")
     local now = clock()
     if now > last_w then rate = (sh.steps - last_step) / (now - last_w) end
     last_w, last_step = now, sh.steps

@@ -17,6 +17,7 @@ local function hook(name, fn, trigger)
   return {
     name = name,
     install = function(self, s)
+      util.check("protocol:install", "the shell", s, "shell")
       -- a trigger may depend on the shell it goes on (a time of its own)
       local t = type(trigger) == "function" and trigger(s) or trigger or {}
       t.name = name
@@ -60,11 +61,16 @@ end
 -- piecewise linear through {{t, p}, ...} (sorted by t), constant outside.
 function P.table(points, o)
   if type(points) ~= "table" or #points < 1 then util.usage("protocol.table: a list of {t, p} is required", { level = 2 }) end
+  -- a plain copy of the points, read once: the hook walks it by #
+  local copy = {}
   for i, q in ipairs(points) do
     util.check("protocol.table", ("point %d"):format(i), q, "table")
+    copy[i] = { q[1], q[2] }
     check_num(q[1], "t"); check_num(q[2], "p")
     if i > 1 and q[1] <= points[i - 1][1] then util.usage("protocol.table: times must increase", { level = 2 }) end
   end
+  if #copy < 1 then util.usage("protocol.table: a list of {t, p} is required", { level = 2 }) end
+  points = copy
   o = util.options("protocol.table", o, { every = "count" })
   local j = 1
   return hook("table", function(s)
@@ -80,9 +86,15 @@ end
 function P.fn(fn, o)
   if type(fn) ~= "function" then util.usage("protocol.fn: a function is required", { level = 2 }) end
   o = util.options("protocol.fn", o, { every = "count", needs = "list" })
+  for i, need in ipairs(o.needs or {}) do
+    if need ~= "curvature" and need ~= "forces" and need ~= "geometry" then
+      util.usage(("%sprotocol.fn: needs[%d] must be curvature, forces or geometry (got %s)"):format(util.where(), i,
+        util.describe(need)))
+    end
+  end
   return hook("function", function(s)
     local p = fn(s)
-    if type(p) ~= "number" or p ~= p then util.error("pressure protocol returned " .. tostring(p)) end
+    if type(p) ~= "number" or p ~= p then util.error("pressure protocol returned " .. (p == nil and "nil" or util.describe(p)) .. ", not a number") end
     s.pressure = p
   end, { every = o.every or 1, needs = o.needs })
 end

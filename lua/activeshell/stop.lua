@@ -7,8 +7,10 @@ local S = {}
 -- stop when pred(s) is true, checked every `every` steps (default 100).
 function S.when(pred, every)
   if type(pred) ~= "function" then util.usage("stop.when: a function is required", { level = 2 }) end
+  util.check("stop.when", "every", every, "count?")
   return {
     install = function(self, s)
+      util.check("stop:install", "the shell", s, "shell")
       self.id = s:on("after_step", function(sh) return pred(sh) and true or false end,
         { every = every or 100, name = "stop" })
       self.shell = s

@@ -78,7 +78,7 @@ end
 S.parse_result = util.parse_result
 
 local function command(o, i, point)
-  local parts = { quote(o.program or program()), "-q", quote(o.script) }
+  local parts = { quote(o.program or program()), "-q", "--", quote(o.script) } -- a script named -x.lua is no option
   local keys = {}
   local all = {}
   for k, v in pairs(o.args or {}) do all[k] = v end
@@ -97,7 +97,21 @@ local function points_of(o, fname)
     program = "string", per_run = "string", columns = "list", shared_file = "string", allow_failures = "boolean" })
   local points = o.points or (o.grid and S.expand(o.grid))
   if type(points) ~= "table" or #points == 0 then fail("give points = {...} or grid = {...}") end
-  for i, p in ipairs(points) do util.check(fname, ("point %d"):format(i), p, "table") end
+  for i, p in ipairs(points) do
+    util.check(fname, ("point %d"):format(i), p, "table")
+    for k in pairs(p) do
+      if type(k) ~= "string" or not k:match("^[%a_][%w_]*$") then
+        fail(("point %d: a parameter's name must be a word (got %s)"):format(i, util.describe(k)))
+      end
+    end
+  end
+  if o.per_run then -- a file per point: one integer in the pattern, and distinct names
+    local ok1, a = pcall(string.format, o.per_run, 1)
+    local ok2, b = pcall(string.format, o.per_run, 2)
+    if not (ok1 and ok2) or a == b then
+      fail(("per_run=%q must hold one integer format such as run_%%04d.csv"):format(o.per_run))
+    end
+  end
   return points
 end
 
@@ -154,7 +168,9 @@ end
 -- SIGINT or SIGTERM to the driver is passed on (as SIGTERM) and the
 -- workers stop at their next step boundary, writing their result lines.
 -- Returns "done" or "interrupted" and the status of xargs.
-local POOL = 'echo $$; exec xargs -P "$1" -d "\\n" -I CMD sh -c "CMD; echo done" < "$2"'
+-- each job says "done" on the pipe and exits with its command's status, so
+-- that xargs' status says whether any point failed
+local POOL = 'echo $$; exec xargs -P "$1" -d "\\n" -I CMD sh -c "CMD; s=\\$?; echo done; exit \\$s" < "$2"'
 local function pool(workers, jobs_path)
   if util.interrupted() then return "interrupted" end
   -- fd 3, a copy of the pipe, is held by every worker: the end of input

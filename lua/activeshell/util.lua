@@ -36,7 +36,7 @@ function U.error(msg, fields)
     local info = debug.getinfo(fields.level + up, "Sl")
     if info and info.currentline and info.currentline > 0 then msg = info.short_src .. ":" .. info.currentline .. ": " .. msg end
   end
-  local e = { message = msg, exit = 1 }
+  local e = { message = tostring(msg), exit = 1 }
   for k, v in pairs(fields) do if k ~= "level" then e[k] = v end end
   if e.usage then e.exit = 2 end
   error(setmetatable(e, U.Error), 0)
@@ -69,6 +69,22 @@ function U.where()
 end
 
 local function is_shell(v) return getmetatable(v) == "activeshell.shell" end
+
+-- A frame's topology (plot.topology) whose every vertex id is in range;
+-- checked once per table (a movie's frames share one).
+local topology_seen = setmetatable({}, { __mode = "k" })
+local function topology_ok(topo)
+  if topology_seen[topo] then return true end
+  local nv, ns = topo.nv, topo.ns
+  if math.type(nv) ~= "integer" or math.type(ns) ~= "integer" or nv < 6 or nv >= 1 << 31 or ns < 1 or ns >= 1 << 31 then
+    return false
+  end
+  local function id(i) return math.type(i) == "integer" and i >= 1 and i <= nv end
+  if not (id(topo.south) and id(topo.north) and type(topo.a) == "table" and type(topo.b) == "table") then return false end
+  for i = 1, ns do if not (id(topo.a[i]) and id(topo.b[i])) then return false end end
+  topology_seen[topo] = true
+  return true
+end
 local function finite(v) return type(v) == "number" and v == v and v ~= math.huge and v ~= -math.huge end
 
 -- The kinds U.check knows: what a value of it is called, and its test.
@@ -78,17 +94,25 @@ local KINDS = {
   string = { "a string", function(v) return type(v) == "string" end },
   number = { "a number", function(v) return type(v) == "number" end },
   finite = { "a finite number", finite },
-  positive = { "a finite number > 0", function(v) return finite(v) and v > 0 end },
+  -- as the core takes them: a normal double (a denormal step or period is
+  -- refused there), a count of at most 2^62 (its bound of steps)
+  positive = { "a positive finite number (at least 2.2250738585072014e-308)", function(v)
+    return finite(v) and v >= 2.2250738585072014e-308 end },
   integer = { "an integer", function(v) return math.type(v) == "integer" end },
-  count = { "a positive integer", function(v) return math.type(v) == "integer" and v >= 1 end },
+  count = { "a positive integer (at most 2^62)", function(v) return math.type(v) == "integer" and v >= 1 and v <= 1 << 62 end },
   boolean = { "true or false", function(v) return type(v) == "boolean" end },
   ["function"] = { "a function", function(v) return type(v) == "function" end },
   shell = { "a shell", is_shell },
   -- what plot.capture makes of a shell: positions, spring states, topology
   frame = { "a frame (plot.capture(s) makes one)", function(v)
     local topo = type(v) == "table" and v.topo
-    return type(topo) == "table" and math.type(topo.nv) == "integer" and math.type(topo.ns) == "integer"
-      and type(topo.a) == "table" and type(topo.b) == "table" and type(v.x) == "table" and #v.x >= 3 * topo.nv
+    return type(topo) == "table" and topology_ok(topo) and math.type(topo.nv) == "integer" and math.type(topo.ns) == "integer"
+      and topo.nv >= 6 and topo.nv < 1 << 31 and topo.ns >= 1 and topo.ns < 1 << 31
+      and math.type(topo.nrings) == "integer" and math.type(topo.nphi) == "integer"
+      and topo.nrings >= 1 and topo.nphi >= 4 and topo.nv == topo.nrings * topo.nphi + 2
+      and math.type(topo.south) == "integer" and math.type(topo.north) == "integer"
+      and type(topo.a) == "table" and type(topo.b) == "table" and #topo.a >= topo.ns and #topo.b >= topo.ns
+      and type(v.x) == "table" and #v.x >= 3 * topo.nv
       and type(v.st) == "string" and #v.st >= topo.ns
       and type(v.t) == "number" and type(v.p) == "number" and type(v.A) == "number" and type(v.AR) == "number"
   end },
@@ -476,14 +500,26 @@ function U.result_line(fields, o)
   end
   local order = o.order or U.result_order
   local parts, seen = { "result" }, {}
+  -- one line of key=value words (util.parse_result reads it back): a key
+  -- is a name, a value has no space, no line break and no "="
+  local function field(k)
+    local text = tostring(fmt(fields[k]))
+    if type(k) ~= "string" or not k:match("^[%a_][%w_]*$") then
+      U.usage(("%sresult line: a field's name must be a word (got %s)"):format(U.where(), U.describe(k)))
+    end
+    if text == "" or text:find("[%s=]") then
+      U.usage(("%sresult line: field %s = %s: a value must be one word without '='"):format(U.where(), k, U.describe(text)))
+    end
+    parts[#parts + 1] = k .. "=" .. text
+  end
   for _, k in ipairs(order) do
-    if fields[k] ~= nil then parts[#parts + 1] = k .. "=" .. fmt(fields[k]) end
+    if fields[k] ~= nil then field(k) end
     seen[k] = true
   end
   local extra = {}
   for k in pairs(fields) do if not seen[k] then extra[#extra + 1] = k end end
   table.sort(extra, function(a, b) return tostring(a) < tostring(b) end)
-  for _, k in ipairs(extra) do parts[#parts + 1] = k .. "=" .. fmt(fields[k]) end
+  for _, k in ipairs(extra) do field(k) end
   return table.concat(parts, " ")
 end
 

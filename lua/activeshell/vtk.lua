@@ -29,13 +29,14 @@ local function usage(msg) util.usage(util.where() .. msg) end
 function V.series(s, prefix, period, opts)
   util.check("vtk.series", "the shell", s, "shell")
   if type(prefix) ~= "string" or prefix == "" then usage("vtk.series: prefix must be a non-empty string") end
+  util.check_path(prefix, "vtk.series: prefix")
   local dir, base = prefix:match("^(.*/)([^/]*)$")
   if not dir then dir, base = "", prefix end
   if base == "" then usage(("vtk.series: prefix '%s' names a folder, not a file prefix"):format(prefix)) end
   local trig
   if period == nil or type(period) == "number" then
     period = period or 1
-    if not (period > 0 and period < math.huge) then usage("vtk.series: period must be a positive number") end
+    util.check("vtk.series", "period", period, "positive")
     -- the first hook snapshot one period after the one written now
     trig = { period = period, t0 = s.t + period }
   elseif type(period) == "table" then
@@ -58,6 +59,7 @@ function V.series(s, prefix, period, opts)
   local ser = { prefix = prefix, pvd = prefix .. ".pvd", files = {}, faces = {}, times = {}, entries = {} }
   function ser.write(self, sh)
     sh = sh or s
+    util.check("series:write", "the shell", sh, "shell")
     local k = #self.times
     local name, fname = ("%s_%04d.vtp"):format(base, k), ("%s_%04d_faces.vtp"):format(base, k)
     sh:write_vtk(dir .. name, { format = format, faces = with_faces and dir .. fname })
@@ -74,8 +76,14 @@ function V.series(s, prefix, period, opts)
     if self.id then s:remove(self.id) end
     self.id = nil
   end
-  ser:write(s)
-  ser.id = s:on("after_step", function(sh) ser:write(sh) end, trig)
+  -- the hook first: a trigger the core refuses is refused before any file is written
+  local hooked, id = pcall(s.on, s, "after_step", function(sh) ser:write(sh) end, trig)
+  if not hooked then
+    usage(("vtk.series: %s"):format((tostring(type(id) == "table" and id.message or id):gsub("^[^\n]-vtk%.lua:%d+: ", ""))))
+  end
+  ser.id = id
+  local wrote, err = pcall(ser.write, ser, s)
+  if not wrote then ser:close(); error(err, 0) end
   return setmetatable(ser, { __close = function(self) self:close() end })
 end
 

@@ -18,7 +18,7 @@
 static int l_save(lua_State *L)
 {
     as_shell *s = as_lua_check_shell(L, 1);
-    const char *path = luaL_checkstring(L, 2);
+    const char *path = as_lua_check_path(L, 2, "save");
     size_t xl = 0;
     const char *extra = luaL_optlstring(L, 3, NULL, &xl);
     char err[512];
@@ -29,7 +29,7 @@ static int l_save(lua_State *L)
 /* shell.load(path) -> shell, extra ("" when the file has none) */
 static int l_load(lua_State *L)
 {
-    const char *path = luaL_checkstring(L, 1);
+    const char *path = as_lua_check_path(L, 1, "load");
     as_shell *s;
     void *extra;
     size_t xl;

@@ -9,7 +9,7 @@
 static int l_export(lua_State *L)
 {
     as_shell *s = as_lua_check_shell(L, 1);
-    const char *path = luaL_checkstring(L, 2);
+    const char *path = as_lua_check_path(L, 2, "export");
     if (as_export_npz(s, path) != AS_OK) return as_lua_io_error(L, "%s", s->err);
     lua_pushstring(L, path);
     return 1;

@@ -14,14 +14,18 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-/* A name without a NUL inside (the system would see a shorter one). */
-static const char *check_name(lua_State *L, int i, const char *what)
+/* A file name at stack index i, not empty and without a NUL inside: the
+ * system would see the shorter name before the NUL, and write there (a
+ * file the script never named, replaced). */
+const char *as_lua_check_path(lua_State *L, int i, const char *what)
 {
     size_t n;
     const char *path = luaL_checklstring(L, i, &n);
-    if (!n || strlen(path) != n) luaL_error(L, "%s: bad name", what);
+    if (!n) luaL_error(L, "%s: a file name is required (got an empty string)", what);
+    if (strlen(path) != n) luaL_error(L, "%s: a file name cannot contain a NUL byte ('%s\\0...')", what, path);
     return path;
 }
+#define check_name as_lua_check_path
 
 /* What stat(2) says the name is, following links as test(1) does:
  * "directory", "file", "fifo", "char", "block", "socket", "other", or

@@ -50,6 +50,8 @@ int as_lua_msghandler(lua_State *L);
 extern volatile int as_lua_error_status;
 /* Raises an output's or input's failure as an error object (one line). */
 int as_lua_io_error(lua_State *L, const char *fmt, ...);
+/* A file name argument: a string, not empty, without a NUL (lua_files.c). */
+const char *as_lua_check_path(lua_State *L, int i, const char *what);
 /* Raises an error about a field write, located at the script's line. */
 int as_lua_field_error(lua_State *L, const char *fmt, ...);
 /* Shared value checks: a turn angle name (1 exact, 0 chord); threads. */

@@ -51,7 +51,7 @@ static double *read_field(lua_State *L, as_shell *s, int i, const char *name)
 static int l_write_vtk(lua_State *L)
 {
     as_shell *s = as_lua_check_shell(L, 1);
-    const char *path = luaL_checkstring(L, 2);
+    const char *path = as_lua_check_path(L, 2, "write_vtk");
     int ascii = 0;
     const char *faces = NULL;
     int want_faces = 1;
@@ -87,7 +87,7 @@ static int l_write_vtk(lua_State *L)
         }
         lua_getfield(L, 3, "faces");
         if (lua_type(L, -1) == LUA_TBOOLEAN) want_faces = lua_toboolean(L, -1);
-        else if (lua_type(L, -1) == LUA_TSTRING) faces = lua_tostring(L, -1);
+        else if (lua_type(L, -1) == LUA_TSTRING) faces = as_lua_check_path(L, -1, "write_vtk: faces");
         else if (!lua_isnil(L, -1)) return luaL_error(L, "write_vtk: faces must be a file name or a boolean");
         /* format and faces stay on the stack: an __index may have made them */
     }
@@ -107,10 +107,11 @@ static int l_write_vtk(lua_State *L)
 
 static int l_write_pvd(lua_State *L)
 {
-    const char *path = luaL_checkstring(L, 1);
+    const char *path = as_lua_check_path(L, 1, "write_pvd");
     luaL_checktype(L, 2, LUA_TTABLE);
     lua_Integer n = luaL_len(L, 2);
-    if (n > 0x7fffffff / (lua_Integer)sizeof(double)) return luaL_error(L, "write_pvd: too many entries");
+    if (n < 0 || n > 0x7fffffff / (lua_Integer)sizeof(double))
+        return luaL_error(L, "write_pvd: the entries' length must be 0..%d (got %I)", 0x7fffffff / (int)sizeof(double), n);
     /* userdata, so that a Lua error below frees them */
     double *times = lua_newuserdatauv(L, (size_t)(n ? n : 1) * sizeof *times, 0);
     const char **files = lua_newuserdatauv(L, (size_t)(n ? n : 1) * sizeof *files, 0);
@@ -127,7 +128,7 @@ static int l_write_pvd(lua_State *L)
         lua_pop(L, 1);
         lua_getfield(L, -1, "file");
         if (lua_type(L, -1) != LUA_TSTRING) return luaL_error(L, "write_pvd: entry %d: file must be a string", (int)i);
-        files[i - 1] = lua_tostring(L, -1);
+        files[i - 1] = as_lua_check_path(L, -1, "write_pvd: an entry's file");
         lua_rawseti(L, names, i);
         lua_getfield(L, -1, "part");
         lua_Integer part = lua_isnil(L, -1) ? 0 : lua_tointegerx(L, -1, &ok);
