@@ -10,9 +10,12 @@ local sweep = shell.sweep
 local opts = { workers = nil, out = "sweep.csv", emit = "", dir = "sweep", merge = "" }
 local grid, fixed, script = {}, {}, nil
 local function fail(msg) error({ message = msg, usage = true }, 0) end
+local given = {}
 for _, a in ipairs(arg) do
   local k, v = a:match("^([%a_][%w_]*)=(.*)$")
   if not k then fail(("argument '%s': expected key=value"):format(a)) end
+  if given[k] then fail(("argument '%s' given twice (%s, then %s)"):format(k, given[k], a)) end
+  given[k] = a
   if k == "script" then script = v
   elseif k == "workers" then opts.workers = math.tointeger(tonumber(v)) or fail("workers must be an integer")
   elseif opts[k] ~= nil then opts[k] = v
@@ -29,9 +32,8 @@ for _, a in ipairs(arg) do
   end
 end
 if not script then fail("sweep: script=FILE.lua is required") end
-if next(grid) == nil then grid = { _ = { 1 } } end
 local o = { script = script, args = fixed, grid = grid, workers = opts.workers, dir = opts.dir }
-if grid._ then o.grid = nil; o.points = { {} } end
+if next(grid) == nil then o.grid = nil; o.points = { {} } end -- no range or list: one point
 if opts.merge ~= "" then
   o.dir = opts.merge
   local rows = sweep.merge(o)

@@ -228,4 +228,10 @@ mkdir -p $tmp/dash && printf 'print("result status=steady p=" .. arg[1]:sub(3))\
 (cd $tmp/dash && $OLDPWD/$AS $OLDPWD/scripts/sweep.lua script=-x.lua p=1,2 out=d.csv > /dev/null 2>&1); rc=$?
 [ $rc = 0 ] && [ "$(grep -c steady $tmp/dash/d.csv)" = 2 ]
 ok $? "a script named -x.lua is swept (rc=$rc)"
+# scripts/sweep.lua: a parameter named _ is a parameter (it was the
+# single point's sentinel, and the grid was dropped); a key given twice is refused
+[ "$($AS scripts/sweep.lua script=scripts/passive.lua _=1,2 p=0.1,0.12 emit=parallel | wc -l)" = 4 ]
+ok $? "scripts/sweep.lua _=1,2 p=0.1,0.12: 4 points"
+$AS scripts/sweep.lua script=scripts/passive.lua p=1 p=2 emit=parallel > $tmp/tw.out 2>&1; rc=$?
+[ $rc = 2 ] && grep -q "argument 'p' given twice" $tmp/tw.out; ok $? "scripts/sweep.lua p=1 p=2: refused, exit 2"
 echo "1..$n"
