@@ -20,10 +20,10 @@ local function verdict(ok, e)
   if util.is_error(e) then
     local m = tostring(e)
     if m:find("\n") then return "bad", "two lines: " .. m end
-    return "refused"
+    return "refused", m
   end
   local m = tostring(e)
-  if type(e) == "string" and not m:find("\n") and not m:find("activeshell/", 1, true) then return "refused" end
+  if type(e) == "string" and not m:find("\n") and not m:find("activeshell/", 1, true) then return "refused", m end
   return "bad", m:gsub("\n.*", "")
 end
 
@@ -37,7 +37,7 @@ local SKIP = { ["util.error"] = true, ["util.usage"] = true, ["util.interrupted"
 local X = dir .. "/x"
 local function listing() local p = io.popen("ls -A"); local l = p:read("a"); p:close(); return l end
 local before = listing()
-local WRONG = { 42, X, {}, true, function() end, -1, 0 / 0, { {} }, { 1, 2, 3 }, { a = 1 } }
+local WRONG = { 42, X, {}, true, function() end, -1, 0 / 0, math.huge, { {} }, { 1, 2, 3 }, { a = 1 }, { "a", 1 } }
 local funcs = {}
 for _, mn in ipairs(MODULES) do
   local m = shell[mn]
@@ -49,6 +49,14 @@ table.sort(funcs, function(a, b) return a[1] < b[1] end)
 T.ok(#funcs > 60, ("the library's public functions are found (%d)"):format(#funcs))
 
 local quiet = io.output()
+-- fn's verdict, called with a scratch stdout (output.result and the util
+-- functions may print)
+local function try(fn)
+  io.output(dir .. "/stdout.txt")
+  local ok, e = pcall(fn)
+  io.output(quiet)
+  return verdict(ok, e)
+end
 for _, nf in ipairs(funcs) do
   local name, f = nf[1], nf[2]
   if not SKIP[name] then
@@ -57,11 +65,7 @@ for _, nf in ipairs(funcs) do
       for _, v in ipairs(WRONG) do
         local args = { n = n }
         args[n] = v
-        -- output.result and util functions may print: a scratch stdout
-        io.output(dir .. "/stdout.txt")
-        local ok, e = pcall(f, table.unpack(args, 1, n))
-        io.output(quiet)
-        local how, why = verdict(ok, e)
+        local how, why = try(function() return f(table.unpack(args, 1, n)) end)
         if how == "refused" then refused = refused + 1 end
         if how == "bad" and not bad then bad = ("argument %d = %s: %s"):format(n, util.describe(v), why) end
       end
@@ -134,7 +138,6 @@ local function option_names(f)
   end
   return names
 end
-local WRONG_VALUES = { 42, X, {}, true, function() end, -1, 0 / 0, math.huge, { {} }, { "a", 1 } }
 for _, b in ipairs(BASE) do
   local name, f, make = b[1], b[2], b[3]
   local names = option_names(f)
@@ -148,18 +151,13 @@ for _, b in ipairs(BASE) do
   elseif name:find("^models%.") then
     names = { "chi_c", "K_low", "K_high", "band", "below", "above", "quantity", "name", "reversible" }
   end
-  io.output(dir .. "/stdout.txt")
-  local base_ok, base_err = pcall(function() return f(make({})) end)
-  io.output(quiet)
-  if not base_ok then print("#   " .. tostring(base_err)) end
-  T.ok(base_ok, ("%s: the valid call runs"):format(name))
+  local base, base_err = try(function() return f(make({})) end)
+  if base ~= "accepted" then print("#   " .. tostring(base_err)) end
+  T.ok(base == "accepted", ("%s: the valid call runs"):format(name))
   local bad, refused = nil, 0
   for _, k in ipairs(names) do
-    for _, v in ipairs(WRONG_VALUES) do
-      io.output(dir .. "/stdout.txt")
-      local ok, e = pcall(function() return f(make({ [k] = v })) end)
-      io.output(quiet)
-      local how, why = verdict(ok, e)
+    for _, v in ipairs(WRONG) do
+      local how, why = try(function() return f(make({ [k] = v })) end)
       if how == "refused" then refused = refused + 1 end
       if how == "bad" and not bad then bad = ("%s = %s: %s"):format(k, util.describe(v), why) end
     end
@@ -235,6 +233,9 @@ local found = {
   { "a stop installed on nothing", function() shell.stop.when(function() end):install() end },
   { "a frame writer given a number", function() shell.plot.frame_writer(file("f.txt"), s):add(42) end },
   { "a VTK series written from a number", function() shell.vtk.series(s, file("vs/x"), 1):write(42) end },
+  { "s.fractions called on a number", function() s.fractions(42) end },
+  { "s.observe called on a number", function() s.observe(42) end },
+  { "s:show with a number for its path", function() s:show(42) end },
   { "a progress line updated from a number", function() shell.progress.install(s, { force = true }):update(42) end },
   { "a progress line on a stream that is a number", function() shell.progress.install(s, { stream = 42 }) end },
   { "a progress line of width 'x'", function() shell.progress.install(s, { width = "x" }) end },

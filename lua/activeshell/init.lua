@@ -33,11 +33,13 @@ shell.bisect = require "activeshell.bisect" -- locating discontinuities (critica
 
 -- s:fractions() -> f_lat, f_long
 function core.methods.fractions(s)
+  shell.util.check("s:fractions", "the shell", s, "shell")
   return s:fraction("lat"), s:fraction("long")
 end
 
 -- s:observe() -> table of the observables the result line and CSV report
 function core.methods.observe(s)
+  shell.util.check("s:observe", "the shell", s, "shell")
   local f_lat, f_long = s:fractions()
   return {
     t = s.t, p = s.pressure, A = s:area(), V = s:volume(), AR = s:aspect(),
@@ -51,6 +53,8 @@ end
 -- desktop's viewer when there is a display; it always prints the path, so
 -- that a REPL session over ssh can fetch it.
 function core.methods.show(s, path)
+  shell.util.check("s:show", "the shell", s, "shell")
+  shell.util.check("s:show", "path", path, "string?")
   path = path or ((os.getenv("TMPDIR") or "/tmp") .. "/activeshell-shape.png")
   s:snapshot(path)
   if os.getenv("DISPLAY") and os.execute("command -v xdg-open >/dev/null 2>&1") then
