@@ -232,6 +232,9 @@ done
 $AS scripts/model1.lua p=0.05 dt=1e-2 out=$d/out.csv > $d/b.out 2>&1; rc=$?
 [ $rc = 1 ] && grep -q "another program is writing it" $d/b.out && ! grep -q '^result' $d/b.out
 ok $? "a model script given the same out= is refused before its preparation (rc=$rc)"
+$AS scripts/sweep.lua script=scripts/passive.lua p=0.1,0.12 dt=1e-2 out=$d/out.csv > $d/b.out 2>&1; rc=$?
+[ $rc = 1 ] && grep -q "another program is writing it" $d/b.out && ! grep -q 'points in' $d/b.out
+ok $? "a sweep given the same out= is refused before its first point (rc=$rc)"
 touch $d/go; wait $pid
 [ "$(cat $d/out.csv)" = "$(printf 'first program\nfirst program, end')" ] && [ ! -e $d/out.csv.tmp ]
 ok $? "the first program's file is published whole, nothing of the others in it"

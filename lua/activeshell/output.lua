@@ -87,7 +87,8 @@ end
 
 -- O.write_rows(path, rows [, columns]): a CSV of tables, one row each, in
 -- the given column order (default: every key, sorted); numbers as %.10g,
--- integers whole; written to path.tmp and renamed.
+-- integers whole; written to path.tmp and renamed. path may be a writer of
+-- util.open instead, which the caller then closes.
 function O.write_rows(path, rows, columns)
   util.check("output.write_rows", "rows", rows, "list")
   for i, r in ipairs(rows) do util.check("output.write_rows", ("row %d"):format(i), r, "table") end
@@ -100,7 +101,7 @@ function O.write_rows(path, rows, columns)
     end
     table.sort(columns)
   end
-  local f = util.open(path)
+  local f = util.is_writer(path) and path or util.open(path)
   f:write(table.concat(columns, ","), "\n")
   for _, r in ipairs(rows) do
     local vals = {}
@@ -112,7 +113,7 @@ function O.write_rows(path, rows, columns)
     end
     f:write(table.concat(vals, ","), "\n")
   end
-  f:close()
+  if f ~= path then f:close() end
 end
 
 -- The time series of the paper's runs: {name, meaning, unit}, in the

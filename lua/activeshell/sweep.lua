@@ -223,6 +223,9 @@ function S.run(o)
   if prep == "" then prep = nil end
   util.distinct { { "out=", o.out }, { "the shared file", prep } }
   if o.out then util.check_output(o.out, "out=") end
+  -- out= is held open from now (its .tmp locked): a second program given
+  -- the same out= is refused at its start, not after its points have run
+  local out_w <close> = o.out and util.open(o.out, { what = "out=" }) or nil
   local prep_kind = prep and util.kind(prep)
   if prep and prep_kind ~= nil then util.check_input(prep, "the shared file")
   elseif prep then util.check_output(prep, "the shared file") end
@@ -248,7 +251,10 @@ function S.run(o)
   end
   if how == "done" and #points > (jobs_from == jobs_path and 0 or 1) then how, code = pool(workers, jobs_from) end
   local rows = S.merge(oo)
-  if o.out then S.write_csv(o.out, rows, o.columns) end
+  if out_w then
+    S.write_csv(out_w, rows, o.columns)
+    out_w:close()
+  end
   if not o.dir then os.execute("rm -rf -- " .. util.quote(dir)) end
   if how == "interrupted" then
     local n = 0

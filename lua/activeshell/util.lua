@@ -398,6 +398,9 @@ function Writer:abort()
 end
 
 Writer.__gc = function(w) w:abort() end
+
+-- U.is_writer(v): is v a writer of U.open?
+function U.is_writer(v) return getmetatable(v) == Writer end
 Writer.__close = function(w, err)
   if err ~= nil then w:abort() else w:close() end
 end
