@@ -282,6 +282,40 @@ for _, c in ipairs(found) do
   if how ~= "refused" then print("#   " .. tostring(why or "accepted")) end
   T.ok(how == "refused", c[1] .. ": refused in one line" .. (how == "refused" and (": " .. tostring(e):gsub("^.-: ", "", 1)) or ""))
 end
+-- the usual slip, obj.method(...) for obj:method(...), on every object
+-- the library returns: refused in one line naming the method
+do
+  local g = shell.globe { ntheta = 5, nphi = 6 }
+  local objects = {
+    rec = shell.output.csv(file("o1.csv"), { { "t", "time" } }),
+    record = shell.output.record(g, file("o2.csv")),
+    frames = shell.plot.frame_writer(file("fw.txt"), g),
+    record_frames = shell.plot.record_frames(g, file("rf.txt"), 1),
+    recorder = shell.plot.recorder(g),
+    series = shell.vtk.series(g, file("vc/x"), 1),
+    progress = shell.progress.install(g, { force = true, stream = io.open(file("pr.txt"), "w") }),
+    rule = shell.models.model1(), protocol = shell.protocol.constant(0.1), stop = shell.stop.when(function() end),
+    handle = select(2, shell.checkpoint.every(g, 10, file("ev.ckpt"))),
+  }
+  local names = {}
+  for k in pairs(objects) do names[#names + 1] = k end
+  table.sort(names)
+  for _, k in ipairs(names) do
+    local obj, bad, n = objects[k], nil, 0
+    for m, fn in pairs(obj) do
+      if type(fn) == "function" and m ~= "update" or (m == "update" and k == "progress") then
+        n = n + 1
+        for _, wrong in ipairs { 42, g } do
+          local how, why = try(function() return fn(wrong) end)
+          if how ~= "refused" and not bad then bad = ("%s.%s(%s): %s"):format(k, m, util.describe(wrong), tostring(why or how)) end
+        end
+      end
+    end
+    if bad then print("#   " .. bad) end
+    T.ok(not bad and n > 0, ("%s: its %d methods called without their object are refused in one line"):format(k, n))
+  end
+  for _, k in ipairs { "rec", "frames" } do objects[k]:abort() end
+end
 T.ok(T.read(precious) == "precious data\n" and T.read(file("PWNED")) == nil,
   "no file named before a NUL was touched, and no command ran")
 -- protocol.table reads its points once: a __len that says more holds nothing the hook walks

@@ -231,6 +231,7 @@ function C.every(s, n, path, objects)
   local id = s:on("after_step", function(sh) C.save(sh, path, objects) end, { every = n, name = "checkpoint" })
   local handle = { id = id }
   function handle.remove(self)
+    util.colon("handle:remove", self, handle)
     if self.id then s:remove(self.id); self.id = nil end
   end
   return id, handle

@@ -74,6 +74,7 @@ function M.threshold(o)
   local rule_k = { below = below, above = above, reversible = reversible }
 
   function rule.install(self, s)
+    util.colon("rule:install", self)
     util.check("rule:install", "the shell", s, "shell")
     local K, K0 = s.K, s.K0
     local excited = {}
@@ -93,6 +94,7 @@ function M.threshold(o)
   end
   -- rule:remove(): takes the rule's watches off the shell it was installed on
   function rule.remove(self)
+    util.colon("rule:remove", self)
     if self.shell then for _, id in ipairs(self.ids or {}) do self.shell:remove(id) end end
     self.ids, self.shell = nil, nil
   end
@@ -100,6 +102,7 @@ function M.threshold(o)
   -- switched back, off; the switch count); restore(t) puts it back into
   -- the rule installed on a loaded shell.
   function rule.state(self)
+    util.colon("rule:state", self)
     local on, off = {}, {}
     for id, e in pairs(self.excited or {}) do
       if e then on[#on + 1] = id else off[#off + 1] = id end
@@ -108,6 +111,7 @@ function M.threshold(o)
     return { switches = self.switches, on = on, off = off }
   end
   function rule.restore(self, t)
+    util.colon("rule:restore", self)
     local ex = self.excited
     if not ex then util.usage(util.where() .. "rule:restore: install the rule on the shell first") end
     if type(t) ~= "table" or math.type(t.switches) ~= "integer" or type(t.on) ~= "table" or type(t.off) ~= "table" then

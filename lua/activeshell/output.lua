@@ -50,6 +50,7 @@ function O.csv(path, columns, opts)
   local line_fmt = table.concat(fmt, ",") .. "\n"
   local last
   function rec.row(self, v)
+    util.colon("rec:row", self, rec)
     if not f then util.error(("output '%s': a row after the file was closed"):format(path), { path = path }) end
     if type(v) ~= "table" then
       util.error(("output '%s': a row is a table of the columns (got %s)"):format(path, type(v)), { path = path })
@@ -69,8 +70,9 @@ function O.csv(path, columns, opts)
     self.rows = self.rows + 1
     if self.rows % 1000 == 0 then f:flush() end
   end
-  function rec.flush() if f then f:flush() end end
+  function rec.flush(self) util.colon("rec:flush", self, rec); if f then f:flush() end end
   function rec.close(self)
+    util.colon("rec:close", self, rec)
     if not f then return end
     local w = f
     f = nil
@@ -79,6 +81,7 @@ function O.csv(path, columns, opts)
   -- abandoned (an error, a second signal, the end of the program): the
   -- temporary file goes, the final name is never touched
   function rec.abort(self)
+    util.colon("rec:abort", self, rec)
     if f then f:abort(); f = nil end
   end
   return setmetatable(rec, { __close = function(self, err) if err ~= nil then self:abort() else self:close() end end,
@@ -141,8 +144,8 @@ function O.record(s, path, period)
   local function unhook(self)
     if self.id then pcall(s.remove, s, self.id); self.id = nil end
   end
-  function rec.close(self) unhook(self); close_file(self) end
-  function rec.abort(self) unhook(self); abort_file(self) end
+  function rec.close(self) util.colon("rec:close", self, rec); unhook(self); close_file(self) end
+  function rec.abort(self) util.colon("rec:abort", self, rec); unhook(self); abort_file(self) end
   rec.remove = rec.close
   return rec
 end

@@ -227,6 +227,7 @@ function P.frame_writer(path, s)
   f:write(("frames %d %d\n"):format(s.ntheta, s.nphi))
   local w = { path = path, n = 0 }
   function w.add(self, fr)
+    util.colon("frames:add", self, w)
     check("frames:add", "the frame", fr, "frame")
     f:write(("frame %.10g %.10g %.10g %.10g\n"):format(fr.t, fr.p, fr.A, fr.AR))
     local xs = {}
@@ -235,12 +236,14 @@ function P.frame_writer(path, s)
     self.n = self.n + 1
   end
   function w.close(self)
+    util.colon("frames:close", self, w)
     if not f then return end
     local ff = f
     f = nil
     ff:close()
   end
   function w.abort(self)
+    util.colon("frames:abort", self, w)
     if f then f:abort(); f = nil end
   end
   return setmetatable(w, { __gc = function(self) self:abort() end })
@@ -298,8 +301,8 @@ function P.record_frames(s, path, period)
   local function unhook(self)
     if self.id then pcall(s.remove, s, self.id); self.id = nil end
   end
-  function w.close(self) unhook(self); close_file(self) end
-  function w.abort(self) unhook(self); abort_file(self) end
+  function w.close(self) util.colon("frames:close", self, w); unhook(self); close_file(self) end
+  function w.abort(self) util.colon("frames:abort", self, w); unhook(self); abort_file(self) end
   w.remove = w.close
   return w
 end
@@ -617,6 +620,7 @@ function P.recorder(s, o)
   add(s)
   rec.id = s:on("after_step", function(sh) add(sh) end, { period = o.period or 1, name = "plot.recorder" })
   function rec.stop(self)
+    util.colon("recorder:stop", self, rec)
     if self.id then s:remove(self.id); self.id = nil end
   end
   rec.remove = rec.stop -- the handle every installer returns

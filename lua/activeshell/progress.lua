@@ -96,6 +96,7 @@ function P.install(s, opts)
   end
 
   function p.update(self, sh)
+    util.colon("progress:update", self, p)
     sh = sh or s
     util.check("progress:update", "the shell", sh, "shell")
     local now = clock()
@@ -123,6 +124,7 @@ function P.install(s, opts)
   end
 
   function p.done(self)
+    util.colon("progress:done", self, p)
     if self.id then
       s:remove(self.id)
       attached[s] = (attached[s] or 1) > 1 and attached[s] - 1 or nil

@@ -17,6 +17,7 @@ local function hook(name, fn, trigger)
   return {
     name = name,
     install = function(self, s)
+      util.colon("protocol:install", self)
       util.check("protocol:install", "the shell", s, "shell")
       -- a trigger may depend on the shell it goes on (a time of its own)
       local t = type(trigger) == "function" and trigger(s) or trigger or {}
@@ -26,6 +27,7 @@ local function hook(name, fn, trigger)
       return self.id
     end,
     remove = function(self)
+      util.colon("protocol:remove", self)
       if self.id and self.shell then self.shell:remove(self.id) end
       self.id, self.shell = nil, nil
     end,

@@ -10,6 +10,7 @@ function S.when(pred, every)
   util.check("stop.when", "every", every, "count?")
   return {
     install = function(self, s)
+      util.colon("stop:install", self)
       util.check("stop:install", "the shell", s, "shell")
       self.id = s:on("after_step", function(sh) return pred(sh) and true or false end,
         { every = every or 100, name = "stop" })
@@ -17,6 +18,7 @@ function S.when(pred, every)
       return self.id
     end,
     remove = function(self) -- takes the hook off the shell it was installed on
+      util.colon("stop:remove", self)
       if self.id and self.shell then self.shell:remove(self.id) end
       self.id, self.shell = nil, nil
     end,

@@ -144,6 +144,14 @@ function U.check(fname, what, v, kind)
   U.usage(("%s%s: %s must be %s (got %s)"):format(U.where(), fname, what, k[1], U.describe(v)))
 end
 
+-- U.colon(method, self [, obj]): the usual slip of obj.method(...) for
+-- obj:method(...) refused in one line: self must be obj (or, without obj,
+-- a table: an object of the library's, or one made from it).
+function U.colon(method, self, obj)
+  if rawequal(self, obj) or (obj == nil and type(self) == "table") then return end
+  U.usage(("%s%s: call it with a colon, as %s(...) (its object was %s)"):format(U.where(), method, method, U.describe(self)))
+end
+
 -- U.options(fname, o, spec) -> o (a new empty table for nil): o must be a
 -- table, and each field named in spec of its kind or nil (U.check).
 -- Fields that spec does not name are left alone.

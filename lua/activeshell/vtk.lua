@@ -58,6 +58,7 @@ function V.series(s, prefix, period, opts)
 
   local ser = { prefix = prefix, pvd = prefix .. ".pvd", files = {}, faces = {}, times = {}, entries = {} }
   function ser.write(self, sh)
+    util.colon("series:write", self, ser)
     sh = sh or s
     util.check("series:write", "the shell", sh, "shell")
     local k = #self.times
@@ -73,6 +74,7 @@ function V.series(s, prefix, period, opts)
     core.write_pvd(self.pvd, self.entries)
   end
   function ser.close(self)
+    util.colon("series:close", self, ser)
     if self.id then s:remove(self.id) end
     self.id = nil
   end
