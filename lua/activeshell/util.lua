@@ -70,15 +70,15 @@ end
 
 local function is_shell(v) return getmetatable(v) == "activeshell.shell" end
 
--- A frame's topology (plot.topology) whose every vertex id is in range;
--- checked once per table (a movie's frames share one).
+-- A frame's topology (plot.topology): a globe's counts, and every vertex
+-- id in range; checked once per table (a movie's frames share one).
 local topology_seen = setmetatable({}, { __mode = "k" })
 local function topology_ok(topo)
   if topology_seen[topo] then return true end
-  local nv, ns = topo.nv, topo.ns
-  if math.type(nv) ~= "integer" or math.type(ns) ~= "integer" or nv < 6 or nv >= 1 << 31 or ns < 1 or ns >= 1 << 31 then
-    return false
-  end
+  local nv, ns, nrings, nphi = topo.nv, topo.ns, topo.nrings, topo.nphi
+  local function count(n) return math.type(n) == "integer" and n >= 1 and n < 1 << 31 end
+  if not (count(nv) and count(ns) and count(nrings) and count(nphi)) then return false end
+  if nphi < 4 or nv ~= nrings * nphi + 2 then return false end
   local function id(i) return math.type(i) == "integer" and i >= 1 and i <= nv end
   if not (id(topo.south) and id(topo.north) and type(topo.a) == "table" and type(topo.b) == "table") then return false end
   for i = 1, ns do if not (id(topo.a[i]) and id(topo.b[i])) then return false end end
@@ -106,15 +106,14 @@ local KINDS = {
   -- what plot.capture makes of a shell: positions, spring states, topology
   frame = { "a frame (plot.capture(s) makes one)", function(v)
     local topo = type(v) == "table" and v.topo
-    return type(topo) == "table" and topology_ok(topo) and math.type(topo.nv) == "integer" and math.type(topo.ns) == "integer"
-      and topo.nv >= 6 and topo.nv < 1 << 31 and topo.ns >= 1 and topo.ns < 1 << 31
-      and math.type(topo.nrings) == "integer" and math.type(topo.nphi) == "integer"
-      and topo.nrings >= 1 and topo.nphi >= 4 and topo.nv == topo.nrings * topo.nphi + 2
-      and math.type(topo.south) == "integer" and math.type(topo.north) == "integer"
-      and type(topo.a) == "table" and type(topo.b) == "table" and #topo.a >= topo.ns and #topo.b >= topo.ns
-      and type(v.x) == "table" and #v.x >= 3 * topo.nv
-      and type(v.st) == "string" and #v.st >= topo.ns
-      and type(v.t) == "number" and type(v.p) == "number" and type(v.A) == "number" and type(v.AR) == "number"
+    if not (type(topo) == "table" and topology_ok(topo) and type(v.x) == "table" and type(v.st) == "string"
+        and #v.st >= topo.ns and type(v.t) == "number" and type(v.p) == "number" and type(v.A) == "number"
+        and type(v.AR) == "number") then
+      return false
+    end
+    local x = v.x
+    for i = 1, 3 * topo.nv do if type(x[i]) ~= "number" then return false end end -- (a diverged shell's NaN is drawn as gnuplot can)
+    return true
   end },
   size = { "a pair {width, height} of positive integers", function(v)
     return type(v) == "table" and math.type(v[1]) == "integer" and math.type(v[2]) == "integer" and v[1] > 0 and v[2] > 0
