@@ -38,8 +38,15 @@ if opts.merge ~= "" then
   o.dir = opts.merge
   local rows = sweep.merge(o)
   sweep.write_csv(opts.out, rows)
+  local missing = 0
+  for _, r in ipairs(rows) do if r.status == "missing" then missing = missing + 1 end end
+  if missing > 0 then -- the rows are kept, and the exit status says that some are missing
+    shell.util.error(("merge: %d of %d points have no result line in %s (rows kept in %s)"):format(missing, #rows,
+      opts.merge, opts.out))
+  end
   print(("merged %d points into %s"):format(#rows, opts.out))
 elseif opts.emit == "parallel" then
+  shell.util.mkdir_p(opts.dir) -- the jobs write their result lines there
   for _, l in ipairs(sweep.jobs(o)) do print(l) end
 elseif opts.emit == "slurm" then
   sweep.write_jobs(o, opts.dir .. "/jobs.txt")

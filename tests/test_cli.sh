@@ -221,8 +221,22 @@ done
 # was echo's, so it exited 0 with rows of status=missing)
 printf 'error("boom")\n' > $tmp/fails.lua
 $AS scripts/sweep.lua script=$tmp/fails.lua p=1,2 out=$tmp/fails.csv > $tmp/sw.out 2>&1; rc=$?
-[ $rc = 1 ] && [ "$(tail -1 $tmp/sw.out)" = "activeshell: sweep: point 1 did not produce a result line" ] && [ "$(grep -c missing $tmp/fails.csv)" = 2 ]
+[ $rc = 1 ] && [ "$(tail -1 $tmp/sw.out)" = "activeshell: sweep: point 1 did not produce a result line (rows kept in $tmp/fails.csv)" ] && [ "$(grep -c missing $tmp/fails.csv)" = 2 ]
 ok $? "a sweep of failing points exits 1 naming the first, its rows kept as missing (rc=$rc)"
+# a point that exits 0 without a result line failed too; a point that
+# exits 255 does not stop the others (xargs stops at a 255)
+printf 'if arg[1] == "p=1" then os.exit(%s) end print("result status=steady")\n' 0 > $tmp/none0.lua
+$AS scripts/sweep.lua script=$tmp/none0.lua p=1,2 workers=1 out=$tmp/n0.csv > $tmp/sw.out 2>&1; rc=$?
+[ $rc = 1 ] && grep -q "point 1 did not produce a result line" $tmp/sw.out && [ "$(grep -c steady $tmp/n0.csv)" = 1 ]
+ok $? "a point that exits 0 without a result line fails the sweep (rc=$rc), the other's row kept"
+printf 'if arg[1] == "p=1" then os.exit(255) end print("result status=steady")\n' > $tmp/e255.lua
+$AS scripts/sweep.lua script=$tmp/e255.lua p=1,2,3 workers=1 out=$tmp/e255.csv > $tmp/sw.out 2>&1; rc=$?
+[ $rc = 1 ] && [ "$(grep -c steady $tmp/e255.csv)" = 2 ] && ! grep -q aborting $tmp/sw.out
+ok $? "a point that exits 255 leaves the others running (rc=$rc)"
+printf 'local a = shell.args{p = {0, ""}, prep = {"", ""}} if a.p == 1 then error("first fails") end print("result status=steady")\n' > $tmp/pf.lua
+$AS scripts/sweep.lua script=$tmp/pf.lua p=1,2 prep=$tmp/pf.dat workers=1 out=$tmp/pf.csv > $tmp/sw.out 2>&1; rc=$?
+[ $rc = 1 ] && grep -q "point 1 did not produce a result line" $tmp/sw.out
+ok $? "with prep=, the first point's failure fails the sweep (rc=$rc)"
 # a script named like an option is swept (the job line ends the options with --)
 mkdir -p $tmp/dash && printf 'print("result status=steady p=" .. arg[1]:sub(3))\n' > $tmp/dash/-x.lua
 (cd $tmp/dash && $OLDPWD/$AS $OLDPWD/scripts/sweep.lua script=-x.lua p=1,2 out=d.csv > /dev/null 2>&1); rc=$?

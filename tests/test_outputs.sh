@@ -226,15 +226,18 @@ for call in 'shell.util.write_file("OUT", "second")' 'shell.globe{}:save("OUT")'
     'shell.globe{}:export("OUT")' 'shell.output.csv("OUT", {{"t", "time"}})'; do
     code=$(echo "$call" | sed "s|OUT|$d/out.csv|")
     $AS -e "$code" > $d/b.out 2>&1; rc=$?
-    [ $rc = 1 ] && [ "$(wc -l < $d/b.out)" = 1 ] && grep -q "another program is writing it ('$d/out.csv.tmp' is locked)" $d/b.out
+    [ $rc = 1 ] && [ "$(wc -l < $d/b.out)" = 1 ] && grep -q "another writer is writing it ('$d/out.csv.tmp' is locked)" $d/b.out
     ok $? "while another program writes out.csv, $(echo "$call" | cut -d'(' -f1 | sed 's/shell\.//') is refused in one line: $(cat $d/b.out)"
 done
 $AS scripts/model1.lua p=0.05 dt=1e-2 out=$d/out.csv > $d/b.out 2>&1; rc=$?
-[ $rc = 1 ] && grep -q "another program is writing it" $d/b.out && ! grep -q '^result' $d/b.out
+[ $rc = 1 ] && grep -q "another writer is writing it" $d/b.out && ! grep -q '^result' $d/b.out
 ok $? "a model script given the same out= is refused before its preparation (rc=$rc)"
 $AS scripts/sweep.lua script=scripts/passive.lua p=0.1,0.12 dt=1e-2 out=$d/out.csv > $d/b.out 2>&1; rc=$?
-[ $rc = 1 ] && grep -q "another program is writing it" $d/b.out && ! grep -q 'points in' $d/b.out
+[ $rc = 1 ] && grep -q "another writer is writing it" $d/b.out && ! grep -q 'points in' $d/b.out
 ok $? "a sweep given the same out= is refused before its first point (rc=$rc)"
+$AS -e "shell.util.check_output('$d/out.csv')" > $d/b.out 2>&1; rc=$?
+[ $rc = 1 ] && grep -q "another writer is writing it" $d/b.out && [ -e $d/out.csv.tmp ]
+ok $? "util.check_output of an output another program writes: refused, its .tmp left alone (it made and removed one)"
 touch $d/go; wait $pid
 [ "$(cat $d/out.csv)" = "$(printf 'first program\nfirst program, end')" ] && [ ! -e $d/out.csv.tmp ]
 ok $? "the first program's file is published whole, nothing of the others in it"
@@ -242,12 +245,22 @@ rm -f $d/go $d/out.csv.ready
 if command -v gnuplot > /dev/null; then
     hold $d/pic.png
     $AS -e "shell.plot.figure('$d/pic.png', 'plot x')" > $d/b.out 2>&1; rc=$?
-    [ $rc = 1 ] && grep -q "plot: cannot write '$d/pic.png': another program is writing it" $d/b.out
+    [ $rc = 1 ] && grep -q "cannot write picture '$d/pic.png': another writer is writing it" $d/b.out
     ok $? "a picture another program writes is refused before gnuplot runs: $(cat $d/b.out)"
     touch $d/go; wait $pid; rm -f $d/go
 else
     n=$((n + 1)); echo "ok $n - a picture another program writes is refused # SKIP gnuplot is not installed"
 fi
+# a FIFO where a .tmp goes is refused at once by every writer, never opened to wait
+mkfifo $d/f.npz.tmp $d/f.vtp.tmp $d/f.pvd.tmp $d/g_faces.vtp.tmp
+for call in 's:export("D/f.npz")' 's:write_vtk("D/f.vtp", {faces = false})' 's:write_vtk("D/g.vtp")' \
+    'shell.vtk.write_pvd("D/f.pvd", {})'; do
+    code=$(echo "$call" | sed "s|D/|$d/|g")
+    timeout 10 $AS -e "local s = shell.globe{}; $code" > $d/b.out 2>&1; rc=$?
+    [ $rc = 1 ] && grep -q "is in the way (not a regular file)" $d/b.out
+    ok $? "a FIFO at the .tmp: $(echo "$call" | cut -d'(' -f1) refused at once (rc=$rc): $(head -1 $d/b.out)"
+done
+[ -p $d/f.npz.tmp ] && [ -p $d/g_faces.vtp.tmp ]; ok $? "the FIFOs are still FIFOs"
 hold $d/k.csv; kill -9 $pid; wait $pid 2>/dev/null
 $AS -e "shell.util.write_file('$d/k.csv', 'after\n')" && [ "$(cat $d/k.csv)" = after ] && [ ! -e $d/k.csv.tmp ]
 ok $? "a writer killed with -9 holds nothing: the next program writes the output"

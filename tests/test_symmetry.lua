@@ -190,6 +190,32 @@ do
         integrator, active and "model 1" or "passive", n0, worst))
     end
   end
+  -- a read never changes the state: a nudge within the subspace's
+  -- tolerance is not projected away, a marked full-step velocity is not
+  -- converted (the adversarial pass's two cases, each against its twin)
+  for _, case in ipairs { "nudge", "velocity" } do
+    local function twin(read)
+      local s = globe { symmetry = "axial" }
+      s.pressure = 0.1
+      s:run { tmax = 1, steady = false }
+      if case == "nudge" then
+        local p = s.x[5]
+        s.x[5] = { p[1] + 1e-10, p[2], p[3] }
+      else
+        s:mark_velocity_full()
+      end
+      local x5, v7 = s.x[5], s.v[7]
+      if read then read = { (s:net_force()), s.force[3][1] } end
+      local same = s.x[5][1] == x5[1] and s.v[7][1] == v7[1]
+      if case == "nudge" then s.symmetry = "none" else s.integrator = "verlet" end
+      s:run { tmax = 3, steady = false }
+      return s, same
+    end
+    local a, same = twin(true)
+    local b = twin(false)
+    T.ok(same and a:hash() == b:hash(), ("%s: reading the forces leaves x and v as they were, and the run the same"):format(case))
+  end
+
   -- what a reader gets is the network's force, to rounding
   local s = globe { symmetry = "axial" }
   s.pressure = 0.1

@@ -139,12 +139,9 @@ function P.output(path)
   local kind = util.check_output(path, "picture")
   local o = { path = path, name = kind == "char" and path or path .. ".tmp" }
   if o.name ~= path then -- held until the rename, as util.open's (src/io/tmplock.c)
-    local why, busy
-    o.lock, why, busy = require("activeshell.core").lock(o.name)
-    if not o.lock then
-      util.error(busy and ("plot: cannot write '%s': another program is writing it ('%s' is locked)"):format(path, o.name)
-        or ("plot: cannot write '%s': %s"):format(path, why), { path = path })
-    end
+    local made
+    o.lock, made = require("activeshell.core").lock(o.name)
+    if not o.lock then util.error(("plot: cannot write '%s': %s"):format(path, made), { path = path }) end
   end
   local function release(self) if self.lock then self.lock:release() end end
   function o.abort(self)

@@ -169,8 +169,9 @@ end
 -- workers stop at their next step boundary, writing their result lines.
 -- Returns "done" or "interrupted" and the status of xargs.
 -- each job says "done" on the pipe and exits with its command's status, so
--- that xargs' status says whether any point failed
-local POOL = 'echo $$; exec xargs -P "$1" -d "\\n" -I CMD sh -c "CMD; s=\\$?; echo done; exit \\$s" < "$2"'
+-- that xargs' status says whether any point failed (255 as 1: xargs would
+-- stop the other points at a 255)
+local POOL = 'echo $$; exec xargs -P "$1" -d "\\n" -I CMD sh -c "CMD; s=\\$?; echo done; [ \\$s = 255 ] && s=1; exit \\$s" < "$2"'
 local function pool(workers, jobs_path)
   if util.interrupted() then return "interrupted" end
   -- fd 3, a copy of the pipe, is held by every worker: the end of input
@@ -230,7 +231,12 @@ function S.run(o)
   if prep and prep_kind ~= nil then util.check_input(prep, "the shared file")
   elseif prep then util.check_output(prep, "the shared file") end
   for i, p in ipairs(points) do command(o, i, p) end -- refuses what a job line cannot carry
-  local dir = o.dir or os.tmpname() .. ".d"
+  local dir = o.dir
+  if not dir then -- a fresh name (os.tmpname makes the file itself: it goes)
+    local name = os.tmpname()
+    os.remove(name)
+    dir = name .. ".d"
+  end
   local jobs_path = dir .. "/jobs.txt"
   local oo = {}
   for k, v in pairs(o) do oo[k] = v end
@@ -241,7 +247,7 @@ function S.run(o)
   -- scripts' prep=FILE) not made yet: the first point makes it alone, the
   -- others then load it
   local jobs_from = jobs_path
-  local how, code = "done", 0
+  local how = "done"
   if prep and prep_kind == nil then
     local lines = S.jobs(oo)
     util.write_file(dir .. "/first.txt", lines[1] .. "\n", { sync = false })
@@ -249,7 +255,7 @@ function S.run(o)
     how = pool(1, dir .. "/first.txt")
     jobs_from = dir .. "/rest.txt"
   end
-  if how == "done" and #points > (jobs_from == jobs_path and 0 or 1) then how, code = pool(workers, jobs_from) end
+  if how == "done" and #points > (jobs_from == jobs_path and 0 or 1) then how = pool(workers, jobs_from) end
   local rows = S.merge(oo)
   if out_w then
     S.write_csv(out_w, rows, o.columns)
@@ -262,9 +268,12 @@ function S.run(o)
     util.error(("sweep: interrupted: %d of %d points finished%s"):format(n, #rows,
       o.out and (", rows kept in " .. o.out) or ""), { rows = rows, interrupted = true })
   end
-  if code ~= 0 and not o.allow_failures then
+  -- a point without a result line failed, whatever its exit status said
+  if not o.allow_failures then
     for i, r in ipairs(rows) do
-      if r.status == "missing" then util.error(("sweep: point %d did not produce a result line"):format(i)) end
+      if r.status == "missing" then
+        util.error(("sweep: point %d did not produce a result line%s"):format(i, o.out and (" (rows kept in " .. o.out .. ")") or ""))
+      end
     end
   end
   return rows, os.time() - t0

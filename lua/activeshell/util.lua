@@ -287,11 +287,12 @@ function U.check_output(path, what)
   if tk ~= nil and tk ~= "file" then
     U.error(("cannot write %s '%s': '%s' is in the way (%s)"):format(what, path, tmp, KIND_WORDS[tk]), { path = path })
   end
-  local existed = tk == "file"
-  local f, err = io.open(tmp, "ab")
-  if not f then U.error(("cannot write %s '%s': %s"):format(what, path, reason_of(err, tmp)), { path = path }) end
-  f:close()
-  if not existed then os.remove(tmp) end
+  -- the folder's and the .tmp's writability, probed under the .tmp's lock:
+  -- a .tmp made and removed without it could be another writer's by then
+  local lock, made = require("activeshell.core").lock(tmp)
+  if not lock then U.error(("cannot write %s '%s': %s"):format(what, path, made), { path = path }) end
+  if made then os.remove(tmp) end
+  lock:release()
   return k
 end
 
@@ -441,17 +442,17 @@ function U.open(path, o)
     -- lock (src/io/tmplock.c) from before its truncation until after its
     -- rename: writing into it too would publish a mix of both
     if not o.temp then
-      local lock, why, busy = require("activeshell.core").lock(w.name)
-      if not lock then
-        U.error(busy and ("cannot write %s '%s': another program is writing it ('%s' is locked)"):format(w.what, path, w.name)
-          or ("cannot write %s '%s': %s"):format(w.what, path, why), { path = path })
-      end
-      w.lock = lock
+      local lock, made = require("activeshell.core").lock(w.name)
+      if not lock then U.error(("cannot write %s '%s': %s"):format(w.what, path, made), { path = path }) end
+      w.lock, w.made = lock, made
     end
   end
   local f, err = io.open(w.name, w.direct and "ab" or "wb")
   if not f then
-    if w.lock then os.remove(w.name); w.lock:release() end -- the lock made it
+    if w.lock then
+      if w.made then os.remove(w.name) end -- never another's file
+      w.lock:release()
+    end
     U.error(("cannot write %s '%s': %s"):format(w.what, path, reason_of(err, w.name)), { path = path })
   end
   w.f = f

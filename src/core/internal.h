@@ -593,10 +593,11 @@ void as_pressure_forces_ref(const as_shell *s, const double *x, double p, double
 void as_curvature_ref(const as_shell *s, const double *x, int exact, double *chi);
 
 /* The lock of an output's temporary file (io/tmplock.c): a descriptor of
- * tmp (created when missing) holding an exclusive flock(2), or -1 with
- * errno (EWOULDBLOCK: another program is writing the same output). Taken
- * before tmp is truncated, given back after its rename or removal. */
-int as_tmp_lock(const char *tmp);
+ * tmp (made when missing: *created) holding an exclusive flock(2), or -1
+ * with the reason in why (another writer holds it, tmp is not a regular
+ * file, the system's refusal; it names tmp). Taken before tmp is
+ * truncated, given back after its rename or removal. */
+int as_tmp_lock(const char *tmp, int *created, char *why, size_t whylen);
 void as_tmp_unlock(int fd);
 
 #endif

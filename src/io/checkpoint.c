@@ -376,12 +376,11 @@ int as_save(const as_shell *s, const char *path, const void *extra, size_t extra
                   tmp);
         goto out;
     }
-    lock = as_tmp_lock(tmp);
+    char why[256];
+    int made;
+    lock = as_tmp_lock(tmp, &made, why, sizeof why);
     if (lock < 0) {
-        rc = errno == EWOULDBLOCK
-                 ? fail(err, errlen, AS_EIO, "checkpoint: cannot write '%s': another program is writing it ('%s' is locked)",
-                        path, tmp)
-                 : fail(err, errlen, AS_EIO, "checkpoint: cannot write '%s': %s", path, strerror(errno));
+        rc = fail(err, errlen, AS_EIO, "checkpoint: cannot write '%s': %s", path, why);
         goto out;
     }
     int fd = open(tmp, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC | O_NOFOLLOW, 0666);
@@ -390,7 +389,7 @@ int as_save(const as_shell *s, const char *path, const void *extra, size_t extra
         int e = errno;
         if (fd >= 0) close(fd);
         rc = fail(err, errlen, AS_EIO, "checkpoint: cannot write '%s': %s", path, strerror(e));
-        remove(tmp);
+        if (made) remove(tmp); /* never another's file */
         goto out;
     }
     int e = write_all(f, buf, len, 1);

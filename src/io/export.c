@@ -160,20 +160,18 @@ int as_export_npz(as_shell *s, const char *path)
         direct = 1;
     }
     /* the temporary file's lock (tmplock.c), held until the rename */
-    int lock = direct ? -1 : as_tmp_lock(tmp);
+    char why[256];
+    int made = 0;
+    int lock = direct ? -1 : as_tmp_lock(tmp, &made, why, sizeof why);
     if (!direct && lock < 0) {
-        int e = errno;
-        free(ends), free(kind);
-        as_fail(s, AS_EIO, e == EWOULDBLOCK ? "export: cannot write '%s': another program is writing it ('%s' is locked)"
-                                            : "export: cannot write '%s': %s", path, e == EWOULDBLOCK ? tmp : strerror(e));
-        free(tmp);
-        return AS_EIO;
+        free(ends), free(kind), free(tmp);
+        return as_fail(s, AS_EIO, "export: cannot write '%s': %s", path, why);
     }
     npz z = {0};
     z.f = fopen(direct ? path : tmp, "wb");
     if (!z.f) {
         int e = errno;
-        if (!direct) remove(tmp); /* the lock made it */
+        if (made) remove(tmp); /* never another's file */
         as_tmp_unlock(lock);
         free(ends), free(kind), free(tmp);
         return as_fail(s, AS_EIO, "export: cannot write '%s': %s", path, strerror(e));

@@ -13,31 +13,56 @@
 
 #include <errno.h>
 #include <fcntl.h>
+#include <stdio.h>
+#include <string.h>
 #include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
-int as_tmp_lock(const char *tmp)
+int as_tmp_lock(const char *tmp, int *created, char *why, size_t whylen)
 {
+    *created = 0;
     /* a writer that held the lock renames the file away before it lets
      * go: the descriptor locked may then be another file than the one
      * the name gives now, and the lock is taken again on that one */
     for (int tries = 0; tries < 16; tries++) {
-        int fd = open(tmp, O_RDONLY | O_CREAT | O_CLOEXEC | O_NOFOLLOW, 0666);
-        if (fd < 0) return -1;
-        if (flock(fd, LOCK_EX | LOCK_NB) != 0) {
-            int e = errno == EWOULDBLOCK ? EWOULDBLOCK : errno;
-            close(fd);
-            errno = e;
-            return -1;
+        /* opened as the writer will (for writing), never following a link
+         * and never waiting on a FIFO; made only when missing, so that a
+         * writer that fails removes only a file it made */
+        int fd = open(tmp, O_WRONLY | O_CLOEXEC | O_NOFOLLOW | O_NONBLOCK);
+        int made = 0;
+        if (fd < 0 && errno == ENOENT) {
+            fd = open(tmp, O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC | O_NOFOLLOW | O_NONBLOCK, 0666);
+            made = fd >= 0;
+            if (fd < 0 && errno == EEXIST) continue; /* made meanwhile by another writer: look again */
         }
         struct stat held, named;
-        if (fstat(fd, &held) == 0 && stat(tmp, &named) == 0 && held.st_dev == named.st_dev &&
-            held.st_ino == named.st_ino)
+        if (fd < 0) {
+            int e = errno;
+            if (e == ELOOP || e == ENXIO || e == EISDIR || (lstat(tmp, &named) == 0 && !S_ISREG(named.st_mode)))
+                snprintf(why, whylen, "'%s' is in the way (not a regular file)", tmp);
+            else snprintf(why, whylen, "'%s': %s", tmp, strerror(e));
+            return -1;
+        }
+        if (fstat(fd, &held) != 0 || !S_ISREG(held.st_mode)) {
+            close(fd);
+            snprintf(why, whylen, "'%s' is in the way (not a regular file)", tmp);
+            return -1;
+        }
+        if (flock(fd, LOCK_EX | LOCK_NB) != 0) {
+            int e = errno;
+            close(fd);
+            if (e == EWOULDBLOCK) snprintf(why, whylen, "another writer is writing it ('%s' is locked)", tmp);
+            else snprintf(why, whylen, "'%s': cannot lock: %s", tmp, strerror(e));
+            return -1;
+        }
+        if (stat(tmp, &named) == 0 && held.st_dev == named.st_dev && held.st_ino == named.st_ino) {
+            *created = made;
             return fd;
+        }
         close(fd);
     }
-    errno = EWOULDBLOCK;
+    snprintf(why, whylen, "another writer is writing it ('%s' keeps changing)", tmp);
     return -1;
 }
 

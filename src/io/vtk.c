@@ -53,11 +53,11 @@ static FILE *open_tmp(const char *path, char **tmp, int *lock, char *err, size_t
         return NULL;
     }
     snprintf(*tmp, n, "%s.tmp", path);
-    *lock = as_tmp_lock(*tmp);
+    char why[256];
+    int made;
+    *lock = as_tmp_lock(*tmp, &made, why, sizeof why);
     if (*lock < 0) {
-        if (errno == EWOULDBLOCK)
-            set_err(err, errlen, "cannot write '%s': another program is writing it ('%s' is locked)", path, *tmp);
-        else set_err(err, errlen, "cannot write '%s': %s", *tmp, strerror(errno));
+        set_err(err, errlen, "cannot write '%s': %s", path, why);
         free(*tmp);
         *tmp = NULL;
         return NULL;
@@ -65,7 +65,7 @@ static FILE *open_tmp(const char *path, char **tmp, int *lock, char *err, size_t
     FILE *f = fopen(*tmp, "wb");
     if (!f) {
         set_err(err, errlen, "cannot write '%s': %s", *tmp, strerror(errno));
-        remove(*tmp); /* the lock made it */
+        if (made) remove(*tmp); /* never another's file */
         as_tmp_unlock(*lock);
         *lock = -1;
         free(*tmp);

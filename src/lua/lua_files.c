@@ -130,10 +130,11 @@ static int l_isatty(lua_State *L)
     return 1;
 }
 
-/* core.lock(tmp) -> lock, or nil, reason, busy: the lock of an output's
+/* core.lock(tmp) -> lock, made, or nil, reason: the lock of an output's
  * temporary file (io/tmplock.c), for the library's writers, so that two
- * programs given one output never write into one file. busy is true when
- * another program holds it. lock:release() gives it back (so do the
+ * programs given one output never write into one file; made says that
+ * the lock made tmp (so a writer that fails removes only its own file).
+ * The reason names tmp. lock:release() gives it back (so do the
  * collector and <close>). */
 #define LOCK_MT "activeshell.lock"
 
@@ -143,13 +144,16 @@ static int l_lock(lua_State *L)
     int *fd = lua_newuserdatauv(L, sizeof *fd, 0); /* made first: no descriptor is lost to a memory error */
     *fd = -1;
     luaL_setmetatable(L, LOCK_MT);
-    *fd = as_tmp_lock(path);
-    if (*fd >= 0) return 1;
-    int e = errno;
+    char why[512];
+    int made;
+    *fd = as_tmp_lock(path, &made, why, sizeof why);
+    if (*fd >= 0) {
+        lua_pushboolean(L, made);
+        return 2;
+    }
     lua_pushnil(L);
-    lua_pushstring(L, e == EWOULDBLOCK ? "another program is writing it" : strerror(e));
-    lua_pushboolean(L, e == EWOULDBLOCK);
-    return 3;
+    lua_pushstring(L, why);
+    return 2;
 }
 
 static int l_lock_release(lua_State *L)

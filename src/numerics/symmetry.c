@@ -292,29 +292,26 @@ const double *as_sym_quantity(as_shell *s, int quantity)
 }
 
 /* The forces for a reader (a view, a hook's needs, the net force) on the
- * symmetric path: made on the wedge (or taken back) and kept there for its
- * next step, then expanded to the network, as a step's end would. A
- * network evaluation rounds otherwise, the wedge could not take it back,
- * and a hook that only reads s.force cost an evaluation more a step (RK4's
- * first stage takes the kept force too). A state off the subspace is the
- * network's (the next step refuses it): its forces are the network's. */
+ * symmetric path: made on the wedge and kept there for its next step, and
+ * expanded into the network's forces, as a step's end would. A network
+ * evaluation rounds otherwise, the wedge could not take it back, and a
+ * hook that only reads s.force cost an evaluation more a step (RK4's
+ * first stage takes the kept force too). Only while the network holds
+ * exactly the wedge's expansion (no position changed since the sync): the
+ * read never packs, so it neither projects a state a callback moved nor
+ * converts a marked velocity; any other state's forces are the network's. */
 void as_forces_for_reader(as_shell *s)
 {
     as_axial *a = s->axial;
-    if (a && !as_forces_current(s)) {
-        int packed = !a->ahead;
-        if (packed && pack(s, a)) {
-            s->err[0] = 0; /* the refusal is the next step's to report */
-        } else {
-            forces_follow(s, a);
-            if (packed && !a->o.f_valid) take_forces(s, a);
-            if (!a->o.f_valid) {
-                wedge_force(s, a->x, a->f);
-                a->o.f_valid = 1;
-                a->o.force_evals++, s->force_evals++;
-            }
-            as_sym_sync(s);
+    if (a && !a->ahead && s->geom_version == a->geom && !as_forces_current(s)) {
+        forces_follow(s, a);
+        if (!a->o.f_valid) {
+            wedge_force(s, a->x, a->f);
+            a->o.f_valid = 1;
+            a->o.force_evals++, s->force_evals++;
         }
+        as_axial_expand(s, a, a->f, s->f);
+        as_forces_stamp(s);
     }
     as_forces(s);
 }
