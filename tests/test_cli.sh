@@ -237,6 +237,10 @@ printf 'local a = shell.args{p = {0, ""}, prep = {"", ""}} if a.p == 1 then erro
 $AS scripts/sweep.lua script=$tmp/pf.lua p=1,2 prep=$tmp/pf.dat workers=1 out=$tmp/pf.csv > $tmp/sw.out 2>&1; rc=$?
 [ $rc = 1 ] && grep -q "point 1 did not produce a result line" $tmp/sw.out
 ok $? "with prep=, the first point's failure fails the sweep (rc=$rc)"
+printf 'local a = shell.args{p = {0, ""}} if a.p == 1 then shell.interrupt(true) end local s = shell.globe{ntheta = 3, nphi = 4} print("result status=" .. s:run{max_steps = 5})\n' > $tmp/intr.lua
+$AS scripts/sweep.lua script=$tmp/intr.lua p=1,2 workers=1 out=$tmp/intr.csv > $tmp/sw.out 2>&1; rc=$?
+[ $rc = 1 ] && grep -q "point 1 was interrupted by a signal of its own" $tmp/sw.out && [ "$(grep -c interrupted $tmp/intr.csv)" = 1 ]
+ok $? "a point stopped on its own (not by the driver's signal) fails the sweep (rc=$rc)"
 # a script named like an option is swept (the job line ends the options with --)
 mkdir -p $tmp/dash && printf 'print("result status=steady p=" .. arg[1]:sub(3))\n' > $tmp/dash/-x.lua
 (cd $tmp/dash && $OLDPWD/$AS $OLDPWD/scripts/sweep.lua script=-x.lua p=1,2 out=d.csv > /dev/null 2>&1); rc=$?

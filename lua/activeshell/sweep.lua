@@ -268,12 +268,13 @@ function S.run(o)
     util.error(("sweep: interrupted: %d of %d points finished%s"):format(n, #rows,
       o.out and (", rows kept in " .. o.out) or ""), { rows = rows, interrupted = true })
   end
-  -- a point without a result line failed, whatever its exit status said
+  -- a point without a result line failed, whatever its exit status said;
+  -- one stopped by a signal of its own (the driver was not) did not finish
   if not o.allow_failures then
+    local kept = o.out and (" (rows kept in " .. o.out .. ")") or ""
     for i, r in ipairs(rows) do
-      if r.status == "missing" then
-        util.error(("sweep: point %d did not produce a result line%s"):format(i, o.out and (" (rows kept in " .. o.out .. ")") or ""))
-      end
+      if r.status == "missing" then util.error(("sweep: point %d did not produce a result line%s"):format(i, kept)) end
+      if r.status == "interrupted" then util.error(("sweep: point %d was interrupted by a signal of its own%s"):format(i, kept)) end
     end
   end
   return rows, os.time() - t0
