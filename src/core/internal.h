@@ -8,6 +8,7 @@
 #include "activeshell_ode.h"
 #include <math.h>
 #include <signal.h>
+#include <stdio.h>
 #include <stdint.h>
 #include <string.h>
 
@@ -598,6 +599,10 @@ void as_curvature_ref(const as_shell *s, const double *x, int exact, double *chi
  * file, the system's refusal; it names tmp). Taken before tmp is
  * truncated, given back after its rename or removal. */
 int as_tmp_lock(const char *tmp, int *created, char *why, size_t whylen);
+/* tmp opened for writing, emptied, under its lock (*lock, held until the
+ * caller's rename or removal: as_tmp_unlock), or NULL with the reason in
+ * why (a file the lock made is removed again). */
+FILE *as_tmp_open(const char *tmp, int *lock, char *why, size_t whylen);
 void as_tmp_unlock(int fd);
 
 #endif

@@ -370,26 +370,12 @@ int as_save(const as_shell *s, const char *path, const void *extra, size_t extra
     memcpy(tmp, path, pl);
     memcpy(tmp + pl, ".tmp", 5);
     /* temporary name, flushed to disk, then renamed: a reader or a crash
-     * sees the old checkpoint or the new one, never half of one */
-    if (lstat(tmp, &st) == 0 && !S_ISREG(st.st_mode)) {
-        rc = fail(err, errlen, AS_EIO, "checkpoint: cannot write '%s': '%s' is in the way (not a regular file)", path,
-                  tmp);
-        goto out;
-    }
+     * sees the old checkpoint or the new one, never half of one (a .tmp
+     * that is not a regular file is refused by its lock) */
     char why[256];
-    int made;
-    lock = as_tmp_lock(tmp, &made, why, sizeof why);
-    if (lock < 0) {
-        rc = fail(err, errlen, AS_EIO, "checkpoint: cannot write '%s': %s", path, why);
-        goto out;
-    }
-    int fd = open(tmp, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC | O_NOFOLLOW, 0666);
-    FILE *f = fd >= 0 ? fdopen(fd, "wb") : NULL;
+    FILE *f = as_tmp_open(tmp, &lock, why, sizeof why);
     if (!f) {
-        int e = errno;
-        if (fd >= 0) close(fd);
-        rc = fail(err, errlen, AS_EIO, "checkpoint: cannot write '%s': %s", path, strerror(e));
-        if (made) remove(tmp); /* never another's file */
+        rc = fail(err, errlen, AS_EIO, "checkpoint: cannot write '%s': %s", path, why);
         goto out;
     }
     int e = write_all(f, buf, len, 1);

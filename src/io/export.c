@@ -159,22 +159,15 @@ int as_export_npz(as_shell *s, const char *path)
         }
         direct = 1;
     }
-    /* the temporary file's lock (tmplock.c), held until the rename */
+    /* the temporary file under its lock (tmplock.c), held until the rename */
     char why[256];
-    int made = 0;
-    int lock = direct ? -1 : as_tmp_lock(tmp, &made, why, sizeof why);
-    if (!direct && lock < 0) {
+    int lock = -1;
+    npz z = {0};
+    z.f = direct ? fopen(path, "wb") : as_tmp_open(tmp, &lock, why, sizeof why);
+    if (!z.f) {
+        if (direct) snprintf(why, sizeof why, "%s", strerror(errno));
         free(ends), free(kind), free(tmp);
         return as_fail(s, AS_EIO, "export: cannot write '%s': %s", path, why);
-    }
-    npz z = {0};
-    z.f = fopen(direct ? path : tmp, "wb");
-    if (!z.f) {
-        int e = errno;
-        if (made) remove(tmp); /* never another's file */
-        as_tmp_unlock(lock);
-        free(ends), free(kind), free(tmp);
-        return as_fail(s, AS_EIO, "export: cannot write '%s': %s", path, strerror(e));
     }
     int64_t step = s->step;
     add_array(&z, "x", "<f8", 8, s->x, s->nv, 3);

@@ -66,6 +66,26 @@ int as_tmp_lock(const char *tmp, int *created, char *why, size_t whylen)
     return -1;
 }
 
+FILE *as_tmp_open(const char *tmp, int *lock, char *why, size_t whylen)
+{
+    int made;
+    *lock = as_tmp_lock(tmp, &made, why, whylen);
+    if (*lock < 0) return NULL;
+    /* written through a copy of the locked descriptor: the stream's close
+     * leaves the lock held, and no second open of the name can reach
+     * another file */
+    int fd = ftruncate(*lock, 0) == 0 ? dup(*lock) : -1;
+    FILE *f = fd >= 0 ? fdopen(fd, "wb") : NULL;
+    if (!f) {
+        snprintf(why, whylen, "'%s': %s", tmp, strerror(errno));
+        if (fd >= 0) close(fd);
+        if (made) remove(tmp); /* never another's file */
+        as_tmp_unlock(*lock);
+        *lock = -1;
+    }
+    return f;
+}
+
 void as_tmp_unlock(int fd)
 {
     if (fd >= 0) close(fd); /* the lock goes with the last descriptor */

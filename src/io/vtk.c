@@ -54,20 +54,9 @@ static FILE *open_tmp(const char *path, char **tmp, int *lock, char *err, size_t
     }
     snprintf(*tmp, n, "%s.tmp", path);
     char why[256];
-    int made;
-    *lock = as_tmp_lock(*tmp, &made, why, sizeof why);
-    if (*lock < 0) {
-        set_err(err, errlen, "cannot write '%s': %s", path, why);
-        free(*tmp);
-        *tmp = NULL;
-        return NULL;
-    }
-    FILE *f = fopen(*tmp, "wb");
+    FILE *f = as_tmp_open(*tmp, lock, why, sizeof why);
     if (!f) {
-        set_err(err, errlen, "cannot write '%s': %s", *tmp, strerror(errno));
-        if (made) remove(*tmp); /* never another's file */
-        as_tmp_unlock(*lock);
-        *lock = -1;
+        set_err(err, errlen, "cannot write '%s': %s", path, why);
         free(*tmp);
         *tmp = NULL;
     }

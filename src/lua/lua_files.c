@@ -25,7 +25,6 @@ const char *as_lua_check_path(lua_State *L, int i, const char *what)
     if (strlen(path) != n) luaL_error(L, "%s: a file name cannot contain a NUL byte ('%s\\0...')", what, path);
     return path;
 }
-#define check_name as_lua_check_path
 
 /* What stat(2) says the name is, following links as test(1) does:
  * "directory", "file", "fifo", "char", "block", "socket", "other", or
@@ -52,7 +51,7 @@ static void push_kind(lua_State *L, const char *path)
 static int l_kinds(lua_State *L)
 {
     int two = !lua_isnoneornil(L, 2);
-    const char *a = check_name(L, 1, "kinds"), *b = two ? check_name(L, 2, "kinds") : NULL;
+    const char *a = as_lua_check_path(L, 1, "kinds"), *b = two ? as_lua_check_path(L, 2, "kinds") : NULL;
     push_kind(L, a);
     if (two) push_kind(L, b);
     return 1 + two;
@@ -63,7 +62,7 @@ static int l_kinds(lua_State *L)
  * name, a linked folder). */
 static int l_file_id(lua_State *L)
 {
-    const char *path = check_name(L, 1, "file_id");
+    const char *path = as_lua_check_path(L, 1, "file_id");
     struct stat st;
     if (stat(path, &st) != 0) {
         lua_pushnil(L);
@@ -78,7 +77,7 @@ static int l_file_id(lua_State *L)
  * opened here). */
 static int l_fsync(lua_State *L)
 {
-    const char *path = check_name(L, 1, "fsync");
+    const char *path = as_lua_check_path(L, 1, "fsync");
     struct stat st;
     int found = stat(path, &st) == 0;
     if (!found || !S_ISREG(st.st_mode)) {
@@ -103,9 +102,8 @@ static int l_fsync(lua_State *L)
  * no shell is involved, so any name is safe. */
 static int l_mkdir(lua_State *L)
 {
-    size_t n;
-    const char *path = luaL_checklstring(L, 1, &n);
-    if (!n || strlen(path) != n) return luaL_error(L, "mkdir: bad folder name");
+    const char *path = as_lua_check_path(L, 1, "mkdir");
+    size_t n = strlen(path);
     char *buf = lua_newuserdatauv(L, n + 1, 0);
     memcpy(buf, path, n + 1);
     for (size_t i = 1; i <= n; i++) {
@@ -140,7 +138,7 @@ static int l_isatty(lua_State *L)
 
 static int l_lock(lua_State *L)
 {
-    const char *path = check_name(L, 1, "lock");
+    const char *path = as_lua_check_path(L, 1, "lock");
     int *fd = lua_newuserdatauv(L, sizeof *fd, 0); /* made first: no descriptor is lost to a memory error */
     *fd = -1;
     luaL_setmetatable(L, LOCK_MT);

@@ -270,6 +270,15 @@ int as_sym_step(as_shell *s)
     return rc == AS_OK ? check_wedge(s, a) : (as_sym_sync(s), as_check_state(s));
 }
 
+/* The wedge's force at its positions, counted, and kept for its next step
+ * (as a step's own evaluation would be). */
+static void keep_wedge_force(as_shell *s, as_axial *a)
+{
+    wedge_force(s, a->x, a->f);
+    a->o.f_valid = 1;
+    a->o.force_evals++, s->force_evals++;
+}
+
 const double *as_sym_quantity(as_shell *s, int quantity)
 {
     as_axial *a = s->axial;
@@ -282,11 +291,7 @@ const double *as_sym_quantity(as_shell *s, int quantity)
     if (quantity == AS_Q_CURVATURE && !a->o.f_valid && s->dyn.integrator != AS_INT_RK4) {
         forces_follow(s, a);
         if (packed) take_forces(s, a);
-        if (!a->o.f_valid) {
-            wedge_force(s, a->x, a->f);
-            a->o.f_valid = 1;
-            a->o.force_evals++, s->force_evals++;
-        }
+        if (!a->o.f_valid) keep_wedge_force(s, a);
     }
     return as_axial_quantity(s, a, quantity);
 }
@@ -305,11 +310,7 @@ void as_forces_for_reader(as_shell *s)
     as_axial *a = s->axial;
     if (a && !a->ahead && s->geom_version == a->geom && !as_forces_current(s)) {
         forces_follow(s, a);
-        if (!a->o.f_valid) {
-            wedge_force(s, a->x, a->f);
-            a->o.f_valid = 1;
-            a->o.force_evals++, s->force_evals++;
-        }
+        if (!a->o.f_valid) keep_wedge_force(s, a);
         as_axial_expand(s, a, a->f, s->f);
         as_forces_stamp(s);
     }
