@@ -8,7 +8,7 @@ local a = shell.args {
   integrator = { "exp", "exp (paper), verlet, euler, gjf, rk4, bs32, dopri5", choices = shell.paper.integrators },
   stability = { false, "linear stability of the end state: max_rate=, mode=, marginal= on the result line" },
 }
-shell.paper.check { dt = a.dt, tmax = a.tmax, every = a.every, vtol = a.vtol, p = a.p }
+shell.paper.check { dt = a.dt, tmax = a.tmax, every = a.every, vtol = a.vtol, p = a.p, t_on = 0 } -- no switch
 local rec = a.out ~= "" and shell.output.csv(a.out, shell.output.series_columns) or nil
 local wall0 = shell.now()
 local s = shell.globe { dt = a.dt, integrator = a.integrator }

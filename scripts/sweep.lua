@@ -39,9 +39,9 @@ if opts.merge ~= "" then
   local rows = sweep.merge(o)
   sweep.write_csv(opts.out, rows)
   local missing = 0
-  for _, r in ipairs(rows) do if r.status == "missing" then missing = missing + 1 end end
+  for _, r in ipairs(rows) do if r.status == "missing" or r.status == "ambiguous" then missing = missing + 1 end end
   if missing > 0 then -- the rows are kept, and the exit status says that some are missing
-    shell.util.error(("merge: %d of %d points have no result line in %s (rows kept in %s)"):format(missing, #rows,
+    shell.util.error(("merge: %d of %d points have no one result line in %s (rows kept in %s)"):format(missing, #rows,
       opts.merge, opts.out))
   end
   print(("merged %d points into %s"):format(#rows, opts.out))

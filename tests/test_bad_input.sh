@@ -54,6 +54,11 @@ a number is expected|scripts/model1.lua dt=nan
 dt must be a positive finite number (got 9.99989e-321)|scripts/model1.lua dt=1e-320
 dt must be a positive finite number (got 4.94066e-324)|scripts/model1.lua dt=5e-324
 tmax must be > 0|scripts/model1.lua tmax=0
+tmax=100 ends before the rule is switched on at t_on=500|scripts/model1.lua tmax=100
+dt=1e+300 is longer than the preparation (t_on=500)|scripts/model1.lua dt=1e300
+dt=600 is longer than the preparation|scripts/model2.lua dt=600
+dt=10 is longer than the run after the switch (tmax - t_on = 5)|scripts/model3.lua t_on=20 tmax=25 dt=10
+dt=10 is longer than the run (tmax=5)|scripts/passive.lua dt=10 tmax=5
 every must be a positive finite number|scripts/model1.lua every=0
 every must be a positive finite number|scripts/model1.lua out=$tmp/e.csv every=1e-320
 vtol must be a positive finite number|scripts/model1.lua vtol=-1

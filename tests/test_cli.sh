@@ -241,6 +241,16 @@ printf 'local a = shell.args{p = {0, ""}} if a.p == 1 then shell.interrupt(true)
 $AS scripts/sweep.lua script=$tmp/intr.lua p=1,2 workers=1 out=$tmp/intr.csv > $tmp/sw.out 2>&1; rc=$?
 [ $rc = 1 ] && grep -q "point 1 was interrupted by a signal of its own" $tmp/sw.out && [ "$(grep -c interrupted $tmp/intr.csv)" = 1 ]
 ok $? "a point stopped on its own (not by the driver's signal) fails the sweep (rc=$rc)"
+# a point printing two result lines names no one result: it fails the
+# sweep, and its row says so (the last line was kept as the point's)
+printf 'print("result status=steady A=1") if arg[1] == "p=2" then print("result status=steady A=2") end\n' > $tmp/two.lua
+$AS scripts/sweep.lua script=$tmp/two.lua p=1,2 workers=1 out=$tmp/two.csv > $tmp/sw.out 2>&1; rc=$?
+[ $rc = 1 ] && [ "$(tail -1 $tmp/sw.out)" = "activeshell: sweep: point 2 printed 2 result lines, one is expected (rows kept in $tmp/two.csv)" ] && [ "$(grep -c ambiguous $tmp/two.csv)" = 1 ] && [ "$(grep -c steady $tmp/two.csv)" = 1 ]
+ok $? "a point with two result lines fails the sweep (rc=$rc), its row status=ambiguous: $(tail -1 $tmp/sw.out)"
+$AS scripts/sweep.lua script=$tmp/two.lua p=1,2 emit=parallel dir=$tmp/twod | sh
+$AS scripts/sweep.lua script=$tmp/two.lua p=1,2 merge=$tmp/twod out=$tmp/twom.csv > $tmp/sw.out 2>&1; rc=$?
+[ $rc = 1 ] && grep -q "merge: 1 of 2 points have no one result line" $tmp/sw.out
+ok $? "merge= exits 1 on a point with two result lines (rc=$rc)"
 # a script named like an option is swept (the job line ends the options with --)
 mkdir -p $tmp/dash && printf 'print("result status=steady p=" .. arg[1]:sub(3))\n' > $tmp/dash/-x.lua
 (cd $tmp/dash && $OLDPWD/$AS $OLDPWD/scripts/sweep.lua script=-x.lua p=1,2 out=d.csv > /dev/null 2>&1); rc=$?

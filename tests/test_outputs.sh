@@ -251,6 +251,26 @@ if command -v gnuplot > /dev/null; then
 else
     n=$((n + 1)); echo "ok $n - a picture another program writes is refused # SKIP gnuplot is not installed"
 fi
+# a VTK series is many files: a second series on its prefix, in another
+# program or in the same one, is refused before it writes a file (it
+# overwrote the first's snapshots, a mix of two runs in one series)
+cat > $d/series.lua <<'LUA'
+local shell = require "activeshell"
+local s = shell.globe{ntheta = 6, nphi = 8}
+local ser = shell.vtk.series(s, arg[1], 1)
+local ok, e = pcall(shell.vtk.series, s, arg[1], 1)
+print("same program: " .. tostring(e and (e.message or e)))
+shell.util.write_file(arg[1] .. ".ready", "")
+while not shell.util.exists(arg[2]) do s:run{duration = 1, steady = false} os.execute("sleep 0.05") end
+LUA
+$AS $d/series.lua $d/vs/f $d/vgo > $d/vs.out 2>&1 & pid=$!
+i=0; while [ ! -e $d/vs/f.ready ] && [ $i -lt 200 ]; do sleep 0.05; i=$((i + 1)); done
+$AS -e "shell.vtk.series(shell.globe{}, '$d/vs/f', 1)" > $d/b.out 2>&1; rc=$?
+[ $rc = 1 ] && [ "$(wc -l < $d/b.out)" = 1 ] && grep -q "vtk.series: cannot write the series '$d/vs/f': another writer is writing it ('$d/vs/f.pvd.lock' is locked)" $d/b.out
+ok $? "a second program's vtk.series on the same prefix is refused in one line (rc=$rc): $(cat $d/b.out)"
+touch $d/vgo; wait $pid; rc=$?
+[ $rc = 0 ] && grep -q "same program: vtk.series: cannot write the series" $d/vs.out && [ ! -e $d/vs/f.pvd.lock ] && [ -e $d/vs/f_0001.vtp ]
+ok $? "a second series on the prefix in the same program is refused; the lock file goes with the program (rc=$rc)"
 # a FIFO where a .tmp goes is refused at once by every writer, never opened to wait
 mkfifo $d/f.npz.tmp $d/f.vtp.tmp $d/f.pvd.tmp $d/g_faces.vtp.tmp
 for call in 's:export("D/f.npz")' 's:write_vtk("D/f.vtp", {faces = false})' 's:write_vtk("D/g.vtp")' \

@@ -183,7 +183,7 @@ function B.sweep_eval(o)
     local rows = sweep.run { script = o.script, args = o.args, points = points, workers = o.workers,
       dir = o.dir, program = o.program, shared_file = o.shared_file }
     for i, r in ipairs(rows) do
-      if r.status == "missing" then fail(("no result for %s=%.10g"):format(param, ps[i])) end
+      if r.status == "missing" or r.status == "ambiguous" then fail(("no result for %s=%.10g"):format(param, ps[i])) end
       r[param] = ps[i]
     end
     return rows

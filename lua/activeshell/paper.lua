@@ -176,6 +176,18 @@ function P.check(a)
   end
   positive("dt")
   if not (a.tmax > 0) then bad(("tmax must be > 0 (got %g)"):format(a.tmax)) end
+  -- a run that ends before the switch, or a step longer than a phase,
+  -- would report the prepared state (0 steps, status=tmax) as the model's
+  if a.tmax < a.t_on then
+    bad(("tmax=%g ends before the rule is switched on at t_on=%g"):format(a.tmax, a.t_on))
+  end
+  if a.t_on > 0 and a.dt > a.t_on then
+    bad(("dt=%g is longer than the preparation (t_on=%g): no step would be taken"):format(a.dt, a.t_on))
+  end
+  if a.tmax > a.t_on and a.dt > a.tmax - a.t_on then
+    bad(a.t_on > 0 and ("dt=%g is longer than the run after the switch (tmax - t_on = %g)"):format(a.dt, a.tmax - a.t_on)
+      or ("dt=%g is longer than the run (tmax=%g)"):format(a.dt, a.tmax))
+  end
   positive("every")
   positive("vtol")
   if a.p < 0 then bad(("p must be >= 0 (got %g)"):format(a.p)) end

@@ -141,13 +141,18 @@ function S.merge(o)
   local rows = {}
   for i, p in ipairs(points) do
     local f = io.open(("%s/point_%04d.txt"):format(o.dir or "sweep", i))
-    local row
+    local row, lines = nil, 0
     if f then
       -- only whole lines count: a worker stopped mid-write (a full disk)
       -- leaves a cut line, whose last number would be wrong
-      for line in (f:read("a") or ""):gmatch("([^\n]*)\n") do row = S.parse_result(line) or row end
+      for line in (f:read("a") or ""):gmatch("([^\n]*)\n") do
+        local r = S.parse_result(line)
+        if r then row, lines = r, lines + 1 end
+      end
       f:close()
     end
+    -- two result lines (a script that ran two models) name no one result
+    if lines > 1 then row = { status = "ambiguous", result_lines = lines } end
     row = row or { status = "missing" }
     for k, v in pairs(p) do row[k] = v end
     rows[i] = row
@@ -264,7 +269,9 @@ function S.run(o)
   if not o.dir then os.execute("rm -rf -- " .. util.quote(dir)) end
   if how == "interrupted" then
     local n = 0
-    for _, r in ipairs(rows) do if r.status ~= "missing" and r.status ~= "interrupted" then n = n + 1 end end
+    for _, r in ipairs(rows) do
+      if r.status ~= "missing" and r.status ~= "interrupted" and r.status ~= "ambiguous" then n = n + 1 end
+    end
     util.error(("sweep: interrupted: %d of %d points finished%s"):format(n, #rows,
       o.out and (", rows kept in " .. o.out) or ""), { rows = rows, interrupted = true })
   end
@@ -274,6 +281,9 @@ function S.run(o)
     local kept = o.out and (" (rows kept in " .. o.out .. ")") or ""
     for i, r in ipairs(rows) do
       if r.status == "missing" then util.error(("sweep: point %d did not produce a result line%s"):format(i, kept)) end
+      if r.status == "ambiguous" then
+        util.error(("sweep: point %d printed %d result lines, one is expected%s"):format(i, r.result_lines, kept))
+      end
       if r.status == "interrupted" then util.error(("sweep: point %d was interrupted by a signal of its own%s"):format(i, kept)) end
     end
   end

@@ -55,8 +55,16 @@ function V.series(s, prefix, period, opts)
   if format ~= "binary" and format ~= "ascii" then usage("vtk.series: format must be \"binary\" or \"ascii\"") end
   local with_faces = opts.faces ~= false
   if dir ~= "" then core.mkdir(dir) end
+  -- a series is many files: a second series on the same prefix (in this
+  -- program or another) would mix its snapshots into this one's, so the
+  -- series holds the lock of prefix.pvd.lock (src/io/tmplock.c) for its
+  -- life; the file is removed when the series is closed or collected
+  local lockname, lock = prefix .. ".pvd.lock", nil
 
   local ser = { prefix = prefix, pvd = prefix .. ".pvd", files = {}, faces = {}, times = {}, entries = {} }
+  local function unlock()
+    if lock then os.remove(lockname); lock:release(); lock = nil end
+  end
   function ser.write(self, sh)
     util.colon("series:write", self, ser)
     sh = sh or s
@@ -77,6 +85,7 @@ function V.series(s, prefix, period, opts)
     util.colon("series:close", self, ser)
     if self.id then s:remove(self.id) end
     self.id = nil
+    unlock()
   end
   -- the hook first: a trigger the core refuses is refused before any file is written
   local hooked, id = pcall(s.on, s, "after_step", function(sh) ser:write(sh) end, trig)
@@ -84,9 +93,15 @@ function V.series(s, prefix, period, opts)
     usage(("vtk.series: %s"):format((tostring(type(id) == "table" and id.message or id):gsub("^[^\n]-vtk%.lua:%d+: ", ""))))
   end
   ser.id = id
+  local why
+  lock, why = core.lock(lockname)
+  if not lock then
+    ser:close()
+    util.error(("vtk.series: cannot write the series '%s': %s"):format(prefix, why), { path = prefix })
+  end
   local wrote, err = pcall(ser.write, ser, s)
   if not wrote then ser:close(); error(err, 0) end
-  return setmetatable(ser, { __close = function(self) self:close() end })
+  return setmetatable(ser, { __close = function(self) self:close() end, __gc = unlock })
 end
 
 return V
