@@ -204,6 +204,35 @@ do
   shell.methods.twice_area = nil
 end
 
+-- debug.getmetatable reaches the metamethods that getmetatable hides:
+-- __gc on a live shell frees it (every later use says so), on a running
+-- one waits for the run's end, and no metamethod takes a stranger.
+do
+  local mt = debug.getmetatable(small())
+  local s, x = small(), nil
+  x = s.x
+  mt.__gc(s)
+  local e1 = select(2, pcall(function() return s:area() end))
+  local e2 = select(2, pcall(function() return s.x[1] end))
+  local ok3 = pcall(function() return x[1] end)
+  mt.__gc(s) -- twice
+  T.ok(tostring(e1):find("shell has been freed", 1, true) and tostring(e2):find("shell has been freed", 1, true)
+    and not ok3, "__gc through debug.getmetatable: the shell and its views say it was freed")
+  local r = small()
+  r:on("after_step", function(sh) mt.__gc(sh) end)
+  local ran = pcall(r.run, r, { max_steps = 3, steady = false })
+  T.ok(ran, "__gc from the running shell's own hook: the run ends normally")
+  local strangers = 0
+  for _, name in ipairs { "__gc", "__index", "__newindex", "__close", "__tostring" } do
+    local f = mt[name]
+    for _, v in ipairs { 42, "s", {}, setmetatable({}, mt), io.stdout } do
+      local ok, err = pcall(f, v, "area", 1)
+      if not ok and tostring(err):find("activeshell.shell expected", 1, true) then strangers = strangers + 1 end
+    end
+  end
+  T.ok(strangers == 25, ("every metamethod refuses a non-shell (%d of 25)"):format(strangers))
+end
+
 -- The REPL's completion never raises, whatever the metatables on the path.
 do
   local raising = setmetatable({}, setmetatable({}, { __index = function() error("meta boom") end }))
