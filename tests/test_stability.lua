@@ -121,4 +121,24 @@ T.ok(err(function() a:stability { method = "block" } end):find("C_nphi%-symmetri
 local big = shell.globe { ntheta = 40, nphi = 60 }
 big.x[5] = { big.x[5][1] + 1e-3, big.x[5][2], big.x[5][3] }
 T.ok(err(function() big:stability {} end):find("too large"), "a full matrix above the size limit is refused, not allocated")
+-- a finite state whose Jacobian is not: LAPACK ended the process (exit 0,
+-- pcall could not catch it); each is refused in one line, both paths
+do
+  local cases = {
+    { "p = 1e308", function(t) t.pressure = 1e308 end },
+    { "K = 1e308 on one spring (full only: not symmetric)", function(t) t.K[1] = 1e308 end, "full" },
+    { "K = 1e308 on every spring", function(t) for i = 1, t.ns do t.K[i] = 1e308 end end },
+    { "two vertices at one point (full only)", function(t) t.x[t.b[1]] = t.x[t.a[1]] end, "full" },
+    { "every vertex at the origin", function(t) for i = 1, t.nv do t.x[i] = { 0, 0, 0 } end end },
+  }
+  for _, c in ipairs(cases) do
+    for _, method in ipairs(c[3] and { c[3] } or { "full", "block" }) do
+      local t = shell.globe {}
+      c[2](t)
+      local ok, e = pcall(t.stability, t, { method = method })
+      T.ok(not ok and tostring(e):find("is not finite", 1, true), ("%s, method=%s: refused (%s)"):format(c[1], method,
+        tostring(e)))
+    end
+  end
+end
 T.done()

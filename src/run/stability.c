@@ -369,6 +369,24 @@ static void pick_rigid(as_stability *r, const double *frac, const unsigned char 
     }
 }
 
+/* LAPACK reports a NaN or an infinity in its matrix as an illegal argument
+ * and ends the process (xerbla), exit 0: a finite state can still give
+ * one (coinciding vertices, K or p near the largest double), so every
+ * matrix is looked at before LAPACK sees it. */
+static int all_finite(const double *a, size_t n)
+{
+    for (size_t i = 0; i < n; i++)
+        if (!isfinite(a[i])) return 0;
+    return 1;
+}
+
+static int not_finite(as_shell *s, const char *what)
+{
+    snprintf(s->err, sizeof s->err,
+             "stability: the %s is not finite (NaN or infinity: coinciding vertices, or K, p or x near overflow)", what);
+    return AS_EDIVERGED;
+}
+
 /* The whole matrix: dgeev with right eigenvectors, each labelled by its
  * dominant |m|; the 6 modes of largest rigid share are the rigid ones. */
 static int full_path(as_shell *s, as_stability *r, const double *T, int want_vector)
@@ -384,6 +402,10 @@ static int full_path(as_shell *s, as_stability *r, const double *T, int want_vec
         goto done;
     }
     as_jacobian(s, s->x, J);
+    if (!all_finite(J, nn)) {
+        rc = not_finite(s, "Jacobian");
+        goto done;
+    }
     dgeev_("N", "V", &n, J, &n, r->lam_re, r->lam_im, NULL, &n, vr, &n, &q, &lw, &info, 1, 1);
     lw = info == 0 && q >= 1 ? (int)q : 4 * n;
     work = malloc((size_t)lw * sizeof *work);
@@ -538,6 +560,12 @@ static int block_path(as_shell *s, as_stability *r, const double *T, int want_ve
                 const double complex *yp = y + 3 * (nr + pl);
                 col[3 * nr + pl] = m == 0 ? yp[2] : (yp[0] - I * yp[1]) / sqrt(2.0);
             }
+        }
+        if (!all_finite((const double *)B, 2 * (size_t)nb * nb)) {
+            snprintf(s->err, sizeof s->err, "stability: the Jacobian's block m=%d is not finite (NaN or infinity: "
+                     "coinciding vertices, or K, p or x near overflow)", m);
+            rc = AS_EDIVERGED;
+            goto done;
         }
         zgeev_("N", "V", &nb, B, &nb, w, NULL, &nb, V, &nb, work, &lw, rwork, &info, 1, 1);
         if (info != 0) {
