@@ -241,6 +241,42 @@ printf 'local a = shell.args{p = {0, ""}} if a.p == 1 then shell.interrupt(true)
 $AS scripts/sweep.lua script=$tmp/intr.lua p=1,2 workers=1 out=$tmp/intr.csv > $tmp/sw.out 2>&1; rc=$?
 [ $rc = 1 ] && grep -q "point 1 was interrupted by a signal of its own" $tmp/sw.out && [ "$(grep -c interrupted $tmp/intr.csv)" = 1 ]
 ok $? "a point stopped on its own (not by the driver's signal) fails the sweep (rc=$rc)"
+# binary chunks are never loaded: Lua does not verify bytecode, and a
+# damaged one crashed the program (exit 139, 134) or looped past signals
+cat > $tmp/gen.lua <<'LUA'
+local d = string.dump(function(a) local t = {} for i = 1, 10 do t[i] = a .. i end return #t end)
+local b = { d:byte(1, -1) } b[#b // 2] = 255 b[#b // 3] = 7
+local f = io.open(arg[1], "wb") f:write(string.char(table.unpack(b))) f:close()
+LUA
+$AS $tmp/gen.lua $tmp/bc.lua
+bins=0
+for how in "$tmp/bc.lua" "- < $tmp/bc.lua" "-e dofile('$tmp/bc.lua')" "-e print(select(2,loadfile('$tmp/bc.lua')))" \
+    "-e package.path='$tmp/?.lua;'..package.path;require('bc')" "-e print(select(2,load(string.dump(function() end))))" \
+    "-e load(io.open('$tmp/bc.lua','rb'):read('a'),'x','b')"; do
+    out=$(eval timeout 10 $AS $(echo "$how" | sed 's/^-e \(.*\)$/-e "\1"/') 2>&1); rc=$?
+    if [ $rc -le 2 ] && echo "$out" | grep -q "binary chunk"; then bins=$((bins + 1)); else echo "# $how: rc=$rc $out"; fi
+done
+[ $bins = 7 ]; ok $? "a binary chunk is refused in one line, never run: script, stdin, dofile, loadfile, require, load ($bins of 7)"
+printf 'return y or 2\n' > $tmp/t.lua
+out=$($AS -e "print(load('return 1')() + load('return x', 'n', 't', {x = 5})() + loadfile('$tmp/t.lua', 't', {y = 1})() + dofile('$tmp/t.lua') + #select(2, pcall(load('return x', 'n', 't', nil))))" 2>&1)
+[ "$out" -gt 9 ] 2>/dev/null; ok $? "text chunks load as before through load, loadfile and dofile, an explicit nil env kept (got $out)"
+EOF2
+# scripts/sweep.lua: --help lists its arguments; a missing script is
+# refused before a worker starts or out= is written; a grid whose product
+# is beyond 10^7 points is refused before it is built (it took 4 GB); a
+# step finer than 12 digits keeps its points apart (11 equal p=1 points)
+$AS scripts/sweep.lua --help > $tmp/sh.out 2>&1; rc=$?
+[ $rc = 0 ] && grep -q "script=FILE.lua" $tmp/sh.out && grep -q "merge=DIR" $tmp/sh.out
+ok $? "scripts/sweep.lua --help lists its arguments (rc=$rc)"
+(cd $tmp && $OLDPWD/$AS $OLDPWD/scripts/sweep.lua script=$tmp/nosuch.lua p=1,2 > $tmp/sh.out 2>&1); rc=$?
+[ $rc = 2 ] && [ "$(cat $tmp/sh.out)" = "activeshell: sweep: script=$tmp/nosuch.lua: no such file" ] && [ ! -e $tmp/sweep.csv ]
+ok $? "a sweep of a missing script: one line, exit 2, nothing written (rc=$rc)"
+printf 'print("result status=steady")\n' > $tmp/ok1.lua
+timeout 20 $AS scripts/sweep.lua script=$tmp/ok1.lua p=0:1:1e-4 q=0:1:1e-4 emit=parallel > $tmp/sh.out 2>&1; rc=$?
+[ $rc = 2 ] && grep -q "grid: p x q makes more than 10^7 points" $tmp/sh.out
+ok $? "a grid of 10^8 points is refused before it is built (rc=$rc)"
+n_distinct=$($AS scripts/sweep.lua script=$tmp/ok1.lua p=1:1.000000000001:1e-13 emit=parallel | grep -o "p=[0-9.e+-]*" | sort -u | wc -l)
+[ "$n_distinct" = 11 ]; ok $? "a range finer than 12 digits keeps its 11 points apart ($n_distinct distinct)"
 # a point printing two result lines names no one result: it fails the
 # sweep, and its row says so (the last line was kept as the point's)
 printf 'print("result status=steady A=1") if arg[1] == "p=2" then print("result status=steady A=2") end\n' > $tmp/two.lua

@@ -1,4 +1,4 @@
-/* The program's own parts (main.c, repl.c, signals.c): they reach the
+/* The program's own parts (main.c, repl.c, signals.c, chunks.c): they reach the
  * core only through include/activeshell.h and Lua through lua_shell.h. */
 #ifndef AS_APP_H
 #define AS_APP_H
@@ -11,6 +11,10 @@
  * completions of a text, as Tab offers them. */
 int as_repl(lua_State *L);
 int as_repl_complete(lua_State *L, const char *text);
+
+/* chunks.c: load, loadfile, dofile and require's Lua searcher load text
+ * chunks only (a binary chunk is not verified by Lua and can crash it). */
+void as_text_chunks_only(lua_State *L);
 
 /* signals.c, shared by main.c and repl.c: message handler adding a traceback, and
  * the SIGINT/SIGTERM set-up that stops runs at a step boundary. */

@@ -178,6 +178,7 @@ static int setup(lua_State *L)
     char **argv = sa->argv;
     int argc = sa->argc, first_arg = sa->first_arg, verbosity = sa->verbosity;
     luaL_openlibs(L);
+    as_text_chunks_only(L);
     lua_pushcfunction(L, l_memory); /* ACTIVESHELL_MEMORY() -> bytes in use, cap (0: none) */
     lua_setglobal(L, "ACTIVESHELL_MEMORY");
     lua_pushcfunction(L, l_complete);
@@ -299,7 +300,7 @@ static lua_State *new_state(char **argv, int argc, const options *o)
 /* Runs the script file with its arguments: 0, or the failure's status. */
 static int run_file(lua_State *L, const char *file, char **argv, int argc, int first_arg)
 {
-    int st = luaL_loadfile(L, strcmp(file, "-") ? file : NULL);
+    int st = luaL_loadfilex(L, strcmp(file, "-") ? file : NULL, "t");
     if (st != LUA_OK) {
         fprintf(stderr, "activeshell: %s\n", lua_tostring(L, -1));
         return 1;
@@ -342,7 +343,7 @@ int main(int argc, char **argv)
     if (!L) return 1;
     int failed = 0;
     if (o.code) {
-        if (luaL_loadbuffer(L, o.code, strlen(o.code), "=(command line)") != LUA_OK) {
+        if (luaL_loadbufferx(L, o.code, strlen(o.code), "=(command line)", "t") != LUA_OK) {
             fprintf(stderr, "activeshell: %s\n", lua_tostring(L, -1));
             failed = 1;
         } else failed = docall(L, 0);

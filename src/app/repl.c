@@ -13,6 +13,7 @@
 #include <editline/readline.h>
 #include <errno.h>
 #include <sys/select.h>
+#include <sys/stat.h>
 #include <lauxlib.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -128,11 +129,11 @@ static int read_line(lua_State *L, const char *prompt, char **out)
 static int load_chunk(lua_State *L, const char *buf)
 {
     const char *ret = lua_pushfstring(L, "return %s;", buf);
-    int status = luaL_loadbuffer(L, ret, strlen(ret), "=stdin");
+    int status = luaL_loadbufferx(L, ret, strlen(ret), "=stdin", "t");
     lua_remove(L, -2);
     if (status == LUA_OK) return status;
     lua_pop(L, 1);
-    return luaL_loadbuffer(L, buf, strlen(buf), "=stdin");
+    return luaL_loadbufferx(L, buf, strlen(buf), "=stdin", "t");
 }
 
 /* ---- echo of results: a table as its keys and values, one level deep */
@@ -511,6 +512,14 @@ int as_repl(lua_State *L)
         rl_basic_word_break_characters = " \t\n\"\\'`@$><=;|&{(,+-*/%^~#[]}";
         rl_completer_word_break_characters = (char *)rl_basic_word_break_characters;
         hist = history_path();
+        /* read_history opens the file to wait on a FIFO (the prompt never
+         * came), and would read a device: only a regular file is kept */
+        struct stat st;
+        if (hist && stat(hist, &st) == 0 && !S_ISREG(st.st_mode)) {
+            fprintf(stderr, "activeshell: history file '%s' is not a regular file; history is not kept\n", hist);
+            free(hist);
+            hist = NULL;
+        }
         using_history();
         stifle_history(1000);
         if (hist) read_history(hist);
