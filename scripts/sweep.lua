@@ -11,6 +11,19 @@ local opts = { workers = nil, out = "sweep.csv", emit = "", dir = "sweep", merge
 local grid, fixed, script = {}, {}, nil
 local function fail(msg) error({ message = msg, usage = true }, 0) end
 local given = {}
+local HELP = [[
+usage: activeshell scripts/sweep.lua script=FILE.lua [key=a:b:h | key=a,b,c | key=value ...] [options]
+  script=FILE.lua  the script run at each point (its own key=value arguments)
+  key=a:b:h        a range of values from a to b by h; key=a,b,c a list; key=value passed to every point
+  out=FILE.csv     one row per point: its parameters and its result line's fields (default sweep.csv)
+  workers=N        points run at once (default: the number of cores)
+  emit=parallel    print the job list (GNU parallel); emit=slurm writes DIR/jobs.txt
+  dir=DIR          with emit=: where the jobs write their result lines (default sweep)
+  merge=DIR        collect the results of an emitted job list into out=
+  prep=FILE        (passed to the points) the first point makes it alone, the others load it]]
+for _, a in ipairs(arg) do
+  if a == "--help" or a == "-h" then print(HELP) os.exit(0) end
+end
 for _, a in ipairs(arg) do
   local k, v = a:match("^([%a_][%w_]*)=(.*)$")
   if not k then fail(("argument '%s': expected key=value"):format(a)) end
@@ -32,6 +45,12 @@ for _, a in ipairs(arg) do
   end
 end
 if not script then fail("sweep: script=FILE.lua is required") end
+-- the script looked at before any worker starts or any file is written
+do
+  local kind = shell.util.kind(script)
+  if kind == nil then fail(("sweep: script=%s: no such file"):format(script)) end
+  if kind ~= "file" then fail(("sweep: script=%s is not a file"):format(script)) end
+end
 local o = { script = script, args = fixed, grid = grid, workers = opts.workers, dir = opts.dir }
 if next(grid) == nil then o.grid = nil; o.points = { {} } end -- no range or list: one point
 if opts.merge ~= "" then

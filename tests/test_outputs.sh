@@ -89,6 +89,14 @@ ok $? "a checkpoint name with a NUL byte is refused"
 $AS -e 'shell.globe{dt=1e-2, ntheta=8, nphi=8}:save("'$tmp'/other.ckpt", "prepared dt=0.01 p0=0.1 t_on=500 integrator=exp")'
 fails "another network" $AS $M1 prep=$tmp/other.ckpt
 ok $? "prep= made for another network is refused"
+# a preparation at a dt 3e-16 from the run's: its recipe said dt=0.01 in
+# 12 digits, and a run at dt=0.01 loaded it (the result line said 0.01)
+$AS scripts/model1.lua p=0.05 dt=0.0100000000000003 tmax=600 prep=$tmp/near.ckpt > /dev/null
+fails "holds another preparation (prepared dt=0.0100000000000003 " $AS scripts/model1.lua p=0.05 dt=0.01 tmax=600 prep=$tmp/near.ckpt
+ok $? "prep= made at a dt 3e-16 away is another preparation"
+$AS -e 'local s = shell.globe{dt=0.0100000000000003} s.pressure = 0.1 s:save("'$tmp'/old.ckpt", "prepared dt=0.01 p0=0.1 t_on=500 integrator=exp")'
+fails "was made with dt=0.0100000000000003, not 0.01" $AS scripts/model1.lua p=0.05 dt=0.01 tmax=600 prep=$tmp/old.ckpt
+ok $? "an older file whose 12-digit recipe matches is refused by the dt its state holds"
 
 # ---- missing and read-only folders: refused before the work (which takes
 # seconds at dt=1e-3; the refusal is immediate)

@@ -76,7 +76,15 @@ function P.prepare(o)
     prep = "string", ntheta = "integer", nphi = "integer", record_prep = "boolean", every = "positive" })
   local core = require "activeshell.core"
   local p0, t_on = o.p0 or 0.1, o.t_on or 500
-  local recipe = ("prepared dt=%.12g p0=%.12g t_on=%.12g integrator=%s"):format(o.dt, p0, t_on, o.integrator or "exp")
+  -- each number as written where 12 digits give it back, else all 17: a
+  -- dt 3e-16 from 0.01 is another preparation (its file's recipe said
+  -- 0.01, and a run at dt=0.01 loaded it)
+  local function exact(v)
+    local short = ("%.12g"):format(v)
+    return tonumber(short) == v and short or ("%.17g"):format(v)
+  end
+  local recipe = ("prepared dt=%s p0=%s t_on=%s integrator=%s"):format(exact(o.dt), exact(p0), exact(t_on),
+    o.integrator or "exp")
   -- the symmetric path's preparation agrees with the network's to rounding, not bitwise
   if o.symmetry == "axial" then recipe = recipe .. " symmetry=axial" end
   local cache = o.prep and o.prep ~= "" and o.prep or nil
@@ -113,6 +121,13 @@ function P.prepare(o)
         if s[k] ~= ref[k] then
           util.usage(("prep=%s holds a state of another network (%s=%s, not %s)"):format(cache, k, tostring(s[k]),
             tostring(ref[k])), { path = cache })
+        end
+      end
+      -- a file written before the recipe's numbers were exact: its state
+      -- still says the dt and pressure it was made with
+      for _, q in ipairs { { "dt", s.dt, o.dt }, { "p0", s.pressure, p0 } } do
+        if q[2] ~= q[3] then
+          util.usage(("prep=%s was made with %s=%.17g, not %.17g"):format(cache, q[1], q[2], q[3]), { path = cache })
         end
       end
       return symmetric(s), "tmax", { steps = 0, loaded = true }

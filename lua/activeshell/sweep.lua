@@ -22,7 +22,17 @@ function S.range(a, b, h)
   util.check("sweep.range", "the step", h, "positive")
   if (b - a) / h > 1e7 then fail(("range %g to %g by %g is more than 10^7 points"):format(a, b, h)) end
   local out, n = {}, math.floor((b - a) / h + 1e-9)
-  for i = 0, n do out[#out + 1] = tonumber(("%.12g"):format(a + i * h)) end
+  -- 12 digits take the sum's noise away (0.1 + 3 * 0.1 is 0.4); a step
+  -- finer than that keeps every digit, never two equal points
+  local rounded = true
+  for i = 0, n do
+    out[i + 1] = tonumber(("%.12g"):format(a + i * h))
+    if i > 0 and out[i + 1] == out[i] then rounded = false break end
+  end
+  if not rounded then
+    out = {}
+    for i = 0, n do out[i + 1] = a + i * h end
+  end
   return out
 end
 
@@ -35,6 +45,13 @@ function S.expand(grid)
     keys[#keys + 1] = k
   end
   table.sort(keys)
+  -- the grid's size before it is built: each list may be long, their
+  -- product too long to hold
+  local total = 1
+  for _, k in ipairs(keys) do
+    total = total * (type(grid[k]) == "table" and math.max(#grid[k], 1) or 1)
+    if total > 1e7 then fail(("grid: %s makes more than 10^7 points"):format(table.concat(keys, " x "))) end
+  end
   local points = { {} }
   for _, k in ipairs(keys) do
     local vals = grid[k]
