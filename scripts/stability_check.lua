@@ -13,7 +13,13 @@ local s
 if a.model == "passive" then
   s = shell.globe {}
   s.pressure = a.p
-  s:relax { ftol = 1e-10, max_iter = 1000000 }
+  if not (a.p >= 0) then error({ message = ("p must be >= 0 (got %g)"):format(a.p), usage = true }, 0) end
+  -- the spectrum of a state that is not at rest is not its stability
+  local reason, st = s:relax { ftol = 1e-10, max_iter = 1000000 }
+  if reason ~= "steady" then
+    error({ message = ("the passive shell at p=%g did not relax (%s after %d steps, largest force %.3g): no state "
+      .. "at rest to look at"):format(a.p, reason, st.steps, st.fmax or 0 / 0) }, 0)
+  end
 else
   local rule = shell.models[a.model]
   if not rule or a.model == "threshold" or a.model == "none" then

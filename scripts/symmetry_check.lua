@@ -34,8 +34,8 @@ local cases = {
   { "passive", { 0.05, 0.15, 0.2 }, 0.05 },
 }
 local here = arg[0]:match("^(.*/)") or "./"
-local dir = os.tmpname() .. ".d"
-os.execute("mkdir -p " .. dir)
+local tmp <close> = shell.util.temp_dir() -- removed at the end, or on an error
+local dir = tmp.path
 local state = dir .. "/prep.ckpt"
 local points = {}
 for _, c in ipairs(cases) do
@@ -131,5 +131,5 @@ if a.bench_steps > 0 then
       best[1] * 1e6, best[2] * 1e6, best[1] / best[2], rel(wedge:area(), net:area())))
   end
 end
-os.execute("rm -rf " .. dir)
+tmp:remove()
 if bad > 0 then os.exit(1) end

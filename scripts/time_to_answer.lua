@@ -29,13 +29,18 @@ local a = shell.args {
 local function fail(msg) error({ message = msg, usage = true }, 0) end
 if not a.model:match("^model[123]$") then fail("model must be model1, model2 or model3") end
 if not (a.p_lo < a.p_hi and a.step > 0 and a.tol > 0) then fail("need p_lo < p_hi, step > 0, tol > 0") end
+if not (a.dt >= 2.2250738585072014e-308 and a.dt < math.huge) then
+  fail(("dt must be a positive finite number (got %g)"):format(a.dt))
+end
+-- out= before the curve's minutes, not after them
+if a.out ~= "" then shell.util.check_output(a.out, "out=") end
 -- every point runs the figures' point script: the paper's protocol, with
 -- reversible rules that chatter at chi_c stopped once A and D/2R are
 -- stationary (window means), instead of running to tmax
 local here = (arg[0]:match("^(.*/)") or "./")
 local script = here .. "figures/point.lua"
-local dir = os.tmpname() .. ".d"
-os.execute("mkdir -p " .. dir)
+local tmp <close> = shell.util.temp_dir() -- removed at the end, or on an error
+local dir = tmp.path
 local args = { model = a.model, dt = a.dt, integrator = a.integrator, state = dir .. "/prep.ckpt", tmax = 20000,
   angle = a.angle, symmetry = a.symmetry }
 local workers = a.workers > 0 and a.workers or nil
@@ -142,7 +147,7 @@ if ok then
 else
   print("paper's brackets not checked: " .. tostring(tab))
 end
-os.execute("rm -rf " .. dir)
+tmp:remove()
 local total = shell.now() - t0
 print(("time to answer: %s, dt=%g, %s, %s angle, symmetry=%s: curve of %d points in %.1f s, %d transitions located to %g (%d steep stretches ruled out), "
   .. "brackets bisected %s, %d of %d paper brackets hit, stability of %d end states in %.1f s (%d not stable), %.1f s in all")

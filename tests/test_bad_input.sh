@@ -72,6 +72,8 @@ unknown argument 'pressure'|scripts/model1.lua pressure=0.1
 expected key=value|scripts/model1.lua 0.05
 a number is expected|scripts/model3.lua band=wide
 a number is expected|scripts/passive.lua p=high
+p must be >= 0 (got -1)|scripts/stability_check.lua p=-1
+the passive shell at p=1e+300 did not relax (diverged|scripts/stability_check.lua p=1e300
 cannot write output|scripts/model1.lua out=/nonexistent/dir/x.csv
 cannot write output|scripts/model1.lua out=$tmp/adir
 # public functions with wrong types and ranges

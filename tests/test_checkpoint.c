@@ -394,8 +394,11 @@ static void test_corruption(void)
         {32 + 68, 2, 4, "v_full"},         /* neither 0 nor 1 */
         {32 + 88, 0, 4, "steady state"},   /* check_every */
         {32 + 100, (uint64_t)-5, 8, "time, step or pressure"}, /* step */
-        {32 + 148, 0x7ff8000000000000ULL, 8, "time, step or pressure"}, /* step_rest = NaN */
-        {32 + 148, 0xbff0000000000000ULL, 8, "time, step or pressure"}, /* step_rest = -1 */
+        {32 + 88, 1000000001, 4, "steady state"}, /* check_every above a run's 10^9 */
+        {32 + 148, 0x7ff8000000000000ULL, 8, "step_rest"}, /* step_rest = NaN */
+        {32 + 148, 0xbff0000000000000ULL, 8, "step_rest"}, /* step_rest = -1 */
+        {32 + 148, 0x7e37e43c8800759cULL, 8, "step_rest"}, /* step_rest = 1e300: one step of it */
+        {32 + 148, 0x3ff0000000000000ULL, 8, "step_rest"}, /* step_rest = 1, beyond the file's dt */
         {32 + 156, 0x7ff8000000000000ULL, 8, "positions or velocities"}, /* x[0] = NaN */
     };
     for (size_t k = 0; k < sizeof bad / sizeof bad[0]; k++) {

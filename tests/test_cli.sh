@@ -277,6 +277,21 @@ timeout 20 $AS scripts/sweep.lua script=$tmp/ok1.lua p=0:1:1e-4 q=0:1:1e-4 emit=
 ok $? "a grid of 10^8 points is refused before it is built (rc=$rc)"
 n_distinct=$($AS scripts/sweep.lua script=$tmp/ok1.lua p=1:1.000000000001:1e-13 emit=parallel | grep -o "p=[0-9.e+-]*" | sort -u | wc -l)
 [ "$n_distinct" = 11 ]; ok $? "a range finer than 12 digits keeps its 11 points apart ($n_distinct distinct)"
+# scripts/time_to_answer.lua leaves nothing in the temporary folder (an
+# empty /tmp/lua_XXXXXX every run, and its prep folder on a failure),
+# checks out= before the curve and refuses dt=0 as a usage error
+mkdir -p $tmp/tt
+TMPDIR=$tmp/tt $AS scripts/time_to_answer.lua p_lo=0.05 p_hi=0.051 workers=2 stability=false > $tmp/tta.out 2>&1; rc=$?
+[ $rc = 0 ] && grep -q "^time to answer" $tmp/tta.out && [ -z "$(ls -A $tmp/tt)" ]
+ok $? "time_to_answer.lua runs and leaves nothing in TMPDIR (rc=$rc: $(ls -A $tmp/tt | head -3 | tr '\n' ' '))"
+TMPDIR=$tmp/tt $AS scripts/time_to_answer.lua p_lo=0.05 p_hi=0.051 workers=1 dt=0.7 > $tmp/tta.out 2>&1; rc=$?
+[ $rc != 0 ] && [ -z "$(ls -A $tmp/tt)" ]; ok $? "a failed time_to_answer.lua leaves nothing in TMPDIR either (rc=$rc)"
+t0=$(date +%s%N); $AS scripts/time_to_answer.lua out=$tmp/missing/x.csv > $tmp/tta.out 2>&1; rc=$?; ms=$((($(date +%s%N) - t0) / 1000000))
+[ $rc = 1 ] && grep -q "cannot write out= '$tmp/missing/x.csv'" $tmp/tta.out && [ $ms -lt 2000 ]
+ok $? "time_to_answer.lua checks out= before the curve ($ms ms, rc=$rc)"
+$AS scripts/time_to_answer.lua dt=0 > $tmp/tta.out 2>&1; rc=$?
+[ $rc = 2 ] && [ "$(cat $tmp/tta.out)" = "activeshell: dt must be a positive finite number (got 0)" ]
+ok $? "time_to_answer.lua dt=0: one line, exit 2 (rc=$rc)"
 # a point printing two result lines names no one result: it fails the
 # sweep, and its row says so (the last line was kept as the point's)
 printf 'print("result status=steady A=1") if arg[1] == "p=2" then print("result status=steady A=2") end\n' > $tmp/two.lua

@@ -189,4 +189,16 @@ do
   T.ok(not ok and tostring(err):find("budget", 1, true), "an instruction budget is not swallowed by pcall in the callback")
 end
 
+-- 9. a nudge whose finite field times a finite amplitude overflows: refused
+-- before any position is written (it put infinities into x, and exports
+-- and VTK files wrote them)
+do
+  local s = small()
+  local h, f = s:hash(), {}
+  for i = 1, s.nv do f[i] = { i == s.nv and 1e308 or 0, 0, 0 } end
+  local ok, err = pcall(s.nudge, s, f, 1e308)
+  T.ok(not ok and tostring(err):find("non-finite position", 1, true) and s:hash() == h,
+    "a nudge to an infinite position is refused, the shell unchanged: " .. tostring(err))
+end
+
 T.done()

@@ -254,11 +254,7 @@ function S.run(o)
   elseif prep then util.check_output(prep, "the shared file") end
   for i, p in ipairs(points) do command(o, i, p) end -- refuses what a job line cannot carry
   local dir = o.dir
-  if not dir then -- a fresh name (os.tmpname makes the file itself: it goes)
-    local name = os.tmpname()
-    os.remove(name)
-    dir = name .. ".d"
-  end
+  if not dir then dir = require("activeshell.core").temp_dir() end -- removed below
   local jobs_path = dir .. "/jobs.txt"
   local oo = {}
   for k, v in pairs(o) do oo[k] = v end

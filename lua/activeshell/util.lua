@@ -252,6 +252,22 @@ function U.mkdir_p(dir)
   return dir
 end
 
+-- U.temp_dir() -> a new folder of the program's own, as an object to
+-- close: `local tmp <close> = util.temp_dir()`, then tmp.path. Leaving its
+-- scope, normally or by an error (a signal's included), removes it and
+-- what it holds; tmp:remove() does it sooner.
+local TempDir = {}
+TempDir.__index = TempDir
+function TempDir:remove()
+  if self.path and not self.kept then os.execute("rm -rf -- " .. U.quote(self.path)) end
+  self.kept = true
+end
+TempDir.__close = TempDir.remove
+TempDir.__gc = TempDir.remove
+function U.temp_dir()
+  return setmetatable({ path = require("activeshell.core").temp_dir() }, TempDir)
+end
+
 -- U.check_input(path, what) -> path: an existing regular file that can be
 -- read; refused before it is opened when it is a FIFO, a device or a
 -- folder (a FIFO would block the open).

@@ -568,7 +568,7 @@ static const char *read_scalars(rbuf *rp, as_shell *s, uint32_t version, int *sy
     s->steady.settle = get_f64(rp);
     s->steady.check_every = get_i32(rp);
     if (rp->short_read || !(s->steady.vtol > 0) || !isfinite(s->steady.vtol) || !(s->steady.settle >= 0) ||
-        !isfinite(s->steady.settle) || s->steady.check_every < 1)
+        !isfinite(s->steady.settle) || s->steady.check_every < 1 || s->steady.check_every > 1000000000)
         return "steady state";
     s->t = get_f64(rp);
     s->step = get_i64(rp);
@@ -582,8 +582,10 @@ static const char *read_scalars(rbuf *rp, as_shell *s, uint32_t version, int *sy
      * one near 2^63 would overflow at the next step */
     if (rp->short_read || !isfinite(s->t) || s->step < 0 || s->step > COUNT_MAX || !isfinite(s->pressure) ||
         isnan(s->last_switch_t) || s->switches < 0 || s->switches > COUNT_MAX || s->force_evals < 0 ||
-        s->force_evals > COUNT_MAX || !(s->runaway_length >= 0) || !(s->step_rest >= 0) || !isfinite(s->step_rest))
+        s->force_evals > COUNT_MAX || !(s->runaway_length >= 0))
         return "time, step or pressure";
+    /* the rest of a step cut at a located switch is a part of one step */
+    if (!(s->step_rest >= 0) || !(s->step_rest <= s->dyn.dt)) return "the rest of a cut step (step_rest)";
     return NULL;
 }
 

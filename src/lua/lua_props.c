@@ -77,7 +77,16 @@ static int get_north(lua_State *L) { lua_pushinteger(L, S(L)->north + 1); return
 
 static int set_t(lua_State *L) { S(L)->t = number_arg(L, "t"); return 0; }
 static int set_pressure(lua_State *L) { S(L)->pressure = number_arg(L, "pressure"); return 0; }
-static int set_dt(lua_State *L) { S(L)->dyn.dt = positive_arg(L, "dt"); return 0; }
+/* the rest of a step cut at a located switch is at most one step: a dt
+ * set below it drops it (the next step is the new dt), so that a saved
+ * rest never exceeds its dt (the checkpoint refuses one that does) */
+static int set_dt(lua_State *L)
+{
+    as_shell *s = S(L);
+    s->dyn.dt = positive_arg(L, "dt");
+    if (s->step_rest > s->dyn.dt) s->step_rest = 0;
+    return 0;
+}
 static int set_m(lua_State *L) { S(L)->dyn.m = positive_arg(L, "m"); return 0; }
 static int set_zeta(lua_State *L) { S(L)->dyn.zeta = nonnegative_arg(L, "zeta"); return 0; }
 static int set_vtol(lua_State *L) { S(L)->steady.vtol = positive_arg(L, "vtol"); return 0; }

@@ -165,7 +165,15 @@ static int l_nudge(lua_State *L)
         }
         lua_pop(L, 1);
     }
-    for (int i = 0; i < 3 * s->nv; i++) s->x[i] += a * d[i];
+    /* every new position made before any is written: an overflow (a
+     * finite field times a finite amplitude) leaves the shell as it was */
+    for (int i = 0; i < 3 * s->nv; i++) {
+        d[i] = s->x[i] + a * d[i];
+        if (!isfinite(d[i]))
+            return luaL_error(L, "nudge: vertex %d would move to a non-finite position (amplitude %f times the field "
+                              "overflows)", i / 3 + 1, a);
+    }
+    memcpy(s->x, d, 3 * (size_t)s->nv * sizeof *d);
     as_touch_positions(s);
     return 0;
 }
