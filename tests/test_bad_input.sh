@@ -105,6 +105,9 @@ load:|scripts/model1.lua dt=1e-2 prep=$tmp/garbage.ckpt
 # the program's own options
 option '-e' needs an argument|-e
 unknown option '--frobnicate'|--frobnicate
+option '--help' takes no argument (got '--help=1')|--help=1
+option '--ver' is ambiguous (--verbose, --version)|--ver
+option '--execute' needs an argument|--exec
 needs a size in MB|--max-memory lots -e 'print(1)'
 memory cap of 20 MB|--max-memory 20 -e 'local t = {} for i = 1, 1e8 do t[i] = i end'
 EOF_CASES

@@ -161,6 +161,12 @@ ok $? "shell.args refuses a repeated key too"
 bad "--max-memory without a value" "option '--max-memory' needs an argument" $AS --max-memory
 bad "--max-memory=abc" "max-memory needs a size in MB" $AS --max-memory=abc -e 'print(1)'
 bad "unknown short option" "unknown option '-x'" $AS -x
+# every -e runs, in its order (a second one replaced the first), and the
+# first that fails stops the others
+out=$($AS -e 'x = 1' -e 'x = x + 1' -e 'print(x)' 2>&1); ok $? "three -e chunks run in order ($out)"
+[ "$out" = 2 ]; ok $? "... and share their globals"
+out=$($AS -e 'error("first")' -e 'print("second")' 2>&1); rc=$?
+[ $rc = 1 ] && ! echo "$out" | grep -q second; ok $? "a failing -e stops the ones after it (rc=$rc)"
 $AS --help > $tmp/help
 awk '/^ +(-|FILE)/ { n++; if (substr($0, 25, 1) != " " || substr($0, 26, 1) == " ") bad++ } END { exit !(n >= 9 && !bad) }' $tmp/help
 ok $? "--help: the descriptions start in one column"

@@ -62,7 +62,7 @@ static void usage(FILE *f)
             "  FILE.lua key=value     run a script (- reads it from stdin); arguments reach it\n"
             "                         as `arg` and through shell.args{...}; each key once;\n"
             "                         `FILE.lua --help` lists its parameters\n"
-            "  -e, --execute CODE     run a chunk of Lua (before FILE, if both)\n"
+            "  -e, --execute CODE     run a chunk of Lua (before FILE, if both; several run in order)\n"
             "  -i, --interactive      the REPL (after FILE and -e, if given)\n"
             "  -m, --max-memory MB    cap the memory of the Lua state and the shells' arrays\n"
             "  -q, --quiet            no progress output\n"
@@ -198,9 +198,54 @@ static int setup(lua_State *L)
 
 /* What the command line asks for. */
 typedef struct options {
-    const char *code, *file;
+    const char **code; /* the -e chunks, run in their order */
+    int ncode;
+    const char *file;
     int interactive, verbosity, first_arg;
 } options;
+
+/* What is wrong with the option argv[optind - 1] that getopt_long
+ * refused, in one line: a long option is named in full, given an
+ * argument it does not take, or abbreviated to more than one. */
+static void bad_option(const char *bad, int optopt_, const struct option *longopts)
+{
+    if (bad && !strncmp(bad, "--", 2) && bad[2]) {
+        const char *name = bad + 2, *eq = strchr(name, '=');
+        size_t len = eq ? (size_t)(eq - name) : strlen(name);
+        const struct option *hit = NULL;
+        int hits = 0;
+        char list[256] = "";
+        for (const struct option *lo = longopts; lo->name; lo++) {
+            if (strncmp(lo->name, name, len)) continue;
+            if (strlen(lo->name) == len) { /* named in full: no abbreviation */
+                hit = lo, hits = 1;
+                break;
+            }
+            hit = lo, hits++;
+            snprintf(list + strlen(list), sizeof list - strlen(list), "%s--%s", hits > 1 ? ", " : "", lo->name);
+        }
+        if (hits > 1) {
+            fprintf(stderr, "activeshell: option '--%.*s' is ambiguous (%s)\n", (int)(len > 60 ? 60 : len), name, list);
+            return;
+        }
+        if (hit && eq && hit->has_arg == no_argument) {
+            fprintf(stderr, "activeshell: option '--%s' takes no argument (got '%.60s')\n", hit->name, bad);
+            return;
+        }
+        if (hit && !eq && hit->has_arg == required_argument) {
+            fprintf(stderr, "activeshell: option '--%s' needs an argument\n", hit->name);
+            return;
+        }
+    } else if (optopt_ && strchr("em", optopt_)) {
+        fprintf(stderr, "activeshell: option '-%c' needs an argument\n", optopt_);
+        return;
+    } else if (optopt_) {
+        fprintf(stderr, "activeshell: unknown option '-%c' (see --help)\n", optopt_);
+        return;
+    }
+    fprintf(stderr, "activeshell: unknown option '%.60s%s' (see --help)\n", bad ? bad : "?",
+            bad && strlen(bad) > 60 ? "..." : "");
+}
 
 /* Parses the options (getopt_long) into *o: -1 to go on, else the exit
  * status (0 after --help or --version, 2 for a usage error). */
@@ -212,7 +257,12 @@ static int parse_options(int argc, char **argv, options *o)
         {"max-memory", required_argument, NULL, 'm'}, {"quiet", no_argument, NULL, 'q'},
         {"verbose", no_argument, NULL, 'v'}, {"help", no_argument, NULL, 'h'},
         {"version", no_argument, NULL, OPT_VERSION}, {NULL, 0, NULL, 0}};
-    *o = (options){NULL, NULL, 0, 1, argc};
+    *o = (options){NULL, 0, NULL, 0, 1, argc};
+    o->code = malloc((size_t)argc * sizeof *o->code); /* at most one chunk an argument */
+    if (!o->code) {
+        fprintf(stderr, "activeshell: out of memory\n");
+        return 1;
+    }
     opterr = 0; /* our own messages, one line each */
     int c;
     /* "+": options end at the script's name; its own arguments (even
@@ -221,7 +271,7 @@ static int parse_options(int argc, char **argv, options *o)
         switch (c) {
         case 'h': usage(stdout); return 0;
         case OPT_VERSION: printf("activeshell %s (%s)\n", AS_VERSION, LUA_RELEASE); return 0;
-        case 'e': o->code = optarg; break;
+        case 'e': o->code[o->ncode++] = optarg; break;
         case 'i': o->interactive = 1; break;
         case 'q': o->verbosity = 0; break;
         case 'v': o->verbosity = 2; break;
@@ -236,16 +286,7 @@ static int parse_options(int argc, char **argv, options *o)
             cap_text = optarg;
             break;
         }
-        default: {
-            const char *bad = argv[optind - 1];
-            int needs = optopt && strchr("em", optopt);
-            if (c == '?' && optopt && !needs)
-                fprintf(stderr, "activeshell: unknown option '-%c' (see --help)\n", optopt);
-            else if (needs || (bad && !strncmp(bad, "--", 2) && optopt))
-                fprintf(stderr, "activeshell: option '%s' needs an argument\n", bad ? bad : "?");
-            else fprintf(stderr, "activeshell: unknown option '%s' (see --help)\n", bad ? bad : "?");
-            return 2;
-        }
+        default: bad_option(argv[optind - 1], optopt, longopts); return 2;
         }
     }
     if (optind < argc) {
@@ -253,7 +294,7 @@ static int parse_options(int argc, char **argv, options *o)
         o->first_arg = optind;
         if (check_repeated_keys(argc, argv, o->first_arg + 1)) return 2;
     }
-    if (!o->code && !o->file && !o->interactive) {
+    if (!o->ncode && !o->file && !o->interactive) {
         if (isatty(0)) o->interactive = 1;
         else o->file = "-";
     }
@@ -333,17 +374,21 @@ static void check_stdout_at_exit(void)
     if (!stdout_checked && stdout_lost()) _exit(1);
 }
 
+static lua_State *L_main;
+
 int main(int argc, char **argv)
 {
     atexit(check_stdout_at_exit);
     options o;
     int rc = parse_options(argc, argv, &o);
-    if (rc >= 0) return rc;
-    lua_State *L = new_state(argv, argc, &o);
-    if (!L) return 1;
+    if (rc >= 0 || !(L_main = new_state(argv, argc, &o))) {
+        free(o.code);
+        return rc >= 0 ? rc : 1;
+    }
+    lua_State *L = L_main;
     int failed = 0;
-    if (o.code) {
-        if (luaL_loadbufferx(L, o.code, strlen(o.code), "=(command line)", "t") != LUA_OK) {
+    for (int i = 0; i < o.ncode && !failed; i++) { /* each -e in its order, as lua does */
+        if (luaL_loadbufferx(L, o.code[i], strlen(o.code[i]), "=(command line)", "t") != LUA_OK) {
             fprintf(stderr, "activeshell: %s\n", lua_tostring(L, -1));
             failed = 1;
         } else failed = docall(L, 0);
@@ -354,5 +399,6 @@ int main(int argc, char **argv)
     if (!rc && stdout_lost()) rc = 1; /* (a failure already reported has its own line) */
     stdout_checked = 1;
     lua_close(L);
+    free(o.code);
     return rc;
 }
