@@ -46,6 +46,10 @@ cb_stop.*x|$(cb stop 'shell.stop.when(function() error("x") end, 1):install(s)')
 instruction budget|$(cb budget 's:set_budget(1000) s:on("after_step", function() while true do end end)')
 # key=value arguments of the bundled scripts
 p=abc: a number is expected|scripts/model1.lua p=abc
+exact_angle=true and angle=chord say two things|scripts/model1.lua exact_angle=true angle=chord
+checkpoint_every=100 saves to checkpoint=, which is not given|scripts/model1.lua checkpoint_every=100
+p0 must be >= 0 (got -1)|scripts/model2.lua p0=-1
+ramp_time must be > 0 (got 0)|examples/ramp.lua ramp_time=0
 p must be >= 0|scripts/model1.lua p=-0.1
 dt must be a positive finite number|scripts/model1.lua dt=0
 dt must be a positive finite number|scripts/model1.lua dt=-1e-3

@@ -166,6 +166,37 @@ T.raises(function() checkpoint.load(path) end, "not written by checkpoint.save",
 T.raises(function() checkpoint.decode(checkpoint.encode { 1, 2, 3 }:sub(1, -3)) end, "malformed state data",
   "truncated state data")
 T.raises(function() local t = {}; t.t = t; checkpoint.encode(t) end, "contains itself", "a cycle")
+-- every truncation of a state: one message of the module, never
+-- string.unpack's "data string too short" with this library's line
+do
+  local enc = checkpoint.encode { version = 1, objects = { { switches = 3, on = { 1, 2 }, off = { 7 } }, "s" } }
+  local clean = 0
+  for n = #"ASLUA1\n" + 1, #enc - 1 do
+    local ok, e = pcall(checkpoint.decode, enc:sub(1, n))
+    local msg = tostring(type(e) == "table" and e.message or e)
+    if not ok and msg:find("^checkpoint: malformed state data") and not msg:find("%.lua:%d") then clean = clean + 1 end
+  end
+  T.ok(clean == #enc - 1 - #"ASLUA1\n", ("every cut state is one clean message (%d of %d)"):format(clean,
+    #enc - 1 - #"ASLUA1\n"))
+end
+-- a forged rule state in a file: refused naming the file, the rule's
+-- memory untouched (ids beyond the network and a negative count loaded)
+for _, forged in ipairs {
+  { { switches = 2, on = { math.maxinteger }, off = {} }, "spring ids must be integers in 1..812" },
+  { { switches = 2, on = { 0 }, off = {} }, "spring ids must be integers in 1..812" },
+  { { switches = -5, on = {}, off = {} }, "switches must be >= 0" },
+  { "not a table", "not a saved rule state" },
+} do
+  prepared:save(path, checkpoint.encode { version = 1, objects = { forged[1] } })
+  local rule = shell.models.model1 { chi_c = CHI }
+  local ok, e = pcall(checkpoint.load, path, { rule })
+  local msg = tostring(type(e) == "table" and e.message or e)
+  T.ok(not ok and msg:find("checkpoint.load: '" .. path .. "': the state of object 1: rule:restore: " .. forged[2], 1, true),
+    "a forged rule state is refused naming the file: " .. msg)
+end
+prepared:save(path, checkpoint.encode { version = 1, objects = {} }:sub(1, -2))
+T.raises(function() checkpoint.load(path) end, "checkpoint.load: '" .. path .. "': malformed state data",
+  "a cut state in a file is refused naming the file")
 
 -- 5. the state encoding is exact
 local v = { 0.1, -0.0, 1 / 3, math.maxinteger, math.mininteger, "a\0b", true, false, { x = { y = 2.5e-300 } },

@@ -161,6 +161,13 @@ ok $? "shell.args refuses a repeated key too"
 bad "--max-memory without a value" "option '--max-memory' needs an argument" $AS --max-memory
 bad "--max-memory=abc" "max-memory needs a size in MB" $AS --max-memory=abc -e 'print(1)'
 bad "unknown short option" "unknown option '-x'" $AS -x
+# a wrong ACTIVESHELL_PROGRESS_INTERVAL is named as the variable (the
+# message named progress.install's option, which no script had set)
+for v in -1 abc inf; do
+    out=$(ACTIVESHELL_PROGRESS_INTERVAL=$v $AS scripts/model1.lua 2>&1); rc=$?
+    [ $rc = 2 ] && [ "$out" = "activeshell: ACTIVESHELL_PROGRESS_INTERVAL must be a number of seconds >= 0 (got '$v')" ]
+    ok $? "ACTIVESHELL_PROGRESS_INTERVAL=$v: one line naming it, exit 2 (rc=$rc)"
+done
 # every -e runs, in its order (a second one replaced the first), and the
 # first that fails stops the others
 out=$($AS -e 'x = 1' -e 'x = x + 1' -e 'print(x)' 2>&1); ok $? "three -e chunks run in order ($out)"

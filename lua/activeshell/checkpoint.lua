@@ -114,18 +114,26 @@ function C.encode(v)
   return table.concat(out)
 end
 
+-- string.unpack, whose "data string too short" would reach the user
+-- with this file's name and line in it
+local function unpack(fmt, s, pos)
+  local ok, v, nxt = pcall(string.unpack, fmt, s, pos)
+  if not ok then fail(("malformed state data (cut short at byte %d)"):format(pos - 1)) end
+  return v, nxt
+end
+
 local function decode(s, pos, depth)
   local tag = s:sub(pos, pos)
   pos = pos + 1
-  if tag == "i" then return string.unpack("<i8", s, pos) end
-  if tag == "d" then return string.unpack("<d", s, pos) end
-  if tag == "s" then return string.unpack("<s4", s, pos) end
+  if tag == "i" then return unpack("<i8", s, pos) end
+  if tag == "d" then return unpack("<d", s, pos) end
+  if tag == "s" then return unpack("<s4", s, pos) end
   if tag == "T" then return true, pos end
   if tag == "F" then return false, pos end
   if tag ~= "t" then fail(("malformed state data (tag %q at byte %d)"):format(tag, pos - 1)) end
   if depth >= MAX_DEPTH then fail("malformed state data (nested too deep)") end
   local n
-  n, pos = string.unpack("<I4", s, pos)
+  n, pos = unpack("<I4", s, pos)
   if n > (#s - pos + 1) // 2 then fail("malformed state data (table size)") end
   local t = {}
   for _ = 1, n do
@@ -195,9 +203,14 @@ function C.load(path, objects)
   local s, extra = C.load_file(path)
   local states = {}
   if extra ~= "" then
-    local data = C.decode(extra)
+    -- the file named in the message: "checkpoint.load: 'PATH': malformed ..."
+    local ok, data = pcall(C.decode, extra)
+    if not ok then
+      util.error(("checkpoint.load: '%s': %s"):format(path, tostring(type(data) == "table" and data.message or data)
+        :gsub("^checkpoint: ", "")), { path = path })
+    end
     states = type(data) == "table" and type(data.objects) == "table" and data.objects
-      or fail("malformed state data (no objects)")
+    if not states then util.error(("checkpoint.load: '%s': malformed state data (no objects)"):format(path), { path = path }) end
   end
   for _, k in ipairs(keys) do
     local o = objects[k]
@@ -206,7 +219,12 @@ function C.load(path, objects)
       if states[k] == nil then
         util.error(("checkpoint.load: '%s' holds no state for object %s"):format(path, tostring(k)), { level = 2 })
       end
-      o:restore(states[k])
+      -- a state the file holds is the file's problem: named with it
+      local ok, err = pcall(o.restore, o, states[k])
+      if not ok then
+        local msg = tostring(type(err) == "table" and err.message or err):gsub("^[^\n]-:%d+: ", "")
+        util.error(("checkpoint.load: '%s': the state of object %s: %s"):format(path, tostring(k), msg), { path = path })
+      end
     end
   end
   -- the watches of the objects take their saved states now, so that a save

@@ -117,12 +117,22 @@ function M.threshold(o)
     if type(t) ~= "table" or math.type(t.switches) ~= "integer" or type(t.on) ~= "table" or type(t.off) ~= "table" then
       util.usage(util.where() .. "rule:restore: not a saved rule state")
     end
-    for id in pairs(ex) do ex[id] = nil end
+    if t.switches < 0 then
+      util.usage(("%srule:restore: switches must be >= 0 (got %d)"):format(util.where(), t.switches))
+    end
+    -- every id checked before the rule's memory is touched
+    local ns = self.shell and self.shell.ns or math.maxinteger
     for _, list in ipairs { t.on, t.off } do
       for _, id in ipairs(list) do
-        if math.type(id) ~= "integer" then util.usage(util.where() .. "rule:restore: spring ids must be integers") end
-        ex[id] = list == t.on
+        if math.type(id) ~= "integer" or id < 1 or id > ns then
+          util.usage(("%srule:restore: spring ids must be integers in 1..%d (got %s)"):format(util.where(), ns,
+            util.describe(id)))
+        end
       end
+    end
+    for id in pairs(ex) do ex[id] = nil end
+    for _, list in ipairs { t.on, t.off } do
+      for _, id in ipairs(list) do ex[id] = list == t.on end
     end
     self.switches = t.switches
   end

@@ -170,6 +170,9 @@ function P.check(a)
   if a.settle < 0 then bad(("settle must be >= 0 (got %g)"):format(a.settle)) end
   if a.t_on < 0 then bad(("t_on must be >= 0 (got %g)"):format(a.t_on)) end
   local ea = a.exact_angle or ""
+  if (ea == "true" or ea == "1" or ea == "yes") and a.angle == "chord" then
+    bad(("exact_angle=%s and angle=chord say two things: give one"):format(ea))
+  end
   if ea == "true" or ea == "1" or ea == "yes" then a.angle = "exact"
   elseif ea == "false" or ea == "0" or ea == "no" then a.angle = "chord"
   elseif ea ~= "" then bad(("argument exact_angle=%s: true or false is expected"):format(ea)) end
@@ -206,6 +209,7 @@ function P.check(a)
   positive("every")
   positive("vtol")
   if a.p < 0 then bad(("p must be >= 0 (got %g)"):format(a.p)) end
+  if a.p0 < 0 then bad(("p0 must be >= 0 (got %g)"):format(a.p0)) end
   if a.symmetry ~= nil and a.symmetry ~= "none" and a.symmetry ~= "axial" then
     bad(("argument symmetry=%s: one of none, axial is expected"):format(a.symmetry))
   end
@@ -233,6 +237,9 @@ function P.run(name, rule, a, setup)
   -- missing or read-only folder, a FIFO or a folder where a file should be
   util.distinct { { "out=", a.out }, { "checkpoint=", a.checkpoint }, { "prep=", a.prep } }
   if (a.checkpoint_every or 0) < 0 then util.usage("checkpoint_every must be >= 0") end
+  if (a.checkpoint_every or 0) > 0 and a.checkpoint == "" then
+    util.usage(("checkpoint_every=%g saves to checkpoint=, which is not given"):format(a.checkpoint_every))
+  end
   if a.checkpoint ~= "" then util.check_output(a.checkpoint, "checkpoint=") end
   local rec -- opened before the long run, so an unwritable path fails first
   if a.out ~= "" then rec = output.csv(a.out, output.series_columns) end

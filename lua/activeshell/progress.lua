@@ -54,7 +54,14 @@ function P.install(s, opts)
   if tmax ~= nil and type(tmax) ~= "number" then usage("progress.install: tmax must be a number") end
   if vtol ~= nil and (type(vtol) ~= "number" or not (vtol > 0)) then usage("progress.install: vtol must be a number > 0") end
   if label ~= nil and type(label) ~= "string" then usage("progress.install: label must be a string") end
-  local interval = opts.interval or tonumber(os.getenv("ACTIVESHELL_PROGRESS_INTERVAL") or "") or 0.5
+  local interval = opts.interval
+  if interval == nil then -- the environment's, named as such when it is wrong
+    local env = os.getenv("ACTIVESHELL_PROGRESS_INTERVAL")
+    interval = env and env ~= "" and tonumber(env) or 0.5
+    if env and env ~= "" and not (tonumber(env) and tonumber(env) >= 0 and tonumber(env) < math.huge) then
+      util.usage(("ACTIVESHELL_PROGRESS_INTERVAL must be a number of seconds >= 0 (got '%s')"):format(env))
+    end
+  end
   if type(interval) ~= "number" or not (interval >= 0) then usage("progress.install: interval must be a number >= 0") end
   for _, k in ipairs { "every", "check" } do
     local v = opts[k]
