@@ -242,6 +242,11 @@ do
   local ok2 = pcall(ACTIVESHELL_COMPLETE, "__lifetime_t.a.b")
   _G.__lifetime_t = nil
   T.ok(ok and ok2, "completion through a raising metatable or __index returns, no panic")
+  _G.__lifetime_t = setmetatable({}, { __index = function() while true do end end })
+  local ok3, list = pcall(ACTIVESHELL_COMPLETE, "__lifetime_t.a.")
+  _G.__lifetime_t = nil
+  T.ok(ok3 and #list == 0 and #ACTIVESHELL_COMPLETE("pri") >= 1,
+    "completion through an __index that never returns gives up (it hung the Tab key), and completes after")
 end
 
 os.exit(T.done())

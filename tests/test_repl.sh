@@ -28,6 +28,14 @@ cpu=$(ps -o time= -p $pid | tr -d ' :'); kill -TERM $pid; wait $pid; rc=$?
 printf 'error("deliberate")\nprint("after")\n' | ./activeshell -i > $home/o 2> $home/e
 grep -q deliberate $home/e && grep -qx after $home/o && [ ! -e $home/.activeshell_history ]
 ok $? "piped input: an error returns to the loop; no history written"
+# a NUL byte cut the rest of its line silently; a chunk cut by the end of
+# input was dropped silently; two keys that render alike lost a value
+printf 'print(1)\0print(2)\nprint(3)\n' | ./activeshell -i > $home/o 2> $home/e
+[ "$(cat $home/o)" = 3 ] && grep -q "a line with a NUL byte is not run" $home/e; ok $? "piped input: a line with a NUL byte is said and not run"
+printf 'print(1)\nfor i = 1, 2 do\nprint(i)\n' | ./activeshell -i > $home/o 2> $home/e
+[ "$(cat $home/o)" = 1 ] && grep -q "'end' expected" $home/e; ok $? "piped input ending inside a chunk: its syntax error is said: $(cat $home/e)"
+r=$(printf '{[{}] = 1, [{}] = 2}\n' | ./activeshell -i 2>&1)
+echo "$r" | grep -q "= 1" && echo "$r" | grep -q "= 2"; ok $? "the echo keeps both values of keys that render alike: $r"
 
 r=$(printf 's = shell.globe{}\ns:observe()\n{1, "two", {3}, k = true}\n' | ./activeshell -i 2>&1)
 echo "$r" | grep -q "A = 1008.05" && echo "$r" | grep -qx '{1, "two", {...1}, k = true}' && ! echo "$r" | grep -q "table: 0x"

@@ -100,7 +100,11 @@ static int read_plain(lua_State *L, char **out)
         errno = 0;
         ssize_t n = getline(&buf, &cap, stdin);
         if (n >= 0) {
-            if (n > 0 && buf[n - 1] == '\n') buf[n - 1] = 0;
+            if (n > 0 && buf[n - 1] == '\n') buf[n - 1] = 0, n--;
+            if (memchr(buf, 0, (size_t)n)) { /* the rest of the line would be lost unseen */
+                fprintf(stderr, "stdin: a line with a NUL byte is not run\n");
+                buf[0] = 0;
+            }
             *out = buf;
             return LINE_OK;
         }
@@ -199,10 +203,10 @@ static int l_table_listing(lua_State *L)
         lua_rawseti(L, 2, ++count);
         lua_pop(L, 1);
     }
-    /* the other keys: rendered, sorted, each with its "key = value" */
+    /* the other keys: each entry "key = value", sorted by its text (two
+     * keys may render alike, {[{}] = 1, [{}] = 2}: each keeps its value) */
     int nk = 0;
-    lua_newtable(L); /* 3: rendered key -> "key = value" */
-    lua_newtable(L); /* 4: rendered keys, in order found */
+    lua_newtable(L); /* 3: entries "key = value", in order found */
     lua_pushnil(L);
     while (lua_next(L, 1)) {
         int array_key = lua_isinteger(L, -2) && lua_tointeger(L, -2) >= 1 && lua_tointeger(L, -2) <= n;
@@ -215,17 +219,15 @@ static int l_table_listing(lua_State *L)
             }
             push_brief(L, -2);
             lua_pushfstring(L, "%s = %s", lua_tostring(L, -2), lua_tostring(L, -1));
-            lua_remove(L, -2);             /* key, "key = value" */
-            lua_pushvalue(L, -2);
-            lua_rawseti(L, 4, ++nk);
-            lua_rawset(L, 3);
+            lua_rawseti(L, 3, ++nk);
+            lua_pop(L, 2); /* the rendered key and value */
         }
         lua_pop(L, 1);
     }
     const char **keys = lua_newuserdatauv(L, sizeof *keys * (size_t)(nk ? nk : 1), 0);
     for (int i = 0; i < nk; i++) {
-        lua_rawgeti(L, 4, i + 1);
-        keys[i] = lua_tostring(L, -1); /* kept alive by table 4 */
+        lua_rawgeti(L, 3, i + 1);
+        keys[i] = lua_tostring(L, -1); /* kept alive by table 3 */
         lua_pop(L, 1);
     }
     qsort(keys, (size_t)nk, sizeof *keys, key_order);
@@ -234,7 +236,7 @@ static int l_table_listing(lua_State *L)
             more++;
             continue;
         }
-        lua_getfield(L, 3, keys[i]);
+        lua_pushstring(L, keys[i]);
         lua_rawseti(L, 2, ++count);
     }
     size_t width = 2;
@@ -444,14 +446,29 @@ static int collect_call(lua_State *L)
     return 0;
 }
 
+/* An __index on the path that never returns would hang the Tab key:
+ * the collection gives up after this many VM instructions. */
+#define COMPLETION_BUDGET 1000000
+
+static void completion_budget(lua_State *L, lua_Debug *ar)
+{
+    (void)ar;
+    luaL_error(L, "completion: gave up (an __index on the path runs too long)");
+}
+
 /* The completions of text, or none if collecting them failed (a memory
- * error, a metatable that raises): completion never ends the REPL. */
+ * error, a metatable that raises or loops): completion never ends the
+ * REPL. */
 static void collect(lua_State *L, const char *text)
 {
     if (!lua_checkstack(L, 2)) return;
+    lua_Hook old = lua_gethook(L);
+    int old_mask = lua_gethookmask(L), old_count = lua_gethookcount(L);
+    lua_sethook(L, completion_budget, LUA_MASKCOUNT, COMPLETION_BUDGET);
     lua_pushcfunction(L, collect_call);
     lua_pushlightuserdata(L, (void *)text);
     if (lua_pcall(L, 1, 0, 0) != LUA_OK) lua_pop(L, 1);
+    lua_sethook(L, old, old_mask, old_count);
 }
 
 static char *generator(const char *text, int state)
@@ -544,6 +561,11 @@ int as_repl(lua_State *L)
             char *more;
             st = read_line(L, ">> ", &more);
             if (st != LINE_OK) { /* Ctrl-D or Ctrl-C abandons the whole chunk */
+                if (st == LINE_EOF && !tty_in && load_chunk(L, chunk) != LUA_OK) {
+                    /* piped input that ends inside a chunk: said, not dropped */
+                    fprintf(stderr, "%s\n", lua_tostring(L, -1));
+                    lua_pop(L, 1);
+                }
                 status = -1;
                 break;
             }
