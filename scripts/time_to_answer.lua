@@ -29,9 +29,8 @@ local a = shell.args {
 local function fail(msg) error({ message = msg, usage = true }, 0) end
 if not a.model:match("^model[123]$") then fail("model must be model1, model2 or model3") end
 if not (a.p_lo < a.p_hi and a.step > 0 and a.tol > 0) then fail("need p_lo < p_hi, step > 0, tol > 0") end
-if not (a.dt >= 2.2250738585072014e-308 and a.dt < math.huge) then
-  fail(("dt must be a positive finite number (got %g)"):format(a.dt))
-end
+-- the points' dt, as each point (figures/point.lua) checks it, before the curve
+shell.paper.check { dt = a.dt, tmax = 20000, integrator = a.integrator, angle = a.angle }
 -- out= before the curve's minutes, not after them
 if a.out ~= "" then shell.util.check_output(a.out, "out=") end
 -- every point runs the figures' point script: the paper's protocol, with

@@ -100,7 +100,7 @@ local BASE = {
   { "paper.prepare", shell.paper.prepare, function(o) o.dt = o.dt or 0.01; o.t_on = o.t_on or 0.05; return o end },
   { "paper.run", shell.paper.run, function(o)
     local a = shell.paper.args({}, {})
-    a.tmax, a.t_on, a.dt, a.ntheta, a.nphi = 0.05, 0.05, 0.01, 5, 6 -- a small network: a wrong tmax may run long
+    a.tmax, a.t_on, a.dt, a.ntheta, a.nphi = 0.1, 0.05, 0.01, 5, 6 -- a small network: a wrong tmax may run long
     for k, v in pairs(o) do a[k] = v end
     return "m", shell.models.model1(), a end },
   { "plot.figure", shell.plot.figure, function(o) return file("fig.png"), "plot x", o end },

@@ -47,6 +47,7 @@ instruction budget|$(cb budget 's:set_budget(1000) s:on("after_step", function()
 # key=value arguments of the bundled scripts
 p=abc: a number is expected|scripts/model1.lua p=abc
 exact_angle=true and angle=chord say two things|scripts/model1.lua exact_angle=true angle=chord
+exact_angle=false and angle=exact say two things|scripts/model1.lua exact_angle=false angle=exact
 checkpoint_every=100 saves to checkpoint=, which is not given|scripts/model1.lua checkpoint_every=100
 p0 must be >= 0 (got -1)|scripts/model2.lua p0=-1
 ramp_time must be > 0 (got 0)|examples/ramp.lua ramp_time=0
@@ -59,6 +60,10 @@ dt must be a positive finite number (got 9.99989e-321)|scripts/model1.lua dt=1e-
 dt must be a positive finite number (got 4.94066e-324)|scripts/model1.lua dt=5e-324
 tmax must be > 0|scripts/model1.lua tmax=0
 tmax=100 ends before the rule is switched on at t_on=500|scripts/model1.lua tmax=100
+tmax=1 ends when the rule is switched on at t_on=1|scripts/model1.lua t_on=1 tmax=1 dt=0.01
+tmax=0.5 ends before the rule is switched on at t_on=1|scripts/figures/point.lua t_on=1 tmax=0.5 dt=0.01
+p0 must be >= 0 (got -1)|scripts/figures/point.lua p0=-1
+dt=5000 is longer than the preparation (t_on=500)|scripts/time_to_answer.lua dt=5000
 dt=1e+300 is longer than the preparation (t_on=500)|scripts/model1.lua dt=1e300
 dt=600 is longer than the preparation|scripts/model2.lua dt=600
 dt=10 is longer than the run after the switch (tmax - t_on = 5)|scripts/model3.lua t_on=20 tmax=25 dt=10

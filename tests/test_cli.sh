@@ -265,11 +265,15 @@ $AS $tmp/gen.lua $tmp/bc.lua
 bins=0
 for how in "$tmp/bc.lua" "- < $tmp/bc.lua" "-e dofile('$tmp/bc.lua')" "-e print(select(2,loadfile('$tmp/bc.lua')))" \
     "-e package.path='$tmp/?.lua;'..package.path;require('bc')" "-e print(select(2,load(string.dump(function() end))))" \
-    "-e load(io.open('$tmp/bc.lua','rb'):read('a'),'x','b')"; do
+    "-e print(select(2,load(io.open('$tmp/bc.lua','rb'):read('a'),'x','b')))" \
+    "-e local_,raw=debug.getupvalue(load,1);print(raw==nil,select(2,load(io.open('$tmp/bc.lua','rb'):read('a'))))"; do
     out=$(eval timeout 10 $AS $(echo "$how" | sed 's/^-e \(.*\)$/-e "\1"/') 2>&1); rc=$?
-    if [ $rc -le 2 ] && echo "$out" | grep -q "binary chunk"; then bins=$((bins + 1)); else echo "# $how: rc=$rc $out"; fi
+    if [ $rc -le 2 ] && echo "$out" | grep -q "binary chunk\|only text chunks"; then bins=$((bins + 1)); else echo "# $how: rc=$rc $out"; fi
 done
-[ $bins = 7 ]; ok $? "a binary chunk is refused in one line, never run: script, stdin, dofile, loadfile, require, load ($bins of 7)"
+[ $bins = 8 ]; ok $? "a binary chunk is refused in one line, never run: script, stdin, dofile, loadfile, require, load, mode b, no stock load behind debug.getupvalue ($bins of 8)"
+printf 'coroutine.yield(6)\nreturn 7\n' > $tmp/y.lua
+out=$($AS -e "local co = coroutine.wrap(function() return dofile('$tmp/y.lua') end) print(co(), co())" 2>&1)
+[ "$out" = "$(printf '6\t7')" ]; ok $? "dofile's file can yield, as with stock Lua (got $out)"
 printf 'return y or 2\n' > $tmp/t.lua
 out=$($AS -e "print(load('return 1')() + load('return x', 'n', 't', {x = 5})() + loadfile('$tmp/t.lua', 't', {y = 1})() + dofile('$tmp/t.lua') + #select(2, pcall(load('return x', 'n', 't', nil))))" 2>&1)
 [ "$out" -gt 9 ] 2>/dev/null; ok $? "text chunks load as before through load, loadfile and dofile, an explicit nil env kept (got $out)"
@@ -286,7 +290,7 @@ ok $? "scripts/sweep.lua --help lists its arguments (rc=$rc)"
 ok $? "a sweep of a missing script: one line, exit 2, nothing written (rc=$rc)"
 printf 'print("result status=steady")\n' > $tmp/ok1.lua
 timeout 20 $AS scripts/sweep.lua script=$tmp/ok1.lua p=0:1:1e-4 q=0:1:1e-4 emit=parallel > $tmp/sh.out 2>&1; rc=$?
-[ $rc = 2 ] && grep -q "grid: p x q makes more than 10^7 points" $tmp/sh.out
+[ $rc = 2 ] && grep -q "grid: the values of p, q make more than 10^7 points" $tmp/sh.out
 ok $? "a grid of 10^8 points is refused before it is built (rc=$rc)"
 n_distinct=$($AS scripts/sweep.lua script=$tmp/ok1.lua p=1:1.000000000001:1e-13 emit=parallel | grep -o "p=[0-9.e+-]*" | sort -u | wc -l)
 [ "$n_distinct" = 11 ]; ok $? "a range finer than 12 digits keeps its 11 points apart ($n_distinct distinct)"
@@ -305,6 +309,16 @@ ok $? "time_to_answer.lua checks out= before the curve ($ms ms, rc=$rc)"
 $AS scripts/time_to_answer.lua dt=0 > $tmp/tta.out 2>&1; rc=$?
 [ $rc = 2 ] && [ "$(cat $tmp/tta.out)" = "activeshell: dt must be a positive finite number (got 0)" ]
 ok $? "time_to_answer.lua dt=0: one line, exit 2 (rc=$rc)"
+# a sweep's own folder goes whatever way the sweep ends (a failed point
+# raises after its rows); a TMPDIR that cannot hold one is one line
+mkdir -p $tmp/swt
+TMPDIR=$tmp/swt $AS scripts/sweep.lua script=$tmp/fails.lua p=1,2 workers=1 out=$tmp/swt.csv > /dev/null 2>&1; rc=$?
+[ $rc = 1 ] && [ -z "$(ls -A $tmp/swt)" ]; ok $? "a failed sweep leaves no folder in TMPDIR (rc=$rc: $(ls -A $tmp/swt))"
+out=$(TMPDIR=$tmp/none $AS scripts/sweep.lua script=$tmp/ok1.lua p=1 out=$tmp/swn.csv 2>&1); rc=$?
+[ $rc = 1 ] && [ "$out" = "activeshell: cannot make a temporary folder in '$tmp/none': No such file or directory" ]
+ok $? "a TMPDIR without room for the sweep's folder: one line (rc=$rc: $out)"
+out=$($AS -e 'shell.sweep.range(1, 1 + 1e-15, 1e-16)' 2>&1); rc=$?
+[ $rc = 1 ] || [ $rc = 2 ]; echo "$out" | grep -q "below the spacing of doubles"; ok $? "a range step below the doubles' spacing is refused (rc=$rc)"
 # a point printing two result lines names no one result: it fails the
 # sweep, and its row says so (the last line was kept as the point's)
 printf 'print("result status=steady A=1") if arg[1] == "p=2" then print("result status=steady A=2") end\n' > $tmp/two.lua

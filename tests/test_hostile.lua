@@ -201,4 +201,29 @@ do
     "a nudge to an infinite position is refused, the shell unchanged: " .. tostring(err))
 end
 
+-- 10. a step cut at a located switch leaves its rest; an adaptive method
+-- then shrinks s.dt below it, and the file saved then was refused by the
+-- loader (its rest beyond its dt): a rest means nothing once steps adapt
+do
+  local s = shell.globe { dt = 0.2 }
+  s.pressure = 0.1
+  s:run { tmax = 20, steady = false }
+  s.pressure = 0.09
+  shell.models.model1 {}:install(s)
+  s:numerics { locate = true, hmax = 1e-3 }
+  local cut = false
+  for _ = 1, 2000 do
+    s:run { tmax = s.t + 0.2, steady = false, max_steps = 1 }
+    local k = s.t / 0.2
+    if math.abs(k - math.floor(k + 0.5)) > 1e-6 then cut = true break end
+  end
+  s.integrator = "dopri5"
+  s:run { tmax = s.t + 1e-3, steady = false, max_steps = 1 }
+  local path = os.tmpname()
+  s:save(path)
+  local ok, err = pcall(shell.load, path)
+  os.remove(path)
+  T.ok(cut and ok, "a state saved after a cut step and an adaptive step loads back (" .. tostring(err) .. ")")
+end
+
 T.done()

@@ -247,6 +247,19 @@ do
   _G.__lifetime_t = nil
   T.ok(ok3 and #list == 0 and #ACTIVESHELL_COMPLETE("pri") >= 1,
     "completion through an __index that never returns gives up (it hung the Tab key), and completes after")
+  _G.__lifetime_t = setmetatable({}, { __index = function() while true do pcall(function() while true do end end) end end })
+  local ok4 = pcall(ACTIVESHELL_COMPLETE, "__lifetime_t.a.")
+  _G.__lifetime_t = nil
+  T.ok(ok4, "... also when the __index catches the first give-up in a pcall (it hung until SIGKILL)")
+  local b = small()
+  b:set_budget(10000)
+  local calls = 0
+  b:on("after_step", function()
+    while calls < 100000 do calls = calls + 1; ACTIVESHELL_COMPLETE("s.") end
+  end)
+  local okb, eb = pcall(b.step, b, 1)
+  T.ok(not okb and tostring(eb):find("budget", 1, true) and calls < 100000,
+    ("a callback's budget still fires while it calls the completion (%d calls)"):format(calls))
 end
 
 os.exit(T.done())

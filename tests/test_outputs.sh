@@ -97,6 +97,11 @@ ok $? "prep= made at a dt 3e-16 away is another preparation"
 $AS -e 'local s = shell.globe{dt=0.0100000000000003} s.pressure = 0.1 s:save("'$tmp'/old.ckpt", "prepared dt=0.01 p0=0.1 t_on=500 integrator=exp")'
 fails "was made with dt=0.0100000000000003, not 0.01" $AS scripts/model1.lua p=0.05 dt=0.01 tmax=600 prep=$tmp/old.ckpt
 ok $? "an older file whose 12-digit recipe matches is refused by the dt its state holds"
+for m in dopri5 bs32; do
+    $AS scripts/model1.lua integrator=$m t_on=2 tmax=3 dt=0.01 prep=$tmp/ad_$m.ckpt > /dev/null 2>&1
+    $AS scripts/model1.lua integrator=$m t_on=2 tmax=3 dt=0.01 prep=$tmp/ad_$m.ckpt > $tmp/out 2>&1; rc=$?
+    [ $rc = 0 ] && grep -q '^result' $tmp/out; ok $? "prep= made with $m loads on its next use (its dt adapted; rc=$rc)"
+done
 
 # ---- missing and read-only folders: refused before the work (which takes
 # seconds at dt=1e-3; the refusal is immediate)
@@ -259,6 +264,16 @@ if command -v gnuplot > /dev/null; then
 else
     n=$((n + 1)); echo "ok $n - a picture another program writes is refused # SKIP gnuplot is not installed"
 fi
+# a run's checkpoint= is saved many times: a second program given it is
+# refused at its start (the two overwrote each other's saves in turn)
+$AS scripts/model3.lua p=0.02 dt=1e-2 tmax=1e6 checkpoint=$d/run.ckpt checkpoint_every=1000 > /dev/null 2>&1 & pid=$!
+i=0; while [ ! -e $d/run.ckpt.lock ] && [ $i -lt 200 ]; do sleep 0.05; i=$((i + 1)); done
+$AS scripts/model1.lua p=0.05 dt=1e-2 checkpoint=$d/run.ckpt > $d/b.out 2>&1; rc=$?
+[ $rc = 1 ] && [ "$(wc -l < $d/b.out)" = 1 ] && grep -q "cannot write checkpoint= '$d/run.ckpt': another writer is writing it" $d/b.out
+ok $? "a second program's checkpoint= is refused at its start (rc=$rc): $(cat $d/b.out)"
+kill -INT $pid; wait $pid; rc=$?
+[ $rc = 130 ] && [ ! -e $d/run.ckpt.lock ] && $AS -e "shell.load('$d/run.ckpt')"
+ok $? "the first run, interrupted, saved its checkpoint whole and let its lock go (rc=$rc)"
 # a VTK series is many files: a second series on its prefix, in another
 # program or in the same one, is refused before it writes a file (it
 # overwrote the first's snapshots, a mix of two runs in one series)
@@ -274,7 +289,7 @@ LUA
 $AS $d/series.lua $d/vs/f $d/vgo > $d/vs.out 2>&1 & pid=$!
 i=0; while [ ! -e $d/vs/f.ready ] && [ $i -lt 200 ]; do sleep 0.05; i=$((i + 1)); done
 $AS -e "shell.vtk.series(shell.globe{}, '$d/vs/f', 1)" > $d/b.out 2>&1; rc=$?
-[ $rc = 1 ] && [ "$(wc -l < $d/b.out)" = 1 ] && grep -q "vtk.series: cannot write the series '$d/vs/f': another writer is writing it ('$d/vs/f.pvd.lock' is locked)" $d/b.out
+[ $rc = 1 ] && [ "$(wc -l < $d/b.out)" = 1 ] && grep -q "vtk.series: cannot write the series '$d/vs/f.pvd': another writer is writing it ('$d/vs/f.pvd.lock' is locked)" $d/b.out
 ok $? "a second program's vtk.series on the same prefix is refused in one line (rc=$rc): $(cat $d/b.out)"
 touch $d/vgo; wait $pid; rc=$?
 [ $rc = 0 ] && grep -q "same program: vtk.series: cannot write the series" $d/vs.out && [ ! -e $d/vs/f.pvd.lock ] && [ -e $d/vs/f_0001.vtp ]

@@ -32,6 +32,8 @@ ok $? "piped input: an error returns to the loop; no history written"
 # input was dropped silently; two keys that render alike lost a value
 printf 'print(1)\0print(2)\nprint(3)\n' | ./activeshell -i > $home/o 2> $home/e
 [ "$(cat $home/o)" = 3 ] && grep -q "a line with a NUL byte is not run" $home/e; ok $? "piped input: a line with a NUL byte is said and not run"
+printf 'if true then\nprint("in")\0x\nend\nprint("next")\n' | ./activeshell -i > $home/o 2> $home/e
+[ "$(cat $home/o)" = next ]; ok $? "piped input: a NUL byte inside a chunk drops the whole chunk, not one line of it ($(cat $home/o | tr '\n' ' '))"
 printf 'print(1)\nfor i = 1, 2 do\nprint(i)\n' | ./activeshell -i > $home/o 2> $home/e
 [ "$(cat $home/o)" = 1 ] && grep -q "'end' expected" $home/e; ok $? "piped input ending inside a chunk: its syntax error is said: $(cat $home/e)"
 r=$(printf '{[{}] = 1, [{}] = 2}\n' | ./activeshell -i 2>&1)

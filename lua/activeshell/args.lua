@@ -101,5 +101,6 @@ return function(spec, list)
     given[k] = item
     out[k] = convert(k, spec[k][1], v, spec[k].choices)
   end
+  util.args_given[out] = given -- what was given, not defaulted (paper.check's conflicts)
   return out
 end

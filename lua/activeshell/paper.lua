@@ -125,7 +125,9 @@ function P.prepare(o)
       end
       -- a file written before the recipe's numbers were exact: its state
       -- still says the dt and pressure it was made with
-      for _, q in ipairs { { "dt", s.dt, o.dt }, { "p0", s.pressure, p0 } } do
+      -- (an adaptive method's dt is its last step, not the one asked for)
+      local adaptive = o.integrator == "bs32" or o.integrator == "dopri5"
+      for _, q in ipairs { { "dt", adaptive and o.dt or s.dt, o.dt }, { "p0", s.pressure, p0 } } do
         if q[2] ~= q[3] then
           util.usage(("prep=%s was made with %s=%.17g, not %.17g"):format(cache, q[1], q[2], q[3]), { path = cache })
         end
@@ -170,8 +172,11 @@ function P.check(a)
   if a.settle < 0 then bad(("settle must be >= 0 (got %g)"):format(a.settle)) end
   if a.t_on < 0 then bad(("t_on must be >= 0 (got %g)"):format(a.t_on)) end
   local ea = a.exact_angle or ""
-  if (ea == "true" or ea == "1" or ea == "yes") and a.angle == "chord" then
-    bad(("exact_angle=%s and angle=chord say two things: give one"):format(ea))
+  local given = util.args_given[a] or {}
+  local says = (ea == "true" or ea == "1" or ea == "yes") and "exact"
+    or (ea == "false" or ea == "0" or ea == "no") and "chord" or nil
+  if says and a.angle ~= says and (a.angle == "chord" or given.angle) then
+    bad(("exact_angle=%s and angle=%s say two things: give one"):format(ea, a.angle))
   end
   if ea == "true" or ea == "1" or ea == "yes" then a.angle = "exact"
   elseif ea == "false" or ea == "0" or ea == "no" then a.angle = "chord"
@@ -196,8 +201,9 @@ function P.check(a)
   if not (a.tmax > 0) then bad(("tmax must be > 0 (got %g)"):format(a.tmax)) end
   -- a run that ends before the switch, or a step longer than a phase,
   -- would report the prepared state (0 steps, status=tmax) as the model's
-  if a.tmax < a.t_on then
-    bad(("tmax=%g ends before the rule is switched on at t_on=%g"):format(a.tmax, a.t_on))
+  if a.tmax <= a.t_on and a.t_on > 0 then
+    bad(("tmax=%g ends %s the rule is switched on at t_on=%g"):format(a.tmax, a.tmax < a.t_on and "before" or "when",
+      a.t_on))
   end
   if a.t_on > 0 and a.dt > a.t_on then
     bad(("dt=%g is longer than the preparation (t_on=%g): no step would be taken"):format(a.dt, a.t_on))
@@ -241,6 +247,9 @@ function P.run(name, rule, a, setup)
     util.usage(("checkpoint_every=%g saves to checkpoint=, which is not given"):format(a.checkpoint_every))
   end
   if a.checkpoint ~= "" then util.check_output(a.checkpoint, "checkpoint=") end
+  -- the run saves its checkpoint many times: a second program given the
+  -- same checkpoint= is refused now, not left to overwrite this one's saves
+  local ckpt_held <close> = a.checkpoint ~= "" and util.hold(a.checkpoint, "checkpoint=") or nil
   local rec -- opened before the long run, so an unwritable path fails first
   if a.out ~= "" then rec = output.csv(a.out, output.series_columns) end
   a.rec = rec

@@ -31,7 +31,12 @@ function S.range(a, b, h)
   end
   if not rounded then
     out = {}
-    for i = 0, n do out[i + 1] = a + i * h end
+    for i = 0, n do
+      out[i + 1] = a + i * h
+      if i > 0 and out[i + 1] == out[i] then
+        fail(("range %.17g to %.17g by %g: the step is below the spacing of doubles there"):format(a, b, h))
+      end
+    end
   end
   return out
 end
@@ -50,7 +55,7 @@ function S.expand(grid)
   local total = 1
   for _, k in ipairs(keys) do
     total = total * (type(grid[k]) == "table" and math.max(#grid[k], 1) or 1)
-    if total > 1e7 then fail(("grid: %s makes more than 10^7 points"):format(table.concat(keys, " x "))) end
+    if total > 1e7 then fail(("grid: the values of %s make more than 10^7 points"):format(table.concat(keys, ", "))) end
   end
   local points = { {} }
   for _, k in ipairs(keys) do
@@ -254,7 +259,10 @@ function S.run(o)
   elseif prep then util.check_output(prep, "the shared file") end
   for i, p in ipairs(points) do command(o, i, p) end -- refuses what a job line cannot carry
   local dir = o.dir
-  if not dir then dir = require("activeshell.core").temp_dir() end -- removed below
+  -- a folder of its own when none is given: removed when run returns or
+  -- raises (an interrupted sweep, a second signal, an error of a point)
+  local tmp <close> = not dir and util.temp_dir() or nil
+  dir = dir or tmp.path
   local jobs_path = dir .. "/jobs.txt"
   local oo = {}
   for k, v in pairs(o) do oo[k] = v end
@@ -279,7 +287,7 @@ function S.run(o)
     S.write_csv(out_w, rows, o.columns)
     out_w:close()
   end
-  if not o.dir then os.execute("rm -rf -- " .. util.quote(dir)) end
+  if tmp then tmp:remove() end
   if how == "interrupted" then
     local n = 0
     for _, r in ipairs(rows) do

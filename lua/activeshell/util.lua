@@ -252,6 +252,33 @@ function U.mkdir_p(dir)
   return dir
 end
 
+-- U.args_given[a] -> {key = "key=value"} of the arguments that the
+-- command line gave to the table a of shell.args (weak: no table kept)
+U.args_given = setmetatable({}, { __mode = "k" })
+
+-- U.hold(path, what) -> an object to close: the lock of PATH.lock
+-- (src/io/tmplock.c), held while an output made of many writes is being
+-- made (a run's checkpoints, a VTK series), so that a second program (or
+-- a second writer here) is refused at its start instead of writing over
+-- the first's files in turn. Closing it, or its collection, removes the
+-- lock file; one left by a killed program blocks nothing. A character
+-- device (checkpoint=/dev/null) is held by no file.
+local Hold = {}
+Hold.__index = Hold
+function Hold:release()
+  if self.lock then os.remove(self.name); self.lock:release(); self.lock = nil end
+end
+Hold.__close = Hold.release
+Hold.__gc = Hold.release
+function U.hold(path, what)
+  U.check_path(path, what)
+  if U.kind(path) == "char" then return setmetatable({}, Hold) end
+  local name = path .. ".lock"
+  local lock, why = require("activeshell.core").lock(name)
+  if not lock then U.error(("cannot write %s '%s': %s"):format(what, path, why), { path = path }) end
+  return setmetatable({ name = name, lock = lock }, Hold)
+end
+
 -- U.temp_dir() -> a new folder of the program's own, as an object to
 -- close: `local tmp <close> = util.temp_dir()`, then tmp.path. Leaving its
 -- scope, normally or by an error (a signal's included), removes it and
@@ -265,7 +292,9 @@ end
 TempDir.__close = TempDir.remove
 TempDir.__gc = TempDir.remove
 function U.temp_dir()
-  return setmetatable({ path = require("activeshell.core").temp_dir() }, TempDir)
+  local ok, path = pcall(require("activeshell.core").temp_dir)
+  if not ok then U.error((tostring(path):gsub("^[^\n]-:%d+: ", ""))) end
+  return setmetatable({ path = path }, TempDir)
 end
 
 -- U.check_input(path, what) -> path: an existing regular file that can be

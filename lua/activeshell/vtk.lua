@@ -57,13 +57,13 @@ function V.series(s, prefix, period, opts)
   if dir ~= "" then core.mkdir(dir) end
   -- a series is many files: a second series on the same prefix (in this
   -- program or another) would mix its snapshots into this one's, so the
-  -- series holds the lock of prefix.pvd.lock (src/io/tmplock.c) for its
-  -- life; the file is removed when the series is closed or collected
-  local lockname, lock = prefix .. ".pvd.lock", nil
+  -- series holds prefix.pvd.lock (util.hold) for its life; the file is
+  -- removed when the series is closed or collected
+  local held
 
   local ser = { prefix = prefix, pvd = prefix .. ".pvd", files = {}, faces = {}, times = {}, entries = {} }
   local function unlock()
-    if lock then os.remove(lockname); lock:release(); lock = nil end
+    if held then held:release() end
   end
   function ser.write(self, sh)
     util.colon("series:write", self, ser)
@@ -71,7 +71,12 @@ function V.series(s, prefix, period, opts)
     util.check("series:write", "the shell", sh, "shell")
     local k = #self.times
     local name, fname = ("%s_%04d.vtp"):format(base, k), ("%s_%04d_faces.vtp"):format(base, k)
-    sh:write_vtk(dir .. name, { format = format, faces = with_faces and dir .. fname })
+    -- the core's reason, without this file's line (it is the series' failure)
+    local ok, err = pcall(sh.write_vtk, sh, dir .. name, { format = format, faces = with_faces and dir .. fname })
+    if not ok then
+      util.error(("vtk.series: %s"):format((tostring(type(err) == "table" and err.message or err):gsub("^[^\n]-:%d+: ", ""))),
+        { path = dir .. name })
+    end
     self.entries[#self.entries + 1] = { t = sh.t, file = name, part = 0 }
     if with_faces then
       self.entries[#self.entries + 1] = { t = sh.t, file = fname, part = 1 }
@@ -93,12 +98,12 @@ function V.series(s, prefix, period, opts)
     usage(("vtk.series: %s"):format((tostring(type(id) == "table" and id.message or id):gsub("^[^\n]-vtk%.lua:%d+: ", ""))))
   end
   ser.id = id
-  local why
-  lock, why = core.lock(lockname)
-  if not lock then
+  local got, err = pcall(util.hold, prefix .. ".pvd", "the series")
+  if not got then
     ser:close()
-    util.error(("vtk.series: cannot write the series '%s': %s"):format(prefix, why), { path = prefix })
+    util.error(("vtk.series: %s"):format(type(err) == "table" and err.message or tostring(err)), { path = prefix })
   end
+  held = err
   local wrote, err = pcall(ser.write, ser, s)
   if not wrote then ser:close(); error(err, 0) end
   return setmetatable(ser, { __close = function(self) self:close() end, __gc = unlock })

@@ -48,6 +48,10 @@ end
 if a.symmetry == "axial" and (a.perturb > 0 or a.locate) then
   error({ message = "symmetry=axial runs a symmetric state with fixed steps: not with perturb= or locate=true", usage = true }, 0)
 end
+-- the paper's checks of the numbers a run shares with scripts/model*.lua
+-- (dt, tmax and t_on, p and p0, vtol, settle, integrator)
+shell.paper.check { p = a.p, dt = a.dt, tmax = a.tmax, vtol = a.vtol, settle = a.settle, chi_c = a.chi_c, p0 = a.p0,
+  t_on = a.t_on, integrator = a.integrator, angle = a.angle, every = a.every }
 local now = shell.now or os.clock
 local wall0 = now()
 local s = shell.paper.prepare { dt = a.dt, p0 = a.p0, t_on = a.t_on, integrator = a.integrator,

@@ -3,46 +3,106 @@
  * writes outside the interpreter's memory (exit 139 or 134), or loops
  * where no signal reaches it. The program's own loads (the script, -e, the
  * REPL) ask for text, and load, loadfile, dofile and require's Lua
- * searcher are replaced by versions that load text only; a binary chunk
- * is then refused with Lua's own one line ("attempt to load a binary
- * chunk (mode is 't')"). */
+ * searcher are replaced by versions that load text only. They are the
+ * base library's (lbaselib.c) with the mode fixed, written out here rather
+ * than wrapping the stock functions, which debug.getupvalue would hand
+ * back. A binary chunk is refused as Lua refuses a chunk its mode does not
+ * allow: nil and "attempt to load a binary chunk (mode is 't')". */
 #include "app.h"
 
 #include <lauxlib.h>
 #include <string.h>
 
-/* The base library's load or loadfile (upvalue 1) with its mode argument
- * (at position mode_at) replaced by "t"; an env argument passed on as
- * given (an explicit nil differs from none). */
-static int call_text_only(lua_State *L, int mode_at)
+/* The mode actually used for a mode asked for: text whenever text was
+ * allowed ("bt", "t"); NULL for a mode that allows none ("b"). */
+static const char *text_mode(lua_State *L, int idx)
 {
-    int n = lua_gettop(L);
-    if (n >= mode_at && !lua_isnoneornil(L, mode_at)) {
-        const char *mode = luaL_checkstring(L, mode_at);
-        if (strchr(mode, 'b') && !strchr(mode, 't'))
-            return luaL_error(L, "binary chunks are not loaded (mode '%s'): only text chunks are", mode);
-    }
-    int args = n > mode_at ? n : mode_at;
-    lua_pushvalue(L, lua_upvalueindex(1));
-    for (int i = 1; i <= args; i++) {
-        if (i == mode_at) lua_pushliteral(L, "t");
-        else if (i > n) lua_pushnil(L); /* none before the mode: nil, as the base functions read it */
-        else lua_pushvalue(L, i);
-    }
-    lua_call(L, args, LUA_MULTRET);
-    return lua_gettop(L) - n;
+    const char *mode = luaL_optstring(L, idx, "bt");
+    return strchr(mode, 't') ? "t" : NULL;
 }
 
-static int l_load(lua_State *L) { return call_text_only(L, 3); }
-static int l_loadfile(lua_State *L) { return call_text_only(L, 2); }
+/* fail and the reason, as for any chunk a mode refuses */
+static int no_text(lua_State *L, int idx)
+{
+    luaL_pushfail(L);
+    lua_pushfstring(L, "only text chunks are loaded, and mode '%s' allows none", luaL_optstring(L, idx, "bt"));
+    return 2;
+}
+
+/* load's and loadfile's ending (lbaselib.c's load_aux): the function, its
+ * first upvalue set to env when one was given, or fail and the message. */
+static int load_result(lua_State *L, int status, int envidx)
+{
+    if (status == LUA_OK) {
+        if (envidx != 0) {
+            lua_pushvalue(L, envidx);
+            if (!lua_setupvalue(L, -2, 1)) lua_pop(L, 1);
+        }
+        return 1;
+    }
+    luaL_pushfail(L);
+    lua_insert(L, -2);
+    return 2;
+}
+
+static int l_loadfile(lua_State *L)
+{
+    const char *fname = luaL_optstring(L, 1, NULL);
+    const char *mode = text_mode(L, 2);
+    if (!mode) return no_text(L, 2);
+    int env = !lua_isnone(L, 3) ? 3 : 0;
+    return load_result(L, luaL_loadfilex(L, fname, mode), env);
+}
+
+#define RESERVED_SLOT 5 /* keeps the reader's last piece alive */
+
+static const char *reader(lua_State *L, void *ud, size_t *size)
+{
+    (void)ud;
+    luaL_checkstack(L, 2, "too many nested functions");
+    lua_pushvalue(L, 1);
+    lua_call(L, 0, 1);
+    if (lua_isnil(L, -1)) {
+        lua_pop(L, 1);
+        *size = 0;
+        return NULL;
+    }
+    if (!lua_isstring(L, -1)) luaL_error(L, "reader function must return a string");
+    lua_replace(L, RESERVED_SLOT);
+    return lua_tolstring(L, RESERVED_SLOT, size);
+}
+
+static int l_load(lua_State *L)
+{
+    size_t len;
+    const char *s = lua_tolstring(L, 1, &len);
+    const char *mode = text_mode(L, 3);
+    if (!mode) return no_text(L, 3);
+    int env = !lua_isnone(L, 4) ? 4 : 0, status;
+    if (s) {
+        status = luaL_loadbufferx(L, s, len, luaL_optstring(L, 2, s), mode);
+    } else {
+        const char *chunkname = luaL_optstring(L, 2, "=(load)");
+        luaL_checktype(L, 1, LUA_TFUNCTION);
+        lua_settop(L, RESERVED_SLOT);
+        status = lua_load(L, reader, NULL, chunkname, mode);
+    }
+    return load_result(L, status, env);
+}
+
+static int dofile_done(lua_State *L, int status, lua_KContext ctx)
+{
+    (void)status, (void)ctx;
+    return lua_gettop(L) - 1;
+}
 
 static int l_dofile(lua_State *L)
 {
-    const char *name = luaL_optstring(L, 1, NULL);
+    const char *fname = luaL_optstring(L, 1, NULL);
     lua_settop(L, 1);
-    if (luaL_loadfilex(L, name, "t") != LUA_OK) return lua_error(L);
-    lua_call(L, 0, LUA_MULTRET);
-    return lua_gettop(L) - 1;
+    if (luaL_loadfilex(L, fname, "t") != LUA_OK) return lua_error(L);
+    lua_callk(L, 0, LUA_MULTRET, 0, dofile_done); /* a yield inside the file, as stock dofile allows */
+    return dofile_done(L, 0, 0);
 }
 
 /* require's Lua searcher (package.searchers[2]) loading text only: the
@@ -66,14 +126,10 @@ static int l_search_lua(lua_State *L)
 
 void as_text_chunks_only(lua_State *L)
 {
-    static const struct { const char *name; lua_CFunction f; } wrapped[] = {{"load", l_load}, {"loadfile", l_loadfile}};
-    for (size_t i = 0; i < sizeof wrapped / sizeof *wrapped; i++) {
-        lua_getglobal(L, wrapped[i].name);
-        lua_pushcclosure(L, wrapped[i].f, 1);
-        lua_setglobal(L, wrapped[i].name);
-    }
-    lua_pushcfunction(L, l_dofile);
-    lua_setglobal(L, "dofile");
+    static const luaL_Reg base[] = {{"load", l_load}, {"loadfile", l_loadfile}, {"dofile", l_dofile}, {NULL, NULL}};
+    lua_pushglobaltable(L);
+    luaL_setfuncs(L, base, 0);
+    lua_pop(L, 1);
     lua_getglobal(L, "package");
     lua_getfield(L, -1, "searchers");
     lua_pushcfunction(L, l_search_lua);

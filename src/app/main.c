@@ -209,7 +209,7 @@ typedef struct options {
  * argument it does not take, or abbreviated to more than one. */
 static void bad_option(const char *bad, int optopt_, const struct option *longopts)
 {
-    if (bad && !strncmp(bad, "--", 2) && bad[2]) {
+    if (bad && !strncmp(bad, "--", 2) && bad[2] && bad[2] != '=') {
         const char *name = bad + 2, *eq = strchr(name, '=');
         size_t len = eq ? (size_t)(eq - name) : strlen(name);
         const struct option *hit = NULL;
@@ -388,7 +388,9 @@ int main(int argc, char **argv)
     lua_State *L = L_main;
     int failed = 0;
     for (int i = 0; i < o.ncode && !failed; i++) { /* each -e in its order, as lua does */
-        if (luaL_loadbufferx(L, o.code[i], strlen(o.code[i]), "=(command line)", "t") != LUA_OK) {
+        char name[48]; /* the second and later named by their place: which one failed */
+        if (i) snprintf(name, sizeof name, "=(command line, -e #%d)", i + 1);
+        if (luaL_loadbufferx(L, o.code[i], strlen(o.code[i]), i ? name : "=(command line)", "t") != LUA_OK) {
             fprintf(stderr, "activeshell: %s\n", lua_tostring(L, -1));
             failed = 1;
         } else failed = docall(L, 0);

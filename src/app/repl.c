@@ -91,6 +91,8 @@ static int read_tty(lua_State *L, const char *prompt, char **out)
     return LINE_OK;
 }
 
+static int line_had_nul; /* the last plain line held a NUL: its chunk is dropped */
+
 /* A pipe or a file: one line with getline (no prompt, no editing). */
 static int read_plain(lua_State *L, char **out)
 {
@@ -102,8 +104,9 @@ static int read_plain(lua_State *L, char **out)
         if (n >= 0) {
             if (n > 0 && buf[n - 1] == '\n') buf[n - 1] = 0, n--;
             if (memchr(buf, 0, (size_t)n)) { /* the rest of the line would be lost unseen */
-                fprintf(stderr, "stdin: a line with a NUL byte is not run\n");
+                fprintf(stderr, "stdin: a line with a NUL byte is not run (nor the chunk it is in)\n");
                 buf[0] = 0;
+                line_had_nul = 1;
             }
             *out = buf;
             return LINE_OK;
@@ -453,6 +456,9 @@ static int collect_call(lua_State *L)
 static void completion_budget(lua_State *L, lua_Debug *ar)
 {
     (void)ar;
+    /* from now on at every instruction: a pcall inside the __index
+     * catches one error, not the next */
+    lua_sethook(L, completion_budget, LUA_MASKCOUNT, 1);
     luaL_error(L, "completion: gave up (an __index on the path runs too long)");
 }
 
@@ -462,13 +468,14 @@ static void completion_budget(lua_State *L, lua_Debug *ar)
 static void collect(lua_State *L, const char *text)
 {
     if (!lua_checkstack(L, 2)) return;
-    lua_Hook old = lua_gethook(L);
-    int old_mask = lua_gethookmask(L), old_count = lua_gethookcount(L);
-    lua_sethook(L, completion_budget, LUA_MASKCOUNT, COMPLETION_BUDGET);
+    /* a hook already set (a callback's budget, a signal's stop) is left
+     * alone: setting it again would restart its count */
+    int own = lua_gethook(L) == NULL;
+    if (own) lua_sethook(L, completion_budget, LUA_MASKCOUNT, COMPLETION_BUDGET);
     lua_pushcfunction(L, collect_call);
     lua_pushlightuserdata(L, (void *)text);
     if (lua_pcall(L, 1, 0, 0) != LUA_OK) lua_pop(L, 1);
-    lua_sethook(L, old, old_mask, old_count);
+    if (own) lua_sethook(L, NULL, 0, 0);
 }
 
 static char *generator(const char *text, int state)
@@ -532,7 +539,10 @@ int as_repl(lua_State *L)
         /* read_history opens the file to wait on a FIFO (the prompt never
          * came), and would read a device: only a regular file is kept */
         struct stat st;
-        if (hist && stat(hist, &st) == 0 && !S_ISREG(st.st_mode)) {
+        if (hist && !strcmp(hist, "/dev/null")) { /* the usual way to keep none: said by asking */
+            free(hist);
+            hist = NULL;
+        } else if (hist && stat(hist, &st) == 0 && !S_ISREG(st.st_mode)) {
             fprintf(stderr, "activeshell: history file '%s' is not a regular file; history is not kept\n", hist);
             free(hist);
             hist = NULL;
@@ -557,9 +567,15 @@ int as_repl(lua_State *L)
         }
         char *chunk = line;
         int status = load_chunk(L, chunk);
+        line_had_nul = 0;
         while (incomplete(L, status)) {
             char *more;
             st = read_line(L, ">> ", &more);
+            if (st == LINE_OK && line_had_nul) { /* a chunk with a line missing is not the chunk written */
+                free(more);
+                status = -1;
+                break;
+            }
             if (st != LINE_OK) { /* Ctrl-D or Ctrl-C abandons the whole chunk */
                 if (st == LINE_EOF && !tty_in && load_chunk(L, chunk) != LUA_OK) {
                     /* piped input that ends inside a chunk: said, not dropped */

@@ -170,8 +170,12 @@ static int l_nudge(lua_State *L)
     for (int i = 0; i < 3 * s->nv; i++) {
         d[i] = s->x[i] + a * d[i];
         if (!isfinite(d[i]))
-            return luaL_error(L, "nudge: vertex %d would move to a non-finite position (amplitude %f times the field "
-                              "overflows)", i / 3 + 1, a);
+        {
+            char amp[32];
+            snprintf(amp, sizeof amp, "%g", a);
+            return luaL_error(L, "nudge: vertex %d would move to a non-finite position (amplitude %s times the field "
+                              "overflows)", i / 3 + 1, amp);
+        }
     }
     memcpy(s->x, d, 3 * (size_t)s->nv * sizeof *d);
     as_touch_positions(s);

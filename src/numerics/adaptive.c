@@ -471,6 +471,7 @@ static int adaptive_step(as_shell *s, numerics *nm, double tmax)
         return AS_EDIVERGED;
     }
     s->dyn.dt = h;
+    s->step_rest = 0; /* a fixed step's rest (cut at a switch) means nothing once the steps adapt */
     as_shell_ode_sync(s, &o);
     s->step++;
     return as_check_state(s);
