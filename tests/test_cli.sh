@@ -271,6 +271,13 @@ for how in "$tmp/bc.lua" "- < $tmp/bc.lua" "-e dofile('$tmp/bc.lua')" "-e print(
     if [ $rc -le 2 ] && echo "$out" | grep -q "binary chunk\|only text chunks"; then bins=$((bins + 1)); else echo "# $how: rc=$rc $out"; fi
 done
 [ $bins = 8 ]; ok $? "a binary chunk is refused in one line, never run: script, stdin, dofile, loadfile, require, load, mode b, no stock load behind debug.getupvalue ($bins of 8)"
+# no C library: liblua's own luaopen_base, through package.loadlib or
+# require's C searchers, put the stock loaders (and binary chunks) back
+out=$($AS -e 'package.cpath = "/usr/lib/x86_64-linux-gnu/liblua5.4.so.0;/usr/lib/x86_64-linux-gnu/liblua5.4.so"
+local ok = pcall(require, "base") local f, why = package.loadlib("libc.so.6", "abort")
+print(ok, f, why, #package.searchers)' 2>&1); rc=$?
+[ $rc = 0 ] && [ "$out" = "$(printf 'false\tnil\tC libraries are not loaded by activeshell (package.loadlib is off)\t2')" ]
+ok $? "no C library is loaded: require's C searchers are gone and package.loadlib says so (got $out)"
 printf 'coroutine.yield(6)\nreturn 7\n' > $tmp/y.lua
 out=$($AS -e "local co = coroutine.wrap(function() return dofile('$tmp/y.lua') end) print(co(), co())" 2>&1)
 [ "$out" = "$(printf '6\t7')" ]; ok $? "dofile's file can yield, as with stock Lua (got $out)"
@@ -319,6 +326,11 @@ out=$(TMPDIR=$tmp/none $AS scripts/sweep.lua script=$tmp/ok1.lua p=1 out=$tmp/sw
 ok $? "a TMPDIR without room for the sweep's folder: one line (rc=$rc: $out)"
 out=$($AS -e 'shell.sweep.range(1, 1 + 1e-15, 1e-16)' 2>&1); rc=$?
 [ $rc = 1 ] || [ $rc = 2 ]; echo "$out" | grep -q "below the spacing of doubles"; ok $? "a range step below the doubles' spacing is refused (rc=$rc)"
+# two points given one checkpoint= (or out=) would replace each other's
+# files, or meet each other's lock as their timing fell: refused at once
+out=$($AS scripts/sweep.lua script=scripts/model1.lua p=0.05,0.06 t_on=0.05 tmax=2 checkpoint=$tmp/shared.ck workers=2 out=$tmp/sh.csv 2>&1); rc=$?
+[ $rc = 2 ] && [ "$out" = "activeshell: sweep: points 1 and 2 would both write checkpoint=$tmp/shared.ck, each replacing the other's; give each point its own" ] && [ ! -e $tmp/sh.csv ]
+ok $? "a sweep whose points share a checkpoint= is refused at once (rc=$rc)"
 # a point printing two result lines names no one result: it fails the
 # sweep, and its row says so (the last line was kept as the point's)
 printf 'print("result status=steady A=1") if arg[1] == "p=2" then print("result status=steady A=2") end\n' > $tmp/two.lua

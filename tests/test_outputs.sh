@@ -274,6 +274,13 @@ ok $? "a second program's checkpoint= is refused at its start (rc=$rc): $(cat $d
 kill -INT $pid; wait $pid; rc=$?
 [ $rc = 130 ] && [ ! -e $d/run.ckpt.lock ] && $AS -e "shell.load('$d/run.ckpt')"
 ok $? "the first run, interrupted, saved its checkpoint whole and let its lock go (rc=$rc)"
+# a lock file that was there before is the user's: locked, never removed
+echo "mine" > $d/own.lock
+$AS scripts/model1.lua p=0.05 dt=1e-2 t_on=0.05 tmax=0.1 checkpoint=$d/own > /dev/null 2>&1; rc=$?
+[ $rc = 0 ] && [ "$(cat $d/own.lock)" = mine ]; ok $? "a CHECKPOINT.lock that was there is left as it was (rc=$rc)"
+$AS -e "local s = shell.globe{} local v = shell.vtk.series(s, '$d/closed/ser', 1) v:close() v:write()" > $d/b.out 2>&1; rc=$?
+[ $rc = 2 ] && grep -q "series:write: the series '$d/closed/ser' is closed" $d/b.out && [ ! -e $d/closed/ser_0001.vtp ]
+ok $? "a closed series writes nothing more (it wrote without its lock; rc=$rc)"
 # a VTK series is many files: a second series on its prefix, in another
 # program or in the same one, is refused before it writes a file (it
 # overwrote the first's snapshots, a mix of two runs in one series)

@@ -31,9 +31,11 @@ ok $? "piped input: an error returns to the loop; no history written"
 # a NUL byte cut the rest of its line silently; a chunk cut by the end of
 # input was dropped silently; two keys that render alike lost a value
 printf 'print(1)\0print(2)\nprint(3)\n' | ./activeshell -i > $home/o 2> $home/e
-[ "$(cat $home/o)" = 3 ] && grep -q "a line with a NUL byte is not run" $home/e; ok $? "piped input: a line with a NUL byte is said and not run"
+[ "$(cat $home/o)" = 3 ] && grep -q "a chunk with a NUL byte is not run" $home/e; ok $? "piped input: a line with a NUL byte is said and not run"
 printf 'if true then\nprint("in")\0x\nend\nprint("next")\n' | ./activeshell -i > $home/o 2> $home/e
 [ "$(cat $home/o)" = next ]; ok $? "piped input: a NUL byte inside a chunk drops the whole chunk, not one line of it ($(cat $home/o | tr '\n' ' '))"
+printf 'if false then\nprint(1)\0junk\nprint("NOT RUN")\nend\nprint("after")\n' | ./activeshell -i > $home/o 2> $home/e
+[ "$(cat $home/o)" = after ]; ok $? "... read to its end, so that none of its lines runs as code of its own ($(cat $home/o | tr '\n' ' '))"
 printf 'print(1)\nfor i = 1, 2 do\nprint(i)\n' | ./activeshell -i > $home/o 2> $home/e
 [ "$(cat $home/o)" = 1 ] && grep -q "'end' expected" $home/e; ok $? "piped input ending inside a chunk: its syntax error is said: $(cat $home/e)"
 r=$(printf '{[{}] = 1, [{}] = 2}\n' | ./activeshell -i 2>&1)
@@ -123,6 +125,19 @@ i=0; while [ ! -s "$out.rc" ] && [ $i -lt 50 ]; do sleep 0.1; i=$((i + 1)); done
 [ "$(cat "$out.rc" 2>/dev/null)" = 143 ]; ok $? "SIGTERM at the prompt: exit 143 (got $(cat "$out.rc" 2>/dev/null))"
 $T has-session -t two 2>/dev/null; ok $? "SIGTERM reached the REPL only, not its process group (the pane's shell lives on)"
 grep -q 'into' "$home/other.hist" && ! grep -q 'into' "$home/.activeshell_history"; ok $? "ACTIVESHELL_HISTORY overrides the history file"
+# SIGTERM while Tab's completion runs an __index (a slow one): seen when
+# the key returns, exit 143 (the REPL went on, the signal lost)
+rm -f "$out.rc"
+$T new-session -d -s four -x 160 -y 20 "ACTIVESHELL_HISTORY= HOME=$home ./activeshell -i; echo \$? > $out.rc; sleep 2"
+i=0; while [ $i -lt 50 ]; do $T capture-pane -t four -p > "$out"; grep -q "Ctrl-D quits" "$out" && break; sleep 0.1; i=$((i + 1)); done
+$T send-keys -t four -l 't = setmetatable({}, {__index = function() for i = 1, 30 do string.rep("x", 1e8) end end})'
+$T send-keys -t four Enter; sleep 0.3
+$T send-keys -t four -l 't.a.'; $T send-keys -t four Tab; sleep 0.3
+pid=$($T list-panes -t four -F '#{pane_pid}'); child=$(pgrep -P "$pid" activeshell | head -1)
+kill -TERM "$child"
+i=0; while [ ! -s "$out.rc" ] && [ $i -lt 100 ]; do sleep 0.1; i=$((i + 1)); done
+[ "$(cat "$out.rc" 2>/dev/null)" = 143 ]; ok $? "SIGTERM during Tab's completion: exit 143 (got $(cat "$out.rc" 2>/dev/null))"
+$T kill-session -t four 2>/dev/null
 # a history file that is a FIFO is not opened (read_history waited on it:
 # no prompt, and Ctrl-D hung again writing it)
 mkfifo "$home/fifo.hist"; rm -f "$out.rc"

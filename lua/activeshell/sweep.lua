@@ -127,6 +127,24 @@ local function points_of(o, fname)
       end
     end
   end
+  -- an output two points would write (each a program of its own): they
+  -- would replace each other's files, or be refused by one another's
+  -- lock as their timing falls; refused at once instead
+  for _, k in ipairs { "checkpoint", "out" } do
+    local first = {}
+    for i, p in ipairs(points) do
+      local v = p[k]
+      if v == nil then v = (o.args or {})[k] end
+      if k == "out" and o.per_run then v = nil end
+      if type(v) == "string" and v ~= "" then
+        if first[v] then
+          fail(("points %d and %d would both write %s=%s, each replacing the other's; give each point its own")
+            :format(first[v], i, k, v))
+        end
+        first[v] = i
+      end
+    end
+  end
   if o.per_run then -- a file per point: one integer in the pattern, and distinct names
     local ok1, a = pcall(string.format, o.per_run, 1)
     local ok2, b = pcall(string.format, o.per_run, 2)

@@ -261,12 +261,17 @@ U.args_given = setmetatable({}, { __mode = "k" })
 -- made (a run's checkpoints, a VTK series), so that a second program (or
 -- a second writer here) is refused at its start instead of writing over
 -- the first's files in turn. Closing it, or its collection, removes the
--- lock file; one left by a killed program blocks nothing. A character
+-- lock file it made (never one that was there); one left by a killed
+-- program blocks nothing. A character
 -- device (checkpoint=/dev/null) is held by no file.
 local Hold = {}
 Hold.__index = Hold
 function Hold:release()
-  if self.lock then os.remove(self.name); self.lock:release(); self.lock = nil end
+  if self.lock then
+    if self.made then os.remove(self.name) end -- never a file of another's
+    self.lock:release()
+    self.lock = nil
+  end
 end
 Hold.__close = Hold.release
 Hold.__gc = Hold.release
@@ -274,9 +279,9 @@ function U.hold(path, what)
   U.check_path(path, what)
   if U.kind(path) == "char" then return setmetatable({}, Hold) end
   local name = path .. ".lock"
-  local lock, why = require("activeshell.core").lock(name)
-  if not lock then U.error(("cannot write %s '%s': %s"):format(what, path, why), { path = path }) end
-  return setmetatable({ name = name, lock = lock }, Hold)
+  local lock, made = require("activeshell.core").lock(name)
+  if not lock then U.error(("cannot write %s '%s': %s"):format(what, path, made), { path = path }) end
+  return setmetatable({ name = name, lock = lock, made = made }, Hold)
 end
 
 -- U.temp_dir() -> a new folder of the program's own, as an object to

@@ -64,9 +64,11 @@ function V.series(s, prefix, period, opts)
   local ser = { prefix = prefix, pvd = prefix .. ".pvd", files = {}, faces = {}, times = {}, entries = {} }
   local function unlock()
     if held then held:release() end
+    held = nil
   end
   function ser.write(self, sh)
     util.colon("series:write", self, ser)
+    if not held then util.usage(("%sseries:write: the series '%s' is closed"):format(util.where(), prefix)) end
     sh = sh or s
     util.check("series:write", "the shell", sh, "shell")
     local k = #self.times

@@ -1,4 +1,4 @@
-/* Text chunks only. Lua runs a binary chunk (string.dump's output, luac's)
+/* Text chunks only, and no C library. Lua runs a binary chunk (string.dump's output, luac's)
  * without verifying its bytecode: a malformed or hostile one reads and
  * writes outside the interpreter's memory (exit 139 or 134), or loops
  * where no signal reaches it. The program's own loads (the script, -e, the
@@ -124,6 +124,18 @@ static int l_search_lua(lua_State *L)
     return 2;
 }
 
+/* package.loadlib and require's C searchers would open any shared
+ * library and call any symbol in it as a Lua function: liblua's own
+ * luaopen_base puts the stock loaders back (binary chunks again), and
+ * libc's abort is one call away. The program loads no C module. */
+static int l_no_loadlib(lua_State *L)
+{
+    luaL_pushfail(L);
+    lua_pushliteral(L, "C libraries are not loaded by activeshell (package.loadlib is off)");
+    lua_pushliteral(L, "absent");
+    return 3;
+}
+
 void as_text_chunks_only(lua_State *L)
 {
     static const luaL_Reg base[] = {{"load", l_load}, {"loadfile", l_loadfile}, {"dofile", l_dofile}, {NULL, NULL}};
@@ -131,8 +143,16 @@ void as_text_chunks_only(lua_State *L)
     luaL_setfuncs(L, base, 0);
     lua_pop(L, 1);
     lua_getglobal(L, "package");
-    lua_getfield(L, -1, "searchers");
+    lua_pushcfunction(L, l_no_loadlib);
+    lua_setfield(L, -2, "loadlib");
+    lua_pushliteral(L, "");
+    lua_setfield(L, -2, "cpath");
+    lua_getfield(L, -1, "searchers"); /* preload, Lua files (text only); no C searchers */
     lua_pushcfunction(L, l_search_lua);
     lua_rawseti(L, -2, 2);
+    for (lua_Integer i = luaL_len(L, -1); i > 2; i--) {
+        lua_pushnil(L);
+        lua_rawseti(L, -2, i);
+    }
     lua_pop(L, 2);
 }

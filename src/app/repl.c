@@ -82,6 +82,13 @@ static int read_tty(lua_State *L, const char *prompt, char **out)
         }
         if (r < 0) break;
         rl_callback_read_char();
+        if (as_last_signal && !line_ready) { /* came while a key ran code (Tab's completion): seen now */
+            int st = signal_status(L);
+            rl_callback_handler_remove();
+            fputs(st == LINE_INTERRUPTED ? "^C\n" : "\n", stdout);
+            fflush(stdout);
+            return st;
+        }
     }
     if (!line_ready || !got_line) {
         if (!line_ready) rl_callback_handler_remove();
@@ -91,7 +98,7 @@ static int read_tty(lua_State *L, const char *prompt, char **out)
     return LINE_OK;
 }
 
-static int line_had_nul; /* the last plain line held a NUL: its chunk is dropped */
+static int line_had_nul; /* a plain line held a NUL: its chunk is read to its end and dropped */
 
 /* A pipe or a file: one line with getline (no prompt, no editing). */
 static int read_plain(lua_State *L, char **out)
@@ -103,11 +110,9 @@ static int read_plain(lua_State *L, char **out)
         ssize_t n = getline(&buf, &cap, stdin);
         if (n >= 0) {
             if (n > 0 && buf[n - 1] == '\n') buf[n - 1] = 0, n--;
-            if (memchr(buf, 0, (size_t)n)) { /* the rest of the line would be lost unseen */
-                fprintf(stderr, "stdin: a line with a NUL byte is not run (nor the chunk it is in)\n");
-                buf[0] = 0;
-                line_had_nul = 1;
-            }
+            /* the text before the NUL still shapes the chunk (where it
+             * ends); the chunk is read to its end and not run */
+            if (memchr(buf, 0, (size_t)n)) line_had_nul = 1;
             *out = buf;
             return LINE_OK;
         }
@@ -561,21 +566,15 @@ int as_repl(lua_State *L)
             break;
         }
         if (st == LINE_INTERRUPTED) continue;
-        if (!*line) {
+        if (!*line && !line_had_nul) {
             free(line);
             continue;
         }
         char *chunk = line;
         int status = load_chunk(L, chunk);
-        line_had_nul = 0;
         while (incomplete(L, status)) {
             char *more;
             st = read_line(L, ">> ", &more);
-            if (st == LINE_OK && line_had_nul) { /* a chunk with a line missing is not the chunk written */
-                free(more);
-                status = -1;
-                break;
-            }
             if (st != LINE_OK) { /* Ctrl-D or Ctrl-C abandons the whole chunk */
                 if (st == LINE_EOF && !tty_in && load_chunk(L, chunk) != LUA_OK) {
                     /* piped input that ends inside a chunk: said, not dropped */
@@ -600,6 +599,14 @@ int as_repl(lua_State *L)
         }
         if (tty_in && *chunk && status != -1) add_history(chunk);
         free(chunk);
+        if (line_had_nul) { /* a chunk with part of a line cut away is not the chunk written */
+            line_had_nul = 0;
+            if (status != -1) { /* the compiled chunk, or its error, goes unused */
+                lua_pop(L, 1);
+                fprintf(stderr, "stdin: a chunk with a NUL byte is not run\n");
+            }
+            continue;
+        }
         if (st == LINE_TERMINATED) {
             terminated = 1;
             break;
