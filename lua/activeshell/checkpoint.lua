@@ -222,8 +222,8 @@ function C.load(path, objects)
       -- a state the file holds is the file's problem: named with it
       local ok, err = pcall(o.restore, o, states[k])
       if not ok then
-        local msg = tostring(type(err) == "table" and err.message or err):gsub("^[^\n]-:%d+: ", "")
-        util.error(("checkpoint.load: '%s': the state of object %s: %s"):format(path, tostring(k), msg), { path = path })
+        util.error(("checkpoint.load: '%s': the state of object %s: %s"):format(path, tostring(k), util.reason(err)),
+          { path = path })
       end
     end
   end

@@ -178,8 +178,7 @@ function P.check(a)
   if says and a.angle ~= says and (a.angle == "chord" or given.angle) then
     bad(("exact_angle=%s and angle=%s say two things: give one"):format(ea, a.angle))
   end
-  if ea == "true" or ea == "1" or ea == "yes" then a.angle = "exact"
-  elseif ea == "false" or ea == "0" or ea == "no" then a.angle = "chord"
+  if says then a.angle = says
   elseif ea ~= "" then bad(("argument exact_angle=%s: true or false is expected"):format(ea)) end
   if a.angle ~= nil and a.angle ~= "exact" and a.angle ~= "chord" then bad(("argument angle=%s: one of exact, chord is expected"):format(a.angle)) end
   if a.integrator ~= nil then

@@ -252,6 +252,13 @@ function U.mkdir_p(dir)
   return dir
 end
 
+-- U.reason(err) -> the message of an error value (an error object's, or
+-- the string) without a leading "file:line: ": the reason, where the
+-- caller names its own failure
+function U.reason(err)
+  return (tostring(type(err) == "table" and err.message or err):gsub("^[^\n]-:%d+: ", ""))
+end
+
 -- U.args_given[a] -> {key = "key=value"} of the arguments that the
 -- command line gave to the table a of shell.args (weak: no table kept)
 U.args_given = setmetatable({}, { __mode = "k" })
@@ -298,7 +305,7 @@ TempDir.__close = TempDir.remove
 TempDir.__gc = TempDir.remove
 function U.temp_dir()
   local ok, path = pcall(require("activeshell.core").temp_dir)
-  if not ok then U.error((tostring(path):gsub("^[^\n]-:%d+: ", ""))) end
+  if not ok then U.error(U.reason(path)) end
   return setmetatable({ path = path }, TempDir)
 end
 

@@ -76,8 +76,7 @@ function V.series(s, prefix, period, opts)
     -- the core's reason, without this file's line (it is the series' failure)
     local ok, err = pcall(sh.write_vtk, sh, dir .. name, { format = format, faces = with_faces and dir .. fname })
     if not ok then
-      util.error(("vtk.series: %s"):format((tostring(type(err) == "table" and err.message or err):gsub("^[^\n]-:%d+: ", ""))),
-        { path = dir .. name })
+      util.error("vtk.series: " .. util.reason(err), { path = dir .. name })
     end
     self.entries[#self.entries + 1] = { t = sh.t, file = name, part = 0 }
     if with_faces then
@@ -100,12 +99,12 @@ function V.series(s, prefix, period, opts)
     usage(("vtk.series: %s"):format((tostring(type(id) == "table" and id.message or id):gsub("^[^\n]-vtk%.lua:%d+: ", ""))))
   end
   ser.id = id
-  local got, err = pcall(util.hold, prefix .. ".pvd", "the series")
+  local got, hold = pcall(util.hold, prefix .. ".pvd", "the series")
   if not got then
     ser:close()
-    util.error(("vtk.series: %s"):format(type(err) == "table" and err.message or tostring(err)), { path = prefix })
+    util.error("vtk.series: " .. util.reason(hold), { path = prefix })
   end
-  held = err
+  held = hold
   local wrote, err = pcall(ser.write, ser, s)
   if not wrote then ser:close(); error(err, 0) end
   return setmetatable(ser, { __close = function(self) self:close() end, __gc = unlock })

@@ -62,6 +62,16 @@ static void on_line(char *line)
     rl_callback_handler_remove();
 }
 
+/* A signal seen while a line was being read: the line is given up. */
+static int leave_prompt(lua_State *L)
+{
+    int st = signal_status(L);
+    rl_callback_handler_remove();
+    fputs(st == LINE_INTERRUPTED ? "^C\n" : "\n", stdout);
+    fflush(stdout);
+    return st;
+}
+
 static int read_tty(lua_State *L, const char *prompt, char **out)
 {
     line_ready = 0;
@@ -73,22 +83,13 @@ static int read_tty(lua_State *L, const char *prompt, char **out)
         FD_SET(0, &fds);
         int r = select(1, &fds, NULL, NULL, NULL);
         if (r < 0 && errno == EINTR) {
-            if (!as_last_signal) continue;
-            int st = signal_status(L);
-            rl_callback_handler_remove();
-            fputs(st == LINE_INTERRUPTED ? "^C\n" : "\n", stdout);
-            fflush(stdout);
-            return st;
+            if (as_last_signal) return leave_prompt(L);
+            continue;
         }
         if (r < 0) break;
         rl_callback_read_char();
-        if (as_last_signal && !line_ready) { /* came while a key ran code (Tab's completion): seen now */
-            int st = signal_status(L);
-            rl_callback_handler_remove();
-            fputs(st == LINE_INTERRUPTED ? "^C\n" : "\n", stdout);
-            fflush(stdout);
-            return st;
-        }
+        /* one that came while a key ran code (Tab's completion): seen now */
+        if (as_last_signal && !line_ready) return leave_prompt(L);
     }
     if (!line_ready || !got_line) {
         if (!line_ready) rl_callback_handler_remove();

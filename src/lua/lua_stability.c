@@ -169,8 +169,7 @@ static int l_nudge(lua_State *L)
      * finite field times a finite amplitude) leaves the shell as it was */
     for (int i = 0; i < 3 * s->nv; i++) {
         d[i] = s->x[i] + a * d[i];
-        if (!isfinite(d[i]))
-        {
+        if (!isfinite(d[i])) {
             char amp[32];
             snprintf(amp, sizeof amp, "%g", a);
             return luaL_error(L, "nudge: vertex %d would move to a non-finite position (amplitude %s times the field "

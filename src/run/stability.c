@@ -562,9 +562,9 @@ static int block_path(as_shell *s, as_stability *r, const double *T, int want_ve
             }
         }
         if (!all_finite((const double *)B, 2 * (size_t)nb * nb)) {
-            snprintf(s->err, sizeof s->err, "stability: the Jacobian's block m=%d is not finite (NaN or infinity: "
-                     "coinciding vertices, or K, p or x near overflow)", m);
-            rc = AS_EDIVERGED;
+            char what[48];
+            snprintf(what, sizeof what, "Jacobian's block m=%d", m);
+            rc = not_finite(s, what);
             goto done;
         }
         zgeev_("N", "V", &nb, B, &nb, w, NULL, &nb, V, &nb, work, &lw, rwork, &info, 1, 1);
