@@ -4,7 +4,8 @@ CC      ?= cc
 BUILD   := build
 PKGS    := lua5.4 libedit lapack
 # LAPACK (stability spectra, src/run/stability.c): also linked into the C tests and fuzzers
-LAPACK_LIBS := $(shell pkg-config --libs lapack 2>/dev/null || echo -llapack)
+# (read when first used, like PKG_CFLAGS below: deps may install pkg-config)
+LAPACK_LIBS = $(eval LAPACK_LIBS := $(shell pkg-config --libs lapack 2>/dev/null || echo -llapack))$(LAPACK_LIBS)
 # Threads for large networks (s.threads); `make OPENMP=` builds without.
 OPENMP  ?= -fopenmp
 WARN    := -Wall -Wextra -Wshadow -Wno-unused-parameter -Wstrict-prototypes $(if $(OPENMP),,-Wno-unknown-pragmas)
@@ -17,9 +18,11 @@ WARN    := -Wall -Wextra -Wshadow -Wno-unused-parameter -Wstrict-prototypes $(if
 MARCH   ?=
 OPT     ?= -O3 $(MARCH) -fno-math-errno
 CFLAGS  ?= $(OPT) -g
-# pkg-config runs once (:=), and again in the recipes' sub-makes after deps
-PKG_CFLAGS := $(shell pkg-config --cflags $(PKGS) 2>/dev/null)
-PKG_LIBS   := $(shell pkg-config --libs $(PKGS) 2>/dev/null)
+# pkg-config runs once, when a recipe first needs it: every compile waits for
+# deps (the build folder's order-only prerequisite), so on a fresh machine it
+# reads the packages that deps has just installed, with -j too.
+PKG_CFLAGS = $(eval PKG_CFLAGS := $(shell pkg-config --cflags $(PKGS) 2>/dev/null))$(PKG_CFLAGS)
+PKG_LIBS   = $(eval PKG_LIBS := $(shell pkg-config --libs $(PKGS) 2>/dev/null))$(PKG_LIBS)
 ALL_CFLAGS = -std=c11 -ffp-contract=off -D_GNU_SOURCE $(WARN) -Iinclude $(CFLAGS) $(OPENMP) $(PKG_CFLAGS)
 LIBS    = $(PKG_LIBS) -lm
 
@@ -57,8 +60,9 @@ all: deps activeshell
 # System packages: installed with apt-get when missing and we are root,
 # otherwise named exactly.
 DEB_PKGS := liblua5.4-dev libedit-dev pkg-config gnuplot-nox tmux parallel bc python3-numpy liblapack-dev
+DEPS_SH ?= ./tools/deps.sh
 deps:
-	@./tools/deps.sh $(DEB_PKGS)
+	@$(DEPS_SH) $(DEB_PKGS)
 
 # header dependencies are generated (-MMD -MP), never listed by hand
 $(BUILD)/%.o: %.c | $(BUILD)
@@ -66,7 +70,7 @@ $(BUILD)/%.o: %.c | $(BUILD)
 # the program sees the core through its public header only
 $(patsubst %.c,$(BUILD)/%.o,$(notdir $(wildcard src/app/*.c))): PRIV_INC := -Isrc/lua -Isrc/app
 -include $(wildcard $(BUILD)/*.d)
-$(BUILD):
+$(BUILD): | deps
 	mkdir -p $(BUILD)
 
 $(BUILD)/libactiveshell.a: $(CORE_OBJ)
@@ -81,7 +85,12 @@ $(BUILD)/test_%: tests/test_%.c $(BUILD)/libactiveshell.a
 run: all
 	./activeshell scripts/model1.lua p=0.05
 
+# what only some tests use (their tests say SKIP without it): the readers that
+# the output tests check files against (pandas, VTK's own, xmllint), and clang,
+# whose kernels must contract no FMA either
+TEST_PKGS := python3-pandas python3-vtk9 libxml2-utils clang
 test: all $(C_TESTS)
+	@$(DEPS_SH) --optional $(TEST_PKGS)
 	@./tests/run.sh
 
 # The fast tier: unit tests of the core (C) and of the binding (Lua API,

@@ -1,0 +1,30 @@
+#!/bin/sh
+# The build on a fresh machine: the Makefile installs the system packages
+# (deps) and must read pkg-config only after they are there, with -j too.
+# Simulated: a pkg-config that knows nothing until a slow fake deps has run.
+n=0; tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+ok() { n=$((n + 1)); if [ "$1" = 0 ]; then echo "ok $n - $2"; else echo "not ok $n - $2"; fi; }
+real=$(command -v pkg-config) || { echo "ok 1 - build order # SKIP no pkg-config"; echo "1..1"; exit 0; }
+mkdir -p "$tmp/bin"
+cat > "$tmp/bin/pkg-config" <<SH
+#!/bin/sh
+[ -e "$tmp/installed" ] || exit 1
+exec "$real" "\$@"
+SH
+cat > "$tmp/deps" <<SH
+#!/bin/sh
+sleep 1; touch "$tmp/installed"
+SH
+chmod +x "$tmp/bin/pkg-config" "$tmp/deps"
+B=$tmp/build
+# a Lua-side and a core object, in parallel, from an empty build folder
+PATH="$tmp/bin:$PATH" make -j2 --no-print-directory BUILD="$B" DEPS_SH="$tmp/deps" \
+    "$B/lua_files.o" "$B/chunks.o" "$B/grid.o" >"$tmp/log" 2>&1
+rc=$?
+ok $rc "make -j2 from an empty build folder compiles after deps (pkg-config missing until then)"
+[ $rc -ne 0 ] && sed 's/^/#   /' "$tmp/log" | tail -8
+ok "$(grep -q 'lua5.4' "$tmp/log"; echo $?)" "the compile line carries pkg-config's flags read after deps"
+# the link flags, read the same way (make -n prints the program's link line)
+line=$(PATH="$tmp/bin:$PATH" make -n --no-print-directory BUILD="$B" DEPS_SH="$tmp/deps" activeshell 2>&1 | grep -e '-o activeshell')
+ok "$(echo "$line" | grep -q -e '-llua5.4'; echo $?)" "the link line has pkg-config's libraries"
+echo "1..$n"
