@@ -30,8 +30,8 @@ end
 -- ---- 1. wrong types, argument by argument ----
 local MODULES = { "args", "protocol", "stop", "models", "output", "paper", "checkpoint", "util", "sweep", "vtk",
   "progress", "plot", "bisect" }
--- util.error and util.usage raise by design; util.interrupted takes none
-local SKIP = { ["util.error"] = true, ["util.usage"] = true, ["util.interrupted"] = true }
+-- util.error, util.usage and util.misuse raise by design; util.interrupted takes none
+local SKIP = { ["util.error"] = true, ["util.usage"] = true, ["util.misuse"] = true, ["util.interrupted"] = true }
 -- the string is a name in the scratch folder: a function that takes it
 -- as a file writes nothing where the test runs
 local X = dir .. "/x"

@@ -165,7 +165,14 @@ for k, v in pairs(fields) do same_fields = same_fields and back[k] == v end
 T.ok(line:match("^result status=steady model=m p=") and same_fields, "result_line then parse_result gives the fields back")
 T.ok(util.parse_result("not a result") == nil and shell.sweep.parse_result == util.parse_result,
   "parse_result: nil for other lines; sweep uses the one parser")
-T.ok(util.result_line { p = 0.1234567891, steps = 7 } == "result p=0.123457 steps=7", "result_line: %.6g, integers whole")
+T.ok(util.result_line { A = 0.1234567891, steps = 7 } == "result steps=7 A=0.123457", "result_line: %.6g, integers whole")
+-- the run's p and dt read back as given, in as few digits as do
+for _, c in ipairs { { 0.05, "0.05" }, { 0.050000001, "0.050000001" }, { 0.1 + 0.2, "0.30000000000000004" },
+                     { 1e-3, "0.001" }, { 0.0500001, "0.0500001" }, { 2, "2" } } do
+  local line = util.result_line { p = c[1], dt = c[1] }
+  T.ok(line == ("result p=%s dt=%s"):format(c[2], c[2]) and util.parse_result(line).p == c[1],
+       ("result_line: p and dt %s read back exactly (%s)"):format(c[2], line))
+end
 
 -- a point file cut mid-line (a worker stopped by a full disk) is not a row
 util.mkdir_p(tmp .. "/sw")
@@ -215,7 +222,7 @@ T.ok(pcall(s.run, s, { tmax = s.t + 0.5, steady = false }), "the shell runs afte
 
 -- ---- error objects carry the caller's position, as error(msg, 2) did ----
 local _, pe = pcall(function() shell.protocol.step("soon", 0.1) end)
-T.ok(util.is_error(pe) and pe.usage and tostring(pe):find("test_util.lua:%d+: protocol: t must be a finite number"),
+T.ok(util.is_error(pe) and pe.usage and tostring(pe):find("test_util.lua:%d+: protocol.step: t must be a finite number"),
   "a usage error names the script's line: " .. tostring(pe))
 
 -- ---- paper.args copies the standard spec ----

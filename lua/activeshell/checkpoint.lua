@@ -163,19 +163,19 @@ end
 -- Keys of the objects table: list order, else sorted.
 local function keys_of(objects, fname)
   if objects == nil then return {} end
-  if type(objects) ~= "table" then util.usage(("%s: objects must be a table (got %s)"):format(fname, type(objects)), { level = 3 }) end
+  if type(objects) ~= "table" then util.misuse("%s: objects must be a table (got %s)", fname, type(objects)) end
   local keys = {}
   for k in pairs(objects) do
     if type(k) ~= "string" and math.type(k) ~= "integer" then
-      util.usage(("%s%s: objects are keyed by names or list positions (got a key %s)"):format(util.where(), fname,
-        util.describe(k)))
+      util.misuse("%s: objects are keyed by names or list positions (got a key %s)", fname,
+        util.describe(k))
     end
     keys[#keys + 1] = k
   end
   table.sort(keys, key_order)
   for _, k in ipairs(keys) do
     if type(objects[k]) ~= "table" then
-      util.usage(("%s: object %s is a %s, not an object"):format(fname, tostring(k), type(objects[k])), { level = 3 })
+      util.misuse("%s: object %s is a %s, not an object", fname, tostring(k), type(objects[k]))
     end
   end
   return keys
@@ -243,7 +243,7 @@ end
 function C.every(s, n, path, objects)
   util.check("checkpoint.every", "the shell", s, "shell")
   util.check("checkpoint.every", "n (steps)", n, "count")
-  if type(path) ~= "string" or path == "" then util.usage("checkpoint.every: a file name is required", { level = 2 }) end
+  if type(path) ~= "string" or path == "" then util.misuse("checkpoint.every: a file name is required") end
   keys_of(objects, "checkpoint.every")
   C.save(s, path, objects)
   local id = s:on("after_step", function(sh) C.save(sh, path, objects) end, { every = n, name = "checkpoint" })

@@ -7,10 +7,7 @@ local M = {}
 local function num(o, k, default)
   local v = o[k]
   if v == nil then v = default end
-  if type(v) ~= "number" or v ~= v or v == math.huge or v == -math.huge then
-    util.usage(("rule: %s must be a finite number (got %s)"):format(k, tostring(v)), { level = 3 })
-  end
-  return v
+  return util.check("rule", k, v, "finite")
 end
 
 -- A two-state rule:
@@ -56,20 +53,19 @@ function M.threshold(o)
   o = util.options("rule", o, { quantity = "string", name = "string", reversible = "boolean" })
   local chi_c = num(o, "chi_c", 0.05)
   local below = num(o, "below", 0.05)
-  if below < 0 then util.usage("rule: below must be >= 0", { level = 2 }) end
+  if below < 0 then util.misuse("rule: below must be >= 0") end
   local above = o.above
   if above ~= nil and above ~= "rest" then
     above = num(o, "above")
-    if above < 0 then util.usage("rule: above must be >= 0", { level = 2 }) end
+    if above < 0 then util.misuse("rule: above must be >= 0") end
   end
   local reversible = o.reversible ~= false
   local band = num(o, "band", 0)
   local quantity = o.quantity or "curvature"
   if quantity ~= "curvature" and quantity ~= "length" and quantity ~= "strain" and quantity ~= "tension" then
-    util.usage(("%srule: quantity must be curvature, length, strain or tension (got %s)"):format(util.where(),
-      util.describe(quantity)))
+    util.misuse("rule: quantity must be curvature, length, strain or tension (got %s)", util.describe(quantity))
   end
-  if band < 0 then util.usage(("%srule: band must be >= 0 (got %g)"):format(util.where(), band)) end
+  if band < 0 then util.misuse("rule: band must be >= 0 (got %g)", band) end
   local rule = { name = o.name or "threshold", chi_c = chi_c, switches = 0 }
   local rule_k = { below = below, above = above, reversible = reversible }
 
@@ -113,20 +109,20 @@ function M.threshold(o)
   function rule.restore(self, t)
     util.colon("rule:restore", self)
     local ex = self.excited
-    if not ex then util.usage(util.where() .. "rule:restore: install the rule on the shell first") end
+    if not ex then util.misuse("rule:restore: install the rule on the shell first") end
     if type(t) ~= "table" or math.type(t.switches) ~= "integer" or type(t.on) ~= "table" or type(t.off) ~= "table" then
-      util.usage(util.where() .. "rule:restore: not a saved rule state")
+      util.misuse("rule:restore: not a saved rule state")
     end
     if t.switches < 0 then
-      util.usage(("%srule:restore: switches must be >= 0 (got %d)"):format(util.where(), t.switches))
+      util.misuse("rule:restore: switches must be >= 0 (got %d)", t.switches)
     end
     -- every id checked before the rule's memory is touched
     local ns = self.shell and self.shell.ns or math.maxinteger
     for _, list in ipairs { t.on, t.off } do
       for _, id in ipairs(list) do
         if math.type(id) ~= "integer" or id < 1 or id > ns then
-          util.usage(("%srule:restore: spring ids must be integers in 1..%d (got %s)"):format(util.where(), ns,
-            util.describe(id)))
+          util.misuse("rule:restore: spring ids must be integers in 1..%d (got %s)", ns,
+            util.describe(id))
         end
       end
     end

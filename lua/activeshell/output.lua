@@ -18,8 +18,8 @@ function O.csv(path, columns, opts)
     util.check("output.csv", ("column %d"):format(i), c, "table")
     util.check("output.csv", ("column %d's name"):format(i), c[1], "string")
     if not c[1]:match("^[%a_][%w_%.]*$") then
-      util.usage(("%soutput.csv: column %d's name must be a word, for the header (got %s)"):format(util.where(), i,
-        util.describe(c[1])))
+      util.misuse("output.csv: column %d's name must be a word, for the header (got %s)", i,
+        util.describe(c[1]))
     end
     util.check("output.csv", ("column %d's meaning"):format(i), c[2], "string?")
     util.check("output.csv", ("column %d's unit"):format(i), c[3], "string?")
@@ -28,8 +28,7 @@ function O.csv(path, columns, opts)
   for i, text in ipairs { opts.note or "", table.unpack(columns) } do
     for _, t in ipairs(type(text) == "table" and { text[2] or "", text[3] or "" } or { text }) do
       if t:find("[\r\n]") then
-        util.usage(("%soutput.csv: %s must be one line (got %s)"):format(util.where(),
-          i == 1 and "the note" or ("column %d's meaning and unit"):format(i - 1), util.describe(t)))
+        util.misuse("output.csv: %s must be one line (got %s)", i == 1 and "the note" or ("column %d's meaning and unit"):format(i - 1), util.describe(t))
       end
     end
   end

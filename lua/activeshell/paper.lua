@@ -93,11 +93,11 @@ function P.prepare(o)
   -- the position of the line here (the library's, not the script's)
   local function globe()
     local made, s = pcall(core.globe, gdef)
-    if not made then util.usage(util.where() .. "paper.prepare: " .. tostring(s):gsub("^[^\n]-paper%.lua:%d+: ", "")) end
+    if not made then util.misuse("paper.prepare: %s", (tostring(s):gsub("^[^\n]-paper%.lua:%d+: ", ""))) end
     return s
   end
   if o.symmetry ~= nil and o.symmetry ~= "none" and o.symmetry ~= "axial" then
-    util.usage(("%spaper.prepare: symmetry must be \"none\" or \"axial\" (got %s)"):format(util.where(), util.describe(o.symmetry)))
+    util.misuse("paper.prepare: symmetry must be \"none\" or \"axial\" (got %s)", util.describe(o.symmetry))
   end
   local function symmetric(s) -- a loaded preparation is the network's state: the wedge is taken from it
     if o.symmetry and o.symmetry ~= "none" then s.symmetry = o.symmetry end

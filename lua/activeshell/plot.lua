@@ -537,7 +537,7 @@ end
 -- OUT is o.out, by default dir. o.fixed_range: one scale for all frames.
 function P.movie(frames, dir, o)
   check("plot.movie", "frames", frames, "list")
-  if #frames == 0 then util.usage(util.where() .. "plot.movie: no frames to draw") end
+  if #frames == 0 then util.misuse("plot.movie: no frames to draw") end
   for i, fr in ipairs(frames) do check("plot.movie", ("frame %d"):format(i), fr, "frame") end
   check("plot.movie", "dir", dir, "string")
   o = picture_options("plot.movie", o, { size = "size", fixed_range = "boolean", gif = "boolean", delay = "count",
@@ -680,8 +680,7 @@ function P.series(o)
   -- the style goes into gnuplot's command unquoted: words and numbers
   -- only, so that it can never end the command (";") or call system()
   if o.with ~= nil and not o.with:match("^%a[%w%s%.]*$") then
-    util.usage(("%splot.series: with must be a gnuplot style of words and numbers, such as \"linespoints\" (got %s)")
-      :format(util.where(), util.describe(o.with)))
+    util.misuse("plot.series: with must be a gnuplot style of words and numbers, such as \"linespoints\" (got %s)", util.describe(o.with))
   end
   if type(o.y) == "table" then
     for i, y in ipairs(o.y) do check("plot.series", ("y[%d]"):format(i), y, "string") end

@@ -10,7 +10,7 @@ local core = require "activeshell.core"
 local P = {}
 
 local util = require "activeshell.util"
-local function usage(msg) util.usage(util.where() .. msg) end
+local usage = util.misuse
 
 -- "45s", "12m05s", "3h20m"
 function P.duration(sec)

@@ -4,12 +4,7 @@
 local util = require "activeshell.util"
 local P = {}
 
-local function check_num(v, what)
-  if type(v) ~= "number" or v ~= v or v == math.huge or v == -math.huge then
-    util.usage(("protocol: %s must be a finite number (got %s)"):format(what, tostring(v)), { level = 3 })
-  end
-  return v
-end
+local function check_num(fname, v, what) return util.check(fname, what, v, "finite") end
 
 -- The object's :install(s) returns the hook id; :remove() takes the hook
 -- off the shell it was last installed on.
@@ -36,14 +31,14 @@ end
 
 -- p constant from now on.
 function P.constant(p)
-  check_num(p, "p")
+  check_num("protocol.constant", p, "p")
   -- once, at the first step after it is installed
   return hook("constant", function(s) s.pressure = p end, function(s) return { at = s.t } end)
 end
 
 -- p0 before t, p1 from t on.
 function P.step(t, p1)
-  check_num(t, "t"); check_num(p1, "p1")
+  check_num("protocol.step", t, "t"); check_num("protocol.step", p1, "p1")
   return hook("step", function(s) s.pressure = p1 end, { at = t })
 end
 
@@ -51,8 +46,9 @@ end
 function P.ramp(o)
   util.check("protocol.ramp", "its options", o, "table")
   util.options("protocol.ramp", o, { every = "count" })
-  local t0, t1, p0, p1 = check_num(o.t0, "t0"), check_num(o.t1, "t1"), check_num(o.p0, "p0"), check_num(o.p1, "p1")
-  if t1 <= t0 then util.usage("protocol.ramp: t1 must be after t0", { level = 2 }) end
+  local t0, t1, p0, p1 = check_num("protocol.ramp", o.t0, "t0"), check_num("protocol.ramp", o.t1, "t1"),
+    check_num("protocol.ramp", o.p0, "p0"), check_num("protocol.ramp", o.p1, "p1")
+  if t1 <= t0 then util.misuse("protocol.ramp: t1 must be after t0") end
   return hook("ramp", function(s)
     local u = (s.t - t0) / (t1 - t0)
     u = u < 0 and 0 or (u > 1 and 1 or u)
@@ -62,16 +58,16 @@ end
 
 -- piecewise linear through {{t, p}, ...} (sorted by t), constant outside.
 function P.table(points, o)
-  if type(points) ~= "table" or #points < 1 then util.usage("protocol.table: a list of {t, p} is required", { level = 2 }) end
+  if type(points) ~= "table" or #points < 1 then util.misuse("protocol.table: a list of {t, p} is required") end
   -- a plain copy of the points, read once: the hook walks it by #
   local copy = {}
   for i, q in ipairs(points) do
     util.check("protocol.table", ("point %d"):format(i), q, "table")
     copy[i] = { q[1], q[2] }
-    check_num(q[1], "t"); check_num(q[2], "p")
-    if i > 1 and q[1] <= points[i - 1][1] then util.usage("protocol.table: times must increase", { level = 2 }) end
+    check_num("protocol.table", q[1], ("point %d's t"):format(i)); check_num("protocol.table", q[2], ("point %d's p"):format(i))
+    if i > 1 and q[1] <= points[i - 1][1] then util.misuse("protocol.table: times must increase") end
   end
-  if #copy < 1 then util.usage("protocol.table: a list of {t, p} is required", { level = 2 }) end
+  if #copy < 1 then util.misuse("protocol.table: a list of {t, p} is required") end
   points = copy
   o = util.options("protocol.table", o, { every = "count" })
   local j = 1
@@ -86,12 +82,12 @@ end
 
 -- any function of the state: p = fn(s), e.g. feedback from the volume.
 function P.fn(fn, o)
-  if type(fn) ~= "function" then util.usage("protocol.fn: a function is required", { level = 2 }) end
+  if type(fn) ~= "function" then util.misuse("protocol.fn: a function is required") end
   o = util.options("protocol.fn", o, { every = "count", needs = "list" })
   for i, need in ipairs(o.needs or {}) do
     if need ~= "curvature" and need ~= "forces" and need ~= "geometry" then
-      util.usage(("%sprotocol.fn: needs[%d] must be curvature, forces or geometry (got %s)"):format(util.where(), i,
-        util.describe(need)))
+      util.misuse("protocol.fn: needs[%d] must be curvature, forces or geometry (got %s)", i,
+        util.describe(need))
     end
   end
   return hook("function", function(s)

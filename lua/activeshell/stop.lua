@@ -6,7 +6,7 @@ local S = {}
 
 -- stop when pred(s) is true, checked every `every` steps (default 100).
 function S.when(pred, every)
-  if type(pred) ~= "function" then util.usage("stop.when: a function is required", { level = 2 }) end
+  if type(pred) ~= "function" then util.misuse("stop.when: a function is required") end
   util.check("stop.when", "every", every, "count?")
   return {
     install = function(self, s)

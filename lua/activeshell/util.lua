@@ -68,6 +68,13 @@ function U.where()
   return ""
 end
 
+-- U.misuse(fmt, ...): a script's mistake in calling the library, refused
+-- in one line that starts with the script's file:line (U.where). The
+-- message is fmt:format(...), or fmt itself when nothing follows it.
+function U.misuse(fmt, ...)
+  U.usage(U.where() .. (select("#", ...) > 0 and fmt:format(...) or fmt))
+end
+
 local function is_shell(v) return getmetatable(v) == "activeshell.shell" end
 
 -- A frame's topology (plot.topology): a globe's counts, and every vertex
@@ -138,9 +145,9 @@ end
 function U.check(fname, what, v, kind)
   local optional = type(kind) == "string" and kind:sub(-1) == "?"
   local k = KINDS[optional and kind:sub(1, -2) or kind]
-  if not k then U.usage(("%sutil.check: unknown kind %s"):format(U.where(), U.describe(kind))) end
+  if not k then U.misuse("util.check: unknown kind %s", U.describe(kind)) end
   if (v == nil and optional) or k[2](v) then return v end
-  U.usage(("%s%s: %s must be %s (got %s)"):format(U.where(), fname, what, k[1], U.describe(v)))
+  U.misuse("%s: %s must be %s (got %s)", fname, what, k[1], U.describe(v))
 end
 
 -- U.colon(method, self [, obj]): the usual slip of obj.method(...) for
@@ -148,7 +155,7 @@ end
 -- a table: an object of the library's, or one made from it).
 function U.colon(method, self, obj)
   if rawequal(self, obj) or (obj == nil and type(self) == "table") then return end
-  U.usage(("%s%s: call it with a colon, as %s(...) (its object was %s)"):format(U.where(), method, method, U.describe(self)))
+  U.misuse("%s: call it with a colon, as %s(...) (its object was %s)", method, method, U.describe(self))
 end
 
 -- U.options(fname, o, spec) -> o (a new empty table for nil): o must be a
@@ -549,10 +556,24 @@ local function g(v)
 end
 
 U.result_order = { "status", "model", "p", "dt", "t", "steps", "wall_s", "A", "AR", "f_lat", "f_long" }
+-- the run's own parameters, echoed so that they read back as given: a
+-- pressure bisected to 1e-8 must not print as its neighbour
+U.result_exact = { p = true, dt = true }
+
+-- the shortest of 6, 12 or 17 digits that reads back as v
+local function exact(v)
+  if math.type(v) ~= "float" then return g(v) end
+  for _, digits in ipairs { 6, 12 } do
+    local text = ("%." .. digits .. "g"):format(v)
+    if tonumber(text) == v then return text end
+  end
+  return ("%.17g"):format(v)
+end
 
 -- U.result_line(fields [, o]) -> "result k=v ...": the fields of
--- U.result_order first, the others sorted; numbers as %.6g (o.format: a
--- function of a value, e.g. full precision for files read back).
+-- U.result_order first, the others sorted; numbers as %.6g, but p and dt
+-- (U.result_exact) in as many digits as read back (o.format: a function
+-- of a value, e.g. full precision for files read back).
 function U.result_line(fields, o)
   U.check("util.result_line", "fields", fields, "table")
   o = U.options("util.result_line", o, { format = "function", order = "list" })
@@ -561,7 +582,7 @@ function U.result_line(fields, o)
     fmt = function(v)
       local text = o.format(v)
       if type(text) ~= "string" and type(text) ~= "number" then
-        U.usage(("%sutil.result_line: format must return a string (got %s)"):format(U.where(), U.describe(text)))
+        U.misuse("util.result_line: format must return a string (got %s)", U.describe(text))
       end
       return text
     end
@@ -571,12 +592,12 @@ function U.result_line(fields, o)
   -- one line of key=value words (util.parse_result reads it back): a key
   -- is a name, a value has no space, no line break and no "="
   local function field(k)
-    local text = tostring(fmt(fields[k]))
+    local text = tostring((fmt == g and U.result_exact[k] and exact or fmt)(fields[k]))
     if type(k) ~= "string" or not k:match("^[%a_][%w_]*$") then
-      U.usage(("%sresult line: a field's name must be a word (got %s)"):format(U.where(), U.describe(k)))
+      U.misuse("result line: a field's name must be a word (got %s)", U.describe(k))
     end
     if text == "" or text:find("[%s=]") then
-      U.usage(("%sresult line: field %s = %s: a value must be one word without '='"):format(U.where(), k, U.describe(text)))
+      U.misuse("result line: field %s = %s: a value must be one word without '='", k, U.describe(text))
     end
     parts[#parts + 1] = k .. "=" .. text
   end

@@ -12,7 +12,7 @@ local V = {}
 V.write_pvd = core.write_pvd
 
 local util = require "activeshell.util"
-local function usage(msg) util.usage(util.where() .. msg) end
+local usage = util.misuse
 
 -- vtk.series(s, prefix [, period [, opts]]) -> series
 -- Writes prefix_0000.vtp (springs) and prefix_0000_faces.vtp now, then one
@@ -68,7 +68,7 @@ function V.series(s, prefix, period, opts)
   end
   function ser.write(self, sh)
     util.colon("series:write", self, ser)
-    if not held then util.usage(("%sseries:write: the series '%s' is closed"):format(util.where(), prefix)) end
+    if not held then util.misuse("series:write: the series '%s' is closed", prefix) end
     sh = sh or s
     util.check("series:write", "the shell", sh, "shell")
     local k = #self.times
