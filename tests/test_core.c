@@ -351,6 +351,32 @@ static void test_triggers(void)
     as_free(s);
 }
 
+/* A period trigger over a long run fires once a period: its time is a sum
+ * of steps, and after some 300,000 steps of 1e-3 it reaches a mark early
+ * (within as_time_reached's drift); the mark must not fire again a step
+ * later (it did on every period from t = 313.5 on, doubling a run's rows) */
+static void test_period_drift(void)
+{
+    as_shell *s = globe(15, 28);
+    as_trigger *t = as_trigger_new(AS_TRIG_PERIOD);
+    t->period = 0.5;
+    long fires = 0;
+    double last = -1, gap = INFINITY;
+    for (long k = 0; k < 1200000; k++) { /* t = 1200 at dt = 1e-3, summed as a run sums it */
+        s->t += s->dyn.dt;
+        s->step++;
+        if (as_trigger_fires(s, t)) {
+            if (last >= 0 && s->t - last < gap) gap = s->t - last;
+            last = s->t;
+            fires++;
+        }
+    }
+    ok(fires == 2401 && gap > 0.49, "a period of 0.5 over t = 1200 at dt = 1e-3: %ld fires (2401 expected), closest two %.4g apart",
+       fires, gap);
+    as_trigger_free(t);
+    as_free(s);
+}
+
 typedef struct {
     int calls, initial_n, crossings;
 } watch_log;
@@ -376,6 +402,20 @@ static void test_watch(void)
     as_run(s, &d, NULL);
     ok(lg.initial_n == 812, "initial check reports every spring (%d)", lg.initial_n);
     ok(lg.crossings > 0 && lg.calls >= 2, "swelling makes springs cross (%d crossings in %d calls)", lg.crossings, lg.calls);
+    as_free(s);
+    /* without initial, the first comparison only learns the sides: no
+     * call then (it reported all 812 springs, as crossings, before) */
+    s = globe(15, 28);
+    watch_log quiet = {0};
+    as_add_watch(s, AS_Q_CURVATURE, 0.15, 0, NULL, log_watch, &quiet, NULL, "test");
+    as_run_def one = {s->dyn.dt, 0, 0};
+    as_run(s, &one, NULL);
+    ok(quiet.calls == 0, "initial = 0: the first comparison calls nobody (%d calls, %d springs)", quiet.calls,
+       quiet.crossings);
+    s->pressure = 0.1;
+    as_run(s, &d, NULL);
+    ok(quiet.initial_n == 0 && quiet.crossings > 0 && quiet.crossings < 812,
+       "initial = 0: then only real crossings, never an initial call (%d crossings)", quiet.crossings);
     as_free(s);
 }
 
@@ -708,6 +748,7 @@ int main(void)
     test_spring_forces();
     test_pressure_forces();
     test_triggers();
+    test_period_drift();
     test_watch();
     test_watch_recount();
     test_watch_single();

@@ -105,7 +105,7 @@ static void test_active(void)
             double sorted = 0; /* a threshold near the median curvature, so that springs cross */
             for (int k = 0; k < a->ns; k++) sorted += chi[k] / a->ns;
             for (as_shell **p = (as_shell *[]){a, b, NULL}; *p; p++)
-                as_add_watch(*p, AS_Q_CURVATURE, sorted, 0, NULL, rule, NULL, NULL, "rule");
+                as_add_watch(*p, AS_Q_CURVATURE, sorted, 1, NULL, rule, NULL, NULL, "rule");
             run_steps(a, n / 2), run_steps(a, n - n / 2);
             run_steps(b, n / 2), run_steps(b, n - n / 2);
             int switched = 0;

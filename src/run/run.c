@@ -113,7 +113,9 @@ static int run_watches(as_shell *s)
         for (int o = 0; o < norb; o++) {
             signed char side = q[o] < w->threshold ? -1 : 1;
             for (int k = o * g; k < (o + 1) * g; k++) {
-                if (side != w->side[k] || (initial && w->initial)) {
+                /* the first comparison reports every spring with initial,
+                 * none without it (it only learns their sides) */
+                if (initial ? w->initial : side != w->side[k]) {
                     s->crossbuf[nc].spring = k;
                     s->crossbuf[nc].dir = side;
                     nc++;

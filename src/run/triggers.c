@@ -67,8 +67,15 @@ int as_trigger_fires(as_shell *s, as_trigger *t)
     case AS_TRIG_PERIOD:
         if (t->next == -INFINITY) t->next = t->t0;
         if (!as_time_reached(s, t->next)) return 0;
-        /* next multiple of the period after now, so slow steps never queue */
-        t->next = t->t0 + t->period * (floor((s->t - t->t0) / t->period + 1e-9) + 1);
+        {
+            /* the next multiple of the period after now, so slow steps never
+             * queue; and after the mark just reached, which a long run
+             * reaches early (t's drift, as_time_reached): counted from
+             * now alone, that mark came back and fired again a step later */
+            double now = floor((s->t - t->t0) / t->period + 1e-9) + 1;
+            double reached = floor((t->next - t->t0) / t->period + 1e-9) + 1;
+            t->next = t->t0 + t->period * fmax(now, reached);
+        }
         return 1;
     case AS_TRIG_AT:
         if (t->fired || !as_time_reached(s, t->t0)) return 0;
