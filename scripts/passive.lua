@@ -4,7 +4,7 @@ local shell = require "activeshell"
 local a = shell.args {
   p = { 0.1, "pressure" }, dt = { 1e-3, "time step" }, tmax = { 2000.0, "time limit" },
   out = { "", "CSV time series" }, every = { 0.5, "CSV sampling period" },
-  vtol = { 1e-6, "steady state: largest vertex speed below this" },
+  vtol = { 1e-6, "steady state: shape speed (largest vertex speed, rigid motion removed) below this" },
   integrator = { "exp", "exp (paper), verlet, euler, gjf, rk4, bs32, dopri5", choices = shell.paper.integrators },
   stability = { false, "linear stability of the end state: max_rate=, mode=, marginal= on the result line" },
 }

@@ -3,7 +3,7 @@
 # on stderr that names the problem, a non-zero exit below 128 (no crash),
 # and leave no half-written output behind.
 n=0; AS=./activeshell; tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
-ok() { n=$((n + 1)); if [ "$1" = 0 ]; then echo "ok $n - $2"; else echo "not ok $n - $2"; fi; }
+ok() { n=$((n + 1)); if [ "$1" = 0 ]; then printf "ok %d - %s\n" $n "$2"; else printf "not ok %d - %s\n" $n "$2"; fi; }
 printf 'local x = = 1\n' > $tmp/syntax.lua
 printf 'for i = 1, 3 do\n' > $tmp/eof.lua
 printf 'error("deliberate failure")\n' > $tmp/runtime.lua
@@ -121,5 +121,27 @@ needs a size in MB|--max-memory lots -e 'print(1)'
 memory cap of 20 MB|--max-memory 20 -e 'local t = {} for i = 1, 1e8 do t[i] = i end'
 EOF_CASES
 [ $n -ge 40 ]; ok $? "at least 40 bad inputs tried ($n)"
+
+# An error that quotes a line break or another control character (a file
+# name, a value, a message) is still one line: the character is escaped
+NL='
+'
+one_line() { # $1: what; the command is the rest
+    what=$1; shift
+    "$@" > $tmp/out 2> $tmp/err; rc=$?
+    lines=$(sed '/^stack traceback:/,$d' $tmp/err | wc -l)
+    [ $rc -ne 0 ] && [ $rc -lt 128 ] && [ "$lines" -eq 1 ] && grep -q '\\n\|\\001' $tmp/err
+    ok $? "$what: one line, escaped (rc=$rc, $lines lines): $(head -1 $tmp/err)"
+}
+one_line "a script's name" $AS "$tmp/no${NL}such.lua"
+one_line "s:save's file" $AS -e 'shell.globe{dt=1e-2}:save("/nonexistent/a\nb")'
+one_line "util.open's file" $AS -e 'require("activeshell.util").open("/nonexistent/a\nb")'
+one_line "out=" $AS scripts/model1.lua dt=1e-2 "out=/nonexistent/a${NL}b.csv"
+one_line "a value of a model script" $AS scripts/model1.lua "p=0.05${NL}x"
+one_line "a parameter's name" $AS scripts/model1.lua "p${NL}x=1"
+one_line "TMPDIR (util.temp_dir)" env "TMPDIR=/nonexistent/a${NL}b" $AS -e 'require("activeshell.util").temp_dir()'
+one_line "a script's own error" $AS -e 'error("x\1y")'
+one_line "a callback's error" $AS -e 's = shell.globe{dt=1e-2} s:on("after_step", function() error("a\nb") end) s:step()'
+one_line "a script given on standard input" sh -c "printf 'error(\"a\\\\nb\")' | $AS -"
 ls $tmp/adir | grep -q . ; [ $? -ne 0 ]; ok $? "no output left behind in a refused output directory"
 echo "1..$n"

@@ -158,6 +158,23 @@ T.raises(function() checkpoint.save(prepared, path, { { state = function() retur
 T.raises(function() checkpoint.every(prepared, 0, path) end, "positive integer", "checkpoint.every n = 0")
 T.raises(function() checkpoint.every(prepared, 10, dir .. "/no/dir/c.ckpt") end, "cannot write",
   "checkpoint.every: unwritable path fails at once")
+-- checkpoint.every holds PATH.lock while its saves go on (util.hold)
+do
+  local p2 = dir .. "-every.ckpt"
+  local other = shell.globe { dt = 1e-2 }
+  local _, handle = checkpoint.every(prepared, 1000, p2)
+  T.raises(function() checkpoint.every(other, 1000, p2) end, "another writer is writing it",
+    "checkpoint.every: a second every on the same file is refused")
+  local f = io.popen(("%s -e 'shell.checkpoint.every(shell.globe{}, 10, %q)' 2>&1; echo rc=$?"):format(ACTIVESHELL_PROGRAM or "./activeshell", p2))
+  local out = f:read("a"); f:close()
+  T.ok(out:find("another writer is writing it", 1, true) and out:find("rc=1", 1, true),
+    "checkpoint.every in another program on the same file is refused: " .. out:gsub("\n", " "))
+  handle:remove()
+  local ok2, h2 = pcall(checkpoint.every, other, 1000, p2)
+  T.ok(ok2, "after handle:remove() the file can be given to another every: " .. tostring(ok2 or h2))
+  if ok2 then select(2, checkpoint.every(other, 1000, p2 .. "x")):remove() end
+  os.remove(p2); os.remove(p2 .. "x")
+end
 prepared:save(path)
 T.raises(function() checkpoint.load(path, objects()) end, "holds no state for object 1",
   "a plain checkpoint has no rule state")

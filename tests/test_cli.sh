@@ -223,7 +223,10 @@ ok $? "divergence reported with the time, the vertex and a stable dt hint: $(hea
 for call in 'shell.plot.shape(shell.globe{}, 42)|plot.shape: out must be a string (got number 42)' \
     'shell.sweep.run{script = "x.lua", points = {7}}|sweep.run: point 1 must be a table (got number 7)' \
     'shell.bisect.jumps({{p = 1}, {p = "x"}})|bisect.jumps: row 2'"'"'s p must be a finite number (got string "x")' \
-    'shell.models.model1(0.05)|models.model1: its options must be a table (got number 0.05)'; do
+    'shell.models.model1(0.05)|models.model1: its options must be a table (got number 0.05)' \
+    'shell.bisect.locate{eval = print, lo = 0, hi = 1, per_round = 1025}|bisect.locate: per_round must be an integer 1..1024, the points of a round (got number 1025)' \
+    'shell.bisect.locate{eval = print, lo = 1, hi = 0}|bisect.locate: lo and hi must be finite numbers with lo < hi (got number 1, number 0)' \
+    'shell.protocol.ramp{t0 = 1, t1 = 0, p0 = 0, p1 = 1}|protocol.ramp: t1 must be after t0'; do
     code=${call%%|*}; want=${call#*|}
     printf 'local shell = require "activeshell"\n\n%s\n' "$code" > $tmp/wrong.lua
     $AS $tmp/wrong.lua > $tmp/wrong.out 2>&1; rc=$?

@@ -191,6 +191,21 @@ do
   T.ok(ok and reads == 1, "a trigger's fields are read once (" .. reads .. ")")
   T.raises(function() s:on("after_step", f, { all = "x" }) end, "trigger 'all' must be a list of trigger tables",
     "a trigger list of the wrong type is named")
+  -- one trigger table where a list is meant fired never (any) or always
+  -- (all, never): it is refused, naming the list and the key
+  for _, list in ipairs { "any", "all", "never" } do
+    T.raises(function() s:on("after_step", f, { [list] = { every = 2 } }) end,
+      ("trigger '%s' must be a list of trigger tables, as %s={{every=2}} (got the key 'every')"):format(list, list),
+      list .. "={every=2} (a table, not a list of them) is refused")
+  end
+  T.raises(function() s:on("after_step", f, { any = { { every = 2 }, x = 1 } }) end, "got the key 'x'",
+    "a list with a stray key is refused")
+  T.raises(function() s:on("after_step", f, { any = { [0.5] = {} } }) end, "got a key of type number",
+    "a list with a key that is no position is refused")
+  local n, g = 0, shell.globe {}
+  g:on("after_step", function() n = n + 1 end, { any = { { every = 2 }, { every = 3 } } })
+  g:step(12)
+  T.ok(n == 8, "any of two lists still fires on steps 2, 3, 4, 6, 8, 9, 10, 12 (" .. n .. ")")
 end
 
 -- The metatable is kept from scripts: getmetatable gives its name, so a

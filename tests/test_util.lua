@@ -248,5 +248,22 @@ T.raises(function() s:save(tmp .. "/fifo") end, "a FIFO", "s:save refuses a FIFO
 T.ok(util.kind(tmp .. "/fifo") == "fifo", "the FIFO is still a FIFO")
 T.raises(function() s:save() end, "string expected", "s:save without a name: the usual argument error")
 
+-- ---- CSV text fields: a comma, a quote or a line break is quoted ----
+do
+  local rows = { { claim = "A, B and C", n = 1, v = 0.5 }, { claim = 'the "exact" angle', n = 2, v = 1 / 3 },
+    { claim = "plain", n = 3 } }
+  local path = tmp .. "/claims.csv"
+  shell.sweep.write_csv(path, rows, { "claim", "n", "v" })
+  local back = shell.plot.read_csv(path)
+  T.ok(back.n == 3 and back.columns.claim[1] == "A, B and C" and back.columns.claim[2] == 'the "exact" angle'
+    and back.columns.n[3] == 3 and back.columns.v[1] == 0.5, "write_rows quotes a text with a comma or a quote; read_csv reads it back")
+  local py = io.popen(("python3 -c 'import csv,sys; r=list(csv.reader(open(sys.argv[1]))); "
+    .. "print(len(r), set(len(x) for x in r), r[1][0], r[2][0])' %s 2>&1"):format(q(path)))
+  local out = py:read("a"); py:close()
+  T.ok(out == '4 {3} A, B and C the "exact" angle\n', "Python's csv reader sees 3 fields in every row: " .. out)
+  local f = util.csv_split('"x, y",,"a ""q""",z')
+  T.ok(#f == 4 and f[1] == "x, y" and f[2] == "" and f[3] == 'a "q"' and f[4] == "z", "util.csv_split: quoted, empty, doubled quotes")
+end
+
 os.execute("rm -rf " .. q(tmp))
 T.done()

@@ -20,6 +20,8 @@ local LOG_KEYS = { A = true, V = true }
 
 local util = require "activeshell.util"
 local function fail(msg) util.error("bisect: " .. msg) end
+-- a wrong argument of locate: a usage error naming the script's line
+local function misuse(msg) util.misuse("bisect.locate: " .. msg) end
 local check, options = util.check, util.options
 
 -- B.distance(r1, r2 [, keys]) -> d, key: the jump between two rows.
@@ -89,16 +91,18 @@ end
 -- bracket (ratio ~ w/w0), a discontinuity does not (ratio ~ 1); a bracket
 -- that held several steps keeps the largest of them.
 function B.locate(o)
-  if type(o) ~= "table" or type(o.eval) ~= "function" then fail("eval (a function) is required") end
+  if type(o) ~= "table" or type(o.eval) ~= "function" then misuse("eval (a function) is required") end
   local lo, hi = o.lo, o.hi
   if type(lo) ~= "number" or type(hi) ~= "number" or not (lo < hi) or lo == -math.huge or hi == math.huge then
-    fail("need finite numbers lo < hi")
+    misuse(("lo and hi must be finite numbers with lo < hi (got %s, %s)"):format(util.describe(lo), util.describe(hi)))
   end
   options("bisect.locate", o, { tol = "number", per_round = "count", keys = "list", log = "function",
     settled = "function", rlo = "table", rhi = "table" })
   local tol, n = o.tol or 1e-5, o.per_round or 2
-  if not (tol > 0) then fail("tol must be > 0") end
-  if math.type(n) ~= "integer" or n < 1 or n > 1024 then fail("per_round must be an integer 1..1024 (points a round)") end
+  if not (tol > 0) then misuse(("tol must be > 0 (got %s)"):format(util.describe(tol))) end
+  if math.type(n) ~= "integer" or n < 1 or n > 1024 then
+    misuse(("per_round must be an integer 1..1024, the points of a round (got %s)"):format(util.describe(n)))
+  end
   local keys, log = o.keys or B.default_keys, o.log or function() end
   local settled = o.settled or B.settled
   local evals, unsettled, stuck, precision = 0, {}, false, false

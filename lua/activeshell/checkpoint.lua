@@ -245,12 +245,18 @@ function C.every(s, n, path, objects)
   util.check("checkpoint.every", "n (steps)", n, "count")
   if type(path) ~= "string" or path == "" then util.misuse("checkpoint.every: a file name is required") end
   keys_of(objects, "checkpoint.every")
-  C.save(s, path, objects)
-  local id = s:on("after_step", function(sh) C.save(sh, path, objects) end, { every = n, name = "checkpoint" })
+  -- PATH.lock while the saves go on: a second program (or a second every)
+  -- given the same file is refused now, not left to replace these saves
+  -- in turn; the hook keeps it, so a handle thrown away keeps it too
+  local held = util.hold(path, "checkpoint")
+  local saved, err = pcall(C.save, s, path, objects)
+  if not saved then held:release(); error(err, 0) end
+  local id = s:on("after_step", function(sh) local _ = held; C.save(sh, path, objects) end,
+    { every = n, name = "checkpoint" })
   local handle = { id = id }
   function handle.remove(self)
     util.colon("handle:remove", self, handle)
-    if self.id then s:remove(self.id); self.id = nil end
+    if self.id then s:remove(self.id); self.id = nil; held:release() end
   end
   return id, handle
 end

@@ -89,7 +89,8 @@ end
 
 -- O.write_rows(path, rows [, columns]): a CSV of tables, one row each, in
 -- the given column order (default: every key, sorted); numbers as %.10g,
--- integers whole; written to path.tmp and renamed. path may be a writer of
+-- integers whole, a text with a comma, quote or line break quoted (RFC
+-- 4180); written to path.tmp and renamed. path may be a writer of
 -- util.open instead, which the caller then closes.
 function O.write_rows(path, rows, columns)
   util.check("output.write_rows", "rows", rows, "list")
@@ -104,14 +105,16 @@ function O.write_rows(path, rows, columns)
     table.sort(columns)
   end
   local f = util.is_writer(path) and path or util.open(path)
-  f:write(table.concat(columns, ","), "\n")
+  local names = {}
+  for i, c in ipairs(columns) do names[i] = util.csv_field(c) end
+  f:write(table.concat(names, ","), "\n")
   for _, r in ipairs(rows) do
     local vals = {}
     for i, c in ipairs(columns) do
       local v = r[c]
       if math.type(v) == "integer" then vals[i] = tostring(v)
       elseif type(v) == "number" then vals[i] = ("%.10g"):format(v)
-      else vals[i] = v == nil and "" or tostring(v) end
+      else vals[i] = v == nil and "" or util.csv_field(v) end
     end
     f:write(table.concat(vals, ","), "\n")
   end

@@ -20,7 +20,7 @@ P.arg_spec = {
   p0 = { 0.1, "preparation pressure" },
   t_on = { 500.0, "time at which the rule and the pressure step are switched on" },
   chi_c = { 0.05, "critical curvature" },
-  vtol = { 1e-6, "steady state: largest vertex speed below this" },
+  vtol = { 1e-6, "steady state: shape speed (largest vertex speed, rigid motion removed) below this" },
   settle = { 5.0, "steady state: no spring switched for this long" },
   integrator = { "exp", "exp (paper), verlet, euler, gjf, rk4, bs32, dopri5", choices = integrators },
   prep = { "", "file caching the prepared state: computed once, then loaded" },

@@ -634,14 +634,12 @@ function P.read_csv(path)
   local head = f:read("l") or ""
   while head:sub(1, 1) == "#" do head = f:read("l") or "" end
   local names = {}
-  for name in (head .. ","):gmatch("([^,]*),") do names[#names + 1] = (name:gsub("%s*%[.*%]%s*$", "")) end
+  for _, name in ipairs(util.csv_split(head)) do names[#names + 1] = (name:gsub("%s*%[.*%]%s*$", "")) end
   local cols, n = {}, 0
   for _, nm in ipairs(names) do cols[nm] = {} end
   for line in f:lines() do
     n = n + 1
-    local i = 0
-    for cell in (line .. ","):gmatch("([^,]*),") do
-      i = i + 1
+    for i, cell in ipairs(util.csv_split(line)) do
       if names[i] then cols[names[i]][n] = tonumber(cell) or cell end
     end
   end

@@ -287,6 +287,7 @@ function Hold:release()
     self.lock = nil
   end
 end
+Hold.close = Hold.release
 Hold.__close = Hold.release
 Hold.__gc = Hold.release
 function U.hold(path, what)
@@ -610,6 +611,44 @@ function U.result_line(fields, o)
   table.sort(extra, function(a, b) return tostring(a) < tostring(b) end)
   for _, k in ipairs(extra) do field(k) end
   return table.concat(parts, " ")
+end
+
+-- ---- CSV fields (RFC 4180) ----
+
+-- U.csv_field(text) -> text as one CSV field: quoted, its quotes doubled,
+-- when it holds a comma, a quote or a line break (a claim's text, a
+-- variant's name), else as it is.
+function U.csv_field(text)
+  text = tostring(text)
+  if not text:find('[,"\r\n]') then return text end
+  return '"' .. text:gsub('"', '""') .. '"'
+end
+
+-- U.csv_split(line) -> the fields of one CSV line, quoted ones unquoted.
+function U.csv_split(line)
+  U.check("util.csv_split", "line", line, "string")
+  local fields, i, n = {}, 1, #line
+  while true do
+    if line:sub(i, i) == '"' then
+      local parts, j = {}, i + 1
+      while true do
+        local q = line:find('"', j, true)
+        if not q then parts[#parts + 1] = line:sub(j); i = n + 1; break end
+        parts[#parts + 1] = line:sub(j, q - 1)
+        if line:sub(q + 1, q + 1) == '"' then parts[#parts + 1] = '"'; j = q + 2
+        else i = q + 1; break end
+      end
+      fields[#fields + 1] = table.concat(parts)
+      local c = line:find(",", i, true)
+      if not c then return fields end
+      i = c + 1
+    else
+      local c = line:find(",", i, true)
+      fields[#fields + 1] = line:sub(i, (c or n + 1) - 1)
+      if not c then return fields end
+      i = c + 1
+    end
+  end
 end
 
 -- U.full(v): a value written so that it reads back exactly.

@@ -70,7 +70,7 @@ static void usage(FILE *f)
             "  -h, --help             this help\n"
             "      --version          the version\n"
             "  --                     ends the options (a script named like an option)\n"
-            "exit status: 0 success, 1 error (script, argument or run), 2 usage,\n"
+            "exit status: 0 success, 1 error (script or run), 2 usage (an option, a script argument),\n"
             "             130 interrupted (SIGINT), 143 terminated (SIGTERM)\n");
 }
 
@@ -129,6 +129,28 @@ static int memory_message(const char *m)
     return n == t ? !strncmp(m, tail, t) : n > t + 1 && !strncmp(m + n - t - 2, ": ", 2) && !strncmp(m + n - t, tail, t);
 }
 
+/* Prints "activeshell: message" on one line: a line break or another
+ * control character in the message (a file name given with one, a value
+ * quoted back) is written as an escape, \n or \ddd, so that an error is
+ * one line whatever it quotes. A traceback that follows the message
+ * ("\nstack traceback:", a script's own error) keeps its lines. */
+static void print_error(const char *m)
+{
+    if (!m) m = "(an error without a message)";
+    const char *tb = strstr(m, "\nstack traceback:");
+    size_t n = tb ? (size_t)(tb - m) : strlen(m);
+    fputs("activeshell: ", stderr);
+    for (size_t i = 0; i < n; i++) {
+        unsigned char c = (unsigned char)m[i];
+        if (c == '\n') fputs("\\n", stderr);
+        else if (c == '\r') fputs("\\r", stderr);
+        else if (c < 32 && c != '\t') fprintf(stderr, "\\%03d", c);
+        else if (c == 127) fputs("\\127", stderr);
+        else fputc(c, stderr);
+    }
+    fprintf(stderr, "%s\n", tb ? tb : "");
+}
+
 /* Runs the function on the stack with nargs arguments; prints the error as
  * "activeshell: message" and returns 1 on failure. */
 static int docall(lua_State *L, int nargs)
@@ -150,7 +172,7 @@ static int docall(lua_State *L, int nargs)
         return 1;
     }
     if (rc != LUA_OK) {
-        fprintf(stderr, "activeshell: %s\n", lua_tostring(L, -1));
+        print_error(lua_tostring(L, -1));
         lua_pop(L, 1);
         return as_lua_error_status > 0 ? as_lua_error_status : 1;
     }
@@ -343,7 +365,7 @@ static int run_file(lua_State *L, const char *file, char **argv, int argc, int f
 {
     int st = luaL_loadfilex(L, strcmp(file, "-") ? file : NULL, "t");
     if (st != LUA_OK) {
-        fprintf(stderr, "activeshell: %s\n", lua_tostring(L, -1));
+        print_error(lua_tostring(L, -1));
         return 1;
     }
     if (!lua_checkstack(L, argc - first_arg + 8)) { /* any number of arguments, or one clear line */
@@ -391,7 +413,7 @@ int main(int argc, char **argv)
         char name[48]; /* the second and later named by their place: which one failed */
         if (i) snprintf(name, sizeof name, "=(command line, -e #%d)", i + 1);
         if (luaL_loadbufferx(L, o.code[i], strlen(o.code[i]), i ? name : "=(command line)", "t") != LUA_OK) {
-            fprintf(stderr, "activeshell: %s\n", lua_tostring(L, -1));
+            print_error(lua_tostring(L, -1));
             failed = 1;
         } else failed = docall(L, 0);
     }

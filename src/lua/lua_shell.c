@@ -544,6 +544,20 @@ static void snapshot_trigger(lua_State *L, int t, int depth)
         lua_Integer n = luaL_len(L, l);
         if (n > AS_TRIGGER_MAX_NESTING || n < 0)
             luaL_error(L, "a trigger list holds at most %d tables (got a length of %I)", AS_TRIGGER_MAX_NESTING, n);
+        /* one trigger table where a list is meant (any={every=2}) is a list
+         * of none, which would fire never (any) or always (all, never) */
+        lua_pushnil(L);
+        while (lua_next(L, l)) {
+            lua_pop(L, 1);
+            int isint;
+            lua_Integer k = lua_tointegerx(L, -1, &isint);
+            if (lua_type(L, -1) == LUA_TSTRING)
+                luaL_error(L, "trigger '%s' must be a list of trigger tables, as %s={{every=2}} (got the key '%s')", list,
+                           list, lua_tostring(L, -1));
+            if (!isint || lua_type(L, -1) != LUA_TNUMBER || k < 1 || k > n)
+                luaL_error(L, "trigger '%s' must be a list of trigger tables, as %s={{every=2}} (got a key of type %s)",
+                           list, list, luaL_typename(L, -1));
+        }
         lua_createtable(L, (int)n, 0);
         for (lua_Integer k = 1; k <= n; k++) {
             lua_geti(L, l, k);
