@@ -48,9 +48,9 @@ ifneq ($(findstring x86_64,$(shell $(CC) -dumpmachine)),)
 ALL_CFLAGS += -DAS_DISPATCH
 CORE_OBJ += $(KERNEL_SRC:%.c=$(BUILD)/%-v3.o) $(KERNEL_SRC:%.c=$(BUILD)/%-v4.o)
 endif
-$(BUILD)/%-v3.o: %.c | $(BUILD)
+$(BUILD)/%-v3.o: %.c $(BUILD)/flags | $(BUILD)
 	$(CC) $(ALL_CFLAGS) $(PRIV_INC) -march=x86-64-v3 -DAS_LEVEL=3 -MMD -MP -c $< -o $@
-$(BUILD)/%-v4.o: %.c | $(BUILD)
+$(BUILD)/%-v4.o: %.c $(BUILD)/flags | $(BUILD)
 	$(CC) $(ALL_CFLAGS) $(PRIV_INC) -march=x86-64-v4 -DAS_LEVEL=4 -MMD -MP -c $< -o $@
 APP_OBJ  := $(patsubst %.c,$(BUILD)/%.o,$(notdir $(APP_SRC)))
 
@@ -65,13 +65,21 @@ deps:
 	@$(DEPS_SH) $(DEB_PKGS)
 
 # header dependencies are generated (-MMD -MP), never listed by hand
-$(BUILD)/%.o: %.c | $(BUILD)
+$(BUILD)/%.o: %.c $(BUILD)/flags | $(BUILD)
 	$(CC) $(ALL_CFLAGS) $(PRIV_INC) -MMD -MP -c $< -o $@
 # the program sees the core through its public header only
 $(patsubst %.c,$(BUILD)/%.o,$(notdir $(wildcard src/app/*.c))): PRIV_INC := -Isrc/lua -Isrc/app
 -include $(wildcard $(BUILD)/*.d)
 $(BUILD): | deps
 	mkdir -p $(BUILD)
+# The compiler and its flags of the last build: rewritten only when they
+# change (make CFLAGS=..., OPENMP=, MARCH=, CC=), so that every object is
+# then built again instead of mixing flags (an object without OpenMP in a
+# program with it).
+FLAGS_NOW = $(CC) $(ALL_CFLAGS)
+.PHONY: FORCE
+$(BUILD)/flags: FORCE | $(BUILD)
+	$(if $(subst $(file <$@),,$(FLAGS_NOW))$(subst $(FLAGS_NOW),,$(file <$@)),$(file >$@,$(FLAGS_NOW)))
 
 $(BUILD)/libactiveshell.a: $(CORE_OBJ)
 	ar rcs $@ $^
@@ -144,8 +152,14 @@ answer: all
 	./activeshell scripts/time_to_answer.lua model=model2 p_lo=0.05 p_hi=0.09 step=0.001 symmetry=axial
 	./activeshell scripts/time_to_answer.lua model=model3 p_lo=0.02 p_hi=0.4 step=0.01 symmetry=axial
 
+# every build tree and program the targets make (check-sanitize's,
+# check-valgrind's, the fuzzers'); `make clean all` (also with -j) cleans
+# before it builds: the goals then run one after the other
 clean:
-	rm -rf $(BUILD) activeshell
+	rm -rf $(BUILD) build build-san build-vg build-fuzz activeshell activeshell-san activeshell-vg
+ifneq ($(filter clean,$(MAKECMDGOALS)),)
+.NOTPARALLEL:
+endif
 
 # Install: `make install PREFIX=... [DESTDIR=...]`; `make uninstall`. The
 # program finds its Lua library in ../share/activeshell/lua beside its own
@@ -159,27 +173,26 @@ ASDATADIR  ?= $(PREFIX)/share/activeshell
 AS_VER     := $(shell sed -n 's/.*AS_VERSION "\([^"]*\)".*/\1/p' include/activeshell.h)
 
 .PHONY: install uninstall
+# the folders reach tools/install.sh through the environment (exported
+# target variables), never a command line: a name with a space or a quote
+# is neither split nor run, and uninstall removes only install's files
+install uninstall: export AS_PREFIX := $(PREFIX)
+install uninstall: export AS_BINDIR := $(BINDIR)
+install uninstall: export AS_LIBDIR := $(LIBDIR)
+install uninstall: export AS_INCLUDEDIR := $(INCLUDEDIR)
+install uninstall: export AS_MAN1DIR := $(MAN1DIR)
+install uninstall: export AS_DATADIR := $(ASDATADIR)
+install uninstall: export AS_DESTDIR := $(DESTDIR)
+install: export AS_BUILD := $(BUILD)
+install: export AS_VER := $(AS_VER)
+install: export AS_OPENMP := $(OPENMP)
+install: export AS_LAPACK = $(LAPACK_LIBS)
 install: all
-	install -d $(DESTDIR)$(BINDIR) $(DESTDIR)$(LIBDIR)/pkgconfig $(DESTDIR)$(INCLUDEDIR) \
-	    $(DESTDIR)$(MAN1DIR) $(DESTDIR)$(ASDATADIR)/lua/activeshell $(DESTDIR)$(ASDATADIR)/scripts \
-	    $(DESTDIR)$(ASDATADIR)/examples
-	install -m 755 activeshell $(DESTDIR)$(BINDIR)/activeshell
-	install -m 644 $(BUILD)/libactiveshell.a $(DESTDIR)$(LIBDIR)/libactiveshell.a
-	install -m 644 include/activeshell.h include/activeshell_ode.h include/as_stability.h include/as_axial.h $(DESTDIR)$(INCLUDEDIR)/
-	install -m 644 man/activeshell.1 $(DESTDIR)$(MAN1DIR)/activeshell.1
-	install -m 644 lua/activeshell/*.lua $(DESTDIR)$(ASDATADIR)/lua/activeshell/
-	cp -R scripts/. $(DESTDIR)$(ASDATADIR)/scripts/
-	if [ -d examples ]; then cp -R examples/. $(DESTDIR)$(ASDATADIR)/examples/; fi
-	sed -e 's|@PREFIX@|$(PREFIX)|' -e 's|@LIBDIR@|$(LIBDIR)|' -e 's|@INCLUDEDIR@|$(INCLUDEDIR)|' \
-	    -e 's|@VERSION@|$(AS_VER)|' -e 's|@OPENMP@|$(OPENMP)|' -e 's|@LAPACK@|$(LAPACK_LIBS)|' tools/activeshell.pc.in > $(DESTDIR)$(LIBDIR)/pkgconfig/activeshell.pc
+	@./tools/install.sh install
 
 # Removes what install wrote; shared folders (bin, lib, ...) are left.
 uninstall:
-	rm -f $(DESTDIR)$(BINDIR)/activeshell $(DESTDIR)$(LIBDIR)/libactiveshell.a \
-	    $(DESTDIR)$(INCLUDEDIR)/activeshell.h $(DESTDIR)$(INCLUDEDIR)/activeshell_ode.h $(DESTDIR)$(MAN1DIR)/activeshell.1 \
-	    $(DESTDIR)$(INCLUDEDIR)/as_stability.h $(DESTDIR)$(INCLUDEDIR)/as_axial.h \
-	    $(DESTDIR)$(LIBDIR)/pkgconfig/activeshell.pc
-	rm -rf $(DESTDIR)$(ASDATADIR)
+	@./tools/install.sh uninstall
 
 # Memory and undefined-behaviour checks (issue 7), each in its own build
 # tree so they never mix with build/: `make check-sanitize` (ASan + UBSan:

@@ -8,6 +8,10 @@
 
 #include <stddef.h>
 
+#ifdef __cplusplus
+extern "C" { /* a C++ program links the C names */
+#endif
+
 /* A system m x'' = -zeta x' + F(x) of n coordinates outside any shell,
  * stepped by the same integrators (tests, small models). The caller owns
  * the arrays. f holds F(x) while f_valid is set; the steppers keep the pair
@@ -57,5 +61,9 @@ typedef struct as_adapt_stats {
     double t0, h;       /* the last accepted step: [t0, t0 + h] */
 } as_adapt_stats;
 as_adapt_stats as_adapt_get_stats(const as_adapt *a);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

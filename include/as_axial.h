@@ -22,6 +22,10 @@
 
 #include "activeshell.h"
 
+#ifdef __cplusplus
+extern "C" { /* a C++ program links the C names */
+#endif
+
 enum as_symmetry { AS_SYM_NONE = 0, AS_SYM_AXIAL = 1 };
 /* AS_OK; AS_EINVAL (the state is not symmetric, or an adaptive method; the
  * reason in as_error) or AS_ENOMEM. AS_SYM_NONE expands the state into
@@ -48,5 +52,9 @@ void as_axial_expand(const as_shell *s, const as_axial *a, const double *w, doub
  * watches are not called. AS_OK, AS_EINVAL (adaptive method) or
  * AS_EDIVERGED, with s->err set. */
 int as_axial_run(as_shell *s, as_axial *a, long nsteps);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

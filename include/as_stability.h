@@ -12,6 +12,10 @@
 
 #include "activeshell.h"
 
+#ifdef __cplusplus
+extern "C" { /* a C++ program links the C names */
+#endif
+
 enum as_stab_method {
     AS_STAB_AUTO = 0, /* block when the state is C_nphi symmetric, else full */
     AS_STAB_FULL,     /* the whole 3N x 3N matrix (LAPACK dgeev) */
@@ -65,5 +69,9 @@ void as_jacobian(const as_shell *s, const double *x, double *J);
 /* Largest departure from C_nphi symmetry of positions (relative to R),
  * and 1 if K and l0 are the same along every orbit of springs, else 0. */
 double as_symmetry_error(const as_shell *s, int *k_symmetric);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

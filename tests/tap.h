@@ -25,6 +25,22 @@ static void ok(int cond, const char *fmt, ...)
     if (!cond) nfail++;
 }
 
+/* Skipped: TAP's "ok N - what # SKIP why", counted apart by tests/run.sh. */
+__attribute__((unused)) static void tap_skip(const char *what, const char *why)
+{
+    printf("ok %d - %s # SKIP %s\n", ++ntests, what, why);
+}
+
+/* The most threads a test can ask of this build: n, or 1 without OpenMP
+ * (make OPENMP=), where s.threads > 1 is refused; said once, as a skip. */
+__attribute__((unused)) static int tap_threads(int n)
+{
+    static int said;
+    if (as_max_threads() > 0) return n;
+    if (!said++) tap_skip("the cases on more than one thread", "this build has no OpenMP (make OPENMP=)");
+    return 1;
+}
+
 static int tap_done(void)
 {
     printf("1..%d\n", ntests);

@@ -20,6 +20,19 @@ function T.skip(name, reason)
   T.n = T.n + 1
   print(("ok %d - %s # SKIP %s"):format(T.n, name, reason))
 end
+-- T.threads(list) -> the thread counts of list that this build can run:
+-- all of them, or only 1 without OpenMP (make OPENMP=), where s.threads > 1
+-- is refused; the others are said once, as a skip.
+function T.threads(list)
+  if require("activeshell.core").max_threads() > 0 then return list end
+  if not T.said_threads then
+    T.said_threads = true
+    T.skip("the cases on more than one thread", "this build has no OpenMP (make OPENMP=)")
+  end
+  local out = {}
+  for _, n in ipairs(list) do if n == 1 then out[#out + 1] = 1 end end
+  return out
+end
 function T.near(a, b, tol, name)
   local good = math.abs(a - b) <= tol
   if not good then print(("#   got %.10g, want %.10g +- %g"):format(a, b, tol)) end

@@ -27,4 +27,11 @@ ok "$(grep -q 'lua5.4' "$tmp/log"; echo $?)" "the compile line carries pkg-confi
 # the link flags, read the same way (make -n prints the program's link line)
 line=$(PATH="$tmp/bin:$PATH" make -n --no-print-directory BUILD="$B" DEPS_SH="$tmp/deps" activeshell 2>&1 | grep -e '-o activeshell')
 ok "$(echo "$line" | grep -q -e '-llua5.4'; echo $?)" "the link line has pkg-config's libraries"
+# changed flags rebuild (an object built without OpenMP stayed in a
+# program with it); unchanged ones do not
+F=$tmp/flags-build
+c() { make --no-print-directory BUILD="$F" "$@" "$F/grid.o" 2>&1 | grep -c 'grid\.c'; }
+first=$(c); again=$(c); other=$(c CFLAGS=-O1); same=$(c CFLAGS=-O1); back=$(c)
+[ "$first$again$other$same$back" = 10101 ]
+ok $? "an object is built again when the flags change, and only then (compiles: $first $again $other $same $back)"
 echo "1..$n"

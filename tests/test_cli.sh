@@ -295,7 +295,7 @@ EOF2
 $AS scripts/sweep.lua --help > $tmp/sh.out 2>&1; rc=$?
 [ $rc = 0 ] && grep -q "script=FILE.lua" $tmp/sh.out && grep -q "merge=DIR" $tmp/sh.out
 ok $? "scripts/sweep.lua --help lists its arguments (rc=$rc)"
-(cd $tmp && $OLDPWD/$AS $OLDPWD/scripts/sweep.lua script=$tmp/nosuch.lua p=1,2 > $tmp/sh.out 2>&1); rc=$?
+(cd $tmp && "$OLDPWD/$AS" "$OLDPWD/scripts/sweep.lua" script=$tmp/nosuch.lua p=1,2 > $tmp/sh.out 2>&1); rc=$?
 [ $rc = 2 ] && [ "$(cat $tmp/sh.out)" = "activeshell: sweep: script=$tmp/nosuch.lua: no such file" ] && [ ! -e $tmp/sweep.csv ]
 ok $? "a sweep of a missing script: one line, exit 2, nothing written (rc=$rc)"
 printf 'print("result status=steady")\n' > $tmp/ok1.lua
@@ -346,7 +346,7 @@ $AS scripts/sweep.lua script=$tmp/two.lua p=1,2 merge=$tmp/twod out=$tmp/twom.cs
 ok $? "merge= exits 1 on a point with two result lines (rc=$rc)"
 # a script named like an option is swept (the job line ends the options with --)
 mkdir -p $tmp/dash && printf 'print("result status=steady p=" .. arg[1]:sub(3))\n' > $tmp/dash/-x.lua
-(cd $tmp/dash && $OLDPWD/$AS $OLDPWD/scripts/sweep.lua script=-x.lua p=1,2 out=d.csv > /dev/null 2>&1); rc=$?
+(cd $tmp/dash && "$OLDPWD/$AS" "$OLDPWD/scripts/sweep.lua" script=-x.lua p=1,2 out=d.csv > /dev/null 2>&1); rc=$?
 [ $rc = 0 ] && [ "$(grep -c steady $tmp/dash/d.csv)" = 2 ]
 ok $? "a script named -x.lua is swept (rc=$rc)"
 # scripts/sweep.lua: a parameter named _ is a parameter (it was the

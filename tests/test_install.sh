@@ -81,6 +81,12 @@ C
     [ -s "$tmp/cc.log" ] && sed 's/^/#   /' "$tmp/cc.log"
     out=$(cd "$tmp" && ./prog)
     ok "$(echo "$out" | grep -Eq '^394 812 100[0-9]\.[0-9]$' && [ -s "$tmp/c.vtp" ]; echo $?)" "it runs (nv ns A, and writes a .vtp): $out"
+    # and from C++: the headers declare C names (extern "C")
+    if command -v g++ >/dev/null 2>&1; then
+        cp "$tmp/prog.c" "$tmp/prog.cc"
+        (cd "$tmp" && g++ -o progxx prog.cc $flags && ./progxx) >"$tmp/cxx.log" 2>&1
+        ok $? "a C++ program links against the installed core and runs ($(tail -1 "$tmp/cxx.log"))"
+    else skip "a C++ program" "no g++"; fi
     printf '#include <activeshell.h>\nint f(as_shell *s) { return s->nv; }\n' > "$tmp/peek.c"
     ! (cd "$tmp" && ${CC:-cc} -std=c11 -c peek.c $flags) >/dev/null 2>&1
     ok $? "the shell is opaque: a program cannot read its fields"
@@ -103,5 +109,21 @@ ok "$([ "$out" = 394 ]; echo $?)" "a staged (moved) tree still finds its modules
 make -s uninstall DESTDIR="$D" PREFIX=/opt/as >"$tmp/log" 2>&1
 left=$(find "$D" ! -type d)
 ok "$([ -z "$left" ]; echo $?)" "uninstall with DESTDIR leaves no file"
+
+# hostile folder names: never split, never run, never a removal outside
+H=$tmp/hostile; mkdir -p "$H/work/q/share/activeshell"; touch "$H/p" "$H/work/q/share/activeshell/data"
+(cd "$H/work" && make -s -f "$top/Makefile" -C "$top" install PREFIX="$H/p q") >"$tmp/log" 2>&1; rc=$?
+[ $rc -ne 0 ] && grep -q "PREFIX '$H/p q' holds a space" "$tmp/log" && [ ! -e "$top/q" ] && [ -f "$H/p" ]
+ok $? "PREFIX with a space is refused in one line, nothing made ($(head -1 "$tmp/log"))"
+(cd "$H/work" && make -s -C "$top" uninstall PREFIX="$H/p q") >"$tmp/log" 2>&1
+[ -f "$H/p" ] && [ -f "$H/work/q/share/activeshell/data" ] && [ ! -e "$top/q" ]
+ok $? "uninstall with such a PREFIX removes nothing (the file $H/p and ./q/share/activeshell stay)"
+make -s install PREFIX="$H/a&b|c" >"$tmp/log" 2>&1 && grep -qxF "prefix=$H/a&b|c" "$H/a&b|c/lib/pkgconfig/activeshell.pc" &&
+    [ ! -e "$top/b" ] && [ ! -e "$top/c" ]
+ok $? "PREFIX with & and | installs there, named as it is in the pkg-config file"
+echo "a user's notes" > "$H/a&b|c/share/activeshell/notes.txt"
+make -s uninstall PREFIX="$H/a&b|c" >"$tmp/log" 2>&1
+left=$(cd "$H/a&b|c" && find . -type f)
+ok "$([ "$left" = ./share/activeshell/notes.txt ]; echo $?)" "uninstall removes only what install wrote: a user's file in share/activeshell stays (left: $left)"
 cd "$top" || exit 1
 echo "1..$n"

@@ -49,6 +49,12 @@ if command -v clang >/dev/null 2>&1; then
             src/core/forces.c src/core/curvature.c src/core/sweep.c 2>&1)
         [ -z "$err" ]; ok $? "the level-$l kernels compile with clang${err:+: $(echo "$err" | head -1)}"
     done
+    # every source, as make CC=clang builds it (clang 14 knows no
+    # __builtin_cpu_supports("x86-64-v4"), and GCC's ivdep is no pragma of its)
+    flags="-std=c11 -ffp-contract=off -D_GNU_SOURCE -DAS_DISPATCH -Wall -Wextra -Wshadow -Wno-unused-parameter -Werror -fopenmp"
+    err=$(clang $flags -Iinclude -Isrc/core -Isrc/lua -Isrc/app $(pkg-config --cflags lua5.4 libedit 2>/dev/null) -fsyntax-only \
+        src/*/*.c 2>&1)
+    [ -z "$err" ]; ok $? "every source compiles with clang, no warning (make CC=clang)${err:+: $(echo "$err" | head -1)}"
 else
     n=$((n + 1)); echo "ok $n - the kernels with clang # SKIP clang is not installed"
 fi

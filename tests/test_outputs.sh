@@ -183,7 +183,7 @@ L.gnuplot(H .. "/chart/c", { "$d << EOD\n1 2\n2 3\nEOD" }, "plot $d with lines",
 local F = dofile(arg[2] .. "/scripts/figures/lib.lua")
 F.mkdir(H .. "/fig/$(touch PWNED)")
 LUA
-(cd $tmp && DISPLAY= $OLDPWD/$AS -q $tmp/inject.lua "$H" "$OLDPWD" > $tmp/inj.out 2> $tmp/inj.err)
+(cd $tmp && DISPLAY= "$OLDPWD/$AS" -q $tmp/inject.lua "$H" "$OLDPWD" > $tmp/inj.out 2> $tmp/inj.err)
 rc=$?
 [ $rc = 0 ] && grep -q "^rows	4	tmax" $tmp/inj.out && [ -d "$H/sub/\$(touch PWNED)" ] && [ -d "$H/chart/\$(touch PWNED)" ] \
     && [ -d "$H/fig/\$(touch PWNED)" ]

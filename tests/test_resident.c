@@ -70,7 +70,7 @@ static void test_shapes(void)
 {
     static const int shapes[][2] = {{15, 28}, {3, 4}, {60, 112}, {5, 2100}};
     for (int i = 0; i < 4; i++)
-        for (int threads = 1; threads <= 2; threads++) {
+        for (int threads = 1; threads <= tap_threads(2); threads++) {
             int nt = shapes[i][0], np = shapes[i][1];
             long n = nt * np > 5000 ? 40 : 200;
             as_shell *a = scene(nt, np, 1), *b = scene(nt, np, threads);
@@ -96,7 +96,7 @@ static void test_active(void)
 {
     static const int shapes[][2] = {{15, 28}, {3, 4}, {60, 112}, {5, 2100}};
     for (int i = 0; i < 4; i++)
-        for (int threads = 1; threads <= 2; threads++) {
+        for (int threads = 1; threads <= tap_threads(2); threads++) {
             int nt = shapes[i][0], np = shapes[i][1];
             long n = nt * np > 5000 ? 40 : 300;
             as_shell *a = scene(nt, np, 1), *b = scene(nt, np, threads);
@@ -573,7 +573,7 @@ static int diverges(double len, int off, int threads, int active, long steps)
 
 static void test_runaway_bound(void)
 {
-    for (int threads = 1; threads <= 3; threads++)
+    for (int threads = 1; threads <= tap_threads(3); threads++)
         for (int active = 0; active <= 1; active++)
             for (long steps = 1; steps <= 3; steps += 2) {
                 double lo = 0, hi = 1e3; /* the AoS path: diverged at lo, not at hi */
@@ -632,8 +632,9 @@ int main(void)
     test_active();
     test_update_direct();
     test_update_ghosts();
-    for (int t = 1; t <= 2; t++) test_reader(t), test_writer(t), test_divergence(t), test_active_hooked(t), test_callback_writers(t);
-    for (int t = 1; t <= 3; t++) test_divergence_edges(t);
+    for (int t = 1; t <= tap_threads(2); t++)
+        test_reader(t), test_writer(t), test_divergence(t), test_active_hooked(t), test_callback_writers(t);
+    for (int t = 1; t <= tap_threads(3); t++) test_divergence_edges(t);
     test_before_force();
     test_step_after_run();
     test_memory_cap();

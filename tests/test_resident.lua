@@ -21,7 +21,7 @@ local function state(s) return s:hash() end
 -- 1. a hook reading x every 10 steps sees the state of the step it runs
 -- after (against a clone stepped to the same step), and the run's hash is
 -- that of the run without the hook
-for _, threads in ipairs { 1, 2 } do
+for _, threads in ipairs(T.threads { 1, 2 }) do
   local a, b = swollen(threads), swollen(threads)
   local seen, good = 0, true
   local ref = swollen(threads)
@@ -104,7 +104,7 @@ do
 end
 
 -- 6. threads: the same hash on 1 and 2 threads
-do
+if #T.threads { 2 } > 0 then
   local a, b = swollen(1), swollen(2)
   a:step(400)
   b:step(400)
@@ -112,7 +112,7 @@ do
 end
 
 -- 7. divergence: a runaway velocity set by a hook is found at its vertex
-for _, threads in ipairs { 1, 2 } do
+for _, threads in ipairs(T.threads { 1, 2 }) do
   local s = swollen(threads)
   s:on("after_step", function(sh) if sh.steps == 20 then sh.v[77] = { 0, 0, 1e200 } end end)
   local reason, st = s:run { max_steps = 100, steady = false }

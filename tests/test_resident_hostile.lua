@@ -36,7 +36,7 @@ end
 -- one more evaluation (266 for 200 steps instead of 200). The oracle: the
 -- same reads between runs of 3 steps (a run starts with the rows dropped).
 for _, how in ipairs { "needs", "view" } do
-  for _, threads in ipairs { 1, 2 } do
+  for _, threads in ipairs(T.threads { 1, 2 }) do
     local a, b = globe { threads = threads }, globe { threads = threads }
     local fa, fb = 0, 0
     local function read(sh)
@@ -102,7 +102,7 @@ local writers = {
   gjf = function(sh) sh.integrator = sh.integrator == "exp" and "gjf" or "exp" end,
   dopri5 = function(sh) sh.integrator = sh.integrator == "exp" and "dopri5" or "exp" end,
   bs32 = function(sh) sh.integrator = sh.integrator == "exp" and "bs32" or "exp" end,
-  threads = function(sh) sh.threads = sh.threads == 1 and 2 or 1 end,
+  threads = #T.threads { 2 } > 0 and function(sh) sh.threads = sh.threads == 1 and 2 or 1 end or nil,
   fix_drift = function(sh) sh.fix_drift = not sh.fix_drift end,
   fix_drift_on_off = function(sh) sh.fix_drift = true; sh.fix_drift = false end,
   fix_drift_on_read_off = function(sh) sh.fix_drift = true; local _ = sh.force[1][1]; sh.fix_drift = false end,
@@ -160,7 +160,7 @@ end
 -- in the checkpoint are the rows', handed to s->f at the hook's sync).
 for _, point in ipairs { "before_force", "after_step" } do
   for _, act in ipairs { false, true } do
-    for _, threads in ipairs { 1, 2 } do
+    for _, threads in ipairs(T.threads { 1, 2 }) do
       for _, k in ipairs { 1, 37, 64 } do
         local a = globe { threads = threads }
         if act then active(a) end
@@ -188,7 +188,7 @@ for _, shape in ipairs { { 3, 4 }, { 3, 6 }, { 4, 4 }, { 5, 8 }, { 3, 40 }, { 40
     return s
   end
   local one = scene(1)
-  for _, threads in ipairs { 2, 3, 4 } do
+  for _, threads in ipairs(T.threads { 2, 3, 4 }) do
     local s = scene(threads)
     T.ok(same(one, s), ("%dx%d globe (%d rings) on %d threads: bitwise 1 thread (%s)"):format(shape[1], shape[2],
       shape[1] - 1, threads, show(one, s)))
@@ -278,7 +278,7 @@ end
 -- by needs and by the view.
 for _, act in ipairs { false, true } do
   for _, how in ipairs { "needs", "view" } do
-    for _, threads in ipairs { 1, 2 } do
+    for _, threads in ipairs(T.threads { 1, 2 }) do
       local a, b = globe { threads = threads }, globe { threads = threads }
       if act then active(a); active(b) end
       a:on("after_step", function(sh) if how == "view" then local _ = sh.curvature[7] end end,

@@ -47,7 +47,7 @@ agree("a wide globe (nphi = 400, ntheta = 5)", { nphi = 400, ntheta = 5 }, nil, 
 agree("fix_drift", {}, function(s) s.fix_drift = true end)
 agree("pole = ring", {}, function(s) s.pole = "ring" end)
 agree("angle = chord", { angle = "chord" })
-agree("threads = 2", { threads = 2 })
+if #T.threads { 2 } > 0 then agree("threads = 2", { threads = 2 }) end
 agree("zeta = 0", { zeta = 0 })
 for _, m in ipairs { "exp", "verlet", "euler", "gjf", "rk4" } do agree("integrator " .. m, { integrator = m }) end
 

@@ -113,7 +113,7 @@ for ii, int in ipairs(ints) do
     for _, pole in ipairs { "circle", "ring" } do
       for _, thr in ipairs { -1, 0, 0.12, 0.2, 1e300 } do
         n = n + 1
-        local fd, threads = n % 3 == 0, n % 4 == 0 and 2 or 1
+        local fd, threads = n % 3 == 0, n % 4 == 0 and T.threads { 1, 2 }[2] or 1
         local ok, desc = twins(function()
           local s = shell.globe { ntheta = 8 + ii, nphi = 10 + 2 * (n % 3), dt = 1e-2, threads = threads }
           s.integrator, s.angle, s.pole, s.fix_drift, s.pressure = int, ang, pole, fd, 0.15

@@ -15,8 +15,6 @@
 #endif
 
 #define R restrict
-/* the loops below touch distinct rows; tell the vectoriser so */
-#define EACH_K _Pragma("GCC ivdep") for
 
 /* Fast curvature on the grid layout. Along a ring, theta at vertex k is
  * the turn between the tangents of springs k-1 and k. Along a great circle

@@ -28,8 +28,6 @@
 _Static_assert(AS_VW <= AS_GRID_SLACK, "a vector is wider than the grid's slack");
 
 #define R restrict
-/* the loops below touch distinct rows; tell the vectoriser so */
-#define EACH_K _Pragma("GCC ivdep") for
 
 /* One force evaluation: the grid, and the poles kept apart. */
 typedef struct as_pass {

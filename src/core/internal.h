@@ -462,6 +462,13 @@ static inline void as_grid_unpack_row(const as_grid *g, int m, double *dst)
 #define AS_K__(n, l) n##_v##l
 /* The integrators' loops are cloned per level by the compiler (selected by
  * cpuid alone, not AS_KERNELS): bitwise the same at every level, as above. */
+/* The kernels' loops touch distinct rows: EACH_K (int k = 0; ...) tells
+ * the vectoriser so, in each compiler's words. */
+#if defined(__clang__)
+#define EACH_K _Pragma("clang loop vectorize(assume_safety)") for
+#else
+#define EACH_K _Pragma("GCC ivdep") for
+#endif
 #if defined(AS_DISPATCH) && defined(__GNUC__) && !defined(__clang__)
 #define AS_CLONES __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
 #else

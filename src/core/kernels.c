@@ -40,12 +40,25 @@ static const as_kernel_level levels[] = {
 };
 #define NLEVELS ((int)(sizeof levels / sizeof levels[0]))
 
+/* GCC 12 names the levels; clang 14 knows only single features, so
+ * there a level is its vector features (every processor with them has
+ * the level's others: movbe, lzcnt, f16c, xsave) */
+#if defined(__clang__)
+#define HAS_V3() (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") && __builtin_cpu_supports("bmi") && \
+                  __builtin_cpu_supports("bmi2"))
+#define HAS_V4() (HAS_V3() && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") && \
+                  __builtin_cpu_supports("avx512cd") && __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512vl"))
+#else
+#define HAS_V3() __builtin_cpu_supports("x86-64-v3")
+#define HAS_V4() __builtin_cpu_supports("x86-64-v4")
+#endif
+
 static int supported(const as_kernel_level *k)
 {
 #ifdef AS_DISPATCH
     __builtin_cpu_init();
-    if (k->pass == as_grid_pass_v4) return __builtin_cpu_supports("x86-64-v4");
-    if (k->pass == as_grid_pass_v3) return __builtin_cpu_supports("x86-64-v3");
+    if (k->pass == as_grid_pass_v4) return HAS_V4();
+    if (k->pass == as_grid_pass_v3) return HAS_V3();
 #endif
     (void)k;
     return 1;
