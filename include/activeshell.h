@@ -11,12 +11,19 @@
  * m = 1, zeta = 6; pressure: force per area).
  *
  * Indices in this API are 0-based; the Lua binding presents them 1-based.
+ * Pointers must be valid unless a function says that NULL is allowed
+ * (as in the C library); a shell belongs to one thread at a time, and a
+ * callback may not step, run or free the shell that called it.
  */
 #ifndef ACTIVESHELL_H
 #define ACTIVESHELL_H
 
 #include <stddef.h>
 #include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" { /* a C++ program links the C names */
+#endif
 
 /* Handles: the structs are the core's own (src/core/internal.h). */
 typedef struct as_shell as_shell;
@@ -83,7 +90,7 @@ enum as_hook_result { AS_HOOK_CONTINUE = 0, AS_HOOK_STOP = 1, AS_HOOK_ERROR = -1
 
 /* Geometry of the globe network. */
 typedef struct as_globe_def {
-    double R;   /* radius of the ground-state sphere (default 9) */
+    double R;   /* radius of the ground-state sphere (default 9; 1e-30..1e30) */
     int ntheta; /* intervals of theta: ntheta - 1 latitude rings (default 15) */
     int nphi;   /* meridians, even (default 28) */
 } as_globe_def;
@@ -197,8 +204,11 @@ long long as_force_evals(const as_shell *s);
 void as_interrupt(int on);
 int as_interrupt_pending(void);
 /* The memory of all shells' arrays, in bytes, and a cap on it (0: none):
- * as_globe and as_clone refuse a shell that would go over it (AS_ENOMEM,
- * message naming the cap). The program's --max-memory sets it. */
+ * as_globe and as_load refuse a shell that would go over it (AS_ENOMEM,
+ * message naming the cap), as_clone returns NULL. It counts the arrays of
+ * the network (positions, springs, the grid, caches); the workspaces made
+ * later (threads' buffers, an adaptive method's stages, a watch's sides)
+ * are not counted. The program's --max-memory sets it. */
 size_t as_memory_in_use(void);
 void as_set_memory_cap(size_t bytes);
 /* Monotonic wall clock in seconds. */
@@ -209,7 +219,9 @@ int as_globe(as_shell **out, const as_globe_def *def, char *err, size_t errlen);
 void as_free(as_shell *s);
 as_shell *as_clone(const as_shell *s); /* state and topology; no hooks */
 
-/* Spring parameters; as_set_K records a switch for the steady criterion. */
+/* Spring parameters (springs 0..ns-1; AS_EINVAL outside, or for K < 0,
+ * l0 <= 0 or a non-finite value); as_set_K records a switch for the
+ * steady criterion. */
 int as_set_K(as_shell *s, int spring, double K);
 int as_set_l0(as_shell *s, int spring, double l0);
 void as_touch_positions(as_shell *s); /* call after writing s->x directly */
@@ -260,6 +272,7 @@ double as_kinetic_energy(const as_shell *s);
 /* Largest relative spread (max - min) / mean of the ring radii, over rings:
  * 0 for an axisymmetric shape. */
 double as_asymmetry(const as_shell *s);
+/* Largest force on a vertex; NaN where any force is (never 0 then). */
 double as_max_force(const as_shell *s);
 
 /* Per-spring quantity, recomputed only if positions or K changed. */
@@ -281,7 +294,7 @@ const char *as_integrator_name(int integrator);
 int as_integrator_from_name(const char *name);
 int as_step(as_shell *s);
 typedef struct as_run_def {
-    double tmax;     /* stop at t >= tmax (inf: none) */
+    double tmax;     /* stop at t >= tmax (INFINITY: none; NaN is refused) */
     long max_steps;  /* stop after this many steps (<= 0: none) */
     int steady;      /* stop at the steady state */
 } as_run_def;
@@ -300,8 +313,16 @@ int as_callback_count(const as_shell *s);
 as_callback *as_callback_at(const as_shell *s, int i); /* like strchr: const in, writable out */
 as_watch *as_watch_at(const as_shell *s, int k);
 int as_watch_count(const as_shell *s);
-/* Depth of a trigger tree; deeper than AS_TRIGGER_MAX_DEPTH is refused. */
+/* Depth of a trigger tree (counted to AS_TRIGGER_MAX_DEPTH + 1); deeper is
+ * refused. */
 int as_trigger_depth(const as_trigger *t);
+/* AS_OK, or AS_EINVAL with the reason in err: a node's fields (EVERY's
+ * n >= 1, PERIOD's period > 0 and t0 finite, AT/AFTER/BEFORE's t0 not NaN,
+ * PREDICATE's pred, AND/OR's a and b, NOT's a, a known kind), the depth,
+ * and no node twice in t or shared with the trees in others (the triggers
+ * of the callbacks already added): a trigger belongs to one callback,
+ * which frees it. as_add_hook and as_add_watch check with it. */
+int as_trigger_check(const as_trigger *t, const as_trigger *const *others, int nothers, char *err, size_t errlen);
 #define AS_TRIGGER_MAX_DEPTH 64
 int as_trigger_fires(as_shell *s, as_trigger *t); /* 1, 0, or -1 (error) */
 
@@ -358,7 +379,9 @@ int as_export_npz(as_shell *s, const char *path);
  * call as_restore_watches (the Lua binding does so at the first run). The
  * file carries a magic, a format version and an FNV-1a 64 checksum; it is
  * written to PATH.tmp, flushed and renamed onto PATH. A non-finite state
- * is not saved (AS_EINVAL), so a diverged run never replaces a good file.
+ * is not saved (AS_EINVAL), so a diverged run never replaces a good file;
+ * nor is one the loader would refuse (a NaN pressure, say): the message
+ * names the part.
  * Errors: AS_EIO (open, write, rename), AS_EINVAL (not a checkpoint,
  * truncated, corrupted, other version, bad values), AS_ENOMEM; the message
  * goes to err. */
@@ -445,5 +468,9 @@ int as_mark_velocity_full(as_shell *s);
  * AS_STOP_INTERRUPTED or AS_STOP_DIVERGED; st->steps counts iterations.
  * Returns AS_OK, AS_EINVAL (bad ftol or max_iter) or AS_EDIVERGED. */
 int as_fire(as_shell *s, double ftol, long max_iter, as_run_stats *st);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -5,6 +5,7 @@
 #include "activeshell.h"
 #include "internal.h"
 
+#include <float.h>
 #include <math.h>
 #include <time.h>
 #include <stdarg.h>
@@ -56,7 +57,7 @@ int as_set_dynamics(as_shell *s, const as_dynamics *d)
 {
     const char *bad = !(d->m > 0) || !isfinite(d->m)           ? "m must be finite and > 0"
                       : !(d->zeta >= 0) || !isfinite(d->zeta)  ? "zeta must be finite and >= 0"
-                      : !(d->dt > 0) || !isfinite(d->dt)       ? "dt must be finite and > 0"
+                      : !(d->dt >= DBL_MIN) || !isfinite(d->dt) ? "dt must be finite and at least 2.2e-308 (a normal double)"
                       : d->integrator < 0 || d->integrator >= AS_INT_COUNT ? "unknown integrator"
                       : (d->exact_angle != 0 && d->exact_angle != 1) ? "exact_angle must be 0 or 1"
                       : (d->fix_drift != 0 && d->fix_drift != 1)     ? "fix_drift must be 0 or 1"
@@ -71,6 +72,7 @@ int as_set_dynamics(as_shell *s, const as_dynamics *d)
     if (d->exact_angle != s->dyn.exact_angle || d->pole != s->dyn.pole) s->k_version++; /* cached curvature is stale */
     if (d->fix_drift != s->dyn.fix_drift || d->m != s->dyn.m) s->f_valid = 0; /* cached forces too */
     s->dyn = *d;
+    if (s->step_rest > d->dt) s->step_rest = 0; /* a cut step's rest is part of one step of the new dt */
     return AS_OK;
 }
 

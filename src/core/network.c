@@ -54,8 +54,10 @@ int as_spring_id(const as_shell *s, int kind, int circle, int index)
 
 static int validate(const as_globe_def *d, char *err, size_t errlen)
 {
-    if (!(d->R > 0) || !isfinite(d->R)) {
-        snprintf(err, errlen, "globe: R must be a positive finite number (got %g)", d->R);
+    /* a length's cube (a volume, a cubic force) and its square's square
+     * must stay normal doubles: outside, areas and forces are 0, inf or NaN */
+    if (!(d->R >= 1e-30 && d->R <= 1e30)) {
+        snprintf(err, errlen, "globe: R must be a positive finite number within 1e-30..1e30 (got %g)", d->R);
         return AS_EINVAL;
     }
     if (d->ntheta < 3 || d->ntheta > 2000) {
@@ -67,7 +69,7 @@ static int validate(const as_globe_def *d, char *err, size_t errlen)
         return AS_EINVAL;
     }
     /* about 2 KiB of state and workspace per vertex: refuse what cannot be meant */
-    if ((long)(d->ntheta - 1) * d->nphi > AS_MAX_VERTICES) {
+    if ((long)(d->ntheta - 1) * d->nphi + 2 > AS_MAX_VERTICES) {
         snprintf(err, errlen, "globe: %d x %d is %ld vertices, more than the limit of %d", d->ntheta, d->nphi,
                  (long)(d->ntheta - 1) * d->nphi + 2, AS_MAX_VERTICES);
         return AS_EINVAL;
@@ -372,7 +374,7 @@ as_shell *as_clone(const as_shell *src)
 int as_set_K(as_shell *s, int i, double K)
 {
     if (i < 0 || i >= s->ns) {
-        snprintf(s->err, sizeof s->err, "spring %d out of range 1..%d", i + 1, s->ns);
+        snprintf(s->err, sizeof s->err, "spring %d out of range 0..%d", i, s->ns - 1); /* the C API counts from 0 */
         return AS_EINVAL;
     }
     if (!(K >= 0) || !isfinite(K)) {
@@ -391,7 +393,7 @@ int as_set_K(as_shell *s, int i, double K)
 int as_set_l0(as_shell *s, int i, double l0)
 {
     if (i < 0 || i >= s->ns) {
-        snprintf(s->err, sizeof s->err, "spring %d out of range 1..%d", i + 1, s->ns);
+        snprintf(s->err, sizeof s->err, "spring %d out of range 0..%d", i, s->ns - 1); /* the C API counts from 0 */
         return AS_EINVAL;
     }
     if (!(l0 > 0) || !isfinite(l0)) {

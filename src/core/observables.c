@@ -140,7 +140,9 @@ double as_max_norm3(const double *a, int n)
     for (int i = 0; i < n; i++) {
         const double *p = a + 3 * i;
         double q = p[0] * p[0] + p[1] * p[1] + p[2] * p[2];
-        m = q > m ? q : m;
+        /* a NaN stays: a NaN force or speed is never a small one (FIRE
+         * called a NaN state converged, its largest force 0) */
+        m = q > m || q != q ? q : m;
     }
     return sqrt(m);
 }

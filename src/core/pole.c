@@ -57,4 +57,4 @@ int as_pole_from_name(const char *name)
     return -1;
 }
 
-const char *as_pole_name(int pole) { return pole == AS_POLE_RING ? "ring" : "circle"; }
+const char *as_pole_name(int pole) { return pole == AS_POLE_RING ? "ring" : pole == AS_POLE_CIRCLE ? "circle" : "?"; }

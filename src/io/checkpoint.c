@@ -214,6 +214,8 @@ static void put_watch(wbuf *b, int quantity, double threshold, int initial, int 
     put(b, name, len);
 }
 
+static const char *checkpoint_problem(const as_shell *s); /* what would not load back, or NULL */
+
 int as_save_mem(const as_shell *s, const void *extra, size_t extra_len, void **out, size_t *out_len,
                 char *err, size_t errlen)
 {
@@ -226,6 +228,9 @@ int as_save_mem(const as_shell *s, const void *extra, size_t extra_len, void **o
     if (!finite_all(s->x, nv3, &at) || !finite_all(s->v, nv3, &at))
         return fail(err, errlen, AS_EINVAL,
                     "checkpoint: the state is not finite (vertex %zu at t=%g); not saved", at / 3 + 1, s->t);
+    /* nor a file that would not load back */
+    const char *bad = checkpoint_problem(s);
+    if (bad) return fail(err, errlen, AS_EINVAL, "checkpoint: the state's %s would not load back; not saved", bad);
     wbuf b = {0};
     unsigned char hdr[HEADER] = {0};
     put(&b, hdr, HEADER); /* filled in at the end */
@@ -541,6 +546,51 @@ static int check_header(const unsigned char *p, size_t got, uint64_t file_len, u
     return AS_OK;
 }
 
+/* What a checkpoint's values must be. The loader refuses a file that
+ * breaks one; the saver refuses to write such a state (its file would
+ * not load back). Each is 1 where the value is wrong. */
+static int bad_dynamics(const as_dynamics *d)
+{
+    return !(d->m > 0) || !isfinite(d->m) || !(d->dt >= DBL_MIN) || !isfinite(d->dt) || !(d->zeta >= 0) ||
+           !isfinite(d->zeta) || d->integrator < 0 || d->integrator >= AS_INT_COUNT ||
+           (d->exact_angle != 0 && d->exact_angle != 1) || (d->fix_drift != 0 && d->fix_drift != 1) ||
+           (d->pole != AS_POLE_CIRCLE && d->pole != AS_POLE_RING);
+}
+
+static int bad_steady(const as_steady_def *st)
+{
+    return !(st->vtol > 0) || !isfinite(st->vtol) || !(st->settle >= 0) || !isfinite(st->settle) || st->check_every < 1 ||
+           st->check_every > 1000000000;
+}
+
+/* the counters as a run can make them (max_steps is at most 2^62): one
+ * near 2^63 would overflow at the next step */
+static int bad_counters(const as_shell *s)
+{
+    return !isfinite(s->t) || s->step < 0 || s->step > COUNT_MAX || !isfinite(s->pressure) || isnan(s->last_switch_t) ||
+           s->switches < 0 || s->switches > COUNT_MAX || s->force_evals < 0 || s->force_evals > COUNT_MAX ||
+           !(s->runaway_length >= 0);
+}
+
+/* the rest of a step cut at a located switch is a part of one step */
+static int bad_rest(const as_shell *s) { return !(s->step_rest >= 0) || !(s->step_rest <= s->dyn.dt); }
+
+static int bad_springs(const as_shell *s)
+{
+    size_t ns = (size_t)s->ns;
+    return !all_ok(s->K, ns, 0, 0) || !all_ok(s->K0, ns, 0, 0) || !all_ok(s->l0, ns, 0, 1);
+}
+
+static const char *checkpoint_problem(const as_shell *s)
+{
+    if (bad_dynamics(&s->dyn)) return "dynamics (m, zeta, dt, integrator, angle, pole)";
+    if (bad_steady(&s->steady)) return "steady state (vtol, settle, check_every)";
+    if (bad_counters(s)) return "time, step or pressure";
+    if (bad_rest(s)) return "the rest of a cut step (step_rest)";
+    if (bad_springs(s)) return "spring constants or rest lengths";
+    return NULL;
+}
+
 /* The parts of as_load_mem. Each reads on from r into s and returns NULL,
  * OOM, or the name of what is malformed. */
 #define OOM "\001out of memory"
@@ -560,16 +610,11 @@ static const char *read_scalars(rbuf *rp, as_shell *s, uint32_t version, int *sy
     if (*symmetry != AS_SYM_NONE && *symmetry != AS_SYM_AXIAL) return "symmetry";
     s->v_full = version >= 4 ? get_i32(rp) : 0;
     if (s->v_full != 0 && s->v_full != 1) return "velocity kind (v_full)";
-    if (rp->short_read || !(d->m > 0) || !isfinite(d->m) || !(d->dt >= DBL_MIN) || !isfinite(d->dt) ||
-        !(d->zeta >= 0) || !isfinite(d->zeta) || d->integrator < 0 || d->integrator >= AS_INT_COUNT ||
-        (d->exact_angle != 0 && d->exact_angle != 1) || (d->fix_drift != 0 && d->fix_drift != 1) || (d->pole != AS_POLE_CIRCLE && d->pole != AS_POLE_RING))
-        return "dynamics";
+    if (rp->short_read || bad_dynamics(d)) return "dynamics";
     s->steady.vtol = get_f64(rp);
     s->steady.settle = get_f64(rp);
     s->steady.check_every = get_i32(rp);
-    if (rp->short_read || !(s->steady.vtol > 0) || !isfinite(s->steady.vtol) || !(s->steady.settle >= 0) ||
-        !isfinite(s->steady.settle) || s->steady.check_every < 1 || s->steady.check_every > 1000000000)
-        return "steady state";
+    if (rp->short_read || bad_steady(&s->steady)) return "steady state";
     s->t = get_f64(rp);
     s->step = get_i64(rp);
     s->pressure = get_f64(rp);
@@ -578,14 +623,8 @@ static const char *read_scalars(rbuf *rp, as_shell *s, uint32_t version, int *sy
     s->force_evals = get_i64(rp);
     s->runaway_length = get_f64(rp);
     s->step_rest = version >= 5 ? get_f64(rp) : 0;
-    /* the counters as a run can make them (max_steps is at most 2^62):
-     * one near 2^63 would overflow at the next step */
-    if (rp->short_read || !isfinite(s->t) || s->step < 0 || s->step > COUNT_MAX || !isfinite(s->pressure) ||
-        isnan(s->last_switch_t) || s->switches < 0 || s->switches > COUNT_MAX || s->force_evals < 0 ||
-        s->force_evals > COUNT_MAX || !(s->runaway_length >= 0))
-        return "time, step or pressure";
-    /* the rest of a step cut at a located switch is a part of one step */
-    if (!(s->step_rest >= 0) || !(s->step_rest <= s->dyn.dt)) return "the rest of a cut step (step_rest)";
+    if (rp->short_read || bad_counters(s)) return "time, step or pressure";
+    if (bad_rest(s)) return "the rest of a cut step (step_rest)";
     return NULL;
 }
 
@@ -601,8 +640,7 @@ static const char *read_arrays(rbuf *rp, as_shell *s)
     get_f64s(rp, s->l0, nsz);
     if (rp->short_read) return "arrays";
     if (!all_ok(s->x, nv3, -INFINITY, 0) || !all_ok(s->v, nv3, -INFINITY, 0)) return "positions or velocities";
-    if (!all_ok(s->K, nsz, 0, 0) || !all_ok(s->K0, nsz, 0, 0) || !all_ok(s->l0, nsz, 0, 1))
-        return "spring constants or rest lengths";
+    if (bad_springs(s)) return "spring constants or rest lengths";
     unsigned cached = get_u8(rp);
     if (cached > 1) return "force cache flag";
     if (cached) {
@@ -695,7 +733,12 @@ int as_load_mem(as_shell **out, const void *data, size_t len, void **extra, size
     if (nv != enr || ns != ens) BAD("vertex or spring count");
     if ((unsigned long long)(6 * enr + 3 * ens) * 8 > r.n - r.off) BAD("arrays: the payload is too short");
     char gerr[256];
-    if (as_globe(&s, &g, gerr, sizeof gerr)) {
+    int grc = as_globe(&s, &g, gerr, sizeof gerr);
+    if (grc == AS_ENOMEM) { /* the memory cap, or no memory: the file is not to blame */
+        rc = fail(err, errlen, AS_ENOMEM, "checkpoint: %s", gerr);
+        goto out;
+    }
+    if (grc) {
         rc = fail(err, errlen, AS_EINVAL, "checkpoint: bad globe (%s)", gerr);
         goto out;
     }

@@ -423,9 +423,35 @@ int as_write_vtk(as_shell *s, const char *springs_path, const char *faces_path, 
     return write_vtk(s, springs_path, faces_path, ascii, NULL);
 }
 
+/* A caller's data sets: their count, arrays and names, each name an XML
+ * attribute written as it is (no markup, no control character). */
+static int check_fields(as_shell *s, int nfields, const char *const *names, const double *const *data)
+{
+    if (nfields < 0 || nfields > 4096 || (nfields > 0 && (!names || !data))) {
+        snprintf(s->err, sizeof s->err, "write_vtk: %d data sets%s", nfields,
+                 nfields < 0 || nfields > 4096 ? " (0..4096 may be given)" : " without their names or arrays (NULL)");
+        return AS_EINVAL;
+    }
+    for (int i = 0; i < nfields; i++) {
+        const char *n = names[i];
+        if (!n || !*n || !data[i]) {
+            snprintf(s->err, sizeof s->err, "write_vtk: data set %d has no %s", i + 1, !data[i] && n && *n ? "array" : "name");
+            return AS_EINVAL;
+        }
+        for (const char *c = n; *c; c++)
+            if (strchr("<>&\"'", *c) || (unsigned char)*c < 32 || *c == 127) {
+                snprintf(s->err, sizeof s->err, "write_vtk: data set %d's name holds '%c' (no markup or control characters)",
+                         i + 1, (unsigned char)*c < 32 || *c == 127 ? '?' : *c);
+                return AS_EINVAL;
+            }
+    }
+    return AS_OK;
+}
+
 int as_write_vtk_fields(as_shell *s, const char *springs_path, const char *faces_path, int ascii, int nfields,
                         const char *const *names, const double *const *data)
 {
+    if (check_fields(s, nfields, names, data)) return AS_EINVAL;
     vfields fx = {nfields, names, data};
     return write_vtk(s, springs_path, faces_path, ascii, &fx);
 }

@@ -315,7 +315,8 @@ int as_set_numerics(as_shell *s, const as_numerics_def *d)
     const char *bad = !(d->rtol >= 0) || !isfinite(d->rtol)          ? "rtol must be finite and >= 0"
                       : !(d->atol >= 0) || !isfinite(d->atol)        ? "atol must be finite and >= 0"
                       : !(d->rtol > 0 || d->atol > 0)                ? "rtol and atol cannot both be 0"
-                      : !(d->hmax > 0)                               ? "hmax must be > 0"
+                      /* as_adapt_step gives up below 1e-14 max(1, |t|) */
+                      : !(d->hmax >= 1e-12)                          ? "hmax must be >= 1e-12 (a shorter step is an underflow)"
                       : !(d->event_tol >= DBL_MIN) || !isfinite(d->event_tol) ? "event_tol must be finite and > 0 (not denormal)"
                       : d->samples < 1 || d->samples > 1000          ? "samples must be in 1..1000"
                       : !(d->chatter_dt >= 0) || !isfinite(d->chatter_dt) ? "chatter_dt must be finite and >= 0"
@@ -466,8 +467,10 @@ static int adaptive_step(as_shell *s, numerics *nm, double tmax)
     int rc = as_adapt_step(nm->adapt, &o, &h, tmax);
     s->in_step = 0;
     if (rc) {
-        snprintf(s->err, sizeof s->err, "%s: step size underflow at t=%.6g (h=%.3g): the state diverges",
-                 as_integrator_name(method), s->t, h);
+        snprintf(s->err, sizeof s->err,
+                 "%s: step size underflow at t=%.6g: no step down to %.3g met rtol = %g, atol = %g (the state diverges, "
+                 "or the tolerances are too tight for doubles)",
+                 as_integrator_name(method), s->t, 1e-14 * fmax(1.0, fabs(s->t)), nm->def.rtol, nm->def.atol);
         return AS_EDIVERGED;
     }
     s->dyn.dt = h;
@@ -555,6 +558,10 @@ int as_locate_on_wedge(as_shell *s)
 /* One step of the selected method, then a finiteness check. */
 int as_step(as_shell *s)
 {
+    if (s->running) { /* a callback of this shell's run: the run's step is under way */
+        snprintf(s->err, sizeof s->err, "shell is running (a callback cannot step or run its own shell)");
+        return AS_EBUSY;
+    }
     if (s->symmetry) { /* the wedge's step, then the network expanded (symmetry.c) */
         if (as_locate_on_wedge(s)) return AS_EINVAL;
         int rc = as_sym_step(s);

@@ -29,8 +29,14 @@ static double dot(const double *a, const double *b, int n)
 
 int as_fire(as_shell *s, double ftol, long max_iter, as_run_stats *st)
 {
+    if (s->running) {
+        snprintf(s->err, sizeof s->err, "shell is running (a callback cannot step or run its own shell)");
+        if (st) memset(st, 0, sizeof *st), st->reason = AS_STOP_ERROR;
+        return AS_EBUSY;
+    }
     if (!(ftol > 0) || max_iter < 1) {
         snprintf(s->err, sizeof s->err, "fire: ftol must be > 0 and max_iter >= 1 (got %g, %ld)", ftol, max_iter);
+        if (st) memset(st, 0, sizeof *st), st->reason = AS_STOP_ERROR; /* as a refused as_run fills it */
         return AS_EINVAL;
     }
     /* the base step: the shell's dt, but not past the paper's scheme's

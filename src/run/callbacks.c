@@ -19,9 +19,18 @@
 static as_callback *append(as_shell *s, int type, as_trigger *trig, void *ud, void (*free_ud)(void *),
                            const char *name, const char *fallback)
 {
-    if (as_trigger_depth(trig) > AS_TRIGGER_MAX_DEPTH) {
-        snprintf(s->err, sizeof s->err, "trigger nested deeper than %d", AS_TRIGGER_MAX_DEPTH);
-        return NULL;
+    if (trig) {
+        const as_trigger **others = malloc((size_t)(s->ncb ? s->ncb : 1) * sizeof *others);
+        if (!others) {
+            snprintf(s->err, sizeof s->err, "out of memory adding a callback");
+            return NULL;
+        }
+        int n = 0;
+        for (int i = 0; i < s->ncb; i++)
+            if (s->cb[i].trigger) others[n++] = s->cb[i].trigger;
+        int rc = as_trigger_check(trig, others, n, s->err, sizeof s->err);
+        free(others);
+        if (rc) return NULL;
     }
     if (s->ncb == s->cap_cb) {
         int cap = s->cap_cb ? 2 * s->cap_cb : 8;
@@ -48,7 +57,7 @@ long long as_add_hook(as_shell *s, int point, as_trigger *trig, as_hook_fn fn, v
                       void (*free_ud)(void *), int needs, const char *name)
 {
     if (point < 0 || point >= AS_HOOK_COUNT || !fn) {
-        snprintf(s->err, sizeof s->err, "bad hook point %d", point);
+        snprintf(s->err, sizeof s->err, fn ? "bad hook point %d" : "hook at point %d: no function (fn is NULL)", point);
         return -1;
     }
     as_callback *c = append(s, point, trig, ud, free_ud, name, "hook");
@@ -62,7 +71,8 @@ long long as_add_watch(as_shell *s, int quantity, double threshold, int initial,
                        as_watch_fn fn, void *ud, void (*free_ud)(void *), const char *name)
 {
     if (quantity < 0 || quantity >= AS_Q_COUNT || !fn || !isfinite(threshold)) {
-        snprintf(s->err, sizeof s->err, "bad watch (quantity %d, threshold %g)", quantity, threshold);
+        snprintf(s->err, sizeof s->err, fn ? "bad watch (quantity %d, threshold %g)" : "watch: no function (fn is NULL)",
+                 quantity, threshold);
         return -1;
     }
     signed char *side = calloc((size_t)s->ns, 1);

@@ -29,6 +29,14 @@ static int callback_fires(as_shell *s, int i)
     return as_trigger_fires(s, s->cb[i].trigger);
 }
 
+/* A callback (or its trigger's predicate) that reported an error without
+ * saying what: the message names it. */
+static void blame(as_shell *s, int i)
+{
+    if (!s->err[0]) snprintf(s->err, sizeof s->err, "%s '%s' reported an error", s->cb[i].type == AS_CB_WATCH ? "watch" : "hook",
+                             s->cb[i].name);
+}
+
 static void compute_needs(as_shell *s, int needs)
 {
     if (needs & AS_NEED_CURVATURE) as_quantity(s, AS_Q_CURVATURE);
@@ -46,7 +54,7 @@ static int run_hooks(as_shell *s, int point)
     for (int i = 0; i < n && !reason; i++) {
         if (s->cb[i].dead || s->cb[i].type != point) continue;
         int f = callback_fires(s, i);
-        if (f < 0) reason = AS_STOP_ERROR;
+        if (f < 0) reason = AS_STOP_ERROR, blame(s, i);
         if (f <= 0 || s->cb[i].dead) continue; /* its own trigger may have removed it */
         as_state_sync(s); /* the symmetric path's network, the grid's x and v: up to date for the hook */
         compute_needs(s, s->cb[i].needs);
@@ -56,6 +64,7 @@ static int run_hooks(as_shell *s, int point)
         s->cb[i].seconds += as_now() - t0;
         if (r == AS_HOOK_ERROR) reason = AS_STOP_ERROR;
         else if (r == AS_HOOK_STOP) reason = AS_STOP_USER;
+        if (reason == AS_STOP_ERROR) blame(s, i);
     }
     as_callbacks_end(s);
     return reason;
@@ -86,7 +95,7 @@ static int run_watches(as_shell *s)
     for (int i = 0; i < n && !reason; i++) {
         if (s->cb[i].dead || s->cb[i].type != AS_CB_WATCH) continue;
         int f = callback_fires(s, i);
-        if (f < 0) reason = AS_STOP_ERROR;
+        if (f < 0) reason = AS_STOP_ERROR, blame(s, i);
         if (f < 0 || s->cb[i].dead || (!f && s->cb[i].primed)) continue;
         as_watch *w = &s->cb[i];
         /* no spring can have crossed: no curvature to compute, only the
@@ -135,6 +144,7 @@ static int run_watches(as_shell *s)
         w->seconds += as_now() - t0;
         if (r == AS_HOOK_ERROR) reason = AS_STOP_ERROR;
         else if (r == AS_HOOK_STOP) reason = AS_STOP_USER;
+        if (reason == AS_STOP_ERROR) blame(s, i);
     }
     as_callbacks_end(s);
     return reason;
@@ -183,6 +193,10 @@ int as_run(as_shell *s, const as_run_def *def, as_run_stats *st)
     }
     if (!isfinite(s->t + s->dyn.dt)) {
         snprintf(s->err, sizeof s->err, "dt = %g would carry t = %.17g past the largest double", s->dyn.dt, s->t);
+        return refuse(st, AS_EINVAL);
+    }
+    if (def->tmax != def->tmax) { /* never reached: the run would not end */
+        snprintf(s->err, sizeof s->err, "tmax is NaN (INFINITY: no time limit)");
         return refuse(st, AS_EINVAL);
     }
     if (as_locate_on_wedge(s)) return refuse(st, AS_EINVAL);

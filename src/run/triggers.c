@@ -29,11 +29,87 @@ void as_trigger_free(as_trigger *t)
     free(t);
 }
 
-int as_trigger_depth(const as_trigger *t)
+/* depth, counted no further than limit + 1 (a tree that holds itself
+ * would recurse for ever) */
+static int depth_to(const as_trigger *t, int limit)
 {
     if (!t) return 0;
-    int a = as_trigger_depth(t->a), b = as_trigger_depth(t->b);
+    if (limit < 0) return 1;
+    int a = depth_to(t->a, limit - 1), b = depth_to(t->b, limit - 1);
     return 1 + (a > b ? a : b);
+}
+
+int as_trigger_depth(const as_trigger *t) { return depth_to(t, AS_TRIGGER_MAX_DEPTH); }
+
+/* the nodes of a tree of bounded depth, into a list (*n of them) */
+static int gather(const as_trigger *t, const as_trigger ***list, size_t *n, size_t *cap)
+{
+    if (!t) return 0;
+    if (*n == *cap) {
+        size_t c = *cap ? 2 * *cap : 16;
+        const as_trigger **l = realloc(*list, c * sizeof *l);
+        if (!l) return -1;
+        *list = l, *cap = c;
+    }
+    (*list)[(*n)++] = t;
+    return gather(t->a, list, n, cap) || gather(t->b, list, n, cap) ? -1 : 0;
+}
+
+static int by_address(const void *a, const void *b)
+{
+    const as_trigger *x = *(const as_trigger *const *)a, *y = *(const as_trigger *const *)b;
+    return x < y ? -1 : x > y;
+}
+
+/* One node's fields: what as_trigger_fires needs of its kind. */
+static const char *node_problem(const as_trigger *t)
+{
+    switch (t->kind) {
+    case AS_TRIG_ALWAYS: return NULL;
+    case AS_TRIG_EVERY: return t->n >= 1 ? NULL : "EVERY's n must be >= 1";
+    case AS_TRIG_PERIOD:
+        if (!(t->period >= DBL_MIN) || !isfinite(t->period)) return "PERIOD's period must be a positive finite number";
+        return isfinite(t->t0) ? NULL : "PERIOD's t0 must be finite";
+    case AS_TRIG_AT:
+    case AS_TRIG_AFTER:
+    case AS_TRIG_BEFORE: return t->t0 == t->t0 ? NULL : "its time t0 is NaN";
+    case AS_TRIG_PREDICATE: return t->pred ? NULL : "PREDICATE has no function (pred is NULL)";
+    case AS_TRIG_AND:
+    case AS_TRIG_OR: return t->a && t->b ? NULL : "AND and OR need both a and b";
+    case AS_TRIG_NOT: return t->a ? NULL : "NOT needs a";
+    }
+    return "unknown kind";
+}
+
+int as_trigger_check(const as_trigger *t, const as_trigger *const *others, int nothers, char *err, size_t errlen)
+{
+    if (!t) return AS_OK;
+    if (as_trigger_depth(t) > AS_TRIGGER_MAX_DEPTH) {
+        snprintf(err, errlen, "trigger nested deeper than %d (or a tree that holds itself)", AS_TRIGGER_MAX_DEPTH);
+        return AS_EINVAL;
+    }
+    const as_trigger **list = NULL;
+    size_t n = 0, cap = 0, mine;
+    int rc = gather(t, &list, &n, &cap);
+    mine = n;
+    for (int i = 0; !rc && i < nothers; i++) rc = gather(others[i], &list, &n, &cap);
+    if (rc) {
+        free(list);
+        snprintf(err, errlen, "out of memory checking a trigger");
+        return AS_ENOMEM;
+    }
+    for (size_t i = 0; i < mine && !rc; i++) {
+        const char *why = node_problem(list[i]);
+        if (why) snprintf(err, errlen, "bad trigger (kind %d): %s", list[i]->kind, why), rc = AS_EINVAL;
+    }
+    /* a node in two places (a == b, or a trigger another callback owns)
+     * would be freed twice */
+    qsort(list, n, sizeof *list, by_address);
+    for (size_t i = 1; i < n && !rc; i++)
+        if (list[i] == list[i - 1])
+            snprintf(err, errlen, "bad trigger: one node in two places (a trigger belongs to one callback)"), rc = AS_EINVAL;
+    free(list);
+    return rc;
 }
 
 void as_trigger_reset(as_trigger *t, double t_now)
