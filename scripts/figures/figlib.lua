@@ -300,7 +300,9 @@ end
 function F.movie(frames, dir, o)
   os.execute(("mkdir -p %s && rm -f %s/frame_*.png"):format(Q(dir), Q(dir)))
   local w, h = (o.size or {})[1] or 640, (o.size or {})[2] or 700
-  local range = o.fixed_range and plot.bounds(frames, o) or nil
+  -- the bounds of the camera's view alone (o's label is a function of a
+  -- frame here, which plot.bounds, a picture's options, refuses)
+  local range = o.fixed_range and plot.bounds(frames, { elev = o.elev, az = o.az }) or nil
   local gpath = (o.out or dir) .. ".gif"
   local png = { ("set terminal pngcairo size %d,%d enhanced font %s background rgb 'white'"):format(w, h, q(plot.font)) }
   local g = { ("set terminal gif animate delay %d loop 0 optimize size %d,%d enhanced font %s"):format(o.delay or 8,
