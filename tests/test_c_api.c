@@ -204,7 +204,7 @@ static void test_vtk_fields(void)
     if (!mkdtemp(dir)) return;
     snprintf(path, sizeof path, "%s/f.vtp", dir);
     as_shell *s = test_globe(15, 28);
-    const double *k = as_spring_constants(s);
+    const double *k = as_positions(s); /* a data set: a vector per vertex */
     const char *bad_name[] = {"a\"<b>&"};
     const double *arrays[] = {k};
     int rc1 = as_write_vtp_fields(s, path, 1, bad_name, arrays);
