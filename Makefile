@@ -137,8 +137,8 @@ chart: all
 	@for c in $(CHARTS); do echo "./activeshell $$c"; ./activeshell $$c || exit 1; done
 
 # The reproduction of the paper (scripts/figures/): every figure, movie,
-# critical pressure and the claims table into figures/ (README.md), about
-# 25 minutes on 2 shared cores (PNG, GIF, CSV; the PNGs and GIFs are committed); it also writes tests/reference/figures.csv, which
+# critical pressure and the claims table into figures/ (README.md), in
+# 7 to 14 minutes on 2 cores (PNG, GIF, CSV; the PNGs and GIFs are committed); it also writes tests/reference/figures.csv, which
 # figures-quick (about a minute, at dt = 1e-2) checks.
 .PHONY: figures figures-quick
 figures: all

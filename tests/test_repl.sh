@@ -142,11 +142,13 @@ $T kill-session -t four 2>/dev/null
 # no prompt, and Ctrl-D hung again writing it)
 mkfifo "$home/fifo.hist"; rm -f "$out.rc"
 $T new-session -d -s three -x 160 -y 20 "ACTIVESHELL_HISTORY=$home/fifo.hist HOME=$home ./activeshell -i; echo \$? > $out.rc; sleep 2"
-i=0; while [ $i -lt 50 ]; do $T capture-pane -t three -p > "$out"; grep -q "> *$" "$out" && break; sleep 0.1; i=$((i + 1)); done
-$T send-keys -t three -l 'print(6 * 7)'; $T send-keys -t three Enter; sleep 0.3; $T capture-pane -t three -p > "$out"
+# (waits of up to 10 s: a loaded machine starts the program slowly)
+i=0; while [ $i -lt 100 ]; do $T capture-pane -t three -p > "$out"; grep -q "> *$" "$out" && break; sleep 0.1; i=$((i + 1)); done
+$T send-keys -t three -l 'print(6 * 7)'; $T send-keys -t three Enter
+i=0; while [ $i -lt 100 ]; do $T capture-pane -t three -p > "$out"; grep -q "^42" "$out" && break; sleep 0.1; i=$((i + 1)); done
 grep -q "^42" "$out" && grep -q "history file '$home/fifo.hist' is not a regular file" "$out"; ok $? "a FIFO as the history file: one line, and the REPL answers"
 $T send-keys -t three C-d
-i=0; while [ ! -s "$out.rc" ] && [ $i -lt 50 ]; do sleep 0.1; i=$((i + 1)); done
+i=0; while [ ! -s "$out.rc" ] && [ $i -lt 100 ]; do sleep 0.1; i=$((i + 1)); done
 [ "$(cat "$out.rc" 2>/dev/null)" = 0 ] && [ -p "$home/fifo.hist" ]; ok $? "Ctrl-D quits at once (exit $(cat "$out.rc" 2>/dev/null)), the FIFO left a FIFO"
 $T kill-session -t three 2>/dev/null
 echo "1..$n"
