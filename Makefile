@@ -79,7 +79,7 @@ $(BUILD): | deps
 FLAGS_NOW = $(CC) $(ALL_CFLAGS)
 .PHONY: FORCE
 $(BUILD)/flags: FORCE | $(BUILD)
-	$(if $(subst $(file <$@),,$(FLAGS_NOW))$(subst $(FLAGS_NOW),,$(file <$@)),$(file >$@,$(FLAGS_NOW)))
+	$(if $(subst $(strip $(file <$@)),,$(strip $(FLAGS_NOW)))$(subst $(strip $(FLAGS_NOW)),,$(strip $(file <$@))),$(file >$@,$(strip $(FLAGS_NOW))))
 
 $(BUILD)/libactiveshell.a: $(CORE_OBJ)
 	ar rcs $@ $^

@@ -30,8 +30,18 @@ ok "$(echo "$line" | grep -q -e '-llua5.4'; echo $?)" "the link line has pkg-con
 # changed flags rebuild (an object built without OpenMP stayed in a
 # program with it); unchanged ones do not
 F=$tmp/flags-build
-c() { make --no-print-directory BUILD="$F" "$@" "$F/grid.o" 2>&1 | grep -c 'grid\.c'; }
-first=$(c); again=$(c); other=$(c CFLAGS=-O1); same=$(c CFLAGS=-O1); back=$(c)
-[ "$first$again$other$same$back" = 10101 ]
-ok $? "an object is built again when the flags change, and only then (compiles: $first $again $other $same $back)"
+c() { make --no-print-directory BUILD="$F" "$@" "$F/grid.o" "$F/pole.o" 2>&1 | grep -c 'grid\.c'; }
+first=$(c); again=$(c); other=$(c CFLAGS=-O1); same=$(c CFLAGS=-O1); back=$(c); par=$(c -j2); par2=$(c -j2)
+[ "$first$again$other$same$back$par$par2" = 1010100 ]
+ok $? "an object is built again when the flags change, and only then, with -j2 too (compiles: $first $again $other $same $back $par $par2)"
+# the stamp compared as words: a line break more (as some runs read it
+# back) is no change
+printf '%s\n\n' "$(cat "$F/flags")" > "$F/flags.2" && mv "$F/flags.2" "$F/flags" && touch -d 2000-01-01 "$F/flags"
+k=$(c); ok "$([ "$k" = 0 ]; echo $?)" "a stamp read back with a line break more is no change ($k compiles)"
+# and the whole build, made by make test just before: nothing to do, with
+# -j2 too (the stamp read back with its line break rebuilt all 49)
+if [ -x ./activeshell ] && [ -f build/flags ]; then
+    k=$(make -j2 --no-print-directory activeshell 2>&1 | grep -c '^cc\|^clang\|^gcc')
+    ok "$([ "$k" = 0 ]; echo $?)" "make -j2 after a build compiles nothing ($k commands)"
+fi
 echo "1..$n"

@@ -125,5 +125,17 @@ echo "a user's notes" > "$H/a&b|c/share/activeshell/notes.txt"
 make -s uninstall PREFIX="$H/a&b|c" >"$tmp/log" 2>&1
 left=$(cd "$H/a&b|c" && find . -type f)
 ok "$([ "$left" = ./share/activeshell/notes.txt ]; echo $?)" "uninstall removes only what install wrote: a user's file in share/activeshell stays (left: $left)"
+# uninstall removes the folders install made, never a folder of yours
+U=$tmp/u; mkdir -p "$U/share/activeshell/scripts/project/results" "$U/share/activeshell/examples/todo" "$U/share/activeshell/lua/plugins"
+make -s uninstall PREFIX="$U" >"$tmp/log" 2>&1
+[ -d "$U/share/activeshell/scripts/project/results" ] && [ -d "$U/share/activeshell/examples/todo" ] && [ -d "$U/share/activeshell/lua/plugins" ]
+ok $? "uninstall where nothing was installed leaves your empty folders in share/activeshell"
+bad=0
+for v in "PREFIX=$tmp/h#x" "DESTDIR=rel" "DESTDIR=-x" "ASDATADIR=$tmp/data"; do
+    make -s install PREFIX="$tmp/q" "$v" >"$tmp/log" 2>&1 && bad=$((bad + 1))
+    [ "$(wc -l < "$tmp/log")" -le 2 ] && grep -q "^make install: " "$tmp/log" || bad=$((bad + 1))
+done
+[ $bad = 0 ] && [ ! -e "$tmp/q" ] && [ ! -e "$top/rel" ] && [ ! -e "$tmp/data" ]
+ok $? "a # in PREFIX, a relative or dash DESTDIR, an ASDATADIR the program would not find: refused in one line, nothing made"
 cd "$top" || exit 1
 echo "1..$n"

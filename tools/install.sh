@@ -22,10 +22,20 @@ for v in AS_PREFIX AS_BINDIR AS_LIBDIR AS_INCLUDEDIR AS_MAN1DIR AS_DATADIR; do
     # the pkg-config file and the program's own search take these names
     # as words: a space, quote or backslash would be cut there
     case "$d" in
-    *[[:space:]\"\'\\\$\`]*) die "${v#AS_} '$d' holds a space, a quote, a backslash, \$ or \` (pkg-config cannot name it)" ;;
+    *[[:space:]\"\'\\\$\`#]*) die "${v#AS_} '$d' holds a space, a quote, a backslash, \$, \` or # (pkg-config cannot name it)" ;;
     esac
 done
-case "$AS_DESTDIR" in *"$nl"*) die "DESTDIR holds a line break" ;; esac
+case "$AS_DESTDIR" in
+*"$nl"*) die "DESTDIR holds a line break" ;;
+"" | /*) ;;
+*) die "DESTDIR must be empty or an absolute path (got '$AS_DESTDIR')" ;;
+esac
+# the program finds its Lua library in ../share/activeshell beside its own
+# folder (src/app/main.c): another data folder would leave it without one
+bin=${AS_BINDIR%/}
+want="${bin%/*}/share/activeshell"
+[ "${AS_DATADIR%/}" = "$want" ] ||
+    die "ASDATADIR must be $want, where the program in $AS_BINDIR looks for its Lua library (got '$AS_DATADIR')"
 D=$AS_DESTDIR
 headers="activeshell.h activeshell_ode.h as_stability.h as_axial.h"
 # the files of the scripts and examples, relative to their folders
@@ -59,13 +69,19 @@ uninstall)
     for f in lua/activeshell/*.lua; do rm -f "$D$AS_DATADIR/$f"; done
     tree scripts | while IFS= read -r f; do rm -f "$D$AS_DATADIR/scripts/$f"; done
     [ -d examples ] && tree examples | while IFS= read -r f; do rm -f "$D$AS_DATADIR/examples/$f"; done
-    # the data folder's own subfolders, deepest first, where nothing is left
-    if [ -d "$D$AS_DATADIR" ]; then
-        for sub in lua scripts examples; do
-            [ -d "$D$AS_DATADIR/$sub" ] && find "$D$AS_DATADIR/$sub" -depth -type d -empty -exec rmdir {} \;
+    # the folders install made, by name, deepest first, where nothing is
+    # left (an empty folder of yours beside them stays)
+    {
+        echo lua/activeshell; echo lua
+        for sub in scripts examples; do
+            [ -d "$sub" ] && (cd "$sub" && find . -type d | sed 's|^\./||; s|^\.$||') | while IFS= read -r d; do
+                echo "$sub${d:+/$d}"
+            done
         done
-        rmdir "$D$AS_DATADIR" 2>/dev/null || true
-    fi
+    } | awk '{ print length($0) "\t" $0 }' | sort -rn | cut -f2- | while IFS= read -r d; do
+        [ -d "$D$AS_DATADIR/$d" ] && [ ! -L "$D$AS_DATADIR/$d" ] && rmdir "$D$AS_DATADIR/$d" 2>/dev/null || true
+    done
+    [ -d "$D$AS_DATADIR" ] && [ ! -L "$D$AS_DATADIR" ] && rmdir "$D$AS_DATADIR" 2>/dev/null || true
     ;;
 *) die "install.sh install|uninstall" ;;
 esac
