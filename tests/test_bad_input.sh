@@ -143,5 +143,17 @@ one_line "TMPDIR (util.temp_dir)" env "TMPDIR=/nonexistent/a${NL}b" $AS -e 'requ
 one_line "a script's own error" $AS -e 'error("x\1y")'
 one_line "a callback's error" $AS -e 's = shell.globe{dt=1e-2} s:on("after_step", function() error("a\nb") end) s:step()'
 one_line "a script given on standard input" sh -c "printf 'error(\"a\\\\nb\")' | $AS -"
+one_line "a script argument given twice" $AS scripts/model1.lua p=1 "p=2${NL}x"
+one_line "an unknown long option" $AS "--zz${NL}x"
+one_line "an option's stray argument" $AS "--quiet=${NL}x"
+one_line "--max-memory's size" $AS -m "1${NL}x" -e 1
+one_line "a callback's name" $AS -e 's = shell.globe{dt=1e-2} s:on("after_step", function() error("boom") end, {name = "n\nx"}) s:step()'
+# a message that quotes the words of a traceback gets the real one after it
+$AS -e 'error("x\nstack traceback:\nINJECT")' > $tmp/out 2> $tmp/err; rc=$?
+[ $rc = 1 ] && ! grep -qx 'INJECT' $tmp/err && grep -q 'x\\nstack traceback:\\nINJECT' $tmp/err && grep -qx 'stack traceback:' $tmp/err
+ok $? "a message quoting 'stack traceback:' is escaped and the real traceback follows: $(head -1 $tmp/err)"
+printf 'error("a\\nINJECT")\n' | $AS -i > $tmp/out 2> $tmp/err
+! grep -qx 'INJECT' $tmp/err && grep -q 'a\\nINJECT' $tmp/err
+ok $? "the REPL prints an error on one line too: $(head -1 $tmp/err)"
 ls $tmp/adir | grep -q . ; [ $? -ne 0 ]; ok $? "no output left behind in a refused output directory"
 echo "1..$n"

@@ -14,6 +14,7 @@
 static int fires(as_shell *s, void *ud) { (*(int *)ud)++; return AS_HOOK_CONTINUE; }
 static int fails(as_shell *s, void *ud) { return AS_HOOK_ERROR; }
 static int pred_fails(as_shell *s, void *ud) { return -1; }
+static int watch_nothing(as_shell *s, const as_crossing *c, int n, int initial, void *ud) { return AS_HOOK_CONTINUE; }
 /* a hook that tries to step and relax its own running shell */
 static int steps_itself(as_shell *s, void *ud)
 {
@@ -40,7 +41,7 @@ static void test_triggers(void)
 {
     as_trigger *t = as_trigger_new(AS_TRIG_EVERY);
     t->n = 0; /* a division by zero at the first step (SIGFPE) */
-    refused_trigger("EVERY n = 0", t, "n must be >= 1");
+    refused_trigger("EVERY n = 0", t, "n must be 1..2^62");
     t = as_trigger_new(AS_TRIG_PREDICATE); /* pred NULL: a NULL call */
     refused_trigger("PREDICATE and no function", t, "pred is NULL");
     double periods[] = {0, -1, NAN, INFINITY, 5e-324};
@@ -49,16 +50,16 @@ static void test_triggers(void)
         t->period = periods[i];
         char what[64];
         snprintf(what, sizeof what, "PERIOD %g", periods[i]);
-        refused_trigger(what, t, "period must be a positive finite number");
+        refused_trigger(what, t, "trigger period (a positive finite number)");
     }
     t = as_trigger_new(99);
-    refused_trigger("kind 99", t, "unknown kind");
+    refused_trigger("kind 99", t, "trigger kind (unknown)");
     t = as_trigger_new(AS_TRIG_AND);
     t->a = as_trigger_new(AS_TRIG_ALWAYS);
-    refused_trigger("AND without b", t, "need both a and b");
+    refused_trigger("AND without b", t, "AND and OR take a and b");
     t = as_trigger_new(AS_TRIG_AT);
     t->t0 = NAN;
-    refused_trigger("AT NaN", t, "t0 is NaN");
+    refused_trigger("AT NaN", t, "t0 finite");
 
     /* a == b: one node freed twice */
     as_shell *s = test_globe(15, 28);
@@ -171,6 +172,18 @@ static void test_saves(void)
     ok(rc == AS_ENOMEM && !back && strstr(err, "memory cap"), "a load over the memory cap is AS_ENOMEM, not a bad file: %s",
        err);
     free(buf);
+    /* a watch's trigger changed after the watch took it (the struct is
+     * the caller's): the save refuses what the loader would */
+    as_trigger *t = as_trigger_new(AS_TRIG_EVERY);
+    t->n = 3;
+    as_add_watch(s, AS_Q_CURVATURE, 0.1, 1, t, watch_nothing, NULL, NULL, "edited");
+    t->n = LONG_MAX;
+    rc = as_save_mem(s, NULL, 0, &buf, &len, err, sizeof err);
+    ok(rc == AS_EINVAL && strstr(err, "watch 'edited' would not load back"), "a watch's trigger edited past the loader's rules is not saved: %s", err);
+    t->n = 3;
+    rc = as_save_mem(s, NULL, 0, &buf, &len, err, sizeof err);
+    ok(rc == AS_OK, "and is saved once it is good again");
+    if (rc == AS_OK) free(buf);
     as_free(s);
 }
 

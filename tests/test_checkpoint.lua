@@ -173,7 +173,18 @@ do
   local ok2, h2 = pcall(checkpoint.every, other, 1000, p2)
   T.ok(ok2, "after handle:remove() the file can be given to another every: " .. tostring(ok2 or h2))
   if ok2 then select(2, checkpoint.every(other, 1000, p2 .. "x")):remove() end
-  os.remove(p2); os.remove(p2 .. "x")
+  -- the hook removed by s:remove(id): the lock goes with the collected
+  -- hook, and the handle's remove afterwards is harmless
+  local third = shell.globe { dt = 1e-2 }
+  local id3, h3 = checkpoint.every(third, 1000, p2 .. "y")
+  third:remove(id3)
+  collectgarbage(); collectgarbage()
+  local ok3 = pcall(checkpoint.every, shell.globe { dt = 1e-2 }, 1000, p2 .. "y")
+  local ok4, e4 = pcall(h3.remove, h3)
+  T.ok(ok3 and ok4, ("s:remove(id) of an every's hook frees its file once collected; handle:remove() then is harmless (%s, %s)"):format(
+    tostring(ok3), tostring(ok4 or e4)))
+  collectgarbage()
+  os.remove(p2); os.remove(p2 .. "x"); os.remove(p2 .. "y")
 end
 prepared:save(path)
 T.raises(function() checkpoint.load(path, objects()) end, "holds no state for object 1",
@@ -250,18 +261,18 @@ do
   assert(string.unpack("<i8", B, step_at + 1) == 100, "the step count's place")
   local period_at = B:find(string.pack("<d", 0.5), step_at, true) -- the trigger's period; t0 is just before it
   local cases = {
-    { "step = 2^63 - 1", put(B, step_at, "<i8", math.maxinteger), "time, step or pressure" },
-    { "step = 2^62 + 1", put(B, step_at, "<i8", (1 << 62) + 1), "time, step or pressure" },
-    { "dt denormal", put(B, dt_at, "<d", 1e-320), "dynamics" },
-    { "a trigger's t0 = inf", put(B, period_at - 9, "<d", math.huge), "trigger time" },
-    { "a trigger's t0 = -inf", put(B, period_at - 9, "<d", -math.huge), "trigger time" },
+    { "step = 2^63 - 1", put(B, step_at, "<i8", math.maxinteger), "time, step or pressure)" },
+    { "step = 2^62 + 1", put(B, step_at, "<i8", (1 << 62) + 1), "time, step or pressure)" },
+    { "dt denormal", put(B, dt_at, "<d", 1e-320), "dynamics)" },
+    { "a trigger's t0 = inf", put(B, period_at - 9, "<d", math.huge), "trigger time (t0 finite" },
+    { "a trigger's t0 = -inf", put(B, period_at - 9, "<d", -math.huge), "trigger time (t0 finite" },
   }
   for _, c in ipairs(cases) do
     local D = c[2]:sub(1, 24) .. string.pack("<i8", fnv(c[2])) .. c[2]:sub(33)
     local g = io.open(file, "wb")
     g:write(D)
     g:close()
-    T.raises(function() shell.load(file) end, "malformed data (" .. c[3] .. ")", "a checkpoint with " .. c[1] .. " is refused")
+    T.raises(function() shell.load(file) end, "malformed data (" .. c[3], "a checkpoint with " .. c[1] .. " is refused")
   end
   local g = io.open(file, "wb")
   g:write(B:sub(1, 24) .. string.pack("<i8", fnv(B)) .. B:sub(33))

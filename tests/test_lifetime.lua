@@ -206,6 +206,21 @@ do
   g:on("after_step", function() n = n + 1 end, { any = { { every = 2 }, { every = 3 } } })
   g:step(12)
   T.ok(n == 8, "any of two lists still fires on steps 2, 3, 4, 6, 8, 9, 10, 12 (" .. n .. ")")
+  -- empty lists: any of none never fires, all of none and never of none always
+  local got = {}
+  for _, list in ipairs { "any", "all", "never" } do
+    local k = 0
+    local e = shell.globe {}
+    local ok1, err = pcall(e.on, e, "after_step", function() k = k + 1 end, { [list] = {} })
+    if ok1 then e:step(10) end
+    got[#got + 1] = ok1 and k or tostring(err)
+  end
+  T.ok(got[1] == 0 and got[2] == 10 and got[3] == 10, ("any={}, all={}, never={} fire 0, 10, 10 of 10 steps (%s)"):format(
+    table.concat(got, ", ")))
+  local deep = { every = 2 }
+  for _ = 1, 5 do local l = {} for i = 1, 16 do l[i] = deep end deep = { any = l } end
+  T.raises(function() g:on("after_step", function() end, deep) end, "a trigger of more than 1024 tables",
+    "16^5 tables (one shared table listed at each level) are refused before they are built (3 s and 180 MB before)")
 end
 
 -- The metatable is kept from scripts: getmetatable gives its name, so a

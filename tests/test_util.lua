@@ -261,6 +261,22 @@ do
     .. "print(len(r), set(len(x) for x in r), r[1][0], r[2][0])' %s 2>&1"):format(q(path)))
   local out = py:read("a"); py:close()
   T.ok(out == '4 {3} A, B and C the "exact" angle\n', "Python's csv reader sees 3 fields in every row: " .. out)
+  -- texts with line breaks, a column named #id, texts that read as numbers
+  local hostile = { "two\nlines", "cr\r\nlf", " 12 ", "1e5", "0x10", "#not a comment", 'q"', "" }
+  local rows2 = {}
+  for i, t in ipairs(hostile) do rows2[i] = { ["#id"] = i, text = t, v = i / 3 } end
+  local p2 = tmp .. "/hostile.csv"
+  shell.sweep.write_csv(p2, rows2, { "#id", "text", "v" })
+  local b2 = shell.plot.read_csv(p2)
+  local same = b2.n == #hostile and b2.names[1] == "#id"
+  for i, t in ipairs(hostile) do
+    same = same and b2.columns.text[i] == t and b2.columns["#id"][i] == i and b2.columns.v[i] == tonumber(("%.10g"):format(i / 3))
+  end
+  T.ok(same, ("read_csv gives back %d rows of hostile texts as text (line breaks, ' 12 ', 1e5, 0x10, #) and a column #id (%d rows, first column %s)"):format(
+    #hostile, b2.n, tostring(b2.names[1])))
+  py = io.popen(("python3 -c 'import csv,sys; r=list(csv.reader(open(sys.argv[1], newline=\"\"))); print(len(r), r[1][1] == \"two\\nlines\", r[3][1])' %s 2>&1"):format(q(p2)))
+  out = py:read("a"); py:close()
+  T.ok(out == "9 True  12 \n", "Python's csv reader sees the same 8 rows and texts: " .. out)
   local f = util.csv_split('"x, y",,"a ""q""",z')
   T.ok(#f == 4 and f[1] == "x, y" and f[2] == "" and f[3] == 'a "q"' and f[4] == "z", "util.csv_split: quoted, empty, doubled quotes")
 end

@@ -253,10 +253,17 @@ function C.every(s, n, path, objects)
   if not saved then held:release(); error(err, 0) end
   local id = s:on("after_step", function(sh) local _ = held; C.save(sh, path, objects) end,
     { every = n, name = "checkpoint" })
+  -- the hook holds the lock; the handle only reaches it (weakly), so a
+  -- hook removed by s:remove(id) lets it go when it is collected
+  local reach = setmetatable({ held = held }, { __mode = "v" })
   local handle = { id = id }
   function handle.remove(self)
     util.colon("handle:remove", self, handle)
-    if self.id then s:remove(self.id); self.id = nil; held:release() end
+    if self.id then
+      pcall(s.remove, s, self.id) -- (already gone when s:remove(id) took it)
+      self.id = nil
+      if reach.held then reach.held:release() end
+    end
   end
   return id, handle
 end

@@ -265,7 +265,7 @@ function P.run(name, rule, a, setup)
     -- shell.load reads it)
     require("activeshell.checkpoint").save(s, a.checkpoint, {})
     io.stderr:write(("activeshell: interrupted during the preparation at t=%g; %s holds that state (no rule)\n"):format(
-      s.t, a.checkpoint))
+      s.t, util.printable(a.checkpoint)))
   end
   if reason == "tmax" then -- prepared: switch the rule on, step the pressure
     s.pressure = a.p

@@ -631,19 +631,24 @@ function P.read_csv(path)
   util.check_input(path, "csv") -- a FIFO is refused, never opened
   local f = io.open(path)
   if not f then fail("cannot read " .. path) end
-  local head = f:read("l") or ""
-  while head:sub(1, 1) == "#" do head = f:read("l") or "" end
+  local text = f:read("a") or ""
+  f:close()
+  -- the leading comment lines ("#"), then the records (a quoted field may
+  -- span lines, and stays text)
+  local at = 1
+  while text:sub(at, at) == "#" do at = (text:find("\n", at, true) or #text) + 1 end
+  local rows = util.csv_rows(text:sub(at))
   local names = {}
-  for _, name in ipairs(util.csv_split(head)) do names[#names + 1] = (name:gsub("%s*%[.*%]%s*$", "")) end
+  for _, name in ipairs(rows[1] or {}) do names[#names + 1] = (name:gsub("%s*%[.*%]%s*$", "")) end
   local cols, n = {}, 0
   for _, nm in ipairs(names) do cols[nm] = {} end
-  for line in f:lines() do
+  for r = 2, #rows do
+    local row = rows[r]
     n = n + 1
-    for i, cell in ipairs(util.csv_split(line)) do
-      if names[i] then cols[names[i]][n] = tonumber(cell) or cell end
+    for i, cell in ipairs(row) do
+      if names[i] then cols[names[i]][n] = (not row.quoted[i] and tonumber(cell)) or cell end
     end
   end
-  f:close()
   return { columns = cols, n = n, names = names }
 end
 

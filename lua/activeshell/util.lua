@@ -613,42 +613,71 @@ function U.result_line(fields, o)
   return table.concat(parts, " ")
 end
 
+-- U.printable(text) -> text for a message line: a line break or another
+-- control character written as \n, \r or \ddd, as the program's own
+-- error printer writes them (src/app/messages.c).
+function U.printable(text)
+  return (tostring(text):gsub("[%c\127]", function(c)
+    if c == "\t" then return c end
+    return c == "\n" and "\\n" or c == "\r" and "\\r" or ("\\%03d"):format(c:byte())
+  end))
+end
+
 -- ---- CSV fields (RFC 4180) ----
 
 -- U.csv_field(text) -> text as one CSV field: quoted, its quotes doubled,
 -- when it holds a comma, a quote or a line break (a claim's text, a
--- variant's name), else as it is.
+-- variant's name), starts with # (a comment line to readers), or reads
+-- as a number (" 12 ", "1e5": a reader would make a number of it); else
+-- as it is.
 function U.csv_field(text)
   text = tostring(text)
-  if not text:find('[,"\r\n]') then return text end
+  if not (text:find('[,"\r\n]') or text:sub(1, 1) == "#" or tonumber(text)) then return text end
   return '"' .. text:gsub('"', '""') .. '"'
+end
+
+-- U.csv_rows(text) -> the records of a CSV text: each a list of its
+-- fields, with .quoted[i] true for a field that was quoted (text, never a
+-- number). A quoted field may hold commas, quotes and line breaks.
+function U.csv_rows(text)
+  U.check("util.csv_rows", "text", text, "string")
+  local rows, row, quoted, i, n = {}, {}, {}, 1, #text
+  local function close_row() row.quoted = quoted; rows[#rows + 1] = row; row, quoted = {}, {} end
+  while i <= n do
+    local field
+    if text:sub(i, i) == '"' then
+      local parts, j = {}, i + 1
+      while true do
+        local q = text:find('"', j, true)
+        if not q then parts[#parts + 1] = text:sub(j); i = n + 1; break end
+        parts[#parts + 1] = text:sub(j, q - 1)
+        if text:sub(q + 1, q + 1) == '"' then parts[#parts + 1] = '"'; j = q + 2
+        else i = q + 1; break end
+      end
+      field = table.concat(parts)
+      quoted[#row + 1] = true
+    else
+      local stop = text:find("[,\r\n]", i) or n + 1
+      field, i = text:sub(i, stop - 1), stop
+    end
+    row[#row + 1] = field
+    local c = text:sub(i, i)
+    if c == "," then
+      i = i + 1
+      if i > n then row[#row + 1] = ""; close_row() end
+    else -- a line break (\n or \r\n) or the end: the record ends
+      if c == "\r" and text:sub(i + 1, i + 1) == "\n" then i = i + 1 end
+      i = i + 1
+      close_row()
+    end
+  end
+  return rows
 end
 
 -- U.csv_split(line) -> the fields of one CSV line, quoted ones unquoted.
 function U.csv_split(line)
   U.check("util.csv_split", "line", line, "string")
-  local fields, i, n = {}, 1, #line
-  while true do
-    if line:sub(i, i) == '"' then
-      local parts, j = {}, i + 1
-      while true do
-        local q = line:find('"', j, true)
-        if not q then parts[#parts + 1] = line:sub(j); i = n + 1; break end
-        parts[#parts + 1] = line:sub(j, q - 1)
-        if line:sub(q + 1, q + 1) == '"' then parts[#parts + 1] = '"'; j = q + 2
-        else i = q + 1; break end
-      end
-      fields[#fields + 1] = table.concat(parts)
-      local c = line:find(",", i, true)
-      if not c then return fields end
-      i = c + 1
-    else
-      local c = line:find(",", i, true)
-      fields[#fields + 1] = line:sub(i, (c or n + 1) - 1)
-      if not c then return fields end
-      i = c + 1
-    end
-  end
+  return U.csv_rows(line)[1] or { "" }
 end
 
 -- U.full(v): a value written so that it reads back exactly.

@@ -5,6 +5,7 @@
 
 #include <lua.h>
 #include <signal.h>
+#include <stdio.h>
 
 /* The REPL (repl.c): reads, evaluates and prints until end of input
  * (returns 1 when SIGTERM ended it); as_repl_complete pushes the list of
@@ -23,5 +24,13 @@ void as_install_signals(lua_State *L);
 extern volatile sig_atomic_t as_last_signal;
 extern volatile sig_atomic_t as_repl_active; /* 1 while the REPL runs */
 void as_signals_reset(void);                  /* the REPL, at each prompt */
+
+/* messages.c: a message on one line, its control characters escaped.
+ * as_put_message prints prefix and message, keeping the lines of a
+ * traceback the message handler appended (traced: as_lua_error_traced);
+ * as_say prints "activeshell: " and a formatted message. */
+void as_put_escaped(FILE *f, const char *m, size_t n);
+void as_put_message(const char *prefix, const char *m, int traced);
+void as_say(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
 
 #endif

@@ -84,7 +84,7 @@ static int check_repeated_keys(int argc, char **argv, int first)
         size_t n = (size_t)(eq - argv[i]);
         for (int j = first; j < i; j++)
             if (!strncmp(argv[j], argv[i], n + 1)) {
-                fprintf(stderr, "activeshell: argument '%.*s' given twice (%s, then %s)\n", (int)n, argv[i], argv[j], argv[i]);
+                as_say("argument '%.*s' given twice (%s, then %s)", (int)n, argv[i], argv[j], argv[i]);
                 return 2;
             }
     }
@@ -129,28 +129,6 @@ static int memory_message(const char *m)
     return n == t ? !strncmp(m, tail, t) : n > t + 1 && !strncmp(m + n - t - 2, ": ", 2) && !strncmp(m + n - t, tail, t);
 }
 
-/* Prints "activeshell: message" on one line: a line break or another
- * control character in the message (a file name given with one, a value
- * quoted back) is written as an escape, \n or \ddd, so that an error is
- * one line whatever it quotes. A traceback that follows the message
- * ("\nstack traceback:", a script's own error) keeps its lines. */
-static void print_error(const char *m)
-{
-    if (!m) m = "(an error without a message)";
-    const char *tb = strstr(m, "\nstack traceback:");
-    size_t n = tb ? (size_t)(tb - m) : strlen(m);
-    fputs("activeshell: ", stderr);
-    for (size_t i = 0; i < n; i++) {
-        unsigned char c = (unsigned char)m[i];
-        if (c == '\n') fputs("\\n", stderr);
-        else if (c == '\r') fputs("\\r", stderr);
-        else if (c < 32 && c != '\t') fprintf(stderr, "\\%03d", c);
-        else if (c == 127) fputs("\\127", stderr);
-        else fputc(c, stderr);
-    }
-    fprintf(stderr, "%s\n", tb ? tb : "");
-}
-
 /* Runs the function on the stack with nargs arguments; prints the error as
  * "activeshell: message" and returns 1 on failure. */
 static int docall(lua_State *L, int nargs)
@@ -166,13 +144,13 @@ static int docall(lua_State *L, int nargs)
     if (lua_byte_cap && (rc == LUA_ERRMEM || (m && memory_message(m)))) {
         /* where it was reached, when that is known (a callback's name) */
         const char *at = m && strncmp(m, "not enough memory", 17) ? m : "";
-        fprintf(stderr, "activeshell: the memory cap of %s MB (--max-memory: the Lua state and the shells) is reached%s%.*s\n",
+        as_say("the memory cap of %s MB (--max-memory: the Lua state and the shells) is reached%s%.*s",
                 cap_text, *at ? ": " : "", (int)strcspn(at, "\n"), at);
         lua_pop(L, 1);
         return 1;
     }
     if (rc != LUA_OK) {
-        print_error(lua_tostring(L, -1));
+        as_put_message("activeshell: ", lua_tostring(L, -1), as_lua_error_traced);
         lua_pop(L, 1);
         return as_lua_error_status > 0 ? as_lua_error_status : 1;
     }
@@ -247,25 +225,25 @@ static void bad_option(const char *bad, int optopt_, const struct option *longop
             snprintf(list + strlen(list), sizeof list - strlen(list), "%s--%s", hits > 1 ? ", " : "", lo->name);
         }
         if (hits > 1) {
-            fprintf(stderr, "activeshell: option '--%.*s' is ambiguous (%s)\n", (int)(len > 60 ? 60 : len), name, list);
+            as_say("option '--%.*s' is ambiguous (%s)", (int)(len > 60 ? 60 : len), name, list);
             return;
         }
         if (hit && eq && hit->has_arg == no_argument) {
-            fprintf(stderr, "activeshell: option '--%s' takes no argument (got '%.60s')\n", hit->name, bad);
+            as_say("option '--%s' takes no argument (got '%.60s')", hit->name, bad);
             return;
         }
         if (hit && !eq && hit->has_arg == required_argument) {
-            fprintf(stderr, "activeshell: option '--%s' needs an argument\n", hit->name);
+            as_say("option '--%s' needs an argument", hit->name);
             return;
         }
     } else if (optopt_ && strchr("em", optopt_)) {
-        fprintf(stderr, "activeshell: option '-%c' needs an argument\n", optopt_);
+        as_say("option '-%c' needs an argument", optopt_);
         return;
     } else if (optopt_) {
-        fprintf(stderr, "activeshell: unknown option '-%c' (see --help)\n", optopt_);
+        as_say("unknown option '-%c' (see --help)", optopt_);
         return;
     }
-    fprintf(stderr, "activeshell: unknown option '%.60s%s' (see --help)\n", bad ? bad : "?",
+    as_say("unknown option '%.60s%s' (see --help)", bad ? bad : "?",
             bad && strlen(bad) > 60 ? "..." : "");
 }
 
@@ -282,7 +260,7 @@ static int parse_options(int argc, char **argv, options *o)
     *o = (options){NULL, 0, NULL, 0, 1, argc};
     o->code = malloc((size_t)argc * sizeof *o->code); /* at most one chunk an argument */
     if (!o->code) {
-        fprintf(stderr, "activeshell: out of memory\n");
+        as_say("out of memory");
         return 1;
     }
     opterr = 0; /* our own messages, one line each */
@@ -301,7 +279,7 @@ static int parse_options(int argc, char **argv, options *o)
             char *end = NULL;
             double mb = strtod(optarg, &end);
             if (end == optarg || *end || !(mb > 0) || mb > 1e7) {
-                fprintf(stderr, "activeshell: --max-memory needs a size in MB greater than 0 (got '%s')\n", optarg);
+                as_say("--max-memory needs a size in MB greater than 0 (got '%s')", optarg);
                 return 2;
             }
             lua_byte_cap = (size_t)ceil(mb * 1048576.0); /* never 0, which would mean no cap */
@@ -329,8 +307,8 @@ static lua_State *new_state(char **argv, int argc, const options *o)
 {
     lua_State *L = lua_newstate(counting_alloc, NULL);
     if (!L) {
-        if (cap_text) fprintf(stderr, "activeshell: --max-memory %s MB is too small to start\n", cap_text);
-        else fprintf(stderr, "activeshell: cannot create Lua state (out of memory)\n");
+        if (cap_text) as_say("--max-memory %s MB is too small to start", cap_text);
+        else as_say("cannot create Lua state (out of memory)");
         return NULL;
     }
     as_set_memory_cap(lua_byte_cap);
@@ -339,8 +317,8 @@ static lua_State *new_state(char **argv, int argc, const options *o)
     lua_pushlightuserdata(L, &sa);
     if (lua_pcall(L, 1, 0, 0) != LUA_OK) { /* a cap too small to start, or no memory at all */
         if (cap_text)
-            fprintf(stderr, "activeshell: --max-memory %s MB is too small to start (%s)\n", cap_text, lua_tostring(L, -1));
-        else fprintf(stderr, "activeshell: cannot start: %s\n", lua_tostring(L, -1));
+            as_say("--max-memory %s MB is too small to start (%s)", cap_text, lua_tostring(L, -1));
+        else as_say("cannot start: %s", lua_tostring(L, -1));
         lua_close(L);
         return NULL;
     }
@@ -351,7 +329,7 @@ static lua_State *new_state(char **argv, int argc, const options *o)
     lua_pushcfunction(L, as_msghandler);
     lua_insert(L, -3);
     if (lua_pcall(L, 1, 1, -3) != LUA_OK) {
-        fprintf(stderr, "activeshell: cannot load the Lua library: %s\n", lua_tostring(L, -1));
+        as_say("cannot load the Lua library: %s", lua_tostring(L, -1));
         lua_close(L);
         return NULL;
     }
@@ -365,11 +343,11 @@ static int run_file(lua_State *L, const char *file, char **argv, int argc, int f
 {
     int st = luaL_loadfilex(L, strcmp(file, "-") ? file : NULL, "t");
     if (st != LUA_OK) {
-        print_error(lua_tostring(L, -1));
+        as_put_message("activeshell: ", lua_tostring(L, -1), 0);
         return 1;
     }
     if (!lua_checkstack(L, argc - first_arg + 8)) { /* any number of arguments, or one clear line */
-        fprintf(stderr, "activeshell: too many script arguments (%d)\n", argc - first_arg - 1);
+        as_say("too many script arguments (%d)", argc - first_arg - 1);
         return 2;
     }
     int n = 0;
@@ -384,7 +362,7 @@ static int stdout_lost(void)
 {
     int flushed = fflush(stdout) == 0, e = errno;
     if (flushed && !ferror(stdout)) return 0;
-    fprintf(stderr, "activeshell: cannot write standard output: %s\n", flushed ? "a write failed" : strerror(e));
+    as_say("cannot write standard output: %s", flushed ? "a write failed" : strerror(e));
     return 1;
 }
 
@@ -413,7 +391,7 @@ int main(int argc, char **argv)
         char name[48]; /* the second and later named by their place: which one failed */
         if (i) snprintf(name, sizeof name, "=(command line, -e #%d)", i + 1);
         if (luaL_loadbufferx(L, o.code[i], strlen(o.code[i]), i ? name : "=(command line)", "t") != LUA_OK) {
-            print_error(lua_tostring(L, -1));
+            as_put_message("activeshell: ", lua_tostring(L, -1), 0);
             failed = 1;
         } else failed = docall(L, 0);
     }

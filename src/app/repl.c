@@ -300,7 +300,7 @@ static void print_results(lua_State *L, int base)
     lua_getglobal(L, "print");
     lua_insert(L, base + 1);
     if (lua_pcall(L, n, 0, 0) != LUA_OK) {
-        fprintf(stderr, "error printing results: %s\n", lua_tostring(L, -1));
+        as_put_message("error printing results: ", lua_tostring(L, -1), 0);
         lua_pop(L, 1);
     }
 }
@@ -549,7 +549,7 @@ int as_repl(lua_State *L)
             free(hist);
             hist = NULL;
         } else if (hist && stat(hist, &st) == 0 && !S_ISREG(st.st_mode)) {
-            fprintf(stderr, "activeshell: history file '%s' is not a regular file; history is not kept\n", hist);
+            as_say("history file '%s' is not a regular file; history is not kept", hist);
             free(hist);
             hist = NULL;
         }
@@ -579,7 +579,7 @@ int as_repl(lua_State *L)
             if (st != LINE_OK) { /* Ctrl-D or Ctrl-C abandons the whole chunk */
                 if (st == LINE_EOF && !tty_in && load_chunk(L, chunk) != LUA_OK) {
                     /* piped input that ends inside a chunk: said, not dropped */
-                    fprintf(stderr, "%s\n", lua_tostring(L, -1));
+                    as_put_message("", lua_tostring(L, -1), 0);
                     lua_pop(L, 1);
                 }
                 status = -1;
@@ -613,8 +613,8 @@ int as_repl(lua_State *L)
             break;
         }
         if (status == -1) continue;
-        if (status != LUA_OK) {
-            fprintf(stderr, "%s\n", lua_tostring(L, -1));
+        if (status != LUA_OK) { /* a syntax error: one line */
+            as_put_message("", lua_tostring(L, -1), 0);
             lua_pop(L, 1);
             continue;
         }
@@ -626,7 +626,7 @@ int as_repl(lua_State *L)
         lua_remove(L, base + 1);
         lua_sethook(L, NULL, 0, 0);
         if (status != LUA_OK) {
-            fprintf(stderr, "%s\n", lua_tostring(L, -1));
+            as_put_message("", lua_tostring(L, -1), as_lua_error_traced);
             lua_pop(L, 1);
         } else print_results(L, base);
         lua_settop(L, base);

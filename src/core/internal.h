@@ -462,6 +462,11 @@ static inline void as_grid_unpack_row(const as_grid *g, int m, double *dst)
 #define AS_K__(n, l) n##_v##l
 /* The integrators' loops are cloned per level by the compiler (selected by
  * cpuid alone, not AS_KERNELS): bitwise the same at every level, as above. */
+/* A trigger node's fields as runs and checkpoints take them (triggers.c):
+ * the reason it is refused, or NULL; with_functions: a PREDICATE must
+ * hold its function (a saved one holds none until it is restored). */
+const char *as_trigger_node_problem(const as_trigger *t, int with_functions);
+
 /* The kernels' loops touch distinct rows: EACH_K (int k = 0; ...) tells
  * the vectoriser so, in each compiler's words. */
 #if defined(__clang__)

@@ -147,6 +147,7 @@ static int put_trigger(wbuf *b, const as_trigger *t, int depth)
         return 0;
     }
     if (depth >= MAX_DEPTH) return -1;
+    if (as_trigger_node_problem(t, 0)) return -2; /* the loader would refuse it */
     put_u8(b, (unsigned)t->kind);
     put_i64(b, t->n);
     put_i64(b, t->phase);
@@ -154,8 +155,8 @@ static int put_trigger(wbuf *b, const as_trigger *t, int depth)
     put_f64(b, t->period);
     put_f64(b, t->next);
     put_u8(b, t->fired != 0);
-    if (put_trigger(b, t->a, depth + 1) || put_trigger(b, t->b, depth + 1)) return -1;
-    return 0;
+    int rc = put_trigger(b, t->a, depth + 1);
+    return rc ? rc : put_trigger(b, t->b, depth + 1);
 }
 
 static int finite_all(const double *v, size_t n, size_t *where)
@@ -288,8 +289,12 @@ int as_save_mem(const as_shell *s, const void *extra, size_t extra_len, void **o
             put_watch(&b, w->quantity, w->threshold, w->initial, w->primed, w->name);
             trig = w->trigger, name = w->name;
         }
-        if (put_trigger(&b, trig, 0)) {
+        int trc = put_trigger(&b, trig, 0);
+        if (trc) {
             free(b.p);
+            if (trc == -2) /* a field changed after the watch took it (the struct is the caller's to write) */
+                return fail(err, errlen, AS_EINVAL, "checkpoint: the trigger of watch '%s' would not load back; not saved",
+                            name);
             return fail(err, errlen, AS_EINVAL, "checkpoint: trigger of watch '%s' nested deeper than %d", name,
                         MAX_DEPTH);
         }
@@ -482,22 +487,12 @@ static const char *get_trigger(rbuf *r, as_trigger **out, int depth)
     t->next = get_f64(r);
     t->fired = (int)get_u8(r);
     if (r->short_read) return "trigger";
-    if (t->fired > 1) return "trigger state";
-    /* as the Lua side accepts them (lua_shell.c parse_pass): finite times,
-     * counts and phases within 2^62; next may be -inf (not yet set) */
-    if (kind == AS_TRIG_EVERY && (t->n < 1 || t->n > COUNT_MAX)) return "trigger 'every'";
-    if (t->phase < -COUNT_MAX || t->phase > COUNT_MAX) return "trigger 'phase'";
-    if (kind == AS_TRIG_PERIOD && !(t->period >= DBL_MIN && isfinite(t->period))) return "trigger period";
-    if (!isfinite(t->t0) || isnan(t->next) || t->next == INFINITY) return "trigger time";
     const char *e = get_trigger(r, &t->a, depth + 1);
     if (!e) e = get_trigger(r, &t->b, depth + 1);
     if (e) return e;
-    /* the loop dereferences the operands of compound triggers */
-    int need_a = kind == AS_TRIG_AND || kind == AS_TRIG_OR || kind == AS_TRIG_NOT;
-    int need_b = kind == AS_TRIG_AND || kind == AS_TRIG_OR;
-    if ((need_a && !t->a) || (need_b && !t->b) || (!need_a && t->a) || (!need_b && t->b))
-        return "trigger operands";
-    return NULL;
+    /* the rules a callback's trigger is held to (triggers.c); its
+     * predicate comes back from the live watch (as_restore_watches) */
+    return as_trigger_node_problem(t, 0);
 }
 
 #define BAD(what)                                                                                            \

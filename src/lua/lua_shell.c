@@ -136,10 +136,30 @@ static lcallback *new_callback(lua_State *L, lshell *ls, int fn_index, const cha
 }
 
 volatile int as_lua_error_status = 0;
+volatile int as_lua_error_traced = 0;
+
+/* The last message the handler gave a traceback (or keep_error made of
+ * one): a message that arrives with one already is passed on only when it
+ * is that one, so a message that merely quotes "stack traceback:" (a
+ * script's own, a file name) gets the handler's own traceback after it. */
+static void mark_traced(lua_State *L, int idx)
+{
+    lua_pushvalue(L, idx);
+    lua_setfield(L, LUA_REGISTRYINDEX, "activeshell.traced");
+}
+
+static int is_traced(lua_State *L, int idx)
+{
+    lua_getfield(L, LUA_REGISTRYINDEX, "activeshell.traced");
+    int r = lua_type(L, idx) == LUA_TSTRING && lua_rawequal(L, -1, idx);
+    lua_pop(L, 1);
+    return r;
+}
 
 int as_lua_msghandler(lua_State *L)
 {
     as_lua_error_status = 1;
+    as_lua_error_traced = 0;
     if (lua_istable(L, 1)) { /* {message=..., exit=2 | usage=true}: no traceback, its exit status */
         int isnum;
         lua_getfield(L, 1, "exit");
@@ -154,12 +174,14 @@ int as_lua_msghandler(lua_State *L)
     const char *msg = lua_tostring(L, 1);
     /* an error from a callback carries its own traceback already (the
      * protected call of the callback): one is enough */
-    if (msg && strstr(msg, "\nstack traceback:")) return 1;
+    if (msg && is_traced(L, 1)) return as_lua_error_traced = 1;
     if (!msg) {
         if (luaL_callmeta(L, 1, "__tostring") && lua_type(L, -1) == LUA_TSTRING) return 1;
         msg = lua_pushfstring(L, "(error object is a %s value)", luaL_typename(L, 1));
     }
     luaL_traceback(L, L, msg, 1);
+    mark_traced(L, -1);
+    as_lua_error_traced = 1;
     return 1;
 }
 
@@ -238,6 +260,7 @@ static int keep_error(lua_State *L)
     } else {
         const char *m = lua_tostring(L, 1);
         lua_pushfstring(L, "in %s: %s", cb->what, m ? m : "(error object)");
+        if (is_traced(L, 1)) mark_traced(L, -1); /* the callback's traceback, passed on as it is */
     }
     luaL_unref(L, LUA_REGISTRYINDEX, ls->err_ref);
     ls->err_ref = luaL_ref(L, LUA_REGISTRYINDEX);
@@ -434,7 +457,15 @@ static as_trigger *parse_list(lua_State *L, lshell *ls, int t, int kind, int dry
         if (!dry) acc = combine(acc, x, kind, oom);
     }
     if (dry) return NULL;
-    return acc ? acc : new_node(kind == AS_TRIG_AND ? AS_TRIG_ALWAYS : AS_TRIG_NOT, oom);
+    if (acc) return acc;
+    /* an empty list: all of none is always, any of none is never, NOT(ALWAYS) */
+    if (kind == AS_TRIG_AND) return new_node(AS_TRIG_ALWAYS, oom);
+    as_trigger *no = new_node(AS_TRIG_NOT, oom);
+    if (no && !(no->a = new_node(AS_TRIG_ALWAYS, oom))) {
+        as_trigger_free(no);
+        no = NULL;
+    }
+    return no;
 }
 
 /* A trigger's number field: 1 with *v set when present (NaN and the
@@ -520,11 +551,16 @@ static as_trigger *parse_pass(lua_State *L, lshell *ls, int t, int dry, int *oom
  * (an __index may answer differently each time, or raise), its lists
  * copied in turn. Both passes then read the copy, which runs no Lua code,
  * so what the dry pass accepted the second builds. */
-static void snapshot_trigger(lua_State *L, int t, int depth)
+#define AS_TRIGGER_MAX_TABLES 1024 /* in one trigger: a table listed many times counts each time */
+
+static void snapshot_trigger(lua_State *L, int t, int depth, int *tables)
 {
     if (lua_type(L, t) != LUA_TTABLE) luaL_error(L, "trigger must be a table (got %s)", luaL_typename(L, t));
     if (depth > AS_TRIGGER_MAX_NESTING)
         luaL_error(L, "trigger tables nested deeper than %d (or a table that contains itself)", AS_TRIGGER_MAX_NESTING);
+    if (++*tables > AS_TRIGGER_MAX_TABLES)
+        luaL_error(L, "a trigger of more than %d tables (a table listed several times counts each time)",
+                   AS_TRIGGER_MAX_TABLES);
     luaL_checkstack(L, 8, "trigger");
     lua_createtable(L, 0, 4);
     int c = lua_gettop(L);
@@ -561,7 +597,7 @@ static void snapshot_trigger(lua_State *L, int t, int depth)
         lua_createtable(L, (int)n, 0);
         for (lua_Integer k = 1; k <= n; k++) {
             lua_geti(L, l, k);
-            snapshot_trigger(L, lua_gettop(L), depth + 1);
+            snapshot_trigger(L, lua_gettop(L), depth + 1, tables);
             lua_rawseti(L, l + 1, k);
             lua_pop(L, 1);
         }
@@ -573,7 +609,8 @@ static void snapshot_trigger(lua_State *L, int t, int depth)
 /* The trigger of the table at t (left off the stack as it was found). */
 static as_trigger *parse_trigger(lua_State *L, lshell *ls, int t)
 {
-    snapshot_trigger(L, t, 0);
+    int tables = 0;
+    snapshot_trigger(L, t, 0, &tables);
     int c = lua_gettop(L);
     /* the field names held on the stack: the build pass then looks them up
      * without making a string (an allocation that could raise) */

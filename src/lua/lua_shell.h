@@ -48,6 +48,9 @@ void as_lua_add_props(lua_State *L, const as_lua_prop *props);
  * object's `exit`, 2 for `usage`, else 1). */
 int as_lua_msghandler(lua_State *L);
 extern volatile int as_lua_error_status;
+/* 1 when the handler's message ends with a traceback (a script's error),
+ * 0 for the library's error objects (their one line) */
+extern volatile int as_lua_error_traced;
 /* Raises an output's or input's failure as an error object (one line). */
 int as_lua_io_error(lua_State *L, const char *fmt, ...);
 /* A file name argument: a string, not empty, without a NUL (lua_files.c). */

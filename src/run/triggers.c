@@ -61,24 +61,25 @@ static int by_address(const void *a, const void *b)
     return x < y ? -1 : x > y;
 }
 
-/* One node's fields: what as_trigger_fires needs of its kind. */
-static const char *node_problem(const as_trigger *t)
+/* One node's fields, as a run and a checkpoint take them (the loader, io/
+ * checkpoint.c, refuses a file by the same rules, so whatever a callback
+ * may hold saves and loads back): the reason, or NULL. */
+#define COUNT_LIMIT (1L << 62) /* a run's counts and phases */
+const char *as_trigger_node_problem(const as_trigger *t, int with_functions)
 {
-    switch (t->kind) {
-    case AS_TRIG_ALWAYS: return NULL;
-    case AS_TRIG_EVERY: return t->n >= 1 ? NULL : "EVERY's n must be >= 1";
-    case AS_TRIG_PERIOD:
-        if (!(t->period >= DBL_MIN) || !isfinite(t->period)) return "PERIOD's period must be a positive finite number";
-        return isfinite(t->t0) ? NULL : "PERIOD's t0 must be finite";
-    case AS_TRIG_AT:
-    case AS_TRIG_AFTER:
-    case AS_TRIG_BEFORE: return t->t0 == t->t0 ? NULL : "its time t0 is NaN";
-    case AS_TRIG_PREDICATE: return t->pred ? NULL : "PREDICATE has no function (pred is NULL)";
-    case AS_TRIG_AND:
-    case AS_TRIG_OR: return t->a && t->b ? NULL : "AND and OR need both a and b";
-    case AS_TRIG_NOT: return t->a ? NULL : "NOT needs a";
-    }
-    return "unknown kind";
+    int k = t->kind;
+    if (k < AS_TRIG_ALWAYS || k > AS_TRIG_NOT) return "trigger kind (unknown)";
+    if (t->fired != 0 && t->fired != 1) return "trigger state (fired is 0 or 1)";
+    if (k == AS_TRIG_EVERY && (t->n < 1 || t->n > COUNT_LIMIT)) return "trigger 'every' (n must be 1..2^62)";
+    if (t->phase < -COUNT_LIMIT || t->phase > COUNT_LIMIT) return "trigger 'phase' (within +-2^62)";
+    if (k == AS_TRIG_PERIOD && !(t->period >= DBL_MIN && isfinite(t->period)))
+        return "trigger period (a positive finite number)";
+    if (!isfinite(t->t0) || isnan(t->next) || t->next == INFINITY) return "trigger time (t0 finite, next not NaN or +inf)";
+    if (with_functions && k == AS_TRIG_PREDICATE && !t->pred) return "trigger predicate (pred is NULL)";
+    int need_a = k == AS_TRIG_AND || k == AS_TRIG_OR || k == AS_TRIG_NOT, need_b = k == AS_TRIG_AND || k == AS_TRIG_OR;
+    if (!need_a != !t->a || !need_b != !t->b)
+        return "trigger operands (AND and OR take a and b, NOT takes a, the others none)";
+    return NULL;
 }
 
 int as_trigger_check(const as_trigger *t, const as_trigger *const *others, int nothers, char *err, size_t errlen)
@@ -99,7 +100,7 @@ int as_trigger_check(const as_trigger *t, const as_trigger *const *others, int n
         return AS_ENOMEM;
     }
     for (size_t i = 0; i < mine && !rc; i++) {
-        const char *why = node_problem(list[i]);
+        const char *why = as_trigger_node_problem(list[i], 1);
         if (why) snprintf(err, errlen, "bad trigger (kind %d): %s", list[i]->kind, why), rc = AS_EINVAL;
     }
     /* a node in two places (a == b, or a trigger another callback owns)

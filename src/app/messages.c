@@ -1,0 +1,46 @@
+/* The program's messages on standard error: one line each, whatever they
+ * quote. A line break or another control character in a message (a file
+ * name given with one, a value quoted back) is written as an escape, \n or
+ * \ddd; a Lua traceback that the message handler appended after it keeps
+ * its lines. */
+#include "app.h"
+
+#include <stdarg.h>
+#include <stdio.h>
+#include <string.h>
+
+#define TRACEBACK "\nstack traceback:"
+
+void as_put_escaped(FILE *f, const char *m, size_t n)
+{
+    for (size_t i = 0; i < n; i++) {
+        unsigned char c = (unsigned char)m[i];
+        if (c == '\n') fputs("\\n", f);
+        else if (c == '\r') fputs("\\r", f);
+        else if ((c < 32 && c != '\t') || c == 127) fprintf(f, "\\%03d", c);
+        else fputc(c, f); /* UTF-8's bytes are >= 128: kept */
+    }
+}
+
+void as_put_message(const char *prefix, const char *m, int traced)
+{
+    if (!m) m = "(an error without a message)";
+    /* the handler's traceback is the last one: a message that quotes the
+     * words itself stays escaped */
+    const char *tb = NULL;
+    if (traced)
+        for (const char *p = strstr(m, TRACEBACK); p; p = strstr(p + 1, TRACEBACK)) tb = p;
+    fputs(prefix, stderr);
+    as_put_escaped(stderr, m, tb ? (size_t)(tb - m) : strlen(m));
+    fprintf(stderr, "%s\n", tb ? tb : "");
+}
+
+void as_say(const char *fmt, ...)
+{
+    char buf[2048];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(buf, sizeof buf, fmt, ap);
+    va_end(ap);
+    as_put_message("activeshell: ", buf, 0);
+}
