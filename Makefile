@@ -138,7 +138,7 @@ chart: all
 
 # The reproduction of the paper (scripts/figures/): every figure, movie,
 # critical pressure and the claims table into figures/ (README.md), in
-# 7 to 14 minutes on 2 cores (PNG, GIF, CSV; the PNGs and GIFs are committed); it also writes tests/reference/figures.csv, which
+# 5 to 14 minutes on 2 cores (PNG, GIF, CSV; the PNGs and GIFs are committed); it also writes tests/reference/figures.csv, which
 # figures-quick (about a minute, at dt = 1e-2) checks.
 .PHONY: figures figures-quick
 figures: all

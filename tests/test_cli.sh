@@ -355,4 +355,7 @@ ok $? "a script named -x.lua is swept (rc=$rc)"
 ok $? "scripts/sweep.lua _=1,2 p=0.1,0.12: 4 points"
 $AS scripts/sweep.lua script=scripts/passive.lua p=1 p=2 emit=parallel > $tmp/tw.out 2>&1; rc=$?
 [ $rc = 2 ] && grep -q "argument 'p' given twice" $tmp/tw.out; ok $? "scripts/sweep.lua p=1 p=2: refused, exit 2"
+# warn(): off until warn("@on"), then one escaped line a warning (it printed nothing)
+w=$($AS -e 'warn("hidden") warn("@on") warn("a\nb ", "c") warn("@off") warn("gone")' 2>&1 >/dev/null)
+[ "$w" = 'activeshell: warning: a\nb c' ]; ok $? "warn() as in lua: off, then @on prints one line: $w"
 echo "1..$n"

@@ -32,5 +32,6 @@ void as_signals_reset(void);                  /* the REPL, at each prompt */
 void as_put_escaped(FILE *f, const char *m, size_t n);
 void as_put_message(const char *prefix, const char *m, int traced);
 void as_say(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
+void as_install_warnings(lua_State *L); /* warn(), off until warn("@on") */
 
 #endif

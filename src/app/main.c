@@ -311,6 +311,7 @@ static lua_State *new_state(char **argv, int argc, const options *o)
         else as_say("cannot create Lua state (out of memory)");
         return NULL;
     }
+    as_install_warnings(L);
     as_set_memory_cap(lua_byte_cap);
     setup_args sa = {argv, argc, o->first_arg, o->verbosity};
     lua_pushcfunction(L, setup);

@@ -44,3 +44,30 @@ void as_say(const char *fmt, ...)
     va_end(ap);
     as_put_message("activeshell: ", buf, 0);
 }
+
+/* Lua's warn(): off until warn("@on"), as in the stock interpreter
+ * (luaL_newstate sets the same; the program makes its state with its own
+ * allocator, so it sets it here). A warning is one line: "activeshell:
+ * warning: " and its pieces, escaped. */
+static int warnings_on;
+static int warning_open; /* a piece was printed and more follow */
+
+static void on_warning(void *ud, const char *msg, int tocont)
+{
+    (void)ud;
+    if (!warning_open && !tocont && *msg == '@') { /* a control message */
+        if (!strcmp(msg, "@on")) warnings_on = 1;
+        else if (!strcmp(msg, "@off")) warnings_on = 0;
+        return;
+    }
+    if (!warnings_on) {
+        warning_open = tocont;
+        return;
+    }
+    if (!warning_open) fputs("activeshell: warning: ", stderr);
+    as_put_escaped(stderr, msg, strlen(msg));
+    warning_open = tocont;
+    if (!tocont) fputc('\n', stderr);
+}
+
+void as_install_warnings(lua_State *L) { lua_setwarnf(L, on_warning, NULL); }
