@@ -152,6 +152,11 @@ one_line "a callback's name" $AS -e 's = shell.globe{dt=1e-2} s:on("after_step",
 $AS -e 'error("x\nstack traceback:\nINJECT")' > $tmp/out 2> $tmp/err; rc=$?
 [ $rc = 1 ] && ! grep -qx 'INJECT' $tmp/err && grep -q 'x\\nstack traceback:\\nINJECT' $tmp/err && grep -qx 'stack traceback:' $tmp/err
 ok $? "a message quoting 'stack traceback:' is escaped and the real traceback follows: $(head -1 $tmp/err)"
+# a callback's traceback keeps its lines through a coroutine (wrap puts a
+# position before the message, and it was flattened into the first line)
+$AS -e 's = shell.globe{dt=1e-2} s:on("after_step", function() error("a\nb") end) coroutine.wrap(function() s:step() end)()' > $tmp/out 2> $tmp/err
+[ "$(grep -c 'stack traceback:' $tmp/err)" = 1 ] && grep -qx 'stack traceback:' $tmp/err && grep -q "in method 'step'" $tmp/err && head -1 $tmp/err | grep -q 'a\\nb$'
+ok $? "a callback's error through a coroutine: one escaped line, then its one traceback: $(head -1 $tmp/err)"
 printf 'error("a\\nINJECT")\n' | $AS -i > $tmp/out 2> $tmp/err
 ! grep -qx 'INJECT' $tmp/err && grep -q 'a\\nINJECT' $tmp/err
 ok $? "the REPL prints an error on one line too: $(head -1 $tmp/err)"

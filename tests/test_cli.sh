@@ -358,4 +358,6 @@ $AS scripts/sweep.lua script=scripts/passive.lua p=1 p=2 emit=parallel > $tmp/tw
 # warn(): off until warn("@on"), then one escaped line a warning (it printed nothing)
 w=$($AS -e 'warn("hidden") warn("@on") warn("a\nb ", "c") warn("@off") warn("gone")' 2>&1 >/dev/null)
 [ "$w" = 'activeshell: warning: a\nb c' ]; ok $? "warn() as in lua: off, then @on prints one line: $w"
+w=$($AS -e 'warn("p", "@on") warn("after") warn("a", "@off")' 2>&1 >/dev/null)
+[ "$w" = "$(printf 'activeshell: warning: after\nactiveshell: warning: a@off')" ]; ok $? "warn(): a last piece @on is a control while off, a piece of a printed warning is text (as lua)"
 echo "1..$n"

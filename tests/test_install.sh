@@ -137,5 +137,10 @@ for v in "PREFIX=$tmp/h#x" "DESTDIR=rel" "DESTDIR=-x" "ASDATADIR=$tmp/data"; do
 done
 [ $bad = 0 ] && [ ! -e "$tmp/q" ] && [ ! -e "$top/rel" ] && [ ! -e "$tmp/data" ]
 ok $? "a # in PREFIX, a relative or dash DESTDIR, an ASDATADIR the program would not find: refused in one line, nothing made"
+# BINDIR spelled with a trailing // or /. is the same folder
+B2=$tmp/b2
+make -s install PREFIX="$B2" BINDIR="$B2/bin//." >"$tmp/log" 2>&1 && out=$(cd "$tmp" && "$B2/bin/activeshell" -e 'io.write(7)' 2>&1)
+ok "$([ "$out" = 7 ]; echo $?)" "BINDIR=PREFIX/bin//. installs a program that finds its library ($(head -1 "$tmp/log")$out)"
+make -s uninstall PREFIX="$B2" BINDIR="$B2/bin//." >/dev/null 2>&1
 cd "$top" || exit 1
 echo "1..$n"

@@ -219,7 +219,15 @@ do
     table.concat(got, ", ")))
   local deep = { every = 2 }
   for _ = 1, 5 do local l = {} for i = 1, 16 do l[i] = deep end deep = { any = l } end
-  T.raises(function() g:on("after_step", function() end, deep) end, "a trigger of more than 1024 tables",
+  -- (while 4369 distinct tables, 16 a list three deep, are a trigger)
+  local function fresh(w, l)
+    if l == 0 then return { every = 3 } end
+    local t = {}
+    for i = 1, w do t[i] = fresh(w, l - 1) end
+    return { any = t }
+  end
+  T.ok(pcall(g.on, g, "after_step", function() end, fresh(16, 3)), "a trigger of 4369 tables, 16 a list three deep, is taken")
+  T.raises(function() g:on("after_step", function() end, deep) end, "a trigger of more than 16384 tables",
     "16^5 tables (one shared table listed at each level) are refused before they are built (3 s and 180 MB before)")
 end
 

@@ -277,6 +277,9 @@ do
   py = io.popen(("python3 -c 'import csv,sys; r=list(csv.reader(open(sys.argv[1], newline=\"\"))); print(len(r), r[1][1] == \"two\\nlines\", r[3][1])' %s 2>&1"):format(q(p2)))
   out = py:read("a"); py:close()
   T.ok(out == "9 True  12 \n", "Python's csv reader sees the same 8 rows and texts: " .. out)
+  local r = util.csv_rows('"ab"cd,e\n"name" ,x\n')
+  T.ok(#r == 2 and r[1][1] == "abcd" and r[1][2] == "e" and r[2][1] == "name " and r[2][2] == "x",
+    "util.csv_rows: what follows a closing quote stays in its field (it began a record of its own)")
   local f = util.csv_split('"x, y",,"a ""q""",z')
   T.ok(#f == 4 and f[1] == "x, y" and f[2] == "" and f[3] == 'a "q"' and f[4] == "z", "util.csv_split: quoted, empty, doubled quotes")
 end

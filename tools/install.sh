@@ -32,9 +32,11 @@ case "$AS_DESTDIR" in
 esac
 # the program finds its Lua library in ../share/activeshell beside its own
 # folder (src/app/main.c): another data folder would leave it without one
-bin=${AS_BINDIR%/}
+# (the names compared without trailing slashes or /. , and // as /)
+trim() { p=$(printf '%s' "$1" | sed 's|//*|/|g'); while :; do case "$p" in */ | */.) p=${p%/}; p=${p%/.} ;; *) break ;; esac; done; printf '%s' "$p"; }
+bin=$(trim "$AS_BINDIR")
 want="${bin%/*}/share/activeshell"
-[ "${AS_DATADIR%/}" = "$want" ] ||
+[ "$(trim "$AS_DATADIR")" = "$want" ] ||
     die "ASDATADIR must be $want, where the program in $AS_BINDIR looks for its Lua library (got '$AS_DATADIR')"
 D=$AS_DESTDIR
 headers="activeshell.h activeshell_ode.h as_stability.h as_axial.h"

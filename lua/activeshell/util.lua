@@ -655,6 +655,10 @@ function U.csv_rows(text)
         else i = q + 1; break end
       end
       field = table.concat(parts)
+      -- what follows a closing quote up to the field's end belongs to it
+      -- (as Python's csv reads '"a" ,b'), never to a record of its own
+      local stop = text:find("[,\r\n]", i) or n + 1
+      field, i = field .. text:sub(i, stop - 1), stop
       quoted[#row + 1] = true
     else
       local stop = text:find("[,\r\n]", i) or n + 1

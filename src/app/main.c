@@ -330,7 +330,7 @@ static lua_State *new_state(char **argv, int argc, const options *o)
     lua_pushcfunction(L, as_msghandler);
     lua_insert(L, -3);
     if (lua_pcall(L, 1, 1, -3) != LUA_OK) {
-        as_say("cannot load the Lua library: %s", lua_tostring(L, -1));
+        as_put_message("activeshell: cannot load the Lua library: ", lua_tostring(L, -1), as_lua_error_traced);
         lua_close(L);
         return NULL;
     }

@@ -7,6 +7,7 @@
 
 #include <stdarg.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #define TRACEBACK "\nstack traceback:"
@@ -37,12 +38,18 @@ void as_put_message(const char *prefix, const char *m, int traced)
 
 void as_say(const char *fmt, ...)
 {
-    char buf[2048];
+    char buf[2048], *big = NULL;
     va_list ap;
     va_start(ap, fmt);
-    vsnprintf(buf, sizeof buf, fmt, ap);
+    int n = vsnprintf(buf, sizeof buf, fmt, ap);
     va_end(ap);
-    as_put_message("activeshell: ", buf, 0);
+    if (n >= (int)sizeof buf && (big = malloc((size_t)n + 1))) { /* a long one whole (else cut) */
+        va_start(ap, fmt);
+        vsnprintf(big, (size_t)n + 1, fmt, ap);
+        va_end(ap);
+    }
+    as_put_message("activeshell: ", big ? big : buf, 0);
+    free(big);
 }
 
 /* Lua's warn(): off until warn("@on"), as in the stock interpreter
@@ -50,20 +57,19 @@ void as_say(const char *fmt, ...)
  * allocator, so it sets it here). A warning is one line: "activeshell:
  * warning: " and its pieces, escaped. */
 static int warnings_on;
-static int warning_open; /* a piece was printed and more follow */
+static int warning_open; /* a printed warning whose pieces go on */
 
 static void on_warning(void *ud, const char *msg, int tocont)
 {
     (void)ud;
-    if (!warning_open && !tocont && *msg == '@') { /* a control message */
+    /* a control message: a last piece starting with @, unless it ends a
+     * warning being printed (as lua's warnfoff and warnfon) */
+    if (!warning_open && !tocont && *msg == '@') {
         if (!strcmp(msg, "@on")) warnings_on = 1;
         else if (!strcmp(msg, "@off")) warnings_on = 0;
         return;
     }
-    if (!warnings_on) {
-        warning_open = tocont;
-        return;
-    }
+    if (!warnings_on) return; /* pieces of a warning not printed */
     if (!warning_open) fputs("activeshell: warning: ", stderr);
     as_put_escaped(stderr, msg, strlen(msg));
     warning_open = tocont;

@@ -148,10 +148,15 @@ static void mark_traced(lua_State *L, int idx)
     lua_setfield(L, LUA_REGISTRYINDEX, "activeshell.traced");
 }
 
+/* ... or that one with something put before it (a coroutine's wrap, an
+ * error() that adds its position): the traceback is still its end */
 static int is_traced(lua_State *L, int idx)
 {
     lua_getfield(L, LUA_REGISTRYINDEX, "activeshell.traced");
-    int r = lua_type(L, idx) == LUA_TSTRING && lua_rawequal(L, -1, idx);
+    size_t n = 0, m = 0;
+    const char *mark = lua_type(L, -1) == LUA_TSTRING ? lua_tolstring(L, -1, &m) : NULL;
+    const char *msg = lua_type(L, idx) == LUA_TSTRING ? lua_tolstring(L, idx, &n) : NULL;
+    int r = mark && msg && m > 0 && n >= m && !memcmp(msg + n - m, mark, m);
     lua_pop(L, 1);
     return r;
 }
@@ -551,7 +556,7 @@ static as_trigger *parse_pass(lua_State *L, lshell *ls, int t, int dry, int *oom
  * (an __index may answer differently each time, or raise), its lists
  * copied in turn. Both passes then read the copy, which runs no Lua code,
  * so what the dry pass accepted the second builds. */
-#define AS_TRIGGER_MAX_TABLES 1024 /* in one trigger: a table listed many times counts each time */
+#define AS_TRIGGER_MAX_TABLES 16384 /* in one trigger: a table listed many times counts each time */
 
 static void snapshot_trigger(lua_State *L, int t, int depth, int *tables)
 {
