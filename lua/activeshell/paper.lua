@@ -76,13 +76,10 @@ function P.prepare(o)
     prep = "string", ntheta = "integer", nphi = "integer", record_prep = "boolean", every = "positive" })
   local core = require "activeshell.core"
   local p0, t_on = o.p0 or 0.1, o.t_on or 500
-  -- each number as written where 12 digits give it back, else all 17: a
-  -- dt 3e-16 from 0.01 is another preparation (its file's recipe said
-  -- 0.01, and a run at dt=0.01 loaded it)
-  local function exact(v)
-    local short = ("%.12g"):format(v)
-    return tonumber(short) == v and short or ("%.17g"):format(v)
-  end
+  -- each number exactly (util.exact_number): a dt 3e-16 from 0.01 is
+  -- another preparation (its file's recipe said 0.01, and a run at
+  -- dt=0.01 loaded it)
+  local exact = util.exact_number
   local recipe = ("prepared dt=%s p0=%s t_on=%s integrator=%s"):format(exact(o.dt), exact(p0), exact(t_on),
     o.integrator or "exp")
   -- the symmetric path's preparation agrees with the network's to rounding, not bitwise

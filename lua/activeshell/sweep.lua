@@ -83,10 +83,7 @@ local function quote(s)
   return util.quote(s)
 end
 
-local function fmtval(v)
-  if math.type(v) == "float" then return ("%.17g"):format(v) end
-  return tostring(v)
-end
+local fmtval = util.full -- a value as it reads back exactly
 
 -- The program the workers run: o.program, else S.program, else the one
 -- running this script (ACTIVESHELL_PROGRAM, set by main), so workers use

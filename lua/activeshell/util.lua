@@ -561,14 +561,19 @@ U.result_order = { "status", "model", "p", "dt", "t", "steps", "wall_s", "A", "A
 -- pressure bisected to 1e-8 must not print as its neighbour
 U.result_exact = { p = true, dt = true }
 
--- the shortest of 6, 12 or 17 digits that reads back as v
+-- U.exact_number(v) -> v in 12 digits where they read back as v, else in
+-- all 17 (a prep= recipe's numbers: its cache files keep this text)
+function U.exact_number(v)
+  U.check("util.exact_number", "v", v, "number")
+  local short = ("%.12g"):format(v)
+  return tonumber(short) == v and short or ("%.17g"):format(v)
+end
+
+-- the result line's p and dt: %.6g where it reads back as v, else exact
 local function exact(v)
   if math.type(v) ~= "float" then return g(v) end
-  for _, digits in ipairs { 6, 12 } do
-    local text = ("%." .. digits .. "g"):format(v)
-    if tonumber(text) == v then return text end
-  end
-  return ("%.17g"):format(v)
+  local text = ("%.6g"):format(v)
+  return tonumber(text) == v and text or U.exact_number(v)
 end
 
 -- U.result_line(fields [, o]) -> "result k=v ...": the fields of
@@ -644,7 +649,7 @@ function U.csv_rows(text)
   local rows, row, quoted, i, n = {}, {}, {}, 1, #text
   local function close_row() row.quoted = quoted; rows[#rows + 1] = row; row, quoted = {}, {} end
   while i <= n do
-    local field
+    local inside = ""
     if text:sub(i, i) == '"' then
       local parts, j = {}, i + 1
       while true do
@@ -654,17 +659,14 @@ function U.csv_rows(text)
         if text:sub(q + 1, q + 1) == '"' then parts[#parts + 1] = '"'; j = q + 2
         else i = q + 1; break end
       end
-      field = table.concat(parts)
-      -- what follows a closing quote up to the field's end belongs to it
-      -- (as Python's csv reads '"a" ,b'), never to a record of its own
-      local stop = text:find("[,\r\n]", i) or n + 1
-      field, i = field .. text:sub(i, stop - 1), stop
+      inside = table.concat(parts)
       quoted[#row + 1] = true
-    else
-      local stop = text:find("[,\r\n]", i) or n + 1
-      field, i = text:sub(i, stop - 1), stop
     end
-    row[#row + 1] = field
+    -- the field runs to the next comma or line break; what follows a
+    -- closing quote belongs to it (as Python's csv reads '"a" ,b')
+    local stop = text:find("[,\r\n]", i) or n + 1
+    row[#row + 1] = inside .. text:sub(i, stop - 1)
+    i = stop
     local c = text:sub(i, i)
     if c == "," then
       i = i + 1

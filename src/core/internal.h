@@ -462,6 +462,11 @@ static inline void as_grid_unpack_row(const as_grid *g, int m, double *dst)
 #define AS_K__(n, l) n##_v##l
 /* The integrators' loops are cloned per level by the compiler (selected by
  * cpuid alone, not AS_KERNELS): bitwise the same at every level, as above. */
+/* The largest count a run makes or takes (steps, switches, force
+ * evaluations, a trigger's every and phase): max_steps is at most 2^62,
+ * so one near 2^63 would overflow at the next step. */
+#define AS_COUNT_MAX (1L << 62)
+
 /* A trigger node's fields as runs and checkpoints take them (triggers.c):
  * the reason it is refused, or NULL; with_functions: a PREDICATE must
  * hold its function (a saved one holds none until it is restored). */

@@ -450,9 +450,6 @@ static unsigned get_u8(rbuf *r)
     return c ? *c : 0;
 }
 
-/* the largest step, force or switch count a run can reach */
-#define COUNT_MAX (1L << 62)
-
 static int get_i32(rbuf *r) { return (int)(int32_t)get_u32(r); }
 static long get_i64(rbuf *r) { return (long)(int64_t)get_u64(r); }
 
@@ -558,12 +555,11 @@ static int bad_steady(const as_steady_def *st)
            st->check_every > 1000000000;
 }
 
-/* the counters as a run can make them (max_steps is at most 2^62): one
- * near 2^63 would overflow at the next step */
+/* the counters as a run can make them (AS_COUNT_MAX) */
 static int bad_counters(const as_shell *s)
 {
-    return !isfinite(s->t) || s->step < 0 || s->step > COUNT_MAX || !isfinite(s->pressure) || isnan(s->last_switch_t) ||
-           s->switches < 0 || s->switches > COUNT_MAX || s->force_evals < 0 || s->force_evals > COUNT_MAX ||
+    return !isfinite(s->t) || s->step < 0 || s->step > AS_COUNT_MAX || !isfinite(s->pressure) || isnan(s->last_switch_t) ||
+           s->switches < 0 || s->switches > AS_COUNT_MAX || s->force_evals < 0 || s->force_evals > AS_COUNT_MAX ||
            !(s->runaway_length >= 0);
 }
 

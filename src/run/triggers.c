@@ -64,14 +64,13 @@ static int by_address(const void *a, const void *b)
 /* One node's fields, as a run and a checkpoint take them (the loader, io/
  * checkpoint.c, refuses a file by the same rules, so whatever a callback
  * may hold saves and loads back): the reason, or NULL. */
-#define COUNT_LIMIT (1L << 62) /* a run's counts and phases */
 const char *as_trigger_node_problem(const as_trigger *t, int with_functions)
 {
     int k = t->kind;
     if (k < AS_TRIG_ALWAYS || k > AS_TRIG_NOT) return "trigger kind (unknown)";
     if (t->fired != 0 && t->fired != 1) return "trigger state (fired is 0 or 1)";
-    if (k == AS_TRIG_EVERY && (t->n < 1 || t->n > COUNT_LIMIT)) return "trigger 'every' (n must be 1..2^62)";
-    if (t->phase < -COUNT_LIMIT || t->phase > COUNT_LIMIT) return "trigger 'phase' (within +-2^62)";
+    if (k == AS_TRIG_EVERY && (t->n < 1 || t->n > AS_COUNT_MAX)) return "trigger 'every' (n must be 1..2^62)";
+    if (t->phase < -AS_COUNT_MAX || t->phase > AS_COUNT_MAX) return "trigger 'phase' (within +-2^62)";
     if (k == AS_TRIG_PERIOD && !(t->period >= DBL_MIN && isfinite(t->period)))
         return "trigger period (a positive finite number)";
     if (!isfinite(t->t0) || isnan(t->next) || t->next == INFINITY) return "trigger time (t0 finite, next not NaN or +inf)";
