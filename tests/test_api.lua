@@ -56,6 +56,13 @@ T.raises(function() s:step("x") end, "number expected", "step with a string")
 T.raises(function() s:run() end, "table expected", "run without options")
 T.raises(function() s:run { steady = false } end, "no stop criterion", "run with no stop")
 T.raises(function() s:run { tmax = 1, bogus = 2 } end, "unknown option", "run with unknown option")
+-- a slip names the option meant, as the Lua library's util.strict_options does
+T.raises(function() s:run { tmx = 1 } end, "run: unknown option 'tmx' (did you mean 'tmax'? it takes tmax, steady,",
+  "run: a slip names the option meant")
+T.raises(function() shell.globe { Ntheta = 5 } end, "unknown option 'Ntheta' (did you mean 'ntheta'?", "globe: case")
+T.raises(function() s:watch { quant = "curvature", threshold = 1, fn = function() end } end,
+  "watch: unknown option 'quant' (did you mean 'quantity'?", "watch: a start")
+T.raises(function() s:run { zz = 1 } end, "run: unknown option 'zz' (it takes tmax", "run: no name near")
 T.raises(function() s:run { tmax = 1, vtol = -1 } end, "vtol", "negative vtol")
 T.raises(function() s:on("sometime", function() end) end, "invalid option 'sometime'", "unknown hook point")
 T.raises(function() s:on("after_step", 42) end, "function expected", "non-function callback")

@@ -148,8 +148,14 @@ for _, b in ipairs(BASE) do
   elseif name == "plot.bounds" or name == "plot.shape" or name == "plot.wire" or name == "plot.movie" then
     for k in pairs(shell.plot.wire_options) do names[#names + 1] = k end
     table.sort(names)
+  elseif name == "paper.prepare" then
+    names = {}
+    for k in pairs(shell.paper.prepare_options) do names[#names + 1] = k end
+    table.sort(names)
   elseif name:find("^models%.") then
-    names = { "chi_c", "K_low", "K_high", "band", "below", "above", "quantity", "name", "reversible" }
+    names = ({ ["models.threshold"] = { "chi_c", "below", "above", "band", "quantity", "name", "reversible" },
+      ["models.model1"] = { "chi_c", "K_low" }, ["models.model2"] = { "chi_c", "K_low", "band" },
+      ["models.model3"] = { "chi_c", "K_low", "K_high", "band" } })[name]
   end
   local base, base_err = try(function() return f(make({})) end)
   if base ~= "accepted" then print("#   " .. tostring(base_err)) end
@@ -160,11 +166,38 @@ for _, b in ipairs(BASE) do
       local how, why = try(function() return f(make({ [k] = v })) end)
       if how == "refused" then refused = refused + 1 end
       if how == "bad" and not bad then bad = ("%s = %s: %s"):format(k, util.describe(v), why) end
+      -- an option the function reads is one it knows
+      if how == "refused" and why:find("unknown option", 1, true) and not bad then
+        bad = ("%s = %s: %s"):format(k, util.describe(v), why)
+      end
     end
   end
   if bad then print("#   " .. bad) end
   T.ok(not bad and refused > 0, ("%s: %d options set wrong are refused in one line (%d refusals)"):format(name,
     #names, refused))
+  -- an option it does not know is refused, not left to its default: a
+  -- made-up name, each name it reads with a letter more (a slip: named in
+  -- "did you mean"), and a positional entry. paper.run's table is a
+  -- script's arguments, which carry the script's own names too.
+  if name ~= "paper.run" then
+    local typos = { { "zzz_made_up", "unknown option 'zzz_made_up' (it takes " } }
+    for _, k in ipairs(names) do
+      if #k >= 3 then typos[#typos + 1] = { k .. "x", ("unknown option '%sx' (did you mean '%s'?"):format(k, k) } end
+    end
+    local wrong = nil
+    for _, ty in ipairs(typos) do
+      local how, why = try(function() return f(make({ [ty[1]] = 1 })) end)
+      if not (how == "refused" and why:find(name .. ": " .. ty[2], 1, true)) and not wrong then
+        wrong = ("%s: %s %s"):format(ty[1], how, tostring(why))
+      end
+    end
+    local how, why = try(function() return f(make({ [1] = "x" })) end)
+    if not (how == "refused" and why:find(name .. ": an option's key must be a name", 1, true)) and not wrong then
+      wrong = ("[1]: %s %s"):format(how, tostring(why))
+    end
+    if wrong then print("#   " .. wrong) end
+    T.ok(not wrong, ("%s: %d unknown options are refused, naming the one meant"):format(name, #typos + 1))
+  end
 end
 
 -- ---- 3. the message: what, where, and the exit status ----

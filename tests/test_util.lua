@@ -284,5 +284,31 @@ do
   T.ok(#f == 4 and f[1] == "x, y" and f[2] == "" and f[3] == 'a "q"' and f[4] == "z", "util.csv_split: quoted, empty, doubled quotes")
 end
 
+-- ---- strict options: a typo is refused, naming the option meant ----
+do
+  local spec = { chi_c = "finite", K_low = "finite", band = "number" }
+  local ok, e = pcall(util.strict_options, "m", { chi_c = 0.1, K_low = 1 }, spec)
+  T.ok(ok and e.chi_c == 0.1, "util.strict_options: known options pass and o is returned")
+  T.ok(next(util.strict_options("m", nil, spec)) == nil, "util.strict_options: nil is an empty table")
+  local function msg(o, ...) local okk, err = pcall(util.strict_options, "m", o, spec, ...); return not okk and tostring(err) or "accepted" end
+  T.ok(msg { chi = 1 }:find("m: unknown option 'chi' (did you mean 'chi_c'? it takes K_low, band, chi_c)", 1, true),
+    "a start of a name: " .. msg { chi = 1 })
+  T.ok(msg { k_low = 1 }:find("did you mean 'K_low'?", 1, true), "another case")
+  T.ok(msg { chic = 1 }:find("did you mean 'chi_c'?", 1, true), "a letter fewer")
+  T.ok(msg { xyz = 1 }:find("m: unknown option 'xyz' (it takes K_low, band, chi_c)", 1, true), "nothing near")
+  T.ok(msg { "positional" }:find("m: an option's key must be a name (got number 1; it takes", 1, true), "a positional entry")
+  T.ok(msg { chi_c = "a" }:find("m: option chi_c must be a finite number", 1, true), "a known option's kind is checked")
+  T.ok(msg({ extra = 1 }, { extra = "any" }) == "accepted", "several specs are one")
+  T.ok(msg { ["a\nb"] = 1 }:find("unknown option 'a\\nb'", 1, true), "a key's control characters are written out")
+  local lax = util.options("m", { chi = 1 }, spec)
+  T.ok(lax.chi == 1, "util.options itself still leaves unnamed fields alone (its documented contract)")
+  T.ok(util.nearest("tmx", { "tmax", "steady" }) == "tmax" and util.nearest("ab", { "abc" }) == nil
+    and util.nearest("x", { "y" }) == nil and util.nearest("max_step", { "max_steps", "tmax" }) == "max_steps"
+    and util.nearest("record_prepx", { "rec", "record_prep" }) == "record_prep"
+    and util.nearest("record_prepx", { "record_prep", "rec" }) == "record_prep"
+    and util.nearest("ab1", { "ab3", "ab2" }) == "ab2",
+    "util.nearest: edits, starts, short names; a tie to the closer length, then alphabetical, whatever the order")
+end
+
 os.execute("rm -rf " .. q(tmp))
 T.done()

@@ -95,7 +95,9 @@ return function(spec, list)
       local keys = {}
       for name in pairs(spec) do keys[#keys + 1] = name end
       table.sort(keys)
-      fail(("unknown argument '%s' (known: %s)"):format(k, table.concat(keys, ", ")))
+      local near = util.nearest(k, keys)
+      fail(("unknown argument '%s' (%sknown: %s)"):format(k, near and ("did you mean '%s'? "):format(near) or "",
+        table.concat(keys, ", ")))
     end
     if given[k] then fail(("argument '%s' given twice (%s, then %s)"):format(k, given[k], item)) end
     given[k] = item

@@ -22,7 +22,7 @@ local util = require "activeshell.util"
 local function fail(msg) util.error("bisect: " .. msg) end
 -- a wrong argument of locate: a usage error naming the script's line
 local function misuse(msg) util.misuse("bisect.locate: " .. msg) end
-local check, options = util.check, util.options
+local check, strict = util.check, util.strict_options
 
 -- B.distance(r1, r2 [, keys]) -> d, key: the jump between two rows.
 function B.distance(r1, r2, keys)
@@ -45,7 +45,7 @@ end
 -- at least o.min (default 0), largest first. Seeds for B.locate.
 function B.jumps(rows, o)
   check("bisect.jumps", "rows", rows, "list")
-  o = options("bisect.jumps", o, { param = "string", keys = "list", min = "number" })
+  o = strict("bisect.jumps", o, { param = "string", keys = "list", min = "number" })
   local param, keys = o.param or "p", o.keys or B.default_keys
   local sorted = {}
   for i, r in ipairs(rows) do
@@ -96,8 +96,8 @@ function B.locate(o)
   if type(lo) ~= "number" or type(hi) ~= "number" or not (lo < hi) or lo == -math.huge or hi == math.huge then
     misuse(("lo and hi must be finite numbers with lo < hi (got %s, %s)"):format(util.describe(lo), util.describe(hi)))
   end
-  options("bisect.locate", o, { tol = "number", per_round = "count", keys = "list", log = "function",
-    settled = "function", rlo = "table", rhi = "table" })
+  strict("bisect.locate", o, { eval = "function", lo = "number", hi = "number", tol = "number", per_round = "count",
+    keys = "list", log = "function", settled = "function", rlo = "table", rhi = "table" })
   local tol, n = o.tol or 1e-5, o.per_round or 2
   if not (tol > 0) then misuse(("tol must be > 0 (got %s)"):format(util.describe(tol))) end
   if math.type(n) ~= "integer" or n < 1 or n > 1024 then
@@ -177,8 +177,8 @@ end
 function B.sweep_eval(o)
   check("bisect.sweep_eval", "its options", o, "table")
   check("bisect.sweep_eval", "script", o.script, "string")
-  options("bisect.sweep_eval", o, { param = "string", args = "table", workers = "count", dir = "string",
-    program = "string", shared_file = "string" })
+  strict("bisect.sweep_eval", o, { script = "string", param = "string", args = "table", workers = "count",
+    dir = "string", program = "string", shared_file = "string" })
   local sweep = require "activeshell.sweep"
   local param = o.param or "p"
   return function(ps)

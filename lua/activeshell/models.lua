@@ -50,7 +50,8 @@ local function one_way(apply, dir)
 end
 
 function M.threshold(o)
-  o = util.options("rule", o, { quantity = "string", name = "string", reversible = "boolean" })
+  o = util.strict_options("models.threshold", o, { quantity = "string", name = "string", reversible = "boolean",
+    chi_c = "any", below = "any", above = "any", band = "any" })
   local chi_c = num(o, "chi_c", 0.05)
   local below = num(o, "below", 0.05)
   if below < 0 then util.misuse("rule: below must be >= 0") end
@@ -137,21 +138,21 @@ end
 
 -- Model 1: K -> K_low below chi_c, irreversibly.
 function M.model1(o)
-  o = util.options("models.model1", o, {})
+  o = util.strict_options("models.model1", o, { chi_c = "any", K_low = "any" })
   return M.threshold { name = "model1", chi_c = o.chi_c or 0.05, below = o.K_low or 0.05,
     reversible = false }
 end
 
 -- Model 2: K -> K_low below chi_c, back to K_eq above.
 function M.model2(o)
-  o = util.options("models.model2", o, {})
+  o = util.strict_options("models.model2", o, { chi_c = "any", K_low = "any", band = "any" })
   return M.threshold { name = "model2", chi_c = o.chi_c or 0.05, below = o.K_low or 0.05,
     above = "rest", reversible = true, band = o.band }
 end
 
 -- Model 3: K -> K_low below chi_c, K -> K_high above.
 function M.model3(o)
-  o = util.options("models.model3", o, {})
+  o = util.strict_options("models.model3", o, { chi_c = "any", K_low = "any", K_high = "any", band = "any" })
   return M.threshold { name = "model3", chi_c = o.chi_c or 0.05, below = o.K_low or 0.2,
     above = o.K_high or 5, reversible = true, band = o.band }
 end

@@ -24,7 +24,7 @@ function O.csv(path, columns, opts)
     util.check("output.csv", ("column %d's meaning"):format(i), c[2], "string?")
     util.check("output.csv", ("column %d's unit"):format(i), c[3], "string?")
   end
-  opts = util.options("output.csv", opts, { note = "string" })
+  opts = util.strict_options("output.csv", opts, { note = "string" })
   for i, text in ipairs { opts.note or "", table.unpack(columns) } do
     for _, t in ipairs(type(text) == "table" and { text[2] or "", text[3] or "" } or { text }) do
       if t:find("[\r\n]") then

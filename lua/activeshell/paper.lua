@@ -69,11 +69,16 @@ end
 -- by every later run that asks for the same preparation (a sweep's points).
 -- With o.rec (a CSV recorder) and o.record_prep, the preparation is
 -- recorded too, every o.every time units.
-function P.prepare(o)
+-- paper.prepare's options: name -> kind (util.check)
+P.prepare_options = { dt = "positive", p0 = "finite", t_on = "finite", integrator = "string", symmetry = "string",
+  prep = "string", ntheta = "integer", nphi = "integer", record_prep = "boolean", every = "positive", rec = "table" }
+-- (paper.run passes its whole argument table: the options it does not
+-- name are the run's, not typos)
+local function prepare(o, strict)
   util.check("paper.prepare", "its options", o, "table")
   util.check("paper.prepare", "dt", o.dt, "positive")
-  util.options("paper.prepare", o, { p0 = "finite", t_on = "finite", integrator = "string", symmetry = "string",
-    prep = "string", ntheta = "integer", nphi = "integer", record_prep = "boolean", every = "positive" })
+  if strict then util.strict_options("paper.prepare", o, P.prepare_options)
+  else util.options("paper.prepare", o, P.prepare_options) end
   local core = require "activeshell.core"
   local p0, t_on = o.p0 or 0.1, o.t_on or 500
   -- each number exactly (util.exact_number): a dt 3e-16 from 0.01 is
@@ -151,6 +156,7 @@ function P.prepare(o)
   if cache and reason == "tmax" then s:save(cache, recipe) end
   return s, reason, st
 end
+function P.prepare(o) return prepare(o, true) end
 
 function P.check(a)
   util.check("paper.check", "the arguments", a, "table")
@@ -249,7 +255,7 @@ function P.run(name, rule, a, setup)
   local rec -- opened before the long run, so an unwritable path fails first
   if a.out ~= "" then rec = output.csv(a.out, output.series_columns) end
   a.rec = rec
-  local s, reason, st = P.prepare(a)
+  local s, reason, st = prepare(a, false)
   a.rec = nil
   local verbose = P.verbosity(a) >= 2
   if verbose then

@@ -24,19 +24,24 @@ P.colors = { rest = "#3a3a3a", soft = "#d62728", stiff = "#1f5fbf", virtual = "#
 P.labels = { rest = "resting (K = K_{eq})", soft = "softened (K < K_{eq})", stiff = "stiffened (K > K_{eq})" }
 
 local function fail(msg) util.error("plot: " .. msg) end
-local check, options = util.check, util.options
+local check, strict = util.check, util.strict_options
 
 -- The options of a wireframe panel (P.wire), and of the pictures made of
 -- them (P.shape, P.movie, P.bounds): name -> kind (util.check).
 P.wire_options = { elev = "finite", az = "finite", title = "string", key = "boolean", range = "list",
   triangulation = "boolean", marks = "boolean", label = "string", back = "boolean" }
 local function picture_options(fname, o, extra)
-  o = options(fname, o, P.wire_options)
-  options(fname, o, extra)
+  o = strict(fname, o, P.wire_options, extra)
   if o.range then
     for i = 1, 4 do check(fname, ("range[%d]"):format(i), o.range[i], "finite") end
   end
   return o
+end
+-- the wireframe's own options of a picture's (checked already), for P.wire
+local function wire_part(o)
+  local w = {}
+  for k in pairs(P.wire_options) do w[k] = o[k] end
+  return w
 end
 
 -- Is gnuplot installed?
@@ -97,7 +102,7 @@ end
 function P.figure(out, body, o)
   check("plot.figure", "out", out, "string")
   check("plot.figure", "the gnuplot commands", body, "string")
-  o = options("plot.figure", o, { svg = "boolean", size = "size" })
+  o = strict("plot.figure", o, { svg = "boolean", size = "size" })
   local base = out:gsub("%.png$", ""):gsub("%.svg$", "")
   local w, h = (o.size or {})[1] or 900, (o.size or {})[2] or 600
   local kinds = {}
@@ -517,7 +522,7 @@ function P.shape(fr, out, o)
   check("plot.shape", "out", out, "string")
   o = picture_options("plot.shape", o, { svg = "boolean", size = "size", keep_data = "string" })
   local data = tmpname(".dat")
-  local body = P.wire(fr, data, o)
+  local body = P.wire(fr, data, wire_part(o))
   local files = P.figure(out, body, { svg = o.svg, size = o.size or { 700, 760 } })
   if o.keep_data then os.rename(data, o.keep_data) else os.remove(data) end
   return files
@@ -552,14 +557,12 @@ function P.movie(frames, dir, o)
   local datas = {}
   -- with o.fixed_range one picture range for the whole movie, so the
   -- change of size is seen
-  local range = o.fixed_range and P.bounds(frames, o) or nil
+  local range = o.fixed_range and P.bounds(frames, wire_part(o)) or nil
   for i, fr in ipairs(frames) do
     local data = ("%s/.frame_%04d.dat"):format(dir, i)
     datas[#datas + 1] = data
-    local oo = {}
-    for k, v in pairs(o) do oo[k] = v end
-    oo.title = o.title
-    oo.range = range
+    local oo = wire_part(o)
+    oo.range = range or o.range
     local body = P.wire(fr, data, oo)
     parts[#parts + 1] = ("set output %s\n%s\nset output"):format(P.quote(("%s/frame_%04d.png"):format(dir, i)), body)
     gif[#gif + 1] = body
@@ -603,7 +606,7 @@ end
 local last_recorder = setmetatable({}, { __mode = "k" })
 function P.recorder(s, o)
   check("plot.recorder", "the shell", s, "shell")
-  o = options("plot.recorder", o, { period = "positive" })
+  o = strict("plot.recorder", o, { period = "positive" })
   local rec = { columns = {}, n = 0, names = {} }
   local function add(sh)
     local obs = sh:observe()
@@ -676,10 +679,11 @@ local AXIS = { t = "time t", A = "area A", AR = "aspect ratio D/2R", V = "volume
 -- P.series{data = series | csv = path, x = "t", y = {names} | name, out =,
 -- title =, xlabel =, ylabel =, logy =, svg =, size =, with = "lines"}:
 -- one panel, one curve per y column. Returns the files written.
+local SERIES_OPTIONS = { data = "table", csv = "string", x = "string", y = "any", out = "string", title = "string",
+  xlabel = "string", ylabel = "string", logy = "boolean", svg = "boolean", size = "size", with = "string" }
 function P.series(o)
   check("plot.series", "its options", o, "table")
-  options("plot.series", o, { data = "table", csv = "string", x = "string", out = "string", title = "string",
-    xlabel = "string", ylabel = "string", logy = "boolean", svg = "boolean", size = "size", with = "string" })
+  strict("plot.series", o, SERIES_OPTIONS)
   -- the style goes into gnuplot's command unquoted: words and numbers
   -- only, so that it can never end the command (";") or call system()
   if o.with ~= nil and not o.with:match("^%a[%w%s%.]*$") then
@@ -721,7 +725,7 @@ end
 -- s:plot{...}: P.series of o.data, o.csv, or the last recorder of s.
 function P.plot_method(s, o)
   check("s:plot", "the shell", s, "shell")
-  o = options("s:plot", o, {})
+  o = strict("s:plot", o, SERIES_OPTIONS)
   if not o.data and not o.csv then
     o.data = last_recorder[s] or fail("s:plot: no series (give data= or csv=, or start shell.plot.recorder(s))")
   end

@@ -25,8 +25,9 @@ end
 -- shells that show a line now (so that a run shows one line, not two)
 local attached = setmetatable({}, { __mode = "k" })
 
-local known = { tmax = true, interval = true, every = true, check = true, stream = true, force = true, width = true,
-  label = true, vtol = true }
+-- the options: those checked below take any value here
+local known = { tmax = "any", interval = "any", every = "any", check = "any", stream = "any", force = "boolean",
+  width = "count", label = "any", vtol = "any" }
 
 -- progress.install(s, opts) -> progress
 -- opts: tmax (for the time left), vtol (for the time to the steady
@@ -41,10 +42,7 @@ function P.install(s, opts)
   util.check("progress.install", "the shell", s, "shell")
   opts = opts or {}
   if type(opts) ~= "table" then usage("progress.install: options must be a table") end
-  for k in pairs(opts) do
-    if not known[k] then usage(("progress.install: unknown option '%s'"):format(tostring(k))) end
-  end
-  util.options("progress.install", opts, { width = "count", force = "boolean" })
+  util.strict_options("progress.install", opts, known)
   if opts.stream ~= nil and not (io.type(opts.stream) == "file" or (type(opts.stream) == "table"
       and type(opts.stream.write) == "function" and type(opts.stream.flush) == "function")) then
     usage(("progress.install: stream must be a file (or a table with write and flush; got %s)"):format(

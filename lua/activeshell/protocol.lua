@@ -45,7 +45,7 @@ end
 -- linear from p0 at t0 to p1 at t1, constant outside.
 function P.ramp(o)
   util.check("protocol.ramp", "its options", o, "table")
-  util.options("protocol.ramp", o, { every = "count" })
+  util.strict_options("protocol.ramp", o, { every = "count", t0 = "any", t1 = "any", p0 = "any", p1 = "any" })
   local t0, t1, p0, p1 = check_num("protocol.ramp", o.t0, "t0"), check_num("protocol.ramp", o.t1, "t1"),
     check_num("protocol.ramp", o.p0, "p0"), check_num("protocol.ramp", o.p1, "p1")
   if t1 <= t0 then util.misuse("protocol.ramp: t1 must be after t0") end
@@ -69,7 +69,7 @@ function P.table(points, o)
   end
   if #copy < 1 then util.misuse("protocol.table: a list of {t, p} is required") end
   points = copy
-  o = util.options("protocol.table", o, { every = "count" })
+  o = util.strict_options("protocol.table", o, { every = "count" })
   local j = 1
   return hook("table", function(s)
     local t = s.t
@@ -83,7 +83,7 @@ end
 -- any function of the state: p = fn(s), e.g. feedback from the volume.
 function P.fn(fn, o)
   if type(fn) ~= "function" then util.misuse("protocol.fn: a function is required") end
-  o = util.options("protocol.fn", o, { every = "count", needs = "list" })
+  o = util.strict_options("protocol.fn", o, { every = "count", needs = "list" })
   for i, need in ipairs(o.needs or {}) do
     if need ~= "curvature" and need ~= "forces" and need ~= "geometry" then
       util.misuse("protocol.fn: needs[%d] must be curvature, forces or geometry (got %s)", i,

@@ -112,8 +112,9 @@ end
 local function points_of(o, fname)
   util.check(fname, "its options", o, "table")
   if type(o.script) ~= "string" then fail("script is required") end
-  util.options(fname, o, { points = "list", grid = "table", args = "table", dir = "string", out = "string",
-    program = "string", per_run = "string", columns = "list", shared_file = "string", allow_failures = "boolean" })
+  util.strict_options(fname, o, { script = "string", points = "list", grid = "table", args = "table", dir = "string",
+    out = "string", program = "string", per_run = "string", columns = "list", shared_file = "string",
+    allow_failures = "boolean", workers = "any" })
   local points = o.points or (o.grid and S.expand(o.grid))
   if type(points) ~= "table" or #points == 0 then fail("give points = {...} or grid = {...}") end
   for i, p in ipairs(points) do

@@ -109,6 +109,7 @@ local KINDS = {
   count = { "a positive integer (at most 2^62)", function(v) return math.type(v) == "integer" and v >= 1 and v <= 1 << 62 end },
   boolean = { "true or false", function(v) return type(v) == "boolean" end },
   ["function"] = { "a function", function(v) return type(v) == "function" end },
+  any = { "any value", function() return true end },
   shell = { "a shell", is_shell },
   -- what plot.capture makes of a shell: positions, spring states, topology
   frame = { "a frame (plot.capture(s) makes one)", function(v)
@@ -168,6 +169,72 @@ function U.options(fname, o, spec)
   for key, kind in pairs(spec) do
     local v = o[key]
     if v ~= nil then U.check(fname, "option " .. key, v, kind) end
+  end
+  return o
+end
+
+-- Levenshtein distance of a and b, for "did you mean" (short names only).
+local function edits(a, b)
+  local prev = {}
+  for j = 0, #b do prev[j] = j end
+  for i = 1, #a do
+    local cur = { [0] = i }
+    for j = 1, #b do
+      local cost = a:byte(i) == b:byte(j) and 0 or 1
+      cur[j] = math.min(prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + cost)
+    end
+    prev = cur
+  end
+  return prev[#b]
+end
+
+-- U.nearest(name, names) -> the name of names a slip of the keyboard away
+-- from name (the same but for case, one the start of the other with 3
+-- letters or more, or at most 2 edits and fewer than half its letters),
+-- or nil. Of two as near, the one of the closer length, then the first in
+-- alphabetical order.
+function U.nearest(name, names)
+  U.check("util.nearest", "name", name, "string")
+  U.check("util.nearest", "names", names, "list")
+  for i, n in ipairs(names) do U.check("util.nearest", ("names[%d]"):format(i), n, "string") end
+  local best, best_d, best_l
+  for _, n in ipairs(names) do
+    local short, long = name, n
+    if #short > #long then short, long = long, short end
+    local d = n:lower() == name:lower() and 0 or (#short >= 3 and long:sub(1, #short) == short) and 1 or edits(name, n)
+    local l = math.abs(#n - #name)
+    if d <= 2 and (2 * d < #name or d == 1 and #short >= 3)
+        and (not best_d or d < best_d or d == best_d and (l < best_l or l == best_l and n < best)) then
+      best, best_d, best_l = n, d, l
+    end
+  end
+  return best
+end
+
+-- U.strict_options(fname, o, spec [, more...]) -> o: U.options over the
+-- specs together, and a field that none of them names is refused as an
+-- unknown option ("models.model1: unknown option 'chi' (did you mean
+-- 'chi_c'? it takes K_low, chi_c)"): a typo is an error, not a default.
+function U.strict_options(fname, o, spec, ...)
+  local all = {}
+  for _, sp in ipairs { spec, ... } do
+    U.check("util.strict_options", "spec", sp, "table")
+    for k, kind in pairs(sp) do all[k] = kind end
+  end
+  o = U.options(fname, o, all)
+  for key in pairs(o) do
+    if all[key] == nil then
+      local names = {}
+      for k in pairs(all) do names[#names + 1] = k end
+      table.sort(names)
+      local takes = #names > 0 and "it takes " .. table.concat(names, ", ") or "it takes none"
+      if type(key) ~= "string" then
+        U.misuse("%s: an option's key must be a name (got %s; %s)", fname, U.describe(key), takes)
+      end
+      local near = U.nearest(key, names)
+      U.misuse("%s: unknown option '%s' (%s%s)", fname, U.printable(key),
+        near and ("did you mean '%s'? "):format(near) or "", takes)
+    end
   end
   return o
 end
@@ -483,7 +550,7 @@ end
 -- An existing character device (/dev/null) is written through; a folder,
 -- FIFO, socket or block device is refused.
 function U.open(path, o)
-  o = U.options("util.open", o, { what = "string", sync = "boolean", temp = "boolean" })
+  o = U.strict_options("util.open", o, { what = "string", sync = "boolean", temp = "boolean" })
   U.check_path(path, o.what or "output")
   local k, tk
   if not o.temp then k, tk = U.kinds(path, path .. ".tmp") end
@@ -582,7 +649,7 @@ end
 -- of a value, e.g. full precision for files read back).
 function U.result_line(fields, o)
   U.check("util.result_line", "fields", fields, "table")
-  o = U.options("util.result_line", o, { format = "function", order = "list" })
+  o = U.strict_options("util.result_line", o, { format = "function", order = "list" })
   local fmt = g
   if o.format then
     fmt = function(v)

@@ -48,9 +48,7 @@ function V.series(s, prefix, period, opts)
   trig.name = trig.name or "vtk"
   opts = opts or {}
   if type(opts) ~= "table" then usage("vtk.series: options must be a table") end
-  for k in pairs(opts) do
-    if k ~= "format" and k ~= "faces" then usage(("vtk.series: unknown option '%s'"):format(tostring(k))) end
-  end
+  util.strict_options("vtk.series", opts, { format = "any", faces = "any" })
   local format = opts.format or "binary"
   if format ~= "binary" and format ~= "ascii" then usage("vtk.series: format must be \"binary\" or \"ascii\"") end
   local with_faces = opts.faces ~= false

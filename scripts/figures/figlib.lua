@@ -313,9 +313,9 @@ function F.movie(frames, dir, o)
   for i, fr in ipairs(frames) do
     local data = ("%s/.frame_%04d.dat"):format(dir, i)
     datas[#datas + 1] = data
-    local oo = {}
-    for k, v in pairs(o) do oo[k] = v end
-    oo.range = range
+    local oo = {} -- the wireframe's options of o (plot.wire refuses the movie's)
+    for k in pairs(plot.wire_options) do oo[k] = o[k] end
+    oo.range = range or o.range
     if type(o.label) == "function" then oo.label = o.label(fr, i) end
     local body = plot.wire(fr, data, oo)
     -- the legend lists every state, present in this frame or not

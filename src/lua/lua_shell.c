@@ -12,6 +12,8 @@
 #include <math.h>
 #include <stdlib.h>
 #include <stdarg.h>
+#include <stdint.h>
+#include <strings.h>
 #include <string.h>
 
 #define SHELL_MT "activeshell.shell"
@@ -381,6 +383,50 @@ static int opt_field_bool(lua_State *L, int t, const char *k, int def)
     return v;
 }
 
+/* Levenshtein distance of a and b, at most 32 bytes of b (longer: far). */
+static size_t edit_distance(const char *a, const char *b)
+{
+    size_t na = strlen(a), nb = strlen(b), row[33];
+    if (nb > 32) return SIZE_MAX;
+    for (size_t j = 0; j <= nb; j++) row[j] = j;
+    for (size_t i = 1; i <= na; i++) {
+        size_t diag = row[0];
+        row[0] = i;
+        for (size_t j = 1; j <= nb; j++) {
+            size_t up = row[j], best = diag + (a[i - 1] != b[j - 1]);
+            if (up + 1 < best) best = up + 1;
+            if (row[j - 1] + 1 < best) best = row[j - 1] + 1;
+            row[j] = best;
+            diag = up;
+        }
+    }
+    return row[nb];
+}
+
+/* The known name a slip of the keyboard away from k, as util.nearest
+ * reads it (the same but for case, one the start of the other with 3
+ * letters or more, or at most 2 edits and fewer than half its letters),
+ * or NULL. Of two as near, the one of the closer length, then the first
+ * in alphabetical order. */
+static const char *nearest_name(const char *k, const char *const *known)
+{
+    const char *best = NULL;
+    size_t best_d = SIZE_MAX, best_l = SIZE_MAX, len = strlen(k);
+    for (int i = 0; known[i]; i++) {
+        size_t n = strlen(known[i]), shorter = n < len ? n : len;
+        int prefix = shorter >= 3 && !strncmp(k, known[i], shorter);
+        size_t d = !strcasecmp(k, known[i]) ? 0 : prefix ? 1 : edit_distance(k, known[i]);
+        size_t l = n > len ? n - len : len - n;
+        if (d <= 2 && (2 * d < len || prefix)
+            && (d < best_d || (d == best_d && (l < best_l || (l == best_l && strcmp(known[i], best) < 0)))))
+            best = known[i], best_d = d, best_l = l;
+    }
+    return best;
+}
+
+/* Refuses a key that known does not list, naming the one meant and the
+ * ones taken: "run: unknown option 'tmx' (did you mean 'tmax'? it takes
+ * tmax, steady, ...)", as util.strict_options says it. */
 void as_lua_check_options(lua_State *L, int t, const char *const *known, const char *fname)
 {
     lua_pushnil(L);
@@ -390,7 +436,22 @@ void as_lua_check_options(lua_State *L, int t, const char *const *known, const c
         const char *k = lua_tostring(L, -1);
         int ok = 0;
         for (int i = 0; known[i]; i++) ok |= !strcmp(k, known[i]);
-        if (!ok) luaL_error(L, "%s: unknown option '%s'", fname, k);
+        if (ok) continue;
+        luaL_Buffer b;
+        luaL_buffinit(L, &b);
+        const char *near = nearest_name(k, known);
+        if (near) {
+            luaL_addstring(&b, "did you mean '");
+            luaL_addstring(&b, near);
+            luaL_addstring(&b, "'? ");
+        }
+        luaL_addstring(&b, "it takes ");
+        for (int i = 0; known[i]; i++) {
+            if (i) luaL_addstring(&b, ", ");
+            luaL_addstring(&b, known[i]);
+        }
+        luaL_pushresult(&b);
+        luaL_error(L, "%s: unknown option '%s' (%s)", fname, k, lua_tostring(L, -1));
     }
 }
 
