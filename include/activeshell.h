@@ -204,11 +204,14 @@ long long as_force_evals(const as_shell *s);
 void as_interrupt(int on);
 int as_interrupt_pending(void);
 /* The memory of all shells' arrays, in bytes, and a cap on it (0: none):
- * as_globe and as_load refuse a shell that would go over it (AS_ENOMEM,
- * message naming the cap), as_clone returns NULL. It counts the arrays of
- * the network (positions, springs, the grid, caches); the workspaces made
- * later (threads' buffers, an adaptive method's stages, a watch's sides)
- * are not counted. The program's --max-memory sets it. */
+ * as_globe, as_load and as_clone_into refuse a shell that would go over it
+ * (AS_ENOMEM, message naming the cap; as_clone returns NULL). It counts
+ * the arrays of the network (positions, springs, the grid, caches) and the
+ * workspaces made later: threads' buffers (as_set_threads), an adaptive
+ * method's stages (the run that needs them), a watch's sides, the grid's
+ * rows and the watches' bound; a workspace over the cap is refused
+ * (AS_ENOMEM) or, for the bound, not made. The program's --max-memory
+ * sets it. */
 size_t as_memory_in_use(void);
 void as_set_memory_cap(size_t bytes);
 /* Monotonic wall clock in seconds. */
@@ -217,7 +220,10 @@ double as_now(void);
 /* Lifecycle. */
 int as_globe(as_shell **out, const as_globe_def *def, char *err, size_t errlen);
 void as_free(as_shell *s);
-as_shell *as_clone(const as_shell *s); /* state and topology; no hooks */
+as_shell *as_clone(const as_shell *s); /* state and topology; no hooks; NULL without memory */
+/* as_clone with its reason: AS_OK, or AS_ENOMEM with err naming the cap
+ * or the memory that was missing ("clone: the memory cap of ..."). */
+int as_clone_into(as_shell **out, const as_shell *s, char *err, size_t errlen);
 
 /* Spring parameters (springs 0..ns-1; AS_EINVAL outside, or for K < 0,
  * l0 <= 0 or a non-finite value); as_set_K records a switch for the
@@ -298,6 +304,10 @@ typedef struct as_run_def {
     long max_steps;  /* stop after this many steps (<= 0: none) */
     int steady;      /* stop at the steady state */
 } as_run_def;
+/* AS_OK; AS_EDIVERGED (reason diverged); AS_ENOMEM (a workspace the run
+ * needed is over the memory cap, or missing); AS_ECALLBACK for another
+ * error (a callback's, or the run's own); AS_EINVAL or AS_EBUSY when it is
+ * refused before its first step. The message is in as_error. */
 int as_run(as_shell *s, const as_run_def *def, as_run_stats *st);
 
 /* Hooks and watches. Returns an id > 0, or -1 with s->err set; on failure

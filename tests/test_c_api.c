@@ -187,6 +187,55 @@ static void test_saves(void)
     as_free(s);
 }
 
+/* The workspaces made after the network are counted against the memory
+ * cap and refused over it with a message naming it; each is given back. */
+static void test_workspaces_counted(void)
+{
+    char err[256];
+    as_shell *s = test_globe(15, 28), *c = NULL;
+    size_t base = as_memory_in_use();
+    long long id = as_add_watch(s, AS_Q_CURVATURE, 0.1, 1, NULL, watch_nothing, NULL, NULL, "w");
+    ok(id >= 0 && as_memory_in_use() == base + (size_t)as_spring_count(s), "a watch's sides are counted (%zu bytes)",
+       as_memory_in_use() - base);
+    as_remove(s, id);
+    ok(as_memory_in_use() == base, "and given back when it is removed");
+    as_set_memory_cap(base + 10);
+    id = as_add_watch(s, AS_Q_CURVATURE, 0.1, 1, NULL, watch_nothing, NULL, NULL, "w");
+    ok(id < 0 && strstr(as_error(s), "watch: the memory cap of"), "a watch over the cap is refused: %s", as_error(s));
+    int rc = as_clone_into(&c, s, err, sizeof err);
+    ok(rc == AS_ENOMEM && !c && strstr(err, "clone: the memory cap of"), "a clone over the cap says so: %s", err);
+    ok(as_clone(s) == NULL, "as_clone over the cap is NULL");
+    as_set_integrator(s, AS_INT_DOPRI5);
+    as_run_def d = {.tmax = 0.01};
+    as_run_stats st;
+    rc = as_run(s, &d, &st);
+    ok(rc == AS_ENOMEM && strstr(as_error(s), ": the memory cap of"), "an adaptive method's stages over the cap (%d): %s",
+       rc, as_error(s));
+    as_set_memory_cap(0);
+    rc = as_run(s, &d, &st);
+    ok(rc == AS_OK && as_memory_in_use() > base, "under no cap the stages are made and counted (%zu bytes)",
+       as_memory_in_use() - base);
+    as_set_integrator(s, AS_INT_EXP);
+    rc = as_run(s, &d, &st);
+    if (as_set_threads(s, 2) == AS_OK) { /* an OpenMP build */
+        as_set_threads(s, 1);
+        as_set_memory_cap(as_memory_in_use() + 10);
+        rc = as_set_threads(s, 2);
+        ok(rc == AS_ENOMEM && strstr(as_error(s), "threads: the memory cap of"), "threads' rows over the cap: %s", as_error(s));
+        as_set_memory_cap(0);
+    } else {
+        tap_skip("threads' rows over the cap", "a build without OpenMP");
+    }
+    rc = as_clone_into(&c, s, err, sizeof err);
+    ok(rc == AS_OK && c, "a clone under no cap is made");
+    as_free(c);
+    as_free(s);
+    size_t after = as_memory_in_use();
+    s = test_globe(15, 28);
+    as_free(s);
+    ok(as_memory_in_use() == after, "a shell freed gives back all it took, its workspaces too");
+}
+
 static void test_globes_and_indices(void)
 {
     as_shell *s = NULL;
@@ -242,6 +291,7 @@ int main(void)
     test_triggers();
     test_runs();
     test_saves();
+    test_workspaces_counted();
     test_globes_and_indices();
     test_vtk_fields();
     return tap_done();

@@ -369,7 +369,7 @@ static void test_refusals(void)
     as_watch_bound_set(s, w3, q);
     size_t with = as_memory_in_use();
     as_remove(s, id3);
-    ok(capped && with > before && as_memory_in_use() == before,
+    ok(capped && with > before && as_memory_in_use() == before - (size_t)s->ns, /* the watch's sides go with it */
        "over the memory cap: no bound; under it the bound's arrays are counted (%zu bytes) and given back", with - before);
     /* a loaded checkpoint's watch states: the sides are another run's, so the bound goes */
     {

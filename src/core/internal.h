@@ -96,6 +96,7 @@ struct as_shell {
     double *work;         /* grid workspace of the fast kernels */
     int threads;          /* OpenMP threads of the force and curvature passes (1: serial) */
     double *par_work;     /* buffers of the threaded passes (as_set_threads) */
+    size_t par_doubles;   /* their size, counted against the memory cap */
     int pole_sign[2];     /* orientation of the south, north polar triangles */
 
     size_t bytes;         /* its arrays' size, counted in as_memory_in_use */
@@ -336,11 +337,18 @@ void as_callbacks_free(as_shell *s);
 /* The network's arrays and the shell itself (network.c), without what the
  * run layer attached (callbacks, numerics, stash): as_free does both. */
 void as_network_free(as_shell *s);
-/* The shells' memory (accessors.c): add or remove bytes; would `more`
+/* The shells' memory (memory.c): add or remove bytes; would `more`
  * bytes go over the cap? */
 void as_memory_account(long long delta);
 int as_memory_over_cap(size_t more);
 size_t as_memory_cap(void);
+/* A workspace made after the network (threads' rows, an adaptive method's
+ * stages, a watch's sides), counted against the cap as the network's
+ * arrays are: zeroed, or NULL when calloc fails or it would pass the cap,
+ * and then err says which ("WHAT: ..."). as_counted_free takes the n and
+ * size it was made with and gives back their bytes. */
+void *as_counted_calloc(size_t n, size_t size, const char *what, char *err, size_t errlen);
+void as_counted_free(void *p, size_t n, size_t size);
 
 /* s->f holds F(s->x) for the current positions, spring constants and
  * pressure; as_forces_stamp records that it now does. */

@@ -77,15 +77,6 @@ static int validate(const as_globe_def *d, char *err, size_t errlen)
     return AS_OK;
 }
 
-/* The memory of all shells and its cap (as_set_memory_cap). */
-static size_t memory_in_use, memory_cap;
-
-size_t as_memory_in_use(void) { return memory_in_use; }
-void as_set_memory_cap(size_t bytes) { memory_cap = bytes; }
-size_t as_memory_cap(void) { return memory_cap; }
-void as_memory_account(long long delta) { memory_in_use = (size_t)((long long)memory_in_use + delta); }
-int as_memory_over_cap(size_t more) { return memory_cap && memory_in_use + more > memory_cap; }
-
 /* Allocations of one shell: whether any failed, and the bytes taken, so
  * that a memory cap (as_set_memory_cap, --max-memory) sees the shells too. */
 typedef struct alloc {
@@ -333,7 +324,8 @@ void as_network_free(as_shell *s)
     if (!s) return;
     as_memory_account(-(long long)s->bytes);
     as_resident_free(s);
-    free(s->x), free(s->v), free(s->f), free(s->scratch), free(s->work), free(s->par_work);
+    free(s->x), free(s->v), free(s->f), free(s->scratch), free(s->work);
+    as_counted_free(s->par_work, s->par_doubles, sizeof(double)); /* threads' rows (threads.c) */
     free(s->sa), free(s->sb), free(s->kind), free(s->circle), free(s->index);
     free(s->K), free(s->K0), free(s->l0);
     for (int q = 0; q < AS_Q_COUNT; q++) free(s->q[q]);
@@ -345,8 +337,19 @@ void as_network_free(as_shell *s)
 as_shell *as_clone(const as_shell *src)
 {
     as_shell *s;
-    char err[64];
-    if (as_globe(&s, &src->globe, err, sizeof err)) return NULL;
+    char err[256];
+    return as_clone_into(&s, src, err, sizeof err) ? NULL : s;
+}
+
+int as_clone_into(as_shell **out, const as_shell *src, char *err, size_t errlen)
+{
+    as_shell *s;
+    *out = NULL;
+    int rc = as_globe(&s, &src->globe, err, errlen);
+    if (rc) {
+        if (!strncmp(err, "globe: ", 7)) memcpy(err, "clone", 5); /* the same length */
+        return rc;
+    }
     size_t nv3 = 3 * (size_t)s->nv, ns = (size_t)s->ns;
     memcpy(s->x, src->x, nv3 * sizeof(double));
     memcpy(s->v, src->v, nv3 * sizeof(double));
@@ -363,12 +366,14 @@ as_shell *as_clone(const as_shell *src)
     s->step_rest = src->step_rest;
     s->v_full = src->v_full; /* which velocity v holds (as_mark_velocity_full) */
     s->watch_bound = src->watch_bound;
-    if (src->threads > 1 && as_set_threads(s, src->threads)) {
+    if (src->threads > 1 && (rc = as_set_threads(s, src->threads))) {
+        snprintf(err, errlen, "clone: %.200s", s->err);
         as_network_free(s);
-        return NULL;
+        return rc;
     }
     as_touch_positions(s);
-    return s;
+    *out = s;
+    return AS_OK;
 }
 
 int as_set_K(as_shell *s, int i, double K)

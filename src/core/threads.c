@@ -26,6 +26,14 @@ static size_t thread_doubles(const as_shell *s, int threads)
     return (size_t)threads * as_grid_temp_doubles(s->globe.nphi);
 }
 
+/* The threaded passes' rows, given back (counted: as_counted_calloc). */
+static void free_thread_rows(as_shell *s)
+{
+    as_counted_free(s->par_work, s->par_doubles, sizeof(double));
+    s->par_work = NULL;
+    s->par_doubles = 0;
+}
+
 int as_set_threads(as_shell *s, int n)
 {
     if (n < 1 || n > AS_MAX_THREADS) {
@@ -39,16 +47,14 @@ int as_set_threads(as_shell *s, int n)
     }
 #endif
     if (n > 1 && n != s->threads) {
-        double *w = calloc(thread_doubles(s, n), sizeof(double));
-        if (!w) {
-            snprintf(s->err, sizeof s->err, "threads: out of memory for %d threads", n);
-            return AS_ENOMEM;
-        }
-        free(s->par_work);
+        size_t nd = thread_doubles(s, n);
+        double *w = as_counted_calloc(nd, sizeof(double), "threads", s->err, sizeof s->err);
+        if (!w) return AS_ENOMEM;
+        free_thread_rows(s);
         s->par_work = w;
+        s->par_doubles = nd;
     } else if (n == 1) {
-        free(s->par_work);
-        s->par_work = NULL;
+        free_thread_rows(s);
     }
     s->threads = n;
     return 0;

@@ -1388,12 +1388,12 @@ static int l_stats(lua_State *L)
 
 static int l_clone(lua_State *L)
 {
-    as_shell *src = check_shell(L, 1)->s, *c = as_clone(src);
-    if (!c) { /* discarded shells may hold the memory: collect them, then try again */
+    as_shell *src = check_shell(L, 1)->s, *c;
+    char err[256];
+    if (as_clone_into(&c, src, err, sizeof err)) { /* discarded shells may hold the memory: collect them, then try again */
         lua_gc(L, LUA_GCCOLLECT);
-        c = as_clone(src);
+        if (as_clone_into(&c, src, err, sizeof err)) return luaL_error(L, "%s", err);
     }
-    if (!c) return luaL_error(L, "clone: out of memory%s", as_memory_cap() ? " (over the shells' memory cap)" : "");
     /* a state a callback took off the subspace is cloned as it is, on the
      * whole network (as a checkpoint saves it) */
     if (as_sym_holds(src) && as_set_symmetry(c, AS_SYM_AXIAL)) { /* out of memory */

@@ -65,17 +65,26 @@ struct as_adapt {
     double *mem;
 };
 
-as_adapt *as_adapt_new(int integrator, int n)
+/* The stages' memory is counted against the shells' cap (as_counted_calloc). */
+static size_t adapt_doubles(const as_adapt *a) { return (5 + 2 * (size_t)a->tb->stages) * (size_t)a->n; }
+
+static as_adapt *adapt_new(int integrator, int n, char *err, size_t errlen)
 {
-    if (!as_integrator_adaptive(integrator) || n <= 0) return NULL;
+    if (!as_integrator_adaptive(integrator) || n <= 0) {
+        snprintf(err, errlen, "%s: not an adaptive method", as_integrator_name(integrator));
+        return NULL;
+    }
     as_adapt *a = calloc(1, sizeof *a);
-    if (!a) return NULL;
+    if (!a) {
+        snprintf(err, errlen, "%s: out of memory", as_integrator_name(integrator));
+        return NULL;
+    }
     a->method = integrator;
     a->n = n;
     a->tb = integrator == AS_INT_DOPRI5 ? &DOPRI5 : &BS32;
     a->rtol = 1e-6, a->atol = 1e-9, a->hmax = INFINITY;
     int s = a->tb->stages;
-    a->mem = malloc((5 + 2 * (size_t)s) * n * sizeof(double));
+    a->mem = as_counted_calloc(adapt_doubles(a), sizeof(double), as_integrator_name(integrator), err, errlen);
     if (!a->mem) {
         free(a);
         return NULL;
@@ -93,10 +102,16 @@ as_adapt *as_adapt_new(int integrator, int n)
     return a;
 }
 
+as_adapt *as_adapt_new(int integrator, int n)
+{
+    char err[160];
+    return adapt_new(integrator, n, err, sizeof err);
+}
+
 void as_adapt_free(as_adapt *a)
 {
     if (!a) return;
-    free(a->mem);
+    as_counted_free(a->mem, adapt_doubles(a), sizeof(double));
     free(a);
 }
 
@@ -235,6 +250,7 @@ typedef struct numerics {
     long *count, *fast;
     unsigned long kver;
     double *mem;
+    size_t nmem, ncount; /* doubles of mem, longs of count and fast: counted (as_counted_calloc) */
 } numerics;
 
 as_numerics_def as_default_numerics(void)
@@ -269,9 +285,9 @@ static void numerics_free(void *ud)
     numerics *nm = ud;
     if (!nm) return;
     as_adapt_free(nm->adapt);
-    free(nm->mem);
-    free(nm->count);
-    free(nm->fast);
+    as_counted_free(nm->mem, nm->nmem, sizeof(double));
+    as_counted_free(nm->count, nm->ncount, sizeof(long));
+    as_counted_free(nm->fast, nm->ncount, sizeof(long));
     free(nm);
 }
 
@@ -286,14 +302,15 @@ static numerics *install(as_shell *s)
     if (nm) return nm;
     size_t n = 3 * (size_t)s->nv, ns = (size_t)s->ns;
     nm = calloc(1, sizeof *nm);
-    if (nm) {
-        nm->mem = malloc((3 * n + 2 * ns) * sizeof(double));
-        nm->count = calloc(ns, sizeof(long));
-        nm->fast = calloc(ns, sizeof(long));
+    if (!nm) {
+        snprintf(s->err, sizeof s->err, "numerics: out of memory");
+        return NULL;
     }
-    if (!nm || !nm->mem || !nm->count || !nm->fast) {
+    nm->nmem = 3 * n + 2 * ns, nm->ncount = ns;
+    if (!(nm->mem = as_counted_calloc(nm->nmem, sizeof(double), "numerics", s->err, sizeof s->err))
+        || !(nm->count = as_counted_calloc(ns, sizeof(long), "numerics", s->err, sizeof s->err))
+        || !(nm->fast = as_counted_calloc(ns, sizeof(long), "numerics", s->err, sizeof s->err))) {
         numerics_free(nm);
-        snprintf(s->err, sizeof s->err, "out of memory for the numerics");
         return NULL;
     }
     nm->def = as_default_numerics();
@@ -455,10 +472,7 @@ static int adaptive_step(as_shell *s, numerics *nm, double tmax)
     int method = s->dyn.integrator;
     if (!nm->adapt || nm->adapt->method != method) {
         as_adapt_free(nm->adapt);
-        if (!(nm->adapt = as_adapt_new(method, 3 * s->nv))) {
-            snprintf(s->err, sizeof s->err, "out of memory for %s", as_integrator_name(method));
-            return AS_ENOMEM;
-        }
+        if (!(nm->adapt = adapt_new(method, 3 * s->nv, s->err, sizeof s->err))) return AS_ENOMEM;
         as_adapt_set(nm->adapt, nm->def.rtol, nm->def.atol, nm->def.hmax);
     }
     s->in_step = 1;

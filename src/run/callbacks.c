@@ -75,14 +75,11 @@ long long as_add_watch(as_shell *s, int quantity, double threshold, int initial,
                  quantity, threshold);
         return -1;
     }
-    signed char *side = calloc((size_t)s->ns, 1);
-    if (!side) {
-        snprintf(s->err, sizeof s->err, "out of memory adding a watch");
-        return -1;
-    }
+    signed char *side = as_counted_calloc((size_t)s->ns, 1, "watch", s->err, sizeof s->err);
+    if (!side) return -1;
     as_callback *c = append(s, AS_CB_WATCH, trig, ud, free_ud, name, "watch");
     if (!c) {
-        free(side);
+        as_counted_free(side, (size_t)s->ns, 1);
         return -1;
     }
     c->watch_fn = fn;
@@ -93,10 +90,10 @@ long long as_add_watch(as_shell *s, int quantity, double threshold, int initial,
     return c->id;
 }
 
-static void release(as_callback *c)
+static void release(const as_shell *s, as_callback *c)
 {
     as_trigger_free(c->trigger);
-    free(c->side);
+    as_counted_free(c->side, (size_t)s->ns, 1);
     as_watch_bound_free(c->bound);
     if (c->free_ud) c->free_ud(c->ud);
 }
@@ -106,7 +103,7 @@ static void collect(as_shell *s)
 {
     int k = 0;
     for (int i = 0; i < s->ncb; i++) {
-        if (s->cb[i].dead) release(&s->cb[i]);
+        if (s->cb[i].dead) release(s, &s->cb[i]);
         else s->cb[k++] = s->cb[i];
     }
     s->ncb = k;
@@ -138,7 +135,7 @@ void as_callbacks_end(as_shell *s)
 
 void as_callbacks_free(as_shell *s)
 {
-    for (int i = 0; i < s->ncb; i++) release(&s->cb[i]);
+    for (int i = 0; i < s->ncb; i++) release(s, &s->cb[i]);
     free(s->cb);
     s->cb = NULL;
     s->ncb = s->cap_cb = s->cb_dead = 0;

@@ -205,7 +205,7 @@ int as_run(as_shell *s, const as_run_def *def, as_run_stats *st)
     s->res_allowed = 1;   /* the paper's passive steps on the grid (resident.c) */
     double wall0 = as_now();
     long steps0 = s->step, fe0 = s->force_evals;
-    int reason = AS_STOP_NONE, check = s->steady.check_every > 0 ? s->steady.check_every : 1;
+    int reason = AS_STOP_NONE, check = s->steady.check_every > 0 ? s->steady.check_every : 1, out_of_memory = 0;
     s->err[0] = 0; /* as_interrupted is left alone: a signal before the run stops it too */
     s->dt_hint = as_stable_dt(s);
     /* triggers keep their state across runs: `at` fires once ever, and a
@@ -238,8 +238,9 @@ int as_run(as_shell *s, const as_run_def *def, as_run_stats *st)
         /* a callback may have switched the symmetric path, or locate, on
          * since the run began: the wedge would step over the switches */
         int rc = as_locate_on_wedge(s) ? AS_EINVAL : s->symmetry ? as_sym_step(s) : as_advance(s, def->tmax);
-        if (rc) { /* the symmetric path refuses a state that left the subspace */
-            reason = rc == AS_EINVAL ? AS_STOP_ERROR : AS_STOP_DIVERGED;
+        if (rc) { /* the symmetric path refuses a state that left the subspace; a workspace over the memory cap */
+            reason = rc == AS_EDIVERGED ? AS_STOP_DIVERGED : AS_STOP_ERROR;
+            if (rc == AS_ENOMEM) out_of_memory = 1;
             break;
         }
         if (s->step != step_before && !(s->t > t_before)) { /* t reached the end of its resolution */
@@ -270,7 +271,9 @@ int as_run(as_shell *s, const as_run_def *def, as_run_stats *st)
     s->running = 0;
     s->res_allowed = 0;
     as_state_release(s); /* the symmetric path's network, the grid's x and v: up to date when the run ends */
-    return reason == AS_STOP_DIVERGED ? AS_EDIVERGED : reason == AS_STOP_ERROR ? AS_ECALLBACK : AS_OK;
+    return reason == AS_STOP_DIVERGED ? AS_EDIVERGED
+           : reason == AS_STOP_ERROR ? (out_of_memory ? AS_ENOMEM : AS_ECALLBACK)
+                                     : AS_OK;
 }
 
 const char *as_stop_name(int r)
