@@ -124,4 +124,42 @@ T.ok(#ch > 0 and c0:numerics().chattering == #ch and ch[1].fast > 0 and ch[1].sw
 T.ok(#c1:chatter() == 0 and c1:numerics().switches > 0,
   ("with a hysteresis band of 0.002: %d switches, none chattering"):format(c1:numerics().switches))
 
+-- the paper's scheme for a mass other than 1: m dv/dt = -zeta v + F decays
+-- at zeta / m, so one step is v e^{-zeta dt/m} + e^{-zeta dt/2m} dt F/m
+-- (it once decayed at zeta for any m: 0.15 off rk4 by t = 2 at m = 2)
+for _, m in ipairs { 2, 0.5 } do
+  local function swell(integrator)
+    local g = shell.globe { m = m, dt = 1e-3, integrator = integrator }
+    g.pressure = 0.1
+    g:mark_velocity_full()
+    return g
+  end
+  local one = shell.globe { m = m, dt = 0.01 }
+  one.pressure = 0.1
+  for v = 1, one.nv do
+    local x = one.x[v]
+    one.x[v] = { 1.2 * x[1], 1.1 * x[2], x[3] }
+    one.v[v] = { 0.01 * v % 0.07, -0.02, 0.03 }
+  end
+  local x0, v0, f0 = {}, {}, {}
+  for v = 1, one.nv do x0[v], v0[v], f0[v] = one.x[v], one.v[v], one.force[v] end
+  one:step()
+  local e1, e2, worst = math.exp(-6 * 0.01 / m), math.exp(-3 * 0.01 / m) * 0.01 / m, 0
+  for v = 1, one.nv do
+    for c = 1, 3 do
+      local vn = v0[v][c] * e1 + e2 * f0[v][c]
+      worst = math.max(worst, math.abs(one.v[v][c] - vn), math.abs(one.x[v][c] - (x0[v][c] + 0.01 * vn)))
+    end
+  end
+  T.ok(worst < 1e-13, ("exp, m = %g: one step is the scheme with the rate zeta/m (%.2g off)"):format(m, worst))
+  local ref, e = swell("rk4"), swell("exp")
+  ref:run { tmax = 2, steady = false }
+  e:run { tmax = 2, steady = false }
+  local d = 0
+  for v = 1, e.nv do
+    for c = 1, 3 do d = math.max(d, math.abs(e.x[v][c] - ref.x[v][c])) end
+  end
+  T.ok(d < 1e-5, ("exp, m = %g: the swelling to t = 2 at dt = 1e-3 follows rk4's (%.2g off)"):format(m, d))
+end
+
 T.done()

@@ -174,11 +174,16 @@ static double exp_update(double *x, double *v, const double *f, int i0, int i1, 
 }
 
 /* exp's two factors for (zeta, h, m); they change only with these, and
- * two exp() a step are a tenth of the symmetric path's step. */
+ * two exp() a step are a tenth of the symmetric path's step. The decay
+ * rate of m dv/dt = -zeta v + F is zeta / m (the supplement's eq. 5 is
+ * written for m = 1, where the bits are those of zeta). */
 static void exp_factors(double z, double h, double m, double *e1, double *e2)
 {
     static _Thread_local double cz = NAN, ch, cm, c1, c2;
-    if (z != cz || h != ch || m != cm) cz = z, ch = h, cm = m, c1 = exp(-z * h), c2 = exp(-0.5 * z * h) * h / m;
+    if (z != cz || h != ch || m != cm) {
+        const double g = z / m;
+        cz = z, ch = h, cm = m, c1 = exp(-g * h), c2 = exp(-0.5 * g * h) * h / m;
+    }
     *e1 = c1, *e2 = c2;
 }
 
@@ -218,7 +223,7 @@ static int step_exp(as_ode *o, double h, double hv, double *norm)
         *norm = sum;
         return 1;
     }
-    const double ea = exp(-0.5 * z * hv), eh = exp(-0.5 * z * h);
+    const double g = z / m, ea = exp(-0.5 * g * hv), eh = exp(-0.5 * g * h);
     for (int i = 0; i < n; i++) {
         double vfull = ea * v[i] + 0.5 * hv * f[i] / m;
         v[i] = eh * (vfull + 0.5 * h * f[i] / m);
@@ -439,7 +444,7 @@ void as_sync_velocity(as_shell *s)
     s->v_full = 0;
     if (s->dyn.integrator != AS_INT_EXP) return;
     as_forces(s);
-    const double dt = s->dyn.dt, m = s->dyn.m, e = exp(0.5 * s->dyn.zeta * dt);
+    const double dt = s->dyn.dt, m = s->dyn.m, e = exp(0.5 * (s->dyn.zeta / m) * dt);
     for (int i = 0, n = 3 * s->nv; i < n; i++) s->v[i] = e * (s->v[i] - 0.5 * dt * s->f[i] / m);
 }
 
