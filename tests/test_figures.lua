@@ -54,6 +54,42 @@ end, lo = 0, hi = 1, rlo = { A = 1 }, rhi = { A = 2 } }
 T.ok(all_stuck.stuck and all_stuck.width == 1 and B.format(all_stuck):find("no run of a round settled"),
   "a round with no settled run stops the search and says so")
 
+-- two steps in one interval (a second transition the largest hides), and a
+-- state that goes back and forth (not monotone in p): the bisection
+-- follows the largest jump and lists the others it left behind
+T.ok(r.single and #r.others == 0 and smooth.single, "one step, or a smooth change: a single crossing, no others")
+local function steps(ps)
+  local rows = {}
+  for i, p in ipairs(ps) do rows[i] = { A = 100 + 3 * p + (p > 0.31 and 50 or 0) + (p > 0.43 and 20 or 0) } end
+  return rows
+end
+local two = B.locate { eval = steps, lo = 0.2, hi = 0.5, keys = { "A" }, tol = 1e-6 }
+T.ok(two.single, "a smaller step in another third of the first round is not seen by the criterion alone")
+two = B.locate { eval = steps, lo = 0.2, hi = 0.5, keys = { "A" }, tol = 1e-6, min_other = 0.05 }
+local other = two.others[1]
+T.ok(two.lo <= 0.31 and two.hi >= 0.31 and not two.single and #two.others == 1 and other.lo <= 0.43 and other.hi >= 0.43
+  and other.key == "A" and other.d > 0, ("two steps: the larger located, the other left behind and listed ([%g, %g])"):format(
+  other and other.lo or 0, other and other.hi or 0))
+local back = B.locate { eval = steps, lo = other.lo, hi = other.hi, rlo = other.rlo, rhi = other.rhi, keys = { "A" }, tol = 1e-6 }
+T.ok(back.lo <= 0.43 and back.hi >= 0.43 and back.width <= 1e-6 and back.single and back.discontinuous,
+  "and bisected from its entry it is located, a discontinuity of its own")
+local slope = B.locate { eval = function(ps)
+  local rows = {}
+  for i, p in ipairs(ps) do rows[i] = { A = 100 + 30 * p + (p > 0.31 and 50 or 0) } end
+  return rows
+end, lo = 0.2, hi = 0.5, keys = { "A" }, tol = 1e-6, min_other = 0.05 }
+T.ok(slope.single, "a smooth slope beside the step is no other jump")
+local function flips(ps) -- above 0.3 in [0.3, 0.30002) and from 0.30004 on: back below between
+  local rows = {}
+  for i, p in ipairs(ps) do
+    local up = (p > 0.3 and p < 0.30002) or p >= 0.30004
+    rows[i] = { A = 100 + (up and 50 or 0) }
+  end
+  return rows
+end
+local fl = B.locate { eval = flips, lo = 0.2, hi = 0.5, keys = { "A" }, tol = 1e-6 }
+T.ok(not fl.single and #fl.others >= 1, ("a state that flips back is not a single crossing (%d others)"):format(#fl.others))
+
 -- pictures
 local tmp = T.tmpdir()
 if plot.available() then

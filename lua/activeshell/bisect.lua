@@ -75,7 +75,7 @@ function B.settled(row)
   return st == nil or st == "steady" or st == "stationary"
 end
 
--- B.locate{eval=, lo=, hi=, tol=1e-5, per_round=2, keys=, rlo=, rhi=, log=, settled=B.settled}
+-- B.locate{eval=, lo=, hi=, tol=1e-5, per_round=2, keys=, rlo=, rhi=, log=, settled=B.settled, min_other=}
 -- eval(list of parameter values) -> list of rows (same order). rlo and rhi
 -- are the rows at lo and hi when already known. Interior rows for which
 -- settled(row) is false are skipped (listed in `unsettled`); when a whole
@@ -84,12 +84,21 @@ end
 -- of doubles there (`precision` = true). Returns
 --   { lo=, hi=, p_c=, width=, below=row, above=row, jump=, key=, jump0=,
 --     discontinuous=, rounds=, evals=, unsettled={p, ...}, stuck=, precision=,
---     history={{lo=, hi=, points=, rows=}} }
+--     history={{lo=, hi=, points=, rows=}}, others={{lo=, hi=, rlo=, rhi=, d=,
+--     key=, round=}, ...}, single= }
 -- `discontinuous` is true when the jump across the final bracket, relative
 -- to the jump across the initial one, is larger than the square root of the
 -- ratio of their widths: a smooth change shrinks in proportion to the
 -- bracket (ratio ~ w/w0), a discontinuity does not (ratio ~ 1); a bracket
--- that held several steps keeps the largest of them.
+-- that held several steps keeps the largest of them, and `others` lists
+-- the sub-intervals it left behind whose jump is at least o.min_other, or
+-- without it passes the same criterion (a second transition, or a state
+-- that is not monotone in the parameter; bisect each with B.locate to
+-- place it). Three points cannot tell a step from a smooth change, so the
+-- criterion alone misses a second step in another third of the first
+-- rounds: give min_other (a jump no smooth change makes across one
+-- sub-interval) to see it. `single` is true when there are none: as far
+-- as the rounds saw, the state crosses once.
 function B.locate(o)
   if type(o) ~= "table" or type(o.eval) ~= "function" then misuse("eval (a function) is required") end
   local lo, hi = o.lo, o.hi
@@ -97,7 +106,7 @@ function B.locate(o)
     misuse(("lo and hi must be finite numbers with lo < hi (got %s, %s)"):format(util.describe(lo), util.describe(hi)))
   end
   strict("bisect.locate", o, { eval = "function", lo = "number", hi = "number", tol = "number", per_round = "count",
-    keys = "list", log = "function", settled = "function", rlo = "table", rhi = "table" })
+    keys = "list", log = "function", settled = "function", rlo = "table", rhi = "table", min_other = "positive" })
   local tol, n = o.tol or 1e-5, o.per_round or 2
   if not (tol > 0) then misuse(("tol must be > 0 (got %s)"):format(util.describe(tol))) end
   if math.type(n) ~= "integer" or n < 1 or n > 1024 then
@@ -119,7 +128,12 @@ function B.locate(o)
     if not rlo then rlo = rows[1]; rhi = rhi or rows[2] else rhi = rows[1] end
   end
   local jump0, width0 = B.distance(rlo, rhi, keys), hi - lo
-  local history, rounds = {}, 0
+  local history, rounds, others = {}, 0, {}
+  -- a jump across a sub-interval that a smooth change would not make
+  local function jumps(d, w)
+    if o.min_other then return d >= o.min_other end
+    return jump0 > 0 and d > 0 and d / jump0 > math.sqrt(w / width0)
+  end
   log(("bracket [%.7f, %.7f] jump %.4g"):format(lo, hi, jump0))
   while hi - lo > tol do
     local ps = {}
@@ -151,10 +165,18 @@ function B.locate(o)
       break
     end
     seqp[#seqp + 1], seqr[#seqr + 1] = hi, rhi
-    local best, bi = -1, 1
+    local best, bi, ds = -1, 1, {}
     for k = 1, #seqp - 1 do
-      local d = B.distance(seqr[k], seqr[k + 1], keys)
+      local d, dk = B.distance(seqr[k], seqr[k + 1], keys)
+      ds[k] = { d, dk }
       if d > best then best, bi = d, k end
+    end
+    for k = 1, #seqp - 1 do
+      if k ~= bi and jumps(ds[k][1], seqp[k + 1] - seqp[k]) then
+        others[#others + 1] = { lo = seqp[k], hi = seqp[k + 1], rlo = seqr[k], rhi = seqr[k + 1], d = ds[k][1],
+          key = ds[k][2], round = rounds }
+        log(("round %d: another jump %.4g across [%.7f, %.7f] (left behind)"):format(rounds, ds[k][1], seqp[k], seqp[k + 1]))
+      end
     end
     lo, hi, rlo, rhi = seqp[bi], seqp[bi + 1], seqr[bi], seqr[bi + 1]
     log(("round %d: [%.7f, %.7f] jump %.4g"):format(rounds, lo, hi, best))
@@ -165,7 +187,7 @@ function B.locate(o)
     jump = jump, key = key, jump0 = jump0, width0 = width0,
     discontinuous = jump0 > 0 and jump / jump0 > math.sqrt((hi - lo) / width0),
     rounds = rounds, evals = evals, history = history, tol = tol, unsettled = unsettled, stuck = stuck,
-    precision = precision,
+    precision = precision, others = others, single = #others == 0,
   }
 end
 

@@ -51,6 +51,11 @@ local cfg = {
   },
   -- the smallest jump (|ln A ratio| or |d D/2R| or |d f|) that counts as a transition in a scan
   min_jump = { model1 = 0.08, model2 = 0.08, model3 = 0.08 },
+  -- inside a bracket, the smallest jump across a sub-interval the bisection
+  -- left behind that is bisected too (a second transition, or a state that
+  -- is not monotone in p): half the scan's, well above the smooth change
+  -- across a third of a scan interval (about 0.02 in ln A)
+  min_other = 0.04,
   keys = { model1 = B.default_keys, model2 = B.default_keys, model3 = { "A", "AR", "soft_lat" } },
   paper_pc = {
     model1 = { { lo = 0.0653, hi = 0.0654, label = "p_c" } },
@@ -197,7 +202,9 @@ end
 local function kept(r) return r and not r.failed end
 
 stage("critical pressures", function()
-  local function opts(model, extra) return { tol = a.tol, keys = cfg.keys[model], extra = extra } end
+  local function opts(model, extra)
+    return { tol = a.tol, keys = cfg.keys[model], extra = extra, min_other = cfg.min_other }
+  end
   -- 1. dt = 1e-2: every seed of every model bisected, all in lockstep
   local tasks, owners = {}, {}
   for _, model in ipairs(MODELS) do

@@ -41,10 +41,23 @@ return function(L)
   local function log(msg) L.log("  " .. msg) end
 
   -- C.locate(model, angle, dt, seed, o): bisects a seed {lo, hi, rlo, rhi}.
+  -- With o.min_other, each sub-interval the bisection left behind with a
+  -- jump that large is bisected too (one level: what those leave behind is
+  -- counted, not followed); r.also holds those that are discontinuities.
   function C.locate(model, angle, dt, seed, o)
-    local r = B.locate { eval = L.evaluator(model, dt, angle, o.extra), lo = seed.lo, hi = seed.hi, rlo = seed.rlo,
-      rhi = seed.rhi, tol = o.tol, per_round = o.per_round or 2, keys = o.keys, log = log }
+    local eval = L.evaluator(model, dt, angle, o.extra)
+    local r = B.locate { eval = eval, lo = seed.lo, hi = seed.hi, rlo = seed.rlo, rhi = seed.rhi, tol = o.tol,
+      per_round = o.per_round or 2, keys = o.keys, log = log, min_other = o.min_other }
     r.dt, r.angle, r.model, r.how = dt, angle, model, "bisected"
+    r.also, r.also_left = {}, 0
+    for _, other in ipairs(o.min_other and r.others or {}) do
+      log(("another jump %.4g across [%.7f, %.7f]: bisected too"):format(other.d, other.lo, other.hi))
+      local x = B.locate { eval = eval, lo = other.lo, hi = other.hi, rlo = other.rlo, rhi = other.rhi, tol = o.tol,
+        per_round = o.per_round or 2, keys = o.keys, log = log, min_other = o.min_other }
+      if x.discontinuous then r.also[#r.also + 1] = x end
+      r.also_left = r.also_left + #x.others
+    end
+    table.sort(r.also, function(x, y) return x.p_c < y.p_c end)
     return r
   end
 

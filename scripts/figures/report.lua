@@ -56,6 +56,10 @@ return function(R, o)
           chi_lat_min_chord_below = kept(r) and r.below.chi_lat_min_chord or nil }
       end
       for _, dt in ipairs(cfg.dts) do add("exact", dt, tr.by_dt[dt]) end
+      -- the further jumps its bisection left behind and bisected too
+      for _, x in ipairs(kept(tr.by_dt[1e-2]) and tr.by_dt[1e-2].also or {}) do
+        add("exact", 1e-2, x, "a further jump inside its bracket's seed")
+      end
       for _, dt in ipairs(cfg.dts) do add("chord", dt, tr.chord[dt]) end
       if model == "model1" and tr.label == "p_c" then
         for _, v in ipairs(R.variants) do add("exact", 1e-2, v.result, v.name) end
@@ -172,6 +176,38 @@ return function(R, o)
     end
   end
   w()
+  -- the bisection follows the largest jump of each round; the others it
+  -- left behind (at least min_other) were bisected too
+  local further, single = {}, {}
+  for _, model in ipairs { "model1", "model2", "model3" } do
+    for _, tr in ipairs(R.pc[model] or {}) do
+      local r = tr.by_dt[1e-2]
+      local name = ("%s %s"):format(model, tr.label == "extra" and ("jump at p = " .. fmtp(kept(r) and r.p_c or 0)) or tr.label)
+      if kept(r) and r.also and (#r.also > 0 or (r.also_left or 0) > 0) then
+        local lo, hi, parts = r.lo, r.hi, {}
+        for _, x in ipairs(r.also) do
+          lo, hi = math.min(lo, x.lo), math.max(hi, x.hi)
+          parts[#parts + 1] = ("%s (A %.1f -> %.1f, D/2R %.4f -> %.4f)"):format(bracket(x), x.below.A, x.above.A,
+            x.below.AR, x.above.AR)
+        end
+        further[#further + 1] = ("- %s: %d further jump%s, %s%s; all of them within %.6f < p < %.6f (width %.2g)"):format(
+          name, #r.also, #r.also == 1 and "" or "s", #parts > 0 and table.concat(parts, "; ") or "none located",
+          (r.also_left or 0) > 0 and (", and %d more left inside those brackets"):format(r.also_left) or "", lo, hi, hi - lo)
+      elseif kept(r) and r.also then
+        single[#single + 1] = name
+      end
+    end
+  end
+  if #further > 0 or #single > 0 then
+    w(("Each round keeps the sub-interval whose jump is largest; every other one with a jump of at least %g (in the keys"):format(
+      cfg.min_other))
+    w("above) is bisected too, so a second transition or a state that goes back and forth in p is seen, not hidden by the")
+    w("largest jump (dt = 1e-2):")
+    w()
+    for _, t in ipairs(further) do w(t) end
+    if #single > 0 then w("- a single crossing (no other sub-interval jumped): " .. table.concat(single, ", ")) end
+    w()
+  end
   if #R.variants > 0 then
     w("Model 1, p_c at dt = 1e-2 under other choices (each confirms or moves the bracket):")
     w()
@@ -355,8 +391,9 @@ return function(R, o)
       end
     end
     if #items > 0 then
-      w("**Discontinuities the paper does not report.** The bisection finds every jump between neighbouring sweep pressures")
-      w("(larger than 0.08 in ln A, D/2R or a fraction), not only the paper's:")
+      w("**Discontinuities the paper does not report.** The sweep seeds a bisection at every jump between neighbouring sweep")
+      w("pressures (larger than 0.08 in ln A, D/2R or a fraction), not only the paper's; a further jump inside one seed's interval")
+      w("is listed under \"Critical pressures\" above:")
       w()
       for _, t in ipairs(items) do w("- " .. t) end
       w()
