@@ -47,9 +47,18 @@ volatile sig_atomic_t as_lua_in_run = 0;
  * the C functions that may be below a <close> that frees a shell. */
 static const char pcalls_key = 0;
 
+/* The shell at index i. A method called with a dot (s.area(), s.run{...})
+ * gets no shell as its first argument: the refusal says so, as the
+ * library's objects do (util.colon), rather than luaL's "bad argument #1
+ * to 'area' (activeshell.shell expected, got no value)". */
 static lshell *check_shell(lua_State *L, int i)
 {
-    lshell *ls = luaL_checkudata(L, i, SHELL_MT);
+    lshell *ls = luaL_testudata(L, i, SHELL_MT);
+    lua_Debug ar;
+    if (!ls && i == 1 && lua_getstack(L, 0, &ar) && lua_getinfo(L, "n", &ar) && ar.name && *ar.namewhat)
+        luaL_error(L, "%s: call it with a colon, as s:%s(...) (activeshell.shell expected as its object, got %s)",
+                   ar.name, ar.name, lua_isnone(L, 1) ? "no value" : luaL_typename(L, 1));
+    if (!ls) ls = luaL_checkudata(L, i, SHELL_MT);
     if (!ls->s || ls->closed) luaL_error(L, "shell has been freed");
     return ls;
 }
@@ -899,6 +908,18 @@ static void read_vec3(lua_State *L, int idx, double *out)
     }
 }
 
+/* The number written to element i (0-based) of a view: "K[3]: a number is
+ * expected (got string)", not "bad argument #3 to 'newindex'". */
+static double view_number(lua_State *L, const lview *w, int i)
+{
+    int ok;
+    double v = lua_tonumberx(L, 3, &ok);
+    if (!ok) {
+        luaL_error(L, "%s[%d]: a number is expected (got %s)", view_names[w->field], i + 1, luaL_typename(L, 3));
+    }
+    return v;
+}
+
 static int l_view_newindex(lua_State *L)
 {
     lview *w = check_view(L, 1);
@@ -908,13 +929,13 @@ static int l_view_newindex(lua_State *L)
     i--;
     switch (w->field) {
     case V_K:
-        if (as_set_K(s, i, luaL_checknumber(L, 3))) return luaL_error(L, "K[%d]: %s", i + 1, s->err);
+        if (as_set_K(s, i, view_number(L, w, i))) return luaL_error(L, "K[%d]: %s", i + 1, s->err);
         break;
     case V_L0:
-        if (as_set_l0(s, i, luaL_checknumber(L, 3))) return luaL_error(L, "l0[%d]: %s", i + 1, s->err);
+        if (as_set_l0(s, i, view_number(L, w, i))) return luaL_error(L, "l0[%d]: %s", i + 1, s->err);
         break;
     case V_K0: {
-        double k = luaL_checknumber(L, 3);
+        double k = view_number(L, w, i);
         if (!(k >= 0) || !isfinite(k)) return luaL_error(L, "K0[%d] must be finite and >= 0", i + 1);
         s->K0[i] = k;
         break;
@@ -1541,7 +1562,21 @@ static int l_newindex(lua_State *L)
     if (lua_rawget(L, lua_upvalueindex(1)) != LUA_TFUNCTION) {
         lua_pushvalue(L, 2);
         int readable = lua_rawget(L, lua_upvalueindex(2)) != LUA_TNIL;
-        return as_lua_field_error(L, "shell has no writable field '%s'%s", k, readable ? " (it is read-only)" : "");
+        if (readable) return as_lua_field_error(L, "shell has no writable field '%s' (it is read-only)", k);
+        /* a slip of the keyboard names the field meant, as an option's does
+         * (the names are the setters' keys, kept alive by their table) */
+        const char *known[65];
+        int n = 0;
+        lua_pushnil(L);
+        while (n < 64 && lua_next(L, lua_upvalueindex(1))) {
+            lua_pop(L, 1);
+            if (lua_type(L, -1) == LUA_TSTRING) known[n++] = lua_tostring(L, -1);
+        }
+        if (n == 64) lua_pop(L, 1);
+        known[n] = NULL;
+        const char *near = nearest_name(k, known);
+        if (near) return as_lua_field_error(L, "shell has no writable field '%s' (did you mean '%s'?)", k, near);
+        return as_lua_field_error(L, "shell has no writable field '%s'", k);
     }
     lua_CFunction set = lua_tocfunction(L, -1);
     if (!set) return as_lua_field_error(L, "shell field '%s': its setter is not a C function", k);
