@@ -118,6 +118,7 @@ bench: all $(BUILD)/bench_step $(BUILD)/bench_axial
 	./activeshell bench/watch_bound.lua
 	./activeshell bench/lua_overhead.lua
 	./activeshell bench/fire_ratio.lua
+	./activeshell bench/stable_dt.lua
 	./bench/sweep_speedup.sh
 
 # The peer side by side (not part of make test): LAMMPS from Debian, found

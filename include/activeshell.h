@@ -177,6 +177,7 @@ typedef struct as_run_stats {
     long steps;
     long force_evals;
     double wall_s;
+    char stopped_by[64];   /* reason AS_STOP_USER: the name of the hook or watch that stopped it ("" otherwise) */
 } as_run_stats;
 
 /* Accessors: the shell is opaque. Arrays are the core's own (0-based,

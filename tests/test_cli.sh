@@ -93,6 +93,17 @@ bad "unwritable output, before the run" "cannot write output" $AS scripts/model1
 bad "runtime error in -e" "command line" $AS -e 'error("deliberate")'
 bad "unknown integrator: one line with the accepted values" "integrator=foo: one of exp, verlet, euler, gjf, rk4, bs32, dopri5 is expected" $AS scripts/model1.lua integrator=foo
 [ "$(wc -l < $tmp/err)" = 1 ]; ok $? "unknown integrator: exactly one line on stderr"
+# a core function's unknown option is a usage error, as the library's: one
+# line naming the script's line and the option meant, exit 2 (it was a
+# runtime error with a traceback, exit 1)
+for call in 'shell.globe{nph=28}' 's = shell.globe{ntheta=5, nphi=6} s:run{tmx=10}' \
+    's = shell.globe{ntheta=5, nphi=6} s:on("after_step", print, {perod=1, name="x"})' \
+    's = shell.globe{ntheta=5, nphi=6} s:watch{treshold=0.1, fn=print}' \
+    's = shell.globe{ntheta=5, nphi=6} s:numerics{rtoll=1}' 's = shell.globe{ntheta=5, nphi=6} s:stability{metod="full"}'; do
+    $AS -e "$call" >$tmp/out 2>$tmp/err; rc=$?
+    [ $rc = 2 ] && [ "$(wc -l < $tmp/err)" = 1 ] && grep -q "(command line):1: .*unknown option '.*' (did you mean '" $tmp/err
+    ok $? "a core function's unknown option, $call: exit 2 (rc=$rc), one line: $(head -1 $tmp/err)"
+done
 bad "bad angle name" "angle=right: one of exact, chord is expected" $AS scripts/model1.lua angle=right
 for c in "scripts/time_to_answer.lua model=model4" "scripts/time_to_answer.lua angle=round" \
          "scripts/time_to_answer.lua integrator=x" "scripts/model2.lua integrator=x" "scripts/model3.lua angle=x"; do
@@ -180,6 +191,12 @@ ok $? "--help: the descriptions start in one column"
 $AS scripts/model1.lua --help > $tmp/shelp
 awk 'NR > 1 { if (substr($0, 20, 1) != " " || substr($0, 21, 1) == " " || substr($0, 33, 1) != " " || substr($0, 34, 1) == " ") bad++ } END { exit !(NR > 10 && !bad) }' $tmp/shelp
 ok $? "script --help: the defaults start in one column (checkpoint_every fits)"
+# a script's own parameters come first, then the standard ones (they were
+# sorted in among the 22 standard ones)
+$AS examples/delayed.lua --help > $tmp/ohelp
+[ "$(sed -n 3p $tmp/ohelp | awk '{print $1}')" = K_low ] && [ "$(sed -n 4p $tmp/ohelp | awk '{print $1}')" = tau ] &&
+    [ "$(sed -n 5p $tmp/ohelp)" = "  the standard arguments:" ] && grep -q '^  tmax ' $tmp/ohelp
+ok $? "script --help: the script's own parameters first (K_low, tau), then the standard ones"
 # the man page lists every option of --help, and the network's area
 missing=""
 for o in $(grep -oE -- '--[a-z-]+' $tmp/help | sort -u); do

@@ -33,8 +33,13 @@ T.ok(util.is_file(tmp .. "/file") and util.is_dir(tmp) and util.exists(tmp .. "/
   "util.is_file, is_dir, exists")
 T.raises(function() util.check_path("a\0b") end, "NUL byte", "a path with a NUL byte is refused")
 T.raises(function() util.check_path("") end, "file name is required", "an empty path is refused")
-T.raises(function() util.check_output(tmp .. "/no/such/x.csv", "out=") end, "No such file or directory",
-  "an output in a missing folder is refused, with the system's reason")
+T.raises(function() util.check_output(tmp .. "/no/such/x.csv", "out=") end,
+  "cannot write out= '" .. tmp .. "/no/such/x.csv': its folder '" .. tmp .. "/no/such' does not exist",
+  "an output in a missing folder is refused, naming the folder (it named the .tmp)")
+T.raises(function() util.open(tmp .. "/no/such/x.csv") end, "its folder '" .. tmp .. "/no/such' does not exist",
+  "util.open: the same")
+T.raises(function() util.check_output(tmp .. "/file/x.csv", "out=") end, "'" .. tmp .. "/file' is not a folder",
+  "an output under a file: the file is not a folder")
 T.raises(function() util.check_output(tmp, "out=") end, "it is a directory", "an output that is a folder is refused")
 T.raises(function() util.check_output(tmp .. "/fifo", "out=") end, "a FIFO", "an output that is a FIFO is refused")
 T.raises(function() util.check_input(tmp .. "/fifo", "prep=") end, "not a regular file (a FIFO)",

@@ -40,9 +40,11 @@ local function convert(key, default, text, choices)
 end
 
 local function usage(spec, script)
-  local keys = {}
-  for k in pairs(spec) do keys[#keys + 1] = k end
-  table.sort(keys)
+  -- the script's own parameters first (paper.spec marks them), then the
+  -- standard ones, each group in alphabetical order
+  local keys, own = {}, {}
+  for k, d in pairs(spec) do keys[#keys + 1] = k; own[k] = type(d) == "table" and d.own or false end
+  table.sort(keys, function(x, y) if own[x] ~= own[y] then return own[x] end return x < y end)
   local lines = { ("usage: activeshell %s [key=value ...]"):format(script or "SCRIPT"),
     "  key               default      meaning" }
   local wk, wd = 16, 12 -- columns as wide as the widest key and default
@@ -52,9 +54,10 @@ local function usage(spec, script)
   end
   local fmt = "  %-" .. wk .. "s  %-" .. wd .. "s %s"
   lines[2] = fmt:format("key", "default", "meaning")
-  for _, k in ipairs(keys) do
+  for i, k in ipairs(keys) do
     local d = spec[k]
     local def = tostring(d[1])
+    if i > 1 and own[keys[i - 1]] and not own[k] then lines[#lines + 1] = "  the standard arguments:" end
     lines[#lines + 1] = fmt:format(k, def == "" and '""' or def, d[2] or "")
   end
   return table.concat(lines, "\n")

@@ -46,7 +46,11 @@ function P.spec(extra)
     for f, x in pairs(v) do e[f] = x end
     spec[k] = e
   end
-  for k, v in pairs(extra or {}) do spec[k] = v end
+  for k, v in pairs(extra or {}) do -- the script's own: --help lists them first
+    local e = { own = true }
+    if type(v) == "table" then for f, x in pairs(v) do e[f] = x end else e = v end
+    spec[k] = e
+  end
   return spec
 end
 
@@ -296,7 +300,16 @@ function P.run(name, rule, a, setup)
       end
     end
     local bar <close> = progress.install(s, { tmax = a.tmax, vtol = a.vtol })
-    reason, st = s:run { tmax = a.tmax, steady = true, vtol = a.vtol, settle = a.settle }
+    -- a pressure protocol that still changes p later (a step, the end of a
+    -- ramp): the state before it is no steady state of the run's, so the
+    -- run goes to it first, then looks for one (the same steps and bits as
+    -- one run: fixed steps end at the first t >= tmax)
+    local hold = require("activeshell.protocol").last_event(s)
+    local held = hold and hold > s.t
+    if held then reason, st = s:run { tmax = math.min(hold, a.tmax), steady = false } end
+    if not held or (reason == "tmax" and s.t < a.tmax) then
+      reason, st = s:run { tmax = a.tmax, steady = true, vtol = a.vtol, settle = a.settle }
+    end
     if failed then
       if rec then rec:abort() end
       error(failed, 0)
@@ -314,6 +327,7 @@ function P.run(name, rule, a, setup)
     wall_s = require("activeshell.core").now() - wall0, A = o.A, AR = o.AR, f_lat = o.f_lat, f_long = o.f_long,
     asym = o.asym, V = o.V, integrator = s.integrator, force_evals = force_evals, hash = s:hash(),
     angle = s.angle, drift = o.drift, F_net = F_net, symmetry = s.symmetry,
+    stopped_by = reason == "stopped" and st and st.stopped_by or nil, -- the callback (a stop criterion's name)
   }
   if verbose then
     for _, c in ipairs(s:stats().callbacks) do

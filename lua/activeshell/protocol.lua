@@ -6,9 +6,15 @@ local P = {}
 
 local function check_num(fname, v, what) return util.check(fname, what, v, "finite") end
 
+-- The protocols installed on each shell (weak: a shell collected takes
+-- its entry along), for P.last_event.
+local installed = setmetatable({}, { __mode = "k" })
+
 -- The object's :install(s) returns the hook id; :remove() takes the hook
--- off the shell it was last installed on.
-local function hook(name, fn, trigger)
+-- off the shell it was last installed on. `last` is the time of the
+-- protocol's last change of p (a number, or a function of the shell it
+-- goes on; nil: none known, as for p = fn(s)).
+local function hook(name, fn, trigger, last)
   return {
     name = name,
     install = function(self, s)
@@ -19,14 +25,32 @@ local function hook(name, fn, trigger)
       t.name = name
       self.id = s:on("before_force", fn, t)
       self.shell = s
+      self.last_event = type(last) == "function" and last(s) or last
+      installed[s] = installed[s] or setmetatable({}, { __mode = "k" })
+      installed[s][self] = true
       return self.id
     end,
     remove = function(self)
       util.colon("protocol:remove", self)
       if self.id and self.shell then self.shell:remove(self.id) end
+      if self.shell and installed[self.shell] then installed[self.shell][self] = nil end
       self.id, self.shell = nil, nil
     end,
   }
+end
+
+-- P.last_event(s) -> the latest time at which a protocol installed on s
+-- still changes p (a step's time, a ramp's t1, a table's last point), or
+-- nil when none is known. A steady state reached before it is not the
+-- protocol's: paper.run runs to it before it looks for one, and a script
+-- of its own can do the same, s:run{tmax = P.last_event(s)} first.
+function P.last_event(s)
+  util.check("protocol.last_event", "the shell", s, "shell")
+  local t
+  for p in pairs(installed[s] or {}) do
+    if p.shell == s and p.last_event and (not t or p.last_event > t) then t = p.last_event end
+  end
+  return t
 end
 
 -- p constant from now on.
@@ -39,7 +63,7 @@ end
 -- p0 before t, p1 from t on.
 function P.step(t, p1)
   check_num("protocol.step", t, "t"); check_num("protocol.step", p1, "p1")
-  return hook("step", function(s) s.pressure = p1 end, { at = t })
+  return hook("step", function(s) s.pressure = p1 end, { at = t }, t)
 end
 
 -- linear from p0 at t0 to p1 at t1, constant outside.
@@ -53,7 +77,7 @@ function P.ramp(o)
     local u = (s.t - t0) / (t1 - t0)
     u = u < 0 and 0 or (u > 1 and 1 or u)
     s.pressure = p0 + u * (p1 - p0)
-  end, { every = o.every or 1 })
+  end, { every = o.every or 1 }, t1)
 end
 
 -- piecewise linear through {{t, p}, ...} (sorted by t), constant outside.
@@ -77,7 +101,7 @@ function P.table(points, o)
     local a, b = points[j], points[j + 1]
     if t <= points[1][1] or not b then s.pressure = (t <= points[1][1]) and points[1][2] or a[2]; return end
     s.pressure = a[2] + (t - a[1]) / (b[1] - a[1]) * (b[2] - a[2])
-  end, { every = o.every or 1 })
+  end, { every = o.every or 1 }, points[#points][1])
 end
 
 -- any function of the state: p = fn(s), e.g. feedback from the volume.

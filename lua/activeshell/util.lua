@@ -402,6 +402,19 @@ end
 -- any work, a name the atomic writer could not publish (a folder, a FIFO,
 -- a socket, a block device; a missing or unwritable folder, found by
 -- creating and removing the temporary file).
+-- A new file's folder, named when it is missing or not a folder (the
+-- system's reason named the .tmp: "'d/x.csv.tmp': No such file or directory").
+local function check_folder(what, path)
+  local folder = path:match("^(.*)/[^/]*$")
+  if not folder or folder == "" then return end
+  local fk = U.kind(folder)
+  if fk == nil then
+    U.error(("cannot write %s '%s': its folder '%s' does not exist"):format(what, path, folder), { path = path })
+  elseif fk ~= "directory" then
+    U.error(("cannot write %s '%s': '%s' is not a folder"):format(what, path, folder), { path = path })
+  end
+end
+
 function U.check_output(path, what)
   what = what or "output"
   U.check_path(path, what)
@@ -415,6 +428,7 @@ function U.check_output(path, what)
   if k ~= nil and k ~= "file" then
     U.error(("cannot write %s '%s': it is %s"):format(what, path, KIND_WORDS[k]), { path = path, usage = true })
   end
+  if k == nil then check_folder(what, path) end
   local tmp = path .. ".tmp"
   if tk ~= nil and tk ~= "file" then
     U.error(("cannot write %s '%s': '%s' is in the way (%s)"):format(what, path, tmp, KIND_WORDS[tk]), { path = path })
@@ -560,6 +574,7 @@ function U.open(path, o)
   end
   local w = { what = o.what or "output", path = path, direct = k == "char", sync = o.sync ~= false and not o.temp }
   w.name = w.direct and path or path .. ".tmp"
+  if k == nil then check_folder(w.what, path) end
   if not w.direct then
     if tk ~= nil and tk ~= "file" then
       U.error(("cannot write %s '%s': '%s' is in the way (%s)"):format(w.what, path, w.name, KIND_WORDS[tk]),

@@ -54,7 +54,9 @@ return function(L)
       log(("another jump %.4g across [%.7f, %.7f]: bisected too"):format(other.d, other.lo, other.hi))
       local x = B.locate { eval = eval, lo = other.lo, hi = other.hi, rlo = other.rlo, rhi = other.rhi, tol = o.tol,
         per_round = o.per_round or 2, keys = o.keys, log = log, min_other = o.min_other }
-      if x.discontinuous then r.also[#r.also + 1] = x end
+      -- a left-behind sub-interval already narrower than tol is a jump at
+      -- the resolution asked for, as a located bracket is
+      if x.discontinuous or x.rounds == 0 then r.also[#r.also + 1] = x end
       r.also_left = r.also_left + #x.others
     end
     table.sort(r.also, function(x, y) return x.p_c < y.p_c end)

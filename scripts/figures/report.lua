@@ -187,8 +187,8 @@ return function(R, o)
         local lo, hi, parts = r.lo, r.hi, {}
         for _, x in ipairs(r.also) do
           lo, hi = math.min(lo, x.lo), math.max(hi, x.hi)
-          parts[#parts + 1] = ("%s (A %.1f -> %.1f, D/2R %.4f -> %.4f)"):format(bracket(x), x.below.A, x.above.A,
-            x.below.AR, x.above.AR)
+          parts[#parts + 1] = ("%.6f < p < %.6f (A %.1f -> %.1f, D/2R %.4f -> %.4f)"):format(x.lo, x.hi, x.below.A,
+            x.above.A, x.below.AR, x.above.AR)
         end
         further[#further + 1] = ("- %s: %d further jump%s, %s%s; all of them within %.6f < p < %.6f (width %.2g)"):format(
           name, #r.also, #r.also == 1 and "" or "s", #parts > 0 and table.concat(parts, "; ") or "none located",

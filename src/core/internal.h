@@ -132,6 +132,7 @@ struct as_shell {
     int symmetry;
     struct as_axial *axial;
     char err[256];
+    char stopped_by[64]; /* the callback that stopped the last run (as_run_stats) */
     unsigned long grid_kver; /* k_version + 1 when s->work holds the padded K, l0 (grid.c); 0: never copied */
     /* the grid-resident state (resident.c): during a run, the paper's
      * passive steps keep x and v in the grid layout, and s->x, s->v lag

@@ -460,8 +460,34 @@ void as_lua_check_options(lua_State *L, int t, const char *const *known, const c
             luaL_addstring(&b, known[i]);
         }
         luaL_pushresult(&b);
-        luaL_error(L, "%s: unknown option '%s' (%s)", fname, k, lua_tostring(L, -1));
+        lua_pushfstring(L, "%s: unknown option '%s' (%s)", fname, k, lua_tostring(L, -1));
+        as_lua_usage_error(L, lua_tostring(L, -1));
     }
+}
+
+/* A usage error as the Lua library raises one (util.usage): a table
+ * {message = "WHERE: msg", usage = true, exit = 2} with the library's
+ * error metatable when it is loaded, so the program prints one line and
+ * exits 2, and util.is_error and tostring know it. */
+int as_lua_usage_error(lua_State *L, const char *msg)
+{
+    luaL_where(L, 1);
+    lua_pushstring(L, msg);
+    lua_concat(L, 2);
+    int m = lua_gettop(L);
+    lua_createtable(L, 0, 3);
+    lua_pushvalue(L, m);
+    lua_setfield(L, -2, "message");
+    lua_pushboolean(L, 1);
+    lua_setfield(L, -2, "usage");
+    lua_pushinteger(L, 2);
+    lua_setfield(L, -2, "exit");
+    int e = lua_gettop(L);
+    lua_getfield(L, LUA_REGISTRYINDEX, LUA_LOADED_TABLE);
+    if (lua_getfield(L, -1, "activeshell.util") == LUA_TTABLE && lua_getfield(L, -1, "Error") == LUA_TTABLE)
+        lua_setmetatable(L, e);
+    lua_settop(L, e);
+    return lua_error(L);
 }
 
 /* Positive, finite and normal (a denormal step or mass is no number a
@@ -1181,6 +1207,10 @@ int as_lua_push_run_result(lua_State *L, as_shell *s, const as_run_stats *st)
     if (st->reason == AS_STOP_DIVERGED) {
         lua_pushstring(L, s->err);
         lua_setfield(L, -2, "message");
+    }
+    if (st->reason == AS_STOP_USER) { /* which callback stopped it */
+        lua_pushstring(L, st->stopped_by);
+        lua_setfield(L, -2, "stopped_by");
     }
     return 2;
 }

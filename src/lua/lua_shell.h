@@ -24,6 +24,7 @@ void as_lua_memory_pressure(lua_State *L, const struct as_shell *s);
  * every key of the table is one of `known` (NULL-terminated). */
 double as_lua_opt_number(lua_State *L, int t, const char *k, double def);
 void as_lua_check_options(lua_State *L, int t, const char *const *known, const char *fname);
+int as_lua_usage_error(lua_State *L, const char *msg); /* raises {message, usage = true, exit = 2} */
 
 /* Pushes what a run returns to Lua: the reason and a stats table (steps,
  * force_evals, wall_s, t, A, AR, reason, message); returns 2. */

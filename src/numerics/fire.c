@@ -116,6 +116,7 @@ int as_fire(as_shell *s, double ftol, long max_iter, as_run_stats *st)
         st->steps = it;
         st->force_evals = s->force_evals - fe0;
         st->wall_s = as_now() - wall0;
+        st->stopped_by[0] = 0; /* FIRE runs no callbacks */
     }
     return reason == AS_STOP_DIVERGED ? AS_EDIVERGED : AS_OK;
 }

@@ -37,6 +37,9 @@ static void blame(as_shell *s, int i)
                              s->cb[i].name);
 }
 
+/* A callback asked the run to stop: its name, for as_run_stats. */
+static void stopper(as_shell *s, int i) { snprintf(s->stopped_by, sizeof s->stopped_by, "%s", s->cb[i].name); }
+
 static void compute_needs(as_shell *s, int needs)
 {
     if (needs & AS_NEED_CURVATURE) as_quantity(s, AS_Q_CURVATURE);
@@ -63,7 +66,7 @@ static int run_hooks(as_shell *s, int point)
         s->cb[i].calls++;
         s->cb[i].seconds += as_now() - t0;
         if (r == AS_HOOK_ERROR) reason = AS_STOP_ERROR;
-        else if (r == AS_HOOK_STOP) reason = AS_STOP_USER;
+        else if (r == AS_HOOK_STOP) reason = AS_STOP_USER, stopper(s, i);
         if (reason == AS_STOP_ERROR) blame(s, i);
     }
     as_callbacks_end(s);
@@ -143,7 +146,7 @@ static int run_watches(as_shell *s)
         w->crossings += nc;
         w->seconds += as_now() - t0;
         if (r == AS_HOOK_ERROR) reason = AS_STOP_ERROR;
-        else if (r == AS_HOOK_STOP) reason = AS_STOP_USER;
+        else if (r == AS_HOOK_STOP) reason = AS_STOP_USER, stopper(s, i);
         if (reason == AS_STOP_ERROR) blame(s, i);
     }
     as_callbacks_end(s);
@@ -207,6 +210,7 @@ int as_run(as_shell *s, const as_run_def *def, as_run_stats *st)
     long steps0 = s->step, fe0 = s->force_evals;
     int reason = AS_STOP_NONE, check = s->steady.check_every > 0 ? s->steady.check_every : 1, out_of_memory = 0;
     s->err[0] = 0; /* as_interrupted is left alone: a signal before the run stops it too */
+    s->stopped_by[0] = 0;
     s->dt_hint = as_stable_dt(s);
     /* triggers keep their state across runs: `at` fires once ever, and a
      * period continues where it was (a resumed run writes no extra row) */
@@ -267,6 +271,7 @@ int as_run(as_shell *s, const as_run_def *def, as_run_stats *st)
         st->steps = s->step - steps0;
         st->force_evals = s->force_evals - fe0;
         st->wall_s = as_now() - wall0;
+        snprintf(st->stopped_by, sizeof st->stopped_by, "%s", reason == AS_STOP_USER ? s->stopped_by : "");
     }
     s->running = 0;
     s->res_allowed = 0;

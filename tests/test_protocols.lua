@@ -1,0 +1,94 @@
+-- A pressure protocol that still changes p later holds the steady stop of
+-- paper.run off until its last change: a steady state before a step is not
+-- the run's (a run of model 2 stepped up at 700 and back down at 1200 was
+-- "steady" at t = 1018 with p still up, and its result line said p = 0.05).
+-- And a stopped run says which callback stopped it.
+package.path = "tests/?.lua;" .. package.path
+local T = require "tap"
+local shell = require "activeshell"
+local P = shell.protocol
+
+local function args(extra)
+  local a = shell.paper.args({}, {})
+  a.ntheta, a.nphi, a.dt, a.t_on, a.tmax, a.p = 5, 6, 0.01, 1.0, 400.0, 0.05
+  for k, v in pairs(extra or {}) do a[k] = v end
+  return a
+end
+local quiet = io.output()
+local function run(setup, extra)
+  io.output(T.tmpdir() .. "/stdout.txt")
+  local s, f = shell.paper.run("m", shell.models.model2(), args(extra), setup)
+  io.output(quiet)
+  return s, f
+end
+
+-- without a protocol the small shell is steady well before t = 150
+local s0, f0 = run(nil)
+T.ok(f0.status == "steady" and f0.t < 150, ("the small shell alone is steady at t = %g"):format(f0.t))
+
+-- steps up at 150 and down at 250: the run sees both, then settles
+local s1, f1 = run(function(s)
+  P.step(150, 0.08):install(s)
+  P.step(250, 0.06):install(s)
+end)
+T.ok(f1.status == "steady" and f1.t > 250 and s1.pressure == 0.06,
+  ("two steps: steady after the last (t = %g, p = %g)"):format(f1.t, s1.pressure))
+
+-- a ramp's end and a table's last point hold it the same way
+local _, f2 = run(function(s) P.ramp { t0 = 100, t1 = 200, p0 = 0.05, p1 = 0.07 }:install(s) end)
+T.ok(f2.status == "steady" and f2.t > 200, ("a ramp: steady after its end (t = %g)"):format(f2.t))
+local _, f3 = run(function(s) P.table({ { 100, 0.05 }, { 220, 0.06 } }):install(s) end)
+T.ok(f3.status == "steady" and f3.t > 220, ("a table: steady after its last point (t = %g)"):format(f3.t))
+
+-- a step after tmax: the run goes to tmax (status tmax), not to a steady
+-- state the step would have ended
+local _, f4 = run(function(s) P.step(1000, 0.08):install(s) end)
+T.ok(f4.status == "tmax" and f4.t > 399.99, ("a step after tmax: the run ends at tmax (%s at t = %g)"):format(f4.status, f4.t))
+
+-- the run in two parts is the run in one: the same steps and bits as a
+-- run with the steady stop left off until the step
+local s5, f5 = run(function(s) P.step(150, 0.08):install(s) end, { tmax = 300.0, vtol = 1e-300 })
+local a6 = args()
+local s6 = shell.paper.prepare { dt = a6.dt, p0 = a6.p0, t_on = a6.t_on, ntheta = 5, nphi = 6 }
+s6.pressure, s6.angle = a6.p, a6.angle
+shell.models.model2():install(s6)
+P.step(150, 0.08):install(s6)
+s6:run { tmax = 300.0, steady = false }
+T.ok(s5:hash() == s6:hash() and f5.steps == s6.steps, ("split at the step: bitwise the run in one (%s, %d steps)"):format(
+  f5.hash, f5.steps))
+
+-- which stop criterion stopped a run: the stats and the result line say it
+local sa = shell.globe { ntheta = 5, nphi = 6, dt = 0.01 }
+sa.pressure = 0.1
+shell.stop.area_outside(0, 1e9):install(sa)
+shell.stop.when(function(sh) return sh.t > 2 end, 10, "late"):install(sa)
+local why, stats = sa:run { tmax = 100 }
+T.ok(why == "stopped" and stats.stopped_by == "late", ("the stats name the stop criterion: %s"):format(
+  tostring(stats.stopped_by)))
+local sb = shell.globe { ntheta = 5, nphi = 6, dt = 0.01 }
+sb.pressure = 0.1
+shell.stop.area_outside(0, 1):install(sb)
+why, stats = sb:run { tmax = 100 }
+T.ok(why == "stopped" and stats.stopped_by == "area_outside", "area_outside names itself")
+sb:watch { threshold = 1, fn = function() return true end, name = "w" }
+why, stats = shell.globe { ntheta = 5, nphi = 6 }:run { tmax = 1 }
+T.ok(why == "tmax" and stats.stopped_by == nil, "a run not stopped by a callback has no stopped_by")
+local sw = shell.globe { ntheta = 5, nphi = 6, dt = 0.01 }
+sw:watch { threshold = 1e9, fn = function() return true end, name = "all below" }
+why, stats = sw:run { tmax = 1 }
+T.ok(why == "stopped" and stats.stopped_by == "all below", "a watch that stops the run is named")
+local _, f7 = run(function(s) shell.stop.when(function(sh) return sh.t > 10 end, 10, "enough"):install(s) end)
+T.ok(f7.status == "stopped" and f7.stopped_by == "enough", ("the result line says stopped_by=%s"):format(
+  tostring(f7.stopped_by)))
+
+-- last_event: the latest change of the protocols still installed
+local s = shell.globe { ntheta = 5, nphi = 6 }
+T.ok(P.last_event(s) == nil, "no protocol: no event")
+local a, b = P.step(3, 0.1), P.ramp { t0 = 1, t1 = 7, p0 = 0, p1 = 1 }
+a:install(s); b:install(s)
+P.fn(function() return 0.1 end):install(s)
+T.ok(P.last_event(s) == 7, "a step and a ramp: the ramp's end")
+b:remove()
+T.ok(P.last_event(s) == 3, "the ramp removed: the step's time")
+T.raises(function() P.last_event(42) end, "protocol.last_event: the shell must be a shell", "last_event checks its shell")
+T.done()
