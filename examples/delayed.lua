@@ -15,6 +15,7 @@ if a.tau < 0 then shell.util.usage(("tau must be >= 0 (got %g)"):format(a.tau)) 
 local rule = { switches = 0 }
 function rule.install(self, s)
   local below_since = {} -- spring id -> time it went below chi_c
+  self.below_since = below_since
   s:watch { threshold = a.chi_c, name = "curvature", fn = function(sh, ids, dirs)
     for i = 1, #ids do below_since[ids[i]] = dirs[i] < 0 and sh.t or nil end
   end }
@@ -24,5 +25,17 @@ function rule.install(self, s)
       if sh.t - t0 >= a.tau then K[id] = a.K_low; below_since[id] = nil; self.switches = self.switches + 1 end
     end
   end, { period = 0.05, name = "delay" })
+end
+-- what a checkpoint keeps of the rule (checkpoint= and resume=): the
+-- pending switches and the count
+function rule.state(self)
+  local pending = {}
+  for id, t0 in pairs(self.below_since) do pending[#pending + 1] = { id, t0 } end
+  table.sort(pending, function(x, y) return x[1] < y[1] end)
+  return { switches = self.switches, pending = pending }
+end
+function rule.restore(self, t)
+  for _, e in ipairs(t.pending) do self.below_since[e[1]] = e[2] end
+  self.switches = t.switches
 end
 shell.paper.run("delayed", rule, a)

@@ -5,7 +5,8 @@
 --   activeshell examples/osmotic.lua p=0.09
 local shell = require "activeshell"
 local a = shell.paper.args()
-shell.paper.run("osmotic", shell.models.model1 { chi_c = a.chi_c }, a, function(s)
-  local nRT = a.p * s:volume() -- p V stays constant
+shell.paper.run("osmotic", shell.models.model1 { chi_c = a.chi_c }, a, function(s, run)
+  run.nRT = run.nRT or a.p * s:volume() -- p V stays constant (kept by a checkpoint for resume=)
+  local nRT = run.nRT
   shell.protocol.fn(function(sh) return nRT / sh:volume() end, { every = 10 }):install(s)
 end)

@@ -8,7 +8,7 @@ local a = shell.paper.args {
 if not (a.ramp_time > 0) then
   error({ message = ("ramp_time must be > 0 (got %g)"):format(a.ramp_time), usage = true }, 0)
 end
-shell.paper.run("ramp", shell.models.model1 { chi_c = a.chi_c }, a, function(s)
-  s.pressure = a.p0 -- the ramp starts where the preparation ended
-  shell.protocol.ramp { t0 = s.t, t1 = s.t + a.ramp_time, p0 = a.p0, p1 = a.p, every = 10 }:install(s)
+shell.paper.run("ramp", shell.models.model1 { chi_c = a.chi_c }, a, function(s, run)
+  if not run.resumed then s.pressure = a.p0 end -- the ramp starts where the preparation ended
+  shell.protocol.ramp { t0 = run.t_on, t1 = run.t_on + a.ramp_time, p0 = a.p0, p1 = a.p, every = 10 }:install(s)
 end)

@@ -191,6 +191,25 @@ ok $? "--help: the descriptions start in one column"
 $AS scripts/model1.lua --help > $tmp/shelp
 awk 'NR > 1 { if (substr($0, 20, 1) != " " || substr($0, 21, 1) == " " || substr($0, 33, 1) != " " || substr($0, 34, 1) == " ") bad++ } END { exit !(NR > 10 && !bad) }' $tmp/shelp
 ok $? "script --help: the defaults start in one column (checkpoint_every fits)"
+# resume=: a run saved by checkpoint= goes on from its file, bitwise the
+# run that never stopped (model 1; a ramp protocol, whose setup runs again
+# from the run's activation time; an osmotic lumen, whose setup keeps its
+# nRT in the run table; a rule with a state of its own)
+for case in "scripts/model1.lua p=0.05" "examples/ramp.lua" "examples/osmotic.lua p=0.09" "examples/delayed.lua p=0.06"; do
+    whole=$($AS $case dt=1e-2 | grep -o 'hash=[0-9a-f]* ')
+    $AS $case dt=1e-2 tmax=560 checkpoint=$tmp/rs.ckpt > $tmp/rs1 2>&1
+    cont=$($AS $case dt=1e-2 resume=$tmp/rs.ckpt checkpoint=$tmp/rs.ckpt | grep -o 'hash=[0-9a-f]* ')
+    [ -n "$whole" ] && [ "$whole" = "$cont" ] && grep -q 'status=tmax' $tmp/rs1
+    ok $? "resume= continues $case bitwise ($whole, $cont)"
+done
+$AS scripts/model1.lua dt=1e-2 tmax=560 checkpoint=$tmp/rs.ckpt > /dev/null
+bad "resume= at another dt" "resume=.*the run it holds has dt=0.01, not 0.001" $AS scripts/model1.lua resume=$tmp/rs.ckpt dt=1e-3
+bad "resume= of another model" "the run it holds has model=model1, not model2" $AS scripts/model2.lua resume=$tmp/rs.ckpt
+bad "resume= at another p" "the run it holds has p=0.05, not 0.06" $AS scripts/model1.lua resume=$tmp/rs.ckpt p=0.06
+bad "resume= of a missing file" "resume=.*No such file" $AS scripts/model1.lua resume=$tmp/none.ckpt
+$AS -e 's = shell.globe{ntheta=5, nphi=6} s:save("'$tmp'/plain.ckpt")'
+bad "resume= of a state saved by s:save" "no run of a model script in it" $AS scripts/model1.lua resume=$tmp/plain.ckpt
+bad "resume= and out= one file" "out= and resume= name the same file" $AS scripts/model1.lua resume=$tmp/rs.ckpt out=$tmp/rs.ckpt
 # a script's own parameters come first, then the standard ones (they were
 # sorted in among the 22 standard ones)
 $AS examples/delayed.lua --help > $tmp/ohelp

@@ -31,6 +31,7 @@ P.arg_spec = {
   locate = { false, "locate each spring switch inside its step (event location) instead of at step ends" },
   checkpoint = { "", "file for the run's state (with the rule's): saved when the run stops, also on a signal" },
   checkpoint_every = { 0, "with checkpoint=: also save every this many steps (0: only at the end)" },
+  resume = { "", "continue the run a checkpoint= file holds (with its rule's state), bitwise: no preparation" },
   symmetry = { "none", "axial: step one meridian and the poles (C_nphi-symmetric states, about 1/nphi of the cost); none: the whole network",
     choices = { "none", "axial" } },
   stability = { false, "linear stability of the end state (K frozen): max_rate=, mode=, marginal= on the result line" },
@@ -233,10 +234,41 @@ function P.check(a)
   end
 end
 
+-- A run resumed from its checkpoint (resume=): the file's model, p and
+-- dynamics are the run's. An argument given that says otherwise is
+-- refused (it would be another run, not this one continued); the ones not
+-- given are taken from the file, so the result line is the run's.
+local function resumed_args(s, saved, name, a)
+  local given = util.args_given[a] or {}
+  local function refuse(what, file, asked)
+    util.usage(("resume=%s: the run it holds has %s=%s, not %s"):format(util.printable(a.resume), what,
+      util.printable(tostring(file)), util.printable(tostring(asked))))
+  end
+  if type(saved) ~= "table" or type(saved.model) ~= "string" or type(saved.p) ~= "number" then
+    util.usage(("resume=%s: no run of a model script in it (a checkpoint= file of one resumes)"):format(
+      util.printable(a.resume)))
+  end
+  if saved.model ~= name then refuse("model", saved.model, name) end
+  if type(saved.t_on) ~= "number" then
+    util.usage(("resume=%s: the run it holds has no activation time"):format(util.printable(a.resume)))
+  end
+  if given.p and a.p ~= saved.p then refuse("p", saved.p, a.p) end
+  a.p = saved.p
+  local adaptive = s.integrator == "bs32" or s.integrator == "dopri5"
+  for _, k in ipairs { "integrator", "angle", "fix_drift", "symmetry", "dt" } do
+    local have = s[k]
+    if not (k == "dt" and adaptive) and given[k] and a[k] ~= have then refuse(k, have, a[k]) end
+    if not (k == "dt" and adaptive) then a[k] = have end
+  end
+end
+
 -- Runs one model end to end and prints the result line. `rule` is a rule
--- object (activeshell.models: anything with :install(s)); `setup(s)`, if
--- given, runs after the rule is installed (protocols, extra hooks). Returns
--- the shell and the result fields.
+-- object (activeshell.models: anything with :install(s)); `setup(s, run)`,
+-- if given, runs after the rule is installed (protocols, extra hooks), with
+-- run = {resumed=, t_on=, model=, p=}, a table whose other fields setup may
+-- fill and a checkpoint= file keeps (resume=: setup runs again on the
+-- loaded state, with the run table saved).
+-- Returns the shell and the result fields.
 function P.run(name, rule, a, setup)
   util.check("paper.run", "the model's name", name, "string")
   util.check("paper.run", "the rule", rule, "table")
@@ -256,15 +288,42 @@ function P.run(name, rule, a, setup)
   -- the run saves its checkpoint many times: a second program given the
   -- same checkpoint= is refused now, not left to overwrite this one's saves
   local ckpt_held <close> = a.checkpoint ~= "" and util.hold(a.checkpoint, "checkpoint=") or nil
+  local ckpt = require "activeshell.checkpoint"
+  -- resume= may be the checkpoint= it goes on saving, not out= or prep=
+  if a.resume ~= "" then
+    util.distinct { { "out=", a.out }, { "resume=", a.resume } }
+    util.distinct { { "prep=", a.prep }, { "resume=", a.resume } }
+    util.check_input(a.resume, "resume=")
+  end
   local rec -- opened before the long run, so an unwritable path fails first
   if a.out ~= "" then rec = output.csv(a.out, output.series_columns) end
   a.rec = rec
-  local s, reason, st = prepare(a, false)
+  local s, reason, st
+  local resumed = a.resume ~= ""
+  local run = {} -- what setup keeps across a resume (saved with the checkpoint)
+  if resumed then
+    local states
+    local loaded, got, st_or = pcall(ckpt.load, a.resume, { rule })
+    if not loaded then
+      -- a state saved without a model script's run (s:save, checkpoint.save)
+      if tostring(got):find("holds no state for object", 1, true) then resumed_args(nil, nil, name, a) end
+      error(got, 0)
+    end
+    s, states = got, st_or
+    resumed_args(s, states.run, name, a)
+    if type(rule.state) ~= "function" then -- its memory besides K and the watches' sides is not in the file
+      io.stderr:write(("activeshell: resume=: the rule '%s' has no state(): what it keeps besides K starts afresh, so the run may not continue bitwise\n")
+        :format(util.printable(tostring(rule.name or name))))
+    end
+    reason, st, run = "tmax", {}, states.run
+  else
+    s, reason, st = prepare(a, false)
+  end
   a.rec = nil
   local verbose = P.verbosity(a) >= 2
   if verbose then
     io.stderr:write(("prepared: t=%g A=%.6g D/2R=%.6g max speed %.2g (%s)\n"):format(s.t, s:area(), s:aspect(),
-      s:max_speed(), st.loaded and "loaded from " .. a.prep or reason))
+      s:max_speed(), resumed and "resumed from " .. a.resume or st.loaded and "loaded from " .. a.prep or reason))
   end
   if reason == "interrupted" and a.checkpoint ~= "" then
     -- a signal during the preparation: the requested checkpoint still
@@ -275,12 +334,18 @@ function P.run(name, rule, a, setup)
       s.t, util.printable(a.checkpoint)))
   end
   if reason == "tmax" then -- prepared: switch the rule on, step the pressure
-    s.pressure = a.p
-    s.angle = a.angle
-    s.fix_drift = a.fix_drift
+    if not resumed then -- (a resumed run's pressure, dynamics and rule are its file's)
+      s.pressure = a.p
+      s.angle = a.angle
+      s.fix_drift = a.fix_drift
+      rule:install(s)
+    end
     if a.locate then s:numerics { locate = true } end
-    rule:install(s)
-    if setup then setup(s) end
+    -- setup runs again on a resumed run: run.t_on is the activation time
+    -- (s.t is where the file stopped), run.resumed says to leave the file's
+    -- pressure alone, and the fields setup puts in run come back
+    run.model, run.p, run.t_on, run.resumed = name, a.p, run.t_on or s.t, resumed
+    if setup then setup(s, run) end
     local failed -- a failed write stops the run; it is reported after it, in one line
     if rec then
       rec:row(s:observe())
@@ -289,12 +354,17 @@ function P.run(name, rule, a, setup)
         if not ok then failed = err; return true end
       end, { period = a.every, name = "csv" })
     end
-    local ckpt = require "activeshell.checkpoint"
+    -- what resume= needs besides the rule: the run's model and its p
+    local objects = { rule, run = { state = function()
+      local saved = {}
+      for k, v in pairs(run) do if k ~= "resumed" then saved[k] = v end end
+      return saved
+    end } }
     if a.checkpoint ~= "" then
-      ckpt.save(s, a.checkpoint, { rule }) -- an unwritable path fails now
+      ckpt.save(s, a.checkpoint, objects) -- an unwritable path fails now
       if a.checkpoint_every > 0 then -- as checkpoint.every; a failed save stops the run, reported after it
         s:on("after_step", function(sh)
-          local ok, err = pcall(ckpt.save, sh, a.checkpoint, { rule })
+          local ok, err = pcall(ckpt.save, sh, a.checkpoint, objects)
           if not ok then failed = err; return true end
         end, { every = a.checkpoint_every, name = "checkpoint" })
       end
@@ -316,7 +386,7 @@ function P.run(name, rule, a, setup)
     end
     -- the state where the run stopped (steady, tmax, or a signal): it can be
     -- continued with shell.checkpoint.load(path, {rule})
-    if a.checkpoint ~= "" and reason ~= "diverged" then ckpt.save(s, a.checkpoint, { rule }) end
+    if a.checkpoint ~= "" and reason ~= "diverged" then ckpt.save(s, a.checkpoint, objects) end
   end
   if rec then rec:row(s:observe()); rec:close() end
   local o = s:observe()
