@@ -63,6 +63,30 @@ T.raises(function() shell.globe { Ntheta = 5 } end, "unknown option 'Ntheta' (di
 T.raises(function() s:watch { quant = "curvature", threshold = 1, fn = function() end } end,
   "watch: unknown option 'quant' (did you mean 'quantity'?", "watch: a start")
 T.raises(function() s:run { zz = 1 } end, "run: unknown option 'zz' (it takes tmax", "run: no name near")
+-- the whole key: one with a NUL is not the option it starts with (strcmp
+-- stopped at the NUL, and {["tmax\0x"] = 1} ran to the default tmax)
+T.raises(function() s:run { ["tmax\0x"] = 1, steady = false } end, "run: unknown option 'tmax\\000x' (did you mean 'tmax'?",
+  "run: a key with a NUL is refused, seen whole")
+T.raises(function() shell.globe { ["ntheta\0"] = 5 } end, "globe: unknown option 'ntheta\\000'", "globe: the same")
+T.raises(function() s:run { ["tm\nax"] = 1 } end, "run: unknown option 'tm\\nax'", "a line break in a key: one line")
+-- a key that is no name: a usage error too (it exited 1 with a traceback)
+do
+  local ok, e = pcall(s.run, s, { tmax = 1, [1] = 2 })
+  T.ok(not ok and shell.util.is_error(e) and e.usage and e.exit == 2
+    and tostring(e):find("run: an option's key must be a name (got number 1; it takes tmax,", 1, true) ~= nil,
+    "run: a key that is no name is a usage error: " .. tostring(e))
+  ok, e = pcall(shell.globe, { [true] = 1 })
+  T.ok(not ok and shell.util.is_error(e) and e.exit == 2
+    and tostring(e):find("globe: an option's key must be a name (got boolean true;", 1, true) ~= nil,
+    "globe: the same: " .. tostring(e))
+end
+-- a huge key is answered at once (no edit distance of 10 MB)
+do
+  local t0, big = os.clock(), ("x"):rep(1 << 23)
+  local ok1 = pcall(s.run, s, { [big] = 1 })
+  local ok2 = pcall(shell.models.model1, { [big] = 1 })
+  T.ok(not ok1 and not ok2 and os.clock() - t0 < 5, ("an 8 MB key is refused in %.2f s"):format(os.clock() - t0))
+end
 T.raises(function() s:run { tmax = 1, vtol = -1 } end, "vtol", "negative vtol")
 T.raises(function() s:on("sometime", function() end) end, "invalid option 'sometime'", "unknown hook point")
 T.raises(function() s:on("after_step", 42) end, "function expected", "non-function callback")

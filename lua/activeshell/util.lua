@@ -201,8 +201,11 @@ function U.nearest(name, names)
   for _, n in ipairs(names) do
     local short, long = name, n
     if #short > #long then short, long = long, short end
-    local d = n:lower() == name:lower() and 0 or (#short >= 3 and long:sub(1, #short) == short) and 1 or edits(name, n)
     local l = math.abs(#n - #name)
+    -- lengths 3 apart are 3 edits at least: no distance to compute (a
+    -- 10 MB key took 35 s of edits)
+    local d = n:lower() == name:lower() and 0 or (#short >= 3 and long:sub(1, #short) == short) and 1
+      or l > 2 and 3 or edits(name, n)
     if d <= 2 and (2 * d < #name or d == 1 and #short >= 3)
         and (not best_d or d < best_d or d == best_d and (l < best_l or l == best_l and n < best)) then
       best, best_d, best_l = n, d, l

@@ -424,8 +424,10 @@ static const char *nearest_name(const char *k, const char *const *known)
     for (int i = 0; known[i]; i++) {
         size_t n = strlen(known[i]), shorter = n < len ? n : len;
         int prefix = shorter >= 3 && !strncmp(k, known[i], shorter);
-        size_t d = !strcasecmp(k, known[i]) ? 0 : prefix ? 1 : edit_distance(k, known[i]);
         size_t l = n > len ? n - len : len - n;
+        /* lengths 3 apart are 3 edits at least: no distance to compute
+         * (a 10 MB key is compared in no time) */
+        size_t d = !strcasecmp(k, known[i]) ? 0 : prefix ? 1 : l > 2 ? SIZE_MAX : edit_distance(k, known[i]);
         if (d <= 2 && (2 * d < len || prefix)
             && (d < best_d || (d == best_d && (l < best_l || (l == best_l && strcmp(known[i], best) < 0)))))
             best = known[i], best_d = d, best_l = l;
@@ -436,19 +438,43 @@ static const char *nearest_name(const char *k, const char *const *known)
 /* Refuses a key that known does not list, naming the one meant and the
  * ones taken: "run: unknown option 'tmx' (did you mean 'tmax'? it takes
  * tmax, steady, ...)", as util.strict_options says it. */
+/* Pushes k (len bytes) as a message writes it, as util.printable does: a
+ * line break, a NUL or another control character as \n, \r or \ddd (the
+ * message stays one line, and a key with a NUL is seen whole). */
+static void push_printable(lua_State *L, const char *k, size_t len)
+{
+    luaL_Buffer b;
+    luaL_buffinit(L, &b);
+    for (size_t i = 0; i < len; i++) {
+        unsigned char c = (unsigned char)k[i];
+        if (c == '\n') luaL_addstring(&b, "\\n");
+        else if (c == '\r') luaL_addstring(&b, "\\r");
+        else if ((c < 32 && c != '\t') || c == 127) {
+            char esc[8];
+            snprintf(esc, sizeof esc, "\\%03d", c);
+            luaL_addstring(&b, esc);
+        } else luaL_addchar(&b, (char)c);
+    }
+    luaL_pushresult(&b);
+}
+
 void as_lua_check_options(lua_State *L, int t, const char *const *known, const char *fname)
 {
+    t = lua_absindex(L, t);
     lua_pushnil(L);
     while (lua_next(L, t)) {
         lua_pop(L, 1);
-        if (lua_type(L, -1) != LUA_TSTRING) luaL_error(L, "%s: option keys must be strings", fname);
-        const char *k = lua_tostring(L, -1);
+        int is_name = lua_type(L, -1) == LUA_TSTRING;
+        size_t len = 0;
+        const char *k = is_name ? lua_tolstring(L, -1, &len) : NULL;
         int ok = 0;
-        for (int i = 0; known[i]; i++) ok |= !strcmp(k, known[i]);
+        /* the whole key: "tmax\0x" is not tmax (strcmp stopped at the NUL) */
+        for (int i = 0; is_name && known[i]; i++) ok |= strlen(known[i]) == len && !memcmp(k, known[i], len);
         if (ok) continue;
+        int top = lua_gettop(L);
         luaL_Buffer b;
         luaL_buffinit(L, &b);
-        const char *near = nearest_name(k, known);
+        const char *near = is_name ? nearest_name(k, known) : NULL;
         if (near) {
             luaL_addstring(&b, "did you mean '");
             luaL_addstring(&b, near);
@@ -460,7 +486,20 @@ void as_lua_check_options(lua_State *L, int t, const char *const *known, const c
             luaL_addstring(&b, known[i]);
         }
         luaL_pushresult(&b);
-        lua_pushfstring(L, "%s: unknown option '%s' (%s)", fname, k, lua_tostring(L, -1));
+        if (!is_name) { /* as util.strict_options says it: a usage error, one line */
+            int ty = lua_type(L, top);
+            if (ty == LUA_TNUMBER || ty == LUA_TBOOLEAN) {
+                luaL_tolstring(L, top, NULL);
+                lua_pushfstring(L, "%s: an option's key must be a name (got %s %s; %s)", fname, luaL_typename(L, top),
+                                lua_tostring(L, -1), lua_tostring(L, top + 1));
+            } else {
+                lua_pushfstring(L, "%s: an option's key must be a name (got %s; %s)", fname, luaL_typename(L, top),
+                                lua_tostring(L, top + 1));
+            }
+        } else {
+            push_printable(L, k, len);
+            lua_pushfstring(L, "%s: unknown option '%s' (%s)", fname, lua_tostring(L, -1), lua_tostring(L, top + 1));
+        }
         as_lua_usage_error(L, lua_tostring(L, -1));
     }
 }
