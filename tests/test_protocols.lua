@@ -90,5 +90,38 @@ P.fn(function() return 0.1 end):install(s)
 T.ok(P.last_event(s) == 7, "a step and a ramp: the ramp's end")
 b:remove()
 T.ok(P.last_event(s) == 3, "the ramp removed: the step's time")
+-- one protocol on two shells (or twice on one) counts on each; a hook
+-- taken off by s:remove(id) counts no more
+local s2 = shell.globe { ntheta = 5, nphi = 6 }
+a:install(s2)
+T.ok(P.last_event(s) == 3 and P.last_event(s2) == 3, ("a step installed on two shells counts on both (%s, %s)"):format(
+  tostring(P.last_event(s)), tostring(P.last_event(s2))))
+local c = P.step(9, 0.2)
+local id9 = c:install(s)
+T.ok(P.last_event(s) == 9, "a later step: its time")
+s:remove(id9)
+T.ok(P.last_event(s) == 3, ("its hook removed by s:remove(id): no longer counted (%s)"):format(tostring(P.last_event(s))))
+a:remove()
+T.ok(P.last_event(s2) == nil and P.last_event(s) == 3, "a:remove() takes it off the shell it was last installed on only")
+
+-- a protocol installed by a callback during the run holds the steady stop too
+local s8, f8 = run(function(s)
+  s:on("before_force", function(sh) P.step(150, 0.08):install(sh) end, { at = 2, name = "later" })
+end)
+T.ok(f8.status == "steady" and f8.t > 150 and s8.pressure == 0.08,
+  ("a step installed during the run: steady after it (t = %g, p = %g)"):format(f8.t, s8.pressure))
+
+-- a stopper's name with a space, "=" or a line break, or empty: one word of
+-- the result line (it was refused after the whole run, exit 2)
+for _, name in ipairs { "my stop", "a=b", "x\ny", "", "50%" } do
+  local ok, s9, f9 = pcall(run, function(s)
+    shell.stop.when(function(sh) return sh.t > 10 end, 10, name):install(s)
+  end)
+  local line = ok and shell.util.result_line(f9)
+  local r = line and shell.sweep.parse_result(line)
+  T.ok(ok and r and r.status == "stopped" and r.stopped_by == f9.stopped_by and not line:find("\n"),
+    ("stopped_by '%s': one word of one line (%s)"):format(shell.util.printable(name), ok and tostring(r and r.stopped_by) or tostring(s9)))
+end
+
 T.raises(function() P.last_event(42) end, "protocol.last_event: the shell must be a shell", "last_event checks its shell")
 T.done()

@@ -262,6 +262,14 @@ local function resumed_args(s, saved, name, a)
   end
 end
 
+-- A callback's name as one word of the result line: a space, "=", "%" or
+-- a control character as %XX, an empty name as "" (a stop named "my stop"
+-- made the result line refuse it, after the whole run).
+local function result_word(text)
+  if text == "" then return '""' end
+  return (text:gsub("[%s=%%%c\127]", function(c) return ("%%%02X"):format(c:byte()) end))
+end
+
 -- Runs one model end to end and prints the result line. `rule` is a rule
 -- object (activeshell.models: anything with :install(s)); `setup(s, run)`,
 -- if given, runs after the rule is installed (protocols, extra hooks), with
@@ -374,12 +382,19 @@ function P.run(name, rule, a, setup)
     -- ramp): the state before it is no steady state of the run's, so the
     -- run goes to it first, then looks for one (the same steps and bits as
     -- one run: fixed steps end at the first t >= tmax)
-    local hold = require("activeshell.protocol").last_event(s)
-    local held = hold and hold > s.t
-    if held then reason, st = s:run { tmax = math.min(hold, a.tmax), steady = false } end
-    if not held or (reason == "tmax" and s.t < a.tmax) then
-      reason, st = s:run { tmax = a.tmax, steady = true, vtol = a.vtol, settle = a.settle }
-    end
+    -- A protocol installed during the run (by a callback) holds it too: a
+    -- steady stop before its last change goes on to it.
+    local protocol = require "activeshell.protocol"
+    repeat
+      local hold, again = protocol.last_event(s), false
+      local held = hold and hold > s.t
+      if held then reason, st = s:run { tmax = math.min(hold, a.tmax), steady = false } end
+      if not held or (reason == "tmax" and s.t < a.tmax) then
+        reason, st = s:run { tmax = a.tmax, steady = true, vtol = a.vtol, settle = a.settle }
+        local later = reason == "steady" and protocol.last_event(s)
+        again = later and later > s.t and s.t < a.tmax
+      end
+    until not again
     if failed then
       if rec then rec:abort() end
       error(failed, 0)
@@ -397,7 +412,7 @@ function P.run(name, rule, a, setup)
     wall_s = require("activeshell.core").now() - wall0, A = o.A, AR = o.AR, f_lat = o.f_lat, f_long = o.f_long,
     asym = o.asym, V = o.V, integrator = s.integrator, force_evals = force_evals, hash = s:hash(),
     angle = s.angle, drift = o.drift, F_net = F_net, symmetry = s.symmetry,
-    stopped_by = reason == "stopped" and st and st.stopped_by or nil, -- the callback (a stop criterion's name)
+    stopped_by = reason == "stopped" and st and st.stopped_by and result_word(st.stopped_by) or nil, -- the callback (a stop criterion's name)
   }
   if verbose then
     for _, c in ipairs(s:stats().callbacks) do

@@ -6,8 +6,10 @@ local P = {}
 
 local function check_num(fname, v, what) return util.check(fname, what, v, "finite") end
 
--- The protocols installed on each shell (weak: a shell collected takes
--- its entry along), for P.last_event.
+-- The protocols' hooks installed on each shell, hook id -> time of the
+-- last change (weak: a shell collected takes its entry along), for
+-- P.last_event. Per shell and hook: one object installed on two shells
+-- (or twice on one) still counts on each.
 local installed = setmetatable({}, { __mode = "k" })
 
 -- The object's :install(s) returns the hook id; :remove() takes the hook
@@ -26,14 +28,16 @@ local function hook(name, fn, trigger, last)
       self.id = s:on("before_force", fn, t)
       self.shell = s
       self.last_event = type(last) == "function" and last(s) or last
-      installed[s] = installed[s] or setmetatable({}, { __mode = "k" })
-      installed[s][self] = true
+      if self.last_event then
+        installed[s] = installed[s] or {}
+        installed[s][self.id] = self.last_event
+      end
       return self.id
     end,
     remove = function(self)
       util.colon("protocol:remove", self)
       if self.id and self.shell then self.shell:remove(self.id) end
-      if self.shell and installed[self.shell] then installed[self.shell][self] = nil end
+      if self.shell and self.id and installed[self.shell] then installed[self.shell][self.id] = nil end
       self.id, self.shell = nil, nil
     end,
   }
@@ -46,9 +50,15 @@ end
 -- of its own can do the same, s:run{tmax = P.last_event(s)} first.
 function P.last_event(s)
   util.check("protocol.last_event", "the shell", s, "shell")
+  local ids = installed[s]
+  if not ids or next(ids) == nil then return nil end
+  -- a hook taken off by s:remove(id), not protocol:remove(), counts no more
+  local live = {}
+  for _, c in ipairs(s:stats().callbacks) do live[c.id] = true end
   local t
-  for p in pairs(installed[s] or {}) do
-    if p.shell == s and p.last_event and (not t or p.last_event > t) then t = p.last_event end
+  for id, last in pairs(ids) do
+    if not live[id] then ids[id] = nil
+    elseif not t or last > t then t = last end
   end
   return t
 end
