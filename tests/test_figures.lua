@@ -87,6 +87,12 @@ local function flips(ps) -- above 0.3 in [0.3, 0.30002) and from 0.30004 on: bac
   end
   return rows
 end
+local bump = B.locate { eval = function(ps)
+  local rows = {}
+  for i, p in ipairs(ps) do rows[i] = { A = 100 + ((p > 0.25 and p < 0.45) and 50 or 0) } end
+  return rows
+end, lo = 0.2, hi = 0.5, rlo = { A = 100 }, rhi = { A = 100 }, keys = { "A" }, tol = 1e-4 }
+T.ok(not bump.single and not bump.discontinuous, "ends alike and a bump inside: not a single crossing (it said single)")
 local fl = B.locate { eval = flips, lo = 0.2, hi = 0.5, keys = { "A" }, tol = 1e-6 }
 T.ok(not fl.single and #fl.others >= 1, ("a state that flips back is not a single crossing (%d others)"):format(#fl.others))
 

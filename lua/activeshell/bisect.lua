@@ -94,10 +94,11 @@ end
 -- the sub-intervals it left behind whose jump is at least o.min_other, or
 -- without it passes the same criterion (a second transition, or a state
 -- that is not monotone in the parameter; bisect each with B.locate to
--- place it). Three points cannot tell a step from a smooth change, so the
--- criterion alone misses a second step in another third of the first
--- rounds: give min_other (a jump no smooth change makes across one
--- sub-interval) to see it. `single` is true when there are none: as far
+-- place it; with both ends alike, any change inside is one). Three
+-- points cannot tell a step from a smooth change, so the criterion alone
+-- misses a second step in another third of the first rounds: give
+-- min_other (a jump no smooth change makes across one sub-interval) to
+-- see it. `single` is true when there are none: as far
 -- as the rounds saw, the state crosses once.
 function B.locate(o)
   if type(o) ~= "table" or type(o.eval) ~= "function" then misuse("eval (a function) is required") end
@@ -132,6 +133,8 @@ function B.locate(o)
   -- a jump across a sub-interval that a smooth change would not make
   local function jumps(d, w)
     if o.min_other then return d >= o.min_other end
+    -- ends alike and a change inside: the state went and came back
+    if jump0 == 0 then return d > 0 end
     return jump0 > 0 and d > 0 and d / jump0 > math.sqrt(w / width0)
   end
   log(("bracket [%.7f, %.7f] jump %.4g"):format(lo, hi, jump0))
