@@ -39,6 +39,8 @@ s.exact_angle = true
 T.raises(function() shell.globe { nphi = 27 } end, "nphi", "odd nphi")
 T.raises(function() shell.globe { nphi = 2 } end, "nphi", "tiny nphi")
 T.raises(function() shell.globe { ntheta = 2 } end, "ntheta", "ntheta < 3")
+T.raises(function() shell.globe { nphi = 27 } end, "nphi must be even and between 4 and 4000 (got 27)",
+  "an odd nphi is written as given (it said 27.0)")
 T.raises(function() shell.globe { ntheta = 1.5 } end, "integers", "fractional ntheta")
 T.raises(function() shell.globe { R = -1 } end, "R must be", "negative R")
 T.raises(function() shell.globe { R = 0 / 0 } end, "R must be", "NaN R")
@@ -47,6 +49,8 @@ T.raises(function() shell.globe { dt = -1e-3 } end, "dt must be", "negative dt")
 T.raises(function() shell.globe { bogus = 1 } end, "unknown option 'bogus'", "unknown option")
 T.raises(function() shell.globe { integrator = "leapfrog" } end, "unknown integrator", "unknown integrator")
 T.raises(function() shell.globe { R = "big" } end, "number expected", "wrong type")
+T.raises(function() shell.globe { dt = "1e-3" } end, "bad field 'dt' (number expected, got string)",
+  "a string that reads as a number is refused (it was taken)")
 T.raises(function() s.dt = 0 end, "dt must be", "s.dt = 0")
 T.raises(function() s.pressure = "high" end, "number", "s.pressure = string")
 T.raises(function() s.pressure = 1 / 0 end, "finite", "s.pressure = inf")

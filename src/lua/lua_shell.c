@@ -372,9 +372,10 @@ double as_lua_opt_number(lua_State *L, int t, const char *k, double def)
     int ty = lua_getfield(L, t, k);
     double v = def;
     if (ty != LUA_TNIL) {
-        int ok;
-        v = lua_tonumberx(L, -1, &ok);
-        if (!ok) luaL_error(L, "bad field '%s' (number expected, got %s)", k, luaL_typename(L, -1));
+        /* a number, not a string that reads as one ({dt = "1e-3"} is a slip
+         * of a script's own, as the library's util.check takes it) */
+        if (ty != LUA_TNUMBER) luaL_error(L, "bad field '%s' (number expected, got %s)", k, luaL_typename(L, -1));
+        v = lua_tonumber(L, -1);
     }
     lua_pop(L, 1);
     return v;
@@ -801,9 +802,15 @@ static int l_globe(lua_State *L)
         double nt = as_lua_opt_number(L, 1, "ntheta", d.ntheta), np = as_lua_opt_number(L, 1, "nphi", d.nphi);
         if (nt != floor(nt) || np != floor(np) || !isfinite(nt) || !isfinite(np))
             return luaL_error(L, "globe: ntheta and nphi must be integers");
-        if (nt < 3 || nt > 2000) return luaL_error(L, "globe: ntheta must be between 3 and 2000 (got %f)", nt);
-        if (np < 4 || np > 4000 || fmod(np, 2) != 0)
-            return luaL_error(L, "globe: nphi must be even and between 4 and 4000 (got %f)", np);
+        char got[32]; /* the integer as written (lua_pushfstring's %f writes 27.0) */
+        if (nt < 3 || nt > 2000) {
+            snprintf(got, sizeof got, "%.15g", nt);
+            return luaL_error(L, "globe: ntheta must be between 3 and 2000 (got %s)", got);
+        }
+        if (np < 4 || np > 4000 || fmod(np, 2) != 0) {
+            snprintf(got, sizeof got, "%.15g", np);
+            return luaL_error(L, "globe: nphi must be even and between 4 and 4000 (got %s)", got);
+        }
         d.ntheta = (int)nt;
         d.nphi = (int)np;
     }
