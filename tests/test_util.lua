@@ -186,6 +186,11 @@ util.write_file(tmp .. "/sw/point_0002.txt", "result status=steady A=39")
 local mrows = shell.sweep.merge { script = "x.lua", points = { { p = 1 }, { p = 2 } }, dir = tmp .. "/sw" }
 T.ok(mrows[1].A == 3943.25 and mrows[2].status == "missing" and mrows[2].A == nil,
   "sweep.merge: a whole result line is a row, a cut one is missing")
+-- the sweep's CSV: the swept parameters first, then the result line's order, then the rest
+util.write_file(tmp .. "/sw/point_0002.txt", "result status=steady model=m p=2 dt=0.01 t=5 A=4000 zeta_x=1 hash=ab\n")
+shell.sweep.merge { script = "x.lua", points = { { tau = 1 }, { tau = 2 } }, dir = tmp .. "/sw", out = tmp .. "/sw.csv" }
+local head = io.open(tmp .. "/sw.csv"):read("l")
+T.ok(head == "tau,status,model,p,dt,t,A,AR,hash,zeta_x", "sweep CSV columns: swept, the result line's, the rest: " .. head)
 
 -- ---- installers return handles that remove themselves ----
 local s = shell.globe { dt = 1e-2 }

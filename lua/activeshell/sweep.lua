@@ -195,8 +195,30 @@ function S.merge(o)
     for k, v in pairs(p) do row[k] = v end
     rows[i] = row
   end
-  if o.out then S.write_csv(o.out, rows, o.columns) end
+  if o.out then S.write_csv(o.out, rows, o.columns or S.columns(rows, points)) end
   return rows
+end
+
+-- S.columns(rows, points) -> the CSV's columns of a sweep: the swept
+-- parameters first (sorted), then the result line's fields in its order
+-- (util.result_order), then the others sorted (p was the 15th of 20).
+function S.columns(rows, points)
+  util.check("sweep.columns", "rows", rows, "list")
+  util.check("sweep.columns", "points", points, "list")
+  local swept, seen, cols = {}, {}, {}
+  for _, pt in ipairs(points) do for k in pairs(pt) do if not seen[k] then seen[k] = true; swept[#swept + 1] = k end end end
+  table.sort(swept)
+  for _, k in ipairs(swept) do cols[#cols + 1] = k end
+  local have = {}
+  for _, r in ipairs(rows) do for k in pairs(r) do have[k] = true end end
+  for _, k in ipairs(util.result_order) do
+    if have[k] and not seen[k] then seen[k] = true; cols[#cols + 1] = k end
+  end
+  local rest = {}
+  for k in pairs(have) do if not seen[k] then rest[#rest + 1] = k end end
+  table.sort(rest, function(a, b) return tostring(a) < tostring(b) end)
+  for _, k in ipairs(rest) do cols[#cols + 1] = k end
+  return cols
 end
 
 local function nproc()
@@ -300,7 +322,7 @@ function S.run(o)
   if how == "done" and #points > (jobs_from == jobs_path and 0 or 1) then how = pool(workers, jobs_from) end
   local rows = S.merge(oo)
   if out_w then
-    S.write_csv(out_w, rows, o.columns)
+    S.write_csv(out_w, rows, o.columns or S.columns(rows, points))
     out_w:close()
   end
   if tmp then tmp:remove() end
