@@ -81,6 +81,19 @@ local _, f7 = run(function(s) shell.stop.when(function(sh) return sh.t > 10 end,
 T.ok(f7.status == "stopped" and f7.stopped_by == "enough", ("the result line says stopped_by=%s"):format(
   tostring(f7.stopped_by)))
 
+-- a staircase: two points at one time are a jump (times had to increase,
+-- so a step needed a short ramp)
+local st = shell.globe { ntheta = 5, nphi = 6, dt = 0.05 }
+P.table({ { 1, 0.01 }, { 1, 0.03 }, { 2, 0.03 }, { 2, 0.02 } }):install(st)
+local seen = {}
+for _, t in ipairs { 0.5, 1.5, 2.5 } do
+  st:run { tmax = t, steady = false }
+  seen[#seen + 1] = st.pressure
+end
+T.ok(seen[1] == 0.01 and seen[2] == 0.03 and seen[3] == 0.02,
+  ("protocol.table: a staircase of jumps (%g, %g, %g)"):format(seen[1], seen[2], seen[3]))
+T.raises(function() P.table { { 2, 0.1 }, { 1, 0.2 } } end, "protocol.table: times must not decrease", "decreasing times refused")
+
 -- last_event: the latest change of the protocols still installed
 local s = shell.globe { ntheta = 5, nphi = 6 }
 T.ok(P.last_event(s) == nil, "no protocol: no event")

@@ -90,7 +90,8 @@ function P.ramp(o)
   end, { every = o.every or 1 }, t1)
 end
 
--- piecewise linear through {{t, p}, ...} (sorted by t), constant outside.
+-- piecewise linear through {{t, p}, ...} (sorted by t; two points at one
+-- time are a jump to the second), constant outside.
 function P.table(points, o)
   if type(points) ~= "table" or #points < 1 then util.misuse("protocol.table: a list of {t, p} is required") end
   -- a plain copy of the points, read once: the hook walks it by #
@@ -99,7 +100,8 @@ function P.table(points, o)
     util.check("protocol.table", ("point %d"):format(i), q, "table")
     copy[i] = { q[1], q[2] }
     check_num("protocol.table", q[1], ("point %d's t"):format(i)); check_num("protocol.table", q[2], ("point %d's p"):format(i))
-    if i > 1 and q[1] <= points[i - 1][1] then util.misuse("protocol.table: times must increase") end
+    -- two points at one time are a jump (a staircase needs no short ramps)
+    if i > 1 and q[1] < points[i - 1][1] then util.misuse("protocol.table: times must not decrease") end
   end
   if #copy < 1 then util.misuse("protocol.table: a list of {t, p} is required") end
   points = copy
@@ -109,7 +111,7 @@ function P.table(points, o)
     local t = s.t
     while j < #points and points[j + 1][1] <= t do j = j + 1 end
     local a, b = points[j], points[j + 1]
-    if t <= points[1][1] or not b then s.pressure = (t <= points[1][1]) and points[1][2] or a[2]; return end
+    if t < points[1][1] or not b then s.pressure = (t < points[1][1]) and points[1][2] or a[2]; return end
     s.pressure = a[2] + (t - a[1]) / (b[1] - a[1]) * (b[2] - a[2])
   end, { every = o.every or 1 }, points[#points][1])
 end
