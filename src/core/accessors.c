@@ -53,18 +53,25 @@ void as_spring_ends(const as_shell *s, int spring, int *a, int *b)
     if (b) *b = ok ? s->sb[spring] : -1;
 }
 
+/* What is wrong with d for any shell, or NULL: as_set_dynamics refuses
+ * it, and the checkpoint loader a file that holds it. */
+const char *as_dynamics_problem(const as_dynamics *d)
+{
+    return !(d->m > 0) || !isfinite(d->m)                                ? "m must be finite and > 0"
+           : !(d->zeta >= 0) || !isfinite(d->zeta)                       ? "zeta must be finite and >= 0"
+           : !(d->dt >= DBL_MIN) || !isfinite(d->dt)                     ? "dt must be finite and at least 2.2e-308 (a normal double)"
+           : d->integrator < 0 || d->integrator >= AS_INT_COUNT          ? "unknown integrator"
+           : (d->exact_angle != 0 && d->exact_angle != 1)                ? "exact_angle must be 0 or 1"
+           : (d->fix_drift != 0 && d->fix_drift != 1)                    ? "fix_drift must be 0 or 1"
+           : (d->pole != AS_POLE_CIRCLE && d->pole != AS_POLE_RING)      ? "pole must be AS_POLE_CIRCLE or AS_POLE_RING"
+                                                                         : NULL;
+}
+
 int as_set_dynamics(as_shell *s, const as_dynamics *d)
 {
-    const char *bad = !(d->m > 0) || !isfinite(d->m)           ? "m must be finite and > 0"
-                      : !(d->zeta >= 0) || !isfinite(d->zeta)  ? "zeta must be finite and >= 0"
-                      : !(d->dt >= DBL_MIN) || !isfinite(d->dt) ? "dt must be finite and at least 2.2e-308 (a normal double)"
-                      : d->integrator < 0 || d->integrator >= AS_INT_COUNT ? "unknown integrator"
-                      : (d->exact_angle != 0 && d->exact_angle != 1) ? "exact_angle must be 0 or 1"
-                      : (d->fix_drift != 0 && d->fix_drift != 1)     ? "fix_drift must be 0 or 1"
-                      : (d->pole != AS_POLE_CIRCLE && d->pole != AS_POLE_RING) ? "pole must be AS_POLE_CIRCLE or AS_POLE_RING"
-                      /* the adaptive methods (bs32, dopri5) cannot step the wedge (symmetry.c) */
-                      : s->symmetry && d->integrator >= AS_INT_BS32 ? "symmetry='axial' steps with a fixed-step method"
-                                                                     : NULL;
+    const char *bad = as_dynamics_problem(d);
+    /* the adaptive methods (bs32, dopri5) cannot step the wedge (symmetry.c) */
+    if (!bad && s->symmetry && d->integrator >= AS_INT_BS32) bad = "symmetry='axial' steps with a fixed-step method";
     if (bad) {
         snprintf(s->err, sizeof s->err, "dynamics: %s", bad);
         return AS_EINVAL;

@@ -343,6 +343,8 @@ void as_network_free(as_shell *s);
 void as_memory_account(long long delta);
 int as_memory_over_cap(size_t more);
 size_t as_memory_cap(void);
+/* What is wrong with a dynamics for any shell, or NULL (accessors.c). */
+const char *as_dynamics_problem(const as_dynamics *d);
 /* A workspace made after the network (threads' rows, an adaptive method's
  * stages, a watch's sides), counted against the cap as the network's
  * arrays are: zeroed, or NULL when calloc fails or it would pass the cap,

@@ -35,7 +35,6 @@
 
 #include <errno.h>
 #include <fcntl.h>
-#include <float.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -541,14 +540,6 @@ static int check_header(const unsigned char *p, size_t got, uint64_t file_len, u
 /* What a checkpoint's values must be. The loader refuses a file that
  * breaks one; the saver refuses to write such a state (its file would
  * not load back). Each is 1 where the value is wrong. */
-static int bad_dynamics(const as_dynamics *d)
-{
-    return !(d->m > 0) || !isfinite(d->m) || !(d->dt >= DBL_MIN) || !isfinite(d->dt) || !(d->zeta >= 0) ||
-           !isfinite(d->zeta) || d->integrator < 0 || d->integrator >= AS_INT_COUNT ||
-           (d->exact_angle != 0 && d->exact_angle != 1) || (d->fix_drift != 0 && d->fix_drift != 1) ||
-           (d->pole != AS_POLE_CIRCLE && d->pole != AS_POLE_RING);
-}
-
 static int bad_steady(const as_steady_def *st)
 {
     return !(st->vtol > 0) || !isfinite(st->vtol) || !(st->settle >= 0) || !isfinite(st->settle) || st->check_every < 1 ||
@@ -574,7 +565,7 @@ static int bad_springs(const as_shell *s)
 
 static const char *checkpoint_problem(const as_shell *s)
 {
-    if (bad_dynamics(&s->dyn)) return "dynamics (m, zeta, dt, integrator, angle, pole)";
+    if (as_dynamics_problem(&s->dyn)) return "dynamics (m, zeta, dt, integrator, angle, pole)";
     if (bad_steady(&s->steady)) return "steady state (vtol, settle, check_every)";
     if (bad_counters(s)) return "time, step or pressure";
     if (bad_rest(s)) return "the rest of a cut step (step_rest)";
@@ -601,7 +592,7 @@ static const char *read_scalars(rbuf *rp, as_shell *s, uint32_t version, int *sy
     if (*symmetry != AS_SYM_NONE && *symmetry != AS_SYM_AXIAL) return "symmetry";
     s->v_full = version >= 4 ? get_i32(rp) : 0;
     if (s->v_full != 0 && s->v_full != 1) return "velocity kind (v_full)";
-    if (rp->short_read || bad_dynamics(d)) return "dynamics";
+    if (rp->short_read || as_dynamics_problem(d)) return "dynamics";
     s->steady.vtol = get_f64(rp);
     s->steady.settle = get_f64(rp);
     s->steady.check_every = get_i32(rp);
