@@ -24,7 +24,7 @@ function rule.install(self, s)
     for id, t0 in pairs(below_since) do
       if sh.t - t0 >= a.tau then K[id] = a.K_low; below_since[id] = nil; self.switches = self.switches + 1 end
     end
-  end, { period = 0.05, name = "delay" })
+  end, { period = 0.05, t0 = shell.paper.first_mark(s, 0.05), name = "delay" }) -- (the marks k 0.05: a resumed run's too)
 end
 -- what a checkpoint keeps of the rule (checkpoint= and resume=): the
 -- pending switches and the count

@@ -210,6 +210,44 @@ bad "resume= of a missing file" "resume=.*No such file" $AS scripts/model1.lua r
 $AS -e 's = shell.globe{ntheta=5, nphi=6} s:save("'$tmp'/plain.ckpt")'
 bad "resume= of a state saved by s:save" "no run of a model script in it" $AS scripts/model1.lua resume=$tmp/plain.ckpt
 bad "resume= and out= one file" "out= and resume= name the same file" $AS scripts/model1.lua resume=$tmp/rs.ckpt out=$tmp/rs.ckpt
+# the run's other arguments are in the file: the ones paper.run uses are
+# taken from it (locate, t_on, an adaptive run's dt), those the script has
+# used are refused when they differ, given or not (a rule's chi_c, band,
+# delayed.lua's tau, ramp.lua's ramp_time and p0); a tmax before the
+# file's time, a run that ended steady and a split off the 0.05 marks of
+# delayed.lua's hook
+hash() { grep -o 'hash=[0-9a-f]* ' "$@"; }
+whole=$($AS scripts/model1.lua dt=1e-2 locate=true | hash)
+$AS scripts/model1.lua dt=1e-2 locate=true tmax=560 checkpoint=$tmp/rl.ckpt > /dev/null
+cont=$($AS scripts/model1.lua dt=1e-2 resume=$tmp/rl.ckpt | hash)
+[ -n "$whole" ] && [ "$whole" = "$cont" ]; ok $? "resume= of a locate=true run takes locate from the file ($whole, $cont)"
+bad "resume= of a locate=true run with locate=false" "has locate=true, not false" $AS scripts/model1.lua resume=$tmp/rl.ckpt locate=false
+bad "resume= at another chi_c" "has chi_c=0.05, not 0.06" $AS scripts/model1.lua resume=$tmp/rl.ckpt chi_c=0.06
+$AS scripts/model2.lua dt=1e-2 band=0.01 tmax=560 checkpoint=$tmp/rb.ckpt > /dev/null
+bad "resume= of a band=0.01 run without band" "has band=0.01, not 0 (the default; give band=0.01)" $AS scripts/model2.lua resume=$tmp/rb.ckpt
+$AS examples/delayed.lua dt=1e-2 tau=7 tmax=560 checkpoint=$tmp/rd.ckpt > /dev/null
+bad "resume= of a tau=7 run without tau" "has tau=7, not 5 (the default; give tau=7)" $AS examples/delayed.lua resume=$tmp/rd.ckpt
+bad "resume= at another K_low" "has K_low=0.05, not 0.1" $AS examples/delayed.lua resume=$tmp/rd.ckpt tau=7 K_low=0.1
+$AS examples/ramp.lua dt=1e-2 tmax=560 checkpoint=$tmp/rr.ckpt > /dev/null
+bad "resume= at another ramp_time" "has ramp_time=200, not 100" $AS examples/ramp.lua resume=$tmp/rr.ckpt ramp_time=100
+bad "resume= at another p0" "has p0=0.1, not 0.09" $AS examples/ramp.lua resume=$tmp/rr.ckpt p0=0.09
+bad "resume= with a tmax before the file's time" "tmax=520 is before the time the file holds" $AS examples/ramp.lua resume=$tmp/rr.ckpt tmax=520
+$AS scripts/model1.lua dt=1e-2 integrator=bs32 tmax=560 checkpoint=$tmp/ra.ckpt > /dev/null
+$AS scripts/model1.lua resume=$tmp/ra.ckpt tmax=600 > $tmp/ra.out
+grep -q ' dt=0.01 ' $tmp/ra.out; ok $? "resume= of an adaptive run: the result line's dt is the run's ($(grep -o ' dt=[^ ]*' $tmp/ra.out))"
+whole=$($AS scripts/model1.lua dt=1e-2 t_on=100 tmax=300 | hash)
+$AS scripts/model1.lua dt=1e-2 t_on=100 tmax=160 checkpoint=$tmp/rt.ckpt > /dev/null
+cont=$($AS scripts/model1.lua resume=$tmp/rt.ckpt tmax=300 2>&1 | hash)
+[ -n "$whole" ] && [ "$whole" = "$cont" ]; ok $? "resume= of a t_on=100 run: the file's t_on ($whole, $cont)"
+bad "resume= at another t_on" "has t_on=100, not 200" $AS scripts/model1.lua resume=$tmp/rt.ckpt tmax=600 t_on=200
+$AS scripts/model1.lua dt=1e-2 checkpoint=$tmp/rsd.ckpt > $tmp/rsd.out
+$AS scripts/model1.lua resume=$tmp/rsd.ckpt > $tmp/rsd2.out
+[ "$(grep -o 'status=.*steps=[0-9]*' $tmp/rsd.out) $(hash $tmp/rsd.out)" = "$(grep -o 'status=.*steps=[0-9]*' $tmp/rsd2.out) $(hash $tmp/rsd2.out)" ]
+ok $? "resume= of a run that ended steady: its end, not 100 steps more ($(grep -o 't=[0-9.]* steps=[0-9]*' $tmp/rsd2.out))"
+whole=$($AS examples/delayed.lua dt=1e-2 | hash)
+$AS examples/delayed.lua dt=1e-2 tmax=565.03 checkpoint=$tmp/rd2.ckpt > /dev/null
+cont=$($AS examples/delayed.lua dt=1e-2 resume=$tmp/rd2.ckpt | hash)
+[ -n "$whole" ] && [ "$whole" = "$cont" ]; ok $? "resume= of delayed.lua split off its hook's marks (t = 565.03) ($whole, $cont)"
 # a script's own parameters come first, then the standard ones (they were
 # sorted in among the 22 standard ones)
 $AS examples/delayed.lua --help > $tmp/ohelp

@@ -14,6 +14,11 @@ for sig in INT TERM; do
     t=$($AS -e "print(shell.load('$ck').t)" 2>&1)
     awk -v t="$t" 'BEGIN { exit !(t ~ /^[0-9.e+-]+$/ && t + 0 >= 0 && t + 0 < 500) }'; ok $? "SIG$sig in the preparation: the checkpoint holds the state where it stopped (t=$t)"
 done
+# resume= goes on with the preparation a signal stopped, to the run's end
+# (it was refused: "no run of a model script in it")
+whole=$($AS scripts/model1.lua p=0.05 dt=1e-3 tmax=520 | grep -o 'hash=[0-9a-f]* ')
+cont=$($AS scripts/model1.lua resume=$tmp/prep_INT.ckpt tmax=520 2>$tmp/err | grep -o 'hash=[0-9a-f]* ')
+[ -n "$whole" ] && [ "$whole" = "$cont" ]; ok $? "resume= of a preparation stopped by SIGINT: the uninterrupted run ($whole, $cont) $(head -1 $tmp/err)"
 # the first milliseconds of the program, while the outputs are examined
 # and opened (a Ctrl-C there was lost when the library asked sh, whose
 # system() ignores SIGINT while its child runs): the run is interrupted or

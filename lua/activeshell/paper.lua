@@ -79,7 +79,9 @@ P.prepare_options = { dt = "positive", p0 = "finite", t_on = "finite", integrato
   prep = "string", ntheta = "integer", nphi = "integer", record_prep = "boolean", every = "positive", rec = "table" }
 -- (paper.run passes its whole argument table: the options it does not
 -- name are the run's, not typos)
-local function prepare(o, strict)
+-- (from: a shell whose preparation a signal stopped, loaded by resume=;
+-- it goes on from there to t_on)
+local function prepare(o, strict, from)
   util.check("paper.prepare", "its options", o, "table")
   util.check("paper.prepare", "dt", o.dt, "positive")
   if strict then util.strict_options("paper.prepare", o, P.prepare_options)
@@ -110,7 +112,8 @@ local function prepare(o, strict)
     if o.symmetry and o.symmetry ~= "none" then s.symmetry = o.symmetry end
     return s
   end
-  if cache then
+  if cache and from then util.check_path(cache, "prep="); util.check_output(cache, "prep=")
+  elseif cache then
     util.check_path(cache, "prep=")
     local kind = util.kind(cache)
     if kind == "file" then
@@ -145,8 +148,8 @@ local function prepare(o, strict)
     end
     util.check_output(cache, "prep=") -- before the preparation, not after it
   end
-  local s = symmetric(globe())
-  s.pressure = p0
+  local s = from or symmetric(globe())
+  if not from then s.pressure = p0 end
   local rec_id
   if o.rec and o.record_prep then
     o.rec:row(s:observe())
@@ -162,6 +165,23 @@ local function prepare(o, strict)
   return s, reason, st
 end
 function P.prepare(o) return prepare(o, true) end
+
+-- a run that ends before the switch, or a step longer than a phase,
+-- would report the prepared state (0 steps, status=tmax) as the model's
+local function check_phases(a)
+  local bad = util.usage
+  if a.tmax <= a.t_on and a.t_on > 0 then
+    bad(("tmax=%g ends %s the rule is switched on at t_on=%g"):format(a.tmax, a.tmax < a.t_on and "before" or "when",
+      a.t_on))
+  end
+  if a.t_on > 0 and a.dt > a.t_on then
+    bad(("dt=%g is longer than the preparation (t_on=%g): no step would be taken"):format(a.dt, a.t_on))
+  end
+  if a.tmax > a.t_on and a.dt > a.tmax - a.t_on then
+    bad(a.t_on > 0 and ("dt=%g is longer than the run after the switch (tmax - t_on = %g)"):format(a.dt, a.tmax - a.t_on)
+      or ("dt=%g is longer than the run (tmax=%g)"):format(a.dt, a.tmax))
+  end
+end
 
 function P.check(a)
   util.check("paper.check", "the arguments", a, "table")
@@ -206,19 +226,8 @@ function P.check(a)
   end
   positive("dt")
   if not (a.tmax > 0) then bad(("tmax must be > 0 (got %g)"):format(a.tmax)) end
-  -- a run that ends before the switch, or a step longer than a phase,
-  -- would report the prepared state (0 steps, status=tmax) as the model's
-  if a.tmax <= a.t_on and a.t_on > 0 then
-    bad(("tmax=%g ends %s the rule is switched on at t_on=%g"):format(a.tmax, a.tmax < a.t_on and "before" or "when",
-      a.t_on))
-  end
-  if a.t_on > 0 and a.dt > a.t_on then
-    bad(("dt=%g is longer than the preparation (t_on=%g): no step would be taken"):format(a.dt, a.t_on))
-  end
-  if a.tmax > a.t_on and a.dt > a.tmax - a.t_on then
-    bad(a.t_on > 0 and ("dt=%g is longer than the run after the switch (tmax - t_on = %g)"):format(a.dt, a.tmax - a.t_on)
-      or ("dt=%g is longer than the run (tmax=%g)"):format(a.dt, a.tmax))
-  end
+  -- (a resumed run's t_on and dt are its file's: checked once they are known)
+  if (a.resume or "") == "" then check_phases(a) end
   positive("every")
   positive("vtol")
   if a.p < 0 then bad(("p must be >= 0 (got %g)"):format(a.p)) end
@@ -234,32 +243,110 @@ function P.check(a)
   end
 end
 
+-- The arguments that say how a run stops or what it writes, not which run
+-- it is: a resumed run may be given others (a later tmax, a new out=).
+-- Every other argument (a script's own too: examples/delayed.lua's tau, a
+-- rule's chi_c) is saved with the checkpoint and checked on resume=.
+local NOT_THE_RUN = { tmax = true, vtol = true, settle = true, out = true, every = true, record_prep = true,
+  checkpoint = true, checkpoint_every = true, resume = true, prep = true, stability = true, exact_angle = true,
+  verbosity = true, rec = true }
+-- the standard arguments paper.run itself uses after the file is loaded:
+-- taken from the file when not given (the others were read by the script
+-- before paper.run, to build its rule: another value is refused)
+local TAKEN = { p = true, dt = true, integrator = true, angle = true, fix_drift = true, symmetry = true,
+  locate = true, p0 = true, t_on = true }
+
+-- the run's arguments, as the checkpoint keeps them
+local function run_args(a)
+  local saved = {}
+  for k, v in pairs(a) do
+    local ty = type(v)
+    if type(k) == "string" and not NOT_THE_RUN[k] and (ty == "number" or ty == "string" or ty == "boolean") then
+      saved[k] = v
+    end
+  end
+  return saved
+end
+
+local function same(x, y) return x == y or (x ~= x and y ~= y) end
+
 -- A run resumed from its checkpoint (resume=): the file's model, p and
 -- dynamics are the run's. An argument given that says otherwise is
 -- refused (it would be another run, not this one continued); the ones not
 -- given are taken from the file, so the result line is the run's.
-local function resumed_args(s, saved, name, a)
+local function resumed_args(s, saved, name, a, args)
   local given = util.args_given[a] or {}
-  local function refuse(what, file, asked)
-    util.usage(("resume=%s: the run it holds has %s=%s, not %s"):format(util.printable(a.resume), what,
-      util.printable(tostring(file)), util.printable(tostring(asked))))
+  if given.exact_angle then given = setmetatable({ angle = true }, { __index = given }) end
+  local function show(v) return util.printable(type(v) == "number" and util.exact_number(v) or tostring(v)) end
+  local function refuse(what, file, asked, hint)
+    util.usage(("resume=%s: the run it holds has %s=%s, not %s%s"):format(util.printable(a.resume), what,
+      show(file), show(asked), hint or ""))
   end
   if type(saved) ~= "table" or type(saved.model) ~= "string" or type(saved.p) ~= "number" then
     util.usage(("resume=%s: no run of a model script in it (a checkpoint= file of one resumes)"):format(
       util.printable(a.resume)))
   end
   if saved.model ~= name then refuse("model", saved.model, name) end
-  if type(saved.t_on) ~= "number" then
+  local preparing = saved.preparing == true -- stopped before t_on: no angle, fix_drift or t_on set yet
+  if not preparing and type(saved.t_on) ~= "number" then
     util.usage(("resume=%s: the run it holds has no activation time"):format(util.printable(a.resume)))
   end
   if given.p and a.p ~= saved.p then refuse("p", saved.p, a.p) end
   a.p = saved.p
   local adaptive = s.integrator == "bs32" or s.integrator == "dopri5"
-  for _, k in ipairs { "integrator", "angle", "fix_drift", "symmetry", "dt" } do
+  for _, k in ipairs(preparing and { "integrator", "symmetry", "dt" }
+    or { "integrator", "angle", "fix_drift", "symmetry", "dt" }) do
     local have = s[k]
     if not (k == "dt" and adaptive) and given[k] and a[k] ~= have then refuse(k, have, a[k]) end
     if not (k == "dt" and adaptive) then a[k] = have end
   end
+  -- the run's other arguments (a checkpoint= file keeps them all): the
+  -- ones paper.run uses from here on are taken from the file when not
+  -- given; the ones the script has used already (its rule's) must be the
+  -- file's, given or not
+  if type(args) == "table" then
+    local keys = {}
+    for k in pairs(args) do if type(k) == "string" then keys[#keys + 1] = k end end
+    table.sort(keys)
+    for _, k in ipairs(keys) do
+      local v, mine = args[k], a[k]
+      if mine ~= nil and not NOT_THE_RUN[k] and not same(mine, v) then
+        if TAKEN[k] and not given[k] then a[k] = v
+        else
+          refuse(k, v, mine, (TAKEN[k] or given[k]) and "" or (" (the default; give %s=%s)"):format(k, show(v)))
+        end
+      end
+    end
+  end
+  -- the phases with the file's t_on and dt; a tmax a step or more before
+  -- the file's time would report its state as a run that ended earlier
+  -- (a fixed-step run ends at the first t >= tmax)
+  check_phases(a)
+  if not preparing and a.tmax <= s.t - s.dt * (1 - 1e-6) then
+    util.usage(("resume=%s: tmax=%g is before the time the file holds (t=%.17g)"):format(util.printable(a.resume),
+      a.tmax, s.t))
+  end
+end
+
+-- P.first_mark(s, period [, origin]) -> the first time origin + k period
+-- (k an integer, origin 0 by default) that s has not reached, as the core
+-- counts a time reached (as_time_reached: within the rounding of t): the
+-- t0 of a period trigger that fires on the same marks however late it is
+-- installed. A period counts from the time its hook is installed, so a
+-- hook installed again on a resumed run fired on other steps than the
+-- run's (examples/delayed.lua split at t = 565.03).
+function P.first_mark(s, period, origin)
+  util.check("paper.first_mark", "the shell", s, "shell")
+  util.check("paper.first_mark", "the period", period, "positive")
+  util.check("paper.first_mark", "the origin", origin, "finite?")
+  origin = origin or 0
+  local function reached(t0)
+    local drift = s.steps * 2.220446049250313e-16 * math.abs(t0)
+    return s.t >= t0 - math.min(0.5 * s.dt, math.max(1e-9 * s.dt, drift))
+  end
+  local k = math.max(0, math.floor((s.t - origin) / period))
+  while reached(origin + k * period) do k = k + 1 end
+  return origin + k * period
 end
 
 -- A callback's name as one word of the result line: a space, "=", "%" or
@@ -309,21 +396,45 @@ function P.run(name, rule, a, setup)
   local s, reason, st
   local resumed = a.resume ~= ""
   local run = {} -- what setup keeps across a resume (saved with the checkpoint)
+  local ended_steady = false
   if resumed then
     local states
     local loaded, got, st_or = pcall(ckpt.load, a.resume, { rule })
+    local preparing
     if not loaded then
-      -- a state saved without a model script's run (s:save, checkpoint.save)
-      if tostring(got):find("holds no state for object", 1, true) then resumed_args(nil, nil, name, a) end
-      error(got, 0)
+      -- a state saved without a model script's run (s:save, checkpoint.save),
+      -- or one of another run (another chi_c or band: its watches differ):
+      -- the file read without the rule says which argument differs
+      local bare, s2, states2 = pcall(ckpt.load, a.resume)
+      if bare then
+        local ps = type(states2.paper) == "table" and states2.paper or {}
+        resumed_args(s2, states2.run, name, a, ps.args)
+        -- a preparation a signal stopped: it goes on to t_on, then the run
+        -- starts as one that never stopped
+        preparing = type(states2.run) == "table" and states2.run.preparing == true and s2
+      end
+      if not preparing then error(got, 0) end
+    elseif type(st_or.run) == "table" and st_or.run.preparing == true then -- (a rule without watches or state)
+      resumed_args(got, st_or.run, name, a, type(st_or.paper) == "table" and st_or.paper.args or nil)
+      preparing = ckpt.load(a.resume)
     end
-    s, states = got, st_or
-    resumed_args(s, states.run, name, a)
-    if type(rule.state) ~= "function" then -- its memory besides K and the watches' sides is not in the file
-      io.stderr:write(("activeshell: resume=: the rule '%s' has no state(): what it keeps besides K starts afresh, so the run may not continue bitwise\n")
-        :format(util.printable(tostring(rule.name or name))))
+    if preparing then
+      resumed = false
+      s, reason, st = prepare(a, false, preparing)
+    else
+      s, states = got, st_or
+      local paper_state = type(states.paper) == "table" and states.paper or {}
+      resumed_args(s, states.run, name, a, paper_state.args)
+      -- a run that ended steady (at these vtol and settle) is that run's end:
+      -- going on would step to the next check and report another state
+      ended_steady = paper_state.status == "steady" and same(paper_state.vtol, a.vtol)
+        and same(paper_state.settle, a.settle)
+      if type(rule.state) ~= "function" then -- its memory besides K and the watches' sides is not in the file
+        io.stderr:write(("activeshell: resume=: the rule '%s' has no state(): what it keeps besides K starts afresh, so the run may not continue bitwise\n")
+          :format(util.printable(tostring(rule.name or name))))
+      end
+      reason, st, run = "tmax", {}, states.run
     end
-    reason, st, run = "tmax", {}, states.run
   else
     s, reason, st = prepare(a, false)
   end
@@ -337,8 +448,12 @@ function P.run(name, rule, a, setup)
     -- a signal during the preparation: the requested checkpoint still
     -- holds where the run stopped (the preparation's state, no rule yet;
     -- shell.load reads it)
-    require("activeshell.checkpoint").save(s, a.checkpoint, {})
-    io.stderr:write(("activeshell: interrupted during the preparation at t=%g; %s holds that state (no rule)\n"):format(
+    -- (resume= goes on with the preparation: the run table says so)
+    local args = run_args(a)
+    require("activeshell.checkpoint").save(s, a.checkpoint, {
+      run = { state = function() return { model = name, p = a.p, preparing = true } end },
+      paper = { state = function() return { args = args, status = "interrupted" } end } })
+    io.stderr:write(("activeshell: interrupted during the preparation at t=%g; %s holds that state (no rule; resume= goes on from it)\n"):format(
       s.t, util.printable(a.checkpoint)))
   end
   if reason == "tmax" then -- prepared: switch the rule on, step the pressure
@@ -360,13 +475,17 @@ function P.run(name, rule, a, setup)
       s:on("after_step", function(sh)
         local ok, err = pcall(rec.row, rec, sh:observe())
         if not ok then failed = err; return true end
-      end, { period = a.every, name = "csv" })
+      end, { period = a.every, t0 = resumed and P.first_mark(s, a.every, run.t_on) or s.t, name = "csv" }) -- (a resumed run's rows at the run's marks)
     end
-    -- what resume= needs besides the rule: the run's model and its p
+    -- what resume= needs besides the rule: the run's model and its p, its
+    -- arguments, and (in the last save) how it ended
+    local args, ended = run_args(a), nil
     local objects = { rule, run = { state = function()
       local saved = {}
       for k, v in pairs(run) do if k ~= "resumed" then saved[k] = v end end
       return saved
+    end }, paper = { state = function()
+      return { args = args, status = ended, vtol = a.vtol, settle = a.settle }
     end } }
     if a.checkpoint ~= "" then
       ckpt.save(s, a.checkpoint, objects) -- an unwritable path fails now
@@ -385,7 +504,8 @@ function P.run(name, rule, a, setup)
     -- A protocol installed during the run (by a callback) holds it too: a
     -- steady stop before its last change goes on to it.
     local protocol = require "activeshell.protocol"
-    repeat
+    if ended_steady then reason, st = "steady", {} end
+    while not ended_steady do
       local hold, again = protocol.last_event(s), false
       local held = hold and hold > s.t
       if held then reason, st = s:run { tmax = math.min(hold, a.tmax), steady = false } end
@@ -394,13 +514,15 @@ function P.run(name, rule, a, setup)
         local later = reason == "steady" and protocol.last_event(s)
         again = later and later > s.t and s.t < a.tmax
       end
-    until not again
+      if not again then break end
+    end
     if failed then
       if rec then rec:abort() end
       error(failed, 0)
     end
     -- the state where the run stopped (steady, tmax, or a signal): it can be
     -- continued with shell.checkpoint.load(path, {rule})
+    ended = reason
     if a.checkpoint ~= "" and reason ~= "diverged" then ckpt.save(s, a.checkpoint, objects) end
   end
   if rec then rec:row(s:observe()); rec:close() end
