@@ -248,6 +248,20 @@ whole=$($AS examples/delayed.lua dt=1e-2 | hash)
 $AS examples/delayed.lua dt=1e-2 tmax=565.03 checkpoint=$tmp/rd2.ckpt > /dev/null
 cont=$($AS examples/delayed.lua dt=1e-2 resume=$tmp/rd2.ckpt | hash)
 [ -n "$whole" ] && [ "$whole" = "$cont" ]; ok $? "resume= of delayed.lua split off its hook's marks (t = 565.03) ($whole, $cont)"
+# two steps installed latest first, both before the split: setup installs
+# them again and they do not fire again (the earlier one's pressure came
+# back over the later one's)
+cat > $tmp/steps.lua <<'LUA'
+local a = shell.paper.args()
+shell.paper.run("steps", shell.models.model1 { chi_c = a.chi_c }, a, function(s, run)
+  shell.protocol.step(run.t_on + 40, 0.07):install(s)
+  shell.protocol.step(run.t_on + 20, 0.06):install(s)
+end)
+LUA
+whole=$($AS $tmp/steps.lua dt=1e-2 | hash)
+$AS $tmp/steps.lua dt=1e-2 tmax=560 checkpoint=$tmp/rst.ckpt > /dev/null
+cont=$($AS $tmp/steps.lua dt=1e-2 resume=$tmp/rst.ckpt | hash)
+[ -n "$whole" ] && [ "$whole" = "$cont" ]; ok $? "resume= with steps before the split installed again: not fired again ($whole, $cont)"
 # a script's own parameters come first, then the standard ones (they were
 # sorted in among the 22 standard ones)
 $AS examples/delayed.lua --help > $tmp/ohelp

@@ -136,5 +136,40 @@ for _, name in ipairs { "my stop", "a=b", "x\ny", "", "50%" } do
     ("stopped_by '%s': one word of one line (%s)"):format(shell.util.printable(name), ok and tostring(r and r.stopped_by) or tostring(s9)))
 end
 
+-- a step reached before a checkpoint fired there: installed again on the
+-- loaded shell it does not fire again (two steps installed latest first
+-- put the earlier one's pressure back, 0.06 over 0.07); one reached only
+-- at the start of the step after the file fires, as in the run
+do
+  local function steps(sh)
+    P.step(0.1, 0.07):install(sh); P.step(0.05, 0.06):install(sh); P.step(0.185, 0.08):install(sh)
+    P.step(0.21, 0.09):install(sh); P.step(0.02, 0.05):install(sh)
+  end
+  local whole = shell.globe { ntheta = 5, nphi = 6, dt = 0.01 }
+  whole.pressure = 0.1
+  steps(whole)
+  whole:run { tmax = 0.19, steady = false }
+  local path = T.tmpdir() .. "/steps.ckpt"
+  shell.checkpoint.save(whole, path)
+  whole:run { max_steps = 1, steady = false }
+  local p_mid = whole.pressure
+  local b = shell.checkpoint.load(path)
+  steps(b)
+  b:run { max_steps = 1, steady = false }
+  T.ok(b.pressure == p_mid and p_mid == 0.08 and b:hash() == whole:hash(),
+    ("steps before a checkpoint do not fire again on its load, one just after does (p = %g, %g)"):format(b.pressure, p_mid))
+  b = shell.checkpoint.load(path)
+  steps(b)
+  whole:run { tmax = 0.5, steady = false }
+  b:run { tmax = 0.5, steady = false }
+  T.ok(b:hash() == whole:hash() and b.pressure == 0.09, ("and the runs go on bitwise (p = %g)"):format(b.pressure))
+  local c = shell.checkpoint.load(path)
+  c:run { max_steps = 1, steady = false }
+  P.step(0.05, 0.3):install(c)
+  c:run { max_steps = 1, steady = false }
+  T.ok(c.pressure == 0.3, "a step installed after the loaded shell has stepped fires as on any shell")
+end
+T.raises(function() P.resumed(nil, 1) end, "protocol.resumed: the shell must be a shell", "resumed checks its shell")
+
 T.raises(function() P.last_event(42) end, "protocol.last_event: the shell must be a shell", "last_event checks its shell")
 T.done()

@@ -201,6 +201,12 @@ end
 function C.load(path, objects)
   local keys = keys_of(objects, "checkpoint.load")
   local s, extra = C.load_file(path)
+  -- the run's last step began at most a step before the file (a cut step
+  -- is shorter), an adaptive method's at most 5 of its next (its step
+  -- grows by 0.2 to 10 times, src/numerics/adaptive.c): a step protocol
+  -- reached there fired before the file
+  local adaptive = s.integrator == "bs32" or s.integrator == "dopri5"
+  require("activeshell.protocol").resumed(s, s.t - (adaptive and 5 or 1) * s.dt)
   local states = {}
   if extra ~= "" then
     -- the file named in the message: "checkpoint.load: 'PATH': malformed ..."

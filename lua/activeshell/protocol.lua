@@ -12,6 +12,31 @@ local function check_num(fname, v, what) return util.check(fname, what, v, "fini
 -- (or twice on one) still counts on each.
 local installed = setmetatable({}, { __mode = "k" })
 
+-- Shells continued from a checkpoint (P.resumed): shell -> {steps, the
+-- start time of the step before the file}, until the shell steps on.
+local resumed = setmetatable({}, { __mode = "k" })
+
+-- P.resumed(s, t_prev): s continues a run from a checkpoint whose last
+-- step began at t_prev (checkpoint.load says so). Until s steps on, a step
+-- installed with its time already reached at t_prev fired in the run
+-- before the file was saved, and does not fire again: fired again, it put
+-- back its pressure over a later change (two steps installed latest
+-- first, resumed after both, ran at the earlier one's pressure).
+function P.resumed(s, t_prev)
+  util.check("protocol.resumed", "the shell", s, "shell")
+  util.check("protocol.resumed", "t_prev", t_prev, "finite")
+  resumed[s] = { steps = s.steps, t_prev = t_prev }
+end
+
+-- whether a step at t fired before s's checkpoint (as the core counts a
+-- time reached, as_time_reached, at the start of the step before it)
+local function fired_before(s, t)
+  local r = resumed[s]
+  if not r or r.steps ~= s.steps then return false end
+  local drift = s.steps * 2.220446049250313e-16 * math.abs(t)
+  return r.t_prev >= t - math.min(0.5 * s.dt, math.max(1e-9 * s.dt, drift))
+end
+
 -- The object's :install(s) returns the hook id; :remove() takes the hook
 -- off the shell it was last installed on. `last` is the time of the
 -- protocol's last change of p (a number, or a function of the shell it
@@ -73,7 +98,10 @@ end
 -- p0 before t, p1 from t on.
 function P.step(t, p1)
   check_num("protocol.step", t, "t"); check_num("protocol.step", p1, "p1")
-  return hook("step", function(s) s.pressure = p1 end, { at = t }, t)
+  return hook("step", function(s) s.pressure = p1 end, function(s)
+    if fired_before(s, t) then return { at = t, before = t } end -- (never: it fired before the file)
+    return { at = t }
+  end, t)
 end
 
 -- linear from p0 at t0 to p1 at t1, constant outside.
