@@ -281,4 +281,23 @@ do
   os.remove(file)
 end
 
+-- a big state saves in time: no string is made per value for the message
+-- it might need (a table of 2e6 numbers took 20 s a save), and the bytes
+-- are the same
+do
+  local big = {}
+  for i = 1, 1000 do big[i] = i + 0.5 end
+  big.sub = { x = 1, y = "y", [true] = false }
+  local calls, real = 0, tostring
+  _G.tostring = function(...) calls = calls + 1; return real(...) end
+  local ok, enc = pcall(checkpoint.encode, big)
+  _G.tostring = real
+  T.ok(ok and calls == 0, ("encode makes no path string per value (%d made)"):format(calls))
+  local back = checkpoint.decode(enc)
+  T.ok(back[1000] == 1000.5 and back.sub.y == "y" and back.sub[true] == false and checkpoint.encode(back) == enc,
+    "and decodes to the same state")
+  local _, e = pcall(checkpoint.encode, { a = { b = { 1, print } } })
+  T.ok(tostring(e):find("cannot save state.a.b.2, a function", 1, true), "a message still names the value: " .. tostring(e))
+end
+
 T.done()

@@ -72,37 +72,50 @@ local function key_order(a, b)
   return a < b
 end
 
-local function encode(v, out, depth, where, open)
+-- where a value is, for a message ("state.objects.run.f"): the chain of
+-- its tables and its key, made into a string only when a message needs it
+-- (a string per value made a table of 2e6 numbers take 20 s to save)
+local function path_of(where, key)
+  local text = type(where) == "string" and where or path_of(where[1], where[2])
+  if key == nil then return text end
+  return text .. "." .. tostring(key)
+end
+
+local function encode(v, out, depth, where, open, key)
   local ty = math.type(v) or type(v)
   if ty == "integer" then
-    out[#out + 1] = "i" .. string.pack("<i8", v)
+    out[#out + 1] = string.pack("<c1i8", "i", v) -- (one string: a concatenation too made saves slow)
   elseif ty == "float" then
-    out[#out + 1] = "d" .. string.pack("<d", v)
+    out[#out + 1] = string.pack("<c1d", "d", v)
   elseif ty == "string" then
-    out[#out + 1] = "s" .. string.pack("<s4", v)
+    out[#out + 1] = string.pack("<c1s4", "s", v)
   elseif ty == "boolean" then
     out[#out + 1] = v and "T" or "F"
   elseif ty == "table" then
-    if open[v] then fail(where .. " contains itself") end
-    if depth >= MAX_DEPTH then fail(where .. " is nested deeper than " .. MAX_DEPTH) end
+    if open[v] then fail(path_of(where, key) .. " contains itself") end
+    if depth >= MAX_DEPTH then fail(path_of(where, key) .. " is nested deeper than " .. MAX_DEPTH) end
     open[v] = true
-    local keys = {}
+    local here = key == nil and where or { where, key }
+    local keys, kinds = {}, nil
     for k in pairs(v) do
       local kt = type(k)
       if kt ~= "string" and kt ~= "number" and kt ~= "boolean" then
-        fail(("%s has a key of type %s"):format(where, kt))
+        fail(("%s has a key of type %s"):format(path_of(here), kt))
       end
+      kinds = (kinds == nil or kinds == kt) and kt or false
       keys[#keys + 1] = k
     end
-    table.sort(keys, key_order)
-    out[#out + 1] = "t" .. string.pack("<I4", #keys)
+    -- keys all numbers or all strings: the order key_order gives, at the
+    -- speed of the plain comparison
+    if kinds == "number" or kinds == "string" then table.sort(keys) else table.sort(keys, key_order) end
+    out[#out + 1] = string.pack("<c1I4", "t", #keys)
     for _, k in ipairs(keys) do
-      encode(k, out, depth + 1, where, open)
-      encode(v[k], out, depth + 1, where .. "." .. tostring(k), open)
+      encode(k, out, depth + 1, here, open)
+      encode(v[k], out, depth + 1, here, open, k)
     end
     open[v] = nil
   else
-    fail(("cannot save %s, a %s"):format(where, ty))
+    fail(("cannot save %s, a %s"):format(path_of(where, key), ty))
   end
 end
 
