@@ -262,6 +262,18 @@ whole=$($AS $tmp/steps.lua dt=1e-2 | hash)
 $AS $tmp/steps.lua dt=1e-2 tmax=560 checkpoint=$tmp/rst.ckpt > /dev/null
 cont=$($AS $tmp/steps.lua dt=1e-2 resume=$tmp/rst.ckpt | hash)
 [ -n "$whole" ] && [ "$whole" = "$cont" ]; ok $? "resume= with steps before the split installed again: not fired again ($whole, $cont)"
+# a run a stop criterion ended resumes to that end (it stopped again a
+# check later, at t = 602)
+cat > $tmp/stop.lua <<'LUA'
+local a = shell.paper.args()
+shell.paper.run("st", shell.models.model1 { chi_c = a.chi_c }, a, function(s)
+  shell.stop.when(function(sh) return sh.t > 600 end, 100, "late"):install(s)
+end)
+LUA
+$AS $tmp/stop.lua dt=1e-2 checkpoint=$tmp/rsp.ckpt > $tmp/rsp.out
+$AS $tmp/stop.lua resume=$tmp/rsp.ckpt > $tmp/rsp2.out
+[ "$(grep -o 'status=.*steps=[0-9]*' $tmp/rsp.out) $(hash $tmp/rsp.out)" = "$(grep -o 'status=.*steps=[0-9]*' $tmp/rsp2.out) $(hash $tmp/rsp2.out)" ] && grep -q 'stopped_by=late' $tmp/rsp2.out
+ok $? "resume= of a run a stop ended: its end ($(grep -o 't=[0-9.]* steps=[0-9]*' $tmp/rsp2.out))"
 # a script's own parameters come first, then the standard ones (they were
 # sorted in among the 22 standard ones)
 $AS examples/delayed.lua --help > $tmp/ohelp

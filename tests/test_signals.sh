@@ -19,6 +19,13 @@ done
 whole=$($AS scripts/model1.lua p=0.05 dt=1e-3 tmax=520 | grep -o 'hash=[0-9a-f]* ')
 cont=$($AS scripts/model1.lua resume=$tmp/prep_INT.ckpt tmax=520 2>$tmp/err | grep -o 'hash=[0-9a-f]* ')
 [ -n "$whole" ] && [ "$whole" = "$cont" ]; ok $? "resume= of a preparation stopped by SIGINT: the uninterrupted run ($whole, $cont) $(head -1 $tmp/err)"
+# with out= and record_prep, the resumed preparation's rows are on its
+# marks (k every = 0.5), as the run's
+$AS scripts/model1.lua dt=2e-3 tmax=520 checkpoint=$tmp/rp.ckpt > /dev/null 2>&1 & pid=$!
+sleep 0.3; kill -INT $pid; wait $pid
+$AS scripts/model1.lua dt=2e-3 tmax=520 resume=$tmp/rp.ckpt out=$tmp/rp.csv record_prep=true > /dev/null 2>&1
+second=$(sed -n 4p $tmp/rp.csv | cut -d, -f1)
+awk -v t="$second" 'BEGIN { exit !(t != "" && t * 2 == int(t * 2 + 0.5)) }'; ok $? "resume= of a preparation with record_prep: its rows on the marks of 0.5 (second row t=$second)"
 # the first milliseconds of the program, while the outputs are examined
 # and opened (a Ctrl-C there was lost when the library asked sh, whose
 # system() ignores SIGINT while its child runs): the run is interrupted or

@@ -153,7 +153,9 @@ local function prepare(o, strict, from)
   local rec_id
   if o.rec and o.record_prep then
     o.rec:row(s:observe())
-    rec_id = s:on("after_step", function(sh) o.rec:row(sh:observe()) end, { period = o.every or 0.5, name = "csv" })
+    -- (a preparation resumed: rows on its marks, k every)
+    rec_id = s:on("after_step", function(sh) o.rec:row(sh:observe()) end,
+      { period = o.every or 0.5, t0 = from and P.first_mark(s, o.every or 0.5) or s.t, name = "csv" })
   end
   local reason, st
   do
@@ -396,7 +398,7 @@ function P.run(name, rule, a, setup)
   local s, reason, st
   local resumed = a.resume ~= ""
   local run = {} -- what setup keeps across a resume (saved with the checkpoint)
-  local ended_steady = false
+  local ended_steady = false -- the file's run ended steady, or stopped: {status, stopped_by}
   if resumed then
     local states
     local loaded, got, st_or = pcall(ckpt.load, a.resume, { rule })
@@ -427,8 +429,12 @@ function P.run(name, rule, a, setup)
       resumed_args(s, states.run, name, a, paper_state.args)
       -- a run that ended steady (at these vtol and settle) is that run's end:
       -- going on would step to the next check and report another state
-      ended_steady = paper_state.status == "steady" and same(paper_state.vtol, a.vtol)
-        and same(paper_state.settle, a.settle)
+      -- (as one a stop criterion ended: it would stop again at its next check)
+      if paper_state.status == "steady" and same(paper_state.vtol, a.vtol) and same(paper_state.settle, a.settle) then
+        ended_steady = { status = "steady" }
+      elseif paper_state.status == "stopped" and type(paper_state.stopped_by) == "string" then
+        ended_steady = { status = "stopped", stopped_by = paper_state.stopped_by }
+      end
       if type(rule.state) ~= "function" then -- its memory besides K and the watches' sides is not in the file
         io.stderr:write(("activeshell: resume=: the rule '%s' has no state(): what it keeps besides K starts afresh, so the run may not continue bitwise\n")
           :format(util.printable(tostring(rule.name or name))))
@@ -479,13 +485,13 @@ function P.run(name, rule, a, setup)
     end
     -- what resume= needs besides the rule: the run's model and its p, its
     -- arguments, and (in the last save) how it ended
-    local args, ended = run_args(a), nil
+    local args, ended, ended_by = run_args(a), nil, nil
     local objects = { rule, run = { state = function()
       local saved = {}
       for k, v in pairs(run) do if k ~= "resumed" then saved[k] = v end end
       return saved
     end }, paper = { state = function()
-      return { args = args, status = ended, vtol = a.vtol, settle = a.settle }
+      return { args = args, status = ended, stopped_by = ended_by, vtol = a.vtol, settle = a.settle }
     end } }
     if a.checkpoint ~= "" then
       ckpt.save(s, a.checkpoint, objects) -- an unwritable path fails now
@@ -504,7 +510,7 @@ function P.run(name, rule, a, setup)
     -- A protocol installed during the run (by a callback) holds it too: a
     -- steady stop before its last change goes on to it.
     local protocol = require "activeshell.protocol"
-    if ended_steady then reason, st = "steady", {} end
+    if ended_steady then reason, st = ended_steady.status, { stopped_by = ended_steady.stopped_by } end
     while not ended_steady do
       local hold, again = protocol.last_event(s), false
       local held = hold and hold > s.t
@@ -522,7 +528,7 @@ function P.run(name, rule, a, setup)
     end
     -- the state where the run stopped (steady, tmax, or a signal): it can be
     -- continued with shell.checkpoint.load(path, {rule})
-    ended = reason
+    ended, ended_by = reason, reason == "stopped" and st and type(st.stopped_by) == "string" and st.stopped_by or nil
     if a.checkpoint ~= "" and reason ~= "diverged" then ckpt.save(s, a.checkpoint, objects) end
   end
   if rec then rec:row(s:observe()); rec:close() end
