@@ -387,7 +387,6 @@ out=$($AS -e "local co = coroutine.wrap(function() return dofile('$tmp/y.lua') e
 printf 'return y or 2\n' > $tmp/t.lua
 out=$($AS -e "print(load('return 1')() + load('return x', 'n', 't', {x = 5})() + loadfile('$tmp/t.lua', 't', {y = 1})() + dofile('$tmp/t.lua') + #select(2, pcall(load('return x', 'n', 't', nil))))" 2>&1)
 [ "$out" -gt 9 ] 2>/dev/null; ok $? "text chunks load as before through load, loadfile and dofile, an explicit nil env kept (got $out)"
-EOF2
 # scripts/sweep.lua: --help lists its arguments; a missing script is
 # refused before a worker starts or out= is written; a grid whose product
 # is beyond 10^7 points is refused before it is built (it took 4 GB); a
