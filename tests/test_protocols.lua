@@ -94,6 +94,13 @@ T.ok(seen[1] == 0.01 and seen[2] == 0.03 and seen[3] == 0.02,
   ("protocol.table: a staircase of jumps (%g, %g, %g)"):format(seen[1], seen[2], seen[3]))
 T.raises(function() P.table { { 2, 0.1 }, { 1, 0.2 } } end, "protocol.table: times must not decrease", "decreasing times refused")
 
+-- s:time_reached: the core's rule for a time reached (a sum of steps
+-- lands a rounding early), which the Lua side's marks use
+local tr = shell.globe { ntheta = 5, nphi = 6, dt = 0.1 }
+tr:step(10)
+T.ok(tr.t ~= 1.0 and tr:time_reached(1.0) and not tr:time_reached(1.05) and not tr:time_reached(1.0, 0.5)
+  and tr:time_reached(0.5, 0.5), ("s:time_reached: t = %.17g reaches 1, not 1.05; now = 0.5 reaches 0.5 only"):format(tr.t))
+
 -- last_event: the latest change of the protocols still installed
 local s = shell.globe { ntheta = 5, nphi = 6 }
 T.ok(P.last_event(s) == nil, "no protocol: no event")

@@ -342,12 +342,8 @@ function P.first_mark(s, period, origin)
   util.check("paper.first_mark", "the period", period, "positive")
   util.check("paper.first_mark", "the origin", origin, "finite?")
   origin = origin or 0
-  local function reached(t0)
-    local drift = s.steps * 2.220446049250313e-16 * math.abs(t0)
-    return s.t >= t0 - math.min(0.5 * s.dt, math.max(1e-9 * s.dt, drift))
-  end
   local k = math.max(0, math.floor((s.t - origin) / period))
-  while reached(origin + k * period) do k = k + 1 end
+  while s:time_reached(origin + k * period) do k = k + 1 end
   return origin + k * period
 end
 

@@ -33,8 +33,7 @@ end
 local function fired_before(s, t)
   local r = resumed[s]
   if not r or r.steps ~= s.steps then return false end
-  local drift = s.steps * 2.220446049250313e-16 * math.abs(t)
-  return r.t_prev >= t - math.min(0.5 * s.dt, math.max(1e-9 * s.dt, drift))
+  return s:time_reached(t, r.t_prev)
 end
 
 -- The object's :install(s) returns the hook id; :remove() takes the hook
@@ -52,10 +51,10 @@ local function hook(name, fn, trigger, last)
       t.name = name
       self.id = s:on("before_force", fn, t)
       self.shell = s
-      self.last_event = type(last) == "function" and last(s) or last
-      if self.last_event then
+      local last_t = type(last) == "function" and last(s) or last
+      if last_t then
         installed[s] = installed[s] or {}
-        installed[s][self.id] = self.last_event
+        installed[s][self.id] = last_t
       end
       return self.id
     end,

@@ -330,6 +330,10 @@ void as_eval_forces(as_shell *s, const double *x, double *f);
 
 /* Has t reached t0, within the rounding that a sum of steps carries? */
 int as_time_reached(const as_shell *s, double t0);
+/* The same rule for a time `now` of s's run other than s->t (the start of
+ * the step before a checkpoint, say): s's step count and dt set the
+ * rounding allowed. */
+int as_time_reached_at(const as_shell *s, double now, double t0);
 /* A pass over the callbacks (callbacks.c): removals inside it are deferred
  * to the end of the outermost one. as_callbacks_free frees them all. */
 void as_callbacks_begin(as_shell *s);

@@ -436,9 +436,6 @@ static const char *nearest_name(const char *k, const char *const *known)
     return best;
 }
 
-/* Refuses a key that known does not list, naming the one meant and the
- * ones taken: "run: unknown option 'tmx' (did you mean 'tmax'? it takes
- * tmax, steady, ...)", as util.strict_options says it. */
 /* Pushes k (len bytes) as a message writes it, as util.printable does: a
  * line break, a NUL or another control character as \n, \r or \ddd (the
  * message stays one line, and a key with a NUL is seen whole). */
@@ -459,6 +456,9 @@ static void push_printable(lua_State *L, const char *k, size_t len)
     luaL_pushresult(&b);
 }
 
+/* Refuses a key that known does not list, naming the one meant and the
+ * ones taken: "run: unknown option 'tmx' (did you mean 'tmax'? it takes
+ * tmax, steady, ...)", as util.strict_options says it. */
 void as_lua_check_options(lua_State *L, int t, const char *const *known, const char *fname)
 {
     t = lua_absindex(L, t);
@@ -1067,6 +1067,16 @@ static int l_aspect(lua_State *L) { lua_pushnumber(L, as_aspect(check_shell(L, 1
 static int l_pole_distance(lua_State *L) { lua_pushnumber(L, as_pole_distance(check_shell(L, 1)->s)); return 1; }
 static int l_req(lua_State *L) { lua_pushnumber(L, as_equatorial_radius(check_shell(L, 1)->s)); return 1; }
 static int l_max_speed(lua_State *L) { lua_pushnumber(L, as_max_speed(check_shell(L, 1)->s)); return 1; }
+/* s:time_reached(t [, now]) -> whether the run has reached time t (at s.t,
+ * or at now), as its triggers count it: within the rounding a sum of
+ * steps makes (the one rule the Lua side's marks and steps use too). */
+static int l_time_reached(lua_State *L)
+{
+    as_shell *s = check_shell(L, 1)->s;
+    double t0 = luaL_checknumber(L, 2), now = luaL_optnumber(L, 3, s->t);
+    lua_pushboolean(L, as_time_reached_at(s, now, t0));
+    return 1;
+}
 static int l_shape_speed(lua_State *L) { lua_pushnumber(L, as_shape_speed(check_shell(L, 1)->s)); return 1; }
 /* s:drift() -> speed, vx, vy, vz of the centre of mass */
 static int l_drift(lua_State *L)
@@ -1545,7 +1555,7 @@ static int l_set_budget(lua_State *L)
 
 static const luaL_Reg methods[] = {
     {"area", l_area}, {"volume", l_volume}, {"aspect", l_aspect}, {"pole_distance", l_pole_distance},
-    {"equatorial_radius", l_req}, {"max_speed", l_max_speed}, {"max_force", l_max_force},
+    {"equatorial_radius", l_req}, {"max_speed", l_max_speed}, {"time_reached", l_time_reached}, {"max_force", l_max_force},
     {"shape_speed", l_shape_speed}, {"drift", l_drift}, {"net_force", l_net_force},
     {"kinetic_energy", l_ke}, {"asymmetry", l_asym}, {"stable_dt", l_stable_dt},
     {"spring_energy", l_energy}, {"fraction", l_fraction}, {"spectrum", l_spectrum}, {"step", l_step},

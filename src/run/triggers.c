@@ -124,12 +124,14 @@ void as_trigger_reset(as_trigger *t, double t_now)
 /* Time comparisons: t is a sum of steps and carries their rounding, at
  * most half an ulp of t per step (5e-9 after 500,000 steps of 1e-3), so a
  * time counts as reached within that bound (never more than half a step). */
-int as_time_reached(const as_shell *s, double t0)
+int as_time_reached_at(const as_shell *s, double now, double t0)
 {
     double drift = (double)s->step * DBL_EPSILON * fabs(t0);
     double tol = fmin(0.5 * s->dyn.dt, fmax(1e-9 * s->dyn.dt, drift));
-    return s->t >= t0 - tol;
+    return now >= t0 - tol;
 }
+
+int as_time_reached(const as_shell *s, double t0) { return as_time_reached_at(s, s->t, t0); }
 
 int as_trigger_fires(as_shell *s, as_trigger *t)
 {
