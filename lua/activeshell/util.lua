@@ -401,10 +401,6 @@ function U.check_input(path, what)
   return path
 end
 
--- U.check_output(path, what) -> kind of what is there now: refuses, before
--- any work, a name the atomic writer could not publish (a folder, a FIFO,
--- a socket, a block device; a missing or unwritable folder, found by
--- creating and removing the temporary file).
 -- A new file's folder, named when it is missing or not a folder (the
 -- system's reason named the .tmp: "'d/x.csv.tmp': No such file or directory").
 local function check_folder(what, path)
@@ -418,6 +414,10 @@ local function check_folder(what, path)
   end
 end
 
+-- U.check_output(path, what) -> kind of what is there now: refuses, before
+-- any work, a name the atomic writer could not publish (a folder, a FIFO,
+-- a socket, a block device; a missing or unwritable folder, found by
+-- creating and removing the temporary file).
 function U.check_output(path, what)
   what = what or "output"
   U.check_path(path, what)

@@ -22,8 +22,7 @@
 void as_resident_free(as_shell *s)
 {
     if (!s->res) return;
-    as_memory_account(-(long long)s->res->bytes);
-    free(s->res->mem);
+    as_counted_free(s->res->mem, s->res->bytes / sizeof(double), sizeof(double));
     free(s->res);
     s->res = NULL;
 }
@@ -36,16 +35,15 @@ static as_resident *rows(as_shell *s)
     as_grid g;
     as_grid_map(s, &g);
     size_t slot = (size_t)g.nr * g.W + 2 * AS_GRID_SLACK, n = 13 * slot + 16 * AS_MAX_THREADS + 8;
-    if (as_memory_over_cap(n * sizeof(double))) return NULL;
+    char err[160]; /* no message: the step falls back to the AoS one */
     as_resident *r = calloc(1, sizeof *r);
-    double *mem = calloc(n, sizeof(double));
-    if (!r || !mem) {
-        free(r), free(mem);
+    double *mem = r ? as_counted_calloc(n, sizeof(double), "rows", err, sizeof err) : NULL;
+    if (!mem) {
+        free(r);
         return NULL;
     }
     r->nr = g.nr, r->nphi = g.nphi, r->W = g.W;
     r->mem = mem, r->bytes = n * sizeof(double);
-    as_memory_account((long long)r->bytes);
     double *w = (double *)(((uintptr_t)mem + 63) & ~(uintptr_t)63);
     for (int b = 0; b < 2; b++)
         for (int c = 0; c < 3; c++) r->X[b][c] = w + AS_GRID_SLACK, w += slot;
