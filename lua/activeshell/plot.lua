@@ -37,8 +37,10 @@ local function picture_options(fname, o, extra)
   end
   return o
 end
--- the wireframe's own options of a picture's (checked already), for P.wire
-local function wire_part(o)
+-- P.wire_part(o) -> a new table of the wireframe's own options of a
+-- picture's o, for P.wire (which refuses the picture's others)
+function P.wire_part(o)
+  check("plot.wire_part", "o", o, "table")
   local w = {}
   for k in pairs(P.wire_options) do w[k] = o[k] end
   return w
@@ -522,7 +524,7 @@ function P.shape(fr, out, o)
   check("plot.shape", "out", out, "string")
   o = picture_options("plot.shape", o, { svg = "boolean", size = "size", keep_data = "string" })
   local data = tmpname(".dat")
-  local body = P.wire(fr, data, wire_part(o))
+  local body = P.wire(fr, data, P.wire_part(o))
   local files = P.figure(out, body, { svg = o.svg, size = o.size or { 700, 760 } })
   if o.keep_data then os.rename(data, o.keep_data) else os.remove(data) end
   return files
@@ -557,11 +559,11 @@ function P.movie(frames, dir, o)
   local datas = {}
   -- with o.fixed_range one picture range for the whole movie, so the
   -- change of size is seen
-  local range = o.fixed_range and P.bounds(frames, wire_part(o)) or nil
+  local range = o.fixed_range and P.bounds(frames, P.wire_part(o)) or nil
   for i, fr in ipairs(frames) do
     local data = ("%s/.frame_%04d.dat"):format(dir, i)
     datas[#datas + 1] = data
-    local oo = wire_part(o)
+    local oo = P.wire_part(o)
     oo.range = range or o.range
     local body = P.wire(fr, data, oo)
     parts[#parts + 1] = ("set output %s\n%s\nset output"):format(P.quote(("%s/frame_%04d.png"):format(dir, i)), body)

@@ -313,8 +313,7 @@ function F.movie(frames, dir, o)
   for i, fr in ipairs(frames) do
     local data = ("%s/.frame_%04d.dat"):format(dir, i)
     datas[#datas + 1] = data
-    local oo = {} -- the wireframe's options of o (plot.wire refuses the movie's)
-    for k in pairs(plot.wire_options) do oo[k] = o[k] end
+    local oo = plot.wire_part(o) -- the wireframe's options of o (plot.wire refuses the movie's)
     oo.range = range or o.range
     if type(o.label) == "function" then oo.label = o.label(fr, i) end
     local body = plot.wire(fr, data, oo)
