@@ -318,6 +318,46 @@ do
     and util.nearest("record_prepx", { "record_prep", "rec" }) == "record_prep"
     and util.nearest("ab1", { "ab3", "ab2" }) == "ab2",
     "util.nearest: edits, starts, short names; a tie to the closer length, then alphabetical, whatever the order")
+do -- the core's banded distance against the whole Levenshtein table, the rule written out plainly
+  local function edits(a, b)
+    local prev = {}
+    for j = 0, #b do prev[j] = j end
+    for i = 1, #a do
+      local cur = { [0] = i }
+      for j = 1, #b do cur[j] = math.min(prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a:byte(i) == b:byte(j) and 0 or 1)) end
+      prev = cur
+    end
+    return prev[#b]
+  end
+  local function plain(name, names)
+    local best, best_d, best_l
+    for _, n in ipairs(names) do
+      local short, long = name, n
+      if #short > #long then short, long = long, short end
+      local l, prefix = math.abs(#n - #name), #short >= 3 and long:sub(1, #short) == short
+      local d = n:lower() == name:lower() and 0 or prefix and 1 or edits(name, n)
+      if d <= 2 and (2 * d < #name or prefix)
+          and (not best_d or d < best_d or d == best_d and (l < best_l or l == best_l and n < best)) then
+        best, best_d, best_l = n, d, l
+      end
+    end
+    return best
+  end
+  local rng, word = 12345, function(r, n) local t = {} for i = 1, n do t[i] = string.char(97 + r() % 3) end return table.concat(t) end
+  local function r() rng = (rng * 1103515245 + 12345) % 2147483648 return rng >> 8 end
+  local differ, tried = 0, 3000
+  for _ = 1, tried do
+    local names = {}
+    for i = 1, 1 + r() % 4 do names[i] = word(r, r() % 8) end
+    local name = word(r, r() % 8)
+    if util.nearest(name, names) ~= plain(name, names) then differ = differ + 1 end
+  end
+  local big = ("a"):rep(10 * 1024 * 1024)
+  local slip = big:sub(1, 5000000) .. "b" .. big:sub(5000002) -- one edit in the middle: the band's own work
+  T.ok(differ == 0 and util.nearest(big .. "b", { big, "x" }) == big and util.nearest("abc", { big }) == nil
+    and util.nearest(slip, { "x", big }) == big,
+    ("util.nearest: the same names as the plain rule in %d random cases (%d differ), 10 MB names"):format(tried, differ))
+end
 end
 
 os.execute("rm -rf " .. q(tmp))

@@ -173,21 +173,6 @@ function U.options(fname, o, spec)
   return o
 end
 
--- Levenshtein distance of a and b, for "did you mean" (short names only).
-local function edits(a, b)
-  local prev = {}
-  for j = 0, #b do prev[j] = j end
-  for i = 1, #a do
-    local cur = { [0] = i }
-    for j = 1, #b do
-      local cost = a:byte(i) == b:byte(j) and 0 or 1
-      cur[j] = math.min(prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + cost)
-    end
-    prev = cur
-  end
-  return prev[#b]
-end
-
 -- U.nearest(name, names) -> the name of names a slip of the keyboard away
 -- from name (the same but for case, one the start of the other with 3
 -- letters or more, or at most 2 edits and fewer than half its letters),
@@ -197,21 +182,8 @@ function U.nearest(name, names)
   U.check("util.nearest", "name", name, "string")
   U.check("util.nearest", "names", names, "list")
   for i, n in ipairs(names) do U.check("util.nearest", ("names[%d]"):format(i), n, "string") end
-  local best, best_d, best_l
-  for _, n in ipairs(names) do
-    local short, long = name, n
-    if #short > #long then short, long = long, short end
-    local l = math.abs(#n - #name)
-    -- lengths 3 apart are 3 edits at least: no distance to compute (a
-    -- 10 MB key took 35 s of edits)
-    local d = n:lower() == name:lower() and 0 or (#short >= 3 and long:sub(1, #short) == short) and 1
-      or l > 2 and 3 or edits(name, n)
-    if d <= 2 and (2 * d < #name or d == 1 and #short >= 3)
-        and (not best_d or d < best_d or d == best_d and (l < best_l or l == best_l and n < best)) then
-      best, best_d, best_l = n, d, l
-    end
-  end
-  return best
+  -- the core's rule, the one the options of its own functions are checked by
+  return require("activeshell.core").nearest(name, names)
 end
 
 -- U.strict_options(fname, o, spec [, more...]) -> o: U.options over the

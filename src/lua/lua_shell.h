@@ -25,6 +25,12 @@ void as_lua_memory_pressure(lua_State *L, const struct as_shell *s);
 double as_lua_opt_number(lua_State *L, int t, const char *k, double def);
 void as_lua_check_options(lua_State *L, int t, const char *const *known, const char *fname);
 int as_lua_usage_error(lua_State *L, const char *msg); /* raises {message, usage = true, exit = 2} */
+/* The one rule of "did you mean" (lua_options.c; util.nearest is it too):
+ * the index of the name of names[0..n) (lens[i] bytes each) a slip of
+ * the keyboard away from k (len bytes), or -1; and the name of the
+ * NULL-terminated list known nearest the string k, or NULL. */
+int as_lua_nearest(const char *k, size_t len, int n, const char *const *names, const size_t *lens);
+const char *as_lua_nearest_name(const char *k, const char *const *known);
 
 /* Pushes what a run returns to Lua: the reason and a stats table (steps,
  * force_evals, wall_s, t, A, AR, reason, message); returns 2. */

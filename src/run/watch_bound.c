@@ -53,27 +53,24 @@ struct as_crossing_bound {
     long wait;         /* comparisons to make before the next bound (2^backoff after such a one) */
     int *nb;           /* each spring's two neighbours along its loop */
     double *len;       /* each spring's length at the comparison */
-    size_t bytes;      /* of ref, nb and len, counted (as_memory_account) */
+    size_t ns;         /* the springs nb and len were made for */
 };
 
-/* An allocation of the bound's, counted as the shell's arrays are and
- * refused over the memory cap (the watch then compares every step). */
-static void *take(as_crossing_bound *b, void *old, size_t old_bytes, size_t bytes)
+/* The bound's arrays are counted as the shell's are and refused over the
+ * memory cap (the watch then compares every step): as_counted_calloc. */
+static void *take(size_t n, size_t size)
 {
-    if (as_memory_over_cap(bytes - old_bytes)) return NULL;
-    void *p = realloc(old, bytes);
-    if (!p) return NULL;
-    as_memory_account((long long)bytes - (long long)old_bytes);
-    b->bytes += bytes - old_bytes;
-    return p;
+    char why[160];
+    return as_counted_calloc(n, size, "watch bound", why, sizeof why);
 }
 
 void as_watch_bound_free(as_crossing_bound *b)
 {
     if (!b) return;
-    as_memory_account(-(long long)b->bytes);
-    free(b->ref), free(b->nb), free(b->len);
-    free(b);
+    as_counted_free(b->ref, b->cap, sizeof *b->ref);
+    as_counted_free(b->nb, 2 * b->ns, sizeof *b->nb);
+    as_counted_free(b->len, b->ns, sizeof *b->len);
+    as_counted_free(b, 1, sizeof *b);
 }
 
 /* Does the bound cover this step? Then the watch skips its comparison. */
@@ -121,7 +118,7 @@ AS_CLONES static double min_margin(const double *restrict q, int n, double c)
 /* Each spring's neighbours along its loop (the loops are closed). */
 static int *neighbours(const as_shell *s, as_crossing_bound *b)
 {
-    int *nb = take(b, NULL, 0, 2 * (size_t)s->ns * sizeof *nb);
+    int *nb = take(2 * (size_t)s->ns, sizeof *nb);
     if (!nb) return NULL;
     for (int i = 0; i < s->ns; i++) nb[2 * i] = nb[2 * i + 1] = i;
     for (int L = 0; L < s->nloops; L++) {
@@ -175,7 +172,8 @@ void as_watch_bound_set(as_shell *s, as_watch *w, const double *q)
     if (b) b->move2 = 0;
     if (w->quantity != AS_Q_CURVATURE || s->symmetry || !s->watch_bound) return;
     if (!b) {
-        if (!(b = w->bound = calloc(1, sizeof *b))) return; /* no memory: compare every step */
+        if (!(b = w->bound = take(1, sizeof *b))) return; /* no memory: compare every step */
+        b->ns = (size_t)s->ns;
         b->step2 = -1;
     }
     if (b->wait > 0) {
@@ -189,7 +187,7 @@ void as_watch_bound_set(as_shell *s, as_watch *w, const double *q)
         if (d * d < (double)MIN_SKIPS * MIN_SKIPS * b->step2 && b->lazy++ % 16) return;
     }
     if (!b->nb && !(b->nb = neighbours(s, b))) return;
-    if (!b->len && !(b->len = take(b, NULL, 0, (size_t)s->ns * sizeof *b->len))) return;
+    if (!b->len && !(b->len = take((size_t)s->ns, sizeof *b->len))) return;
     as_positions_spring_len2(s, b->len);
     for (int i = 0; i < s->ns; i++) b->len[i] = sqrt(b->len[i]);
     double d = bound_delta(q, b->len, b->nb, s->ns, w->threshold);
@@ -197,9 +195,11 @@ void as_watch_bound_set(as_shell *s, as_watch *w, const double *q)
     b->per_margin = d / m;
     size_t np = as_positions_doubles(s);
     if (np > b->cap) {
-        double *p = take(b, b->ref, b->cap * sizeof *p, np * sizeof *p);
-        if (!p) return;
-        b->ref = p, b->cap = np;
+        /* its old positions are not kept: the copy below replaces them */
+        as_counted_free(b->ref, b->cap, sizeof *b->ref);
+        b->ref = NULL, b->cap = 0;
+        if (!(b->ref = take(np, sizeof *b->ref))) return;
+        b->cap = np;
     }
     b->layout = as_positions_copy(s, b->ref);
     b->exact = s->dyn.exact_angle, b->pole = s->dyn.pole;

@@ -1,0 +1,213 @@
+/* Option tables and their slips of the keyboard: the one rule of "did you
+ * mean" (as_lua_nearest, also the Lua library's util.nearest through
+ * core.nearest), the check that an option table names only known keys,
+ * and the usage error the library's util.usage raises. */
+#include "activeshell.h"
+#include "lua_shell.h"
+
+#include <lauxlib.h>
+#include <lua.h>
+#include <stdio.h>
+#include <string.h>
+
+/* Edits (Levenshtein) from a to b when at most 2, else 3: only the band
+ * |i - j| <= 2 of the table can hold a distance that small, so a name of
+ * any length is compared in time linear in it (a 10 MB key is refused in
+ * no time). */
+enum { NEAR = 2, BAND = 2 * NEAR + 1, FAR = NEAR + 1 };
+static size_t edits_within_2(const char *a, size_t na, const char *b, size_t nb)
+{
+    if ((na > nb ? na - nb : nb - na) > NEAR) return FAR;
+    size_t prev[BAND], cur[BAND]; /* row i, offset o: column j = i - NEAR + o */
+    for (int o = 0; o < BAND; o++) prev[o] = o < NEAR || (size_t)(o - NEAR) > nb ? FAR : (size_t)(o - NEAR);
+    for (size_t i = 1; i <= na; i++) {
+        size_t least = FAR;
+        for (int o = 0; o < BAND; o++) {
+            long long j = (long long)i - NEAR + o;
+            size_t v = FAR;
+            if (j == 0) v = i;
+            else if (j > 0 && (size_t)j <= nb) {
+                size_t up = o + 1 < BAND ? prev[o + 1] + 1 : FAR, left = o > 0 ? cur[o - 1] + 1 : FAR;
+                v = prev[o] + (a[i - 1] != b[j - 1]);
+                if (up < v) v = up;
+                if (left < v) v = left;
+            }
+            cur[o] = v < FAR ? v : FAR;
+            if (cur[o] < least) least = cur[o];
+        }
+        if (least == FAR) return FAR; /* every way on passes through this row's band */
+        memcpy(prev, cur, sizeof prev);
+    }
+    return prev[nb - na + NEAR];
+}
+
+static int same_but_case(const char *a, const char *b, size_t n)
+{
+    for (size_t i = 0; i < n; i++) {
+        unsigned char x = (unsigned char)a[i], y = (unsigned char)b[i];
+        if (x != y && !((x | 32) == (y | 32) && (x | 32) >= 'a' && (x | 32) <= 'z')) return 0;
+    }
+    return 1;
+}
+
+static int bytes_before(const char *a, size_t na, const char *b, size_t nb)
+{
+    int c = memcmp(a, b, na < nb ? na : nb);
+    return c < 0 || (c == 0 && na < nb);
+}
+
+int as_lua_nearest(const char *k, size_t len, int n, const char *const *names, const size_t *lens)
+{
+    int best = -1;
+    size_t best_d = FAR, best_l = 0;
+    for (int i = 0; i < n; i++) {
+        size_t m = lens[i], shorter = m < len ? m : len, l = m > len ? m - len : len - m;
+        int prefix = shorter >= 3 && !memcmp(k, names[i], shorter);
+        size_t d = m == len && same_but_case(k, names[i], len) ? 0 : prefix ? 1 : edits_within_2(k, len, names[i], m);
+        if (d <= NEAR && (2 * d < len || prefix)
+            && (best < 0 || d < best_d
+                || (d == best_d && (l < best_l || (l == best_l && bytes_before(names[i], m, names[best], lens[best]))))))
+            best = i, best_d = d, best_l = l;
+    }
+    return best;
+}
+
+/* The name of known (NULL-terminated, at most 64 read) nearest k, or NULL. */
+static const char *nearest_known(const char *k, size_t len, const char *const *known)
+{
+    size_t lens[64];
+    int n = 0;
+    for (; n < 64 && known[n]; n++) lens[n] = strlen(known[n]);
+    int i = as_lua_nearest(k, len, n, known, lens);
+    return i < 0 ? NULL : known[i];
+}
+
+const char *as_lua_nearest_name(const char *k, const char *const *known)
+{
+    return nearest_known(k, strlen(k), known);
+}
+
+/* core.nearest(name, names) -> the name of the list names a slip of the
+ * keyboard away from name, or nil (util.nearest checks the arguments). */
+static int l_nearest(lua_State *L)
+{
+    size_t len;
+    const char *k = luaL_checklstring(L, 1, &len);
+    luaL_checktype(L, 2, LUA_TTABLE);
+    size_t n = lua_rawlen(L, 2);
+    if (n > 1 << 20) return luaL_error(L, "nearest: a list of %I names (at most 2^20)", (lua_Integer)n);
+    const char **names = lua_newuserdatauv(L, n * sizeof *names + 1, 0);
+    size_t *lens = lua_newuserdatauv(L, n * sizeof *lens + 1, 0);
+    for (size_t i = 0; i < n; i++) {
+        /* raw reads and no Lua code run: the list, on the stack, keeps
+         * each string (and its pointer) alive until the return */
+        if (lua_rawgeti(L, 2, (lua_Integer)i + 1) != LUA_TSTRING)
+            return luaL_error(L, "nearest: names[%I] is not a string", (lua_Integer)i + 1);
+        names[i] = lua_tolstring(L, -1, &lens[i]);
+        lua_pop(L, 1);
+    }
+    int i = as_lua_nearest(k, len, (int)n, names, lens);
+    if (i < 0) lua_pushnil(L);
+    else lua_pushlstring(L, names[i], lens[i]);
+    return 1;
+}
+
+/* Pushes k (len bytes) as a message writes it, as util.printable does: a
+ * line break, a NUL or another control character as \n, \r or \ddd (the
+ * message stays one line, and a key with a NUL is seen whole). */
+static void push_printable(lua_State *L, const char *k, size_t len)
+{
+    luaL_Buffer b;
+    luaL_buffinit(L, &b);
+    for (size_t i = 0; i < len; i++) {
+        unsigned char c = (unsigned char)k[i];
+        if (c == '\n') luaL_addstring(&b, "\\n");
+        else if (c == '\r') luaL_addstring(&b, "\\r");
+        else if ((c < 32 && c != '\t') || c == 127) {
+            char esc[8];
+            snprintf(esc, sizeof esc, "\\%03d", c);
+            luaL_addstring(&b, esc);
+        } else luaL_addchar(&b, (char)c);
+    }
+    luaL_pushresult(&b);
+}
+
+/* Refuses a key that known does not list, naming the one meant and the
+ * ones taken: "run: unknown option 'tmx' (did you mean 'tmax'? it takes
+ * tmax, steady, ...)", as util.strict_options says it. */
+void as_lua_check_options(lua_State *L, int t, const char *const *known, const char *fname)
+{
+    t = lua_absindex(L, t);
+    lua_pushnil(L);
+    while (lua_next(L, t)) {
+        lua_pop(L, 1);
+        int is_name = lua_type(L, -1) == LUA_TSTRING;
+        size_t len = 0;
+        const char *k = is_name ? lua_tolstring(L, -1, &len) : NULL;
+        int ok = 0;
+        /* the whole key: "tmax\0x" is not tmax (strcmp stopped at the NUL) */
+        for (int i = 0; is_name && known[i]; i++) ok |= strlen(known[i]) == len && !memcmp(k, known[i], len);
+        if (ok) continue;
+        int top = lua_gettop(L);
+        luaL_Buffer b;
+        luaL_buffinit(L, &b);
+        const char *near = is_name ? nearest_known(k, len, known) : NULL;
+        if (near) {
+            luaL_addstring(&b, "did you mean '");
+            luaL_addstring(&b, near);
+            luaL_addstring(&b, "'? ");
+        }
+        luaL_addstring(&b, "it takes ");
+        for (int i = 0; known[i]; i++) {
+            if (i) luaL_addstring(&b, ", ");
+            luaL_addstring(&b, known[i]);
+        }
+        luaL_pushresult(&b);
+        if (!is_name) { /* as util.strict_options says it: a usage error, one line */
+            int ty = lua_type(L, top);
+            if (ty == LUA_TNUMBER || ty == LUA_TBOOLEAN) {
+                luaL_tolstring(L, top, NULL);
+                lua_pushfstring(L, "%s: an option's key must be a name (got %s %s; %s)", fname, luaL_typename(L, top),
+                                lua_tostring(L, -1), lua_tostring(L, top + 1));
+            } else {
+                lua_pushfstring(L, "%s: an option's key must be a name (got %s; %s)", fname, luaL_typename(L, top),
+                                lua_tostring(L, top + 1));
+            }
+        } else {
+            push_printable(L, k, len);
+            lua_pushfstring(L, "%s: unknown option '%s' (%s)", fname, lua_tostring(L, -1), lua_tostring(L, top + 1));
+        }
+        as_lua_usage_error(L, lua_tostring(L, -1));
+    }
+}
+
+/* A usage error as the Lua library raises one (util.usage): a table
+ * {message = "WHERE: msg", usage = true, exit = 2} with the library's
+ * error metatable when it is loaded, so the program prints one line and
+ * exits 2, and util.is_error and tostring know it. */
+int as_lua_usage_error(lua_State *L, const char *msg)
+{
+    luaL_where(L, 1);
+    lua_pushstring(L, msg);
+    lua_concat(L, 2);
+    int m = lua_gettop(L);
+    lua_createtable(L, 0, 3);
+    lua_pushvalue(L, m);
+    lua_setfield(L, -2, "message");
+    lua_pushboolean(L, 1);
+    lua_setfield(L, -2, "usage");
+    lua_pushinteger(L, 2);
+    lua_setfield(L, -2, "exit");
+    int e = lua_gettop(L);
+    lua_getfield(L, LUA_REGISTRYINDEX, LUA_LOADED_TABLE);
+    if (lua_getfield(L, -1, "activeshell.util") == LUA_TTABLE && lua_getfield(L, -1, "Error") == LUA_TTABLE)
+        lua_setmetatable(L, e);
+    lua_settop(L, e);
+    return lua_error(L);
+}
+
+void as_lua_register_options(lua_State *L, int mod)
+{
+    lua_pushcfunction(L, l_nearest);
+    lua_setfield(L, mod, "nearest");
+}
