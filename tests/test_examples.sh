@@ -16,10 +16,13 @@ run_example hysteresis '$2 > 1'; ok $? "hysteresis band: prolate at p=0.06"
 run_example delayed '$2 > 1'; ok $? "delayed activation: prolate at p=0.06"
 run_example ramp '$2 < 1'; ok $? "pressure ramp from p0 = 0.1 down to 0.06 stays oblate (hysteresis: the step to 0.06 is prolate)"
 run_example osmotic '$2 > 1'; ok $? "volume feedback: prolate at p=0.06"
+pe=$(val "$r" p_end)
+[ -n "$pe" ] && [ "$(echo "$pe < 0.06 && $pe > 0" | bc)" = 1 ]; ok $? "its result line's p_end is the pressure it ended at, p V held (p_end=$pe, below p=0.06)"
 # delay makes fewer springs switch than the sharp model 1 rule
 d=$($AS examples/delayed.lua p=0.06 dt=1e-2 tmax=800 tau=20 | grep '^result')
 m=$($AS scripts/model1.lua p=0.06 dt=1e-2 tmax=800 | grep '^result')
 [ "$(echo "$(val "$d" f_long) < $(val "$m" f_long)" | bc)" = 1 ]; ok $? "a delay of 20 excites fewer springs than model 1 ($(val "$d" f_long) < $(val "$m" f_long))"
+[ "$(val "$m" p_end)" = 0.06 ]; ok $? "model 1's p_end is its p (p_end=$(val "$m" p_end))"
 
 # sweeps: identical results on 1 and 2 workers
 for w in 1 2; do

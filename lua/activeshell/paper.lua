@@ -536,6 +536,7 @@ function P.run(name, rule, a, setup)
     wall_s = require("activeshell.core").now() - wall0, A = o.A, AR = o.AR, f_lat = o.f_lat, f_long = o.f_long,
     asym = o.asym, V = o.V, integrator = s.integrator, force_evals = force_evals, hash = s:hash(),
     angle = s.angle, drift = o.drift, F_net = F_net, symmetry = s.symmetry,
+    p_end = s.pressure, -- where a protocol moved it from p (a ramp, examples/osmotic.lua's p V = const)
     stopped_by = reason == "stopped" and st and st.stopped_by and result_word(st.stopped_by) or nil, -- the callback (a stop criterion's name)
   }
   if verbose then
