@@ -3,10 +3,13 @@
  * core.nearest), the check that an option table names only known keys,
  * and the usage error the library's util.usage raises. */
 #include "activeshell.h"
+#include "lua_binding.h"
 #include "lua_shell.h"
 
 #include <lauxlib.h>
 #include <lua.h>
+#include <float.h>
+#include <math.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -110,6 +113,44 @@ static int l_nearest(lua_State *L)
     if (i < 0) lua_pushnil(L);
     else lua_pushlstring(L, names[i], lens[i]);
     return 1;
+}
+
+double as_lua_opt_number(lua_State *L, int t, const char *k, double def)
+{
+    int ty = lua_getfield(L, t, k);
+    double v = def;
+    if (ty != LUA_TNIL) {
+        /* a number, not a string that reads as one ({dt = "1e-3"} is a slip
+         * of a script's own, as the library's util.check takes it) */
+        if (ty != LUA_TNUMBER) luaL_error(L, "bad field '%s' (number expected, got %s)", k, luaL_typename(L, -1));
+        v = lua_tonumber(L, -1);
+    }
+    lua_pop(L, 1);
+    return v;
+}
+
+int as_lua_opt_bool(lua_State *L, int t, const char *k, int def)
+{
+    int ty = lua_getfield(L, t, k);
+    int v = def;
+    if (ty != LUA_TNIL) {
+        if (ty != LUA_TBOOLEAN) luaL_error(L, "bad field '%s' (boolean expected, got %s)", k, luaL_typename(L, -1));
+        v = lua_toboolean(L, -1);
+    }
+    lua_pop(L, 1);
+    return v;
+}
+
+/* Positive, finite and normal (a denormal step or mass is no number a
+ * step can use: t + dt == t, or F / m overflows). */
+double as_lua_check_positive(lua_State *L, double v, const char *what)
+{
+    if (!(v >= DBL_MIN) || !isfinite(v)) {
+        char got[32];
+        snprintf(got, sizeof got, "%g", v); /* lua_pushfstring has no %g */
+        luaL_error(L, "%s must be a positive finite number (got %s)", what, got);
+    }
+    return v;
 }
 
 /* Pushes k (len bytes) as a message writes it, as util.printable does: a

@@ -1,9 +1,12 @@
-/* The Lua binding: the only file of the core that includes lua.h. It turns
- * the C API into the module "activeshell.core", Lua callbacks into C hooks
- * and C error codes into Lua errors. Indices are 1-based here. */
+/* The Lua binding's shell: its userdata and lifetime, its methods, its
+ * runs, and the module "activeshell.core"'s metatables. C error codes
+ * become Lua errors here. The binding's other concerns are its sibling
+ * files (lua_binding.h): callbacks, triggers, views, options, fields.
+ * Indices are 1-based here. */
 #include "activeshell.h"
 #include "as_axial.h"
 #include "internal.h"
+#include "lua_binding.h"
 #include "lua_shell.h"
 
 #include <lauxlib.h>
@@ -15,31 +18,6 @@
 #include <stdint.h>
 #include <strings.h>
 #include <string.h>
-
-#define SHELL_MT "activeshell.shell"
-#define VIEW_MT "activeshell.view"
-#define STATS_MT "activeshell.runstats"
-
-/* The userdata of a shell. L and self are set while a run is in progress so
- * that hooks can call back into the running thread with the shell. */
-typedef struct lshell {
-    as_shell *s;
-    lua_State *L;    /* thread running s:run, NULL when idle */
-    int self;        /* stack index of the shell userdata in L */
-    int running;
-    int closed;      /* closed (<close>): no method takes it any more; its arrays (s) are
-                      * freed once no C code can hold them (release_closed) */
-    int err_ref;     /* message of the callback that failed */
-    long budget;     /* instruction budget per callback (0: none) */
-} lshell;
-
-/* A Lua function registered as a hook, watch or trigger predicate. */
-typedef struct lcallback {
-    lshell *owner;
-    lua_State *main;
-    int ref;
-    char what[48];
-} lcallback;
 
 volatile sig_atomic_t as_lua_in_run = 0;
 
@@ -103,535 +81,6 @@ static void release_closed(lua_State *L, lshell *ls, int from)
     ls->s = NULL;
 }
 
-static void free_callback(void *ud)
-{
-    lcallback *cb = ud;
-    if (!cb) return;
-    luaL_unref(cb->main, LUA_REGISTRYINDEX, cb->ref);
-    free(cb);
-}
-
-static int ref_value(lua_State *L)
-{
-    lua_pushinteger(L, luaL_ref(L, LUA_REGISTRYINDEX));
-    return 1;
-}
-
-/* The callback of the function at fn_index (absolute), or NULL when there
- * is no memory for it. It never raises: the callers free what they built
- * before (a trigger's nodes) and raise then, so a memory error leaks
- * nothing. */
-static lcallback *new_callback(lua_State *L, lshell *ls, int fn_index, const char *what)
-{
-    lcallback *cb = malloc(sizeof *cb);
-    if (!cb || !lua_checkstack(L, 3)) {
-        free(cb);
-        return NULL;
-    }
-    cb->owner = ls;
-    lua_pushthread(L);
-    lua_rawgeti(L, LUA_REGISTRYINDEX, LUA_RIDX_MAINTHREAD);
-    cb->main = lua_tothread(L, -1);
-    lua_pop(L, 2);
-    lua_pushcfunction(L, ref_value); /* luaL_ref may raise a memory error: protected */
-    lua_pushvalue(L, fn_index);
-    if (lua_pcall(L, 1, 1, 0) != LUA_OK) {
-        lua_pop(L, 1);
-        free(cb);
-        return NULL;
-    }
-    cb->ref = (int)lua_tointeger(L, -1);
-    lua_pop(L, 1);
-    snprintf(cb->what, sizeof cb->what, "%s", what);
-    return cb;
-}
-
-volatile int as_lua_error_status = 0;
-volatile int as_lua_error_traced = 0;
-
-/* The last message the handler gave a traceback (or keep_error made of
- * one): a message that arrives with one already is passed on only when it
- * is that one, so a message that merely quotes "stack traceback:" (a
- * script's own, a file name) gets the handler's own traceback after it. */
-static void mark_traced(lua_State *L, int idx)
-{
-    lua_pushvalue(L, idx);
-    lua_setfield(L, LUA_REGISTRYINDEX, "activeshell.traced");
-}
-
-/* ... or that one with something put before it (a coroutine's wrap, an
- * error() that adds its position): the traceback is still its end */
-static int is_traced(lua_State *L, int idx)
-{
-    lua_getfield(L, LUA_REGISTRYINDEX, "activeshell.traced");
-    size_t n = 0, m = 0;
-    const char *mark = lua_type(L, -1) == LUA_TSTRING ? lua_tolstring(L, -1, &m) : NULL;
-    const char *msg = lua_type(L, idx) == LUA_TSTRING ? lua_tolstring(L, idx, &n) : NULL;
-    int r = mark && msg && m > 0 && n >= m && !memcmp(msg + n - m, mark, m);
-    lua_pop(L, 1);
-    return r;
-}
-
-int as_lua_msghandler(lua_State *L)
-{
-    as_lua_error_status = 1;
-    as_lua_error_traced = 0;
-    if (lua_istable(L, 1)) { /* {message=..., exit=2 | usage=true}: no traceback, its exit status */
-        int isnum;
-        lua_getfield(L, 1, "exit");
-        lua_Integer code = lua_tointegerx(L, -1, &isnum);
-        lua_getfield(L, 1, "usage");
-        as_lua_error_status = isnum && code > 0 && code < 126 ? (int)code : lua_toboolean(L, -1) ? 2 : 1;
-        lua_pop(L, 2);
-        lua_getfield(L, 1, "message");
-        if (lua_isstring(L, -1)) return 1;
-        lua_pop(L, 1);
-    }
-    const char *msg = lua_tostring(L, 1);
-    /* an error from a callback carries its own traceback already (the
-     * protected call of the callback): one is enough */
-    if (msg && is_traced(L, 1)) return as_lua_error_traced = 1;
-    if (!msg) {
-        if (luaL_callmeta(L, 1, "__tostring") && lua_type(L, -1) == LUA_TSTRING) return 1;
-        msg = lua_pushfstring(L, "(error object is a %s value)", luaL_typename(L, 1));
-    }
-    luaL_traceback(L, L, msg, 1);
-    mark_traced(L, -1);
-    as_lua_error_traced = 1;
-    return 1;
-}
-
-/* Once the budget is spent the hook fires on every instruction, so a
- * pcall inside the callback cannot swallow it: each instruction after the
- * pcall raises again, until the error leaves the callback. */
-static void budget_hook(lua_State *L, lua_Debug *ar)
-{
-    (void)ar;
-    lua_sethook(L, budget_hook, LUA_MASKCOUNT, 1);
-    luaL_error(L, "instruction budget of this callback exceeded");
-}
-
-/* What a trampoline hands its protected call: the callback, and for a
- * watch the springs that crossed. */
-typedef struct tramp_args {
-    lcallback *cb;
-    const as_crossing *c;
-    int n, initial, watch;
-} tramp_args;
-
-/* Inside the protection (args: tramp_args, the shell): the callback's
- * arguments are made here, so that a memory error in making them (the
- * cap reached by a watch's tables) is caught like the callback's own. */
-static int tramp_call(lua_State *L)
-{
-    const tramp_args *a = lua_touserdata(L, 1);
-    lua_rawgeti(L, LUA_REGISTRYINDEX, a->cb->ref);
-    lua_pushvalue(L, 2);
-    if (a->watch) {
-        lua_createtable(L, a->n, 0);
-        lua_createtable(L, a->n, 0);
-        for (int i = 0; i < a->n; i++) {
-            lua_pushinteger(L, a->c[i].spring + 1);
-            lua_rawseti(L, -3, i + 1);
-            lua_pushinteger(L, a->c[i].dir);
-            lua_rawseti(L, -2, i + 1);
-        }
-        lua_pushboolean(L, a->initial);
-    }
-    lua_call(L, a->watch ? 4 : 1, 1);
-    return 1;
-}
-
-/* A callback's message handler: an error object (a table: {message=,
- * exit=}, util.error's) is kept whole, so that the program still prints
- * it as one line and exits with its status; anything else as the
- * program's. */
-static int callback_msghandler(lua_State *L)
-{
-    if (lua_istable(L, 1)) return 1; /* its message made a string by keep_error */
-    return as_lua_msghandler(L);
-}
-
-/* Keeps a failed callback's error, "in <what>: <message>", in the
- * registry for do_run to raise (protected: it allocates). An error object
- * is copied with its fields and metatable, its message so prefixed. */
-static int keep_error(lua_State *L)
-{
-    lshell *ls = lua_touserdata(L, 2);
-    const lcallback *cb = lua_touserdata(L, 3);
-    if (lua_istable(L, 1)) {
-        lua_createtable(L, 0, 4);
-        lua_pushnil(L);
-        while (lua_next(L, 1)) {
-            lua_pushvalue(L, -2);
-            lua_insert(L, -2);
-            lua_rawset(L, 4);
-        }
-        lua_getfield(L, 1, "message"); /* read again: an __index may answer otherwise */
-        const char *m = lua_tostring(L, -1);
-        lua_pushfstring(L, "in %s: %s", cb->what, m ? m : "(error object)");
-        lua_setfield(L, 4, "message");
-        lua_pop(L, 1);
-        if (lua_getmetatable(L, 1)) lua_setmetatable(L, 4);
-    } else {
-        const char *m = lua_tostring(L, 1);
-        lua_pushfstring(L, "in %s: %s", cb->what, m ? m : "(error object)");
-        if (is_traced(L, 1)) mark_traced(L, -1); /* the callback's traceback, passed on as it is */
-    }
-    luaL_unref(L, LUA_REGISTRYINDEX, ls->err_ref);
-    ls->err_ref = luaL_ref(L, LUA_REGISTRYINDEX);
-    return 0;
-}
-
-/* Calls the callback through the one protected wrapper, with nothing
- * allocated outside a protected call (the run loop is C: an error that
- * escaped would leave it mid-step). On error keeps the message and
- * returns -1; else leaves its one result on the stack. */
-static int protected_call(lshell *ls, tramp_args *a)
-{
-    lua_State *L = ls->L;
-    lcallback *cb = a->cb;
-    if (!lua_checkstack(L, 6)) {
-        snprintf(ls->s->err, sizeof ls->s->err, "error in %s: Lua stack overflow", cb->what);
-        return -1;
-    }
-    int base = lua_gettop(L) + 1;
-    lua_pushcfunction(L, callback_msghandler);
-    lua_pushcfunction(L, tramp_call);
-    lua_pushlightuserdata(L, a);
-    lua_pushvalue(L, ls->self);
-    if (ls->budget > 0) lua_sethook(L, budget_hook, LUA_MASKCOUNT, (int)ls->budget);
-    int rc = lua_pcall(L, 2, 1, base);
-    if (ls->budget > 0) lua_sethook(L, NULL, 0, 0);
-    lua_remove(L, base);
-    if (rc == LUA_OK) return 0;
-    snprintf(ls->s->err, sizeof ls->s->err, "error in %s", cb->what);
-    lua_pushcfunction(L, keep_error);
-    lua_insert(L, -2);
-    lua_pushlightuserdata(L, ls);
-    lua_pushlightuserdata(L, cb);
-    if (lua_pcall(L, 3, 0, 0) != LUA_OK) { /* no memory even for the message */
-        lua_pop(L, 1);
-        luaL_unref(L, LUA_REGISTRYINDEX, ls->err_ref);
-        ls->err_ref = LUA_NOREF;
-        snprintf(ls->s->err, sizeof ls->s->err, "error in %s: %s", cb->what,
-                 rc == LUA_ERRMEM ? "not enough memory" : "(its message could not be kept: not enough memory)");
-    }
-    return -1;
-}
-
-/* After a callback that closed its own shell: the run stops there (the
- * shell takes no more calls), and do_run raises the error. */
-static int closed_by_callback(lshell *ls)
-{
-    if (!ls->closed) return 0;
-    lua_pop(ls->L, 1);
-    snprintf(ls->s->err, sizeof ls->s->err, "the shell was closed by a callback during the run");
-    return 1;
-}
-
-/* Hook trampoline: fn(s) -> nil | true (stop) | false */
-static int hook_tramp(as_shell *s, void *ud)
-{
-    (void)s;
-    tramp_args a = {ud, NULL, 0, 0, 0};
-    lshell *ls = a.cb->owner;
-    if (protected_call(ls, &a) || closed_by_callback(ls)) return AS_HOOK_ERROR;
-    int stop = lua_toboolean(ls->L, -1);
-    lua_pop(ls->L, 1);
-    return stop ? AS_HOOK_STOP : AS_HOOK_CONTINUE;
-}
-
-static int pred_tramp(as_shell *s, void *ud)
-{
-    (void)s;
-    tramp_args a = {ud, NULL, 0, 0, 0};
-    lshell *ls = a.cb->owner;
-    if (protected_call(ls, &a) || closed_by_callback(ls)) return -1;
-    int r = lua_toboolean(ls->L, -1);
-    lua_pop(ls->L, 1);
-    return r;
-}
-
-/* Watch trampoline: fn(s, ids, dirs, initial), ids 1-based, dirs +1 or -1. */
-static int watch_tramp(as_shell *s, const as_crossing *c, int n, int initial, void *ud)
-{
-    (void)s;
-    tramp_args a = {ud, c, n, initial, 1};
-    lshell *ls = a.cb->owner;
-    if (protected_call(ls, &a) || closed_by_callback(ls)) return AS_HOOK_ERROR;
-    int stop = lua_toboolean(ls->L, -1);
-    lua_pop(ls->L, 1);
-    return stop ? AS_HOOK_STOP : AS_HOOK_CONTINUE;
-}
-
-/* ---- argument helpers ---- */
-
-double as_lua_opt_number(lua_State *L, int t, const char *k, double def)
-{
-    int ty = lua_getfield(L, t, k);
-    double v = def;
-    if (ty != LUA_TNIL) {
-        /* a number, not a string that reads as one ({dt = "1e-3"} is a slip
-         * of a script's own, as the library's util.check takes it) */
-        if (ty != LUA_TNUMBER) luaL_error(L, "bad field '%s' (number expected, got %s)", k, luaL_typename(L, -1));
-        v = lua_tonumber(L, -1);
-    }
-    lua_pop(L, 1);
-    return v;
-}
-
-static int opt_field_bool(lua_State *L, int t, const char *k, int def)
-{
-    int ty = lua_getfield(L, t, k);
-    int v = def;
-    if (ty != LUA_TNIL) {
-        if (ty != LUA_TBOOLEAN) luaL_error(L, "bad field '%s' (boolean expected, got %s)", k, luaL_typename(L, -1));
-        v = lua_toboolean(L, -1);
-    }
-    lua_pop(L, 1);
-    return v;
-}
-
-/* Positive, finite and normal (a denormal step or mass is no number a
- * step can use: t + dt == t, or F / m overflows). */
-static double check_positive(lua_State *L, double v, const char *what)
-{
-    if (!(v >= DBL_MIN) || !isfinite(v)) {
-        char got[32];
-        snprintf(got, sizeof got, "%g", v); /* lua_pushfstring has no %g */
-        luaL_error(L, "%s must be a positive finite number (got %s)", what, got);
-    }
-    return v;
-}
-
-#define AS_TRIGGER_MAX_NESTING 16 /* levels of all/any/never tables, and tables in one list */
-
-/* ---- triggers from Lua tables: {every=N, phase=, period=, t0=, at=,
- * after=, before=, when=function, all={...}, any={...}, never={...}} ---- */
-
-/* A trigger's fields: its values, then its lists of trigger tables. */
-static const char *const trigger_values[] = {"every", "phase", "period", "t0", "at", "after", "before", "when"};
-static const char *const trigger_lists[] = {"all", "any", "never"};
-enum { N_TRIGGER_VALUES = sizeof trigger_values / sizeof *trigger_values,
-       N_TRIGGER_LISTS = sizeof trigger_lists / sizeof *trigger_lists };
-
-/* acc and t under a new node of kind; with no memory for it, both are
- * freed and *oom set (the caller raises once all is freed). */
-static as_trigger *combine(as_trigger *acc, as_trigger *t, int kind, int *oom)
-{
-    if (!acc) return t;
-    as_trigger *c = as_trigger_new(kind);
-    if (!c) {
-        as_trigger_free(acc);
-        as_trigger_free(t);
-        *oom = 1;
-        return NULL;
-    }
-    c->a = acc;
-    c->b = t;
-    return c;
-}
-
-/* Two passes over snapshot_trigger's plain copy of the table, whose shape
- * (tables, nesting, list lengths) it has checked: a dry one (dry = 1)
- * raises any error in the values before anything is allocated, so that a
- * bad trigger table leaks nothing; the second builds and raises nothing:
- * a node or callback it has no memory for sets *oom, and parse_trigger
- * frees the tree. */
-static as_trigger *parse_pass(lua_State *L, lshell *ls, int t, int dry, int *oom);
-
-/* A new node, or NULL and *oom set. */
-static as_trigger *new_node(int kind, int *oom)
-{
-    as_trigger *x = as_trigger_new(kind);
-    if (!x) *oom = 1;
-    return x;
-}
-
-/* Parses a list of trigger tables at stack index t and combines them. */
-static as_trigger *parse_list(lua_State *L, lshell *ls, int t, int kind, int dry, int *oom)
-{
-    as_trigger *acc = NULL;
-    lua_Integer n = luaL_len(L, t);
-    for (lua_Integer i = 1; i <= n; i++) {
-        lua_geti(L, t, i);
-        as_trigger *x = parse_pass(L, ls, lua_gettop(L), dry, oom);
-        lua_pop(L, 1);
-        if (!dry) acc = combine(acc, x, kind, oom);
-    }
-    if (dry) return NULL;
-    if (acc) return acc;
-    /* an empty list: all of none is always, any of none is never, NOT(ALWAYS) */
-    if (kind == AS_TRIG_AND) return new_node(AS_TRIG_ALWAYS, oom);
-    as_trigger *no = new_node(AS_TRIG_NOT, oom);
-    if (no && !(no->a = new_node(AS_TRIG_ALWAYS, oom))) {
-        as_trigger_free(no);
-        no = NULL;
-    }
-    return no;
-}
-
-/* A trigger's number field: 1 with *v set when present (NaN and the
- * infinities are refused: they would mean "always" or "never"), 0 when
- * absent. */
-static int trigger_number(lua_State *L, int t, const char *k, double *v)
-{
-    int present = lua_getfield(L, t, k) != LUA_TNIL;
-    lua_pop(L, 1);
-    if (!present) return 0;
-    *v = as_lua_opt_number(L, t, k, 0);
-    if (!isfinite(*v)) luaL_error(L, "trigger '%s' must be a finite number (got %f)", k, *v);
-    return 1;
-}
-
-
-static as_trigger *parse_pass(lua_State *L, lshell *ls, int t, int dry, int *oom)
-{
-    as_trigger *acc = NULL, *x;
-    if (dry) luaL_checkstack(L, 8, "trigger");
-    else if (!lua_checkstack(L, 8)) { /* the collector may have shrunk the stack since the dry pass */
-        *oom = 1;
-        return NULL;
-    }
-    double v;
-    if (trigger_number(L, t, "every", &v)) {
-        /* bounded: a double beyond the range of long does not convert */
-        if (v < 1 || v != floor(v) || v > 0x1p62) luaL_error(L, "trigger 'every' must be a positive integer (got %f)", v);
-        double phase = 0;
-        trigger_number(L, t, "phase", &phase);
-        if (phase != floor(phase) || fabs(phase) > 0x1p62) luaL_error(L, "trigger 'phase' must be an integer (got %f)", phase);
-        if (!dry && (x = new_node(AS_TRIG_EVERY, oom))) {
-            x->n = (long)v;
-            x->phase = (long)phase;
-            acc = combine(acc, x, AS_TRIG_AND, oom);
-        }
-    }
-    if (trigger_number(L, t, "period", &v)) {
-        double period = check_positive(L, v, "trigger 'period'"), t0 = ls->s->t;
-        trigger_number(L, t, "t0", &t0);
-        if (!dry && (x = new_node(AS_TRIG_PERIOD, oom))) {
-            x->period = period;
-            x->t0 = t0;
-            acc = combine(acc, x, AS_TRIG_AND, oom);
-        }
-    }
-    static const char *const times[] = {"at", "after", "before"};
-    static const int kinds[] = {AS_TRIG_AT, AS_TRIG_AFTER, AS_TRIG_BEFORE};
-    for (int i = 0; i < 3; i++) {
-        if (!trigger_number(L, t, times[i], &v) || dry || !(x = new_node(kinds[i], oom))) continue;
-        x->t0 = v;
-        acc = combine(acc, x, AS_TRIG_AND, oom);
-    }
-    if (lua_getfield(L, t, "when") != LUA_TNIL) {
-        if (!lua_isfunction(L, -1)) luaL_error(L, "trigger 'when' must be a function (got %s)", luaL_typename(L, -1));
-    }
-    if (!dry && !lua_isnil(L, -1) && (x = new_node(AS_TRIG_PREDICATE, oom))) {
-        x->pred = pred_tramp;
-        x->pred_ud = new_callback(L, ls, lua_gettop(L), "trigger predicate");
-        x->pred_free = free_callback;
-        if (!x->pred_ud) *oom = 1; /* (the node is freed with the tree: free_callback takes NULL) */
-        acc = combine(acc, x, AS_TRIG_AND, oom);
-    }
-    lua_pop(L, 1);
-    static const int lk[N_TRIGGER_LISTS] = {AS_TRIG_AND, AS_TRIG_OR, AS_TRIG_OR}; /* all, any, never */
-    for (int i = 0; i < N_TRIGGER_LISTS; i++) {
-        if (lua_getfield(L, t, trigger_lists[i]) != LUA_TNIL) {
-            x = parse_list(L, ls, lua_gettop(L), lk[i], dry, oom);
-            if (i == 2 && !dry) {
-                as_trigger *n = new_node(AS_TRIG_NOT, oom);
-                if (n) n->a = x;
-                else as_trigger_free(x);
-                x = n;
-            }
-            if (!dry) acc = combine(acc, x, AS_TRIG_AND, oom);
-        }
-        lua_pop(L, 1);
-    }
-    return acc;
-}
-
-/* Pushes a plain copy of the trigger table at t: its fields read once
- * (an __index may answer differently each time, or raise), its lists
- * copied in turn. Both passes then read the copy, which runs no Lua code,
- * so what the dry pass accepted the second builds. */
-#define AS_TRIGGER_MAX_TABLES 16384 /* in one trigger: a table listed many times counts each time */
-
-static void snapshot_trigger(lua_State *L, int t, int depth, int *tables)
-{
-    if (lua_type(L, t) != LUA_TTABLE) luaL_error(L, "trigger must be a table (got %s)", luaL_typename(L, t));
-    if (depth > AS_TRIGGER_MAX_NESTING)
-        luaL_error(L, "trigger tables nested deeper than %d (or a table that contains itself)", AS_TRIGGER_MAX_NESTING);
-    if (++*tables > AS_TRIGGER_MAX_TABLES)
-        luaL_error(L, "a trigger of more than %d tables (a table listed several times counts each time)",
-                   AS_TRIGGER_MAX_TABLES);
-    luaL_checkstack(L, 8, "trigger");
-    lua_createtable(L, 0, 4);
-    int c = lua_gettop(L);
-    for (int i = 0; i < N_TRIGGER_VALUES; i++) {
-        lua_getfield(L, t, trigger_values[i]);
-        lua_setfield(L, c, trigger_values[i]);
-    }
-    for (int i = 0; i < N_TRIGGER_LISTS; i++) {
-        const char *list = trigger_lists[i];
-        if (lua_getfield(L, t, list) == LUA_TNIL) {
-            lua_pop(L, 1);
-            continue;
-        }
-        int l = lua_gettop(L);
-        if (!lua_istable(L, l))
-            luaL_error(L, "trigger '%s' must be a list of trigger tables (got %s)", list, luaL_typename(L, l));
-        lua_Integer n = luaL_len(L, l);
-        if (n > AS_TRIGGER_MAX_NESTING || n < 0)
-            luaL_error(L, "a trigger list holds at most %d tables (got a length of %I)", AS_TRIGGER_MAX_NESTING, n);
-        /* one trigger table where a list is meant (any={every=2}) is a list
-         * of none, which would fire never (any) or always (all, never) */
-        lua_pushnil(L);
-        while (lua_next(L, l)) {
-            lua_pop(L, 1);
-            int isint;
-            lua_Integer k = lua_tointegerx(L, -1, &isint);
-            if (lua_type(L, -1) == LUA_TSTRING)
-                luaL_error(L, "trigger '%s' must be a list of trigger tables, as %s={{every=2}} (got the key '%s')", list,
-                           list, lua_tostring(L, -1));
-            if (!isint || lua_type(L, -1) != LUA_TNUMBER || k < 1 || k > n)
-                luaL_error(L, "trigger '%s' must be a list of trigger tables, as %s={{every=2}} (got a key of type %s)",
-                           list, list, luaL_typename(L, -1));
-        }
-        lua_createtable(L, (int)n, 0);
-        for (lua_Integer k = 1; k <= n; k++) {
-            lua_geti(L, l, k);
-            snapshot_trigger(L, lua_gettop(L), depth + 1, tables);
-            lua_rawseti(L, l + 1, k);
-            lua_pop(L, 1);
-        }
-        lua_setfield(L, c, list);
-        lua_pop(L, 1);
-    }
-}
-
-/* The trigger of the table at t (left off the stack as it was found). */
-static as_trigger *parse_trigger(lua_State *L, lshell *ls, int t)
-{
-    int tables = 0;
-    snapshot_trigger(L, t, 0, &tables);
-    int c = lua_gettop(L);
-    /* the field names held on the stack: the build pass then looks them up
-     * without making a string (an allocation that could raise) */
-    luaL_checkstack(L, N_TRIGGER_VALUES + N_TRIGGER_LISTS, "trigger");
-    for (int k = 0; k < N_TRIGGER_VALUES; k++) lua_pushstring(L, trigger_values[k]);
-    for (int k = 0; k < N_TRIGGER_LISTS; k++) lua_pushstring(L, trigger_lists[k]);
-    int oom = 0;
-    parse_pass(L, ls, c, 1, &oom);
-    as_trigger *trig = parse_pass(L, ls, c, 0, &oom);
-    lua_settop(L, c - 1);
-    if (oom) {
-        as_trigger_free(trig);
-        luaL_error(L, "not enough memory");
-    }
-    return trig;
-}
-
 /* ---- the shell object ---- */
 
 /* s.threads = n (the value at index idx): a whole number 1..AS_MAX_THREADS. */
@@ -693,8 +142,8 @@ static int l_globe(lua_State *L)
     lua_setiuservalue(L, -2, 1);
     if (!lua_isnoneornil(L, 1)) {
         as_dynamics *dy = &ls->s->dyn;
-        dy->dt = check_positive(L, as_lua_opt_number(L, 1, "dt", dy->dt), "dt");
-        dy->m = check_positive(L, as_lua_opt_number(L, 1, "m", dy->m), "m");
+        dy->dt = as_lua_check_positive(L, as_lua_opt_number(L, 1, "dt", dy->dt), "dt");
+        dy->m = as_lua_check_positive(L, as_lua_opt_number(L, 1, "m", dy->m), "m");
         dy->zeta = as_lua_opt_number(L, 1, "zeta", dy->zeta);
         if (!(dy->zeta >= 0) || !isfinite(dy->zeta)) return luaL_error(L, "zeta must be finite and >= 0");
         if (lua_getfield(L, 1, "integrator") != LUA_TNIL) {
@@ -753,173 +202,6 @@ static int l_tostring(lua_State *L)
     as_shell *s = ls->s;
     lua_pushfstring(L, "shell(%d vertices, %d springs, t=%f, p=%f)", s->nv, s->ns, s->t, s->pressure);
     return 1;
-}
-
-/* ---- views: per-spring and per-vertex arrays without copying ---- */
-
-enum view_field {
-    V_K, V_L0, V_K0, V_CURV, V_LEN, V_STRAIN, V_TENSION, V_KIND, V_CIRCLE, V_INDEX,
-    V_SA, V_SB, V_POS, V_VEL, V_FORCE, V_COUNT
-};
-static const char *const view_names[V_COUNT] = {
-    "K", "l0", "K0", "curvature", "length", "strain", "tension", "kind", "circle", "index",
-    "a", "b", "x", "v", "force"};
-
-typedef struct lview {
-    lshell *ls;
-    int field;
-} lview;
-
-static int view_len(const lview *w)
-{
-    return w->field >= V_POS ? w->ls->s->nv : w->ls->s->ns;
-}
-
-static lview *check_view(lua_State *L, int i)
-{
-    lview *w = luaL_checkudata(L, i, VIEW_MT);
-    if (!w->ls->s || w->ls->closed) luaL_error(L, "view of a freed shell");
-    return w;
-}
-
-/* The index as an exact integer; anything outside 1..n (2^32 + 1
- * included: no narrowing before the range check) comes back as 0. */
-static int view_index_arg(lua_State *L, lview *w, int n)
-{
-    int ok;
-    lua_Integer i = lua_tointegerx(L, 2, &ok);
-    if (!ok) luaL_error(L, "%s index must be an integer (got %s)", view_names[w->field], luaL_typename(L, 2));
-    return i >= 1 && i <= n ? (int)i : 0;
-}
-
-static void push_vec3(lua_State *L, const double *p)
-{
-    lua_createtable(L, 3, 0);
-    for (int k = 0; k < 3; k++) {
-        lua_pushnumber(L, p[k]);
-        lua_rawseti(L, -2, k + 1);
-    }
-}
-
-static int l_view_index(lua_State *L)
-{
-    lview *w = check_view(L, 1);
-    as_shell *s = w->ls->s;
-    int n = view_len(w), i = view_index_arg(L, w, n);
-    if (i == 0) {
-        lua_pushnil(L); /* ipairs stops here; out-of-range reads are nil */
-        return 1;
-    }
-    i--;
-    switch (w->field) {
-    case V_K: lua_pushnumber(L, s->K[i]); break;
-    case V_L0: lua_pushnumber(L, s->l0[i]); break;
-    case V_K0: lua_pushnumber(L, s->K0[i]); break;
-    case V_CURV: lua_pushnumber(L, as_quantity(s, AS_Q_CURVATURE)[i]); break;
-    case V_LEN: lua_pushnumber(L, as_quantity(s, AS_Q_LENGTH)[i]); break;
-    case V_STRAIN: lua_pushnumber(L, as_quantity(s, AS_Q_STRAIN)[i]); break;
-    case V_TENSION: lua_pushnumber(L, as_quantity(s, AS_Q_TENSION)[i]); break;
-    case V_KIND: lua_pushstring(L, s->kind[i] == AS_LAT ? "lat" : "long"); break;
-    case V_CIRCLE: lua_pushinteger(L, s->circle[i] + 1); break;
-    case V_INDEX: lua_pushinteger(L, s->index[i] + 1); break;
-    case V_SA: lua_pushinteger(L, s->sa[i] + 1); break;
-    case V_SB: lua_pushinteger(L, s->sb[i] + 1); break;
-    case V_POS: push_vec3(L, s->x + 3 * i); break;
-    case V_VEL: push_vec3(L, s->v + 3 * i); break;
-    case V_FORCE: as_forces_for_reader(s); push_vec3(L, s->f + 3 * i); break;
-    }
-    return 1;
-}
-
-static void read_vec3(lua_State *L, int idx, double *out)
-{
-    luaL_checktype(L, idx, LUA_TTABLE);
-    for (int k = 0; k < 3; k++) {
-        lua_geti(L, idx, k + 1);
-        int ok;
-        out[k] = lua_tonumberx(L, -1, &ok);
-        if (!ok || !isfinite(out[k])) luaL_error(L, "vector component %d must be a finite number", k + 1);
-        lua_pop(L, 1);
-    }
-}
-
-/* The number written to element i (0-based) of a view: "K[3]: a number is
- * expected (got string)", not "bad argument #3 to 'newindex'". */
-static double view_number(lua_State *L, const lview *w, int i)
-{
-    int ok;
-    double v = lua_tonumberx(L, 3, &ok);
-    if (!ok) {
-        luaL_error(L, "%s[%d]: a number is expected (got %s)", view_names[w->field], i + 1, luaL_typename(L, 3));
-    }
-    return v;
-}
-
-static int l_view_newindex(lua_State *L)
-{
-    lview *w = check_view(L, 1);
-    as_shell *s = w->ls->s;
-    int n = view_len(w), i = view_index_arg(L, w, n);
-    if (i == 0) return luaL_error(L, "%s index %s out of range 1..%d", view_names[w->field], luaL_tolstring(L, 2, NULL), n);
-    i--;
-    switch (w->field) {
-    case V_K:
-        if (as_set_K(s, i, view_number(L, w, i))) return luaL_error(L, "K[%d]: %s", i + 1, s->err);
-        break;
-    case V_L0:
-        if (as_set_l0(s, i, view_number(L, w, i))) return luaL_error(L, "l0[%d]: %s", i + 1, s->err);
-        break;
-    case V_K0: {
-        double k = view_number(L, w, i);
-        if (!(k >= 0) || !isfinite(k)) return luaL_error(L, "K0[%d] must be finite and >= 0", i + 1);
-        s->K0[i] = k;
-        break;
-    }
-    case V_POS:
-    case V_VEL: {
-        double p[3];
-        read_vec3(L, 3, p);
-        as_resident_sync(s); /* a no-op: Lua runs between runs or in a synced callback */
-        memcpy((w->field == V_POS ? s->x : s->v) + 3 * i, p, sizeof p);
-        if (w->field == V_POS) as_touch_positions(s);
-        else as_touch_velocities(s);
-        break;
-    }
-    default:
-        return luaL_error(L, "%s is read-only", view_names[w->field]);
-    }
-    return 0;
-}
-
-static int l_view_len(lua_State *L)
-{
-    lua_pushinteger(L, view_len(check_view(L, 1)));
-    return 1;
-}
-
-static int l_view_tostring(lua_State *L)
-{
-    lview *w = check_view(L, 1);
-    lua_pushfstring(L, "view(%s, %d)", view_names[w->field], view_len(w));
-    return 1;
-}
-
-/* Pushes the (cached) view of field f of the shell at index 1. */
-static void push_view(lua_State *L, lshell *ls, int f)
-{
-    lua_getiuservalue(L, 1, 1);
-    if (lua_rawgeti(L, -1, f + 1) == LUA_TNIL) {
-        lua_pop(L, 1);
-        lview *w = lua_newuserdatauv(L, sizeof *w, 1);
-        w->ls = ls;
-        w->field = f;
-        luaL_setmetatable(L, VIEW_MT);
-        lua_pushvalue(L, 1);
-        lua_setiuservalue(L, -2, 1); /* the view keeps its shell alive */
-        lua_pushvalue(L, -1);
-        lua_rawseti(L, -3, f + 1);
-    }
-    lua_remove(L, -2);
 }
 
 /* ---- methods ---- */
@@ -1166,11 +448,11 @@ static int l_run(lua_State *L)
     double ms = as_lua_opt_number(L, 2, "max_steps", 0);
     if (!(ms >= 0) || ms != floor(ms) || ms > 0x1p62) return luaL_error(L, "run: max_steps must be an integer in 0..2^62");
     d.max_steps = (long)ms;
-    d.steady = opt_field_bool(L, 2, "steady", 1);
+    d.steady = as_lua_opt_bool(L, 2, "steady", 1);
     double vtol = as_lua_opt_number(L, 2, "vtol", s->steady.vtol);
     double settle = as_lua_opt_number(L, 2, "settle", s->steady.settle);
     double ce = as_lua_opt_number(L, 2, "check_every", s->steady.check_every);
-    check_positive(L, vtol, "run: vtol");
+    as_lua_check_positive(L, vtol, "run: vtol");
     if (!(settle >= 0) || !isfinite(settle)) return luaL_error(L, "run: settle must be finite and >= 0");
     if (!(ce >= 1 && ce <= 1e9) || ce != floor(ce)) return luaL_error(L, "run: check_every must be an integer in 1..10^9");
     if (d.tmax == INFINITY && !d.steady && d.max_steps == 0)
@@ -1215,7 +497,7 @@ static int push_added(lua_State *L, lshell *ls, long long id, as_trigger *trig, 
 {
     if (id < 0) {
         as_trigger_free(trig);
-        free_callback(cb);
+        as_lua_free_callback(cb);
         return luaL_error(L, "%s", ls->s->err);
     }
     lua_pushinteger(L, id);
@@ -1240,16 +522,16 @@ static int l_on(lua_State *L)
         needs = needs_flags(L, 4);
         /* the name stays on the stack until it is copied: an __index may have made it */
         if (lua_getfield(L, 4, "name") != LUA_TNIL) name = luaL_checkstring(L, -1);
-        trig = parse_trigger(L, ls, 4);
+        trig = as_lua_parse_trigger(L, ls, 4);
     }
     char what[48];
     snprintf(what, sizeof what, "%s callback '%s'", point ? "after_step" : "before_force", name);
-    lcallback *cb = new_callback(L, ls, 3, what);
+    lcallback *cb = as_lua_new_callback(L, ls, 3, what);
     if (!cb) {
         as_trigger_free(trig);
         return luaL_error(L, "not enough memory");
     }
-    return push_added(L, ls, as_add_hook(ls->s, point, trig, hook_tramp, cb, free_callback, needs, name), trig, cb);
+    return push_added(L, ls, as_add_hook(ls->s, point, trig, as_lua_hook_tramp, cb, as_lua_free_callback, needs, name), trig, cb);
 }
 
 /* s:watch{quantity="curvature", threshold=, fn=, initial=true, every=, name=} -> id */
@@ -1272,7 +554,7 @@ static int l_watch(lua_State *L)
     if (lua_getfield(L, 2, "fn") != LUA_TFUNCTION)
         return luaL_error(L, "watch: fn must be a function (got %s)", luaL_typename(L, -1));
     int fn = lua_gettop(L);
-    int initial = opt_field_bool(L, 2, "initial", 1);
+    int initial = as_lua_opt_bool(L, 2, "initial", 1);
     const char *name = "rule";
     /* the name stays on the stack until it is copied: an __index may have made it */
     if (lua_getfield(L, 2, "name") != LUA_TNIL) name = luaL_checkstring(L, -1);
@@ -1280,15 +562,15 @@ static int l_watch(lua_State *L)
     int has_every = lua_getfield(L, 2, "every") != LUA_TNIL;
     int has_period = lua_getfield(L, 2, "period") != LUA_TNIL;
     lua_pop(L, 2);
-    if (has_every || has_period) trig = parse_trigger(L, ls, 2);
+    if (has_every || has_period) trig = as_lua_parse_trigger(L, ls, 2);
     char what[48];
     snprintf(what, sizeof what, "watch '%s'", name);
-    lcallback *cb = new_callback(L, ls, fn, what);
+    lcallback *cb = as_lua_new_callback(L, ls, fn, what);
     if (!cb) {
         as_trigger_free(trig);
         return luaL_error(L, "not enough memory");
     }
-    return push_added(L, ls, as_add_watch(ls->s, q, thr, initial, trig, watch_tramp, cb, free_callback, name), trig, cb);
+    return push_added(L, ls, as_add_watch(ls->s, q, thr, initial, trig, as_lua_watch_tramp, cb, as_lua_free_callback, name), trig, cb);
 }
 
 /* s:remove(id): ids are exact integers; one never issued, already removed
@@ -1443,9 +725,8 @@ static int l_index(lua_State *L)
     }
     if (ty == LUA_TNUMBER) {
         lua_Integer f = lua_tointeger(L, -1);
-        if (f < 0 || f >= V_COUNT) return luaL_error(L, "shell field '%s': no such view", lua_tostring(L, 2));
         lua_pop(L, 1);
-        push_view(L, ls, (int)f);
+        if (!as_lua_push_view(L, ls, f)) return luaL_error(L, "shell field '%s': no such view", lua_tostring(L, 2));
         return 1;
     }
     lua_pop(L, 1);
@@ -1630,13 +911,8 @@ int as_lua_register_shell(lua_State *L, int mod)
 {
     static const luaL_Reg stats_meta[] = {{"__tostring", l_stats_tostring}, {NULL, NULL}};
     static const luaL_Reg shell_meta[] = {{"__gc", l_gc}, {"__close", l_close}, {"__tostring", l_tostring}, {NULL, NULL}};
-    static const luaL_Reg view_meta[] = {{"__index", l_view_index}, {"__newindex", l_view_newindex},
-                                         {"__len", l_view_len}, {"__tostring", l_view_tostring}, {NULL, NULL}};
     luaL_newmetatable(L, STATS_MT);
     luaL_setfuncs(L, stats_meta, 0);
-    lua_pop(L, 1);
-    luaL_newmetatable(L, VIEW_MT);
-    luaL_setfuncs(L, view_meta, 0);
     lua_pop(L, 1);
     lua_createtable(L, 0, 2); /* pcall and xpcall, for free_is_safe */
     lua_rawgeti(L, LUA_REGISTRYINDEX, LUA_RIDX_GLOBALS);
@@ -1658,10 +934,7 @@ int as_lua_register_shell(lua_State *L, int mod)
     lua_pushliteral(L, SHELL_MT);
     lua_setfield(L, mt, "__metatable");
     lua_newtable(L); /* getters: views by number, properties by function */
-    for (int f = 0; f < V_COUNT; f++) {
-        lua_pushinteger(L, f);
-        lua_setfield(L, -2, view_names[f]);
-    }
+    as_lua_register_views(L, -1);
     lua_pushvalue(L, -1);
     lua_setfield(L, mt, "get");
     luaL_newlib(L, methods);

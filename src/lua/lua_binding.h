@@ -1,0 +1,64 @@
+/* The binding's own types and entry points, shared by its files
+ * (lua_*.c) and seen by nothing else: the shell's userdata, a Lua
+ * callback, and what each concern gives the others. The program's view
+ * of the binding is lua_shell.h. */
+#ifndef AS_LUA_BINDING_H
+#define AS_LUA_BINDING_H
+
+#include "activeshell.h"
+#include "lua_shell.h"
+
+#include <lua.h>
+
+#define SHELL_MT "activeshell.shell"
+#define VIEW_MT "activeshell.view"
+#define STATS_MT "activeshell.runstats"
+
+/* The userdata of a shell. L and self are set while a run is in progress so
+ * that hooks can call back into the running thread with the shell. */
+typedef struct lshell {
+    as_shell *s;
+    lua_State *L;    /* thread running s:run, NULL when idle */
+    int self;        /* stack index of the shell userdata in L */
+    int running;
+    int closed;      /* closed (<close>): no method takes it any more; its arrays (s) are
+                      * freed once no C code can hold them (release_closed) */
+    int err_ref;     /* message of the callback that failed */
+    long budget;     /* instruction budget per callback (0: none) */
+} lshell;
+
+/* A Lua function registered as a hook, watch or trigger predicate. */
+typedef struct lcallback {
+    lshell *owner;
+    lua_State *main;
+    int ref;
+    char what[48];
+} lcallback;
+
+/* lua_callbacks.c: a Lua function as a C callback (NULL when there is no
+ * memory for it; it never raises), its free, and the trampolines the run
+ * loop calls (each runs the function protected, keeps its error for the
+ * run to raise, and stops the run when the callback closed its shell). */
+lcallback *as_lua_new_callback(lua_State *L, lshell *ls, int fn_index, const char *what);
+void as_lua_free_callback(void *ud);
+int as_lua_hook_tramp(as_shell *s, void *ud);
+int as_lua_pred_tramp(as_shell *s, void *ud);
+int as_lua_watch_tramp(as_shell *s, const as_crossing *c, int n, int initial, void *ud);
+
+/* lua_options.c: a boolean option (def when absent) and a positive,
+ * finite, normal number (an error naming what otherwise). */
+int as_lua_opt_bool(lua_State *L, int t, const char *k, int def);
+double as_lua_check_positive(lua_State *L, double v, const char *what);
+
+/* lua_triggers.c: the trigger of the trigger table at t, read once (its
+ * predicates become callbacks of ls); raises on a bad table, leaking
+ * nothing. */
+as_trigger *as_lua_parse_trigger(lua_State *L, lshell *ls, int t);
+
+/* lua_views.c: the views' metatable, and their names into the getters
+ * table at index getters (name -> view number); pushes the (cached) view
+ * number f of the shell ls at index 1, 0 when f names no view. */
+void as_lua_register_views(lua_State *L, int getters);
+int as_lua_push_view(lua_State *L, lshell *ls, lua_Integer f);
+
+#endif

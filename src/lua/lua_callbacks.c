@@ -1,0 +1,277 @@
+/* Lua functions as the core's callbacks (hooks, watches, trigger
+ * predicates): each is called through one protected trampoline, so that
+ * nothing a callback does (an error, a memory error in making its
+ * arguments, a spent instruction budget, closing its own shell) leaves the
+ * C run loop mid-step; its error is kept for the run to raise. Also the
+ * program's one message handler. */
+#include "activeshell.h"
+#include "internal.h"
+#include "lua_binding.h"
+
+#include <lauxlib.h>
+#include <lua.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+void as_lua_free_callback(void *ud)
+{
+    lcallback *cb = ud;
+    if (!cb) return;
+    luaL_unref(cb->main, LUA_REGISTRYINDEX, cb->ref);
+    free(cb);
+}
+
+static int ref_value(lua_State *L)
+{
+    lua_pushinteger(L, luaL_ref(L, LUA_REGISTRYINDEX));
+    return 1;
+}
+
+/* The callback of the function at fn_index (absolute), or NULL when there
+ * is no memory for it. It never raises: the callers free what they built
+ * before (a trigger's nodes) and raise then, so a memory error leaks
+ * nothing. */
+lcallback *as_lua_new_callback(lua_State *L, lshell *ls, int fn_index, const char *what)
+{
+    lcallback *cb = malloc(sizeof *cb);
+    if (!cb || !lua_checkstack(L, 3)) {
+        free(cb);
+        return NULL;
+    }
+    cb->owner = ls;
+    lua_pushthread(L);
+    lua_rawgeti(L, LUA_REGISTRYINDEX, LUA_RIDX_MAINTHREAD);
+    cb->main = lua_tothread(L, -1);
+    lua_pop(L, 2);
+    lua_pushcfunction(L, ref_value); /* luaL_ref may raise a memory error: protected */
+    lua_pushvalue(L, fn_index);
+    if (lua_pcall(L, 1, 1, 0) != LUA_OK) {
+        lua_pop(L, 1);
+        free(cb);
+        return NULL;
+    }
+    cb->ref = (int)lua_tointeger(L, -1);
+    lua_pop(L, 1);
+    snprintf(cb->what, sizeof cb->what, "%s", what);
+    return cb;
+}
+
+volatile int as_lua_error_status = 0;
+volatile int as_lua_error_traced = 0;
+
+/* The last message the handler gave a traceback (or keep_error made of
+ * one): a message that arrives with one already is passed on only when it
+ * is that one, so a message that merely quotes "stack traceback:" (a
+ * script's own, a file name) gets the handler's own traceback after it. */
+static void mark_traced(lua_State *L, int idx)
+{
+    lua_pushvalue(L, idx);
+    lua_setfield(L, LUA_REGISTRYINDEX, "activeshell.traced");
+}
+
+/* ... or that one with something put before it (a coroutine's wrap, an
+ * error() that adds its position): the traceback is still its end */
+static int is_traced(lua_State *L, int idx)
+{
+    lua_getfield(L, LUA_REGISTRYINDEX, "activeshell.traced");
+    size_t n = 0, m = 0;
+    const char *mark = lua_type(L, -1) == LUA_TSTRING ? lua_tolstring(L, -1, &m) : NULL;
+    const char *msg = lua_type(L, idx) == LUA_TSTRING ? lua_tolstring(L, idx, &n) : NULL;
+    int r = mark && msg && m > 0 && n >= m && !memcmp(msg + n - m, mark, m);
+    lua_pop(L, 1);
+    return r;
+}
+
+int as_lua_msghandler(lua_State *L)
+{
+    as_lua_error_status = 1;
+    as_lua_error_traced = 0;
+    if (lua_istable(L, 1)) { /* {message=..., exit=2 | usage=true}: no traceback, its exit status */
+        int isnum;
+        lua_getfield(L, 1, "exit");
+        lua_Integer code = lua_tointegerx(L, -1, &isnum);
+        lua_getfield(L, 1, "usage");
+        as_lua_error_status = isnum && code > 0 && code < 126 ? (int)code : lua_toboolean(L, -1) ? 2 : 1;
+        lua_pop(L, 2);
+        lua_getfield(L, 1, "message");
+        if (lua_isstring(L, -1)) return 1;
+        lua_pop(L, 1);
+    }
+    const char *msg = lua_tostring(L, 1);
+    /* an error from a callback carries its own traceback already (the
+     * protected call of the callback): one is enough */
+    if (msg && is_traced(L, 1)) return as_lua_error_traced = 1;
+    if (!msg) {
+        if (luaL_callmeta(L, 1, "__tostring") && lua_type(L, -1) == LUA_TSTRING) return 1;
+        msg = lua_pushfstring(L, "(error object is a %s value)", luaL_typename(L, 1));
+    }
+    luaL_traceback(L, L, msg, 1);
+    mark_traced(L, -1);
+    as_lua_error_traced = 1;
+    return 1;
+}
+
+/* Once the budget is spent the hook fires on every instruction, so a
+ * pcall inside the callback cannot swallow it: each instruction after the
+ * pcall raises again, until the error leaves the callback. */
+static void budget_hook(lua_State *L, lua_Debug *ar)
+{
+    (void)ar;
+    lua_sethook(L, budget_hook, LUA_MASKCOUNT, 1);
+    luaL_error(L, "instruction budget of this callback exceeded");
+}
+
+/* What a trampoline hands its protected call: the callback, and for a
+ * watch the springs that crossed. */
+typedef struct tramp_args {
+    lcallback *cb;
+    const as_crossing *c;
+    int n, initial, watch;
+} tramp_args;
+
+/* Inside the protection (args: tramp_args, the shell): the callback's
+ * arguments are made here, so that a memory error in making them (the
+ * cap reached by a watch's tables) is caught like the callback's own. */
+static int tramp_call(lua_State *L)
+{
+    const tramp_args *a = lua_touserdata(L, 1);
+    lua_rawgeti(L, LUA_REGISTRYINDEX, a->cb->ref);
+    lua_pushvalue(L, 2);
+    if (a->watch) {
+        lua_createtable(L, a->n, 0);
+        lua_createtable(L, a->n, 0);
+        for (int i = 0; i < a->n; i++) {
+            lua_pushinteger(L, a->c[i].spring + 1);
+            lua_rawseti(L, -3, i + 1);
+            lua_pushinteger(L, a->c[i].dir);
+            lua_rawseti(L, -2, i + 1);
+        }
+        lua_pushboolean(L, a->initial);
+    }
+    lua_call(L, a->watch ? 4 : 1, 1);
+    return 1;
+}
+
+/* A callback's message handler: an error object (a table: {message=,
+ * exit=}, util.error's) is kept whole, so that the program still prints
+ * it as one line and exits with its status; anything else as the
+ * program's. */
+static int callback_msghandler(lua_State *L)
+{
+    if (lua_istable(L, 1)) return 1; /* its message made a string by keep_error */
+    return as_lua_msghandler(L);
+}
+
+/* Keeps a failed callback's error, "in <what>: <message>", in the
+ * registry for do_run to raise (protected: it allocates). An error object
+ * is copied with its fields and metatable, its message so prefixed. */
+static int keep_error(lua_State *L)
+{
+    lshell *ls = lua_touserdata(L, 2);
+    const lcallback *cb = lua_touserdata(L, 3);
+    if (lua_istable(L, 1)) {
+        lua_createtable(L, 0, 4);
+        lua_pushnil(L);
+        while (lua_next(L, 1)) {
+            lua_pushvalue(L, -2);
+            lua_insert(L, -2);
+            lua_rawset(L, 4);
+        }
+        lua_getfield(L, 1, "message"); /* read again: an __index may answer otherwise */
+        const char *m = lua_tostring(L, -1);
+        lua_pushfstring(L, "in %s: %s", cb->what, m ? m : "(error object)");
+        lua_setfield(L, 4, "message");
+        lua_pop(L, 1);
+        if (lua_getmetatable(L, 1)) lua_setmetatable(L, 4);
+    } else {
+        const char *m = lua_tostring(L, 1);
+        lua_pushfstring(L, "in %s: %s", cb->what, m ? m : "(error object)");
+        if (is_traced(L, 1)) mark_traced(L, -1); /* the callback's traceback, passed on as it is */
+    }
+    luaL_unref(L, LUA_REGISTRYINDEX, ls->err_ref);
+    ls->err_ref = luaL_ref(L, LUA_REGISTRYINDEX);
+    return 0;
+}
+
+/* Calls the callback through the one protected wrapper, with nothing
+ * allocated outside a protected call (the run loop is C: an error that
+ * escaped would leave it mid-step). On error keeps the message and
+ * returns -1; else leaves its one result on the stack. */
+static int protected_call(lshell *ls, tramp_args *a)
+{
+    lua_State *L = ls->L;
+    lcallback *cb = a->cb;
+    if (!lua_checkstack(L, 6)) {
+        snprintf(ls->s->err, sizeof ls->s->err, "error in %s: Lua stack overflow", cb->what);
+        return -1;
+    }
+    int base = lua_gettop(L) + 1;
+    lua_pushcfunction(L, callback_msghandler);
+    lua_pushcfunction(L, tramp_call);
+    lua_pushlightuserdata(L, a);
+    lua_pushvalue(L, ls->self);
+    if (ls->budget > 0) lua_sethook(L, budget_hook, LUA_MASKCOUNT, (int)ls->budget);
+    int rc = lua_pcall(L, 2, 1, base);
+    if (ls->budget > 0) lua_sethook(L, NULL, 0, 0);
+    lua_remove(L, base);
+    if (rc == LUA_OK) return 0;
+    snprintf(ls->s->err, sizeof ls->s->err, "error in %s", cb->what);
+    lua_pushcfunction(L, keep_error);
+    lua_insert(L, -2);
+    lua_pushlightuserdata(L, ls);
+    lua_pushlightuserdata(L, cb);
+    if (lua_pcall(L, 3, 0, 0) != LUA_OK) { /* no memory even for the message */
+        lua_pop(L, 1);
+        luaL_unref(L, LUA_REGISTRYINDEX, ls->err_ref);
+        ls->err_ref = LUA_NOREF;
+        snprintf(ls->s->err, sizeof ls->s->err, "error in %s: %s", cb->what,
+                 rc == LUA_ERRMEM ? "not enough memory" : "(its message could not be kept: not enough memory)");
+    }
+    return -1;
+}
+
+/* After a callback that closed its own shell: the run stops there (the
+ * shell takes no more calls), and do_run raises the error. */
+static int closed_by_callback(lshell *ls)
+{
+    if (!ls->closed) return 0;
+    lua_pop(ls->L, 1);
+    snprintf(ls->s->err, sizeof ls->s->err, "the shell was closed by a callback during the run");
+    return 1;
+}
+
+/* Hook trampoline: fn(s) -> nil | true (stop) | false */
+int as_lua_hook_tramp(as_shell *s, void *ud)
+{
+    (void)s;
+    tramp_args a = {ud, NULL, 0, 0, 0};
+    lshell *ls = a.cb->owner;
+    if (protected_call(ls, &a) || closed_by_callback(ls)) return AS_HOOK_ERROR;
+    int stop = lua_toboolean(ls->L, -1);
+    lua_pop(ls->L, 1);
+    return stop ? AS_HOOK_STOP : AS_HOOK_CONTINUE;
+}
+
+int as_lua_pred_tramp(as_shell *s, void *ud)
+{
+    (void)s;
+    tramp_args a = {ud, NULL, 0, 0, 0};
+    lshell *ls = a.cb->owner;
+    if (protected_call(ls, &a) || closed_by_callback(ls)) return -1;
+    int r = lua_toboolean(ls->L, -1);
+    lua_pop(ls->L, 1);
+    return r;
+}
+
+/* Watch trampoline: fn(s, ids, dirs, initial), ids 1-based, dirs +1 or -1. */
+int as_lua_watch_tramp(as_shell *s, const as_crossing *c, int n, int initial, void *ud)
+{
+    (void)s;
+    tramp_args a = {ud, c, n, initial, 1};
+    lshell *ls = a.cb->owner;
+    if (protected_call(ls, &a) || closed_by_callback(ls)) return AS_HOOK_ERROR;
+    int stop = lua_toboolean(ls->L, -1);
+    lua_pop(ls->L, 1);
+    return stop ? AS_HOOK_STOP : AS_HOOK_CONTINUE;
+}
