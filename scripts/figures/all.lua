@@ -48,6 +48,9 @@ local cfg = {
   grid = {
     model1 = shell.sweep.range(0.05, 0.09, 0.0025),
     model2 = shell.sweep.range(0.05, 0.09, 0.0025),
+    -- below the figures' range, for the paper's "increasing the pressure
+    -- increases the fraction of activated longitudinal springs" below p_c
+    model1_low = { 0.005, 0.01, 0.02, 0.03, 0.04 },
   },
   -- the smallest jump (|ln A ratio| or |d D/2R| or |d f|) that counts as a transition in a scan
   min_jump = { model1 = 0.08, model2 = 0.08, model3 = 0.08 },
@@ -160,9 +163,12 @@ stage("steady-state sweeps", function()
   -- model 3 with the other definition of the turn through the pole (docs/pole.md)
   add("model3", 1e-2, cfg.grid.model3, { pole = "ring" })
   for _, m in ipairs(MODELS) do add(m, 1e-2, cfg.grid[m], { perturb = 1e-4 }) end
+  local low = #list + 1 -- model 1 below the figures' range
+  add("model1", cfg.fig_dt.model1, cfg.grid.model1_low)
   local rows = L.run(list)
   for i, t in ipairs(list) do
-    local key = t.model .. (t.perturb and "_perturbed" or "") .. (t.pole and "_" .. t.pole or "") .. "@" .. t.dt
+    local key = (i >= low and "model1_low" or t.model .. (t.perturb and "_perturbed" or "") .. (t.pole and "_" .. t.pole or ""))
+      .. "@" .. t.dt
     R.sweeps[key] = R.sweeps[key] or {}
     table.insert(R.sweeps[key], rows[i])
   end

@@ -147,10 +147,23 @@ return function(R, h)
       claim { claim = "Model 1 below p_c: the area grows with p, f_lat = 0", paper = "\"increasing the pressure increases ... the surface area\" (\"the latitudinal springs are not activated\")",
         ours = ("A %.0f -> %.0f over p = %s-%s (%d pressures), f_lat = 0: %s"):format(rows[1].A, rows[#rows].A, fmtp(rows[1].p), fmtp(rows[#rows].p), #rows, tostring(flat0)),
         dt = g(m1dt), criterion = "A strictly increasing over the sweep below p_c and f_lat = 0", verdict = verdict(incA and flat0) }
+      -- the figures' range (0.05 up) against the whole of p < p_c: the
+      -- fraction may be saturated in the first and still grow in the second
+      local all = {}
+      for _, r in ipairs(rows_of("model1_low", m1dt)) do all[#all + 1] = r end
+      for _, r in ipairs(rows) do all[#all + 1] = r end
+      table.sort(all, function(x, y) return x.p < y.p end)
+      local nondec, sat = true, nil
+      for i, r in ipairs(all) do
+        if i > 1 and r.f_long < all[i - 1].f_long then nondec = false end
+        if not sat and r.f_long == all[#all].f_long then sat = r.p end
+      end
+      local a1, a2 = all[1].f_long, all[#all].f_long
       claim { claim = "Model 1 below p_c: the excited longitudinal fraction grows with p", paper = "\"increasing the pressure increases both the fraction of activated longitudinal springs ...\"",
-        ours = ("f_long %.4f -> %.4f over p = %s-%s (%d pressures)"):format(f1, f2, fmtp(rows[1].p), fmtp(rows[#rows].p), #rows),
-        dt = g(m1dt), criterion = "agrees: never decreasing and f_long(last) > f_long(first); differs: constant or decreasing",
-        verdict = verdict(nondecF and f2 > f1) }
+        ours = ("f_long %.4f -> %.4f over p = %s-%s (%d pressures), at %.4f from p = %s on; over the figures' p = %s-%s: %.4f -> %.4f"):format(
+          a1, a2, fmtp(all[1].p), fmtp(all[#all].p), #all, a2, fmtp(sat), fmtp(rows[1].p), fmtp(rows[#rows].p), f1, f2),
+        dt = g(m1dt), criterion = "agrees: over p < p_c never decreasing and f_long(last) > f_long(first); partly: so only over the figures' 0.05 <= p < p_c; differs: constant or decreasing over both",
+        verdict = verdict(nondec and a2 > a1, nondecF and f2 > f1) }
     end
   end
   if tr1 and kept(tr1.by_dt[m1dt]) then
