@@ -11,9 +11,26 @@
  * m = 1, zeta = 6; pressure: force per area).
  *
  * Indices in this API are 0-based; the Lua binding presents them 1-based.
- * Pointers must be valid unless a function says that NULL is allowed
- * (as in the C library); a shell belongs to one thread at a time, and a
- * callback may not step, run or free the shell that called it.
+ * A shell belongs to one thread at a time, and a callback may not step,
+ * run or free the shell that called it.
+ *
+ * NULL. A pointer may be NULL only where this header says so: as_globe's
+ * def (the defaults), as_set_vertex's x or v, as_spring_ends's a and b,
+ * the stats of as_run and as_fire, a callback's name, trigger (fires
+ * always), ud and free_ud, as_switch_counts's fast, as_write_vtk's one
+ * path, as_load's extra and extra_len, an array whose count is 0 (as_save's
+ * extra, as_checksum's data, the data sets of as_write_vtk_fields and the
+ * entries of as_write_pvd), as_write_pvd_parts's parts (all 0), a NULL
+ * trigger to as_trigger_check and as_trigger_depth, every err (or errlen 0: the
+ * message is then not kept), and free(NULL)'s no-ops as_free(NULL),
+ * as_trigger_free(NULL) and as_trigger_reset(NULL, t). Any other NULL is
+ * refused, never followed: the call returns its failure value (AS_EINVAL
+ * for a status, -1 for an id, index or count, NaN for a quantity, NULL for
+ * a pointer, 0 from as_checksum, all fields 0 for a struct, nothing done
+ * for a void; a vector it was to fill is NaN, ids -1) and the message
+ * "FUNCTION: ARG is NULL" goes to as_error(s) when s is a shell it may
+ * change (not const), to err when it takes one, and always to
+ * as_error(NULL): the calling thread's last such refusal.
  */
 #ifndef ACTIVESHELL_H
 #define ACTIVESHELL_H
@@ -197,7 +214,7 @@ void as_spring_ends(const as_shell *s, int spring, int *a, int *b);
 as_dynamics as_get_dynamics(const as_shell *s);
 int as_set_dynamics(as_shell *s, const as_dynamics *d); /* AS_OK or AS_EINVAL (message in as_error) */
 int as_set_vertex(as_shell *s, int vertex, const double x[3], const double v[3]); /* either may be NULL */
-const char *as_error(const as_shell *s); /* the last error's message */
+const char *as_error(const as_shell *s); /* the last error's message; NULL: this thread's last NULL refused */
 long long as_force_evals(const as_shell *s);
 
 /* A signal handler's way to stop every run at its next step boundary
@@ -221,10 +238,10 @@ double as_now(void);
 /* Lifecycle. */
 int as_globe(as_shell **out, const as_globe_def *def, char *err, size_t errlen);
 void as_free(as_shell *s);
-as_shell *as_clone(const as_shell *s); /* state and topology; no hooks; NULL without memory */
+as_shell *as_clone(const as_shell *src); /* state and topology; no hooks; NULL without memory */
 /* as_clone with its reason: AS_OK, or AS_ENOMEM with err naming the cap
  * or the memory that was missing ("clone: the memory cap of ..."). */
-int as_clone_into(as_shell **out, const as_shell *s, char *err, size_t errlen);
+int as_clone_into(as_shell **out, const as_shell *src, char *err, size_t errlen);
 
 /* Spring parameters (springs 0..ns-1; AS_EINVAL outside, or for K < 0,
  * l0 <= 0 or a non-finite value); as_set_K records a switch for the
@@ -402,10 +419,10 @@ int as_save(const as_shell *s, const char *path, const void *extra, size_t extra
 /* *out: a new shell; *extra (malloc'ed, free it; NULL when empty) and
  * *extra_len: the blob. extra and extra_len may be NULL to ignore it. */
 int as_load(as_shell **out, const char *path, void **extra, size_t *extra_len, char *err, size_t errlen);
-/* The same in memory: as_save_mem gives a malloc'ed *buf of *len bytes. */
-int as_save_mem(const as_shell *s, const void *extra, size_t extra_len, void **buf, size_t *len, char *err,
+/* The same in memory: as_save_mem gives a malloc'ed *out of *out_len bytes. */
+int as_save_mem(const as_shell *s, const void *extra, size_t extra_len, void **out, size_t *out_len, char *err,
                 size_t errlen);
-int as_load_mem(as_shell **out, const void *buf, size_t len, void **extra, size_t *extra_len, char *err,
+int as_load_mem(as_shell **out, const void *data, size_t len, void **extra, size_t *extra_len, char *err,
                 size_t errlen);
 /* Watch states read by as_load wait with the shell until this call, which
  * applies them to the watches installed by then and drops them. Returns

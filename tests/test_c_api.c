@@ -5,6 +5,7 @@
 #include "activeshell.h"
 #include "tap.h"
 
+#include <ctype.h>
 #include <limits.h>
 #include <math.h>
 #include <stdlib.h>
@@ -286,6 +287,233 @@ static void test_vtk_fields(void)
     as_free(s);
 }
 
+/* ---- NULL: the header's rule, walked over the whole public API ---- */
+
+/* The cases' calls as written (NULL_CASE's #call), so that every function
+ * of the header taking a pointer can be looked for among them. */
+static const char *null_calls[256];
+static int nnull_calls;
+
+/* One NULL given: the call's result is its failure value (cond) and the
+ * message "want" ("FUNCTION: ARG is NULL") is in as_error(NULL) and, when
+ * the call had one to write, in where (s->err or err; NULL: none). */
+static void null_case(const char *call, int cond, const char *want, const char *where)
+{
+    if (nnull_calls < 256) null_calls[nnull_calls++] = call;
+    const char *msg = as_error(NULL);
+    int said = !want || (strstr(msg, want) && (!where || strstr(where, want)));
+    ok(cond && said, "%s: refused (%s)%s%s", call, cond ? "its failure value" : "NOT its failure value",
+       said ? "" : ", message missing; as_error(NULL) says: ", said ? "" : msg);
+}
+#define NULL_CASE(call, cond, want, where) null_case(#call, ((void)(call), (cond)), want, where)
+
+static int hook_nothing(as_shell *s, void *ud) { return AS_HOOK_CONTINUE; }
+
+static void test_null_arguments(void)
+{
+    as_shell *none = NULL, *s = test_globe(15, 28), *o = (as_shell *)1;
+    const double *x = as_positions(s);
+    double *f = calloc(3 * (size_t)as_vertex_count(s), sizeof *f), *chi = calloc((size_t)as_spring_count(s), sizeof *chi);
+    double v3[3] = {0, 0, 0}, r;
+    const double *p = (const double *)1;
+    int a = 0, b = 0, i = 0;
+    long long id;
+    char err[256] = "", dir[] = "/tmp/as_null_XXXXXX", path[64];
+    if (!mkdtemp(dir)) return;
+    snprintf(path, sizeof path, "%s/n", dir);
+    as_dynamics d = as_get_dynamics(s);
+    as_numerics_def nd = as_default_numerics();
+    as_run_def def = {1, 0, 0};
+    as_run_stats st;
+    as_trigger *t = as_trigger_new(AS_TRIG_ALWAYS);
+    void *buf = NULL;
+    size_t len = 0;
+    const long *fast = (const long *)1;
+    as_dynamics dz;
+    as_numerics_def nz;
+    as_numerics_stats sz;
+    double times[1] = {0};
+    const char *files[1] = {"a.vtp"}, *names[1] = {"u"};
+    const double *data[1] = {x};
+    /* a NULL shell: the reads */
+    NULL_CASE(i = as_vertex_count(none), i == -1, "as_vertex_count: s is NULL", NULL);
+    NULL_CASE(i = as_spring_count(none), i == -1, "as_spring_count: s is NULL", NULL);
+    NULL_CASE(r = as_time(none), isnan(r), "as_time: s is NULL", NULL);
+    NULL_CASE(i = (int)as_step_count(none), i == -1, "as_step_count: s is NULL", NULL);
+    NULL_CASE(r = as_get_pressure(none), isnan(r), "as_get_pressure: s is NULL", NULL);
+    NULL_CASE(as_set_pressure(none, 1), 1, "as_set_pressure: s is NULL", NULL);
+    NULL_CASE(p = as_positions(none), !p, "as_positions: s is NULL", NULL);
+    NULL_CASE(p = as_velocities(none), !p, "as_velocities: s is NULL", NULL);
+    NULL_CASE(p = as_spring_constants(none), !p, "as_spring_constants: s is NULL", NULL);
+    NULL_CASE(p = as_rest_lengths(none), !p, "as_rest_lengths: s is NULL", NULL);
+    NULL_CASE(as_spring_ends(none, 0, &a, &b), a == -1 && b == -1, "as_spring_ends: s is NULL", NULL);
+    NULL_CASE(dz = as_get_dynamics(none), dz.dt == 0 && dz.m == 0, "as_get_dynamics: s is NULL", NULL);
+    NULL_CASE(i = (int)as_force_evals(none), i == -1, "as_force_evals: s is NULL", NULL);
+    NULL_CASE(i = as_watch_bound(none), i == -1, "as_watch_bound: s is NULL", NULL);
+    NULL_CASE(as_set_watch_bound(none, 1), 1, "as_set_watch_bound: s is NULL", NULL);
+    NULL_CASE(i = as_callback_count(none), i == -1, "as_callback_count: s is NULL", NULL);
+    NULL_CASE(p = (const double *)as_callback_at(none, 0), !p, "as_callback_at: s is NULL", NULL);
+    NULL_CASE(i = as_watch_count(none), i == -1, "as_watch_count: s is NULL", NULL);
+    NULL_CASE(p = (const double *)as_watch_at(none, 0), !p, "as_watch_at: s is NULL", NULL);
+    NULL_CASE(i = as_pending_watches(none), i == -1, "as_pending_watches: s is NULL", NULL);
+    NULL_CASE(i = as_spring_id(none, AS_LAT, 0, 0), i == -1, "as_spring_id: s is NULL", NULL);
+    NULL_CASE(p = as_quantity(none, AS_Q_LENGTH), !p, "as_quantity: s is NULL", NULL);
+    NULL_CASE(nz = as_get_numerics(none), nz.rtol == 0 && nz.atol == 0, "as_get_numerics: s is NULL", NULL);
+    NULL_CASE(sz = as_get_numerics_stats(none), sz.accepted == 0 && isnan(sz.chatter_t), "as_get_numerics_stats: s is NULL", NULL);
+    NULL_CASE(p = (const double *)as_switch_counts(none, &fast), !p && !fast, "as_switch_counts: s is NULL", NULL);
+    /* the observables: NaN */
+    NULL_CASE(r = as_area(none), isnan(r), "as_area: s is NULL", NULL);
+    NULL_CASE(r = as_volume(none), isnan(r), "as_volume: s is NULL", NULL);
+    NULL_CASE(r = as_pole_distance(none), isnan(r), "as_pole_distance: s is NULL", NULL);
+    NULL_CASE(r = as_equatorial_radius(none), isnan(r), "as_equatorial_radius: s is NULL", NULL);
+    NULL_CASE(r = as_aspect(none), isnan(r), "as_aspect: s is NULL", NULL);
+    NULL_CASE(r = as_excited_fraction(none, AS_LAT), isnan(r), "as_excited_fraction: s is NULL", NULL);
+    NULL_CASE(r = as_max_speed(none), isnan(r), "as_max_speed: s is NULL", NULL);
+    NULL_CASE(r = as_shape_speed(none), isnan(r), "as_shape_speed: s is NULL", NULL);
+    NULL_CASE(r = as_kinetic_energy(none), isnan(r), "as_kinetic_energy: s is NULL", NULL);
+    NULL_CASE(r = as_asymmetry(none), isnan(r), "as_asymmetry: s is NULL", NULL);
+    NULL_CASE(r = as_max_force(none), isnan(r), "as_max_force: s is NULL", NULL);
+    NULL_CASE(r = as_stable_dt(none), isnan(r), "as_stable_dt: s is NULL", NULL);
+    NULL_CASE(r = as_spring_energy(none, x), isnan(r), "as_spring_energy: s is NULL", NULL);
+    NULL_CASE(r = as_spring_energy(s, NULL), isnan(r), "as_spring_energy: x is NULL", NULL);
+    NULL_CASE(as_com_velocity(none, v3), isnan(v3[0]) && isnan(v3[2]), "as_com_velocity: s is NULL", NULL);
+    NULL_CASE(as_com_velocity(s, NULL), 1, "as_com_velocity: vc is NULL", NULL);
+    NULL_CASE(as_net_force(none, v3), isnan(v3[1]), "as_net_force: s is NULL", NULL);
+    NULL_CASE(as_net_force(s, NULL), 1, "as_net_force: fnet is NULL", as_error(s));
+    /* forces and curvature: nothing written */
+    NULL_CASE(as_forces(none), 1, "as_forces: s is NULL", NULL);
+    NULL_CASE(as_spring_forces(none, x, f), 1, "as_spring_forces: s is NULL", NULL);
+    NULL_CASE(as_spring_forces(s, NULL, f), 1, "as_spring_forces: x is NULL", as_error(s));
+    NULL_CASE(as_spring_forces(s, x, NULL), 1, "as_spring_forces: f is NULL", as_error(s));
+    NULL_CASE(as_pressure_forces(none, x, 0.1, f), 1, "as_pressure_forces: s is NULL", NULL);
+    NULL_CASE(as_pressure_forces(s, NULL, 0.1, f), 1, "as_pressure_forces: x is NULL", as_error(s));
+    NULL_CASE(as_pressure_forces(s, x, 0.1, NULL), 1, "as_pressure_forces: f is NULL", as_error(s));
+    NULL_CASE(as_curvature(none, x, 1, chi), 1, "as_curvature: s is NULL", NULL);
+    NULL_CASE(as_curvature(s, NULL, 1, chi), 1, "as_curvature: x is NULL", as_error(s));
+    NULL_CASE(as_curvature(s, x, 1, NULL), 1, "as_curvature: chi is NULL", as_error(s));
+    NULL_CASE(as_pole_curvature(none, x, 1, chi), 1, "as_pole_curvature: s is NULL", NULL);
+    NULL_CASE(as_pole_curvature(s, NULL, 1, chi), 1, "as_pole_curvature: x is NULL", NULL);
+    NULL_CASE(as_pole_curvature(s, x, 1, NULL), 1, "as_pole_curvature: chi is NULL", NULL);
+    /* the setters and actions: AS_EINVAL */
+    NULL_CASE(i = as_set_dynamics(none, &d), i == AS_EINVAL, "as_set_dynamics: s is NULL", NULL);
+    NULL_CASE(i = as_set_dynamics(s, NULL), i == AS_EINVAL, "as_set_dynamics: d is NULL", as_error(s));
+    NULL_CASE(i = as_set_vertex(none, 0, v3, NULL), i == AS_EINVAL, "as_set_vertex: s is NULL", NULL);
+    NULL_CASE(i = as_set_K(none, 0, 1), i == AS_EINVAL, "as_set_K: s is NULL", NULL);
+    NULL_CASE(i = as_set_l0(none, 0, 1), i == AS_EINVAL, "as_set_l0: s is NULL", NULL);
+    NULL_CASE(as_touch_positions(none), 1, "as_touch_positions: s is NULL", NULL);
+    NULL_CASE(i = as_set_threads(none, 1), i == AS_EINVAL, "as_set_threads: s is NULL", NULL);
+    NULL_CASE(i = as_set_integrator(none, AS_INT_EXP), i == AS_EINVAL, "as_set_integrator: s is NULL", NULL);
+    NULL_CASE(i = as_mark_velocity_full(none), i == AS_EINVAL, "as_mark_velocity_full: s is NULL", NULL);
+    NULL_CASE(i = as_set_numerics(none, &nd), i == AS_EINVAL, "as_set_numerics: s is NULL", NULL);
+    NULL_CASE(i = as_set_numerics(s, NULL), i == AS_EINVAL, "as_set_numerics: d is NULL", as_error(s));
+    NULL_CASE(i = as_step(none), i == AS_EINVAL, "as_step: s is NULL", NULL);
+    memset(&st, 0x55, sizeof st);
+    NULL_CASE(i = as_run(none, &def, &st), i == AS_EINVAL && st.reason == AS_STOP_ERROR && st.steps == 0, "as_run: s is NULL", NULL);
+    memset(&st, 0x55, sizeof st);
+    NULL_CASE(i = as_run(s, NULL, &st), i == AS_EINVAL && st.reason == AS_STOP_ERROR, "as_run: def is NULL", as_error(s));
+    memset(&st, 0x55, sizeof st);
+    NULL_CASE(i = as_fire(none, 1e-6, 10, &st), i == AS_EINVAL && st.reason == AS_STOP_ERROR, "as_fire: s is NULL", NULL);
+    NULL_CASE(id = as_add_hook(none, AS_HOOK_AFTER_STEP, NULL, hook_nothing, NULL, NULL, 0, "h"), id == -1, "as_add_hook: s is NULL", NULL);
+    NULL_CASE(id = as_add_watch(none, AS_Q_CURVATURE, 0.1, 1, NULL, watch_nothing, NULL, NULL, "w"), id == -1, "as_add_watch: s is NULL", NULL);
+    NULL_CASE(i = as_remove(none, 1), i == AS_EINVAL, "as_remove: s is NULL", NULL);
+    NULL_CASE(i = as_trigger_fires(none, t), i == -1, "as_trigger_fires: s is NULL", NULL);
+    NULL_CASE(i = as_trigger_check(t, NULL, 2, err, sizeof err), i == AS_EINVAL, "as_trigger_check: others is NULL", err);
+    /* the lifecycle: out and the source */
+    NULL_CASE(i = as_globe(NULL, NULL, err, sizeof err), i == AS_EINVAL, "as_globe: out is NULL", err);
+    NULL_CASE(o = as_clone(none), !o, "as_clone: src is NULL", NULL);
+    o = (as_shell *)1;
+    NULL_CASE(i = as_clone_into(&o, none, err, sizeof err), i == AS_EINVAL && !o, "as_clone_into: src is NULL", err);
+    NULL_CASE(i = as_clone_into(NULL, s, err, sizeof err), i == AS_EINVAL, "as_clone_into: out is NULL", err);
+    /* files */
+    NULL_CASE(i = as_write_vtk(none, path, NULL, 0), i == AS_EINVAL, "as_write_vtk: s is NULL", NULL);
+    NULL_CASE(i = as_write_vtp(none, path), i == AS_EINVAL, "as_write_vtp: s is NULL", NULL);
+    NULL_CASE(i = as_write_vtp(s, NULL), i == AS_EINVAL, "as_write_vtp: path is NULL", as_error(s));
+    NULL_CASE(i = as_write_vtk_fields(none, path, NULL, 0, 1, names, data), i == AS_EINVAL, "as_write_vtk_fields: s is NULL", NULL);
+    NULL_CASE(i = as_write_vtp_fields(none, path, 1, names, data), i == AS_EINVAL, "as_write_vtp_fields: s is NULL", NULL);
+    NULL_CASE(i = as_write_vtp_fields(s, NULL, 1, names, data), i == AS_EINVAL, "as_write_vtp_fields: path is NULL", as_error(s));
+    NULL_CASE(i = as_write_pvd(NULL, 1, times, files, err, sizeof err), i == AS_EINVAL, "as_write_pvd_parts: path is NULL", err);
+    NULL_CASE(i = as_write_pvd(path, 1, NULL, files, err, sizeof err), i == AS_EINVAL, "as_write_pvd_parts: times is NULL", err);
+    NULL_CASE(i = as_write_pvd_parts(path, 1, times, NULL, NULL, err, sizeof err), i == AS_EINVAL, "as_write_pvd_parts: files is NULL", err);
+    NULL_CASE(i = as_export_npz(none, path), i == AS_EINVAL, "as_export_npz: s is NULL", NULL);
+    NULL_CASE(i = as_export_npz(s, NULL), i == AS_EINVAL, "as_export_npz: path is NULL", as_error(s));
+    NULL_CASE(i = as_save(none, path, NULL, 0, err, sizeof err), i == AS_EINVAL, "as_save: s is NULL", err);
+    NULL_CASE(i = as_save(s, NULL, NULL, 0, err, sizeof err), i == AS_EINVAL, "as_save: path is NULL", err);
+    NULL_CASE(i = as_save_mem(none, NULL, 0, &buf, &len, err, sizeof err), i == AS_EINVAL && !buf, "as_save_mem: s is NULL", err);
+    NULL_CASE(i = as_save_mem(s, NULL, 0, NULL, &len, err, sizeof err), i == AS_EINVAL, "as_save_mem: out is NULL", err);
+    NULL_CASE(i = as_save_mem(s, NULL, 0, &buf, NULL, err, sizeof err), i == AS_EINVAL && !buf, "as_save_mem: out_len is NULL", err);
+    NULL_CASE(i = as_load(NULL, path, NULL, NULL, err, sizeof err), i == AS_EINVAL, "as_load: out is NULL", err);
+    o = (as_shell *)1;
+    NULL_CASE(i = as_load(&o, NULL, NULL, NULL, err, sizeof err), i == AS_EINVAL && !o, "as_load: path is NULL", err);
+    NULL_CASE(i = as_load_mem(NULL, x, 64, NULL, NULL, err, sizeof err), i == AS_EINVAL, "as_load_mem: out is NULL", err);
+    o = (as_shell *)1;
+    NULL_CASE(i = as_load_mem(&o, NULL, 64, NULL, NULL, err, sizeof err), i == AS_EINVAL && !o, "as_load_mem: data is NULL", err);
+    NULL_CASE(i = as_restore_watches(none, err, sizeof err), i == -1, "as_restore_watches: s is NULL", err);
+    NULL_CASE(len = (size_t)as_checksum(NULL, 4), len == 0, "as_checksum: data is NULL", NULL);
+    /* names */
+    NULL_CASE(i = as_pole_from_name(NULL), i == -1, "as_pole_from_name: name is NULL", NULL);
+    NULL_CASE(i = as_integrator_from_name(NULL), i == -1, "as_integrator_from_name: name is NULL", NULL);
+    NULL_CASE(i = as_quantity_from_name(NULL), i == -1, "as_quantity_from_name: name is NULL", NULL);
+    /* the NULLs the header allows: free(NULL)'s no-ops, no trigger, no message buffer */
+    NULL_CASE(as_free(NULL), 1, NULL, NULL);
+    NULL_CASE(as_trigger_free(NULL), 1, NULL, NULL);
+    NULL_CASE(as_trigger_reset(NULL, 0), 1, NULL, NULL);
+    NULL_CASE(i = as_trigger_depth(NULL), i == 0, NULL, NULL);
+    NULL_CASE(i = as_trigger_check(NULL, NULL, 0, NULL, 0), i == AS_OK, NULL, NULL);
+    NULL_CASE(p = (const double *)as_error(NULL), p && strstr((const char *)p, "is NULL"), NULL, NULL);
+    NULL_CASE(i = as_set_vertex(s, 0, NULL, NULL), i == AS_OK, NULL, NULL);
+    as_globe_def bad = {-1, 15, 28};
+    o = (as_shell *)1;
+    NULL_CASE(i = as_globe(&o, &bad, NULL, 256), i == AS_EINVAL && !o, NULL, NULL);
+    NULL_CASE(i = as_load(&o, "/nonexistent/as_null", NULL, NULL, NULL, 0), i == AS_EIO && !o, NULL, NULL);
+    o = NULL;
+    NULL_CASE(i = as_clone_into(&o, s, NULL, 0), i == AS_OK && o, NULL, NULL);
+    as_free(o);
+    NULL_CASE(i = as_run(s, &def, NULL), i == AS_OK && as_time(s) >= 1 - 1e-9, NULL, NULL);
+    ok(access(path, F_OK) != 0, "no call given a NULL wrote a file");
+    remove(path);
+    rmdir(dir);
+    as_trigger_free(t);
+    free(f), free(chi);
+    as_free(s);
+
+    /* every function of the header that takes a pointer is among the cases */
+    FILE *h = fopen("include/activeshell.h", "r");
+    if (!h) {
+        tap_skip("every function of the header that takes a pointer is walked", "include/activeshell.h not found from here");
+        return;
+    }
+    static char text[65536];
+    size_t n = fread(text, 1, sizeof text - 1, h);
+    fclose(h);
+    text[n] = 0;
+    for (char *c = strstr(text, "/*"); c; c = strstr(c, "/*")) { /* comments out */
+        char *e = strstr(c + 2, "*/");
+        size_t k = e ? (size_t)(e + 2 - c) : strlen(c);
+        memset(c, ' ', k);
+    }
+    int listed = 0, missing = 0;
+    char first[64] = "";
+    for (char *c = text; (c = strstr(c, "as_")); c++) {
+        if (c > text && (isalnum((unsigned char)c[-1]) || c[-1] == '_' || c[-1] == '(')) continue; /* (*as_hook_fn) */
+        size_t k = 3;
+        while (isalnum((unsigned char)c[k]) || c[k] == '_') k++;
+        if (c[k] != '(' || k >= sizeof first) continue;
+        char *close = strchr(c + k, ')');
+        if (!close || !memchr(c + k, '*', (size_t)(close - c - k))) continue; /* no pointer taken */
+        char name[64];
+        memcpy(name, c, k + 1), name[k + 1] = 0; /* "as_run(" */
+        listed++;
+        int found = 0;
+        for (int j = 0; j < nnull_calls && !found; j++) {
+            const char *at = strstr(null_calls[j], name);
+            found = at && (at == null_calls[j] || !(isalnum((unsigned char)at[-1]) || at[-1] == '_'));
+        }
+        if (!found && !missing++) snprintf(first, sizeof first, "%s", name);
+    }
+    ok(listed > 80 && !missing, "the cases call each of the header's %d functions taking a pointer with a NULL (%d missing%s%s)",
+       listed, missing, missing ? ", the first " : "", first);
+}
+
 int main(void)
 {
     test_triggers();
@@ -294,5 +522,6 @@ int main(void)
     test_workspaces_counted();
     test_globes_and_indices();
     test_vtk_fields();
+    test_null_arguments();
     return tap_done();
 }

@@ -32,23 +32,51 @@ double as_now(void)
     return ts.tv_sec + 1e-9 * ts.tv_nsec;
 }
 
-int as_vertex_count(const as_shell *s) { return s->nv; }
-int as_spring_count(const as_shell *s) { return s->ns; }
-double as_time(const as_shell *s) { return s->t; }
-long as_step_count(const as_shell *s) { return s->step; }
-double as_get_pressure(const as_shell *s) { return s->pressure; }
-void as_set_pressure(as_shell *s, double p) { s->pressure = p; }
-const double *as_positions(const as_shell *s) { return s->x; }
-const double *as_velocities(const as_shell *s) { return s->v; }
-const double *as_spring_constants(const as_shell *s) { return s->K; }
-const double *as_rest_lengths(const as_shell *s) { return s->l0; }
-const char *as_error(const as_shell *s) { return s->err; }
-long long as_force_evals(const as_shell *s) { return s->force_evals; }
-as_dynamics as_get_dynamics(const as_shell *s) { return s->dyn; }
+/* A read of a NULL shell answers its failure value (-1, NaN, NULL, a
+ * struct of zeros), the message in as_error(NULL). */
+int as_vertex_count(const as_shell *s) { AS_NEED(s, NULL, NULL, 0, -1); return s->nv; }
+int as_spring_count(const as_shell *s) { AS_NEED(s, NULL, NULL, 0, -1); return s->ns; }
+double as_time(const as_shell *s) { AS_NEED(s, NULL, NULL, 0, NAN); return s->t; }
+long as_step_count(const as_shell *s) { AS_NEED(s, NULL, NULL, 0, -1); return s->step; }
+double as_get_pressure(const as_shell *s) { AS_NEED(s, NULL, NULL, 0, NAN); return s->pressure; }
+void as_set_pressure(as_shell *s, double p) { AS_NEED(s, NULL, NULL, 0, ); s->pressure = p; }
+const double *as_positions(const as_shell *s) { AS_NEED(s, NULL, NULL, 0, NULL); return s->x; }
+const double *as_velocities(const as_shell *s) { AS_NEED(s, NULL, NULL, 0, NULL); return s->v; }
+const double *as_spring_constants(const as_shell *s) { AS_NEED(s, NULL, NULL, 0, NULL); return s->K; }
+const double *as_rest_lengths(const as_shell *s) { AS_NEED(s, NULL, NULL, 0, NULL); return s->l0; }
+long long as_force_evals(const as_shell *s) { AS_NEED(s, NULL, NULL, 0, -1); return s->force_evals; }
+as_dynamics as_get_dynamics(const as_shell *s)
+{
+    AS_NEED(s, NULL, NULL, 0, (as_dynamics){0});
+    return s->dyn;
+}
+
+/* The last refusal of a NULL argument on this thread (as_error(NULL)),
+ * or of another call without a shell to hold its message:
+ * per thread, so that one thread's slip is not read as another's. */
+static _Thread_local char null_err[256];
+
+const char *as_error(const as_shell *s) { return s ? s->err : null_err; }
+
+void as_refuse(as_shell *s, char *err, size_t errlen, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(null_err, sizeof null_err, fmt, ap);
+    va_end(ap);
+    if (s) snprintf(s->err, sizeof s->err, "%s", null_err);
+    if (err && errlen) snprintf(err, errlen, "%s", null_err);
+}
+
+void as_null_arg(as_shell *s, char *err, size_t errlen, const char *fn, const char *arg)
+{
+    as_refuse(s, err, errlen, "%s: %s is NULL", fn, arg);
+}
 
 void as_spring_ends(const as_shell *s, int spring, int *a, int *b)
 {
-    int ok = spring >= 0 && spring < s->ns;
+    int ok = s && spring >= 0 && spring < s->ns;
+    if (!s) as_null_arg(NULL, NULL, 0, __func__, "s");
     if (a) *a = ok ? s->sa[spring] : -1;
     if (b) *b = ok ? s->sb[spring] : -1;
 }
@@ -69,6 +97,8 @@ const char *as_dynamics_problem(const as_dynamics *d)
 
 int as_set_dynamics(as_shell *s, const as_dynamics *d)
 {
+    AS_NEED(s, NULL, NULL, 0, AS_EINVAL);
+    AS_NEED(d, s, NULL, 0, AS_EINVAL);
     const char *bad = as_dynamics_problem(d);
     /* the adaptive methods (bs32, dopri5) cannot step the wedge (symmetry.c) */
     if (!bad && s->symmetry && d->integrator >= AS_INT_BS32) bad = "symmetry='axial' steps with a fixed-step method";
@@ -85,6 +115,7 @@ int as_set_dynamics(as_shell *s, const as_dynamics *d)
 
 int as_set_vertex(as_shell *s, int i, const double x[3], const double v[3])
 {
+    AS_NEED(s, NULL, NULL, 0, AS_EINVAL);
     if (i < 0 || i >= s->nv) {
         snprintf(s->err, sizeof s->err, "vertex %d out of range 0..%d", i, s->nv - 1);
         return AS_EINVAL;
@@ -116,5 +147,5 @@ int as_fail(as_shell *s, int code, const char *fmt, ...)
     return code;
 }
 
-void as_set_watch_bound(as_shell *s, int on) { s->watch_bound = on != 0; }
-int as_watch_bound(const as_shell *s) { return s->watch_bound; }
+void as_set_watch_bound(as_shell *s, int on) { AS_NEED(s, NULL, NULL, 0, ); s->watch_bound = on != 0; }
+int as_watch_bound(const as_shell *s) { AS_NEED(s, NULL, NULL, 0, -1); return s->watch_bound; }

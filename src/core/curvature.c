@@ -224,6 +224,9 @@ void AS_K(as_curvature_block)(as_shell *s, const as_grid *g, const double *x, in
 #if AS_LEVEL == 1
 void as_curvature(as_shell *s, const double *x, int exact, double *chi)
 {
+    AS_NEED(s, NULL, NULL, 0, );
+    AS_NEED(x, s, NULL, 0, );
+    AS_NEED(chi, s, NULL, 0, );
     as_curv_fn curvature_block = as_kernels()->curv;
     as_grid g;
     as_grid_map(s, &g);

@@ -360,10 +360,19 @@ static void add_parts(as_shell *s, const double *x, double p, int parts, double 
     for (int i = 0, n = 3 * s->nv; i < n; i++) f[i] += tmp[i];
 }
 
-void as_spring_forces(as_shell *s, const double *x, double *f) { add_parts(s, x, 0, PARTS_SPRINGS, f); }
+void as_spring_forces(as_shell *s, const double *x, double *f)
+{
+    AS_NEED(s, NULL, NULL, 0, );
+    AS_NEED(x, s, NULL, 0, );
+    AS_NEED(f, s, NULL, 0, );
+    add_parts(s, x, 0, PARTS_SPRINGS, f);
+}
 
 void as_pressure_forces(as_shell *s, const double *x, double p, double *f)
 {
+    AS_NEED(s, NULL, NULL, 0, );
+    AS_NEED(x, s, NULL, 0, );
+    AS_NEED(f, s, NULL, 0, );
     add_parts(s, x, p, PARTS_PRESSURE, f);
 }
 
@@ -481,6 +490,7 @@ void as_forces_and_curvature(as_shell *s, double *chi)
 
 void as_forces(as_shell *s)
 {
+    AS_NEED(s, NULL, NULL, 0, );
     if (as_forces_current(s)) return;
     as_eval_forces(s, s->x, s->f);
     as_forces_stamp(s);

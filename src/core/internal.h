@@ -320,6 +320,29 @@ double as_max_norm3(const double *a, int n);
  * one way a core function reports an error with a message. */
 int as_fail(as_shell *s, int code, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
 
+/* The public API's rule for a NULL pointer (include/activeshell.h, NULL):
+ * the call is refused with its failure value, and the message naming the
+ * function and the argument ("as_run: s is NULL") goes to the calling
+ * thread's own buffer, which as_error(NULL) reads, to s->err when a
+ * writable shell is at hand (else pass NULL) and to err when the function
+ * takes one (else NULL, 0). fail is empty in a function returning void. */
+void as_null_arg(as_shell *s, char *err, size_t errlen, const char *fn, const char *arg);
+/* The same for any refusal: the message into the thread's buffer, s->err, err. */
+void as_refuse(as_shell *s, char *err, size_t errlen, const char *fmt, ...) __attribute__((format(printf, 4, 5)));
+#define AS_NEED(p, s, err, errlen, fail)                 \
+    do {                                                 \
+        if (!(p)) {                                      \
+            as_null_arg((s), (err), (errlen), __func__, #p); \
+            return fail;                                 \
+        }                                                \
+    } while (0)
+/* err may be NULL or errlen 0 (the message is then not kept): a function
+ * taking err points it at a buffer of its own first, so that no path
+ * writes or reads through NULL. */
+#define AS_ERR_BUF(err, errlen)                                        \
+    char as_own_err_[256];                                             \
+    if (!(err) || !(errlen)) (err) = as_own_err_, (errlen) = sizeof as_own_err_
+
 /* Set by a signal handler; the run loop stops at the next step boundary. */
 extern volatile sig_atomic_t as_interrupted;
 

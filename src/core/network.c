@@ -43,6 +43,7 @@ static int long_spring(const as_shell *s, int k, int i)
 
 int as_spring_id(const as_shell *s, int kind, int circle, int index)
 {
+    AS_NEED(s, NULL, NULL, 0, -1);
     if (kind == AS_LAT) {
         if (circle < 0 || circle >= s->nrings || index < 0 || index >= s->globe.nphi) return -1;
         return lat_spring(s, circle, index);
@@ -267,6 +268,8 @@ int as_watch_bound_default(char *err, size_t errlen)
 
 int as_globe(as_shell **out, const as_globe_def *def, char *err, size_t errlen)
 {
+    AS_ERR_BUF(err, errlen);
+    AS_NEED(out, NULL, err, errlen, AS_EINVAL);
     as_globe_def d = def ? *def : as_default_globe();
     int rc = validate(&d, err, errlen);
     if (!rc && as_kernels_check(err, errlen)) rc = AS_EINVAL; /* a bad AS_KERNELS */
@@ -336,15 +339,18 @@ void as_network_free(as_shell *s)
 
 as_shell *as_clone(const as_shell *src)
 {
+    AS_NEED(src, NULL, NULL, 0, NULL);
     as_shell *s;
-    char err[256];
-    return as_clone_into(&s, src, err, sizeof err) ? NULL : s;
+    return as_clone_into(&s, src, NULL, 0) ? NULL : s;
 }
 
 int as_clone_into(as_shell **out, const as_shell *src, char *err, size_t errlen)
 {
-    as_shell *s;
+    AS_ERR_BUF(err, errlen);
+    AS_NEED(out, NULL, err, errlen, AS_EINVAL);
     *out = NULL;
+    AS_NEED(src, NULL, err, errlen, AS_EINVAL);
+    as_shell *s;
     int rc = as_globe(&s, &src->globe, err, errlen);
     if (rc) {
         if (!strncmp(err, "globe: ", 7)) memcpy(err, "clone", 5); /* the same length */
@@ -378,6 +384,7 @@ int as_clone_into(as_shell **out, const as_shell *src, char *err, size_t errlen)
 
 int as_set_K(as_shell *s, int i, double K)
 {
+    AS_NEED(s, NULL, NULL, 0, AS_EINVAL);
     if (i < 0 || i >= s->ns) {
         snprintf(s->err, sizeof s->err, "spring %d out of range 0..%d", i, s->ns - 1); /* the C API counts from 0 */
         return AS_EINVAL;
@@ -397,6 +404,7 @@ int as_set_K(as_shell *s, int i, double K)
 
 int as_set_l0(as_shell *s, int i, double l0)
 {
+    AS_NEED(s, NULL, NULL, 0, AS_EINVAL);
     if (i < 0 || i >= s->ns) {
         snprintf(s->err, sizeof s->err, "spring %d out of range 0..%d", i, s->ns - 1); /* the C API counts from 0 */
         return AS_EINVAL;
@@ -416,5 +424,6 @@ int as_set_l0(as_shell *s, int i, double l0)
 
 void as_touch_positions(as_shell *s)
 {
+    AS_NEED(s, NULL, NULL, 0, );
     s->geom_version++;
 }

@@ -9,6 +9,8 @@
 
 double as_spring_energy(const as_shell *s, const double *x)
 {
+    AS_NEED(s, NULL, NULL, 0, NAN);
+    AS_NEED(x, NULL, NULL, 0, NAN);
     double E = 0;
     for (int i = 0; i < s->ns; i++) {
         const double *a = x + 3 * s->sa[i], *b = x + 3 * s->sb[i];
@@ -54,6 +56,7 @@ static void area_volume(const as_shell *s, double *A, double *V)
 
 double as_area(const as_shell *s)
 {
+    AS_NEED(s, NULL, NULL, 0, NAN);
     double A, V;
     area_volume(s, &A, &V);
     return A;
@@ -61,6 +64,7 @@ double as_area(const as_shell *s)
 
 double as_volume(const as_shell *s)
 {
+    AS_NEED(s, NULL, NULL, 0, NAN);
     double A, V;
     area_volume(s, &A, &V);
     return V;
@@ -68,6 +72,7 @@ double as_volume(const as_shell *s)
 
 double as_pole_distance(const as_shell *s)
 {
+    AS_NEED(s, NULL, NULL, 0, NAN);
     const double *a = s->x + 3 * s->south, *b = s->x + 3 * s->north;
     double dx = b[0] - a[0], dy = b[1] - a[1], dz = b[2] - a[2];
     return sqrt(dx * dx + dy * dy + dz * dz);
@@ -102,6 +107,7 @@ static double ring_radius(const as_shell *s, int j, double *rmin, double *rmax)
  * nearest it when ntheta is odd (the paper's 15 gives rings 7 and 8). */
 double as_equatorial_radius(const as_shell *s)
 {
+    AS_NEED(s, NULL, NULL, 0, NAN);
     int nth = s->globe.ntheta;
     if (nth % 2 == 0) return ring_radius(s, nth / 2 - 1, 0, 0);
     return 0.5 * (ring_radius(s, nth / 2 - 1, 0, 0) + ring_radius(s, nth / 2, 0, 0));
@@ -109,11 +115,13 @@ double as_equatorial_radius(const as_shell *s)
 
 double as_aspect(const as_shell *s)
 {
+    AS_NEED(s, NULL, NULL, 0, NAN);
     return as_pole_distance(s) / (2 * as_equatorial_radius(s));
 }
 
 double as_asymmetry(const as_shell *s)
 {
+    AS_NEED(s, NULL, NULL, 0, NAN);
     double worst = 0;
     for (int j = 0; j < s->nrings; j++) {
         double lo, hi, mean = ring_radius(s, j, &lo, &hi);
@@ -125,6 +133,7 @@ double as_asymmetry(const as_shell *s)
 
 double as_excited_fraction(const as_shell *s, int kind)
 {
+    AS_NEED(s, NULL, NULL, 0, NAN);
     int n = 0, ex = 0;
     for (int i = 0; i < s->ns; i++)
         if (s->kind[i] == kind) {
@@ -147,10 +156,17 @@ double as_max_norm3(const double *a, int n)
     return sqrt(m);
 }
 
-double as_max_speed(const as_shell *s) { return as_max_norm3(s->v, s->nv); }
+double as_max_speed(const as_shell *s)
+{
+    AS_NEED(s, NULL, NULL, 0, NAN);
+    return as_max_norm3(s->v, s->nv);
+}
 
 void as_com_velocity(const as_shell *s, double vc[3])
 {
+    AS_NEED(vc, NULL, NULL, 0, );
+    if (!s) vc[0] = vc[1] = vc[2] = NAN; /* no shell: nothing to average */
+    AS_NEED(s, NULL, NULL, 0, );
     double m[3] = {0, 0, 0};
     for (int i = 0; i < s->nv; i++)
         for (int c = 0; c < 3; c++) m[c] += s->v[3 * i + c];
@@ -177,6 +193,7 @@ static int solve3(const double I[3][3], const double L[3], double w[3])
 
 double as_shape_speed(const as_shell *s)
 {
+    AS_NEED(s, NULL, NULL, 0, NAN);
     int n = s->nv;
     double vc[3], xc[3] = {0, 0, 0};
     as_com_velocity(s, vc);
@@ -210,6 +227,9 @@ double as_shape_speed(const as_shell *s)
 
 void as_net_force(as_shell *s, double fnet[3])
 {
+    AS_NEED(fnet, s, NULL, 0, );
+    if (!s) fnet[0] = fnet[1] = fnet[2] = NAN;
+    AS_NEED(s, NULL, NULL, 0, );
     as_forces(s);
     fnet[0] = fnet[1] = fnet[2] = 0;
     for (int i = 0; i < s->nv; i++)
@@ -218,6 +238,7 @@ void as_net_force(as_shell *s, double fnet[3])
 
 double as_kinetic_energy(const as_shell *s)
 {
+    AS_NEED(s, NULL, NULL, 0, NAN);
     double e = 0;
     for (int i = 0; i < 3 * s->nv; i++) e += s->v[i] * s->v[i];
     return 0.5 * s->dyn.m * e;
@@ -225,6 +246,7 @@ double as_kinetic_energy(const as_shell *s)
 
 double as_max_force(const as_shell *s)
 {
+    AS_NEED(s, NULL, NULL, 0, NAN);
     as_forces((as_shell *)s);
     return as_max_norm3(s->f, s->nv);
 }
@@ -234,6 +256,7 @@ double as_max_force(const as_shell *s)
  * omega^2 <= 2 sum k_i / m; the scheme needs omega dt < 2 (small zeta dt). */
 double as_stable_dt(as_shell *s)
 {
+    AS_NEED(s, NULL, NULL, 0, NAN);
     const double *len = as_quantity(s, AS_Q_LENGTH);
     double kmax = 0;
     for (int i = 0; i < s->ns; i++) {

@@ -36,6 +36,9 @@ static int other(const as_shell *s, int sp, int v) { return s->sa[sp] == v ? s->
 
 void as_pole_curvature(const as_shell *s, const double *x, int exact, double *chi)
 {
+    AS_NEED(s, NULL, NULL, 0, );
+    AS_NEED(x, NULL, NULL, 0, );
+    AS_NEED(chi, NULL, NULL, 0, );
     if (s->dyn.pole != AS_POLE_RING) return;
     int last = s->globe.ntheta - 1;
     for (int k = 0; k < s->globe.nphi; k++)
@@ -52,6 +55,7 @@ void as_pole_curvature(const as_shell *s, const double *x, int exact, double *ch
 
 int as_pole_from_name(const char *name)
 {
+    AS_NEED(name, NULL, NULL, 0, -1);
     if (!strcmp(name, "circle")) return AS_POLE_CIRCLE;
     if (!strcmp(name, "ring")) return AS_POLE_RING;
     return -1;

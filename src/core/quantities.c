@@ -39,6 +39,7 @@ static int makes_forces(const as_shell *s)
  * computation. */
 const double *as_quantity(as_shell *s, int q)
 {
+    AS_NEED(s, NULL, NULL, 0, NULL);
     unsigned long ver = quantity_version(s);
     if (q < 0 || q >= AS_Q_COUNT) return NULL;
     if (cached(s, q, ver)) return s->q[q];
@@ -103,6 +104,7 @@ const char *as_quantity_name(int q)
 
 int as_quantity_from_name(const char *name)
 {
+    AS_NEED(name, NULL, NULL, 0, -1);
     for (int q = 0; q < AS_Q_COUNT; q++)
         if (!strcmp(name, qnames[q])) return q;
     return -1;

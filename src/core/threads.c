@@ -36,6 +36,7 @@ static void free_thread_rows(as_shell *s)
 
 int as_set_threads(as_shell *s, int n)
 {
+    AS_NEED(s, NULL, NULL, 0, AS_EINVAL);
     if (n < 1 || n > AS_MAX_THREADS) {
         snprintf(s->err, sizeof s->err, "threads must be 1..%d, got %d", AS_MAX_THREADS, n);
         return AS_EINVAL;

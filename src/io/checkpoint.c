@@ -63,6 +63,7 @@ static int fail(char *err, size_t errlen, int code, const char *fmt, ...)
 
 uint64_t as_checksum(const void *data, size_t len)
 {
+    if (len > 0) AS_NEED(data, NULL, NULL, 0, 0); /* 0, which len real bytes hash to with odds 2^-64 */
     const unsigned char *p = data;
     uint64_t h = 0xcbf29ce484222325ULL;
     for (size_t i = 0; i < len; i++) {
@@ -219,8 +220,11 @@ static const char *checkpoint_problem(const as_shell *s); /* what would not load
 int as_save_mem(const as_shell *s, const void *extra, size_t extra_len, void **out, size_t *out_len,
                 char *err, size_t errlen)
 {
+    AS_NEED(out, NULL, err, errlen, AS_EINVAL);
     *out = NULL;
+    AS_NEED(out_len, NULL, err, errlen, AS_EINVAL);
     *out_len = 0;
+    AS_NEED(s, NULL, err, errlen, AS_EINVAL);
     size_t nv3 = 3 * (size_t)s->nv, ns = (size_t)s->ns, at;
     if (s->in_step) return fail(err, errlen, AS_EINVAL, "checkpoint: cannot save during a step");
     if (extra_len && !extra) return fail(err, errlen, AS_EINVAL, "checkpoint: extra data is NULL");
@@ -347,6 +351,8 @@ static void sync_folder(const char *path)
 int as_save(const as_shell *s, const char *path, const void *extra, size_t extra_len, char *err,
             size_t errlen)
 {
+    AS_NEED(s, NULL, err, errlen, AS_EINVAL);
+    AS_NEED(path, NULL, err, errlen, AS_EINVAL);
     /* a name that is not a regular file is never replaced: a character
      * device (/dev/null) is written through, anything else refused before
      * it is opened (a FIFO would block) */
@@ -690,9 +696,11 @@ int as_load_mem(as_shell **out, const void *data, size_t len, void **extra, size
     const unsigned char *p = data;
     uint64_t plen, sum;
     uint32_t version = 0;
+    AS_NEED(out, NULL, err, errlen, AS_EINVAL);
     *out = NULL;
     if (extra) *extra = NULL;
     if (extra_len) *extra_len = 0;
+    if (len > 0) AS_NEED(data, NULL, err, errlen, AS_EINVAL);
     int hrc = check_header(p, len < HEADER ? len : HEADER, len, &version, &plen, &sum, err, errlen);
     if (hrc) return hrc;
     if (as_checksum(p + HEADER, (size_t)plen) != sum)
@@ -770,9 +778,11 @@ static const char *tail(const char *e)
 
 int as_load(as_shell **out, const char *path, void **extra, size_t *extra_len, char *err, size_t errlen)
 {
+    AS_NEED(out, NULL, err, errlen, AS_EINVAL);
     *out = NULL;
     if (extra) *extra = NULL;
     if (extra_len) *extra_len = 0;
+    AS_NEED(path, NULL, err, errlen, AS_EINVAL);
     /* what the path is, before the open: opening a FIFO for reading blocks */
     struct stat pre;
     if (stat(path, &pre) == 0 && !S_ISREG(pre.st_mode))
@@ -821,6 +831,7 @@ int as_load(as_shell **out, const char *path, void **extra, size_t *extra_len, c
 
 int as_pending_watches(const as_shell *s)
 {
+    AS_NEED(s, NULL, NULL, 0, -1);
     stash *st = find_stash(s);
     return st ? st->n : 0;
 }
@@ -851,6 +862,7 @@ static void copy_trigger_state(as_trigger *to, const as_trigger *from)
 
 int as_restore_watches(as_shell *s, char *err, size_t errlen)
 {
+    AS_NEED(s, NULL, err, errlen, -1);
     stash *st = find_stash(s);
     if (!st) return 0;
     int n = st->n, rc = n, nw = as_watch_count(s);

@@ -131,8 +131,9 @@ static void finish(npz *z)
 
 int as_export_npz(as_shell *s, const char *path)
 {
-    if (!s) return AS_EINVAL;
-    if (!path || !*path) return as_fail(s, AS_EINVAL, "export: empty path");
+    AS_NEED(s, NULL, NULL, 0, AS_EINVAL);
+    AS_NEED(path, s, NULL, 0, AS_EINVAL);
+    if (!*path) return as_fail(s, AS_EINVAL, "export: empty path");
     if (!little_endian()) return as_fail(s, AS_EINVAL, "export: a big-endian machine is not supported");
     /* a zip without zip64: every offset must fit 32 bits */
     if ((double)s->nv * 48 + (double)s->ns * 40 > 3.5e9) return as_fail(s, AS_EINVAL, "export: network too large for NPZ");

@@ -395,7 +395,6 @@ done:
 
 static int write_vtk(as_shell *s, const char *springs_path, const char *faces_path, int ascii, const vfields *fx)
 {
-    if (!s) return AS_EINVAL;
     int springs = springs_path && *springs_path, faces = faces_path && *faces_path;
     if (!springs && !faces) {
         set_err(s->err, sizeof s->err, "write_vtk: empty path");
@@ -420,6 +419,7 @@ static int write_vtk(as_shell *s, const char *springs_path, const char *faces_pa
 
 int as_write_vtk(as_shell *s, const char *springs_path, const char *faces_path, int ascii)
 {
+    AS_NEED(s, NULL, NULL, 0, AS_EINVAL);
     return write_vtk(s, springs_path, faces_path, ascii, NULL);
 }
 
@@ -451,6 +451,7 @@ static int check_fields(as_shell *s, int nfields, const char *const *names, cons
 int as_write_vtk_fields(as_shell *s, const char *springs_path, const char *faces_path, int ascii, int nfields,
                         const char *const *names, const double *const *data)
 {
+    AS_NEED(s, NULL, NULL, 0, AS_EINVAL);
     if (check_fields(s, nfields, names, data)) return AS_EINVAL;
     vfields fx = {nfields, names, data};
     return write_vtk(s, springs_path, faces_path, ascii, &fx);
@@ -458,11 +459,15 @@ int as_write_vtk_fields(as_shell *s, const char *springs_path, const char *faces
 
 int as_write_vtp(as_shell *s, const char *path)
 {
+    AS_NEED(s, NULL, NULL, 0, AS_EINVAL);
+    AS_NEED(path, s, NULL, 0, AS_EINVAL);
     return as_write_vtk(s, path, NULL, 0);
 }
 
 int as_write_vtp_fields(as_shell *s, const char *path, int nfields, const char *const *names, const double *const *data)
 {
+    AS_NEED(s, NULL, NULL, 0, AS_EINVAL);
+    AS_NEED(path, s, NULL, 0, AS_EINVAL);
     return as_write_vtk_fields(s, path, NULL, 0, nfields, names, data);
 }
 
@@ -484,7 +489,10 @@ static void put_attr(FILE *f, const char *v)
 int as_write_pvd_parts(const char *path, int n, const double *times, const char *const *files, const int *parts,
                        char *err, size_t errlen)
 {
-    if (!path || !*path || n < 0 || (n > 0 && (!times || !files))) {
+    AS_NEED(path, NULL, err, errlen, AS_EINVAL);
+    if (n > 0) AS_NEED(times, NULL, err, errlen, AS_EINVAL);
+    if (n > 0) AS_NEED(files, NULL, err, errlen, AS_EINVAL);
+    if (!*path || n < 0) {
         set_err(err, errlen, "write_pvd: bad arguments");
         return AS_EINVAL;
     }

@@ -329,6 +329,8 @@ static numerics *install(as_shell *s)
 
 int as_set_numerics(as_shell *s, const as_numerics_def *d)
 {
+    AS_NEED(s, NULL, NULL, 0, AS_EINVAL);
+    AS_NEED(d, s, NULL, 0, AS_EINVAL);
     const char *bad = !(d->rtol >= 0) || !isfinite(d->rtol)          ? "rtol must be finite and >= 0"
                       : !(d->atol >= 0) || !isfinite(d->atol)        ? "atol must be finite and >= 0"
                       : !(d->rtol > 0 || d->atol > 0)                ? "rtol and atol cannot both be 0"
@@ -352,14 +354,16 @@ int as_set_numerics(as_shell *s, const as_numerics_def *d)
 
 as_numerics_def as_get_numerics(as_shell *s)
 {
+    AS_NEED(s, NULL, NULL, 0, (as_numerics_def){0}); /* rtol = atol = 0: never a setting */
     numerics *nm = find(s);
     return nm ? nm->def : as_default_numerics();
 }
 
 as_numerics_stats as_get_numerics_stats(as_shell *s)
 {
-    numerics *nm = find(s);
+    numerics *nm = s ? find(s) : NULL;
     as_numerics_stats z = {0, 0, 0, 0, 0, 0, NAN};
+    AS_NEED(s, NULL, NULL, 0, z);
     if (!nm) return z;
     if (nm->adapt) {
         as_adapt_stats a = as_adapt_get_stats(nm->adapt);
@@ -370,6 +374,8 @@ as_numerics_stats as_get_numerics_stats(as_shell *s)
 
 const long *as_switch_counts(as_shell *s, const long **fast)
 {
+    if (!s && fast) *fast = NULL;
+    AS_NEED(s, NULL, NULL, 0, NULL);
     numerics *nm = find(s);
     if (fast) *fast = nm ? nm->fast : NULL;
     return nm ? nm->count : NULL;
@@ -572,6 +578,7 @@ int as_locate_on_wedge(as_shell *s)
 /* One step of the selected method, then a finiteness check. */
 int as_step(as_shell *s)
 {
+    AS_NEED(s, NULL, NULL, 0, AS_EINVAL);
     if (s->running) { /* a callback of this shell's run: the run's step is under way */
         snprintf(s->err, sizeof s->err, "shell is running (a callback cannot step or run its own shell)");
         return AS_EBUSY;

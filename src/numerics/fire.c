@@ -29,6 +29,8 @@ static double dot(const double *a, const double *b, int n)
 
 int as_fire(as_shell *s, double ftol, long max_iter, as_run_stats *st)
 {
+    if (!s && st) memset(st, 0, sizeof *st), st->reason = AS_STOP_ERROR; /* as a refused as_run fills it */
+    AS_NEED(s, NULL, NULL, 0, AS_EINVAL);
     if (s->running) {
         snprintf(s->err, sizeof s->err, "shell is running (a callback cannot step or run its own shell)");
         if (st) memset(st, 0, sizeof *st), st->reason = AS_STOP_ERROR;

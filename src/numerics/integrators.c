@@ -22,6 +22,7 @@ const char *as_integrator_name(int i)
 
 int as_integrator_from_name(const char *name)
 {
+    AS_NEED(name, NULL, NULL, 0, -1);
     for (int i = 0; i < AS_INT_COUNT; i++)
         if (!strcmp(name, names[i])) return i;
     return -1;
@@ -39,6 +40,7 @@ int as_integrator_adaptive(int i)
 
 int as_set_integrator(as_shell *s, int i)
 {
+    AS_NEED(s, NULL, NULL, 0, AS_EINVAL);
     if (i < 0 || i >= AS_INT_COUNT) {
         snprintf(s->err, sizeof s->err, "unknown integrator %d", i);
         return AS_EINVAL;
@@ -450,6 +452,7 @@ void as_sync_velocity(as_shell *s)
 
 int as_mark_velocity_full(as_shell *s)
 {
+    AS_NEED(s, NULL, NULL, 0, AS_EINVAL);
     s->v_full = 1;
     return AS_OK;
 }

@@ -56,6 +56,7 @@ static as_callback *append(as_shell *s, int type, as_trigger *trig, void *ud, vo
 long long as_add_hook(as_shell *s, int point, as_trigger *trig, as_hook_fn fn, void *ud,
                       void (*free_ud)(void *), int needs, const char *name)
 {
+    AS_NEED(s, NULL, NULL, 0, -1);
     if (point < 0 || point >= AS_HOOK_COUNT || !fn) {
         snprintf(s->err, sizeof s->err, fn ? "bad hook point %d" : "hook at point %d: no function (fn is NULL)", point);
         return -1;
@@ -70,6 +71,7 @@ long long as_add_hook(as_shell *s, int point, as_trigger *trig, as_hook_fn fn, v
 long long as_add_watch(as_shell *s, int quantity, double threshold, int initial, as_trigger *trig,
                        as_watch_fn fn, void *ud, void (*free_ud)(void *), const char *name)
 {
+    AS_NEED(s, NULL, NULL, 0, -1);
     if (quantity < 0 || quantity >= AS_Q_COUNT || !fn || !isfinite(threshold)) {
         snprintf(s->err, sizeof s->err, fn ? "bad watch (quantity %d, threshold %g)" : "watch: no function (fn is NULL)",
                  quantity, threshold);
@@ -112,6 +114,7 @@ static void collect(as_shell *s)
 
 int as_remove(as_shell *s, long long id)
 {
+    AS_NEED(s, NULL, NULL, 0, AS_EINVAL);
     for (int i = 0; i < s->ncb; i++)
         if (s->cb[i].id == id && !s->cb[i].dead) {
             s->cb[i].dead = 1;
@@ -143,11 +146,13 @@ void as_callbacks_free(as_shell *s)
 
 int as_callback_count(const as_shell *s)
 {
+    AS_NEED(s, NULL, NULL, 0, -1);
     return s->ncb - s->cb_dead;
 }
 
 as_callback *as_callback_at(const as_shell *s, int i)
 {
+    AS_NEED(s, NULL, NULL, 0, NULL);
     for (int k = 0; k < s->ncb; k++)
         if (!s->cb[k].dead && i-- == 0) return &s->cb[k];
     return NULL;
@@ -155,6 +160,7 @@ as_callback *as_callback_at(const as_shell *s, int i)
 
 int as_watch_count(const as_shell *s)
 {
+    AS_NEED(s, NULL, NULL, 0, -1);
     int n = 0;
     for (int k = 0; k < s->ncb; k++) n += !s->cb[k].dead && s->cb[k].type == AS_CB_WATCH;
     return n;
@@ -162,6 +168,7 @@ int as_watch_count(const as_shell *s)
 
 as_watch *as_watch_at(const as_shell *s, int i)
 {
+    AS_NEED(s, NULL, NULL, 0, NULL);
     for (int k = 0; k < s->ncb; k++)
         if (!s->cb[k].dead && s->cb[k].type == AS_CB_WATCH && i-- == 0) return &s->cb[k];
     return NULL;

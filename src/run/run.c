@@ -183,6 +183,9 @@ static int refuse(as_run_stats *st, int code)
 
 int as_run(as_shell *s, const as_run_def *def, as_run_stats *st)
 {
+    if (!s || !def) refuse(st, AS_EINVAL);
+    AS_NEED(s, NULL, NULL, 0, AS_EINVAL);
+    AS_NEED(def, s, NULL, 0, AS_EINVAL);
     if (s->running) {
         snprintf(s->err, sizeof s->err, "shell is running (a callback cannot step or run its own shell)");
         return refuse(st, AS_EBUSY);

@@ -83,6 +83,8 @@ const char *as_trigger_node_problem(const as_trigger *t, int with_functions)
 
 int as_trigger_check(const as_trigger *t, const as_trigger *const *others, int nothers, char *err, size_t errlen)
 {
+    AS_ERR_BUF(err, errlen);
+    if (nothers > 0) AS_NEED(others, NULL, err, errlen, AS_EINVAL);
     if (!t) return AS_OK;
     if (as_trigger_depth(t) > AS_TRIGGER_MAX_DEPTH) {
         snprintf(err, errlen, "trigger nested deeper than %d (or a tree that holds itself)", AS_TRIGGER_MAX_DEPTH);
@@ -135,6 +137,7 @@ int as_time_reached(const as_shell *s, double t0) { return as_time_reached_at(s,
 
 int as_trigger_fires(as_shell *s, as_trigger *t)
 {
+    AS_NEED(s, NULL, NULL, 0, -1);
     if (!t) return 1;
     int a, b;
     switch (t->kind) {
