@@ -12,7 +12,11 @@
  *
  * Indices in this API are 0-based; the Lua binding presents them 1-based.
  * A shell belongs to one thread at a time, and a callback may not step,
- * run or free the shell that called it.
+ * run or free the shell that called it: as_step, as_run and as_fire are
+ * then AS_EBUSY and as_free does nothing (as_error(NULL) says so). A run
+ * reads its as_run_def once, and a trigger edited past as_trigger_check's
+ * rules after a callback took it stops the run with AS_ECALLBACK, naming
+ * the callback.
  *
  * NULL. A pointer may be NULL only where this header says so: as_globe's
  * def (the defaults), as_set_vertex's x or v, as_spring_ends's a and b,

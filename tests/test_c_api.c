@@ -514,6 +514,75 @@ static void test_null_arguments(void)
        listed, missing, missing ? ", the first " : "", first);
 }
 
+/* ---- callbacks that change the run under it ---- */
+
+static int frees_itself(as_shell *s, void *ud)
+{
+    as_free(s); /* refused: the run would step a freed network */
+    (*(int *)ud)++;
+    return AS_HOOK_CONTINUE;
+}
+static int edits_run(as_shell *s, void *ud)
+{
+    as_run_def *d = ud;
+    d->tmax = NAN; /* the run's end, changed under it */
+    d->max_steps = 0;
+    return as_step_count(s) > 3000 ? AS_HOOK_STOP : AS_HOOK_CONTINUE; /* a safety net, were the edit taken */
+}
+/* ud: the trigger another hook holds; edited past the rules at step 5 */
+static int edits_trigger(as_shell *s, void *ud)
+{
+    as_trigger *t = ud;
+    if (as_step_count(s) == 5) {
+        if (t->kind == AS_TRIG_EVERY) t->n = 0;
+        else t->a = t; /* a NOT that holds itself */
+    }
+    return AS_HOOK_CONTINUE;
+}
+
+static void test_callbacks_change_the_run(void)
+{
+    as_shell *s = test_globe(15, 28);
+    int calls = 0;
+    as_add_hook(s, AS_HOOK_AFTER_STEP, NULL, frees_itself, &calls, NULL, 0, "freer");
+    as_run_def one = {0.005, 0, 0};
+    as_run_stats st;
+    int rc = as_run(s, &one, &st);
+    ok(rc == AS_OK && calls == 5 && as_step_count(s) == 5 && strstr(as_error(NULL), "as_free: the shell is running"),
+       "a hook's as_free of its own running shell is refused, the run goes on (rc %d, %d calls, %ld steps): %s", rc, calls,
+       as_step_count(s), as_error(NULL));
+    as_free(s); /* and freed after the run, once */
+
+    s = test_globe(15, 28);
+    as_run_def d = {1, 0, 0};
+    as_add_hook(s, AS_HOOK_AFTER_STEP, NULL, edits_run, &d, NULL, 0, "editor");
+    rc = as_run(s, &d, &st);
+    ok(rc == AS_OK && st.reason == AS_STOP_TMAX && st.steps == 1000,
+       "a hook that sets the run's tmax to NaN does not change the run's end (it ran on; %s after %ld steps)",
+       as_stop_name(st.reason), st.steps);
+    as_free(s);
+
+    for (int k = 0; k < 2; k++) {
+        s = test_globe(15, 28);
+        as_trigger *t = as_trigger_new(k ? AS_TRIG_NOT : AS_TRIG_EVERY), *at = as_trigger_new(AS_TRIG_AT);
+        at->t0 = 1e9;
+        if (k) t->a = at;
+        else t->n = 2;
+        as_add_hook(s, AS_HOOK_AFTER_STEP, t, fires, &calls, NULL, 0, "edited");
+        as_add_hook(s, AS_HOOK_AFTER_STEP, NULL, edits_trigger, t, NULL, 0, "editor");
+        as_run_def ten = {INFINITY, 10, 0};
+        rc = as_run(s, &ten, &st);
+        ok(rc == AS_ECALLBACK && st.reason == AS_STOP_ERROR && as_step_count(s) == 6 &&
+               strstr(as_error(s), k ? "hook 'edited': its trigger was changed after it was taken: nested deeper"
+                                     : "hook 'edited': its trigger was changed after it was taken: trigger 'every' (n must"),
+           "a hook's trigger edited mid-run (%s) stops the run naming it (it %s): %s", k ? "a NOT holding itself" : "every n = 0",
+           k ? "recursed until the stack overflowed" : "divided by zero, SIGFPE", as_error(s));
+        if (k) t->a = at; /* its own AT, which the edit lost */
+        else as_trigger_free(at);
+        as_free(s);
+    }
+}
+
 int main(void)
 {
     test_triggers();
@@ -523,5 +592,6 @@ int main(void)
     test_globes_and_indices();
     test_vtk_fields();
     test_null_arguments();
+    test_callbacks_change_the_run();
     return tap_done();
 }

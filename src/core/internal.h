@@ -509,6 +509,12 @@ static inline void as_grid_unpack_row(const as_grid *g, int m, double *dst)
  * the reason it is refused, or NULL; with_functions: a PREDICATE must
  * hold its function (a saved one holds none until it is restored). */
 const char *as_trigger_node_problem(const as_trigger *t, int with_functions);
+/* as_trigger_fires for the run loop: a tree its owner edited past those
+ * rules after the callback took it (the struct is the caller's) is -1
+ * with the message naming its owner (kind "hook", its name), never
+ * followed (an 'every' of n = 0 divided by zero, a NOT holding itself
+ * recursed for ever). */
+int as_trigger_fires_for(as_shell *s, as_trigger *t, const char *kind, const char *name);
 
 /* The kernels' loops touch distinct rows: EACH_K (int k = 0; ...) tells
  * the vectoriser so, in each compiler's words. */

@@ -7,7 +7,13 @@
 
 void as_free(as_shell *s)
 {
-    if (!s) return;
+    if (!s) return; /* as free(NULL) */
+    /* its own callback freeing the running shell: the run would step a
+     * freed network; it is left for the caller to free after as_run */
+    if (s->running) {
+        as_refuse(s, NULL, 0, "as_free: the shell is running (a callback cannot free its own shell; free it after as_run returns)");
+        return;
+    }
     as_callbacks_free(s);
     if (s->numerics_free) s->numerics_free(s->numerics);
     if (s->stash_free) s->stash_free(s->stash);

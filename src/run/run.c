@@ -14,10 +14,13 @@
 
 
 
-/* Does a trigger read the state (a predicate is a function of the shell)? */
-static int reads_state(const as_trigger *t)
+/* Does a trigger read the state (a predicate is a function of the shell)?
+ * Looked no deeper than a trigger may be: one edited to hold itself after
+ * it was taken is refused by as_trigger_fires_for, not followed here. */
+static int reads_state(const as_trigger *t, int depth)
 {
-    return t && (t->kind == AS_TRIG_PREDICATE || reads_state(t->a) || reads_state(t->b));
+    return t && depth <= AS_TRIGGER_MAX_DEPTH &&
+           (t->kind == AS_TRIG_PREDICATE || reads_state(t->a, depth + 1) || reads_state(t->b, depth + 1));
 }
 
 /* Whether callback i's trigger fires (1, 0, -1 error); a trigger that
@@ -25,8 +28,8 @@ static int reads_state(const as_trigger *t)
  * the grid's x and v: as_state_sync). */
 static int callback_fires(as_shell *s, int i)
 {
-    if (reads_state(s->cb[i].trigger)) as_state_sync(s);
-    return as_trigger_fires(s, s->cb[i].trigger);
+    if (reads_state(s->cb[i].trigger, 0)) as_state_sync(s);
+    return as_trigger_fires_for(s, s->cb[i].trigger, s->cb[i].type == AS_CB_WATCH ? "watch" : "hook", s->cb[i].name);
 }
 
 /* A callback (or its trigger's predicate) that reported an error without
@@ -186,6 +189,10 @@ int as_run(as_shell *s, const as_run_def *def, as_run_stats *st)
     if (!s || !def) refuse(st, AS_EINVAL);
     AS_NEED(s, NULL, NULL, 0, AS_EINVAL);
     AS_NEED(def, s, NULL, 0, AS_EINVAL);
+    /* read once: the struct is the caller's, and a callback that changed
+     * it (tmax to NaN) changed the run's end under it */
+    const as_run_def copy = *def;
+    def = &copy;
     if (s->running) {
         snprintf(s->err, sizeof s->err, "shell is running (a callback cannot step or run its own shell)");
         return refuse(st, AS_EBUSY);

@@ -135,10 +135,16 @@ int as_time_reached_at(const as_shell *s, double now, double t0)
 
 int as_time_reached(const as_shell *s, double t0) { return as_time_reached_at(s, s->t, t0); }
 
-int as_trigger_fires(as_shell *s, as_trigger *t)
+static int fires(as_shell *s, as_trigger *t, int depth, const char *kind, const char *name)
 {
-    AS_NEED(s, NULL, NULL, 0, -1);
     if (!t) return 1;
+    const char *bad = depth > AS_TRIGGER_MAX_DEPTH ? "nested deeper than 64, or a tree that holds itself"
+                                                   : as_trigger_node_problem(t, 1);
+    if (bad) {
+        if (name) as_fail(s, AS_EINVAL, "%s '%s': its trigger was changed after it was taken: %s", kind, name, bad);
+        else as_fail(s, AS_EINVAL, "%s: bad trigger: %s", kind, bad);
+        return -1;
+    }
     int a, b;
     switch (t->kind) {
     case AS_TRIG_ALWAYS:
@@ -169,18 +175,29 @@ int as_trigger_fires(as_shell *s, as_trigger *t)
     case AS_TRIG_PREDICATE:
         return t->pred(s, t->pred_ud);
     case AS_TRIG_AND:
-        a = as_trigger_fires(s, t->a);
+        a = fires(s, t->a, depth + 1, kind, name);
         if (a <= 0) return a;
-        return as_trigger_fires(s, t->b);
+        return fires(s, t->b, depth + 1, kind, name);
     case AS_TRIG_OR:
         /* both sides are asked, so stateful triggers see every step */
-        a = as_trigger_fires(s, t->a);
-        b = as_trigger_fires(s, t->b);
+        a = fires(s, t->a, depth + 1, kind, name);
+        b = fires(s, t->b, depth + 1, kind, name);
         if (a < 0 || b < 0) return -1;
         return a || b;
     case AS_TRIG_NOT:
-        a = as_trigger_fires(s, t->a);
+        a = fires(s, t->a, depth + 1, kind, name);
         return a < 0 ? -1 : !a;
     }
     return 0;
+}
+
+int as_trigger_fires_for(as_shell *s, as_trigger *t, const char *kind, const char *name)
+{
+    return fires(s, t, 0, kind, name);
+}
+
+int as_trigger_fires(as_shell *s, as_trigger *t)
+{
+    AS_NEED(s, NULL, NULL, 0, -1);
+    return fires(s, t, 0, "as_trigger_fires", NULL);
 }
