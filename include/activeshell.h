@@ -11,6 +11,10 @@
  * m = 1, zeta = 6; pressure: force per area).
  *
  * Indices in this API are 0-based; the Lua binding presents them 1-based.
+ * So are the numbers its messages give: a vertex, spring, watch, data set
+ * or series entry that a message names ("near vertex 77", "spring 812 out
+ * of range 0..811") counts from 0 (a shell the Lua binding holds names
+ * them from 1, as its user counts).
  * A shell belongs to one thread at a time, and a callback may not step,
  * run or free the shell that called it: as_step, as_run and as_fire are
  * then AS_EBUSY and as_free does nothing (as_error(NULL) says so). A run

@@ -3,6 +3,7 @@
  * names it, or gives what the header promises; none crashes, hangs or
  * answers nonsense. Built with the sanitizers too (make check-sanitize). */
 #include "activeshell.h"
+#include "as_axial.h"
 #include "tap.h"
 
 #include <ctype.h>
@@ -583,6 +584,61 @@ static void test_callbacks_change_the_run(void)
     }
 }
 
+/* ---- the messages count as the API does: from 0 ---- */
+
+static void test_index_base(void)
+{
+    as_shell *s = test_globe(15, 28);
+    int nv = as_vertex_count(s);
+    double v[3] = {0, 0, 1e200}, x[3];
+    int rc = as_set_vertex(s, nv, v, NULL);
+    ok(rc == AS_EINVAL && strstr(as_error(s), "vertex 394 out of range 0..393"), "a range message counts from 0: %s", as_error(s));
+    as_set_vertex(s, 77, NULL, v);
+    for (int k = 0; k < 10 && rc != AS_EDIVERGED; k++) rc = as_step(s);
+    ok(rc == AS_EDIVERGED && strstr(as_error(s), "near vertex 77:"),
+       "a divergence at vertex 77 names vertex 77, as the range messages count (it said 78): %s", as_error(s));
+    as_free(s);
+
+    char err[256], dir[] = "/tmp/as_base_XXXXXX", path[64];
+    s = test_globe(15, 28);
+    double *xs = (double *)as_positions(s);
+    xs[3 * 5 + 1] = NAN; /* written directly, as the header allows, then told */
+    as_touch_positions(s);
+    void *buf;
+    size_t len;
+    rc = as_save_mem(s, NULL, 0, &buf, &len, err, sizeof err);
+    ok(rc == AS_EINVAL && strstr(err, "(vertex 5 at"), "a non-finite state's vertex counts from 0 (it said 6): %s", err);
+    as_free(s);
+
+    s = test_globe(15, 28);
+    if (as_set_symmetry(s, AS_SYM_AXIAL) == AS_OK) {
+        memcpy(x, as_positions(s) + 3 * 9, sizeof x);
+        x[0] += 1e-3;
+        as_set_vertex(s, 9, x, NULL);
+        rc = as_step(s);
+        ok(rc == AS_EINVAL && strstr(as_error(s), "vertex 9 is 0.001 off"), "the symmetric path's departure counts from 0 (it said 10): %s",
+           as_error(s));
+    } else {
+        ok(0, "symmetry='axial' on the globe: %s", as_error(s));
+    }
+    as_free(s);
+
+    if (!mkdtemp(dir)) return;
+    snprintf(path, sizeof path, "%s/f.vtp", dir);
+    s = test_globe(15, 28);
+    const char *names[] = {"a", NULL};
+    const double *arrays[] = {as_positions(s), as_positions(s)};
+    rc = as_write_vtp_fields(s, path, 2, names, arrays);
+    ok(rc == AS_EINVAL && strstr(as_error(s), "data set 1 has no name"), "a data set counts from 0 (it said 2): %s", as_error(s));
+    double times[] = {0, NAN};
+    const char *files[] = {"a.vtp", "b.vtp"};
+    snprintf(path, sizeof path, "%s/f.pvd", dir);
+    rc = as_write_pvd(path, 2, times, files, err, sizeof err);
+    ok(rc == AS_EINVAL && strstr(err, "entry 1 has a non-finite time"), "a series' entry counts from 0 (it said 2): %s", err);
+    as_free(s);
+    rmdir(dir);
+}
+
 int main(void)
 {
     test_triggers();
@@ -593,5 +649,6 @@ int main(void)
     test_vtk_fields();
     test_null_arguments();
     test_callbacks_change_the_run();
+    test_index_base();
     return tap_done();
 }

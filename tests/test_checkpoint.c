@@ -312,8 +312,8 @@ static void test_fields(void)
     free(buf);
     s->x[7] = NAN;
     rc = as_save_mem(s, NULL, 0, &buf, &len, err, sizeof err);
-    ok(rc == AS_EINVAL && strstr(err, "not finite") && strstr(err, "vertex 3"),
-       "a non-finite state is not saved (%s)", err);
+    ok(rc == AS_EINVAL && strstr(err, "not finite") && strstr(err, "vertex 2 at"),
+       "a non-finite state is not saved, its vertex named 0-based (%s)", err);
     as_free(s);
 }
 
@@ -512,7 +512,7 @@ static void test_restore_mismatch(void)
     install(s, &r);
     as_watch_at(s, 1)->threshold = 0.31;
     rc = as_restore_watches(s, err, sizeof err);
-    ok(rc == -1 && strstr(err, "watch 2"), "a different threshold is named: %s", err);
+    ok(rc == -1 && strstr(err, "watch 1 ("), "a different threshold is named, 0-based: %s", err);
     as_free(s);
     as_load_mem(&s, buf, len, NULL, NULL, err, sizeof err);
     install(s, &r);

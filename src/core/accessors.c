@@ -117,12 +117,13 @@ int as_set_vertex(as_shell *s, int i, const double x[3], const double v[3])
 {
     AS_NEED(s, NULL, NULL, 0, AS_EINVAL);
     if (i < 0 || i >= s->nv) {
-        snprintf(s->err, sizeof s->err, "vertex %d out of range 0..%d", i, s->nv - 1);
+        snprintf(s->err, sizeof s->err, "vertex %d out of range %d..%d", i + s->index_base, s->index_base,
+                 s->nv - 1 + s->index_base);
         return AS_EINVAL;
     }
     for (int k = 0; k < 3; k++)
         if ((x && !isfinite(x[k])) || (v && !isfinite(v[k]))) {
-            snprintf(s->err, sizeof s->err, "vertex %d: position and velocity must be finite", i);
+            snprintf(s->err, sizeof s->err, "vertex %d: position and velocity must be finite", i + s->index_base);
             return AS_EINVAL;
         }
     if (x) {

@@ -127,6 +127,8 @@ struct as_shell {
                             * length, kept in checkpoints so that a continued run stays on the dt grid */
     int in_step;            /* 1 while a step is in progress */
     int div_vertex;         /* where divergence was detected (-1 none) */
+    int index_base;         /* the base of the vertex, spring, watch and data set numbers its messages name: 0, as
+                             * the C API counts (as_globe); 1 on a shell the Lua binding holds, as Lua counts */
     double dt_hint;         /* stable dt estimate at the start of the run */
     /* the symmetric path (symmetry.c): AS_SYM_AXIAL steps the wedge, owned */
     int symmetry;
@@ -342,6 +344,12 @@ void as_refuse(as_shell *s, char *err, size_t errlen, const char *fmt, ...) __at
 #define AS_ERR_BUF(err, errlen)                                        \
     char as_own_err_[256];                                             \
     if (!(err) || !(errlen)) (err) = as_own_err_, (errlen) = sizeof as_own_err_
+
+/* as_load for a shell whose messages count from base (its index_base):
+ * the Lua binding's, whose file's refusals (a vertex off the symmetric
+ * subspace) then name the vertex as Lua does (checkpoint.c). */
+int as_load_counting(as_shell **out, const char *path, void **extra, size_t *extra_len, char *err, size_t errlen,
+                     int base);
 
 /* Set by a signal handler; the run loop stops at the next step boundary. */
 extern volatile sig_atomic_t as_interrupted;

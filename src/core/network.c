@@ -386,7 +386,8 @@ int as_set_K(as_shell *s, int i, double K)
 {
     AS_NEED(s, NULL, NULL, 0, AS_EINVAL);
     if (i < 0 || i >= s->ns) {
-        snprintf(s->err, sizeof s->err, "spring %d out of range 0..%d", i, s->ns - 1); /* the C API counts from 0 */
+        snprintf(s->err, sizeof s->err, "spring %d out of range %d..%d", i + s->index_base, s->index_base,
+                 s->ns - 1 + s->index_base); /* the C API counts from 0 */
         return AS_EINVAL;
     }
     if (!(K >= 0) || !isfinite(K)) {
@@ -406,7 +407,8 @@ int as_set_l0(as_shell *s, int i, double l0)
 {
     AS_NEED(s, NULL, NULL, 0, AS_EINVAL);
     if (i < 0 || i >= s->ns) {
-        snprintf(s->err, sizeof s->err, "spring %d out of range 0..%d", i, s->ns - 1); /* the C API counts from 0 */
+        snprintf(s->err, sizeof s->err, "spring %d out of range %d..%d", i + s->index_base, s->index_base,
+                 s->ns - 1 + s->index_base); /* the C API counts from 0 */
         return AS_EINVAL;
     }
     if (!(l0 > 0) || !isfinite(l0)) {

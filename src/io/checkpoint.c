@@ -231,7 +231,7 @@ int as_save_mem(const as_shell *s, const void *extra, size_t extra_len, void **o
     /* a diverged state must never replace the last good checkpoint */
     if (!finite_all(s->x, nv3, &at) || !finite_all(s->v, nv3, &at))
         return fail(err, errlen, AS_EINVAL,
-                    "checkpoint: the state is not finite (vertex %zu at t=%g); not saved", at / 3 + 1, s->t);
+                    "checkpoint: the state is not finite (vertex %zu at t=%g); not saved", at / 3 + s->index_base, s->t);
     /* nor a file that would not load back */
     const char *bad = checkpoint_problem(s);
     if (bad) return fail(err, errlen, AS_EINVAL, "checkpoint: the state's %s would not load back; not saved", bad);
@@ -690,17 +690,17 @@ static const char *read_watches(rbuf *rp, size_t nsz, stash **stp)
     return NULL;
 }
 
-int as_load_mem(as_shell **out, const void *data, size_t len, void **extra, size_t *extra_len, char *err,
-                size_t errlen)
+/* base: the shell's index_base, set before the checks of its state, so
+ * that their messages count as the caller does (as_load_counting) */
+static int load_mem(as_shell **out, const void *data, size_t len, void **extra, size_t *extra_len, char *err,
+                    size_t errlen, int base)
 {
     const unsigned char *p = data;
     uint64_t plen, sum;
     uint32_t version = 0;
-    AS_NEED(out, NULL, err, errlen, AS_EINVAL);
     *out = NULL;
     if (extra) *extra = NULL;
     if (extra_len) *extra_len = 0;
-    if (len > 0) AS_NEED(data, NULL, err, errlen, AS_EINVAL);
     int hrc = check_header(p, len < HEADER ? len : HEADER, len, &version, &plen, &sum, err, errlen);
     if (hrc) return hrc;
     if (as_checksum(p + HEADER, (size_t)plen) != sum)
@@ -724,6 +724,7 @@ int as_load_mem(as_shell **out, const void *data, size_t len, void **extra, size
     if ((unsigned long long)(6 * enr + 3 * ens) * 8 > r.n - r.off) BAD("arrays: the payload is too short");
     char gerr[256];
     int grc = as_globe(&s, &g, gerr, sizeof gerr);
+    if (!grc) s->index_base = base;
     if (grc == AS_ENOMEM) { /* the memory cap, or no memory: the file is not to blame */
         rc = fail(err, errlen, AS_ENOMEM, "checkpoint: %s", gerr);
         goto out;
@@ -776,13 +777,21 @@ static const char *tail(const char *e)
     return strncmp(e, "checkpoint: ", 12) ? e : e + 12;
 }
 
-int as_load(as_shell **out, const char *path, void **extra, size_t *extra_len, char *err, size_t errlen)
+int as_load_mem(as_shell **out, const void *data, size_t len, void **extra, size_t *extra_len, char *err,
+                size_t errlen)
 {
     AS_NEED(out, NULL, err, errlen, AS_EINVAL);
     *out = NULL;
+    if (len > 0) AS_NEED(data, NULL, err, errlen, AS_EINVAL);
+    return load_mem(out, data, len, extra, extra_len, err, errlen, 0);
+}
+
+int as_load_counting(as_shell **out, const char *path, void **extra, size_t *extra_len, char *err, size_t errlen,
+                     int base)
+{
+    *out = NULL;
     if (extra) *extra = NULL;
     if (extra_len) *extra_len = 0;
-    AS_NEED(path, NULL, err, errlen, AS_EINVAL);
     /* what the path is, before the open: opening a FIFO for reading blocks */
     struct stat pre;
     if (stat(path, &pre) == 0 && !S_ISREG(pre.st_mode))
@@ -821,10 +830,19 @@ int as_load(as_shell **out, const char *path, void **extra, size_t *extra_len, c
         return fail(err, errlen, AS_EIO, "checkpoint '%s': read error", path);
     }
     /* a file that shrank since fstat reads as truncated */
-    rc = as_load_mem(out, buf, HEADER + got, extra, extra_len, e, sizeof e);
+    rc = load_mem(out, buf, HEADER + got, extra, extra_len, e, sizeof e, base);
     free(buf);
     if (rc) return fail(err, errlen, rc, "checkpoint '%s': %s", path, tail(e));
     return AS_OK;
+}
+
+int as_load(as_shell **out, const char *path, void **extra, size_t *extra_len, char *err, size_t errlen)
+{
+    AS_ERR_BUF(err, errlen);
+    AS_NEED(out, NULL, err, errlen, AS_EINVAL);
+    *out = NULL;
+    AS_NEED(path, NULL, err, errlen, AS_EINVAL);
+    return as_load_counting(out, path, extra, extra_len, err, errlen, 0);
 }
 
 /* ---- watch states ---- */
@@ -878,7 +896,7 @@ int as_restore_watches(as_shell *s, char *err, size_t errlen)
         if (w->quantity != sw->quantity || w->threshold != sw->threshold || !same_trigger(w->trigger, sw->trigger)) {
             rc = -1;
             fail(err, errlen, AS_EINVAL,
-                 "checkpoint: watch %d ('%s') differs from the saved one ('%s': %s, threshold %g)", i + 1,
+                 "checkpoint: watch %d ('%s') differs from the saved one ('%s': %s, threshold %g)", i + s->index_base,
                  w->name, sw->name, as_quantity_name(sw->quantity), sw->threshold);
         }
     }

@@ -435,13 +435,14 @@ static int check_fields(as_shell *s, int nfields, const char *const *names, cons
     for (int i = 0; i < nfields; i++) {
         const char *n = names[i];
         if (!n || !*n || !data[i]) {
-            snprintf(s->err, sizeof s->err, "write_vtk: data set %d has no %s", i + 1, !data[i] && n && *n ? "array" : "name");
+            snprintf(s->err, sizeof s->err, "write_vtk: data set %d has no %s", i + s->index_base,
+                     !data[i] && n && *n ? "array" : "name");
             return AS_EINVAL;
         }
         for (const char *c = n; *c; c++)
             if (strchr("<>&\"'", *c) || (unsigned char)*c < 32 || *c == 127) {
                 snprintf(s->err, sizeof s->err, "write_vtk: data set %d's name holds '%c' (no markup or control characters)",
-                         i + 1, (unsigned char)*c < 32 || *c == 127 ? '?' : *c);
+                         i + s->index_base, (unsigned char)*c < 32 || *c == 127 ? '?' : *c);
                 return AS_EINVAL;
             }
     }
@@ -498,11 +499,11 @@ int as_write_pvd_parts(const char *path, int n, const double *times, const char 
     }
     for (int i = 0; i < n; i++) {
         if (!files[i] || !*files[i]) {
-            set_err(err, errlen, "write_pvd: entry %d has no file name", i + 1);
+            set_err(err, errlen, "write_pvd: entry %d has no file name", i); /* 0-based, as the C API counts */
             return AS_EINVAL;
         }
         if (!isfinite(times[i])) {
-            set_err(err, errlen, "write_pvd: entry %d has a non-finite time", i + 1);
+            set_err(err, errlen, "write_pvd: entry %d has a non-finite time", i);
             return AS_EINVAL;
         }
     }

@@ -34,10 +34,10 @@ static int l_load(lua_State *L)
     void *extra;
     size_t xl;
     char err[512];
-    int rc = as_load(&s, path, &extra, &xl, err, sizeof err);
+    int rc = as_load_counting(&s, path, &extra, &xl, err, sizeof err, 1);
     if (rc == AS_ENOMEM) { /* discarded shells may hold the memory: collect them, then try again */
         lua_gc(L, LUA_GCCOLLECT);
-        rc = as_load(&s, path, &extra, &xl, err, sizeof err);
+        rc = as_load_counting(&s, path, &extra, &xl, err, sizeof err, 1);
     }
     if (rc) return as_lua_io_error(L, "load: %s", err);
     as_lua_push_shell(L, s);

@@ -136,6 +136,7 @@ static int l_globe(lua_State *L)
         grc = as_globe(&ls->s, &d, err, sizeof err);
     }
     if (grc) return luaL_error(L, "%s", err);
+    ls->s->index_base = 1; /* its messages count as Lua does */
     as_lua_memory_pressure(L, ls->s);
     luaL_setmetatable(L, SHELL_MT);
     lua_newtable(L); /* cache of views */
@@ -866,6 +867,7 @@ int as_lua_push_shell(lua_State *L, as_shell *s)
     memset(ls, 0, sizeof *ls);
     ls->err_ref = LUA_NOREF;
     ls->s = s;
+    s->index_base = 1; /* its messages count as Lua does */
     luaL_setmetatable(L, SHELL_MT);
     lua_newtable(L);
     lua_setiuservalue(L, -2, 1);

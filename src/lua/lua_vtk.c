@@ -125,6 +125,7 @@ static int l_write_pvd(lua_State *L)
         int ok;
         times[i - 1] = lua_tonumberx(L, -1, &ok);
         if (!ok) return luaL_error(L, "write_pvd: entry %d: t must be a number", (int)i);
+        if (!isfinite(times[i - 1])) return luaL_error(L, "write_pvd: entry %d has a non-finite time", (int)i); /* as Lua counts */
         lua_pop(L, 1);
         lua_getfield(L, -1, "file");
         if (lua_type(L, -1) != LUA_TSTRING) return luaL_error(L, "write_pvd: entry %d: file must be a string", (int)i);

@@ -402,7 +402,7 @@ static int check_sum(as_shell *s, double sum)
         }
     int n = snprintf(s->err, sizeof s->err,
                      "diverged at t=%.6g (step %ld) near vertex %d: non-finite or runaway state with dt=%g", s->t,
-                     s->step, s->div_vertex + 1, s->dyn.dt);
+                     s->step, s->div_vertex + s->index_base, s->dyn.dt);
     /* the hint is as_run's (outside a run, or from a state with no stable
      * step, there is none to give) */
     if (isfinite(s->dt_hint) && s->dt_hint > 0 && n > 0 && (size_t)n < sizeof s->err)

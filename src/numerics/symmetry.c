@@ -88,7 +88,7 @@ static int check_subspace(as_shell *s, as_axial *a, const char *how)
         return as_fail(s, AS_EINVAL,
                     "symmetry='axial': spring %d has another %s than spring %d of its orbit (%s); "
                     "set s.symmetry='none' to break the symmetry",
-                    i + 1, s->K[i] != s->K[r] ? "K" : "l0", r + 1, how);
+                    i + s->index_base, s->K[i] != s->K[r] ? "K" : "l0", r + s->index_base, how);
     }
     a->kver_checked = s->k_version;
     double R = s->globe.R, dx = s->geom_version == a->geom ? 0 : departure(s, a, s->x, &at);
@@ -96,13 +96,13 @@ static int check_subspace(as_shell *s, as_axial *a, const char *how)
         return as_fail(s, AS_EINVAL,
                     "symmetry='axial': vertex %d is %.3g off the C_%d-symmetric positions (%s; tolerance %g R); "
                     "set s.symmetry='none' to break the symmetry",
-                    at + 1, dx, nphi, how, SYM_TOL);
+                    at + s->index_base, dx, nphi, how, SYM_TOL);
     double dv = departure(s, a, s->v, &at);
     if (!(dv <= SYM_TOL * R))
         return as_fail(s, AS_EINVAL,
                     "symmetry='axial': vertex %d's velocity is %.3g off the C_%d-symmetric field (%s; tolerance %g R); "
                     "set s.symmetry='none' to break the symmetry",
-                    at + 1, dv, nphi, how, SYM_TOL);
+                    at + s->index_base, dv, nphi, how, SYM_TOL);
     return AS_OK;
 }
 
