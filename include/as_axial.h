@@ -34,6 +34,7 @@ int as_set_symmetry(as_shell *s, int symmetry);
 int as_get_symmetry(const as_shell *s);
 const char *as_symmetry_name(int symmetry);       /* "none", "axial" */
 int as_symmetry_from_name(const char *name);      /* -1 if unknown */
+/* A NULL to these four is refused as activeshell.h's rule says (NULL). */
 
 /* The wedge kernel itself (tests, benchmarks). */
 typedef struct as_axial as_axial;

@@ -59,7 +59,9 @@ typedef struct as_stability {
 /* AS_OK; AS_EINVAL (block path on an asymmetric state, a network above the
  * size limits, bad options; message
  * in s->err); AS_ENOMEM; AS_EDIVERGED (non-finite state or LAPACK failure).
- * On success *out owns its arrays: as_stability_free. */
+ * On success *out owns its arrays: as_stability_free. d may be NULL (the
+ * defaults), as_stability_free(NULL) does nothing; any other NULL is
+ * refused as activeshell.h's rule says (NULL). */
 int as_stability_compute(as_shell *s, const as_stability_def *d, as_stability *out);
 void as_stability_free(as_stability *r);
 

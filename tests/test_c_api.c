@@ -4,6 +4,7 @@
  * answers nonsense. Built with the sanitizers too (make check-sanitize). */
 #include "activeshell.h"
 #include "as_axial.h"
+#include "as_stability.h"
 #include "tap.h"
 
 #include <ctype.h>
@@ -309,6 +310,7 @@ static void null_case(const char *call, int cond, const char *want, const char *
 #define NULL_CASE(call, cond, want, where) null_case(#call, ((void)(call), (cond)), want, where)
 
 static int hook_nothing(as_shell *s, void *ud) { return AS_HOOK_CONTINUE; }
+static void header_walked(const char *path, const char *stop, int at_least);
 
 static void test_null_arguments(void)
 {
@@ -454,6 +456,20 @@ static void test_null_arguments(void)
     NULL_CASE(i = as_pole_from_name(NULL), i == -1, "as_pole_from_name: name is NULL", NULL);
     NULL_CASE(i = as_integrator_from_name(NULL), i == -1, "as_integrator_from_name: name is NULL", NULL);
     NULL_CASE(i = as_quantity_from_name(NULL), i == -1, "as_quantity_from_name: name is NULL", NULL);
+    /* as_axial.h and as_stability.h, by the same rule */
+    as_stability sr;
+    NULL_CASE(i = as_set_symmetry(none, AS_SYM_AXIAL), i == AS_EINVAL, "as_set_symmetry: s is NULL", NULL);
+    NULL_CASE(i = as_get_symmetry(none), i == -1, "as_get_symmetry: s is NULL", NULL);
+    NULL_CASE(i = as_symmetry_from_name(NULL), i == -1, "as_symmetry_from_name: name is NULL", NULL);
+    a = 1;
+    NULL_CASE(r = as_symmetry_error(none, &a), isnan(r) && a == 0, "as_symmetry_error: s is NULL", NULL);
+    NULL_CASE(as_jacobian(none, x, f), 1, "as_jacobian: s is NULL", NULL);
+    NULL_CASE(as_jacobian(s, NULL, f), 1, "as_jacobian: x is NULL", NULL);
+    NULL_CASE(as_jacobian(s, x, NULL), 1, "as_jacobian: J is NULL", NULL);
+    memset(&sr, 0x55, sizeof sr);
+    NULL_CASE(i = as_stability_compute(none, NULL, &sr), i == AS_EINVAL && !sr.lam_re, "as_stability_compute: s is NULL", NULL);
+    NULL_CASE(i = as_stability_compute(s, NULL, NULL), i == AS_EINVAL, "as_stability_compute: r is NULL", as_error(s));
+    NULL_CASE(as_stability_free(NULL), 1, NULL, NULL);
     /* the NULLs the header allows: free(NULL)'s no-ops, no trigger, no message buffer */
     NULL_CASE(as_free(NULL), 1, NULL, NULL);
     NULL_CASE(as_trigger_free(NULL), 1, NULL, NULL);
@@ -477,16 +493,28 @@ static void test_null_arguments(void)
     free(f), free(chi);
     as_free(s);
 
-    /* every function of the header that takes a pointer is among the cases */
-    FILE *h = fopen("include/activeshell.h", "r");
+    /* every function of the public headers that takes a pointer is among
+     * the cases (as_axial.h up to its wedge kernel, for tests) */
+    header_walked("include/activeshell.h", NULL, 80);
+    header_walked("include/as_stability.h", NULL, 4);
+    header_walked("include/as_axial.h", "The wedge kernel itself", 3);
+}
+
+/* The functions of a header (up to the comment holding stop) that take a
+ * pointer: each must be called by a NULL case. */
+static void header_walked(const char *path, const char *stop, int at_least)
+{
+    FILE *h = fopen(path, "r");
     if (!h) {
-        tap_skip("every function of the header that takes a pointer is walked", "include/activeshell.h not found from here");
+        tap_skip("every function of a header that takes a pointer is walked", "the header is not found from here");
         return;
     }
     static char text[65536];
     size_t n = fread(text, 1, sizeof text - 1, h);
     fclose(h);
     text[n] = 0;
+    char *end = stop ? strstr(text, stop) : NULL;
+    if (end) *end = 0;
     for (char *c = strstr(text, "/*"); c; c = strstr(c, "/*")) { /* comments out */
         char *e = strstr(c + 2, "*/");
         size_t k = e ? (size_t)(e + 2 - c) : strlen(c);
@@ -511,8 +539,8 @@ static void test_null_arguments(void)
         }
         if (!found && !missing++) snprintf(first, sizeof first, "%s", name);
     }
-    ok(listed > 80 && !missing, "the cases call each of the header's %d functions taking a pointer with a NULL (%d missing%s%s)",
-       listed, missing, missing ? ", the first " : "", first);
+    ok(listed >= at_least && !missing, "the cases call each of %s's %d functions taking a pointer with a NULL (%d missing%s%s)",
+       path, listed, missing, missing ? ", the first " : "", first);
 }
 
 /* ---- callbacks that change the run under it ---- */

@@ -24,12 +24,17 @@ const char *as_symmetry_name(int sym) { return sym == AS_SYM_AXIAL ? names[1] : 
 
 int as_symmetry_from_name(const char *name)
 {
+    AS_NEED(name, NULL, NULL, 0, -1);
     for (int i = 0; i < 2; i++)
         if (!strcmp(name, names[i])) return i;
     return -1;
 }
 
-int as_get_symmetry(const as_shell *s) { return s->symmetry; }
+int as_get_symmetry(const as_shell *s)
+{
+    AS_NEED(s, NULL, NULL, 0, -1);
+    return s->symmetry;
+}
 
 /* Largest departure of array y (positions or velocities) from the
  * rotations of its meridian 0, and of the poles from the axis; *at is
@@ -115,6 +120,7 @@ static void wedge_force(void *ud, const double *x, double *f)
 
 int as_set_symmetry(as_shell *s, int sym)
 {
+    AS_NEED(s, NULL, NULL, 0, AS_EINVAL);
     if (sym != AS_SYM_NONE && sym != AS_SYM_AXIAL) return as_fail(s, AS_EINVAL, "symmetry must be 'none' or 'axial'");
     if (sym == s->symmetry) return AS_OK;
     if (sym == AS_SYM_NONE) {

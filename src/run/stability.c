@@ -161,6 +161,9 @@ static double *column_sums(const as_shell *s, const jlist *L)
 
 void as_jacobian(const as_shell *s, const double *x, double *J)
 {
+    AS_NEED(s, NULL, NULL, 0, );
+    AS_NEED(x, NULL, NULL, 0, );
+    AS_NEED(J, NULL, NULL, 0, );
     size_t n = 3 * (size_t)s->nv;
     memset(J, 0, n * n * sizeof *J);
     jlist L;
@@ -191,6 +194,8 @@ static inline int vid(const as_shell *s, int j, int k)
 
 double as_symmetry_error(const as_shell *s, int *k_symmetric)
 {
+    if (!s && k_symmetric) *k_symmetric = 0;
+    AS_NEED(s, NULL, NULL, 0, NAN);
     int nphi = s->globe.nphi;
     double alpha = 2 * M_PI / nphi, worst = 0;
     for (int j = 0; j < s->nrings; j++) {
@@ -652,6 +657,9 @@ void as_stability_free(as_stability *r)
 
 int as_stability_compute(as_shell *s, const as_stability_def *def, as_stability *r)
 {
+    if (!s && r) memset(r, 0, sizeof *r);
+    AS_NEED(s, NULL, NULL, 0, AS_EINVAL);
+    AS_NEED(r, s, NULL, 0, AS_EINVAL);
     as_stability_def d = def ? *def : as_default_stability();
     memset(r, 0, sizeof *r);
     if (d.method < AS_STAB_AUTO || d.method > AS_STAB_BLOCK) return fail(s, AS_EINVAL, "unknown method");
