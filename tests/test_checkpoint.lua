@@ -300,4 +300,23 @@ do
   T.ok(tostring(e):find("cannot save state.a.b.2, a function", 1, true), "a message still names the value: " .. tostring(e))
 end
 
+-- checkpoint.unsaveable: why a value cannot be saved, found before a save
+-- (paper.run's run table), at the depth it will have in the file
+do
+  local u = checkpoint.unsaveable
+  T.ok(u({ 1, "x", { a = true } }, "v") == nil, "unsaveable: a plain table can be saved")
+  T.ok((u({ f = print }, "run") or ""):find("cannot save run.f, a function", 1, true), "unsaveable names a function")
+  local deep = {}; local x = deep; for _ = 1, 61 do x.n = {}; x = x.n end
+  T.ok(u(deep, "d", 0) == nil and u(deep, "d", 3) ~= nil, "unsaveable counts the depth from the file's top")
+  local outer = {}; local inner = { outer }
+  T.ok((u(inner, "run.i", 0, { [outer] = true }) or ""):find("run.i.1 contains itself", 1, true),
+    "unsaveable: a table holding one it will sit in is a cycle")
+  local agree = true
+  for _, extra in ipairs { 0, 1, 2, 3 } do -- deep's depth 61 + extra in { v = deep } (limit 64)
+    local d = deep; for _ = 1, extra do d = { d } end
+    agree = agree and pcall(checkpoint.encode, { v = d }) == (u(d, "v", 1) == nil)
+  end
+  T.ok(agree, "unsaveable agrees with encode at the same depth, each side of the limit")
+end
+
 T.done()

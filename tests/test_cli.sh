@@ -274,6 +274,60 @@ $AS $tmp/stop.lua dt=1e-2 checkpoint=$tmp/rsp.ckpt > $tmp/rsp.out
 $AS $tmp/stop.lua resume=$tmp/rsp.ckpt > $tmp/rsp2.out
 [ "$(grep -o 'status=.*steps=[0-9]*' $tmp/rsp.out) $(hash $tmp/rsp.out)" = "$(grep -o 'status=.*steps=[0-9]*' $tmp/rsp2.out) $(hash $tmp/rsp2.out)" ] && grep -q 'stopped_by=late' $tmp/rsp2.out
 ok $? "resume= of a run a stop ended: its end ($(grep -o 't=[0-9.]* steps=[0-9]*' $tmp/rsp2.out))"
+# a field of setup's run table that checkpoint= cannot save (resume= needs
+# it): refused where it is put there, exit 2, one line naming it, before
+# the run's first step (the save after it found it, exit 1: at the run's
+# end or a signal, hours on, and that checkpoint lost)
+bad=0; k=0
+while IFS='|' read -r body want; do
+    k=$((k + 1)); rm -f $tmp/rf.ckpt
+    printf 'local a = shell.paper.args()\nshell.paper.run("rf", shell.models.model1 { chi_c = a.chi_c }, a, function(s, run)\n  %s\nend)\n' "$body" > $tmp/rf.lua
+    $AS $tmp/rf.lua dt=1e-2 tmax=560 checkpoint=$tmp/rf.ckpt > $tmp/rf.out 2> $tmp/rf.err; rc=$?
+    late=0; case $body in s:on*) late=1 ;; esac # (a callback's: after the first save)
+    if [ $rc != 2 ] || [ "$(wc -l < $tmp/rf.err)" != 1 ] || ! grep -qF -- "$want" $tmp/rf.err || grep -q '^result' $tmp/rf.out ||
+       { [ $late = 0 ] && [ -e $tmp/rf.ckpt ]; }; then
+        bad=$((bad + 1)); echo "#   $body: rc=$rc $(head -1 $tmp/rf.err)"
+    fi
+done <<'CASES'
+run.f = function() end|rf.lua:3: the run table: cannot save run.f, a function
+run.u = io.stdout|cannot save run.u, a userdata
+run.th = coroutine.create(print)|cannot save run.th, a thread
+local t = {}; t.t = t; run.c = t|run.c.t contains itself
+run.me = run|run.me contains itself
+run.l = {}; run.l[1] = run.l|setup's run table: run.l.1 contains itself
+run[0/0] = 1|cannot save a key NaN
+run[{}] = 1|cannot save a key table
+run[print] = 1|cannot save a key function
+run.k = { [print] = 1 }|run.k has a key of type function
+local t = {}; local x = t; for i = 1, 61 do x.n = {}; x = x.n end; run.deep = t|is nested deeper than 64
+run.t = {}; run.t.f = print|setup's run table: cannot save run.t.f, a function
+s:on("after_step", function() run.late = print end, { every = 100 })|callback 'hook': /
+CASES
+[ $bad = 0 ]; ok $? "a run table field checkpoint= cannot save: exit 2, one line naming it, before the run ($bad of $k not)"
+printf 'local a = shell.paper.args()\nshell.paper.run("rf", shell.models.model1 { chi_c = a.chi_c }, a, function(s, run) run.f = print end)\n' > $tmp/rf.lua
+$AS $tmp/rf.lua dt=1e-2 tmax=560 | grep -q '^result status=tmax'; ok $? "without checkpoint= the run table may hold anything"
+# what it can save comes back as it was: float and boolean keys, a float
+# 1.0, -0.0, a NUL in a string, a field removed, a 60-deep table (the
+# file's nesting limit, from its top), one a callback changes
+cat > $tmp/rk.lua <<'LUA'
+local a = shell.paper.args()
+shell.paper.run("rk", shell.models.model1 { chi_c = a.chi_c }, a, function(s, run)
+  if run.resumed then
+    local k, x, d = run.keep, run.deep, 0
+    while x.n do d, x = d + 1, x.n end
+    io.stderr:write(("back %s %q %s %s %s %s %s %s\n"):format(math.type(k[1]), k[2], k[1.5], 1 / k.z, k[false],
+      tostring(run.gone), d, run.n))
+  else
+    run.keep = { 1.0, "x\0y", [1.5] = true, z = -0.0, [false] = 1 }
+    run.gone = 1; run.gone = nil
+    local t = {}; local x = t; for i = 1, 60 do x.n = {}; x = x.n end; run.deep = t
+  end
+  run.n = run.n or 0
+  s:on("after_step", function() run.n = run.n + 1 end, { every = 1000 })
+end)
+LUA
+$AS $tmp/rk.lua dt=1e-2 tmax=560 checkpoint=$tmp/rk.ckpt > /dev/null && $AS $tmp/rk.lua resume=$tmp/rk.ckpt tmax=600 2> $tmp/rk.err > /dev/null
+grep -qx 'back float "x\\0y" true -inf 1 nil 60 6' $tmp/rk.err; ok $? "the run table's fields come back as they were"
 # a script's own parameters come first, then the standard ones (they were
 # sorted in among the 22 standard ones)
 $AS examples/delayed.lua --help > $tmp/ohelp

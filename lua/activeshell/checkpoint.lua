@@ -127,6 +127,20 @@ function C.encode(v)
   return table.concat(out)
 end
 
+-- C.unsaveable(v, where [, depth [, inside]]) -> nil if C.encode could
+-- keep v, else why not, naming the value from where ("cannot save run.f, a
+-- function"); depth is the one v has in the file (the nesting limit counts
+-- from the file's top), inside a set of the tables v will sit in (v holding
+-- one of them is a cycle): found before the save that needs it.
+function C.unsaveable(v, where, depth, inside)
+  util.check("checkpoint.unsaveable", "where", where, "string")
+  local open = {}
+  for t in pairs(inside or {}) do open[t] = true end
+  local ok, err = pcall(encode, v, {}, depth or 0, where, open)
+  if ok then return nil end
+  return (tostring(type(err) == "table" and err.message or err):gsub("^checkpoint: ", ""))
+end
+
 -- string.unpack, whose "data string too short" would reach the user
 -- with this file's name and line in it
 local function unpack(fmt, s, pos)

@@ -355,6 +355,37 @@ local function result_word(text)
   return (text:gsub("[%s=%%%c\127]", function(c) return ("%%%02X"):format(c:byte()) end))
 end
 
+-- The run table setup fills, with checkpoint= given: a field the file
+-- cannot hold (a function, a userdata, a thread, a table that contains
+-- itself or is nested past the file's limit, a key that is no string,
+-- number or boolean) was found only by the save after it, at the run's end
+-- or a signal hours on, and that checkpoint lost. Each field is refused as
+-- it is put in run (one line, exit 2, at the script's line), and the whole
+-- table once setup returns (a change inside a field's table), before the
+-- first step. (setup needs the prepared shell: no earlier than that.)
+local RUN_DEPTH = 2 -- the run table's depth in the file: state.objects.run
+local function guarded_run(store)
+  local ckpt = require "activeshell.checkpoint"
+  local proxy
+  proxy = setmetatable({}, {
+    __index = store,
+    __newindex = function(_, k, v)
+      local kt = type(k)
+      if k ~= k or (kt ~= "string" and kt ~= "number" and kt ~= "boolean") then
+        util.misuse("the run table: checkpoint= cannot save a key %s (strings, numbers and booleans it can)",
+          k ~= k and "NaN" or util.describe(k))
+      end
+      -- (nil: the field removed)
+      local why = v ~= nil and ckpt.unsaveable(v, "run." .. tostring(k), RUN_DEPTH + 1, { [proxy] = true, [store] = true })
+      if why then util.misuse("the run table: %s (checkpoint= keeps it for resume=)", why) end
+      store[k] = v
+    end,
+    __pairs = function() return next, store, nil end,
+    __len = function() return #store end,
+  })
+  return proxy
+end
+
 -- Runs one model end to end and prints the result line. `rule` is a rule
 -- object (activeshell.models: anything with :install(s)); `setup(s, run)`,
 -- if given, runs after the rule is installed (protocols, extra hooks), with
@@ -469,8 +500,12 @@ function P.run(name, rule, a, setup)
     -- setup runs again on a resumed run: run.t_on is the activation time
     -- (s.t is where the file stopped), run.resumed says to leave the file's
     -- pressure alone, and the fields setup puts in run come back
+    local store = run
+    if a.checkpoint ~= "" then run = guarded_run(store) end
     run.model, run.p, run.t_on, run.resumed = name, a.p, run.t_on or s.t, resumed
     if setup then setup(s, run) end
+    local why = a.checkpoint ~= "" and ckpt.unsaveable(store, "run", RUN_DEPTH)
+    if why then util.usage(("paper.run: setup's run table: %s (checkpoint= keeps it for resume=)"):format(why)) end
     local failed -- a failed write stops the run; it is reported after it, in one line
     if rec then
       rec:row(s:observe())
