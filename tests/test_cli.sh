@@ -328,6 +328,9 @@ end)
 LUA
 $AS $tmp/rk.lua dt=1e-2 tmax=560 checkpoint=$tmp/rk.ckpt > /dev/null && $AS $tmp/rk.lua resume=$tmp/rk.ckpt tmax=600 2> $tmp/rk.err > /dev/null
 grep -qx 'back float "x\\0y" true -inf 1 nil 60 6' $tmp/rk.err; ok $? "the run table's fields come back as they were"
+# prep= with resume= was silently unused (resume= goes on from its file)
+bad "prep= with resume=" "prep=$tmp/rk.prep and resume=$tmp/rk.ckpt: resume= goes on from the state its file holds" $AS $tmp/rk.lua resume=$tmp/rk.ckpt prep=$tmp/rk.prep
+[ $rc = 2 ] && [ ! -e $tmp/rk.prep ]; ok $? "prep= with resume=: exit 2 ($rc), no prep= file written"
 # a script's own parameters come first, then the standard ones (they were
 # sorted in among the 22 standard ones)
 $AS examples/delayed.lua --help > $tmp/ohelp

@@ -112,8 +112,7 @@ local function prepare(o, strict, from)
     if o.symmetry and o.symmetry ~= "none" then s.symmetry = o.symmetry end
     return s
   end
-  if cache and from then util.check_path(cache, "prep="); util.check_output(cache, "prep=")
-  elseif cache then
+  if cache then -- (not with from: paper.run refuses prep= with resume=)
     util.check_path(cache, "prep=")
     local kind = util.kind(cache)
     if kind == "file" then
@@ -415,8 +414,14 @@ function P.run(name, rule, a, setup)
   local ckpt = require "activeshell.checkpoint"
   -- resume= may be the checkpoint= it goes on saving, not out= or prep=
   if a.resume ~= "" then
+    -- resume= goes on from its file's state (the preparation done, or the
+    -- rest of it from there): a prep= beside it was neither loaded nor
+    -- written, silently
+    if a.prep ~= "" then
+      util.usage(("prep=%s and resume=%s: resume= goes on from the state its file holds, so prep= would not be used; give one"):format(
+        util.printable(a.prep), util.printable(a.resume)))
+    end
     util.distinct { { "out=", a.out }, { "resume=", a.resume } }
-    util.distinct { { "prep=", a.prep }, { "resume=", a.resume } }
     util.check_input(a.resume, "resume=")
   end
   local rec -- opened before the long run, so an unwritable path fails first
