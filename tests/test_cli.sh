@@ -274,6 +274,24 @@ $AS $tmp/stop.lua dt=1e-2 checkpoint=$tmp/rsp.ckpt > $tmp/rsp.out
 $AS $tmp/stop.lua resume=$tmp/rsp.ckpt > $tmp/rsp2.out
 [ "$(grep -o 'status=.*steps=[0-9]*' $tmp/rsp.out) $(hash $tmp/rsp.out)" = "$(grep -o 'status=.*steps=[0-9]*' $tmp/rsp2.out) $(hash $tmp/rsp2.out)" ] && grep -q 'stopped_by=late' $tmp/rsp2.out
 ok $? "resume= of a run a stop ended: its end ($(grep -o 't=[0-9.]* steps=[0-9]*' $tmp/rsp2.out))"
+# out= of a resumed run named as the first part's: that part's rows are
+# kept up to its last (the state resumed from), the continuation's follow
+# (they replaced them: the first part lost); split on a mark, the whole
+# run's file; off the marks, that and the split's row once
+$AS scripts/model1.lua dt=1e-2 tmax=620 out=$tmp/ow.csv > /dev/null
+$AS scripts/model1.lua dt=1e-2 tmax=560 out=$tmp/o1.csv checkpoint=$tmp/o1.ckpt > /dev/null
+$AS scripts/model1.lua resume=$tmp/o1.ckpt tmax=620 out=$tmp/o1.csv > /dev/null
+cmp -s $tmp/ow.csv $tmp/o1.csv; ok $? "resume= with the first part's out=: the whole run's rows (split at a mark, t = 560)"
+$AS scripts/model1.lua dt=1e-2 tmax=560.3 out=$tmp/o2.csv checkpoint=$tmp/o2.ckpt > /dev/null
+$AS scripts/model1.lua resume=$tmp/o2.ckpt tmax=620 out=$tmp/o2.csv > /dev/null
+[ "$(diff $tmp/ow.csv $tmp/o2.csv | grep -c '^>')" = 1 ] && [ "$(diff $tmp/ow.csv $tmp/o2.csv | grep -c '^<')" = 0 ] &&
+  diff $tmp/ow.csv $tmp/o2.csv | grep -q '^> 560.3,'
+ok $? "resume= split off the marks (t = 560.3): the whole run's rows and the split's once"
+$AS scripts/model1.lua resume=$tmp/o2.ckpt tmax=620 out=$tmp/o3.csv > /dev/null
+[ "$(sed -n 3p $tmp/o3.csv | cut -d, -f1)" = 560.3 ]; ok $? "resume= with a new out=: the continuation's rows only"
+cp $tmp/ow.csv $tmp/o4.csv
+bad "resume= with out= of this series without the split's row" "out=$tmp/o4.csv holds this series but no row at the state resume=" $AS scripts/model1.lua resume=$tmp/o2.ckpt tmax=620 out=$tmp/o4.csv
+[ $rc = 2 ] && cmp -s $tmp/ow.csv $tmp/o4.csv; ok $? "out= of another run's rows: exit 2 ($rc), the file untouched"
 # a field of setup's run table that checkpoint= cannot save (resume= needs
 # it): refused where it is put there, exit 2, one line naming it, before
 # the run's first step (the save after it found it, exit 1: at the run's

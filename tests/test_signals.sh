@@ -26,6 +26,15 @@ sleep 0.3; kill -INT $pid; wait $pid
 $AS scripts/model1.lua dt=2e-3 tmax=520 resume=$tmp/rp.ckpt out=$tmp/rp.csv record_prep=true > /dev/null 2>&1
 second=$(sed -n 4p $tmp/rp.csv | cut -d, -f1)
 awk -v t="$second" 'BEGIN { exit !(t != "" && t * 2 == int(t * 2 + 0.5)) }'; ok $? "resume= of a preparation with record_prep: its rows on the marks of 0.5 (second row t=$second)"
+# the preparation's rows kept when resume= is given the first part's out=
+# (they were replaced): the uninterrupted file and the split's row once
+$AS scripts/model1.lua dt=2e-3 tmax=520 out=$tmp/rw.csv record_prep=true > /dev/null 2>&1
+$AS scripts/model1.lua dt=2e-3 tmax=520 checkpoint=$tmp/rq.ckpt out=$tmp/rq.csv record_prep=true > /dev/null 2>&1 & pid=$!
+sleep 0.3; kill -INT $pid; wait $pid
+$AS scripts/model1.lua dt=2e-3 tmax=520 resume=$tmp/rq.ckpt out=$tmp/rq.csv record_prep=true > /dev/null 2>&1
+[ "$(diff $tmp/rw.csv $tmp/rq.csv | grep -c '^[<>]')" -le 1 ] && [ "$(diff $tmp/rw.csv $tmp/rq.csv | grep -c '^<')" = 0 ] &&
+  [ "$(wc -l < $tmp/rw.csv)" -gt 500 ]
+ok $? "resume= of a preparation with its out=: the uninterrupted rows and at most the split's ($(diff $tmp/rw.csv $tmp/rq.csv | grep -c '^>') more)"
 # the first milliseconds of the program, while the outputs are examined
 # and opened (a Ctrl-C there was lost when the library asked sh, whose
 # system() ignores SIGINT while its child runs): the run is interrupted or

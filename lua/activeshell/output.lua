@@ -41,8 +41,8 @@ function O.csv(path, columns, opts)
     local d = c[2] and c[2] ~= "" and (c[1] .. ": " .. c[2]) or c[1]
     doc[#doc + 1] = c[3] and (d .. " [" .. c[3] .. "]") or d
   end
-  f:write("# ", table.concat(doc, "; "), "\n")
-  f:write(table.concat(names, ","), "\n")
+  local header = { "# " .. table.concat(doc, "; "), table.concat(names, ",") }
+  f:write(header[1], "\n", header[2], "\n")
   local rec = { path = path, rows = 0 }
   local fmt = {}
   for i = 1, #columns do fmt[i] = "%.10g" end
@@ -68,6 +68,32 @@ function O.csv(path, columns, opts)
     f:write(line)
     self.rows = self.rows + 1
     if self.rows % 1000 == 0 then f:flush() end
+  end
+  -- rec:resume(old, v) -> the rows copied; or nil when old is no file of
+  -- this series (missing, or another header); or false when it is one
+  -- without the row v (another run's): the rows of an earlier part of the
+  -- series written first, those before its row v (its last: the state a
+  -- continuation starts from, and writes again), so that a resumed run's
+  -- out= of the same name holds the whole run (paper.run; it held the
+  -- continuation only, the first part's rows lost)
+  function rec.resume(self, old, v)
+    util.colon("rec:resume", self, rec)
+    util.check("rec:resume", "the row", v, "table")
+    if self.rows > 0 or not f then util.error(("output '%s': rec:resume after the first row"):format(path)) end
+    if not util.is_file(old) then return nil end
+    local text = util.read_file(old, "output")
+    local h1, h2, pos = text:match("^([^\n]*)\n([^\n]*)\n()")
+    if h1 ~= header[1] or h2 ~= header[2] then return nil end
+    local vals = {}
+    for i, n in ipairs(names) do vals[i] = tonumber(v[n]) or 0 / 0 end
+    local at = text:find("\n" .. line_fmt:format(table.unpack(vals)), pos - 1, true)
+    if not at then return false end
+    local kept = text:sub(pos, at)
+    f:write(kept)
+    local n = select(2, kept:gsub("\n", ""))
+    last = n > 0 and kept:match("[^\n]*\n$") or last
+    self.rows = n
+    return n
   end
   function rec.flush(self) util.colon("rec:flush", self, rec); if f then f:flush() end end
   function rec.close(self)

@@ -431,6 +431,16 @@ function P.run(name, rule, a, setup)
   local resumed = a.resume ~= ""
   local run = {} -- what setup keeps across a resume (saved with the checkpoint)
   local ended_steady = false -- the file's run ended steady, or stopped: {status, stopped_by}
+  -- out= of the same name as the first part's: its rows up to the state
+  -- resume= starts from are kept (they were replaced by the continuation's);
+  -- a file of this series without that state's row is another run's
+  local function keep_rows(from)
+    if not rec then return end
+    if rec:resume(a.out, from:observe()) == false then
+      util.usage(("out=%s holds this series but no row at the state resume=%s starts from (t=%.17g): another run's rows would be joined to this one's; give out= a new name or remove the file"):format(
+        util.printable(a.out), util.printable(a.resume), from.t))
+    end
+  end
   if resumed then
     local states
     local loaded, got, st_or = pcall(ckpt.load, a.resume, { rule })
@@ -454,9 +464,11 @@ function P.run(name, rule, a, setup)
     end
     if preparing then
       resumed = false
+      keep_rows(preparing)
       s, reason, st = prepare(a, false, preparing)
     else
       s, states = got, st_or
+      keep_rows(s)
       local paper_state = type(states.paper) == "table" and states.paper or {}
       resumed_args(s, states.run, name, a, paper_state.args)
       -- a run that ended steady (at these vtol and settle) is that run's end:
