@@ -274,6 +274,29 @@ $AS $tmp/stop.lua dt=1e-2 checkpoint=$tmp/rsp.ckpt > $tmp/rsp.out
 $AS $tmp/stop.lua resume=$tmp/rsp.ckpt > $tmp/rsp2.out
 [ "$(grep -o 'status=.*steps=[0-9]*' $tmp/rsp.out) $(hash $tmp/rsp.out)" = "$(grep -o 'status=.*steps=[0-9]*' $tmp/rsp2.out) $(hash $tmp/rsp2.out)" ] && grep -q 'stopped_by=late' $tmp/rsp2.out
 ok $? "resume= of a run a stop ended: its end ($(grep -o 't=[0-9.]* steps=[0-9]*' $tmp/rsp2.out))"
+# a hook a callback installed during the run (a step at t = 590) is not in
+# the file and setup does not install it again: the resumed run went on
+# without it, silently another hash; it is named on resume= now, and a
+# setup that installs all again (ramp.lua, the two steps above) says nothing
+cat > $tmp/late.lua <<'LUA'
+local a = shell.paper.args()
+shell.paper.run("late", shell.models.model1 { chi_c = a.chi_c }, a, function(s, run)
+  s:on("after_step", function(sh)
+    if sh.t > 580 and not run.installed then
+      run.installed = true
+      shell.protocol.step(sh.t + 10, 0.07):install(sh)
+    end
+  end, { every = 100 })
+end)
+LUA
+$AS $tmp/late.lua dt=1e-2 tmax=585 checkpoint=$tmp/late.ckpt > /dev/null
+$AS $tmp/late.lua resume=$tmp/late.ckpt tmax=700 2> $tmp/late.err > /dev/null
+grep -q "resume=: the run had before_force 'step' when it was saved, which setup did not install again" $tmp/late.err
+ok $? "resume=: a hook installed during the run, not again by setup, is named: $(head -1 $tmp/late.err)"
+$AS examples/ramp.lua dt=1e-2 tmax=560 checkpoint=$tmp/lr.ckpt > /dev/null
+$AS examples/ramp.lua resume=$tmp/lr.ckpt tmax=600 2> $tmp/lr.err > /dev/null
+$AS $tmp/steps.lua resume=$tmp/rst.ckpt 2>> $tmp/lr.err > /dev/null
+[ ! -s $tmp/lr.err ]; ok $? "resume=: setup installing its hooks again is not warned about ($(head -1 $tmp/lr.err))"
 # out= of a resumed run named as the first part's: that part's rows are
 # kept up to its last (the state resumed from), the continuation's follow
 # (they replaced them: the first part lost); split on a mark, the whole

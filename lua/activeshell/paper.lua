@@ -385,6 +385,19 @@ local function guarded_run(store)
   return proxy
 end
 
+-- The callbacks of s but watches (the core checks those on a load) and
+-- paper.run's own hooks, as "type name" sorted: what a resumed run's setup
+-- must install again.
+local OWN_HOOKS = { csv = true, checkpoint = true, progress = true }
+local function callbacks_of(s)
+  local list = {}
+  for _, c in ipairs(s:stats().callbacks) do
+    if c.type ~= "watch" and not OWN_HOOKS[c.name] then list[#list + 1] = ("%s '%s'"):format(c.type, c.name) end
+  end
+  table.sort(list)
+  return list
+end
+
 -- Runs one model end to end and prints the result line. `rule` is a rule
 -- object (activeshell.models: anything with :install(s)); `setup(s, run)`,
 -- if given, runs after the rule is installed (protocols, extra hooks), with
@@ -431,6 +444,7 @@ function P.run(name, rule, a, setup)
   local resumed = a.resume ~= ""
   local run = {} -- what setup keeps across a resume (saved with the checkpoint)
   local ended_steady = false -- the file's run ended steady, or stopped: {status, stopped_by}
+  local had_callbacks -- a resumed run's: the callbacks its file's run had
   -- out= of the same name as the first part's: its rows up to the state
   -- resume= starts from are kept (they were replaced by the continuation's);
   -- a file of this series without that state's row is another run's
@@ -470,6 +484,7 @@ function P.run(name, rule, a, setup)
       s, states = got, st_or
       keep_rows(s)
       local paper_state = type(states.paper) == "table" and states.paper or {}
+      had_callbacks = type(paper_state.callbacks) == "table" and paper_state.callbacks or nil
       resumed_args(s, states.run, name, a, paper_state.args)
       -- a run that ended steady (at these vtol and settle) is that run's end:
       -- going on would step to the next check and report another state
@@ -521,6 +536,23 @@ function P.run(name, rule, a, setup)
     if a.checkpoint ~= "" then run = guarded_run(store) end
     run.model, run.p, run.t_on, run.resumed = name, a.p, run.t_on or s.t, resumed
     if setup then setup(s, run) end
+    -- a hook a callback installed during the run (a protocol at some time)
+    -- is not in the file, and setup does not install it again: the run
+    -- went on without it, silently another run (the watches the core
+    -- checks on the load)
+    if had_callbacks then
+      local missing, now = {}, {}
+      for _, c in ipairs(callbacks_of(s)) do now[c] = (now[c] or 0) + 1 end
+      for _, c in ipairs(had_callbacks) do
+        if type(c) == "string" then
+          if (now[c] or 0) > 0 then now[c] = now[c] - 1 else missing[#missing + 1] = c end
+        end
+      end
+      if #missing > 0 then
+        io.stderr:write(("activeshell: resume=: the run had %s when it was saved, which setup did not install again (one installed during the run is not in the file): the run may not continue bitwise\n")
+          :format(util.printable(table.concat(missing, ", "))))
+      end
+    end
     local why = a.checkpoint ~= "" and ckpt.unsaveable(store, "run", RUN_DEPTH)
     if why then util.usage(("paper.run: setup's run table: %s (checkpoint= keeps it for resume=)"):format(why)) end
     local failed -- a failed write stops the run; it is reported after it, in one line
@@ -539,7 +571,8 @@ function P.run(name, rule, a, setup)
       for k, v in pairs(run) do if k ~= "resumed" then saved[k] = v end end
       return saved
     end }, paper = { state = function()
-      return { args = args, status = ended, stopped_by = ended_by, vtol = a.vtol, settle = a.settle }
+      return { args = args, status = ended, stopped_by = ended_by, vtol = a.vtol, settle = a.settle,
+        callbacks = callbacks_of(s) }
     end } }
     if a.checkpoint ~= "" then
       ckpt.save(s, a.checkpoint, objects) -- an unwritable path fails now
