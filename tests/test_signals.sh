@@ -35,6 +35,19 @@ $AS scripts/model1.lua dt=2e-3 tmax=520 resume=$tmp/rq.ckpt out=$tmp/rq.csv reco
 [ "$(diff $tmp/rw.csv $tmp/rq.csv | grep -c '^[<>]')" -le 1 ] && [ "$(diff $tmp/rw.csv $tmp/rq.csv | grep -c '^<')" = 0 ] &&
   [ "$(wc -l < $tmp/rw.csv)" -gt 500 ]
 ok $? "resume= of a preparation with its out=: the uninterrupted rows and at most the split's ($(diff $tmp/rw.csv $tmp/rq.csv | grep -c '^>') more)"
+# SIGKILL (a node lost, the OOM killer): out= is left as its PATH.tmp,
+# which the continuation's open wrote over, the first part's rows lost;
+# the rows are flushed with each checkpoint now, and resume= with that
+# out= keeps those before the checkpoint: the uninterrupted file and the
+# split's row
+$AS scripts/model1.lua dt=1e-3 t_on=10 tmax=700 out=$tmp/kw.csv > /dev/null 2>&1
+$AS scripts/model1.lua dt=1e-3 t_on=10 tmax=700 checkpoint=$tmp/k9.ckpt checkpoint_every=7777 out=$tmp/k9.csv > /dev/null 2>&1 & pid=$!
+sleep 0.6; kill -KILL $pid; wait $pid 2>/dev/null
+[ -e $tmp/k9.csv.tmp ] && [ ! -e $tmp/k9.csv ]; left=$?
+$AS scripts/model1.lua resume=$tmp/k9.ckpt checkpoint=$tmp/k9.ckpt tmax=700 out=$tmp/k9.csv > /dev/null 2>&1
+[ $left = 0 ] && [ "$(diff $tmp/kw.csv $tmp/k9.csv | grep -c '^>')" -le 1 ] && [ "$(diff $tmp/kw.csv $tmp/k9.csv | grep -c '^<')" = 0 ] &&
+  [ ! -e $tmp/k9.csv.tmp ]
+ok $? "resume= after SIGKILL with its out=: the uninterrupted rows and at most the split's ($(diff $tmp/kw.csv $tmp/k9.csv | grep -c '^[<>]') differ of $(wc -l < $tmp/kw.csv))"
 # the first milliseconds of the program, while the outputs are examined
 # and opened (a Ctrl-C there was lost when the library asked sh, whose
 # system() ignores SIGINT while its child runs): the run is interrupted or

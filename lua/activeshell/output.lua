@@ -69,26 +69,41 @@ function O.csv(path, columns, opts)
     self.rows = self.rows + 1
     if self.rows % 1000 == 0 then f:flush() end
   end
-  -- rec:resume(old, v) -> the rows copied; or nil when old is no file of
-  -- this series (missing, or another header); or false when it is one
-  -- without the row v (another run's): the rows of an earlier part of the
-  -- series written first, those before its row v (its last: the state a
-  -- continuation starts from, and writes again), so that a resumed run's
-  -- out= of the same name holds the whole run (paper.run; it held the
-  -- continuation only, the first part's rows lost)
-  function rec.resume(self, old, v)
+  -- rec:resume(text, v [, cut]) -> the rows copied; or nil when text (an
+  -- earlier file's contents) is not of this series (nil, or another
+  -- header); or false when it has no row v (another run's): the rows of an
+  -- earlier part of the series written first, those before its row v (its
+  -- last: the state a continuation starts from, and writes again), so that
+  -- a resumed run's out= of the same name holds the whole run (paper.run;
+  -- it held the continuation only, the first part's rows lost). cut: the
+  -- text of a run killed mid-way (its PATH.tmp): the rows before v's time,
+  -- wherever it ends.
+  function rec.resume(self, text, v, cut)
     util.colon("rec:resume", self, rec)
+    util.check("rec:resume", "the earlier text", text, "string?")
     util.check("rec:resume", "the row", v, "table")
     if self.rows > 0 or not f then util.error(("output '%s': rec:resume after the first row"):format(path)) end
-    if not util.is_file(old) then return nil end
-    local text = util.read_file(old, "output")
+    if not text then return nil end
     local h1, h2, pos = text:match("^([^\n]*)\n([^\n]*)\n()")
     if h1 ~= header[1] or h2 ~= header[2] then return nil end
     local vals = {}
     for i, n in ipairs(names) do vals[i] = tonumber(v[n]) or 0 / 0 end
-    local at = text:find("\n" .. line_fmt:format(table.unpack(vals)), pos - 1, true)
-    if not at then return false end
-    local kept = text:sub(pos, at)
+    local kept
+    if cut then
+      -- (the rows print the first column with 10 digits: within that of v's, at v)
+      local t = vals[1]
+      local before, n = t - math.max(math.abs(t) * 1e-9, 1e-300), 0
+      local lines = {}
+      for line in text:sub(pos):gmatch("[^\n]*\n") do -- (a last line cut short is left out)
+        local first = tonumber(line:match("^[^,\n]*"))
+        if first and first < before then n = n + 1; lines[n] = line end
+      end
+      kept = table.concat(lines)
+    else
+      local at = text:find("\n" .. line_fmt:format(table.unpack(vals)), pos - 1, true)
+      if not at then return false end
+      kept = text:sub(pos, at)
+    end
     f:write(kept)
     local n = select(2, kept:gsub("\n", ""))
     last = n > 0 and kept:match("[^\n]*\n$") or last

@@ -438,6 +438,16 @@ function P.run(name, rule, a, setup)
     util.check_input(a.resume, "resume=")
   end
   local rec -- opened before the long run, so an unwritable path fails first
+  -- a resumed run's first part's series: the PATH.tmp a killed run left
+  -- (newer than out=, which its writer would have renamed it to; a live
+  -- one's is refused by the open), else out= itself; read before the open
+  -- below writes over the .tmp
+  local earlier, earlier_cut
+  if a.out ~= "" and a.resume ~= "" then
+    for _, f in ipairs { { a.out .. ".tmp", true }, { a.out, false } } do
+      if util.is_file(f[1]) then earlier, earlier_cut = util.read_file(f[1], "output"), f[2]; break end
+    end
+  end
   if a.out ~= "" then rec = output.csv(a.out, output.series_columns) end
   a.rec = rec
   local s, reason, st
@@ -447,10 +457,11 @@ function P.run(name, rule, a, setup)
   local had_callbacks -- a resumed run's: the callbacks its file's run had
   -- out= of the same name as the first part's: its rows up to the state
   -- resume= starts from are kept (they were replaced by the continuation's);
-  -- a file of this series without that state's row is another run's
+  -- a file of this series without that state's row is another run's (a
+  -- killed run's PATH.tmp: its rows before that time, flushed with each save)
   local function keep_rows(from)
     if not rec then return end
-    if rec:resume(a.out, from:observe()) == false then
+    if rec:resume(earlier, from:observe(), earlier_cut) == false then
       util.usage(("out=%s holds this series but no row at the state resume=%s starts from (t=%.17g): another run's rows would be joined to this one's; give out= a new name or remove the file"):format(
         util.printable(a.out), util.printable(a.resume), from.t))
     end
@@ -575,10 +586,13 @@ function P.run(name, rule, a, setup)
         callbacks = callbacks_of(s) }
     end } }
     if a.checkpoint ~= "" then
+      if rec then rec:flush() end -- (the rows with the save, as below)
       ckpt.save(s, a.checkpoint, objects) -- an unwritable path fails now
       if a.checkpoint_every > 0 then -- as checkpoint.every; a failed save stops the run, reported after it
         s:on("after_step", function(sh)
-          local ok, err = pcall(ckpt.save, sh, a.checkpoint, objects)
+          -- the rows so far on disk with it: a run killed later leaves them
+        -- in out='s PATH.tmp, where resume= finds them
+        local ok, err = pcall(function() if rec then rec:flush() end; ckpt.save(sh, a.checkpoint, objects) end)
           if not ok then failed = err; return true end
         end, { every = a.checkpoint_every, name = "checkpoint" })
       end
