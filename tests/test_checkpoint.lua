@@ -115,6 +115,15 @@ do
   os.remove(path .. "2")
   T.raises(function() checkpoint.load(path, { shell.models.model1 { chi_c = 0.2 } }) end,
     "differs from the saved one", "checkpoint.load with another rule fails")
+  -- watches = false: the states wait for a watch installed after the load
+  -- (a model script's setup), then s:restore_watches()
+  local c = checkpoint.load(path, objects(), { watches = false })
+  local extra = c:watch { threshold = 0.2, fn = function() end }
+  local n, why = c:restore_watches()
+  T.ok(n == nil and tostring(why):find("1 watch saved but 2 installed", 1, true),
+    "load with watches = false: the states checked at s:restore_watches, not at the load (" .. tostring(why) .. ")")
+  c:remove(extra)
+  T.raises(function() checkpoint.load(path, objects(), { watch = false }) end, "watch", "checkpoint.load: an unknown option refused")
   b:run { max_steps = 95, steady = false }
   T.ok(b.steps == a.steps and b.t == a.t, "continued to the same step and time")
   T.ok(state_hash(a) == state_hash(b), "one run of 295 steps is bitwise its checkpoint at 200 plus 95 steps")

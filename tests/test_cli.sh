@@ -274,6 +274,35 @@ $AS $tmp/stop.lua dt=1e-2 checkpoint=$tmp/rsp.ckpt > $tmp/rsp.out
 $AS $tmp/stop.lua resume=$tmp/rsp.ckpt > $tmp/rsp2.out
 [ "$(grep -o 'status=.*steps=[0-9]*' $tmp/rsp.out) $(hash $tmp/rsp.out)" = "$(grep -o 'status=.*steps=[0-9]*' $tmp/rsp2.out) $(hash $tmp/rsp2.out)" ] && grep -q 'stopped_by=late' $tmp/rsp2.out
 ok $? "resume= of a run a stop ended: its end ($(grep -o 't=[0-9.]* steps=[0-9]*' $tmp/rsp2.out))"
+# a watch setup installs (after the rule's): resume= loaded the file with
+# the rule's alone and refused it, exit 1 ("2 watches saved but 1
+# installed"); the states are restored once setup has run, so the watch
+# goes on with its sides (the crossings of the uninterrupted run)
+cat > $tmp/sw.lua <<'LUA'
+local a = shell.paper.args()
+shell.paper.run("sw", shell.models.model1 { chi_c = a.chi_c }, a, function(s, run)
+  run.n = run.n or 0
+  s:watch { threshold = 0.055, fn = function() run.n = run.n + 1; io.stderr:write("n=", run.n, "\n") end, name = "mine" }
+end)
+LUA
+whole=$($AS $tmp/sw.lua dt=1e-2 tmax=700 2>&1 | grep -o '^n=[0-9]*\|hash=[0-9a-f]*' | tail -2 | tr '\n' ' ')
+$AS $tmp/sw.lua dt=1e-2 tmax=560 checkpoint=$tmp/sw.ckpt > /dev/null 2>&1
+cont=$($AS $tmp/sw.lua resume=$tmp/sw.ckpt tmax=700 2>&1 | grep -o '^n=[0-9]*\|hash=[0-9a-f]*\|^activeshell.*' | tail -2 | tr '\n' ' ')
+[ -n "$whole" ] && [ "$whole" = "$cont" ]; ok $? "resume= with a watch of setup's: its crossings and hash as the uninterrupted run's ($whole, $cont)"
+# one a callback installed during the run is still refused, after setup
+cat > $tmp/lw.lua <<'LUA'
+local a = shell.paper.args()
+shell.paper.run("lw", shell.models.model1 { chi_c = a.chi_c }, a, function(s, run)
+  s:on("after_step", function(sh)
+    if sh.t > 580 and not run.installed then
+      run.installed = true
+      sh:watch { threshold = 0.1, fn = function() end, name = "late" }
+    end
+  end, { every = 100 })
+end)
+LUA
+$AS $tmp/lw.lua dt=1e-2 tmax=585 checkpoint=$tmp/lw.ckpt > /dev/null
+bad "resume= of a run with a watch a callback installed" "resume=$tmp/lw.ckpt: checkpoint: 2 watches saved but 1 installed.*(after setup)" $AS $tmp/lw.lua resume=$tmp/lw.ckpt tmax=700
 # a hook a callback installed during the run (a step at t = 590) is not in
 # the file and setup does not install it again: the resumed run went on
 # without it, silently another hash; it is named on resume= now, and a

@@ -225,8 +225,12 @@ end
 -- its saved state (o:restore(t)); the objects must then hold every watch
 -- the saved shell had, or the load fails. states[key] is what each object
 -- saved. Without objects, install the rules yourself before the first run.
-function C.load(path, objects)
+-- opts.watches = false: the watches' states wait for more watches to be
+-- installed (a model script's setup), for s:restore_watches() or the
+-- first run.
+function C.load(path, objects, opts)
   local keys = keys_of(objects, "checkpoint.load")
+  opts = util.strict_options("checkpoint.load", opts, { watches = "boolean" })
   local s, extra = C.load_file(path)
   -- the run's last step began at most a step before the file (a cut step
   -- is shorter), an adaptive method's at most 5 of its next (its step
@@ -262,7 +266,7 @@ function C.load(path, objects)
   end
   -- the watches of the objects take their saved states now, so that a save
   -- before the first step (checkpoint.every) writes them whole
-  if objects ~= nil then
+  if objects ~= nil and opts.watches ~= false then
     local n, msg = s:restore_watches()
     if not n then util.error(("checkpoint.load: '%s': %s"):format(path, msg), { level = 2 }) end
   end

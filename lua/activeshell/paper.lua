@@ -468,7 +468,9 @@ function P.run(name, rule, a, setup)
   end
   if resumed then
     local states
-    local loaded, got, st_or = pcall(ckpt.load, a.resume, { rule })
+    -- the watches' states once setup has installed its own too (a watch
+    -- of setup's made the load refuse every such file: 2 saved, 1 installed)
+    local loaded, got, st_or = pcall(ckpt.load, a.resume, { rule }, { watches = false })
     local preparing
     if not loaded then
       -- a state saved without a model script's run (s:save, checkpoint.save),
@@ -547,6 +549,10 @@ function P.run(name, rule, a, setup)
     if a.checkpoint ~= "" then run = guarded_run(store) end
     run.model, run.p, run.t_on, run.resumed = name, a.p, run.t_on or s.t, resumed
     if setup then setup(s, run) end
+    if resumed then
+      local n, msg = s:restore_watches()
+      if not n then util.error(("resume=%s: %s (after setup)"):format(util.printable(a.resume), msg), { path = a.resume }) end
+    end
     -- a hook a callback installed during the run (a protocol at some time)
     -- is not in the file, and setup does not install it again: the run
     -- went on without it, silently another run (the watches the core
