@@ -495,10 +495,10 @@ function P.run(name, rule, a, setup)
       s, reason, st = prepare(a, false, preparing)
     else
       s, states = got, st_or
-      keep_rows(s)
       local paper_state = type(states.paper) == "table" and states.paper or {}
       had_callbacks = type(paper_state.callbacks) == "table" and paper_state.callbacks or nil
       resumed_args(s, states.run, name, a, paper_state.args)
+      keep_rows(s) -- (once the file is known to be this run's)
       -- a run that ended steady (at these vtol and settle) is that run's end:
       -- going on would step to the next check and report another state
       -- (as one a stop criterion ended: it would stop again at its next check)
@@ -555,8 +555,8 @@ function P.run(name, rule, a, setup)
     end
     -- a hook a callback installed during the run (a protocol at some time)
     -- is not in the file, and setup does not install it again: the run
-    -- went on without it, silently another run (the watches the core
-    -- checks on the load)
+    -- went on without it, silently another run (a watch is refused just
+    -- above)
     if had_callbacks then
       local missing, now = {}, {}
       for _, c in ipairs(callbacks_of(s)) do now[c] = (now[c] or 0) + 1 end
