@@ -26,6 +26,11 @@ sleep 0.3; kill -INT $pid; wait $pid
 $AS scripts/model1.lua dt=2e-3 tmax=520 resume=$tmp/rp.ckpt out=$tmp/rp.csv record_prep=true > /dev/null 2>&1
 second=$(sed -n 4p $tmp/rp.csv | cut -d, -f1)
 awk -v t="$second" 'BEGIN { exit !(t != "" && t * 2 == int(t * 2 + 0.5)) }'; ok $? "resume= of a preparation with record_prep: its rows on the marks of 0.5 (second row t=$second)"
+# out= without record_prep starts at t_on: a signal in the preparation
+# wrote its end state there, one row at t < t_on
+$AS scripts/model1.lua dt=2e-3 tmax=520 out=$tmp/np.csv > /dev/null 2>&1 & pid=$!
+sleep 0.3; kill -INT $pid; wait $pid
+[ "$(wc -l < $tmp/np.csv)" = 2 ]; ok $? "SIGINT in the preparation without record_prep: out= holds no row ($(tail -n +3 $tmp/np.csv | cut -c1-30))"
 # the preparation's rows kept when resume= is given the first part's out=
 # (they were replaced): the uninterrupted file and the split's row once
 $AS scripts/model1.lua dt=2e-3 tmax=520 out=$tmp/rw.csv record_prep=true > /dev/null 2>&1

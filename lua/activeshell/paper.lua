@@ -632,7 +632,12 @@ function P.run(name, rule, a, setup)
     ended, ended_by = reason, reason == "stopped" and st and type(st.stopped_by) == "string" and st.stopped_by or nil
     if a.checkpoint ~= "" and reason ~= "diverged" then ckpt.save(s, a.checkpoint, objects) end
   end
-  if rec then rec:row(s:observe()); rec:close() end
+  if rec then
+    -- (a preparation a signal stopped is recorded only with record_prep:
+    -- its end state was a row of a file that starts at t_on)
+    if reason ~= "interrupted" or s.t >= a.t_on or a.record_prep then rec:row(s:observe()) end
+    rec:close()
+  end
   local o = s:observe()
   local force_evals = s.force_evals -- before net_force, which may evaluate the forces
   local F_net = reason ~= "diverged" and s:net_force() or 0 / 0
