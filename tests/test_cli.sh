@@ -398,6 +398,23 @@ end)
 LUA
 $AS $tmp/rk.lua dt=1e-2 tmax=560 checkpoint=$tmp/rk.ckpt > /dev/null && $AS $tmp/rk.lua resume=$tmp/rk.ckpt tmax=600 2> $tmp/rk.err > /dev/null
 grep -qx 'back float "x\\0y" true -inf 1 nil 60 6' $tmp/rk.err; ok $? "the run table's fields come back as they were"
+# a last save that fails (here a function a callback put inside one of
+# run's tables, found by that save) threw away the whole out= and the
+# result line: both are written, the failure follows in one line, exit 1,
+# and the checkpoint keeps the last save that worked (t_on's)
+cat > $tmp/nm.lua <<'LUA'
+local a = shell.paper.args()
+shell.paper.run("nm", shell.models.model1 { chi_c = a.chi_c }, a, function(s, run)
+  run.t = run.t or {}
+  s:on("after_step", function(sh) if sh.t > 580 then run.t.f = print end end, { every = 100 })
+end)
+LUA
+$AS $tmp/nm.lua dt=1e-2 tmax=600 out=$tmp/nm.csv checkpoint=$tmp/nm.ckpt > $tmp/nm.out 2> $tmp/nm.err; rc=$?
+t=$($AS -e "print(shell.load('$tmp/nm.ckpt').t)" 2>&1)
+[ $rc = 1 ] && grep -q '^result status=tmax' $tmp/nm.out && [ "$(tail -1 $tmp/nm.csv | cut -d, -f1)" = 600 ] &&
+  [ "$(wc -l < $tmp/nm.err)" = 1 ] && grep -q 'cannot save state.objects.run.t.f, a function' $tmp/nm.err &&
+  awk -v t="$t" 'BEGIN { exit !(t > 499 && t < 501) }'
+ok $? "a failed last save: the CSV and the result line kept, exit 1 ($rc), one line, the file at t_on ($t): $(head -1 $tmp/nm.err)"
 # prep= with resume= was silently unused (resume= goes on from its file)
 bad "prep= with resume=" "prep=$tmp/rk.prep and resume=$tmp/rk.ckpt: resume= goes on from the state its file holds" $AS $tmp/rk.lua resume=$tmp/rk.ckpt prep=$tmp/rk.prep
 [ $rc = 2 ] && [ ! -e $tmp/rk.prep ]; ok $? "prep= with resume=: exit 2 ($rc), no prep= file written"

@@ -455,6 +455,7 @@ function P.run(name, rule, a, setup)
   local run = {} -- what setup keeps across a resume (saved with the checkpoint)
   local ended_steady = false -- the file's run ended steady, or stopped: {status, stopped_by}
   local had_callbacks -- a resumed run's: the callbacks its file's run had
+  local save_failed -- the last checkpoint's error, raised after the result line
   -- out= of the same name as the first part's: its rows up to the state
   -- resume= starts from are kept (they were replaced by the continuation's);
   -- a file of this series without that state's row is another run's (a
@@ -630,7 +631,14 @@ function P.run(name, rule, a, setup)
     -- the state where the run stopped (steady, tmax, or a signal): it can be
     -- continued with shell.checkpoint.load(path, {rule})
     ended, ended_by = reason, reason == "stopped" and st and type(st.stopped_by) == "string" and st.stopped_by or nil
-    if a.checkpoint ~= "" and reason ~= "diverged" then ckpt.save(s, a.checkpoint, objects) end
+    -- a failed last save (a full disk; a field a callback put inside one of
+    -- run's tables) threw away the CSV, whole, and the result line with
+    -- it: both are written, the failure reported after them (exit 1; the
+    -- file keeps the last save that worked)
+    if a.checkpoint ~= "" and reason ~= "diverged" then
+      local ok, err = pcall(ckpt.save, s, a.checkpoint, objects)
+      if not ok then save_failed = err end
+    end
   end
   if rec then
     -- (a preparation a signal stopped is recorded only with record_prep:
@@ -658,6 +666,7 @@ function P.run(name, rule, a, setup)
   if a.stability and reason ~= "diverged" then P.add_stability(s, fields) end
   output.result(fields)
   if reason == "diverged" then util.error(st.message or "diverged") end -- after the result line
+  if save_failed then error(save_failed, 0) end
   return s, fields
 end
 
