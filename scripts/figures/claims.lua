@@ -31,12 +31,15 @@ return function(R, h)
     return out
   end
   -- largest drop between successive samples of c[key] after t_from, relative
+  -- the largest relative drop of c[key] between samples after t_from, and
+  -- the time of the last drop (nil: none)
   local function max_drop(c, key, t_from)
-    local d = 0
+    local d, last = 0, nil
     for i = 2, #c[key] do
-      if c.t[i] > t_from then d = math.max(d, (c[key][i - 1] - c[key][i]) / math.abs(c[key][i - 1])) end
+      local drop = (c[key][i - 1] - c[key][i]) / math.abs(c[key][i - 1])
+      if c.t[i] > t_from and drop > 0 then d, last = math.max(d, drop), c.t[i] end
     end
-    return d
+    return d, last
   end
   -- time after t_on at which A of run 2 first differs from run 1 by more than tol
   local function diverge(c1, c2, t_on, tol)
@@ -175,9 +178,14 @@ return function(R, h)
         ours = ("A differs by 1%% after %s (p = %s vs %s) and after %s (p = 0.05 vs 0.09)"):format(tn and g(tn, "%.1f") or "never", fmtp(R.pairs.m1_lo),
           fmtp(R.pairs.m1_hi), tf and g(tf, "%.1f") or "never"), dt = g(m1dt),
         criterion = "agrees: divergence time near p_c >= 3 x that away from it; partly: longer", verdict = verdict(tn and tf and tn >= 3 * tf, tn and tf and tn > tf) }
-      local dA, dR = max_drop(sb, "A", 500), max_drop(sb, "AR", 500)
+      local dA, lastA = max_drop(sb, "A", 500)
+      local dR, lastR = max_drop(sb, "AR", 500)
+      -- where the drops are: the step from p0 down to p deflates the shell
+      -- before the softened springs swell it
+      local function until_(last) return last and (", all by t = %s"):format(g(last, "%.1f")) or "" end
       claim { claim = "Model 1 just below p_c: A and D/2R increase monotonically with time", paper = "\"Below the transition, at p=0.0653, both the area and the aspect ratio increase monotonically with time\"",
-        ours = ("largest drop between samples: A %.2e, D/2R %.2e (p = %s)"):format(dA, dR, fmtp(R.pairs.m1_lo)), dt = g(m1dt),
+        ours = ("largest drop between samples: A %.2e%s, D/2R %.2e%s (p = %s; the pressure steps down from p0 = 0.1 at t_on = 500)"):format(
+          dA, until_(lastA), dR, until_(lastR), fmtp(R.pairs.m1_lo)), dt = g(m1dt),
         criterion = "agrees: no drop > 1e-4 after t_on; partly: none > 1%", verdict = verdict(dA <= 1e-4 and dR <= 1e-4, dA <= 0.01 and dR <= 0.01) }
     end
   end
