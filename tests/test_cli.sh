@@ -415,6 +415,27 @@ t=$($AS -e "print(shell.load('$tmp/nm.ckpt').t)" 2>&1)
   [ "$(wc -l < $tmp/nm.err)" = 1 ] && grep -q 'cannot save state.objects.run.t.f, a function' $tmp/nm.err &&
   awk -v t="$t" 'BEGIN { exit !(t > 499 && t < 501) }'
 ok $? "a failed last save: the CSV and the result line kept, exit 1 ($rc), one line, the file at t_on ($t): $(head -1 $tmp/nm.err)"
+# a periodic save that fails (checkpoint_every=; here the same field, put
+# there at t > 530, found by the save at t = 540) threw away the whole
+# out= (left as .tmp) and the result line: the run stops at that save and
+# keeps both, the failure follows in one line, exit 1, and the checkpoint
+# keeps the save before (t = 530), whole (the full disk's case is in
+# test_outputs.sh)
+cat > $tmp/np.lua <<'LUA'
+local a = shell.paper.args()
+shell.paper.run("np", shell.models.model1 { chi_c = a.chi_c }, a, function(s, run)
+  run.t = run.t or {}
+  s:on("after_step", function(sh) if sh.t > 530 then run.t.f = print end end, { every = 100 })
+end)
+LUA
+$AS $tmp/np.lua dt=1e-2 tmax=600 out=$tmp/np.csv checkpoint=$tmp/np.ckpt checkpoint_every=1000 > $tmp/np.out 2> $tmp/np.err; rc=$?
+t=$($AS -e "print(shell.load('$tmp/np.ckpt').t)" 2>&1)
+last=$(tail -1 $tmp/np.csv 2>/dev/null | cut -d, -f1)
+[ $rc = 1 ] && grep -q '^result status=stopped .*stopped_by=checkpoint' $tmp/np.out && [ ! -e $tmp/np.csv.tmp ] &&
+  awk -v t="$last" 'BEGIN { exit !(t > 539 && t < 541) }' &&
+  [ "$(wc -l < $tmp/np.err)" = 1 ] && grep -q 'cannot save state.objects.run.t.f, a function' $tmp/np.err &&
+  awk -v t="$t" 'BEGIN { exit !(t > 529 && t < 531) }' && [ ! -e $tmp/np.ckpt.tmp ]
+ok $? "a failed periodic save: the run stops there, its CSV (to t=$last) and result line kept, exit 1 ($rc), one line, the file at the save before ($t): $(head -1 $tmp/np.err)"
 # prep= with resume= was silently unused (resume= goes on from its file)
 bad "prep= with resume=" "prep=$tmp/rk.prep and resume=$tmp/rk.ckpt: resume= goes on from the state its file holds" $AS $tmp/rk.lua resume=$tmp/rk.ckpt prep=$tmp/rk.prep
 [ $rc = 2 ] && [ ! -e $tmp/rk.prep ]; ok $? "prep= with resume=: exit 2 ($rc), no prep= file written"

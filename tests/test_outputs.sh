@@ -143,13 +143,18 @@ if [ "$(id -u)" = 0 ] && mkdir $tmp/full && mount -t tmpfs -o size=64k none $tmp
 fi
 
 # a disk with room for one checkpoint: the first save fits, the next (its
-# .tmp beside the old one) does not; the run stops there, in one line, and
-# the last whole checkpoint stays loadable
+# .tmp beside the old one) does not; the run stops there, keeps its out=
+# (elsewhere) and its result line (both were thrown away), reports the
+# save in one line after them, and the last whole checkpoint stays loadable
 if [ "$(id -u)" = 0 ] && mkdir $tmp/small && mount -t tmpfs -o size=64k none $tmp/small 2>/dev/null; then
     mounts="$mounts $tmp/small"
-    fails "cannot write '$tmp/small/c.ckpt': No space left on device" $AS $M1 tmax=600 checkpoint=$tmp/small/c.ckpt checkpoint_every=500
-    ok $? "checkpoint_every= on a disk that fills: the run stops with one line naming the path"
+    timeout 60 $AS $M1 tmax=600 out=$tmp/small.csv checkpoint=$tmp/small/c.ckpt checkpoint_every=500 > $tmp/out 2> $tmp/err; rc=$?
+    [ $rc = 1 ] && head -1 $tmp/err | grep -q "cannot write '$tmp/small/c.ckpt': No space left on device"
+    ok $? "checkpoint_every= on a disk that fills: the run stops with one line naming the path (rc=$rc: $(head -1 $tmp/err))"
     [ $(wc -l < $tmp/err) = 1 ]; ok $? "... one line only, no traceback"
+    grep -q '^result status=stopped .*stopped_by=checkpoint' $tmp/out && [ -s $tmp/small.csv ] && [ ! -e $tmp/small.csv.tmp ] &&
+        [ "$(tail -1 $tmp/small.csv | cut -d, -f1)" = "$(sed 's/.* t=\([^ ]*\) .*/\1/' $tmp/out)" ]
+    ok $? "... the result line and out= up to the failed save kept ($(tail -1 $tmp/small.csv | cut -d, -f1))"
     $AS -e "local s = shell.load('$tmp/small/c.ckpt') assert(s.steps > 0)" && [ ! -e $tmp/small/c.ckpt.tmp ]
     ok $? "the last checkpoint is whole and loads, no .tmp left"
 fi

@@ -455,7 +455,7 @@ function P.run(name, rule, a, setup)
   local run = {} -- what setup keeps across a resume (saved with the checkpoint)
   local ended_steady = false -- the file's run ended steady, or stopped: {status, stopped_by}
   local had_callbacks -- a resumed run's: the callbacks its file's run had
-  local save_failed -- the last checkpoint's error, raised after the result line
+  local save_failed -- a checkpoint save's error (periodic or the last), raised after the result line
   -- out= of the same name as the first part's: its rows up to the state
   -- resume= starts from are kept (they were replaced by the continuation's);
   -- a file of this series without that state's row is another run's (a
@@ -598,9 +598,17 @@ function P.run(name, rule, a, setup)
       if a.checkpoint_every > 0 then -- as checkpoint.every; a failed save stops the run, reported after it
         s:on("after_step", function(sh)
           -- the rows so far on disk with it: a run killed later leaves them
-        -- in out='s PATH.tmp, where resume= finds them
-        local ok, err = pcall(function() if rec then rec:flush() end; ckpt.save(sh, a.checkpoint, objects) end)
-          if not ok then failed = err; return true end
+          -- in out='s PATH.tmp, where resume= finds them
+          if rec then
+            local ok, err = pcall(rec.flush, rec)
+            if not ok then failed = err; return true end
+          end
+          -- a failed save (a full disk; a field a callback put inside one
+          -- of run's tables) threw away the CSV and the result line: the
+          -- run stops here and keeps both, as a failed last save does (the
+          -- file keeps the save before, whole)
+          local ok, err = pcall(ckpt.save, sh, a.checkpoint, objects)
+          if not ok then save_failed = err; return true end
         end, { every = a.checkpoint_every, name = "checkpoint" })
       end
     end
@@ -635,7 +643,8 @@ function P.run(name, rule, a, setup)
     -- run's tables) threw away the CSV, whole, and the result line with
     -- it: both are written, the failure reported after them (exit 1; the
     -- file keeps the last save that worked)
-    if a.checkpoint ~= "" and reason ~= "diverged" then
+    -- (after a periodic save failed, none: the file keeps the one before)
+    if a.checkpoint ~= "" and reason ~= "diverged" and not save_failed then
       local ok, err = pcall(ckpt.save, s, a.checkpoint, objects)
       if not ok then save_failed = err end
     end
