@@ -63,6 +63,10 @@ if opts.merge ~= "" then
     shell.util.error(("merge: %d of %d points have no one result line in %s (rows kept in %s)"):format(missing, #rows,
       opts.merge, opts.out))
   end
+  -- a point that printed its result line, then failed: its row is kept
+  -- (status=failed, exit=), and the exit status says so
+  local failed = sweep.failed_message(rows)
+  if failed then shell.util.error(("merge: %s (rows kept in %s)"):format(failed, opts.out)) end
   print(("merged %d points into %s"):format(#rows, opts.out))
 elseif opts.emit == "parallel" then
   shell.util.mkdir_p(opts.dir) -- the jobs write their result lines there

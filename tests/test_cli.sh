@@ -608,6 +608,37 @@ $AS scripts/sweep.lua script=$tmp/two.lua p=1,2 emit=parallel dir=$tmp/twod | sh
 $AS scripts/sweep.lua script=$tmp/two.lua p=1,2 merge=$tmp/twod out=$tmp/twom.csv > $tmp/sw.out 2>&1; rc=$?
 [ $rc = 1 ] && grep -q "merge: 1 of 2 points have no one result line" $tmp/sw.out
 ok $? "merge= exits 1 on a point with two result lines (rc=$rc)"
+# a point that printed its result line, then exited nonzero (os.exit, an
+# error after it, a last checkpoint save that failed) counted as done and
+# fine: its row keeps its numbers with status=failed, result_status= and
+# exit=, and the sweep (and merge=) exits 1 naming it; a divergence's
+# exit 1 is its result's
+cat > $tmp/fa.lua <<'LUA'
+local a = shell.args{p = {0, ""}}
+print(("result status=%s p=%d A=1.5"):format(a.p == 4 and "diverged" or "tmax", a.p))
+if a.p == 2 then os.exit(3) elseif a.p == 3 then error("late") elseif a.p == 4 then os.exit(1) end
+LUA
+fa_rows() { # the CSV's rows as p:status:result_status:exit:A
+    awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next }
+        { print $c["p"] ":" $c["status"] ":" $c["result_status"] ":" $c["exit"] ":" $c["A"] }' "$1" | sort | tr '\n' ' '
+}
+want="1:tmax:::1.5 2:failed:tmax:3:1.5 3:failed:tmax:1:1.5 4:diverged:::1.5 "
+$AS scripts/sweep.lua script=$tmp/fa.lua p=1,2,3,4 workers=2 out=$tmp/fa.csv > $tmp/sw.out 2>&1; rc=$?
+[ $rc = 1 ] && [ "$(tail -1 $tmp/sw.out)" = "activeshell: sweep: point 2 printed its result line (status=tmax) but exited with status 3 (2 of 4 points failed after their result) (rows kept in $tmp/fa.csv)" ] &&
+  [ "$(fa_rows $tmp/fa.csv)" = "$want" ]
+ok $? "points that failed after their result line: rows status=failed with exit=, numbers kept, the sweep exits 1 (rc=$rc): $(fa_rows $tmp/fa.csv)"
+$AS scripts/sweep.lua script=$tmp/fa.lua p=1,2,3,4 emit=parallel dir=$tmp/fad > $tmp/fa.jobs && mkdir -p $tmp/fad && sh $tmp/fa.jobs 2> /dev/null
+$AS scripts/sweep.lua script=$tmp/fa.lua p=1,2,3,4 merge=$tmp/fad out=$tmp/fam.csv > $tmp/sw.out 2>&1; rc=$?
+[ $rc = 1 ] && grep -q "merge: point 2 printed its result line (status=tmax) but exited with status 3" $tmp/sw.out &&
+  [ "$(fa_rows $tmp/fam.csv)" = "$want" ]
+ok $? "the job list (as GNU parallel runs it) and merge=: the same rows and exit 1 (rc=$rc)"
+$AS scripts/sweep.lua script=$tmp/fa.lua p=2 emit=slurm dir=$tmp/fas > /dev/null && SLURM_ARRAY_TASK_ID=1 bash examples/slurm_sweep.sbatch $tmp/fas > /dev/null 2>&1; rc=$?
+[ $rc = 3 ] && [ "$(cat $tmp/fas/point_0001.exit)" = 3 ]; ok $? "a SLURM task: the point's exit status, kept beside its result ($rc)"
+# the real case: a last checkpoint save that fails (nm.lua above)
+$AS scripts/sweep.lua script=$tmp/nm.lua p=0.05 dt=1e-2 tmax=600 checkpoint=$tmp/swnm.ckpt out=$tmp/swnm.csv > $tmp/sw.out 2>&1; rc=$?
+[ $rc = 1 ] && grep -q "point 1 printed its result line (status=tmax) but exited with status 1" $tmp/sw.out &&
+  awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next } { exit !($c["status"] == "failed" && $c["exit"] == 1 && $c["t"] == 600 && length($c["hash"]) == 16) }' $tmp/swnm.csv
+ok $? "a point whose last save failed: status=failed exit=1, its t and hash kept (rc=$rc)"
 # a script named like an option is swept (the job line ends the options with --)
 mkdir -p $tmp/dash && printf 'print("result status=steady p=" .. arg[1]:sub(3))\n' > $tmp/dash/-x.lua
 (cd $tmp/dash && "$OLDPWD/$AS" "$OLDPWD/scripts/sweep.lua" script=-x.lua p=1,2 out=d.csv > /dev/null 2>&1); rc=$?

@@ -154,13 +154,19 @@ local function points_of(o, fname)
 end
 
 -- The job list: one self-contained command per point, writing its result
--- line into dir/point_NNNN.txt (for GNU parallel, SLURM arrays, ...).
+-- line into dir/point_NNNN.txt and its exit status into dir/point_NNNN.exit
+-- (for GNU parallel, SLURM arrays, ...): a point that printed its result
+-- and then failed (its last checkpoint save) looked done and fine. The
+-- line's own status is the point's ((exit $s), also under set -e: the
+-- || keeps the status file written).
 function S.jobs(o)
   local points = points_of(o, "sweep.jobs")
   local dir = o.dir or "sweep"
   local lines = {}
   for i, p in ipairs(points) do
-    lines[i] = ("%s > %s"):format(command(o, i, p), quote(("%s/point_%04d.txt"):format(dir, i)))
+    local base = ("%s/point_%04d"):format(dir, i)
+    lines[i] = ("s=0; %s > %s || s=$?; echo $s > %s; (exit $s)"):format(command(o, i, p), quote(base .. ".txt"),
+      quote(base .. ".exit"))
   end
   return lines
 end
@@ -173,12 +179,35 @@ function S.write_jobs(o, path)
   util.write_file(path, table.concat(lines, "\n") .. "\n")
 end
 
+-- The exit status a job wrote beside its result (nil: none, or not whole).
+local function exit_status(path)
+  local f = io.open(path)
+  if not f then return nil end
+  local text = f:read("a")
+  f:close()
+  return math.tointeger(tonumber(text and text:match("^(%d+)\n$")))
+end
+
+-- A result line followed by a nonzero exit: a failure after it (a last
+-- checkpoint save that failed), but the exits the result explains (a
+-- divergence's 1, a signal's 130 or 143 with status=interrupted).
+local function failed_after(row, code)
+  if not code or code == 0 then return false end
+  if row.status == "diverged" and code == 1 then return false end
+  if row.status == "interrupted" and (code == 130 or code == 143) then return false end
+  return true
+end
+
 -- Collects the result lines of a job list's points into rows (in order).
+-- A point that printed its result line and then exited nonzero keeps its
+-- numbers, with status="failed", result_status= the line's status and
+-- exit= the exit status.
 function S.merge(o)
   local points = points_of(o, "sweep.merge")
   local rows = {}
   for i, p in ipairs(points) do
-    local f = io.open(("%s/point_%04d.txt"):format(o.dir or "sweep", i))
+    local base = ("%s/point_%04d"):format(o.dir or "sweep", i)
+    local f = io.open(base .. ".txt")
     local row, lines = nil, 0
     if f then
       -- only whole lines count: a worker stopped mid-write (a full disk)
@@ -191,6 +220,8 @@ function S.merge(o)
     end
     -- two result lines (a script that ran two models) name no one result
     if lines > 1 then row = { status = "ambiguous", result_lines = lines } end
+    local code = row and lines == 1 and exit_status(base .. ".exit")
+    if failed_after(row, code) then row.result_status, row.status, row.exit = row.status, "failed", code end
     row = row or { status = "missing" }
     for k, v in pairs(p) do row[k] = v end
     rows[i] = row
@@ -345,8 +376,26 @@ function S.run(o)
       end
       if r.status == "interrupted" then util.error(("sweep: point %d was interrupted by a signal of its own%s"):format(i, kept)) end
     end
+    local msg = S.failed_message(rows)
+    if msg then util.error("sweep: " .. msg .. kept) end
   end
   return rows, os.time() - t0
+end
+
+-- S.failed_message(rows) -> nil, or a line naming the points that printed
+-- their result line and then failed (status="failed"): the first, its
+-- exit status and the result's status, and how many.
+function S.failed_message(rows)
+  util.check("sweep.failed_message", "rows", rows, "list")
+  local first, n = nil, 0
+  for i, r in ipairs(rows) do
+    util.check("sweep.failed_message", ("row %d"):format(i), r, "table")
+    if r.status == "failed" then n, first = n + 1, first or i end
+  end
+  if n == 0 then return nil end
+  local r = rows[first]
+  return ("point %d printed its result line (status=%s) but exited with status %s%s"):format(first,
+    tostring(r.result_status), tostring(r.exit), n > 1 and (" (%d of %d points failed after their result)"):format(n, #rows) or "")
 end
 
 -- CSV of rows: given columns, or the union of keys (sorted).
