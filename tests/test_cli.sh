@@ -372,6 +372,10 @@ run.k = { [print] = 1 }|run.k has a key of type function
 local t = {}; local x = t; for i = 1, 61 do x.n = {}; x = x.n end; run.deep = t|is nested deeper than 64
 run.t = {}; run.t.f = print|setup's run table: cannot save run.t.f, a function
 s:on("after_step", function() run.late = print end, { every = 100 })|callback 'hook': /
+rawset(run, "f", print)|setup's run table: cannot save run.f, a function
+rawset(run, "c", {}); run.c.c = run|setup's run table: run.c.c contains itself
+rawset(run, print, 1)|setup's run table: run has a key of type function
+run.n = 1; run.n = print|cannot save run.n, a function
 CASES
 [ $bad = 0 ]; ok $? "a run table field checkpoint= cannot save: exit 2, one line naming it, before the run ($bad of $k not)"
 printf 'local a = shell.paper.args()\nshell.paper.run("rf", shell.models.model1 { chi_c = a.chi_c }, a, function(s, run) run.f = print end)\n' > $tmp/rf.lua
@@ -398,6 +402,34 @@ end)
 LUA
 $AS $tmp/rk.lua dt=1e-2 tmax=560 checkpoint=$tmp/rk.ckpt > /dev/null && $AS $tmp/rk.lua resume=$tmp/rk.ckpt tmax=600 2> $tmp/rk.err > /dev/null
 grep -qx 'back float "x\\0y" true -inf 1 nil 60 6' $tmp/rk.err; ok $? "the run table's fields come back as they were"
+# the run table is a plain table to next, #, rawget and rawlen (an empty
+# proxy before: next(run) was nil), and a field rawset puts there is saved
+# (it was never: the proxy's own) or, if the file cannot hold it, refused
+# where it is found: setup's before the first step (above), a callback's
+# by the next save, in one line
+cat > $tmp/rn.lua <<'LUA'
+local a = shell.paper.args()
+shell.paper.run("rn", shell.models.model1 { chi_c = a.chi_c }, a, function(s, run)
+  if run.resumed then
+    io.stderr:write(("kept %s %s\n"):format(tostring(run.raw), tostring(run.late)))
+  else
+    rawset(run, "raw", 42)
+    run[1], run[2] = "x", "y"
+  end
+  local n, first = 0, next(run)
+  for _ in next, run do n = n + 1 end
+  io.stderr:write(("plain %s %d %d %d %s\n"):format(tostring(first ~= nil), n, #run, rawlen(run), tostring(rawget(run, "raw"))))
+  s:on("after_step", function(sh) rawset(run, "late", (rawget(run, "late") or 0) + 1) end, { every = 1000 })
+end)
+LUA
+$AS $tmp/rn.lua dt=1e-2 tmax=560 checkpoint=$tmp/rn.ckpt > /dev/null 2> $tmp/rn.err && $AS $tmp/rn.lua resume=$tmp/rn.ckpt tmax=600 2> $tmp/rn2.err > /dev/null
+# (model, p, t_on, resumed, raw, 1, 2; resumed: late too)
+[ "$(cat $tmp/rn.err)" = "plain true 7 2 2 42" ] && [ "$(head -1 $tmp/rn2.err)" = "kept 42 6" ] && [ "$(sed -n 2p $tmp/rn2.err)" = "plain true 8 2 2 42" ]
+ok $? "the run table: next, # and rawget as on a plain table, rawset fields saved and back: $(cat $tmp/rn.err) / $(tr '\n' ' ' < $tmp/rn2.err)"
+printf 'local a = shell.paper.args()\nshell.paper.run("rg", shell.models.model1 { chi_c = a.chi_c }, a, function(s, run)\n  s:on("after_step", function(sh) if sh.t > 530 then rawset(run, "g", print) end end, { every = 100 })\nend)\n' > $tmp/rg.lua
+$AS $tmp/rg.lua dt=1e-2 tmax=600 checkpoint=$tmp/rg.ckpt checkpoint_every=1000 > $tmp/rg.out 2> $tmp/rg.err; rc=$?
+[ $rc = 1 ] && [ "$(wc -l < $tmp/rg.err)" = 1 ] && grep -q 'cannot save state.objects.run.g, a function' $tmp/rg.err && grep -q '^result status=stopped' $tmp/rg.out
+ok $? "a function a callback rawsets in run: refused by the next save, one line, exit 1 ($rc): $(head -1 $tmp/rg.err)"
 # a last save that fails (here a function a callback put inside one of
 # run's tables, found by that save) threw away the whole out= and the
 # result line: both are written, the failure follows in one line, exit 1,

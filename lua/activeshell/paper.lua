@@ -358,31 +358,29 @@ end
 -- cannot hold (a function, a userdata, a thread, a table that contains
 -- itself or is nested past the file's limit, a key that is no string,
 -- number or boolean) was found only by the save after it, at the run's end
--- or a signal hours on, and that checkpoint lost. Each field is refused as
--- it is put in run (one line, exit 2, at the script's line), and the whole
--- table once setup returns (a change inside a field's table), before the
--- first step. (setup needs the prepared shell: no earlier than that.)
+-- or a signal hours on, and that checkpoint lost. Each new field is
+-- refused as it is put in run (one line, exit 2, at the script's line),
+-- and the whole table once setup returns (a field given a new value, one
+-- put there by rawset, a change inside a field's table), before the first
+-- step; what a callback changes so is found by the next save, in one line.
+-- (setup needs the prepared shell: no earlier than that.) The fields stay
+-- in run itself, so next, #, rawget and rawset work as on a plain table
+-- (an empty proxy made next(run) nil, and a rawset field was never saved).
 local RUN_DEPTH = 2 -- the run table's depth in the file: state.objects.run
 local function guarded_run(store)
   local ckpt = require "activeshell.checkpoint"
-  local proxy
-  proxy = setmetatable({}, {
-    __index = store,
-    __newindex = function(_, k, v)
+  return setmetatable(store, {
+    __newindex = function(t, k, v) -- (a key not yet in run)
       local kt = type(k)
       if k ~= k or (kt ~= "string" and kt ~= "number" and kt ~= "boolean") then
         util.misuse("the run table: checkpoint= cannot save a key %s (strings, numbers and booleans it can)",
           k ~= k and "NaN" or util.describe(k))
       end
-      -- (nil: the field removed)
-      local why = v ~= nil and ckpt.unsaveable(v, "run." .. tostring(k), RUN_DEPTH + 1, { [proxy] = true, [store] = true })
+      local why = v ~= nil and ckpt.unsaveable(v, "run." .. tostring(k), RUN_DEPTH + 1, { [t] = true }) -- (nil: none)
       if why then util.misuse("the run table: %s (checkpoint= keeps it for resume=)", why) end
-      store[k] = v
+      rawset(t, k, v)
     end,
-    __pairs = function() return next, store, nil end,
-    __len = function() return #store end,
   })
-  return proxy
 end
 
 -- The callbacks of s but watches (the core checks those on a load) and
