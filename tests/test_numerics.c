@@ -296,6 +296,52 @@ static void test_adaptive_network(void)
     as_free(ref);
 }
 
+/* An adaptive method given a non-finite state or pressure: every try's
+ * error is NaN, and the message said "step size underflow ... (the state
+ * diverges, or the tolerances are too tight)". It names what is not
+ * finite, as the fixed steps' divergence does, and the run is diverged;
+ * a finite state whose tolerances no step meets still says underflow. */
+static void test_adaptive_nonfinite(void)
+{
+    enum { PRESSURE, POSITION, VELOCITY, FORCE, CASES };
+    static const char *const want[CASES] = {"non-finite pressure", "near vertex 37: non-finite position",
+                                            "near vertex 37: non-finite velocity", "non-finite force"};
+    static const double bad[2] = {NAN, INFINITY};
+    for (int m = AS_INT_BS32; m <= AS_INT_DOPRI5; m++)
+        for (int c = 0; c < CASES; c++)
+            for (int b = 0; b < (c == FORCE ? 1 : 2); b++) {
+                as_shell *s = swelling();
+                as_set_integrator(s, m);
+                if (c == PRESSURE) as_set_pressure(s, bad[b]);
+                if (c == POSITION) s->x[3 * 37 + 1] = bad[b];
+                if (c == VELOCITY) s->v[3 * 37 + 2] = -bad[b];
+                if (c == FORCE) memcpy(&s->x[3 * 37], &s->x[3 * 38], 3 * sizeof(double)); /* a spring of length 0 */
+                as_touch_positions(s);
+                as_run_def run = {1, 0, 0};
+                as_run_stats st;
+                int rc = as_run(s, &run, &st);
+                const char *e = as_error(s);
+                ok(rc == AS_EDIVERGED && st.reason == AS_STOP_DIVERGED && strstr(e, want[c]) && strstr(e, "diverged at t=") &&
+                       strstr(e, as_integrator_name(m)) && !strstr(e, "underflow") && (c == PRESSURE || s->div_vertex >= 0),
+                   "%s given a non-finite %s (%g): diverged (rc %d, reason %d), \"%s\"", as_integrator_name(m),
+                   c == PRESSURE ? "pressure" : c == POSITION ? "position" : c == VELOCITY ? "velocity" : "force",
+                   c == FORCE ? NAN : bad[b], rc, st.reason, e);
+                as_free(s);
+            }
+    for (int m = AS_INT_BS32; m <= AS_INT_DOPRI5; m++) {
+        as_shell *s = swelling();
+        as_set_integrator(s, m);
+        as_numerics_def d = as_default_numerics();
+        d.rtol = 0, d.atol = 1e-300; /* no step meets them */
+        as_set_numerics(s, &d);
+        int rc = as_step(s);
+        ok(rc == AS_EDIVERGED && strstr(as_error(s), "step size underflow"),
+           "%s on a finite state with tolerances no step meets: still underflow (\"%s\")", as_integrator_name(m),
+           as_error(s));
+        as_free(s);
+    }
+}
+
 /* ---- event location ---- */
 
 typedef struct event_log {
@@ -606,6 +652,7 @@ int main(void)
     test_energy();
     test_adaptive_oscillator();
     test_adaptive_network();
+    test_adaptive_nonfinite();
     test_event_exact();
     test_order_with_switch();
     test_event_reversal();

@@ -473,6 +473,36 @@ static int bisect_step(as_shell *s, numerics *nm, double h)
     return rc;
 }
 
+/* Where an adaptive step failed on a non-finite state: the error of every
+ * try is NaN, so the step shrank to its underflow, and the message blamed
+ * the tolerances. Names the pressure, else the first vertex whose
+ * position, then velocity, then force is not finite (the state the step
+ * started from, which a failed step leaves), as the fixed steps' message
+ * names its vertex; 0 if all are finite. */
+static int nonfinite_state(as_shell *s, int method)
+{
+    const char *name = as_integrator_name(method);
+    s->div_vertex = -1;
+    if (!isfinite(s->pressure)) {
+        snprintf(s->err, sizeof s->err, "diverged at t=%.6g (step %ld): non-finite pressure (%g) with %s", s->t,
+                 s->step, s->pressure, name);
+        return 1;
+    }
+    static const char *const what[3] = {"position", "velocity", "force"};
+    const double *const arr[3] = {s->x, s->v, s->f};
+    for (int w = 0; w < 3; w++)
+        for (int vi = 0; vi < s->nv; vi++) {
+            const double *q = arr[w] + 3 * (size_t)vi;
+            if (isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2])) continue;
+            s->div_vertex = vi;
+            snprintf(s->err, sizeof s->err,
+                     "diverged at t=%.6g (step %ld) near vertex %d: non-finite %s (%g, %g, %g) with %s", s->t, s->step,
+                     vi + s->index_base, what[w], q[0], q[1], q[2], name);
+            return 1;
+        }
+    return 0;
+}
+
 static int adaptive_step(as_shell *s, numerics *nm, double tmax)
 {
     int method = s->dyn.integrator;
@@ -487,6 +517,7 @@ static int adaptive_step(as_shell *s, numerics *nm, double tmax)
     int rc = as_adapt_step(nm->adapt, &o, &h, tmax);
     s->in_step = 0;
     if (rc) {
+        if (nonfinite_state(s, method)) return AS_EDIVERGED;
         snprintf(s->err, sizeof s->err,
                  "%s: step size underflow at t=%.6g: no step down to %.3g met rtol = %g, atol = %g (the state diverges, "
                  "or the tolerances are too tight for doubles)",
