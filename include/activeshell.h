@@ -344,7 +344,15 @@ long long as_add_watch(as_shell *s, int quantity, double threshold, int initial,
                        as_watch_fn fn, void *ud, void (*free_ud)(void *), const char *name);
 int as_remove(as_shell *s, long long id); /* a hook or watch; AS_OK or AS_EINVAL */
 /* The live callbacks in order: as_callback_count, then as_callback_at(s, i)
- * for i below it; the k-th live watch (0-based) or NULL. */
+ * for i below it; the k-th live watch (0-based) or NULL. The record is the
+ * registry's own, in one array that moves, so the pointer is valid only
+ * until the next call that may add or remove a callback on s: as_add_hook
+ * and as_add_watch (the array may be reallocated), as_remove (outside a
+ * run the records after it move down one), as_run, as_step, as_fire and
+ * as_trigger_fires (callbacks and predicates may add or remove, and a
+ * run's end frees the records removed during it), and as_free. Any other
+ * call leaves it where it is (tested: reads, setters, forces, saves and
+ * clones of s). After one of those, take it again by its index. */
 int as_callback_count(const as_shell *s);
 as_callback *as_callback_at(const as_shell *s, int i); /* like strchr: const in, writable out */
 as_watch *as_watch_at(const as_shell *s, int k);

@@ -612,6 +612,50 @@ static void test_callbacks_change_the_run(void)
     }
 }
 
+/* ---- how long as_callback_at's record stays where it is ---- */
+
+/* The header: until a call that may add or remove a callback (or runs, or
+ * frees); any other call leaves it. Checked here: the pointers of every
+ * record are the same after reads, setters, forces, a save and a clone;
+ * as_remove moves the later records down one (a pointer taken before then
+ * holds the next record); an add past the array's room gives records that
+ * are taken again by index. */
+static void test_callback_at_lifetime(void)
+{
+    as_shell *s = test_globe(15, 28);
+    int calls = 0;
+    as_add_hook(s, AS_HOOK_AFTER_STEP, NULL, fires, &calls, NULL, 0, "a");
+    long long b = as_add_hook(s, AS_HOOK_BEFORE_FORCE, NULL, fires, &calls, NULL, 0, "b");
+    as_add_watch(s, AS_Q_CURVATURE, 0.2, 1, NULL, watch_nothing, NULL, NULL, "w");
+    as_callback *p[3];
+    for (int i = 0; i < 3; i++) p[i] = as_callback_at(s, i);
+    as_watch *w = as_watch_at(s, 0);
+    /* calls that neither add, remove, run nor free */
+    char err[256];
+    void *buf = NULL;
+    size_t len = 0;
+    as_set_pressure(s, 0.05);
+    as_forces(s);
+    as_quantity(s, AS_Q_CURVATURE);
+    as_set_K(s, 3, 0.5);
+    as_callback_count(s);
+    as_watch_count(s);
+    as_save_mem(s, "x", 1, &buf, &len, err, sizeof err);
+    free(buf);
+    as_shell *c = as_clone(s);
+    as_free(c);
+    int same = w == p[2];
+    for (int i = 0; i < 3; i++) same &= as_callback_at(s, i) == p[i];
+    ok(same && as_watch_at(s, 0) == w, "as_callback_at's records stay where they are across reads, setters, forces, a save and a clone");
+    ok(as_remove(s, b) == AS_OK && as_callback_at(s, 1) == p[1] && as_watch_at(s, 0) == p[1] && as_callback_at(s, 2) == NULL,
+       "as_remove outside a run moves the later records down one: the watch's pointer of before is stale, the hook's now holds the watch");
+    for (int i = 0; i < 40; i++) as_add_hook(s, AS_HOOK_AFTER_STEP, NULL, fires, &calls, NULL, 0, "more");
+    int fresh = as_callback_count(s) == 42;
+    for (int i = 0; i < 42; i++) fresh &= as_callback_at(s, i) != NULL;
+    ok(fresh && as_watch_at(s, 0) == as_callback_at(s, 1), "after adds past the array's room, every record taken again by index (42)");
+    as_free(s);
+}
+
 /* ---- the messages count as the API does: from 0 ---- */
 
 static void test_index_base(void)
@@ -677,6 +721,7 @@ int main(void)
     test_vtk_fields();
     test_null_arguments();
     test_callbacks_change_the_run();
+    test_callback_at_lifetime();
     test_index_base();
     return tap_done();
 }
