@@ -569,6 +569,26 @@ static int edits_trigger(as_shell *s, void *ud)
     return AS_HOOK_CONTINUE;
 }
 
+/* ud: a trigger another hook holds, an OR of two leaves; at step 5 edited
+ * to hold itself on both sides (k = 0), or grown within the rules: a leaf
+ * made an AND of two (k = 1) */
+static int edits_or(as_shell *s, void *ud)
+{
+    as_trigger *t = ud;
+    if (as_step_count(s) == 5 && t->kind == AS_TRIG_OR && t->b->kind == AS_TRIG_ALWAYS) {
+        if (t->a->kind == AS_TRIG_BEFORE) { /* grown */
+            as_trigger *g = as_trigger_new(AS_TRIG_AND);
+            g->a = as_trigger_new(AS_TRIG_ALWAYS), g->b = as_trigger_new(AS_TRIG_ALWAYS);
+            as_trigger_free(t->b);
+            t->b = g;
+        } else {
+            as_trigger_free(t->a), as_trigger_free(t->b);
+            t->a = t->b = t;
+        }
+    }
+    return AS_HOOK_CONTINUE;
+}
+
 static void test_callbacks_change_the_run(void)
 {
     as_shell *s = test_globe(15, 28);
@@ -610,6 +630,48 @@ static void test_callbacks_change_the_run(void)
         else as_trigger_free(at);
         as_free(s);
     }
+    /* an OR edited to hold itself on both sides: each walk (reads_state,
+     * then the firing) took both ways at each of 64 levels, 2^64 paths, a
+     * run that never ended; one grown within the rules goes on */
+    for (int k = 0; k < 2; k++) {
+        s = test_globe(15, 28);
+        as_trigger *t = as_trigger_new(AS_TRIG_OR);
+        t->a = as_trigger_new(k ? AS_TRIG_BEFORE : AS_TRIG_AT), t->b = as_trigger_new(AS_TRIG_ALWAYS);
+        t->a->t0 = 1e9;
+        calls = 0;
+        as_add_hook(s, AS_HOOK_AFTER_STEP, t, fires, &calls, NULL, 0, "edited");
+        as_add_hook(s, AS_HOOK_AFTER_STEP, NULL, edits_or, t, NULL, 0, "editor");
+        as_run_def ten = {INFINITY, 10, 0};
+        double t0 = as_now();
+        rc = as_run(s, &ten, &st);
+        if (k)
+            ok(rc == AS_OK && as_step_count(s) == 10 && calls == 10,
+               "a hook's trigger grown within the rules mid-run is followed (rc %d, %ld steps, %d calls): %s", rc,
+               as_step_count(s), calls, as_error(s));
+        else
+            ok(rc == AS_ECALLBACK && as_step_count(s) == 6 && as_now() - t0 < 10 &&
+                   strstr(as_error(s), "hook 'edited': its trigger was changed after it was taken: nested deeper"),
+               "a hook's trigger edited mid-run to an OR holding itself twice stops the run naming it (it ran for ever): %s",
+               as_error(s));
+        if (!k) { /* its parts again, for the free */
+            t->a = as_trigger_new(AS_TRIG_ALWAYS), t->b = as_trigger_new(AS_TRIG_ALWAYS);
+        }
+        as_free(s);
+    }
+    /* taken so: a chain of 60 ORs each holding the next twice (2^60 paths;
+     * its depth and its walk were followed down every one) is refused */
+    s = test_globe(15, 28);
+    as_trigger *chain[60];
+    for (int k = 59; k >= 0; k--) {
+        chain[k] = as_trigger_new(k == 59 ? AS_TRIG_ALWAYS : AS_TRIG_OR);
+        if (k < 59) chain[k]->a = chain[k]->b = chain[k + 1];
+    }
+    double t0 = as_now();
+    long long id = as_add_hook(s, AS_HOOK_AFTER_STEP, chain[0], fires, &calls, NULL, 0, "chain");
+    ok(id < 0 && as_now() - t0 < 10 && strstr(as_error(s), "one node in two places"),
+       "a trigger of 60 ORs each holding one node twice is refused at once: %s", as_error(s));
+    for (int k = 0; k < 60; k++) free(chain[k]);
+    as_free(s);
 }
 
 /* ---- how long as_callback_at's record stays where it is ---- */

@@ -25,6 +25,7 @@ struct as_callback {
     int type;            /* enum as_callback_type */
     int dead;            /* removed during a pass; freed at its end */
     as_trigger *trigger; /* owned; NULL = every step */
+    long trigger_nodes;  /* its nodes when taken (or last checked whole): a run's walk goes no further */
     void *ud;
     void (*free_ud)(void *ud);
     long calls;
@@ -523,6 +524,12 @@ const char *as_trigger_node_problem(const as_trigger *t, int with_functions);
  * followed (an 'every' of n = 0 divided by zero, a NOT holding itself
  * recursed for ever). */
 int as_trigger_fires_for(as_shell *s, as_trigger *t, const char *kind, const char *name);
+/* The nodes of a trigger tree, or -1 when it has more than budget or is
+ * deeper than AS_TRIGGER_MAX_DEPTH: a walk bounded by both, which the run
+ * loop makes before following a tree its owner may have edited (one
+ * holding itself, or one node twice down a chain of ORs, was walked for
+ * ever: 2^64 paths). */
+long as_trigger_nodes(const as_trigger *t, long budget);
 
 /* The kernels' loops touch distinct rows: EACH_K (int k = 0; ...) tells
  * the vectoriser so, in each compiler's words. */

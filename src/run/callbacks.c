@@ -11,6 +11,7 @@
 #include "activeshell.h"
 #include "internal.h"
 
+#include <limits.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -47,6 +48,7 @@ static as_callback *append(as_shell *s, int type, as_trigger *trig, void *ud, vo
     c->id = ++s->next_id;
     c->type = type;
     c->trigger = trig;
+    c->trigger_nodes = as_trigger_nodes(trig, LONG_MAX); /* (checked above: a tree) */
     c->ud = ud;
     c->free_ud = free_ud;
     snprintf(c->name, sizeof c->name, "%s", name ? name : fallback);

@@ -5,6 +5,7 @@
 #include "internal.h"
 
 #include <float.h>
+#include <limits.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -28,8 +29,25 @@ static int reads_state(const as_trigger *t, int depth)
  * the grid's x and v: as_state_sync). */
 static int callback_fires(as_shell *s, int i)
 {
-    if (reads_state(s->cb[i].trigger, 0)) as_state_sync(s);
-    return as_trigger_fires_for(s, s->cb[i].trigger, s->cb[i].type == AS_CB_WATCH ? "watch" : "hook", s->cb[i].name);
+    as_callback *c = &s->cb[i];
+    const char *kind = c->type == AS_CB_WATCH ? "watch" : "hook";
+    /* a tree with more nodes than it was taken with (or deeper) may hold
+     * itself or a node twice, which no walk should follow (an OR holding
+     * itself twice, or a chain of them, has 2^64 paths): checked whole,
+     * once, before either walk below */
+    if (c->trigger && as_trigger_nodes(c->trigger, c->trigger_nodes) < 0) {
+        char why[200];
+        if (as_trigger_check(c->trigger, NULL, 0, why, sizeof why)) {
+            const char *w = why, *k = strstr(why, "): ");
+            if (!strncmp(w, "bad trigger (kind", 17) && k) w = k + 3;
+            else if (!strncmp(w, "bad trigger: ", 13)) w += 13;
+            else if (!strncmp(w, "trigger ", 8)) w += 8;
+            return as_fail(s, AS_EINVAL, "%s '%s': its trigger was changed after it was taken: %s", kind, c->name, w), -1;
+        }
+        c->trigger_nodes = as_trigger_nodes(c->trigger, LONG_MAX); /* grown within the rules */
+    }
+    if (reads_state(c->trigger, 0)) as_state_sync(s);
+    return as_trigger_fires_for(s, c->trigger, kind, c->name);
 }
 
 /* A callback (or its trigger's predicate) that reported an error without

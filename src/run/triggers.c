@@ -41,10 +41,18 @@ static int depth_to(const as_trigger *t, int limit)
 
 int as_trigger_depth(const as_trigger *t) { return depth_to(t, AS_TRIGGER_MAX_DEPTH); }
 
-/* the nodes of a tree of bounded depth, into a list (*n of them) */
-static int gather(const as_trigger *t, const as_trigger ***list, size_t *n, size_t *cap)
+/* The nodes of a tree, appended to a list (*n of them), walked no deeper
+ * than a trigger may be and no further than budget entries: a tree its
+ * owner made to hold itself, or a node reached twice (a == b, or a chain
+ * of ORs each holding one node twice: 2^64 paths), is never walked whole.
+ * 0; 1: deeper than AS_TRIGGER_MAX_DEPTH; 2: more than budget entries;
+ * -1: no memory. */
+enum { WALK_DEEP = 1, WALK_LONG = 2 };
+static int gather(const as_trigger *t, const as_trigger ***list, size_t *n, size_t *cap, int depth, size_t budget)
 {
     if (!t) return 0;
+    if (depth >= AS_TRIGGER_MAX_DEPTH) return WALK_DEEP;
+    if (*n >= budget) return WALK_LONG;
     if (*n == *cap) {
         size_t c = *cap ? 2 * *cap : 16;
         const as_trigger **l = realloc(*list, c * sizeof *l);
@@ -52,7 +60,8 @@ static int gather(const as_trigger *t, const as_trigger ***list, size_t *n, size
         *list = l, *cap = c;
     }
     (*list)[(*n)++] = t;
-    return gather(t->a, list, n, cap) || gather(t->b, list, n, cap) ? -1 : 0;
+    int rc = gather(t->a, list, n, cap, depth + 1, budget);
+    return rc ? rc : gather(t->b, list, n, cap, depth + 1, budget);
 }
 
 static int by_address(const void *a, const void *b)
@@ -60,6 +69,41 @@ static int by_address(const void *a, const void *b)
     const as_trigger *x = *(const as_trigger *const *)a, *y = *(const as_trigger *const *)b;
     return x < y ? -1 : x > y;
 }
+
+static int has_duplicate(const as_trigger **list, size_t n)
+{
+    qsort(list, n, sizeof *list, by_address);
+    for (size_t i = 1; i < n; i++)
+        if (list[i] == list[i - 1]) return 1;
+    return 0;
+}
+
+/* t's nodes appended to the list from *n: 0, or WALK_DEEP, or WALK_LONG
+ * for a node reached twice (found once a walk outgrows the nodes it has
+ * met: in time about the distinct nodes', never the paths'), or -1. The
+ * list's order is kept only when it returns 0. */
+static int collect(const as_trigger *t, const as_trigger ***list, size_t *n, size_t *cap)
+{
+    size_t from = *n;
+    for (size_t budget = from + 64;; budget = from + 2 * (budget - from)) {
+        *n = from;
+        int rc = gather(t, list, n, cap, 0, budget);
+        if (rc != WALK_LONG) return rc;
+        if (has_duplicate(*list, *n)) return WALK_LONG;
+    }
+}
+
+static long nodes_to(const as_trigger *t, long budget, int depth)
+{
+    if (!t) return 0;
+    if (budget <= 0 || depth >= AS_TRIGGER_MAX_DEPTH) return -1;
+    long a = nodes_to(t->a, budget - 1, depth + 1);
+    if (a < 0) return -1;
+    long b = nodes_to(t->b, budget - 1 - a, depth + 1);
+    return b < 0 ? -1 : 1 + a + b;
+}
+
+long as_trigger_nodes(const as_trigger *t, long budget) { return nodes_to(t, budget, 0); }
 
 /* One node's fields, as a run and a checkpoint take them (the loader, io/
  * checkpoint.c, refuses a file by the same rules, so whatever a callback
@@ -86,30 +130,40 @@ int as_trigger_check(const as_trigger *t, const as_trigger *const *others, int n
     AS_ERR_BUF(err, errlen);
     if (nothers > 0) AS_NEED(others, NULL, err, errlen, AS_EINVAL);
     if (!t) return AS_OK;
-    if (as_trigger_depth(t) > AS_TRIGGER_MAX_DEPTH) {
+    const as_trigger **list = NULL;
+    size_t n = 0, cap = 0;
+    int rc = collect(t, &list, &n, &cap);
+    if (rc == WALK_DEEP) {
+        free(list);
         snprintf(err, errlen, "trigger nested deeper than %d (or a tree that holds itself)", AS_TRIGGER_MAX_DEPTH);
         return AS_EINVAL;
     }
-    const as_trigger **list = NULL;
-    size_t n = 0, cap = 0, mine;
-    int rc = gather(t, &list, &n, &cap);
-    mine = n;
-    for (int i = 0; !rc && i < nothers; i++) rc = gather(others[i], &list, &n, &cap);
-    if (rc) {
+    if (rc == WALK_LONG) {
+        free(list);
+        snprintf(err, errlen, "bad trigger: one node in two places (a trigger belongs to one callback)");
+        return AS_EINVAL;
+    }
+    for (size_t i = 0; i < n && !rc; i++) {
+        const char *why = as_trigger_node_problem(list[i], 1);
+        if (why) snprintf(err, errlen, "bad trigger (kind %d): %s", list[i]->kind, why), rc = AS_EINVAL;
+    }
+    /* the others: other callbacks' trees (checked when they were taken) */
+    for (int i = 0; !rc && i < nothers; i++) {
+        rc = collect(others[i], &list, &n, &cap);
+        if (rc > 0) {
+            snprintf(err, errlen, "bad trigger: one node in two places (a trigger belongs to one callback)");
+            rc = AS_EINVAL;
+        }
+    }
+    if (rc < 0) {
         free(list);
         snprintf(err, errlen, "out of memory checking a trigger");
         return AS_ENOMEM;
     }
-    for (size_t i = 0; i < mine && !rc; i++) {
-        const char *why = as_trigger_node_problem(list[i], 1);
-        if (why) snprintf(err, errlen, "bad trigger (kind %d): %s", list[i]->kind, why), rc = AS_EINVAL;
-    }
     /* a node in two places (a == b, or a trigger another callback owns)
      * would be freed twice */
-    qsort(list, n, sizeof *list, by_address);
-    for (size_t i = 1; i < n && !rc; i++)
-        if (list[i] == list[i - 1])
-            snprintf(err, errlen, "bad trigger: one node in two places (a trigger belongs to one callback)"), rc = AS_EINVAL;
+    if (!rc && has_duplicate(list, n))
+        snprintf(err, errlen, "bad trigger: one node in two places (a trigger belongs to one callback)"), rc = AS_EINVAL;
     free(list);
     return rc;
 }
@@ -181,8 +235,9 @@ static int fires(as_shell *s, as_trigger *t, int depth, const char *kind, const 
     case AS_TRIG_OR:
         /* both sides are asked, so stateful triggers see every step */
         a = fires(s, t->a, depth + 1, kind, name);
+        if (a < 0) return -1; /* (an error stops the run: b need not see the step) */
         b = fires(s, t->b, depth + 1, kind, name);
-        if (a < 0 || b < 0) return -1;
+        if (b < 0) return -1;
         return a || b;
     case AS_TRIG_NOT:
         a = fires(s, t->a, depth + 1, kind, name);
