@@ -53,6 +53,28 @@ $AS scripts/model1.lua resume=$tmp/k9.ckpt checkpoint=$tmp/k9.ckpt tmax=700 out=
 [ $left = 0 ] && [ "$(diff $tmp/kw.csv $tmp/k9.csv | grep -c '^>')" -le 1 ] && [ "$(diff $tmp/kw.csv $tmp/k9.csv | grep -c '^<')" = 0 ] &&
   [ ! -e $tmp/k9.csv.tmp ]
 ok $? "resume= after SIGKILL with its out=: the uninterrupted rows and at most the split's ($(diff $tmp/kw.csv $tmp/k9.csv | grep -c '^[<>]') differ of $(wc -l < $tmp/kw.csv))"
+# the killed run's PATH.tmp is its rows' only copy, and the continuation's
+# open writes over it: a resume= refused (a slip, p=) threw them away, so
+# the right one after it lost the first part; a continuation that fails
+# after copying them (its setup raises) leaves them there too, as a kill
+cat > $tmp/kf.lua <<'LUA'
+local a = shell.paper.args()
+shell.paper.run("model1", shell.models.model1 { chi_c = a.chi_c }, a, function(s, run)
+  if run.resumed and os.getenv("AS_TEST_FAIL") then error("setup fails", 0) end
+end)
+LUA
+$AS $tmp/kf.lua dt=1e-3 t_on=10 tmax=700 out=$tmp/kx.csv > /dev/null 2>&1
+$AS $tmp/kf.lua dt=1e-3 t_on=10 tmax=700 checkpoint=$tmp/kr.ckpt checkpoint_every=7777 out=$tmp/kr.csv > /dev/null 2>&1 & pid=$!
+sleep 0.6; kill -KILL $pid; wait $pid 2>/dev/null
+cp $tmp/kr.csv.tmp $tmp/kr.killed 2>/dev/null
+$AS $tmp/kf.lua resume=$tmp/kr.ckpt checkpoint=$tmp/kr.ckpt tmax=700 p=0.3 out=$tmp/kr.csv > /dev/null 2>&1; rc=$?
+[ $rc = 2 ] && cmp -s $tmp/kr.killed $tmp/kr.csv.tmp && [ ! -e $tmp/kr.csv ]
+ok $? "resume= refused after SIGKILL (exit $rc): the killed run's out= .tmp is left as it was (it was removed)"
+AS_TEST_FAIL=1 $AS $tmp/kf.lua resume=$tmp/kr.ckpt checkpoint=$tmp/kr.ckpt tmax=700 out=$tmp/kr.csv > /dev/null 2>&1; rc=$?
+$AS $tmp/kf.lua resume=$tmp/kr.ckpt checkpoint=$tmp/kr.ckpt tmax=700 out=$tmp/kr.csv > /dev/null 2>&1
+[ $rc = 1 ] && [ "$(diff $tmp/kx.csv $tmp/kr.csv | grep -c '^>')" -le 1 ] && [ "$(diff $tmp/kx.csv $tmp/kr.csv | grep -c '^<')" = 0 ] &&
+  [ ! -e $tmp/kr.csv.tmp ]
+ok $? "... and after a continuation that failed (exit $rc), the next resume= has the uninterrupted rows ($(diff $tmp/kx.csv $tmp/kr.csv | grep -c '^[<>]') differ of $(wc -l < $tmp/kx.csv))"
 # the first milliseconds of the program, while the outputs are examined
 # and opened (a Ctrl-C there was lost when the library asked sh, whose
 # system() ignores SIGINT while its child runs): the run is interrupted or

@@ -78,6 +78,7 @@ function O.csv(path, columns, opts)
   -- it held the continuation only, the first part's rows lost). cut: the
   -- text of a run killed mid-way (its PATH.tmp): the rows before v's time,
   -- wherever it ends.
+  local left, copied -- rec:leave_on_abort's text; rec:resume's rows written
   function rec.resume(self, text, v, cut)
     util.colon("rec:resume", self, rec)
     util.check("rec:resume", "the earlier text", text, "string?")
@@ -105,6 +106,7 @@ function O.csv(path, columns, opts)
       kept = text:sub(pos, at)
     end
     f:write(kept)
+    copied = true
     local n = select(2, kept:gsub("\n", ""))
     last = n > 0 and kept:match("[^\n]*\n$") or last
     self.rows = n
@@ -118,11 +120,29 @@ function O.csv(path, columns, opts)
     f = nil
     w:close()
   end
+  -- rec:leave_on_abort(text): this file's PATH.tmp held text (a killed
+  -- run's rows, the only copy: resume= reads them there), which the open
+  -- wrote over; abandoned, it is left as a killed run leaves it: its rows
+  -- once rec:resume has copied them (with the ones written since), else
+  -- text again (a refused resume= had thrown them away)
+  function rec.leave_on_abort(self, text)
+    util.colon("rec:leave_on_abort", self, rec)
+    util.check("rec:leave_on_abort", "text", text, "string")
+    left = text
+  end
   -- abandoned (an error, a second signal, the end of the program): the
-  -- temporary file goes, the final name is never touched
+  -- temporary file goes (but for rec:leave_on_abort), the final name is
+  -- never touched
   function rec.abort(self)
     util.colon("rec:abort", self, rec)
-    if f then f:abort(); f = nil end
+    if not f then return end
+    local w = f
+    f = nil
+    if left == nil then return w:abort() end
+    if copied then return w:leave() end
+    w:abort()
+    local out = io.open(path .. ".tmp", "wb")
+    if out then out:write(left); out:close() end
   end
   return setmetatable(rec, { __close = function(self, err) if err ~= nil then self:abort() else self:close() end end,
     __gc = function(self) self:abort() end })

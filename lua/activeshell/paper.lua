@@ -447,6 +447,9 @@ function P.run(name, rule, a, setup)
     end
   end
   if a.out ~= "" then rec = output.csv(a.out, output.series_columns) end
+  -- (the killed run's .tmp, written over by that open, is its rows' only
+  -- copy: a refused or failed continuation leaves them there again)
+  if rec and earlier_cut then rec:leave_on_abort(earlier) end
   a.rec = rec
   local s, reason, st
   local resumed = a.resume ~= ""

@@ -526,6 +526,19 @@ function Writer:abort()
   if self.lock then self.lock:release() end
 end
 
+-- w:leave(): closed where it stands, the temporary file left as a killed
+-- writer leaves it (flushed, never renamed), the final name never touched:
+-- for a file whose rows a later run takes from there (paper.run's out= of
+-- a run resume= continues).
+function Writer:leave()
+  if self.done then return end
+  self.done = true
+  forget(self)
+  if self.f then pcall(self.f.flush, self.f); pcall(self.f.close, self.f) end
+  self.f = nil
+  if self.lock then self.lock:release() end
+end
+
 Writer.__gc = function(w) w:abort() end
 
 -- U.is_writer(v): is v a writer of U.open?
