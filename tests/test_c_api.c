@@ -434,8 +434,18 @@ static void test_null_arguments(void)
     NULL_CASE(i = as_write_vtk_fields(none, path, NULL, 0, 1, names, data), i == AS_EINVAL, "as_write_vtk_fields: s is NULL", NULL);
     NULL_CASE(i = as_write_vtp_fields(none, path, 1, names, data), i == AS_EINVAL, "as_write_vtp_fields: s is NULL", NULL);
     NULL_CASE(i = as_write_vtp_fields(s, NULL, 1, names, data), i == AS_EINVAL, "as_write_vtp_fields: path is NULL", as_error(s));
-    NULL_CASE(i = as_write_pvd(NULL, 1, times, files, err, sizeof err), i == AS_EINVAL, "as_write_pvd_parts: path is NULL", err);
-    NULL_CASE(i = as_write_pvd(path, 1, NULL, files, err, sizeof err), i == AS_EINVAL, "as_write_pvd_parts: times is NULL", err);
+    /* the function called is named, not the one it calls (as_write_pvd_parts) */
+    NULL_CASE(i = as_write_pvd(NULL, 1, times, files, err, sizeof err), i == AS_EINVAL, "as_write_pvd: path is NULL", err);
+    NULL_CASE(i = as_write_pvd(path, 1, NULL, files, err, sizeof err), i == AS_EINVAL, "as_write_pvd: times is NULL", err);
+    NULL_CASE(i = as_write_pvd(path, 1, times, NULL, err, sizeof err), i == AS_EINVAL, "as_write_pvd: files is NULL", err);
+    NULL_CASE(i = as_write_pvd_parts(NULL, 1, times, files, NULL, err, sizeof err), i == AS_EINVAL, "as_write_pvd_parts: path is NULL", err);
+    /* an array of data sets given a count but no pointer: by the rule too,
+     * in as_error(NULL) (it was only "write_vtk: 1 data sets without ...") */
+    NULL_CASE(i = as_write_vtk_fields(s, path, NULL, 0, 1, NULL, data), i == AS_EINVAL, "as_write_vtk_fields: names is NULL", as_error(s));
+    NULL_CASE(i = as_write_vtk_fields(s, path, NULL, 0, 1, names, NULL), i == AS_EINVAL, "as_write_vtk_fields: data is NULL", as_error(s));
+    NULL_CASE(i = as_write_vtp_fields(s, path, 1, NULL, data), i == AS_EINVAL, "as_write_vtp_fields: names is NULL", as_error(s));
+    NULL_CASE(i = as_save(s, path, NULL, 4, err, sizeof err), i == AS_EINVAL, "as_save: extra is NULL", err);
+    NULL_CASE(i = as_save_mem(s, NULL, 4, &buf, &len, err, sizeof err), i == AS_EINVAL && !buf, "as_save_mem: extra is NULL", err);
     NULL_CASE(i = as_write_pvd_parts(path, 1, times, NULL, NULL, err, sizeof err), i == AS_EINVAL, "as_write_pvd_parts: files is NULL", err);
     NULL_CASE(i = as_export_npz(none, path), i == AS_EINVAL, "as_export_npz: s is NULL", NULL);
     NULL_CASE(i = as_export_npz(s, NULL), i == AS_EINVAL, "as_export_npz: path is NULL", as_error(s));

@@ -227,7 +227,7 @@ int as_save_mem(const as_shell *s, const void *extra, size_t extra_len, void **o
     AS_NEED(s, NULL, err, errlen, AS_EINVAL);
     size_t nv3 = 3 * (size_t)s->nv, ns = (size_t)s->ns, at;
     if (s->in_step) return fail(err, errlen, AS_EINVAL, "checkpoint: cannot save during a step");
-    if (extra_len && !extra) return fail(err, errlen, AS_EINVAL, "checkpoint: extra data is NULL");
+    if (extra_len > 0) AS_NEED(extra, NULL, err, errlen, AS_EINVAL);
     /* a diverged state must never replace the last good checkpoint */
     if (!finite_all(s->x, nv3, &at) || !finite_all(s->v, nv3, &at))
         return fail(err, errlen, AS_EINVAL,
@@ -353,6 +353,7 @@ int as_save(const as_shell *s, const char *path, const void *extra, size_t extra
 {
     AS_NEED(s, NULL, err, errlen, AS_EINVAL);
     AS_NEED(path, NULL, err, errlen, AS_EINVAL);
+    if (extra_len > 0) AS_NEED(extra, NULL, err, errlen, AS_EINVAL);
     /* a name that is not a regular file is never replaced: a character
      * device (/dev/null) is written through, anything else refused before
      * it is opened (a FIFO would block) */

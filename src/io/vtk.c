@@ -453,6 +453,8 @@ int as_write_vtk_fields(as_shell *s, const char *springs_path, const char *faces
                         const char *const *names, const double *const *data)
 {
     AS_NEED(s, NULL, NULL, 0, AS_EINVAL);
+    if (nfields > 0) AS_NEED(names, s, NULL, 0, AS_EINVAL);
+    if (nfields > 0) AS_NEED(data, s, NULL, 0, AS_EINVAL);
     if (check_fields(s, nfields, names, data)) return AS_EINVAL;
     vfields fx = {nfields, names, data};
     return write_vtk(s, springs_path, faces_path, ascii, &fx);
@@ -469,6 +471,8 @@ int as_write_vtp_fields(as_shell *s, const char *path, int nfields, const char *
 {
     AS_NEED(s, NULL, NULL, 0, AS_EINVAL);
     AS_NEED(path, s, NULL, 0, AS_EINVAL);
+    if (nfields > 0) AS_NEED(names, s, NULL, 0, AS_EINVAL);
+    if (nfields > 0) AS_NEED(data, s, NULL, 0, AS_EINVAL);
     return as_write_vtk_fields(s, path, NULL, 0, nfields, names, data);
 }
 
@@ -526,5 +530,9 @@ int as_write_pvd_parts(const char *path, int n, const double *times, const char 
 
 int as_write_pvd(const char *path, int n, const double *times, const char *const *files, char *err, size_t errlen)
 {
+    /* its own name in the refusals ("as_write_pvd: path is NULL") */
+    AS_NEED(path, NULL, err, errlen, AS_EINVAL);
+    if (n > 0) AS_NEED(times, NULL, err, errlen, AS_EINVAL);
+    if (n > 0) AS_NEED(files, NULL, err, errlen, AS_EINVAL);
     return as_write_pvd_parts(path, n, times, files, NULL, err, errlen);
 }
