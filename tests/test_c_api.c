@@ -383,16 +383,20 @@ static void test_null_arguments(void)
     NULL_CASE(as_com_velocity(s, NULL), 1, "as_com_velocity: vc is NULL", NULL);
     NULL_CASE(as_net_force(none, v3), isnan(v3[1]), "as_net_force: s is NULL", NULL);
     NULL_CASE(as_net_force(s, NULL), 1, "as_net_force: fnet is NULL", as_error(s));
-    /* forces and curvature: nothing written */
+    /* forces and curvature: nothing written, but for x NULL: the vector
+     * to fill is NaN, as the header's rule says (it was left as it was) */
     NULL_CASE(as_forces(none), 1, "as_forces: s is NULL", NULL);
     NULL_CASE(as_spring_forces(none, x, f), 1, "as_spring_forces: s is NULL", NULL);
-    NULL_CASE(as_spring_forces(s, NULL, f), 1, "as_spring_forces: x is NULL", as_error(s));
+    f[0] = f[3 * (size_t)as_vertex_count(s) - 1] = 0;
+    NULL_CASE(as_spring_forces(s, NULL, f), isnan(f[0]) && isnan(f[3 * (size_t)as_vertex_count(s) - 1]), "as_spring_forces: x is NULL", as_error(s));
     NULL_CASE(as_spring_forces(s, x, NULL), 1, "as_spring_forces: f is NULL", as_error(s));
     NULL_CASE(as_pressure_forces(none, x, 0.1, f), 1, "as_pressure_forces: s is NULL", NULL);
-    NULL_CASE(as_pressure_forces(s, NULL, 0.1, f), 1, "as_pressure_forces: x is NULL", as_error(s));
+    f[0] = f[3 * (size_t)as_vertex_count(s) - 1] = 0;
+    NULL_CASE(as_pressure_forces(s, NULL, 0.1, f), isnan(f[0]) && isnan(f[3 * (size_t)as_vertex_count(s) - 1]), "as_pressure_forces: x is NULL", as_error(s));
     NULL_CASE(as_pressure_forces(s, x, 0.1, NULL), 1, "as_pressure_forces: f is NULL", as_error(s));
     NULL_CASE(as_curvature(none, x, 1, chi), 1, "as_curvature: s is NULL", NULL);
-    NULL_CASE(as_curvature(s, NULL, 1, chi), 1, "as_curvature: x is NULL", as_error(s));
+    chi[0] = chi[as_spring_count(s) - 1] = 0;
+    NULL_CASE(as_curvature(s, NULL, 1, chi), isnan(chi[0]) && isnan(chi[as_spring_count(s) - 1]), "as_curvature: x is NULL", as_error(s));
     NULL_CASE(as_curvature(s, x, 1, NULL), 1, "as_curvature: chi is NULL", as_error(s));
     NULL_CASE(as_pole_curvature(none, x, 1, chi), 1, "as_pole_curvature: s is NULL", NULL);
     NULL_CASE(as_pole_curvature(s, NULL, 1, chi), 1, "as_pole_curvature: x is NULL", NULL);
@@ -474,7 +478,10 @@ static void test_null_arguments(void)
     a = 1;
     NULL_CASE(r = as_symmetry_error(none, &a), isnan(r) && a == 0, "as_symmetry_error: s is NULL", NULL);
     NULL_CASE(as_jacobian(none, x, f), 1, "as_jacobian: s is NULL", NULL);
-    NULL_CASE(as_jacobian(s, NULL, f), 1, "as_jacobian: x is NULL", NULL);
+    size_t n3 = 3 * (size_t)as_vertex_count(s);
+    double *J = calloc(n3 * n3, sizeof *J);
+    NULL_CASE(as_jacobian(s, NULL, J), J && isnan(J[0]) && isnan(J[n3 * n3 - 1]), "as_jacobian: x is NULL", NULL);
+    free(J);
     NULL_CASE(as_jacobian(s, x, NULL), 1, "as_jacobian: J is NULL", NULL);
     memset(&sr, 0x55, sizeof sr);
     NULL_CASE(i = as_stability_compute(none, NULL, &sr), i == AS_EINVAL && !sr.lam_re, "as_stability_compute: s is NULL", NULL);

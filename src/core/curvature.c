@@ -225,6 +225,8 @@ void AS_K(as_curvature_block)(as_shell *s, const as_grid *g, const double *x, in
 void as_curvature(as_shell *s, const double *x, int exact, double *chi)
 {
     AS_NEED(s, NULL, NULL, 0, );
+    if (!x && chi) /* the vector to fill is NaN (activeshell.h, NULL) */
+        for (int i = 0; i < s->ns; i++) chi[i] = NAN;
     AS_NEED(x, s, NULL, 0, );
     AS_NEED(chi, s, NULL, 0, );
     as_curv_fn curvature_block = as_kernels()->curv;

@@ -360,9 +360,17 @@ static void add_parts(as_shell *s, const double *x, double p, int parts, double 
     for (int i = 0, n = 3 * s->nv; i < n; i++) f[i] += tmp[i];
 }
 
+/* x NULL: the vector to fill is NaN (activeshell.h, NULL) */
+static void nan_fill(double *v, size_t n)
+{
+    if (v)
+        for (size_t i = 0; i < n; i++) v[i] = NAN;
+}
+
 void as_spring_forces(as_shell *s, const double *x, double *f)
 {
     AS_NEED(s, NULL, NULL, 0, );
+    if (!x) nan_fill(f, 3 * (size_t)s->nv);
     AS_NEED(x, s, NULL, 0, );
     AS_NEED(f, s, NULL, 0, );
     add_parts(s, x, 0, PARTS_SPRINGS, f);
@@ -371,6 +379,7 @@ void as_spring_forces(as_shell *s, const double *x, double *f)
 void as_pressure_forces(as_shell *s, const double *x, double p, double *f)
 {
     AS_NEED(s, NULL, NULL, 0, );
+    if (!x) nan_fill(f, 3 * (size_t)s->nv);
     AS_NEED(x, s, NULL, 0, );
     AS_NEED(f, s, NULL, 0, );
     add_parts(s, x, p, PARTS_PRESSURE, f);

@@ -162,9 +162,11 @@ static double *column_sums(const as_shell *s, const jlist *L)
 void as_jacobian(const as_shell *s, const double *x, double *J)
 {
     AS_NEED(s, NULL, NULL, 0, );
+    size_t n = 3 * (size_t)s->nv;
+    if (!x && J) /* the matrix to fill is NaN (activeshell.h, NULL) */
+        for (size_t i = 0; i < n * n; i++) J[i] = NAN;
     AS_NEED(x, NULL, NULL, 0, );
     AS_NEED(J, NULL, NULL, 0, );
-    size_t n = 3 * (size_t)s->nv;
     memset(J, 0, n * n * sizeof *J);
     jlist L;
     if (build_blocks(s, x, &L)) return; /* out of memory: J stays 0 */
