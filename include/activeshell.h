@@ -20,7 +20,9 @@
  * then AS_EBUSY and as_free does nothing (as_error(NULL) says so). A run
  * reads its as_run_def once, and a trigger edited past as_trigger_check's
  * rules after a callback took it stops the run with AS_ECALLBACK, naming
- * the callback.
+ * the callback; one edited to hold itself or a node twice is never walked
+ * again (a later run stops at that callback, a save of its watch is
+ * refused) and as_free leaves that tree to the caller who edited it.
  *
  * NULL. A pointer may be NULL only where this header says so: as_globe's
  * def (the defaults), as_set_vertex's x or v, as_spring_ends's a and b,

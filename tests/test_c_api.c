@@ -643,9 +643,14 @@ static void test_callbacks_change_the_run(void)
                                      : "hook 'edited': its trigger was changed after it was taken: trigger 'every' (n must"),
            "a hook's trigger edited mid-run (%s) stops the run naming it (it %s): %s", k ? "a NOT holding itself" : "every n = 0",
            k ? "recursed until the stack overflowed" : "divided by zero, SIGFPE", as_error(s));
-        if (k) t->a = at; /* its own AT, which the edit lost */
-        else as_trigger_free(at);
-        as_free(s);
+        if (k) { /* a tree holding itself: the shell's as_free leaves it to its owner (it recursed for ever) */
+            as_free(s);
+            t->a = at; /* its own AT, which the edit lost */
+            as_trigger_free(t);
+        } else {
+            as_trigger_free(at);
+            as_free(s);
+        }
     }
     /* an OR edited to hold itself on both sides: each walk (reads_state,
      * then the firing) took both ways at each of 64 levels, 2^64 paths, a
@@ -670,10 +675,19 @@ static void test_callbacks_change_the_run(void)
                    strstr(as_error(s), "hook 'edited': its trigger was changed after it was taken: nested deeper"),
                "a hook's trigger edited mid-run to an OR holding itself twice stops the run naming it (it ran for ever): %s",
                as_error(s));
-        if (!k) { /* its parts again, for the free */
-            t->a = as_trigger_new(AS_TRIG_ALWAYS), t->b = as_trigger_new(AS_TRIG_ALWAYS);
+        if (!k) {
+            /* never walked again: a second run is refused at once, and the
+             * shell's as_free leaves the tree to its owner (as_trigger_free
+             * followed it for ever) */
+            rc = as_run(s, &ten, &st);
+            ok(rc == AS_ECALLBACK && as_step_count(s) == 7 && strstr(as_error(s), "hold itself or a node twice"),
+               "... a second run is refused without walking it: %s", as_error(s));
+            as_free(s);
+            t->a = t->b = NULL;
+            as_trigger_free(t);
+        } else {
+            as_free(s);
         }
-        as_free(s);
     }
     /* taken so: a chain of 60 ORs each holding the next twice (2^60 paths;
      * its depth and its walk were followed down every one) is refused */

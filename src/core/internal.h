@@ -26,6 +26,7 @@ struct as_callback {
     int dead;            /* removed during a pass; freed at its end */
     as_trigger *trigger; /* owned; NULL = every step */
     long trigger_nodes;  /* its nodes when taken (or last checked whole): a run's walk goes no further */
+    int trigger_dropped; /* its tree was edited to hold itself or a node twice: never walked or freed again */
     void *ud;
     void (*free_ud)(void *ud);
     long calls;

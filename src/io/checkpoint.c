@@ -289,6 +289,11 @@ int as_save_mem(const as_shell *s, const void *extra, size_t extra_len, void **o
             trig = w->trigger, name = w->name;
         } else {
             const as_watch *w = as_watch_at(s, i);
+            if (w->trigger_dropped) { /* a tree holding itself or a node twice: not walked (run.c) */
+                free(b.p);
+                return fail(err, errlen, AS_EINVAL, "checkpoint: the trigger of watch '%s' would not load back; not saved",
+                            w->name);
+            }
             put_watch(&b, w->quantity, w->threshold, w->initial, w->primed, w->name);
             trig = w->trigger, name = w->name;
         }

@@ -96,7 +96,9 @@ long long as_add_watch(as_shell *s, int quantity, double threshold, int initial,
 
 static void release(const as_shell *s, as_callback *c)
 {
-    as_trigger_free(c->trigger);
+    /* (a tree edited to hold itself or a node twice would be walked for
+     * ever or freed twice: its owner's to take apart, run.c) */
+    if (!c->trigger_dropped) as_trigger_free(c->trigger);
     as_counted_free(c->side, (size_t)s->ns, 1);
     as_watch_bound_free(c->bound);
     if (c->free_ud) c->free_ud(c->ud);
