@@ -343,7 +343,9 @@ do -- the core's banded distance against the whole Levenshtein table, the rule w
     end
     return best
   end
-  local rng, word = 12345, function(r, n) local t = {} for i = 1, n do t[i] = string.char(97 + r() % 3) end return table.concat(t) end
+  -- letters of both cases, so that the case-insensitive match is compared too
+  local letters = "abcAB"
+  local rng, word = 12345, function(r, n) local t = {} for i = 1, n do local k = 1 + r() % #letters t[i] = letters:sub(k, k) end return table.concat(t) end
   local function r() rng = (rng * 1103515245 + 12345) % 2147483648 return rng >> 8 end
   local differ, tried = 0, 3000
   for _ = 1, tried do
