@@ -701,8 +701,30 @@ static void test_callbacks_change_the_run(void)
     long long id = as_add_hook(s, AS_HOOK_AFTER_STEP, chain[0], fires, &calls, NULL, 0, "chain");
     ok(id < 0 && as_now() - t0 < 10 && strstr(as_error(s), "one node in two places"),
        "a trigger of 60 ORs each holding one node twice is refused at once: %s", as_error(s));
+    /* the same chain met outside a run: its depth asked, and a watch's
+     * tree edited into it saved; both walked every path (2^60) before
+     * (alarm: a walk that never ends fails the test, not CI's clock) */
+    alarm(60);
+    t0 = as_now();
+    int depth = as_trigger_depth(chain[0]);
+    ok(depth > AS_TRIGGER_MAX_DEPTH && as_now() - t0 < 10,
+       "as_trigger_depth of that chain is 'too deep' at once (%d, %.3f s)", depth, as_now() - t0);
+    as_trigger *root = as_trigger_new(AS_TRIG_OR), *l = as_trigger_new(AS_TRIG_ALWAYS), *r = as_trigger_new(AS_TRIG_ALWAYS);
+    root->a = l, root->b = r;
+    id = as_add_watch(s, AS_Q_CURVATURE, 0.1, 1, root, watch_nothing, NULL, NULL, "shared");
+    root->a = root->b = chain[0]; /* the struct is the caller's to write */
+    void *buf = NULL;
+    size_t len = 0;
+    char err[256] = "";
+    t0 = as_now();
+    rc = id >= 0 ? as_save_mem(s, NULL, 0, &buf, &len, err, sizeof err) : AS_OK;
+    ok(id >= 0 && rc == AS_EINVAL && strstr(err, "would not load back") && as_now() - t0 < 10,
+       "a watch's trigger edited to share nodes is not saved, at once (%.3f s): %s", as_now() - t0, err);
+    if (rc == AS_OK) free(buf);
+    alarm(0);
+    root->a = l, root->b = r;
+    as_free(s); /* frees root, l and r with the watch */
     for (int k = 0; k < 60; k++) free(chain[k]);
-    as_free(s);
 }
 
 /* ---- how long as_callback_at's record stays where it is ---- */

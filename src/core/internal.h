@@ -531,6 +531,10 @@ int as_trigger_fires_for(as_shell *s, as_trigger *t, const char *kind, const cha
  * holding itself, or one node twice down a chain of ORs, was walked for
  * ever: 2^64 paths). */
 long as_trigger_nodes(const as_trigger *t, long budget);
+/* More nodes than a trigger built by any caller holds (the Lua binding's
+ * are at most some 10^5): a tree past it shares nodes (2^64 paths down a
+ * chain of ORs each holding one node twice) and is never walked whole. */
+#define AS_TRIGGER_WALK_BUDGET (1L << 22)
 
 /* The kernels' loops touch distinct rows: EACH_K (int k = 0; ...) tells
  * the vectoriser so, in each compiler's words. */

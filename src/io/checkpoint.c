@@ -297,7 +297,8 @@ int as_save_mem(const as_shell *s, const void *extra, size_t extra_len, void **o
             put_watch(&b, w->quantity, w->threshold, w->initial, w->primed, w->name);
             trig = w->trigger, name = w->name;
         }
-        int trc = put_trigger(&b, trig, 0);
+        /* a tree edited to share nodes would be written down every path */
+        int trc = trig && as_trigger_nodes(trig, AS_TRIGGER_WALK_BUDGET) < 0 ? -2 : put_trigger(&b, trig, 0);
         if (trc) {
             free(b.p);
             if (trc == -2) /* a field changed after the watch took it (the struct is the caller's to write) */

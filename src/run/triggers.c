@@ -39,7 +39,14 @@ static int depth_to(const as_trigger *t, int limit)
     return 1 + (a > b ? a : b);
 }
 
-int as_trigger_depth(const as_trigger *t) { return depth_to(t, AS_TRIGGER_MAX_DEPTH); }
+/* A tree edited to share nodes (or hold itself) is counted as too deep
+ * before its depth is walked: depth_to follows every path, 2^64 of them
+ * down a chain of ORs each holding one node twice. */
+int as_trigger_depth(const as_trigger *t)
+{
+    if (as_trigger_nodes(t, AS_TRIGGER_WALK_BUDGET) < 0) return AS_TRIGGER_MAX_DEPTH + 1;
+    return depth_to(t, AS_TRIGGER_MAX_DEPTH);
+}
 
 /* The nodes of a tree, appended to a list (*n of them), walked no deeper
  * than a trigger may be and no further than budget entries: a tree its
