@@ -326,6 +326,13 @@ $AS examples/ramp.lua dt=1e-2 tmax=560 checkpoint=$tmp/lr.ckpt > /dev/null
 $AS examples/ramp.lua resume=$tmp/lr.ckpt tmax=600 2> $tmp/lr.err > /dev/null
 $AS $tmp/steps.lua resume=$tmp/rst.ckpt 2>> $tmp/lr.err > /dev/null
 [ ! -s $tmp/lr.err ]; ok $? "resume=: setup installing its hooks again is not warned about ($(head -1 $tmp/lr.err))"
+# paper.run's own hooks are told by id, not name: a user's hook named as
+# one of them ("csv") was left out of the check
+sed 's/shell.protocol.step(sh.t + 10, 0.07):install(sh)/sh:on("after_step", function() end, { name = "csv" })/' $tmp/late.lua > $tmp/latecsv.lua
+$AS $tmp/latecsv.lua dt=1e-2 tmax=585 checkpoint=$tmp/latecsv.ckpt out=$tmp/latecsv.csv > /dev/null
+$AS $tmp/latecsv.lua resume=$tmp/latecsv.ckpt tmax=600 out=$tmp/latecsv2.csv 2> $tmp/latecsv.err > /dev/null
+grep -q "resume=: the run had after_step 'csv' when it was saved, which setup did not install again" $tmp/latecsv.err && [ "$(wc -l < $tmp/latecsv.err)" = 1 ]
+ok $? "resume=: a user's hook named csv, installed during the run, is named too (the run's own CSV hook is not): $(head -1 $tmp/latecsv.err)"
 # out= of a resumed run named as the first part's: that part's rows are
 # kept up to its last (the state resumed from), the continuation's follow
 # (they replaced them: the first part lost); split on a mark, the whole

@@ -384,13 +384,13 @@ local function guarded_run(store)
 end
 
 -- The callbacks of s but watches (the core checks those on a load) and
--- paper.run's own hooks, as "type name" sorted: what a resumed run's setup
--- must install again.
-local OWN_HOOKS = { csv = true, checkpoint = true, progress = true }
-local function callbacks_of(s)
+-- paper.run's own hooks (their ids in own: its CSV, saves and progress
+-- line; by name, a user's hook called "csv" went unchecked), as "type
+-- name" sorted: what a resumed run's setup must install again.
+local function callbacks_of(s, own)
   local list = {}
   for _, c in ipairs(s:stats().callbacks) do
-    if c.type ~= "watch" and not OWN_HOOKS[c.name] then list[#list + 1] = ("%s '%s'"):format(c.type, c.name) end
+    if c.type ~= "watch" and not own[c.id] then list[#list + 1] = ("%s '%s'"):format(c.type, c.name) end
   end
   table.sort(list)
   return list
@@ -456,6 +456,7 @@ function P.run(name, rule, a, setup)
   local run = {} -- what setup keeps across a resume (saved with the checkpoint)
   local ended_steady = false -- the file's run ended steady, or stopped: {status, stopped_by}
   local had_callbacks -- a resumed run's: the callbacks its file's run had
+  local own = {} -- the ids of paper.run's own hooks (callbacks_of)
   local save_failed -- a checkpoint save's error (periodic or the last), raised after the result line
   -- out= of the same name as the first part's: its rows up to the state
   -- resume= starts from are kept (they were replaced by the continuation's);
@@ -561,7 +562,7 @@ function P.run(name, rule, a, setup)
     -- above)
     if had_callbacks then
       local missing, now = {}, {}
-      for _, c in ipairs(callbacks_of(s)) do now[c] = (now[c] or 0) + 1 end
+      for _, c in ipairs(callbacks_of(s, own)) do now[c] = (now[c] or 0) + 1 end
       for _, c in ipairs(had_callbacks) do
         if type(c) == "string" then
           if (now[c] or 0) > 0 then now[c] = now[c] - 1 else missing[#missing + 1] = c end
@@ -577,10 +578,10 @@ function P.run(name, rule, a, setup)
     local failed -- a failed write stops the run; it is reported after it, in one line
     if rec then
       rec:row(s:observe())
-      s:on("after_step", function(sh)
+      own[s:on("after_step", function(sh)
         local ok, err = pcall(rec.row, rec, sh:observe())
         if not ok then failed = err; return true end
-      end, { period = a.every, t0 = resumed and P.first_mark(s, a.every, run.t_on) or s.t, name = "csv" }) -- (a resumed run's rows at the run's marks)
+      end, { period = a.every, t0 = resumed and P.first_mark(s, a.every, run.t_on) or s.t, name = "csv" })] = true -- (a resumed run's rows at the run's marks)
     end
     -- what resume= needs besides the rule: the run's model and its p, its
     -- arguments, and (in the last save) how it ended
@@ -591,13 +592,13 @@ function P.run(name, rule, a, setup)
       return saved
     end }, paper = { state = function()
       return { args = args, status = ended, stopped_by = ended_by, vtol = a.vtol, settle = a.settle,
-        callbacks = callbacks_of(s) }
+        callbacks = callbacks_of(s, own) }
     end } }
     if a.checkpoint ~= "" then
       if rec then rec:flush() end -- (the rows with the save, as below)
       ckpt.save(s, a.checkpoint, objects) -- an unwritable path fails now
       if a.checkpoint_every > 0 then -- as checkpoint.every; a failed save stops the run, reported after it
-        s:on("after_step", function(sh)
+        own[s:on("after_step", function(sh)
           -- the rows so far on disk with it: a run killed later leaves them
           -- in out='s PATH.tmp, where resume= finds them
           if rec then
@@ -610,10 +611,11 @@ function P.run(name, rule, a, setup)
           -- file keeps the save before, whole)
           local ok, err = pcall(ckpt.save, sh, a.checkpoint, objects)
           if not ok then save_failed = err; return true end
-        end, { every = a.checkpoint_every, name = "checkpoint" })
+        end, { every = a.checkpoint_every, name = "checkpoint" })] = true
       end
     end
     local bar <close> = progress.install(s, { tmax = a.tmax, vtol = a.vtol })
+    if bar.id then own[bar.id] = true end
     -- a pressure protocol that still changes p later (a step, the end of a
     -- ramp): the state before it is no steady state of the run's, so the
     -- run goes to it first, then looks for one (the same steps and bits as
