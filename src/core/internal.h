@@ -531,6 +531,10 @@ int as_trigger_fires_for(as_shell *s, as_trigger *t, const char *kind, const cha
  * holding itself, or one node twice down a chain of ORs, was walked for
  * ever: 2^64 paths). */
 long as_trigger_nodes(const as_trigger *t, long budget);
+/* What is wrong with trigger t alone by as_trigger_check's rules (in its
+ * words less their prefix), or NULL; *walkable is 0 when t is deeper than
+ * a trigger may be or holds a node twice, which no walk may follow. */
+const char *as_trigger_problem(const as_trigger *t, int *walkable);
 /* More nodes than a trigger built by any caller holds (the Lua binding's
  * are at most some 10^5): a tree past it shares nodes (2^64 paths down a
  * chain of ORs each holding one node twice) and is never walked whole. */

@@ -283,22 +283,19 @@ int as_save_mem(const as_shell *s, const void *extra, size_t extra_len, void **o
     for (int i = 0; i < nw; i++) {
         const as_trigger *trig;
         const char *name;
+        int dropped = 0; /* a tree holding itself or a node twice: not walked (run.c) */
         if (st) {
             const saved_watch *w = &st->w[i];
             put_watch(&b, w->quantity, w->threshold, w->initial, w->primed, w->name);
             trig = w->trigger, name = w->name;
         } else {
             const as_watch *w = as_watch_at(s, i);
-            if (w->trigger_dropped) { /* a tree holding itself or a node twice: not walked (run.c) */
-                free(b.p);
-                return fail(err, errlen, AS_EINVAL, "checkpoint: the trigger of watch '%s' would not load back; not saved",
-                            w->name);
-            }
             put_watch(&b, w->quantity, w->threshold, w->initial, w->primed, w->name);
-            trig = w->trigger, name = w->name;
+            trig = w->trigger, name = w->name, dropped = w->trigger_dropped;
         }
-        /* a tree edited to share nodes would be written down every path */
-        int trc = trig && as_trigger_nodes(trig, AS_TRIGGER_WALK_BUDGET) < 0 ? -2 : put_trigger(&b, trig, 0);
+        /* nor a tree edited to share nodes, which would be written down
+         * every path */
+        int trc = dropped || (trig && as_trigger_nodes(trig, AS_TRIGGER_WALK_BUDGET) < 0) ? -2 : put_trigger(&b, trig, 0);
         if (trc) {
             free(b.p);
             if (trc == -2) /* a field changed after the watch took it (the struct is the caller's to write) */

@@ -39,18 +39,16 @@ static int callback_fires(as_shell *s, int i)
         return as_fail(s, AS_EINVAL, "%s '%s': its trigger was changed after it was taken to hold itself or a node twice "
                        "(it is its owner's to free: remove the %s)", kind, c->name, kind), -1;
     if (c->trigger && as_trigger_nodes(c->trigger, c->trigger_nodes) < 0) {
-        char why[200];
-        if (as_trigger_check(c->trigger, NULL, 0, why, sizeof why)) {
-            const char *w = why, *k = strstr(why, "): ");
-            if (!strncmp(w, "bad trigger (kind", 17) && k) w = k + 3;
-            else if (!strncmp(w, "bad trigger: ", 13)) w += 13;
-            else if (!strncmp(w, "trigger ", 8)) w += 8;
-            /* such a tree is never walked again, by a run, a save or the
-             * free (as_trigger_free recursed for ever, or freed a node
-             * twice, in the caller's as_free after this run): its owner,
-             * who edited it, takes it apart */
-            if (strstr(why, "deeper") || strstr(why, "two places")) c->trigger_dropped = 1;
-            return as_fail(s, AS_EINVAL, "%s '%s': its trigger was changed after it was taken: %s", kind, c->name, w), -1;
+        int walkable;
+        const char *why = as_trigger_problem(c->trigger, &walkable);
+        if (why) {
+            /* a tree too deep or holding a node twice is never walked
+             * again, by a run, a save or the free (as_trigger_free recursed
+             * for ever, or freed a node twice, in the caller's as_free
+             * after this run): its owner, who edited it, takes it apart */
+            if (!walkable) c->trigger_dropped = 1;
+            return as_fail(s, AS_EINVAL, "%s '%s': its trigger was changed after it was taken: %s", kind, c->name, why),
+                   -1;
         }
         c->trigger_nodes = as_trigger_nodes(c->trigger, LONG_MAX); /* grown within the rules */
     }

@@ -132,47 +132,69 @@ const char *as_trigger_node_problem(const as_trigger *t, int with_functions)
     return NULL;
 }
 
+/* What can be wrong with a tree, in as_trigger_check's words less their
+ * prefix (a run names an edited tree's fault in these, run.c). */
+enum { TREE_OK, TREE_DEEP, TREE_SHARED, TREE_NODE, TREE_NOMEM };
+#define AS_STR_(x) #x
+#define AS_STR(x) AS_STR_(x)
+static const char DEEP_WHY[] = "nested deeper than " AS_STR(AS_TRIGGER_MAX_DEPTH) " (or a tree that holds itself)";
+static const char SHARED_WHY[] = "one node in two places (a trigger belongs to one callback)";
+static const char NOMEM_WHY[] = "out of memory checking a trigger";
+
+/* t's nodes appended to the list (from *n), checked by a single tree's
+ * rules: TREE_OK, or what is wrong (*why; with TREE_NODE, *node is the
+ * node at fault). */
+static int check_tree(const as_trigger *t, const as_trigger ***list, size_t *n, size_t *cap, const char **why,
+                      const as_trigger **node)
+{
+    size_t from = *n;
+    int rc = collect(t, list, n, cap);
+    if (rc == WALK_DEEP) return *why = DEEP_WHY, TREE_DEEP;
+    if (rc == WALK_LONG) return *why = SHARED_WHY, TREE_SHARED;
+    if (rc < 0) return *why = NOMEM_WHY, TREE_NOMEM;
+    for (size_t i = from; i < *n; i++)
+        if ((*why = as_trigger_node_problem((*list)[i], 1))) return *node = (*list)[i], TREE_NODE;
+    /* a node in two places (a == b) would be freed twice */
+    if (has_duplicate(*list + from, *n - from)) return *why = SHARED_WHY, TREE_SHARED;
+    return TREE_OK;
+}
+
+const char *as_trigger_problem(const as_trigger *t, int *walkable)
+{
+    const as_trigger **list = NULL, *node = NULL;
+    size_t n = 0, cap = 0;
+    const char *why = NULL;
+    int tree = t ? check_tree(t, &list, &n, &cap, &why, &node) : TREE_OK;
+    free(list);
+    *walkable = tree != TREE_DEEP && tree != TREE_SHARED;
+    return tree == TREE_OK ? NULL : why;
+}
+
 int as_trigger_check(const as_trigger *t, const as_trigger *const *others, int nothers, char *err, size_t errlen)
 {
     AS_ERR_BUF(err, errlen);
     if (nothers > 0) AS_NEED(others, NULL, err, errlen, AS_EINVAL);
     if (!t) return AS_OK;
-    const as_trigger **list = NULL;
+    const as_trigger **list = NULL, *node = NULL;
     size_t n = 0, cap = 0;
-    int rc = collect(t, &list, &n, &cap);
-    if (rc == WALK_DEEP) {
-        free(list);
-        snprintf(err, errlen, "trigger nested deeper than %d (or a tree that holds itself)", AS_TRIGGER_MAX_DEPTH);
-        return AS_EINVAL;
+    const char *why = NULL;
+    int tree = check_tree(t, &list, &n, &cap, &why, &node);
+    /* the others: other callbacks' trees (checked when they were taken),
+     * none of whose nodes t may hold */
+    for (int i = 0; tree == TREE_OK && i < nothers; i++) {
+        int rc = collect(others[i], &list, &n, &cap);
+        if (rc > 0) tree = TREE_SHARED, why = SHARED_WHY;
+        else if (rc < 0) tree = TREE_NOMEM, why = NOMEM_WHY;
     }
-    if (rc == WALK_LONG) {
-        free(list);
-        snprintf(err, errlen, "bad trigger: one node in two places (a trigger belongs to one callback)");
-        return AS_EINVAL;
-    }
-    for (size_t i = 0; i < n && !rc; i++) {
-        const char *why = as_trigger_node_problem(list[i], 1);
-        if (why) snprintf(err, errlen, "bad trigger (kind %d): %s", list[i]->kind, why), rc = AS_EINVAL;
-    }
-    /* the others: other callbacks' trees (checked when they were taken) */
-    for (int i = 0; !rc && i < nothers; i++) {
-        rc = collect(others[i], &list, &n, &cap);
-        if (rc > 0) {
-            snprintf(err, errlen, "bad trigger: one node in two places (a trigger belongs to one callback)");
-            rc = AS_EINVAL;
-        }
-    }
-    if (rc < 0) {
-        free(list);
-        snprintf(err, errlen, "out of memory checking a trigger");
-        return AS_ENOMEM;
-    }
-    /* a node in two places (a == b, or a trigger another callback owns)
-     * would be freed twice */
-    if (!rc && has_duplicate(list, n))
-        snprintf(err, errlen, "bad trigger: one node in two places (a trigger belongs to one callback)"), rc = AS_EINVAL;
+    if (tree == TREE_OK && has_duplicate(list, n)) tree = TREE_SHARED, why = SHARED_WHY;
     free(list);
-    return rc;
+    switch (tree) {
+    case TREE_DEEP: snprintf(err, errlen, "trigger %s", why); return AS_EINVAL;
+    case TREE_SHARED: snprintf(err, errlen, "bad trigger: %s", why); return AS_EINVAL;
+    case TREE_NODE: snprintf(err, errlen, "bad trigger (kind %d): %s", node->kind, why); return AS_EINVAL;
+    case TREE_NOMEM: snprintf(err, errlen, "%s", why); return AS_ENOMEM;
+    }
+    return AS_OK;
 }
 
 void as_trigger_reset(as_trigger *t, double t_now)
