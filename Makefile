@@ -23,7 +23,8 @@ CFLAGS  ?= $(OPT) -g
 # reads the packages that deps has just installed, with -j too.
 PKG_CFLAGS = $(eval PKG_CFLAGS := $(shell pkg-config --cflags $(PKGS) 2>/dev/null))$(PKG_CFLAGS)
 PKG_LIBS   = $(eval PKG_LIBS := $(shell pkg-config --libs $(PKGS) 2>/dev/null))$(PKG_LIBS)
-ALL_CFLAGS = -std=c11 -ffp-contract=off -D_GNU_SOURCE $(WARN) -Iinclude $(CFLAGS) $(OPENMP) $(PKG_CFLAGS)
+BASE_CFLAGS = -std=c11 -ffp-contract=off -D_GNU_SOURCE $(WARN) -Iinclude $(CFLAGS) $(OPENMP)
+ALL_CFLAGS = $(BASE_CFLAGS) $(PKG_CFLAGS)
 LIBS    = $(PKG_LIBS) -lm
 
 # The core library is every src/*.c but the program's own files (the Lua
@@ -45,7 +46,7 @@ CORE_OBJ := $(patsubst %.c,$(BUILD)/%.o,$(notdir $(CORE_SRC)))
 # the kernel levels (x86-64 only): forces.c and curvature.c once more per level
 KERNEL_SRC := forces.c curvature.c sweep.c
 ifneq ($(findstring x86_64,$(shell $(CC) -dumpmachine)),)
-ALL_CFLAGS += -DAS_DISPATCH
+BASE_CFLAGS += -DAS_DISPATCH
 CORE_OBJ += $(KERNEL_SRC:%.c=$(BUILD)/%-v3.o) $(KERNEL_SRC:%.c=$(BUILD)/%-v4.o)
 endif
 $(BUILD)/%-v3.o: %.c $(BUILD)/flags | $(BUILD)
@@ -75,11 +76,14 @@ $(BUILD): | deps
 # The compiler and its flags of the last build: rewritten only when they
 # change (make CFLAGS=..., OPENMP=, MARCH=, CC=), so that every object is
 # then built again instead of mixing flags (an object without OpenMP in a
-# program with it).
-FLAGS_NOW = $(CC) $(ALL_CFLAGS)
+# program with it). Compared when the Makefile is read, so that an
+# unchanged build has nothing to remake (make -n, make -q say so); the
+# packages' flags are left out, as pkg-config may not be installed yet.
+FLAGS_NOW := $(strip $(CC) $(BASE_CFLAGS))
+FLAGS_WAS := $(strip $(file <$(BUILD)/flags))
 .PHONY: FORCE
-$(BUILD)/flags: FORCE | $(BUILD)
-	$(if $(subst $(strip $(file <$@)),,$(strip $(FLAGS_NOW)))$(subst $(strip $(FLAGS_NOW)),,$(strip $(file <$@))),$(file >$@,$(strip $(FLAGS_NOW))))
+$(BUILD)/flags: $(if $(subst x$(FLAGS_WAS)x,,x$(FLAGS_NOW)x),FORCE) | $(BUILD)
+	$(file >$@,$(FLAGS_NOW))
 
 $(BUILD)/libactiveshell.a: $(CORE_OBJ)
 	ar rcs $@ $^

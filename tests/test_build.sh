@@ -43,5 +43,9 @@ k=$(c); ok "$([ "$k" = 0 ]; echo $?)" "a stamp read back with a line break more 
 if [ -x ./activeshell ] && [ -f build/flags ]; then
     k=$(make -j2 --no-print-directory activeshell 2>&1 | grep -c '^cc\|^clang\|^gcc')
     ok "$([ "$k" = 0 ]; echo $?)" "make -j2 after a build compiles nothing ($k commands)"
+    # make -n says the same (it listed every compile: the stamp's recipe
+    # ran each time, and -n takes a recipe run for a change)
+    k=$(make -n --no-print-directory activeshell 2>&1 | grep -c '^cc\|^clang\|^gcc\|^ar ')
+    ok "$([ "$k" = 0 ]; echo $?)" "make -n after a build lists nothing to compile or archive ($k commands)"
 fi
 echo "1..$n"
