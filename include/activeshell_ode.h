@@ -1,7 +1,10 @@
 /*
  * activeshell: the generic ODE view and the adaptive Runge-Kutta pairs
  * (integrators.c, adaptive.c), for systems outside any shell: tests and
- * small models stepped by the same methods as the shell.
+ * small models stepped by the same methods as the shell. A NULL, an
+ * as_ode's array or force among them, is refused as activeshell.h's rule
+ * says (NULL; the message in as_error(NULL)), and a pair given a system of
+ * another size than its own is refused the same way.
  */
 #ifndef ACTIVESHELL_ODE_H
 #define ACTIVESHELL_ODE_H
@@ -25,7 +28,7 @@ typedef struct as_ode {
     int f_valid;
     as_force_fn force;
     void *ud;
-    double *work;       /* AS_ODE_WORK(n) doubles of workspace */
+    double *work;       /* AS_ODE_WORK(n) doubles of workspace (the fixed steps'; NULL for a pair's) */
     long force_evals;
     /* threads of the paper's step (1: serial) and, when more, the part of
      * the coordinates thread t of nt updates (NULL: an even split is not

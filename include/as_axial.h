@@ -34,9 +34,11 @@ int as_set_symmetry(as_shell *s, int symmetry);
 int as_get_symmetry(const as_shell *s);
 const char *as_symmetry_name(int symmetry);       /* "none", "axial" */
 int as_symmetry_from_name(const char *name);      /* -1 if unknown */
-/* A NULL to these four is refused as activeshell.h's rule says (NULL). */
+/* A NULL to these four, and to the wedge kernel's functions below, is
+ * refused as activeshell.h's rule says (NULL). */
 
-/* The wedge kernel itself (tests, benchmarks). */
+/* The wedge kernel itself (tests, benchmarks). A wedge given a shell of
+ * other rings than its own is refused in words, as_error(NULL). */
 typedef struct as_axial as_axial;
 /* Incidence of the wedge's vertices in s's network; NULL when out of memory. */
 as_axial *as_axial_new(const as_shell *s);

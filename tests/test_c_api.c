@@ -3,6 +3,7 @@
  * names it, or gives what the header promises; none crashes, hangs or
  * answers nonsense. Built with the sanitizers too (make check-sanitize). */
 #include "activeshell.h"
+#include "activeshell_ode.h"
 #include "as_axial.h"
 #include "as_stability.h"
 #include "tap.h"
@@ -310,6 +311,7 @@ static void null_case(const char *call, int cond, const char *want, const char *
 #define NULL_CASE(call, cond, want, where) null_case(#call, ((void)(call), (cond)), want, where)
 
 static int hook_nothing(as_shell *s, void *ud) { return AS_HOOK_CONTINUE; }
+static void ode_spring(void *ud, const double *x, double *f) { f[0] = -x[0], f[1] = -x[1]; }
 static void header_walked(const char *path, const char *stop, int at_least);
 
 static void test_null_arguments(void)
@@ -487,6 +489,64 @@ static void test_null_arguments(void)
     NULL_CASE(i = as_stability_compute(none, NULL, &sr), i == AS_EINVAL && !sr.lam_re, "as_stability_compute: s is NULL", NULL);
     NULL_CASE(i = as_stability_compute(s, NULL, NULL), i == AS_EINVAL, "as_stability_compute: r is NULL", as_error(s));
     NULL_CASE(as_stability_free(NULL), 1, NULL, NULL);
+    /* the wedge kernel (as_axial.h) and activeshell_ode.h, for tests and small models, by the same rule */
+    as_axial *w = as_axial_new(s), *wbad = NULL;
+    as_shell *other = test_globe(13, 28);
+    size_t nw3 = 3 * ((size_t)14 + 2); /* 14 rings and the poles */
+    double *wx = calloc(nw3, sizeof *wx), *wf = calloc(nw3, sizeof *wf);
+    ok(w && wx && wf && other, "a wedge, its rows and a network of other rings made");
+    NULL_CASE(wbad = as_axial_new(none), !wbad, "as_axial_new: s is NULL", NULL);
+    NULL_CASE(as_axial_forces(none, w, wx, wf), isnan(wf[0]) && isnan(wf[nw3 - 1]), "as_axial_forces: s is NULL", NULL);
+    wf[0] = 0;
+    NULL_CASE(as_axial_forces(s, NULL, wx, wf), isnan(wf[0]) && isnan(wf[nw3 - 1]), "as_axial_forces: a is NULL", NULL);
+    NULL_CASE(as_axial_forces(s, w, NULL, wf), isnan(wf[0]), "as_axial_forces: w is NULL", NULL);
+    NULL_CASE(as_axial_forces(s, w, wx, NULL), 1, "as_axial_forces: f is NULL", NULL);
+    NULL_CASE(as_axial_forces(other, w, wx, wf), isnan(wf[0]), "as_axial_forces: the wedge was made for 14 rings of 28, the shell has 12 of 28", NULL);
+    NULL_CASE(as_axial_pack(none, w, x, wx), 1, "as_axial_pack: s is NULL", NULL);
+    NULL_CASE(as_axial_pack(s, NULL, x, wx), 1, "as_axial_pack: a is NULL", NULL);
+    NULL_CASE(as_axial_pack(s, w, NULL, wx), 1, "as_axial_pack: x is NULL", NULL);
+    NULL_CASE(as_axial_pack(s, w, x, NULL), 1, "as_axial_pack: w is NULL", NULL);
+    NULL_CASE(as_axial_expand(none, w, wx, f), 1, "as_axial_expand: s is NULL", NULL);
+    NULL_CASE(as_axial_expand(s, NULL, wx, f), 1, "as_axial_expand: a is NULL", NULL);
+    NULL_CASE(as_axial_expand(s, w, NULL, f), 1, "as_axial_expand: w is NULL", NULL);
+    NULL_CASE(as_axial_expand(s, w, wx, NULL), 1, "as_axial_expand: x is NULL", NULL);
+    NULL_CASE(i = as_axial_run(none, w, 1), i == AS_EINVAL, "as_axial_run: s is NULL", NULL);
+    NULL_CASE(i = as_axial_run(s, NULL, 1), i == AS_EINVAL, "as_axial_run: a is NULL", as_error(s));
+    NULL_CASE(i = as_axial_run(other, w, 1), i == AS_EINVAL, "as_axial_run: the wedge was made for 14 rings of 28, the shell has 12 of 28", as_error(other));
+    NULL_CASE(as_axial_free(NULL), 1, NULL, NULL);
+    as_axial_free(w);
+    as_free(other);
+    free(wx), free(wf);
+    double ox[2] = {1, 0}, ov[2] = {0, 0}, of[2], ow[AS_ODE_WORK(2)];
+    as_ode ode = {2, 1, 6, 0, ox, ov, of, 0, NULL, NULL, ow, 0, 1, NULL};
+    NULL_CASE(i = as_ode_step(NULL, AS_INT_EXP, 0.01), i == AS_EINVAL, "as_ode_step: o is NULL", NULL);
+    NULL_CASE(i = as_ode_step(&ode, AS_INT_EXP, 0.01), i == AS_EINVAL && ode.t == 0, "as_ode_step: o->force is NULL", NULL);
+    as_adapt *ad = as_adapt_new(AS_INT_DOPRI5, 2), *ad3 = as_adapt_new(AS_INT_DOPRI5, 3);
+    double h = 0.01;
+    NULL_CASE(i = as_adapt_step(NULL, &ode, &h, 1), i == AS_EINVAL, "as_adapt_step: a is NULL", NULL);
+    NULL_CASE(i = as_adapt_step(ad, NULL, &h, 1), i == AS_EINVAL, "as_adapt_step: o is NULL", NULL);
+    NULL_CASE(i = as_adapt_step(ad, &ode, NULL, 1), i == AS_EINVAL, "as_adapt_step: hp is NULL", NULL);
+    NULL_CASE(i = as_adapt_step(ad, &ode, &h, 1), i == AS_EINVAL && ode.t == 0, "as_adapt_step: o->force is NULL", NULL);
+    ode.force = ode_spring;
+    ode.x = NULL;
+    NULL_CASE(i = as_adapt_step(ad, &ode, &h, 1), i == AS_EINVAL && ode.t == 0, "as_adapt_step: o->x is NULL", NULL);
+    ode.x = ox;
+    NULL_CASE(i = as_adapt_step(ad3, &ode, &h, 1), i == AS_EINVAL && ode.t == 0,
+              "as_adapt_step: the system has 2 coordinates, the pair was made for 3", NULL);
+    NULL_CASE(as_adapt_set(NULL, 1e-6, 1e-9, 1), 1, "as_adapt_set: a is NULL", NULL);
+    NULL_CASE(as_adapt_dense(NULL, 0, ox, ov), ox[0] == 1, "as_adapt_dense: a is NULL", NULL);
+    as_adapt_stats ast = {1, 1, 1, 1};
+    NULL_CASE(ast = as_adapt_get_stats(NULL), ast.accepted == 0 && ast.h == 0, "as_adapt_get_stats: a is NULL", NULL);
+    NULL_CASE(as_adapt_free(NULL), 1, NULL, NULL);
+    /* controls: the same calls with every pointer given work; a pair needs no workspace */
+    ode.work = NULL;
+    i = as_adapt_step(ad, &ode, &h, 1);
+    ok(i == AS_OK && ode.t > 0, "as_adapt_step with every pointer given, and no workspace, steps (t = %g)", ode.t);
+    NULL_CASE(i = as_ode_step(&ode, AS_INT_EXP, 0.01), i == AS_EINVAL, "as_ode_step: o->work is NULL", NULL);
+    ode.work = ow;
+    i = as_ode_step(&ode, AS_INT_EXP, 0.01);
+    ok(i == AS_OK, "as_ode_step with every pointer given steps");
+    as_adapt_free(ad), as_adapt_free(ad3);
     /* the NULLs the header allows: free(NULL)'s no-ops, no trigger, no message buffer */
     NULL_CASE(as_free(NULL), 1, NULL, NULL);
     NULL_CASE(as_trigger_free(NULL), 1, NULL, NULL);
@@ -511,10 +571,11 @@ static void test_null_arguments(void)
     as_free(s);
 
     /* every function of the public headers that takes a pointer is among
-     * the cases (as_axial.h up to its wedge kernel, for tests) */
+     * the cases */
     header_walked("include/activeshell.h", NULL, 80);
     header_walked("include/as_stability.h", NULL, 4);
-    header_walked("include/as_axial.h", "The wedge kernel itself", 3);
+    header_walked("include/as_axial.h", NULL, 9);
+    header_walked("include/activeshell_ode.h", NULL, 6);
 }
 
 /* The functions of a header (up to the comment holding stop) that take a

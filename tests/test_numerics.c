@@ -236,7 +236,10 @@ static void test_adaptive_oscillator(void)
             as_adapt_set(a, tols[k], tols[k], INFINITY);
             double h = 1e-2, e = 0, d = 0;
             while (o.t < 10) {
-                as_adapt_step(a, &o, &h, 10);
+                if (as_adapt_step(a, &o, &h, 10) != AS_OK) { /* (a refusal never loops) */
+                    landed = 0;
+                    break;
+                }
                 osc_exact(o.t, &xe, &ve);
                 e = fmax(e, fmax(fabs(x - xe), fabs(v - ve)));
                 as_adapt_stats st = as_adapt_get_stats(a);

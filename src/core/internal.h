@@ -340,6 +340,10 @@ void as_refuse(as_shell *s, char *err, size_t errlen, const char *fmt, ...) __at
             return fail;                                 \
         }                                                \
     } while (0)
+/* The same rule for the arrays and the force of an as_ode (activeshell_ode.h)
+ * given to fn, its workspace too when work is set (the fixed steps'):
+ * nonzero, and refused in words, when one is NULL. */
+int as_ode_null(const as_ode *o, const char *fn, int work);
 /* err may be NULL or errlen 0 (the message is then not kept): a function
  * taking err points it at a buffer of its own first, so that no path
  * writes or reads through NULL. */

@@ -117,11 +117,13 @@ void as_adapt_free(as_adapt *a)
 
 void as_adapt_set(as_adapt *a, double rtol, double atol, double hmax)
 {
+    AS_NEED(a, NULL, NULL, 0, );
     a->rtol = rtol, a->atol = atol, a->hmax = hmax;
 }
 
 as_adapt_stats as_adapt_get_stats(const as_adapt *a)
 {
+    AS_NEED(a, NULL, NULL, 0, (as_adapt_stats){0});
     return a->st;
 }
 
@@ -167,6 +169,14 @@ static double attempt(as_adapt *a, as_ode *o, double h)
 
 int as_adapt_step(as_adapt *a, as_ode *o, double *hp, double tmax)
 {
+    AS_NEED(a, NULL, NULL, 0, AS_EINVAL);
+    AS_NEED(o, NULL, NULL, 0, AS_EINVAL);
+    AS_NEED(hp, NULL, NULL, 0, AS_EINVAL);
+    if (as_ode_null(o, __func__, 0)) return AS_EINVAL; /* (no workspace: the pair has its own) */
+    if (o->n != a->n) {
+        as_refuse(NULL, NULL, 0, "as_adapt_step: the system has %d coordinates, the pair was made for %d", o->n, a->n);
+        return AS_EINVAL;
+    }
     const int n = a->n;
     const double m = o->m, z = o->zeta, expo = 1.0 / (a->tb->q + 1);
     if (!o->f_valid) {
@@ -212,6 +222,7 @@ int as_adapt_step(as_adapt *a, as_ode *o, double *hp, double tmax)
 
 void as_adapt_dense(const as_adapt *a, double t, double *x, double *v)
 {
+    AS_NEED(a, NULL, NULL, 0, );
     const int n = a->n;
     const double h = a->st.h, th = h > 0 ? (t - a->st.t0) / h : 1, th1 = 1 - th;
     if (a->method == AS_INT_DOPRI5) {

@@ -40,6 +40,7 @@ static int orbits_are_runs(const as_shell *s)
 
 as_axial *as_axial_new(const as_shell *s)
 {
+    AS_NEED(s, NULL, NULL, 0, NULL);
     as_axial *a = calloc(1, sizeof *a);
     if (!a) return NULL;
     int nphi = s->globe.nphi, nr = s->nrings;
@@ -259,12 +260,32 @@ static void quads(const as_axial *a, const double *const P[3], double p, double 
     }
 }
 
+/* The public entries' rule (activeshell.h, NULL), and a wedge made for
+ * another network's rings refused: nonzero when refused. */
+static int wedge_refused(const as_shell *s, const as_axial *a, const char *fn)
+{
+    if (!s || !a) {
+        as_null_arg(NULL, NULL, 0, fn, !s ? "s" : "a");
+        return 1;
+    }
+    if (a->nr == s->nrings && a->nphi == s->globe.nphi) return 0;
+    as_refuse(NULL, NULL, 0, "%s: the wedge was made for %d rings of %d, the shell has %d of %d", fn, a->nr, a->nphi,
+              s->nrings, s->globe.nphi);
+    return 1;
+}
+
 /* By symmetry, the force on wedge vertex j is the sum, over the orbit
  * representatives (on meridians 0 and 1), of what each gives its vertex
  * (j, k), rotated back by -k; a pole gets nphi times the axial part of
  * its share. */
 void as_axial_forces(const as_shell *s, as_axial *a, const double *w, double *f)
 {
+    if (wedge_refused(s, a, __func__) || !w || !f) {
+        if (!w || !f) as_null_arg(NULL, NULL, 0, __func__, !w ? "w" : "f");
+        size_t n3 = a ? 3 * (size_t)a->nw : s ? 3 * ((size_t)s->nrings + 2) : 0; /* a vector to fill is NaN */
+        for (size_t i = 0; f && i < n3; i++) f[i] = NAN;
+        return;
+    }
     double p = s->pressure, c = a->c[1], sn = a->s[1];
     int nw = a->nw, nr = a->nr, M = a->M;
     double *const P[3] = {a->P, a->P + M, a->P + 2 * M}, *const F[3] = {a->F, a->F + M, a->F + 2 * M};
@@ -303,6 +324,9 @@ void as_axial_forces(const as_shell *s, as_axial *a, const double *w, double *f)
 
 void as_axial_pack(const as_shell *s, const as_axial *a, const double *x, double *w)
 {
+    if (wedge_refused(s, a, __func__)) return;
+    AS_NEED(x, NULL, NULL, 0, );
+    AS_NEED(w, NULL, NULL, 0, );
     for (int j = 0; j < a->nr; j++) memcpy(w + 3 * j, x + 3 * (1 + j * a->nphi), 3 * sizeof *w);
     memcpy(w + 3 * a->nr, x + 3 * s->south, 3 * sizeof *w);
     memcpy(w + 3 * (a->nr + 1), x + 3 * s->north, 3 * sizeof *w);
@@ -310,6 +334,9 @@ void as_axial_pack(const as_shell *s, const as_axial *a, const double *x, double
 
 void as_axial_expand(const as_shell *s, const as_axial *a, const double *w, double *x)
 {
+    if (wedge_refused(s, a, __func__)) return;
+    AS_NEED(w, NULL, NULL, 0, );
+    AS_NEED(x, NULL, NULL, 0, );
     for (int j = 0; j < a->nr; j++) {
         const double *p = w + 3 * j;
         double *o = x + 3 * (1 + (size_t)j * a->nphi);
@@ -336,6 +363,7 @@ static void wedge_force(void *ud, const double *x, double *f)
 
 int as_axial_run(as_shell *s, as_axial *a, long nsteps)
 {
+    if (wedge_refused(s, a, __func__)) return s ? as_fail(s, AS_EINVAL, "%s", as_error(NULL)) : AS_EINVAL;
     size_t n3 = 3 * (size_t)a->nw;
     as_axial_ode_ud ud = {s, a};
     as_sync_velocity(s); /* a full-step v (after a relaxation) to exp's half step, as as_step does */

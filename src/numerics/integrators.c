@@ -338,8 +338,22 @@ static int fixed_step(as_ode *o, int integrator, double h, double hv, double *no
     return 0;
 }
 
+int as_ode_null(const as_ode *o, const char *fn, int work)
+{
+    const char *arg = !o->x       ? "o->x"
+                      : !o->v     ? "o->v"
+                      : !o->f     ? "o->f"
+                      : !o->force ? "o->force"
+                      : work && !o->work ? "o->work"
+                                         : NULL;
+    if (arg) as_null_arg(NULL, NULL, 0, fn, arg);
+    return arg != NULL;
+}
+
 int as_ode_step(as_ode *o, int integrator, double h)
 {
+    AS_NEED(o, NULL, NULL, 0, AS_EINVAL);
+    if (as_ode_null(o, __func__, 1)) return AS_EINVAL;
     if (integrator < 0 || integrator >= AS_INT_COUNT || as_integrator_adaptive(integrator)) return AS_EINVAL;
     double sum = 0;
     if (!fixed_step(o, integrator, h, h, &sum)) /* exp's update sums x^2 + v^2 as it goes */
