@@ -77,7 +77,8 @@ $(BUILD): | deps
 # change (make CFLAGS=..., OPENMP=, MARCH=, CC=), so that every object is
 # then built again instead of mixing flags (an object without OpenMP in a
 # program with it). Compared when the Makefile is read, so that an
-# unchanged build has nothing to remake (make -n, make -q say so); the
+# unchanged build has nothing to remake (make -n lists only the package
+# check, deps, which runs on every build); the
 # packages' flags are left out, as pkg-config may not be installed yet.
 FLAGS_NOW := $(strip $(CC) $(BASE_CFLAGS))
 FLAGS_WAS := $(strip $(file <$(BUILD)/flags))
