@@ -84,14 +84,23 @@ static int l_view_index(lua_State *L)
     return 1;
 }
 
-static void read_vec3(lua_State *L, int idx, double *out)
+/* The vector {x, y, z} written to element i (0-based) of view w, named as
+ * the script wrote it: "x[3]: a table {x, y, z} is expected (got number)",
+ * not "bad argument #3 to 'newindex'". */
+static void read_vec3(lua_State *L, const lview *w, int i, double *out)
 {
-    luaL_checktype(L, idx, LUA_TTABLE);
+    if (!lua_istable(L, 3))
+        luaL_error(L, "%s[%d]: a table {x, y, z} is expected (got %s)", view_names[w->field], i + 1, luaL_typename(L, 3));
     for (int k = 0; k < 3; k++) {
-        lua_geti(L, idx, k + 1);
+        lua_geti(L, 3, k + 1);
         int ok;
         out[k] = lua_tonumberx(L, -1, &ok);
-        if (!ok || !isfinite(out[k])) luaL_error(L, "vector component %d must be a finite number", k + 1);
+        if (!ok)
+            luaL_error(L, "%s[%d]: component %d must be a finite number (got %s)", view_names[w->field], i + 1, k + 1,
+                       luaL_typename(L, -1));
+        if (!isfinite(out[k]))
+            luaL_error(L, "%s[%d]: component %d must be a finite number (got %f)", view_names[w->field], i + 1, k + 1,
+                       (lua_Number)out[k]);
         lua_pop(L, 1);
     }
 }
@@ -131,7 +140,7 @@ static int l_view_newindex(lua_State *L)
     case V_POS:
     case V_VEL: {
         double p[3];
-        read_vec3(L, 3, p);
+        read_vec3(L, w, i, p);
         as_resident_sync(s); /* a no-op: Lua runs between runs or in a synced callback */
         memcpy((w->field == V_POS ? s->x : s->v) + 3 * i, p, sizeof p);
         if (w->field == V_POS) as_touch_positions(s);
