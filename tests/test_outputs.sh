@@ -159,6 +159,41 @@ if [ "$(id -u)" = 0 ] && mkdir $tmp/small && mount -t tmpfs -o size=64k none $tm
     ok $? "the last checkpoint is whole and loads, no .tmp left"
 fi
 
+# a refused resume= puts a killed run's rows back in out='s .tmp (the
+# continuation's open wrote over them; their only copy is in memory): with
+# a plain io.open, unchecked, a disk that filled meanwhile (here by the
+# rule's restore, during the load) lost them silently; now the write is
+# checked and atomic (a new file renamed over the .tmp), and its failure
+# said in one line after the refusal's. On a disk that was full before
+# (their own room given back by the open), they are put back whole.
+if [ "$(id -u)" = 0 ] && mkdir $tmp/back && mount -t tmpfs -o size=64k none $tmp/back 2>/dev/null; then
+    mounts="$mounts $tmp/back"
+    cat > $tmp/fill.lua <<'LUA'
+local a = shell.paper.args()
+local rule = shell.models.model1 { chi_c = a.chi_c }
+local restore = rule.restore
+function rule.restore(self, t)
+  local fill = os.getenv("AS_TEST_FILL")
+  if fill then os.execute("cat /dev/zero > '" .. fill .. "' 2>/dev/null") end
+  return restore(self, t)
+end
+shell.paper.run("model1", rule, a)
+LUA
+    # (a whole run's file as its .tmp: a killed run's, cut at its last checkpoint)
+    $AS $tmp/fill.lua p=0.05 dt=1e-2 tmax=600 out=$tmp/back/k.csv checkpoint=$tmp/k.ckpt > /dev/null 2>&1
+    mv $tmp/back/k.csv $tmp/back/k.csv.tmp; cp $tmp/back/k.csv.tmp $tmp/k.killed
+    AS_TEST_FILL=$tmp/back/filler timeout 60 $AS $tmp/fill.lua resume=$tmp/k.ckpt tmax=700 p=0.3 out=$tmp/back/k.csv > $tmp/out 2> $tmp/err; rc=$?
+    [ $rc = 2 ] && [ $(wc -l < $tmp/err) = 2 ] && head -1 $tmp/err | grep -q "the run it holds has p=0.05, not 0.3" &&
+        sed -n 2p $tmp/err | grep -q "cannot put the killed run's rows ($(wc -c < $tmp/k.killed) bytes) back in '$tmp/back/k.csv.tmp': No space left on device"
+    ok $? "a refused resume= whose killed rows cannot go back (the disk filled during its load): said in one line after the refusal (rc=$rc: $(sed -n 2p $tmp/err))"
+    [ -z "$(ls $tmp/back | grep -v '^filler$' | grep -v '^k.csv.tmp$')" ] && [ ! -e $tmp/back/k.csv ]
+    ok $? "... no file but the .tmp left, nothing published ($(ls $tmp/back | tr '\n' ' '))"
+    rm -f $tmp/back/filler; cp $tmp/k.killed $tmp/back/k.csv.tmp; cat /dev/zero > $tmp/back/filler 2>/dev/null
+    timeout 60 $AS $tmp/fill.lua resume=$tmp/k.ckpt tmax=700 p=0.3 out=$tmp/back/k.csv > $tmp/out 2> $tmp/err; rc=$?
+    [ $rc = 2 ] && [ $(wc -l < $tmp/err) = 1 ] && cmp -s $tmp/k.killed $tmp/back/k.csv.tmp
+    ok $? "a refused resume= on a disk full before it: the killed rows put back whole (rc=$rc)"
+fi
+
 # ---- no string reaches a shell: a folder named with $(...), backticks and '
 H="$tmp/\$(touch PWNED)\`touch PWNED\`'q"
 mkdir -p "$H"; cp scripts/passive.lua "$H/passive.lua"

@@ -140,9 +140,16 @@ function O.csv(path, columns, opts)
     f = nil
     if left == nil then return w:abort() end
     if copied then return w:leave() end
-    w:abort()
-    local out = io.open(path .. ".tmp", "wb")
-    if out then out:write(left); out:close() end
+    -- (checked and atomic: a new file renamed over the .tmp, under its
+    -- lock; with a plain io.open a full disk lost them silently). A
+    -- failure is said in one line: an abort is on the way out of an error,
+    -- whose message goes on
+    local ok, why = w:replace(left)
+    if not ok then
+      io.stderr:write(("activeshell: cannot put the killed run's rows (%d bytes) back in '%s.tmp': %s; they are lost\n")
+        :format(#left, util.printable(path), util.printable(why)))
+      return nil, why
+    end
   end
   return setmetatable(rec, { __close = function(self, err) if err ~= nil then self:abort() else self:close() end end,
     __gc = function(self) self:abort() end })

@@ -539,6 +539,25 @@ function Writer:leave()
   if self.lock then self.lock:release() end
 end
 
+-- w:replace(text) -> true, or nil and the system's reason: closed, the
+-- temporary file made to hold text instead, never renamed onto the final
+-- name: for the rows a killed run left there, which a refused resume= of
+-- paper.run puts back (their only copy was in memory). Under the .tmp's
+-- lock, atomically: what this writer wrote there is emptied (its room on
+-- a full disk is text's), then core.replace writes text to a new file
+-- beside it, synced, and renames it over; a failure leaves the .tmp empty.
+function Writer:replace(text)
+  if self.done then return nil, "the writer was closed" end
+  self.done = true
+  forget(self)
+  if self.f then pcall(self.f.close, self.f) end
+  self.f = nil
+  local ok, why = true, nil
+  if not self.direct then ok, why = require("activeshell.core").replace(self.name, text, true) end
+  if self.lock then self.lock:release() end
+  return ok, why
+end
+
 Writer.__gc = function(w) w:abort() end
 
 -- U.is_writer(v): is v a writer of U.open?

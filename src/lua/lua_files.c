@@ -100,6 +100,72 @@ static int l_fsync(lua_State *L)
     return 1;
 }
 
+/* core.replace(path, text [, empty]) -> true, or nil and the system's
+ * reason: path becomes a file holding text, atomically: text is written
+ * to a new file beside it (mkstemp(3), never another's), every write
+ * checked, synced, then renamed onto path and the folder synced; a
+ * failure removes the new file and leaves path as it was (but emptied
+ * first with empty: its bytes are worth nothing, and their room on a full
+ * disk is text's). The caller holds path's lock (io/tmplock.c) when path
+ * is an output's .tmp: the rename puts an unlocked file at the name, which
+ * the next writer locks as usual. */
+static int l_replace(lua_State *L)
+{
+    const char *path = as_lua_check_path(L, 1, "replace");
+    size_t len;
+    const char *text = luaL_checklstring(L, 2, &len);
+    if (lua_toboolean(L, 3)) {
+        int tfd = open(path, O_WRONLY | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC);
+        if (tfd >= 0) {
+            struct stat st;
+            if (fstat(tfd, &st) == 0 && S_ISREG(st.st_mode)) (void)!ftruncate(tfd, 0);
+            close(tfd);
+        }
+    }
+    size_t n = strlen(path) + sizeof ".XXXXXX";
+    char *tmp = lua_newuserdatauv(L, n, 0);
+    snprintf(tmp, n, "%s.XXXXXX", path);
+    int fd = mkostemp(tmp, O_CLOEXEC);
+    int e = 0;
+    if (fd < 0) e = errno;
+    else {
+        mode_t mask = umask(0);
+        umask(mask);
+        if (fchmod(fd, 0666 & ~mask) != 0) e = errno;
+        for (size_t done = 0; !e && done < len;) {
+            ssize_t w = write(fd, text + done, len - done);
+            if (w < 0 && errno == EINTR) continue;
+            if (w <= 0) e = w < 0 ? errno : EIO;
+            else done += (size_t)w;
+        }
+        if (!e && fsync(fd) != 0 && errno != EINVAL) e = errno;
+        if (close(fd) != 0 && !e) e = errno;
+        if (!e && rename(tmp, path) != 0) e = errno;
+        if (e) unlink(tmp);
+    }
+    if (e) {
+        lua_pushnil(L);
+        lua_pushstring(L, strerror(e));
+        return 2;
+    }
+    /* the rename on the disk too */
+    size_t k = strlen(path);
+    while (k > 0 && path[k - 1] != '/') k--;
+    char *dir = lua_newuserdatauv(L, k + 2, 0);
+    if (k == 0) strcpy(dir, ".");
+    else {
+        memcpy(dir, path, k);
+        dir[k] = 0;
+    }
+    int dfd = open(dir, O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    if (dfd >= 0) {
+        fsync(dfd);
+        close(dfd);
+    }
+    lua_pushboolean(L, 1);
+    return 1;
+}
+
 /* core.mkdir(path): creates the folder and its parents (as mkdir -p);
  * no shell is involved, so any name is safe. */
 static int l_mkdir(lua_State *L)
@@ -182,7 +248,7 @@ static int l_lock_release(lua_State *L)
 
 void as_lua_register_files(lua_State *L, int mod)
 {
-    static const luaL_Reg fns[] = {{"kinds", l_kinds}, {"file_id", l_file_id}, {"fsync", l_fsync}, {"mkdir", l_mkdir},
+    static const luaL_Reg fns[] = {{"kinds", l_kinds}, {"file_id", l_file_id}, {"fsync", l_fsync}, {"replace", l_replace}, {"mkdir", l_mkdir},
                                    {"temp_dir", l_temp_dir}, {"isatty", l_isatty}, {"lock", l_lock}, {NULL, NULL}};
     for (const luaL_Reg *r = fns; r->name; r++) {
         lua_pushcfunction(L, r->func);
