@@ -318,6 +318,66 @@ ok $? "the first run, interrupted, saved its checkpoint whole and let its lock g
 echo "mine" > $d/own.lock
 $AS scripts/model1.lua p=0.05 dt=1e-2 t_on=0.05 tmax=0.1 checkpoint=$d/own > /dev/null 2>&1; rc=$?
 [ $rc = 0 ] && [ "$(cat $d/own.lock)" = mine ]; ok $? "a CHECKPOINT.lock that was there is left as it was (rc=$rc)"
+# PATH.lock is removed by its holder while it still holds it, and an
+# acquirer whose name no longer gives the file it locked takes the lock
+# again (src/io/tmplock.c): one left by a killed program was never removed
+# (only a lock file the holder had made was), and stayed after every run
+$AS scripts/model3.lua p=0.02 dt=1e-2 tmax=1e6 checkpoint=$d/k9.ckpt > /dev/null 2>&1 & pid=$!
+i=0; while [ ! -e $d/k9.ckpt.lock ] && [ $i -lt 200 ]; do sleep 0.05; i=$((i + 1)); done
+kill -KILL $pid; wait $pid 2> /dev/null
+[ -e $d/k9.ckpt.lock ]; left=$?
+$AS scripts/model1.lua p=0.05 dt=1e-2 t_on=0.05 tmax=0.1 checkpoint=$d/k9.ckpt > /dev/null 2>&1; rc=$?
+[ $left = 0 ] && [ $rc = 0 ] && [ ! -e $d/k9.ckpt.lock ]
+ok $? "a CHECKPOINT.lock a SIGKILL left blocks nothing, and the next run's normal end removes it (rc=$rc)"
+cat > $d/errs.lua <<'LUA'
+local a = shell.paper.args()
+shell.paper.run("model1", shell.models.model1 {}, a, function() error("setup fails", 0) end)
+LUA
+: > $d/k9.ckpt.lock
+$AS $d/errs.lua p=0.05 dt=1e-2 t_on=0.05 tmax=0.1 checkpoint=$d/k9.ckpt > /dev/null 2>&1; rc=$?
+[ $rc = 1 ] && [ ! -e $d/k9.ckpt.lock ]; ok $? "... and a run that ends in an error (rc=$rc)"
+: > $d/k9.ckpt.lock
+$AS scripts/model3.lua p=0.02 dt=1e-2 tmax=1e6 checkpoint=$d/k9.ckpt > /dev/null 2>&1 & pid=$!
+i=0; while [ ! -e $d/k9.ckpt ] && [ $i -lt 200 ]; do sleep 0.05; i=$((i + 1)); done
+sleep 0.2; kill -INT $pid; wait $pid; rc=$?
+[ $rc = 130 ] && [ ! -e $d/k9.ckpt.lock ]; ok $? "... and a run stopped by SIGINT (rc=$rc)"
+: > $d/vl.pvd.lock; : > $d/ev.ckpt.lock
+$AS -e "local s = shell.globe{} local v = shell.vtk.series(s, '$d/vl', 1) v:close()
+  local id, h = shell.checkpoint.every(s, 10, '$d/ev.ckpt', {}) h:remove()" > $d/b.out 2>&1; rc=$?
+[ $rc = 0 ] && [ ! -e $d/vl.pvd.lock ] && [ ! -e $d/ev.ckpt.lock ]
+ok $? "... and a VTK series' prefix.pvd.lock and checkpoint.every's PATH.lock, closed (rc=$rc: $(head -1 $d/b.out))"
+# two programs racing for one lock, 3000 times each, the holder removing
+# the lock file at each release: never two holders at once (each writes
+# its name in a file while it holds the lock and reads it back; an
+# acquirer that kept the lock of an unlinked file, the name not compared
+# again, was caught some 5 times a run)
+cat > $d/race.lua <<'LUA'
+local util = shell.util
+local path, owner, n, me = arg[1], arg[2], tonumber(arg[3]), arg[4]
+while not util.exists(arg[5]) do end -- both start together
+local got, refused, both = 0, 0, 0
+for _ = 1, n do
+  local ok, h = pcall(util.hold, path, "race")
+  if ok then
+    got = got + 1
+    local f = assert(io.open(owner, "w")); f:write(me); f:close()
+    for _ = 1, 3000 do end
+    f = assert(io.open(owner, "r")); local who = f:read("a"); f:close()
+    if who ~= me then both = both + 1 end
+    h:close()
+  else
+    refused = refused + 1
+  end
+  for _ = 1, 1000 do end -- (the other's turn)
+end
+print(("%s got=%d refused=%d both=%d"):format(me, got, refused, both))
+LUA
+$AS $d/race.lua $d/race.ckpt $d/owner 3000 A $d/rgo > $d/ra.out 2>&1 & p1=$!
+$AS $d/race.lua $d/race.ckpt $d/owner 3000 B $d/rgo > $d/rb.out 2>&1 & p2=$!
+sleep 0.3; touch $d/rgo; wait $p1; wait $p2
+grep -q "^A got=[0-9]* refused=[0-9]* both=0$" $d/ra.out && grep -q "^B got=[0-9]* refused=[0-9]* both=0$" $d/rb.out &&
+    [ $(cat $d/ra.out $d/rb.out | sed 's/.*got=\([0-9]*\) .*/\1/' | paste -sd+ | bc) -gt 100 ] && [ ! -e $d/race.ckpt.lock ]
+ok $? "two programs racing for one PATH.lock, its holder removing it: never two holders at once, none left ($(cat $d/ra.out $d/rb.out | tr '\n' ' '))"
 $AS -e "local s = shell.globe{} local v = shell.vtk.series(s, '$d/closed/ser', 1) v:close() v:write()" > $d/b.out 2>&1; rc=$?
 [ $rc = 2 ] && grep -q "series:write: the series '$d/closed/ser' is closed" $d/b.out && [ ! -e $d/closed/ser_0001.vtp ]
 ok $? "a closed series writes nothing more (it wrote without its lock; rc=$rc)"

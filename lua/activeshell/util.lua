@@ -317,14 +317,19 @@ U.args_given = setmetatable({}, { __mode = "k" })
 -- made (a run's checkpoints, a VTK series), so that a second program (or
 -- a second writer here) is refused at its start instead of writing over
 -- the first's files in turn. Closing it, or its collection, removes the
--- lock file it made (never one that was there); one left by a killed
--- program blocks nothing. A character
--- device (checkpoint=/dev/null) is held by no file.
+-- lock file while it still holds its lock (lock:remove: the file it
+-- holds, and empty, as the library makes them: one with bytes in it is
+-- someone's, kept); one left by a killed program blocks nothing, and the
+-- next holder removes it (it stayed for ever: only a file the holder had
+-- made was removed). A character device (checkpoint=/dev/null) is held by
+-- no file.
 local Hold = {}
 Hold.__index = Hold
 function Hold:release()
   if self.lock then
-    if self.made then os.remove(self.name) end -- never a file of another's
+    -- (before the release: an acquirer that locks the unlinked file after
+    -- it finds the name gone, and takes the lock again: src/io/tmplock.c)
+    self.lock:remove(self.name)
     self.lock:release()
     self.lock = nil
   end

@@ -23,8 +23,9 @@ int as_tmp_lock(const char *tmp, int *created, char *why, size_t whylen)
 {
     *created = 0;
     /* a writer that held the lock renames the file away before it lets
-     * go: the descriptor locked may then be another file than the one
-     * the name gives now, and the lock is taken again on that one */
+     * go (a PATH.lock's holder unlinks it: util.hold): the descriptor
+     * locked may then be another file than the one the name gives now,
+     * or none, and the lock is taken again on that one */
     for (int tries = 0; tries < 16; tries++) {
         /* opened as the writer will (for writing), never following a link
          * and never waiting on a FIFO; made only when missing, so that a

@@ -246,6 +246,27 @@ static int l_lock_release(lua_State *L)
     return 0;
 }
 
+/* lock:remove(path) -> true when path was removed: path is the file this
+ * lock holds (its device and inode, links not followed), a regular file,
+ * and empty (a lock file as the library makes them: one with bytes is
+ * someone's, kept). Called while the lock is held, before its release:
+ * another program that opened the name meanwhile and locks the unlinked
+ * file after the release finds the name gone or another file
+ * (as_tmp_lock compares them) and takes the lock again, so one lock file
+ * left by a killed program is removed by the next run that holds it, and
+ * none stays after a run. */
+static int l_lock_remove(lua_State *L)
+{
+    int *fd = luaL_checkudata(L, 1, LOCK_MT);
+    const char *path = as_lua_check_path(L, 2, "lock:remove");
+    struct stat held, named;
+    int gone = *fd >= 0 && fstat(*fd, &held) == 0 && S_ISREG(held.st_mode) && held.st_size == 0 &&
+               lstat(path, &named) == 0 && held.st_dev == named.st_dev && held.st_ino == named.st_ino &&
+               unlink(path) == 0;
+    lua_pushboolean(L, gone);
+    return 1;
+}
+
 void as_lua_register_files(lua_State *L, int mod)
 {
     static const luaL_Reg fns[] = {{"kinds", l_kinds}, {"file_id", l_file_id}, {"fsync", l_fsync}, {"replace", l_replace}, {"mkdir", l_mkdir},
@@ -259,9 +280,11 @@ void as_lua_register_files(lua_State *L, int mod)
         lua_setfield(L, -2, "__gc");
         lua_pushcfunction(L, l_lock_release);
         lua_setfield(L, -2, "__close");
-        lua_createtable(L, 0, 1);
+        lua_createtable(L, 0, 2);
         lua_pushcfunction(L, l_lock_release);
         lua_setfield(L, -2, "release");
+        lua_pushcfunction(L, l_lock_remove);
+        lua_setfield(L, -2, "remove");
         lua_setfield(L, -2, "__index");
         lua_pushliteral(L, "activeshell.lock");
         lua_setfield(L, -2, "__metatable");
