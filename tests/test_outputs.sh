@@ -179,8 +179,13 @@ function rule.restore(self, t)
 end
 shell.paper.run("model1", rule, a)
 LUA
-    # (a whole run's file as its .tmp: a killed run's, cut at its last checkpoint)
-    $AS $tmp/fill.lua p=0.05 dt=1e-2 tmax=600 out=$tmp/back/k.csv checkpoint=$tmp/k.ckpt > /dev/null 2>&1
+    # (a whole run's file as its .tmp: a killed run's, cut at its last
+    # checkpoint; the checkpoint made as one older than its record of
+    # out='s bytes, which keeps the .tmp where it is, never rewritten)
+    $AS $tmp/fill.lua p=0.05 dt=1e-2 tmax=600 out=$tmp/back/k.csv checkpoint=$tmp/k.new > /dev/null 2>&1
+    $AS -e "local s, st = shell.checkpoint.load('$tmp/k.new') st.paper.out = nil
+      local o = {} for k, v in pairs(st) do o[k] = { state = function() return v end } end
+      shell.checkpoint.save(s, '$tmp/k.ckpt', o)"
     mv $tmp/back/k.csv $tmp/back/k.csv.tmp; cp $tmp/back/k.csv.tmp $tmp/k.killed
     AS_TEST_FILL=$tmp/back/filler timeout 60 $AS $tmp/fill.lua resume=$tmp/k.ckpt tmax=700 p=0.3 out=$tmp/back/k.csv > $tmp/out 2> $tmp/err; rc=$?
     [ $rc = 2 ] && [ $(wc -l < $tmp/err) = 2 ] && head -1 $tmp/err | grep -q "the run it holds has p=0.05, not 0.3" &&
@@ -192,6 +197,11 @@ LUA
     timeout 60 $AS $tmp/fill.lua resume=$tmp/k.ckpt tmax=700 p=0.3 out=$tmp/back/k.csv > $tmp/out 2> $tmp/err; rc=$?
     [ $rc = 2 ] && [ $(wc -l < $tmp/err) = 1 ] && cmp -s $tmp/k.killed $tmp/back/k.csv.tmp
     ok $? "a refused resume= on a disk full before it: the killed rows put back whole (rc=$rc)"
+    # with the record (a checkpoint of now), the .tmp is never rewritten
+    rm -f $tmp/back/filler; ino=$(stat -c %i $tmp/back/k.csv.tmp)
+    AS_TEST_FILL=$tmp/back/filler timeout 60 $AS $tmp/fill.lua resume=$tmp/k.new tmax=700 p=0.3 out=$tmp/back/k.csv > $tmp/out 2> $tmp/err; rc=$?
+    [ $rc = 2 ] && [ $(wc -l < $tmp/err) = 1 ] && cmp -s $tmp/k.killed $tmp/back/k.csv.tmp && [ "$(stat -c %i $tmp/back/k.csv.tmp)" = $ino ]
+    ok $? "... and one whose checkpoint records out='s rows, on the disk that fills: the .tmp left as it was, the same file (rc=$rc)"
 fi
 
 # ---- no string reaches a shell: a folder named with $(...), backticks and '

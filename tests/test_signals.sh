@@ -75,6 +75,65 @@ $AS $tmp/kf.lua resume=$tmp/kr.ckpt checkpoint=$tmp/kr.ckpt tmax=700 out=$tmp/kr
 [ $rc = 1 ] && [ "$(diff $tmp/kx.csv $tmp/kr.csv | grep -c '^>')" -le 1 ] && [ "$(diff $tmp/kx.csv $tmp/kr.csv | grep -c '^<')" = 0 ] &&
   [ ! -e $tmp/kr.csv.tmp ]
 ok $? "... and after a continuation that failed (exit $rc), the next resume= has the uninterrupted rows ($(diff $tmp/kx.csv $tmp/kr.csv | grep -c '^[<>]') differ of $(wc -l < $tmp/kx.csv))"
+# A killed run's .tmp was checked to be this run's by its header only, and
+# its rows were taken up to the checkpoint's time whatever they were: a
+# .tmp of another run, one that lost rows (flushed, never synced: a
+# machine's crash), or one edited, was joined silently. Each checkpoint
+# now syncs the rows first and records what out= holds (its length, the
+# FNV-1a of those bytes); resume= takes exactly those bytes, or refuses
+# the file in one line, leaving it as it is. (The run kills itself at a
+# time: the same file each time.)
+cat > $tmp/kk.lua <<'LUA'
+local a = shell.paper.args()
+shell.paper.run("model1", shell.models.model1 { chi_c = a.chi_c }, a, function(s)
+  local at = tonumber(os.getenv("AS_TEST_KILL_AT") or "")
+  s:on("after_step", function(sh)
+    if at and sh.t >= at then
+      local f = io.open("/proc/self/stat"); local pid = f:read("a"):match("^(%d+)"); f:close()
+      os.execute("kill -KILL " .. pid)
+    end
+  end, { period = 1, name = "killer" })
+end)
+LUA
+K="dt=1e-2 t_on=10 tmax=300"
+$AS $tmp/kk.lua $K out=$tmp/ref.csv > /dev/null 2>&1
+AS_TEST_KILL_AT=200 $AS $tmp/kk.lua $K checkpoint=$tmp/kk.ckpt checkpoint_every=3333 out=$tmp/kk.csv > /dev/null 2>&1
+AS_TEST_KILL_AT=200 $AS $tmp/kk.lua $K chi_c=0.06 checkpoint=$tmp/ko.ckpt checkpoint_every=3333 out=$tmp/ko.csv > /dev/null 2>&1
+AS_TEST_KILL_AT=200 $AS $tmp/kk.lua $K checkpoint=$tmp/kn.ckpt checkpoint_every=3333 > /dev/null 2>&1
+cp $tmp/kk.csv.tmp $tmp/kk.killed; cp $tmp/kk.ckpt $tmp/kk.saved
+# resume_with NAME: resume= kk.saved with out=NAME.csv, whose .tmp is NAME.tmp's copy
+resume_with() {
+    rm -f $tmp/$1.csv; cp $tmp/$1.tmp $tmp/$1.csv.tmp; cp ${2:-$tmp/kk.saved} $tmp/$1.ckpt
+    ino=$(stat -c %i $tmp/$1.csv.tmp)
+    $AS $tmp/kk.lua resume=$tmp/$1.ckpt checkpoint=$tmp/$1.ckpt tmax=300 out=$tmp/$1.csv > $tmp/out 2> $tmp/err; rc=$?
+}
+joined() { [ $rc = 0 ] && [ "$(diff $tmp/ref.csv $tmp/$1.csv | grep -c '^>')" -le 1 ] && [ "$(diff $tmp/ref.csv $tmp/$1.csv | grep -c '^<')" = 0 ] && [ ! -e $tmp/$1.csv.tmp ]; }
+refused() {
+    [ $rc = 2 ] && [ $(wc -l < $tmp/err) = 1 ] && grep -q "out=$tmp/$1.csv: '$tmp/$1.csv.tmp' $2" $tmp/err &&
+        cmp -s $tmp/$1.tmp $tmp/$1.csv.tmp && [ "$(stat -c %i $tmp/$1.csv.tmp)" = $ino ] && [ ! -e $tmp/$1.csv ] && ! grep -q '^result' $tmp/out
+}
+cp $tmp/kk.killed $tmp/same.tmp; resume_with same
+joined same; ok $? "resume= after SIGKILL, the .tmp checked against the checkpoint's record: the uninterrupted rows and the split's (rc=$rc)"
+cp $tmp/ko.csv.tmp $tmp/other.tmp; resume_with other
+refused other "is not the rows of the run resume=$tmp/other.ckpt holds up to its state: its first"
+ok $? "a killed run's .tmp of another run (chi_c=0.06, the same series): refused in one line, left as it is (rc=$rc: $(head -1 $tmp/err))"
+sed '100,110d' $tmp/kk.killed > $tmp/lost.tmp; resume_with lost
+refused lost "is not the rows of the run resume=$tmp/lost.ckpt holds up to its state: it has "
+ok $? "a .tmp that lost rows before the checkpoint: refused, left as it is (rc=$rc: $(head -1 $tmp/err))"
+sed '50s/,0.05,/,0.06,/' $tmp/kk.killed > $tmp/edit.tmp; resume_with edit
+refused edit "is not the rows of the run resume=$tmp/edit.ckpt holds up to its state: its first [0-9]* bytes are not the ones written by then"
+ok $? "a .tmp edited by hand (one value): refused, left as it is (rc=$rc)"
+{ cat $tmp/kk.killed; printf '200.5,0.05,389'; } > $tmp/long.tmp; resume_with long
+joined long; ok $? "a .tmp with a cut row after the checkpoint's bytes (a crash's): joined exactly there (rc=$rc)"
+cp $tmp/kk.killed $tmp/noout.tmp; resume_with noout $tmp/kn.ckpt
+refused noout "holds rows, but the run resume=$tmp/noout.ckpt holds wrote no out=: they are another run's"
+ok $? "a .tmp beside the checkpoint of a run without out=: refused, left as it is (rc=$rc: $(head -1 $tmp/err))"
+# a checkpoint older than the record: its .tmp joined as before, by time
+$AS -e "local s, st = shell.checkpoint.load('$tmp/kk.saved') st.paper.out = nil
+  local o = {} for k, v in pairs(st) do o[k] = { state = function() return v end } end
+  shell.checkpoint.save(s, '$tmp/older.ckpt', o)"
+cp $tmp/kk.killed $tmp/old.tmp; resume_with old $tmp/older.ckpt
+joined old; ok $? "a checkpoint without the record (older): the .tmp's rows before its time, as before (rc=$rc)"
 # the first milliseconds of the program, while the outputs are examined
 # and opened (a Ctrl-C there was lost when the library asked sh, whose
 # system() ignores SIGINT while its child runs): the run is interrupted or

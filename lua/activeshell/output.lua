@@ -24,7 +24,7 @@ function O.csv(path, columns, opts)
     util.check("output.csv", ("column %d's meaning"):format(i), c[2], "string?")
     util.check("output.csv", ("column %d's unit"):format(i), c[3], "string?")
   end
-  opts = util.strict_options("output.csv", opts, { note = "string" })
+  opts = util.strict_options("output.csv", opts, { note = "string", keep = "table" })
   for i, text in ipairs { opts.note or "", table.unpack(columns) } do
     for _, t in ipairs(type(text) == "table" and { text[2] or "", text[3] or "" } or { text }) do
       if t:find("[\r\n]") then
@@ -32,7 +32,13 @@ function O.csv(path, columns, opts)
       end
     end
   end
-  local f = util.open(path, { what = "output" })
+  local core = require "activeshell.core"
+  local keep = opts.keep
+  if keep then
+    util.check("output.csv", "keep.bytes", keep.bytes, "integer")
+    util.check("output.csv", "keep.fnv", keep.fnv, "string")
+  end
+  local f = util.open(path, { what = "output", keep = keep and keep.bytes })
   local names, doc = {}, {}
   local note = opts.note or (columns == O.series_columns and O.units_note)
   if note then doc[1] = note end
@@ -42,12 +48,45 @@ function O.csv(path, columns, opts)
     doc[#doc + 1] = c[3] and (d .. " [" .. c[3] .. "]") or d
   end
   local header = { "# " .. table.concat(doc, "; "), table.concat(names, ",") }
-  f:write(header[1], "\n", header[2], "\n")
+  -- every byte written is counted and hashed (FNV-1a, as the checkpoint's
+  -- checksum): rec:sync() says how much of the file is on the disk, and
+  -- what (paper.run saves it with each checkpoint)
+  local bytes, hash = 0, core.fnv1a("")
+  local function put(text)
+    f:write(text)
+    bytes, hash = bytes + #text, core.fnv1a(text, hash)
+  end
   local rec = { path = path, rows = 0 }
+  local left, copied -- rec:leave_on_abort's text; rec:resume's rows written (or kept)
+  local last
+  if keep then
+    -- the .tmp's first keep.bytes bytes must be those (this series' header
+    -- first): else they are another run's, or lost rows; the .tmp is left
+    -- as it was
+    local text = f:kept()
+    local why
+    if #text < keep.bytes then
+      why = ("it has %d bytes, not the %d written by then"):format(#text, keep.bytes)
+    elseif ("%016x"):format(core.fnv1a(text)) ~= keep.fnv then
+      why = ("its first %d bytes are not the ones written by then (their FNV-1a is %016x, not %s)"):format(keep.bytes,
+        core.fnv1a(text), util.printable(keep.fnv))
+    elseif text:sub(1, #header[1] + #header[2] + 2) ~= header[1] .. "\n" .. header[2] .. "\n" then
+      why = "it starts with another header"
+    end
+    if why then
+      f:leave()
+      return nil, why
+    end
+    bytes, hash = #text, core.fnv1a(text)
+    rec.rows = select(2, text:gsub("\n", "")) - 2
+    last = rec.rows > 0 and text:match("[^\n]*\n$") or nil
+    copied = true
+  else
+    put(header[1] .. "\n" .. header[2] .. "\n")
+  end
   local fmt = {}
   for i = 1, #columns do fmt[i] = "%.10g" end
   local line_fmt = table.concat(fmt, ",") .. "\n"
-  local last
   function rec.row(self, v)
     util.colon("rec:row", self, rec)
     if not f then util.error(("output '%s': a row after the file was closed"):format(path), { path = path }) end
@@ -65,7 +104,7 @@ function O.csv(path, columns, opts)
     local line = line_fmt:format(table.unpack(vals))
     if line == last then return end
     last = line
-    f:write(line)
+    put(line)
     self.rows = self.rows + 1
     if self.rows % 1000 == 0 then f:flush() end
   end
@@ -78,12 +117,11 @@ function O.csv(path, columns, opts)
   -- it held the continuation only, the first part's rows lost). cut: the
   -- text of a run killed mid-way (its PATH.tmp): the rows before v's time,
   -- wherever it ends.
-  local left, copied -- rec:leave_on_abort's text; rec:resume's rows written
   function rec.resume(self, text, v, cut)
     util.colon("rec:resume", self, rec)
     util.check("rec:resume", "the earlier text", text, "string?")
     util.check("rec:resume", "the row", v, "table")
-    if self.rows > 0 or not f then util.error(("output '%s': rec:resume after the first row"):format(path)) end
+    if self.rows > 0 or not f or keep then util.error(("output '%s': rec:resume after the first row"):format(path)) end
     if not text then return nil end
     local h1, h2, pos = text:match("^([^\n]*)\n([^\n]*)\n()")
     if h1 ~= header[1] or h2 ~= header[2] then return nil end
@@ -105,7 +143,7 @@ function O.csv(path, columns, opts)
       if not at then return false end
       kept = text:sub(pos, at)
     end
-    f:write(kept)
+    put(kept)
     copied = true
     local n = select(2, kept:gsub("\n", ""))
     last = n > 0 and kept:match("[^\n]*\n$") or last
@@ -113,6 +151,17 @@ function O.csv(path, columns, opts)
     return n
   end
   function rec.flush(self) util.colon("rec:flush", self, rec); if f then f:flush() end end
+  -- rec:sync() -> {bytes =, fnv =, rows =}: the rows so far flushed and
+  -- synced (fsync; a device only flushed), and what the file then holds:
+  -- its length, the FNV-1a 64 of those bytes (16 hex digits) and the rows
+  -- (paper.run saves it with each checkpoint: resume= checks a killed
+  -- run's .tmp against it, and joins there)
+  function rec.sync(self)
+    util.colon("rec:sync", self, rec)
+    if not f then util.error(("output '%s': rec:sync after the file was closed"):format(path), { path = path }) end
+    f:fsync()
+    return { bytes = bytes, fnv = ("%016x"):format(hash), rows = self.rows }
+  end
   function rec.close(self)
     util.colon("rec:close", self, rec)
     if not f then return end

@@ -440,13 +440,43 @@ function P.run(name, rule, a, setup)
   -- (newer than out=, which its writer would have renamed it to; a live
   -- one's is refused by the open), else out= itself; read before the open
   -- below writes over the .tmp
-  local earlier, earlier_cut
+  -- A killed run's .tmp is checked against what its checkpoint says
+  -- out= held when it was saved (synced first: rec:sync): that many bytes,
+  -- their FNV-1a; then the join is exact, those bytes kept where they
+  -- are and the rest dropped (the continuation writes it again). A .tmp
+  -- of another run, one that lost rows (a machine's crash before they
+  -- reached the disk) or one edited is refused, left as it is; so is one
+  -- beside the checkpoint of a run that had no out=. A checkpoint older
+  -- than the record: the rows before its time, as before.
+  local earlier, earlier_cut, keep
   if a.out ~= "" and a.resume ~= "" then
-    for _, f in ipairs { { a.out .. ".tmp", true }, { a.out, false } } do
-      if util.is_file(f[1]) then earlier, earlier_cut = util.read_file(f[1], "output"), f[2]; break end
+    local tmp = a.out .. ".tmp"
+    if util.is_file(tmp) then
+      local loaded, _, states = pcall(ckpt.load, a.resume)
+      local paper_state = loaded and type(states) == "table" and type(states.paper) == "table" and states.paper or {}
+      local mark = paper_state.out
+      if mark == false then
+        util.usage(("out=%s: '%s' holds rows, but the run resume=%s holds wrote no out=: they are another run's (left as they are); give out= another name, or remove it"):format(
+          util.printable(a.out), util.printable(tmp), util.printable(a.resume)), { path = tmp })
+      elseif type(mark) == "table" and math.tointeger(mark.bytes) and type(mark.fnv) == "string" then
+        keep = { bytes = math.tointeger(mark.bytes), fnv = mark.fnv }
+      else
+        earlier, earlier_cut = util.read_file(tmp, "output"), true
+      end
+    elseif util.is_file(a.out) then
+      earlier, earlier_cut = util.read_file(a.out, "output"), false
     end
   end
-  if a.out ~= "" then rec = output.csv(a.out, output.series_columns) end
+  if keep then
+    local why
+    rec, why = output.csv(a.out, output.series_columns, { keep = keep })
+    if not rec then
+      util.usage(("out=%s: '%s' is not the rows of the run resume=%s holds up to its state: %s (another run's, or rows lost or changed); it is left as it is: give out= another name, or remove it"):format(
+        util.printable(a.out), util.printable(a.out .. ".tmp"), util.printable(a.resume), why), { path = a.out .. ".tmp" })
+    end
+  elseif a.out ~= "" then
+    rec = output.csv(a.out, output.series_columns)
+  end
   -- (the killed run's .tmp, written over by that open, is its rows' only
   -- copy: a refused or failed continuation leaves them there again)
   if rec and earlier_cut then rec:leave_on_abort(earlier) end
@@ -463,7 +493,7 @@ function P.run(name, rule, a, setup)
   -- a file of this series without that state's row is another run's (a
   -- killed run's PATH.tmp: its rows before that time, flushed with each save)
   local function keep_rows(from)
-    if not rec then return end
+    if not rec or keep then return end -- (keep: the .tmp's rows, checked, are there)
     if rec:resume(earlier, from:observe(), earlier_cut) == false then
       util.usage(("out=%s holds this series but no row at the state resume=%s starts from (t=%.17g): another run's rows would be joined to this one's; give out= a new name or remove the file"):format(
         util.printable(a.out), util.printable(a.resume), from.t))
@@ -586,23 +616,29 @@ function P.run(name, rule, a, setup)
     -- what resume= needs besides the rule: the run's model and its p, its
     -- arguments, and (in the last save) how it ended
     local args, ended, ended_by = run_args(a), nil, nil
+    -- what out= holds at each save, its rows synced first (rec:sync): a
+    -- resume= from this file checks a killed run's .tmp against it (false:
+    -- no out=, so a .tmp there is another run's)
+    local out_mark = false
+    local function sync_rows() if rec then out_mark = rec:sync() end end
     local objects = { rule, run = { state = function()
       local saved = {}
       for k, v in pairs(run) do if k ~= "resumed" then saved[k] = v end end
       return saved
     end }, paper = { state = function()
       return { args = args, status = ended, stopped_by = ended_by, vtol = a.vtol, settle = a.settle,
-        callbacks = callbacks_of(s, own) }
+        callbacks = callbacks_of(s, own), out = out_mark }
     end } }
     if a.checkpoint ~= "" then
-      if rec then rec:flush() end -- (the rows with the save, as below)
+      sync_rows() -- (the rows with the save, as below)
       ckpt.save(s, a.checkpoint, objects) -- an unwritable path fails now
       if a.checkpoint_every > 0 then -- as checkpoint.every; a failed save stops the run, reported after it
         own[s:on("after_step", function(sh)
           -- the rows so far on disk with it: a run killed later leaves them
           -- in out='s PATH.tmp, where resume= finds them
+          -- (synced: a machine's crash after the save loses none of them)
           if rec then
-            local ok, err = pcall(rec.flush, rec)
+            local ok, err = pcall(sync_rows)
             if not ok then failed = err; return true end
           end
           -- a failed save (a full disk; a field a callback put inside one
@@ -648,6 +684,10 @@ function P.run(name, rule, a, setup)
     -- file keeps the last save that worked)
     -- (after a periodic save failed, none: the file keeps the one before)
     if a.checkpoint ~= "" and reason ~= "diverged" and not save_failed then
+      if rec then
+        local ok, err = pcall(sync_rows)
+        if not ok then rec:abort(); error(err, 0) end
+      end
       local ok, err = pcall(ckpt.save, s, a.checkpoint, objects)
       if not ok then save_failed = err end
     end

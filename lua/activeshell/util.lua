@@ -481,9 +481,21 @@ local function writer_fail(w, what, err)
   U.error(("cannot %s %s '%s': %s"):format(what, w.what, w.path, reason), { path = w.path, reason = reason })
 end
 
--- w:write(...) -> w; any failure removes the temporary file and raises.
+-- a writer with o.keep: the bytes after the kept ones are dropped at its
+-- first write (or its close), never before (a refused resume= leaves the
+-- .tmp as it was)
+local function drop_rest(w)
+  if not w.keep then return end
+  local ok, err = w.lock:truncate(w.keep)
+  w.keep = nil
+  if not ok then writer_fail(w, "write", err) end
+end
+
+-- w:write(...) -> w; any failure removes the temporary file and raises
+-- (but a writer of o.keep's: its .tmp is left, the kept bytes first).
 function Writer:write(...)
   if not self.f then U.error(("cannot write %s '%s': the file is closed"):format(self.what, self.path), { path = self.path }) end
+  drop_rest(self)
   local ok, err = self.f:write(...)
   if not ok then writer_fail(self, "write", err) end
   return self
@@ -496,12 +508,35 @@ function Writer:flush()
   return self
 end
 
+-- w:fsync() -> w: flushed, and the temporary file's data on the disk
+-- (fsync); a failure as a failed write's. A device is only flushed.
+function Writer:fsync()
+  self:flush()
+  if self.f and not self.direct then
+    local ok, why = require("activeshell.core").fsync(self.name)
+    if not ok then writer_fail(self, "sync", why) end
+  end
+  return self
+end
+
+-- w:kept() -> the bytes o.keep kept (what the .tmp held at the open: as
+-- many as it had, up to o.keep), read from the locked file
+function Writer:kept()
+  if not (self.f and self.kept_bytes) then return nil end
+  local f = self.f
+  f:seek("set", 0)
+  local text = f:read(self.kept_bytes) or ""
+  f:seek("set", self.kept_bytes)
+  return text
+end
+
 -- w:close() -> path: flush, close, sync, then rename onto the final name.
 -- Closing twice is a no-op; a failure leaves the final name untouched.
 function Writer:close()
   if self.done then return self.path end
   local f = self.f
   if not f then U.error(("cannot close '%s': it was abandoned"):format(self.path), { path = self.path }) end
+  drop_rest(self)
   local ok, err = f:flush()
   local cok, cerr = f:close()
   self.f = nil
@@ -527,7 +562,7 @@ function Writer:abort()
   forget(self)
   if self.f then pcall(self.f.close, self.f) end
   self.f = nil
-  if not self.direct then os.remove(self.name) end
+  if not self.direct and not self.kept_bytes then os.remove(self.name) end -- (o.keep's: the rows it kept)
   if self.lock then self.lock:release() end
 end
 
@@ -572,11 +607,15 @@ Writer.__close = function(w, err)
 end
 
 -- U.open(path [, o]) -> writer for path (o.sync = false: no fsync; o.temp:
--- a scratch file the library names itself, neither examined nor synced).
+-- a scratch file the library names itself, neither examined nor synced;
+-- o.keep = n: the .tmp there is opened as it is, not emptied, to go on
+-- after its first n bytes, w:kept() reads them, and what followed them is
+-- dropped only at the first write or the close; an abort leaves the .tmp:
+-- paper.run's resume= of a killed run's out=).
 -- An existing character device (/dev/null) is written through; a folder,
 -- FIFO, socket or block device is refused.
 function U.open(path, o)
-  o = U.strict_options("util.open", o, { what = "string", sync = "boolean", temp = "boolean" })
+  o = U.strict_options("util.open", o, { what = "string", sync = "boolean", temp = "boolean", keep = "integer" })
   U.check_path(path, o.what or "output")
   local k, tk
   if not o.temp then k, tk = U.kinds(path, path .. ".tmp") end
@@ -606,7 +645,11 @@ function U.open(path, o)
       w.lock, w.made = lock, made
     end
   end
-  local f, err = io.open(w.name, w.direct and "ab" or "wb")
+  if o.keep and (w.direct or o.temp or tk ~= "file" or o.keep < 0) then
+    if w.lock then w.lock:release() end
+    U.error(("cannot write %s '%s': no '%s' to keep"):format(w.what, path, w.name), { path = path })
+  end
+  local f, err = io.open(w.name, w.direct and "ab" or o.keep and "r+b" or "wb")
   if not f then
     if w.lock then
       if w.made then os.remove(w.name) end -- never another's file
@@ -615,6 +658,11 @@ function U.open(path, o)
     U.error(("cannot write %s '%s': %s"):format(w.what, path, reason_of(err, w.name)), { path = path })
   end
   w.f = f
+  if o.keep then
+    w.kept_bytes = math.min(o.keep, f:seek("end") or 0)
+    w.keep = w.kept_bytes
+    f:seek("set", w.kept_bytes)
+  end
   if not w.direct then
     w.key = require("activeshell.core").file_id(w.name)
     if w.key then open_tmp[w.key] = w end

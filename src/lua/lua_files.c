@@ -10,6 +10,7 @@
 #include <errno.h>
 #include <fcntl.h>
 #include <lauxlib.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -267,9 +268,42 @@ static int l_lock_remove(lua_State *L)
     return 1;
 }
 
+/* lock:truncate(n) -> true, or nil and the system's reason: the locked
+ * file cut to its first n bytes (util.open's keep: a killed run's rows
+ * kept, what followed them dropped at the first write after them). */
+static int l_lock_truncate(lua_State *L)
+{
+    int *fd = luaL_checkudata(L, 1, LOCK_MT);
+    lua_Integer n = luaL_checkinteger(L, 2);
+    luaL_argcheck(L, n >= 0, 2, "a size is at least 0");
+    if (*fd < 0 || ftruncate(*fd, (off_t)n) != 0) {
+        lua_pushnil(L);
+        lua_pushstring(L, *fd < 0 ? "the lock was released" : strerror(errno));
+        return 2;
+    }
+    lua_pushboolean(L, 1);
+    return 1;
+}
+
+/* core.fnv1a(text [, h]) -> the FNV-1a 64 of text (as the checkpoint's
+ * checksum, as_checksum), as an integer; given h, the hash of the bytes
+ * h was of followed by text (so a file's hash is made as it is written). */
+static int l_fnv1a(lua_State *L)
+{
+    size_t n;
+    const unsigned char *p = (const unsigned char *)luaL_checklstring(L, 1, &n);
+    uint64_t h = lua_isnoneornil(L, 2) ? 0xcbf29ce484222325ULL : (uint64_t)luaL_checkinteger(L, 2);
+    for (size_t i = 0; i < n; i++) {
+        h ^= p[i];
+        h *= 0x100000001b3ULL;
+    }
+    lua_pushinteger(L, (lua_Integer)h);
+    return 1;
+}
+
 void as_lua_register_files(lua_State *L, int mod)
 {
-    static const luaL_Reg fns[] = {{"kinds", l_kinds}, {"file_id", l_file_id}, {"fsync", l_fsync}, {"replace", l_replace}, {"mkdir", l_mkdir},
+    static const luaL_Reg fns[] = {{"kinds", l_kinds}, {"file_id", l_file_id}, {"fsync", l_fsync}, {"replace", l_replace}, {"fnv1a", l_fnv1a}, {"mkdir", l_mkdir},
                                    {"temp_dir", l_temp_dir}, {"isatty", l_isatty}, {"lock", l_lock}, {NULL, NULL}};
     for (const luaL_Reg *r = fns; r->name; r++) {
         lua_pushcfunction(L, r->func);
@@ -280,11 +314,13 @@ void as_lua_register_files(lua_State *L, int mod)
         lua_setfield(L, -2, "__gc");
         lua_pushcfunction(L, l_lock_release);
         lua_setfield(L, -2, "__close");
-        lua_createtable(L, 0, 2);
+        lua_createtable(L, 0, 3);
         lua_pushcfunction(L, l_lock_release);
         lua_setfield(L, -2, "release");
         lua_pushcfunction(L, l_lock_remove);
         lua_setfield(L, -2, "remove");
+        lua_pushcfunction(L, l_lock_truncate);
+        lua_setfield(L, -2, "truncate");
         lua_setfield(L, -2, "__index");
         lua_pushliteral(L, "activeshell.lock");
         lua_setfield(L, -2, "__metatable");
