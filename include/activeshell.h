@@ -423,6 +423,10 @@ int as_export_npz(as_shell *s, const char *path);
  * keeps rule state there). Hooks and watch functions are code and are not
  * stored: after a load, re-create the same watches in the same order and
  * call as_restore_watches (the Lua binding does so at the first run). The
+ * hooks' trigger states are stored too (version 6): the same call puts
+ * them back on the hooks re-created by then (by point, name and trigger
+ * shape, in order), so an at= that fired before the save does not fire
+ * again and a period keeps its marks. The
  * file carries a magic, a format version and an FNV-1a 64 checksum; it is
  * written to PATH.tmp, flushed and renamed onto PATH. A non-finite state
  * is not saved (AS_EINVAL), so a diverged run never replaces a good file;
@@ -431,7 +435,7 @@ int as_export_npz(as_shell *s, const char *path);
  * Errors: AS_EIO (open, write, rename), AS_EINVAL (not a checkpoint,
  * truncated, corrupted, other version, bad values), AS_ENOMEM; the message
  * goes to err. */
-#define AS_CHECKPOINT_VERSION 5 /* 2: fix_drift, 3: pole, 4: symmetry, 5: step_rest; older files still load */
+#define AS_CHECKPOINT_VERSION 6 /* 2: fix_drift, 3: pole, 4: symmetry, 5: step_rest, 6: hook triggers; older files still load */
 int as_save(const as_shell *s, const char *path, const void *extra, size_t extra_len, char *err,
             size_t errlen);
 /* *out: a new shell; *extra (malloc'ed, free it; NULL when empty) and
@@ -449,6 +453,14 @@ int as_load_mem(as_shell **out, const void *data, size_t len, void **extra, size
  * threshold, trigger shape); they then start afresh. */
 int as_restore_watches(as_shell *s, char *err, size_t errlen);
 int as_pending_watches(const as_shell *s); /* watch states waiting, 0 if none */
+/* Hook trigger states waiting (0 or more), or -1 when none were read: a
+ * shell not loaded, a file before version 6, or the states applied. Each
+ * hook re-created by as_restore_watches takes the state of a saved one of
+ * the same point, name and trigger shape (kinds, every's n and phase, a
+ * period's length), in order: the first after the last taken with the same
+ * times, else the first whose times differ; its times and state become
+ * the saved one's. A hook with none starts afresh. */
+int as_pending_hooks(const as_shell *s);
 uint64_t as_checksum(const void *data, size_t len); /* FNV-1a 64, as in the file */
 
 /* Numerics (fire.c, adaptive.c) */

@@ -361,6 +361,7 @@ static void test_null_arguments(void)
     NULL_CASE(i = as_watch_count(none), i == -1, "as_watch_count: s is NULL", NULL);
     NULL_CASE(p = (const double *)as_watch_at(none, 0), !p, "as_watch_at: s is NULL", NULL);
     NULL_CASE(i = as_pending_watches(none), i == -1, "as_pending_watches: s is NULL", NULL);
+    NULL_CASE(i = as_pending_hooks(none), i == -1, "as_pending_hooks: s is NULL", NULL);
     NULL_CASE(i = as_spring_id(none, AS_LAT, 0, 0), i == -1, "as_spring_id: s is NULL", NULL);
     NULL_CASE(p = as_quantity(none, AS_Q_LENGTH), !p, "as_quantity: s is NULL", NULL);
     NULL_CASE(nz = as_get_numerics(none), nz.rtol == 0 && nz.atol == 0, "as_get_numerics: s is NULL", NULL);

@@ -279,24 +279,27 @@ static void test_fields(void)
     as_forces(t);
     ok(t->force_evals == fe && same_doubles(t->f, s->f, 3 * (size_t)s->nv),
        "force cache comes back: no extra force evaluation");
-    ok(as_pending_watches(t) == 0 && t->stash == NULL && as_watch_count(t) == 0, "no watches saved, none waiting");
+    ok(as_pending_watches(t) == 0 && as_pending_hooks(t) == 0 && as_watch_count(t) == 0, "no watches or hooks saved, none waiting");
     free(extra);
     as_free(t);
     rc = as_load_mem(&t, buf, len, NULL, NULL, err, sizeof err);
     ok(rc == AS_OK, "extra data may be ignored");
     as_free(t);
     /* a version-3 file (no symmetry and v_full fields, 8 bytes after the
-     * pole, and no step_rest, 8 bytes after runaway_length) still loads */
+     * pole, no step_rest, 8 bytes after runaway_length, and no hooks, the
+     * u32 count before the extra data's length and its 6 bytes) still loads */
     unsigned char *v3 = malloc(len);
+    size_t hooks_at = len - 6 - 8 - 4;
     memcpy(v3, buf, 32 + 64);
     memcpy(v3 + 32 + 64, buf + 32 + 72, 148 - 72);
-    memcpy(v3 + 32 + 64 + 148 - 72, buf + 32 + 156, len - 32 - 156);
+    memcpy(v3 + 32 + 64 + 148 - 72, buf + 32 + 156, hooks_at - 32 - 156);
+    memcpy(v3 + hooks_at - 16, buf + hooks_at + 4, 14);
     put_le(v3 + 8, 3, 4);
-    put_le(v3 + 16, len - 16 - 32, 8);
-    fix_checksum(v3, len - 16);
-    rc = as_load_mem(&t, v3, len - 16, NULL, NULL, err, sizeof err);
-    ok(rc == AS_OK && same_state(s, t) && as_get_symmetry(t) == AS_SYM_NONE, "a version-3 file loads, symmetry none (%s)",
-       rc ? err : "ok");
+    put_le(v3 + 16, len - 20 - 32, 8);
+    fix_checksum(v3, len - 20);
+    rc = as_load_mem(&t, v3, len - 20, NULL, NULL, err, sizeof err);
+    ok(rc == AS_OK && same_state(s, t) && as_get_symmetry(t) == AS_SYM_NONE && as_pending_hooks(t) == -1,
+       "a version-3 file loads, symmetry none, no hook states (%s)", rc ? err : "ok");
     if (!rc) as_free(t);
     free(v3);
     /* a file claiming the symmetric path for a state that is not symmetric */
@@ -410,10 +413,10 @@ static void test_corruption(void)
         ok(rc == AS_EINVAL && strstr(err, bad[k].want), "valid checksum, bad %s refused: %s", bad[k].want, err);
         if (!rc) as_free(s);
     }
-    /* the last watch's side array ends 11 bytes before the end (u64 extra
-     * length + "abc"); the extra length itself */
+    /* the last watch's side array ends 15 bytes before the end (u32 hooks,
+     * u64 extra length + "abc"); the extra length itself */
     memcpy(b, good, len);
-    b[len - 12] = 7;
+    b[len - 16] = 7;
     fix_checksum(b, len);
     ok(as_load_mem(&s, b, len, NULL, NULL, err, sizeof err) && strstr(err, "watch sides"), "bad side: %s", err);
     memcpy(b, good, len);
@@ -524,6 +527,137 @@ static void test_restore_mismatch(void)
     free(buf);
 }
 
+/* Hook trigger states (version 6): an at= that fired, a period's marks and
+ * an at= inside an OR come back on the hooks installed again (by point,
+ * name and shape, in order; the times of a hook whose times differ, as
+ * protocol.constant's at= = its install time, are the saved one's); a hook
+ * of another name or shape starts afresh; a hook whose tree was edited to
+ * hold itself is left out of the file; a bad hook section is refused. */
+static int count_hook(as_shell *s, void *ud)
+{
+    (void)s;
+    ++*(long *)ud;
+    return AS_HOOK_CONTINUE;
+}
+
+static as_trigger *at(double t0)
+{
+    as_trigger *t = as_trigger_new(AS_TRIG_AT);
+    t->t0 = t0;
+    return t;
+}
+
+static as_trigger *period(double p, double t0)
+{
+    as_trigger *t = as_trigger_new(AS_TRIG_PERIOD);
+    t->period = p, t->t0 = t0;
+    return t;
+}
+
+static as_trigger *or_of(as_trigger *a, as_trigger *b)
+{
+    as_trigger *t = as_trigger_new(AS_TRIG_OR);
+    t->a = a, t->b = b;
+    return t;
+}
+
+/* the hooks a "script" installs, all at the shell's time (t = now) */
+static void hooks(as_shell *s, long *calls, double now)
+{
+    as_add_hook(s, AS_HOOK_BEFORE_FORCE, at(now), count_hook, &calls[0], NULL, 0, "constant");
+    as_add_hook(s, AS_HOOK_BEFORE_FORCE, at(0.055), count_hook, &calls[1], NULL, 0, "at");
+    as_add_hook(s, AS_HOOK_AFTER_STEP, period(0.03, now), count_hook, &calls[2], NULL, 0, "period");
+    as_add_hook(s, AS_HOOK_AFTER_STEP, or_of(at(0.02), at(0.5)), count_hook, &calls[3], NULL, 0, "any");
+}
+
+static void test_hook_states(void)
+{
+    as_shell *a = globe(5, 6), *b = NULL;
+    long ca[4] = {0}, cb[4] = {0};
+    char err[256];
+    as_dynamics dy = a->dyn;
+    dy.dt = 0.01;
+    as_set_dynamics(a, &dy);
+    hooks(a, ca, a->t);
+    as_run_def d = {.tmax = INFINITY, .max_steps = 7};
+    as_run(a, &d, NULL); /* t = 0.07: constant, at and any's first fired, the period at 0, 0.03, 0.06 */
+    long period_before = ca[2];
+    void *buf;
+    size_t len;
+    int rc = as_save_mem(a, NULL, 0, &buf, &len, err, sizeof err);
+    rc |= as_load_mem(&b, buf, len, NULL, NULL, err, sizeof err);
+    ok(rc == AS_OK && as_pending_hooks(b) == 4 && as_pending_hooks(a) == -1, "4 hook states saved and waiting (%s)",
+       rc ? err : "ok");
+    hooks(b, cb, b->t); /* installed again: constant's at= is now the file's time */
+    as_add_hook(b, AS_HOOK_BEFORE_FORCE, at(0.0), count_hook, &cb[0], NULL, 0, "new"); /* no saved one: fresh */
+    long fresh = cb[0];
+    ok(as_restore_watches(b, err, sizeof err) == 0 && as_pending_hooks(b) == -1, "restored (no watches), none waiting");
+    d.max_steps = 60;
+    as_run(a, &d, NULL);
+    as_run(b, &d, NULL);
+    ok(cb[0] == fresh + 1 && cb[1] == 0 && cb[2] == ca[2] - period_before && cb[3] == 1 && period_before == 3,
+       "after the load: constant and at not again, the period on its marks (%ld of %ld), the OR's second once (%ld)",
+       cb[2], ca[2] - period_before, cb[3]);
+    ok(as_callback_at(b, 0)->trigger->t0 == 0, "a hook whose at= differs takes the saved time (%g)",
+       as_callback_at(b, 0)->trigger->t0);
+    as_free(b);
+    /* another name, another shape: afresh */
+    as_load_mem(&b, buf, len, NULL, NULL, err, sizeof err);
+    long cc[2] = {0};
+    as_add_hook(b, AS_HOOK_BEFORE_FORCE, at(0.055), count_hook, &cc[0], NULL, 0, "other");
+    as_add_hook(b, AS_HOOK_AFTER_STEP, at(0.02), count_hook, &cc[1], NULL, 0, "any");
+    as_restore_watches(b, err, sizeof err);
+    d.max_steps = 1;
+    as_run(b, &d, NULL);
+    ok(cc[0] == 1 && cc[1] == 1, "a hook of another name or trigger shape starts afresh (%ld, %ld)", cc[0], cc[1]);
+    as_free(b);
+    /* a load, then a save before any step writes the states that wait */
+    as_load_mem(&b, buf, len, NULL, NULL, err, sizeof err);
+    void *again;
+    size_t len2;
+    rc = as_save_mem(b, NULL, 0, &again, &len2, err, sizeof err);
+    ok(rc == AS_OK && len2 == len && !memcmp(again, buf, len), "a load, then a save: the very same bytes");
+    free(again);
+    as_free(b);
+    /* a bad point, a name with a NUL, a hook count beyond the payload */
+    unsigned char *bad = malloc(len);
+    memcpy(bad, buf, len);
+    /* the hooks' section: found from the end, 8 bytes (extra length 0) back, then the hooks */
+    size_t hooks_end = len - 8, first = 0;
+    for (size_t k = 32; k + 4 < hooks_end; k++) /* the u32 4 just before "constant"'s point, name length, name */
+        if (bad[k] == 4 && !bad[k + 1] && !bad[k + 2] && !bad[k + 3] && bad[k + 4] == 0 && bad[k + 5] == 8 &&
+            !memcmp(bad + k + 6, "constant", 8))
+            first = k;
+    ok(first > 0, "the hooks' section found in the file");
+    const struct { size_t off; unsigned char v; const char *want; } cases[] = {
+        {4, 7, "hook"}, {5, 60, "hook"}, {7, 0, "hook name"}, {0, 200, "hook count"}, {14, 99, "trigger kind"}};
+    for (size_t k = 0; first && k < sizeof cases / sizeof *cases; k++) {
+        memcpy(bad, buf, len);
+        bad[first + cases[k].off] = cases[k].v;
+        fix_checksum(bad, len);
+        err[0] = 0;
+        rc = as_load_mem(&b, bad, len, NULL, NULL, err, sizeof err);
+        ok(rc == AS_EINVAL && strstr(err, cases[k].want), "a bad hook section is refused: %s", err);
+        if (!rc) as_free(b);
+    }
+    free(bad);
+    free(buf);
+    /* a hook whose tree was edited to hold itself is left out (never walked) */
+    as_callback *c = as_callback_at(a, 3);
+    as_trigger *keep = c->trigger->b;
+    c->trigger->b = c->trigger;
+    c->trigger_dropped = 1;
+    rc = as_save_mem(a, NULL, 0, &buf, &len, err, sizeof err);
+    rc |= as_load_mem(&b, buf, len, NULL, NULL, err, sizeof err);
+    ok(rc == AS_OK && as_pending_hooks(b) == 3, "a hook edited to hold itself is left out of the file (%d saved)",
+       as_pending_hooks(b));
+    c->trigger->b = keep;
+    c->trigger_dropped = 0;
+    free(buf);
+    as_free(b);
+    as_free(a);
+}
+
 int main(void)
 {
     prepare();
@@ -534,6 +668,7 @@ int main(void)
     test_corruption();
     test_files();
     test_restore_mismatch();
+    test_hook_states();
     as_free(prepared);
     return tap_done();
 }

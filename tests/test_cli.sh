@@ -262,6 +262,41 @@ whole=$($AS $tmp/steps.lua dt=1e-2 | hash)
 $AS $tmp/steps.lua dt=1e-2 tmax=560 checkpoint=$tmp/rst.ckpt > /dev/null
 cont=$($AS $tmp/steps.lua dt=1e-2 resume=$tmp/rst.ckpt | hash)
 [ -n "$whole" ] && [ "$whole" = "$cont" ]; ok $? "resume= with steps before the split installed again: not fired again ($whole, $cont)"
+# every kind of hook trigger setup installs, each changing the pressure:
+# resumed from splits before, at (t exactly an at= time), between and
+# after their times, and a resume of a resumed run, each the uninterrupted
+# hash. protocol.constant's at= (its install time: the file's on resume=)
+# and the users' at= (also inside any and all) fired again, and a period
+# without t0 counted from the file's time; the file holds the hooks'
+# trigger states now (format 6), put back on the hooks setup installs again
+cat > $tmp/hooks.lua <<'LUA'
+local a = shell.paper.args()
+shell.paper.run("hooks", shell.models.model1 { chi_c = a.chi_c }, a, function(s, run)
+  local t1 = run.t_on
+  local function bump(f) return function(sh) sh.pressure = sh.pressure * f end end
+  shell.protocol.constant(0.06):install(s)
+  s:on("before_force", bump(1.01), { at = t1 + 30, name = "at" })
+  s:on("after_step", bump(1.002), { at = t1 + 33, name = "at_after" })
+  s:on("after_step", bump(1.003), { any = { { at = t1 + 35 }, { at = t1 + 45 } }, name = "any_at" })
+  s:on("before_force", bump(1.004), { all = { { every = 10 }, { at = t1 + 41.234 } }, name = "all_at" })
+  s:on("before_force", bump(1 + 1e-6), { after = t1 + 50, name = "after" })
+  s:on("after_step", bump(1 - 1e-6), { before = t1 + 20, name = "before" })
+  s:on("before_force", bump(1 + 1e-4), { period = 7.3, name = "period" })
+  s:on("after_step", bump(1 - 1e-4), { period = 3.1, t0 = 2.05, name = "period_t0" })
+  s:on("before_force", bump(1 + 2e-4), { every = 37, name = "every" })
+  s:on("after_step", bump(1 - 2e-4), { every = 53, phase = 5, name = "every_phase" })
+end)
+LUA
+whole=$($AS $tmp/hooks.lua dt=1e-2 tmax=600 | hash)
+for split in 500.02 505 530 541.24 575.03; do
+    $AS $tmp/hooks.lua dt=1e-2 tmax=$split checkpoint=$tmp/hk.ckpt > /dev/null
+    cont=$($AS $tmp/hooks.lua dt=1e-2 tmax=600 resume=$tmp/hk.ckpt 2>&1 | hash)
+    [ -n "$whole" ] && [ "$whole" = "$cont" ]; ok $? "resume= with hooks of every trigger kind, split at t = $split ($whole, $cont)"
+done
+$AS $tmp/hooks.lua dt=1e-2 tmax=531.5 checkpoint=$tmp/hk.ckpt > /dev/null
+$AS $tmp/hooks.lua dt=1e-2 tmax=541.235 resume=$tmp/hk.ckpt checkpoint=$tmp/hk.ckpt > /dev/null
+cont=$($AS $tmp/hooks.lua dt=1e-2 tmax=600 resume=$tmp/hk.ckpt checkpoint=$tmp/hk.ckpt 2>&1 | hash)
+[ -n "$whole" ] && [ "$whole" = "$cont" ]; ok $? "resume= of a resumed run with those hooks, split twice ($whole, $cont)"
 # a run a stop criterion ended resumes to that end (it stopped again a
 # check later, at t = 602)
 cat > $tmp/stop.lua <<'LUA'

@@ -82,5 +82,39 @@ for _, integ in ipairs { "exp", "euler", "verlet", "rk4" } do
     ("%s, symmetry=axial: continued from step %d to the same step, hash and force count (%d, %d)"):format(
       integ, b.steps, c.force_evals, a.force_evals))
 end
+-- Hooks of every trigger kind installed by an object (a protocol and a
+-- user's hooks, each changing the pressure), saved by a hook at 4 steps
+-- (one on an at= time exactly), loaded with checkpoint.load and the object
+-- installed again: the same hash as the run never stopped (before format
+-- 6 the at= hooks fired again on the load, the period counted from it)
+do
+  local base = prepared("exp")
+  local function bump(f) return function(sh) sh.pressure = sh.pressure * f end end
+  local hooks = { install = function(_, s)
+    shell.protocol.constant(0.06):install(s)
+    s:on("before_force", bump(1.01), { at = s.t + 3, name = "at" })
+    s:on("after_step", bump(1.003), { any = { { at = s.t + 3.5 }, { at = s.t + 4.5 } }, name = "any_at" })
+    s:on("before_force", bump(1.004), { all = { { every = 10 }, { at = s.t + 4.1234 } }, name = "all_at" })
+    s:on("before_force", bump(1 + 1e-5), { after = s.t + 5, name = "after" })
+    s:on("after_step", bump(1 - 1e-5), { before = s.t + 2, name = "before" })
+    s:on("before_force", bump(1 + 1e-4), { period = 0.73, name = "period" })
+    s:on("after_step", bump(1 - 2e-4), { every = 53, phase = 5, name = "every" })
+  end }
+  local p = dir .. "/hooks_base.ckpt"
+  base:save(p)
+  local a = shell.load(p); hooks:install(a)
+  a:run { tmax = base.t + 8, steady = false }
+  for _, cut in ipairs { 1, 150, 300, 451 } do -- (step 150: t = t0 + 3, the at= time)
+    local b = shell.load(p); hooks:install(b)
+    b:on("after_step", function(sh) if sh.steps - base.steps == cut then ckpt.save(sh, dir .. "/hooks.ckpt", {}) end end,
+      { name = "save" })
+    b:run { tmax = base.t + 8, steady = false }
+    local c = ckpt.load(dir .. "/hooks.ckpt", { hooks })
+    c:run { tmax = base.t + 8, steady = false }
+    T.ok(c.steps == a.steps and c:hash() == a:hash() and c.pressure == a.pressure,
+      ("hooks of every trigger kind: saved at step %d after the start, continued to the same hash (p %.17g, %.17g)"):format(
+        cut, c.pressure, a.pressure))
+  end
+end
 os.execute("rm -rf '" .. dir .. "'")
 T.done()

@@ -10,7 +10,9 @@
 -- Objects are given as a list (installed again in that order, which keeps
 -- the order of their watches and hooks) or as a table keyed by name (sorted
 -- names). Pressure protocols keep no state of their own: their hooks fire
--- by time or step, and both come back with the shell. The extra data is
+-- by time or step, both come back with the shell, and so do the hooks'
+-- trigger states (an at= that fired, a period's marks: format 6), put on
+-- the hooks installed again at s:restore_watches or the first run. The extra data is
 -- binary (string.pack) and is decoded, never run as code.
 local core = require "activeshell.core"
 local util = require "activeshell.util"
@@ -236,8 +238,10 @@ function C.load(path, objects, opts)
   -- is shorter), an adaptive method's at most 5 of its next (its step
   -- grows by 0.2 to 10 times, src/numerics/adaptive.c): a step protocol
   -- reached there fired before the file
+  -- (a file before version 6: since then the file holds the hooks'
+  -- trigger states, put back on the hooks installed again, exactly)
   local adaptive = s.integrator == "bs32" or s.integrator == "dopri5"
-  require("activeshell.protocol").resumed(s, s.t - (adaptive and 5 or 1) * s.dt)
+  if s:pending_hooks() == nil then require("activeshell.protocol").resumed(s, s.t - (adaptive and 5 or 1) * s.dt) end
   local states = {}
   if extra ~= "" then
     -- the file named in the message: "checkpoint.load: 'PATH': malformed ..."
@@ -286,10 +290,14 @@ function C.every(s, n, path, objects)
   -- given the same file is refused now, not left to replace these saves
   -- in turn; the hook keeps it, so a handle thrown away keeps it too
   local held = util.hold(path, "checkpoint")
-  local saved, err = pcall(C.save, s, path, objects)
-  if not saved then held:release(); error(err, 0) end
-  local id = s:on("after_step", function(sh) local _ = held; C.save(sh, path, objects) end,
+  -- the hook first, then the save: the file then holds the hooks the saves
+  -- from the run will (the hooks' trigger states are in it), so a load,
+  -- then every, writes the very file the run wrote
+  local made, id = pcall(s.on, s, "after_step", function(sh) local _ = held; C.save(sh, path, objects) end,
     { every = n, name = "checkpoint" })
+  if not made then held:release(); error(id, 0) end
+  local saved, err = pcall(C.save, s, path, objects)
+  if not saved then pcall(s.remove, s, id); held:release(); error(err, 0) end
   -- the hook holds the lock; the handle only reaches it (weakly), so a
   -- hook removed by s:remove(id) lets it go when it is collected
   local reach = setmetatable({ held = held }, { __mode = "v" })

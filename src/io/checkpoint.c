@@ -180,9 +180,22 @@ typedef struct saved_watch {
     signed char *side;
 } saved_watch;
 
+/* Hook trigger states read from a file (version 6 on), put back on the
+ * hooks re-installed by then (as_restore_watches: hooks and their code are
+ * not in the file). */
+typedef struct saved_hook {
+    int point;
+    char name[48];
+    as_trigger *trigger;
+} saved_hook;
+
 typedef struct stash {
     int n;
     saved_watch *w;
+    int has_hooks; /* the file has a hooks section (version 6 on) */
+    int nh;
+    saved_hook *h;
+    long step;     /* the shell's step at the load: a save after a step writes the live hooks */
 } stash;
 
 static void stash_free(void *ud)
@@ -193,7 +206,9 @@ static void stash_free(void *ud)
         as_trigger_free(st->w[i].trigger);
         free(st->w[i].side);
     }
+    for (int i = 0; i < st->nh; i++) as_trigger_free(st->h[i].trigger);
     free(st->w);
+    free(st->h);
     free(st);
 }
 
@@ -213,6 +228,29 @@ static void put_watch(wbuf *b, int quantity, double threshold, int initial, int 
     put_u8(b, primed != 0);
     put_u8(b, (unsigned)len);
     put(b, name, len);
+}
+
+/* A hook's point, name and trigger tree: 1, or 0 where the tree would not
+ * load back (edited after it was taken: dropped, sharing nodes, too deep,
+ * a bad node), which is left out: its hook then starts afresh on a load,
+ * as a new one does. */
+static int put_hook(wbuf *b, int point, const char *name, const as_trigger *trig, int dropped)
+{
+    if (dropped || (trig && as_trigger_nodes(trig, AS_TRIGGER_WALK_BUDGET) < 0)) return 0;
+    wbuf tree = {0};
+    int rc = put_trigger(&tree, trig, 0);
+    if (tree.nomem) b->nomem = 1;
+    if (rc || tree.nomem) {
+        free(tree.p);
+        return 0;
+    }
+    size_t len = strnlen(name, 47);
+    put_u8(b, (unsigned)point);
+    put_u8(b, (unsigned)len);
+    put(b, name, len);
+    put(b, tree.p, tree.n);
+    free(tree.p);
+    return 1;
 }
 
 static const char *checkpoint_problem(const as_shell *s); /* what would not load back, or NULL */
@@ -275,6 +313,7 @@ int as_save_mem(const as_shell *s, const void *extra, size_t extra_len, void **o
      * truth while no installed watch has run (a load, then a save before
      * the first step): they are written instead. */
     const stash *st = find_stash(s);
+    if (st && st->n == 0) st = NULL; /* (a file with hook states alone) */
     int nw = as_watch_count(s);
     for (int i = 0; st && i < nw; i++)
         if (as_watch_at(s, i)->primed) st = NULL;
@@ -306,6 +345,23 @@ int as_save_mem(const as_shell *s, const void *extra, size_t extra_len, void **o
         }
         put(&b, st ? st->w[i].side : as_watch_at(s, i)->side, ns);
     }
+    /* the hooks' trigger states: the stash's while they wait and the shell
+     * has not stepped since its load (a load, then a save), else the live
+     * hooks' */
+    const stash *hs = find_stash(s);
+    if (hs && (!hs->has_hooks || hs->step != s->step)) hs = NULL;
+    size_t count_at = b.n;
+    uint32_t nh = 0;
+    put_u32(&b, 0); /* filled in below */
+    if (hs)
+        for (int i = 0; i < hs->nh; i++) nh += put_hook(&b, hs->h[i].point, hs->h[i].name, hs->h[i].trigger, 0);
+    else
+        for (int i = 0; i < s->ncb; i++) {
+            const as_callback *c = &s->cb[i];
+            if (!c->dead && c->type != AS_CB_WATCH) nh += put_hook(&b, c->type, c->name, c->trigger, c->trigger_dropped);
+        }
+    if (!b.nomem)
+        for (int i = 0; i < 4; i++) b.p[count_at + i] = (unsigned char)(nh >> (8 * i));
     put_u64(&b, (uint64_t)extra_len);
     if (extra_len) put(&b, extra, extra_len);
     if (b.nomem) {
@@ -694,6 +750,35 @@ static const char *read_watches(rbuf *rp, size_t nsz, stash **stp)
     return NULL;
 }
 
+/* The hooks' trigger states (version 6 on), into *stp (made when there is
+ * none: a file with no watches). */
+static const char *read_hooks(rbuf *rp, stash **stp, long step)
+{
+    uint32_t nh = get_u32(rp);
+    if (rp->short_read) return "hook count";
+    /* each hook holds at least its point, name length and trigger kind */
+    if (nh > (rp->n - rp->off) / 3) return "hook count";
+    stash *st = *stp;
+    if (!st && !(st = *stp = calloc(1, sizeof *st))) return OOM;
+    st->has_hooks = 1;
+    st->step = step;
+    if (nh && !(st->h = calloc(nh, sizeof *st->h))) return OOM;
+    for (uint32_t i = 0; i < nh; i++) {
+        saved_hook *h = &st->h[st->nh++];
+        h->point = (int)get_u8(rp);
+        unsigned nl = get_u8(rp);
+        if (rp->short_read || (h->point != AS_CB_BEFORE_FORCE && h->point != AS_CB_AFTER_STEP) || nl >= sizeof h->name)
+            return "hook";
+        const unsigned char *name = take(rp, nl);
+        if (!name || memchr(name, 0, nl)) return "hook name";
+        memcpy(h->name, name, nl);
+        h->name[nl] = 0;
+        const char *e = get_trigger(rp, &h->trigger, 0);
+        if (e) return strcmp(e, "out of memory") ? e : OOM;
+    }
+    return NULL;
+}
+
 /* base: the shell's index_base, set before the checks of its state, so
  * that their messages count as the caller does (as_load_counting) */
 static int load_mem(as_shell **out, const void *data, size_t len, void **extra, size_t *extra_len, char *err,
@@ -745,6 +830,7 @@ static int load_mem(as_shell **out, const void *data, size_t len, void **extra, 
         goto out;
     }
     if (!e) e = read_watches(&r, (size_t)ns, &st);
+    if (!e && version >= 6) e = read_hooks(&r, &st, s->step);
     if (e && e[0] == OOM[0]) {
         rc = fail(err, errlen, AS_ENOMEM, "checkpoint: out of memory");
         goto out;
@@ -858,6 +944,13 @@ int as_pending_watches(const as_shell *s)
     return st ? st->n : 0;
 }
 
+int as_pending_hooks(const as_shell *s)
+{
+    AS_NEED(s, NULL, NULL, 0, -1);
+    stash *st = find_stash(s);
+    return st && st->has_hooks ? st->nh : -1;
+}
+
 /* Same shape and parameters; the state (t0, next, fired) may differ. */
 static int same_trigger(const as_trigger *a, const as_trigger *b)
 {
@@ -882,19 +975,65 @@ static void copy_trigger_state(as_trigger *to, const as_trigger *from)
     copy_trigger_state(to->b, from->b);
 }
 
+/* The same kinds in the same places, and the same counts (every's n and
+ * phase, a period's length); the times may differ. */
+static int same_shape(const as_trigger *a, const as_trigger *b)
+{
+    if (!a || !b) return a == b;
+    if (a->kind != b->kind) return 0;
+    if (a->kind == AS_TRIG_EVERY && (a->n != b->n || a->phase != b->phase)) return 0;
+    if (a->kind == AS_TRIG_PERIOD && a->period != b->period) return 0;
+    return same_shape(a->a, b->a) && same_shape(a->b, b->b);
+}
+
+/* Each live hook takes the trigger state of a saved one of the same point,
+ * name and shape, in order: after the last one taken, the first with the
+ * same times, else the first whose times differ (protocol.constant's at=
+ * is the time it is installed: on a resumed run, the file's time). Its
+ * times and state are then the saved hook's, so it fires as the hook of
+ * the run that never stopped (an at= that fired there does not fire
+ * again; a period keeps its marks). A hook with no saved match (one new
+ * to the resumed run) starts afresh, as now. Returns the number restored. */
+static int restore_hooks(as_shell *s, const stash *st)
+{
+    int j = 0, restored = 0;
+    for (int i = 0; i < s->ncb && j < st->nh; i++) {
+        as_callback *c = &s->cb[i];
+        if (c->dead || c->type == AS_CB_WATCH || c->trigger_dropped) continue;
+        int best = -1;
+        for (int k = j; k < st->nh; k++) {
+            const saved_hook *h = &st->h[k];
+            if (h->point != c->type || strcmp(h->name, c->name) || !same_shape(h->trigger, c->trigger)) continue;
+            if (best < 0) best = k;
+            if (same_trigger(h->trigger, c->trigger)) {
+                best = k;
+                break;
+            }
+        }
+        if (best < 0) continue;
+        copy_trigger_state(c->trigger, st->h[best].trigger);
+        j = best + 1;
+        restored++;
+    }
+    return restored;
+}
+
 int as_restore_watches(as_shell *s, char *err, size_t errlen)
 {
     AS_NEED(s, NULL, err, errlen, -1);
     stash *st = find_stash(s);
     if (!st) return 0;
+    /* the hooks' first, whatever the watches' verdict */
+    if (st->has_hooks) restore_hooks(s, st);
     int n = st->n, rc = n, nw = as_watch_count(s);
-    if (nw != n) {
+    if (n == 0) { /* no watch states: new rules start afresh */
+    } else if (nw != n) {
         rc = -1;
         fail(err, errlen, AS_EINVAL,
              "checkpoint: %d watch%s saved but %d installed; re-install the same rules in the same order",
              n, n == 1 ? "" : "es", nw);
     }
-    for (int i = 0; rc >= 0 && i < n; i++) {
+    for (int i = 0; rc > 0 && i < n; i++) {
         const saved_watch *sw = &st->w[i];
         const as_watch *w = as_watch_at(s, i);
         if (w->quantity != sw->quantity || w->threshold != sw->threshold || !same_trigger(w->trigger, sw->trigger)) {
@@ -904,7 +1043,7 @@ int as_restore_watches(as_shell *s, char *err, size_t errlen)
                  w->name, sw->name, as_quantity_name(sw->quantity), sw->threshold);
         }
     }
-    for (int i = 0; rc >= 0 && i < n; i++) {
+    for (int i = 0; rc > 0 && i < n; i++) {
         const saved_watch *sw = &st->w[i];
         as_watch *w = as_watch_at(s, i);
         w->primed = sw->primed;

@@ -61,8 +61,21 @@ static int l_restore_watches(lua_State *L)
     return 1;
 }
 
+/* s:pending_hooks() -> the number of hook trigger states a loaded file
+ * holds, waiting for s:restore_watches() or the first run; nil when none
+ * were read (a shell not loaded, a file before version 6, or applied) */
+static int l_pending_hooks(lua_State *L)
+{
+    int n = as_pending_hooks(as_lua_check_shell(L, 1));
+    if (n < 0) lua_pushnil(L);
+    else lua_pushinteger(L, n);
+    return 1;
+}
+
 void as_lua_register_checkpoint(lua_State *L, int mod, int methods)
 {
+    lua_pushcfunction(L, l_pending_hooks);
+    lua_setfield(L, methods, "pending_hooks");
     lua_pushcfunction(L, l_save);
     lua_setfield(L, methods, "save");
     lua_pushcfunction(L, l_restore_watches);

@@ -348,7 +348,7 @@ static void end_observer(lua_State *L, int ref)
 static int do_run(lua_State *L, lshell *ls, const as_run_def *def)
 {
     if (ls->running) return luaL_error(L, "shell is running (a callback cannot step, run or relax its own shell)");
-    if (as_pending_watches(ls->s)) { /* a loaded checkpoint's watch states */
+    if (as_pending_watches(ls->s) || as_pending_hooks(ls->s) > 0) { /* a loaded checkpoint's watch and hook states */
         char err[8];
         as_restore_watches(ls->s, err, sizeof err); /* other rules: they start afresh */
     }
