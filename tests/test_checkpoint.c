@@ -286,18 +286,19 @@ static void test_fields(void)
     ok(rc == AS_OK, "extra data may be ignored");
     as_free(t);
     /* a version-3 file (no symmetry and v_full fields, 8 bytes after the
-     * pole, no step_rest, 8 bytes after runaway_length, and no hooks, the
-     * u32 count before the extra data's length and its 6 bytes) still loads */
+     * pole, no step_rest, 8 bytes after runaway_length, no adaptive dts
+     * and no hooks, the 16 bytes and the u32 count before the extra data's
+     * length and its 6 bytes) still loads */
     unsigned char *v3 = malloc(len);
-    size_t hooks_at = len - 6 - 8 - 4;
+    size_t dts_at = len - 6 - 8 - 4 - 16;
     memcpy(v3, buf, 32 + 64);
     memcpy(v3 + 32 + 64, buf + 32 + 72, 148 - 72);
-    memcpy(v3 + 32 + 64 + 148 - 72, buf + 32 + 156, hooks_at - 32 - 156);
-    memcpy(v3 + hooks_at - 16, buf + hooks_at + 4, 14);
+    memcpy(v3 + 32 + 64 + 148 - 72, buf + 32 + 156, dts_at - 32 - 156);
+    memcpy(v3 + dts_at - 16, buf + dts_at + 20, 14);
     put_le(v3 + 8, 3, 4);
-    put_le(v3 + 16, len - 20 - 32, 8);
-    fix_checksum(v3, len - 20);
-    rc = as_load_mem(&t, v3, len - 20, NULL, NULL, err, sizeof err);
+    put_le(v3 + 16, len - 36 - 32, 8);
+    fix_checksum(v3, len - 36);
+    rc = as_load_mem(&t, v3, len - 36, NULL, NULL, err, sizeof err);
     ok(rc == AS_OK && same_state(s, t) && as_get_symmetry(t) == AS_SYM_NONE && as_pending_hooks(t) == -1,
        "a version-3 file loads, symmetry none, no hook states (%s)", rc ? err : "ok");
     if (!rc) as_free(t);
@@ -413,12 +414,23 @@ static void test_corruption(void)
         ok(rc == AS_EINVAL && strstr(err, bad[k].want), "valid checksum, bad %s refused: %s", bad[k].want, err);
         if (!rc) as_free(s);
     }
-    /* the last watch's side array ends 15 bytes before the end (u32 hooks,
-     * u64 extra length + "abc"); the extra length itself */
+    /* the last watch's side array ends 31 bytes before the end (f64
+     * dt_asked, dt_adapted, u32 hooks, u64 extra length + "abc"); the
+     * adaptive dts; the extra length itself */
     memcpy(b, good, len);
-    b[len - 16] = 7;
+    b[len - 32] = 7;
     fix_checksum(b, len);
     ok(as_load_mem(&s, b, len, NULL, NULL, err, sizeof err) && strstr(err, "watch sides"), "bad side: %s", err);
+    for (int k = 0; k < 2; k++) {
+        memcpy(b, good, len);
+        put_le(b + len - 31 + 8 * k, k ? 0x7ff8000000000000ULL : 0x7ff0000000000000ULL, 8); /* dt_asked +inf, dt_adapted NaN */
+        fix_checksum(b, len);
+        ok(as_load_mem(&s, b, len, NULL, NULL, err, sizeof err) && strstr(err, "adaptive steps"), "bad adaptive dt: %s", err);
+    }
+    memcpy(b, good, len);
+    put_le(b + len - 31, 0x0000000000000001ULL, 8); /* a denormal dt_asked */
+    fix_checksum(b, len);
+    ok(as_load_mem(&s, b, len, NULL, NULL, err, sizeof err) && strstr(err, "adaptive steps"), "denormal adaptive dt: %s", err);
     memcpy(b, good, len);
     put_le(b + len - 11, 4, 8);
     fix_checksum(b, len);

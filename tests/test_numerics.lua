@@ -162,4 +162,60 @@ for _, m in ipairs { 2, 0.5 } do
   T.ok(d < 1e-5, ("exp, m = %g: the swelling to t = 2 at dt = 1e-3 follows rk4's (%.2g off)"):format(m, d))
 end
 
+-- A hook that switches an adaptive run (bs32, dopri5) to a fixed-step
+-- method: the fixed steps are the dt asked for (at creation or by s.dt =,
+-- also during the adaptive run), not the adaptive method's last step,
+-- which was kept in s.dt (0.07 here: the last step passed tmax by up to
+-- it); a dt set after the switch is kept; a checkpoint of the adaptive run
+-- keeps the asked dt (format 7), so its continuation switches the same
+do
+  local function run(method, o)
+    o = o or {}
+    local s = o.shell or shell.globe { ntheta = 8, nphi = 12, dt = 0.01, integrator = method }
+    if not o.shell then s.pressure = 0.1 end
+    local seen = {}
+    s:on("before_force", function(sh)
+      if o.set_during and sh.t >= 2 and not seen.during then seen.during = true; sh.dt = o.set_during end
+      if sh.t >= 5 and sh.integrator == method then
+        seen.adapted = sh.dt
+        sh.integrator = o.to or "exp"
+        seen.after = sh.dt
+        if o.set_after then sh.dt = o.set_after end
+      end
+    end, { name = "switch" })
+    if o.cut then
+      s:run { tmax = 20.003, max_steps = o.cut, steady = false }
+      return s, seen
+    end
+    s:run { tmax = 20.003, steady = false }
+    return s, seen
+  end
+  for _, method in ipairs { "bs32", "dopri5" } do
+    local s, seen = run(method)
+    T.ok(seen.adapted ~= 0.01 and seen.after == 0.01 and s.dt == 0.01 and s.t >= 20.003 and s.t < 20.003 + 0.01,
+      ("%s then exp: the fixed steps are the dt asked for (%g, not the adaptive %g), the run ends within one of tmax (t = %.17g)"):format(
+        method, seen.after, seen.adapted, s.t))
+    local _, seen2 = run(method, { set_during = 0.02 })
+    T.ok(seen2.after == 0.02, ("%s: a dt set during the adaptive run is the one asked for (%g)"):format(method, seen2.after))
+    local s3, seen3 = run(method, { set_after = 0.005 })
+    T.ok(seen3.after == 0.01 and s3.dt == 0.005, ("%s: a dt set after the switch is kept (%g)"):format(method, s3.dt))
+    local _, seen4 = run(method, { to = method == "bs32" and "dopri5" or "bs32" })
+    T.ok(seen4.after == seen4.adapted, ("%s to the other adaptive method: its step goes on (%g)"):format(method, seen4.after))
+    -- continued from a checkpoint of the adaptive part (a step cut by
+    -- max_steps, on the method's own grid)
+    local b = run(method, { cut = 40 })
+    local path = os.tmpname()
+    b:save(path)
+    local c = run(method, { shell = shell.load(path) })
+    os.remove(path)
+    T.ok(c.dt == 0.01 and c.steps == s.steps and c:hash() == s:hash(),
+      ("%s: continued from a checkpoint before the switch, the same dt, steps and hash (%g, %d, %d)"):format(method, c.dt,
+        c.steps, s.steps))
+  end
+  local f = shell.globe { ntheta = 8, nphi = 12, dt = 0.01, integrator = "exp" }
+  f.dt = 0.02
+  f.integrator = "verlet"
+  T.ok(f.dt == 0.02, "fixed to fixed: dt untouched")
+end
+
 T.done()

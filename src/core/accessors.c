@@ -95,6 +95,20 @@ const char *as_dynamics_problem(const as_dynamics *d)
                                                                          : NULL;
 }
 
+/* A fixed-step method chosen after an adaptive one stepped: dyn.dt is the
+ * adaptive method's last step (any size: the last fixed step passed tmax
+ * by up to it), unless the caller set another since. The dt the caller
+ * had set comes back, so the fixed steps are the ones asked for. */
+void as_fixed_dt_back(as_shell *s, int integrator)
+{
+    if (integrator >= AS_INT_BS32) return; /* (the adaptive methods: bs32, dopri5) */
+    if (s->dt_adapted > 0 && s->dyn.dt == s->dt_adapted && s->dt_asked > 0) {
+        s->dyn.dt = s->dt_asked;
+        if (s->step_rest > s->dyn.dt) s->step_rest = 0;
+    }
+    s->dt_adapted = 0;
+}
+
 int as_set_dynamics(as_shell *s, const as_dynamics *d)
 {
     AS_NEED(s, NULL, NULL, 0, AS_EINVAL);
@@ -108,7 +122,11 @@ int as_set_dynamics(as_shell *s, const as_dynamics *d)
     }
     if (d->exact_angle != s->dyn.exact_angle || d->pole != s->dyn.pole) s->k_version++; /* cached curvature is stale */
     if (d->fix_drift != s->dyn.fix_drift || d->m != s->dyn.m) s->f_valid = 0; /* cached forces too */
+    int was_adapted = s->dt_adapted > 0 && d->dt == s->dt_adapted;
     s->dyn = *d;
+    /* a fixed method with the dt read back from an adaptive run: the dt asked for (integrators.c) */
+    if (was_adapted) as_fixed_dt_back(s, d->integrator);
+    else if (d->integrator < AS_INT_BS32) s->dt_adapted = 0;
     if (s->step_rest > d->dt) s->step_rest = 0; /* a cut step's rest is part of one step of the new dt */
     return AS_OK;
 }

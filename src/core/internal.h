@@ -127,6 +127,13 @@ struct as_shell {
     double runaway_length; /* a spring longer than this is a runaway (0: off) */
     double step_rest;      /* what is left of a fixed step cut at a located switch (adaptive.c): the next step's
                             * length, kept in checkpoints so that a continued run stays on the dt grid */
+    /* an adaptive method (bs32, dopri5) keeps its step in dyn.dt: the last
+     * one it wrote (0: none since the last switch), and the dt it found
+     * there first (the caller's), put back when a fixed-step method is
+     * chosen while dyn.dt is still the adaptive one's (adaptive.c) */
+    double dt_adapted, dt_asked;
+    /* (the fields above: as_fixed_dt_back, accessors.c, puts dt_asked back
+     * when a fixed method is chosen) */
     int in_step;            /* 1 while a step is in progress */
     int div_vertex;         /* where divergence was detected (-1 none) */
     int index_base;         /* the base of the vertex, spring, watch and data set numbers its messages name: 0, as
@@ -261,6 +268,10 @@ void as_resident_sync(as_shell *s);
 void as_resident_release(as_shell *s);
 /* Records that v alone changed (accessors.c; x: as_touch_positions). */
 void as_touch_velocities(as_shell *s);
+/* A fixed-step method (integrator) chosen after an adaptive one stepped:
+ * the dt the caller had set back in dyn.dt, unless another was set since
+ * (accessors.c; as_set_integrator and as_set_dynamics call it). */
+void as_fixed_dt_back(as_shell *s, int integrator);
 void as_resident_free(as_shell *s);
 /* Can step h be made on the grid now (in a run, exp, h = dt, no force
  * known, no fix_drift, not the symmetric path)? as_resident_ready also

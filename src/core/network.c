@@ -370,6 +370,8 @@ int as_clone_into(as_shell **out, const as_shell *src, char *err, size_t errlen)
     s->last_switch_t = src->last_switch_t;
     s->runaway_length = src->runaway_length;
     s->step_rest = src->step_rest;
+    s->dt_adapted = src->dt_adapted;
+    s->dt_asked = src->dt_asked;
     s->v_full = src->v_full; /* which velocity v holds (as_mark_velocity_full) */
     s->watch_bound = src->watch_bound;
     if (src->threads > 1 && (rc = as_set_threads(s, src->threads))) {

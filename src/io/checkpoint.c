@@ -22,6 +22,13 @@
  *     forces exactly as the uninterrupted run would, force_evals included)
  *     u32 watches; each: i32 quantity, f64 threshold, u8 initial, u8
  *     primed, u8 name length, name, trigger tree, i8 side[ns]
+ *     f64 dt_asked, dt_adapted (version 7 on; older files load with 0): an
+ *       adaptive run's dt as the caller set it and the last step the
+ *       method wrote, so a fixed method chosen after it steps as asked
+ *     u32 hooks (version 6 on; older files have none): each live hook in
+ *       order, u8 point, u8 name length, name, trigger tree (its state:
+ *       an at= that fired, a period's next mark); a hook whose tree would
+ *       not load back is left out
  *     u64 extra length, extra bytes (the caller's blob)
  *   a trigger tree: u8 kind (255: none); i64 n, phase; f64 t0, period,
  *     next; u8 fired; then the trees a and b.
@@ -35,6 +42,7 @@
 
 #include <errno.h>
 #include <fcntl.h>
+#include <float.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -348,6 +356,8 @@ int as_save_mem(const as_shell *s, const void *extra, size_t extra_len, void **o
     /* the hooks' trigger states: the stash's while they wait and the shell
      * has not stepped since its load (a load, then a save), else the live
      * hooks' */
+    put_f64(&b, s->dt_asked);
+    put_f64(&b, s->dt_adapted);
     const stash *hs = find_stash(s);
     if (hs && (!hs->has_hooks || hs->step != s->step)) hs = NULL;
     size_t count_at = b.n;
@@ -623,6 +633,10 @@ static int bad_counters(const as_shell *s)
 /* the rest of a step cut at a located switch is a part of one step */
 static int bad_rest(const as_shell *s) { return !(s->step_rest >= 0) || !(s->step_rest <= s->dyn.dt); }
 
+/* an adaptive run's dts: 0 (none) or a positive, finite, normal step */
+static int bad_step(double h) { return h != 0 && !(h >= DBL_MIN && isfinite(h)); }
+static int bad_adapted(const as_shell *s) { return bad_step(s->dt_asked) || bad_step(s->dt_adapted); }
+
 static int bad_springs(const as_shell *s)
 {
     size_t ns = (size_t)s->ns;
@@ -635,6 +649,7 @@ static const char *checkpoint_problem(const as_shell *s)
     if (bad_steady(&s->steady)) return "steady state (vtol, settle, check_every)";
     if (bad_counters(s)) return "time, step or pressure";
     if (bad_rest(s)) return "the rest of a cut step (step_rest)";
+    if (bad_adapted(s)) return "adaptive steps (dt_asked, dt_adapted)";
     if (bad_springs(s)) return "spring constants or rest lengths";
     return NULL;
 }
@@ -830,6 +845,11 @@ static int load_mem(as_shell **out, const void *data, size_t len, void **extra, 
         goto out;
     }
     if (!e) e = read_watches(&r, (size_t)ns, &st);
+    if (!e && version >= 7) {
+        s->dt_asked = get_f64(&r);
+        s->dt_adapted = get_f64(&r);
+        if (r.short_read || bad_adapted(s)) e = "adaptive steps (dt_asked, dt_adapted)";
+    }
     if (!e && version >= 6) e = read_hooks(&r, &st, s->step);
     if (e && e[0] == OOM[0]) {
         rc = fail(err, errlen, AS_ENOMEM, "checkpoint: out of memory");

@@ -525,6 +525,10 @@ static int adaptive_step(as_shell *s, numerics *nm, double tmax)
     s->in_step = 1;
     as_ode o = as_shell_ode(s);
     double h = s->dyn.dt;
+    /* a dt this method did not write (the first adaptive step, or a caller
+     * who set s.dt since) is the caller's: a fixed method chosen later
+     * takes it back (as_set_integrator) */
+    if (s->dyn.dt != s->dt_adapted) s->dt_asked = s->dyn.dt;
     int rc = as_adapt_step(nm->adapt, &o, &h, tmax);
     s->in_step = 0;
     if (rc) {
@@ -536,6 +540,7 @@ static int adaptive_step(as_shell *s, numerics *nm, double tmax)
         return AS_EDIVERGED;
     }
     s->dyn.dt = h;
+    s->dt_adapted = h;
     s->step_rest = 0; /* a fixed step's rest (cut at a switch) means nothing once the steps adapt */
     as_shell_ode_sync(s, &o);
     s->step++;

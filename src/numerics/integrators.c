@@ -50,6 +50,7 @@ int as_set_integrator(as_shell *s, int i)
                  as_integrator_name(i));
         return AS_EINVAL;
     }
+    as_fixed_dt_back(s, i);
     s->dyn.integrator = i;
     return AS_OK;
 }
