@@ -457,9 +457,10 @@ int as_pending_watches(const as_shell *s); /* watch states waiting, 0 if none */
  * shell not loaded, a file before version 6, or the states applied. Each
  * hook re-created by as_restore_watches takes the state of a saved one of
  * the same point, name and trigger shape (kinds, every's n and phase, a
- * period's length), in order: the first after the last taken with the same
- * times, else the first whose times differ; its times and state become
- * the saved one's. A hook with none starts afresh. */
+ * period's length), keeping the order of both: those with the same times
+ * first, then the rest, between those, by the first whose times differ;
+ * its times and state become the saved one's. A hook with none starts
+ * afresh. */
 int as_pending_hooks(const as_shell *s);
 uint64_t as_checksum(const void *data, size_t len); /* FNV-1a 64, as in the file */
 

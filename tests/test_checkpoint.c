@@ -623,6 +623,34 @@ static void test_hook_states(void)
     as_run(b, &d, NULL);
     ok(cc[0] == 1 && cc[1] == 1, "a hook of another name or trigger shape starts afresh (%ld, %ld)", cc[0], cc[1]);
     as_free(b);
+    /* same times first: a hook of the same name and shape whose saved
+     * partner is gone (removed during the run) starts afresh, and does not
+     * take the state (and the time) of the next one */
+    {
+        as_shell *c = globe(5, 6), *e = NULL;
+        as_set_dynamics(c, &dy);
+        long cx[2] = {0};
+        as_add_hook(c, AS_HOOK_BEFORE_FORCE, at(0.5), count_hook, &cx[1], NULL, 0, "hook");
+        d.max_steps = 7;
+        as_run(c, &d, NULL);
+        void *cbuf;
+        size_t clen;
+        rc = as_save_mem(c, NULL, 0, &cbuf, &clen, err, sizeof err);
+        rc |= as_load_mem(&e, cbuf, clen, NULL, NULL, err, sizeof err);
+        if (!rc) {
+            as_add_hook(e, AS_HOOK_BEFORE_FORCE, at(0.02), count_hook, &cx[0], NULL, 0, "hook"); /* removed in the run */
+            as_add_hook(e, AS_HOOK_BEFORE_FORCE, at(0.5), count_hook, &cx[1], NULL, 0, "hook");
+            as_restore_watches(e, err, sizeof err);
+            d.max_steps = 1;
+            as_run(e, &d, NULL);
+        }
+        ok(!rc && as_callback_at(e, 0)->trigger->t0 == 0.02 && cx[0] == 1 && cx[1] == 0,
+           "same times first: a hook whose saved partner is gone starts afresh (t0 %g, %ld calls)",
+           e ? as_callback_at(e, 0)->trigger->t0 : -1.0, cx[0]);
+        free(cbuf);
+        as_free(e);
+        as_free(c);
+    }
     /* a load, then a save before any step writes the states that wait */
     as_load_mem(&b, buf, len, NULL, NULL, err, sizeof err);
     void *again;

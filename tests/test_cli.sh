@@ -406,13 +406,20 @@ run.u = io.stdout|cannot save run.u, a userdata
 run.th = coroutine.create(print)|cannot save run.th, a thread
 local t = {}; t.t = t; run.c = t|run.c.t contains itself
 run.me = run|run.me contains itself
-run.l = {}; run.l[1] = run.l|setup's run table: run.l.1 contains itself
+run.l = {}; run.l[1] = run.l|rf.lua:3: the run table: run.l.1 contains itself
 run[0/0] = 1|cannot save a key NaN
 run[{}] = 1|cannot save a key table
 run[print] = 1|cannot save a key function
 run.k = { [print] = 1 }|run.k has a key of type function
 local t = {}; local x = t; for i = 1, 61 do x.n = {}; x = x.n end; run.deep = t|is nested deeper than 64
-run.t = {}; run.t.f = print|setup's run table: cannot save run.t.f, a function
+run.t = {}; run.t.f = print|rf.lua:3: the run table: cannot save run.t.f, a function
+run.t = { u = {} }; run.t.u.v = coroutine.create(print)|rf.lua:3: the run table: cannot save run.t.u.v, a thread
+s:on("after_step", function() run.t.f = print end, { every = 100 }); run.t = {}|rf.lua:3: the run table: cannot save run.t.f, a function
+s:on("after_step", function() run.t.u[1] = print end, { every = 100 }); run.t = { u = {} }|rf.lua:3: the run table: cannot save run.t.u.1, a function
+s:on("after_step", function() run.t.me = run end, { every = 100 }); run.t = {}|rf.lua:3: the run table: run.t.me contains itself
+s:on("after_step", function() run.n = run.n or {}; run.n.f = print end, { every = 100 })|rf.lua:3: the run table: cannot save run.n.f, a function
+s:on("after_step", function() table.insert(run.l, print) end, { every = 100 }); run.l = {}|the run table: cannot save run.l.1, a function
+s:on("after_step", function() run.t[print] = 1 end, { every = 100 }); run.t = {}|cannot save a key function in run.t
 s:on("after_step", function() run.late = print end, { every = 100 })|callback 'hook': /
 rawset(run, "f", print)|setup's run table: cannot save run.f, a function
 rawset(run, "c", {}); run.c.c = run|setup's run table: run.c.c contains itself
@@ -470,7 +477,7 @@ $AS $tmp/rn.lua dt=1e-2 tmax=560 checkpoint=$tmp/rn.ckpt > /dev/null 2> $tmp/rn.
 ok $? "the run table: next, # and rawget as on a plain table, rawset fields saved and back: $(cat $tmp/rn.err) / $(tr '\n' ' ' < $tmp/rn2.err)"
 printf 'local a = shell.paper.args()\nshell.paper.run("rg", shell.models.model1 { chi_c = a.chi_c }, a, function(s, run)\n  s:on("after_step", function(sh) if sh.t > 530 then rawset(run, "g", print) end end, { every = 100 })\nend)\n' > $tmp/rg.lua
 $AS $tmp/rg.lua dt=1e-2 tmax=600 checkpoint=$tmp/rg.ckpt checkpoint_every=1000 > $tmp/rg.out 2> $tmp/rg.err; rc=$?
-[ $rc = 1 ] && [ "$(wc -l < $tmp/rg.err)" = 1 ] && grep -q 'cannot save state.objects.run.g, a function' $tmp/rg.err && grep -q '^result status=stopped' $tmp/rg.out
+[ $rc = 1 ] && [ "$(wc -l < $tmp/rg.err)" = 1 ] && grep -q 'checkpoint: the run table: cannot save run.g, a function (a callback gave an existing field that value, or put it there by rawset' $tmp/rg.err && grep -q '^result status=stopped' $tmp/rg.out
 ok $? "a function a callback rawsets in run: refused by the next save, one line, exit 1 ($rc): $(head -1 $tmp/rg.err)"
 # a last save that fails (here a function a callback put inside one of
 # run's tables, found by that save) threw away the whole out= and the
@@ -479,14 +486,14 @@ ok $? "a function a callback rawsets in run: refused by the next save, one line,
 cat > $tmp/nm.lua <<'LUA'
 local a = shell.paper.args()
 shell.paper.run("nm", shell.models.model1 { chi_c = a.chi_c }, a, function(s, run)
-  run.t = run.t or {}
+  run.t = run.t or { f = 0 }
   s:on("after_step", function(sh) if sh.t > 580 then run.t.f = print end end, { every = 100 })
 end)
 LUA
 $AS $tmp/nm.lua dt=1e-2 tmax=600 out=$tmp/nm.csv checkpoint=$tmp/nm.ckpt > $tmp/nm.out 2> $tmp/nm.err; rc=$?
 t=$($AS -e "print(shell.load('$tmp/nm.ckpt').t)" 2>&1)
 [ $rc = 1 ] && grep -q '^result status=tmax' $tmp/nm.out && [ "$(tail -1 $tmp/nm.csv | cut -d, -f1)" = 600 ] &&
-  [ "$(wc -l < $tmp/nm.err)" = 1 ] && grep -q 'cannot save state.objects.run.t.f, a function' $tmp/nm.err &&
+  [ "$(wc -l < $tmp/nm.err)" = 1 ] && grep -q 'checkpoint: the run table: cannot save run.t.f, a function (a callback gave an existing field that value' $tmp/nm.err &&
   awk -v t="$t" 'BEGIN { exit !(t > 499 && t < 501) }'
 ok $? "a failed last save: the CSV and the result line kept, exit 1 ($rc), one line, the file at t_on ($t): $(head -1 $tmp/nm.err)"
 # a periodic save that fails (checkpoint_every=; here the same field, put
@@ -498,7 +505,7 @@ ok $? "a failed last save: the CSV and the result line kept, exit 1 ($rc), one l
 cat > $tmp/np.lua <<'LUA'
 local a = shell.paper.args()
 shell.paper.run("np", shell.models.model1 { chi_c = a.chi_c }, a, function(s, run)
-  run.t = run.t or {}
+  run.t = run.t or { f = 0 }
   s:on("after_step", function(sh) if sh.t > 530 then run.t.f = print end end, { every = 100 })
 end)
 LUA
@@ -507,9 +514,34 @@ t=$($AS -e "print(shell.load('$tmp/np.ckpt').t)" 2>&1)
 last=$(tail -1 $tmp/np.csv 2>/dev/null | cut -d, -f1)
 [ $rc = 1 ] && grep -q '^result status=stopped .*stopped_by=checkpoint' $tmp/np.out && [ ! -e $tmp/np.csv.tmp ] &&
   awk -v t="$last" 'BEGIN { exit !(t > 539 && t < 541) }' &&
-  [ "$(wc -l < $tmp/np.err)" = 1 ] && grep -q 'cannot save state.objects.run.t.f, a function' $tmp/np.err &&
+  [ "$(wc -l < $tmp/np.err)" = 1 ] && grep -q 'checkpoint: the run table: cannot save run.t.f, a function (a callback gave an existing field that value' $tmp/np.err &&
   awk -v t="$t" 'BEGIN { exit !(t > 529 && t < 531) }' && [ ! -e $tmp/np.ckpt.tmp ]
 ok $? "a failed periodic save: the run stops there, its CSV (to t=$last) and result line kept, exit 1 ($rc), one line, the file at the save before ($t): $(head -1 $tmp/np.err)"
+# the tables inside run are guarded too (a callback's new field in one was
+# found only by the next save, or the last, exit 1): a resumed run's,
+# loaded from the file, as setup's; without checkpoint= none is touched,
+# and a table with a metatable of its own is left alone (its fields found
+# by the save, as an existing field given a new value by a callback)
+cat > $tmp/ng.lua <<'LUA'
+local a = shell.paper.args()
+shell.paper.run("ng", shell.models.model1 { chi_c = a.chi_c }, a, function(s, run)
+  run.list = run.list or {}
+  run.deep = run.deep or { a = { b = {} } }
+  local own = setmetatable({}, {})
+  run.own = own
+  io.stderr:write(("mt %s %s\n"):format(tostring(getmetatable(run.deep.a) ~= nil), tostring(getmetatable(run.own) == getmetatable(own))))
+  s:on("after_step", function(sh)
+    table.insert(run.list, sh.t)
+    if sh.t > 580 then run.deep.a.b[#run.deep.a.b + 1] = { print } end
+  end, { every = 100 })
+end)
+LUA
+$AS $tmp/ng.lua dt=1e-2 tmax=570 checkpoint=$tmp/ng.ckpt > /dev/null 2> $tmp/ng.err1
+$AS $tmp/ng.lua dt=1e-2 tmax=600 resume=$tmp/ng.ckpt checkpoint=$tmp/ng.ckpt > $tmp/ng.out 2> $tmp/ng.err; rc=$?
+$AS $tmp/ng.lua dt=1e-2 tmax=600 > $tmp/ng2.out 2> $tmp/ng2.err; rc2=$?
+[ $rc = 2 ] && [ "$(wc -l < $tmp/ng.err)" = 2 ] && grep -q "ng.lua:10: the run table: cannot save run.deep.a.b.1.1, a function" $tmp/ng.err &&
+  ! grep -q '^result' $tmp/ng.out && [ "$(cat $tmp/ng.err1)" = "mt true true" ] && [ $rc2 = 0 ] && [ "$(cat $tmp/ng2.err)" = "mt false true" ]
+ok $? "the run table's tables guarded, a resumed run's too: a callback's function 3 deep refused where it is put, exit 2 ($rc); none touched without checkpoint= ($rc2), nor one with a metatable: $(tail -1 $tmp/ng.err)"
 # prep= with resume= was silently unused (resume= goes on from its file)
 bad "prep= with resume=" "prep=$tmp/rk.prep and resume=$tmp/rk.ckpt: resume= goes on from the state its file holds" $AS $tmp/rk.lua resume=$tmp/rk.ckpt prep=$tmp/rk.prep
 [ $rc = 2 ] && [ ! -e $tmp/rk.prep ]; ok $? "prep= with resume=: exit 2 ($rc), no prep= file written"

@@ -360,27 +360,56 @@ end
 -- number or boolean) was found only by the save after it, at the run's end
 -- or a signal hours on, and that checkpoint lost. Each new field is
 -- refused as it is put in run (one line, exit 2, at the script's line),
--- and the whole table once setup returns (a field given a new value, one
--- put there by rawset, a change inside a field's table), before the first
--- step; what a callback changes so is found by the next save, in one line.
--- (setup needs the prepared shell: no earlier than that.) The fields stay
--- in run itself, so next, #, rawget and rawset work as on a plain table
--- (an empty proxy made next(run) nil, and a rawset field was never saved).
+-- and so is each new field of a table inside run (one put there, or one
+-- the run table held when setup returned: each is guarded too, unless it
+-- has a metatable of its own), by setup or by a callback; the whole table
+-- is checked once setup returns (a field given a new value, one put there
+-- by rawset), before the first step. Left to the next save, which names
+-- it (paper.run's explain): an existing field given a value the file
+-- cannot hold by a callback, and what rawset or a table with a metatable
+-- of its own holds. (setup needs the prepared shell: no earlier than
+-- that.) The fields stay in run itself, and in its tables, so next, #,
+-- rawget and rawset work as on a plain table (an empty proxy made
+-- next(run) nil, and a rawset field was never saved).
 local RUN_DEPTH = 2 -- the run table's depth in the file: state.objects.run
-local function guarded_run(store)
+local guard_table -- (below)
+local function guarded_set(where, depth, inside)
   local ckpt = require "activeshell.checkpoint"
-  return setmetatable(store, {
-    __newindex = function(t, k, v) -- (a key not yet in run)
-      local kt = type(k)
-      if k ~= k or (kt ~= "string" and kt ~= "number" and kt ~= "boolean") then
-        util.misuse("the run table: checkpoint= cannot save a key %s (strings, numbers and booleans it can)",
-          k ~= k and "NaN" or util.describe(k))
-      end
-      local why = v ~= nil and ckpt.unsaveable(v, "run." .. tostring(k), RUN_DEPTH + 1, { [t] = true }) -- (nil: none)
-      if why then util.misuse("the run table: %s (checkpoint= keeps it for resume=)", why) end
-      rawset(t, k, v)
-    end,
-  })
+  return function(t, k, v) -- (a key not yet in t)
+    local kt = type(k)
+    if k ~= k or (kt ~= "string" and kt ~= "number" and kt ~= "boolean") then
+      util.misuse("the run table: checkpoint= cannot save a key %s%s (strings, numbers and booleans it can)",
+        k ~= k and "NaN" or util.describe(k), where == "run" and "" or " in " .. where)
+    end
+    local here = where .. "." .. tostring(k)
+    local why = v ~= nil and ckpt.unsaveable(v, here, depth + 1, inside) -- (nil: none)
+    if why then util.misuse("the run table: %s (checkpoint= keeps it for resume=)", why) end
+    if type(v) == "table" then guard_table(v, here, depth + 1, inside) end
+    rawset(t, k, v)
+  end
+end
+-- t, a table at where (depth in the file) inside the tables of inside (a
+-- set: t holding one of them is a cycle), and the tables in it: their new
+-- fields checked as run's (a table with a metatable of its own is left
+-- alone, and so is one guarded already, from the first place it was met)
+guard_table = function(t, where, depth, inside)
+  if getmetatable(t) ~= nil then return end
+  local within = { [t] = true }
+  for u in pairs(inside) do within[u] = true end
+  setmetatable(t, { __newindex = guarded_set(where, depth, within) })
+  for k, v in next, t do
+    if type(v) == "table" and not within[v] then guard_table(v, where .. "." .. tostring(k), depth + 1, within) end
+  end
+end
+local function guarded_run(store)
+  return setmetatable(store, { __newindex = guarded_set("run", RUN_DEPTH, { [store] = true }) })
+end
+-- the tables run holds when setup has returned (a resumed run's from the
+-- file, setup's by rawset), guarded as those put there by assignment
+local function guard_fields(store)
+  for k, v in next, store do
+    if type(v) == "table" and v ~= store then guard_table(v, "run." .. tostring(k), RUN_DEPTH + 1, { [store] = true }) end
+  end
 end
 
 -- The callbacks of s but watches (the core checks those on a load) and
@@ -605,6 +634,15 @@ function P.run(name, rule, a, setup)
     end
     local why = a.checkpoint ~= "" and ckpt.unsaveable(store, "run", RUN_DEPTH)
     if why then util.usage(("paper.run: setup's run table: %s (checkpoint= keeps it for resume=)"):format(why)) end
+    if a.checkpoint ~= "" then guard_fields(store) end
+    -- a save that failed on the run table: what a callback did to it that
+    -- the guard cannot see, named as the run table's field
+    local function explain(err)
+      local bad = ckpt.unsaveable(store, "run", RUN_DEPTH)
+      if not bad then return err end
+      local _, named = pcall(util.error, ("checkpoint: the run table: %s (a callback gave an existing field that value, or put it there by rawset or in a table with a metatable of its own, after setup: found by this save; checkpoint= keeps the run table for resume=)"):format(bad))
+      return named
+    end
     local failed -- a failed write stops the run; it is reported after it, in one line
     if rec then
       rec:row(s:observe())
@@ -646,7 +684,7 @@ function P.run(name, rule, a, setup)
           -- run stops here and keeps both, as a failed last save does (the
           -- file keeps the save before, whole)
           local ok, err = pcall(ckpt.save, sh, a.checkpoint, objects)
-          if not ok then save_failed = err; return true end
+          if not ok then save_failed = explain(err); return true end
         end, { every = a.checkpoint_every, name = "checkpoint" })] = true
       end
     end
@@ -689,7 +727,7 @@ function P.run(name, rule, a, setup)
         if not ok then rec:abort(); error(err, 0) end
       end
       local ok, err = pcall(ckpt.save, s, a.checkpoint, objects)
-      if not ok then save_failed = err end
+      if not ok then save_failed = explain(err) end
     end
   end
   if rec then

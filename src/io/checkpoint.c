@@ -1007,34 +1007,57 @@ static int same_shape(const as_trigger *a, const as_trigger *b)
 }
 
 /* Each live hook takes the trigger state of a saved one of the same point,
- * name and shape, in order: after the last one taken, the first with the
- * same times, else the first whose times differ (protocol.constant's at=
- * is the time it is installed: on a resumed run, the file's time). Its
- * times and state are then the saved hook's, so it fires as the hook of
- * the run that never stopped (an at= that fired there does not fire
- * again; a period keeps its marks). A hook with no saved match (one new
- * to the resumed run) starts afresh, as now. Returns the number restored. */
+ * name and shape, keeping the order of both: first those with the same
+ * times (in order), then, between those, the rest by the first whose times
+ * differ (protocol.constant's at= is the time it is installed: on a
+ * resumed run, the file's). Its times and state are then the saved
+ * hook's, so it fires as the hook of the run that never stopped (an at=
+ * that fired there does not fire again; a period keeps its marks). A hook
+ * with no saved match (one new to the resumed run, or one of the same
+ * shape whose saved partner is gone: removed during the run) starts
+ * afresh, as now. Returns the number restored, or -1 with no memory. */
 static int restore_hooks(as_shell *s, const stash *st)
 {
-    int j = 0, restored = 0;
-    for (int i = 0; i < s->ncb && j < st->nh; i++) {
-        as_callback *c = &s->cb[i];
-        if (c->dead || c->type == AS_CB_WATCH || c->trigger_dropped) continue;
-        int best = -1;
-        for (int k = j; k < st->nh; k++) {
-            const saved_hook *h = &st->h[k];
-            if (h->point != c->type || strcmp(h->name, c->name) || !same_shape(h->trigger, c->trigger)) continue;
-            if (best < 0) best = k;
-            if (same_trigger(h->trigger, c->trigger)) {
-                best = k;
+    int n = 0, restored = 0;
+    for (int i = 0; i < s->ncb; i++) n += !s->cb[i].dead && s->cb[i].type != AS_CB_WATCH && !s->cb[i].trigger_dropped;
+    if (!n || !st->nh) return 0;
+    as_callback **live = malloc((size_t)n * sizeof *live);
+    int *match = malloc((size_t)n * sizeof *match), *taken = calloc((size_t)st->nh, sizeof *taken);
+    if (!live || !match || !taken) {
+        free(live), free(match), free(taken);
+        return -1;
+    }
+    n = 0;
+    for (int i = 0; i < s->ncb; i++)
+        if (!s->cb[i].dead && s->cb[i].type != AS_CB_WATCH && !s->cb[i].trigger_dropped) live[n++] = &s->cb[i];
+    for (int pass = 0; pass < 2; pass++)
+        for (int i = 0, j = 0; i < n; i++) {
+            if (pass == 1 && match[i] >= 0) { /* the window of the unmatched ones: up to the next match */
+                j = match[i] + 1;
+                continue;
+            }
+            if (pass == 0) match[i] = -1;
+            int end = st->nh;
+            for (int m = i + 1; pass == 1 && m < n; m++)
+                if (match[m] >= 0) {
+                    end = match[m];
+                    break;
+                }
+            for (int k = j; k < end; k++) {
+                const saved_hook *h = &st->h[k];
+                if (taken[k] || h->point != live[i]->type || strcmp(h->name, live[i]->name) ||
+                    !(pass == 0 ? same_trigger(h->trigger, live[i]->trigger) : same_shape(h->trigger, live[i]->trigger)))
+                    continue;
+                match[i] = k, taken[k] = 1, j = k + 1;
                 break;
             }
         }
-        if (best < 0) continue;
-        copy_trigger_state(c->trigger, st->h[best].trigger);
-        j = best + 1;
-        restored++;
-    }
+    for (int i = 0; i < n; i++)
+        if (match[i] >= 0) {
+            copy_trigger_state(live[i]->trigger, st->h[match[i]].trigger);
+            restored++;
+        }
+    free(live), free(match), free(taken);
     return restored;
 }
 
