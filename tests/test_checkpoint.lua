@@ -95,7 +95,7 @@ end
 local function objects()
   return {
     shell.models.model1 { chi_c = CHI },
-    shell.protocol.step(3.5, 0.11), -- fired before the checkpoint; not again on load (protocol.resumed)
+    shell.protocol.step(3.5, 0.11), -- fired before the checkpoint; not again on load (the file's hook states)
     shell.protocol.table { { 3.0, 0.1 }, { 5.0, 0.08 }, { 6.0, 0.12 } },
   }
 end

@@ -176,6 +176,42 @@ do
   c:run { max_steps = 1, steady = false }
   T.ok(c.pressure == 0.3, "a step installed after the loaded shell has stepped fires as on any shell")
 end
+-- a file before format 6 holds no hook states: checkpoint.load then
+-- calls protocol.resumed (s:pending_hooks() is nil), and a step reached
+-- before the file is not fired on its load; a format-7 file that had no
+-- hooks says 0, and a step new to the loaded shell fires at the next step
+-- (the file is that shell's own, made here: its dts and hooks cut out,
+-- version 5, its checksum made again)
+do
+  local function fnv(s)
+    local h = 0xcbf29ce484222325
+    for i = 1, #s do h = (h ~ s:byte(i)) * 0x100000001b3 end
+    return h
+  end
+  local s = shell.globe { ntheta = 5, nphi = 6, dt = 0.01 }
+  s.pressure = 0.1
+  s:run { tmax = 0.19, steady = false }
+  local path = T.tmpdir() .. "/v5.ckpt"
+  s:save(path)
+  local f = assert(io.open(path, "rb")); local d = f:read("a"); f:close()
+  local n = #d -- (no watches, no hooks, no extra: u32 0, the 16 bytes of dts, u32 0, u64 0)
+  local body = d:sub(33, n - 8 - 4 - 16) .. d:sub(n - 7)
+  f = assert(io.open(path, "wb"))
+  f:write(d:sub(1, 8) .. string.pack("<I4I4I8I8", 5, 32, #body, fnv(body)) .. body)
+  f:close()
+  local b = shell.checkpoint.load(path)
+  local waiting = b:pending_hooks()
+  P.step(0.1, 0.07):install(b)
+  b:run { max_steps = 1, steady = false }
+  T.ok(waiting == nil and b.t > 0.19 and b.pressure == 0.1,
+    ("a version-5 file: no hook states, a step reached before it not fired (protocol.resumed; p = %g)"):format(b.pressure))
+  s:save(path)
+  local c = shell.checkpoint.load(path)
+  waiting = c:pending_hooks()
+  P.step(0.1, 0.07):install(c)
+  c:run { max_steps = 1, steady = false }
+  T.ok(waiting == 0 and c.pressure == 0.07, ("a file of this format with no hooks: a new step fires (p = %g)"):format(c.pressure))
+end
 T.raises(function() P.resumed(nil, 1) end, "protocol.resumed: the shell must be a shell", "resumed checks its shell")
 
 T.raises(function() P.last_event(42) end, "protocol.last_event: the shell must be a shell", "last_event checks its shell")
