@@ -55,7 +55,7 @@ $(BUILD)/%-v4.o: %.c $(BUILD)/flags | $(BUILD)
 	$(CC) $(ALL_CFLAGS) $(PRIV_INC) -march=x86-64-v4 -DAS_LEVEL=4 -MMD -MP -c $< -o $@
 APP_OBJ  := $(patsubst %.c,$(BUILD)/%.o,$(notdir $(APP_SRC)))
 
-.PHONY: all deps run test check clean bench answer
+.PHONY: all deps run test check clean bench answer stress
 all: deps activeshell
 
 # System packages: installed with apt-get when missing and we are root,
@@ -110,6 +110,16 @@ test: all $(C_TESTS)
 # hostile callbacks, checkpoints, continuation), seconds rather than minutes.
 check: all $(C_TESTS)
 	@./tests/run.sh --fast
+
+# The randomized signal stress (tests/stress_signals.sh): STRESS_N signals
+# (SIGINT, SIGTERM, a second SIGINT, SIGKILL, a SIGKILL during the
+# resume=) at random moments of short model runs, each checked and
+# resumed; the seed is printed (STRESS_SEED= replays it). Not part of
+# make test, which runs a tiny fixed-seed version (test_stress_signals.sh).
+STRESS_N ?= 40
+STRESS_SEED ?=
+stress: all
+	@sh tests/stress_signals.sh $(STRESS_N) $(STRESS_SEED)
 
 # Benchmarks: ratios measured side by side in one process (never a timed test).
 $(BUILD)/bench_step: bench/bench_step.c bench/floor.c bench/floor.h $(BUILD)/libactiveshell.a
