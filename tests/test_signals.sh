@@ -49,10 +49,16 @@ $AS scripts/model1.lua dt=1e-3 t_on=10 tmax=700 out=$tmp/kw.csv > /dev/null 2>&1
 $AS scripts/model1.lua dt=1e-3 t_on=10 tmax=700 checkpoint=$tmp/k9.ckpt checkpoint_every=7777 out=$tmp/k9.csv > /dev/null 2>&1 & pid=$!
 sleep 0.6; kill -KILL $pid; wait $pid 2>/dev/null
 [ -e $tmp/k9.csv.tmp ] && [ ! -e $tmp/k9.csv ]; left=$?
+[ -e $tmp/k9.ckpt.lock ]; lock_left=$?
 $AS scripts/model1.lua resume=$tmp/k9.ckpt checkpoint=$tmp/k9.ckpt tmax=700 out=$tmp/k9.csv > /dev/null 2>&1
 [ $left = 0 ] && [ "$(diff $tmp/kw.csv $tmp/k9.csv | grep -c '^>')" -le 1 ] && [ "$(diff $tmp/kw.csv $tmp/k9.csv | grep -c '^<')" = 0 ] &&
   [ ! -e $tmp/k9.csv.tmp ]
 ok $? "resume= after SIGKILL with its out=: the uninterrupted rows and at most the split's ($(diff $tmp/kw.csv $tmp/k9.csv | grep -c '^[<>]') differ of $(wc -l < $tmp/kw.csv))"
+# the killed run's CHECKPOINT.lock (empty) stayed beside the checkpoint
+# after the resume= that went on from it had ended (util.hold removed only
+# a lock file it made; tests/stress_signals.sh found it)
+[ $lock_left = 0 ] && [ ! -e $tmp/k9.ckpt.lock ]
+ok $? "... and the killed run's CHECKPOINT.lock is gone when that resume= ends (it stayed)"
 # the killed run's PATH.tmp is its rows' only copy, and the continuation's
 # open writes over it: a resume= refused (a slip, p=) threw them away, so
 # the right one after it lost the first part; a continuation that fails
