@@ -152,7 +152,9 @@ while [ $it -lt "$N" ]; do
         fi
         [ -n "$status" ] && [ ! -e $ck ] && bad="$bad; a result line (status=$status) but no checkpoint"
         [ -n "$status" ] && [ ! -e $csv ] && bad="$bad; a result line (status=$status) but no out="
-        [ -e $csv.tmp ] && bad="$bad; out='s .tmp left after SIG$first"
+        # (a second SIGINT that stopped the script's Lua code leaves rows a
+        # checkpoint stands over in the .tmp, for resume=)
+        [ -e $csv.tmp ] && ! { [ $first = INT2 ] && [ -z "$status" ] && [ -e $ck ]; } && bad="$bad; out='s .tmp left after SIG$first"
         [ -e $ck.tmp ] && bad="$bad; checkpoint='s .tmp left after SIG$first"
     fi
     grep -qi "traceback" $tmp/out.err && bad="$bad; a traceback: $(head -1 $tmp/out.err)"

@@ -96,7 +96,7 @@ shell.paper.run("model1", shell.models.model1 { chi_c = a.chi_c }, a, function(s
   s:on("after_step", function(sh)
     if at and sh.t >= at then
       local f = io.open("/proc/self/stat"); local pid = f:read("a"):match("^(%d+)"); f:close()
-      os.execute("kill -KILL " .. pid)
+      os.execute("kill -" .. (os.getenv("AS_TEST_KILL_SIG") or "KILL") .. " " .. pid)
     end
   end, { period = 1, name = "killer" })
 end)
@@ -140,6 +140,67 @@ $AS -e "local s, st = shell.checkpoint.load('$tmp/kk.saved') st.paper.out = nil
   shell.checkpoint.save(s, '$tmp/older.ckpt', o)"
 cp $tmp/kk.killed $tmp/old.tmp; resume_with old $tmp/older.ckpt
 joined old; ok $? "a checkpoint without the record (older): the .tmp's rows before its time, as before (rc=$rc)"
+# The rows at a phase's first step: a resume= from the switch's own
+# checkpoint (a kill at the first step after it, before any periodic
+# save) lacked the row at t_on + dt, which the uninterrupted run's row
+# hook writes at that step (its first mark, t_on, fired there)
+AS_TEST_KILL_AT=10 $AS $tmp/kk.lua $K checkpoint=$tmp/sw.ckpt checkpoint_every=3333 out=$tmp/sw.csv > /dev/null 2>&1
+$AS $tmp/kk.lua resume=$tmp/sw.ckpt checkpoint=$tmp/sw.ckpt tmax=300 out=$tmp/sw.csv > $tmp/out 2> $tmp/err; rc=$?
+joined sw; ok $? "resume= from the switch's checkpoint (killed at t_on + dt): every row, t_on + dt's too (rc=$rc; $(diff $tmp/ref.csv $tmp/sw.csv | grep -c '^<') missing)"
+# a resume= killed while it copies out='s rows into its .tmp leaves a cut
+# copy there: the next resume= took it over the whole out= (its rows lost,
+# silently, or refused by the record); a .tmp that out= begins with is
+# that copy, and out= is joined
+AS_TEST_KILL_AT=200 AS_TEST_KILL_SIG=INT $AS $tmp/kk.lua $K checkpoint=$tmp/cp.ckpt out=$tmp/cp.csv > /dev/null 2>&1
+cp $tmp/cp.csv $tmp/cp.whole; cp $tmp/cp.ckpt $tmp/cp.saved
+$AS -e "local s, st = shell.checkpoint.load('$tmp/cp.saved') st.paper.out = nil
+  local o = {} for k, v in pairs(st) do o[k] = { state = function() return v end } end
+  shell.checkpoint.save(s, '$tmp/cp.older', o)"
+for ck in saved older; do
+    cp $tmp/cp.whole $tmp/cp.csv; head -c 16384 $tmp/cp.whole > $tmp/cp.csv.tmp; cp $tmp/cp.$ck $tmp/cp.ckpt
+    $AS $tmp/kk.lua resume=$tmp/cp.ckpt checkpoint=$tmp/cp.ckpt tmax=300 out=$tmp/cp.csv > $tmp/out 2> $tmp/err; rc=$?
+    joined cp; ok $? "a cut copy of out= in its .tmp (a resume= killed while copying), checkpoint $ck: out= joined whole (rc=$rc; $(diff $tmp/ref.csv $tmp/cp.csv | grep -c '^<') missing; $(head -c 100 $tmp/err))"
+done
+# a .tmp that is not a copy of out= is still refused (another run's rows)
+cp $tmp/cp.whole $tmp/cp.csv; sed '30s/,0.05,/,0.06,/' $tmp/cp.whole | head -c 16384 > $tmp/cp.csv.tmp; cp $tmp/cp.saved $tmp/cp.ckpt
+$AS $tmp/kk.lua resume=$tmp/cp.ckpt checkpoint=$tmp/cp.ckpt tmax=300 out=$tmp/cp.csv > $tmp/out 2> $tmp/err; rc=$?
+[ $rc = 2 ] && [ -e $tmp/cp.csv.tmp ] && cmp -s $tmp/cp.whole $tmp/cp.csv
+ok $? "a .tmp beside out= that out= does not begin with: refused as before, both left (rc=$rc)"
+# a second SIGINT stops the script's Lua code, and the rows went with it
+# (rec:abort removed the .tmp) though a checkpoint stood over them: the
+# resumed file began at the checkpoint's time. Once synced for a
+# checkpoint, they are left in the .tmp, as a killed run's, and joined
+cat > $tmp/k2.lua <<'LUA'
+local a = shell.paper.args()
+shell.paper.run("model1", shell.models.model1 { chi_c = a.chi_c }, a, function(s)
+  s:on("after_step", function(sh)
+    if sh.t >= 200 then
+      local f = io.open("/proc/self/stat"); local pid = f:read("a"):match("^(%d+)"); f:close()
+      -- (from the background: sh's system() ignores SIGINT while its child runs)
+      os.execute("(sleep 0.1; kill -INT " .. pid .. "; sleep 0.2; kill -INT " .. pid .. ") &")
+      while true do end -- (Lua code the second signal stops)
+    end
+  end, { period = 1, name = "killer" })
+end)
+LUA
+$AS $tmp/k2.lua $K checkpoint=$tmp/k2.ckpt checkpoint_every=3333 out=$tmp/k2.csv > $tmp/out 2> $tmp/err; rc1=$?
+[ -e $tmp/k2.csv.tmp ] && [ ! -e $tmp/k2.csv ]; left=$?
+$AS $tmp/kk.lua resume=$tmp/k2.ckpt checkpoint=$tmp/k2.ckpt tmax=300 out=$tmp/k2.csv > $tmp/out 2> $tmp/err; rc=$?
+[ $rc1 = 130 ] && [ $left = 0 ] && joined k2
+ok $? "a second SIGINT in a run with checkpoint=: its rows left in the .tmp and joined by resume= (exit $rc1, .tmp left: $left, rc=$rc, $(diff $tmp/ref.csv $tmp/k2.csv | grep -c '^<') missing)"
+# a preparation a signal stopped without record_prep wrote out='s header
+# alone; resume= with that out= was refused as another run's rows
+# (a preparation of 10^6 steps, a second or more; the signal 0.25 s after the exec)
+Q="dt=2e-3 t_on=2000 tmax=2001"
+$AS scripts/model1.lua $Q out=$tmp/pr.ref > /dev/null 2>&1
+env --default-signal=INT $AS scripts/model1.lua $Q checkpoint=$tmp/pr.ckpt out=$tmp/pr.csv > $tmp/out 2> $tmp/err & pid=$!
+i=0; exe=$(readlink -f $AS)
+while [ $i -lt 2000 ] && [ "$(readlink /proc/$pid/exe 2>/dev/null)" != "$exe" ]; do i=$((i + 1)); done
+sleep 0.25; kill -INT $pid; wait $pid; rc1=$?
+rows=$(($(wc -l < $tmp/pr.csv) - 2))
+$AS scripts/model1.lua $Q resume=$tmp/pr.ckpt checkpoint=$tmp/pr.ckpt out=$tmp/pr.csv > $tmp/out 2> $tmp/err; rc=$?
+[ $rc1 = 130 ] && [ $rows = 0 ] && [ $rc = 0 ] && cmp -s $tmp/pr.ref $tmp/pr.csv
+ok $? "a preparation stopped by SIGINT (no record_prep: out= the header alone), resumed with that out=: the uninterrupted rows (exit $rc1, $rows rows, then rc=$rc: $(head -c 120 $tmp/err))"
 # the first milliseconds of the program, while the outputs are examined
 # and opened (a Ctrl-C there was lost when the library asked sh, whose
 # system() ignores SIGINT while its child runs): the run is interrupted or

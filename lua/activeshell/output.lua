@@ -57,7 +57,8 @@ function O.csv(path, columns, opts)
     bytes, hash = bytes + #text, core.fnv1a(text, hash)
   end
   local rec = { path = path, rows = 0 }
-  local left, copied -- rec:leave_on_abort's text; rec:resume's rows written (or kept)
+  local left, copied -- rec:leave_on_abort's text; rec:resume's rows written
+  local synced -- rec:sync ran: a checkpoint holds where these rows were (or kept)
   local last
   if keep then
     -- the .tmp's first keep.bytes bytes must be those (this series' header
@@ -160,6 +161,7 @@ function O.csv(path, columns, opts)
     util.colon("rec:sync", self, rec)
     if not f then util.error(("output '%s': rec:sync after the file was closed"):format(path), { path = path }) end
     f:fsync()
+    synced = true
     return { bytes = bytes, fnv = ("%016x"):format(hash), rows = self.rows }
   end
   function rec.close(self)
@@ -180,14 +182,20 @@ function O.csv(path, columns, opts)
     left = text
   end
   -- abandoned (an error, a second signal, the end of the program): the
-  -- temporary file goes (but for rec:leave_on_abort), the final name is
-  -- never touched
+  -- temporary file goes (but for rec:leave_on_abort, and once rec:sync has
+  -- run: a checkpoint then holds what these rows were, and resume= joins
+  -- them, as a killed run's; a second SIGINT threw away every row a
+  -- checkpoint stood over, and the resumed file began at its time), the
+  -- final name is never touched
   function rec.abort(self)
     util.colon("rec:abort", self, rec)
     if not f then return end
     local w = f
     f = nil
-    if left == nil then return w:abort() end
+    if left == nil then
+      if synced then return w:leave() end
+      return w:abort()
+    end
     if copied then return w:leave() end
     -- (checked and atomic: a new file renamed over the .tmp, under its
     -- lock; with a plain io.open a full disk lost them silently). A

@@ -69,6 +69,17 @@ function P.verbosity(a)
   return (a and a.verbosity) or rawget(_G, "ACTIVESHELL_VERBOSITY") or 1
 end
 
+-- The t0 of a row hook (period, from origin: the time the uninterrupted
+-- run installed it) put on a resumed shell: its marks not yet recorded.
+-- A mark fires at the first step that reaches it, so one at the state's
+-- own time was recorded, unless that state is origin itself, the hook's
+-- install, whose mark fires at the next step (a resume= from the
+-- switch's checkpoint lacked the row at t_on + dt).
+local function resumed_t0(s, period, origin)
+  if s.t < origin + 0.5 * s.dt then return origin end
+  return P.first_mark(s, period, origin)
+end
+
 -- Prepares the swollen state: ground state, pressure p0, run to t_on. With
 -- o.prep a file name, the state is computed once, saved there, and loaded
 -- by every later run that asks for the same preparation (a sweep's points).
@@ -154,7 +165,7 @@ local function prepare(o, strict, from)
     o.rec:row(s:observe())
     -- (a preparation resumed: rows on its marks, k every)
     rec_id = s:on("after_step", function(sh) o.rec:row(sh:observe()) end,
-      { period = o.every or 0.5, t0 = from and P.first_mark(s, o.every or 0.5) or s.t, name = "csv" })
+      { period = o.every or 0.5, t0 = from and resumed_t0(s, o.every or 0.5, 0) or s.t, name = "csv" })
   end
   local reason, st
   do
@@ -346,6 +357,7 @@ function P.first_mark(s, period, origin)
   return origin + k * period
 end
 
+
 -- A callback's name as one word of the result line: a space, "=", "%" or
 -- a control character as %XX, an empty name as "" (a stop named "my stop"
 -- made the result line refuse it, after the whole run).
@@ -480,7 +492,15 @@ function P.run(name, rule, a, setup)
   local earlier, earlier_cut, keep
   if a.out ~= "" and a.resume ~= "" then
     local tmp = a.out .. ".tmp"
-    if util.is_file(tmp) then
+    -- a .tmp whose bytes out= begins with is the part of its copy that a
+    -- resume= killed while copying out='s rows left (a cut prefix): out=
+    -- holds all of it and more (the .tmp was taken over the whole out=,
+    -- its rows lost, or refused by the record)
+    local copying = util.is_file(tmp) and util.is_file(a.out) and (function()
+      local part, whole = util.read_file(tmp, "output"), util.read_file(a.out, "output")
+      return #part <= #whole and whole:sub(1, #part) == part
+    end)()
+    if util.is_file(tmp) and not copying then
       local loaded, _, states = pcall(ckpt.load, a.resume)
       local paper_state = loaded and type(states) == "table" and type(states.paper) == "table" and states.paper or {}
       local mark = paper_state.out
@@ -521,9 +541,17 @@ function P.run(name, rule, a, setup)
   -- resume= starts from are kept (they were replaced by the continuation's);
   -- a file of this series without that state's row is another run's (a
   -- killed run's PATH.tmp: its rows before that time, flushed with each save)
-  local function keep_rows(from)
+  local function keep_rows(from, preparing)
     if not rec or keep then return end -- (keep: the .tmp's rows, checked, are there)
-    if rec:resume(earlier, from:observe(), earlier_cut) == false then
+    local got = rec:resume(earlier, from:observe(), earlier_cut)
+    -- a preparation a signal stopped without record_prep wrote no row (its
+    -- file is the header alone): nothing to join, the rows start at t_on
+    -- (it was refused, as another run's)
+    local after_header = got == false and earlier:match("^[^\n]*\n[^\n]*\n()")
+    if after_header and after_header > #earlier and preparing and not a.record_prep then
+      return
+    end
+    if got == false then
       util.usage(("out=%s holds this series but no row at the state resume=%s starts from (t=%.17g): another run's rows would be joined to this one's; give out= a new name or remove the file"):format(
         util.printable(a.out), util.printable(a.resume), from.t))
     end
@@ -553,7 +581,7 @@ function P.run(name, rule, a, setup)
     end
     if preparing then
       resumed = false
-      keep_rows(preparing)
+      keep_rows(preparing, true)
       s, reason, st = prepare(a, false, preparing)
     else
       s, states = got, st_or
@@ -649,7 +677,7 @@ function P.run(name, rule, a, setup)
       own[s:on("after_step", function(sh)
         local ok, err = pcall(rec.row, rec, sh:observe())
         if not ok then failed = err; return true end
-      end, { period = a.every, t0 = resumed and P.first_mark(s, a.every, run.t_on) or s.t, name = "csv" })] = true -- (a resumed run's rows at the run's marks)
+      end, { period = a.every, t0 = resumed and resumed_t0(s, a.every, run.t_on) or s.t, name = "csv" })] = true -- (a resumed run's rows at the run's marks)
     end
     -- what resume= needs besides the rule: the run's model and its p, its
     -- arguments, and (in the last save) how it ended
