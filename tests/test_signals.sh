@@ -201,6 +201,32 @@ rows=$(($(wc -l < $tmp/pr.csv) - 2))
 $AS scripts/model1.lua $Q resume=$tmp/pr.ckpt checkpoint=$tmp/pr.ckpt out=$tmp/pr.csv > $tmp/out 2> $tmp/err; rc=$?
 [ $rc1 = 130 ] && [ $rows = 0 ] && [ $rc = 0 ] && cmp -s $tmp/pr.ref $tmp/pr.csv
 ok $? "a preparation stopped by SIGINT (no record_prep: out= the header alone), resumed with that out=: the uninterrupted rows (exit $rc1, $rows rows, then rc=$rc: $(head -c 120 $tmp/err))"
+# A SIGINT between the preparation's end and the run's first step (here
+# in setup): the run stopped at once, its rule's K set, and its end row was
+# left out by "s.t >= t_on", the prepared t being 499.99999999969 for
+# t_on=500: out= held no row of the state its checkpoint holds, and
+# resume= refused it as another run's ("no row at the state resume=
+# starts from", found by the signal stress: INT2 at the preparation's end)
+cat > $tmp/sw.lua <<'LUA'
+local a = shell.paper.args()
+shell.paper.run("model1", shell.models.model1 {}, a, function(s, run)
+  if os.getenv("AS_TEST_SETUP_INT") and not run.resumed then
+    local f = io.open("/proc/self/stat"); local pid = f:read("a"):match("^(%d+)"); f:close()
+    os.execute("(sleep 0.05; kill -INT " .. pid .. ") &")
+    local c = os.clock(); while os.clock() - c < 1 do end -- (the signal comes in setup)
+  end
+end)
+LUA
+W="p=0.05 dt=0.01 tmax=700"
+for rp in false true; do
+    $AS scripts/model1.lua $W record_prep=$rp out=$tmp/sw_$rp.ref > $tmp/sw.out 2>&1
+    ref_hash=$(grep -o 'hash=[0-9a-f]*' $tmp/sw.out)
+    AS_TEST_SETUP_INT=1 $AS $tmp/sw.lua $W record_prep=$rp checkpoint=$tmp/sw_$rp.ckpt out=$tmp/sw_$rp.csv > /dev/null 2>&1; rc1=$?
+    $AS $tmp/sw.lua $W record_prep=$rp resume=$tmp/sw_$rp.ckpt checkpoint=$tmp/sw_$rp.ckpt out=$tmp/sw_$rp.csv > $tmp/sw.out 2> $tmp/err; rc=$?
+    [ $rc1 = 130 ] && [ $rc = 0 ] && [ "$(grep -o 'hash=[0-9a-f]*' $tmp/sw.out)" = "$ref_hash" ] &&
+        [ "$(diff $tmp/sw_$rp.ref $tmp/sw_$rp.csv | grep -c '^<')" = 0 ] && [ "$(diff $tmp/sw_$rp.ref $tmp/sw_$rp.csv | grep -c '^>')" -le 1 ]
+    ok $? "a SIGINT before the run's first step (record_prep=$rp): resume= with that out= has the uninterrupted rows and hash (exit $rc1, then rc=$rc: $(head -c 120 $tmp/err))"
+done
 # the first milliseconds of the program, while the outputs are examined
 # and opened (a Ctrl-C there was lost when the library asked sh, whose
 # system() ignores SIGINT while its child runs): the run is interrupted or

@@ -624,6 +624,7 @@ function P.run(name, rule, a, setup)
     io.stderr:write(("activeshell: interrupted during the preparation at t=%g; %s holds that state (no rule; resume= goes on from it)\n"):format(
       s.t, util.printable(a.checkpoint)))
   end
+  local switched = reason == "tmax" -- the run after the switch began (its t_on row written)
   if reason == "tmax" then -- prepared: switch the rule on, step the pressure
     if not resumed then -- (a resumed run's pressure, dynamics and rule are its file's)
       s.pressure = a.p
@@ -761,7 +762,11 @@ function P.run(name, rule, a, setup)
   if rec then
     -- (a preparation a signal stopped is recorded only with record_prep:
     -- its end state was a row of a file that starts at t_on)
-    if reason ~= "interrupted" or s.t >= a.t_on or a.record_prep then rec:row(s:observe()) end
+    -- (switched, not s.t >= t_on: the prepared t is t_on to rounding,
+    -- 499.99999999969 for 500 at dt=0.01, and a run a signal stopped
+    -- before its first step, its rule's K already set, wrote no row of the
+    -- state its checkpoint holds: resume= refused the out= as another run's)
+    if reason ~= "interrupted" or switched or a.record_prep then rec:row(s:observe()) end
     rec:close()
   end
   local o = s:observe()
