@@ -227,6 +227,41 @@ for rp in false true; do
         [ "$(diff $tmp/sw_$rp.ref $tmp/sw_$rp.csv | grep -c '^<')" = 0 ] && [ "$(diff $tmp/sw_$rp.ref $tmp/sw_$rp.csv | grep -c '^>')" -le 1 ]
     ok $? "a SIGINT before the run's first step (record_prep=$rp): resume= with that out= has the uninterrupted rows and hash (exit $rc1, then rc=$rc: $(head -c 120 $tmp/err))"
 done
+# a second SIGINT after the checkpoint of a preparation a signal stopped
+# (its Lua code stopped before out= was closed): rec:abort removed the
+# .tmp, never synced for that checkpoint, and the resumed out= began at
+# its time, the preparation's rows lost. They are now synced and
+# recorded with it, left in the .tmp and joined
+cat > $tmp/p2.lua <<'LUA'
+local a = shell.paper.args()
+local core, ck = require "activeshell.core", require "activeshell.checkpoint"
+local function self_int(delay)
+  local f = io.open("/proc/self/stat"); local pid = f:read("a"):match("^(%d+)"); f:close()
+  os.execute(("(sleep %s; kill -INT %s) &"):format(delay, pid))
+end
+local globe, fired = core.globe, false
+core.globe = function(...) -- (a hook of the preparation's: the first SIGINT at t = 100)
+  local s = globe(...)
+  s:on("after_step", function(sh) if sh.t >= 100 and not fired then fired = true; self_int(0.05) end end,
+    { period = 1, name = "killer" })
+  return s
+end
+local save = ck.save
+ck.save = function(s, ...) -- (the second once the preparation's checkpoint is written)
+  local r = table.pack(save(s, ...))
+  if s.t < 500 then self_int(0.1); while true do end end
+  return table.unpack(r, 1, r.n)
+end
+shell.paper.run("model1", shell.models.model1 {}, a)
+LUA
+for rp in false true; do
+    $AS $tmp/p2.lua $W record_prep=$rp checkpoint=$tmp/p2_$rp.ckpt out=$tmp/p2_$rp.csv > /dev/null 2>&1; rc1=$?
+    [ -e $tmp/p2_$rp.csv.tmp ]; left=$?
+    $AS scripts/model1.lua $W record_prep=$rp resume=$tmp/p2_$rp.ckpt checkpoint=$tmp/p2_$rp.ckpt out=$tmp/p2_$rp.csv > $tmp/sw.out 2> $tmp/err; rc=$?
+    [ $rc1 = 130 ] && [ $left = 0 ] && [ $rc = 0 ] && [ ! -e $tmp/p2_$rp.csv.tmp ] &&
+        [ "$(diff $tmp/sw_$rp.ref $tmp/p2_$rp.csv | grep -c '^<')" = 0 ] && [ "$(diff $tmp/sw_$rp.ref $tmp/p2_$rp.csv | grep -c '^>')" -le 1 ]
+    ok $? "a second SIGINT after a stopped preparation's checkpoint (record_prep=$rp): its rows left in the .tmp and joined ($rc1, .tmp left: $left, rc=$rc, $(diff $tmp/sw_$rp.ref $tmp/p2_$rp.csv | grep -c '^<') missing)"
+done
 # the first milliseconds of the program, while the outputs are examined
 # and opened (a Ctrl-C there was lost when the library asked sh, whose
 # system() ignores SIGINT while its child runs): the run is interrupted or

@@ -617,10 +617,16 @@ function P.run(name, rule, a, setup)
     -- holds where the run stopped (the preparation's state, no rule yet;
     -- shell.load reads it)
     -- (resume= goes on with the preparation: the run table says so)
+    -- (the rows so far synced and recorded, as with the run's saves: a
+    -- second SIGINT after this save stopped the Lua code and rec:abort
+    -- removed the .tmp, the preparation's rows lost; now they are left
+    -- there, checked and joined by resume=)
     local args = run_args(a)
+    local mark = false
+    if rec then mark = rec:sync() end
     require("activeshell.checkpoint").save(s, a.checkpoint, {
       run = { state = function() return { model = name, p = a.p, preparing = true } end },
-      paper = { state = function() return { args = args, status = "interrupted" } end } })
+      paper = { state = function() return { args = args, status = "interrupted", out = mark } end } })
     io.stderr:write(("activeshell: interrupted during the preparation at t=%g; %s holds that state (no rule; resume= goes on from it)\n"):format(
       s.t, util.printable(a.checkpoint)))
   end
