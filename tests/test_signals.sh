@@ -262,6 +262,32 @@ for rp in false true; do
         [ "$(diff $tmp/sw_$rp.ref $tmp/p2_$rp.csv | grep -c '^<')" = 0 ] && [ "$(diff $tmp/sw_$rp.ref $tmp/p2_$rp.csv | grep -c '^>')" -le 1 ]
     ok $? "a second SIGINT after a stopped preparation's checkpoint (record_prep=$rp): its rows left in the .tmp and joined ($rc1, .tmp left: $left, rc=$rc, $(diff $tmp/sw_$rp.ref $tmp/p2_$rp.csv | grep -c '^<') missing)"
 done
+# a resume= of a run that ended steady wrote its first save (before the
+# run) without that end: killed before its last save, it left a
+# checkpoint the next resume= ran on from, to the next check (t=1392,
+# not 1391; the signal stress: RKILL at result)
+cat > $tmp/ks.lua <<'LUA'
+local a = shell.paper.args()
+local ck = require "activeshell.checkpoint"
+local save, n = ck.save, 0
+ck.save = function(...) -- (killed right after its first save)
+  local r = table.pack(save(...))
+  n = n + 1
+  if n == 1 then
+    local f = io.open("/proc/self/stat"); local pid = f:read("a"):match("^(%d+)"); f:close()
+    os.execute("kill -KILL " .. pid)
+  end
+  return table.unpack(r, 1, r.n)
+end
+shell.paper.run("model1", shell.models.model1 {}, a)
+LUA
+S="p=0.05 dt=0.01 tmax=2500"
+end_of() { grep -o 'status=[a-z]* .* t=[0-9.]* steps=[0-9]*' "$1"; grep -o 'hash=[0-9a-f]*' "$1"; }
+$AS scripts/model1.lua $S checkpoint=$tmp/ks.ckpt > $tmp/ks.ref 2>&1
+$AS $tmp/ks.lua $S resume=$tmp/ks.ckpt checkpoint=$tmp/ks.ckpt > /dev/null 2>&1; rc1=$?
+$AS scripts/model1.lua $S resume=$tmp/ks.ckpt checkpoint=$tmp/ks.ckpt > $tmp/ks.out 2>&1; rc=$?
+[ $rc1 = 137 ] && [ $rc = 0 ] && grep -q 'status=steady' $tmp/ks.ref && [ "$(end_of $tmp/ks.out | sed 's/wall_s=[^ ]* //')" = "$(end_of $tmp/ks.ref | sed 's/wall_s=[^ ]* //')" ]
+ok $? "a resume= of a run that ended steady, killed after its first save, resumed again: the same end (exit $rc1, then $(grep -o 't=[0-9.]* steps=[0-9]*' $tmp/ks.out))"
 # the first milliseconds of the program, while the outputs are examined
 # and opened (a Ctrl-C there was lost when the library asked sh, whose
 # system() ignores SIGINT while its child runs): the run is interrupted or

@@ -699,8 +699,13 @@ function P.run(name, rule, a, setup)
       for k, v in pairs(run) do if k ~= "resumed" then saved[k] = v end end
       return saved
     end }, paper = { state = function()
-      return { args = args, status = ended, stopped_by = ended_by, vtol = a.vtol, settle = a.settle,
-        callbacks = callbacks_of(s, own), out = out_mark }
+      -- (a resumed run that ended steady or stopped: that end from its
+      -- first save on; the save before the run said none, and a resume=
+      -- killed between it and its last save left a file that ran on to
+      -- the next check, t=1392 for 1391)
+      local done = ended_steady or {}
+      return { args = args, status = ended or done.status, stopped_by = ended_by or done.stopped_by, vtol = a.vtol,
+        settle = a.settle, callbacks = callbacks_of(s, own), out = out_mark }
     end } }
     if a.checkpoint ~= "" then
       sync_rows() -- (the rows with the save, as below)
