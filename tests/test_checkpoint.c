@@ -651,6 +651,36 @@ static void test_hook_states(void)
         as_free(e);
         as_free(c);
     }
+    /* the same times matched wherever they are: two hooks of one name
+     * installed again in the other order (the one whose at= had fired
+     * found no saved state after its partner's, and fired again) */
+    {
+        as_shell *c = globe(5, 6), *e = NULL;
+        as_set_dynamics(c, &dy);
+        long cx[2] = {0};
+        as_add_hook(c, AS_HOOK_BEFORE_FORCE, at(0.02), count_hook, &cx[0], NULL, 0, "hook");
+        as_add_hook(c, AS_HOOK_BEFORE_FORCE, at(0.5), count_hook, &cx[1], NULL, 0, "hook");
+        d.max_steps = 7;
+        as_run(c, &d, NULL);
+        long fired = cx[0];
+        void *cbuf;
+        size_t clen;
+        rc = as_save_mem(c, NULL, 0, &cbuf, &clen, err, sizeof err);
+        rc |= as_load_mem(&e, cbuf, clen, NULL, NULL, err, sizeof err);
+        if (!rc) {
+            as_add_hook(e, AS_HOOK_BEFORE_FORCE, at(0.5), count_hook, &cx[1], NULL, 0, "hook");
+            as_add_hook(e, AS_HOOK_BEFORE_FORCE, at(0.02), count_hook, &cx[0], NULL, 0, "hook");
+            as_restore_watches(e, err, sizeof err);
+            d.max_steps = 1;
+            as_run(e, &d, NULL);
+        }
+        ok(!rc && fired == 1 && cx[0] == 1 && cx[1] == 0,
+           "the same times wherever they are: two hooks installed again in the other order, the at= not again (%ld calls)",
+           cx[0]);
+        free(cbuf);
+        as_free(e);
+        as_free(c);
+    }
     /* a load, then a save before any step writes the states that wait */
     as_load_mem(&b, buf, len, NULL, NULL, err, sizeof err);
     void *again;

@@ -1007,8 +1007,9 @@ static int same_shape(const as_trigger *a, const as_trigger *b)
 }
 
 /* Each live hook takes the trigger state of a saved one of the same point,
- * name and shape, keeping the order of both: first those with the same
- * times (in order), then, between those, the rest by the first whose times
+ * name and shape: first those with the same times (the first such saved
+ * one not taken, wherever it is: a script may install them in another
+ * order), then, between those, in order, the rest by the first whose times
  * differ (protocol.constant's at= is the time it is installed: on a
  * resumed run, the file's). Its times and state are then the saved
  * hook's, so it fires as the hook of the run that never stopped (an at=
@@ -1043,7 +1044,10 @@ static int restore_hooks(as_shell *s, const stash *st)
                     end = match[m];
                     break;
                 }
-            for (int k = j; k < end; k++) {
+            /* (the same times wherever they are: two hooks of one name
+             * installed again in the other order matched in order only,
+             * and an at= that had fired took no state and fired again) */
+            for (int k = pass == 0 ? 0 : j; k < end; k++) {
                 const saved_hook *h = &st->h[k];
                 if (taken[k] || h->point != live[i]->type || strcmp(h->name, live[i]->name) ||
                     !(pass == 0 ? same_trigger(h->trigger, live[i]->trigger) : same_shape(h->trigger, live[i]->trigger)))
