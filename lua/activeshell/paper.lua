@@ -69,6 +69,16 @@ function P.verbosity(a)
   return (a and a.verbosity) or rawget(_G, "ACTIVESHELL_VERBOSITY") or 1
 end
 
+-- The error a second SIGINT or SIGTERM raises to stop the Lua code
+-- (src/app/signals.c: {message = "interrupted!"}): a pcall of the run's
+-- own (a row, a sync, a save) passes it on, never taking it for that
+-- call's failure (a second SIGINT during a periodic save ended the run
+-- "stopped" by the checkpoint, its result line printed)
+local function passed_on(ok, err)
+  if not ok and type(err) == "table" and rawget(err, "message") == "interrupted!" then error(err, 0) end
+  return ok, err
+end
+
 -- The t0 of a row hook (period, from origin: the time the uninterrupted
 -- run installed it) put on a resumed shell: its marks not yet recorded.
 -- A mark fires at the first step that reaches it, so one at the state's
@@ -682,7 +692,7 @@ function P.run(name, rule, a, setup)
     if rec then
       rec:row(s:observe())
       own[s:on("after_step", function(sh)
-        local ok, err = pcall(rec.row, rec, sh:observe())
+        local ok, err = passed_on(pcall(rec.row, rec, sh:observe()))
         if not ok then failed = err; return true end
       end, { period = a.every, t0 = resumed and resumed_t0(s, a.every, run.t_on) or s.t, name = "csv" })] = true -- (a resumed run's rows at the run's marks)
     end
@@ -716,14 +726,14 @@ function P.run(name, rule, a, setup)
           -- in out='s PATH.tmp, where resume= finds them
           -- (synced: a machine's crash after the save loses none of them)
           if rec then
-            local ok, err = pcall(sync_rows)
+            local ok, err = passed_on(pcall(sync_rows))
             if not ok then failed = err; return true end
           end
           -- a failed save (a full disk; a field a callback put inside one
           -- of run's tables) threw away the CSV and the result line: the
           -- run stops here and keeps both, as a failed last save does (the
           -- file keeps the save before, whole)
-          local ok, err = pcall(ckpt.save, sh, a.checkpoint, objects)
+          local ok, err = passed_on(pcall(ckpt.save, sh, a.checkpoint, objects))
           if not ok then save_failed = explain(err); return true end
         end, { every = a.checkpoint_every, name = "checkpoint" })] = true
       end
@@ -763,10 +773,10 @@ function P.run(name, rule, a, setup)
     -- (after a periodic save failed, none: the file keeps the one before)
     if a.checkpoint ~= "" and reason ~= "diverged" and not save_failed then
       if rec then
-        local ok, err = pcall(sync_rows)
+        local ok, err = passed_on(pcall(sync_rows))
         if not ok then rec:abort(); error(err, 0) end
       end
-      local ok, err = pcall(ckpt.save, s, a.checkpoint, objects)
+      local ok, err = passed_on(pcall(ckpt.save, s, a.checkpoint, objects))
       if not ok then save_failed = explain(err) end
     end
   end
