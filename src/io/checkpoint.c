@@ -501,6 +501,17 @@ static const unsigned char *take(rbuf *r, size_t len)
     return p;
 }
 
+/* A name of nl bytes (nl below its room, checked by the caller) into dst,
+ * NUL-terminated: 0, or -1 when the file ends first or it holds a NUL. */
+static int get_name(rbuf *r, unsigned nl, char *dst)
+{
+    const unsigned char *name = take(r, nl);
+    if (!name || memchr(name, 0, nl)) return -1;
+    memcpy(dst, name, nl);
+    dst[nl] = 0;
+    return 0;
+}
+
 static uint64_t get_u64(rbuf *r)
 {
     const unsigned char *c = take(r, 8);
@@ -741,10 +752,7 @@ static const char *read_watches(rbuf *rp, size_t nsz, stash **stp)
         if (rp->short_read || w->quantity < 0 || w->quantity >= AS_Q_COUNT || !isfinite(w->threshold) ||
             w->initial > 1 || w->primed > 1 || nl >= sizeof w->name)
             return "watch";
-        const unsigned char *name = take(rp, nl);
-        if (!name || memchr(name, 0, nl)) return "watch name";
-        memcpy(w->name, name, nl);
-        w->name[nl] = 0;
+        if (get_name(rp, nl, w->name)) return "watch name";
         const char *e = get_trigger(rp, &w->trigger, 0);
         if (e) {
             if (!strcmp(e, "out of memory")) {
@@ -784,10 +792,7 @@ static const char *read_hooks(rbuf *rp, stash **stp, long step)
         unsigned nl = get_u8(rp);
         if (rp->short_read || (h->point != AS_CB_BEFORE_FORCE && h->point != AS_CB_AFTER_STEP) || nl >= sizeof h->name)
             return "hook";
-        const unsigned char *name = take(rp, nl);
-        if (!name || memchr(name, 0, nl)) return "hook name";
-        memcpy(h->name, name, nl);
-        h->name[nl] = 0;
+        if (get_name(rp, nl, h->name)) return "hook name";
         const char *e = get_trigger(rp, &h->trigger, 0);
         if (e) return strcmp(e, "out of memory") ? e : OOM;
     }
