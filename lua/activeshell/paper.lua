@@ -506,11 +506,11 @@ function P.run(name, rule, a, setup)
     -- resume= killed while copying out='s rows left (a cut prefix): out=
     -- holds all of it and more (the .tmp was taken over the whole out=,
     -- its rows lost, or refused by the record)
-    local copying = util.is_file(tmp) and util.is_file(a.out) and (function()
-      local part, whole = util.read_file(tmp, "output"), util.read_file(a.out, "output")
-      return #part <= #whole and whole:sub(1, #part) == part
-    end)()
-    if util.is_file(tmp) and not copying then
+    local has_tmp = util.is_file(tmp)
+    local whole = util.is_file(a.out) and util.read_file(a.out, "output") or nil
+    local part = has_tmp and whole and util.read_file(tmp, "output") or nil
+    if part and #part <= #whole and whole:sub(1, #part) == part then has_tmp = false end
+    if has_tmp then
       local loaded, _, states = pcall(ckpt.load, a.resume)
       local paper_state = loaded and type(states) == "table" and type(states.paper) == "table" and states.paper or {}
       local mark = paper_state.out
@@ -520,10 +520,10 @@ function P.run(name, rule, a, setup)
       elseif type(mark) == "table" and math.tointeger(mark.bytes) and type(mark.fnv) == "string" then
         keep = { bytes = math.tointeger(mark.bytes), fnv = mark.fnv }
       else
-        earlier, earlier_cut = util.read_file(tmp, "output"), true
+        earlier, earlier_cut = part or util.read_file(tmp, "output"), true
       end
-    elseif util.is_file(a.out) then
-      earlier, earlier_cut = util.read_file(a.out, "output"), false
+    elseif whole then
+      earlier, earlier_cut = whole, false
     end
   end
   if keep then
