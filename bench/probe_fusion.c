@@ -11,9 +11,20 @@
  *       bench/probe_fusion.c -o /tmp/probe_fusion -lm && /tmp/probe_fusion 1
  * With -DRSQRT the tangents take 1/L from vrsqrt14pd and two Newton steps
  * instead of a square root and a division (add -ffp-contract=fast to
- * contract them into FMA).
+ * contract them into FMA). With -DFMA_ADDS the quadrilaterals' cross
+ * products make their differences as -(b * 1) + a, the same bits on the
+ * FMA pipes, which an add-bound loop would leave idle.
  */
 #define AS_LEVEL 4
+#ifdef FMA_ADDS
+#include <immintrin.h>
+static inline __attribute__((always_inline)) __m512d one_opaque(void) {
+    __m512d one = _mm512_set1_pd(1.0);
+    __asm__("" : "+v"(one)); /* so that the product is not folded back into a subtraction */
+    return one;
+}
+#define AS_CROSS_DIFF(a, b) ((as_vd)_mm512_fnmadd_pd((__m512d)(b), one_opaque(), (__m512d)(a)))
+#endif
 #include "quad_v.h"
 #include "simd.h"
 #include <immintrin.h>

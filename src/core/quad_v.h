@@ -16,6 +16,12 @@
  * d' = q/2 - w/4, and the four shares are N - U, N - V, N + U, N + V with
  * N = (hp/2) p x q, U = (hp/4) w x q, V = (hp/4) w x p: the centre drops
  * out, 60 operations a quad instead of 84 (docs/performance-history.md). */
+/* a - b in the cross products (bench/probe_fusion.c -DFMA_ADDS times them
+ * issued to the FMA pipes instead: no faster, docs/performance.md) */
+#ifndef AS_CROSS_DIFF
+#define AS_CROSS_DIFF(a, b) ((a) - (b))
+#endif
+
 AS_VINLINE void quad_v(const as_vd x0[3], const as_vd x0n[3], const as_vd x1[3], const as_vd x1n[3], double hp,
                        as_vd A[3], as_vd B[3], as_vd C[3], as_vd D[3])
 {
@@ -24,9 +30,10 @@ AS_VINLINE void quad_v(const as_vd x0[3], const as_vd x0n[3], const as_vd x1[3],
         p[i] = x1n[i] - x0[i], q[i] = x1[i] - x0n[i];
         ph[i] = (0.5 * hp) * p[i], wq[i] = (0.25 * hp) * ((x0[i] - x0n[i]) + (x1n[i] - x1[i]));
     }
-    as_vd N[3] = {ph[1] * q[2] - ph[2] * q[1], ph[2] * q[0] - ph[0] * q[2], ph[0] * q[1] - ph[1] * q[0]};
-    as_vd U[3] = {wq[1] * q[2] - wq[2] * q[1], wq[2] * q[0] - wq[0] * q[2], wq[0] * q[1] - wq[1] * q[0]};
-    as_vd V[3] = {wq[1] * p[2] - wq[2] * p[1], wq[2] * p[0] - wq[0] * p[2], wq[0] * p[1] - wq[1] * p[0]};
+#define AS_CROSS(u, v) {AS_CROSS_DIFF(u[1] * v[2], u[2] * v[1]), AS_CROSS_DIFF(u[2] * v[0], u[0] * v[2]), \
+                        AS_CROSS_DIFF(u[0] * v[1], u[1] * v[0])}
+    as_vd N[3] = AS_CROSS(ph, q), U[3] = AS_CROSS(wq, q), V[3] = AS_CROSS(wq, p);
+#undef AS_CROSS
     for (int i = 0; i < 3; i++) A[i] = N[i] - U[i], B[i] = N[i] - V[i], C[i] = N[i] + U[i], D[i] = N[i] + V[i];
 }
 
