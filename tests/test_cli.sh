@@ -381,6 +381,14 @@ $AS scripts/model1.lua resume=$tmp/o2.ckpt tmax=620 out=$tmp/o2.csv > /dev/null
 [ "$(diff $tmp/ow.csv $tmp/o2.csv | grep -c '^>')" = 1 ] && [ "$(diff $tmp/ow.csv $tmp/o2.csv | grep -c '^<')" = 0 ] &&
   diff $tmp/ow.csv $tmp/o2.csv | grep -q '^> 560.3,'
 ok $? "resume= split off the marks (t = 560.3): the whole run's rows and the split's once"
+# a published out= is checked against what the checkpoint recorded it held
+# (its length and FNV-1a): one with a row before the split edited was
+# joined by the split's row alone, the edited row kept
+$AS scripts/model1.lua dt=1e-2 tmax=560.3 out=$tmp/o5.csv checkpoint=$tmp/o5.ckpt > /dev/null
+sed -i '40s/,0\.05,/,0.0500000001,/' $tmp/o5.csv && cp $tmp/o5.csv $tmp/o5.before
+bad "resume= with a published out= whose row 40 was edited" "out=$tmp/o5.csv is not the rows of the run resume=$tmp/o5.ckpt holds up to its state: its first [0-9]* bytes are not the ones written by then" \
+  $AS scripts/model1.lua resume=$tmp/o5.ckpt tmax=620 out=$tmp/o5.csv
+cmp -s $tmp/o5.csv $tmp/o5.before && [ ! -e $tmp/o5.csv.tmp ]; ok $? "resume= refused for an edited out=: the file left as it was, no .tmp"
 $AS scripts/model1.lua resume=$tmp/o2.ckpt tmax=620 out=$tmp/o3.csv > /dev/null
 [ "$(sed -n 3p $tmp/o3.csv | cut -d, -f1)" = 560.3 ]; ok $? "resume= with a new out=: the continuation's rows only"
 cp $tmp/ow.csv $tmp/o4.csv

@@ -5,6 +5,22 @@ local O = {}
 
 local util = require "activeshell.util"
 
+-- O.unlike_record(text, mark) -> nil when text begins with the mark.bytes
+-- bytes whose FNV-1a is mark.fnv (what rec:sync said a file held), else
+-- why not, in words
+function O.unlike_record(text, mark)
+  util.check("output.unlike_record", "text", text, "string")
+  util.check("output.unlike_record", "mark", mark, "table")
+  util.check("output.unlike_record", "mark.bytes", mark.bytes, "integer")
+  util.check("output.unlike_record", "mark.fnv", mark.fnv, "string")
+  if #text < mark.bytes then return ("it has %d bytes, not the %d written by then"):format(#text, mark.bytes) end
+  local h = ("%016x"):format(require("activeshell.core").fnv1a(text:sub(1, mark.bytes)))
+  if h ~= mark.fnv then
+    return ("its first %d bytes are not the ones written by then (their FNV-1a is %s, not %s)"):format(mark.bytes, h,
+      util.printable(mark.fnv))
+  end
+end
+
 -- O.csv(path, columns) -> recorder with :row(values), :flush(), :close().
 -- columns: list of {name, meaning [, unit]}. The file starts with one
 -- comment line "# name: meaning [unit]; ..." (opts.note first; for
@@ -65,13 +81,8 @@ function O.csv(path, columns, opts)
     -- first): else they are another run's, or lost rows; the .tmp is left
     -- as it was
     local text = f:kept()
-    local why
-    if #text < keep.bytes then
-      why = ("it has %d bytes, not the %d written by then"):format(#text, keep.bytes)
-    elseif ("%016x"):format(core.fnv1a(text)) ~= keep.fnv then
-      why = ("its first %d bytes are not the ones written by then (their FNV-1a is %016x, not %s)"):format(keep.bytes,
-        core.fnv1a(text), util.printable(keep.fnv))
-    elseif text:sub(1, #header[1] + #header[2] + 2) ~= header[1] .. "\n" .. header[2] .. "\n" then
+    local why = O.unlike_record(text, keep)
+    if not why and text:sub(1, #header[1] + #header[2] + 2) ~= header[1] .. "\n" .. header[2] .. "\n" then
       why = "it starts with another header"
     end
     if why then

@@ -510,19 +510,38 @@ function P.run(name, rule, a, setup)
     local whole = util.is_file(a.out) and util.read_file(a.out, "output") or nil
     local part = has_tmp and whole and util.read_file(tmp, "output") or nil
     if part and #part <= #whole and whole:sub(1, #part) == part then has_tmp = false end
-    if has_tmp then
+    -- what the checkpoint says out= held at its save (rec:sync): false for
+    -- a run without out=, nil for a file older than the record
+    local mark
+    if has_tmp or whole then
       local loaded, _, states = pcall(ckpt.load, a.resume)
       local paper_state = loaded and type(states) == "table" and type(states.paper) == "table" and states.paper or {}
-      local mark = paper_state.out
+      mark = paper_state.out
+      if not (mark == false or type(mark) == "table" and math.tointeger(mark.bytes) and type(mark.fnv) == "string") then
+        mark = nil
+      end
+    end
+    if has_tmp then
       if mark == false then
         util.usage(("out=%s: '%s' holds rows, but the run resume=%s holds wrote no out=: they are another run's (left as they are); give out= another name, or remove it"):format(
           util.printable(a.out), util.printable(tmp), util.printable(a.resume)), { path = tmp })
-      elseif type(mark) == "table" and math.tointeger(mark.bytes) and type(mark.fnv) == "string" then
+      elseif mark then
         keep = { bytes = math.tointeger(mark.bytes), fnv = mark.fnv }
       else
         earlier, earlier_cut = part or util.read_file(tmp, "output"), true
       end
     elseif whole then
+      -- a published out= (the run stopped, or ended, and closed it) is
+      -- checked against the record too: it must begin with the bytes the
+      -- save held (the rows after them, the end's among them, are the
+      -- run's last; the join is at the state's row, as without a record)
+      if mark then
+        local why = output.unlike_record(whole, { bytes = math.tointeger(mark.bytes), fnv = mark.fnv })
+        if why then
+          util.usage(("out=%s is not the rows of the run resume=%s holds up to its state: %s (another run's, or rows changed); it is left as it is: give out= another name, or remove it"):format(
+            util.printable(a.out), util.printable(a.resume), why), { path = a.out })
+        end
+      end
       earlier, earlier_cut = whole, false
     end
   end
