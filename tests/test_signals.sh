@@ -188,6 +188,32 @@ $AS $tmp/k2.lua $K checkpoint=$tmp/k2.ckpt checkpoint_every=3333 out=$tmp/k2.csv
 $AS $tmp/kk.lua resume=$tmp/k2.ckpt checkpoint=$tmp/k2.ckpt tmax=300 out=$tmp/k2.csv > $tmp/out 2> $tmp/err; rc=$?
 [ $rc1 = 130 ] && [ $left = 0 ] && joined k2
 ok $? "a second SIGINT in a run with checkpoint=: its rows left in the .tmp and joined by resume= (exit $rc1, .tmp left: $left, rc=$rc, $(diff $tmp/ref.csv $tmp/k2.csv | grep -c '^<') missing)"
+# a second SIGINT in the middle of out='s close (after the file's close,
+# before its rename: the signal stress, INT2 at the run, 1 of 20) left the
+# writer to __gc, which removed the .tmp though the last checkpoint stood
+# over its rows: resume= wrote the continuation's alone. Rows synced for a
+# checkpoint are now left by every abort (util's w:keep_on_abort)
+cat > $tmp/k3.lua <<'LUA'
+local util = require "activeshell.util"
+local probe = util.open(os.getenv("AS_TEST_PROBE"))
+local W = getmetatable(probe).__index
+probe:abort()
+local close = W.close
+W.close = function(self)
+  if self.path:match("k3%.csv$") then -- (the interrupt's own error, as signals.c raises it)
+    self.f:close(); self.f = nil
+    error({ message = "interrupted!" })
+  end
+  return close(self)
+end
+local a = shell.paper.args()
+shell.paper.run("model1", shell.models.model1 { chi_c = a.chi_c }, a)
+LUA
+AS_TEST_PROBE=$tmp/probe $AS $tmp/k3.lua $K checkpoint=$tmp/k3.ckpt checkpoint_every=3333 out=$tmp/k3.csv > $tmp/out 2> $tmp/err; rc1=$?
+[ -e $tmp/k3.csv.tmp ] && [ ! -e $tmp/k3.csv ]; left=$?
+$AS $tmp/kk.lua resume=$tmp/k3.ckpt checkpoint=$tmp/k3.ckpt tmax=300 out=$tmp/k3.csv > $tmp/out 2> $tmp/err; rc=$?
+[ $rc1 != 0 ] && [ $left = 0 ] && joined k3
+ok $? "a second SIGINT in out='s close: its rows left in the .tmp and joined by resume= (exit $rc1, .tmp left: $left, rc=$rc, $(diff $tmp/ref.csv $tmp/k3.csv | grep -c '^<') missing)"
 # a preparation a signal stopped without record_prep wrote out='s header
 # alone; resume= with that out= was refused as another run's rows
 # (a preparation of 10^6 steps, a second or more; the signal 0.25 s after the exec)

@@ -172,6 +172,7 @@ function O.csv(path, columns, opts)
     util.colon("rec:sync", self, rec)
     if not f then util.error(("output '%s': rec:sync after the file was closed"):format(path), { path = path }) end
     f:fsync()
+    f:keep_on_abort() -- (also when its own close fails or is stopped)
     synced = true
     return { bytes = bytes, fnv = ("%016x"):format(hash), rows = self.rows }
   end

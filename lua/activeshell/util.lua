@@ -555,15 +555,26 @@ function Writer:close()
   return self.path
 end
 
--- w:abort(): the temporary file is removed, the final name never touched.
+-- w:abort(): the temporary file is removed, the final name never touched
+-- (but o.keep's, and once w:keep_on_abort() has run: left as it is).
 function Writer:abort()
   if self.done then return end
   self.done = true
   forget(self)
   if self.f then pcall(self.f.close, self.f) end
   self.f = nil
-  if not self.direct and not self.kept_bytes then os.remove(self.name) end -- (o.keep's: the rows it kept)
+  if not self.direct and not self.kept_bytes and not self.leave_tmp then os.remove(self.name) end
   if self.lock then self.lock:release() end
+end
+
+-- w:keep_on_abort(): the temporary file holds bytes that something else
+-- now refers to (paper.run's out=: rows a checkpoint recorded), so every
+-- abort from here on leaves it as a killed writer would: a failed write
+-- or close, and a close that a second signal stopped half-way, whose
+-- writer __gc then collected (it removed the .tmp: every row was lost).
+function Writer:keep_on_abort()
+  self.leave_tmp = true
+  return self
 end
 
 -- w:leave(): closed where it stands, the temporary file left as a killed
