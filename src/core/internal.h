@@ -387,6 +387,9 @@ int as_time_reached_at(const as_shell *s, double now, double t0);
 void as_callbacks_begin(as_shell *s);
 void as_callbacks_end(as_shell *s);
 void as_callbacks_free(as_shell *s);
+/* The same kinds in the same places and the same counts (every's n and
+ * phase, a period's length); the times may differ (triggers.c). */
+int as_trigger_same_shape(const as_trigger *a, const as_trigger *b);
 /* The network's arrays and the shell itself (network.c), without what the
  * run layer attached (callbacks, numerics, stash): as_free does both. */
 void as_network_free(as_shell *s);

@@ -1000,17 +1000,6 @@ static void copy_trigger_state(as_trigger *to, const as_trigger *from)
     copy_trigger_state(to->b, from->b);
 }
 
-/* The same kinds in the same places, and the same counts (every's n and
- * phase, a period's length); the times may differ. */
-static int same_shape(const as_trigger *a, const as_trigger *b)
-{
-    if (!a || !b) return a == b;
-    if (a->kind != b->kind) return 0;
-    if (a->kind == AS_TRIG_EVERY && (a->n != b->n || a->phase != b->phase)) return 0;
-    if (a->kind == AS_TRIG_PERIOD && a->period != b->period) return 0;
-    return same_shape(a->a, b->a) && same_shape(a->b, b->b);
-}
-
 /* Each live hook takes the trigger state of a saved one of the same point,
  * name and shape: first those with the same times (the first such saved
  * one not taken, wherever it is: a script may install them in another
@@ -1055,7 +1044,7 @@ static int restore_hooks(as_shell *s, const stash *st)
             for (int k = pass == 0 ? 0 : j; k < end; k++) {
                 const saved_hook *h = &st->h[k];
                 if (taken[k] || h->point != live[i]->type || strcmp(h->name, live[i]->name) ||
-                    !(pass == 0 ? same_trigger(h->trigger, live[i]->trigger) : same_shape(h->trigger, live[i]->trigger)))
+                    !(pass == 0 ? same_trigger(h->trigger, live[i]->trigger) : as_trigger_same_shape(h->trigger, live[i]->trigger)))
                     continue;
                 match[i] = k, taken[k] = 1, j = k + 1;
                 break;

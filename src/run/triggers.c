@@ -29,6 +29,15 @@ void as_trigger_free(as_trigger *t)
     free(t);
 }
 
+int as_trigger_same_shape(const as_trigger *a, const as_trigger *b)
+{
+    if (!a || !b) return a == b;
+    if (a->kind != b->kind) return 0;
+    if (a->kind == AS_TRIG_EVERY && (a->n != b->n || a->phase != b->phase)) return 0;
+    if (a->kind == AS_TRIG_PERIOD && a->period != b->period) return 0;
+    return as_trigger_same_shape(a->a, b->a) && as_trigger_same_shape(a->b, b->b);
+}
+
 /* depth, counted no further than limit + 1 (a tree that holds itself
  * would recurse for ever) */
 static int depth_to(const as_trigger *t, int limit)
