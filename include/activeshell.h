@@ -344,7 +344,8 @@ long long as_add_hook(as_shell *s, int point, as_trigger *trig, as_hook_fn fn, v
                       void (*free_ud)(void *), int needs, const char *name);
 long long as_add_watch(as_shell *s, int quantity, double threshold, int initial, as_trigger *trig,
                        as_watch_fn fn, void *ud, void (*free_ud)(void *), const char *name);
-int as_remove(as_shell *s, long long id); /* a hook or watch; AS_OK or AS_EINVAL */
+int as_remove(as_shell *s, long long id); /* a hook or watch; AS_OK or AS_EINVAL; a hook a callback removes
+                                             * is kept as removed for checkpoints (as_pending_hooks) */
 /* The live callbacks in order: as_callback_count, then as_callback_at(s, i)
  * for i below it; the k-th live watch (0-based) or NULL. The record is the
  * registry's own, in one array that moves, so the pointer is valid only
@@ -426,7 +427,9 @@ int as_export_npz(as_shell *s, const char *path);
  * hooks' trigger states are stored too (version 6): the same call puts
  * them back on the hooks re-created by then (by point, name and trigger
  * shape, in order), so an at= that fired before the save does not fire
- * again and a period keeps its marks. The
+ * again and a period keeps its marks; and so are the hooks a callback
+ * removed before the save (version 8: tombstones), so that one installed
+ * again is removed again at once. The
  * file carries a magic, a format version and an FNV-1a 64 checksum; it is
  * written to PATH.tmp, flushed and renamed onto PATH. A non-finite state
  * is not saved (AS_EINVAL), so a diverged run never replaces a good file;
@@ -435,7 +438,7 @@ int as_export_npz(as_shell *s, const char *path);
  * Errors: AS_EIO (open, write, rename), AS_EINVAL (not a checkpoint,
  * truncated, corrupted, other version, bad values), AS_ENOMEM; the message
  * goes to err. */
-#define AS_CHECKPOINT_VERSION 7 /* 2: fix_drift, 3: pole, 4: symmetry, 5: step_rest, 6: hook triggers, 7: an adaptive run's asked dt; older files still load */
+#define AS_CHECKPOINT_VERSION 8 /* 2: fix_drift, 3: pole, 4: symmetry, 5: step_rest, 6: hook triggers, 7: an adaptive run's asked dt, 8: removed hooks; older files still load */
 int as_save(const as_shell *s, const char *path, const void *extra, size_t extra_len, char *err,
             size_t errlen);
 /* *out: a new shell; *extra (malloc'ed, free it; NULL when empty) and
@@ -460,7 +463,12 @@ int as_pending_watches(const as_shell *s); /* watch states waiting, 0 if none */
  * period's length), keeping the order of both: those with the same times
  * first, then the rest, between those, by the first whose times differ;
  * its times and state become the saved one's. A hook with none starts
- * afresh. */
+ * afresh. The count holds the removed hooks too (version 8: those a
+ * callback or a trigger's predicate removed, not those removed between
+ * runs): one re-created that takes the state of a removed one is removed
+ * again at once, so it stays removed as in the run that never stopped. A hook removed, then installed again with the same point,
+ * name and trigger shape, counts once: its latest life; at most
+ * AS_TOMBSTONES_MAX (1024) removed hooks are kept, the newest. */
 int as_pending_hooks(const as_shell *s);
 uint64_t as_checksum(const void *data, size_t len); /* FNV-1a 64, as in the file */
 

@@ -700,7 +700,8 @@ static void test_hook_states(void)
             first = k;
     ok(first > 0, "the hooks' section found in the file");
     const struct { size_t off; unsigned char v; const char *want; } cases[] = {
-        {4, 7, "hook"}, {5, 60, "hook"}, {7, 0, "hook name"}, {0, 200, "hook count"}, {14, 99, "trigger kind"}};
+        {4, 7, "hook"}, {5, 60, "hook"}, {7, 0, "hook name"}, {0, 200, "hook count"}, {14, 99, "trigger kind"},
+        {58, 2, "hook removed flag"}}; /* (after "constant"'s at= tree: 42 bytes and two empty branches) */
     for (size_t k = 0; first && k < sizeof cases / sizeof *cases; k++) {
         memcpy(bad, buf, len);
         bad[first + cases[k].off] = cases[k].v;
@@ -728,6 +729,205 @@ static void test_hook_states(void)
     as_free(a);
 }
 
+/* Tombstones (format 8): hooks a callback removed during the run are
+ * saved as removed, and the same hooks installed again on the load are
+ * removed again at once: a one-shot at= that removed itself after it
+ * fired, an at= it removed before that one ever fired. One the caller
+ * removes between runs leaves none (its code does that again). A hook
+ * removed, then installed again with its point, name and shape, counts
+ * once (its latest life); a hook installed and removed many times leaves
+ * one; distinct names are capped at AS_TOMBSTONES_MAX. A removed flag
+ * other than 0 or 1 is refused, and a version-7 file (no flags) loads
+ * with its hooks live. */
+typedef struct once_ud {
+    long calls;
+    long long id, other; /* its own, to remove itself, and another's (0: none) */
+} once_ud;
+
+static int once_hook(as_shell *s, void *ud)
+{
+    once_ud *o = ud;
+    o->calls++;
+    as_remove(s, o->id);
+    if (o->other) as_remove(s, o->other);
+    return AS_HOOK_CONTINUE;
+}
+
+/* the hooks a "script" installs: a one-shot at 0.02 that removes itself
+ * and an at= 0.5 before it fires, and a period that stays */
+static void gone_hooks(as_shell *s, once_ud *once, long *calls)
+{
+    once->id = as_add_hook(s, AS_HOOK_BEFORE_FORCE, at(0.02), once_hook, once, NULL, 0, "once");
+    once->other = as_add_hook(s, AS_HOOK_BEFORE_FORCE, at(0.5), count_hook, &calls[0], NULL, 0, "never");
+    as_add_hook(s, AS_HOOK_AFTER_STEP, period(0.03, 0), count_hook, &calls[1], NULL, 0, "period");
+}
+
+static int saved_hooks(const as_shell *s, as_shell **loaded)
+{
+    void *buf;
+    size_t len;
+    char err[256];
+    *loaded = NULL;
+    int rc = as_save_mem(s, NULL, 0, &buf, &len, err, sizeof err);
+    if (!rc) rc = as_load_mem(loaded, buf, len, NULL, NULL, err, sizeof err);
+    if (!rc) free(buf);
+    return rc ? -2 : as_pending_hooks(*loaded);
+}
+
+/* fn(s) inside a pass over the callbacks, as a callback runs it: one step */
+typedef struct in_pass {
+    void (*fn)(as_shell *);
+} in_pass;
+
+static int in_pass_hook(as_shell *s, void *ud)
+{
+    ((in_pass *)ud)->fn(s);
+    return AS_HOOK_CONTINUE;
+}
+
+static void during_a_step(as_shell *s, void (*fn)(as_shell *))
+{
+    in_pass p = {fn};
+    long long id = as_add_hook(s, AS_HOOK_AFTER_STEP, NULL, in_pass_hook, &p, NULL, 0, "in_pass");
+    as_run_def d = {.tmax = INFINITY, .max_steps = 1};
+    as_run(s, &d, NULL);
+    as_remove(s, id); /* between runs: no tombstone */
+}
+
+static long sink;
+
+static void again_same_shape(as_shell *s)
+{
+    as_remove(s, as_add_hook(s, AS_HOOK_BEFORE_FORCE, at(0.02), count_hook, &sink, NULL, 0, "x"));
+    as_add_hook(s, AS_HOOK_BEFORE_FORCE, at(0.05), count_hook, &sink, NULL, 0, "x");
+}
+
+static void again_other_shape(as_shell *s)
+{
+    as_remove(s, as_add_hook(s, AS_HOOK_AFTER_STEP, NULL, count_hook, &sink, NULL, 0, "y"));
+    as_add_hook(s, AS_HOOK_AFTER_STEP, period(0.1, 0), count_hook, &sink, NULL, 0, "y");
+}
+
+static void churn(as_shell *s)
+{
+    for (int i = 0; i < 3000; i++)
+        as_remove(s, as_add_hook(s, AS_HOOK_AFTER_STEP, at(i * 0.01), count_hook, &sink, NULL, 0, "tick"));
+}
+
+static void many_names(as_shell *s)
+{
+    for (int i = 0; i < 1500; i++) {
+        char name[16];
+        snprintf(name, sizeof name, "h%d", i);
+        as_remove(s, as_add_hook(s, AS_HOOK_AFTER_STEP, at(0.5), count_hook, &sink, NULL, 0, name));
+    }
+}
+
+static void remove_h(as_shell *s)
+{
+    as_remove(s, as_callback_at(s, 0)->id);
+}
+
+static void test_tombstones(void)
+{
+    as_shell *a = globe(5, 6), *b = NULL, *c = NULL;
+    char err[256];
+    as_dynamics dy = a->dyn;
+    dy.dt = 0.01;
+    as_set_dynamics(a, &dy);
+    once_ud oa = {0}, ob = {0};
+    long ca[2] = {0}, cb[2] = {0};
+    gone_hooks(a, &oa, ca);
+    as_run_def d = {.tmax = INFINITY, .max_steps = 7};
+    as_run(a, &d, NULL); /* the once fired and removed itself and the never */
+    long period_before = ca[1];
+    int n = saved_hooks(a, &b);
+    ok(oa.calls == 1 && as_callback_count(a) == 1 && n == 3, "2 removed hooks and 1 live saved (%d)", n);
+    gone_hooks(b, &ob, cb); /* installed again */
+    int restored = as_restore_watches(b, err, sizeof err);
+    ok(restored == 0 && as_callback_count(b) == 1 && as_pending_hooks(b) == -1,
+       "installed again: the 2 removed ones removed again at once (%d live)", as_callback_count(b));
+    n = saved_hooks(b, &c); /* a resume of a resumed run: saved as removed again */
+    ok(n == 3, "a save of the resumed shell holds them as removed again (%d)", n);
+    as_free(c);
+    d.max_steps = 60;
+    as_run(a, &d, NULL);
+    as_run(b, &d, NULL);
+    ok(ob.calls == 0 && cb[0] == 0 && ca[0] == 0 && cb[1] == ca[1] - period_before && same_state(a, b),
+       "after the load: the once and the never-fired not called, the period on its marks (%ld of %ld), the same state",
+       cb[1], ca[1] - period_before);
+    as_free(b);
+    as_free(a);
+    /* the caller's removal between runs leaves none */
+    a = globe(5, 6);
+    as_remove(a, as_add_hook(a, AS_HOOK_AFTER_STEP, at(0.5), count_hook, &sink, NULL, 0, "h"));
+    n = saved_hooks(a, &b);
+    ok(n == 0, "a hook removed between runs leaves no removed state (%d saved)", n);
+    as_free(b);
+    /* the latest life: removed, then installed again with the same point,
+     * name and shape, it counts once, live; with another shape, both */
+    during_a_step(a, again_same_shape);
+    n = saved_hooks(a, &b);
+    as_add_hook(b, AS_HOOK_BEFORE_FORCE, at(0.05), count_hook, &sink, NULL, 0, "x");
+    as_restore_watches(b, err, sizeof err);
+    ok(n == 1 && as_callback_count(b) == 1, "removed, then installed again: its latest life alone, live (%d saved)", n);
+    as_free(b);
+    during_a_step(a, again_other_shape);
+    n = saved_hooks(a, &b);
+    ok(n == 3, "removed, then installed again with another shape: both (%d saved)", n);
+    as_free(b);
+    /* bounded: installed and removed 3000 times under one name, 1500
+     * distinct names, capped */
+    during_a_step(a, churn);
+    n = saved_hooks(a, &b);
+    ok(n == 4 && a->ntomb == 2, "a hook installed and removed 3000 times: one removed hook (%d saved)", n);
+    as_free(b);
+    during_a_step(a, many_names);
+    n = saved_hooks(a, &b);
+    ok(a->ntomb == AS_TOMBSTONES_MAX && n == AS_TOMBSTONES_MAX + 2 && !strcmp(a->tomb[AS_TOMBSTONES_MAX - 1].name, "h1499"),
+       "1500 distinct names: the newest %d kept (%d saved)", AS_TOMBSTONES_MAX, n);
+    as_free(b);
+    as_free(a);
+
+    /* one hook: removed or live by its flag, the byte before the extra
+     * data's length; a version-7 file (the flag cut out) loads it live */
+    a = globe(5, 6);
+    as_add_hook(a, AS_HOOK_AFTER_STEP, at(0.5), count_hook, &sink, NULL, 0, "h");
+    void *buf;
+    size_t len;
+    int rc = as_save_mem(a, NULL, 0, &buf, &len, err, sizeof err);
+    unsigned char *p = buf;
+    ok(rc == AS_OK && p[len - 9] == 0, "a live hook's removed flag is 0");
+    p[len - 9] = 1; /* removed */
+    fix_checksum(p, len);
+    rc = as_load_mem(&b, p, len, NULL, NULL, err, sizeof err);
+    if (!rc) {
+        as_add_hook(b, AS_HOOK_AFTER_STEP, at(0.5), count_hook, &sink, NULL, 0, "h");
+        as_restore_watches(b, err, sizeof err);
+    }
+    ok(rc == AS_OK && as_callback_count(b) == 0, "a hook saved as removed: installed again, removed again (%s)",
+       rc ? err : "ok");
+    if (!rc) as_free(b);
+    memmove(p + len - 9, p + len - 8, 8);
+    put_le(p + 8, 7, 4);
+    put_le(p + 16, len - 1 - 32, 8);
+    fix_checksum(p, len - 1);
+    rc = as_load_mem(&b, p, len - 1, NULL, NULL, err, sizeof err);
+    if (!rc) {
+        as_add_hook(b, AS_HOOK_AFTER_STEP, at(0.5), count_hook, &sink, NULL, 0, "h");
+        as_restore_watches(b, err, sizeof err);
+    }
+    ok(rc == AS_OK && as_callback_count(b) == 1, "a version-7 file: its hooks live, none removed (%s)", rc ? err : "ok");
+    if (!rc) as_free(b);
+    free(buf);
+    /* removed by a callback as it runs: in the file as removed */
+    during_a_step(a, remove_h);
+    n = saved_hooks(a, &b);
+    ok(n == 1 && as_callback_count(a) == 0, "a hook a callback removed, saved as removed (%d)", n);
+    as_free(b);
+    as_free(a);
+}
+
 int main(void)
 {
     prepare();
@@ -739,6 +939,7 @@ int main(void)
     test_files();
     test_restore_mismatch();
     test_hook_states();
+    test_tombstones();
     as_free(prepared);
     return tap_done();
 }

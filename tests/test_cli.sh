@@ -297,6 +297,37 @@ $AS $tmp/hooks.lua dt=1e-2 tmax=531.5 checkpoint=$tmp/hk.ckpt > /dev/null
 $AS $tmp/hooks.lua dt=1e-2 tmax=541.235 resume=$tmp/hk.ckpt checkpoint=$tmp/hk.ckpt > /dev/null
 cont=$($AS $tmp/hooks.lua dt=1e-2 tmax=600 resume=$tmp/hk.ckpt checkpoint=$tmp/hk.ckpt 2>&1 | hash)
 [ -n "$whole" ] && [ "$whole" = "$cont" ]; ok $? "resume= of a resumed run with those hooks, split twice ($whole, $cont)"
+# hooks removed during the run stay removed on resume= (format 8: the
+# file holds them as removed, and the hook setup installs again that takes
+# one is removed again at once): a one-shot at= that removes itself after
+# it fires, a period and an at= that never fired, removed by another
+# one-shot after 5 of the period's marks; each changes the pressure.
+# Split before any removal, after the stopper, on the once's time, after
+# it, and twice: each the uninterrupted hash (setup's install of a removed
+# hook started afresh: its past at= fired again, the period went on)
+cat > $tmp/gone.lua <<'LUA'
+local a = shell.paper.args()
+shell.paper.run("gone", shell.models.model1 { chi_c = a.chi_c }, a, function(s, run)
+  local t1 = run.t_on
+  local function bump(sh, f) sh.pressure = sh.pressure * f end
+  local once, pulse, never, stopper
+  once = s:on("before_force", function(sh) bump(sh, 1.01); sh:remove(once) end, { at = t1 + 30, name = "once" })
+  pulse = s:on("after_step", function(sh) bump(sh, 1 + 1e-3) end, { period = 3.1, name = "pulse" })
+  never = s:on("before_force", function(sh) bump(sh, 0.9) end, { at = t1 + 50, name = "never" })
+  stopper = s:on("after_step", function(sh) sh:remove(pulse); sh:remove(never); sh:remove(stopper) end,
+    { at = t1 + 13, name = "stopper" })
+end)
+LUA
+whole=$($AS $tmp/gone.lua dt=1e-2 tmax=560 | hash)
+for split in 505 515 530 535; do
+    $AS $tmp/gone.lua dt=1e-2 tmax=$split checkpoint=$tmp/gn.ckpt > /dev/null
+    cont=$($AS $tmp/gone.lua dt=1e-2 tmax=560 resume=$tmp/gn.ckpt 2>&1 | hash)
+    [ -n "$whole" ] && [ "$whole" = "$cont" ]; ok $? "resume= with hooks removed during the run, split at t = $split ($whole, $cont)"
+done
+$AS $tmp/gone.lua dt=1e-2 tmax=511 checkpoint=$tmp/gn.ckpt > /dev/null
+$AS $tmp/gone.lua dt=1e-2 tmax=533 resume=$tmp/gn.ckpt checkpoint=$tmp/gn.ckpt > /dev/null
+cont=$($AS $tmp/gone.lua dt=1e-2 tmax=560 resume=$tmp/gn.ckpt checkpoint=$tmp/gn.ckpt 2>&1 | hash)
+[ -n "$whole" ] && [ "$whole" = "$cont" ]; ok $? "resume= of a resumed run with removed hooks, split twice ($whole, $cont)"
 # a run a stop criterion ended resumes to that end (it stopped again a
 # check later, at t = 602)
 cat > $tmp/stop.lua <<'LUA'

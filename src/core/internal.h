@@ -48,6 +48,19 @@ struct as_callback {
     as_crossing_bound *bound; /* NULL until the first comparison that can use one */
 };
 
+/* A hook removed from the shell, as checkpoints keep it (tombstones.c):
+ * the same hook installed again on a resume is removed again at once,
+ * rather than start afresh (its at=, already past, fired again). */
+typedef struct as_tombstone {
+    long long id;        /* the removed hook's: its place among the live ones in a checkpoint */
+    int point;           /* AS_HOOK_BEFORE_FORCE or AS_HOOK_AFTER_STEP */
+    char name[48];
+    as_trigger *trigger; /* a copy of its tree and state at the removal, predicates without functions */
+} as_tombstone;
+/* The most a shell keeps (the newest): bounds a script that names a new
+ * hook at each step and removes it. */
+#define AS_TOMBSTONES_MAX 1024
+
 struct as_shell {
     as_globe_def globe;
     as_dynamics dyn;
@@ -114,6 +127,8 @@ struct as_shell {
     int cb_depth;         /* passes in progress (callbacks may nest them) */
     int cb_dead;          /* callbacks marked dead, freed when cb_depth is 0 */
     long long next_id;
+    as_tombstone *tomb;   /* removed hooks, by id (tombstones.c) */
+    int ntomb, cap_tomb;
     int running;          /* 1 inside as_run: re-entrant runs are refused */
     as_crossing *crossbuf;
     /* state of the numerics (adaptive.c) and a loaded checkpoint's watch
@@ -387,6 +402,17 @@ int as_time_reached_at(const as_shell *s, double now, double t0);
 void as_callbacks_begin(as_shell *s);
 void as_callbacks_end(as_shell *s);
 void as_callbacks_free(as_shell *s);
+/* Tombstones (tombstones.c): as_remove buries a hook a callback removes
+ * (a copy of its trigger; none without memory: it then starts afresh on
+ * a resume, as before); as_add_hook supersedes those of its point, name
+ * and trigger shape (that hook lives again: only its latest life counts);
+ * freed with the callbacks. as_remove_again (callbacks.c) is as_remove
+ * burying always: for the hook a load matched to a tombstone, removed
+ * again outside a run and a tombstone again. */
+int as_remove_again(as_shell *s, long long id);
+void as_tombstone_bury(as_shell *s, const as_callback *c);
+void as_tombstone_supersede(as_shell *s, int point, const char *name, const as_trigger *trig);
+void as_tombstones_free(as_shell *s);
 /* The same kinds in the same places and the same counts (every's n and
  * phase, a period's length); the times may differ (triggers.c). */
 int as_trigger_same_shape(const as_trigger *a, const as_trigger *b);

@@ -25,10 +25,12 @@
  *     f64 dt_asked, dt_adapted (version 7 on; older files load with 0): an
  *       adaptive run's dt as the caller set it and the last step the
  *       method wrote, so a fixed method chosen after it steps as asked
- *     u32 hooks (version 6 on; older files have none): each live hook in
+ *     u32 hooks (version 6 on; older files have none): each hook in
  *       order, u8 point, u8 name length, name, trigger tree (its state:
- *       an at= that fired, a period's next mark); a hook whose tree would
- *       not load back is left out
+ *       an at= that fired, a period's next mark), u8 removed (version 8
+ *       on; older files: 0): 1 for a tombstone, a hook removed during the
+ *       run (tombstones.c), in its place by id among the live ones; a hook
+ *       whose tree would not load back is left out
  *     u64 extra length, extra bytes (the caller's blob)
  *   a trigger tree: u8 kind (255: none); i64 n, phase; f64 t0, period,
  *     next; u8 fired; then the trees a and b.
@@ -193,6 +195,7 @@ typedef struct saved_watch {
  * not in the file). */
 typedef struct saved_hook {
     int point;
+    int removed;   /* a tombstone: the hook installed again that takes it is removed again */
     char name[48];
     as_trigger *trigger;
 } saved_hook;
@@ -238,11 +241,11 @@ static void put_watch(wbuf *b, int quantity, double threshold, int initial, int 
     put(b, name, len);
 }
 
-/* A hook's point, name and trigger tree: 1, or 0 where the tree would not
- * load back (edited after it was taken: dropped, sharing nodes, too deep,
- * a bad node), which is left out: its hook then starts afresh on a load,
- * as a new one does. */
-static int put_hook(wbuf *b, int point, const char *name, const as_trigger *trig, int dropped)
+/* A hook's point, name, trigger tree and removed flag: 1, or 0 where the
+ * tree would not load back (edited after it was taken: dropped, sharing
+ * nodes, too deep, a bad node), which is left out: its hook then starts
+ * afresh on a load, as a new one does. */
+static int put_hook(wbuf *b, int point, const char *name, const as_trigger *trig, int dropped, int removed)
 {
     if (dropped || (trig && as_trigger_nodes(trig, AS_TRIGGER_WALK_BUDGET) < 0)) return 0;
     wbuf tree = {0};
@@ -257,6 +260,7 @@ static int put_hook(wbuf *b, int point, const char *name, const as_trigger *trig
     put_u8(b, (unsigned)len);
     put(b, name, len);
     put(b, tree.p, tree.n);
+    put_u8(b, removed != 0);
     free(tree.p);
     return 1;
 }
@@ -364,11 +368,22 @@ int as_save_mem(const as_shell *s, const void *extra, size_t extra_len, void **o
     uint32_t nh = 0;
     put_u32(&b, 0); /* filled in below */
     if (hs)
-        for (int i = 0; i < hs->nh; i++) nh += put_hook(&b, hs->h[i].point, hs->h[i].name, hs->h[i].trigger, 0);
-    else
-        for (int i = 0; i < s->ncb; i++) {
-            const as_callback *c = &s->cb[i];
-            if (!c->dead && c->type != AS_CB_WATCH) nh += put_hook(&b, c->type, c->name, c->trigger, c->trigger_dropped);
+        for (int i = 0; i < hs->nh; i++)
+            nh += put_hook(&b, hs->h[i].point, hs->h[i].name, hs->h[i].trigger, 0, hs->h[i].removed);
+    else /* the live hooks and the tombstones, both by id: in the order they were installed */
+        for (int i = 0, k = 0; i < s->ncb || k < s->ntomb;) {
+            const as_callback *c = i < s->ncb ? &s->cb[i] : NULL;
+            if (c && (c->dead || c->type == AS_CB_WATCH)) {
+                i++;
+                continue;
+            }
+            if (k < s->ntomb && (!c || s->tomb[k].id < c->id)) {
+                const as_tombstone *t = &s->tomb[k++];
+                nh += put_hook(&b, t->point, t->name, t->trigger, 0, 1);
+            } else {
+                nh += put_hook(&b, c->type, c->name, c->trigger, c->trigger_dropped, 0);
+                i++;
+            }
         }
     if (!b.nomem)
         for (int i = 0; i < 4; i++) b.p[count_at + i] = (unsigned char)(nh >> (8 * i));
@@ -774,13 +789,14 @@ static const char *read_watches(rbuf *rp, size_t nsz, stash **stp)
 }
 
 /* The hooks' trigger states (version 6 on), into *stp (made when there is
- * none: a file with no watches). */
-static const char *read_hooks(rbuf *rp, stash **stp, long step)
+ * none: a file with no watches); from version 8 on, with the tombstones. */
+static const char *read_hooks(rbuf *rp, stash **stp, long step, uint32_t version)
 {
     uint32_t nh = get_u32(rp);
     if (rp->short_read) return "hook count";
-    /* each hook holds at least its point, name length and trigger kind */
-    if (nh > (rp->n - rp->off) / 3) return "hook count";
+    /* each hook holds at least its point, name length and trigger kind
+     * (and its removed flag) */
+    if (nh > (rp->n - rp->off) / (version >= 8 ? 4 : 3)) return "hook count";
     stash *st = *stp;
     if (!st && !(st = *stp = calloc(1, sizeof *st))) return OOM;
     st->has_hooks = 1;
@@ -795,6 +811,11 @@ static const char *read_hooks(rbuf *rp, stash **stp, long step)
         if (get_name(rp, nl, h->name)) return "hook name";
         const char *e = get_trigger(rp, &h->trigger, 0);
         if (e) return strcmp(e, "out of memory") ? e : OOM;
+        if (version >= 8) {
+            unsigned removed = get_u8(rp);
+            if (rp->short_read || removed > 1) return "hook removed flag";
+            h->removed = (int)removed;
+        }
     }
     return NULL;
 }
@@ -855,7 +876,7 @@ static int load_mem(as_shell **out, const void *data, size_t len, void **extra, 
         s->dt_adapted = get_f64(&r);
         if (r.short_read || bad_adapted(s)) e = "adaptive steps (dt_asked, dt_adapted)";
     }
-    if (!e && version >= 6) e = read_hooks(&r, &st, s->step);
+    if (!e && version >= 6) e = read_hooks(&r, &st, s->step, version);
     if (e && e[0] == OOM[0]) {
         rc = fail(err, errlen, AS_ENOMEM, "checkpoint: out of memory");
         goto out;
@@ -1008,9 +1029,11 @@ static void copy_trigger_state(as_trigger *to, const as_trigger *from)
  * resumed run, the file's). Its times and state are then the saved
  * hook's, so it fires as the hook of the run that never stopped (an at=
  * that fired there does not fire again; a period keeps its marks). A hook
- * with no saved match (one new to the resumed run, or one of the same
- * shape whose saved partner is gone: removed during the run) starts
- * afresh, as now. Returns the number restored, or -1 with no memory. */
+ * whose match is a tombstone (removed during the run, tombstones.c) takes
+ * its state and is removed again, so it stays removed (and is a tombstone
+ * of this shell's). A hook with no saved match (one new to the resumed
+ * run) starts afresh, as now; a tombstone no hook takes is forgotten.
+ * Returns the number restored, or -1 with no memory. */
 static int restore_hooks(as_shell *s, const stash *st)
 {
     int n = 0, restored = 0;
@@ -1018,8 +1041,9 @@ static int restore_hooks(as_shell *s, const stash *st)
     if (!n || !st->nh) return 0;
     as_callback **live = malloc((size_t)n * sizeof *live);
     int *match = malloc((size_t)n * sizeof *match), *taken = calloc((size_t)st->nh, sizeof *taken);
-    if (!live || !match || !taken) {
-        free(live), free(match), free(taken);
+    long long *gone = malloc((size_t)n * sizeof *gone); /* the ids of those that take a tombstone */
+    if (!live || !match || !taken || !gone) {
+        free(live), free(match), free(taken), free(gone);
         return -1;
     }
     n = 0;
@@ -1050,12 +1074,16 @@ static int restore_hooks(as_shell *s, const stash *st)
                 break;
             }
         }
+    int ngone = 0;
     for (int i = 0; i < n; i++)
         if (match[i] >= 0) {
             copy_trigger_state(live[i]->trigger, st->h[match[i]].trigger);
             restored++;
+            if (st->h[match[i]].removed) gone[ngone++] = live[i]->id;
         }
-    free(live), free(match), free(taken);
+    /* by id, after the walk: a removal outside a pass moves the records */
+    for (int i = 0; i < ngone; i++) as_remove_again(s, gone[i]);
+    free(live), free(match), free(taken), free(gone);
     return restored;
 }
 

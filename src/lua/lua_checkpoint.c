@@ -62,8 +62,9 @@ static int l_restore_watches(lua_State *L)
 }
 
 /* s:pending_hooks() -> the number of hook trigger states a loaded file
- * holds, waiting for s:restore_watches() or the first run; nil when none
- * were read (a shell not loaded, a file before version 6, or applied) */
+ * holds (a removed hook's too, version 8), waiting for
+ * s:restore_watches() or the first run; nil when none were read (a shell
+ * not loaded, a file before version 6, or applied) */
 static int l_pending_hooks(lua_State *L)
 {
     int n = as_pending_hooks(as_lua_check_shell(L, 1));

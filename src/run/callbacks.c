@@ -7,7 +7,8 @@
  * record dead, passes skip dead records, and the outermost pass frees
  * them when it ends. A record added during a pass is appended and first
  * runs in the next pass, since a pass walks the count it started with.
- * Ids are a 64-bit counter that never repeats. */
+ * Ids are a 64-bit counter that never repeats. A removed hook leaves a
+ * tombstone (tombstones.c) for the checkpoints. */
 #include "activeshell.h"
 #include "internal.h"
 
@@ -67,6 +68,7 @@ long long as_add_hook(as_shell *s, int point, as_trigger *trig, as_hook_fn fn, v
     if (!c) return -1;
     c->hook_fn = fn;
     c->needs = needs;
+    as_tombstone_supersede(s, point, c->name, trig); /* it lives again: only this life counts */
     return c->id;
 }
 
@@ -116,11 +118,11 @@ static void collect(as_shell *s)
     s->cb_dead = 0;
 }
 
-int as_remove(as_shell *s, long long id)
+static int remove_id(as_shell *s, long long id, int bury)
 {
-    AS_NEED(s, NULL, NULL, 0, AS_EINVAL);
     for (int i = 0; i < s->ncb; i++)
         if (s->cb[i].id == id && !s->cb[i].dead) {
+            if (bury) as_tombstone_bury(s, &s->cb[i]); /* its trigger's state now, for the checkpoints */
             s->cb[i].dead = 1;
             s->cb_dead++;
             if (s->cb_depth == 0) collect(s);
@@ -128,6 +130,21 @@ int as_remove(as_shell *s, long long id)
         }
     snprintf(s->err, sizeof s->err, "no hook or watch with id %lld", id);
     return AS_EINVAL;
+}
+
+/* A hook a callback (or a trigger's predicate) removes, inside a pass,
+ * leaves a tombstone: a resumed run installs it again and would not take
+ * it off. One the script removes between runs (paper.run's own hooks at
+ * the preparation's end) leaves none: the script's code does that again. */
+int as_remove(as_shell *s, long long id)
+{
+    AS_NEED(s, NULL, NULL, 0, AS_EINVAL);
+    return remove_id(s, id, s->cb_depth > 0);
+}
+
+int as_remove_again(as_shell *s, long long id)
+{
+    return remove_id(s, id, 1);
 }
 
 void as_callbacks_begin(as_shell *s)
@@ -146,6 +163,7 @@ void as_callbacks_free(as_shell *s)
     free(s->cb);
     s->cb = NULL;
     s->ncb = s->cap_cb = s->cb_dead = 0;
+    as_tombstones_free(s);
 }
 
 int as_callback_count(const as_shell *s)
