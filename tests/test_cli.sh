@@ -287,16 +287,26 @@ shell.paper.run("hooks", shell.models.model1 { chi_c = a.chi_c }, a, function(s,
   s:on("after_step", bump(1 - 2e-4), { every = 53, phase = 5, name = "every_phase" })
 end)
 LUA
-whole=$($AS $tmp/hooks.lua dt=1e-2 tmax=600 | hash)
-for split in 500.02 505 530 541.24 575.03; do
-    $AS $tmp/hooks.lua dt=1e-2 tmax=$split checkpoint=$tmp/hk.ckpt > /dev/null
-    cont=$($AS $tmp/hooks.lua dt=1e-2 tmax=600 resume=$tmp/hk.ckpt 2>&1 | hash)
-    [ -n "$whole" ] && [ "$whole" = "$cont" ]; ok $? "resume= with hooks of every trigger kind, split at t = $split ($whole, $cont)"
-done
-$AS $tmp/hooks.lua dt=1e-2 tmax=531.5 checkpoint=$tmp/hk.ckpt > /dev/null
-$AS $tmp/hooks.lua dt=1e-2 tmax=541.235 resume=$tmp/hk.ckpt checkpoint=$tmp/hk.ckpt > /dev/null
-cont=$($AS $tmp/hooks.lua dt=1e-2 tmax=600 resume=$tmp/hk.ckpt checkpoint=$tmp/hk.ckpt 2>&1 | hash)
-[ -n "$whole" ] && [ "$whole" = "$cont" ]; ok $? "resume= of a resumed run with those hooks, split twice ($whole, $cont)"
+# resume_splits WHAT SCRIPT END SPLIT...: the script's run (dt=1e-2, to
+# t = END) split at each time and resumed: each the uninterrupted hash;
+# resume_twice: split at FIRST, resumed to SECOND and saved, resumed again
+resume_splits() {
+    what=$1 script=$2 end=$3; shift 3
+    whole=$($AS $script dt=1e-2 tmax=$end | hash)
+    for split in "$@"; do
+        $AS $script dt=1e-2 tmax=$split checkpoint=$tmp/split.ckpt > /dev/null
+        cont=$($AS $script dt=1e-2 tmax=$end resume=$tmp/split.ckpt 2>&1 | hash)
+        [ -n "$whole" ] && [ "$whole" = "$cont" ]; ok $? "resume= with $what, split at t = $split ($whole, $cont)"
+    done
+}
+resume_twice() { # WHAT SCRIPT END FIRST SECOND (after resume_splits, its $whole)
+    $AS $2 dt=1e-2 tmax=$4 checkpoint=$tmp/split.ckpt > /dev/null
+    $AS $2 dt=1e-2 tmax=$5 resume=$tmp/split.ckpt checkpoint=$tmp/split.ckpt > /dev/null
+    cont=$($AS $2 dt=1e-2 tmax=$3 resume=$tmp/split.ckpt checkpoint=$tmp/split.ckpt 2>&1 | hash)
+    [ -n "$whole" ] && [ "$whole" = "$cont" ]; ok $? "resume= of a resumed run with $1, split twice ($whole, $cont)"
+}
+resume_splits "hooks of every trigger kind" $tmp/hooks.lua 600 500.02 505 530 541.24 575.03
+resume_twice "those hooks" $tmp/hooks.lua 600 531.5 541.235
 # hooks removed during the run stay removed on resume= (format 8: the
 # file holds them as removed, and the hook setup installs again that takes
 # one is removed again at once): a one-shot at= that removes itself after
@@ -318,16 +328,8 @@ shell.paper.run("gone", shell.models.model1 { chi_c = a.chi_c }, a, function(s, 
     { at = t1 + 13, name = "stopper" })
 end)
 LUA
-whole=$($AS $tmp/gone.lua dt=1e-2 tmax=560 | hash)
-for split in 505 515 530 535; do
-    $AS $tmp/gone.lua dt=1e-2 tmax=$split checkpoint=$tmp/gn.ckpt > /dev/null
-    cont=$($AS $tmp/gone.lua dt=1e-2 tmax=560 resume=$tmp/gn.ckpt 2>&1 | hash)
-    [ -n "$whole" ] && [ "$whole" = "$cont" ]; ok $? "resume= with hooks removed during the run, split at t = $split ($whole, $cont)"
-done
-$AS $tmp/gone.lua dt=1e-2 tmax=511 checkpoint=$tmp/gn.ckpt > /dev/null
-$AS $tmp/gone.lua dt=1e-2 tmax=533 resume=$tmp/gn.ckpt checkpoint=$tmp/gn.ckpt > /dev/null
-cont=$($AS $tmp/gone.lua dt=1e-2 tmax=560 resume=$tmp/gn.ckpt checkpoint=$tmp/gn.ckpt 2>&1 | hash)
-[ -n "$whole" ] && [ "$whole" = "$cont" ]; ok $? "resume= of a resumed run with removed hooks, split twice ($whole, $cont)"
+resume_splits "hooks removed during the run" $tmp/gone.lua 560 505 515 530 535
+resume_twice "removed hooks" $tmp/gone.lua 560 511 533
 # a run a stop criterion ended resumes to that end (it stopped again a
 # check later, at t = 602)
 cat > $tmp/stop.lua <<'LUA'
