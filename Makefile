@@ -226,6 +226,7 @@ activeshell-%: $(APP_OBJ) $(BUILD)/libactiveshell.a
 check-sanitize: deps
 	@$(MAKE) --no-print-directory BUILD=build-san CFLAGS='$(SAN_FLAGS) $(MARCH)' activeshell-san c-tests
 	@./tests/sanitize.sh
+	@$(MAKE) --no-print-directory fuzz-smoke
 check-valgrind: deps
 	@./tools/deps.sh valgrind
 	@$(MAKE) --no-print-directory BUILD=build-vg MARCH="$$(./tools/march.sh | sed s/v4/v3/)" activeshell-vg
@@ -236,11 +237,30 @@ build-fuzz/%: tests/fuzz/%.c $(CORE_SRC) include/activeshell.h $(wildcard src/co
 	@mkdir -p build-fuzz
 	clang -std=c11 -D_GNU_SOURCE -Iinclude $(PRIV_INC) $(MARCH) $(FUZZ_FLAGS) -o $@ $< $(CORE_SRC) \
 	    $(shell pkg-config --cflags --libs lua5.4) $(LAPACK_LIBS) -lm
+# the parser's target runs lua/activeshell/args.lua, whose messages need
+# the binding's module (activeshell.core: util.nearest)
+build-fuzz/fuzz_args: tests/fuzz/fuzz_args.c $(CORE_SRC) $(wildcard src/lua/*.c) include/activeshell.h $(wildcard src/core/*.h)
+	@./tools/deps.sh clang libclang-rt-14-dev
+	@mkdir -p build-fuzz
+	clang -std=c11 -D_GNU_SOURCE -Iinclude $(PRIV_INC) $(MARCH) $(FUZZ_FLAGS) -o $@ $< $(CORE_SRC) $(wildcard src/lua/*.c) \
+	    $(shell pkg-config --cflags --libs lua5.4) $(LAPACK_LIBS) -lm
 # valid checkpoints to start from (explicit rule: a program of its own)
 build-fuzz/seeds: tests/fuzz/seeds.c $(CORE_SRC) include/activeshell.h $(wildcard src/core/*.h)
 	@./tools/deps.sh clang libclang-rt-14-dev
 	@mkdir -p build-fuzz
 	clang -std=c11 -D_GNU_SOURCE -Iinclude $(PRIV_INC) $(MARCH) -g -O1 -o $@ $< $(CORE_SRC) $(LAPACK_LIBS) -lm
+# The fuzz targets built and run briefly (in check-sanitize, so that they
+# cannot rot unseen: fuzz_args aborted at its first input once args.lua
+# needed the binding's module). New inputs go to build-fuzz/, never tests/.
+.PHONY: fuzz-smoke
+fuzz-smoke: build-fuzz/fuzz_checkpoint build-fuzz/fuzz_args build-fuzz/seeds
+	@mkdir -p build-fuzz/corpus-checkpoint build-fuzz/corpus-args
+	@build-fuzz/seeds build-fuzz/corpus-checkpoint
+	@build-fuzz/fuzz_checkpoint -runs=20000 -timeout=10 -rss_limit_mb=2048 -artifact_prefix=build-fuzz/ \
+	    build-fuzz/corpus-checkpoint 2> build-fuzz/smoke-checkpoint.log || { tail -20 build-fuzz/smoke-checkpoint.log; exit 1; }
+	@build-fuzz/fuzz_args -runs=20000 -timeout=10 -artifact_prefix=build-fuzz/ -dict=tests/fuzz/args.dict \
+	    build-fuzz/corpus-args tests/fuzz/args-seeds 2> build-fuzz/smoke-args.log || { tail -20 build-fuzz/smoke-args.log; exit 1; }
+	@echo "fuzz-smoke: the checkpoint reader and the key=value parser, 20000 inputs each: no failure"
 fuzz: build-fuzz/fuzz_checkpoint build-fuzz/fuzz_args build-fuzz/seeds
 	@mkdir -p build-fuzz/corpus-checkpoint build-fuzz/corpus-args
 	build-fuzz/seeds build-fuzz/corpus-checkpoint

@@ -1,5 +1,5 @@
 /* libFuzzer target for the key=value parser (lua/activeshell/args.lua),
- * run in a Lua state (`make fuzz`). The input is split at newlines into
+ * run in a Lua state with the binding's module (`make fuzz`). The input is split at newlines into
  * arguments; the parser must either give every parameter a value of its
  * declared type (integers as integers, finite floats, strings, booleans)
  * or raise its own one-line usage error; any other error or a wrong type
@@ -26,6 +26,7 @@ static void line_hook(lua_State *l, lua_Debug *ar)
 }
 
 static const char *checker =
+    "package.path = 'lua/?.lua;lua/?/init.lua;' .. package.path -- (args.lua requires activeshell.util)\n"
     "local parse = dofile('lua/activeshell/args.lua')\n"
     "local HELP = {}\n"
     "print = function() end\n"
@@ -48,12 +49,18 @@ static const char *checker =
     "  for k in pairs(r) do if spec[k] == nil then return 'unknown key ' .. tostring(k) end end\n"
     "end\n";
 
+int luaopen_activeshell_core(lua_State *L); /* src/lua/lua_module.c */
+
 int LLVMFuzzerInitialize(int *argc, char ***argv);
 int LLVMFuzzerInitialize(int *argc, char ***argv)
 {
     (void)argc, (void)argv;
     L = luaL_newstate();
     luaL_openlibs(L);
+    luaL_getsubtable(L, LUA_REGISTRYINDEX, LUA_PRELOAD_TABLE); /* as the program does (src/app/main.c) */
+    lua_pushcfunction(L, luaopen_activeshell_core);
+    lua_setfield(L, -2, "activeshell.core");
+    lua_pop(L, 1);
     if (luaL_loadstring(L, checker) || lua_pcall(L, 0, 1, 0)) {
         fprintf(stderr, "fuzz_args: %s (run from the repository root)\n", lua_tostring(L, -1));
         exit(1);
