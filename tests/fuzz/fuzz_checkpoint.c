@@ -3,7 +3,9 @@
  * checksum made right, so that mutations reach the payload parser. The
  * properties, beyond "no crash, no leak, no undefined behaviour":
  *   - a refused input always comes with a message;
- *   - an accepted one saves back to exactly the same bytes;
+ *   - an accepted one saves back to exactly the same bytes (one of an
+ *     older format, which saves in the current one: that save loads and
+ *     saves back to itself);
  *   - a loaded shell runs two steps and frees cleanly. */
 #include "activeshell.h"
 #include "internal.h"
@@ -35,7 +37,20 @@ static void load_one(const uint8_t *data, size_t size)
     void *again;
     size_t len;
     check(as_save_mem(s, extra, xl, &again, &len, err, sizeof err) == AS_OK, "an accepted state saves");
-    check(len == size && !memcmp(again, data, size), "load then save gives the same bytes");
+    uint32_t version = (uint32_t)data[8] | (uint32_t)data[9] << 8 | (uint32_t)data[10] << 16 | (uint32_t)data[11] << 24;
+    if (version == AS_CHECKPOINT_VERSION) {
+        check(len == size && !memcmp(again, data, size), "load then save gives the same bytes");
+    } else { /* (a format-7 file without hooks is a format-8 one but for its version) */
+        as_shell *t;
+        void *x2, *third;
+        size_t l2, len3;
+        check(as_load_mem(&t, again, len, &x2, &l2, err, sizeof err) == AS_OK, "an older format's save loads");
+        check(as_save_mem(t, x2, l2, &third, &len3, err, sizeof err) == AS_OK, "and saves");
+        check(len3 == len && !memcmp(third, again, len), "an older format's save saves back to the same bytes");
+        free(third);
+        free(x2);
+        as_free(t);
+    }
     free(again);
     free(extra);
     /* drop any waiting watch states (no watches installed: refused) */

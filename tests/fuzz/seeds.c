@@ -1,6 +1,8 @@
 /* Writes valid checkpoints into a folder (the first argument), as the
  * starting corpus of fuzz_checkpoint: small globes with and without forces
- * cached, watches of each trigger kind, waiting watch states, extra data. */
+ * cached, watches of each trigger kind, waiting watch states, extra data,
+ * hooks with trigger states (format 6) and one a callback removed, saved
+ * as removed (format 8). */
 #include "activeshell.h"
 #include "internal.h"
 
@@ -12,6 +14,19 @@
 static int nop(as_shell *s, const as_crossing *c, int n, int initial, void *ud)
 {
     (void)s, (void)c, (void)n, (void)initial, (void)ud;
+    return AS_HOOK_CONTINUE;
+}
+
+/* a hook that removes itself the first time it runs (its id in *ud) */
+static int remove_self(as_shell *s, void *ud)
+{
+    as_remove(s, *(long long *)ud);
+    return AS_HOOK_CONTINUE;
+}
+
+static int hook_nop(as_shell *s, void *ud)
+{
+    (void)s, (void)ud;
     return AS_HOOK_CONTINUE;
 }
 
@@ -67,6 +82,25 @@ int main(int argc, char **argv)
         t->dyn.integrator = AS_INT_COUNT - 1;
         bad |= write_seed(argv[1], 3, t, "x");
         as_free(t);
+    }
+    /* hooks: an at= that fired, a period on its marks, an OR of two at=,
+     * and a one-shot that removed itself (a tombstone) */
+    as_trigger *at = as_trigger_new(AS_TRIG_AT), *marks = as_trigger_new(AS_TRIG_PERIOD);
+    as_trigger *either = as_trigger_new(AS_TRIG_OR), *once = as_trigger_new(AS_TRIG_AT);
+    if (at && marks && either && once) {
+        at->t0 = s->t + 0.05;
+        marks->period = 0.03;
+        either->a = as_trigger_new(AS_TRIG_AT), either->b = as_trigger_new(AS_TRIG_AT);
+        if (either->a && either->b) either->a->t0 = s->t + 0.02, either->b->t0 = s->t + 0.5;
+        once->t0 = s->t + 0.04;
+        static long long once_id;
+        as_add_hook(s, AS_HOOK_BEFORE_FORCE, at, hook_nop, NULL, NULL, 0, "at");
+        as_add_hook(s, AS_HOOK_AFTER_STEP, marks, hook_nop, NULL, NULL, 0, "marks");
+        as_add_hook(s, AS_HOOK_AFTER_STEP, either, hook_nop, NULL, NULL, 0, "either");
+        once_id = as_add_hook(s, AS_HOOK_BEFORE_FORCE, once, remove_self, &once_id, NULL, 0, "once");
+        as_run_def r2 = {s->t + 0.1, 0, 0};
+        as_run(s, &r2, NULL);
+        bad |= write_seed(argv[1], 4, s, NULL);
     }
     as_free(s);
     return bad;
