@@ -51,6 +51,20 @@ T.raises(function() shell.globe { integrator = "leapfrog" } end, "unknown integr
 T.raises(function() shell.globe { R = "big" } end, "number expected", "wrong type")
 T.raises(function() shell.globe { dt = "1e-3" } end, "bad field 'dt' (number expected, got string)",
   "a string that reads as a number is refused (it was taken)")
+-- a string option of the wrong type names the option (the API fuzzer's
+-- finding: luaL_checkstring on the field's stack slot said "bad argument #-2 to 'on'")
+do
+  local f = function() end
+  for _, c in ipairs {
+    {function() shell.globe { integrator = {} } end, "bad field 'integrator' (string expected, got table)", "globe's integrator"},
+    {function() s:on("after_step", f, { name = {} }) end, "bad field 'name' (string expected, got table)", "a hook's name"},
+    {function() s:on("after_step", f, { needs = 3 }) end, "bad field 'needs' (table expected, got number)", "a hook's needs"},
+    {function() s:on("after_step", f, { needs = { "curvature", {} } }) end, "bad field 'needs' (string expected, got table)", "an entry of needs"},
+    {function() s:watch { threshold = 1, fn = f, name = true } end, "bad field 'name' (string expected, got boolean)", "a watch's name"},
+    {function() s:watch { threshold = 1, fn = f, quantity = {} } end, "bad field 'quantity' (string expected, got table)", "a watch's quantity"},
+  } do T.raises(c[1], c[2], c[3] .. " of the wrong type names the option, not a stack slot") end
+  T.ok(#s:stats().callbacks == 0, "nothing was added by the refused calls")
+end
 T.raises(function() s.dt = 0 end, "dt must be", "s.dt = 0")
 T.raises(function() s.pressure = "high" end, "number", "s.pressure = string")
 T.raises(function() s.pressure = 1 / 0 end, "finite", "s.pressure = inf")

@@ -129,6 +129,16 @@ double as_lua_opt_number(lua_State *L, int t, const char *k, double def)
     return v;
 }
 
+/* The value at the top of the stack as option k's string (a number is
+ * taken, as luaL_checkstring takes it): luaL_checkstring(L, -1) named no
+ * option, only the slot ("bad argument #-2 to 'on'"). */
+const char *as_lua_field_string(lua_State *L, const char *k)
+{
+    const char *v = lua_tostring(L, -1);
+    if (!v) luaL_error(L, "bad field '%s' (string expected, got %s)", k, luaL_typename(L, -1));
+    return v;
+}
+
 int as_lua_opt_bool(lua_State *L, int t, const char *k, int def)
 {
     int ty = lua_getfield(L, t, k);

@@ -148,7 +148,7 @@ static int l_globe(lua_State *L)
         dy->zeta = as_lua_opt_number(L, 1, "zeta", dy->zeta);
         if (!(dy->zeta >= 0) || !isfinite(dy->zeta)) return luaL_error(L, "zeta must be finite and >= 0");
         if (lua_getfield(L, 1, "integrator") != LUA_TNIL) {
-            int i = as_integrator_from_name(luaL_checkstring(L, -1));
+            int i = as_integrator_from_name(as_lua_field_string(L, "integrator"));
             if (i < 0) return luaL_error(L, "globe: unknown integrator '%s'", lua_tostring(L, -1));
             dy->integrator = i;
         }
@@ -477,10 +477,10 @@ static int needs_flags(lua_State *L, int t)
 {
     int flags = 0;
     if (lua_getfield(L, t, "needs") != LUA_TNIL) {
-        luaL_checktype(L, -1, LUA_TTABLE);
+        if (!lua_istable(L, -1)) luaL_error(L, "bad field 'needs' (table expected, got %s)", luaL_typename(L, -1));
         for (lua_Integer i = 1, n = luaL_len(L, -1); i <= n; i++) {
             lua_geti(L, -1, i);
-            const char *k = luaL_checkstring(L, -1);
+            const char *k = as_lua_field_string(L, "needs");
             if (!strcmp(k, "curvature")) flags |= AS_NEED_CURVATURE;
             else if (!strcmp(k, "geometry")) flags |= 0; /* accepted: observables are computed when read */
             else if (!strcmp(k, "forces")) flags |= AS_NEED_FORCES;
@@ -522,7 +522,7 @@ static int l_on(lua_State *L)
         as_lua_check_options(L, 4, known, "on");
         needs = needs_flags(L, 4);
         /* the name stays on the stack until it is copied: an __index may have made it */
-        if (lua_getfield(L, 4, "name") != LUA_TNIL) name = luaL_checkstring(L, -1);
+        if (lua_getfield(L, 4, "name") != LUA_TNIL) name = as_lua_field_string(L, "name");
         trig = as_lua_parse_trigger(L, ls, 4);
     }
     char what[48];
@@ -544,7 +544,7 @@ static int l_watch(lua_State *L)
     as_lua_check_options(L, 2, known, "watch");
     int q = AS_Q_CURVATURE;
     if (lua_getfield(L, 2, "quantity") != LUA_TNIL) {
-        q = as_quantity_from_name(luaL_checkstring(L, -1));
+        q = as_quantity_from_name(as_lua_field_string(L, "quantity"));
         if (q < 0) return luaL_error(L, "watch: unknown quantity '%s' (curvature, length, strain, tension)", lua_tostring(L, -1));
     }
     lua_pop(L, 1);
@@ -558,7 +558,7 @@ static int l_watch(lua_State *L)
     int initial = as_lua_opt_bool(L, 2, "initial", 1);
     const char *name = "rule";
     /* the name stays on the stack until it is copied: an __index may have made it */
-    if (lua_getfield(L, 2, "name") != LUA_TNIL) name = luaL_checkstring(L, -1);
+    if (lua_getfield(L, 2, "name") != LUA_TNIL) name = as_lua_field_string(L, "name");
     as_trigger *trig = NULL;
     int has_every = lua_getfield(L, 2, "every") != LUA_TNIL;
     int has_period = lua_getfield(L, 2, "period") != LUA_TNIL;

@@ -23,6 +23,7 @@ void as_lua_memory_pressure(lua_State *L, const struct as_shell *s);
  * absent; an error naming the field when not a number), and a check that
  * every key of the table is one of `known` (NULL-terminated). */
 double as_lua_opt_number(lua_State *L, int t, const char *k, double def);
+const char *as_lua_field_string(lua_State *L, const char *k);
 void as_lua_check_options(lua_State *L, int t, const char *const *known, const char *fname);
 int as_lua_usage_error(lua_State *L, const char *msg); /* raises {message, usage = true, exit = 2} */
 /* The one rule of "did you mean" (lua_options.c; util.nearest is it too):
