@@ -98,6 +98,28 @@ do
     "a run observer closing the shell: the run is refused (" .. tostring(err) .. ")")
 end
 
+-- A run observer whose object cannot be looked into (a number, an __index
+-- that raises) or whose close raises: ignored, as its own errors are, and
+-- the shell runs again (the API fuzzer's finding: the lookup raised out of
+-- the run with the shell still marked running: every later run was refused
+-- with "shell is running", and its arrays leaked, LeakSanitizer said)
+do
+  local objects = {0, "x", true, setmetatable({}, {__index = function() error("observer's __index") end}),
+    {close = function() error("observer's close") end}, {close = 42}}
+  local good = 0
+  for _, o in ipairs(objects) do
+    local s = small()
+    core.on_run(function() return o end)
+    local ok1, r1 = pcall(s.step, s, 2)
+    local ok2, r2 = pcall(s.run, s, {max_steps = 3})
+    core.on_run(nil)
+    local ok3, r3 = pcall(s.step, s)
+    if ok1 and r1 == "steps" and ok2 and r2 == "steps" and ok3 and r3 == "steps" and s.steps == 6 then good = good + 1
+    else print("#   " .. tostring(r1) .. " / " .. tostring(r2) .. " / " .. tostring(r3)) end
+  end
+  T.ok(good == #objects, ("a run observer's object that cannot be closed: ignored, the shell runs on (%d of %d)"):format(good, #objects))
+end
+
 -- A callback closing its own shell mid-run: the run ends with an error,
 -- and the arrays are freed once it is out (nothing of the binding below).
 do

@@ -330,17 +330,26 @@ static int observe_run(lua_State *L, const as_run_def *def, const as_shell *s)
     return luaL_ref(L, LUA_REGISTRYINDEX);
 }
 
+/* obj:close(), if obj has one; called protected by end_observer. */
+static int close_observer(lua_State *L)
+{
+    if (lua_getfield(L, 1, "close") != LUA_TFUNCTION) return 0;
+    lua_insert(L, -2);
+    lua_call(L, 1, 0);
+    return 0;
+}
+
+/* Ends the run's observer: its close, and looking it up (a number, an
+ * __index that raises), are protected, as its start is: an error there
+ * jumped out of do_run with the shell still marked running, and the
+ * shell then refused every run and was never freed. */
 static void end_observer(lua_State *L, int ref)
 {
     if (ref == LUA_NOREF) return;
+    lua_pushcfunction(L, close_observer);
     lua_rawgeti(L, LUA_REGISTRYINDEX, ref);
     luaL_unref(L, LUA_REGISTRYINDEX, ref);
-    if (lua_getfield(L, -1, "close") == LUA_TFUNCTION) {
-        lua_insert(L, -2);
-        if (lua_pcall(L, 1, 0, 0) != LUA_OK) lua_pop(L, 1);
-    } else {
-        lua_pop(L, 2);
-    }
+    if (lua_pcall(L, 1, 0, 0) != LUA_OK) lua_pop(L, 1);
 }
 
 /* Runs as_run with the Lua thread set up for callbacks; returns reason and
