@@ -188,6 +188,28 @@ do
   local ok, err = pcall(s.step, s, 1)
   T.ok(not ok and tostring(err):find("budget", 1, true), "an instruction budget is not swallowed by pcall in the callback")
 end
+-- the budget's hook is the callback's only (the API fuzzer's finding): a
+-- callback's s:set_budget(0) left it armed, and the script then died at an
+-- instruction outside any callback, past its own pcall; an inner shell's
+-- callback, run from an outer one's, cleared the outer one's budget, which
+-- then ran on unbounded
+do
+  local s = small()
+  s:set_budget(1000)
+  s:on("after_step", function(sh) sh:set_budget(0) end)
+  local ok1 = pcall(s.step, s, 1)
+  local ok2, sum = pcall(function() local x = 0 for i = 1, 10000 do x = x + i end return x end)
+  T.ok(ok1 and ok2 and sum == 50005000, "a callback that sets its shell's budget to 0: no budget left armed outside it")
+  local a, b = small(), small()
+  a:set_budget(5000)
+  b:set_budget(100000)
+  b:on("after_step", function() end)
+  local n = 0
+  a:on("after_step", function() b:step(1); for _ = 1, 1e7 do n = n + 1 end end)
+  local ok, err = pcall(a.step, a, 1)
+  T.ok(not ok and tostring(err):find("budget", 1, true) and n < 1e6,
+    "an outer callback's budget still holds after it ran another shell's callbacks (" .. n .. " of 10^7 iterations)")
+end
 
 -- 9. a nudge whose finite field times a finite amplitude overflows: refused
 -- before any position is written (it put infinities into x, and exports

@@ -211,9 +211,18 @@ static int protected_call(lshell *ls, tramp_args *a)
     lua_pushcfunction(L, tramp_call);
     lua_pushlightuserdata(L, a);
     lua_pushvalue(L, ls->self);
-    if (ls->budget > 0) lua_sethook(L, budget_hook, LUA_MASKCOUNT, (int)ls->budget);
+    /* the budget's hook is this call's only: the hook before it (an outer
+     * callback's budget, on a shell that one runs) comes back after it,
+     * whatever the callback did to ls->budget. Cleared by the budget read
+     * again, a callback's s:set_budget(0) left the hook armed (it raised
+     * later, outside any callback, at every instruction), and an inner
+     * callback's run cleared an outer one's (it ran on unbounded). A hook
+     * set meanwhile (a signal's) is left as it is. */
+    lua_Hook prev = lua_gethook(L);
+    int prev_mask = lua_gethookmask(L), prev_count = lua_gethookcount(L), budget = ls->budget > 0;
+    if (budget) lua_sethook(L, budget_hook, LUA_MASKCOUNT, (int)ls->budget);
     int rc = lua_pcall(L, 2, 1, base);
-    if (ls->budget > 0) lua_sethook(L, NULL, 0, 0);
+    if (budget && lua_gethook(L) == budget_hook) lua_sethook(L, prev, prev_mask, prev_count);
     lua_remove(L, base);
     if (rc == LUA_OK) return 0;
     snprintf(ls->s->err, sizeof ls->s->err, "error in %s", cb->what);
