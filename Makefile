@@ -227,6 +227,19 @@ check-sanitize: deps
 	@$(MAKE) --no-print-directory BUILD=build-san CFLAGS='$(SAN_FLAGS) $(MARCH)' activeshell-san c-tests
 	@./tests/sanitize.sh
 	@$(MAKE) --no-print-directory fuzz-smoke
+# The API fuzzer (tests/fuzz_api.lua, its harness tests/fuzz_api.sh): FUZZ_N
+# seeds from FUZZ_SEED (default: from the clock; the first is printed),
+# FUZZ_PROGRAMS random programs of API calls each, under ASan/UBSan with
+# ./activeshell-san (check-sanitize's build). A failing seed's program is
+# kept (FUZZ_OUT, a folder) to replay. Not part of make test, which runs
+# three fixed seeds (tests/test_fuzz_api.sh); check-sanitize runs a few.
+FUZZ_N ?= 50
+FUZZ_SEED ?=
+FUZZ_PROGRAMS ?= 20
+.PHONY: fuzz-api
+fuzz-api: deps
+	@$(MAKE) --no-print-directory BUILD=build-san CFLAGS='$(SAN_FLAGS) $(MARCH)' activeshell-san
+	@sh tests/fuzz_api.sh $(FUZZ_N) $(FUZZ_PROGRAMS) $(FUZZ_SEED)
 check-valgrind: deps
 	@./tools/deps.sh valgrind
 	@$(MAKE) --no-print-directory BUILD=build-vg MARCH="$$(./tools/march.sh | sed s/v4/v3/)" activeshell-vg
