@@ -36,6 +36,13 @@ ok $? "the cap reached in a watch: an error naming the watch, and the shell step
 $AS --max-memory=105 "$tmp/capwatch.lua" top >"$tmp/out" 2>"$tmp/err"; rc=$?
 [ $rc -eq 1 ] && [ "$(wc -l <"$tmp/err")" -eq 1 ] && grep -q "memory cap of 105 MB .* is reached: .*in watch 'rule': not enough memory" "$tmp/err"
 ok $? "... and uncaught, one line naming the cap and the watch, exit $rc: $(head -1 "$tmp/err")"
+# a clone, a load and a stability's result with the memory a few bytes short
+# (tests/cap_push.lua): the cap counts a shell's arrays, so leaked ones
+# left the memory full (the API fuzzer's finding; sanitize.sh runs it under
+# LeakSanitizer, which sees the stability's sort order too)
+$AS --max-memory=4 tests/cap_push.lua clone load >"$tmp/out" 2>"$tmp/err"; rc=$?
+[ $rc -eq 0 ] && [ "$(grep -c 'bytes not given back' "$tmp/out")" -eq 2 ]
+ok $? "a clone and a load that meet the cap give their arrays back, exit $rc: $(tr '\n' ' ' <"$tmp/out") $(head -1 "$tmp/err")"
 # a script's own error that mentions memory is not the cap
 $AS --max-memory=200 -e 'error("not enough memory, says the user")' >"$tmp/out" 2>"$tmp/err"; rc=$?
 [ $rc -eq 1 ] && grep -q "says the user" "$tmp/err" && ! grep -q "memory cap" "$tmp/err"

@@ -26,6 +26,14 @@ static int l_save(lua_State *L)
     return 0;
 }
 
+/* (bytes, n) -> the string of n bytes at bytes ("" for NULL) */
+static int push_bytes(lua_State *L)
+{
+    const char *b = lua_touserdata(L, 1);
+    lua_pushlstring(L, b ? b : "", (size_t)lua_tointeger(L, 2));
+    return 1;
+}
+
 /* shell.load(path) -> shell, extra ("" when the file has none) */
 static int l_load(lua_State *L)
 {
@@ -40,9 +48,20 @@ static int l_load(lua_State *L)
         rc = as_load_counting(&s, path, &extra, &xl, err, sizeof err, 1);
     }
     if (rc) return as_lua_io_error(L, "load: %s", err);
-    as_lua_push_shell(L, s);
-    lua_pushlstring(L, extra ? extra : "", xl);
+    /* the extra bytes made a string first, protected, and freed either
+     * way; then the shell (as_lua_push_shell frees it if it cannot be
+     * pushed): a memory error in either leaked the shell or the bytes */
+    lua_pushcfunction(L, push_bytes);
+    lua_pushlightuserdata(L, extra);
+    lua_pushinteger(L, (lua_Integer)xl);
+    int prc = lua_pcall(L, 2, 1, 0);
     free(extra);
+    if (prc != LUA_OK) {
+        as_free(s);
+        return lua_error(L);
+    }
+    as_lua_push_shell(L, s);
+    lua_insert(L, -2);
     return 2;
 }
 

@@ -870,16 +870,33 @@ void as_lua_memory_pressure(lua_State *L, const as_shell *s)
     lua_gc(L, LUA_GCSTEP, (int)(s->bytes / 1024 > 1 << 20 ? 1 << 20 : s->bytes / 1024));
 }
 
-int as_lua_push_shell(lua_State *L, as_shell *s)
+/* An empty shell object (no arrays yet), made in a protected call by
+ * as_lua_push_shell. */
+static int new_shell_object(lua_State *L)
 {
     lshell *ls = lua_newuserdatauv(L, sizeof *ls, 1);
     memset(ls, 0, sizeof *ls);
     ls->err_ref = LUA_NOREF;
-    ls->s = s;
-    s->index_base = 1; /* its messages count as Lua does */
     luaL_setmetatable(L, SHELL_MT);
     lua_newtable(L);
     lua_setiuservalue(L, -2, 1);
+    return 1;
+}
+
+/* Gives Lua a shell made in C (a clone, a load). Its object is made
+ * first, protected: when there is no memory for it, s is freed and the
+ * error raised (s, owned by nobody yet, leaked: LeakSanitizer under a
+ * memory cap). */
+int as_lua_push_shell(lua_State *L, as_shell *s)
+{
+    lua_pushcfunction(L, new_shell_object);
+    if (lua_pcall(L, 0, 1, 0) != LUA_OK) {
+        as_free(s);
+        return lua_error(L);
+    }
+    lshell *ls = lua_touserdata(L, -1);
+    ls->s = s;
+    s->index_base = 1; /* its messages count as Lua does */
     as_lua_memory_pressure(L, s);
     return 1;
 }

@@ -86,8 +86,8 @@ static void push_result(lua_State *L, as_shell *s, const as_stability *r)
         lua_rawseti(L, -2, i + 1);
     }
     lua_setfield(L, -2, "marginal");
-    int *order = malloc((size_t)r->n * sizeof *order);
-    if (!order) luaL_error(L, "stability: out of memory"); /* r is freed by the caller's userdata guard */
+    /* a userdata, not malloc: a memory error in the tables below leaked it */
+    int *order = lua_newuserdatauv(L, (size_t)r->n * sizeof *order, 0);
     for (int i = 0; i < r->n; i++) order[i] = i;
     sort_r = r;
     qsort(order, (size_t)r->n, sizeof *order, by_rate);
@@ -105,7 +105,7 @@ static void push_result(lua_State *L, as_shell *s, const as_stability *r)
         lua_setfield(L, -2, "rigid");
         lua_rawseti(L, -2, i + 1);
     }
-    free(order);
+    lua_remove(L, -2); /* order */
     lua_setfield(L, -2, "rates");
 }
 
