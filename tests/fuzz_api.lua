@@ -303,14 +303,22 @@ CALLS = {
     local k = pick {1, 2, 3, 4, 5, 8, 12, 16, 17, 22, 23, 24, 25, 26, 28, 29, 31, 32, 33, 36, 37, 38, 44, 46}
     return ("HOGGED(function() return %s end)"):format(CALLS[k](sx))
   end,
+  function(sx) -- hooks and watches, saved in their run, loaded, installed again the same, run on (their states restored)
+    local point = pick {'"after_step"', '"before_force"'}
+    local trig, fn = chance(0.9) and gen_trigger() or "nil", gen_fn("hook")
+    local w = ("{threshold = %s, fn = %s, initial = %s%s}"):format(pick {"0.2", "0.05", "0.12"}, gen_fn("watch"),
+      pick {"true", "false"}, chance(0.5) and ", every = " .. small_int(1, 3) or "")
+    return ("RELOAD(%s, function(s) ADD(s:on(%s, %s, %s)) ADD(s:watch(%s)) end, %s, %s)"):format(sx, point, fn, trig, w,
+      small_int(1, 12), pick {"P(6)", "P(6)", "P('junk')"})
+  end,
   function() -- a view of a shell closed after it was taken
     return pick {"FV[1]", "#FV", "tostring(FV)", "SETV(FVS, 'x', 1, {1, 2, 3})", "SCAN(FV)", "FK[1]", "SETV(FVS, 'K', 1, 2)"}
   end,
 }
 -- the draws' weights: steps, runs, hooks and watches more often
-local WEIGHTS = {8, 8, 6, 7, 5, 4, 2, 5, 3, 3, 2, 6, 2, 4, 2, 5, 2, 1, 1, 2, 1, 2, 2, 1, 2, 2, 1, 3, 3, 1, 1, 2, 2, 2, 1, 1, 1, 3, 2, 2, 2, 2, 2, 2, 3, 1, 1, 1, 1, 3, 4, 1}
+local WEIGHTS = {8, 8, 6, 7, 5, 4, 2, 5, 3, 3, 2, 6, 2, 4, 2, 5, 2, 1, 1, 2, 1, 2, 2, 1, 2, 2, 1, 3, 3, 1, 1, 2, 2, 2, 1, 1, 1, 3, 2, 2, 2, 2, 2, 2, 3, 1, 1, 1, 1, 3, 4, 4, 1}
 assert(#WEIGHTS == #CALLS, "fuzz_api: a weight for each kind of call")
-if CAP then WEIGHTS[#WEIGHTS - 1] = 60 end -- under a cap, most calls run with the memory filled
+if CAP then WEIGHTS[#WEIGHTS - 2] = 60 end -- under a cap, most calls run with the memory filled
 local TOTAL = 0
 for _, w in ipairs(WEIGHTS) do TOTAL = TOTAL + w end
 local function draw_call()
@@ -343,7 +351,7 @@ end
 ------------------------------------------------------------------------
 -- the runner: the helpers a program calls, and the oracle
 ------------------------------------------------------------------------
-local stats = {calls = 0, ok = 0, raised = 0, slow = 0, programs = 0, failures = 0}
+local stats = {calls = 0, ok = 0, raised = 0, slow = 0, programs = 0, failures = 0, skipped = 0}
 local per_kind = {}
 local failures = {}
 local current = {}
@@ -394,7 +402,7 @@ local function check_message(where, e)
 end
 
 local now = shell.now
-local T0, WDN = now(), 0
+local T0, WDN, INNER = now(), 0, 0
 local call_depth = 0
 
 local function new_env(dir)
@@ -440,6 +448,17 @@ local function new_env(dir)
     if not r[1] then error(r[2], 0) end
     return table.unpack(r, 2, r.n)
   end
+  -- install (the same text twice: the same shapes and names), run, save, load, install again, run on
+  function E.RELOAD(s, install, n, path)
+    install(s)
+    s:step(n)
+    s:save(E.P(6))
+    if path ~= E.P(6) then E.FLIP(E.P(6), n * 37) end
+    local s2 = E.SH(shell.load(path))
+    install(s2)
+    local pending = s2:pending_hooks()
+    return s2:step(n), pending, s2:hash() == s:hash()
+  end
   function E.CO(f)
     local co = coroutine.create(f)
     local r = table.pack(coroutine.resume(co))
@@ -474,7 +493,12 @@ local function new_env(dir)
   function E.SET(s, k, v) s[k] = v end
   function E.SETV(s, view, i, v) local w = s[view]; w[i] = v end
   function E.SCAN(v) local n = 0; for _, x in ipairs(v) do n = n + 1 end; return n, tostring(v), #v end
-  function E.STAB(s, o) if E.N(s) > 150 then return "skipped" end return s:stability(o) end
+  local stabs = 0
+  function E.STAB(s, o) -- small shells, a few per program (a dense eigenproblem each)
+    stabs = stabs + 1
+    if E.N(s) > 150 or stabs > 12 then return "skipped" end
+    return s:stability(o)
+  end
   function E.FIELD(s)
     local n = E.N(s)
     if n > 20000 then return {} end
@@ -525,8 +549,18 @@ local function new_env(dir)
   E.coroutine = coroutine
   -- one protected call: counted, timed, its error checked, the shells checked after it
   function E.C(site_no, kind, f)
-    local top = call_depth == 0
-    if top then T0, WDN = now(), 0 end
+    -- a top-level call is one the program's own lines make (a memory error
+    -- inside this function, under a cap, could leave a depth count wrong)
+    local okd, caller = pcall(debug.getinfo, 3, "f")
+    local top = okd and caller and caller.func == E.MAIN or (not okd and call_depth == 0)
+    if top then T0, WDN, INNER = now(), 0, 0 end
+    -- callbacks that install callbacks can multiply their work: past a
+    -- bound per top-level call their calls are skipped (the runs then end
+    -- by the watchdog)
+    if not top then
+      INNER = INNER + 1
+      if INNER > 3000 or now() - T0 > 4 then stats.skipped = stats.skipped + 1; return end
+    end
     call_depth = call_depth + 1
     local t0 = now()
     local res = table.pack(pcall(f))
@@ -576,9 +610,11 @@ local function run_text(text, name)
   local E = new_env(dir.path)
   local chunk, err = load(text, "=" .. name, "t", E)
   if not chunk then fail("the program does not compile: " .. err); return end
+  E.MAIN = chunk
   local ok, e = pcall(chunk)
   if not ok then
     local m = message_of(e)
+    if CAP and m and m:find("not enough memory", 1, true) then m = nil end -- the fuzzer's own bookkeeping, at the cap
     if m and not m:find("fuzz: ", 1, true) then fail("the program raised outside its calls: " .. tostring(m):sub(1, 300)) end
   end
   E.finish()
@@ -617,6 +653,6 @@ if VERBOSE then
   table.sort(kinds)
   for _, k in ipairs(kinds) do io.stderr:write(("  kind %d: %d ok, %d raised\n"):format(k, per_kind[k].ok, per_kind[k].raised)) end
 end
-print(("fuzz_api: seed=%d programs=%d calls=%d ok=%d raised=%d failures=%d"):format(SEED, stats.programs, stats.calls,
-  stats.ok, stats.raised, stats.failures))
+print(("fuzz_api: seed=%d programs=%d calls=%d ok=%d raised=%d skipped=%d failures=%d"):format(SEED, stats.programs, stats.calls,
+  stats.ok, stats.raised, stats.skipped, stats.failures))
 if stats.failures > 0 then os.exit(1) end
