@@ -57,4 +57,5 @@ while [ "$s" -lt $((first + seeds)) ]; do
     s=$((s + 1))
 done
 echo "fuzz-api: $pass seeds passed, $fail failed; $programs programs, $calls calls ($ok returned, $raised raised)"
+[ -z "$FUZZ_OUT" ] && rmdir "$out" 2>/dev/null # a folder of ours with no failing program in it
 [ "$fail" -eq 0 ]
