@@ -74,7 +74,6 @@ function O.csv(path, columns, opts)
   end
   local rec = { path = path, rows = 0 }
   local left, copied -- rec:leave_on_abort's text; rec:resume's rows written
-  local synced -- rec:sync ran: a checkpoint holds where these rows were (or kept)
   local last
   if keep then
     -- the .tmp's first keep.bytes bytes must be those (this series' header
@@ -172,8 +171,7 @@ function O.csv(path, columns, opts)
     util.colon("rec:sync", self, rec)
     if not f then util.error(("output '%s': rec:sync after the file was closed"):format(path), { path = path }) end
     f:fsync()
-    f:keep_on_abort() -- (also when its own close fails or is stopped)
-    synced = true
+    f:keep_on_abort() -- (rec:abort's, and its own close failed or stopped: the .tmp is left)
     return { bytes = bytes, fnv = ("%016x"):format(hash), rows = self.rows }
   end
   function rec.close(self)
@@ -204,10 +202,7 @@ function O.csv(path, columns, opts)
     if not f then return end
     local w = f
     f = nil
-    if left == nil then
-      if synced then return w:leave() end
-      return w:abort()
-    end
+    if left == nil then return w:abort() end -- (after rec:sync, w:keep_on_abort: the .tmp left)
     if copied then return w:leave() end
     -- (checked and atomic: a new file renamed over the .tmp, under its
     -- lock; with a plain io.open a full disk lost them silently). A

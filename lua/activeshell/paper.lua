@@ -367,7 +367,6 @@ function P.first_mark(s, period, origin)
   return origin + k * period
 end
 
-
 -- A callback's name as one word of the result line: a space, "=", "%" or
 -- a control character as %XX, an empty name as "" (a stop named "my stop"
 -- made the result line refuse it, after the whole run).
@@ -516,9 +515,11 @@ function P.run(name, rule, a, setup)
     if has_tmp or whole then
       local loaded, _, states = pcall(ckpt.load, a.resume)
       local paper_state = loaded and type(states) == "table" and type(states.paper) == "table" and states.paper or {}
-      mark = paper_state.out
-      if not (mark == false or type(mark) == "table" and math.tointeger(mark.bytes) and type(mark.fnv) == "string") then
-        mark = nil
+      local m = paper_state.out
+      if m == false then
+        mark = false
+      elseif type(m) == "table" and math.tointeger(m.bytes) and type(m.fnv) == "string" then
+        mark = { bytes = math.tointeger(m.bytes), fnv = m.fnv }
       end
     end
     if has_tmp then
@@ -526,7 +527,7 @@ function P.run(name, rule, a, setup)
         util.usage(("out=%s: '%s' holds rows, but the run resume=%s holds wrote no out=: they are another run's (left as they are); give out= another name, or remove it"):format(
           util.printable(a.out), util.printable(tmp), util.printable(a.resume)), { path = tmp })
       elseif mark then
-        keep = { bytes = math.tointeger(mark.bytes), fnv = mark.fnv }
+        keep = mark
       else
         earlier, earlier_cut = part or util.read_file(tmp, "output"), true
       end
@@ -536,7 +537,7 @@ function P.run(name, rule, a, setup)
       -- save held (the rows after them, the end's among them, are the
       -- run's last; the join is at the state's row, as without a record)
       if mark then
-        local why = output.unlike_record(whole, { bytes = math.tointeger(mark.bytes), fnv = mark.fnv })
+        local why = output.unlike_record(whole, mark)
         if why then
           util.usage(("out=%s is not the rows of the run resume=%s holds up to its state: %s (another run's, or rows changed); it is left as it is: give out= another name, or remove it"):format(
             util.printable(a.out), util.printable(a.resume), why), { path = a.out })
