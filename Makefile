@@ -248,15 +248,12 @@ check-valgrind: deps
 build-fuzz/%: tests/fuzz/%.c $(CORE_SRC) include/activeshell.h $(wildcard src/core/*.h)
 	@./tools/deps.sh clang libclang-rt-14-dev
 	@mkdir -p build-fuzz
-	clang -std=c11 -D_GNU_SOURCE -Iinclude $(PRIV_INC) $(MARCH) $(FUZZ_FLAGS) -o $@ $< $(CORE_SRC) \
+	clang -std=c11 -D_GNU_SOURCE -Iinclude $(PRIV_INC) $(MARCH) $(FUZZ_FLAGS) -o $@ $< $(CORE_SRC) $(FUZZ_MORE) \
 	    $(shell pkg-config --cflags --libs lua5.4) $(LAPACK_LIBS) -lm
 # the parser's target runs lua/activeshell/args.lua, whose messages need
 # the binding's module (activeshell.core: util.nearest)
-build-fuzz/fuzz_args: tests/fuzz/fuzz_args.c $(CORE_SRC) $(wildcard src/lua/*.c) include/activeshell.h $(wildcard src/core/*.h)
-	@./tools/deps.sh clang libclang-rt-14-dev
-	@mkdir -p build-fuzz
-	clang -std=c11 -D_GNU_SOURCE -Iinclude $(PRIV_INC) $(MARCH) $(FUZZ_FLAGS) -o $@ $< $(CORE_SRC) $(wildcard src/lua/*.c) \
-	    $(shell pkg-config --cflags --libs lua5.4) $(LAPACK_LIBS) -lm
+build-fuzz/fuzz_args: FUZZ_MORE = $(wildcard src/lua/*.c)
+build-fuzz/fuzz_args: $(wildcard src/lua/*.c)
 # valid checkpoints to start from (explicit rule: a program of its own)
 build-fuzz/seeds: tests/fuzz/seeds.c $(CORE_SRC) include/activeshell.h $(wildcard src/core/*.h)
 	@./tools/deps.sh clang libclang-rt-14-dev
