@@ -209,6 +209,21 @@ do
   local ok, err = pcall(a.step, a, 1)
   T.ok(not ok and tostring(err):find("budget", 1, true) and n < 1e6,
     "an outer callback's budget still holds after it ran another shell's callbacks (" .. n .. " of 10^7 iterations)")
+  -- an interrupted inner run cleared every hook, the outer budget's too
+  -- (the API fuzzer's finding, left by its pass)
+  local core = require "activeshell.core"
+  local c, d = small(), small()
+  d:set_budget(5000)
+  c:on("after_step", function() end)
+  n = 0
+  d:on("after_step", function()
+    core.interrupt(true); local r = c:step(1); core.interrupt(false)
+    T.ok(r == "interrupted", "the inner run was interrupted (" .. tostring(r) .. ")")
+    for _ = 1, 1e7 do n = n + 1 end
+  end, {name = "after_interrupt"})
+  ok, err = pcall(d.step, d, 1)
+  T.ok(not ok and tostring(err):find("budget", 1, true) and n < 1e6,
+    "an outer callback's budget still holds after an interrupted inner run (" .. n .. " of 10^7 iterations)")
 end
 
 -- 9. a nudge whose finite field times a finite amplitude overflows: refused

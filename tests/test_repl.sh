@@ -83,6 +83,16 @@ $T send-keys C-c
 wait_for "interrupted[[:space:]]*t=.*after" 5; ok $? "Ctrl-C stops a run at a step boundary and says where it stands"
 type_line 'print("t>0:", s.t > 0, "area:", s:area() > 1008)'
 wait_for "t>0:.*true.*area:.*true" 3; ok $? "the state is intact after the interrupted run"
+# a run inside a callback's (another shell's step) left the outer run
+# marked as Lua code outside any run: Ctrl-C then raised in the callback
+type_line 'b = shell.globe{ntheta = 4, nphi = 6}; id = s:on("after_step", function() b:step(1); local x = 0; for i = 1, 2e4 do x = x + i end end, {name = "inner"})'
+type_line 's:run{tmax = 1e9, steady = false}'
+sleep 1.5
+$T send-keys C-c
+i=0; while [ $i -lt 50 ]; do screen; [ "$(grep -c "interrupted[[:space:]]*t=.*after" "$out")" -ge 2 ] && break; grep -q "callback 'inner'" "$out" && break; sleep 0.1; i=$((i + 1)); done
+[ "$(grep -c "interrupted[[:space:]]*t=.*after" "$out")" -ge 2 ] && ! grep -q "callback 'inner'" "$out"
+ok $? "Ctrl-C during a run whose callback ran another shell's: it stops at a step boundary, no error in the callback"
+type_line 's:remove(id)'
 type_line 's:step(100)'
 wait_for "after 100 steps" 3; ok $? "s:step prints where the shell stands"
 $T send-keys -l 'this line is abandoned'; sleep 0.2; $T send-keys C-c; sleep 0.3
