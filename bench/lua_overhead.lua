@@ -1,7 +1,9 @@
 -- What Lua costs over the core, side by side in one process:
 --  1. model 1 at p = 0.05 through its Lua rule against the same dynamics
 --     with the rule replaced by a no-op watch (same C threshold detection,
---     the same number of steps);
+--     the same number of steps), with the watches' bound as runs have it
+--     and without it: the no-op's shell keeps its shape, so the bound skips
+--     more of its comparisons, which is not Lua's cost;
 --  2. an empty Lua callback on every step, per call.
 local shell = require "activeshell"
 local a = shell.args { dt = { 1e-2, "time step" }, tmax = { 1500.0, "time limit" }, steps = { 200000, "steps for the callback cost" } }
@@ -9,9 +11,10 @@ local a = shell.args { dt = { 1e-2, "time step" }, tmax = { 1500.0, "time limit"
 local prep = shell.paper.prepare { dt = a.dt, p0 = 0.1, t_on = 500 }
 -- the rule run stops at its steady state; the no-op run makes exactly as
 -- many steps, so both do the same work in C
-local function run(rule, nsteps)
+local function run(rule, nsteps, bound)
   local s = prep:clone()
   s.pressure = 0.05
+  s.watch_bound = bound ~= false
   rule:install(s)
   local t0 = shell.now()
   local reason = nsteps and s:run { max_steps = nsteps, steady = false } or s:run { tmax = a.tmax, steady = true }
@@ -22,15 +25,19 @@ local function run(rule, nsteps)
 end
 local noop = { install = function(_, s) s:watch { threshold = 0.05, fn = function() end, name = "noop" } end }
 -- alternate to spread the machine's noise over both
-local w_rule, w_noop, lua_share = 0, 0, 0
+local w_rule, w_noop, w_rule_off, w_noop_off, lua_share = 0, 0, 0, 0, 0
 local s_rule, reason
 for _ = 1, 2 do
   local w, l, s, r = run(shell.models.model1 {})
   w_rule, lua_share, s_rule, reason = w_rule + w, l, s, r
-  w_noop = w_noop + run(noop, s.steps - prep.steps)
+  local n = s.steps - prep.steps
+  w_noop = w_noop + run(noop, n)
+  w_rule_off = w_rule_off + run(shell.models.model1 {}, n, false)
+  w_noop_off = w_noop_off + run(noop, n, false)
 end
-print(("model 1, p=0.05, dt=%g: Lua rule %.3f s, no-op rule %.3f s, ratio %.3f; time inside the Lua rule %.4f s (%.2f%% of the run), %s at t=%.1f, AR=%.3f")
-  :format(a.dt, w_rule / 2, w_noop / 2, w_rule / w_noop, lua_share, 100 * lua_share / (w_rule / 2), reason, s_rule.t, s_rule:aspect()))
+print(("model 1, p=0.05, dt=%g: Lua rule %.3f s, no-op rule %.3f s, ratio %.3f (watches' bound off: %.3f s, %.3f s, ratio %.3f); time inside the Lua rule %.4f s (%.2f%% of the run), %s at t=%.1f, AR=%.3f")
+  :format(a.dt, w_rule / 2, w_noop / 2, w_rule / w_noop, w_rule_off / 2, w_noop_off / 2, w_rule_off / w_noop_off,
+    lua_share, 100 * lua_share / (w_rule / 2), reason, s_rule.t, s_rule:aspect()))
 
 -- ten empty callbacks, so that their cost stands out of the machine's noise
 local NHOOKS = 10

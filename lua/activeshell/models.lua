@@ -12,7 +12,7 @@ end
 
 -- A two-state rule:
 --   below    K given to a spring whose quantity is below the threshold
---   above    K given above it (nil: unchanged; "rest": back to K0)
+--   above    K given above it, to a spring switched below (nil or "rest": back to K0)
 --   reversible  false: a spring switched below stays switched (model 1)
 --   band     optional hysteresis half-width: switch below at chi_c - band,
 --            back above at chi_c + band (a remedy for chattering)
