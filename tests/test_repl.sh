@@ -53,6 +53,11 @@ for _, m in ipairs(methods) do only_calls = only_calls and m:match("^s:[%w_]+%($
 print(c("s:ar")[1], #c("s:ar"), c("shell.prog")[1], has(c("s.press"), "s.pressure"), has(c("s."), "s.K"),
   has(c("wh"), "while"), has(c("shell.vtk.se"), "shell.vtk.series("), only_calls and #methods > 30, #c("nosuch.x"))')
 [ "$r" = "s:area(	1	shell.progress	true	true	true	true	true	0" ]; ok $? "completions: s:ar -> s:area(, module fields, shell fields, keywords, methods only after ':' ($r)"
+# Tab on a table of 100000 keys: each candidate was compared with every
+# other (minutes for 200000, the REPL frozen and deaf to Ctrl-C)
+r=$(timeout 20 ./activeshell -e 'big = {} for i = 1, 100000 do big["k" .. i] = i end big.k1x = print
+local c = ACTIVESHELL_COMPLETE print(#c("big.k"), c("big.k1x")[1], #c("big.k1x"))'); rc=$?
+[ $rc = 0 ] && [ "$r" = "100001	big.k1x(	1" ]; ok $? "completion of a table of 100000 keys: at once, each once (rc=$rc: $r)"
 if ! command -v tmux >/dev/null; then echo "# SKIP tmux not installed: the terminal cases"; echo "1..$n"; rm -rf "$home"; exit 0; fi
 sock=$(mktemp -u /tmp/as-repl.XXXXXX)
 T="tmux -S $sock"

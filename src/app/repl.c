@@ -334,12 +334,21 @@ static void add_cand(const char *prefix, const char *name, int is_function)
     char *s = malloc(n);
     if (!s) return;
     snprintf(s, n, "%s%s%s", prefix, name, is_function ? "(" : "");
-    for (int i = 0; i < ncands; i++)
-        if (!strcmp(cands[i], s)) { /* a method found twice (table and metatable) */
-            free(s);
-            return;
-        }
-    cands[ncands++] = s;
+    cands[ncands++] = s; /* a method found twice (table and metatable): once, in unique_cands */
+}
+
+/* Sorted, each once: a search of the list at each add made Tab on a
+ * table of 200000 keys take minutes (quadratic), with the REPL frozen. */
+static void unique_cands(void)
+{
+    if (ncands < 2) return;
+    qsort(cands, (size_t)ncands, sizeof *cands, key_order);
+    int k = 1;
+    for (int i = 1; i < ncands; i++) {
+        if (!strcmp(cands[i], cands[k - 1])) free(cands[i]);
+        else cands[k++] = cands[i];
+    }
+    ncands = k;
 }
 
 /* Adds the string keys of the table at idx that start with `start`. */
@@ -482,6 +491,7 @@ static void collect(lua_State *L, const char *text)
     lua_pushlightuserdata(L, (void *)text);
     if (lua_pcall(L, 1, 0, 0) != LUA_OK) lua_pop(L, 1);
     if (own) lua_sethook(L, NULL, 0, 0);
+    unique_cands();
 }
 
 static char *generator(const char *text, int state)
