@@ -168,5 +168,12 @@ ok $? "a callback's error through a coroutine: one escaped line, then its one tr
 printf 'error("a\\nINJECT")\n' | $AS -i > $tmp/out 2> $tmp/err
 ! grep -qx 'INJECT' $tmp/err && grep -q 'a\\nINJECT' $tmp/err
 ok $? "the REPL prints an error on one line too: $(head -1 $tmp/err)"
+# a NUL byte in a message ended it there (the printer took it for a C
+# string, and so did the traceback's maker): the rest is escaped, \000
+$AS -e 'error("a\0b: the rest")' > $tmp/out 2> $tmp/err; rc=$?
+[ $rc = 1 ] && head -1 $tmp/err | grep -q 'a\\000b: the rest$' && grep -qx 'stack traceback:' $tmp/err
+ok $? "a message with a NUL byte is printed whole, the NUL escaped (rc=$rc): $(head -1 $tmp/err)"
+printf 'error({message = "m\\0n: the rest"})\n' | $AS -i > $tmp/out 2> $tmp/err
+[ "$(cat $tmp/err)" = 'm\000n: the rest' ]; ok $? "... an error object's message too, in the REPL: $(cat $tmp/err)"
 ls $tmp/adir | grep -q . ; [ $? -ne 0 ]; ok $? "no output left behind in a refused output directory"
 echo "1..$n"

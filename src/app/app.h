@@ -31,6 +31,7 @@ void as_signals_reset(void);                  /* the REPL, at each prompt */
  * as_say prints "activeshell: " and a formatted message. */
 void as_put_escaped(FILE *f, const char *m, size_t n);
 void as_put_message(const char *prefix, const char *m, int traced);
+void as_put_lua_message(const char *prefix, lua_State *L, int traced); /* the string atop L's stack, whole */
 void as_say(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
 void as_install_warnings(lua_State *L); /* warn(), off until warn("@on") */
 

@@ -150,7 +150,7 @@ static int docall(lua_State *L, int nargs)
         return 1;
     }
     if (rc != LUA_OK) {
-        as_put_message("activeshell: ", lua_tostring(L, -1), as_lua_error_traced);
+        as_put_lua_message("activeshell: ", L, as_lua_error_traced);
         lua_pop(L, 1);
         return as_lua_error_status > 0 ? as_lua_error_status : 1;
     }
@@ -330,7 +330,7 @@ static lua_State *new_state(char **argv, int argc, const options *o)
     lua_pushcfunction(L, as_msghandler);
     lua_insert(L, -3);
     if (lua_pcall(L, 1, 1, -3) != LUA_OK) {
-        as_put_message("activeshell: cannot load the Lua library: ", lua_tostring(L, -1), as_lua_error_traced);
+        as_put_lua_message("activeshell: cannot load the Lua library: ", L, as_lua_error_traced);
         lua_close(L);
         return NULL;
     }
@@ -344,7 +344,7 @@ static int run_file(lua_State *L, const char *file, char **argv, int argc, int f
 {
     int st = luaL_loadfilex(L, strcmp(file, "-") ? file : NULL, "t");
     if (st != LUA_OK) {
-        as_put_message("activeshell: ", lua_tostring(L, -1), 0);
+        as_put_lua_message("activeshell: ", L, 0);
         return 1;
     }
     if (!lua_checkstack(L, argc - first_arg + 8)) { /* any number of arguments, or one clear line */
@@ -392,7 +392,7 @@ int main(int argc, char **argv)
         char name[48]; /* the second and later named by their place: which one failed */
         if (i) snprintf(name, sizeof name, "=(command line, -e #%d)", i + 1);
         if (luaL_loadbufferx(L, o.code[i], strlen(o.code[i]), i ? name : "=(command line)", "t") != LUA_OK) {
-            as_put_message("activeshell: ", lua_tostring(L, -1), 0);
+            as_put_lua_message("activeshell: ", L, 0);
             failed = 1;
         } else failed = docall(L, 0);
     }

@@ -23,17 +23,34 @@ void as_put_escaped(FILE *f, const char *m, size_t n)
     }
 }
 
-void as_put_message(const char *prefix, const char *m, int traced)
+/* m is n bytes: a NUL inside is one more byte to escape (\000), not the
+ * end of the message (error("a\0b") was printed "a") */
+static void put_message(const char *prefix, const char *m, size_t n, int traced)
 {
-    if (!m) m = "(an error without a message)";
+    if (!m) m = "(an error without a message)", n = strlen(m);
     /* the handler's traceback is the last one: a message that quotes the
      * words itself stays escaped */
-    const char *tb = NULL;
+    const char *tb = NULL, *end = m + n;
     if (traced)
-        for (const char *p = strstr(m, TRACEBACK); p; p = strstr(p + 1, TRACEBACK)) tb = p;
+        for (const char *p = memmem(m, n, TRACEBACK, sizeof TRACEBACK - 1); p;
+             p = memmem(p + 1, (size_t)(end - p - 1), TRACEBACK, sizeof TRACEBACK - 1))
+            tb = p;
     fputs(prefix, stderr);
-    as_put_escaped(stderr, m, tb ? (size_t)(tb - m) : strlen(m));
-    fprintf(stderr, "%s\n", tb ? tb : "");
+    as_put_escaped(stderr, m, (size_t)((tb ? tb : end) - m));
+    if (tb) fwrite(tb, 1, (size_t)(end - tb), stderr);
+    fputc('\n', stderr);
+}
+
+void as_put_message(const char *prefix, const char *m, int traced)
+{
+    put_message(prefix, m, m ? strlen(m) : 0, traced);
+}
+
+void as_put_lua_message(const char *prefix, lua_State *L, int traced)
+{
+    size_t n = 0;
+    const char *m = lua_tolstring(L, -1, &n);
+    put_message(prefix, m, n, traced);
 }
 
 void as_say(const char *fmt, ...)

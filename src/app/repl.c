@@ -300,7 +300,7 @@ static void print_results(lua_State *L, int base)
     lua_getglobal(L, "print");
     lua_insert(L, base + 1);
     if (lua_pcall(L, n, 0, 0) != LUA_OK) {
-        as_put_message("error printing results: ", lua_tostring(L, -1), 0);
+        as_put_lua_message("error printing results: ", L, 0);
         lua_pop(L, 1);
     }
 }
@@ -589,7 +589,7 @@ int as_repl(lua_State *L)
             if (st != LINE_OK) { /* Ctrl-D or Ctrl-C abandons the whole chunk */
                 if (st == LINE_EOF && !tty_in && load_chunk(L, chunk) != LUA_OK) {
                     /* piped input that ends inside a chunk: said, not dropped */
-                    as_put_message("", lua_tostring(L, -1), 0);
+                    as_put_lua_message("", L, 0);
                     lua_pop(L, 1);
                 }
                 status = -1;
@@ -624,7 +624,7 @@ int as_repl(lua_State *L)
         }
         if (status == -1) continue;
         if (status != LUA_OK) { /* a syntax error: one line */
-            as_put_message("", lua_tostring(L, -1), 0);
+            as_put_lua_message("", L, 0);
             lua_pop(L, 1);
             continue;
         }
@@ -636,7 +636,7 @@ int as_repl(lua_State *L)
         lua_remove(L, base + 1);
         lua_sethook(L, NULL, 0, 0);
         if (status != LUA_OK) {
-            as_put_message("", lua_tostring(L, -1), as_lua_error_traced);
+            as_put_lua_message("", L, as_lua_error_traced);
             lua_pop(L, 1);
         } else print_results(L, base);
         lua_settop(L, base);

@@ -104,9 +104,13 @@ int as_lua_msghandler(lua_State *L)
     if (msg && is_traced(L, 1)) return as_lua_error_traced = 1;
     if (!msg) {
         if (luaL_callmeta(L, 1, "__tostring") && lua_type(L, -1) == LUA_TSTRING) return 1;
-        msg = lua_pushfstring(L, "(error object is a %s value)", luaL_typename(L, 1));
-    }
-    luaL_traceback(L, L, msg, 1);
+        lua_pushfstring(L, "(error object is a %s value)", luaL_typename(L, 1));
+    } else lua_pushvalue(L, 1);
+    /* the message, then the traceback: joined here, since luaL_traceback
+     * takes the message as a C string and cut it at a NUL byte */
+    lua_pushliteral(L, "\n");
+    luaL_traceback(L, L, NULL, 1);
+    lua_concat(L, 3);
     mark_traced(L, -1);
     as_lua_error_traced = 1;
     return 1;
