@@ -38,6 +38,18 @@ printf 'if false then\nprint(1)\0junk\nprint("NOT RUN")\nend\nprint("after")\n' 
 [ "$(cat $home/o)" = after ]; ok $? "... read to its end, so that none of its lines runs as code of its own ($(cat $home/o | tr '\n' ' '))"
 printf 'print(1)\nfor i = 1, 2 do\nprint(i)\n' | ./activeshell -i > $home/o 2> $home/e
 [ "$(cat $home/o)" = 1 ] && grep -q "'end' expected" $home/e; ok $? "piped input ending inside a chunk: its syntax error is said: $(cat $home/e)"
+# input that is not a terminal: a chunk that failed, or input that cannot
+# be read, ends with exit 1 (it was 0, whatever failed), the rest still run
+printf 'error("x")\nprint("after")\n' | ./activeshell -i > $home/o 2> $home/e; rc=$?
+[ $rc = 1 ] && grep -qx after $home/o; ok $? "piped input: a runtime error makes the exit status 1, the lines after it run (rc=$rc)"
+for chunk in 'x = = 1' 'for i = 1, 2 do' 'print(1)\0'; do
+    printf "$chunk\n" | ./activeshell -i > $home/o 2> $home/e; rc=$?
+    [ $rc = 1 ] && [ "$(wc -l < $home/e)" = 1 ]; ok $? "piped input: a syntax error, the end inside a chunk, a NUL: exit 1 in one line (rc=$rc): $(cat $home/e)"
+done
+./activeshell -i <&- > $home/o 2> $home/e; rc=$?
+[ $rc = 1 ] && grep -qx "activeshell: cannot read standard input: Bad file descriptor" $home/e; ok $? "a closed stdin is said, exit 1 (it read as an empty input, exit 0; rc=$rc): $(cat $home/e)"
+./activeshell -i < / > $home/o 2> $home/e; rc=$?
+[ $rc = 1 ] && grep -q "cannot read standard input: Is a directory" $home/e; ok $? "a folder as stdin: said, exit 1 (rc=$rc)"
 r=$(printf '{[{}] = 1, [{}] = 2}\n' | ./activeshell -i 2>&1)
 echo "$r" | grep -q "= 1" && echo "$r" | grep -q "= 2"; ok $? "the echo keeps both values of keys that render alike: $r"
 

@@ -8,7 +8,8 @@
 #include <stdio.h>
 
 /* The REPL (repl.c): reads, evaluates and prints until end of input
- * (returns 1 when SIGTERM ended it); as_repl_complete pushes the list of
+ * (returns 1 when SIGTERM ended it, or when input that is not a terminal
+ * had a chunk fail or could not be read); as_repl_complete pushes the list of
  * completions of a text, as Tab offers them. */
 int as_repl(lua_State *L);
 int as_repl_complete(lua_State *L, const char *text);

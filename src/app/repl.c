@@ -5,7 +5,8 @@
  * drops the pending input at the prompt; SIGTERM at the prompt ends the
  * program (143). Tab completes Lua names. On a terminal, lines are read
  * with libedit and kept in ~/.activeshell_history ($ACTIVESHELL_HISTORY);
- * from a pipe or a file, lines are read plainly until end of input. */
+ * from a pipe or a file, lines are read plainly until end of input, and a
+ * chunk that failed makes the exit status 1. */
 #include "activeshell.h"
 #include "app.h"
 #include "lua_shell.h"
@@ -100,6 +101,10 @@ static int read_tty(lua_State *L, const char *prompt, char **out)
 }
 
 static int line_had_nul; /* a plain line held a NUL: its chunk is read to its end and dropped */
+/* Input that is not a terminal (a pipe, a file): a chunk that failed, or
+ * input that could not be read, makes the exit status 1 at its end, as a
+ * script's error does (it was 0, so `... | activeshell -i` passed in CI) */
+static int plain_failed;
 
 /* A pipe or a file: one line with getline (no prompt, no editing). */
 static int read_plain(lua_State *L, char **out)
@@ -125,6 +130,10 @@ static int read_plain(lua_State *L, char **out)
         if (errno == EINTR) {
             clearerr(stdin);
             continue;
+        }
+        if (ferror(stdin)) { /* a closed stdin (EBADF), a folder (EISDIR): said, not taken for its end */
+            as_say("cannot read standard input: %s", strerror(errno ? errno : EIO));
+            plain_failed = 1;
         }
         free(buf);
         return LINE_EOF;
@@ -591,6 +600,7 @@ int as_repl(lua_State *L)
                     /* piped input that ends inside a chunk: said, not dropped */
                     as_put_lua_message("", L, 0);
                     lua_pop(L, 1);
+                    plain_failed = 1;
                 }
                 status = -1;
                 break;
@@ -615,6 +625,7 @@ int as_repl(lua_State *L)
             if (status != -1) { /* the compiled chunk, or its error, goes unused */
                 lua_pop(L, 1);
                 fprintf(stderr, "stdin: a chunk with a NUL byte is not run\n");
+                plain_failed |= !tty_in;
             }
             continue;
         }
@@ -626,6 +637,7 @@ int as_repl(lua_State *L)
         if (status != LUA_OK) { /* a syntax error: one line */
             as_put_lua_message("", L, 0);
             lua_pop(L, 1);
+            plain_failed |= !tty_in;
             continue;
         }
         int base = lua_gettop(L) - 1;
@@ -638,6 +650,7 @@ int as_repl(lua_State *L)
         if (status != LUA_OK) {
             as_put_lua_message("", L, as_lua_error_traced);
             lua_pop(L, 1);
+            plain_failed |= !tty_in;
         } else print_results(L, base);
         lua_settop(L, base);
         fflush(stdout);
@@ -661,5 +674,7 @@ int as_repl(lua_State *L)
         return 1;
     }
     as_signals_reset();
-    return 0;
+    int failed = plain_failed;
+    plain_failed = 0;
+    return failed;
 }
