@@ -55,8 +55,10 @@ local o = { script = script, args = fixed, grid = grid, workers = opts.workers, 
 if next(grid) == nil then o.grid = nil; o.points = { {} } end -- no range or list: one point
 if opts.merge ~= "" then
   o.dir = opts.merge
+  -- merge writes out= with the columns in their documented order (the
+  -- swept parameters, the result line's, the rest; sweep.columns)
+  o.out = opts.out
   local rows = sweep.merge(o)
-  sweep.write_csv(opts.out, rows)
   local missing = 0
   for _, r in ipairs(rows) do if r.status == "missing" or r.status == "ambiguous" then missing = missing + 1 end end
   if missing > 0 then -- the rows are kept, and the exit status says that some are missing
@@ -79,7 +81,9 @@ elseif opts.emit ~= "" then
 else
   o.dir = nil
   o.out = opts.out -- checked before the first point; on a signal the rows that finished are kept there
+  -- run has written out= (its columns in order): writing it again here
+  -- sorted them by name, and on a nearly full disk failed after the
+  -- first, whole file was in place
   local rows, secs = sweep.run(o)
-  sweep.write_csv(opts.out, rows)
   print(("sweep: %d points in %d s on %s workers -> %s"):format(#rows, secs, tostring(o.workers or "all"), opts.out))
 end

@@ -4,7 +4,10 @@
 # merge step work as GNU parallel and a SLURM array would use them.
 n=0; AS=./activeshell; tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 ok() { n=$((n + 1)); if [ "$1" = 0 ]; then echo "ok $n - $2"; else echo "not ok $n - $2"; fi; }
-nowall() { rev "$1" | cut -d, -f2- | rev; } # wall_s is the last column (sorted)
+# the CSV without its wall_s column, found by name (it was the last one
+# while scripts/sweep.lua sorted the columns)
+nowall() { awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == "wall_s") w = i }
+    { out = ""; sep = ""; for (i = 1; i <= NF; i++) if (i != w) { out = out sep $i; sep = "," } print out }' "$1"; }
 val() { echo "$1" | tr ' ' '\n' | sed -n "s/^$2=//p"; }
 run_example() { # name, condition on AR (awk), extra args
     r=$($AS examples/$1.lua p=0.06 dt=1e-2 tmax=800 $3 | grep '^result')

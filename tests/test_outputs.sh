@@ -244,6 +244,21 @@ if command -v gnuplot >/dev/null 2>&1; then
     ok $? "the pictures are there"
 fi
 
+# ---- scripts/sweep.lua's out= keeps the documented columns: the swept
+# parameters, the result line's fields in its order, the rest (the script
+# wrote out= a second time, sorted by name; merge= sorted it too)
+cat > $tmp/cols.lua <<'LUA'
+local a = shell.args { p = { 1, "p" } }
+print(("result status=steady model=c p=%s dt=0.01 t=1 steps=1 wall_s=0 A=1 AR=1 f_lat=0 f_long=0 zz=1"):format(a.p))
+LUA
+want="p,status,model,dt,t,steps,wall_s,A,AR,f_lat,f_long,zz"
+$AS scripts/sweep.lua script=$tmp/cols.lua p=1,2 workers=1 out=$tmp/cols.csv > /dev/null 2>&1; rc=$?
+[ $rc = 0 ] && [ "$(head -1 $tmp/cols.csv)" = $want ] && [ "$(wc -l < $tmp/cols.csv)" = 3 ]
+ok $? "scripts/sweep.lua: out= has the swept parameter, then the result line's order (rc=$rc): $(head -1 $tmp/cols.csv)"
+$AS scripts/sweep.lua script=$tmp/cols.lua p=1,2 emit=parallel dir=$tmp/colsd | sh
+$AS scripts/sweep.lua script=$tmp/cols.lua p=1,2 merge=$tmp/colsd out=$tmp/colsm.csv > /dev/null 2>&1; rc=$?
+[ $rc = 0 ] && [ "$(head -1 $tmp/colsm.csv)" = $want ]; ok $? "... and merge= the same (rc=$rc): $(head -1 $tmp/colsm.csv)"
+
 # ---- signals to the sweep driver: passed to the workers, the finished rows
 # kept, exit 130 (SIGINT) or 143 (SIGTERM), within about a second
 cat > $tmp/drv.lua <<'LUA'
