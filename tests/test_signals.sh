@@ -334,4 +334,26 @@ for sig in INT TERM; do
     done
     [ $bad = 0 ]; ok $? "SIG$sig every 2 ms of the first 60 ms (30 runs): exit $want each time, never finished or misread ($bad)"
 done
+# a signal while gnuplot draws (a stand-in that says when it starts, then
+# draws): system() ignored SIGINT while its child ran, so SIGINT to the
+# program alone was lost (the picture drawn, exit 0), and SIGINT to its
+# process group (Ctrl-C) killed gnuplot and read as its failure (exit 1,
+# "gnuplot failed ...: " and nothing after it)
+if command -v gnuplot >/dev/null 2>&1 && command -v setsid >/dev/null 2>&1; then
+    printf '#!/bin/sh\n: > "$GP_MARK"\nsleep 1\nexec gnuplot "$@"\n' > $tmp/gp; chmod +x $tmp/gp
+    for whom in program group; do
+        rm -f $tmp/gp.mark $tmp/pic.png
+        GNUPLOT=$tmp/gp GP_MARK=$tmp/gp.mark setsid $AS -e "shell.globe{}:snapshot('$tmp/pic.png')" > $tmp/out 2> $tmp/err & pid=$!
+        i=0; while [ ! -e $tmp/gp.mark ] && [ $i -lt 200 ]; do sleep 0.05; i=$((i + 1)); done
+        if [ $whom = program ]; then kill -INT $pid; else kill -INT -$pid; fi
+        wait $pid; rc=$?
+        if [ $whom = program ]; then
+            [ $rc = 130 ] && [ -s $tmp/pic.png ]; ok $? "SIGINT to the program while gnuplot draws: the picture is finished, exit 130 (rc=$rc) $(head -1 $tmp/err)"
+        else
+            [ $rc = 130 ] && [ "$(cat $tmp/err)" = "activeshell: plot: gnuplot was stopped by a signal (SIGINT): no picture drawn" ] &&
+                [ ! -e $tmp/pic.png ] && [ ! -e $tmp/pic.png.tmp ]
+            ok $? "SIGINT to its group (Ctrl-C) while gnuplot draws: one line, exit 130, no picture or .tmp (rc=$rc): $(head -1 $tmp/err)"
+        fi
+    done
+fi
 echo "1..$n"

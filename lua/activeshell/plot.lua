@@ -73,12 +73,15 @@ function P.run(script)
   check("plot.run", "the gnuplot script", script, "string")
   local path = tmpname(".gp")
   util.write_file(path, script, { temp = true })
-  local log = path .. ".log"
-  local ok = os.execute(("%s %s > %s 2>&1"):format(util.quote(P.gnuplot), util.quote(path), util.quote(log)))
-  local lf = io.open(log)
-  local msg = lf and lf:read("a") or ""
-  if lf then lf:close() end
-  os.remove(log)
+  local ok, msg, how, code = util.execute(("%s %s"):format(util.quote(P.gnuplot), util.quote(path)))
+  if not ok and (how == "signal" or util.interrupted()) then
+    -- a Ctrl-C (the terminal's group: gnuplot too) or a kill: the picture
+    -- is not made, and the program's signal status follows
+    os.remove(path)
+    local names = { [2] = "SIGINT", [15] = "SIGTERM", [9] = "SIGKILL", [1] = "SIGHUP" }
+    local why = how == "signal" and (names[code] or ("signal " .. tostring(code))) or ("exit status " .. tostring(code))
+    fail(("gnuplot was stopped by a signal (%s): no picture drawn"):format(why))
+  end
   if not ok then
     -- one line: gnuplot's own message repeats the script's line and marks
     -- it with a caret; its last line says what is wrong and where
@@ -589,7 +592,7 @@ function P.movie(frames, dir, o)
   local has_ffmpeg = os.execute("command -v ffmpeg >/dev/null 2>&1")
   if has_ffmpeg then
     local mp4 = (o.out or dir) .. ".mp4"
-    local ok = os.execute(("ffmpeg -loglevel error -y -framerate %d -i %s -pix_fmt yuv420p -vf 'scale=trunc(iw/2)*2:trunc(ih/2)*2' %s"):format(
+    local ok = util.execute(("ffmpeg -loglevel error -y -framerate %d -i %s -pix_fmt yuv420p -vf 'scale=trunc(iw/2)*2:trunc(ih/2)*2' %s"):format(
       math.tointeger(o.fps or 12) or 12, util.quote(dir .. "/frame_%04d.png"), util.quote(mp4)))
     if ok then res.mp4 = mp4 end
     res.message = ok and ("movie: " .. mp4) or "movie: ffmpeg failed; frames kept in " .. dir

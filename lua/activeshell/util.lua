@@ -234,6 +234,27 @@ function U.command(argv)
   return table.concat(parts, " ")
 end
 
+-- U.execute(cmd) -> ok, output, how, code: runs the command line cmd (its
+-- words quoted by the caller) with its standard error joined to its
+-- output, which is returned, and the status as io.popen's close gives it
+-- (how "exit" or "signal"). Not os.execute: system() ignores SIGINT while
+-- its child runs, so a Ctrl-C sent to this program alone was lost (a
+-- script that drew a picture went on and exited 0), and one sent to the
+-- terminal's group killed the child and read as the child's failure.
+function U.execute(cmd)
+  U.check("util.execute", "the command", cmd, "string")
+  local h, err = io.popen(cmd .. " 2>&1")
+  if not h then return false, tostring(err), "exit", 127 end
+  local parts = {}
+  while true do
+    local chunk, _, code = h:read(4096)
+    if chunk then parts[#parts + 1] = chunk
+    elseif code ~= 4 then break end -- 4: EINTR, a signal came; the child goes on
+  end
+  local ok, how, code = h:close()
+  return ok == true, table.concat(parts), how, code
+end
+
 -- ---- paths ----
 
 -- U.check_path(path, what) -> path: a non-empty string without a NUL
