@@ -35,6 +35,16 @@ ok $? "standard output on /dev/full: the result line's loss is an error, not exi
 [ -c /dev/full ] && [ -c /dev/null ]; ok $? "/dev/full and /dev/null are still character devices"
 $AS $M1 tmax=600 out=/dev/null checkpoint=/dev/null > $tmp/out 2>&1 && grep -q '^result status=tmax' $tmp/out && [ -c /dev/null ]
 ok $? "out=/dev/null checkpoint=/dev/null: written through"
+# a picture to a character device: gnuplot loses a failed write there
+# (a snapshot to /dev/full exited 0); it is drawn to a scratch file, then
+# written to the device through checked writes
+if command -v gnuplot >/dev/null 2>&1; then
+    ln -s /dev/full $tmp/full.png; ln -s /dev/null $tmp/null.png
+    fails "cannot write picture '$tmp/full.png': No space left on device" $AS -e "shell.globe{}:snapshot('$tmp/full.png')" && [ $(wc -l < $tmp/err) = 1 ]
+    ok $? "a picture to /dev/full (a link named .png): one line, the path and the reason"
+    $AS -e "shell.plot.series{data = {columns = {t = {1, 2}, A = {1, 2}}}, y = 'A', out = '$tmp/null.png'}" > $tmp/out 2>&1; rc=$?
+    [ $rc = 0 ] && [ -L $tmp/null.png ] && [ -c /dev/null ]; ok $? "a picture to /dev/null: written through, the link and the device left (rc=$rc)"
+fi
 for arg in out checkpoint prep; do
     fails "a FIFO" $AS $M1 tmax=600 $arg=$tmp/fifo
     ok $? "$arg=FIFO refused before the work, never opened"

@@ -143,23 +143,25 @@ end
 
 -- P.output(path) -> {name = what gnuplot should write, publish(), abort()}:
 -- a picture goes to path.tmp and is renamed onto path only when gnuplot
--- succeeded and the file is complete; a character device (/dev/null) is
--- written through; a folder, FIFO or missing folder is refused first.
+-- succeeded and the file is complete; for a character device (/dev/null)
+-- it goes to a scratch file, then through util.open's checked writes (a
+-- write error is lost inside gnuplot: a picture to /dev/full exited 0);
+-- a folder, FIFO or missing folder is refused first.
 function P.output(path)
   local kind = util.check_output(path, "picture")
-  local o = { path = path, name = kind == "char" and path or path .. ".tmp" }
-  if o.name ~= path then -- held until the rename, as util.open's (src/io/tmplock.c)
+  local o = { path = path, name = path .. ".tmp" }
+  if kind == "char" then o.device, o.name = true, tmpname(path:match("%.%w+$")) end
+  if not o.device then -- held until the rename, as util.open's (src/io/tmplock.c)
     local made
     o.lock, made = require("activeshell.core").lock(o.name)
     if not o.lock then util.error(("plot: cannot write '%s': %s"):format(path, made), { path = path }) end
   end
   local function release(self) if self.lock then self.lock:release() end end
   function o.abort(self)
-    if self.name ~= self.path then os.remove(self.name) end
+    os.remove(self.name)
     release(self)
   end
   function o.publish(self)
-    if self.name == self.path then return end
     local f = io.open(self.name, "rb")
     local data = f and f:read("a") or ""
     if f then f:close() end
@@ -167,6 +169,10 @@ function P.output(path)
       self:abort()
       util.error(("plot: cannot write '%s': gnuplot left it incomplete (%d bytes; is the disk full?)"):format(
         self.path, #data), { path = self.path })
+    end
+    if self.device then
+      os.remove(self.name)
+      return util.write_file(self.path, data, { what = "picture" })
     end
     local ok, err = os.rename(self.name, self.path)
     if not ok then
