@@ -649,7 +649,7 @@ done
 # was echo's, so it exited 0 with rows of status=missing)
 printf 'error("boom")\n' > $tmp/fails.lua
 $AS scripts/sweep.lua script=$tmp/fails.lua p=1,2 out=$tmp/fails.csv > $tmp/sw.out 2>&1; rc=$?
-[ $rc = 1 ] && [ "$(tail -1 $tmp/sw.out)" = "activeshell: sweep: point 1 did not produce a result line (rows kept in $tmp/fails.csv)" ] && [ "$(grep -c missing $tmp/fails.csv)" = 2 ]
+[ $rc = 1 ] && [ "$(tail -1 $tmp/sw.out)" = "activeshell: sweep: point 1 did not produce a result line: it exited with status 1 (rows kept in $tmp/fails.csv)" ] && [ "$(grep -c missing $tmp/fails.csv)" = 2 ]
 ok $? "a sweep of failing points exits 1 naming the first, its rows kept as missing (rc=$rc)"
 # a point that exits 0 without a result line failed too; a point that
 # exits 255 does not stop the others (xargs stops at a 255)

@@ -269,6 +269,17 @@ $AS scripts/sweep.lua script=$tmp/cols.lua p=1,2 emit=parallel dir=$tmp/colsd | 
 $AS scripts/sweep.lua script=$tmp/cols.lua p=1,2 merge=$tmp/colsd out=$tmp/colsm.csv > /dev/null 2>&1; rc=$?
 [ $rc = 0 ] && [ "$(head -1 $tmp/colsm.csv)" = $want ]; ok $? "... and merge= the same (rc=$rc): $(head -1 $tmp/colsm.csv)"
 
+# a point without a result line is named with its exit status (an
+# os.exit(7), a worker killed by SIGKILL: the message said nothing of why)
+printf 'local a = shell.args { p = { 1, "p" } }\nif a.p == 1 then os.exit(7) end\nos.execute("kill -KILL $PPID")\n' > $tmp/dies.lua
+for w in 1 2; do
+    $AS scripts/sweep.lua script=$tmp/dies.lua p=$w,3 workers=1 out=$tmp/dies$w.csv > $tmp/out 2> $tmp/err; rc=$?
+    want="exited with status 7"; [ $w = 2 ] && want="exited with status 137 (killed by signal 9)"
+    [ $rc = 1 ] && tail -1 $tmp/err | grep -q "sweep: point 1 did not produce a result line: it $want (rows kept in" &&
+        [ "$(sed -n 2p $tmp/dies$w.csv)" = "$w,missing,$(echo "$want" | cut -d' ' -f4)" ]
+    ok $? "a point that $(echo "$want" | cut -d' ' -f1-4 | sed 's/exited/exits/') is named with it, its row keeps exit= (rc=$rc): $(tail -1 $tmp/err)"
+done
+
 # ---- signals to the sweep driver: passed to the workers, the finished rows
 # kept, exit 130 (SIGINT) or 143 (SIGTERM), within about a second
 cat > $tmp/drv.lua <<'LUA'

@@ -220,9 +220,13 @@ function S.merge(o)
     end
     -- two result lines (a script that ran two models) name no one result
     if lines > 1 then row = { status = "ambiguous", result_lines = lines } end
-    local code = row and lines == 1 and exit_status(base .. ".exit")
-    if failed_after(row, code) then row.result_status, row.status, row.exit = row.status, "failed", code end
-    row = row or { status = "missing" }
+    local code = lines <= 1 and exit_status(base .. ".exit")
+    if row and lines == 1 and failed_after(row, code) then
+      row.result_status, row.status, row.exit = row.status, "failed", code
+    end
+    -- a point without a result line keeps its exit status, for the message
+    -- that names it (an os.exit(7) or a crash said nothing of why)
+    row = row or { status = "missing", exit = code or nil }
     for k, v in pairs(p) do row[k] = v end
     rows[i] = row
   end
@@ -370,7 +374,14 @@ function S.run(o)
   if not o.allow_failures then
     local kept = o.out and (" (rows kept in " .. o.out .. ")") or ""
     for i, r in ipairs(rows) do
-      if r.status == "missing" then util.error(("sweep: point %d did not produce a result line%s"):format(i, kept)) end
+      if r.status == "missing" then
+        local why = ""
+        if r.exit then
+          why = (": it exited with status %d%s"):format(r.exit, r.exit > 128 and r.exit < 160
+            and (" (killed by signal %d)"):format(r.exit - 128) or "")
+        end
+        util.error(("sweep: point %d did not produce a result line%s%s"):format(i, why, kept))
+      end
       if r.status == "ambiguous" then
         util.error(("sweep: point %d printed %d result lines, one is expected%s"):format(i, r.result_lines, kept))
       end
