@@ -152,6 +152,17 @@ i=0; while [ ! -s "$out.rc" ] && [ $i -lt 50 ]; do sleep 0.1; i=$((i + 1)); done
 [ "$(cat "$out.rc" 2>/dev/null)" = 143 ]; ok $? "SIGTERM at the prompt: exit 143 (got $(cat "$out.rc" 2>/dev/null))"
 $T has-session -t two 2>/dev/null; ok $? "SIGTERM reached the REPL only, not its process group (the pane's shell lives on)"
 grep -q 'into' "$home/other.hist" && ! grep -q 'into' "$home/.activeshell_history"; ok $? "ACTIVESHELL_HISTORY overrides the history file"
+# SIGHUP at the prompt (the terminal closed) ends the session as SIGTERM
+# does, the history written, exit 129 (it killed the REPL, the history lost)
+rm -f "$out.rc"
+$T new-session -d -s five -x 160 -y 20 "ACTIVESHELL_HISTORY=$home/hup.hist HOME=$home ./activeshell -i; echo \$? > $out.rc; sleep 2"
+i=0; while [ $i -lt 100 ]; do $T capture-pane -t five -p > "$out"; grep -q "Ctrl-D quits" "$out" && break; sleep 0.1; i=$((i + 1)); done
+$T send-keys -t five -l 'print("before" .. "hup")'; $T send-keys -t five Enter; sleep 0.3
+pid=$($T list-panes -t five -F '#{pane_pid}'); child=$(pgrep -P "$pid" activeshell | head -1)
+kill -HUP "$child"
+i=0; while [ ! -s "$out.rc" ] && [ $i -lt 100 ]; do sleep 0.1; i=$((i + 1)); done
+[ "$(cat "$out.rc" 2>/dev/null)" = 129 ] && grep -q 'beforehup\|before' "$home/hup.hist"; ok $? "SIGHUP at the prompt: exit 129 (got $(cat "$out.rc" 2>/dev/null)), the history written"
+$T kill-session -t five 2>/dev/null
 # SIGTERM while Tab's completion runs an __index (a slow one): seen when
 # the key returns, exit 143 (the REPL went on, the signal lost)
 rm -f "$out.rc"

@@ -5,8 +5,10 @@
 # or 143 with its result line.
 n=0; AS=./activeshell; tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 ok() { n=$((n + 1)); if [ "$1" = 0 ]; then echo "ok $n - $2"; else echo "not ok $n - $2"; fi; }
-for sig in INT TERM; do
-    want=130; [ $sig = TERM ] && want=143
+# (SIGHUP, a closed terminal or a dropped ssh, killed the run with no
+# checkpoint and no result line; it is handled as SIGTERM, exit 129)
+for sig in INT TERM HUP; do
+    want=130; [ $sig = TERM ] && want=143; [ $sig = HUP ] && want=129
     ck=$tmp/prep_$sig.ckpt
     $AS scripts/model1.lua p=0.05 dt=1e-3 checkpoint=$ck >$tmp/out 2>$tmp/err & pid=$!
     sleep 0.4; kill -$sig $pid; wait $pid; rc=$?
@@ -334,6 +336,9 @@ for sig in INT TERM; do
     done
     [ $bad = 0 ]; ok $? "SIG$sig every 2 ms of the first 60 ms (30 runs): exit $want each time, never finished or misread ($bad)"
 done
+# SIGHUP ignored from the start (nohup) stays ignored: the run goes on
+sh -c "trap '' HUP; exec $AS -e 'local s = shell.globe{} os.execute(\"kill -HUP \$PPID\") print(s:run{max_steps = 10, steady = false})'" > $tmp/out 2>&1; rc=$?
+[ $rc = 0 ] && grep -q "after 10 steps" $tmp/out; ok $? "SIGHUP ignored by the caller (nohup) stays ignored: the run finishes, exit 0 (rc=$rc)"
 # a signal while gnuplot draws (a stand-in that says when it starts, then
 # draws): system() ignored SIGINT while its child ran, so SIGINT to the
 # program alone was lost (the picture drawn, exit 0), and SIGINT to its

@@ -71,7 +71,7 @@ static void usage(FILE *f)
             "      --version          the version\n"
             "  --                     ends the options (a script named like an option)\n"
             "exit status: 0 success, 1 error (script or run), 2 usage (an option, a script argument),\n"
-            "             130 interrupted (SIGINT), 143 terminated (SIGTERM)\n");
+            "             130 interrupted (SIGINT), 143 terminated (SIGTERM), 129 hung up (SIGHUP)\n");
 }
 
 /* A key given twice among the script's key=value arguments is a usage
@@ -161,6 +161,7 @@ static int exit_code(int failed)
 {
     if (as_last_signal == SIGINT) return 130;
     if (as_last_signal == SIGTERM) return 143;
+    if (as_last_signal == SIGHUP) return 129;
     return failed; /* 0, 1, or the status an error object asks for (2: usage) */
 }
 

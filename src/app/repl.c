@@ -42,13 +42,18 @@ static int tty_in;   /* stdin is a terminal: libedit; else plain reads */
 static lua_State *complete_L;
 
 /* A signal that arrived while waiting for input: SIGINT drops the input,
- * SIGTERM ends the REPL. */
+ * SIGTERM or SIGHUP ends the REPL (main's exit status: 143 or 129). */
+static int ending_signal;
 static int signal_status(lua_State *L)
 {
     int sig = as_last_signal;
     as_signals_reset();
     lua_sethook(L, NULL, 0, 0); /* armed by the signal; nothing to stop */
-    return sig == SIGTERM ? LINE_TERMINATED : LINE_INTERRUPTED;
+    if (sig == SIGTERM || sig == SIGHUP) {
+        ending_signal = sig;
+        return LINE_TERMINATED;
+    }
+    return LINE_INTERRUPTED;
 }
 
 /* libedit's callback interface, so that a signal during select() is seen
@@ -654,7 +659,8 @@ int as_repl(lua_State *L)
         } else print_results(L, base);
         lua_settop(L, base);
         fflush(stdout);
-        if (as_last_signal == SIGTERM) { /* came at the end of a chunk: ends the session */
+        if (as_last_signal == SIGTERM || as_last_signal == SIGHUP) { /* came at the end of a chunk: ends the session */
+            ending_signal = as_last_signal;
             terminated = 1;
             break;
         }
@@ -670,7 +676,8 @@ int as_repl(lua_State *L)
     cands = NULL, ncands = capcands = 0;
     as_repl_active = 0;
     if (terminated) {
-        as_last_signal = SIGTERM; /* main's exit status: 143 */
+        as_last_signal = ending_signal ? ending_signal : SIGTERM; /* main's exit status: 143 or 129 */
+        ending_signal = 0;
         return 1;
     }
     as_signals_reset();

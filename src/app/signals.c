@@ -70,6 +70,11 @@ void as_install_signals(lua_State *L)
     globalL = L;
     sigaction(SIGINT, &sa, NULL);
     sigaction(SIGTERM, &sa, NULL);
+    /* a hangup (the terminal closed, ssh gone) as SIGTERM: it killed a run
+     * with no checkpoint, no result line, and the REPL's history unsaved;
+     * under nohup (ignored from the start) it stays ignored */
+    struct sigaction old;
+    if (sigaction(SIGHUP, NULL, &old) == 0 && old.sa_handler != SIG_IGN) sigaction(SIGHUP, &sa, NULL);
 }
 
 /* The one message handler is the binding's (lua_shell.c). */
