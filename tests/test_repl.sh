@@ -121,6 +121,13 @@ $T send-keys C-c
 wait_for "interrupted!" 5; ok $? "Ctrl-C stops a runaway Lua loop"
 type_line 'print("still" .. "alive")'
 wait_for "^stillalive" 3; ok $? "the REPL survives"
+# a loop inside a coroutine (the hook was set on the main thread only:
+# Ctrl-C never stopped it)
+type_line 'coroutine.wrap(function() while true do end end)()'
+sleep 0.5
+$T send-keys C-c
+type_line 'print("co" .. "alive")'
+wait_for "^coalive" 5; ok $? "Ctrl-C stops a runaway loop inside a coroutine, and the REPL answers"
 type_line 'for i = 1, 2 do'
 type_line '  print("dropped" .. "chunk")'
 $T send-keys C-c; sleep 0.3

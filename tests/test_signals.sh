@@ -336,6 +336,23 @@ for sig in INT TERM; do
     done
     [ $bad = 0 ]; ok $? "SIG$sig every 2 ms of the first 60 ms (30 runs): exit $want each time, never finished or misread ($bad)"
 done
+# Lua code that loops inside a coroutine stops at the second signal, as
+# on the main thread: the hook was set on the main thread only, and such a
+# loop ignored every SIGINT and SIGTERM (kill -9 ended it)
+for how in wrap resume nested; do
+    case $how in
+    wrap) loop='coroutine.wrap(function() while true do end end)()' ;;
+    resume) loop='local co = coroutine.create(function() while true do end end) while true do coroutine.resume(co) end' ;;
+    nested) loop='coroutine.wrap(function() coroutine.wrap(function() while true do end end)() end)()' ;;
+    esac
+    rm -f $tmp/co.mark
+    $AS -e "io.open('$tmp/co.mark', 'w'):close() $loop" > $tmp/out 2> $tmp/err & pid=$!
+    i=0; while [ ! -e $tmp/co.mark ] && [ $i -lt 200 ]; do sleep 0.05; i=$((i + 1)); done
+    kill -INT $pid; sleep 0.2; kill -INT $pid
+    i=0; while kill -0 $pid 2>/dev/null && [ $i -lt 100 ]; do sleep 0.05; i=$((i + 1)); done
+    kill -KILL $pid 2>/dev/null; wait $pid; rc=$?
+    [ $rc = 130 ] && [ "$(cat $tmp/err)" = "activeshell: interrupted!" ]; ok $? "a loop in a coroutine ($how) stops at the second SIGINT: exit 130 in one line (rc=$rc): $(head -1 $tmp/err)"
+done
 # SIGHUP ignored from the start (nohup) stays ignored: the run goes on
 sh -c "trap '' HUP; exec $AS -e 'local s = shell.globe{} os.execute(\"kill -HUP \$PPID\") print(s:run{max_steps = 10, steady = false})'" > $tmp/out 2>&1; rc=$?
 [ $rc = 0 ] && grep -q "after 10 steps" $tmp/out; ok $? "SIGHUP ignored by the caller (nohup) stays ignored: the run finishes, exit 0 (rc=$rc)"

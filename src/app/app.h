@@ -14,6 +14,14 @@
 int as_repl(lua_State *L);
 int as_repl_complete(lua_State *L, const char *text);
 
+/* coroutines.c: coroutine.resume and coroutine.wrap, as Lua's, that keep
+ * the chain of coroutines being resumed (as_running[0 .. as_nrunning-1],
+ * the innermost last) so that a signal's hook reaches the one running. */
+#define AS_RUNNING_MAX 256
+extern lua_State *volatile as_running[AS_RUNNING_MAX];
+extern volatile sig_atomic_t as_nrunning;
+void as_track_coroutines(lua_State *L);
+
 /* chunks.c: load, loadfile, dofile and require's Lua searcher load text
  * chunks only (a binary chunk is not verified by Lua and can crash it). */
 void as_text_chunks_only(lua_State *L);

@@ -180,6 +180,7 @@ static int setup(lua_State *L)
     int argc = sa->argc, first_arg = sa->first_arg, verbosity = sa->verbosity;
     luaL_openlibs(L);
     as_text_chunks_only(L);
+    as_track_coroutines(L);
     lua_pushcfunction(L, l_memory); /* ACTIVESHELL_MEMORY() -> bytes in use, cap (0: none) */
     lua_setglobal(L, "ACTIVESHELL_MEMORY");
     lua_pushcfunction(L, l_complete);

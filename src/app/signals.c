@@ -21,10 +21,15 @@ static int interrupt_tostring(lua_State *L)
     return 1;
 }
 
+/* set while a signal's stop is wanted: a coroutine whose hook was armed
+ * but that yielded before it fired must not stop at a later resume */
+static volatile sig_atomic_t stop_wanted = 0;
+
 static void lstop(lua_State *L, lua_Debug *ar)
 {
     (void)ar;
     lua_sethook(L, NULL, 0, 0);
+    if (!stop_wanted) return;
     lua_createtable(L, 0, 1);
     lua_pushliteral(L, "interrupted!");
     lua_setfield(L, -2, "message");
@@ -51,11 +56,19 @@ static void on_signal(int sig)
     as_interrupt(1);
     signals_seen++;
     int hook = (as_repl_active && !as_lua_in_run) || signals_seen > 1;
-    if (globalL && hook) lua_sethook(globalL, lstop, LUA_MASKCALL | LUA_MASKRET | LUA_MASKCOUNT, 1);
+    if (!globalL || !hook) return;
+    stop_wanted = 1;
+    /* every thread of the chain: the one running stops at once, and each
+     * resumer as the error reaches it (coroutine.resume returns it) */
+    lua_sethook(globalL, lstop, LUA_MASKCALL | LUA_MASKRET | LUA_MASKCOUNT, 1);
+    int n = as_nrunning < AS_RUNNING_MAX ? as_nrunning : AS_RUNNING_MAX;
+    for (int i = 0; i < n; i++)
+        if (as_running[i]) lua_sethook(as_running[i], lstop, LUA_MASKCALL | LUA_MASKRET | LUA_MASKCOUNT, 1);
 }
 
 void as_signals_reset(void)
 {
+    stop_wanted = 0;
     signals_seen = 0;
     as_last_signal = 0;
     as_interrupt(0);

@@ -1,0 +1,102 @@
+/* coroutine.resume and coroutine.wrap as Lua's own (lcorolib.c, 5.4),
+ * but keeping the chain of coroutines being resumed, for the signal
+ * handler (signals.c): a Lua hook belongs to one thread, so the one it set
+ * on the main thread never fired in a coroutine, and a runaway loop there
+ * (coroutine.wrap(function() while true do end end)()) ignored every
+ * Ctrl-C, SIGINT and SIGTERM, at the REPL and in a script. */
+#include "app.h"
+
+#include <lauxlib.h>
+
+lua_State *volatile as_running[AS_RUNNING_MAX];
+volatile sig_atomic_t as_nrunning = 0;
+
+/* Resumes co with narg arguments from L: the number of results moved to
+ * L, or -1 with the error on L (lcorolib.c's auxresume). */
+static int auxresume(lua_State *L, lua_State *co, int narg)
+{
+    if (!lua_checkstack(co, narg)) {
+        lua_pushliteral(L, "too many arguments to resume");
+        return -1;
+    }
+    lua_xmove(L, co, narg);
+    int nres, depth = as_nrunning;
+    if (depth < AS_RUNNING_MAX) as_running[depth] = co;
+    as_nrunning = depth + 1; /* (after the slot is written: the handler reads up to the count) */
+    int status = lua_resume(co, L, narg, &nres);
+    as_nrunning = depth;
+    if (status == LUA_OK || status == LUA_YIELD) {
+        if (!lua_checkstack(L, nres + 1)) {
+            lua_pop(co, nres);
+            lua_pushliteral(L, "too many results to resume");
+            return -1;
+        }
+        lua_xmove(co, L, nres);
+        return nres;
+    }
+    lua_xmove(co, L, 1); /* the error */
+    return -1;
+}
+
+static lua_State *getco(lua_State *L, int idx)
+{
+    lua_State *co = lua_tothread(L, idx);
+    luaL_argexpected(L, co, idx, "coroutine");
+    return co;
+}
+
+static int l_resume(lua_State *L)
+{
+    lua_State *co = getco(L, 1);
+    int r = auxresume(L, co, lua_gettop(L) - 1);
+    if (r < 0) {
+        lua_pushboolean(L, 0);
+        lua_insert(L, -2);
+        return 2;
+    }
+    lua_pushboolean(L, 1);
+    lua_insert(L, -(r + 1));
+    return r + 1;
+}
+
+static int auxwrap(lua_State *L)
+{
+    lua_State *co = lua_tothread(L, lua_upvalueindex(1));
+    int r = auxresume(L, co, lua_gettop(L));
+    if (r < 0) {
+        int stat = lua_status(co);
+        if (stat != LUA_OK && stat != LUA_YIELD) { /* an error in the coroutine: its to-be-closed variables closed */
+            stat = lua_resetthread(co);
+            lua_xmove(co, L, 1);
+        }
+        if (stat != LUA_ERRMEM && lua_type(L, -1) == LUA_TSTRING) {
+            luaL_where(L, 1);
+            lua_insert(L, -2);
+            lua_concat(L, 2);
+        }
+        return lua_error(L);
+    }
+    return r;
+}
+
+static int l_wrap(lua_State *L)
+{
+    luaL_checktype(L, 1, LUA_TFUNCTION);
+    lua_State *co = lua_newthread(L);
+    lua_pushvalue(L, 1);
+    lua_xmove(L, co, 1);
+    lua_pushcclosure(L, auxwrap, 1);
+    return 1;
+}
+
+void as_track_coroutines(lua_State *L)
+{
+    lua_getglobal(L, "coroutine");
+    if (lua_istable(L, -1)) {
+        lua_pushcfunction(L, l_resume);
+        lua_setfield(L, -2, "resume");
+        lua_pushcfunction(L, l_wrap);
+        lua_setfield(L, -2, "wrap");
+    }
+    lua_pop(L, 1);
+}
