@@ -269,6 +269,14 @@ $AS scripts/sweep.lua script=$tmp/cols.lua p=1,2 emit=parallel dir=$tmp/colsd | 
 $AS scripts/sweep.lua script=$tmp/cols.lua p=1,2 merge=$tmp/colsd out=$tmp/colsm.csv > /dev/null 2>&1; rc=$?
 [ $rc = 0 ] && [ "$(head -1 $tmp/colsm.csv)" = $want ]; ok $? "... and merge= the same (rc=$rc): $(head -1 $tmp/colsm.csv)"
 
+# without xargs (or setsid) the sweep says so before any point, out= left
+# as it was (each point read as one that "did not produce a result line")
+mkdir $tmp/nb; for t in sh rm mkdir cat kill nproc sleep setsid env; do p=$(command -v $t) && ln -s "$p" $tmp/nb/$t; done
+echo old > $tmp/nox.csv
+env PATH=$tmp/nb $AS scripts/sweep.lua script=$tmp/cols.lua p=1,2 out=$tmp/nox.csv > $tmp/out 2> $tmp/err; rc=$?
+[ $rc = 1 ] && [ "$(cat $tmp/err)" = "activeshell: sweep: cannot start the workers: xargs is not installed (the sweep needs setsid and GNU xargs)" ] &&
+    [ "$(cat $tmp/nox.csv)" = old ] && [ ! -e $tmp/nox.csv.tmp ]
+ok $? "a sweep without xargs on PATH: one line naming it, out= kept (rc=$rc): $(head -1 $tmp/err)"
 # a point without a result line is named with its exit status (an
 # os.exit(7), a worker killed by SIGKILL: the message said nothing of why)
 printf 'local a = shell.args { p = { 1, "p" } }\nif a.p == 1 then os.exit(7) end\nos.execute("kill -KILL $PPID")\n' > $tmp/dies.lua

@@ -331,6 +331,13 @@ function S.run(o)
   if prep and prep_kind ~= nil then util.check_input(prep, "the shared file")
   elseif prep then util.check_output(prep, "the shared file") end
   for i, p in ipairs(points) do command(o, i, p) end -- refuses what a job line cannot carry
+  -- the pool's tools, before any point: without them no point ran, and
+  -- each read as one that "did not produce a result line"
+  for _, tool in ipairs { "setsid", "xargs" } do
+    if not os.execute("command -v " .. tool .. " >/dev/null 2>&1") then
+      util.error(("sweep: cannot start the workers: %s is not installed (the sweep needs setsid and GNU xargs)"):format(tool))
+    end
+  end
   local dir = o.dir
   -- a folder of its own when none is given: removed when run returns or
   -- raises (an interrupted sweep, a second signal, an error of a point)
@@ -369,6 +376,7 @@ function S.run(o)
     util.error(("sweep: interrupted: %d of %d points finished%s"):format(n, #rows,
       o.out and (", rows kept in " .. o.out) or ""), { rows = rows, interrupted = true })
   end
+
   -- a point without a result line failed, whatever its exit status said;
   -- one stopped by a signal of its own (the driver was not) did not finish
   if not o.allow_failures then
