@@ -186,6 +186,11 @@ util.write_file(tmp .. "/sw/point_0002.txt", "result status=steady A=39")
 local mrows = shell.sweep.merge { script = "x.lua", points = { { p = 1 }, { p = 2 } }, dir = tmp .. "/sw" }
 T.ok(mrows[1].A == 3943.25 and mrows[2].status == "missing" and mrows[2].A == nil,
   "sweep.merge: a whole result line is a row, a cut one is missing")
+-- a backwards range is said as one (it was an empty list, refused later as
+-- "grid.p must be a non-empty list"); a range of one point is kept
+T.raises(function() shell.sweep.range(1, 0, 0.1) end, "range 1 to 0 by 0.1 has no points: the last value is below the first",
+  "sweep.range: a backwards range is named as one")
+T.ok(#shell.sweep.range(1, 1, 0.1) == 1, "sweep.range: a range from a to a is one point")
 -- the sweep's CSV: the swept parameters first, then the result line's order, then the rest
 util.write_file(tmp .. "/sw/point_0002.txt", "result status=steady model=m p=2 dt=0.01 t=5 A=4000 zeta_x=1 hash=ab\n")
 shell.sweep.merge { script = "x.lua", points = { { tau = 1 }, { tau = 2 } }, dir = tmp .. "/sw", out = tmp .. "/sw.csv" }

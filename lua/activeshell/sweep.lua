@@ -21,6 +21,9 @@ function S.range(a, b, h)
   util.check("sweep.range", "the first value", a, "finite"); util.check("sweep.range", "the last value", b, "finite")
   util.check("sweep.range", "the step", h, "positive")
   if (b - a) / h > 1e7 then fail(("range %g to %g by %g is more than 10^7 points"):format(a, b, h)) end
+  -- (it was an empty list, refused later as "grid.p must be a non-empty
+  -- list": a message that did not say the range was backwards)
+  if b < a then fail(("range %g to %g by %g has no points: the last value is below the first"):format(a, b, h)) end
   local out, n = {}, math.floor((b - a) / h + 1e-9)
   -- 12 digits take the sum's noise away (0.1 + 3 * 0.1 is 0.4); a step
   -- finer than that keeps every digit, never two equal points
