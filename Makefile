@@ -240,6 +240,21 @@ FUZZ_PROGRAMS ?= 20
 fuzz-api: deps
 	@$(MAKE) --no-print-directory BUILD=build-san CFLAGS='$(SAN_FLAGS) $(MARCH)' activeshell-san
 	@sh tests/fuzz_api.sh $(FUZZ_N) $(FUZZ_PROGRAMS) $(FUZZ_SEED)
+# The REPL fuzzer (tests/fuzz_repl.lua): FUZZ_N seeds from FUZZ_SEED (default:
+# from the clock; the first is printed), FUZZ_SESSIONS random REPL sessions
+# each, fed on a pipe to ./activeshell-san -i; a failing session is kept in
+# FUZZ_OUT (a folder). Not part of make test, which runs one fixed seed
+# (tests/test_fuzz_repl.sh).
+FUZZ_SESSIONS ?= 20
+FUZZ_OUT ?= build-san/fuzz-repl
+.PHONY: fuzz-repl
+fuzz-repl: deps
+	@$(MAKE) --no-print-directory activeshell
+	@$(MAKE) --no-print-directory BUILD=build-san CFLAGS='$(SAN_FLAGS) $(MARCH)' activeshell-san
+	@s=$(or $(FUZZ_SEED),$$(date +%s)); echo "fuzz-repl: seeds $$s to $$((s + $(FUZZ_N) - 1))"; f=0; i=0; \
+	while [ $$i -lt $(FUZZ_N) ]; do \
+	    ./activeshell tests/fuzz_repl.lua seed=$$((s + i)) n=$(FUZZ_SESSIONS) keep=$(FUZZ_OUT) || f=1; \
+	    i=$$((i + 1)); done; exit $$f
 check-valgrind: deps
 	@./tools/deps.sh valgrind
 	@$(MAKE) --no-print-directory BUILD=build-vg MARCH="$$(./tools/march.sh | sed s/v4/v3/)" activeshell-vg
