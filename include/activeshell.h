@@ -345,7 +345,8 @@ long long as_add_hook(as_shell *s, int point, as_trigger *trig, as_hook_fn fn, v
 long long as_add_watch(as_shell *s, int quantity, double threshold, int initial, as_trigger *trig,
                        as_watch_fn fn, void *ud, void (*free_ud)(void *), const char *name);
 int as_remove(as_shell *s, long long id); /* a hook or watch; AS_OK or AS_EINVAL; a hook a callback removes
-                                             * is kept as removed for checkpoints (as_pending_hooks) */
+                                             * (any shell's callback, on this thread) is kept as removed for
+                                             * checkpoints (as_pending_hooks) */
 /* The live callbacks in order: as_callback_count, then as_callback_at(s, i)
  * for i below it; the k-th live watch (0-based) or NULL. The record is the
  * registry's own, in one array that moves, so the pointer is valid only

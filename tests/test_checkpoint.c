@@ -828,6 +828,17 @@ static void remove_h(as_shell *s)
     as_remove(s, as_callback_at(s, 0)->id);
 }
 
+/* a hook of another shell's, taken off from this one's callback */
+static long long victim;
+static as_shell *victim_shell;
+
+static int take_other(as_shell *s, void *ud)
+{
+    (void)s, (void)ud;
+    as_remove(victim_shell, victim);
+    return AS_HOOK_CONTINUE;
+}
+
 static void test_tombstones(void)
 {
     as_shell *a = globe(5, 6), *b = NULL, *c = NULL;
@@ -925,6 +936,20 @@ static void test_tombstones(void)
     n = saved_hooks(a, &b);
     ok(n == 1 && as_callback_count(a) == 0, "a hook a callback removed, saved as removed (%d)", n);
     as_free(b);
+    as_free(a);
+    /* removed by another shell's callback, its own shell not running
+     * (its pass count 0): in the file as removed too (it was not) */
+    a = globe(5, 6);
+    as_shell *o = globe(3, 4);
+    victim_shell = a;
+    victim = as_add_hook(a, AS_HOOK_AFTER_STEP, at(0.5), count_hook, &sink, NULL, 0, "h");
+    as_add_hook(o, AS_HOOK_AFTER_STEP, NULL, take_other, NULL, NULL, 0, "taker");
+    as_run_def one = {.tmax = INFINITY, .max_steps = 1};
+    as_run(o, &one, NULL);
+    n = saved_hooks(a, &b);
+    ok(as_callback_count(a) == 0 && n == 1 && a->ntomb == 1, "a hook another shell's callback removed: saved as removed (%d)", n);
+    as_free(b);
+    as_free(o);
     as_free(a);
 }
 

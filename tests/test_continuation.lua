@@ -116,5 +116,57 @@ do
         cut, c.pressure, a.pressure))
   end
 end
+-- The run from the file p with the object first installed, to t = stop
+-- (a), and the same run split at t = cut, saved and continued through
+-- checkpoint.load with the object again installed (c)
+local function split_at(p, first, again, cut, stop)
+  local a = shell.load(p); first:install(a)
+  a:run { tmax = stop, steady = false }
+  local b = shell.load(p); first:install(b)
+  b:run { tmax = cut, steady = false }
+  ckpt.save(b, dir .. "/split.ckpt", {})
+  local c = ckpt.load(dir .. "/split.ckpt", { again })
+  c:run { tmax = stop, steady = false }
+  return a, c
+end
+local function same_run(a, c) return c.steps == a.steps and c:hash() == a:hash() and c.pressure == a.pressure end
+-- A hook another shell's callback removes leaves a removed hook in its
+-- shell's file: while its shell is not running (the other shell's run
+-- between this one's), and while it runs the outer run (its own hook runs
+-- the other shell). A load that installs it again removes it again (it
+-- left none: the pulse, never fired in the run, fired after the load)
+do
+  local base = prepared("exp")
+  local p = dir .. "/two_base.ckpt"
+  base:save(p)
+  local t0 = base.t
+  local function pulse(s)
+    return s:on("before_force", function(sh) sh.pressure = sh.pressure * 1.05 end, { at = t0 + 4, name = "pulse" })
+  end
+  local function other_removes(s, id) -- a small shell whose one-shot takes s's hook off
+    local o = shell.globe { ntheta = 4, nphi = 4, dt = 0.02 }
+    o:on("after_step", function() s:remove(id) end, { at = 0.04, name = "taker" })
+    return o
+  end
+  -- not running: the other shell runs between this one's runs (at t0 + 1)
+  local taken = { install = function(_, s)
+    local id = pulse(s)
+    s:run { tmax = t0 + 1, steady = false }
+    other_removes(s, id):run { max_steps = 5, steady = false }
+  end }
+  local a, c = split_at(p, taken, { install = function(_, s) pulse(s) end }, t0 + 2, t0 + 6)
+  T.ok(c:pending_hooks() == nil and same_run(a, c),
+    ("a hook another shell's callback removed (its shell not running): removed again on the load (p %.17g, %.17g)"):format(
+      c.pressure, a.pressure))
+  -- running: its own one-shot at t0 + 1 runs the other shell
+  local outer = { install = function(_, s)
+    local id = pulse(s)
+    s:on("after_step", function() other_removes(s, id):run { max_steps = 5, steady = false } end,
+      { at = t0 + 1, name = "outer" })
+  end }
+  a, c = split_at(p, outer, outer, t0 + 2, t0 + 6)
+  T.ok(same_run(a, c), ("a hook another shell's callback removed in the outer run: removed again on the load (p %.17g, %.17g)"):format(
+    c.pressure, a.pressure))
+end
 os.execute("rm -rf '" .. dir .. "'")
 T.done()

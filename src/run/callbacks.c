@@ -132,14 +132,22 @@ static int remove_id(as_shell *s, long long id, int bury)
     return AS_EINVAL;
 }
 
-/* A hook a callback (or a trigger's predicate) removes, inside a pass,
- * leaves a tombstone: a resumed run installs it again and would not take
- * it off. One the script removes between runs (paper.run's own hooks at
- * the preparation's end) leaves none: the script's code does that again. */
+/* Passes over any shell's callbacks running on this thread: a callback of
+ * one shell may remove another shell's hook, whose own pass count is 0
+ * then (it is not running, or it runs the outer run that stepped this
+ * one from a hook). */
+static _Thread_local int passes_here;
+
+/* A hook a callback (or a trigger's predicate) removes, inside a pass of
+ * any shell's, leaves a tombstone: a resumed run installs it again and
+ * would not take it off (the callback's removal was an event of a run,
+ * which the resumed run does not live again). One the script removes
+ * between runs (paper.run's own hooks at the preparation's end) leaves
+ * none: the script's code does that again. */
 int as_remove(as_shell *s, long long id)
 {
     AS_NEED(s, NULL, NULL, 0, AS_EINVAL);
-    return remove_id(s, id, s->cb_depth > 0);
+    return remove_id(s, id, s->cb_depth > 0 || passes_here > 0);
 }
 
 int as_remove_again(as_shell *s, long long id)
@@ -150,10 +158,12 @@ int as_remove_again(as_shell *s, long long id)
 void as_callbacks_begin(as_shell *s)
 {
     s->cb_depth++;
+    passes_here++;
 }
 
 void as_callbacks_end(as_shell *s)
 {
+    passes_here--;
     if (--s->cb_depth == 0 && s->cb_dead) collect(s);
 }
 
