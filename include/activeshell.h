@@ -342,6 +342,21 @@ int as_run(as_shell *s, const as_run_def *def, as_run_stats *st);
  * the trigger and ud are not taken (the caller frees them). */
 long long as_add_hook(as_shell *s, int point, as_trigger *trig, as_hook_fn fn, void *ud,
                       void (*free_ud)(void *), int needs, const char *name);
+/* as_add_hook with the hook's origin: where its code is, at most
+ * AS_HOOK_ORIGIN_MAX - 1 bytes (longer is refused). The part before an
+ * '@' names the code, the whole also the place that installed it: the
+ * Lua binding gives "file:line@file:line", its function's definition and
+ * its s:on call, the files without their folders. A resumed run pairs
+ * each hook installed again first with the saved state of a hook of the
+ * same whole origin, then of the same code (checkpoint.c, format 9), so
+ * two hooks of one point, name and trigger shape installed in another
+ * order keep their own states. NULL or "" is none (as_add_hook's: such a
+ * hook is paired as before, by point, name, shape and order). Given at
+ * the add, not after it: the add's supersession of removed hooks (only a
+ * hook's latest life counts) is by origin too. */
+#define AS_HOOK_ORIGIN_MAX 64
+long long as_add_hook_from(as_shell *s, int point, as_trigger *trig, as_hook_fn fn, void *ud,
+                           void (*free_ud)(void *), int needs, const char *name, const char *origin);
 long long as_add_watch(as_shell *s, int quantity, double threshold, int initial, as_trigger *trig,
                        as_watch_fn fn, void *ud, void (*free_ud)(void *), const char *name);
 int as_remove(as_shell *s, long long id); /* a hook or watch; AS_OK or AS_EINVAL; a hook a callback removes
@@ -439,7 +454,7 @@ int as_export_npz(as_shell *s, const char *path);
  * Errors: AS_EIO (open, write, rename), AS_EINVAL (not a checkpoint,
  * truncated, corrupted, other version, bad values), AS_ENOMEM; the message
  * goes to err. */
-#define AS_CHECKPOINT_VERSION 8 /* 2: fix_drift, 3: pole, 4: symmetry, 5: step_rest, 6: hook triggers, 7: an adaptive run's asked dt, 8: removed hooks; older files still load */
+#define AS_CHECKPOINT_VERSION 9 /* 2: fix_drift, 3: pole, 4: symmetry, 5: step_rest, 6: hook triggers, 7: an adaptive run's asked dt, 8: removed hooks, 9: hook origins; older files still load */
 int as_save(const as_shell *s, const char *path, const void *extra, size_t extra_len, char *err,
             size_t errlen);
 /* *out: a new shell; *extra (malloc'ed, free it; NULL when empty) and
@@ -461,15 +476,20 @@ int as_pending_watches(const as_shell *s); /* watch states waiting, 0 if none */
  * shell not loaded, a file before version 6, or the states applied. Each
  * hook re-created by as_restore_watches takes the state of a saved one of
  * the same point, name and trigger shape (kinds, every's n and phase, a
- * period's length), keeping the order of both: those with the same times
- * first, then the rest, between those, by the first whose times differ;
- * its times and state become the saved one's. A hook with none starts
- * afresh. The count holds the removed hooks too (version 8: those a
- * callback or a trigger's predicate removed, not those removed between
- * runs): one re-created that takes the state of a removed one is removed
- * again at once, so it stays removed as in the run that never stopped. A hook removed, then installed again with the same point,
- * name and trigger shape, counts once: its latest life; at most
- * AS_TOMBSTONES_MAX (1024) removed hooks are kept, the newest. */
+ * period's length): first one of the same origin (version 9; both have
+ * one, as_add_hook_from), then, for the rest, one whose origin is none,
+ * or which no hook of that key has on the other side (a function moved
+ * to another line); among these, keeping the order of both: those with
+ * the same times first, then the rest, between those, by the first whose
+ * times differ; its times and state become the saved one's. A hook with
+ * none starts afresh. The count holds the removed hooks too (version 8:
+ * those a callback or a trigger's predicate removed, not those removed
+ * between runs): one re-created that takes the state of a removed one is
+ * removed again at once, so it stays removed as in the run that never
+ * stopped. A hook removed, then installed again with the
+ * same point, name and trigger shape (and origin, where both have one),
+ * counts once: its latest life; at most AS_TOMBSTONES_MAX (1024) removed
+ * hooks are kept, the newest. */
 int as_pending_hooks(const as_shell *s);
 uint64_t as_checksum(const void *data, size_t len); /* FNV-1a 64, as in the file */
 

@@ -424,6 +424,7 @@ static void test_null_arguments(void)
     memset(&st, 0x55, sizeof st);
     NULL_CASE(i = as_fire(none, 1e-6, 10, &st), i == AS_EINVAL && st.reason == AS_STOP_ERROR, "as_fire: s is NULL", NULL);
     NULL_CASE(id = as_add_hook(none, AS_HOOK_AFTER_STEP, NULL, hook_nothing, NULL, NULL, 0, "h"), id == -1, "as_add_hook: s is NULL", NULL);
+    NULL_CASE(id = as_add_hook_from(none, AS_HOOK_AFTER_STEP, NULL, hook_nothing, NULL, NULL, 0, "h", "f.lua:1"), id == -1, "as_add_hook_from: s is NULL", NULL);
     NULL_CASE(id = as_add_watch(none, AS_Q_CURVATURE, 0.1, 1, NULL, watch_nothing, NULL, NULL, "w"), id == -1, "as_add_watch: s is NULL", NULL);
     NULL_CASE(i = as_remove(none, 1), i == AS_EINVAL, "as_remove: s is NULL", NULL);
     NULL_CASE(i = as_trigger_fires(none, t), i == -1, "as_trigger_fires: s is NULL", NULL);

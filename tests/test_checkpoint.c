@@ -20,11 +20,20 @@ static as_shell *globe(int ntheta, int nphi) { return test_globe(ntheta, nphi); 
 
 /* FNV-1a 64 written out again, so the test checks the documented format
  * and not only that the library agrees with itself. */
-static uint64_t fnv(const unsigned char *p, size_t n)
+static uint64_t fnv_on(uint64_t h, const unsigned char *p, size_t n)
 {
-    uint64_t h = 14695981039346656037ULL;
     while (n--) h = (h ^ *p++) * 1099511628211ULL;
     return h;
+}
+
+static uint64_t fnv(const unsigned char *p, size_t n) { return fnv_on(14695981039346656037ULL, p, n); }
+
+/* the file's checksum by its version: from 9 on, the header's version,
+ * size and length are hashed before the payload */
+static uint64_t file_sum(const unsigned char *b, size_t len)
+{
+    uint64_t h = b[8] >= 9 || b[9] || b[10] || b[11] ? fnv(b + 8, 16) : fnv(b, 0);
+    return fnv_on(h, b + 32, len - 32);
 }
 
 static void put_le(unsigned char *p, uint64_t v, int n)
@@ -34,7 +43,7 @@ static void put_le(unsigned char *p, uint64_t v, int n)
 
 static void fix_checksum(unsigned char *buf, size_t len)
 {
-    put_le(buf + 24, fnv(buf + 32, len - 32), 8);
+    put_le(buf + 24, file_sum(buf, len), 8);
 }
 
 /* ---- watches used by the continuation test ---- */
@@ -262,8 +271,8 @@ static void test_fields(void)
     const unsigned char *b = buf;
     uint64_t plen = 0, sum = 0;
     for (int i = 7; i >= 0; i--) plen = plen << 8 | b[16 + i], sum = sum << 8 | b[24 + i];
-    ok(b[8] == AS_CHECKPOINT_VERSION && b[12] == 32 && plen == len - 32 && sum == fnv(b + 32, len - 32),
-       "header: version, size, payload length, FNV-1a 64 of the payload");
+    ok(b[8] == AS_CHECKPOINT_VERSION && b[12] == 32 && plen == len - 32 && sum == fnv_on(fnv(b + 8, 16), b + 32, len - 32),
+       "header: version, size, payload length, FNV-1a 64 of the version, size and length, then the payload");
     rc = as_load_mem(&t, buf, len, &extra, &xl, err, sizeof err);
     ok(rc == AS_OK, "load from memory (%s)", rc ? err : "ok");
     if (rc) return;
@@ -828,6 +837,30 @@ static void remove_h(as_shell *s)
     as_remove(s, as_callback_at(s, 0)->id);
 }
 
+/* The file of len bytes at p made one of an older version: the byte at
+ * offset at (a field that version does not have) cut out, its length and
+ * checksum made again */
+static void older_file(unsigned char *p, size_t len, size_t at, int version)
+{
+    memmove(p + at, p + at + 1, len - at - 1);
+    put_le(p + 8, (uint64_t)version, 4);
+    put_le(p + 16, len - 1 - 32, 8);
+    fix_checksum(p, len - 1);
+}
+
+/* The file of len bytes at p loaded, its hook "h" (an at= 0.5) installed
+ * again and restored: the hooks then live, or -1 (err says why) */
+static int reloaded_h(const unsigned char *p, size_t len, char *err)
+{
+    as_shell *b;
+    if (as_load_mem(&b, p, len, NULL, NULL, err, 256)) return -1;
+    as_add_hook(b, AS_HOOK_AFTER_STEP, at(0.5), count_hook, &sink, NULL, 0, "h");
+    as_restore_watches(b, err, 256);
+    int n = as_callback_count(b);
+    as_free(b);
+    return n;
+}
+
 /* a hook of another shell's, taken off from this one's callback */
 static long long victim;
 static as_shell *victim_shell;
@@ -900,36 +933,27 @@ static void test_tombstones(void)
     as_free(b);
     as_free(a);
 
-    /* one hook: removed or live by its flag, the byte before the extra
-     * data's length; a version-7 file (the flag cut out) loads it live */
+    /* one hook: removed or live by its flag, the byte before its origin's
+     * length (0: a C caller's hook has none) and the extra data's length;
+     * a version-8 file (the origin's length cut out) loads it removed, a
+     * version-7 file (the flag cut out too) live */
     a = globe(5, 6);
     as_add_hook(a, AS_HOOK_AFTER_STEP, at(0.5), count_hook, &sink, NULL, 0, "h");
     void *buf;
     size_t len;
     int rc = as_save_mem(a, NULL, 0, &buf, &len, err, sizeof err);
     unsigned char *p = buf;
-    ok(rc == AS_OK && p[len - 9] == 0, "a live hook's removed flag is 0");
-    p[len - 9] = 1; /* removed */
+    ok(rc == AS_OK && p[len - 10] == 0 && p[len - 9] == 0, "a live hook's removed flag is 0, its origin none");
+    p[len - 10] = 1; /* removed */
     fix_checksum(p, len);
-    rc = as_load_mem(&b, p, len, NULL, NULL, err, sizeof err);
-    if (!rc) {
-        as_add_hook(b, AS_HOOK_AFTER_STEP, at(0.5), count_hook, &sink, NULL, 0, "h");
-        as_restore_watches(b, err, sizeof err);
-    }
-    ok(rc == AS_OK && as_callback_count(b) == 0, "a hook saved as removed: installed again, removed again (%s)",
-       rc ? err : "ok");
-    if (!rc) as_free(b);
-    memmove(p + len - 9, p + len - 8, 8);
-    put_le(p + 8, 7, 4);
-    put_le(p + 16, len - 1 - 32, 8);
-    fix_checksum(p, len - 1);
-    rc = as_load_mem(&b, p, len - 1, NULL, NULL, err, sizeof err);
-    if (!rc) {
-        as_add_hook(b, AS_HOOK_AFTER_STEP, at(0.5), count_hook, &sink, NULL, 0, "h");
-        as_restore_watches(b, err, sizeof err);
-    }
-    ok(rc == AS_OK && as_callback_count(b) == 1, "a version-7 file: its hooks live, none removed (%s)", rc ? err : "ok");
-    if (!rc) as_free(b);
+    int live = reloaded_h(p, len, err);
+    ok(live == 0, "a hook saved as removed: installed again, removed again (%s)", live < 0 ? err : "ok");
+    older_file(p, len, len - 9, 8); /* the origin's length */
+    live = reloaded_h(p, len - 1, err);
+    ok(live == 0, "a version-8 file: its removed hook removed again (%s)", live < 0 ? err : "ok");
+    older_file(p, len - 1, len - 10, 7); /* the removed flag */
+    live = reloaded_h(p, len - 2, err);
+    ok(live == 1, "a version-7 file: its hooks live, none removed (%s)", live < 0 ? err : "ok");
     free(buf);
     /* removed by a callback as it runs: in the file as removed */
     during_a_step(a, remove_h);
@@ -953,6 +977,186 @@ static void test_tombstones(void)
     as_free(a);
 }
 
+/* Hook origins (format 9, as_add_hook_from): two hooks of one point, name
+ * and shape keep their own saved states when installed again in another
+ * order, also when no time matches (the at= made at install time), also
+ * when installed from elsewhere (the same code, the part before '@'); a
+ * hook whose code moved (an edited script) pairs as before, and so does a
+ * hook of no origin. The origin is in the file, a bad one refused. A
+ * removed hook keeps its origin: a hook of another origin does not
+ * supersede it. */
+static long long add_from(as_shell *s, as_trigger *t, const char *origin, long *calls)
+{
+    return as_add_hook_from(s, AS_HOOK_AFTER_STEP, t, count_hook, calls, NULL, 0, NULL, origin);
+}
+
+/* b loaded from a's save, its two hooks installed by fn, restored: the
+ * first live hook's and the second's t0 */
+static int reinstall(const as_shell *a, void (*fn)(as_shell *), double *t0, double *t1)
+{
+    as_shell *b;
+    char err[256];
+    void *buf;
+    size_t len;
+    *t0 = *t1 = -1;
+    if (as_save_mem(a, NULL, 0, &buf, &len, err, sizeof err)) return -1;
+    int rc = as_load_mem(&b, buf, len, NULL, NULL, err, sizeof err);
+    free(buf);
+    if (rc) return -1;
+    fn(b);
+    as_restore_watches(b, err, sizeof err);
+    *t0 = as_callback_at(b, 0)->trigger->t0, *t1 = as_callback_at(b, 1)->trigger->t0;
+    as_free(b);
+    return 0;
+}
+
+static void reversed(as_shell *b) /* the saved run's two, in the other order */
+{
+    add_from(b, period(0.03, 0.5), "x.lua:2@x.lua:10", &sink);
+    add_from(b, period(0.03, 0.5), "x.lua:1@x.lua:9", &sink);
+}
+
+static void reversed_from_elsewhere(as_shell *b) /* the same functions, s:on called elsewhere */
+{
+    add_from(b, period(0.03, 0.5), "x.lua:2@load.lua:4", &sink);
+    add_from(b, period(0.03, 0.5), "x.lua:1@load.lua:3", &sink);
+}
+
+static void edited(as_shell *b) /* both moved: no origin matches */
+{
+    add_from(b, period(0.03, 0.5), "x.lua:12@x.lua:20", &sink);
+    add_from(b, period(0.03, 0.5), "x.lua:11@x.lua:19", &sink);
+}
+
+static void one_edited(as_shell *b) /* the first moved, the second as saved */
+{
+    add_from(b, period(0.03, 0.5), "x.lua:5@x.lua:20", &sink);
+    add_from(b, period(0.03, 0.5), "x.lua:1@x.lua:9", &sink);
+}
+
+static void no_origin(as_shell *b) /* a C caller's: as before the origins */
+{
+    as_add_hook(b, AS_HOOK_AFTER_STEP, period(0.03, 0.5), count_hook, &sink, NULL, 0, NULL);
+    as_add_hook(b, AS_HOOK_AFTER_STEP, period(0.03, 0.5), count_hook, &sink, NULL, 0, NULL);
+}
+
+static void late_reversed(as_shell *b) /* at= made at the install time: none as saved */
+{
+    as_add_hook_from(b, AS_HOOK_BEFORE_FORCE, at(0.9), count_hook, &sink, NULL, 0, "late", "x.lua:4@x.lua:12");
+    as_add_hook_from(b, AS_HOOK_BEFORE_FORCE, at(0.8), count_hook, &sink, NULL, 0, "late", "x.lua:3@x.lua:11");
+}
+
+static void remove_x(as_shell *s) { as_remove(s, as_callback_at(s, 0)->id); }
+
+static void test_hook_origins(void)
+{
+    as_shell *a = globe(5, 6), *b = NULL;
+    char err[256];
+    double t0, t1;
+    as_dynamics dy = a->dyn;
+    dy.dt = 0.01;
+    as_set_dynamics(a, &dy);
+    add_from(a, period(0.03, 0.0), "x.lua:1@x.lua:9", &sink);
+    add_from(a, period(0.03, 0.01), "x.lua:2@x.lua:10", &sink);
+    as_run_def d = {.tmax = INFINITY, .max_steps = 7};
+    as_run(a, &d, NULL);
+    int rc = reinstall(a, reversed, &t0, &t1);
+    ok(!rc && t0 == 0.01 && t1 == 0.0, "two hooks of one name and period installed again in the other order: each its own t0 (%g, %g)",
+       t0, t1);
+    rc = reinstall(a, reversed_from_elsewhere, &t0, &t1);
+    ok(!rc && t0 == 0.01 && t1 == 0.0, "the same, installed from elsewhere: paired by their code (%g, %g)", t0, t1);
+    rc = reinstall(a, edited, &t0, &t1);
+    ok(!rc && t0 == 0.0 && t1 == 0.01, "both moved to other lines: paired in order, as before the origins (%g, %g)", t0, t1);
+    rc = reinstall(a, one_edited, &t0, &t1);
+    ok(!rc && t0 == 0.01 && t1 == 0.0, "one moved: the other by its origin, the moved one the rest (%g, %g)", t0, t1);
+    rc = reinstall(a, no_origin, &t0, &t1);
+    ok(!rc && t0 == 0.0 && t1 == 0.01, "hooks of no origin: paired in order, as before (%g, %g)", t0, t1);
+    /* the origins are in the file, and a save of the loaded shell writes them again */
+    void *buf, *again;
+    size_t len, len2;
+    rc = as_save_mem(a, NULL, 0, &buf, &len, err, sizeof err);
+    ok(!rc && memmem(buf, len, "\x0fx.lua:1@x.lua:9", 16) && memmem(buf, len, "\x10x.lua:2@x.lua:10", 17),
+       "the origins saved, after their lengths");
+    rc = as_load_mem(&b, buf, len, NULL, NULL, err, sizeof err);
+    if (!rc) rc = as_save_mem(b, NULL, 0, &again, &len2, err, sizeof err);
+    ok(!rc && len2 == len && !memcmp(again, buf, len), "a load, then a save: the very same bytes, origins included");
+    if (!rc) free(again);
+    if (b) {
+        reversed(b);
+        as_restore_watches(b, err, sizeof err);
+        d.max_steps = 1;
+        as_run(b, &d, NULL);
+        d.max_steps = 7;
+        rc = as_save_mem(b, NULL, 0, &again, &len2, err, sizeof err);
+    }
+    ok(b && !rc && memmem(again, len2, "\x0fx.lua:1@x.lua:9", 16) && memmem(again, len2, "\x10x.lua:2@x.lua:10", 17),
+       "installed again in the other order, run, saved: the origins again (%s)", rc ? err : "ok");
+    if (b && !rc) free(again);
+    as_free(b);
+    free(buf);
+    as_free(a);
+    /* at= hooks made at the install time: no time as saved, paired by origin */
+    a = globe(5, 6);
+    as_set_dynamics(a, &dy);
+    as_add_hook_from(a, AS_HOOK_BEFORE_FORCE, at(0.5), count_hook, &sink, NULL, 0, "late", "x.lua:3@x.lua:11");
+    as_add_hook_from(a, AS_HOOK_BEFORE_FORCE, at(0.6), count_hook, &sink, NULL, 0, "late", "x.lua:4@x.lua:12");
+    as_run(a, &d, NULL);
+    rc = reinstall(a, late_reversed, &t0, &t1);
+    ok(!rc && t0 == 0.6 && t1 == 0.5, "two at= of one name, no time as saved, the other order: each its own time (%g, %g)", t0, t1);
+    as_free(a);
+    /* a bad origin: 64 bytes or more, a NUL, past the payload's end (the
+     * one hook's origin of 15 bytes ends 8 bytes, the extra data's length,
+     * before the file's end); one too long refused at the add */
+    a = globe(5, 6);
+    add_from(a, at(0.5), "o.lua:1@o.lua:2", &sink);
+    rc = as_save_mem(a, NULL, 0, &buf, &len, err, sizeof err);
+    unsigned char *p = buf;
+    ok(!rc && p[len - 24] == 15 && !memcmp(p + len - 23, "o.lua:1@o.lua:2", 15), "one hook's origin, before the extra data's length");
+    const struct { size_t off; unsigned char v; } bad[] = {{24, 64}, {20, 0}, {24, 255}, {24, 16}};
+    for (size_t k = 0; !rc && k < sizeof bad / sizeof *bad; k++) {
+        unsigned char *q = malloc(len);
+        memcpy(q, p, len);
+        q[len - bad[k].off] = bad[k].v;
+        fix_checksum(q, len);
+        err[0] = 0;
+        int lrc = as_load_mem(&b, q, len, NULL, NULL, err, sizeof err);
+        ok(lrc == AS_EINVAL && strstr(err, "(hook origin)") && !strchr(err, '\n'), "a bad hook origin is refused: %s", err);
+        if (!lrc) as_free(b);
+        free(q);
+    }
+    free(buf);
+    char longer[AS_HOOK_ORIGIN_MAX + 1];
+    memset(longer, 'o', AS_HOOK_ORIGIN_MAX);
+    longer[AS_HOOK_ORIGIN_MAX] = 0;
+    as_trigger *t = at(0.5);
+    ok(add_from(a, t, longer, &sink) < 0 && strstr(as_error(a), "hook origin longer than 63 bytes"),
+       "an origin too long is refused at the add: %s", as_error(a));
+    as_trigger_free(t);
+    as_free(a);
+    /* a removed hook keeps its origin: a hook of another origin installed
+     * after it does not supersede it, one of its origin does */
+    a = globe(5, 6);
+    add_from(a, at(0.5), "x.lua:1@x.lua:9", &sink);
+    during_a_step(a, remove_x);
+    add_from(a, at(0.7), "x.lua:2@x.lua:10", &sink);
+    int n = saved_hooks(a, &b);
+    ok(n == 2 && a->ntomb == 1 && !strcmp(a->tomb[0].origin, "x.lua:1@x.lua:9"),
+       "a removed hook keeps its origin, not superseded by a hook of another (%d saved)", n);
+    if (b) {
+        add_from(b, at(0.9), "x.lua:2@x.lua:10", &sink);
+        add_from(b, at(0.8), "x.lua:1@x.lua:9", &sink);
+        as_restore_watches(b, err, sizeof err);
+    }
+    ok(b && as_callback_count(b) == 1 && as_callback_at(b, 0)->trigger->t0 == 0.7,
+       "installed again in the other order: the removed one removed again, the other live with its time");
+    as_free(b);
+    add_from(a, at(0.5), "x.lua:1@x.lua:9", &sink);
+    n = saved_hooks(a, &b);
+    ok(n == 2 && a->ntomb == 0, "a hook of its origin installed again supersedes it (%d saved, all live)", n);
+    as_free(b);
+    as_free(a);
+}
+
 int main(void)
 {
     prepare();
@@ -965,6 +1169,7 @@ int main(void)
     test_restore_mismatch();
     test_hook_states();
     test_tombstones();
+    test_hook_origins();
     as_free(prepared);
     return tap_done();
 }

@@ -154,8 +154,9 @@ T.raises(function() shell.load(path) end, "truncated", "truncated file")
 local mid = #good // 2
 write(path, good:sub(1, mid - 1) .. string.char((good:byte(mid) + 1) % 256) .. good:sub(mid + 1))
 T.raises(function() shell.load(path) end, "checksum mismatch", "corrupted byte")
-write(path, good:sub(1, 8) .. "\9\0\0\0" .. good:sub(13))
-T.raises(function() shell.load(path) end, "version 9 is not supported", "other format version")
+local next_version = good:byte(9) + 1 -- (the file's own, one past: this build's is the newest it reads)
+write(path, good:sub(1, 8) .. string.char(next_version) .. "\0\0\0" .. good:sub(13))
+T.raises(function() shell.load(path) end, "version " .. next_version .. " is not supported", "other format version")
 write(path, "return 1\n")
 T.raises(function() shell.load(path) end, "not an activeshell checkpoint", "a script is not a checkpoint")
 T.raises(function() shell.load() end, "string expected", "load without a path")
@@ -259,8 +260,9 @@ do
   local f = io.open(file, "rb")
   local B = f:read("a")
   f:close()
-  local function fnv(x)
+  local function fnv(x) -- the header's version, size and length (format 9 on), then the payload
     local h = -3750763034362895579
+    for k = 9, 24 do h = (h ~ x:byte(k)) * 0x100000001b3 end
     for k = 33, #x do h = (h ~ x:byte(k)) * 0x100000001b3 end
     return h
   end

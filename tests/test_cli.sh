@@ -330,6 +330,29 @@ end)
 LUA
 resume_splits "hooks removed during the run" $tmp/gone.lua 560 505 515 530 535
 resume_twice "removed hooks" $tmp/gone.lua 560 511 533
+# two hooks of one point, name and trigger shape each (two unnamed
+# period=5 hooks with their own t0 and functions; two at= hooks named
+# "late" at their install time + 10 and + 20, so that on resume= no time
+# matches), installed again in the other order: each takes its own saved
+# state by its origin (the file and line of its function and of its s:on
+# call, format 9), not the other's (they swapped states: the pulses on
+# the other's marks, the late steps at the other's times)
+cat > $tmp/twins.lua <<'LUA'
+local a = shell.paper.args()
+shell.paper.run("twins", shell.models.model1 { chi_c = a.chi_c }, a, function(s, run)
+  local t1 = run.t_on
+  local function bump(f) return function(sh) sh.pressure = sh.pressure * f end end
+  local installs = {
+    function() s:on("after_step", bump(1 + 1e-3), { period = 5, t0 = t1 + 1 }) end,
+    function() s:on("after_step", bump(1 - 2e-3), { period = 5, t0 = t1 + 3 }) end,
+    function() s:on("before_force", function(sh) sh.pressure = sh.pressure * 1.02 end, { at = s.t + 10, name = "late" }) end,
+    function() s:on("before_force", function(sh) sh.pressure = sh.pressure * 0.97 end, { at = s.t + 20, name = "late" }) end,
+  }
+  for _, i in ipairs(run.resumed and { 4, 3, 2, 1 } or { 1, 2, 3, 4 }) do installs[i]() end
+end)
+LUA
+resume_splits "two hooks of one name and shape each, installed again in the other order" $tmp/twins.lua 560 505 512 525
+resume_twice "those hooks in the other order" $tmp/twins.lua 560 507 516
 # a run a stop criterion ended resumes to that end (it stopped again a
 # check later, at t = 602)
 cat > $tmp/stop.lua <<'LUA'

@@ -130,6 +130,32 @@ local function split_at(p, first, again, cut, stop)
   return a, c
 end
 local function same_run(a, c) return c.steps == a.steps and c:hash() == a:hash() and c.pressure == a.pressure end
+-- Two unnamed period hooks of one period, each with its own t0 and
+-- function, installed again through checkpoint.load's object in the other
+-- order (their s:on calls on other lines: paired by their functions'
+-- lines, the origin's code): each keeps its own marks (they swapped them)
+do
+  local base = prepared("exp")
+  local p = dir .. "/twins_base.ckpt"
+  base:save(p)
+  local t0 = base.t
+  local function twins(reversed)
+    return { install = function(_, s)
+      local function up(sh) sh.pressure = sh.pressure * (1 + 1e-3) end
+      local function down(sh) sh.pressure = sh.pressure * (1 - 2e-3) end
+      if reversed then
+        s:on("after_step", down, { period = 0.5, t0 = t0 + 0.3 })
+        s:on("after_step", up, { period = 0.5, t0 = t0 + 0.1 })
+      else
+        s:on("after_step", up, { period = 0.5, t0 = t0 + 0.1 })
+        s:on("after_step", down, { period = 0.5, t0 = t0 + 0.3 })
+      end
+    end }
+  end
+  local a, c = split_at(p, twins(false), twins(true), t0 + 2.05, t0 + 6)
+  T.ok(same_run(a, c), ("two period hooks of one period installed again in the other order: each its own marks (p %.17g, %.17g)"):format(
+    c.pressure, a.pressure))
+end
 -- A hook another shell's callback removes leaves a removed hook in its
 -- shell's file: while its shell is not running (the other shell's run
 -- between this one's), and while it runs the outer run (its own hook runs

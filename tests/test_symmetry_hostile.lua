@@ -191,8 +191,9 @@ end
 -- 8. Checkpoints edited to claim the symmetry (the payload's checksum redone)
 do
   local dir = T.tmpdir()
-  local function fnv(d)
+  local function fnv(d) -- the header's version, size and length (format 9 on), then the payload
     local h = -3750763034362895579 -- 0xcbf29ce484222325
+    for i = 9, 24 do h = (h ~ d:byte(i)) * 0x100000001b3 end
     for i = 33, #d do h = (h ~ d:byte(i)) * 0x100000001b3 end
     return h
   end

@@ -33,6 +33,7 @@ struct as_callback {
     double seconds;      /* wall time spent inside the function */
     char name[48];
     /* hooks */
+    char origin[AS_HOOK_ORIGIN_MAX]; /* where its code is ("" none: as_add_hook_from) */
     as_hook_fn hook_fn;
     int needs;
     /* watches */
@@ -55,6 +56,7 @@ typedef struct as_tombstone {
     long long id;        /* the removed hook's: its place among the live ones in a checkpoint */
     int point;           /* AS_HOOK_BEFORE_FORCE or AS_HOOK_AFTER_STEP */
     char name[48];
+    char origin[AS_HOOK_ORIGIN_MAX]; /* the removed hook's ("" none) */
     as_trigger *trigger; /* a copy of its tree and state at the removal, predicates without functions */
 } as_tombstone;
 /* The most a shell keeps (the newest): bounds a script that names a new
@@ -382,6 +384,10 @@ int as_ode_null(const as_ode *o, const char *fn, int work);
  * subspace) then name the vertex as Lua does (checkpoint.c). */
 int as_load_counting(as_shell **out, const char *path, void **extra, size_t *extra_len, char *err, size_t errlen,
                      int base);
+/* A checkpoint's checksum (checkpoint.c), of the file whose header and
+ * plen payload bytes start at file, by its version: FNV-1a 64 of the
+ * payload, from version 9 on after the header's version, size and length */
+uint64_t as_checkpoint_sum(const unsigned char *file, size_t plen);
 
 /* Set by a signal handler; the run loop stops at the next step boundary. */
 extern volatile sig_atomic_t as_interrupted;
@@ -405,13 +411,16 @@ void as_callbacks_free(as_shell *s);
 /* Tombstones (tombstones.c): as_remove buries a hook a callback removes
  * (a copy of its trigger; none without memory: it then starts afresh on
  * a resume, as before); as_add_hook supersedes those of its point, name
- * and trigger shape (that hook lives again: only its latest life counts);
- * freed with the callbacks. as_remove_again (callbacks.c) is as_remove
- * burying always: for the hook a load matched to a tombstone, removed
- * again outside a run and a tombstone again. */
+ * and trigger shape whose origin is its own or none, or any when it has
+ * none (that hook lives again: only its latest life counts); freed with
+ * the callbacks. as_remove_again (callbacks.c) is as_remove burying
+ * always: for the hook a load matched to a tombstone, removed again
+ * outside a run and a tombstone again. */
 int as_remove_again(as_shell *s, long long id);
 void as_tombstone_bury(as_shell *s, const as_callback *c);
-void as_tombstone_supersede(as_shell *s, int point, const char *name, const as_trigger *trig);
+void as_tombstone_supersede(as_shell *s, int point, const char *name, const char *origin, const as_trigger *trig);
+/* Two origins that may name one hook: the same, or either none (unknown) */
+int as_origins_agree(const char *a, const char *b);
 void as_tombstones_free(as_shell *s);
 /* The same kinds in the same places and the same counts (every's n and
  * phase, a period's length); the times may differ (triggers.c). */

@@ -3,7 +3,10 @@
  *
  * Layout, every number little-endian whatever the host:
  *   header (32 bytes): magic "ASHELLCK", u32 format version, u32 header
- *     size (32), u64 payload length, u64 FNV-1a 64 of the payload
+ *     size (32), u64 payload length, u64 FNV-1a 64 of the payload (version
+ *     9 on: of the version, size and length's 16 bytes, then the payload;
+ *     a version-9 file without hooks is a version-8 payload byte for byte,
+ *     so a flipped version would load unseen)
  *   payload, in this order:
  *     globe: f64 R, i32 ntheta, i32 nphi; i32 nv, i32 ns (cross-checked)
  *     dynamics: f64 m, zeta, dt; i32 integrator, exact_angle; i32 fix_drift
@@ -29,8 +32,10 @@
  *       order, u8 point, u8 name length, name, trigger tree (its state:
  *       an at= that fired, a period's next mark), u8 removed (version 8
  *       on; older files: 0): 1 for a tombstone, a hook removed during the
- *       run (tombstones.c), in its place by id among the live ones; a hook
- *       whose tree would not load back is left out
+ *       run (tombstones.c), in its place by id among the live ones; u8
+ *       origin length, origin (version 9 on; older files: none): where the
+ *       hook's code is, its first key on a resume; a hook whose tree would
+ *       not load back is left out
  *     u64 extra length, extra bytes (the caller's blob)
  *   a trigger tree: u8 kind (255: none); i64 n, phase; f64 t0, period,
  *     next; u8 fired; then the trees a and b.
@@ -71,16 +76,29 @@ static int fail(char *err, size_t errlen, int code, const char *fmt, ...)
     return code;
 }
 
-uint64_t as_checksum(const void *data, size_t len)
+/* FNV-1a 64 of len bytes, on from h */
+static uint64_t fnv_on(uint64_t h, const unsigned char *p, size_t len)
 {
-    if (len > 0) AS_NEED(data, NULL, NULL, 0, 0); /* 0, which len real bytes hash to with odds 2^-64 */
-    const unsigned char *p = data;
-    uint64_t h = 0xcbf29ce484222325ULL;
     for (size_t i = 0; i < len; i++) {
         h ^= p[i];
         h *= 0x100000001b3ULL;
     }
     return h;
+}
+
+#define FNV_BASIS 0xcbf29ce484222325ULL
+
+uint64_t as_checksum(const void *data, size_t len)
+{
+    if (len > 0) AS_NEED(data, NULL, NULL, 0, 0); /* 0, which len real bytes hash to with odds 2^-64 */
+    return fnv_on(FNV_BASIS, data, len);
+}
+
+uint64_t as_checkpoint_sum(const unsigned char *file, size_t plen)
+{
+    uint32_t version = (uint32_t)file[8] | (uint32_t)file[9] << 8 | (uint32_t)file[10] << 16 | (uint32_t)file[11] << 24;
+    uint64_t h = version >= 9 ? fnv_on(FNV_BASIS, file + 8, 16) : FNV_BASIS;
+    return fnv_on(h, file + HEADER, plen);
 }
 
 /* ---- writing ---- */
@@ -197,6 +215,7 @@ typedef struct saved_hook {
     int point;
     int removed;   /* a tombstone: the hook installed again that takes it is removed again */
     char name[48];
+    char origin[AS_HOOK_ORIGIN_MAX]; /* "" none (a C caller's hook, a file before version 9) */
     as_trigger *trigger;
 } saved_hook;
 
@@ -241,11 +260,12 @@ static void put_watch(wbuf *b, int quantity, double threshold, int initial, int 
     put(b, name, len);
 }
 
-/* A hook's point, name, trigger tree and removed flag: 1, or 0 where the
- * tree would not load back (edited after it was taken: dropped, sharing
- * nodes, too deep, a bad node), which is left out: its hook then starts
- * afresh on a load, as a new one does. */
-static int put_hook(wbuf *b, int point, const char *name, const as_trigger *trig, int dropped, int removed)
+/* A hook's point, name, trigger tree, removed flag and origin: 1, or 0
+ * where the tree would not load back (edited after it was taken: dropped,
+ * sharing nodes, too deep, a bad node), which is left out: its hook then
+ * starts afresh on a load, as a new one does. */
+static int put_hook(wbuf *b, int point, const char *name, const char *origin, const as_trigger *trig, int dropped,
+                    int removed)
 {
     if (dropped || (trig && as_trigger_nodes(trig, AS_TRIGGER_WALK_BUDGET) < 0)) return 0;
     wbuf tree = {0};
@@ -261,6 +281,9 @@ static int put_hook(wbuf *b, int point, const char *name, const as_trigger *trig
     put(b, name, len);
     put(b, tree.p, tree.n);
     put_u8(b, removed != 0);
+    size_t ol = strnlen(origin, AS_HOOK_ORIGIN_MAX - 1);
+    put_u8(b, (unsigned)ol);
+    put(b, origin, ol);
     free(tree.p);
     return 1;
 }
@@ -369,7 +392,7 @@ int as_save_mem(const as_shell *s, const void *extra, size_t extra_len, void **o
     put_u32(&b, 0); /* filled in below */
     if (hs)
         for (int i = 0; i < hs->nh; i++)
-            nh += put_hook(&b, hs->h[i].point, hs->h[i].name, hs->h[i].trigger, 0, hs->h[i].removed);
+            nh += put_hook(&b, hs->h[i].point, hs->h[i].name, hs->h[i].origin, hs->h[i].trigger, 0, hs->h[i].removed);
     else /* the live hooks and the tombstones, both by id: in the order they were installed */
         for (int i = 0, k = 0; i < s->ncb || k < s->ntomb;) {
             const as_callback *c = i < s->ncb ? &s->cb[i] : NULL;
@@ -379,9 +402,9 @@ int as_save_mem(const as_shell *s, const void *extra, size_t extra_len, void **o
             }
             if (k < s->ntomb && (!c || s->tomb[k].id < c->id)) {
                 const as_tombstone *t = &s->tomb[k++];
-                nh += put_hook(&b, t->point, t->name, t->trigger, 0, 1);
+                nh += put_hook(&b, t->point, t->name, t->origin, t->trigger, 0, 1);
             } else {
-                nh += put_hook(&b, c->type, c->name, c->trigger, c->trigger_dropped, 0);
+                nh += put_hook(&b, c->type, c->name, c->origin, c->trigger, c->trigger_dropped, 0);
                 i++;
             }
         }
@@ -398,7 +421,7 @@ int as_save_mem(const as_shell *s, const void *extra, size_t extra_len, void **o
     put_u32(&h, AS_CHECKPOINT_VERSION);
     put_u32(&h, HEADER);
     put_u64(&h, (uint64_t)(b.n - HEADER));
-    put_u64(&h, as_checksum(b.p + HEADER, b.n - HEADER));
+    put_u64(&h, as_checkpoint_sum(b.p, b.n - HEADER));
     *out = b.p;
     *out_len = b.n;
     return AS_OK;
@@ -795,8 +818,8 @@ static const char *read_hooks(rbuf *rp, stash **stp, long step, uint32_t version
     uint32_t nh = get_u32(rp);
     if (rp->short_read) return "hook count";
     /* each hook holds at least its point, name length and trigger kind
-     * (and its removed flag) */
-    if (nh > (rp->n - rp->off) / (version >= 8 ? 4 : 3)) return "hook count";
+     * (and its removed flag, its origin's length) */
+    if (nh > (rp->n - rp->off) / (version >= 9 ? 5 : version >= 8 ? 4 : 3)) return "hook count";
     stash *st = *stp;
     if (!st && !(st = *stp = calloc(1, sizeof *st))) return OOM;
     st->has_hooks = 1;
@@ -816,6 +839,10 @@ static const char *read_hooks(rbuf *rp, stash **stp, long step, uint32_t version
             if (rp->short_read || removed > 1) return "hook removed flag";
             h->removed = (int)removed;
         }
+        if (version >= 9) {
+            unsigned ol = get_u8(rp);
+            if (rp->short_read || ol >= sizeof h->origin || get_name(rp, ol, h->origin)) return "hook origin";
+        }
     }
     return NULL;
 }
@@ -826,14 +853,14 @@ static int load_mem(as_shell **out, const void *data, size_t len, void **extra, 
                     size_t errlen, int base)
 {
     const unsigned char *p = data;
-    uint64_t plen, sum;
+    uint64_t plen = 0, sum = 0; /* (set by check_header when it passes) */
     uint32_t version = 0;
     *out = NULL;
     if (extra) *extra = NULL;
     if (extra_len) *extra_len = 0;
     int hrc = check_header(p, len < HEADER ? len : HEADER, len, &version, &plen, &sum, err, errlen);
     if (hrc) return hrc;
-    if (as_checksum(p + HEADER, (size_t)plen) != sum)
+    if (as_checkpoint_sum(p, (size_t)plen) != sum)
         return fail(err, errlen, AS_EINVAL, "checkpoint: checksum mismatch (the file is corrupted)");
 
     rbuf r = {p + HEADER, (size_t)plen, 0, 0};
@@ -1021,69 +1048,145 @@ static void copy_trigger_state(as_trigger *to, const as_trigger *from)
     copy_trigger_state(to->b, from->b);
 }
 
-/* Each live hook takes the trigger state of a saved one of the same point,
- * name and shape: first those with the same times (the first such saved
- * one not taken, wherever it is: a script may install them in another
- * order), then, between those, in order, the rest by the first whose times
- * differ (protocol.constant's at= is the time it is installed: on a
- * resumed run, the file's). Its times and state are then the saved
- * hook's, so it fires as the hook of the run that never stopped (an at=
- * that fired there does not fire again; a period keeps its marks). A hook
- * whose match is a tombstone (removed during the run, tombstones.c) takes
- * its state and is removed again, so it stays removed (and is a tombstone
- * of this shell's). A hook with no saved match (one new to the resumed
- * run) starts afresh, as now; a tombstone no hook takes is forgotten.
- * Returns the number restored, or -1 with no memory. */
-static int restore_hooks(as_shell *s, const stash *st)
+/* The pairing of the live hooks with the saved ones (restore_hooks). */
+typedef struct pairing {
+    const stash *st;
+    as_callback **live;
+    int n;
+    int *match;           /* per live hook: its saved one, or -1 */
+    int *taken;           /* per saved hook */
+    char *live_alone;     /* an origin whose code no saved hook of its point, name and shape has */
+    char *saved_alone;    /* an origin whose code no live hook of its point, name and shape has */
+} pairing;
+
+static int same_key(const saved_hook *h, const as_callback *c)
 {
-    int n = 0, restored = 0;
-    for (int i = 0; i < s->ncb; i++) n += !s->cb[i].dead && s->cb[i].type != AS_CB_WATCH && !s->cb[i].trigger_dropped;
-    if (!n || !st->nh) return 0;
-    as_callback **live = malloc((size_t)n * sizeof *live);
-    int *match = malloc((size_t)n * sizeof *match), *taken = calloc((size_t)st->nh, sizeof *taken);
-    long long *gone = malloc((size_t)n * sizeof *gone); /* the ids of those that take a tombstone */
-    if (!live || !match || !taken || !gone) {
-        free(live), free(match), free(taken), free(gone);
-        return -1;
-    }
-    n = 0;
-    for (int i = 0; i < s->ncb; i++)
-        if (!s->cb[i].dead && s->cb[i].type != AS_CB_WATCH && !s->cb[i].trigger_dropped) live[n++] = &s->cb[i];
+    return h->point == c->type && !strcmp(h->name, c->name) && as_trigger_same_shape(h->trigger, c->trigger);
+}
+
+/* The rounds by origin: the same whole origin (the code and the places
+ * that installed it), then the same code (the part before '@': installed
+ * from elsewhere, say through checkpoint.load's objects), then none. */
+enum { BY_NONE, BY_CODE, BY_WHOLE };
+
+static int same_origin(const char *a, const char *b, int level)
+{
+    if (!a[0] || !b[0]) return 0;
+    if (level == BY_WHOLE) return !strcmp(a, b);
+    size_t la = strcspn(a, "@"), lb = strcspn(b, "@");
+    return la == lb && !memcmp(a, b, la);
+}
+
+/* The origins' say: in the first round only the same origin pairs; in
+ * the second, one of no origin (a C caller's, a file before version 9)
+ * pairs as before, and so do two whose origins have no partner of that
+ * key on the other side (the script was edited: a function moved). */
+static int origins_allow(const pairing *p, int i, int k, int by_origin)
+{
+    const char *lo = p->live[i]->origin, *so = p->st->h[k].origin;
+    if (by_origin) return same_origin(lo, so, by_origin);
+    return !lo[0] || !so[0] || (p->live_alone[i] && p->saved_alone[k]);
+}
+
+/* Live hooks i and m are ordered against each other: the same point, name
+ * and shape (and, in the round by origin, the same origin). */
+static int one_group(const pairing *p, int i, int m, int by_origin)
+{
+    const as_callback *a = p->live[i], *b = p->live[m];
+    return a->type == b->type && !strcmp(a->name, b->name) && as_trigger_same_shape(a->trigger, b->trigger) &&
+           (!by_origin || same_origin(a->origin, b->origin, by_origin));
+}
+
+/* One round over the hooks still unpaired: first those with the same
+ * times (the first such saved one not taken, wherever it is: a script may
+ * install them in another order), then the rest, each between the pairs
+ * made in its group (one_group), in order, by the first whose times
+ * differ (a hook whose saved partner is gone starts afresh rather than
+ * take the next one's times). */
+static void pair_round(pairing *p, int by_origin)
+{
+    const stash *st = p->st;
     for (int pass = 0; pass < 2; pass++)
-        for (int i = 0, j = 0; i < n; i++) {
-            if (pass == 1 && match[i] >= 0) { /* the window of the unmatched ones: up to the next match */
-                j = match[i] + 1;
-                continue;
-            }
-            if (pass == 0) match[i] = -1;
-            int end = st->nh;
-            for (int m = i + 1; pass == 1 && m < n; m++)
-                if (match[m] >= 0) {
-                    end = match[m];
+        for (int i = 0; i < p->n; i++) {
+            if (p->match[i] >= 0) continue;
+            int from = 0, end = st->nh;
+            for (int m = i - 1; pass == 1 && m >= 0; m--)
+                if (p->match[m] >= 0 && one_group(p, i, m, by_origin)) {
+                    from = p->match[m] + 1;
+                    break;
+                }
+            for (int m = i + 1; pass == 1 && m < p->n; m++)
+                if (p->match[m] >= 0 && one_group(p, i, m, by_origin)) {
+                    end = p->match[m];
                     break;
                 }
             /* (the same times wherever they are: two hooks of one name
              * installed again in the other order matched in order only,
              * and an at= that had fired took no state and fired again) */
-            for (int k = pass == 0 ? 0 : j; k < end; k++) {
+            for (int k = from; k < end; k++) {
                 const saved_hook *h = &st->h[k];
-                if (taken[k] || h->point != live[i]->type || strcmp(h->name, live[i]->name) ||
-                    !(pass == 0 ? same_trigger(h->trigger, live[i]->trigger) : as_trigger_same_shape(h->trigger, live[i]->trigger)))
+                if (p->taken[k] || !same_key(h, p->live[i]) || !origins_allow(p, i, k, by_origin) ||
+                    (pass == 0 && !same_trigger(h->trigger, p->live[i]->trigger)))
                     continue;
-                match[i] = k, taken[k] = 1, j = k + 1;
+                p->match[i] = k, p->taken[k] = 1;
                 break;
             }
         }
+}
+
+/* Each live hook takes the trigger state of a saved one of the same point,
+ * name and shape: first one of the same origin (where its code is, from
+ * format 9: two such hooks installed again in another order, or with
+ * other times, keep their own states), then the rest as before the
+ * origins (pair_round; protocol.constant's at= is the time it is
+ * installed: on a resumed run, the file's). Its times and state are then
+ * the saved hook's, so it fires as the hook of the run that never stopped
+ * (an at= that fired there does not fire again; a period keeps its
+ * marks). A hook whose match is a tombstone (removed during the run,
+ * tombstones.c) takes its state and is removed again, so it stays removed
+ * (and is a tombstone of this shell's). A hook with no saved match (one
+ * new to the resumed run) starts afresh, as now; a tombstone no hook
+ * takes is forgotten. Returns the number restored, or -1 with no memory. */
+static int restore_hooks(as_shell *s, const stash *st)
+{
+    int n = 0, restored = 0;
+    for (int i = 0; i < s->ncb; i++) n += !s->cb[i].dead && s->cb[i].type != AS_CB_WATCH && !s->cb[i].trigger_dropped;
+    if (!n || !st->nh) return 0;
+    pairing p = {st, malloc((size_t)n * sizeof *p.live), 0, malloc((size_t)n * sizeof *p.match),
+                 calloc((size_t)st->nh, sizeof *p.taken), calloc((size_t)n, 1), calloc((size_t)st->nh, 1)};
+    long long *gone = malloc((size_t)n * sizeof *gone); /* the ids of those that take a tombstone */
+    if (!p.live || !p.match || !p.taken || !p.live_alone || !p.saved_alone || !gone) {
+        free(p.live), free(p.match), free(p.taken), free(p.live_alone), free(p.saved_alone), free(gone);
+        return -1;
+    }
+    for (int i = 0; i < s->ncb; i++)
+        if (!s->cb[i].dead && s->cb[i].type != AS_CB_WATCH && !s->cb[i].trigger_dropped) {
+            p.match[p.n] = -1;
+            p.live[p.n++] = &s->cb[i];
+        }
+    for (int i = 0; i < n; i++) p.live_alone[i] = p.live[i]->origin[0] != 0;
+    for (int k = 0; k < st->nh; k++) p.saved_alone[k] = st->h[k].origin[0] != 0;
+    for (int i = 0; i < n; i++)
+        for (int k = 0; k < st->nh; k++)
+            if (same_origin(p.live[i]->origin, st->h[k].origin, BY_CODE) && same_key(&st->h[k], p.live[i]))
+                p.live_alone[i] = p.saved_alone[k] = 0;
+    pair_round(&p, BY_WHOLE);
+    pair_round(&p, BY_CODE);
+    pair_round(&p, BY_NONE);
     int ngone = 0;
     for (int i = 0; i < n; i++)
-        if (match[i] >= 0) {
-            copy_trigger_state(live[i]->trigger, st->h[match[i]].trigger);
+        if (p.match[i] >= 0) {
+            const saved_hook *h = &st->h[p.match[i]];
+            copy_trigger_state(p.live[i]->trigger, h->trigger);
+            /* and its origin, where it has one: the saved run's hook it is
+             * (a save of this run then writes the file the run wrote) */
+            if (h->origin[0]) snprintf(p.live[i]->origin, sizeof p.live[i]->origin, "%s", h->origin);
             restored++;
-            if (st->h[match[i]].removed) gone[ngone++] = live[i]->id;
+            if (st->h[p.match[i]].removed) gone[ngone++] = p.live[i]->id;
         }
     /* by id, after the walk: a removal outside a pass moves the records */
     for (int i = 0; i < ngone; i++) as_remove_again(s, gone[i]);
-    free(live), free(match), free(taken), free(gone);
+    free(p.live), free(p.match), free(p.taken), free(p.live_alone), free(p.saved_alone), free(gone);
     return restored;
 }
 

@@ -40,6 +40,7 @@ typedef struct lcallback {
  * loop calls (each runs the function protected, keeps its error for the
  * run to raise, and stops the run when the callback closed its shell). */
 lcallback *as_lua_new_callback(lua_State *L, lshell *ls, int fn_index, const char *what);
+void as_lua_function_origin(lua_State *L, int fn_index, char *out, size_t len); /* "file:line" of its definition, "" for a C function */
 void as_lua_free_callback(void *ud);
 int as_lua_hook_tramp(as_shell *s, void *ud);
 int as_lua_pred_tramp(as_shell *s, void *ud);

@@ -57,6 +57,53 @@ lcallback *as_lua_new_callback(lua_State *L, lshell *ls, int fn_index, const cha
     return cb;
 }
 
+/* A chunk's name as an origin counts it: a file without its folder (a
+ * resumed run started from another folder names it alike), a chunk made
+ * from a string by the FNV-1a 64 of its text. */
+static void chunk_name(const lua_Debug *ar, char *out, size_t len)
+{
+    const char *src = ar->source;
+    if (src[0] == '@') {
+        const char *slash = strrchr(src, '/');
+        snprintf(out, len, "%s", slash ? slash + 1 : src + 1);
+    } else if (src[0] == '=') {
+        snprintf(out, len, "%s", src + 1);
+    } else {
+        snprintf(out, len, "string %016llx", (unsigned long long)as_checksum(src, ar->srclen));
+    }
+}
+
+/* A hook's origin (as_add_hook_from), for the function at fn_index that
+ * s:on is given: "file:line" of its definition, then "@file:line" of the
+ * s:on call (the nearest Lua caller). The definition alone would not tell
+ * apart two hooks whose functions one helper makes (`bump(1.01)`); the
+ * call does. Only the nearest: a hook a library installs for its caller
+ * (checkpoint.every's, a protocol object's) is named by the library's
+ * lines, wherever it is called from, so a resumed run that calls it from
+ * elsewhere still has its origin (and a load then a save the file the run
+ * wrote). Closures installed by one loop share an origin (their order
+ * then pairs them). "" for a C function, which has no line of its own. */
+void as_lua_function_origin(lua_State *L, int fn_index, char *out, size_t len)
+{
+    lua_Debug ar;
+    char def[AS_HOOK_ORIGIN_MAX], call[AS_HOOK_ORIGIN_MAX] = "";
+    out[0] = 0;
+    lua_pushvalue(L, fn_index);
+    if (!lua_getinfo(L, ">S", &ar) || ar.linedefined < 0 || !strcmp(ar.what, "C")) return;
+    chunk_name(&ar, def, sizeof def);
+    int line = ar.linedefined, at = -1;
+    for (int level = 1; at < 0 && lua_getstack(L, level, &ar); level++)
+        if (lua_getinfo(L, "Sl", &ar) && ar.currentline >= 0) { /* (a C caller, pcall: the next) */
+            chunk_name(&ar, call, sizeof call);
+            at = ar.currentline;
+        }
+    /* each file cut to half the room the lines leave (':', 11 digits each,
+     * '@', the NUL) */
+    int room = ((int)len - 26) / 2;
+    if (room < 0) room = 0;
+    snprintf(out, len, "%.*s:%d@%.*s:%d", room, def, line, room, call, at);
+}
+
 volatile int as_lua_error_status = 0;
 volatile int as_lua_error_traced = 0;
 

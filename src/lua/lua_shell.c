@@ -541,14 +541,17 @@ static int l_on(lua_State *L)
         if (lua_getfield(L, 4, "name") != LUA_TNIL) name = as_lua_field_string(L, "name");
         trig = as_lua_parse_trigger(L, ls, 4);
     }
-    char what[48];
+    char what[48], origin[AS_HOOK_ORIGIN_MAX];
     snprintf(what, sizeof what, "%s callback '%s'", point ? "after_step" : "before_force", name);
+    as_lua_function_origin(L, 3, origin, sizeof origin); /* a resume's first key: each hook its own saved state */
     lcallback *cb = as_lua_new_callback(L, ls, 3, what);
     if (!cb) {
         as_trigger_free(trig);
         return luaL_error(L, "not enough memory");
     }
-    return push_added(L, ls, as_add_hook(ls->s, point, trig, as_lua_hook_tramp, cb, as_lua_free_callback, needs, name), trig, cb);
+    return push_added(L, ls,
+                      as_add_hook_from(ls->s, point, trig, as_lua_hook_tramp, cb, as_lua_free_callback, needs, name, origin),
+                      trig, cb);
 }
 
 /* s:watch{quantity="curvature", threshold=, fn=, initial=true, every=, name=} -> id */

@@ -56,20 +56,33 @@ static as_callback *append(as_shell *s, int type, as_trigger *trig, void *ud, vo
     return c;
 }
 
-long long as_add_hook(as_shell *s, int point, as_trigger *trig, as_hook_fn fn, void *ud,
-                      void (*free_ud)(void *), int needs, const char *name)
+long long as_add_hook_from(as_shell *s, int point, as_trigger *trig, as_hook_fn fn, void *ud,
+                           void (*free_ud)(void *), int needs, const char *name, const char *origin)
 {
     AS_NEED(s, NULL, NULL, 0, -1);
     if (point < 0 || point >= AS_HOOK_COUNT || !fn) {
         snprintf(s->err, sizeof s->err, fn ? "bad hook point %d" : "hook at point %d: no function (fn is NULL)", point);
         return -1;
     }
+    if (!origin) origin = "";
+    if (strlen(origin) >= AS_HOOK_ORIGIN_MAX) { /* the file holds it whole, or its pairing would not hold */
+        snprintf(s->err, sizeof s->err, "hook origin longer than %d bytes", AS_HOOK_ORIGIN_MAX - 1);
+        return -1;
+    }
     as_callback *c = append(s, point, trig, ud, free_ud, name, "hook");
     if (!c) return -1;
     c->hook_fn = fn;
     c->needs = needs;
-    as_tombstone_supersede(s, point, c->name, trig); /* it lives again: only this life counts */
+    snprintf(c->origin, sizeof c->origin, "%s", origin);
+    as_tombstone_supersede(s, point, c->name, c->origin, trig); /* it lives again: only this life counts */
     return c->id;
+}
+
+long long as_add_hook(as_shell *s, int point, as_trigger *trig, as_hook_fn fn, void *ud,
+                      void (*free_ud)(void *), int needs, const char *name)
+{
+    AS_NEED(s, NULL, NULL, 0, -1);
+    return as_add_hook_from(s, point, trig, fn, ud, free_ud, needs, name, NULL);
 }
 
 long long as_add_watch(as_shell *s, int quantity, double threshold, int initial, as_trigger *trig,

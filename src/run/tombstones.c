@@ -13,7 +13,8 @@
  *
  * Only the latest life of a hook counts: a hook installed with the point,
  * name and trigger shape of a tombstone supersedes it (removed, then
- * installed again under that name), which also bounds a script that
+ * installed again under that name), unless both have origins that differ
+ * (another hook's code, as_add_hook_from), which also bounds a script that
  * installs and removes a hook each step to one tombstone. A script that
  * names a new hook each time is bounded by AS_TOMBSTONES_MAX, the newest
  * kept. Kept in id order, the order the hooks were installed. */
@@ -49,6 +50,34 @@ static void drop(as_shell *s, int i)
     s->ntomb--;
 }
 
+/* Takes trig (freed here if there is no room); in id order, after those
+ * of the same id. */
+static void insert(as_shell *s, long long id, int point, const char *name, const char *origin, as_trigger *trig)
+{
+    if (s->ntomb == AS_TOMBSTONES_MAX) drop(s, 0); /* the oldest */
+    if (s->ntomb == s->cap_tomb) {
+        int cap = s->cap_tomb ? 2 * s->cap_tomb : 8;
+        as_tombstone *t = realloc(s->tomb, (size_t)cap * sizeof *t);
+        if (!t) {
+            as_trigger_free(trig);
+            return;
+        }
+        s->tomb = t;
+        s->cap_tomb = cap;
+    }
+    /* by id: a callback may remove an older hook after a newer one */
+    int at = s->ntomb;
+    while (at > 0 && s->tomb[at - 1].id > id) at--;
+    memmove(&s->tomb[at + 1], &s->tomb[at], (size_t)(s->ntomb - at) * sizeof *s->tomb);
+    as_tombstone *t = &s->tomb[at];
+    t->id = id;
+    t->point = point;
+    snprintf(t->name, sizeof t->name, "%s", name);
+    snprintf(t->origin, sizeof t->origin, "%s", origin);
+    t->trigger = trig;
+    s->ntomb++;
+}
+
 void as_tombstone_bury(as_shell *s, const as_callback *c)
 {
     if (c->type == AS_CB_WATCH) return; /* (a watch's state is checked by count and order, not matched) */
@@ -61,33 +90,18 @@ void as_tombstone_bury(as_shell *s, const as_callback *c)
         as_trigger_free(copy);
         return;
     }
-    if (s->ntomb == AS_TOMBSTONES_MAX) drop(s, 0); /* the oldest */
-    if (s->ntomb == s->cap_tomb) {
-        int cap = s->cap_tomb ? 2 * s->cap_tomb : 8;
-        as_tombstone *t = realloc(s->tomb, (size_t)cap * sizeof *t);
-        if (!t) {
-            as_trigger_free(copy);
-            return;
-        }
-        s->tomb = t;
-        s->cap_tomb = cap;
-    }
-    /* by id: a callback may remove an older hook after a newer one */
-    int at = s->ntomb;
-    while (at > 0 && s->tomb[at - 1].id > c->id) at--;
-    memmove(&s->tomb[at + 1], &s->tomb[at], (size_t)(s->ntomb - at) * sizeof *s->tomb);
-    as_tombstone *t = &s->tomb[at];
-    t->id = c->id;
-    t->point = c->type;
-    snprintf(t->name, sizeof t->name, "%s", c->name);
-    t->trigger = copy;
-    s->ntomb++;
+    insert(s, c->id, c->type, c->name, c->origin, copy);
 }
 
-void as_tombstone_supersede(as_shell *s, int point, const char *name, const as_trigger *trig)
+int as_origins_agree(const char *a, const char *b)
+{
+    return !a[0] || !b[0] || !strcmp(a, b);
+}
+
+void as_tombstone_supersede(as_shell *s, int point, const char *name, const char *origin, const as_trigger *trig)
 {
     for (int i = s->ntomb - 1; i >= 0; i--)
-        if (s->tomb[i].point == point && !strcmp(s->tomb[i].name, name) &&
+        if (s->tomb[i].point == point && !strcmp(s->tomb[i].name, name) && as_origins_agree(s->tomb[i].origin, origin) &&
             as_trigger_same_shape(s->tomb[i].trigger, trig))
             drop(s, i);
 }

@@ -67,7 +67,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     if (size < 32) return 0;
     uint8_t *b = malloc(size);
     memcpy(b, data, size);
-    uint64_t h = as_checksum(b + 32, size - 32);
+    uint64_t h = as_checkpoint_sum(b, size - 32); /* (by the version: from 9 on, the header's fields too) */
     for (int i = 0; i < 8; i++) b[24 + i] = (uint8_t)(h >> (8 * i));
     load_one(b, size);
     free(b);

@@ -2,7 +2,7 @@
  * starting corpus of fuzz_checkpoint: small globes with and without forces
  * cached, watches of each trigger kind, waiting watch states, extra data,
  * hooks with trigger states (format 6) and one a callback removed, saved
- * as removed (format 8). */
+ * as removed (format 8), one with an origin (format 9). */
 #include "activeshell.h"
 #include "internal.h"
 
@@ -83,8 +83,8 @@ int main(int argc, char **argv)
         bad |= write_seed(argv[1], 3, t, "x");
         as_free(t);
     }
-    /* hooks: an at= that fired, a period on its marks, an OR of two at=,
-     * and a one-shot that removed itself (a tombstone) */
+    /* hooks: an at= that fired, a period on its marks, an OR of two at=
+     * (with an origin), and a one-shot that removed itself (a tombstone) */
     as_trigger *at = as_trigger_new(AS_TRIG_AT), *marks = as_trigger_new(AS_TRIG_PERIOD);
     as_trigger *either = as_trigger_new(AS_TRIG_OR), *once = as_trigger_new(AS_TRIG_AT);
     if (at && marks && either && once) {
@@ -96,7 +96,7 @@ int main(int argc, char **argv)
         static long long once_id;
         as_add_hook(s, AS_HOOK_BEFORE_FORCE, at, hook_nop, NULL, NULL, 0, "at");
         as_add_hook(s, AS_HOOK_AFTER_STEP, marks, hook_nop, NULL, NULL, 0, "marks");
-        as_add_hook(s, AS_HOOK_AFTER_STEP, either, hook_nop, NULL, NULL, 0, "either");
+        as_add_hook_from(s, AS_HOOK_AFTER_STEP, either, hook_nop, NULL, NULL, 0, "either", "seeds.lua:3@seeds.lua:9");
         once_id = as_add_hook(s, AS_HOOK_BEFORE_FORCE, once, remove_self, &once_id, NULL, 0, "once");
         as_run_def r2 = {s->t + 0.1, 0, 0};
         as_run(s, &r2, NULL);
