@@ -486,7 +486,8 @@ int as_pending_watches(const as_shell *s); /* watch states waiting, 0 if none */
  * those a callback or a trigger's predicate removed, not those removed
  * between runs): one re-created that takes the state of a removed one is
  * removed again at once, so it stays removed as in the run that never
- * stopped. A hook removed, then installed again with the
+ * stopped; a removed one no hook takes stays a removed hook of s, saved
+ * again by s's next save. A hook removed, then installed again with the
  * same point, name and trigger shape (and origin, where both have one),
  * counts once: its latest life; at most AS_TOMBSTONES_MAX (1024) removed
  * hooks are kept, the newest. */

@@ -984,7 +984,8 @@ static void test_tombstones(void)
  * hook whose code moved (an edited script) pairs as before, and so does a
  * hook of no origin. The origin is in the file, a bad one refused. A
  * removed hook keeps its origin: a hook of another origin does not
- * supersede it. */
+ * supersede it. A removed hook no hook takes on a load stays one of the
+ * loaded shell's (its next save holds it, a third load removes it again). */
 static long long add_from(as_shell *s, as_trigger *t, const char *origin, long *calls)
 {
     return as_add_hook_from(s, AS_HOOK_AFTER_STEP, t, count_hook, calls, NULL, 0, NULL, origin);
@@ -1050,7 +1051,7 @@ static void remove_x(as_shell *s) { as_remove(s, as_callback_at(s, 0)->id); }
 
 static void test_hook_origins(void)
 {
-    as_shell *a = globe(5, 6), *b = NULL;
+    as_shell *a = globe(5, 6), *b = NULL, *c = NULL;
     char err[256];
     double t0, t1;
     as_dynamics dy = a->dyn;
@@ -1153,6 +1154,33 @@ static void test_hook_origins(void)
     add_from(a, at(0.5), "x.lua:1@x.lua:9", &sink);
     n = saved_hooks(a, &b);
     ok(n == 2 && a->ntomb == 0, "a hook of its origin installed again supersedes it (%d saved, all live)", n);
+    as_free(b);
+    as_free(a);
+    /* a removed hook no hook takes on a load: the loaded shell's still,
+     * saved after a step; a third load that installs it removes it again */
+    a = globe(5, 6);
+    as_set_dynamics(a, &dy);
+    add_from(a, at(0.02), "x.lua:1@x.lua:9", &sink);
+    during_a_step(a, remove_x);
+    add_from(a, period(0.03, 0), "x.lua:2@x.lua:10", &sink);
+    n = saved_hooks(a, &b);
+    if (b) {
+        add_from(b, period(0.03, 0), "x.lua:2@x.lua:10", &sink); /* not the removed one */
+        as_restore_watches(b, err, sizeof err);
+        d.max_steps = 3;
+        as_run(b, &d, NULL);
+    }
+    int n2 = b ? saved_hooks(b, &c) : -1;
+    ok(n == 2 && b && b->ntomb == 1 && n2 == 2, "a removed hook the load did not install: the shell's, saved again (%d, %d)", n, n2);
+    long calls = 0;
+    if (c) {
+        add_from(c, at(0.02), "x.lua:1@x.lua:9", &calls);
+        add_from(c, period(0.03, 0), "x.lua:2@x.lua:10", &sink);
+        as_restore_watches(c, err, sizeof err);
+        as_run(c, &d, NULL);
+    }
+    ok(c && as_callback_count(c) == 1 && calls == 0, "a third load that installs it removes it again (%ld calls)", calls);
+    as_free(c);
     as_free(b);
     as_free(a);
 }

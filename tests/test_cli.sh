@@ -330,6 +330,16 @@ end)
 LUA
 resume_splits "hooks removed during the run" $tmp/gone.lua 560 505 515 530 535
 resume_twice "removed hooks" $tmp/gone.lua 560 511 533
+# a removed hook that the middle part of a run split in three does not
+# install (its script has no "once"): that part's save holds it as removed
+# still, so the third part's install of it is removed again (it was
+# forgotten, and the once's past at= fired again at the third part's start)
+grep -v 'name = "once"' $tmp/gone.lua > $tmp/gone_mid.lua
+$AS $tmp/gone.lua dt=1e-2 tmax=560 > $tmp/three.out
+$AS $tmp/gone.lua dt=1e-2 tmax=535 checkpoint=$tmp/three.ckpt > /dev/null
+$AS $tmp/gone_mid.lua dt=1e-2 tmax=545 resume=$tmp/three.ckpt checkpoint=$tmp/three.ckpt > /dev/null 2>&1
+whole=$(hash $tmp/three.out) cont=$($AS $tmp/gone.lua dt=1e-2 tmax=560 resume=$tmp/three.ckpt 2>&1 | hash)
+[ -n "$whole" ] && [ "$whole" = "$cont" ]; ok $? "resume= in three parts, the middle one without a removed hook: still removed in the third ($whole, $cont)"
 # two hooks of one point, name and trigger shape each (two unnamed
 # period=5 hooks with their own t0 and functions; two at= hooks named
 # "late" at their install time + 10 and + 20, so that on resume= no time

@@ -415,9 +415,13 @@ void as_callbacks_free(as_shell *s);
  * none (that hook lives again: only its latest life counts); freed with
  * the callbacks. as_remove_again (callbacks.c) is as_remove burying
  * always: for the hook a load matched to a tombstone, removed again
- * outside a run and a tombstone again. */
+ * outside a run and a tombstone again. as_tombstone_keep takes a loaded
+ * tombstone no hook took (its tree, owned now), placed after the live
+ * hook of id after_id (0: first), so s's saves write it again. */
 int as_remove_again(as_shell *s, long long id);
 void as_tombstone_bury(as_shell *s, const as_callback *c);
+void as_tombstone_keep(as_shell *s, long long after_id, int point, const char *name, const char *origin,
+                       as_trigger *trig);
 void as_tombstone_supersede(as_shell *s, int point, const char *name, const char *origin, const as_trigger *trig);
 /* Two origins that may name one hook: the same, or either none (unknown) */
 int as_origins_agree(const char *a, const char *b);

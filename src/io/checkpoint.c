@@ -1050,7 +1050,7 @@ static void copy_trigger_state(as_trigger *to, const as_trigger *from)
 
 /* The pairing of the live hooks with the saved ones (restore_hooks). */
 typedef struct pairing {
-    const stash *st;
+    stash *st;
     as_callback **live;
     int n;
     int *match;           /* per live hook: its saved one, or -1 */
@@ -1146,17 +1146,21 @@ static void pair_round(pairing *p, int by_origin)
  * tombstones.c) takes its state and is removed again, so it stays removed
  * (and is a tombstone of this shell's). A hook with no saved match (one
  * new to the resumed run) starts afresh, as now; a tombstone no hook
- * takes is forgotten. Returns the number restored, or -1 with no memory. */
-static int restore_hooks(as_shell *s, const stash *st)
+ * takes stays one of this shell's, where it was among the hooks, so a
+ * save of the resumed run holds it still. Returns the number restored,
+ * or -1 with no memory. */
+static int restore_hooks(as_shell *s, stash *st)
 {
     int n = 0, restored = 0;
     for (int i = 0; i < s->ncb; i++) n += !s->cb[i].dead && s->cb[i].type != AS_CB_WATCH && !s->cb[i].trigger_dropped;
-    if (!n || !st->nh) return 0;
-    pairing p = {st, malloc((size_t)n * sizeof *p.live), 0, malloc((size_t)n * sizeof *p.match),
-                 calloc((size_t)st->nh, sizeof *p.taken), calloc((size_t)n, 1), calloc((size_t)st->nh, 1)};
-    long long *gone = malloc((size_t)n * sizeof *gone); /* the ids of those that take a tombstone */
-    if (!p.live || !p.match || !p.taken || !p.live_alone || !p.saved_alone || !gone) {
-        free(p.live), free(p.match), free(p.taken), free(p.live_alone), free(p.saved_alone), free(gone);
+    if (!st->nh) return 0;
+    int room = n ? n : 1;
+    pairing p = {st, malloc((size_t)room * sizeof *p.live), 0, malloc((size_t)room * sizeof *p.match),
+                 calloc((size_t)st->nh, sizeof *p.taken), calloc((size_t)room, 1), calloc((size_t)st->nh, 1)};
+    long long *gone = malloc((size_t)room * sizeof *gone); /* the ids of those that take a tombstone */
+    long long *place = malloc((size_t)st->nh * sizeof *place);
+    if (!p.live || !p.match || !p.taken || !p.live_alone || !p.saved_alone || !gone || !place) {
+        free(p.live), free(p.match), free(p.taken), free(p.live_alone), free(p.saved_alone), free(gone), free(place);
         return -1;
     }
     for (int i = 0; i < s->ncb; i++)
@@ -1184,9 +1188,23 @@ static int restore_hooks(as_shell *s, const stash *st)
             restored++;
             if (st->h[p.match[i]].removed) gone[ngone++] = p.live[i]->id;
         }
+    /* the place of each tombstone no hook took: after the live hook that
+     * took the saved hook before it (its place in a later save) */
+    long long after = 0;
+    for (int k = 0; k < st->nh; k++) {
+        for (int i = 0; i < n; i++)
+            if (p.match[i] == k) after = p.live[i]->id;
+        place[k] = after;
+    }
     /* by id, after the walk: a removal outside a pass moves the records */
     for (int i = 0; i < ngone; i++) as_remove_again(s, gone[i]);
-    free(p.live), free(p.match), free(p.taken), free(p.live_alone), free(p.saved_alone), free(gone);
+    for (int k = 0; k < st->nh; k++)
+        if (st->h[k].removed && !p.taken[k]) {
+            saved_hook *h = &st->h[k];
+            as_tombstone_keep(s, place[k], h->point, h->name, h->origin, h->trigger);
+            h->trigger = NULL; /* the shell's now */
+        }
+    free(p.live), free(p.match), free(p.taken), free(p.live_alone), free(p.saved_alone), free(gone), free(place);
     return restored;
 }
 

@@ -10,6 +10,10 @@
  * removed hook; the hook installed again that matches it is removed again
  * at once (checkpoint.c). A hook the script removes between runs leaves
  * none (as_remove, callbacks.c): its code removes it again on a resume.
+ * A loaded tombstone that no hook installed again takes is kept as one of
+ * the resumed shell's (as_tombstone_keep): the hook is still removed in
+ * the run that never stopped, so a later part that installs it again must
+ * find it.
  *
  * Only the latest life of a hook counts: a hook installed with the point,
  * name and trigger shape of a tombstone supersedes it (removed, then
@@ -91,6 +95,15 @@ void as_tombstone_bury(as_shell *s, const as_callback *c)
         return;
     }
     insert(s, c->id, c->type, c->name, c->origin, copy);
+}
+
+/* A removed hook of the saved run that the resumed one did not install
+ * again: still removed there, so a later save must hold it (a third part
+ * that installs it again removes it again, not fire it afresh). */
+void as_tombstone_keep(as_shell *s, long long after_id, int point, const char *name, const char *origin,
+                       as_trigger *trig)
+{
+    insert(s, after_id, point, name, origin, trig);
 }
 
 int as_origins_agree(const char *a, const char *b)
