@@ -268,6 +268,17 @@ ok $? "scripts/sweep.lua: out= has the swept parameter, then the result line's o
 $AS scripts/sweep.lua script=$tmp/cols.lua p=1,2 emit=parallel dir=$tmp/colsd | sh
 $AS scripts/sweep.lua script=$tmp/cols.lua p=1,2 merge=$tmp/colsd out=$tmp/colsm.csv > /dev/null 2>&1; rc=$?
 [ $rc = 0 ] && [ "$(head -1 $tmp/colsm.csv)" = $want ]; ok $? "... and merge= the same (rc=$rc): $(head -1 $tmp/colsm.csv)"
+# out= that cannot be written after the points ran (/dev/full, a disk
+# full by then): the points' results stay in their folder, which the one
+# line names, and merge= from it writes every row (the folder was removed,
+# the rows lost)
+$AS scripts/sweep.lua script=$tmp/cols.lua p=1,2 workers=2 out=/dev/full > /dev/null 2> $tmp/err; rc=$?
+kept=$(sed -n "s/.*results are kept in \([^:]*\):.*/\1/p" $tmp/err)
+$AS scripts/sweep.lua script=$tmp/cols.lua p=1,2 merge="$kept" out=$tmp/rescued.csv > /dev/null 2>&1
+[ $rc = 1 ] && [ "$(wc -l < $tmp/err)" = 1 ] && grep -q "^activeshell: cannot write out= '/dev/full': No space left on device" $tmp/err &&
+    [ -n "$kept" ] && [ "$(wc -l < $tmp/rescued.csv)" = 3 ] && [ "$(head -1 $tmp/rescued.csv)" = $want ]
+ok $? "a sweep whose out= fails at its write: one line naming the kept results, merge= rescues both rows (rc=$rc): $(cat $tmp/err)"
+[ -n "$kept" ] && case "$kept" in /tmp/*) rm -rf -- "$kept" ;; esac
 
 # without xargs (or setsid) the sweep says so before any point, out= left
 # as it was (each point read as one that "did not produce a result line")

@@ -367,8 +367,17 @@ function S.run(o)
   if how == "done" and #points > (jobs_from == jobs_path and 0 or 1) then how = pool(workers, jobs_from) end
   local rows = S.merge(oo)
   if out_w then
-    S.write_csv(out_w, rows, o.columns or S.columns(rows, points))
-    out_w:close()
+    local ok, err = pcall(function()
+      S.write_csv(out_w, rows, o.columns or S.columns(rows, points))
+      out_w:close()
+    end)
+    if not ok then
+      -- (a full disk, /dev/full) the points' outputs are then the rows'
+      -- only copy: their folder stays, and merge= writes them elsewhere
+      if tmp then tmp.kept = true end
+      util.error(("%s (the points' results are kept in %s: the same sweep with merge=%s and another out= writes their rows)")
+        :format(util.reason(err), dir, dir), { rows = rows, dir = dir })
+    end
   end
   if tmp then tmp:remove() end
   if how == "interrupted" then
