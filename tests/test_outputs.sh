@@ -325,6 +325,24 @@ for sig in INT TERM; do
     sleep 0.2
     [ -z "$(ps -eo args | grep -F "$d" | grep -v grep)" ]; ok $? "SIG$sig: no worker left running"
 done
+# SIGKILL to the driver (or the OOM killer) passes on nothing: its
+# watcher beside xargs sees it gone and stops the workers within seconds
+# (they ran every point left: here minutes); the points' folder is kept
+cat > $tmp/drv_long.lua <<'LUA'
+local dir = arg[1]
+shell.sweep.run { script = "scripts/passive.lua", args = { p = 0.08 }, grid = { dt = { 1e-5, 2e-5 } },
+  workers = 2, dir = dir, out = dir .. ".csv" }
+LUA
+d=$tmp/swKILL
+$AS $tmp/drv_long.lua $d > /dev/null 2>&1 &
+pid=$!
+i=0; while [ $i -lt 600 ] && [ "$(ps -eo args | grep -F "$d" | grep -v grep | grep -c 'activeshell -q')" -lt 2 ]; do sleep 0.1; i=$((i + 1)); done
+running=$(ps -eo args | grep -F "$d" | grep -v grep | grep -c 'activeshell -q')
+kill -KILL $pid; wait $pid 2>/dev/null
+w=0; while [ -n "$(ps -eo args | grep -F "$d" | grep -v grep)" ] && [ $w -lt 150 ]; do sleep 0.1; w=$((w + 1)); done
+[ "$running" = 2 ] && [ $w -lt 150 ] && [ -d $d ]
+ok $? "SIGKILL to the sweep driver: its $running running workers stopped in $((w / 10)).$((w % 10)) s (at most 15), the points' folder kept"
+for p in $(ps -eo pid,args | grep -F "$d" | grep -v grep | awk '{print $1}'); do kill -KILL $p 2>/dev/null; done
 # --- two programs given one output: the second is refused while the
 # first writes (the .tmp's lock, src/io/tmplock.c); the first's file is
 # published whole, with nothing of the second in it

@@ -274,7 +274,13 @@ end
 -- each job says "done" on the pipe and exits with its command's status, so
 -- that xargs' status says whether any point failed (255 as 1: xargs would
 -- stop the other points at a 255)
-local POOL = 'echo $$; exec xargs -P "$1" -d "\\n" -I CMD sh -c "CMD; s=\\$?; echo done; [ \\$s = 255 ] && s=1; exit \\$s" < "$2"'
+-- A watcher beside xargs stops the workers when the driver is gone (killed
+-- by SIGKILL or the OOM killer, it can pass on no signal): without it they
+-- ran every point left. It polls the driver ($PPID) while xargs ($$) lives,
+-- holds neither the pipe nor fd 3, and ignores the TERM it sends its group.
+local WATCH = '(trap "" TERM; while kill -0 $$ 2>/dev/null; do kill -0 $PPID 2>/dev/null || '
+  .. '{ kill -s TERM -- -$$; sleep 2; kill -s KILL -- -$$; exit 0; }; sleep 1; done) </dev/null >/dev/null 2>&1 3>&- & '
+local POOL = 'echo $$; ' .. WATCH .. 'exec xargs -P "$1" -d "\\n" -I CMD sh -c "CMD; s=\\$?; echo done; [ \\$s = 255 ] && s=1; exit \\$s" < "$2"'
 local function pool(workers, jobs_path)
   if util.interrupted() then return "interrupted" end
   -- fd 3, a copy of the pipe, is held by every worker: the end of input
@@ -309,6 +315,9 @@ local function pool(workers, jobs_path)
     h:close()
     error(err, 0)
   end
+  -- the end of input: xargs has exited too, unreaped, so its group is
+  -- still ours to end: the watcher goes now, not up to a second later
+  if pgid then os.execute(("kill -s KILL -- -%d 2>/dev/null"):format(pgid)) end
   local _, _, code = h:close()
   return (stopped or util.interrupted()) and "interrupted" or "done", code
 end
