@@ -46,6 +46,11 @@ for chunk in 'x = = 1' 'for i = 1, 2 do' 'print(1)\0'; do
     printf "$chunk\n" | ./activeshell -i > $home/o 2> $home/e; rc=$?
     [ $rc = 1 ] && [ "$(wc -l < $home/e)" = 1 ]; ok $? "piped input: a syntax error, the end inside a chunk, a NUL: exit 1 in one line (rc=$rc): $(cat $home/e)"
 done
+# an echo that fails (a __tostring that raises) lost the chunk's answer:
+# exit 1 too (it was 0)
+printf 'setmetatable({}, {__tostring = function() error("no") end})\nprint("after")\n' | ./activeshell -i > $home/o 2> $home/e; rc=$?
+[ $rc = 1 ] && grep -qx after $home/o && [ "$(wc -l < $home/e)" = 1 ] && grep -q "error printing results: .*no" $home/e
+ok $? "piped input: an echo whose __tostring raises is said in one line, exit 1, the lines after it run (rc=$rc): $(cat $home/e)"
 ./activeshell -i <&- > $home/o 2> $home/e; rc=$?
 [ $rc = 1 ] && grep -qx "activeshell: cannot read standard input: Bad file descriptor" $home/e; ok $? "a closed stdin is said, exit 1 (it read as an empty input, exit 0; rc=$rc): $(cat $home/e)"
 ./activeshell -i < / > $home/o 2> $home/e; rc=$?

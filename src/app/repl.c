@@ -296,10 +296,11 @@ static int l_table_listing(lua_State *L)
     return 1;
 }
 
-static void print_results(lua_State *L, int base)
+/* Returns 1 when the echo itself failed (a __tostring that raises). */
+static int print_results(lua_State *L, int base)
 {
     int n = lua_gettop(L) - base;
-    if (n <= 0) return;
+    if (n <= 0) return 0;
     /* tables without __tostring become their listing */
     for (int i = base + 1; i <= base + n; i++) {
         if (lua_type(L, i) != LUA_TTABLE || luaL_getmetafield(L, i, "__tostring") != LUA_TNIL) {
@@ -316,7 +317,9 @@ static void print_results(lua_State *L, int base)
     if (lua_pcall(L, n, 0, 0) != LUA_OK) {
         as_put_lua_message("error printing results: ", L, 0);
         lua_pop(L, 1);
+        return 1;
     }
+    return 0;
 }
 
 /* ---- completion of Lua names */
@@ -656,7 +659,7 @@ int as_repl(lua_State *L)
             as_put_lua_message("", L, as_lua_error_traced);
             lua_pop(L, 1);
             plain_failed |= !tty_in;
-        } else print_results(L, base);
+        } else if (print_results(L, base)) plain_failed |= !tty_in; /* the chunk's answer was lost */
         lua_settop(L, base);
         fflush(stdout);
         if (as_last_signal == SIGTERM || as_last_signal == SIGHUP) { /* came at the end of a chunk: ends the session */
