@@ -330,19 +330,22 @@ done
 # (they ran every point left: here minutes); the points' folder is kept
 cat > $tmp/drv_long.lua <<'LUA'
 local dir = arg[1]
-shell.sweep.run { script = "scripts/passive.lua", args = { p = 0.08 }, grid = { dt = { 1e-5, 2e-5 } },
+shell.sweep.run { script = "scripts/passive.lua", args = { p = 0.0801 }, grid = { dt = { 1e-5, 2e-5 } },
   workers = 2, dir = dir, out = dir .. ".csv" }
 LUA
+# (the workers' own command lines hold p=0.0801; their sh wrappers' also
+# the folder; the program may be ./activeshell-san)
 d=$tmp/swKILL
 $AS $tmp/drv_long.lua $d > /dev/null 2>&1 &
 pid=$!
-i=0; while [ $i -lt 600 ] && [ "$(ps -eo args | grep -F "$d" | grep -v grep | grep -c 'activeshell -q')" -lt 2 ]; do sleep 0.1; i=$((i + 1)); done
-running=$(ps -eo args | grep -F "$d" | grep -v grep | grep -c 'activeshell -q')
+workers() { ps -eo args | grep -F 'p=0.0801' | grep -v -e grep -e ' sh -c ' -e '^sh -c' | grep -c 'passive.lua'; }
+i=0; while [ $i -lt 600 ] && [ "$(workers)" -lt 2 ]; do sleep 0.1; i=$((i + 1)); done
+running=$(workers)
 kill -KILL $pid; wait $pid 2>/dev/null
-w=0; while [ -n "$(ps -eo args | grep -F "$d" | grep -v grep)" ] && [ $w -lt 150 ]; do sleep 0.1; w=$((w + 1)); done
+w=0; while [ -n "$(ps -eo args | grep -F -e "$d" -e 'p=0.0801' | grep -v grep)" ] && [ $w -lt 150 ]; do sleep 0.1; w=$((w + 1)); done
 [ "$running" = 2 ] && [ $w -lt 150 ] && [ -d $d ]
 ok $? "SIGKILL to the sweep driver: its $running running workers stopped in $((w / 10)).$((w % 10)) s (at most 15), the points' folder kept"
-for p in $(ps -eo pid,args | grep -F "$d" | grep -v grep | awk '{print $1}'); do kill -KILL $p 2>/dev/null; done
+for p in $(ps -eo pid,args | grep -F -e "$d" -e 'p=0.0801' | grep -v grep | awk '{print $1}'); do kill -KILL $p 2>/dev/null; done
 # --- two programs given one output: the second is refused while the
 # first writes (the .tmp's lock, src/io/tmplock.c); the first's file is
 # published whole, with nothing of the second in it
