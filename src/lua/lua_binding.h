@@ -40,7 +40,18 @@ typedef struct lcallback {
  * loop calls (each runs the function protected, keeps its error for the
  * run to raise, and stops the run when the callback closed its shell). */
 lcallback *as_lua_new_callback(lua_State *L, lshell *ls, int fn_index, const char *what);
-void as_lua_function_origin(lua_State *L, int fn_index, char *out, size_t len); /* "file:line" of its definition, "" for a C function */
+/* "file:line@file:line": where the function is defined, and where s:on
+ * was called; "" for a C function */
+void as_lua_function_origin(lua_State *L, int fn_index, char *out, size_t len);
+/* A thread's hook as lua_sethook takes it, kept to be put back: a
+ * callback's budget or a run sets its own over the one it found (an outer
+ * callback's budget) */
+typedef struct as_lua_hook {
+    lua_Hook fn;
+    int mask, count;
+} as_lua_hook;
+as_lua_hook as_lua_hook_get(lua_State *L);
+void as_lua_hook_put(lua_State *L, as_lua_hook h);
 void as_lua_free_callback(void *ud);
 int as_lua_hook_tramp(as_shell *s, void *ud);
 int as_lua_pred_tramp(as_shell *s, void *ud);

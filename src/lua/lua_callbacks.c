@@ -163,6 +163,13 @@ int as_lua_msghandler(lua_State *L)
     return 1;
 }
 
+as_lua_hook as_lua_hook_get(lua_State *L)
+{
+    return (as_lua_hook){lua_gethook(L), lua_gethookmask(L), lua_gethookcount(L)};
+}
+
+void as_lua_hook_put(lua_State *L, as_lua_hook h) { lua_sethook(L, h.fn, h.mask, h.count); }
+
 /* Once the budget is spent the hook fires on every instruction, so a
  * pcall inside the callback cannot swallow it: each instruction after the
  * pcall raises again, until the error leaves the callback. */
@@ -269,11 +276,11 @@ static int protected_call(lshell *ls, tramp_args *a)
      * later, outside any callback, at every instruction), and an inner
      * callback's run cleared an outer one's (it ran on unbounded). A hook
      * set meanwhile (a signal's) is left as it is. */
-    lua_Hook prev = lua_gethook(L);
-    int prev_mask = lua_gethookmask(L), prev_count = lua_gethookcount(L), budget = ls->budget > 0;
+    as_lua_hook prev = as_lua_hook_get(L);
+    int budget = ls->budget > 0;
     if (budget) lua_sethook(L, budget_hook, LUA_MASKCOUNT, (int)ls->budget);
     int rc = lua_pcall(L, 2, 1, base);
-    if (budget && lua_gethook(L) == budget_hook) lua_sethook(L, prev, prev_mask, prev_count);
+    if (budget && lua_gethook(L) == budget_hook) as_lua_hook_put(L, prev);
     lua_remove(L, base);
     if (rc == LUA_OK) return 0;
     snprintf(ls->s->err, sizeof ls->s->err, "error in %s", cb->what);

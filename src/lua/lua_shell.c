@@ -372,8 +372,7 @@ static int do_run(lua_State *L, lshell *ls, const as_run_def *def)
     ls->running = 1;
     /* (a run inside another's callback: the outer one is still running) */
     sig_atomic_t outer_in_run = as_lua_in_run;
-    lua_Hook hook = lua_gethook(L);
-    int hook_mask = lua_gethookmask(L), hook_count = lua_gethookcount(L);
+    as_lua_hook hook = as_lua_hook_get(L);
     as_lua_in_run = 1;
     as_run(ls->s, def, &st);
     as_lua_in_run = outer_in_run;
@@ -383,7 +382,7 @@ static int do_run(lua_State *L, lshell *ls, const as_run_def *def)
      * The hook found before the run (an outer callback's instruction
      * budget) is put back, and left alone when no signal replaced it:
      * clearing it let that callback run on unbounded. */
-    if (st.reason == AS_STOP_INTERRUPTED && lua_gethook(L) != hook) lua_sethook(L, hook, hook_mask, hook_count);
+    if (st.reason == AS_STOP_INTERRUPTED && lua_gethook(L) != hook.fn) as_lua_hook_put(L, hook);
     ls->running = 0;
     ls->L = NULL;
     if (ls->closed) { /* closed by a callback: the run is over, its arrays can go (level 1: our caller's) */
