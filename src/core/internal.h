@@ -423,8 +423,6 @@ void as_tombstone_bury(as_shell *s, const as_callback *c);
 void as_tombstone_keep(as_shell *s, long long after_id, int point, const char *name, const char *origin,
                        as_trigger *trig);
 void as_tombstone_supersede(as_shell *s, int point, const char *name, const char *origin, const as_trigger *trig);
-/* Two origins that may name one hook: the same, or either none (unknown) */
-int as_origins_agree(const char *a, const char *b);
 void as_tombstones_free(as_shell *s);
 /* The same kinds in the same places and the same counts (every's n and
  * phase, a period's length); the times may differ (triggers.c). */

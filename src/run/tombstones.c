@@ -106,7 +106,8 @@ void as_tombstone_keep(as_shell *s, long long after_id, int point, const char *n
     insert(s, after_id, point, name, origin, trig);
 }
 
-int as_origins_agree(const char *a, const char *b)
+/* Two origins that may name one hook: the same, or either none (unknown) */
+static int origins_agree(const char *a, const char *b)
 {
     return !a[0] || !b[0] || !strcmp(a, b);
 }
@@ -114,7 +115,7 @@ int as_origins_agree(const char *a, const char *b)
 void as_tombstone_supersede(as_shell *s, int point, const char *name, const char *origin, const as_trigger *trig)
 {
     for (int i = s->ntomb - 1; i >= 0; i--)
-        if (s->tomb[i].point == point && !strcmp(s->tomb[i].name, name) && as_origins_agree(s->tomb[i].origin, origin) &&
+        if (s->tomb[i].point == point && !strcmp(s->tomb[i].name, name) && origins_agree(s->tomb[i].origin, origin) &&
             as_trigger_same_shape(s->tomb[i].trigger, trig))
             drop(s, i);
 }
