@@ -57,7 +57,7 @@ function core.methods.show(s, path)
   shell.util.check("s:show", "path", path, "string?")
   path = path or ((os.getenv("TMPDIR") or "/tmp") .. "/activeshell-shape.png")
   s:snapshot(path)
-  if os.getenv("DISPLAY") and os.execute("command -v xdg-open >/dev/null 2>&1") then
+  if os.getenv("DISPLAY") and shell.util.has_command("xdg-open") then
     os.execute("xdg-open " .. shell.util.quote(path) .. " >/dev/null 2>&1 &")
   end
   print("shape: " .. path)

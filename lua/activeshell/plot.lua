@@ -595,7 +595,7 @@ function P.movie(frames, dir, o)
     res.gif = gpath
   end
   for _, d in ipairs(datas) do os.remove(d) end
-  local has_ffmpeg = os.execute("command -v ffmpeg >/dev/null 2>&1")
+  local has_ffmpeg = util.has_command("ffmpeg")
   if has_ffmpeg then
     local mp4 = (o.out or dir) .. ".mp4"
     local ok = util.execute(("ffmpeg -loglevel error -y -framerate %d -i %s -pix_fmt yuv420p -vf 'scale=trunc(iw/2)*2:trunc(ih/2)*2' %s"):format(

@@ -346,7 +346,7 @@ function S.run(o)
   -- the pool's tools, before any point: without them no point ran, and
   -- each read as one that "did not produce a result line"
   for _, tool in ipairs { "setsid", "xargs" } do
-    if not os.execute("command -v " .. tool .. " >/dev/null 2>&1") then
+    if not util.has_command(tool) then
       util.error(("sweep: cannot start the workers: %s is not installed (the sweep needs setsid and GNU xargs)"):format(tool))
     end
   end

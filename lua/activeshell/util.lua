@@ -234,6 +234,13 @@ function U.command(argv)
   return table.concat(parts, " ")
 end
 
+-- U.has_command(name) -> true when the shell finds the program name on
+-- PATH
+function U.has_command(name)
+  U.check("util.has_command", "the name", name, "string")
+  return os.execute("command -v " .. U.quote(name) .. " >/dev/null 2>&1") == true
+end
+
 -- U.execute(cmd) -> ok, output, how, code: runs the command line cmd (its
 -- words quoted by the caller) with its standard error joined to its
 -- output, which is returned, and the status as io.popen's close gives it
