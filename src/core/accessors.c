@@ -166,5 +166,16 @@ int as_fail(as_shell *s, int code, const char *fmt, ...)
     return code;
 }
 
+int as_fail_to(char *err, size_t errlen, int code, const char *fmt, ...)
+{
+    if (err && errlen) {
+        va_list ap;
+        va_start(ap, fmt);
+        vsnprintf(err, errlen, fmt, ap);
+        va_end(ap);
+    }
+    return code;
+}
+
 void as_set_watch_bound(as_shell *s, int on) { AS_NEED(s, NULL, NULL, 0, ); s->watch_bound = on != 0; }
 int as_watch_bound(const as_shell *s) { AS_NEED(s, NULL, NULL, 0, -1); return s->watch_bound; }

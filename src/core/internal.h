@@ -351,6 +351,9 @@ double as_max_norm3(const double *a, int n);
 /* Formats the message into s->err and returns code (accessors.c): the
  * one way a core function reports an error with a message. */
 int as_fail(as_shell *s, int code, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
+/* The same into a caller's buffer (err may be NULL or errlen 0: no
+ * message), for the functions that take one (checkpoints). */
+int as_fail_to(char *err, size_t errlen, int code, const char *fmt, ...) __attribute__((format(printf, 4, 5)));
 
 /* The public API's rule for a NULL pointer (include/activeshell.h, NULL):
  * the call is refused with its failure value, and the message naming the

@@ -46,12 +46,12 @@
 #include "activeshell.h"
 #include "as_axial.h"
 #include "internal.h"
+#include "stash.h"
 
 #include <errno.h>
 #include <fcntl.h>
 #include <float.h>
 #include <math.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -62,19 +62,6 @@
 #define HEADER 32
 #define NO_TRIGGER 255
 #define MAX_DEPTH 64 /* trigger trees deeper than this are refused */
-
-static int fail(char *err, size_t errlen, int code, const char *fmt, ...)
-    __attribute__((format(printf, 4, 5)));
-static int fail(char *err, size_t errlen, int code, const char *fmt, ...)
-{
-    if (err && errlen) {
-        va_list ap;
-        va_start(ap, fmt);
-        vsnprintf(err, errlen, fmt, ap);
-        va_end(ap);
-    }
-    return code;
-}
 
 /* FNV-1a 64 of len bytes, on from h */
 static uint64_t fnv_on(uint64_t h, const unsigned char *p, size_t len)
@@ -198,55 +185,6 @@ static int finite_all(const double *v, size_t n, size_t *where)
 }
 
 
-/* Watch states read from a file, kept with the shell until the caller has
- * re-created the watches (as_restore_watches). */
-typedef struct saved_watch {
-    int quantity, initial, primed;
-    double threshold;
-    char name[48];
-    as_trigger *trigger;
-    signed char *side;
-} saved_watch;
-
-/* Hook trigger states read from a file (version 6 on), put back on the
- * hooks re-installed by then (as_restore_watches: hooks and their code are
- * not in the file). */
-typedef struct saved_hook {
-    int point;
-    int removed;   /* a tombstone: the hook installed again that takes it is removed again */
-    char name[48];
-    char origin[AS_HOOK_ORIGIN_MAX]; /* "" none (a C caller's hook, a file before version 9) */
-    as_trigger *trigger;
-} saved_hook;
-
-typedef struct stash {
-    int n;
-    saved_watch *w;
-    int has_hooks; /* the file has a hooks section (version 6 on) */
-    int nh;
-    saved_hook *h;
-    long step;     /* the shell's step at the load: a save after a step writes the live hooks */
-} stash;
-
-static void stash_free(void *ud)
-{
-    stash *st = ud;
-    if (!st) return;
-    for (int i = 0; i < st->n; i++) {
-        as_trigger_free(st->w[i].trigger);
-        free(st->w[i].side);
-    }
-    for (int i = 0; i < st->nh; i++) as_trigger_free(st->h[i].trigger);
-    free(st->w);
-    free(st->h);
-    free(st);
-}
-
-/* The stash is a field of the shell (s->stash), freed with it. */
-static stash *find_stash(const as_shell *s)
-{
-    return s->stash;
-}
 
 /* A watch's parameters and flags; its trigger and sides follow. */
 static void put_watch(wbuf *b, int quantity, double threshold, int initial, int primed, const char *name)
@@ -299,15 +237,15 @@ int as_save_mem(const as_shell *s, const void *extra, size_t extra_len, void **o
     *out_len = 0;
     AS_NEED(s, NULL, err, errlen, AS_EINVAL);
     size_t nv3 = 3 * (size_t)s->nv, ns = (size_t)s->ns, at;
-    if (s->in_step) return fail(err, errlen, AS_EINVAL, "checkpoint: cannot save during a step");
+    if (s->in_step) return as_fail_to(err, errlen, AS_EINVAL, "checkpoint: cannot save during a step");
     if (extra_len > 0) AS_NEED(extra, NULL, err, errlen, AS_EINVAL);
     /* a diverged state must never replace the last good checkpoint */
     if (!finite_all(s->x, nv3, &at) || !finite_all(s->v, nv3, &at))
-        return fail(err, errlen, AS_EINVAL,
+        return as_fail_to(err, errlen, AS_EINVAL,
                     "checkpoint: the state is not finite (vertex %zu at t=%g); not saved", at / 3 + s->index_base, s->t);
     /* nor a file that would not load back */
     const char *bad = checkpoint_problem(s);
-    if (bad) return fail(err, errlen, AS_EINVAL, "checkpoint: the state's %s would not load back; not saved", bad);
+    if (bad) return as_fail_to(err, errlen, AS_EINVAL, "checkpoint: the state's %s would not load back; not saved", bad);
     wbuf b = {0};
     unsigned char hdr[HEADER] = {0};
     put(&b, hdr, HEADER); /* filled in at the end */
@@ -373,9 +311,9 @@ int as_save_mem(const as_shell *s, const void *extra, size_t extra_len, void **o
         if (trc) {
             free(b.p);
             if (trc == -2) /* a field changed after the watch took it (the struct is the caller's to write) */
-                return fail(err, errlen, AS_EINVAL, "checkpoint: the trigger of watch '%s' would not load back; not saved",
+                return as_fail_to(err, errlen, AS_EINVAL, "checkpoint: the trigger of watch '%s' would not load back; not saved",
                             name);
-            return fail(err, errlen, AS_EINVAL, "checkpoint: trigger of watch '%s' nested deeper than %d", name,
+            return as_fail_to(err, errlen, AS_EINVAL, "checkpoint: trigger of watch '%s' nested deeper than %d", name,
                         MAX_DEPTH);
         }
         put(&b, st ? st->w[i].side : as_watch_at(s, i)->side, ns);
@@ -414,7 +352,7 @@ int as_save_mem(const as_shell *s, const void *extra, size_t extra_len, void **o
     if (extra_len) put(&b, extra, extra_len);
     if (b.nomem) {
         free(b.p);
-        return fail(err, errlen, AS_ENOMEM, "checkpoint: out of memory");
+        return as_fail_to(err, errlen, AS_ENOMEM, "checkpoint: out of memory");
     }
     wbuf h = {.p = b.p, .n = 0, .cap = HEADER};
     put(&h, MAGIC, 8);
@@ -468,7 +406,7 @@ int as_save(const as_shell *s, const char *path, const void *extra, size_t extra
     int direct = 0;
     if (stat(path, &st) == 0 && !S_ISREG(st.st_mode)) {
         if (!S_ISCHR(st.st_mode))
-            return fail(err, errlen, AS_EIO, "checkpoint: cannot write '%s': not a regular file (%s)", path,
+            return as_fail_to(err, errlen, AS_EIO, "checkpoint: cannot write '%s': not a regular file (%s)", path,
                         S_ISDIR(st.st_mode) ? "a directory" : S_ISFIFO(st.st_mode) ? "a FIFO" : "a special file");
         direct = 1;
     }
@@ -480,14 +418,14 @@ int as_save(const as_shell *s, const char *path, const void *extra, size_t extra
         FILE *f = fopen(path, "wb");
         int e = f ? write_all(f, buf, len, 0) : errno;
         free(buf);
-        if (e) return fail(err, errlen, AS_EIO, "checkpoint: cannot write '%s': %s", path, strerror(e));
+        if (e) return as_fail_to(err, errlen, AS_EIO, "checkpoint: cannot write '%s': %s", path, strerror(e));
         return AS_OK;
     }
     size_t pl = strlen(path);
     char *tmp = malloc(pl + 5);
     if (!tmp) {
         free(buf);
-        return fail(err, errlen, AS_ENOMEM, "checkpoint: out of memory");
+        return as_fail_to(err, errlen, AS_ENOMEM, "checkpoint: out of memory");
     }
     int lock = -1; /* the temporary file's (tmplock.c), held until the rename */
     memcpy(tmp, path, pl);
@@ -498,17 +436,17 @@ int as_save(const as_shell *s, const char *path, const void *extra, size_t extra
     char why[256];
     FILE *f = as_tmp_open(tmp, &lock, why, sizeof why);
     if (!f) {
-        rc = fail(err, errlen, AS_EIO, "checkpoint: cannot write '%s': %s", path, why);
+        rc = as_fail_to(err, errlen, AS_EIO, "checkpoint: cannot write '%s': %s", path, why);
         goto out;
     }
     int e = write_all(f, buf, len, 1);
     if (e) {
-        rc = fail(err, errlen, AS_EIO, "checkpoint: cannot write '%s': %s", path, strerror(e));
+        rc = as_fail_to(err, errlen, AS_EIO, "checkpoint: cannot write '%s': %s", path, strerror(e));
         remove(tmp);
         goto out;
     }
     if (rename(tmp, path)) {
-        rc = fail(err, errlen, AS_EIO, "checkpoint: cannot rename '%s' to '%s': %s", tmp, path, strerror(errno));
+        rc = as_fail_to(err, errlen, AS_EIO, "checkpoint: cannot rename '%s' to '%s': %s", tmp, path, strerror(errno));
         remove(tmp);
         goto out;
     }
@@ -618,7 +556,7 @@ static const char *get_trigger(rbuf *r, as_trigger **out, int depth)
 
 #define BAD(what)                                                                                            \
     do {                                                                                                     \
-        rc = fail(err, errlen, AS_EINVAL, "checkpoint: malformed data (%s)%s", what,                          \
+        rc = as_fail_to(err, errlen, AS_EINVAL, "checkpoint: malformed data (%s)%s", what,                          \
                   r.short_read ? ": the payload ends early" : "");                                           \
         goto out;                                                                                            \
     } while (0)
@@ -637,10 +575,10 @@ static int check_header(const unsigned char *p, size_t got, uint64_t file_len, u
 {
     size_t m = got < 8 ? got : 8;
     if (got == 0 || memcmp(p, MAGIC, m))
-        return fail(err, errlen, AS_EINVAL, "checkpoint: not an activeshell checkpoint (%s)",
+        return as_fail_to(err, errlen, AS_EINVAL, "checkpoint: not an activeshell checkpoint (%s)",
                     got ? "bad magic" : "empty file");
     if (got < HEADER)
-        return fail(err, errlen, AS_EINVAL, "checkpoint: truncated (%llu bytes, the header alone has %d)",
+        return as_fail_to(err, errlen, AS_EINVAL, "checkpoint: truncated (%llu bytes, the header alone has %d)",
                     (unsigned long long)file_len, HEADER);
     rbuf h = {p, HEADER, 8, 0};
     uint32_t version = get_u32(&h), hsize = get_u32(&h);
@@ -648,16 +586,16 @@ static int check_header(const unsigned char *p, size_t got, uint64_t file_len, u
     *plen = get_u64(&h);
     *sum = get_u64(&h);
     if (version < 1 || version > AS_CHECKPOINT_VERSION)
-        return fail(err, errlen, AS_EINVAL,
+        return as_fail_to(err, errlen, AS_EINVAL,
                     "checkpoint: format version %u is not supported (this build reads version %d)", version,
                     AS_CHECKPOINT_VERSION);
     if (hsize != HEADER)
-        return fail(err, errlen, AS_EINVAL, "checkpoint: corrupted header (header size %u)", hsize);
+        return as_fail_to(err, errlen, AS_EINVAL, "checkpoint: corrupted header (header size %u)", hsize);
     if (*plen > file_len - HEADER)
-        return fail(err, errlen, AS_EINVAL, "checkpoint: truncated (%llu of %llu payload bytes present)",
+        return as_fail_to(err, errlen, AS_EINVAL, "checkpoint: truncated (%llu of %llu payload bytes present)",
                     (unsigned long long)(file_len - HEADER), (unsigned long long)*plen);
     if (*plen < file_len - HEADER)
-        return fail(err, errlen, AS_EINVAL, "checkpoint: corrupted (%llu bytes after the payload)",
+        return as_fail_to(err, errlen, AS_EINVAL, "checkpoint: corrupted (%llu bytes after the payload)",
                     (unsigned long long)(file_len - HEADER - *plen));
     return AS_OK;
 }
@@ -861,7 +799,7 @@ static int load_mem(as_shell **out, const void *data, size_t len, void **extra, 
     int hrc = check_header(p, len < HEADER ? len : HEADER, len, &version, &plen, &sum, err, errlen);
     if (hrc) return hrc;
     if (as_checkpoint_sum(p, (size_t)plen) != sum)
-        return fail(err, errlen, AS_EINVAL, "checkpoint: checksum mismatch (the file is corrupted)");
+        return as_fail_to(err, errlen, AS_EINVAL, "checkpoint: checksum mismatch (the file is corrupted)");
 
     rbuf r = {p + HEADER, (size_t)plen, 0, 0};
     int rc = AS_OK;
@@ -883,18 +821,18 @@ static int load_mem(as_shell **out, const void *data, size_t len, void **extra, 
     int grc = as_globe(&s, &g, gerr, sizeof gerr);
     if (!grc) s->index_base = base;
     if (grc == AS_ENOMEM) { /* the memory cap, or no memory: the file is not to blame */
-        rc = fail(err, errlen, AS_ENOMEM, "checkpoint: %s", gerr);
+        rc = as_fail_to(err, errlen, AS_ENOMEM, "checkpoint: %s", gerr);
         goto out;
     }
     if (grc) {
-        rc = fail(err, errlen, AS_EINVAL, "checkpoint: bad globe (%s)", gerr);
+        rc = as_fail_to(err, errlen, AS_EINVAL, "checkpoint: bad globe (%s)", gerr);
         goto out;
     }
     int symmetry;
     const char *e = read_scalars(&r, s, version, &symmetry);
     if (!e) e = read_arrays(&r, s);
     if (!e && symmetry && as_set_symmetry(s, symmetry)) { /* the state must be in the subspace it claims */
-        rc = fail(err, errlen, AS_EINVAL, "checkpoint: %s", as_error(s));
+        rc = as_fail_to(err, errlen, AS_EINVAL, "checkpoint: %s", as_error(s));
         goto out;
     }
     if (!e) e = read_watches(&r, (size_t)ns, &st);
@@ -905,7 +843,7 @@ static int load_mem(as_shell **out, const void *data, size_t len, void **extra, 
     }
     if (!e && version >= 6) e = read_hooks(&r, &st, s->step, version);
     if (e && e[0] == OOM[0]) {
-        rc = fail(err, errlen, AS_ENOMEM, "checkpoint: out of memory");
+        rc = as_fail_to(err, errlen, AS_ENOMEM, "checkpoint: out of memory");
         goto out;
     }
     if (e) BAD(e);
@@ -913,13 +851,13 @@ static int load_mem(as_shell **out, const void *data, size_t len, void **extra, 
     if (r.short_read || xl != r.n - r.off) BAD("extra data length");
     if (st) {
         s->stash = st;
-        s->stash_free = stash_free;
+        s->stash_free = as_stash_free;
         st = NULL; /* owned by the shell now */
     }
     if (extra && xl) {
         *extra = malloc((size_t)xl);
         if (!*extra) {
-            rc = fail(err, errlen, AS_ENOMEM, "checkpoint: out of memory for %llu bytes of extra data",
+            rc = as_fail_to(err, errlen, AS_ENOMEM, "checkpoint: out of memory for %llu bytes of extra data",
                       (unsigned long long)xl);
             goto out;
         }
@@ -929,7 +867,7 @@ static int load_mem(as_shell **out, const void *data, size_t len, void **extra, 
     *out = s;
     return AS_OK;
 out:
-    stash_free(st);
+    as_stash_free(st);
     as_free(s);
     return rc;
 }
@@ -958,14 +896,14 @@ int as_load_counting(as_shell **out, const char *path, void **extra, size_t *ext
     /* what the path is, before the open: opening a FIFO for reading blocks */
     struct stat pre;
     if (stat(path, &pre) == 0 && !S_ISREG(pre.st_mode))
-        return fail(err, errlen, AS_EIO, "checkpoint '%s': not a regular file (%s)", path,
+        return as_fail_to(err, errlen, AS_EIO, "checkpoint '%s': not a regular file (%s)", path,
                     S_ISDIR(pre.st_mode) ? "a directory" : S_ISFIFO(pre.st_mode) ? "a FIFO" : "a special file");
     FILE *f = fopen(path, "rb");
-    if (!f) return fail(err, errlen, AS_EIO, "checkpoint '%s': cannot open: %s", path, strerror(errno));
+    if (!f) return as_fail_to(err, errlen, AS_EIO, "checkpoint '%s': cannot open: %s", path, strerror(errno));
     struct stat sb;
     if (fstat(fileno(f), &sb) || !S_ISREG(sb.st_mode)) {
         fclose(f);
-        return fail(err, errlen, AS_EIO, "checkpoint '%s': not a regular file", path);
+        return as_fail_to(err, errlen, AS_EIO, "checkpoint '%s': not a regular file", path);
     }
     /* the header first: a large file that is not a checkpoint is refused
      * before anything is allocated for it */
@@ -976,13 +914,13 @@ int as_load_counting(as_shell **out, const char *path, void **extra, size_t *ext
     int rc = check_header(hdr, got, (uint64_t)sb.st_size, NULL, &plen, &sum, e, sizeof e);
     if (rc) {
         fclose(f);
-        return fail(err, errlen, rc, "checkpoint '%s': %s", path, tail(e));
+        return as_fail_to(err, errlen, rc, "checkpoint '%s': %s", path, tail(e));
     }
     size_t len = (size_t)sb.st_size;
     unsigned char *buf = malloc(len);
     if (!buf) {
         fclose(f);
-        return fail(err, errlen, AS_ENOMEM, "checkpoint '%s': out of memory for %zu bytes", path, len);
+        return as_fail_to(err, errlen, AS_ENOMEM, "checkpoint '%s': out of memory for %zu bytes", path, len);
     }
     memcpy(buf, hdr, HEADER);
     got = fread(buf + HEADER, 1, len - HEADER, f);
@@ -990,12 +928,12 @@ int as_load_counting(as_shell **out, const char *path, void **extra, size_t *ext
     fclose(f);
     if (rerr) {
         free(buf);
-        return fail(err, errlen, AS_EIO, "checkpoint '%s': read error", path);
+        return as_fail_to(err, errlen, AS_EIO, "checkpoint '%s': read error", path);
     }
     /* a file that shrank since fstat reads as truncated */
     rc = load_mem(out, buf, HEADER + got, extra, extra_len, e, sizeof e, base);
     free(buf);
-    if (rc) return fail(err, errlen, rc, "checkpoint '%s': %s", path, tail(e));
+    if (rc) return as_fail_to(err, errlen, rc, "checkpoint '%s': %s", path, tail(e));
     return AS_OK;
 }
 
@@ -1006,244 +944,4 @@ int as_load(as_shell **out, const char *path, void **extra, size_t *extra_len, c
     *out = NULL;
     AS_NEED(path, NULL, err, errlen, AS_EINVAL);
     return as_load_counting(out, path, extra, extra_len, err, errlen, 0);
-}
-
-/* ---- watch states ---- */
-
-int as_pending_watches(const as_shell *s)
-{
-    AS_NEED(s, NULL, NULL, 0, -1);
-    stash *st = find_stash(s);
-    return st ? st->n : 0;
-}
-
-int as_pending_hooks(const as_shell *s)
-{
-    AS_NEED(s, NULL, NULL, 0, -1);
-    stash *st = find_stash(s);
-    return st && st->has_hooks ? st->nh : -1;
-}
-
-/* Same shape and parameters; the state (t0, next, fired) may differ. */
-static int same_trigger(const as_trigger *a, const as_trigger *b)
-{
-    if (!a || !b) return a == b;
-    if (a->kind != b->kind) return 0;
-    if (a->kind == AS_TRIG_EVERY && (a->n != b->n || a->phase != b->phase)) return 0;
-    if (a->kind == AS_TRIG_PERIOD && a->period != b->period) return 0;
-    if ((a->kind == AS_TRIG_AT || a->kind == AS_TRIG_AFTER || a->kind == AS_TRIG_BEFORE) && a->t0 != b->t0)
-        return 0;
-    return same_trigger(a->a, b->a) && same_trigger(a->b, b->b);
-}
-
-/* A PERIOD trigger's t0 defaults to the time it was made, so the saved one
- * is put back with its phase. */
-static void copy_trigger_state(as_trigger *to, const as_trigger *from)
-{
-    if (!to || !from) return;
-    to->t0 = from->t0;
-    to->next = from->next;
-    to->fired = from->fired;
-    copy_trigger_state(to->a, from->a);
-    copy_trigger_state(to->b, from->b);
-}
-
-/* The pairing of the live hooks with the saved ones (restore_hooks). */
-typedef struct pairing {
-    stash *st;
-    as_callback **live;
-    int n;
-    int *match;           /* per live hook: its saved one, or -1 */
-    int *taken;           /* per saved hook */
-    char *live_alone;     /* an origin whose code no saved hook of its point, name and shape has */
-    char *saved_alone;    /* an origin whose code no live hook of its point, name and shape has */
-} pairing;
-
-static int same_key(const saved_hook *h, const as_callback *c)
-{
-    return h->point == c->type && !strcmp(h->name, c->name) && as_trigger_same_shape(h->trigger, c->trigger);
-}
-
-/* The rounds by origin: the same whole origin (the code and the places
- * that installed it), then the same code (the part before '@': installed
- * from elsewhere, say through checkpoint.load's objects), then none. */
-enum { BY_NONE, BY_CODE, BY_WHOLE };
-
-static int same_origin(const char *a, const char *b, int level)
-{
-    if (!a[0] || !b[0]) return 0;
-    if (level == BY_WHOLE) return !strcmp(a, b);
-    size_t la = strcspn(a, "@"), lb = strcspn(b, "@");
-    return la == lb && !memcmp(a, b, la);
-}
-
-/* The origins' say: in the first round only the same origin pairs; in
- * the second, one of no origin (a C caller's, a file before version 9)
- * pairs as before, and so do two whose origins have no partner of that
- * key on the other side (the script was edited: a function moved). */
-static int origins_allow(const pairing *p, int i, int k, int by_origin)
-{
-    const char *lo = p->live[i]->origin, *so = p->st->h[k].origin;
-    if (by_origin) return same_origin(lo, so, by_origin);
-    return !lo[0] || !so[0] || (p->live_alone[i] && p->saved_alone[k]);
-}
-
-/* Live hooks i and m are ordered against each other: the same point, name
- * and shape (and, in the round by origin, the same origin). */
-static int one_group(const pairing *p, int i, int m, int by_origin)
-{
-    const as_callback *a = p->live[i], *b = p->live[m];
-    return a->type == b->type && !strcmp(a->name, b->name) && as_trigger_same_shape(a->trigger, b->trigger) &&
-           (!by_origin || same_origin(a->origin, b->origin, by_origin));
-}
-
-/* One round over the hooks still unpaired: first those with the same
- * times (the first such saved one not taken, wherever it is: a script may
- * install them in another order), then the rest, each between the pairs
- * made in its group (one_group), in order, by the first whose times
- * differ (a hook whose saved partner is gone starts afresh rather than
- * take the next one's times). */
-static void pair_round(pairing *p, int by_origin)
-{
-    const stash *st = p->st;
-    for (int pass = 0; pass < 2; pass++)
-        for (int i = 0; i < p->n; i++) {
-            if (p->match[i] >= 0) continue;
-            int from = 0, end = st->nh;
-            for (int m = i - 1; pass == 1 && m >= 0; m--)
-                if (p->match[m] >= 0 && one_group(p, i, m, by_origin)) {
-                    from = p->match[m] + 1;
-                    break;
-                }
-            for (int m = i + 1; pass == 1 && m < p->n; m++)
-                if (p->match[m] >= 0 && one_group(p, i, m, by_origin)) {
-                    end = p->match[m];
-                    break;
-                }
-            /* (the same times wherever they are: two hooks of one name
-             * installed again in the other order matched in order only,
-             * and an at= that had fired took no state and fired again) */
-            for (int k = from; k < end; k++) {
-                const saved_hook *h = &st->h[k];
-                if (p->taken[k] || !same_key(h, p->live[i]) || !origins_allow(p, i, k, by_origin) ||
-                    (pass == 0 && !same_trigger(h->trigger, p->live[i]->trigger)))
-                    continue;
-                p->match[i] = k, p->taken[k] = 1;
-                break;
-            }
-        }
-}
-
-/* Each live hook takes the trigger state of a saved one of the same point,
- * name and shape: first one of the same origin (where its code is, from
- * format 9: two such hooks installed again in another order, or with
- * other times, keep their own states), then the rest as before the
- * origins (pair_round; protocol.constant's at= is the time it is
- * installed: on a resumed run, the file's). Its times and state are then
- * the saved hook's, so it fires as the hook of the run that never stopped
- * (an at= that fired there does not fire again; a period keeps its
- * marks). A hook whose match is a tombstone (removed during the run,
- * tombstones.c) takes its state and is removed again, so it stays removed
- * (and is a tombstone of this shell's). A hook with no saved match (one
- * new to the resumed run) starts afresh, as now; a tombstone no hook
- * takes stays one of this shell's, where it was among the hooks, so a
- * save of the resumed run holds it still. Returns the number restored,
- * or -1 with no memory. */
-static int restore_hooks(as_shell *s, stash *st)
-{
-    int n = 0, restored = 0;
-    for (int i = 0; i < s->ncb; i++) n += !s->cb[i].dead && s->cb[i].type != AS_CB_WATCH && !s->cb[i].trigger_dropped;
-    if (!st->nh) return 0;
-    int room = n ? n : 1;
-    pairing p = {st, malloc((size_t)room * sizeof *p.live), 0, malloc((size_t)room * sizeof *p.match),
-                 calloc((size_t)st->nh, sizeof *p.taken), calloc((size_t)room, 1), calloc((size_t)st->nh, 1)};
-    long long *gone = malloc((size_t)room * sizeof *gone); /* the ids of those that take a tombstone */
-    long long *place = malloc((size_t)st->nh * sizeof *place);
-    if (!p.live || !p.match || !p.taken || !p.live_alone || !p.saved_alone || !gone || !place) {
-        free(p.live), free(p.match), free(p.taken), free(p.live_alone), free(p.saved_alone), free(gone), free(place);
-        return -1;
-    }
-    for (int i = 0; i < s->ncb; i++)
-        if (!s->cb[i].dead && s->cb[i].type != AS_CB_WATCH && !s->cb[i].trigger_dropped) {
-            p.match[p.n] = -1;
-            p.live[p.n++] = &s->cb[i];
-        }
-    for (int i = 0; i < n; i++) p.live_alone[i] = p.live[i]->origin[0] != 0;
-    for (int k = 0; k < st->nh; k++) p.saved_alone[k] = st->h[k].origin[0] != 0;
-    for (int i = 0; i < n; i++)
-        for (int k = 0; k < st->nh; k++)
-            if (same_origin(p.live[i]->origin, st->h[k].origin, BY_CODE) && same_key(&st->h[k], p.live[i]))
-                p.live_alone[i] = p.saved_alone[k] = 0;
-    pair_round(&p, BY_WHOLE);
-    pair_round(&p, BY_CODE);
-    pair_round(&p, BY_NONE);
-    int ngone = 0;
-    for (int i = 0; i < n; i++)
-        if (p.match[i] >= 0) {
-            const saved_hook *h = &st->h[p.match[i]];
-            copy_trigger_state(p.live[i]->trigger, h->trigger);
-            /* and its origin, where it has one: the saved run's hook it is
-             * (a save of this run then writes the file the run wrote) */
-            if (h->origin[0]) snprintf(p.live[i]->origin, sizeof p.live[i]->origin, "%s", h->origin);
-            restored++;
-            if (st->h[p.match[i]].removed) gone[ngone++] = p.live[i]->id;
-        }
-    /* the place of each tombstone no hook took: after the live hook that
-     * took the saved hook before it (its place in a later save) */
-    long long after = 0;
-    for (int k = 0; k < st->nh; k++) {
-        for (int i = 0; i < n; i++)
-            if (p.match[i] == k) after = p.live[i]->id;
-        place[k] = after;
-    }
-    /* by id, after the walk: a removal outside a pass moves the records */
-    for (int i = 0; i < ngone; i++) as_remove_again(s, gone[i]);
-    for (int k = 0; k < st->nh; k++)
-        if (st->h[k].removed && !p.taken[k]) {
-            saved_hook *h = &st->h[k];
-            as_tombstone_keep(s, place[k], h->point, h->name, h->origin, h->trigger);
-            h->trigger = NULL; /* the shell's now */
-        }
-    free(p.live), free(p.match), free(p.taken), free(p.live_alone), free(p.saved_alone), free(gone), free(place);
-    return restored;
-}
-
-int as_restore_watches(as_shell *s, char *err, size_t errlen)
-{
-    AS_NEED(s, NULL, err, errlen, -1);
-    stash *st = find_stash(s);
-    if (!st) return 0;
-    /* the hooks' first, whatever the watches' verdict */
-    if (st->has_hooks) restore_hooks(s, st);
-    int n = st->n, rc = n, nw = as_watch_count(s);
-    if (n == 0) { /* no watch states: new rules start afresh */
-    } else if (nw != n) {
-        rc = -1;
-        fail(err, errlen, AS_EINVAL,
-             "checkpoint: %d watch%s saved but %d installed; re-install the same rules in the same order",
-             n, n == 1 ? "" : "es", nw);
-    }
-    for (int i = 0; rc > 0 && i < n; i++) {
-        const saved_watch *sw = &st->w[i];
-        const as_watch *w = as_watch_at(s, i);
-        if (w->quantity != sw->quantity || w->threshold != sw->threshold || !same_trigger(w->trigger, sw->trigger)) {
-            rc = -1;
-            fail(err, errlen, AS_EINVAL,
-                 "checkpoint: watch %d ('%s') differs from the saved one ('%s': %s, threshold %g)", i + s->index_base,
-                 w->name, sw->name, as_quantity_name(sw->quantity), sw->threshold);
-        }
-    }
-    for (int i = 0; rc > 0 && i < n; i++) {
-        const saved_watch *sw = &st->w[i];
-        as_watch *w = as_watch_at(s, i);
-        w->primed = sw->primed;
-        memcpy(w->side, sw->side, (size_t)s->ns);
-        as_watch_bound_drop(w); /* proved for the sides it saw, not these */
-        copy_trigger_state(w->trigger, sw->trigger);
-    }
-    /* applied or refused, the stash has served */
-    stash_free(st);
-    s->stash = NULL;
-    s->stash_free = NULL;
-    return rc;
 }
