@@ -367,5 +367,23 @@ do -- the core's banded distance against the whole Levenshtein table, the rule w
 end
 end
 
+-- ---- temp_dir: removed at its scope's end, unless kept ----
+do
+  local gone, kept
+  do
+    local d <close> = util.temp_dir()
+    gone = d.path
+    local f = io.open(d.path .. "/x", "w"); f:write("x"); f:close()
+  end
+  do
+    local d <close> = util.temp_dir()
+    kept = d.path
+    d:keep()
+  end
+  T.ok(util.kind(gone) == nil and util.kind(kept) == "directory",
+    "util.temp_dir: removed with what it holds when its scope ends; tmp:keep() leaves it")
+  os.execute("rm -rf -- " .. q(kept))
+end
+
 os.execute("rm -rf " .. q(tmp))
 T.done()

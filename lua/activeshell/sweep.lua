@@ -383,7 +383,7 @@ function S.run(o)
     if not ok then
       -- (a full disk, /dev/full) the points' outputs are then the rows'
       -- only copy: their folder stays, and merge= writes them elsewhere
-      if tmp then tmp.kept = true end
+      if tmp then tmp:keep() end
       util.error(("%s (the points' results are kept in %s: the same sweep with merge=%s and another out= writes their rows)")
         :format(util.reason(err), dir, dir), { rows = rows, dir = dir })
     end

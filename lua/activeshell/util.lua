@@ -377,13 +377,15 @@ end
 -- U.temp_dir() -> a new folder of the program's own, as an object to
 -- close: `local tmp <close> = util.temp_dir()`, then tmp.path. Leaving its
 -- scope, normally or by an error (a signal's included), removes it and
--- what it holds; tmp:remove() does it sooner.
+-- what it holds; tmp:remove() does it sooner, and tmp:keep() leaves it
+-- (the only copy of what it holds, say) for the caller to name.
 local TempDir = {}
 TempDir.__index = TempDir
 function TempDir:remove()
   if self.path and not self.kept then os.execute("rm -rf -- " .. U.quote(self.path)) end
   self.kept = true
 end
+function TempDir:keep() self.kept = true end
 TempDir.__close = TempDir.remove
 TempDir.__gc = TempDir.remove
 function U.temp_dir()
