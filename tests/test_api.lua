@@ -77,6 +77,14 @@ T.raises(function() s:run { tmax = 1, bogus = 2 } end, "unknown option", "run wi
 -- a slip names the option meant, as the Lua library's util.strict_options does
 T.raises(function() s:run { tmx = 1 } end, "run: unknown option 'tmx' (did you mean 'tmax'? it takes tmax, steady,",
   "run: a slip names the option meant")
+do -- through pcall (C functions between): still the line of the script that called
+  local line = debug.getinfo(1, "l").currentline + 1
+  local ok, e = pcall(s.run, s, { tmx = 1 })
+  local _, ok2, e2 = pcall(pcall, s.run, s, { tmx = 1 })
+  local at = function(err, l) return tostring(err):find(("test_api.lua:%d: run: unknown option 'tmx'"):format(l), 1, true) end
+  T.ok(not ok and not ok2 and at(e, line) and at(e2, line + 1),
+    "run: a slip through pcall(s.run, s, t), and pcall(pcall, ...), names the script's line (" .. tostring(e) .. ")")
+end
 T.raises(function() shell.globe { Ntheta = 5 } end, "unknown option 'Ntheta' (did you mean 'ntheta'?", "globe: case")
 T.raises(function() s:watch { quant = "curvature", threshold = 1, fn = function() end } end,
   "watch: unknown option 'quant' (did you mean 'quantity'?", "watch: a start")

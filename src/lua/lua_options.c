@@ -236,9 +236,21 @@ void as_lua_check_options(lua_State *L, int t, const char *const *known, const c
  * {message = "WHERE: msg", usage = true, exit = 2} with the library's
  * error metatable when it is loaded, so the program prints one line and
  * exits 2, and util.is_error and tostring know it. */
+void as_lua_where(lua_State *L)
+{
+    lua_Debug ar;
+    for (int level = 1; level <= 8 && lua_getstack(L, level, &ar); level++)
+        if (lua_getinfo(L, "Sl", &ar) && ar.currentline > 0) {
+            lua_pushfstring(L, "%s:%d: ", ar.short_src, ar.currentline);
+            return;
+        } else if (strcmp(ar.what, "C")) /* a Lua function without a line (stripped): as luaL_where */
+            break;
+    lua_pushliteral(L, "");
+}
+
 int as_lua_usage_error(lua_State *L, const char *msg)
 {
-    luaL_where(L, 1);
+    as_lua_where(L);
     lua_pushstring(L, msg);
     lua_concat(L, 2);
     int m = lua_gettop(L);

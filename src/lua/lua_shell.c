@@ -754,11 +754,11 @@ static int l_index(lua_State *L)
 }
 
 /* The message, after the position of the script's line that called the
- * running C function (level 1: a method's caller, or the assignment that
- * called __newindex). */
+ * running C function (a method's caller, or the assignment that called
+ * __newindex; through a pcall between, as_lua_where). */
 static void push_located(lua_State *L, const char *fmt, va_list ap)
 {
-    luaL_where(L, 1);
+    as_lua_where(L);
     lua_pushvfstring(L, fmt, ap);
     lua_concat(L, 2);
 }

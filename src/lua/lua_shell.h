@@ -26,6 +26,10 @@ double as_lua_opt_number(lua_State *L, int t, const char *k, double def);
 const char *as_lua_field_string(lua_State *L, const char *k);
 void as_lua_check_options(lua_State *L, int t, const char *const *known, const char *fname);
 int as_lua_usage_error(lua_State *L, const char *msg); /* raises {message, usage = true, exit = 2} */
+/* Pushes "file:line: " of the script line that called the running C
+ * function, through C callers between (pcall(s.run, s, t): luaL_where's
+ * level 1 is pcall, which has no line), or "" when none has one. */
+void as_lua_where(lua_State *L);
 /* The one rule of "did you mean" (lua_options.c; util.nearest is it too):
  * the index of the name of names[0..n) (lens[i] bytes each) a slip of
  * the keyboard away from k (len bytes), or -1; and the name of the
