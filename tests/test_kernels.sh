@@ -18,6 +18,13 @@ for k in avx2 avx512; do
 done
 h=$(hash_of "")
 [ "$h" = "$h0" ]; ok $? "the default (widest) kernels: the same hash ($h)"
+# a checkpoint carries no kernel level: one saved at baseline and resumed at
+# the widest (another machine, say) goes on to the uninterrupted run's bits
+t=$(mktemp -d)
+AS_KERNELS=baseline $AS scripts/model1.lua p=0.06 dt=1e-2 t_on=100 tmax=200 checkpoint="$t/ck" >/dev/null 2>&1
+h=$($AS scripts/model1.lua p=0.06 dt=1e-2 t_on=100 tmax=300 checkpoint="$t/ck" resume="$t/ck" 2>&1 | tr ' ' '\n' | sed -n 's/^hash=//p')
+[ -n "$h" ] && [ "$h" = "$h0" ]; ok $? "saved at baseline at t = 200, resumed at the widest level: the uninterrupted hash ($h)"
+rm -rf "$t"
 out=$(AS_KERNELS=sse9 $AS scripts/model1.lua p=0.06 dt=1e-2 tmax=600 2>&1); rc=$?
 [ $rc -ne 0 ] && echo "$out" | grep -q "AS_KERNELS=sse9: unknown kernel level"; ok $? "AS_KERNELS=sse9 refused, nonzero exit: $(echo "$out" | head -1)"
 # no FMA anywhere in the program: a contracted a*b + c rounds once, so
