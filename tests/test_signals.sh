@@ -378,4 +378,26 @@ if command -v gnuplot >/dev/null 2>&1 && command -v setsid >/dev/null 2>&1; then
         fi
     done
 fi
+# a signal that cuts a blocked write to standard output (a pipe whose
+# reader waits, a slow terminal) loses nothing: the write goes on where it
+# stopped (the C library dropped the cut bytes and marked the stream
+# failed: a run stopped by Ctrl-C at its step boundary, the session then
+# fine, ended "cannot write standard output", status 1; the terminal
+# fuzzer, tests/fuzz_tty.lua, found it)
+mkfifo $tmp/slow
+cat > $tmp/slow.in <<'L'
+s = shell.globe{dt = 1e-2}
+s:on("after_step", function() print(("y"):rep(99)) end)
+r = s:run{tmax = 1e9, steady = false}
+print("END", r)
+L
+(sleep 1.2; cat) < $tmp/slow > $tmp/slow.out & rd=$!
+$AS -i < $tmp/slow.in > $tmp/slow 2> $tmp/slow.err & pid=$!
+sleep 0.7; kill -INT $pid; wait $pid; rc=$?; wait $rd
+bad=$(grep -cv '^\(y\{99\}\|END	interrupted\|1\)$' $tmp/slow.out)
+[ $rc = 0 ] && [ ! -s $tmp/slow.err ] && [ "$bad" = 0 ] && grep -q "^END	interrupted$" $tmp/slow.out && [ "$(grep -c "^y" $tmp/slow.out)" -gt 600 ]
+ok $? "SIGINT while a write to a stalled pipe blocks: the run stops, every line whole, no message, exit 0 (rc=$rc, $bad bad lines): $(head -1 $tmp/slow.err)"
+# the first failed write's reason is named, where "a write failed" said none
+out=$($AS -e 'for i = 1, 1e4 do print(("z"):rep(50)) end' 2>&1 >/dev/full); rc=$?
+[ $rc = 1 ] && [ "$out" = "activeshell: cannot write standard output: No space left on device" ]; ok $? "print to /dev/full: exit 1, the system's reason (rc=$rc): $out"
 echo "1..$n"

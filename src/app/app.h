@@ -1,4 +1,4 @@
-/* The program's own parts (main.c, repl.c, signals.c, chunks.c): they reach the
+/* The program's own parts (main.c, repl.c, signals.c, chunks.c, stdout.c, ...): they reach the
  * core only through include/activeshell.h and Lua through lua_shell.h. */
 #ifndef AS_APP_H
 #define AS_APP_H
@@ -33,6 +33,15 @@ void as_install_signals(lua_State *L);
 extern volatile sig_atomic_t as_last_signal;
 extern volatile sig_atomic_t as_repl_active; /* 1 while the REPL runs */
 void as_signals_reset(void);                  /* the REPL, at each prompt */
+
+/* stdout.c: standard output through a writer that goes on after a
+ * signal cut a write (EINTR), installed first thing in main (and so under
+ * Lua's print and io.stdout); as_stdout_plain is the C library's own
+ * stdout, for libedit, which needs its file descriptor; as_stdout_errno
+ * is the first failed write's errno, 0 if none. */
+void as_stdout_install(void);
+FILE *as_stdout_plain(void);
+int as_stdout_errno(void);
 
 /* messages.c: a message on one line, its control characters escaped.
  * as_put_message prints prefix and message, keeping the lines of a

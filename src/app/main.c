@@ -363,9 +363,9 @@ static int run_file(lua_State *L, const char *file, char **argv, int argc, int f
  * all went well. */
 static int stdout_lost(void)
 {
-    int flushed = fflush(stdout) == 0, e = errno;
+    int flushed = fflush(stdout) == 0, e = as_stdout_errno() ? as_stdout_errno() : errno;
     if (flushed && !ferror(stdout)) return 0;
-    as_say("cannot write standard output: %s", flushed ? "a write failed" : strerror(e));
+    as_say("cannot write standard output: %s", flushed && !as_stdout_errno() ? "a write failed" : strerror(e));
     return 1;
 }
 
@@ -381,6 +381,7 @@ static lua_State *L_main;
 
 int main(int argc, char **argv)
 {
+    as_stdout_install();
     atexit(check_stdout_at_exit);
     options o;
     int rc = parse_options(argc, argv, &o);

@@ -564,6 +564,7 @@ int as_repl(lua_State *L)
         printf("activeshell %s (%s). `s = shell.globe{}` builds a shell; Tab completes; Ctrl-D quits.\n", AS_VERSION,
                LUA_RELEASE);
         rl_readline_name = "activeshell";
+        rl_outstream = as_stdout_plain(); /* the terminal's own file: libedit asks its descriptor */
         rl_catch_signals = 0; /* ours: libedit's would pass SIGTERM on to the whole process group */
         rl_attempted_completion_function = complete;
         rl_basic_word_break_characters = " \t\n\"\\'`@$><=;|&{(,+-*/%^~#[]}";
