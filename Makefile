@@ -255,6 +255,21 @@ fuzz-repl: deps
 	while [ $$i -lt $(FUZZ_N) ]; do \
 	    ./activeshell tests/fuzz_repl.lua seed=$$((s + i)) n=$(FUZZ_SESSIONS) keep=$(FUZZ_OUT) || f=1; \
 	    i=$$((i + 1)); done; exit $$f
+# The terminal fuzzer (tests/fuzz_tty.lua): FUZZ_N seeds of FUZZ_TTY_SESSIONS
+# sessions typed into tmux (line editing, Tab, history, resizes, Ctrl-C at
+# random moments) with ./activeshell-san -i; a failing session's keys and
+# last screen are kept in FUZZ_TTY_OUT, and replay=FILE types them again.
+# Not part of make test, which runs one fixed seed (tests/test_fuzz_tty.sh).
+FUZZ_TTY_SESSIONS ?= 4
+FUZZ_TTY_OUT ?= build-san/fuzz-tty
+.PHONY: fuzz-tty
+fuzz-tty: deps
+	@$(MAKE) --no-print-directory activeshell
+	@$(MAKE) --no-print-directory BUILD=build-san CFLAGS='$(SAN_FLAGS) $(MARCH)' activeshell-san
+	@s=$(or $(FUZZ_SEED),$$(date +%s)); echo "fuzz-tty: seeds $$s to $$((s + $(FUZZ_N) - 1))"; f=0; i=0; \
+	while [ $$i -lt $(FUZZ_N) ]; do \
+	    ./activeshell tests/fuzz_tty.lua seed=$$((s + i)) n=$(FUZZ_TTY_SESSIONS) keep=$(FUZZ_TTY_OUT) || f=1; \
+	    i=$$((i + 1)); done; exit $$f
 check-valgrind: deps
 	@./tools/deps.sh valgrind
 	@$(MAKE) --no-print-directory BUILD=build-vg MARCH="$$(./tools/march.sh | sed s/v4/v3/)" activeshell-vg
