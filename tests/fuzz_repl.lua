@@ -22,6 +22,8 @@ local a = shell.args {
   keep = { "", "a folder for the failing sessions (kept there)" }, print = { 0, "1: print each session's input" },
 }
 local util = shell.util
+package.path = "tests/?.lua;" .. package.path
+local report = require "fuzz_report"
 math.randomseed(a.seed)
 local R = math.random
 local function pick(list) return list[R(#list)] end
@@ -138,15 +140,7 @@ for k = 1, a.n do
   if not why and not so:find("FUZZ-END", 1, true) then why = "the REPL never reached the session's last line" end
   if why then
     failed = failed + 1
-    local kept = ""
-    if a.keep ~= "" then
-      util.mkdir_p(a.keep)
-      kept = ("%s/seed%d_session%d.txt"):format(a.keep, a.seed, k)
-      util.write_file(kept, text, { sync = false })
-      kept = " (kept in " .. kept .. ")"
-    end
-    print(("not ok - seed %d session %d: %s%s"):format(a.seed, k, why, kept))
-    io.write("#   ", util.printable(se:sub(1, 400)), "\n")
+    report(a.keep, ("seed %d session %d"):format(a.seed, k), why, { { ("seed%d_session%d.txt"):format(a.seed, k), text } }, se)
   end
 end
 print(("fuzz_repl: seed %d, %d sessions, %d failed"):format(a.seed, a.n, failed))

@@ -20,6 +20,8 @@ local a = shell.args {
   replay = { "", "a kept session's file: type its keys again (n = 1)" },
 }
 local util = shell.util
+package.path = "tests/?.lua;" .. package.path
+local report = require "fuzz_report"
 if not util.has_command("tmux") then
   print("fuzz_tty: # SKIP tmux is not installed")
   return
@@ -161,16 +163,9 @@ for k = 1, a.n do
   tmux("kill-server")
   if why then
     failed = failed + 1
-    local kept = ""
-    if a.keep ~= "" then
-      util.mkdir_p(a.keep)
-      kept = ("%s/tty_seed%d_session%d.txt"):format(a.keep, a.seed, k)
-      util.write_file(kept, describe(acts), { sync = false })
-      if last_screen then util.write_file(kept:gsub("%.txt$", ".screen"), last_screen, { sync = false }) end
-      kept = " (kept in " .. kept .. ")"
-    end
-    print(("not ok - seed %d session %d: %s%s"):format(a.seed, k, why, kept))
-    io.write("#   ", util.printable(se:sub(1, 400)), "\n")
+    local base = ("tty_seed%d_session%d"):format(a.seed, k)
+    report(a.keep, ("seed %d session %d"):format(a.seed, k), why,
+      { { base .. ".txt", describe(acts) }, last_screen and { base .. ".screen", last_screen } or nil }, se)
   end
 end
 print(("fuzz_tty: seed %d, %d sessions, %d failed"):format(a.seed, a.n, failed))
