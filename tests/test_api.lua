@@ -114,7 +114,7 @@ do
   T.ok(not ok1 and not ok2 and os.clock() - t0 < 5, ("an 8 MB key is refused in %.2f s"):format(os.clock() - t0))
 end
 T.raises(function() s:run { tmax = 1, vtol = -1 } end, "vtol", "negative vtol")
-T.raises(function() s:on("sometime", function() end) end, "invalid option 'sometime'", "unknown hook point")
+T.raises(function() s:on("sometime", function() end) end, "on: unknown point 'sometime' (it takes before_force, after_step)", "unknown hook point")
 T.raises(function() s:on("after_step", 42) end, "function expected", "non-function callback")
 T.raises(function() s:on("after_step", function() end, { every = 0 }) end, "positive integer", "every = 0")
 T.raises(function() s:on("after_step", function() end, { period = -1 }) end, "period", "negative period")
@@ -123,7 +123,7 @@ T.raises(function() s:watch { threshold = 0.1 } end, "fn must be a function", "w
 T.raises(function() s:watch { fn = print } end, "threshold is required", "watch without threshold")
 T.raises(function() s:watch { fn = print, threshold = 0.1, quantity = "colour" } end, "unknown quantity", "watch of an unknown quantity")
 T.raises(function() s:remove(9999) end, "no hook", "remove an unknown id")
-T.raises(function() s:spectrum("diagonal") end, "invalid option", "spectrum kind")
+T.raises(function() s:spectrum("diagonal") end, "spectrum: unknown spring kind 'diagonal'", "spectrum kind")
 T.raises(function() s:spectrum("long", 99) end, "must be in", "spectrum meridian out of range")
 T.raises(function() s:fraction() end, "string expected", "fraction without kind")
 T.raises(function() s:position(0) end, "out of range", "position out of range")

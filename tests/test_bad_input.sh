@@ -109,7 +109,7 @@ x\[2\]: component 3 must be a finite number (got inf)|-e 's = shell.globe{} s.x[
 area: call it with a colon, as s:area(...) (activeshell.shell expected as its object, got no value)|-e 's = shell.globe{} print(s.area())'
 run: call it with a colon, as s:run(...)|-e 's = shell.globe{} s.run{tmax = 1}'
 pressure must be finite|-e 's = shell.globe{} s.pressure = 1/0'
-invalid option 'soon'|-e 's = shell.globe{} s:on("soon", print)'
+on: unknown point 'soon' (it takes before_force, after_step)|-e 's = shell.globe{} s:on("soon", print)'
 positive integer|-e 's = shell.globe{} s:on("after_step", print, {every = -3})'
 unknown quantity|-e 's = shell.globe{} s:watch{threshold=1, fn=print, quantity="colour"}'
 no stop criterion|-e 's = shell.globe{} s:run{steady=false}'

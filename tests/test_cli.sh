@@ -105,6 +105,25 @@ for call in 'shell.globe{nph=28}' 's = shell.globe{ntheta=5, nphi=6} s:run{tmx=1
     ok $? "a core function's unknown option, $call: exit 2 (rc=$rc), one line: $(head -1 $tmp/err)"
 done
 bad "bad angle name" "angle=right: one of exact, chord is expected" $AS scripts/model1.lua angle=right
+# a core function's option of the wrong type, and a name it does not take
+# (a hook's point, a spring kind), are usage errors too: one line naming
+# the script's line, the function and the option, exit 2 (they were
+# runtime errors with a traceback, exit 1: "bad argument #1 to 'on'
+# (invalid option 'after_stp')")
+for c in 's:watch{threshold="0.05", fn=print}|watch: bad field .threshold. (number expected, got string)' \
+    'shell.globe{R="9"}|globe: bad field .R. (number expected, got string)' \
+    's:run{tmax="10"}|run: bad field .tmax. (number expected, got string)' \
+    's:on("after_step", print, {every="10"})|on: bad field .every. (number expected, got string)' \
+    's:watch{threshold=1, fn=print, initial="no"}|watch: bad field .initial. (boolean expected, got string)' \
+    's:on("after_stp", print)|on: unknown point .after_stp. (did you mean .after_step.? it takes before_force, after_step)' \
+    's:fraction("lats")|fraction: unknown spring kind .lats. (did you mean .lat.? it takes lat, long)' \
+    's:spectrum("longitudinal")|spectrum: unknown spring kind .longitudinal. (did you mean .long.?'; do
+    call=${c%%|*}; want=${c#*|}
+    printf 's = shell.globe{ntheta=5, nphi=6}\n%s\n' "$call" > $tmp/slip.lua
+    $AS $tmp/slip.lua >$tmp/out 2>$tmp/err; rc=$?
+    [ $rc = 2 ] && [ "$(wc -l < $tmp/err)" = 1 ] && grep -q "^activeshell: $tmp/slip.lua:2: $want" $tmp/err
+    ok $? "$call: exit 2 (rc=$rc), one line at the script's line: $(head -1 $tmp/err)"
+done
 for c in "scripts/time_to_answer.lua model=model4" "scripts/time_to_answer.lua angle=round" \
          "scripts/time_to_answer.lua integrator=x" "scripts/model2.lua integrator=x" "scripts/model3.lua angle=x"; do
     $AS $c >/dev/null 2>$tmp/err; rc=$?

@@ -115,6 +115,72 @@ static int l_nearest(lua_State *L)
     return 1;
 }
 
+static void push_printable(lua_State *L, const char *k, size_t len);
+
+/* The name the running C function was called by ("watch" for
+ * s:watch{...}, "globe" for shell.globe{...}), or NULL (through pcall). */
+static const char *running_name(lua_State *L)
+{
+    lua_Debug ar;
+    if (!lua_getstack(L, 0, &ar) || !lua_getinfo(L, "n", &ar)) return NULL;
+    return ar.name;
+}
+
+/* The value at the top of the stack, option k, is not of the kind
+ * expected: a usage error in one line, "FILE:LINE: watch: bad field
+ * 'threshold' (number expected, got string)", exit 2, as an unknown
+ * option is (it was a runtime error with a traceback, exit 1). */
+int as_lua_bad_field(lua_State *L, const char *k, const char *expected)
+{
+    const char *fname = running_name(L);
+    lua_pushfstring(L, "%s%sbad field '%s' (%s expected, got %s)", fname ? fname : "", fname ? ": " : "", k, expected,
+                    luaL_typename(L, -1));
+    return as_lua_usage_error(L, lua_tostring(L, -1));
+}
+
+/* Argument i, a string that must be one of names (NULL-terminated): its
+ * index, else a usage error naming the one meant, "on: unknown point
+ * 'after_stp' (did you mean 'after_step'? it takes before_force,
+ * after_step)" (luaL_checkoption said "bad argument #1 to 'on' (invalid
+ * option 'after_stp')", a runtime error, exit 1). */
+int as_lua_check_choice(lua_State *L, int i, const char *what, const char *const *names)
+{
+    size_t len;
+    const char *k = luaL_checklstring(L, i, &len);
+    for (int j = 0; names[j]; j++)
+        if (strlen(names[j]) == len && !memcmp(k, names[j], len)) return j;
+    const char *fname = running_name(L);
+    const char *near = nearest_known(k, len, names);
+    luaL_Buffer b;
+    luaL_buffinit(L, &b);
+    if (fname) {
+        luaL_addstring(&b, fname);
+        luaL_addstring(&b, ": ");
+    }
+    luaL_addstring(&b, "unknown ");
+    luaL_addstring(&b, what);
+    luaL_addstring(&b, " '");
+    luaL_pushresult(&b);
+    push_printable(L, k, len);
+    lua_concat(L, 2);
+    luaL_buffinit(L, &b);
+    luaL_addstring(&b, "' (");
+    if (near) {
+        luaL_addstring(&b, "did you mean '");
+        luaL_addstring(&b, near);
+        luaL_addstring(&b, "'? ");
+    }
+    luaL_addstring(&b, "it takes ");
+    for (int j = 0; names[j]; j++) {
+        if (j) luaL_addstring(&b, ", ");
+        luaL_addstring(&b, names[j]);
+    }
+    luaL_addstring(&b, ")");
+    luaL_pushresult(&b);
+    lua_concat(L, 2);
+    return as_lua_usage_error(L, lua_tostring(L, -1));
+}
+
 double as_lua_opt_number(lua_State *L, int t, const char *k, double def)
 {
     int ty = lua_getfield(L, t, k);
@@ -122,7 +188,7 @@ double as_lua_opt_number(lua_State *L, int t, const char *k, double def)
     if (ty != LUA_TNIL) {
         /* a number, not a string that reads as one ({dt = "1e-3"} is a slip
          * of a script's own, as the library's util.check takes it) */
-        if (ty != LUA_TNUMBER) luaL_error(L, "bad field '%s' (number expected, got %s)", k, luaL_typename(L, -1));
+        if (ty != LUA_TNUMBER) as_lua_bad_field(L, k, "number");
         v = lua_tonumber(L, -1);
     }
     lua_pop(L, 1);
@@ -135,7 +201,7 @@ double as_lua_opt_number(lua_State *L, int t, const char *k, double def)
 const char *as_lua_field_string(lua_State *L, const char *k)
 {
     const char *v = lua_tostring(L, -1);
-    if (!v) luaL_error(L, "bad field '%s' (string expected, got %s)", k, luaL_typename(L, -1));
+    if (!v) as_lua_bad_field(L, k, "string");
     return v;
 }
 
@@ -144,7 +210,7 @@ int as_lua_opt_bool(lua_State *L, int t, const char *k, int def)
     int ty = lua_getfield(L, t, k);
     int v = def;
     if (ty != LUA_TNIL) {
-        if (ty != LUA_TBOOLEAN) luaL_error(L, "bad field '%s' (boolean expected, got %s)", k, luaL_typename(L, -1));
+        if (ty != LUA_TBOOLEAN) as_lua_bad_field(L, k, "boolean");
         v = lua_toboolean(L, -1);
     }
     lua_pop(L, 1);

@@ -259,7 +259,7 @@ static int l_energy(lua_State *L)
 static int check_kind(lua_State *L, int i)
 {
     static const char *const kinds[] = {"lat", "long", NULL};
-    return luaL_checkoption(L, i, NULL, kinds);
+    return as_lua_check_choice(L, i, "spring kind", kinds);
 }
 
 static int l_fraction(lua_State *L)
@@ -485,14 +485,14 @@ static int l_run(lua_State *L)
 static int hook_point(lua_State *L, int i)
 {
     static const char *const points[] = {"before_force", "after_step", NULL};
-    return luaL_checkoption(L, i, NULL, points);
+    return as_lua_check_choice(L, i, "point", points);
 }
 
 static int needs_flags(lua_State *L, int t)
 {
     int flags = 0;
     if (lua_getfield(L, t, "needs") != LUA_TNIL) {
-        if (!lua_istable(L, -1)) luaL_error(L, "bad field 'needs' (table expected, got %s)", luaL_typename(L, -1));
+        if (!lua_istable(L, -1)) as_lua_bad_field(L, "needs", "table");
         for (lua_Integer i = 1, n = luaL_len(L, -1); i <= n; i++) {
             lua_geti(L, -1, i);
             const char *k = as_lua_field_string(L, "needs");

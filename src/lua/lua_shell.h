@@ -26,6 +26,12 @@ double as_lua_opt_number(lua_State *L, int t, const char *k, double def);
 const char *as_lua_field_string(lua_State *L, const char *k);
 void as_lua_check_options(lua_State *L, int t, const char *const *known, const char *fname);
 int as_lua_usage_error(lua_State *L, const char *msg); /* raises {message, usage = true, exit = 2} */
+/* Option k (at the top of the stack) is not a value of the kind expected:
+ * a usage error naming the function and the option. */
+int as_lua_bad_field(lua_State *L, const char *k, const char *expected);
+/* Argument i as the index of one of names (NULL-terminated), else a usage
+ * error naming what it is ("point") and the one meant. */
+int as_lua_check_choice(lua_State *L, int i, const char *what, const char *const *names);
 /* Pushes "file:line: " of the script line that called the running C
  * function, through C callers between (pcall(s.run, s, t): luaL_where's
  * level 1 is pcall, which has no line), or "" when none has one. */
