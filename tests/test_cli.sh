@@ -117,7 +117,11 @@ for c in 's:watch{threshold="0.05", fn=print}|watch: bad field .threshold. (numb
     's:watch{threshold=1, fn=print, initial="no"}|watch: bad field .initial. (boolean expected, got string)' \
     's:on("after_stp", print)|on: unknown point .after_stp. (did you mean .after_step.? it takes before_force, after_step)' \
     's:fraction("lats")|fraction: unknown spring kind .lats. (did you mean .lat.? it takes lat, long)' \
-    's:spectrum("longitudinal")|spectrum: unknown spring kind .longitudinal. (did you mean .long.?'; do
+    's:spectrum("longitudinal")|spectrum: unknown spring kind .longitudinal. (did you mean .long.?' \
+    's:watch{threshold=0.05, fn=print, quantity="curv"}|watch: unknown quantity .curv. (did you mean .curvature.? it takes' \
+    's:watch{threshold=0.05}|watch: fn must be a function (got nil)' \
+    's:on("after_step", print, {period=-1})|trigger .period. must be a positive finite number (got -1)' \
+    's:on("after_step", print, {every=0})|trigger .every. must be a positive integer'; do
     call=${c%%|*}; want=${c#*|}
     printf 's = shell.globe{ntheta=5, nphi=6}\n%s\n' "$call" > $tmp/slip.lua
     $AS $tmp/slip.lua >$tmp/out 2>$tmp/err; rc=$?

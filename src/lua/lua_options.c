@@ -9,6 +9,7 @@
 #include <lauxlib.h>
 #include <lua.h>
 #include <float.h>
+#include <stdarg.h>
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -224,7 +225,7 @@ double as_lua_check_positive(lua_State *L, double v, const char *what)
     if (!(v >= DBL_MIN) || !isfinite(v)) {
         char got[32];
         snprintf(got, sizeof got, "%g", v); /* lua_pushfstring has no %g */
-        luaL_error(L, "%s must be a positive finite number (got %s)", what, got);
+        as_lua_usagef(L, "%s must be a positive finite number (got %s)", what, got);
     }
     return v;
 }
@@ -312,6 +313,16 @@ void as_lua_where(lua_State *L)
         } else if (strcmp(ar.what, "C")) /* a Lua function without a line (stripped): as luaL_where */
             break;
     lua_pushliteral(L, "");
+}
+
+/* as_lua_usage_error with the message formatted as lua_pushfstring does */
+int as_lua_usagef(lua_State *L, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    const char *msg = lua_pushvfstring(L, fmt, ap);
+    va_end(ap);
+    return as_lua_usage_error(L, msg);
 }
 
 int as_lua_usage_error(lua_State *L, const char *msg)

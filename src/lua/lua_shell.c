@@ -563,15 +563,20 @@ static int l_watch(lua_State *L)
     int q = AS_Q_CURVATURE;
     if (lua_getfield(L, 2, "quantity") != LUA_TNIL) {
         q = as_quantity_from_name(as_lua_field_string(L, "quantity"));
-        if (q < 0) return luaL_error(L, "watch: unknown quantity '%s' (curvature, length, strain, tension)", lua_tostring(L, -1));
+        if (q < 0) {
+            static const char *const quantities[] = {"curvature", "length", "strain", "tension", NULL};
+            const char *near = as_lua_nearest_name(lua_tostring(L, -1), quantities);
+            return as_lua_usagef(L, "watch: unknown quantity '%s' (%s%s%sit takes curvature, length, strain, tension)",
+                                 lua_tostring(L, -1), near ? "did you mean '" : "", near ? near : "", near ? "'? " : "");
+        }
     }
     lua_pop(L, 1);
-    if (lua_getfield(L, 2, "threshold") == LUA_TNIL) return luaL_error(L, "watch: threshold is required");
+    if (lua_getfield(L, 2, "threshold") == LUA_TNIL) return as_lua_usagef(L, "watch: threshold is required");
     lua_pop(L, 1);
     double thr = as_lua_opt_number(L, 2, "threshold", 0);
-    if (!isfinite(thr)) return luaL_error(L, "watch: threshold must be finite");
+    if (!isfinite(thr)) return as_lua_usagef(L, "watch: threshold must be finite");
     if (lua_getfield(L, 2, "fn") != LUA_TFUNCTION)
-        return luaL_error(L, "watch: fn must be a function (got %s)", luaL_typename(L, -1));
+        return as_lua_usagef(L, "watch: fn must be a function (got %s)", luaL_typename(L, -1));
     int fn = lua_gettop(L);
     int initial = as_lua_opt_bool(L, 2, "initial", 1);
     const char *name = "rule";

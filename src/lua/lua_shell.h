@@ -26,6 +26,7 @@ double as_lua_opt_number(lua_State *L, int t, const char *k, double def);
 const char *as_lua_field_string(lua_State *L, const char *k);
 void as_lua_check_options(lua_State *L, int t, const char *const *known, const char *fname);
 int as_lua_usage_error(lua_State *L, const char *msg); /* raises {message, usage = true, exit = 2} */
+int as_lua_usagef(lua_State *L, const char *fmt, ...); /* the same, formatted as lua_pushfstring */
 /* Option k (at the top of the stack) is not a value of the kind expected:
  * a usage error naming the function and the option. */
 int as_lua_bad_field(lua_State *L, const char *k, const char *expected);

@@ -83,7 +83,7 @@ static int trigger_number(lua_State *L, int t, const char *k, double *v)
     lua_pop(L, 1);
     if (!present) return 0;
     *v = as_lua_opt_number(L, t, k, 0);
-    if (!isfinite(*v)) luaL_error(L, "trigger '%s' must be a finite number (got %f)", k, *v);
+    if (!isfinite(*v)) as_lua_usagef(L, "trigger '%s' must be a finite number (got %f)", k, *v);
     return 1;
 }
 
@@ -99,10 +99,10 @@ static as_trigger *parse_pass(lua_State *L, lshell *ls, int t, int dry, int *oom
     double v;
     if (trigger_number(L, t, "every", &v)) {
         /* bounded: a double beyond the range of long does not convert */
-        if (v < 1 || v != floor(v) || v > 0x1p62) luaL_error(L, "trigger 'every' must be a positive integer (got %f)", v);
+        if (v < 1 || v != floor(v) || v > 0x1p62) as_lua_usagef(L, "trigger 'every' must be a positive integer (got %f)", v);
         double phase = 0;
         trigger_number(L, t, "phase", &phase);
-        if (phase != floor(phase) || fabs(phase) > 0x1p62) luaL_error(L, "trigger 'phase' must be an integer (got %f)", phase);
+        if (phase != floor(phase) || fabs(phase) > 0x1p62) as_lua_usagef(L, "trigger 'phase' must be an integer (got %f)", phase);
         if (!dry && (x = new_node(AS_TRIG_EVERY, oom))) {
             x->n = (long)v;
             x->phase = (long)phase;
@@ -126,7 +126,7 @@ static as_trigger *parse_pass(lua_State *L, lshell *ls, int t, int dry, int *oom
         acc = combine(acc, x, AS_TRIG_AND, oom);
     }
     if (lua_getfield(L, t, "when") != LUA_TNIL) {
-        if (!lua_isfunction(L, -1)) luaL_error(L, "trigger 'when' must be a function (got %s)", luaL_typename(L, -1));
+        if (!lua_isfunction(L, -1)) as_lua_usagef(L, "trigger 'when' must be a function (got %s)", luaL_typename(L, -1));
     }
     if (!dry && !lua_isnil(L, -1) && (x = new_node(AS_TRIG_PREDICATE, oom))) {
         x->pred = as_lua_pred_tramp;
@@ -161,11 +161,11 @@ static as_trigger *parse_pass(lua_State *L, lshell *ls, int t, int dry, int *oom
 
 static void snapshot_trigger(lua_State *L, int t, int depth, int *tables)
 {
-    if (lua_type(L, t) != LUA_TTABLE) luaL_error(L, "trigger must be a table (got %s)", luaL_typename(L, t));
+    if (lua_type(L, t) != LUA_TTABLE) as_lua_usagef(L, "trigger must be a table (got %s)", luaL_typename(L, t));
     if (depth > AS_TRIGGER_MAX_NESTING)
-        luaL_error(L, "trigger tables nested deeper than %d (or a table that contains itself)", AS_TRIGGER_MAX_NESTING);
+        as_lua_usagef(L, "trigger tables nested deeper than %d (or a table that contains itself)", AS_TRIGGER_MAX_NESTING);
     if (++*tables > AS_TRIGGER_MAX_TABLES)
-        luaL_error(L, "a trigger of more than %d tables (a table listed several times counts each time)",
+        as_lua_usagef(L, "a trigger of more than %d tables (a table listed several times counts each time)",
                    AS_TRIGGER_MAX_TABLES);
     luaL_checkstack(L, 8, "trigger");
     lua_createtable(L, 0, 4);
@@ -182,10 +182,10 @@ static void snapshot_trigger(lua_State *L, int t, int depth, int *tables)
         }
         int l = lua_gettop(L);
         if (!lua_istable(L, l))
-            luaL_error(L, "trigger '%s' must be a list of trigger tables (got %s)", list, luaL_typename(L, l));
+            as_lua_usagef(L, "trigger '%s' must be a list of trigger tables (got %s)", list, luaL_typename(L, l));
         lua_Integer n = luaL_len(L, l);
         if (n > AS_TRIGGER_MAX_NESTING || n < 0)
-            luaL_error(L, "a trigger list holds at most %d tables (got a length of %I)", AS_TRIGGER_MAX_NESTING, n);
+            as_lua_usagef(L, "a trigger list holds at most %d tables (got a length of %I)", AS_TRIGGER_MAX_NESTING, n);
         /* one trigger table where a list is meant (any={every=2}) is a list
          * of none, which would fire never (any) or always (all, never) */
         lua_pushnil(L);
@@ -194,10 +194,10 @@ static void snapshot_trigger(lua_State *L, int t, int depth, int *tables)
             int isint;
             lua_Integer k = lua_tointegerx(L, -1, &isint);
             if (lua_type(L, -1) == LUA_TSTRING)
-                luaL_error(L, "trigger '%s' must be a list of trigger tables, as %s={{every=2}} (got the key '%s')", list,
+                as_lua_usagef(L, "trigger '%s' must be a list of trigger tables, as %s={{every=2}} (got the key '%s')", list,
                            list, lua_tostring(L, -1));
             if (!isint || lua_type(L, -1) != LUA_TNUMBER || k < 1 || k > n)
-                luaL_error(L, "trigger '%s' must be a list of trigger tables, as %s={{every=2}} (got a key of type %s)",
+                as_lua_usagef(L, "trigger '%s' must be a list of trigger tables, as %s={{every=2}} (got a key of type %s)",
                            list, list, luaL_typename(L, -1));
         }
         lua_createtable(L, (int)n, 0);
