@@ -41,7 +41,7 @@ after_step callback 'boom'.*cb_after|$(cb after 's:on("after_step", function() e
 before_force callback 'boom'.*cb_before|$(cb before 's:on("before_force", function() error("x") end, { name = "boom" })')
 watch 'rule'.*cb_watch|$(cb watch 's:watch { threshold = 0.2, fn = function() error("x") end }')
 trigger predicate.*cb_pred|$(cb pred 's:on("after_step", function() end, { when = function() error("x") end })')
-protocol returned nil|$(cb proto 'shell.protocol.fn(function() return nil end):install(s)')
+cb_proto.lua:3: pressure protocol returned nil, not a number (protocol.fn's function must return the pressure)|$(cb proto 'shell.protocol.fn(function() return nil end):install(s)')
 cb_stop.*x|$(cb stop 'shell.stop.when(function() error("x") end, 1):install(s)')
 instruction budget|$(cb budget 's:set_budget(1000) s:on("after_step", function() while true do end end)')
 # key=value arguments of the bundled scripts

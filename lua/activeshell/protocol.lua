@@ -153,9 +153,15 @@ function P.fn(fn, o)
         util.describe(need))
     end
   end
+  -- the place of the function that gives p, where a wrong return is mended
+  local info = debug.getinfo(fn, "S")
+  local at = info and info.linedefined and info.linedefined > 0 and (info.short_src .. ":" .. info.linedefined .. ": ") or ""
   return hook("function", function(s)
     local p = fn(s)
-    if type(p) ~= "number" or p ~= p then util.error("pressure protocol returned " .. (p == nil and "nil" or util.describe(p)) .. ", not a number") end
+    if type(p) ~= "number" or p ~= p then
+      util.error(at .. "pressure protocol returned " .. (p == nil and "nil" or util.describe(p))
+        .. ", not a number (protocol.fn's function must return the pressure)")
+    end
     s.pressure = p
   end, { every = o.every or 1, needs = o.needs })
 end
