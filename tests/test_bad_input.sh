@@ -50,6 +50,12 @@ exact_angle=true and angle=chord say two things|scripts/model1.lua exact_angle=t
 exact_angle=false and angle=exact say two things|scripts/model1.lua exact_angle=false angle=exact
 checkpoint_every=100 saves to checkpoint=, which is not given|scripts/model1.lua checkpoint_every=100
 p0 must be >= 0 (got -1)|scripts/model2.lua p0=-1
+chi_c must be >= 0 (got -1): a curvature is never negative|examples/north.lua chi_c=-1
+chi_c - band must be >= 0 (got chi_c=0.01, band=0.02)|scripts/model2.lua chi_c=0.01 band=0.02
+models.model3: K_high must be >= 0 (got -5)|-e 'shell.models.model3{K_high=-5}'
+models.model1: K_low must be a finite number|-e 'shell.models.model1{K_low="x"}'
+rule: chi_c must be >= 0 (got -0.1)|-e 'shell.models.model1{chi_c=-0.1}'
+stop.area_outside: lo must be <= hi (got lo=20000, hi=0)|-e 'shell.stop.area_outside(20000, 0)'
 ramp_time must be > 0 (got 0)|examples/ramp.lua ramp_time=0
 p must be >= 0|scripts/model1.lua p=-0.1
 dt must be a positive finite number|scripts/model1.lua dt=0

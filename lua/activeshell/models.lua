@@ -67,6 +67,15 @@ function M.threshold(o)
     util.misuse("rule: quantity must be curvature, length, strain or tension (got %s)", util.describe(quantity))
   end
   if band < 0 then util.misuse("rule: band must be >= 0 (got %g)", band) end
+  -- a curvature is never negative: below a negative threshold no spring
+  -- ever goes, and the rule would do nothing, silently
+  if quantity == "curvature" and chi_c - band < 0 then
+    if band > 0 then
+      util.misuse("rule: chi_c - band must be >= 0 (got chi_c=%g, band=%g): a curvature is never below %g, so no spring would switch",
+        chi_c, band, chi_c - band)
+    end
+    util.misuse("rule: chi_c must be >= 0 (got %g): a curvature is never negative, so no spring would switch", chi_c)
+  end
   local rule = { name = o.name or "threshold", chi_c = chi_c, switches = 0 }
   local rule_k = { below = below, above = above, reversible = reversible }
 
@@ -136,9 +145,20 @@ function M.threshold(o)
   return rule
 end
 
+-- A model's spring constant option, K_low or K_high, checked under its
+-- own name (threshold's check said "rule: above must be >= 0" for
+-- model3{K_high = -5}).
+local function spring_constant(fname, o, k)
+  local v = o[k]
+  if v == nil then return end
+  util.check(fname, k, v, "finite")
+  if v < 0 then util.misuse("%s: %s must be >= 0 (got %g)", fname, k, v) end
+end
+
 -- Model 1: K -> K_low below chi_c, irreversibly.
 function M.model1(o)
   o = util.strict_options("models.model1", o, { chi_c = "any", K_low = "any" })
+  spring_constant("models.model1", o, "K_low")
   return M.threshold { name = "model1", chi_c = o.chi_c or 0.05, below = o.K_low or 0.05,
     reversible = false }
 end
@@ -146,6 +166,7 @@ end
 -- Model 2: K -> K_low below chi_c, back to K_eq above.
 function M.model2(o)
   o = util.strict_options("models.model2", o, { chi_c = "any", K_low = "any", band = "any" })
+  spring_constant("models.model2", o, "K_low")
   return M.threshold { name = "model2", chi_c = o.chi_c or 0.05, below = o.K_low or 0.05,
     above = "rest", reversible = true, band = o.band }
 end
@@ -153,6 +174,8 @@ end
 -- Model 3: K -> K_low below chi_c, K -> K_high above.
 function M.model3(o)
   o = util.strict_options("models.model3", o, { chi_c = "any", K_low = "any", K_high = "any", band = "any" })
+  spring_constant("models.model3", o, "K_low")
+  spring_constant("models.model3", o, "K_high")
   return M.threshold { name = "model3", chi_c = o.chi_c or 0.05, below = o.K_low or 0.2,
     above = o.K_high or 5, reversible = true, band = o.band }
 end

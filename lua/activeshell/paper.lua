@@ -254,6 +254,11 @@ function P.check(a)
   positive("vtol")
   if a.p < 0 then bad(("p must be >= 0 (got %g)"):format(a.p)) end
   if a.p0 < 0 then bad(("p0 must be >= 0 (got %g)"):format(a.p0)) end
+  -- the critical curvature: a curvature is never negative, so a rule of
+  -- chi_c < 0 would never switch a spring, and the run would say nothing
+  if a.chi_c < 0 then
+    bad(("chi_c must be >= 0 (got %g): a curvature is never negative, so no spring would switch"):format(a.chi_c))
+  end
   if a.symmetry ~= nil and a.symmetry ~= "none" and a.symmetry ~= "axial" then
     bad(("argument symmetry=%s: one of none, axial is expected"):format(a.symmetry))
   end

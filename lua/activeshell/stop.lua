@@ -32,6 +32,8 @@ end
 -- stop when the area leaves [lo, hi].
 function S.area_outside(lo, hi, every)
   util.check("stop.area_outside", "lo", lo, "number"); util.check("stop.area_outside", "hi", hi, "number")
+  -- lo above hi leaves no area inside: the run would stop at its first check
+  if not (lo <= hi) then util.misuse("stop.area_outside: lo must be <= hi (got lo=%g, hi=%g): no area lies between them", lo, hi) end
   return S.when(function(s) local A = s:area(); return A < lo or A > hi end, every, "area_outside")
 end
 
