@@ -121,6 +121,7 @@ unknown quantity|-e 's = shell.globe{} s:watch{threshold=1, fn=print, quantity="
 no stop criterion|-e 's = shell.globe{} s:run{steady=false}'
 # checkpoints
 load:|-e 'shell.load("$tmp/garbage.ckpt")'
+(command line):1: save: checkpoint: cannot write '/nonexistent/a.ck'|-e 'shell.globe{}:save("/nonexistent/a.ck")'
 load:|-e 'shell.load("$tmp/truncated.ckpt")'
 load:|-e 'shell.load("$tmp/flipped.ckpt")'
 load:|-e 'shell.load("$tmp/none.ckpt")'

@@ -55,7 +55,12 @@ function C.save_file(s, path, extra)
   -- the C side's message is one line: raised as an error object, it
   -- prints without a traceback
   local ok, err = pcall(c_save, s, path, extra)
-  if not ok then util.error(tostring(err), { path = tostring(path) }) end
+  -- at the script's line: the C side's place was this line of ours
+  -- ("checkpoint.lua:57: save: ...")
+  if not ok then
+    local msg = type(err) == "table" and err.message or tostring(err)
+    util.error(util.where() .. (msg:gsub("^[^\n]-checkpoint%.lua:%d+: ", "")), { path = tostring(path) })
+  end
 end
 if c_save and c_save ~= C.save_file then core.methods.save = C.save_file end
 
