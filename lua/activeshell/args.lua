@@ -74,7 +74,13 @@ return function(spec, list)
     if type(k) ~= "string" or not k:match("^[%a_][%w_]*$") then
       fail(("%sargs: a parameter's name must be a word (got %s)"):format(util.where(), util.describe(k)))
     end
-    if type(d) ~= "table" then fail(("args: parameter %s needs {default, help}"):format(k)) end
+    if type(d) ~= "table" then
+      -- at the script's line, with the form it takes
+      local scalar = type(d) == "number" or type(d) == "boolean" or type(d) == "string"
+      fail(("%sargs: parameter %s needs {default, help}%s (got %s)"):format(util.where(), k,
+        scalar and (", as %s = { %s, \"what it is\" }"):format(k, type(d) == "string" and ("%q"):format(d) or tostring(d)) or "",
+        util.describe(d)))
+    end
     local ty = type(d[1])
     if ty ~= "number" and ty ~= "string" and ty ~= "boolean" then
       fail(("%sargs: parameter %s's default must be a number, a string or a boolean (got %s)"):format(util.where(), k,
