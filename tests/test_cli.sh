@@ -218,7 +218,7 @@ ok $? "script --help: the defaults start in one column (checkpoint_every fits)"
 # run that never stopped (model 1; a ramp protocol, whose setup runs again
 # from the run's activation time; an osmotic lumen, whose setup keeps its
 # nRT in the run table; a rule with a state of its own)
-for case in "scripts/model1.lua p=0.05" "examples/ramp.lua" "examples/osmotic.lua p=0.09" "examples/delayed.lua p=0.06"; do
+for case in "scripts/model1.lua p=0.05" "examples/ramp.lua" "examples/osmotic.lua p=0.09" "examples/delayed.lua p=0.06" "examples/cycle.lua T=300"; do
     whole=$($AS $case dt=1e-2 | grep -o 'hash=[0-9a-f]* ')
     $AS $case dt=1e-2 tmax=560 checkpoint=$tmp/rs.ckpt > $tmp/rs1 2>&1
     cont=$($AS $case dt=1e-2 resume=$tmp/rs.ckpt checkpoint=$tmp/rs.ckpt | grep -o 'hash=[0-9a-f]* ')

@@ -27,6 +27,24 @@ m=$($AS scripts/model1.lua p=0.06 dt=1e-2 tmax=800 | grep '^result')
 [ "$(echo "$(val "$d" f_long) < $(val "$m" f_long)" | bc)" = 1 ]; ok $? "a delay of 20 excites fewer springs than model 1 ($(val "$d" f_long) < $(val "$m" f_long))"
 [ "$(val "$m" p_end)" = 0.06 ]; ok $? "model 1's p_end is its p (p_end=$(val "$m" p_end))"
 
+# a pressure cycle (model 2): up to p_top and back, the run ends steady at
+# p in model 2's state of the step to p (one branch here), and on the way
+# down the area lags above the way up at the same p (the shape behind the
+# pressure); plot= draws A against p from out=
+c=$($AS examples/cycle.lua dt=1e-2 out=$tmp/cycle.csv plot=$tmp/cycle.png | grep '^result')
+m2=$($AS scripts/model2.lua p=0.05 dt=1e-2 | grep '^result')
+echo "# $c"
+[ "$(val "$c" status)" = steady ] && [ "$(val "$c" p_end)" = 0.05 ] &&
+    awk -v a="$(val "$c" A)" -v b="$(val "$m2" A)" 'BEGIN { exit !(a > 0 && (a - b) / b < 1e-3 && (b - a) / b < 1e-3) }'
+ok $? "cycle: steady back at p_end=0.05, A=$(val "$c" A) as model 2's step to p=0.05 (A=$(val "$m2" A))"
+lag=$(awk -F, 'NR > 2 && $1 > 1300 && $1 < 1900 && $2 >= 0.062 && !u { u = $3 } NR > 2 && $1 > 1900 && $2 <= 0.062 && !d { d = $3 }
+    END { if (u > 0 && d > u * 1.01) print u, d }' $tmp/cycle.csv)
+[ -n "$lag" ]; ok $? "cycle: at p=0.062 the area on the way down is above the way up (A up, down: $lag)"
+if command -v gnuplot >/dev/null; then
+    [ -s $tmp/cycle.png ]; ok $? "cycle: plot= draws A against p"
+else
+    n=$((n + 1)); echo "ok $n - cycle: plot= draws A against p # SKIP gnuplot not installed"
+fi
 # sweeps: identical results on 1 and 2 workers
 for w in 1 2; do
     $AS scripts/sweep.lua script=scripts/passive.lua p=0.08,0.12 dt=1e-2 workers=$w out=$tmp/w$w.csv >/dev/null
