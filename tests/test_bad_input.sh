@@ -56,6 +56,8 @@ models.model3: K_high must be >= 0 (got -5)|-e 'shell.models.model3{K_high=-5}'
 models.model1: K_low must be a finite number|-e 'shell.models.model1{K_low="x"}'
 rule: chi_c must be >= 0 (got -0.1)|-e 'shell.models.model1{chi_c=-0.1}'
 stop.area_outside: lo must be <= hi (got lo=20000, hi=0)|-e 'shell.stop.area_outside(20000, 0)'
+(command line):1: paper.run: the rule's install takes one parameter, but it is called as rule:install(s)|-e 'shell.paper.run("m", { install = function(s) s:watch{} end }, shell.paper.args({}, {}))'
+(command line):1: paper.run: the rule must be a table (got the function shell.models.model1: call it, as shell.models.model1{})|-e 'shell.paper.run("m", shell.models.model1, shell.paper.args({}, {}))'
 (command line):1: args: parameter tau needs {default, help}, as tau = { 5, "what it is" } (got number 5)|-e 'shell.paper.args({ tau = 5 }, {})'
 (command line):1: args: parameter f needs {default, help} (got function)|-e 'shell.args({ f = print }, {})'
 ramp_time must be > 0 (got 0)|examples/ramp.lua ramp_time=0

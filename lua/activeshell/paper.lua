@@ -460,8 +460,21 @@ end
 -- Returns the shell and the result fields.
 function P.run(name, rule, a, setup)
   util.check("paper.run", "the model's name", name, "string")
+  -- a model's constructor given for the rule (shell.models.model1, not
+  -- shell.models.model1{}): said as such
+  if type(rule) == "function" then
+    for name, f in pairs(require("activeshell.models")) do
+      if f == rule then util.misuse("paper.run: the rule must be a table (got the function shell.models.%s: call it, as shell.models.%s{})", name, name) end
+    end
+  end
   util.check("paper.run", "the rule", rule, "table")
   util.check("paper.run", "the rule's install", rule.install, "function")
+  -- rule:install(s) passes the rule first: function rule.install(s) got
+  -- the rule as its shell ("attempt to call a nil value (method 'watch')")
+  local ins = debug.getinfo(rule.install, "u")
+  if ins and ins.nparams == 1 and not ins.isvararg then
+    util.misuse("paper.run: the rule's install takes one parameter, but it is called as rule:install(s): write function rule:install(s) or function rule.install(self, s)")
+  end
   util.check("paper.run", "the arguments (paper.args)", a, "table")
   util.check("paper.run", "setup", setup, "function?")
   P.check(a)
