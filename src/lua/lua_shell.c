@@ -686,7 +686,8 @@ static int l_position(lua_State *L)
 {
     as_shell *s = check_shell(L, 1)->s;
     lua_Integer i = luaL_checkinteger(L, 2);
-    luaL_argcheck(L, i >= 1 && i <= s->nv, 2, "vertex out of range");
+    /* the range said: ids are 1-based (position(0) is the usual slip) */
+    if (i < 1 || i > s->nv) as_lua_usagef(L, "position: vertex %I out of range 1..%d (ids are 1-based)", i, s->nv);
     for (int k = 0; k < 3; k++) lua_pushnumber(L, s->x[3 * (i - 1) + k]);
     return 3;
 }
