@@ -295,6 +295,13 @@ do
   T.ok(not ok and err:find("read%-only") and err:find("test_api.lua:%d+:"), "a read-only field says so: " .. tostring(err))
   ok, err = pcall(function() sh.dt = "x" end)
   T.ok(not ok and err:find("test_api.lua:%d+: dt must be a number"), "a bad value names file:line")
-  T.ok(sh.nv == 20 and sh.K ~= nil and sh.area ~= nil and sh.nosuch == nil, "properties, views, methods, then nil")
+  T.ok(sh.nv == 20 and sh.K ~= nil and sh.area ~= nil and sh[1] == nil, "properties, views, methods; a key that is no name reads nil")
+  -- a name that is none of them is a slip, refused at its line (it read nil:
+  -- print(s.presure) printed nil, s:aera() was "attempt to call a nil value")
+  ok, err = pcall(function() return sh.presure end)
+  T.ok(not ok and tostring(type(err) == "table" and err.message or err):find("test_api.lua:%d+: shell has no field or method 'presure' %(did you mean 'pressure'%?%)"),
+    "reading a misspelled field names the one meant: " .. tostring(type(err) == "table" and err.message or err))
+  ok, err = pcall(function() return sh:aera() end)
+  T.ok(not ok and tostring(type(err) == "table" and err.message or err):find("shell has no field or method 'aera'", 1, true), "calling a method that does not exist names it")
 end
 T.done()

@@ -755,8 +755,25 @@ static int l_index(lua_State *L)
         return 1;
     }
     lua_pop(L, 1);
-    lua_rawget(L, lua_upvalueindex(2));
-    return 1;
+    lua_pushvalue(L, 2);
+    if (lua_rawget(L, lua_upvalueindex(2)) != LUA_TNIL || lua_type(L, 2) != LUA_TSTRING) return 1;
+    /* a name that is no field and no method: a slip (s.presure read as
+     * nil, s:aera() "attempt to call a nil value"), named with the one
+     * meant, a usage error at the script's line */
+    const char *names[256];
+    int n = 0;
+    for (int u = 1; u <= 2; u++) {
+        lua_pushnil(L);
+        while (n < 255 && lua_next(L, lua_upvalueindex(u))) {
+            lua_pop(L, 1);
+            if (lua_type(L, -1) == LUA_TSTRING) names[n++] = lua_tostring(L, -1); /* the keys stay in their tables */
+        }
+        if (n >= 255) lua_pop(L, 1);
+    }
+    names[n] = NULL;
+    const char *near = as_lua_nearest_name(lua_tostring(L, 2), names);
+    return as_lua_usagef(L, "shell has no field or method '%s'%s%s%s", lua_tostring(L, 2), near ? " (did you mean '" : "",
+                         near ? near : "", near ? "'?)" : "");
 }
 
 /* The message, after the position of the script's line that called the
