@@ -370,62 +370,95 @@ static void test_divergence_edges(int threads)
        "that vertex named, as on the AoS path", threads, threads > 1 ? "s" : "", runs);
 }
 
+/* What as_resident_update must leave in row j's column col (update.h):
+ * step_exp's v and x of that column's own x0, v0 and f, in every column
+ * but 0 and W - 1, whose x is a copy of the new x of column nphi or
+ * W - 1 - nphi, and whose v is not looked at. Returns the column they
+ * come from. */
+static int update_want(const double *x0, const double *v0, const double *f, int nphi, int W, int j, int col,
+                       double e1, double e2, double h, double *xk, double *vk)
+{
+    int src = col == 0 ? nphi : col == W - 1 ? W - 1 - nphi : col;
+    size_t s = (size_t)j * W + src;
+    *vk = v0[s] * e1 + e2 * f[s], *xk = x0[s] + h * *vk;
+    return src;
+}
+
+static int same_bits(double a, double b) { return !memcmp(&a, &b, sizeof a); }
+/* a ghost's own update of junk: the same bits, or NaN both (which NaN an
+ * operation passes on depends on its operands' order, as compiled) */
+static int same_junk(double a, double b) { return same_bits(a, b) || (isnan(a) && isnan(b)); }
+
+/* nrows rows, their ghost columns filled (as the pass leaves x, v and f). */
+static void fill_rows(double *p, int nrows, int nphi, int W)
+{
+    for (int j = 0; j < nrows; j++) as_fill_ghosts(p + (size_t)j * W, nphi, W);
+}
+
 /* as_resident_update itself (update.h, built here at the baseline level), on rows whose ghost columns
  * hold NaN, infinities and values whose square overflows, in x, v and f:
- * the real columns' v and x are step_exp's bits, the ghosts become copies
- * of the real columns, and the 16 lanes get exactly the real columns'
- * x^2 + v^2 of the new state, by index, in order (a ghost's term +0 by
- * the mask of bits: a product with the 0/1 mask would give NaN there). */
+ * every column's v and x are step_exp's bits of its own, but for x in
+ * columns 0 and W - 1, copies of the real columns (update_want), and the
+ * 16 lanes get exactly the real columns' x^2 + v^2 of the new state, by
+ * index, in order (a ghost's term +0 by the mask of bits: a product with
+ * the 0/1 mask would give NaN there). Then on rows whose ghosts hold
+ * copies, as the pass makes them: the new ghosts are copies of the new
+ * real columns, x in every column, v in all but 0 and W - 1. */
 static void test_update_direct(void)
 {
     static const int shapes[][2] = {{4, 8}, {4, 16}, {6, 16}, {10, 16}, {28, 32}, {30, 40}, {62, 72}};
     const double junk[] = {NAN, INFINITY, -INFINITY, 1e300, -NAN};
     int good = 1;
     for (int c = 0; c < 7; c++)
-        for (int inplace = 0; inplace < 2; inplace++) {
-            int nphi = shapes[c][0], W = shapes[c][1], nrows = 3;
-            size_t n = (size_t)nrows * W;
-            double *xi = calloc(n, sizeof *xi), *xo = calloc(n, sizeof *xo), *v = calloc(n, sizeof *v);
-            double *f = calloc(n, sizeof *f), *m = calloc(n, sizeof *m), *x0 = calloc(n, sizeof *x0),
-                   *v0 = calloc(n, sizeof *v0);
-            double a[16], want[16];
-            unsigned seed = 3 + c;
-            for (size_t k = 0; k < n; k++) {
-                int col = (int)(k % W), real = col >= 1 && col <= nphi;
-                m[k] = real;
-                xi[k] = real ? 10 * urand(&seed) : junk[k % 5];
-                v[k] = real ? urand(&seed) : junk[(k + 1) % 5];
-                f[k] = real ? 3 * urand(&seed) : junk[(k + 2) % 5];
-            }
-            for (int l = 0; l < 16; l++) a[l] = want[l] = 0.25 * l;
-            memcpy(x0, xi, n * sizeof *xi), memcpy(v0, v, n * sizeof *v);
-            const double e1 = 0.99, e2 = 1e-3, h = 1e-2;
-            double *out = inplace ? xi : xo;
-            as_resident_update(xi, out, v, f, m, nrows, nphi, W, e1, e2, h, a);
-            for (int j = 0; j < nrows; j++)
-                for (int col = 0; col < W; col++) {
-                    size_t k = (size_t)j * W + col;
-                    int src = col == 0 ? nphi : col <= nphi ? col : (col - 1) % nphi + 1;
-                    size_t s = (size_t)j * W + src;
-                    double vk = v0[s] * e1 + e2 * f[s], xk = x0[s] + h * vk;
-                    good &= !memcmp(&v[k], &vk, sizeof vk) && !memcmp(&out[k], &xk, sizeof xk);
-                    if (col >= 1 && col <= nphi) want[k % 16] += xk * xk + vk * vk;
+        for (int inplace = 0; inplace < 2; inplace++)
+            for (int copies = 0; copies < 2; copies++) {
+                int nphi = shapes[c][0], W = shapes[c][1], nrows = 3;
+                size_t n = (size_t)nrows * W;
+                double *xi = calloc(n, sizeof *xi), *xo = calloc(n, sizeof *xo), *v = calloc(n, sizeof *v);
+                double *f = calloc(n, sizeof *f), *m = calloc(n, sizeof *m), *x0 = calloc(n, sizeof *x0),
+                       *v0 = calloc(n, sizeof *v0);
+                double a[16], want[16];
+                unsigned seed = 3 + c;
+                for (size_t k = 0; k < n; k++) {
+                    int col = (int)(k % W), real = col >= 1 && col <= nphi;
+                    m[k] = real;
+                    xi[k] = real ? 10 * urand(&seed) : junk[k % 5];
+                    v[k] = real ? urand(&seed) : junk[(k + 1) % 5];
+                    f[k] = real ? 3 * urand(&seed) : junk[(k + 2) % 5];
                 }
-            good &= !memcmp(a, want, sizeof a);
-            free(xi), free(xo), free(v), free(f), free(m), free(x0), free(v0);
-        }
+                if (copies) fill_rows(xi, nrows, nphi, W), fill_rows(v, nrows, nphi, W), fill_rows(f, nrows, nphi, W);
+                for (int l = 0; l < 16; l++) a[l] = want[l] = 0.25 * l;
+                memcpy(x0, xi, n * sizeof *xi), memcpy(v0, v, n * sizeof *v);
+                const double e1 = 0.99, e2 = 1e-3, h = 1e-2;
+                double *out = inplace ? xi : xo;
+                as_resident_update(xi, out, v, f, m, nrows, nphi, W, e1, e2, h, a);
+                for (int j = 0; j < nrows; j++)
+                    for (int col = 0; col < W; col++) {
+                        size_t k = (size_t)j * W + col, r = (size_t)j * W + (col + nphi - 1) % nphi + 1;
+                        double xk, vk;
+                        int src = update_want(x0, v0, f, nphi, W, j, col, e1, e2, h, &xk, &vk);
+                        int (*eq)(double, double) = src >= 1 && src <= nphi ? same_bits : same_junk;
+                        good &= eq(out[k], xk) && (src != col || eq(v[k], vk));
+                        if (copies)
+                            good &= same_bits(out[k], out[r]) && (col == 0 || col == W - 1 || same_bits(v[k], v[r]));
+                        if (col >= 1 && col <= nphi) want[k % 16] += xk * xk + vk * vk;
+                    }
+                good &= !memcmp(a, want, sizeof a);
+                free(xi), free(xo), free(v), free(f), free(m), free(x0), free(v0);
+            }
     ok(good, "as_resident_update (baseline) with NaN, infinities and overflowing values in the ghost columns of x, v and f: the "
-             "real columns' bits, the ghosts copies of them, the 16 lanes exactly the real columns' sums (7 widths, "
-             "in place and not)");
+             "real columns' bits, the ghosts' own (x in columns 0 and W - 1 copies), the 16 lanes exactly the real "
+             "columns' sums; with ghosts that are copies, copies (7 widths, in place and not)");
 }
 
 /* The resident update (update.h) at every kernel level, through the
  * sweep (sweep.c, as_kernels()->sweep), on rows whose ghost columns hold
  * NaN, infinities and values whose square overflows, in x, v and f: the
- * real columns' v and x are step_exp's bits, the ghosts become copies of
- * the real columns, and the 16 lanes get exactly the real columns'
- * x^2 + v^2 of the new state, by index, in order (a ghost's term +0 by
- * the mask of bits: a product with the 0/1 mask would give NaN there),
+ * columns' v and x are step_exp's bits of their own, but for x in
+ * columns 0 and W - 1, copies of the real columns (update_want), and
+ * with ghosts that are copies the new ghosts copies too; the 16 lanes
+ * get exactly the real columns' x^2 + v^2 of the new state, by index, in
+ * order (a ghost's term +0 by the mask of bits: a product with the 0/1 mask would give NaN there),
  * then the poles' terms. Row counts odd and even, so that the rows' length
  * is not always a multiple of 16 (the last lanes' vectors then have no
  * terms: each level's loop stops short). The update in place, as the
@@ -440,66 +473,74 @@ static void test_update_ghosts(void)
     int good = 1, tried = 0;
     for (int l = 0; l < 3; l++) {
         if (as_kernels_force(levels[l])) continue;
-        for (int c = 0; c < (int)(sizeof shapes / sizeof *shapes); c++) {
-            int nphi = shapes[c][0], W = shapes[c][1], nrows = shapes[c][2];
-            size_t n = (size_t)nrows * W;
-            as_resident r = {0};
-            double *x[3], *x0[3], *v0[3];
-            for (int k = 0; k < 3; k++) {
-                r.X[0][k] = calloc(n, sizeof(double)), r.V[k] = calloc(n, sizeof(double));
-                r.F[k] = calloc(n, sizeof(double));
-                x[k] = r.X[0][k], x0[k] = calloc(n, sizeof(double)), v0[k] = calloc(n, sizeof(double));
-            }
-            r.mask = calloc(n, sizeof(double));
-            r.nr = nrows, r.nphi = nphi, r.W = W, r.cur = 0;
-            unsigned seed = 3 + c + 100 * l;
-            for (size_t k = 0; k < n; k++) {
-                int col = (int)(k % W), real = col >= 1 && col <= nphi;
-                r.mask[k] = real;
-                for (int d = 0; d < 3; d++) {
-                    x[d][k] = real ? 10 * urand(&seed) : junk[(k + d) % 5];
-                    r.V[d][k] = real ? urand(&seed) : junk[(k + d + 1) % 5];
-                    r.F[d][k] = real ? 3 * urand(&seed) : junk[(k + d + 2) % 5];
+        for (int c = 0; c < (int)(sizeof shapes / sizeof *shapes); c++)
+            for (int copies = 0; copies < 2; copies++) {
+                int nphi = shapes[c][0], W = shapes[c][1], nrows = shapes[c][2];
+                size_t n = (size_t)nrows * W;
+                as_resident r = {0};
+                double *x[3], *x0[3], *v0[3];
+                for (int k = 0; k < 3; k++) {
+                    r.X[0][k] = calloc(n, sizeof(double)), r.V[k] = calloc(n, sizeof(double));
+                    r.F[k] = calloc(n, sizeof(double));
+                    x[k] = r.X[0][k], x0[k] = calloc(n, sizeof(double)), v0[k] = calloc(n, sizeof(double));
                 }
-            }
-            for (int d = 0; d < 3; d++) {
-                r.ps[d] = urand(&seed), r.pn[d] = urand(&seed), r.vs[d] = urand(&seed), r.vn[d] = urand(&seed);
-                r.fs[d] = urand(&seed), r.fn[d] = urand(&seed);
-                memcpy(x0[d], x[d], n * sizeof(double)), memcpy(v0[d], r.V[d], n * sizeof(double));
-            }
-            double a[16], want[16], ps[3], vs[3], pn[3], vn[3];
-            memcpy(ps, r.ps, sizeof ps), memcpy(vs, r.vs, sizeof vs), memcpy(pn, r.pn, sizeof pn);
-            memcpy(vn, r.vn, sizeof vn);
-            for (int k = 0; k < 16; k++) a[k] = want[k] = 0.25 * k;
-            const double e1 = 0.99, e2 = 1e-3, h = 1e-2;
-            as_kernels()->sweep(&r, 0, nrows, e1, e2, h, a);
-            for (int d = 0; d < 3; d++)
-                for (int j = 0; j < nrows; j++)
-                    for (int col = 0; col < W; col++) {
-                        size_t k = (size_t)j * W + col;
-                        int src = col == 0 ? nphi : col <= nphi ? col : (col - 1) % nphi + 1;
-                        size_t sk = (size_t)j * W + src;
-                        double vk = v0[d][sk] * e1 + e2 * r.F[d][sk], xk = x0[d][sk] + h * vk;
-                        good &= !memcmp(&r.V[d][k], &vk, sizeof vk) && !memcmp(&x[d][k], &xk, sizeof xk);
-                        if (col >= 1 && col <= nphi) want[k % 16] += xk * xk + vk * vk;
+                r.mask = calloc(n, sizeof(double));
+                r.nr = nrows, r.nphi = nphi, r.W = W, r.cur = 0;
+                unsigned seed = 3 + c + 100 * l;
+                for (size_t k = 0; k < n; k++) {
+                    int col = (int)(k % W), real = col >= 1 && col <= nphi;
+                    r.mask[k] = real;
+                    for (int d = 0; d < 3; d++) {
+                        x[d][k] = real ? 10 * urand(&seed) : junk[(k + d) % 5];
+                        r.V[d][k] = real ? urand(&seed) : junk[(k + d + 1) % 5];
+                        r.F[d][k] = real ? 3 * urand(&seed) : junk[(k + d + 2) % 5];
                     }
-            for (int pole = 0; pole < 2; pole++) /* (as as_resident_pole_update: lane 0, after the rows) */
-                for (int d = 0; d < 3; d++) {
-                    double *pp = pole ? pn : ps, *pv = pole ? vn : vs, f = pole ? r.fn[d] : r.fs[d];
-                    pv[d] = pv[d] * e1 + e2 * f;
-                    pp[d] += h * pv[d];
-                    want[0] += pp[d] * pp[d] + pv[d] * pv[d];
                 }
-            good &= !memcmp(a, want, sizeof a) && !memcmp(ps, r.ps, sizeof ps) && !memcmp(pn, r.pn, sizeof pn);
-            tried++;
-            for (int k = 0; k < 3; k++) free(r.X[0][k]), free(r.V[k]), free(r.F[k]), free(x0[k]), free(v0[k]);
-            free(r.mask);
-        }
+                for (int d = 0; d < 3 && copies; d++)
+                    fill_rows(x[d], nrows, nphi, W), fill_rows(r.V[d], nrows, nphi, W),
+                        fill_rows(r.F[d], nrows, nphi, W);
+                for (int d = 0; d < 3; d++) {
+                    r.ps[d] = urand(&seed), r.pn[d] = urand(&seed), r.vs[d] = urand(&seed), r.vn[d] = urand(&seed);
+                    r.fs[d] = urand(&seed), r.fn[d] = urand(&seed);
+                    memcpy(x0[d], x[d], n * sizeof(double)), memcpy(v0[d], r.V[d], n * sizeof(double));
+                }
+                double a[16], want[16], ps[3], vs[3], pn[3], vn[3];
+                memcpy(ps, r.ps, sizeof ps), memcpy(vs, r.vs, sizeof vs), memcpy(pn, r.pn, sizeof pn);
+                memcpy(vn, r.vn, sizeof vn);
+                for (int k = 0; k < 16; k++) a[k] = want[k] = 0.25 * k;
+                const double e1 = 0.99, e2 = 1e-3, h = 1e-2;
+                as_kernels()->sweep(&r, 0, nrows, e1, e2, h, a);
+                for (int d = 0; d < 3; d++)
+                    for (int j = 0; j < nrows; j++)
+                        for (int col = 0; col < W; col++) {
+                            size_t k = (size_t)j * W + col, rk = (size_t)j * W + (col + nphi - 1) % nphi + 1;
+                            double xk, vk;
+                            int src = update_want(x0[d], v0[d], r.F[d], nphi, W, j, col, e1, e2, h, &xk, &vk);
+                            int (*eq)(double, double) = src >= 1 && src <= nphi ? same_bits : same_junk;
+                            good &= eq(x[d][k], xk) && (src != col || eq(r.V[d][k], vk));
+                            if (copies)
+                                good &= same_bits(x[d][k], x[d][rk]) &&
+                                        (col == 0 || col == W - 1 || same_bits(r.V[d][k], r.V[d][rk]));
+                            if (col >= 1 && col <= nphi) want[k % 16] += xk * xk + vk * vk;
+                        }
+                for (int pole = 0; pole < 2; pole++) /* (as as_resident_pole_update: lane 0, after the rows) */
+                    for (int d = 0; d < 3; d++) {
+                        double *pp = pole ? pn : ps, *pv = pole ? vn : vs, f = pole ? r.fn[d] : r.fs[d];
+                        pv[d] = pv[d] * e1 + e2 * f;
+                        pp[d] += h * pv[d];
+                        want[0] += pp[d] * pp[d] + pv[d] * pv[d];
+                    }
+                good &= !memcmp(a, want, sizeof a) && !memcmp(ps, r.ps, sizeof ps) && !memcmp(pn, r.pn, sizeof pn);
+                tried++;
+                for (int k = 0; k < 3; k++) free(r.X[0][k]), free(r.V[k]), free(r.F[k]), free(x0[k]), free(v0[k]);
+                free(r.mask);
+            }
     }
     as_kernels_force(in_use);
-    ok(good && tried >= 9, "the resident update at every level (%d sweeps) with NaN, infinities and overflowing "
-                           "values in the ghost columns of x, v and f: the real columns' bits, the ghosts copies of "
-                           "them, the 16 lanes exactly the real columns' sums, then the poles'",
+    ok(good && tried >= 18, "the resident update at every level (%d sweeps) with NaN, infinities and overflowing "
+                            "values in the ghost columns of x, v and f: the real columns' bits, the ghosts' own (x "
+                            "in columns 0 and W - 1 copies), the 16 lanes exactly the real columns' sums, then the "
+                            "poles'; with ghosts that are copies, copies",
        tried);
 }
 

@@ -259,7 +259,7 @@ typedef struct as_resident {
     int valid;              /* the rows hold the state of (geom, vver) */
     unsigned long geom, vver;
     double *X[2][3];        /* positions, nr rows of W with ghost columns (as_grid's), two sets */
-    double *V[3];           /* velocities, with ghost columns */
+    double *V[3];           /* velocities, with ghost columns (0 and W - 1 stale during a run: update.h) */
     double *mask;           /* nr rows: 1 in the real columns, 0 in the ghosts */
     double *lanes;          /* 16 partial sums of x^2 + v^2 per thread (AS_MAX_THREADS) */
     double ps[3], pn[3], vs[3], vn[3]; /* the poles */

@@ -19,12 +19,21 @@
 #define AS_SUM_VECTORS (16 / AS_VW)
 
 /* nrows rows (W wide, a multiple of 8) from their forces f, as step_exp's:
- * v = v e1 + e2 f, then xo = xi + h v; whole rows, the ghost columns too,
- * theirs then replaced by copies of the real columns. In the same loop
- * the new state's x^2 + v^2 of the real columns (mask 1; a ghost's term
- * is +0 whatever it holds) into the 16 lanes of a by index, in order:
- * the sum as_check_state makes (a in the rows' memory, not on the stack,
- * whose over-aligned vector slots AddressSanitizer's fake stack does not
+ * v = v e1 + e2 f, then xo = xi + h v; whole rows, the ghost columns too.
+ * A ghost column c in 1..W-2 needs no copy after: where its x, v and f
+ * hold a real column's bits, as the pass makes them (its stencils at c
+ * read columns c - 1 .. c + 1 only, all copies there, in the real
+ * column's order: forces.c, curvature.c), the same operations give it the
+ * same bits. Columns 0 and W-1 do not: their stencils reach past the row
+ * (column 0 reads zeros before it, W-1 the next row), so their x is
+ * copied from the real columns after the update, and their v is never
+ * read. (With every ghost of x and v copied, a run's step at 394
+ * vertices took 8-9% longer passive, 4-5% active: performance-history.md.)
+ * In the same loop the new
+ * state's x^2 + v^2 of the real columns (mask 1; a ghost's term is +0
+ * whatever it holds) into the 16 lanes of a by index, in order: the sum
+ * as_check_state makes (a in the rows' memory, not on the stack, whose
+ * over-aligned vector slots AddressSanitizer's fake stack does not
  * honour). xo may be xi (in place: each element is read before it is
  * written), so they are not restrict. */
 AS_VINLINE void as_resident_update(const double *xi, double *xo, double *restrict v, const double *restrict f,
@@ -47,9 +56,9 @@ AS_VINLINE void as_resident_update(const double *xi, double *xo, double *restric
             acc[q] += (as_vd)((as_vi)(xk * xk + vk * vk) & (as_vload(mask + k) != zero));
         }
     for (int q = 0; q < AS_SUM_VECTORS; q++) as_vstore(a + q * AS_VW, acc[q]);
-    for (int j = 0; j < nrows; j++) {
-        as_fill_ghosts(xo + (size_t)j * W, nphi, W);
-        as_fill_ghosts(v + (size_t)j * W, nphi, W);
+    for (int j = 0; j < nrows; j++) { /* (as as_fill_ghosts: column W - 1 - nphi is already new) */
+        double *row = xo + (size_t)j * W;
+        row[0] = row[nphi], row[W - 1] = row[W - 1 - nphi];
     }
 }
 
