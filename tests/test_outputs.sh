@@ -299,6 +299,26 @@ for w in 1 2; do
     ok $? "a point that $(echo "$want" | cut -d' ' -f1-4 | sed 's/exited/exits/') is named with it, its row keeps exit= (rc=$rc): $(tail -1 $tmp/err)"
 done
 
+# found by make fuzz-sweep (tests/fuzz_sweep.lua): out= naming the points'
+# own script replaced it with the rows (a sweep and merge=, under any
+# spelling); a FIFO in merge='s folder blocked it for ever; workers= above
+# 2^31 - 1 was xargs' three-line refusal, and every point read as missing
+for how in "out=$tmp/own.lua" "out=$tmp/./own.lua" "merge=$tmp/colsd out=$tmp/own.lua"; do
+    cp $tmp/cols.lua $tmp/own.lua
+    (cd $tmp && $OLDPWD/$AS $OLDPWD/scripts/sweep.lua script=own.lua p=1,2 $how) > $tmp/out 2> $tmp/err; rc=$?
+    [ $rc = 2 ] && [ "$(wc -l < $tmp/err)" = 1 ] && grep -q "out= and the script name the same file" $tmp/err && cmp -s $tmp/cols.lua $tmp/own.lua
+    ok $? "a sweep's $how naming its script: refused in one line, the script kept (rc=$rc): $(head -1 $tmp/err)"
+done
+mkdir $tmp/fifod; mkfifo $tmp/fifod/point_0001.txt $tmp/fifod/point_0002.exit
+printf 'result status=steady p=2 t=1\n' > $tmp/fifod/point_0002.txt
+timeout -k 5 20 $AS scripts/sweep.lua script=$tmp/cols.lua p=1,2 merge=$tmp/fifod out=$tmp/fifo.csv > $tmp/out 2> $tmp/err; rc=$?
+[ $rc = 1 ] && [ "$(wc -l < $tmp/err)" = 1 ] && grep -q "merge: 1 of 2 points have no one result line" $tmp/err &&
+    [ "$(wc -l < $tmp/fifo.csv)" = 3 ] && grep -q '^2,steady' $tmp/fifo.csv && [ -p $tmp/fifod/point_0001.txt ]
+ok $? "merge= with FIFOs among the point files: never opened, that point missing, the other's row (rc=$rc): $(head -1 $tmp/err)"
+$AS scripts/sweep.lua script=$tmp/cols.lua p=1,2 workers=99999999999 out=$tmp/many.csv > $tmp/out 2> $tmp/err; rc=$?
+[ $rc = 0 ] && [ ! -s $tmp/err ] && [ "$(grep -c ',steady,' $tmp/many.csv)" = 2 ]
+ok $? "workers=99999999999: the points run, as many at once as there are (rc=$rc): $(head -1 $tmp/err)"
+
 # ---- signals to the sweep driver: passed to the workers, the finished rows
 # kept, exit 130 (SIGINT) or 143 (SIGTERM), within about a second
 cat > $tmp/drv.lua <<'LUA'

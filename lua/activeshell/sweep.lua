@@ -184,7 +184,7 @@ end
 
 -- The exit status a job wrote beside its result (nil: none, or not whole).
 local function exit_status(path)
-  local f = io.open(path)
+  local f = util.kind(path) == "file" and io.open(path) -- (a FIFO would block)
   if not f then return nil end
   local text = f:read("a")
   f:close()
@@ -207,10 +207,12 @@ end
 -- exit= the exit status.
 function S.merge(o)
   local points = points_of(o, "sweep.merge")
+  if o.out then util.distinct { { "out=", o.out }, { "the script", o.script } } end
   local rows = {}
   for i, p in ipairs(points) do
     local base = ("%s/point_%04d"):format(o.dir or "sweep", i)
-    local f = io.open(base .. ".txt")
+    -- only a regular file is read: a FIFO there blocked the open for ever
+    local f = util.kind(base .. ".txt") == "file" and io.open(base .. ".txt")
     local row, lines = nil, 0
     if f then
       -- only whole lines count: a worker stopped mid-write (a full disk)
@@ -334,7 +336,8 @@ function S.run(o)
   if math.type(workers) ~= "integer" or workers < 1 then fail("workers must be a positive integer") end
   local prep = o.shared_file or (o.args and o.args.prep)
   if prep == "" then prep = nil end
-  util.distinct { { "out=", o.out }, { "the shared file", prep } }
+  -- (out= naming the points' script replaced it with the rows)
+  util.distinct { { "out=", o.out }, { "the shared file", prep }, { "the script", o.script } }
   if o.out then util.check_output(o.out, "out=") end
   -- out= is held open from now (its .tmp locked): a second program given
   -- the same out= is refused at its start, not after its points have run
@@ -373,7 +376,9 @@ function S.run(o)
     how = pool(1, dir .. "/first.txt")
     jobs_from = dir .. "/rest.txt"
   end
-  if how == "done" and #points > (jobs_from == jobs_path and 0 or 1) then how = pool(workers, jobs_from) end
+  -- at most a worker per point: xargs refuses -P above 2^31 - 1 (its
+  -- message spilled on three lines, and every point read as missing)
+  if how == "done" and #points > (jobs_from == jobs_path and 0 or 1) then how = pool(math.min(workers, #points), jobs_from) end
   local rows = S.merge(oo)
   if out_w then
     local ok, err = pcall(function()

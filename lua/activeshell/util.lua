@@ -464,7 +464,10 @@ local function normal(path)
 end
 
 -- U.distinct{{what, path}, ...}: refuses the same file named for two
--- outputs (or an output and an input); empty names are skipped.
+-- outputs (or an output and an input); empty names are skipped. Names are
+-- compared as the system reads them, and an existing file also by its
+-- device and inode (core.file_id): a script named by its absolute path
+-- and out= by a relative one are one file.
 function U.distinct(list)
   U.check("util.distinct", "its list", list, "list")
   local seen = {}
@@ -473,10 +476,14 @@ function U.distinct(list)
     local what, path = e[1], e[2]
     if path and path ~= "" then
       U.check_path(path, what)
-      local n = normal(path)
       -- a character device (/dev/null) may take any number of outputs
-      if seen[n] and U.kind(path) ~= "char" then U.usage(("%s and %s name the same file '%s'"):format(seen[n], what, path), { path = path }) end
-      seen[n] = what
+      if U.kind(path) ~= "char" then
+        local n, id = normal(path), require("activeshell.core").file_id(path)
+        local other = seen[n] or (id and seen["\0" .. id])
+        if other then U.usage(("%s and %s name the same file '%s'"):format(other, what, path), { path = path }) end
+        seen[n] = what
+        if id then seen["\0" .. id] = what end
+      end
     end
   end
 end
