@@ -319,6 +319,22 @@ $AS scripts/sweep.lua script=$tmp/cols.lua p=1,2 workers=99999999999 out=$tmp/ma
 [ $rc = 0 ] && [ ! -s $tmp/err ] && [ "$(grep -c ',steady,' $tmp/many.csv)" = 2 ]
 ok $? "workers=99999999999: the points run, as many at once as there are (rc=$rc): $(head -1 $tmp/err)"
 
+# a signal while the driver's own commands ran: nproc's read interrupted
+# was a Lua error of the library's with its traceback (found by
+# tests/fuzz_sweep.lua, a Ctrl-C at 47 ms); the temporary folder's rm -rf
+# ran under os.execute, whose system() ignores SIGINT (a SIGINT then was
+# lost: exit 0), and is now removed without a child process
+mkdir $tmp/slow; printf '#!/bin/sh\nsleep 2; echo 2\n' > $tmp/slow/nproc
+printf '#!/bin/sh\necho "$*" >> %s/rm.log; kill -INT $DRIVER; sleep 0.3; exec /bin/rm "$@"\n' "$tmp" > $tmp/slow/rm
+chmod +x $tmp/slow/nproc $tmp/slow/rm
+env PATH=$tmp/slow:$PATH $AS scripts/sweep.lua script=$tmp/cols.lua p=1,2 out=$tmp/np.csv > $tmp/out 2> $tmp/err & pid=$!
+sleep 0.7; kill -INT $pid; wait $pid; rc=$?
+[ $rc = 130 ] && [ "$(wc -l < $tmp/err)" = 1 ] && grep -q "^activeshell: sweep: interrupted: 0 of 2 points finished" $tmp/err
+ok $? "SIGINT while nproc runs: exit 130, one line, no Lua error of the library (rc=$rc): $(head -1 $tmp/err)"
+sh -c 'DRIVER=$$ exec env PATH='"$tmp/slow:$PATH $AS scripts/sweep.lua script=$tmp/cols.lua p=1,2 workers=1 out=$tmp/rm.csv" > $tmp/out 2> $tmp/err; rc=$?
+[ $rc = 0 ] && [ ! -e $tmp/rm.log ] && [ "$(grep -c ',steady,' $tmp/rm.csv)" = 2 ]
+ok $? "the sweep's temporary folder is removed without running rm (under os.execute a SIGINT then was lost; rc=$rc): $(cat $tmp/rm.log 2>/dev/null)"
+
 # ---- signals to the sweep driver: passed to the workers, the finished rows
 # kept, exit 130 (SIGINT) or 143 (SIGTERM), within about a second
 cat > $tmp/drv.lua <<'LUA'

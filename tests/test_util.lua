@@ -24,6 +24,24 @@ T.ok(T.read(tmp .. "/PWNED") == nil, "util.quote: no string ran a command")
 T.raises(function() q("a\0b") end, "NUL", "util.quote refuses a NUL byte")
 T.ok(util.command { "printf", "%s|", "a b", "$(x)" } == "printf '%s|' 'a b' '$(x)'", "util.command quotes each word")
 
+-- ---- util.has_command: a program on PATH, asked of the system ----
+-- (it asked a shell's `command -v`, under os.execute: a SIGINT then was
+-- lost, a Ctrl-C read as the program missing; and a builtin such as cd
+-- counted as a program)
+do
+  local bin = tmp .. "/hc_bin"
+  os.execute("mkdir -p " .. q(bin) .. " && printf '#!/bin/sh\n' > " .. q(bin .. "/runs") .. " && chmod +x " .. q(bin .. "/runs")
+    .. " && printf x > " .. q(bin .. "/plain") .. " && mkdir " .. q(bin .. "/adir"))
+  local code = ("local u = require 'activeshell.util' print(u.has_command('runs'), u.has_command('plain'), "
+    .. "u.has_command('adir'), u.has_command('cd'), u.has_command('nope'), u.has_command(%q))"):format(bin .. "/runs")
+  local h = io.popen(("PATH=%s %s -e %s 2>&1"):format(q(bin), q(rawget(_G, "ACTIVESHELL_PROGRAM") or "./activeshell"), q(code)))
+  local got = h:read("a")
+  h:close()
+  T.ok(got == "true\tfalse\tfalse\tfalse\tfalse\ttrue\n",
+    "util.has_command: an executable file on PATH or named by its path; not a plain file, a folder, a builtin (cd), a missing one: "
+    .. util.printable(got))
+end
+
 -- ---- path checks ----
 os.execute("mkfifo " .. q(tmp .. "/fifo"))
 local f = io.open(tmp .. "/file", "w"); f:write("x"); f:close()

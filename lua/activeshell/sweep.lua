@@ -12,6 +12,7 @@
 --
 -- Each row is the point's parameters plus the fields of its result line.
 local util = require "activeshell.util"
+local core = require "activeshell.core"
 local S = {}
 
 local function fail(msg) util.usage("sweep: " .. msg) end
@@ -261,11 +262,19 @@ function S.columns(rows, points)
   return cols
 end
 
+-- (a signal while nproc ran made the read return nil, "Interrupted
+-- system call", 4, all three given to tonumber: a Lua error of the
+-- library's, with its traceback, instead of the sweep's one line)
 local function nproc()
   local p = io.popen("nproc 2>/dev/null")
-  local n = p and tonumber(p:read("l"))
-  if p then p:close() end
-  return n or 1
+  if not p then return 1 end
+  local line
+  repeat
+    local l, _, code = p:read("l")
+    line = l
+  until l or code ~= 4 -- 4: EINTR, nproc goes on
+  p:close()
+  return tonumber(line) or 1
 end
 
 -- Runs the job list at jobs_path on `workers` processes (xargs -P) in a
@@ -295,9 +304,11 @@ local function pool(workers, jobs_path)
   local function stop(sig)
     if stopped or not pgid then return end
     stopped = true
-    os.execute(("kill -s %s -- -%d 2>/dev/null"):format(sig, pgid))
+    -- (core.kill and util.execute, not os.execute: system() ignores SIGINT
+    -- while its child runs, so a signal then was lost)
+    core.kill(-pgid, sig)
     -- workers that do not stop within about a second are killed
-    os.execute(("(for i in 1 2 3 4 5 6 7 8 9 10 11 12 13 14 15; do sleep 0.1; kill -s 0 -- -%d 2>/dev/null || exit 0;"
+    util.execute(("(for i in 1 2 3 4 5 6 7 8 9 10 11 12 13 14 15; do sleep 0.1; kill -s 0 -- -%d 2>/dev/null || exit 0;"
       .. " done; kill -s KILL -- -%d) >/dev/null 2>&1 </dev/null 3>&- &"):format(pgid, pgid))
   end
   local ok, err = pcall(function()
@@ -313,13 +324,13 @@ local function pool(workers, jobs_path)
     end
   end)
   if not ok then -- a second signal (or an error) inside the driver: no worker is left behind
-    if pgid then os.execute(("kill -s KILL -- -%d 2>/dev/null"):format(pgid)) end
+    if pgid then core.kill(-pgid, "KILL") end
     h:close()
     error(err, 0)
   end
   -- the end of input: xargs has exited too, unreaped, so its group is
   -- still ours to end: the watcher goes now, not up to a second later
-  if pgid then os.execute(("kill -s KILL -- -%d 2>/dev/null"):format(pgid)) end
+  if pgid then core.kill(-pgid, "KILL") end
   local _, _, code = h:close()
   return (stopped or util.interrupted()) and "interrupted" or "done", code
 end

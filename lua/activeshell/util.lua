@@ -234,11 +234,14 @@ function U.command(argv)
   return table.concat(parts, " ")
 end
 
--- U.has_command(name) -> true when the shell finds the program name on
--- PATH
+-- U.has_command(name) -> true when the program name is on PATH, asked of
+-- the system (core.find_program), not of a shell: a SIGINT during
+-- os.execute's `command -v` was lost, and a Ctrl-C killed the shell and
+-- read as the program missing
 function U.has_command(name)
   U.check("util.has_command", "the name", name, "string")
-  return os.execute("command -v " .. U.quote(name) .. " >/dev/null 2>&1") == true
+  if name == "" or name:find("\0", 1, true) then return false end
+  return require("activeshell.core").find_program(name) ~= nil
 end
 
 -- U.execute(cmd) -> ok, output, how, code: runs the command line cmd (its
@@ -381,8 +384,9 @@ end
 -- (the only copy of what it holds, say) for the caller to name.
 local TempDir = {}
 TempDir.__index = TempDir
+-- (core.remove_tree, not os.execute's rm -rf: a SIGINT meanwhile was lost)
 function TempDir:remove()
-  if self.path and not self.kept then os.execute("rm -rf -- " .. U.quote(self.path)) end
+  if self.path and not self.kept then require("activeshell.core").remove_tree(self.path) end
   self.kept = true
 end
 function TempDir:keep() self.kept = true end

@@ -9,7 +9,9 @@
 
 #include <errno.h>
 #include <fcntl.h>
+#include <ftw.h>
 #include <lauxlib.h>
+#include <signal.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -301,10 +303,100 @@ static int l_fnv1a(lua_State *L)
     return 1;
 }
 
+/* core.find_program(name) -> the path of the program name on PATH (a
+ * regular file that may be executed; a name with a '/' is looked at
+ * itself), or nil. Asked of the system, not of a shell's `command -v`:
+ * system() ignores SIGINT while its child runs (a SIGINT to the program
+ * was lost), and a Ctrl-C to the terminal's group killed the shell, which
+ * read as the program missing ("xargs is not installed"). */
+static int is_program(const char *path)
+{
+    struct stat st;
+    return stat(path, &st) == 0 && S_ISREG(st.st_mode) && access(path, X_OK) == 0;
+}
+
+static int l_find_program(lua_State *L)
+{
+    const char *name = as_lua_check_path(L, 1, "find_program");
+    if (strchr(name, '/')) {
+        if (is_program(name)) lua_pushstring(L, name);
+        else lua_pushnil(L);
+        return 1;
+    }
+    const char *path = getenv("PATH");
+    if (!path) path = "/usr/local/bin:/usr/bin:/bin";
+    luaL_Buffer b;
+    for (const char *p = path;; p++) {
+        const char *end = strchr(p, ':');
+        size_t n = end ? (size_t)(end - p) : strlen(p);
+        luaL_buffinit(L, &b);
+        if (n) luaL_addlstring(&b, p, n);
+        else luaL_addchar(&b, '.'); /* an empty entry is the current folder */
+        luaL_addchar(&b, '/');
+        luaL_addstring(&b, name);
+        luaL_pushresult(&b);
+        if (is_program(lua_tostring(L, -1))) return 1;
+        lua_pop(L, 1);
+        if (!end) break;
+        p = end;
+    }
+    lua_pushnil(L);
+    return 1;
+}
+
+/* core.remove_tree(path) -> true, or nil and the system's reason: path
+ * and all it holds removed, links not followed (rm -rf without a child
+ * process: a SIGINT while rm ran was lost, and a Ctrl-C killed rm and
+ * left the folder). Nothing there is true. */
+static int remove_one(const char *path, const struct stat *st, int flag, struct FTW *ftw)
+{
+    (void)st, (void)flag, (void)ftw;
+    return remove(path) != 0 && errno != ENOENT ? errno : 0;
+}
+
+static int l_remove_tree(lua_State *L)
+{
+    const char *path = as_lua_check_path(L, 1, "remove_tree");
+    struct stat st;
+    if (lstat(path, &st) != 0 && errno == ENOENT) {
+        lua_pushboolean(L, 1);
+        return 1;
+    }
+    int e = nftw(path, remove_one, 16, FTW_DEPTH | FTW_PHYS);
+    if (e != 0) {
+        lua_pushnil(L);
+        lua_pushstring(L, strerror(e > 0 ? e : errno));
+        return 2;
+    }
+    lua_pushboolean(L, 1);
+    return 1;
+}
+
+/* core.kill(pid, sig) -> true, or nil and the system's reason: kill(2)
+ * with sig "TERM", "KILL" or "0" (pid < 0: a process group), without a
+ * child process (os.execute's system() ignores SIGINT meanwhile). */
+static int l_kill(lua_State *L)
+{
+    lua_Integer pid = luaL_checkinteger(L, 1);
+    static const char *const names[] = {"TERM", "KILL", "0", NULL};
+    static const int sigs[] = {SIGTERM, SIGKILL, 0};
+    int sig = sigs[luaL_checkoption(L, 2, NULL, names)];
+    luaL_argcheck(L, pid != 0 && pid != -1 && pid > -((lua_Integer)1 << 31) && pid < ((lua_Integer)1 << 31), 1,
+                  "a process or group id (not 0 or -1)");
+    if (kill((pid_t)pid, sig) != 0) {
+        lua_pushnil(L);
+        lua_pushstring(L, strerror(errno));
+        return 2;
+    }
+    lua_pushboolean(L, 1);
+    return 1;
+}
+
 void as_lua_register_files(lua_State *L, int mod)
 {
     static const luaL_Reg fns[] = {{"kinds", l_kinds}, {"file_id", l_file_id}, {"fsync", l_fsync}, {"replace", l_replace}, {"fnv1a", l_fnv1a}, {"mkdir", l_mkdir},
-                                   {"temp_dir", l_temp_dir}, {"isatty", l_isatty}, {"lock", l_lock}, {NULL, NULL}};
+                                   {"temp_dir", l_temp_dir}, {"isatty", l_isatty}, {"lock", l_lock},
+                                   {"find_program", l_find_program}, {"remove_tree", l_remove_tree}, {"kill", l_kill}, {NULL, NULL}};
     for (const luaL_Reg *r = fns; r->name; r++) {
         lua_pushcfunction(L, r->func);
         lua_setfield(L, mod, r->name);
