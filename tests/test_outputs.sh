@@ -468,6 +468,19 @@ $AS -e "local s = shell.globe{} local v = shell.vtk.series(s, '$d/vl', 1) v:clos
   local id, h = shell.checkpoint.every(s, 10, '$d/ev.ckpt', {}) h:remove()" > $d/b.out 2>&1; rc=$?
 [ $rc = 0 ] && [ ! -e $d/vl.pvd.lock ] && [ ! -e $d/ev.ckpt.lock ]
 ok $? "... and a VTK series' prefix.pvd.lock and checkpoint.every's PATH.lock, closed (rc=$rc: $(head -1 $d/b.out))"
+# a script that leaves by os.exit without closing its state collects
+# nothing: its PATH.lock files were left (as a killed program's); they go
+# at the exit while still held (lua_files.c remove_at_exit), but one with
+# bytes in it, the user's, stays
+printf mine > $d/ox2.ckpt.lock
+$AS -e "local s = shell.globe{} local v = shell.vtk.series(s, '$d/ox', 1)
+  local id, h = shell.checkpoint.every(s, 10, '$d/ox.ckpt', {}) local k = shell.util.hold('$d/ox2.ckpt', 'checkpoint') os.exit(3)" > $d/b.out 2>&1; rc=$?
+[ $rc = 3 ] && [ ! -e $d/ox.pvd.lock ] && [ ! -e $d/ox.ckpt.lock ] && [ "$(cat $d/ox2.ckpt.lock)" = mine ]
+ok $? "os.exit(3) without a close: a VTK series' and checkpoint.every's lock files gone, a user's with bytes kept (rc=$rc: $(ls $d | grep '^ox.*lock$' | tr '\n' ' '))"
+$AS -e "shell.paper.run('m', {install = function(self, s) s:on('after_step', function() os.exit(5) end, {every = 10}) end},
+  shell.paper.args({}, {'p=0.05', 'dt=1e-2', 'tmax=600', 'checkpoint=$d/ox3.ckpt'}))" > $d/b.out 2>&1; rc=$?
+[ $rc = 5 ] && [ ! -e $d/ox3.ckpt.lock ]
+ok $? "a model run whose callback calls os.exit(5): its CHECKPOINT.lock gone (rc=$rc: $(ls $d | grep '^ox3' | tr '\n' ' '))"
 # two programs racing for one lock, 3000 times each, the holder removing
 # the lock file at each release: never two holders at once (each writes
 # its name in a file while it holds the lock and reads it back; an

@@ -374,6 +374,9 @@ function U.hold(path, what)
   local name = path .. ".lock"
   local lock, made = require("activeshell.core").lock(name)
   if not lock then U.error(("cannot write %s '%s': %s"):format(what, path, made), { path = path }) end
+  -- (an os.exit without closing the state collects nothing: the file was
+  -- left, as a killed program's; it goes at the exit while still held)
+  lock:remove_at_exit(name)
   return setmetatable({ name = name, lock = lock, made = made }, Hold)
 end
 

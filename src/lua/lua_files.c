@@ -223,11 +223,53 @@ static int l_isatty(lua_State *L)
  * collector and <close>). */
 #define LOCK_MT "activeshell.lock"
 
+/* A lock; one whose file is to go at the exit (lock:remove_at_exit, a
+ * PATH.lock of util.hold) is in the list `at_exit` until its release, so
+ * that a program that leaves by os.exit without closing its state (no
+ * collection runs) removes its lock files as its release would (they
+ * were left, as a killed program's). The fd is the first member: the
+ * functions below read it as an int. */
+typedef struct held {
+    int fd;
+    char *remove_at_exit;
+    struct held *prev, *next;
+} held;
+static held *at_exit;
+
+static void unlist(held *h)
+{
+    if (!h->remove_at_exit) return;
+    if (h->prev) h->prev->next = h->next;
+    else at_exit = h->next;
+    if (h->next) h->next->prev = h->prev;
+    free(h->remove_at_exit);
+    h->remove_at_exit = NULL;
+    h->prev = h->next = NULL;
+}
+
+/* path is the file fd holds (device and inode, links not followed), a
+ * regular file, and empty: then it is removed (lock:remove) */
+static int remove_held(int fd, const char *path)
+{
+    struct stat st, named;
+    return fd >= 0 && fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && st.st_size == 0 && lstat(path, &named) == 0 &&
+           st.st_dev == named.st_dev && st.st_ino == named.st_ino && unlink(path) == 0;
+}
+
+/* at the exit, the locks still held: their files go, while still locked
+ * (their descriptors close with the process) */
+static void remove_at_exit(void)
+{
+    for (held *h = at_exit; h; h = h->next) (void)remove_held(h->fd, h->remove_at_exit);
+}
+
 static int l_lock(lua_State *L)
 {
     const char *path = as_lua_check_path(L, 1, "lock");
-    int *fd = lua_newuserdatauv(L, sizeof *fd, 0); /* made first: no descriptor is lost to a memory error */
-    *fd = -1;
+    held *h = lua_newuserdatauv(L, sizeof *h, 0); /* made first: no descriptor is lost to a memory error */
+    memset(h, 0, sizeof *h);
+    h->fd = -1;
+    int *fd = &h->fd;
     luaL_setmetatable(L, LOCK_MT);
     char why[512];
     int made;
@@ -243,9 +285,34 @@ static int l_lock(lua_State *L)
 
 static int l_lock_release(lua_State *L)
 {
-    int *fd = luaL_checkudata(L, 1, LOCK_MT);
-    as_tmp_unlock(*fd);
-    *fd = -1;
+    held *h = luaL_checkudata(L, 1, LOCK_MT);
+    unlist(h);
+    as_tmp_unlock(h->fd);
+    h->fd = -1;
+    return 0;
+}
+
+/* lock:remove_at_exit(path): path (the lock's own file, as lock:remove
+ * takes it) is removed at the program's exit if the lock is still held
+ * then, with lock:remove's checks */
+static int l_lock_remove_at_exit(lua_State *L)
+{
+    held *h = luaL_checkudata(L, 1, LOCK_MT);
+    const char *path = as_lua_check_path(L, 2, "lock:remove_at_exit");
+    if (h->fd < 0) return luaL_error(L, "lock:remove_at_exit: the lock was released");
+    char *copy = strdup(path);
+    if (!copy) return luaL_error(L, "not enough memory");
+    static int registered;
+    if (!registered && atexit(remove_at_exit) != 0) {
+        free(copy);
+        return luaL_error(L, "lock:remove_at_exit: atexit failed");
+    }
+    registered = 1;
+    unlist(h);
+    h->remove_at_exit = copy;
+    h->next = at_exit;
+    if (at_exit) at_exit->prev = h;
+    at_exit = h;
     return 0;
 }
 
@@ -262,11 +329,7 @@ static int l_lock_remove(lua_State *L)
 {
     int *fd = luaL_checkudata(L, 1, LOCK_MT);
     const char *path = as_lua_check_path(L, 2, "lock:remove");
-    struct stat held, named;
-    int gone = *fd >= 0 && fstat(*fd, &held) == 0 && S_ISREG(held.st_mode) && held.st_size == 0 &&
-               lstat(path, &named) == 0 && held.st_dev == named.st_dev && held.st_ino == named.st_ino &&
-               unlink(path) == 0;
-    lua_pushboolean(L, gone);
+    lua_pushboolean(L, remove_held(*fd, path));
     return 1;
 }
 
@@ -406,9 +469,11 @@ void as_lua_register_files(lua_State *L, int mod)
         lua_setfield(L, -2, "__gc");
         lua_pushcfunction(L, l_lock_release);
         lua_setfield(L, -2, "__close");
-        lua_createtable(L, 0, 3);
+        lua_createtable(L, 0, 4);
         lua_pushcfunction(L, l_lock_release);
         lua_setfield(L, -2, "release");
+        lua_pushcfunction(L, l_lock_remove_at_exit);
+        lua_setfield(L, -2, "remove_at_exit");
         lua_pushcfunction(L, l_lock_remove);
         lua_setfield(L, -2, "remove");
         lua_pushcfunction(L, l_lock_truncate);
