@@ -270,6 +270,23 @@ fuzz-tty: deps
 	while [ $$i -lt $(FUZZ_N) ]; do \
 	    ./activeshell tests/fuzz_tty.lua seed=$$((s + i)) n=$(FUZZ_TTY_SESSIONS) keep=$(FUZZ_TTY_OUT) || f=1; \
 	    i=$$((i + 1)); done; exit $$f
+# The sweep and output fuzzer (tests/fuzz_sweep.lua): FUZZ_N seeds from
+# FUZZ_SEED (default: from the clock; the first is printed), FUZZ_CASES
+# random sweeps (runs, merge=, emit=), output and picture calls each, run
+# by ./activeshell-san in folders of their own, some with SIGINT or
+# SIGTERM at a random moment; a failing case's command is kept in
+# FUZZ_SWEEP_OUT (a folder). Not part of make test, which runs one fixed
+# seed (tests/test_fuzz_sweep.sh).
+FUZZ_CASES ?= 20
+FUZZ_SWEEP_OUT ?= build-san/fuzz-sweep
+.PHONY: fuzz-sweep
+fuzz-sweep: deps
+	@$(MAKE) --no-print-directory activeshell
+	@$(MAKE) --no-print-directory BUILD=build-san CFLAGS='$(SAN_FLAGS) $(MARCH)' activeshell-san
+	@s=$(or $(FUZZ_SEED),$$(date +%s)); echo "fuzz-sweep: seeds $$s to $$((s + $(FUZZ_N) - 1))"; f=0; i=0; \
+	while [ $$i -lt $(FUZZ_N) ]; do \
+	    nice ./activeshell tests/fuzz_sweep.lua seed=$$((s + i)) n=$(FUZZ_CASES) keep=$(FUZZ_SWEEP_OUT) || f=1; \
+	    i=$$((i + 1)); done; exit $$f
 check-valgrind: deps
 	@./tools/deps.sh valgrind
 	@$(MAKE) --no-print-directory BUILD=build-vg MARCH="$$(./tools/march.sh | sed s/v4/v3/)" activeshell-vg
