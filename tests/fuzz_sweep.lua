@@ -137,11 +137,12 @@ local function grid_arg(c)
     local v = {}
     for i = 1, R(1, 3) do v[i] = pick { "1", "2.5", "-0", "1e-320", "0x10", "word", "2^53" } end
     return "q=" .. table.concat(v, ","), nil
+  elseif kind <= 9 then -- no range: a value passed on as it is (q is text to the point)
+    return pick { "q=nan:1:0.1", "q=0:inf:1", "q=1:2", "q==", "q=0:1:0.5:3", "q=a:b:c" }, nil
   else -- a bad one
     c.usage_or_fail = true
     return pick { "q=1:0:0.1", "q=0:1:0", "q=0:1:-1", "q=0:1:1e-300", "q=0:1e308:1e-310", "q=,", "q=,,,",
-      "q=nan:1:0.1", "q=0:inf:1", "q=1:2", "q==", "1q=2", "q", "=3", "q=0:1:1e-320", "q=-1e308:1e308:1e300",
-      "p=1,2 p=3", "script=pt.lua" }, nil
+      "1q=2", "q", "=3", "q=0:1:1e-320", "q=-1e308:1e308:1e300", "p=1,2 p=3", "script=pt.lua" }, nil
   end
 end
 
@@ -223,6 +224,7 @@ local function picture_path()
   }
 end
 
+local SERIES = "local s = shell.globe{ntheta=4, nphi=6} local v = shell.vtk.series(s, %s, 0.01) s:run{max_steps = 5, steady = false} v:close()"
 local function output_call(c)
   local o = out_path()
   if o.script then o = { "pt.lua", prot = true } end -- asked for: a file like any other here
@@ -238,7 +240,7 @@ local function output_call(c)
     ("shell.globe{ntheta=4, nphi=6}:export(%s)"):format(P),
     ("shell.vtk.write_pvd(%s, {{t = %s, file = %q}})"):format(P, pick { "0", "1e300", "-0.0", "0/0", "math.huge" },
       pick { "a.vtp", "a\"b<c>&'.vtp", "x\ny.vtp", "" }),
-    ("local s = shell.globe{ntheta=4, nphi=6} local v = shell.vtk.series(s, %s, 0.01) s:run{max_steps = 5, steady = false} v:close()"):format(P),
+    SERIES:format(P),
     ("local w = shell.util.open(%s) w:write('partial') error('E: before the close')"):format(P),
     ("local w = shell.util.open(%s) w:write('partial') os.exit(0, true)"):format(P),
   }
@@ -261,9 +263,12 @@ local function output_call(c)
   end
   if i == 6 then c.fails, c.traceback = true, true end -- the faces file is the springs file: refused
   if i == 10 then c.traceback = true end
-  if i == 9 then -- (the series makes its prefix's folder)
+  if i == 9 then -- a prefix: its files are PREFIX_0000.vtp and PREFIX.pvd (and it makes its folder)
     c.prefix = true
-    if c.out[1] == "nope/o.csv" then c.out = { "nope/o.csv" } end
+    local pre = c.out[1]
+    if pre:find("^/dev/") then pre = "dev.csv" end -- (/dev/null_0000.vtp: a file in /dev)
+    c.out = { pre, bad = pre == "" or pre == "sub/" or pre == "afile/o.csv" or #pre > 255, usage = pre == "" or nil }
+    call = SERIES:format(("%q"):format(pre))
   end
   -- a core function's refusal of its argument (a non-finite time, an
   -- empty name) is an error with its traceback, exit 1, as the core's are
