@@ -140,7 +140,7 @@ if [ "$(id -u)" = 0 ] && mkdir $tmp/full && mount -t tmpfs -o size=64k none $tmp
     ok $? "out= on a full disk: one line, the path and the reason"
     fails "cannot write '$tmp/full/c.ckpt': No space left on device" $AS $M1 tmax=600 checkpoint=$tmp/full/c.ckpt && [ $(wc -l < $tmp/err) = 1 ]
     ok $? "checkpoint= on a full disk: the path and the reason"
-    fails "No space left on device" $AS scripts/sweep.lua script=scripts/passive.lua p=0.1 dt=1e-2 out=$tmp/full/s.csv
+    fails "No space left on device" env TMPDIR=$tmp $AS scripts/sweep.lua script=scripts/passive.lua p=0.1 dt=1e-2 out=$tmp/full/s.csv
     ok $? "sweep out= on a full disk: the path and the reason"
     if command -v gnuplot >/dev/null 2>&1; then
         fails "full/a.png" $AS -e "shell.globe{}:snapshot('$tmp/full/a.png')"
