@@ -335,6 +335,17 @@ sh -c 'DRIVER=$$ exec env PATH='"$tmp/slow:$PATH $AS scripts/sweep.lua script=$t
 [ $rc = 0 ] && [ ! -e $tmp/rm.log ] && [ "$(grep -c ',steady,' $tmp/rm.csv)" = 2 ]
 ok $? "the sweep's temporary folder is removed without running rm (under os.execute a SIGINT then was lost; rc=$rc): $(cat $tmp/rm.log 2>/dev/null)"
 
+# util.mkdir_p (emit='s dir=, the movie's folder, the charts') ran
+# `mkdir -p` under io.popen: a Ctrl-C killed it and read as "cannot make
+# folder: mkdir failed"; it is core.mkdir now, no child process
+mkdir $tmp/mkb; printf '#!/bin/sh\necho "$*" >> %s/mkdir.log; exec /bin/mkdir "$@"\n' "$tmp" > $tmp/mkb/mkdir; chmod +x $tmp/mkb/mkdir
+env PATH=$tmp/mkb:$PATH $AS scripts/sweep.lua script=$tmp/cols.lua p=1,2 emit=slurm dir="$tmp/mk d/new" > $tmp/out 2> $tmp/err; rc=$?
+[ $rc = 0 ] && [ ! -e $tmp/mkdir.log ] && [ "$(wc -l < "$tmp/mk d/new/jobs.txt")" = 2 ]
+ok $? "emit=slurm's dir= made without running mkdir (rc=$rc): $(cat $tmp/mkdir.log 2>/dev/null)$(head -1 $tmp/err)"
+$AS scripts/sweep.lua script=$tmp/cols.lua p=1,2 emit=slurm dir=$tmp/cols.lua/x > $tmp/out 2> $tmp/err; rc=$?
+[ $rc = 1 ] && [ "$(cat $tmp/err)" = "activeshell: cannot make folder '$tmp/cols.lua/x': '$tmp/cols.lua': not a folder" ]
+ok $? "a dir= under a file: one line naming the file in the way (rc=$rc): $(head -1 $tmp/err)"
+
 # ---- signals to the sweep driver: passed to the workers, the finished rows
 # kept, exit 130 (SIGINT) or 143 (SIGTERM), within about a second
 cat > $tmp/drv.lua <<'LUA'

@@ -317,17 +317,17 @@ local function reason_of(msg, name)
   return msg
 end
 
--- U.mkdir_p(dir): dir and its parents (mkdir -p, through the quoting
--- helper); an error names the folder and mkdir's reason.
+-- U.mkdir_p(dir): dir and its parents (as mkdir -p, by core.mkdir: no
+-- child process, where `mkdir -p` under io.popen was killed by a Ctrl-C
+-- and read as "mkdir failed"); an error names the folder and the reason.
 function U.mkdir_p(dir)
   U.check_path(dir, "mkdir")
   if U.kind(dir) == "directory" then return dir end
-  local h = io.popen("mkdir -p -- " .. U.quote(dir) .. " 2>&1")
-  local msg = h and h:read("a") or ""
-  local ok = h and h:close()
+  local ok, err = pcall(require("activeshell.core").mkdir, dir)
   if not ok or U.kind(dir) ~= "directory" then
-    msg = msg:gsub("^mkdir: ", ""):gsub("\n+$", "")
-    U.error(("cannot make folder '%s': %s"):format(dir, msg ~= "" and msg or "mkdir failed"), { path = dir })
+    local why = ok and "not made" or U.reason(err):gsub("^cannot create folder ", "")
+    if why:sub(1, #dir + 4) == "'" .. dir .. "': " then why = why:sub(#dir + 5) end
+    U.error(("cannot make folder '%s': %s"):format(dir, why), { path = dir })
   end
   return dir
 end
