@@ -240,53 +240,41 @@ FUZZ_PROGRAMS ?= 20
 fuzz-api: deps
 	@$(MAKE) --no-print-directory BUILD=build-san CFLAGS='$(SAN_FLAGS) $(MARCH)' activeshell-san
 	@sh tests/fuzz_api.sh $(FUZZ_N) $(FUZZ_PROGRAMS) $(FUZZ_SEED)
-# The REPL fuzzer (tests/fuzz_repl.lua): FUZZ_N seeds from FUZZ_SEED (default:
-# from the clock; the first is printed), FUZZ_SESSIONS random REPL sessions
-# each, fed on a pipe to ./activeshell-san -i; a failing session is kept in
-# FUZZ_OUT (a folder). Not part of make test, which runs one fixed seed
-# (tests/test_fuzz_repl.sh).
+# The seeded fuzzers, each a Lua script of tests/ run for FUZZ_N seeds from
+# FUZZ_SEED (default: from the clock; the first is printed) against
+# ./activeshell-san, a failing draw kept in a folder; make test runs one
+# fixed seed of each (tests/test_fuzz_*.sh). $(call seeded_fuzz,NAME,SCRIPT,DRAWS,OUT)
+define seeded_fuzz
+	@$(MAKE) --no-print-directory activeshell
+	@$(MAKE) --no-print-directory BUILD=build-san CFLAGS='$(SAN_FLAGS) $(MARCH)' activeshell-san
+	@s=$(or $(FUZZ_SEED),$$(date +%s)); echo "$(1): seeds $$s to $$((s + $(FUZZ_N) - 1))"; f=0; i=0; \
+	while [ $$i -lt $(FUZZ_N) ]; do \
+	    nice ./activeshell $(2) seed=$$((s + i)) n=$(3) keep=$(4) || f=1; \
+	    i=$$((i + 1)); done; exit $$f
+endef
+# The REPL fuzzer (tests/fuzz_repl.lua): FUZZ_SESSIONS random REPL sessions a
+# seed, fed on a pipe to ./activeshell-san -i; failing sessions in FUZZ_OUT.
 FUZZ_SESSIONS ?= 20
 FUZZ_OUT ?= build-san/fuzz-repl
-.PHONY: fuzz-repl
-fuzz-repl: deps
-	@$(MAKE) --no-print-directory activeshell
-	@$(MAKE) --no-print-directory BUILD=build-san CFLAGS='$(SAN_FLAGS) $(MARCH)' activeshell-san
-	@s=$(or $(FUZZ_SEED),$$(date +%s)); echo "fuzz-repl: seeds $$s to $$((s + $(FUZZ_N) - 1))"; f=0; i=0; \
-	while [ $$i -lt $(FUZZ_N) ]; do \
-	    ./activeshell tests/fuzz_repl.lua seed=$$((s + i)) n=$(FUZZ_SESSIONS) keep=$(FUZZ_OUT) || f=1; \
-	    i=$$((i + 1)); done; exit $$f
-# The terminal fuzzer (tests/fuzz_tty.lua): FUZZ_N seeds of FUZZ_TTY_SESSIONS
-# sessions typed into tmux (line editing, Tab, history, resizes, Ctrl-C at
-# random moments) with ./activeshell-san -i; a failing session's keys and
-# last screen are kept in FUZZ_TTY_OUT, and replay=FILE types them again.
-# Not part of make test, which runs one fixed seed (tests/test_fuzz_tty.sh).
+# The terminal fuzzer (tests/fuzz_tty.lua): FUZZ_TTY_SESSIONS sessions a seed
+# typed into tmux (line editing, Tab, history, resizes, Ctrl-C at random
+# moments); a failing session's keys and last screen in FUZZ_TTY_OUT
+# (replay=FILE types them again).
 FUZZ_TTY_SESSIONS ?= 4
 FUZZ_TTY_OUT ?= build-san/fuzz-tty
-.PHONY: fuzz-tty
-fuzz-tty: deps
-	@$(MAKE) --no-print-directory activeshell
-	@$(MAKE) --no-print-directory BUILD=build-san CFLAGS='$(SAN_FLAGS) $(MARCH)' activeshell-san
-	@s=$(or $(FUZZ_SEED),$$(date +%s)); echo "fuzz-tty: seeds $$s to $$((s + $(FUZZ_N) - 1))"; f=0; i=0; \
-	while [ $$i -lt $(FUZZ_N) ]; do \
-	    ./activeshell tests/fuzz_tty.lua seed=$$((s + i)) n=$(FUZZ_TTY_SESSIONS) keep=$(FUZZ_TTY_OUT) || f=1; \
-	    i=$$((i + 1)); done; exit $$f
-# The sweep and output fuzzer (tests/fuzz_sweep.lua): FUZZ_N seeds from
-# FUZZ_SEED (default: from the clock; the first is printed), FUZZ_CASES
-# random sweeps (runs, merge=, emit=), output and picture calls each, run
-# by ./activeshell-san in folders of their own, some with SIGINT or
-# SIGTERM at a random moment; a failing case's command is kept in
-# FUZZ_SWEEP_OUT (a folder). Not part of make test, which runs one fixed
-# seed (tests/test_fuzz_sweep.sh).
+# The sweep and output fuzzer (tests/fuzz_sweep.lua): FUZZ_CASES random
+# sweeps (runs, merge=, emit=), output and picture calls a seed, each a
+# program in a folder of its own, some with SIGINT or SIGTERM at a random
+# moment; a failing case's command in FUZZ_SWEEP_OUT.
 FUZZ_CASES ?= 20
 FUZZ_SWEEP_OUT ?= build-san/fuzz-sweep
-.PHONY: fuzz-sweep
+.PHONY: fuzz-repl fuzz-tty fuzz-sweep
+fuzz-repl: deps
+	$(call seeded_fuzz,fuzz-repl,tests/fuzz_repl.lua,$(FUZZ_SESSIONS),$(FUZZ_OUT))
+fuzz-tty: deps
+	$(call seeded_fuzz,fuzz-tty,tests/fuzz_tty.lua,$(FUZZ_TTY_SESSIONS),$(FUZZ_TTY_OUT))
 fuzz-sweep: deps
-	@$(MAKE) --no-print-directory activeshell
-	@$(MAKE) --no-print-directory BUILD=build-san CFLAGS='$(SAN_FLAGS) $(MARCH)' activeshell-san
-	@s=$(or $(FUZZ_SEED),$$(date +%s)); echo "fuzz-sweep: seeds $$s to $$((s + $(FUZZ_N) - 1))"; f=0; i=0; \
-	while [ $$i -lt $(FUZZ_N) ]; do \
-	    nice ./activeshell tests/fuzz_sweep.lua seed=$$((s + i)) n=$(FUZZ_CASES) keep=$(FUZZ_SWEEP_OUT) || f=1; \
-	    i=$$((i + 1)); done; exit $$f
+	$(call seeded_fuzz,fuzz-sweep,tests/fuzz_sweep.lua,$(FUZZ_CASES),$(FUZZ_SWEEP_OUT))
 check-valgrind: deps
 	@./tools/deps.sh valgrind
 	@$(MAKE) --no-print-directory BUILD=build-vg MARCH="$$(./tools/march.sh | sed s/v4/v3/)" activeshell-vg
