@@ -152,16 +152,26 @@ static void layer_tangents(const as_shell *s, const as_grid *g, const double *x,
 
 /* Turn at the pole of great circle k, from the layer row m of that pole:
  * from -u[k+h] to u[k] (south), from u[k] to -u[k+h] (north), i.e.
- * |u[k] + u[k+h]| both ways. */
+ * |u[k] + u[k+h]| both ways. In one call over the row's W columns (whole
+ * vectors, aligned): against the row, a copy of it turned by h columns
+ * (g->row, free here), the turns into g->th (free after the rings'), the
+ * real columns to th. Each turn is the same operations on the same
+ * values as in two calls of h (2026-12-18: those, with their scalar
+ * remainders, took 4-5% of a run's active step at 394 vertices). */
 static void pole_turns(const as_grid *g, int exact, int m, double *th)
 {
-    int h = g->nphi / 2;
-    size_t t = (size_t)m * g->W + 1; /* the column of vertex 0 */
-    const double *ux = g->ux + t, *uy = g->uy + t, *uz = g->uz + t;
-    for (int half = 0; half < 2; half++) {
-        int k0 = half ? h : 0, o0 = half ? 0 : h;
-        turns(h, exact, ux + o0, uy + o0, uz + o0, ux + k0, uy + k0, uz + k0, -1, NULL, th + k0);
+    int h = g->nphi / 2, nphi = g->nphi, W = g->W;
+    size_t t = (size_t)m * W; /* column 0 of the row; vertex k is column k + 1 */
+    const double *u[3] = {g->ux + t, g->uy + t, g->uz + t};
+    /* column c of the turned copy holds vertex (c - 1 + h) mod nphi */
+    for (int c = 0; c < 3; c++) {
+        double *w = g->row[c];
+        w[0] = u[c][h];
+        memcpy(w + 1, u[c] + 1 + h, (size_t)(nphi - h) * sizeof *w);
+        memcpy(w + 1 + nphi - h, u[c] + 1, (size_t)(W - 1 - (nphi - h)) * sizeof *w);
     }
+    turns(W, exact, g->row[0], g->row[1], g->row[2], u[0], u[1], u[2], -1, NULL, g->th);
+    memcpy(th, g->th + 1, (size_t)nphi * sizeof *th);
 }
 
 /* Curvature of the springs of chunk [c0, c1) of block [r0, r1): its

@@ -224,26 +224,35 @@ static void chunk_springs(pass *P, int fused, int r0, int c0, int c1)
 
 /* Polar triangles (pole, (row,k), (row,k+1)), oriented by sign, of ring
  * row in force row m of its chunk; the full area vector goes to all three
- * vertices. */
+ * vertices: F[k] gets (F[k] + n[k]) + n[k-1], the triangle before from a
+ * shuffle of registers (simd.h), not a row stored and read back shifted
+ * (2026-12-18: the reload across two stores took 4% of a run's step at
+ * 394 vertices). Column 0 (a ghost, its force unused) gets +0 for the
+ * triangle before it. */
 static void polar_tris(const pass *P, int row, int m, const double *pole, double *fpole, double hp)
 {
     const as_grid *g = &P->g;
     int W = g->W;
     size_t o = (size_t)row * g->W, of = (size_t)m * g->W;
-    const double *R X = g->X + o, *R Y = g->Y + o, *R Z = g->Z + o;
-    double *R FX = g->FX + of, *R FY = g->FY + of, *R FZ = g->FZ + of;
-    double *R nx = g->row[0], *R ny = g->row[1], *R nz = g->row[2];
-    double px = pole[0], py = pole[1], pz = pole[2], sx = 0, sy = 0, sz = 0;
-    EACH_K (int k = 0; k < W; k++) {
-        double ax = X[k] - px, ay = Y[k] - py, az = Z[k] - pz;
-        double bx = X[k + 1] - px, by = Y[k + 1] - py, bz = Z[k + 1] - pz;
-        double cx = hp * (ay * bz - az * by), cy = hp * (az * bx - ax * bz), cz = hp * (ax * by - ay * bx);
-        nx[k] = cx, ny[k] = cy, nz[k] = cz;
-        FX[k] += cx, FY[k] += cy, FZ[k] += cz;
+    const double *X[3] = {g->X + o, g->Y + o, g->Z + o};
+    double *F[3] = {g->FX + of, g->FY + of, g->FZ + of}, *n[3] = {g->row[0], g->row[1], g->row[2]};
+    const as_vd z = {0};
+    as_vd pv[3], before[3] = {z, z, z};
+    for (int c = 0; c < 3; c++) pv[c] = z + pole[c];
+    for (int k = 0; k < W; k += AS_VW) {
+        as_vd a[3], b[3], c[3];
+        for (int i = 0; i < 3; i++) a[i] = as_vload(X[i] + k) - pv[i], b[i] = as_vload(X[i] + k + 1) - pv[i];
+        c[0] = hp * (a[1] * b[2] - a[2] * b[1]), c[1] = hp * (a[2] * b[0] - a[0] * b[2]),
+        c[2] = hp * (a[0] * b[1] - a[1] * b[0]);
+        for (int i = 0; i < 3; i++) {
+            as_vstore(n[i] + k, c[i]);
+            as_vstore(F[i] + k, (as_vload(F[i] + k) + c[i]) + as_vprev(before[i], c[i]));
+            before[i] = c[i];
+        }
     }
-    EACH_K (int k = 0; k < W; k++) FX[k] += nx[k - 1], FY[k] += ny[k - 1], FZ[k] += nz[k - 1];
     /* the real columns, in order */
-    for (int k = 1; k <= g->nphi; k++) sx += nx[k], sy += ny[k], sz += nz[k];
+    double sx = 0, sy = 0, sz = 0;
+    for (int k = 1; k <= g->nphi; k++) sx += n[0][k], sy += n[1][k], sz += n[2][k];
     fpole[0] += sx, fpole[1] += sy, fpole[2] += sz;
 }
 
