@@ -166,12 +166,13 @@ static void pole_turns(const as_grid *g, int exact, int m, double *th)
     /* column c of the turned copy holds vertex (c - 1 + h) mod nphi */
     for (int c = 0; c < 3; c++) {
         double *w = g->row[c];
-        w[0] = u[c][h];
-        memcpy(w + 1, u[c] + 1 + h, (size_t)(nphi - h) * sizeof *w);
-        memcpy(w + 1 + nphi - h, u[c] + 1, (size_t)(W - 1 - (nphi - h)) * sizeof *w);
+        const double *R a = u[c];
+        w[0] = a[h];
+        for (int k = 1; k <= nphi - h; k++) w[k] = a[k + h];
+        for (int k = nphi - h + 1; k < W; k++) w[k] = a[k + h - nphi];
     }
     turns(W, exact, g->row[0], g->row[1], g->row[2], u[0], u[1], u[2], -1, NULL, g->th);
-    memcpy(th, g->th + 1, (size_t)nphi * sizeof *th);
+    for (int k = 0; k < nphi; k++) th[k] = g->th[k + 1];
 }
 
 /* Curvature of the springs of chunk [c0, c1) of block [r0, r1): its
