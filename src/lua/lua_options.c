@@ -139,6 +139,22 @@ int as_lua_bad_field(lua_State *L, const char *k, const char *expected)
     return as_lua_usage_error(L, lua_tostring(L, -1));
 }
 
+/* "did you mean 'NEAR'? it takes A, B, C" (without the first part when
+ * near is NULL): the one wording of an unknown name's refusal. */
+static void add_choices(luaL_Buffer *b, const char *near, const char *const *names)
+{
+    if (near) {
+        luaL_addstring(b, "did you mean '");
+        luaL_addstring(b, near);
+        luaL_addstring(b, "'? ");
+    }
+    luaL_addstring(b, "it takes ");
+    for (int j = 0; names[j]; j++) {
+        if (j) luaL_addstring(b, ", ");
+        luaL_addstring(b, names[j]);
+    }
+}
+
 /* Argument i, a string that must be one of names (NULL-terminated): its
  * index, else a usage error naming the one meant, "on: unknown point
  * 'after_stp' (did you mean 'after_step'? it takes before_force,
@@ -166,16 +182,7 @@ int as_lua_check_choice(lua_State *L, int i, const char *what, const char *const
     lua_concat(L, 2);
     luaL_buffinit(L, &b);
     luaL_addstring(&b, "' (");
-    if (near) {
-        luaL_addstring(&b, "did you mean '");
-        luaL_addstring(&b, near);
-        luaL_addstring(&b, "'? ");
-    }
-    luaL_addstring(&b, "it takes ");
-    for (int j = 0; names[j]; j++) {
-        if (j) luaL_addstring(&b, ", ");
-        luaL_addstring(&b, names[j]);
-    }
+    add_choices(&b, near, names);
     luaL_addstring(&b, ")");
     luaL_pushresult(&b);
     lua_concat(L, 2);
@@ -269,17 +276,7 @@ void as_lua_check_options(lua_State *L, int t, const char *const *known, const c
         int top = lua_gettop(L);
         luaL_Buffer b;
         luaL_buffinit(L, &b);
-        const char *near = is_name ? nearest_known(k, len, known) : NULL;
-        if (near) {
-            luaL_addstring(&b, "did you mean '");
-            luaL_addstring(&b, near);
-            luaL_addstring(&b, "'? ");
-        }
-        luaL_addstring(&b, "it takes ");
-        for (int i = 0; known[i]; i++) {
-            if (i) luaL_addstring(&b, ", ");
-            luaL_addstring(&b, known[i]);
-        }
+        add_choices(&b, is_name ? nearest_known(k, len, known) : NULL, known);
         luaL_pushresult(&b);
         if (!is_name) { /* as util.strict_options says it: a usage error, one line */
             int ty = lua_type(L, top);
