@@ -662,6 +662,12 @@ ok $? "script --help lists its parameters"
 $AS --version | grep -q "activeshell 0"
 ok $? "--version"
 
+# every number of a result line is one a parser reads (pandas, awk): a
+# decimal, or nan, inf, -inf for one that is not finite (never "-nan")
+numbers_ok() { # result line file; prints the fields that are not
+    tr ' ' '\n' < "$1" | grep -E '^(p|dt|t|steps|wall_s|A|AR|f_lat|f_long|F_net|V|asym|drift|force_evals|p_end)=' |
+        grep -vE '=(-?[0-9]+(\.[0-9]*)?([eE][-+]?[0-9]+)?|nan|inf|-inf)$'
+}
 # --- signals: stop at a step boundary, flush, print the result line, exit 130/143
 sig_test() { # signal, expected exit status
     $AS scripts/model1.lua p=0.05 dt=1e-3 out=$tmp/sig.csv > $tmp/sig.out 2>&1 &
@@ -669,6 +675,8 @@ sig_test() { # signal, expected exit status
     grep -q '^result status=interrupted ' $tmp/sig.out && [ $rc = $2 ] && [ -s $tmp/sig.csv ] && [ ! -e $tmp/sig.csv.tmp ]
 }
 sig_test INT 130; ok $? "SIGINT: status=interrupted, exit 130, CSV closed"
+bad_numbers=$(numbers_ok $tmp/sig.out)
+[ -z "$bad_numbers" ] && ! grep -q nan $tmp/sig.out; ok $? "an interrupted run: every number of its result line finite and readable (not: ${bad_numbers:-none})"
 # a requested checkpoint is written where the signal stopped the run, and continues it
 # (model 3 at p = 0.02 chatters for ever, so the signal finds the active phase)
 $AS scripts/model3.lua p=0.02 dt=1e-2 tmax=1e6 checkpoint=$tmp/sig.ckpt > $tmp/sig.out 2>&1 &
@@ -686,6 +694,14 @@ sleep 0.5; kill -INT $pid; sleep 0.3; kill -INT $pid; wait $pid; rc=$?
 $AS scripts/passive.lua p=0.1 dt=0.3 > $tmp/div.out 2> $tmp/div.err; rc=$?
 grep -q '^result status=diverged' $tmp/div.out && grep -q 'diverged at t=.*try dt below' $tmp/div.err && [ $rc = 1 ]
 ok $? "divergence reported with the time, the vertex and a stable dt hint: $(head -1 $tmp/div.err)"
+$AS scripts/model1.lua p=0.05 dt=1 > $tmp/div1.out 2>/dev/null; rc=$?
+bad_numbers=$(numbers_ok $tmp/div1.out)
+[ $rc = 1 ] && grep -q '^result status=diverged .* F_net=nan ' $tmp/div1.out && [ -z "$bad_numbers" ]
+ok $? "a diverged run's result line: F_net=nan (not evaluated), every number readable (not: ${bad_numbers:-none})"
+$AS scripts/model1.lua p=0.05 dt=1e-2 tmax=520 > $tmp/tmax1.out 2>&1; rc=$?
+bad_numbers=$(numbers_ok $tmp/tmax1.out)
+[ $rc = 0 ] && grep -q '^result status=tmax ' $tmp/tmax1.out && [ -z "$bad_numbers" ] && ! grep -q nan $tmp/tmax1.out
+ok $? "a run to tmax: every number of its result line finite and readable (not: ${bad_numbers:-none})"
 # a library function called with a wrong argument from a script: one line
 # naming the script's line, the function and the argument; exit 2
 for call in 'shell.plot.shape(shell.globe{}, 42)|plot.shape: out must be a string (got number 42)' \

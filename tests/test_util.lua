@@ -197,6 +197,18 @@ for _, c in ipairs { { 0.05, "0.05" }, { 0.050000001, "0.050000001" }, { 0.1 + 0
        ("result_line: p and dt %s read back exactly (%s)"):format(c[2], line))
 end
 
+-- a value that is no number (a diverged run's F_net, a runaway state's A)
+-- is one word whatever its sign bit: "nan", never printf's "-nan" of 0/0;
+-- an overflow "inf" or "-inf" (each field's formatter: %.6g, p and dt's
+-- exact one, util.full)
+local nan, pnan = 0 / 0, -(0 / 0)
+for _, fmt in ipairs { false, util.full } do
+  local o = fmt and { format = fmt } or nil
+  local nl = util.result_line({ p = nan, dt = pnan, t = nan, A = pnan, F_net = nan, V = math.huge, drift = -math.huge }, o)
+  T.ok(nl == "result p=nan dt=nan t=nan A=nan F_net=nan V=inf drift=-inf",
+    ("result_line%s: every NaN as nan, overflows as inf and -inf (%s)"):format(fmt and " with util.full" or "", nl))
+end
+
 -- a point file cut mid-line (a worker stopped by a full disk) is not a row
 util.mkdir_p(tmp .. "/sw")
 util.write_file(tmp .. "/sw/point_0001.txt", "result status=steady A=3943.25 AR=0.92\n")

@@ -747,8 +747,12 @@ end
 
 -- ---- the result line ----
 
+-- a NaN is written "nan" whatever its sign bit (printf's "-nan" of 0/0
+-- read as another word to awk and to a script that matched "nan"); an
+-- overflow is "inf" or "-inf", as printf writes it
 local function g(v)
   if math.type(v) == "integer" then return tostring(v) end
+  if v ~= v then return "nan" end
   if type(v) == "number" then return ("%.6g"):format(v) end
   return tostring(v)
 end
@@ -768,7 +772,7 @@ end
 
 -- the result line's p and dt: %.6g where it reads back as v, else exact
 local function exact(v)
-  if math.type(v) ~= "float" then return g(v) end
+  if math.type(v) ~= "float" or v ~= v then return g(v) end
   local text = ("%.6g"):format(v)
   return tonumber(text) == v and text or U.exact_number(v)
 end
@@ -885,6 +889,7 @@ end
 
 -- U.full(v): a value written so that it reads back exactly.
 function U.full(v)
+  if v ~= v then return "nan" end -- as the result line's (g above)
   if math.type(v) == "float" then return ("%.17g"):format(v) end
   return tostring(v)
 end
