@@ -717,6 +717,31 @@ for call in 'shell.plot.shape(shell.globe{}, 42)|plot.shape: out must be a strin
     [ $rc = 2 ] && [ "$(wc -l < $tmp/wrong.out)" = 1 ] && [ "$(cat $tmp/wrong.out)" = "activeshell: $tmp/wrong.lua:3: $want" ]
     ok $? "a wrong argument from a script: one line, exit 2 (rc=$rc): $(head -1 $tmp/wrong.out)"
 done
+# a series plot of a column that is not there, is no list, holds no number,
+# or of a file that is not there: one line at the script's line naming the
+# column, where it was looked for, the nearest name and the columns there
+# (a wrong name exit 2, data with nothing to draw exit 1; it said "plot:
+# series: no column Area", no place, no list)
+printf 't,A,AR\n1,100,1.1\n2,200,1.2\n' > $tmp/ser.csv; printf 't,A,AR\n' > $tmp/ser0.csv
+printf 't,A,status\n1,2,steady\n' > $tmp/sert.csv
+for call in "2|shell.plot.series{csv = '$tmp/ser.csv', y = {'A', 'Area'}}|plot.series: no column 'Area' in csv '$tmp/ser.csv' (did you mean 'A'? it has t, A, AR)" \
+    "2|shell.plot.series{csv = '$tmp/ser.csv', x = 'time'}|plot.series: no column 'time' in csv '$tmp/ser.csv' (did you mean 't'? it has t, A, AR)" \
+    "2|shell.plot.series{csv = '$tmp/ser.csv', y = 'zz'}|plot.series: no column 'zz' in csv '$tmp/ser.csv' (it has t, A, AR)" \
+    "2|shell.plot.series{data = {columns = {t = {1}, A = 5}}}|plot.series: column 'A' of the data must be a list of numbers (got number 5)" \
+    "2|shell.plot.series{data = {}}|plot.series: data must be a series {columns = {name = {numbers}}}, as plot.recorder or plot.read_csv give (it has no columns)" \
+    "2|shell.plot.series{csv = '$tmp/ser.csv', y = {}}|plot.series: y names no column to draw" \
+    "2|shell.plot.series{y = 'A'}|plot.series: give data= (a series) or csv= (a file)" \
+    "2|shell.globe{}:plot{y = 'A'}|s:plot: no series (give data= or csv=, or start shell.plot.recorder(s))" \
+    "2|local s = shell.globe{} shell.plot.recorder(s) s:plot{y = 'Volume'}|plot.series: no column 'Volume' in the recorder's series (did you mean 'V'? it has A, AR, D, KE, R_eq, V, asym, drift, f_lat, f_long, p, t, vmax)" \
+    "1|shell.plot.series{csv = '$tmp/ser0.csv', y = 'A'}|plot.series: column 't' of csv '$tmp/ser0.csv' has nothing to draw: it has no rows" \
+    "1|shell.plot.series{csv = '$tmp/sert.csv', y = 'status'}|plot.series: column 'status' of csv '$tmp/sert.csv' has nothing to draw: its values are not numbers (the first is string \"steady\")" \
+    "1|shell.plot.series{csv = '$tmp/none.csv', y = 'A'}|plot.series: csv '$tmp/none.csv': cannot open: No such file or directory"; do
+    code=${call#*|}; want=${code#*|}; code=${code%%|*}; rc_want=${call%%|*}
+    printf 'local shell = require "activeshell"\n\n%s\n' "$code" > $tmp/wrong.lua
+    $AS $tmp/wrong.lua > $tmp/wrong.out 2>&1; rc=$?
+    [ $rc = $rc_want ] && [ "$(wc -l < $tmp/wrong.out)" = 1 ] && [ "$(cat $tmp/wrong.out)" = "activeshell: $tmp/wrong.lua:3: $want" ] && [ ! -e series.png ]
+    ok $? "a series plot's wrong column or data: one line at its place, exit $rc_want (rc=$rc): $(head -1 $tmp/wrong.out)"
+done
 # a sweep whose points all fail says so and exits 1 (every job's status
 # was echo's, so it exited 0 with rows of status=missing)
 printf 'error("boom")\n' > $tmp/fails.lua

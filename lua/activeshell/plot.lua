@@ -687,39 +687,106 @@ local AXIS = { t = "time t", A = "area A", AR = "aspect ratio D/2R", V = "volume
   f_long = "f_{ex} (longitudinal)", asym = "ring radius spread", p = "pressure p", D = "pole distance D",
   R_eq = "equatorial radius R", vmax = "largest vertex speed", KE = "kinetic energy" }
 
+-- The columns a series has, for a message: a CSV's in its header's order,
+-- a table's sorted.
+local function column_names(data)
+  if type(data.names) == "table" and #data.names > 0 then return data.names end
+  local names = {}
+  for k in pairs(data.columns) do if type(k) == "string" then names[#names + 1] = k end end
+  table.sort(names)
+  return names
+end
+
+-- A column of the series that is not there, not a list, or holds no
+-- number is refused in one line at the script's line: the name, where it
+-- was looked for, the nearest name there and the columns there are
+-- ("plot.series: no column 'Area' in csv 'run.csv' (did you mean 'A'? it
+-- has t, p, A, V, AR)"). The name is a script's mistake (exit 2); a column
+-- with nothing to draw is the data's (exit 1).
+local function series_column(data, name, where)
+  local names = column_names(data)
+  local col = data.columns[name]
+  if col == nil then
+    -- a slip of spelling, else a column's meaning asked for by its word
+    -- ("Area" for A, "time" for t, "aspect" for AR)
+    local near = util.nearest(name, names)
+    for _, k in ipairs(names) do
+      local meaning = (AXIS[k] or ""):lower()
+      if not near and #name >= 3 and meaning:find(name:lower(), 1, true) == 1 then near = k end
+    end
+    util.misuse("plot.series: no column '%s' in %s (%sit has %s)", util.printable(name), where,
+      near and ("did you mean '%s'? "):format(near) or "", #names > 0 and table.concat(names, ", ") or "no columns")
+  end
+  if type(col) ~= "table" then
+    util.misuse("plot.series: column '%s' of %s must be a list of numbers (got %s)", util.printable(name), where,
+      util.describe(col))
+  end
+  local n, first = 0, nil
+  for _, v in pairs(col) do
+    if type(v) == "number" then n = n + 1 elseif first == nil then first = v end
+  end
+  if n == 0 then
+    local why = first ~= nil and ("its values are not numbers (the first is %s)"):format(util.describe(first))
+      or "it has no rows"
+    util.error(("%splot.series: column '%s' of %s has nothing to draw: %s"):format(util.where(), util.printable(name),
+      where, why))
+  end
+  return col
+end
+
+-- The y columns of an option (a name or a list of names), checked.
+local function y_names(o, key, default)
+  local v = o[key]
+  if type(v) == "table" then
+    for i, y in ipairs(v) do check("plot.series", ("%s[%d]"):format(key, i), y, "string") end
+    return v
+  end
+  check("plot.series", key, v, "string?")
+  return v and { v } or default
+end
+
 -- P.series{data = series | csv = path, x = "t", y = {names} | name, out =,
 -- title =, xlabel =, ylabel =, logy =, svg =, size =, with = "lines"}:
 -- one panel, one curve per y column. Returns the files written.
 local SERIES_OPTIONS = { data = "table", csv = "string", x = "string", y = "any", out = "string", title = "string",
   xlabel = "string", ylabel = "string", logy = "boolean", svg = "boolean", size = "size", with = "string" }
-function P.series(o)
+-- (where: what the data are called in a message, s:plot's "the
+-- recorder's series"; by default "csv 'PATH'" or "the data")
+local function draw_series(o, where)
   check("plot.series", "its options", o, "table")
+  check("plot.series", "where", where, "string?")
   strict("plot.series", o, SERIES_OPTIONS)
   -- the style goes into gnuplot's command unquoted: words and numbers
   -- only, so that it can never end the command (";") or call system()
   if o.with ~= nil and not o.with:match("^%a[%w%s%.]*$") then
     util.misuse("plot.series: with must be a gnuplot style of words and numbers, such as \"linespoints\" (got %s)", util.describe(o.with))
   end
-  if type(o.y) == "table" then
-    for i, y in ipairs(o.y) do check("plot.series", ("y[%d]"):format(i), y, "string") end
-  else
-    check("plot.series", "y", o.y, "string?")
+  local ys = y_names(o, "y", { "A" })
+  if #ys == 0 then util.misuse("plot.series: y names no column to draw") end
+  if not o.data and not o.csv then util.misuse("plot.series: give data= (a series) or csv= (a file)") end
+  local data = o.data
+  if not data then
+    local ok, read = pcall(P.read_csv, o.csv)
+    if not ok then -- a missing or unreadable file: its message, at the script's line
+      if util.is_error(read) then read.message = util.where() .. "plot.series: " .. read.message end
+      error(read, 0)
+    end
+    data = read
   end
-  local data = o.data or (o.csv and P.read_csv(o.csv)) or fail("series: give data= or csv=")
+  where = where or (o.data and "the data" or ("csv '%s'"):format(o.csv))
+  if type(data.columns) ~= "table" then
+    util.misuse("plot.series: data must be a series {columns = {name = {numbers}}}, as plot.recorder or plot.read_csv give (it has no columns)")
+  end
   local xname = o.x or "t"
-  local ys = type(o.y) == "table" and o.y or { o.y or "A" }
-  local cols = data.columns or fail("series: data has no columns")
-  if not cols[xname] then fail("series: no column " .. xname) end
+  series_column(data, xname, where)
   local names = { xname }
-  for _, y in ipairs(ys) do
-    if not cols[y] then fail("series: no column " .. y) end
-    names[#names + 1] = y
-  end
+  for _, y in ipairs(ys) do series_column(data, y, where); names[#names + 1] = y end
   local dat = tmpname(".csv")
-  P.write_csv(dat, cols, names)
+  P.write_csv(dat, data.columns, names)
+  local function label(list) return #list == 1 and (AXIS[list[1]] or list[1]) or "" end
   local cmds = { "set datafile separator ','", "set key top left", "set grid",
     "set xlabel " .. P.quote(o.xlabel or AXIS[xname] or xname),
-    "set ylabel " .. P.quote(o.ylabel or (#ys == 1 and (AXIS[ys[1]] or ys[1]) or "")),
+    "set ylabel " .. P.quote(o.ylabel or label(ys)),
     "set title " .. P.quote(o.title or "") }
   if o.logy then cmds[#cmds + 1] = "set logscale y" end
   local clauses = {}
@@ -728,19 +795,24 @@ function P.series(o)
       o.with or "lines", P.quote(AXIS[y] or y))
   end
   cmds[#cmds + 1] = "plot " .. table.concat(clauses, ", ")
-  local files = P.figure(o.out or "series.png", table.concat(cmds, "\n"), { svg = o.svg, size = o.size })
+  -- the scratch data go whether gnuplot drew or failed
+  local ok, files = pcall(P.figure, o.out or "series.png", table.concat(cmds, "\n"), { svg = o.svg, size = o.size })
   os.remove(dat)
+  if not ok then error(files, 0) end
   return files
 end
+P.series = draw_series
 
 -- s:plot{...}: P.series of o.data, o.csv, or the last recorder of s.
 function P.plot_method(s, o)
   check("s:plot", "the shell", s, "shell")
   o = strict("s:plot", o, SERIES_OPTIONS)
+  local where
   if not o.data and not o.csv then
-    o.data = last_recorder[s] or fail("s:plot: no series (give data= or csv=, or start shell.plot.recorder(s))")
+    o.data = last_recorder[s] or util.misuse("s:plot: no series (give data= or csv=, or start shell.plot.recorder(s))")
+    where = "the recorder's series"
   end
-  return P.series(o)
+  return draw_series(o, where)
 end
 
 -- Adds s:snapshot and s:plot to every shell.
