@@ -725,11 +725,13 @@ done
 printf 't,A,AR\n1,100,1.1\n2,200,1.2\n' > $tmp/ser.csv; printf 't,A,AR\n' > $tmp/ser0.csv
 printf 't,A,status\n1,2,steady\n' > $tmp/sert.csv
 for call in "2|shell.plot.series{csv = '$tmp/ser.csv', y = {'A', 'Area'}}|plot.series: no column 'Area' in csv '$tmp/ser.csv' (did you mean 'A'? it has t, A, AR)" \
+    "2|shell.plot.series{csv = '$tmp/ser.csv', y = 'A', y2 = 'Ar'}|plot.series: no column 'Ar' in csv '$tmp/ser.csv' (did you mean 'AR'? it has t, A, AR)" \
     "2|shell.plot.series{csv = '$tmp/ser.csv', x = 'time'}|plot.series: no column 'time' in csv '$tmp/ser.csv' (did you mean 't'? it has t, A, AR)" \
     "2|shell.plot.series{csv = '$tmp/ser.csv', y = 'zz'}|plot.series: no column 'zz' in csv '$tmp/ser.csv' (it has t, A, AR)" \
     "2|shell.plot.series{data = {columns = {t = {1}, A = 5}}}|plot.series: column 'A' of the data must be a list of numbers (got number 5)" \
     "2|shell.plot.series{data = {}}|plot.series: data must be a series {columns = {name = {numbers}}}, as plot.recorder or plot.read_csv give (it has no columns)" \
-    "2|shell.plot.series{csv = '$tmp/ser.csv', y = {}}|plot.series: y names no column to draw" \
+    "2|shell.plot.series{csv = '$tmp/ser.csv', y = {'A', 'AR'}, y2 = 'AR'}|plot.series: column 'AR' is in both y and y2: give it one axis" \
+    "2|shell.plot.series{csv = '$tmp/ser.csv', y = {}}|plot.series: y and y2 name no column to draw" \
     "2|shell.plot.series{y = 'A'}|plot.series: give data= (a series) or csv= (a file)" \
     "2|shell.globe{}:plot{y = 'A'}|s:plot: no series (give data= or csv=, or start shell.plot.recorder(s))" \
     "2|local s = shell.globe{} shell.plot.recorder(s) s:plot{y = 'Volume'}|plot.series: no column 'Volume' in the recorder's series (did you mean 'V'? it has A, AR, D, KE, R_eq, V, asym, drift, f_lat, f_long, p, t, vmax)" \

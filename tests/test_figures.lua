@@ -111,6 +111,35 @@ if plot.available() then
   T.ok(rec.n >= 20 and #rec.columns.A == rec.n, "plot.recorder keeps the series")
   local pf = s:plot { y = { "A" }, out = tmp .. "/area.png" }
   T.ok(io.open(pf[1]) ~= nil, "s:plot draws the last recorder")
+  -- y2: a column of its own scale (D/2R of about 1 beside an area of
+  -- thousands) drawn against the right axis, with its tics and label; y
+  -- alone keeps them on one axis. Measured in the SVG: the height in
+  -- pixels that each curve spans, and the right axis' label
+  local function svg_of(o)
+    o.out, o.data = tmp .. "/axes.svg", { columns = { t = { 1, 2, 3 }, A = { 1000, 2000, 3000 }, AR = { 1.1, 1.2, 1.4 } } }
+    plot.series(o)
+    local fh = io.open(tmp .. "/axes.svg")
+    local text = fh and fh:read("a") or ""
+    if fh then fh:close() end
+    return text
+  end
+  local function span(svg, n) -- the vertical pixels of curve n: its group's path, but the key's sample (of 2 points)
+    local d = svg:match('id="gnuplot_plot_' .. n .. '".-d=\'([^\']*)\'') or ""
+    local best = 0
+    for line in d:gmatch("M[^M]*") do
+      local lo, hi, pts = math.huge, -math.huge, 0
+      for y in line:gmatch("[ML][%d.]+,([%d.]+)") do lo, hi, pts = math.min(lo, tonumber(y)), math.max(hi, tonumber(y)), pts + 1 end
+      if pts > 2 then best = math.max(best, hi - lo) end
+    end
+    return best
+  end
+  local two = svg_of { y = "A", y2 = "AR" }
+  local one = svg_of { y = { "A", "AR" } }
+  T.ok(span(two, 1) > 100 and span(two, 2) > 0.8 * span(two, 1) and two:find(">aspect ratio D/2R</tspan>", 1, true) ~= nil
+    and two:find("(right axis)", 1, true) ~= nil,
+    ("plot.series y2: AR on the right axis spans the height as A does (%.0f and %.0f px), labelled"):format(span(two, 2), span(two, 1)))
+  T.ok(span(one, 1) > 100 and span(one, 2) < 0.05 * span(one, 1) and not one:find("right axis", 1, true),
+    ("plot.series y = {A, AR}: still one axis, AR flat beside A (%.0f and %.0f px)"):format(span(one, 2), span(one, 1)))
   local w = plot.frame_writer(tmp .. "/m.frames", s)
   w:add(plot.capture(s))
   s.K[5] = 0.05

@@ -7,7 +7,7 @@
 --   local rec = shell.plot.recorder(s, { period = 1 })   -- in-memory series
 --   s:run { ... }
 --   s:plot { y = { "A" }, out = "area.png" }  -- the last recorder of s
---   shell.plot.series { csv = "run.csv", x = "t", y = { "A", "AR" }, out = "run.png" }
+--   shell.plot.series { csv = "run.csv", x = "t", y = "A", y2 = "AR", out = "run.png" } -- AR on the right axis
 --
 -- A shape is drawn from a frame: positions and the state of every spring
 -- (resting K = K0, softened K < K0, stiffened K > K0), taken with
@@ -745,11 +745,15 @@ local function y_names(o, key, default)
   return v and { v } or default
 end
 
--- P.series{data = series | csv = path, x = "t", y = {names} | name, out =,
--- title =, xlabel =, ylabel =, logy =, svg =, size =, with = "lines"}:
--- one panel, one curve per y column. Returns the files written.
-local SERIES_OPTIONS = { data = "table", csv = "string", x = "string", y = "any", out = "string", title = "string",
-  xlabel = "string", ylabel = "string", logy = "boolean", svg = "boolean", size = "size", with = "string" }
+-- P.series{data = series | csv = path, x = "t", y = {names} | name,
+-- y2 = {names} | name, out =, title =, xlabel =, ylabel =, y2label =,
+-- logy =, svg =, size =, with = "lines"}: one panel, one curve per
+-- y column against the left axis and per y2 column against the right one
+-- (its own scale and label: D/2R of about 1 beside an area of thousands).
+-- Returns the files written.
+local SERIES_OPTIONS = { data = "table", csv = "string", x = "string", y = "any", y2 = "any", out = "string",
+  title = "string", xlabel = "string", ylabel = "string", y2label = "string", logy = "boolean",
+  svg = "boolean", size = "size", with = "string" }
 -- (where: what the data are called in a message, s:plot's "the
 -- recorder's series"; by default "csv 'PATH'" or "the data")
 local function draw_series(o, where)
@@ -762,7 +766,13 @@ local function draw_series(o, where)
     util.misuse("plot.series: with must be a gnuplot style of words and numbers, such as \"linespoints\" (got %s)", util.describe(o.with))
   end
   local ys = y_names(o, "y", { "A" })
-  if #ys == 0 then util.misuse("plot.series: y names no column to draw") end
+  local y2s = y_names(o, "y2", {})
+  for _, y in ipairs(y2s) do
+    for _, y1 in ipairs(ys) do
+      if y == y1 then util.misuse("plot.series: column '%s' is in both y and y2: give it one axis", util.printable(y)) end
+    end
+  end
+  if #ys + #y2s == 0 then util.misuse("plot.series: y and y2 name no column to draw") end
   if not o.data and not o.csv then util.misuse("plot.series: give data= (a series) or csv= (a file)") end
   local data = o.data
   if not data then
@@ -781,6 +791,7 @@ local function draw_series(o, where)
   series_column(data, xname, where)
   local names = { xname }
   for _, y in ipairs(ys) do series_column(data, y, where); names[#names + 1] = y end
+  for _, y in ipairs(y2s) do series_column(data, y, where); names[#names + 1] = y end
   local dat = tmpname(".csv")
   P.write_csv(dat, data.columns, names)
   local function label(list) return #list == 1 and (AXIS[list[1]] or list[1]) or "" end
@@ -789,10 +800,17 @@ local function draw_series(o, where)
     "set ylabel " .. P.quote(o.ylabel or label(ys)),
     "set title " .. P.quote(o.title or "") }
   if o.logy then cmds[#cmds + 1] = "set logscale y" end
+  if #y2s > 0 then
+    -- the right axis' own tics and label; the left one's tics no longer mirrored onto it
+    cmds[#cmds + 1] = "set ytics nomirror; set y2tics; set y2label " .. P.quote(o.y2label or label(y2s))
+  end
   local clauses = {}
-  for i, y in ipairs(ys) do
-    clauses[i] = ("%s using 1:%d with %s lw 2 title %s"):format(i == 1 and P.quote(dat) or "''", i + 1,
-      o.with or "lines", P.quote(AXIS[y] or y))
+  for i, y in ipairs(names) do
+    if i > 1 then
+      local right = i > #ys + 1
+      clauses[#clauses + 1] = ("%s using 1:%d%s with %s lw 2 title %s"):format(i == 2 and P.quote(dat) or "''", i,
+        right and " axes x1y2" or "", o.with or "lines", P.quote((AXIS[y] or y) .. (right and " (right axis)" or "")))
+    end
   end
   cmds[#cmds + 1] = "plot " .. table.concat(clauses, ", ")
   -- the scratch data go whether gnuplot drew or failed
