@@ -8,12 +8,11 @@ local a = shell.paper.args()
 
 local rule = {}
 function rule.install(self, s)
-  local K, ring, kind, index = s.K, s.circle, s.kind, s.index
+  local K, theta0 = s.K, s.theta0 -- theta0: a spring's polar angle on the rest sphere, 0 south, pi north
   s:watch { threshold = a.chi_c, name = "north", fn = function(sh, ids, dirs)
     for i = 1, #ids do -- the springs that crossed this step
       local id = ids[i]
-      local north = kind[id] == "long" and index[id] > 8 or kind[id] == "lat" and ring[id] > 7
-      if dirs[i] < 0 and north then K[id] = 0.05 end
+      if dirs[i] < 0 and theta0[id] > math.pi / 2 then K[id] = 0.05 end -- north of the equator
     end
   end }
 end

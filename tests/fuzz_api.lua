@@ -182,7 +182,7 @@ local FIELDS_RW = {"t", "pressure", "dt", "zeta", "m", "integrator", "fix_drift"
   "threads", "watch_bound", "vtol", "settle", "rtol", "atol"}
 local FIELDS_RO = {"steps", "nv", "ns", "nrings", "nphi", "ntheta", "R", "nquad", "ntri", "npolar", "force_evals",
   "last_switch", "south", "north"}
-local VIEWS = {"x", "v", "force", "K", "l0", "K0", "curvature", "length", "strain", "tension", "kind", "circle", "index", "a", "b"}
+local VIEWS = {"x", "v", "force", "K", "l0", "K0", "curvature", "length", "strain", "tension", "kind", "circle", "index", "theta0", "a", "b"}
 local GOOD = {
   t = function() return pick {"0", "1", "100", "-1"} end, pressure = function() return pick {"0.05", "0", "-0.1", "1"} end,
   dt = function() return pick {"0.01", "0.001", "0.1"} end, zeta = function() return pick {"6", "0", "1"} end,

@@ -18,6 +18,35 @@ T.raises(function() s.K[813] = 1 end, "out of range", "writing past the end is a
 T.raises(function() s.K[1] = -1 end, ">= 0", "negative K refused")
 T.raises(function() s.K[1] = 0 / 0 end, "finite", "NaN K refused")
 T.raises(function() s.kind[1] = "lat" end, "read-only", "read-only view")
+-- s.theta0: each spring's polar angle on the rest sphere (0 south, pi
+-- north), on globes of odd and even ntheta: a ring's the angle of its
+-- vertices in the ground state, a meridian's spring midway between its
+-- ends'; the equator's springs pi/2 to the bit; mirror springs summing to
+-- pi; the same numbers after the shape has moved, read-only
+for _, g in ipairs { { 15, 28 }, { 16, 28 }, { 3, 4 }, { 4, 6 } } do
+  local sh = shell.globe { ntheta = g[1], nphi = g[2], dt = 1e-2 }
+  local th, X, R = sh.theta0, sh.x, sh.R
+  local function polar(v) return math.acos(math.max(-1, math.min(1, -X[v][3] / R))) end
+  local worst, equator, before, mirror = 0, 0, {}, {}
+  for i = 1, sh.ns do
+    local want = (polar(sh.a[i]) + polar(sh.b[i])) / 2
+    worst = math.max(worst, math.abs(th[i] - want))
+    if th[i] == math.pi / 2 then equator = equator + 1 end
+    before[i] = th[i]
+    local key = sh.kind[i] .. ":" .. ("%.9f"):format(math.min(th[i], math.pi - th[i]))
+    mirror[key] = (mirror[key] or 0) + (th[i] < math.pi / 2 and 1 or th[i] > math.pi / 2 and -1 or 0)
+  end
+  local unpaired = 0
+  for _, d in pairs(mirror) do if d ~= 0 then unpaired = unpaired + 1 end end
+  sh.pressure = 0.1
+  sh:run { tmax = 5, steady = false }
+  local same = #th == sh.ns
+  for i = 1, sh.ns do same = same and th[i] == before[i] end
+  T.ok(worst < 1e-12 and equator == g[2] and unpaired == 0 and same,
+    ("s.theta0 on %d x %d: the rest sphere's polar angles (off by %.1e), %d springs at pi/2 (want %d), mirrors paired (%d not), fixed after a run"):format(
+      g[1], g[2], worst, equator, g[2], unpaired))
+  T.raises(function() sh.theta0[1] = 0 end, "theta0 is read-only", ("s.theta0 is read-only (%d x %d)"):format(g[1], g[2]))
+end
 T.raises(function() s.K.x = 1 end, "integer", "non-integer index")
 s.K[5] = 0.5
 T.ok(s.K[5] == 0.5 and s:fraction("lat") == 1 / 392, "write K; excited fraction")

@@ -334,7 +334,7 @@ static const char *const shell_fields[] = {
     "t", "pressure", "dt", "zeta", "m", "steps", "integrator", "fix_drift", "angle", "exact_angle", "threads", "nv",
     "ns", "nrings", "nphi", "ntheta", "R", "nquad", "ntri", "npolar", "force_evals", "vtol", "settle", "last_switch",
     "south", "north", "rtol", "atol", "K", "l0", "K0", "curvature", "length", "strain", "tension", "kind", "circle",
-    "index", "a", "b", "x", "v", "force", NULL};
+    "index", "theta0", "a", "b", "x", "v", "force", NULL};
 
 static char **cands;
 static int ncands, capcands, cand_next;

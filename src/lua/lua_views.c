@@ -11,11 +11,11 @@
 #include <string.h>
 
 enum view_field {
-    V_K, V_L0, V_K0, V_CURV, V_LEN, V_STRAIN, V_TENSION, V_KIND, V_CIRCLE, V_INDEX,
+    V_K, V_L0, V_K0, V_CURV, V_LEN, V_STRAIN, V_TENSION, V_KIND, V_CIRCLE, V_INDEX, V_THETA0,
     V_SA, V_SB, V_POS, V_VEL, V_FORCE, V_COUNT
 };
 static const char *const view_names[V_COUNT] = {
-    "K", "l0", "K0", "curvature", "length", "strain", "tension", "kind", "circle", "index",
+    "K", "l0", "K0", "curvature", "length", "strain", "tension", "kind", "circle", "index", "theta0",
     "a", "b", "x", "v", "force"};
 
 typedef struct lview {
@@ -54,6 +54,20 @@ static void push_vec3(lua_State *L, const double *p)
     }
 }
 
+/* The polar angle of spring i's middle on the ground-state sphere, from
+ * the south pole as the paper counts (0 south, pi north), in radians: a
+ * ring's angle pi (j+1)/ntheta, or a meridian's spring midway between its
+ * ends' rings, pi (i+1/2)/ntheta. A function of the topology only, so a
+ * rule that picks a band of latitudes by it picks the same springs at any
+ * time of any run. Written as pi times m/(2 ntheta), a fraction of
+ * integers: the spring at the equator is pi/2 to the bit, and a rule's
+ * "theta0 > math.pi / 2" leaves it out on every machine. */
+static double rest_polar_angle(const as_shell *s, int i)
+{
+    int m = s->kind[i] == AS_LAT ? 2 * (s->circle[i] + 1) : 2 * s->index[i] + 1;
+    return M_PI * ((double)m / (2.0 * s->globe.ntheta));
+}
+
 static int l_view_index(lua_State *L)
 {
     lview *w = check_view(L, 1);
@@ -75,6 +89,7 @@ static int l_view_index(lua_State *L)
     case V_KIND: lua_pushstring(L, s->kind[i] == AS_LAT ? "lat" : "long"); break;
     case V_CIRCLE: lua_pushinteger(L, s->circle[i] + 1); break;
     case V_INDEX: lua_pushinteger(L, s->index[i] + 1); break;
+    case V_THETA0: lua_pushnumber(L, rest_polar_angle(s, i)); break;
     case V_SA: lua_pushinteger(L, s->sa[i] + 1); break;
     case V_SB: lua_pushinteger(L, s->sb[i] + 1); break;
     case V_POS: push_vec3(L, s->x + 3 * i); break;
