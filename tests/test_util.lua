@@ -157,6 +157,19 @@ do
   rec:close()
   T.ok((T.read(tmp .. "/rows.csv") or ""):find("\n1,2\n$"), "the good row is written")
 end
+-- a NaN cell (a diverged run's last row) is "nan" whatever its sign bit,
+-- as on the result line, in a recorder's rows and in write_rows' rows
+do
+  local nan, pnan = 0 / 0, -(0 / 0)
+  local rec = shell.output.csv(tmp .. "/nan.csv", { { "t", "time" }, { "A", "area" }, { "V", "volume" } })
+  rec:row { t = 1, A = nan, V = pnan }
+  rec:row { t = 2, A = math.huge, V = -math.huge }
+  rec:close()
+  shell.output.write_rows(tmp .. "/nanrows.csv", { { t = 1, A = nan, V = pnan } }, { "t", "A", "V" })
+  local a, b = T.read(tmp .. "/nan.csv") or "", T.read(tmp .. "/nanrows.csv") or ""
+  T.ok(a:find("\n1,nan,nan\n2,inf,%-inf\n$") and b == "t,A,V\n1,nan,nan\n",
+    ("CSV rows: every NaN as nan, overflows as inf and -inf (%q, %q)"):format(a:match("[^\n]*\n[^\n]*\n$") or a, b))
+end
 -- a full device: the error names the path and the system's reason; the
 -- device stays a device
 local ok, err = pcall(function() local x = util.open("/dev/full"); x:write(("x"):rep(100000)); x:close() end)

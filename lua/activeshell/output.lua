@@ -3,6 +3,14 @@
 -- never half-written) and the one-line result.
 local O = {}
 
+-- A number for a CSV cell: a NaN with its sign bit cleared, so that
+-- printf writes "nan", never "-nan" (0/0 has the bit set), as the result
+-- line does (util.result_line)
+local function cell(v)
+  if v ~= v then return math.abs(v) end
+  return v
+end
+
 local util = require "activeshell.util"
 
 -- O.unlike_record(text, mark) -> nil when text begins with the mark.bytes
@@ -106,7 +114,7 @@ function O.csv(path, columns, opts)
     end
     local vals = {}
     for i, n in ipairs(names) do
-      vals[i] = v[n]
+      vals[i] = cell(v[n])
       if tonumber(vals[i]) == nil then
         util.error(("output '%s': column '%s' of row %d must be a number (got %s)"):format(path, n, self.rows + 1,
           type(vals[i])), { path = path })
@@ -137,7 +145,7 @@ function O.csv(path, columns, opts)
     local h1, h2, pos = text:match("^([^\n]*)\n([^\n]*)\n()")
     if h1 ~= header[1] or h2 ~= header[2] then return nil end
     local vals = {}
-    for i, n in ipairs(names) do vals[i] = tonumber(v[n]) or 0 / 0 end
+    for i, n in ipairs(names) do vals[i] = cell(tonumber(v[n]) or 0 / 0) end
     local kept
     if cut then
       -- (the rows print the first column with 10 digits: within that of v's, at v)
@@ -245,7 +253,7 @@ function O.write_rows(path, rows, columns)
     for i, c in ipairs(columns) do
       local v = r[c]
       if math.type(v) == "integer" then vals[i] = tostring(v)
-      elseif type(v) == "number" then vals[i] = ("%.10g"):format(v)
+      elseif type(v) == "number" then vals[i] = ("%.10g"):format(cell(v))
       else vals[i] = v == nil and "" or util.csv_field(v) end
     end
     f:write(table.concat(vals, ","), "\n")
