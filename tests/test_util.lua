@@ -151,7 +151,14 @@ end
 -- a recorder's row names what is wrong with it
 do
   local rec = shell.output.csv(tmp .. "/rows.csv", { { "t", "time" }, { "A", "area" } })
-  T.raises(function() rec:row { t = 1 } end, "column 'A' of row 1 must be a number (got nil)", "a row without a column names it")
+  T.raises(function() rec:row { t = 1 } end, "column 'A' of row 1 must be a number (got nil; the row has t)", "a row without a column names it")
+  -- a slip of a column's name: the row's names and the nearest, at the
+  -- script's line, a usage error (it said "(got nil)", no place, exit 1)
+  local ok, e = pcall(function() rec:row { t = 1, a = 2 } end)
+  local here = debug.getinfo(1, "S").short_src
+  T.ok(not ok and util.is_error(e) and e.exit == 2 and tostring(e):find(here .. ":%d+: output '.-rows.csv': column 'A' of row 1 must be a number %(got nil; did you mean 'a'%? the row has a, t%)$") ~= nil,
+    ("a row with a slip of a column's name: the place, the nearest, the row's names, exit 2 (%s)"):format(tostring(e)))
+  T.raises(function() rec:row { t = 1, A = "x" } end, 'column \'A\' of row 1 must be a number (got string "x")', "a row's text value is shown")
   T.raises(function() rec:row(5) end, "a row is a table of the columns (got number)", "a row that is not a table is named")
   rec:row { t = 1, A = 2 }
   rec:close()

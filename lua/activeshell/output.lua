@@ -108,16 +108,24 @@ function O.csv(path, columns, opts)
   local line_fmt = table.concat(fmt, ",") .. "\n"
   function rec.row(self, v)
     util.colon("rec:row", self, rec)
-    if not f then util.error(("output '%s': a row after the file was closed"):format(path), { path = path }) end
-    if type(v) ~= "table" then
-      util.error(("output '%s': a row is a table of the columns (got %s)"):format(path, type(v)), { path = path })
-    end
+    -- a script's mistake, refused at its line (exit 2)
+    local function refuse(msg) util.usage(util.where() .. ("output '%s': "):format(path) .. msg, { path = path }) end
+    if not f then util.error(("%soutput '%s': a row after the file was closed"):format(util.where(), path), { path = path }) end
+    if type(v) ~= "table" then refuse(("a row is a table of the columns (got %s)"):format(type(v))) end
     local vals = {}
     for i, n in ipairs(names) do
       vals[i] = cell(v[n])
       if tonumber(vals[i]) == nil then
-        util.error(("output '%s': column '%s' of row %d must be a number (got %s)"):format(path, n, self.rows + 1,
-          type(vals[i])), { path = path })
+        local why = util.describe(v[n])
+        if v[n] == nil then -- a slip of the column's name: the row's names, and the nearest
+          local has = {}
+          for k in pairs(v) do if type(k) == "string" then has[#has + 1] = k end end
+          table.sort(has)
+          local near = util.nearest(n, has)
+          why = ("nil; %sthe row has %s"):format(near and ("did you mean '%s'? "):format(near) or "",
+            #has > 0 and table.concat(has, ", ") or "no names")
+        end
+        refuse(("column '%s' of row %d must be a number (got %s)"):format(n, self.rows + 1, why))
       end
     end
     local line = line_fmt:format(table.unpack(vals))
