@@ -723,7 +723,7 @@ done
 # (a wrong name exit 2, data with nothing to draw exit 1; it said "plot:
 # series: no column Area", no place, no list)
 printf 't,A,AR\n1,100,1.1\n2,200,1.2\n' > $tmp/ser.csv; printf 't,A,AR\n' > $tmp/ser0.csv
-printf 't,A,status\n1,2,steady\n' > $tmp/sert.csv
+printf 't,A,status\n1,2,steady\n' > $tmp/sert.csv; printf 'frames 15 28\nframe 1 2 3 4\n1 2 3\n' > $tmp/cut.frames
 for call in "2|shell.plot.series{csv = '$tmp/ser.csv', y = {'A', 'Area'}}|plot.series: no column 'Area' in csv '$tmp/ser.csv' (did you mean 'A'? it has t, A, AR)" \
     "2|shell.plot.series{csv = '$tmp/ser.csv', y = 'A', y2 = 'Ar'}|plot.series: no column 'Ar' in csv '$tmp/ser.csv' (did you mean 'AR'? it has t, A, AR)" \
     "2|shell.plot.series{csv = '$tmp/ser.csv', x = 'time'}|plot.series: no column 'time' in csv '$tmp/ser.csv' (did you mean 't'? it has t, A, AR)" \
@@ -737,13 +737,22 @@ for call in "2|shell.plot.series{csv = '$tmp/ser.csv', y = {'A', 'Area'}}|plot.s
     "2|local s = shell.globe{} shell.plot.recorder(s) s:plot{y = 'Volume'}|plot.series: no column 'Volume' in the recorder's series (did you mean 'V'? it has A, AR, D, KE, R_eq, V, asym, drift, f_lat, f_long, p, t, vmax)" \
     "1|shell.plot.series{csv = '$tmp/ser0.csv', y = 'A'}|plot.series: column 't' of csv '$tmp/ser0.csv' has nothing to draw: it has no rows" \
     "1|shell.plot.series{csv = '$tmp/sert.csv', y = 'status'}|plot.series: column 'status' of csv '$tmp/sert.csv' has nothing to draw: its values are not numbers (the first is string \"steady\")" \
-    "1|shell.plot.series{csv = '$tmp/none.csv', y = 'A'}|plot.series: csv '$tmp/none.csv': cannot open: No such file or directory"; do
+    "1|shell.plot.series{csv = '$tmp/none.csv', y = 'A'}|plot.series: csv '$tmp/none.csv': cannot open: No such file or directory" \
+    "1|shell.plot.read_frames('$tmp/ser.csv')|plot: '$tmp/ser.csv' is not a frames file (its first line is not \"frames NTHETA NPHI\")" \
+    "1|shell.plot.read_frames('$tmp/cut.frames')|plot: frames '$tmp/cut.frames': frame 1 has 3 coordinates, not 3 x 394"; do
     code=${call#*|}; want=${code#*|}; code=${code%%|*}; rc_want=${call%%|*}
     printf 'local shell = require "activeshell"\n\n%s\n' "$code" > $tmp/wrong.lua
     $AS $tmp/wrong.lua > $tmp/wrong.out 2>&1; rc=$?
     [ $rc = $rc_want ] && [ "$(wc -l < $tmp/wrong.out)" = 1 ] && [ "$(cat $tmp/wrong.out)" = "activeshell: $tmp/wrong.lua:3: $want" ] && [ ! -e series.png ]
-    ok $? "a series plot's wrong column or data: one line at its place, exit $rc_want (rc=$rc): $(head -1 $tmp/wrong.out)"
+    ok $? "a plot's wrong column, data or file: one line at its place, exit $rc_want (rc=$rc): $(head -1 $tmp/wrong.out)"
 done
+if command -v gnuplot > /dev/null; then # a style gnuplot does not know: its own message, at the script's line
+    printf 'local shell = require "activeshell"\n\nshell.plot.series{csv = "%s", with = "wiggles", out = "%s"}\n' $tmp/ser.csv $tmp/w.png > $tmp/wrong.lua
+    $AS $tmp/wrong.lua > $tmp/wrong.out 2>&1; rc=$?
+    [ $rc = 1 ] && [ "$(wc -l < $tmp/wrong.out)" = 1 ] && grep -q "^activeshell: $tmp/wrong.lua:3: plot: gnuplot failed (script kept in .*): .*" $tmp/wrong.out && [ ! -e $tmp/w.png ]
+    ok $? "a series gnuplot refuses: one line at the script's line, exit 1, no picture (rc=$rc): $(head -1 $tmp/wrong.out)"
+    kept=$(sed -n 's/.*(script kept in \([^)]*\.gp\)).*/\1/p' $tmp/wrong.out); [ -n "$kept" ] && rm -f "$kept"
+fi
 # a sweep whose points all fail says so and exits 1 (every job's status
 # was echo's, so it exited 0 with rows of status=missing)
 printf 'error("boom")\n' > $tmp/fails.lua

@@ -24,6 +24,8 @@ P.colors = { rest = "#3a3a3a", soft = "#d62728", stiff = "#1f5fbf", virtual = "#
 P.labels = { rest = "resting (K = K_{eq})", soft = "softened (K < K_{eq})", stiff = "stiffened (K > K_{eq})" }
 
 local function fail(msg) util.error("plot: " .. msg) end
+-- a file that cannot be read as what it should be, at the script's line
+local function bad_file(path, msg) util.error(util.where() .. "plot: " .. msg, { path = path }) end
 local check, strict = util.check, util.strict_options
 
 -- The options of a wireframe panel (P.wire), and of the pictures made of
@@ -87,7 +89,7 @@ function P.run(script)
     -- it with a caret; its last line says what is wrong and where
     local last = ""
     for line in msg:gmatch("[^\n]+") do if line:find("%S") then last = line end end
-    fail(("gnuplot failed (script kept in %s): %s"):format(path, last:gsub("^%s+", ""):sub(1, 500)))
+    util.error(("%splot: gnuplot failed (script kept in %s): %s"):format(util.where(), path, last:gsub("^%s+", ""):sub(1, 500)))
   end
   os.remove(path)
   return msg
@@ -266,18 +268,18 @@ end
 function P.read_frames(path)
   util.check_input(path, "frames") -- a FIFO is refused, never opened
   local f = io.open(path)
-  if not f then fail("cannot read frames " .. path) end
+  if not f then bad_file(path, ("cannot read frames '%s'"):format(path)) end
   local head = f:read("l") or ""
   local nt, np = head:match("^frames (%d+) (%d+)$")
   nt, np = math.tointeger(tonumber(nt)), math.tointeger(tonumber(np))
-  if not nt or not np then f:close(); fail(path .. " is not a frames file") end
+  if not nt or not np then f:close(); bad_file(path, ("'%s' is not a frames file (its first line is not \"frames NTHETA NPHI\")"):format(path)) end
   local made, topo = pcall(P.topology_of, nt, np)
-  if not made then f:close(); fail(("frames '%s': no network of %d x %d: %s"):format(path, nt, np, tostring(topo))) end
+  if not made then f:close(); bad_file(path, ("frames '%s': no network of %d x %d: %s"):format(path, nt, np, tostring(topo))) end
   local out = {}
   -- a file cut short or changed by hand: one line naming the frame
   local function bad(why)
     f:close()
-    util.error(("plot: frames '%s': frame %d %s"):format(path, #out + 1, why), { path = path })
+    bad_file(path, ("frames '%s': frame %d %s"):format(path, #out + 1, why))
   end
   while true do
     local l = f:read("l")
@@ -644,7 +646,7 @@ end
 function P.read_csv(path)
   util.check_input(path, "csv") -- a FIFO is refused, never opened
   local f = io.open(path)
-  if not f then fail("cannot read " .. path) end
+  if not f then bad_file(path, ("cannot read csv '%s'"):format(path)) end
   local text = f:read("a") or ""
   f:close()
   -- the leading comment lines ("#"), then the records (a quoted field may
