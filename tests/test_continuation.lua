@@ -156,6 +156,37 @@ do
   T.ok(same_run(a, c), ("two period hooks of one period installed again in the other order: each its own marks (p %.17g, %.17g)"):format(
     c.pressure, a.pressure))
 end
+-- Closures of one line (one origin), period hooks of one period, each
+-- with its own t0 and its own factor (an upvalue), installed again in
+-- every order of the three, at both points, bare and inside any= (with an
+-- at= that never comes): each keeps its own t0 and marks. They paired by
+-- order, and an order other than the first swapped their marks (the same
+-- pressure at the end, another hash).
+do
+  local base = prepared("exp")
+  local p = dir .. "/loop_base.ckpt"
+  base:save(p)
+  local t0 = base.t
+  local orders = { { 1, 2, 3 }, { 1, 3, 2 }, { 2, 1, 3 }, { 2, 3, 1 }, { 3, 1, 2 }, { 3, 2, 1 } }
+  for _, point in ipairs { "after_step", "before_force" } do
+    for _, nested in ipairs { false, true } do
+      local function loop(order)
+        return { install = function(_, s)
+          for _, k in ipairs(order) do
+            local trig = { period = 0.5, t0 = t0 + 0.1 * k }
+            if nested then trig = { any = { trig, { at = 1e9 } } } end
+            s:on(point, function(sh) sh.pressure = sh.pressure * (1 + k * 1e-3) end, trig)
+          end
+        end }
+      end
+      for i, order in ipairs(orders) do
+        local a, c = split_at(p, loop(orders[1]), loop(order), t0 + 2.05, t0 + 6)
+        T.ok(same_run(a, c), ("%s period hooks of one line%s installed again in the order %s: each its own marks (hash %s, %s)"):format(
+          point, nested and " (inside any)" or "", table.concat(order, ""), c:hash(), a:hash()))
+      end
+    end
+  end
+end
 -- A hook another shell's callback removes leaves a removed hook in its
 -- shell's file: while its shell is not running (the other shell's run
 -- between this one's), and while it runs the outer run (its own hook runs

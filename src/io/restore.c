@@ -52,6 +52,19 @@ static int same_trigger(const as_trigger *a, const as_trigger *b)
     return same_trigger(a->a, b->a) && same_trigger(a->b, b->b);
 }
 
+/* The same trigger with the same times, a period's t0 included (the
+ * pairing's first pass): a period given its own t0 (closures a loop
+ * installs on one line, each its t0) keeps it on a resumed run, whatever
+ * the order it is installed in again; one whose t0 defaulted to its
+ * install time then has the resume's and pairs in order. same_trigger
+ * leaves a period's t0 out, as a watch's is checked by it. */
+static int same_times(const as_trigger *a, const as_trigger *b)
+{
+    if (!a || !b) return a == b;
+    if (a->kind == AS_TRIG_PERIOD && a->t0 != b->t0) return 0;
+    return same_trigger(a, b) && same_times(a->a, b->a) && same_times(a->b, b->b);
+}
+
 /* A PERIOD trigger's t0 defaults to the time it was made, so the saved one
  * is put back with its phase. */
 static void copy_trigger_state(as_trigger *to, const as_trigger *from)
@@ -114,24 +127,26 @@ static int one_group(const pairing *p, int i, int m, int by_origin)
 }
 
 /* One round over the hooks still unpaired: first those with the same
- * times (the first such saved one not taken, wherever it is: a script may
- * install them in another order), then the rest, each between the pairs
+ * times, a period's own t0 included (the first such saved one not taken,
+ * wherever it is: a script may install them in another order), then
+ * those with the same times but a period's t0 (as before that first pass),
+ * then the rest, each between the pairs
  * made in its group (one_group), in order, by the first whose times
  * differ (a hook whose saved partner is gone starts afresh rather than
  * take the next one's times). */
 static void pair_round(pairing *p, int by_origin)
 {
     const stash *st = p->st;
-    for (int pass = 0; pass < 2; pass++)
+    for (int pass = 0; pass < 3; pass++)
         for (int i = 0; i < p->n; i++) {
             if (p->match[i] >= 0) continue;
             int from = 0, end = st->nh;
-            for (int m = i - 1; pass == 1 && m >= 0; m--)
+            for (int m = i - 1; pass == 2 && m >= 0; m--)
                 if (p->match[m] >= 0 && one_group(p, i, m, by_origin)) {
                     from = p->match[m] + 1;
                     break;
                 }
-            for (int m = i + 1; pass == 1 && m < p->n; m++)
+            for (int m = i + 1; pass == 2 && m < p->n; m++)
                 if (p->match[m] >= 0 && one_group(p, i, m, by_origin)) {
                     end = p->match[m];
                     break;
@@ -142,7 +157,8 @@ static void pair_round(pairing *p, int by_origin)
             for (int k = from; k < end; k++) {
                 const saved_hook *h = &st->h[k];
                 if (p->taken[k] || !same_key(h, p->live[i]) || !origins_allow(p, i, k, by_origin) ||
-                    (pass == 0 && !same_trigger(h->trigger, p->live[i]->trigger)))
+                    (pass == 0 && !same_times(h->trigger, p->live[i]->trigger)) ||
+                    (pass == 1 && !same_trigger(h->trigger, p->live[i]->trigger)))
                     continue;
                 p->match[i] = k, p->taken[k] = 1;
                 break;
