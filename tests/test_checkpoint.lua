@@ -330,4 +330,26 @@ do
   T.ok(agree, "unsaveable agrees with encode at the same depth, each side of the limit")
 end
 
+-- Closures of one line carry their own values in their origin (a loop's
+-- twins); a hook's latest life is still by its place: a callback that
+-- installs two such closures each step (each with the step's number) and
+-- removes them the next leaves the last pair's removed states, not one
+-- pair a step
+do
+  local s = shell.globe { ntheta = 4, nphi = 6, dt = 0.02 }
+  local ids = {}
+  s:on("after_step", function(sh)
+    for _, id in ipairs(ids) do sh:remove(id) end
+    ids = {}
+    local n = sh.steps
+    for k = 1, 2 do ids[k] = sh:on("after_step", function() return n + k end) end
+  end, { name = "churn" })
+  s:run { max_steps = 100, steady = false }
+  s:save(path .. ".churn")
+  local c = shell.load(path .. ".churn")
+  os.remove(path .. ".churn")
+  local pending = c:pending_hooks()
+  T.ok(pending and pending <= 5, ("closures of one line installed and removed each step: their removed states by place, the latest life (%s waiting, at most churn, the last pair and its removed one)"):format(tostring(pending)))
+end
+
 T.done()

@@ -187,6 +187,43 @@ do
     end
   end
 end
+-- Closures of one line with the same trigger (every=10), told apart by
+-- their own values alone (a name and a time, upvalues), each removing
+-- itself at its own time: split after one and after two removed
+-- themselves, installed again in every order of the three (a loop over
+-- pairs): the removed ones stay removed, the live ones run on. They paired
+-- by order, and another order removed the wrong closures again.
+do
+  local base = prepared("exp")
+  local p = dir .. "/alike_base.ckpt"
+  base:save(p)
+  local t0 = base.t
+  local until_t = { a = 1.1, b = 2.3, c = 3.7 }
+  local orders = { "abc", "acb", "bac", "bca", "cab", "cba" }
+  local function alike(order)
+    return { install = function(_, s)
+      local due = {} -- the live closures' factors, applied by name (their order would round otherwise)
+      for name in order:gmatch(".") do
+        local stop, factor, id = t0 + until_t[name], 1 + name:byte() * 1e-6
+        id = s:on("after_step", function(sh)
+          due[name] = factor
+          if sh.t > stop then sh:remove(id) end
+        end, { every = 10 })
+      end
+      s:on("after_step", function(sh)
+        for _, name in ipairs { "a", "b", "c" } do sh.pressure = sh.pressure * (due[name] or 1) end
+        due = {}
+      end, { every = 10, name = "apply" })
+    end }
+  end
+  for _, cut in ipairs { 2, 3 } do
+    for _, order in ipairs(orders) do
+      local a, c = split_at(p, alike("abc"), alike(order), t0 + cut, t0 + 6)
+      T.ok(same_run(a, c), ("closures of one line told by their values, split after %d removed themselves, installed again as %s: the uninterrupted hash (%s, %s)"):format(
+        cut - 1, order, c:hash(), a:hash()))
+    end
+  end
+end
 -- A hook another shell's callback removes leaves a removed hook in its
 -- shell's file: while its shell is not running (the other shell's run
 -- between this one's), and while it runs the outer run (its own hook runs

@@ -9,6 +9,7 @@
 #include "lua_shell.h"
 
 #include <lua.h>
+#include <stdint.h>
 
 #define SHELL_MT "activeshell.shell"
 #define VIEW_MT "activeshell.view"
@@ -33,6 +34,7 @@ typedef struct lcallback {
     lua_State *main;
     int ref;
     char what[48];
+    uint64_t print;  /* a hook's own values when it was installed (as_lua_upvalue_print) */
 } lcallback;
 
 /* lua_callbacks.c: a Lua function as a C callback (NULL when there is no
@@ -43,6 +45,18 @@ lcallback *as_lua_new_callback(lua_State *L, lshell *ls, int fn_index, const cha
 /* "file:line@file:line": where the function is defined, and where s:on
  * was called; "" for a C function */
 void as_lua_function_origin(lua_State *L, int fn_index, char *out, size_t len);
+/* Closures of one line (a loop's): where the shell has a Lua hook of that
+ * origin already, "#" and 8 hex digits of the new one's print end the
+ * origin, and that of each such hook that has none yet (its own print).
+ * The print (as_lua_upvalue_print, taken at the install) hashes the
+ * function's upvalues that are numbers, strings or booleans (the loop's
+ * variable), the rest by type. A resumed run's closures installed in
+ * another order (a loop over pairs) then keep their own states (they
+ * swapped them, a removed one's too); a hook alone on its line keeps the
+ * plain origin, so a value that differs between a run and its resume (a
+ * file name) changes nothing. */
+uint64_t as_lua_upvalue_print(lua_State *L, int fn_index);
+void as_lua_tell_closures(lshell *ls, uint64_t print, char *origin, size_t len);
 /* A thread's hook as lua_sethook takes it, kept to be put back: a
  * callback's budget or a run sets its own over the one it found (an outer
  * callback's budget) */

@@ -10,6 +10,7 @@
 
 #include <lauxlib.h>
 #include <lua.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -40,6 +41,7 @@ lcallback *as_lua_new_callback(lua_State *L, lshell *ls, int fn_index, const cha
         return NULL;
     }
     cb->owner = ls;
+    cb->print = 0;
     lua_pushthread(L);
     lua_rawgeti(L, LUA_REGISTRYINDEX, LUA_RIDX_MAINTHREAD);
     cb->main = lua_tothread(L, -1);
@@ -73,6 +75,45 @@ static void chunk_name(const lua_Debug *ar, char *out, size_t len)
     }
 }
 
+/* FNV-1a 64, one more run of bytes into h (as_checksum's, taken in parts) */
+static uint64_t fnv_more(uint64_t h, const void *data, size_t len)
+{
+    const unsigned char *b = data;
+    for (size_t i = 0; i < len; i++) h = (h ^ b[i]) * 0x100000001b3ULL;
+    return h;
+}
+
+/* The closure's own values, for its origin: a hash of its upvalues that are
+ * numbers, strings or booleans (the loop's variable a closure captures),
+ * each with its place and type; the others (tables, functions, the shell)
+ * count by their type alone. 0 when it has none of the three: closures of
+ * one line are then told apart by their order alone. */
+static uint64_t upvalue_print(lua_State *L, int fn_index)
+{
+    uint64_t h = 0xcbf29ce484222325ULL;
+    int scalars = 0;
+    for (int i = 1; lua_getupvalue(L, fn_index, i); i++) {
+        int t = lua_type(L, -1);
+        unsigned char tag = (unsigned char)(t == LUA_TNUMBER && lua_isinteger(L, -1) ? 'i' : 'a' + t);
+        h = fnv_more(h, &tag, 1);
+        if (t == LUA_TNUMBER) {
+            lua_Integer n = lua_tointeger(L, -1);
+            lua_Number x = lua_tonumber(L, -1);
+            h = tag == 'i' ? fnv_more(h, &n, sizeof n) : fnv_more(h, &x, sizeof x);
+        } else if (t == LUA_TSTRING) {
+            size_t len;
+            const char *str = lua_tolstring(L, -1, &len);
+            h = fnv_more(fnv_more(h, &len, sizeof len), str, len);
+        } else if (t == LUA_TBOOLEAN) {
+            unsigned char b = (unsigned char)lua_toboolean(L, -1);
+            h = fnv_more(h, &b, 1);
+        }
+        scalars += t == LUA_TNUMBER || t == LUA_TSTRING || t == LUA_TBOOLEAN;
+        lua_pop(L, 1);
+    }
+    return scalars ? h : 0;
+}
+
 /* A hook's origin (as_add_hook_from), for the function at fn_index that
  * s:on is given: "file:line" of its definition, then "@file:line" of the
  * s:on call (the nearest Lua caller). The definition alone would not tell
@@ -82,7 +123,8 @@ static void chunk_name(const lua_Debug *ar, char *out, size_t len)
  * lines, wherever it is called from, so a resumed run that calls it from
  * elsewhere still has its origin (and a load then a save the file the run
  * wrote). Closures installed by one loop share an origin (their order
- * then pairs them). "" for a C function, which has no line of its own. */
+ * then pairs them, or their own values: as_lua_tell_closures). "" for a C
+ * function, which has no line of its own. */
 void as_lua_function_origin(lua_State *L, int fn_index, char *out, size_t len)
 {
     lua_Debug ar;
@@ -102,6 +144,32 @@ void as_lua_function_origin(lua_State *L, int fn_index, char *out, size_t len)
     int room = ((int)len - 26) / 2;
     if (room < 0) room = 0;
     snprintf(out, len, "%.*s:%d@%.*s:%d", room, def, line, room, call, at);
+}
+
+/* "#" and 8 hex digits of a function's own values after origin, where
+ * there is room and it has any */
+static void add_print(uint64_t print, char *origin, size_t len)
+{
+    size_t used = strlen(origin);
+    if (print && used + 10 <= len) snprintf(origin + used, len - used, "#%08llx", (unsigned long long)(print & 0xffffffffULL));
+}
+
+uint64_t as_lua_upvalue_print(lua_State *L, int fn_index) { return upvalue_print(L, lua_absindex(L, fn_index)); }
+
+void as_lua_tell_closures(lshell *ls, uint64_t print, char *origin, size_t len)
+{
+    size_t n = strlen(origin);
+    if (!n) return;
+    int twins = 0;
+    for (int i = 0; i < as_callback_count(ls->s); i++) {
+        as_callback *c = as_callback_at(ls->s, i);
+        if (c->type == AS_CB_WATCH || c->hook_fn != as_lua_hook_tramp || strncmp(c->origin, origin, n) ||
+            (c->origin[n] && c->origin[n] != '#'))
+            continue;
+        twins = 1;
+        if (!c->origin[n]) add_print(((lcallback *)c->ud)->print, c->origin, sizeof c->origin); /* the first of them */
+    }
+    if (twins) add_print(print, origin, len);
 }
 
 volatile int as_lua_error_status = 0;

@@ -548,6 +548,8 @@ static int l_on(lua_State *L)
         as_trigger_free(trig);
         return luaL_error(L, "not enough memory");
     }
+    cb->print = as_lua_upvalue_print(L, 3);
+    as_lua_tell_closures(ls, cb->print, origin, sizeof origin);
     return push_added(L, ls,
                       as_add_hook_from(ls->s, point, trig, as_lua_hook_tramp, cb, as_lua_free_callback, needs, name, origin),
                       trig, cb);

@@ -18,7 +18,8 @@
  * Only the latest life of a hook counts: a hook installed with the point,
  * name and trigger shape of a tombstone supersedes it (removed, then
  * installed again under that name), unless both have origins that differ
- * (another hook's code, as_add_hook_from), which also bounds a script that
+ * (another hook's code, as_add_hook_from; the closure's own values at
+ * the origin's end are left out of this), which also bounds a script that
  * installs and removes a hook each step to one tombstone. A script that
  * names a new hook each time is bounded by AS_TOMBSTONES_MAX, the newest
  * kept. Kept in id order, the order the hooks were installed. */
@@ -106,10 +107,22 @@ void as_tombstone_keep(as_shell *s, long long after_id, int point, const char *n
     insert(s, after_id, point, name, origin, trig);
 }
 
-/* Two origins that may name one hook: the same, or either none (unknown) */
+/* An origin's length without the closure's own values ("#" and 8 hex
+ * digits, as the Lua binding ends it): a hook installed again from the
+ * same place with other values (a step's number) is the same hook's
+ * next life, as before the values were in the origin. */
+static size_t place_length(const char *o)
+{
+    size_t n = strlen(o);
+    return n >= 9 && o[n - 9] == '#' && strspn(o + n - 8, "0123456789abcdef") == 8 ? n - 9 : n;
+}
+
+/* Two origins that may name one hook: the same place, or either none
+ * (unknown) */
 static int origins_agree(const char *a, const char *b)
 {
-    return !a[0] || !b[0] || !strcmp(a, b);
+    size_t la = place_length(a), lb = place_length(b);
+    return !a[0] || !b[0] || (la == lb && !memcmp(a, b, la));
 }
 
 void as_tombstone_supersede(as_shell *s, int point, const char *name, const char *origin, const as_trigger *trig)
