@@ -352,4 +352,50 @@ do
   T.ok(pending and pending <= 5, ("closures of one line installed and removed each step: their removed states by place, the latest life (%s waiting, at most churn, the last pair and its removed one)"):format(tostring(pending)))
 end
 
+-- A second signal's stop (src/app/signals.c raises {message =
+-- "interrupted!"} from a hook, also as a C function returns) passes through
+-- the library's pcalls as it is: a save's made it "file:line: interrupted!",
+-- taken for the save's failure (a periodic save in a run: stopped_by=
+-- checkpoint, found by the signal stress). Raised here by a return hook at
+-- each inner call, as the signal's hook does.
+do
+  local INT = setmetatable({ message = "interrupted!" }, { __tostring = function(e) return e.message end })
+  local function upvalue(f, name)
+    for i = 1, 200 do
+      local n, v = debug.getupvalue(f, i)
+      if n == name then return v end
+      if not n then return nil end
+    end
+  end
+  local function stopped_at(target, call)
+    debug.sethook(function()
+      if debug.getinfo(2, "f").func == target then debug.sethook(); error(INT, 0) end
+    end, "r")
+    local ok, err = pcall(call)
+    debug.sethook()
+    return not ok and err == INT, err
+  end
+  local s = shell.globe { ntheta = 4, nphi = 6 }
+  local file = path .. ".int"
+  s:save(file)
+  local c_save, core_load = upvalue(checkpoint.save_file, "c_save"), require("activeshell.core").load
+  local cases = {
+    { "s:save", c_save, function() s:save(file) end },
+    { "checkpoint.save", c_save, function() checkpoint.save(s, file, {}) end },
+    { "shell.load", core_load, function() shell.load(file) end },
+    { "checkpoint.load", core_load, function() checkpoint.load(file, {}) end },
+    { "checkpoint.decode", string.unpack, function() checkpoint.decode(checkpoint.encode { a = 1 }) end },
+    { "checkpoint.unsaveable", upvalue(checkpoint.unsaveable, "encode"), function() checkpoint.unsaveable({ 1 }, "v") end },
+  }
+  for _, c in ipairs(cases) do
+    local passed, err = stopped_at(c[2], c[3])
+    T.ok(c[2] and passed, ("a second signal's stop in %s passes on as it is (got %s)"):format(c[1], tostring(type(err) == "table" and err.message or err)))
+  end
+  -- an object's restore stopped by it
+  checkpoint.save(s, file, { { state = function() return 1 end, restore = function() end } })
+  local ok, err = pcall(checkpoint.load, file, { { install = function() end, restore = function() error(INT, 0) end } })
+  T.ok(not ok and err == INT, ("a second signal's stop in an object's restore passes on as it is (got %s)"):format(tostring(type(err) == "table" and err.message or err)))
+  os.remove(file)
+end
+
 T.done()

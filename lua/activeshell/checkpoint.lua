@@ -32,7 +32,7 @@ function C.load_file(path)
   end
   -- the core's message, without the position of this line (it is the
   -- library's, not the script's): one line, as the refusals above
-  local ok, s, extra = pcall(core.load, path)
+  local ok, s, extra = util.passed_on(pcall(core.load, path))
   if not ok then
     local msg = type(s) == "table" and s.message or tostring(s)
     util.error((msg:gsub("^[^\n]-checkpoint%.lua:%d+: ", "")), { path = type(path) == "string" and path or nil })
@@ -53,8 +53,8 @@ function C.save_file(s, path, extra)
   end
   util.check_path(tostring(path), "save")
   -- the C side's message is one line: raised as an error object, it
-  -- prints without a traceback
-  local ok, err = pcall(c_save, s, path, extra)
+  -- prints without a traceback (a second signal's stop passed on as it is)
+  local ok, err = util.passed_on(pcall(c_save, s, path, extra))
   -- at the script's line: the C side's place was this line of ours
   -- ("checkpoint.lua:57: save: ...")
   if not ok then
@@ -143,7 +143,7 @@ function C.unsaveable(v, where, depth, inside)
   util.check("checkpoint.unsaveable", "where", where, "string")
   local open = {}
   for t in pairs(inside or {}) do open[t] = true end
-  local ok, err = pcall(encode, v, {}, depth or 0, where, open)
+  local ok, err = util.passed_on(pcall(encode, v, {}, depth or 0, where, open))
   if ok then return nil end
   return (tostring(type(err) == "table" and err.message or err):gsub("^checkpoint: ", ""))
 end
@@ -151,7 +151,7 @@ end
 -- string.unpack, whose "data string too short" would reach the user
 -- with this file's name and line in it
 local function unpack(fmt, s, pos)
-  local ok, v, nxt = pcall(string.unpack, fmt, s, pos)
+  local ok, v, nxt = util.passed_on(pcall(string.unpack, fmt, s, pos))
   if not ok then fail(("malformed state data (cut short at byte %d)"):format(pos - 1)) end
   return v, nxt
 end
@@ -184,7 +184,7 @@ end
 -- error "checkpoint: malformed state data (...)".
 function C.decode(s)
   if type(s) ~= "string" or s:sub(1, #MAGIC) ~= MAGIC then fail("no state data (not written by checkpoint.save)") end
-  local ok, v, pos = pcall(decode, s, #MAGIC + 1, 0)
+  local ok, v, pos = util.passed_on(pcall(decode, s, #MAGIC + 1, 0))
   if not ok then
     local msg = tostring(v)
     if not msg:find("^checkpoint: ") then msg = "checkpoint: malformed state data (" .. msg .. ")" end
@@ -250,7 +250,7 @@ function C.load(path, objects, opts)
   local states = {}
   if extra ~= "" then
     -- the file named in the message: "checkpoint.load: 'PATH': malformed ..."
-    local ok, data = pcall(C.decode, extra)
+    local ok, data = util.passed_on(pcall(C.decode, extra))
     if not ok then
       util.error(("checkpoint.load: '%s': %s"):format(path, tostring(type(data) == "table" and data.message or data)
         :gsub("^checkpoint: ", "")), { path = path })
@@ -266,7 +266,7 @@ function C.load(path, objects, opts)
         util.error(("checkpoint.load: '%s' holds no state for object %s"):format(path, tostring(k)), { level = 2 })
       end
       -- a state the file holds is the file's problem: named with it
-      local ok, err = pcall(o.restore, o, states[k])
+      local ok, err = util.passed_on(pcall(o.restore, o, states[k]))
       if not ok then
         util.error(("checkpoint.load: '%s': the state of object %s: %s"):format(path, tostring(k), util.reason(err)),
           { path = path })

@@ -69,15 +69,11 @@ function P.verbosity(a)
   return (a and a.verbosity) or rawget(_G, "ACTIVESHELL_VERBOSITY") or 1
 end
 
--- The error a second SIGINT or SIGTERM raises to stop the Lua code
--- (src/app/signals.c: {message = "interrupted!"}): a pcall of the run's
--- own (a row, a sync, a save) passes it on, never taking it for that
--- call's failure (a second SIGINT during a periodic save ended the run
--- "stopped" by the checkpoint, its result line printed)
-local function passed_on(ok, err)
-  if not ok and type(err) == "table" and rawget(err, "message") == "interrupted!" then error(err, 0) end
-  return ok, err
-end
+-- The error a second SIGINT or SIGTERM raises to stop the Lua code: a
+-- pcall of the run's own (a row, a sync, a save) passes it on, never
+-- taking it for that call's failure (a second SIGINT during a periodic
+-- save ended the run "stopped" by the checkpoint, its result line printed)
+local passed_on = util.passed_on
 
 -- The t0 of a row hook (period, from origin: the time the uninterrupted
 -- run installed it) put on a resumed shell: its marks not yet recorded.

@@ -42,6 +42,18 @@ function U.error(msg, fields)
   error(setmetatable(e, U.Error), 0)
 end
 
+-- The error a second SIGINT or SIGTERM raises to stop the Lua code
+-- (src/app/signals.c: {message = "interrupted!"}, raised by a hook, also
+-- as a C function returns). U.passed_on(pcall(...)) passes it on as it
+-- is; a pcall of the library's that made its own message of it (a save's
+-- "file:line: interrupted!") had it taken for that call's failure: a
+-- periodic save in a run stopped "stopped_by=checkpoint".
+function U.is_interrupt(err) return type(err) == "table" and rawget(err, "message") == "interrupted!" end
+function U.passed_on(ok, ...)
+  if not ok and U.is_interrupt((...)) then error((...), 0) end
+  return ok, ...
+end
+
 -- U.usage(message): an error in the script's arguments or options.
 function U.usage(msg, fields)
   local f = { usage = true }
