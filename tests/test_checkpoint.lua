@@ -396,6 +396,22 @@ do
   local ok, err = pcall(checkpoint.load, file, { { install = function() end, restore = function() error(INT, 0) end } })
   T.ok(not ok and err == INT, ("a second signal's stop in an object's restore passes on as it is (got %s)"):format(tostring(type(err) == "table" and err.message or err)))
   os.remove(file)
+  -- and in paper.run's own reads of a resume='s file (what out= held at
+  -- the save: the stop was swallowed there and the run went on)
+  local ck, csv = path .. ".run", path .. ".csv"
+  local function args(more)
+    local list = { "p=0.05", "dt=0.01", "checkpoint=" .. ck, "out=" .. csv }
+    for _, m in ipairs(more) do list[#list + 1] = m end
+    return shell.paper.args({}, list)
+  end
+  local a1 = args { "tmax=502" }
+  shell.paper.run("model1", shell.models.model1 { chi_c = a1.chi_c }, a1)
+  local a2 = args { "tmax=504", "resume=" .. ck }
+  local passed, got = stopped_at(core_load, function() shell.paper.run("model1", shell.models.model1 { chi_c = a2.chi_c }, a2) end)
+  T.ok(passed, ("a second signal's stop in paper.run's read of resume='s file passes on as it is (got %s)"):format(
+    tostring(type(got) == "table" and got.message or got)))
+  collectgarbage()
+  for _, f in ipairs { ck, ck .. ".lock", csv, csv .. ".tmp" } do os.remove(f) end
 end
 
 T.done()

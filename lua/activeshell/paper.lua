@@ -118,7 +118,7 @@ local function prepare(o, strict, from)
   -- the core's refusal of a bad network or integrator: one line, without
   -- the position of the line here (the library's, not the script's)
   local function globe()
-    local made, s = pcall(core.globe, gdef)
+    local made, s = util.passed_on(pcall(core.globe, gdef))
     if not made then util.misuse("paper.prepare: %s", (tostring(s):gsub("^[^\n]-paper%.lua:%d+: ", ""))) end
     return s
   end
@@ -527,7 +527,7 @@ function P.run(name, rule, a, setup)
     -- a run without out=, nil for a file older than the record
     local mark
     if has_tmp or whole then
-      local loaded, _, states = pcall(ckpt.load, a.resume)
+      local loaded, _, states = util.passed_on(pcall(ckpt.load, a.resume))
       local paper_state = loaded and type(states) == "table" and type(states.paper) == "table" and states.paper or {}
       local m = paper_state.out
       if m == false then
@@ -604,13 +604,13 @@ function P.run(name, rule, a, setup)
     local states
     -- the watches' states once setup has installed its own too (a watch
     -- of setup's made the load refuse every such file: 2 saved, 1 installed)
-    local loaded, got, st_or = pcall(ckpt.load, a.resume, { rule }, { watches = false })
+    local loaded, got, st_or = util.passed_on(pcall(ckpt.load, a.resume, { rule }, { watches = false }))
     local preparing
     if not loaded then
       -- a state saved without a model script's run (s:save, checkpoint.save),
       -- or one of another run (another chi_c or band: its watches differ):
       -- the file read without the rule says which argument differs
-      local bare, s2, states2 = pcall(ckpt.load, a.resume)
+      local bare, s2, states2 = util.passed_on(pcall(ckpt.load, a.resume))
       if bare then
         local ps = type(states2.paper) == "table" and states2.paper or {}
         resumed_args(s2, states2.run, name, a, ps.args)
