@@ -386,6 +386,27 @@ end)
 LUA
 resume_splits "two hooks of one name and shape each, installed again in the other order" $tmp/twins.lua 560 505 512 525
 resume_twice "those hooks in the other order" $tmp/twins.lua 560 507 516
+# closures of one line with one trigger (every=10), told apart by their
+# upvalues alone (a name, a time), each removing itself at its own time,
+# installed again in the other order on resume= (as a loop over pairs may):
+# each takes its own saved state, the removed ones removed again (they
+# paired by order: the wrong ones removed, another hash)
+cat > $tmp/loop.lua <<'LUA'
+local a = shell.paper.args()
+shell.paper.run("loop", shell.models.model1 { chi_c = a.chi_c }, a, function(s, run)
+  local due, stop = {}, { a = run.t_on + 10, b = run.t_on + 20, c = 1e9 }
+  for _, name in ipairs(run.resumed and { "c", "b", "a" } or { "a", "b", "c" }) do
+    local id, lim, f = nil, stop[name], 1 + name:byte() * 1e-6
+    id = s:on("after_step", function(sh) due[name] = f; if sh.t > lim then sh:remove(id) end end, { every = 10 })
+  end
+  s:on("after_step", function(sh) -- the live ones' factors by name (their order would round otherwise)
+    for _, n in ipairs { "a", "b", "c" } do sh.pressure = sh.pressure * (due[n] or 1) end
+    due = {}
+  end, { every = 10, name = "apply" })
+end)
+LUA
+resume_splits "closures of one line told by their values, installed again in the other order" $tmp/loop.lua 560 505 515 525
+resume_twice "those closures in the other order" $tmp/loop.lua 560 507 516
 # a run a stop criterion ended resumes to that end (it stopped again a
 # check later, at t = 602)
 cat > $tmp/stop.lua <<'LUA'
