@@ -435,5 +435,37 @@ do
   os.execute("rm -rf -- " .. q(kept))
 end
 
+-- A second signal's stop (raised by the signal's hook, also as a C function
+-- returns) passes through the library's own pcalls of its file calls as it
+-- is: a VTK series' frame, its hook and its lock, and mkdir_p made their
+-- messages of it ("vtk.series: interrupted!", "cannot make folder ...:
+-- interrupted!"), a failure of theirs. Raised by a return hook at the inner
+-- call.
+do
+  local INT = setmetatable({ message = "interrupted!" }, { __tostring = function(e) return e.message end })
+  local function stopped_at(target, call)
+    debug.sethook(function()
+      if debug.getinfo(2, "f").func == target then debug.sethook(); error(INT, 0) end
+    end, "r")
+    local ok, err = pcall(call)
+    debug.sethook()
+    return not ok and err == INT, err
+  end
+  local core = require "activeshell.core"
+  local s = shell.globe { ntheta = 4, nphi = 6 }
+  local cases = {
+    { "vtk.series' frame", s.write_vtk, function() shell.vtk.series(s, tmp .. "/int_a") end },
+    { "vtk.series' hook", s.on, function() shell.vtk.series(s, tmp .. "/int_b") end },
+    { "vtk.series' lock", util.hold, function() shell.vtk.series(s, tmp .. "/int_c") end },
+    { "util.mkdir_p", core.mkdir, function() util.mkdir_p(tmp .. "/int_d/e") end },
+  }
+  for _, c in ipairs(cases) do
+    local passed, err = stopped_at(c[2], c[3])
+    T.ok(passed, ("a second signal's stop in %s passes on as it is (got %s)"):format(c[1],
+      tostring(type(err) == "table" and err.message or err)))
+  end
+  collectgarbage()
+end
+
 os.execute("rm -rf " .. q(tmp))
 T.done()

@@ -335,7 +335,7 @@ end
 function U.mkdir_p(dir)
   U.check_path(dir, "mkdir")
   if U.kind(dir) == "directory" then return dir end
-  local ok, err = pcall(require("activeshell.core").mkdir, dir)
+  local ok, err = U.passed_on(pcall(require("activeshell.core").mkdir, dir))
   if not ok or U.kind(dir) ~= "directory" then
     local why = ok and "not made" or U.reason(err):gsub("^cannot create folder ", "")
     if why:sub(1, #dir + 4) == "'" .. dir .. "': " then why = why:sub(#dir + 5) end

@@ -71,8 +71,9 @@ function V.series(s, prefix, period, opts)
     util.check("series:write", "the shell", sh, "shell")
     local k = #self.times
     local name, fname = ("%s_%04d.vtp"):format(base, k), ("%s_%04d_faces.vtp"):format(base, k)
-    -- the core's reason, without this file's line (it is the series' failure)
-    local ok, err = pcall(sh.write_vtk, sh, dir .. name, { format = format, faces = with_faces and dir .. fname })
+    -- the core's reason, without this file's line (it is the series' failure;
+  -- a second signal's stop passed on as it is)
+    local ok, err = util.passed_on(pcall(sh.write_vtk, sh, dir .. name, { format = format, faces = with_faces and dir .. fname }))
     if not ok then
       util.error("vtk.series: " .. util.reason(err), { path = dir .. name })
     end
@@ -92,12 +93,12 @@ function V.series(s, prefix, period, opts)
     unlock()
   end
   -- the hook first: a trigger the core refuses is refused before any file is written
-  local hooked, id = pcall(s.on, s, "after_step", function(sh) ser:write(sh) end, trig)
+  local hooked, id = util.passed_on(pcall(s.on, s, "after_step", function(sh) ser:write(sh) end, trig))
   if not hooked then
     usage(("vtk.series: %s"):format((tostring(type(id) == "table" and id.message or id):gsub("^[^\n]-vtk%.lua:%d+: ", ""))))
   end
   ser.id = id
-  local got, hold = pcall(util.hold, prefix .. ".pvd", "the series")
+  local got, hold = util.passed_on(pcall(util.hold, prefix .. ".pvd", "the series"))
   if not got then
     ser:close()
     util.error("vtk.series: " .. util.reason(hold), { path = prefix })
