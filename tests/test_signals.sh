@@ -400,4 +400,48 @@ ok $? "SIGINT while a write to a stalled pipe blocks: the run stops, every line 
 # the first failed write's reason is named, where "a write failed" said none
 out=$($AS -e 'for i = 1, 1e4 do print(("z"):rep(50)) end' 2>&1 >/dev/full); rc=$?
 [ $rc = 1 ] && [ "$out" = "activeshell: cannot write standard output: No space left on device" ]; ok $? "print to /dev/full: exit 1, the system's reason (rc=$rc): $out"
+# code no stop hook reaches ends at the third signal, a second after the
+# second, at once and in one line, with the signal's status (it ran on
+# after any number of signals, until SIGKILL): a looping finalizer (Lua
+# runs __gc with hooks off), one in a callback under an instruction
+# budget, one at the program's end, a C call that does not return (a
+# pattern of exponential backtracking), a loop whose pcall catches the stop
+cat > $tmp/st_gc.lua <<'L'
+setmetatable({}, {__gc = function() while true do end end}); collectgarbage()
+L
+cat > $tmp/st_budget.lua <<'L'
+local s = shell.globe{ntheta = 6, nphi = 8}
+s:set_budget(1000)
+s:on("after_step", function() setmetatable({}, {__gc = function() while true do end end}); collectgarbage() end)
+s:step(3)
+L
+cat > $tmp/st_exit.lua <<'L'
+G = setmetatable({}, {__gc = function() while true do end end})
+L
+cat > $tmp/st_find.lua <<'L'
+print(string.find(("a"):rep(40), ("a*"):rep(40) .. "b"))
+L
+cat > $tmp/st_pcall.lua <<'L'
+while true do pcall(function() while true do end end) end
+L
+third() { # third SIG SCRIPT: the status, and the first line of stderr in $tmp/st.err
+    $AS "$2" > /dev/null 2> $tmp/st.err & p=$!
+    sleep 0.3; kill -$1 $p; sleep 0.1; kill -$1 $p; sleep 1.1; kill -$1 $p
+    i=0; while kill -0 $p 2>/dev/null && [ $i -lt 30 ]; do sleep 0.1; i=$((i + 1)); done
+    kill -KILL $p 2>/dev/null; wait $p
+}
+for c in gc:INT:130 budget:INT:130 exit:TERM:143 find:INT:130 pcall:HUP:129; do
+    name=${c%%:*}; rest=${c#*:}; sig=${rest%%:*}; want=${rest#*:}
+    third $sig $tmp/st_$name.lua; rc=$?
+    [ $rc = $want ] && [ "$(wc -l < $tmp/st.err)" = 1 ] && grep -q "^activeshell: a third signal: ending at once" $tmp/st.err
+    ok $? "a third SIG$sig ends $name at once, one line, exit $rc (it ran on: 137 after SIGKILL): $(head -1 $tmp/st.err)"
+done
+# ... but not a third that comes within a second of the second (a fast
+# triple press leaves the orderly stop its time): a fourth, later, does
+$AS $tmp/st_pcall.lua > /dev/null 2> $tmp/st.err & p=$!
+sleep 0.3; kill -INT $p; sleep 0.1; kill -INT $p; sleep 0.1; kill -INT $p; sleep 0.5
+kill -0 $p 2>/dev/null; alive=$?
+sleep 0.6; kill -INT $p; i=0; while kill -0 $p 2>/dev/null && [ $i -lt 30 ]; do sleep 0.1; i=$((i + 1)); done
+kill -KILL $p 2>/dev/null; wait $p; rc=$?
+[ $alive = 0 ] && [ $rc = 130 ]; ok $? "a third signal within a second of the second does not end at once; a fourth a second later does (alive=$alive, rc=$rc)"
 echo "1..$n"

@@ -7,6 +7,8 @@
 #include <lauxlib.h>
 #include <signal.h>
 #include <string.h>
+#include <time.h>
+#include <unistd.h>
 
 static lua_State *globalL;
 
@@ -50,11 +52,34 @@ static void lstop(lua_State *L, lua_Debug *ar)
 volatile sig_atomic_t as_repl_active = 0;
 static volatile sig_atomic_t signals_seen = 0;
 
+/* The third signal, a second or more after the second, ends the program
+ * at once, as a kill does: the stop the second armed is a Lua hook, and
+ * no hook reaches a finalizer (Lua runs __gc with hooks off, also at the
+ * program's end), a C function that does not return (a string.find of
+ * exponential backtracking) or a loop whose pcall catches the stop. The
+ * pause keeps a fast double press from cutting the orderly stop short. */
+static struct timespec second_at;
+
+static void end_at_once(int sig)
+{
+    static const char msg[] = "activeshell: a third signal: ending at once (the code running did not stop at the "
+                              "second: a finalizer, a C function, or a pcall that catches the stop); outputs are left "
+                              "as a killed run leaves them\n";
+    ssize_t w = write(2, msg, sizeof msg - 1);
+    (void)w;
+    _exit(128 + sig);
+}
+
 static void on_signal(int sig)
 {
     as_last_signal = sig;
     as_interrupt(1);
     signals_seen++;
+    struct timespec now;
+    clock_gettime(CLOCK_MONOTONIC, &now);
+    if (signals_seen == 2) second_at = now;
+    if (signals_seen > 2 && (now.tv_sec - second_at.tv_sec) + (now.tv_nsec - second_at.tv_nsec) * 1e-9 >= 1.0)
+        end_at_once(sig);
     int hook = (as_repl_active && !as_lua_in_run) || signals_seen > 1;
     if (!globalL || !hook) return;
     stop_wanted = 1;
