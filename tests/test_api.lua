@@ -319,11 +319,11 @@ end
 do
   local sh = shell.globe { ntheta = 4, nphi = 6 }
   local ok, err = pcall(function() sh.presure = 1 end)
-  T.ok(not ok and err:find("test_api.lua:%d+: shell has no writable field 'presure'"), "a misspelt field names file:line: " .. tostring(err))
+  T.ok(not ok and tostring(err):find("test_api.lua:%d+: shell has no writable field 'presure'"), "a misspelt field names file:line: " .. tostring(err))
   ok, err = pcall(function() sh.nv = 5 end)
-  T.ok(not ok and err:find("read%-only") and err:find("test_api.lua:%d+:"), "a read-only field says so: " .. tostring(err))
+  T.ok(not ok and tostring(err):find("read%-only") and tostring(err):find("test_api.lua:%d+:"), "a read-only field says so: " .. tostring(err))
   ok, err = pcall(function() sh.dt = "x" end)
-  T.ok(not ok and err:find("test_api.lua:%d+: dt must be a number"), "a bad value names file:line")
+  T.ok(not ok and tostring(err):find("test_api.lua:%d+: dt must be a number"), "a bad value names file:line")
   T.ok(sh.nv == 20 and sh.K ~= nil and sh.area ~= nil and sh[1] == nil, "properties, views, methods; a key that is no name reads nil")
   -- a name that is none of them is a slip, refused at its line (it read nil:
   -- print(s.presure) printed nil, s:aera() was "attempt to call a nil value")

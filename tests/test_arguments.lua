@@ -360,6 +360,107 @@ do
   T.ok(ok and g.pressure == 0.1, "protocol.table with a lying __len runs on its copy: " .. tostring(e))
 end
 
+-- ---- the shell's own fields, views, globe{} and run{}: every wrong value ----
+-- is a usage error too (one line, exit 2, at the script's line). They were
+-- plain errors, a traceback and exit 1, beside the usage errors of the same
+-- calls: s:run{vtol=0} exit 2 but s:run{settle=-1} exit 1, globe{dt=0} 2
+-- but globe{R=0} 1, s.presure read 2 but written 1.
+do
+  local g = shell.globe { ntheta = 5, nphi = 6 }
+  local mt = debug.getmetatable(g)
+  local function usage(fn) -- true when fn raises a usage error of one line at this file's line
+    local ok, e = pcall(fn)
+    if ok then return false, "accepted" end
+    local m = tostring(e)
+    return util.is_error(e) and e.usage == true and e.exit == 2 and not m:find("\n")
+      and m:find("^tests/test_arguments%.lua:%d+: ") ~= nil, m
+  end
+  local function each(what, cases) -- cases: {label, fn}; one ok for the lot
+    local bad
+    for _, c in ipairs(cases) do
+      local good, m = usage(c[2])
+      if not good and not bad then bad = c[1] .. ": " .. util.printable(m) end
+    end
+    if bad then print("#   " .. bad) end
+    T.ok(not bad, ("%s: %d wrong values, each a usage error in one line"):format(what, #cases))
+  end
+  local WRONG = { 0 / 0, math.huge, -math.huge, -1, 0, 1.5, 2 ^ 63, "x", {}, true, print }
+  -- every writable field, found in the metatable's setters: each value it
+  -- refuses (a value it takes, -1 for t, is set back)
+  local fields, cases = {}, {}
+  for k in pairs(mt.set) do fields[#fields + 1] = k end
+  table.sort(fields)
+  for _, k in ipairs(fields) do
+    local refused = 0
+    for _, v in ipairs(WRONG) do
+      local before = g[k]
+      if pcall(function() g[k] = v end) then g[k] = before
+      else
+        refused = refused + 1
+        cases[#cases + 1] = { ("s.%s = %s"):format(k, util.describe(v)), function() g[k] = v end }
+      end
+    end
+    T.ok(refused >= 3, ("s.%s refuses %d of the wrong values"):format(k, refused))
+  end
+  T.ok(#fields >= 14, ("the writable fields are found (%d)"):format(#fields))
+  each("the writable fields", cases)
+  -- the read-only fields and names that are none
+  cases = {}
+  for k, v in pairs(mt.get) do
+    if not mt.set[k] then cases[#cases + 1] = { "s." .. k .. " = 1", function() g[k] = 1 end } end
+  end
+  cases[#cases + 1] = { "s.presure = 1", function() g.presure = 1 end }
+  cases[#cases + 1] = { "s[1] = 1", function() g[1] = 1 end }
+  each("read-only and unknown fields written", cases)
+  -- every view (the getters that are view numbers): indices out of range or
+  -- not integers, read and written; the writable ones given wrong values
+  cases = {}
+  local views = 0
+  for k, f in pairs(mt.get) do
+    if math.type(f) == "integer" then
+      views = views + 1
+      local w = g[k]
+      for _, i in ipairs { 0, -1, #w + 1, (1 << 32) + 1, math.mininteger, 1.5, "x", 0 / 0 } do
+        cases[#cases + 1] = { ("%s[%s] = 1"):format(k, util.describe(i)), function() w[i] = 1 end }
+        if math.type(i) ~= "integer" then
+          cases[#cases + 1] = { ("%s[%s] read"):format(k, util.describe(i)), function() return w[i] end }
+        end
+      end
+      for _, v in ipairs { 0 / 0, -1, math.huge, "x", {}, { 0, 0, 1 / 0 }, { 0, "a", 0 }, print } do
+        cases[#cases + 1] = { ("%s[1] = %s"):format(k, util.describe(v)), function() w[1] = v end }
+      end
+    end
+  end
+  T.ok(views >= 15, ("the views are found (%d)"):format(views))
+  each("views", cases)
+  -- globe{}: each option at its edges
+  cases = {}
+  local GLOBE = { R = { 0, -1, 1e31, 1e-31, 0 / 0, math.huge }, ntheta = { 2, 2001, 4.5, 1e12, 0 / 0, math.mininteger },
+    nphi = { 3, 2, 4002, 1e12, 0 / 0 }, dt = { 0, -1, 1e-320, 0 / 0 }, zeta = { -1, math.huge, 0 / 0 }, m = { 0, -1 },
+    integrator = { "x", 1 }, threads = { 0, 257, 1.5, "x" }, angle = { "x", 1 }, symmetry = { "x", 1 },
+    fix_drift = { 1, "x" } }
+  for k, vs in pairs(GLOBE) do
+    for _, v in ipairs(vs) do
+      cases[#cases + 1] = { ("globe{%s = %s}"):format(k, util.describe(v)), function() shell.globe { [k] = v } end }
+    end
+  end
+  cases[#cases + 1] = { "globe{ntheta = 2000, nphi = 4000}", function() shell.globe { ntheta = 2000, nphi = 4000 } end }
+  each("globe{}", cases)
+  -- run{} and step()
+  cases = {}
+  local RUN = { tmax = { 0 / 0 }, duration = { -1, math.huge, 0 / 0 }, max_steps = { -1, 1.5, 2 ^ 63, 0 / 0 },
+    settle = { -1, 0 / 0, math.huge }, check_every = { 0, 1.5, 2 ^ 40 }, vtol = { 0, -1, 0 / 0 } }
+  for k, vs in pairs(RUN) do
+    for _, v in ipairs(vs) do
+      cases[#cases + 1] = { ("run{%s = %s}"):format(k, util.describe(v)), function() g:run { tmax = 1, [k] = v } end }
+    end
+  end
+  cases[#cases + 1] = { "run{steady = false}", function() g:run { steady = false } end }
+  cases[#cases + 1] = { "step(-1)", function() g:step(-1) end }
+  each("run{} and step()", cases)
+  T.ok(g.steps == 0, "none of them stepped the shell")
+end
+
 T.ok(listing() == before, "nothing was written in the folder the test runs in")
 os.execute("rm -rf -- " .. util.quote(dir))
 os.exit(T.failed == 0 and 0 or 1)

@@ -731,7 +731,13 @@ for call in 'shell.plot.shape(shell.globe{}, 42)|plot.shape: out must be a strin
     'shell.models.model1(0.05)|models.model1: its options must be a table (got number 0.05)' \
     'shell.bisect.locate{eval = print, lo = 0, hi = 1, per_round = 1025}|bisect.locate: per_round must be an integer 1..1024, the points of a round (got number 1025)' \
     'shell.bisect.locate{eval = print, lo = 1, hi = 0}|bisect.locate: lo and hi must be finite numbers with lo < hi (got number 1, number 0)' \
-    'shell.protocol.ramp{t0 = 1, t1 = 0, p0 = 0, p1 = 1}|protocol.ramp: t1 must be after t0'; do
+    'shell.protocol.ramp{t0 = 1, t1 = 0, p0 = 0, p1 = 1}|protocol.ramp: t1 must be after t0' \
+    'local s = shell.globe{ntheta = 5, nphi = 6} s.dt = -1|dt must be a positive finite number (got -1)' \
+    'local s = shell.globe{ntheta = 5, nphi = 6} s.presure = 1|shell has no writable field '"'"'presure'"'"' (did you mean '"'"'pressure'"'"'?)' \
+    'local s = shell.globe{ntheta = 5, nphi = 6} s.K[1] = -1|K[1]: spring constant must be finite and >= 0 (got -1)' \
+    'local s = shell.globe{ntheta = 5, nphi = 6} s.x[2] = {0, 0}|x[2]: component 3 must be a finite number (got nil)' \
+    'shell.globe{R = 0}|globe: R must be a positive finite number within 1e-30..1e30 (got 0)' \
+    'local s = shell.globe{ntheta = 5, nphi = 6} s:run{tmax = 1, settle = -1}|run: settle must be finite and >= 0'; do
     code=${call%%|*}; want=${call#*|}
     printf 'local shell = require "activeshell"\n\n%s\n' "$code" > $tmp/wrong.lua
     $AS $tmp/wrong.lua > $tmp/wrong.out 2>&1; rc=$?

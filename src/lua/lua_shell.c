@@ -88,9 +88,11 @@ void as_lua_set_threads(lua_State *L, as_shell *s, int idx)
 {
     int ok;
     lua_Integer n = lua_tointegerx(L, idx, &ok);
-    if (!ok) luaL_error(L, "threads must be a whole number (got %s)", luaL_typename(L, idx));
-    if (n < 1 || n > AS_MAX_THREADS) luaL_error(L, "threads must be 1..%d (got %I)", AS_MAX_THREADS, n);
-    if (as_set_threads(s, (int)n)) luaL_error(L, "%s", s->err);
+    if (!ok) as_lua_usagef(L, "threads must be a whole number (got %s)", luaL_typename(L, idx));
+    if (n < 1 || n > AS_MAX_THREADS) as_lua_usagef(L, "threads must be 1..%d (got %I)", AS_MAX_THREADS, n);
+    int rc = as_set_threads(s, (int)n);
+    if (rc == AS_EINVAL) as_lua_usagef(L, "%s", s->err);
+    if (rc) luaL_error(L, "%s", s->err); /* its rows over the memory cap: not the script's mistake */
 }
 
 /* The turn angle by name: "exact" (the paper's equation, the default) or
@@ -100,7 +102,7 @@ int as_lua_check_angle(lua_State *L, int idx)
     const char *a = lua_tostring(L, idx);
     if (lua_type(L, idx) == LUA_TSTRING && !strcmp(a, "exact")) return 1;
     if (lua_type(L, idx) == LUA_TSTRING && !strcmp(a, "chord")) return 0;
-    return luaL_error(L, "angle must be \"exact\" or \"chord\" (got %s)", a ? a : luaL_typename(L, idx));
+    return as_lua_usagef(L, "angle must be \"exact\" or \"chord\" (got %s)", a ? a : luaL_typename(L, idx));
 }
 
 static int l_globe(lua_State *L)
@@ -113,15 +115,15 @@ static int l_globe(lua_State *L)
         d.R = as_lua_opt_number(L, 1, "R", d.R);
         double nt = as_lua_opt_number(L, 1, "ntheta", d.ntheta), np = as_lua_opt_number(L, 1, "nphi", d.nphi);
         if (nt != floor(nt) || np != floor(np) || !isfinite(nt) || !isfinite(np))
-            return luaL_error(L, "globe: ntheta and nphi must be integers");
+            return as_lua_usagef(L, "globe: ntheta and nphi must be integers");
         char got[32]; /* the integer as written (lua_pushfstring's %f writes 27.0) */
         if (nt < 3 || nt > 2000) {
             snprintf(got, sizeof got, "%.15g", nt);
-            return luaL_error(L, "globe: ntheta must be between 3 and 2000 (got %s)", got);
+            return as_lua_usagef(L, "globe: ntheta must be between 3 and 2000 (got %s)", got);
         }
         if (np < 4 || np > 4000 || fmod(np, 2) != 0) {
             snprintf(got, sizeof got, "%.15g", np);
-            return luaL_error(L, "globe: nphi must be even and between 4 and 4000 (got %s)", got);
+            return as_lua_usagef(L, "globe: nphi must be even and between 4 and 4000 (got %s)", got);
         }
         d.ntheta = (int)nt;
         d.nphi = (int)np;
@@ -135,6 +137,7 @@ static int l_globe(lua_State *L)
         lua_gc(L, LUA_GCCOLLECT);
         grc = as_globe(&ls->s, &d, err, sizeof err);
     }
+    if (grc == AS_EINVAL) return as_lua_usagef(L, "%s", err); /* R, or a network over the size limit */
     if (grc) return luaL_error(L, "%s", err);
     ls->s->index_base = 1; /* its messages count as Lua does */
     as_lua_memory_pressure(L, ls->s);
@@ -146,10 +149,10 @@ static int l_globe(lua_State *L)
         dy->dt = as_lua_check_positive(L, as_lua_opt_number(L, 1, "dt", dy->dt), "dt");
         dy->m = as_lua_check_positive(L, as_lua_opt_number(L, 1, "m", dy->m), "m");
         dy->zeta = as_lua_opt_number(L, 1, "zeta", dy->zeta);
-        if (!(dy->zeta >= 0) || !isfinite(dy->zeta)) return luaL_error(L, "zeta must be finite and >= 0");
+        if (!(dy->zeta >= 0) || !isfinite(dy->zeta)) return as_lua_usagef(L, "zeta must be finite and >= 0");
         if (lua_getfield(L, 1, "integrator") != LUA_TNIL) {
             int i = as_integrator_from_name(as_lua_field_string(L, "integrator"));
-            if (i < 0) return luaL_error(L, "globe: unknown integrator '%s'", lua_tostring(L, -1));
+            if (i < 0) return as_lua_usagef(L, "globe: unknown integrator '%s'", lua_tostring(L, -1));
             dy->integrator = i;
         }
         lua_pop(L, 1);
@@ -158,14 +161,15 @@ static int l_globe(lua_State *L)
         if (lua_getfield(L, 1, "angle") != LUA_TNIL) dy->exact_angle = as_lua_check_angle(L, -1);
         lua_pop(L, 1);
         if (lua_getfield(L, 1, "fix_drift") != LUA_TNIL) {
-            luaL_argexpected(L, lua_isboolean(L, -1), 1, "boolean fix_drift");
+            if (!lua_isboolean(L, -1))
+                return as_lua_usagef(L, "globe: fix_drift must be true or false (got %s)", luaL_typename(L, -1));
             dy->fix_drift = lua_toboolean(L, -1);
         }
         lua_pop(L, 1);
         if (lua_getfield(L, 1, "symmetry") != LUA_TNIL) { /* after the integrator, which it checks */
             int sym = lua_type(L, -1) == LUA_TSTRING ? as_symmetry_from_name(lua_tostring(L, -1)) : -1;
-            if (sym < 0) return luaL_error(L, "globe: symmetry must be \"none\" or \"axial\" (got %s)", luaL_tolstring(L, -1, NULL));
-            if (as_set_symmetry(ls->s, sym)) return luaL_error(L, "globe: %s", as_error(ls->s));
+            if (sym < 0) return as_lua_usagef(L, "globe: symmetry must be \"none\" or \"axial\" (got %s)", luaL_tolstring(L, -1, NULL));
+            if (as_set_symmetry(ls->s, sym)) return as_lua_usagef(L, "globe: %s", as_error(ls->s));
         }
         lua_pop(L, 1);
     }
@@ -436,7 +440,7 @@ static int l_step(lua_State *L)
 {
     lshell *ls = check_shell(L, 1);
     lua_Integer n = luaL_optinteger(L, 2, 1);
-    if (n < 0) return luaL_argerror(L, 2, "step count must be >= 0");
+    if (n < 0) return as_lua_usagef(L, "step: the step count must be >= 0 (got %I)", n);
     as_run_def d = {INFINITY, (long)n, 0};
     if (n == 0) {
         lua_pushstring(L, "steps");
@@ -455,24 +459,27 @@ static int l_run(lua_State *L)
     as_lua_check_options(L, 2, known, "run");
     as_run_def d;
     d.tmax = as_lua_opt_number(L, 2, "tmax", INFINITY);
-    double dur = as_lua_opt_number(L, 2, "duration", NAN);
-    if (!isnan(dur)) {
-        if (!(dur >= 0) || !isfinite(dur)) return luaL_error(L, "run: duration must be finite and >= 0");
+    /* given, not NaN as "not given": duration = 0/0 ran to tmax unbounded */
+    int has_duration = lua_getfield(L, 2, "duration") != LUA_TNIL;
+    lua_pop(L, 1);
+    double dur = as_lua_opt_number(L, 2, "duration", 0);
+    if (has_duration) {
+        if (!(dur >= 0) || !isfinite(dur)) return as_lua_usagef(L, "run: duration must be finite and >= 0");
         d.tmax = fmin(d.tmax, s->t + dur);
     }
-    if (isnan(d.tmax)) return luaL_error(L, "run: tmax must be a number, not NaN");
+    if (isnan(d.tmax)) return as_lua_usagef(L, "run: tmax must be a number, not NaN");
     double ms = as_lua_opt_number(L, 2, "max_steps", 0);
-    if (!(ms >= 0) || ms != floor(ms) || ms > 0x1p62) return luaL_error(L, "run: max_steps must be an integer in 0..2^62");
+    if (!(ms >= 0) || ms != floor(ms) || ms > 0x1p62) return as_lua_usagef(L, "run: max_steps must be an integer in 0..2^62");
     d.max_steps = (long)ms;
     d.steady = as_lua_opt_bool(L, 2, "steady", 1);
     double vtol = as_lua_opt_number(L, 2, "vtol", s->steady.vtol);
     double settle = as_lua_opt_number(L, 2, "settle", s->steady.settle);
     double ce = as_lua_opt_number(L, 2, "check_every", s->steady.check_every);
     as_lua_check_positive(L, vtol, "run: vtol");
-    if (!(settle >= 0) || !isfinite(settle)) return luaL_error(L, "run: settle must be finite and >= 0");
-    if (!(ce >= 1 && ce <= 1e9) || ce != floor(ce)) return luaL_error(L, "run: check_every must be an integer in 1..10^9");
+    if (!(settle >= 0) || !isfinite(settle)) return as_lua_usagef(L, "run: settle must be finite and >= 0");
+    if (!(ce >= 1 && ce <= 1e9) || ce != floor(ce)) return as_lua_usagef(L, "run: check_every must be an integer in 1..10^9");
     if (d.tmax == INFINITY && !d.steady && d.max_steps == 0)
-        return luaL_error(L, "run: no stop criterion (give tmax, duration, max_steps or steady=true)");
+        return as_lua_usagef(L, "run: no stop criterion (give tmax, duration, max_steps or steady=true)");
     as_steady_def saved = s->steady;
     s->steady.vtol = vtol;
     s->steady.settle = settle;
@@ -815,15 +822,17 @@ int as_lua_io_error(lua_State *L, const char *fmt, ...)
     return lua_error(L);
 }
 
-/* An error about a field write, located at the script's line (level 1:
- * the Lua code whose assignment called __newindex). */
+/* An error about a field write, located at the script's line (the Lua
+ * code whose assignment called __newindex): a usage error, one line and
+ * exit 2, as the read of a misspelt field is (it was a plain error: a
+ * traceback and exit 1). */
 int as_lua_field_error(lua_State *L, const char *fmt, ...)
 {
     va_list ap;
     va_start(ap, fmt);
-    push_located(L, fmt, ap);
+    const char *msg = lua_pushvfstring(L, fmt, ap);
     va_end(ap);
-    return lua_error(L);
+    return as_lua_usage_error(L, msg);
 }
 
 /* s.name = v: the property's setter (upvalue 1: the setters). */

@@ -41,7 +41,7 @@ static int view_index_arg(lua_State *L, lview *w, int n)
 {
     int ok;
     lua_Integer i = lua_tointegerx(L, 2, &ok);
-    if (!ok) luaL_error(L, "%s index must be an integer (got %s)", view_names[w->field], luaL_typename(L, 2));
+    if (!ok) as_lua_usagef(L, "%s index must be an integer (got %s)", view_names[w->field], luaL_typename(L, 2));
     return i >= 1 && i <= n ? (int)i : 0;
 }
 
@@ -105,17 +105,17 @@ static int l_view_index(lua_State *L)
 static void read_vec3(lua_State *L, const lview *w, int i, double *out)
 {
     if (!lua_istable(L, 3))
-        luaL_error(L, "%s[%d]: a table {x, y, z} is expected (got %s)", view_names[w->field], i + 1, luaL_typename(L, 3));
+        as_lua_usagef(L, "%s[%d]: a table {x, y, z} is expected (got %s)", view_names[w->field], i + 1, luaL_typename(L, 3));
     for (int k = 0; k < 3; k++) {
         lua_geti(L, 3, k + 1);
         int ok;
         out[k] = lua_tonumberx(L, -1, &ok);
         if (!ok)
-            luaL_error(L, "%s[%d]: component %d must be a finite number (got %s)", view_names[w->field], i + 1, k + 1,
-                       luaL_typename(L, -1));
+            as_lua_usagef(L, "%s[%d]: component %d must be a finite number (got %s)", view_names[w->field], i + 1, k + 1,
+                          luaL_typename(L, -1));
         if (!isfinite(out[k]))
-            luaL_error(L, "%s[%d]: component %d must be a finite number (got %f)", view_names[w->field], i + 1, k + 1,
-                       (lua_Number)out[k]);
+            as_lua_usagef(L, "%s[%d]: component %d must be a finite number (got %f)", view_names[w->field], i + 1, k + 1,
+                          (lua_Number)out[k]);
         lua_pop(L, 1);
     }
 }
@@ -127,7 +127,7 @@ static double view_number(lua_State *L, const lview *w, int i)
     int ok;
     double v = lua_tonumberx(L, 3, &ok);
     if (!ok) {
-        luaL_error(L, "%s[%d]: a number is expected (got %s)", view_names[w->field], i + 1, luaL_typename(L, 3));
+        as_lua_usagef(L, "%s[%d]: a number is expected (got %s)", view_names[w->field], i + 1, luaL_typename(L, 3));
     }
     return v;
 }
@@ -137,18 +137,18 @@ static int l_view_newindex(lua_State *L)
     lview *w = check_view(L, 1);
     as_shell *s = w->ls->s;
     int n = view_len(w), i = view_index_arg(L, w, n);
-    if (i == 0) return luaL_error(L, "%s index %s out of range 1..%d", view_names[w->field], luaL_tolstring(L, 2, NULL), n);
+    if (i == 0) return as_lua_usagef(L, "%s index %s out of range 1..%d", view_names[w->field], luaL_tolstring(L, 2, NULL), n);
     i--;
     switch (w->field) {
     case V_K:
-        if (as_set_K(s, i, view_number(L, w, i))) return luaL_error(L, "K[%d]: %s", i + 1, s->err);
+        if (as_set_K(s, i, view_number(L, w, i))) return as_lua_usagef(L, "K[%d]: %s", i + 1, s->err);
         break;
     case V_L0:
-        if (as_set_l0(s, i, view_number(L, w, i))) return luaL_error(L, "l0[%d]: %s", i + 1, s->err);
+        if (as_set_l0(s, i, view_number(L, w, i))) return as_lua_usagef(L, "l0[%d]: %s", i + 1, s->err);
         break;
     case V_K0: {
         double k = view_number(L, w, i);
-        if (!(k >= 0) || !isfinite(k)) return luaL_error(L, "K0[%d] must be finite and >= 0", i + 1);
+        if (!(k >= 0) || !isfinite(k)) return as_lua_usagef(L, "K0[%d] must be finite and >= 0", i + 1);
         s->K0[i] = k;
         break;
     }
@@ -163,7 +163,7 @@ static int l_view_newindex(lua_State *L)
         break;
     }
     default:
-        return luaL_error(L, "%s is read-only", view_names[w->field]);
+        return as_lua_usagef(L, "%s is read-only", view_names[w->field]);
     }
     return 0;
 }
