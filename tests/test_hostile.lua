@@ -263,4 +263,30 @@ do
   T.ok(cut and ok, "a state saved after a cut step and an adaptive step loads back (" .. tostring(err) .. ")")
 end
 
+-- 11. a period whose count of marks overflows a double (t = 1e10 at a
+-- period of 1e-300), or whose next mark's product does (t0 = -1.7e308, a
+-- period of 1e308): the next mark was +inf, and the run stopped with
+-- "its trigger was changed after it was taken". Marks denser than t's
+-- doubles fire at every step, a mark beyond every double never; also
+-- inside all = {...}, for a watch, and saved and loaded between.
+do
+  local s = small()
+  local n = { dense = 0, nested = 0, far = 0, watch = 0 }
+  s:on("after_step", function() n.dense = n.dense + 1 end, { period = 1e-300 })
+  s:on("after_step", function() n.nested = n.nested + 1 end, { all = { { period = 1e-307 }, { after = 0 } } })
+  s:on("after_step", function() n.far = n.far + 1 end, { period = 1e308, t0 = -1.7e308 })
+  s:watch { threshold = 0.1, fn = function() n.watch = n.watch + 1 end, period = 1e-300 }
+  local ok, err = pcall(s.step, s, 2)
+  s.t = 1e10
+  if ok then ok, err = pcall(s.step, s, 3) end
+  T.ok(ok and n.dense == 5 and n.nested == 5, ("a period of 1e-300 (also 1e-307 inside all) at t = 1e10 fires every step (%d, %d; %s)"):format(n.dense, n.nested, tostring(err)))
+  T.ok(ok and n.far == 1, ("a period of 1e308 from t0 = -1.7e308: its first mark once, then none (%d)"):format(n.far))
+  T.ok(ok and n.watch == 1, "a watch of period 1e-300 at t = 1e10 goes on (" .. tostring(err) .. ")")
+  local path = os.tmpname()
+  local saved = pcall(s.save, s, path)
+  local l = saved and shell.load(path)
+  os.remove(path)
+  T.ok(saved and l and math.abs(l.t - s.t) == 0, "the shell saved after those marks loads back")
+end
+
 T.done()

@@ -227,6 +227,25 @@ int as_time_reached_at(const as_shell *s, double now, double t0)
 
 int as_time_reached(const as_shell *s, double t0) { return as_time_reached_at(s, s->t, t0); }
 
+/* A period's next mark where the doubles above overflowed: a count of
+ * periods past DBL_MAX (1e10 after t0 at a period of 1e-300) or a mark's
+ * product (t0 = -1.7e308, a period of 1e308). next = +inf stopped the run
+ * with "its trigger was changed after it was taken". Made again in long
+ * double, whose range holds both: a mark beyond every double never comes
+ * (DBL_MAX), and marks denser than t's doubles are reached by the next
+ * step, as any period shorter than the step; mark is the one just
+ * reached. Only this case: the usual marks keep their bits. */
+static double far_mark(const as_shell *s, const as_trigger *t, double mark)
+{
+    long double p = t->period, t0 = t->t0;
+    long double now = floorl(((long double)s->t - t0) / p) + 1;
+    long double reached = floorl(((long double)mark - t0) / p) + 1;
+    long double next = t0 + p * fmaxl(now, reached);
+    if (next > DBL_MAX) return DBL_MAX;
+    double d = (double)next;
+    return d > s->t ? d : nextafter(s->t, INFINITY);
+}
+
 static int fires(as_shell *s, as_trigger *t, int depth, const char *kind, const char *name)
 {
     if (!t) return 1;
@@ -253,7 +272,8 @@ static int fires(as_shell *s, as_trigger *t, int depth, const char *kind, const 
              * now alone, that mark came back and fired again a step later */
             double now = floor((s->t - t->t0) / t->period + 1e-9) + 1;
             double reached = floor((t->next - t->t0) / t->period + 1e-9) + 1;
-            t->next = t->t0 + t->period * fmax(now, reached);
+            double next = t->t0 + t->period * fmax(now, reached);
+            t->next = isfinite(next) ? next : far_mark(s, t, t->next);
         }
         return 1;
     case AS_TRIG_AT:
