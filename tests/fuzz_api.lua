@@ -86,6 +86,9 @@ local function val(good, p)
 end
 local function small_int(a, b) return tostring(a + R(b - a + 1) - 1) end
 local function small_pos() return pick {"0.01", "0.1", "1", "0.001", "0.5", "2", "1e-4", "5"} end
+-- a period, now and then one whose count of marks or next mark overflows
+-- a double once t is far (GOOD.t's 1e10; far_mark, src/run/triggers.c)
+local function period_val() return chance(0.1) and pick {"1e-300", "1e308"} or small_pos() end
 
 local gen_stmt -- forward
 local depth = 0
@@ -135,7 +138,7 @@ local function gen_trigger(d)
     local k = pick(keys)
     if k == "every" then t[#t + 1] = "every = " .. val(function() return small_int(1, 5) end)
     elseif k == "phase" then t[#t + 1] = "phase = " .. val(function() return small_int(0, 3) end)
-    elseif k == "period" then t[#t + 1] = "period = " .. val(small_pos)
+    elseif k == "period" then t[#t + 1] = "period = " .. val(period_val)
     elseif k == "t0" or k == "at" or k == "after" or k == "before" then t[#t + 1] = k .. " = " .. val(small_pos)
     elseif k == "when" then t[#t + 1] = "when = " .. (chance(0.8) and gen_fn("when") or any())
     elseif k == "name" then t[#t + 1] = "name = " .. val(function() return '"h' .. R(9) .. '"' end)
@@ -184,7 +187,7 @@ local FIELDS_RO = {"steps", "nv", "ns", "nrings", "nphi", "ntheta", "R", "nquad"
   "last_switch", "south", "north"}
 local VIEWS = {"x", "v", "force", "K", "l0", "K0", "curvature", "length", "strain", "tension", "kind", "circle", "index", "theta0", "a", "b"}
 local GOOD = {
-  t = function() return pick {"0", "1", "100", "-1"} end, pressure = function() return pick {"0.05", "0", "-0.1", "1"} end,
+  t = function() return pick {"0", "1", "100", "-1", "1e10"} end, pressure = function() return pick {"0.05", "0", "-0.1", "1"} end,
   dt = function() return pick {"0.01", "0.001", "0.1"} end, zeta = function() return pick {"6", "0", "1"} end,
   m = function() return pick {"1", "2"} end, integrator = function() return pick(INTEGRATORS) end,
   fix_drift = function() return pick {"true", "false"} end, angle = function() return pick {'"exact"', '"chord"'} end,
@@ -220,7 +223,7 @@ CALLS = {
   function(sx)
     local o = opts {quantity = function() return pick {'"curvature"', '"length"', '"strain"', '"tension"'} end,
       initial = function() return pick {"true", "false"} end, every = function() return small_int(1, 4) end,
-      period = small_pos, name = function() return '"w' .. R(9) .. '"' end}
+      period = period_val, name = function() return '"w' .. R(9) .. '"' end}
     if o:sub(1, 1) == "{" then -- a threshold and a function, mostly
       local thr = val(function() return pick {"0.2", "0", "0.05", "1", "-1", "1e300", "0.1"} end, chance(0.9) and 1 or 0)
       local fn = chance(0.95) and gen_fn("watch") or any()
