@@ -241,6 +241,15 @@ T.ok(mrows[1].A == 3943.25 and mrows[2].status == "missing" and mrows[2].A == ni
 T.raises(function() shell.sweep.range(1, 0, 0.1) end, "range 1 to 0 by 0.1 has no points: the last value is below the first",
   "sweep.range: a backwards range is named as one")
 T.ok(#shell.sweep.range(1, 1, 0.1) == 1, "sweep.range: a range from a to a is one point")
+-- a range whose b - a overflows a double: its points counted all the same
+-- (it was refused as "more than 10^7 points")
+do
+  local ok, r = pcall(shell.sweep.range, -1e308, 1e308, 1e307)
+  T.ok(ok and #r == 21 and r[1] == -1e308 and r[21] == 1e308 and r[11] == 0,
+    "sweep.range(-1e308, 1e308, 1e307): 21 points, the ends and 0 among them (" .. (ok and #r or tostring(r)) .. ")")
+  T.raises(function() shell.sweep.range(-1e308, 1e308, 1e300) end, "is more than 10^7 points",
+    "sweep.range: an overflowing range of too many points is still refused")
+end
 -- the sweep's CSV: the swept parameters first, then the result line's order, then the rest
 util.write_file(tmp .. "/sw/point_0002.txt", "result status=steady model=m p=2 dt=0.01 t=5 A=4000 zeta_x=1 hash=ab\n")
 shell.sweep.merge { script = "x.lua", points = { { tau = 1 }, { tau = 2 } }, dir = tmp .. "/sw", out = tmp .. "/sw.csv" }

@@ -21,22 +21,32 @@ local function fail(msg) util.usage("sweep: " .. msg) end
 function S.range(a, b, h)
   util.check("sweep.range", "the first value", a, "finite"); util.check("sweep.range", "the last value", b, "finite")
   util.check("sweep.range", "the step", h, "positive")
-  if (b - a) / h > 1e7 then fail(("range %g to %g by %g is more than 10^7 points"):format(a, b, h)) end
+  -- the count of steps, also where b - a overflows (-1e308 to 1e308 by
+  -- 1e307 is 21 points; it was refused as "more than 10^7 points")
+  local span = (b - a) / h
+  if span == math.huge then span = b / h - a / h end
+  if span > 1e7 then fail(("range %g to %g by %g is more than 10^7 points"):format(a, b, h)) end
   -- (it was an empty list, refused later as "grid.p must be a non-empty
   -- list": a message that did not say the range was backwards)
   if b < a then fail(("range %g to %g by %g has no points: the last value is below the first"):format(a, b, h)) end
-  local out, n = {}, math.floor((b - a) / h + 1e-9)
+  local out, n = {}, math.floor(span + 1e-9)
+  -- point i, in halves where i h overflows (the same bits elsewhere)
+  local function at(i)
+    local v = a + i * h
+    if v == math.huge or v == -math.huge then v = (a / 2 + i * (h / 2)) * 2 end
+    return v
+  end
   -- 12 digits take the sum's noise away (0.1 + 3 * 0.1 is 0.4); a step
   -- finer than that keeps every digit, never two equal points
   local rounded = true
   for i = 0, n do
-    out[i + 1] = tonumber(("%.12g"):format(a + i * h))
+    out[i + 1] = tonumber(("%.12g"):format(at(i)))
     if i > 0 and out[i + 1] == out[i] then rounded = false break end
   end
   if not rounded then
     out = {}
     for i = 0, n do
-      out[i + 1] = a + i * h
+      out[i + 1] = at(i)
       if i > 0 and out[i + 1] == out[i] then
         fail(("range %.17g to %.17g by %g: the step is below the spacing of doubles there"):format(a, b, h))
       end
