@@ -458,7 +458,59 @@ do
   cases[#cases + 1] = { "run{steady = false}", function() g:run { steady = false } end }
   cases[#cases + 1] = { "step(-1)", function() g:step(-1) end }
   each("run{} and step()", cases)
-  T.ok(g.steps == 0, "none of them stepped the shell")
+  -- the other methods' arguments: numerics, relax, stability, nudge,
+  -- write_vtk, write_pvd, spectrum, remove, set_budget and a hook's needs
+  -- (plain errors, a traceback and exit 1, before)
+  cases = {}
+  local NUMERICS = { samples = { 0, 1.5, 1001, 0 / 0 }, locate = { 1, "x" } }
+  for k, vs in pairs(NUMERICS) do
+    for _, v in ipairs(vs) do
+      cases[#cases + 1] = { ("numerics{%s = %s}"):format(k, util.describe(v)), function() g:numerics { [k] = v } end }
+    end
+  end
+  local RELAX = { ftol = { 0, -1, 0 / 0, math.huge }, max_iter = { 0, 1.5, 1e16, 0 / 0 } }
+  for k, vs in pairs(RELAX) do
+    for _, v in ipairs(vs) do
+      cases[#cases + 1] = { ("relax{%s = %s}"):format(k, util.describe(v)), function() g:relax { [k] = v } end }
+    end
+  end
+  cases[#cases + 1] = { "stability{method = 'x'}", function() g:stability { method = "x" } end }
+  cases[#cases + 1] = { "stability{vector = 1}", function() g:stability { vector = 1 } end }
+  local field, short = {}, { { 0, 0, 0 } }
+  for i = 1, g.nv do field[i] = { 0, 0, 1 } end
+  local holed, big = {}, {}
+  for i = 1, g.nv do big[i] = { 0, 0, 2 } end
+  for i = 1, g.nv do holed[i] = i == 2 and { 0, 0 / 0, 0 } or { 0, 0, 1 } end
+  for _, c in ipairs { { "nudge(short field)", short, 1 }, { "nudge(amplitude nan)", field, 0 / 0 },
+    { "nudge(amplitude inf)", field, math.huge }, { "nudge(a NaN vertex)", holed, 1 },
+    { "nudge(overflowing amplitude)", big, 1.7e308 } } do
+    cases[#cases + 1] = { c[1], function() g:nudge(c[2], c[3]) end }
+  end
+  local out = dir .. "/vtk_args.vtp"
+  for _, c in ipairs { { "write_vtk{format = 'x'}", { format = "x" } }, { "write_vtk{faces = 1}", { faces = 1 } },
+    { "write_vtk{['a b'] = field}", { ["a b"] = field } }, { "write_vtk{m = short}", { m = short } },
+    { "write_vtk{m = holed}", { m = holed } }, { "write_vtk{[1] = field}", { field } },
+    { "write_vtk{faces = itself}", { faces = out } } } do
+    cases[#cases + 1] = { c[1], function() g:write_vtk(out, c[2]) end }
+  end
+  for _, c in ipairs { { "write_pvd{1}", { 1 } }, { "write_pvd{{t = 'x'}}", { { t = "x", file = "a" } } },
+    { "write_pvd{{t = inf}}", { { t = math.huge, file = "a" } } }, { "write_pvd{{file = 1}}", { { t = 0, file = 1 } } },
+    { "write_pvd{{part = -1}}", { { t = 0, file = "a", part = -1 } } } } do
+    cases[#cases + 1] = { c[1], function() shell.vtk.write_pvd(dir .. "/args.pvd", c[2]) end }
+  end
+  for _, at in ipairs { 0, g.nphi + 1 } do
+    cases[#cases + 1] = { ("spectrum('long', %d)"):format(at), function() g:spectrum("long", at) end }
+  end
+  for _, id in ipairs { 99, 1.5, "x" } do
+    cases[#cases + 1] = { ("remove(%s)"):format(util.describe(id)), function() g:remove(id) end }
+  end
+  for _, n in ipairs { -1, 2 ^ 31, 1.5, "x" } do
+    cases[#cases + 1] = { ("set_budget(%s)"):format(util.describe(n)), function() g:set_budget(n) end }
+  end
+  cases[#cases + 1] = { "on{needs = {'x'}}", function() g:on("after_step", function() end, { needs = { "x" } }) end }
+  each("the methods' arguments", cases)
+  T.ok(g.steps == 0 and not util.exists(out) and not util.exists(dir .. "/args.pvd"),
+    "none of them stepped the shell or wrote a file")
 end
 
 T.ok(listing() == before, "nothing was written in the folder the test runs in")

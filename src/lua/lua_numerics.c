@@ -62,10 +62,10 @@ static int l_numerics(lua_State *L)
         d.chatter_dt = as_lua_opt_number(L, 2, "chatter_dt", d.chatter_dt);
         double sm = as_lua_opt_number(L, 2, "samples", d.samples);
         if (sm != floor(sm) || sm < 1 || sm > 1000)
-            return luaL_error(L, "numerics: samples must be an integer in 1..1000");
+            return as_lua_usagef(L, "numerics: samples must be an integer in 1..1000");
         d.samples = (int)sm;
         if (lua_getfield(L, 2, "locate") != LUA_TNIL) {
-            if (!lua_isboolean(L, -1)) return luaL_error(L, "numerics: locate must be a boolean");
+            if (!lua_isboolean(L, -1)) return as_lua_usagef(L, "numerics: locate must be a boolean");
             d.locate = lua_toboolean(L, -1);
         }
         lua_pop(L, 1);
@@ -87,8 +87,8 @@ static int l_relax(lua_State *L)
         ftol = as_lua_opt_number(L, 2, "ftol", ftol);
         it = as_lua_opt_number(L, 2, "max_iter", it);
     }
-    if (!(ftol > 0) || !isfinite(ftol)) return luaL_error(L, "relax: ftol must be a positive finite number");
-    if (!(it >= 1) || it != floor(it) || it > 1e15) return luaL_error(L, "relax: max_iter must be a positive integer");
+    if (!(ftol > 0) || !isfinite(ftol)) return as_lua_usagef(L, "relax: ftol must be a positive finite number");
+    if (!(it >= 1) || it != floor(it) || it > 1e15) return as_lua_usagef(L, "relax: max_iter must be a positive integer");
     if (s->in_step || s->running) return luaL_error(L, "relax: shell is running (a callback cannot relax its own shell)");
     as_run_stats st;
     as_fire(s, ftol, (long)it, &st);

@@ -282,7 +282,7 @@ static int l_spectrum(lua_State *L)
     int kind = check_kind(L, 2);
     lua_Integer at = luaL_optinteger(L, 3, 1);
     int nphi = s->globe.nphi, nth = s->globe.ntheta;
-    if (at < 1 || at > nphi) return luaL_argerror(L, 3, lua_pushfstring(L, "must be in 1..%d", nphi));
+    if (at < 1 || at > nphi) return as_lua_usagef(L, "spectrum: the meridian or column must be in 1..%d (got %I)", nphi, at);
     const double *chi = as_quantity(s, AS_Q_CURVATURE);
     if (kind == AS_LONG) {
         lua_createtable(L, nth, 0);
@@ -506,7 +506,7 @@ static int needs_flags(lua_State *L, int t)
             if (!strcmp(k, "curvature")) flags |= AS_NEED_CURVATURE;
             else if (!strcmp(k, "geometry")) flags |= 0; /* accepted: observables are computed when read */
             else if (!strcmp(k, "forces")) flags |= AS_NEED_FORCES;
-            else luaL_error(L, "unknown need '%s' (curvature, geometry or forces)", k);
+            else as_lua_usagef(L, "unknown need '%s' (curvature, geometry or forces)", k);
             lua_pop(L, 1);
         }
     }
@@ -613,8 +613,8 @@ static int l_remove(lua_State *L)
     lshell *ls = check_shell(L, 1);
     int exact;
     lua_Integer id = lua_tointegerx(L, 2, &exact);
-    if (!exact) return luaL_argerror(L, 2, "callback id must be an integer");
-    if (as_remove(ls->s, (long long)id)) return luaL_argerror(L, 2, ls->s->err);
+    if (!exact) return as_lua_usagef(L, "remove: the callback id must be an integer (got %s)", luaL_typename(L, 2));
+    if (as_remove(ls->s, (long long)id)) return as_lua_usagef(L, "remove: %s", ls->s->err);
     return 0;
 }
 
@@ -726,8 +726,11 @@ static int l_hash(lua_State *L)
 static int l_set_budget(lua_State *L)
 {
     lshell *ls = check_shell(L, 1);
-    lua_Integer n = luaL_checkinteger(L, 2);
-    luaL_argcheck(L, n >= 0 && n <= 0x7fffffff, 2, "budget must be in 0..2^31-1 instructions");
+    int whole;
+    lua_Integer n = lua_tointegerx(L, 2, &whole);
+    if (!whole || n < 0 || n > 0x7fffffff)
+        return as_lua_usagef(L, "set_budget: the budget must be a whole number of instructions in 0..2^31-1 (got %s)",
+                             luaL_tolstring(L, 2, NULL));
     ls->budget = (long)n;
     return 0;
 }

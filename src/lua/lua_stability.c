@@ -24,7 +24,7 @@ static int check_method(lua_State *L, int t)
         const char *v = lua_tostring(L, -1);
         for (int i = 0; v && names[i]; i++)
             if (!strcmp(v, names[i])) m = i;
-        if (m < 0) luaL_error(L, "stability: method must be 'auto', 'full' or 'block' (got %s)", v ? v : luaL_typename(L, -1));
+        if (m < 0) as_lua_usagef(L, "stability: method must be 'auto', 'full' or 'block' (got %s)", v ? v : luaL_typename(L, -1));
     }
     lua_pop(L, 1);
     return m;
@@ -129,7 +129,7 @@ static int l_stability(lua_State *L)
         d.tol = as_lua_opt_number(L, 2, "tol", d.tol);
         d.sym_tol = as_lua_opt_number(L, 2, "sym_tol", d.sym_tol);
         lua_getfield(L, 2, "vector");
-        if (!lua_isnil(L, -1) && !lua_isboolean(L, -1)) return luaL_error(L, "stability: vector must be a boolean");
+        if (!lua_isnil(L, -1) && !lua_isboolean(L, -1)) return as_lua_usagef(L, "stability: vector must be a boolean");
         if (!lua_isnil(L, -1)) d.vector = lua_toboolean(L, -1);
         lua_pop(L, 1);
     }
@@ -151,16 +151,16 @@ static int l_nudge(lua_State *L)
     as_shell *s = as_lua_check_shell(L, 1);
     luaL_checktype(L, 2, LUA_TTABLE);
     double a = luaL_checknumber(L, 3);
-    if (!isfinite(a)) return luaL_error(L, "nudge: amplitude must be finite");
+    if (!isfinite(a)) return as_lua_usagef(L, "nudge: amplitude must be finite");
     if (s->in_step) return luaL_error(L, "nudge: cannot move the shell during a step");
-    if (luaL_len(L, 2) != s->nv) return luaL_error(L, "nudge: the field must hold %d vectors {x, y, z}", s->nv);
+    if (luaL_len(L, 2) != s->nv) return as_lua_usagef(L, "nudge: the field must hold %d vectors {x, y, z}", s->nv);
     double *d = lua_newuserdatauv(L, 3 * (size_t)s->nv * sizeof *d, 0);
     for (int i = 0; i < s->nv; i++) {
         lua_geti(L, 2, i + 1);
         for (int c = 0; c < 3; c++) {
             int ok = lua_istable(L, -1) && lua_geti(L, -1, c + 1) != LUA_TNIL;
             d[3 * i + c] = ok ? lua_tonumberx(L, -1, &ok) : 0;
-            if (!ok || !isfinite(d[3 * i + c])) return luaL_error(L, "nudge: vertex %d is not a finite {x, y, z}", i + 1);
+            if (!ok || !isfinite(d[3 * i + c])) return as_lua_usagef(L, "nudge: vertex %d is not a finite {x, y, z}", i + 1);
             lua_pop(L, 1);
         }
         lua_pop(L, 1);
@@ -172,8 +172,8 @@ static int l_nudge(lua_State *L)
         if (!isfinite(d[i])) {
             char amp[32];
             snprintf(amp, sizeof amp, "%g", a);
-            return luaL_error(L, "nudge: vertex %d would move to a non-finite position (amplitude %s times the field "
-                              "overflows)", i / 3 + 1, amp);
+            return as_lua_usagef(L, "nudge: vertex %d would move to a non-finite position (amplitude %s times the field "
+                                 "overflows)", i / 3 + 1, amp);
         }
     }
     memcpy(s->x, d, 3 * (size_t)s->nv * sizeof *d);

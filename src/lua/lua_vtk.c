@@ -28,9 +28,9 @@ static double *read_field(lua_State *L, as_shell *s, int i, const char *name)
 {
     for (const char *c = name; *c; c++)
         if (!(isalnum((unsigned char)*c) || *c == '_'))
-            luaL_error(L, "write_vtk: field name '%s' must be letters, digits or _", name);
+            as_lua_usagef(L, "write_vtk: field name '%s' must be letters, digits or _", name);
     if (!lua_istable(L, i) || luaL_len(L, i) != s->nv)
-        return luaL_error(L, "write_vtk: field '%s' must be a list of %d vectors {x, y, z}", name, s->nv), NULL;
+        return as_lua_usagef(L, "write_vtk: field '%s' must be a list of %d vectors {x, y, z}", name, s->nv), NULL;
     double *v = lua_newuserdatauv(L, 3 * (size_t)s->nv * sizeof *v, 0);
     for (int k = 0; k < s->nv; k++) {
         lua_geti(L, i, k + 1);
@@ -38,7 +38,7 @@ static double *read_field(lua_State *L, as_shell *s, int i, const char *name)
             int ok = lua_istable(L, -1) && lua_geti(L, -1, c + 1) != LUA_TNIL;
             v[3 * k + c] = ok ? lua_tonumberx(L, -1, &ok) : 0;
             if (!ok || !isfinite(v[3 * k + c]))
-                luaL_error(L, "write_vtk: field '%s' vertex %d is not a finite {x, y, z}", name, k + 1);
+                as_lua_usagef(L, "write_vtk: field '%s' vertex %d is not a finite {x, y, z}", name, k + 1);
             lua_pop(L, 1);
         }
         lua_pop(L, 1);
@@ -63,10 +63,10 @@ static int l_write_vtk(lua_State *L)
         lua_settop(L, 3);
         lua_pushnil(L);
         while (lua_next(L, 3)) {
-            if (lua_type(L, -2) != LUA_TSTRING) return luaL_error(L, "write_vtk: option keys must be strings");
+            if (lua_type(L, -2) != LUA_TSTRING) return as_lua_usagef(L, "write_vtk: option keys must be strings");
             const char *k = lua_tostring(L, -2);
             if (strcmp(k, "faces") && strcmp(k, "format")) {
-                if (nf == MAX_FIELDS) return luaL_error(L, "write_vtk: at most %d fields", MAX_FIELDS);
+                if (nf == MAX_FIELDS) return as_lua_usagef(L, "write_vtk: at most %d fields", MAX_FIELDS);
                 /* the key kept on the stack: the field's reader may run Lua
                  * code (__index, __len) that clears it from the table */
                 fnames[nf] = k;
@@ -82,13 +82,13 @@ static int l_write_vtk(lua_State *L)
         if (!lua_isnil(L, -1)) {
             const char *fmt = lua_tostring(L, -1);
             if (lua_type(L, -1) != LUA_TSTRING || (strcmp(fmt, "binary") && strcmp(fmt, "ascii")))
-                return luaL_error(L, "write_vtk: format must be \"binary\" or \"ascii\"");
+                return as_lua_usagef(L, "write_vtk: format must be \"binary\" or \"ascii\"");
             ascii = fmt[0] == 'a';
         }
         lua_getfield(L, 3, "faces");
         if (lua_type(L, -1) == LUA_TBOOLEAN) want_faces = lua_toboolean(L, -1);
         else if (lua_type(L, -1) == LUA_TSTRING) faces = as_lua_check_path(L, -1, "write_vtk: faces");
-        else if (!lua_isnil(L, -1)) return luaL_error(L, "write_vtk: faces must be a file name or a boolean");
+        else if (!lua_isnil(L, -1)) return as_lua_usagef(L, "write_vtk: faces must be a file name or a boolean");
         /* format and faces stay on the stack: an __index may have made them */
     }
     if (want_faces && !faces) { /* run_0003.vtp -> run_0003_faces.vtp */
@@ -97,7 +97,7 @@ static int l_write_vtk(lua_State *L)
         faces = lua_pushfstring(L, "%s_faces.vtp", lua_pushlstring(L, path, n));
     }
     if (!want_faces) faces = NULL;
-    if (faces && !strcmp(faces, path)) return luaL_error(L, "write_vtk: the faces file is the springs file '%s'", path);
+    if (faces && !strcmp(faces, path)) return as_lua_usagef(L, "write_vtk: the faces file is the springs file '%s'", path);
     if (as_write_vtk_fields(s, path, faces, ascii, nf, fnames, fdata) != AS_OK) return as_lua_io_error(L, "write_vtk: %s", s->err);
     lua_pushstring(L, path);
     if (faces) lua_pushstring(L, faces);
@@ -111,7 +111,7 @@ static int l_write_pvd(lua_State *L)
     luaL_checktype(L, 2, LUA_TTABLE);
     lua_Integer n = luaL_len(L, 2);
     if (n < 0 || n > 0x7fffffff / (lua_Integer)sizeof(double))
-        return luaL_error(L, "write_pvd: the entries' length must be 0..%d (got %I)", 0x7fffffff / (int)sizeof(double), n);
+        return as_lua_usagef(L, "write_pvd: the entries' length must be 0..%d (got %I)", 0x7fffffff / (int)sizeof(double), n);
     /* userdata, so that a Lua error below frees them */
     double *times = lua_newuserdatauv(L, (size_t)(n ? n : 1) * sizeof *times, 0);
     const char **files = lua_newuserdatauv(L, (size_t)(n ? n : 1) * sizeof *files, 0);
@@ -120,21 +120,21 @@ static int l_write_pvd(lua_State *L)
     int names = lua_gettop(L);
     for (lua_Integer i = 1; i <= n; i++) {
         lua_geti(L, 2, i);
-        if (!lua_istable(L, -1)) return luaL_error(L, "write_pvd: entry %d is not a table {t=, file=}", (int)i);
+        if (!lua_istable(L, -1)) return as_lua_usagef(L, "write_pvd: entry %d is not a table {t=, file=}", (int)i);
         lua_getfield(L, -1, "t");
         int ok;
         times[i - 1] = lua_tonumberx(L, -1, &ok);
-        if (!ok) return luaL_error(L, "write_pvd: entry %d: t must be a number", (int)i);
-        if (!isfinite(times[i - 1])) return luaL_error(L, "write_pvd: entry %d has a non-finite time", (int)i); /* as Lua counts */
+        if (!ok) return as_lua_usagef(L, "write_pvd: entry %d: t must be a number", (int)i);
+        if (!isfinite(times[i - 1])) return as_lua_usagef(L, "write_pvd: entry %d has a non-finite time", (int)i); /* as Lua counts */
         lua_pop(L, 1);
         lua_getfield(L, -1, "file");
-        if (lua_type(L, -1) != LUA_TSTRING) return luaL_error(L, "write_pvd: entry %d: file must be a string", (int)i);
+        if (lua_type(L, -1) != LUA_TSTRING) return as_lua_usagef(L, "write_pvd: entry %d: file must be a string", (int)i);
         files[i - 1] = as_lua_check_path(L, -1, "write_pvd: an entry's file");
         lua_rawseti(L, names, i);
         lua_getfield(L, -1, "part");
         lua_Integer part = lua_isnil(L, -1) ? 0 : lua_tointegerx(L, -1, &ok);
         if (!lua_isnil(L, -1) && (!ok || part < 0 || part > 1000))
-            return luaL_error(L, "write_pvd: entry %d: part must be an integer 0..1000", (int)i);
+            return as_lua_usagef(L, "write_pvd: entry %d: part must be an integer 0..1000", (int)i);
         parts[i - 1] = (int)part;
         lua_pop(L, 2);
     }
