@@ -397,6 +397,24 @@ sleep 0.7; kill -INT $pid; wait $pid; rc=$?; wait $rd
 bad=$(grep -cv '^\(y\{99\}\|END	interrupted\|1\)$' $tmp/slow.out)
 [ $rc = 0 ] && [ ! -s $tmp/slow.err ] && [ "$bad" = 0 ] && grep -q "^END	interrupted$" $tmp/slow.out && [ "$(grep -c "^y" $tmp/slow.out)" -gt 600 ]
 ok $? "SIGINT while a write to a stalled pipe blocks: the run stops, every line whole, no message, exit 0 (rc=$rc, $bad bad lines): $(head -1 $tmp/slow.err)"
+# the same on standard error, which kept the C library's stream: a write
+# that a signal cut with nothing written yet (the pipe full) was dropped,
+# a line of io.stderr:write or a piece of a message lost. Lines written in
+# a loop, and an error's message after the pipe was filled, each under a
+# SIGINT while the reader waits: every byte arrives
+rm -f $tmp/slow
+mkfifo $tmp/slow
+(sleep 1.2; cat) < $tmp/slow > $tmp/slowe.out & rd=$!
+$AS -e 'for i = 1, 3000 do io.stderr:write(("e"):rep(99), "\n") end for i = 1, 3000 do io.stderr:write(("f"):rep(99) .. "\n") end' 2> $tmp/slow & pid=$!
+sleep 0.5; kill -INT $pid; wait $pid; rc=$?; wait $rd
+bad=$(grep -cv '^\(e\{99\}\|f\{99\}\)$' $tmp/slowe.out)
+[ $rc = 130 ] && [ "$bad" = 0 ] && [ "$(grep -c '^e' $tmp/slowe.out)" = 3000 ] && [ "$(grep -c '^f' $tmp/slowe.out)" = 3000 ]
+ok $? "SIGINT while io.stderr:write to a stalled pipe blocks: all 6000 lines whole, exit 130 (rc=$rc, $bad bad, $(wc -l < $tmp/slowe.out) lines)"
+(sleep 1.2; cat) < $tmp/slow > $tmp/slowe.out & rd=$!
+$AS -e 'io.stderr:write(("e"):rep(65535), "\n") error(("x"):rep(5000), 0)' 2> $tmp/slow & pid=$!
+sleep 0.5; kill -INT $pid; wait $pid; rc=$?; wait $rd
+[ $rc = 130 ] && [ "$(sed -n 2p $tmp/slowe.out)" = "activeshell: $(printf "%5000s" | tr ' ' x)" ] && [ "$(sed -n 3p $tmp/slowe.out)" = "stack traceback:" ] && [ "$(tail -1 $tmp/slowe.out)" = "	(command line):1: in main chunk" ]
+ok $? "SIGINT while an error's message to a full pipe blocks: the message and its traceback whole, exit 130 (rc=$rc, $(sed -n 2p $tmp/slowe.out | wc -c) bytes)"
 # the first failed write's reason is named, where "a write failed" said none
 out=$($AS -e 'for i = 1, 1e4 do print(("z"):rep(50)) end' 2>&1 >/dev/full); rc=$?
 [ $rc = 1 ] && [ "$out" = "activeshell: cannot write standard output: No space left on device" ]; ok $? "print to /dev/full: exit 1, the system's reason (rc=$rc): $out"

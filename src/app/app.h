@@ -1,4 +1,4 @@
-/* The program's own parts (main.c, repl.c, signals.c, chunks.c, stdout.c, ...): they reach the
+/* The program's own parts (main.c, repl.c, signals.c, chunks.c, streams.c, ...): they reach the
  * core only through include/activeshell.h and Lua through lua_shell.h. */
 #ifndef AS_APP_H
 #define AS_APP_H
@@ -34,13 +34,15 @@ extern volatile sig_atomic_t as_last_signal;
 extern volatile sig_atomic_t as_repl_active; /* 1 while the REPL runs */
 void as_signals_reset(void);                  /* the REPL, at each prompt */
 
-/* stdout.c: standard output through a writer that goes on after a
- * signal cut a write (EINTR), installed first thing in main (and so under
- * Lua's print and io.stdout); as_stdout_plain is the C library's own
- * stdout, for libedit, which needs its file descriptor; as_stdout_errno
- * is the first failed write's errno, 0 if none. */
-void as_stdout_install(void);
+/* streams.c: standard output and standard error through a writer that
+ * goes on after a signal cut a write (EINTR), installed first thing in
+ * main (and so under Lua's print, io.stdout, io.stderr and the messages);
+ * as_stdout_plain and as_stderr_plain are the C library's own streams,
+ * for libedit, which needs their file descriptors; as_stdout_errno is
+ * standard output's first failed write's errno, 0 if none. */
+void as_std_streams_install(void);
 FILE *as_stdout_plain(void);
+FILE *as_stderr_plain(void);
 int as_stdout_errno(void);
 
 /* messages.c: a message on one line, its control characters escaped.

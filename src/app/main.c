@@ -381,7 +381,7 @@ static lua_State *L_main;
 
 int main(int argc, char **argv)
 {
-    as_stdout_install();
+    as_std_streams_install();
     atexit(check_stdout_at_exit);
     options o;
     int rc = parse_options(argc, argv, &o);

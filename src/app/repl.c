@@ -581,6 +581,12 @@ int as_repl(lua_State *L)
             free(hist);
             hist = NULL;
         }
+        /* libedit takes its error stream and that stream's descriptor from
+         * stderr when it starts: the C library's own (ours has none) */
+        FILE *ours = stderr;
+        stderr = as_stderr_plain();
+        rl_initialize();
+        stderr = ours;
         using_history();
         stifle_history(1000);
         if (hist) read_history(hist);
