@@ -415,6 +415,42 @@ $AS -e 'io.stderr:write(("e"):rep(65535), "\n") error(("x"):rep(5000), 0)' 2> $t
 sleep 0.5; kill -INT $pid; wait $pid; rc=$?; wait $rd
 [ $rc = 130 ] && [ "$(sed -n 2p $tmp/slowe.out)" = "activeshell: $(printf "%5000s" | tr ' ' x)" ] && [ "$(sed -n 3p $tmp/slowe.out)" = "stack traceback:" ] && [ "$(tail -1 $tmp/slowe.out)" = "	(command line):1: in main chunk" ]
 ok $? "SIGINT while an error's message to a full pipe blocks: the message and its traceback whole, exit 130 (rc=$rc, $(sed -n 2p $tmp/slowe.out | wc -c) bytes)"
+# os.execute is Lua's without system(3), which ignored SIGINT in the program
+# while the command ran: a Ctrl-C (to the group) killed the command and
+# the run went on to tmax with exit 0, and a SIGINT to the program alone
+# was lost. Now the run stops at its next step boundary after the command
+# (status=interrupted, exit 130), which keeps its results; SIGTERM waits
+# for the command too, and a second SIGINT stops the Lua code after it
+cat > $tmp/ex.lua <<'L'
+s = shell.globe{dt = 1e-2}
+local got
+s:on("after_step", function() if not got then got = {os.execute(arg[1])} end end)
+r = s:run{tmax = 3000, steady = false}
+print("END", r, s.t, got[1], got[2], got[3])
+L
+ended() { awk -v w="$1" '$1 == "END" && $2 " " $4 " " $5 " " $6 == w && $3 < 1 { f = 1 } END { exit !f }' $tmp/ex.out; }
+if command -v setsid >/dev/null 2>&1; then
+    setsid $AS $tmp/ex.lua "sleep 2" > $tmp/ex.out 2> $tmp/ex.err & pid=$!
+    sleep 0.5; kill -INT -$pid; wait $pid; rc=$?
+    [ $rc = 130 ] && ended "interrupted nil signal 2" && [ ! -s $tmp/ex.err ]
+    ok $? "Ctrl-C (the group) during a callback's os.execute: the run stops after it, exit 130 (rc=$rc): $(cat $tmp/ex.out $tmp/ex.err)"
+fi
+$AS $tmp/ex.lua "sleep 1; exit 3" > $tmp/ex.out 2> $tmp/ex.err & pid=$!
+sleep 0.5; kill -INT $pid; wait $pid; rc=$?
+[ $rc = 130 ] && ended "interrupted nil exit 3" && [ ! -s $tmp/ex.err ]
+ok $? "SIGINT to the program alone during os.execute: the command ends, then the run stops, exit 130 (rc=$rc): $(cat $tmp/ex.out $tmp/ex.err)"
+$AS $tmp/ex.lua "sleep 1.5" > $tmp/ex.out 2> $tmp/ex.err & pid=$!
+sleep 0.5; kill -TERM $pid; wait $pid; rc=$?
+[ $rc = 143 ] && ended "interrupted true exit 0" && [ ! -s $tmp/ex.err ]
+ok $? "SIGTERM during os.execute: the command ends, then the run stops, exit 143 (rc=$rc): $(cat $tmp/ex.out $tmp/ex.err)"
+$AS $tmp/ex.lua "sleep 1.5" > $tmp/ex.out 2> $tmp/ex.err & pid=$!
+sleep 0.5; kill -INT $pid; sleep 0.3; kill -INT $pid; wait $pid; rc=$?
+[ $rc = 130 ] && [ ! -s $tmp/ex.out ] && [ "$(cat $tmp/ex.err)" = "activeshell: in after_step callback 'hook': interrupted!" ]
+ok $? "a second SIGINT during os.execute: the Lua code stops after the command, one line, exit 130 (rc=$rc): $(cat $tmp/ex.out $tmp/ex.err)"
+out=$($AS -e 'print(os.execute()) print(os.execute("true")) print(os.execute("exit 3")) print(os.execute("kill -9 $$"))
+  print(os.execute("-x")) print(select(2, pcall(os.execute, {})))' 2>/dev/null)
+[ "$out" = "$(printf 'true\ntrue\texit\t0\nnil\texit\t3\nnil\tsignal\t9\nnil\texit\t2\nbad argument #1 to '"'os.execute'"' (string expected, got table)')" ]
+ok $? "os.execute's results are Lua's (a shell there; exit 0, 3; a signal; sh's own exit 2 at a command named like an option, as system() gives it; a bad argument): $(echo $out)"
 # the first failed write's reason is named, where "a write failed" said none
 out=$($AS -e 'for i = 1, 1e4 do print(("z"):rep(50)) end' 2>&1 >/dev/full); rc=$?
 [ $rc = 1 ] && [ "$out" = "activeshell: cannot write standard output: No space left on device" ]; ok $? "print to /dev/full: exit 1, the system's reason (rc=$rc): $out"
