@@ -18,8 +18,8 @@
 #   sh tests/stress_signals.sh [N [SEED]]     (or STRESS_N=, STRESS_SEED=)
 #   make stress STRESS_N=40 STRESS_SEED=...
 #
-# STRESS_KINDS (INT TERM INT2 KILL RKILL), STRESS_MOMENTS (startup
-# preparation anywhere run save end result) and STRESS_EVERY (the
+# STRESS_KINDS (INT TERM INT2 KILL RKILL), STRESS_MOMENTS (startup early
+# preparation anywhere run save end result; early needs strace) and STRESS_EVERY (the
 # checkpoint_every= drawn from: 0 300 5000 40000) narrow the draws.
 # The seed is printed: the same seed replays the same signals, moments and
 # options (the moments are delays, so a loaded machine shifts them a bit).
@@ -57,6 +57,27 @@ start() {
     env --default-signal=INT $AS scripts/model1.lua "$@" > "$out" 2> "$out.err" & pid=$!
     i=0
     while [ $i -lt 2000 ] && [ "$(readlink /proc/$pid/exe 2>/dev/null)" != "$exe" ]; do i=$((i + 1)); done
+}
+# the moment "early": strace delivers the signal at a system call of the
+# program's start, before the script (the signal handlers are set first
+# thing in main: a signal there stopped it with no message, no result
+# line): the first ioctl (main's isatty), the readlink in the state's
+# set-up, or the open of one of the library's modules (draws $3)
+EARLY_POINTS="ioctl readlink init args protocol util stop models output paper progress checkpoint sweep"
+can_strace() { command -v strace >/dev/null 2>&1 && strace -o /dev/null true 2>/dev/null; }
+inject_at() { # point signal -> strace's options
+    case $1 in
+    ioctl|readlink) echo "-e trace=$1 -e inject=$1:signal=SIG$2:when=1" ;;
+    *) echo "-e trace=openat -P $(dirname $exe)/lua/activeshell/$1.lua -e inject=openat:signal=SIG$2:when=1" ;;
+    esac
+}
+start_early() {
+    out=$1 sig=$2 u=$3; shift 3
+    np=$(echo $EARLY_POINTS | wc -w); k=$(awk -v u=$u -v n=$np 'BEGIN { print int(u * n) + 1 }')
+    point=$(echo $EARLY_POINTS | cut -d' ' -f$k)
+    opts=$(inject_at $point $sig)
+    env --default-signal=INT strace -o /dev/null $opts $AS scripts/model1.lua "$@" > "$out" 2> "$out.err" & pid=$!
+    sent=1; wait $pid 2>/dev/null; rc=$?
 }
 # deliver $1 at moment $2 (draws $3 in [0,1)); sets sent=1 if the program
 # was still there to take it
@@ -109,6 +130,7 @@ REF_HASH=$(field $tmp/ref_false.out hash); REF_T=$(field $tmp/ref_false.out t)
 REF_STEPS=$(field $tmp/ref_false.out steps); REF_STATUS=$(field $tmp/ref_false.out status)
 [ "$REF_HASH" = "$(field $tmp/ref_true.out hash)" ]; ok $? "the references agree with and without record_prep (hash=$REF_HASH t=$REF_T, ${WALL}s)"
 
+EARLY=""; can_strace && EARLY=early
 it=0
 while [ $it -lt "$N" ]; do
     it=$((it + 1))
@@ -120,15 +142,25 @@ while [ $it -lt "$N" ]; do
     moment=$(echo $moments | cut -d' ' -f$(awk -v u=$2 -v m=$nm 'BEGIN { print int(u * m) + 1 }'))
     everys=${STRESS_EVERY:-0 300 5000 40000}; ne=$(echo $everys | wc -w)
     every=$(echo $everys | cut -d' ' -f$(awk -v u=$4 -v e=$ne 'BEGIN { print int(u * e) + 1 }'))
+    # early (needs strace) one time in ten, from the eighth draw, so that a
+    # seed's other draws stay as they were before it
+    [ -z "${STRESS_MOMENTS-}" ] && [ -n "$EARLY" ] && awk -v u=$8 'BEGIN { exit !(u >= 0.3 && u < 0.4) }' && moment=early
     [ $moment = save ] && every=300
+    # (strace injects one signal at one kind of call: early is one signal)
+    [ $moment = early ] && [ $kind = INT2 ] && kind=INT
     rp=$(awk -v u=$5 'BEGIN { print u < 0.5 ? "false" : "true" }')
     u=$3 u_resume=$7 u_first=$6
     first=$kind; [ $kind = RKILL ] && first=$(awk -v u=$u_first 'BEGIN { print u < 0.5 ? "INT" : "KILL" }')
     rm -rf "$tmp/w"; mkdir "$tmp/w"; ck=$tmp/w/run.ckpt; csv=$tmp/w/run.csv
     args="$BASE record_prep=$rp checkpoint=$ck checkpoint_every=$every out=$csv"
     what="#$it $kind at $moment (u=$u) checkpoint_every=$every record_prep=$rp"
-    start $tmp/out $args
-    deliver $first $moment $u
+    if [ $moment = early ]; then
+        start_early $tmp/out $first $u $args
+        what="$what ($point)"
+    else
+        start $tmp/out $args
+        deliver $first $moment $u
+    fi
     status=$(field $tmp/out status)
     case $first in INT|INT2) want=130 ;; TERM) want=143 ;; KILL) want=137 ;; esac
     bad=""
@@ -142,6 +174,8 @@ while [ $it -lt "$N" ]; do
         # (0: the signal came as the program ended, its run whole, or to
         # its zombie: kill cannot tell)
         [ $rc = $want ] || { [ $rc = 0 ] && [ "$status" = "$REF_STATUS" ]; } || bad="$bad; exit $rc, not $want"
+        # (early: no result line only when a second SIGINT stopped the Lua code)
+        [ $moment = early ] && [ -z "$status" ] && [ $first != INT2 ] && bad="$bad; no result line after SIG$first at $point"
         if [ -z "$status" ]; then
             # no result line: the signal came before the handlers (nothing
             # written), or a second SIGINT stopped the Lua code

@@ -451,6 +451,24 @@ out=$($AS -e 'print(os.execute()) print(os.execute("true")) print(os.execute("ex
   print(os.execute("-x")) print(select(2, pcall(os.execute, {})))' 2>/dev/null)
 [ "$out" = "$(printf 'true\ntrue\texit\t0\nnil\texit\t3\nnil\tsignal\t9\nnil\texit\t2\nbad argument #1 to '"'os.execute'"' (string expected, got table)')" ]
 ok $? "os.execute's results are Lua's (a shell there; exit 0, 3; a signal; sh's own exit 2 at a command named like an option, as system() gives it; a bad argument): $(echo $out)"
+# a signal before the handlers were set (while the Lua state was made and
+# its libraries opened) killed the program with no message and no result
+# line; they are set first thing in main now, so it stops the run as any
+# first signal does. strace delivers it at a system call of those
+# moments: the first ioctl (standard output's isatty, main's first look),
+# the readlink of /proc/self/exe (the package path, in the state's set-up)
+if command -v strace >/dev/null 2>&1 && strace -o /dev/null true 2>/dev/null; then
+    for at in ioctl:INT:130 readlink:TERM:143 readlink:HUP:129; do
+        call=${at%%:*}; sig=${at#*:}; want=${sig#*:}; sig=${sig%:*}
+        strace -o /dev/null -e trace=$call -e inject=$call:signal=SIG$sig:when=1 \
+            $AS scripts/model1.lua p=0.05 dt=0.01 tmax=600 checkpoint=$tmp/early.ckpt > $tmp/early.out 2> $tmp/early.err; rc=$?
+        t=$($AS -e "print(shell.load('$tmp/early.ckpt').t)" 2>&1)
+        [ $rc = $want ] && grep -q "^result status=interrupted .* t=0 " $tmp/early.out && [ "$t" = 0.0 ] &&
+            [ "$(wc -l < $tmp/early.err)" = 1 ] && grep -q "^activeshell: interrupted during the preparation at t=0; " $tmp/early.err
+        ok $? "SIG$sig at the program's first $call, before the run: status=interrupted, its one line, the checkpoint at t=0, exit $want (rc=$rc, t=$t) $(head -c 80 $tmp/early.out)"
+        rm -f $tmp/early.ckpt
+    done
+fi
 # the first failed write's reason is named, where "a write failed" said none
 out=$($AS -e 'for i = 1, 1e4 do print(("z"):rep(50)) end' 2>&1 >/dev/full); rc=$?
 [ $rc = 1 ] && [ "$out" = "activeshell: cannot write standard output: No space left on device" ]; ok $? "print to /dev/full: exit 1, the system's reason (rc=$rc): $out"

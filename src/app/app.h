@@ -29,7 +29,8 @@ void as_text_chunks_only(lua_State *L);
 /* signals.c, shared by main.c and repl.c: message handler adding a traceback, and
  * the SIGINT/SIGTERM set-up that stops runs at a step boundary. */
 int as_msghandler(lua_State *L);
-void as_install_signals(lua_State *L);
+void as_install_signals(void);               /* first thing in main */
+void as_signals_attach(lua_State *L);         /* the state a second signal stops */
 extern volatile sig_atomic_t as_last_signal;
 extern volatile sig_atomic_t as_repl_active; /* 1 while the REPL runs */
 void as_signals_reset(void);                  /* the REPL, at each prompt */

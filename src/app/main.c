@@ -326,7 +326,7 @@ static lua_State *new_state(char **argv, int argc, const options *o)
         lua_close(L);
         return NULL;
     }
-    as_install_signals(L);
+    as_signals_attach(L);
     /* preload the library so that -e and the REPL see `shell` */
     lua_getglobal(L, "require");
     lua_pushstring(L, "activeshell");
@@ -382,6 +382,7 @@ static lua_State *L_main;
 
 int main(int argc, char **argv)
 {
+    as_install_signals();
     as_std_streams_install();
     atexit(check_stdout_at_exit);
     options o;

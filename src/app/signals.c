@@ -10,7 +10,7 @@
 #include <time.h>
 #include <unistd.h>
 
-static lua_State *globalL;
+static lua_State *volatile globalL; /* the state whose Lua code a signal may stop; NULL before it exists */
 
 volatile sig_atomic_t as_last_signal = 0;
 
@@ -99,13 +99,17 @@ void as_signals_reset(void)
     as_interrupt(0);
 }
 
-void as_install_signals(lua_State *L)
+/* First thing in main: a signal that came before the handlers (while the
+ * Lua state was made and its libraries opened) killed the program with no
+ * message and no result line. Until as_signals_attach it only sets the
+ * flags, so a run started later returns at once, as after any first
+ * signal. */
+void as_install_signals(void)
 {
     struct sigaction sa;
     memset(&sa, 0, sizeof sa);
     sa.sa_handler = on_signal;
     sigemptyset(&sa.sa_mask);
-    globalL = L;
     sigaction(SIGINT, &sa, NULL);
     sigaction(SIGTERM, &sa, NULL);
     /* a hangup (the terminal closed, ssh gone) as SIGTERM: it killed a run
@@ -114,6 +118,8 @@ void as_install_signals(lua_State *L)
     struct sigaction old;
     if (sigaction(SIGHUP, NULL, &old) == 0 && old.sa_handler != SIG_IGN) sigaction(SIGHUP, &sa, NULL);
 }
+
+void as_signals_attach(lua_State *L) { globalL = L; }
 
 /* The one message handler is the binding's (lua_shell.c). */
 int as_msghandler(lua_State *L)
