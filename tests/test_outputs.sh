@@ -393,6 +393,41 @@ w=0; while [ -n "$(ps -eo args | grep -F -e "$d" -e 'p=0.0801' | grep -v grep)" 
 [ "$running" = 2 ] && [ $w -lt 150 ] && [ -d $d ]
 ok $? "SIGKILL to the sweep driver: its $running running workers stopped in $((w / 10)).$((w % 10)) s (at most 15), the points' folder kept"
 for p in $(ps -eo pid,args | grep -F -e "$d" -e 'p=0.0801' | grep -v grep | awk '{print $1}'); do kill -KILL $p 2>/dev/null; done
+# the temporary folder of a SIGKILLed sweep (no dir=) stayed for ever:
+# nothing of the driver runs then. The folder records its owner (pid,
+# start time, boot, host, namespace), and the next sweep removes those
+# whose owner is gone and that hold no finished point; one that holds
+# finished points' results (their only copy) stays, named in one line.
+# Never listed: a live program's, a kept one (out= failed: merge= needs
+# it), a user's folder of the same name without the record, one recorded
+# on another host; a record whose pid lives again in another process, or
+# of another boot, is gone
+td=$tmp/tmpd; mkdir $td
+kept=$(TMPDIR=$td $AS -e 'local t = shell.util.temp_dir() t:keep() print(t.path)')
+TMPDIR=$td $AS -e 'local t = shell.util.temp_dir() io.stdout:write(t.path, "\n") io.stdout:flush() os.execute("sleep 60")' > $tmp/live.out 2>&1 & live=$!
+TMPDIR=$td $AS scripts/sweep.lua script=scripts/passive.lua p=0.0802 dt=1e-5,2e-5 workers=2 out=$tmp/k9s.csv > /dev/null 2>&1 & pid=$!
+i=0; while [ $i -lt 300 ] && { [ "$(ls $td/activeshell.*/jobs.txt 2>/dev/null | wc -l)" = 0 ] || [ ! -s $tmp/live.out ]; }; do sleep 0.1; i=$((i + 1)); done
+killed=$(dirname "$(ls $td/activeshell.*/jobs.txt)")
+kill -KILL $pid; wait $pid 2>/dev/null
+w=0; while [ -n "$(ps -eo args | grep -F 'p=0.0802' | grep -v grep)" ] && [ $w -lt 150 ]; do sleep 0.1; w=$((w + 1)); done
+mkdir $td/activeshell.USER01
+me=$(cat /proc/sys/kernel/random/boot_id) host=$(hostname) ns=$(readlink /proc/self/ns/pid)
+forge() { mkdir $td/activeshell.$1 && echo "$2" > $td/activeshell.$1/.activeshell-owner; }
+forge REUSE1 "pid=$$ start=1 boot=$me host=$host ns=$ns"     # this shell's pid, another start
+forge OTHER1 "pid=999999999 start=1 boot=$me host=other.host ns=$ns"
+forge BOOT01 "pid=$$ start=1 boot=00000000-0000-0000-0000-000000000000 host=$host ns=$ns"
+forge RESULT "pid=999999999 start=1 boot=$me host=$host ns=$ns"
+printf 'a\nb\n' > $td/activeshell.RESULT/jobs.txt
+printf 'result status=steady model=c p=1 dt=0.01 t=1 steps=1 wall_s=0 A=1 AR=1 f_lat=0 f_long=0\n' > $td/activeshell.RESULT/point_0001.txt
+[ -n "$killed" ] && [ -d "$killed" ] && [ -s $tmp/live.out ]; ready=$?
+TMPDIR=$td $AS scripts/sweep.lua script=$tmp/cols.lua p=1,2 workers=1 out=$tmp/k9t.csv > /dev/null 2> $tmp/err; rc=$?
+left=$(cd $td && ls | tr '\n' ' ')
+[ $ready = 0 ] && [ $rc = 0 ] && [ ! -e "$killed" ] && [ -d "$(cat $tmp/live.out)" ] && [ -d "$kept" ] && [ -d $td/activeshell.USER01 ] &&
+    [ -d $td/activeshell.OTHER1 ] && [ ! -e $td/activeshell.REUSE1 ] && [ ! -e $td/activeshell.BOOT01 ] &&
+    [ -d $td/activeshell.RESULT ] && [ "$(ls $td | wc -l)" = 5 ] && [ "$(grep -c ',steady,' $tmp/k9t.csv)" = 2 ] &&
+    [ "$(cat $tmp/err)" = "activeshell: sweep: a killed sweep left its finished points' results in $td/activeshell.RESULT (1 of 2 points): the same sweep with merge=FOLDER writes their rows; remove the folder when done" ]
+ok $? "a SIGKILLed sweep's temporary folder is removed by the next sweep, one with finished points kept and named in one line; a live program's, a kept one, a user's and another host's stay (rc=$rc; left: $left) $(head -1 $tmp/err)"
+kill $(cat /proc/$live/task/$live/children) 2>/dev/null; wait $live 2>/dev/null # (its sleep: it waits for it)
 # --- two programs given one output: the second is refused while the
 # first writes (the .tmp's lock, src/io/tmplock.c); the first's file is
 # published whole, with nothing of the second in it

@@ -345,6 +345,38 @@ local function pool(workers, jobs_path)
   return (stopped or util.interrupted()) and "interrupted" or "done", code
 end
 
+-- The temporary folders of sweeps killed outright (SIGKILL, the OOM
+-- killer: nothing of the driver could remove them), found by their owner
+-- records (util.stale_temp_dirs): one without a finished point is removed;
+-- one with finished points' results is their only copy, so it stays and is
+-- named in one line (merge= with it writes their rows), at each sweep
+-- until its owner removes it.
+local function tidy_killed_sweeps()
+  local named = {}
+  for _, d in ipairs(util.stale_temp_dirs()) do
+    local finished = 0
+    local jobs = util.kind(d .. "/jobs.txt") == "file" and io.open(d .. "/jobs.txt")
+    local n = jobs and select(2, (jobs:read("a") or ""):gsub("\n", "")) or 0
+    if jobs then jobs:close() end
+    for i = 1, n do
+      local path = ("%s/point_%04d.txt"):format(d, i)
+      local f = util.kind(path) == "file" and io.open(path)
+      if f then
+        for line in (f:read("a") or ""):gmatch("([^\n]*)\n") do
+          if S.parse_result(line) then finished = finished + 1 break end
+        end
+        f:close()
+      end
+    end
+    if finished == 0 then require("activeshell.core").remove_tree(d)
+    else named[#named + 1] = ("%s (%d of %d points)"):format(d, finished, n) end
+  end
+  if #named > 0 then
+    io.stderr:write(("activeshell: sweep: a killed sweep left its finished points' results in %s: the same sweep with merge=FOLDER writes their rows; remove the folder when done\n")
+      :format(table.concat(named, ", ")))
+  end
+end
+
 -- Runs every point on `workers` processes (default: all cores) with
 -- xargs -P, then merges. Returns the rows in point order. Every output is
 -- checked before the first point (o.out, a shared file); a signal stops
@@ -377,6 +409,7 @@ function S.run(o)
   local dir = o.dir
   -- a folder of its own when none is given: removed when run returns or
   -- raises (an interrupted sweep, a second signal, an error of a point)
+  if not dir then tidy_killed_sweeps() end
   local tmp <close> = not dir and util.temp_dir() or nil
   dir = dir or tmp.path
   local jobs_path = dir .. "/jobs.txt"

@@ -396,7 +396,11 @@ end
 -- close: `local tmp <close> = util.temp_dir()`, then tmp.path. Leaving its
 -- scope, normally or by an error (a signal's included), removes it and
 -- what it holds; tmp:remove() does it sooner, and tmp:keep() leaves it
--- (the only copy of what it holds, say) for the caller to name.
+-- (the only copy of what it holds, say) for the caller to name. The
+-- folder records its owner (src/lua/lua_temp_dirs.c), so that one a
+-- killed program left (SIGKILL: nothing could remove it) is listed by
+-- U.stale_temp_dirs(), once its owner is gone; a kept one loses its
+-- record (it is the caller's to name, and never listed).
 local TempDir = {}
 TempDir.__index = TempDir
 -- (core.remove_tree, not os.execute's rm -rf: a SIGINT meanwhile was lost)
@@ -404,13 +408,23 @@ function TempDir:remove()
   if self.path and not self.kept then require("activeshell.core").remove_tree(self.path) end
   self.kept = true
 end
-function TempDir:keep() self.kept = true end
+function TempDir:keep()
+  if self.path and not self.kept then require("activeshell.core").temp_dir_keep(self.path) end
+  self.kept = true
+end
 TempDir.__close = TempDir.remove
 TempDir.__gc = TempDir.remove
 function U.temp_dir()
   local ok, path = pcall(require("activeshell.core").temp_dir)
   if not ok then U.error(U.reason(path)) end
   return setmetatable({ path = path }, TempDir)
+end
+
+-- U.stale_temp_dirs() -> the temporary folders (U.temp_dir's) under
+-- $TMPDIR that a program now gone left: none when they cannot be listed.
+function U.stale_temp_dirs()
+  local ok, dirs = pcall(require("activeshell.core").stale_temp_dirs)
+  return ok and dirs or {}
 end
 
 -- U.check_input(path, what) -> path: an existing regular file that can be

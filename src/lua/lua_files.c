@@ -191,22 +191,6 @@ static int l_mkdir(lua_State *L)
     return 0;
 }
 
-/* core.temp_dir() -> a new folder of this program's own under $TMPDIR
- * (or /tmp), made by mkdtemp(3): no name another program could take
- * between its choice and its creation, and no file left beside it (as
- * os.tmpname's, which makes one) */
-static int l_temp_dir(lua_State *L)
-{
-    const char *base = getenv("TMPDIR");
-    if (!base || !*base) base = "/tmp";
-    size_t n = strlen(base) + sizeof "/activeshell.XXXXXX";
-    char *buf = lua_newuserdatauv(L, n, 0);
-    snprintf(buf, n, "%s/activeshell.XXXXXX", base);
-    if (!mkdtemp(buf)) return luaL_error(L, "cannot make a temporary folder in '%s': %s", base, strerror(errno));
-    lua_pushstring(L, buf);
-    return 1;
-}
-
 static int l_isatty(lua_State *L)
 {
     lua_Integer fd = luaL_optinteger(L, 1, 2);
@@ -458,7 +442,7 @@ static int l_kill(lua_State *L)
 void as_lua_register_files(lua_State *L, int mod)
 {
     static const luaL_Reg fns[] = {{"kinds", l_kinds}, {"file_id", l_file_id}, {"fsync", l_fsync}, {"replace", l_replace}, {"fnv1a", l_fnv1a}, {"mkdir", l_mkdir},
-                                   {"temp_dir", l_temp_dir}, {"isatty", l_isatty}, {"lock", l_lock},
+                                   {"isatty", l_isatty}, {"lock", l_lock},
                                    {"find_program", l_find_program}, {"remove_tree", l_remove_tree}, {"kill", l_kill}, {NULL, NULL}};
     for (const luaL_Reg *r = fns; r->name; r++) {
         lua_pushcfunction(L, r->func);

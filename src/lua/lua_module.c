@@ -13,6 +13,7 @@ void as_lua_register_numerics(lua_State *L, int mod, int methods);   /* lua_nume
 void as_lua_register_export(lua_State *L, int mod, int methods);     /* lua_export.c */
 void as_lua_register_stability(lua_State *L, int mod, int methods);  /* lua_stability.c */
 void as_lua_register_files(lua_State *L, int mod);                   /* lua_files.c */
+void as_lua_register_temp_dirs(lua_State *L, int mod);               /* lua_temp_dirs.c */
 void as_lua_register_options(lua_State *L, int mod);                 /* lua_options.c */
 
 int luaopen_activeshell_core(lua_State *L)
@@ -27,6 +28,7 @@ int luaopen_activeshell_core(lua_State *L)
     as_lua_register_export(L, mod, methods);
     as_lua_register_stability(L, mod, methods);
     as_lua_register_files(L, mod);
+    as_lua_register_temp_dirs(L, mod);
     as_lua_register_options(L, mod);
     lua_setfield(L, mod, "methods"); /* the Lua side adds methods here */
     lua_pushstring(L, AS_VERSION);

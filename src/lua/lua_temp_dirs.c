@@ -1,0 +1,175 @@
+/* The program's temporary folders (util.temp_dir: a sweep's points, the
+ * scripts' scratch): made by mkdtemp(3) with an owner record, so that one
+ * a killed program left (SIGKILL, the OOM killer: nothing of its own can
+ * run then) is known for one by the next program.
+ *
+ *   core.temp_dir() -> a new folder $TMPDIR/activeshell.XXXXXX (or /tmp),
+ *       holding OWNER: this process's id, its start time, the boot, the
+ *       host and the process id namespace
+ *   core.temp_dir_keep(path)      the folder is the caller's to name: its
+ *       record goes, so that no later program removes it
+ *   core.stale_temp_dirs() -> the folders left by a program gone: this
+ *       user's activeshell.XXXXXX under $TMPDIR whose record names one that
+ *       is gone (on this host and in this namespace: no such process, or
+ *       another one since under the same id, or another boot). A folder
+ *       without a record (kept, or not made by temp_dir), of another host
+ *       or namespace, or whose owner may be alive is never listed. What to
+ *       do with them is the caller's (sweep.lua: they may hold results). */
+#include "lua_shell.h"
+
+#include <dirent.h>
+#include <errno.h>
+#include <fcntl.h>
+#include <lauxlib.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#define OWNER ".activeshell-owner"
+#define PREFIX "activeshell."
+
+static const char *temp_base(void)
+{
+    const char *base = getenv("TMPDIR");
+    return base && *base ? base : "/tmp";
+}
+
+/* up to n - 1 bytes of a small file (under /proc), 0-terminated; 0 if unread */
+static int read_small(const char *path, char *buf, size_t n)
+{
+    int fd = open(path, O_RDONLY | O_CLOEXEC | O_NONBLOCK);
+    if (fd < 0) return 0;
+    ssize_t r = read(fd, buf, n - 1);
+    close(fd);
+    if (r <= 0) return 0;
+    buf[r] = 0;
+    return 1;
+}
+
+/* the start time of process pid (clock ticks after boot, /proc/PID/stat's
+ * 22nd field), 0 if unknown */
+static unsigned long long start_time(long pid)
+{
+    char path[64], buf[1024];
+    snprintf(path, sizeof path, "/proc/%ld/stat", pid);
+    if (!read_small(path, buf, sizeof buf)) return 0;
+    const char *p = strrchr(buf, ')'); /* the name before it may hold spaces */
+    if (!p) return 0;
+    unsigned long long t = 0;
+    /* after ") ": state, then fields 4 .. 21, then the start time */
+    if (sscanf(p + 2, "%*c %*d %*d %*d %*d %*d %*u %*u %*u %*u %*u %*u %*u %*d %*d %*d %*d %*d %*d %llu", &t) != 1)
+        return 0;
+    return t;
+}
+
+/* where a process id means something: the boot, the host (a $TMPDIR on a
+ * shared file system is seen from several) and the process id namespace
+ * (containers sharing /tmp); "unknown" where unknown */
+typedef struct place {
+    char boot[64], host[256], ns[64];
+} place;
+
+static void here(place *p)
+{
+    if (!read_small("/proc/sys/kernel/random/boot_id", p->boot, sizeof p->boot)) strcpy(p->boot, "unknown");
+    p->boot[strcspn(p->boot, "\n")] = 0;
+    if (gethostname(p->host, sizeof p->host) != 0 || !*p->host) strcpy(p->host, "unknown");
+    p->host[sizeof p->host - 1] = 0;
+    p->host[strcspn(p->host, " \n")] = 0;
+    ssize_t n = readlink("/proc/self/ns/pid", p->ns, sizeof p->ns - 1);
+    if (n <= 0) strcpy(p->ns, "unknown");
+    else p->ns[n] = 0;
+}
+
+static int l_temp_dir(lua_State *L)
+{
+    const char *base = temp_base();
+    size_t n = strlen(base) + sizeof "/" PREFIX "XXXXXX";
+    char *buf = lua_newuserdatauv(L, n, 0);
+    snprintf(buf, n, "%s/" PREFIX "XXXXXX", base);
+    if (!mkdtemp(buf)) return luaL_error(L, "cannot make a temporary folder in '%s': %s", base, strerror(errno));
+    /* (a record that cannot be written leaves a folder no one removes, as before) */
+    char rec[512];
+    place p;
+    here(&p);
+    int len = snprintf(rec, sizeof rec, "pid=%ld start=%llu boot=%s host=%s ns=%s\n", (long)getpid(),
+                       start_time((long)getpid()), p.boot, p.host, p.ns);
+    lua_pushfstring(L, "%s/" OWNER, buf);
+    int fd = open(lua_tostring(L, -1), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0600);
+    if (fd >= 0) {
+        ssize_t w = write(fd, rec, (size_t)len);
+        (void)w;
+        close(fd);
+    }
+    lua_pop(L, 1);
+    lua_pushstring(L, buf);
+    return 1;
+}
+
+static int l_temp_dir_keep(lua_State *L)
+{
+    const char *path = as_lua_check_path(L, 1, "temp_dir_keep");
+    lua_pushfstring(L, "%s/" OWNER, path);
+    unlink(lua_tostring(L, -1));
+    return 0;
+}
+
+/* Is the owner that folder dir's record names gone? (0 when unsure) */
+static int owner_gone(const char *dir)
+{
+    char path[4096 + sizeof OWNER], rec[512];
+    snprintf(path, sizeof path, "%s/" OWNER, dir);
+    if (!read_small(path, rec, sizeof rec)) return 0;
+    long pid;
+    unsigned long long start;
+    place p, r;
+    if (sscanf(rec, "pid=%ld start=%llu boot=%63s host=%255s ns=%63s", &pid, &start, r.boot, r.host, r.ns) != 5 ||
+        pid <= 0)
+        return 0;
+    here(&p);
+    /* another host's or another namespace's ids are not ours to judge */
+    if (strcmp(p.host, r.host) || !strcmp(p.host, "unknown") || strcmp(p.ns, r.ns) || !strcmp(p.ns, "unknown"))
+        return 0;
+    if (strcmp(p.boot, "unknown") && strcmp(r.boot, "unknown") && strcmp(p.boot, r.boot)) return 1; /* rebooted */
+    if (kill((pid_t)pid, 0) != 0 && errno == ESRCH) return 1;
+    unsigned long long now = start_time(pid);
+    return start && now && now != start; /* the id taken by another process since */
+}
+
+static int l_stale_temp_dirs(lua_State *L)
+{
+    const char *base = temp_base();
+    lua_newtable(L);
+    DIR *d = opendir(base);
+    if (!d) return 1;
+    int n = 0;
+    struct dirent *e;
+    while ((e = readdir(d))) {
+        /* activeshell. and mkdtemp's six characters, nothing else */
+        if (strncmp(e->d_name, PREFIX, sizeof PREFIX - 1) || strlen(e->d_name) != sizeof PREFIX - 1 + 6) continue;
+        char dir[4096];
+        snprintf(dir, sizeof dir, "%s/%s", base, e->d_name);
+        struct stat st;
+        if (lstat(dir, &st) != 0 || !S_ISDIR(st.st_mode) || st.st_uid != geteuid()) continue;
+        if (!owner_gone(dir)) continue;
+        lua_pushstring(L, dir);
+        lua_rawseti(L, -2, ++n);
+    }
+    closedir(d);
+    return 1;
+}
+
+void as_lua_register_temp_dirs(lua_State *L, int mod)
+{
+    static const luaL_Reg fns[] = {{"temp_dir", l_temp_dir},
+                                   {"temp_dir_keep", l_temp_dir_keep},
+                                   {"stale_temp_dirs", l_stale_temp_dirs},
+                                   {NULL, NULL}};
+    for (const luaL_Reg *r = fns; r->name; r++) {
+        lua_pushcfunction(L, r->func);
+        lua_setfield(L, mod, r->name);
+    }
+}
