@@ -778,7 +778,8 @@ if command -v gnuplot > /dev/null; then # a style gnuplot does not know: its own
     $AS $tmp/wrong.lua > $tmp/wrong.out 2>&1; rc=$?
     [ $rc = 1 ] && [ "$(wc -l < $tmp/wrong.out)" = 1 ] && grep -q "^activeshell: $tmp/wrong.lua:3: plot: gnuplot failed (script kept in .*): .*" $tmp/wrong.out && [ ! -e $tmp/w.png ]
     ok $? "a series gnuplot refuses: one line at the script's line, exit 1, no picture (rc=$rc): $(head -1 $tmp/wrong.out)"
-    kept=$(sed -n 's/.*(script kept in \([^)]*\.gp\)).*/\1/p' $tmp/wrong.out); [ -n "$kept" ] && rm -f "$kept"
+    kept=$(sed -n 's/.*(script kept in \([^)]*\.gp\)).*/\1/p' $tmp/wrong.out)
+    [ -n "$kept" ] && rm -f "$kept" $(grep -o '/tmp/lua_[A-Za-z0-9]*\.csv' "$kept") # the script and the data it reads
 fi
 # a sweep whose points all fail says so and exits 1 (every job's status
 # was echo's, so it exited 0 with rows of status=missing)

@@ -89,10 +89,22 @@ function P.run(script)
     -- it with a caret; its last line says what is wrong and where
     local last = ""
     for line in msg:gmatch("[^\n]+") do if line:find("%S") then last = line end end
-    util.error(("%splot: gnuplot failed (script kept in %s): %s"):format(util.where(), path, last:gsub("^%s+", ""):sub(1, 500)))
+    util.error(("%splot: gnuplot failed (script kept in %s): %s"):format(util.where(), path, last:gsub("^%s+", ""):sub(1, 500)),
+      { script = path })
   end
   os.remove(path)
   return msg
+end
+
+-- with_data(data, fn, ...) -> fn(...), the scratch data file removed
+-- after it, unless gnuplot failed (the script it kept, named in the
+-- message, reads it, to reproduce the failure): a Ctrl-C while gnuplot
+-- drew, or any other error, left it in /tmp, named nowhere.
+local function with_data(data, fn, ...)
+  local ok, res = pcall(fn, ...)
+  if ok or not (type(res) == "table" and res.script) then os.remove(data) end
+  if not ok then error(res, 0) end
+  return res
 end
 
 local function terminal(kind, w, h)
@@ -535,9 +547,12 @@ function P.shape(fr, out, o)
   check("plot.shape", "out", out, "string")
   o = picture_options("plot.shape", o, { svg = "boolean", size = "size", keep_data = "string" })
   local data = tmpname(".dat")
-  local body = P.wire(fr, data, P.wire_part(o))
-  local files = P.figure(out, body, { svg = o.svg, size = o.size or { 700, 760 } })
-  if o.keep_data then os.rename(data, o.keep_data) else os.remove(data) end
+  local function draw()
+    return P.figure(out, P.wire(fr, data, P.wire_part(o)), { svg = o.svg, size = o.size or { 700, 760 } })
+  end
+  if not o.keep_data then return with_data(data, draw) end
+  local files = draw()
+  os.rename(data, o.keep_data)
   return files
 end
 
@@ -815,11 +830,7 @@ local function draw_series(o, where)
     end
   end
   cmds[#cmds + 1] = "plot " .. table.concat(clauses, ", ")
-  -- the scratch data go whether gnuplot drew or failed
-  local ok, files = pcall(P.figure, o.out or "series.png", table.concat(cmds, "\n"), { svg = o.svg, size = o.size })
-  os.remove(dat)
-  if not ok then error(files, 0) end
-  return files
+  return with_data(dat, P.figure, o.out or "series.png", table.concat(cmds, "\n"), { svg = o.svg, size = o.size })
 end
 P.series = draw_series
 
