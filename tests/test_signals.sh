@@ -479,6 +479,14 @@ if command -v strace >/dev/null 2>&1 && strace -o /dev/null true 2>/dev/null; th
         ok $? "SIG$sig at the program's first $call, before the run: status=interrupted, its one line, the checkpoint at t=0, exit $want (rc=$rc, t=$t) $(head -c 80 $tmp/early.out)"
         rm -f $tmp/early.ckpt
     done
+    # and at the end: a signal after the exit status was chosen (during the
+    # last flush of standard output, or lua_close) was lost, exit 0
+    for at in INT:130 TERM:143; do
+        sig=${at%:*}; want=${at#*:}
+        strace -o /dev/null -e trace=write -e inject=write:signal=SIG$sig:when=1 $AS -e 'io.write(("x"):rep(100))' > $tmp/late.out 2> $tmp/late.err; rc=$?
+        [ $rc = $want ] && [ "$(cat $tmp/late.out)" = "$(printf "%100s" | tr ' ' x)" ] && [ ! -s $tmp/late.err ]
+        ok $? "SIG$sig at the last flush of standard output: exit $want, the output whole (rc=$rc, $(wc -c < $tmp/late.out) bytes) $(head -1 $tmp/late.err)"
+    done
 fi
 # the first failed write's reason is named, where "a write failed" said none
 out=$($AS -e 'for i = 1, 1e4 do print(("z"):rep(50)) end' 2>&1 >/dev/full); rc=$?

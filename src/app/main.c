@@ -403,10 +403,10 @@ int main(int argc, char **argv)
     }
     if (!failed && o.file) failed = run_file(L, o.file, argv, argc, o.first_arg);
     if (!failed && o.interactive) failed = as_repl(L);
-    rc = exit_code(failed);
-    if (!rc && stdout_lost()) rc = 1; /* (a failure already reported has its own line) */
+    if (!failed && !as_last_signal && stdout_lost()) failed = 1; /* (a failure already reported has its own line) */
     stdout_checked = 1;
     lua_close(L);
     free(o.code);
-    return rc;
+    as_signals_end(); /* the status counts a signal up to here, the last flush's and lua_close's too */
+    return exit_code(failed);
 }

@@ -121,6 +121,25 @@ void as_install_signals(void)
 
 void as_signals_attach(lua_State *L) { globalL = L; }
 
+/* Last thing in main: the signals are blocked and one still pending is
+ * taken as received, so that the exit status says it. A signal that came
+ * after the status was chosen (during the last flush of standard output
+ * or lua_close) was lost: exit 0. */
+void as_signals_end(void)
+{
+    sigset_t set, pending;
+    sigemptyset(&set);
+    sigaddset(&set, SIGINT);
+    sigaddset(&set, SIGTERM);
+    sigaddset(&set, SIGHUP);
+    sigprocmask(SIG_BLOCK, &set, NULL);
+    if (!as_last_signal && sigpending(&pending) == 0) {
+        if (sigismember(&pending, SIGINT)) as_last_signal = SIGINT;
+        else if (sigismember(&pending, SIGTERM)) as_last_signal = SIGTERM;
+        else if (sigismember(&pending, SIGHUP)) as_last_signal = SIGHUP;
+    }
+}
+
 /* The one message handler is the binding's (lua_shell.c). */
 int as_msghandler(lua_State *L)
 {
