@@ -142,6 +142,15 @@ for x in README_md docs_models_md; do
     h=$(grep '^result' "$(blk 'shell.paper.run("north"' $x).out"); [ -n "$h" ] && [ "$(val "$h" hash)" = "$(val "$e" hash)" ]
     ok $? "$x: the block is examples/north.lua's model (the same hash at p=0.05 dt=1e-2)"
 done
+# docs/lua-api.md's usage block is what --help prints
+awk '/^## The program/ { on = 1; next } on && /^    / { sub(/^    /, ""); print; got = 1; next } got { exit }' docs/lua-api.md > $tmp/usage
+$AS --help > $tmp/help
+diff $tmp/usage $tmp/help | sed 's/^/#   /'; cmp -s $tmp/usage $tmp/help
+ok $? "docs/lua-api.md: the usage shown is --help's"
+# docs/outputs.md's exit statuses are --help's
+x=$(grep '^Exit status:' docs/outputs.md | grep -o '[0-9][0-9]*' | sort -n | tr '\n' ' ')
+y=$(sed -n '/^exit status:/,$p' $tmp/help | grep -o '[0-9][0-9]* [a-z]' | cut -d' ' -f1 | sort -n | tr '\n' ' ')
+[ -n "$x" ] && [ "$x" = "$y" ]; ok $? "docs/outputs.md: the exit statuses are --help's ($x; --help: $y)"
 # docs/models.md: the script without shell.paper.run prints what the text says
 c=$(flat docs/models.md | sed -n 's/.*This one ran as shown, to `steady` at t = \([0-9.]*\) with A = \([0-9.]*\) and D\/2R = \([0-9.]*\):.*/\1 \2 \3/p')
 set -- $(cat "$(blk 'shell.output.record(s, "run.csv"' docs_models_md).out")
