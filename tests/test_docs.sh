@@ -163,6 +163,13 @@ r=$(in_w $AS scripts/model1.lua dt=1e-2 resume=ck checkpoint=ck | grep '^result'
 o=$(in_w $AS scripts/model1.lua dt=1e-2 | grep '^result')
 [ -n "$h" ] && [ "$(val "$r" hash)" = "$h" ] && [ "$(val "$o" hash)" = "$h" ]
 ok $? "docs/models.md: tmax=800 checkpoint=ck then resume=ck gives hash $h, as one run does"
+# docs/models.md: the slow cycle nearly closes, with the arguments the text gives
+c=$(flat docs/models.md | sed -n 's/.*at `T = 3000`\(.*\)(\([0-9]*\) and \([0-9]*\) at p = 0.062, dt = 1e-2).*/\1|\2 \3/p')
+x=$(echo "${c%|*}" | grep -o 'tmax=[0-9]*')
+in_w $AS examples/cycle.lua dt=1e-2 T=3000 $x out=cycle3.csv > /dev/null
+set -- ${c#*|} $(awk -F, 'NR > 2 && $2 >= 0.062 && !u { u = $3; t = $1 } NR > 2 && u && $1 > t && $2 <= 0.062 && !d { d = $3 } END { print u, d }' $w/cycle3.csv)
+[ $# = 4 ] && same $1 $3 && same $2 $4
+ok $? "docs/models.md: examples/cycle.lua T=3000 $x: A up and down at p = 0.062 as the text says ($*)"
 # docs/numerics.md: model 1 at dt = 1e-2, the default vtol and 1e-8
 c=$(flat docs/numerics.md | sed -n 's/.*model 1 at p = 0.05 gives A = \([0-9.]*\) and D\/2R = \([0-9.]*\) with the default. With vtol = 1e-8 it gives A = \([0-9.]*\) and D\/2R = \([0-9.]*\),.*the rerun stopped at t = \([0-9]*\) and t = \([0-9]*\)\..*/\1 \2 \3 \4 \5 \6/p')
 set -- $c
