@@ -147,6 +147,14 @@ awk '/^## The program/ { on = 1; next } on && /^    / { sub(/^    /, ""); print;
 $AS --help > $tmp/help
 diff $tmp/usage $tmp/help | sed 's/^/#   /'; cmp -s $tmp/usage $tmp/help
 ok $? "docs/lua-api.md: the usage shown is --help's"
+# docs/lua-api.md's table of the model scripts' arguments is --help's: the
+# same keys, the same defaults (as numbers where they are)
+in_w $AS scripts/model1.lua --help | awk 'NR > 2 { print $1, $2 }' | sort > $tmp/hk
+awk -F'|' '/^## The model scripts/ { on = 1 } /^## The result line/ { on = 0 }
+    on && /^\| `[a-z_0-9]*` \|/ { k = $2; gsub(/[ `]/, "", k); d = $3; gsub(/ /, "", d); print k, d }' docs/lua-api.md | sort > $tmp/dk
+join -a1 -a2 -e - -o 0,1.2,2.2 $tmp/hk $tmp/dk | awk '{ same = ($2 == $3) || ($2 ~ /^[0-9.e+-]+$/ && $2 + 0 == $3 + 0); if (!same) { print "#   " $0; bad = 1 } }
+    END { exit bad || NR < 20 }'
+ok $? "docs/lua-api.md: the model scripts' argument table has --help's keys and defaults"
 # docs/outputs.md's exit statuses are --help's
 x=$(grep '^Exit status:' docs/outputs.md | grep -o '[0-9][0-9]*' | sort -n | tr '\n' ' ')
 y=$(sed -n '/^exit status:/,$p' $tmp/help | grep -o '[0-9][0-9]* [a-z]' | cut -d' ' -f1 | sort -n | tr '\n' ' ')
