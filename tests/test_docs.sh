@@ -13,8 +13,8 @@
 # - A ```sh fence is run as a shell script, with `activeshell` on PATH
 #   (and the temporary folder below for its /tmp/).
 # - An indented command line `./activeshell ...` (or `$ ./activeshell`)
-#   is run when it is cheap, or named in costly() below with its reason;
-#   a command of neither kind fails. A `result ...` line shown under it
+#   is run and must exit 0, unless costly() below names it with its
+#   reason (printed, and counted per file). A `result ...` line shown under it
 #   must match the run's, field by field (all but wall_s; `...` stands for
 #   the fields left out).
 # - The man page's .nf examples: a Lua one runs as a script, a command one
@@ -24,6 +24,7 @@
 # (run.csv, run.pvd, ...) land there. The claims the text makes beside a
 # block (what it prints, the numbers of a run) are read from the docs.
 n=0; root=$(pwd); tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+export TMPDIR=$tmp # the sweeps' own folders too
 ok() { n=$((n + 1)); if [ "$1" = 0 ]; then echo "ok $n - $2"; else echo "not ok $n - $2"; fi; }
 val() { echo "$1" | tr ' ' '\n' | sed -n "s/^$2=//p"; }
 # same DOC VALUE: VALUE rounded to DOC's decimals is DOC
@@ -42,7 +43,7 @@ in_w() { (cd $w && PATH=$w/bin:$PATH "$@"); }
 # (KIND lua, fragment, sh, cmd; a cmd's next line, when it is a result
 # line, goes to BLOCKFILE.result)
 blocks() {
-    awk -v f="$1" -v dir="$tmp/b" -v tag="$(echo "$1" | tr '/.' '__')" '
+    awk -v dir="$tmp/b" -v tag="$(echo "$1" | tr '/.' '__')" '
     function open(kind) { k++; file = dir "/" tag "_" k
         a = prev; if (!sub(/^<!-- run: /, "", a) || !sub(/ -->$/, "", a)) a = ""
         printf "%s %d %s %s\n", kind, NR, file, kind == "cmd" ? "" : a }
