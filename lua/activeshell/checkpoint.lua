@@ -302,7 +302,7 @@ function C.every(s, n, path, objects)
     { every = n, name = "checkpoint" })
   if not made then held:release(); error(id, 0) end
   local saved, err = pcall(C.save, s, path, objects)
-  if not saved then pcall(s.remove, s, id); held:release(); error(err, 0) end
+  if not saved then err = util.tidy(s.remove, s, id) or err; held:release(); error(err, 0) end
   -- the hook holds the lock; the handle only reaches it (weakly), so a
   -- hook removed by s:remove(id) lets it go when it is collected
   local reach = setmetatable({ held = held }, { __mode = "v" })
@@ -310,9 +310,10 @@ function C.every(s, n, path, objects)
   function handle.remove(self)
     util.colon("handle:remove", self, handle)
     if self.id then
-      pcall(s.remove, s, self.id) -- (already gone when s:remove(id) took it)
+      local stop = util.tidy(s.remove, s, self.id) -- (already gone when s:remove(id) took it)
       self.id = nil
       if reach.held then reach.held:release() end
+      if stop then error(stop, 0) end
     end
   end
   return id, handle

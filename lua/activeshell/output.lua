@@ -291,11 +291,16 @@ function O.record(s, path, period)
   rec:row(s:observe())
   rec.id = s:on("after_step", function(sh) rec:row(sh:observe()) end, { period = period or 0.1, name = "csv" })
   local close_file, abort_file = rec.close, rec.abort
+  -- (a second signal's stop in the removal is raised once the file is
+  -- closed: it was swallowed)
   local function unhook(self)
-    if self.id then pcall(s.remove, s, self.id); self.id = nil end
+    local stop = self.id and util.tidy(s.remove, s, self.id)
+    self.id = nil
+    return stop
   end
-  function rec.close(self) util.colon("rec:close", self, rec); unhook(self); close_file(self) end
-  function rec.abort(self) util.colon("rec:abort", self, rec); unhook(self); abort_file(self) end
+  local function raise(stop) if stop then error(stop, 0) end end
+  function rec.close(self) util.colon("rec:close", self, rec); local stop = unhook(self); close_file(self); raise(stop) end
+  function rec.abort(self) util.colon("rec:abort", self, rec); local stop = unhook(self); abort_file(self); raise(stop) end
   rec.remove = rec.close
   return rec
 end

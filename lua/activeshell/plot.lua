@@ -285,7 +285,7 @@ function P.read_frames(path)
   local nt, np = head:match("^frames (%d+) (%d+)$")
   nt, np = math.tointeger(tonumber(nt)), math.tointeger(tonumber(np))
   if not nt or not np then f:close(); bad_file(path, ("'%s' is not a frames file (its first line is not \"frames NTHETA NPHI\")"):format(path)) end
-  local made, topo = pcall(P.topology_of, nt, np)
+  local made, topo = util.passed_on(pcall(P.topology_of, nt, np))
   if not made then f:close(); bad_file(path, ("frames '%s': no network of %d x %d: %s"):format(path, nt, np, tostring(topo))) end
   local out = {}
   -- a file cut short or changed by hand: one line naming the frame
@@ -325,11 +325,16 @@ function P.record_frames(s, path, period)
   w:add(P.capture(s))
   w.id = s:on("after_step", function(sh) w:add(P.capture(sh)) end, { period = period, name = "frames" })
   local close_file, abort_file = w.close, w.abort
+  -- (a second signal's stop in the removal is raised once the file is
+  -- closed: it was swallowed)
   local function unhook(self)
-    if self.id then pcall(s.remove, s, self.id); self.id = nil end
+    local stop = self.id and util.tidy(s.remove, s, self.id)
+    self.id = nil
+    return stop
   end
-  function w.close(self) util.colon("frames:close", self, w); unhook(self); close_file(self) end
-  function w.abort(self) util.colon("frames:abort", self, w); unhook(self); abort_file(self) end
+  local function raise(stop) if stop then error(stop, 0) end end
+  function w.close(self) util.colon("frames:close", self, w); local stop = unhook(self); close_file(self); raise(stop) end
+  function w.abort(self) util.colon("frames:abort", self, w); local stop = unhook(self); abort_file(self); raise(stop) end
   w.remove = w.close
   return w
 end

@@ -158,8 +158,8 @@ local function points_of(o, fname)
     end
   end
   if o.per_run then -- a file per point: one integer in the pattern, and distinct names
-    local ok1, a = pcall(string.format, o.per_run, 1)
-    local ok2, b = pcall(string.format, o.per_run, 2)
+    local ok1, a = util.passed_on(pcall(string.format, o.per_run, 1))
+    local ok2, b = util.passed_on(pcall(string.format, o.per_run, 2))
     if not (ok1 and ok2) or a == b then
       fail(("per_run=%q must hold one integer format such as run_%%04d.csv"):format(o.per_run))
     end
@@ -435,10 +435,12 @@ function S.run(o)
   if how == "done" and #points > (jobs_from == jobs_path and 0 or 1) then how = pool(math.min(workers, #points), jobs_from) end
   local rows = S.merge(oo)
   if out_w then
-    local ok, err = pcall(function()
+    -- (a second signal's stop goes on as it is, the folder removed, as
+    -- anywhere in the sweep: it was reported as out='s failure)
+    local ok, err = util.passed_on(pcall(function()
       S.write_csv(out_w, rows, o.columns or S.columns(rows, points))
       out_w:close()
-    end)
+    end))
     if not ok then
       -- (a full disk, /dev/full) the points' outputs are then the rows'
       -- only copy: their folder stays, and merge= writes them elsewhere

@@ -53,6 +53,14 @@ function U.passed_on(ok, ...)
   if not ok and U.is_interrupt((...)) then error((...), 0) end
   return ok, ...
 end
+-- U.tidy(f, ...) -> nil, or that stop: f(...) as a cleanup whose failure
+-- does not matter (a hook already removed, a file already closed), but
+-- the stop caught there is returned, for the caller to raise once the rest
+-- of its cleanup is done: swallowed, it was lost (the Lua code went on).
+function U.tidy(f, ...)
+  local ok, err = pcall(f, ...)
+  if not ok and U.is_interrupt(err) then return err end
+end
 
 -- U.usage(message): an error in the script's arguments or options.
 function U.usage(msg, fields)
@@ -415,7 +423,7 @@ end
 TempDir.__close = TempDir.remove
 TempDir.__gc = TempDir.remove
 function U.temp_dir()
-  local ok, path = pcall(require("activeshell.core").temp_dir)
+  local ok, path = U.passed_on(pcall(require("activeshell.core").temp_dir))
   if not ok then U.error(U.reason(path)) end
   return setmetatable({ path = path }, TempDir)
 end
@@ -423,7 +431,7 @@ end
 -- U.stale_temp_dirs() -> the temporary folders (U.temp_dir's) under
 -- $TMPDIR that a program now gone left: none when they cannot be listed.
 function U.stale_temp_dirs()
-  local ok, dirs = pcall(require("activeshell.core").stale_temp_dirs)
+  local ok, dirs = U.passed_on(pcall(require("activeshell.core").stale_temp_dirs))
   return ok and dirs or {}
 end
 
@@ -631,10 +639,11 @@ function Writer:abort()
   if self.done then return end
   self.done = true
   forget(self)
-  if self.f then pcall(self.f.close, self.f) end
+  local stop = self.f and U.tidy(self.f.close, self.f)
   self.f = nil
   if not self.direct and not self.kept_bytes and not self.leave_tmp then os.remove(self.name) end
   if self.lock then self.lock:release() end
+  if stop then error(stop, 0) end
 end
 
 -- w:keep_on_abort(): the temporary file holds bytes that something else
@@ -655,9 +664,11 @@ function Writer:leave()
   if self.done then return end
   self.done = true
   forget(self)
-  if self.f then pcall(self.f.flush, self.f); pcall(self.f.close, self.f) end
+  local stop
+  if self.f then stop = U.tidy(self.f.flush, self.f); stop = U.tidy(self.f.close, self.f) or stop end
   self.f = nil
   if self.lock then self.lock:release() end
+  if stop then error(stop, 0) end
 end
 
 -- w:replace(text) -> true, or nil and the system's reason: closed, the
@@ -671,11 +682,12 @@ function Writer:replace(text)
   if self.done then return nil, "the writer was closed" end
   self.done = true
   forget(self)
-  if self.f then pcall(self.f.close, self.f) end
+  local stop = self.f and U.tidy(self.f.close, self.f)
   self.f = nil
   local ok, why = true, nil
   if not self.direct then ok, why = require("activeshell.core").replace(self.name, text, true) end
   if self.lock then self.lock:release() end
+  if stop then error(stop, 0) end
   return ok, why
 end
 
