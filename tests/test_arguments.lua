@@ -203,7 +203,7 @@ end
 -- ---- 3. the message: what, where, and the exit status ----
 local ok, e = pcall(shell.plot.shape, s, 42)
 T.ok(not ok and util.is_error(e) and e.usage and e.exit == 2, "a wrong argument is a usage error (exit status 2)")
-T.ok(tostring(e):find("^[^\n]*test_arguments%.lua:%d+: plot%.shape: out must be a string %(got number 42%)$") ~= nil,
+T.ok(tostring(e):find("^[^\n]*test_arguments%.lua:%d+: plot%.shape: out must be a non%-empty string %(got number 42%)$") ~= nil,
   "the message names the script's line, the function, the argument and what it got: " .. tostring(e))
 ok, e = pcall(shell.sweep.run, { script = "x.lua", points = { 7 } })
 T.ok(not ok and tostring(e):find("sweep.run: point 1 must be a table (got number 7)", 1, true) ~= nil,
@@ -511,6 +511,69 @@ do
   each("the methods' arguments", cases)
   T.ok(g.steps == 0 and not util.exists(out) and not util.exists(dir .. "/args.pvd"),
     "none of them stepped the shell or wrote a file")
+end
+
+-- ---- every file name a script gives: a string, not empty, without a NUL ----
+-- A usage error in one line at the script's line, nothing written. The C
+-- methods' (export, write_vtk, write_pvd) printed a traceback after their
+-- line, exit 1 (s:write_vtk("") found by fuzz-sweep seed 312); a number was
+-- made a string (s:save(42) wrote a file named 42); the library's own had
+-- no script line ("save: a file name is required"), and plot's took ""
+-- (a picture named .png).
+do
+  local g = shell.globe { ntheta = 5, nphi = 6 }
+  local frame = shell.plot.capture(g)
+  local NONE = {}
+  local BAD = { "", 42, {}, true, "a\0b", NONE }
+  local function usage(fn, v)
+    local ok, e
+    if v == NONE then ok, e = pcall(fn) else ok, e = pcall(fn, v) end
+    if ok then return false, "accepted" end
+    local m = tostring(type(e) == "table" and e.message or e)
+    return util.is_error(e) and e.usage == true and e.exit == 2 and not m:find("\n")
+      and m:find("^tests/test_arguments%.lua:%d+: ") ~= nil, m
+  end
+  local f = dir .. "/named"
+  local calls = {
+    { "s:save", function(...) g:save(...) end },
+    { "shell.load", function(...) shell.load(...) end },
+    { "s:export", function(...) g:export(...) end },
+    { "s:write_vtk", function(...) g:write_vtk(...) end },
+    { "s:write_vtk{faces=}", function(v) g:write_vtk(f .. ".vtp", { faces = v }) end, { "", "a\0b", 42, {} } },
+    { "vtk.write_pvd", function(...) shell.vtk.write_pvd(..., {}) end },
+    { "vtk.write_pvd's entry", function(v) shell.vtk.write_pvd(f .. ".pvd", { { t = 0, file = v } }) end, { "", "a\0b", 42, {}, true } },
+    { "vtk.series", function(...) shell.vtk.series(g, ...) end },
+    { "checkpoint.save", function(...) shell.checkpoint.save(g, ...) end },
+    { "checkpoint.load", function(...) shell.checkpoint.load(...) end },
+    { "checkpoint.every", function(...) shell.checkpoint.every(g, 5, ...) end },
+    { "output.record", function(...) shell.output.record(g, ..., 1) end },
+    { "output.csv", function(...) shell.output.csv(..., shell.output.series_columns) end },
+    { "s:snapshot", function(...) g:snapshot(...) end },
+    { "plot.figure", function(...) shell.plot.figure(..., "plot x") end },
+    { "plot.shape", function(...) shell.plot.shape(frame, ...) end },
+    { "plot.movie", function(...) shell.plot.movie({ frame }, ...) end },
+    { "plot.movie{out=}", function(v) shell.plot.movie({ frame }, f .. "_movie", { out = v }) end, { "", 42, {}, true } },
+    { "plot.series{out=}", function(v) shell.plot.series { data = { columns = { t = { 0, 1 }, A = { 1, 2 } } }, out = v } end, { "", 42, {}, true } },
+    { "plot.series{csv=}", function(v) shell.plot.series { csv = v } end, { "", 42, {}, true } },
+    { "plot.read_csv", function(...) shell.plot.read_csv(...) end },
+    { "plot.read_frames", function(...) shell.plot.read_frames(...) end },
+    { "plot.record_frames", function(...) shell.plot.record_frames(g, ..., 1) end },
+  }
+  local bad, n = {}, 0
+  for _, c in ipairs(calls) do
+    for _, v in ipairs(c[3] or BAD) do
+      n = n + 1
+      local good, m = usage(c[2], v)
+      if not good then bad[#bad + 1] = ("%s(%s): %s"):format(c[1], v == NONE and "" or util.describe(v), util.printable(m)) end
+    end
+  end
+  for _, b in ipairs(bad) do print("#   " .. b) end
+  T.ok(#bad == 0, ("file names: %d wrong ones to %d calls, each a usage error in one line at the script's line (%d not)"):format(n,
+    #calls, #bad))
+  collectgarbage()
+  local p = io.popen("ls -A " .. util.quote(dir)); local left = p:read("a"); p:close()
+  T.ok(not left:find("named") and not left:find("^%.") and not left:find("\n%.") and g.steps == 0,
+    "none of them wrote a file: " .. left:gsub("\n", " "))
 end
 
 T.ok(listing() == before, "nothing was written in the folder the test runs in")

@@ -725,7 +725,7 @@ bad_numbers=$(numbers_ok $tmp/tmax1.out)
 ok $? "a run to tmax: every number of its result line finite and readable (not: ${bad_numbers:-none})"
 # a library function called with a wrong argument from a script: one line
 # naming the script's line, the function and the argument; exit 2
-for call in 'shell.plot.shape(shell.globe{}, 42)|plot.shape: out must be a string (got number 42)' \
+for call in 'shell.plot.shape(shell.globe{}, 42)|plot.shape: out must be a non-empty string (got number 42)' \
     'shell.sweep.run{script = "x.lua", points = {7}}|sweep.run: point 1 must be a table (got number 7)' \
     'shell.bisect.jumps({{p = 1}, {p = "x"}})|bisect.jumps: row 2'"'"'s p must be a finite number (got string "x")' \
     'shell.models.model1(0.05)|models.model1: its options must be a table (got number 0.05)' \

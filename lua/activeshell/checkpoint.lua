@@ -21,21 +21,19 @@ local C = {}
 -- C.load_file(path) -> shell, extra: shell.load, with a FIFO, a socket or a
 -- device refused before the open (opening a FIFO would block).
 function C.load_file(path)
-  if type(path) == "string" then
-    util.check_path(path, "load")
-    local k = util.kind(path)
-    if k ~= nil and k ~= "file" and k ~= "directory" then
-      util.error(("load: checkpoint '%s': not a regular file (%s)"):format(path,
-        ({ fifo = "a FIFO", char = "a character device", block = "a block device", socket = "a socket" })[k]
-          or "a special file"), { path = path })
-    end
+  util.check_path(path, "load") -- (a string: shell.load(42) read a file named 42)
+  local k = util.kind(path)
+  if k ~= nil and k ~= "file" and k ~= "directory" then
+    util.error(("load: checkpoint '%s': not a regular file (%s)"):format(path,
+      ({ fifo = "a FIFO", char = "a character device", block = "a block device", socket = "a socket" })[k]
+        or "a special file"), { path = path })
   end
   -- the core's message, without the position of this line (it is the
   -- library's, not the script's): one line, as the refusals above
   local ok, s, extra = util.passed_on(pcall(core.load, path))
   if not ok then
     local msg = type(s) == "table" and s.message or tostring(s)
-    util.error((msg:gsub("^[^\n]-checkpoint%.lua:%d+: ", "")), { path = type(path) == "string" and path or nil })
+    util.error((msg:gsub("^[^\n]-checkpoint%.lua:%d+: ", "")), { path = path })
   end
   return s, extra
 end
@@ -44,14 +42,11 @@ end
 -- the name in C (the C side refuses names that are not regular files).
 local c_save = core.methods.save
 function C.save_file(s, path, extra)
-  if type(path) ~= "string" and type(path) ~= "number" then
-    error(("bad argument #1 to 'save' (string expected, got %s)"):format(type(path) == "nil" and "no value"
-      or type(path)), 2)
-  end
+  -- (a path is a string: s:save(42) wrote a file named 42)
+  util.check_path(path, "save")
   if extra ~= nil and type(extra) ~= "string" and type(extra) ~= "number" then
-    error(("bad argument #2 to 'save' (string expected, got %s)"):format(type(extra)), 2)
+    util.misuse("save: the extra data must be a string (string expected, got %s)", type(extra))
   end
-  util.check_path(tostring(path), "save")
   -- the C side's message is one line: raised as an error object, it
   -- prints without a traceback (a second signal's stop passed on as it is)
   local ok, err = util.passed_on(pcall(c_save, s, path, extra))
@@ -59,7 +54,7 @@ function C.save_file(s, path, extra)
   -- ("checkpoint.lua:57: save: ...")
   if not ok then
     local msg = type(err) == "table" and err.message or tostring(err)
-    util.error(util.where() .. (msg:gsub("^[^\n]-checkpoint%.lua:%d+: ", "")), { path = tostring(path) })
+    util.error(util.where() .. (msg:gsub("^[^\n]-checkpoint%.lua:%d+: ", "")), { path = path })
   end
 end
 if c_save and c_save ~= C.save_file then core.methods.save = C.save_file end

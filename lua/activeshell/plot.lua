@@ -119,7 +119,7 @@ end
 -- and as SVG too when o.svg is true. o.size = {w, h} in pixels.
 -- Returns the list of files written.
 function P.figure(out, body, o)
-  check("plot.figure", "out", out, "string")
+  check("plot.figure", "out", out, "name")
   check("plot.figure", "the gnuplot commands", body, "string")
   o = strict("plot.figure", o, { svg = "boolean", size = "size" })
   local base = out:gsub("%.png$", ""):gsub("%.svg$", "")
@@ -549,8 +549,8 @@ end
 function P.shape(fr, out, o)
   if getmetatable(fr) == "activeshell.shell" then fr = P.capture(fr) end
   check("plot.shape", "the frame", fr, "frame")
-  check("plot.shape", "out", out, "string")
-  o = picture_options("plot.shape", o, { svg = "boolean", size = "size", keep_data = "string" })
+  check("plot.shape", "out", out, "name")
+  o = picture_options("plot.shape", o, { svg = "boolean", size = "size", keep_data = "name" })
   local data = tmpname(".dat")
   local function draw()
     return P.figure(out, P.wire(fr, data, P.wire_part(o)), { svg = o.svg, size = o.size or { 700, 760 } })
@@ -564,7 +564,7 @@ end
 -- s:snapshot(path [, o]) : the shell now, as P.shape.
 function P.snapshot(s, path, o)
   check("s:snapshot", "the shell", s, "shell")
-  check("s:snapshot", "path", path, "string")
+  check("s:snapshot", "path", path, "name")
   return P.shape(P.capture(s), path, o)
 end
 
@@ -577,9 +577,9 @@ function P.movie(frames, dir, o)
   check("plot.movie", "frames", frames, "list")
   if #frames == 0 then util.misuse("plot.movie: no frames to draw") end
   for i, fr in ipairs(frames) do check("plot.movie", ("frame %d"):format(i), fr, "frame") end
-  check("plot.movie", "dir", dir, "string")
+  check("plot.movie", "dir", dir, "name")
   o = picture_options("plot.movie", o, { size = "size", fixed_range = "boolean", gif = "boolean", delay = "count",
-    out = "string", fps = "positive" })
+    out = "name", fps = "positive" })
   util.mkdir_p(dir)
   for i = 1, math.huge do -- the frames of an older movie (numbered from 1)
     if not os.remove(("%s/frame_%04d.png"):format(dir, i)) then break end
@@ -773,7 +773,7 @@ end
 -- y column against the left axis and per y2 column against the right one
 -- (its own scale and label: D/2R of about 1 beside an area of thousands).
 -- Returns the files written.
-local SERIES_OPTIONS = { data = "table", csv = "string", x = "string", y = "any", y2 = "any", out = "string",
+local SERIES_OPTIONS = { data = "table", csv = "name", x = "string", y = "any", y2 = "any", out = "name",
   title = "string", xlabel = "string", ylabel = "string", y2label = "string", logy = "boolean",
   svg = "boolean", size = "size", with = "string" }
 -- (where: what the data are called in a message, s:plot's "the
@@ -800,7 +800,7 @@ local function draw_series(o, where)
   if not data then
     local ok, read = pcall(P.read_csv, o.csv)
     if not ok then -- a missing or unreadable file: its message, at the script's line
-      if util.is_error(read) then read.message = util.where() .. "plot.series: " .. read.message end
+      if util.is_error(read) then read.message = util.where() .. "plot.series: " .. util.reason(read) end
       error(read, 0)
     end
     data = read

@@ -119,6 +119,7 @@ local KINDS = {
   table = { "a table", function(v) return type(v) == "table" end },
   list = { "a list (a table)", function(v) return type(v) == "table" end },
   string = { "a string", function(v) return type(v) == "string" end },
+  name = { "a non-empty string", function(v) return type(v) == "string" and v ~= "" end },
   number = { "a number", function(v) return type(v) == "number" end },
   finite = { "a finite number", finite },
   -- as the core takes them: a normal double (a denormal step or period is
@@ -292,10 +293,11 @@ end
 function U.check_path(path, what)
   what = what or "path"
   if type(path) ~= "string" or path == "" then
-    U.usage(("%s: a file name is required (got %s)"):format(what, path == "" and "an empty string" or type(path)))
+    U.misuse("%s: a file name is required (%s)", what, path == "" and "got an empty string"
+      or "string expected, got " .. type(path))
   end
   if path:find("\0", 1, true) then
-    U.usage(("%s '%s': a file name cannot contain a NUL byte"):format(what, (path:gsub("%z", "\\0"))))
+    U.misuse("%s '%s': a file name cannot contain a NUL byte", what, (path:gsub("%z", "\\0")))
   end
   return path
 end

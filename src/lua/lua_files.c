@@ -21,13 +21,18 @@
 
 /* A file name at stack index i, not empty and without a NUL inside: the
  * system would see the shorter name before the NUL, and write there (a
- * file the script never named, replaced). */
+ * file the script never named, replaced). A string only: a number was
+ * made one (s:save(42) wrote a file named 42). Refused as a usage error,
+ * one line at the script's line (it printed a traceback, exit 1). */
 const char *as_lua_check_path(lua_State *L, int i, const char *what)
 {
     size_t n;
-    const char *path = luaL_checklstring(L, i, &n);
-    if (!n) luaL_error(L, "%s: a file name is required (got an empty string)", what);
-    if (strlen(path) != n) luaL_error(L, "%s: a file name cannot contain a NUL byte ('%s\\0...')", what, path);
+    if (lua_type(L, i) != LUA_TSTRING)
+        as_lua_usagef(L, "%s: a file name is required (string expected, got %s)", what,
+                      lua_isnone(L, i) ? "no value" : luaL_typename(L, i));
+    const char *path = lua_tolstring(L, i, &n);
+    if (!n) as_lua_usagef(L, "%s: a file name is required (got an empty string)", what);
+    if (strlen(path) != n) as_lua_usagef(L, "%s: a file name cannot contain a NUL byte ('%s\\0...')", what, path);
     return path;
 }
 
