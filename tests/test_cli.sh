@@ -938,4 +938,13 @@ w=$($AS -e 'warn("hidden") warn("@on") warn("a\nb ", "c") warn("@off") warn("gon
 [ "$w" = 'activeshell: warning: a\nb c' ]; ok $? "warn() as in lua: off, then @on prints one line: $w"
 w=$($AS -e 'warn("p", "@on") warn("after") warn("a", "@off")' 2>&1 >/dev/null)
 [ "$w" = "$(printf 'activeshell: warning: after\nactiveshell: warning: a@off')" ]; ok $? "warn(): a last piece @on is a control while off, a piece of a printed warning is text (as lua)"
+# a shell made in a finalizer that the program's close runs: Lua gives it
+# no finalizer then, so it was never freed (LeakSanitizer); refused, said
+# as the error of that __gc (a warning, shown after warn("@on"))
+printf 'warn("@on")\nH = shell.globe{ntheta = 4, nphi = 6}\nH:save(%s)\nA = setmetatable({}, {__gc = function() local s = shell.globe{ntheta = 4, nphi = 6} end})\nB = setmetatable({}, {__gc = function() local c = H:clone() end})\nC = setmetatable({}, {__gc = function() local l = shell.load(%s) end})\n' "'$tmp/fin.ckpt'" "'$tmp/fin.ckpt'" > $tmp/fin.lua
+$AS $tmp/fin.lua > $tmp/fin.out 2>&1; rc=$?
+# (the load's is the library's error object: Lua's warning cannot show it)
+[ $rc = 0 ] && [ "$(grep -c '^activeshell: warning: error in __gc (.*fin.lua:[45]: [a-z ]*: no shell can be made while the program ends' $tmp/fin.out)" = 2 ] &&
+  [ "$(grep -c '^activeshell: warning: error in __gc' $tmp/fin.out)" = 3 ] && [ "$(wc -l < $tmp/fin.out)" = 3 ]
+ok $? "a shell made (globe, clone, load) in a finalizer at the program's end: refused, one line each (rc=$rc): $(tail -1 $tmp/fin.out)"
 echo "1..$n"

@@ -405,6 +405,7 @@ int main(int argc, char **argv)
     if (!failed && o.interactive) failed = as_repl(L);
     if (!failed && !as_last_signal && stdout_lost()) failed = 1; /* (a failure already reported has its own line) */
     stdout_checked = 1;
+    as_lua_closing = 1;
     lua_close(L);
     free(o.code);
     as_signals_end(); /* the status counts a signal up to here, the last flush's and lua_close's too */

@@ -20,6 +20,14 @@
 #include <string.h>
 
 volatile sig_atomic_t as_lua_in_run = 0;
+int as_lua_closing = 0;
+
+/* (a finalizer run by lua_close: its shell's memory was never freed,
+ * found by LeakSanitizer) */
+static int refuse_at_close(lua_State *L, const char *what)
+{
+    return luaL_error(L, "%s: no shell can be made while the program ends (in a finalizer run by its close: it would never be freed)", what);
+}
 
 /* The registry's set of pcall and xpcall as the base library made them:
  * the C functions that may be below a <close> that frees a shell. */
@@ -107,6 +115,7 @@ int as_lua_check_angle(lua_State *L, int idx)
 
 static int l_globe(lua_State *L)
 {
+    if (as_lua_closing) return refuse_at_close(L, "globe");
     as_globe_def d = as_default_globe();
     static const char *const known[] = {"R", "ntheta", "nphi", "dt", "zeta", "m", "integrator", "threads", "angle", "fix_drift", "symmetry", NULL};
     if (!lua_isnoneornil(L, 1)) {
@@ -935,6 +944,10 @@ static int new_shell_object(lua_State *L)
  * memory cap). */
 int as_lua_push_shell(lua_State *L, as_shell *s)
 {
+    if (as_lua_closing) {
+        as_free(s);
+        return refuse_at_close(L, "a clone or a load");
+    }
     lua_pushcfunction(L, new_shell_object);
     if (lua_pcall(L, 0, 1, 0) != LUA_OK) {
         as_free(s);

@@ -11,6 +11,11 @@ int luaopen_activeshell_core(lua_State *L);
 /* 1 while a shell is running inside s:run or s:step. */
 extern volatile sig_atomic_t as_lua_in_run;
 
+/* Set by main just before lua_close: a shell made then (by a finalizer
+ * that close runs) would never be freed, since Lua registers no finalizer
+ * during close, so globe{}, a clone and a load refuse it. */
+extern int as_lua_closing;
+
 /* For the binding's other files (lua_*.c): the shell at stack index i
  * (raises a Lua error if it is not one), and a new shell userdata that
  * takes ownership of s. */
