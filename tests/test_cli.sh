@@ -765,6 +765,9 @@ for call in "2|shell.plot.series{csv = '$tmp/ser.csv', y = {'A', 'Area'}}|plot.s
     "1|shell.plot.series{csv = '$tmp/ser0.csv', y = 'A'}|plot.series: column 't' of csv '$tmp/ser0.csv' has nothing to draw: it has no rows" \
     "1|shell.plot.series{csv = '$tmp/sert.csv', y = 'status'}|plot.series: column 'status' of csv '$tmp/sert.csv' has nothing to draw: its values are not numbers (the first is string \"steady\")" \
     "1|shell.plot.series{csv = '$tmp/none.csv', y = 'A'}|plot.series: csv '$tmp/none.csv': cannot open: No such file or directory" \
+    "1|shell.plot.read_csv('$tmp/none.csv')|csv '$tmp/none.csv': cannot open: No such file or directory" \
+    "1|shell.plot.read_csv('$tmp')|csv '$tmp': not a regular file (a directory)" \
+    "1|shell.plot.read_frames('$tmp/none.frames')|frames '$tmp/none.frames': cannot open: No such file or directory" \
     "1|shell.plot.read_frames('$tmp/ser.csv')|plot: '$tmp/ser.csv' is not a frames file (its first line is not \"frames NTHETA NPHI\")" \
     "1|shell.plot.read_frames('$tmp/cut.frames')|plot: frames '$tmp/cut.frames': frame 1 has 3 coordinates, not 3 x 394"; do
     code=${call#*|}; want=${code#*|}; code=${code%%|*}; rc_want=${call%%|*}

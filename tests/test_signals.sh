@@ -374,7 +374,7 @@ if command -v gnuplot >/dev/null 2>&1 && command -v setsid >/dev/null 2>&1; then
         else
             # (and no scratch data left in /tmp, named nowhere: it was)
             data=$(grep -o '/tmp/lua_[A-Za-z0-9]*\.dat' $tmp/gp.mark.gp | head -1)
-            [ $rc = 130 ] && [ "$(cat $tmp/err)" = "activeshell: plot: gnuplot was stopped by a signal (SIGINT): no picture drawn" ] &&
+            [ $rc = 130 ] && [ "$(cat $tmp/err)" = "activeshell: (command line):1: plot: gnuplot was stopped by a signal (SIGINT): no picture drawn" ] &&
                 [ ! -e $tmp/pic.png ] && [ ! -e $tmp/pic.png.tmp ] && [ -n "$data" ] && [ ! -e "$data" ]
             ok $? "SIGINT to its group (Ctrl-C) while gnuplot draws: one line, exit 130, no picture, .tmp or scratch data (rc=$rc, ${data:-no data named}): $(head -1 $tmp/err)"
             rm -f "$data"

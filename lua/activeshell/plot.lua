@@ -23,7 +23,8 @@ P.font = "Sans,12"
 P.colors = { rest = "#3a3a3a", soft = "#d62728", stiff = "#1f5fbf", virtual = "#2ca02c", mark = "#e08000" }
 P.labels = { rest = "resting (K = K_{eq})", soft = "softened (K < K_{eq})", stiff = "stiffened (K > K_{eq})" }
 
-local function fail(msg) util.error("plot: " .. msg) end
+-- (at the script's line: "plot: gnuplot was stopped by a signal" had none)
+local function fail(msg) util.error(util.where() .. "plot: " .. msg) end
 -- a file that cannot be read as what it should be, at the script's line
 local function bad_file(path, msg) util.error(util.where() .. "plot: " .. msg, { path = path }) end
 local check, strict = util.check, util.strict_options

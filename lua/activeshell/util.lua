@@ -444,9 +444,10 @@ function U.check_input(path, what)
   what = what or "input"
   U.check_path(path, what)
   local k = U.kind(path)
-  if k == nil then U.error(("%s '%s': cannot open: No such file or directory"):format(what, path), { path = path }) end
+  -- (at the script's line: plot.read_csv of a missing file had none)
+  if k == nil then U.error(("%s%s '%s': cannot open: No such file or directory"):format(U.where(), what, path), { path = path }) end
   if k ~= "file" then
-    U.error(("%s '%s': not a regular file (%s)"):format(what, path, KIND_WORDS[k]), { path = path })
+    U.error(("%s%s '%s': not a regular file (%s)"):format(U.where(), what, path, KIND_WORDS[k]), { path = path })
   end
   return path
 end
