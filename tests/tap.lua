@@ -53,6 +53,20 @@ function T.read(path)
   f:close()
   return s
 end
+-- the library's interrupt, as a second signal raises it from a hook (a
+-- table whose message is "interrupted!": util.is_interrupt), and
+-- T.stopped_at(target, call) -> true when call, stopped by it as target
+-- returns (a return hook at the inner call), comes out as that stop, and
+-- what it came out as
+T.INTERRUPT = setmetatable({ message = "interrupted!" }, { __tostring = function(e) return e.message end })
+function T.stopped_at(target, call)
+  debug.sethook(function()
+    if debug.getinfo(2, "f").func == target then debug.sethook(); error(T.INTERRUPT, 0) end
+  end, "r")
+  local ok, err = pcall(call)
+  debug.sethook()
+  return not ok and err == T.INTERRUPT, err
+end
 function T.done()
   print("1.." .. T.n)
   if T.failed > 0 then os.exit(1) end

@@ -359,21 +359,13 @@ end
 -- checkpoint, found by the signal stress). Raised here by a return hook at
 -- each inner call, as the signal's hook does.
 do
-  local INT = setmetatable({ message = "interrupted!" }, { __tostring = function(e) return e.message end })
+  local INT, stopped_at = T.INTERRUPT, T.stopped_at
   local function upvalue(f, name)
     for i = 1, 200 do
       local n, v = debug.getupvalue(f, i)
       if n == name then return v end
       if not n then return nil end
     end
-  end
-  local function stopped_at(target, call)
-    debug.sethook(function()
-      if debug.getinfo(2, "f").func == target then debug.sethook(); error(INT, 0) end
-    end, "r")
-    local ok, err = pcall(call)
-    debug.sethook()
-    return not ok and err == INT, err
   end
   local s = shell.globe { ntheta = 4, nphi = 6 }
   local file = path .. ".int"

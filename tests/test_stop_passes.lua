@@ -15,7 +15,7 @@ local shell = require "activeshell"
 local util = shell.util
 local tmp = T.tmpdir()
 
-local INT = setmetatable({ message = "interrupted!" }, { __tostring = function(e) return e.message end })
+local INT = T.INTERRUPT
 local function is_stop(err)
   return err == INT or (type(err) == "table" and getmetatable(err) == getmetatable(INT)
     and tostring(rawget(err, "message")):find(": interrupted!$") ~= nil)

@@ -451,15 +451,7 @@ end
 -- interrupted!"), a failure of theirs. Raised by a return hook at the inner
 -- call.
 do
-  local INT = setmetatable({ message = "interrupted!" }, { __tostring = function(e) return e.message end })
-  local function stopped_at(target, call)
-    debug.sethook(function()
-      if debug.getinfo(2, "f").func == target then debug.sethook(); error(INT, 0) end
-    end, "r")
-    local ok, err = pcall(call)
-    debug.sethook()
-    return not ok and err == INT, err
-  end
+  local INT, stopped_at = T.INTERRUPT, T.stopped_at
   local core = require "activeshell.core"
   local s = shell.globe { ntheta = 4, nphi = 6 }
   local cases = {
