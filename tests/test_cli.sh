@@ -782,7 +782,7 @@ if command -v gnuplot > /dev/null; then # a style gnuplot does not know: its own
     [ $rc = 1 ] && [ "$(wc -l < $tmp/wrong.out)" = 1 ] && grep -q "^activeshell: $tmp/wrong.lua:3: plot: gnuplot failed (script kept in .*): .*" $tmp/wrong.out && [ ! -e $tmp/w.png ]
     ok $? "a series gnuplot refuses: one line at the script's line, exit 1, no picture (rc=$rc): $(head -1 $tmp/wrong.out)"
     kept=$(sed -n 's/.*(script kept in \([^)]*\.gp\)).*/\1/p' $tmp/wrong.out)
-    [ -n "$kept" ] && rm -f "$kept" $(grep -o '/tmp/lua_[A-Za-z0-9]*\.csv' "$kept") # the script and the data it reads
+    [ -n "$kept" ] && rm -f "$kept" $(grep -o '/[^"]*/activeshell-[A-Za-z0-9]*\.csv' "$kept") # the script and the data it reads
 fi
 # a sweep whose points all fail says so and exits 1 (every job's status
 # was echo's, so it exited 0 with rows of status=missing)
@@ -937,6 +937,18 @@ ok $? "scripts/sweep.lua _=1,2 p=0.1,0.12: 4 points"
 $AS scripts/sweep.lua script=scripts/passive.lua p=1 p=2 emit=parallel > $tmp/tw.out 2>&1; rc=$?
 [ $rc = 2 ] && grep -q "argument 'p' given twice" $tmp/tw.out; ok $? "scripts/sweep.lua p=1 p=2: refused, exit 2"
 # warn(): off until warn("@on"), then one escaped line a warning (it printed nothing)
+# os.tmpname and the library's scratch files (core.temp_file: plot.lua's)
+# are made under $TMPDIR, as mktemp's (Lua's os.tmpname hard-codes /tmp);
+# a $TMPDIR that cannot hold them is one line naming it
+mkdir -p $tmp/tn
+out=$(TMPDIR=$tmp/tn $AS -e 'local a, b = os.tmpname(), require("activeshell.core").temp_file(".gp") print(a) print(b)' 2>&1); rc=$?
+[ $rc = 0 ] && [ -f "$(echo "$out" | sed -n 1p)" ] && [ -f "$(echo "$out" | sed -n 2p)" ] &&
+    echo "$out" | sed -n 1p | grep -q "^$tmp/tn/lua_[A-Za-z0-9]\{6\}$" && echo "$out" | sed -n 2p | grep -q "^$tmp/tn/activeshell-[A-Za-z0-9]\{6\}\.gp$"
+ok $? "os.tmpname and the scratch files are made in TMPDIR (rc=$rc): $(echo $out)"
+rm -f $tmp/tn/*
+out=$(TMPDIR=$tmp/none $AS -e 'os.tmpname()' 2>&1 | head -1); rc=$?
+[ "$out" = "activeshell: (command line):1: os.tmpname: cannot make a file in '$tmp/none' (\$TMPDIR): No such file or directory" ]
+ok $? "os.tmpname with a TMPDIR that is missing: one line naming it: $out"
 w=$($AS -e 'warn("hidden") warn("@on") warn("a\nb ", "c") warn("@off") warn("gone")' 2>&1 >/dev/null)
 [ "$w" = 'activeshell: warning: a\nb c' ]; ok $? "warn() as in lua: off, then @on prints one line: $w"
 w=$($AS -e 'warn("p", "@on") warn("after") warn("a", "@off")' 2>&1 >/dev/null)

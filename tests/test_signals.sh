@@ -365,15 +365,15 @@ if command -v gnuplot >/dev/null 2>&1 && command -v setsid >/dev/null 2>&1; then
     printf '#!/bin/sh\ncp "$1" "$GP_MARK.gp"; : > "$GP_MARK"\nsleep 1\nexec gnuplot "$@"\n' > $tmp/gp; chmod +x $tmp/gp
     for whom in program group; do
         rm -f $tmp/gp.mark $tmp/pic.png
-        GNUPLOT=$tmp/gp GP_MARK=$tmp/gp.mark setsid $AS -e "shell.globe{}:snapshot('$tmp/pic.png')" > $tmp/out 2> $tmp/err & pid=$!
+        GNUPLOT=$tmp/gp GP_MARK=$tmp/gp.mark TMPDIR=$tmp setsid $AS -e "shell.globe{}:snapshot('$tmp/pic.png')" > $tmp/out 2> $tmp/err & pid=$!
         i=0; while [ ! -e $tmp/gp.mark ] && [ $i -lt 200 ]; do sleep 0.05; i=$((i + 1)); done
         if [ $whom = program ]; then kill -INT $pid; else kill -INT -$pid; fi
         wait $pid; rc=$?
         if [ $whom = program ]; then
             [ $rc = 130 ] && [ -s $tmp/pic.png ]; ok $? "SIGINT to the program while gnuplot draws: the picture is finished, exit 130 (rc=$rc) $(head -1 $tmp/err)"
         else
-            # (and no scratch data left in /tmp, named nowhere: it was)
-            data=$(grep -o '/tmp/lua_[A-Za-z0-9]*\.dat' $tmp/gp.mark.gp | head -1)
+            # (and no scratch data left in $TMPDIR, named nowhere: it was)
+            data=$(grep -o "$tmp/activeshell-[A-Za-z0-9]*\.dat" $tmp/gp.mark.gp | head -1)
             [ $rc = 130 ] && [ "$(cat $tmp/err)" = "activeshell: (command line):1: plot: gnuplot was stopped by a signal (SIGINT): no picture drawn" ] &&
                 [ ! -e $tmp/pic.png ] && [ ! -e $tmp/pic.png.tmp ] && [ -n "$data" ] && [ ! -e "$data" ]
             ok $? "SIGINT to its group (Ctrl-C) while gnuplot draws: one line, exit 130, no picture, .tmp or scratch data (rc=$rc, ${data:-no data named}): $(head -1 $tmp/err)"
@@ -383,10 +383,10 @@ if command -v gnuplot >/dev/null 2>&1 && command -v setsid >/dev/null 2>&1; then
     # gnuplot failing keeps its script, named in the one line, and the
     # data it reads (to reproduce the failure); each failure names its own
     printf '#!/bin/sh\necho "line 1: unknown terminal" >&2\nexit 1\n' > $tmp/gpbad; chmod +x $tmp/gpbad
-    GNUPLOT=$tmp/gpbad $AS -e "local s = shell.globe{} for i = 1, 2 do print(select(2, pcall(s.snapshot, s, '$tmp/bad.png'))) end" > $tmp/out 2> $tmp/err; rc=$?
-    gps=$(grep -o '/tmp/lua_[A-Za-z0-9]*\.gp' $tmp/out | sort -u)
-    all=1; for g in $gps; do d=$(grep -o '/tmp/lua_[A-Za-z0-9]*\.dat' $g | head -1); [ -s "$g" ] && [ -s "$d" ] || all=0; rm -f "$g" "$d"; done
-    [ $rc = 0 ] && [ "$(echo $gps | wc -w)" = 2 ] && [ $all = 1 ] && [ "$(grep -c 'plot: gnuplot failed (script kept in /tmp/lua_.*\.gp): line 1: unknown terminal$' $tmp/out)" = 2 ]
+    GNUPLOT=$tmp/gpbad TMPDIR=$tmp $AS -e "local s = shell.globe{} for i = 1, 2 do print(select(2, pcall(s.snapshot, s, '$tmp/bad.png'))) end" > $tmp/out 2> $tmp/err; rc=$?
+    gps=$(grep -o "$tmp/activeshell-[A-Za-z0-9]*\.gp" $tmp/out | sort -u)
+    all=1; for g in $gps; do d=$(grep -o "$tmp/activeshell-[A-Za-z0-9]*\.dat" $g | head -1); [ -s "$g" ] && [ -s "$d" ] || all=0; rm -f "$g" "$d"; done
+    [ $rc = 0 ] && [ "$(echo $gps | wc -w)" = 2 ] && [ $all = 1 ] && [ "$(grep -c "plot: gnuplot failed (script kept in $tmp/activeshell-.*\.gp): line 1: unknown terminal$" $tmp/out)" = 2 ]
     ok $? "gnuplot failing twice: each names its own kept script, which with its data is there (rc=$rc): $(head -1 $tmp/out)"
 fi
 # a signal that cuts a blocked write to standard output (a pipe whose

@@ -64,10 +64,13 @@ function P.quote(s)
   return '"' .. q .. '"'
 end
 
+-- a scratch file's name: made empty under $TMPDIR (or /tmp) by mkstemps,
+-- so it is this program's alone (os.tmpname's name with a suffix added
+-- was free for another program to take meanwhile)
 local function tmpname(suffix)
-  local n = os.tmpname()
-  os.remove(n)
-  return n .. (suffix or "")
+  local ok, name = pcall(require("activeshell.core").temp_file, suffix)
+  if not ok then util.error("plot: " .. util.reason(name)) end
+  return name
 end
 
 -- P.run(script): runs a gnuplot script; errors with gnuplot's message.
@@ -100,7 +103,7 @@ end
 -- with_data(data, fn, ...) -> fn(...), the scratch data file removed
 -- after it, unless gnuplot failed (the script it kept, named in the
 -- message, reads it, to reproduce the failure): a Ctrl-C while gnuplot
--- drew, or any other error, left it in /tmp, named nowhere.
+-- drew, or any other error, left it in $TMPDIR, named nowhere.
 local function with_data(data, fn, ...)
   local ok, res = pcall(fn, ...)
   if ok or not (type(res) == "table" and res.script) then os.remove(data) end

@@ -40,6 +40,10 @@ void as_signals_reset(void);                  /* the REPL, at each prompt */
  * in the program while the command runs (a Ctrl-C was lost to it). */
 void as_replace_execute(lua_State *L);
 
+/* tmpname.c: os.tmpname as Lua's, under $TMPDIR when it is set (Lua's
+ * hard-codes /tmp). */
+void as_replace_tmpname(lua_State *L);
+
 /* streams.c: standard output and standard error through a writer that
  * goes on after a signal cut a write (EINTR), installed first thing in
  * main (and so under Lua's print, io.stdout, io.stderr and the messages);

@@ -182,6 +182,7 @@ static int setup(lua_State *L)
     as_text_chunks_only(L);
     as_track_coroutines(L);
     as_replace_execute(L);
+    as_replace_tmpname(L);
     lua_pushcfunction(L, l_memory); /* ACTIVESHELL_MEMORY() -> bytes in use, cap (0: none) */
     lua_setglobal(L, "ACTIVESHELL_MEMORY");
     lua_pushcfunction(L, l_complete);

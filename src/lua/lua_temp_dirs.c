@@ -14,7 +14,11 @@
  *       another one since under the same id, or another boot). A folder
  *       without a record (kept, or not made by temp_dir), of another host
  *       or namespace, or whose owner may be alive is never listed. What to
- *       do with them is the caller's (sweep.lua: they may hold results). */
+ *       do with them is the caller's (sweep.lua: they may hold results).
+ *   core.temp_file([suffix]) -> a new empty file
+ *       $TMPDIR/activeshell-XXXXXX<suffix> (or /tmp), made by mkstemps(3):
+ *       the name is this program's alone from its making (plot.lua's
+ *       scratch files; os.tmpname's name plus a suffix could be another's) */
 #include "lua_shell.h"
 
 #include <dirent.h>
@@ -109,6 +113,22 @@ static int l_temp_dir(lua_State *L)
     return 1;
 }
 
+static int l_temp_file(lua_State *L)
+{
+    const char *base = temp_base();
+    size_t ns;
+    const char *suffix = luaL_optlstring(L, 1, "", &ns);
+    if (ns > 32 || strchr(suffix, '/')) return luaL_argerror(L, 1, "a suffix of at most 32 bytes without '/'");
+    lua_pushfstring(L, "%s/activeshell-XXXXXX%s", base, suffix);
+    char *buf = lua_newuserdatauv(L, lua_rawlen(L, -1) + 1, 0);
+    strcpy(buf, lua_tostring(L, -2));
+    int fd = mkstemps(buf, (int)ns);
+    if (fd < 0) return luaL_error(L, "cannot make a temporary file in '%s': %s", base, strerror(errno));
+    close(fd);
+    lua_pushstring(L, buf);
+    return 1;
+}
+
 static int l_temp_dir_keep(lua_State *L)
 {
     const char *path = as_lua_check_path(L, 1, "temp_dir_keep");
@@ -166,6 +186,7 @@ void as_lua_register_temp_dirs(lua_State *L, int mod)
 {
     static const luaL_Reg fns[] = {{"temp_dir", l_temp_dir},
                                    {"temp_dir_keep", l_temp_dir_keep},
+                                   {"temp_file", l_temp_file},
                                    {"stale_temp_dirs", l_stale_temp_dirs},
                                    {NULL, NULL}};
     for (const luaL_Reg *r = fns; r->name; r++) {
