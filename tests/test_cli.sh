@@ -949,6 +949,12 @@ rm -f $tmp/tn/*
 out=$(TMPDIR=$tmp/none $AS -e 'os.tmpname()' 2>&1 | head -1); rc=$?
 [ "$out" = "activeshell: (command line):1: os.tmpname: cannot make a file in '$tmp/none' (\$TMPDIR): No such file or directory" ]
 ok $? "os.tmpname with a TMPDIR that is missing: one line naming it: $out"
+if command -v gnuplot > /dev/null; then # keep_data= onto a folder: refused in one line, no scratch data left
+    mkdir -p $tmp/kd $tmp/kd.t
+    out=$(TMPDIR=$tmp/kd.t $AS -e "shell.plot.shape(shell.globe{}, '$tmp/kd/a.png', {keep_data = '$tmp/kd'})" 2>&1 | head -1)
+    [ "$out" = "activeshell: cannot write picture data '$tmp/kd': it is a directory" ] && [ -z "$(ls -A $tmp/kd.t)" ]
+    ok $? "plot.shape keep_data= a folder: one line, no scratch data left in TMPDIR ($(ls -A $tmp/kd.t)): $out"
+fi
 w=$($AS -e 'warn("hidden") warn("@on") warn("a\nb ", "c") warn("@off") warn("gone")' 2>&1 >/dev/null)
 [ "$w" = 'activeshell: warning: a\nb c' ]; ok $? "warn() as in lua: off, then @on prints one line: $w"
 w=$($AS -e 'warn("p", "@on") warn("after") warn("a", "@off")' 2>&1 >/dev/null)

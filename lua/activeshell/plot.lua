@@ -557,12 +557,13 @@ function P.shape(fr, out, o)
   o = picture_options("plot.shape", o, { svg = "boolean", size = "size", keep_data = "name" })
   local data = tmpname(".dat")
   local function draw()
-    return P.figure(out, P.wire(fr, data, P.wire_part(o)), { svg = o.svg, size = o.size or { 700, 760 } })
+    local files = P.figure(out, P.wire(fr, data, P.wire_part(o)), { svg = o.svg, size = o.size or { 700, 760 } })
+    -- o.keep_data: a copy written as any output (its os.rename failed
+    -- unsaid onto a folder or another file system, the scratch file left)
+    if o.keep_data then util.write_file(o.keep_data, util.read_file(data), { what = "picture data" }) end
+    return files
   end
-  if not o.keep_data then return with_data(data, draw) end
-  local files = draw()
-  os.rename(data, o.keep_data)
-  return files
+  return with_data(data, draw)
 end
 
 -- s:snapshot(path [, o]) : the shell now, as P.shape.
