@@ -949,6 +949,12 @@ rm -f $tmp/tn/*
 out=$(TMPDIR=$tmp/none $AS -e 'os.tmpname()' 2>&1 | head -1); rc=$?
 [ "$out" = "activeshell: (command line):1: os.tmpname: cannot make a file in '$tmp/none' (\$TMPDIR): No such file or directory" ]
 ok $? "os.tmpname with a TMPDIR that is missing: one line naming it: $out"
+# a util.temp_dir folder goes at os.exit too (no <close> or __gc runs
+# then: the fuzzers' own folders stayed at each failing run); a kept one stays
+mkdir -p $tmp/te
+TMPDIR=$tmp/te $AS -e 'local t <close> = shell.util.temp_dir() io.open(t.path .. "/f", "w"):close() shell.util.temp_dir():keep() os.exit(3)'; rc=$?
+[ $rc = 3 ] && [ "$(ls -A $tmp/te | wc -l)" = 1 ] && [ -z "$(ls -A $tmp/te/*)" ]
+ok $? "os.exit removes the program's temporary folders but a kept one (rc=$rc: $(ls -A $tmp/te | tr '\n' ' '))"
 if command -v gnuplot > /dev/null; then # keep_data= onto a folder: refused in one line, no scratch data left
     mkdir -p $tmp/kd $tmp/kd.t
     out=$(TMPDIR=$tmp/kd.t $AS -e "shell.plot.shape(shell.globe{}, '$tmp/kd/a.png', {keep_data = '$tmp/kd'})" 2>&1 | head -1)

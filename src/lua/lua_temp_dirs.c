@@ -5,7 +5,9 @@
  *
  *   core.temp_dir() -> a new folder $TMPDIR/activeshell.XXXXXX (or /tmp),
  *       holding OWNER: this process's id, its start time, the boot, the
- *       host and the process id namespace
+ *       host and the process id namespace; one still holding that record
+ *       at the exit is removed then (an os.exit without closing the
+ *       state runs no <close> and no __gc: the folder stayed)
  *   core.temp_dir_keep(path)      the folder is the caller's to name: its
  *       record goes, so that no later program removes it
  *   core.stale_temp_dirs() -> the folders left by a program gone: this
@@ -24,6 +26,7 @@
 #include <dirent.h>
 #include <errno.h>
 #include <fcntl.h>
+#include <ftw.h>
 #include <lauxlib.h>
 #include <signal.h>
 #include <stdio.h>
@@ -88,6 +91,51 @@ static void here(place *p)
     else p->ns[n] = 0;
 }
 
+static int owner_record(char *rec, size_t n)
+{
+    place p;
+    here(&p);
+    return snprintf(rec, n, "pid=%ld start=%llu boot=%s host=%s ns=%s\n", (long)getpid(),
+                    start_time((long)getpid()), p.boot, p.host, p.ns);
+}
+
+/* The folders this process made, for the exit: each is removed then only
+ * while it holds this process's record (not kept, not removed already and
+ * made again by another, and not a forked child's parent's). */
+typedef struct made_dir {
+    struct made_dir *next;
+    char path[];
+} made_dir;
+static made_dir *made;
+
+static int remove_one(const char *path, const struct stat *st, int flag, struct FTW *ftw)
+{
+    (void)st, (void)flag, (void)ftw;
+    remove(path);
+    return 0;
+}
+
+static void remove_at_exit(void)
+{
+    char mine[512], rec[512], path[4096 + sizeof OWNER];
+    owner_record(mine, sizeof mine);
+    for (made_dir *m = made; m; m = m->next) {
+        snprintf(path, sizeof path, "%s/" OWNER, m->path);
+        if (read_small(path, rec, sizeof rec) && !strcmp(rec, mine)) nftw(m->path, remove_one, 16, FTW_DEPTH | FTW_PHYS);
+    }
+}
+
+static void remember(const char *path)
+{
+    static int registered;
+    if (!registered) registered = atexit(remove_at_exit) == 0;
+    made_dir *m = malloc(sizeof *m + strlen(path) + 1);
+    if (!m) return; /* (then only its <close> or __gc removes it, as before) */
+    strcpy(m->path, path);
+    m->next = made;
+    made = m;
+}
+
 static int l_temp_dir(lua_State *L)
 {
     const char *base = temp_base();
@@ -97,10 +145,7 @@ static int l_temp_dir(lua_State *L)
     if (!mkdtemp(buf)) return luaL_error(L, "cannot make a temporary folder in '%s': %s", base, strerror(errno));
     /* (a record that cannot be written leaves a folder no one removes, as before) */
     char rec[512];
-    place p;
-    here(&p);
-    int len = snprintf(rec, sizeof rec, "pid=%ld start=%llu boot=%s host=%s ns=%s\n", (long)getpid(),
-                       start_time((long)getpid()), p.boot, p.host, p.ns);
+    int len = owner_record(rec, sizeof rec);
     lua_pushfstring(L, "%s/" OWNER, buf);
     int fd = open(lua_tostring(L, -1), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0600);
     if (fd >= 0) {
@@ -109,6 +154,7 @@ static int l_temp_dir(lua_State *L)
         close(fd);
     }
     lua_pop(L, 1);
+    remember(buf);
     lua_pushstring(L, buf);
     return 1;
 }
