@@ -38,12 +38,31 @@ function T.near(a, b, tol, name)
   if not good then print(("#   got %.10g, want %.10g +- %g"):format(a, b, tol)) end
   return T.ok(good, name)
 end
--- a fresh temporary directory, and the contents of a file (nil if missing)
+-- a fresh temporary directory, and the contents of a file (nil if missing).
+-- Each is removed by T.done, or, when the test fails midway (an error),
+-- when the state is closed (the sentinel's __gc): a test leaves nothing
+-- in $TMPDIR (tests/run.sh checks).
+local made = setmetatable({}, { __gc = function(t) T.cleanup() end })
+function T.cleanup()
+  local remove = require("activeshell.core").remove_tree
+  for i = #made, 1, -1 do pcall(remove, made[i]); made[i] = nil end
+end
+-- T.drop_kept(err): a gnuplot failure made on purpose keeps its script
+-- (err.script, named in the message) and the scratch data it reads, to
+-- reproduce it: the test removes them, as it made them
+function T.drop_kept(err)
+  local script = type(err) == "table" and err.script
+  if not script then return end
+  local text = T.read(script) or ""
+  for data in text:gmatch('"([^"]*/activeshell%-%w+%.%w+)"') do os.remove(data) end
+  os.remove(script)
+end
 function T.tmpdir()
   local p = io.popen("mktemp -d")
   local dir = p and p:read("l")
   if p then p:close() end
   assert(dir and dir ~= "", "mktemp -d failed")
+  made[#made + 1] = dir
   return dir
 end
 function T.read(path)
@@ -68,6 +87,7 @@ function T.stopped_at(target, call)
   return not ok and err == T.INTERRUPT, err
 end
 function T.done()
+  T.cleanup()
   print("1.." .. T.n)
   if T.failed > 0 then os.exit(1) end
 end

@@ -55,6 +55,7 @@ local function try(fn)
   io.output(dir .. "/stdout.txt")
   local ok, e = pcall(fn)
   io.output(quiet)
+  T.drop_kept(e)
   return verdict(ok, e)
 end
 for _, nf in ipairs(funcs) do
@@ -311,6 +312,7 @@ local found = {
 }
 for _, c in ipairs(found) do
   local ok, e = pcall(c[2])
+  T.drop_kept(e)
   local how, why = verdict(ok, e)
   if how ~= "refused" then print("#   " .. tostring(why or "accepted")) end
   T.ok(how == "refused", c[1] .. ": refused in one line" .. (how == "refused" and (": " .. tostring(e):gsub("^.-: ", "", 1)) or ""))

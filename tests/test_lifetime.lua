@@ -61,7 +61,7 @@ local entries = {
     local n = s.nv
     local field = setmetatable({}, { __len = function() return n end,
       __index = function(_, i) if i == n then kill() end return { 0, 0, 0 } end })
-    return s:write_vtk(os.tmpname() .. ".vtp", { mode = field, faces = false })
+    return s:write_vtk(T.tmpdir() .. "/mode.vtp", { mode = field, faces = false })
   end },
   { "s.x[i] = {...}", function(s, kill) s.x[2] = proxy({ 0, 0, 0 }, 3, kill) end },
   { "s.v[i] = {...}", function(s, kill) s.v[2] = proxy({ 0, 0, 0 }, 3, kill) end },
