@@ -20,7 +20,7 @@ h=$(hash_of "")
 [ "$h" = "$h0" ]; ok $? "the default (widest) kernels: the same hash ($h)"
 # a checkpoint carries no kernel level: one saved at baseline and resumed at
 # the widest (another machine, say) goes on to the uninterrupted run's bits
-t=$(mktemp -d)
+t=$(mktemp -d); trap 'rm -rf "$t"' EXIT # (whichever $t is then: a failure midway leaves none)
 AS_KERNELS=baseline $AS scripts/model1.lua p=0.06 dt=1e-2 t_on=100 tmax=200 checkpoint="$t/ck" >/dev/null 2>&1
 h=$($AS scripts/model1.lua p=0.06 dt=1e-2 t_on=100 tmax=300 checkpoint="$t/ck" resume="$t/ck" 2>&1 | tr ' ' '\n' | sed -n 's/^hash=//p')
 [ -n "$h" ] && [ "$h" = "$h0" ]; ok $? "saved at baseline at t = 200, resumed at the widest level: the uninterrupted hash ($h)"

@@ -278,7 +278,7 @@ $AS scripts/sweep.lua script=$tmp/cols.lua p=1,2 merge="$kept" out=$tmp/rescued.
 [ $rc = 1 ] && [ "$(wc -l < $tmp/err)" = 1 ] && grep -q "^activeshell: cannot write out= '/dev/full': No space left on device" $tmp/err &&
     [ -n "$kept" ] && [ "$(wc -l < $tmp/rescued.csv)" = 3 ] && [ "$(head -1 $tmp/rescued.csv)" = $want ]
 ok $? "a sweep whose out= fails at its write: one line naming the kept results, merge= rescues both rows (rc=$rc): $(cat $tmp/err)"
-[ -n "$kept" ] && case "$kept" in /tmp/*) rm -rf -- "$kept" ;; esac
+[ -n "$kept" ] && case "$kept" in "${TMPDIR:-/tmp}"/*) rm -rf -- "$kept" ;; esac # (a sweep's folder: under TMPDIR)
 
 # without xargs (or setsid) the sweep says so before any point, out= left
 # as it was (each point read as one that "did not produce a result line")
