@@ -68,7 +68,7 @@ end
 -- so it is this program's alone (os.tmpname's name with a suffix added
 -- was free for another program to take meanwhile)
 local function tmpname(suffix)
-  local ok, name = pcall(require("activeshell.core").temp_file, suffix)
+  local ok, name = util.passed_on(pcall(require("activeshell.core").temp_file, suffix))
   if not ok then util.error("plot: " .. util.reason(name)) end
   return name
 end
@@ -78,8 +78,13 @@ end
 function P.run(script)
   check("plot.run", "the gnuplot script", script, "string")
   local path = tmpname(".gp")
-  util.write_file(path, script, { temp = true })
-  local ok, msg, how, code = util.execute(("%s %s"):format(util.quote(P.gnuplot), util.quote(path)))
+  -- a stop (a second signal) while the script is written or gnuplot runs
+  -- removes the script: only gnuplot's own failure keeps it, named
+  local ran, ok, msg, how, code = pcall(function()
+    util.write_file(path, script, { temp = true })
+    return util.execute(("%s %s"):format(util.quote(P.gnuplot), util.quote(path)))
+  end)
+  if not ran then os.remove(path); error(ok, 0) end
   if not ok and (how == "signal" or util.interrupted()) then
     -- a Ctrl-C (the terminal's group: gnuplot too) or a kill: the picture
     -- is not made, and the program's signal status follows
