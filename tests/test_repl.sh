@@ -10,12 +10,8 @@
 n=0
 ok() { n=$((n + 1)); if [ "$1" = 0 ]; then echo "ok $n - $2"; else echo "not ok $n - $2"; fi; }
 [ -x ./activeshell ] || { echo "not ok 1 - ./activeshell is not built"; exit 1; }
-# a temporary HOME (no test writes the user's history), tmux's socket and
-# the screens in one folder under $TMPDIR, removed however the test ends
-# (the socket stayed in /tmp: tmux kill-server leaves it)
-scratch=$(mktemp -d -t as-repl.XXXXXX) || exit 1
-trap 'rm -rf "$scratch"' EXIT
-home=$scratch/home; mkdir "$home"
+# a temporary HOME: no test writes the user's history
+home=$(mktemp -d /tmp/as-home.XXXXXX)
 export HOME="$home"
 unset ACTIVESHELL_HISTORY
 
@@ -79,12 +75,13 @@ print(c("s:ar")[1], #c("s:ar"), c("shell.prog")[1], has(c("s.press"), "s.pressur
 r=$(timeout 20 ./activeshell -e 'big = {} for i = 1, 100000 do big["k" .. i] = i end big.k1x = print
 local c = ACTIVESHELL_COMPLETE print(#c("big.k"), c("big.k1x")[1], #c("big.k1x"))'); rc=$?
 [ $rc = 0 ] && [ "$r" = "100001	big.k1x(	1" ]; ok $? "completion of a table of 100000 keys: at once, each once (rc=$rc: $r)"
-if ! command -v tmux >/dev/null; then echo "# SKIP tmux not installed: the terminal cases"; echo "1..$n"; exit 0; fi
-sock=$scratch/tmux
+if ! command -v tmux >/dev/null; then echo "# SKIP tmux not installed: the terminal cases"; echo "1..$n"; rm -rf "$home"; exit 0; fi
+sock=$(mktemp -u /tmp/as-repl.XXXXXX)
 T="tmux -S $sock"
 exec 2>/dev/null # tmux chatter; the TAP lines say what failed
-out=$scratch/screen
-trap '$T kill-server 2>/dev/null; rm -rf "$scratch"' EXIT
+out=$(mktemp)
+# (the socket too: tmux kill-server leaves it)
+trap '$T kill-server 2>/dev/null; rm -f "$sock" "$out" "$out.done" "$out.rc"; rm -rf "$home"' EXIT
 $T new-session -d -x 160 -y 60 "HOME=$home ./activeshell -i; echo EXITED > $out.done; sleep 2"
 type_line() { $T send-keys -l "$1"; $T send-keys Enter; sleep 0.3; }
 screen() { $T capture-pane -p -S -200 > "$out"; }
