@@ -36,13 +36,13 @@ extern volatile sig_atomic_t as_last_signal;
 extern volatile sig_atomic_t as_repl_active; /* 1 while the REPL runs */
 void as_signals_reset(void);                  /* the REPL, at each prompt */
 
-/* execute.c: os.execute as Lua's, without system(3), which ignores SIGINT
- * in the program while the command runs (a Ctrl-C was lost to it). */
-void as_replace_execute(lua_State *L);
-
-/* tmpname.c: os.tmpname as Lua's, under $TMPDIR when it is set (Lua's
+/* Lua's os functions as the program has them (main.c puts them in os):
+ * execute.c: os.execute as Lua's, without system(3), which ignores SIGINT
+ * in the program while the command runs (a Ctrl-C was lost to it);
+ * tmpname.c: os.tmpname as Lua's, under $TMPDIR when it is set (Lua's
  * hard-codes /tmp). */
-void as_replace_tmpname(lua_State *L);
+int as_os_execute(lua_State *L);
+int as_os_tmpname(lua_State *L);
 
 /* streams.c: standard output and standard error through a writer that
  * goes on after a signal cut a write (EINTR), installed first thing in

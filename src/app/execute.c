@@ -35,7 +35,7 @@ static int run_shell(const char *cmd)
     return status;
 }
 
-static int l_execute(lua_State *L)
+int as_os_execute(lua_State *L)
 {
     const char *cmd = luaL_optstring(L, 1, NULL);
     if (!cmd) { /* is a shell there? */
@@ -43,16 +43,4 @@ static int l_execute(lua_State *L)
         return 1;
     }
     return luaL_execresult(L, run_shell(cmd));
-}
-
-void as_replace_execute(lua_State *L)
-{
-    lua_getglobal(L, "os");
-    if (!lua_istable(L, -1)) {
-        lua_pop(L, 1);
-        return;
-    }
-    lua_pushcfunction(L, l_execute);
-    lua_setfield(L, -2, "execute");
-    lua_pop(L, 1);
 }

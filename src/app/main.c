@@ -173,6 +173,14 @@ typedef struct setup_args {
     int argc, first_arg, verbosity;
 } setup_args;
 
+/* os.execute and os.tmpname as the program has them (app.h) */
+static void replace_os_functions(lua_State *L)
+{
+    static const luaL_Reg ours[] = {{"execute", as_os_execute}, {"tmpname", as_os_tmpname}, {NULL, NULL}};
+    if (lua_getglobal(L, "os") == LUA_TTABLE) luaL_setfuncs(L, ours, 0);
+    lua_pop(L, 1);
+}
+
 static int setup(lua_State *L)
 {
     const setup_args *sa = lua_touserdata(L, 1);
@@ -181,8 +189,7 @@ static int setup(lua_State *L)
     luaL_openlibs(L);
     as_text_chunks_only(L);
     as_track_coroutines(L);
-    as_replace_execute(L);
-    as_replace_tmpname(L);
+    replace_os_functions(L);
     lua_pushcfunction(L, l_memory); /* ACTIVESHELL_MEMORY() -> bytes in use, cap (0: none) */
     lua_setglobal(L, "ACTIVESHELL_MEMORY");
     lua_pushcfunction(L, l_complete);

@@ -6,35 +6,14 @@
  * right to write. A $TMPDIR that cannot hold the file is an error naming
  * it, never a silent fall back to /tmp. */
 #include "app.h"
+#include "lua_shell.h"
 
-#include <errno.h>
 #include <lauxlib.h>
-#include <stdlib.h>
 #include <string.h>
-#include <unistd.h>
 
-static int l_tmpname(lua_State *L)
+int as_os_tmpname(lua_State *L)
 {
-    const char *base = getenv("TMPDIR");
-    if (!base || !*base) base = "/tmp";
-    lua_pushfstring(L, "%s/lua_XXXXXX", base);
-    char *buf = lua_newuserdatauv(L, lua_rawlen(L, -1) + 1, 0);
-    strcpy(buf, lua_tostring(L, -2));
-    int fd = mkstemp(buf);
-    if (fd < 0) return luaL_error(L, "os.tmpname: cannot make a file in '%s' ($TMPDIR): %s", base, strerror(errno));
-    close(fd);
-    lua_pushstring(L, buf);
+    int e = as_lua_push_temp_file(L, "lua_", "");
+    if (e) return luaL_error(L, "os.tmpname: cannot make a file in '%s' ($TMPDIR): %s", as_lua_temp_base(), strerror(e));
     return 1;
-}
-
-void as_replace_tmpname(lua_State *L)
-{
-    lua_getglobal(L, "os");
-    if (!lua_istable(L, -1)) {
-        lua_pop(L, 1);
-        return;
-    }
-    lua_pushcfunction(L, l_tmpname);
-    lua_setfield(L, -2, "tmpname");
-    lua_pop(L, 1);
 }

@@ -77,6 +77,11 @@ extern volatile int as_lua_error_status;
 extern volatile int as_lua_error_traced;
 /* Raises an output's or input's failure as an error object (one line). */
 int as_lua_io_error(lua_State *L, const char *fmt, ...);
+/* lua_temp_dirs.c: the folder of temporary files, $TMPDIR or /tmp; a new
+ * empty file there, stem XXXXXX suffix, made by mkstemps(3): its name
+ * pushed and 0, or the errno and nothing pushed. */
+const char *as_lua_temp_base(void);
+int as_lua_push_temp_file(lua_State *L, const char *stem, const char *suffix);
 /* A file name argument: a string, not empty, without a NUL (lua_files.c). */
 const char *as_lua_check_path(lua_State *L, int i, const char *what);
 /* Raises an error about a field write, located at the script's line. */

@@ -38,10 +38,28 @@
 #define OWNER ".activeshell-owner"
 #define PREFIX "activeshell."
 
-static const char *temp_base(void)
+const char *as_lua_temp_base(void)
 {
     const char *base = getenv("TMPDIR");
     return base && *base ? base : "/tmp";
+}
+
+int as_lua_push_temp_file(lua_State *L, const char *stem, const char *suffix)
+{
+    lua_pushfstring(L, "%s/%sXXXXXX%s", as_lua_temp_base(), stem, suffix);
+    char *buf = lua_newuserdatauv(L, lua_rawlen(L, -1) + 1, 0);
+    strcpy(buf, lua_tostring(L, -2));
+    int fd = mkstemps(buf, (int)strlen(suffix));
+    if (fd < 0) {
+        int e = errno;
+        lua_pop(L, 2);
+        return e;
+    }
+    close(fd);
+    lua_pushstring(L, buf);
+    lua_replace(L, -3); /* the name where the template was, the buffer dropped */
+    lua_pop(L, 1);
+    return 0;
 }
 
 /* up to n - 1 bytes of a small file (under /proc), 0-terminated; 0 if unread */
@@ -138,7 +156,7 @@ static void remember(const char *path)
 
 static int l_temp_dir(lua_State *L)
 {
-    const char *base = temp_base();
+    const char *base = as_lua_temp_base();
     size_t n = strlen(base) + sizeof "/" PREFIX "XXXXXX";
     char *buf = lua_newuserdatauv(L, n, 0);
     snprintf(buf, n, "%s/" PREFIX "XXXXXX", base);
@@ -161,17 +179,11 @@ static int l_temp_dir(lua_State *L)
 
 static int l_temp_file(lua_State *L)
 {
-    const char *base = temp_base();
     size_t ns;
     const char *suffix = luaL_optlstring(L, 1, "", &ns);
     if (ns > 32 || strchr(suffix, '/')) return luaL_argerror(L, 1, "a suffix of at most 32 bytes without '/'");
-    lua_pushfstring(L, "%s/activeshell-XXXXXX%s", base, suffix);
-    char *buf = lua_newuserdatauv(L, lua_rawlen(L, -1) + 1, 0);
-    strcpy(buf, lua_tostring(L, -2));
-    int fd = mkstemps(buf, (int)ns);
-    if (fd < 0) return luaL_error(L, "cannot make a temporary file in '%s': %s", base, strerror(errno));
-    close(fd);
-    lua_pushstring(L, buf);
+    int e = as_lua_push_temp_file(L, "activeshell-", suffix);
+    if (e) return luaL_error(L, "cannot make a temporary file in '%s': %s", as_lua_temp_base(), strerror(e));
     return 1;
 }
 
@@ -207,7 +219,7 @@ static int owner_gone(const char *dir)
 
 static int l_stale_temp_dirs(lua_State *L)
 {
-    const char *base = temp_base();
+    const char *base = as_lua_temp_base();
     lua_newtable(L);
     DIR *d = opendir(base);
     if (!d) return 1;
