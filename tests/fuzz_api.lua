@@ -614,13 +614,19 @@ local function run_text(text, name)
   local chunk, err = load(text, "=" .. name, "t", E)
   if not chunk then fail("the program does not compile: " .. err); return end
   E.MAIN = chunk
-  local ok, e = pcall(chunk)
-  if not ok then
+  local function raised_outside(what, ok, e)
+    if ok then return end
     local m = message_of(e)
     if CAP and m and m:find("not enough memory", 1, true) then m = nil end -- the fuzzer's own bookkeeping, at the cap
-    if m and not m:find("fuzz: ", 1, true) then fail("the program raised outside its calls: " .. tostring(m):sub(1, 300)) end
+    if m and not m:find("fuzz: ", 1, true) then fail(what .. " raised outside its calls: " .. tostring(m):sub(1, 300)) end
   end
-  E.finish()
+  raised_outside("the program", pcall(chunk))
+  -- the last word's own bookkeeping (E.C's tables and names) can meet the
+  -- cap as the program's can: shells still live hold it there
+  raised_outside("the program's finish", pcall(E.finish))
+  -- the program's shells go before its folder's close, which needs room
+  E, chunk = nil, nil
+  collectgarbage()
   stats.programs = stats.programs + 1
 end
 
