@@ -189,6 +189,21 @@ kill -TERM "$child"
 i=0; while [ ! -s "$out.rc" ] && [ $i -lt 100 ]; do sleep 0.1; i=$((i + 1)); done
 [ "$(cat "$out.rc" 2>/dev/null)" = 143 ]; ok $? "SIGTERM during Tab's completion: exit 143 (got $(cat "$out.rc" 2>/dev/null))"
 $T kill-session -t four 2>/dev/null
+# Ctrl-C three times, 1.3 s apart, while Tab lists a table of 2,000,000
+# keys: the completion is given up and the REPL answers. The third signal
+# (a second after the second) ended the REPL at once, as it ends code that
+# does not stop (make fuzz-tty, seed 900007, under ASan with 100,000 keys)
+rm -f "$out.rc"
+$T new-session -d -s six -x 160 -y 20 "ACTIVESHELL_HISTORY= HOME=$home ./activeshell -i; echo \$? > $out.rc; sleep 2"
+i=0; while [ $i -lt 100 ]; do $T capture-pane -t six -p > "$out"; grep -q "Ctrl-D quits" "$out" && break; sleep 0.1; i=$((i + 1)); done
+$T send-keys -t six -l "k = {} for i = 1, 2000000 do k['n' .. i] = i end print('MADE' .. 'K')"; $T send-keys -t six Enter
+i=0; while [ $i -lt 300 ]; do $T capture-pane -t six -p > "$out"; grep -q "^MADEK" "$out" && break; sleep 0.1; i=$((i + 1)); done
+$T send-keys -t six -l 'k.'; $T send-keys -t six Tab; sleep 0.1
+for _ in 1 2 3; do $T send-keys -t six C-c; sleep 1.3; done
+$T send-keys -t six C-u; $T send-keys -t six -l 'print("tab" .. "alive")'; $T send-keys -t six Enter
+i=0; while [ $i -lt 100 ]; do $T capture-pane -t six -p > "$out"; grep -q "^tabalive" "$out" && break; [ -s "$out.rc" ] && break; sleep 0.1; i=$((i + 1)); done
+grep -q "^tabalive" "$out" && [ ! -s "$out.rc" ]; ok $? "Ctrl-C three times during a long Tab: the completion is given up, the REPL answers (exit $(cat "$out.rc" 2>/dev/null))"
+$T kill-session -t six 2>/dev/null
 # a history file that is a FIFO is not opened (read_history waited on it:
 # no prompt, and Ctrl-D hung again writing it)
 mkfifo "$home/fifo.hist"; rm -f "$out.rc"

@@ -34,6 +34,9 @@ void as_signals_attach(lua_State *L);         /* the state a second signal stops
 void as_signals_end(void);                    /* last thing in main: later signals blocked, a pending one counted */
 extern volatile sig_atomic_t as_last_signal;
 extern volatile sig_atomic_t as_repl_active; /* 1 while the REPL runs */
+/* 1 while the line editor handles a key (its own code, which returns):
+ * signals then never end the program at once (as_signals: the third) */
+extern volatile sig_atomic_t as_line_editing;
 void as_signals_reset(void);                  /* the REPL, at each prompt */
 
 /* Lua's os functions as the program has them (main.c puts them in os):

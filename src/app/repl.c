@@ -93,7 +93,9 @@ static int read_tty(lua_State *L, const char *prompt, char **out)
             continue;
         }
         if (r < 0) break;
+        as_line_editing = 1;
         rl_callback_read_char();
+        as_line_editing = 0;
         /* one that came while a key ran code (Tab's completion): seen now */
         if (as_last_signal && !line_ready) return leave_prompt(L);
     }
@@ -375,6 +377,10 @@ static void add_keys(lua_State *L, int idx, const char *prefix, const char *star
     size_t ns = strlen(start);
     lua_pushnil(L);
     while (lua_next(L, idx)) {
+        if (as_last_signal) { /* Ctrl-C during a long Tab: the completion is given up */
+            lua_pop(L, 2);
+            return;
+        }
         if (lua_type(L, -2) == LUA_TSTRING) {
             const char *k = lua_tostring(L, -2);
             int fn = lua_type(L, -1) == LUA_TFUNCTION;
@@ -506,8 +512,13 @@ static void collect(lua_State *L, const char *text)
     if (own) lua_sethook(L, completion_budget, LUA_MASKCOUNT, COMPLETION_BUDGET);
     lua_pushcfunction(L, collect_call);
     lua_pushlightuserdata(L, (void *)text);
+    sig_atomic_t editing = as_line_editing;
+    as_line_editing = 0; /* an __index's C call (a string.find) may never return */
     if (lua_pcall(L, 1, 0, 0) != LUA_OK) lua_pop(L, 1);
+    as_line_editing = editing;
     if (own) lua_sethook(L, NULL, 0, 0);
+    if (as_last_signal) /* given up: no list for the line editor to work through */
+        for (; ncands > 0; ncands--) free(cands[ncands - 1]);
     unique_cands();
 }
 

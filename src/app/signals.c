@@ -59,6 +59,11 @@ static volatile sig_atomic_t signals_seen = 0;
  * exponential backtracking) or a loop whose pcall catches the stop. The
  * pause keeps a fast double press from cutting the orderly stop short. */
 static struct timespec second_at;
+/* Not while the line editor handles a key: a Tab that lists 100,000
+ * names (or waits for its "y or n") returns on its own, and three presses
+ * of Ctrl-C there ended the REPL (make fuzz-tty, seed 900007). Lua code
+ * the completion runs (an __index on the path) clears it again. */
+volatile sig_atomic_t as_line_editing = 0;
 
 static void end_at_once(int sig)
 {
@@ -78,7 +83,7 @@ static void on_signal(int sig)
     struct timespec now;
     clock_gettime(CLOCK_MONOTONIC, &now);
     if (signals_seen == 2) second_at = now;
-    if (signals_seen > 2 && (now.tv_sec - second_at.tv_sec) + (now.tv_nsec - second_at.tv_nsec) * 1e-9 >= 1.0)
+    if (signals_seen > 2 && !as_line_editing && (now.tv_sec - second_at.tv_sec) + (now.tv_nsec - second_at.tv_nsec) * 1e-9 >= 1.0)
         end_at_once(sig);
     int hook = (as_repl_active && !as_lua_in_run) || signals_seen > 1;
     if (!globalL || !hook) return;
