@@ -73,11 +73,11 @@ function T.read(path)
   return s
 end
 -- the library's interrupt, as a second signal raises it from a hook (a
--- table whose message is "interrupted!": util.is_interrupt), and
+-- table whose message is "interrupted!", with interrupt=true: util.is_interrupt), and
 -- T.stopped_at(target, call) -> true when call, stopped by it as target
 -- returns (a return hook at the inner call), comes out as that stop, and
 -- what it came out as
-T.INTERRUPT = setmetatable({ message = "interrupted!" }, { __tostring = function(e) return e.message end })
+T.INTERRUPT = setmetatable({ message = "interrupted!", interrupt = true }, { __tostring = function(e) return e.message end })
 function T.stopped_at(target, call)
   debug.sethook(function()
     if debug.getinfo(2, "f").func == target then debug.sethook(); error(T.INTERRUPT, 0) end

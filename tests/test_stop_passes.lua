@@ -7,8 +7,9 @@
 -- misreported it. The walk: for each library call below, the interrupt is
 -- raised as the callee of the library's 1st pcall is called, then as it
 -- returns, then at the 2nd, and so on until the call makes no more; each
--- must come out as the interrupt (through a callback: as its copy, "in
--- after_step ...: interrupted!", with its metatable).
+-- must come out as the interrupt, as util.is_interrupt knows it (through a
+-- callback: as its copy, "in after_step ...: interrupted!", which keeps
+-- interrupt=true).
 package.path = "tests/?.lua;" .. package.path
 local T = require "tap"
 local shell = require "activeshell"
@@ -16,10 +17,7 @@ local util = shell.util
 local tmp = T.tmpdir()
 
 local INT = T.INTERRUPT
-local function is_stop(err)
-  return err == INT or (type(err) == "table" and getmetatable(err) == getmetatable(INT)
-    and tostring(rawget(err, "message")):find(": interrupted!$") ~= nil)
-end
+local function is_stop(err) return util.is_interrupt(err) end
 local function library(info) return info and info.source:find("/activeshell/[%w_]+%.lua$") ~= nil end
 
 -- the interrupt at the n-th call or return of a function a library pcall

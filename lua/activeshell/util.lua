@@ -47,8 +47,11 @@ end
 -- as a C function returns). U.passed_on(pcall(...)) passes it on as it
 -- is; a pcall of the library's that made its own message of it (a save's
 -- "file:line: interrupted!") had it taken for that call's failure: a
--- periodic save in a run stopped "stopped_by=checkpoint".
-function U.is_interrupt(err) return type(err) == "table" and rawget(err, "message") == "interrupted!" end
+-- periodic save in a run stopped "stopped_by=checkpoint". A callback's
+-- copy of it ("in watch 'x': interrupted!") keeps its field interrupt=true.
+function U.is_interrupt(err)
+  return type(err) == "table" and (rawget(err, "interrupt") == true or rawget(err, "message") == "interrupted!")
+end
 function U.passed_on(ok, ...)
   if not ok and U.is_interrupt((...)) then error((...), 0) end
   return ok, ...

@@ -14,9 +14,12 @@ static lua_State *volatile globalL; /* the state whose Lua code a signal may sto
 
 volatile sig_atomic_t as_last_signal = 0;
 
-/* Raised by the hook: an error object ({message=}), so the program prints
- * one line, not the traceback of wherever the Lua code was (a second
- * signal while the outputs are closed); the exit status is the signal's. */
+/* Raised by the hook: an error object ({message=, interrupt=true}), so the
+ * program prints one line, not the traceback of wherever the Lua code was
+ * (a second signal while the outputs are closed); the exit status is the
+ * signal's. The field travels with the copy a callback's error makes ("in
+ * watch 'x': interrupted!", lua_callbacks.c), so util.is_interrupt still
+ * knows it there. */
 static int interrupt_tostring(lua_State *L)
 {
     lua_getfield(L, 1, "message");
@@ -32,9 +35,11 @@ static void lstop(lua_State *L, lua_Debug *ar)
     (void)ar;
     lua_sethook(L, NULL, 0, 0);
     if (!stop_wanted) return;
-    lua_createtable(L, 0, 1);
+    lua_createtable(L, 0, 2);
     lua_pushliteral(L, "interrupted!");
     lua_setfield(L, -2, "message");
+    lua_pushboolean(L, 1);
+    lua_setfield(L, -2, "interrupt");
     if (luaL_newmetatable(L, "activeshell.interrupt")) { /* tostring(err) in a script's pcall */
         lua_pushcfunction(L, interrupt_tostring);
         lua_setfield(L, -2, "__tostring");

@@ -323,8 +323,22 @@ static int l_on_run(lua_State *L)
     return 0;
 }
 
+/* The interrupt (a second signal's stop, src/app/signals.c: a table with
+ * interrupt=true) at idx: never one of the observer's own errors. */
+static int is_interrupt(lua_State *L, int idx)
+{
+    if (!lua_istable(L, idx)) return 0;
+    lua_pushliteral(L, "interrupt");
+    lua_rawget(L, idx < 0 ? idx - 1 : idx);
+    int r = lua_toboolean(L, -1);
+    lua_pop(L, 1);
+    return r;
+}
+
 /* Starts the observer of a run; returns the registry ref of what it gave
- * (LUA_NOREF: nothing). Its errors are its own business: ignored. */
+ * (LUA_NOREF: nothing). Its errors are its own business: ignored, but for
+ * the interrupt, which is raised (nothing of the run is set up yet): it
+ * was swallowed, and the Lua code a second signal stops went on. */
 static int observe_run(lua_State *L, const as_run_def *def, const as_shell *s)
 {
     if (lua_getfield(L, LUA_REGISTRYINDEX, RUN_OBSERVER) != LUA_TFUNCTION) {
@@ -336,7 +350,9 @@ static int observe_run(lua_State *L, const as_run_def *def, const as_shell *s)
     else lua_pushnil(L);
     if (def->steady) lua_pushnumber(L, s->steady.vtol);
     else lua_pushnil(L);
-    if (lua_pcall(L, 3, 1, 0) != LUA_OK || lua_isnil(L, -1)) {
+    int rc = lua_pcall(L, 3, 1, 0);
+    if (rc != LUA_OK && is_interrupt(L, -1)) lua_error(L);
+    if (rc != LUA_OK || lua_isnil(L, -1)) {
         lua_pop(L, 1);
         return LUA_NOREF;
     }
@@ -355,14 +371,19 @@ static int close_observer(lua_State *L)
 /* Ends the run's observer: its close, and looking it up (a number, an
  * __index that raises), are protected, as its start is: an error there
  * jumped out of do_run with the shell still marked running, and the
- * shell then refused every run and was never freed. */
-static void end_observer(lua_State *L, int ref)
+ * shell then refused every run and was never freed. Returns 1 with the
+ * interrupt left on the stack when that is what stopped it, for do_run to
+ * raise once the shell is let go. */
+static int end_observer(lua_State *L, int ref)
 {
-    if (ref == LUA_NOREF) return;
+    if (ref == LUA_NOREF) return 0;
     lua_pushcfunction(L, close_observer);
     lua_rawgeti(L, LUA_REGISTRYINDEX, ref);
     luaL_unref(L, LUA_REGISTRYINDEX, ref);
-    if (lua_pcall(L, 1, 0, 0) != LUA_OK) lua_pop(L, 1);
+    if (lua_pcall(L, 1, 0, 0) == LUA_OK) return 0;
+    if (is_interrupt(L, -1)) return 1;
+    lua_pop(L, 1);
+    return 0;
 }
 
 /* Runs as_run with the Lua thread set up for callbacks; returns reason and
@@ -376,7 +397,7 @@ static int do_run(lua_State *L, lshell *ls, const as_run_def *def)
     }
     int observer = observe_run(L, def, ls->s);
     if (ls->closed) { /* by the observer, or by Lua code run while the arguments were read */
-        end_observer(L, observer);
+        if (end_observer(L, observer)) return lua_error(L);
         return luaL_error(L, "shell has been freed (closed before its run could start)");
     }
     as_run_stats st;
@@ -389,7 +410,7 @@ static int do_run(lua_State *L, lshell *ls, const as_run_def *def)
     as_lua_in_run = 1;
     as_run(ls->s, def, &st);
     as_lua_in_run = outer_in_run;
-    end_observer(L, observer);
+    int observer_stopped = end_observer(L, observer); /* the interrupt on the stack: raised below */
     /* a second signal during the loop also armed a hook to stop Lua code;
      * the run has stopped cleanly, so the script may go on to report it.
      * The hook found before the run (an outer callback's instruction
@@ -398,6 +419,12 @@ static int do_run(lua_State *L, lshell *ls, const as_run_def *def)
     if (st.reason == AS_STOP_INTERRUPTED && lua_gethook(L) != hook.fn) as_lua_hook_put(L, hook);
     ls->running = 0;
     ls->L = NULL;
+    if (observer_stopped) { /* the stop wins over the run's own end: the callback's error is dropped */
+        luaL_unref(L, LUA_REGISTRYINDEX, ls->err_ref);
+        ls->err_ref = LUA_NOREF;
+        if (ls->closed) release_closed(L, ls, 1);
+        return lua_error(L);
+    }
     if (ls->closed) { /* closed by a callback: the run is over, its arrays can go (level 1: our caller's) */
         char msg[sizeof ls->s->err];
         snprintf(msg, sizeof msg, "%s", st.reason == AS_STOP_ERROR ? ls->s->err : "");
