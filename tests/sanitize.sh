@@ -30,6 +30,8 @@ check "a clone, a load and a stability at the memory cap (no leak)" ./activeshel
 # a shell made by a finalizer that the program's end runs: refused (it was never freed)
 printf 'H = shell.globe{ntheta = 4, nphi = 6}\nA = setmetatable({}, {__gc = function() local s = shell.globe{ntheta = 4, nphi = 6} end})\nB = setmetatable({}, {__gc = function() local c = H:clone() end})\n' > "$tmp/fin.lua"
 check "a shell made in a finalizer at the program's end (no leak)" ./activeshell-san "$tmp/fin.lua"
+{ cat "$tmp/fin.lua"; echo 'os.exit(0, true)'; } > "$tmp/fin_exit.lua"
+check "a shell made in a finalizer that os.exit(0, true) runs (no leak)" ./activeshell-san "$tmp/fin_exit.lua"
 # the API fuzzer's random programs (tests/fuzz_api.lua), seeds 1 to 4 (make fuzz-api runs many)
 check "API fuzzer, seeds 1-4" env AS=./activeshell-san FUZZ_OUT="$tmp/fuzz" sh tests/fuzz_api.sh 4 10 1
 check "model 1, short run" ./activeshell-san scripts/model1.lua p=0.05 dt=1e-2 t_on=2 tmax=4 out="$tmp/m1.csv"

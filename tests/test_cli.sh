@@ -974,4 +974,17 @@ $AS $tmp/fin.lua > $tmp/fin.out 2>&1; rc=$?
 [ $rc = 0 ] && [ "$(grep -c '^activeshell: warning: error in __gc (.*fin.lua:[45]: [a-z ]*: no shell can be made while the program ends' $tmp/fin.out)" = 2 ] &&
   [ "$(grep -c '^activeshell: warning: error in __gc' $tmp/fin.out)" = 3 ] && [ "$(wc -l < $tmp/fin.out)" = 3 ]
 ok $? "a shell made (globe, clone, load) in a finalizer at the program's end: refused, one line each (rc=$rc): $(tail -1 $tmp/fin.out)"
+# and by every other way the state is closed: os.exit(code, true) closed
+# it without the refusal (the shells made then were never freed), also
+# from a coroutine; an error at the top level, and a SIGINT, go by main's end
+for end in 'os.exit(0, true)' 'os.exit(1, true)' 'os.exit(false, true)' 'coroutine.wrap(function() os.exit(3, true) end)()' \
+    'error("at the top")' 'os.execute("kill -INT $PPID")'; do
+    want=0
+    case $end in *'(1, true)'* | *false* | error*) want=1 ;; *'(3, true)'*) want=3 ;; *kill*) want=130 ;; esac
+    { cat $tmp/fin.lua; echo "$end"; } > $tmp/fin_end.lua
+    $AS $tmp/fin_end.lua > $tmp/fin.out 2>&1; rc=$?
+    [ $rc = $want ] && [ "$(grep -c '^activeshell: warning: error in __gc (.*fin_end.lua:[45]: [a-z ]*: no shell can be made while the program ends' $tmp/fin.out)" = 2 ] &&
+      [ "$(grep -c '^activeshell: warning: error in __gc' $tmp/fin.out)" = 3 ]
+    ok $? "a shell made in a finalizer at the program's end by $end: refused, one line each, exit $want (rc=$rc): $(grep -c 'no shell can be made' $tmp/fin.out) refused"
+done
 echo "1..$n"

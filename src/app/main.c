@@ -173,10 +173,30 @@ typedef struct setup_args {
     int argc, first_arg, verbosity;
 } setup_args;
 
-/* os.execute and os.tmpname as the program has them (app.h) */
+/* Every close of the Lua state (main's end, os.exit(code, true), a failed
+ * start): as_lua_closing first, so that a finalizer the close runs cannot
+ * make a shell (Lua gives it no finalizer then: its arrays were never
+ * freed). os.exit's close went without it. */
+static void close_state(lua_State *L)
+{
+    as_lua_closing = 1;
+    lua_close(L);
+}
+
+/* os.exit as Lua's (loslib.c), its close the program's (close_state) */
+static int os_exit(lua_State *L)
+{
+    int status;
+    if (lua_isboolean(L, 1)) status = lua_toboolean(L, 1) ? EXIT_SUCCESS : EXIT_FAILURE;
+    else status = (int)luaL_optinteger(L, 1, EXIT_SUCCESS);
+    if (lua_toboolean(L, 2)) close_state(L);
+    exit(status);
+}
+
+/* os.execute, os.tmpname and os.exit as the program has them (app.h, above) */
 static void replace_os_functions(lua_State *L)
 {
-    static const luaL_Reg ours[] = {{"execute", as_os_execute}, {"tmpname", as_os_tmpname}, {NULL, NULL}};
+    static const luaL_Reg ours[] = {{"execute", as_os_execute}, {"tmpname", as_os_tmpname}, {"exit", os_exit}, {NULL, NULL}};
     if (lua_getglobal(L, "os") == LUA_TTABLE) luaL_setfuncs(L, ours, 0);
     lua_pop(L, 1);
 }
@@ -331,7 +351,7 @@ static lua_State *new_state(char **argv, int argc, const options *o)
         if (cap_text)
             as_say("--max-memory %s MB is too small to start (%s)", cap_text, lua_tostring(L, -1));
         else as_say("cannot start: %s", lua_tostring(L, -1));
-        lua_close(L);
+        close_state(L);
         return NULL;
     }
     as_signals_attach(L);
@@ -342,7 +362,7 @@ static lua_State *new_state(char **argv, int argc, const options *o)
     lua_insert(L, -3);
     if (lua_pcall(L, 1, 1, -3) != LUA_OK) {
         as_put_lua_message("activeshell: cannot load the Lua library: ", L, as_lua_error_traced);
-        lua_close(L);
+        close_state(L);
         return NULL;
     }
     lua_setglobal(L, "shell");
@@ -413,8 +433,7 @@ int main(int argc, char **argv)
     if (!failed && o.interactive) failed = as_repl(L);
     if (!failed && !as_last_signal && stdout_lost()) failed = 1; /* (a failure already reported has its own line) */
     stdout_checked = 1;
-    as_lua_closing = 1;
-    lua_close(L);
+    close_state(L);
     free(o.code);
     as_signals_end(); /* the status counts a signal up to here, the last flush's and lua_close's too */
     return exit_code(failed);
