@@ -965,13 +965,42 @@ w=$($AS -e 'warn("hidden") warn("@on") warn("a\nb ", "c") warn("@off") warn("gon
 [ "$w" = 'activeshell: warning: a\nb c' ]; ok $? "warn() as in lua: off, then @on prints one line: $w"
 w=$($AS -e 'warn("p", "@on") warn("after") warn("a", "@off")' 2>&1 >/dev/null)
 [ "$w" = "$(printf 'activeshell: warning: after\nactiveshell: warning: a@off')" ]; ok $? "warn(): a last piece @on is a control while off, a piece of a printed warning is text (as lua)"
+# an error in a finalizer whose object is no string: Lua's warning said
+# only "error object is not a string"; now the object's message field,
+# its __tostring, or its type, in one line; a finalizer's error leaves
+# the exit status as it was (a warning, as Lua has it), on at the close
+# and during the run, in a coroutine too
+cat > $tmp/gcerr.lua <<'LUA'
+warn("@on")
+A = setmetatable({}, { __gc = function() error({ message = "a table's message" }) end })
+B = setmetatable({}, { __gc = function() error(setmetatable({}, { __tostring = function() return "its tostring" end })) end })
+C = setmetatable({}, { __gc = function() shell.util.error("util.error's object") end })
+D = setmetatable({}, { __gc = function() error(setmetatable({}, { __tostring = function() error("no") end })) end })
+E = setmetatable({}, { __gc = function() error(42) end })
+F = setmetatable({}, { __gc = function() error({ message = "line\nbreak" }) end })
+warn("error in ", "__gc", " (", "error object is not a string", ")") -- a script's own warning of those words
+local x = setmetatable({}, { __gc = function() error({ message = "during the run" }) end }); x = nil; collectgarbage()
+coroutine.wrap(function()
+  local y = setmetatable({}, { __gc = function() error({ message = "in a coroutine" }) end }); y = nil; collectgarbage()
+end)()
+print("end")
+LUA
+$AS $tmp/gcerr.lua > $tmp/gc.out 2> $tmp/gc.err; rc=$?
+w() { grep -cxF "activeshell: warning: error in __gc ($1)" $tmp/gc.err; }
+[ $rc = 0 ] && [ "$(cat $tmp/gc.out)" = end ] && [ "$(wc -l < $tmp/gc.err)" = 9 ] && [ "$(w "a table's message")" = 1 ] &&
+  [ "$(w "its tostring")" = 1 ] && [ "$(w "util.error's object")" = 1 ] && [ "$(w "error object is a table value")" = 1 ] &&
+  [ "$(w 42)" = 1 ] && [ "$(w 'line\nbreak')" = 1 ] && [ "$(w "error object is not a string")" = 1 ] &&
+  [ "$(w "during the run")" = 1 ] && [ "$(w "in a coroutine")" = 1 ]
+ok $? "an error object in a finalizer is named (its message, its __tostring, its type), one line each, exit 0 (rc=$rc): $(tr '\n' '|' < $tmp/gc.err)"
 # a shell made in a finalizer that the program's close runs: Lua gives it
 # no finalizer then, so it was never freed (LeakSanitizer); refused, said
 # as the error of that __gc (a warning, shown after warn("@on"))
 printf 'warn("@on")\nH = shell.globe{ntheta = 4, nphi = 6}\nH:save(%s)\nA = setmetatable({}, {__gc = function() local s = shell.globe{ntheta = 4, nphi = 6} end})\nB = setmetatable({}, {__gc = function() local c = H:clone() end})\nC = setmetatable({}, {__gc = function() local l = shell.load(%s) end})\n' "'$tmp/fin.ckpt'" "'$tmp/fin.ckpt'" > $tmp/fin.lua
 $AS $tmp/fin.lua > $tmp/fin.out 2>&1; rc=$?
-# (the load's is the library's error object: Lua's warning cannot show it)
+# (the load's is the library's error object, a table: its message is
+# shown too, where Lua's warning said "error object is not a string")
 [ $rc = 0 ] && [ "$(grep -c '^activeshell: warning: error in __gc (.*fin.lua:[45]: [a-z ]*: no shell can be made while the program ends' $tmp/fin.out)" = 2 ] &&
+  [ "$(grep -c '^activeshell: warning: error in __gc (a clone or a load: no shell can be made while the program ends' $tmp/fin.out)" = 1 ] &&
   [ "$(grep -c '^activeshell: warning: error in __gc' $tmp/fin.out)" = 3 ] && [ "$(wc -l < $tmp/fin.out)" = 3 ]
 ok $? "a shell made (globe, clone, load) in a finalizer at the program's end: refused, one line each (rc=$rc): $(tail -1 $tmp/fin.out)"
 # and by every other way the state is closed: os.exit(code, true) closed
@@ -984,7 +1013,7 @@ for end in 'os.exit(0, true)' 'os.exit(1, true)' 'os.exit(false, true)' 'corouti
     { cat $tmp/fin.lua; echo "$end"; } > $tmp/fin_end.lua
     $AS $tmp/fin_end.lua > $tmp/fin.out 2>&1; rc=$?
     [ $rc = $want ] && [ "$(grep -c '^activeshell: warning: error in __gc (.*fin_end.lua:[45]: [a-z ]*: no shell can be made while the program ends' $tmp/fin.out)" = 2 ] &&
-      [ "$(grep -c '^activeshell: warning: error in __gc' $tmp/fin.out)" = 3 ]
+      [ "$(grep -c '^activeshell: warning: error in __gc (.*no shell can be made while the program ends' $tmp/fin.out)" = 3 ]
     ok $? "a shell made in a finalizer at the program's end by $end: refused, one line each, exit $want (rc=$rc): $(grep -c 'no shell can be made' $tmp/fin.out) refused"
 done
 echo "1..$n"

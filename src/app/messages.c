@@ -4,7 +4,9 @@
  * \ddd; a Lua traceback that the message handler appended after it keeps
  * its lines. */
 #include "app.h"
+#include "lua_shell.h"
 
+#include <lauxlib.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -75,10 +77,74 @@ void as_say(const char *fmt, ...)
  * warning: " and its pieces, escaped. */
 static int warnings_on;
 static int warning_open; /* a printed warning whose pieces go on */
+static char head[32];    /* the first bytes of the warning being printed */
+static size_t head_len;
+
+/* The thread whose stack holds a finalizer's error: the one running (the
+ * innermost coroutine resumed, coroutines.c), or the main thread, which
+ * runs the finalizers of the state's close. NULL when unknown. */
+static lua_State *running_thread(lua_State *main_L)
+{
+    if (as_lua_closing || as_nrunning == 0) return main_L;
+    return as_nrunning <= AS_RUNNING_MAX ? as_running[as_nrunning - 1] : NULL;
+}
+
+/* What an error object that is no string says, for Lua's warning of an
+ * error in a finalizer ("error in __gc (error object is not a string)":
+ * util.error's objects and the interrupt are tables). Lua's collector
+ * warns before it pops the object, so it is the top of the thread that ran
+ * the finalizer (lgc.c, GCTM). Its message field is found by lua_next,
+ * which allocates nothing (the collector may be mid-cycle); its
+ * __tostring is called protected, the collector stopped meanwhile. NULL
+ * when the top is a string (a script's own warn() of those words) or
+ * nothing is said. */
+static const char *gc_error_text(lua_State *T, char *buf, size_t n)
+{
+    if (!T || lua_status(T) != LUA_OK || lua_gettop(T) < 1 || lua_type(T, -1) == LUA_TSTRING || !lua_checkstack(T, 3))
+        return NULL;
+    int t = lua_type(T, -1);
+    if (t == LUA_TNUMBER) {
+        snprintf(buf, n, LUA_NUMBER_FMT, (LUAI_UACNUMBER)lua_tonumber(T, -1));
+        return buf;
+    }
+    if (t == LUA_TTABLE) {
+        lua_pushnil(T);
+        while (lua_next(T, -2)) {
+            if (lua_type(T, -2) == LUA_TSTRING && !strcmp(lua_tostring(T, -2), "message") && lua_type(T, -1) == LUA_TSTRING) {
+                snprintf(buf, n, "%s", lua_tostring(T, -1));
+                lua_pop(T, 2);
+                return buf;
+            }
+            lua_pop(T, 1);
+        }
+    }
+    if (lua_getmetatable(T, -1)) { /* __tostring, looked up raw */
+        int found = 0;
+        lua_pushnil(T);
+        while (!found && lua_next(T, -2)) {
+            found = lua_type(T, -2) == LUA_TSTRING && !strcmp(lua_tostring(T, -2), "__tostring") &&
+                    lua_type(T, -1) == LUA_TFUNCTION;
+            if (found) lua_replace(T, -3); /* the function where the metatable was */
+            lua_pop(T, 1);
+        }
+        if (!found) lua_pop(T, 1);
+        else {
+            int running = lua_gc(T, LUA_GCISRUNNING);
+            if (running) lua_gc(T, LUA_GCSTOP);
+            lua_pushvalue(T, -2);
+            int ok = lua_pcall(T, 1, 1, 0) == LUA_OK && lua_type(T, -1) == LUA_TSTRING;
+            if (ok) snprintf(buf, n, "%s", lua_tostring(T, -1));
+            lua_pop(T, 1);
+            if (running) lua_gc(T, LUA_GCRESTART);
+            if (ok) return buf;
+        }
+    }
+    snprintf(buf, n, "error object is a %s value", lua_typename(T, t));
+    return buf;
+}
 
 static void on_warning(void *ud, const char *msg, int tocont)
 {
-    (void)ud;
     /* a control message: a last piece starting with @, unless it ends a
      * warning being printed (as lua's warnfoff and warnfon) */
     if (!warning_open && !tocont && *msg == '@') {
@@ -87,10 +153,21 @@ static void on_warning(void *ud, const char *msg, int tocont)
         return;
     }
     if (!warnings_on) return; /* pieces of a warning not printed */
-    if (!warning_open) fputs("activeshell: warning: ", stderr);
-    as_put_escaped(stderr, msg, strlen(msg));
+    if (!warning_open) {
+        fputs("activeshell: warning: ", stderr);
+        head_len = 0;
+    }
+    char said[1024];
+    const char *text = NULL;
+    if (head_len == sizeof "error in __gc (" - 1 && !memcmp(head, "error in __gc (", head_len) &&
+        !strcmp(msg, "error object is not a string"))
+        text = gc_error_text(running_thread(ud), said, sizeof said);
+    size_t len = strlen(msg);
+    if (head_len + len <= sizeof head) memcpy(head + head_len, msg, len), head_len += len;
+    else head_len = sizeof head + 1; /* (longer than any head looked for) */
+    as_put_escaped(stderr, text ? text : msg, strlen(text ? text : msg));
     warning_open = tocont;
     if (!tocont) fputc('\n', stderr);
 }
 
-void as_install_warnings(lua_State *L) { lua_setwarnf(L, on_warning, NULL); }
+void as_install_warnings(lua_State *L) { lua_setwarnf(L, on_warning, L); }
