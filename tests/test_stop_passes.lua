@@ -59,14 +59,17 @@ local function walk(name, call)
     sites, table.concat(at, " "), #bad > 0 and (": not at " .. table.concat(bad, "; ")) or ""))
 end
 
--- the temporary folders made: one a stop left at core.temp_dir's return
--- (made, not yet the caller's) is removed at the end
+-- the temporary folders made, and the scratch files: the stop at
+-- core.temp_dir's or core.temp_file's return (the wrapper's) left the
+-- folder or file, whose name had not reached the library yet; each is
+-- made with its owner now (util.temp_dir's, util.temp_file's object),
+-- which the collection after each stopped call removes
 local core = require "activeshell.core"
+local function path_of(x) return type(x) == "table" and x.path or x end
 local made_dirs, temp_dir = {}, core.temp_dir
-core.temp_dir = function() local d = temp_dir(); made_dirs[#made_dirs + 1] = d; return d end
--- and the scratch files: one a stop left at core.temp_file's return
+core.temp_dir = function(...) local d = temp_dir(...); made_dirs[#made_dirs + 1] = path_of(d); return d end
 local made_files, temp_file = {}, core.temp_file
-core.temp_file = function(...) local f = temp_file(...); made_files[#made_files + 1] = f; return f end
+core.temp_file = function(...) local f = temp_file(...); made_files[#made_files + 1] = path_of(f); return f end
 
 -- (a shell of each call's own: a hook a stopped call left on it adds pcalls)
 local function globe() return shell.globe { ntheta = 4, nphi = 6, dt = 1e-2 } end
@@ -126,32 +129,23 @@ walk("paper.run with out=, checkpoint= and a save refused", function()
 end)
 
 core.temp_dir = temp_dir
-for _, d in ipairs(made_dirs) do if util.kind(d) then core.remove_tree(d) end end
--- A stop at core.temp_file's own return leaves the file it made, whose
--- name never reached the library (Lua's window; a second signal there is
--- as unlikely as its one instruction). Any other stop removes its scratch
--- files: at most one left for each file a whole call makes.
+collectgarbage()
 local left = {}
+for _, d in ipairs(made_dirs) do if util.kind(d) then left[#left + 1] = d; core.remove_tree(d) end end
 for _, f in ipairs(made_files) do if util.kind(f) then left[#left + 1] = f; os.remove(f) end end
-local sites = #made_files
-if shell.plot.available() then
-  made_files = {}
-  shell.plot.figure(path("fig") .. ".png", "plot x")
-  shell.plot.shape(shell.plot.read_frames(frames)[1], path("shape") .. ".png")
-  shell.plot.movie(shell.plot.read_frames(frames), path("movie"))
-  sites = #made_files
-end
+local made = #made_dirs + #made_files
 -- a stop while gnuplot runs (at util.execute's return: a second signal)
 -- removes the script (it was left, named nowhere)
 if shell.plot.available() then
   made_files = {}
   local stopped = T.stopped_at(util.execute, function() shell.plot.figure(path("fig") .. ".png", "plot x") end)
+  collectgarbage()
   local kept = made_files[1] and util.kind(made_files[1])
   T.ok(stopped and #made_files == 1 and not kept, ("a stop while gnuplot runs comes out as the stop and removes its script (%s)"):format(
     tostring(made_files[1])))
   if kept then os.remove(made_files[1]) end
 end
-T.ok(#left <= sites, ("the stops left at most one scratch file for each a whole call makes (%d, at most %d: %s)"):format(#left,
-  sites, table.concat(left, " ")))
+T.ok(made > 0 and #left == 0, ("the stops left none of the %d temporary folders and scratch files made, one at each return of core.temp_dir and core.temp_file among them (%d left: %s)"):format(
+  made, #left, table.concat(left, " ")))
 os.execute("rm -rf -- " .. util.quote(tmp))
 T.done()

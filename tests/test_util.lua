@@ -444,6 +444,54 @@ do
   os.execute("rm -rf -- " .. q(kept))
 end
 
+-- ---- temp_file: an empty file of the program's own, removed as temp_dir's ----
+do
+  local base = os.getenv("TMPDIR") or "/tmp"
+  local closed, kept, collected, removed
+  do
+    local f <close> = util.temp_file(".x")
+    closed = f.path
+    T.ok(closed:sub(1, #base + 1) == base .. "/" and closed:match("%.x$") and util.kind(closed) == "file" and
+      #util.read_file(closed) == 0, "util.temp_file: a new empty file under $TMPDIR with its suffix (" .. closed .. ")")
+  end
+  do local f <close> = util.temp_file(); kept = f.path; f:keep() end
+  do local f = util.temp_file(); removed = f.path; f:remove(); f:remove() end
+  collected = util.temp_file().path
+  collectgarbage(); collectgarbage()
+  T.ok(util.kind(closed) == nil and util.kind(kept) == "file" and util.kind(removed) == nil and util.kind(collected) == nil,
+    "util.temp_file: removed when its scope ends, by f:remove() (once) and by its collection; f:keep() leaves it")
+  os.remove(kept)
+  T.raises(function() util.temp_file("a/b") end, "suffix", "util.temp_file: a suffix with '/' is refused")
+end
+
+-- A second signal's stop at the very return of core.temp_file or
+-- core.temp_dir (the signal's hook fires as a C function returns): the
+-- file or folder was made but its name, a string, never reached the
+-- caller, and stayed (removed only at the exit, for a folder). Both are
+-- made with their owner now, which the collection removes.
+do
+  local core = require "activeshell.core"
+  local base = os.getenv("TMPDIR") or "/tmp"
+  local function ours()
+    local n, p = 0, io.popen("ls -A " .. q(base))
+    for name in p:lines() do if name:match("^activeshell[.-]") then n = n + 1 end end
+    p:close()
+    return n
+  end
+  local before = ours()
+  local cases = {
+    { "util.temp_file", core.temp_file, function() local f <close> = util.temp_file(".gp") end },
+    { "util.temp_dir", core.temp_dir, function() local d <close> = util.temp_dir() end },
+    { "a picture's scratch files", core.temp_file, function() shell.plot.figure(tmp .. "/stop.png", "plot x") end },
+  }
+  for _, c in ipairs(cases) do
+    local passed, err = T.stopped_at(c[2], c[3])
+    collectgarbage(); collectgarbage()
+    T.ok(passed and ours() == before, ("a stop at the return of %s's maker comes out as the stop and leaves nothing (%d of ours before, %d after; got %s)"):format(
+      c[1], before, ours(), tostring(type(err) == "table" and err.message or err)))
+  end
+end
+
 -- A second signal's stop (raised by the signal's hook, also as a C function
 -- returns) passes through the library's own pcalls of its file calls as it
 -- is: a VTK series' frame, its hook and its lock, and mkdir_p made their

@@ -64,31 +64,34 @@ function P.quote(s)
   return '"' .. q .. '"'
 end
 
--- a scratch file's name: made empty under $TMPDIR (or /tmp) by mkstemps,
--- so it is this program's alone (os.tmpname's name with a suffix added
--- was free for another program to take meanwhile)
-local function tmpname(suffix)
-  local ok, name = util.passed_on(pcall(require("activeshell.core").temp_file, suffix))
-  if not ok then util.error("plot: " .. util.reason(name)) end
-  return name
+-- a scratch file: made empty under $TMPDIR (or /tmp) by mkstemps, so it
+-- is this program's alone (os.tmpname's name with a suffix added was free
+-- for another program to take meanwhile), and owned from its making
+-- (util.temp_file: a stop anywhere before its removal leaves it to the
+-- collector, which removes it)
+local function scratch(suffix)
+  local ok, f = util.passed_on(pcall(util.temp_file, suffix))
+  if not ok then util.error("plot: " .. util.reason(f)) end
+  return f
 end
 
 -- P.run(script): runs a gnuplot script; errors with gnuplot's message.
 -- Every name reaches the shell through util.quote.
 function P.run(script)
   check("plot.run", "the gnuplot script", script, "string")
-  local path = tmpname(".gp")
+  local gp = scratch(".gp")
+  local path = gp.path
   -- a stop (a second signal) while the script is written or gnuplot runs
   -- removes the script: only gnuplot's own failure keeps it, named
   local ran, ok, msg, how, code = pcall(function()
     util.write_file(path, script, { temp = true })
     return util.execute(("%s %s"):format(util.quote(P.gnuplot), util.quote(path)))
   end)
-  if not ran then os.remove(path); error(ok, 0) end
+  if not ran then gp:remove(); error(ok, 0) end
   if not ok and (how == "signal" or util.interrupted()) then
     -- a Ctrl-C (the terminal's group: gnuplot too) or a kill: the picture
     -- is not made, and the program's signal status follows
-    os.remove(path)
+    gp:remove()
     local names = { [2] = "SIGINT", [15] = "SIGTERM", [9] = "SIGKILL", [1] = "SIGHUP" }
     local why = how == "signal" and (names[code] or ("signal " .. tostring(code))) or ("exit status " .. tostring(code))
     fail(("gnuplot was stopped by a signal (%s): no picture drawn"):format(why))
@@ -98,10 +101,11 @@ function P.run(script)
     -- it with a caret; its last line says what is wrong and where
     local last = ""
     for line in msg:gmatch("[^\n]+") do if line:find("%S") then last = line end end
+    gp:keep()
     util.error(("%splot: gnuplot failed (script kept in %s): %s"):format(util.where(), path, last:gsub("^%s+", ""):sub(1, 500)),
       { script = path })
   end
-  os.remove(path)
+  gp:remove()
   return msg
 end
 
@@ -111,7 +115,7 @@ end
 -- drew, or any other error, left it in $TMPDIR, named nowhere.
 local function with_data(data, fn, ...)
   local ok, res = pcall(fn, ...)
-  if ok or not (type(res) == "table" and res.script) then os.remove(data) end
+  if ok or not (type(res) == "table" and res.script) then data:remove() else data:keep() end
   if not ok then error(res, 0) end
   return res
 end
@@ -173,7 +177,7 @@ end
 function P.output(path)
   local kind = util.check_output(path, "picture")
   local o = { path = path, name = path .. ".tmp" }
-  if kind == "char" then o.device, o.name = true, tmpname(path:match("%.%w+$")) end
+  if kind == "char" then o.device, o.scratch = true, scratch(path:match("%.%w+$")); o.name = o.scratch.path end
   if not o.device then -- held until the rename, as util.open's (src/io/tmplock.c)
     local made
     o.lock, made = require("activeshell.core").lock(o.name)
@@ -181,7 +185,7 @@ function P.output(path)
   end
   local function release(self) if self.lock then self.lock:release() end end
   function o.abort(self)
-    os.remove(self.name)
+    if self.scratch then self.scratch:remove() else os.remove(self.name) end
     release(self)
   end
   function o.publish(self)
@@ -194,7 +198,7 @@ function P.output(path)
         self.path, #data), { path = self.path })
     end
     if self.device then
-      os.remove(self.name)
+      self.scratch:remove()
       return util.write_file(self.path, data, { what = "picture" })
     end
     local ok, err = os.rename(self.name, self.path)
@@ -560,12 +564,12 @@ function P.shape(fr, out, o)
   check("plot.shape", "the frame", fr, "frame")
   check("plot.shape", "out", out, "name")
   o = picture_options("plot.shape", o, { svg = "boolean", size = "size", keep_data = "name" })
-  local data = tmpname(".dat")
+  local data = scratch(".dat")
   local function draw()
-    local files = P.figure(out, P.wire(fr, data, P.wire_part(o)), { svg = o.svg, size = o.size or { 700, 760 } })
+    local files = P.figure(out, P.wire(fr, data.path, P.wire_part(o)), { svg = o.svg, size = o.size or { 700, 760 } })
     -- o.keep_data: a copy written as any output (its os.rename failed
     -- unsaid onto a folder or another file system, the scratch file left)
-    if o.keep_data then util.write_file(o.keep_data, util.read_file(data), { what = "picture data" }) end
+    if o.keep_data then util.write_file(o.keep_data, util.read_file(data.path), { what = "picture data" }) end
     return files
   end
   return with_data(data, draw)
@@ -824,8 +828,8 @@ local function draw_series(o, where)
   local names = { xname }
   for _, y in ipairs(ys) do series_column(data, y, where); names[#names + 1] = y end
   for _, y in ipairs(y2s) do series_column(data, y, where); names[#names + 1] = y end
-  local dat = tmpname(".csv")
-  P.write_csv(dat, data.columns, names)
+  local dat = scratch(".csv")
+  P.write_csv(dat.path, data.columns, names)
   local function label(list) return #list == 1 and (AXIS[list[1]] or list[1]) or "" end
   local cmds = { "set datafile separator ','", "set key top left", "set grid",
     "set xlabel " .. P.quote(o.xlabel or AXIS[xname] or xname),
@@ -840,7 +844,7 @@ local function draw_series(o, where)
   for i, y in ipairs(names) do
     if i > 1 then
       local right = i > #ys + 1
-      clauses[#clauses + 1] = ("%s using 1:%d%s with %s lw 2 title %s"):format(i == 2 and P.quote(dat) or "''", i,
+      clauses[#clauses + 1] = ("%s using 1:%d%s with %s lw 2 title %s"):format(i == 2 and P.quote(dat.path) or "''", i,
         right and " axes x1y2" or "", o.with or "lines", P.quote((AXIS[y] or y) .. (right and " (right axis)" or "")))
     end
   end

@@ -427,10 +427,33 @@ function TempDir:keep()
 end
 TempDir.__close = TempDir.remove
 TempDir.__gc = TempDir.remove
+-- (made with its metatable by core.temp_dir itself: a stop at its return
+-- leaves a TempDir for the collector, not a folder no one owns)
 function U.temp_dir()
-  local ok, path = U.passed_on(pcall(require("activeshell.core").temp_dir))
-  if not ok then U.error(U.reason(path)) end
-  return setmetatable({ path = path }, TempDir)
+  local ok, tmp = U.passed_on(pcall(require("activeshell.core").temp_dir, TempDir))
+  if not ok then U.error(U.reason(tmp)) end
+  return tmp
+end
+
+-- U.temp_file([suffix]) -> a new empty file of the program's own under
+-- $TMPDIR (mkstemps: its name no other program's), as an object to close:
+-- f.path; leaving its scope, f:remove() or its collection removes it, and
+-- f:keep() leaves it (a script kept to reproduce a failure). Every removal
+-- goes through the object, so that the name, free again, is never removed
+-- later as another program's file.
+local TempFile = {}
+TempFile.__index = TempFile
+function TempFile:remove()
+  if self.path and not self.kept then os.remove(self.path) end
+  self.kept = true
+end
+function TempFile:keep() self.kept = true end
+TempFile.__close = TempFile.remove
+TempFile.__gc = TempFile.remove
+function U.temp_file(suffix)
+  local ok, f = U.passed_on(pcall(require("activeshell.core").temp_file, suffix, TempFile))
+  if not ok then U.error(U.reason(f)) end
+  return f
 end
 
 -- U.stale_temp_dirs() -> the temporary folders (U.temp_dir's) under

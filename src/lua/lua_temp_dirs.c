@@ -3,11 +3,12 @@
  * a killed program left (SIGKILL, the OOM killer: nothing of its own can
  * run then) is known for one by the next program.
  *
- *   core.temp_dir() -> a new folder $TMPDIR/activeshell.XXXXXX (or /tmp),
+ *   core.temp_dir([mt]) -> a new folder $TMPDIR/activeshell.XXXXXX (or /tmp),
  *       holding OWNER: this process's id, its start time, the boot, the
  *       host and the process id namespace; one still holding that record
  *       at the exit is removed then (an os.exit without closing the
- *       state runs no <close> and no __gc: the folder stayed)
+ *       state runs no <close> and no __gc: the folder stayed); given a
+ *       metatable, {path = folder} with it (owned, below)
  *   core.temp_dir_keep(path)      the folder is the caller's to name: its
  *       record goes, so that no later program removes it
  *   core.stale_temp_dirs() -> the folders left by a program gone: this
@@ -17,10 +18,17 @@
  *       without a record (kept, or not made by temp_dir), of another host
  *       or namespace, or whose owner may be alive is never listed. What to
  *       do with them is the caller's (sweep.lua: they may hold results).
- *   core.temp_file([suffix]) -> a new empty file
+ *   core.temp_file([suffix [, mt]]) -> a new empty file
  *       $TMPDIR/activeshell-XXXXXX<suffix> (or /tmp), made by mkstemps(3):
  *       the name is this program's alone from its making (plot.lua's
- *       scratch files; os.tmpname's name plus a suffix could be another's) */
+ *       scratch files; os.tmpname's name plus a suffix could be another's);
+ *       given a metatable, {path = file} with it (owned, below)
+ *
+ * Owned: the object is made, its metatable set, before the file or folder
+ * is, so that no Lua instruction runs between the making and the owner
+ * (util.temp_dir's and util.temp_file's __gc removes it): a second
+ * signal's stop at the function's return, where the name was a string
+ * not yet the caller's, left the empty file or folder behind. */
 #include "lua_shell.h"
 
 #include <dirent.h>
@@ -154,8 +162,23 @@ static void remember(const char *path)
     made = m;
 }
 
+/* The owner object {path = nil} with the metatable at index mt, pushed
+ * (0: none asked for, nothing pushed); its path is set by set_owned. */
+static int push_owner(lua_State *L, int mt)
+{
+    if (!lua_istable(L, mt)) return 0;
+    lua_createtable(L, 0, 1);
+    lua_pushvalue(L, mt);
+    lua_setmetatable(L, -2);
+    return 1;
+}
+
+/* the name on the top into the owner below it, which is left as the result */
+static void set_owned(lua_State *L) { lua_setfield(L, -2, "path"); }
+
 static int l_temp_dir(lua_State *L)
 {
+    int owned = push_owner(L, 1);
     const char *base = as_lua_temp_base();
     size_t n = strlen(base) + sizeof "/" PREFIX "XXXXXX";
     char *buf = lua_newuserdatauv(L, n, 0);
@@ -174,6 +197,10 @@ static int l_temp_dir(lua_State *L)
     lua_pop(L, 1);
     remember(buf);
     lua_pushstring(L, buf);
+    if (owned) {
+        lua_replace(L, -2); /* (the buffer) */
+        set_owned(L);
+    }
     return 1;
 }
 
@@ -182,8 +209,10 @@ static int l_temp_file(lua_State *L)
     size_t ns;
     const char *suffix = luaL_optlstring(L, 1, "", &ns);
     if (ns > 32 || strchr(suffix, '/')) return luaL_argerror(L, 1, "a suffix of at most 32 bytes without '/'");
+    int owned = push_owner(L, 2);
     int e = as_lua_push_temp_file(L, "activeshell-", suffix);
     if (e) return luaL_error(L, "cannot make a temporary file in '%s': %s", as_lua_temp_base(), strerror(e));
+    if (owned) set_owned(L);
     return 1;
 }
 
