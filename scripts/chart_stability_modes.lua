@@ -46,8 +46,10 @@ end
 local rows = a.replot and assert(L.read_rows(csv_path), "replot: no " .. csv_path) or {}
 local nm
 if not a.replot then
-  local prep = os.tmpname()
-  os.remove(prep) -- P.prepare writes it on the first run, loads it on the others
+  -- P.prepare writes it on the first run, loads it on the others; its
+  -- folder goes at the end, by an error or a stop too (the file stayed)
+  local scratch <close> = shell.util.temp_dir()
+  local prep = scratch.path .. "/prep.ckpt"
   for _, M in ipairs(MODELS) do
     for _, p in ipairs(pressures(M.sweep)) do
       local s, f = shell.paper.run(M.name, M.rule {}, args(p, prep))
@@ -60,7 +62,7 @@ if not a.replot then
       io.stderr:write(("%s p=%.5g max_rate=%.4g m=%d marginal=%d\n"):format(M.name, p, r.max_rate, r.mode, #r.marginal))
     end
   end
-  os.remove(prep)
+  scratch:remove()
   local cols = { "model", "p", "status", "A", "AR", "max_rate", "mode", "marginal", "rigid", "method" }
   for m = 0, nm - 1 do cols[#cols + 1] = "m" .. m end
   L.csv(csv_path, cols, rows)

@@ -68,8 +68,10 @@ if a.replot then
   end
   table.sort(DTS, function(x, y) return x > y end)
 else
-  local tmp = os.tmpname() .. ".d"
-  os.execute("mkdir -p " .. require("activeshell.util").quote(tmp))
+  -- the prepared states' folder: removed at the end, by an error or a stop
+  -- too (os.tmpname's file, and the folder beside it, stayed)
+  local scratch <close> = shell.util.temp_dir()
+  local tmp = scratch.path
   for _, tr in ipairs(TRANSITIONS) do
     if run[tr.model] then
       for _, dt in ipairs(DTS) do
@@ -88,7 +90,7 @@ else
       end
     end
   end
-  os.execute("rm -rf " .. tmp)
+  scratch:remove()
   local order = {}
   for i, tr in ipairs(TRANSITIONS) do order[tr.model .. tr.name] = i end
   table.sort(rows, function(x, y)

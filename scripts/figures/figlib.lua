@@ -4,7 +4,8 @@
 -- excited springs, curvature spectra. Each writes PNG and SVG and the CSV
 -- of what it draws. Loaded with dofile by the figure scripts.
 local shell = require "activeshell"
-local Q = require("activeshell.util").quote -- POSIX single quotes: no path reaches a shell unquoted
+local util = require "activeshell.util"
+local Q = util.quote -- POSIX single quotes: no path reaches a shell unquoted
 local plot = shell.plot
 local F = {}
 
@@ -190,17 +191,17 @@ function F.sweep(o)
     cmds[#cmds + 1] = "unset object 1"
   end
   cmds[#cmds + 1] = "unset lmargin; unset rmargin; unset y2tics; unset y2label; set ytics mirror"
-  local datas = {}
+  -- the shapes' data: a folder of the program's own, removed by an error
+  -- or a stop too (beside o.out, they stayed)
+  local scratch <close> = util.temp_dir()
   for i, sh in ipairs(o.shapes or {}) do
-    local data = ("%s.shape%d.dat"):format(o.out, i)
-    datas[#datas + 1] = data
+    local data = ("%s/shape%d.dat"):format(scratch.path, i)
     cmds[#cmds + 1] = ("set origin %g,0; set size %g,%g"):format((i - 1) / nshape, 1 / nshape, 1 - top - 0.01)
     cmds[#cmds + 1] = plot.wire(sh.frame, data, { title = sh.title, key = i == 1, label = sh.label })
   end
   cmds[#cmds + 1] = "unset multiplot"
   local files = plot.figure(o.out .. ".png", table.concat(cmds, "\n"), { svg = true,
     size = o.size or { 1100, nshape > 0 and 1050 or 620 } })
-  for _, d in ipairs(datas) do os.remove(d) end
   return files
 end
 
@@ -213,7 +214,8 @@ function F.fractions(o)
   shell.sweep.write_csv(csv, rows, { "p", "f_lat", "f_long", "A", "AR", "dt", "angle" })
   -- the lines join neighbouring pressures only where no transition lies
   -- between them (a blank line breaks a gnuplot line)
-  local dat = os.tmpname()
+  local scratch <close> = util.temp_file(".dat") -- removed by an error or a stop too
+  local dat = scratch.path
   local f = assert(io.open(dat, "w"))
   for i, r in ipairs(rows) do
     if i > 1 then
@@ -233,9 +235,7 @@ function F.fractions(o)
   end
   local pcl = (o.pcs and #o.pcs > 0) and (", NaN with lines dt 2 lw 2 lc rgb '%s' title 'transitions (bisection)'"):format(F.green) or ""
   cmds[#cmds + 1] = ("plot %s using 1:3 with linespoints pt 7 lw 1.5 lc rgb '#000000' title 'longitudinal', '' using 1:2 with linespoints pt 5 lw 1.5 lc rgb '#d62728' title 'latitudinal'%s"):format(q(dat), pcl)
-  local files = plot.figure(o.out .. ".png", table.concat(cmds, "\n"), { svg = true, size = o.size or { 900, 600 } })
-  os.remove(dat)
-  return files
+  return plot.figure(o.out .. ".png", table.concat(cmds, "\n"), { svg = true, size = o.size or { 900, 600 } })
 end
 
 -- F.spectra{out=, title=, runs = {{spec=prefix, label=}}, order = {"long",
@@ -307,12 +307,11 @@ function F.movie(frames, dir, o)
   local png = { ("set terminal pngcairo size %d,%d enhanced font %s background rgb 'white'"):format(w, h, q(plot.font)) }
   local g = { ("set terminal gif animate delay %d loop 0 optimize size %d,%d enhanced font %s"):format(o.delay or 8,
     math.floor(w * 0.75), math.floor(h * 0.75), q(plot.font:gsub(",%d+$", ",10"))), "set output " .. q(gpath) }
-  local datas = {}
+  local scratch <close> = util.temp_dir() -- the frames' data, removed by an error or a stop too
   local classes = { "rest", "soft", "stiff" }
   local code = { rest = "0", soft = "-", stiff = "+" }
   for i, fr in ipairs(frames) do
-    local data = ("%s/.frame_%04d.dat"):format(dir, i)
-    datas[#datas + 1] = data
+    local data = ("%s/frame_%04d.dat"):format(scratch.path, i)
     local oo = plot.wire_part(o) -- the wireframe's options of o (plot.wire refuses the movie's)
     oo.range = range or o.range
     if type(o.label) == "function" then oo.label = o.label(fr, i) end
@@ -344,7 +343,7 @@ function F.movie(frames, dir, o)
   g[#g + 1] = "set output"
   plot.run(table.concat(png, "\n") .. "\n")
   plot.run(table.concat(g, "\n") .. "\n")
-  for _, d in ipairs(datas) do os.remove(d) end
+  scratch:remove()
   local res = { frames = #frames, dir = dir, gif = gpath }
   if os.execute("command -v ffmpeg >/dev/null 2>&1") then
     local mp4 = (o.out or dir) .. ".mp4"
