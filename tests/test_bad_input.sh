@@ -188,4 +188,26 @@ ok $? "a message with a NUL byte is printed whole, the NUL escaped (rc=$rc): $(h
 printf 'error({message = "m\\0n: the rest"})\n' | $AS -i > $tmp/out 2> $tmp/err
 [ "$(cat $tmp/err)" = 'm\000n: the rest' ]; ok $? "... an error object's message too, in the REPL: $(cat $tmp/err)"
 ls $tmp/adir | grep -q . ; [ $? -ne 0 ]; ok $? "no output left behind in a refused output directory"
+# a script's whole name at FILE:LINE, however long its path (a long
+# TMPDIR, a deep folder): Lua cuts a chunk's name to 60 bytes ("...tail")
+# in error's position, a runtime error's, a syntax error's and the
+# traceback's, and the library's util.where and the C usage errors used
+# that cut name too
+long=$tmp/$(printf 'a%.0s' $(seq 1 100))/$(printf 'b%.0s' $(seq 1 100))/$(printf 'c%.0s' $(seq 1 100))
+mkdir -p $long
+long_case() { # NAME WANT_RC LINE_WANTED CODE: the code as $long/NAME.lua
+    printf '%b' "$4" > $long/$1.lua
+    $AS $long/$1.lua > $tmp/out 2> $tmp/err; rc=$?
+    [ $rc = $2 ] && head -1 $tmp/err | grep -qF "$3"
+    ok $? "a script by a path of ${#long}+ bytes, $1: its whole name in the message (rc=$rc): $(head -1 $tmp/err | cut -c1-40)...$(head -1 $tmp/err | rev | cut -c1-50 | rev)"
+}
+long_case error 1 "activeshell: $long/error.lua:2: boom" 'local x = 1\nerror("boom")\n'
+grep -qF "$long/error.lua:2: in main chunk" $tmp/err; ok $? "... and in its traceback"
+long_case runtime 1 "activeshell: $long/runtime.lua:2: attempt to index" 'local t\nlocal y = t.x\n'
+long_case callback 1 "$long/callback.lua:2: in the hook" 'local s = shell.globe { ntheta = 4, nphi = 6 }\ns:on("after_step", function() error("in the hook") end)\ns:run { tmax = 1 }\n'
+long_case usage_c 2 "activeshell: $long/usage_c.lua:2: threads must be" 'local s = shell.globe { ntheta = 4, nphi = 6 }\ns.threads = 0\n'
+long_case usage_lua 2 "activeshell: $long/usage_lua.lua:1: bad x" 'shell.util.misuse("bad %s", "x")\n'
+long_case syntax 1 "activeshell: $long/syntax.lua:1: unexpected symbol" 'local x = = 1\n'
+printf 'local M = {}\nfunction M.f() error("in the module") end\nreturn M\n' > $long/mod.lua
+long_case module 1 "activeshell: $long/mod.lua:2: in the module" "dofile('$long/mod.lua').f()\n"
 echo "1..$n"

@@ -155,7 +155,7 @@ function P.fn(fn, o)
   end
   -- the place of the function that gives p, where a wrong return is mended
   local info = debug.getinfo(fn, "S")
-  local at = info and info.linedefined and info.linedefined > 0 and (info.short_src .. ":" .. info.linedefined .. ": ") or ""
+  local at = info and info.linedefined and info.linedefined > 0 and (util.source_name(info) .. ":" .. info.linedefined .. ": ") or ""
   return hook("function", function(s)
     local p = fn(s)
     if type(p) ~= "number" or p ~= p then

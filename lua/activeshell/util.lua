@@ -34,7 +34,7 @@ function U.error(msg, fields)
     local up = 1 -- level 1 is the function that called U.error (or U.usage)
     if debug.getinfo(2, "f").func == U.usage then up = 2 end
     local info = debug.getinfo(fields.level + up, "Sl")
-    if info and info.currentline and info.currentline > 0 then msg = info.short_src .. ":" .. info.currentline .. ": " .. msg end
+    if info and info.currentline and info.currentline > 0 then msg = U.source_name(info) .. ":" .. info.currentline .. ": " .. msg end
   end
   local e = { message = tostring(msg), exit = 1 }
   for k, v in pairs(fields) do if k ~= "level" then e[k] = v end end
@@ -78,6 +78,14 @@ end
 -- not the script's.
 local LIB_SOURCE = "@" .. (debug.getinfo(1, "S").source:match("^@(.*/)[^/]*$") or "\0")
 
+-- U.source_name(info) -> the chunk's name of a debug.getinfo "S" table: a
+-- file's whole (short_src cuts a long one to 60 bytes, "...tail")
+function U.source_name(info)
+  U.check("util.source_name", "info", info, "table")
+  U.check("util.source_name", "info.source", info.source, "string")
+  return info.source:sub(1, 1) == "@" and info.source:sub(2) or info.short_src or info.source
+end
+
 -- U.where() -> "file:line: " of the innermost line of a script (the first
 -- Lua function on the stack that is not the library's), or "".
 function U.where()
@@ -85,7 +93,7 @@ function U.where()
     local info = debug.getinfo(level, "Sl")
     if not info then break end
     if info.what ~= "C" and info.currentline > 0 and info.source:sub(1, #LIB_SOURCE) ~= LIB_SOURCE then
-      return info.short_src .. ":" .. info.currentline .. ": "
+      return U.source_name(info) .. ":" .. info.currentline .. ": "
     end
   end
   return ""

@@ -370,12 +370,32 @@ static lua_State *new_state(char **argv, int argc, const options *o)
     return L;
 }
 
+/* A syntax error names the file as Lua cuts a long name (lobject.c,
+ * luaO_chunkid: "..." and its last LUA_IDSIZE - 4 bytes): printed whole
+ * (no Lua allocation here, outside any protected call). */
+static void put_load_error(lua_State *L, const char *file)
+{
+    size_t n = strlen(file), tail = LUA_IDSIZE - 4;
+    const char *m = lua_tostring(L, -1);
+    if (m && n + 1 > LUA_IDSIZE && !strncmp(m, "...", 3) && !strncmp(m + 3, file + n - tail, tail) && m[3 + tail] == ':') {
+        char *whole = malloc(n + strlen(m + 3 + tail) + 1);
+        if (whole) {
+            strcpy(whole, file);
+            strcat(whole, m + 3 + tail);
+            as_put_message("activeshell: ", whole, 0);
+            free(whole);
+            return;
+        }
+    }
+    as_put_lua_message("activeshell: ", L, 0);
+}
+
 /* Runs the script file with its arguments: 0, or the failure's status. */
 static int run_file(lua_State *L, const char *file, char **argv, int argc, int first_arg)
 {
     int st = luaL_loadfilex(L, strcmp(file, "-") ? file : NULL, "t");
     if (st != LUA_OK) {
-        as_put_lua_message("activeshell: ", L, 0);
+        put_load_error(L, file);
         return 1;
     }
     if (!lua_checkstack(L, argc - first_arg + 8)) { /* any number of arguments, or one clear line */

@@ -198,6 +198,26 @@ static int is_traced(lua_State *L, int idx)
     return r;
 }
 
+/* Lua cuts a file chunk's name to LUA_IDSIZE ("...tail") in the positions
+ * it writes (error's, a runtime error's, a syntax error's, the
+ * traceback's): the cut name of each file on the first levels of the
+ * stack is put back whole in the string on the top (a long TMPDIR, a
+ * script given by a long path). */
+void as_lua_full_sources(lua_State *L)
+{
+    lua_Debug ar;
+    const char *done = NULL;
+    for (int level = 0; level < 32 && lua_getstack(L, level, &ar); level++) {
+        if (!lua_getinfo(L, "S", &ar) || ar.source[0] != '@' || strncmp(ar.short_src, "...", 3) || ar.source == done)
+            continue;
+        done = ar.source;
+        const char *m = lua_tostring(L, -1);
+        if (!m || !strstr(m, ar.short_src)) continue;
+        luaL_gsub(L, m, ar.short_src, ar.source + 1);
+        lua_remove(L, -2);
+    }
+}
+
 int as_lua_msghandler(lua_State *L)
 {
     as_lua_error_status = 1;
@@ -226,6 +246,7 @@ int as_lua_msghandler(lua_State *L)
     lua_pushliteral(L, "\n");
     luaL_traceback(L, L, NULL, 1);
     lua_concat(L, 3);
+    as_lua_full_sources(L);
     mark_traced(L, -1);
     as_lua_error_traced = 1;
     return 1;

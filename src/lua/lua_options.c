@@ -305,7 +305,8 @@ void as_lua_where(lua_State *L)
     lua_Debug ar;
     for (int level = 1; level <= 8 && lua_getstack(L, level, &ar); level++)
         if (lua_getinfo(L, "Sl", &ar) && ar.currentline > 0) {
-            lua_pushfstring(L, "%s:%d: ", ar.short_src, ar.currentline);
+            /* a file's whole name: short_src cuts a long one ("...tail") */
+            lua_pushfstring(L, "%s:%d: ", ar.source[0] == '@' ? ar.source + 1 : ar.short_src, ar.currentline);
             return;
         } else if (strcmp(ar.what, "C")) /* a Lua function without a line (stripped): as luaL_where */
             break;

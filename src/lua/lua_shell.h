@@ -71,6 +71,7 @@ void as_lua_add_props(lua_State *L, const as_lua_prop *props);
  * a second one); as_lua_error_status is the exit status it asks for (an
  * object's `exit`, 2 for `usage`, else 1). */
 int as_lua_msghandler(lua_State *L);
+void as_lua_full_sources(lua_State *L); /* the cut file names ("...tail") in the string on the top, put back whole */
 extern volatile int as_lua_error_status;
 /* 1 when the handler's message ends with a traceback (a script's error),
  * 0 for the library's error objects (their one line) */
