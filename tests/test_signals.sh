@@ -488,6 +488,22 @@ if command -v strace >/dev/null 2>&1 && strace -o /dev/null true 2>/dev/null; th
         ok $? "SIG$sig at the last flush of standard output: exit $want, the output whole (rc=$rc, $(wc -c < $tmp/late.out) bytes) $(head -1 $tmp/late.err)"
     done
 fi
+# after the state's close: the handler pointed at it to the end, so a
+# second signal during os.exit's exit (its handlers, the libraries'
+# destructors: here one that raises two SIGINTs) set a hook in the freed
+# state (valgrind: an invalid read in lua_sethook from on_signal). The
+# close detaches it first (as_signals_detach).
+if command -v valgrind >/dev/null 2>&1 && command -v cc >/dev/null 2>&1; then
+    printf '#include <signal.h>\n__attribute__((destructor)) static void late(void) { raise(SIGINT); raise(SIGINT); }\n' > $tmp/late.c
+    if cc -shared -fPIC -o $tmp/late.so $tmp/late.c 2>/dev/null; then
+        for end in 'os.exit(0, true)' 'io.write("x") os.exit(3, true)'; do
+            LD_PRELOAD=$tmp/late.so valgrind -q --error-exitcode=99 $AS -e "$end" > $tmp/vg.out 2> $tmp/vg.err; rc=$?
+            want=0; case $end in *3*) want=3 ;; esac
+            [ $rc = $want ] && ! grep -q "Invalid" $tmp/vg.err
+            ok $? "two SIGINTs after $end closed the state: no use of the freed state (valgrind), exit $want (rc=$rc) $(grep -m1 -A1 Invalid $tmp/vg.err | tr '\n' ' ')"
+        done
+    fi
+fi
 # the first failed write's reason is named, where "a write failed" said none
 out=$($AS -e 'for i = 1, 1e4 do print(("z"):rep(50)) end' 2>&1 >/dev/full); rc=$?
 [ $rc = 1 ] && [ "$out" = "activeshell: cannot write standard output: No space left on device" ]; ok $? "print to /dev/full: exit 1, the system's reason (rc=$rc): $out"

@@ -31,6 +31,7 @@ void as_text_chunks_only(lua_State *L);
 int as_msghandler(lua_State *L);
 void as_install_signals(void);               /* first thing in main */
 void as_signals_attach(lua_State *L);         /* the state a second signal stops */
+void as_signals_detach(void);                 /* before its close: signals only set the flags */
 void as_signals_end(void);                    /* last thing in main: later signals blocked, a pending one counted */
 extern volatile sig_atomic_t as_last_signal;
 extern volatile sig_atomic_t as_repl_active; /* 1 while the REPL runs */

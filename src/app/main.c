@@ -180,6 +180,7 @@ typedef struct setup_args {
 static void close_state(lua_State *L)
 {
     as_lua_closing = 1;
+    as_signals_detach();
     lua_close(L);
 }
 

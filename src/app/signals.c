@@ -5,12 +5,17 @@
 #include "lua_shell.h"
 
 #include <lauxlib.h>
+#include <sched.h>
 #include <signal.h>
+#include <stdatomic.h>
 #include <string.h>
 #include <time.h>
 #include <unistd.h>
 
-static lua_State *volatile globalL; /* the state whose Lua code a signal may stop; NULL before it exists */
+/* the state whose Lua code a signal may stop; NULL before it exists and
+ * from just before its close (as_signals_detach) */
+static _Atomic(lua_State *) globalL;
+static atomic_int handlers_in; /* handlers running now (one may run on another thread: OpenMP's) */
 
 volatile sig_atomic_t as_last_signal = 0;
 
@@ -82,6 +87,7 @@ static void end_at_once(int sig)
 
 static void on_signal(int sig)
 {
+    atomic_fetch_add(&handlers_in, 1);
     as_last_signal = sig;
     as_interrupt(1);
     signals_seen++;
@@ -91,14 +97,17 @@ static void on_signal(int sig)
     if (signals_seen > 2 && !as_line_editing && (now.tv_sec - second_at.tv_sec) + (now.tv_nsec - second_at.tv_nsec) * 1e-9 >= 1.0)
         end_at_once(sig);
     int hook = (as_repl_active && !as_lua_in_run) || signals_seen > 1;
-    if (!globalL || !hook) return;
-    stop_wanted = 1;
-    /* every thread of the chain: the one running stops at once, and each
-     * resumer as the error reaches it (coroutine.resume returns it) */
-    lua_sethook(globalL, lstop, LUA_MASKCALL | LUA_MASKRET | LUA_MASKCOUNT, 1);
-    int n = as_nrunning < AS_RUNNING_MAX ? as_nrunning : AS_RUNNING_MAX;
-    for (int i = 0; i < n; i++)
-        if (as_running[i]) lua_sethook(as_running[i], lstop, LUA_MASKCALL | LUA_MASKRET | LUA_MASKCOUNT, 1);
+    lua_State *L = atomic_load(&globalL); /* read once: the close may clear it meanwhile */
+    if (L && hook) {
+        stop_wanted = 1;
+        /* every thread of the chain: the one running stops at once, and
+         * each resumer as the error reaches it (coroutine.resume returns it) */
+        lua_sethook(L, lstop, LUA_MASKCALL | LUA_MASKRET | LUA_MASKCOUNT, 1);
+        int n = as_nrunning < AS_RUNNING_MAX ? as_nrunning : AS_RUNNING_MAX;
+        for (int i = 0; i < n; i++)
+            if (as_running[i]) lua_sethook(as_running[i], lstop, LUA_MASKCALL | LUA_MASKRET | LUA_MASKCOUNT, 1);
+    }
+    atomic_fetch_sub(&handlers_in, 1);
 }
 
 void as_signals_reset(void)
@@ -129,7 +138,17 @@ void as_install_signals(void)
     if (sigaction(SIGHUP, NULL, &old) == 0 && old.sa_handler != SIG_IGN) sigaction(SIGHUP, &sa, NULL);
 }
 
-void as_signals_attach(lua_State *L) { globalL = L; }
+void as_signals_attach(lua_State *L) { atomic_store(&globalL, L); }
+
+/* Just before the state's close: a signal from now on only sets the flags.
+ * The handler pointed at the state until the end (a second signal during
+ * os.exit's exit handlers, after lua_close, set a hook in freed memory);
+ * one running on another thread is waited for (microseconds). */
+void as_signals_detach(void)
+{
+    atomic_store(&globalL, NULL);
+    while (atomic_load(&handlers_in) > 0) sched_yield();
+}
 
 /* Last thing in main: the signals are blocked and one still pending is
  * taken as received, so that the exit status says it. A signal that came
