@@ -160,7 +160,7 @@ T.raises(function() shell.load(path) end, "version " .. next_version .. " is not
 write(path, "return 1\n")
 T.raises(function() shell.load(path) end, "not an activeshell checkpoint", "a script is not a checkpoint")
 T.raises(function() shell.load() end, "string expected", "load without a path")
-T.raises(function() prepared:run() end, "bad argument #1 to 'run' (table expected", "s:run still names its own bad argument")
+T.raises(function() prepared:run() end, "run: argument #1 (the options) must be a table", "s:run still names its own bad argument")
 T.raises(function() prepared:save(path, {}) end, "string expected", "extra must be a string")
 T.raises(function() prepared:save(dir .. "/no/dir/c.ckpt") end, "cannot write", "unwritable path")
 T.raises(function() checkpoint.save(prepared, path, { { state = function() return { f = print } end } }) end,

@@ -724,7 +724,10 @@ bad_numbers=$(numbers_ok $tmp/tmax1.out)
 [ $rc = 0 ] && grep -q '^result status=tmax ' $tmp/tmax1.out && [ -z "$bad_numbers" ] && ! grep -q nan $tmp/tmax1.out
 ok $? "a run to tmax: every number of its result line finite and readable (not: ${bad_numbers:-none})"
 # a library function called with a wrong argument from a script: one line
-# naming the script's line, the function and the argument; exit 2
+# naming the script's line, the function and the argument; exit 2. So is a
+# wrong type to a C method or to the program's coroutine.resume (Lua's
+# "bad argument #1 to 'fraction' (string expected, got no value)" and a
+# traceback, exit 1, before)
 for call in 'shell.plot.shape(shell.globe{}, 42)|plot.shape: out must be a non-empty string (got number 42)' \
     'shell.sweep.run{script = "x.lua", points = {7}}|sweep.run: point 1 must be a table (got number 7)' \
     'shell.bisect.jumps({{p = 1}, {p = "x"}})|bisect.jumps: row 2'"'"'s p must be a finite number (got string "x")' \
@@ -737,7 +740,13 @@ for call in 'shell.plot.shape(shell.globe{}, 42)|plot.shape: out must be a non-e
     'local s = shell.globe{ntheta = 5, nphi = 6} s.K[1] = -1|K[1]: spring constant must be finite and >= 0 (got -1)' \
     'local s = shell.globe{ntheta = 5, nphi = 6} s.x[2] = {0, 0}|x[2]: component 3 must be a finite number (got nil)' \
     'shell.globe{R = 0}|globe: R must be a positive finite number within 1e-30..1e30 (got 0)' \
-    'local s = shell.globe{ntheta = 5, nphi = 6} s:run{tmax = 1, settle = -1}|run: settle must be finite and >= 0'; do
+    'local s = shell.globe{ntheta = 5, nphi = 6} s:run{tmax = 1, settle = -1}|run: settle must be finite and >= 0' \
+    'local s = shell.globe{ntheta = 5, nphi = 6} s:fraction()|fraction: argument #1 (the spring kind) must be a string (got no value)' \
+    'local s = shell.globe{ntheta = 5, nphi = 6} s:position("x")|position: argument #1 (the vertex) must be an integer (got string "x")' \
+    'local s = shell.globe{ntheta = 5, nphi = 6} s:watch(42)|watch: argument #1 (the watch) must be a table (got number 42)' \
+    'local s = shell.globe{ntheta = 5, nphi = 6} s:run(42)|run: argument #1 (the options) must be a table (got number 42)' \
+    'local s = shell.globe{ntheta = 5, nphi = 6} s:step("x")|step: argument #1 (the step count) must be an integer (got string "x")' \
+    'coroutine.resume(42)|resume: argument #1 (the coroutine) must be a coroutine (got number 42)'; do
     code=${call%%|*}; want=${call#*|}
     printf 'local shell = require "activeshell"\n\n%s\n' "$code" > $tmp/wrong.lua
     $AS $tmp/wrong.lua > $tmp/wrong.out 2>&1; rc=$?

@@ -287,7 +287,7 @@ do
     local f = mt[name]
     for _, v in ipairs { 42, "s", {}, setmetatable({}, mt), io.stdout } do
       local ok, err = pcall(f, v, "area", 1)
-      if not ok and tostring(err):find("activeshell.shell expected", 1, true) then strangers = strangers + 1 end
+      if not ok and tostring(err):find("must be an activeshell.shell (got ", 1, true) and err.usage then strangers = strangers + 1 end
     end
   end
   T.ok(strangers == 25, ("every metamethod refuses a non-shell (%d of 25)"):format(strangers))

@@ -460,8 +460,8 @@ sleep 0.5; kill -INT $pid; sleep 0.3; kill -INT $pid; wait $pid; rc=$?
 ok $? "a second SIGINT during os.execute: the Lua code stops after the command, one line, exit 130 (rc=$rc): $(cat $tmp/ex.out $tmp/ex.err)"
 out=$($AS -e 'print(os.execute()) print(os.execute("true")) print(os.execute("exit 3")) print(os.execute("kill -9 $$"))
   print(os.execute("-x")) print(select(2, pcall(os.execute, {})))' 2>/dev/null)
-[ "$out" = "$(printf 'true\ntrue\texit\t0\nnil\texit\t3\nnil\tsignal\t9\nnil\texit\t2\nbad argument #1 to '"'os.execute'"' (string expected, got table)')" ]
-ok $? "os.execute's results are Lua's (a shell there; exit 0, 3; a signal; sh's own exit 2 at a command named like an option, as system() gives it; a bad argument): $(echo $out)"
+[ "$out" = "$(printf 'true\ntrue\texit\t0\nnil\texit\t3\nnil\tsignal\t9\nnil\texit\t2\n(command line):2: argument #1 (the command) must be a string (got table)')" ]
+ok $? "os.execute's results are Lua's (a shell there; exit 0, 3; a signal; sh's own exit 2 at a command named like an option, as system() gives it; a wrong type, the program's usage error): $(echo $out)"
 # a signal before the handlers were set (while the Lua state was made and
 # its libraries opened) killed the program with no message and no result
 # line; they are set first thing in main now, so it stops the run as any

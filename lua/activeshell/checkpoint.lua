@@ -51,10 +51,12 @@ function C.save_file(s, path, extra)
   -- prints without a traceback (a second signal's stop passed on as it is)
   local ok, err = util.passed_on(pcall(c_save, s, path, extra))
   -- at the script's line: the C side's place was this line of ours
-  -- ("checkpoint.lua:57: save: ...")
+  -- ("checkpoint.lua:57: save: ..."); a usage error stays one (a wrong
+  -- shell, a wrong type of extra: exit 2)
   if not ok then
     local msg = type(err) == "table" and err.message or tostring(err)
-    util.error(util.where() .. (msg:gsub("^[^\n]-checkpoint%.lua:%d+: ", "")), { path = path })
+    local usage = type(err) == "table" and err.usage or nil
+    util.error(util.where() .. (msg:gsub("^[^\n]-checkpoint%.lua:%d+: ", "")), { path = path, usage = usage })
   end
 end
 if c_save and c_save ~= C.save_file then core.methods.save = C.save_file end

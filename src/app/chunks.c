@@ -9,6 +9,7 @@
  * back. A binary chunk is refused as Lua refuses a chunk its mode does not
  * allow: nil and "attempt to load a binary chunk (mode is 't')". */
 #include "app.h"
+#include "lua_shell.h"
 
 #include <lauxlib.h>
 #include <string.h>
@@ -17,7 +18,7 @@
  * allowed ("bt", "t"); NULL for a mode that allows none ("b"). */
 static const char *text_mode(lua_State *L, int idx)
 {
-    const char *mode = luaL_optstring(L, idx, "bt");
+    const char *mode = as_lua_opt_arg_string(L, idx, "the mode", "bt", NULL);
     return strchr(mode, 't') ? "t" : NULL;
 }
 
@@ -25,7 +26,8 @@ static const char *text_mode(lua_State *L, int idx)
 static int no_text(lua_State *L, int idx)
 {
     luaL_pushfail(L);
-    lua_pushfstring(L, "only text chunks are loaded, and mode '%s' allows none", luaL_optstring(L, idx, "bt"));
+    lua_pushfstring(L, "only text chunks are loaded, and mode '%s' allows none",
+                    as_lua_opt_arg_string(L, idx, "the mode", "bt", NULL));
     return 2;
 }
 
@@ -47,7 +49,7 @@ static int load_result(lua_State *L, int status, int envidx)
 
 static int l_loadfile(lua_State *L)
 {
-    const char *fname = luaL_optstring(L, 1, NULL);
+    const char *fname = as_lua_opt_arg_string(L, 1, "the file name", NULL, NULL);
     const char *mode = text_mode(L, 2);
     if (!mode) return no_text(L, 2);
     int env = !lua_isnone(L, 3) ? 3 : 0;
@@ -80,10 +82,10 @@ static int l_load(lua_State *L)
     if (!mode) return no_text(L, 3);
     int env = !lua_isnone(L, 4) ? 4 : 0, status;
     if (s) {
-        status = luaL_loadbufferx(L, s, len, luaL_optstring(L, 2, s), mode);
+        status = luaL_loadbufferx(L, s, len, as_lua_opt_arg_string(L, 2, "the chunk's name", s, NULL), mode);
     } else {
-        const char *chunkname = luaL_optstring(L, 2, "=(load)");
-        luaL_checktype(L, 1, LUA_TFUNCTION);
+        const char *chunkname = as_lua_opt_arg_string(L, 2, "the chunk's name", "=(load)", NULL);
+        if (!lua_isfunction(L, 1)) as_lua_arg_expected(L, 1, "the chunk", "a string or a function");
         lua_settop(L, RESERVED_SLOT);
         status = lua_load(L, reader, NULL, chunkname, mode);
     }
@@ -98,7 +100,7 @@ static int dofile_done(lua_State *L, int status, lua_KContext ctx)
 
 static int l_dofile(lua_State *L)
 {
-    const char *fname = luaL_optstring(L, 1, NULL);
+    const char *fname = as_lua_opt_arg_string(L, 1, "the file name", NULL, NULL);
     lua_settop(L, 1);
     if (luaL_loadfilex(L, fname, "t") != LUA_OK) return lua_error(L);
     lua_callk(L, 0, LUA_MULTRET, 0, dofile_done); /* a yield inside the file, as stock dofile allows */
@@ -109,7 +111,7 @@ static int l_dofile(lua_State *L)
  * file found along package.path by package.searchpath. */
 static int l_search_lua(lua_State *L)
 {
-    const char *name = luaL_checkstring(L, 1);
+    const char *name = as_lua_arg_string(L, 1, "the module's name", NULL);
     lua_getglobal(L, "package");
     lua_getfield(L, -1, "searchpath");
     lua_pushstring(L, name);

@@ -5,6 +5,7 @@
  * (coroutine.wrap(function() while true do end end)()) ignored every
  * Ctrl-C, SIGINT and SIGTERM, at the REPL and in a script. */
 #include "app.h"
+#include "lua_shell.h"
 
 #include <lauxlib.h>
 
@@ -41,7 +42,7 @@ static int auxresume(lua_State *L, lua_State *co, int narg)
 static lua_State *getco(lua_State *L, int idx)
 {
     lua_State *co = lua_tothread(L, idx);
-    luaL_argexpected(L, co, idx, "coroutine");
+    if (!co) as_lua_arg_expected(L, idx, "the coroutine", "a coroutine");
     return co;
 }
 
@@ -81,7 +82,7 @@ static int auxwrap(lua_State *L)
 
 static int l_wrap(lua_State *L)
 {
-    luaL_checktype(L, 1, LUA_TFUNCTION);
+    as_lua_arg_type(L, 1, "the function", LUA_TFUNCTION);
     lua_State *co = lua_newthread(L);
     lua_pushvalue(L, 1);
     lua_xmove(L, co, 1);

@@ -8,6 +8,7 @@
  * end, as system() does, whatever the signal: passed on to the shell
  * alone, a signal would leave the shell's own children running. */
 #include "app.h"
+#include "lua_shell.h"
 
 #include <errno.h>
 #include <lauxlib.h>
@@ -37,7 +38,7 @@ static int run_shell(const char *cmd)
 
 int as_os_execute(lua_State *L)
 {
-    const char *cmd = luaL_optstring(L, 1, NULL);
+    const char *cmd = as_lua_opt_arg_string(L, 1, "the command", NULL, NULL);
     if (!cmd) { /* is a shell there? */
         lua_pushboolean(L, run_shell("exit 0") == 0);
         return 1;

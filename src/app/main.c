@@ -52,7 +52,7 @@ static int l_memory(lua_State *L)
 /* ACTIVESHELL_COMPLETE(text) -> the REPL's completions of text (a list) */
 static int l_complete(lua_State *L)
 {
-    return as_repl_complete(L, luaL_checkstring(L, 1));
+    return as_repl_complete(L, as_lua_arg_string(L, 1, "the text", NULL));
 }
 
 static void usage(FILE *f)
@@ -189,7 +189,7 @@ static int os_exit(lua_State *L)
 {
     int status;
     if (lua_isboolean(L, 1)) status = lua_toboolean(L, 1) ? EXIT_SUCCESS : EXIT_FAILURE;
-    else status = (int)luaL_optinteger(L, 1, EXIT_SUCCESS);
+    else status = (int)as_lua_opt_arg_integer(L, 1, "the exit status", EXIT_SUCCESS);
     if (lua_toboolean(L, 2)) close_state(L);
     exit(status);
 }

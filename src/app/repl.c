@@ -213,7 +213,7 @@ static int key_order(const void *a, const void *b)
  * entry a line. Runs under lua_pcall (table_listing). */
 static int l_table_listing(lua_State *L)
 {
-    luaL_checktype(L, 1, LUA_TTABLE);
+    as_lua_arg_type(L, 1, "the table", LUA_TTABLE);
     lua_Integer n = (lua_Integer)lua_rawlen(L, 1);
     luaL_Buffer parts;
     int count = 0, more = 0;

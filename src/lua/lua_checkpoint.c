@@ -20,7 +20,7 @@ static int l_save(lua_State *L)
     as_shell *s = as_lua_check_shell(L, 1);
     const char *path = as_lua_check_path(L, 2, "save");
     size_t xl = 0;
-    const char *extra = luaL_optlstring(L, 3, NULL, &xl);
+    const char *extra = as_lua_opt_arg_string(L, 3, "the extra bytes", NULL, &xl);
     char err[512];
     if (as_save(s, path, extra, xl, err, sizeof err)) return as_lua_io_error(L, "save: %s", err);
     return 0;

@@ -121,7 +121,7 @@ static int l_replace(lua_State *L)
 {
     const char *path = as_lua_check_path(L, 1, "replace");
     size_t len;
-    const char *text = luaL_checklstring(L, 2, &len);
+    const char *text = as_lua_arg_string(L, 2, "the text", &len);
     if (lua_toboolean(L, 3)) {
         int tfd = open(path, O_WRONLY | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC);
         if (tfd >= 0) {
@@ -198,8 +198,8 @@ static int l_mkdir(lua_State *L)
 
 static int l_isatty(lua_State *L)
 {
-    lua_Integer fd = luaL_optinteger(L, 1, 2);
-    luaL_argcheck(L, fd >= 0 && fd <= 1024, 1, "file descriptor out of range");
+    lua_Integer fd = as_lua_opt_arg_integer(L, 1, "the file descriptor", 2);
+    if (fd < 0 || fd > 1024) as_lua_arg_error(L, 1, "the file descriptor", "must be in 0..1024");
     lua_pushboolean(L, isatty((int)fd));
     return 1;
 }
@@ -274,7 +274,7 @@ static int l_lock(lua_State *L)
 
 static int l_lock_release(lua_State *L)
 {
-    held *h = luaL_checkudata(L, 1, LOCK_MT);
+    held *h = as_lua_arg_udata(L, 1, LOCK_MT, "the lock");
     unlist(h);
     as_tmp_unlock(h->fd);
     h->fd = -1;
@@ -286,7 +286,7 @@ static int l_lock_release(lua_State *L)
  * then, with lock:remove's checks */
 static int l_lock_remove_at_exit(lua_State *L)
 {
-    held *h = luaL_checkudata(L, 1, LOCK_MT);
+    held *h = as_lua_arg_udata(L, 1, LOCK_MT, "the lock");
     const char *path = as_lua_check_path(L, 2, "lock:remove_at_exit");
     if (h->fd < 0) return luaL_error(L, "lock:remove_at_exit: the lock was released");
     char *copy = strdup(path);
@@ -316,7 +316,7 @@ static int l_lock_remove_at_exit(lua_State *L)
  * none stays after a run. */
 static int l_lock_remove(lua_State *L)
 {
-    int *fd = luaL_checkudata(L, 1, LOCK_MT);
+    int *fd = as_lua_arg_udata(L, 1, LOCK_MT, "the lock");
     const char *path = as_lua_check_path(L, 2, "lock:remove");
     lua_pushboolean(L, remove_held(*fd, path));
     return 1;
@@ -327,9 +327,9 @@ static int l_lock_remove(lua_State *L)
  * kept, what followed them dropped at the first write after them). */
 static int l_lock_truncate(lua_State *L)
 {
-    int *fd = luaL_checkudata(L, 1, LOCK_MT);
-    lua_Integer n = luaL_checkinteger(L, 2);
-    luaL_argcheck(L, n >= 0, 2, "a size is at least 0");
+    int *fd = as_lua_arg_udata(L, 1, LOCK_MT, "the lock");
+    lua_Integer n = as_lua_arg_integer(L, 2, "the size");
+    if (n < 0) as_lua_arg_error(L, 2, "the size", "must be at least 0");
     if (*fd < 0 || ftruncate(*fd, (off_t)n) != 0) {
         lua_pushnil(L);
         lua_pushstring(L, *fd < 0 ? "the lock was released" : strerror(errno));
@@ -345,8 +345,8 @@ static int l_lock_truncate(lua_State *L)
 static int l_fnv1a(lua_State *L)
 {
     size_t n;
-    const unsigned char *p = (const unsigned char *)luaL_checklstring(L, 1, &n);
-    uint64_t h = lua_isnoneornil(L, 2) ? 0xcbf29ce484222325ULL : (uint64_t)luaL_checkinteger(L, 2);
+    const unsigned char *p = (const unsigned char *)as_lua_arg_string(L, 1, "the text", &n);
+    uint64_t h = (uint64_t)as_lua_opt_arg_integer(L, 2, "the hash so far", (lua_Integer)0xcbf29ce484222325ULL);
     for (size_t i = 0; i < n; i++) {
         h ^= p[i];
         h *= 0x100000001b3ULL;
@@ -429,12 +429,12 @@ static int l_remove_tree(lua_State *L)
  * child process (os.execute's system() ignores SIGINT meanwhile). */
 static int l_kill(lua_State *L)
 {
-    lua_Integer pid = luaL_checkinteger(L, 1);
+    lua_Integer pid = as_lua_arg_integer(L, 1, "the process id");
     static const char *const names[] = {"TERM", "KILL", "0", NULL};
     static const int sigs[] = {SIGTERM, SIGKILL, 0};
-    int sig = sigs[luaL_checkoption(L, 2, NULL, names)];
-    luaL_argcheck(L, pid != 0 && pid != -1 && pid > -((lua_Integer)1 << 31) && pid < ((lua_Integer)1 << 31), 1,
-                  "a process or group id (not 0 or -1)");
+    int sig = sigs[as_lua_check_choice(L, 2, "signal", names)];
+    if (pid == 0 || pid == -1 || pid <= -((lua_Integer)1 << 31) || pid >= ((lua_Integer)1 << 31))
+        as_lua_arg_error(L, 1, "the process id", "must be a process or group id (not 0 or -1)");
     if (kill((pid_t)pid, sig) != 0) {
         lua_pushnil(L);
         lua_pushstring(L, strerror(errno));

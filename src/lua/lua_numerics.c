@@ -49,7 +49,7 @@ static int l_numerics(lua_State *L)
 {
     as_shell *s = as_lua_check_shell(L, 1);
     if (!lua_isnoneornil(L, 2)) {
-        luaL_checktype(L, 2, LUA_TTABLE);
+        as_lua_arg_type(L, 2, "the options", LUA_TTABLE);
         static const char *const known[] = {"rtol",      "atol",    "hmax",       "locate",
                                             "event_tol", "samples", "chatter_dt", NULL};
         as_lua_check_options(L, 2, known, "numerics");
@@ -81,7 +81,7 @@ static int l_relax(lua_State *L)
     as_shell *s = as_lua_check_shell(L, 1);
     double ftol = 1e-6, it = 1e6;
     if (!lua_isnoneornil(L, 2)) {
-        luaL_checktype(L, 2, LUA_TTABLE);
+        as_lua_arg_type(L, 2, "the options", LUA_TTABLE);
         static const char *const known[] = {"ftol", "max_iter", NULL};
         as_lua_check_options(L, 2, known, "relax");
         ftol = as_lua_opt_number(L, 2, "ftol", ftol);

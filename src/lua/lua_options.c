@@ -1,7 +1,7 @@
 /* Option tables and their slips of the keyboard: the one rule of "did you
  * mean" (as_lua_nearest, also the Lua library's util.nearest through
- * core.nearest), the check that an option table names only known keys,
- * and the usage error the library's util.usage raises. */
+ * core.nearest) and the check that an option table names only known
+ * keys. (The usage error they raise is lua_args.c's.) */
 #include "activeshell.h"
 #include "lua_binding.h"
 #include "lua_shell.h"
@@ -9,7 +9,6 @@
 #include <lauxlib.h>
 #include <lua.h>
 #include <float.h>
-#include <stdarg.h>
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -96,8 +95,8 @@ const char *as_lua_nearest_name(const char *k, const char *const *known)
 static int l_nearest(lua_State *L)
 {
     size_t len;
-    const char *k = luaL_checklstring(L, 1, &len);
-    luaL_checktype(L, 2, LUA_TTABLE);
+    const char *k = as_lua_arg_string(L, 1, "the name", &len);
+    as_lua_arg_type(L, 2, "the names", LUA_TTABLE);
     size_t n = lua_rawlen(L, 2);
     if (n > 1 << 20) return luaL_error(L, "nearest: a list of %I names (at most 2^20)", (lua_Integer)n);
     const char **names = lua_newuserdatauv(L, n * sizeof *names + 1, 0);
@@ -163,7 +162,9 @@ static void add_choices(luaL_Buffer *b, const char *near, const char *const *nam
 int as_lua_check_choice(lua_State *L, int i, const char *what, const char *const *names)
 {
     size_t len;
-    const char *k = luaL_checklstring(L, i, &len);
+    char the[64]; /* not pushed: a push would take a missing argument's place */
+    snprintf(the, sizeof the, "the %s", what);
+    const char *k = as_lua_arg_string(L, i, the, &len);
     for (int j = 0; names[j]; j++)
         if (strlen(names[j]) == len && !memcmp(k, names[j], len)) return j;
     const char *fname = running_name(L);
@@ -294,54 +295,6 @@ void as_lua_check_options(lua_State *L, int t, const char *const *known, const c
         }
         as_lua_usage_error(L, lua_tostring(L, -1));
     }
-}
-
-/* A usage error as the Lua library raises one (util.usage): a table
- * {message = "WHERE: msg", usage = true, exit = 2} with the library's
- * error metatable when it is loaded, so the program prints one line and
- * exits 2, and util.is_error and tostring know it. */
-void as_lua_where(lua_State *L)
-{
-    lua_Debug ar;
-    for (int level = 1; level <= 8 && lua_getstack(L, level, &ar); level++)
-        if (lua_getinfo(L, "Sl", &ar) && ar.currentline > 0) {
-            /* a file's whole name: short_src cuts a long one ("...tail") */
-            lua_pushfstring(L, "%s:%d: ", ar.source[0] == '@' ? ar.source + 1 : ar.short_src, ar.currentline);
-            return;
-        } else if (strcmp(ar.what, "C")) /* a Lua function without a line (stripped): as luaL_where */
-            break;
-    lua_pushliteral(L, "");
-}
-
-/* as_lua_usage_error with the message formatted as lua_pushfstring does */
-int as_lua_usagef(lua_State *L, const char *fmt, ...)
-{
-    va_list ap;
-    va_start(ap, fmt);
-    const char *msg = lua_pushvfstring(L, fmt, ap);
-    va_end(ap);
-    return as_lua_usage_error(L, msg);
-}
-
-int as_lua_usage_error(lua_State *L, const char *msg)
-{
-    as_lua_where(L);
-    lua_pushstring(L, msg);
-    lua_concat(L, 2);
-    int m = lua_gettop(L);
-    lua_createtable(L, 0, 3);
-    lua_pushvalue(L, m);
-    lua_setfield(L, -2, "message");
-    lua_pushboolean(L, 1);
-    lua_setfield(L, -2, "usage");
-    lua_pushinteger(L, 2);
-    lua_setfield(L, -2, "exit");
-    int e = lua_gettop(L);
-    lua_getfield(L, LUA_REGISTRYINDEX, LUA_LOADED_TABLE);
-    if (lua_getfield(L, -1, "activeshell.util") == LUA_TTABLE && lua_getfield(L, -1, "Error") == LUA_TTABLE)
-        lua_setmetatable(L, e);
-    lua_settop(L, e);
-    return lua_error(L);
 }
 
 void as_lua_register_options(lua_State *L, int mod)

@@ -94,10 +94,12 @@ static int set_settle(lua_State *L) { S(L)->steady.settle = nonnegative_arg(L, "
 
 static int set_integrator(lua_State *L)
 {
-    int i = as_integrator_from_name(lua_tostring(L, 3) ? lua_tostring(L, 3) : "");
+    if (lua_type(L, 3) != LUA_TSTRING && lua_type(L, 3) != LUA_TNUMBER)
+        as_lua_field_error(L, "integrator must be a name, one of exp, verlet, euler, gjf, rk4, bs32, dopri5 (got %s)",
+                           as_lua_push_got(L, 3));
+    int i = as_integrator_from_name(lua_tostring(L, 3));
     if (lua_type(L, 3) != LUA_TSTRING || i < 0)
-        as_lua_field_error(L, "unknown integrator '%s' (exp, verlet, euler, gjf, rk4, bs32, dopri5)",
-                           luaL_tolstring(L, 3, NULL));
+        as_lua_field_error(L, "unknown integrator '%s' (exp, verlet, euler, gjf, rk4, bs32, dopri5)", lua_tostring(L, 3));
     if (as_set_integrator(S(L), i)) as_lua_field_error(L, "%s", as_error(S(L)));
     return 0;
 }
@@ -149,7 +151,7 @@ static int set_pole(lua_State *L) /* pole.c: how the meridians turn through a po
 {
     as_shell *s = S(L);
     int pole = lua_type(L, 3) == LUA_TSTRING ? as_pole_from_name(lua_tostring(L, 3)) : -1;
-    if (pole < 0) as_lua_field_error(L, "pole must be \"circle\" or \"ring\" (got %s)", luaL_tolstring(L, 3, NULL));
+    if (pole < 0) as_lua_field_error(L, "pole must be \"circle\" or \"ring\" (got %s)", as_lua_push_shown(L, 3));
     if (pole != s->dyn.pole) s->k_version++; /* invalidates cached curvature */
     s->dyn.pole = pole;
     return 0;
@@ -162,7 +164,7 @@ static int set_symmetry(lua_State *L)
 {
     as_shell *s = S(L);
     int sym = lua_type(L, 3) == LUA_TSTRING ? as_symmetry_from_name(lua_tostring(L, 3)) : -1;
-    if (sym < 0) as_lua_field_error(L, "symmetry must be \"none\" or \"axial\" (got %s)", luaL_tolstring(L, 3, NULL));
+    if (sym < 0) as_lua_field_error(L, "symmetry must be \"none\" or \"axial\" (got %s)", as_lua_push_shown(L, 3));
     if (as_set_symmetry(s, sym)) as_lua_field_error(L, "%s", as_error(s));
     return 0;
 }

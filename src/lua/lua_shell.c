@@ -42,9 +42,9 @@ static lshell *check_shell(lua_State *L, int i)
     lshell *ls = luaL_testudata(L, i, SHELL_MT);
     lua_Debug ar;
     if (!ls && i == 1 && lua_getstack(L, 0, &ar) && lua_getinfo(L, "n", &ar) && ar.name && *ar.namewhat)
-        luaL_error(L, "%s: call it with a colon, as s:%s(...) (activeshell.shell expected as its object, got %s)",
-                   ar.name, ar.name, lua_isnone(L, 1) ? "no value" : luaL_typename(L, 1));
-    if (!ls) ls = luaL_checkudata(L, i, SHELL_MT);
+        as_lua_usagef(L, "%s: call it with a colon, as s:%s(...) (activeshell.shell expected as its object, got %s)",
+                      ar.name, ar.name, as_lua_push_got(L, 1));
+    if (!ls) ls = as_lua_arg_udata(L, i, SHELL_MT, "the shell");
     if (!ls->s || ls->closed) luaL_error(L, "shell has been freed");
     return ls;
 }
@@ -119,7 +119,7 @@ static int l_globe(lua_State *L)
     as_globe_def d = as_default_globe();
     static const char *const known[] = {"R", "ntheta", "nphi", "dt", "zeta", "m", "integrator", "threads", "angle", "fix_drift", "symmetry", NULL};
     if (!lua_isnoneornil(L, 1)) {
-        luaL_checktype(L, 1, LUA_TTABLE);
+        as_lua_arg_type(L, 1, "the options", LUA_TTABLE);
         as_lua_check_options(L, 1, known, "globe");
         d.R = as_lua_opt_number(L, 1, "R", d.R);
         double nt = as_lua_opt_number(L, 1, "ntheta", d.ntheta), np = as_lua_opt_number(L, 1, "nphi", d.nphi);
@@ -177,7 +177,7 @@ static int l_globe(lua_State *L)
         lua_pop(L, 1);
         if (lua_getfield(L, 1, "symmetry") != LUA_TNIL) { /* after the integrator, which it checks */
             int sym = lua_type(L, -1) == LUA_TSTRING ? as_symmetry_from_name(lua_tostring(L, -1)) : -1;
-            if (sym < 0) return as_lua_usagef(L, "globe: symmetry must be \"none\" or \"axial\" (got %s)", luaL_tolstring(L, -1, NULL));
+            if (sym < 0) return as_lua_usagef(L, "globe: symmetry must be \"none\" or \"axial\" (got %s)", as_lua_push_shown(L, -1));
             if (as_set_symmetry(ls->s, sym)) return as_lua_usagef(L, "globe: %s", as_error(ls->s));
         }
         lua_pop(L, 1);
@@ -189,7 +189,7 @@ static int l_globe(lua_State *L)
  * C code may still hold them, once it cannot (release_closed). */
 static int l_close(lua_State *L)
 {
-    lshell *ls = luaL_checkudata(L, 1, SHELL_MT);
+    lshell *ls = as_lua_arg_udata(L, 1, SHELL_MT, "the shell");
     ls->closed = 1;
     release_closed(L, ls, 1);
     return 0;
@@ -199,7 +199,7 @@ static int l_close(lua_State *L)
  * held it would have kept it reachable). */
 static int l_gc(lua_State *L)
 {
-    lshell *ls = luaL_checkudata(L, 1, SHELL_MT);
+    lshell *ls = as_lua_arg_udata(L, 1, SHELL_MT, "the shell");
     if (ls->running) return 0; /* cannot happen: a run holds its shell on the stack */
     if (ls->s) {
         as_free(ls->s);
@@ -232,7 +232,7 @@ static int l_max_speed(lua_State *L) { lua_pushnumber(L, as_max_speed(check_shel
 static int l_time_reached(lua_State *L)
 {
     as_shell *s = check_shell(L, 1)->s;
-    double t0 = luaL_checknumber(L, 2), now = luaL_optnumber(L, 3, s->t);
+    double t0 = as_lua_arg_number(L, 2, "the time"), now = as_lua_opt_arg_number(L, 3, "the time now", s->t);
     lua_pushboolean(L, as_time_reached_at(s, now, t0));
     return 1;
 }
@@ -289,7 +289,7 @@ static int l_spectrum(lua_State *L)
 {
     as_shell *s = check_shell(L, 1)->s;
     int kind = check_kind(L, 2);
-    lua_Integer at = luaL_optinteger(L, 3, 1);
+    lua_Integer at = as_lua_opt_arg_integer(L, 3, "the meridian or column", 1);
     int nphi = s->globe.nphi, nth = s->globe.ntheta;
     if (at < 1 || at > nphi) return as_lua_usagef(L, "spectrum: the meridian or column must be in 1..%d (got %I)", nphi, at);
     const double *chi = as_quantity(s, AS_Q_CURVATURE);
@@ -317,7 +317,7 @@ static int l_spectrum(lua_State *L)
  * the run ends, however it ends (the progress line uses this). nil clears. */
 static int l_on_run(lua_State *L)
 {
-    if (!lua_isnil(L, 1)) luaL_checktype(L, 1, LUA_TFUNCTION);
+    if (!lua_isnil(L, 1)) as_lua_arg_type(L, 1, "the observer", LUA_TFUNCTION);
     lua_settop(L, 1);
     lua_setfield(L, LUA_REGISTRYINDEX, RUN_OBSERVER);
     return 0;
@@ -475,7 +475,7 @@ int as_lua_push_run_result(lua_State *L, as_shell *s, const as_run_stats *st)
 static int l_step(lua_State *L)
 {
     lshell *ls = check_shell(L, 1);
-    lua_Integer n = luaL_optinteger(L, 2, 1);
+    lua_Integer n = as_lua_opt_arg_integer(L, 2, "the step count", 1);
     if (n < 0) return as_lua_usagef(L, "step: the step count must be >= 0 (got %I)", n);
     as_run_def d = {INFINITY, (long)n, 0};
     if (n == 0) {
@@ -491,7 +491,7 @@ static int l_run(lua_State *L)
     lshell *ls = check_shell(L, 1);
     as_shell *s = ls->s;
     static const char *const known[] = {"tmax", "steady", "max_steps", "vtol", "settle", "check_every", "duration", NULL};
-    luaL_checktype(L, 2, LUA_TTABLE);
+    as_lua_arg_type(L, 2, "the options", LUA_TTABLE);
     as_lua_check_options(L, 2, known, "run");
     as_run_def d;
     d.tmax = as_lua_opt_number(L, 2, "tmax", INFINITY);
@@ -569,12 +569,12 @@ static int l_on(lua_State *L)
 {
     lshell *ls = check_shell(L, 1);
     int point = hook_point(L, 2);
-    luaL_checktype(L, 3, LUA_TFUNCTION);
+    as_lua_arg_type(L, 3, "the hook", LUA_TFUNCTION);
     as_trigger *trig = NULL;
     int needs = 0;
     const char *name = "hook";
     if (!lua_isnoneornil(L, 4)) {
-        luaL_checktype(L, 4, LUA_TTABLE);
+        as_lua_arg_type(L, 4, "the trigger", LUA_TTABLE);
         static const char *const known[] = {"every", "phase", "period", "t0", "at", "after", "before",
                                             "when", "all", "any", "never", "name", "needs", NULL};
         as_lua_check_options(L, 4, known, "on");
@@ -602,7 +602,7 @@ static int l_on(lua_State *L)
 static int l_watch(lua_State *L)
 {
     lshell *ls = check_shell(L, 1);
-    luaL_checktype(L, 2, LUA_TTABLE);
+    as_lua_arg_type(L, 2, "the watch", LUA_TTABLE);
     static const char *const known[] = {"quantity", "threshold", "fn", "initial", "every", "period", "name", NULL};
     as_lua_check_options(L, 2, known, "watch");
     int q = AS_Q_CURVATURE;
@@ -730,7 +730,7 @@ static int l_clone(lua_State *L)
 static int l_position(lua_State *L)
 {
     as_shell *s = check_shell(L, 1)->s;
-    lua_Integer i = luaL_checkinteger(L, 2);
+    lua_Integer i = as_lua_arg_integer(L, 2, "the vertex");
     /* the range said: ids are 1-based (position(0) is the usual slip) */
     if (i < 1 || i > s->nv) as_lua_usagef(L, "position: vertex %I out of range 1..%d (ids are 1-based)", i, s->nv);
     for (int k = 0; k < 3; k++) lua_pushnumber(L, s->x[3 * (i - 1) + k]);
@@ -766,7 +766,7 @@ static int l_set_budget(lua_State *L)
     lua_Integer n = lua_tointegerx(L, 2, &whole);
     if (!whole || n < 0 || n > 0x7fffffff)
         return as_lua_usagef(L, "set_budget: the budget must be a whole number of instructions in 0..2^31-1 (got %s)",
-                             luaL_tolstring(L, 2, NULL));
+                             as_lua_push_shown(L, 2));
     ls->budget = (long)n;
     return 0;
 }
@@ -1006,7 +1006,7 @@ static const luaL_Reg module_fns[] = {{"globe", l_globe}, {"max_threads", l_max_
 /* A run's statistics print as where the shell stands (REPL echo). */
 static int l_stats_tostring(lua_State *L)
 {
-    luaL_checktype(L, 1, LUA_TTABLE);
+    as_lua_arg_type(L, 1, "the run's statistics", LUA_TTABLE);
     lua_getfield(L, 1, "t");
     lua_getfield(L, 1, "steps");
     lua_getfield(L, 1, "A");

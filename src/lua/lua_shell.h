@@ -38,6 +38,23 @@ int as_lua_bad_field(lua_State *L, const char *k, const char *expected);
 /* Argument i as the index of one of names (NULL-terminated), else a usage
  * error naming what it is ("point") and the one meant. */
 int as_lua_check_choice(lua_State *L, int i, const char *what, const char *const *names);
+/* Arguments (lua_args.c): argument i of the running C function as the
+ * type named (what luaL_check* took), else a usage error in one line at
+ * the script's line, "NAME: argument #N (WHAT) must be a string (got no
+ * value)"; the opt_ forms give def for none or nil. as_lua_arg_error
+ * raises "NAME: argument #N (WHAT) PROBLEM" for a wrong value. */
+int as_lua_arg_error(lua_State *L, int i, const char *what, const char *problem);
+int as_lua_arg_expected(lua_State *L, int i, const char *what, const char *expected);
+const char *as_lua_arg_string(lua_State *L, int i, const char *what, size_t *len);
+const char *as_lua_opt_arg_string(lua_State *L, int i, const char *what, const char *def, size_t *len);
+lua_Number as_lua_arg_number(lua_State *L, int i, const char *what);
+lua_Number as_lua_opt_arg_number(lua_State *L, int i, const char *what, lua_Number def);
+lua_Integer as_lua_arg_integer(lua_State *L, int i, const char *what);
+lua_Integer as_lua_opt_arg_integer(lua_State *L, int i, const char *what, lua_Integer def);
+void as_lua_arg_type(lua_State *L, int i, const char *what, int t);
+void *as_lua_arg_udata(lua_State *L, int i, const char *tname, const char *what);
+const char *as_lua_push_got(lua_State *L, int i); /* "no value", "number 42", "activeshell.view", ... */
+const char *as_lua_push_shown(lua_State *L, int i); /* "42", "x", else as as_lua_push_got: never an address */
 /* Pushes "file:line: " of the script line that called the running C
  * function, through C callers between (pcall(s.run, s, t): luaL_where's
  * level 1 is pcall, which has no line), or "" when none has one. */

@@ -123,7 +123,7 @@ static int l_stability(lua_State *L)
     as_stability_def d = as_default_stability();
     if (!lua_isnoneornil(L, 2)) {
         static const char *const known[] = {"method", "tol", "sym_tol", "vector", NULL};
-        luaL_checktype(L, 2, LUA_TTABLE);
+        as_lua_arg_type(L, 2, "the options", LUA_TTABLE);
         as_lua_check_options(L, 2, known, "stability");
         d.method = check_method(L, 2);
         d.tol = as_lua_opt_number(L, 2, "tol", d.tol);
@@ -149,8 +149,8 @@ static int l_stability(lua_State *L)
 static int l_nudge(lua_State *L)
 {
     as_shell *s = as_lua_check_shell(L, 1);
-    luaL_checktype(L, 2, LUA_TTABLE);
-    double a = luaL_checknumber(L, 3);
+    as_lua_arg_type(L, 2, "the field", LUA_TTABLE);
+    double a = as_lua_arg_number(L, 3, "the amplitude");
     if (!isfinite(a)) return as_lua_usagef(L, "nudge: amplitude must be finite");
     if (s->in_step) return luaL_error(L, "nudge: cannot move the shell during a step");
     if (luaL_len(L, 2) != s->nv) return as_lua_usagef(L, "nudge: the field must hold %d vectors {x, y, z}", s->nv);

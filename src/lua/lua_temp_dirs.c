@@ -207,8 +207,8 @@ static int l_temp_dir(lua_State *L)
 static int l_temp_file(lua_State *L)
 {
     size_t ns;
-    const char *suffix = luaL_optlstring(L, 1, "", &ns);
-    if (ns > 32 || strchr(suffix, '/')) return luaL_argerror(L, 1, "a suffix of at most 32 bytes without '/'");
+    const char *suffix = as_lua_opt_arg_string(L, 1, "the suffix", "", &ns);
+    if (ns > 32 || strchr(suffix, '/')) return as_lua_arg_error(L, 1, "the suffix", "must be at most 32 bytes, without '/'");
     int owned = push_owner(L, 2);
     int e = as_lua_push_temp_file(L, "activeshell-", suffix);
     if (e) return luaL_error(L, "cannot make a temporary file in '%s': %s", as_lua_temp_base(), strerror(e));

@@ -30,7 +30,7 @@ static int view_len(const lview *w)
 
 static lview *check_view(lua_State *L, int i)
 {
-    lview *w = luaL_checkudata(L, i, VIEW_MT);
+    lview *w = as_lua_arg_udata(L, i, VIEW_MT, "the view");
     if (!w->ls->s || w->ls->closed) luaL_error(L, "view of a freed shell");
     return w;
 }

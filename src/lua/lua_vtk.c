@@ -59,7 +59,7 @@ static int l_write_vtk(lua_State *L)
     const double *fdata[MAX_FIELDS];
     int nf = 0;
     if (!lua_isnoneornil(L, 3)) {
-        luaL_checktype(L, 3, LUA_TTABLE);
+        as_lua_arg_type(L, 3, "the options", LUA_TTABLE);
         lua_settop(L, 3);
         lua_pushnil(L);
         while (lua_next(L, 3)) {
@@ -108,7 +108,7 @@ static int l_write_vtk(lua_State *L)
 static int l_write_pvd(lua_State *L)
 {
     const char *path = as_lua_check_path(L, 1, "write_pvd");
-    luaL_checktype(L, 2, LUA_TTABLE);
+    as_lua_arg_type(L, 2, "the entries", LUA_TTABLE);
     lua_Integer n = luaL_len(L, 2);
     if (n < 0 || n > 0x7fffffff / (lua_Integer)sizeof(double))
         return as_lua_usagef(L, "write_pvd: the entries' length must be 0..%d (got %I)", 0x7fffffff / (int)sizeof(double), n);

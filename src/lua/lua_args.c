@@ -1,0 +1,180 @@
+/* The usage error (one line at the script's line, exit 2), and the
+ * arguments of the C functions a script calls (the shell's methods, the
+ * module's and the program's functions), each read through one of these,
+ * so a wrong type is a usage error in one line at the script's line,
+ * "fraction: argument #1 (the spring kind) must be a string (got no
+ * value)", exit 2, as a wrong value is (luaL_check* raised "bad argument
+ * #1 to 'fraction' (string expected, got no value)", a runtime error with
+ * a traceback, exit 1). They take what luaL_check* took (a number for a
+ * string, a numeric string for a number), so no call that ran is refused. */
+#include "lua_shell.h"
+
+#include <lauxlib.h>
+#include <lua.h>
+#include <stdarg.h>
+#include <string.h>
+
+/* A usage error as the Lua library raises one (util.usage): a table
+ * {message = "WHERE: msg", usage = true, exit = 2} with the library's
+ * error metatable when it is loaded, so the program prints one line and
+ * exits 2, and util.is_error and tostring know it. */
+void as_lua_where(lua_State *L)
+{
+    lua_Debug ar;
+    for (int level = 1; level <= 8 && lua_getstack(L, level, &ar); level++)
+        if (lua_getinfo(L, "Sl", &ar) && ar.currentline > 0) {
+            /* a file's whole name: short_src cuts a long one ("...tail") */
+            lua_pushfstring(L, "%s:%d: ", ar.source[0] == '@' ? ar.source + 1 : ar.short_src, ar.currentline);
+            return;
+        } else if (strcmp(ar.what, "C")) /* a Lua function without a line (stripped): as luaL_where */
+            break;
+    lua_pushliteral(L, "");
+}
+
+/* as_lua_usage_error with the message formatted as lua_pushfstring does */
+int as_lua_usagef(lua_State *L, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    const char *msg = lua_pushvfstring(L, fmt, ap);
+    va_end(ap);
+    return as_lua_usage_error(L, msg);
+}
+
+int as_lua_usage_error(lua_State *L, const char *msg)
+{
+    as_lua_where(L);
+    lua_pushstring(L, msg);
+    lua_concat(L, 2);
+    int m = lua_gettop(L);
+    lua_createtable(L, 0, 3);
+    lua_pushvalue(L, m);
+    lua_setfield(L, -2, "message");
+    lua_pushboolean(L, 1);
+    lua_setfield(L, -2, "usage");
+    lua_pushinteger(L, 2);
+    lua_setfield(L, -2, "exit");
+    int e = lua_gettop(L);
+    lua_getfield(L, LUA_REGISTRYINDEX, LUA_LOADED_TABLE);
+    if (lua_getfield(L, -1, "activeshell.util") == LUA_TTABLE && lua_getfield(L, -1, "Error") == LUA_TTABLE)
+        lua_setmetatable(L, e);
+    lua_settop(L, e);
+    return lua_error(L);
+}
+
+/* Raises "NAME: argument #N (WHAT) PROBLEM": NAME the running function
+ * as it was called, N counted as the script wrote it (without a method's
+ * object, as luaL_argerror counts). */
+int as_lua_arg_error(lua_State *L, int i, const char *what, const char *problem)
+{
+    lua_Debug ar;
+    const char *name = NULL;
+    if (lua_getstack(L, 0, &ar) && lua_getinfo(L, "n", &ar)) {
+        name = ar.name;
+        if (ar.namewhat && !strcmp(ar.namewhat, "method") && --i == 0) /* obj:m() with obj of another kind */
+            return as_lua_usagef(L, "%s: its object (%s) %s", name, what, problem);
+    }
+    return as_lua_usagef(L, "%s%sargument #%d (%s) %s", name ? name : "", name ? ": " : "", i, what, problem);
+}
+
+/* Pushes what the value at i is, for a message, as util.describe says
+ * it: "no value", a scalar's type and value (a string's first 40 bytes),
+ * a userdata's kind (its metatable's __name). */
+const char *as_lua_push_got(lua_State *L, int i)
+{
+    i = lua_absindex(L, i);
+    int t = lua_type(L, i);
+    if (t == LUA_TNONE) return lua_pushliteral(L, "no value");
+    if (t == LUA_TSTRING) {
+        size_t n;
+        const char *v = lua_tolstring(L, i, &n);
+        return lua_pushfstring(L, "string \"%s%s\"", lua_pushlstring(L, v, n > 40 ? 40 : n), n > 40 ? "..." : "");
+    }
+    if (t == LUA_TNUMBER || t == LUA_TBOOLEAN) {
+        const char *v = luaL_tolstring(L, i, NULL);
+        lua_pushfstring(L, "%s %s", lua_typename(L, t), v);
+        lua_remove(L, -2);
+        return lua_tostring(L, -1);
+    }
+    if (luaL_getmetafield(L, i, "__name") == LUA_TSTRING) return lua_tostring(L, -1);
+    return lua_pushstring(L, luaL_typename(L, i));
+}
+
+/* Pushes the value at i as a message quotes a wrong value: a string or a
+ * number as its text (as luaL_tolstring wrote them), anything else by
+ * what it is (as_lua_push_got), never by its address ("table: 0x55d0"). */
+const char *as_lua_push_shown(lua_State *L, int i)
+{
+    int t = lua_type(L, i);
+    if (t == LUA_TSTRING || t == LUA_TNUMBER) return luaL_tolstring(L, i, NULL);
+    return as_lua_push_got(L, i);
+}
+
+/* Argument i is not `expected` ("a string"): the usage error saying so.
+ * (What it got is read first: a push would take a missing argument's
+ * place.) */
+int as_lua_arg_expected(lua_State *L, int i, const char *what, const char *expected)
+{
+    const char *got = as_lua_push_got(L, i);
+    return as_lua_arg_error(L, i, what, lua_pushfstring(L, "must be %s (got %s)", expected, got));
+}
+
+const char *as_lua_arg_string(lua_State *L, int i, const char *what, size_t *len)
+{
+    int t = lua_type(L, i);
+    if (t != LUA_TSTRING && t != LUA_TNUMBER) as_lua_arg_expected(L, i, what, "a string");
+    return lua_tolstring(L, i, len);
+}
+
+const char *as_lua_opt_arg_string(lua_State *L, int i, const char *what, const char *def, size_t *len)
+{
+    if (lua_isnoneornil(L, i)) {
+        if (len) *len = def ? strlen(def) : 0;
+        return def;
+    }
+    return as_lua_arg_string(L, i, what, len);
+}
+
+lua_Number as_lua_arg_number(lua_State *L, int i, const char *what)
+{
+    int ok;
+    lua_Number v = lua_tonumberx(L, i, &ok);
+    if (!ok) as_lua_arg_expected(L, i, what, "a number");
+    return v;
+}
+
+lua_Number as_lua_opt_arg_number(lua_State *L, int i, const char *what, lua_Number def)
+{
+    return lua_isnoneornil(L, i) ? def : as_lua_arg_number(L, i, what);
+}
+
+lua_Integer as_lua_arg_integer(lua_State *L, int i, const char *what)
+{
+    int ok;
+    lua_Integer v = lua_tointegerx(L, i, &ok);
+    if (!ok) as_lua_arg_expected(L, i, what, "an integer");
+    return v;
+}
+
+lua_Integer as_lua_opt_arg_integer(lua_State *L, int i, const char *what, lua_Integer def)
+{
+    return lua_isnoneornil(L, i) ? def : as_lua_arg_integer(L, i, what);
+}
+
+/* Argument i of Lua type t (LUA_TTABLE, LUA_TFUNCTION). */
+void as_lua_arg_type(lua_State *L, int i, const char *what, int t)
+{
+    if (lua_type(L, i) == t) return;
+    as_lua_arg_expected(L, i, what, t == LUA_TTABLE ? "a table" : t == LUA_TFUNCTION ? "a function" : lua_typename(L, t));
+}
+
+/* Argument i, a userdata of metatable tname (an object the module made). */
+void *as_lua_arg_udata(lua_State *L, int i, const char *tname, const char *what)
+{
+    void *p = luaL_testudata(L, i, tname);
+    if (!p) {
+        const char *got = as_lua_push_got(L, i); /* before any push: argument i may be none */
+        as_lua_arg_error(L, i, what, lua_pushfstring(L, "must be %s %s (got %s)", strchr("aeiou", *tname) ? "an" : "a", tname, got));
+    }
+    return p;
+}
