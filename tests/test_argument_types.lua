@@ -5,7 +5,8 @@
 -- never Lua's own "bad argument #1 to 'fraction' (string expected, got no
 -- value)" (a traceback, exit 1) or an "attempt to index a number value"
 -- from inside the library. The functions are found by walking the shell's
--- metatable, the views', the core module and the program's replacements of Lua's own (load, coroutine.resume, os.execute,
+-- metatable, the views', the core module, the library's modules and the
+-- program's replacements of Lua's own (load, coroutine.resume, os.execute,
 -- ...), so a new one is walked without being named here; a C function
 -- walked needs a valid call below (ARGS), or the walk fails naming it.
 package.path = "tests/?.lua;" .. package.path
@@ -36,7 +37,7 @@ local WRONG = { { "none", NONE }, { "nil", nil }, { "42", 42 }, { "1.5", 1.5 }, 
 -- "bad" and the message
 local STATE = { "shell has been freed", "view of a freed shell", "during a step", "cannot open ", "cannot create folder",
   "No such file" }
-local function verdict(ok, e)
+local function verdict(ok, e, unplaced)
   if ok then return "ok" end
   local m = tostring(type(e) == "table" and e.message or e)
   if m:find("\n") then return "bad", "two lines: " .. m end
@@ -51,9 +52,10 @@ local function verdict(ok, e)
   -- a wrong argument's refusal passed on as another kind of error (exit 1)
   if m:find("argument #%d+ %(") and not (type(e) == "table" and e.usage) then return "bad", "not a usage error: " .. m end
   if util.is_error(e) and e.usage == true and e.exit == 2 then
-    -- at the script's line, never at the library's
+    -- at the script's line (the library's util.usage, a bad combination
+    -- of arguments, has none, by its contract), never at the library's
     local placed = m:find("^test_argument_types%.lua:%d+: ") or m:find("^tests/test_argument_types%.lua:%d+: ")
-    if not placed then return "bad", "not at the script's line: " .. m end
+    if not placed and not (unplaced and not m:find("^[^ ]*%.lua:%d+: ")) then return "bad", "not at the script's line: " .. m end
     return "usage", m
   end
   -- an input's or output's failure (exit 1): the library's error, or the core's
@@ -77,6 +79,7 @@ local function tidy(...)
 end
 
 local quiet = io.output()
+local lib_usage_unplaced = false -- the library's walk: util.usage's unplaced errors are its contract
 local real_print = print
 local function call(fn, args, n)
   io.output(file("stdout.txt"))
@@ -85,7 +88,7 @@ local function call(fn, args, n)
   print = real_print
   io.output(quiet)
   if r[1] then tidy(table.unpack(r, 2, r.n)) else tidy(); T.drop_kept(r[2]) end
-  return verdict(r[1], r[2])
+  return verdict(r[1], r[2], lib_usage_unplaced)
 end
 
 -- walks f: its valid arguments (a list, or a function of a fresh shell
@@ -221,6 +224,125 @@ for _, a in ipairs(APP) do
 end
 report("the C functions", bads, total, counts)
 T.ok(total > 100 and counts.usage > 1000, ("the walk reached them (%d functions, %d usage errors)"):format(total, counts.usage))
+
+-- ---- the library's public functions (Lua): each of their first 3
+-- arguments given each wrong type, the others left out; and each one that
+-- takes two or more, at each argument with the others valid ----
+bads, total, counts = {}, 0, { ok = 0, usage = 0, state = 0, bad = 0 }
+lib_usage_unplaced = true
+local fr = shell.plot.capture(small())
+local rows = { { p = 1, A = 1, AR = 1 }, { p = 2, A = 2, AR = 1 } }
+local saved = file("lib.ckpt")
+shell.checkpoint.save(small(), saved, {})
+local LIB_ARGS = {
+  ["protocol.fn"] = { function() return 0 end, {} },
+  ["protocol.resumed"] = function(s) return { s, 0 } end,
+  ["protocol.step"] = { 0, 1 },
+  ["protocol.table"] = { { { 0, 1 } }, {} },
+  ["stop.area_outside"] = { 0, 100, 1 },
+  ["stop.when"] = { function() end, 1, "n" },
+  ["output.csv"] = { file("o.csv"), { { "t", "time" } }, {} },
+  ["output.record"] = function(s) return { s, file("r.csv"), 1 } end,
+  ["output.unlike_record"] = { "text", { bytes = 0, fnv = "0" } },
+  ["output.write_rows"] = { file("w.csv"), rows, { "p", "A" } },
+  ["paper.add_stability"] = function(s) return { s, {} } end,
+  ["paper.args"] = { {}, {} },
+  ["paper.first_mark"] = function(s) return { s, 1, 0 } end,
+  ["checkpoint.every"] = function(s) return { s, 10, file("e.ckpt"), {} } end,
+  ["checkpoint.load"] = { saved, {}, {} },
+  ["checkpoint.save"] = function(s) return { s, file("cs.ckpt"), {} } end,
+  ["checkpoint.save_file"] = function(s) return { s, file("sf.ckpt"), "x" } end,
+  ["checkpoint.unsaveable"] = { {}, "x" },
+  ["util.check_input"] = { lua_file, "input" },
+  ["util.check_output"] = { file("out.txt"), "output" },
+  ["util.check_path"] = { file("p"), "what" },
+  ["util.hold"] = { file("h.txt"), "what" },
+  ["util.kinds"] = { lua_file, lua_file },
+  ["util.nearest"] = { "ab", { "abc" } },
+  ["util.open"] = { file("u.txt"), {} },
+  ["util.options"] = { "f", {}, { a = "number?" } },
+  ["util.read_file"] = { lua_file, "x" },
+  ["util.result_line"] = { { a = 1 }, {} },
+  ["util.strict_options"] = { "f", {}, { a = "number?" } },
+  ["util.write_file"] = { file("wf.txt"), "text", {} },
+  ["sweep.range"] = { 0, 1, 0.5 },
+  ["sweep.columns"] = { rows, { { p = 1 }, { p = 2 } } },
+  ["sweep.write_csv"] = { file("sw.csv"), rows, { "p", "A" } },
+  ["sweep.write_jobs"] = { { script = "x.lua", points = { { p = 1 } } }, file("jobs.txt") },
+  ["vtk.series"] = function(s) return { s, file("vt/x"), 1, {} } end,
+  ["progress.auto"] = function(s) return { s, 1, 1e-3 } end,
+  ["progress.install"] = function(s) return { s, { force = true, stream = io.open(file("pr.txt"), "w") } } end,
+  ["plot.bounds"] = { { fr }, {} },
+  ["plot.capture"] = function(s) return { s, {} } end,
+  ["plot.figure"] = { file("fig.png"), "plot x", {} },
+  ["plot.frame_writer"] = function(s) return { file("fw.txt"), s } end,
+  ["plot.movie"] = { { fr }, file("mv"), {} },
+  ["plot.plot_method"] = function(s)
+    return { s, { data = { columns = { t = { 1, 2 }, A = { 1, 2 } } }, y = "A", out = file("pm.png") } } end,
+  ["plot.series"] = { { data = { columns = { t = { 1, 2 }, A = { 1, 2 } } }, y = "A", out = file("ps.png") } },
+  ["plot.record_frames"] = function(s) return { s, file("rf.txt"), 1 } end,
+  ["plot.recorder"] = function(s) return { s, {} } end,
+  ["plot.shape"] = { fr, file("sh.png"), {} },
+  ["plot.snapshot"] = function(s) return { s, file("sn.png"), {} } end,
+  ["plot.topology_of"] = { 5, 6 },
+  ["plot.wire"] = { fr, file("w.dat"), {} },
+  ["plot.write_csv"] = { file("pc.csv"), { t = { 1, 2 } }, { "t" } },
+  ["bisect.distance"] = { { A = 1 }, { A = 2 }, { "A" } },
+  ["bisect.jumps"] = { rows, {} },
+}
+-- taking two or more, but walked only with the others left out (below):
+-- they raise, or pass on what they are given, by design; or they run a
+-- whole model (paper.run, whose options test_arguments.lua sets wrong)
+local NOT_WALKED = { ["util.check"] = true, ["util.colon"] = true, ["util.error"] = true, ["util.usage"] = true,
+  ["util.misuse"] = true, ["util.passed_on"] = true, ["util.tidy"] = true, ["paper.run"] = true }
+local MODULES = { "args", "protocol", "stop", "models", "output", "paper", "checkpoint", "util", "sweep", "vtk",
+  "progress", "plot", "bisect" }
+-- util.error, util.usage and util.misuse raise by design
+local SKIP = { ["util.error"] = true, ["util.usage"] = true, ["util.misuse"] = true, ["util.interrupted"] = true }
+for _, mn in ipairs(MODULES) do
+  local m = shell[mn]
+  if type(m) == "function" then add(mn, m, {}, 3)
+  else
+    for _, k in ipairs(sorted(m)) do
+      if not SKIP[mn .. "." .. k] then add(mn .. "." .. k, m[k], {}, 3) end
+    end
+  end
+end
+report("the library's functions, their first 3 arguments alone", bads, total, counts)
+bads, total, counts = {}, 0, { ok = 0, usage = 0, state = 0, bad = 0 }
+local unwalked, invalid = {}, {}
+for _, mn in ipairs(MODULES) do
+  local m = shell[mn]
+  for _, k in ipairs(type(m) == "table" and sorted(m) or {}) do
+    local name, info = mn .. "." .. k, debug.getinfo(m[k], "u")
+    local valid = LIB_ARGS[name]
+    if valid then
+      local args = type(valid) == "function" and valid(small()) or valid
+      local how, why = call(m[k], args, #args)
+      if how ~= "ok" then invalid[#invalid + 1] = name .. ": " .. tostring(why) end
+      add(name, m[k], valid)
+    elseif (info.nparams >= 2 or info.isvararg) and not NOT_WALKED[name] and debug.getinfo(m[k], "S").what == "Lua" then
+      unwalked[#unwalked + 1] = name
+    end
+  end
+end
+for _, b in ipairs(invalid) do print("#   " .. util.printable(b)) end
+T.ok(#invalid == 0, "each valid call to walk from runs")
+T.ok(#unwalked == 0, "every library function of two or more arguments has a valid call to walk from: " .. table.concat(unwalked, ", "))
+report("the library's functions, each argument with the others valid", bads, total, counts)
+T.ok(total >= 50, ("the library's functions walked with valid calls (%d)"):format(total))
+-- the file's role in a message (util.hold's what): a string, or nil for "output"
+do
+  local held = util.hold(file("held.txt"))
+  local ok, e = pcall(util.hold, file("held.txt"))
+  T.ok(not ok and tostring(e):find("cannot write output '", 1, true) ~= nil,
+    "util.hold without what names the file an output: " .. tostring(e))
+  held:close()
+  ok, e = pcall(util.hold, file("held.txt"), {})
+  T.ok(not ok and e.usage and tostring(e):find("util.hold: what must be a string naming the file (got table)", 1, true) ~= nil,
+    "util.hold with a table for what: " .. tostring(e))
+end
+lib_usage_unplaced = false
 
 -- ---- the message: one line, the script's line, the function, the argument ----
 local s = small()

@@ -301,7 +301,17 @@ end
 
 -- U.check_path(path, what) -> path: a non-empty string without a NUL
 -- byte (the C library would silently cut the name there).
+-- what a file is to its caller, for messages ("input", "checkpoint"): a
+-- string, or nil for the default (a table was quoted by its address:
+-- "cannot write table: 0x55d0 'out.csv'")
+local function check_role(fname, what)
+  if what ~= nil and type(what) ~= "string" then
+    U.misuse("%s: what must be a string naming the file (got %s)", fname, U.describe(what))
+  end
+end
+
 function U.check_path(path, what)
+  check_role("util.check_path", what)
   what = what or "path"
   if type(path) ~= "string" or path == "" then
     U.misuse("%s: a file name is required (%s)", what, path == "" and "got an empty string"
@@ -402,6 +412,8 @@ Hold.close = Hold.release
 Hold.__close = Hold.release
 Hold.__gc = Hold.release
 function U.hold(path, what)
+  check_role("util.hold", what)
+  what = what or "output" -- (it said "cannot write nil 'PATH'")
   U.check_path(path, what)
   if U.kind(path) == "char" then return setmetatable({}, Hold) end
   local name = path .. ".lock"
@@ -475,6 +487,7 @@ end
 -- read; refused before it is opened when it is a FIFO, a device or a
 -- folder (a FIFO would block the open).
 function U.check_input(path, what)
+  check_role("util.check_input", what)
   what = what or "input"
   U.check_path(path, what)
   local k = U.kind(path)
@@ -504,6 +517,7 @@ end
 -- a socket, a block device; a missing or unwritable folder, found by
 -- creating and removing the temporary file).
 function U.check_output(path, what)
+  check_role("util.check_output", what)
   what = what or "output"
   U.check_path(path, what)
   local k, tk = U.kinds(path, path .. ".tmp")
@@ -811,6 +825,7 @@ end
 -- U.read_file(path [, what]) -> contents of a regular file (refused before
 -- opening when it is a FIFO or a device).
 function U.read_file(path, what)
+  check_role("util.read_file", what)
   U.check_input(path, what)
   local f, err = io.open(path, "rb")
   if not f then U.error(("cannot read %s '%s': %s"):format(what or "input", path, reason_of(err, path))) end
