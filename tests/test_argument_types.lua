@@ -204,6 +204,7 @@ for _, k in ipairs(sorted(shell)) do
 end
 -- the program's own versions of Lua's functions
 local lock_mt = debug.getmetatable(core.lock(file("lk.tmp")))
+local function stats(s) return select(2, s:run { max_steps = 1, steady = false }) end
 local APP = {
   { "load", load, { "return 1", "=chunk", "t", {} } },
   { "loadfile", loadfile, { lua_file, "t", {} } },
@@ -214,6 +215,7 @@ local APP = {
   { "os.execute", os.execute, { "true" } },
   { "os.tmpname", os.tmpname, {} },
   { "the REPL's completion", ACTIVESHELL_COMPLETE, { "s:" } },
+  { "a run's statistics' __tostring", debug.getmetatable(stats(small())).__tostring, function(s) return { stats(s) } end },
   { "lock:release", lock_mt.__index.release, function() return { core.lock(file("l1.tmp")) } end },
   { "lock:truncate", lock_mt.__index.truncate, function() return { core.lock(file("l2.tmp")), 0 } end },
   { "lock:remove", lock_mt.__index.remove, function() return { core.lock(file("l3.tmp")), file("l3.tmp") } end },
