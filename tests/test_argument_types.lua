@@ -92,14 +92,14 @@ local function call(fn, args, n)
 end
 
 -- walks f: its valid arguments (a list, or a function of a fresh shell
--- returning one, the shell first for a method), each position up to one
--- past them (or npos) given each wrong value in turn, the others valid;
--- returns the first bad outcome and the counts
-local function walk(name, f, valid, npos)
+-- returning one, the shell first for a method), each position from `from`
+-- (1) up to one past them (or npos) given each wrong value in turn, the
+-- others valid; returns the first bad outcome and the counts
+local function walk(name, f, valid, npos, from)
   local bad, counts = nil, { ok = 0, usage = 0, state = 0, bad = 0 }
   local function fresh() return type(valid) == "function" and valid(small()) or { table.unpack(valid) } end
   local len = #fresh()
-  for pos = 1, npos or len + 1 do
+  for pos = from or 1, npos or len + 1 do
     for _, w in ipairs(WRONG) do
       local args, n = fresh(), math.max(len, pos)
       if w[2] == NONE then n = pos - 1 else args[pos] = w[2] end
@@ -157,9 +157,9 @@ local CORE_ARGS = {
 }
 
 local bads, total, counts = {}, 0, { ok = 0, usage = 0, state = 0, bad = 0 }
-local function add(name, f, valid, npos)
+local function add(name, f, valid, npos, from)
   total = total + 1
-  local bad, c = walk(name, f, valid, npos)
+  local bad, c = walk(name, f, valid, npos, from)
   for k, v in pairs(c) do counts[k] = counts[k] + v end
   if bad then bads[#bads + 1] = bad end
 end
@@ -345,6 +345,42 @@ do
     "util.hold with a table for what: " .. tostring(e))
 end
 lib_usage_unplaced = false
+
+-- ---- the methods of the objects the library returns (recorders, writers,
+-- series, progress lines, rules, protocols, stops, handles): each of their
+-- first 2 arguments after the object, a fresh object each call (the object
+-- itself wrong: test_arguments.lua's colon checks) ----
+bads, total, counts = {}, 0, { ok = 0, usage = 0, state = 0, bad = 0 }
+local made = 0
+local function name(stem) made = made + 1; return file(stem .. made) end
+local OBJECTS = {
+  csv = function() return shell.output.csv(name("o") .. ".csv", { { "t", "time" } }) end,
+  record = function(g) return shell.output.record(g, name("r") .. ".csv") end,
+  frame_writer = function(g) return shell.plot.frame_writer(name("fw"), g) end,
+  record_frames = function(g) return shell.plot.record_frames(g, name("rf"), 1) end,
+  recorder = function(g) return shell.plot.recorder(g) end,
+  series = function(g) return shell.vtk.series(g, name("vc") .. "/x", 1) end,
+  progress = function(g) return shell.progress.install(g, { force = true, stream = io.open(name("pr"), "w") }) end,
+  rule = function() return shell.models.model1() end,
+  protocol = function() return shell.protocol.constant(0.1) end,
+  stop = function() return shell.stop.when(function() end) end,
+  handle = function(g) return select(2, shell.checkpoint.every(g, 10, name("ev") .. ".ckpt")) end,
+}
+for _, kind in ipairs(sorted(OBJECTS)) do
+  local proto = OBJECTS[kind](small())
+  local methods = {}
+  for k, v in pairs(proto) do if type(v) == "function" then methods[k] = v end end
+  local mt = getmetatable(proto)
+  if type(mt) == "table" and type(mt.__index) == "table" then
+    for k, v in pairs(mt.__index) do if type(v) == "function" then methods[k] = methods[k] or v end end
+  end
+  for _, m in ipairs(sorted(methods)) do
+    add(kind .. ":" .. m, function(obj, ...) return obj[m](obj, ...) end,
+      function(g) return { OBJECTS[kind](g) } end, 3, 2)
+  end
+end
+report("the methods of the library's objects", bads, total, counts)
+T.ok(total >= 30, ("the objects' methods are found (%d)"):format(total))
 
 -- ---- the message: one line, the script's line, the function, the argument ----
 local s = small()
