@@ -14,10 +14,8 @@
 #include <stdarg.h>
 #include <string.h>
 
-/* A usage error as the Lua library raises one (util.usage): a table
- * {message = "WHERE: msg", usage = true, exit = 2} with the library's
- * error metatable when it is loaded, so the program prints one line and
- * exits 2, and util.is_error and tostring know it. */
+/* "file:line: " of the first caller with a line (through C callers
+ * between: pcall(s.run, s, t)), or "" */
 void as_lua_where(lua_State *L)
 {
     lua_Debug ar;
@@ -41,6 +39,10 @@ int as_lua_usagef(lua_State *L, const char *fmt, ...)
     return as_lua_usage_error(L, msg);
 }
 
+/* A usage error as the Lua library raises one (util.usage): a table
+ * {message = "WHERE: msg", usage = true, exit = 2} with the library's
+ * error metatable when it is loaded, so the program prints one line and
+ * exits 2, and util.is_error and tostring know it. */
 int as_lua_usage_error(lua_State *L, const char *msg)
 {
     as_lua_where(L);
