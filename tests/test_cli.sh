@@ -746,7 +746,9 @@ for call in 'shell.plot.shape(shell.globe{}, 42)|plot.shape: out must be a non-e
     'local s = shell.globe{ntheta = 5, nphi = 6} s:watch(42)|watch: argument #1 (the watch) must be a table (got number 42)' \
     'local s = shell.globe{ntheta = 5, nphi = 6} s:run(42)|run: argument #1 (the options) must be a table (got number 42)' \
     'local s = shell.globe{ntheta = 5, nphi = 6} s:step("x")|step: argument #1 (the step count) must be an integer (got string "x")' \
-    'coroutine.resume(42)|resume: argument #1 (the coroutine) must be a coroutine (got number 42)'; do
+    'coroutine.resume(42)|resume: argument #1 (the coroutine) must be a coroutine (got number 42)' \
+    'os.exit("x")|exit: argument #1 (the exit status) must be an integer (got string "x")' \
+    'os.exit({}, true)|exit: argument #1 (the exit status) must be an integer (got table)'; do
     code=${call%%|*}; want=${call#*|}
     printf 'local shell = require "activeshell"\n\n%s\n' "$code" > $tmp/wrong.lua
     $AS $tmp/wrong.lua > $tmp/wrong.out 2>&1; rc=$?
