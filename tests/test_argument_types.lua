@@ -69,6 +69,9 @@ end
 local function tidy(...)
   for i = 1, select("#", ...) do
     local v = select(i, ...)
+    -- (an owner object, {path = name}: core.temp_file's and temp_dir's
+    -- with a table for the owner's metatable)
+    if type(v) == "table" and type(rawget(v, "path")) == "string" then v = rawget(v, "path") end
     local name = type(v) == "string" and v:sub(1, #tmp_base + 1) == tmp_base .. "/" and v:sub(#tmp_base + 2)
     -- core.temp_dir's, core.temp_file's, os.tmpname's (a name under
     -- TMPDIR and nothing else: the scratch folder is there too)

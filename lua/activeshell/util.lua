@@ -471,6 +471,12 @@ function TempFile:keep() self.kept = true end
 TempFile.__close = TempFile.remove
 TempFile.__gc = TempFile.remove
 function U.temp_file(suffix)
+  -- (here, at the script's line: the core's refusal inside the pcall below
+  -- was rewritten as a runtime error at this file's)
+  U.check("util.temp_file", "suffix", suffix, "string?")
+  if #(suffix or "") > 32 or (suffix or ""):find("/", 1, true) then
+    U.misuse("util.temp_file: suffix must be at most 32 bytes, without '/' (got %s)", U.describe(suffix))
+  end
   local ok, f = U.passed_on(pcall(require("activeshell.core").temp_file, suffix, TempFile))
   if not ok then U.error(U.reason(f)) end
   return f
