@@ -156,7 +156,7 @@ local CORE_ARGS = {
   kinds = { ckpt, ckpt }, load = { ckpt }, lock = { file("l.tmp") }, max_threads = {}, mkdir = { file("m/n") },
   nearest = { "ab", { "abc" } }, now = {}, on_run = { function() end }, remove_tree = { file("rt") },
   replace = { file("r.txt"), "text", false }, stale_temp_dirs = {}, temp_dir = {}, temp_dir_keep = { file("k") },
-  temp_file = { ".x" }, write_pvd = { file("p.pvd"), {} },
+  temp_file = { ".x" }, temp_file_forget = { file("tf") }, write_pvd = { file("p.pvd"), {} },
 }
 
 local bads, total, counts = {}, 0, { ok = 0, usage = 0, state = 0, bad = 0 }

@@ -966,6 +966,13 @@ mkdir -p $tmp/te
 TMPDIR=$tmp/te $AS -e 'local t <close> = shell.util.temp_dir() io.open(t.path .. "/f", "w"):close() shell.util.temp_dir():keep() os.exit(3)'; rc=$?
 [ $rc = 3 ] && [ "$(ls -A $tmp/te | wc -l)" = 1 ] && [ -z "$(ls -A $tmp/te/*)" ]
 ok $? "os.exit removes the program's temporary folders but a kept one (rc=$rc: $(ls -A $tmp/te | tr '\n' ' '))"
+# and a util.temp_file too, unless kept or no longer the file it made (a
+# name removed and made again is another's); none went before, at os.exit
+mkdir -p $tmp/tf
+TMPDIR=$tmp/tf $AS -e 'local u = shell.util local a, k, r = u.temp_file(".a"), u.temp_file(".k"), u.temp_file(".r")
+k:keep() local p = r.path r:remove() io.open(p, "w"):close() u.temp_file(".b") os.exit(4)'; rc=$?
+[ $rc = 4 ] && [ "$(ls -A $tmp/tf | sed 's/^activeshell-[A-Za-z0-9]*//' | sort | tr '\n' ' ')" = ".k .r " ]
+ok $? "os.exit removes the program's util.temp_file files but a kept one and one made again (rc=$rc: $(ls -A $tmp/tf | tr '\n' ' '))"
 if command -v gnuplot > /dev/null; then # keep_data= onto a folder: refused in one line, no scratch data left
     mkdir -p $tmp/kd $tmp/kd.t
     out=$(TMPDIR=$tmp/kd.t $AS -e "shell.plot.shape(shell.globe{}, '$tmp/kd/a.png', {keep_data = '$tmp/kd'})" 2>&1 | head -1)

@@ -458,16 +458,24 @@ end
 -- U.temp_file([suffix]) -> a new empty file of the program's own under
 -- $TMPDIR (mkstemps: its name no other program's), as an object to close:
 -- f.path; leaving its scope, f:remove() or its collection removes it, and
--- f:keep() leaves it (a script kept to reproduce a failure). Every removal
+-- f:keep() leaves it (a script kept to reproduce a failure); one neither
+-- removed nor kept goes at the exit, os.exit's included. Every removal
 -- goes through the object, so that the name, free again, is never removed
 -- later as another program's file.
 local TempFile = {}
 TempFile.__index = TempFile
+-- (either way the exit leaves the name alone: free again, it may be another's)
 function TempFile:remove()
-  if self.path and not self.kept then os.remove(self.path) end
+  if self.path and not self.kept then
+    os.remove(self.path)
+    require("activeshell.core").temp_file_forget(self.path)
+  end
   self.kept = true
 end
-function TempFile:keep() self.kept = true end
+function TempFile:keep()
+  if self.path and not self.kept then require("activeshell.core").temp_file_forget(self.path) end
+  self.kept = true
+end
 TempFile.__close = TempFile.remove
 TempFile.__gc = TempFile.remove
 function U.temp_file(suffix)

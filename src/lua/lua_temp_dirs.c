@@ -22,7 +22,11 @@
  *       $TMPDIR/activeshell-XXXXXX<suffix> (or /tmp), made by mkstemps(3):
  *       the name is this program's alone from its making (plot.lua's
  *       scratch files; os.tmpname's name plus a suffix could be another's);
- *       given a metatable, {path = file} with it (owned, below)
+ *       given a metatable, {path = file} with it (owned, below); an
+ *       owned one still there at the exit (the same file: its device and
+ *       inode, this process) is removed then, as a folder is
+ *   core.temp_file_forget(path)   the file is not removed at the exit
+ *       (kept: the caller's; or removed already, its name free for another)
  *
  * Owned: the object is made, its metatable set, before the file or folder
  * is, so that no Lua instruction runs between the making and the owner
@@ -151,6 +155,40 @@ static void remove_at_exit(void)
     }
 }
 
+/* The owned files this process made, for the exit: each is removed then
+ * only while it is the same file (a name removed and made again is
+ * another's) and this is the process that made it (not a forked child). */
+typedef struct made_file {
+    struct made_file *next;
+    dev_t dev;
+    ino_t ino;
+    pid_t pid;
+    char path[];
+} made_file;
+static made_file *made_files;
+
+static void remove_files_at_exit(void)
+{
+    struct stat st;
+    for (made_file *m = made_files; m; m = m->next)
+        if (m->pid == getpid() && lstat(m->path, &st) == 0 && st.st_dev == m->dev && st.st_ino == m->ino)
+            unlink(m->path);
+}
+
+static void remember_file(const char *path)
+{
+    static int registered;
+    struct stat st;
+    if (lstat(path, &st) != 0) return;
+    if (!registered) registered = atexit(remove_files_at_exit) == 0;
+    made_file *m = malloc(sizeof *m + strlen(path) + 1);
+    if (!m) return; /* (then only its <close> or __gc removes it) */
+    strcpy(m->path, path);
+    m->dev = st.st_dev, m->ino = st.st_ino, m->pid = getpid();
+    m->next = made_files;
+    made_files = m;
+}
+
 static void remember(const char *path)
 {
     static int registered;
@@ -212,8 +250,24 @@ static int l_temp_file(lua_State *L)
     int owned = push_owner(L, 2);
     int e = as_lua_push_temp_file(L, "activeshell-", suffix);
     if (e) return luaL_error(L, "cannot make a temporary file in '%s': %s", as_lua_temp_base(), strerror(e));
-    if (owned) set_owned(L);
+    if (owned) {
+        remember_file(lua_tostring(L, -1)); /* (an os.exit runs no __gc: the file stayed) */
+        set_owned(L);
+    }
     return 1;
+}
+
+static int l_temp_file_forget(lua_State *L)
+{
+    const char *path = as_lua_check_path(L, 1, "temp_file_forget");
+    for (made_file **m = &made_files; *m; m = &(*m)->next)
+        if (!strcmp((*m)->path, path)) { /* (freed: a program that makes thousands keeps no list of them) */
+            made_file *gone = *m;
+            *m = gone->next;
+            free(gone);
+            break;
+        }
+    return 0;
 }
 
 static int l_temp_dir_keep(lua_State *L)
@@ -274,6 +328,7 @@ void as_lua_register_temp_dirs(lua_State *L, int mod)
     static const luaL_Reg fns[] = {{"temp_dir", l_temp_dir},
                                    {"temp_dir_keep", l_temp_dir_keep},
                                    {"temp_file", l_temp_file},
+                                   {"temp_file_forget", l_temp_file_forget},
                                    {"stale_temp_dirs", l_stale_temp_dirs},
                                    {NULL, NULL}};
     for (const luaL_Reg *r = fns; r->name; r++) {
