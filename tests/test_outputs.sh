@@ -419,14 +419,18 @@ forge BOOT01 "pid=$$ start=1 boot=00000000-0000-0000-0000-000000000000 host=$hos
 forge RESULT "pid=999999999 start=1 boot=$me host=$host ns=$ns"
 printf 'a\nb\n' > $td/activeshell.RESULT/jobs.txt
 printf 'result status=steady model=c p=1 dt=0.01 t=1 steps=1 wall_s=0 A=1 AR=1 f_lat=0 f_long=0\n' > $td/activeshell.RESULT/point_0001.txt
+# (points the watcher stopped: their lines say interrupted, no result)
+forge INTRPT "pid=999999999 start=1 boot=$me host=$host ns=$ns"
+printf 'a\nb\n' > $td/activeshell.INTRPT/jobs.txt
+printf 'result status=interrupted model=c p=1 dt=0.01 t=1 steps=1 wall_s=0 A=1 AR=1 f_lat=0 f_long=0\n' > $td/activeshell.INTRPT/point_0001.txt
 [ -n "$killed" ] && [ -d "$killed" ] && [ -s $tmp/live.out ]; ready=$?
 TMPDIR=$td $AS scripts/sweep.lua script=$tmp/cols.lua p=1,2 workers=1 out=$tmp/k9t.csv > /dev/null 2> $tmp/err; rc=$?
 left=$(cd $td && ls | tr '\n' ' ')
 [ $ready = 0 ] && [ $rc = 0 ] && [ ! -e "$killed" ] && [ -d "$(cat $tmp/live.out)" ] && [ -d "$kept" ] && [ -d $td/activeshell.USER01 ] &&
-    [ -d $td/activeshell.OTHER1 ] && [ ! -e $td/activeshell.REUSE1 ] && [ ! -e $td/activeshell.BOOT01 ] &&
+    [ -d $td/activeshell.OTHER1 ] && [ ! -e $td/activeshell.REUSE1 ] && [ ! -e $td/activeshell.BOOT01 ] && [ ! -e $td/activeshell.INTRPT ] &&
     [ -d $td/activeshell.RESULT ] && [ "$(ls $td | wc -l)" = 5 ] && [ "$(grep -c ',steady,' $tmp/k9t.csv)" = 2 ] &&
     [ "$(cat $tmp/err)" = "activeshell: sweep: a killed sweep left its finished points' results in $td/activeshell.RESULT (1 of 2 points): the same sweep with merge=FOLDER writes their rows; remove the folder when done" ]
-ok $? "a SIGKILLed sweep's temporary folder is removed by the next sweep, one with finished points kept and named in one line; a live program's, a kept one, a user's and another host's stay (rc=$rc; left: $left) $(head -1 $tmp/err)"
+ok $? "a SIGKILLed sweep's temporary folder is removed by the next sweep (also one whose points say interrupted), one with finished points kept and named in one line; a live program's, a kept one, a user's and another host's stay (rc=$rc; left: $left) $(head -1 $tmp/err)"
 kill $(cat /proc/$live/task/$live/children) 2>/dev/null; wait $live 2>/dev/null # (its sleep: it waits for it)
 # --- two programs given one output: the second is refused while the
 # first writes (the .tmp's lock, src/io/tmplock.c); the first's file is

@@ -363,7 +363,10 @@ local function tidy_killed_sweeps()
       local f = util.kind(path) == "file" and io.open(path)
       if f then
         for line in (f:read("a") or ""):gmatch("([^\n]*)\n") do
-          if S.parse_result(line) then finished = finished + 1 break end
+          -- (a point the watcher stopped, status=interrupted, did not
+          -- finish: under load its line was written, and the folder kept)
+          local r = S.parse_result(line)
+          if r and r.status ~= "interrupted" then finished = finished + 1 break end
         end
         f:close()
       end
