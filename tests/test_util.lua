@@ -177,6 +177,20 @@ do
   T.ok(a:find("\n1,nan,nan\n2,inf,%-inf\n$") and b == "t,A,V\n1,nan,nan\n",
     ("CSV rows: every NaN as nan, overflows as inf and -inf (%q, %q)"):format(a:match("[^\n]*\n[^\n]*\n$") or a, b))
 end
+-- write_rows' columns as output.csv takes them, {name, meaning [, unit]}:
+-- the names in the header, the meanings in its "# " line (a table was
+-- written as "table: 0x..." with every cell empty); anything else refused
+do
+  local path = tmp .. "/meanings.csv"
+  shell.output.write_rows(path, { { p = 0.05, A = 2 }, { p = 0.06, A = 3 } }, { { "p", "pressure" }, { "A", "area", "length^2" } })
+  local text = T.read(path) or ""
+  T.ok(text == "# p: pressure; A: area [length^2]\np,A\n0.05,2\n0.06,3\n",
+    ("write_rows with {name, meaning [, unit]} columns: the meanings line, the names, the cells (%q)"):format(text))
+  local back = shell.plot.read_csv(path)
+  T.ok(back.columns.A and back.columns.A[2] == 3, "read_csv reads it back past the meanings line")
+  T.raises(function() shell.output.write_rows(path, { { p = 1 } }, { "p", 5 }) end,
+    "output.write_rows: column 2 must be a name or {name, meaning [, unit]} (got number 5)", "write_rows names a column that is no name")
+end
 -- a full device: the error names the path and the system's reason; the
 -- device stays a device
 local ok, err = pcall(function() local x = util.open("/dev/full"); x:write(("x"):rep(100000)); x:close() end)

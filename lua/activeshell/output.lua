@@ -239,12 +239,34 @@ end
 -- the given column order (default: every key, sorted); numbers as %.10g,
 -- integers whole, a text with a comma, quote or line break quoted (RFC
 -- 4180); written to path.tmp and renamed. path may be a writer of
--- util.open instead, which the caller then closes.
+-- util.open instead, which the caller then closes. A column is a name,
+-- or {name, meaning [, unit]} as O.csv takes: the meanings then go in a
+-- first "# " line, as O.csv writes them (a table was written as its
+-- address, "table: 0x...", and every cell empty).
 function O.write_rows(path, rows, columns)
   util.check("output.write_rows", "rows", rows, "list")
   for i, r in ipairs(rows) do util.check("output.write_rows", ("row %d"):format(i), r, "table") end
   util.check("output.write_rows", "columns", columns, "list?")
-  if not columns then
+  local doc
+  if columns then
+    local names = {}
+    for i, c in ipairs(columns) do
+      if type(c) == "table" and type(c[1]) == "string" then
+        util.check("output.write_rows", ("column %d's meaning"):format(i), c[2], "string?")
+        util.check("output.write_rows", ("column %d's unit"):format(i), c[3], "string?")
+        local d = c[2] and c[2] ~= "" and (c[1] .. ": " .. c[2]) or c[1]
+        doc = doc or {}
+        doc[#doc + 1] = (c[3] and (d .. " [" .. c[3] .. "]") or d):gsub("[\r\n]", " ")
+        names[i] = c[1]
+      elseif type(c) == "string" then
+        names[i] = c
+      else
+        util.misuse("output.write_rows: column %d must be a name or {name, meaning [, unit]} (got %s)", i,
+          util.describe(c))
+      end
+    end
+    columns = names
+  else
     local seen = {}
     columns = {}
     for _, r in ipairs(rows) do
@@ -255,6 +277,7 @@ function O.write_rows(path, rows, columns)
   local f = util.is_writer(path) and path or util.open(path)
   local names = {}
   for i, c in ipairs(columns) do names[i] = util.csv_field(c) end
+  if doc then f:write("# ", table.concat(doc, "; "), "\n") end
   f:write(table.concat(names, ","), "\n")
   for _, r in ipairs(rows) do
     local vals = {}
