@@ -140,6 +140,40 @@ if plot.available() then
     ("plot.series y2: AR on the right axis spans the height as A does (%.0f and %.0f px), labelled"):format(span(two, 2), span(two, 1)))
   T.ok(span(one, 1) > 100 and span(one, 2) < 0.05 * span(one, 1) and not one:find("right axis", 1, true),
     ("plot.series y = {A, AR}: still one axis, AR flat beside A (%.0f and %.0f px)"):format(span(one, 2), span(one, 1)))
+  -- the key goes below the panel, where it hid no curve (it sat at the
+  -- top left, over a sweep's D/2R); a column's own name is drawn as
+  -- written (A_up was A with a subscript u); by= draws one curve per
+  -- value of a column (a staircase's up and down branches), each through
+  -- its own rows only
+  local function svg_with(o)
+    o.out = tmp .. "/by.svg"
+    plot.series(o)
+    return T.read(tmp .. "/by.svg") or ""
+  end
+  local function curve_points(svg, n) -- points of curve n's data path (not the key's sample of 2)
+    local d = svg:match('id="gnuplot_plot_' .. n .. '".-d=\'([^\']*)\'') or ""
+    local most = 0
+    for line in d:gmatch("M[^M]*") do
+      local pts = select(2, line:gsub("[ML][%d.]+,[%d.]+", ""))
+      if pts > 2 then most = math.max(most, pts) end
+    end
+    return most
+  end
+  local staircase = { columns = { p = { 1, 2, 3, 3, 2, 1 }, A_up = { 1, 2, 3, 6, 5, 4 },
+    branch = { "up", "up", "up", "down", "down", "down" } } }
+  local bottom = 0 -- the panel's frame: its lowest y
+  for y in (two:match("d='(M[%d., L]+Z)") or ""):gmatch(",([%d.]+)") do bottom = math.max(bottom, tonumber(y)) end
+  local key_y = tonumber(two:match('id="gnuplot_plot_1".-d=\'M[%d.]+,([%d.]+)') or "0")
+  T.ok(bottom > 0 and key_y > bottom, ("plot.series: the key is below the panel (its first sample at y = %g, the frame's bottom at %g)"):format(key_y, bottom))
+  local plain = svg_with { data = { columns = { t = { 1, 2, 3 }, A_up = { 1, 2, 4 } } }, y = "A_up" }
+  T.ok(plain:find(">A_up</text>", 1, true) ~= nil, "plot.series: a column's own name A_up is drawn as written, not as A with a subscript u")
+  local by = svg_with { data = staircase, x = "p", y = "A_up", by = "branch" }
+  T.ok(by:find(">A_up (up)</text>", 1, true) and by:find(">A_up (down)</text>", 1, true),
+    "plot.series by=: one curve per value, titled by it")
+  T.ok(curve_points(by, 1) == 3 and curve_points(by, 2) == 3 and not by:find('id="gnuplot_plot_3"', 1, true),
+    ("plot.series by=: each branch's curve goes through its 3 rows only (%d and %d points)"):format(curve_points(by, 1), curve_points(by, 2)))
+  T.raises(function() plot.series { data = staircase, x = "p", y = "A_up", by = "brnch", out = tmp .. "/by.svg" } end,
+    "no column 'brnch' in the data (did you mean 'branch'?", "plot.series by=: a column not there is named, with the nearest")
   local w = plot.frame_writer(tmp .. "/m.frames", s)
   w:add(plot.capture(s))
   s.K[5] = 0.05

@@ -739,7 +739,7 @@ end
 -- ("plot.series: no column 'Area' in csv 'run.csv' (did you mean 'A'? it
 -- has t, p, A, V, AR)"). The name is a script's mistake (exit 2); a column
 -- with nothing to draw is the data's (exit 1).
-local function series_column(data, name, where)
+local function series_column(data, name, where, any_values)
   local names = column_names(data)
   local col = data.columns[name]
   if col == nil then
@@ -757,6 +757,7 @@ local function series_column(data, name, where)
     util.misuse("plot.series: column '%s' of %s must be a list of numbers (got %s)", util.printable(name), where,
       util.describe(col))
   end
+  if any_values then return col end -- (by=: text or numbers)
   local n, first = 0, nil
   for _, v in pairs(col) do
     if type(v) == "number" then n = n + 1 elseif first == nil then first = v end
@@ -782,14 +783,20 @@ local function y_names(o, key, default)
 end
 
 -- P.series{data = series | csv = path, x = "t", y = {names} | name,
--- y2 = {names} | name, out =, title =, xlabel =, ylabel =, y2label =,
+-- y2 = {names} | name, by =, out =, title =, xlabel =, ylabel =, y2label =,
 -- logy =, svg =, size =, with = "lines"}: one panel, one curve per
 -- y column against the left axis and per y2 column against the right one
--- (its own scale and label: D/2R of about 1 beside an area of thousands).
--- Returns the files written.
-local SERIES_OPTIONS = { data = "table", csv = "name", x = "string", y = "any", y2 = "any", out = "name",
+-- (its own scale and label: D/2R of about 1 beside an area of thousands);
+-- with by = a column, one curve per y column and per value of that column
+-- (a staircase's "up" and "down" branches). Returns the files written.
+local SERIES_OPTIONS = { data = "table", csv = "name", x = "string", y = "any", y2 = "any", by = "string", out = "name",
   title = "string", xlabel = "string", ylabel = "string", y2label = "string", logy = "boolean",
   svg = "boolean", size = "size", with = "string" }
+-- gnuplot's enhanced text reads _ ^ { } @ & ~ as markup: a column's own
+-- name ("A_up") is drawn as it is written, not as A with a subscript u
+local function label_text(text, plain)
+  return P.quote(text) .. ((plain and text:find("[_^{}@&~]")) and " noenhanced" or "")
+end
 -- (where: what the data are called in a message, s:plot's "the
 -- recorder's series"; by default "csv 'PATH'" or "the data")
 local function draw_series(o, where)
@@ -824,29 +831,74 @@ local function draw_series(o, where)
     util.misuse("plot.series: data must be a series {columns = {name = {numbers}}}, as plot.recorder or plot.read_csv give (it has no columns)")
   end
   local xname = o.x or "t"
-  series_column(data, xname, where)
-  local names = { xname }
-  for _, y in ipairs(ys) do series_column(data, y, where); names[#names + 1] = y end
-  for _, y in ipairs(y2s) do series_column(data, y, where); names[#names + 1] = y end
+  local xcol = series_column(data, xname, where)
+  -- the curves: each y column, on its axis; with by=, one per value of
+  -- that column too, in the order the values first come
+  local curves, n = {}, #xcol
+  for i, y in ipairs(ys) do curves[i] = { name = y, col = series_column(data, y, where) } end
+  for _, y in ipairs(y2s) do curves[#curves + 1] = { name = y, col = series_column(data, y, where), right = true } end
+  for _, c in ipairs(curves) do n = math.max(n, #c.col) end
+  local rows, group = {}, nil -- the rows in drawing order; each row's value of by=
+  for i = 1, n do rows[i] = i end
+  if o.by then
+    group = series_column(data, o.by, where, true)
+    local values, first = {}, {}
+    for i = 1, n do
+      local v = group[i]
+      if v ~= nil and not first[v] then first[v] = i; values[#values + 1] = v end
+    end
+    if #values == 0 then
+      util.error(("%splot.series: column '%s' of %s has nothing to draw: it has no rows"):format(util.where(),
+        util.printable(o.by), where))
+    end
+    local split = {}
+    for _, c in ipairs(curves) do
+      for _, v in ipairs(values) do split[#split + 1] = { name = c.name, col = c.col, right = c.right, value = v } end
+    end
+    curves = split
+    -- each value's rows together (in their order), so that no curve has a
+    -- gap inside it for gnuplot to join or break
+    table.sort(rows, function(i, j)
+      local gi, gj = first[group[i]] or math.huge, first[group[j]] or math.huge
+      if gi ~= gj then return gi < gj end
+      return i < j
+    end)
+  end
+  local cols, names = { x = {} }, { "x" }
+  for k, i in ipairs(rows) do cols.x[k] = xcol[i] end
+  for j, c in ipairs(curves) do
+    local key = "y" .. j
+    cols[key], names[j + 1] = {}, key
+    for k, i in ipairs(rows) do
+      if c.value == nil or group[i] == c.value then cols[key][k] = c.col[i] end
+    end
+  end
   local dat = scratch(".csv")
-  P.write_csv(dat.path, data.columns, names)
-  local function label(list) return #list == 1 and (AXIS[list[1]] or list[1]) or "" end
-  local cmds = { "set datafile separator ','", "set key top left", "set grid",
-    "set xlabel " .. P.quote(o.xlabel or AXIS[xname] or xname),
-    "set ylabel " .. P.quote(o.ylabel or label(ys)),
+  P.write_csv(dat.path, cols, names)
+  local function label(list)
+    if #list ~= 1 then return '""' end
+    return label_text(AXIS[list[1]] or list[1], not AXIS[list[1]])
+  end
+  -- the key below the panel, where it never hides a curve (in a smaller
+  -- font: gnuplot's estimate of the widths then fits two long entries,
+  -- "aspect ratio D/2R (down) (right axis)", on a row)
+  local cmds = { "set datafile separator ','",
+    "set key below horizontal font " .. P.quote(P.font:gsub(",%d+$", ",10")), "set grid",
+    "set xlabel " .. (o.xlabel and P.quote(o.xlabel) or label({ xname })),
+    "set ylabel " .. (o.ylabel and P.quote(o.ylabel) or label(ys)),
     "set title " .. P.quote(o.title or "") }
   if o.logy then cmds[#cmds + 1] = "set logscale y" end
   if #y2s > 0 then
     -- the right axis' own tics and label; the left one's tics no longer mirrored onto it
-    cmds[#cmds + 1] = "set ytics nomirror; set y2tics; set y2label " .. P.quote(o.y2label or label(y2s))
+    cmds[#cmds + 1] = "set ytics nomirror; set y2tics; set y2label " .. (o.y2label and P.quote(o.y2label) or label(y2s))
   end
   local clauses = {}
-  for i, y in ipairs(names) do
-    if i > 1 then
-      local right = i > #ys + 1
-      clauses[#clauses + 1] = ("%s using 1:%d%s with %s lw 2 title %s"):format(i == 2 and P.quote(dat.path) or "''", i,
-        right and " axes x1y2" or "", o.with or "lines", P.quote((AXIS[y] or y) .. (right and " (right axis)" or "")))
-    end
+  for j, c in ipairs(curves) do
+    local text = (AXIS[c.name] or c.name) .. (c.value ~= nil and (" (" .. tostring(c.value) .. ")") or "")
+      .. (c.right and " (right axis)" or "")
+    clauses[j] = ("%s using 1:%d%s with %s lw 2 title %s"):format(j == 1 and P.quote(dat.path) or "''", j + 1,
+      c.right and " axes x1y2" or "", o.with or "lines",
+      label_text(text, not AXIS[c.name] or (c.value ~= nil and tostring(c.value):find("[_^{}@&~]"))))
   end
   cmds[#cmds + 1] = "plot " .. table.concat(clauses, ", ")
   return with_data(dat, P.figure, o.out or "series.png", table.concat(cmds, "\n"), { svg = o.svg, size = o.size })
