@@ -45,6 +45,24 @@ if command -v gnuplot >/dev/null; then
 else
     n=$((n + 1)); echo "ok $n - cycle: plot= draws A against p # SKIP gnuplot not installed"
 fi
+# both branches (model 2): a staircase up 0.065, 0.07, 0.075 and down again,
+# each step to its steady state; at p = 0.07 the way up is prolate, the way
+# down still the inflated spheroid of 0.075 (hysteresis); out= holds the five
+# steps, plot= draws them, one curve per branch
+b=$($AS examples/branches.lua lo=0.065 hi=0.075 dp=0.005 out=$tmp/br.csv plot=$tmp/br.png)
+echo "$b" | sed 's/^/# /'
+up=$(echo "$b" | grep '^branch=up p=0.07 status=steady '); down=$(echo "$b" | grep '^branch=down p=0.07 status=steady ')
+[ "$(echo "$b" | grep -c '^branch=.* status=steady ')" = 5 ] && [ -n "$up" ] && [ -n "$down" ] &&
+    awk -v au="$(val "$up" A)" -v ru="$(val "$up" AR)" -v ad="$(val "$down" A)" -v rd="$(val "$down" AR)" \
+        'BEGIN { exit !(ru > 1.2 && rd < 1 && ad > 3 * au) }'
+ok $? "branches: at p=0.07 prolate on the way up (AR=$(val "$up" AR)), inflated on the way down (A=$(val "$down" A) > 3 x $(val "$up" A))"
+[ "$(grep -c '^up,' $tmp/br.csv) $(grep -c '^down,' $tmp/br.csv)" = "3 2" ] && grep -q '^branch,p,status,t,A,AR,' $tmp/br.csv
+ok $? "branches: out= holds the 3 steps up and 2 down, with its header"
+if command -v gnuplot >/dev/null; then
+    [ -s $tmp/br.png ]; ok $? "branches: plot= draws both branches"
+else
+    n=$((n + 1)); echo "ok $n - branches: plot= draws both branches # SKIP gnuplot not installed"
+fi
 # sweeps: identical results on 1 and 2 workers
 for w in 1 2; do
     $AS scripts/sweep.lua script=scripts/passive.lua p=0.08,0.12 dt=1e-2 workers=$w out=$tmp/w$w.csv >/dev/null
