@@ -62,6 +62,8 @@ stop.area_outside: lo must be <= hi (got lo=20000, hi=0)|-e 'shell.stop.area_out
 (command line):1: args: parameter f needs {default, help} (got function)|-e 'shell.args({ f = print }, {})'
 ramp_time must be > 0 (got 0)|examples/ramp.lua ramp_time=0
 model must be model1, model2 or model3 (got model4)|examples/branches.lua model=model4
+half_width must be > 0 (got 0)|examples/band.lua half_width=0
+K_high must be >= 0 (got -1)|examples/band.lua K_high=-1
 need dp > 0 and lo < hi (got dp=0.0025 lo=0.08 hi=0.06)|examples/branches.lua lo=0.08 hi=0.06
 plot= draws from out=, which is not given|examples/branches.lua plot=$tmp/never.png
 p must be >= 0|scripts/model1.lua p=-0.1

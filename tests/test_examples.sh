@@ -18,6 +18,16 @@ run_example() { # name, condition on AR (awk), extra args
 run_example hysteresis '$2 > 1'; ok $? "hysteresis band: prolate at p=0.06"
 run_example delayed '$2 > 1'; ok $? "delayed activation: prolate at p=0.06"
 run_example ramp '$2 < 1'; ok $? "pressure ramp from p0 = 0.1 down to 0.06 stays oblate (hysteresis: the step to 0.06 is prolate)"
+run_example band '$2 < 1' "picture=$tmp/band.png"; ok $? "a stiffening band: oblate at p=0.06 (model 1's softening is prolate)"
+bf=$(val "$r" f_long)
+wide=$($AS examples/band.lua p=0.06 dt=1e-2 tmax=800 half_width=90 | grep '^result')
+[ "$(val "$r" f_lat)" = 0 ] && [ "$(echo "$bf > 0 && $bf <= 1/3 && $bf < $(val "$wide" f_long)" | bc -l)" = 1 ]
+ok $? "band: only the band's meridian springs stiffen (f_long=$bf, at most its 1/3; $(val "$wide" f_long) with the whole shell as the band)"
+if command -v gnuplot >/dev/null; then
+    [ -s $tmp/band.png ]; ok $? "band: picture= draws the end state"
+else
+    n=$((n + 1)); echo "ok $n - band: picture= draws the end state # SKIP gnuplot not installed"
+fi
 run_example osmotic '$2 > 1'; ok $? "volume feedback: prolate at p=0.06"
 pe=$(val "$r" p_end)
 [ -n "$pe" ] && [ "$(echo "$pe < 0.06 && $pe > 0" | bc)" = 1 ]; ok $? "its result line's p_end is the pressure it ended at, p V held (p_end=$pe, below p=0.06)"
