@@ -18,6 +18,12 @@ unset ACTIVESHELL_HISTORY
 # --- standard input not a terminal: lines run, end of input ends it
 r=$(printf 'x = 6 * 7\nx\nfor i = 1, 2 do\nprint("l" .. i)\nend\n' | timeout 10 ./activeshell -i 2>&1); rc=$?
 [ $rc = 0 ] && [ "$(printf '%s\n' "$r" | tr '\n' ' ')" = "42 l1 l2 " ]; ok $? "piped input: the lines run, echo, and the REPL exits 0 at end of input (rc=$rc)"
+# a local ends with its chunk, each line here: said once, on stderr (a
+# `local s = ...` then `s:step()` found s nil, unsaid); the lines run on, exit 0
+printf 'local x = 5\nx\nlocal y = 1\ny = 2\ny\n' | timeout 10 ./activeshell -i > $home/o 2> $home/e; rc=$?
+[ $rc = 0 ] && [ "$(tr '\n' ' ' < $home/o)" = "nil 2 " ] && [ "$(wc -l < $home/e)" = 1 ] &&
+    grep -q '^activeshell: note: a local lasts for its own chunk only, .*without `local` to keep x' $home/e
+ok $? "piped input: a local is said once to last for its chunk only (rc=$rc): $(cat $home/e)"
 timeout 10 ./activeshell -i < /dev/null > /dev/null 2>&1; rc=$?
 [ $rc = 0 ]; ok $? "stdin /dev/null: exits at once (rc=$rc; 124 is a hang)"
 start=$(date +%s)

@@ -154,6 +154,16 @@ static int read_line(lua_State *L, const char *prompt, char **out)
     return tty_in ? read_tty(L, prompt, out) : read_plain(L, out);
 }
 
+/* Each chunk typed is a scope of its own, so a local ends with it:
+ * `local s = shell.globe{}` then `s:step()` found s nil, unsaid. The
+ * first chunk of a session that begins with `local` and runs says so. */
+static int said_local;
+static int begins_with_local(const char *chunk)
+{
+    while (*chunk == ' ' || *chunk == '\t') chunk++;
+    return !strncmp(chunk, "local", 5) && (chunk[5] == ' ' || chunk[5] == '\t');
+}
+
 /* Compiles buf, first as an expression to echo, then as statements. */
 static int load_chunk(lua_State *L, const char *buf)
 {
@@ -645,6 +655,7 @@ int as_repl(lua_State *L)
             status = load_chunk(L, chunk);
         }
         if (tty_in && *chunk && status != -1) add_history(chunk);
+        int has_local = begins_with_local(chunk);
         free(chunk);
         if (line_had_nul) { /* a chunk with part of a line cut away is not the chunk written */
             line_had_nul = 0;
@@ -678,6 +689,12 @@ int as_repl(lua_State *L)
             lua_pop(L, 1);
             plain_failed |= !tty_in;
         } else if (print_results(L, base)) plain_failed |= !tty_in; /* the chunk's answer was lost */
+        if (status == LUA_OK && has_local && !said_local) {
+            said_local = 1;
+            fflush(stdout);
+            as_say("note: a local lasts for its own chunk only, and each line here is one: "
+                   "write `x = ...` without `local` to keep x for the next lines");
+        }
         lua_settop(L, base);
         fflush(stdout);
         if (as_last_signal == SIGTERM || as_last_signal == SIGHUP) { /* came at the end of a chunk: ends the session */
