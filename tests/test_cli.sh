@@ -1034,4 +1034,29 @@ for end in 'os.exit(0, true)' 'os.exit(1, true)' 'os.exit(false, true)' 'corouti
       [ "$(grep -c '^activeshell: warning: error in __gc (.*no shell can be made while the program ends' $tmp/fin.out)" = 3 ]
     ok $? "a shell made in a finalizer at the program's end by $end: refused, one line each, exit $want (rc=$rc): $(grep -c 'no shell can be made' $tmp/fin.out) refused"
 done
+# s:save and shell.load keep the watches' sides, not the rules (code): a
+# loaded shell run without its rule installed again said nothing and went
+# on as another run; now one warning line names it, the run goes on (exit
+# 0). Installed again, no warning and the run's own continuation
+cat > $tmp/norule.lua <<'LUA'
+local s = shell.globe { dt = 1e-2 }
+s.pressure = 0.1
+s:run { tmax = 500, steady = false }
+shell.models.model1 {}:install(s)
+s.pressure = 0.05
+s:step(1000)
+s:save(arg[1])
+s:step(5000)
+local b = shell.load(arg[1])
+if arg[2] == "again" then shell.models.model1 {}:install(b) end
+b:step(5000)
+print(b:hash() == s:hash() and "same" or "other")
+LUA
+o=$($AS $tmp/norule.lua $tmp/norule.ck 2> $tmp/norule.err); rc=$?
+[ $rc = 0 ] && [ "$o" = other ] && [ "$(wc -l < $tmp/norule.err)" = 1 ] &&
+    grep -q '^activeshell: warning: checkpoint: 1 watch saved but 0 installed; .*shell.checkpoint.load(path, {rule})' $tmp/norule.err
+ok $? "a loaded shell run without its rule: one warning line naming it, exit 0 ($(cat $tmp/norule.err))"
+o=$($AS $tmp/norule.lua $tmp/norule.ck again 2> $tmp/norule.err); rc=$?
+[ $rc = 0 ] && [ "$o" = same ] && [ ! -s $tmp/norule.err ]
+ok $? "the rule installed again after shell.load: no warning, the run's own continuation ($o)"
 echo "1..$n"

@@ -13,6 +13,7 @@
 #include <lua.h>
 #include <float.h>
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <stdarg.h>
 #include <stdint.h>
@@ -386,14 +387,31 @@ static int end_observer(lua_State *L, int ref)
     return 0;
 }
 
+/* The saved watches that the rules installed on a loaded shell do not
+ * match (none installed: s:save and shell.load keep K and the watches'
+ * sides, not the rules, which are code): one line on stderr, control
+ * characters of a watch's name escaped, and the run goes on afresh. */
+static void warn_rules_afresh(const char *why)
+{
+    fputs("activeshell: warning: ", stderr);
+    for (const unsigned char *c = (const unsigned char *)why; *c; c++) {
+        if (*c < 0x20 || *c == 0x7f) fprintf(stderr, "\\%03o", *c);
+        else fputc(*c, stderr);
+    }
+    fputs(": the run goes on with the rules installed now, afresh (install the saved rules again before the run, "
+          "or use shell.checkpoint.save and shell.checkpoint.load(path, {rule}))\n", stderr);
+}
+
 /* Runs as_run with the Lua thread set up for callbacks; returns reason and
  * a stats table, or raises the error of a failing callback. */
 static int do_run(lua_State *L, lshell *ls, const as_run_def *def)
 {
     if (ls->running) return luaL_error(L, "shell is running (a callback cannot step, run or relax its own shell)");
     if (as_pending_watches(ls->s) || as_pending_hooks(ls->s) > 0) { /* a loaded checkpoint's watch and hook states */
-        char err[8];
-        as_restore_watches(ls->s, err, sizeof err); /* other rules: they start afresh */
+        char err[512];
+        /* other rules: they start afresh, said in one line (shell.load then
+         * a run without the rule again went on silently as another run) */
+        if (as_restore_watches(ls->s, err, sizeof err) < 0) warn_rules_afresh(err);
     }
     int observer = observe_run(L, def, ls->s);
     if (ls->closed) { /* by the observer, or by Lua code run while the arguments were read */
