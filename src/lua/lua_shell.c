@@ -902,6 +902,14 @@ static int l_newindex(lua_State *L)
     if (lua_rawget(L, lua_upvalueindex(1)) != LUA_TFUNCTION) {
         lua_pushvalue(L, 2);
         int readable = lua_rawget(L, lua_upvalueindex(2)) != LUA_TNIL;
+        /* a writable view given a value whole (s.K = 0.5, meant for every
+         * spring): "read-only" alone read as if K could not be changed */
+        static const char *const views[] = {"K", "l0", "K0", "x", "v", NULL};
+        for (int i = 0; readable && views[i]; i++)
+            if (!strcmp(k, views[i]))
+                return as_lua_field_error(L,
+                    "shell has no writable field '%s' (it is a view of the %s: write its elements, s.%s[i] = value)", k,
+                    i < 3 ? "springs" : "vertices", k);
         if (readable) return as_lua_field_error(L, "shell has no writable field '%s' (it is read-only)", k);
         /* a slip of the keyboard names the field meant, as an option's does
          * (the names are the setters' keys, kept alive by their table) */
