@@ -167,6 +167,7 @@ if plot.available() then
   T.ok(bottom > 0 and key_y > bottom, ("plot.series: the key is below the panel (its first sample at y = %g, the frame's bottom at %g)"):format(key_y, bottom))
   local plain = svg_with { data = { columns = { t = { 1, 2, 3 }, A_up = { 1, 2, 4 } } }, y = "A_up" }
   T.ok(plain:find(">A_up</text>", 1, true) ~= nil, "plot.series: a column's own name A_up is drawn as written, not as A with a subscript u")
+  T.ok(select(2, plain:gsub(">A_up</text>", "")) == 1, "plot.series: one curve has no key, its y label names it (the name once in the picture)")
   local by = svg_with { data = staircase, x = "p", y = "A_up", by = "branch" }
   T.ok(by:find(">A_up (up)</text>", 1, true) and by:find(">A_up (down)</text>", 1, true),
     "plot.series by=: one curve per value, titled by it")

@@ -881,9 +881,10 @@ local function draw_series(o, where)
   end
   -- the key below the panel, where it never hides a curve (in a smaller
   -- font: gnuplot's estimate of the widths then fits two long entries,
-  -- "aspect ratio D/2R (down) (right axis)", on a row)
+  -- "aspect ratio D/2R (down) (right axis)", on a row); none for one
+  -- curve, which the y label names
   local cmds = { "set datafile separator ','",
-    "set key below horizontal font " .. P.quote(P.font:gsub(",%d+$", ",10")), "set grid",
+    #curves > 1 and "set key below horizontal font " .. P.quote(P.font:gsub(",%d+$", ",10")) or "unset key", "set grid",
     "set xlabel " .. (o.xlabel and P.quote(o.xlabel) or label({ xname })),
     "set ylabel " .. (o.ylabel and P.quote(o.ylabel) or label(ys)),
     "set title " .. P.quote(o.title or "") }
