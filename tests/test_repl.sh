@@ -24,6 +24,12 @@ printf 'local x = 5\nx\nlocal y = 1\ny = 2\ny\n' | timeout 10 ./activeshell -i >
 [ $rc = 0 ] && [ "$(tr '\n' ' ' < $home/o)" = "nil 2 " ] && [ "$(wc -l < $home/e)" = 1 ] &&
     grep -q '^activeshell: note: a local lasts for its own chunk only, .*without `local` to keep x' $home/e
 ok $? "piped input: a local is said once to last for its chunk only (rc=$rc): $(cat $home/e)"
+# a view echoes its values as a table does, the first 60 and the rest
+# counted (it echoed view(K, 812) alone)
+r=$(printf 's = shell.globe{}\ns.K[3] = 2\ns.K\n' | timeout 10 ./activeshell -i 2>&1); rc=$?
+[ $rc = 0 ] && [ "$(echo "$r" | head -2 | tr -d '\n')" = "view(K, 812) {  1.0, 1.0, 2.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0," ] &&
+    echo "$r" | grep -qx '  ... (752 more)'
+ok $? "piped input: s.K echoes its values, the first 60 and the rest counted (rc=$rc): $(echo "$r" | head -2 | tr -d '\n')"
 timeout 10 ./activeshell -i < /dev/null > /dev/null 2>&1; rc=$?
 [ $rc = 0 ]; ok $? "stdin /dev/null: exits at once (rc=$rc; 124 is a hang)"
 start=$(date +%s)

@@ -13,6 +13,7 @@
 
 #include <editline/readline.h>
 #include <errno.h>
+#include <limits.h>
 #include <sys/select.h>
 #include <sys/stat.h>
 #include <lauxlib.h>
@@ -308,13 +309,40 @@ static int l_table_listing(lua_State *L)
     return 1;
 }
 
+/* A view (s.K, s.curvature, s.x) echoes as its name and length, then its
+ * values as a table's listing, the first TABLE_SHOWN and the rest
+ * counted: it echoed view(K, 812) alone, and a spring's value took a
+ * loop. The view is arg 1 (the binding's VIEW_MT). Runs under lua_pcall. */
+static int l_view_listing(lua_State *L)
+{
+    luaL_checkudata(L, 1, "activeshell.view");
+    lua_Integer n = luaL_len(L, 1);
+    lua_pushcfunction(L, l_table_listing);
+    lua_createtable(L, n > 0 && n < INT_MAX ? (int)n : 0, 0);
+    for (lua_Integer i = 1; i <= n; i++) {
+        lua_geti(L, 1, i);
+        lua_rawseti(L, -2, i);
+    }
+    lua_call(L, 1, 1); /* 2: the listing */
+    luaL_tolstring(L, 1, NULL); /* 3: view(K, 812) */
+    lua_pushfstring(L, "%s %s", lua_tostring(L, 3), lua_tostring(L, 2));
+    return 1;
+}
+
 /* Returns 1 when the echo itself failed (a __tostring that raises). */
 static int print_results(lua_State *L, int base)
 {
     int n = lua_gettop(L) - base;
     if (n <= 0) return 0;
-    /* tables without __tostring become their listing */
+    /* tables without __tostring become their listing, and views theirs */
     for (int i = base + 1; i <= base + n; i++) {
+        if (luaL_testudata(L, i, "activeshell.view")) {
+            lua_pushcfunction(L, l_view_listing);
+            lua_pushvalue(L, i);
+            if (lua_pcall(L, 1, 1, 0) == LUA_OK) lua_replace(L, i);
+            else lua_pop(L, 1); /* left to print as it is */
+            continue;
+        }
         if (lua_type(L, i) != LUA_TTABLE || luaL_getmetafield(L, i, "__tostring") != LUA_TNIL) {
             if (lua_type(L, i) == LUA_TTABLE) lua_pop(L, 1);
             continue;
