@@ -7,9 +7,9 @@
 local shell = require "activeshell"
 local a = shell.paper.args {
   p_top = { 0.072, "pressure at the top of the cycle" },
-  hold = { 800, "time at p before the cycle" },
-  T = { 600, "duration of each leg of the cycle (up, then down)" },
-  A_max = { 20000, "stop the run when the area exceeds this (a runaway)" },
+  hold = { 800.0, "time at p before the cycle" },
+  T = { 600.0, "duration of each leg of the cycle (up, then down)" },
+  A_max = { 20000.0, "stop the run when the area exceeds this (a runaway)" },
   plot = { "", "PNG of A against p, drawn from out= after the run" },
 }
 if a.T <= 0 then shell.util.usage(("T must be > 0 (got %g)"):format(a.T)) end

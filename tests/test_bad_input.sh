@@ -60,6 +60,8 @@ stop.area_outside: lo must be <= hi (got lo=20000, hi=0)|-e 'shell.stop.area_out
 (command line):1: paper.run: the rule must be a table (got the function shell.models.model1: call it, as shell.models.model1{})|-e 'shell.paper.run("m", shell.models.model1, shell.paper.args({}, {}))'
 (command line):1: args: parameter tau needs {default, help}, as tau = { 5, "what it is" } (got number 5)|-e 'shell.paper.args({ tau = 5 }, {})'
 (command line):1: args: parameter f needs {default, help} (got function)|-e 'shell.args({ f = print }, {})'
+argument n=2.5: an integer is expected (the script declares n an integer, its default 3: a default written 3.0 takes any number)|-e 'shell.args({ n = { 3, "count" } }, { "n=2.5" })'
+argument n=abc: an integer is expected$|-e 'shell.args({ n = { 3, "count" } }, { "n=abc" })'
 ramp_time must be > 0 (got 0)|examples/ramp.lua ramp_time=0
 model must be model1, model2 or model3 (got model4)|examples/branches.lua model=model4
 half_width must be > 0 (got 0)|examples/band.lua half_width=0

@@ -21,9 +21,16 @@ local function convert(key, default, text, choices)
   if ty == "integer" then
     -- math.tointeger is nil for fractions and for values beyond 64 bits
     local v = tonumber(text)
-    v = v and math.tointeger(v)
-    if not v then fail(("argument %s=%s: an integer is expected"):format(key, text)) end
-    return v
+    local whole = v and math.tointeger(v)
+    if not whole then
+      -- a fraction for an integer default (T = {600, ...}, a duration):
+      -- the script, not the value, decides; said so that it can be fixed
+      local why = v and v == v and v ~= math.huge and v ~= -math.huge
+        and (" (the script declares %s an integer, its default %d: a default written %d.0 takes any number)"):format(key,
+          default, default) or ""
+      fail(("argument %s=%s: an integer is expected%s"):format(key, text, why))
+    end
+    return whole
   elseif ty == "float" then
     local v = tonumber(text)
     if not v then fail(("argument %s=%s: a number is expected"):format(key, text)) end
