@@ -985,7 +985,7 @@ w=$($AS -e 'warn("p", "@on") warn("after") warn("a", "@off")' 2>&1 >/dev/null)
 [ "$w" = "$(printf 'activeshell: warning: after\nactiveshell: warning: a@off')" ]; ok $? "warn(): a last piece @on is a control while off, a piece of a printed warning is text (as lua)"
 # an error in a finalizer whose object is no string: Lua's warning said
 # only "error object is not a string"; now the object's message field,
-# its __tostring, or its type, in one line; a finalizer's error leaves
+# else its type (no __tostring: it would run inside the collector), in one line; a finalizer's error leaves
 # the exit status as it was (a warning, as Lua has it), on at the close
 # and during the run, in a coroutine too
 cat > $tmp/gcerr.lua <<'LUA'
@@ -1006,10 +1006,27 @@ LUA
 $AS $tmp/gcerr.lua > $tmp/gc.out 2> $tmp/gc.err; rc=$?
 w() { grep -cxF "activeshell: warning: error in __gc ($1)" $tmp/gc.err; }
 [ $rc = 0 ] && [ "$(cat $tmp/gc.out)" = end ] && [ "$(wc -l < $tmp/gc.err)" = 9 ] && [ "$(w "a table's message")" = 1 ] &&
-  [ "$(w "its tostring")" = 1 ] && [ "$(w "util.error's object")" = 1 ] && [ "$(w "error object is a table value")" = 1 ] &&
+  [ "$(w "util.error's object")" = 1 ] && [ "$(w "error object is a table value")" = 2 ] &&
   [ "$(w 42)" = 1 ] && [ "$(w 'line\nbreak')" = 1 ] && [ "$(w "error object is not a string")" = 1 ] &&
   [ "$(w "during the run")" = 1 ] && [ "$(w "in a coroutine")" = 1 ]
-ok $? "an error object in a finalizer is named (its message, its __tostring, its type), one line each, exit 0 (rc=$rc): $(tr '\n' '|' < $tmp/gc.err)"
+ok $? "an error object in a finalizer is named (its message, its type), one line each, exit 0 (rc=$rc): $(tr '\n' '|' < $tmp/gc.err)"
+# the warning runs no Lua code inside the collector: a __tostring that
+# collects ran the other finalizers inside this one's warning, their
+# lines inside its line (incremental and generational mode)
+for mode in incremental generational; do
+    cat > $tmp/gcnest.lua <<LUA
+warn("@on") collectgarbage("$mode")
+local E = setmetatable({}, { __tostring = function() collectgarbage() collectgarbage("step") return "E" end })
+for i = 1, 300 do setmetatable({}, { __gc = function() error(E) end }) end
+collectgarbage() collectgarbage()
+local t = {} for i = 1, 1000 do t[i] = { i } end
+print(#t)
+LUA
+    $AS $tmp/gcnest.lua > $tmp/gc.out 2> $tmp/gc.err; rc=$?
+    [ $rc = 0 ] && [ "$(cat $tmp/gc.out)" = 1000 ] && [ "$(wc -l < $tmp/gc.err)" = 300 ] &&
+      [ "$(grep -cxF 'activeshell: warning: error in __gc (error object is a table value)' $tmp/gc.err)" = 300 ]
+    ok $? "300 finalizers' errors whose __tostring collects ($mode): 300 warnings of one line each, the script goes on (rc=$rc, $(wc -l < $tmp/gc.err) lines)"
+done
 # a shell made in a finalizer that the program's close runs: Lua gives it
 # no finalizer then, so it was never freed (LeakSanitizer); refused, said
 # as the error of that __gc (a warning, shown after warn("@on"))

@@ -94,10 +94,12 @@ static lua_State *running_thread(lua_State *main_L)
  * util.error's objects and the interrupt are tables). Lua's collector
  * warns before it pops the object, so it is the top of the thread that ran
  * the finalizer (lgc.c, GCTM). Its message field is found by lua_next,
- * which allocates nothing (the collector may be mid-cycle); its
- * __tostring is called protected, the collector stopped meanwhile. NULL
- * when the top is a string (a script's own warn() of those words) or
- * nothing is said. */
+ * which allocates nothing and runs no Lua code: the warning comes from
+ * inside the collector, where Lua runs no code of its own choosing (a
+ * __tostring called here could call collectgarbage(), which would run
+ * other finalizers inside this one and print their warnings inside this
+ * line). NULL when the top is a string (a script's own warn() of those
+ * words). */
 static const char *gc_error_text(lua_State *T, char *buf, size_t n)
 {
     if (!T || lua_status(T) != LUA_OK || lua_gettop(T) < 1 || lua_type(T, -1) == LUA_TSTRING || !lua_checkstack(T, 3))
@@ -116,27 +118,6 @@ static const char *gc_error_text(lua_State *T, char *buf, size_t n)
                 return buf;
             }
             lua_pop(T, 1);
-        }
-    }
-    if (lua_getmetatable(T, -1)) { /* __tostring, looked up raw */
-        int found = 0;
-        lua_pushnil(T);
-        while (!found && lua_next(T, -2)) {
-            found = lua_type(T, -2) == LUA_TSTRING && !strcmp(lua_tostring(T, -2), "__tostring") &&
-                    lua_type(T, -1) == LUA_TFUNCTION;
-            if (found) lua_replace(T, -3); /* the function where the metatable was */
-            lua_pop(T, 1);
-        }
-        if (!found) lua_pop(T, 1);
-        else {
-            int running = lua_gc(T, LUA_GCISRUNNING);
-            if (running) lua_gc(T, LUA_GCSTOP);
-            lua_pushvalue(T, -2);
-            int ok = lua_pcall(T, 1, 1, 0) == LUA_OK && lua_type(T, -1) == LUA_TSTRING;
-            if (ok) snprintf(buf, n, "%s", lua_tostring(T, -1));
-            lua_pop(T, 1);
-            if (running) lua_gc(T, LUA_GCRESTART);
-            if (ok) return buf;
         }
     }
     snprintf(buf, n, "error object is a %s value", lua_typename(T, t));
