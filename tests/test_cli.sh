@@ -1027,6 +1027,24 @@ LUA
       [ "$(grep -cxF 'activeshell: warning: error in __gc (error object is a table value)' $tmp/gc.err)" = 300 ]
     ok $? "300 finalizers' errors whose __tostring collects ($mode): 300 warnings of one line each, the script goes on (rc=$rc, $(wc -l < $tmp/gc.err) lines)"
 done
+# a finalizer's error while a coroutine's to-be-closed variables run
+# (coroutine.close, a wrap's close after its error): the object is on the
+# closed coroutine's stack, which was not in the chain (the caller's top
+# was named: "thread value", the wrap's own error)
+cat > $tmp/gcclose.lua <<'LUA'
+warn("@on")
+local function closing() return setmetatable({}, { __close = function()
+  for i = 1, 3 do setmetatable({}, { __gc = function() error({ message = "in a close" }) end }) end
+  collectgarbage()
+end }) end
+local co = coroutine.create(function() local c <close> = closing() coroutine.yield() end)
+coroutine.resume(co)
+print(coroutine.close(co))
+print(pcall(coroutine.wrap(function() local c <close> = closing() error({ message = "the wrap's error" }) end)))
+LUA
+$AS $tmp/gcclose.lua > $tmp/gc.out 2> $tmp/gc.err; rc=$?
+[ $rc = 0 ] && [ "$(wc -l < $tmp/gc.err)" = 6 ] && [ "$(grep -cxF 'activeshell: warning: error in __gc (in a close)' $tmp/gc.err)" = 6 ]
+ok $? "a finalizer's error while coroutine.close or a wrap's close runs a __close: its own object named, 6 lines (rc=$rc): $(sort -u $tmp/gc.err | tr '\n' '|')"
 # a shell made in a finalizer that the program's close runs: Lua gives it
 # no finalizer then, so it was never freed (LeakSanitizer); refused, said
 # as the error of that __gc (a warning, shown after warn("@on"))

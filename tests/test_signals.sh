@@ -338,15 +338,21 @@ for sig in INT TERM; do
 done
 # Lua code that loops inside a coroutine stops at the second signal, as
 # on the main thread: the hook was set on the main thread only, and such a
-# loop ignored every SIGINT and SIGTERM (kill -9 ended it)
-for how in wrap resume nested; do
+# loop ignored every SIGINT and SIGTERM (kill -9 ended it); also a loop in
+# a __close that coroutine.close runs, or a wrap's close after its error,
+# in the coroutine closed (they ignored both SIGINTs, not in the chain)
+mk="io.open('$tmp/co.mark', 'w'):close() while true do end"
+for how in wrap resume nested close wrap_close; do
     case $how in
+    close) loop="local co = coroutine.create(function() local c <close> = setmetatable({}, {__close = function() $mk end}) coroutine.yield() end) coroutine.resume(co) coroutine.close(co)" ;;
+    wrap_close) loop="coroutine.wrap(function() local c <close> = setmetatable({}, {__close = function() $mk end}) error('x') end)()" ;;
     wrap) loop='coroutine.wrap(function() while true do end end)()' ;;
     resume) loop='local co = coroutine.create(function() while true do end end) while true do coroutine.resume(co) end' ;;
     nested) loop='coroutine.wrap(function() coroutine.wrap(function() while true do end end)() end)()' ;;
     esac
     rm -f $tmp/co.mark
-    $AS -e "io.open('$tmp/co.mark', 'w'):close() $loop" > $tmp/out 2> $tmp/err & pid=$!
+    case $how in close | wrap_close) ;; *) loop="io.open('$tmp/co.mark', 'w'):close() $loop" ;; esac
+    $AS -e "$loop" > $tmp/out 2> $tmp/err & pid=$!
     i=0; while [ ! -e $tmp/co.mark ] && [ $i -lt 200 ]; do sleep 0.05; i=$((i + 1)); done
     kill -INT $pid; sleep 0.2; kill -INT $pid
     i=0; while kill -0 $pid 2>/dev/null && [ $i -lt 100 ]; do sleep 0.05; i=$((i + 1)); done

@@ -1,5 +1,5 @@
-/* coroutine.resume and coroutine.wrap as Lua's own (lcorolib.c, 5.4),
- * but keeping the chain of coroutines being resumed, for the signal
+/* coroutine.resume, coroutine.wrap and coroutine.close as Lua's own
+ * (lcorolib.c, 5.4), but keeping the chain of coroutines being resumed, for the signal
  * handler (signals.c): a Lua hook belongs to one thread, so the one it set
  * on the main thread never fired in a coroutine, and a runaway loop there
  * (coroutine.wrap(function() while true do end end)()) ignored every
@@ -11,6 +11,20 @@
 
 lua_State *volatile as_running[AS_RUNNING_MAX];
 volatile sig_atomic_t as_nrunning = 0;
+
+/* Runs f(co) with co the innermost of the chain: a coroutine's
+ * to-be-closed variables run in co when it is closed (lua_resetthread),
+ * where the signal handler's hook must fire and a finalizer's error is on
+ * co's stack (messages.c) */
+static int in_chain(lua_State *co, int (*f)(lua_State *))
+{
+    int depth = as_nrunning;
+    if (depth < AS_RUNNING_MAX) as_running[depth] = co;
+    as_nrunning = depth + 1; /* (after the slot is written: the handler reads up to the count) */
+    int status = f(co);
+    as_nrunning = depth;
+    return status;
+}
 
 /* Resumes co with narg arguments from L: the number of results moved to
  * L, or -1 with the error on L (lcorolib.c's auxresume). */
@@ -67,7 +81,7 @@ static int auxwrap(lua_State *L)
     if (r < 0) {
         int stat = lua_status(co);
         if (stat != LUA_OK && stat != LUA_YIELD) { /* an error in the coroutine: its to-be-closed variables closed */
-            stat = lua_resetthread(co);
+            stat = in_chain(co, lua_resetthread);
             lua_xmove(co, L, 1);
         }
         if (stat != LUA_ERRMEM && lua_type(L, -1) == LUA_TSTRING) {
@@ -78,6 +92,25 @@ static int auxwrap(lua_State *L)
         return lua_error(L);
     }
     return r;
+}
+
+/* coroutine.close as Lua's (lcorolib.c, luaB_close), the coroutine in
+ * the chain while its to-be-closed variables run: a loop in one of their
+ * __close ignored every signal (the hook went to the caller) */
+static int l_close(lua_State *L)
+{
+    lua_State *co = getco(L, 1);
+    int status = lua_status(co);
+    lua_Debug ar;
+    if (co == L || (status == LUA_OK && lua_getstack(co, 0, &ar))) /* running, or normal (it resumed another) */
+        return luaL_error(L, "cannot close a %s coroutine", co == L ? "running" : "normal");
+    if (in_chain(co, lua_resetthread) == LUA_OK) {
+        lua_pushboolean(L, 1);
+        return 1;
+    }
+    lua_pushboolean(L, 0);
+    lua_xmove(co, L, 1); /* the error */
+    return 2;
 }
 
 static int l_wrap(lua_State *L)
@@ -98,6 +131,8 @@ void as_track_coroutines(lua_State *L)
         lua_setfield(L, -2, "resume");
         lua_pushcfunction(L, l_wrap);
         lua_setfield(L, -2, "wrap");
+        lua_pushcfunction(L, l_close);
+        lua_setfield(L, -2, "close");
     }
     lua_pop(L, 1);
 }
