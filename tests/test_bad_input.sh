@@ -219,4 +219,14 @@ long_case usage_lua 2 "activeshell: $long/usage_lua.lua:1: bad x" 'shell.util.mi
 long_case syntax 1 "activeshell: $long/syntax.lua:1: unexpected symbol" 'local x = = 1\n'
 printf 'local M = {}\nfunction M.f() error("in the module") end\nreturn M\n' > $long/mod.lua
 long_case module 1 "activeshell: $long/mod.lua:2: in the module" "dofile('$long/mod.lua').f()\n"
+# a wrong value quoted by a C usage error stays a bounded line: a 1 MB
+# string (or a table faking a __name of 1 MB) was quoted whole
+big='string.rep("x", 1000000)'
+for call in "s.integrator = $big" "shell.globe{ntheta = 4, nphi = 6, integrator = $big}" "s.pole = $big" \
+    "s.symmetry = $big" "shell.globe{ntheta = 4, nphi = 6, symmetry = $big}" "s:set_budget($big)" "s:step($big)" \
+    "s:step(setmetatable({}, {__name = $big}))" "require('activeshell.core').kill(setmetatable({}, {__name = $big}))"; do
+    $AS -e "s = shell.globe{ntheta = 4, nphi = 6} $call" > $tmp/big.out 2>&1; rc=$?
+    [ $rc = 2 ] && [ "$(wc -l < $tmp/big.out)" = 1 ] && [ "$(wc -c < $tmp/big.out)" -lt 300 ] && grep -q 'xxx\.\.\.' $tmp/big.out
+    ok $? "a 1 MB wrong value is quoted cut, one line under 300 bytes, exit 2: $call (rc=$rc, $(wc -c < $tmp/big.out) bytes)"
+done
 echo "1..$n"

@@ -79,6 +79,21 @@ int as_lua_arg_error(lua_State *L, int i, const char *what, const char *problem)
     return as_lua_usagef(L, "%s%sargument #%d (%s) %s", name ? name : "", name ? ": " : "", i, what, problem);
 }
 
+/* Pushes the string at i as a message quotes it: its first 40 bytes and
+ * "..." when longer, so that a message stays one line of bounded length
+ * (a 1 MB wrong value was quoted whole) */
+#define QUOTED_MAX 40
+static const char *push_cut(lua_State *L, int i)
+{
+    size_t n;
+    const char *v = lua_tolstring(L, i, &n);
+    if (n <= QUOTED_MAX) return lua_pushlstring(L, v, n);
+    lua_pushlstring(L, v, QUOTED_MAX);
+    lua_pushliteral(L, "...");
+    lua_concat(L, 2);
+    return lua_tostring(L, -1);
+}
+
 /* Pushes what the value at i is, for a message, as util.describe says
  * it: "no value", a scalar's type and value (a string's first 40 bytes),
  * a userdata's kind (its metatable's __name). */
@@ -88,9 +103,9 @@ const char *as_lua_push_got(lua_State *L, int i)
     int t = lua_type(L, i);
     if (t == LUA_TNONE) return lua_pushliteral(L, "no value");
     if (t == LUA_TSTRING) {
-        size_t n;
-        const char *v = lua_tolstring(L, i, &n);
-        return lua_pushfstring(L, "string \"%s%s\"", lua_pushlstring(L, v, n > 40 ? 40 : n), n > 40 ? "..." : "");
+        lua_pushfstring(L, "string \"%s\"", push_cut(L, i));
+        lua_remove(L, -2);
+        return lua_tostring(L, -1);
     }
     if (t == LUA_TNUMBER || t == LUA_TBOOLEAN) {
         const char *v = luaL_tolstring(L, i, NULL);
@@ -98,17 +113,23 @@ const char *as_lua_push_got(lua_State *L, int i)
         lua_remove(L, -2);
         return lua_tostring(L, -1);
     }
-    if (luaL_getmetafield(L, i, "__name") == LUA_TSTRING) return lua_tostring(L, -1);
+    if (luaL_getmetafield(L, i, "__name") == LUA_TSTRING) { /* (a table can fake one of any length) */
+        push_cut(L, -1);
+        lua_remove(L, -2);
+        return lua_tostring(L, -1);
+    }
     return lua_pushstring(L, luaL_typename(L, i));
 }
 
 /* Pushes the value at i as a message quotes a wrong value: a string or a
- * number as its text (as luaL_tolstring wrote them), anything else by
+ * number as its text (as luaL_tolstring wrote them; a string cut at 40
+ * bytes), anything else by
  * what it is (as_lua_push_got), never by its address ("table: 0x55d0"). */
 const char *as_lua_push_shown(lua_State *L, int i)
 {
     int t = lua_type(L, i);
-    if (t == LUA_TSTRING || t == LUA_TNUMBER) return luaL_tolstring(L, i, NULL);
+    if (t == LUA_TSTRING) return push_cut(L, i);
+    if (t == LUA_TNUMBER) return luaL_tolstring(L, i, NULL);
     return as_lua_push_got(L, i);
 }
 

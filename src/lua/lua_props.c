@@ -99,7 +99,7 @@ static int set_integrator(lua_State *L)
                            as_lua_push_got(L, 3));
     int i = as_integrator_from_name(lua_tostring(L, 3));
     if (lua_type(L, 3) != LUA_TSTRING || i < 0)
-        as_lua_field_error(L, "unknown integrator '%s' (exp, verlet, euler, gjf, rk4, bs32, dopri5)", lua_tostring(L, 3));
+        as_lua_field_error(L, "unknown integrator '%s' (exp, verlet, euler, gjf, rk4, bs32, dopri5)", as_lua_push_shown(L, 3));
     if (as_set_integrator(S(L), i)) as_lua_field_error(L, "%s", as_error(S(L)));
     return 0;
 }

@@ -162,7 +162,7 @@ static int l_globe(lua_State *L)
         if (!(dy->zeta >= 0) || !isfinite(dy->zeta)) return as_lua_usagef(L, "zeta must be finite and >= 0");
         if (lua_getfield(L, 1, "integrator") != LUA_TNIL) {
             int i = as_integrator_from_name(as_lua_field_string(L, "integrator"));
-            if (i < 0) return as_lua_usagef(L, "globe: unknown integrator '%s'", lua_tostring(L, -1));
+            if (i < 0) return as_lua_usagef(L, "globe: unknown integrator '%s'", as_lua_push_shown(L, -1));
             dy->integrator = i;
         }
         lua_pop(L, 1);
