@@ -12,17 +12,26 @@
 lua_State *volatile as_running[AS_RUNNING_MAX];
 volatile sig_atomic_t as_nrunning = 0;
 
-/* Runs f(co) with co the innermost of the chain: a coroutine's
- * to-be-closed variables run in co when it is closed (lua_resetthread),
- * where the signal handler's hook must fire and a finalizer's error is on
- * co's stack (messages.c) */
-static int in_chain(lua_State *co, int (*f)(lua_State *))
+/* co becomes the innermost of the chain; returns the depth that
+ * chain_leave restores */
+static int chain_enter(lua_State *co)
 {
     int depth = as_nrunning;
     if (depth < AS_RUNNING_MAX) as_running[depth] = co;
     as_nrunning = depth + 1; /* (after the slot is written: the handler reads up to the count) */
-    int status = f(co);
-    as_nrunning = depth;
+    return depth;
+}
+
+static void chain_leave(int depth) { as_nrunning = depth; }
+
+/* Closes co (lua_resetthread) with co the innermost of the chain: its
+ * to-be-closed variables run in co, where the signal handler's hook must
+ * fire and a finalizer's error is on co's stack (messages.c) */
+static int close_in_chain(lua_State *co)
+{
+    int depth = chain_enter(co);
+    int status = lua_resetthread(co);
+    chain_leave(depth);
     return status;
 }
 
@@ -35,11 +44,9 @@ static int auxresume(lua_State *L, lua_State *co, int narg)
         return -1;
     }
     lua_xmove(L, co, narg);
-    int nres, depth = as_nrunning;
-    if (depth < AS_RUNNING_MAX) as_running[depth] = co;
-    as_nrunning = depth + 1; /* (after the slot is written: the handler reads up to the count) */
+    int nres, depth = chain_enter(co);
     int status = lua_resume(co, L, narg, &nres);
-    as_nrunning = depth;
+    chain_leave(depth);
     if (status == LUA_OK || status == LUA_YIELD) {
         if (!lua_checkstack(L, nres + 1)) {
             lua_pop(co, nres);
@@ -81,7 +88,7 @@ static int auxwrap(lua_State *L)
     if (r < 0) {
         int stat = lua_status(co);
         if (stat != LUA_OK && stat != LUA_YIELD) { /* an error in the coroutine: its to-be-closed variables closed */
-            stat = in_chain(co, lua_resetthread);
+            stat = close_in_chain(co);
             lua_xmove(co, L, 1);
         }
         if (stat != LUA_ERRMEM && lua_type(L, -1) == LUA_TSTRING) {
@@ -104,7 +111,7 @@ static int l_close(lua_State *L)
     lua_Debug ar;
     if (co == L || (status == LUA_OK && lua_getstack(co, 0, &ar))) /* running, or normal (it resumed another) */
         return luaL_error(L, "cannot close a %s coroutine", co == L ? "running" : "normal");
-    if (in_chain(co, lua_resetthread) == LUA_OK) {
+    if (close_in_chain(co) == LUA_OK) {
         lua_pushboolean(L, 1);
         return 1;
     }

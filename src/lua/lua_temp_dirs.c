@@ -129,14 +129,21 @@ static int owner_record(char *rec, size_t n)
                     start_time((long)getpid()), p.boot, p.host, p.ns);
 }
 
-/* The folders this process made, for the exit: each is removed then only
- * while it holds this process's record (not kept, not removed already and
- * made again by another, and not a forked child's parent's). */
-typedef struct made_dir {
-    struct made_dir *next;
+/* The folders and owned files this process made, for the exit: a folder
+ * is removed then only while it holds this process's record (not kept,
+ * not removed already and made again by another, and not a forked
+ * child's parent's); a file only while it is the same file (a name
+ * removed and made again is another's) and this is the process that made
+ * it (not a forked child). */
+typedef struct made_entry {
+    struct made_entry *next;
+    int is_file;
+    dev_t dev; /* (a file's) */
+    ino_t ino;
+    pid_t pid;
     char path[];
-} made_dir;
-static made_dir *made;
+} made_entry;
+static made_entry *made;
 
 static int remove_one(const char *path, const struct stat *st, int flag, struct FTW *ftw)
 {
@@ -148,54 +155,32 @@ static int remove_one(const char *path, const struct stat *st, int flag, struct 
 static void remove_at_exit(void)
 {
     char mine[512], rec[512], path[4096 + sizeof OWNER];
+    struct stat st;
     owner_record(mine, sizeof mine);
-    for (made_dir *m = made; m; m = m->next) {
+    for (made_entry *m = made; m; m = m->next) {
+        if (m->is_file) {
+            if (m->pid == getpid() && lstat(m->path, &st) == 0 && st.st_dev == m->dev && st.st_ino == m->ino)
+                unlink(m->path);
+            continue;
+        }
         snprintf(path, sizeof path, "%s/" OWNER, m->path);
         if (read_small(path, rec, sizeof rec) && !strcmp(rec, mine)) nftw(m->path, remove_one, 16, FTW_DEPTH | FTW_PHYS);
     }
 }
 
-/* The owned files this process made, for the exit: each is removed then
- * only while it is the same file (a name removed and made again is
- * another's) and this is the process that made it (not a forked child). */
-typedef struct made_file {
-    struct made_file *next;
-    dev_t dev;
-    ino_t ino;
-    pid_t pid;
-    char path[];
-} made_file;
-static made_file *made_files;
-
-static void remove_files_at_exit(void)
-{
-    struct stat st;
-    for (made_file *m = made_files; m; m = m->next)
-        if (m->pid == getpid() && lstat(m->path, &st) == 0 && st.st_dev == m->dev && st.st_ino == m->ino)
-            unlink(m->path);
-}
-
-static void remember_file(const char *path)
+/* (an entry that cannot be made leaves the folder or file to its <close>
+ * or __gc alone, as before) */
+static void remember(const char *path, int is_file)
 {
     static int registered;
     struct stat st;
-    if (lstat(path, &st) != 0) return;
-    if (!registered) registered = atexit(remove_files_at_exit) == 0;
-    made_file *m = malloc(sizeof *m + strlen(path) + 1);
-    if (!m) return; /* (then only its <close> or __gc removes it) */
-    strcpy(m->path, path);
-    m->dev = st.st_dev, m->ino = st.st_ino, m->pid = getpid();
-    m->next = made_files;
-    made_files = m;
-}
-
-static void remember(const char *path)
-{
-    static int registered;
+    if (is_file && lstat(path, &st) != 0) return;
     if (!registered) registered = atexit(remove_at_exit) == 0;
-    made_dir *m = malloc(sizeof *m + strlen(path) + 1);
-    if (!m) return; /* (then only its <close> or __gc removes it, as before) */
+    made_entry *m = malloc(sizeof *m + strlen(path) + 1);
+    if (!m) return;
     strcpy(m->path, path);
+    m->is_file = is_file, m->pid = getpid();
+    if (is_file) m->dev = st.st_dev, m->ino = st.st_ino;
     m->next = made;
     made = m;
 }
@@ -233,7 +218,7 @@ static int l_temp_dir(lua_State *L)
         close(fd);
     }
     lua_pop(L, 1);
-    remember(buf);
+    remember(buf, 0);
     lua_pushstring(L, buf);
     if (owned) {
         lua_replace(L, -2); /* (the buffer) */
@@ -251,7 +236,7 @@ static int l_temp_file(lua_State *L)
     int e = as_lua_push_temp_file(L, "activeshell-", suffix);
     if (e) return luaL_error(L, "cannot make a temporary file in '%s': %s", as_lua_temp_base(), strerror(e));
     if (owned) {
-        remember_file(lua_tostring(L, -1)); /* (an os.exit runs no __gc: the file stayed) */
+        remember(lua_tostring(L, -1), 1); /* (an os.exit runs no __gc: the file stayed) */
         set_owned(L);
     }
     return 1;
@@ -260,9 +245,9 @@ static int l_temp_file(lua_State *L)
 static int l_temp_file_forget(lua_State *L)
 {
     const char *path = as_lua_check_path(L, 1, "temp_file_forget");
-    for (made_file **m = &made_files; *m; m = &(*m)->next)
-        if (!strcmp((*m)->path, path)) { /* (freed: a program that makes thousands keeps no list of them) */
-            made_file *gone = *m;
+    for (made_entry **m = &made; *m; m = &(*m)->next)
+        if ((*m)->is_file && !strcmp((*m)->path, path)) { /* (freed: a program that makes thousands keeps no list of them) */
+            made_entry *gone = *m;
             *m = gone->next;
             free(gone);
             break;
