@@ -13,7 +13,6 @@
 
 #include <editline/readline.h>
 #include <errno.h>
-#include <limits.h>
 #include <sys/select.h>
 #include <sys/stat.h>
 #include <lauxlib.h>
@@ -219,13 +218,16 @@ static int key_order(const void *a, const void *b)
 
 #define TABLE_SHOWN 60 /* entries listed; the rest are counted */
 
-/* Pushes the listing of the table at idx: the array part in order, then
+/* Pushes the listing of the table at 1: the array part in order, then
  * the other keys sorted; on one line when it fits in 80 columns, else one
- * entry a line. Runs under lua_pcall (table_listing). */
+ * entry a line. Arg 2, when given, is the length of the list the table
+ * begins (a view's, of which it holds the first TABLE_SHOWN). Runs under
+ * lua_pcall (table_listing). */
 static int l_table_listing(lua_State *L)
 {
     as_lua_arg_type(L, 1, "the table", LUA_TTABLE);
-    lua_Integer n = (lua_Integer)lua_rawlen(L, 1);
+    lua_Integer n = lua_isinteger(L, 2) ? lua_tointeger(L, 2) : (lua_Integer)lua_rawlen(L, 1);
+    lua_settop(L, 1);
     luaL_Buffer parts;
     int count = 0, more = 0;
     lua_newtable(L); /* 2: entries (strings) */
@@ -316,14 +318,15 @@ static int l_table_listing(lua_State *L)
 static int l_view_listing(lua_State *L)
 {
     luaL_checkudata(L, 1, "activeshell.view");
-    lua_Integer n = luaL_len(L, 1);
+    lua_Integer n = luaL_len(L, 1), shown = n < TABLE_SHOWN ? n : TABLE_SHOWN;
     lua_pushcfunction(L, l_table_listing);
-    lua_createtable(L, n > 0 && n < INT_MAX ? (int)n : 0, 0);
-    for (lua_Integer i = 1; i <= n; i++) {
+    lua_createtable(L, shown > 0 ? (int)shown : 0, 0); /* (only what is shown: s.x of a large shell was copied whole) */
+    for (lua_Integer i = 1; i <= shown; i++) {
         lua_geti(L, 1, i);
         lua_rawseti(L, -2, i);
     }
-    lua_call(L, 1, 1); /* 2: the listing */
+    lua_pushinteger(L, n);
+    lua_call(L, 2, 1); /* 2: the listing */
     luaL_tolstring(L, 1, NULL); /* 3: view(K, 812) */
     lua_pushfstring(L, "%s %s", lua_tostring(L, 3), lua_tostring(L, 2));
     return 1;
