@@ -36,6 +36,18 @@ end
 -- names, so that pandas.read_csv(path, comment="#") gives df.t, df.A.
 -- A row equal to the one before is not written again (a run's final row
 -- that the sampling hook already wrote).
+-- A column {name, meaning [, unit]}: its meaning and unit checked, and
+-- its entry in the first "# " line ("name: meaning [unit]"), as O.csv and
+-- O.write_rows write it.
+local function check_column_doc(fname, i, c)
+  util.check(fname, ("column %d's meaning"):format(i), c[2], "string?")
+  util.check(fname, ("column %d's unit"):format(i), c[3], "string?")
+end
+local function column_doc(c)
+  local d = c[2] and c[2] ~= "" and (c[1] .. ": " .. c[2]) or c[1]
+  return c[3] and (d .. " [" .. c[3] .. "]") or d
+end
+
 function O.csv(path, columns, opts)
   util.check("output.csv", "columns", columns, "list")
   for i, c in ipairs(columns) do
@@ -45,8 +57,7 @@ function O.csv(path, columns, opts)
       util.misuse("output.csv: column %d's name must be a word, for the header (got %s)", i,
         util.describe(c[1]))
     end
-    util.check("output.csv", ("column %d's meaning"):format(i), c[2], "string?")
-    util.check("output.csv", ("column %d's unit"):format(i), c[3], "string?")
+    check_column_doc("output.csv", i, c)
   end
   opts = util.strict_options("output.csv", opts, { note = "string", keep = "table" })
   for i, text in ipairs { opts.note or "", table.unpack(columns) } do
@@ -68,8 +79,7 @@ function O.csv(path, columns, opts)
   if note then doc[1] = note end
   for i, c in ipairs(columns) do
     names[i] = c[1]
-    local d = c[2] and c[2] ~= "" and (c[1] .. ": " .. c[2]) or c[1]
-    doc[#doc + 1] = c[3] and (d .. " [" .. c[3] .. "]") or d
+    doc[#doc + 1] = column_doc(c)
   end
   local header = { "# " .. table.concat(doc, "; "), table.concat(names, ",") }
   -- every byte written is counted and hashed (FNV-1a, as the checkpoint's
@@ -252,11 +262,9 @@ function O.write_rows(path, rows, columns)
     local names = {}
     for i, c in ipairs(columns) do
       if type(c) == "table" and type(c[1]) == "string" then
-        util.check("output.write_rows", ("column %d's meaning"):format(i), c[2], "string?")
-        util.check("output.write_rows", ("column %d's unit"):format(i), c[3], "string?")
-        local d = c[2] and c[2] ~= "" and (c[1] .. ": " .. c[2]) or c[1]
+        check_column_doc("output.write_rows", i, c)
         doc = doc or {}
-        doc[#doc + 1] = (c[3] and (d .. " [" .. c[3] .. "]") or d):gsub("[\r\n]", " ")
+        doc[#doc + 1] = column_doc(c):gsub("[\r\n]", " ")
         names[i] = c[1]
       elseif type(c) == "string" then
         names[i] = c
