@@ -157,9 +157,9 @@ static int set_tol(lua_State *L, int rel)
     as_numerics_def d = as_get_numerics(s);
     int ok;
     double v = lua_tonumberx(L, 3, &ok);
-    if (!ok) return as_lua_field_error(L, "%s must be a number (got %s)", rel ? "rtol" : "atol", luaL_typename(L, 3));
+    if (!ok) return as_lua_usagef(L, "%s must be a number (got %s)", rel ? "rtol" : "atol", luaL_typename(L, 3));
     *(rel ? &d.rtol : &d.atol) = v;
-    if (as_set_numerics(s, &d)) return as_lua_field_error(L, "%s", s->err);
+    if (as_set_numerics(s, &d)) return as_lua_usagef(L, "%s", s->err);
     return 0;
 }
 static int set_rtol(lua_State *L) { return set_tol(L, 1); }

@@ -23,28 +23,28 @@ static double number_arg(lua_State *L, const char *k)
 {
     int ok;
     double v = lua_tonumberx(L, 3, &ok);
-    if (!ok) as_lua_field_error(L, "%s must be a number (got %s)", k, luaL_typename(L, 3));
-    if (!isfinite(v)) as_lua_field_error(L, "%s must be finite (got %s)", k, lua_tostring(L, 3));
+    if (!ok) as_lua_usagef(L, "%s must be a number (got %s)", k, luaL_typename(L, 3));
+    if (!isfinite(v)) as_lua_usagef(L, "%s must be finite (got %s)", k, lua_tostring(L, 3));
     return v;
 }
 
 static double positive_arg(lua_State *L, const char *k)
 {
     double v = number_arg(L, k);
-    if (!(v >= DBL_MIN)) as_lua_field_error(L, "%s must be a positive finite number (got %s)", k, lua_tostring(L, 3));
+    if (!(v >= DBL_MIN)) as_lua_usagef(L, "%s must be a positive finite number (got %s)", k, lua_tostring(L, 3));
     return v;
 }
 
 static double nonnegative_arg(lua_State *L, const char *k)
 {
     double v = number_arg(L, k);
-    if (!(v >= 0)) as_lua_field_error(L, "%s must be >= 0 (got %s)", k, lua_tostring(L, 3));
+    if (!(v >= 0)) as_lua_usagef(L, "%s must be >= 0 (got %s)", k, lua_tostring(L, 3));
     return v;
 }
 
 static int boolean_arg(lua_State *L, const char *k)
 {
-    if (!lua_isboolean(L, 3)) as_lua_field_error(L, "%s must be true or false (got %s)", k, luaL_typename(L, 3));
+    if (!lua_isboolean(L, 3)) as_lua_usagef(L, "%s must be true or false (got %s)", k, luaL_typename(L, 3));
     return lua_toboolean(L, 3);
 }
 
@@ -95,12 +95,12 @@ static int set_settle(lua_State *L) { S(L)->steady.settle = nonnegative_arg(L, "
 static int set_integrator(lua_State *L)
 {
     if (lua_type(L, 3) != LUA_TSTRING && lua_type(L, 3) != LUA_TNUMBER)
-        as_lua_field_error(L, "integrator must be a name, one of exp, verlet, euler, gjf, rk4, bs32, dopri5 (got %s)",
+        as_lua_usagef(L, "integrator must be a name, one of exp, verlet, euler, gjf, rk4, bs32, dopri5 (got %s)",
                            as_lua_push_got(L, 3));
     int i = as_integrator_from_name(lua_tostring(L, 3));
     if (lua_type(L, 3) != LUA_TSTRING || i < 0)
-        as_lua_field_error(L, "unknown integrator '%s' (exp, verlet, euler, gjf, rk4, bs32, dopri5)", as_lua_push_shown(L, 3));
-    if (as_set_integrator(S(L), i)) as_lua_field_error(L, "%s", as_error(S(L)));
+        as_lua_usagef(L, "unknown integrator '%s' (exp, verlet, euler, gjf, rk4, bs32, dopri5)", as_lua_push_shown(L, 3));
+    if (as_set_integrator(S(L), i)) as_lua_usagef(L, "%s", as_error(S(L)));
     return 0;
 }
 
@@ -151,7 +151,7 @@ static int set_pole(lua_State *L) /* pole.c: how the meridians turn through a po
 {
     as_shell *s = S(L);
     int pole = lua_type(L, 3) == LUA_TSTRING ? as_pole_from_name(lua_tostring(L, 3)) : -1;
-    if (pole < 0) as_lua_field_error(L, "pole must be \"circle\" or \"ring\" (got %s)", as_lua_push_shown(L, 3));
+    if (pole < 0) as_lua_usagef(L, "pole must be \"circle\" or \"ring\" (got %s)", as_lua_push_shown(L, 3));
     if (pole != s->dyn.pole) s->k_version++; /* invalidates cached curvature */
     s->dyn.pole = pole;
     return 0;
@@ -164,8 +164,8 @@ static int set_symmetry(lua_State *L)
 {
     as_shell *s = S(L);
     int sym = lua_type(L, 3) == LUA_TSTRING ? as_symmetry_from_name(lua_tostring(L, 3)) : -1;
-    if (sym < 0) as_lua_field_error(L, "symmetry must be \"none\" or \"axial\" (got %s)", as_lua_push_shown(L, 3));
-    if (as_set_symmetry(s, sym)) as_lua_field_error(L, "%s", as_error(s));
+    if (sym < 0) as_lua_usagef(L, "symmetry must be \"none\" or \"axial\" (got %s)", as_lua_push_shown(L, 3));
+    if (as_set_symmetry(s, sym)) as_lua_usagef(L, "%s", as_error(s));
     return 0;
 }
 

@@ -879,25 +879,12 @@ int as_lua_io_error(lua_State *L, const char *fmt, ...)
     return lua_error(L);
 }
 
-/* An error about a field write, located at the script's line (the Lua
- * code whose assignment called __newindex): a usage error, one line and
- * exit 2, as the read of a misspelt field is (it was a plain error: a
- * traceback and exit 1). */
-int as_lua_field_error(lua_State *L, const char *fmt, ...)
-{
-    va_list ap;
-    va_start(ap, fmt);
-    const char *msg = lua_pushvfstring(L, fmt, ap);
-    va_end(ap);
-    return as_lua_usage_error(L, msg);
-}
-
 /* s.name = v: the property's setter (upvalue 1: the setters). */
 static int l_newindex(lua_State *L)
 {
     lshell *ls = check_shell(L, 1);
     const char *k = lua_tostring(L, 2);
-    if (lua_type(L, 2) != LUA_TSTRING) return as_lua_field_error(L, "shell fields are named by strings");
+    if (lua_type(L, 2) != LUA_TSTRING) return as_lua_usagef(L, "shell fields are named by strings");
     lua_pushvalue(L, 2);
     if (lua_rawget(L, lua_upvalueindex(1)) != LUA_TFUNCTION) {
         lua_pushvalue(L, 2);
@@ -907,10 +894,10 @@ static int l_newindex(lua_State *L)
         static const char *const views[] = {"K", "l0", "K0", "x", "v", NULL};
         for (int i = 0; readable && views[i]; i++)
             if (!strcmp(k, views[i]))
-                return as_lua_field_error(L,
+                return as_lua_usagef(L,
                     "shell has no writable field '%s' (it is a view of the %s: write its elements, s.%s[i] = value)", k,
                     i < 3 ? "springs" : "vertices", k);
-        if (readable) return as_lua_field_error(L, "shell has no writable field '%s' (it is read-only)", k);
+        if (readable) return as_lua_usagef(L, "shell has no writable field '%s' (it is read-only)", k);
         /* a slip of the keyboard names the field meant, as an option's does
          * (the names are the setters' keys, kept alive by their table) */
         const char *known[65];
@@ -923,13 +910,13 @@ static int l_newindex(lua_State *L)
         if (n == 64) lua_pop(L, 1);
         known[n] = NULL;
         const char *near = as_lua_nearest_name(k, known);
-        if (near) return as_lua_field_error(L, "shell has no writable field '%s' (did you mean '%s'?)", k, near);
-        return as_lua_field_error(L, "shell has no writable field '%s'", k);
+        if (near) return as_lua_usagef(L, "shell has no writable field '%s' (did you mean '%s'?)", k, near);
+        return as_lua_usagef(L, "shell has no writable field '%s'", k);
     }
     lua_CFunction set = lua_tocfunction(L, -1);
-    if (!set) return as_lua_field_error(L, "shell field '%s': its setter is not a C function", k);
+    if (!set) return as_lua_usagef(L, "shell field '%s': its setter is not a C function", k);
     lua_settop(L, 3);
-    if (ls->s->in_step) return as_lua_field_error(L, "cannot change '%s' during a step", k);
+    if (ls->s->in_step) return as_lua_usagef(L, "cannot change '%s' during a step", k);
     return set(L);
 }
 

@@ -102,8 +102,6 @@ const char *as_lua_temp_base(void);
 int as_lua_push_temp_file(lua_State *L, const char *stem, const char *suffix);
 /* A file name argument: a string, not empty, without a NUL (lua_files.c). */
 const char *as_lua_check_path(lua_State *L, int i, const char *what);
-/* Raises an error about a field write, located at the script's line. */
-int as_lua_field_error(lua_State *L, const char *fmt, ...);
 /* Shared value checks: a turn angle name (1 exact, 0 chord); threads. */
 int as_lua_check_angle(lua_State *L, int idx);
 void as_lua_set_threads(lua_State *L, struct as_shell *s, int idx);
