@@ -35,6 +35,8 @@ P.arg_spec = {
   symmetry = { "none", "axial: step one meridian and the poles (C_nphi-symmetric states, about 1/nphi of the cost); none: the whole network",
     choices = { "none", "axial" } },
   stability = { false, "linear stability of the end state (K frozen): max_rate=, mode=, marginal= on the result line" },
+  window = { 0.0, "chattering: stop as status=stationary once springs still switch but the means of A and D/2R over three windows of this length agree to wtol (0: never; the paper's absorbing state only)" },
+  wtol = { 1e-4, "with window=: relative change of the window means accepted as stationary" },
 }
 
 -- P.spec([extra]) -> a copy of P.arg_spec with the entries of extra added
@@ -216,6 +218,7 @@ function P.check(a)
     end
   end
   if a.settle < 0 then bad(("settle must be >= 0 (got %g)"):format(a.settle)) end
+  if a.window < 0 then bad(("window must be >= 0 (got %g; 0: no stationary stop)"):format(a.window)) end
   if a.t_on < 0 then bad(("t_on must be >= 0 (got %g)"):format(a.t_on)) end
   local ea = a.exact_angle or ""
   local given = util.args_given[a] or {}
@@ -248,6 +251,7 @@ function P.check(a)
   if (a.resume or "") == "" then check_phases(a) end
   positive("every")
   positive("vtol")
+  positive("wtol")
   if a.p < 0 then bad(("p must be >= 0 (got %g)"):format(a.p)) end
   if a.p0 < 0 then bad(("p0 must be >= 0 (got %g)"):format(a.p0)) end
   -- the critical curvature: a curvature is never negative, so a rule of
@@ -581,6 +585,8 @@ function P.run(name, rule, a, setup)
   local had_callbacks -- a resumed run's: the callbacks its file's run had
   local own = {} -- the ids of paper.run's own hooks (callbacks_of)
   local save_failed -- a checkpoint save's error (periodic or the last), raised after the result line
+  local file_states -- a resumed run's: the states its file's objects saved
+  local stationary -- window=: the stop of a chattering run (stop.stationary)
   -- out= of the same name as the first part's: its rows up to the state
   -- resume= starts from are kept (they were replaced by the continuation's);
   -- a file of this series without that state's row is another run's (a
@@ -629,6 +635,7 @@ function P.run(name, rule, a, setup)
       s, reason, st = prepare(a, false, preparing)
     else
       s, states = got, st_or
+      file_states = states
       local paper_state = type(states.paper) == "table" and states.paper or {}
       had_callbacks = type(paper_state.callbacks) == "table" and paper_state.callbacks or nil
       resumed_args(s, states.run, name, a, paper_state.args)
@@ -638,6 +645,8 @@ function P.run(name, rule, a, setup)
       -- (as one a stop criterion ended: it would stop again at its next check)
       if paper_state.status == "steady" and same(paper_state.vtol, a.vtol) and same(paper_state.settle, a.settle) then
         ended_steady = { status = "steady" }
+      elseif paper_state.status == "stationary" then -- (window= and wtol= are the file's: run arguments)
+        ended_steady = { status = "stationary" }
       elseif paper_state.status == "stopped" and type(paper_state.stopped_by) == "string" then
         ended_steady = { status = "stopped", stopped_by = paper_state.stopped_by }
       end
@@ -738,7 +747,15 @@ function P.run(name, rule, a, setup)
     -- no out=, so a .tmp there is another run's)
     local out_mark = false
     local function sync_rows() if rec then out_mark = rec:sync() end end
-    local objects = { rule, run = { state = function()
+    -- window=: a chattering run stopped once its shape is stationary; its
+    -- windows are saved with the checkpoint, so resume= goes on with them
+    if a.window > 0 then
+      stationary = require("activeshell.stop").stationary { window = a.window, wtol = a.wtol }
+      own[stationary:install(s, resumed and resumed_t0(s, stationary.period, run.t_on) or nil)] = true
+      local saved = file_states and file_states.stationary
+      if type(saved) == "table" then stationary:restore(saved) end
+    end
+    local objects = { rule, stationary = stationary, run = { state = function()
       local saved = {}
       for k, v in pairs(run) do if k ~= "resumed" then saved[k] = v end end
       return saved
@@ -785,6 +802,7 @@ function P.run(name, rule, a, setup)
     while not ended_steady do
       local hold, again = protocol.last_event(s), false
       local held = hold and hold > s.t
+      if held and stationary then stationary:after(hold) end -- (no window before p's last change counts)
       if held then reason, st = s:run { tmax = math.min(hold, a.tmax), steady = false } end
       if not held or (reason == "tmax" and s.t < a.tmax) then
         reason, st = s:run { tmax = a.tmax, steady = true, vtol = a.vtol, settle = a.settle }
@@ -796,6 +814,9 @@ function P.run(name, rule, a, setup)
     if failed then
       if rec then rec:abort() end
       error(failed, 0)
+    end
+    if reason == "stopped" and stationary and stationary.result and st and st.stopped_by == stationary.name then
+      reason = "stationary"
     end
     -- the state where the run stopped (steady, tmax, or a signal): it can be
     -- continued with shell.checkpoint.load(path, {rule})
@@ -825,6 +846,12 @@ function P.run(name, rule, a, setup)
     rec:close()
   end
   local o = s:observe()
+  -- a stationary run's shape flickers with its switching springs: A, D/2R
+  -- and the excited fractions are its last window's means (the state's
+  -- own values are A_last and AR_last; hash is the state's)
+  local still = reason == "stationary" and stationary and stationary.result or {}
+  local A_last, AR_last = still.A and o.A, still.A and o.AR
+  if still.A then o.A, o.AR, o.f_lat, o.f_long = still.A, still.AR, still.f_lat, still.f_long end
   local force_evals = s.force_evals -- before net_force, which may evaluate the forces
   local F_net = reason ~= "diverged" and s:net_force() or 0 / 0
   local fields = {
@@ -834,6 +861,7 @@ function P.run(name, rule, a, setup)
     angle = s.angle, drift = o.drift, F_net = F_net, symmetry = s.symmetry,
     p_end = s.pressure, -- where a protocol moved it from p (a ramp, examples/osmotic.lua's p V = const)
     stopped_by = reason == "stopped" and st and st.stopped_by and result_word(st.stopped_by) or nil, -- the callback (a stop criterion's name)
+    chatter = still.chatter, osc_A = still.osc_A, osc_AR = still.osc_AR, A_last = A_last, AR_last = AR_last,
   }
   if verbose then
     for _, c in ipairs(s:stats().callbacks) do

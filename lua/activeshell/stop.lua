@@ -37,4 +37,113 @@ function S.area_outside(lo, hi, every)
   return S.when(function(s) local A = s:area(); return A < lo or A > hi end, every, "area_outside")
 end
 
+-- Chattering: springs whose curvature sits at a threshold can switch back
+-- and forth every few steps while the shape no longer changes (a sliding
+-- mode, model 3 at low pressure), so the absorbing-state criterion (no
+-- switch for `settle`) is never met and the run goes on to tmax.
+-- S.stationary{window=50, wtol=1e-4} stops such a run once springs still
+-- switch but the means of A and D/2R over three successive windows of
+-- `window` time units agree to `wtol` (relative). A, D/2R and the excited
+-- fractions are sampled 50 times a window. After the stop, obj.result
+-- holds the last window's means (A, AR, f_lat, f_long), its switches per
+-- time unit (chatter) and the spread of A (relative) and of D/2R in it
+-- (osc_A, osc_AR); nil while the run has not stopped by it.
+-- `switches` (default: the shell's count of K changes, s:stats().switches)
+-- gives a running count of switches; :state() and :restore(t) keep the
+-- windows in a checkpoint (checkpoint.save(s, path, {rule, stationary})).
+local STATIONARY = { window = "positive", wtol = "positive", name = "name", switches = "function" }
+local SAMPLES = 50 -- per window
+
+function S.stationary(o)
+  o = util.strict_options("stop.stationary", o or {}, STATIONARY)
+  local window, wtol, name = o.window or 50, o.wtol or 1e-4, o.name or "stationary"
+  local count = o.switches or function(s) return s:stats().switches end
+  local w -- the windows' accumulators (one table: :state() saves it whole)
+  local function fresh(s, means, after)
+    return { sumA = 0, sumR = 0, sumL = 0, sumO = 0, n = 0, sw0 = count(s), t0 = s.t, means = means or {}, after = after,
+      loA = math.huge, hiA = -math.huge, loR = math.huge, hiR = -math.huge }
+  end
+  local obj = { name = name, period = window / SAMPLES } -- (period: the samples' spacing in time)
+  local function sample(sh)
+    local A, R = sh:area(), sh:aspect()
+    local fl, fo = sh:fractions()
+    w.sumA, w.sumR, w.sumL, w.sumO, w.n = w.sumA + A, w.sumR + R, w.sumL + fl, w.sumO + fo, w.n + 1
+    w.loA, w.hiA, w.loR, w.hiR = math.min(w.loA, A), math.max(w.hiA, A), math.min(w.loR, R), math.max(w.hiR, R)
+    if sh.t - w.t0 < window - 1e-9 then return false end
+    -- a window begun before `after` (a protocol's last change of p) is no
+    -- window of the state after it: the windows start again from here
+    if w.t0 < w.after - 1e-9 then w = fresh(sh, nil, w.after); return false end
+    local sw, means = count(sh) - w.sw0, w.means
+    means[#means + 1] = { w.sumA / w.n, w.sumR / w.n }
+    -- three windows suffice: the oldest is dropped (a long run's list stays short)
+    if #means > 3 then table.remove(means, 1) end
+    local stop = sw > 0 and #means >= 3
+    if stop then
+      for k = #means - 2, #means - 1 do
+        for m = 1, 2 do
+          local x, y = means[k][m], means[#means][m]
+          if math.abs(x - y) > wtol * math.abs(y) then stop = false end
+        end
+      end
+    end
+    if stop then
+      local last = means[#means]
+      obj.result = { chatter = sw / window, osc_A = (w.hiA - w.loA) / last[1], osc_AR = w.hiR - w.loR,
+        A = last[1], AR = last[2], f_lat = w.sumL / w.n, f_long = w.sumO / w.n }
+    end
+    w = fresh(sh, means, w.after)
+    return stop
+  end
+  -- obj:install(s [, t0]): t0 is the samples' origin (default s.t); a run
+  -- continued from a checkpoint gives the first of the uninterrupted run's
+  -- marks not yet reached (paper.first_mark), so the samples fall on its steps
+  function obj.install(self, s, t0)
+    util.colon("stationary:install", self, obj)
+    util.check("stationary:install", "the shell", s, "shell")
+    util.check("stationary:install", "t0", t0, "finite?")
+    w, obj.result = fresh(s, nil, -math.huge), nil -- (a checkpoint's windows come back by :restore, after this)
+    self.id = s:on("after_step", sample, { period = obj.period, t0 = t0 or s.t, name = name })
+    self.shell = s
+    return self.id
+  end
+  function obj.remove(self)
+    util.colon("stationary:remove", self, obj)
+    if self.id and self.shell then self.shell:remove(self.id) end
+    self.id, self.shell = nil, nil
+  end
+  -- obj:after(t): no window begun before t counts (paper.run holds the
+  -- stop until a protocol's last change of p, as it holds the steady state)
+  function obj.after(self, t)
+    util.colon("stationary:after", self, obj)
+    util.check("stationary:after", "t", t, "number")
+    if not w then util.misuse("stationary:after: install it on a shell first") end
+    w.after = t
+  end
+  function obj.state(self)
+    util.colon("stationary:state", self, obj)
+    return { w = w, result = obj.result }
+  end
+  function obj.restore(self, t)
+    util.colon("stationary:restore", self, obj)
+    util.check("stationary:restore", "its state", t, "table")
+    -- (a file's data is decoded, never run; what it holds is checked here,
+    -- not met as an arithmetic error in the middle of the run)
+    local sw = t.w
+    util.check("stationary:restore", "its windows", sw, "table")
+    for _, k in ipairs { "sumA", "sumR", "sumL", "sumO", "n", "sw0", "t0", "after", "loA", "hiA", "loR", "hiR" } do
+      util.check("stationary:restore", "its windows' " .. k, sw[k], "number")
+    end
+    util.check("stationary:restore", "its windows' means", sw.means, "list")
+    if #sw.means > 3 then util.misuse("stationary:restore: its windows' means hold %d windows (at most 3)", #sw.means) end
+    for i, m in ipairs(sw.means) do
+      util.check("stationary:restore", ("its windows' means[%d]"):format(i), m, "table")
+      util.check("stationary:restore", ("its windows' means[%d][1]"):format(i), m[1], "number")
+      util.check("stationary:restore", ("its windows' means[%d][2]"):format(i), m[2], "number")
+    end
+    util.check("stationary:restore", "its result", t.result, "table?")
+    w, obj.result = sw, t.result
+  end
+  return obj
+end
+
 return S

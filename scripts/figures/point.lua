@@ -86,44 +86,17 @@ else
   rule:install(s)
 end
 
--- A reversible rule can chatter: springs whose curvature sits at chi_c
--- switch back and forth every few steps while the shape no longer changes
--- (a sliding mode), so the absorbing-state criterion (no switch for
--- `settle`) is never met. Such a run is stopped as "stationary" when the
--- means of A and D/2R over three successive windows agree to wtol (relative)
--- while springs are still switching; the switching rate (switches per
--- time unit) and the spread of A and D/2R in the last window are reported,
--- and A, D/2R and the excited fractions are the last window's means.
+-- A reversible rule can chatter (model 3 at low pressure): springs at chi_c
+-- switch back and forth while the shape no longer changes, so the
+-- absorbing-state criterion is never met. Such a run is stopped as
+-- "stationary" by the library's criterion (stop.stationary: the window
+-- means of A and D/2R agree to wtol over three windows while springs still
+-- switch); it reports the last window's means, switching rate and spread.
 local chatter, osc_A, osc_AR, mean_A, mean_AR, mean_fl, mean_fo = 0, 0, 0, nil, nil, nil, nil
+local stationary
 if a.window > 0 then
-  local sumA, sumR, sumL, sumO, nwin, sw0, t0w = 0, 0, 0, 0, 0, rule.switches, s.t
-  local lo_A, hi_A, lo_R, hi_R = math.huge, -math.huge, math.huge, -math.huge
-  local means = {}
-  s:on("after_step", function(sh)
-    local A, R = sh:area(), sh:aspect()
-    local fl, fo = sh:fractions()
-    sumA, sumR, sumL, sumO, nwin = sumA + A, sumR + R, sumL + fl, sumO + fo, nwin + 1
-    lo_A, hi_A, lo_R, hi_R = math.min(lo_A, A), math.max(hi_A, A), math.min(lo_R, R), math.max(hi_R, R)
-    if sh.t - t0w < a.window - 1e-9 then return end
-    local sw = rule.switches - sw0
-    means[#means + 1] = { sumA / nwin, sumR / nwin }
-    local stop = sw > 0 and #means >= 3
-    if stop then
-      for k = #means - 2, #means - 1 do
-        for m = 1, 2 do
-          local x, y = means[k][m], means[#means][m]
-          if math.abs(x - y) > a.wtol * math.abs(y) then stop = false end
-        end
-      end
-    end
-    if stop then
-      chatter, osc_A, osc_AR = sw / a.window, (hi_A - lo_A) / means[#means][1], hi_R - lo_R
-      mean_A, mean_AR, mean_fl, mean_fo = means[#means][1], means[#means][2], sumL / nwin, sumO / nwin
-    end
-    sumA, sumR, sumL, sumO, nwin, sw0, t0w = 0, 0, 0, 0, 0, rule.switches, sh.t
-    lo_A, hi_A, lo_R, hi_R = math.huge, -math.huge, math.huge, -math.huge
-    return stop
-  end, { period = a.window / 50, name = "stationary" })
+  stationary = shell.stop.stationary { window = a.window, wtol = a.wtol, switches = function() return rule.switches end }
+  stationary:install(s)
 end
 
 -- Switches per spring (a.count): every crossing of chi_c switches a spring
@@ -167,7 +140,11 @@ local cpu0 = os.clock()
 local reason, st = s:run { tmax = a.tmax, steady = true, vtol = a.vtol, settle = a.settle }
 local cpu_s = os.clock() - cpu0
 local run_symmetry = s.symmetry -- the path the run took (the stability check below expands it)
-if reason == "stopped" and chatter > 0 then reason = "stationary" end
+local r = stationary and stationary.result
+if reason == "stopped" and r then
+  reason = "stationary"
+  chatter, osc_A, osc_AR, mean_A, mean_AR, mean_fl, mean_fo = r.chatter, r.osc_A, r.osc_AR, r.A, r.AR, r.f_lat, r.f_long
+end
 if rec then rec:row(s:observe()); rec:close() end
 if frames then frames:add(shell.plot.capture(s)); frames:close() end
 local d = s:asymmetry()

@@ -1,0 +1,123 @@
+-- stop.stationary and the model scripts' window=: a chattering run (model
+-- 3 at low pressure, whose polar springs switch at chi_c for ever) stopped
+-- once the means of A and D/2R stay put, with what it reports, its bad
+-- options, and its continuation from a checkpoint, bitwise.
+package.path = "tests/?.lua;" .. package.path
+local T = require "tap"
+local shell = require "activeshell"
+local dir = T.tmpdir()
+
+-- the paper's preparation once, at dt = 1e-2 (the runs below load it)
+local prep = dir .. "/prep.ckpt"
+local function args(list)
+  local all = { "dt=0.01", "prep=" .. prep }
+  for _, v in ipairs(list) do all[#all + 1] = v end
+  return shell.paper.args({}, all)
+end
+local function run(model, list, setup)
+  local a = args(list)
+  local _, f = shell.paper.run(model, shell.models[model] { chi_c = a.chi_c }, a, setup)
+  return f
+end
+
+-- model 3 at p = 0.05 never reaches an absorbing state: it runs to tmax
+-- without window= (the paper's criterion), and stops well before with it
+local long = run("model3", { "p=0.05" })
+local still = run("model3", { "p=0.05", "window=50" })
+T.ok(long.status == "tmax" and long.t > 4999, ("without window=, model 3 at p=0.05 runs to tmax (got %s at t=%g)"):format(long.status, long.t))
+T.ok(still.status == "stationary" and still.t < 1200,
+  ("with window=50 it stops as stationary before t = 1200 (got %s at t=%.17g)"):format(still.status, still.t))
+-- its window means are the state the long run ends in (the shape is at
+-- rest while springs flicker): A and D/2R to 1e-4
+T.near(still.A / long.A, 1, 1e-4, "the stationary A is the long run's end")
+T.near(still.AR / long.AR, 1, 1e-4, "the stationary D/2R is the long run's end")
+T.ok(still.chatter > 0 and still.osc_A >= 0 and still.osc_A < 1e-3 and still.osc_AR >= 0 and still.A_last and still.AR_last,
+  ("it reports its switching rate and its spread (chatter=%s osc_A=%s osc_AR=%s)"):format(still.chatter, still.osc_A, still.osc_AR))
+T.ok(long.chatter == nil and long.A_last == nil, "a run without window= has no such fields")
+
+-- an absorbing state ends steady as before, with the same bits: the
+-- criterion only reads the shape
+local m1 = run("model1", { "p=0.05" })
+local m1w = run("model1", { "p=0.05", "window=20" })
+T.ok(m1w.status == "steady" and m1w.hash == m1.hash and m1w.t == m1.t,
+  ("model 1 with window=20 ends steady, the same hash (%s, %s)"):format(m1w.hash, m1.hash))
+
+-- continued from a checkpoint at any time (a window's middle, its edge, a
+-- sample's time, just before the stop) it stops at the same step, bitwise
+local ck = dir .. "/run.ckpt"
+for _, split in ipairs { "777.7", "800", "850.005", "949.99" } do
+  os.remove(ck)
+  run("model3", { "p=0.05", "window=50", "tmax=" .. split, "checkpoint=" .. ck })
+  local a = shell.paper.args({}, { "resume=" .. ck, "window=50" })
+  local _, f = shell.paper.run("model3", shell.models.model3 { chi_c = a.chi_c }, a)
+  T.ok(f.status == "stationary" and f.hash == still.hash and f.t == still.t and f.A == still.A and f.chatter == still.chatter,
+    ("split at t=%s and resumed, it stops as the whole run (t=%.17g %s, want t=%.17g %s)"):format(split, f.t, f.hash, still.t, still.hash))
+end
+-- a file of a run that ended stationary is that end (not a run on to the
+-- next window): the same fields again
+os.remove(ck)
+run("model3", { "p=0.05", "window=50", "checkpoint=" .. ck })
+local a = shell.paper.args({}, { "resume=" .. ck, "window=50", "tmax=6000" })
+local _, again = shell.paper.run("model3", shell.models.model3 { chi_c = a.chi_c }, a)
+T.ok(again.status == "stationary" and again.t == still.t and again.hash == still.hash and again.A == still.A,
+  ("resumed from a stationary end, the same end (t=%.17g %s)"):format(again.t, again.hash))
+-- window= is the run's: another one on resume= is refused
+T.raises(function()
+  local b = shell.paper.args({}, { "resume=" .. ck })
+  shell.paper.run("model3", shell.models.model3 { chi_c = b.chi_c }, b)
+end, "the run it holds has window=50, not 0", "resume= with another window is refused")
+
+-- a protocol's later change of p holds the stop: no window begun before it counts
+local t_step
+local held = run("model3", { "p=0.05", "window=50" }, function(s, r)
+  t_step = r.t_on + 1000
+  shell.protocol.step(t_step, 0.02):install(s)
+end)
+T.ok(held.status == "stationary" and held.t >= t_step + 150 and held.p_end == 0.02,
+  ("a step of p at t=%g holds the stop until three windows after it (stopped at t=%.17g, p_end=%g)"):format(t_step, held.t, held.p_end))
+
+-- the library's criterion in a script of one's own
+local s = shell.paper.prepare { dt = 1e-2, prep = prep }
+s.pressure = 0.05
+local rule = shell.models.model3 {}
+rule:install(s)
+local st = shell.stop.stationary { window = 50 }
+st:install(s)
+local r, info = s:run { tmax = 5000, steady = true }
+T.ok(r == "stopped" and info.stopped_by == "stationary" and st.result and st.result.A == still.A and s.t == still.t,
+  ("stop.stationary stops s:run as paper.run's window= does (%s by %s at t=%.17g)"):format(r, tostring(info.stopped_by), s.t))
+-- its state through a checkpoint, with the rule's
+local sv = dir .. "/own.ckpt"
+shell.checkpoint.save(s, sv, { rule, st })
+local st2 = shell.stop.stationary { window = 50 }
+local s2 = shell.checkpoint.load(sv, { shell.models.model3 {}, st2 })
+T.ok(st2.result and st2.result.A == st.result.A and s2.t == s.t, "its windows and result come back from a checkpoint")
+s2 = nil
+st:remove()
+T.ok(#s:stats().callbacks == 1, ("remove takes its hook off (the rule's watch is left: %d)"):format(#s:stats().callbacks))
+
+-- bad options and states, each a usage error naming the problem
+T.raises(function() shell.stop.stationary { windw = 5 } end, "unknown option 'windw' (did you mean 'window'?", "a misspelt option")
+T.raises(function() shell.stop.stationary { window = 0 } end, "window must be a positive finite number", "window = 0")
+T.raises(function() shell.stop.stationary { window = -1 } end, "window must be a positive finite number", "a negative window")
+T.raises(function() shell.stop.stationary { wtol = 0 / 0 } end, "wtol must be a positive finite number", "a NaN wtol")
+T.raises(function() shell.stop.stationary { name = "" } end, "name must be a non-empty string", "an empty name")
+T.raises(function() shell.stop.stationary { switches = 3 } end, "switches must be a function", "switches not a function")
+T.raises(function() shell.stop.stationary(5) end, "its options must be a table", "options not a table")
+local o = shell.stop.stationary {}
+T.raises(function() o.install(s) end, "call it with a colon", "install without the colon")
+T.raises(function() o:install(s, 0 / 0) end, "t0 must be a finite number", "a NaN origin")
+T.raises(function() o:after(5) end, "install it on a shell first", "after before install")
+T.raises(function() o:restore { w = { sumA = "x" } } end, "its windows' sumA must be a number", "a state with a string in it")
+local good = shell.stop.stationary {}
+good:install(s)
+local w = good:state().w
+w.means = { { 1, 2 }, { 1, 2 }, { 1, 2 }, { 1, 2 } }
+T.raises(function() good:restore { w = w } end, "hold 4 windows (at most 3)", "a state of four windows")
+w.means = { { 1, "2" } }
+T.raises(function() good:restore { w = w } end, "means[1][2] must be a number", "a window mean that is not a number")
+for _, bad in ipairs { "window=-1", "wtol=0", "wtol=-1" } do
+  T.raises(function() shell.paper.check(args { bad }) end, bad:match("^(%a+)") .. " must be", ("paper.check refuses %s"):format(bad))
+end
+s = nil; collectgarbage()
+T.done()
