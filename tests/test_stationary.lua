@@ -116,6 +116,11 @@ w.means = { { 1, 2 }, { 1, 2 }, { 1, 2 }, { 1, 2 } }
 T.raises(function() good:restore { w = w } end, "hold 4 windows (at most 3)", "a state of four windows")
 w.means = { { 1, "2" } }
 T.raises(function() good:restore { w = w } end, "means[1][2] must be a number", "a window mean that is not a number")
+T.raises(function() shell.stop.stationary { window = 0.1 }:install(s) end, "window=0.1 is shorter than 50 steps of this shell (dt=0.01)",
+  "a window shorter than 50 steps (it would close at every step)")
+T.raises(function() shell.paper.check(args { "window=0.4" }) end, "window=0.4 is shorter than 50 steps (dt=0.01)",
+  "window= shorter than 50 steps is refused before the run")
+T.raises(function() shell.paper.check(args { "window=1e-310" }) end, "window must be a positive finite number", "a denormal window")
 for _, bad in ipairs { "window=-1", "wtol=0", "wtol=-1" } do
   T.raises(function() shell.paper.check(args { bad }) end, bad:match("^(%a+)") .. " must be", ("paper.check refuses %s"):format(bad))
 end

@@ -252,6 +252,15 @@ function P.check(a)
   positive("every")
   positive("vtol")
   positive("wtol")
+  if a.window > 0 then
+    positive("window")
+    -- its 50 samples a window on steps of their own: a shorter window
+    -- closes at every step, and three steps that barely move read as rest
+    if a.window < 50 * a.dt then
+      bad(("window=%g is shorter than 50 steps (dt=%g): its 50 samples a window would share steps; give window >= %g"):format(
+        a.window, a.dt, 50 * a.dt))
+    end
+  end
   if a.p < 0 then bad(("p must be >= 0 (got %g)"):format(a.p)) end
   if a.p0 < 0 then bad(("p0 must be >= 0 (got %g)"):format(a.p0)) end
   -- the critical curvature: a curvature is never negative, so a rule of

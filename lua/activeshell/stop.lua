@@ -101,6 +101,11 @@ function S.stationary(o)
     util.colon("stationary:install", self, obj)
     util.check("stationary:install", "the shell", s, "shell")
     util.check("stationary:install", "t0", t0, "finite?")
+    -- a sample a step at most: a window shorter than 50 steps would close
+    -- at every step, and three steps that barely move would read as rest
+    if obj.period < s.dt then
+      util.misuse("stationary:install: window=%g is shorter than 50 steps of this shell (dt=%g): give window >= %g", window, s.dt, 50 * s.dt)
+    end
     w, obj.result = fresh(s, nil, -math.huge), nil -- (a checkpoint's windows come back by :restore, after this)
     self.id = s:on("after_step", sample, { period = obj.period, t0 = t0 or s.t, name = name })
     self.shell = s
