@@ -1094,4 +1094,49 @@ ok $? "a loaded shell run without its rule: one warning line naming it, exit 0 (
 o=$($AS $tmp/norule.lua $tmp/norule.ck again 2> $tmp/norule.err); rc=$?
 [ $rc = 0 ] && [ "$o" = same ] && [ ! -s $tmp/norule.err ]
 ok $? "the rule installed again after shell.load: no warning, the run's own continuation ($o)"
+
+# a hook or watch that stops the run by a value that is not a boolean
+# (return #ids: most often a slip): the run stops as before, and its first
+# such stop says what stopped it, in one line, with the callback's name
+# (control characters escaped) and the value; true, false and nil say nothing
+cat > $tmp/valstop.lua <<'LUA'
+local shell = require "activeshell"
+local kind = arg[1]
+local s = shell.globe { dt = 1e-2 }
+local values = { number = 3, float = 0.1, string = ("x"):rep(60), table = {}, ["true"] = true, ["false"] = false }
+local v = values[kind]
+s:on("after_step", function(sh) if sh.steps >= 2 then return v end end, { name = "my\nhook" })
+print(s:run { tmax = 0.1 })
+print(s:run { tmax = 0.2 })
+LUA
+for kind in number float string table true false; do
+    o=$($AS $tmp/valstop.lua $kind 2> $tmp/valstop.err); rc=$?
+    stops=$(echo "$o" | grep -c '^stopped')
+    case $kind in
+    number) want='^activeshell: note: after_step callback .my\\012hook. returned number 3, which stops the run (any value but nil and false does): return true to stop it, nothing to go on$' ;;
+    float) want='returned number 0.1, which stops the run' ;;
+    string) want='returned string "x\{40\}\.\.\.", which stops the run' ;;
+    table) want='returned table, which stops the run' ;;
+    *) want='' ;;
+    esac
+    if [ -n "$want" ]; then
+        [ $rc = 0 ] && [ "$stops" = 2 ] && [ "$(wc -l < $tmp/valstop.err)" = 1 ] && grep -q "$want" $tmp/valstop.err
+        ok $? "a hook returning a $kind stops the run, and its first stop says so in one line ($(tr '\\' / < $tmp/valstop.err))"
+    else
+        want_stops=0; [ $kind = true ] && want_stops=2
+        [ $rc = 0 ] && [ ! -s $tmp/valstop.err ] && [ "$stops" = $want_stops ]
+        ok $? "a hook returning $kind says nothing ($stops stops)"
+    fi
+done
+cat > $tmp/valwatch.lua <<'LUA'
+local shell = require "activeshell"
+local s = shell.paper.prepare { dt = 1e-2 }
+s.pressure = 0.05
+s:watch { threshold = 0.05, name = "count", fn = function(_, ids) return #ids end }
+print(s:run { tmax = 1000 })
+LUA
+o=$($AS $tmp/valwatch.lua 2> $tmp/valwatch.err); rc=$?
+[ $rc = 0 ] && echo "$o" | grep -q '^stopped' && [ "$(wc -l < $tmp/valwatch.err)" = 1 ] &&
+    grep -q "^activeshell: note: watch 'count' returned number [0-9]*, which stops the run" $tmp/valwatch.err
+ok $? "a watch returning #ids stops the run at its first crossing, and says so ($(cat $tmp/valwatch.err))"
 echo "1..$n"

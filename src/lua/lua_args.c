@@ -201,3 +201,12 @@ void *as_lua_arg_udata(lua_State *L, int i, const char *tname, const char *what)
     }
     return p;
 }
+
+void as_lua_put_escaped(const char *s, size_t n)
+{
+    for (size_t i = 0; i < n; i++) {
+        unsigned char c = (unsigned char)s[i];
+        if (c < 0x20 || c == 0x7f) fprintf(stderr, "\\%03o", c);
+        else fputc(c, stderr);
+    }
+}

@@ -35,6 +35,7 @@ typedef struct lcallback {
     int ref;
     char what[48];
     uint64_t print;  /* a hook's own values when it was installed (as_lua_upvalue_print) */
+    int told_value_stop; /* its note on a stop by a value that is not a boolean was written */
 } lcallback;
 
 /* lua_callbacks.c: a Lua function as a C callback (NULL when there is no
@@ -70,6 +71,10 @@ void as_lua_free_callback(void *ud);
 int as_lua_hook_tramp(as_shell *s, void *ud);
 int as_lua_pred_tramp(as_shell *s, void *ud);
 int as_lua_watch_tramp(as_shell *s, const as_crossing *c, int n, int initial, void *ud);
+
+/* lua_args.c: n bytes of s on stderr, control characters as \ooo (a
+ * note names what a script named: one line whatever the name holds) */
+void as_lua_put_escaped(const char *s, size_t n);
 
 /* lua_options.c: a boolean option (def when absent) and a positive,
  * finite, normal number (an error naming what otherwise). */

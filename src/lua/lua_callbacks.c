@@ -42,6 +42,7 @@ lcallback *as_lua_new_callback(lua_State *L, lshell *ls, int fn_index, const cha
     }
     cb->owner = ls;
     cb->print = 0;
+    cb->told_value_stop = 0;
     lua_pushthread(L);
     lua_rawgeti(L, LUA_REGISTRYINDEX, LUA_RIDX_MAINTHREAD);
     cb->main = lua_tothread(L, -1);
@@ -397,6 +398,31 @@ static int closed_by_callback(lshell *ls)
     return 1;
 }
 
+/* A hook or watch stops the run by any value but nil and false (Lua's
+ * truth, the documented contract). One that is not a boolean (return
+ * #ids, a count left at the end of a loop) is most often a slip, so its
+ * first such stop says what stopped the run, in one line. Written with
+ * nothing allocated: the run loop is outside any protected call here. */
+static void tell_value_stop(lua_State *L, lcallback *cb)
+{
+    if (lua_isboolean(L, -1) || cb->told_value_stop) return;
+    cb->told_value_stop = 1;
+    fputs("activeshell: note: ", stderr);
+    as_lua_put_escaped(cb->what, strlen(cb->what));
+    fputs(" returned ", stderr);
+    int t = lua_type(L, -1);
+    if (t == LUA_TNUMBER && lua_isinteger(L, -1)) fprintf(stderr, "number %lld", (long long)lua_tointeger(L, -1));
+    else if (t == LUA_TNUMBER) fprintf(stderr, "number %.14g", lua_tonumber(L, -1));
+    else if (t == LUA_TSTRING) {
+        size_t n;
+        const char *v = lua_tolstring(L, -1, &n); /* a string already: no conversion, nothing allocated */
+        fputs("string \"", stderr);
+        as_lua_put_escaped(v, n > 40 ? 40 : n);
+        fputs(n > 40 ? "...\"" : "\"", stderr);
+    } else fputs(lua_typename(L, t), stderr);
+    fputs(", which stops the run (any value but nil and false does): return true to stop it, nothing to go on\n", stderr);
+}
+
 /* Hook trampoline: fn(s) -> nil | true (stop) | false */
 int as_lua_hook_tramp(as_shell *s, void *ud)
 {
@@ -405,6 +431,7 @@ int as_lua_hook_tramp(as_shell *s, void *ud)
     lshell *ls = a.cb->owner;
     if (protected_call(ls, &a) || closed_by_callback(ls)) return AS_HOOK_ERROR;
     int stop = lua_toboolean(ls->L, -1);
+    if (stop) tell_value_stop(ls->L, a.cb);
     lua_pop(ls->L, 1);
     return stop ? AS_HOOK_STOP : AS_HOOK_CONTINUE;
 }
@@ -428,6 +455,7 @@ int as_lua_watch_tramp(as_shell *s, const as_crossing *c, int n, int initial, vo
     lshell *ls = a.cb->owner;
     if (protected_call(ls, &a) || closed_by_callback(ls)) return AS_HOOK_ERROR;
     int stop = lua_toboolean(ls->L, -1);
+    if (stop) tell_value_stop(ls->L, a.cb);
     lua_pop(ls->L, 1);
     return stop ? AS_HOOK_STOP : AS_HOOK_CONTINUE;
 }

@@ -394,10 +394,7 @@ static int end_observer(lua_State *L, int ref)
 static void warn_rules_afresh(const char *why)
 {
     fputs("activeshell: warning: ", stderr);
-    for (const unsigned char *c = (const unsigned char *)why; *c; c++) {
-        if (*c < 0x20 || *c == 0x7f) fprintf(stderr, "\\%03o", *c);
-        else fputc(*c, stderr);
-    }
+    as_lua_put_escaped(why, strlen(why));
     fputs(": the run goes on with the rules installed now, afresh (install the saved rules again before the run, "
           "or use shell.checkpoint.save and shell.checkpoint.load(path, {rule}))\n", stderr);
 }
