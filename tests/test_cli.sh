@@ -1139,4 +1139,15 @@ o=$($AS $tmp/valwatch.lua 2> $tmp/valwatch.err); rc=$?
 [ $rc = 0 ] && echo "$o" | grep -q '^stopped' && [ "$(wc -l < $tmp/valwatch.err)" = 1 ] &&
     grep -q "^activeshell: note: watch 'count' returned number [0-9]*, which stops the run" $tmp/valwatch.err
 ok $? "a watch returning #ids stops the run at its first crossing, and says so ($(cat $tmp/valwatch.err))"
+
+# a run at tmax whose springs still switch (model 3 chattering) points to
+# window= in one note; quiet (-q), with window=, or with no recent switch, none
+$AS scripts/model3.lua dt=1e-2 tmax=600 > /dev/null 2> $tmp/chat.err
+[ "$(wc -l < $tmp/chat.err)" = 1 ] && grep -q '^activeshell: note: springs were still switching at tmax (the last at t=[0-9.]*), .*window=50 stops it once A and D/2R are stationary' $tmp/chat.err
+ok $? "model 3 at tmax while its springs switch: one note pointing to window= ($(cat $tmp/chat.err | cut -c1-80))"
+$AS -q scripts/model3.lua dt=1e-2 tmax=600 > /dev/null 2> $tmp/chat.err; q=$(wc -c < $tmp/chat.err)
+$AS scripts/model3.lua dt=1e-2 tmax=600 window=50 > /dev/null 2> $tmp/chat.err; w=$(wc -c < $tmp/chat.err)
+$AS scripts/model1.lua dt=1e-2 tmax=600 > /dev/null 2> $tmp/chat.err; m=$(wc -c < $tmp/chat.err)
+[ "$q" = 0 ] && [ "$w" = 0 ] && [ "$m" = 0 ]
+ok $? "no such note with -q ($q bytes), with window= ($w), or without a switch near tmax (model 1: $m)"
 echo "1..$n"

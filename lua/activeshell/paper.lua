@@ -829,6 +829,12 @@ function P.run(name, rule, a, setup)
     end
     -- the state where the run stopped (steady, tmax, or a signal): it can be
     -- continued with shell.checkpoint.load(path, {rule})
+    -- a run at tmax whose springs still switch (within settle of the
+    -- end: what kept it from steady) chatters, most likely (model 3 at
+    -- low pressure): window= is the way to stop such a run, said once
+    if reason == "tmax" and a.window == 0 and s.t - s.last_switch < a.settle and P.verbosity(a) >= 1 then
+      io.stderr:write(("activeshell: note: springs were still switching at tmax (the last at t=%.6g), so the run never became steady; if the rule chatters (springs switching back and forth at chi_c while the shape is at rest), window=50 stops it once A and D/2R are stationary (docs/models.md)\n"):format(s.last_switch))
+    end
     ended, ended_by = reason, reason == "stopped" and st and type(st.stopped_by) == "string" and st.stopped_by or nil
     -- a failed last save (a full disk; a field a callback put inside one of
     -- run's tables) threw away the CSV, whole, and the result line with
