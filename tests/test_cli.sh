@@ -1150,4 +1150,11 @@ $AS scripts/model3.lua dt=1e-2 tmax=600 window=50 > /dev/null 2> $tmp/chat.err; 
 $AS scripts/model1.lua dt=1e-2 tmax=600 > /dev/null 2> $tmp/chat.err; m=$(wc -c < $tmp/chat.err)
 [ "$q" = 0 ] && [ "$w" = 0 ] && [ "$m" = 0 ]
 ok $? "no such note with -q ($q bytes), with window= ($w), or without a switch near tmax (model 1: $m)"
+
+# vtk.series under a prefix whose folder is a file: one line, no traceback
+# (the sweep fuzzer's seed 910104: the core's mkdir error raised with one)
+touch $tmp/afile
+$AS -e "local s = shell.globe{ntheta=4, nphi=6} local v = shell.vtk.series(s, '$tmp/afile/o', 0.01)" > /dev/null 2> $tmp/vtkdir.err; rc=$?
+[ $rc = 1 ] && [ "$(wc -l < $tmp/vtkdir.err)" = 1 ] && grep -q "^activeshell: cannot make folder '.*afile/': .*not a folder" $tmp/vtkdir.err
+ok $? "vtk.series under a file for a folder: one line, exit 1 ($(head -c 120 $tmp/vtkdir.err))"
 echo "1..$n"

@@ -52,7 +52,7 @@ function V.series(s, prefix, period, opts)
   local format = opts.format or "binary"
   if format ~= "binary" and format ~= "ascii" then usage("vtk.series: format must be \"binary\" or \"ascii\"") end
   local with_faces = opts.faces ~= false
-  if dir ~= "" then core.mkdir(dir) end
+  if dir ~= "" then util.mkdir_p(dir) end -- (a file in the way: one line at the script's, not the core's error with a traceback)
   -- a series is many files: a second series on the same prefix (in this
   -- program or another) would mix its snapshots into this one's, so the
   -- series holds prefix.pvd.lock (util.hold) for its life; the file is
