@@ -10,11 +10,16 @@ for cap in 1e-9 0.0001 0.01; do
     [ $rc -ne 0 ] && [ "$(wc -l <"$tmp/err")" -eq 1 ] && grep -q -- "--max-memory $cap MB is too small to start" "$tmp/err"
     ok $? "--max-memory=$cap: one line naming the cap, exit $rc: $(cat "$tmp/err")"
 done
-# 0.4 MB holds the Lua state (about 0.29 MB with the library) but not a
-# 394-vertex shell as well (its arrays and workspace)
-$AS --max-memory=0.4 -e 's = shell.globe{}' 2>"$tmp/err"; rc=$?
-[ $rc -ne 0 ] && grep -q "memory cap of 0.4 MB" "$tmp/err"
-ok $? "a shell's arrays count against the cap: $(head -1 "$tmp/err")"
+# a cap 0.1 MB above what the Lua state holds once the library is loaded
+# (measured, garbage and all: about 0.4 MB) holds the state but not a
+# 394-vertex shell as well (its arrays and workspace, about 0.26 MB). (A
+# fixed 0.4 MB left the library a few kB: any function added to it made
+# the program fail to start instead.)
+base=$($AS -e 'print((ACTIVESHELL_MEMORY()))')
+cap=$(awk -v b="$base" 'BEGIN { printf "%.2f", (b + 0.1 * 1048576) / 1048576 }')
+$AS --max-memory=$cap -e 's = shell.globe{}' 2>"$tmp/err"; rc=$?
+[ $rc -ne 0 ] && grep -q "memory cap of $cap MB" "$tmp/err"
+ok $? "a shell's arrays count against the cap ($cap MB, the library's $base bytes and 0.1 MB): $(head -1 "$tmp/err")"
 out=$($AS -e 'local a = ACTIVESHELL_MEMORY(); local s = shell.globe{}; print(ACTIVESHELL_MEMORY() - a)')
 [ "$out" -gt 200000 ]; ok $? "ACTIVESHELL_MEMORY counts a new shell's arrays (about 0.26 MB: $out bytes)"
 $AS --max-memory=5 -e 'local s = shell.globe{}; for i = 1, 500 do local c = s:clone(); c:step(1) end; print("done")' >"$tmp/out" 2>"$tmp/err"
