@@ -250,6 +250,8 @@ local LIB_ARGS = {
   ["output.record"] = function(s) return { s, file("r.csv"), 1 } end,
   ["output.unlike_record"] = { "text", { bytes = 0, fnv = "0" } },
   ["output.write_rows"] = { file("w.csv"), rows, { "p", "A" } },
+  ["output.state_fields"] = function(s) return { s, { status = "steady" } } end,
+  ["output.result"] = function(s) return { s, { status = "steady" } } end,
   ["paper.add_stability"] = function(s) return { s, {} } end,
   ["paper.args"] = { {}, {} },
   ["paper.first_mark"] = function(s) return { s, 1, 0 } end,

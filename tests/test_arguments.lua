@@ -93,6 +93,7 @@ local BASE = {
   { "bisect.sweep_eval", shell.bisect.sweep_eval, function(o) o.script = o.script or "x.lua"; return o end },
   { "output.csv", shell.output.csv, function(o) return file("o.csv"), { { "t", "time" } }, o end },
   { "util.open", util.open, function(o) return file("f.txt"), o end },
+  { "output.state_fields", shell.output.state_fields, function(o) o.status = o.status or "steady"; return s, o end },
   { "util.result_line", util.result_line, function(o) return { a = 1 }, o end },
   { "models.threshold", shell.models.threshold, function(o) return o end },
   { "models.model1", shell.models.model1, function(o) return o end },

@@ -165,6 +165,11 @@ c=$(flat docs/models.md | sed -n 's/.*This one ran as shown, to `steady` at t = 
 set -- $(cat "$(blk 'shell.output.record(s, "run.csv"' docs_models_md).out")
 [ "$1" = steady ] && same "$(echo $c | cut -d' ' -f1)" "$2" && same "$(echo $c | cut -d' ' -f2)" "$3" && same "$(echo $c | cut -d' ' -f3)" "$4"
 ok $? "docs/models.md: the script without shell.paper.run ends steady at t, A, D/2R = $c (it printed $*)"
+# ... and its result line is paper.run's: the first eleven fields in order, the state's after them
+r=$(grep '^result ' "$(blk 'shell.output.record(s, "run.csv"' docs_models_md).out")
+echo "$r" | grep -q '^result status=steady model=mine p=0.06 dt=0.01 t=[0-9.]* steps=[0-9]* wall_s=[0-9.e-]* A=[0-9.]* AR=[0-9.]* f_lat=[0-9.e-]* f_long=[0-9.e-]* F_net=.* V=.* angle=exact .*hash=[0-9a-f]* integrator=exp p_end=0.06 symmetry=none$' &&
+    same "$(echo $c | cut -d' ' -f2)" "$(val "$r" A)"
+ok $? "docs/models.md: the script's own result line (output.result(s, o)) has paper.run's fields: $r"
 # docs/models.md: a checkpointed run resumed gives the one run's hash, as the text says
 h=$(flat docs/models.md | sed -n "s/.*gives model 1's hash \([0-9a-f]*\), as one run does.*/\1/p")
 in_w $AS scripts/model1.lua dt=1e-2 tmax=800 checkpoint=ck > /dev/null

@@ -243,6 +243,48 @@ for _, fmt in ipairs { false, util.full } do
     ("result_line%s: every NaN as nan, overflows as inf and -inf (%s)"):format(fmt and " with util.full" or "", nl))
 end
 
+-- ---- output.state_fields: a script's own result line, as paper.run's ----
+do
+  local s = shell.globe { dt = 1e-2 }
+  s.pressure = 0.1
+  shell.stop.when(function(sh) return sh.t >= 0.5 end, 10, "my stop"):install(s)
+  local reason, st = s:run { tmax = 10, steady = false }
+  local evals = s.force_evals -- (before F_net, which evaluates the forces)
+  local f = shell.output.state_fields(s, { stats = st, model = "mine" })
+  local want = { status = "stopped", model = "mine", p = 0.1, dt = 1e-2, t = s.t, steps = s.steps, A = s:area(),
+    AR = s:aspect(), f_lat = s:fraction("lat"), f_long = s:fraction("long"), asym = s:asymmetry(), V = s:volume(),
+    integrator = "exp", force_evals = evals, hash = s:hash(), angle = "exact", drift = (s:drift()),
+    F_net = s:net_force(), symmetry = "none", p_end = 0.1, stopped_by = "my%20stop" }
+  local wrong = {}
+  for k, v in pairs(want) do if f[k] ~= v then wrong[#wrong + 1] = ("%s=%s (want %s)"):format(k, tostring(f[k]), tostring(v)) end end
+  for k in pairs(f) do if want[k] == nil and k ~= "wall_s" then wrong[#wrong + 1] = "extra " .. k end end
+  T.ok(reason == "stopped" and #wrong == 0 and type(f.wall_s) == "number" and f.wall_s >= 0,
+    "output.state_fields: the state's fields, status and stopped_by from the run's stats: " .. table.concat(wrong, ", "))
+  local g = shell.output.state_fields(s, { status = "diverged", p = 0.05, dt = 0.5, wall_s = 3 })
+  T.ok(g.F_net ~= g.F_net and g.p == 0.05 and g.dt == 0.5 and g.wall_s == 3 and g.p_end == 0.1 and g.stopped_by == nil,
+    "output.state_fields: the caller's status, p, dt and wall_s; F_net nan after a divergence")
+  T.raises(function() shell.output.state_fields(s) end, "give status= (the run's reason",
+    "output.state_fields: no status and no stats is refused in one line")
+  T.raises(function() shell.output.state_fields(s, { stat = st }) end, "unknown option 'stat' (did you mean 'stats'",
+    "output.state_fields: options are strict")
+  T.raises(function() shell.output.result(f, { model = "x" }) end, "options go with a shell",
+    "output.result: a table of fields takes no options")
+  -- output.result(s, o): the one line, the first eleven fields in order, the rest sorted
+  local h = io.popen([[./activeshell -q -e 's = shell.globe{dt = 1e-2} local r, st = s:run{tmax = 0.2, steady = false}
+local line, f = shell.output.result(s, {stats = st}) io.stderr:write(tostring(line == shell.util.result_line(f)))' 2>&1]])
+  local out = h:read("a")
+  h:close()
+  local keys = {}
+  for k in (out:match("^result [^\n]*") or ""):gmatch(" ([%w_]+)=") do keys[#keys + 1] = k end
+  local rest = { table.unpack(keys, 12) }
+  local sorted_rest = { table.unpack(rest) }
+  table.sort(sorted_rest)
+  T.ok(table.concat(keys, " ", 1, 11) == "status model p dt t steps wall_s A AR f_lat f_long"
+    and table.concat(rest, " ") == table.concat(sorted_rest, " ") and #keys == 21
+    and out:find("model=script ", 1, true) and out:find("status=tmax ", 1, true) and out:find("\ntrue$"),
+    "output.result(s, o) prints the one line, canonical order, model the script's name: " .. out)
+end
+
 -- a point file cut mid-line (a worker stopped by a full disk) is not a row
 util.mkdir_p(tmp .. "/sw")
 util.write_file(tmp .. "/sw/point_0001.txt", "result status=steady A=3943.25 AR=0.92\n")

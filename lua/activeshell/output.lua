@@ -336,10 +336,75 @@ function O.record(s, path, period)
   return rec
 end
 
+-- A callback's name as one word of the result line: a space, "=", "%" or
+-- a control character as %XX, an empty name as "" (a stop named "my stop"
+-- made the result line refuse it, after the whole run).
+function O.result_word(text)
+  util.check("output.result_word", "text", text, "string")
+  if text == "" then return '""' end
+  return (text:gsub("[%s=%%%c\127]", function(c) return ("%%%02X"):format(c:byte()) end))
+end
+
+-- (wall_s by default: the seconds since the library was loaded, which the
+-- program does as it starts: the whole script's, as paper.run's)
+local loaded_at = require("activeshell.core").now()
+
+-- The default model name: the script's own, without its folder and .lua
+-- (scripts/mine.lua -> mine), as one word; "script" without one (-e).
+local function script_name()
+  local a = rawget(_G, "arg")
+  local path = type(a) == "table" and type(a[0]) == "string" and a[0] or ""
+  local base = path:match("([^/]*)$"):gsub("%.lua$", "")
+  return O.result_word(base ~= "" and base ~= "-" and base or "script")
+end
+
+-- O.state_fields(s [, o]) -> the result line's fields for the state of s,
+-- as shell.paper.run prints them: the run's status (o.status, else
+-- o.stats.reason: a run's stats, s:run's second result), model (o.model,
+-- default the script's name), p (o.p, default s.pressure), dt (o.dt,
+-- default s.dt), wall_s (o.wall_s, default the seconds since the program
+-- started), and the state's t, steps, A, V, AR, f_lat, f_long, asym,
+-- drift, F_net (nan after a divergence: a runaway state's forces are not
+-- evaluated), force_evals, hash, angle, integrator, symmetry, p_end, and
+-- with status "stopped" stopped_by (o.stats.stopped_by, as one word).
+local STATE_OPTIONS = { status = "name", stats = "table", model = "name", p = "number", dt = "number",
+  wall_s = "number" }
+function O.state_fields(s, o)
+  util.check("output.state_fields", "the shell", s, "shell")
+  o = util.strict_options("output.state_fields", o, STATE_OPTIONS)
+  local st = o.stats or {}
+  local status = o.status or st.reason
+  if type(status) ~= "string" or status == "" then
+    util.misuse("output.state_fields: give status= (the run's reason, such as \"steady\") or stats= (s:run's second result)")
+  end
+  if o.stats then util.check("output.state_fields", "stats.stopped_by", st.stopped_by, "string?") end
+  -- (in paper.run's order: s:observe first, then the count of force
+  -- evaluations, before F_net, which may evaluate the forces)
+  local obs = s:observe()
+  local force_evals = s.force_evals
+  local F_net = status ~= "diverged" and s:net_force() or 0 / 0
+  return {
+    status = status, model = o.model or script_name(), p = o.p or s.pressure, dt = o.dt or s.dt, t = s.t,
+    steps = s.steps, wall_s = o.wall_s or require("activeshell.core").now() - loaded_at, A = obs.A, AR = obs.AR,
+    f_lat = obs.f_lat, f_long = obs.f_long, asym = obs.asym, V = obs.V, integrator = s.integrator,
+    force_evals = force_evals, hash = s:hash(), angle = s.angle, drift = obs.drift, F_net = F_net,
+    symmetry = s.symmetry,
+    p_end = s.pressure, -- where a protocol moved it from p (a ramp, examples/osmotic.lua's p V = const)
+    stopped_by = status == "stopped" and st.stopped_by and O.result_word(st.stopped_by) or nil, -- the callback (a stop criterion's name)
+  }
+end
+
 -- The result line: `result status=.. model=.. p=.. dt=.. t=.. steps=.. wall_s=..
 -- A=.. AR=.. f_lat=.. f_long=..` followed by extra fields (util.result_line).
-function O.result(fields)
+-- O.result(fields) prints those fields; O.result(s [, o]) prints
+-- O.state_fields(s, o) and returns the line and the fields.
+function O.result(fields, o)
+  if getmetatable(fields) == "activeshell.shell" then
+    local f = O.state_fields(fields, o)
+    return O.result(f), f
+  end
   util.check("output.result", "fields", fields, "table")
+  if o ~= nil then util.misuse("output.result: options go with a shell, result(s, {...}); a table of fields comes alone") end
   local line = util.result_line(fields)
   local ok, err = io.stdout:write(line, "\n")
   if ok then ok, err = io.stdout:flush() end

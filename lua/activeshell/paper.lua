@@ -381,14 +381,6 @@ function P.first_mark(s, period, origin)
   return origin + k * period
 end
 
--- A callback's name as one word of the result line: a space, "=", "%" or
--- a control character as %XX, an empty name as "" (a stop named "my stop"
--- made the result line refuse it, after the whole run).
-local function result_word(text)
-  if text == "" then return '""' end
-  return (text:gsub("[%s=%%%c\127]", function(c) return ("%%%02X"):format(c:byte()) end))
-end
-
 -- The run table setup fills, with checkpoint= given: a field the file
 -- cannot hold (a function, a userdata, a thread, a table that contains
 -- itself or is nested past the file's limit, a key that is no string,
@@ -860,24 +852,17 @@ function P.run(name, rule, a, setup)
     if reason ~= "interrupted" or switched or a.record_prep then rec:row(s:observe()) end
     rec:close()
   end
-  local o = s:observe()
+  local fields = output.state_fields(s, { status = reason, model = name, p = a.p, dt = a.dt,
+    wall_s = require("activeshell.core").now() - wall0, stats = st })
   -- a stationary run's shape flickers with its switching springs: A, D/2R
   -- and the excited fractions are its last window's means (the state's
   -- own values are A_last and AR_last; hash is the state's)
-  local still = reason == "stationary" and stationary and stationary.result or {}
-  local A_last, AR_last = still.A and o.A, still.A and o.AR
-  if still.A then o.A, o.AR, o.f_lat, o.f_long = still.A, still.AR, still.f_lat, still.f_long end
-  local force_evals = s.force_evals -- before net_force, which may evaluate the forces
-  local F_net = reason ~= "diverged" and s:net_force() or 0 / 0
-  local fields = {
-    status = reason, model = name, p = a.p, dt = a.dt, t = s.t, steps = s.steps,
-    wall_s = require("activeshell.core").now() - wall0, A = o.A, AR = o.AR, f_lat = o.f_lat, f_long = o.f_long,
-    asym = o.asym, V = o.V, integrator = s.integrator, force_evals = force_evals, hash = s:hash(),
-    angle = s.angle, drift = o.drift, F_net = F_net, symmetry = s.symmetry,
-    p_end = s.pressure, -- where a protocol moved it from p (a ramp, examples/osmotic.lua's p V = const)
-    stopped_by = reason == "stopped" and st and st.stopped_by and result_word(st.stopped_by) or nil, -- the callback (a stop criterion's name)
-    chatter = still.chatter, osc_A = still.osc_A, osc_AR = still.osc_AR, A_last = A_last, AR_last = AR_last,
-  }
+  local still = reason == "stationary" and stationary and stationary.result
+  if still then
+    fields.A_last, fields.AR_last = fields.A, fields.AR
+    fields.A, fields.AR, fields.f_lat, fields.f_long = still.A, still.AR, still.f_lat, still.f_long
+    fields.chatter, fields.osc_A, fields.osc_AR = still.chatter, still.osc_A, still.osc_AR
+  end
   if verbose then
     for _, c in ipairs(s:stats().callbacks) do
       io.stderr:write(("callback %-14s %-12s %8d calls %9.4f s%s\n"):format(c.name, c.type, c.calls, c.seconds,
