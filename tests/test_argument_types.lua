@@ -78,6 +78,7 @@ local function tidy(...)
     if name and (name:find("^activeshell[.-][%w_.-]*$") or name:find("^lua_%w+$")) then core.remove_tree(v) end
   end
   core.on_run(nil)
+  core.after_run(nil) -- (stop.lua's, set again by nothing here: its warnings are not this test's)
   core.interrupt(false)
 end
 
@@ -154,7 +155,7 @@ local CORE_ARGS = {
   file_id = { file("x") }, find_program = { "sh" }, fnv1a = { "abc", 1 }, fsync = { ckpt },
   globe = { { ntheta = 5, nphi = 6 } }, interrupt = { false }, isatty = { 2 }, kill = { 1 << 30, "0" },
   kinds = { ckpt, ckpt }, load = { ckpt }, lock = { file("l.tmp") }, max_threads = {}, mkdir = { file("m/n") },
-  nearest = { "ab", { "abc" } }, now = {}, on_run = { function() end }, remove_tree = { file("rt") },
+  nearest = { "ab", { "abc" } }, now = {}, on_run = { function() end }, after_run = { function() end }, remove_tree = { file("rt") },
   replace = { file("r.txt"), "text", false }, stale_temp_dirs = {}, temp_dir = {}, temp_dir_keep = { file("k") },
   temp_file = { ".x" }, temp_file_forget = { file("tf") }, write_pvd = { file("p.pvd"), {} },
 }

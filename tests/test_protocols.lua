@@ -81,6 +81,55 @@ local _, f7 = run(function(s) shell.stop.when(function(sh) return sh.t > 10 end,
 T.ok(f7.status == "stopped" and f7.stopped_by == "enough", ("the result line says stopped_by=%s"):format(
   tostring(f7.stopped_by)))
 
+-- stop.when(s, ...) and area_outside(s, ...) install at once; a criterion
+-- made without a shell and never installed (it did nothing, and the run
+-- went to tmax unsaid) is said once, in one line, when a run ends
+do
+  local sd = shell.globe { ntheta = 5, nphi = 6, dt = 0.01 }
+  local crit = shell.stop.when(sd, function(sh) return sh.t > 1 end, 10, "direct")
+  local why1, st1 = sd:run { tmax = 100, steady = false }
+  local sc = shell.globe { ntheta = 5, nphi = 6, dt = 0.01 }
+  sc.pressure = 0.1
+  local c2 = shell.stop.area_outside(sc, 0, 1)
+  local why2, st2 = sc:run { tmax = 100 }
+  T.ok(why1 == "stopped" and st1.stopped_by == "direct" and sd.t < 1.2 and crit.shell == sd and crit.id
+    and why2 == "stopped" and st2.stopped_by == "area_outside" and c2.shell == sc,
+    ("stop.when(s, pred, every, name) and area_outside(s, lo, hi) install on s at once (%s by %s at t=%g; %s by %s)"):format(
+      why1, tostring(st1.stopped_by), sd.t, why2, tostring(st2.stopped_by)))
+  T.raises(function() shell.stop.when(sd, 42) end, "stop.when: a function is required",
+    "stop.when(s, x): x must be a function, said in one line")
+end
+do
+  local script = T.tmpdir() .. "/unused.lua"
+  local f = assert(io.open(script, "w"))
+  f:write([[
+local s = shell.globe { ntheta = 5, nphi = 6, dt = 0.01 }
+shell.stop.when(function(sh) return sh.t > 0.5 end, 10, "late")
+local kept = shell.stop.area_outside(0, 1)
+local removed = shell.stop.when(function() return true end)
+removed:remove()
+local used = shell.stop.when(function() return false end, 10, "used")
+used:install(s)
+collectgarbage(); collectgarbage()
+io.stdout:write(s:run { tmax = 1, steady = false }, "\n"); io.stdout:flush()
+io.stderr:write("-- second run\n")
+io.stdout:write(s:run { tmax = 2, steady = false }, "\n")
+]])
+  f:close()
+  local h = io.popen("./activeshell " .. script .. " 2>&1")
+  local out = h:read("a")
+  local ok = h:close()
+  local lines = {}
+  for l in out:gmatch("[^\n]+") do lines[#lines + 1] = l end
+  local warn1 = "activeshell: warning: " .. script .. ":2: the stop criterion 'late' made here is installed on no shell, "
+    .. "so it took no part in this run (tmax at t=1): install it before the run (crit:install(s)), or make it with shell.stop.when(s, pred, ...)"
+  T.ok(ok and #lines == 5 and lines[1] == warn1
+    and lines[2]:find("^activeshell: warning: " .. script:gsub("%p", "%%%0") .. ":3: the stop criterion 'area_outside' made here") ~= nil
+    and lines[3] == "tmax" and lines[4] == "-- second run" and lines[5] == "tmax",
+    "a stop criterion made and never installed is said once, in one line, at the next run's end (a dropped one too; "
+      .. "not one removed or installed): " .. out)
+end
+
 -- a staircase: two points at one time are a jump (times had to increase,
 -- so a step needed a short ramp)
 local st = shell.globe { ntheta = 5, nphi = 6, dt = 0.05 }

@@ -2,35 +2,84 @@
 -- installs an after_step hook that returns true to stop the run (the run's
 -- reason is then "stopped").
 local util = require "activeshell.util"
+local core = require "activeshell.core"
 local S = {}
+
+local function is_shell(v) return getmetatable(v) == "activeshell.shell" end
+
+-- The criteria made without a shell and not yet installed, in the order
+-- made, with where the script made each: `shell.stop.when(pred)` alone
+-- does nothing, and the run went to tmax unsaid. The end of every run
+-- (core.after_run) says each once, and lets it go. Held strongly: a
+-- criterion dropped at once (the commonest slip) must still be said,
+-- whenever the collector runs.
+local waiting = {}
+local function forget(crit)
+  for i, c in ipairs(waiting) do
+    if c == crit then table.remove(waiting, i); return end
+  end
+end
+local function say_uninstalled(s, reason)
+  if #waiting == 0 then return end
+  local said = waiting
+  waiting = {}
+  local ok, t = pcall(function() return s.t end) -- (a shell a callback closed has none)
+  for _, c in ipairs(said) do
+    io.stderr:write(("activeshell: warning: %sthe stop criterion '%s' made here is installed on no shell, so it "
+      .. "took no part in this run (%s at t=%.6g): install it before the run (crit:install(s)), or make it with "
+      .. "shell.stop.when(s, pred, ...)\n"):format(util.printable(c.made_at), util.printable(c.name), tostring(reason),
+      ok and t or 0 / 0))
+  end
+end
+core.after_run(say_uninstalled)
 
 -- stop when pred(s) is true (Lua's truth: any value but nil and false,
 -- 0 included), checked every `every` steps (default 100). `name` (default
 -- "stop") is the hook's, which a run's stats give as stopped_by (and
--- paper.run's result line) when it stops the run.
-function S.when(pred, every, name)
+-- paper.run's result line) when it stops the run. S.when(s, pred, ...)
+-- installs it on s at once.
+function S.when(pred, every, name, ...)
+  if is_shell(pred) then
+    local crit = S.when(every, name, ...)
+    forget(crit)
+    crit:install(pred)
+    return crit
+  end
   if type(pred) ~= "function" then util.misuse("stop.when: a function is required") end
   util.check("stop.when", "every", every, "count?")
   util.check("stop.when", "name", name, "string?")
-  return {
+  local crit = {
+    name = name or "stop",
+    made_at = util.where(),
     install = function(self, s)
       util.colon("stop:install", self)
       util.check("stop:install", "the shell", s, "shell")
       self.id = s:on("after_step", function(sh) return pred(sh) and true or false end,
         { every = every or 100, name = name or "stop" })
       self.shell = s
+      forget(self)
       return self.id
     end,
     remove = function(self) -- takes the hook off the shell it was installed on
       util.colon("stop:remove", self)
+      forget(self)
       if self.id and self.shell then self.shell:remove(self.id) end
       self.id, self.shell = nil, nil
     end,
   }
+  waiting[#waiting + 1] = crit
+  return crit
 end
 
--- stop when the area leaves [lo, hi].
-function S.area_outside(lo, hi, every)
+-- stop when the area leaves [lo, hi]; S.area_outside(s, lo, hi [, every])
+-- installs it on s at once.
+function S.area_outside(lo, hi, every, ...)
+  if is_shell(lo) then
+    local crit = S.area_outside(hi, every, ...)
+    forget(crit)
+    crit:install(lo)
+    return crit
+  end
   util.check("stop.area_outside", "lo", lo, "number"); util.check("stop.area_outside", "hi", hi, "number")
   -- lo above hi leaves no area inside: the run would stop at its first check
   if not (lo <= hi) then util.misuse("stop.area_outside: lo must be <= hi (got lo=%g, hi=%g): no area lies between them", lo, hi) end

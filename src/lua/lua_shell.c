@@ -324,6 +324,19 @@ static int l_on_run(lua_State *L)
     return 0;
 }
 
+#define RUN_ENDED "activeshell.run_ended"
+
+/* core.after_run(fn): fn(s, reason) is called when every s:run and s:step
+ * has ended (but for an error), the shell let go (stop.lua says there the
+ * stop criteria made and never installed). nil clears. */
+static int l_after_run(lua_State *L)
+{
+    if (!lua_isnil(L, 1)) as_lua_arg_type(L, 1, "the function", LUA_TFUNCTION);
+    lua_settop(L, 1);
+    lua_setfield(L, LUA_REGISTRYINDEX, RUN_ENDED);
+    return 0;
+}
+
 /* The interrupt (a second signal's stop, src/app/signals.c: a table with
  * interrupt=true) at idx: never one of the observer's own errors. */
 static int is_interrupt(lua_State *L, int idx)
@@ -387,6 +400,23 @@ static int end_observer(lua_State *L, int ref)
     return 0;
 }
 
+/* Calls core.after_run's function with the shell (arg 1) and the run's
+ * reason; its errors are ignored, as the observer's are, but for the
+ * interrupt, left on the stack (returns 1) for do_run to raise. */
+static int after_run(lua_State *L, const char *reason)
+{
+    if (lua_getfield(L, LUA_REGISTRYINDEX, RUN_ENDED) != LUA_TFUNCTION) {
+        lua_pop(L, 1);
+        return 0;
+    }
+    lua_pushvalue(L, 1);
+    lua_pushstring(L, reason);
+    if (lua_pcall(L, 2, 0, 0) == LUA_OK) return 0;
+    if (is_interrupt(L, -1)) return 1;
+    lua_pop(L, 1);
+    return 0;
+}
+
 /* The saved watches that the rules installed on a loaded shell do not
  * match (none installed: s:save and shell.load keep K and the watches'
  * sides, not the rules, which are code): one line on stderr, control
@@ -434,6 +464,8 @@ static int do_run(lua_State *L, lshell *ls, const as_run_def *def)
     if (st.reason == AS_STOP_INTERRUPTED && lua_gethook(L) != hook.fn) as_lua_hook_put(L, hook);
     ls->running = 0;
     ls->L = NULL;
+    if (!observer_stopped && st.reason != AS_STOP_ERROR && !ls->closed)
+        observer_stopped = after_run(L, as_stop_name(st.reason));
     if (observer_stopped) { /* the stop wins over the run's own end: the callback's error is dropped */
         luaL_unref(L, LUA_REGISTRYINDEX, ls->err_ref);
         ls->err_ref = LUA_NOREF;
@@ -1011,7 +1043,7 @@ static int l_max_threads(lua_State *L)
     return 1;
 }
 
-static const luaL_Reg module_fns[] = {{"globe", l_globe}, {"max_threads", l_max_threads}, {"interrupt", l_set_interrupt}, {"now", l_now}, {"on_run", l_on_run}, {NULL, NULL}};
+static const luaL_Reg module_fns[] = {{"globe", l_globe}, {"max_threads", l_max_threads}, {"interrupt", l_set_interrupt}, {"now", l_now}, {"on_run", l_on_run}, {"after_run", l_after_run}, {NULL, NULL}};
 
 /* A run's statistics print as where the shell stands (REPL echo). */
 static int l_stats_tostring(lua_State *L)
