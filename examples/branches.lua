@@ -41,6 +41,7 @@ if a.out ~= "" then
     { "f_long", "excited longitudinal" } })
 end
 if a.plot ~= "" then
-  shell.plot.series { csv = a.out, x = "p", y = "A", y2 = "AR", by = "branch", with = "linespoints", out = a.plot,
+  -- (a colour per quantity, a dash per branch: A and D/2R up solid, down dashed)
+  shell.plot.series { csv = a.out, x = "p", y = "A", y2 = "AR", by = "branch", by_style = "dash", with = "linespoints", out = a.plot,
     title = a.model .. ": steady states, pressure up then down" }
 end

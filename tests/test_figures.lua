@@ -175,6 +175,65 @@ if plot.available() then
     ("plot.series by=: each branch's curve goes through its 3 rows only (%d and %d points)"):format(curve_points(by, 1), curve_points(by, 2)))
   T.raises(function() plot.series { data = staircase, x = "p", y = "A_up", by = "brnch", out = tmp .. "/by.svg" } end,
     "no column 'brnch' in the data (did you mean 'branch'?", "plot.series by=: a column not there is named, with the nearest")
+  -- by_style = "dash": one colour per y column, one dash pattern per value
+  -- of by (each by= curve had a colour of its own: A up and V up looked
+  -- alike, A up and A down apart); colors= names the colours; key= places
+  -- the key or hides it
+  local function styles(svg) -- title -> {stroke, dash} of each curve's data path (more than 2 points)
+    local got, starts = {}, {}
+    for at in svg:gmatch('()<g id="gnuplot_plot_%d+" >') do starts[#starts + 1] = at end
+    for i, at in ipairs(starts) do -- (a curve's text runs to the next curve's: its groups nest)
+      local body = svg:sub(at, (starts[i + 1] or #svg + 1) - 1)
+      local title = body:match("<title>(.-)</title>")
+      for attrs, d in body:gmatch("<path ([^>]-)d='([^']*)'") do
+        if select(2, d:gsub("[ML][%d.]+,[%d.]+", "")) > 2 and title and not got[title] then -- (the last runs on to the frame's)
+          got[title] = { attrs:match("stroke='(rgb%([^)]*%))'"), attrs:match("stroke%-dasharray='([^']*)'") or "solid" }
+        end
+      end
+    end
+    return got
+  end
+  local two_cols = { columns = { p = { 1, 2, 3, 3, 2, 1 }, A = { 1, 2, 3, 6, 5, 4 }, V = { 2, 3, 4, 7, 6, 5 },
+    branch = { "up", "up", "up", "down", "down", "down" } } }
+  local dashed = styles(svg_with { data = two_cols, x = "p", y = "A", y2 = "V", by = "branch", by_style = "dash" })
+  local au, ad, vu, vd = dashed["area A (up)"], dashed["area A (down)"], dashed["volume V (up) (right axis)"],
+    dashed["volume V (down) (right axis)"]
+  T.ok(au and ad and vu and vd and au[1] == ad[1] and vu[1] == vd[1] and au[1] ~= vu[1] and au[2] == vu[2]
+    and ad[2] == vd[2] and au[2] ~= ad[2],
+    ("plot.series by_style=\"dash\": a colour per y column, a dash pattern per value (A up %s %s, A down %s %s, V up %s %s)"):format(
+      tostring(au and au[1]), tostring(au and au[2]), tostring(ad and ad[1]), tostring(ad and ad[2]), tostring(vu and vu[1]),
+      tostring(vu and vu[2])))
+  local coloured = styles(svg_with { data = two_cols, x = "p", y = "A", by = "branch", colors = { "red", "#0000ff" } })
+  local colour_by = styles(svg_with { data = two_cols, x = "p", y = "A", by = "branch" })
+  T.ok(coloured["area A (up)"] and coloured["area A (up)"][1] == "rgb(255,   0,   0)" and coloured["area A (down)"][1] == "rgb(  0,   0, 255)"
+    and colour_by["area A (up)"] and colour_by["area A (up)"][1] ~= colour_by["area A (down)"][1]
+    and colour_by["area A (up)"][2] == "solid" and colour_by["area A (down)"][2] == "solid",
+    "plot.series colors= gives the curves their colours; by= alone still gives each its own, solid")
+  local function key_at(svg) -- the first key entry's text position, or nil when there is no key
+    return svg:match('<g transform="translate%(([%d.]+),([%d.]+)%)"[^>]*text%-anchor="end">%s*<text><tspan[^>]*>area A %(up%)')
+  end
+  local kx, ky = key_at(svg_with { data = two_cols, x = "p", y = "A", by = "branch", key = "top left" })
+  local bx, by_ = key_at(svg_with { data = two_cols, x = "p", y = "A", by = "branch", key = "bottom right" })
+  local hidden = svg_with { data = two_cols, x = "p", y = "A", by = "branch", key = false }
+  local single = svg_with { data = staircase, x = "p", y = "A_up", key = true }
+  T.ok(kx and bx and tonumber(kx) < tonumber(bx) and tonumber(ky) < tonumber(by_) and tonumber(ky) < 300
+    and not hidden:find(">area A (up)</tspan>", 1, true) and select(2, single:gsub(">A_up</text>", "")) == 2,
+    ("plot.series key=: \"top left\" (%s, %s) above and left of \"bottom right\" (%s, %s), false hides it, true shows one curve's"):format(
+      tostring(kx), tostring(ky), tostring(bx), tostring(by_)))
+  for _, c in ipairs {
+    { { by_style = "dash" }, "plot.series: by_style needs by= (the column whose values split the rows into curves)" },
+    { { by = "branch", by_style = "dashes" }, 'plot.series: by_style must be "color" (a colour per curve) or "dash"' },
+    { { by = "branch", colors = { "red", "orang" } }, "plot.series: colors[2] must be a gnuplot colour name or \"#rrggbb\" (got string \"orang\"; did you mean 'orange'?)" },
+    { { by = "branch", colors = { "red" } }, "plot.series: colors has 1 colour for 2 curves: give one for each" },
+    { { by = "branch", by_style = "dash", y2 = "V", colors = { "red" } }, "plot.series: colors has 1 colour for 2 y columns" },
+    { { key = "top lft" }, 'plot.series: key must be true, false, "below", "above", "outside" or a place inside the panel' },
+    { { key = "left right" }, "plot.series: key must be" }, { { key = 3 }, "(got number 3)" },
+    { { colors = "red" }, "plot.series: option colors must be a list" },
+  } do
+    local o = c[1]
+    o.data, o.x, o.y, o.out = two_cols, "p", "A", tmp .. "/bad.svg"
+    T.raises(function() plot.series(o) end, c[2], "plot.series refuses in one line: " .. c[2])
+  end
   local w = plot.frame_writer(tmp .. "/m.frames", s)
   w:add(plot.capture(s))
   s.K[5] = 0.05

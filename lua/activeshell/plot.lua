@@ -791,7 +791,67 @@ end
 -- (a staircase's "up" and "down" branches). Returns the files written.
 local SERIES_OPTIONS = { data = "table", csv = "name", x = "string", y = "any", y2 = "any", by = "string", out = "name",
   title = "string", xlabel = "string", ylabel = "string", y2label = "string", logy = "boolean",
-  svg = "boolean", size = "size", with = "string" }
+  svg = "boolean", size = "size", with = "string", by_style = "string", colors = "list", key = "any" }
+
+-- gnuplot's colour names (5.4's `show colornames`): a colors= entry is one
+-- of them or "#rrggbb", checked here, so a slip is one line naming it
+-- rather than gnuplot's error after the data were written
+local COLOR_NAMES = {}
+for name in ([[white black dark-grey red web-green web-blue dark-magenta dark-cyan dark-orange dark-yellow royalblue
+  goldenrod dark-spring-green purple steelblue dark-red dark-chartreuse orchid aquamarine brown yellow turquoise grey0
+  grey10 grey20 grey30 grey40 grey50 grey60 grey70 grey grey80 grey90 grey100 light-red light-green light-blue
+  light-magenta light-cyan light-goldenrod light-pink light-turquoise gold green dark-green spring-green forest-green
+  sea-green blue dark-blue midnight-blue navy medium-blue skyblue cyan magenta dark-turquoise dark-pink coral
+  light-coral orange-red salmon dark-salmon khaki dark-khaki dark-goldenrod beige olive orange violet dark-violet plum
+  dark-plum dark-olivegreen orangered4 brown4 sienna4 orchid4 mediumpurple3 slateblue1 yellow4 sienna1 tan1
+  sandybrown light-salmon pink khaki1 lemonchiffon bisque honeydew slategrey seagreen antiquewhite chartreuse
+  greenyellow gray light-gray light-grey dark-gray slategray gray0 gray10 gray20 gray30 gray40 gray50 gray60 gray70
+  gray80 gray90 gray100]]):gmatch("%S+") do COLOR_NAMES[#COLOR_NAMES + 1] = name; COLOR_NAMES[name] = true end
+
+local function check_colors(colors, needed, what)
+  for i, c in ipairs(colors) do
+    if type(c) ~= "string" or not (COLOR_NAMES[c] or c:match("^#%x%x%x%x%x%x$")) then
+      local near = type(c) == "string" and util.nearest(c, COLOR_NAMES)
+      util.misuse("plot.series: colors[%d] must be a gnuplot colour name or \"#rrggbb\" (got %s%s)", i, util.describe(c),
+        near and ("; did you mean '%s'?"):format(near) or "")
+    end
+  end
+  if #colors < needed then
+    util.misuse("plot.series: colors has %d colour%s for %d %s: give one for each", #colors, #colors == 1 and "" or "s",
+      needed, what)
+  end
+end
+
+-- key= as gnuplot's key command: nil the default (below the panel, none
+-- for one curve), false none, true the default even for one curve, or a
+-- place: "below", "above", "outside" (right of the panel), or inside it
+-- by the words top, bottom, left, right, center ("top left", "bottom")
+local function key_command(key, ncurves)
+  local font = " font " .. P.quote(P.font:gsub(",%d+$", ",10"))
+  if key == nil then return ncurves > 1 and "set key below horizontal" .. font or "unset key" end
+  if key == false then return "unset key" end
+  if key == true or key == "below" then return "set key below horizontal" .. font end
+  if key == "above" then return "set key above horizontal" .. font end
+  if key == "outside" then return "set key outside right top vertical" .. font end
+  local function refuse()
+    util.misuse("plot.series: key must be true, false, \"below\", \"above\", \"outside\" or a place inside the panel "
+      .. "of the words top, bottom, left, right, center, such as \"top left\" (got %s)", util.describe(key))
+  end
+  if type(key) ~= "string" then refuse() end
+  local h, v, words = nil, nil, 0 -- ("center" takes the place left unnamed, both when alone)
+  for w in key:gmatch("%S+") do
+    words = words + 1
+    if w == "top" or w == "bottom" then
+      if v then refuse() end
+      v = w
+    elseif w == "left" or w == "right" then
+      if h then refuse() end
+      h = w
+    elseif w ~= "center" then refuse() end
+  end
+  if words == 0 or words > 2 then refuse() end
+  return ("set key inside %s %s vertical opaque%s"):format(h or "center", v or "center", font)
+end
 -- gnuplot's enhanced text reads _ ^ { } @ & ~ as markup: a column's own
 -- name ("A_up") is drawn as it is written, not as A with a subscript u
 local function label_text(text, plain)
@@ -807,6 +867,13 @@ local function draw_series(o, where)
   -- only, so that it can never end the command (";") or call system()
   if o.with ~= nil and not o.with:match("^%a[%w%s%.]*$") then
     util.misuse("plot.series: with must be a gnuplot style of words and numbers, such as \"linespoints\" (got %s)", util.describe(o.with))
+  end
+  if o.by_style ~= nil and o.by_style ~= "color" and o.by_style ~= "dash" then
+    util.misuse("plot.series: by_style must be \"color\" (a colour per curve) or \"dash\" (a colour per y column, "
+      .. "a dash pattern per value of by) (got %s)", util.describe(o.by_style))
+  end
+  if o.by_style ~= nil and o.by == nil then
+    util.misuse("plot.series: by_style needs by= (the column whose values split the rows into curves)")
   end
   local ys = y_names(o, "y", { "A" })
   local y2s = y_names(o, "y2", {})
@@ -852,8 +919,10 @@ local function draw_series(o, where)
         util.printable(o.by), where))
     end
     local split = {}
-    for _, c in ipairs(curves) do
-      for _, v in ipairs(values) do split[#split + 1] = { name = c.name, col = c.col, right = c.right, value = v } end
+    for ci, c in ipairs(curves) do
+      for vi, v in ipairs(values) do
+        split[#split + 1] = { name = c.name, col = c.col, right = c.right, value = v, column = ci, nth = vi }
+      end
     end
     curves = split
     -- each value's rows together (in their order), so that no curve has a
@@ -883,8 +952,12 @@ local function draw_series(o, where)
   -- font: gnuplot's estimate of the widths then fits two long entries,
   -- "aspect ratio D/2R (down) (right axis)", on a row); none for one
   -- curve, which the y label names
-  local cmds = { "set datafile separator ','",
-    #curves > 1 and "set key below horizontal font " .. P.quote(P.font:gsub(",%d+$", ",10")) or "unset key", "set grid",
+  -- the curves' colours and dashes: by default each its own colour
+  -- (gnuplot's cycle); by_style="dash", a colour per y column and a dash
+  -- pattern (and point type) per value of by; colors= names the colours
+  local dash = o.by_style == "dash"
+  if o.colors then check_colors(o.colors, dash and #ys + #y2s or #curves, dash and "y columns" or "curves") end
+  local cmds = { "set datafile separator ','", key_command(o.key, #curves), "set grid",
     "set xlabel " .. (o.xlabel and P.quote(o.xlabel) or label({ xname })),
     "set ylabel " .. (o.ylabel and P.quote(o.ylabel) or label(ys)),
     "set title " .. P.quote(o.title or "") }
@@ -897,8 +970,11 @@ local function draw_series(o, where)
   for j, c in ipairs(curves) do
     local text = (AXIS[c.name] or c.name) .. (c.value ~= nil and (" (" .. tostring(c.value) .. ")") or "")
       .. (c.right and " (right axis)" or "")
-    clauses[j] = ("%s using 1:%d%s with %s lw 2 title %s"):format(j == 1 and P.quote(dat.path) or "''", j + 1,
-      c.right and " axes x1y2" or "", o.with or "lines",
+    local colour_of = dash and (c.column or j) or j
+    local style = o.colors and (" lc rgb " .. P.quote(o.colors[colour_of])) or (dash and (" lc " .. colour_of) or "")
+    if dash then style = style .. (" dt %d"):format(c.nth or 1) .. ((o.with or ""):find("points") and (" pt %d"):format(c.nth or 1) or "") end
+    clauses[j] = ("%s using 1:%d%s with %s lw 2%s title %s"):format(j == 1 and P.quote(dat.path) or "''", j + 1,
+      c.right and " axes x1y2" or "", o.with or "lines", style,
       label_text(text, not AXIS[c.name] or (c.value ~= nil and tostring(c.value):find("[_^{}@&~]"))))
   end
   cmds[#cmds + 1] = "plot " .. table.concat(clauses, ", ")
