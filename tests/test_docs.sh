@@ -143,6 +143,20 @@ for x in README_md docs_models_md; do
     h=$(grep '^result' "$(blk 'shell.paper.run("north"' $x).out"); [ -n "$h" ] && [ "$(val "$h" hash)" = "$(val "$e" hash)" ]
     ok $? "$x: the block is examples/north.lua's model (the same hash at p=0.05 dt=1e-2)"
 done
+# docs/lua-api.md's contents list (its lines before the first section):
+# every `## ` section has its one line, linked by its GitHub anchor, and
+# every link there names a section that is there (none stale)
+slug() { echo "$1" | tr 'A-Z' 'a-z' | sed 's/[^a-z0-9 _-]//g; s/ /-/g'; }
+awk '/^## / { exit } /^- \[.*\]\(#[^)]*\): / { sub(/^- \[[^]]*\]\(#/, ""); sub(/\).*/, ""); print }' docs/lua-api.md > $tmp/toc
+sed -n 's/^##* //p' docs/lua-api.md | while read -r h; do slug "$h"; done > $tmp/anchors
+missing=""
+for h in $(sed -n 's/^## //p' docs/lua-api.md | while read -r h; do slug "$h"; done); do
+    grep -qx -- "$h" $tmp/toc || missing="$missing $h"
+done
+stale=""
+for a in $(cat $tmp/toc); do grep -qx -- "$a" $tmp/anchors || stale="$stale $a"; done
+[ -z "$missing" ] && [ -z "$stale" ] && [ "$(sed -n 's/^## //p' docs/lua-api.md | wc -l)" -gt 15 ]
+ok $? "docs/lua-api.md: its contents list has a line for every '## ' section ($(wc -l < $tmp/toc) lines; missing:${missing:- none}; stale:${stale:- none})"
 # docs/lua-api.md's usage block is what --help prints
 awk '/^## The program/ { on = 1; next } on && /^    / { sub(/^    /, ""); print; got = 1; next } got { exit }' docs/lua-api.md > $tmp/usage
 $AS --help > $tmp/help
