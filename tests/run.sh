@@ -32,7 +32,7 @@ run() {
     pass=$((pass + p)); fail=$((fail + f)); skip=$((skip + k))
 }
 # --fast (make check): the unit tests only; the integration runs are the rest
-FAST="tests/test_api.lua tests/test_hostile.lua tests/test_checkpoint.lua tests/test_continuation.lua"
+FAST="tests/test_api.lua tests/test_hostile.lua tests/test_checkpoint.lua tests/test_continuation.lua tests/test_help.lua"
 for t in build/test_*; do case $t in *.d) continue ;; esac; [ -x "$t" ] && run "$t (C)" "$t"; done
 if [ "$1" = --fast ]; then
     for t in $FAST; do run "$t" ./activeshell "$t"; done

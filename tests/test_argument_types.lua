@@ -303,7 +303,7 @@ local LIB_ARGS = {
 -- whole model (paper.run, whose options test_arguments.lua sets wrong)
 local NOT_WALKED = { ["util.check"] = true, ["util.colon"] = true, ["util.error"] = true, ["util.usage"] = true,
   ["util.misuse"] = true, ["util.passed_on"] = true, ["util.tidy"] = true, ["paper.run"] = true }
-local MODULES = { "args", "protocol", "stop", "models", "output", "paper", "checkpoint", "util", "sweep", "vtk",
+local MODULES = { "args", "protocol", "stop", "models", "output", "paper", "checkpoint", "util", "sweep", "vtk", "help",
   "progress", "plot", "bisect" }
 -- util.error, util.usage and util.misuse raise by design
 local SKIP = { ["util.error"] = true, ["util.usage"] = true, ["util.misuse"] = true, ["util.interrupted"] = true }

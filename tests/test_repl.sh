@@ -30,6 +30,24 @@ r=$(printf 's = shell.globe{}\ns.K[3] = 2\ns.K\n' | timeout 10 ./activeshell -i 
 [ $rc = 0 ] && [ "$(echo "$r" | head -2 | tr -d '\n')" = "view(K, 812) {  1.0, 1.0, 2.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0," ] &&
     echo "$r" | grep -qx '  ... (752 more)'
 ok $? "piped input: s.K echoes its values, the first 60 and the rest counted (rc=$rc): $(echo "$r" | head -2 | tr -d '\n')"
+# a view of positions echoes its first vertices' coordinates (each was
+# {...3}), in 6 digits, the rest counted
+r=$(printf 's = shell.globe{}\ns.x\n' | timeout 10 ./activeshell -i 2>&1); rc=$?
+[ $rc = 0 ] && [ "$(echo "$r" | head -2 | tr -d '\n')" = "view(x, 394) {  {0, 0, -9}, {1.87121, 0, -8.80333}, {1.82429, 0.416382, -8.80333}," ] &&
+    echo "$r" | grep -qx '  ... (382 more)' && ! echo "$r" | grep -q '{\.\.\.3}'
+ok $? "piped input: s.x echoes its first vertices' coordinates, the rest counted (rc=$rc): $(echo "$r" | head -2 | tr -d '\n')"
+# help: the screen alone; help(f) a function's signature and meaning; a
+# script's own help (given with -i) is kept
+r=$(printf 'help\ns = shell.globe{}\nhelp(s.run)\nhelp("output.result")\nhelp("s:rnu")\nprint("after")\n' | timeout 10 ./activeshell -i 2>&1); rc=$?
+[ $rc = 1 ] && echo "$r" | head -1 | grep -q '^activeshell, active elastic shells' && echo "$r" | grep -q '^  s = shell.globe{} ' &&
+    echo "$r" | grep -q '^Reference: docs/lua-api.md' && echo "$r" | grep -q '^s:run{tmax=, duration=' &&
+    echo "$r" | grep -q '^shell.output.result(fields) | shell.output.result(s \[, o\])' &&
+    echo "$r" | grep -qx "help: no entry for 's:rnu' (did you mean 's:run'?) (help(shell) lists the modules, help(s) a shell's methods)" &&
+    echo "$r" | grep -qx after
+ok $? "piped input: help shows the screen, help(s.run) and help(\"output.result\") their entries, a wrong name one line with the nearest (rc=$rc)"
+printf 'function help() print("mine") end\n' > $home/own.lua
+r=$(printf 'help()\n' | timeout 10 ./activeshell -i $home/own.lua 2>&1)
+[ "$r" = mine ]; ok $? "a script's own help, given with -i, is kept: $r"
 timeout 10 ./activeshell -i < /dev/null > /dev/null 2>&1; rc=$?
 [ $rc = 0 ]; ok $? "stdin /dev/null: exits at once (rc=$rc; 124 is a hang)"
 start=$(date +%s)

@@ -30,6 +30,7 @@ shell.isatty = core.isatty -- shell.isatty(fd): is fd a terminal?
 shell.plot = require "activeshell.plot" -- gnuplot pictures: s:snapshot(path), s:plot{...}
 shell.plot.install(core.methods)
 shell.bisect = require "activeshell.bisect" -- locating discontinuities (critical pressures)
+shell.help = require "activeshell.help" -- help, help(f): the REPL's (a global there), one line per function
 
 -- s:fractions() -> f_lat, f_long
 function core.methods.fractions(s)

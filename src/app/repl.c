@@ -217,6 +217,9 @@ static int key_order(const void *a, const void *b)
 }
 
 #define TABLE_SHOWN 60 /* entries listed; the rest are counted */
+#define VERTICES_SHOWN 12 /* a vertex view's vertices listed, their coordinates in 6 digits */
+
+static int push_layout(lua_State *L, int idx, int count, int more);
 
 /* Pushes the listing of the table at 1: the array part in order, then
  * the other keys sorted; on one line when it fits in 80 columns, else one
@@ -228,7 +231,6 @@ static int l_table_listing(lua_State *L)
     as_lua_arg_type(L, 1, "the table", LUA_TTABLE);
     lua_Integer n = lua_isinteger(L, 2) ? lua_tointeger(L, 2) : (lua_Integer)lua_rawlen(L, 1);
     lua_settop(L, 1);
-    luaL_Buffer parts;
     int count = 0, more = 0;
     lua_newtable(L); /* 2: entries (strings) */
     for (lua_Integer i = 1; i <= n; i++) {
@@ -277,9 +279,19 @@ static int l_table_listing(lua_State *L)
         lua_pushstring(L, keys[i]);
         lua_rawseti(L, 2, ++count);
     }
+    return push_layout(L, 2, count, more);
+}
+
+/* Pushes the entries (strings) 1..count of the table at idx between
+ * braces, and "... (more more)": on one line when they fit in 80 columns,
+ * else filling lines of up to 78. */
+static int push_layout(lua_State *L, int idx, int count, int more)
+{
+    idx = lua_absindex(L, idx);
+    luaL_Buffer parts;
     size_t width = 2;
     for (int i = 1; i <= count; i++) {
-        lua_rawgeti(L, 2, i);
+        lua_rawgeti(L, idx, i);
         width += lua_rawlen(L, -1) + 2;
         lua_pop(L, 1);
     }
@@ -288,7 +300,7 @@ static int l_table_listing(lua_State *L)
     luaL_addstring(&parts, "{");
     size_t col = 1; /* entries fill lines of up to 78 columns */
     for (int i = 1; i <= count; i++) {
-        lua_rawgeti(L, 2, i);
+        lua_rawgeti(L, idx, i);
         size_t len = lua_rawlen(L, -1);
         if (!one_line && (i == 1 || col + len + 2 > 78)) {
             luaL_addstring(&parts, "\n  ");
@@ -311,6 +323,35 @@ static int l_table_listing(lua_State *L)
     return 1;
 }
 
+/* A vertex view (arg 1, of n vertices) echoes its first VERTICES_SHOWN
+ * vertices' coordinates, {x, y, z} each in 6 digits, and the rest counted:
+ * its entries, tables, echoed as {...3} each. */
+static int vertex_listing(lua_State *L, lua_Integer n)
+{
+    lua_Integer shown = n < VERTICES_SHOWN ? n : VERTICES_SHOWN;
+    lua_createtable(L, (int)shown, 0); /* 2: the entries */
+    for (lua_Integer i = 1; i <= shown; i++) {
+        char text[128] = "{";
+        size_t at = 1;
+        lua_geti(L, 1, i);
+        for (int k = 1; k <= 3; k++) {
+            lua_geti(L, -1, k);
+            int isnum = 0;
+            double c = (double)lua_tonumberx(L, -1, &isnum);
+            lua_pop(L, 1);
+            at += (size_t)snprintf(text + at, sizeof text - at, isnum ? "%s%.6g" : "%s?", k > 1 ? ", " : "", c);
+        }
+        lua_pop(L, 1);
+        snprintf(text + at, sizeof text - at, "}");
+        lua_pushstring(L, text);
+        lua_rawseti(L, 2, i);
+    }
+    push_layout(L, 2, (int)shown, (int)(n - shown)); /* 3 */
+    luaL_tolstring(L, 1, NULL);                      /* 4: view(x, 394) */
+    lua_pushfstring(L, "%s %s", lua_tostring(L, 4), lua_tostring(L, 3));
+    return 1;
+}
+
 /* A view (s.K, s.curvature, s.x) echoes as its name and length, then its
  * values as a table's listing, the first TABLE_SHOWN and the rest
  * counted: it echoed view(K, 812) alone, and a spring's value took a
@@ -319,6 +360,11 @@ static int l_view_listing(lua_State *L)
 {
     luaL_checkudata(L, 1, "activeshell.view");
     lua_Integer n = luaL_len(L, 1), shown = n < TABLE_SHOWN ? n : TABLE_SHOWN;
+    if (n > 0 && lua_geti(L, 1, 1) == LUA_TTABLE) { /* a vertex view (s.x, s.v, s.force): {x, y, z} each */
+        lua_pop(L, 1);
+        return vertex_listing(L, n);
+    }
+    lua_pop(L, 1);
     lua_pushcfunction(L, l_table_listing);
     lua_createtable(L, shown > 0 ? (int)shown : 0, 0); /* (only what is shown: s.x of a large shell was copied whole) */
     for (lua_Integer i = 1; i <= shown; i++) {
@@ -606,15 +652,36 @@ static char *history_path(void)
     return p;
 }
 
+/* `help` at the prompt: the library's shell.help (lua/activeshell/help.lua),
+ * unless the script given with -i defined a help of its own. Read raw:
+ * no script's metamethod runs here. */
+static void put_help(lua_State *L)
+{
+    int top = lua_gettop(L);
+    lua_pushglobaltable(L);
+    lua_pushliteral(L, "help");
+    if (lua_rawget(L, -2) == LUA_TNIL) {
+        lua_pushliteral(L, "shell");
+        if (lua_rawget(L, -3) == LUA_TTABLE) {
+            lua_pushliteral(L, "help");
+            lua_pushliteral(L, "help");
+            lua_rawget(L, -3);
+            if (!lua_isnil(L, -1)) lua_rawset(L, top + 1); /* (raw: a script's __newindex runs no code here) */
+        }
+    }
+    lua_settop(L, top);
+}
+
 int as_repl(lua_State *L)
 {
     as_repl_active = 1;
     tty_in = isatty(0);
     complete_L = L;
     char *hist = NULL;
+    put_help(L);
     if (tty_in) {
-        printf("activeshell %s (%s). `s = shell.globe{}` builds a shell; Tab completes; Ctrl-D quits.\n", AS_VERSION,
-               LUA_RELEASE);
+        printf("activeshell %s (%s). `s = shell.globe{}` builds a shell; `help` says more; Tab completes; Ctrl-D quits.\n",
+               AS_VERSION, LUA_RELEASE);
         rl_readline_name = "activeshell";
         rl_outstream = as_stdout_plain(); /* the terminal's own file: libedit asks its descriptor */
         rl_catch_signals = 0; /* ours: libedit's would pass SIGTERM on to the whole process group */
