@@ -30,7 +30,16 @@ shell.isatty = core.isatty -- shell.isatty(fd): is fd a terminal?
 shell.plot = require "activeshell.plot" -- gnuplot pictures: s:snapshot(path), s:plot{...}
 shell.plot.install(core.methods)
 shell.bisect = require "activeshell.bisect" -- locating discontinuities (critical pressures)
-shell.help = require "activeshell.help" -- help, help(f): the REPL's (a global there), one line per function
+-- shell.help (activeshell.help: help, help(f), the REPL's global help) is
+-- loaded when first asked for: its table of entries, some 85 kB, is
+-- nothing a run needs (and a --max-memory cap counts it)
+setmetatable(shell, { __index = function(t, k)
+  if k == "help" then
+    local help = require "activeshell.help"
+    rawset(t, "help", help)
+    return help
+  end
+end })
 
 -- s:fractions() -> f_lat, f_long
 function core.methods.fractions(s)

@@ -796,8 +796,11 @@ local SERIES_OPTIONS = { data = "table", csv = "name", x = "string", y = "any", 
 -- gnuplot's colour names (5.4's `show colornames`): a colors= entry is one
 -- of them or "#rrggbb", checked here, so a slip is one line naming it
 -- rather than gnuplot's error after the data were written
-local COLOR_NAMES = {}
-for name in ([[white black dark-grey red web-green web-blue dark-magenta dark-cyan dark-orange dark-yellow royalblue
+local COLOR_NAMES -- (made at its first use: no picture needs it but one with colors=)
+local function color_names()
+  if COLOR_NAMES then return COLOR_NAMES end
+  COLOR_NAMES = {}
+  for name in ([[white black dark-grey red web-green web-blue dark-magenta dark-cyan dark-orange dark-yellow royalblue
   goldenrod dark-spring-green purple steelblue dark-red dark-chartreuse orchid aquamarine brown yellow turquoise grey0
   grey10 grey20 grey30 grey40 grey50 grey60 grey70 grey grey80 grey90 grey100 light-red light-green light-blue
   light-magenta light-cyan light-goldenrod light-pink light-turquoise gold green dark-green spring-green forest-green
@@ -807,8 +810,11 @@ for name in ([[white black dark-grey red web-green web-blue dark-magenta dark-cy
   sandybrown light-salmon pink khaki1 lemonchiffon bisque honeydew slategrey seagreen antiquewhite chartreuse
   greenyellow gray light-gray light-grey dark-gray slategray gray0 gray10 gray20 gray30 gray40 gray50 gray60 gray70
   gray80 gray90 gray100]]):gmatch("%S+") do COLOR_NAMES[#COLOR_NAMES + 1] = name; COLOR_NAMES[name] = true end
+  return COLOR_NAMES
+end
 
 local function check_colors(colors, needed, what)
+  local COLOR_NAMES = color_names()
   for i, c in ipairs(colors) do
     if type(c) ~= "string" or not (COLOR_NAMES[c] or c:match("^#%x%x%x%x%x%x$")) then
       local near = type(c) == "string" and util.nearest(c, COLOR_NAMES)

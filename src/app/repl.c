@@ -652,24 +652,29 @@ static char *history_path(void)
     return p;
 }
 
-/* `help` at the prompt: the library's shell.help (lua/activeshell/help.lua),
- * unless the script given with -i defined a help of its own. Read raw:
- * no script's metamethod runs here. */
+/* `help` at the prompt: the library's shell.help (lua/activeshell/help.lua,
+ * loaded as it is asked for), unless the script given with -i defined a
+ * help of its own. Under lua_pcall (put_help): a failure (a memory cap)
+ * leaves the prompt without it. The globals are read and written raw: a
+ * script's metamethod there runs no code. */
+static int l_put_help(lua_State *L)
+{
+    lua_pushglobaltable(L); /* 1 */
+    lua_pushliteral(L, "help");
+    if (lua_rawget(L, 1) != LUA_TNIL) return 0;
+    lua_pushliteral(L, "shell");
+    if (lua_rawget(L, 1) != LUA_TTABLE) return 0;
+    lua_pushliteral(L, "help");
+    lua_pushliteral(L, "help");
+    if (lua_gettable(L, -3) == LUA_TNIL) return 0; /* (init.lua's __index loads it) */
+    lua_rawset(L, 1);
+    return 0;
+}
+
 static void put_help(lua_State *L)
 {
-    int top = lua_gettop(L);
-    lua_pushglobaltable(L);
-    lua_pushliteral(L, "help");
-    if (lua_rawget(L, -2) == LUA_TNIL) {
-        lua_pushliteral(L, "shell");
-        if (lua_rawget(L, -3) == LUA_TTABLE) {
-            lua_pushliteral(L, "help");
-            lua_pushliteral(L, "help");
-            lua_rawget(L, -3);
-            if (!lua_isnil(L, -1)) lua_rawset(L, top + 1); /* (raw: a script's __newindex runs no code here) */
-        }
-    }
-    lua_settop(L, top);
+    lua_pushcfunction(L, l_put_help);
+    if (lua_pcall(L, 0, 0, 0) != LUA_OK) lua_pop(L, 1);
 }
 
 int as_repl(lua_State *L)
