@@ -88,6 +88,7 @@ H.entries = {
   ["shell.protocol.last_event"] = { "shell.protocol.last_event(s) -> t | nil", "the latest time at which a protocol installed on s still changes p" },
   -- stop criteria
   ["shell.stop.when"] = { "shell.stop.when([s,] pred [, every=100 [, name=\"stop\"]]) -> criterion", "stops the run (stopped, stopped_by=name) when pred(s) is true; with s first installed at once, else crit:install(s)" },
+  ["shell.stop.stationary"] = { "shell.stop.stationary{window=50, wtol=1e-4, name=\"stationary\", switches=} -> criterion", "stops a chattering run (springs still switching) once the means of A and D/2R over three windows agree to wtol; crit:install(s), crit.result holds the last window's means and chatter (the model scripts' window=)" },
   ["shell.stop.area_outside"] = { "shell.stop.area_outside([s,] lo, hi [, every]) -> criterion", "stops the run when the area leaves [lo, hi]; with s first installed at once" },
   -- output
   ["shell.output.csv"] = { "shell.output.csv(path, {{name, meaning [, unit]}, ...} [, {note=, keep=}]) -> rec", "a CSV recorder: rec:row(t), rec:flush(), rec:close() (written to PATH.tmp, renamed on close)" },
