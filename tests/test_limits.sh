@@ -16,7 +16,8 @@ done
 # fixed 0.4 MB left the library a few kB: any function added to it made
 # the program fail to start instead.)
 base=$($AS -e 'print((ACTIVESHELL_MEMORY()))')
-cap=$(awk -v b="$base" 'BEGIN { printf "%.2f", (b + 0.1 * 1048576) / 1048576 }')
+# (in tenths of a MB, rounded up: the core's message prints the cap as %.1f)
+cap=$(awk -v b="$base" 'BEGIN { c = (b + 0.1 * 1048576) / 1048576; t = int(c * 10); if (t < c * 10) t++; printf "%.1f", t / 10 }')
 $AS --max-memory=$cap -e 's = shell.globe{}' 2>"$tmp/err"; rc=$?
 [ $rc -ne 0 ] && grep -q "memory cap of $cap MB" "$tmp/err"
 ok $? "a shell's arrays count against the cap ($cap MB, the library's $base bytes and 0.1 MB): $(head -1 "$tmp/err")"
