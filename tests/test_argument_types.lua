@@ -154,7 +154,7 @@ local METHOD_ARGS = {
 local CORE_ARGS = {
   file_id = { file("x") }, find_program = { "sh" }, fnv1a = { "abc", 1 }, fsync = { ckpt },
   globe = { { ntheta = 5, nphi = 6 } }, interrupt = { false }, isatty = { 2 }, kill = { 1 << 30, "0" },
-  kinds = { ckpt, ckpt }, load = { ckpt }, lock = { file("l.tmp") }, max_threads = {}, mkdir = { file("m/n") },
+  kinds = { ckpt, ckpt }, link_refused = { ckpt }, load = { ckpt }, lock = { file("l.tmp") }, max_threads = {}, mkdir = { file("m/n") },
   nearest = { "ab", { "abc" } }, now = {}, on_run = { function() end }, after_run = { function() end }, remove_tree = { file("rt") },
   replace = { file("r.txt"), "text", false }, stale_temp_dirs = {}, temp_dir = {}, temp_dir_keep = { file("k") },
   temp_file = { ".x" }, temp_file_forget = { file("tf") }, write_pvd = { file("p.pvd"), {} },

@@ -58,6 +58,35 @@ ok $? "checkpoint.load(FIFO) refused without blocking"
 fails "a FIFO" timeout 10 $AS -e "shell.globe{}:save('$tmp/fifo')"
 ok $? "s:save(FIFO) refused without blocking"
 [ -p $tmp/fifo ]; ok $? "the FIFO is still a FIFO"
+# a symbolic link at an output's name: the .tmp renamed onto it would
+# replace the link by a file (the link lost, its target stale); refused in
+# one line before any work, the link and its target left as they were
+mkdir -p $tmp/ln/dir $tmp/ln/ro; echo kept > $tmp/ln/file; echo kept > $tmp/ln/ro/file; chmod 555 $tmp/ln/ro
+ln -s file $tmp/ln/to_file; ln -s nowhere $tmp/ln/dangling; ln -s loop_b $tmp/ln/loop_a; ln -s loop_a $tmp/ln/loop_b
+ln -s dir $tmp/ln/to_dir; ln -s ro/file $tmp/ln/to_ro
+links_kept() {
+    [ -L $tmp/ln/to_file ] && [ -L $tmp/ln/dangling ] && [ -L $tmp/ln/loop_a ] && [ -L $tmp/ln/to_dir ] && [ -L $tmp/ln/to_ro ] &&
+    [ "$(cat $tmp/ln/file)" = kept ] && [ "$(cat $tmp/ln/ro/file)" = kept ] && [ ! -e $tmp/ln/nowhere ] &&
+    [ -z "$(ls $tmp/ln/dir)" ] && [ -z "$(ls $tmp/ln | grep -e tmp -e ok)" ]
+}
+for l in to_file:"to 'file')" dangling:"which is not there" loop_a:"a loop of links" to_ro:"to 'ro/file')" to_dir:"it is a directory"; do
+    name=${l%%:*}; pat=${l#*:}
+    for arg in out checkpoint; do
+        fails "$pat" $AS $M1 tmax=600 $arg=$tmp/ln/$name && [ $(wc -l < $tmp/err) = 1 ] && links_kept
+        ok $? "$arg= a link ($name): refused in one line before the work, the link kept"
+    done
+done
+for call in "s:save(L)" "s:export(L)" "s:write_vtk(L)" "s:write_vtk(L .. '.ok', {faces = L})" "shell.util.write_file(L, 'x')" \
+            "shell.output.csv(L, shell.output.series_columns):close()" "shell.vtk.write_pvd(L, {})"; do
+    for name in to_file dangling loop_a to_ro; do
+        fails "symbolic link" $AS -e "local s = shell.globe{ntheta = 6, nphi = 8} local L = '$tmp/ln/$name' $call" &&
+            [ $(wc -l < $tmp/err) = 1 ] && links_kept
+        ok $? "$call to a link ($name): refused in one line, the link kept"
+    done
+done
+$AS -e "shell.util.write_file('$tmp/ln/to_dir/through', 'x')" && [ -f $tmp/ln/dir/through ] && rm $tmp/ln/dir/through
+ok $? "a linked folder on the way is followed (only the last name is refused)"
+chmod 755 $tmp/ln/ro
 
 # ---- only an explicit close publishes: an error, the end of the program,
 # os.exit and a second signal leave neither the file nor its .tmp

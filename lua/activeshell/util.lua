@@ -526,6 +526,13 @@ local function check_folder(what, path)
   end
 end
 
+-- A symbolic link at an output's name would be replaced by the file (the
+-- .tmp renamed onto it): refused, naming its target (src/io/tmplock.c).
+local function refuse_link(what, path)
+  local why = require("activeshell.core").link_refused(path)
+  if why then U.error(("cannot write %s '%s': %s"):format(what, path, why), { path = path, usage = true }) end
+end
+
 -- U.check_output(path, what) -> kind of what is there now: refuses, before
 -- any work, a name the atomic writer could not publish (a folder, a FIFO,
 -- a socket, a block device; a missing or unwritable folder, found by
@@ -534,6 +541,7 @@ function U.check_output(path, what)
   check_role("util.check_output", what)
   what = what or "output"
   U.check_path(path, what)
+  refuse_link(what, path)
   local k, tk = U.kinds(path, path .. ".tmp")
   if k == "char" then
     local f, err = io.open(path, "ab")
@@ -776,7 +784,10 @@ function U.open(path, o)
   o = U.strict_options("util.open", o, { what = "string", sync = "boolean", temp = "boolean", keep = "integer" })
   U.check_path(path, o.what or "output")
   local k, tk
-  if not o.temp then k, tk = U.kinds(path, path .. ".tmp") end
+  if not o.temp then
+    refuse_link(o.what or "output", path)
+    k, tk = U.kinds(path, path .. ".tmp")
+  end
   if k ~= nil and k ~= "file" and k ~= "char" then
     U.error(("cannot write %s '%s': it is %s"):format(o.what or "output", path, KIND_WORDS[k]),
       { path = path, usage = true })

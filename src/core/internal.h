@@ -747,5 +747,10 @@ int as_tmp_lock(const char *tmp, int *created, char *why, size_t whylen);
  * why (a file the lock made is removed again). */
 FILE *as_tmp_open(const char *tmp, int *lock, char *why, size_t whylen);
 void as_tmp_unlock(int fd);
+/* 1, with the reason in why, when path is a symbolic link that an atomic
+ * writer would replace by a regular file (a link to a file, a dangling
+ * link, a loop); 0 otherwise, a link to a device (/dev/stdout) or a
+ * folder included, which the writer judges by what it reaches. */
+int as_output_is_link(const char *path, char *why, size_t whylen);
 
 #endif

@@ -404,6 +404,9 @@ int as_save(const as_shell *s, const char *path, const void *extra, size_t extra
      * it is opened (a FIFO would block) */
     struct stat st;
     int direct = 0;
+    char link[768];
+    if (as_output_is_link(path, link, sizeof link))
+        return as_fail_to(err, errlen, AS_EIO, "checkpoint: cannot write '%s': %s", path, link);
     if (stat(path, &st) == 0 && !S_ISREG(st.st_mode)) {
         if (!S_ISCHR(st.st_mode))
             return as_fail_to(err, errlen, AS_EIO, "checkpoint: cannot write '%s': not a regular file (%s)", path,

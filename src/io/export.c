@@ -152,6 +152,11 @@ int as_export_npz(as_shell *s, const char *path)
      * device is written through, anything else refused */
     struct stat st;
     int direct = 0;
+    char link[768];
+    if (as_output_is_link(path, link, sizeof link)) {
+        free(ends), free(kind), free(tmp);
+        return as_fail(s, AS_EIO, "export: cannot write '%s': %s", path, link);
+    }
     if (stat(path, &st) == 0 && !S_ISREG(st.st_mode)) {
         if (!S_ISCHR(st.st_mode)) {
             free(ends), free(kind), free(tmp);

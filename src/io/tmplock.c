@@ -91,3 +91,24 @@ void as_tmp_unlock(int fd)
 {
     if (fd >= 0) close(fd); /* the lock goes with the last descriptor */
 }
+
+/* An output is written to PATH.tmp and renamed onto PATH; a symbolic link
+ * at PATH would be replaced by the file, the link lost (checkpoint= a link
+ * onto scratch). It is refused, naming the target to give instead: writing
+ * through to the target would put the .tmp, its lock and a killed run's
+ * rows (resume=) beside another name than the one the user gave. */
+int as_output_is_link(const char *path, char *why, size_t whylen)
+{
+    struct stat st;
+    if (lstat(path, &st) != 0 || !S_ISLNK(st.st_mode)) return 0;
+    int reached = stat(path, &st) == 0, e = errno;
+    if (reached && !S_ISREG(st.st_mode)) return 0; /* a device written through, a folder refused as one */
+    char target[512];
+    ssize_t n = readlink(path, target, sizeof target - 1);
+    if (n < 0) n = 0;
+    target[n] = 0;
+    const char *state = reached ? "" : e == ELOOP ? ", a loop of links" : e == ENOENT ? ", which is not there" : strerror(e);
+    snprintf(why, whylen, "it is a symbolic link (to '%s'%s%s), which writing the output would replace by a file; "
+             "name the output by its target", target, !reached && e != ELOOP && e != ENOENT ? ": " : "", state);
+    return 1;
+}

@@ -36,6 +36,11 @@ static FILE *open_tmp(const char *path, char **tmp, int *lock, char *err, size_t
     struct stat st;
     *tmp = NULL;
     *lock = -1;
+    char link[768];
+    if (as_output_is_link(path, link, sizeof link)) {
+        set_err(err, errlen, "cannot write '%s': %s", path, link);
+        return NULL;
+    }
     if (stat(path, &st) == 0 && !S_ISREG(st.st_mode)) {
         if (!S_ISCHR(st.st_mode)) {
             set_err(err, errlen, "cannot write '%s': not a regular file (%s)", path,

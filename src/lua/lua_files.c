@@ -67,6 +67,17 @@ static int l_kinds(lua_State *L)
     return 1 + two;
 }
 
+/* core.link_refused(path) -> nil, or why path is refused as an output:
+ * a symbolic link that the atomic writer would replace (io/tmplock.c) */
+static int l_link_refused(lua_State *L)
+{
+    const char *path = as_lua_check_path(L, 1, "link_refused");
+    char why[768];
+    if (as_output_is_link(path, why, sizeof why)) lua_pushstring(L, why);
+    else lua_pushnil(L);
+    return 1;
+}
+
 /* core.file_id(path) -> "dev:inode" of what the name reaches (links
  * followed), or nil: one file under any spelling (a relative or absolute
  * name, a linked folder). */
@@ -446,7 +457,7 @@ static int l_kill(lua_State *L)
 
 void as_lua_register_files(lua_State *L, int mod)
 {
-    static const luaL_Reg fns[] = {{"kinds", l_kinds}, {"file_id", l_file_id}, {"fsync", l_fsync}, {"replace", l_replace}, {"fnv1a", l_fnv1a}, {"mkdir", l_mkdir},
+    static const luaL_Reg fns[] = {{"kinds", l_kinds}, {"link_refused", l_link_refused}, {"file_id", l_file_id}, {"fsync", l_fsync}, {"replace", l_replace}, {"fnv1a", l_fnv1a}, {"mkdir", l_mkdir},
                                    {"isatty", l_isatty}, {"lock", l_lock},
                                    {"find_program", l_find_program}, {"remove_tree", l_remove_tree}, {"kill", l_kill}, {NULL, NULL}};
     for (const luaL_Reg *r = fns; r->name; r++) {
