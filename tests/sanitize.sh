@@ -24,6 +24,7 @@ for t in build-san/test_*; do [ -x "$t" ] && check "$t" "$t"; done
 for t in tests/test_*.lua; do check "$t" ./activeshell-san "$t"; done
 # the hostile outputs, paths and signals of tests/test_outputs.sh (issue 12)
 check "outputs, quoting and sweep signals (hostile cases)" env AS=./activeshell-san sh tests/test_outputs.sh
+check "Lua's standard functions' errors (one line, its status)" env AS=./activeshell-san sh tests/test_std_errors.sh
 check "the C writers and reader (hostile targets)" env AS=./activeshell-san sh tests/test_outputs_core.sh
 check "triggers built at the memory cap (no leak)" ./activeshell-san -m 20 tests/cap_triggers.lua
 check "a clone, a load and a stability at the memory cap (no leak)" ./activeshell-san -m 4 tests/cap_push.lua

@@ -208,6 +208,7 @@ static int setup(lua_State *L)
     char **argv = sa->argv;
     int argc = sa->argc, first_arg = sa->first_arg, verbosity = sa->verbosity;
     luaL_openlibs(L);
+    as_lua_note_std_functions(L); /* before the program replaces some */
     as_text_chunks_only(L);
     as_track_coroutines(L);
     replace_os_functions(L);

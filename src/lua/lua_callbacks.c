@@ -219,10 +219,22 @@ void as_lua_full_sources(lua_State *L)
     }
 }
 
+/* A standard function's error made its one-line object (lua_std_errors.c),
+ * its message with the files' whole names */
+static int std_error(lua_State *L)
+{
+    if (!as_lua_std_error(L)) return 0;
+    lua_getfield(L, 1, "message");
+    as_lua_full_sources(L);
+    lua_setfield(L, 1, "message");
+    return 1;
+}
+
 int as_lua_msghandler(lua_State *L)
 {
     as_lua_error_status = 1;
     as_lua_error_traced = 0;
+    std_error(L); /* (a standard function's error: its one-line object, read below) */
     if (lua_istable(L, 1)) { /* {message=..., exit=2 | usage=true}: no traceback, its exit status */
         int isnum;
         lua_getfield(L, 1, "exit");
@@ -307,7 +319,7 @@ static int tramp_call(lua_State *L)
  * program's. */
 static int callback_msghandler(lua_State *L)
 {
-    if (lua_istable(L, 1)) return 1; /* its message made a string by keep_error */
+    if (lua_istable(L, 1) || std_error(L)) return 1; /* its message made a string by keep_error */
     return as_lua_msghandler(L);
 }
 

@@ -88,6 +88,14 @@ void as_lua_add_props(lua_State *L, const as_lua_prop *props);
  * a second one); as_lua_error_status is the exit status it asks for (an
  * object's `exit`, 2 for `usage`, else 1). */
 int as_lua_msghandler(lua_State *L);
+/* lua_std_errors.c: Lua's standard functions noted (right after
+ * luaL_openlibs); an error one of them raised at a script's call, at
+ * index 1 of a message handler, made the one-line error object of its
+ * class (exit 2 for a wrong argument, 1 for a file's or a coroutine's
+ * state; its files' names as Lua cut them): 1, else 0 and nothing
+ * changed */
+void as_lua_note_std_functions(lua_State *L);
+int as_lua_std_error(lua_State *L);
 void as_lua_full_sources(lua_State *L); /* the cut file names ("...tail") in the string on the top, put back whole */
 extern volatile int as_lua_error_status;
 /* 1 when the handler's message ends with a traceback (a script's error),

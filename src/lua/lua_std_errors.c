@@ -1,0 +1,173 @@
+/* Errors that Lua's own standard functions raise at a script's call: one
+ * line at the script's line, without a traceback, with the exit status of
+ * what they are, as the program's own functions' (lua_args.c).
+ *
+ * `warn({})`, `string.rep("x", 1e10)`, `setmetatable(1, 2)`,
+ * `table.concat({{}})` raised "t.lua:2: bad argument #1 to 'warn' (string
+ * expected, got table)", a traceback and exit 1, where the program's
+ * functions say the same mistake in one line, exit 2. Lua's wording is
+ * kept; what changes is the traceback (gone) and the status:
+ *
+ *   2  the function was given a wrong argument: Lua's "bad argument" and
+ *      "bad self" (luaL_argerror), and every error of the base, string,
+ *      table, math, utf8 and os functions, which come from their
+ *      arguments ("resulting string too large", "invalid value (at index
+ *      1) in table for 'concat'", "malformed pattern", "field 'day'
+ *      missing in date table");
+ *   1  the io and coroutine functions' other errors, which come from a
+ *      file or a coroutine's state ("attempt to use a closed file",
+ *      "cannot open file", "cannot resume dead coroutine").
+ *
+ * error() and assert() are the script's own errors, and require's
+ * "module not found" lists the folders searched on many lines: those stay
+ * as they were (a traceback, exit 1). So does a standard function called
+ * wrongly from the library's own code (lua/activeshell): the library's
+ * mistake, not the script's. A script's pcall sees Lua's own string, as
+ * ever: only the program's message handler reads the class.
+ *
+ * The functions are noted by identity right after luaL_openlibs, before
+ * the program replaces some of them (load, coroutine.resume, os.exit...:
+ * those raise their own usage errors). */
+#include "lua_shell.h"
+
+#include <lauxlib.h>
+#include <lua.h>
+#include <string.h>
+
+#define STD_FUNCTIONS "activeshell.std_functions" /* registry: function -> exit status of its errors */
+
+/* every function of table t (at the top) into the registry's set, with
+ * status st */
+static void note_table(lua_State *L, int set, int st)
+{
+    int t = lua_gettop(L);
+    if (lua_type(L, t) != LUA_TTABLE) return;
+    lua_pushnil(L);
+    while (lua_next(L, t)) {
+        if (lua_iscfunction(L, -1)) {
+            lua_pushvalue(L, -1);
+            lua_pushinteger(L, st);
+            lua_rawset(L, set);
+        }
+        lua_pop(L, 1);
+    }
+}
+
+void as_lua_note_std_functions(lua_State *L)
+{
+    lua_newtable(L);
+    int set = lua_gettop(L);
+    static const struct {
+        const char *lib;
+        int status;
+    } libs[] = {{"string", 2}, {"table", 2}, {"math", 2}, {"utf8", 2}, {"os", 2}, {"io", 1}, {"coroutine", 1}};
+    lua_pushglobaltable(L);
+    note_table(L, set, 2); /* the base functions */
+    lua_pop(L, 1);
+    for (size_t i = 0; i < sizeof libs / sizeof libs[0]; i++) {
+        lua_getglobal(L, libs[i].lib);
+        note_table(L, set, libs[i].status);
+        lua_pop(L, 1);
+    }
+    if (luaL_getmetatable(L, LUA_FILEHANDLE) == LUA_TTABLE) { /* a file's methods (f:read) and metamethods */
+        note_table(L, set, 1);
+        lua_getfield(L, -1, "__index");
+        note_table(L, set, 1);
+        lua_pop(L, 1);
+    }
+    lua_pop(L, 1);
+    static const char *own[] = {"error", "assert", "require"};
+    for (size_t i = 0; i < sizeof own / sizeof own[0]; i++) {
+        lua_getglobal(L, own[i]);
+        lua_pushnil(L);
+        lua_rawset(L, set);
+    }
+    lua_setfield(L, LUA_REGISTRYINDEX, STD_FUNCTIONS);
+}
+
+/* Is source (a chunk's name, "@file") one of the library's own files: in
+ * the folder of activeshell.util? */
+static int library_source(lua_State *L, const char *source)
+{
+    int top = lua_gettop(L), r = 0;
+    lua_Debug ar;
+    lua_getfield(L, LUA_REGISTRYINDEX, LUA_LOADED_TABLE);
+    if (lua_getfield(L, -1, "activeshell.util") == LUA_TTABLE && lua_getfield(L, -1, "where") == LUA_TFUNCTION &&
+        lua_getinfo(L, ">S", &ar) && ar.source[0] == '@') {
+        const char *slash = strrchr(ar.source, '/');
+        size_t n = slash ? (size_t)(slash - ar.source) + 1 : 0;
+        r = n > 1 && !strncmp(source, ar.source, n);
+    }
+    lua_settop(L, top);
+    return r;
+}
+
+/* The status of the errors of the function at the top (popped), or 0
+ * when it is none of Lua's standard functions */
+static int std_status(lua_State *L)
+{
+    lua_getfield(L, LUA_REGISTRYINDEX, STD_FUNCTIONS);
+    int st = 0;
+    if (lua_type(L, -1) == LUA_TTABLE) {
+        lua_pushvalue(L, -2);
+        lua_rawget(L, -2);
+        st = (int)lua_tointeger(L, -1);
+        lua_pop(L, 1);
+    }
+    lua_pop(L, 2);
+    return st;
+}
+
+int as_lua_std_error(lua_State *L)
+{
+    if (lua_type(L, 1) != LUA_TSTRING) return 0;
+    lua_Debug ar;
+    /* level 0 is the handler, 1 the function that raised */
+    if (!lua_getstack(L, 1, &ar) || !lua_getinfo(L, "Sf", &ar)) return 0;
+    int st = std_status(L);
+    if (!st || strcmp(ar.what, "C")) return 0;
+    /* the first Lua frame above: the script's, or the library's own */
+    for (int level = 2; lua_getstack(L, level, &ar); level++) {
+        if (!lua_getinfo(L, "S", &ar)) return 0;
+        if (strcmp(ar.what, "C")) {
+            if (library_source(L, ar.source)) return 0;
+            break;
+        }
+    }
+    /* Lua's message starts with its caller's position when that is Lua
+     * code (luaL_where); else the script's line above is put first, as
+     * the program's usage errors have it */
+    size_t n, w;
+    const char *msg = lua_tolstring(L, 1, &n);
+    luaL_where(L, 2);
+    const char *where = lua_tolstring(L, -1, &w);
+    int placed = w > 0 && n >= w && !memcmp(msg, where, w);
+    lua_pop(L, 1);
+    if (placed) lua_pushvalue(L, 1);
+    else {
+        as_lua_where(L);
+        lua_pushvalue(L, 1);
+        lua_concat(L, 2);
+    }
+    const char *body = msg + (placed ? w : 0);
+    if (!strncmp(body, "bad argument #", 14) || (!strncmp(body, "calling '", 9) && strstr(body, "' on bad self")))
+        st = 2; /* luaL_argerror's, whatever the library */
+    int m = lua_gettop(L);
+    lua_createtable(L, 0, 3);
+    lua_pushvalue(L, m);
+    lua_setfield(L, -2, "message");
+    lua_pushinteger(L, st);
+    lua_setfield(L, -2, "exit");
+    if (st == 2) {
+        lua_pushboolean(L, 1);
+        lua_setfield(L, -2, "usage");
+    }
+    int e = lua_gettop(L);
+    lua_getfield(L, LUA_REGISTRYINDEX, LUA_LOADED_TABLE);
+    if (lua_getfield(L, -1, "activeshell.util") == LUA_TTABLE && lua_getfield(L, -1, "Error") == LUA_TTABLE)
+        lua_setmetatable(L, e);
+    lua_settop(L, e);
+    lua_replace(L, 1);
+    lua_settop(L, 1);
+    return 1;
+}
