@@ -37,6 +37,7 @@ local WRONG = { { "none", NONE }, { "nil", nil }, { "42", 42 }, { "1.5", 1.5 }, 
 -- "bad" and the message
 local STATE = { "shell has been freed", "view of a freed shell", "during a step", "cannot open ", "cannot create folder",
   "No such file" }
+local library_walk = false -- the library's functions and its objects' methods are walked
 local function verdict(ok, e, unplaced)
   if ok then return "ok" end
   local m = tostring(type(e) == "table" and e.message or e)
@@ -60,6 +61,10 @@ local function verdict(ok, e, unplaced)
   end
   -- an input's or output's failure (exit 1): the library's error, or the core's
   if (util.is_error(e) or type(e) == "table") and not e.usage and e.exit == 1 then return "state", m end
+  -- a closed shell given to the library is the script's mistake, refused
+  -- at its line (util.check's "shell"), not the core's "shell has been
+  -- freed" at the library's line
+  if library_walk and m:find("shell has been freed", 1, true) then return "bad", "a closed shell not refused as one: " .. m end
   for _, p in ipairs(STATE) do if m:find(p, 1, true) then return "state", m end end
   return "bad", m
 end
@@ -153,7 +158,7 @@ local METHOD_ARGS = {
 }
 local CORE_ARGS = {
   file_id = { file("x") }, find_program = { "sh" }, fnv1a = { "abc", 1 }, fsync = { ckpt },
-  globe = { { ntheta = 5, nphi = 6 } }, interrupt = { false }, isatty = { 2 }, kill = { 1 << 30, "0" },
+  globe = { { ntheta = 5, nphi = 6 } }, interrupt = { false }, is_closed_shell = { 1 }, isatty = { 2 }, kill = { 1 << 30, "0" },
   kinds = { ckpt, ckpt }, link_refused = { ckpt }, load = { ckpt }, lock = { file("l.tmp") }, max_threads = {}, mkdir = { file("m/n") },
   nearest = { "ab", { "abc" } }, now = {}, on_run = { function() end }, after_run = { function() end }, remove_tree = { file("rt") },
   replace = { file("r.txt"), "text", false }, stale_temp_dirs = {}, temp_dir = {}, temp_dir_keep = { file("k") },
@@ -236,6 +241,7 @@ T.ok(total > 100 and counts.usage > 1000, ("the walk reached them (%d functions,
 -- takes two or more, at each argument with the others valid ----
 bads, total, counts = {}, 0, { ok = 0, usage = 0, state = 0, bad = 0 }
 lib_usage_unplaced = true
+library_walk = true
 local fr = shell.plot.capture(small())
 local rows = { { p = 1, A = 1, AR = 1 }, { p = 2, A = 2, AR = 1 } }
 local saved = file("lib.ckpt")
@@ -386,6 +392,7 @@ for _, kind in ipairs(sorted(OBJECTS)) do
   end
 end
 report("the methods of the library's objects", bads, total, counts)
+library_walk = false
 T.ok(total >= 30, ("the objects' methods are found (%d)"):format(total))
 
 -- ---- the message: one line, the script's line, the function, the argument ----
@@ -411,6 +418,15 @@ g:on("after_step", function() g:fraction() end)
 ok, e = pcall(g.run, g, { max_steps = 2, steady = false })
 T.ok(not ok and util.is_error(e) and e.usage and e.exit == 2 and tostring(e):find("argument #1 (the spring kind)", 1, true) ~= nil,
   "a wrong type inside a hook stops the run with the usage error: " .. tostring(e))
+-- a closed shell given to the library: a usage error at this line naming
+-- it (it was "models.lua:85: shell has been freed", a traceback, exit 1);
+-- its text is "shell (closed)" (tostring raised)
+ok, e = pcall(function() return shell.models.model1():install(closed) end)
+T.ok(not ok and util.is_error(e) and e.usage and e.exit == 2 and tostring(e):find(
+  "^[^\n]*test_argument_types%.lua:%d+: rule:install: the shell must be an open shell %(got a closed shell%)$") ~= nil,
+  "rule:install(a closed shell): " .. tostring(e))
+T.ok(tostring(closed) == "shell (closed)" and util.printable(closed) == "shell (closed)",
+  "a closed shell's text: " .. tostring(closed))
 
 os.execute("rm -rf -- " .. util.quote(dir))
 os.exit(T.failed == 0 and 0 or 1)

@@ -107,6 +107,9 @@ function U.misuse(fmt, ...)
 end
 
 local function is_shell(v) return getmetatable(v) == "activeshell.shell" end
+-- a closed shell refuses every call ("shell has been freed", at the
+-- library's line): a function given one says so at the script's
+local function is_closed_shell(v) return is_shell(v) and require("activeshell.core").is_closed_shell(v) end
 
 -- A frame's topology (plot.topology): a globe's counts, and every vertex
 -- id in range; checked once per table (a movie's frames share one).
@@ -142,7 +145,7 @@ local KINDS = {
   boolean = { "true or false", function(v) return type(v) == "boolean" end },
   ["function"] = { "a function", function(v) return type(v) == "function" end },
   any = { "any value", function() return true end },
-  shell = { "a shell", is_shell },
+  shell = { "an open shell", function(v) return is_shell(v) and not is_closed_shell(v) end },
   -- what plot.capture makes of a shell: positions, spring states, topology
   frame = { "a frame (plot.capture(s) makes one)", function(v)
     local topo = type(v) == "table" and v.topo
@@ -162,7 +165,7 @@ local KINDS = {
 
 -- What a wrong value was, for the message: its type, and a scalar's value.
 function U.describe(v)
-  if is_shell(v) then return "a shell" end
+  if is_shell(v) then return is_closed_shell(v) and "a closed shell" or "a shell" end
   local t = type(v)
   if t == "string" then
     local q = ("%q"):format(#v > 40 and v:sub(1, 40) .. "..." or v):gsub("\\\n", "\\n")

@@ -211,8 +211,16 @@ static int l_gc(lua_State *L)
     return 0;
 }
 
+/* A closed shell is "shell (closed)", as Lua's closed file is "file
+ * (closed)": tostring of any value gives text (util.printable, a
+ * message quoting it), where it raised "shell has been freed" */
 static int l_tostring(lua_State *L)
 {
+    lshell *t = luaL_testudata(L, 1, SHELL_MT);
+    if (t && (!t->s || t->closed)) {
+        lua_pushliteral(L, "shell (closed)");
+        return 1;
+    }
     lshell *ls = check_shell(L, 1);
     as_shell *s = ls->s;
     lua_pushfstring(L, "shell(%d vertices, %d springs, t=%f, p=%f)", s->nv, s->ns, s->t, s->pressure);
@@ -1043,7 +1051,17 @@ static int l_max_threads(lua_State *L)
     return 1;
 }
 
-static const luaL_Reg module_fns[] = {{"globe", l_globe}, {"max_threads", l_max_threads}, {"interrupt", l_set_interrupt}, {"now", l_now}, {"on_run", l_on_run}, {"after_run", l_after_run}, {NULL, NULL}};
+/* core.is_closed_shell(v) -> true when v is a shell that was closed (its
+ * calls refused: "shell has been freed"), false for anything else: the
+ * library's check of a shell argument names it (util.check) */
+static int l_is_closed_shell(lua_State *L)
+{
+    lshell *ls = luaL_testudata(L, 1, SHELL_MT);
+    lua_pushboolean(L, ls && (!ls->s || ls->closed));
+    return 1;
+}
+
+static const luaL_Reg module_fns[] = {{"globe", l_globe}, {"is_closed_shell", l_is_closed_shell}, {"max_threads", l_max_threads}, {"interrupt", l_set_interrupt}, {"now", l_now}, {"on_run", l_on_run}, {"after_run", l_after_run}, {NULL, NULL}};
 
 /* A run's statistics print as where the shell stands (REPL echo). */
 static int l_stats_tostring(lua_State *L)
