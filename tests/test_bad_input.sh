@@ -197,6 +197,21 @@ ok $? "a message with a NUL byte is printed whole, the NUL escaped (rc=$rc): $(h
 printf 'error({message = "m\\0n: the rest"})\n' | $AS -i > $tmp/out 2> $tmp/err
 [ "$(cat $tmp/err)" = 'm\000n: the rest' ]; ok $? "... an error object's message too, in the REPL: $(cat $tmp/err)"
 ls $tmp/adir | grep -q . ; [ $? -ne 0 ]; ok $? "no output left behind in a refused output directory"
+# a wrong value with a NUL byte, quoted back by a C usage error, ended at
+# the NUL (formatted on with %s: "a\0b" quoted "a"): escaped, whole
+for code in 's.integrator = "ab\0cd"' 's:position("ab\0cd")' 'shell.globe{integrator = "ab\0cd"}' 's:set_budget("ab\0cd")'; do
+    $AS -e "local s = shell.globe{ntheta = 4, nphi = 4} $code" > $tmp/out 2> $tmp/err; rc=$?
+    [ $rc = 2 ] && [ "$(wc -l < $tmp/err)" = 1 ] && grep -qF 'ab\000cd' $tmp/err
+    ok $? "$code: the value quoted whole, its NUL escaped (rc=$rc): $(cat $tmp/err)"
+done
+# a chunk's name with a line break split its traceback line in two: each
+# traceback line is one line, the name escaped (\n) as in the message
+for name in '=two\nlines' '@file\nname.lua' '=cr\rand\001'; do
+    $AS -e "local f = load('local x = nil + 1', '$name') f()" > $tmp/out 2> $tmp/err; rc=$?
+    [ $rc = 1 ] && [ "$(wc -l < $tmp/err)" = 4 ] && sed -n 3p $tmp/err | grep -q ":1: in local 'f'$" &&
+        ! grep -v '^activeshell: \|^stack traceback:$\|^	' $tmp/err
+    ok $? "a chunk named $name: its traceback lines whole (rc=$rc): $(tr '\n' '|' < $tmp/err)"
+done
 # a script's whole name at FILE:LINE, however long its path (a long
 # TMPDIR, a deep folder): Lua cuts a chunk's name to 60 bytes ("...tail")
 # in error's position, a runtime error's, a syntax error's and the

@@ -81,16 +81,22 @@ int as_lua_arg_error(lua_State *L, int i, const char *what, const char *problem)
 
 /* Pushes the string at i as a message quotes it: its first 40 bytes and
  * "..." when longer, so that a message stays one line of bounded length
- * (a 1 MB wrong value was quoted whole) */
+ * (a 1 MB wrong value was quoted whole), a NUL byte written \000 as the
+ * printer writes the other control bytes: the message is formatted on
+ * with %s, which ended the value there ("a\0b" was quoted "a") */
 #define QUOTED_MAX 40
 static const char *push_cut(lua_State *L, int i)
 {
     size_t n;
     const char *v = lua_tolstring(L, i, &n);
-    if (n <= QUOTED_MAX) return lua_pushlstring(L, v, n);
-    lua_pushlstring(L, v, QUOTED_MAX);
-    lua_pushliteral(L, "...");
-    lua_concat(L, 2);
+    size_t shown = n <= QUOTED_MAX ? n : QUOTED_MAX;
+    luaL_Buffer b;
+    luaL_buffinit(L, &b);
+    for (size_t k = 0; k < shown; k++)
+        if (v[k]) luaL_addchar(&b, v[k]);
+        else luaL_addstring(&b, "\\000");
+    if (shown < n) luaL_addstring(&b, "...");
+    luaL_pushresult(&b);
     return lua_tostring(L, -1);
 }
 

@@ -199,23 +199,59 @@ static int is_traced(lua_State *L, int idx)
     return r;
 }
 
+/* Whether name holds a byte that would break a line (a line break, a
+ * control byte; a tab is kept, as the printer keeps it) */
+static int breaks_line(const char *name)
+{
+    for (const unsigned char *p = (const unsigned char *)name; *p; p++)
+        if ((*p < 32 && *p != '\t') || *p == 127) return 1;
+    return 0;
+}
+
+/* In the string on the top, name replaced by its escaped form (\n, \r,
+ * \ddd, as messages.c prints a message's) */
+static void escape_name(lua_State *L, const char *name)
+{
+    const char *m = lua_tostring(L, -1);
+    if (!m || !breaks_line(name) || !strstr(m, name)) return;
+    luaL_Buffer b;
+    luaL_buffinit(L, &b);
+    for (const unsigned char *p = (const unsigned char *)name; *p; p++) {
+        char e[8];
+        if (*p == '\n') luaL_addstring(&b, "\\n");
+        else if (*p == '\r') luaL_addstring(&b, "\\r");
+        else if ((*p < 32 && *p != '\t') || *p == 127) snprintf(e, sizeof e, "\\%03d", *p), luaL_addstring(&b, e);
+        else luaL_addchar(&b, (char)*p);
+    }
+    luaL_pushresult(&b);
+    luaL_gsub(L, m, name, lua_tostring(L, -1));
+    lua_remove(L, -2); /* the escaped name */
+    lua_remove(L, -2); /* the string before */
+}
+
 /* Lua cuts a file chunk's name to LUA_IDSIZE ("...tail") in the positions
  * it writes (error's, a runtime error's, a syntax error's, the
  * traceback's): the cut name of each file on the first levels of the
  * stack is put back whole in the string on the top (a long TMPDIR, a
- * script given by a long path). */
+ * script given by a long path). A chunk's name with a line break
+ * (load(code, "=a\nb")) is escaped there, so that a traceback line is one
+ * line (it was split in two). */
 void as_lua_full_sources(lua_State *L)
 {
     lua_Debug ar;
     const char *done = NULL;
     for (int level = 0; level < 32 && lua_getstack(L, level, &ar); level++) {
-        if (!lua_getinfo(L, "S", &ar) || ar.source[0] != '@' || strncmp(ar.short_src, "...", 3) || ar.source == done)
-            continue;
-        done = ar.source;
-        const char *m = lua_tostring(L, -1);
-        if (!m || !strstr(m, ar.short_src)) continue;
-        luaL_gsub(L, m, ar.short_src, ar.source + 1);
-        lua_remove(L, -2);
+        if (!lua_getinfo(L, "S", &ar)) continue;
+        if (ar.source[0] == '@' && !strncmp(ar.short_src, "...", 3) && ar.source != done) {
+            done = ar.source;
+            const char *m = lua_tostring(L, -1);
+            if (m && strstr(m, ar.short_src)) {
+                luaL_gsub(L, m, ar.short_src, ar.source + 1);
+                lua_remove(L, -2);
+            }
+        }
+        if (ar.source[0] == '@' || ar.source[0] == '=') escape_name(L, ar.source + 1);
+        escape_name(L, ar.short_src);
     }
 }
 
