@@ -520,6 +520,23 @@ do
   T.raises(function() util.temp_file("a/b") end, "suffix", "util.temp_file: a suffix with '/' is refused")
 end
 
+-- core.temp_dir and core.temp_file take any table as the owner's
+-- metatable (the object is the caller's; what it names goes at the exit
+-- all the same): its path is set raw, so no __newindex runs between the
+-- making and the owner (one that raised left the name no one's; one that
+-- kept it left the object without a path)
+do
+  local core = require "activeshell.core"
+  local stolen
+  for _, make in ipairs { core.temp_dir, function(mt) return core.temp_file(".x", mt) end } do
+    local ok, o = pcall(make, { __newindex = function() error("no fields here") end })
+    local ok2, o2 = pcall(make, { __newindex = function(_, _, v) stolen = v end })
+    T.ok(ok and type(rawget(o, "path")) == "string" and ok2 and type(rawget(o2, "path")) == "string" and stolen == nil,
+      "a foreign metatable's __newindex never runs: the owner holds its path (" .. tostring(ok and o.path or o) .. ")")
+    for _, x in ipairs { ok and o, ok2 and o2 } do if x and rawget(x, "path") then core.remove_tree(rawget(x, "path")) end end
+  end
+end
+
 -- A second signal's stop at the very return of core.temp_file or
 -- core.temp_dir (the signal's hook fires as a C function returns): the
 -- file or folder was made but its name, a string, never reached the

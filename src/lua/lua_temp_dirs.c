@@ -196,8 +196,19 @@ static int push_owner(lua_State *L, int mt)
     return 1;
 }
 
-/* the name on the top into the owner below it, which is left as the result */
-static void set_owned(lua_State *L) { lua_setfield(L, -2, "path"); }
+/* the name on the top into the owner below it, which is left as the
+ * result; raw, so that no Lua code runs between the making and the owner
+ * (a metatable's __newindex raised there, the name never the caller's, or
+ * kept it elsewhere). The metatable may be any table: the owner is the
+ * caller's object, and the file or folder is removed at the exit all the
+ * same (remember), so a foreign one harms nothing but the caller's own
+ * removal of it. */
+static void set_owned(lua_State *L)
+{
+    lua_pushliteral(L, "path");
+    lua_insert(L, -2);
+    lua_rawset(L, -3);
+}
 
 static int l_temp_dir(lua_State *L)
 {
