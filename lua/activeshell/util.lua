@@ -145,7 +145,7 @@ local KINDS = {
   boolean = { "true or false", function(v) return type(v) == "boolean" end },
   ["function"] = { "a function", function(v) return type(v) == "function" end },
   any = { "any value", function() return true end },
-  shell = { "an open shell", function(v) return is_shell(v) and not is_closed_shell(v) end },
+  shell = { "a shell", function(v) return is_shell(v) and not is_closed_shell(v) end },
   -- what plot.capture makes of a shell: positions, spring states, topology
   frame = { "a frame (plot.capture(s) makes one)", function(v)
     local topo = type(v) == "table" and v.topo
@@ -183,6 +183,7 @@ function U.check(fname, what, v, kind)
   local k = KINDS[optional and kind:sub(1, -2) or kind]
   if not k then U.misuse("util.check: unknown kind %s", U.describe(kind)) end
   if (v == nil and optional) or k[2](v) then return v end
+  if is_closed_shell(v) and k == KINDS.shell then U.misuse("%s: %s must be an open shell (got a closed shell)", fname, what) end
   U.misuse("%s: %s must be %s (got %s)", fname, what, k[1], U.describe(v))
 end
 
