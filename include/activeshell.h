@@ -454,7 +454,7 @@ int as_export_npz(as_shell *s, const char *path);
  * Errors: AS_EIO (open, write, rename), AS_EINVAL (not a checkpoint,
  * truncated, corrupted, other version, bad values), AS_ENOMEM; the message
  * goes to err. */
-#define AS_CHECKPOINT_VERSION 9 /* 2: fix_drift, 3: pole, 4: symmetry, 5: step_rest, 6: hook triggers, 7: an adaptive run's asked dt, 8: removed hooks, 9: hook origins; older files still load */
+#define AS_CHECKPOINT_VERSION 10 /* 2: fix_drift, 3: pole, 4: symmetry, 5: step_rest, 6: hook triggers, 7: an adaptive run's asked dt, 8: removed hooks, 9: hook origins, 10: an adaptive run's landing on tmax; older files still load */
 int as_save(const as_shell *s, const char *path, const void *extra, size_t extra_len, char *err,
             size_t errlen);
 /* *out: a new shell; *extra (malloc'ed, free it; NULL when empty) and

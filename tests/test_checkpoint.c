@@ -299,15 +299,15 @@ static void test_fields(void)
      * and no hooks, the 16 bytes and the u32 count before the extra data's
      * length and its 6 bytes) still loads */
     unsigned char *v3 = malloc(len);
-    size_t dts_at = len - 6 - 8 - 4 - 16;
+    size_t dts_at = len - 6 - 8 - 1 - 4 - 16; /* (version 10: a landing's byte before the extra length) */
     memcpy(v3, buf, 32 + 64);
     memcpy(v3 + 32 + 64, buf + 32 + 72, 148 - 72);
     memcpy(v3 + 32 + 64 + 148 - 72, buf + 32 + 156, dts_at - 32 - 156);
-    memcpy(v3 + dts_at - 16, buf + dts_at + 20, 14);
+    memcpy(v3 + dts_at - 16, buf + dts_at + 21, 14);
     put_le(v3 + 8, 3, 4);
-    put_le(v3 + 16, len - 36 - 32, 8);
-    fix_checksum(v3, len - 36);
-    rc = as_load_mem(&t, v3, len - 36, NULL, NULL, err, sizeof err);
+    put_le(v3 + 16, len - 37 - 32, 8);
+    fix_checksum(v3, len - 37);
+    rc = as_load_mem(&t, v3, len - 37, NULL, NULL, err, sizeof err);
     ok(rc == AS_OK && same_state(s, t) && as_get_symmetry(t) == AS_SYM_NONE && as_pending_hooks(t) == -1,
        "a version-3 file loads, symmetry none, no hook states (%s)", rc ? err : "ok");
     if (!rc) as_free(t);
@@ -423,16 +423,16 @@ static void test_corruption(void)
         ok(rc == AS_EINVAL && strstr(err, bad[k].want), "valid checksum, bad %s refused: %s", bad[k].want, err);
         if (!rc) as_free(s);
     }
-    /* the last watch's side array ends 31 bytes before the end (f64
-     * dt_asked, dt_adapted, u32 hooks, u64 extra length + "abc"); the
-     * adaptive dts; the extra length itself */
+    /* the last watch's side array ends 32 bytes before the end (f64
+     * dt_asked, dt_adapted, u32 hooks, u8 landing, u64 extra length +
+     * "abc"); the adaptive dts; the extra length itself */
     memcpy(b, good, len);
-    b[len - 32] = 7;
+    b[len - 33] = 7;
     fix_checksum(b, len);
     ok(as_load_mem(&s, b, len, NULL, NULL, err, sizeof err) && strstr(err, "watch sides"), "bad side: %s", err);
     for (int k = 0; k < 2; k++) {
         memcpy(b, good, len);
-        put_le(b + len - 31 + 8 * k, k ? 0x7ff8000000000000ULL : 0x7ff0000000000000ULL, 8); /* dt_asked +inf, dt_adapted NaN */
+        put_le(b + len - 32 + 8 * k, k ? 0x7ff8000000000000ULL : 0x7ff0000000000000ULL, 8); /* dt_asked +inf, dt_adapted NaN */
         fix_checksum(b, len);
         ok(as_load_mem(&s, b, len, NULL, NULL, err, sizeof err) && strstr(err, "adaptive steps"), "bad adaptive dt: %s", err);
     }
@@ -943,6 +943,8 @@ static void test_tombstones(void)
     size_t len;
     int rc = as_save_mem(a, NULL, 0, &buf, &len, err, sizeof err);
     unsigned char *p = buf;
+    older_file(p, len, len - 9, 9); /* a version-9 file: the landing's byte (0, none) cut out */
+    len--;
     ok(rc == AS_OK && p[len - 10] == 0 && p[len - 9] == 0, "a live hook's removed flag is 0, its origin none");
     p[len - 10] = 1; /* removed */
     fix_checksum(p, len);
@@ -1112,6 +1114,7 @@ static void test_hook_origins(void)
     add_from(a, at(0.5), "o.lua:1@o.lua:2", &sink);
     rc = as_save_mem(a, NULL, 0, &buf, &len, err, sizeof err);
     unsigned char *p = buf;
+    if (!rc) older_file(p, len, len - 9, 9), len--; /* a version-9 file: the landing's byte (0, none) cut out */
     ok(!rc && p[len - 24] == 15 && !memcmp(p + len - 23, "o.lua:1@o.lua:2", 15), "one hook's origin, before the extra data's length");
     const struct { size_t off; unsigned char v; } bad[] = {{24, 64}, {20, 0}, {24, 255}, {24, 16}};
     for (size_t k = 0; !rc && k < sizeof bad / sizeof *bad; k++) {
@@ -1185,9 +1188,91 @@ static void test_hook_origins(void)
     as_free(a);
 }
 
+/* An adaptive run stopped at tmax lands there by its last step's dense
+ * output and keeps that step's end, so a run to T extended to 2 T is the
+ * run to 2 T bit for bit, in memory and through a file (format 10); a
+ * version-9 file of a landed state loads with no landing; a bad landing
+ * is refused; a landed state moved before the next run goes on from where
+ * it was moved. */
+static as_shell *adaptive_globe(int m)
+{
+    as_shell *s = globe(6, 8);
+    as_set_integrator(s, m);
+    as_set_pressure(s, 0.05);
+    return s;
+}
+
+static void test_landing(void)
+{
+    char err[256];
+    for (int m = 0; m < AS_INT_COUNT; m++) {
+        if (!as_integrator_adaptive(m)) continue;
+        const char *name = as_integrator_name(m);
+        as_run_def to2 = {2, 0, 0}, to1 = {1, 0, 0};
+        as_shell *a = adaptive_globe(m), *b = adaptive_globe(m);
+        as_run(a, &to2, NULL);
+        as_run(b, &to1, NULL);
+        ok(b->t == 1 && a->t == 2, "%s: a run to tmax lands there exactly (t = %.17g, %.17g)", name, b->t, a->t);
+        void *buf;
+        size_t len;
+        int rc = as_save_mem(b, NULL, 0, &buf, &len, err, sizeof err);
+        unsigned char *p = buf;
+        size_t block = 1 + 8 + 9 * 8 * (size_t)b->nv;
+        ok(!rc && p[8] == 10 && p[len - 8 - block] == 1, "%s: the landed state's file holds the step's end (format 10)", name);
+        as_shell *c = NULL, *d = NULL;
+        rc = rc ? rc : as_load_mem(&c, p, len, NULL, NULL, err, sizeof err);
+        if (!rc) as_run(c, &to2, NULL);
+        as_run(b, &to2, NULL);
+        ok(!rc && same_state(a, b) && same_state(a, c),
+           "%s: run to 1, then to 2, in memory and through a file: the run to 2 bit for bit (%ld, %ld, %ld steps)", name,
+           a->step, b->step, c ? c->step : -1L);
+        /* malformed: the flag, the time */
+        unsigned char *q = malloc(len);
+        memcpy(q, p, len);
+        q[len - 8 - block] = 2;
+        fix_checksum(q, len);
+        err[0] = 0;
+        int lrc = as_load_mem(&d, q, len, NULL, NULL, err, sizeof err);
+        ok(lrc == AS_EINVAL && strstr(err, "(landing)"), "%s: a landing flag of 2 refused: %s", name, err);
+        if (!lrc) as_free(d);
+        memcpy(q, p, len);
+        put_le(q + len - 8 - block + 1, 0x3ff0000000000000ULL, 8); /* t = 1, not after the landed state's */
+        fix_checksum(q, len);
+        err[0] = 0;
+        lrc = as_load_mem(&d, q, len, NULL, NULL, err, sizeof err);
+        ok(lrc == AS_EINVAL && strstr(err, "(landing)"), "%s: a landing's step ending at the landed time refused: %s", name, err);
+        if (!lrc) as_free(d);
+        /* version 9: the block cut out (its flag 0), and it loads as landed nowhere */
+        size_t at = len - 8 - block, l9 = at + 1 + 8; /* the flag 0, then the extra data's length */
+        memcpy(q, p, len);
+        q[at] = 0;
+        memmove(q + at + 1, q + len - 8, 8);
+        older_file(q, l9, at, 9);
+        lrc = as_load_mem(&d, q, l9 - 1, NULL, NULL, err, sizeof err);
+        ok(lrc == AS_OK && d->t == 1, "%s: a version-9 file of the landed state loads, at t = %.17g (%s)", name, lrc ? -1.0 : d->t,
+           lrc ? err : "ok");
+        if (!lrc) {
+            as_run(d, &to2, NULL);
+            ok(d->t == 2 && !same_state(a, d), "%s: ... and runs on from the landed state itself (t = %.17g)", name, d->t);
+            as_free(d);
+        }
+        free(q);
+        /* a landed state moved: the next run goes on from it, not from the step's end */
+        as_shell *e = adaptive_globe(m);
+        as_run(e, &to1, NULL);
+        e->x[0] += 1e-9;
+        as_touch_positions(e);
+        as_run(e, &to2, NULL);
+        ok(e->t == 2 && !same_state(a, e) && e->step < a->step + 50, "%s: a landed state moved goes on from where it was moved", name);
+        free(buf);
+        as_free(a), as_free(b), as_free(c), as_free(e);
+    }
+}
+
 int main(void)
 {
     prepare();
+    test_landing();
     for (int i = 0; i < AS_INT_COUNT; i++) test_continuation(i);
     test_unrestored_differs();
     test_resave();

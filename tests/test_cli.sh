@@ -258,6 +258,16 @@ bad "resume= with a tmax before the file's time" "tmax=520 is before the time th
 $AS scripts/model1.lua dt=1e-2 integrator=bs32 tmax=560 checkpoint=$tmp/ra.ckpt > /dev/null
 $AS scripts/model1.lua resume=$tmp/ra.ckpt tmax=600 > $tmp/ra.out
 grep -q ' dt=0.01 ' $tmp/ra.out; ok $? "resume= of an adaptive run: the result line's dt is the run's ($(grep -o ' dt=[^ ]*' $tmp/ra.out))"
+# an adaptive run that ended at tmax, resumed to a later tmax: the run
+# that never stopped, bit for bit (its last step was cut to land on tmax,
+# a point the run going on steps over: another step grid, 55 steps for 54)
+for m in dopri5 bs32; do
+    A="scripts/model1.lua p=0.05 dt=1e-2 integrator=$m t_on=2"
+    whole=$($AS $A tmax=6 | grep -o 'steps=[^ ]*\|force_evals=[^ ]*\|hash=[^ ]*' | tr '\n' ' ')
+    rm -f $tmp/rl.ckpt; $AS $A tmax=4 checkpoint=$tmp/rl.ckpt > /dev/null 2>&1
+    split=$($AS $A tmax=6 resume=$tmp/rl.ckpt 2>/dev/null | grep -o 'steps=[^ ]*\|force_evals=[^ ]*\|hash=[^ ]*' | tr '\n' ' ')
+    [ -n "$whole" ] && [ "$whole" = "$split" ]; ok $? "resume= of a $m run that ended at tmax: the uninterrupted run's steps, force count and hash ($whole / $split)"
+done
 whole=$($AS scripts/model1.lua dt=1e-2 t_on=100 tmax=300 | hash)
 $AS scripts/model1.lua dt=1e-2 t_on=100 tmax=160 checkpoint=$tmp/rt.ckpt > /dev/null
 cont=$($AS scripts/model1.lua resume=$tmp/rt.ckpt tmax=300 2>&1 | hash)

@@ -229,8 +229,8 @@ end
 -- calls protocol.resumed (s:pending_hooks() is nil), and a step reached
 -- before the file is not fired on its load; a format-7 file that had no
 -- hooks says 0, and a step new to the loaded shell fires at the next step
--- (the file is that shell's own, made here: its dts and hooks cut out,
--- version 5, its checksum made again)
+-- (the file is that shell's own, made here: its dts, hooks and landing
+-- byte cut out, version 5, its checksum made again)
 do
   local function fnv(s)
     local h = 0xcbf29ce484222325
@@ -243,8 +243,8 @@ do
   local path = T.tmpdir() .. "/v5.ckpt"
   s:save(path)
   local f = assert(io.open(path, "rb")); local d = f:read("a"); f:close()
-  local n = #d -- (no watches, no hooks, no extra: u32 0, the 16 bytes of dts, u32 0, u64 0)
-  local body = d:sub(33, n - 8 - 4 - 16) .. d:sub(n - 7)
+  local n = #d -- (no watches, no hooks, no landing, no extra: u32 0, the 16 bytes of dts, u32 0, u8 0, u64 0)
+  local body = d:sub(33, n - 8 - 1 - 4 - 16) .. d:sub(n - 7)
   f = assert(io.open(path, "wb"))
   f:write(d:sub(1, 8) .. string.pack("<I4I4I8I8", 5, 32, #body, fnv(body)) .. body)
   f:close()

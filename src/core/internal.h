@@ -201,10 +201,23 @@ void as_shell_ode_sync(as_shell *s, const as_ode *o);
  * locate set and watches without trigger, a step in which a watched
  * quantity changes side is cut by bisection so that it ends within
  * event_tol after the earliest crossing. An adaptive method makes one
- * accepted step, not past tmax, ends it just after the earliest crossing
+ * accepted step (never cut at tmax: as_adapt_land), ends it just after the earliest crossing
  * found on its dense output, and keeps its step size in s->dyn.dt. The
  * watches then see the crossing at that time and switch there. */
 int as_advance(as_shell *s, double tmax);
+/* An adaptive run that passed tmax on its last step (never cut to land
+ * there: the run that goes on takes that step) lands on tmax by the step's
+ * dense output, keeping the step's end; as_adapt_take_back, at the next
+ * run's start or step, goes back to that end while the landed state is
+ * untouched (its t, step, x and v bit for bit), so that the continued run
+ * is the run that never stopped. Each returns 1 when it did so. */
+int as_adapt_land(as_shell *s, double tmax);
+int as_adapt_take_back(as_shell *s);
+/* For checkpoints (format 10): the step's end a landing keeps (x, v, f:
+ * 3 nv each) and its time, or NULL when none is (none, or its landed
+ * state was touched); a loaded one put back, the loaded state its landing */
+const double *as_adapt_landing(const as_shell *s, double *t_full);
+int as_adapt_set_landing(as_shell *s, double t_full, const double *full);
 /* One step of length h of the fixed-step method (event location shortens
  * steps); as_step is as_step_dt(s, s->dyn.dt) for these. With exp and
  * h != dt the step ends with v(t + h), marked as such (below). */

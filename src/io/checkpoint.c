@@ -36,6 +36,10 @@
  *       origin length, origin (version 9 on; older files: none): where the
  *       hook's code is, its first key on a resume; a hook whose tree would
  *       not load back is left out
+ *     u8 landed (version 10 on; older files: 0): 1 when an adaptive run
+ *       landed on tmax by its last step's dense output, then f64 the
+ *       step's end time and f64 x[3 nv], v[3 nv], f[3 nv] at that end,
+ *       which the next run goes back to (adaptive.c, as_adapt_take_back)
  *     u64 extra length, extra bytes (the caller's blob)
  *   a trigger tree: u8 kind (255: none); i64 n, phase; f64 t0, period,
  *     next; u8 fired; then the trees a and b.
@@ -348,6 +352,14 @@ int as_save_mem(const as_shell *s, const void *extra, size_t extra_len, void **o
         }
     if (!b.nomem)
         for (int i = 0; i < 4; i++) b.p[count_at + i] = (unsigned char)(nh >> (8 * i));
+    /* an adaptive run landed on tmax: the step's end it landed by (version 10) */
+    double t_full;
+    const double *full = as_adapt_landing(s, &t_full);
+    put(&b, (const unsigned char[]){full != NULL}, 1);
+    if (full) {
+        put_f64(&b, t_full);
+        for (size_t i = 0; i < 9 * (size_t)s->nv; i++) put_f64(&b, full[i]);
+    }
     put_u64(&b, (uint64_t)extra_len);
     if (extra_len) put(&b, extra, extra_len);
     if (b.nomem) {
@@ -752,6 +764,26 @@ static const char *read_watches(rbuf *rp, size_t nsz, stash **stp)
     return NULL;
 }
 
+/* An adaptive run's landing on tmax (version 10 on): u8 0, or 1 and the
+ * step's end it landed by, f64 t (after the state's) and x, v, f */
+static const char *read_landing(rbuf *rp, as_shell *s)
+{
+    const unsigned char *flag = take(rp, 1);
+    if (!flag || *flag > 1) return "landing";
+    if (!*flag) return NULL;
+    size_t n = 9 * (size_t)s->nv;
+    double t_full = get_f64(rp);
+    if (rp->short_read || !isfinite(t_full) || !(t_full > s->t) || !as_integrator_adaptive(s->dyn.integrator) ||
+        n > (rp->n - rp->off) / 8)
+        return "landing";
+    double *full = malloc(n * sizeof *full);
+    if (!full) return OOM;
+    for (size_t i = 0; i < n; i++) full[i] = get_f64(rp);
+    int rc = rp->short_read ? AS_EINVAL : as_adapt_set_landing(s, t_full, full);
+    free(full);
+    return rc == AS_ENOMEM ? OOM : rc ? "landing" : NULL;
+}
+
 /* The hooks' trigger states (version 6 on), into *stp (made when there is
  * none: a file with no watches); from version 8 on, with the tombstones. */
 static const char *read_hooks(rbuf *rp, stash **stp, long step, uint32_t version)
@@ -845,6 +877,7 @@ static int load_mem(as_shell **out, const void *data, size_t len, void **extra, 
         if (r.short_read || bad_adapted(s)) e = "adaptive steps (dt_asked, dt_adapted)";
     }
     if (!e && version >= 6) e = read_hooks(&r, &st, s->step, version);
+    if (!e && version >= 10) e = read_landing(&r, s);
     if (e && e[0] == OOM[0]) {
         rc = as_fail_to(err, errlen, AS_ENOMEM, "checkpoint: out of memory");
         goto out;

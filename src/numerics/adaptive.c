@@ -262,6 +262,17 @@ typedef struct numerics {
     unsigned long kver;
     double *mem;
     size_t nmem, ncount; /* doubles of mem, longs of count and fast: counted (as_counted_calloc) */
+    /* the last adaptive step's end, for a landing on tmax (as_adapt_land) */
+    double step_end_t;
+    unsigned long step_end_geom;
+    /* a run landed on tmax: the full step's end it interpolated from (x, v,
+     * f: 3 nv each, counted), taken back by the next run while the landed
+     * state (its t, step and the hash of x and v) is untouched */
+    double *full, full_t, landed_t;
+    long landed_step;
+    uint64_t landed_hash;
+    int landed;
+    int ncount_full; /* nv of full */
 } numerics;
 
 as_numerics_def as_default_numerics(void)
@@ -297,6 +308,7 @@ static void numerics_free(void *ud)
     if (!nm) return;
     as_adapt_free(nm->adapt);
     as_counted_free(nm->mem, nm->nmem, sizeof(double));
+    if (nm->full) as_counted_free(nm->full, 9 * (size_t)nm->ncount_full, sizeof(double));
     as_counted_free(nm->count, nm->ncount, sizeof(long));
     as_counted_free(nm->fast, nm->ncount, sizeof(long));
     free(nm);
@@ -522,6 +534,7 @@ static int adaptive_step(as_shell *s, numerics *nm, double tmax)
         if (!(nm->adapt = adapt_new(method, 3 * s->nv, s->err, sizeof s->err))) return AS_ENOMEM;
         as_adapt_set(nm->adapt, nm->def.rtol, nm->def.atol, nm->def.hmax);
     }
+    as_adapt_take_back(s); /* (s:step after a run that landed on tmax) */
     s->in_step = 1;
     as_ode o = as_shell_ode(s);
     double h = s->dyn.dt;
@@ -529,7 +542,11 @@ static int adaptive_step(as_shell *s, numerics *nm, double tmax)
      * who set s.dt since) is the caller's: a fixed method chosen later
      * takes it back (as_set_integrator) */
     if (s->dyn.dt != s->dt_adapted) s->dt_asked = s->dyn.dt;
-    int rc = as_adapt_step(nm->adapt, &o, &h, tmax);
+    /* never cut to land on tmax: the run that goes on past it takes this
+     * same step, so a run stopped at tmax lands there on this step's dense
+     * output instead (as_adapt_land), and its continuation is that run */
+    (void)tmax;
+    int rc = as_adapt_step(nm->adapt, &o, &h, INFINITY);
     s->in_step = 0;
     if (rc) {
         if (nonfinite_state(s, method)) return AS_EDIVERGED;
@@ -588,9 +605,107 @@ static int locate_dense(as_shell *s, numerics *nm)
     return AS_OK;
 }
 
+/* The hash of the state a landing left: x and v, bit for bit */
+static uint64_t landed_hash(const as_shell *s)
+{
+    const unsigned char *p[2] = {(const unsigned char *)s->x, (const unsigned char *)s->v};
+    size_t n = 3 * (size_t)s->nv * sizeof(double);
+    uint64_t h = 0xcbf29ce484222325ULL; /* FNV-1a 64 */
+    for (int k = 0; k < 2; k++)
+        for (size_t i = 0; i < n; i++) h = (h ^ p[k][i]) * 0x100000001b3ULL;
+    return h;
+}
+
+static int landing_untouched(const as_shell *s, const numerics *nm)
+{
+    return nm->landed && s->t == nm->landed_t && s->step == nm->landed_step && as_integrator_adaptive(s->dyn.integrator) &&
+           landed_hash(s) == nm->landed_hash;
+}
+
+int as_adapt_land(as_shell *s, double tmax)
+{
+    numerics *nm = find(s);
+    if (!nm || !nm->adapt || !as_integrator_adaptive(s->dyn.integrator) || !(s->t > tmax)) return 0;
+    as_adapt_stats a = as_adapt_get_stats(nm->adapt);
+    /* the state is the last adaptive step's end, untouched since (a
+     * callback that moved it, or a located event, keeps its state) */
+    if (s->t != nm->step_end_t || s->geom_version != nm->step_end_geom || !(a.t0 < tmax) || a.t0 + a.h != s->t) return 0;
+    size_t n = 3 * (size_t)s->nv;
+    if (!nm->full) {
+        char why[160];
+        if (!(nm->full = as_counted_calloc(3 * n, sizeof(double), "numerics", why, sizeof why))) return 0; /* stays past tmax */
+        nm->ncount_full = s->nv;
+    }
+    as_forces(s); /* (cached: the step's own) */
+    memcpy(nm->full, s->x, n * sizeof(double));
+    memcpy(nm->full + n, s->v, n * sizeof(double));
+    memcpy(nm->full + 2 * n, s->f, n * sizeof(double));
+    nm->full_t = s->t;
+    as_adapt_dense(nm->adapt, tmax, s->x, s->v);
+    as_touch_positions(s);
+    as_touch_velocities(s);
+    s->t = tmax;
+    nm->landed = 1;
+    nm->landed_t = s->t;
+    nm->landed_step = s->step;
+    nm->landed_hash = landed_hash(s);
+    return 1;
+}
+
+int as_adapt_take_back(as_shell *s)
+{
+    numerics *nm = find(s);
+    if (!nm || !nm->landed) return 0;
+    int back = landing_untouched(s, nm);
+    nm->landed = 0;
+    if (!back) return 0;
+    size_t n = 3 * (size_t)s->nv;
+    memcpy(s->x, nm->full, n * sizeof(double));
+    memcpy(s->v, nm->full + n, n * sizeof(double));
+    memcpy(s->f, nm->full + 2 * n, n * sizeof(double));
+    as_touch_velocities(s);
+    as_ode o = {0};
+    o.f_valid = 1;
+    o.t = nm->full_t;
+    as_shell_ode_sync(s, &o); /* (positions moved, forces cached) */
+    nm->step_end_t = s->t;
+    nm->step_end_geom = s->geom_version;
+    return 1;
+}
+
+const double *as_adapt_landing(const as_shell *s, double *t_full)
+{
+    const numerics *nm = find(s);
+    if (!nm || !landing_untouched(s, nm)) return NULL;
+    *t_full = nm->full_t;
+    return nm->full;
+}
+
+int as_adapt_set_landing(as_shell *s, double t_full, const double *full)
+{
+    numerics *nm = find(s);
+    if (!nm && !(nm = install(s))) return AS_ENOMEM;
+    size_t n = 3 * (size_t)s->nv;
+    if (nm->full && nm->ncount_full != s->nv) {
+        as_counted_free(nm->full, 3 * n, sizeof(double));
+        nm->full = NULL;
+    }
+    if (!nm->full && !(nm->full = as_counted_calloc(3 * n, sizeof(double), "numerics", s->err, sizeof s->err)))
+        return AS_ENOMEM;
+    nm->ncount_full = s->nv;
+    memcpy(nm->full, full, 3 * n * sizeof(double));
+    nm->full_t = t_full;
+    nm->landed = 1;
+    nm->landed_t = s->t;
+    nm->landed_step = s->step;
+    nm->landed_hash = landed_hash(s);
+    return AS_OK;
+}
+
 int as_advance(as_shell *s, double tmax)
 {
     numerics *nm = find(s);
+    if (nm && nm->landed && !as_integrator_adaptive(s->dyn.integrator)) nm->landed = 0; /* a fixed method goes on from the landing */
     int fixed = !as_integrator_adaptive(s->dyn.integrator);
     if (fixed && (!nm || !nm->def.locate || !any_located(s))) {
         as_sync_velocity(s);
@@ -608,6 +723,8 @@ int as_advance(as_shell *s, double tmax)
     } else {
         rc = adaptive_step(s, nm, tmax);
         if (!rc && any_located(s)) rc = locate_dense(s, nm);
+        nm->step_end_t = s->t; /* (where a located event left it: a landing needs the step's own end) */
+        nm->step_end_geom = s->geom_version;
     }
     s->res_allowed = allowed;
     return rc;

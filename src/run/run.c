@@ -246,6 +246,9 @@ int as_run(as_shell *s, const as_run_def *def, as_run_stats *st)
     s->err[0] = 0; /* as_interrupted is left alone: a signal before the run stops it too */
     s->stopped_by[0] = 0;
     s->dt_hint = as_stable_dt(s);
+    /* a run that landed on tmax goes on from the step it landed by: the
+     * run that never stopped (adaptive.c) */
+    as_adapt_take_back(s);
     /* triggers keep their state across runs: `at` fires once ever, and a
      * period continues where it was (a resumed run writes no extra row) */
     /* a watch registered since the last step sees the state before the
@@ -310,6 +313,10 @@ int as_run(as_shell *s, const as_run_def *def, as_run_stats *st)
     s->running = 0;
     s->res_allowed = 0;
     as_state_release(s); /* the symmetric path's network, the grid's x and v: up to date when the run ends */
+    /* an adaptive run past tmax on its last step: the state at tmax, by
+     * that step's dense output, after every callback of the step saw the
+     * step's own end, as the run that goes on sees it */
+    if (reason == AS_STOP_TMAX) as_adapt_land(s, def->tmax);
     return reason == AS_STOP_DIVERGED ? AS_EDIVERGED
            : reason == AS_STOP_ERROR ? (out_of_memory ? AS_ENOMEM : AS_ECALLBACK)
                                      : AS_OK;
