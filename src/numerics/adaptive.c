@@ -685,11 +685,7 @@ int as_adapt_set_landing(as_shell *s, double t_full, const double *full)
 {
     numerics *nm = find(s);
     if (!nm && !(nm = install(s))) return AS_ENOMEM;
-    size_t n = 3 * (size_t)s->nv;
-    if (nm->full && nm->ncount_full != s->nv) {
-        as_counted_free(nm->full, 3 * n, sizeof(double));
-        nm->full = NULL;
-    }
+    size_t n = 3 * (size_t)s->nv; /* (a shell's nv never changes: full, once made, fits) */
     if (!nm->full && !(nm->full = as_counted_calloc(3 * n, sizeof(double), "numerics", s->err, sizeof s->err)))
         return AS_ENOMEM;
     nm->ncount_full = s->nv;
