@@ -146,6 +146,11 @@ typedef struct as_steady_def {
     int check_every;
 } as_steady_def;
 as_steady_def as_default_steady(void);
+/* The run's own steady test on the state now, at vtol and settle (the one
+ * a run with steady makes on its check steps): lets a driver between runs
+ * (a resumed staircase, lua/activeshell/protocol.lua) decide as the run
+ * would have at that step. */
+int as_steady_now(as_shell *s, double vtol, double settle);
 
 /* Triggers decide on which steps a hook fires; they compose. */
 enum as_trigger_kind {

@@ -376,6 +376,7 @@ static void test_null_arguments(void)
     NULL_CASE(r = as_excited_fraction(none, AS_LAT), isnan(r), "as_excited_fraction: s is NULL", NULL);
     NULL_CASE(r = as_max_speed(none), isnan(r), "as_max_speed: s is NULL", NULL);
     NULL_CASE(r = as_shape_speed(none), isnan(r), "as_shape_speed: s is NULL", NULL);
+    NULL_CASE(i = as_steady_now(none, 1e-6, 5), i == 0, "as_steady_now: s is NULL", NULL);
     NULL_CASE(r = as_kinetic_energy(none), isnan(r), "as_kinetic_energy: s is NULL", NULL);
     NULL_CASE(r = as_asymmetry(none), isnan(r), "as_asymmetry: s is NULL", NULL);
     NULL_CASE(r = as_max_force(none), isnan(r), "as_max_force: s is NULL", NULL);

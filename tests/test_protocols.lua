@@ -264,4 +264,21 @@ end
 T.raises(function() P.resumed(nil, 1) end, "protocol.resumed: the shell must be a shell", "resumed checks its shell")
 
 T.raises(function() P.last_event(42) end, "protocol.last_event: the shell must be a shell", "last_event checks its shell")
+
+-- s:is_steady: the run's own test between runs. A run that ended steady
+-- is steady by it; one step after a pressure change it is not; a settle
+-- longer than the time since the last switch says no
+do
+  local s = shell.paper.prepare { dt = 0.01, p0 = 0.1, t_on = 1, ntheta = 5, nphi = 6 }
+  shell.models.model2():install(s)
+  s.pressure = 0.05
+  local why = s:run { tmax = 400, vtol = 1e-6, settle = 5 }
+  T.ok(why == "steady" and s:is_steady { vtol = 1e-6, settle = 5 } and not s:is_steady { vtol = 1e-6, settle = s.t + 1 },
+    ("s:is_steady after a steady stop (t = %g): true; with settle past the last switch: false"):format(s.t))
+  s.pressure = 0.08
+  s:step(1)
+  T.ok(not s:is_steady { vtol = 1e-6, settle = 5 }, "s:is_steady one step after a pressure step: false")
+  T.raises(function() s:is_steady { vtl = 1 } end, "unknown option 'vtl'", "s:is_steady refuses an unknown option")
+  T.raises(function() s:is_steady { settle = -1 } end, "settle must be finite and >= 0", "s:is_steady refuses settle < 0")
+end
 T.done()

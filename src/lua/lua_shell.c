@@ -245,6 +245,28 @@ static int l_time_reached(lua_State *L)
     lua_pushboolean(L, as_time_reached_at(s, now, t0));
     return 1;
 }
+/* s:is_steady{vtol=, settle=} -> whether the state is steady by the run's
+ * own test (its check steps make it; the shell's vtol and settle unless
+ * given), the step grid not asked: a driver between runs decides as the
+ * run would have. */
+static int l_is_steady(lua_State *L)
+{
+    lshell *ls = check_shell(L, 1);
+    as_shell *s = ls->s;
+    static const char *const known[] = {"vtol", "settle", NULL};
+    double vtol = s->steady.vtol, settle = s->steady.settle;
+    if (!lua_isnoneornil(L, 2)) {
+        as_lua_arg_type(L, 2, "the options", LUA_TTABLE);
+        as_lua_check_options(L, 2, known, "is_steady");
+        vtol = as_lua_opt_number(L, 2, "vtol", vtol);
+        settle = as_lua_opt_number(L, 2, "settle", settle);
+    }
+    as_lua_check_positive(L, vtol, "is_steady: vtol");
+    if (!(settle >= 0) || !isfinite(settle)) return as_lua_usagef(L, "is_steady: settle must be finite and >= 0");
+    if (ls->running) return luaL_error(L, "shell is running (is_steady decides between runs)");
+    lua_pushboolean(L, as_steady_now(s, vtol, settle));
+    return 1;
+}
 static int l_shape_speed(lua_State *L) { lua_pushnumber(L, as_shape_speed(check_shell(L, 1)->s)); return 1; }
 /* s:drift() -> speed, vx, vy, vz of the centre of mass */
 static int l_drift(lua_State *L)
@@ -829,7 +851,7 @@ static int l_set_budget(lua_State *L)
 static const luaL_Reg methods[] = {
     {"area", l_area}, {"volume", l_volume}, {"aspect", l_aspect}, {"pole_distance", l_pole_distance},
     {"equatorial_radius", l_req}, {"max_speed", l_max_speed}, {"time_reached", l_time_reached}, {"max_force", l_max_force},
-    {"shape_speed", l_shape_speed}, {"drift", l_drift}, {"net_force", l_net_force},
+    {"shape_speed", l_shape_speed}, {"is_steady", l_is_steady}, {"drift", l_drift}, {"net_force", l_net_force},
     {"kinetic_energy", l_ke}, {"asymmetry", l_asym}, {"stable_dt", l_stable_dt},
     {"spring_energy", l_energy}, {"fraction", l_fraction}, {"spectrum", l_spectrum}, {"step", l_step},
     {"run", l_run}, {"on", l_on}, {"watch", l_watch}, {"remove", l_remove}, {"stats", l_stats},

@@ -201,6 +201,18 @@ static int is_steady(as_shell *s)
     return (s->symmetry ? as_sym_shape_speed(s) : as_shape_speed(s)) < s->steady.vtol;
 }
 
+int as_steady_now(as_shell *s, double vtol, double settle)
+{
+    AS_NEED(s, NULL, NULL, 0, 0);
+    if (s->running) return 0; /* a run's own test is made on its check steps */
+    as_steady_def saved = s->steady;
+    s->steady.vtol = vtol;
+    s->steady.settle = settle;
+    int steady = is_steady(s);
+    s->steady = saved;
+    return steady;
+}
+
 /* A run refused before its first step: no step taken, reason error. */
 static int refuse(as_run_stats *st, int code)
 {
