@@ -248,6 +248,10 @@ local saved = file("lib.ckpt")
 shell.checkpoint.save(small(), saved, {})
 local LIB_ARGS = {
   ["protocol.fn"] = { function() return 0 end, {} },
+  ["protocol.drive"] = function(s) return { s, shell.protocol.staircase { ps = { 0.1 } } } end,
+  ["protocol.undrive"] = function(s) return { s, {} } end,
+  ["protocol.restore"] = function(s) return { s, {} } end,
+  ["protocol.run"] = function(s) return { s, { tmax = s.t + 2 * s.dt } } end,
   ["protocol.resumed"] = function(s) return { s, 0 } end,
   ["protocol.step"] = { 0, 1 },
   ["protocol.table"] = { { { 0, 1 } }, {} },
@@ -375,6 +379,7 @@ local OBJECTS = {
   progress = function(g) return shell.progress.install(g, { force = true, stream = io.open(name("pr"), "w") }) end,
   rule = function() return shell.models.model1() end,
   protocol = function() return shell.protocol.constant(0.1) end,
+  staircase = function() return shell.protocol.staircase { ps = { 0.1, 0.2 }, hold = 1 } end,
   stop = function() return shell.stop.when(function() end) end,
   handle = function(g) return select(2, shell.checkpoint.every(g, 10, name("ev") .. ".ckpt")) end,
 }

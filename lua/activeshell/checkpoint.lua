@@ -9,7 +9,9 @@
 --
 -- Objects are given as a list (installed again in that order, which keeps
 -- the order of their watches and hooks) or as a table keyed by name (sorted
--- names). Pressure protocols keep no state of their own: their hooks fire
+-- names). Pressure protocols keep no state of their own (but a staircase,
+-- whose :state() and :restore(t) keep its level: give it here too, as
+-- paper.run does through protocol.states): their hooks fire
 -- by time or step, both come back with the shell, and so do the hooks'
 -- trigger states (an at= that fired, a period's marks: format 6), put on
 -- the hooks installed again at s:restore_watches or the first run. The extra data is

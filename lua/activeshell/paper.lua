@@ -584,6 +584,9 @@ function P.run(name, rule, a, setup)
   local run = {} -- what setup keeps across a resume (saved with the checkpoint)
   local ended_steady = false -- the file's run ended steady, or stopped: {status, stopped_by}
   local had_callbacks -- a resumed run's: the callbacks its file's run had
+  local steady_due -- a resumed run's: its file was saved on a step the run tested for the steady state
+  local saved_protocols -- a resumed run's: the states of its staircases (protocol.states)
+  local protocol = require "activeshell.protocol"
   local own = {} -- the ids of paper.run's own hooks (callbacks_of)
   local save_failed -- a checkpoint save's error (periodic or the last), raised after the result line
   local file_states -- a resumed run's: the states its file's objects saved
@@ -639,6 +642,8 @@ function P.run(name, rule, a, setup)
       file_states = states
       local paper_state = type(states.paper) == "table" and states.paper or {}
       had_callbacks = type(paper_state.callbacks) == "table" and paper_state.callbacks or nil
+      steady_due = paper_state.steady_due == true
+      saved_protocols = states.protocols
       resumed_args(s, states.run, name, a, paper_state.args)
       keep_rows(s) -- (once the file is known to be this run's)
       -- a run that ended steady (at these vtol and settle) is that run's end:
@@ -701,6 +706,9 @@ function P.run(name, rule, a, setup)
     run.model, run.p, run.t_on, run.resumed = name, a.p, run.t_on or s.t, resumed
     if setup then setup(s, run) end
     if resumed then
+      -- a staircase's level and rows (setup installed it again at its first level)
+      local ok, why = protocol.restore(s, saved_protocols)
+      if not ok then util.usage(("resume=%s: %s (after setup)"):format(util.printable(a.resume), why), { path = a.resume }) end
       local n, msg = s:restore_watches()
       if not n then util.error(("resume=%s: %s (after setup)"):format(util.printable(a.resume), msg), { path = a.resume }) end
     end
@@ -767,8 +775,9 @@ function P.run(name, rule, a, setup)
       -- the next check, t=1392 for 1391)
       local done = ended_steady or {}
       return { args = args, status = ended or done.status, stopped_by = ended_by or done.stopped_by, vtol = a.vtol,
-        settle = a.settle, callbacks = callbacks_of(s, own), out = out_mark }
-    end } }
+        settle = a.settle, callbacks = callbacks_of(s, own), out = out_mark,
+        steady_due = protocol.steady_due(s) or nil }
+    end }, protocols = { state = function() return protocol.states(s) end } } -- (nil without a staircase: no field)
     if a.checkpoint ~= "" then
       sync_rows() -- (the rows with the save, as below)
       ckpt.save(s, a.checkpoint, objects) -- an unwritable path fails now
@@ -798,19 +807,17 @@ function P.run(name, rule, a, setup)
     -- one run: fixed steps end at the first t >= tmax)
     -- A protocol installed during the run (by a callback) holds it too: a
     -- steady stop before its last change goes on to it.
-    local protocol = require "activeshell.protocol"
-    if ended_steady then reason, st = ended_steady.status, { stopped_by = ended_steady.stopped_by } end
-    while not ended_steady do
-      local hold, again = protocol.last_event(s), false
-      local held = hold and hold > s.t
-      if held and stationary then stationary:after(hold) end -- (no window before p's last change counts)
-      if held then reason, st = s:run { tmax = math.min(hold, a.tmax), steady = false } end
-      if not held or (reason == "tmax" and s.t < a.tmax) then
-        reason, st = s:run { tmax = a.tmax, steady = true, vtol = a.vtol, settle = a.settle }
-        local later = reason == "steady" and protocol.last_event(s)
-        again = later and later > s.t and s.t < a.tmax
-      end
-      if not again then break end
+    -- A staircase (protocol.staircase) moves on at each steady state or
+    -- hold, and the run goes on to its last level's (protocol.run).
+    if ended_steady then reason, st = ended_steady.status, { stopped_by = ended_steady.stopped_by }
+    else
+      -- (a file saved on a step the run tested for the steady state, which
+      -- it found steady there: the run stopped there, and a staircase moved on)
+      local steady_now = resumed and steady_due and s:is_steady { vtol = a.vtol, settle = a.settle }
+      -- (no stationary window before p's last change counts)
+      local held = stationary and function(hold) stationary:after(hold) end or nil
+      reason, st = protocol.run(s, { tmax = a.tmax, vtol = a.vtol, settle = a.settle, steady_now = steady_now,
+        held = held })
     end
     if failed then
       if rec then rec:abort() end
