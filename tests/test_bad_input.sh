@@ -68,6 +68,7 @@ half_width must be > 0 (got 0)|examples/band.lua half_width=0
 K_high must be >= 0 (got -1)|examples/band.lua K_high=-1
 need dp > 0 and lo < hi (got dp=0.0025 lo=0.08 hi=0.06)|examples/branches.lua lo=0.08 hi=0.06
 plot= draws from out=, which is not given|examples/branches.lua plot=$tmp/never.png
+p= is the staircase's: give lo=, hi= and dp=|examples/branches.lua p=0.07
 p must be >= 0|scripts/model1.lua p=-0.1
 dt must be a positive finite number|scripts/model1.lua dt=0
 dt must be a positive finite number|scripts/model1.lua dt=-1e-3

@@ -184,6 +184,15 @@ r=$(grep '^result ' "$(blk 'shell.output.record(s, "run.csv"' docs_models_md).ou
 echo "$r" | grep -q '^result status=steady model=mine p=0.06 dt=0.01 t=[0-9.]* steps=[0-9]* wall_s=[0-9.e-]* A=[0-9.]* AR=[0-9.]* f_lat=[0-9.e-]* f_long=[0-9.e-]* F_net=.* V=.* angle=exact .*hash=[0-9a-f]* integrator=exp p_end=0.06 symmetry=none$' &&
     same "$(echo $c | cut -d' ' -f2)" "$(val "$r" A)"
 ok $? "docs/models.md: the script's own result line (output.result(s, o)) has paper.run's fields: $r"
+# docs/models.md: the staircase's levels are what the text says: all steady,
+# the last at t, and at p = 0.07 prolate up, inflated down (A, D/2R each)
+c=$(flat docs/models.md | sed -n 's/.*are all steady, the last at t = \([0-9.]*\)\. At p = 0.07 the way up is the prolate shape (A = \([0-9.]*\), D\/2R = \([0-9.]*\)) and the way down the inflated spheroid (A = \([0-9.]*\), D\/2R = \([0-9.]*\))\..*/\1 \2 \3 \4 \5/p')
+o=$(blk 'shell.protocol.staircase { from = 0.065' docs_models_md).out
+up=$(grep '^up	0.07	steady	' $o | sed 's/.*A=\([^ ]*\) AR=\(.*\)/\1 \2/'); down=$(grep '^down	0.07	steady	' $o | sed 's/.*A=\([^ ]*\) AR=\(.*\)/\1 \2/')
+set -- $c
+[ "$#" = 5 ] && [ "$(grep -c '	steady	' $o)" = 5 ] && same "$1" "$(val "$(grep '^result' $o)" t)" && same "$2" "${up% *}" &&
+    same "$3" "${up#* }" && same "$4" "${down% *}" && same "$5" "${down#* }"
+ok $? "docs/models.md: the staircase's five levels steady, the last at t = $1, at p = 0.07 up (A, D/2R) $up, down $down, as the text says ($c)"
 # docs/models.md: a checkpointed run resumed gives the one run's hash, as the text says
 h=$(flat docs/models.md | sed -n "s/.*gives model 1's hash \([0-9a-f]*\), as one run does.*/\1/p")
 in_w $AS scripts/model1.lua dt=1e-2 tmax=800 checkpoint=ck > /dev/null

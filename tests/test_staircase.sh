@@ -1,0 +1,26 @@
+#!/bin/sh
+# A staircase (protocol.staircase, examples/branches.lua) stopped by SIGINT
+# in the middle: its levels file holds the levels ended by then, whole (the
+# rows of the run that never stopped), the checkpoint loads, and resume=
+# goes on to the uninterrupted end: the same hash and the same levels file.
+n=0; AS=./activeshell; tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+ok() { n=$((n + 1)); if [ "$1" = 0 ]; then echo "ok $n - $2"; else echo "not ok $n - $2"; fi; }
+hash() { grep '^result ' "$1" | tr ' ' '\n' | sed -n 's/^hash=//p'; }
+run="examples/branches.lua lo=0.065 hi=0.075 dp=0.005 dt=2e-3"
+$AS $run out=$tmp/whole.csv > $tmp/whole.out 2>&1
+rows=$(tail -n +3 $tmp/whole.csv | wc -l)
+[ "$rows" = 5 ] && grep -q '^result status=steady ' $tmp/whole.out; ok $? "the staircase in one run: 5 levels, steady ($rows rows)"
+$AS $run out=$tmp/part.csv checkpoint=$tmp/part.ckpt > $tmp/part.out 2>&1 & pid=$!
+i=0 # SIGINT once two levels have ended (the file is written at each level's end)
+while [ $i -lt 600 ] && [ "$(tail -n +3 $tmp/part.csv 2>/dev/null | wc -l)" -lt 2 ]; do sleep 0.05; i=$((i + 1)); done
+kill -INT $pid; wait $pid; rc=$?
+got=$(tail -n +3 $tmp/part.csv | wc -l)
+[ $rc = 130 ] && grep -q '^result status=interrupted ' $tmp/part.out; ok $? "SIGINT mid-staircase: exit $rc, status=interrupted"
+head -n $((got + 2)) $tmp/whole.csv | cmp -s - $tmp/part.csv && [ "$got" -ge 2 ] && [ "$got" -lt 5 ] && [ ! -e $tmp/part.csv.tmp ]
+ok $? "the levels file is whole: the header and the first $got levels of the run in one, no .tmp left"
+t=$($AS -e "print(shell.load('$tmp/part.ckpt').t)" 2>&1)
+awk -v t="$t" 'BEGIN { exit !(t ~ /^[0-9.e+-]+$/ && t + 0 > 500) }'; ok $? "the checkpoint loads, at the time the run stopped (t=$t)"
+$AS $run out=$tmp/part.csv resume=$tmp/part.ckpt > $tmp/resumed.out 2>&1
+[ -n "$(hash $tmp/whole.out)" ] && [ "$(hash $tmp/whole.out)" = "$(hash $tmp/resumed.out)" ] && cmp -s $tmp/whole.csv $tmp/part.csv
+ok $? "resume= goes on to the uninterrupted end: hash $(hash $tmp/resumed.out), the same levels file"
+echo "1..$n"
