@@ -254,6 +254,7 @@ local LIB_ARGS = {
   ["protocol.run"] = function(s) return { s, { tmax = s.t + 2 * s.dt } } end,
   ["protocol.running"] = function(s) return { s } end,
   ["protocol.steady_due"] = function(s) return { s } end,
+  ["protocol.describe"] = function(s) return { s } end,
   ["protocol.states"] = function(s) return { s } end,
   ["protocol.resumed"] = function(s) return { s, 0 } end,
   ["protocol.step"] = { 0, 1 },

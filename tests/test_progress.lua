@@ -72,6 +72,22 @@ local est = {}
 for e in text:gmatch("steady in ~(%w+)") do est[#est + 1] = e end
 T.ok(#est > 10 and text:find("%d+m?%d*s to tmax") ~= nil, ("a time to the steady state (%d estimates, last %s) beside the time to tmax"):format(#est, est[#est] or "none"))
 T.raises(function() progress.install(s, { vtol = 0 }) end, "vtol must be a number > 0", "vtol = 0")
+-- a function label, asked at each update: a staircase's level (paper.run
+-- passes protocol.describe, nil without one)
+do
+  local g = shell.globe { ntheta = 5, nphi = 6, dt = 1e-2 }
+  g.pressure = 0.1
+  shell.protocol.staircase { ps = { 0.05, 0.06 }, hold = 2 }:install(g)
+  local o = assert(io.open(tmp .. "/levels", "w+b"))
+  local q = progress.install(g, { force = true, stream = o, every = 20, label = shell.protocol.describe })
+  shell.protocol.run(g, { tmax = 100 })
+  q:done(); o:close()
+  local lt = read(tmp .. "/levels")
+  T.ok(lt:find("\rlevel 1/2 p=0.05  t=", 1, true) and lt:find("\rlevel 2/2 p=0.06  t=", 1, true),
+    "a function label: the staircase's level at each update")
+  T.ok(shell.protocol.describe(shell.globe { ntheta = 5, nphi = 6 }) == nil, "no staircase: no label")
+  T.raises(function() progress.install(g, { label = 42 }) end, "label must be a string or a function", "label 42")
+end
 
 -- wall-clock interval: interval = 0 updates at each check
 out = assert(io.open(tmp .. "/interval", "w+b"))

@@ -139,6 +139,16 @@ function P.run(s, o)
   return reason, st
 end
 
+-- P.describe(s) -> where the protocols driven on s are ("level 3/9
+-- p=0.07": the progress line's label), or nil when none is
+function P.describe(s)
+  local words = {}
+  for _, obj in ipairs(driven[s] or {}) do
+    if type(obj.describe) == "function" then words[#words + 1] = obj:describe() end
+  end
+  return #words > 0 and table.concat(words, " ") or nil
+end
+
 -- P.states(s) -> the states of the protocols driven on s, in the order
 -- installed, or nil when there are none (a checkpoint then holds nothing
 -- more than before)

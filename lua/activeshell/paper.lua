@@ -799,7 +799,8 @@ function P.run(name, rule, a, setup)
         end, { every = a.checkpoint_every, name = "checkpoint" })] = true
       end
     end
-    local bar <close> = progress.install(s, { tmax = a.tmax, vtol = a.vtol })
+    -- (a staircase's level first: protocol.describe)
+    local bar <close> = progress.install(s, { tmax = a.tmax, vtol = a.vtol, label = protocol.describe })
     if bar.id then own[bar.id] = true end
     -- a pressure protocol that still changes p later (a step, the end of a
     -- ramp): the state before it is no steady state of the run's, so the

@@ -31,7 +31,8 @@ local known = { tmax = "any", interval = "any", every = "any", check = "any", st
 
 -- progress.install(s, opts) -> progress
 -- opts: tmax (for the time left), vtol (for the time to the steady
--- state), label (a word shown first, e.g. "preparing"), interval (wall seconds between updates,
+-- state), label (a word shown first, e.g. "preparing"; or a function of
+-- the shell giving it, or nil, at each update: a staircase's level), interval (wall seconds between updates,
 -- default $ACTIVESHELL_PROGRESS_INTERVAL or 0.5; checked every `check` steps, default 25), every (update every
 -- N steps instead), stream (default io.stderr), force (show even when
 -- stderr is not a terminal), width (columns, default $COLUMNS or 80).
@@ -51,7 +52,9 @@ function P.install(s, opts)
   local tmax, vtol, label = opts.tmax, opts.vtol, opts.label
   if tmax ~= nil and type(tmax) ~= "number" then usage("progress.install: tmax must be a number") end
   if vtol ~= nil and (type(vtol) ~= "number" or not (vtol > 0)) then usage("progress.install: vtol must be a number > 0") end
-  if label ~= nil and type(label) ~= "string" then usage("progress.install: label must be a string") end
+  if label ~= nil and type(label) ~= "string" and type(label) ~= "function" then
+    usage("progress.install: label must be a string or a function of the shell")
+  end
   local interval = opts.interval
   if interval == nil then -- the environment's, named as such when it is wrong
     local env = os.getenv("ACTIVESHELL_PROGRESS_INTERVAL")
@@ -108,7 +111,9 @@ function P.install(s, opts)
     if now > last_w then rate = (sh.steps - last_step) / (now - last_w) end
     last_w, last_step = now, sh.steps
     local parts = {}
-    if label then parts[1] = label end
+    local shown_label = label
+    if type(label) == "function" then shown_label = label(sh) end
+    if shown_label ~= nil then parts[1] = tostring(shown_label) end
     parts[#parts + 1] = tmax and tmax < math.huge and ("t=%.4g/%.4g"):format(sh.t, tmax) or ("t=%.4g"):format(sh.t)
     parts[#parts + 1] = ("%.0f steps/s"):format(rate)
     parts[#parts + 1] = ("A=%.5g"):format(sh:area())

@@ -153,6 +153,13 @@ function Staircase:due(s, reason)
   return self.stopped or (d ~= nil and s:time_reached(d))
 end
 
+-- where it is, for the progress line: "level 3/9 p=0.07"
+function Staircase:describe()
+  util.colon("staircase:describe", self)
+  if self.done then return ("levels done (%d)"):format(#self.ps) end
+  return ("level %d/%d p=%g"):format(self.level, #self.ps, self.ps[self.level])
+end
+
 -- Records the level's settled state, writes levels=, and moves to the
 -- next level: true when there is one (the run goes on).
 function Staircase:advance(s, status)
