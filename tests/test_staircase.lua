@@ -204,6 +204,33 @@ do
     rh[1] and rh[1].t - rh[1].t_start or -1))
 end
 
+-- a staircase a callback installed: resume= with setup installing it on the resumed run
+do
+  local function setup_for(st)
+    return function(s, r)
+      if r.resumed then st:install(s)
+      else s:on("before_force", function(sh) st:install(sh) end, { at = r.t_on + 3, name = "later" }) end
+    end
+  end
+  for _, hold in ipairs { false, 3.0 } do
+    local o = { ps = PS, hold = hold or nil }
+    local whole = P.staircase(o)
+    local _, fw = run(setup_for(whole))
+    -- (cut inside the first level, begun inside the run, and the second)
+    for level, back in ipairs { 1, 1.5 } do
+      local ck = dir .. "/cb.ckpt"
+      os.remove(ck)
+      run(setup_for(P.staircase(o)), { tmax = whole:levels()[level].t - back, checkpoint = ck })
+      local again = P.staircase(o)
+      io.stderr:write("# (a warning of the hooks setup does not install again is expected:)\n")
+      local _, fr = run(setup_for(again), { resume = ck })
+      T.ok(fw.hash == fr.hash and same_levels(whole:levels(), again:levels()),
+        ("installed by a callback%s, resumed inside level %d with setup installing it: the run in one (%s, %s)"):format(
+          hold and " with a hold" or "", level, fw.hash, fr.hash))
+    end
+  end
+end
+
 -- protocol.run without paper.run: the same levels on a shell of one's own
 do
   local a = args()
