@@ -254,7 +254,7 @@ T.raises(function() shell.vtk.series(r, tmp .. "/x", -1) end, "positive", "negat
 local made = shell.vtk.series(r, tmp .. "/new/deeper/x", 1)
 made:close()
 T.ok(exists(tmp .. "/new/deeper/x_0000.vtp") and exists(tmp .. "/new/deeper/x.pvd"), "series creates its folder")
-T.raises(function() shell.vtk.series(r, path .. "/x", 1) end, "cannot create folder", "series below a file: a clear error")
+T.raises(function() shell.vtk.series(r, path .. "/x", 1) end, "cannot make folder", "series below a file: a clear error")
 T.raises(function() shell.vtk.series(r, tmp .. "/y", 1, { format = "xml" }) end, "format must be", "bad format")
 local asc = shell.vtk.series(r, tmp .. "/asc", 1, { format = "ascii", faces = false })
 asc:close()
