@@ -76,6 +76,30 @@ end)
 T.ok(held.status == "stationary" and held.t >= t_step + 150 and held.p_end == 0.02,
   ("a step of p at t=%g holds the stop until three windows after it (stopped at t=%.17g, p_end=%g)"):format(t_step, held.t, held.p_end))
 
+-- a staircase's level that becomes stationary ends there, as a steady one
+-- does, its row the window's means; split in its second level and resumed,
+-- the same levels and bits
+local function stairs_run(list)
+  local a = shell.paper.args({}, list)
+  local st = shell.protocol.staircase { from = 0.02, to = 0.06, step = 0.02 }
+  local _, f = shell.paper.run("model3", shell.models.model3 { chi_c = a.chi_c }, a, function(sh) st:install(sh) end)
+  return f, st:levels()
+end
+local f3, rows3 = stairs_run { "dt=0.01", "prep=" .. prep, "window=50" }
+local all_still = #rows3 == 3
+for _, r in ipairs(rows3) do all_still = all_still and r.status == "stationary" end
+T.ok(all_still and f3.status == "stationary" and f3.t < 2500,
+  ("a model 3 staircase with window=50: every level ends stationary (%d levels, the run %s at t=%.17g)"):format(#rows3, f3.status, f3.t))
+T.ok(rows3[3] and rows3[3].A == f3.A and rows3[3].AR == f3.AR and rows3[3].A ~= f3.A_last,
+  "its last level's row is the result line's window means, not the flickering state's")
+os.remove(ck)
+stairs_run { "dt=0.01", "prep=" .. prep, "window=50", "tmax=1500", "checkpoint=" .. ck }
+local f4, rows4 = stairs_run { "resume=" .. ck, "window=50" }
+local same_rows = #rows4 == #rows3
+for i = 1, #rows3 do same_rows = same_rows and rows4[i] and rows4[i].hash == rows3[i].hash and rows4[i].A == rows3[i].A end
+T.ok(f4.hash == f3.hash and f4.t == f3.t and same_rows,
+  ("split in its second level and resumed: the same levels and hash (%s, want %s)"):format(f4.hash, f3.hash))
+
 -- the library's criterion in a script of one's own
 local s = shell.paper.prepare { dt = 1e-2, prep = prep }
 s.pressure = 0.05

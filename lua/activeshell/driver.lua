@@ -60,14 +60,14 @@ end
 -- each protocol whose level ends here moves on. -> whether one moved on
 -- (the run goes on), and the status of the run's end when one ended it at
 -- its last hold ("tmax": its hook stopped the run, which says "stopped")
-local function move_on(s, reason)
+local function move_on(s, reason, means)
   local moved, status = false, nil
   local list = {}
   for i, obj in ipairs(driven[s] or {}) do list[i] = obj end -- (one may remove another)
   for _, obj in ipairs(list) do
     if obj:due(s, reason) then
-      local how = reason == "steady" and "steady" or "tmax"
-      if obj:advance(s, how) then moved = true elseif reason == "stopped" then status = "tmax" end
+      local how = (reason == "steady" or reason == "stationary") and reason or "tmax"
+      if obj:advance(s, how, means) then moved = true elseif reason == "stopped" then status = "tmax" end
     end
   end
   return moved, status
@@ -90,11 +90,13 @@ end
 -- steady_now: the state (a resumed one) is steady by the run's test on a
 -- step the run tested (protocol.steady_due when it was saved): the run
 -- stopped there. held(t): called before each run with the steady stop held
--- off until t.
+-- off until t. ended(st): for a run a callback stopped, the status of a
+-- level that stop ends ("stationary": paper.run's window=) and the level's
+-- means of A, AR, f_lat, f_long (its row's), or nil.
 function P.run(s, o)
   util.check("protocol.run", "the shell", s, "shell")
   o = util.strict_options("protocol.run", o, { tmax = "number", vtol = "positive", settle = "finite",
-    steady_now = "boolean", held = "function" })
+    steady_now = "boolean", held = "function", ended = "function" })
   local tmax = o.tmax or math.huge
   if tmax ~= tmax then util.misuse("protocol.run: tmax must be a number, not NaN") end
   local vtol, settle = o.vtol or s.vtol, o.settle or s.settle
@@ -129,8 +131,11 @@ function P.run(s, o)
     end
     -- (a steady state before a protocol's last change is not the run's:
     -- no level ends there)
-    if (reason == "steady" and not again) or at_stop or (reason == "stopped" and stopped_by_protocol(s)) then
-      local moved, status = move_on(s, reason)
+    -- (a criterion's stop that ends a level: a stationary chattering shape)
+    local ended_as, means
+    if reason == "stopped" and not stopped_by_protocol(s) and o.ended then ended_as, means = o.ended(st) end
+    if (reason == "steady" and not again) or at_stop or (reason == "stopped" and stopped_by_protocol(s)) or ended_as then
+      local moved, status = move_on(s, ended_as or reason, means)
       if moved then again = true
       elseif status then reason = status; st.stopped_by = nil; st.reason = status end
     end

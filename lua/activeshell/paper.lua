@@ -817,8 +817,17 @@ function P.run(name, rule, a, setup)
       local steady_now = resumed and steady_due and s:is_steady { vtol = a.vtol, settle = a.settle }
       -- (no stationary window before p's last change counts)
       local held = stationary and function(hold) stationary:after(hold) end or nil
+      -- a staircase's level that becomes stationary ends there, as a steady
+      -- one does: the next level's windows start afresh
+      local ended = stationary and function(stats)
+        if stats and stats.stopped_by == stationary.name and stationary.result then
+          local r = stationary.result
+          stationary:after(s.t)
+          return "stationary", { A = r.A, AR = r.AR, f_lat = r.f_lat, f_long = r.f_long }
+        end
+      end or nil
       reason, st = protocol.run(s, { tmax = a.tmax, vtol = a.vtol, settle = a.settle, steady_now = steady_now,
-        held = held })
+        held = held, ended = ended })
     end
     if failed then
       if rec then rec:abort() end

@@ -148,7 +148,7 @@ function Staircase:due(s, reason)
   util.check("staircase:due", "the shell", s, "shell")
   util.check("staircase:due", "the reason", reason, "string")
   if self.done or self.shell ~= s then return false end
-  if reason == "steady" then return true end
+  if reason == "steady" or reason == "stationary" then return true end
   local d = self:deadline()
   return self.stopped or (d ~= nil and s:time_reached(d))
 end
@@ -160,13 +160,15 @@ function Staircase:describe()
   return ("level %d/%d p=%g"):format(self.level, #self.ps, self.ps[self.level])
 end
 
--- Records the level's settled state, writes levels=, and moves to the
+-- Records the level's settled state (status steady, stationary or tmax;
+-- means: a stationary level's window means of A, AR, f_lat, f_long, which
+-- its row gives), writes levels=, and moves to the
 -- next level: true when there is one (the run goes on).
-function Staircase:advance(s, status)
+function Staircase:advance(s, status, means)
   util.colon("staircase:advance", self)
   util.check("staircase:advance", "the shell", s, "shell")
-  if status ~= "steady" and status ~= "tmax" then
-    util.misuse("staircase:advance: the status must be steady or tmax (got %s)", util.describe(status))
+  if status ~= "steady" and status ~= "tmax" and status ~= "stationary" then
+    util.misuse("staircase:advance: the status must be steady, stationary or tmax (got %s)", util.describe(status))
   end
   if self.shell ~= s then util.misuse("staircase:advance: the staircase is not installed on this shell") end
   if self.done then util.misuse("staircase:advance: the staircase has ended (its last level is recorded)") end
@@ -174,6 +176,14 @@ function Staircase:advance(s, status)
   local row = { branch = branch(self.ps, self.level), p = s.pressure, status = status, t = s.t, A = o.A, AR = o.AR,
     V = o.V, f_lat = o.f_lat, f_long = o.f_long, level = self.level, t_start = self.t0, steps = s.steps,
     asym = o.asym, hash = s:hash() }
+  -- a stationary level (its springs still switching) is its last window's
+  -- means, as the result line's: the state flickers
+  if means ~= nil then
+    util.check("staircase:advance", "the means", means, "table")
+    for _, k in ipairs { "A", "AR", "f_lat", "f_long" } do
+      row[k] = util.check("staircase:advance", "the means' " .. k, means[k], "number")
+    end
+  end
   self.rows[#self.rows + 1] = row
   self:disarm()
   if self.path then self:write(self.path) end
