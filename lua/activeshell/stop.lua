@@ -33,18 +33,22 @@ local function say_uninstalled(s, reason)
 end
 core.after_run(say_uninstalled)
 
+-- a criterion made by make(...) and installed on s at once (the forms with
+-- a shell first), so it is not among the waiting ones
+local function installed_on(s, make, ...)
+  local crit = make(...)
+  forget(crit)
+  crit:install(s)
+  return crit
+end
+
 -- stop when pred(s) is true (Lua's truth: any value but nil and false,
 -- 0 included), checked every `every` steps (default 100). `name` (default
 -- "stop") is the hook's, which a run's stats give as stopped_by (and
 -- paper.run's result line) when it stops the run. S.when(s, pred, ...)
 -- installs it on s at once.
 function S.when(pred, every, name, ...)
-  if is_shell(pred) then
-    local crit = S.when(every, name, ...)
-    forget(crit)
-    crit:install(pred)
-    return crit
-  end
+  if is_shell(pred) then return installed_on(pred, S.when, every, name, ...) end
   if type(pred) ~= "function" then util.misuse("stop.when: a function is required") end
   util.check("stop.when", "every", every, "count?")
   util.check("stop.when", "name", name, "string?")
@@ -74,12 +78,7 @@ end
 -- stop when the area leaves [lo, hi]; S.area_outside(s, lo, hi [, every])
 -- installs it on s at once.
 function S.area_outside(lo, hi, every, ...)
-  if is_shell(lo) then
-    local crit = S.area_outside(hi, every, ...)
-    forget(crit)
-    crit:install(lo)
-    return crit
-  end
+  if is_shell(lo) then return installed_on(lo, S.area_outside, hi, every, ...) end
   util.check("stop.area_outside", "lo", lo, "number"); util.check("stop.area_outside", "hi", hi, "number")
   -- lo above hi leaves no area inside: the run would stop at its first check
   if not (lo <= hi) then util.misuse("stop.area_outside: lo must be <= hi (got lo=%g, hi=%g): no area lies between them", lo, hi) end

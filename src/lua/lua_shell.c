@@ -346,26 +346,23 @@ static int l_spectrum(lua_State *L)
  * s:step (tmax nil when none, vtol nil when the run does not stop at the
  * steady state) and may return an object whose :close() is called when
  * the run ends, however it ends (the progress line uses this). nil clears. */
-static int l_on_run(lua_State *L)
+/* argument 1, a function or nil, kept in the registry under key */
+static int set_run_function(lua_State *L, const char *key, const char *what)
 {
-    if (!lua_isnil(L, 1)) as_lua_arg_type(L, 1, "the observer", LUA_TFUNCTION);
+    if (!lua_isnil(L, 1)) as_lua_arg_type(L, 1, what, LUA_TFUNCTION);
     lua_settop(L, 1);
-    lua_setfield(L, LUA_REGISTRYINDEX, RUN_OBSERVER);
+    lua_setfield(L, LUA_REGISTRYINDEX, key);
     return 0;
 }
+
+static int l_on_run(lua_State *L) { return set_run_function(L, RUN_OBSERVER, "the observer"); }
 
 #define RUN_ENDED "activeshell.run_ended"
 
 /* core.after_run(fn): fn(s, reason) is called when every s:run and s:step
  * has ended (but for an error), the shell let go (stop.lua says there the
  * stop criteria made and never installed). nil clears. */
-static int l_after_run(lua_State *L)
-{
-    if (!lua_isnil(L, 1)) as_lua_arg_type(L, 1, "the function", LUA_TFUNCTION);
-    lua_settop(L, 1);
-    lua_setfield(L, LUA_REGISTRYINDEX, RUN_ENDED);
-    return 0;
-}
+static int l_after_run(lua_State *L) { return set_run_function(L, RUN_ENDED, "the function"); }
 
 /* The interrupt (a second signal's stop, src/app/signals.c: a table with
  * interrupt=true) at idx: never one of the observer's own errors. */
