@@ -132,14 +132,14 @@ local o = shell.stop.stationary {}
 T.raises(function() o.install(s) end, "call it with a colon", "install without the colon")
 T.raises(function() o:install(s, 0 / 0) end, "t0 must be a finite number", "a NaN origin")
 T.raises(function() o:after(5) end, "install it on a shell first", "after before install")
-T.raises(function() o:restore { w = { sumA = "x" } } end, "its windows' sumA must be a number", "a state with a string in it")
+T.raises(function() o:restore { w = { sumA = "x" } } end, "its windows' sumA must be a finite number", "a state with a string in it")
 local good = shell.stop.stationary {}
 good:install(s)
 local w = good:state().w
 w.means = { { 1, 2 }, { 1, 2 }, { 1, 2 }, { 1, 2 } }
 T.raises(function() good:restore { w = w } end, "hold 4 windows (at most 3)", "a state of four windows")
 w.means = { { 1, "2" } }
-T.raises(function() good:restore { w = w } end, "means[1][2] must be a number", "a window mean that is not a number")
+T.raises(function() good:restore { w = w } end, "means[1][2] must be a finite number", "a window mean that is not a number")
 T.raises(function() shell.stop.stationary { window = 0.1 }:install(s) end, "window=0.1 is shorter than 50 steps of this shell (dt=0.01)",
   "a window shorter than 50 steps (it would close at every step)")
 T.raises(function() shell.paper.check(args { "window=0.4" }) end, "window=0.4 is shorter than 50 steps (dt=0.01)",
@@ -148,5 +148,71 @@ T.raises(function() shell.paper.check(args { "window=1e-310" }) end, "window mus
 for _, bad in ipairs { "window=-1", "wtol=0", "wtol=-1" } do
   T.raises(function() shell.paper.check(args { bad }) end, bad:match("^(%a+)") .. " must be", ("paper.check refuses %s"):format(bad))
 end
+
+-- a state whose numbers cannot be a run's is refused, each in its own
+-- words: a NaN mean compared false with every other and read as agreeing
+-- (the run stopped as stationary at the next window, mid-transient)
+local function damaged(change)
+  local o2 = shell.stop.stationary { window = 50 }
+  o2:install(s)
+  local t = o2:state()
+  t.w.means = { { 1, 2 }, { 1, 2 } }
+  change(t)
+  return function() o2:restore(t) end
+end
+for _, c in ipairs {
+  { function(t) t.w.sumA = 0 / 0 end, "its windows' sumA must be a finite number", "a NaN sum" },
+  { function(t) t.w.means[1][1] = 0 / 0 end, "means[1][1] must be a finite number", "a NaN window mean" },
+  { function(t) t.w.means[2][2] = math.huge end, "means[2][2] must be a finite number", "an infinite window mean" },
+  { function(t) t.w.n = -5 end, "its windows' n is -5", "a negative count of samples" },
+  { function(t) t.w.n = 2.5 end, "its windows' n must be an integer", "a fractional count of samples" },
+  { function(t) t.w.t0 = 1e300 end, "its window begins at t=1.0000000000000001e+300, after the shell's", "a window begun after the shell's time" },
+  { function(t) t.w.after = 0 / 0 end, "its windows' after is NaN", "a NaN hold" },
+  { function(t) t.w.after = math.huge end, "its windows' after is +inf", "a hold for ever" },
+  { function(t) t.w.loA = 0 / 0 end, "its windows' loA is NaN", "a NaN extreme" },
+  { function(t) t.window = 20 end, "its windows are 20 time units long, not window=50", "another window's state" },
+  { function(t) t.result = { A = "x" } end, "its result's A must be a finite number", "a result of a string" },
+  { function(t) t.result = {} end, "its result's A must be a finite number (got nothing)", "an empty result" },
+  { function(t) t.result = { A = 1, AR = 1, f_lat = 1, f_long = 1, chatter = 0 / 0, osc_A = 0, osc_AR = 0 } end,
+    "its result's chatter must be a finite number", "a NaN in the result" },
+} do
+  T.raises(damaged(c[1]), c[2], "restore refuses " .. c[3])
+end
+T.raises(function() local o2 = shell.stop.stationary {}; o2:install(s); o2:after(math.huge) end, "t must be a time below +inf",
+  ":after(+inf) (the stop held for ever, silently)")
+T.ok(pcall(damaged(function(t) t.window = nil end)), "a state saved before its window was kept (this morning's) is taken")
+
+-- the same through resume=: a damaged file is refused in one line naming
+-- it, before the run; a file of a run before window= existed goes on with
+-- fresh windows from its time
+local C = shell.checkpoint
+local function forge(from, to, change)
+  local fs, extra = C.load_file(from)
+  local data = C.decode(extra)
+  change(data.objects)
+  fs:save(to, C.encode(data))
+end
+local function resume(path)
+  local b = shell.paper.args({}, { "resume=" .. path, "window=50" })
+  local _, f = shell.paper.run("model3", shell.models.model3 { chi_c = b.chi_c }, b)
+  return f
+end
+local mid, bad = dir .. "/mid.ckpt", dir .. "/bad.ckpt"
+run("model3", { "p=0.05", "window=50", "tmax=800", "checkpoint=" .. mid })
+forge(mid, bad, function(o) o.stationary.w.means = { { 0 / 0, 0 / 0 }, { 0 / 0, 0 / 0 } } end)
+T.raises(function() resume(bad) end, "resume=" .. bad .. ": the state of its stationary stop: stationary:restore: its windows' means[1][1] must be a finite number",
+  "resume= of a file whose window means are NaN is refused (it stopped as stationary at t=850, mid-run)")
+forge(mid, bad, function(o) o.stationary = "x" end)
+T.raises(function() resume(bad) end, "its state must be a table", "resume= of a file whose stationary state is a string is refused (it was ignored)")
+forge(ck, bad, function(o) o.stationary.result = nil end)
+T.raises(function() resume(bad) end, "its run ended stationary, but the file holds no result of its stationary stop",
+  "resume= of a stationary end without its result is refused (it reported the state's own A as the window mean)")
+forge(ck, bad, function(o) o.stationary.result.A = "x" end)
+T.raises(function() resume(bad) end, "its result's A must be a finite number", "resume= of a stationary end whose A is a string is refused (A=x was printed)")
+forge(mid, bad, function(o) o.paper.args.window, o.paper.args.wtol, o.stationary = nil, nil, nil end)
+local old = resume(bad)
+T.ok(old.status == "stationary" and old.hash == still.hash and old.t == still.t,
+  ("a file from before window= resumed with window=50 stops as the whole run (t=%.17g %s)"):format(old.t, old.hash))
+
 s = nil; collectgarbage()
 T.done()

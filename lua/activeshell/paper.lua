@@ -761,8 +761,18 @@ function P.run(name, rule, a, setup)
     if a.window > 0 then
       stationary = require("activeshell.stop").stationary { window = a.window, wtol = a.wtol }
       own[stationary:install(s, resumed and resumed_t0(s, stationary.period, run.t_on) or nil)] = true
+      -- (a file before window= holds none: its windows start at the resume)
       local saved = file_states and file_states.stationary
-      if type(saved) == "table" then stationary:restore(saved) end
+      if saved ~= nil then
+        local ok, err = util.passed_on(pcall(stationary.restore, stationary, saved))
+        if not ok then
+          util.error(("resume=%s: the state of its stationary stop: %s"):format(util.printable(a.resume), util.reason(err)), { path = a.resume })
+        end
+      end
+      if ended_steady and ended_steady.status == "stationary" and not stationary.result then
+        util.error(("resume=%s: its run ended stationary, but the file holds no result of its stationary stop (a damaged file)"):format(
+          util.printable(a.resume)), { path = a.resume })
+      end
     end
     local objects = { rule, stationary = stationary, run = { state = function()
       local saved = {}

@@ -101,6 +101,7 @@ end
 -- windows in a checkpoint (checkpoint.save(s, path, {rule, stationary})).
 local STATIONARY = { window = "positive", wtol = "positive", name = "name", switches = "function" }
 local SAMPLES = 50 -- per window
+local RESULT_FIELDS = { "A", "AR", "f_lat", "f_long", "chatter", "osc_A", "osc_AR" } -- (obj.result's)
 
 function S.stationary(o)
   o = util.strict_options("stop.stationary", o or {}, STATIONARY)
@@ -130,7 +131,8 @@ function S.stationary(o)
       for k = #means - 2, #means - 1 do
         for m = 1, 2 do
           local x, y = means[k][m], means[#means][m]
-          if math.abs(x - y) > wtol * math.abs(y) then stop = false end
+          -- (written so that a NaN mean, which compares false, never agrees)
+          if not (math.abs(x - y) <= wtol * math.abs(y)) then stop = false end
         end
       end
     end
@@ -169,32 +171,52 @@ function S.stationary(o)
   function obj.after(self, t)
     util.colon("stationary:after", self, obj)
     util.check("stationary:after", "t", t, "number")
+    -- (+inf or NaN would hold the stop for ever, silently)
+    if not (t < math.huge) then util.misuse("stationary:after: t must be a time below +inf (got %s)", tostring(t)) end
     if not w then util.misuse("stationary:after: install it on a shell first") end
     w.after = t
   end
   function obj.state(self)
     util.colon("stationary:state", self, obj)
-    return { w = w, result = obj.result }
+    -- (window: a state's means are of its own window length; restore refuses another)
+    return { w = w, result = obj.result, window = window }
   end
   function obj.restore(self, t)
     util.colon("stationary:restore", self, obj)
     util.check("stationary:restore", "its state", t, "table")
     -- (a file's data is decoded, never run; what it holds is checked here,
-    -- not met as an arithmetic error in the middle of the run)
+    -- not met as an arithmetic error or a NaN mean in the middle of the run:
+    -- a NaN sum made every comparison fail, and read as stationary)
+    if t.window ~= nil and t.window ~= window then -- (a state before this field: no window to check)
+      util.misuse("stationary:restore: its windows are %s time units long, not window=%g", tostring(t.window), window)
+    end
     local sw = t.w
     util.check("stationary:restore", "its windows", sw, "table")
-    for _, k in ipairs { "sumA", "sumR", "sumL", "sumO", "n", "sw0", "t0", "after", "loA", "hiA", "loR", "hiR" } do
-      util.check("stationary:restore", "its windows' " .. k, sw[k], "number")
+    local function field(k, kind) util.check("stationary:restore", "its windows' " .. k, sw[k], kind) end
+    for _, k in ipairs { "sumA", "sumR", "sumL", "sumO", "sw0", "t0" } do field(k, "finite") end
+    field("n", "integer")
+    if sw.n < 0 then util.misuse("stationary:restore: its windows' n is %d (a count of samples, at least 0)", sw.n) end
+    -- (the extremes of an empty window are +-inf; never NaN)
+    for _, k in ipairs { "after", "loA", "hiA", "loR", "hiR" } do
+      field(k, "number")
+      if sw[k] ~= sw[k] then util.misuse("stationary:restore: its windows' %s is NaN", k) end
+    end
+    if sw.after == math.huge then util.misuse("stationary:restore: its windows' after is +inf (the stop held for ever)") end
+    if self.shell and sw.t0 > self.shell.t then
+      util.misuse("stationary:restore: its window begins at t=%.17g, after the shell's t=%.17g: it is another run's", sw.t0, self.shell.t)
     end
     util.check("stationary:restore", "its windows' means", sw.means, "list")
     if #sw.means > 3 then util.misuse("stationary:restore: its windows' means hold %d windows (at most 3)", #sw.means) end
     for i, m in ipairs(sw.means) do
       util.check("stationary:restore", ("its windows' means[%d]"):format(i), m, "table")
-      util.check("stationary:restore", ("its windows' means[%d][1]"):format(i), m[1], "number")
-      util.check("stationary:restore", ("its windows' means[%d][2]"):format(i), m[2], "number")
+      util.check("stationary:restore", ("its windows' means[%d][1]"):format(i), m[1], "finite")
+      util.check("stationary:restore", ("its windows' means[%d][2]"):format(i), m[2], "finite")
     end
-    util.check("stationary:restore", "its result", t.result, "table?")
-    w, obj.result = sw, t.result
+    local r = t.result
+    util.check("stationary:restore", "its result", r, "table?")
+    -- (a result is what paper.run's result line prints: every field a number)
+    for _, k in ipairs(r and RESULT_FIELDS or {}) do util.check("stationary:restore", "its result's " .. k, r[k], "finite") end
+    w, obj.result = sw, r
   end
   return obj
 end
