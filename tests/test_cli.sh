@@ -1167,4 +1167,37 @@ touch $tmp/afile
 $AS -e "local s = shell.globe{ntheta=4, nphi=6} local v = shell.vtk.series(s, '$tmp/afile/o', 0.01)" > /dev/null 2> $tmp/vtkdir.err; rc=$?
 [ $rc = 1 ] && [ "$(wc -l < $tmp/vtkdir.err)" = 1 ] && grep -q "^activeshell: cannot make folder '.*afile/': .*not a folder" $tmp/vtkdir.err
 ok $? "vtk.series under a file for a folder: one line, exit 1 ($(head -c 120 $tmp/vtkdir.err))"
+# the note of a stop by a value is one line of UTF-8 text whatever the
+# script's bytes: a byte of no character (a name or string value with
+# \377, Latin-1 text) is escaped as \ooo, as a control character is; a
+# long name is cut at a character with "..." and its quote closed (it
+# was cut at 48 bytes, mid-character, the quote lost); a string value
+# cut at 40 bytes keeps whole characters; NaN reads "nan" (the C
+# library's "-nan"); a value's __tostring or __name is never run
+cat > $tmp/valbytes.lua <<'LUA'
+local shell = require "activeshell"
+local s = shell.globe { dt = 1e-2 }
+local odd = setmetatable({}, { __tostring = function() error("ran its __tostring") end, __name = "evil\n" })
+local cases = {
+  { "caf\233\255", "x" }, { ("n"):rep(11) .. ("\195\169"):rep(20), 1 }, { "v", "a" .. ("\195\169"):rep(30) },
+  { "nan", 0 / 0 }, { "tbl", odd }, { "min", math.mininteger }, { "neg0", -0.0 },
+}
+for _, c in ipairs(cases) do
+  local v = c[2]
+  local id = s:on("after_step", function() return v end, { name = c[1] })
+  s:run { tmax = s.t + 0.05 }
+  s:remove(id)
+end
+print("done")
+LUA
+o=$($AS $tmp/valbytes.lua 2> $tmp/valbytes.err); rc=$?
+[ $rc = 0 ] && [ "$o" = done ] && [ "$(wc -l < $tmp/valbytes.err)" = 7 ] && iconv -f UTF-8 -t UTF-8 $tmp/valbytes.err > /dev/null 2>&1 &&
+    grep -q "callback 'caf\\\\351\\\\377' returned string \"x\"" $tmp/valbytes.err &&
+    grep -q "callback 'n\{11\}\(é\)*\.\.\.' returned number 1," $tmp/valbytes.err &&
+    grep -q 'returned string "a\(é\)\{19\}\.\.\.",' $tmp/valbytes.err &&
+    grep -q "callback 'nan' returned number nan," $tmp/valbytes.err &&
+    grep -q "callback 'tbl' returned table," $tmp/valbytes.err &&
+    grep -q "callback 'min' returned number -9223372036854775808," $tmp/valbytes.err &&
+    grep -q "callback 'neg0' returned number -0," $tmp/valbytes.err
+ok $? "the notes of stops by odd values and names are 7 lines of UTF-8, cut at characters, quotes closed, no metamethod run ($(tr '\\' / < $tmp/valbytes.err | cut -c1-90 | tr '\n' '|'))"
 echo "1..$n"

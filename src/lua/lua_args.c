@@ -208,11 +208,46 @@ void *as_lua_arg_udata(lua_State *L, int i, const char *tname, const char *what)
     return p;
 }
 
+/* The length of the well-formed UTF-8 sequence at s[0..n) (1 to 4), or 0
+ * where the bytes there are not one (a stray continuation byte, a lead
+ * byte without its continuations, an overlong form, a surrogate, a code
+ * point above U+10FFFF). */
+static size_t utf8_length(const unsigned char *s, size_t n)
+{
+    unsigned char c = s[0];
+    size_t len = c < 0x80 ? 1 : c >= 0xc2 && c <= 0xdf ? 2 : c >= 0xe0 && c <= 0xef ? 3 : c >= 0xf0 && c <= 0xf4 ? 4 : 0;
+    if (len == 0 || len > n) return 0;
+    for (size_t i = 1; i < len; i++)
+        if ((s[i] & 0xc0) != 0x80) return 0;
+    if (len == 3 && c == 0xe0 && s[1] < 0xa0) return 0; /* overlong */
+    if (len == 3 && c == 0xed && s[1] >= 0xa0) return 0; /* a surrogate */
+    if (len == 4 && c == 0xf0 && s[1] < 0x90) return 0; /* overlong */
+    if (len == 4 && c == 0xf4 && s[1] >= 0x90) return 0; /* above U+10FFFF */
+    return len;
+}
+
 void as_lua_put_escaped(const char *s, size_t n)
 {
-    for (size_t i = 0; i < n; i++) {
-        unsigned char c = (unsigned char)s[i];
-        if (c < 0x20 || c == 0x7f) fprintf(stderr, "\\%03o", c);
-        else fputc(c, stderr);
+    const unsigned char *u = (const unsigned char *)s;
+    for (size_t i = 0; i < n;) {
+        size_t len = utf8_length(u + i, n - i);
+        /* a control character, or a byte of no character: \ooo, so the
+         * note is one line of text whatever the script's bytes were */
+        if (len == 0 || u[i] < 0x20 || u[i] == 0x7f) {
+            fprintf(stderr, "\\%03o", u[i]);
+            i++;
+        } else {
+            fwrite(u + i, 1, len, stderr);
+            i += len;
+        }
     }
+}
+
+size_t as_lua_utf8_cut(const char *s, size_t n, size_t max)
+{
+    if (n <= max) return n;
+    size_t k = max;
+    /* back off over the continuation bytes of a character the cut would split */
+    while (k > 0 && max - k < 3 && ((unsigned char)s[k] & 0xc0) == 0x80) k--;
+    return ((unsigned char)s[k] & 0xc0) == 0x80 ? max : k;
 }

@@ -72,9 +72,16 @@ int as_lua_hook_tramp(as_shell *s, void *ud);
 int as_lua_pred_tramp(as_shell *s, void *ud);
 int as_lua_watch_tramp(as_shell *s, const as_crossing *c, int n, int initial, void *ud);
 
-/* lua_args.c: n bytes of s on stderr, control characters as \ooo (a
- * note names what a script named: one line whatever the name holds) */
+/* lua_args.c: n bytes of s on stderr, control characters and bytes of
+ * no UTF-8 character as \ooo (a note names what a script named: one line
+ * of text whatever the name holds); as_lua_utf8_cut: the length of s's
+ * first max bytes or fewer that splits no character (n when n <= max) */
 void as_lua_put_escaped(const char *s, size_t n);
+size_t as_lua_utf8_cut(const char *s, size_t n, size_t max);
+
+/* lua_callbacks.c: what[size] = "<kind> '<name>'", the name cut at a
+ * character with "..." where it is too long, so the quote closes */
+void as_lua_callback_what(char *what, size_t size, const char *kind, const char *name);
 
 /* lua_options.c: a boolean option (def when absent) and a positive,
  * finite, normal number (an error naming what otherwise). */

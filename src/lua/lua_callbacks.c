@@ -10,6 +10,7 @@
 
 #include <lauxlib.h>
 #include <lua.h>
+#include <math.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -460,15 +461,28 @@ static void tell_value_stop(lua_State *L, lcallback *cb)
     fputs(" returned ", stderr);
     int t = lua_type(L, -1);
     if (t == LUA_TNUMBER && lua_isinteger(L, -1)) fprintf(stderr, "number %lld", (long long)lua_tointeger(L, -1));
+    else if (t == LUA_TNUMBER && isnan(lua_tonumber(L, -1))) fputs("number nan", stderr); /* (the C library's sign: -nan) */
     else if (t == LUA_TNUMBER) fprintf(stderr, "number %.14g", lua_tonumber(L, -1));
     else if (t == LUA_TSTRING) {
         size_t n;
         const char *v = lua_tolstring(L, -1, &n); /* a string already: no conversion, nothing allocated */
+        size_t shown = as_lua_utf8_cut(v, n, 40);
         fputs("string \"", stderr);
-        as_lua_put_escaped(v, n > 40 ? 40 : n);
-        fputs(n > 40 ? "...\"" : "\"", stderr);
-    } else fputs(lua_typename(L, t), stderr);
+        as_lua_put_escaped(v, shown);
+        fputs(shown < n ? "...\"" : "\"", stderr);
+    } else fputs(lua_typename(L, t), stderr); /* (the type alone: a __name or __tostring would run the script's code) */
     fputs(", which stops the run (any value but nil and false does): return true to stop it, nothing to go on\n", stderr);
+}
+
+void as_lua_callback_what(char *what, size_t size, const char *kind, const char *name)
+{
+    size_t fixed = strlen(kind) + 4, n = strlen(name); /* fixed: the space, the quotes, the NUL */
+    if (fixed + n <= size) {
+        snprintf(what, size, "%s '%s'", kind, name);
+        return;
+    }
+    size_t room = size > fixed + 3 ? size - fixed - 3 : 0; /* (3: the "...") */
+    snprintf(what, size, "%s '%.*s...'", kind, (int)as_lua_utf8_cut(name, n, room), name);
 }
 
 /* Hook trampoline: fn(s) -> nil | true (stop) | false */

@@ -658,7 +658,7 @@ static int l_on(lua_State *L)
         trig = as_lua_parse_trigger(L, ls, 4);
     }
     char what[48], origin[AS_HOOK_ORIGIN_MAX];
-    snprintf(what, sizeof what, "%s callback '%s'", point ? "after_step" : "before_force", name);
+    as_lua_callback_what(what, sizeof what, point ? "after_step callback" : "before_force callback", name);
     as_lua_function_origin(L, 3, origin, sizeof origin); /* a resume's first key: each hook its own saved state */
     lcallback *cb = as_lua_new_callback(L, ls, 3, what);
     if (!cb) {
@@ -707,7 +707,7 @@ static int l_watch(lua_State *L)
     lua_pop(L, 2);
     if (has_every || has_period) trig = as_lua_parse_trigger(L, ls, 2);
     char what[48];
-    snprintf(what, sizeof what, "watch '%s'", name);
+    as_lua_callback_what(what, sizeof what, "watch", name);
     lcallback *cb = as_lua_new_callback(L, ls, fn, what);
     if (!cb) {
         as_trigger_free(trig);
