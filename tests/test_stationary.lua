@@ -214,5 +214,28 @@ local old = resume(bad)
 T.ok(old.status == "stationary" and old.hash == still.hash and old.t == still.t,
   ("a file from before window= resumed with window=50 stops as the whole run (t=%.17g %s)"):format(old.t, old.hash))
 
+-- a window is 50 samples, one a mark, whatever the step: at dt = 0.03 (no
+-- divisor of the period 1) a window timed from its first sample's time
+-- closed a sample late whenever that step overshot its mark more than the
+-- last did, or t's rounding drifted past 1e-9 (9 of 31 windows were 51
+-- time units long, and the stop came at another window)
+do
+  local s3 = shell.paper.prepare { dt = 0.03, prep = dir .. "/prep3.ckpt" }
+  s3.pressure = 0.05
+  shell.models.model3 {}:install(s3)
+  local st3 = shell.stop.stationary { window = 50, wtol = 1e-300 } -- (never agrees: every window closes)
+  st3:install(s3)
+  local t_start, closes, last_w = s3.t, {}, st3:state().w
+  s3:on("after_step", function(sh)
+    local now = st3:state().w
+    if now ~= last_w then closes[#closes + 1], last_w = sh.t, now end
+  end)
+  s3:run { tmax = 2100, steady = false }
+  local worst, prev = 0, t_start
+  for _, t in ipairs(closes) do worst, prev = math.max(worst, math.abs(t - prev - 50)), t end
+  T.ok(#closes == 31 and worst < 0.03 + 1e-6,
+    ("at dt=0.03 each window closes 50 time units after the last, to a step (%d windows, worst %.3g off)"):format(#closes, worst))
+end
+
 s = nil; collectgarbage()
 T.done()

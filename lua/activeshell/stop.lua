@@ -108,8 +108,16 @@ function S.stationary(o)
   local window, wtol, name = o.window or 50, o.wtol or 1e-4, o.name or "stationary"
   local count = o.switches or function(s) return s:stats().switches end
   local w -- the windows' accumulators (one table: :state() saves it whole)
-  local function fresh(s, means, after)
-    return { sumA = 0, sumR = 0, sumL = 0, sumO = 0, n = 0, sw0 = count(s), t0 = s.t, means = means or {}, after = after,
+  -- need: the samples that close the window. The first holds its own
+  -- first sample at t0 and 50 more; the next begin after the sample that
+  -- closed the last. Counted, not timed alone: measured from a sample's
+  -- time, a window of steps that do not divide the period closed a sample
+  -- late whenever its first step overshot its mark more than its last did,
+  -- or t's rounding drifted past 1e-9 (dt=0.03: 9 of 31 windows held 51
+  -- samples, 51 time units). Its time still closes a window whose marks a
+  -- long step passed (an adaptive step, a dt raised since the install).
+  local function fresh(s, means, after, need)
+    return { sumA = 0, sumR = 0, sumL = 0, sumO = 0, n = 0, sw0 = count(s), t0 = s.t, means = means or {}, after = after, need = need,
       loA = math.huge, hiA = -math.huge, loR = math.huge, hiR = -math.huge }
   end
   local obj = { name = name, period = window / SAMPLES } -- (period: the samples' spacing in time)
@@ -118,10 +126,10 @@ function S.stationary(o)
     local fl, fo = sh:fractions()
     w.sumA, w.sumR, w.sumL, w.sumO, w.n = w.sumA + A, w.sumR + R, w.sumL + fl, w.sumO + fo, w.n + 1
     w.loA, w.hiA, w.loR, w.hiR = math.min(w.loA, A), math.max(w.hiA, A), math.min(w.loR, R), math.max(w.hiR, R)
-    if sh.t - w.t0 < window - 1e-9 then return false end
+    if not (w.need and w.n >= w.need) and sh.t - w.t0 < window - 1e-9 then return false end -- (a state saved before need: by time alone)
     -- a window begun before `after` (a protocol's last change of p) is no
     -- window of the state after it: the windows start again from here
-    if w.t0 < w.after - 1e-9 then w = fresh(sh, nil, w.after); return false end
+    if w.t0 < w.after - 1e-9 then w = fresh(sh, nil, w.after, SAMPLES); return false end
     local sw, means = count(sh) - w.sw0, w.means
     means[#means + 1] = { w.sumA / w.n, w.sumR / w.n }
     -- three windows suffice: the oldest is dropped (a long run's list stays short)
@@ -141,7 +149,7 @@ function S.stationary(o)
       obj.result = { chatter = sw / window, osc_A = (w.hiA - w.loA) / last[1], osc_AR = w.hiR - w.loR,
         A = last[1], AR = last[2], f_lat = w.sumL / w.n, f_long = w.sumO / w.n }
     end
-    w = fresh(sh, means, w.after)
+    w = fresh(sh, means, w.after, SAMPLES)
     return stop
   end
   -- obj:install(s [, t0]): t0 is the samples' origin (default s.t); a run
@@ -156,7 +164,7 @@ function S.stationary(o)
     if obj.period < s.dt then
       util.misuse("stationary:install: window=%g is shorter than 50 steps of this shell (dt=%g): give window >= %g", window, s.dt, 50 * s.dt)
     end
-    w, obj.result = fresh(s, nil, -math.huge), nil -- (a checkpoint's windows come back by :restore, after this)
+    w, obj.result = fresh(s, nil, -math.huge, SAMPLES + 1), nil -- (a checkpoint's windows come back by :restore, after this)
     self.id = s:on("after_step", sample, { period = obj.period, t0 = t0 or s.t, name = name })
     self.shell = s
     return self.id
@@ -195,6 +203,7 @@ function S.stationary(o)
     local function field(k, kind) util.check("stationary:restore", "its windows' " .. k, sw[k], kind) end
     for _, k in ipairs { "sumA", "sumR", "sumL", "sumO", "sw0", "t0" } do field(k, "finite") end
     field("n", "integer")
+    if sw.need ~= nil then field("need", "count") end -- (a state saved before it was kept has none)
     if sw.n < 0 then util.misuse("stationary:restore: its windows' n is %d (a count of samples, at least 0)", sw.n) end
     -- (the extremes of an empty window are +-inf; never NaN)
     for _, k in ipairs { "after", "loA", "hiA", "loR", "hiR" } do
