@@ -1156,10 +1156,19 @@ $AS scripts/model3.lua dt=1e-2 tmax=600 > /dev/null 2> $tmp/chat.err
 [ "$(wc -l < $tmp/chat.err)" = 1 ] && grep -q '^activeshell: note: springs were still switching at tmax (the last at t=[0-9.]*), .*window=50 stops it once A and D/2R are stationary' $tmp/chat.err
 ok $? "model 3 at tmax while its springs switch: one note pointing to window= ($(cat $tmp/chat.err | cut -c1-80))"
 $AS -q scripts/model3.lua dt=1e-2 tmax=600 > /dev/null 2> $tmp/chat.err; q=$(wc -c < $tmp/chat.err)
-$AS scripts/model3.lua dt=1e-2 tmax=600 window=50 > /dev/null 2> $tmp/chat.err; w=$(wc -c < $tmp/chat.err)
+$AS scripts/model3.lua dt=1e-2 tmax=700 window=50 > /dev/null 2> $tmp/chat.err; w=$(wc -c < $tmp/chat.err)
 $AS scripts/model1.lua dt=1e-2 tmax=600 > /dev/null 2> $tmp/chat.err; m=$(wc -c < $tmp/chat.err)
 [ "$q" = 0 ] && [ "$w" = 0 ] && [ "$m" = 0 ]
 ok $? "no such note with -q ($q bytes), with window= ($w), or without a switch near tmax (model 1: $m)"
+# with window=, a run whose three windows never closed before tmax could
+# not have stopped by it: one note says so (it said nothing: window=1e300,
+# or tmax=600 after t_on=500, ran to tmax as if the shape never settled)
+$AS scripts/model3.lua dt=1e-2 tmax=600 window=50 > /dev/null 2> $tmp/chat.err
+[ "$(wc -l < $tmp/chat.err)" = 1 ] && grep -q '^activeshell: note: springs were still switching at tmax=600, but only 2 windows of window=50 closed, and the stationary stop compares three' $tmp/chat.err
+ok $? "window=50 at tmax=600: one note that three windows never closed ($(cut -c1-90 < $tmp/chat.err))"
+$AS scripts/model3.lua dt=1e-2 tmax=700 window=1e300 > /dev/null 2> $tmp/chat.err
+grep -q 'only 0 windows of window=1e+300 closed' $tmp/chat.err
+ok $? "window=1e300: the note says no window closed ($(cut -c1-90 < $tmp/chat.err))"
 
 # vtk.series under a prefix whose folder is a file: one line, no traceback
 # (the sweep fuzzer's seed 910104: the core's mkdir error raised with one)

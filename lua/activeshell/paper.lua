@@ -851,8 +851,17 @@ function P.run(name, rule, a, setup)
     -- a run at tmax whose springs still switch (within settle of the
     -- end: what kept it from steady) chatters, most likely (model 3 at
     -- low pressure): window= is the way to stop such a run, said once
-    if reason == "tmax" and a.window == 0 and s.t - s.last_switch < a.settle and P.verbosity(a) >= 1 then
+    local switching = reason == "tmax" and s.t - s.last_switch < a.settle and P.verbosity(a) >= 1
+    if switching and a.window == 0 then
       io.stderr:write(("activeshell: note: springs were still switching at tmax (the last at t=%.6g), so the run never became steady; if the rule chatters (springs switching back and forth at chi_c while the shape is at rest), window=50 stops it once A and D/2R are stationary (docs/models.md)\n"):format(s.last_switch))
+    end
+    -- with window=, a run whose three windows never closed (a window as
+    -- long as the run, a tmax just after t_on) could not have stopped by
+    -- it: said, as a window=0 run is told of window=
+    local closed = switching and stationary and #stationary:state().w.means
+    if closed and closed < 3 then
+      io.stderr:write(("activeshell: note: springs were still switching at tmax=%.6g, but only %d window%s of window=%.6g closed, and the stationary stop compares three: give a longer tmax or a shorter window\n"):format(
+        a.tmax, closed, closed == 1 and "" or "s", a.window))
     end
     ended, ended_by = reason, reason == "stopped" and st and type(st.stopped_by) == "string" and st.stopped_by or nil
     -- a failed last save (a full disk; a field a callback put inside one of
