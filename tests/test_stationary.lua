@@ -45,7 +45,7 @@ T.ok(m1w.status == "steady" and m1w.hash == m1.hash and m1w.t == m1.t,
 -- continued from a checkpoint at any time (a window's middle, its edge, a
 -- sample's time, just before the stop) it stops at the same step, bitwise
 local ck = dir .. "/run.ckpt"
-for _, split in ipairs { "777.7", "800", "850.005", "949.99" } do
+for _, split in ipairs { "520", "777.7", "800", "850.005", "949.99" } do -- (520: inside the first window, of 51 samples)
   os.remove(ck)
   run("model3", { "p=0.05", "window=50", "tmax=" .. split, "checkpoint=" .. ck })
   local a = shell.paper.args({}, { "resume=" .. ck, "window=50" })
@@ -209,6 +209,15 @@ T.raises(function() resume(bad) end, "its run ended stationary, but the file hol
   "resume= of a stationary end without its result is refused (it reported the state's own A as the window mean)")
 forge(ck, bad, function(o) o.stationary.result.A = "x" end)
 T.raises(function() resume(bad) end, "its result's A must be a finite number", "resume= of a stationary end whose A is a string is refused (A=x was printed)")
+forge(mid, bad, function(o) o.paper.args.window, o.paper.args.wtol, o.stationary = nil, nil, nil end)
+-- a state saved by this morning's code (no need=, no window): its first
+-- window closes by time, as it did then, and the resume is bitwise
+run("model3", { "p=0.05", "window=50", "tmax=520", "checkpoint=" .. mid })
+forge(mid, bad, function(o) o.stationary.w.need, o.stationary.window = nil, nil end)
+local early = resume(bad)
+T.ok(early.status == "stationary" and early.hash == still.hash and early.t == still.t,
+  ("a state without need= (saved in its first window) resumed stops as the whole run (t=%.17g %s)"):format(early.t, early.hash))
+run("model3", { "p=0.05", "window=50", "tmax=800", "checkpoint=" .. mid })
 forge(mid, bad, function(o) o.paper.args.window, o.paper.args.wtol, o.stationary = nil, nil, nil end)
 local old = resume(bad)
 T.ok(old.status == "stationary" and old.hash == still.hash and old.t == still.t,
