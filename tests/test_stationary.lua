@@ -92,9 +92,9 @@ T.ok(all_still and f3.status == "stationary" and f3.t < 2500,
   ("a model 3 staircase with window=50: every level ends stationary (%d levels, the run %s at t=%.17g)"):format(#rows3, f3.status, f3.t))
 T.ok(rows3[3] and rows3[3].A == f3.A and rows3[3].AR == f3.AR and rows3[3].A ~= f3.A_last,
   "its last level's row is the result line's window means, not the flickering state's")
-os.remove(ck)
-stairs_run { "dt=0.01", "prep=" .. prep, "window=50", "tmax=1500", "checkpoint=" .. ck }
-local f4, rows4 = stairs_run { "resume=" .. ck, "window=50" }
+local ck_stairs = dir .. "/stairs.ckpt" -- (ck holds the stationary end the damaged files below are made from)
+stairs_run { "dt=0.01", "prep=" .. prep, "window=50", "tmax=1500", "checkpoint=" .. ck_stairs }
+local f4, rows4 = stairs_run { "resume=" .. ck_stairs, "window=50" }
 local same_rows = #rows4 == #rows3
 for i = 1, #rows3 do same_rows = same_rows and rows4[i] and rows4[i].hash == rows3[i].hash and rows4[i].A == rows3[i].A end
 T.ok(f4.hash == f3.hash and f4.t == f3.t and same_rows,
