@@ -256,6 +256,7 @@ local LIB_ARGS = {
   ["protocol.steady_due"] = function(s) return { s } end,
   ["protocol.describe"] = function(s) return { s } end,
   ["protocol.states"] = function(s) return { s } end,
+  ["protocol.outputs"] = function(s) return { s } end,
   ["protocol.resumed"] = function(s) return { s, 0 } end,
   ["protocol.step"] = { 0, 1 },
   ["protocol.table"] = { { { 0, 1 } }, {} },

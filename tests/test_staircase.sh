@@ -23,4 +23,14 @@ awk -v t="$t" 'BEGIN { exit !(t ~ /^[0-9.e+-]+$/ && t + 0 > 500) }'; ok $? "the 
 $AS $run out=$tmp/part.csv resume=$tmp/part.ckpt > $tmp/resumed.out 2>&1
 [ -n "$(hash $tmp/whole.out)" ] && [ "$(hash $tmp/whole.out)" = "$(hash $tmp/resumed.out)" ] && cmp -s $tmp/whole.csv $tmp/part.csv
 ok $? "resume= goes on to the uninterrupted end: hash $(hash $tmp/resumed.out), the same levels file"
+# levels= is no other output of the run: the same file as checkpoint= or
+# resume= is refused before the run (exit 2, one line), nothing written and
+# the resume= file as it was (it was clobbered at the first level's end)
+$AS $run out=$tmp/same.ckpt checkpoint=$tmp/same.ckpt > /dev/null 2> $tmp/same.err; rc=$?
+[ $rc = 2 ] && [ "$(wc -l < $tmp/same.err)" = 1 ] && grep -q "checkpoint= and levels= name the same file" $tmp/same.err && [ ! -e $tmp/same.ckpt ]
+ok $? "levels= the same file as checkpoint=: refused before the run, exit $rc ($(cat $tmp/same.err))"
+cp $tmp/part.ckpt $tmp/keep.ckpt
+$AS $run out=$tmp/keep.ckpt resume=$tmp/keep.ckpt > /dev/null 2> $tmp/same.err; rc=$?
+[ $rc = 2 ] && grep -q "resume= and levels= name the same file" $tmp/same.err && cmp -s $tmp/part.ckpt $tmp/keep.ckpt
+ok $? "levels= the same file as resume=: refused, the file as it was, exit $rc ($(cat $tmp/same.err))"
 echo "1..$n"

@@ -154,6 +154,18 @@ function P.describe(s)
   return #words > 0 and table.concat(words, " ") or nil
 end
 
+-- P.outputs(s) -> {{what, path}, ...}: the files the protocols driven on
+-- s write ("levels=" of a staircase), for a caller's check that no two
+-- outputs are one file (util.distinct)
+function P.outputs(s)
+  util.check("protocol.outputs", "the shell", s, "shell")
+  local out = {}
+  for _, obj in ipairs(driven[s] or {}) do
+    if type(obj.path) == "string" then out[#out + 1] = { "levels=", obj.path } end
+  end
+  return out
+end
+
 -- P.states(s) -> the states of the protocols driven on s, in the order
 -- installed, or nil when there are none (a checkpoint then holds nothing
 -- more than before)

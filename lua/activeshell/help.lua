@@ -93,6 +93,7 @@ H.entries = {
   ["shell.protocol.running"] = { "shell.protocol.running(s) -> boolean", "whether protocol.run runs s now" },
   ["shell.protocol.steady_due"] = { "shell.protocol.steady_due(s) -> boolean", "whether s is on a step the run tested for steady now (a checkpoint saved there records it)" },
   ["shell.protocol.describe"] = { "shell.protocol.describe(s) -> string | nil", "the staircases' levels in words (level 3/9 p=0.07), the progress line's label" },
+  ["shell.protocol.outputs"] = { "shell.protocol.outputs(s) -> {{what, path}, ...}", "the files the protocols driven on s write (a staircase's levels=), for util.distinct" },
   ["shell.protocol.states"] = { "shell.protocol.states(s) -> table", "the driven protocols' states, as paper.run saves them with a checkpoint" },
   ["shell.protocol.restore"] = { "shell.protocol.restore(s, saved) -> true | nil, why", "gives the driven protocols their saved states back (nil and the reason on a mismatch)" },
   ["shell.protocol.last_event"] = { "shell.protocol.last_event(s) -> t | nil", "the latest time at which a protocol installed on s still changes p" },

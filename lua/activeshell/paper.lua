@@ -705,6 +705,17 @@ function P.run(name, rule, a, setup)
     if a.checkpoint ~= "" then run = guarded_run(store) end
     run.model, run.p, run.t_on, run.resumed = name, a.p, run.t_on or s.t, resumed
     if setup then setup(s, run) end
+    -- a staircase's levels= (known once setup has installed it) is no other
+    -- output of the run: refused before the run, where it clobbered out= or
+    -- the checkpoint at its first level's end
+    local outputs = require("activeshell.protocol").outputs(s)
+    if #outputs > 0 then
+      -- (resume= may be the checkpoint= it goes on saving)
+      local all = { { "out=", a.out }, { "checkpoint=", a.checkpoint }, { "prep=", a.prep },
+        { "resume=", a.resume ~= a.checkpoint and a.resume or "" } }
+      for _, e in ipairs(outputs) do all[#all + 1] = e end
+      util.distinct(all)
+    end
     if resumed then
       -- a staircase's level and rows (setup installed it again at its first level)
       local ok, why = protocol.restore(s, saved_protocols)

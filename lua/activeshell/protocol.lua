@@ -175,10 +175,10 @@ function P.staircase(o) return require("activeshell.staircase").new(o) end
 -- The driver of such protocols (lua/activeshell/driver.lua, loaded when
 -- first used): P.run(s, {tmax, vtol, settle, steady_now}) runs s as
 -- paper.run does; P.drive(s, obj) and P.undrive(s, obj) register one;
--- P.running(s), P.steady_due(s), P.describe(s); P.states(s) and
+-- P.running(s), P.steady_due(s), P.describe(s), P.outputs(s); P.states(s) and
 -- P.restore(s, saved) for the checkpoints. (Named here, so that they are
 -- listed with the rest.)
-for _, name in ipairs { "run", "drive", "undrive", "running", "steady_due", "describe", "states", "restore" } do
+for _, name in ipairs { "run", "drive", "undrive", "running", "steady_due", "describe", "states", "restore", "outputs" } do
   P[name] = function(...) return require("activeshell.driver")[name](...) end
 end
 
