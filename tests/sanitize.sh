@@ -9,12 +9,14 @@ UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 export ASAN_OPTIONS UBSAN_OPTIONS
 pass=0; fail=0; log=$(mktemp); tmp=$(mktemp -d)
 trap 'rm -rf "$log" "$tmp"' EXIT
+# (UBSan's report is "file:line:col: runtime error: ..."; a test's own
+# words, "a runtime error, exit 1", are not one)
 check() {
     name=$1; shift
     "$@" >"$log" 2>&1
     rc=$?
-    if [ "$rc" -ne 0 ] || grep -q '^not ok' "$log" || grep -Eq 'Sanitizer|runtime error' "$log"; then
-        echo "not ok - $name (exit $rc)"; grep -E '^not ok|ERROR|runtime error|SUMMARY' "$log" | head -20
+    if [ "$rc" -ne 0 ] || grep -q '^not ok' "$log" || grep -Eq 'Sanitizer|: runtime error: ' "$log"; then
+        echo "not ok - $name (exit $rc)"; grep -E '^not ok|ERROR|: runtime error: |SUMMARY' "$log" | head -20
         tail -5 "$log"; fail=$((fail + 1))
     else
         echo "ok - $name"; pass=$((pass + 1))
