@@ -95,7 +95,7 @@ static int check_repeated_keys(int argc, char **argv, int first)
  * the installed share folder. */
 static void set_paths(lua_State *L, const char *argv0)
 {
-    char exe[PATH_MAX], buf[3 * PATH_MAX + 256];
+    char exe[PATH_MAX];
     ssize_t n = readlink("/proc/self/exe", exe, sizeof exe - 1);
     if (n <= 0) {
         snprintf(exe, sizeof exe, "%s", argv0);
@@ -109,10 +109,11 @@ static void set_paths(lua_State *L, const char *argv0)
     else snprintf(exe, sizeof exe, ".");
     lua_getglobal(L, "package");
     lua_getfield(L, -1, "path");
-    snprintf(buf, sizeof buf, "%s/lua/?.lua;%s/lua/?/init.lua;%s/../share/activeshell/lua/?.lua;%s/../share/activeshell/lua/?/init.lua;%s/lua/?.lua;%s/lua/?/init.lua;%s",
-             exe, exe, exe, exe, AS_DATADIR, AS_DATADIR, lua_tostring(L, -1));
-    lua_pop(L, 1);
-    lua_pushstring(L, buf);
+    /* made by Lua whole: a fixed buffer of 3 PATH_MAX could not hold four
+     * copies of a long program path and the old path (gcc -O1 warned) */
+    lua_pushfstring(L, "%s/lua/?.lua;%s/lua/?/init.lua;%s/../share/activeshell/lua/?.lua;%s/../share/activeshell/lua/?/init.lua;%s/lua/?.lua;%s/lua/?/init.lua;%s",
+                    exe, exe, exe, exe, AS_DATADIR, AS_DATADIR, lua_tostring(L, -1));
+    lua_remove(L, -2);
     lua_setfield(L, -2, "path");
     lua_getfield(L, -1, "preload");
     lua_pushcfunction(L, luaopen_activeshell_core);
