@@ -48,20 +48,26 @@ int as_lua_usage_error(lua_State *L, const char *msg)
     as_lua_where(L);
     lua_pushstring(L, msg);
     lua_concat(L, 2);
-    int m = lua_gettop(L);
+    as_lua_push_error(L, lua_gettop(L), 2, 1);
+    return lua_error(L);
+}
+
+void as_lua_push_error(lua_State *L, int m, int status, int usage)
+{
     lua_createtable(L, 0, 3);
     lua_pushvalue(L, m);
     lua_setfield(L, -2, "message");
-    lua_pushboolean(L, 1);
-    lua_setfield(L, -2, "usage");
-    lua_pushinteger(L, 2);
+    if (usage) {
+        lua_pushboolean(L, 1);
+        lua_setfield(L, -2, "usage");
+    }
+    lua_pushinteger(L, status);
     lua_setfield(L, -2, "exit");
     int e = lua_gettop(L);
     lua_getfield(L, LUA_REGISTRYINDEX, LUA_LOADED_TABLE);
     if (lua_getfield(L, -1, "activeshell.util") == LUA_TTABLE && lua_getfield(L, -1, "Error") == LUA_TTABLE)
         lua_setmetatable(L, e);
     lua_settop(L, e);
-    return lua_error(L);
 }
 
 /* Raises "NAME: argument #N (WHAT) PROBLEM": NAME the running function

@@ -31,6 +31,10 @@ double as_lua_opt_number(lua_State *L, int t, const char *k, double def);
 const char *as_lua_field_string(lua_State *L, const char *k);
 void as_lua_check_options(lua_State *L, int t, const char *const *known, const char *fname);
 int as_lua_usage_error(lua_State *L, const char *msg); /* raises {message, usage = true, exit = 2} */
+/* Pushes the program's error object for the message at index m: {message=,
+ * exit=status, usage=true when usage}, with util.Error's metatable (so
+ * util.is_error and tostring know it); as_lua_usage_error raises one. */
+void as_lua_push_error(lua_State *L, int m, int status, int usage);
 int as_lua_usagef(lua_State *L, const char *fmt, ...); /* the same, formatted as lua_pushfstring */
 /* Option k (at the top of the stack) is not a value of the kind expected:
  * a usage error naming the function and the option. */

@@ -152,21 +152,7 @@ int as_lua_std_error(lua_State *L)
     const char *body = msg + (placed ? w : 0);
     if (!strncmp(body, "bad argument #", 14) || (!strncmp(body, "calling '", 9) && strstr(body, "' on bad self")))
         st = 2; /* luaL_argerror's, whatever the library */
-    int m = lua_gettop(L);
-    lua_createtable(L, 0, 3);
-    lua_pushvalue(L, m);
-    lua_setfield(L, -2, "message");
-    lua_pushinteger(L, st);
-    lua_setfield(L, -2, "exit");
-    if (st == 2) {
-        lua_pushboolean(L, 1);
-        lua_setfield(L, -2, "usage");
-    }
-    int e = lua_gettop(L);
-    lua_getfield(L, LUA_REGISTRYINDEX, LUA_LOADED_TABLE);
-    if (lua_getfield(L, -1, "activeshell.util") == LUA_TTABLE && lua_getfield(L, -1, "Error") == LUA_TTABLE)
-        lua_setmetatable(L, e);
-    lua_settop(L, e);
+    as_lua_push_error(L, lua_gettop(L), st, st == 2);
     lua_replace(L, 1);
     lua_settop(L, 1);
     return 1;
