@@ -591,6 +591,11 @@ function P.run(name, rule, a, setup)
   local save_failed -- a checkpoint save's error (periodic or the last), raised after the result line
   local file_states -- a resumed run's: the states its file's objects saved
   local stationary -- window=: the stop of a chattering run (stop.stationary)
+  -- whether the run these stats are of was stopped by it (not by a hook of
+  -- the same name: it stopped only if it holds a result)
+  local function by_stationary(stats)
+    return stationary and stationary.result and stats and stats.stopped_by == stationary.name
+  end
   -- out= of the same name as the first part's: its rows up to the state
   -- resume= starts from are kept (they were replaced by the continuation's);
   -- a file of this series without that state's row is another run's (a
@@ -841,10 +846,10 @@ function P.run(name, rule, a, setup)
       -- a staircase's level that becomes stationary ends there, as a steady
       -- one does: the next level's windows start afresh
       local ended = stationary and function(stats)
-        if stats and stats.stopped_by == stationary.name and stationary.result then
-          local r = stationary.result
+        if by_stationary(stats) then
+          local r = stationary.result -- (its means of A, AR, f_lat, f_long are the level's row)
           stationary:after(s.t)
-          return "stationary", { A = r.A, AR = r.AR, f_lat = r.f_lat, f_long = r.f_long }
+          return "stationary", r
         end
       end or nil
       reason, st = protocol.run(s, { tmax = a.tmax, vtol = a.vtol, settle = a.settle, steady_now = steady_now,
@@ -854,9 +859,7 @@ function P.run(name, rule, a, setup)
       if rec then rec:abort() end
       error(failed, 0)
     end
-    if reason == "stopped" and stationary and stationary.result and st and st.stopped_by == stationary.name then
-      reason = "stationary"
-    end
+    if reason == "stopped" and by_stationary(st) then reason = "stationary" end
     -- the state where the run stopped (steady, tmax, or a signal): it can be
     -- continued with shell.checkpoint.load(path, {rule})
     -- a run at tmax whose springs still switch (within settle of the
