@@ -73,8 +73,8 @@ local function out_path()
   return pick {
     { "o.csv" }, { "o.csv" }, { "sub/o.csv" },
     { "good.csv", prot = true },
-    { "link.csv" },                               -- a link to good.csv: the link replaced, good.csv kept
-    { "dangling.csv" },
+    { "link.csv", bad = true },                   -- a link to good.csv: refused, the link and good.csv kept
+    { "dangling.csv", bad = true },               -- a link to nothing: refused, the link kept
     { "a b'c\"d $(touch PWNED) `x`.csv" },
     { "line\nbreak.csv" },
     { ".", bad = true }, { "sub", bad = true }, { "sub/", bad = true },
@@ -106,9 +106,9 @@ local function snapshot(dir)
     local path = dir .. "/" .. f
     kinds[f] = (util.kind(path) or "nothing") .. (util.is_file(path) and ("=" .. util.read_file(path)) or "")
   end
-  -- the links as links (the one to good.csv: its own name replaced by a
-  -- write there, the file it names kept)
-  local h = io.popen("cd " .. Q(dir) .. " && stat -c '%F %N' link.csv full.csv fullp.png nullp.png /dev/full /dev/null 2>&1")
+  -- the links as links (an output named by a link to a file, or to
+  -- nothing, is refused: the link and its file kept)
+  local h = io.popen("cd " .. Q(dir) .. " && stat -c '%F %N' link.csv dangling.csv full.csv fullp.png nullp.png /dev/full /dev/null 2>&1")
   kinds.links = h:read("a")
   h:close()
   return kinds
@@ -377,9 +377,6 @@ local function check(c, dir, before, rc, so, se, sent)
   local target = c.out and not c.out.script and c.out[1]:gsub("^%./", "")
   for f, k in pairs(before) do
     local now = after[f]
-    if f == "links" and target == "link.csv" then -- (replaced by a regular file when written)
-      k, now = k:gsub("[^\n]*'link%.csv'[^\n]*\n", ""), now:gsub("[^\n]*'link%.csv'[^\n]*\n", "")
-    end
     if now ~= k then
       local sweep_rows = (c.kind == "sweep" or c.kind == "merge") and util.is_file(dir .. "/" .. f)
         and whole_csv(util.read_file(dir .. "/" .. f))
@@ -392,7 +389,7 @@ local function check(c, dir, before, rc, so, se, sent)
   if rc == 0 and c.out and c.out[1] ~= "" and not c.out.device and not c.no_publish and not c.emit and not c.prefix then
     if not util.is_file(dir .. "/" .. c.out[1]) then return "exit status 0 and no out= file" end
   end
-  if c.no_publish and not c.out.device and not c.out.prot and not c.out.bad and c.out[1] ~= "link.csv" and c.out[1] ~= "" then
+  if c.no_publish and not c.out.device and not c.out.prot and not c.out.bad and c.out[1] ~= "" then
     if util.exists(dir .. "/" .. c.out[1]) then return "an unpublished writer's file exists" end
   end
   -- no .tmp or .lock left (the case's own in-the-way ones aside)
