@@ -9,7 +9,9 @@
 # traceback and exit 1; a script's pcall still gets Lua's string. The
 # functions are walked (the base library, string, table, math, utf8, os,
 # io, coroutine, a file's methods), each called with 8 wrong values in its
-# first argument; each call that raises is run as its own script.
+# first argument; each call that raises is run as its own script, and
+# again inside coroutine.wrap (the same line and status; a pcall there,
+# of a wrap, and resume's result still get Lua's string).
 # AS=./activeshell-san runs it under the sanitizers.
 n=0; AS=${AS:-./activeshell}; tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
@@ -68,6 +70,20 @@ while IFS="$(printf '\t')" read -r want call; do
     fi
 done < $tmp/calls
 [ $bad = 0 ]; ok $? "each of the $count calls: one line at the script's line, no traceback, the documented status ($bad failed)$badlist"
+# the same calls inside a coroutine: its error reaches the resumer (wrap
+# raises it) as Lua's string, and the program still knows it by the
+# coroutine's stack as the resume saw it (src/app/coroutines.c)
+bad=0; badlist=""; m=0
+while IFS="$(printf '\t')" read -r want call; do
+    case $call in coroutine.yield*) continue ;; esac
+    m=$((m + 1))
+    run "coroutine.wrap(function() $call end)()"; rc=$?
+    lines=$(wc -l < $tmp/w/err)
+    if [ $rc != "$want" ] || [ "$lines" != 1 ] || ! grep -q '^activeshell: s.lua:2: ' $tmp/w/err || grep -Eq 'traceback|Sanitizer|runtime error' $tmp/w/err; then
+        bad=$((bad + 1)); [ $bad -le 5 ] && badlist="$badlist [$call: rc=$rc want $want, $lines lines: $(head -c 200 $tmp/w/err)]"
+    fi
+done < $tmp/calls
+[ $bad = 0 ] && [ $m -ge 90 ]; ok $? "each of the $m calls inside coroutine.wrap: one line at the script's line, no traceback, the documented status ($bad failed)$badlist"
 # the brief's and the classes' examples, with what each says
 while IFS="$(printf '\t')" read -r want pat call; do
     run "$call"; rc=$?
@@ -92,6 +108,14 @@ done <<'CASES'
 1	cannot open file '/nonexistent/x'	for l in io.lines("/nonexistent/x") do end
 1	attempt to use a closed file	local f = io.tmpfile() f:close() f:read()
 1	attempt to yield from outside a coroutine	coroutine.yield(1)
+2	s.lua:2: resulting string too large	coroutine.wrap(function() return string.rep("x", 1e10) end)()
+2	s.lua:2: bad argument #3 to 'rep'	assert(coroutine.resume(coroutine.create(function() string.rep("x", 1, {}) end)))
+2	bad argument #3 to 'rep'	local ok, e = coroutine.resume(coroutine.create(function() string.rep("x", 1, {}) end)) error(e, 0)
+2	bad argument #1 to 'setmetatable'	coroutine.wrap(function() coroutine.wrap(function() setmetatable(1, 2) end)() end)()
+2	resulting string too large	coroutine.wrap(string.rep)("x", 1e10)
+2	resulting string too large	assert(coroutine.resume(coroutine.create(string.rep), "x", 1e10))
+2	bad argument #3 to 'rep'	local f = coroutine.wrap(function() coroutine.yield() string.rep("x", 1, {}) end) f() f()
+1	cannot open file '/nonexistent/x'	coroutine.wrap(function() for l in io.lines("/nonexistent/x") do end end)()
 CASES
 # what stays as it was: the script's own error() and assert(), a Lua
 # runtime error, a script's pcall
@@ -101,4 +125,17 @@ for call in 'error("mine")' 'assert(false, "mine")' 'local x = nil + 1'; do
 done
 run 'local ok, e = pcall(string.rep, "x", 1e10) io.write(type(e), " ", e, "\n")'; rc=$?
 [ $rc = 0 ] && grep -qx "string resulting string too large" $tmp/w/out; ok $? "a script's pcall gets Lua's own string"
+run 'coroutine.wrap(function() local ok, e = pcall(string.rep, "x", 1e10) io.write(type(e), " ", e, "\n") end)()'; rc=$?
+[ $rc = 0 ] && grep -qx "string resulting string too large" $tmp/w/out; ok $? "a script's pcall inside a coroutine gets Lua's own string"
+run 'local ok, e = pcall(coroutine.wrap(function() string.rep("x", 1e10) end)) io.write(type(e), " ", e, "\n") print(e:match("too large"))'; rc=$?
+[ $rc = 0 ] && [ "$(cat $tmp/w/out)" = "$(printf 'string s.lua:2: resulting string too large\ntoo large')" ]; ok $? "a script's pcall of a wrap gets Lua's own string ($(head -c 100 $tmp/w/out | tr '\n' ' '))"
+run 'local ok, e = coroutine.resume(coroutine.create(function() string.rep("x", 1e10) end)) io.write(type(e), " ", e, "\n")'; rc=$?
+[ $rc = 0 ] && grep -qx "string s.lua:2: resulting string too large" $tmp/w/out; ok $? "coroutine.resume returns Lua's own string"
+# the script's own error() inside a coroutine keeps its traceback, and a
+# dead coroutine resumed again is not taken for the error it died by
+for call in 'coroutine.wrap(function() error("mine") end)()' \
+    'local co = coroutine.create(function() string.rep("x", 1, {}) end) coroutine.resume(co) assert(coroutine.resume(co))'; do
+    run "$call"; rc=$?
+    [ $rc = 1 ] && grep -q "traceback" $tmp/w/err && ! grep -q "bad argument" $tmp/w/err; ok $? "$call: exit 1, its traceback kept"
+done
 echo "1..$n"

@@ -44,6 +44,7 @@ static int auxresume(lua_State *L, lua_State *co, int narg)
         return -1;
     }
     lua_xmove(L, co, narg);
+    int could_run = lua_status(co) == LUA_OK || lua_status(co) == LUA_YIELD; /* (not dead by an error) */
     int nres, depth = chain_enter(co);
     int status = lua_resume(co, L, narg, &nres);
     chain_leave(depth);
@@ -57,6 +58,9 @@ static int auxresume(lua_State *L, lua_State *co, int narg)
         return nres;
     }
     lua_xmove(co, L, 1); /* the error */
+    /* co died by it, its stack kept until closed, or the resume was refused
+     * (a dead coroutine, a running one: co's status unchanged) */
+    as_lua_coroutine_error(L, co, could_run && lua_status(co) != LUA_OK);
     return -1;
 }
 

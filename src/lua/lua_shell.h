@@ -100,6 +100,11 @@ int as_lua_msghandler(lua_State *L);
  * changed */
 void as_lua_note_std_functions(lua_State *L);
 int as_lua_std_error(lua_State *L);
+/* ... and the error at L's top that a coroutine co resumed from L gave:
+ * died when co died by it (not a resume refused). A standard function's
+ * error noted, so that the handler knows it when it reaches the top
+ * (passed on by wrap, or by assert(coroutine.resume(co))) */
+void as_lua_coroutine_error(lua_State *L, lua_State *co, int died);
 void as_lua_full_sources(lua_State *L); /* the cut file names ("...tail") in the string on the top, put back whole */
 extern volatile int as_lua_error_status;
 /* 1 when the handler's message ends with a traceback (a script's error),

@@ -23,7 +23,9 @@
  * as they were (a traceback, exit 1). So does a standard function called
  * wrongly from the library's own code (lua/activeshell): the library's
  * mistake, not the script's. A script's pcall sees Lua's own string, as
- * ever: only the program's message handler reads the class.
+ * ever: only the program's message handler reads the class. Raised in a
+ * coroutine, it is known by the coroutine's stack when the resume sees it
+ * die (as_lua_coroutine_error, below).
  *
  * The functions are noted by identity right after luaL_openlibs, before
  * the program replaces some of them (load, coroutine.resume, os.exit...:
@@ -118,17 +120,39 @@ static int std_status(lua_State *L)
     return st;
 }
 
-int as_lua_std_error(lua_State *L)
+/* The line position of the first frame of co from level on that has
+ * one, pushed on L ("file:line: ", the file's whole name), as
+ * as_lua_where finds it on its own thread; 0 and nothing pushed when
+ * none has */
+static int where_in(lua_State *L, lua_State *co, int level)
 {
-    if (lua_type(L, 1) != LUA_TSTRING) return 0;
     lua_Debug ar;
-    /* level 0 is the handler, 1 the function that raised */
-    if (!lua_getstack(L, 1, &ar) || !lua_getinfo(L, "Sf", &ar)) return 0;
+    for (int l = level; l < level + 8 && lua_getstack(co, l, &ar); l++)
+        if (lua_getinfo(co, "Sl", &ar) && ar.currentline > 0) {
+            lua_pushfstring(L, "%s:%d: ", ar.source[0] == '@' ? ar.source + 1 : ar.short_src, ar.currentline);
+            return 1;
+        } else if (strcmp(ar.what, "C")) /* a Lua function without a line (stripped) */
+            break;
+    return 0;
+}
+
+/* The error object of the message at index msg of L, when the function
+ * at `level` of thread co raised it and is one of Lua's standard
+ * functions called by the script (not by the library): pushed on L, 1;
+ * else 0 and nothing pushed. co is L in a message handler (level 1, the
+ * handler's caller), or a coroutine that died by the error (level 0: its
+ * stack is kept until it is closed). */
+static int std_error_of(lua_State *L, lua_State *co, int level, int msg)
+{
+    lua_Debug ar;
+    if (lua_type(L, msg) != LUA_TSTRING || !lua_checkstack(co, 1)) return 0;
+    if (!lua_getstack(co, level, &ar) || !lua_getinfo(co, "Sf", &ar)) return 0;
+    if (co != L) lua_xmove(co, L, 1); /* the function, for std_status */
     int st = std_status(L);
     if (!st || strcmp(ar.what, "C")) return 0;
     /* the first Lua frame above: the script's, or the library's own */
-    for (int level = 2; lua_getstack(L, level, &ar); level++) {
-        if (!lua_getinfo(L, "S", &ar)) return 0;
+    for (int l = level + 1; lua_getstack(co, l, &ar); l++) {
+        if (!lua_getinfo(co, "S", &ar)) return 0;
         if (strcmp(ar.what, "C")) {
             if (library_source(L, ar.source)) return 0;
             break;
@@ -136,23 +160,97 @@ int as_lua_std_error(lua_State *L)
     }
     /* Lua's message starts with its caller's position when that is Lua
      * code (luaL_where); else the script's line above is put first, as
-     * the program's usage errors have it */
-    size_t n, w;
-    const char *msg = lua_tolstring(L, 1, &n);
-    luaL_where(L, 2);
-    const char *where = lua_tolstring(L, -1, &w);
-    int placed = w > 0 && n >= w && !memcmp(msg, where, w);
+     * the program's usage errors have it: in a coroutine whose body is
+     * the standard function itself, its resumer's line */
+    size_t n, w = 0;
+    const char *text = lua_tolstring(L, msg, &n);
+    if (lua_getstack(co, level + 1, &ar) && lua_getinfo(co, "Sl", &ar) && ar.currentline > 0) {
+        lua_pushfstring(L, "%s:%d: ", ar.short_src, ar.currentline); /* luaL_where's */
+        w = lua_rawlen(L, -1);
+    } else lua_pushliteral(L, "");
+    int placed = w > 0 && n >= w && !memcmp(text, lua_tostring(L, -1), w);
     lua_pop(L, 1);
-    if (placed) lua_pushvalue(L, 1);
+    if (placed) lua_pushvalue(L, msg);
     else {
-        as_lua_where(L);
-        lua_pushvalue(L, 1);
+        if (!where_in(L, co, level)) {
+            if (co != L) as_lua_where(L);
+            else lua_pushliteral(L, "");
+        }
+        lua_pushvalue(L, msg);
         lua_concat(L, 2);
     }
-    const char *body = msg + (placed ? w : 0);
+    const char *body = text + (placed ? w : 0);
     if (!strncmp(body, "bad argument #", 14) || (!strncmp(body, "calling '", 9) && strstr(body, "' on bad self")))
         st = 2; /* luaL_argerror's, whatever the library */
     as_lua_push_error(L, lua_gettop(L), st, st == 2);
+    lua_remove(L, -2); /* the message */
+    return 1;
+}
+
+/* A coroutine's error reaches its resumer as Lua's string (resume
+ * returns it, wrap raises it with its own position first), and by the
+ * time the program's message handler runs, the coroutine's stack that
+ * tells the class is gone (wrap closes it). So the resume notes a
+ * standard function's error when the coroutine dies by it: the string
+ * and its one-line object. The handler takes a message that is the
+ * noted string, or ends with it (wrap's and error()'s position put
+ * first, a wrap inside a wrap), for that error; a script's pcall still
+ * gets Lua's string. */
+#define COROUTINE_ERROR "activeshell.coroutine_std_error" /* registry: {string, object} */
+
+/* Whether the string at index m is the noted coroutine error's string
+ * or ends with it: then pushes the noted object, *whole tells which,
+ * and returns 1; else 0 */
+static int noted_error(lua_State *L, int m, int *whole)
+{
+    if (lua_type(L, m) != LUA_TSTRING) return 0;
+    if (lua_getfield(L, LUA_REGISTRYINDEX, COROUTINE_ERROR) != LUA_TTABLE) {
+        lua_pop(L, 1);
+        return 0;
+    }
+    size_t n, k;
+    const char *text = lua_tolstring(L, m, &n);
+    lua_rawgeti(L, -1, 1);
+    const char *noted = lua_tolstring(L, -1, &k);
+    int r = noted && k > 0 && n >= k && !memcmp(text + n - k, noted, k);
+    *whole = r && n == k;
+    lua_pop(L, 1);
+    if (r) lua_rawgeti(L, -1, 2);
+    lua_remove(L, r ? -2 : -1);
+    return r;
+}
+
+void as_lua_coroutine_error(lua_State *L, lua_State *co, int died)
+{
+    int m = lua_gettop(L), whole;
+    if (died && std_error_of(L, co, 0, m)) {
+        lua_createtable(L, 2, 0);
+        lua_pushvalue(L, m);
+        lua_rawseti(L, -2, 1);
+        lua_insert(L, -2);
+        lua_rawseti(L, -2, 2);
+        lua_setfield(L, LUA_REGISTRYINDEX, COROUTINE_ERROR);
+    } else if (!noted_error(L, m, &whole)) { /* (else the noted error passed on: a wrap inside co) */
+        lua_pushnil(L);
+        lua_setfield(L, LUA_REGISTRYINDEX, COROUTINE_ERROR);
+    }
+    lua_settop(L, m);
+}
+
+int as_lua_std_error(lua_State *L)
+{
+    int whole;
+    if (!std_error_of(L, L, 1, 1)) {
+        if (!noted_error(L, 1, &whole)) return 0;
+        /* the noted message when it came whole (resume's, passed on by
+         * assert), else as it came, a position first: the noted status */
+        int obj = lua_gettop(L);
+        lua_getfield(L, obj, "exit");
+        int st = (int)lua_tointeger(L, -1);
+        if (whole) lua_getfield(L, obj, "message");
+        else lua_pushvalue(L, 1);
+        as_lua_push_error(L, lua_gettop(L), st, st == 2);
+    }
     lua_replace(L, 1);
     lua_settop(L, 1);
     return 1;
