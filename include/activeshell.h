@@ -253,7 +253,7 @@ double as_now(void);
 /* Lifecycle. */
 int as_globe(as_shell **out, const as_globe_def *def, char *err, size_t errlen);
 void as_free(as_shell *s);
-as_shell *as_clone(const as_shell *src); /* state and topology; no hooks; NULL without memory */
+as_shell *as_clone(const as_shell *src); /* state and topology (and an adaptive run's landing on tmax); no hooks; NULL without memory */
 /* as_clone with its reason: AS_OK, or AS_ENOMEM with err naming the cap
  * or the memory that was missing ("clone: the memory cap of ..."). */
 int as_clone_into(as_shell **out, const as_shell *src, char *err, size_t errlen);

@@ -1193,7 +1193,7 @@ static void test_hook_origins(void)
  * run to 2 T bit for bit, in memory and through a file (format 10); a
  * version-9 file of a landed state loads with no landing; a bad landing
  * is refused; a landed state moved before the next run goes on from where
- * it was moved. */
+ * it was moved; a clone of the landed state keeps its landing. */
 static as_shell *adaptive_globe(int m)
 {
     as_shell *s = globe(6, 8);
@@ -1222,6 +1222,16 @@ static void test_landing(void)
         as_shell *c = NULL, *d = NULL;
         rc = rc ? rc : as_load_mem(&c, p, len, NULL, NULL, err, sizeof err);
         if (!rc) as_run(c, &to2, NULL);
+        /* a clone keeps the landing too (its step's end), and the original's
+         * stays; a clone counts its own force evaluations and switches */
+        as_shell *k = as_clone(b);
+        if (k) {
+            as_run(k, &to2, NULL);
+            k->force_evals += b->force_evals, k->switches += b->switches;
+        }
+        ok(k && same_state(a, k), "%s: a clone of the landed state run to 2: the run to 2 bit for bit (%ld, %ld steps)", name,
+           a->step, k ? k->step : -1L);
+        as_free(k);
         as_run(b, &to2, NULL);
         ok(!rc && same_state(a, b) && same_state(a, c),
            "%s: run to 1, then to 2, in memory and through a file: the run to 2 bit for bit (%ld, %ld, %ld steps)", name,

@@ -406,4 +406,26 @@ do
   for _, f in ipairs { ck, ck .. ".lock", csv, csv .. ".tmp" } do os.remove(f) end
 end
 
+-- An adaptive run (bs32, dopri5) stopped at tmax lands there by its last
+-- step's dense output and keeps that step's end (format 10): a clone of
+-- the landed shell keeps it too, so the clone extended is the original
+-- extended, bit for bit (the clone went on from the landed state itself)
+for _, method in ipairs { "bs32", "dopri5" } do
+  local function landed(tmax)
+    local s = shell.globe { ntheta = 6, nphi = 8, dt = 1e-2, integrator = method }
+    s.pressure = 0.05
+    s:run { tmax = tmax }
+    return s
+  end
+  local whole, b = landed(2), landed(1)
+  local c, evals = b:clone(), b.force_evals
+  c:run { tmax = 2 }
+  b:run { tmax = 2 }
+  T.ok(b.t == 2 and state_hash(b) == state_hash(whole), method .. ": a run to 1 extended to 2 is the run to 2 bit for bit")
+  -- (a clone counts its own force evaluations: the same as the original's since)
+  T.ok(c.t == 2 and c:hash() == whole:hash() and c.steps == whole.steps and c.force_evals == whole.force_evals - evals,
+    ("%s: a clone of the shell landed at 1, extended to 2, is the run to 2 bit for bit (%s, %s; %d, %d steps; %d, %d evaluations)"):format(
+      method, c:hash(), whole:hash(), c.steps, whole.steps, c.force_evals, whole.force_evals - evals))
+end
+
 T.done()

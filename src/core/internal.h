@@ -139,6 +139,7 @@ struct as_shell {
     void *numerics;
     void (*numerics_free)(void *);
     int (*numerics_after_step)(as_shell *, void *);
+    int (*numerics_clone)(as_shell *to, const as_shell *from); /* what a clone keeps of them (as_clone_into) */
     void *stash;
     void (*stash_free)(void *);
     double runaway_length; /* a spring longer than this is a runaway (0: off) */
@@ -213,7 +214,7 @@ int as_advance(as_shell *s, double tmax);
  * is the run that never stopped. Each returns 1 when it did so. */
 int as_adapt_land(as_shell *s, double tmax);
 int as_adapt_take_back(as_shell *s);
-/* For checkpoints (format 10): the step's end a landing keeps (x, v, f:
+/* For checkpoints (format 10) and clones: the step's end a landing keeps (x, v, f:
  * 3 nv each) and its time, or NULL when none is (none, or its landed
  * state was touched); a loaded one put back, the loaded state its landing */
 const double *as_adapt_landing(const as_shell *s, double *t_full);

@@ -380,6 +380,12 @@ int as_clone_into(as_shell **out, const as_shell *src, char *err, size_t errlen)
         return rc;
     }
     as_touch_positions(s);
+    if (src->numerics_clone && (rc = src->numerics_clone(s, src))) { /* (out of memory) */
+        snprintf(err, errlen, "clone: %.200s", s->err);
+        if (s->numerics_free) s->numerics_free(s->numerics);
+        as_network_free(s);
+        return rc;
+    }
     *out = s;
     return AS_OK;
 }

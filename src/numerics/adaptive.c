@@ -319,6 +319,8 @@ static numerics *find(const as_shell *s)
     return s->numerics;
 }
 
+static int numerics_clone(as_shell *to, const as_shell *from);
+
 static numerics *install(as_shell *s)
 {
     numerics *nm = find(s);
@@ -347,6 +349,7 @@ static numerics *install(as_shell *s)
     s->numerics = nm;
     s->numerics_free = numerics_free;
     s->numerics_after_step = observe;
+    s->numerics_clone = numerics_clone;
     return nm;
 }
 
@@ -696,6 +699,16 @@ int as_adapt_set_landing(as_shell *s, double t_full, const double *full)
     nm->landed_step = s->step;
     nm->landed_hash = landed_hash(s);
     return AS_OK;
+}
+
+/* A clone keeps a landing on tmax, as a checkpoint does (format 10): the
+ * clone run on is the original run on, bit for bit. (The settings are
+ * not kept: a clone has the defaults, as a loaded shell has.) */
+static int numerics_clone(as_shell *to, const as_shell *from)
+{
+    double t_full;
+    const double *full = as_adapt_landing(from, &t_full);
+    return full ? as_adapt_set_landing(to, t_full, full) : AS_OK;
 }
 
 int as_advance(as_shell *s, double tmax)
