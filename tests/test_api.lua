@@ -201,6 +201,21 @@ g3:run { tmax = 1, steady = false }
 g3:run { tmax = 2, steady = false }
 T.ok(once == 1, "an `at` trigger fires once over two runs")
 T.ok(rows == 9, ("a period of 0.25 over t = 0..2 in two runs fires 9 times, t = 0 (first step) to 2 (got %d)"):format(rows))
+-- ... unless s.t is set back: then they start again from the new time,
+-- as if installed then (a period stayed silent until t passed its old
+-- mark, and an `at` that had fired never fired again)
+local seen = {}
+g3:on("after_step", function(sh) seen[#seen + 1] = ("%.2f"):format(sh.t) end, { period = 0.5, t0 = 0 })
+g3:run { tmax = 3, steady = false }
+seen, once, rows = {}, 0, 0
+g3.t = 0.3
+g3:run { tmax = 1.2, steady = false }
+T.ok(table.concat(seen, " ") == "0.31 0.50 1.00", ("a period of 0.5 after s.t = 0.3 fires at the first step and on its marks (got %s)"):format(table.concat(seen, " ")))
+T.ok(once == 1 and rows == 4, ("... an `at` of 0.5 fires again, a period of 0.25 at the first step and on its marks to 1 (%d, %d)"):format(once, rows))
+g3.t = 5
+seen = {}
+g3:run { tmax = 6, steady = false }
+T.ok(table.concat(seen, " ") == "5.01 5.50 6.00", ("set forward, it fires at the first step and on its marks, as before (got %s)"):format(table.concat(seen, " ")))
 
 -- a stop hook and the reason reported
 local h = shell.globe { dt = 1e-2 }

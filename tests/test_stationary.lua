@@ -246,5 +246,34 @@ do
     ("at dt=0.03 each window closes 50 time units after the last, to a step (%d windows, worst %.3g off)"):format(#closes, worst))
 end
 
+-- s.t moved back between runs: the windows start again from there, none
+-- mixing samples from before and after (they were kept, and the samples
+-- stopped until t passed the old next mark). The rewound shell's windows
+-- are those of a clone of it given a fresh criterion at the same time.
+do
+  local g = shell.globe { ntheta = 6, nphi = 8, dt = 1e-2 }
+  g.pressure = 0.05
+  local sg = shell.stop.stationary { window = 1, wtol = 1e-300 } -- (never agrees: every window closes)
+  sg:install(g, 0)
+  g:run { tmax = 1.5, steady = false }
+  local before = sg:state().w
+  T.ok(#before.means == 1 and before.n > 20, ("before the rewind: a window closed, the next half full (%d, %d samples)"):format(#before.means, before.n))
+  local c = g:clone()
+  g.t, c.t = 0, 0
+  local sc = shell.stop.stationary { window = 1, wtol = 1e-300 }
+  sc:install(c, 0)
+  g:run { tmax = 0.3, steady = false }
+  local w = sg:state().w
+  T.ok(#w.means == 0 and w.t0 <= 0.3 and w.n >= 14 and w.n <= 16,
+    ("rewound to t=0 and run to 0.3: one window begun after the rewind, its samples all since (t0=%.3g, %d windows, %d samples)"):format(w.t0, #w.means, w.n))
+  g:run { tmax = 2.2, steady = false }
+  c:run { tmax = 2.2, steady = false }
+  local a, b = sg:state().w, sc:state().w
+  local same = #a.means == 2 and #b.means == 2 and a.n == b.n and a.sumA == b.sumA
+  for k = 1, math.min(#a.means, #b.means) do same = same and a.means[k][1] == b.means[k][1] and a.means[k][2] == b.means[k][2] end
+  T.ok(same, ("run on to 2.2: the windows of a clone given a fresh criterion at the rewind, bit for bit (%d and %d windows, %d and %d samples)"):format(
+    #a.means, #b.means, a.n, b.n))
+end
+
 s = nil; collectgarbage()
 T.done()

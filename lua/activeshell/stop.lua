@@ -99,6 +99,7 @@ end
 -- `switches` (default: the shell's count of K changes, s:stats().switches)
 -- gives a running count of switches; :state() and :restore(t) keep the
 -- windows in a checkpoint (checkpoint.save(s, path, {rule, stationary})).
+-- s.t set back (between runs) drops the windows: they start again there.
 local STATIONARY = { window = "positive", wtol = "positive", name = "name", switches = "function" }
 local SAMPLES = 50 -- per window
 local RESULT_FIELDS = { "A", "AR", "f_lat", "f_long", "chatter", "osc_A", "osc_AR" } -- (obj.result's)
@@ -121,7 +122,12 @@ function S.stationary(o)
       loA = math.huge, hiA = -math.huge, loR = math.huge, hiR = -math.huge }
   end
   local obj = { name = name, period = window / SAMPLES } -- (period: the samples' spacing in time)
+  local last_t = -math.huge -- the last sample's time (not saved: a restored window's t0 bounds it)
   local function sample(sh)
+    -- s.t set back since (s.t = 0, between runs): the windows start again
+    -- here, this sample the first, so that none mixes the two times
+    if sh.t < math.max(w.t0, last_t) then w, obj.result = fresh(sh, nil, w.after, SAMPLES + 1), nil end
+    last_t = sh.t
     local A, R = sh:area(), sh:aspect()
     local fl, fo = sh:fractions()
     w.sumA, w.sumR, w.sumL, w.sumO, w.n = w.sumA + A, w.sumR + R, w.sumL + fl, w.sumO + fo, w.n + 1
@@ -164,7 +170,7 @@ function S.stationary(o)
     if obj.period < s.dt then
       util.misuse("stationary:install: window=%g is shorter than 50 steps of this shell (dt=%g): give window >= %g", window, s.dt, 50 * s.dt)
     end
-    w, obj.result = fresh(s, nil, -math.huge, SAMPLES + 1), nil -- (a checkpoint's windows come back by :restore, after this)
+    w, obj.result, last_t = fresh(s, nil, -math.huge, SAMPLES + 1), nil, -math.huge -- (a checkpoint's windows come back by :restore, after this)
     self.id = s:on("after_step", sample, { period = obj.period, t0 = t0 or s.t, name = name })
     self.shell = s
     return self.id

@@ -425,6 +425,9 @@ int as_time_reached_at(const as_shell *s, double now, double t0);
 void as_callbacks_begin(as_shell *s);
 void as_callbacks_end(as_shell *s);
 void as_callbacks_free(as_shell *s);
+/* The shell's time set back (s.t lowered): every callback's time trigger
+ * re-armed from now, as a fresh install's (as_trigger_reset) */
+void as_callbacks_time_back(as_shell *s);
 /* Tombstones (tombstones.c): as_remove buries a hook a callback removes
  * (a copy of its trigger; none without memory: it then starts afresh on
  * a resume, as before); as_add_hook supersedes those of its point, name

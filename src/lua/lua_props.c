@@ -75,7 +75,14 @@ static int get_last_switch(lua_State *L) { lua_pushnumber(L, S(L)->last_switch_t
 static int get_south(lua_State *L) { lua_pushinteger(L, S(L)->south + 1); return 1; }
 static int get_north(lua_State *L) { lua_pushinteger(L, S(L)->north + 1); return 1; }
 
-static int set_t(lua_State *L) { S(L)->t = number_arg(L, "t"); return 0; }
+static int set_t(lua_State *L)
+{
+    as_shell *s = S(L);
+    double t = number_arg(L, "t"), before = s->t;
+    s->t = t;
+    if (t < before) as_callbacks_time_back(s); /* (the hooks' time triggers start again from t) */
+    return 0;
+}
 static int set_pressure(lua_State *L) { S(L)->pressure = number_arg(L, "pressure"); return 0; }
 /* the rest of a step cut at a located switch is at most one step: a dt
  * set below it drops it (the next step is the new dt), so that a saved

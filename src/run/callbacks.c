@@ -189,6 +189,21 @@ void as_callbacks_free(as_shell *s)
     as_tombstones_free(s);
 }
 
+/* A period= kept its next mark and an at= its firing when s.t was set
+ * back, so a periodic hook (a recorder, the stationary stop's samples)
+ * went silent until t passed the old mark, and an at= never fired again.
+ * Now each starts again from the new time, keeping its t0 and period, as
+ * if installed then. A tree its owner edited past its check is left as
+ * it is (the run refuses it). */
+void as_callbacks_time_back(as_shell *s)
+{
+    for (int i = 0; i < s->ncb; i++) {
+        as_callback *c = &s->cb[i];
+        if (c->dead || !c->trigger || c->trigger_dropped || as_trigger_nodes(c->trigger, c->trigger_nodes) < 0) continue;
+        as_trigger_reset(c->trigger, s->t);
+    }
+}
+
 int as_callback_count(const as_shell *s)
 {
     AS_NEED(s, NULL, NULL, 0, -1);
