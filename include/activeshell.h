@@ -342,6 +342,12 @@ typedef struct as_run_def {
  * error (a callback's, or the run's own); AS_EINVAL or AS_EBUSY when it is
  * refused before its first step. The message is in as_error. */
 int as_run(as_shell *s, const as_run_def *def, as_run_stats *st);
+/* From a callback: the run in progress ends at the first step boundary
+ * whose time reaches t, where tmax would end it (after the last step's
+ * hooks, before the next step's), with reason AS_STOP_USER and
+ * stopped_by name. A later call replaces it; INFINITY cancels it; it ends
+ * with the run. AS_EINVAL outside a run, or for a NaN t. */
+int as_stop_at(as_shell *s, double t, const char *name);
 
 /* Hooks and watches. Returns an id > 0, or -1 with s->err set; on failure
  * the trigger and ud are not taken (the caller frees them). */

@@ -217,6 +217,26 @@ seen = {}
 g3:run { tmax = 6, steady = false }
 T.ok(table.concat(seen, " ") == "5.01 5.50 6.00", ("set forward, it fires at the first step and on its marks, as before (got %s)"):format(table.concat(seen, " ")))
 
+-- s:stop_at(t, name) from a callback ends the run where tmax would: after
+-- the last step's hooks, before the next step's (none runs twice in the
+-- next run); math.huge cancels it; outside a run it is refused
+do
+  local g4 = shell.globe { ntheta = 5, nphi = 8, dt = 1e-2 }
+  local before = {}
+  g4:on("before_force", function(sh) before[#before + 1] = sh.steps end)
+  g4:on("after_step", function(sh) sh:stop_at(0.5, "mine") end, { at = 0.2 })
+  local why, info = g4:run { tmax = 2, steady = false }
+  T.ok(why == "stopped" and info.stopped_by == "mine" and math.abs(g4.t - 0.5) < 1e-9 and #before == 50,
+    ("stop_at(0.5) ends the run at t = 0.5, stopped by its name, before the next step's hooks (%s by %s at %g, %d calls)"):format(
+      why, tostring(info.stopped_by), g4.t, #before))
+  g4:run { tmax = 1, steady = false }
+  T.ok(#before == 100 and before[51] == 50 and before[50] == 49, "... and the next run's first hook sees the next step, once")
+  g4:on("after_step", function(sh) sh:stop_at(1.3) sh:stop_at(math.huge) end, { at = 1.2 })
+  why = g4:run { tmax = 1.5, steady = false }
+  T.ok(why == "tmax" and math.abs(g4.t - 1.5) < 1e-9, "stop_at(math.huge) cancels the end set before it")
+  T.raises(function() g4:stop_at(3) end, "stop_at: no run in progress", "stop_at outside a run is refused")
+end
+
 -- a stop hook and the reason reported
 local h = shell.globe { dt = 1e-2 }
 h.pressure = 0.1

@@ -420,6 +420,7 @@ static void test_null_arguments(void)
     NULL_CASE(i = as_step(none), i == AS_EINVAL, "as_step: s is NULL", NULL);
     memset(&st, 0x55, sizeof st);
     NULL_CASE(i = as_run(none, &def, &st), i == AS_EINVAL && st.reason == AS_STOP_ERROR && st.steps == 0, "as_run: s is NULL", NULL);
+    NULL_CASE(i = as_stop_at(none, 1, "x"), i == AS_EINVAL, "as_stop_at: s is NULL", NULL);
     memset(&st, 0x55, sizeof st);
     NULL_CASE(i = as_run(s, NULL, &st), i == AS_EINVAL && st.reason == AS_STOP_ERROR, "as_run: def is NULL", as_error(s));
     memset(&st, 0x55, sizeof st);

@@ -195,13 +195,19 @@ do
   T.ok(#rows == 4 and rows[1].t_start > 3.9 and f.status == "steady" and s.pressure == 0.06,
     ("a staircase installed at t = %g by a callback: 4 levels, steady at the last"):format(rows[1] and rows[1].t_start or -1))
   local sh = P.staircase { ps = PS, hold = 3.0 }
+  -- (a hook installed before it, counting its calls at each step)
+  local calls, twice = {}, 0
   local _, fh = run(function(s, r)
+    s:on("before_force", function(x) calls[x.steps] = (calls[x.steps] or 0) + 1 end, { name = "count" })
     s:on("before_force", function(x) sh:install(x) end, { at = r.t_on + 3, name = "later" })
   end)
   local rh = sh:levels()
   T.ok(#rh == 4 and rh[1].status == "tmax" and math.abs(rh[1].t - rh[1].t_start - 3) < 0.011 and fh.status == "tmax"
     and fh.stopped_by == nil, ("its first hold (begun inside the run) ends it there: %g after its start, the run tmax"):format(
     rh[1] and rh[1].t - rh[1].t_start or -1))
+  for _, n in pairs(calls) do if n > 1 then twice = twice + 1 end end
+  T.ok(twice == 0 and calls[rh[1].steps] == 1,
+    ("... and a hook installed before it runs once at each step, its first hold's end too (%d steps twice)"):format(twice))
 end
 
 -- a staircase a callback installed: resume= with setup installing it on the resumed run

@@ -73,9 +73,12 @@ local function move_on(s, reason, means)
   return moved, status
 end
 
--- whether one of the protocols driven on s stopped the run by its hook
-local function stopped_by_protocol(s)
-  for _, obj in ipairs(driven[s] or {}) do if obj.stopped then return true end end
+-- whether one of the protocols driven on s ended the run (st: its stats),
+-- by the end it set during it (a staircase installed by a callback)
+local function stopped_by_protocol(s, st)
+  for _, obj in ipairs(driven[s] or {}) do
+    if type(obj.stopped_run) == "function" and obj:stopped_run(s, st) then return true end
+  end
   return false
 end
 
@@ -133,8 +136,9 @@ function P.run(s, o)
     -- no level ends there)
     -- (a criterion's stop that ends a level: a stationary chattering shape)
     local ended_as, means
-    if reason == "stopped" and not stopped_by_protocol(s) and o.ended then ended_as, means = o.ended(st) end
-    if (reason == "steady" and not again) or at_stop or (reason == "stopped" and stopped_by_protocol(s)) or ended_as then
+    local by_protocol = reason == "stopped" and stopped_by_protocol(s, st)
+    if reason == "stopped" and not by_protocol and o.ended then ended_as, means = o.ended(st) end
+    if (reason == "steady" and not again) or at_stop or by_protocol or ended_as then
       local moved, status = move_on(s, ended_as or reason, means)
       if moved then again = true
       elseif status then reason = status; st.stopped_by = nil; st.reason = status end

@@ -54,6 +54,7 @@ H.entries = {
   ["s:hash"] = { "s:hash() -> 16 hex digits", "FNV-1a over positions, velocities, K and t: the same script gives the same bits" },
   ["s:switch_counts"] = { "s:switch_counts() -> list", "the K changes of each spring (nil until the numerics exist)" },
   ["s:chatter"] = { "s:chatter() -> {{spring=, switches=, fast=}, ...}", "the springs that switched again within chatter_dt" },
+  ["s:stop_at"] = { "s:stop_at(t [, name=\"stop_at\"])", "from a callback: the run in progress ends at the first step that reaches t, where tmax would end it (before that step's hooks), stopped_by name; math.huge cancels" },
   ["s:is_steady"] = { "s:is_steady{vtol=, settle=} -> boolean", "whether the state now passes the run's steady test (the shell's vtol and settle unless given); not from a callback" },
   ["s:stats"] = { "s:stats() -> {force_evals=, steps=, switches=, callbacks={...}}", "the counters, and each hook and watch with its calls, seconds and crossings" },
   ["s:stability"] = { "s:stability{method=\"auto\", tol=1e-3, sym_tol=1e-9, vector=true} -> {max_rate=, mode=, modes=, marginal=, vector=, ...}", "the linear stability spectrum of the state with K frozen (docs/stability.md)" },

@@ -108,13 +108,13 @@ function Staircase:install(s)
   local protocol = require "activeshell.protocol"
   protocol.drive(s, self)
   -- installed by a callback while protocol.run runs s: that run's end was
-  -- set without this hold, so a hook ends it there (later levels begin
-  -- between runs, whose end the driver sets)
+  -- set without this hold, so it is set now, where the run's tmax would
+  -- be (later levels begin between runs, whose end the driver sets). A
+  -- before_force hook that stopped the run there had run the hooks
+  -- installed before it at that step, and the next run ran them again.
   if self.hold and protocol.running(s) then
-    self.stop_id = s:on("before_force", function()
-      self.stopped = true
-      return true
-    end, { at = self.t0 + self.hold, name = "staircase" })
+    s:stop_at(self.t0 + self.hold, "staircase")
+    self.armed = true
   end
   return self
 end
@@ -128,11 +128,20 @@ function Staircase:remove()
   self.shell = nil
 end
 
--- the stop hook of a level begun during a run, once the level has ended
+-- the run's end a level begun during a run set, once the level has ended
+-- (or the staircase is removed while that run goes on: the run goes on)
 function Staircase:disarm()
   util.colon("staircase:disarm", self)
-  if self.stop_id and self.shell then util.tidy(self.shell.remove, self.shell, self.stop_id) end
-  self.stop_id, self.stopped = nil, nil
+  local s = self.shell
+  if self.armed and s and require("activeshell.protocol").running(s) then s:stop_at(math.huge) end
+  self.armed = nil
+end
+
+-- whether the run that just ended (its stats st) was ended by the end this
+-- staircase set
+function Staircase:stopped_run(s, st)
+  util.colon("staircase:stopped_run", self)
+  return self.armed == true and self.shell == s and type(st) == "table" and st.stopped_by == "staircase"
 end
 
 -- the time the current level's hold ends (nil: no hold, or the staircase is done)
@@ -142,7 +151,8 @@ function Staircase:deadline()
   return self.t0 + self.hold
 end
 
--- whether the level ends now: at a steady stop, at its hold, or its hook stopped the run
+-- whether the level ends now: at a steady stop, or at its hold (the run's
+-- tmax, or the run's end it set when a callback installed it)
 function Staircase:due(s, reason)
   util.colon("staircase:due", self)
   util.check("staircase:due", "the shell", s, "shell")
@@ -150,7 +160,7 @@ function Staircase:due(s, reason)
   if self.done or self.shell ~= s then return false end
   if reason == "steady" or reason == "stationary" then return true end
   local d = self:deadline()
-  return self.stopped or (d ~= nil and s:time_reached(d))
+  return d ~= nil and s:time_reached(d)
 end
 
 -- where it is, for the progress line: "level 3/9 p=0.07"

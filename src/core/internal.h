@@ -162,6 +162,8 @@ struct as_shell {
     struct as_axial *axial;
     char err[256];
     char stopped_by[64]; /* the callback that stopped the last run (as_run_stats) */
+    double run_end;        /* the run's end a callback set (as_stop_at; INFINITY: none) */
+    char run_end_by[64];   /* ... and who set it, the run's stopped_by there */
     unsigned long grid_kver; /* k_version + 1 when s->work holds the padded K, l0 (grid.c); 0: never copied */
     /* the grid-resident state (resident.c): during a run, the paper's
      * passive steps keep x and v in the grid layout, and s->x, s->v lag

@@ -267,6 +267,19 @@ static int l_is_steady(lua_State *L)
     lua_pushboolean(L, as_steady_now(s, vtol, settle));
     return 1;
 }
+/* s:stop_at(t [, name]) from a callback: the run in progress ends at the
+ * first step boundary that reaches t, where tmax would (before that
+ * step's hooks), stopped by name; math.huge cancels it */
+static int l_stop_at(lua_State *L)
+{
+    as_shell *s = check_shell(L, 1)->s;
+    double t = as_lua_arg_number(L, 2, "the time");
+    const char *name = as_lua_opt_arg_string(L, 3, "the name", "stop_at", NULL);
+    if (t != t) return as_lua_usagef(L, "stop_at: the time must be a number, not NaN");
+    if (!s->running) return as_lua_usagef(L, "stop_at: no run in progress (call it from a callback; a run's own end is its tmax)");
+    as_stop_at(s, t, name);
+    return 0;
+}
 static int l_shape_speed(lua_State *L) { lua_pushnumber(L, as_shape_speed(check_shell(L, 1)->s)); return 1; }
 /* s:drift() -> speed, vx, vy, vz of the centre of mass */
 static int l_drift(lua_State *L)
@@ -848,7 +861,7 @@ static int l_set_budget(lua_State *L)
 static const luaL_Reg methods[] = {
     {"area", l_area}, {"volume", l_volume}, {"aspect", l_aspect}, {"pole_distance", l_pole_distance},
     {"equatorial_radius", l_req}, {"max_speed", l_max_speed}, {"time_reached", l_time_reached}, {"max_force", l_max_force},
-    {"shape_speed", l_shape_speed}, {"is_steady", l_is_steady}, {"drift", l_drift}, {"net_force", l_net_force},
+    {"shape_speed", l_shape_speed}, {"is_steady", l_is_steady}, {"stop_at", l_stop_at}, {"drift", l_drift}, {"net_force", l_net_force},
     {"kinetic_energy", l_ke}, {"asymmetry", l_asym}, {"stable_dt", l_stable_dt},
     {"spring_energy", l_energy}, {"fraction", l_fraction}, {"spectrum", l_spectrum}, {"step", l_step},
     {"run", l_run}, {"on", l_on}, {"watch", l_watch}, {"remove", l_remove}, {"stats", l_stats},

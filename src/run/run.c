@@ -257,6 +257,7 @@ int as_run(as_shell *s, const as_run_def *def, as_run_stats *st)
     int reason = AS_STOP_NONE, check = s->steady.check_every > 0 ? s->steady.check_every : 1, out_of_memory = 0;
     s->err[0] = 0; /* as_interrupted is left alone: a signal before the run stops it too */
     s->stopped_by[0] = 0;
+    s->run_end = INFINITY;
     s->dt_hint = as_stable_dt(s);
     /* a run that landed on tmax goes on from the step it landed by: the
      * run that never stopped (adaptive.c) */
@@ -277,6 +278,14 @@ int as_run(as_shell *s, const as_run_def *def, as_run_stats *st)
         }
         if (def->max_steps > 0 && s->step - steps0 >= def->max_steps) {
             reason = AS_STOP_STEPS;
+            break;
+        }
+        /* a callback's end of this run, where tmax's is: before any hook
+         * of the step (a before_force hook that stopped there had run the
+         * hooks before it, which the next run ran at that step again) */
+        if (s->run_end < INFINITY && as_time_reached(s, s->run_end)) {
+            reason = AS_STOP_USER;
+            snprintf(s->stopped_by, sizeof s->stopped_by, "%s", s->run_end_by);
             break;
         }
         if ((reason = run_hooks(s, AS_HOOK_BEFORE_FORCE))) break;
@@ -324,6 +333,7 @@ int as_run(as_shell *s, const as_run_def *def, as_run_stats *st)
     }
     s->running = 0;
     s->res_allowed = 0;
+    s->run_end = INFINITY;
     as_state_release(s); /* the symmetric path's network, the grid's x and v: up to date when the run ends */
     /* an adaptive run past tmax on its last step: the state at tmax, by
      * that step's dense output, after every callback of the step saw the
@@ -332,6 +342,18 @@ int as_run(as_shell *s, const as_run_def *def, as_run_stats *st)
     return reason == AS_STOP_DIVERGED ? AS_EDIVERGED
            : reason == AS_STOP_ERROR ? (out_of_memory ? AS_ENOMEM : AS_ECALLBACK)
                                      : AS_OK;
+}
+
+int as_stop_at(as_shell *s, double t, const char *name)
+{
+    AS_NEED(s, NULL, NULL, 0, AS_EINVAL);
+    if (!s->running || t != t) {
+        as_refuse(s, NULL, 0, "%s", !s->running ? "stop_at: no run in progress (a run's own end is its tmax)" : "stop_at: the time is NaN");
+        return AS_EINVAL;
+    }
+    s->run_end = t;
+    snprintf(s->run_end_by, sizeof s->run_end_by, "%s", name ? name : "stop_at");
+    return AS_OK;
 }
 
 const char *as_stop_name(int r)
