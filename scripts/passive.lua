@@ -19,10 +19,8 @@ if rec then
 end
 local reason, st = s:run { tmax = a.tmax, steady = true, vtol = a.vtol }
 if rec then rec:close() end
-local o = s:observe()
-local fields = { status = reason, model = "passive", p = a.p, dt = a.dt, t = s.t, steps = s.steps,
-  wall_s = shell.now() - wall0, A = o.A, AR = o.AR, f_lat = o.f_lat, f_long = o.f_long, V = o.V,
-  asym = o.asym, force_evals = s.force_evals, hash = s:hash() }
+-- the library's result fields, as the model scripts print them
+local fields = shell.output.state_fields(s, { stats = st, model = "passive", p = a.p, dt = a.dt, wall_s = shell.now() - wall0 })
 if a.stability and reason ~= "diverged" then shell.paper.add_stability(s, fields) end
 shell.output.result(fields)
 if reason == "diverged" then io.stderr:write("activeshell: ", st.message, "\n"); os.exit(1) end

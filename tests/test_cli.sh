@@ -15,6 +15,20 @@ echo "$r" | awk '{for(i=2;i<=NF;i++){split($i,a,"=");v[a[1]]=a[2]}} END{exit !(v
 ok $? "model 1 p=0.05: prolate, D/2R about 1.65, f_long about 0.87, f_lat = 0"
 echo "$r" | grep -Eq '^result status=[a-z]+ model=model1 p=[0-9.e-]+ dt=[0-9.e-]+ t=[0-9.e+-]+ steps=[0-9]+ wall_s=[0-9.e-]+ A=[0-9.e+-]+ AR=[0-9.e+-]+ f_lat=[0-9.e-]+ f_long=[0-9.e-]+'
 ok $? "result line has the documented fields in order"
+# the scripts that are not model scripts print the library's result fields
+# too (output.state_fields), each the model scripts' name for the same
+# thing, and their own beside them: passive.lua, the figures' point.lua
+# and prepare.lua (they printed their own lists: no hash=, force_evals=,
+# integrator=, F_net=, drift= or p_end= in point.lua's line)
+names() { echo "$1" | tr ' ' '\n' | sed -n 's/=.*//p' | sort; }
+names "$r" > $tmp/want
+$AS scripts/figures/prepare.lua dt=1e-2 t_on=20 out=$tmp/prep20.ckpt > $tmp/prep.out
+for run in "scripts/passive.lua p=0.1 dt=1e-2" "scripts/figures/point.lua model=model1 p=0.05 dt=1e-2 t_on=20 state=$tmp/prep20.ckpt" \
+    "scripts/figures/prepare.lua dt=1e-2 t_on=20 out=$tmp/prep20b.ckpt"; do
+    line=$($AS $run | grep '^result')
+    missing=$(names "$line" | comm -13 - $tmp/want | tr '\n' ' ')
+    [ -n "$line" ] && [ -z "$missing" ]; ok $? "${run%% *}: the model scripts' result fields (missing: ${missing:-none})"
+done
 head -1 $tmp/m1.csv | grep -q '^# simulation units: .*; t: time \[time\]; p: pressure \[force/length^2\]; A: area.*\[length^2\]'
 ok $? "CSV: one leading # line with the units and meanings"
 sed -n 2p $tmp/m1.csv | grep -qx 't,p,A,V,AR,f_lat,f_long,asym'

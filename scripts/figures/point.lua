@@ -258,7 +258,11 @@ if a.stability and reason ~= "diverged" then
   local r = s:stability { vector = false }
   stab = { max_rate = r.max_rate, mode = r.mode, marginal = #r.marginal, stab_method = r.method, rigid = r.rigid }
 end
-shell.output.result {
+-- the library's result fields (as the model scripts print them: hash,
+-- force_evals, integrator, drift, F_net, p_end...), then this script's own
+local fields = shell.output.state_fields(s, { status = reason, stats = st, model = a.model, p = a.p, dt = a.dt,
+  wall_s = now() - wall0 })
+for k, v in pairs {
   status = reason, model = a.model, p = a.p, dt = a.dt, t = s.t, steps = s.steps - steps0,
   wall_s = now() - wall0, A = o.A, AR = o.AR, f_lat = o.f_lat, f_long = o.f_long, asym = o.asym,
   asym_max = asym_max, asym_t = asym_t, V = o.V, D = o.D, R_eq = o.R_eq, angle = a.angle,
@@ -276,7 +280,8 @@ shell.output.result {
   sw_max = swf.sw_max, sw_window = swf.sw_window, symmetry = run_symmetry, cpu_s = cpu_s,
   max_rate = stab.max_rate, mode = stab.mode, marginal = stab.marginal, stab_method = stab.stab_method, rigid = stab.rigid,
   A_full = util.full(o.A), AR_full = util.full(o.AR), -- every digit, for comparisons (A, AR: 6 digits)
-}
+} do fields[k] = v end
+shell.output.result(fields)
 if reason == "diverged" then
   io.stderr:write("activeshell: ", st.message or "diverged", "\n")
   os.exit(1)

@@ -11,6 +11,9 @@ local wall0 = shell.now and shell.now() or os.clock()
 os.remove(a.out)
 local s = shell.paper.prepare { dt = a.dt, p0 = a.p0, t_on = a.t_on, integrator = a.integrator, prep = a.out }
 local o = s:observe()
-shell.output.result { status = "prepared", model = "passive", p = a.p0, dt = a.dt, t = s.t, steps = s.steps,
-  wall_s = (shell.now and shell.now() or os.clock()) - wall0, A = o.A, AR = o.AR, f_lat = o.f_lat,
-  f_long = o.f_long, asym = o.asym, V = o.V, vmax = o.vmax, D = o.D, R_eq = o.R_eq }
+-- the library's result fields (as the model scripts print them), and the
+-- preparation's own
+local fields = shell.output.state_fields(s, { status = "prepared", model = "passive", p = a.p0, dt = a.dt,
+  wall_s = (shell.now and shell.now() or os.clock()) - wall0 })
+fields.vmax, fields.D, fields.R_eq = o.vmax, o.D, o.R_eq
+shell.output.result(fields)
