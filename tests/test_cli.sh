@@ -1137,7 +1137,7 @@ for kind in number float string table true false; do
     o=$($AS $tmp/valstop.lua $kind 2> $tmp/valstop.err); rc=$?
     stops=$(echo "$o" | grep -c '^stopped')
     case $kind in
-    number) want='^activeshell: note: after_step callback .my\\012hook. returned number 3, which stops the run (any value but nil and false does): return true to stop it, nothing to go on$' ;;
+    number) want='^activeshell: note: after_step callback .my\\nhook. returned number 3, which stops the run (any value but nil and false does): return true to stop it, nothing to go on$' ;;
     float) want='returned number 0.1, which stops the run' ;;
     string) want='returned string "x\{40\}\.\.\.", which stops the run' ;;
     table) want='returned table, which stops the run' ;;
@@ -1192,7 +1192,8 @@ $AS -e "local s = shell.globe{ntheta=4, nphi=6} local v = shell.vtk.series(s, '$
 ok $? "vtk.series under a file for a folder: one line, exit 1 ($(head -c 120 $tmp/vtkdir.err))"
 # the note of a stop by a value is one line of UTF-8 text whatever the
 # script's bytes: a byte of no character (a name or string value with
-# \377, Latin-1 text) is escaped as \ooo, as a control character is; a
+# \255, Latin-1 text) is escaped as \ddd, as a control character is in
+# every message (\n, \r, \ddd: one convention, as_lua_escape_byte); a
 # long name is cut at a character with "..." and its quote closed (it
 # was cut at 48 bytes, mid-character, the quote lost); a string value
 # cut at 40 bytes keeps whole characters; NaN reads "nan" (the C
@@ -1215,7 +1216,7 @@ print("done")
 LUA
 o=$($AS $tmp/valbytes.lua 2> $tmp/valbytes.err); rc=$?
 [ $rc = 0 ] && [ "$o" = done ] && [ "$(wc -l < $tmp/valbytes.err)" = 7 ] && iconv -f UTF-8 -t UTF-8 $tmp/valbytes.err > /dev/null 2>&1 &&
-    grep -q "callback 'caf\\\\351\\\\377' returned string \"x\"" $tmp/valbytes.err &&
+    grep -q "callback 'caf\\\\233\\\\255' returned string \"x\"" $tmp/valbytes.err &&
     grep -q "callback 'n\{11\}\(é\)*\.\.\.' returned number 1," $tmp/valbytes.err &&
     grep -q 'returned string "a\(é\)\{19\}\.\.\.",' $tmp/valbytes.err &&
     grep -q "callback 'nan' returned number nan," $tmp/valbytes.err &&

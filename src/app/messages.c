@@ -17,11 +17,10 @@
 void as_put_escaped(FILE *f, const char *m, size_t n)
 {
     for (size_t i = 0; i < n; i++) {
-        unsigned char c = (unsigned char)m[i];
-        if (c == '\n') fputs("\\n", f);
-        else if (c == '\r') fputs("\\r", f);
-        else if ((c < 32 && c != '\t') || c == 127) fprintf(f, "\\%03d", c);
-        else fputc(c, f); /* UTF-8's bytes are >= 128: kept */
+        char e[8];
+        const char *esc = as_lua_escape_byte((unsigned char)m[i], 0, e);
+        if (esc) fputs(esc, f);
+        else fputc(m[i], f); /* UTF-8's bytes are >= 128: kept */
     }
 }
 

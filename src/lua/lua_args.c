@@ -232,15 +232,29 @@ static size_t utf8_length(const unsigned char *s, size_t n)
     return len;
 }
 
+const char *as_lua_escape_byte(unsigned char c, int always, char e[8])
+{
+    if (c == '\n') return "\\n";
+    if (c == '\r') return "\\r";
+    if ((c < 32 && c != '\t') || c == 127 || (always && c != '\t')) {
+        snprintf(e, 8, "\\%03d", c); /* decimal, as Lua writes a byte in a string */
+        return e;
+    }
+    return NULL;
+}
+
 void as_lua_put_escaped(const char *s, size_t n)
 {
     const unsigned char *u = (const unsigned char *)s;
     for (size_t i = 0; i < n;) {
         size_t len = utf8_length(u + i, n - i);
-        /* a control character, or a byte of no character: \ooo, so the
-         * note is one line of text whatever the script's bytes were */
-        if (len == 0 || u[i] < 0x20 || u[i] == 0x7f) {
-            fprintf(stderr, "\\%03o", u[i]);
+        /* a control character, or a byte of no character, escaped as the
+         * messages are: the note is one line of UTF-8 text whatever the
+         * script's bytes were */
+        char e[8];
+        const char *esc = as_lua_escape_byte(u[i], len == 0, e);
+        if (esc) {
+            fputs(esc, stderr);
             i++;
         } else {
             fwrite(u + i, 1, len, stderr);

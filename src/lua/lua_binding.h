@@ -73,8 +73,9 @@ int as_lua_pred_tramp(as_shell *s, void *ud);
 int as_lua_watch_tramp(as_shell *s, const as_crossing *c, int n, int initial, void *ud);
 
 /* lua_args.c: n bytes of s on stderr, control characters and bytes of
- * no UTF-8 character as \ooo (a note names what a script named: one line
- * of text whatever the name holds); as_lua_utf8_cut: the length of s's
+ * no UTF-8 character escaped as messages are (as_lua_escape_byte: a note
+ * names what a script named, one line of text whatever the name holds);
+ * as_lua_utf8_cut: the length of s's
  * first max bytes or fewer that splits no character (n when n <= max) */
 void as_lua_put_escaped(const char *s, size_t n);
 size_t as_lua_utf8_cut(const char *s, size_t n, size_t max);

@@ -204,8 +204,9 @@ static int is_traced(lua_State *L, int idx)
  * control byte; a tab is kept, as the printer keeps it) */
 static int breaks_line(const char *name)
 {
+    char e[8];
     for (const unsigned char *p = (const unsigned char *)name; *p; p++)
-        if ((*p < 32 && *p != '\t') || *p == 127) return 1;
+        if (as_lua_escape_byte(*p, 0, e)) return 1;
     return 0;
 }
 
@@ -219,9 +220,8 @@ static void escape_name(lua_State *L, const char *name)
     luaL_buffinit(L, &b);
     for (const unsigned char *p = (const unsigned char *)name; *p; p++) {
         char e[8];
-        if (*p == '\n') luaL_addstring(&b, "\\n");
-        else if (*p == '\r') luaL_addstring(&b, "\\r");
-        else if ((*p < 32 && *p != '\t') || *p == 127) snprintf(e, sizeof e, "\\%03d", *p), luaL_addstring(&b, e);
+        const char *esc = as_lua_escape_byte(*p, 0, e);
+        if (esc) luaL_addstring(&b, esc);
         else luaL_addchar(&b, (char)*p);
     }
     luaL_pushresult(&b);

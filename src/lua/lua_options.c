@@ -246,14 +246,10 @@ static void push_printable(lua_State *L, const char *k, size_t len)
     luaL_Buffer b;
     luaL_buffinit(L, &b);
     for (size_t i = 0; i < len; i++) {
-        unsigned char c = (unsigned char)k[i];
-        if (c == '\n') luaL_addstring(&b, "\\n");
-        else if (c == '\r') luaL_addstring(&b, "\\r");
-        else if ((c < 32 && c != '\t') || c == 127) {
-            char esc[8];
-            snprintf(esc, sizeof esc, "\\%03d", c);
-            luaL_addstring(&b, esc);
-        } else luaL_addchar(&b, (char)c);
+        char e[8];
+        const char *esc = as_lua_escape_byte((unsigned char)k[i], 0, e);
+        if (esc) luaL_addstring(&b, esc);
+        else luaL_addchar(&b, k[i]);
     }
     luaL_pushresult(&b);
 }

@@ -105,7 +105,13 @@ int as_lua_std_error(lua_State *L);
  * error noted, so that the handler knows it when it reaches the top
  * (passed on by wrap, or by assert(coroutine.resume(co))) */
 void as_lua_coroutine_error(lua_State *L, lua_State *co, int died);
-void as_lua_full_sources(lua_State *L); /* the cut file names ("...tail") in the string on the top, put back whole */
+void as_lua_full_sources(lua_State *L);
+/* lua_args.c: the one escape of the program's messages and notes for
+ * byte c: "\\n", "\\r", or "\\ddd" (decimal, as a Lua string writes it)
+ * for another control byte, a tab kept; with always, "\\ddd" for any
+ * byte but a tab (a byte of no UTF-8 character in a note). NULL: c is
+ * written as it is. e is where a "\\ddd" is made (8 bytes). */
+const char *as_lua_escape_byte(unsigned char c, int always, char e[8]); /* the cut file names ("...tail") in the string on the top, put back whole */
 extern volatile int as_lua_error_status;
 /* 1 when the handler's message ends with a traceback (a script's error),
  * 0 for the library's error objects (their one line) */
