@@ -390,45 +390,49 @@ int as_clone_into(as_shell **out, const as_shell *src, char *err, size_t errlen)
     return AS_OK;
 }
 
+/* Spring i exists: AS_OK, else AS_EINVAL with the range in the shell's
+ * index base (the C API counts from 0, the Lua binding from 1). */
+static int check_spring_index(as_shell *s, int i)
+{
+    if (i >= 0 && i < s->ns) return AS_OK;
+    snprintf(s->err, sizeof s->err, "spring %d out of range %d..%d", i + s->index_base, s->index_base,
+             s->ns - 1 + s->index_base);
+    return AS_EINVAL;
+}
+
+/* A spring's K or l0 set to v: a change is a switch (counted, its time
+ * kept) and bumps k_version, which the force and curvature caches and the
+ * grid's copy of K and l0 key on; setting the same value is no switch. */
+static void put_spring_value(as_shell *s, double *slot, double v)
+{
+    if (*slot == v) return;
+    *slot = v;
+    s->k_version++;
+    s->last_switch_t = s->t;
+    s->switches++;
+}
+
 int as_set_K(as_shell *s, int i, double K)
 {
     AS_NEED(s, NULL, NULL, 0, AS_EINVAL);
-    if (i < 0 || i >= s->ns) {
-        snprintf(s->err, sizeof s->err, "spring %d out of range %d..%d", i + s->index_base, s->index_base,
-                 s->ns - 1 + s->index_base); /* the C API counts from 0 */
-        return AS_EINVAL;
-    }
+    if (check_spring_index(s, i)) return AS_EINVAL;
     if (!(K >= 0) || !isfinite(K)) {
         snprintf(s->err, sizeof s->err, "spring constant must be finite and >= 0 (got %g)", K);
         return AS_EINVAL;
     }
-    if (s->K[i] != K) {
-        s->K[i] = K;
-        s->k_version++;
-        s->last_switch_t = s->t;
-        s->switches++;
-    }
+    put_spring_value(s, &s->K[i], K);
     return AS_OK;
 }
 
 int as_set_l0(as_shell *s, int i, double l0)
 {
     AS_NEED(s, NULL, NULL, 0, AS_EINVAL);
-    if (i < 0 || i >= s->ns) {
-        snprintf(s->err, sizeof s->err, "spring %d out of range %d..%d", i + s->index_base, s->index_base,
-                 s->ns - 1 + s->index_base); /* the C API counts from 0 */
-        return AS_EINVAL;
-    }
+    if (check_spring_index(s, i)) return AS_EINVAL;
     if (!(l0 > 0) || !isfinite(l0)) {
         snprintf(s->err, sizeof s->err, "rest length must be finite and > 0 (got %g)", l0);
         return AS_EINVAL;
     }
-    if (s->l0[i] != l0) {
-        s->l0[i] = l0;
-        s->k_version++;
-        s->last_switch_t = s->t;
-        s->switches++;
-    }
+    put_spring_value(s, &s->l0[i], l0);
     return AS_OK;
 }
 
