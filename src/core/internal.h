@@ -249,7 +249,6 @@ double as_sym_shape_speed(as_shell *s);
 /* as_forces for a reader: on the symmetric path made on the wedge and kept
  * for its next step (symmetry.c), so that a read costs no evaluation more */
 void as_forces_for_reader(as_shell *s);
-int as_sym_orbits(const as_shell *s);
 /* Is s on the symmetric path with its state still in the subspace (what a
  * checkpoint records; a state a callback took off it is saved as none)? */
 int as_sym_holds(const as_shell *s);

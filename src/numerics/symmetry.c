@@ -337,5 +337,3 @@ double as_sym_shape_speed(as_shell *s)
     }
     return as_axial_shape_speed(s, a);
 }
-
-int as_sym_orbits(const as_shell *s) { return s->axial ? s->axial->norb : 0; }
