@@ -83,7 +83,7 @@ int as_sym_holds(const as_shell *s)
  * with the reason; `how` says what put it there. */
 static int check_subspace(as_shell *s, as_axial *a, const char *how)
 {
-    int nphi = a->nphi, at;
+    int nphi = a->nphi, at = -1; /* (set by departure; unread where the positions are not checked) */
     if (as_integrator_adaptive(s->dyn.integrator))
         return as_fail(s, AS_EINVAL, "symmetry='axial' steps with a fixed-step method; %s chooses its own steps",
                     as_integrator_name(s->dyn.integrator));
