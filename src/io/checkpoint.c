@@ -232,6 +232,120 @@ static int put_hook(wbuf *b, int point, const char *name, const char *origin, co
 
 static const char *checkpoint_problem(const as_shell *s); /* what would not load back, or NULL */
 
+/* The globe, dynamics, counters and arrays, and F where the cache holds it
+ * (a load then needs no evaluation to go on bitwise). */
+static void put_state(wbuf *b, const as_shell *s)
+{
+    size_t nv3 = 3 * (size_t)s->nv, ns = (size_t)s->ns, at;
+    put_f64(b, s->globe.R);
+    put_i32(b, s->globe.ntheta);
+    put_i32(b, s->globe.nphi);
+    put_i32(b, s->nv);
+    put_i32(b, s->ns);
+    put_f64(b, s->dyn.m);
+    put_f64(b, s->dyn.zeta);
+    put_f64(b, s->dyn.dt);
+    put_i32(b, s->dyn.integrator);
+    put_i32(b, s->dyn.exact_angle);
+    put_i32(b, s->dyn.fix_drift);
+    put_i32(b, s->dyn.pole);
+    put_i32(b, s->symmetry && as_sym_holds(s) ? s->symmetry : AS_SYM_NONE); /* a state off the subspace loads as none */
+    put_i32(b, s->v_full);
+    put_f64(b, s->steady.vtol);
+    put_f64(b, s->steady.settle);
+    put_i32(b, s->steady.check_every);
+    put_f64(b, s->t);
+    put_i64(b, s->step);
+    put_f64(b, s->pressure);
+    put_f64(b, s->last_switch_t);
+    put_i64(b, s->switches);
+    put_i64(b, s->force_evals);
+    put_f64(b, s->runaway_length);
+    put_f64(b, s->step_rest);
+    put_f64s(b, s->x, nv3);
+    put_f64s(b, s->v, nv3);
+    put_f64s(b, s->K, ns);
+    put_f64s(b, s->K0, ns);
+    put_f64s(b, s->l0, ns);
+    int cached = as_forces_current(s) && finite_all(s->f, nv3, &at);
+    put_u8(b, (unsigned)cached);
+    if (cached) put_f64s(b, s->f, nv3);
+}
+
+/* The watches: quantity, threshold, sides and trigger tree each. AS_OK,
+ * or AS_EINVAL with the watch named where its tree would not load back. */
+static int put_watches(wbuf *b, const as_shell *s, char *err, size_t errlen)
+{
+    /* Watch states read from a file and not applied yet are still the
+     * truth while no installed watch has run (a load, then a save before
+     * the first step): they are written instead. */
+    const stash *st = find_stash(s);
+    if (st && st->n == 0) st = NULL; /* (a file with hook states alone) */
+    int nw = as_watch_count(s);
+    for (int i = 0; st && i < nw; i++)
+        if (as_watch_at(s, i)->primed) st = NULL;
+    if (st) nw = st->n;
+    put_u32(b, (uint32_t)nw);
+    for (int i = 0; i < nw; i++) {
+        const as_trigger *trig;
+        const char *name;
+        int dropped = 0; /* a tree holding itself or a node twice: not walked (run.c) */
+        if (st) {
+            const saved_watch *w = &st->w[i];
+            put_watch(b, w->quantity, w->threshold, w->initial, w->primed, w->name);
+            trig = w->trigger, name = w->name;
+        } else {
+            const as_watch *w = as_watch_at(s, i);
+            put_watch(b, w->quantity, w->threshold, w->initial, w->primed, w->name);
+            trig = w->trigger, name = w->name, dropped = w->trigger_dropped;
+        }
+        /* nor a tree edited to share nodes, which would be written down
+         * every path */
+        int trc = dropped || (trig && as_trigger_nodes(trig, AS_TRIGGER_WALK_BUDGET) < 0) ? -2 : put_trigger(b, trig, 0);
+        if (trc == -2) /* a field changed after the watch took it (the struct is the caller's to write) */
+            return as_fail_to(err, errlen, AS_EINVAL, "checkpoint: the trigger of watch '%s' would not load back; not saved",
+                        name);
+        if (trc)
+            return as_fail_to(err, errlen, AS_EINVAL, "checkpoint: trigger of watch '%s' nested deeper than %d", name,
+                        MAX_DEPTH);
+        put(b, st ? st->w[i].side : as_watch_at(s, i)->side, (size_t)s->ns);
+    }
+    return AS_OK;
+}
+
+/* The hooks' trigger states: the stash's while they wait and the shell
+ * has not stepped since its load (a load, then a save), else the live
+ * hooks' and the tombstones'. A hook whose tree would not load back is
+ * left out (put_hook), so the count is written once they are. */
+static void put_hooks(wbuf *b, const as_shell *s)
+{
+    const stash *hs = find_stash(s);
+    if (hs && (!hs->has_hooks || hs->step != s->step)) hs = NULL;
+    size_t count_at = b->n;
+    uint32_t nh = 0;
+    put_u32(b, 0); /* filled in below */
+    if (hs)
+        for (int i = 0; i < hs->nh; i++)
+            nh += put_hook(b, hs->h[i].point, hs->h[i].name, hs->h[i].origin, hs->h[i].trigger, 0, hs->h[i].removed);
+    else /* the live hooks and the tombstones, both by id: in the order they were installed */
+        for (int i = 0, k = 0; i < s->ncb || k < s->ntomb;) {
+            const as_callback *c = i < s->ncb ? &s->cb[i] : NULL;
+            if (c && (c->dead || c->type == AS_CB_WATCH)) {
+                i++;
+                continue;
+            }
+            if (k < s->ntomb && (!c || s->tomb[k].id < c->id)) {
+                const as_tombstone *t = &s->tomb[k++];
+                nh += put_hook(b, t->point, t->name, t->origin, t->trigger, 0, 1);
+            } else {
+                nh += put_hook(b, c->type, c->name, c->origin, c->trigger, c->trigger_dropped, 0);
+                i++;
+            }
+        }
+    if (!b->nomem)
+        for (int i = 0; i < 4; i++) b->p[count_at + i] = (unsigned char)(nh >> (8 * i));
+}
+
 int as_save_mem(const as_shell *s, const void *extra, size_t extra_len, void **out, size_t *out_len,
                 char *err, size_t errlen)
 {
@@ -240,7 +354,7 @@ int as_save_mem(const as_shell *s, const void *extra, size_t extra_len, void **o
     AS_NEED(out_len, NULL, err, errlen, AS_EINVAL);
     *out_len = 0;
     AS_NEED(s, NULL, err, errlen, AS_EINVAL);
-    size_t nv3 = 3 * (size_t)s->nv, ns = (size_t)s->ns, at;
+    size_t nv3 = 3 * (size_t)s->nv, at;
     if (s->in_step) return as_fail_to(err, errlen, AS_EINVAL, "checkpoint: cannot save during a step");
     if (extra_len > 0) AS_NEED(extra, NULL, err, errlen, AS_EINVAL);
     /* a diverged state must never replace the last good checkpoint */
@@ -253,105 +367,15 @@ int as_save_mem(const as_shell *s, const void *extra, size_t extra_len, void **o
     wbuf b = {0};
     unsigned char hdr[HEADER] = {0};
     put(&b, hdr, HEADER); /* filled in at the end */
-    put_f64(&b, s->globe.R);
-    put_i32(&b, s->globe.ntheta);
-    put_i32(&b, s->globe.nphi);
-    put_i32(&b, s->nv);
-    put_i32(&b, s->ns);
-    put_f64(&b, s->dyn.m);
-    put_f64(&b, s->dyn.zeta);
-    put_f64(&b, s->dyn.dt);
-    put_i32(&b, s->dyn.integrator);
-    put_i32(&b, s->dyn.exact_angle);
-    put_i32(&b, s->dyn.fix_drift);
-    put_i32(&b, s->dyn.pole);
-    put_i32(&b, s->symmetry && as_sym_holds(s) ? s->symmetry : AS_SYM_NONE); /* a state off the subspace loads as none */
-    put_i32(&b, s->v_full);
-    put_f64(&b, s->steady.vtol);
-    put_f64(&b, s->steady.settle);
-    put_i32(&b, s->steady.check_every);
-    put_f64(&b, s->t);
-    put_i64(&b, s->step);
-    put_f64(&b, s->pressure);
-    put_f64(&b, s->last_switch_t);
-    put_i64(&b, s->switches);
-    put_i64(&b, s->force_evals);
-    put_f64(&b, s->runaway_length);
-    put_f64(&b, s->step_rest);
-    put_f64s(&b, s->x, nv3);
-    put_f64s(&b, s->v, nv3);
-    put_f64s(&b, s->K, ns);
-    put_f64s(&b, s->K0, ns);
-    put_f64s(&b, s->l0, ns);
-    int cached = as_forces_current(s) && finite_all(s->f, nv3, &at);
-    put_u8(&b, (unsigned)cached);
-    if (cached) put_f64s(&b, s->f, nv3);
-    /* Watch states read from a file and not applied yet are still the
-     * truth while no installed watch has run (a load, then a save before
-     * the first step): they are written instead. */
-    const stash *st = find_stash(s);
-    if (st && st->n == 0) st = NULL; /* (a file with hook states alone) */
-    int nw = as_watch_count(s);
-    for (int i = 0; st && i < nw; i++)
-        if (as_watch_at(s, i)->primed) st = NULL;
-    if (st) nw = st->n;
-    put_u32(&b, (uint32_t)nw);
-    for (int i = 0; i < nw; i++) {
-        const as_trigger *trig;
-        const char *name;
-        int dropped = 0; /* a tree holding itself or a node twice: not walked (run.c) */
-        if (st) {
-            const saved_watch *w = &st->w[i];
-            put_watch(&b, w->quantity, w->threshold, w->initial, w->primed, w->name);
-            trig = w->trigger, name = w->name;
-        } else {
-            const as_watch *w = as_watch_at(s, i);
-            put_watch(&b, w->quantity, w->threshold, w->initial, w->primed, w->name);
-            trig = w->trigger, name = w->name, dropped = w->trigger_dropped;
-        }
-        /* nor a tree edited to share nodes, which would be written down
-         * every path */
-        int trc = dropped || (trig && as_trigger_nodes(trig, AS_TRIGGER_WALK_BUDGET) < 0) ? -2 : put_trigger(&b, trig, 0);
-        if (trc) {
-            free(b.p);
-            if (trc == -2) /* a field changed after the watch took it (the struct is the caller's to write) */
-                return as_fail_to(err, errlen, AS_EINVAL, "checkpoint: the trigger of watch '%s' would not load back; not saved",
-                            name);
-            return as_fail_to(err, errlen, AS_EINVAL, "checkpoint: trigger of watch '%s' nested deeper than %d", name,
-                        MAX_DEPTH);
-        }
-        put(&b, st ? st->w[i].side : as_watch_at(s, i)->side, ns);
+    put_state(&b, s);
+    int rc = put_watches(&b, s, err, errlen);
+    if (rc) {
+        free(b.p);
+        return rc;
     }
-    /* the hooks' trigger states: the stash's while they wait and the shell
-     * has not stepped since its load (a load, then a save), else the live
-     * hooks' */
     put_f64(&b, s->dt_asked);
     put_f64(&b, s->dt_adapted);
-    const stash *hs = find_stash(s);
-    if (hs && (!hs->has_hooks || hs->step != s->step)) hs = NULL;
-    size_t count_at = b.n;
-    uint32_t nh = 0;
-    put_u32(&b, 0); /* filled in below */
-    if (hs)
-        for (int i = 0; i < hs->nh; i++)
-            nh += put_hook(&b, hs->h[i].point, hs->h[i].name, hs->h[i].origin, hs->h[i].trigger, 0, hs->h[i].removed);
-    else /* the live hooks and the tombstones, both by id: in the order they were installed */
-        for (int i = 0, k = 0; i < s->ncb || k < s->ntomb;) {
-            const as_callback *c = i < s->ncb ? &s->cb[i] : NULL;
-            if (c && (c->dead || c->type == AS_CB_WATCH)) {
-                i++;
-                continue;
-            }
-            if (k < s->ntomb && (!c || s->tomb[k].id < c->id)) {
-                const as_tombstone *t = &s->tomb[k++];
-                nh += put_hook(&b, t->point, t->name, t->origin, t->trigger, 0, 1);
-            } else {
-                nh += put_hook(&b, c->type, c->name, c->origin, c->trigger, c->trigger_dropped, 0);
-                i++;
-            }
-        }
-    if (!b.nomem)
-        for (int i = 0; i < 4; i++) b.p[count_at + i] = (unsigned char)(nh >> (8 * i));
+    put_hooks(&b, s);
     /* an adaptive run landed on tmax: the step's end it landed by (version 10) */
     double t_full;
     const double *full = as_adapt_landing(s, &t_full);
