@@ -677,6 +677,107 @@ static void put_help(lua_State *L)
     if (lua_pcall(L, 0, 0, 0) != LUA_OK) lua_pop(L, 1);
 }
 
+/* On a terminal: the banner and the line editor (completion, history).
+ * Returns the history file to keep (malloc'd), or NULL for none. */
+static char *start_line_editor(void)
+{
+    printf("activeshell %s (%s). `s = shell.globe{}` builds a shell; `help` says more; Tab completes; Ctrl-D quits.\n",
+           AS_VERSION, LUA_RELEASE);
+    rl_readline_name = "activeshell";
+    rl_outstream = as_stdout_plain(); /* the terminal's own file: libedit asks its descriptor */
+    rl_catch_signals = 0; /* ours: libedit's would pass SIGTERM on to the whole process group */
+    rl_attempted_completion_function = complete;
+    rl_basic_word_break_characters = " \t\n\"\\'`@$><=;|&{(,+-*/%^~#[]}";
+    rl_completer_word_break_characters = (char *)rl_basic_word_break_characters;
+    char *hist = history_path();
+    /* read_history opens the file to wait on a FIFO (the prompt never
+     * came), and would read a device: only a regular file is kept */
+    struct stat st;
+    if (hist && !strcmp(hist, "/dev/null")) { /* the usual way to keep none: said by asking */
+        free(hist);
+        hist = NULL;
+    } else if (hist && stat(hist, &st) == 0 && !S_ISREG(st.st_mode)) {
+        as_say("history file '%s' is not a regular file; history is not kept", hist);
+        free(hist);
+        hist = NULL;
+    }
+    /* libedit takes its error stream and that stream's descriptor from
+     * stderr when it starts: the C library's own (ours has none) */
+    FILE *ours = stderr;
+    stderr = as_stderr_plain();
+    rl_initialize();
+    stderr = ours;
+    using_history();
+    stifle_history(1000);
+    if (hist) read_history(hist);
+    return hist;
+}
+
+/* The chunk that begins with line (taken over), with continuation lines
+ * read while it is incomplete; returns it (malloc'd). *status is
+ * load_chunk's (the compiled chunk or its error on the stack), or -1 where
+ * the chunk was abandoned (nothing on the stack); *st is the last
+ * read_line's status. */
+static char *read_chunk(lua_State *L, char *line, int *status, int *st)
+{
+    char *chunk = line;
+    *status = load_chunk(L, chunk);
+    while (incomplete(L, *status)) {
+        char *more;
+        *st = read_line(L, ">> ", &more);
+        if (*st != LINE_OK) { /* Ctrl-D or Ctrl-C abandons the whole chunk */
+            if (*st == LINE_EOF && !tty_in && load_chunk(L, chunk) != LUA_OK) {
+                /* piped input that ends inside a chunk: said, not dropped */
+                as_put_lua_message("", L, 0);
+                lua_pop(L, 1);
+                plain_failed = 1;
+            }
+            *status = -1;
+            break;
+        }
+        size_t n = strlen(chunk) + strlen(more) + 2;
+        char *joined = malloc(n);
+        if (!joined) {
+            free(more);
+            *status = -1;
+            break;
+        }
+        snprintf(joined, n, "%s\n%s", chunk, more);
+        free(chunk);
+        free(more);
+        chunk = joined;
+        *status = load_chunk(L, chunk);
+    }
+    return chunk;
+}
+
+/* Runs the compiled chunk on top of the stack under the message handler
+ * and prints what it returns; a failure is one message (a piped session
+ * then exits non-zero). The stack is left as it was below the chunk. */
+static void run_chunk(lua_State *L, int has_local)
+{
+    int base = lua_gettop(L) - 1;
+    lua_pushcfunction(L, as_msghandler);
+    lua_insert(L, base + 1);
+    as_signals_reset();
+    int status = lua_pcall(L, 0, LUA_MULTRET, base + 1);
+    lua_remove(L, base + 1);
+    lua_sethook(L, NULL, 0, 0);
+    if (status != LUA_OK) {
+        as_put_lua_message("", L, as_lua_error_traced);
+        lua_pop(L, 1);
+        plain_failed |= !tty_in;
+    } else if (print_results(L, base)) plain_failed |= !tty_in; /* the chunk's answer was lost */
+    if (status == LUA_OK && has_local && !said_local) {
+        said_local = 1;
+        fflush(stdout);
+        as_say("note: a local lasts for its own chunk only, and each line here is one: "
+               "write `x = ...` without `local` to keep x for the next lines");
+    }
+    lua_settop(L, base);
+    fflush(stdout);
+}
+
 int as_repl(lua_State *L)
 {
     as_repl_active = 1;
@@ -684,37 +785,7 @@ int as_repl(lua_State *L)
     complete_L = L;
     char *hist = NULL;
     put_help(L);
-    if (tty_in) {
-        printf("activeshell %s (%s). `s = shell.globe{}` builds a shell; `help` says more; Tab completes; Ctrl-D quits.\n",
-               AS_VERSION, LUA_RELEASE);
-        rl_readline_name = "activeshell";
-        rl_outstream = as_stdout_plain(); /* the terminal's own file: libedit asks its descriptor */
-        rl_catch_signals = 0; /* ours: libedit's would pass SIGTERM on to the whole process group */
-        rl_attempted_completion_function = complete;
-        rl_basic_word_break_characters = " \t\n\"\\'`@$><=;|&{(,+-*/%^~#[]}";
-        rl_completer_word_break_characters = (char *)rl_basic_word_break_characters;
-        hist = history_path();
-        /* read_history opens the file to wait on a FIFO (the prompt never
-         * came), and would read a device: only a regular file is kept */
-        struct stat st;
-        if (hist && !strcmp(hist, "/dev/null")) { /* the usual way to keep none: said by asking */
-            free(hist);
-            hist = NULL;
-        } else if (hist && stat(hist, &st) == 0 && !S_ISREG(st.st_mode)) {
-            as_say("history file '%s' is not a regular file; history is not kept", hist);
-            free(hist);
-            hist = NULL;
-        }
-        /* libedit takes its error stream and that stream's descriptor from
-         * stderr when it starts: the C library's own (ours has none) */
-        FILE *ours = stderr;
-        stderr = as_stderr_plain();
-        rl_initialize();
-        stderr = ours;
-        using_history();
-        stifle_history(1000);
-        if (hist) read_history(hist);
-    }
+    if (tty_in) hist = start_line_editor();
     int terminated = 0;
     for (;;) {
         char *line;
@@ -729,34 +800,8 @@ int as_repl(lua_State *L)
             free(line);
             continue;
         }
-        char *chunk = line;
-        int status = load_chunk(L, chunk);
-        while (incomplete(L, status)) {
-            char *more;
-            st = read_line(L, ">> ", &more);
-            if (st != LINE_OK) { /* Ctrl-D or Ctrl-C abandons the whole chunk */
-                if (st == LINE_EOF && !tty_in && load_chunk(L, chunk) != LUA_OK) {
-                    /* piped input that ends inside a chunk: said, not dropped */
-                    as_put_lua_message("", L, 0);
-                    lua_pop(L, 1);
-                    plain_failed = 1;
-                }
-                status = -1;
-                break;
-            }
-            size_t n = strlen(chunk) + strlen(more) + 2;
-            char *joined = malloc(n);
-            if (!joined) {
-                free(more);
-                status = -1;
-                break;
-            }
-            snprintf(joined, n, "%s\n%s", chunk, more);
-            free(chunk);
-            free(more);
-            chunk = joined;
-            status = load_chunk(L, chunk);
-        }
+        int status;
+        char *chunk = read_chunk(L, line, &status, &st);
         if (tty_in && *chunk && status != -1) add_history(chunk);
         int has_local = begins_with_local(chunk);
         free(chunk);
@@ -780,26 +825,7 @@ int as_repl(lua_State *L)
             plain_failed |= !tty_in;
             continue;
         }
-        int base = lua_gettop(L) - 1;
-        lua_pushcfunction(L, as_msghandler);
-        lua_insert(L, base + 1);
-        as_signals_reset();
-        status = lua_pcall(L, 0, LUA_MULTRET, base + 1);
-        lua_remove(L, base + 1);
-        lua_sethook(L, NULL, 0, 0);
-        if (status != LUA_OK) {
-            as_put_lua_message("", L, as_lua_error_traced);
-            lua_pop(L, 1);
-            plain_failed |= !tty_in;
-        } else if (print_results(L, base)) plain_failed |= !tty_in; /* the chunk's answer was lost */
-        if (status == LUA_OK && has_local && !said_local) {
-            said_local = 1;
-            fflush(stdout);
-            as_say("note: a local lasts for its own chunk only, and each line here is one: "
-                   "write `x = ...` without `local` to keep x for the next lines");
-        }
-        lua_settop(L, base);
-        fflush(stdout);
+        run_chunk(L, has_local);
         if (as_last_signal == SIGTERM || as_last_signal == SIGHUP) { /* came at the end of a chunk: ends the session */
             ending_signal = as_last_signal;
             terminated = 1;
