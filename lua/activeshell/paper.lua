@@ -452,59 +452,13 @@ local function callbacks_of(s, own)
   return list
 end
 
--- Runs one model end to end and prints the result line. `rule` is a rule
--- object (activeshell.models: anything with :install(s)); `setup(s, run)`,
--- if given, runs after the rule is installed (protocols, extra hooks), with
--- run = {resumed=, t_on=, model=, p=}, a table whose other fields setup may
--- fill and a checkpoint= file keeps (resume=: setup runs again on the
--- loaded state, with the run table saved).
--- Returns the shell and the result fields.
-function P.run(name, rule, a, setup)
-  util.check("paper.run", "the model's name", name, "string")
-  -- a model's constructor given for the rule (shell.models.model1, not
-  -- shell.models.model1{}): said as such
-  if type(rule) == "function" then
-    for name, f in pairs(require("activeshell.models")) do
-      if f == rule then util.misuse("paper.run: the rule must be a table (got the function shell.models.%s: call it, as shell.models.%s{})", name, name) end
-    end
-  end
-  util.check("paper.run", "the rule", rule, "table")
-  util.check("paper.run", "the rule's install", rule.install, "function")
-  -- rule:install(s) passes the rule first: function rule.install(s) got
-  -- the rule as its shell ("attempt to call a nil value (method 'watch')")
-  local ins = debug.getinfo(rule.install, "u")
-  if ins and ins.nparams == 1 and not ins.isvararg then
-    util.misuse("paper.run: the rule's install takes one parameter, but it is called as rule:install(s): write function rule:install(s) or function rule.install(self, s)")
-  end
-  util.check("paper.run", "the arguments (paper.args)", a, "table")
-  util.check("paper.run", "setup", setup, "function?")
-  P.check(a)
-  local wall0 = require("activeshell.core").now()
-  -- every output is checked before any work: two names for one file, a
-  -- missing or read-only folder, a FIFO or a folder where a file should be
-  util.distinct { { "out=", a.out }, { "checkpoint=", a.checkpoint }, { "prep=", a.prep } }
-  if (a.checkpoint_every or 0) < 0 then util.usage("checkpoint_every must be >= 0") end
-  if (a.checkpoint_every or 0) > 0 and a.checkpoint == "" then
-    util.usage(("checkpoint_every=%g saves to checkpoint=, which is not given"):format(a.checkpoint_every))
-  end
-  if a.checkpoint ~= "" then util.check_output(a.checkpoint, "checkpoint=") end
-  -- the run saves its checkpoint many times: a second program given the
-  -- same checkpoint= is refused now, not left to overwrite this one's saves
-  local ckpt_held <close> = a.checkpoint ~= "" and util.hold(a.checkpoint, "checkpoint=") or nil
-  local ckpt = require "activeshell.checkpoint"
-  -- resume= may be the checkpoint= it goes on saving, not out= or prep=
-  if a.resume ~= "" then
-    -- resume= goes on from its file's state (the preparation done, or the
-    -- rest of it from there): a prep= beside it was neither loaded nor
-    -- written, silently
-    if a.prep ~= "" then
-      util.usage(("prep=%s and resume=%s: resume= goes on from the state its file holds, so prep= would not be used; give one"):format(
-        util.printable(a.prep), util.printable(a.resume)))
-    end
-    util.distinct { { "out=", a.out }, { "resume=", a.resume } }
-    util.check_input(a.resume, "resume=")
-  end
-  local rec -- opened before the long run, so an unwritable path fails first
+-- out= opened before the long run, so an unwritable path fails first.
+-- Returns its writer (nil without out=) and what keep_rows (in P.run)
+-- joins on a resume: earlier (the first part's rows), earlier_cut (true:
+-- they are a killed run's PATH.tmp), keep (the checkpoint's record of the
+-- .tmp's bytes, checked: they stay in place).
+local function open_series(a, ckpt)
+  local rec
   -- a resumed run's first part's series: the PATH.tmp a killed run left
   -- (newer than out=, which its writer would have renamed it to; a live
   -- one's is refused by the open), else out= itself; read before the open
@@ -578,6 +532,68 @@ function P.run(name, rule, a, setup)
   -- (the killed run's .tmp, written over by that open, is its rows' only
   -- copy: a refused or failed continuation leaves them there again)
   if rec and earlier_cut then rec:leave_on_abort(earlier) end
+  return rec, earlier, earlier_cut, keep
+end
+
+-- paper.run's own arguments, refused in one line at the script's line
+-- (util.misuse): the name, the rule and its install, a and setup.
+local function check_run_call(name, rule, a, setup)
+  util.check("paper.run", "the model's name", name, "string")
+  -- a model's constructor given for the rule (shell.models.model1, not
+  -- shell.models.model1{}): said as such
+  if type(rule) == "function" then
+    for model, f in pairs(require("activeshell.models")) do
+      if f == rule then util.misuse("paper.run: the rule must be a table (got the function shell.models.%s: call it, as shell.models.%s{})", model, model) end
+    end
+  end
+  util.check("paper.run", "the rule", rule, "table")
+  util.check("paper.run", "the rule's install", rule.install, "function")
+  -- rule:install(s) passes the rule first: function rule.install(s) got
+  -- the rule as its shell ("attempt to call a nil value (method 'watch')")
+  local ins = debug.getinfo(rule.install, "u")
+  if ins and ins.nparams == 1 and not ins.isvararg then
+    util.misuse("paper.run: the rule's install takes one parameter, but it is called as rule:install(s): write function rule:install(s) or function rule.install(self, s)")
+  end
+  util.check("paper.run", "the arguments (paper.args)", a, "table")
+  util.check("paper.run", "setup", setup, "function?")
+end
+
+-- Runs one model end to end and prints the result line. `rule` is a rule
+-- object (activeshell.models: anything with :install(s)); `setup(s, run)`,
+-- if given, runs after the rule is installed (protocols, extra hooks), with
+-- run = {resumed=, t_on=, model=, p=}, a table whose other fields setup may
+-- fill and a checkpoint= file keeps (resume=: setup runs again on the
+-- loaded state, with the run table saved).
+-- Returns the shell and the result fields.
+function P.run(name, rule, a, setup)
+  check_run_call(name, rule, a, setup)
+  P.check(a)
+  local wall0 = require("activeshell.core").now()
+  -- every output is checked before any work: two names for one file, a
+  -- missing or read-only folder, a FIFO or a folder where a file should be
+  util.distinct { { "out=", a.out }, { "checkpoint=", a.checkpoint }, { "prep=", a.prep } }
+  if (a.checkpoint_every or 0) < 0 then util.usage("checkpoint_every must be >= 0") end
+  if (a.checkpoint_every or 0) > 0 and a.checkpoint == "" then
+    util.usage(("checkpoint_every=%g saves to checkpoint=, which is not given"):format(a.checkpoint_every))
+  end
+  if a.checkpoint ~= "" then util.check_output(a.checkpoint, "checkpoint=") end
+  -- the run saves its checkpoint many times: a second program given the
+  -- same checkpoint= is refused now, not left to overwrite this one's saves
+  local ckpt_held <close> = a.checkpoint ~= "" and util.hold(a.checkpoint, "checkpoint=") or nil
+  local ckpt = require "activeshell.checkpoint"
+  -- resume= may be the checkpoint= it goes on saving, not out= or prep=
+  if a.resume ~= "" then
+    -- resume= goes on from its file's state (the preparation done, or the
+    -- rest of it from there): a prep= beside it was neither loaded nor
+    -- written, silently
+    if a.prep ~= "" then
+      util.usage(("prep=%s and resume=%s: resume= goes on from the state its file holds, so prep= would not be used; give one"):format(
+        util.printable(a.prep), util.printable(a.resume)))
+    end
+    util.distinct { { "out=", a.out }, { "resume=", a.resume } }
+    util.check_input(a.resume, "resume=")
+  end
+  local rec, earlier, earlier_cut, keep = open_series(a, ckpt)
   a.rec = rec
   local s, reason, st
   local resumed = a.resume ~= ""
