@@ -535,6 +535,61 @@ local function open_series(a, ckpt)
   return rec, earlier, earlier_cut, keep
 end
 
+-- A signal during the preparation: the requested checkpoint still holds
+-- where the run stopped (the preparation's state, no rule yet; shell.load
+-- reads it), and resume= goes on with the preparation (the run table says
+-- so). The rows so far are synced and recorded, as with the run's saves:
+-- a second SIGINT after this save stopped the Lua code and rec:abort
+-- removed the .tmp, the preparation's rows lost; now they are left there,
+-- checked and joined by resume=.
+local function save_interrupted_prep(s, name, a, rec)
+  local args = run_args(a)
+  local mark = false
+  if rec then mark = rec:sync() end
+  require("activeshell.checkpoint").save(s, a.checkpoint, {
+    run = { state = function() return { model = name, p = a.p, preparing = true } end },
+    paper = { state = function() return { args = args, status = "interrupted", out = mark } end } })
+  io.stderr:write(("activeshell: interrupted during the preparation at t=%g; %s holds that state (no rule; resume= goes on from it)\n"):format(
+    s.t, util.printable(a.checkpoint)))
+end
+
+-- A hook a callback installed during the run (a protocol at some time) is
+-- not in the file, and setup does not install it again: the run goes on
+-- without it, silently another run, so a resumed run says which of the
+-- file's callbacks (had, callbacks_of's list at the save) are not there
+-- now (a missing watch is refused before, by s:restore_watches).
+local function warn_missing_callbacks(s, own, had)
+  local missing, now = {}, {}
+  for _, c in ipairs(callbacks_of(s, own)) do now[c] = (now[c] or 0) + 1 end
+  for _, c in ipairs(had) do
+    if type(c) == "string" then
+      if (now[c] or 0) > 0 then now[c] = now[c] - 1 else missing[#missing + 1] = c end
+    end
+  end
+  if #missing > 0 then
+    io.stderr:write(("activeshell: resume=: the run had %s when it was saved, which setup did not install again (one installed during the run is not in the file): the run may not continue bitwise\n")
+      :format(util.printable(table.concat(missing, ", "))))
+  end
+end
+
+-- A run at tmax whose springs still switch (within settle of the end:
+-- what kept it from steady) chatters, most likely (model 3 at low
+-- pressure): window= is the way to stop such a run, said once. With
+-- window=, a run whose three windows never closed (a window as long as
+-- the run, a tmax just after t_on) could not have stopped by it: said, as
+-- a window=0 run is told of window=. Not with -q.
+local function note_still_switching(s, a, reason, stationary)
+  local switching = reason == "tmax" and s.t - s.last_switch < a.settle and P.verbosity(a) >= 1
+  if switching and a.window == 0 then
+    io.stderr:write(("activeshell: note: springs were still switching at tmax (the last at t=%.6g), so the run never became steady; if the rule chatters (springs switching back and forth at chi_c while the shape is at rest), window=50 stops it once A and D/2R are stationary (docs/models.md)\n"):format(s.last_switch))
+  end
+  local closed = switching and stationary and #stationary:state().w.means
+  if closed and closed < 3 then
+    io.stderr:write(("activeshell: note: springs were still switching at tmax=%.6g, but only %d window%s of window=%.6g closed, and the stationary stop compares three: give a longer tmax or a shorter window\n"):format(
+      a.tmax, closed, closed == 1 and "" or "s", a.window))
+  end
+end
+
 -- paper.run's own arguments, refused in one line at the script's line
 -- (util.misuse): the name, the rule and its install, a and setup.
 local function check_run_call(name, rule, a, setup)
@@ -692,24 +747,7 @@ function P.run(name, rule, a, setup)
     io.stderr:write(("prepared: t=%g A=%.6g D/2R=%.6g max speed %.2g (%s)\n"):format(s.t, s:area(), s:aspect(),
       s:max_speed(), resumed and "resumed from " .. a.resume or st.loaded and "loaded from " .. a.prep or reason))
   end
-  if reason == "interrupted" and a.checkpoint ~= "" then
-    -- a signal during the preparation: the requested checkpoint still
-    -- holds where the run stopped (the preparation's state, no rule yet;
-    -- shell.load reads it)
-    -- (resume= goes on with the preparation: the run table says so)
-    -- (the rows so far synced and recorded, as with the run's saves: a
-    -- second SIGINT after this save stopped the Lua code and rec:abort
-    -- removed the .tmp, the preparation's rows lost; now they are left
-    -- there, checked and joined by resume=)
-    local args = run_args(a)
-    local mark = false
-    if rec then mark = rec:sync() end
-    require("activeshell.checkpoint").save(s, a.checkpoint, {
-      run = { state = function() return { model = name, p = a.p, preparing = true } end },
-      paper = { state = function() return { args = args, status = "interrupted", out = mark } end } })
-    io.stderr:write(("activeshell: interrupted during the preparation at t=%g; %s holds that state (no rule; resume= goes on from it)\n"):format(
-      s.t, util.printable(a.checkpoint)))
-  end
+  if reason == "interrupted" and a.checkpoint ~= "" then save_interrupted_prep(s, name, a, rec) end
   local switched = reason == "tmax" -- the run after the switch began (its t_on row written)
   if reason == "tmax" then -- prepared: switch the rule on, step the pressure
     if not resumed then -- (a resumed run's pressure, dynamics and rule are its file's)
@@ -744,23 +782,7 @@ function P.run(name, rule, a, setup)
       local n, msg = s:restore_watches()
       if not n then util.error(("resume=%s: %s (after setup)"):format(util.printable(a.resume), msg), { path = a.resume }) end
     end
-    -- a hook a callback installed during the run (a protocol at some time)
-    -- is not in the file, and setup does not install it again: the run
-    -- went on without it, silently another run (a watch is refused just
-    -- above)
-    if had_callbacks then
-      local missing, now = {}, {}
-      for _, c in ipairs(callbacks_of(s, own)) do now[c] = (now[c] or 0) + 1 end
-      for _, c in ipairs(had_callbacks) do
-        if type(c) == "string" then
-          if (now[c] or 0) > 0 then now[c] = now[c] - 1 else missing[#missing + 1] = c end
-        end
-      end
-      if #missing > 0 then
-        io.stderr:write(("activeshell: resume=: the run had %s when it was saved, which setup did not install again (one installed during the run is not in the file): the run may not continue bitwise\n")
-          :format(util.printable(table.concat(missing, ", "))))
-      end
-    end
+    if had_callbacks then warn_missing_callbacks(s, own, had_callbacks) end
     local why = a.checkpoint ~= "" and ckpt.unsaveable(store, "run", RUN_DEPTH)
     if why then util.usage(("paper.run: setup's run table: %s (checkpoint= keeps it for resume=)"):format(why)) end
     if a.checkpoint ~= "" then guard_fields(store) end
@@ -878,21 +900,7 @@ function P.run(name, rule, a, setup)
     if reason == "stopped" and by_stationary(st) then reason = "stationary" end
     -- the state where the run stopped (steady, tmax, or a signal): it can be
     -- continued with shell.checkpoint.load(path, {rule})
-    -- a run at tmax whose springs still switch (within settle of the
-    -- end: what kept it from steady) chatters, most likely (model 3 at
-    -- low pressure): window= is the way to stop such a run, said once
-    local switching = reason == "tmax" and s.t - s.last_switch < a.settle and P.verbosity(a) >= 1
-    if switching and a.window == 0 then
-      io.stderr:write(("activeshell: note: springs were still switching at tmax (the last at t=%.6g), so the run never became steady; if the rule chatters (springs switching back and forth at chi_c while the shape is at rest), window=50 stops it once A and D/2R are stationary (docs/models.md)\n"):format(s.last_switch))
-    end
-    -- with window=, a run whose three windows never closed (a window as
-    -- long as the run, a tmax just after t_on) could not have stopped by
-    -- it: said, as a window=0 run is told of window=
-    local closed = switching and stationary and #stationary:state().w.means
-    if closed and closed < 3 then
-      io.stderr:write(("activeshell: note: springs were still switching at tmax=%.6g, but only %d window%s of window=%.6g closed, and the stationary stop compares three: give a longer tmax or a shorter window\n"):format(
-        a.tmax, closed, closed == 1 and "" or "s", a.window))
-    end
+    note_still_switching(s, a, reason, stationary)
     ended, ended_by = reason, reason == "stopped" and st and type(st.stopped_by) == "string" and st.stopped_by or nil
     -- a failed last save (a full disk; a field a callback put inside one of
     -- run's tables) threw away the CSV, whole, and the result line with
