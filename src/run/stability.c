@@ -495,6 +495,67 @@ static int block_size(const as_shell *s, int m)
     return 3 * s->nrings + (m <= 1 ? 2 : 0);
 }
 
+/* Column b of block m into col: J applied to basis vector b (in v), with
+ * fix_drift minus the field's mean force (S: column_sums), read on
+ * meridian 0 and the poles (y, rows by slot) and scaled to the basis's
+ * norm. v and y are workspaces of 3 nv and 3 (nrings + 2). */
+static void block_column(const as_shell *s, const jlist *F, const int *slot, const double *S, int m, int b,
+                         double complex *v, double complex *y, double complex *col)
+{
+    int nphi = s->globe.nphi, nr = s->nrings, nrows = nr + 2;
+    memset(v, 0, 3 * (size_t)s->nv * sizeof *v);
+    basis_add(s, m, b, 1, v);
+    memset(y, 0, 3 * (size_t)nrows * sizeof *y);
+    for (size_t i = 0; i < F->n; i++) {
+        const jblock *jb = F->v + i;
+        const double complex *vc = v + 3 * jb->c;
+        double complex *yr = y + 3 * slot[jb->r];
+        for (int p = 0; p < 3; p++)
+            yr[p] += jb->b[3 * p] * vc[0] + jb->b[3 * p + 1] * vc[1] + jb->b[3 * p + 2] * vc[2];
+    }
+    if (S) { /* minus the mean force of the field */
+        double complex mean[3] = {0, 0, 0};
+        for (int c = 0; c < s->nv; c++)
+            for (int p = 0; p < 3; p++)
+                for (int k = 0; k < 3; k++) mean[p] += S[9 * (size_t)c + 3 * p + k] * v[3 * c + k] / s->nv;
+        for (int i = 0; i < nrows; i++)
+            for (int p = 0; p < 3; p++) y[3 * i + p] -= mean[p];
+    }
+    for (int j = 0; j < nr; j++)
+        for (int c = 0; c < 3; c++) col[3 * j + c] = sqrt((double)nphi) * y[3 * j + c];
+    for (int pl = 0; m <= 1 && pl < 2; pl++) {
+        const double complex *yp = y + 3 * (nr + pl);
+        col[3 * nr + pl] = m == 0 ? yp[2] : (yp[0] - I * yp[1]) / sqrt(2.0);
+    }
+}
+
+/* Mode i of block m (column i of its eigenvectors V) as a field on the
+ * whole network, into u (3 nv); conjugated for the block -m. */
+static void block_mode_field(const as_shell *s, int m, const double complex *V, int i, int conjugate,
+                             double complex *u)
+{
+    int nb = block_size(s, m), n = 3 * s->nv;
+    memset(u, 0, (size_t)n * sizeof *u);
+    for (int b = 0; b < nb; b++) basis_add(s, m, b, V[b + (size_t)i * nb], u);
+    if (conjugate)
+        for (int k = 0; k < n; k++) u[k] = conj(u[k]);
+}
+
+/* The e modes' rigid ones: two in m = 0 (z translation and rotation), two
+ * in m = +1, and the conjugates of those in m = -1 (src: each mode's
+ * block and signed column; want: a workspace of e). */
+static void mark_rigid_blocks(as_stability *r, const double *frac, const int *src, unsigned char *want, int e)
+{
+    for (int k = 0; k < e; k++) want[k] = r->m[k] == 0;
+    pick_rigid(r, frac, want, 2);
+    for (int k = 0; k < e; k++) want[k] = r->m[k] == 1 && src[2 * k + 1] > 0;
+    pick_rigid(r, frac, want, 2);
+    for (int k = 0; k < e; k++)
+        if (r->m[k] == 1 && src[2 * k + 1] < 0) /* the conjugates of the rigid m = 1 modes */
+            for (int k2 = 0; k2 < e; k2++)
+                if (r->rigid_mode[k2] && r->m[k2] == 1 && src[2 * k2 + 1] == -src[2 * k + 1]) r->rigid_mode[k] = 1;
+}
+
 /* One block per m = 0..nphi/2 from the rows of meridian 0 and the poles. */
 static int block_path(as_shell *s, as_stability *r, const double *T, int want_vector)
 {
@@ -541,33 +602,7 @@ static int block_path(as_shell *s, as_stability *r, const double *T, int want_ve
     for (int m = 0; m <= half; m++) {
         int nb = block_size(s, m);
         double complex *V = vecs + (size_t)m * nbmax * nbmax;
-        for (int b = 0; b < nb; b++) {
-            memset(v, 0, (size_t)n * sizeof *v);
-            basis_add(s, m, b, 1, v);
-            memset(y, 0, 3 * (size_t)nrows * sizeof *y);
-            for (size_t i = 0; i < F.n; i++) {
-                const jblock *jb = F.v + i;
-                const double complex *vc = v + 3 * jb->c;
-                double complex *yr = y + 3 * slot[jb->r];
-                for (int p = 0; p < 3; p++)
-                    yr[p] += jb->b[3 * p] * vc[0] + jb->b[3 * p + 1] * vc[1] + jb->b[3 * p + 2] * vc[2];
-            }
-            if (S) { /* minus the mean force of the field */
-                double complex mean[3] = {0, 0, 0};
-                for (int c = 0; c < s->nv; c++)
-                    for (int p = 0; p < 3; p++)
-                        for (int k = 0; k < 3; k++) mean[p] += S[9 * (size_t)c + 3 * p + k] * v[3 * c + k] / s->nv;
-                for (int i = 0; i < nrows; i++)
-                    for (int p = 0; p < 3; p++) y[3 * i + p] -= mean[p];
-            }
-            double complex *col = B + (size_t)b * nb;
-            for (int j = 0; j < nr; j++)
-                for (int c = 0; c < 3; c++) col[3 * j + c] = sqrt((double)nphi) * y[3 * j + c];
-            for (int pl = 0; m <= 1 && pl < 2; pl++) {
-                const double complex *yp = y + 3 * (nr + pl);
-                col[3 * nr + pl] = m == 0 ? yp[2] : (yp[0] - I * yp[1]) / sqrt(2.0);
-            }
-        }
+        for (int b = 0; b < nb; b++) block_column(s, &F, slot, S, m, b, v, y, B + (size_t)b * nb);
         if (!all_finite((const double *)B, 2 * (size_t)nb * nb)) {
             char what[48];
             snprintf(what, sizeof what, "Jacobian's block m=%d", m);
@@ -587,31 +622,16 @@ static int block_path(as_shell *s, as_stability *r, const double *T, int want_ve
                 r->m[e] = m;
                 src[2 * e] = m, src[2 * e + 1] = c ? -(i + 1) : i + 1;
                 if (m <= 1) { /* where the rigid motions live */
-                    memset(u, 0, (size_t)n * sizeof *u);
-                    for (int b = 0; b < nb; b++) basis_add(s, m, b, V[b + (size_t)i * nb], u);
-                    if (c)
-                        for (int k = 0; k < n; k++) u[k] = conj(u[k]);
+                    block_mode_field(s, m, V, i, c, u);
                     frac[e] = rigid_fraction(T, (size_t)n, u);
                 }
             }
     }
-    /* two rigid modes in m = 0 (z translation and rotation), two in each of m = +-1 */
-    for (int k = 0; k < e; k++) want[k] = r->m[k] == 0;
-    pick_rigid(r, frac, want, 2);
-    for (int k = 0; k < e; k++) want[k] = r->m[k] == 1 && src[2 * k + 1] > 0;
-    pick_rigid(r, frac, want, 2);
-    for (int k = 0; k < e; k++)
-        if (r->m[k] == 1 && src[2 * k + 1] < 0) /* the conjugates of the rigid m = 1 modes */
-            for (int k2 = 0; k2 < e; k2++)
-                if (r->rigid_mode[k2] && r->m[k2] == 1 && src[2 * k2 + 1] == -src[2 * k + 1]) r->rigid_mode[k] = 1;
+    mark_rigid_blocks(r, frac, src, want, e);
     int best = summarise(s, r, frac);
     if (want_vector && best >= 0) {
-        int m = src[2 * best], i = abs(src[2 * best + 1]) - 1, nb = block_size(s, m);
-        const double complex *V = vecs + (size_t)m * nbmax * nbmax;
-        memset(u, 0, (size_t)n * sizeof *u);
-        for (int b = 0; b < nb; b++) basis_add(s, m, b, V[b + (size_t)i * nb], u);
-        if (src[2 * best + 1] < 0)
-            for (int k = 0; k < n; k++) u[k] = conj(u[k]);
+        int m = src[2 * best], i = abs(src[2 * best + 1]) - 1;
+        block_mode_field(s, m, vecs + (size_t)m * nbmax * nbmax, i, src[2 * best + 1] < 0, u);
         r->vector = malloc((size_t)n * sizeof *r->vector);
         if (!r->vector) rc = fail(s, AS_ENOMEM, "out of memory for the vector");
         else real_field(s, u, r->vector);
