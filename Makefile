@@ -43,7 +43,7 @@ vpath %.c $(addprefix src/,$(LAYERS)) src/lua src/app
 PRIV_INC := -Isrc/core -Isrc/lua -Isrc/app
 C_TESTS  := $(patsubst tests/%.c,$(BUILD)/%,$(wildcard tests/test_*.c))
 CORE_OBJ := $(patsubst %.c,$(BUILD)/%.o,$(notdir $(CORE_SRC)))
-# the kernel levels (x86-64 only): forces.c and curvature.c once more per level
+# the kernel levels (x86-64 only): forces.c, curvature.c and sweep.c once more per level
 KERNEL_SRC := forces.c curvature.c sweep.c
 ifneq ($(findstring x86_64,$(shell $(CC) -dumpmachine)),)
 BASE_CFLAGS += -DAS_DISPATCH

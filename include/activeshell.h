@@ -259,8 +259,9 @@ as_shell *as_clone(const as_shell *src); /* state and topology (and an adaptive 
 int as_clone_into(as_shell **out, const as_shell *src, char *err, size_t errlen);
 
 /* Spring parameters (springs 0..ns-1; AS_EINVAL outside, or for K < 0,
- * l0 <= 0 or a non-finite value); as_set_K records a switch for the
- * steady criterion. */
+ * l0 <= 0 or a non-finite value); a change of either records a switch for
+ * the steady criterion (counted, its time kept: Lua's s.last_switch); the
+ * same value again is none. */
 int as_set_K(as_shell *s, int spring, double K);
 int as_set_l0(as_shell *s, int spring, double l0);
 void as_touch_positions(as_shell *s); /* call after writing s->x directly */

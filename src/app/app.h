@@ -36,7 +36,7 @@ void as_signals_end(void);                    /* last thing in main: later signa
 extern volatile sig_atomic_t as_last_signal;
 extern volatile sig_atomic_t as_repl_active; /* 1 while the REPL runs */
 /* 1 while the line editor handles a key (its own code, which returns):
- * signals then never end the program at once (as_signals: the third) */
+ * a third signal then never ends the program at once (signals.c) */
 extern volatile sig_atomic_t as_line_editing;
 void as_signals_reset(void);                  /* the REPL, at each prompt */
 
