@@ -29,18 +29,10 @@ local attached = setmetatable({}, { __mode = "k" })
 local known = { tmax = "any", interval = "any", every = "any", check = "any", stream = "any", force = "boolean",
   width = "count", label = "any", vtol = "any" }
 
--- progress.install(s, opts) -> progress
--- opts: tmax (for the time left), vtol (for the time to the steady
--- state), label (a word shown first, e.g. "preparing"; or a function of
--- the shell giving it, or nil, at each update: a staircase's level), interval (wall seconds between updates,
--- default $ACTIVESHELL_PROGRESS_INTERVAL or 0.5; checked every `check` steps, default 25), every (update every
--- N steps instead), stream (default io.stderr), force (show even when
--- stderr is not a terminal), width (columns, default $COLUMNS or 80).
--- progress:update() redraws now; progress:done() clears the line and
--- removes the hook (also on <close>). progress.active says whether a line
--- is shown at all.
-function P.install(s, opts)
-  util.check("progress.install", "the shell", s, "shell")
+-- progress.install's options, each refused in one line at the script's
+-- line; returns them (a table for nil) and the interval between updates
+-- (opts.interval, else $ACTIVESHELL_PROGRESS_INTERVAL, else 0.5 s).
+local function checked_options(opts)
   opts = opts or {}
   if type(opts) ~= "table" then usage("progress.install: options must be a table") end
   util.strict_options("progress.install", opts, known)
@@ -70,6 +62,24 @@ function P.install(s, opts)
       usage(("progress.install: %s must be a positive integer"):format(k))
     end
   end
+  return opts, interval
+end
+
+-- progress.install(s, opts) -> progress
+-- opts: tmax (for the time left), vtol (for the time to the steady
+-- state), label (a word shown first, e.g. "preparing"; or a function of
+-- the shell giving it, or nil, at each update: a staircase's level), interval (wall seconds between updates,
+-- default $ACTIVESHELL_PROGRESS_INTERVAL or 0.5; checked every `check` steps, default 25), every (update every
+-- N steps instead), stream (default io.stderr), force (show even when
+-- stderr is not a terminal), width (columns, default $COLUMNS or 80).
+-- progress:update() redraws now; progress:done() clears the line and
+-- removes the hook (also on <close>). progress.active says whether a line
+-- is shown at all.
+function P.install(s, opts)
+  util.check("progress.install", "the shell", s, "shell")
+  local interval
+  opts, interval = checked_options(opts)
+  local tmax, vtol, label = opts.tmax, opts.vtol, opts.label
 
   local p = { active = false }
   local mt = { __close = function(self) self:done() end }
