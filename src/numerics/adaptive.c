@@ -23,7 +23,7 @@
 typedef struct tableau {
     int stages;
     int q;              /* order of the lower solution: the step control exponent is 1/(q+1) */
-    double c[MAXS];
+    double c[MAXS];     /* the nodes: unread (the forces do not depend on t), kept so each tableau reads whole */
     double a[MAXS][MAXS];
     double e[MAXS];     /* b - b_hat: the error estimate is h sum e_i k_i */
 } tableau;
