@@ -452,6 +452,52 @@ local function callbacks_of(s, own)
   return list
 end
 
+-- resume='s file loaded with the rule; the watches' states are applied
+-- once setup has installed its own too (a watch of setup's made the load
+-- refuse every such file: 2 saved, 1 installed). Returns the shell and the
+-- file's saved states, or, for a preparation a signal stopped, nil, nil and
+-- its shell: it goes on to t_on, then the run starts as one that never
+-- stopped. A file that is not this run's is refused naming the argument
+-- that differs (resumed_args), else with the load's own error.
+local function load_resumed(name, rule, a, ckpt)
+  local loaded, got, st_or = util.passed_on(pcall(ckpt.load, a.resume, { rule }, { watches = false }))
+  local preparing
+  if not loaded then
+    -- a state saved without a model script's run (s:save, checkpoint.save),
+    -- or one of another run (another chi_c or band: its watches differ):
+    -- the file read without the rule says which argument differs
+    local bare, s2, states2 = util.passed_on(pcall(ckpt.load, a.resume))
+    if bare then
+      local ps = type(states2.paper) == "table" and states2.paper or {}
+      resumed_args(s2, states2.run, name, a, ps.args)
+      preparing = type(states2.run) == "table" and states2.run.preparing == true and s2
+    end
+    if not preparing then error(got, 0) end
+  elseif type(st_or.run) == "table" and st_or.run.preparing == true then -- (a rule without watches or state)
+    resumed_args(got, st_or.run, name, a, type(st_or.paper) == "table" and st_or.paper.args or nil)
+    preparing = ckpt.load(a.resume)
+  end
+  if preparing then return nil, nil, preparing end
+  return got, st_or
+end
+
+-- How the file's run ended, where that is the resumed run's end too
+-- ({status=, stopped_by=}; false where it had not ended so): steady at
+-- these vtol and settle (going on would step to the next check and report
+-- another state), stationary (window= and wtol= are the file's: run
+-- arguments), or stopped by a callback (it would stop again at its next
+-- check).
+local function saved_end(paper_state, a)
+  if paper_state.status == "steady" and same(paper_state.vtol, a.vtol) and same(paper_state.settle, a.settle) then
+    return { status = "steady" }
+  elseif paper_state.status == "stationary" then
+    return { status = "stationary" }
+  elseif paper_state.status == "stopped" and type(paper_state.stopped_by) == "string" then
+    return { status = "stopped", stopped_by = paper_state.stopped_by }
+  end
+  return false
+end
+
 -- out= opened before the long run, so an unwritable path fails first.
 -- Returns its writer (nil without out=) and what keep_rows (in P.run)
 -- joins on a resume: earlier (the first part's rows), earlier_cut (true:
@@ -687,34 +733,13 @@ function P.run(name, rule, a, setup)
     end
   end
   if resumed then
-    local states
-    -- the watches' states once setup has installed its own too (a watch
-    -- of setup's made the load refuse every such file: 2 saved, 1 installed)
-    local loaded, got, st_or = util.passed_on(pcall(ckpt.load, a.resume, { rule }, { watches = false }))
-    local preparing
-    if not loaded then
-      -- a state saved without a model script's run (s:save, checkpoint.save),
-      -- or one of another run (another chi_c or band: its watches differ):
-      -- the file read without the rule says which argument differs
-      local bare, s2, states2 = util.passed_on(pcall(ckpt.load, a.resume))
-      if bare then
-        local ps = type(states2.paper) == "table" and states2.paper or {}
-        resumed_args(s2, states2.run, name, a, ps.args)
-        -- a preparation a signal stopped: it goes on to t_on, then the run
-        -- starts as one that never stopped
-        preparing = type(states2.run) == "table" and states2.run.preparing == true and s2
-      end
-      if not preparing then error(got, 0) end
-    elseif type(st_or.run) == "table" and st_or.run.preparing == true then -- (a rule without watches or state)
-      resumed_args(got, st_or.run, name, a, type(st_or.paper) == "table" and st_or.paper.args or nil)
-      preparing = ckpt.load(a.resume)
-    end
+    local got, states, preparing = load_resumed(name, rule, a, ckpt)
     if preparing then
       resumed = false
       keep_rows(preparing, true)
       s, reason, st = prepare(a, false, preparing)
     else
-      s, states = got, st_or
+      s = got
       file_states = states
       local paper_state = type(states.paper) == "table" and states.paper or {}
       had_callbacks = type(paper_state.callbacks) == "table" and paper_state.callbacks or nil
@@ -722,16 +747,7 @@ function P.run(name, rule, a, setup)
       saved_protocols = states.protocols
       resumed_args(s, states.run, name, a, paper_state.args)
       keep_rows(s) -- (once the file is known to be this run's)
-      -- a run that ended steady (at these vtol and settle) is that run's end:
-      -- going on would step to the next check and report another state
-      -- (as one a stop criterion ended: it would stop again at its next check)
-      if paper_state.status == "steady" and same(paper_state.vtol, a.vtol) and same(paper_state.settle, a.settle) then
-        ended_steady = { status = "steady" }
-      elseif paper_state.status == "stationary" then -- (window= and wtol= are the file's: run arguments)
-        ended_steady = { status = "stationary" }
-      elseif paper_state.status == "stopped" and type(paper_state.stopped_by) == "string" then
-        ended_steady = { status = "stopped", stopped_by = paper_state.stopped_by }
-      end
+      ended_steady = saved_end(paper_state, a)
       if type(rule.state) ~= "function" then -- its memory besides K and the watches' sides is not in the file
         io.stderr:write(("activeshell: resume=: the rule '%s' has no state(): what it keeps besides K starts afresh, so the run may not continue bitwise\n")
           :format(util.printable(tostring(rule.name or name))))
