@@ -828,11 +828,44 @@ local function check_colors(colors, needed, what)
   end
 end
 
+-- by=: each curve split into one per value of that column, the values in
+-- the order they first come, and rows (1..n) sorted in place so that each
+-- value's rows are together, in their order: no curve has a gap inside it
+-- for gnuplot to join or break. Returns the curves and the by column.
+local function split_by(data, by, where, curves, rows, n)
+  local group = series_column(data, by, where, true)
+  local values, first = {}, {}
+  for i = 1, n do
+    local v = group[i]
+    if v ~= nil and not first[v] then first[v] = i; values[#values + 1] = v end
+  end
+  if #values == 0 then
+    util.error(("%splot.series: column '%s' of %s has nothing to draw: it has no rows"):format(util.where(),
+      util.printable(by), where))
+  end
+  local split = {}
+  for ci, c in ipairs(curves) do
+    for vi, v in ipairs(values) do
+      split[#split + 1] = { name = c.name, col = c.col, right = c.right, value = v, column = ci, nth = vi }
+    end
+  end
+  table.sort(rows, function(i, j)
+    local gi, gj = first[group[i]] or math.huge, first[group[j]] or math.huge
+    if gi ~= gj then return gi < gj end
+    return i < j
+  end)
+  return split, group
+end
+
 -- key= as gnuplot's key command: nil the default (below the panel, none
 -- for one curve), false none, true the default even for one curve, or a
 -- place: "below", "above", "outside" (right of the panel), or inside it
--- by the words top, bottom, left, right, center ("top left", "bottom")
+-- by the words top, bottom, left, right, center ("top left", "bottom").
+-- Below the panel it never hides a curve; one curve needs none, the y
+-- label names it.
 local function key_command(key, ncurves)
+  -- a smaller font: gnuplot's estimate of the widths then fits two long
+  -- entries, "aspect ratio D/2R (down) (right axis)", on a row
   local font = " font " .. P.quote(P.font:gsub(",%d+$", ",10"))
   if key == nil then return ncurves > 1 and "set key below horizontal" .. font or "unset key" end
   if key == false then return "unset key" end
@@ -913,32 +946,7 @@ local function draw_series(o, where)
   for _, c in ipairs(curves) do n = math.max(n, #c.col) end
   local rows, group = {}, nil -- the rows in drawing order; each row's value of by=
   for i = 1, n do rows[i] = i end
-  if o.by then
-    group = series_column(data, o.by, where, true)
-    local values, first = {}, {}
-    for i = 1, n do
-      local v = group[i]
-      if v ~= nil and not first[v] then first[v] = i; values[#values + 1] = v end
-    end
-    if #values == 0 then
-      util.error(("%splot.series: column '%s' of %s has nothing to draw: it has no rows"):format(util.where(),
-        util.printable(o.by), where))
-    end
-    local split = {}
-    for ci, c in ipairs(curves) do
-      for vi, v in ipairs(values) do
-        split[#split + 1] = { name = c.name, col = c.col, right = c.right, value = v, column = ci, nth = vi }
-      end
-    end
-    curves = split
-    -- each value's rows together (in their order), so that no curve has a
-    -- gap inside it for gnuplot to join or break
-    table.sort(rows, function(i, j)
-      local gi, gj = first[group[i]] or math.huge, first[group[j]] or math.huge
-      if gi ~= gj then return gi < gj end
-      return i < j
-    end)
-  end
+  if o.by then curves, group = split_by(data, o.by, where, curves, rows, n) end
   local cols, names = { x = {} }, { "x" }
   for k, i in ipairs(rows) do cols.x[k] = xcol[i] end
   for j, c in ipairs(curves) do
@@ -954,10 +962,6 @@ local function draw_series(o, where)
     if #list ~= 1 then return '""' end
     return label_text(AXIS[list[1]] or list[1], not AXIS[list[1]])
   end
-  -- the key below the panel, where it never hides a curve (in a smaller
-  -- font: gnuplot's estimate of the widths then fits two long entries,
-  -- "aspect ratio D/2R (down) (right axis)", on a row); none for one
-  -- curve, which the y label names
   -- the curves' colours and dashes: by default each its own colour
   -- (gnuplot's cycle); by_style="dash", a colour per y column and a dash
   -- pattern (and point type) per value of by; colors= names the colours
