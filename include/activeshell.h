@@ -156,7 +156,7 @@ int as_steady_now(as_shell *s, double vtol, double settle);
 enum as_trigger_kind {
     AS_TRIG_ALWAYS = 0,
     AS_TRIG_EVERY,      /* every n steps, at steps with (step - phase) % n == 0 */
-    AS_TRIG_PERIOD,     /* every dt_obs of time, first at t0 */
+    AS_TRIG_PERIOD,     /* every `period` of time, first at t0 */
     AS_TRIG_AT,         /* once, on the first step with t >= t0 */
     AS_TRIG_AFTER,      /* every step with t >= t0 */
     AS_TRIG_BEFORE,     /* every step with t < t0 */

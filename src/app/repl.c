@@ -225,7 +225,7 @@ static int push_layout(lua_State *L, int idx, int count, int more);
  * the other keys sorted; on one line when it fits in 80 columns, else one
  * entry a line. Arg 2, when given, is the length of the list the table
  * begins (a view's, of which it holds the first TABLE_SHOWN). Runs under
- * lua_pcall (table_listing). */
+ * lua_pcall (print_results; l_view_listing's call is inside its own). */
 static int l_table_listing(lua_State *L)
 {
     as_lua_arg_type(L, 1, "the table", LUA_TTABLE);

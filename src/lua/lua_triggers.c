@@ -39,8 +39,8 @@ static as_trigger *combine(as_trigger *acc, as_trigger *t, int kind, int *oom)
  * (tables, nesting, list lengths) it has checked: a dry one (dry = 1)
  * raises any error in the values before anything is allocated, so that a
  * bad trigger table leaks nothing; the second builds and raises nothing:
- * a node or callback it has no memory for sets *oom, and parse_trigger
- * frees the tree. */
+ * a node or callback it has no memory for sets *oom, and
+ * as_lua_parse_trigger frees the tree. */
 static as_trigger *parse_pass(lua_State *L, lshell *ls, int t, int dry, int *oom);
 
 /* A new node, or NULL and *oom set. */
