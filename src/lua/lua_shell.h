@@ -1,4 +1,7 @@
-/* Entry points of the Lua binding, for the program (main.c, repl.c). */
+/* Entry points of the Lua binding: for the program (src/app: main.c,
+ * repl.c, ...) and for the binding's own files, which share its private
+ * types through lua_binding.h as well. Nothing here shows the core's
+ * structs: src/app is compiled without src/core on its include path. */
 #ifndef AS_LUA_SHELL_H
 #define AS_LUA_SHELL_H
 
