@@ -220,35 +220,45 @@ static int refuse(as_run_stats *st, int code)
     return code;
 }
 
-int as_run(as_shell *s, const as_run_def *def, as_run_stats *st)
+/* What refuses a run before its first step: AS_OK, or the code with the
+ * reason in s->err (a re-entrant run, a dt that cannot move t, a NaN
+ * tmax, locate on the symmetric path). */
+static int check_run_start(as_shell *s, const as_run_def *def)
 {
-    if (!s || !def) refuse(st, AS_EINVAL);
-    AS_NEED(s, NULL, NULL, 0, AS_EINVAL);
-    AS_NEED(def, s, NULL, 0, AS_EINVAL);
-    /* read once: the struct is the caller's, and a callback that changed
-     * it (tmax to NaN) changed the run's end under it */
-    const as_run_def copy = *def;
-    def = &copy;
     if (s->running) {
         snprintf(s->err, sizeof s->err, "shell is running (a callback cannot step or run its own shell)");
-        return refuse(st, AS_EBUSY);
+        return AS_EBUSY;
     }
     /* a step that cannot move t (t + dt == t, or a denormal dt) would loop
      * forever: refused before the first step */
     if (!(s->dyn.dt >= DBL_MIN) || !(s->t + s->dyn.dt > s->t)) {
         snprintf(s->err, sizeof s->err, "dt = %g cannot advance t = %.17g (t + dt == t, or dt denormal)", s->dyn.dt,
                  s->t);
-        return refuse(st, AS_EINVAL);
+        return AS_EINVAL;
     }
     if (!isfinite(s->t + s->dyn.dt)) {
         snprintf(s->err, sizeof s->err, "dt = %g would carry t = %.17g past the largest double", s->dyn.dt, s->t);
-        return refuse(st, AS_EINVAL);
+        return AS_EINVAL;
     }
     if (def->tmax != def->tmax) { /* never reached: the run would not end */
         snprintf(s->err, sizeof s->err, "tmax is NaN (INFINITY: no time limit)");
-        return refuse(st, AS_EINVAL);
+        return AS_EINVAL;
     }
-    if (as_locate_on_wedge(s)) return refuse(st, AS_EINVAL);
+    if (as_locate_on_wedge(s)) return AS_EINVAL;
+    return AS_OK;
+}
+
+int as_run(as_shell *s, const as_run_def *def, as_run_stats *st)
+{
+    if (!s || !def) refuse(st, AS_EINVAL); /* st says so; AS_NEED returns, naming the NULL */
+    AS_NEED(s, NULL, NULL, 0, AS_EINVAL);
+    AS_NEED(def, s, NULL, 0, AS_EINVAL);
+    /* read once: the struct is the caller's, and a callback that changed
+     * it (tmax to NaN) changed the run's end under it */
+    const as_run_def copy = *def;
+    def = &copy;
+    int refused = check_run_start(s, def);
+    if (refused) return refuse(st, refused);
     s->running = 1;
     as_state_release(s);  /* the grid's rows are packed again at the first step */
     s->res_allowed = 1;   /* the paper's passive steps on the grid (resident.c) */
@@ -267,6 +277,12 @@ int as_run(as_shell *s, const as_run_def *def, as_run_stats *st)
     /* a watch registered since the last step sees the state before the
      * first step, so a rule switched on at t acts at t */
     if (unprimed_watch(s)) reason = run_watches(s);
+    /* Each pass: the stops, the before_force hooks, the step, the watches
+     * on its new state, the numerics' bookkeeping, the after_step hooks,
+     * the steady test. A checkpoint saved at a step's end holds what the
+     * next pass reads, so a run resumed from it takes the uninterrupted
+     * run's steps; one an after_step hook saved comes before that step's
+     * steady test, which a resumed driver makes with as_steady_now. */
     while (!reason) {
         if (as_interrupted) {
             reason = AS_STOP_INTERRUPTED;
