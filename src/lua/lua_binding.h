@@ -100,4 +100,15 @@ as_trigger *as_lua_parse_trigger(lua_State *L, lshell *ls, int t);
 void as_lua_register_views(lua_State *L, int getters);
 int as_lua_push_view(lua_State *L, lshell *ls, lua_Integer f);
 
+/* lua_run_observers.c: core.on_run and core.after_run (the module's
+ * functions); a run's start calls the observer (the registry ref of what
+ * it gave, or LUA_NOREF), its end closes that (1: the interrupt stopped
+ * it, left on the stack), and once the shell is let go the after-run
+ * function gets the reason (1 likewise). */
+int as_lua_set_on_run(lua_State *L);
+int as_lua_set_after_run(lua_State *L);
+int as_lua_run_started(lua_State *L, const as_run_def *def, const as_shell *s);
+int as_lua_run_observer_close(lua_State *L, int ref);
+int as_lua_run_ended(lua_State *L, const char *reason);
+
 #endif

@@ -1,7 +1,8 @@
 /* The Lua binding's shell: its userdata and lifetime, its methods, its
  * runs, and the module "activeshell.core"'s metatables. C error codes
  * become Lua errors here. The binding's other concerns are its sibling
- * files (lua_binding.h): callbacks, triggers, views, options, fields.
+ * files (lua_binding.h): callbacks, triggers, views, options, fields, the
+ * run's observers (lua_run_observers.c).
  * Indices are 1-based here. */
 #include "activeshell.h"
 #include "as_axial.h"
@@ -353,110 +354,6 @@ static int l_spectrum(lua_State *L)
     return 1;
 }
 
-#define RUN_OBSERVER "activeshell.run_observer"
-
-/* core.on_run(fn): fn(s, tmax, vtol) is called before every s:run and
- * s:step (tmax nil when none, vtol nil when the run does not stop at the
- * steady state) and may return an object whose :close() is called when
- * the run ends, however it ends (the progress line uses this). nil clears. */
-/* argument 1, a function or nil, kept in the registry under key */
-static int set_run_function(lua_State *L, const char *key, const char *what)
-{
-    if (!lua_isnil(L, 1)) as_lua_arg_type(L, 1, what, LUA_TFUNCTION);
-    lua_settop(L, 1);
-    lua_setfield(L, LUA_REGISTRYINDEX, key);
-    return 0;
-}
-
-static int l_on_run(lua_State *L) { return set_run_function(L, RUN_OBSERVER, "the observer"); }
-
-#define RUN_ENDED "activeshell.run_ended"
-
-/* core.after_run(fn): fn(s, reason) is called when every s:run and s:step
- * has ended (but for an error), the shell let go (stop.lua says there the
- * stop criteria made and never installed). nil clears. */
-static int l_after_run(lua_State *L) { return set_run_function(L, RUN_ENDED, "the function"); }
-
-/* The interrupt (a second signal's stop, src/app/signals.c: a table with
- * interrupt=true) at idx: never one of the observer's own errors. */
-static int is_interrupt(lua_State *L, int idx)
-{
-    if (!lua_istable(L, idx)) return 0;
-    lua_pushliteral(L, "interrupt");
-    lua_rawget(L, idx < 0 ? idx - 1 : idx);
-    int r = lua_toboolean(L, -1);
-    lua_pop(L, 1);
-    return r;
-}
-
-/* Starts the observer of a run; returns the registry ref of what it gave
- * (LUA_NOREF: nothing). Its errors are its own business: ignored, but for
- * the interrupt, which is raised (nothing of the run is set up yet): it
- * was swallowed, and the Lua code a second signal stops went on. */
-static int observe_run(lua_State *L, const as_run_def *def, const as_shell *s)
-{
-    if (lua_getfield(L, LUA_REGISTRYINDEX, RUN_OBSERVER) != LUA_TFUNCTION) {
-        lua_pop(L, 1);
-        return LUA_NOREF;
-    }
-    lua_pushvalue(L, 1);
-    if (isfinite(def->tmax)) lua_pushnumber(L, def->tmax);
-    else lua_pushnil(L);
-    if (def->steady) lua_pushnumber(L, s->steady.vtol);
-    else lua_pushnil(L);
-    int rc = lua_pcall(L, 3, 1, 0);
-    if (rc != LUA_OK && is_interrupt(L, -1)) lua_error(L);
-    if (rc != LUA_OK || lua_isnil(L, -1)) {
-        lua_pop(L, 1);
-        return LUA_NOREF;
-    }
-    return luaL_ref(L, LUA_REGISTRYINDEX);
-}
-
-/* obj:close(), if obj has one; called protected by end_observer. */
-static int close_observer(lua_State *L)
-{
-    if (lua_getfield(L, 1, "close") != LUA_TFUNCTION) return 0;
-    lua_insert(L, -2);
-    lua_call(L, 1, 0);
-    return 0;
-}
-
-/* Ends the run's observer: its close, and looking it up (a number, an
- * __index that raises), are protected, as its start is: an error there
- * jumped out of do_run with the shell still marked running, and the
- * shell then refused every run and was never freed. Returns 1 with the
- * interrupt left on the stack when that is what stopped it, for do_run to
- * raise once the shell is let go. */
-static int end_observer(lua_State *L, int ref)
-{
-    if (ref == LUA_NOREF) return 0;
-    lua_pushcfunction(L, close_observer);
-    lua_rawgeti(L, LUA_REGISTRYINDEX, ref);
-    luaL_unref(L, LUA_REGISTRYINDEX, ref);
-    if (lua_pcall(L, 1, 0, 0) == LUA_OK) return 0;
-    if (is_interrupt(L, -1)) return 1;
-    lua_pop(L, 1);
-    return 0;
-}
-
-/* Calls core.after_run's function with the shell (arg 1) and the run's
- * reason; its errors are ignored, as the observer's are, but for the
- * interrupt, left on the stack (returns 1) for do_run to raise. */
-static int after_run(lua_State *L, const char *reason)
-{
-    if (lua_getfield(L, LUA_REGISTRYINDEX, RUN_ENDED) != LUA_TFUNCTION) {
-        lua_pop(L, 1);
-        return 0;
-    }
-    lua_pushvalue(L, 1);
-    lua_pushstring(L, reason);
-    if (lua_pcall(L, 2, 0, 0) == LUA_OK) return 0;
-    if (is_interrupt(L, -1)) return 1;
-    lua_pop(L, 1);
-    return 0;
-}
-
 /* The saved watches that the rules installed on a loaded shell do not
  * match (none installed: s:save and shell.load keep K and the watches'
  * sides, not the rules, which are code): one line on stderr, control
@@ -480,9 +377,9 @@ static int do_run(lua_State *L, lshell *ls, const as_run_def *def)
          * a run without the rule again went on silently as another run) */
         if (as_restore_watches(ls->s, err, sizeof err) < 0) warn_rules_afresh(err);
     }
-    int observer = observe_run(L, def, ls->s);
+    int observer = as_lua_run_started(L, def, ls->s);
     if (ls->closed) { /* by the observer, or by Lua code run while the arguments were read */
-        if (end_observer(L, observer)) return lua_error(L);
+        if (as_lua_run_observer_close(L, observer)) return lua_error(L);
         return luaL_error(L, "shell has been freed (closed before its run could start)");
     }
     as_run_stats st;
@@ -495,7 +392,7 @@ static int do_run(lua_State *L, lshell *ls, const as_run_def *def)
     as_lua_in_run = 1;
     as_run(ls->s, def, &st);
     as_lua_in_run = outer_in_run;
-    int observer_stopped = end_observer(L, observer); /* the interrupt on the stack: raised below */
+    int observer_stopped = as_lua_run_observer_close(L, observer); /* the interrupt on the stack: raised below */
     /* a second signal during the loop also armed a hook to stop Lua code;
      * the run has stopped cleanly, so the script may go on to report it.
      * The hook found before the run (an outer callback's instruction
@@ -505,7 +402,7 @@ static int do_run(lua_State *L, lshell *ls, const as_run_def *def)
     ls->running = 0;
     ls->L = NULL;
     if (!observer_stopped && st.reason != AS_STOP_ERROR && !ls->closed)
-        observer_stopped = after_run(L, as_stop_name(st.reason));
+        observer_stopped = as_lua_run_ended(L, as_stop_name(st.reason));
     if (observer_stopped) { /* the stop wins over the run's own end: the callback's error is dropped */
         luaL_unref(L, LUA_REGISTRYINDEX, ls->err_ref);
         ls->err_ref = LUA_NOREF;
@@ -1093,7 +990,7 @@ static int l_is_closed_shell(lua_State *L)
     return 1;
 }
 
-static const luaL_Reg module_fns[] = {{"globe", l_globe}, {"is_closed_shell", l_is_closed_shell}, {"max_threads", l_max_threads}, {"interrupt", l_set_interrupt}, {"now", l_now}, {"on_run", l_on_run}, {"after_run", l_after_run}, {NULL, NULL}};
+static const luaL_Reg module_fns[] = {{"globe", l_globe}, {"is_closed_shell", l_is_closed_shell}, {"max_threads", l_max_threads}, {"interrupt", l_set_interrupt}, {"now", l_now}, {"on_run", as_lua_set_on_run}, {"after_run", as_lua_set_after_run}, {NULL, NULL}};
 
 /* A run's statistics print as where the shell stands (REPL echo). */
 static int l_stats_tostring(lua_State *L)
