@@ -334,7 +334,7 @@ static void put_hooks(wbuf *b, const as_shell *s)
                 i++;
                 continue;
             }
-            if (k < s->ntomb && (!c || s->tomb[k].id < c->id)) {
+            if (!c || (k < s->ntomb && s->tomb[k].id < c->id)) { /* (no hook left: a tombstone is, by the loop's test) */
                 const as_tombstone *t = &s->tomb[k++];
                 nh += put_hook(b, t->point, t->name, t->origin, t->trigger, 0, 1);
             } else {
