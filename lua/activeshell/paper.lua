@@ -699,7 +699,7 @@ function P.run(name, rule, a, setup)
   local s, reason, st
   local resumed = a.resume ~= ""
   local run = {} -- what setup keeps across a resume (saved with the checkpoint)
-  local ended_steady = false -- the file's run ended steady, or stopped: {status, stopped_by}
+  local file_ended = false -- how a resumed file's run ended, if steady, stationary or stopped (saved_end)
   local had_callbacks -- a resumed run's: the callbacks its file's run had
   local steady_due -- a resumed run's: its file was saved on a step the run tested for the steady state
   local saved_protocols -- a resumed run's: the states of its staircases (protocol.states)
@@ -747,7 +747,7 @@ function P.run(name, rule, a, setup)
       saved_protocols = states.protocols
       resumed_args(s, states.run, name, a, paper_state.args)
       keep_rows(s) -- (once the file is known to be this run's)
-      ended_steady = saved_end(paper_state, a)
+      file_ended = saved_end(paper_state, a)
       if type(rule.state) ~= "function" then -- its memory besides K and the watches' sides is not in the file
         io.stderr:write(("activeshell: resume=: the rule '%s' has no state(): what it keeps besides K starts afresh, so the run may not continue bitwise\n")
           :format(util.printable(tostring(rule.name or name))))
@@ -839,7 +839,7 @@ function P.run(name, rule, a, setup)
           util.error(("resume=%s: the state of its stationary stop: %s"):format(util.printable(a.resume), util.reason(err)), { path = a.resume })
         end
       end
-      if ended_steady and ended_steady.status == "stationary" and not stationary.result then
+      if file_ended and file_ended.status == "stationary" and not stationary.result then
         util.error(("resume=%s: its run ended stationary, but the file holds no result of its stationary stop (a damaged file)"):format(
           util.printable(a.resume)), { path = a.resume })
       end
@@ -853,7 +853,7 @@ function P.run(name, rule, a, setup)
       -- first save on; the save before the run said none, and a resume=
       -- killed between it and its last save left a file that ran on to
       -- the next check, t=1392 for 1391)
-      local done = ended_steady or {}
+      local done = file_ended or {}
       return { args = args, status = ended or done.status, stopped_by = ended_by or done.stopped_by, vtol = a.vtol,
         settle = a.settle, callbacks = callbacks_of(s, own), out = out_mark,
         steady_due = protocol.steady_due(s) or nil }
@@ -890,7 +890,7 @@ function P.run(name, rule, a, setup)
     -- steady stop before its last change goes on to it.
     -- A staircase (protocol.staircase) moves on at each steady state or
     -- hold, and the run goes on to its last level's (protocol.run).
-    if ended_steady then reason, st = ended_steady.status, { stopped_by = ended_steady.stopped_by }
+    if file_ended then reason, st = file_ended.status, { stopped_by = file_ended.stopped_by }
     else
       -- (a file saved on a step the run tested for the steady state, which
       -- it found steady there: the run stopped there, and a staircase moved on)
