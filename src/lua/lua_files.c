@@ -1,8 +1,11 @@
-/* The file system, for the Lua library (lua/activeshell/util.lua): what a
- * name is, a file's data made durable, folders made. Asked of the system
- * directly, never of a child process: system() ignores SIGINT while its
- * child runs, so a Ctrl-C at that moment was lost (or killed the child
- * and read as a failure). */
+/* The file system and the few system calls of the Lua library
+ * (lua/activeshell/util.lua): what a name is (kinds, link_refused,
+ * file_id, isatty), a file's data made durable (fsync, replace), folders
+ * made and removed (mkdir, remove_tree), the .tmp lock of an output, a
+ * file's FNV-1a as it is written, a program on PATH, a signal to a
+ * process (kill). Asked of the system directly, never of a child process:
+ * system() ignores SIGINT while its child runs, so a Ctrl-C at that moment
+ * was lost (or killed the child and read as a failure). */
 #include "activeshell.h"
 #include "internal.h"
 #include "lua_shell.h"
