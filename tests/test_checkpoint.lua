@@ -428,4 +428,26 @@ for _, method in ipairs { "bs32", "dopri5" } do
       method, c:hash(), whole:hash(), c.steps, whole.steps, c.force_evals, whole.force_evals - evals))
 end
 
+-- An adaptive run that landed on tmax, saved, loaded and run to that same
+-- tmax takes no step and keeps the landed state (it went back to its last
+-- step's end, past tmax, and stopped there: found by tests/fuzz_resume.lua,
+-- a resume= of a finished run); run on to a later tmax after that, it is
+-- the run that never stopped, as in one process.
+for _, m in ipairs { "bs32", "dopri5" } do
+  local s = shell.globe { dt = 1e-2, integrator = m }
+  s.pressure = 0.1
+  s:run { tmax = 3, steady = false }
+  local landed = state_hash(s)
+  s:save(path)
+  local s2 = shell.load(path)
+  local reason = s2:run { tmax = 3, steady = false }
+  T.ok(reason == "tmax" and state_hash(s2) == landed,
+    ("%s: a loaded landing run to its own tmax keeps the landed state (%s, t=%.17g)"):format(m, reason, s2.t))
+  s:run { tmax = 5, steady = false }
+  s2:run { tmax = 5, steady = false }
+  T.ok(state_hash(s2) == state_hash(s), ("%s: and run on to a later tmax, the run that never stopped (steps %d, %d)"):format(
+    m, s2.steps, s.steps))
+  os.remove(path)
+end
+
 T.done()

@@ -281,6 +281,11 @@ for m in dopri5 bs32; do
     rm -f $tmp/rl.ckpt; $AS $A tmax=4 checkpoint=$tmp/rl.ckpt > /dev/null 2>&1
     split=$($AS $A tmax=6 resume=$tmp/rl.ckpt 2>/dev/null | grep -o 'steps=[^ ]*\|force_evals=[^ ]*\|hash=[^ ]*' | tr '\n' ' ')
     [ -n "$whole" ] && [ "$whole" = "$split" ]; ok $? "resume= of a $m run that ended at tmax: the uninterrupted run's steps, force count and hash ($whole / $split)"
+    # resumed to the same tmax: that end, landed, not its last step's end
+    # past tmax (found by tests/fuzz_resume.lua: another hash, t=4.0004)
+    first=$($AS $A tmax=4 | grep -o ' t=[^ ]*\|steps=[^ ]*\|force_evals=[^ ]*\|hash=[^ ]*' | tr '\n' ' ')
+    again=$($AS $A tmax=4 resume=$tmp/rl.ckpt 2>/dev/null | grep -o ' t=[^ ]*\|steps=[^ ]*\|force_evals=[^ ]*\|hash=[^ ]*' | tr '\n' ' ')
+    [ -n "$first" ] && [ "$first" = "$again" ]; ok $? "resume= of a $m run that ended at tmax, to the same tmax: that end ($first / $again)"
 done
 whole=$($AS scripts/model1.lua dt=1e-2 t_on=100 tmax=300 | hash)
 $AS scripts/model1.lua dt=1e-2 t_on=100 tmax=160 checkpoint=$tmp/rt.ckpt > /dev/null

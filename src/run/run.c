@@ -270,8 +270,12 @@ int as_run(as_shell *s, const as_run_def *def, as_run_stats *st)
     s->run_end = INFINITY;
     s->dt_hint = as_stable_dt(s);
     /* a run that landed on tmax goes on from the step it landed by: the
-     * run that never stopped (adaptive.c) */
-    as_adapt_take_back(s);
+     * run that never stopped (adaptive.c). Not a run to a tmax the landed
+     * state has reached: it takes no step, and the landing stays (taken
+     * back, it ended at the step's end past tmax; a loaded file has no
+     * dense output to land again by) */
+    double t_full;
+    if (!(as_adapt_landing(s, &t_full) && as_time_reached(s, def->tmax))) as_adapt_take_back(s);
     /* triggers keep their state across runs: `at` fires once ever, and a
      * period continues where it was (a resumed run writes no extra row) */
     /* a watch registered since the last step sees the state before the
