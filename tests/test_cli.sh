@@ -287,6 +287,11 @@ for m in dopri5 bs32; do
     again=$($AS $A tmax=4 resume=$tmp/rl.ckpt 2>/dev/null | grep -o ' t=[^ ]*\|steps=[^ ]*\|force_evals=[^ ]*\|hash=[^ ]*' | tr '\n' ' ')
     [ -n "$first" ] && [ "$first" = "$again" ]; ok $? "resume= of a $m run that ended at tmax, to the same tmax: that end ($first / $again)"
 done
+# a finished rk4 run on the symmetric path resumed to its end: its whole
+# result line but wall_s (F_net was the network's, not the wedge's)
+A="scripts/model1.lua p=0.05 dt=1e-2 integrator=rk4 symmetry=axial t_on=20 tmax=60 checkpoint=$tmp/rk.ckpt"
+first=$($AS $A 2>/dev/null | sed 's/ wall_s=[^ ]*//'); again=$($AS $A resume=$tmp/rk.ckpt 2>/dev/null | sed 's/ wall_s=[^ ]*//')
+[ -n "$first" ] && [ "$first" = "$again" ]; ok $? "resume= of a finished rk4 run with symmetry=axial: its result line but wall_s ($(echo "$again" | grep -o 'F_net=[^ ]*'), $(echo "$first" | grep -o 'F_net=[^ ]*'))"
 whole=$($AS scripts/model1.lua dt=1e-2 t_on=100 tmax=300 | hash)
 $AS scripts/model1.lua dt=1e-2 t_on=100 tmax=160 checkpoint=$tmp/rt.ckpt > /dev/null
 cont=$($AS scripts/model1.lua resume=$tmp/rt.ckpt tmax=300 2>&1 | hash)

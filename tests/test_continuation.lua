@@ -81,6 +81,20 @@ for _, integ in ipairs { "exp", "euler", "verlet", "rk4" } do
   T.ok(c.symmetry == "axial" and c.steps == a.steps and c.force_evals == a.force_evals and c:hash() == a:hash(),
     ("%s, symmetry=axial: continued from step %d to the same step, hash and force count (%d, %d)"):format(
       integ, b.steps, c.force_evals, a.force_evals))
+  -- the loaded state's forces for a reader (the result line's F_net) are
+  -- the wedge's, as the shell that saved it read them, not the network's,
+  -- which round otherwise (rk4, whose wedge force is not kept at a step's
+  -- end: a resume= of a finished run reported another F_net; found by
+  -- tests/fuzz_resume.lua); a run after the read, the same steps and count
+  ckpt.save(a, dir .. "/axial_end.ckpt", { shell.models.model1 {} })
+  local d = ckpt.load(dir .. "/axial_end.ckpt", { shell.models.model1 {} })
+  local fa, fd = a:net_force(), d:net_force()
+  local same_f = true
+  for i = 1, a.nv do for k = 1, 3 do same_f = same_f and a.force[i][k] == d.force[i][k] end end
+  a:run { tmax = 530, steady = false }; d:run { tmax = 530, steady = false }
+  T.ok(fa == fd and same_f and d.force_evals == a.force_evals and d:hash() == a:hash(),
+    ("%s, symmetry=axial: a loaded end state's net force and forces are the run's (%.17g, %.17g), and it runs on alike"):format(
+      integ, fd, fa))
 end
 -- Hooks of every trigger kind installed by an object (a protocol and a
 -- user's hooks, each changing the pressure), saved by a hook at 4 steps

@@ -302,19 +302,40 @@ const double *as_sym_quantity(as_shell *s, int quantity)
     return as_axial_quantity(s, a, quantity);
 }
 
+/* Whether the wedge holds the network's positions: expanded from it at
+ * the last sync and not moved since, or a network that is exactly the
+ * expansion of its meridian 0 and whose K and l0 are the orbits' (a shell
+ * loaded from a symmetric run's checkpoint, a clone), whose positions it
+ * then takes: such a state packs without losing a bit, so its reader gets
+ * the wedge's force, as the run that never stopped did there (a resume= of
+ * a finished rk4 run reported another F_net). */
+static int wedge_has_positions(as_shell *s, as_axial *a)
+{
+    if (s->geom_version == a->geom) return 1;
+    int at;
+    if ((s->k_version != a->kver_checked && orbit_mismatch(s, a->nphi) >= 0) || departure(s, a, s->x, &at) != 0)
+        return 0;
+    as_axial_pack(s, a, s->x, a->x);
+    a->rows_ok = 0;
+    a->wver++; /* (the per-orbit quantities were of other positions) */
+    a->o.f_valid = 0;
+    a->geom = s->geom_version;
+    return 1;
+}
+
 /* The forces for a reader (a view, a hook's needs, the net force) on the
  * symmetric path: made on the wedge and kept there for its next step, and
  * expanded into the network's forces, as a step's end would. A network
  * evaluation rounds otherwise, the wedge could not take it back, and a
  * hook that only reads s.force cost an evaluation more a step (RK4's
  * first stage takes the kept force too). Only while the network holds
- * exactly the wedge's expansion (no position changed since the sync): the
- * read never packs, so it neither projects a state a callback moved nor
- * converts a marked velocity; any other state's forces are the network's. */
+ * exactly the wedge's expansion (wedge_has_positions): the read never
+ * projects a state a callback moved nor converts a marked velocity; any
+ * other state's forces are the network's. */
 void as_forces_for_reader(as_shell *s)
 {
     as_axial *a = s->axial;
-    if (a && !a->ahead && s->geom_version == a->geom && !as_forces_current(s)) {
+    if (a && !a->ahead && !as_forces_current(s) && wedge_has_positions(s, a)) {
         forces_follow(s, a);
         if (!a->o.f_valid) keep_wedge_force(s, a);
         as_axial_expand(s, a, a->f, s->f);
