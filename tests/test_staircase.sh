@@ -33,4 +33,14 @@ cp $tmp/part.ckpt $tmp/keep.ckpt
 $AS $run out=$tmp/keep.ckpt resume=$tmp/keep.ckpt > /dev/null 2> $tmp/same.err; rc=$?
 [ $rc = 2 ] && grep -q "resume= and levels= name the same file" $tmp/same.err && cmp -s $tmp/part.ckpt $tmp/keep.ckpt
 ok $? "levels= the same file as resume=: refused, the file as it was, exit $rc ($(cat $tmp/same.err))"
+# a staircase whose last level ended at its hold (status=tmax) before the
+# run's tmax, resumed: that end, not the last level's pressure held on to
+# tmax (found by tests/fuzz_resume.lua: t=750 for 600, another A and hash)
+held="examples/branches.lua lo=0.06 hi=0.065 dp=0.005 hold=100 t_on=100 dt=1e-2 tmax=750"
+$AS $held out=$tmp/held.csv checkpoint=$tmp/held.ckpt > $tmp/held.out 2>&1
+cp $tmp/held.csv $tmp/held1.csv
+$AS $held out=$tmp/held.csv checkpoint=$tmp/held.ckpt resume=$tmp/held.ckpt > $tmp/held2.out 2>&1
+a=$(grep '^result' $tmp/held.out | sed 's/ wall_s=[^ ]*//'); b=$(grep '^result' $tmp/held2.out | sed 's/ wall_s=[^ ]*//')
+echo "$a" | grep -q ' t=400 ' && [ "$a" = "$b" ] && cmp -s $tmp/held.csv $tmp/held1.csv
+ok $? "resume= of a staircase ended at its last hold: that end, its result line but wall_s and its levels ($(echo "$b" | grep -o ' t=[^ ]*\| hash=[^ ]*' | tr -d '\n'))"
 echo "1..$n"

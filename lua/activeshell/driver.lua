@@ -82,6 +82,19 @@ local function stopped_by_protocol(s, st)
   return false
 end
 
+-- the status of the last level when every protocol driven on s has ended
+-- (a staircase's done), or nil (none driven, or one goes on)
+local function ended_level(s)
+  local list, status, t = driven[s] or {}, nil, nil
+  if #list == 0 then return nil end
+  for _, obj in ipairs(list) do
+    if not obj.done then return nil end
+    local last = type(obj.rows) == "table" and obj.rows[#obj.rows]
+    if last and (not t or last.t >= t) then status, t = last.status, last.t end
+  end
+  return status or "tmax"
+end
+
 -- P.run(s, {tmax =, vtol =, settle =, steady_now =, held =}) -> reason, stats: s run
 -- to its steady state or tmax under the protocols installed on it, as
 -- paper.run runs a model (bitwise the same steps as one run):
@@ -110,6 +123,11 @@ function P.run(s, o)
   end
   local reason, st
   local steady_now = o.steady_now
+  -- every staircase driven here has ended (its last level recorded: a
+  -- resume= of its finished run): the run ended there, with the last
+  -- level's status; it was held at that level's pressure on to tmax
+  local ended = ended_level(s)
+  if ended then return ended, { reason = ended, steps = 0, force_evals = 0, wall_s = 0, t = s.t } end
   while true do
     local hold, again = protocol.last_event(s), false
     local stop = next_stop(s)
