@@ -268,6 +268,20 @@ FUZZ_TTY_OUT ?= build-san/fuzz-tty
 # moment; a failing case's command in FUZZ_SWEEP_OUT.
 FUZZ_CASES ?= 20
 FUZZ_SWEEP_OUT ?= build-san/fuzz-sweep
+# The restart fuzzer (tests/fuzz_resume.lua): FUZZ_RESUME_CASES random model
+# runs a seed, each run whole and again stopped at drawn moments (SIGINT,
+# SIGTERM, SIGKILL, a tmax cut) and resumed in two or three parts: every
+# field of the result line but wall_s, and every out= row, the whole run's.
+# With ./activeshell (bits, not memory); a failing case's commands in
+# FUZZ_RESUME_OUT.
+FUZZ_RESUME_CASES ?= 10
+FUZZ_RESUME_OUT ?= build/fuzz-resume
+.PHONY: fuzz-resume
+fuzz-resume: all
+	@s=$(or $(FUZZ_SEED),$$(date +%s)); echo "fuzz-resume: seeds $$s to $$((s + $(FUZZ_N) - 1))"; f=0; i=0; \
+	while [ $$i -lt $(FUZZ_N) ]; do \
+	    nice ./activeshell tests/fuzz_resume.lua seed=$$((s + i)) n=$(FUZZ_RESUME_CASES) keep=$(FUZZ_RESUME_OUT) || f=1; \
+	    i=$$((i + 1)); done; exit $$f
 .PHONY: fuzz-repl fuzz-tty fuzz-sweep
 fuzz-repl: deps
 	$(call seeded_fuzz,fuzz-repl,tests/fuzz_repl.lua,$(FUZZ_SESSIONS),$(FUZZ_OUT))
