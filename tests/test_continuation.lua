@@ -96,6 +96,27 @@ for _, integ in ipairs { "exp", "euler", "verlet", "rk4" } do
     ("%s, symmetry=axial: a loaded end state's net force and forces are the run's (%.17g, %.17g), and it runs on alike"):format(
       integ, fd, fa))
 end
+-- A loaded symmetric state asked s:is_steady{} before its run (paper.run's
+-- resume= of a file saved on a steady check step) packs the wedge there;
+-- its first step takes the file's force as a step's own packing does (it
+-- evaluated it again: one force evaluation more; found by
+-- tests/fuzz_resume.lua, a SIGKILL and a resume= from a periodic save)
+for _, integ in ipairs { "exp", "euler", "verlet", "gjf" } do
+  local a = shell.globe { dt = 0.01, integrator = integ, symmetry = "axial" }
+  a.pressure = 0.1
+  a:run { tmax = 50, steady = false }
+  shell.models.model1 {}:install(a)
+  a.pressure = 0.065
+  a:run { tmax = 60, steady = false }
+  ckpt.save(a, dir .. "/axial_steady.ckpt", { shell.models.model1 {} })
+  local c = ckpt.load(dir .. "/axial_steady.ckpt", { shell.models.model1 {} })
+  c:is_steady {}
+  a:run { tmax = 70, steady = false }
+  c:run { tmax = 70, steady = false }
+  T.ok(c.steps == a.steps and c.force_evals == a.force_evals and c:hash() == a:hash(),
+    ("%s, symmetry=axial: loaded, asked is_steady, then run: the uninterrupted force count and hash (%d, %d)"):format(
+      integ, c.force_evals, a.force_evals))
+end
 -- Hooks of every trigger kind installed by an object (a protocol and a
 -- user's hooks, each changing the pressure), saved by a hook at 4 steps
 -- (one on an at= time exactly), loaded with checkpoint.load and the object

@@ -352,9 +352,17 @@ void as_forces_for_reader(as_shell *s)
 double as_sym_shape_speed(as_shell *s)
 {
     as_axial *a = s->axial;
-    if (!a->ahead && pack(s, a)) {
-        s->err[0] = 0; /* the refusal is the next step's to report; a steady stop is no error */
-        return as_shape_speed(s);
+    if (!a->ahead) {
+        if (pack(s, a)) {
+            s->err[0] = 0; /* the refusal is the next step's to report; a steady stop is no error */
+            return as_shape_speed(s);
+        }
+        /* packed here, the next step packs nothing: it takes the network's
+         * force now, as as_sym_step does (a resume= from a save on a steady
+         * check step, whose s:is_steady packed: its first step evaluated
+         * the force the file held, one force evaluation more) */
+        forces_follow(s, a);
+        if (!a->o.f_valid) take_forces(s, a);
     }
     return as_axial_shape_speed(s, a);
 }
