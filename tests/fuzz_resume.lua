@@ -109,7 +109,7 @@ local function draw_script_case(c)
   end
   if chance(0.2) then w.settle = pick { 2, 10 } end
   c.every = pick { 0, 0, 137, 1000, 5000, 20000 }
-  c.prep = chance(0.15) -- the uninterrupted run makes prep=, the first part loads it
+  c.prep = chance(0.15) -- a run makes prep= (its result the loading runs' too), the uninterrupted run and the first part load it
   c.ref_ckpt = chance(0.3) -- the uninterrupted run with checkpoint= too
 end
 
@@ -293,7 +293,18 @@ local function one_case(dir, k)
   if c.api then ref_w.mode = "full" end
   if ref_w.out then ref_w.out = "ref_" .. ref_w.out end
   if ref_w.series then ref_w.series = "ref_" .. ref_w.series end
-  if c.prep then ref_w.prep = "prep.ckpt" end
+  local made -- (prep=: a run that makes the file first, whose result is the loading runs' too)
+  if c.prep then
+    ref_w.prep = "prep.ckpt"
+    local mw = {}
+    for key, v in pairs(base) do mw[key] = v end
+    mw.out, mw.series, mw.prep = nil, nil, "prep.ckpt"
+    local margv = { AS, file }
+    for _, x in ipairs(words(mw)) do margv[#margv + 1] = x end
+    local _, so, _, _, cmd = run(dir, margv)
+    log[#log + 1] = cmd
+    made = result_of(so)
+  end
   if c.ref_ckpt then ref_w.checkpoint = "ref.ckpt"; if c.every > 0 then ref_w.checkpoint_every = c.every end end
   local argv = { AS, file }
   for _, x in ipairs(words(ref_w)) do argv[#argv + 1] = x end
@@ -306,6 +317,10 @@ local function one_case(dir, k)
   end
   local why = bad_stderr(se0)
   if why then return "fail", "the uninterrupted run: " .. why, log end
+  if c.prep then
+    why = made and same_result(made, ref) or not made and "no result line"
+    if why then return "fail", "the run that loaded prep= against the run that made it: " .. why, log end
+  end
   -- the interrupted one, in parts
   local nparts = (not c.api and chance(0.3)) and 3 or 2 -- (a script of its own: saved once, then the rest)
   local splits = {}
