@@ -440,6 +440,12 @@ for _, m in ipairs { "bs32", "dopri5" } do
   local landed = state_hash(s)
   s:save(path)
   local s2 = shell.load(path)
+  -- the landed step's end (the next run goes on from it), kept by the file;
+  -- a period's first mark counted from there (its callbacks fired there)
+  local e1, e2 = s.landing_step_end, s2.landing_step_end
+  local mark = shell.paper.first_mark(s2, 0.01)
+  T.ok(e1 and e1 > 3 and e2 == e1 and s2:time_reached(mark - 0.01, e2) and not s2:time_reached(mark, e2),
+    ("%s: landing_step_end %s (loaded %s) after tmax=3, first_mark from it %s"):format(m, tostring(e1), tostring(e2), tostring(mark)))
   local reason = s2:run { tmax = 3, steady = false }
   T.ok(reason == "tmax" and state_hash(s2) == landed,
     ("%s: a loaded landing run to its own tmax keeps the landed state (%s, t=%.17g)"):format(m, reason, s2.t))
@@ -448,6 +454,11 @@ for _, m in ipairs { "bs32", "dopri5" } do
   T.ok(state_hash(s2) == state_hash(s), ("%s: and run on to a later tmax, the run that never stopped (steps %d, %d)"):format(
     m, s2.steps, s.steps))
   os.remove(path)
+end
+do
+  local s = shell.globe { dt = 1e-2 }
+  s:run { tmax = 0.5, steady = false }
+  T.ok(s.landing_step_end == nil, "a fixed-step run keeps no landing: landing_step_end is nil")
 end
 
 T.done()

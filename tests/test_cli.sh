@@ -287,6 +287,18 @@ for m in dopri5 bs32; do
     again=$($AS $A tmax=4 resume=$tmp/rl.ckpt 2>/dev/null | grep -o ' t=[^ ]*\|steps=[^ ]*\|force_evals=[^ ]*\|hash=[^ ]*' | tr '\n' ' ')
     [ -n "$first" ] && [ "$first" = "$again" ]; ok $? "resume= of a $m run that ended at tmax, to the same tmax: that end ($first / $again)"
 done
+# an adaptive run cut at a tmax off the marks, resumed with its out=: the
+# whole run's rows and the split's (the marks between tmax and the landed
+# step's end, whose row hook fired there, were written again off the marks)
+for m in dopri5 bs32; do
+    A="scripts/model1.lua p=0.05 dt=1e-2 integrator=$m t_on=20"
+    $AS $A tmax=60 out=$tmp/lw.csv > /dev/null 2>&1
+    rm -f $tmp/lr.ckpt $tmp/lr.csv; $AS $A tmax=41.49 out=$tmp/lr.csv checkpoint=$tmp/lr.ckpt > /dev/null 2>&1
+    $AS $A tmax=60 out=$tmp/lr.csv resume=$tmp/lr.ckpt > /dev/null 2>&1
+    extra=$(diff $tmp/lw.csv $tmp/lr.csv | grep '^>' | cut -d, -f1 | tr -d '> ')
+    [ "$(diff $tmp/lw.csv $tmp/lr.csv | grep -c '^<')" = 0 ] && [ "$extra" = 41.49 ]
+    ok $? "resume= of a $m run cut at tmax=41.49 with its out=: the whole run's rows and the split's (more: $(echo $extra))"
+done
 # a finished rk4 run on the symmetric path resumed to its end: its whole
 # result line but wall_s (F_net was the network's, not the wedge's)
 A="scripts/model1.lua p=0.05 dt=1e-2 integrator=rk4 symmetry=axial t_on=20 tmax=60 checkpoint=$tmp/rk.ckpt"

@@ -116,7 +116,7 @@ H.entries = {
   ["shell.paper.args"] = { "shell.paper.args([extra [, list]]) -> a", "the parsed arguments of a model script: the standard ones (p=, dt=, ...) and extra's" },
   ["shell.paper.spec"] = { "shell.paper.spec([extra]) -> spec", "a copy of shell.paper.arg_spec with extra's entries added or replaced" },
   ["shell.paper.check"] = { "shell.paper.check(a)", "validates parsed model arguments (a tmax before t_on, a dt longer than the run, ...)" },
-  ["shell.paper.first_mark"] = { "shell.paper.first_mark(s, period [, origin=0]) -> t", "the first time origin + k period that s has not reached: a resumed period= hook's t0" },
+  ["shell.paper.first_mark"] = { "shell.paper.first_mark(s, period [, origin=0]) -> t", "the first time origin + k period that s has not reached (a landed adaptive state: at s.landing_step_end): a resumed period= hook's t0" },
   ["shell.paper.add_stability"] = { "shell.paper.add_stability(s, fields) -> spectrum", "adds the end state's max_rate, mode and marginal to a result line's fields" },
   ["shell.paper.verbosity"] = { "shell.paper.verbosity(a) -> 0 | 1 | 2", "the verbosity: a.verbosity, else the program's -q / -v" },
   -- checkpoints

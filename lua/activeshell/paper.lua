@@ -370,14 +370,19 @@ end
 -- t0 of a period trigger that fires on the same marks however late it is
 -- installed. A period counts from the time its hook is installed, so a
 -- hook installed again on a resumed run fired on other steps than the
--- run's (examples/delayed.lua split at t = 565.03).
+-- run's (examples/delayed.lua split at t = 565.03). An adaptive state
+-- landed on tmax counts from the end of the step it landed by
+-- (s.landing_step_end): its next run goes on from there, and that step's
+-- callbacks fired on the marks up to it (a resume= wrote the row of a mark
+-- between tmax and that end a second time, off the run's marks).
 function P.first_mark(s, period, origin)
   util.check("paper.first_mark", "the shell", s, "shell")
   util.check("paper.first_mark", "the period", period, "positive")
   util.check("paper.first_mark", "the origin", origin, "finite?")
   origin = origin or 0
-  local k = math.max(0, math.floor((s.t - origin) / period))
-  while s:time_reached(origin + k * period) do k = k + 1 end
+  local now = s.landing_step_end or s.t
+  local k = math.max(0, math.floor((now - origin) / period))
+  while s:time_reached(origin + k * period, now) do k = k + 1 end
   return origin + k * period
 end
 

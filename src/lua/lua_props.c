@@ -72,6 +72,15 @@ static int get_force_evals(lua_State *L) { lua_pushinteger(L, S(L)->force_evals)
 static int get_vtol(lua_State *L) { lua_pushnumber(L, S(L)->steady.vtol); return 1; }
 static int get_settle(lua_State *L) { lua_pushnumber(L, S(L)->steady.settle); return 1; }
 static int get_last_switch(lua_State *L) { lua_pushnumber(L, S(L)->last_switch_t); return 1; }
+/* the end of the adaptive step that a landing on tmax keeps (the next run
+ * goes on from it, and that step's callbacks saw it), or nil */
+static int get_landing_step_end(lua_State *L)
+{
+    double t_full;
+    if (as_adapt_landing(S(L), &t_full)) lua_pushnumber(L, t_full);
+    else lua_pushnil(L);
+    return 1;
+}
 static int get_south(lua_State *L) { lua_pushinteger(L, S(L)->south + 1); return 1; }
 static int get_north(lua_State *L) { lua_pushinteger(L, S(L)->north + 1); return 1; }
 
@@ -204,6 +213,7 @@ static const as_lua_prop props[] = {
     {"vtol", get_vtol, set_vtol},
     {"settle", get_settle, set_settle},
     {"last_switch", get_last_switch, NULL},
+    {"landing_step_end", get_landing_step_end, NULL},
     {"south", get_south, NULL},
     {"north", get_north, NULL},
     {NULL, NULL, NULL}};
