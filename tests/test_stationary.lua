@@ -276,4 +276,34 @@ do
 end
 
 s = nil; collectgarbage()
+-- an adaptive run landed on tmax at a window's edge: its last step, past
+-- tmax, began a window there (its first sample at the step's end), and the
+-- file holds that state; resume= restores it (it was refused as another
+-- run's: the window begins after the shell's t), to its end and on to a
+-- later tmax as the run never stopped (found by tests/fuzz_resume.lua)
+do
+  local ck = dir .. "/landed.ckpt"
+  local base = { "dt=0.01", "integrator=dopri5", "p=0.07", "t_on=500", "window=50", "band=0.001", "fix_drift=true",
+    "locate=true", "checkpoint=" .. ck }
+  local function go(more)
+    local list = {}
+    for _, v in ipairs(base) do list[#list + 1] = v end
+    for _, v in ipairs(more) do list[#list + 1] = v end
+    local a = shell.paper.args({ band = { 0.0, "hysteresis half-width" } }, list)
+    local ok, s, f = pcall(shell.paper.run, "model3", shell.models.model3 { chi_c = a.chi_c, band = a.band }, a)
+    return ok and f or { status = "error: " .. tostring(type(s) == "table" and s.message or s) }
+  end
+  local first = go { "tmax=600" }
+  local again = go { "tmax=600", "resume=" .. ck }
+  T.ok(first.t == 600 and again.status == first.status and again.hash == first.hash and again.t == first.t,
+    ("a landing at a window's edge resumed to its tmax: its end (%s t=%s %s, want t=%s %s)"):format(again.status,
+      tostring(again.t), tostring(again.hash), tostring(first.t), tostring(first.hash)))
+  local later = go { "tmax=650", "resume=" .. ck }
+  os.remove(ck)
+  local whole = go { "tmax=650" }
+  T.ok(later.hash == whole.hash and later.steps == whole.steps,
+    ("and on to tmax=650: the whole run's step and hash (%s %s, want %s %s)"):format(tostring(later.steps),
+      tostring(later.hash), tostring(whole.steps), tostring(whole.hash)))
+  for _, f in ipairs { ck, ck .. ".lock" } do os.remove(f) end
+end
 T.done()

@@ -217,8 +217,11 @@ function S.stationary(o)
       if sw[k] ~= sw[k] then util.misuse("stationary:restore: its windows' %s is NaN", k) end
     end
     if sw.after == math.huge then util.misuse("stationary:restore: its windows' after is +inf (the stop held for ever)") end
-    if self.shell and sw.t0 > self.shell.t then
-      util.misuse("stationary:restore: its window begins at t=%.17g, after the shell's t=%.17g: it is another run's", sw.t0, self.shell.t)
+    -- (a state landed on tmax by an adaptive method: its last step's
+    -- callbacks, a window's first sample among them, saw that step's end)
+    local now = self.shell and (self.shell.landing_step_end or self.shell.t)
+    if self.shell and sw.t0 > now then
+      util.misuse("stationary:restore: its window begins at t=%.17g, after the shell's t=%.17g: it is another run's", sw.t0, now)
     end
     util.check("stationary:restore", "its windows' means", sw.means, "list")
     if #sw.means > 3 then util.misuse("stationary:restore: its windows' means hold %d windows (at most 3)", #sw.means) end
