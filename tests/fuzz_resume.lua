@@ -108,6 +108,7 @@ local function draw_script_case(c)
     if chance(0.2) then w.record_prep = true end
   end
   if chance(0.2) then w.settle = pick { 2, 10 } end
+  if chance(0.05) then w.stability = true end -- (its fields on the result line: the end state's spectrum)
   c.every = pick { 0, 0, 137, 1000, 5000, 20000 }
   c.prep = chance(0.15) -- a run makes prep= (its result the loading runs' too), the uninterrupted run and the first part load it
   c.ref_ckpt = chance(0.3) -- the uninterrupted run with checkpoint= too
@@ -438,6 +439,7 @@ local function one_case(dir, k)
   if w.window then count("window=50") end
   if w.out or w.series then count("out=") end
   if w.record_prep then count("record_prep") end
+  if w.stability then count("stability") end
   if c.prep then count("prep=") end
   if not c.api then count("checkpoint_every " .. c.every) end
   if c.api then count("threads " .. w.threads .. "->" .. w.threads2) end
