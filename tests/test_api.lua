@@ -236,6 +236,29 @@ do
   T.ok(why == "tmax" and math.abs(g4.t - 1.5) < 1e-9, "stop_at(math.huge) cancels the end set before it")
   T.raises(function() g4:stop_at(3) end, "stop_at: no run in progress", "stop_at outside a run is refused")
 end
+-- ... and an adaptive run lands on it as on that tmax (dense output), the
+-- step it landed by kept for the next run: bitwise the run to tmax = t,
+-- and the two go on alike (it ended at the step's end past t, 0.5 -> 1.11)
+for _, integ in ipairs { "bs32", "dopri5" } do
+  local a = shell.globe { ntheta = 5, nphi = 8, dt = 1e-2, integrator = integ }
+  local b = shell.globe { ntheta = 5, nphi = 8, dt = 1e-2, integrator = integ }
+  a:on("after_step", function(sh) sh:stop_at(0.5, "mine") end, { at = 0 })
+  local why = a:run { tmax = 2, steady = false }
+  b:run { tmax = 0.5, steady = false }
+  T.ok(why == "stopped" and a.t == 0.5 and a:hash() == b:hash() and a.landing_step_end == b.landing_step_end,
+    ("%s: stop_at(0.5) lands on 0.5 as tmax = 0.5 does (t = %.17g, landing %s, %s)"):format(integ, a.t,
+      tostring(a.landing_step_end), tostring(b.landing_step_end)))
+  a:run { tmax = 1, steady = false }
+  b:run { tmax = 1, steady = false }
+  T.ok(a.t == b.t and a:hash() == b:hash(), integ .. ": ... and the next run goes on as tmax's does")
+  -- a time the step had passed when it was asked: the run ends at that
+  -- step's end, no landing back into it
+  local c = shell.globe { ntheta = 5, nphi = 8, dt = 1e-2, integrator = integ }
+  c:on("after_step", function(sh) sh:stop_at(0.5) end, { at = 1.11 })
+  why = c:run { tmax = 3, steady = false }
+  T.ok(why == "stopped" and c.t > 1.1 and c.landing_step_end == nil,
+    ("%s: stop_at(0.5) asked at t = 1.11 ends there (t = %.17g)"):format(integ, c.t))
+end
 
 -- a stop hook and the reason reported
 local h = shell.globe { dt = 1e-2 }

@@ -265,6 +265,8 @@ int as_run(as_shell *s, const as_run_def *def, as_run_stats *st)
     double wall0 = as_now();
     long steps0 = s->step, fe0 = s->force_evals;
     int reason = AS_STOP_NONE, check = s->steady.check_every > 0 ? s->steady.check_every : 1, out_of_memory = 0;
+    double ended_at = INFINITY; /* the end a callback set (as_stop_at), once the run stopped there */
+    double end_in_step = INFINITY; /* ... the one set when the last step began */
     s->err[0] = 0; /* as_interrupted is left alone: a signal before the run stops it too */
     s->stopped_by[0] = 0;
     s->run_end = INFINITY;
@@ -305,6 +307,7 @@ int as_run(as_shell *s, const as_run_def *def, as_run_stats *st)
          * hooks before it, which the next run ran at that step again) */
         if (s->run_end < INFINITY && as_time_reached(s, s->run_end)) {
             reason = AS_STOP_USER;
+            ended_at = s->run_end;
             snprintf(s->stopped_by, sizeof s->stopped_by, "%s", s->run_end_by);
             break;
         }
@@ -317,6 +320,7 @@ int as_run(as_shell *s, const as_run_def *def, as_run_stats *st)
         /* as_step, or an adaptive step / one cut at a located switch (adaptive.c) */
         double t_before = s->t;
         long step_before = s->step;
+        end_in_step = s->run_end;
         /* a callback may have switched the symmetric path, or locate, on
          * since the run began: the wedge would step over the switches */
         int rc = as_locate_on_wedge(s) ? AS_EINVAL : s->symmetry ? as_sym_step(s) : as_advance(s, def->tmax);
@@ -359,6 +363,10 @@ int as_run(as_shell *s, const as_run_def *def, as_run_stats *st)
      * that step's dense output, after every callback of the step saw the
      * step's own end, as the run that goes on sees it */
     if (reason == AS_STOP_TMAX) as_adapt_land(s, def->tmax);
+    /* ... and on the end as_stop_at set, as on that tmax, when it was set
+     * before the last step, which passed it (one set after the step, for a
+     * time it had passed, ends the run at the step's end) */
+    else if (ended_at < INFINITY && ended_at == end_in_step) as_adapt_land(s, ended_at);
     return reason == AS_STOP_DIVERGED ? AS_EDIVERGED
            : reason == AS_STOP_ERROR ? (out_of_memory ? AS_ENOMEM : AS_ECALLBACK)
                                      : AS_OK;
