@@ -446,6 +446,12 @@ for _, m in ipairs { "bs32", "dopri5" } do
   local mark = shell.paper.first_mark(s2, 0.01)
   T.ok(e1 and e1 > 3 and e2 == e1 and s2:time_reached(mark - 0.01, e2) and not s2:time_reached(mark, e2),
     ("%s: landing_step_end %s (loaded %s) after tmax=3, first_mark from it %s"):format(m, tostring(e1), tostring(e2), tostring(mark)))
+  -- a period below the resolution of t there, or marks past the doubles:
+  -- refused in one line (the loop of 1e-300 at t > 3 never ended)
+  T.raises(function() shell.paper.first_mark(s2, 1e-300) end, "first_mark: no mark of period 1e-300",
+    m .. ": first_mark of a period below t's resolution is refused, not a hang")
+  T.raises(function() shell.paper.first_mark(s2, 0.1, -1e308) end, "first_mark: no mark of period 0.1 from origin -1e+308",
+    m .. ": ... and one whose mark is not a finite number (was inf)")
   local reason = s2:run { tmax = 3, steady = false }
   T.ok(reason == "tmax" and state_hash(s2) == landed,
     ("%s: a loaded landing run to its own tmax keeps the landed state (%s, t=%.17g)"):format(m, reason, s2.t))

@@ -382,8 +382,19 @@ function P.first_mark(s, period, origin)
   origin = origin or 0
   local now = s.landing_step_end or s.t
   local k = math.max(0, math.floor((now - origin) / period))
-  while s:time_reached(origin + k * period, now) do k = k + 1 end
-  return origin + k * period
+  -- a period below the resolution of t there (1e-300 at t = 1: k + 1
+  -- periods made the same double, and the loop never ended) or marks
+  -- past the largest double (origin = -1e308: inf) have no first mark
+  local function none()
+    util.misuse("paper.first_mark: no mark of period %s from origin %s after t = %.17g (the period is below the resolution of t there, or the mark is not a finite number)", tostring(period), tostring(origin), now)
+  end
+  while s:time_reached(origin + k * period, now) do
+    if origin + (k + 1) * period == origin + k * period then none() end
+    k = k + 1
+  end
+  local mark = origin + k * period
+  if mark ~= mark or mark == math.huge or mark == -math.huge then none() end
+  return mark
 end
 
 -- The run table setup fills, with checkpoint= given: a field the file
